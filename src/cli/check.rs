@@ -1,0 +1,145 @@
+//! `bgc check model.bg`: report every problem, or summarise a valid model.
+
+use super::report::{print_diagnostics, summary_line};
+use super::{read_model, ColorChoice};
+use crate::causality::dump::state_name;
+use crate::diagnostics::render;
+use std::path::PathBuf;
+
+/// Output formats of `bgc check`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    Human,
+    Json,
+}
+
+/// Debug dumps of the pipeline's stages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Dump {
+    Ast,
+    Graph,
+    Causality,
+}
+
+/// Arguments of `bgc check`.
+#[derive(Debug, clap::Args)]
+pub struct CheckArgs {
+    /// The model file.
+    pub file: PathBuf,
+    /// How to print the result.
+    #[arg(long, value_enum, default_value_t = Format::Human)]
+    pub format: Format,
+    /// Print a stage's internal form (for debugging bgc or a model).
+    #[arg(long, value_enum)]
+    pub dump: Option<Dump>,
+}
+
+pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
+    let source = match read_model(&args.file) {
+        Ok(source) => source,
+        Err(code) => return code,
+    };
+    let file = args.file.display().to_string();
+    let checked = crate::check(&source);
+    let failed = checked.has_errors();
+    if args.format == Format::Json {
+        let diagnostics: Vec<serde_json::Value> = checked
+            .diagnostics
+            .iter()
+            .map(|d| render::to_json(&source, d))
+            .collect();
+        let summary = match (&checked.graph, &checked.causality) {
+            (Some(graph), Some(causality)) if !failed => {
+                let (bonds, junctions, elements) = graph.counts();
+                let states: Vec<serde_json::Value> = causality
+                    .storage
+                    .iter()
+                    .filter_map(|s| {
+                        let var = s.state?;
+                        let bond = graph.element(s.node)?.ports[s.port].bond?;
+                        Some(serde_json::json!({
+                            "name": state_name(graph, s.node, s.port, var),
+                            "element": graph.graph[s.node].name,
+                            "bond": graph.graph[bond].name,
+                        }))
+                    })
+                    .collect();
+                serde_json::json!({
+                    "model": graph.name,
+                    "bonds": bonds,
+                    "junctions": junctions,
+                    "elements": elements,
+                    "states": states,
+                })
+            }
+            _ => serde_json::Value::Null,
+        };
+        let value = serde_json::json!({
+            "file": file,
+            "ok": !failed,
+            "diagnostics": diagnostics,
+            "summary": summary,
+        });
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&value).unwrap_or_default()
+        );
+        return u8::from(failed);
+    }
+    if let Some(dump) = args.dump {
+        match dump {
+            Dump::Ast => println!("{:#?}", checked.model),
+            Dump::Graph => {
+                if let Some(graph) = &checked.graph {
+                    print!("{}", crate::graph::dump::dump(graph));
+                }
+            }
+            Dump::Causality => {
+                if let (Some(graph), Some(causality)) = (&checked.graph, &checked.causality) {
+                    print!("{}", crate::causality::dump::dump(graph, causality));
+                }
+            }
+        }
+    }
+    print_diagnostics(color, &file, &source, &checked.diagnostics);
+    if let Some(line) = summary_line(&checked.diagnostics) {
+        if failed {
+            eprintln!("error: {line}");
+            return 1;
+        }
+        eprintln!("warning: {line}");
+    }
+    if args.dump.is_none() {
+        if let (Some(graph), Some(causality)) = (&checked.graph, &checked.causality) {
+            let (bonds, junctions, elements) = graph.counts();
+            let n_states = causality
+                .storage
+                .iter()
+                .filter(|s| s.state.is_some())
+                .count();
+            println!(
+                "{}: ok, {} bonds, {} junctions, {} elements, {} state{}",
+                graph.name,
+                bonds,
+                junctions,
+                elements,
+                n_states,
+                if n_states == 1 { "" } else { "s" }
+            );
+            for s in &causality.storage {
+                let Some(var) = s.state else { continue };
+                let bond = graph.element(s.node).and_then(|e| e.ports[s.port].bond);
+                let bond = bond.map_or(String::new(), |b| format!("bond {}", graph.graph[b].name));
+                let kind = graph.element(s.node).map_or("", |e| e.kind.keyword());
+                println!(
+                    "  {:<12} {} {} ({})",
+                    state_name(graph, s.node, s.port, var),
+                    kind,
+                    graph.graph[s.node].name,
+                    bond
+                );
+            }
+        }
+    }
+    u8::from(failed)
+}

@@ -1,0 +1,78 @@
+//! The command line: clap commands, one file each, and exit codes.
+//!
+//! Exit codes: 0 when the command succeeded (warnings allowed), 1 when the
+//! model has errors or the simulation failed, 2 for usage and I/O errors.
+//! This is the only module that prints or touches files.
+
+mod check;
+mod explain;
+mod report;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use std::process::ExitCode;
+
+/// bgc, a bond-graph compiler: check, simulate and generate code from `.bg` models.
+#[derive(Debug, Parser)]
+#[command(name = "bgc", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+    /// When to colour diagnostics.
+    #[arg(long, value_enum, global = true, default_value_t = ColorChoice::Auto)]
+    pub color: ColorChoice,
+}
+
+/// Colour of diagnostics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ColorChoice {
+    Auto,
+    Always,
+    Never,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Parse a model, build its bond graph, assign causality and report problems.
+    Check(check::CheckArgs),
+    /// Explain an error code (`bgc explain E0030`).
+    Explain(explain::ExplainArgs),
+}
+
+/// Runs the tool with the process arguments.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(error) => {
+            let code = if error.use_stderr() { 2 } else { 0 };
+            let _ = error.print();
+            return ExitCode::from(code);
+        }
+    };
+    let code = match &cli.command {
+        Command::Check(args) => check::run(args, cli.color),
+        Command::Explain(args) => explain::run(args),
+    };
+    ExitCode::from(code)
+}
+
+/// Reads a model file, or reports why it cannot (exit code 2).
+pub(crate) fn read_model(path: &std::path::Path) -> Result<String, u8> {
+    match std::fs::read(path) {
+        Ok(bytes) => match String::from_utf8(bytes) {
+            Ok(text) => Ok(text),
+            Err(error) => {
+                eprintln!(
+                    "error: {} is not UTF-8 text (invalid byte at offset {})",
+                    path.display(),
+                    error.utf8_error().valid_up_to()
+                );
+                Err(2)
+            }
+        },
+        Err(error) => {
+            eprintln!("error: cannot read {}: {}", path.display(), error);
+            Err(2)
+        }
+    }
+}

@@ -1,0 +1,95 @@
+//! The registry of diagnostic codes.
+//!
+//! Every code is listed here exactly once, with a one-line summary and its
+//! documentation page (`docs/errors/CODE.md`, embedded into the binary for
+//! `bgc explain`). Codes are stable: a retired code keeps its entry and page
+//! and is never reused. `tests/registry.rs` checks that every code has a page,
+//! a ui test that shows it, and a use in `src/`.
+
+/// A stable diagnostic code such as `E0001` (errors) or `W0001` (warnings).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Code(pub &'static str);
+
+impl Code {
+    /// The code as text.
+    pub fn as_str(self) -> &'static str {
+        self.0
+    }
+}
+
+impl std::fmt::Display for Code {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.0)
+    }
+}
+
+macro_rules! registry {
+    ($($name:ident = $code:literal : $summary:literal;)*) => {
+        $(
+            #[doc = $summary]
+            pub const $name: Code = Code($code);
+        )*
+        /// Every code with its summary and documentation page, in code order.
+        pub const ALL: &[CodeInfo] = &[
+            $(CodeInfo {
+                code: $name,
+                summary: $summary,
+                page: include_str!(concat!("../../docs/errors/", $code, ".md")),
+            },)*
+        ];
+    };
+}
+
+/// A registry entry.
+#[derive(Debug, Clone, Copy)]
+pub struct CodeInfo {
+    pub code: Code,
+    pub summary: &'static str,
+    /// The Markdown page from `docs/errors/`.
+    pub page: &'static str,
+}
+
+/// Looks up a code by its text (case-insensitive), e.g. for `bgc explain e0001`.
+pub fn lookup(text: &str) -> Option<&'static CodeInfo> {
+    ALL.iter()
+        .find(|info| info.code.0.eq_ignore_ascii_case(text.trim()))
+}
+
+registry! {
+    SYNTAX = "E0001": "syntax error";
+    BAD_NUMBER = "E0002": "a number literal is out of range";
+    UNDEFINED_NAME = "E0003": "a name is used but never defined";
+    DUPLICATE_NAME = "E0004": "a name is defined twice";
+    UNKNOWN_FUNCTION = "E0005": "a call to a function that does not exist";
+    ARITY = "E0006": "a function is called with the wrong number of arguments";
+    MISSING_NODE = "E0007": "a bond connects to a junction or element that does not exist";
+    UNKNOWN_PORT = "E0008": "a bond names a port that the element does not have";
+    BOND_COUNT = "E0009": "an element or junction has the wrong number of bonds";
+    PORT_REUSED = "E0010": "two bonds use the same port";
+    DEFINITION_CYCLE = "E0011": "a parameter, signal or function is defined in terms of itself";
+    INVISIBLE_VARIABLE = "E0012": "an expression uses a variable it cannot see";
+    DIVISION_BY_ZERO = "E0013": "a constant expression divides by zero";
+    NON_FINITE_PARAMETER = "E0014": "a parameter evaluates to infinity or NaN";
+    BAD_LAW_TARGET = "E0015": "a law defines a variable this element cannot define";
+    LAW_COUNT = "E0016": "a port has no constitutive law, or more than one";
+    TWO_PORT_DIRECTION = "E0017": "a transformer or gyrator needs one bond in and one bond out";
+    MODULATED_CONSTANT = "E0018": "an unmodulated element uses a signal of the graph";
+    BAD_INIT = "E0019": "an initial value is given for something that is not a state";
+    BAD_SETTING = "E0020": "an unknown or invalid simulation setting";
+    UNSUPPORTED = "E0021": "a reserved construct that this version does not support";
+    BAD_BOND = "E0022": "a bond is declared twice or connects a node to itself";
+    JUNCTION_CONFLICT = "E0030": "a causal conflict at a junction";
+    SOURCE_CONFLICT = "E0031": "a source or a fixed-causality port is forced against its causality";
+    TWO_PORT_CONFLICT = "E0032": "a transformer or gyrator has inconsistent causal strokes";
+    STROKE_MISMATCH = "E0033": "a causal stroke written in the model disagrees with the assigned causality";
+    NONLINEAR_DERIVATIVE = "E0034": "a nonlinear storage element is forced into derivative causality";
+    LOOP_NOT_CONVERGED = "E0040": "an algebraic loop could not be solved";
+    SOLVER_FAILED = "E0041": "the solver could not continue";
+    NON_FINITE_VALUE = "E0042": "a law produced infinity or NaN during simulation";
+    UNKNOWN_PARAMETER = "E0043": "a parameter given on the command line does not exist";
+    DERIVATIVE_CAUSALITY = "W0001": "a storage element is in derivative causality";
+    ALGEBRAIC_LOOP = "W0002": "an algebraic loop remains after causality assignment";
+    DANGLING_JUNCTION = "W0003": "a junction has fewer than two bonds";
+    REVERSED_POWER = "W0004": "the half-arrow of a storage or resistor bond points away from the element";
+    UNUSED = "W0005": "a parameter, signal or function is never used";
+}

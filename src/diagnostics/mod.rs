@@ -1,0 +1,158 @@
+//! Diagnostics: the one type every stage reports problems with.
+//!
+//! A [`Diagnostic`] has a stable [`Code`] from the registry in [`codes`], a
+//! severity, a message, labelled spans and `help:`/`note:` lines. Stages build
+//! diagnostics and push them into a [`Sink`]; only [`render`] turns them into
+//! text. Nothing here does I/O except writing to the writer it is handed.
+
+pub mod codes;
+pub mod render;
+
+pub use codes::Code;
+
+use crate::syntax::Span;
+
+/// How bad a diagnostic is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Severity {
+    /// The model is usable; the author may want to know.
+    Warning,
+    /// The model cannot go on to the next stage.
+    Error,
+}
+
+/// A labelled span: the primary label is on the offending text, secondary
+/// labels on the other party.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Label {
+    pub span: Span,
+    pub message: String,
+    pub primary: bool,
+}
+
+/// One reported problem.
+///
+/// Invariant: at least one label is primary whenever the problem has a place
+/// in the source; messages are lowercase and carry no trailing period.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Diagnostic {
+    pub code: Code,
+    pub severity: Severity,
+    pub message: String,
+    pub labels: Vec<Label>,
+    pub notes: Vec<String>,
+    pub help: Vec<String>,
+}
+
+impl Diagnostic {
+    /// An error with the given code and message.
+    pub fn error(code: Code, message: impl Into<String>) -> Diagnostic {
+        Diagnostic {
+            code,
+            severity: Severity::Error,
+            message: message.into(),
+            labels: Vec::new(),
+            notes: Vec::new(),
+            help: Vec::new(),
+        }
+    }
+
+    /// A warning with the given code and message.
+    pub fn warning(code: Code, message: impl Into<String>) -> Diagnostic {
+        Diagnostic {
+            severity: Severity::Warning,
+            ..Diagnostic::error(code, message)
+        }
+    }
+
+    /// Adds the primary label.
+    pub fn with_primary(mut self, span: Span, message: impl Into<String>) -> Diagnostic {
+        self.labels.push(Label {
+            span,
+            message: message.into(),
+            primary: true,
+        });
+        self
+    }
+
+    /// Adds a secondary label.
+    pub fn with_secondary(mut self, span: Span, message: impl Into<String>) -> Diagnostic {
+        self.labels.push(Label {
+            span,
+            message: message.into(),
+            primary: false,
+        });
+        self
+    }
+
+    /// Adds a `note:` line (the rule that was broken).
+    pub fn with_note(mut self, note: impl Into<String>) -> Diagnostic {
+        self.notes.push(note.into());
+        self
+    }
+
+    /// Adds a `help:` line (how to fix it).
+    pub fn with_help(mut self, help: impl Into<String>) -> Diagnostic {
+        self.help.push(help.into());
+        self
+    }
+
+    /// Whether this is an error.
+    pub fn is_error(&self) -> bool {
+        self.severity == Severity::Error
+    }
+
+    /// The start of the primary label, for sorting.
+    pub fn position(&self) -> usize {
+        self.labels
+            .iter()
+            .find(|label| label.primary)
+            .or(self.labels.first())
+            .map_or(usize::MAX, |label| label.span.start)
+    }
+}
+
+/// Collects the diagnostics of a stage, so that it can report every problem
+/// it finds rather than stopping at the first.
+#[derive(Debug, Default, Clone)]
+pub struct Sink {
+    diagnostics: Vec<Diagnostic>,
+}
+
+impl Sink {
+    /// An empty sink.
+    pub fn new() -> Sink {
+        Sink::default()
+    }
+
+    /// Records a diagnostic.
+    pub fn push(&mut self, diagnostic: Diagnostic) {
+        self.diagnostics.push(diagnostic);
+    }
+
+    /// Whether any error was recorded.
+    pub fn has_errors(&self) -> bool {
+        self.diagnostics.iter().any(Diagnostic::is_error)
+    }
+
+    /// The number of errors recorded.
+    pub fn error_count(&self) -> usize {
+        self.diagnostics.iter().filter(|d| d.is_error()).count()
+    }
+
+    /// All diagnostics so far.
+    pub fn diagnostics(&self) -> &[Diagnostic] {
+        &self.diagnostics
+    }
+
+    /// Moves every diagnostic of `other` into this sink.
+    pub fn extend(&mut self, other: Vec<Diagnostic>) {
+        self.diagnostics.extend(other);
+    }
+
+    /// The diagnostics, ordered by source position (stable for equal positions).
+    pub fn into_sorted(mut self) -> Vec<Diagnostic> {
+        self.diagnostics.sort_by_key(Diagnostic::position);
+        self.diagnostics
+    }
+}

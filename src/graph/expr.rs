@@ -1,0 +1,364 @@
+//! Resolved expressions: every name replaced by what it denotes.
+//!
+//! A [`Expr`] no longer holds strings: parameters, signals and graph
+//! variables are indices into the [`super::BondGraph`], user functions have
+//! been inlined, and calls name a [`Builtin`]. Spans are kept so that later
+//! stages can point at the source.
+
+use crate::syntax::ast::{BinaryOp, PortVariable, UnaryOp};
+use crate::syntax::Span;
+use petgraph::graph::{EdgeIndex, NodeIndex};
+
+/// Index of a parameter in [`super::BondGraph::params`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ParamId(pub usize);
+
+/// Index of a named signal (`let`) in [`super::BondGraph::signals`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct SignalId(pub usize);
+
+/// A resolved expression with the span of its source text.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Expr {
+    pub kind: ExprKind,
+    pub span: Span,
+}
+
+/// The shapes of resolved expression.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ExprKind {
+    Number(f64),
+    Param(ParamId),
+    Signal(SignalId),
+    /// Simulation time `t`.
+    Time,
+    /// A port variable of an element: `e`, `C14.q`, `Rx.h.e`.
+    PortVar {
+        node: NodeIndex,
+        port: usize,
+        var: PortVariable,
+    },
+    /// The common variable of a junction: `P.e` on a 0-junction, `xdot.f` on a 1-junction.
+    JunctionVar {
+        node: NodeIndex,
+        var: PortVariable,
+    },
+    /// The effort or flow of a bond: `e[8]`.
+    BondVar {
+        bond: EdgeIndex,
+        var: PortVariable,
+    },
+    Unary(UnaryOp, Box<Expr>),
+    Binary(BinaryOp, Box<Expr>, Box<Expr>),
+    Call(Builtin, Vec<Expr>),
+    If {
+        cond: Box<Expr>,
+        then: Box<Expr>,
+        otherwise: Box<Expr>,
+    },
+}
+
+impl Expr {
+    /// Calls `visit` on this expression and every subexpression, parents first.
+    pub fn walk(&self, visit: &mut dyn FnMut(&Expr)) {
+        visit(self);
+        match &self.kind {
+            ExprKind::Unary(_, a) => a.walk(visit),
+            ExprKind::Binary(_, a, b) => {
+                a.walk(visit);
+                b.walk(visit);
+            }
+            ExprKind::Call(_, args) => args.iter().for_each(|a| a.walk(visit)),
+            ExprKind::If {
+                cond,
+                then,
+                otherwise,
+            } => {
+                cond.walk(visit);
+                then.walk(visit);
+                otherwise.walk(visit);
+            }
+            _ => {}
+        }
+    }
+
+    /// Whether the expression uses anything but numbers and parameters.
+    pub fn is_constant(&self) -> bool {
+        let mut constant = true;
+        self.walk(&mut |e| {
+            if !matches!(
+                e.kind,
+                ExprKind::Number(_)
+                    | ExprKind::Param(_)
+                    | ExprKind::Unary(..)
+                    | ExprKind::Binary(..)
+                    | ExprKind::Call(..)
+                    | ExprKind::If { .. }
+            ) {
+                constant = false;
+            }
+            if let ExprKind::Call(b, _) = e.kind {
+                if b.is_time_function() {
+                    constant = false;
+                }
+            }
+        });
+        constant
+    }
+
+    /// Whether the expression uses graph variables or signals (not only parameters and time).
+    pub fn uses_graph(&self) -> bool {
+        let mut uses = false;
+        self.walk(&mut |e| {
+            if matches!(
+                e.kind,
+                ExprKind::Signal(_)
+                    | ExprKind::PortVar { .. }
+                    | ExprKind::JunctionVar { .. }
+                    | ExprKind::BondVar { .. }
+            ) {
+                uses = true;
+            }
+        });
+        uses
+    }
+}
+
+/// The built-in functions of the language.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Builtin {
+    Sqrt,
+    Abs,
+    Sign,
+    Min,
+    Max,
+    Exp,
+    Ln,
+    Log10,
+    Sin,
+    Cos,
+    Tan,
+    Atan,
+    Atan2,
+    Tanh,
+    /// `step(t0)`: 0 before `t0`, 1 from `t0` on.
+    Step,
+    /// `ramp(t0)`: `max(0, t - t0)`; `ramp(t0, d)`: rises from 0 to 1 over `d` from `t0`.
+    Ramp,
+    /// `ssqrt(x, x_tr)`: the signed square root `x / (x^2 + x_tr^2)^(1/4)`, linear near zero.
+    Ssqrt,
+}
+
+impl Builtin {
+    /// Every built-in, for documentation and lookup.
+    pub const ALL: &'static [Builtin] = &[
+        Builtin::Sqrt,
+        Builtin::Abs,
+        Builtin::Sign,
+        Builtin::Min,
+        Builtin::Max,
+        Builtin::Exp,
+        Builtin::Ln,
+        Builtin::Log10,
+        Builtin::Sin,
+        Builtin::Cos,
+        Builtin::Tan,
+        Builtin::Atan,
+        Builtin::Atan2,
+        Builtin::Tanh,
+        Builtin::Step,
+        Builtin::Ramp,
+        Builtin::Ssqrt,
+    ];
+
+    /// The name as written in a model.
+    pub fn name(self) -> &'static str {
+        match self {
+            Builtin::Sqrt => "sqrt",
+            Builtin::Abs => "abs",
+            Builtin::Sign => "sign",
+            Builtin::Min => "min",
+            Builtin::Max => "max",
+            Builtin::Exp => "exp",
+            Builtin::Ln => "ln",
+            Builtin::Log10 => "log10",
+            Builtin::Sin => "sin",
+            Builtin::Cos => "cos",
+            Builtin::Tan => "tan",
+            Builtin::Atan => "atan",
+            Builtin::Atan2 => "atan2",
+            Builtin::Tanh => "tanh",
+            Builtin::Step => "step",
+            Builtin::Ramp => "ramp",
+            Builtin::Ssqrt => "ssqrt",
+        }
+    }
+
+    /// Looks a built-in up by name.
+    pub fn from_name(name: &str) -> Option<Builtin> {
+        Builtin::ALL.iter().copied().find(|b| b.name() == name)
+    }
+
+    /// The accepted numbers of arguments, as an inclusive range.
+    pub fn arity(self) -> (usize, usize) {
+        match self {
+            Builtin::Min | Builtin::Max | Builtin::Atan2 | Builtin::Ssqrt => (2, 2),
+            Builtin::Ramp => (1, 2),
+            _ => (1, 1),
+        }
+    }
+
+    /// Functions of time whose arguments are event times (`step`, `ramp`).
+    pub fn is_time_function(self) -> bool {
+        matches!(self, Builtin::Step | Builtin::Ramp)
+    }
+
+    /// Evaluates the function on numbers (`t` for the time functions).
+    pub fn eval(self, args: &[f64], t: f64) -> f64 {
+        let a = args.first().copied().unwrap_or(f64::NAN);
+        let b = args.get(1).copied().unwrap_or(f64::NAN);
+        match self {
+            Builtin::Sqrt => a.sqrt(),
+            Builtin::Abs => a.abs(),
+            Builtin::Sign => sign(a),
+            Builtin::Min => a.min(b),
+            Builtin::Max => a.max(b),
+            Builtin::Exp => a.exp(),
+            Builtin::Ln => a.ln(),
+            Builtin::Log10 => a.log10(),
+            Builtin::Sin => a.sin(),
+            Builtin::Cos => a.cos(),
+            Builtin::Tan => a.tan(),
+            Builtin::Atan => a.atan(),
+            Builtin::Atan2 => a.atan2(b),
+            Builtin::Tanh => a.tanh(),
+            Builtin::Step => {
+                if t >= a {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            Builtin::Ramp => {
+                if args.len() == 2 {
+                    ((t - a) / b).clamp(0.0, 1.0)
+                } else {
+                    (t - a).max(0.0)
+                }
+            }
+            Builtin::Ssqrt => a / (a * a + b * b).sqrt().sqrt(),
+        }
+    }
+}
+
+/// `sign(x)` with `sign(0) = 0` (Rust's `f64::signum(0.0)` is 1).
+pub fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else if x == 0.0 {
+        0.0
+    } else {
+        f64::NAN
+    }
+}
+
+/// Applies a binary operator to numbers; comparisons and logic give 1 or 0.
+pub fn apply_binary(op: BinaryOp, a: f64, b: f64) -> f64 {
+    let truth = |c: bool| if c { 1.0 } else { 0.0 };
+    match op {
+        BinaryOp::Add => a + b,
+        BinaryOp::Sub => a - b,
+        BinaryOp::Mul => a * b,
+        BinaryOp::Div => a / b,
+        BinaryOp::Pow => pow(a, b),
+        BinaryOp::Lt => truth(a < b),
+        BinaryOp::Le => truth(a <= b),
+        BinaryOp::Gt => truth(a > b),
+        BinaryOp::Ge => truth(a >= b),
+        BinaryOp::Eq => truth(a == b),
+        BinaryOp::Ne => truth(a != b),
+        BinaryOp::And => truth(a != 0.0 && b != 0.0),
+        BinaryOp::Or => truth(a != 0.0 || b != 0.0),
+    }
+}
+
+/// `a^b`, with integer exponents by repeated multiplication (exact and fast).
+pub fn pow(a: f64, b: f64) -> f64 {
+    if b == 2.0 {
+        a * a
+    } else if b == 3.0 {
+        a * a * a
+    } else if b == 1.0 {
+        a
+    } else if b == 0.5 {
+        a.sqrt()
+    } else if b.fract() == 0.0 && b.abs() <= 64.0 {
+        a.powi(b as i32)
+    } else {
+        a.powf(b)
+    }
+}
+
+/// Applies a unary operator to a number.
+pub fn apply_unary(op: UnaryOp, a: f64) -> f64 {
+    match op {
+        UnaryOp::Neg => -a,
+        UnaryOp::Not => {
+            if a == 0.0 {
+                1.0
+            } else {
+                0.0
+            }
+        }
+    }
+}
+
+/// Why a constant expression could not be evaluated.
+#[derive(Debug, Clone, PartialEq)]
+pub enum EvalError {
+    /// Division by a value that is exactly zero; the span is the divisor.
+    DivisionByZero(Span),
+    /// The expression uses something that is not a constant.
+    NotConstant(Span),
+}
+
+/// Evaluates an expression of numbers and parameters, given the parameter values.
+pub fn eval_constant(expr: &Expr, params: &[f64]) -> Result<f64, EvalError> {
+    Ok(match &expr.kind {
+        ExprKind::Number(v) => *v,
+        ExprKind::Param(id) => params.get(id.0).copied().unwrap_or(f64::NAN),
+        ExprKind::Unary(op, a) => apply_unary(*op, eval_constant(a, params)?),
+        ExprKind::Binary(op, a, b) => {
+            let x = eval_constant(a, params)?;
+            let y = eval_constant(b, params)?;
+            if *op == BinaryOp::Div && y == 0.0 {
+                return Err(EvalError::DivisionByZero(b.span));
+            }
+            apply_binary(*op, x, y)
+        }
+        ExprKind::Call(builtin, args) => {
+            if builtin.is_time_function() {
+                return Err(EvalError::NotConstant(expr.span));
+            }
+            let mut values = Vec::with_capacity(args.len());
+            for arg in args {
+                values.push(eval_constant(arg, params)?);
+            }
+            builtin.eval(&values, 0.0)
+        }
+        ExprKind::If {
+            cond,
+            then,
+            otherwise,
+        } => {
+            if eval_constant(cond, params)? != 0.0 {
+                eval_constant(then, params)?
+            } else {
+                eval_constant(otherwise, params)?
+            }
+        }
+        _ => return Err(EvalError::NotConstant(expr.span)),
+    })
+}

@@ -1,0 +1,357 @@
+//! Constitutive laws: checking each element's body against its kind.
+//!
+//! A law is written in one causal form (`f = g(e)` for a resistor that takes
+//! effort, `e = g(q)` for a compliance, `der(e) = ...` for the rate form);
+//! this module checks that the form fits the element (`E0015`), that every
+//! port has exactly one law (`E0016`), and resolves the expressions.
+
+use super::expr::{Expr, ExprKind};
+use super::resolve::{Context, Resolver};
+use super::{Bond, ElementLaw, Node, NodeKind, PortLaw};
+use crate::diagnostics::{codes, Diagnostic};
+use crate::syntax::ast::{self, ElementBody, ElementKind, PortVariable};
+use petgraph::graph::{DiGraph, NodeIndex};
+
+/// Resolves the body of an element into its law.
+pub(super) fn resolve_law(
+    resolver: &mut Resolver,
+    graph: &DiGraph<Node, Bond>,
+    node: NodeIndex,
+    decl: &ast::ElementDecl,
+) -> ElementLaw {
+    let NodeKind::Element(element) = &graph[node].kind else {
+        unreachable!("laws are resolved for elements only");
+    };
+    let kind = decl.kind;
+    let keyword = kind.keyword();
+    match &decl.body {
+        ElementBody::Value(value) => {
+            let (context, what) = match kind {
+                ElementKind::Se | ElementKind::Sf => {
+                    (Context::Unmodulated { time: true }, "a source value")
+                }
+                ElementKind::TF | ElementKind::GY => {
+                    (Context::Unmodulated { time: false }, "a modulus")
+                }
+                ElementKind::MSe | ElementKind::MSf => (Context::Signal, "a source value"),
+                ElementKind::MTF | ElementKind::MGY => (Context::Signal, "a modulus"),
+                _ => (Context::Signal, "a linear coefficient"),
+            };
+            resolver.what = what;
+            let value = resolver.resolve(value, context);
+            if element.ports.len() > 1 && !kind.is_two_port() {
+                resolver.sink.push(
+                    Diagnostic::error(
+                        codes::LAW_COUNT,
+                        format!(
+                            "the multiport {keyword} `{}` needs one law per port",
+                            decl.name.name
+                        ),
+                    )
+                    .with_primary(decl.name.span, "a single value cannot define several ports")
+                    .with_help(format!(
+                        "write a law block: `{keyword} {}({}) {{ ... }}`",
+                        decl.name.name,
+                        decl.ports
+                            .iter()
+                            .map(|p| p.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )),
+                );
+            }
+            match kind {
+                ElementKind::Se | ElementKind::MSe => ElementLaw::Source {
+                    var: PortVariable::Effort,
+                    value,
+                },
+                ElementKind::Sf | ElementKind::MSf => ElementLaw::Source {
+                    var: PortVariable::Flow,
+                    value,
+                },
+                ElementKind::R => ElementLaw::LinearR { r: value },
+                ElementKind::C => ElementLaw::LinearC { c: value },
+                ElementKind::I => ElementLaw::LinearI { i: value },
+                ElementKind::TF | ElementKind::MTF => ElementLaw::Transformer { modulus: value },
+                ElementKind::GY | ElementKind::MGY => ElementLaw::Gyrator { modulus: value },
+            }
+        }
+        ElementBody::Laws(laws) => {
+            if kind.is_two_port() {
+                resolver.sink.push(
+                    Diagnostic::error(
+                        codes::BAD_LAW_TARGET,
+                        format!("a {keyword} is defined by its modulus, not by laws"),
+                    )
+                    .with_primary(decl.name.span, "law block not allowed here")
+                    .with_help(format!(
+                        "write `{keyword} {} = m` (e1 = m*e2, f2 = m*f1 for a TF)",
+                        decl.name.name
+                    )),
+                );
+                return ElementLaw::Transformer {
+                    modulus: nan(decl.span),
+                };
+            }
+            let mut port_laws: Vec<PortLaw> = Vec::new();
+            for law in laws {
+                let Some(port) = law_port(resolver, element, decl, law) else {
+                    continue;
+                };
+                if !target_allowed(resolver, kind, law) {
+                    continue;
+                }
+                if let Some(first) = port_laws.iter().find(|l| l.port == port) {
+                    resolver.sink.push(
+                        Diagnostic::error(
+                            codes::LAW_COUNT,
+                            format!("{} has two laws", port_name(decl, element, port)),
+                        )
+                        .with_primary(law.target.span, "second law")
+                        .with_secondary(first.span, "first law")
+                        .with_note("each port has exactly one law, written in one causal form"),
+                    );
+                    continue;
+                }
+                resolver.what = "a law";
+                let value = resolver.resolve(&law.value, Context::Law(node));
+                check_law_variables(resolver, kind, law, port, &value);
+                port_laws.push(PortLaw {
+                    port,
+                    target: law.target.var,
+                    rate: law.derivative,
+                    value,
+                    span: law.target.span,
+                });
+            }
+            for (index, port) in element.ports.iter().enumerate() {
+                if !port_laws.iter().any(|l| l.port == index) {
+                    let example = match kind {
+                        ElementKind::C => "e = q/C or der(e) = f/C",
+                        ElementKind::I => "f = p/m or der(f) = e/m",
+                        ElementKind::R => "f = g(e) or e = g(f)",
+                        ElementKind::Se | ElementKind::MSe => "e = value",
+                        _ => "f = value",
+                    };
+                    let target = if element.ports.len() == 1 {
+                        example.to_string()
+                    } else {
+                        example
+                            .replace("e =", &format!("{}.e =", port.name))
+                            .replace("f =", &format!("{}.f =", port.name))
+                    };
+                    resolver.sink.push(
+                        Diagnostic::error(
+                            codes::LAW_COUNT,
+                            format!("{} has no law", port_name(decl, element, index)),
+                        )
+                        .with_primary(
+                            if element.ports.len() == 1 {
+                                decl.name.span
+                            } else {
+                                port.span
+                            },
+                            "no law defines this port",
+                        )
+                        .with_help(format!("add a law such as `{target}`")),
+                    );
+                }
+            }
+            if kind.is_source() {
+                return match port_laws.into_iter().next() {
+                    Some(law) => ElementLaw::Source {
+                        var: law.target,
+                        value: law.value,
+                    },
+                    None => ElementLaw::Source {
+                        var: PortVariable::Effort,
+                        value: nan(decl.span),
+                    },
+                };
+            }
+            ElementLaw::PortLaws(port_laws)
+        }
+    }
+}
+
+fn nan(span: crate::syntax::Span) -> Expr {
+    Expr {
+        kind: ExprKind::Number(f64::NAN),
+        span,
+    }
+}
+
+fn port_name(decl: &ast::ElementDecl, element: &super::Element, port: usize) -> String {
+    if element.ports.len() == 1 {
+        format!("`{}`", decl.name.name)
+    } else {
+        format!(
+            "port `{}` of `{}`",
+            element.ports[port].name, decl.name.name
+        )
+    }
+}
+
+/// The port a law defines, or `None` after reporting why there is none.
+fn law_port(
+    resolver: &mut Resolver,
+    element: &super::Element,
+    decl: &ast::ElementDecl,
+    law: &ast::Law,
+) -> Option<usize> {
+    match &law.target.port {
+        None if element.ports.len() == 1 => Some(0),
+        None => {
+            resolver.sink.push(
+                Diagnostic::error(
+                    codes::BAD_LAW_TARGET,
+                    format!("which port of `{}` does this law define?", decl.name.name),
+                )
+                .with_primary(law.target.span, "no port named")
+                .with_help(format!(
+                    "name the port: {}",
+                    element
+                        .ports
+                        .iter()
+                        .map(|p| format!("`{}.{}`", p.name, law.target.var.letter()))
+                        .collect::<Vec<_>>()
+                        .join(" or ")
+                )),
+            );
+            None
+        }
+        Some(port) => {
+            let index = element
+                .ports
+                .iter()
+                .position(|p| p.name == port.name && element.ports.len() > 1);
+            if index.is_none() {
+                let help = if element.ports.len() == 1 {
+                    format!(
+                        "`{}` is a one-port element: write `{} = ...`",
+                        decl.name.name,
+                        law.target.var.letter()
+                    )
+                } else {
+                    format!(
+                        "the ports of `{}` are {}",
+                        decl.name.name,
+                        element
+                            .ports
+                            .iter()
+                            .map(|p| format!("`{}`", p.name))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                };
+                resolver.sink.push(
+                    Diagnostic::error(
+                        codes::UNKNOWN_PORT,
+                        format!("`{}` has no port `{}`", decl.name.name, port.name),
+                    )
+                    .with_primary(port.span, "no such port")
+                    .with_help(help),
+                );
+            }
+            index
+        }
+    }
+}
+
+/// Whether the law's target variable and form fit the element kind.
+fn target_allowed(resolver: &mut Resolver, kind: ElementKind, law: &ast::Law) -> bool {
+    use PortVariable::*;
+    let var = law.target.var;
+    let ok = match kind {
+        ElementKind::Se | ElementKind::MSe => var == Effort && !law.derivative,
+        ElementKind::Sf | ElementKind::MSf => var == Flow && !law.derivative,
+        ElementKind::R => matches!(var, Effort | Flow) && !law.derivative,
+        ElementKind::C => var == Effort,
+        ElementKind::I => var == Flow,
+        _ => false,
+    };
+    if ok {
+        return true;
+    }
+    let (note, help) = match kind {
+        ElementKind::Se | ElementKind::MSe => {
+            ("a source of effort defines its effort", "write `e = value`")
+        }
+        ElementKind::Sf | ElementKind::MSf => {
+            ("a source of flow defines its flow", "write `f = value`")
+        }
+        ElementKind::R => (
+            "a resistor relates effort and flow without a state",
+            "write `f = g(e)` (effort in) or `e = g(f)` (flow in)",
+        ),
+        ElementKind::C => (
+            "a compliance defines its effort, from its displacement q or in rate form",
+            "write `e = g(q)` or `der(e) = g(f)`",
+        ),
+        ElementKind::I => (
+            "an inertia defines its flow, from its momentum p or in rate form",
+            "write `f = g(p)` or `der(f) = g(e)`",
+        ),
+        _ => ("", ""),
+    };
+    let written = if law.derivative {
+        format!("der({})", var.letter())
+    } else {
+        var.letter().to_string()
+    };
+    resolver.sink.push(
+        Diagnostic::error(
+            codes::BAD_LAW_TARGET,
+            format!("a {} cannot define `{}`", kind.keyword(), written),
+        )
+        .with_primary(law.target.span, "not a variable this element defines")
+        .with_note(note)
+        .with_help(help),
+    );
+    false
+}
+
+/// Checks that a law does not use its own output, nor the energy variable
+/// of the form it is not written in.
+fn check_law_variables(
+    resolver: &mut Resolver,
+    kind: ElementKind,
+    law: &ast::Law,
+    port: usize,
+    value: &Expr,
+) {
+    let node_of_law = |e: &Expr| match e.kind {
+        ExprKind::PortVar { port: p, var, .. } => Some((p, var)),
+        _ => None,
+    };
+    let mut problems = Vec::new();
+    value.walk(&mut |e| {
+        let Some((p, var)) = node_of_law(e) else { return };
+        if p != port {
+            return;
+        }
+        let uses_own_output = var == law.target.var && !law.derivative;
+        let rate_uses_energy = law.derivative && matches!(var, PortVariable::Displacement | PortVariable::Momentum);
+        if uses_own_output {
+            problems.push((e.span, format!("the law of `{}` uses `{}` itself", law.target.var.letter(), var.letter()), "a law computes its variable from the others; solve it for that variable"));
+        } else if rate_uses_energy {
+            problems.push((
+                e.span,
+                format!("`{}` is not defined in rate form", var.letter()),
+                if kind == ElementKind::C {
+                    "in rate form the state of a C is its effort `e`; write the law with `e` and `f`"
+                } else {
+                    "in rate form the state of an I is its flow `f`; write the law with `e` and `f`"
+                },
+            ));
+        }
+    });
+    // Only the node's own ports matter here; other elements' variables are signals.
+    for (span, message, help) in problems {
+        resolver.sink.push(
+            Diagnostic::error(codes::INVISIBLE_VARIABLE, message)
+                .with_primary(span, "not visible in this law")
+                .with_help(help),
+        );
+    }
+}

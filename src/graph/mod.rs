@@ -1,0 +1,336 @@
+//! The bond graph: names resolved, nodes and bonds on petgraph.
+//!
+//! [`build`] turns an [`ast::Model`](crate::syntax::ast::Model) into a
+//! [`BondGraph`]. Invariants of a `BondGraph` returned without errors:
+//! every bond joins two distinct nodes; every element port has exactly one
+//! bond; a TF/GY has its port 1 on the inward bond and port 2 on the outward
+//! one; every expression is resolved (no names left, user functions inlined);
+//! parameters are listed with an evaluation order free of cycles.
+//! Later stages never mutate it: analyses return side tables.
+
+mod build;
+pub mod dump;
+pub mod expr;
+mod laws;
+mod resolve;
+
+pub use build::build;
+pub use expr::{Builtin, Expr, ExprKind, ParamId, SignalId};
+
+use crate::syntax::ast::{ElementKind, JunctionKind, PortVariable, StrokeEnd};
+use crate::syntax::Span;
+use petgraph::graph::{DiGraph, EdgeIndex, NodeIndex};
+
+/// A resolved model: the graph, its parameters, signals, outputs and settings.
+#[derive(Debug, Clone)]
+pub struct BondGraph {
+    pub name: String,
+    pub description: Option<String>,
+    /// Nodes are junctions and elements; edges are bonds, directed along the
+    /// half-arrow (from where power comes to where it goes).
+    pub graph: DiGraph<Node, Bond>,
+    pub params: Vec<Param>,
+    /// The parameters in an order where each comes after those it uses.
+    pub param_order: Vec<ParamId>,
+    pub signals: Vec<Signal>,
+    /// The signals in an order where each comes after the signals it uses.
+    pub signal_order: Vec<SignalId>,
+    pub outputs: Vec<Output>,
+    pub inits: Vec<Init>,
+    pub settings: Settings,
+}
+
+/// A junction or an element.
+#[derive(Debug, Clone)]
+pub struct Node {
+    pub name: String,
+    /// The span of the name in its declaration.
+    pub name_span: Span,
+    /// The span of the whole declaration.
+    pub span: Span,
+    pub description: Option<String>,
+    pub kind: NodeKind,
+}
+
+/// What a node is.
+#[derive(Debug, Clone)]
+pub enum NodeKind {
+    Junction(JunctionKind),
+    Element(Element),
+}
+
+/// An element: its kind, ports and constitutive law.
+#[derive(Debug, Clone)]
+pub struct Element {
+    pub kind: ElementKind,
+    /// One port for one-port elements; ports `1` and `2` for TF/GY; the
+    /// declared ports of a multiport.
+    pub ports: Vec<Port>,
+    pub law: ElementLaw,
+}
+
+/// One port of an element.
+#[derive(Debug, Clone)]
+pub struct Port {
+    /// Empty for a one-port element.
+    pub name: String,
+    pub span: Span,
+    /// The bond attached to this port.
+    pub bond: Option<EdgeIndex>,
+}
+
+/// A constitutive law, resolved and checked against the element's kind.
+#[derive(Debug, Clone)]
+pub enum ElementLaw {
+    /// Se, MSe: `e = value`; Sf, MSf: `f = value`.
+    Source { var: PortVariable, value: Expr },
+    /// A linear resistor `e = r f`: free causality.
+    LinearR { r: Expr },
+    /// A linear compliance `e = q / c`.
+    LinearC { c: Expr },
+    /// A linear inertia `f = p / i`.
+    LinearI { i: Expr },
+    /// TF, MTF with modulus m: `e1 = m e2`, `f2 = m f1`.
+    Transformer { modulus: Expr },
+    /// GY, MGY with modulus r: `e1 = r f2`, `e2 = r f1`.
+    Gyrator { modulus: Expr },
+    /// One law per port, each written in one causal form.
+    PortLaws(Vec<PortLaw>),
+}
+
+/// One port's law of a nonlinear or multiport element.
+#[derive(Debug, Clone)]
+pub struct PortLaw {
+    pub port: usize,
+    /// The variable the law defines (`e` or `f`).
+    pub target: PortVariable,
+    /// `der(target) = value`: the rate form of a C (state e) or an I (state f).
+    pub rate: bool,
+    pub value: Expr,
+    pub span: Span,
+}
+
+/// A bond.
+#[derive(Debug, Clone)]
+pub struct Bond {
+    /// The bond's number or name as written.
+    pub name: String,
+    /// The span of the number or name.
+    pub name_span: Span,
+    /// The whole declaration.
+    pub span: Span,
+    /// The port index at the tail node (0 for junctions and one-ports).
+    pub tail_port: usize,
+    /// The port index at the head node.
+    pub head_port: usize,
+    /// The causal stroke the author wrote, if any.
+    pub stroke: Option<StrokeEnd>,
+    pub arrow_span: Span,
+    pub tail_span: Span,
+    pub head_span: Span,
+    pub description: Option<String>,
+}
+
+/// A parameter.
+#[derive(Debug, Clone)]
+pub struct Param {
+    pub name: String,
+    pub span: Span,
+    pub value: Expr,
+    pub unit: Option<String>,
+    pub description: Option<String>,
+}
+
+/// A named signal (`let`).
+#[derive(Debug, Clone)]
+pub struct Signal {
+    pub name: String,
+    pub span: Span,
+    pub value: Expr,
+    pub unit: Option<String>,
+    pub description: Option<String>,
+}
+
+/// A named output.
+#[derive(Debug, Clone)]
+pub struct Output {
+    pub name: String,
+    pub span: Span,
+    pub value: Expr,
+    pub unit: Option<String>,
+    pub description: Option<String>,
+}
+
+/// An initial value: `init C3.e = P0`.
+#[derive(Debug, Clone)]
+pub struct Init {
+    pub node: NodeIndex,
+    pub port: usize,
+    pub var: PortVariable,
+    pub value: Expr,
+    pub span: Span,
+}
+
+/// The solvers a model may ask for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolverChoice {
+    Auto,
+    Dopri5,
+    Radau5,
+    Rodas4,
+}
+
+impl SolverChoice {
+    /// Every choice with its name.
+    pub const ALL: &'static [(SolverChoice, &'static str)] = &[
+        (SolverChoice::Auto, "auto"),
+        (SolverChoice::Dopri5, "dopri5"),
+        (SolverChoice::Radau5, "radau5"),
+        (SolverChoice::Rodas4, "rodas4"),
+    ];
+
+    /// Looks a solver up by name.
+    pub fn from_name(name: &str) -> Option<SolverChoice> {
+        SolverChoice::ALL
+            .iter()
+            .find(|(_, n)| *n == name)
+            .map(|(c, _)| *c)
+    }
+
+    /// The name.
+    pub fn name(self) -> &'static str {
+        SolverChoice::ALL
+            .iter()
+            .find(|(c, _)| *c == self)
+            .map_or("auto", |(_, n)| n)
+    }
+}
+
+/// Default simulation settings from the model's `sim` block; each is a
+/// constant expression of the parameters.
+#[derive(Debug, Clone, Default)]
+pub struct Settings {
+    pub t_end: Option<Expr>,
+    pub dt: Option<Expr>,
+    pub rtol: Option<Expr>,
+    pub atol: Option<Expr>,
+    pub max_step: Option<Expr>,
+    pub solver: Option<(SolverChoice, Span)>,
+}
+
+impl BondGraph {
+    /// The node's element, if it is one.
+    pub fn element(&self, node: NodeIndex) -> Option<&Element> {
+        match &self.graph[node].kind {
+            NodeKind::Element(element) => Some(element),
+            NodeKind::Junction(_) => None,
+        }
+    }
+
+    /// A bond's display name: `bond 4`.
+    pub fn bond_label(&self, bond: EdgeIndex) -> String {
+        format!("bond {}", self.graph[bond].name)
+    }
+
+    /// The port of `node` that `bond` attaches to.
+    pub fn port_of(&self, node: NodeIndex, bond: EdgeIndex) -> usize {
+        let (tail, _) = self.graph.edge_endpoints(bond).expect("bond exists");
+        if tail == node {
+            self.graph[bond].tail_port
+        } else {
+            self.graph[bond].head_port
+        }
+    }
+
+    /// The bonds at a node, in declaration order.
+    pub fn bonds_at(&self, node: NodeIndex) -> Vec<EdgeIndex> {
+        let mut bonds: Vec<EdgeIndex> = self
+            .graph
+            .edges_directed(node, petgraph::Direction::Outgoing)
+            .chain(
+                self.graph
+                    .edges_directed(node, petgraph::Direction::Incoming),
+            )
+            .map(|e| petgraph::visit::EdgeRef::id(&e))
+            .collect();
+        bonds.sort();
+        bonds
+    }
+
+    /// Whether `bond` points into `node` (node is the head).
+    pub fn is_inward(&self, node: NodeIndex, bond: EdgeIndex) -> bool {
+        self.graph
+            .edge_endpoints(bond)
+            .is_some_and(|(_, head)| head == node)
+    }
+
+    /// A port's display name: `Rx.h`, or the element name for a one-port.
+    pub fn port_label(&self, node: NodeIndex, port: usize) -> String {
+        let name = &self.graph[node].name;
+        match self.element(node) {
+            Some(element) if element.ports.len() > 1 => {
+                format!("{}.{}", name, element.ports[port].name)
+            }
+            _ => name.clone(),
+        }
+    }
+
+    /// Evaluates every parameter, with `overrides` replacing the values of
+    /// the named parameters (their expressions are not evaluated).
+    pub fn param_values(&self, overrides: &[(ParamId, f64)]) -> Result<Vec<f64>, ParamError> {
+        let mut values = vec![f64::NAN; self.params.len()];
+        for &id in &self.param_order {
+            if let Some((_, v)) = overrides.iter().find(|(o, _)| *o == id) {
+                values[id.0] = *v;
+                continue;
+            }
+            let value =
+                expr::eval_constant(&self.params[id.0].value, &values).map_err(|e| ParamError {
+                    param: id,
+                    reason: e,
+                })?;
+            values[id.0] = value;
+        }
+        Ok(values)
+    }
+
+    /// Looks a parameter up by name.
+    pub fn param_by_name(&self, name: &str) -> Option<ParamId> {
+        self.params.iter().position(|p| p.name == name).map(ParamId)
+    }
+
+    /// Looks a node up by name.
+    pub fn node_by_name(&self, name: &str) -> Option<NodeIndex> {
+        self.graph
+            .node_indices()
+            .find(|&n| self.graph[n].name == name)
+    }
+
+    /// Looks a bond up by name.
+    pub fn bond_by_name(&self, name: &str) -> Option<EdgeIndex> {
+        self.graph
+            .edge_indices()
+            .find(|&b| self.graph[b].name == name)
+    }
+
+    /// Counts of bonds, junctions and elements.
+    pub fn counts(&self) -> (usize, usize, usize) {
+        let junctions = self
+            .graph
+            .node_weights()
+            .filter(|n| matches!(n.kind, NodeKind::Junction(_)))
+            .count();
+        (
+            self.graph.edge_count(),
+            junctions,
+            self.graph.node_count() - junctions,
+        )
+    }
+}
+
+/// A parameter that could not be evaluated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamError {
+    pub param: ParamId,
+    pub reason: expr::EvalError,
+}

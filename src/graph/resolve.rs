@@ -1,0 +1,626 @@
+//! Name resolution of expressions, with the visibility rules of each context.
+//!
+//! What an expression may see depends on where it stands: a parameter sees
+//! numbers and other parameters; a source value also sees time; a law sees
+//! its element's port variables, signals and the graph's variables. A name
+//! that is out of sight is `E0012`, an unknown one `E0003`. User functions
+//! are inlined here, so later stages only meet built-ins.
+
+use super::expr::{Builtin, Expr, ExprKind, ParamId, SignalId};
+use super::{Node, NodeKind};
+use crate::diagnostics::{codes, Diagnostic, Sink};
+use crate::syntax::ast::{self, JunctionKind, PortVariable};
+use crate::syntax::Span;
+use petgraph::graph::{DiGraph, EdgeIndex, NodeIndex};
+use std::collections::HashMap;
+
+/// What a value name denotes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub(super) enum ValueDef {
+    Param(ParamId),
+    Signal(SignalId),
+    Function(usize),
+}
+
+/// Where an expression stands, which decides what it may see.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Context {
+    /// A parameter, an initial value or a setting: numbers and parameters.
+    Constant,
+    /// The value of an unmodulated element: Se and Sf also see time; TF and
+    /// GY see only numbers and parameters.
+    Unmodulated { time: bool },
+    /// A signal, an output or a modulated value: also signals and graph variables.
+    Signal,
+    /// A constitutive law of an element: also that element's port variables.
+    Law(NodeIndex),
+}
+
+impl Context {
+    fn sees_time(self) -> bool {
+        !matches!(
+            self,
+            Context::Constant | Context::Unmodulated { time: false }
+        )
+    }
+
+    fn sees_graph(self) -> bool {
+        matches!(self, Context::Signal | Context::Law(_))
+    }
+}
+
+/// The names an expression can be resolved against.
+pub(super) struct Names<'a> {
+    pub values: &'a HashMap<String, ValueDef>,
+    pub nodes: &'a HashMap<String, NodeIndex>,
+    pub bonds: &'a HashMap<String, EdgeIndex>,
+    pub graph: &'a DiGraph<Node, super::Bond>,
+    pub functions: &'a [ast::FnDecl],
+}
+
+/// Resolves expressions, reporting into a sink and recording what was used.
+pub(super) struct Resolver<'a, 's> {
+    pub names: Names<'a>,
+    pub sink: &'s mut Sink,
+    /// Value names used by any resolved expression (for unused warnings).
+    pub used: std::collections::HashSet<ValueDef>,
+    /// Signals used by the expression being resolved (for ordering signals).
+    pub signal_deps: Vec<SignalId>,
+    /// Parameters used by the expression being resolved (for ordering parameters).
+    pub param_deps: Vec<ParamId>,
+    /// What the context name says when an error mentions it, e.g. "a parameter".
+    pub what: &'static str,
+    /// The stack of functions being inlined, to catch recursion.
+    inlining: Vec<usize>,
+    /// Argument bindings of the function being inlined.
+    bindings: Vec<HashMap<String, Expr>>,
+}
+
+impl<'a, 's> Resolver<'a, 's> {
+    pub fn new(names: Names<'a>, sink: &'s mut Sink) -> Self {
+        Resolver {
+            names,
+            sink,
+            used: Default::default(),
+            signal_deps: Vec::new(),
+            param_deps: Vec::new(),
+            what: "an expression",
+            inlining: Vec::new(),
+            bindings: Vec::new(),
+        }
+    }
+
+    /// Resolves `expr` in `context`. Errors are reported; the result then
+    /// holds a NaN in place of what failed, so checking can go on.
+    pub fn resolve(&mut self, expr: &ast::Expr, context: Context) -> Expr {
+        let span = expr.span;
+        let kind = match &expr.kind {
+            ast::ExprKind::Number(v) => ExprKind::Number(*v),
+            ast::ExprKind::Path(path) => return self.path(path, context),
+            ast::ExprKind::BondVar { var, bond } => {
+                if !context.sees_graph() {
+                    self.invisible(span, &format!("{}[{}]", var.letter(), bond.name), context);
+                    ExprKind::Number(f64::NAN)
+                } else if let Some(&edge) = self.names.bonds.get(&bond.name) {
+                    ExprKind::BondVar {
+                        bond: edge,
+                        var: *var,
+                    }
+                } else {
+                    let mut d = Diagnostic::error(
+                        codes::UNDEFINED_NAME,
+                        format!("there is no bond `{}`", bond.name),
+                    )
+                    .with_primary(bond.span, "no bond has this number or name");
+                    if let Some(s) = suggest(&bond.name, self.names.bonds.keys()) {
+                        d = d.with_help(format!("did you mean bond `{s}`?"));
+                    }
+                    self.sink.push(d);
+                    ExprKind::Number(f64::NAN)
+                }
+            }
+            ast::ExprKind::Unary(op, a) => ExprKind::Unary(*op, Box::new(self.resolve(a, context))),
+            ast::ExprKind::Binary(op, a, b) => ExprKind::Binary(
+                *op,
+                Box::new(self.resolve(a, context)),
+                Box::new(self.resolve(b, context)),
+            ),
+            ast::ExprKind::If {
+                cond,
+                then,
+                otherwise,
+            } => ExprKind::If {
+                cond: Box::new(self.resolve(cond, context)),
+                then: Box::new(self.resolve(then, context)),
+                otherwise: Box::new(self.resolve(otherwise, context)),
+            },
+            ast::ExprKind::Call { name, args } => return self.call(name, args, span, context),
+        };
+        Expr { kind, span }
+    }
+
+    fn nan(span: Span) -> Expr {
+        Expr {
+            kind: ExprKind::Number(f64::NAN),
+            span,
+        }
+    }
+
+    fn call(
+        &mut self,
+        name: &ast::Ident,
+        args: &[ast::Expr],
+        span: Span,
+        context: Context,
+    ) -> Expr {
+        if let Some(builtin) = Builtin::from_name(&name.name) {
+            let (lo, hi) = builtin.arity();
+            if args.len() < lo || args.len() > hi {
+                let expected = if lo == hi {
+                    format!("{lo}")
+                } else {
+                    format!("{lo} or {hi}")
+                };
+                self.sink.push(
+                    Diagnostic::error(
+                        codes::ARITY,
+                        format!(
+                            "`{}` takes {} argument{}, but {} {} given",
+                            name.name,
+                            expected,
+                            if hi == 1 { "" } else { "s" },
+                            args.len(),
+                            if args.len() == 1 { "was" } else { "were" }
+                        ),
+                    )
+                    .with_primary(span, format!("expected {expected}")),
+                );
+                return Self::nan(span);
+            }
+            if builtin.is_time_function() && !context.sees_time() {
+                self.invisible(
+                    span,
+                    &format!("{}(..), a function of time", name.name),
+                    context,
+                );
+                return Self::nan(span);
+            }
+            let resolved = args.iter().map(|a| self.resolve(a, context)).collect();
+            return Expr {
+                kind: ExprKind::Call(builtin, resolved),
+                span,
+            };
+        }
+        match self.names.values.get(&name.name).copied() {
+            Some(ValueDef::Function(index)) => {
+                self.used.insert(ValueDef::Function(index));
+                let function = &self.names.functions[index];
+                if self.inlining.contains(&index) {
+                    self.sink.push(
+                        Diagnostic::error(
+                            codes::DEFINITION_CYCLE,
+                            format!("function `{}` calls itself", function.name.name),
+                        )
+                        .with_primary(name.span, "recursive call")
+                        .with_secondary(function.name.span, "function defined here")
+                        .with_note("functions are inlined, so they cannot be recursive"),
+                    );
+                    return Self::nan(span);
+                }
+                if args.len() != function.params.len() {
+                    self.sink.push(
+                        Diagnostic::error(
+                            codes::ARITY,
+                            format!(
+                                "`{}` takes {} argument{}, but {} {} given",
+                                function.name.name,
+                                function.params.len(),
+                                if function.params.len() == 1 { "" } else { "s" },
+                                args.len(),
+                                if args.len() == 1 { "was" } else { "were" }
+                            ),
+                        )
+                        .with_primary(span, format!("expected {}", function.params.len()))
+                        .with_secondary(function.name.span, "function defined here"),
+                    );
+                    return Self::nan(span);
+                }
+                let mut binding = HashMap::new();
+                for (param, arg) in function.params.iter().zip(args) {
+                    binding.insert(param.name.clone(), self.resolve(arg, context));
+                }
+                let body = function.body.clone();
+                self.inlining.push(index);
+                self.bindings.push(binding);
+                // Inside a function body, bare port letters are not the caller's ports.
+                let body_context = match context {
+                    Context::Law(_) => Context::Signal,
+                    other => other,
+                };
+                let mut result = self.resolve(&body, body_context);
+                self.bindings.pop();
+                self.inlining.pop();
+                result.span = span;
+                result
+            }
+            _ => {
+                let mut d = Diagnostic::error(
+                    codes::UNKNOWN_FUNCTION,
+                    format!("there is no function `{}`", name.name),
+                )
+                .with_primary(name.span, "not a built-in or a `fn` of this model");
+                let candidates: Vec<String> = Builtin::ALL
+                    .iter()
+                    .map(|b| b.name().to_string())
+                    .chain(self.names.functions.iter().map(|f| f.name.name.clone()))
+                    .collect();
+                if let Some(s) = suggest(&name.name, candidates.iter()) {
+                    d = d.with_help(format!("did you mean `{s}`?"));
+                }
+                self.sink.push(d);
+                Self::nan(span)
+            }
+        }
+    }
+
+    fn invisible(&mut self, span: Span, what: &str, context: Context) {
+        let help = match context {
+            Context::Constant => "parameters, initial values and settings may use only numbers and parameters",
+            Context::Unmodulated { time: true } => "a value that follows a signal of the graph needs a modulated source: write MSe or MSf",
+            Context::Unmodulated { time: false } => "a modulus that varies needs a modulated element: write MTF or MGY",
+            Context::Signal => "port variables belong to an element's laws; name them with the element: `C14.q`, `Rx.h.e`",
+            Context::Law(_) => "check the name of the port and the variable",
+        };
+        let code = if matches!(context, Context::Unmodulated { .. }) {
+            codes::MODULATED_CONSTANT
+        } else {
+            codes::INVISIBLE_VARIABLE
+        };
+        self.sink.push(
+            Diagnostic::error(code, format!("{} cannot use {}", self.what, what))
+                .with_primary(span, "not visible here")
+                .with_help(help),
+        );
+    }
+
+    fn path(&mut self, path: &ast::Path, context: Context) -> Expr {
+        let span = path.span;
+        let segments = &path.segments;
+        let first = &segments[0];
+        if segments.len() == 1 {
+            for binding in self.bindings.iter().rev() {
+                if let Some(bound) = binding.get(&first.name) {
+                    let mut bound = bound.clone();
+                    bound.span = span;
+                    return bound;
+                }
+            }
+            if !self.bindings.is_empty() {
+                // Inside a function, only arguments, parameters, signals and time are visible.
+            } else if let Context::Law(node) = context {
+                if let Some(var) = PortVariable::from_letter(&first.name) {
+                    return self.own_port_var(node, None, var, span);
+                }
+            }
+            match first.name.as_str() {
+                "t" => {
+                    if context.sees_time() {
+                        return Expr {
+                            kind: ExprKind::Time,
+                            span,
+                        };
+                    }
+                    self.invisible(span, "time `t`", context);
+                    return Self::nan(span);
+                }
+                "pi" => {
+                    return Expr {
+                        kind: ExprKind::Number(std::f64::consts::PI),
+                        span,
+                    }
+                }
+                _ => {}
+            }
+            match self.names.values.get(&first.name).copied() {
+                Some(def @ ValueDef::Param(id)) => {
+                    self.used.insert(def);
+                    self.param_deps.push(id);
+                    return Expr {
+                        kind: ExprKind::Param(id),
+                        span,
+                    };
+                }
+                Some(def @ ValueDef::Signal(id)) => {
+                    self.used.insert(def);
+                    if !context.sees_graph() {
+                        self.invisible(span, &format!("the signal `{}`", first.name), context);
+                        return Self::nan(span);
+                    }
+                    self.signal_deps.push(id);
+                    return Expr {
+                        kind: ExprKind::Signal(id),
+                        span,
+                    };
+                }
+                Some(ValueDef::Function(_)) => {
+                    self.sink.push(
+                        Diagnostic::error(
+                            codes::UNDEFINED_NAME,
+                            format!("`{}` is a function, not a value", first.name),
+                        )
+                        .with_primary(span, "used as a value")
+                        .with_help(format!("call it: `{}(...)`", first.name)),
+                    );
+                    return Self::nan(span);
+                }
+                None => {}
+            }
+            let mut d = Diagnostic::error(
+                codes::UNDEFINED_NAME,
+                format!("cannot find `{}` in this model", first.name),
+            )
+            .with_primary(span, "not defined");
+            if let Some(&node) = self.names.nodes.get(&first.name) {
+                let var = match &self.names.graph[node].kind {
+                    NodeKind::Junction(JunctionKind::Zero) => "e",
+                    NodeKind::Junction(JunctionKind::One) => "f",
+                    NodeKind::Element(_) => "e",
+                };
+                d = d.with_help(format!(
+                    "`{}` is a node; name one of its variables, such as `{}.{}`",
+                    first.name, first.name, var
+                ));
+            } else if let Some(s) = suggest(&first.name, self.names.values.keys()) {
+                d = d.with_help(format!("did you mean `{s}`?"));
+            }
+            self.sink.push(d);
+            return Self::nan(span);
+        }
+        // Dotted: a port of the law's own element, or a node's variable.
+        if let Context::Law(node) = context {
+            if self.bindings.is_empty() && segments.len() == 2 {
+                if let Some(element) = element_of(self.names.graph, node) {
+                    if element.ports.iter().any(|p| p.name == first.name) {
+                        if let Some(var) = PortVariable::from_letter(&segments[1].name) {
+                            return self.own_port_var(node, Some(first), var, span);
+                        }
+                    }
+                }
+            }
+        }
+        let Some(&node) = self.names.nodes.get(&first.name) else {
+            let mut d = Diagnostic::error(
+                codes::UNDEFINED_NAME,
+                format!("there is no junction or element `{}`", first.name),
+            )
+            .with_primary(first.span, "not defined");
+            if let Some(s) = suggest(&first.name, self.names.nodes.keys()) {
+                d = d.with_help(format!("did you mean `{s}`?"));
+            }
+            self.sink.push(d);
+            return Self::nan(span);
+        };
+        if !context.sees_graph() {
+            self.invisible(
+                span,
+                &format!("the graph variable `{}`", path.text()),
+                context,
+            );
+            return Self::nan(span);
+        }
+        self.node_var(node, &segments[1..], span, path)
+    }
+
+    fn node_var(
+        &mut self,
+        node: NodeIndex,
+        rest: &[ast::Ident],
+        span: Span,
+        path: &ast::Path,
+    ) -> Expr {
+        let graph = self.names.graph;
+        let name = &graph[node].name;
+        let bad = |this: &mut Self, help: String| {
+            this.sink.push(
+                Diagnostic::error(
+                    codes::INVISIBLE_VARIABLE,
+                    format!("`{}` is not a variable of `{}`", path.text(), name),
+                )
+                .with_primary(span, "no such variable")
+                .with_help(help),
+            );
+            Self::nan(span)
+        };
+        match &graph[node].kind {
+            NodeKind::Junction(kind) => {
+                let (letter, var) = match kind {
+                    JunctionKind::Zero => ("e", PortVariable::Effort),
+                    JunctionKind::One => ("f", PortVariable::Flow),
+                };
+                if rest.len() == 1 && rest[0].name == letter {
+                    Expr {
+                        kind: ExprKind::JunctionVar { node, var },
+                        span,
+                    }
+                } else {
+                    bad(
+                        self,
+                        format!(
+                            "a {}-junction has one common variable, `{}.{}`; name a single bond's variable as `e[N]` or `f[N]`",
+                            if *kind == JunctionKind::Zero { 0 } else { 1 },
+                            name,
+                            letter
+                        ),
+                    )
+                }
+            }
+            NodeKind::Element(element) => {
+                let (port, var_ident) = if element.ports.len() == 1 && rest.len() == 1 {
+                    (0, &rest[0])
+                } else if rest.len() == 2 {
+                    match element.ports.iter().position(|p| p.name == rest[0].name) {
+                        Some(port) => (port, &rest[1]),
+                        None => {
+                            let ports: Vec<&str> =
+                                element.ports.iter().map(|p| p.name.as_str()).collect();
+                            return bad(
+                                self,
+                                format!("`{}` has the ports {}", name, ports.join(", ")),
+                            );
+                        }
+                    }
+                } else {
+                    let ports: Vec<String> = element
+                        .ports
+                        .iter()
+                        .map(|p| format!("`{}.{}.e`", name, p.name))
+                        .collect();
+                    return bad(
+                        self,
+                        if element.ports.len() == 1 {
+                            format!("write `{name}.e`, `{name}.f`, or the energy variable `{name}.q` (C) / `{name}.p` (I)")
+                        } else {
+                            format!("name a port: {}", ports.join(", "))
+                        },
+                    );
+                };
+                match PortVariable::from_letter(&var_ident.name) {
+                    Some(var) if energy_variable_allowed(element.kind, var) => Expr {
+                        kind: ExprKind::PortVar { node, port, var },
+                        span,
+                    },
+                    _ => bad(
+                        self,
+                        format!(
+                            "the variables of a {} port are {}",
+                            element.kind.keyword(),
+                            allowed_letters(element.kind)
+                        ),
+                    ),
+                }
+            }
+        }
+    }
+
+    fn own_port_var(
+        &mut self,
+        node: NodeIndex,
+        port: Option<&ast::Ident>,
+        var: PortVariable,
+        span: Span,
+    ) -> Expr {
+        let graph = self.names.graph;
+        let Some(element) = element_of(graph, node) else {
+            return Self::nan(span);
+        };
+        let port_index = match port {
+            Some(p) => element.ports.iter().position(|q| q.name == p.name),
+            None if element.ports.len() == 1 => Some(0),
+            None => None,
+        };
+        let Some(port_index) = port_index else {
+            let ports: Vec<String> = element
+                .ports
+                .iter()
+                .map(|p| format!("`{}.{}`", p.name, var.letter()))
+                .collect();
+            self.sink.push(
+                Diagnostic::error(
+                    codes::INVISIBLE_VARIABLE,
+                    format!(
+                        "`{}` is ambiguous on the multiport `{}`",
+                        var.letter(),
+                        graph[node].name
+                    ),
+                )
+                .with_primary(span, "which port?")
+                .with_help(format!("name the port: {}", ports.join(" or "))),
+            );
+            return Self::nan(span);
+        };
+        if !energy_variable_allowed(element.kind, var) {
+            self.sink.push(
+                Diagnostic::error(
+                    codes::INVISIBLE_VARIABLE,
+                    format!(
+                        "a {} has no variable `{}`",
+                        element.kind.keyword(),
+                        var.letter()
+                    ),
+                )
+                .with_primary(span, "not a variable of this element")
+                .with_note(format!(
+                    "the variables of a {} port are {}",
+                    element.kind.keyword(),
+                    allowed_letters(element.kind)
+                )),
+            );
+            return Self::nan(span);
+        }
+        Expr {
+            kind: ExprKind::PortVar {
+                node,
+                port: port_index,
+                var,
+            },
+            span,
+        }
+    }
+}
+
+fn element_of(graph: &DiGraph<Node, super::Bond>, node: NodeIndex) -> Option<&super::Element> {
+    match &graph[node].kind {
+        NodeKind::Element(e) => Some(e),
+        NodeKind::Junction(_) => None,
+    }
+}
+
+/// Whether an element kind has the given port variable: every element has
+/// `e` and `f`; only a C has `q` and only an I has `p`.
+pub(super) fn energy_variable_allowed(kind: ast::ElementKind, var: PortVariable) -> bool {
+    match var {
+        PortVariable::Effort | PortVariable::Flow => true,
+        PortVariable::Displacement => kind == ast::ElementKind::C,
+        PortVariable::Momentum => kind == ast::ElementKind::I,
+    }
+}
+
+fn allowed_letters(kind: ast::ElementKind) -> &'static str {
+    match kind {
+        ast::ElementKind::C => "`e`, `f` and `q`",
+        ast::ElementKind::I => "`e`, `f` and `p`",
+        _ => "`e` and `f`",
+    }
+}
+
+/// The closest name by edit distance, if close enough to be a likely typo.
+pub(super) fn suggest<'n>(
+    name: &str,
+    candidates: impl Iterator<Item = &'n String>,
+) -> Option<String> {
+    let mut best: Option<(usize, &String)> = None;
+    for candidate in candidates {
+        let distance = edit_distance(name, candidate);
+        if distance <= (name.len().max(2) / 3).max(1) && best.is_none_or(|(d, _)| distance < d) {
+            best = Some((distance, candidate));
+        }
+    }
+    best.map(|(_, s)| s.clone())
+}
+
+fn edit_distance(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().collect();
+    let b: Vec<char> = b.chars().collect();
+    let mut previous: Vec<usize> = (0..=b.len()).collect();
+    for i in 1..=a.len() {
+        let mut current = vec![i; b.len() + 1];
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            current[j] = (previous[j] + 1)
+                .min(current[j - 1] + 1)
+                .min(previous[j - 1] + cost);
+        }
+        previous = current;
+    }
+    previous[b.len()]
+}

@@ -1,0 +1,141 @@
+//! CSV output (and a small reader) for simulated trajectories.
+//!
+//! The format is plain: a header `t,<names...>` and one line per sample,
+//! every number printed by [`format_number`] (Rust's `{:.10e}`), which is
+//! also the format generated code emits. This module only formats and parses
+//! text; it must not run models, pick file names or open files itself.
+
+use std::io::{self, Write};
+
+use super::trajectory::Trajectory;
+
+/// Formats one value the way every CSV writer of bgc does: `{:.10e}`
+/// (e.g. `3.3333333333e-4`, `1.0000000000e0`, `-2.5000000000e7`; `NaN`,
+/// `inf` and `-inf` for non-finite values).
+pub fn format_number(v: f64) -> String {
+    format!("{:.10e}", v)
+}
+
+/// A streaming CSV writer: writes the header on creation, then one row per
+/// [`CsvWriter::write_row`] call, so a run that fails half-way keeps the rows
+/// it produced.
+///
+/// It does not buffer: wrap a file in [`std::io::BufWriter`] for speed (its
+/// drop flushes whatever was written, also on an early error return).
+pub struct CsvWriter<W: Write> {
+    out: W,
+    columns: usize,
+    line: String,
+}
+
+impl<W: Write> CsvWriter<W> {
+    /// Writes the header `t,<names...>` to `out` and returns a writer for
+    /// rows of `names.len()` values. A name containing a comma, a quote or a
+    /// line break is refused (`InvalidInput`), since it would break the
+    /// unquoted header.
+    pub fn new(mut out: W, names: &[String]) -> io::Result<Self> {
+        let mut line = String::from("t");
+        for name in names {
+            if name.contains([',', '"', '\n', '\r']) {
+                return Err(io::Error::new(
+                    io::ErrorKind::InvalidInput,
+                    format!("output name {name:?} cannot be written as a CSV header field"),
+                ));
+            }
+            line.push(',');
+            line.push_str(name);
+        }
+        line.push('\n');
+        out.write_all(line.as_bytes())?;
+        Ok(CsvWriter {
+            out,
+            columns: names.len(),
+            line,
+        })
+    }
+
+    /// Writes one sample: time `t` then `values` (one per header name; a
+    /// different count is refused with `InvalidInput`).
+    pub fn write_row(&mut self, t: f64, values: &[f64]) -> io::Result<()> {
+        if values.len() != self.columns {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!(
+                    "row at t = {} has {} values, the header has {}",
+                    format_number(t),
+                    values.len(),
+                    self.columns
+                ),
+            ));
+        }
+        self.line.clear();
+        self.line.push_str(&format_number(t));
+        for &v in values {
+            self.line.push(',');
+            self.line.push_str(&format_number(v));
+        }
+        self.line.push('\n');
+        self.out.write_all(self.line.as_bytes())
+    }
+
+    /// Flushes the underlying writer.
+    pub fn flush(&mut self) -> io::Result<()> {
+        self.out.flush()
+    }
+
+    /// Flushes and gives back the underlying writer.
+    pub fn into_inner(mut self) -> io::Result<W> {
+        self.out.flush()?;
+        Ok(self.out)
+    }
+}
+
+/// Writes a whole trajectory as CSV: header `t,<names...>`, then one line per
+/// sample.
+pub fn write_csv(w: &mut dyn Write, traj: &Trajectory) -> io::Result<()> {
+    let mut csv = CsvWriter::new(w, &traj.names)?;
+    for (t, row) in traj.times.iter().zip(&traj.rows) {
+        csv.write_row(*t, row)?;
+    }
+    csv.flush()
+}
+
+/// Reads CSV text as written by [`write_csv`]: returns the header fields
+/// (including the leading `t`) and the rows (each including its time as the
+/// first value). Blank lines are skipped; `\r\n` line ends and spaces around
+/// fields are accepted. Errors name the line (1-based) and what is wrong.
+pub fn read_csv(text: &str) -> Result<(Vec<String>, Vec<Vec<f64>>), String> {
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty());
+    let (_, header) = lines.next().ok_or("CSV text has no header line")?;
+    let header: Vec<String> = header.split(',').map(|f| f.trim().to_string()).collect();
+    let mut rows = Vec::new();
+    for (i, line) in lines {
+        let row = line
+            .split(',')
+            .enumerate()
+            .map(|(c, f)| {
+                f.trim().parse::<f64>().map_err(|_| {
+                    format!(
+                        "line {}: field {} ({:?}) is not a number",
+                        i + 1,
+                        c + 1,
+                        f.trim()
+                    )
+                })
+            })
+            .collect::<Result<Vec<f64>, String>>()?;
+        if row.len() != header.len() {
+            return Err(format!(
+                "line {}: {} fields, the header has {}",
+                i + 1,
+                row.len(),
+                header.len()
+            ));
+        }
+        rows.push(row);
+    }
+    Ok((header, rows))
+}

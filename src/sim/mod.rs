@@ -1,0 +1,5 @@
+//! Simulation: solvers, trajectories and their writers.
+
+pub mod csv;
+pub mod plot;
+pub mod trajectory;

@@ -1,0 +1,12 @@
+//! Syntax: `.bg` text to [`ast::Model`].
+//!
+//! The parser (pest, `grammar/bg.pest`) is the only code that sees pest
+//! pairs. It recovers at statement boundaries so that one run reports every
+//! syntax error, not only the first.
+
+pub mod ast;
+mod parser;
+pub mod span;
+
+pub use parser::parse;
+pub use span::Span;

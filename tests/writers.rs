@@ -1,0 +1,322 @@
+//! Tests of the output writers: CSV writing and reading, SVG and PNG plots.
+//!
+//! These tests only exercise `bgc::sim::{csv, plot}` on hand-made
+//! trajectories; they must not run models. Files go to a fresh directory
+//! under the system temp dir, removed at the end of each test.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use bgc::sim::csv::{format_number, read_csv, write_csv, CsvWriter};
+use bgc::sim::plot::{plot_size, write_plot, write_sweep_plot, PlotError};
+use bgc::sim::trajectory::Trajectory;
+
+/// A directory of its own for one test, removed on drop.
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(tag: &str) -> Self {
+        static COUNT: AtomicUsize = AtomicUsize::new(0);
+        let n = COUNT.fetch_add(1, Ordering::SeqCst);
+        let dir =
+            std::env::temp_dir().join(format!("bgc-writers-{}-{}-{}", std::process::id(), tag, n));
+        std::fs::create_dir_all(&dir).unwrap();
+        TempDir(dir)
+    }
+
+    fn path(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        if std::env::var_os("BGC_KEEP_PLOTS").is_none() {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
+/// Pressures around 1e7 Pa and displacements around 1e-3 m, plus a
+/// unitless column.
+fn two_unit_trajectory() -> Trajectory {
+    let mut traj = Trajectory::new(
+        vec!["p_C1".into(), "x_M".into(), "p_C2".into(), "ratio".into()],
+        vec![Some("Pa".into()), Some("m".into()), Some("Pa".into()), None],
+    );
+    for i in 0..=200 {
+        let t = i as f64 * 0.005;
+        let w = 2.0 * std::f64::consts::PI * 3.0 * t;
+        traj.push(
+            t,
+            &[
+                1e7 * (1.0 + 0.5 * w.sin() * (-t).exp()),
+                2.5e-3 * (1.0 - (-4.0 * t).exp()),
+                8e6 * (1.0 - 0.3 * w.cos()),
+                t / (1.0 + t),
+            ],
+        );
+    }
+    traj
+}
+
+fn png_size(bytes: &[u8]) -> (u32, u32) {
+    assert!(bytes.len() > 24, "PNG too short");
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "PNG signature");
+    assert_eq!(&bytes[12..16], b"IHDR", "first chunk is IHDR");
+    let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+    let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+    (w, h)
+}
+
+fn close(a: f64, b: f64) -> bool {
+    if a.is_nan() || b.is_nan() {
+        return a.is_nan() && b.is_nan();
+    }
+    a == b || (a - b).abs() <= 1e-10 * a.abs().max(b.abs())
+}
+
+#[test]
+fn format_number_examples() {
+    assert_eq!(format_number(3.3333333333e-4), "3.3333333333e-4");
+    assert_eq!(format_number(1.0 / 3.0 / 1000.0), "3.3333333333e-4");
+    assert_eq!(format_number(1.0), "1.0000000000e0");
+    assert_eq!(format_number(0.0), "0.0000000000e0");
+    assert_eq!(format_number(-2.5e7), "-2.5000000000e7");
+    assert_eq!(format_number(1e-300), "1.0000000000e-300");
+    assert_eq!(format_number(f64::NAN), "NaN");
+    assert_eq!(format_number(f64::INFINITY), "inf");
+    assert_eq!(format_number(f64::NEG_INFINITY), "-inf");
+}
+
+#[test]
+fn csv_header_is_exact() {
+    let traj = Trajectory::new(vec!["p_C1".into(), "x_M".into()], vec![None, None]);
+    let mut out = Vec::new();
+    write_csv(&mut out, &traj).unwrap();
+    assert_eq!(String::from_utf8(out).unwrap(), "t,p_C1,x_M\n");
+
+    let mut traj = Trajectory::new(vec!["a".into()], vec![None]);
+    traj.push(0.5, &[-1e-3]);
+    let mut out = Vec::new();
+    write_csv(&mut out, &traj).unwrap();
+    assert_eq!(
+        String::from_utf8(out).unwrap(),
+        "t,a\n5.0000000000e-1,-1.0000000000e-3\n"
+    );
+}
+
+#[test]
+fn csv_round_trip() {
+    let mut traj = two_unit_trajectory();
+    traj.push(2.0, &[f64::NAN, f64::INFINITY, -1e-300, 1.0 / 7.0]);
+    let mut out = Vec::new();
+    write_csv(&mut out, &traj).unwrap();
+    let text = String::from_utf8(out).unwrap();
+    let (header, rows) = read_csv(&text).unwrap();
+    assert_eq!(header, ["t", "p_C1", "x_M", "p_C2", "ratio"]);
+    assert_eq!(rows.len(), traj.times.len());
+    for ((row, t), values) in rows.iter().zip(&traj.times).zip(&traj.rows) {
+        assert!(close(row[0], *t), "time {} vs {}", row[0], t);
+        assert_eq!(row.len(), values.len() + 1);
+        for (a, b) in row[1..].iter().zip(values) {
+            assert!(close(*a, *b), "{a} vs {b}");
+        }
+    }
+}
+
+#[test]
+fn csv_streaming_writer() {
+    let names = vec!["q".to_string(), "p".to_string()];
+    let mut csv = CsvWriter::new(Vec::new(), &names).unwrap();
+    csv.write_row(0.0, &[1.0, 2.0]).unwrap();
+    csv.write_row(0.1, &[3.0, 4.0]).unwrap();
+    // A wrong row length is refused without writing anything.
+    let err = csv.write_row(0.2, &[5.0]).unwrap_err();
+    assert_eq!(err.kind(), std::io::ErrorKind::InvalidInput);
+    let text = String::from_utf8(csv.into_inner().unwrap()).unwrap();
+    assert_eq!(
+        text,
+        "t,q,p\n\
+         0.0000000000e0,1.0000000000e0,2.0000000000e0\n\
+         1.0000000000e-1,3.0000000000e0,4.0000000000e0\n"
+    );
+
+    // Rows written before a failure are on disk.
+    let dir = TempDir::new("stream");
+    let path = dir.path("partial.csv");
+    {
+        let file = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
+        let mut csv = CsvWriter::new(file, &names).unwrap();
+        csv.write_row(0.0, &[1.0, 2.0]).unwrap();
+        csv.write_row(0.1, &[3.0, 4.0]).unwrap();
+        // The "simulation" fails here; the writer is dropped unfinished.
+    }
+    let (header, rows) = read_csv(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert_eq!(header, ["t", "q", "p"]);
+    assert_eq!(rows, vec![vec![0.0, 1.0, 2.0], vec![0.1, 3.0, 4.0]]);
+
+    let bad = CsvWriter::new(Vec::new(), &["a,b".to_string()]);
+    assert!(bad.is_err());
+}
+
+#[test]
+fn csv_reader_errors() {
+    assert!(read_csv("").is_err());
+    assert_eq!(
+        read_csv("t,a\n").unwrap(),
+        (vec!["t".into(), "a".into()], vec![])
+    );
+    assert_eq!(
+        read_csv("t, a\r\n1, 2\r\n\r\n").unwrap().1,
+        vec![vec![1.0, 2.0]]
+    );
+    let e = read_csv("t,a\n1,2\n3\n").unwrap_err();
+    assert!(e.contains("line 3"), "{e}");
+    let e = read_csv("t,a\n1,x\n").unwrap_err();
+    assert!(e.contains("line 2") && e.contains("\"x\""), "{e}");
+}
+
+#[test]
+fn svg_and_png_of_two_units() {
+    let dir = TempDir::new("plots");
+    let traj = two_unit_trajectory();
+
+    let svg = dir.path("two_units.svg");
+    write_plot(&svg, &traj, "Two units").unwrap();
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.starts_with("<svg"), "{}", &text[..40.min(text.len())]);
+    for needle in [
+        "p_C1",
+        "x_M",
+        "p_C2",
+        "ratio",
+        "t [s]",
+        "[×1e7 Pa]",
+        "[×1e-3 m]",
+        "value",
+        "Two units",
+    ] {
+        assert!(text.contains(needle), "SVG lacks {needle:?}");
+    }
+
+    let png = dir.path("two_units.png");
+    write_plot(&png, &traj, "Two units").unwrap();
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(plot_size(3), (1000, 950));
+    assert_eq!(png_size(&bytes), plot_size(3));
+}
+
+#[test]
+fn sweep_plot() {
+    let dir = TempDir::new("sweep");
+    let runs: Vec<(String, Trajectory)> = [1.0e-3, 2.5e-3, 4.0e-3]
+        .iter()
+        .map(|&yo| {
+            let mut traj = Trajectory::new(
+                vec!["x_M".into(), "p_C1".into()],
+                vec![Some("m".into()), Some("Pa".into())],
+            );
+            for i in 0..50 {
+                let t = i as f64 * 0.02;
+                traj.push(t, &[yo * (1.0 - (-5.0 * t).exp()), 1e7 * yo * t]);
+            }
+            (format!("yo = {yo:e}"), traj)
+        })
+        .collect();
+    let svg = dir.path("sweep.svg");
+    write_sweep_plot(&svg, &runs, "Sweep of yo").unwrap();
+    let text = std::fs::read_to_string(&svg).unwrap();
+    for needle in [
+        "yo = 1e-3",
+        "yo = 2.5e-3",
+        "yo = 4e-3",
+        "x_M [×1e-3 m]",
+        "p_C1",
+        "t [s]",
+    ] {
+        assert!(text.contains(needle), "SVG lacks {needle:?}");
+    }
+    let png = dir.path("sweep.png");
+    write_sweep_plot(&png, &runs, "Sweep of yo").unwrap();
+    assert_eq!(png_size(&std::fs::read(&png).unwrap()), plot_size(2));
+}
+
+#[test]
+fn unsupported_extension_is_an_error() {
+    let dir = TempDir::new("ext");
+    let traj = two_unit_trajectory();
+    let err = write_plot(&dir.path("plot.pdf"), &traj, "x").unwrap_err();
+    assert_eq!(err, PlotError::UnsupportedExtension("pdf".into()));
+    let msg = err.to_string();
+    assert!(msg.contains(".svg") && msg.contains(".png"), "{msg}");
+    assert!(write_plot(&dir.path("plot"), &traj, "x").is_err());
+    // A directory that does not exist gives an error, not a panic.
+    let missing = dir.path("no/such/dir/plot.png");
+    assert!(matches!(
+        write_plot(&missing, &traj, "x"),
+        Err(PlotError::Backend(_))
+    ));
+}
+
+fn degenerate_trajectories() -> Vec<(&'static str, Trajectory)> {
+    let one = |unit: Option<&str>| {
+        Trajectory::new(
+            vec!["y".into(), "z".into()],
+            vec![unit.map(Into::into), None],
+        )
+    };
+    let mut cases = vec![
+        ("no_columns", Trajectory::default()),
+        ("no_rows", one(Some("Pa"))),
+    ];
+    let mut t = one(Some("Pa"));
+    t.push(0.0, &[1.0, 2.0]);
+    cases.push(("one_row", t));
+    let mut t = one(None);
+    let mut nan = one(Some("m"));
+    let mut tiny = one(None);
+    let mut huge = one(None);
+    let mut all_nan = one(None);
+    for i in 0..100 {
+        let s = i as f64 * 0.01;
+        t.push(s, &[3.0, 0.0]);
+        let v = if i % 10 == 3 { f64::NAN } else { s };
+        let w = if i == 50 { f64::INFINITY } else { -s };
+        nan.push(s, &[v, w]);
+        tiny.push(s * 1e-12, &[1e-300 * s, 5e-324]);
+        huge.push(s * 1e12, &[f64::MAX * (s - 0.5), -f64::MAX]);
+        all_nan.push(s, &[f64::NAN, f64::NEG_INFINITY]);
+    }
+    cases.push(("constant", t));
+    cases.push(("nan_inf", nan));
+    cases.push(("tiny", tiny));
+    cases.push(("huge", huge));
+    cases.push(("all_nan", all_nan));
+    let mut ragged = one(None);
+    ragged.push(0.0, &[1.0]);
+    ragged.push(f64::NAN, &[]);
+    ragged.push(1.0, &[1.0, 2.0, 3.0]);
+    cases.push(("ragged", ragged));
+    cases
+}
+
+#[test]
+fn degenerate_plots_do_not_panic() {
+    let dir = TempDir::new("degenerate");
+    for (name, traj) in degenerate_trajectories() {
+        for ext in ["svg", "png"] {
+            let path = dir.path(&format!("{name}.{ext}"));
+            let result = write_plot(&path, &traj, name);
+            assert!(result.is_ok(), "{name}.{ext}: {result:?}");
+            assert!(Path::new(&path).exists(), "{name}.{ext}");
+        }
+        let runs = vec![
+            ("a = 1".to_string(), traj.clone()),
+            ("a = 2".to_string(), traj),
+        ];
+        let result = write_sweep_plot(&dir.path(&format!("{name}_sweep.svg")), &runs, "");
+        assert!(result.is_ok(), "{name} sweep: {result:?}");
+    }
+    assert!(write_sweep_plot(&dir.path("empty_sweep.png"), &[], "empty").is_ok());
+}
