@@ -1,0 +1,181 @@
+//! Switching-function events: the sign convention, root location of a
+//! crossing on the dense output (Illinois), and the Zeno (chattering) guard.
+//!
+//! Nothing here integrates or allocates after construction. This file must
+//! not use any external crate, `crate::` path or `unsafe`: it is pasted
+//! verbatim into generated code.
+
+/// More mode changes than this of one switching function inside one Zeno
+/// window put that function on hold (see [`Zeno`]).
+pub const ZENO_EVENTS: u32 = 20;
+
+/// The mode of a switching function value: `-1`, `0` or `+1` (NaN gives 0).
+pub fn sign(g: f64) -> i8 {
+    if g > 0.0 {
+        1
+    } else if g < 0.0 {
+        -1
+    } else {
+        0
+    }
+}
+
+/// The time tolerance for locating a crossing inside `[t_a, t_b]`:
+/// `1e-12 * max(|t_a|, |t_b|)` plus `1e-14` of the bracket (so that a bracket
+/// at `t = 0` still terminates quickly).
+pub fn root_tolerance(t_a: f64, t_b: f64) -> f64 {
+    1e-12 * t_a.abs().max(t_b.abs()) + 1e-14 * (t_b - t_a).abs()
+}
+
+/// Locates the first `t` in `(lo, hi]` where `phi` stops being positive, by the
+/// Illinois variant of regula falsi with a bisection safeguard.
+///
+/// Requires `phi_lo > 0 >= phi_hi` (a NaN value of `phi` counts as `<= 0`).
+/// Returns the right end of the final bracket: a time where `phi <= 0`, at
+/// most `tol` after the last time found where `phi > 0`. Never more than 200
+/// evaluations of `phi`.
+pub fn locate<F: FnMut(f64) -> f64>(
+    mut phi: F,
+    mut lo: f64,
+    mut phi_lo: f64,
+    mut hi: f64,
+    mut phi_hi: f64,
+    tol: f64,
+) -> f64 {
+    // -1: the last iterate replaced `hi`; +1: it replaced `lo`.
+    let mut side = 0i8;
+    for _ in 0..200 {
+        if hi - lo <= tol {
+            break;
+        }
+        let mut tm = hi - phi_hi * (hi - lo) / (phi_hi - phi_lo);
+        let margin = 0.25 * tol;
+        if !(tm > lo + margin && tm < hi - margin) {
+            tm = 0.5 * (lo + hi);
+        }
+        if tm <= lo || tm >= hi {
+            break; // the bracket is down to adjacent floating-point numbers
+        }
+        let pm = phi(tm);
+        if pm > 0.0 {
+            lo = tm;
+            phi_lo = pm;
+            if side == 1 {
+                phi_hi *= 0.5;
+            }
+            side = 1;
+        } else {
+            hi = tm;
+            phi_hi = if pm.is_nan() { -phi_lo } else { pm };
+            if side == -1 {
+                phi_lo *= 0.5;
+            }
+            side = -1;
+        }
+    }
+    hi
+}
+
+/// Per-switching-function bookkeeping of the Zeno guard.
+///
+/// Every mode change of function `k` at time `t` is recorded. When more than
+/// [`ZENO_EVENTS`] changes fall within `window` of the first of them, `k` is
+/// put *on hold*: its mode is frozen at 0 (the `sign(0) = 0` middle value,
+/// which is the Filippov average of a symmetric relay and is exact for the
+/// continuous choices abs/min/max at `g = 0`) and its crossings are not
+/// checked until `hold_until[k]`. Then it is released (its mode set to the
+/// sign of `g` again). Each new hold of the same function lasts twice the
+/// previous one, from `hold_min` up to `hold_max`, so a persistent sliding
+/// mode costs a bounded number of events over the whole run.
+#[derive(Debug, Clone)]
+pub struct Zeno {
+    start: Vec<f64>,
+    count: Vec<u32>,
+    held: Vec<bool>,
+    hold_len: Vec<f64>,
+    hold_until: Vec<f64>,
+    /// The time window of [`ZENO_EVENTS`] changes that signals chattering.
+    pub window: f64,
+    /// The first hold of a function lasts this long.
+    pub hold_min: f64,
+    /// No hold lasts longer.
+    pub hold_max: f64,
+}
+
+impl Zeno {
+    /// Bookkeeping for `ns` switching functions, scaled to an integration
+    /// span `span`: window `1e-9 * span`, holds from `1e-6 * span` to `1e-3 * span`.
+    pub fn new(ns: usize, span: f64) -> Self {
+        Zeno {
+            start: vec![f64::NEG_INFINITY; ns],
+            count: vec![0; ns],
+            held: vec![false; ns],
+            hold_len: vec![0.0; ns],
+            hold_until: vec![0.0; ns],
+            window: 1e-9 * span,
+            hold_min: 1e-6 * span,
+            hold_max: 1e-3 * span,
+        }
+    }
+
+    /// Rescales window and holds to a new span (keeps the history).
+    pub fn set_span(&mut self, span: f64) {
+        self.window = 1e-9 * span;
+        self.hold_min = 1e-6 * span;
+        self.hold_max = 1e-3 * span;
+    }
+
+    /// Whether function `k` is on hold (mode frozen at 0, crossings unchecked).
+    pub fn is_held(&self, k: usize) -> bool {
+        self.held[k]
+    }
+
+    /// Whether function `k` is on hold and its hold ends at or before `t`.
+    pub fn expired(&self, k: usize, t: f64) -> bool {
+        self.held[k] && t >= self.hold_until[k]
+    }
+
+    /// The earliest end of a hold (infinite if none): the driver does not step
+    /// past it, so that a hold lasts its length and no more.
+    pub fn next_release(&self) -> f64 {
+        let mut t = f64::INFINITY;
+        for k in 0..self.held.len() {
+            if self.held[k] {
+                t = t.min(self.hold_until[k]);
+            }
+        }
+        t
+    }
+
+    /// Takes `k` off hold (the caller sets its mode from its sign).
+    pub fn release(&mut self, k: usize) {
+        self.held[k] = false;
+        self.count[k] = 0;
+        self.start[k] = f64::NEG_INFINITY;
+    }
+
+    /// Records a mode change of function `k` at time `t`. Returns `true` if
+    /// `k` is now put on hold (the caller must then set its mode to 0).
+    pub fn record(&mut self, k: usize, t: f64) -> bool {
+        if t - self.start[k] <= self.window {
+            self.count[k] += 1;
+        } else {
+            self.start[k] = t;
+            self.count[k] = 1;
+        }
+        if self.count[k] > ZENO_EVENTS {
+            let len = if self.hold_len[k] == 0.0 {
+                self.hold_min
+            } else {
+                (2.0 * self.hold_len[k]).min(self.hold_max)
+            };
+            self.hold_len[k] = len;
+            self.hold_until[k] = t + len;
+            self.held[k] = true;
+            self.count[k] = 0;
+            true
+        } else {
+            false
+        }
+    }
+}

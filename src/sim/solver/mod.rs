@@ -1,0 +1,442 @@
+//! The numerical ODE solver core of bgc: the [`OdeSystem`] interface, options,
+//! statistics and errors, and the driver ([`Integrator`], [`integrate`]) that
+//! runs one of the one-step methods (DOPRI5, Radau5, Rodas4) with time events,
+//! switching-function events and the Zeno guard.
+//!
+//! These files use std only: no external crate, no `crate::` path, no
+//! `unsafe`, no test modules; siblings are reached through `super::`. The code
+//! generator pastes them verbatim into generated Rust as nested inline
+//! modules, so they must compile with plain `rustc --edition 2021 -D warnings`.
+//! Nothing in the step loop allocates, hashes or looks up names: all
+//! workspaces are allocated when the [`Integrator`] is created.
+
+pub mod dopri5;
+pub mod driver;
+pub mod events;
+pub mod lu;
+pub mod radau5;
+pub mod rodas4;
+
+pub use dopri5::Dopri5;
+pub use driver::{integrate, Integrator};
+pub use radau5::Radau5;
+pub use rodas4::Rodas4;
+
+use std::fmt;
+
+/// What the solvers need from a model. Implemented by bgc's interpreter (a
+/// compiled tape) and by emitted code.
+///
+/// Modes: `modes[k]` is `-1`, `0` or `+1`, the sign of switching function `k`
+/// in the current mode. The solver sets it to the sign of `g_k` at the start
+/// and after each event, and keeps it frozen in between, so that `rhs` and
+/// `jacobian` are smooth in `x` between events.
+pub trait OdeSystem {
+    /// Number of states `n`.
+    fn n_states(&self) -> usize;
+    /// Number of switching functions: the conditions of if/else, comparisons,
+    /// sign, abs, min, max in the model's laws.
+    fn n_switches(&self) -> usize;
+    /// `dx = f(t, x)` with every discontinuous choice frozen at `modes`.
+    fn rhs(&mut self, t: f64, x: &[f64], modes: &[i8], dx: &mut [f64]);
+    /// The exact Jacobian `df/dx` in the same frozen modes, **row-major**:
+    /// `jac[i * n + j] = d f_i / d x_j`. Non-finite entries are replaced by 0
+    /// by the solver (an infinite slope such as `d sqrt|P| / dP` at `P = 0` is
+    /// a singular point whose secant slope over any step is finite).
+    fn jacobian(&mut self, t: f64, x: &[f64], modes: &[i8], jac: &mut [f64]);
+    /// The current (true, not frozen) values of all switching functions.
+    fn switches(&mut self, t: f64, x: &[f64], g: &mut [f64]);
+    /// Times where the right-hand side has a kink or jump in `t` alone (ramp
+    /// corners, steps), sorted increasing; the solver stops exactly at each
+    /// and restarts there.
+    fn time_events(&self) -> &[f64];
+    /// Optional band structure `(lower, upper)` of the Jacobian; `None` = dense.
+    fn bandwidth(&self) -> Option<(usize, usize)> {
+        None
+    }
+    /// The banded Jacobian for `bandwidth() == Some((ml, mu))`: entry `(i, j)`
+    /// (with `i - ml <= j <= i + mu`) at `band[i * (ml + mu + 1) + (j + ml - i)]`.
+    /// Return `false` (the default) to let the solver approximate it by
+    /// grouped finite differences (`ml + mu + 1` evaluations of `rhs`).
+    fn jacobian_band(&mut self, _t: f64, _x: &[f64], _modes: &[i8], _band: &mut [f64]) -> bool {
+        false
+    }
+}
+
+/// The integration method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Dormand-Prince 5(4), explicit, for non-stiff systems.
+    Dopri5,
+    /// Radau IIA order 5, implicit, dense linear algebra.
+    Radau5,
+    /// Rodas4, Rosenbrock 4(3), dense or banded linear algebra.
+    Rodas4,
+    /// Chosen at creation by [`choose_method`].
+    Auto,
+}
+
+/// Solver options. Invariants checked at creation: `rtol > 0`, `atol.len() ==
+/// n` with every entry finite and `>= 0`, `h_max > 0`, `max_steps > 0`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolverOptions {
+    /// The method.
+    pub method: Method,
+    /// Relative tolerance (scalar).
+    pub rtol: f64,
+    /// Absolute tolerance, one per state.
+    pub atol: Vec<f64>,
+    /// First step; `None` = Hairer's starting-step heuristic.
+    pub h0: Option<f64>,
+    /// Largest step.
+    pub h_max: f64,
+    /// Most step attempts (accepted + rejected) in one run before `TooManySteps`.
+    pub max_steps: usize,
+}
+
+impl SolverOptions {
+    /// Defaults for `n` states: Auto, `rtol = 1e-6`, `atol = 1e-8`, no step
+    /// limit, 500 000 step attempts.
+    pub fn new(n: usize) -> Self {
+        SolverOptions {
+            method: Method::Auto,
+            rtol: 1e-6,
+            atol: vec![1e-8; n],
+            h0: None,
+            h_max: f64::INFINITY,
+            max_steps: 500_000,
+        }
+    }
+}
+
+/// Work counters, cumulative over the life of an [`Integrator`].
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Stats {
+    /// Accepted steps (including steps cut short at an event).
+    pub steps: usize,
+    /// Rejected step attempts (error test, Newton failure, singular matrix, non-finite values).
+    pub rejected: usize,
+    /// Evaluations of `rhs`.
+    pub rhs_evals: usize,
+    /// Evaluations of the Jacobian.
+    pub jac_evals: usize,
+    /// LU factorisations (Radau5 counts its real and complex ones separately).
+    pub lu_decomps: usize,
+    /// Located switching events (one per event time, however many modes flip).
+    pub events: usize,
+    /// Times a chattering switching function was put on hold by the Zeno guard.
+    pub zeno_holds: usize,
+}
+
+/// Why an integration failed.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum SolverErrorKind {
+    /// Inconsistent arguments (sizes, tolerances, unsorted or non-finite times).
+    InvalidInput(&'static str),
+    /// The step size fell below `1e-14 * max(|t|, span)` after repeated error-test failures.
+    StepSizeTooSmall,
+    /// The derivative (or an interpolated state) of `state` stayed non-finite
+    /// down to the smallest step.
+    NonFinite {
+        /// Index of the first non-finite component.
+        state: usize,
+    },
+    /// Radau5's Newton iteration kept failing down to the smallest step.
+    NewtonFailed,
+    /// The iteration matrix stayed singular down to the smallest step.
+    SingularMatrix,
+    /// More than `max_steps` step attempts.
+    TooManySteps,
+}
+
+/// A failed integration: where it stopped, with the last accepted state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolverError {
+    /// The reason.
+    pub kind: SolverErrorKind,
+    /// The time of the last accepted state.
+    pub t: f64,
+    /// The last accepted state.
+    pub x: Vec<f64>,
+    /// Work done until then.
+    pub stats: Stats,
+}
+
+impl fmt::Display for SolverError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match &self.kind {
+            SolverErrorKind::InvalidInput(what) => write!(f, "invalid solver input: {what}"),
+            SolverErrorKind::StepSizeTooSmall => write!(f, "step size too small at t = {}", self.t),
+            SolverErrorKind::NonFinite { state } => {
+                write!(
+                    f,
+                    "non-finite derivative of state {state} at t = {}",
+                    self.t
+                )
+            }
+            SolverErrorKind::NewtonFailed => {
+                write!(f, "Newton iteration failed at t = {}", self.t)
+            }
+            SolverErrorKind::SingularMatrix => {
+                write!(f, "singular iteration matrix at t = {}", self.t)
+            }
+            SolverErrorKind::TooManySteps => write!(f, "too many steps, stopped at t = {}", self.t),
+        }
+    }
+}
+
+impl std::error::Error for SolverError {}
+
+/// The outcome of one step attempt of a method.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepOutcome {
+    /// The step is accepted; the method holds the new state and dense output.
+    Accepted {
+        /// Proposed next step.
+        h_next: f64,
+    },
+    /// The error test failed.
+    Rejected {
+        /// Proposed retry step.
+        h_next: f64,
+    },
+    /// A stage derivative (or the new state) of `state` was NaN or infinite.
+    NonFinite {
+        /// First non-finite component.
+        state: usize,
+    },
+    /// Newton did not converge even with a fresh Jacobian.
+    NewtonFailed {
+        /// Proposed retry step.
+        h_next: f64,
+    },
+    /// The iteration matrix was singular.
+    Singular {
+        /// Proposed retry step.
+        h_next: f64,
+    },
+}
+
+/// The frozen modes plus the work counters: every evaluation of the model by
+/// a method goes through here.
+#[derive(Debug, Clone)]
+pub struct Eval {
+    /// The frozen mode of each switching function.
+    pub modes: Vec<i8>,
+    /// Work counters.
+    pub stats: Stats,
+}
+
+impl Eval {
+    /// `dx = f(t, x)` in the frozen modes; `Err(i)`: `dx[i]` is the first
+    /// non-finite component.
+    pub fn rhs<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        dx: &mut [f64],
+    ) -> Result<(), usize> {
+        sys.rhs(t, x, &self.modes, dx);
+        self.stats.rhs_evals += 1;
+        match dx.iter().position(|v| !v.is_finite()) {
+            Some(i) => Err(i),
+            None => Ok(()),
+        }
+    }
+
+    /// The dense row-major Jacobian, non-finite entries replaced by 0.
+    pub fn jacobian<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        jac: &mut [f64],
+    ) {
+        sys.jacobian(t, x, &self.modes, jac);
+        self.stats.jac_evals += 1;
+        sanitize(jac);
+    }
+
+    /// The banded Jacobian (layout of [`OdeSystem::jacobian_band`]) from the
+    /// system or, if it has none, by grouped forward differences around
+    /// `f0 = f(t, x)` using the scratch vectors `y` and `fy`. Non-finite
+    /// entries are replaced by 0.
+    pub fn jacobian_band<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        ml: usize,
+        mu: usize,
+        f0: &[f64],
+        band: &mut [f64],
+        y: &mut [f64],
+        fy: &mut [f64],
+    ) {
+        self.stats.jac_evals += 1;
+        if !sys.jacobian_band(t, x, &self.modes, band) {
+            let n = x.len();
+            let w = ml + mu + 1;
+            band.iter_mut().for_each(|v| *v = 0.0);
+            for group in 0..w.min(n) {
+                y.copy_from_slice(x);
+                let mut j = group;
+                while j < n {
+                    y[j] += (f64::EPSILON * x[j].abs().max(1e-5)).sqrt();
+                    j += w;
+                }
+                sys.rhs(t, y, &self.modes, fy);
+                self.stats.rhs_evals += 1;
+                let mut j = group;
+                while j < n {
+                    let d = y[j] - x[j];
+                    for i in j.saturating_sub(mu)..=(j + ml).min(n - 1) {
+                        band[i * w + (j + ml - i)] = (fy[i] - f0[i]) / d;
+                    }
+                    j += w;
+                }
+            }
+        }
+        sanitize(band);
+    }
+}
+
+/// Replaces every non-finite entry by 0; returns how many there were.
+pub fn sanitize(v: &mut [f64]) -> usize {
+    let mut count = 0;
+    for e in v.iter_mut() {
+        if !e.is_finite() {
+            *e = 0.0;
+            count += 1;
+        }
+    }
+    count
+}
+
+/// Hairer's error norm: the RMS over `i` of
+/// `err_i / (atol_i + rtol * max(|x0_i|, |x1_i|))`.
+pub fn err_norm(err: &[f64], x0: &[f64], x1: &[f64], atol: &[f64], rtol: f64) -> f64 {
+    let mut sum = 0.0;
+    for i in 0..err.len() {
+        let sk = atol[i] + rtol * x0[i].abs().max(x1[i].abs());
+        let r = err[i] / sk;
+        sum += r * r;
+    }
+    (sum / err.len().max(1) as f64).sqrt()
+}
+
+/// Chooses the method for [`Method::Auto`]: the Gershgorin bound `rho` of the
+/// Jacobian at `(t0, x0)` (the largest absolute row sum; banded systems use
+/// their band) times `span = t_end - t0` measures stiffness. DOPRI5 if the
+/// system has at most 1000 states and `rho * span <= 1000` (DOPRI5 then needs
+/// at most ~300 steps for stability alone); otherwise Rodas4 if the system is
+/// banded or has more than 200 states, else Radau5. Costs one Jacobian
+/// evaluation (and a few `rhs` calls for a banded system without one).
+pub fn choose_method<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    t0: f64,
+    x0: &[f64],
+    modes: &[i8],
+    span: f64,
+) -> Method {
+    let n = x0.len();
+    let band = sys.bandwidth();
+    let rho = match band {
+        Some((ml, mu)) => {
+            let w = ml + mu + 1;
+            let mut ev = Eval {
+                modes: modes.to_vec(),
+                stats: Stats::default(),
+            };
+            let mut f0 = vec![0.0; n];
+            let (mut y, mut fy) = (vec![0.0; n], vec![0.0; n]);
+            let mut b = vec![0.0; n * w];
+            if ev.rhs(sys, t0, x0, &mut f0).is_err() {
+                return Method::Rodas4;
+            }
+            ev.jacobian_band(sys, t0, x0, ml, mu, &f0, &mut b, &mut y, &mut fy);
+            b.chunks(w.max(1))
+                .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
+                .fold(0.0, f64::max)
+        }
+        None => {
+            let mut j = vec![0.0; n * n];
+            sys.jacobian(t0, x0, modes, &mut j);
+            sanitize(&mut j);
+            j.chunks(n.max(1))
+                .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
+                .fold(0.0, f64::max)
+        }
+    };
+    if n <= 1000 && rho * span.abs() <= 1000.0 {
+        Method::Dopri5
+    } else if band.is_some() || n > 200 {
+        Method::Rodas4
+    } else {
+        Method::Radau5
+    }
+}
+
+/// The method in use, with its workspace.
+#[derive(Debug, Clone)]
+enum Core {
+    Dopri5(Dopri5),
+    Radau5(Radau5),
+    Rodas4(Rodas4),
+}
+
+impl Core {
+    fn step<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        opts: &SolverOptions,
+    ) -> StepOutcome {
+        match self {
+            Core::Dopri5(m) => m.step(sys, ev, t, x, h, opts.rtol, &opts.atol),
+            Core::Radau5(m) => m.step(sys, ev, t, x, h, opts.rtol, &opts.atol),
+            Core::Rodas4(m) => m.step(sys, ev, t, x, h, opts.rtol, &opts.atol),
+        }
+    }
+    fn x_new(&self) -> &[f64] {
+        match self {
+            Core::Dopri5(m) => m.x_new(),
+            Core::Radau5(m) => m.x_new(),
+            Core::Rodas4(m) => m.x_new(),
+        }
+    }
+    fn dense(&self, t: f64, out: &mut [f64]) {
+        match self {
+            Core::Dopri5(m) => m.dense(t, out),
+            Core::Radau5(m) => m.dense(t, out),
+            Core::Rodas4(m) => m.dense(t, out),
+        }
+    }
+    fn reset(&mut self) {
+        match self {
+            Core::Dopri5(m) => m.reset(),
+            Core::Radau5(m) => m.reset(),
+            Core::Rodas4(m) => m.reset(),
+        }
+    }
+    /// Order + 1 of the error estimate, for the starting-step heuristic.
+    fn hinit_order(&self) -> i32 {
+        match self {
+            Core::Dopri5(_) => 5,
+            Core::Radau5(_) | Core::Rodas4(_) => 4,
+        }
+    }
+}
+
+/// Why the last step attempt failed (to name the error when `h` underflows).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Failure {
+    ErrorTest,
+    NonFinite(usize),
+    Newton,
+    Singular,
+}

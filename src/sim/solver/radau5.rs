@@ -1,0 +1,439 @@
+//! Radau IIA of order 5 (after Hairer & Wanner's RADAU5): simplified Newton on
+//! the collocation system, transformed into one real and one complex linear
+//! system of size `n`, the exact Jacobian of the model, Gustafsson's
+//! predictive step-size control and the collocation-polynomial dense output.
+//!
+//! Dense linear algebra only (`n * n` Jacobian). One call of
+//! [`Radau5::step`] attempts one step; the driver in `mod.rs` owns the time,
+//! limits and events. No allocation after `new`. This file must not use any
+//! external crate, `crate::` path or `unsafe`: it is pasted verbatim into
+//! generated code.
+
+use super::lu::{ComplexLu, Lu};
+use super::{err_norm, Eval, OdeSystem, StepOutcome};
+
+const S6: f64 = 2.449_489_742_783_178;
+const C: [f64; 3] = [(4.0 - S6) / 10.0, (4.0 + S6) / 10.0, 1.0];
+const E: [f64; 3] = [
+    (-13.0 - 7.0 * S6) / 3.0,
+    (-13.0 + 7.0 * S6) / 3.0,
+    -1.0 / 3.0,
+];
+/// The real eigenvalue of the inverse Radau matrix.
+const MU_RE: f64 = 3.637_834_252_744_496;
+/// The complex eigenvalue pair `MU_CR + i MU_CI` of the inverse Radau matrix.
+const MU_CR: f64 = 2.681_082_873_627_752;
+const MU_CI: f64 = -3.050_430_199_247_411;
+/// Eigenvector basis `T` and its inverse `TI` (rows: real, complex re, complex im).
+const T: [[f64; 3]; 3] = [
+    [
+        0.094_438_762_488_975_24,
+        -0.1412552950209542,
+        0.030_029_194_105_147_42,
+    ],
+    [
+        0.2502131229653333,
+        0.204_129_352_293_799_94,
+        -0.3829421127572619,
+    ],
+    [1.0, 1.0, 0.0],
+];
+const TI: [[f64; 3]; 3] = [
+    [
+        4.178_718_591_551_904,
+        0.327_682_820_761_062_37,
+        0.523_376_445_499_449_5,
+    ],
+    [
+        -4.178_718_591_551_904,
+        -0.327_682_820_761_062_37,
+        0.476_623_554_500_550_44,
+    ],
+    [
+        0.502_872_634_945_786_8,
+        -2.571_926_949_855_605,
+        0.596_039_204_828_224_9,
+    ],
+];
+/// Dense output: `y(t_old + s h) = y_old + sum_k Q_k s^(k+1)`, `Q = Z^T P`.
+const P: [[f64; 3]; 3] = [
+    [
+        13.0 / 3.0 + 7.0 * S6 / 3.0,
+        -23.0 / 3.0 - 22.0 * S6 / 3.0,
+        10.0 / 3.0 + 5.0 * S6,
+    ],
+    [
+        13.0 / 3.0 - 7.0 * S6 / 3.0,
+        -23.0 / 3.0 + 22.0 * S6 / 3.0,
+        10.0 / 3.0 - 5.0 * S6,
+    ],
+    [1.0 / 3.0, -8.0 / 3.0, 10.0 / 3.0],
+];
+const NEWTON_MAXITER: usize = 6;
+const FAC_MIN: f64 = 0.2;
+const FAC_MAX: f64 = 10.0;
+
+/// Result of the simplified Newton iteration.
+enum Newton {
+    Converged { iters: usize, rate: f64 },
+    Diverged,
+    NonFinite(usize),
+}
+
+/// RADAU5 workspace and controller state.
+///
+/// Invariants: `jac` (row-major `n * n`, `jac[i * n + j] = df_i/dx_j`) is the
+/// Jacobian at the current step start when `jac_ok && jac_fresh`, at an older
+/// accepted point when only `jac_ok`. `lu_re`/`lu_c` hold the factors of
+/// `MU/h I - J` for `h == lu_h` (NaN: none). `f0 = f(t, x)` at the step start
+/// when `f0_ok`. After an accepted step, `ynew` is the new state and
+/// `q`, `y_old`, `t_old`, `h_old` the dense output (`has_sol`).
+#[derive(Debug, Clone)]
+pub struct Radau5 {
+    n: usize,
+    jac: Vec<f64>,
+    jac_ok: bool,
+    jac_fresh: bool,
+    lu_re: Lu,
+    lu_c: ComplexLu,
+    lu_h: f64,
+    f0: Vec<f64>,
+    f0_ok: bool,
+    z: Vec<f64>,
+    w: Vec<f64>,
+    f: Vec<f64>,
+    dw: Vec<f64>,
+    scale: Vec<f64>,
+    ytmp: Vec<f64>,
+    ynew: Vec<f64>,
+    err: Vec<f64>,
+    q: Vec<f64>,
+    y_old: Vec<f64>,
+    t_old: f64,
+    h_old: f64,
+    has_sol: bool,
+    first: bool,
+    rejected: bool,
+    h_acc_old: f64,
+    err_acc_old: f64,
+}
+
+impl Radau5 {
+    /// Workspace for `n` states (two dense `n * n` factorisations).
+    pub fn new(n: usize) -> Self {
+        Radau5 {
+            n,
+            jac: vec![0.0; n * n],
+            jac_ok: false,
+            jac_fresh: false,
+            lu_re: Lu::new(n),
+            lu_c: ComplexLu::new(n),
+            lu_h: f64::NAN,
+            f0: vec![0.0; n],
+            f0_ok: false,
+            z: vec![0.0; 3 * n],
+            w: vec![0.0; 3 * n],
+            f: vec![0.0; 3 * n],
+            dw: vec![0.0; 3 * n],
+            scale: vec![0.0; n],
+            ytmp: vec![0.0; n],
+            ynew: vec![0.0; n],
+            err: vec![0.0; n],
+            q: vec![0.0; 3 * n],
+            y_old: vec![0.0; n],
+            t_old: 0.0,
+            h_old: 0.0,
+            has_sol: false,
+            first: true,
+            rejected: false,
+            h_acc_old: 0.0,
+            err_acc_old: 0.0,
+        }
+    }
+
+    /// Fresh start: the Jacobian, factorisations, extrapolation and step
+    /// controller history are all forgotten (after an event or any outside
+    /// change of modes or state).
+    pub fn reset(&mut self) {
+        self.jac_ok = false;
+        self.jac_fresh = false;
+        self.lu_h = f64::NAN;
+        self.f0_ok = false;
+        self.has_sol = false;
+        self.first = true;
+        self.rejected = false;
+        self.h_acc_old = 0.0;
+        self.err_acc_old = 0.0;
+    }
+
+    /// The state at the end of the last accepted step.
+    pub fn x_new(&self) -> &[f64] {
+        &self.ynew
+    }
+
+    /// Dense output (collocation polynomial) of the last accepted step at `t`;
+    /// also valid as an extrapolation beyond it.
+    pub fn dense(&self, t: f64, out: &mut [f64]) {
+        let n = self.n;
+        let s = (t - self.t_old) / self.h_old;
+        for i in 0..n {
+            out[i] = self.y_old[i] + s * (self.q[i] + s * (self.q[n + i] + s * self.q[2 * n + i]));
+        }
+    }
+
+    fn factor(&mut self, h: f64, ev: &mut Eval) -> bool {
+        let n = self.n;
+        let a = self.lu_re.a_mut();
+        for (dst, &j) in a.iter_mut().zip(&self.jac) {
+            *dst = -j;
+        }
+        for i in 0..n {
+            a[i * n + i] += MU_RE / h;
+        }
+        let (re, im) = self.lu_c.parts_mut();
+        for (idx, &j) in self.jac.iter().enumerate() {
+            re[idx] = -j;
+            im[idx] = 0.0;
+        }
+        for i in 0..n {
+            re[i * n + i] += MU_CR / h;
+            im[i * n + i] = MU_CI / h;
+        }
+        ev.stats.lu_decomps += 2;
+        let ok = self.lu_re.factor().is_ok() && self.lu_c.factor().is_ok();
+        self.lu_h = if ok { h } else { f64::NAN };
+        ok
+    }
+
+    fn newton<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        tol: f64,
+    ) -> Newton {
+        let n = self.n;
+        // W = TI Z0
+        for k in 0..3 {
+            for i in 0..n {
+                self.w[k * n + i] =
+                    TI[k][0] * self.z[i] + TI[k][1] * self.z[n + i] + TI[k][2] * self.z[2 * n + i];
+            }
+        }
+        let mut dw_norm_old = f64::NAN;
+        let mut rate = f64::NAN;
+        for k in 0..NEWTON_MAXITER {
+            for s in 0..3 {
+                for i in 0..n {
+                    self.ytmp[i] = x[i] + self.z[s * n + i];
+                }
+                if let Err(i) = ev.rhs(
+                    sys,
+                    t + C[s] * h,
+                    &self.ytmp,
+                    &mut self.f[s * n..(s + 1) * n],
+                ) {
+                    return Newton::NonFinite(i);
+                }
+            }
+            let (dre, rest) = self.dw.split_at_mut(n);
+            let (dcr, dci) = rest.split_at_mut(n);
+            let f = &self.f;
+            let w = &self.w;
+            for i in 0..n {
+                let (f1, f2, f3) = (f[i], f[n + i], f[2 * n + i]);
+                let (w0, w1, w2) = (w[i], w[n + i], w[2 * n + i]);
+                dre[i] = TI[0][0] * f1 + TI[0][1] * f2 + TI[0][2] * f3 - MU_RE / h * w0;
+                let fr = TI[1][0] * f1 + TI[1][1] * f2 + TI[1][2] * f3;
+                let fi = TI[2][0] * f1 + TI[2][1] * f2 + TI[2][2] * f3;
+                dcr[i] = fr - (MU_CR * w1 - MU_CI * w2) / h;
+                dci[i] = fi - (MU_CR * w2 + MU_CI * w1) / h;
+            }
+            self.lu_re.solve(dre);
+            self.lu_c.solve(dcr, dci);
+            let mut sum = 0.0;
+            for s in 0..3 {
+                for i in 0..n {
+                    let v = self.dw[s * n + i] / self.scale[i];
+                    sum += v * v;
+                }
+            }
+            let dw_norm = (sum / (3 * n) as f64).sqrt();
+            if !dw_norm.is_finite() {
+                return Newton::Diverged;
+            }
+            if k > 0 {
+                rate = dw_norm / dw_norm_old;
+                let left = (NEWTON_MAXITER - k) as i32;
+                if rate >= 1.0 || rate.powi(left) / (1.0 - rate) * dw_norm > tol {
+                    return Newton::Diverged;
+                }
+            }
+            for idx in 0..3 * n {
+                self.w[idx] += self.dw[idx];
+            }
+            for s in 0..3 {
+                for i in 0..n {
+                    self.z[s * n + i] =
+                        T[s][0] * self.w[i] + T[s][1] * self.w[n + i] + T[s][2] * self.w[2 * n + i];
+                }
+            }
+            if dw_norm == 0.0 || (k > 0 && rate / (1.0 - rate) * dw_norm < tol) {
+                return Newton::Converged {
+                    iters: k + 1,
+                    rate: if k > 0 { rate } else { 0.0 },
+                };
+            }
+            dw_norm_old = dw_norm;
+        }
+        Newton::Diverged
+    }
+
+    /// Gustafsson's predictive factor `h_new / h` (before safety and limits).
+    fn predict(&self, h: f64, err: f64) -> f64 {
+        let mult = if self.first || self.h_acc_old == 0.0 || err == 0.0 {
+            1.0
+        } else {
+            h / self.h_acc_old * (self.err_acc_old / err).powf(0.25)
+        };
+        mult.min(1.0) * err.powf(-0.25)
+    }
+
+    /// Attempts one step of size `h` from `(t, x)`.
+    pub fn step<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        rtol: f64,
+        atol: &[f64],
+    ) -> StepOutcome {
+        let n = self.n;
+        if !self.f0_ok {
+            if let Err(i) = ev.rhs(sys, t, x, &mut self.f0) {
+                return StepOutcome::NonFinite { state: i };
+            }
+            self.f0_ok = true;
+        }
+        if !self.jac_ok {
+            ev.jacobian(sys, t, x, &mut self.jac);
+            self.jac_ok = true;
+            self.jac_fresh = true;
+            self.lu_h = f64::NAN;
+        }
+        for i in 0..n {
+            self.scale[i] = atol[i] + x[i].abs() * rtol;
+        }
+        let tol = (10.0 * f64::EPSILON / rtol).max(0.03f64.min(rtol.sqrt()));
+        let (iters, rate) = loop {
+            if self.lu_h != h && !self.factor(h, ev) {
+                self.rejected = true;
+                return StepOutcome::Singular { h_next: 0.5 * h };
+            }
+            if self.has_sol {
+                for s in 0..3 {
+                    let ts = t + C[s] * h;
+                    let sx = (ts - self.t_old) / self.h_old;
+                    for i in 0..n {
+                        let q = &self.q;
+                        self.z[s * n + i] = self.y_old[i]
+                            + sx * (q[i] + sx * (q[n + i] + sx * q[2 * n + i]))
+                            - x[i];
+                    }
+                }
+                if !self.z.iter().all(|v| v.is_finite()) {
+                    self.z.iter_mut().for_each(|v| *v = 0.0);
+                }
+            } else {
+                self.z.iter_mut().for_each(|v| *v = 0.0);
+            }
+            match self.newton(sys, ev, t, x, h, tol) {
+                Newton::Converged { iters, rate } => break (iters, rate),
+                Newton::NonFinite(i) => {
+                    self.rejected = true;
+                    return StepOutcome::NonFinite { state: i };
+                }
+                Newton::Diverged => {
+                    if self.jac_fresh {
+                        self.rejected = true;
+                        return StepOutcome::NewtonFailed { h_next: 0.5 * h };
+                    }
+                    ev.jacobian(sys, t, x, &mut self.jac);
+                    self.jac_fresh = true;
+                    self.lu_h = f64::NAN;
+                }
+            }
+        };
+        for i in 0..n {
+            self.ynew[i] = x[i] + self.z[2 * n + i];
+        }
+        // Error estimate: (MU_RE/h - J)^-1 (f0 + (E . Z)/h).
+        let z = &self.z;
+        for i in 0..n {
+            let ze = (E[0] * z[i] + E[1] * z[n + i] + E[2] * z[2 * n + i]) / h;
+            self.dw[i] = ze; // keep ZE for a possible second estimate
+            self.err[i] = self.f0[i] + ze;
+        }
+        self.lu_re.solve(&mut self.err);
+        let mut err = err_norm(&self.err, x, &self.ynew, atol, rtol);
+        if err > 1.0 && (self.first || self.rejected) {
+            for i in 0..n {
+                self.ytmp[i] = x[i] + self.err[i];
+            }
+            // The second estimate (stiff-safe) needs f at x + err; on a
+            // non-finite value keep the first estimate.
+            if ev.rhs(sys, t, &self.ytmp, &mut self.f[..n]).is_ok() {
+                for i in 0..n {
+                    self.err[i] = self.f[i] + self.dw[i];
+                }
+                self.lu_re.solve(&mut self.err);
+                err = err_norm(&self.err, x, &self.ynew, atol, rtol);
+            }
+        }
+        if !err.is_finite() {
+            self.rejected = true;
+            let i = self.ynew.iter().position(|v| !v.is_finite()).unwrap_or(0);
+            return StepOutcome::NonFinite { state: i };
+        }
+        let safety = 0.9 * (2 * NEWTON_MAXITER + 1) as f64 / (2 * NEWTON_MAXITER + iters) as f64;
+        if err > 1.0 {
+            let factor = self.predict(h, err);
+            self.rejected = true;
+            return StepOutcome::Rejected {
+                h_next: h * (safety * factor).max(FAC_MIN),
+            };
+        }
+        // Accepted.
+        let recompute_jac = iters > 2 && rate > 1e-3;
+        let mut factor = (safety * self.predict(h, err)).min(FAC_MAX);
+        if self.rejected {
+            factor = factor.min(1.0);
+        }
+        if !recompute_jac && (1.0..1.2).contains(&factor) {
+            factor = 1.0; // keep h so that the factorisations can be reused
+        }
+        for k in 0..3 {
+            for i in 0..n {
+                self.q[k * n + i] = z[i] * P[0][k] + z[n + i] * P[1][k] + z[2 * n + i] * P[2][k];
+            }
+        }
+        self.y_old.copy_from_slice(x);
+        self.t_old = t;
+        self.h_old = h;
+        self.has_sol = true;
+        self.f0_ok = false;
+        if recompute_jac {
+            self.jac_ok = false;
+        }
+        self.jac_fresh = false;
+        self.h_acc_old = h;
+        self.err_acc_old = err.max(1e-2);
+        self.first = false;
+        self.rejected = false;
+        StepOutcome::Accepted { h_next: h * factor }
+    }
+}
