@@ -34,6 +34,14 @@ pub struct CheckArgs {
     pub dump: Option<Dump>,
 }
 
+fn plural(n: usize) -> &'static str {
+    if n == 1 {
+        ""
+    } else {
+        "s"
+    }
+}
+
 pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
     let source = match read_model(&args.file) {
         Ok(source) => source,
@@ -118,11 +126,14 @@ pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
                 .filter(|s| s.state.is_some())
                 .count();
             println!(
-                "{}: ok, {} bonds, {} junctions, {} elements, {} state{}",
+                "{}: ok, {} bond{}, {} junction{}, {} element{}, {} state{}",
                 graph.name,
                 bonds,
+                plural(bonds),
                 junctions,
+                plural(junctions),
                 elements,
+                plural(elements),
                 n_states,
                 if n_states == 1 { "" } else { "s" }
             );
