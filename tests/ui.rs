@@ -2,7 +2,8 @@
 //! and its output compared with `NAME.stdout` and `NAME.stderr` beside it (a
 //! missing file means empty output). The first line of a model may say which
 //! command to run: `# bgc: check --dump causality` (default: `check`).
-//! The exit code must be 1 when the expected stderr holds an error, else 0.
+//! The exit code must be 1 when the expected stderr holds an error (or the
+//! expected JSON says `"ok": false`), else 0.
 //! `BLESS=1 cargo test --test ui` rewrites the expected files.
 
 use libtest_mimic::{Arguments, Failed, Trial};

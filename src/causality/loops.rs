@@ -225,7 +225,9 @@ pub fn dependencies(graph: &BondGraph, causality: &Causality) -> Vec<(Var, Var)>
 /// Finds the algebraic loops.
 pub(super) fn find(graph: &BondGraph, causality: &Causality) -> Vec<AlgebraicLoop> {
     let vars = all_vars(graph);
-    let index = |v: Var| vars.iter().position(|&w| w == v);
+    let positions: std::collections::HashMap<Var, usize> =
+        vars.iter().enumerate().map(|(i, &v)| (v, i)).collect();
+    let index = |v: Var| positions.get(&v).copied();
     let mut dep_graph = DiGraph::<Var, ()>::new();
     let nodes: Vec<_> = vars.iter().map(|&v| dep_graph.add_node(v)).collect();
     for (from, to) in dependencies(graph, causality) {

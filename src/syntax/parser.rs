@@ -19,6 +19,28 @@ struct BgParser;
 /// Parses a whole file. Every syntax error is pushed into `sink`; the returned
 /// model holds every statement that parsed.
 pub fn parse(source: &str, sink: &mut Sink) -> Model {
+    // A valid file parses in one pass. (pest indexes the lines of its whole
+    // input on every call, so parsing statement by statement is quadratic:
+    // it is kept for files with errors, where it gives recovery.)
+    if let Ok(mut pairs) = BgParser::parse(Rule::file, source) {
+        let mut model = Model::default();
+        let file = pairs.next().expect("file always yields a pair");
+        let mut converter = Converter { base: 0, sink };
+        for pair in file.into_inner() {
+            if pair.as_rule() != Rule::EOI {
+                if let Some(item) = converter.item(pair) {
+                    model.items.push(item);
+                }
+            }
+        }
+        return model;
+    }
+    parse_with_recovery(source, sink)
+}
+
+/// Parses statement by statement, reporting each syntax error and resuming
+/// at the next line that starts a statement.
+fn parse_with_recovery(source: &str, sink: &mut Sink) -> Model {
     let mut model = Model::default();
     let mut pos = 0;
     while pos < source.len() {
@@ -46,7 +68,13 @@ pub fn parse(source: &str, sink: &mut Sink) -> Model {
             Err(error) => {
                 let offset = error_offset(&error);
                 sink.push(syntax_diagnostic(&error, pos, rest));
-                pos = resync(source, pos + offset.max(1));
+                // Skip at least the character at the error (a whole one: it
+                // may take several bytes).
+                let skip = rest[offset.min(rest.len())..]
+                    .chars()
+                    .next()
+                    .map_or(1, char::len_utf8);
+                pos = resync(source, pos + offset + if offset == 0 { skip } else { 0 });
             }
         }
     }
@@ -126,10 +154,20 @@ fn syntax_diagnostic(error: &pest::error::Error<Rule>, base: usize, rest: &str) 
         pest::error::ErrorVariant::CustomError { message } => (message.clone(), message.clone()),
     };
     let start = base + offset;
-    let len = rest[offset.min(rest.len())..]
+    // The label covers the word found, or its first character.
+    let at = &rest[offset.min(rest.len())..];
+    let word_len: usize = at
         .chars()
-        .next()
-        .map_or(0, |c| if c == '\n' { 0 } else { c.len_utf8() });
+        .take_while(|c| c.is_alphanumeric() || *c == '_')
+        .map(char::len_utf8)
+        .sum();
+    let len = if word_len > 0 {
+        word_len
+    } else {
+        at.chars()
+            .next()
+            .map_or(0, |c| if c == '\n' { 0 } else { c.len_utf8() })
+    };
     let mut diagnostic = Diagnostic::error(codes::SYNTAX, message)
         .with_primary(Span::new(start, start + len), label);
     if let Some(help) = syntax_help(&rest[offset.min(rest.len())..]) {
@@ -143,6 +181,8 @@ fn syntax_help(at: &str) -> Option<&'static str> {
         Some("bonds are written in the direction of power: swap the two ends and write `->`")
     } else if at.starts_with("=>") || at.starts_with("-->") {
         Some("a bond's half-arrow is written `->`, with `|->` or `->|` for a causal stroke")
+    } else if at.starts_with('[') {
+        Some("only `param`, `let` and `output` take a unit; give the value a name: `param V = 12 [V]`")
     } else if at.starts_with('{') {
         Some("a law block follows the element's name (and port list): `R name { f = ... }`")
     } else {
@@ -249,9 +289,13 @@ struct Converter<'s> {
 }
 
 impl Converter<'_> {
+    /// The span of a pair, without the blanks and comments pest lets a
+    /// repetition swallow at its end (`init x = 1` would otherwise reach
+    /// into the next line).
     fn span(&self, pair: &Pair<Rule>) -> Span {
         let span = pair.as_span();
-        Span::new(self.base + span.start(), self.base + span.end())
+        let len = trimmed_len(pair.as_str());
+        Span::new(self.base + span.start(), self.base + span.start() + len)
     }
 
     fn ident(&self, pair: Pair<Rule>) -> Ident {
@@ -675,10 +719,12 @@ impl Converter<'_> {
                     sink: &mut nested_sink,
                 };
                 let mut parts = pair.into_inner().filter(|p| !is_keyword(p.as_rule()));
+                // Errors of an `else if` chain are collected here, not dropped.
+                let mut chain_errors = Vec::new();
                 let mut next_expr = |nested: &mut Converter| -> Expr {
                     match parts.next() {
                         Some(p) if p.as_rule() == Rule::if_expr => {
-                            nested.primary_with(p, &mut Vec::new())
+                            nested.primary_with(p, &mut chain_errors)
                         }
                         Some(p) => nested.expr(p),
                         None => Expr {
@@ -691,6 +737,7 @@ impl Converter<'_> {
                 let then = next_expr(&mut nested);
                 let otherwise = next_expr(&mut nested);
                 errors.extend(nested_sink.diagnostics().iter().cloned());
+                errors.extend(chain_errors);
                 ExprKind::If {
                     cond: Box::new(cond),
                     then: Box::new(then),
@@ -713,6 +760,34 @@ impl Converter<'_> {
             _ => ExprKind::Number(f64::NAN),
         };
         Expr { kind, span }
+    }
+}
+
+/// The length of `text` without trailing blanks and comments. A `#` inside a
+/// description in quotes or a unit in brackets does not start a comment.
+fn trimmed_len(text: &str) -> usize {
+    let mut end = text.trim_end().len();
+    loop {
+        let line_start = text[..end].rfind('\n').map_or(0, |i| i + 1);
+        let mut in_string = false;
+        let mut in_unit = false;
+        let mut comment = None;
+        for (i, c) in text[line_start..end].char_indices() {
+            match c {
+                '"' if !in_unit => in_string = !in_string,
+                '[' if !in_string => in_unit = true,
+                ']' if !in_string => in_unit = false,
+                '#' if !in_string && !in_unit => {
+                    comment = Some(line_start + i);
+                    break;
+                }
+                _ => {}
+            }
+        }
+        match comment {
+            Some(start) => end = text[..start].trim_end().len(),
+            None => return end,
+        }
     }
 }
 
