@@ -67,11 +67,8 @@ fn run_case(root: &Path, model: &Path) -> Result<(), Failed> {
             "stderr differs\n--- expected\n{expected_stderr}\n--- actual\n{stderr}"
         ));
     }
-    let expected_code = if expected_stderr.contains("error[") {
-        1
-    } else {
-        0
-    };
+    let failed = expected_stderr.contains("error[") || expected_stdout.contains("\"ok\": false");
+    let expected_code = i32::from(failed);
     if output.status.code() != Some(expected_code) {
         problems.push(format!(
             "exit code {:?}, expected {expected_code}",
