@@ -141,8 +141,9 @@ impl Builder {
         }
 
         // Pass 2: bonds.
-        self.add_bonds(&mut graph, &bond_decls, sink);
-        check_bond_counts(&mut graph, sink);
+        let incomplete = self.add_bonds(&mut graph, &bond_decls, sink);
+        check_bond_counts(&mut graph, &incomplete, sink);
+        check_power_directions(&graph, sink);
 
         // Pass 3: expressions.
         let values = std::mem::take(&mut self.values);
@@ -250,7 +251,7 @@ impl Builder {
             });
         }
 
-        let inits = resolve_inits(&mut resolver, &graph_for_names, &nodes, &inits_ast);
+        let inits = resolve_inits(&mut resolver, &graph, &nodes, &inits_ast);
         let settings = resolve_settings(&mut resolver, &sims);
 
         // Unused definitions.
@@ -324,12 +325,20 @@ impl Builder {
         graph: &mut DiGraph<Node, Bond>,
         decls: &[&ast::BondDecl],
         sink: &mut Sink,
-    ) {
+    ) -> std::collections::HashSet<NodeIndex> {
         // (node, port) -> the bond that took it.
         let mut taken: HashMap<(NodeIndex, usize), Span> = HashMap::new();
         for decl in decls {
             if let Some(&first) = self.bonds.get(&decl.id.name) {
-                duplicate(sink, "bond", &decl.id, graph[first].name_span);
+                sink.push(
+                    Diagnostic::error(
+                        codes::BAD_BOND,
+                        format!("bond {} is declared twice", decl.id.name),
+                    )
+                    .with_primary(decl.id.span, "declared again here")
+                    .with_secondary(graph[first].name_span, "first declared here")
+                    .with_help("give every bond its own number or name"),
+                );
                 continue;
             }
             let tail = self.endpoint(graph, &decl.tail, sink);
@@ -413,6 +422,23 @@ impl Builder {
             self.bonds.insert(decl.id.name.clone(), bond);
         }
         assign_two_ports(graph, sink);
+        // The nodes at the ends of bonds that were reported and left out:
+        // their bond counts would only repeat that error.
+        let mut incomplete = std::collections::HashSet::new();
+        for decl in decls {
+            let added = self
+                .bonds
+                .get(&decl.id.name)
+                .is_some_and(|&bond| graph[bond].span == decl.span);
+            if !added {
+                for end in [&decl.tail, &decl.head] {
+                    if let Some(&node) = self.nodes.get(&end.node.name) {
+                        incomplete.insert(node);
+                    }
+                }
+            }
+        }
+        incomplete
     }
 
     /// Resolves a bond end: the node, and the port if it is decided already
@@ -479,6 +505,18 @@ impl Builder {
                                     .collect::<Vec<_>>()
                                     .join(", ")
                             )),
+                        );
+                        None
+                    }
+                    Some(port) if element.kind.is_two_port() => {
+                        sink.push(
+                            Diagnostic::error(
+                                codes::UNKNOWN_PORT,
+                                format!("the ports of the {} `{}` are not named on bonds", element.kind.keyword(), endpoint.node.name),
+                            )
+                            .with_primary(port.span, "port given here")
+                            .with_note("port 1 is the bond whose power flows in, port 2 the bond whose power flows out")
+                            .with_help(format!("write `{}` alone and orient the bonds", endpoint.node.name)),
                         );
                         None
                     }
@@ -628,9 +666,58 @@ fn assign_two_ports(graph: &mut DiGraph<Node, Bond>, sink: &mut Sink) {
     }
 }
 
+/// Warns when the half-arrow of a one-port C, I or R bond points away from
+/// the element: by convention power flows into storage and dissipation, so
+/// that stored energy and dissipated power read positive.
+fn check_power_directions(graph: &DiGraph<Node, Bond>, sink: &mut Sink) {
+    for bond in graph.edge_indices() {
+        let Some((tail, head)) = graph.edge_endpoints(bond) else {
+            continue;
+        };
+        let NodeKind::Element(element) = &graph[tail].kind else {
+            continue;
+        };
+        let kind = element.kind;
+        if element.ports.len() != 1
+            || !matches!(
+                kind,
+                ast::ElementKind::C | ast::ElementKind::I | ast::ElementKind::R
+            )
+        {
+            continue;
+        }
+        let data = &graph[bond];
+        let name = &graph[tail].name;
+        let other = &graph[head].name;
+        let what = match kind {
+            ast::ElementKind::R => "the power it dissipates",
+            _ => "the energy it stores",
+        };
+        sink.push(
+            Diagnostic::warning(
+                codes::REVERSED_POWER,
+                format!("the half-arrow of bond {} points away from the {} `{name}`", data.name, kind.keyword()),
+            )
+            .with_primary(data.arrow_span, format!("power flows out of `{name}` here"))
+            .with_secondary(graph[tail].name_span, format!("the {} `{name}`", kind.keyword()))
+            .with_note(format!(
+                "by convention the half-arrow of a C, I or R bond points into the element, so that {what} counts as positive"
+            ))
+            .with_help(format!("reverse the bond: `bond {}: {other} -> {name}`", data.name)),
+        );
+    }
+}
+
 /// Every element port needs one bond; a junction needs some.
-fn check_bond_counts(graph: &mut DiGraph<Node, Bond>, sink: &mut Sink) {
+fn check_bond_counts(
+    graph: &mut DiGraph<Node, Bond>,
+    incomplete: &std::collections::HashSet<NodeIndex>,
+    sink: &mut Sink,
+) {
     for node in graph.node_indices() {
+        if incomplete.contains(&node) {
+            continue;
+        }
         let n_bonds = graph
             .edges_directed(node, petgraph::Direction::Incoming)
             .count()
@@ -656,7 +743,8 @@ fn check_bond_counts(graph: &mut DiGraph<Node, Bond>, sink: &mut Sink) {
                             format!("junction `{}` has a single bond", data.name),
                         )
                         .with_primary(data.name_span, "only one bond attaches here")
-                        .with_note("a junction with one bond forces that bond's flow (0-junction) or effort (1-junction) to zero"),
+                        .with_note("a junction with one bond forces that bond's flow (0-junction) or effort (1-junction) to zero")
+                        .with_help("connect the bonds it was meant to join, or remove it and its bond"),
                     );
                 }
             }
@@ -845,16 +933,18 @@ fn resolve_inits(
             _ => (None, &segments[segments.len() - 1]),
         };
         let var = PortVariable::from_letter(&letter.name);
-        let allowed = match element.kind {
-            ast::ElementKind::C => [PortVariable::Displacement, PortVariable::Effort],
-            _ => [PortVariable::Momentum, PortVariable::Flow],
-        };
+        let allowed = port.map_or(Vec::new(), |port| init_variables(element, port));
         let (Some(port), Some(var)) = (port, var.filter(|v| allowed.contains(v))) else {
-            let (state, other) = if element.kind == ast::ElementKind::C {
-                ("q", "e")
-            } else {
-                ("p", "f")
-            };
+            let first =
+                allowed
+                    .first()
+                    .copied()
+                    .unwrap_or(if element.kind == ast::ElementKind::C {
+                        PortVariable::Displacement
+                    } else {
+                        PortVariable::Momentum
+                    });
+            let state = first.letter();
             let prefix = if element.ports.len() == 1 {
                 segments[0].name.clone()
             } else {
@@ -866,9 +956,14 @@ fn resolve_inits(
                     format!("`{}` is not a state variable", decl.target.text()),
                 )
                 .with_primary(target_span, "not a state")
-                .with_help(format!(
-                    "write `init {prefix}.{state} = ...` (or `{prefix}.{other}` for a linear element or one in rate form)"
-                )),
+                .with_help(if allowed.len() > 1 {
+                    format!(
+                        "write `init {prefix}.{state} = ...` (or `{prefix}.{}` for this linear element)",
+                        allowed[1].letter()
+                    )
+                } else {
+                    format!("the state of this element is `{prefix}.{state}`: write `init {prefix}.{state} = ...`")
+                }),
             );
             continue;
         };
@@ -892,6 +987,26 @@ fn resolve_inits(
         });
     }
     inits
+}
+
+/// The variables an `init` may set on a storage port: the state of its law's
+/// form, and for a linear element also the co-energy variable (q = C e, p = I f).
+fn init_variables(element: &Element, port: usize) -> Vec<PortVariable> {
+    use PortVariable::*;
+    match &element.law {
+        ElementLaw::LinearC { .. } => vec![Displacement, Effort],
+        ElementLaw::LinearI { .. } => vec![Momentum, Flow],
+        ElementLaw::PortLaws(laws) => {
+            let rate = laws.iter().find(|l| l.port == port).is_some_and(|l| l.rate);
+            match (element.kind, rate) {
+                (ast::ElementKind::C, false) => vec![Displacement],
+                (ast::ElementKind::C, true) => vec![Effort],
+                (_, false) => vec![Momentum],
+                (_, true) => vec![Flow],
+            }
+        }
+        _ => Vec::new(),
+    }
 }
 
 fn resolve_settings(resolver: &mut Resolver, sims: &[&ast::SimDecl]) -> Settings {
@@ -1006,7 +1121,10 @@ fn check_param_values(graph: &BondGraph, sink: &mut Sink) {
         let Some(expr) = setting else { continue };
         match eval_constant(expr, &values) {
             Ok(v) if v.is_finite() && v > 0.0 => {}
-            Ok(v) if v.is_nan() && !param_inputs_finite(expr, &values) => {}
+            Ok(v)
+                if v.is_nan()
+                    && (!param_inputs_finite(expr, &values)
+                        || expression_has_nan_literal(expr)) => {}
             Ok(v) => sink.push(
                 Diagnostic::error(
                     codes::BAD_SETTING,

@@ -39,6 +39,7 @@ pub(super) fn resolve_law(
             };
             resolver.what = what;
             let value = resolver.resolve(value, context);
+            reject_own_ports(resolver, node, &value, what);
             if element.ports.len() > 1 && !kind.is_two_port() {
                 resolver.sink.push(
                     Diagnostic::error(
@@ -94,11 +95,16 @@ pub(super) fn resolve_law(
                 };
             }
             let mut port_laws: Vec<PortLaw> = Vec::new();
+            // A law reported as malformed may have been meant for any port, so
+            // "no law" would only repeat that error.
+            let mut rejected = false;
             for law in laws {
                 let Some(port) = law_port(resolver, element, decl, law) else {
+                    rejected = true;
                     continue;
                 };
                 if !target_allowed(resolver, kind, law) {
+                    rejected = true;
                     continue;
                 }
                 if let Some(first) = port_laws.iter().find(|l| l.port == port) {
@@ -114,8 +120,13 @@ pub(super) fn resolve_law(
                     continue;
                 }
                 resolver.what = "a law";
-                let value = resolver.resolve(&law.value, Context::Law(node));
-                check_law_variables(resolver, kind, law, port, &value);
+                let context = match kind {
+                    ElementKind::Se | ElementKind::Sf => Context::Unmodulated { time: true },
+                    ElementKind::MSe | ElementKind::MSf => Context::Signal,
+                    _ => Context::Law(node),
+                };
+                let value = resolver.resolve(&law.value, context);
+                check_law_variables(resolver, kind, law, node, port, &value);
                 port_laws.push(PortLaw {
                     port,
                     target: law.target.var,
@@ -125,21 +136,36 @@ pub(super) fn resolve_law(
                 });
             }
             for (index, port) in element.ports.iter().enumerate() {
-                if !port_laws.iter().any(|l| l.port == index) {
-                    let example = match kind {
-                        ElementKind::C => "e = q/C or der(e) = f/C",
-                        ElementKind::I => "f = p/m or der(f) = e/m",
-                        ElementKind::R => "f = g(e) or e = g(f)",
-                        ElementKind::Se | ElementKind::MSe => "e = value",
-                        _ => "f = value",
+                if !rejected && !port_laws.iter().any(|l| l.port == index) {
+                    let examples: &[&str] = match kind {
+                        ElementKind::C => &["e = q/C", "der(e) = f/C"],
+                        ElementKind::I => &["f = p/m", "der(f) = e/m"],
+                        ElementKind::R => &["f = g(e)", "e = g(f)"],
+                        ElementKind::Se | ElementKind::MSe => &["e = value"],
+                        _ => &["f = value"],
                     };
-                    let target = if element.ports.len() == 1 {
-                        example.to_string()
-                    } else {
-                        example
-                            .replace("e =", &format!("{}.e =", port.name))
-                            .replace("f =", &format!("{}.f =", port.name))
+                    // On a multiport every port variable carries its port's name.
+                    let with_port = |example: &str| -> String {
+                        if element.ports.len() == 1 {
+                            return example.to_string();
+                        }
+                        let mut out = String::new();
+                        let mut previous = ' ';
+                        for c in example.chars() {
+                            if matches!(c, 'e' | 'f' | 'q' | 'p') && !previous.is_alphanumeric() {
+                                out.push_str(&port.name);
+                                out.push('.');
+                            }
+                            out.push(c);
+                            previous = c;
+                        }
+                        out
                     };
+                    let target = examples
+                        .iter()
+                        .map(|e| format!("`{}`", with_port(e)))
+                        .collect::<Vec<_>>()
+                        .join(" or ");
                     resolver.sink.push(
                         Diagnostic::error(
                             codes::LAW_COUNT,
@@ -153,7 +179,7 @@ pub(super) fn resolve_law(
                             },
                             "no law defines this port",
                         )
-                        .with_help(format!("add a law such as `{target}`")),
+                        .with_help(format!("add a law such as {target}")),
                     );
                 }
             }
@@ -317,11 +343,16 @@ fn check_law_variables(
     resolver: &mut Resolver,
     kind: ElementKind,
     law: &ast::Law,
+    node: NodeIndex,
     port: usize,
     value: &Expr,
 ) {
     let node_of_law = |e: &Expr| match e.kind {
-        ExprKind::PortVar { port: p, var, .. } => Some((p, var)),
+        ExprKind::PortVar {
+            node: n,
+            port: p,
+            var,
+        } if n == node => Some((p, var)),
         _ => None,
     };
     let mut problems = Vec::new();
@@ -333,7 +364,11 @@ fn check_law_variables(
         let uses_own_output = var == law.target.var && !law.derivative;
         let rate_uses_energy = law.derivative && matches!(var, PortVariable::Displacement | PortVariable::Momentum);
         if uses_own_output {
-            problems.push((e.span, format!("the law of `{}` uses `{}` itself", law.target.var.letter(), var.letter()), "a law computes its variable from the others; solve it for that variable"));
+            let written = match &law.target.port {
+                Some(p) => format!("{}.{}", p.name, var.letter()),
+                None => var.letter().to_string(),
+            };
+            problems.push((e.span, format!("the law of `{written}` uses `{written}` itself"), "a law computes its variable from the others; solve it for that variable"));
         } else if rate_uses_energy {
             problems.push((
                 e.span,
@@ -352,6 +387,31 @@ fn check_law_variables(
             Diagnostic::error(codes::INVISIBLE_VARIABLE, message)
                 .with_primary(span, "not visible in this law")
                 .with_help(help),
+        );
+    }
+}
+
+/// A linear coefficient, a source value or a modulus may not use the
+/// element's own port variables: that would make it a law, not a value.
+fn reject_own_ports(resolver: &mut Resolver, node: NodeIndex, value: &Expr, what: &str) {
+    let mut spans = Vec::new();
+    value.walk(&mut |e| {
+        if let ExprKind::PortVar { node: n, .. } = e.kind {
+            if n == node {
+                spans.push(e.span);
+            }
+        }
+    });
+    for span in spans {
+        resolver.sink.push(
+            Diagnostic::error(
+                codes::INVISIBLE_VARIABLE,
+                format!("{what} cannot use the element's own port variables"),
+            )
+            .with_primary(span, "a port variable of this element")
+            .with_help(
+                "write the relation as a law instead: `R r { e = g(f) }`, `C c { e = g(q) }`",
+            ),
         );
     }
 }

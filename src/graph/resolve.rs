@@ -146,6 +146,14 @@ impl<'a, 's> Resolver<'a, 's> {
         }
     }
 
+    /// Resolves the arguments of a call that failed, so that their own
+    /// errors are reported and the names they use count as used.
+    fn discard_args(&mut self, args: &[ast::Expr], context: Context) {
+        for arg in args {
+            self.resolve(arg, context);
+        }
+    }
+
     fn call(
         &mut self,
         name: &ast::Ident,
@@ -175,6 +183,7 @@ impl<'a, 's> Resolver<'a, 's> {
                     )
                     .with_primary(span, format!("expected {expected}")),
                 );
+                self.discard_args(args, context);
                 return Self::nan(span);
             }
             if builtin.is_time_function() && !context.sees_time() {
@@ -183,6 +192,7 @@ impl<'a, 's> Resolver<'a, 's> {
                     &format!("{}(..), a function of time", name.name),
                     context,
                 );
+                self.discard_args(args, context);
                 return Self::nan(span);
             }
             let resolved = args.iter().map(|a| self.resolve(a, context)).collect();
@@ -223,6 +233,7 @@ impl<'a, 's> Resolver<'a, 's> {
                         .with_primary(span, format!("expected {}", function.params.len()))
                         .with_secondary(function.name.span, "function defined here"),
                     );
+                    self.discard_args(args, context);
                     return Self::nan(span);
                 }
                 let mut binding = HashMap::new();
@@ -258,6 +269,7 @@ impl<'a, 's> Resolver<'a, 's> {
                     d = d.with_help(format!("did you mean `{s}`?"));
                 }
                 self.sink.push(d);
+                self.discard_args(args, context);
                 Self::nan(span)
             }
         }
@@ -342,7 +354,8 @@ impl<'a, 's> Resolver<'a, 's> {
                         span,
                     };
                 }
-                Some(ValueDef::Function(_)) => {
+                Some(def @ ValueDef::Function(_)) => {
+                    self.used.insert(def);
                     self.sink.push(
                         Diagnostic::error(
                             codes::UNDEFINED_NAME,
@@ -473,7 +486,10 @@ impl<'a, 's> Resolver<'a, 's> {
                     let ports: Vec<String> = element
                         .ports
                         .iter()
-                        .map(|p| format!("`{}.{}.e`", name, p.name))
+                        .map(|p| match (element.kind.is_two_port(), p.bond) {
+                            (true, Some(b)) => format!("`e[{}]`", graph[b].name),
+                            _ => format!("`{}.{}.e`", name, p.name),
+                        })
                         .collect();
                     return bad(
                         self,
@@ -492,7 +508,8 @@ impl<'a, 's> Resolver<'a, 's> {
                     _ => bad(
                         self,
                         format!(
-                            "the variables of a {} port are {}",
+                            "the variables of {} {} port are {}",
+                            article(element.kind),
                             element.kind.keyword(),
                             allowed_letters(element.kind)
                         ),
@@ -550,7 +567,8 @@ impl<'a, 's> Resolver<'a, 's> {
                 )
                 .with_primary(span, "not a variable of this element")
                 .with_note(format!(
-                    "the variables of a {} port are {}",
+                    "the variables of {} {} port are {}",
+                    article(element.kind),
                     element.kind.keyword(),
                     allowed_letters(element.kind)
                 )),
@@ -585,6 +603,14 @@ pub(super) fn energy_variable_allowed(kind: ast::ElementKind, var: PortVariable)
     }
 }
 
+fn article(kind: ast::ElementKind) -> &'static str {
+    if kind == ast::ElementKind::I {
+        "an"
+    } else {
+        "a"
+    }
+}
+
 fn allowed_letters(kind: ast::ElementKind) -> &'static str {
     match kind {
         ast::ElementKind::C => "`e`, `f` and `q`",
@@ -601,7 +627,11 @@ pub(super) fn suggest<'n>(
     let mut best: Option<(usize, &String)> = None;
     for candidate in candidates {
         let distance = edit_distance(name, candidate);
-        if distance <= (name.len().max(2) / 3).max(1) && best.is_none_or(|(d, _)| distance < d) {
+        // Ties go to the name that sorts first, so that the suggestion does
+        // not depend on the iteration order of a hash map.
+        if distance <= (name.len().max(2) / 3).max(1)
+            && best.is_none_or(|(d, b)| distance < d || (distance == d && candidate < b))
+        {
             best = Some((distance, candidate));
         }
     }
