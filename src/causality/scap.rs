@@ -402,9 +402,18 @@ impl Scap<'_, '_> {
         // Forced directly by a junction: two parties impose the same variable there.
         if let Some(step) = placed_by {
             let data = &self.steps[step];
+            // The junction may instead have made this bond the one that sets
+            // its variable, because no other bond could: that is no clash of
+            // two parties, and the chain below explains it.
+            let forced_setter = |kind: &JunctionKind| {
+                self.effort_in(data.node, bond) == Some(*kind == JunctionKind::Zero)
+            };
             if let (Rule::Propagation, NodeKind::Junction(kind)) =
                 (data.rule, &graph.graph[data.node].kind)
             {
+                if forced_setter(kind) {
+                    return self.forced_against(node, port, bond, receive);
+                }
                 let junction = data.node;
                 let variable = if *kind == JunctionKind::Zero {
                     "effort"
@@ -452,6 +461,14 @@ impl Scap<'_, '_> {
                 return;
             }
         }
+        self.forced_against(node, port, bond, receive);
+    }
+
+    /// A fixed-causality port whose stroke was forced the other way along a chain.
+    fn forced_against(&mut self, node: NodeIndex, port: usize, bond: EdgeIndex, receive: bool) {
+        let graph = self.graph;
+        let element = graph.element(node).expect("an element");
+        let name = graph.port_label(node, port);
         let (chain, labels) = self.chain_text(bond);
         let what = if element.kind.is_source() {
             format!("the source `{name}`")
@@ -478,7 +495,7 @@ impl Scap<'_, '_> {
             d = d.with_note(format!("the stroke was forced along {chain}"));
         }
         d = d.with_help(if element.kind.is_source() {
-            "a source's causality is fixed; check the source kind (Se or Sf) and the junction it drives"
+            "a source's causality is fixed; check the source kind (Se or Sf) and what it drives"
         } else {
             "write the law in the other causal form (`e = g(f)` instead of `f = g(e)`, or the reverse)"
         });
@@ -547,7 +564,11 @@ impl Scap<'_, '_> {
                 junction_word(kind)
             ))
         };
-        d = d.with_help("put a storage element or a resistor between the parties, or change one source to the other kind");
+        d = d.with_help(if special.is_empty() {
+            format!("attach what sets the {variable} here (a source or a storage element), or remove the junction if it is left over")
+        } else {
+            "put a storage element or a resistor between the parties, or change one source to the other kind".to_string()
+        });
         self.sink.push(d);
     }
 

@@ -9,11 +9,15 @@ pub fn dump(graph: &BondGraph) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "model {}", graph.name);
     let (bonds, junctions, elements) = graph.counts();
+    let plural = |n: usize, word: &str| format!("{n} {word}{}", if n == 1 { "" } else { "s" });
     let _ = writeln!(
         out,
-        "{bonds} bonds, {junctions} junctions, {elements} elements, {} parameters, {} signals",
-        graph.params.len(),
-        graph.signals.len()
+        "{}, {}, {}, {}, {}",
+        plural(bonds, "bond"),
+        plural(junctions, "junction"),
+        plural(elements, "element"),
+        plural(graph.params.len(), "parameter"),
+        plural(graph.signals.len(), "signal")
     );
     for node in graph.graph.node_indices() {
         let data = &graph.graph[node];

@@ -138,6 +138,15 @@ fn syntax_diagnostic(error: &pest::error::Error<Rule>, base: usize, rest: &str) 
             let mut expected: Vec<&str> = positives.iter().filter_map(|r| friendly(*r)).collect();
             expected.sort_unstable();
             expected.dedup();
+            // Every statement keyword at once says no more than "a statement".
+            if expected.contains(&"`bond`") && expected.contains(&"`param`") {
+                expected.retain(|e| {
+                    !e.starts_with('`') && !e.starts_with("a junction") && *e != "an element kind"
+                });
+                expected.push("a statement");
+                expected.sort_unstable();
+                expected.dedup();
+            }
             let list = match expected.len() {
                 0 => "something else".to_string(),
                 1 => expected[0].to_string(),
@@ -179,7 +188,7 @@ fn syntax_diagnostic(error: &pest::error::Error<Rule>, base: usize, rest: &str) 
 fn syntax_help(at: &str) -> Option<&'static str> {
     if at.starts_with("<-") {
         Some("bonds are written in the direction of power: swap the two ends and write `->`")
-    } else if at.starts_with("=>") || at.starts_with("-->") {
+    } else if at.starts_with("=>") || at.starts_with("-->") || at.starts_with('→') {
         Some("a bond's half-arrow is written `->`, with `|->` or `->|` for a causal stroke")
     } else if at.starts_with('[') {
         Some("only `param`, `let` and `output` take a unit; give the value a name: `param V = 12 [V]`")
