@@ -1,0 +1,158 @@
+//! Loops: grouping the unknowns found during derivation into systems
+//! solved together at each evaluation.
+//!
+//! Derivation tears each algebraic loop where its depth-first walk closes a
+//! cycle, and gives storage in derivative causality an unknown; each unknown
+//! comes with a residual. Unknown `a` feeds unknown `b` when `b`'s residual
+//! uses `a`; the strongly connected components of that graph
+//! (`petgraph::algo::tarjan_scc`, internal to this module) are the loops, in
+//! dependency order. For each loop this module builds the exact matrix
+//! `d residual / d unknown` and decides whether the loop is linear (the
+//! matrix does not depend on the loop's own unknowns: one Newton step is
+//! exact). It builds nodes only.
+
+use super::derive::PendingTear;
+use super::ir::{Ir, NodeId, Op};
+use super::{jacobian, Loop, TearKind, TearVar};
+use petgraph::graph::DiGraph;
+
+/// Groups the unknowns into loops; returns the unknowns with their loop
+/// index, and the loops in the order they must be solved.
+pub(super) fn group(
+    ir: &mut Ir,
+    pending: Vec<PendingTear>,
+    notes: &mut Vec<String>,
+) -> (Vec<TearVar>, Vec<Loop>) {
+    let n = pending.len();
+    let residuals: Vec<NodeId> = pending
+        .iter()
+        .map(|p| p.residual.unwrap_or_else(|| ir.num(f64::NAN)))
+        .collect();
+    let mut deps = DiGraph::<usize, ()>::new();
+    let nodes: Vec<_> = (0..n).map(|k| deps.add_node(k)).collect();
+    for (k, &r) in residuals.iter().enumerate() {
+        for used in tears_used(ir, r) {
+            deps.add_edge(nodes[used], nodes[k], ());
+        }
+    }
+    let mut components = petgraph::algo::tarjan_scc(&deps);
+    components.reverse();
+    let mut loop_of = vec![0; n];
+    let mut loops = Vec::new();
+    for component in components {
+        let mut tears: Vec<usize> = component.iter().map(|&c| deps[c]).collect();
+        tears.sort_unstable();
+        let index = loops.len();
+        for &t in &tears {
+            loop_of[t] = index;
+        }
+        let loop_residuals: Vec<NodeId> = tears.iter().map(|&t| residuals[t]).collect();
+        let jac = jacobian::loop_matrix(ir, &loop_residuals, &tears);
+        let own = |op: &Op| matches!(op, Op::Tear(t) if tears.contains(&(*t as usize)));
+        let linear = !jac.iter().any(|&a| depends_on(ir, a, &own));
+        let elements = loop_elements(ir, &loop_residuals, &own);
+        let first = &pending[tears[0]];
+        let names: Vec<String> = tears
+            .iter()
+            .map(|&t| format!("`{}`", pending[t].name))
+            .collect();
+        let how = if linear {
+            "solved exactly at each evaluation (it is linear)"
+        } else {
+            "solved by Newton iteration at each evaluation"
+        };
+        let note = match first.kind {
+            TearKind::Algebraic => format!(
+                "algebraic loop through {}: torn at {}, {how}",
+                elements.iter().map(|e| format!("`{e}`")).collect::<Vec<_>>().join(", "),
+                names.join(", ")
+            ),
+            TearKind::Derivative => format!(
+                "derivative causality: {} computed from the time derivative of the states (an implicit system in the state derivatives, {how})",
+                names.join(", ")
+            ),
+        };
+        notes.push(note);
+        loops.push(Loop {
+            tears,
+            residuals: loop_residuals,
+            jac,
+            linear,
+            elements,
+            span: first.span,
+            sens: Vec::new(),
+        });
+    }
+    let tears = pending
+        .into_iter()
+        .enumerate()
+        .map(|(k, p)| TearVar {
+            name: p.name,
+            kind: p.kind,
+            residual: residuals[k],
+            loop_index: loop_of[k],
+            element: p.element,
+            span: p.span,
+        })
+        .collect();
+    (tears, loops)
+}
+
+/// The unknowns an expression uses (walking only nodes that use some).
+fn tears_used(ir: &Ir, root: NodeId) -> Vec<usize> {
+    let mut out = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    let mut stack = vec![root];
+    while let Some(id) = stack.pop() {
+        if !ir.node(id).flags.uses_tear || !seen.insert(id) {
+            continue;
+        }
+        if let Op::Tear(t) = ir.op(id) {
+            out.push(t as usize);
+        }
+        stack.extend(ir.op(id).args());
+    }
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+/// Whether `root` depends on a leaf `is_leaf` accepts (tear leaves only).
+fn depends_on(ir: &Ir, root: NodeId, is_leaf: &dyn Fn(&Op) -> bool) -> bool {
+    let mut seen = std::collections::HashSet::new();
+    let mut stack = vec![root];
+    while let Some(id) = stack.pop() {
+        if !ir.node(id).flags.uses_tear || !seen.insert(id) {
+            continue;
+        }
+        if is_leaf(&ir.op(id)) {
+            return true;
+        }
+        stack.extend(ir.op(id).args());
+    }
+    false
+}
+
+/// The names of the elements whose computations lie on the loop: the
+/// origins of the residuals' nodes that depend on the loop's unknowns.
+fn loop_elements(ir: &Ir, residuals: &[NodeId], own: &dyn Fn(&Op) -> bool) -> Vec<String> {
+    let mut names = Vec::new();
+    for &r in residuals {
+        let mut stack = vec![r];
+        let mut seen = std::collections::HashSet::new();
+        while let Some(id) = stack.pop() {
+            if !seen.insert(id) || !depends_on(ir, id, own) {
+                continue;
+            }
+            if let Some(o) = ir.node(id).origin {
+                let name = &ir.origins[o as usize].name;
+                if !names.contains(name) {
+                    names.push(name.clone());
+                }
+            }
+            stack.extend(ir.op(id).args());
+        }
+    }
+    names.sort();
+    names
+}

@@ -1,0 +1,208 @@
+//! Equations: the stage `BondGraph + Causality -> Equations -> Model`.
+//!
+//! [`derive`] turns a graph and its causality into [`Equations`]: one IR
+//! expression ([`ir`]) per state derivative, bond effort and flow, signal and
+//! output, with the algebraic loops and the derivative-causality system
+//! collected as [`Loop`]s to be solved at every evaluation, and the exact
+//! symbolic Jacobian. [`Equations::compile`] folds parameter values in and
+//! compiles flat register programs ([`tape`]); the resulting [`Model`]
+//! implements the solver's `OdeSystem` ([`system`]).
+//!
+//! This stage never mutates the graph or the causality, does no I/O, and
+//! exposes no petgraph type: elements, bonds and ports are named by strings
+//! and spans.
+
+mod derive;
+pub mod ir;
+mod jacobian;
+mod loops;
+pub mod system;
+pub mod tape;
+
+pub use derive::derive;
+pub use system::{LoopFailure, Model, NonFinite};
+
+use crate::syntax::ast::PortVariable;
+use crate::syntax::Span;
+use ir::{Ir, NodeId};
+
+/// The derived equations of a model.
+///
+/// Invariants: `derivatives`, `init` and `states` have one entry per state;
+/// every node listed anywhere here is in `ir`; `init` nodes are constant
+/// (numbers and parameters only); every `Tear` leaf belongs to exactly one
+/// loop of `loops`, and the loops are in dependency order (a loop's
+/// residuals use only its own unknowns and those of earlier loops); no
+/// algebraic loop is left outside `loops`; every Jacobian entry is wrapped
+/// so that it is finite whenever its inputs are.
+#[derive(Debug, Clone)]
+pub struct Equations {
+    pub name: String,
+    pub ir: Ir,
+    /// The states, ordered by a breadth-first walk of the graph from its
+    /// first element (so a chain of elements gives a banded Jacobian).
+    pub states: Vec<StateVar>,
+    pub params: Vec<ParamInfo>,
+    /// `dx_i/dt`, one per state.
+    pub derivatives: Vec<NodeId>,
+    /// Initial values, one per state (default 0).
+    pub init: Vec<NodeId>,
+    /// The unknowns solved at each evaluation: tearing variables of
+    /// algebraic loops and outputs of storage in derivative causality.
+    pub tears: Vec<TearVar>,
+    pub loops: Vec<Loop>,
+    pub jacobian: Jacobian,
+    /// Effort and flow of every bond, in bond order.
+    pub bonds: Vec<BondVars>,
+    pub signals: Vec<NamedValue>,
+    pub outputs: Vec<NamedValue>,
+    /// What this stage did beyond the textbook procedure (loops torn,
+    /// derivative causality solved), for `bgc check`.
+    pub notes: Vec<String>,
+}
+
+/// A state variable.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StateVar {
+    /// `C14.q`, `C3.e`, `Rx.h.p`.
+    pub name: String,
+    pub element: String,
+    /// The port index (0 for a one-port).
+    pub port: usize,
+    /// `q` or `p`, or `e`/`f` for the rate form.
+    pub var: PortVariable,
+    /// The element's name in its declaration.
+    pub span: Span,
+}
+
+/// A parameter, for code generation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamInfo {
+    pub name: String,
+    pub unit: Option<String>,
+    pub span: Span,
+}
+
+/// A named value (signal or output).
+#[derive(Debug, Clone, PartialEq)]
+pub struct NamedValue {
+    pub name: String,
+    pub unit: Option<String>,
+    pub value: NodeId,
+    pub span: Span,
+}
+
+/// The effort and flow of a bond.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BondVars {
+    pub name: String,
+    pub effort: NodeId,
+    pub flow: NodeId,
+    /// The names of the tail and head nodes.
+    pub tail: String,
+    pub head: String,
+}
+
+/// Why an unknown must be solved for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TearKind {
+    /// A tearing variable of an algebraic loop.
+    Algebraic,
+    /// The flow of a C (effort of an I) in derivative causality: `f = dq/dt`
+    /// with `q` an expression of the states.
+    Derivative,
+}
+
+/// An unknown solved at each evaluation, with its residual `r = 0`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TearVar {
+    /// `e[4]`, `f[7]`, or the signal name.
+    pub name: String,
+    pub kind: TearKind,
+    /// `tear - value(tears)`; zero at the solution.
+    pub residual: NodeId,
+    /// The loop it belongs to.
+    pub loop_index: usize,
+    /// The element the variable belongs to, for messages.
+    pub element: String,
+    pub span: Span,
+}
+
+/// A set of unknowns solved together: the tearing variables of one
+/// strongly connected component of the dependency graph.
+///
+/// Invariant: `jac` is `k x k` row-major, `jac[i * k + j] = d residual_i / d tear_j`
+/// with `k = tears.len()`; `linear` holds iff no entry of `jac` depends on the
+/// loop's own unknowns (then one Newton step is exact).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Loop {
+    /// Indices into [`Equations::tears`].
+    pub tears: Vec<usize>,
+    pub residuals: Vec<NodeId>,
+    pub jac: Vec<NodeId>,
+    pub linear: bool,
+    /// The elements involved, for messages.
+    pub elements: Vec<String>,
+    pub span: Span,
+    /// `d residual / d state` with the loop's own unknowns fixed, for the
+    /// sensitivity `d tear / d state = -jac^-1 * partials`: one entry per
+    /// state that appears, each with `k` nodes.
+    pub sens: Vec<(usize, Vec<NodeId>)>,
+}
+
+/// The symbolic Jacobian `d derivatives / d states`.
+///
+/// Invariant: `entries` are sorted by (row, col), without duplicates, and
+/// include every structurally nonzero entry; `lower`/`upper` are the largest
+/// `row - col` and `col - row` among them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Jacobian {
+    pub entries: Vec<JacEntry>,
+    pub lower: usize,
+    pub upper: usize,
+}
+
+/// One structurally nonzero Jacobian entry.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JacEntry {
+    pub row: usize,
+    pub col: usize,
+    pub value: NodeId,
+}
+
+impl Equations {
+    /// The number of states.
+    pub fn n_states(&self) -> usize {
+        self.states.len()
+    }
+
+    /// Looks a state up by name (`C14.q`).
+    pub fn state_by_name(&self, name: &str) -> Option<usize> {
+        self.states.iter().position(|s| s.name == name)
+    }
+
+    /// Looks a bond up by name.
+    pub fn bond_by_name(&self, name: &str) -> Option<&BondVars> {
+        self.bonds.iter().find(|b| b.name == name)
+    }
+
+    /// The switching functions whose zero is a time known in advance:
+    /// `g = t - c` or `g = c - t` with `c` constant; gives `(switch, Some(c))`,
+    /// or `(switch, None)` for `g = t` (an event at `t = 0`).
+    pub fn time_event_switches(&self) -> Vec<(usize, Option<NodeId>)> {
+        use ir::Op;
+        let mut out = Vec::new();
+        for (k, s) in self.ir.switches.iter().enumerate() {
+            match self.ir.op(s.g) {
+                Op::Time => out.push((k, None)),
+                Op::Sub(a, c) | Op::Sub(c, a)
+                    if self.ir.op(a) == Op::Time && self.ir.node(c).flags.constant =>
+                {
+                    out.push((k, Some(c)))
+                }
+                _ => {}
+            }
+        }
+        out
+    }
+}

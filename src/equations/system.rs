@@ -1,0 +1,351 @@
+//! The compiled model: [`Equations::compile`] and the solver interface.
+//!
+//! A [`Model`] holds one tape per job (right-hand side, Jacobian, switching
+//! functions, outputs, bond variables), the initial state and the time
+//! events, all for one set of parameter values, and implements
+//! [`crate::sim::solver::OdeSystem`]. After a non-finite derivative it can
+//! name the law that produced it ([`Model::diagnose`]). It never prints.
+
+use super::ir::Origin;
+use super::tape::{mode_of, Culprit, LoopSolveFailure, Tape};
+use super::Equations;
+use crate::diagnostics::{codes, Diagnostic};
+use crate::sim::solver::OdeSystem;
+use crate::syntax::Span;
+
+/// Why a model could not be compiled.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CompileError {
+    /// A parameter value is infinite or NaN.
+    NonFiniteParam {
+        name: String,
+        span: Span,
+        value: f64,
+    },
+    /// An initial value is infinite or NaN.
+    NonFiniteInit {
+        state: String,
+        span: Span,
+        value: f64,
+    },
+}
+
+impl CompileError {
+    /// The diagnostic.
+    pub fn to_diagnostic(&self) -> Diagnostic {
+        match self {
+            CompileError::NonFiniteParam { name, span, value } => Diagnostic::error(
+                codes::NON_FINITE_PARAMETER,
+                format!("the parameter `{name}` is {value}"),
+            )
+            .with_primary(*span, "declared here"),
+            CompileError::NonFiniteInit { state, span, value } => Diagnostic::error(
+                codes::NON_FINITE_VALUE,
+                format!("the initial value of `{state}` is {value}"),
+            )
+            .with_primary(*span, "this state"),
+        }
+    }
+}
+
+/// A loop that could not be solved, with what is needed to report it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoopFailure {
+    pub failure: LoopSolveFailure,
+    pub elements: Vec<String>,
+    pub unknowns: Vec<String>,
+    pub span: Span,
+}
+
+impl LoopFailure {
+    /// The diagnostic (`E0040`).
+    pub fn to_diagnostic(&self) -> Diagnostic {
+        let f = &self.failure;
+        let why = if f.singular {
+            "its matrix is singular".to_string()
+        } else if f.residual.is_finite() {
+            format!(
+                "no convergence in {} Newton iterations, residual {:e}",
+                f.iterations, f.residual
+            )
+        } else {
+            "its residual is not finite".to_string()
+        };
+        Diagnostic::error(
+            codes::LOOP_NOT_CONVERGED,
+            format!("the algebraic loop through {} could not be solved at t = {}", self.elements.join(", "), f.t),
+        )
+        .with_primary(self.span, "the loop is torn here")
+        .with_note(format!("unknowns {}: {why}", self.unknowns.join(", ")))
+        .with_help("check the laws on the loop for a point without solution, or add a small storage element that breaks the loop")
+    }
+}
+
+/// The first non-finite value of a right-hand-side evaluation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NonFinite {
+    pub t: f64,
+    pub value: f64,
+    /// The element, signal or output whose law produced it, and the law's span.
+    pub origin: Option<Origin>,
+}
+
+impl NonFinite {
+    /// The diagnostic (`E0042`).
+    pub fn to_diagnostic(&self) -> Diagnostic {
+        match &self.origin {
+            Some(o) => Diagnostic::error(
+                codes::NON_FINITE_VALUE,
+                format!("`{}` produced {} at t = {}", o.name, self.value, self.t),
+            )
+            .with_primary(o.span, format!("while computing {}", o.what)),
+            None => Diagnostic::error(
+                codes::NON_FINITE_VALUE,
+                format!("a derivative is {} at t = {}", self.value, self.t),
+            ),
+        }
+    }
+}
+
+/// A compiled model for one set of parameter values.
+///
+/// Invariants: `x0.len() == n_states`; `jac_positions` matches the roots of
+/// the Jacobian tape; `time_events` is sorted, finite and without duplicates.
+#[derive(Debug, Clone)]
+pub struct Model {
+    pub n_states: usize,
+    pub n_switches: usize,
+    pub state_names: Vec<String>,
+    pub output_names: Vec<String>,
+    pub x0: Vec<f64>,
+    pub time_events: Vec<f64>,
+    /// `(row, col)` of each Jacobian nonzero.
+    pub jac_positions: Vec<(usize, usize)>,
+    /// `(lower, upper)` bandwidth of the Jacobian in the state order.
+    pub band: (usize, usize),
+    rhs: Tape,
+    jac: Tape,
+    switch_tape: Tape,
+    output_tape: Tape,
+    bond_tape: Tape,
+    origins: Vec<Origin>,
+    node_origins: Vec<Option<u32>>,
+    loops: Vec<(Vec<String>, Vec<String>, Span)>,
+    modes_scratch: Vec<i8>,
+}
+
+impl Equations {
+    /// Compiles the tapes for `params` (one value per [`Equations::params`],
+    /// e.g. from [`crate::graph::BondGraph::param_values`]).
+    ///
+    /// # Panics
+    /// If `params.len()` differs from the number of parameters (a caller bug).
+    pub fn compile(&self, params: &[f64]) -> Result<Model, CompileError> {
+        assert_eq!(
+            params.len(),
+            self.params.len(),
+            "one value per parameter of the model"
+        );
+        if let Some((p, &v)) = self.params.iter().zip(params).find(|(_, v)| !v.is_finite()) {
+            return Err(CompileError::NonFiniteParam {
+                name: p.name.clone(),
+                span: p.span,
+                value: v,
+            });
+        }
+        let n = self.states.len();
+        let constants: Vec<_> = self.init.clone();
+        let events = self.time_event_switches();
+        let event_nodes: Vec<_> = events.iter().filter_map(|(_, c)| *c).collect();
+        let mut init_tape = Tape::compile(self, params, &constants, false);
+        init_tape.run(0.0, &vec![0.0; n], &[]);
+        let x0: Vec<f64> = (0..n).map(|i| init_tape.root(i)).collect();
+        if let Some(i) = x0.iter().position(|v| !v.is_finite()) {
+            return Err(CompileError::NonFiniteInit {
+                state: self.states[i].name.clone(),
+                span: self.states[i].span,
+                value: x0[i],
+            });
+        }
+        let mut event_tape = Tape::compile(self, params, &event_nodes, false);
+        event_tape.run(0.0, &vec![0.0; n], &[]);
+        let mut time_events: Vec<f64> = events
+            .iter()
+            .map(|(_, c)| c.map_or(0.0, |_| f64::NAN))
+            .collect();
+        let mut next = 0;
+        for (slot, (_, c)) in time_events.iter_mut().zip(&events) {
+            if c.is_some() {
+                *slot = event_tape.root(next);
+                next += 1;
+            }
+        }
+        time_events.retain(|t| t.is_finite());
+        time_events.sort_by(f64::total_cmp);
+        time_events.dedup();
+        let jac_roots: Vec<_> = self.jacobian.entries.iter().map(|e| e.value).collect();
+        let switch_roots: Vec<_> = self.ir.switches.iter().map(|s| s.g).collect();
+        let output_roots: Vec<_> = self.outputs.iter().map(|o| o.value).collect();
+        let bond_roots: Vec<_> = self.bonds.iter().flat_map(|b| [b.effort, b.flow]).collect();
+        Ok(Model {
+            n_states: n,
+            n_switches: self.ir.switches.len(),
+            state_names: self.states.iter().map(|s| s.name.clone()).collect(),
+            output_names: self.outputs.iter().map(|o| o.name.clone()).collect(),
+            x0,
+            time_events,
+            jac_positions: self
+                .jacobian
+                .entries
+                .iter()
+                .map(|e| (e.row, e.col))
+                .collect(),
+            band: (self.jacobian.lower, self.jacobian.upper),
+            rhs: Tape::compile(self, params, &self.derivatives, true),
+            jac: Tape::compile(self, params, &jac_roots, true),
+            switch_tape: Tape::compile(self, params, &switch_roots, false),
+            output_tape: Tape::compile(self, params, &output_roots, false),
+            bond_tape: Tape::compile(self, params, &bond_roots, false),
+            origins: self.ir.origins.clone(),
+            node_origins: self.ir.nodes.iter().map(|n| n.origin).collect(),
+            loops: self
+                .loops
+                .iter()
+                .map(|l| {
+                    (
+                        l.elements.iter().map(|e| format!("`{e}`")).collect(),
+                        l.tears
+                            .iter()
+                            .map(|&t| format!("`{}`", self.tears[t].name))
+                            .collect(),
+                        l.span,
+                    )
+                })
+                .collect(),
+            modes_scratch: vec![0; self.ir.switches.len()],
+        })
+    }
+}
+
+impl Model {
+    /// The modes that match the true signs of the switching functions at `(t, x)`.
+    pub fn true_modes(&mut self, t: f64, x: &[f64]) -> Vec<i8> {
+        let mut g = vec![0.0; self.n_switches];
+        self.switches(t, x, &mut g);
+        g.into_iter().map(mode_of).collect()
+    }
+
+    /// The outputs at `(t, x)`, with the true (not frozen) signs.
+    pub fn outputs(&mut self, t: f64, x: &[f64], out: &mut [f64]) {
+        self.output_tape.run(t, x, &[]);
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = self.output_tape.root(i);
+        }
+    }
+
+    /// The effort and flow of every bond at `(t, x)`, interleaved
+    /// (`out[2b]` effort, `out[2b + 1]` flow), with the true signs.
+    pub fn bond_values(&mut self, t: f64, x: &[f64], out: &mut [f64]) {
+        self.bond_tape.run(t, x, &[]);
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = self.bond_tape.root(i);
+        }
+    }
+
+    /// The first loop that failed since the last call, if any (cleared).
+    pub fn take_loop_failure(&mut self) -> Option<LoopFailure> {
+        let failure = self
+            .rhs
+            .take_failure()
+            .or_else(|| self.jac.take_failure())
+            .or_else(|| self.output_tape.take_failure())?;
+        Some(self.describe_loop(failure))
+    }
+
+    fn describe_loop(&self, failure: LoopSolveFailure) -> LoopFailure {
+        let (elements, unknowns, span) = self.loops[failure.loop_index].clone();
+        LoopFailure {
+            failure,
+            elements,
+            unknowns,
+            span,
+        }
+    }
+
+    /// After a non-finite derivative at `(t, x)` in `modes`: the law that
+    /// first produced a non-finite value, or the loop that failed.
+    pub fn diagnose(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        modes: &[i8],
+    ) -> Option<Result<NonFinite, LoopFailure>> {
+        match self.rhs.first_non_finite(t, x, modes)? {
+            Culprit::Node { node, value } => {
+                let origin = self
+                    .rhs_origin(node)
+                    .and_then(|o| self.origins.get(o as usize).cloned());
+                Some(Ok(NonFinite { t, value, origin }))
+            }
+            Culprit::Loop(f) => Some(Err(self.describe_loop(f))),
+        }
+    }
+
+    fn rhs_origin(&self, node: super::ir::NodeId) -> Option<u32> {
+        self.node_origins.get(node.index()).copied().flatten()
+    }
+}
+
+impl OdeSystem for Model {
+    fn n_states(&self) -> usize {
+        self.n_states
+    }
+
+    fn n_switches(&self) -> usize {
+        self.n_switches
+    }
+
+    fn rhs(&mut self, t: f64, x: &[f64], modes: &[i8], dx: &mut [f64]) {
+        self.rhs.run(t, x, modes);
+        for (i, d) in dx.iter_mut().enumerate() {
+            *d = self.rhs.root(i);
+        }
+    }
+
+    fn jacobian(&mut self, t: f64, x: &[f64], modes: &[i8], jac: &mut [f64]) {
+        self.jac.run(t, x, modes);
+        jac.iter_mut().for_each(|v| *v = 0.0);
+        let n = self.n_states;
+        for (k, &(i, j)) in self.jac_positions.iter().enumerate() {
+            jac[i * n + j] = self.jac.root(k);
+        }
+    }
+
+    fn switches(&mut self, t: f64, x: &[f64], g: &mut [f64]) {
+        self.switch_tape.run(t, x, &self.modes_scratch);
+        for (k, v) in g.iter_mut().enumerate() {
+            *v = self.switch_tape.root(k);
+        }
+    }
+
+    fn time_events(&self) -> &[f64] {
+        &self.time_events
+    }
+
+    /// Banded when that pays: at least 16 states and a band at most a quarter of them wide.
+    fn bandwidth(&self) -> Option<(usize, usize)> {
+        let (ml, mu) = self.band;
+        (self.n_states >= 16 && 4 * (ml + mu + 1) <= self.n_states).then_some(self.band)
+    }
+
+    fn jacobian_band(&mut self, t: f64, x: &[f64], modes: &[i8], band: &mut [f64]) -> bool {
+        let (ml, mu) = self.band;
+        let w = ml + mu + 1;
+        self.jac.run(t, x, modes);
+        band.iter_mut().for_each(|v| *v = 0.0);
+        for (k, &(i, j)) in self.jac_positions.iter().enumerate() {
+            band[i * w + (j + ml - i)] = self.jac.root(k);
+        }
+        true
+    }
+}

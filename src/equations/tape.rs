@@ -1,0 +1,826 @@
+//! Tapes: the IR compiled, parameter values folded in, into flat register
+//! programs.
+//!
+//! A [`Tape`] computes a list of root nodes from `(t, x, modes)`. Every node
+//! it needs gets one register; nodes of numbers and parameters are evaluated
+//! once, at compile time, into their registers (the parameter fold), and
+//! the rest become [`Instr`]s, evaluated by one loop over a `match`: no
+//! allocation, hashing, name look-up or tree walk per call. An algebraic
+//! loop is one [`Instr::SolveLoop`] that runs its body (the instructions
+//! depending on its unknowns) inside Newton's method, with the previous
+//! solution, kept in the registers, as the first guess; its sensitivity
+//! `d tear / d x = -A^-1 dr/dx` is an [`Instr::Sensitivity`].
+//!
+//! A frozen tape reads `modes` for signs and comparisons; an unfrozen one
+//! (switching functions, outputs, bond variables) uses the true values.
+
+use super::ir::{eval_fn1, eval_fn2, truth, CmpOp, Fn1, Fn2, NodeId, Op};
+use super::Equations;
+use crate::graph::expr::{pow, sign};
+
+/// A register index.
+pub type Reg = u32;
+
+/// Most Newton iterations for a nonlinear loop.
+pub const MAX_NEWTON_ITERATIONS: usize = 50;
+/// Newton stops when the step is this small relative to the unknowns (max norm).
+pub const NEWTON_TOLERANCE: f64 = 1e-12;
+
+/// One instruction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Instr {
+    State {
+        dst: Reg,
+        index: u32,
+    },
+    Time {
+        dst: Reg,
+    },
+    Add {
+        dst: Reg,
+        a: Reg,
+        b: Reg,
+    },
+    Sub {
+        dst: Reg,
+        a: Reg,
+        b: Reg,
+    },
+    Mul {
+        dst: Reg,
+        a: Reg,
+        b: Reg,
+    },
+    Div {
+        dst: Reg,
+        a: Reg,
+        b: Reg,
+    },
+    Pow {
+        dst: Reg,
+        a: Reg,
+        b: Reg,
+    },
+    Neg {
+        dst: Reg,
+        a: Reg,
+    },
+    Call1 {
+        dst: Reg,
+        f: Fn1,
+        a: Reg,
+    },
+    Call2 {
+        dst: Reg,
+        f: Fn2,
+        a: Reg,
+        b: Reg,
+    },
+    /// `modes[switch]` as a number.
+    SignMode {
+        dst: Reg,
+        switch: u32,
+    },
+    Abs {
+        dst: Reg,
+        a: Reg,
+    },
+    Min {
+        dst: Reg,
+        a: Reg,
+        b: Reg,
+    },
+    Max {
+        dst: Reg,
+        a: Reg,
+        b: Reg,
+    },
+    /// The comparison from `modes[switch]`.
+    CmpMode {
+        dst: Reg,
+        op: CmpOp,
+        switch: u32,
+    },
+    /// The comparison from the true values.
+    CmpTrue {
+        dst: Reg,
+        op: CmpOp,
+        a: Reg,
+        b: Reg,
+    },
+    And {
+        dst: Reg,
+        a: Reg,
+        b: Reg,
+    },
+    Or {
+        dst: Reg,
+        a: Reg,
+        b: Reg,
+    },
+    Not {
+        dst: Reg,
+        a: Reg,
+    },
+    Select {
+        dst: Reg,
+        cond: Reg,
+        then: Reg,
+        otherwise: Reg,
+    },
+    /// Solves loop `index` of [`Tape::loops`].
+    SolveLoop {
+        index: u32,
+    },
+    /// Computes the sensitivities of loop `index`.
+    Sensitivity {
+        index: u32,
+    },
+}
+
+impl Instr {
+    /// The register written, if one.
+    pub fn dst(&self) -> Option<Reg> {
+        use Instr::*;
+        match *self {
+            State { dst, .. }
+            | Time { dst }
+            | Add { dst, .. }
+            | Sub { dst, .. }
+            | Mul { dst, .. }
+            | Div { dst, .. }
+            | Pow { dst, .. }
+            | Neg { dst, .. }
+            | Call1 { dst, .. }
+            | Call2 { dst, .. }
+            | SignMode { dst, .. }
+            | Abs { dst, .. }
+            | Min { dst, .. }
+            | Max { dst, .. }
+            | CmpMode { dst, .. }
+            | CmpTrue { dst, .. }
+            | And { dst, .. }
+            | Or { dst, .. }
+            | Not { dst, .. }
+            | Select { dst, .. } => Some(dst),
+            SolveLoop { .. } | Sensitivity { .. } => None,
+        }
+    }
+
+    /// The registers read (up to three).
+    pub fn srcs(&self) -> ([Reg; 3], usize) {
+        use Instr::*;
+        match *self {
+            State { .. } | Time { .. } | SignMode { .. } | CmpMode { .. } => ([0; 3], 0),
+            SolveLoop { .. } | Sensitivity { .. } => ([0; 3], 0),
+            Neg { a, .. } | Call1 { a, .. } | Abs { a, .. } | Not { a, .. } => ([a, 0, 0], 1),
+            Add { a, b, .. }
+            | Sub { a, b, .. }
+            | Mul { a, b, .. }
+            | Div { a, b, .. }
+            | Pow { a, b, .. }
+            | Call2 { a, b, .. }
+            | Min { a, b, .. }
+            | Max { a, b, .. }
+            | CmpTrue { a, b, .. }
+            | And { a, b, .. }
+            | Or { a, b, .. } => ([a, b, 0], 2),
+            Select {
+                cond,
+                then,
+                otherwise,
+                ..
+            } => ([cond, then, otherwise], 3),
+        }
+    }
+}
+
+/// A loop's program.
+#[derive(Debug, Clone)]
+pub struct TapeLoop {
+    /// Index into [`Equations::loops`].
+    pub loop_index: usize,
+    pub tears: Vec<Reg>,
+    pub residuals: Vec<Reg>,
+    /// `k x k` row-major.
+    pub jac: Vec<Reg>,
+    pub linear: bool,
+    /// The instructions that depend on the unknowns and feed the residuals or the matrix.
+    pub body: Vec<Instr>,
+    /// Per sensitivity state, `k` registers of partials `d r_i / d x_s`.
+    pub sens_partials: Vec<Reg>,
+    /// Per sensitivity state, `k` registers for `d tear_j / d x_s`.
+    pub sens_out: Vec<Reg>,
+}
+
+/// Why a loop solve failed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoopSolveFailure {
+    /// Index into [`Equations::loops`].
+    pub loop_index: usize,
+    pub t: f64,
+    pub iterations: usize,
+    /// The largest absolute residual at the last iterate.
+    pub residual: f64,
+    /// The matrix `d r / d tear` was singular.
+    pub singular: bool,
+}
+
+#[derive(Debug, Clone, Default)]
+struct Scratch {
+    lu: Vec<f64>,
+    piv: Vec<usize>,
+    v: Vec<f64>,
+}
+
+/// A compiled program computing `roots` from `(t, x, modes)`.
+///
+/// Invariants: every register read by an instruction is written earlier in
+/// the program, by a loop instruction, or holds a folded constant; the body
+/// of a loop never contains a loop instruction.
+#[derive(Debug, Clone)]
+pub struct Tape {
+    pub instrs: Vec<Instr>,
+    pub loops: Vec<TapeLoop>,
+    /// The register of each root, in order.
+    pub roots: Vec<Reg>,
+    /// The node each register holds (register 0 is scratch).
+    pub node_of_reg: Vec<NodeId>,
+    pub frozen: bool,
+    regs: Vec<f64>,
+    scratch: Scratch,
+    /// The first loop failure since [`Tape::take_failure`].
+    failure: Option<LoopSolveFailure>,
+    /// The first folded constant that is not finite, with its value.
+    bad_constant: Option<(NodeId, f64)>,
+}
+
+impl Tape {
+    /// Compiles the computation of `roots`, with `params` folded in.
+    pub fn compile(eq: &Equations, params: &[f64], roots: &[NodeId], frozen: bool) -> Tape {
+        let ir = &eq.ir;
+        let n = ir.len();
+        let mut mask = vec![false; n];
+        mark(ir, &mut mask, roots.iter().copied());
+        let tear_node = |t: usize| ir.find(&Op::Tear(t as u32));
+        let sens_node = |t: usize, s: usize| {
+            ir.find(&Op::TearSens {
+                tear: t as u32,
+                state: s as u32,
+            })
+        };
+        let mut solve = vec![false; eq.loops.len()];
+        let mut sens = vec![false; eq.loops.len()];
+        for (l, lp) in eq.loops.iter().enumerate().rev() {
+            let sens_used = lp.tears.iter().any(|&t| {
+                lp.sens
+                    .iter()
+                    .any(|(s, _)| sens_node(t, *s).is_some_and(|id| mask[id.index()]))
+            });
+            if sens_used {
+                sens[l] = true;
+                let partials: Vec<NodeId> = lp
+                    .sens
+                    .iter()
+                    .flat_map(|(_, p)| p.iter().copied())
+                    .collect();
+                mark(ir, &mut mask, partials);
+            }
+            let used = lp
+                .tears
+                .iter()
+                .any(|&t| tear_node(t).is_some_and(|id| mask[id.index()]));
+            if used || sens_used {
+                solve[l] = true;
+                mark(ir, &mut mask, lp.residuals.iter().chain(&lp.jac).copied());
+            }
+        }
+        // Levels: 2l+1 depends on loop l's unknowns, 2l+2 on its sensitivities.
+        let mut level = vec![0usize; n];
+        for i in 0..n {
+            if !mask[i] {
+                continue;
+            }
+            let op = ir.nodes[i].op;
+            level[i] = match op {
+                Op::Tear(t) => 2 * eq.tears[t as usize].loop_index + 1,
+                Op::TearSens { tear, .. } => 2 * eq.tears[tear as usize].loop_index + 2,
+                _ => op.args().map(|a| level[a.index()]).max().unwrap_or(0),
+            };
+        }
+        let mut reg_of = vec![u32::MAX; n];
+        let mut node_of_reg = vec![NodeId(0)];
+        let mut regs = vec![0.0];
+        for i in 0..n {
+            if mask[i] {
+                reg_of[i] = node_of_reg.len() as Reg;
+                node_of_reg.push(NodeId(i as u32));
+                regs.push(0.0);
+            }
+        }
+        let reg = |id: NodeId| reg_of[id.index()];
+        // Fold the constants, in arena order.
+        for i in 0..n {
+            if !mask[i] || !ir.nodes[i].flags.constant {
+                continue;
+            }
+            let r = reg_of[i] as usize;
+            regs[r] = match ir.nodes[i].op {
+                Op::Const(v) => v.get(),
+                Op::Param(p) => params.get(p as usize).copied().unwrap_or(f64::NAN),
+                op => {
+                    let instr = instr_for(op, reg_of[i], &reg, false).expect("an operation");
+                    exec_one(&instr, &mut regs, 0.0, &[], &[]);
+                    regs[r]
+                }
+            };
+        }
+        let bad_constant = (0..n)
+            .find(|&i| {
+                mask[i] && ir.nodes[i].flags.constant && !regs[reg_of[i] as usize].is_finite()
+            })
+            .map(|i| (NodeId(i as u32), regs[reg_of[i] as usize]));
+        let n_levels = 2 * eq.loops.len() + 1;
+        let mut by_level: Vec<Vec<usize>> = vec![Vec::new(); n_levels];
+        for i in 0..n {
+            if mask[i] && !ir.nodes[i].flags.constant {
+                by_level[level[i]].push(i);
+            }
+        }
+        let emit = |i: usize, out: &mut Vec<Instr>| {
+            if let Some(instr) = instr_for(ir.nodes[i].op, reg_of[i], &reg, frozen) {
+                out.push(instr);
+            }
+        };
+        let mut instrs = Vec::new();
+        let mut loops = Vec::new();
+        for &i in &by_level[0] {
+            emit(i, &mut instrs);
+        }
+        let sink_reg = |id: Option<NodeId>| id.map_or(0, &reg);
+        for (l, lp) in eq.loops.iter().enumerate() {
+            let nodes = &by_level[2 * l + 1];
+            if solve[l] {
+                let target = 2 * l + 1;
+                let mut in_body = vec![false; n];
+                let mut stack: Vec<NodeId> = lp.residuals.iter().chain(&lp.jac).copied().collect();
+                while let Some(id) = stack.pop() {
+                    let i = id.index();
+                    if in_body[i] || level[i] != target || ir.nodes[i].flags.constant {
+                        continue;
+                    }
+                    in_body[i] = true;
+                    stack.extend(ir.nodes[i].op.args());
+                }
+                let mut body = Vec::new();
+                for &i in nodes.iter().filter(|&&i| in_body[i]) {
+                    emit(i, &mut body);
+                }
+                instrs.push(Instr::SolveLoop {
+                    index: loops.len() as u32,
+                });
+                for &i in nodes.iter().filter(|&&i| !in_body[i]) {
+                    emit(i, &mut instrs);
+                }
+                let (mut sens_partials, mut sens_out) = (Vec::new(), Vec::new());
+                if sens[l] {
+                    for (s, partials) in &lp.sens {
+                        sens_partials.extend(partials.iter().map(|&p| reg(p)));
+                        sens_out.extend(lp.tears.iter().map(|&t| sink_reg(sens_node(t, *s))));
+                    }
+                    instrs.push(Instr::Sensitivity {
+                        index: loops.len() as u32,
+                    });
+                }
+                loops.push(TapeLoop {
+                    loop_index: l,
+                    tears: lp.tears.iter().map(|&t| sink_reg(tear_node(t))).collect(),
+                    residuals: lp.residuals.iter().map(|&r| reg(r)).collect(),
+                    jac: lp.jac.iter().map(|&a| reg(a)).collect(),
+                    linear: lp.linear,
+                    body,
+                    sens_partials,
+                    sens_out,
+                });
+            }
+            for &i in &by_level[2 * l + 2] {
+                emit(i, &mut instrs);
+            }
+        }
+        let k = eq.loops.iter().map(|l| l.tears.len()).max().unwrap_or(0);
+        Tape {
+            instrs,
+            loops,
+            roots: roots.iter().map(|&r| reg(r)).collect(),
+            node_of_reg,
+            frozen,
+            regs,
+            scratch: Scratch {
+                lu: vec![0.0; k * k],
+                piv: vec![0; k],
+                v: vec![0.0; k],
+            },
+            failure: None,
+            bad_constant,
+        }
+    }
+
+    /// Runs the program; the roots' values are then in [`Tape::root`].
+    pub fn run(&mut self, t: f64, x: &[f64], modes: &[i8]) {
+        let Tape {
+            instrs,
+            loops,
+            regs,
+            scratch,
+            failure,
+            ..
+        } = self;
+        for instr in instrs.iter() {
+            match *instr {
+                Instr::SolveLoop { index } => {
+                    let lp = &loops[index as usize];
+                    if let Err(f) = solve_loop(lp, regs, scratch, t, x, modes) {
+                        if failure.is_none() {
+                            *failure = Some(f);
+                        }
+                    }
+                }
+                Instr::Sensitivity { index } => sensitivity(&loops[index as usize], regs, scratch),
+                _ => exec_one(instr, regs, t, x, modes),
+            }
+        }
+    }
+
+    /// The value of root `i` after [`Tape::run`].
+    pub fn root(&self, i: usize) -> f64 {
+        self.regs[self.roots[i] as usize]
+    }
+
+    /// The number of roots.
+    pub fn n_roots(&self) -> usize {
+        self.roots.len()
+    }
+
+    /// The value of a register after [`Tape::run`].
+    pub fn register(&self, reg: Reg) -> f64 {
+        self.regs[reg as usize]
+    }
+
+    /// The first loop failure since the last call, cleared.
+    pub fn take_failure(&mut self) -> Option<LoopSolveFailure> {
+        self.failure.take()
+    }
+
+    /// Runs the program checking every instruction, and returns the node of
+    /// the first one that produced a non-finite value from finite operands
+    /// (or a non-finite folded constant), or the failing loop.
+    pub fn first_non_finite(&mut self, t: f64, x: &[f64], modes: &[i8]) -> Option<Culprit> {
+        if let Some((node, value)) = self.bad_constant {
+            return Some(Culprit::Node { node, value });
+        }
+        self.failure = None;
+        let instrs = self.instrs.clone();
+        for instr in &instrs {
+            match *instr {
+                Instr::SolveLoop { index } => {
+                    let lp = &self.loops[index as usize];
+                    if let Err(f) = solve_loop(lp, &mut self.regs, &mut self.scratch, t, x, modes) {
+                        return Some(Culprit::Loop(f));
+                    }
+                }
+                Instr::Sensitivity { index } => sensitivity(
+                    &self.loops[index as usize],
+                    &mut self.regs,
+                    &mut self.scratch,
+                ),
+                _ => {
+                    exec_one(instr, &mut self.regs, t, x, modes);
+                    let dst = instr.dst().expect("a plain instruction") as usize;
+                    let (srcs, k) = instr.srcs();
+                    let inputs_finite =
+                        srcs[..k].iter().all(|&s| self.regs[s as usize].is_finite());
+                    if !self.regs[dst].is_finite() && inputs_finite {
+                        return Some(Culprit::Node {
+                            node: self.node_of_reg[dst],
+                            value: self.regs[dst],
+                        });
+                    }
+                }
+            }
+        }
+        None
+    }
+}
+
+/// What [`Tape::first_non_finite`] found.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Culprit {
+    /// The node whose operation first produced a non-finite value.
+    Node { node: NodeId, value: f64 },
+    /// A loop that could not be solved.
+    Loop(LoopSolveFailure),
+}
+
+fn mark(ir: &super::ir::Ir, mask: &mut [bool], roots: impl IntoIterator<Item = NodeId>) {
+    let mut stack: Vec<NodeId> = roots.into_iter().collect();
+    while let Some(id) = stack.pop() {
+        if mask[id.index()] {
+            continue;
+        }
+        mask[id.index()] = true;
+        stack.extend(ir.op(id).args());
+    }
+}
+
+/// The instruction computing `op` into `dst`; `None` for leaves written by loops.
+fn instr_for(op: Op, dst: Reg, reg: &dyn Fn(NodeId) -> Reg, frozen: bool) -> Option<Instr> {
+    Some(match op {
+        Op::Const(_) | Op::Param(_) | Op::Tear(_) | Op::TearSens { .. } => return None,
+        Op::State(index) => Instr::State { dst, index },
+        Op::Time => Instr::Time { dst },
+        Op::Add(a, b) => Instr::Add {
+            dst,
+            a: reg(a),
+            b: reg(b),
+        },
+        Op::Sub(a, b) => Instr::Sub {
+            dst,
+            a: reg(a),
+            b: reg(b),
+        },
+        Op::Mul(a, b) => Instr::Mul {
+            dst,
+            a: reg(a),
+            b: reg(b),
+        },
+        Op::Div(a, b) => Instr::Div {
+            dst,
+            a: reg(a),
+            b: reg(b),
+        },
+        Op::Pow(a, b) => Instr::Pow {
+            dst,
+            a: reg(a),
+            b: reg(b),
+        },
+        Op::Neg(a) => Instr::Neg { dst, a: reg(a) },
+        Op::Call1(f, a) => Instr::Call1 { dst, f, a: reg(a) },
+        Op::Call2(f, a, b) => Instr::Call2 {
+            dst,
+            f,
+            a: reg(a),
+            b: reg(b),
+        },
+        Op::Sign { arg, switch } => match switch {
+            Some(switch) if frozen => Instr::SignMode { dst, switch },
+            _ => Instr::Call1 {
+                dst,
+                f: Fn1::SignOf,
+                a: reg(arg),
+            },
+        },
+        Op::Abs { arg, .. } => Instr::Abs { dst, a: reg(arg) },
+        Op::Min { a, b, .. } => Instr::Min {
+            dst,
+            a: reg(a),
+            b: reg(b),
+        },
+        Op::Max { a, b, .. } => Instr::Max {
+            dst,
+            a: reg(a),
+            b: reg(b),
+        },
+        Op::Cmp { op, a, b, switch } => match switch {
+            Some(switch) if frozen => Instr::CmpMode { dst, op, switch },
+            _ => Instr::CmpTrue {
+                dst,
+                op,
+                a: reg(a),
+                b: reg(b),
+            },
+        },
+        Op::And(a, b) => Instr::And {
+            dst,
+            a: reg(a),
+            b: reg(b),
+        },
+        Op::Or(a, b) => Instr::Or {
+            dst,
+            a: reg(a),
+            b: reg(b),
+        },
+        Op::Not(a) => Instr::Not { dst, a: reg(a) },
+        Op::Select {
+            cond,
+            then,
+            otherwise,
+        } => Instr::Select {
+            dst,
+            cond: reg(cond),
+            then: reg(then),
+            otherwise: reg(otherwise),
+        },
+    })
+}
+
+/// Executes one plain instruction.
+#[inline]
+fn exec_one(instr: &Instr, r: &mut [f64], t: f64, x: &[f64], modes: &[i8]) {
+    let v = |i: Reg| r[i as usize];
+    let (dst, value) = match *instr {
+        Instr::State { dst, index } => (dst, x[index as usize]),
+        Instr::Time { dst } => (dst, t),
+        Instr::Add { dst, a, b } => (dst, v(a) + v(b)),
+        Instr::Sub { dst, a, b } => (dst, v(a) - v(b)),
+        Instr::Mul { dst, a, b } => (dst, v(a) * v(b)),
+        Instr::Div { dst, a, b } => (dst, v(a) / v(b)),
+        Instr::Pow { dst, a, b } => (dst, pow(v(a), v(b))),
+        Instr::Neg { dst, a } => (dst, -v(a)),
+        Instr::Call1 { dst, f, a } => (dst, eval_fn1(f, v(a))),
+        Instr::Call2 { dst, f, a, b } => (dst, eval_fn2(f, v(a), v(b))),
+        Instr::SignMode { dst, switch } => (dst, f64::from(modes[switch as usize])),
+        Instr::Abs { dst, a } => (dst, v(a).abs()),
+        Instr::Min { dst, a, b } => (dst, v(a).min(v(b))),
+        Instr::Max { dst, a, b } => (dst, v(a).max(v(b))),
+        Instr::CmpMode { dst, op, switch } => {
+            (dst, truth(op.holds_in_mode(modes[switch as usize])))
+        }
+        Instr::CmpTrue { dst, op, a, b } => (dst, truth(op.holds(v(a), v(b)))),
+        Instr::And { dst, a, b } => (dst, truth(v(a) != 0.0 && v(b) != 0.0)),
+        Instr::Or { dst, a, b } => (dst, truth(v(a) != 0.0 || v(b) != 0.0)),
+        Instr::Not { dst, a } => (dst, truth(v(a) == 0.0)),
+        Instr::Select {
+            dst,
+            cond,
+            then,
+            otherwise,
+        } => (
+            dst,
+            if v(cond) != 0.0 {
+                v(then)
+            } else {
+                v(otherwise)
+            },
+        ),
+        Instr::SolveLoop { .. } | Instr::Sensitivity { .. } => return,
+    };
+    r[dst as usize] = value;
+}
+
+fn exec_all(instrs: &[Instr], r: &mut [f64], t: f64, x: &[f64], modes: &[i8]) {
+    for instr in instrs {
+        exec_one(instr, r, t, x, modes);
+    }
+}
+
+fn max_abs(v: impl Iterator<Item = f64>) -> f64 {
+    v.fold(
+        0.0,
+        |m: f64, x| if x.is_nan() { f64::NAN } else { m.max(x.abs()) },
+    )
+}
+
+/// Newton's method on the loop, from the unknowns' previous values. A linear
+/// loop takes one exact step. Stops when the step is below
+/// [`NEWTON_TOLERANCE`] relative to the unknowns, when the residual is zero,
+/// or when the steps stop shrinking at a residual 1e-8 times the first
+/// (round-off level); fails after [`MAX_NEWTON_ITERATIONS`], on a singular
+/// matrix or a non-finite residual, leaving NaN in the unknowns.
+fn solve_loop(
+    lp: &TapeLoop,
+    r: &mut [f64],
+    s: &mut Scratch,
+    t: f64,
+    x: &[f64],
+    modes: &[i8],
+) -> Result<(), LoopSolveFailure> {
+    let k = lp.tears.len();
+    if lp.tears.iter().any(|&tr| !r[tr as usize].is_finite()) {
+        for &tr in &lp.tears {
+            r[tr as usize] = 0.0;
+        }
+    }
+    let mut first_residual = f64::NAN;
+    let mut previous_step = f64::INFINITY;
+    let mut residual = f64::NAN;
+    let mut singular = false;
+    for iteration in 0..MAX_NEWTON_ITERATIONS {
+        exec_all(&lp.body, r, t, x, modes);
+        residual = max_abs(lp.residuals.iter().map(|&i| r[i as usize]));
+        if !residual.is_finite() {
+            break;
+        }
+        if iteration == 0 {
+            first_residual = residual;
+        }
+        if residual == 0.0 {
+            return Ok(());
+        }
+        for (slot, &a) in s.lu[..k * k].iter_mut().zip(&lp.jac) {
+            *slot = r[a as usize];
+        }
+        if !lu_factor(&mut s.lu[..k * k], k, &mut s.piv[..k]) {
+            singular = true;
+            break;
+        }
+        for i in 0..k {
+            s.v[i] = r[lp.residuals[i] as usize];
+        }
+        lu_solve(&s.lu[..k * k], k, &s.piv[..k], &mut s.v[..k]);
+        for j in 0..k {
+            r[lp.tears[j] as usize] -= s.v[j];
+        }
+        let step = max_abs(s.v[..k].iter().copied());
+        let size = max_abs(lp.tears.iter().map(|&tr| r[tr as usize]));
+        let stalled = iteration >= 2 && step >= previous_step && residual <= 1e-8 * first_residual;
+        if lp.linear || step <= NEWTON_TOLERANCE * size || stalled {
+            exec_all(&lp.body, r, t, x, modes);
+            return Ok(());
+        }
+        previous_step = step;
+    }
+    let failure = LoopSolveFailure {
+        loop_index: lp.loop_index,
+        t,
+        iterations: MAX_NEWTON_ITERATIONS,
+        residual,
+        singular,
+    };
+    for &tr in &lp.tears {
+        r[tr as usize] = f64::NAN;
+    }
+    exec_all(&lp.body, r, t, x, modes);
+    Err(failure)
+}
+
+/// `d tear / d x_s = -A^-1 (d r / d x_s)` at the solved point.
+fn sensitivity(lp: &TapeLoop, r: &mut [f64], s: &mut Scratch) {
+    let k = lp.tears.len();
+    for (slot, &a) in s.lu[..k * k].iter_mut().zip(&lp.jac) {
+        *slot = r[a as usize];
+    }
+    let ok = lu_factor(&mut s.lu[..k * k], k, &mut s.piv[..k]);
+    for (partials, out) in lp.sens_partials.chunks(k).zip(lp.sens_out.chunks(k)) {
+        for i in 0..k {
+            s.v[i] = r[partials[i] as usize];
+        }
+        if ok {
+            lu_solve(&s.lu[..k * k], k, &s.piv[..k], &mut s.v[..k]);
+        }
+        for j in 0..k {
+            r[out[j] as usize] = if ok { -s.v[j] } else { 0.0 };
+        }
+    }
+}
+
+/// In-place LU with partial pivoting of a row-major `k x k` matrix; `false` if singular.
+fn lu_factor(a: &mut [f64], k: usize, piv: &mut [usize]) -> bool {
+    for c in 0..k {
+        let mut p = c;
+        for i in c + 1..k {
+            if a[i * k + c].abs() > a[p * k + c].abs() {
+                p = i;
+            }
+        }
+        piv[c] = p;
+        if a[p * k + c] == 0.0 || !a[p * k + c].is_finite() {
+            return false;
+        }
+        if p != c {
+            for j in 0..k {
+                a.swap(c * k + j, p * k + j);
+            }
+        }
+        let d = a[c * k + c];
+        for i in c + 1..k {
+            let m = a[i * k + c] / d;
+            a[i * k + c] = m;
+            for j in c + 1..k {
+                a[i * k + j] -= m * a[c * k + j];
+            }
+        }
+    }
+    true
+}
+
+fn lu_solve(a: &[f64], k: usize, piv: &[usize], b: &mut [f64]) {
+    for c in 0..k {
+        b.swap(c, piv[c]);
+    }
+    for c in 0..k {
+        for i in c + 1..k {
+            b[i] -= a[i * k + c] * b[c];
+        }
+    }
+    for c in (0..k).rev() {
+        for j in c + 1..k {
+            b[c] -= a[c * k + j] * b[j];
+        }
+        b[c] /= a[c * k + c];
+    }
+}
+
+/// The true sign of a switching function as a mode.
+pub fn mode_of(g: f64) -> i8 {
+    sign(g) as i8
+}
