@@ -1,6 +1,6 @@
 //! Equations: the stage `BondGraph + Causality -> Equations -> Model`.
 //!
-//! [`derive`] turns a graph and its causality into [`Equations`]: one IR
+//! [`derive()`] turns a graph and its causality into [`Equations`]: one IR
 //! expression ([`ir`]) per state derivative, bond effort and flow, signal and
 //! output, with the algebraic loops and the derivative-causality system
 //! collected as [`Loop`]s to be solved at every evaluation, and the exact
@@ -20,7 +20,7 @@ pub mod system;
 pub mod tape;
 
 pub use derive::derive;
-pub use system::{LoopFailure, Model, NonFinite};
+pub use system::{CompileError, LoopFailure, Model, NonFinite};
 
 use crate::syntax::ast::PortVariable;
 use crate::syntax::Span;
