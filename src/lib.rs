@@ -39,6 +39,32 @@ impl Checked {
     }
 }
 
+/// A checked model and, when it had no errors, its state equations.
+#[derive(Debug)]
+pub struct Derived {
+    pub checked: Checked,
+    /// The equations, when every stage up to causality had no errors.
+    pub equations: Option<equations::Equations>,
+}
+
+/// Checks a model and derives its state equations (the front half of
+/// `bgc sim` and `bgc emit-rust`). The equations stage's diagnostics are
+/// added to `checked.diagnostics`.
+pub fn derive(source: &str) -> Derived {
+    let mut checked = check(source);
+    let equations = match (&checked.graph, &checked.causality) {
+        (Some(graph), Some(causality)) if !checked.has_errors() => {
+            let mut sink = Sink::new();
+            let eqs = equations::derive(graph, causality, &mut sink);
+            let failed = sink.has_errors();
+            checked.diagnostics.extend(sink.into_sorted());
+            (!failed).then_some(eqs)
+        }
+        _ => None,
+    };
+    Derived { checked, equations }
+}
+
 /// Parses, builds and assigns causality, stopping after the first stage that
 /// reports errors (each stage reports all of its own).
 pub fn check(source: &str) -> Checked {

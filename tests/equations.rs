@@ -815,7 +815,8 @@ fn rlc_integrates_to_the_analytic_solution() {
     let mut rows = Vec::new();
     let x0 = m.model.x0.clone();
     integrate(&mut m.model, 0.0, &x0, &t_out, &opts, &mut |t, x| {
-        rows.push((t, x.to_vec()))
+        rows.push((t, x.to_vec()));
+        true
     })
     .expect("integrates");
     // q'' + q' + q = 1 from rest: q = 1 - e^(-t/2) (cos wt + sin(wt)/(2w)), w = sqrt(3)/2.
@@ -844,7 +845,8 @@ fn relief_valve_integrates() {
         .collect();
     let mut last = Vec::new();
     let stats = integrate(&mut m.model, 0.0, &x0, &t_out, &opts, &mut |_, x| {
-        last = x.to_vec()
+        last = x.to_vec();
+        true
     })
     .expect("integrates");
     eprintln!("relief valve to 0.3 s: P = {:.4e} Pa, {stats:?}", last[ip]);

@@ -83,7 +83,8 @@ fn run<S: OdeSystem>(
 ) -> (Rows, Result<Stats, SolverError>) {
     let mut rows = Vec::new();
     let res = integrate(sys, t_out[0], x0, t_out, o, &mut |t, x| {
-        rows.push((t, x.to_vec()))
+        rows.push((t, x.to_vec()));
+        true
     });
     (rows, res)
 }

@@ -7,6 +7,7 @@
 mod check;
 mod explain;
 mod report;
+mod sim;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use std::process::ExitCode;
@@ -37,6 +38,8 @@ pub enum Command {
     Check(check::CheckArgs),
     /// Explain an error code (`bgc explain E0030`).
     Explain(explain::ExplainArgs),
+    /// Simulate a model: CSV of its outputs on stdout (or -o), optionally a plot.
+    Sim(sim::SimArgs),
 }
 
 /// Runs the tool with the process arguments.
@@ -52,6 +55,7 @@ pub fn main() -> ExitCode {
     let code = match &cli.command {
         Command::Check(args) => check::run(args, cli.color),
         Command::Explain(args) => explain::run(args),
+        Command::Sim(args) => sim::run(args, cli.color),
     };
     ExitCode::from(code)
 }

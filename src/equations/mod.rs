@@ -20,7 +20,7 @@ pub mod system;
 pub mod tape;
 
 pub use derive::derive;
-pub use system::{CompileError, LoopFailure, Model, NonFinite};
+pub use system::{CompileError, LoopFailure, Model, NonFinite, Outputs};
 
 use crate::syntax::ast::PortVariable;
 use crate::syntax::Span;

@@ -128,10 +128,44 @@ pub struct Model {
     switch_tape: Tape,
     output_tape: Tape,
     bond_tape: Tape,
+    origins: Origins,
+    modes_scratch: Vec<i8>,
+}
+
+/// Where each IR node came from and what each loop is, for messages.
+#[derive(Debug, Clone)]
+struct Origins {
     origins: Vec<Origin>,
     node_origins: Vec<Option<u32>>,
+    /// Per loop: its elements and unknowns (quoted) and its span.
     loops: Vec<(Vec<String>, Vec<String>, Span)>,
-    modes_scratch: Vec<i8>,
+}
+
+impl Origins {
+    fn describe_loop(&self, failure: LoopSolveFailure) -> LoopFailure {
+        let (elements, unknowns, span) = self.loops[failure.loop_index].clone();
+        LoopFailure {
+            failure,
+            elements,
+            unknowns,
+            span,
+        }
+    }
+
+    fn explain(&self, culprit: Culprit, t: f64) -> Result<NonFinite, LoopFailure> {
+        match culprit {
+            Culprit::Node { node, value } => {
+                let origin = self
+                    .node_origins
+                    .get(node.index())
+                    .copied()
+                    .flatten()
+                    .and_then(|o| self.origins.get(o as usize).cloned());
+                Ok(NonFinite { t, value, origin })
+            }
+            Culprit::Loop(f) => Err(self.describe_loop(f)),
+        }
+    }
 }
 
 impl Equations {
@@ -206,22 +240,24 @@ impl Equations {
             switch_tape: Tape::compile(self, params, &switch_roots, false),
             output_tape: Tape::compile(self, params, &output_roots, false),
             bond_tape: Tape::compile(self, params, &bond_roots, false),
-            origins: self.ir.origins.clone(),
-            node_origins: self.ir.nodes.iter().map(|n| n.origin).collect(),
-            loops: self
-                .loops
-                .iter()
-                .map(|l| {
-                    (
-                        l.elements.iter().map(|e| format!("`{e}`")).collect(),
-                        l.tears
-                            .iter()
-                            .map(|&t| format!("`{}`", self.tears[t].name))
-                            .collect(),
-                        l.span,
-                    )
-                })
-                .collect(),
+            origins: Origins {
+                origins: self.ir.origins.clone(),
+                node_origins: self.ir.nodes.iter().map(|n| n.origin).collect(),
+                loops: self
+                    .loops
+                    .iter()
+                    .map(|l| {
+                        (
+                            l.elements.iter().map(|e| format!("`{e}`")).collect(),
+                            l.tears
+                                .iter()
+                                .map(|&t| format!("`{}`", self.tears[t].name))
+                                .collect(),
+                            l.span,
+                        )
+                    })
+                    .collect(),
+            },
             modes_scratch: vec![0; self.ir.switches.len()],
         })
     }
@@ -259,17 +295,7 @@ impl Model {
             .take_failure()
             .or_else(|| self.jac.take_failure())
             .or_else(|| self.output_tape.take_failure())?;
-        Some(self.describe_loop(failure))
-    }
-
-    fn describe_loop(&self, failure: LoopSolveFailure) -> LoopFailure {
-        let (elements, unknowns, span) = self.loops[failure.loop_index].clone();
-        LoopFailure {
-            failure,
-            elements,
-            unknowns,
-            span,
-        }
+        Some(self.origins.describe_loop(failure))
     }
 
     /// After a non-finite derivative at `(t, x)` in `modes`: the law that
@@ -280,19 +306,41 @@ impl Model {
         x: &[f64],
         modes: &[i8],
     ) -> Option<Result<NonFinite, LoopFailure>> {
-        match self.rhs.first_non_finite(t, x, modes)? {
-            Culprit::Node { node, value } => {
-                let origin = self
-                    .rhs_origin(node)
-                    .and_then(|o| self.origins.get(o as usize).cloned());
-                Some(Ok(NonFinite { t, value, origin }))
-            }
-            Culprit::Loop(f) => Some(Err(self.describe_loop(f))),
+        let culprit = self.rhs.first_non_finite(t, x, modes)?;
+        Some(self.origins.explain(culprit, t))
+    }
+
+    /// A copy of the output program that evaluates apart from the model, so
+    /// that an output function can run while a solver holds the model.
+    pub fn output_evaluator(&self) -> Outputs {
+        Outputs {
+            tape: self.output_tape.clone(),
+            origins: self.origins.clone(),
+        }
+    }
+}
+
+/// The outputs of a compiled model ([`Model::output_evaluator`]).
+#[derive(Debug, Clone)]
+pub struct Outputs {
+    tape: Tape,
+    origins: Origins,
+}
+
+impl Outputs {
+    /// The outputs at `(t, x)`, with the true signs.
+    pub fn eval(&mut self, t: f64, x: &[f64], out: &mut [f64]) {
+        self.tape.run(t, x, &[]);
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = self.tape.root(i);
         }
     }
 
-    fn rhs_origin(&self, node: super::ir::NodeId) -> Option<u32> {
-        self.node_origins.get(node.index()).copied().flatten()
+    /// After a non-finite output at `(t, x)`: the law that produced it, or
+    /// the loop that failed.
+    pub fn diagnose(&mut self, t: f64, x: &[f64]) -> Option<Result<NonFinite, LoopFailure>> {
+        let culprit = self.tape.first_non_finite(t, x, &[])?;
+        Some(self.origins.explain(culprit, t))
     }
 }
 

@@ -2,5 +2,6 @@
 
 pub mod csv;
 pub mod plot;
+pub mod run;
 pub mod solver;
 pub mod trajectory;

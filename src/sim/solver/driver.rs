@@ -63,8 +63,9 @@ fn invalid(what: &'static str, t: f64, x: &[f64]) -> SolverError {
 }
 
 /// Emits every grid time in `(.., t_hi]` from `grid[*gi..]`, by the dense
-/// output of `core` (`x_hi` exactly at `t_hi`). `Err(i)`: component `i` of an
-/// interpolated state is not finite (nothing is emitted for that time).
+/// output of `core` (`x_hi` exactly at `t_hi`). Errors: component `i` of an
+/// interpolated state is not finite (nothing is emitted for that time), or
+/// the output function returned `false` (the time was emitted).
 fn emit(
     core: &Core,
     t_hi: f64,
@@ -72,22 +73,47 @@ fn emit(
     grid: &[f64],
     gi: &mut usize,
     ybuf: &mut [f64],
-    output: &mut dyn FnMut(f64, &[f64]),
-) -> Result<(), usize> {
+    output: &mut dyn FnMut(f64, &[f64]) -> bool,
+) -> Result<(), SolverErrorKind> {
     while *gi < grid.len() && grid[*gi] <= t_hi {
         let tg = grid[*gi];
-        if tg == t_hi {
-            output(tg, x_hi);
+        let go_on = if tg == t_hi {
+            output(tg, x_hi)
         } else {
             core.dense(tg, ybuf);
             if let Some(i) = ybuf.iter().position(|v| !v.is_finite()) {
-                return Err(i);
+                return Err(SolverErrorKind::NonFinite { state: i });
             }
-            output(tg, ybuf);
-        }
+            output(tg, ybuf)
+        };
         *gi += 1;
+        if !go_on {
+            return Err(SolverErrorKind::Stopped);
+        }
     }
     Ok(())
+}
+
+/// The output times of a run from `t0` to `t_end` every `dt`: `t0 + k * dt`
+/// for every `k` with `t0 + k * dt < t_end - 1e-9 * dt`, then `t_end`
+/// exactly. Invalid arguments (non-finite, `dt <= 0`, `t_end < t0`) give
+/// `[t0]`. The same function builds the grid of `bgc sim` and of emitted code.
+pub fn output_grid(t0: f64, t_end: f64, dt: f64) -> Vec<f64> {
+    let mut grid = vec![t0];
+    if !(t0.is_finite() && t_end.is_finite() && dt > 0.0 && dt.is_finite() && t_end > t0) {
+        return grid;
+    }
+    let mut k = 1.0;
+    loop {
+        let t = t0 + k * dt;
+        if t >= t_end - 1e-9 * dt {
+            break;
+        }
+        grid.push(t);
+        k += 1.0;
+    }
+    grid.push(t_end);
+    grid
 }
 
 impl Integrator {
@@ -253,7 +279,7 @@ impl Integrator {
         sys: &mut S,
         t_target: f64,
     ) -> Result<(), SolverError> {
-        self.advance_with_output(sys, t_target, &[], &mut |_, _| {})
+        self.advance_with_output(sys, t_target, &[], &mut |_, _| true)
     }
 
     /// Hairer's starting step from `(t, x)`, at most `limit`. `Err(i)`: the
@@ -307,7 +333,8 @@ impl Integrator {
     /// Advances exactly to `t_end`, calling `output(t, x)` for every time of
     /// `grid` (non-decreasing, within `[t(), t_end]`; a time equal to `t()` is
     /// output with the current state) from the dense output, with exact hits
-    /// at step ends. On failure the rows already output stay output and the
+    /// at step ends. `output` returns `false` to stop the run there (error
+    /// kind `Stopped`). On failure the rows already output stay output and the
     /// error carries the last accepted `(t, x)`. At most `max_steps` step
     /// attempts per call.
     pub fn advance_with_output<S: OdeSystem + ?Sized>(
@@ -315,7 +342,7 @@ impl Integrator {
         sys: &mut S,
         t_end: f64,
         grid: &[f64],
-        output: &mut dyn FnMut(f64, &[f64]),
+        output: &mut dyn FnMut(f64, &[f64]) -> bool,
     ) -> Result<(), SolverError> {
         if !t_end.is_finite() || t_end < self.t {
             return Err(self.error(SolverErrorKind::InvalidInput(
@@ -333,8 +360,10 @@ impl Integrator {
         }
         let mut gi = 0;
         while gi < grid.len() && grid[gi] == self.t {
-            output(self.t, &self.x);
             gi += 1;
+            if !output(self.t, &self.x) {
+                return Err(self.error(SolverErrorKind::Stopped));
+            }
         }
         let mut attempts = 0usize;
         let mut last_fail = Failure::ErrorTest;
@@ -429,7 +458,7 @@ impl Integrator {
                     continue;
                 }
             }
-            if let Err(i) = emit(
+            let emitted = emit(
                 &self.core,
                 t_new,
                 self.core.x_new(),
@@ -437,8 +466,13 @@ impl Integrator {
                 &mut gi,
                 &mut self.ybuf,
                 output,
-            ) {
-                return Err(self.error(SolverErrorKind::NonFinite { state: i }));
+            );
+            if let Err(kind) = emitted {
+                if kind == SolverErrorKind::Stopped {
+                    self.t = t_new;
+                    self.x.copy_from_slice(self.core.x_new());
+                }
+                return Err(self.error(kind));
             }
             self.t = t_new;
             self.x.copy_from_slice(self.core.x_new());
@@ -481,7 +515,7 @@ impl Integrator {
         t_new: f64,
         grid: &[f64],
         gi: &mut usize,
-        output: &mut dyn FnMut(f64, &[f64]),
+        output: &mut dyn FnMut(f64, &[f64]) -> bool,
     ) -> Result<bool, SolverError> {
         let ns = self.ns;
         let mut any = false;
@@ -560,8 +594,12 @@ impl Integrator {
             return Err(self.error(SolverErrorKind::NonFinite { state: i }));
         }
         if t_r > t_a {
-            if let Err(i) = emit(&self.core, t_r, &self.xr, grid, gi, &mut self.ybuf, output) {
-                return Err(self.error(SolverErrorKind::NonFinite { state: i }));
+            if let Err(kind) = emit(&self.core, t_r, &self.xr, grid, gi, &mut self.ybuf, output) {
+                if kind == SolverErrorKind::Stopped {
+                    self.t = t_r;
+                    self.x.copy_from_slice(&self.xr);
+                }
+                return Err(self.error(kind));
             }
             self.ev.stats.steps += 1;
         }
@@ -601,7 +639,7 @@ pub fn integrate<S: OdeSystem + ?Sized>(
     x0: &[f64],
     t_out: &[f64],
     opts: &SolverOptions,
-    output: &mut dyn FnMut(f64, &[f64]),
+    output: &mut dyn FnMut(f64, &[f64]) -> bool,
 ) -> Result<Stats, SolverError> {
     if t_out.first() != Some(&t0) {
         return Err(invalid("t_out must start at t0", t0, x0));

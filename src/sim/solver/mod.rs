@@ -18,7 +18,7 @@ pub mod radau5;
 pub mod rodas4;
 
 pub use dopri5::Dopri5;
-pub use driver::{integrate, Integrator};
+pub use driver::{integrate, output_grid, Integrator};
 pub use radau5::Radau5;
 pub use rodas4::Rodas4;
 
@@ -147,6 +147,8 @@ pub enum SolverErrorKind {
     SingularMatrix,
     /// More than `max_steps` step attempts.
     TooManySteps,
+    /// The output function asked to stop (returned `false`).
+    Stopped,
 }
 
 /// A failed integration: where it stopped, with the last accepted state.
@@ -181,6 +183,7 @@ impl fmt::Display for SolverError {
                 write!(f, "singular iteration matrix at t = {}", self.t)
             }
             SolverErrorKind::TooManySteps => write!(f, "too many steps, stopped at t = {}", self.t),
+            SolverErrorKind::Stopped => write!(f, "stopped by the output at t = {}", self.t),
         }
     }
 }

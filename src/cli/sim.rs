@@ -1,0 +1,340 @@
+//! `bgc sim model.bg`: simulate a model, stream its outputs as CSV, plot them.
+
+use super::report::{print_diagnostics, summary_line};
+use super::{read_model, ColorChoice};
+use crate::diagnostics::Diagnostic;
+use crate::equations::Equations;
+use crate::graph::BondGraph;
+use crate::sim::csv::CsvWriter;
+use crate::sim::plot::write_plot;
+use crate::sim::run::{self, Overrides, Plan, Report, RunError};
+use crate::sim::solver::Method;
+use crate::sim::trajectory::Trajectory;
+use std::io::{self, IsTerminal, Write};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+/// The solvers on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SolverArg {
+    /// Explicit or stiff, chosen from an estimate of the stiffness.
+    Auto,
+    /// Dormand-Prince 5(4), explicit.
+    Dopri5,
+    /// Radau IIA order 5, implicit (stiff).
+    Radau5,
+    /// Rosenbrock 4(3), linearly implicit (stiff).
+    Rodas4,
+}
+
+impl SolverArg {
+    fn method(self) -> Method {
+        match self {
+            SolverArg::Auto => Method::Auto,
+            SolverArg::Dopri5 => Method::Dopri5,
+            SolverArg::Radau5 => Method::Radau5,
+            SolverArg::Rodas4 => Method::Rodas4,
+        }
+    }
+}
+
+/// Settings shared by `bgc sim` and `bgc sweep`: each replaces the model's.
+#[derive(Debug, Clone, clap::Args)]
+pub struct RunArgs {
+    /// End time [s].
+    #[arg(long, value_parser = positive)]
+    pub t_end: Option<f64>,
+    /// Interval between output rows [s].
+    #[arg(long, value_parser = positive)]
+    pub dt: Option<f64>,
+    /// Relative tolerance.
+    #[arg(long, value_parser = positive)]
+    pub rtol: Option<f64>,
+    /// Base absolute tolerance (state i uses atol * max(1, |x_i(0)|)).
+    #[arg(long, value_parser = positive)]
+    pub atol: Option<f64>,
+    /// Largest solver step [s].
+    #[arg(long, value_parser = positive)]
+    pub max_step: Option<f64>,
+    /// Most step attempts before giving up.
+    #[arg(long)]
+    pub max_steps: Option<usize>,
+    /// The solver.
+    #[arg(long, value_enum)]
+    pub solver: Option<SolverArg>,
+    /// Give a parameter a value: `--set yo=2e-3` (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = assignment)]
+    pub set: Vec<(String, f64)>,
+}
+
+impl RunArgs {
+    pub(crate) fn overrides(&self) -> Overrides {
+        Overrides {
+            t_end: self.t_end,
+            dt: self.dt,
+            rtol: self.rtol,
+            atol: self.atol,
+            max_step: self.max_step,
+            method: self.solver.map(SolverArg::method),
+            max_steps: self.max_steps,
+            set: self.set.clone(),
+        }
+    }
+}
+
+/// Arguments of `bgc sim`.
+#[derive(Debug, clap::Args)]
+pub struct SimArgs {
+    /// The model file.
+    pub file: PathBuf,
+    /// Write the CSV here instead of to stdout.
+    #[arg(short, long, value_name = "FILE.csv")]
+    pub output: Option<PathBuf>,
+    /// Plot the outputs against time (`.svg` or `.png`).
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// Print the solver's work and the wall time to stderr.
+    #[arg(long)]
+    pub stats: bool,
+    /// Never show the progress bar.
+    #[arg(long)]
+    pub no_progress: bool,
+    #[command(flatten)]
+    pub run: RunArgs,
+}
+
+fn positive(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v > 0.0 && v.is_finite() => Ok(v),
+        Ok(v) => Err(format!("must be a positive number, not {v}")),
+        Err(_) => Err(format!("`{s}` is not a number")),
+    }
+}
+
+fn assignment(s: &str) -> Result<(String, f64), String> {
+    let Some((name, value)) = s.split_once('=') else {
+        return Err(format!("`{s}` is not NAME=VALUE"));
+    };
+    let name = name.trim();
+    if name.is_empty() {
+        return Err("the parameter name is empty".to_string());
+    }
+    match value.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok((name.to_string(), v)),
+        _ => Err(format!("`{}` is not a finite number", value.trim())),
+    }
+}
+
+/// A model ready to run: its source, graph, equations and plan.
+pub(crate) struct Loaded {
+    pub file: String,
+    pub source: String,
+    pub graph: BondGraph,
+    pub equations: Equations,
+    pub plan: Plan,
+}
+
+/// Reads, checks and derives a model and resolves its plan; prints the
+/// diagnostics (warnings too). `Err(exit code)` when it cannot run.
+pub(crate) fn load(
+    path: &std::path::Path,
+    overrides: &Overrides,
+    color: ColorChoice,
+) -> Result<Loaded, u8> {
+    let source = read_model(path)?;
+    let file = path.display().to_string();
+    let derived = crate::derive(&source);
+    let diagnostics = derived.checked.diagnostics;
+    print_diagnostics(color, &file, &source, &diagnostics);
+    let (Some(graph), Some(equations)) = (derived.checked.graph, derived.equations) else {
+        if let Some(line) = summary_line(&diagnostics) {
+            eprintln!("error: {line}");
+        }
+        return Err(1);
+    };
+    let plan = match run::plan(&graph, overrides) {
+        Ok(plan) => plan,
+        Err(errors) => {
+            fail(color, &file, &source, &errors);
+            return Err(1);
+        }
+    };
+    Ok(Loaded {
+        file,
+        source,
+        graph,
+        equations,
+        plan,
+    })
+}
+
+/// Prints errors and the closing line.
+pub(crate) fn fail(color: ColorChoice, file: &str, source: &str, errors: &[Diagnostic]) {
+    print_diagnostics(color, file, source, errors);
+    if let Some(line) = summary_line(errors) {
+        eprintln!("error: {line}");
+    }
+}
+
+/// A progress bar on stderr, drawn at most ten times a second, only when
+/// stderr is a terminal and the run has lasted half a second.
+struct Progress {
+    enabled: bool,
+    t_end: f64,
+    start: Instant,
+    last: Instant,
+    drawn: bool,
+}
+
+impl Progress {
+    fn new(enabled: bool, t_end: f64) -> Self {
+        let now = Instant::now();
+        Progress {
+            enabled: enabled && io::stderr().is_terminal(),
+            t_end,
+            start: now,
+            last: now,
+            drawn: false,
+        }
+    }
+
+    fn update(&mut self, t: f64) {
+        if !self.enabled {
+            return;
+        }
+        let now = Instant::now();
+        if now.duration_since(self.start) < Duration::from_millis(500)
+            || now.duration_since(self.last) < Duration::from_millis(100)
+        {
+            return;
+        }
+        self.last = now;
+        self.drawn = true;
+        let frac = (t / self.t_end).clamp(0.0, 1.0);
+        let width = 40;
+        let done = (frac * width as f64) as usize;
+        eprint!(
+            "\r[{}{}] {:5.1}%  t = {:<12.6}",
+            "=".repeat(done),
+            " ".repeat(width - done),
+            100.0 * frac,
+            t
+        );
+    }
+
+    fn finish(&mut self) {
+        if self.drawn {
+            eprint!("\r{}\r", " ".repeat(72));
+        }
+    }
+}
+
+pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
+    let loaded = match load(&args.file, &args.run.overrides(), color) {
+        Ok(loaded) => loaded,
+        Err(code) => return code,
+    };
+    let (names, units) = run::columns(&loaded.equations);
+    let out: Box<dyn Write> = match &args.output {
+        Some(path) => match std::fs::File::create(path) {
+            Ok(f) => Box::new(io::BufWriter::new(f)),
+            Err(e) => {
+                eprintln!("error: cannot create {}: {e}", path.display());
+                return 2;
+            }
+        },
+        None => Box::new(io::BufWriter::new(io::stdout().lock())),
+    };
+    let mut csv = match CsvWriter::new(out, &names) {
+        Ok(csv) => csv,
+        Err(e) => {
+            eprintln!("error: cannot write the CSV: {e}");
+            return 2;
+        }
+    };
+    let mut traj = args
+        .plot
+        .as_ref()
+        .map(|_| Trajectory::new(names.clone(), units.clone()));
+    let mut progress = Progress::new(!args.no_progress, loaded.plan.t_end);
+    let start = Instant::now();
+    let (report, outcome) = run::simulate(&loaded.equations, &loaded.plan, &mut |t, values| {
+        progress.update(t);
+        if let Some(traj) = traj.as_mut() {
+            traj.push(t, values);
+        }
+        csv.write_row(t, values)
+    });
+    let wall = start.elapsed();
+    progress.finish();
+    let flushed = csv.flush();
+    let mut code = 0;
+    match outcome {
+        Ok(()) => {}
+        Err(RunError::Model(d)) => {
+            fail(color, &loaded.file, &loaded.source, &[d]);
+            code = 1;
+        }
+        Err(RunError::Io(e)) if e.kind() == io::ErrorKind::BrokenPipe => return 0,
+        Err(RunError::Io(e)) => {
+            eprintln!("error: cannot write the CSV: {e}");
+            return 2;
+        }
+    }
+    if let Err(e) = flushed {
+        if e.kind() != io::ErrorKind::BrokenPipe {
+            eprintln!("error: cannot write the CSV: {e}");
+            return 2;
+        }
+    }
+    if let (Some(path), Some(traj)) = (&args.plot, &traj) {
+        let title = format!("{} ({})", loaded.graph.name, loaded.file);
+        if let Err(e) = write_plot(path, traj, &title) {
+            eprintln!("error: cannot write the plot {}: {e}", path.display());
+            return 2;
+        }
+    }
+    if args.stats {
+        eprint!("{}", stats_table(&report, wall));
+    }
+    code
+}
+
+/// The `--stats` table.
+pub(crate) fn stats_table(report: &Report, wall: Duration) -> String {
+    let s = &report.stats;
+    let method = match report.method {
+        Some(Method::Dopri5) => "dopri5",
+        Some(Method::Radau5) => "radau5",
+        Some(Method::Rodas4) => "rodas4",
+        Some(Method::Auto) | None => "-",
+    };
+    let per_rhs = if s.rhs_evals > 0 {
+        format!(
+            " ({:.2} us per rhs incl. solver)",
+            wall.as_secs_f64() * 1e6 / s.rhs_evals as f64
+        )
+    } else {
+        String::new()
+    };
+    format!(
+        "solver        {method}\n\
+         steps         {} accepted, {} rejected\n\
+         rhs evals     {}\n\
+         jacobians     {}\n\
+         LU            {}\n\
+         events        {} ({} Zeno holds)\n\
+         rows          {} (t reached {})\n\
+         wall time     {:.3} s{per_rhs}\n",
+        s.steps,
+        s.rejected,
+        s.rhs_evals,
+        s.jac_evals,
+        s.lu_decomps,
+        s.events,
+        s.zeno_holds,
+        report.rows,
+        report.t_reached,
+        wall.as_secs_f64(),
+    )
+}
