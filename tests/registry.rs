@@ -8,17 +8,7 @@ use std::path::{Path, PathBuf};
 /// Codes of a stage that does not exist yet: no ui test can show them and
 /// `src/` may not use them yet. Keep this minimal: a code leaves the list as
 /// soon as a ui test shows it (the ui check below says so).
-const NOT_SHOWN_BY_UI_TESTS: &[(&str, &str)] = &[
-    // The simulation stage (src/sim, `bgc sim`) is being written; `bgc check`
-    // never runs a simulation, so these cannot appear in its output yet.
-    ("E0040", "algebraic loops are solved only during simulation"),
-    ("E0041", "the solver runs only during simulation"),
-    ("E0042", "laws are evaluated only during simulation"),
-    (
-        "E0043",
-        "parameters are overridden only on the `bgc sim` command line",
-    ),
-];
+const NOT_SHOWN_BY_UI_TESTS: &[(&str, &str)] = &[];
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -9,7 +9,7 @@
 use super::ir::Origin;
 use super::tape::{mode_of, Culprit, LoopSolveFailure, Tape};
 use super::Equations;
-use crate::diagnostics::{codes, Diagnostic};
+use crate::diagnostics::{codes, number, Diagnostic};
 use crate::sim::solver::OdeSystem;
 use crate::syntax::Span;
 
@@ -73,7 +73,11 @@ impl LoopFailure {
         };
         Diagnostic::error(
             codes::LOOP_NOT_CONVERGED,
-            format!("the algebraic loop through {} could not be solved at t = {}", self.elements.join(", "), f.t),
+            format!(
+                "the algebraic loop through {} could not be solved at t = {}",
+                self.elements.join(", "),
+                number(f.t)
+            ),
         )
         .with_primary(self.span, "the loop is torn here")
         .with_note(format!("unknowns {}: {why}", self.unknowns.join(", ")))
@@ -96,12 +100,17 @@ impl NonFinite {
         match &self.origin {
             Some(o) => Diagnostic::error(
                 codes::NON_FINITE_VALUE,
-                format!("`{}` produced {} at t = {}", o.name, self.value, self.t),
+                format!(
+                    "`{}` produced {} at t = {}",
+                    o.name,
+                    self.value,
+                    number(self.t)
+                ),
             )
             .with_primary(o.span, format!("while computing {}", o.what)),
             None => Diagnostic::error(
                 codes::NON_FINITE_VALUE,
-                format!("a derivative is {} at t = {}", self.value, self.t),
+                format!("a derivative is {} at t = {}", self.value, number(self.t)),
             ),
         }
     }

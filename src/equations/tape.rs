@@ -26,6 +26,9 @@ pub const MAX_NEWTON_ITERATIONS: usize = 50;
 /// Newton stops when the step is this small relative to the unknowns (max norm).
 pub const NEWTON_TOLERANCE: f64 = 1e-12;
 
+/// The most halvings of a Newton step in the line search of a loop solve.
+pub const LINE_SEARCH_HALVINGS: usize = 10;
+
 /// One instruction.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Instr {
@@ -231,6 +234,8 @@ struct Scratch {
     lu: Vec<f64>,
     piv: Vec<usize>,
     v: Vec<f64>,
+    /// The unknowns before a Newton step, for the line search.
+    old: Vec<f64>,
 }
 
 /// A compiled program computing `roots` from `(t, x, modes)`.
@@ -419,6 +424,7 @@ impl Tape {
                 lu: vec![0.0; k * k],
                 piv: vec![0; k],
                 v: vec![0.0; k],
+                old: vec![0.0; k],
             },
             failure: None,
             bad_constant,
@@ -680,8 +686,9 @@ fn max_abs(v: impl Iterator<Item = f64>) -> f64 {
     )
 }
 
-/// Newton's method on the loop, from the unknowns' previous values. A linear
-/// loop takes one exact step. Stops when the step is below
+/// Newton's method on the loop, from the unknowns' previous values, damped:
+/// each step is halved (at most [`LINE_SEARCH_HALVINGS`] times) until the
+/// residual's max norm decreases. A linear loop takes one exact step. Stops when the step is below
 /// [`NEWTON_TOLERANCE`] relative to the unknowns, when the residual is zero,
 /// or when the steps stop shrinking at a residual 1e-8 times the first
 /// (round-off level); fails after [`MAX_NEWTON_ITERATIONS`], on a singular
@@ -728,9 +735,26 @@ fn solve_loop(
         }
         lu_solve(&s.lu[..k * k], k, &s.piv[..k], &mut s.v[..k]);
         for j in 0..k {
-            r[lp.tears[j] as usize] -= s.v[j];
+            s.old[j] = r[lp.tears[j] as usize];
         }
-        let step = max_abs(s.v[..k].iter().copied());
+        // Damped Newton: halve the step until the residual decreases (a full
+        // step overshoots near a root of infinite slope, like an orifice's).
+        let mut lambda = 1.0;
+        for halving in 0..=LINE_SEARCH_HALVINGS {
+            for j in 0..k {
+                r[lp.tears[j] as usize] = s.old[j] - lambda * s.v[j];
+            }
+            if lp.linear {
+                break;
+            }
+            exec_all(&lp.body, r, t, x, modes);
+            let trial = max_abs(lp.residuals.iter().map(|&i| r[i as usize]));
+            if (trial.is_finite() && trial < residual) || halving == LINE_SEARCH_HALVINGS {
+                break;
+            }
+            lambda *= 0.5;
+        }
+        let step = lambda * max_abs(s.v[..k].iter().copied());
         let size = max_abs(lp.tears.iter().map(|&tr| r[tr as usize]));
         let stalled = iteration >= 2 && step >= previous_step && residual <= 1e-8 * first_residual;
         if lp.linear || step <= NEWTON_TOLERANCE * size || stalled {

@@ -13,7 +13,7 @@ use std::io;
 use super::solver::{
     output_grid, Integrator, Method, OdeSystem, SolverError, SolverErrorKind, SolverOptions, Stats,
 };
-use crate::diagnostics::{codes, Diagnostic};
+use crate::diagnostics::{codes, number, Diagnostic};
 use crate::equations::{Equations, Model};
 use crate::graph::expr::{eval_constant, EvalError, Expr};
 use crate::graph::{BondGraph, SolverChoice};
@@ -232,10 +232,15 @@ fn unknown_parameter(graph: &BondGraph, name: &str) -> Diagnostic {
     }
 }
 
-/// Names one edit apart, or equal ignoring case.
+/// Names equal ignoring case, or one edit apart (two for long names);
+/// names shorter than three letters only by case.
 fn similar(a: &str, b: &str) -> bool {
     if a.eq_ignore_ascii_case(b) {
         return true;
+    }
+    let shortest = a.len().min(b.len());
+    if shortest < 3 {
+        return false;
     }
     let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
     let mut prev: Vec<usize> = (0..=b.len()).collect();
@@ -247,7 +252,7 @@ fn similar(a: &str, b: &str) -> bool {
         }
         prev = cur;
     }
-    prev[b.len()] <= 1 + usize::from(a.len().min(b.len()) > 6)
+    prev[b.len()] <= 1 + usize::from(shortest > 6)
 }
 
 /// The columns of a run after `t`: the model's outputs, or its states when
@@ -330,6 +335,7 @@ pub fn simulate(
     ];
     let mut stop: Option<RunError> = None;
     let mut rows = 0usize;
+    let mut last_t = f64::NAN;
     let result = integ.advance_with_output(&mut model, plan.t_end, &grid, &mut |t, x| {
         if use_outputs {
             outputs.eval(t, x, &mut values);
@@ -351,6 +357,7 @@ pub fn simulate(
             return false;
         }
         rows += 1;
+        last_t = t;
         true
     });
     report.rows = rows;
@@ -368,6 +375,15 @@ pub fn simulate(
             )))
         }
     };
+    let outcome = outcome.map_err(|e| match e {
+        RunError::Model(d) if rows > 0 => RunError::Model(d.with_note(format!(
+            "the {rows} row{} up to t = {} {} kept; nothing later was written",
+            if rows == 1 { "" } else { "s" },
+            number(last_t),
+            if rows == 1 { "is" } else { "are" },
+        ))),
+        e => e,
+    });
     (report, outcome)
 }
 
@@ -387,13 +403,17 @@ fn output_failure(
             let o = &eqs.outputs[i.min(eqs.outputs.len() - 1)];
             Diagnostic::error(
                 codes::NON_FINITE_VALUE,
-                format!("the output `{}` is {} at t = {t}", o.name, values[i]),
+                format!(
+                    "the output `{}` is {} at t = {}",
+                    o.name,
+                    values[i],
+                    number(t)
+                ),
             )
             .with_primary(o.span, "this output")
         }
     };
     d.with_note(state_note(eqs, t, x))
-        .with_note("the rows before this time were written; this row and later ones were not")
 }
 
 /// A note listing the state at `t`.
@@ -402,9 +422,9 @@ fn state_note(eqs: &Equations, t: f64, x: &[f64]) -> String {
         .states
         .iter()
         .zip(x)
-        .map(|(s, v)| format!("{} = {v:e}", s.name))
+        .map(|(s, v)| format!("{} = {}", s.name, number(*v)))
         .collect();
-    format!("the state at t = {t}: {}", values.join(", "))
+    format!("the state at t = {}: {}", number(t), values.join(", "))
 }
 
 /// The diagnostic of a solver failure: the law that produced a non-finite
@@ -428,18 +448,29 @@ fn solver_failure(
     } else {
         model.true_modes(t, x)
     };
-    if let Some(lf) = model.take_loop_failure() {
+    let stale_loop = model.take_loop_failure();
+    let found = model
+        .diagnose(t, x, &modes)
+        .or_else(|| probe(model, t, x, &modes));
+    if let (None, Some(lf)) = (&found, stale_loop) {
+        return lf.to_diagnostic().with_note(state_note(eqs, t, x));
+    }
+    if let Some(Err(lf)) = found {
         return lf.to_diagnostic().with_note(state_note(eqs, t, x));
     }
     if let SolverErrorKind::NonFinite { state } = e.kind {
-        let d = match model.diagnose(t, x, &modes) {
+        let d = match found {
             Some(Ok(nf)) => nf.to_diagnostic(),
             Some(Err(lf)) => lf.to_diagnostic(),
             None => {
                 let s = &eqs.states[state.min(eqs.states.len().saturating_sub(1))];
                 Diagnostic::error(
                     codes::NON_FINITE_VALUE,
-                    format!("the derivative of `{}` is not finite after t = {t}", s.name),
+                    format!(
+                        "the derivative of `{}` is not finite after t = {}",
+                        s.name,
+                        number(t)
+                    ),
                 )
                 .with_primary(s.span, "this state")
             }
@@ -457,7 +488,7 @@ fn solver_failure(
     };
     let mut d = Diagnostic::error(
         codes::SOLVER_FAILED,
-        format!("the solver stopped at t = {t}: {why}"),
+        format!("the solver stopped at t = {}: {why}", number(t)),
     );
     if let Some(i) = fastest_state(model, opts, t, x, &modes) {
         let s = &eqs.states[i];
@@ -477,6 +508,36 @@ fn solver_failure(
             "try a stiff solver (`--solver radau5`), looser tolerances (`--rtol 1e-4`), or a smooth form of the law that changes fastest (`ssqrt` for an orifice)",
         ),
     }
+}
+
+/// When the last accepted state is still fine but every step beyond it is
+/// not: follows the derivative forward (`x + s dx` for growing `s`) to the
+/// first point where a law fails, and names that law.
+fn probe(
+    model: &mut Model,
+    t: f64,
+    x: &[f64],
+    modes: &[i8],
+) -> Option<Result<crate::equations::NonFinite, crate::equations::LoopFailure>> {
+    let mut dx = vec![0.0; x.len()];
+    model.rhs(t, x, modes, &mut dx);
+    let _ = model.take_loop_failure();
+    if dx.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let mut xs = x.to_vec();
+    let mut s = 1e-12 * t.abs().max(1e-3);
+    for _ in 0..40 {
+        for i in 0..x.len() {
+            xs[i] = x[i] + s * dx[i];
+        }
+        if let Some(found) = model.diagnose(t + s, &xs, modes) {
+            let _ = model.take_loop_failure();
+            return Some(found);
+        }
+        s *= 4.0;
+    }
+    None
 }
 
 /// The state whose derivative is largest relative to its tolerance at `(t, x)`.
