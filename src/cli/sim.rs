@@ -229,7 +229,29 @@ impl Progress {
     }
 }
 
+/// Refuses a plot path that cannot be written, before a long run.
+pub(crate) fn check_plot_path(path: &std::path::Path) -> Result<(), u8> {
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    match ext.as_deref() {
+        Some("svg") | Some("png") => Ok(()),
+        _ => {
+            eprintln!(
+                "error: cannot plot to {}: use a .svg or .png path",
+                path.display()
+            );
+            Err(2)
+        }
+    }
+}
+
 pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
+    if let Some(path) = &args.plot {
+        if let Err(code) = check_plot_path(path) {
+            return code;
+        }
+    }
     let loaded = match load(&args.file, &args.run.overrides(), color) {
         Ok(loaded) => loaded,
         Err(code) => return code,

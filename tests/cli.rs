@@ -1,0 +1,177 @@
+//! The `bgc sim` command as a user runs it: files written, exit codes,
+//! `--stats`, and agreement of the CSV with the library's run.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn bgc(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_bgc"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("bgc runs")
+}
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("bgc-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir.join(name)
+}
+
+#[test]
+fn sim_writes_csv_plot_and_stats() {
+    let csv = temp("rv.csv");
+    let svg = temp("rv.svg");
+    let png = temp("rv.png");
+    let out = bgc(&[
+        "sim",
+        "models/relief_valve.bg",
+        "-o",
+        csv.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+        "--stats",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.stdout.is_empty(), "the CSV went to the file");
+    let stats = String::from_utf8_lossy(&out.stderr);
+    for key in [
+        "solver",
+        "steps",
+        "rhs evals",
+        "jacobians",
+        "LU",
+        "wall time",
+    ] {
+        assert!(stats.contains(key), "--stats shows {key}:\n{stats}");
+    }
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let (names, rows) = bgc::sim::csv::read_csv(&text).unwrap();
+    assert_eq!(names, ["t", "P", "P1", "P2", "x", "y"]);
+    assert_eq!(rows.len(), 15001, "t_end 1.5 s every 1e-4 s");
+    assert_eq!(rows[0][0], 0.0);
+    assert_eq!(rows.last().unwrap()[0], 1.5);
+    assert!(!text.contains("NaN") && !text.contains("inf"));
+    let svg_text = std::fs::read_to_string(&svg).unwrap();
+    assert!(svg_text.starts_with("<svg") || svg_text.contains("<svg"));
+    for label in ["P1", "P2", "Pa", "t [s]"] {
+        assert!(svg_text.contains(label), "the plot shows {label}");
+    }
+    let out = bgc(&[
+        "sim",
+        "models/rc_circuit.bg",
+        "-o",
+        "/dev/null",
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0));
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+}
+
+#[test]
+fn sim_csv_on_stdout_matches_the_library() {
+    let out = bgc(&["sim", "models/mass_spring_damper.bg", "--dt", "0.5"]);
+    assert_eq!(out.status.code(), Some(0));
+    let (names, rows) = bgc::sim::csv::read_csv(&String::from_utf8_lossy(&out.stdout)).unwrap();
+    assert_eq!(names, ["t", "x", "v"]);
+    let source = std::fs::read_to_string(format!(
+        "{}/models/mass_spring_damper.bg",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap();
+    let derived = bgc::derive(&source);
+    let graph = derived.checked.graph.unwrap();
+    let eqs = derived.equations.unwrap();
+    let ov = bgc::sim::run::Overrides {
+        dt: Some(0.5),
+        ..Default::default()
+    };
+    let plan = bgc::sim::run::plan(&graph, &ov).unwrap();
+    let mut lib = Vec::new();
+    let (_, outcome) = bgc::sim::run::simulate(&eqs, &plan, &mut |t, v| {
+        let mut row = vec![t];
+        row.extend_from_slice(v);
+        lib.push(row);
+        Ok(())
+    });
+    outcome.map_err(|_| "runs").unwrap();
+    assert_eq!(rows.len(), lib.len());
+    for (a, b) in rows.iter().zip(&lib) {
+        for (x, y) in a.iter().zip(b) {
+            // The CSV prints 11 significant digits.
+            assert!((x - y).abs() <= 1e-10 * y.abs().max(1e-300), "{x} vs {y}");
+        }
+    }
+}
+
+#[test]
+fn usage_and_io_errors_exit_with_2() {
+    for args in [
+        &["sim", "models/no_such_model.bg"][..],
+        &["sim", "models/rc_circuit.bg", "--set", "R"],
+        &["sim", "models/rc_circuit.bg", "--set", "R=abc"],
+        &["sim", "models/rc_circuit.bg", "--dt", "-1"],
+        &["sim", "models/rc_circuit.bg", "--t-end", "0"],
+        &["sim", "models/rc_circuit.bg", "--solver", "euler"],
+        &["sim", "models/rc_circuit.bg", "-o", "/no/such/dir/out.csv"],
+        &[
+            "sim",
+            "models/rc_circuit.bg",
+            "-o",
+            "/dev/null",
+            "--plot",
+            "out.pdf",
+        ],
+    ] {
+        let out = bgc(args);
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(!out.stderr.is_empty(), "{args:?} says why");
+    }
+}
+
+#[test]
+fn model_errors_exit_with_1_and_write_no_rows() {
+    let bad = temp("bad.bg");
+    std::fs::write(&bad, "model bad\n0 J\nC c = 1\nbond 1: J -> missing\n").unwrap();
+    let out = bgc(&["sim", bad.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(out.stdout.is_empty());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("error[E0"));
+}
+
+#[test]
+fn a_closed_pipe_is_not_an_error() {
+    use std::io::Read;
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_bgc"))
+        .args(["sim", "models/relief_valve.bg"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdout = child.stdout.take().unwrap();
+    let mut head = [0u8; 64];
+    stdout.read_exact(&mut head).unwrap();
+    drop(stdout);
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(head.starts_with(b"t,P,P1,P2,x,y\n"));
+}

@@ -1,0 +1,540 @@
+//! Simulation end to end, through the library's run API (`bgc::derive`,
+//! `sim::run::plan`, `sim::run::simulate`): the textbook models against
+//! their analytic solutions on every solver, energy conservation of the
+//! lossless LC, the power balance at every junction along trajectories, a
+//! stiff non-smooth orifice model, and the relief valve's transient.
+
+use bgc::equations::{Equations, Model};
+use bgc::graph::{BondGraph, NodeKind};
+use bgc::sim::run::{self, Overrides, Plan, RunError};
+use bgc::sim::solver::{integrate, Method, OdeSystem};
+
+const SOLVERS: [Method; 4] = [Method::Dopri5, Method::Radau5, Method::Rodas4, Method::Auto];
+
+struct Loaded {
+    graph: BondGraph,
+    eqs: Equations,
+}
+
+fn load_source(source: &str) -> Loaded {
+    let derived = bgc::derive(source);
+    let errors: Vec<_> = derived
+        .checked
+        .diagnostics
+        .iter()
+        .filter(|d| d.is_error())
+        .collect();
+    assert!(errors.is_empty(), "{errors:#?}");
+    Loaded {
+        graph: derived.checked.graph.expect("graph"),
+        eqs: derived.equations.expect("equations"),
+    }
+}
+
+fn load(model: &str) -> Loaded {
+    let path = format!("{}/models/{model}.bg", env!("CARGO_MANIFEST_DIR"));
+    load_source(&std::fs::read_to_string(path).expect("model file"))
+}
+
+struct Run {
+    names: Vec<String>,
+    rows: Vec<(f64, Vec<f64>)>,
+    report: run::Report,
+}
+
+impl Run {
+    fn column(&self, name: &str) -> usize {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .unwrap_or_else(|| panic!("no column {name} in {:?}", self.names))
+    }
+}
+
+fn simulate(m: &Loaded, overrides: &Overrides) -> Result<Run, String> {
+    let plan = run::plan(&m.graph, overrides).map_err(|e| format!("{e:#?}"))?;
+    let (names, _) = run::columns(&m.eqs);
+    let mut rows = Vec::new();
+    let (report, outcome) = run::simulate(&m.eqs, &plan, &mut |t, v| {
+        rows.push((t, v.to_vec()));
+        Ok(())
+    });
+    match outcome {
+        Ok(()) => Ok(Run {
+            names,
+            rows,
+            report,
+        }),
+        Err(RunError::Model(d)) => Err(format!("{d:#?}")),
+        Err(RunError::Io(e)) => Err(e.to_string()),
+    }
+}
+
+fn tight(method: Method) -> Overrides {
+    Overrides {
+        method: Some(method),
+        rtol: Some(1e-10),
+        atol: Some(1e-12),
+        ..Overrides::default()
+    }
+}
+
+/// `|got - want| <= 1e-6 * max|want|` at every row: relative to the size of
+/// the solution (a pointwise relative error is meaningless at its zeros).
+fn assert_matches(run: &Run, column: &str, exact: impl Fn(f64) -> f64, what: &str) {
+    let c = run.column(column);
+    let scale = run
+        .rows
+        .iter()
+        .map(|(t, _)| exact(*t).abs())
+        .fold(0.0, f64::max);
+    let worst = run
+        .rows
+        .iter()
+        .map(|(t, v)| (v[c] - exact(*t)).abs() / scale)
+        .fold(0.0, f64::max);
+    assert!(worst <= 1e-6, "{what}: {column} off by {worst:e} relative");
+}
+
+#[test]
+fn output_grid_from_zero_to_t_end() {
+    let m = load("rlc_series");
+    let run = simulate(&m, &Overrides::default()).unwrap();
+    // sim { t_end = 20; dt = 0.01 }
+    assert_eq!(run.rows.len(), 2001);
+    assert_eq!(run.rows[0].0, 0.0);
+    assert_eq!(run.rows.last().unwrap().0, 20.0);
+    assert!(run.rows.windows(2).all(|w| w[1].0 > w[0].0));
+    // A t_end that is not a multiple of dt still ends exactly there.
+    let ov = Overrides {
+        t_end: Some(1.005),
+        dt: Some(0.1),
+        ..Overrides::default()
+    };
+    let run = simulate(&m, &ov).unwrap();
+    let times: Vec<f64> = run.rows.iter().map(|r| r.0).collect();
+    assert_eq!(times.len(), 12);
+    assert_eq!(*times.last().unwrap(), 1.005);
+    assert!((times[10] - 1.0).abs() < 1e-15);
+}
+
+#[test]
+fn rlc_matches_the_analytic_solution_on_every_solver() {
+    // q'' + q' + q = 1 from rest (R = L = C = 1, V = 1).
+    let w = 3f64.sqrt() / 2.0;
+    let q = |t: f64| 1.0 - (-t / 2.0).exp() * ((w * t).cos() + (w * t).sin() / (2.0 * w));
+    let i = |t: f64| (-t / 2.0).exp() * (w * t).sin() / w;
+    let m = load("rlc_series");
+    for method in SOLVERS {
+        let run = simulate(&m, &tight(method)).unwrap();
+        let what = format!("{method:?}");
+        assert_matches(&run, "q", q, &what);
+        assert_matches(&run, "i", i, &what);
+    }
+}
+
+#[test]
+fn mass_spring_damper_matches_the_analytic_solution_on_every_solver() {
+    // m = 1, k = 4, b = 0.4: w0 = 2, zeta = 0.1, x(0) = 1, v(0) = 0.
+    let (w0, zeta) = (2.0f64, 0.1f64);
+    let wd = w0 * (1.0 - zeta * zeta).sqrt();
+    let s = zeta * w0;
+    let x = |t: f64| (-s * t).exp() * ((wd * t).cos() + s / wd * (wd * t).sin());
+    let v = |t: f64| -(-s * t).exp() * (w0 * w0 / wd) * (wd * t).sin();
+    let m = load("mass_spring_damper");
+    for method in SOLVERS {
+        let run = simulate(&m, &tight(method)).unwrap();
+        let what = format!("{method:?}");
+        assert_matches(&run, "x", x, &what);
+        assert_matches(&run, "v", v, &what);
+    }
+}
+
+/// `exp(A t)` of a 2x2 matrix, row-major.
+fn expm2(a: [f64; 4], t: f64) -> [f64; 4] {
+    let s = 0.5 * (a[0] + a[3]);
+    let det = a[0] * a[3] - a[1] * a[2];
+    let disc = s * s - det;
+    let (c, sh) = if disc > 0.0 {
+        let q = disc.sqrt();
+        ((q * t).cosh(), (q * t).sinh() / q)
+    } else if disc < 0.0 {
+        let q = (-disc).sqrt();
+        ((q * t).cos(), (q * t).sin() / q)
+    } else {
+        (1.0, t)
+    };
+    let e = (s * t).exp();
+    [
+        e * (c - s * sh + sh * a[0]),
+        e * sh * a[1],
+        e * sh * a[2],
+        e * (c - s * sh + sh * a[3]),
+    ]
+}
+
+#[test]
+fn dc_motor_matches_the_analytic_solution_on_every_solver() {
+    let (v, t_on, ra, la, k, j, b): (f64, f64, f64, f64, f64, f64, f64) =
+        (12.0, 0.01, 1.0, 1e-3, 0.05, 1e-4, 1e-5);
+    // x = (i, w): La i' = V - Ra i - K w, J w' = K i - b w, from t_on.
+    let a = [-ra / la, -k / la, k / j, -b / j];
+    let det = a[0] * a[3] - a[1] * a[2];
+    // x_ss = -A^-1 B V with B = (1/La, 0).
+    let bu = [v / la, 0.0];
+    let x_ss = [
+        -(a[3] * bu[0] - a[1] * bu[1]) / det,
+        -(-a[2] * bu[0] + a[0] * bu[1]) / det,
+    ];
+    assert!((x_ss[1] - k * v / (ra * b + k * k)).abs() < 1e-9);
+    let state = |t: f64| -> [f64; 2] {
+        if t <= t_on {
+            return [0.0, 0.0];
+        }
+        let e = expm2(a, t - t_on);
+        [
+            x_ss[0] - (e[0] * x_ss[0] + e[1] * x_ss[1]),
+            x_ss[1] - (e[2] * x_ss[0] + e[3] * x_ss[1]),
+        ]
+    };
+    let m = load("dc_motor");
+    for method in SOLVERS {
+        let run = simulate(&m, &tight(method)).unwrap();
+        let what = format!("{method:?}");
+        assert_matches(&run, "current", |t| state(t)[0], &what);
+        assert_matches(&run, "speed", |t| state(t)[1], &what);
+        assert_matches(&run, "torque", |t| k * state(t)[0], &what);
+        assert!(run.report.stats.steps > 0);
+    }
+}
+
+#[test]
+fn lossless_lc_conserves_energy_over_many_periods() {
+    // L = 1, C = 0.25: period pi; 100 periods.
+    let m = load("lc_oscillator");
+    for method in [Method::Dopri5, Method::Radau5, Method::Rodas4] {
+        let ov = Overrides {
+            t_end: Some(100.0 * std::f64::consts::PI),
+            dt: Some(0.05),
+            ..tight(method)
+        };
+        let run = simulate(&m, &ov).unwrap();
+        let e = run.column("E");
+        let e0 = run.rows[0].1[e];
+        assert!((e0 - 2.0).abs() < 1e-15, "E(0) = q0^2/(2C) = 2, got {e0}");
+        let drift = run
+            .rows
+            .iter()
+            .map(|(_, v)| (v[e] - e0).abs() / e0)
+            .fold(0.0, f64::max);
+        assert!(drift < 1e-6, "{method:?}: energy drift {drift:e}");
+        // And it really oscillates: the charge reverses every half period.
+        let q = run.column("q");
+        let min_q = run.rows.iter().map(|(_, v)| v[q]).fold(f64::MAX, f64::min);
+        assert!(min_q < -0.999, "{method:?}: q reaches -1, got {min_q}");
+    }
+}
+
+/// The signed power sum at every junction, with the sum of |e f| as scale.
+fn junction_power(graph: &BondGraph, model: &mut Model, t: f64, x: &[f64]) -> Vec<(f64, f64)> {
+    let mut values = vec![0.0; 2 * graph.graph.edge_count()];
+    model.bond_values(t, x, &mut values);
+    let mut out = Vec::new();
+    for node in graph.graph.node_indices() {
+        if !matches!(graph.graph[node].kind, NodeKind::Junction(_)) {
+            continue;
+        }
+        let (mut sum, mut scale) = (0.0, 0.0);
+        for bond in graph.bonds_at(node) {
+            let p = values[2 * bond.index()] * values[2 * bond.index() + 1];
+            sum += if graph.is_inward(node, bond) { p } else { -p };
+            scale += p.abs();
+        }
+        out.push((sum, scale));
+    }
+    out
+}
+
+#[test]
+fn power_balances_at_every_junction_along_trajectories() {
+    for name in [
+        "relief_valve",
+        "dc_motor",
+        "two_mass",
+        "hydraulic_cylinder",
+        "rlc_series",
+    ] {
+        let m = load(name);
+        let plan: Plan = run::plan(&m.graph, &Overrides::default()).unwrap();
+        let mut model = m.eqs.compile(&plan.params).unwrap();
+        let x0 = model.x0.clone();
+        let opts = plan.solver_options(&x0);
+        let grid = bgc::sim::solver::output_grid(0.0, plan.t_end, plan.t_end / 200.0);
+        let mut states = Vec::new();
+        integrate(&mut model, 0.0, &x0, &grid, &opts, &mut |t, x| {
+            states.push((t, x.to_vec()));
+            true
+        })
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(states.len(), grid.len());
+        let mut junctions = 0;
+        for (t, x) in &states {
+            for (sum, scale) in junction_power(&m.graph, &mut model, *t, x) {
+                junctions += 1;
+                assert!(
+                    sum.abs() <= 1e-12 * scale + 1e-300,
+                    "{name} at t = {t}: power sum {sum:e} of {scale:e}"
+                );
+            }
+        }
+        assert!(junctions >= states.len(), "{name} has junctions");
+    }
+}
+
+/// A square-root orifice between a sinusoidal pressure and a stiff chamber
+/// (V/B = 1e-14 m^3/Pa): the flow reverses twice a period, through the
+/// law's infinite slope.
+const ORIFICE_FLOW_REVERSAL: &str = "
+model reversing
+param p0 = 1e6 [Pa]
+param freq = 50 [Hz]
+param k = 1e-7
+0 P
+1 Q
+MSe supply = p0*sin(2*pi*freq*t)
+R orifice { f = k*sign(e)*sqrt(abs(e)) }
+C chamber { der(e) = 1e14*f }
+bond 1: supply -> Q
+bond 2: Q -> orifice
+bond 3: Q -> P
+bond 4: P -> chamber
+output p = chamber.e [Pa]
+output q = orifice.f [m^3/s]
+sim { t_end = 0.1; dt = 1e-4; rtol = 1e-6; atol = 1e-6 }
+";
+
+#[test]
+fn stiff_solvers_get_through_an_orifice_with_reversing_flow() {
+    let m = load_source(ORIFICE_FLOW_REVERSAL);
+    for method in [Method::Radau5, Method::Rodas4, Method::Auto] {
+        let ov = Overrides {
+            method: Some(method),
+            ..Overrides::default()
+        };
+        let run = simulate(&m, &ov).unwrap_or_else(|e| panic!("{method:?}: {e}"));
+        assert_eq!(run.rows.len(), 1001);
+        let (p, q) = (run.column("p"), run.column("q"));
+        // An orifice cannot pump: the chamber stays within the supply's
+        // range (up to the tolerance rtol = 1e-6 of the run).
+        let peak = run.rows.iter().map(|(_, v)| v[p].abs()).fold(0.0, f64::max);
+        assert!(
+            peak <= 1e6 * (1.0 + 1e-5),
+            "{method:?}: |p| reached {peak:e}"
+        );
+        assert!(
+            peak > 0.99e6,
+            "{method:?}: the chamber follows the supply, peak {peak:e}"
+        );
+        // The flow changes sign (five periods: ten reversals at least).
+        let reversals = run
+            .rows
+            .windows(2)
+            .filter(|w| w[0].1[q].signum() != w[1].1[q].signum())
+            .count();
+        assert!(reversals >= 10, "{method:?}: {reversals} flow reversals");
+        assert!(
+            run.report.stats.steps < 50_000,
+            "{method:?}: {:?}",
+            run.report.stats
+        );
+    }
+}
+
+#[test]
+fn raw_square_root_orifice_tank_matches_its_implicit_solution() {
+    // t = tau (-ln(1 - s) - s), s = sqrt(P / P_ss), tau = 2e-4 s, P_ss = 1e6 Pa.
+    let m = load("orifice_tank");
+    let t_of = |p: f64| {
+        let s = (p / 1e6).sqrt();
+        2e-4 * (-(1.0 - s).ln() - s)
+    };
+    for method in [Method::Radau5, Method::Rodas4, Method::Auto] {
+        let ov = Overrides {
+            method: Some(method),
+            rtol: Some(1e-8),
+            t_end: Some(2e-3),
+            ..Overrides::default()
+        };
+        let run = simulate(&m, &ov).unwrap_or_else(|e| panic!("{method:?}: {e}"));
+        let p = run.column("pressure");
+        for (t, v) in &run.rows {
+            if *t < 1e-5 || *t > 1.5e-3 {
+                continue; // s -> 1 makes t(P) ill-conditioned at the end
+            }
+            let err = (t_of(v[p]) - t).abs();
+            assert!(
+                err < 1e-6 * 2e-4 + 1e-4 * t,
+                "{method:?}: P({t}) = {} gives t = {}",
+                v[p],
+                t_of(v[p])
+            );
+        }
+    }
+}
+
+#[test]
+fn relief_valve_step_response_settles_at_a_steady_state() {
+    let m = load("relief_valve");
+    let run = simulate(&m, &Overrides::default()).unwrap();
+    let (p, p1, p2, x, y) = (
+        run.column("P"),
+        run.column("P1"),
+        run.column("P2"),
+        run.column("x"),
+        run.column("y"),
+    );
+    let first = &run.rows[0].1;
+    let last = &run.rows.last().unwrap().1;
+    // PARAMETERS.md section 4: P = P1 = P2 = (rho/2)(Qp/(Cdv av_max))^2 at t = 0.
+    assert!((first[p] - first[p1]).abs() < 1e-6 * first[p]);
+    assert!((first[p] - first[p2]).abs() < 1e-6 * first[p]);
+    assert!(first[x] < 0.0 && first[y] < 0.0, "both seated at t = 0");
+    // The DCV closes at t0 = 0.1 s: P rises by more than an order of magnitude.
+    assert!(last[p] > 10.0 * first[p]);
+    assert!(
+        last[p] > last[p1] && last[p1] > last[p2],
+        "P > P1 > P2 at the end"
+    );
+    assert!(
+        last[x] > 0.0 && last[y] > 0.0,
+        "both valves open at the end"
+    );
+    // Overshoot, then settling.
+    let peak = run.rows.iter().map(|(_, v)| v[p]).fold(0.0, f64::max);
+    assert!(
+        peak > 1.05 * last[p],
+        "overshoot: peak {peak:e}, final {:e}",
+        last[p]
+    );
+    let settled = run
+        .rows
+        .iter()
+        .filter(|(t, _)| *t > 1.0)
+        .all(|(_, v)| (v[p] - last[p]).abs() < 1e-4 * last[p]);
+    assert!(settled, "P is steady after t = 1 s");
+    // The end state is a steady state: every derivative is small against
+    // the state's own scale over the run's duration.
+    let plan = run::plan(&m.graph, &Overrides::default()).unwrap();
+    let mut model = m.eqs.compile(&plan.params).unwrap();
+    let x0 = model.x0.clone();
+    let mut states = Vec::new();
+    integrate(
+        &mut model,
+        0.0,
+        &x0,
+        &[0.0, 1.5],
+        &plan.solver_options(&x0),
+        &mut |_, x| {
+            states.push(x.to_vec());
+            true
+        },
+    )
+    .unwrap();
+    let xe = states.pop().unwrap();
+    let modes = model.true_modes(1.5, &xe);
+    let mut dx = vec![0.0; xe.len()];
+    model.rhs(1.5, &xe, &modes, &mut dx);
+    for (i, name) in model.state_names.iter().enumerate() {
+        let scale = xe[i].abs().max(1e-6);
+        assert!(
+            dx[i].abs() * 1.5 < 1e-3 * scale,
+            "{name}: d/dt = {:e} at the end, value {:e}",
+            dx[i],
+            xe[i]
+        );
+    }
+}
+
+#[test]
+fn set_changes_a_parameter_and_unknown_names_are_refused() {
+    let m = load("rlc_series");
+    let ov = Overrides {
+        set: vec![("V".into(), 2.0)],
+        ..tight(Method::Auto)
+    };
+    let run = simulate(&m, &ov).unwrap();
+    let q = run.column("q");
+    // q -> C V = 2.
+    assert!((run.rows.last().unwrap().1[q] - 2.0).abs() < 1e-3);
+    let ov = Overrides {
+        set: vec![("v".into(), 2.0)],
+        ..Overrides::default()
+    };
+    let errors = run::plan(&m.graph, &ov).unwrap_err();
+    assert_eq!(errors[0].code.as_str(), "E0043");
+    assert!(
+        errors[0].help.iter().any(|h| h.contains("`V`")),
+        "{errors:#?}"
+    );
+}
+
+#[test]
+fn a_set_that_makes_a_setting_invalid_is_an_error() {
+    let m = load_source(
+        "model m
+param tau = 1
+0 u
+Sf s = 1
+C c = tau
+R r = 1
+bond 1: s -> u
+bond 2: u -> c
+bond 3: u -> r
+sim { t_end = 5*tau; dt = tau/10 }",
+    );
+    let ov = Overrides {
+        set: vec![("tau".into(), -1.0)],
+        ..Overrides::default()
+    };
+    let errors = run::plan(&m.graph, &ov).unwrap_err();
+    assert!(
+        errors.iter().all(|d| d.code.as_str() == "E0020"),
+        "{errors:#?}"
+    );
+    assert_eq!(errors.len(), 2, "t_end and dt");
+}
+
+#[test]
+fn runs_are_deterministic() {
+    let m = load("relief_valve");
+    let a = simulate(&m, &Overrides::default()).unwrap();
+    let b = simulate(&m, &Overrides::default()).unwrap();
+    assert_eq!(a.rows, b.rows);
+    assert_eq!(a.report.stats, b.report.stats);
+}
+
+#[test]
+fn every_model_simulates_with_its_defaults() {
+    let dir = format!("{}/models", env!("CARGO_MANIFEST_DIR"));
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| {
+            let p = e.ok()?.path();
+            if p.extension()? != "bg" {
+                return None;
+            }
+            Some(p.file_stem()?.to_string_lossy().into_owned())
+        })
+        .collect();
+    names.sort();
+    assert!(names.len() >= 9);
+    for name in names {
+        let m = load(&name);
+        let run = simulate(&m, &Overrides::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(run
+            .rows
+            .iter()
+            .all(|(_, v)| v.iter().all(|x| x.is_finite())));
+        assert!(run.report.method.is_some_and(|m| m != Method::Auto));
+    }
+}
