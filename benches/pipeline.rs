@@ -5,33 +5,31 @@
 use std::fmt::Write;
 use std::time::Instant;
 
-/// A chain of `n` masses joined by springs and dampers, the first one pushed
-/// by a force step, the last one tied to the wall.
+/// A chain of `n` masses, each joined to the next (the last to a wall) by
+/// a spring and a damper in parallel; the first mass is pushed by a constant
+/// force from t = 0.
 fn chain(n: usize) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
         "model chain{n}\nparam m = 1\nparam k = 100\nparam b = 0.5\nparam F = 1"
     );
-    let _ = writeln!(s, "Se force = F\nbond f: force -> v1");
+    let _ = writeln!(s, "Se force = F\nSf wall = 0\nbond push: force -> v1");
     for i in 1..=n {
-        let _ = writeln!(s, "1 v{i}\nI m{i} = m\nbond m{i}: v{i} -> m{i}");
-        let _ = writeln!(
-            s,
-            "0 s{i}\nC k{i} = 1/k\nR b{i} = b\nbond ks{i}: s{i} -> k{i}"
-        );
-        let _ = writeln!(
-            s,
-            "1 d{i}\nbond bd{i}: d{i} -> b{i}\nbond sd{i}: s{i} -> d{i}"
-        );
-        let _ = writeln!(s, "bond vs{i}: v{i} -> s{i}");
-        if i < n {
-            let _ = writeln!(s, "bond sv{i}: s{i} -> v{}", i + 1);
+        let next = if i < n {
+            format!("v{}", i + 1)
         } else {
-            let _ = writeln!(s, "Sf wall = 0\nbond w: s{i} -> wall");
-        }
+            "wall".to_string()
+        };
+        let _ = writeln!(
+            s,
+            "1 v{i}\nI mass{i} = m\nbond m{i}: v{i} -> mass{i}\n\
+             0 F{i}\n1 d{i}\nC spring{i} = 1/k\nR damper{i} = b\n\
+             bond a{i}: v{i} -> F{i}\nbond b{i}: F{i} -> {next}\nbond c{i}: F{i} -> d{i}\n\
+             bond s{i}: d{i} -> spring{i}\nbond r{i}: d{i} -> damper{i}"
+        );
     }
-    let _ = writeln!(s, "output x1 = k1.q [m]");
+    let _ = writeln!(s, "output x1 = spring1.q [m]");
     s
 }
 
@@ -41,44 +39,159 @@ fn time<T>(f: impl FnOnce() -> T) -> (T, f64) {
     (value, start.elapsed().as_secs_f64())
 }
 
-fn main() {
+/// The mean time of one right-hand-side evaluation at the initial state [us].
+fn rhs_time(model: &mut bgc::equations::Model) -> f64 {
+    use bgc::sim::solver::OdeSystem;
+    let x0 = model.x0.clone();
+    let modes = model.true_modes(0.0, &x0);
+    let mut dx = vec![0.0; x0.len()];
+    let reps = (2_000_000 / x0.len().max(1)).clamp(20, 100_000);
+    let start = Instant::now();
+    for k in 0..reps {
+        model.rhs(1e-9 * k as f64, &x0, &modes, &mut dx);
+    }
+    start.elapsed().as_secs_f64() * 1e6 / reps as f64
+}
+
+fn method_name(m: Option<bgc::sim::solver::Method>) -> &'static str {
+    use bgc::sim::solver::Method;
+    match m {
+        Some(Method::Dopri5) => "dopri5",
+        Some(Method::Radau5) => "radau5",
+        Some(Method::Rodas4) => "rodas4",
+        _ => "-",
+    }
+}
+
+struct Row {
+    name: String,
+    bonds: usize,
+    states: usize,
+    front: f64,
+    derive: f64,
+    sim: f64,
+    report: Option<bgc::sim::run::Report>,
+    rhs_us: f64,
+    failed: Option<String>,
+}
+
+/// Parses, checks, derives and simulates one model (with `overrides`).
+fn measure(name: &str, text: &str, overrides: &bgc::sim::run::Overrides) -> Row {
+    let (checked, front) = time(|| bgc::check(text));
+    let mut row = Row {
+        name: name.to_string(),
+        bonds: checked.graph.as_ref().map_or(0, |g| g.graph.edge_count()),
+        states: 0,
+        front,
+        derive: 0.0,
+        sim: 0.0,
+        report: None,
+        rhs_us: 0.0,
+        failed: None,
+    };
+    let (Some(graph), Some(causality)) = (&checked.graph, &checked.causality) else {
+        row.failed = Some("model errors".into());
+        return row;
+    };
+    let mut sink = bgc::diagnostics::Sink::new();
+    let (eqs, derive) = time(|| bgc::equations::derive(graph, causality, &mut sink));
+    row.derive = derive;
+    row.states = eqs.n_states();
+    let plan = match bgc::sim::run::plan(graph, overrides) {
+        Ok(plan) => plan,
+        Err(_) => {
+            row.failed = Some("settings".into());
+            return row;
+        }
+    };
+    if let Ok(mut model) = eqs.compile(&plan.params) {
+        row.rhs_us = rhs_time(&mut model);
+    }
+    let ((report, outcome), sim) =
+        time(|| bgc::sim::run::simulate(&eqs, &plan, &mut |_, _| Ok(())));
+    row.sim = sim;
+    if outcome.is_err() {
+        row.failed = Some(format!("failed at t = {}", report.t_reached));
+    }
+    row.report = Some(report);
+    row
+}
+
+fn print_header() {
     println!(
-        "{:<28} {:>10} {:>12} {:>12}",
-        "model", "bonds", "parse [ms]", "check [ms]"
+        "{:<24} {:>7} {:>7} {:>11} {:>11} {:>9} {:>8} {:>8} {:>9} {:>9} {:>9}",
+        "model",
+        "bonds",
+        "states",
+        "check [ms]",
+        "derive [ms]",
+        "sim [ms]",
+        "solver",
+        "steps",
+        "rhs evals",
+        "rhs [us]",
+        "step [us]"
     );
-    let mut cases: Vec<(String, String)> = Vec::new();
+}
+
+fn print_row(r: &Row) {
+    let (solver, steps, rhs) = r.report.as_ref().map_or(("-", 0, 0), |rep| {
+        (
+            method_name(rep.method),
+            rep.stats.steps + rep.stats.rejected,
+            rep.stats.rhs_evals,
+        )
+    });
+    let per_step = if steps > 0 {
+        r.sim * 1e6 / steps as f64
+    } else {
+        0.0
+    };
+    println!(
+        "{:<24} {:>7} {:>7} {:>11.2} {:>11.2} {:>9.1} {:>8} {:>8} {:>9} {:>9.3} {:>9.1}{}",
+        r.name,
+        r.bonds,
+        r.states,
+        r.front * 1e3,
+        r.derive * 1e3,
+        r.sim * 1e3,
+        solver,
+        steps,
+        rhs,
+        r.rhs_us,
+        per_step,
+        r.failed
+            .as_ref()
+            .map_or(String::new(), |f| format!("  ({f})"))
+    );
+}
+
+fn main() {
+    println!("bgc pipeline benchmark (release build; wall times of one run each)");
+    println!(
+        "check = parse + graph + causality; sim = compile + integrate with the model's settings;"
+    );
+    println!("rhs = one right-hand-side evaluation at x0; step = sim time per step attempt\n");
+    print_header();
     if let Ok(entries) = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/models")) {
         let mut paths: Vec<_> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
         paths.sort();
         for path in paths {
-            if let Ok(text) = std::fs::read_to_string(&path) {
-                cases.push((
-                    path.file_name().unwrap().to_string_lossy().into_owned(),
-                    text,
-                ));
-            }
+            let Ok(text) = std::fs::read_to_string(&path) else {
+                continue;
+            };
+            let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+            print_row(&measure(&name, &text, &Default::default()));
         }
     }
+    println!("\nchains of N masses, springs and dampers, simulated for 10 s (auto solver)\n");
+    print_header();
+    let ten_seconds = bgc::sim::run::Overrides {
+        t_end: Some(10.0),
+        dt: Some(0.01),
+        ..Default::default()
+    };
     for n in [10, 100, 1000, 10000] {
-        cases.push((format!("chain N = {n}"), chain(n)));
-    }
-    for (name, text) in cases {
-        let mut sink = bgc::diagnostics::Sink::new();
-        let (model, parse) = time(|| bgc::syntax::parse(&text, &mut sink));
-        let _ = model;
-        let (checked, check) = time(|| bgc::check(&text));
-        let bonds = checked.graph.as_ref().map_or(0, |g| g.graph.edge_count());
-        let ok = if checked.has_errors() {
-            " (errors)"
-        } else {
-            ""
-        };
-        println!(
-            "{:<28} {:>10} {:>12.2} {:>12.2}{ok}",
-            name,
-            bonds,
-            parse * 1e3,
-            check * 1e3
-        );
+        print_row(&measure(&format!("chain N = {n}"), &chain(n), &ten_seconds));
     }
 }
