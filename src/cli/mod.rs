@@ -8,6 +8,7 @@ mod check;
 mod explain;
 mod report;
 mod sim;
+mod sweep;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use std::process::ExitCode;
@@ -40,6 +41,8 @@ pub enum Command {
     Explain(explain::ExplainArgs),
     /// Simulate a model: CSV of its outputs on stdout (or -o), optionally a plot.
     Sim(sim::SimArgs),
+    /// Run a model for every value of swept parameters, in parallel: one CSV, one plot.
+    Sweep(sweep::SweepArgs),
 }
 
 /// Runs the tool with the process arguments.
@@ -56,6 +59,7 @@ pub fn main() -> ExitCode {
         Command::Check(args) => check::run(args, cli.color),
         Command::Explain(args) => explain::run(args),
         Command::Sim(args) => sim::run(args, cli.color),
+        Command::Sweep(args) => sweep::run(args, cli.color),
     };
     ExitCode::from(code)
 }

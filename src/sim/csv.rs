@@ -11,8 +11,9 @@ use super::trajectory::Trajectory;
 
 /// Formats one value the way every CSV writer of bgc does: `{:.10e}`
 /// (e.g. `3.3333333333e-4`, `1.0000000000e0`, `-2.5000000000e7`; `NaN`,
-/// `inf` and `-inf` for non-finite values).
+/// `inf` and `-inf` for non-finite values), with `-0` written as `0`.
 pub fn format_number(v: f64) -> String {
+    let v = if v == 0.0 { 0.0 } else { v };
     format!("{:.10e}", v)
 }
 

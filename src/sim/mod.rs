@@ -4,4 +4,5 @@ pub mod csv;
 pub mod plot;
 pub mod run;
 pub mod solver;
+pub mod sweep;
 pub mod trajectory;

@@ -215,13 +215,16 @@ fn unknown_parameter(graph: &BondGraph, name: &str) -> Diagnostic {
         codes::UNKNOWN_PARAMETER,
         format!("`--set {name}=...`: the model has no parameter `{name}`"),
     );
-    let close: Vec<&str> = graph
+    let best = graph
         .params
         .iter()
         .map(|p| p.name.as_str())
-        .filter(|p| similar(p, name))
-        .collect();
-    if let Some(best) = close.first() {
+        .filter_map(|p| {
+            let other_initial = p.chars().next() != name.chars().next();
+            distance(p, name).map(|d| (d, other_initial, p))
+        })
+        .min();
+    if let Some((_, _, best)) = best {
         d = d.with_help(format!("a parameter with a similar name exists: `{best}`"));
     }
     let all: Vec<&str> = graph.params.iter().map(|p| p.name.as_str()).collect();
@@ -232,15 +235,16 @@ fn unknown_parameter(graph: &BondGraph, name: &str) -> Diagnostic {
     }
 }
 
-/// Names equal ignoring case, or one edit apart (two for long names);
-/// names shorter than three letters only by case.
-fn similar(a: &str, b: &str) -> bool {
+/// The edit distance of two names when they are alike: 0 when equal
+/// ignoring case, else at most one edit (two for long names); one-letter
+/// names are alike only by case.
+fn distance(a: &str, b: &str) -> Option<usize> {
     if a.eq_ignore_ascii_case(b) {
-        return true;
+        return Some(0);
     }
     let shortest = a.len().min(b.len());
-    if shortest < 3 {
-        return false;
+    if shortest < 2 {
+        return None;
     }
     let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
     let mut prev: Vec<usize> = (0..=b.len()).collect();
@@ -252,7 +256,8 @@ fn similar(a: &str, b: &str) -> bool {
         }
         prev = cur;
     }
-    prev[b.len()] <= 1 + usize::from(shortest > 6)
+    let d = prev[b.len()];
+    (d <= 1 + usize::from(shortest > 6)).then_some(d)
 }
 
 /// The columns of a run after `t`: the model's outputs, or its states when

@@ -1,0 +1,185 @@
+//! `bgc sweep model.bg --param yo=0:0.005:5`: one run per parameter value,
+//! in parallel; one CSV and one plot with a curve per value.
+
+use super::sim::{check_plot_path, fail, load, RunArgs};
+use super::ColorChoice;
+use crate::diagnostics::number;
+use crate::sim::csv::format_number;
+use crate::sim::plot::write_sweep_plot;
+use crate::sim::sweep::{run_sweep, SweepAxis};
+use std::io::{self, IsTerminal, Write};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `bgc sweep`.
+#[derive(Debug, clap::Args)]
+pub struct SweepArgs {
+    /// The model file.
+    pub file: PathBuf,
+    /// A swept parameter: `NAME=START:STOP:COUNT` (COUNT values from START to
+    /// STOP, both included) or `NAME=V1,V2,...`. Several `--param`s sweep
+    /// every combination.
+    #[arg(long = "param", value_name = "SPEC", required = true, value_parser = SweepAxis::parse)]
+    pub params: Vec<SweepAxis>,
+    /// Write the CSV here instead of to stdout.
+    #[arg(short, long, value_name = "FILE.csv")]
+    pub output: Option<PathBuf>,
+    /// Plot every output against time, one curve per point (`.svg` or `.png`).
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// Threads to run the points on (default: all cores).
+    #[arg(long, short = 'j')]
+    pub jobs: Option<usize>,
+    /// Print each point's solver work and the wall time to stderr.
+    #[arg(long)]
+    pub stats: bool,
+    #[command(flatten)]
+    pub run: RunArgs,
+}
+
+fn label(args: &SweepArgs, graph: &crate::graph::BondGraph, values: &[f64]) -> String {
+    args.params
+        .iter()
+        .zip(values)
+        .map(|(a, v)| {
+            let unit = graph
+                .param_by_name(&a.name)
+                .and_then(|id| graph.params[id.0].unit.clone())
+                .map_or(String::new(), |u| format!(" {u}"));
+            format!("{} = {}{unit}", a.name, number(*v))
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
+    if let Some(path) = &args.plot {
+        if let Err(code) = check_plot_path(path) {
+            return code;
+        }
+    }
+    let overrides = args.run.overrides();
+    let loaded = match load(&args.file, &overrides, color) {
+        Ok(loaded) => loaded,
+        Err(code) => return code,
+    };
+    let threads = args.jobs.unwrap_or_else(|| {
+        std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+    });
+    let total: usize = args.params.iter().map(|a| a.values.len()).product();
+    let tty = io::stderr().is_terminal();
+    let start = Instant::now();
+    let progress = |k: usize| {
+        if tty {
+            eprint!("\r{k}/{total} runs done");
+        }
+    };
+    let results = match run_sweep(
+        &loaded.graph,
+        &loaded.equations,
+        &overrides,
+        &args.params,
+        threads,
+        &progress,
+    ) {
+        Ok(results) => results,
+        Err(errors) => {
+            fail(color, &loaded.file, &loaded.source, &errors);
+            return 1;
+        }
+    };
+    let wall = start.elapsed();
+    if tty {
+        eprint!("\r{}\r", " ".repeat(40));
+    }
+    let mut out: Box<dyn Write> = match &args.output {
+        Some(path) => match std::fs::File::create(path) {
+            Ok(f) => Box::new(io::BufWriter::new(f)),
+            Err(e) => {
+                eprintln!("error: cannot create {}: {e}", path.display());
+                return 2;
+            }
+        },
+        None => Box::new(io::BufWriter::new(io::stdout().lock())),
+    };
+    let names = &loaded.equations;
+    let (columns, _) = crate::sim::run::columns(names);
+    let mut text = String::new();
+    for axis in &args.params {
+        text.push_str(&axis.name);
+        text.push(',');
+    }
+    text.push('t');
+    for c in &columns {
+        text.push(',');
+        text.push_str(c);
+    }
+    text.push('\n');
+    for r in &results {
+        let prefix: String = r
+            .values
+            .iter()
+            .map(|v| format!("{},", format_number(*v)))
+            .collect();
+        for (t, row) in r.trajectory.times.iter().zip(&r.trajectory.rows) {
+            text.push_str(&prefix);
+            text.push_str(&format_number(*t));
+            for v in row {
+                text.push(',');
+                text.push_str(&format_number(*v));
+            }
+            text.push('\n');
+        }
+    }
+    if let Err(e) = out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        if e.kind() != io::ErrorKind::BrokenPipe {
+            eprintln!("error: cannot write the CSV: {e}");
+            return 2;
+        }
+    }
+    let mut code = 0;
+    for r in &results {
+        if let Some(d) = &r.error {
+            let d = d.clone().with_note(format!(
+                "in the run with {}",
+                label(args, &loaded.graph, &r.values)
+            ));
+            fail(color, &loaded.file, &loaded.source, &[d]);
+            code = 1;
+        }
+    }
+    if let Some(path) = &args.plot {
+        let runs: Vec<(String, crate::sim::trajectory::Trajectory)> = results
+            .iter()
+            .map(|r| (label(args, &loaded.graph, &r.values), r.trajectory.clone()))
+            .collect();
+        let title = format!("{}: sweep of {}", loaded.graph.name, {
+            let names: Vec<&str> = args.params.iter().map(|a| a.name.as_str()).collect();
+            names.join(", ")
+        });
+        if let Err(e) = write_sweep_plot(path, &runs, &title) {
+            eprintln!("error: cannot write the plot {}: {e}", path.display());
+            return 2;
+        }
+    }
+    if args.stats {
+        for r in &results {
+            let s = &r.report.stats;
+            eprintln!(
+                "{:<24} {:>7} steps {:>6} rejected {:>8} rhs {:>6} LU",
+                label(args, &loaded.graph, &r.values),
+                s.steps,
+                s.rejected,
+                s.rhs_evals,
+                s.lu_decomps
+            );
+        }
+        eprintln!(
+            "{} runs on {} threads in {:.3} s",
+            results.len(),
+            threads.min(results.len()).max(1),
+            wall.as_secs_f64()
+        );
+    }
+    code
+}

@@ -1,0 +1,184 @@
+//! Parameter sweeps: the same model run for every point of a grid of
+//! parameter values, the runs spread over threads.
+//!
+//! A [`SweepAxis`] is one parameter and its values; the points of a sweep
+//! are the cartesian product of its axes, the first axis varying slowest.
+//! Each run is independent (its own compiled model), so the results do not
+//! depend on the number of threads.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+use super::run::{self, Overrides, Report, RunError};
+use super::trajectory::Trajectory;
+use crate::diagnostics::Diagnostic;
+use crate::equations::Equations;
+use crate::graph::BondGraph;
+
+/// One swept parameter and its values.
+///
+/// Invariant: `values` is non-empty and every value is finite.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepAxis {
+    pub name: String,
+    pub values: Vec<f64>,
+}
+
+impl SweepAxis {
+    /// Parses `NAME=START:STOP:COUNT` (COUNT values evenly spaced from START
+    /// to STOP, both included) or `NAME=V1,V2,...` (the values listed).
+    pub fn parse(spec: &str) -> Result<SweepAxis, String> {
+        let Some((name, values)) = spec.split_once('=') else {
+            return Err(format!(
+                "`{spec}` is not NAME=START:STOP:COUNT or NAME=V1,V2,..."
+            ));
+        };
+        let name = name.trim();
+        if name.is_empty() {
+            return Err("the parameter name is empty".into());
+        }
+        let number = |s: &str| -> Result<f64, String> {
+            match s.trim().parse::<f64>() {
+                Ok(v) if v.is_finite() => Ok(v),
+                _ => Err(format!("`{}` is not a finite number", s.trim())),
+            }
+        };
+        let values = if values.contains(':') {
+            let parts: Vec<&str> = values.split(':').collect();
+            let [start, stop, count] = parts[..] else {
+                return Err(format!(
+                    "`{values}`: a range is START:STOP:COUNT, e.g. 0:0.005:5 for five values from 0 to 0.005"
+                ));
+            };
+            let (start, stop) = (number(start)?, number(stop)?);
+            let count: usize = count.trim().parse().map_err(|_| {
+                format!(
+                    "`{}`: the third part of START:STOP:COUNT is the number of values, a whole number",
+                    count.trim()
+                )
+            })?;
+            if count == 0 || (count == 1 && start != stop) {
+                return Err(format!(
+                    "{count} value{} cannot span {start} to {stop}: give a COUNT of at least 2",
+                    if count == 1 { "" } else { "s" }
+                ));
+            }
+            if count > 100_000 {
+                return Err(format!("{count} values are too many for one sweep axis"));
+            }
+            (0..count)
+                .map(|i| {
+                    if i + 1 == count {
+                        stop
+                    } else {
+                        start + (stop - start) * i as f64 / (count - 1).max(1) as f64
+                    }
+                })
+                .collect()
+        } else {
+            values
+                .split(',')
+                .map(number)
+                .collect::<Result<Vec<_>, _>>()?
+        };
+        Ok(SweepAxis {
+            name: name.to_string(),
+            values,
+        })
+    }
+}
+
+/// The points of the sweep over `axes`: every combination of values, the
+/// first axis varying slowest.
+pub fn points(axes: &[SweepAxis]) -> Vec<Vec<f64>> {
+    let mut points = vec![Vec::new()];
+    for axis in axes {
+        let mut next = Vec::with_capacity(points.len() * axis.values.len());
+        for p in &points {
+            for &v in &axis.values {
+                let mut q = p.clone();
+                q.push(v);
+                next.push(q);
+            }
+        }
+        points = next;
+    }
+    points
+}
+
+/// The result of one point of a sweep.
+#[derive(Debug)]
+pub struct PointResult {
+    /// One value per axis.
+    pub values: Vec<f64>,
+    /// The rows computed (all of them, or those before a failure).
+    pub trajectory: Trajectory,
+    pub report: Report,
+    /// Why the run stopped early, if it did.
+    pub error: Option<Diagnostic>,
+}
+
+/// Runs every point of the sweep over `axes` on `threads` threads (at least
+/// one), each with `base` plus the point's values as `--set`s (the point's
+/// values win). Settings errors (an unknown parameter, a setting made
+/// invalid by a value) are returned before anything runs. `done` is called
+/// after each point with the number finished so far.
+pub fn run_sweep(
+    graph: &BondGraph,
+    eqs: &Equations,
+    base: &Overrides,
+    axes: &[SweepAxis],
+    threads: usize,
+    done: &(dyn Fn(usize) + Sync),
+) -> Result<Vec<PointResult>, Vec<Diagnostic>> {
+    let points = points(axes);
+    let mut plans = Vec::with_capacity(points.len());
+    for point in &points {
+        let mut ov = base.clone();
+        for (axis, &v) in axes.iter().zip(point) {
+            ov.set.push((axis.name.clone(), v));
+        }
+        plans.push(run::plan(graph, &ov)?);
+    }
+    let (names, units) = run::columns(eqs);
+    let slots: Vec<Mutex<Option<PointResult>>> = points.iter().map(|_| Mutex::new(None)).collect();
+    let next = AtomicUsize::new(0);
+    let finished = AtomicUsize::new(0);
+    std::thread::scope(|scope| {
+        for _ in 0..threads.clamp(1, points.len().max(1)) {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                if i >= points.len() {
+                    break;
+                }
+                let mut trajectory = Trajectory::new(names.clone(), units.clone());
+                let (report, outcome) = run::simulate(eqs, &plans[i], &mut |t, v| {
+                    trajectory.push(t, v);
+                    Ok(())
+                });
+                let error = match outcome {
+                    Ok(()) => None,
+                    Err(RunError::Model(d)) => Some(d),
+                    Err(RunError::Io(e)) => Some(Diagnostic::error(
+                        crate::diagnostics::codes::SOLVER_FAILED,
+                        format!("the run stopped: {e}"),
+                    )),
+                };
+                let result = PointResult {
+                    values: points[i].clone(),
+                    trajectory,
+                    report,
+                    error,
+                };
+                if let Ok(mut slot) = slots[i].lock() {
+                    *slot = Some(result);
+                }
+                done(finished.fetch_add(1, Ordering::Relaxed) + 1);
+            });
+        }
+    });
+    Ok(slots
+        .into_iter()
+        .filter_map(|s| s.into_inner().ok().flatten())
+        .collect())
+}
