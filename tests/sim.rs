@@ -416,6 +416,22 @@ fn relief_valve_step_response_settles_at_a_steady_state() {
         "overshoot: peak {peak:e}, final {:e}",
         last[p]
     );
+    // The independent implementation quoted in PARAMETERS.md D6: overshoot
+    // (peak - final) / final = 22.175 %, within 2 % of the final value 74.2 ms
+    // after the DCV starts closing (t0 = 0.1 s), at 0.1 ms output resolution.
+    let overshoot = (peak - last[p]) / last[p];
+    assert!((overshoot - 0.22175).abs() < 1e-3, "overshoot {overshoot}");
+    let t_settle = run
+        .rows
+        .iter()
+        .filter(|(_, v)| (v[p] - last[p]).abs() > 0.02 * last[p])
+        .map(|(t, _)| *t)
+        .fold(0.0, f64::max);
+    assert!(
+        (t_settle - 0.1 - 0.0742).abs() <= 2.5e-4,
+        "2 % settling {:.4} s after t0",
+        t_settle - 0.1
+    );
     let settled = run
         .rows
         .iter()
