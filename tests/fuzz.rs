@@ -1,6 +1,7 @@
 //! Property tests of the front end: whatever the input, `bgc::check` does not
 //! panic, every label of every diagnostic lies within the source (on char
-//! boundaries), and rendering the diagnostics does not panic.
+//! boundaries), and rendering the diagnostics does not panic; an input that
+//! checks clean is also simulated (a bounded run), without panic.
 //!
 //! Inputs: random strings, every model in `models/` and `tests/ui/`
 //! truncated at a random char boundary, and those models mutated (lines and
@@ -70,6 +71,41 @@ fn check_source(source: &str) -> Result<(), TestCaseError> {
         prop_assert!(!diagnostic.message.is_empty(), "empty message");
     }
     let _ = bgc::diagnostics::render::render_plain("fuzz.bg", source, &checked.diagnostics);
+    if !checked.has_errors() {
+        simulate_source(source)?;
+    }
+    Ok(())
+}
+
+/// A model that checks clean also derives and simulates without panicking
+/// (a bounded run), every failure is a diagnostic with spans in the source,
+/// and no row carries a non-finite value.
+fn simulate_source(source: &str) -> Result<(), TestCaseError> {
+    use bgc::sim::run::{self, Overrides, RunError};
+    let derived = bgc::derive(source);
+    let (Some(graph), Some(eqs)) = (&derived.checked.graph, &derived.equations) else {
+        return Ok(());
+    };
+    let ov = Overrides {
+        max_steps: Some(2_000),
+        ..Overrides::default()
+    };
+    let Ok(mut plan) = run::plan(graph, &ov) else {
+        return Ok(());
+    };
+    plan.dt = plan.dt.max(plan.t_end / 200.0);
+    let mut finite = true;
+    let (_, outcome) = run::simulate(eqs, &plan, &mut |_, v| {
+        finite &= v.iter().all(|x| x.is_finite());
+        Ok(())
+    });
+    prop_assert!(finite, "a non-finite value was handed on");
+    if let Err(RunError::Model(d)) = outcome {
+        for label in &d.labels {
+            prop_assert!(label.span.end <= source.len(), "{} label outside the source", d.code);
+        }
+        let _ = bgc::diagnostics::render::render_plain("fuzz.bg", source, &[d]);
+    }
     Ok(())
 }
 
