@@ -102,7 +102,11 @@ fn simulate_source(source: &str) -> Result<(), TestCaseError> {
     prop_assert!(finite, "a non-finite value was handed on");
     if let Err(RunError::Model(d)) = outcome {
         for label in &d.labels {
-            prop_assert!(label.span.end <= source.len(), "{} label outside the source", d.code);
+            prop_assert!(
+                label.span.end <= source.len(),
+                "{} label outside the source",
+                d.code
+            );
         }
         let _ = bgc::diagnostics::render::render_plain("fuzz.bg", source, &[d]);
     }

@@ -554,3 +554,39 @@ fn every_model_simulates_with_its_defaults() {
         assert!(run.report.method.is_some_and(|m| m != Method::Auto));
     }
 }
+
+fn friction_model(force: f64) -> String {
+    format!(
+        "model slider
+param F = {force} [N]
+1 v
+Se push = F
+I mass = 1
+R friction {{ e = stribeck(f, 1, 3, 0.1, 1e-3) + 1*f }}
+bond 1: push -> v
+bond 2: v -> mass
+bond 3: v -> friction
+output v = mass.f [m/s]
+sim {{ t_end = 20; dt = 0.1 }}"
+    )
+}
+
+#[test]
+fn stribeck_friction_sticks_below_breakaway_and_slides_above() {
+    // Below the breakaway force Fs = 3 the slider creeps inside the band
+    // v_eps = 1e-3: F = 3 tanh(v/v_eps) at v << vs.
+    let m = load_source(&friction_model(2.0));
+    let run = simulate(&m, &Overrides::default()).unwrap();
+    let v = run.rows.last().unwrap().1[run.column("v")];
+    let creep = 1e-3 * (2.0f64 / 3.0).atanh();
+    assert!(
+        (v - creep).abs() < 2e-5,
+        "creeps at {v}, expected about {creep}"
+    );
+    // Above it, the slider breaks away; at speed the friction is the
+    // Coulomb level 1 plus the viscous term v: F = 1 + v.
+    let m = load_source(&friction_model(4.0));
+    let run = simulate(&m, &Overrides::default()).unwrap();
+    let v = run.rows.last().unwrap().1[run.column("v")];
+    assert!((v - 3.0).abs() < 1e-4, "slides at {v}, expected 3");
+}

@@ -716,11 +716,26 @@ impl<'a> Deriver<'a> {
                     (Builtin::Step, _) => self.ir.step(a),
                     (Builtin::Ramp, None) => self.ir.ramp(a),
                     (Builtin::Ramp, Some(d)) => self.ir.ramp2(a, d),
+                    (Builtin::Stribeck, _) if args.len() == 5 => {
+                        let (fc, fs, vs, eps) = (args[1], args[2], args[3], args[4]);
+                        let u = self.ir.div(a, vs);
+                        let u2 = self.ir.mul(u, u);
+                        let decay = self.ir.neg(u2);
+                        let decay = self.ir.call1(Fn1::Exp, decay);
+                        let peak = self.ir.sub(fs, fc);
+                        let peak = self.ir.mul(peak, decay);
+                        let level = self.ir.add(fc, peak);
+                        let w = self.ir.div(a, eps);
+                        let direction = self.ir.call1(Fn1::Tanh, w);
+                        self.ir.mul(level, direction)
+                    }
                     (_, None) => self.nan(),
                     (Builtin::Min, Some(b)) => self.ir.min(a, b),
                     (Builtin::Max, Some(b)) => self.ir.max(a, b),
                     (Builtin::Atan2, Some(b)) => self.ir.call2(Fn2::Atan2, a, b),
                     (Builtin::Ssqrt, Some(b)) => self.ir.call2(Fn2::Ssqrt, a, b),
+                    // Arity is checked when the graph is built.
+                    (Builtin::Stribeck, Some(_)) => self.nan(),
                 }
             }
             ExprKind::If {

@@ -147,6 +147,9 @@ pub enum Builtin {
     Ramp,
     /// `ssqrt(x, x_tr)`: the signed square root `x / (x^2 + x_tr^2)^(1/4)`, linear near zero.
     Ssqrt,
+    /// `stribeck(v, Fc, Fs, vs, v_eps)`: friction force with a stiction peak,
+    /// `(Fc + (Fs - Fc) exp(-(v/vs)^2)) tanh(v/v_eps)`, smooth through `v = 0`.
+    Stribeck,
 }
 
 impl Builtin {
@@ -169,6 +172,7 @@ impl Builtin {
         Builtin::Step,
         Builtin::Ramp,
         Builtin::Ssqrt,
+        Builtin::Stribeck,
     ];
 
     /// The name as written in a model.
@@ -191,6 +195,7 @@ impl Builtin {
             Builtin::Step => "step",
             Builtin::Ramp => "ramp",
             Builtin::Ssqrt => "ssqrt",
+            Builtin::Stribeck => "stribeck",
         }
     }
 
@@ -204,6 +209,7 @@ impl Builtin {
         match self {
             Builtin::Min | Builtin::Max | Builtin::Atan2 | Builtin::Ssqrt => (2, 2),
             Builtin::Ramp => (1, 2),
+            Builtin::Stribeck => (5, 5),
             _ => (1, 1),
         }
     }
@@ -247,6 +253,11 @@ impl Builtin {
                 }
             }
             Builtin::Ssqrt => a / (a * a + b * b).sqrt().sqrt(),
+            Builtin::Stribeck => {
+                let arg = |i: usize| args.get(i).copied().unwrap_or(f64::NAN);
+                let (fc, fs, vs, eps) = (arg(1), arg(2), arg(3), arg(4));
+                (fc + (fs - fc) * (-(a / vs) * (a / vs)).exp()) * (a / eps).tanh()
+            }
         }
     }
 }
