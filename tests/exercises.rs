@@ -320,12 +320,14 @@ const CHECKS: &[(&str, Check)] = &[
     ("11-valve-inlet-cavity/solution.bg", inlet_cavity),
     ("12-valve-main-stage/solution.bg", main_stage),
     ("13-valve-pilot-poppet/solution.bg", pilot),
+    ("14-valve-assembly/solution.bg", valve),
 ];
 
 /// Starters whose statement says what they simulate to.
 const STARTER_CHECKS: &[(&str, Check)] = &[
     ("04-lever/starter.bg", lever_starter),
     ("11-valve-inlet-cavity/starter.bg", dcv_closed),
+    ("14-valve-assembly/starter.bg", valve_unjoined),
 ];
 
 /// RC: `v_C = V (1 - exp(-t/RC))`; at `t >> RC` the capacitor voltage is the
@@ -746,6 +748,87 @@ fn pilot(run: &Run) {
             );
         }
     }
+}
+
+/// The assembled valve after the DCV has closed: the pilot opens before the
+/// main stage, and the steady state solves the five equations of
+/// PARAMETERS.md at rest (one flow through orifices 1, 2 and the poppet;
+/// the pump's flow shared by the poppet and the piston port; the piston's
+/// and the poppet's force balances).
+fn valve(run: &Run) {
+    use std::f64::consts::PI;
+    let p = |n| run.param(n);
+    let (rho, qp, ds, kx, xoo, xo) = (p("rho"), p("Qp"), p("ds"), p("kx"), p("xoo"), p("xo"));
+    let (cds, a_s, gjx, cdp, gjy) = (p("Cds"), p("As"), p("gjx"), p("Cdp"), p("gjy"));
+    let (dp, beta, ky, yo) = (p("dp"), p("beta"), p("ky"), p("yo"));
+    let (g1, g2) = (p("Cd1") * p("A1"), p("Cd2") * p("A2"));
+    let app = |y: f64| PI * dp * beta.sin() * y - PI * beta.sin().powi(2) * beta.cos() * y * y;
+    let ap = |y: f64| PI / 4.0 * (dp - y * (2.0 * beta).sin()).powi(2);
+    // Given the poppet's opening y, everything else follows; the piston's
+    // force balance is the residual.
+    let state = |y: f64| {
+        let p2 = ky * (y + yo) / (ap(y) - gjy * app(y));
+        let q = cdp * app(y) * (2.0 * p2 / rho).sqrt();
+        let p1 = p2 + rho / 2.0 * (q / g2).powi(2);
+        let p0 = p1 + rho / 2.0 * (q / g1).powi(2);
+        let area = (qp - q) / (cds * (2.0 * p0 / rho).sqrt());
+        let x = xo + area / (PI * ds);
+        let residual = (p0 - p1) * a_s - kx * (x + xoo) - gjx * area * p0;
+        (residual, p0, p1, p2, x)
+    };
+    let y = bisect(1e-7, 1e-4, |y| state(y).0);
+    let (_, p0, p1, p2, x) = state(y);
+    assert_close(run, "y steady", run.last("y"), y, 1e-6);
+    assert_close(run, "x steady", run.last("x"), x, 1e-6);
+    assert_close(run, "P steady", run.last("P"), p0, 1e-6);
+    assert_close(run, "P1 steady", run.last("P1"), p1, 1e-6);
+    assert_close(run, "P2 steady", run.last("P2"), p2, 1e-6);
+    let p_open = p("P0");
+    assert_close(run, "P before t0", run.at("P", p("t0")), p_open, 1e-6);
+    let first = |name: &str| {
+        let v = run.series(name);
+        run.t[(0..v.len()).find(|&k| v[k] > 0.0).expect("it opens")]
+    };
+    let (t_pilot, t_main) = (first("y"), first("x"));
+    assert!(
+        p("t0") < t_pilot && t_pilot < t_main,
+        "the pilot opens first: {t_pilot} < {t_main}"
+    );
+    let peak = run.max("P");
+    assert!((1.3e7..1.45e7).contains(&peak), "pressure peak {peak}");
+}
+
+/// The unjoined starter: the main stage alone holds about 2.24 bar once
+/// the DCV is shut, and the pilot's cavity drains.
+fn valve_unjoined(run: &Run) {
+    let (ts, pp) = (&run.t, run.series("P"));
+    for k in 0..ts.len() {
+        if ts[k] > 0.2 {
+            assert!(
+                (pp[k] / 2.24e5 - 1.0).abs() < 0.01,
+                "P({}) = {}",
+                ts[k],
+                pp[k]
+            );
+        }
+    }
+    assert!(run.last("P2").abs() < 1.0, "the pilot's cavity drains");
+}
+
+/// Exercise 14's solution is the project's model of the valve, verbatim.
+#[test]
+fn the_assembled_valve_is_models_relief_valve() {
+    let model = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("models/relief_valve.bg"),
+    )
+    .expect("models/relief_valve.bg");
+    let solution = read("14-valve-assembly/solution.bg");
+    assert_eq!(
+        solution.strip_prefix("# expect: clean\n"),
+        Some(model.as_str()),
+        "docs/exercises/14-valve-assembly/solution.bg must be `# expect: clean` \
+         followed by models/relief_valve.bg"
+    );
 }
 
 #[test]
