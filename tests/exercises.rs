@@ -12,9 +12,8 @@
 
 use bgc::diagnostics::Sink;
 use bgc::equations::derive;
-use bgc::graph::expr::eval_constant;
-use bgc::graph::{Expr, SolverChoice};
-use bgc::sim::solver::{integrate, Method, SolverOptions};
+
+use bgc::sim::solver::integrate;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
@@ -211,15 +210,8 @@ impl Run {
     }
 }
 
-fn setting(expr: &Option<Expr>, params: &[f64], default: f64) -> f64 {
-    expr.as_ref().map_or(default, |e| {
-        eval_constant(e, params).expect("a constant setting")
-    })
-}
-
-/// Checks, derives, compiles and integrates a solution over its `sim`
-/// block's `t_end` (10 s by default), with its `dt`, `rtol`, `atol`,
-/// `max_step` and solver.
+/// Checks, derives, compiles and integrates a solution with the settings,
+/// tolerances and output grid `bgc sim` uses (`sim::run::plan`).
 fn simulate(rel: &str) -> Run {
     let source = read(rel);
     let checked = bgc::check(&source);
@@ -229,34 +221,21 @@ fn simulate(rel: &str) -> Run {
     let mut sink = Sink::new();
     let eq = derive(&graph, &causality, &mut sink);
     assert!(!sink.has_errors(), "{rel}: {:#?}", sink.diagnostics());
-    let params = graph.param_values(&[]).expect("parameters evaluate");
+    // The settings, tolerances and output grid of `bgc sim`.
+    let plan = bgc::sim::run::plan(&graph, &Default::default())
+        .unwrap_or_else(|e| panic!("{rel}: {e:#?}"));
+    let params = plan.params.clone();
     let mut model = eq
         .compile(&params)
         .unwrap_or_else(|e| panic!("{rel}: {e:?}"));
-    let s = &graph.settings;
-    let t_end = setting(&s.t_end, &params, 10.0);
-    let dt = setting(&s.dt, &params, t_end / 500.0);
-    let n = model.n_states;
-    let mut opts = SolverOptions::new(n);
-    opts.rtol = setting(&s.rtol, &params, 1e-6);
-    opts.atol = vec![setting(&s.atol, &params, 1e-8); n];
-    opts.h_max = setting(&s.max_step, &params, f64::INFINITY);
-    opts.method = match s.solver.map(|(c, _)| c) {
-        None | Some(SolverChoice::Auto) => Method::Auto,
-        Some(SolverChoice::Radau5) => Method::Radau5,
-        Some(SolverChoice::Rodas4) => Method::Rodas4,
-        Some(SolverChoice::Dopri5) => Method::Dopri5,
-    };
-    let steps = (t_end / dt).round() as usize;
-    assert!(steps >= 10, "{rel}: fewer than 10 output rows");
-    let mut t_out: Vec<f64> = (0..=steps)
-        .map(|k| t_end * k as f64 / steps as f64)
-        .collect();
-    t_out[steps] = t_end;
+    let t_out = plan.grid();
+    assert!(t_out.len() > 10, "{rel}: fewer than 10 output rows");
     let x0 = model.x0.clone();
+    let opts = plan.solver_options(&x0);
     let mut rows: Vec<(f64, Vec<f64>)> = Vec::new();
     integrate(&mut model, 0.0, &x0, &t_out, &opts, &mut |t, x| {
-        rows.push((t, x.to_vec()))
+        rows.push((t, x.to_vec()));
+        true
     })
     .unwrap_or_else(|e| panic!("{rel}: the solver failed: {e:?}"));
     assert_eq!(rows.len(), t_out.len(), "{rel}: one row per output time");
