@@ -590,3 +590,44 @@ fn stribeck_friction_sticks_below_breakaway_and_slides_above() {
     let v = run.rows.last().unwrap().1[run.column("v")];
     assert!((v - 3.0).abs() < 1e-4, "slides at {v}, expected 3");
 }
+
+/// A pressure step into a tiny cavity from P = 0, beside a state at rest
+/// away from zero: the starting-step heuristic compares the norms of the
+/// state and its derivative over all states, and used to give a first step
+/// below the round-off limit (a failure at t = 0 after no step at all).
+#[test]
+fn a_pressure_step_into_a_tiny_cavity_starts() {
+    let m = load_source(
+        "model step_into_cavity
+1 Q
+0 P
+1 v
+Se up = 1e7*step(0)
+R orifice { f = 1e-7*ssqrt(e, 100) }
+C cavity { der(e) = 1e16*f }
+I mass = 1
+C spring = 1e-3
+bond 1: up -> Q
+bond 2: Q -> orifice
+bond 3: Q -> P
+bond 4: P -> cavity
+bond 5: v -> mass
+bond 6: v -> spring
+init cavity.e = 0
+init spring.q = -1.25e-5
+output p = cavity.e [Pa]
+sim { t_end = 0.01; dt = 1e-4 }",
+    );
+    for method in SOLVERS {
+        let ov = Overrides {
+            method: Some(method),
+            ..Overrides::default()
+        };
+        let run = simulate(&m, &ov).unwrap_or_else(|e| panic!("{method:?}: {e}"));
+        let p = run.rows.last().unwrap().1[run.column("p")];
+        assert!(
+            (p - 1e7).abs() < 1e-3 * 1e7,
+            "{method:?}: the cavity fills to 1e7 Pa, got {p:e}"
+        );
+    }
+}

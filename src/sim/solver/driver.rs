@@ -327,7 +327,16 @@ impl Integrator {
         } else {
             (0.01 / der12).powf(1.0 / self.core.hinit_order() as f64)
         };
-        Ok((100.0 * h).min(h1).min(self.opts.h_max).min(limit))
+        // A state at zero beside one with a large derivative can make the
+        // heuristic's step absurdly small (it compares norms over all states):
+        // start no lower than 100 times the round-off limit and let the error
+        // control shrink the step if it must.
+        let floor = 100.0 * 1e-14 * self.t.abs().max(self.span);
+        Ok((100.0 * h)
+            .min(h1)
+            .max(floor)
+            .min(self.opts.h_max)
+            .min(limit))
     }
 
     /// Advances exactly to `t_end`, calling `output(t, x)` for every time of
