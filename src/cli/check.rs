@@ -48,7 +48,8 @@ pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
         Err(code) => return code,
     };
     let file = args.file.display().to_string();
-    let checked = crate::check(&source);
+    let derived = crate::derive(&source);
+    let checked = derived.checked;
     let failed = checked.has_errors();
     if args.format == Format::Json {
         let diagnostics: Vec<serde_json::Value> = checked
@@ -149,6 +150,11 @@ pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
                     graph.graph[s.node].name,
                     bond
                 );
+            }
+            if let Some(eqs) = &derived.equations {
+                for note in &eqs.notes {
+                    println!("  solved: {note}");
+                }
             }
         }
     }

@@ -57,18 +57,22 @@ pub(super) fn group(
             .map(|&t| format!("`{}`", pending[t].name))
             .collect();
         let how = if linear {
-            "solved exactly at each evaluation (it is linear)"
+            "linear, solved exactly at each evaluation"
         } else {
-            "solved by Newton iteration at each evaluation"
+            "nonlinear, solved by Newton iteration at each evaluation"
         };
         let note = match first.kind {
             TearKind::Algebraic => format!(
-                "algebraic loop through {}: torn at {}, {how}",
-                elements.iter().map(|e| format!("`{e}`")).collect::<Vec<_>>().join(", "),
+                "algebraic loop through {}: torn at {}; {how}",
+                elements
+                    .iter()
+                    .map(|e| format!("`{e}`"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
                 names.join(", ")
             ),
             TearKind::Derivative => format!(
-                "derivative causality: {} computed from the time derivative of the states (an implicit system in the state derivatives, {how})",
+                "derivative causality: {} follows from the time derivatives of the states; {how}",
                 names.join(", ")
             ),
         };
