@@ -26,6 +26,8 @@ pub const DEFAULT_INTERVALS: f64 = 1000.0;
 pub const DEFAULT_RTOL: f64 = 1e-6;
 /// Base absolute tolerance when the model gives none.
 pub const DEFAULT_ATOL: f64 = 1e-8;
+/// The most output rows of one run (`t_end / dt + 1`).
+pub const MAX_ROWS: f64 = 1e7;
 /// Step attempts allowed when the command line gives no limit.
 pub const DEFAULT_MAX_STEPS: usize = 5_000_000;
 
@@ -186,6 +188,24 @@ pub fn plan(graph: &BondGraph, overrides: &Overrides) -> Result<Plan, Vec<Diagno
                     .with_help(format!("give a finite `--{}`", flag(key))),
             );
         }
+    }
+    if errors.is_empty() && t_end / dt > MAX_ROWS {
+        let mut d = Diagnostic::error(
+            codes::BAD_SETTING,
+            format!(
+                "`dt = {}` gives {:.3e} output rows up to t_end = {}; at most {MAX_ROWS:e} are written",
+                number(dt),
+                t_end / dt + 1.0,
+                number(t_end)
+            ),
+        );
+        if let (None, Some(expr)) = (overrides.dt, &s.dt) {
+            d = d.with_primary(expr.span, "too small for this t_end");
+        }
+        errors.push(d.with_help(format!(
+            "choose `dt` of at least {} (`--dt`)",
+            number(t_end / MAX_ROWS)
+        )));
     }
     if !errors.is_empty() {
         return Err(errors);
