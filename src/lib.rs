@@ -17,6 +17,7 @@ pub mod equations;
 pub mod graph;
 pub mod sim;
 pub mod syntax;
+pub mod teach;
 
 use diagnostics::{Diagnostic, Sink};
 

@@ -1,24 +1,64 @@
-//! `bgc explain CODE`: prints the documentation page of a diagnostic code.
+//! `bgc explain CODE` prints the documentation page of a diagnostic code;
+//! `bgc explain model.bg` tells the causality assignment of a model step by step.
 
+use super::report::{print_diagnostics, summary_line};
+use super::{read_model, ColorChoice};
 use crate::diagnostics::codes;
+use std::path::Path;
 
 /// Arguments of `bgc explain`.
 #[derive(Debug, clap::Args)]
 pub struct ExplainArgs {
-    /// A diagnostic code such as E0030 or W0001.
-    pub code: String,
+    /// A diagnostic code such as E0030 or W0001, or a model file.
+    #[arg(value_name = "CODE|MODEL")]
+    pub what: String,
 }
 
-pub(crate) fn run(args: &ExplainArgs) -> u8 {
-    match codes::lookup(&args.code) {
-        Some(info) => {
-            print!("{}", info.page);
-            0
-        }
-        None => {
-            eprintln!("error: `{}` is not a bgc diagnostic code", args.code);
-            eprintln!("help: codes look like E0001 (errors) or W0001 (warnings); the list is in docs/errors/README.md");
-            2
-        }
+/// Whether an argument has the shape of a diagnostic code: `E0030`, `W0001`.
+fn looks_like_code(text: &str) -> bool {
+    let mut chars = text.chars();
+    matches!(chars.next(), Some('E' | 'W' | 'e' | 'w'))
+        && text.len() == 5
+        && chars.all(|c| c.is_ascii_digit())
+}
+
+pub(crate) fn run(args: &ExplainArgs, color: ColorChoice) -> u8 {
+    if looks_like_code(&args.what) {
+        return match codes::lookup(&args.what) {
+            Some(info) => {
+                print!("{}", info.page);
+                0
+            }
+            None => {
+                eprintln!("error: `{}` is not a bgc diagnostic code", args.what);
+                eprintln!("help: codes look like E0001 (errors) or W0001 (warnings); the list is in docs/errors/README.md");
+                2
+            }
+        };
     }
+    let path = Path::new(&args.what);
+    let source = match read_model(path) {
+        Ok(source) => source,
+        Err(code) => {
+            eprintln!("help: `bgc explain` takes a diagnostic code (E0030) or a model file");
+            return code;
+        }
+    };
+    let file = path.display().to_string();
+    let checked = crate::check(&source);
+    if let (Some(graph), Some(causality)) = (&checked.graph, &checked.causality) {
+        print!(
+            "{}",
+            crate::teach::explain::explain(graph, causality).text()
+        );
+    }
+    print_diagnostics(color, &file, &source, &checked.diagnostics);
+    if let Some(line) = summary_line(&checked.diagnostics) {
+        if checked.has_errors() {
+            eprintln!("error: {line}");
+            return 1;
+        }
+        eprintln!("warning: {line}");
+    }
+    0
 }

@@ -5,6 +5,7 @@
 //! This is the only module that prints or touches files.
 
 mod check;
+mod equations;
 mod explain;
 mod report;
 
@@ -35,8 +36,10 @@ pub enum ColorChoice {
 pub enum Command {
     /// Parse a model, build its bond graph, assign causality and report problems.
     Check(check::CheckArgs),
-    /// Explain an error code (`bgc explain E0030`).
+    /// Explain an error code (`bgc explain E0030`), or a model's causality step by step.
     Explain(explain::ExplainArgs),
+    /// Derive a model's state equations by hand: junction equations, laws, A B C D.
+    Equations(equations::EquationsArgs),
 }
 
 /// Runs the tool with the process arguments.
@@ -51,7 +54,8 @@ pub fn main() -> ExitCode {
     };
     let code = match &cli.command {
         Command::Check(args) => check::run(args, cli.color),
-        Command::Explain(args) => explain::run(args),
+        Command::Explain(args) => explain::run(args, cli.color),
+        Command::Equations(args) => equations::run(args, cli.color),
     };
     ExitCode::from(code)
 }

@@ -1,0 +1,52 @@
+//! `bgc equations model.bg`: the derivation of the state equations as a
+//! student writes it by hand, as text or (`--latex`) LaTeX.
+
+use super::report::{print_diagnostics, summary_line};
+use super::{read_model, ColorChoice};
+use crate::diagnostics::Sink;
+use crate::teach::{derivation, render};
+use std::path::PathBuf;
+
+/// Arguments of `bgc equations`.
+#[derive(Debug, clap::Args)]
+pub struct EquationsArgs {
+    /// The model file.
+    pub file: PathBuf,
+    /// Print LaTeX (`align*` environments, for a document with amsmath).
+    #[arg(long)]
+    pub latex: bool,
+}
+
+pub(crate) fn run(args: &EquationsArgs, color: ColorChoice) -> u8 {
+    let source = match read_model(&args.file) {
+        Ok(source) => source,
+        Err(code) => return code,
+    };
+    let file = args.file.display().to_string();
+    let checked = crate::check(&source);
+    let mut diagnostics = checked.diagnostics.clone();
+    let mut failed = checked.has_errors();
+    if let (false, Some(graph), Some(causality)) = (failed, &checked.graph, &checked.causality) {
+        let mut sink = Sink::new();
+        let equations = crate::equations::derive(graph, causality, &mut sink);
+        failed |= sink.has_errors();
+        diagnostics.extend(sink.into_sorted());
+        if !failed {
+            let d = derivation::derivation(graph, causality, &equations);
+            if args.latex {
+                print!("{}", render::latex(&d));
+            } else {
+                print!("{}", render::text(&d));
+            }
+        }
+    }
+    print_diagnostics(color, &file, &source, &diagnostics);
+    if let Some(line) = summary_line(&diagnostics) {
+        if failed {
+            eprintln!("error: {line}");
+            return 1;
+        }
+        eprintln!("warning: {line}");
+    }
+    0
+}

@@ -1,0 +1,480 @@
+//! The derivation of the state equations as a student writes it by hand:
+//! the junction equations, the constitutive laws in their causal form, the
+//! state equations, and for a linear model the matrices `A`, `B`, `C`, `D`.
+//!
+//! [`derivation`] reads the graph, its causality and the derived
+//! [`Equations`] and returns a [`Derivation`], which [`super::render`]
+//! prints as text or LaTeX. The junction equations and the laws are built
+//! from the graph (the bond variables `e_N`, `f_N` of the paper's Eqs.
+//! (23)-(27)); the state equations are the IR's, with parameters by name.
+
+use super::linear::{self, StateSpace};
+use super::lower::{self, IrTerms, Leaves};
+use super::names;
+use super::term::{Symbol, Term};
+use crate::causality::loops::junction_setter;
+use crate::causality::Causality;
+use crate::equations::ir::Op;
+use crate::equations::{Equations, TearKind};
+use crate::graph::{BondGraph, Element, ElementLaw, NodeKind};
+use crate::syntax::ast::{ElementKind, JunctionKind, PortVariable};
+use petgraph::graph::{EdgeIndex, NodeIndex};
+
+/// A chain of equal sides, `a = b = c`, with an optional remark.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Relation {
+    pub sides: Vec<Term>,
+    pub note: Option<String>,
+}
+
+impl Relation {
+    fn new(sides: Vec<Term>, note: Option<&str>) -> Relation {
+        Relation {
+            sides,
+            note: note.map(str::to_string),
+        }
+    }
+}
+
+/// A titled group of relations: one junction, one element, one loop.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Block {
+    pub title: String,
+    pub relations: Vec<Relation>,
+}
+
+/// The whole derivation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Derivation {
+    pub model: String,
+    /// One block per junction, in declaration order.
+    pub junctions: Vec<Block>,
+    /// One block per element, in declaration order.
+    pub laws: Vec<Block>,
+    /// The model's signals (`let`), as written.
+    pub signals: Vec<Relation>,
+    /// `dx/dt = ...`, one per state, in the state order.
+    pub states: Vec<Relation>,
+    /// The algebraic loops and derivative-causality systems solved at each evaluation.
+    pub loops: Vec<Block>,
+    pub outputs: Vec<Relation>,
+    /// The state-space form, or why the model is not linear.
+    pub linear: Result<StateSpace, String>,
+}
+
+/// The symbols of the states, in the order of [`Equations::states`].
+pub fn state_symbols(graph: &BondGraph, equations: &Equations) -> Vec<Symbol> {
+    equations
+        .states
+        .iter()
+        .map(|s| match graph.node_by_name(&s.element) {
+            Some(node) => names::state(graph, node, s.port, s.var),
+            None => names::named(&s.name),
+        })
+        .collect()
+}
+
+/// The symbol of a loop unknown: the bond variable it is (`e4`), or the signal.
+fn tear_symbol(graph: &BondGraph, name: &str, element: &str, kind: TearKind) -> Symbol {
+    if kind == TearKind::Algebraic {
+        for (prefix, effort) in [("e[", true), ("f[", false)] {
+            if let Some(bond) = name.strip_prefix(prefix).and_then(|r| r.strip_suffix(']')) {
+                return names::bond_var(bond, effort);
+            }
+        }
+        return names::named(name);
+    }
+    // Derivative causality: `label.f` of a C, `label.e` of an I.
+    if let (Some(node), Some((label, letter))) =
+        (graph.node_by_name(element), name.rsplit_once('.'))
+    {
+        if let Some(element) = graph.element(node) {
+            for (port, data) in element.ports.iter().enumerate() {
+                if graph.port_label(node, port) == label {
+                    if let Some(bond) = data.bond {
+                        return names::bond(graph, bond, letter == "e");
+                    }
+                }
+            }
+        }
+    }
+    names::named(name)
+}
+
+/// Builds the derivation of a model whose causality and equations were derived.
+pub fn derivation(graph: &BondGraph, causality: &Causality, equations: &Equations) -> Derivation {
+    let states = state_symbols(graph, equations);
+    let params: Vec<Symbol> = graph.params.iter().map(|p| names::named(&p.name)).collect();
+    let leaves = Leaves {
+        params: params.clone(),
+        states: states.clone(),
+        tears: equations
+            .tears
+            .iter()
+            .map(|t| tear_symbol(graph, &t.name, &t.element, t.kind))
+            .collect(),
+    };
+    let named = equations
+        .signals
+        .iter()
+        .map(|s| (s.value, names::named(&s.name)))
+        .collect();
+    let mut terms = IrTerms::new(&equations.ir, &leaves, named);
+    let state_equations = equations
+        .derivatives
+        .iter()
+        .zip(&states)
+        .map(|(&d, s)| Relation::new(vec![Term::Dot(s.clone()), terms.root(d)], None))
+        .collect();
+    let loops = equations
+        .loops
+        .iter()
+        .map(|l| {
+            let first = &equations.tears[l.tears[0]];
+            let how = if l.linear {
+                "linear: solved exactly at each evaluation"
+            } else {
+                "solved by Newton iteration at each evaluation"
+            };
+            let title = match first.kind {
+                TearKind::Algebraic => {
+                    format!("algebraic loop through {} ({how})", l.elements.join(", "))
+                }
+                TearKind::Derivative => format!(
+                    "derivative causality of {} ({how})",
+                    l.tears
+                        .iter()
+                        .map(|&t| equations.tears[t].element.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            };
+            let relations = l
+                .tears
+                .iter()
+                .map(|&t| {
+                    let tear = &equations.tears[t];
+                    let symbol = Term::Sym(leaves.tears[t].clone());
+                    match equations.ir.op(tear.residual) {
+                        Op::Sub(a, v) if equations.ir.op(a) == Op::Tear(t as u32) => {
+                            Relation::new(vec![symbol, terms.term(v)], None)
+                        }
+                        _ => Relation::new(
+                            vec![Term::num(0.0), terms.root(tear.residual)],
+                            Some(&format!("solved for {}", symbol.text())),
+                        ),
+                    }
+                })
+                .collect();
+            Block { title, relations }
+        })
+        .collect();
+    let outputs = equations
+        .outputs
+        .iter()
+        .map(|o| {
+            Relation::new(
+                vec![Term::Sym(names::named(&o.name)), terms.root(o.value)],
+                None,
+            )
+        })
+        .collect();
+    let signals = graph
+        .signal_order
+        .iter()
+        .map(|&id| {
+            let s = &graph.signals[id.0];
+            Relation::new(
+                vec![
+                    Term::Sym(names::named(&s.name)),
+                    lower::expr(graph, causality, &s.value),
+                ],
+                None,
+            )
+        })
+        .collect();
+    let mut junctions = Vec::new();
+    let mut laws = Vec::new();
+    for node in graph.graph.node_indices() {
+        match &graph.graph[node].kind {
+            NodeKind::Junction(kind) => junctions.push(junction(graph, causality, node, *kind)),
+            NodeKind::Element(element) => laws.push(element_laws(graph, causality, node, element)),
+        }
+    }
+    Derivation {
+        model: graph.name.clone(),
+        junctions,
+        laws,
+        signals,
+        states: state_equations,
+        loops,
+        outputs,
+        linear: linear::state_space(graph, causality, &states, &params),
+    }
+}
+
+fn sum(terms: impl IntoIterator<Item = (Term, bool)>) -> Term {
+    let mut total: Option<Term> = None;
+    for (t, plus) in terms {
+        total = Some(match (total, plus) {
+            (None, true) => t,
+            (None, false) => Term::neg(t),
+            (Some(s), true) => Term::Add(Box::new(s), Box::new(t)),
+            (Some(s), false) => Term::sub(s, t),
+        });
+    }
+    total.unwrap_or(Term::num(0.0))
+}
+
+fn junction(
+    graph: &BondGraph,
+    causality: &Causality,
+    node: NodeIndex,
+    kind: JunctionKind,
+) -> Block {
+    let zero = kind == JunctionKind::Zero;
+    let (common, summed) = if zero {
+        ("effort", "flows")
+    } else {
+        ("flow", "efforts")
+    };
+    let bonds = graph.bonds_at(node);
+    let var = |b: EdgeIndex, effort: bool| Term::Sym(names::bond(graph, b, effort));
+    let setter = junction_setter(graph, causality, node);
+    let word = if zero { "0-junction" } else { "1-junction" };
+    let title = match setter {
+        Some(s) => format!(
+            "{word} {}: one {common}, set by bond {}",
+            graph.graph[node].name, graph.graph[s].name
+        ),
+        None => format!("{word} {}: one {common}", graph.graph[node].name),
+    };
+    let mut relations = Vec::new();
+    if bonds.len() > 1 {
+        relations.push(Relation::new(
+            bonds.iter().map(|&b| var(b, zero)).collect(),
+            Some(&format!("the common {common}")),
+        ));
+    }
+    let inward: Vec<(Term, bool)> = bonds
+        .iter()
+        .filter(|&&b| graph.is_inward(node, b))
+        .map(|&b| (var(b, !zero), true))
+        .collect();
+    let outward: Vec<(Term, bool)> = bonds
+        .iter()
+        .filter(|&&b| !graph.is_inward(node, b))
+        .map(|&b| (var(b, !zero), true))
+        .collect();
+    relations.push(Relation::new(
+        vec![sum(inward), sum(outward)],
+        Some(&format!("{summed} in = {summed} out")),
+    ));
+    if let Some(s) = setter {
+        if bonds.len() > 1 {
+            let setter_in = graph.is_inward(node, s);
+            let others = bonds
+                .iter()
+                .filter(|&&b| b != s)
+                .map(|&b| (var(b, !zero), graph.is_inward(node, b) != setter_in));
+            relations.push(Relation::new(
+                vec![var(s, !zero), sum(others)],
+                Some(&format!("solved for bond {}", graph.graph[s].name)),
+            ));
+        }
+    }
+    Block { title, relations }
+}
+
+/// `x` when the bond points into the node, `-x` when it points out.
+fn into(graph: &BondGraph, node: NodeIndex, bond: EdgeIndex, x: Term) -> Term {
+    if graph.is_inward(node, bond) {
+        x
+    } else {
+        Term::neg(x)
+    }
+}
+
+fn element_laws(
+    graph: &BondGraph,
+    causality: &Causality,
+    node: NodeIndex,
+    element: &Element,
+) -> Block {
+    let name = &graph.graph[node].name;
+    let keyword = element.kind.keyword();
+    let bonds: Vec<String> = element
+        .ports
+        .iter()
+        .filter_map(|port| {
+            let bond = &graph.graph[port.bond?].name;
+            Some(if element.ports.len() > 1 && !element.kind.is_two_port() {
+                format!("{}: bond {bond}", port.name)
+            } else {
+                bond.clone()
+            })
+        })
+        .collect();
+    let on = match bonds.len() {
+        0 => String::new(),
+        1 => format!(", bond {}", bonds[0]),
+        _ if element.kind.is_two_port() => format!(", bonds {}", bonds.join(" and ")),
+        _ => format!(" ({})", bonds.join(", ")),
+    };
+    let title = format!("{keyword} {name}{on}");
+    let mut relations = Vec::new();
+    let port_bond = |p: usize| element.ports.get(p).and_then(|port| port.bond);
+    let e = |b: EdgeIndex| Term::Sym(names::bond(graph, b, true));
+    let f = |b: EdgeIndex| Term::Sym(names::bond(graph, b, false));
+    let expr = |x| lower::expr(graph, causality, x);
+    match &element.law {
+        ElementLaw::Source { var, value } => {
+            if let Some(b) = port_bond(0) {
+                let (lhs, note) = if *var == PortVariable::Effort {
+                    (e(b), "effort source")
+                } else {
+                    (f(b), "flow source")
+                };
+                relations.push(Relation::new(vec![lhs, expr(value)], Some(note)));
+            }
+        }
+        ElementLaw::LinearR { r } => {
+            if let Some(b) = port_bond(0) {
+                relations.push(if causality.effort_in(graph, node, b) {
+                    Relation::new(
+                        vec![f(b), Term::div(e(b), expr(r))],
+                        Some("effort in, flow out: conductance causality"),
+                    )
+                } else {
+                    Relation::new(
+                        vec![e(b), Term::mul(expr(r), f(b))],
+                        Some("flow in, effort out: resistance causality"),
+                    )
+                });
+            }
+        }
+        ElementLaw::LinearC { c: k } | ElementLaw::LinearI { i: k } => {
+            let Some(b) = port_bond(0) else {
+                return Block { title, relations };
+            };
+            let is_c = element.kind == ElementKind::C;
+            let energy = if is_c {
+                PortVariable::Displacement
+            } else {
+                PortVariable::Momentum
+            };
+            let x = names::state(graph, node, 0, energy);
+            let integral = causality.storage_port(node, 0).is_some_and(|s| s.integral);
+            let (rate, out) = if is_c { (f(b), e(b)) } else { (e(b), f(b)) };
+            if integral {
+                relations.push(Relation::new(
+                    vec![Term::Dot(x.clone()), into(graph, node, b, rate)],
+                    Some("integral causality"),
+                ));
+                relations.push(Relation::new(
+                    vec![out, Term::div(Term::Sym(x), expr(k))],
+                    None,
+                ));
+            } else {
+                relations.push(Relation::new(
+                    vec![Term::Sym(x.clone()), Term::mul(expr(k), out)],
+                    Some("derivative causality: no state of its own"),
+                ));
+                relations.push(Relation::new(
+                    vec![rate, into(graph, node, b, Term::Dot(x))],
+                    None,
+                ));
+            }
+        }
+        ElementLaw::Transformer { modulus } | ElementLaw::Gyrator { modulus } => {
+            let (Some(b1), Some(b2)) = (port_bond(0), port_bond(1)) else {
+                return Block { title, relations };
+            };
+            let m = expr(modulus);
+            let in1 = causality.effort_in(graph, node, b1);
+            let transformer = matches!(element.law, ElementLaw::Transformer { .. });
+            // TF: e1 = m e2, f2 = m f1. GY: e1 = r f2, e2 = r f1.
+            let pairs = match (transformer, in1) {
+                (true, true) => [
+                    (e(b2), Term::div(e(b1), m.clone())),
+                    (f(b1), Term::div(f(b2), m)),
+                ],
+                (true, false) => [
+                    (e(b1), Term::mul(m.clone(), e(b2))),
+                    (f(b2), Term::mul(m, f(b1))),
+                ],
+                (false, true) => [
+                    (f(b2), Term::div(e(b1), m.clone())),
+                    (f(b1), Term::div(e(b2), m)),
+                ],
+                (false, false) => [
+                    (e(b1), Term::mul(m.clone(), f(b2))),
+                    (e(b2), Term::mul(m, f(b1))),
+                ],
+            };
+            let (n1, n2) = (&graph.graph[b1].name, &graph.graph[b2].name);
+            let note = match (transformer, in1) {
+                (true, true) => format!("the effort comes in on bond {n1}, goes out on bond {n2}"),
+                (true, false) => format!("the effort comes in on bond {n2}, goes out on bond {n1}"),
+                (false, true) => format!("efforts in on bonds {n1} and {n2}: flows out"),
+                (false, false) => format!("flows in on bonds {n1} and {n2}: efforts out"),
+            };
+            let [first, second] = pairs;
+            relations.push(Relation::new(vec![first.0, first.1], Some(&note)));
+            relations.push(Relation::new(vec![second.0, second.1], None));
+        }
+        ElementLaw::PortLaws(port_laws) => {
+            for law in port_laws {
+                let Some(b) = port_bond(law.port) else {
+                    continue;
+                };
+                let target = law.target == PortVariable::Effort;
+                let lhs = if target { e(b) } else { f(b) };
+                let storage = causality.storage_port(node, law.port);
+                match (element.kind, storage.and_then(|s| s.state)) {
+                    (ElementKind::C | ElementKind::I, Some(state)) => {
+                        let x = names::state(graph, node, law.port, state);
+                        if law.rate {
+                            relations.push(Relation::new(
+                                vec![Term::Dot(x.clone()), expr(&law.value)],
+                                Some("integral causality, rate form"),
+                            ));
+                            relations.push(Relation::new(vec![lhs, Term::Sym(x)], None));
+                        } else {
+                            let rate = if element.kind == ElementKind::C {
+                                f(b)
+                            } else {
+                                e(b)
+                            };
+                            relations.push(Relation::new(
+                                vec![Term::Dot(x), into(graph, node, b, rate)],
+                                Some("integral causality"),
+                            ));
+                            relations.push(Relation::new(vec![lhs, expr(&law.value)], None));
+                        }
+                    }
+                    _ => {
+                        // A rate law here belongs to storage in derivative
+                        // causality, which the equations stage rejects.
+                        let lhs = if law.rate {
+                            Term::Dot(names::bond(graph, b, target))
+                        } else {
+                            lhs
+                        };
+                        let note = match (element.kind, target) {
+                            (ElementKind::R, true) => {
+                                Some("flow in, effort out: as the law is written")
+                            }
+                            (ElementKind::R, false) => {
+                                Some("effort in, flow out: as the law is written")
+                            }
+                            _ => None,
+                        };
+                        relations.push(Relation::new(vec![lhs, expr(&law.value)], note));
+                    }
+                }
+            }
+        }
+    }
+    Block { title, relations }
+}

@@ -1,0 +1,662 @@
+//! `bgc explain model.bg`: the causality assignment told as a textbook
+//! would, step by step.
+//!
+//! Each [`Step`] of the procedure becomes a numbered sentence: which rule
+//! fired, which bonds got strokes and at which end, and what that did to
+//! the elements at the other end. Steps that follow from another (through a
+//! junction, TF or GY) are numbered under it (`3.1`, `3.1.1`), following
+//! [`Step::parent`]. A conflict, a storage element pushed into derivative
+//! causality and an algebraic loop are told at the step where they arise,
+//! with the chain of steps that led there ([`Causality::chain`]). The
+//! explanation ends with the strokes, the states and the loops.
+//! This module builds text only; it never prints.
+
+use crate::causality::{Causality, Rule, Step};
+use crate::graph::{BondGraph, ElementLaw, NodeKind};
+use crate::syntax::ast::{ElementKind, JunctionKind, PortVariable, StrokeEnd};
+use petgraph::graph::{EdgeIndex, NodeIndex};
+use std::fmt::Write;
+
+/// One explained step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExplainedStep {
+    /// `3`, `3.1`, `3.1.2`.
+    pub number: String,
+    /// 0 for a step that starts a chain, 1 for what it forces, and so on.
+    pub depth: usize,
+    /// The index into [`Causality::steps`].
+    pub step: usize,
+    pub text: String,
+    /// Consequences, conflicts, derivative causality and loops found here.
+    pub notes: Vec<String>,
+}
+
+/// The explanation of a causality assignment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Explanation {
+    pub model: String,
+    /// The steps in the order of the tree: each step followed by what it forced.
+    pub steps: Vec<ExplainedStep>,
+    /// The strokes of the bonds, in `.bg` notation (`bond 1: source ->| loop`).
+    pub strokes: Vec<String>,
+    /// States, derivative causality, loops, conflicts.
+    pub summary: Vec<String>,
+}
+
+/// Explains how the causality of `graph` was assigned.
+pub fn explain(graph: &BondGraph, causality: &Causality) -> Explanation {
+    let teller = Teller { graph, causality };
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); causality.steps.len()];
+    let mut roots = Vec::new();
+    for (i, step) in causality.steps.iter().enumerate() {
+        match step.parent {
+            Some(p) if p < i => children[p].push(i),
+            _ => roots.push(i),
+        }
+    }
+    let mut steps = Vec::new();
+    let mut stack: Vec<(usize, String, usize)> = roots
+        .iter()
+        .enumerate()
+        .rev()
+        .map(|(k, &s)| (s, format!("{}.", k + 1), 0))
+        .collect();
+    while let Some((s, number, depth)) = stack.pop() {
+        for (k, &c) in children[s].iter().enumerate().rev() {
+            let parent = number.trim_end_matches('.');
+            stack.push((c, format!("{parent}.{}", k + 1), depth + 1));
+        }
+        steps.push(ExplainedStep {
+            number,
+            depth,
+            step: s,
+            text: teller.sentence(s),
+            notes: teller.notes(s),
+        });
+    }
+    Explanation {
+        model: graph.name.clone(),
+        steps,
+        strokes: teller.strokes(),
+        summary: teller.summary(),
+    }
+}
+
+impl Explanation {
+    /// The explanation as text, one step per line, forced steps indented.
+    pub fn text(&self) -> String {
+        let mut out = String::new();
+        let _ = writeln!(out, "Causality of {}, step by step", self.model);
+        let _ = writeln!(out);
+        if self.steps.is_empty() {
+            let _ = writeln!(out, "The model has no bonds: nothing to assign.");
+        }
+        for step in &self.steps {
+            let indent = "   ".repeat(step.depth);
+            let _ = writeln!(out, "{indent}{} {}", step.number, step.text);
+            let pad = " ".repeat(step.number.len() + 1);
+            for note in &step.notes {
+                let _ = writeln!(out, "{indent}{pad}- {note}");
+            }
+        }
+        let _ = writeln!(out);
+        let _ = writeln!(out, "Causal strokes:");
+        for line in &self.strokes {
+            let _ = writeln!(out, "  {line}");
+        }
+        let _ = writeln!(out);
+        for line in &self.summary {
+            let _ = writeln!(out, "{line}");
+        }
+        out
+    }
+}
+
+struct Teller<'a> {
+    graph: &'a BondGraph,
+    causality: &'a Causality,
+}
+
+fn list(items: &[String]) -> String {
+    match items.len() {
+        0 => String::new(),
+        1 => items[0].clone(),
+        n => format!("{} and {}", items[..n - 1].join(", "), items[n - 1]),
+    }
+}
+
+impl Teller<'_> {
+    fn name(&self, node: NodeIndex) -> &str {
+        &self.graph.graph[node].name
+    }
+
+    /// `C C3`, `0-junction P`.
+    fn desc(&self, node: NodeIndex) -> String {
+        match &self.graph.graph[node].kind {
+            NodeKind::Junction(JunctionKind::Zero) => format!("0-junction {}", self.name(node)),
+            NodeKind::Junction(JunctionKind::One) => format!("1-junction {}", self.name(node)),
+            NodeKind::Element(e) => format!("{} {}", e.kind.keyword(), self.name(node)),
+        }
+    }
+
+    /// `C C3`, or `R Rx (port h11)` for a port of a multiport.
+    fn port_desc(&self, node: NodeIndex, bond: EdgeIndex) -> String {
+        match self.graph.element(node) {
+            Some(e) if e.ports.len() > 1 && !e.kind.is_two_port() => {
+                let port = self.graph.port_of(node, bond);
+                format!("{} (port {})", self.desc(node), e.ports[port].name)
+            }
+            _ => self.desc(node),
+        }
+    }
+
+    fn bond(&self, bond: EdgeIndex) -> &str {
+        &self.graph.graph[bond].name
+    }
+
+    fn bonds(&self, bonds: &[EdgeIndex]) -> String {
+        let names: Vec<String> = bonds.iter().map(|&b| self.bond(b).to_string()).collect();
+        let word = if names.len() == 1 { "bond" } else { "bonds" };
+        format!("{word} {}", list(&names))
+    }
+
+    fn other_end(&self, bond: EdgeIndex, node: NodeIndex) -> NodeIndex {
+        let (tail, head) = self.graph.graph.edge_endpoints(bond).expect("bond exists");
+        if tail == node {
+            head
+        } else {
+            tail
+        }
+    }
+
+    /// The node at the stroke end of a bond: the one that receives the effort.
+    fn receiver(&self, bond: EdgeIndex) -> Option<NodeIndex> {
+        let (tail, head) = self.graph.graph.edge_endpoints(bond)?;
+        Some(match self.causality.strokes[bond.index()]? {
+            StrokeEnd::Tail => tail,
+            StrokeEnd::Head => head,
+        })
+    }
+
+    fn is_junction(&self, node: NodeIndex) -> bool {
+        matches!(self.graph.graph[node].kind, NodeKind::Junction(_))
+    }
+
+    /// Where the stroke of `bond` is, seen from `actor`: `the junction end`,
+    /// `its own end`, `the R1 end`.
+    fn end(&self, bond: EdgeIndex, actor: NodeIndex) -> String {
+        let Some(receiver) = self.receiver(bond) else {
+            return "no end".to_string();
+        };
+        if receiver == actor {
+            if self.is_junction(actor) {
+                "the junction end".to_string()
+            } else {
+                "its own end".to_string()
+            }
+        } else if self.is_junction(receiver) && !self.is_junction(actor) {
+            "the junction end".to_string()
+        } else {
+            format!("the {} end", self.name(receiver))
+        }
+    }
+
+    fn sentence(&self, s: usize) -> String {
+        let step = &self.causality.steps[s];
+        let node = step.node;
+        let Some(&first) = step.bonds.first() else {
+            return format!("{}: no bond placed", self.desc(node));
+        };
+        let kind = self.graph.element(node).map(|e| e.kind);
+        match step.rule {
+            Rule::Source => {
+                let desc = self.desc(node);
+                match kind {
+                    Some(ElementKind::Sf | ElementKind::MSf) => format!(
+                        "{desc} imposes the flow on bond {}, so the effort comes back to it: stroke at {}",
+                        self.bond(first),
+                        self.end(first, node)
+                    ),
+                    _ => format!(
+                        "{desc} imposes the effort on bond {} (the effort is its output): stroke at {}",
+                        self.bond(first),
+                        self.end(first, node)
+                    ),
+                }
+            }
+            Rule::FixedPort => {
+                let desc = self.port_desc(node, first);
+                if self.receiver(first) == Some(node) {
+                    format!(
+                        "{desc} has its law written as f = g(e): it must receive the effort on bond {}: stroke at {}",
+                        self.bond(first),
+                        self.end(first, node)
+                    )
+                } else {
+                    format!(
+                        "{desc} has its law written as e = g(f): it must impose the effort on bond {}: stroke at {}",
+                        self.bond(first),
+                        self.end(first, node)
+                    )
+                }
+            }
+            Rule::IntegralStorage => {
+                let desc = self.port_desc(node, first);
+                let what = if kind == Some(ElementKind::I) {
+                    "the effort is its input, the flow its output"
+                } else {
+                    "the effort is its output"
+                };
+                format!(
+                    "{desc} takes integral causality on bond {} ({what}): stroke at {}",
+                    self.bond(first),
+                    self.end(first, node)
+                )
+            }
+            Rule::FreeResistor => format!(
+                "{} still has free causality: bgc chooses to give it the effort on bond {} (it computes its flow from it): stroke at {}",
+                self.port_desc(node, first),
+                self.bond(first),
+                self.end(first, node)
+            ),
+            Rule::Arbitrary => format!(
+                "bond {} is still open: bgc places its stroke arbitrarily, at {}",
+                self.bond(first),
+                self.end(first, node)
+            ),
+            Rule::Propagation => self.propagation(step),
+        }
+    }
+
+    fn propagation(&self, step: &Step) -> String {
+        let node = step.node;
+        let desc = self.desc(node);
+        let placed = self.bonds(&step.bonds);
+        match &self.graph.graph[node].kind {
+            NodeKind::Junction(kind) => {
+                let zero = *kind == JunctionKind::Zero;
+                let (var, setter_receives) = if zero {
+                    ("effort", true)
+                } else {
+                    ("flow", false)
+                };
+                let sets = |b: EdgeIndex| (self.receiver(b) == Some(node)) == setter_receives;
+                let forced_setter = step.bonds.len() == 1 && sets(step.bonds[0]);
+                if forced_setter {
+                    let b = step.bonds[0];
+                    return format!(
+                        "{desc}: every other bond takes the {var} from it, so bond {} must set the {var}: stroke at {}",
+                        self.bond(b),
+                        self.end(b, node)
+                    );
+                }
+                let setter = self
+                    .graph
+                    .bonds_at(node)
+                    .into_iter()
+                    .filter(|b| !step.bonds.contains(b) && sets(*b))
+                    .min_by_key(|b| self.causality.placed_by[b.index()]);
+                let by = setter.map_or(String::new(), |s| {
+                    format!("bond {} sets the {var}; ", self.bond(s))
+                });
+                let take = if step.bonds.len() == 1 {
+                    "takes"
+                } else {
+                    "take"
+                };
+                let strokes = if step.bonds.len() == 1 {
+                    "stroke"
+                } else {
+                    "strokes"
+                };
+                if zero {
+                    let ends: Vec<String> = step.bonds.iter().map(|&b| self.end(b, node)).collect();
+                    let ends = if ends.len() > 1
+                        && step.bonds.iter().all(|&b| {
+                            !self.is_junction(self.other_end(b, node))
+                                && self.receiver(b) != Some(node)
+                        }) {
+                        "the element ends".to_string()
+                    } else {
+                        list(&ends)
+                    };
+                    format!("{desc}: {by}{placed} {take} the effort from it: {strokes} at {ends}")
+                } else {
+                    let give = if step.bonds.len() == 1 {
+                        "gives its effort"
+                    } else {
+                        "give their efforts"
+                    };
+                    format!(
+                        "{desc}: {by}{placed} {take} the flow from it and {give} to it: {strokes} at the junction end"
+                    )
+                }
+            }
+            NodeKind::Element(element) => {
+                let Some(&b) = step.bonds.first() else {
+                    return desc;
+                };
+                let transformer = matches!(element.law, ElementLaw::Transformer { .. });
+                let other = element
+                    .ports
+                    .iter()
+                    .filter_map(|p| p.bond)
+                    .find(|&o| o != b);
+                let way = |x: EdgeIndex| {
+                    if self.receiver(x) == Some(node) {
+                        format!("comes in on bond {}", self.bond(x))
+                    } else {
+                        format!("goes out on bond {}", self.bond(x))
+                    }
+                };
+                let what = if transformer {
+                    "passes the effort through"
+                } else {
+                    "turns flow into effort"
+                };
+                let also = if transformer { "" } else { " as well" };
+                match other {
+                    Some(o) => format!(
+                        "{desc} {what}: the effort {}, so it {}{also}: stroke at {}",
+                        way(o),
+                        way(b),
+                        self.end(b, node)
+                    ),
+                    None => format!(
+                        "{desc} {what}: the effort {}: stroke at {}",
+                        way(b),
+                        self.end(b, node)
+                    ),
+                }
+            }
+        }
+    }
+
+    /// What a fixed port or source needs: `Some(true)` to receive the effort.
+    fn fixed_need(&self, node: NodeIndex, bond: EdgeIndex) -> Option<bool> {
+        let element = self.graph.element(node)?;
+        match &element.law {
+            ElementLaw::Source { var, .. } => Some(*var == PortVariable::Flow),
+            ElementLaw::PortLaws(laws) if !element.kind.is_storage() => {
+                let port = self.graph.port_of(node, bond);
+                laws.iter()
+                    .find(|l| l.port == port)
+                    .map(|l| l.target == PortVariable::Flow)
+            }
+            _ => None,
+        }
+    }
+
+    /// The chain of steps that led to step `s`, ending with `bond`.
+    fn chain(&self, s: usize, bond: EdgeIndex) -> String {
+        let chain = self.causality.chain(s);
+        let mut parts = Vec::new();
+        for (i, &c) in chain.iter().enumerate() {
+            let step = &self.causality.steps[c];
+            if i > 0 {
+                if let Some(t) = step.trigger {
+                    parts.push(format!("bond {}", self.bond(t)));
+                }
+            }
+            parts.push(self.desc(step.node));
+        }
+        parts.push(format!("bond {}", self.bond(bond)));
+        parts.join(" -> ")
+    }
+
+    /// What the step did to the element at the far end of each bond it
+    /// placed, and the conflicts, derivative causality and loops found there.
+    fn notes(&self, s: usize) -> Vec<String> {
+        let step = &self.causality.steps[s];
+        let mut notes = Vec::new();
+        for &b in &step.bonds {
+            let far = self.other_end(b, step.node);
+            let Some(element) = self.graph.element(far) else {
+                continue;
+            };
+            if element.kind.is_two_port() {
+                continue;
+            }
+            let receives = self.receiver(b) == Some(far);
+            let desc = self.port_desc(far, b);
+            let port = self.graph.port_of(far, b);
+            if let Some(storage) = self.causality.storage_port(far, port) {
+                if storage.integral {
+                    let var = storage.state.map_or("", |v| v.letter());
+                    notes.push(format!(
+                        "{desc} {} the effort: integral causality, as it prefers (state {}.{var})",
+                        if receives { "receives" } else { "imposes" },
+                        self.graph.port_label(far, port)
+                    ));
+                } else {
+                    notes.push(format!(
+                        "{desc} {} the effort: derivative causality, it has no state of its own (forced along {})",
+                        if receives { "receives" } else { "imposes" },
+                        self.chain(s, b)
+                    ));
+                }
+                continue;
+            }
+            if let Some(need) = self.fixed_need(far, b) {
+                if need == receives {
+                    notes.push(format!(
+                        "{desc} {} the effort, as its law wants",
+                        if receives { "receives" } else { "imposes" }
+                    ));
+                } else {
+                    let must = if need { "receive" } else { "impose" };
+                    notes.push(format!(
+                        "conflict: {desc} must {must} the effort on bond {}, but the stroke was forced the other way, along {}",
+                        self.bond(b),
+                        self.chain(s, b)
+                    ));
+                }
+                continue;
+            }
+            if matches!(element.law, ElementLaw::LinearR { .. }) {
+                notes.push(if receives {
+                    format!("{desc} receives the effort and gives the flow f = e/R (conductance causality)")
+                } else {
+                    format!("{desc} receives the flow and gives the effort e = R f (resistance causality)")
+                });
+            }
+        }
+        if step.conflict {
+            for line in self.conflicts(s) {
+                if !notes.contains(&line) {
+                    notes.push(line);
+                }
+            }
+            if !notes.iter().any(|n| n.starts_with("conflict")) {
+                notes.push("conflict: the strokes placed here clash with the causality already assigned around them".to_string());
+            }
+        }
+        for found in &self.causality.loops {
+            let last = found
+                .bonds
+                .iter()
+                .filter_map(|b| self.causality.placed_by[b.index()])
+                .max();
+            if last == Some(s) {
+                let elements: Vec<String> = found
+                    .elements
+                    .iter()
+                    .map(|&n| self.name(n).to_string())
+                    .collect();
+                notes.push(format!(
+                    "this closes an algebraic loop: the variables of {} depend on each other at the same instant (through {}); bgc solves them at each evaluation",
+                    self.bonds(&found.bonds),
+                    list(&elements)
+                ));
+            }
+        }
+        notes
+    }
+
+    /// The conflicts at the junctions and two-ports touched by step `s`.
+    fn conflicts(&self, s: usize) -> Vec<String> {
+        let step = &self.causality.steps[s];
+        let mut out = Vec::new();
+        for &b in &step.bonds {
+            let (tail, head) = self.graph.graph.edge_endpoints(b).expect("bond exists");
+            for node in [tail, head] {
+                match &self.graph.graph[node].kind {
+                    NodeKind::Junction(kind) => {
+                        let zero = *kind == JunctionKind::Zero;
+                        let bonds = self.graph.bonds_at(node);
+                        let setters: Vec<EdgeIndex> = bonds
+                            .iter()
+                            .copied()
+                            .filter(|&x| {
+                                self.causality.strokes[x.index()].is_some()
+                                    && (self.receiver(x) == Some(node)) == zero
+                            })
+                            .collect();
+                        let var = if zero { "effort" } else { "flow" };
+                        if setters.len() >= 2 {
+                            out.push(format!(
+                                "conflict: {} all set the {var} of the {}, which can have only one (along {})",
+                                self.bonds(&setters),
+                                self.desc(node),
+                                self.chain(s, b)
+                            ));
+                        } else if setters.is_empty()
+                            && bonds
+                                .iter()
+                                .all(|x| self.causality.strokes[x.index()].is_some())
+                        {
+                            out.push(format!(
+                                "conflict: no bond sets the {var} of the {}",
+                                self.desc(node)
+                            ));
+                        }
+                    }
+                    NodeKind::Element(e) if e.kind.is_two_port() => {
+                        let (Some(b1), Some(b2)) = (e.ports[0].bond, e.ports[1].bond) else {
+                            continue;
+                        };
+                        let (in1, in2) = (
+                            self.receiver(b1) == Some(node),
+                            self.receiver(b2) == Some(node),
+                        );
+                        let transformer = matches!(e.law, ElementLaw::Transformer { .. });
+                        let consistent = if transformer { in1 != in2 } else { in1 == in2 };
+                        if !consistent {
+                            out.push(format!(
+                                "conflict: the {} gets {} on bonds {} and {} (along {})",
+                                self.desc(node),
+                                if transformer {
+                                    if in1 {
+                                        "the effort from both sides"
+                                    } else {
+                                        "no effort from either side"
+                                    }
+                                } else {
+                                    "the effort on one side only"
+                                },
+                                self.bond(b1),
+                                self.bond(b2),
+                                self.chain(s, b)
+                            ));
+                        }
+                    }
+                    NodeKind::Element(_) => {}
+                }
+            }
+        }
+        out.dedup();
+        out
+    }
+
+    fn strokes(&self) -> Vec<String> {
+        self.graph
+            .graph
+            .edge_indices()
+            .map(|b| {
+                let (tail, head) = self.graph.graph.edge_endpoints(b).expect("bond exists");
+                let arrow = match self.causality.strokes[b.index()] {
+                    Some(StrokeEnd::Tail) => "|->",
+                    Some(StrokeEnd::Head) => "->|",
+                    None => "->",
+                };
+                let label = |n: NodeIndex| self.graph.port_label(n, self.graph.port_of(n, b));
+                format!(
+                    "bond {}: {} {arrow} {}",
+                    self.bond(b),
+                    label(tail),
+                    label(head)
+                )
+            })
+            .collect()
+    }
+
+    fn summary(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let states: Vec<String> = self
+            .causality
+            .storage
+            .iter()
+            .filter_map(|s| {
+                let var = s.state?;
+                let bond = self.graph.element(s.node)?.ports[s.port].bond?;
+                Some(format!(
+                    "{}.{} ({}, bond {})",
+                    self.graph.port_label(s.node, s.port),
+                    var.letter(),
+                    self.desc(s.node),
+                    self.bond(bond)
+                ))
+            })
+            .collect();
+        let n = states.len();
+        out.push(format!(
+            "States: {n} ({} in integral causality){}",
+            if n == 1 {
+                "one storage port"
+            } else {
+                "storage ports"
+            },
+            if n == 0 { "" } else { ":" }
+        ));
+        for s in states {
+            out.push(format!("  {s}"));
+        }
+        let derivative: Vec<String> = self
+            .causality
+            .storage
+            .iter()
+            .filter(|s| !s.integral)
+            .map(|s| self.graph.port_label(s.node, s.port))
+            .collect();
+        if !derivative.is_empty() {
+            out.push(format!(
+                "Derivative causality: {} (no state of its own: it follows the other storage elements)",
+                list(&derivative)
+            ));
+        }
+        if self.causality.loops.is_empty() {
+            out.push("Algebraic loops: none".to_string());
+        } else {
+            out.push(format!("Algebraic loops: {}", self.causality.loops.len()));
+            for found in &self.causality.loops {
+                let elements: Vec<String> = found
+                    .elements
+                    .iter()
+                    .map(|&n| self.name(n).to_string())
+                    .collect();
+                out.push(format!(
+                    "  {} (through {})",
+                    self.bonds(&found.bonds),
+                    list(&elements)
+                ));
+            }
+        }
+        let conflicts = self.causality.steps.iter().filter(|s| s.conflict).count();
+        if conflicts > 0 {
+            out.push(format!(
+                "Conflicts: {conflicts} (the diagnostics say how to fix them)"
+            ));
+        }
+        out
+    }
+}

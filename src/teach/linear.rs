@@ -1,0 +1,516 @@
+//! The linear state-space form `x' = A x + B u`, `y = C x + D u` of a model
+//! whose state equations are linear in the states and the inputs.
+//!
+//! The inputs `u` are the values of the sources whose value does not depend
+//! on the graph (`Se`, `Sf`, and `MSe`/`MSf` driven by time only). To see
+//! them in the equations, [`state_space`] derives the equations once more
+//! from a copy of the graph in which each such value is replaced by a new
+//! parameter (the causality does not change, since it depends on the kinds
+//! of the elements only). Linearity is decided structurally on the IR: every
+//! state derivative (and every residual of a loop) must be a sum of
+//! constant coefficients times states, inputs or loop unknowns, without a
+//! constant term and without time. The coefficients are extracted as IR
+//! nodes and printed symbolically, after the unknown of each loop of one
+//! unknown is eliminated (`a z + rest = 0`, so `z = -rest/a`); the numbers come
+//! from the compiled model (exact for a linear model: its Jacobian, and its
+//! right-hand side and outputs at unit inputs).
+
+use super::lower::{self, IrTerms, Leaves};
+use super::names;
+use super::term::{Symbol, Term};
+use crate::causality::Causality;
+use crate::diagnostics::Sink;
+use crate::equations::ir::{Ir, NodeId, Op};
+use crate::equations::{derive, Equations};
+use crate::graph::{BondGraph, ElementLaw, Expr, ExprKind, NodeKind, Param, ParamId};
+use crate::sim::solver::OdeSystem;
+use crate::syntax::ast::PortVariable;
+use std::collections::HashMap;
+use std::rc::Rc;
+
+/// One input: the value of a source.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Input {
+    /// `u1`, `u2`, ...
+    pub symbol: Symbol,
+    /// `Se supply`.
+    pub source: String,
+    /// The bond variable it sets: `e1`.
+    pub variable: Symbol,
+    /// Its value as written: `V*step(t_on)`.
+    pub value: Term,
+}
+
+/// The matrices with their entries as expressions of the parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Symbolic {
+    pub a: Vec<Vec<Term>>,
+    pub b: Vec<Vec<Term>>,
+    pub c: Vec<Vec<Term>>,
+    pub d: Vec<Vec<Term>>,
+}
+
+/// `x' = A x + B u`, `y = C x + D u`, matrices stored by rows.
+///
+/// Invariants: `a` is `n x n`, `b` is `n x m`, `c` is `p x n`, `d` is `p x m`
+/// with `n = states.len()`, `m = inputs.len()`, `p = outputs.len()`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StateSpace {
+    pub states: Vec<Symbol>,
+    pub inputs: Vec<Input>,
+    /// The model's outputs that are linear, in declaration order.
+    pub outputs: Vec<Symbol>,
+    /// The outputs left out of `y` because they are not linear.
+    pub left_out: Vec<String>,
+    pub a: Vec<Vec<f64>>,
+    pub b: Vec<Vec<f64>>,
+    pub c: Vec<Vec<f64>>,
+    pub d: Vec<Vec<f64>>,
+    /// `None` when a loop of several unknowns is involved (they would have
+    /// to be solved for by hand).
+    pub symbolic: Option<Symbolic>,
+}
+
+/// What a linear expression is made of.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+enum Leaf {
+    State(u32),
+    Input(u32),
+    Tear(u32),
+}
+
+/// `constant + sum of coefs[k].1 * coefs[k].0`, coefficients as IR nodes.
+#[derive(Debug, Clone)]
+struct Lin {
+    constant: NodeId,
+    coefs: Vec<(Leaf, NodeId)>,
+}
+
+struct Extract<'a> {
+    ir: &'a mut Ir,
+    first_input: u32,
+    /// Whether each node of the original arena depends on an input.
+    uses_input: Vec<bool>,
+    /// Whether each node of the original arena depends on time.
+    uses_time: Vec<bool>,
+    memo: HashMap<NodeId, Option<Rc<Lin>>>,
+}
+
+impl Extract<'_> {
+    fn pure(&self, id: NodeId) -> bool {
+        self.ir.node(id).flags.constant && !self.uses_input[id.index()]
+    }
+
+    fn leaf(&mut self, leaf: Leaf) -> Rc<Lin> {
+        let zero = self.ir.num(0.0);
+        let one = self.ir.num(1.0);
+        Rc::new(Lin {
+            constant: zero,
+            coefs: vec![(leaf, one)],
+        })
+    }
+
+    fn combine(&mut self, a: &Lin, b: &Lin, subtract: bool) -> Rc<Lin> {
+        let constant = if subtract {
+            self.ir.sub(a.constant, b.constant)
+        } else {
+            self.ir.add(a.constant, b.constant)
+        };
+        let mut coefs: Vec<(Leaf, NodeId)> = a.coefs.clone();
+        for &(leaf, c) in &b.coefs {
+            match coefs.iter_mut().find(|(l, _)| *l == leaf) {
+                Some((_, existing)) => {
+                    *existing = if subtract {
+                        self.ir.sub(*existing, c)
+                    } else {
+                        self.ir.add(*existing, c)
+                    }
+                }
+                None => {
+                    let c = if subtract { self.ir.neg(c) } else { c };
+                    coefs.push((leaf, c));
+                }
+            }
+        }
+        coefs.retain(|&(_, c)| self.ir.number(c) != Some(0.0));
+        coefs.sort_by_key(|&(l, _)| l);
+        Rc::new(Lin { constant, coefs })
+    }
+
+    fn scale(&mut self, a: &Lin, k: NodeId, divide: bool) -> Rc<Lin> {
+        let apply = |ir: &mut Ir, c: NodeId| {
+            if ir.number(c) == Some(0.0) {
+                c
+            } else if divide {
+                ir.div(c, k)
+            } else {
+                ir.mul(k, c)
+            }
+        };
+        let constant = apply(self.ir, a.constant);
+        let coefs = a
+            .coefs
+            .iter()
+            .map(|&(l, c)| (l, apply(self.ir, c)))
+            .collect();
+        Rc::new(Lin { constant, coefs })
+    }
+
+    /// `lin` with the loop unknowns of `solved` replaced by their solutions.
+    fn substitute(&mut self, lin: &Lin, solved: &HashMap<u32, Rc<Lin>>) -> Rc<Lin> {
+        let zero = self.ir.num(0.0);
+        let mut result = Rc::new(Lin {
+            constant: lin.constant,
+            coefs: Vec::new(),
+        });
+        for &(leaf, c) in &lin.coefs {
+            let term = match leaf {
+                Leaf::Tear(k) if solved.contains_key(&k) => {
+                    let z = solved[&k].clone();
+                    self.scale(&z, c, false)
+                }
+                _ => Rc::new(Lin {
+                    constant: zero,
+                    coefs: vec![(leaf, c)],
+                }),
+            };
+            result = self.combine(&result, &term, false);
+        }
+        result
+    }
+
+    /// Solves each loop of one unknown for it, in the loops' order (a loop
+    /// uses only the unknowns of earlier ones): `a z + rest = 0` gives
+    /// `z = -rest/a`. `None` when a loop has several unknowns.
+    fn eliminate(&mut self, eq: &Equations) -> Option<HashMap<u32, Rc<Lin>>> {
+        let mut solved: HashMap<u32, Rc<Lin>> = HashMap::new();
+        for l in &eq.loops {
+            let [k] = l.tears[..] else {
+                return None;
+            };
+            let k = k as u32;
+            let residual = self.lin(eq.tears[k as usize].residual)?;
+            let r = self.substitute(&residual, &solved);
+            let a = r.coefs.iter().find(|(leaf, _)| *leaf == Leaf::Tear(k))?.1;
+            let solve = |ir: &mut Ir, c: NodeId| {
+                let q = ir.div(c, a);
+                ir.neg(q)
+            };
+            let constant = solve(self.ir, r.constant);
+            let coefs = r
+                .coefs
+                .iter()
+                .filter(|(leaf, _)| *leaf != Leaf::Tear(k))
+                .map(|&(leaf, c)| (leaf, solve(self.ir, c)))
+                .collect();
+            solved.insert(k, Rc::new(Lin { constant, coefs }));
+        }
+        Some(solved)
+    }
+
+    /// The linear form of a node of the original arena, if it has one.
+    fn lin(&mut self, id: NodeId) -> Option<Rc<Lin>> {
+        if let Some(done) = self.memo.get(&id) {
+            return done.clone();
+        }
+        let result = self.compute(id);
+        self.memo.insert(id, result.clone());
+        result
+    }
+
+    fn compute(&mut self, id: NodeId) -> Option<Rc<Lin>> {
+        if self.uses_time[id.index()] {
+            return None;
+        }
+        if self.pure(id) {
+            return Some(Rc::new(Lin {
+                constant: id,
+                coefs: Vec::new(),
+            }));
+        }
+        Some(match self.ir.op(id) {
+            Op::Param(p) if p >= self.first_input => self.leaf(Leaf::Input(p - self.first_input)),
+            Op::State(s) => self.leaf(Leaf::State(s)),
+            Op::Tear(k) => self.leaf(Leaf::Tear(k)),
+            Op::Add(a, b) | Op::Sub(a, b) => {
+                let subtract = matches!(self.ir.op(id), Op::Sub(..));
+                let (la, lb) = (self.lin(a)?, self.lin(b)?);
+                self.combine(&la, &lb, subtract)
+            }
+            Op::Neg(a) => {
+                let la = self.lin(a)?;
+                let zero = Lin {
+                    constant: self.ir.num(0.0),
+                    coefs: Vec::new(),
+                };
+                self.combine(&zero, &la, true)
+            }
+            Op::Mul(a, b) => {
+                if self.pure(a) {
+                    let lb = self.lin(b)?;
+                    self.scale(&lb, a, false)
+                } else if self.pure(b) {
+                    let la = self.lin(a)?;
+                    self.scale(&la, b, false)
+                } else {
+                    return None;
+                }
+            }
+            Op::Div(a, b) if self.pure(b) => {
+                let la = self.lin(a)?;
+                self.scale(&la, b, true)
+            }
+            Op::Call1(crate::equations::ir::Fn1::Finite0, a) => self.lin(a)?,
+            _ => return None,
+        })
+    }
+}
+
+/// Whether an expression reads the bond graph (a modulated source's value).
+fn reads_graph(expr: &Expr) -> bool {
+    let mut reads = false;
+    expr.walk(&mut |e| {
+        reads |= matches!(
+            e.kind,
+            ExprKind::PortVar { .. }
+                | ExprKind::JunctionVar { .. }
+                | ExprKind::BondVar { .. }
+                | ExprKind::Signal(_)
+        )
+    });
+    reads
+}
+
+/// The state-space form, or why the model is not linear.
+pub fn state_space(
+    graph: &BondGraph,
+    causality: &Causality,
+    state_symbols: &[Symbol],
+    param_symbols: &[Symbol],
+) -> Result<StateSpace, String> {
+    if state_symbols.is_empty() {
+        return Err("the model has no states".to_string());
+    }
+    let mut copy = graph.clone();
+    let first_input = graph.params.len();
+    let mut inputs = Vec::new();
+    for node in graph.graph.node_indices() {
+        let NodeKind::Element(element) = &graph.graph[node].kind else {
+            continue;
+        };
+        let ElementLaw::Source { var, value } = &element.law else {
+            continue;
+        };
+        if reads_graph(value) {
+            continue;
+        }
+        let Some(bond) = element.ports.first().and_then(|p| p.bond) else {
+            continue;
+        };
+        let k = inputs.len();
+        let id = ParamId(copy.params.len());
+        copy.params.push(Param {
+            name: names::input(k).text,
+            span: value.span,
+            value: Expr {
+                kind: ExprKind::Number(0.0),
+                span: value.span,
+            },
+            unit: None,
+            description: None,
+        });
+        copy.param_order.push(id);
+        if let NodeKind::Element(e) = &mut copy.graph[node].kind {
+            e.law = ElementLaw::Source {
+                var: *var,
+                value: Expr {
+                    kind: ExprKind::Param(id),
+                    span: value.span,
+                },
+            };
+        }
+        inputs.push(Input {
+            symbol: names::input(k),
+            source: format!("{} {}", element.kind.keyword(), graph.graph[node].name),
+            variable: names::bond(graph, bond, *var == PortVariable::Effort),
+            value: lower::expr(graph, causality, value),
+        });
+    }
+    let mut sink = Sink::new();
+    let eq = derive(&copy, causality, &mut sink);
+    if sink.has_errors() {
+        return Err("the equations could not be derived".to_string());
+    }
+    let n = eq.n_states();
+    let m = inputs.len();
+    let mut ir = eq.ir.clone();
+    let original = ir.len();
+    let mut uses_input = vec![false; original];
+    let mut uses_time = vec![false; original];
+    for i in 0..original {
+        let op = ir.nodes[i].op;
+        uses_input[i] = matches!(op, Op::Param(p) if p as usize >= first_input)
+            || op.args().any(|a| uses_input[a.index()]);
+        uses_time[i] = op == Op::Time || op.args().any(|a| uses_time[a.index()]);
+    }
+    let mut ex = Extract {
+        ir: &mut ir,
+        first_input: first_input as u32,
+        uses_input,
+        uses_time,
+        memo: HashMap::new(),
+    };
+    let why = |what: &str| format!("{what} is not linear in the states and inputs");
+    let mut rows = Vec::new();
+    for (i, &d) in eq.derivatives.iter().enumerate() {
+        let lin = ex.lin(d).ok_or_else(|| {
+            why(&format!(
+                "`{}`",
+                state_symbols
+                    .get(i)
+                    .map_or("?".to_string(), |s| s.text_dot())
+            ))
+        })?;
+        rows.push(lin);
+    }
+    for tear in &eq.tears {
+        match ex.lin(tear.residual) {
+            None => {
+                return Err(format!(
+                    "the loop equation of `{}` is not linear",
+                    tear.name
+                ))
+            }
+            Some(lin) if ex.ir.number(lin.constant) != Some(0.0) => {
+                return Err(format!(
+                    "the loop equation of `{}` has a constant term: the equations are affine, not linear",
+                    tear.name
+                ))
+            }
+            Some(_) => {}
+        }
+    }
+    let mut out_rows = Vec::new();
+    let mut outputs = Vec::new();
+    let mut left_out = Vec::new();
+    for (k, o) in eq.outputs.iter().enumerate() {
+        match ex.lin(o.value) {
+            Some(lin) if ex.ir.number(lin.constant) == Some(0.0) => {
+                out_rows.push((k, lin));
+                outputs.push(names::named(&o.name));
+            }
+            _ => left_out.push(o.name.clone()),
+        }
+    }
+    for (i, lin) in rows.iter().enumerate() {
+        if ex.ir.number(lin.constant) != Some(0.0) {
+            return Err(format!(
+                "`{}` has a constant term: the equations are affine, not linear",
+                state_symbols
+                    .get(i)
+                    .map_or("?".to_string(), |s| s.text_dot())
+            ));
+        }
+    }
+    // Loops of one unknown are eliminated for the symbolic matrices.
+    if let Some(solved) = ex.eliminate(&eq) {
+        for lin in rows.iter_mut() {
+            *lin = ex.substitute(lin, &solved);
+        }
+        for (_, lin) in out_rows.iter_mut() {
+            *lin = ex.substitute(lin, &solved);
+        }
+    }
+    let uses_tears = rows.iter().chain(out_rows.iter().map(|(_, l)| l)).any(|l| {
+        l.coefs
+            .iter()
+            .any(|(leaf, _)| matches!(leaf, Leaf::Tear(_)))
+    });
+    // The numbers, from the compiled model.
+    let mut values = copy
+        .param_values(&[])
+        .map_err(|_| "the parameters cannot be evaluated".to_string())?;
+    let compile = |values: &[f64]| {
+        eq.compile(values)
+            .map_err(|e| format!("the model cannot be compiled: {:?}", e))
+    };
+    let zeros = vec![0.0; n];
+    let mut model = compile(&values)?;
+    let modes = model.true_modes(0.0, &zeros);
+    let mut jac = vec![0.0; n * n];
+    model.jacobian(0.0, &zeros, &modes, &mut jac);
+    let a: Vec<Vec<f64>> = (0..n).map(|i| jac[i * n..(i + 1) * n].to_vec()).collect();
+    let p_all = eq.outputs.len();
+    let mut c = vec![vec![0.0; n]; out_rows.len()];
+    let mut y = vec![0.0; p_all];
+    for j in 0..n {
+        let mut x = zeros.clone();
+        x[j] = 1.0;
+        model.outputs(0.0, &x, &mut y);
+        for (r, (k, _)) in out_rows.iter().enumerate() {
+            c[r][j] = y[*k];
+        }
+    }
+    let mut b = vec![vec![0.0; m]; n];
+    let mut d = vec![vec![0.0; m]; out_rows.len()];
+    for j in 0..m {
+        values[first_input + j] = 1.0;
+        let mut model = compile(&values)?;
+        values[first_input + j] = 0.0;
+        let modes = model.true_modes(0.0, &zeros);
+        let mut dx = vec![0.0; n];
+        model.rhs(0.0, &zeros, &modes, &mut dx);
+        for i in 0..n {
+            b[i][j] = dx[i];
+        }
+        model.outputs(0.0, &zeros, &mut y);
+        for (r, (k, _)) in out_rows.iter().enumerate() {
+            d[r][j] = y[*k];
+        }
+    }
+    let symbolic = (!uses_tears).then(|| {
+        let mut leaves = Leaves {
+            params: param_symbols.to_vec(),
+            states: state_symbols.to_vec(),
+            tears: Vec::new(),
+        };
+        leaves
+            .params
+            .extend(inputs.iter().map(|i| i.symbol.clone()));
+        let ir = &*ex.ir;
+        let mut terms = IrTerms::new(ir, &leaves, Vec::new());
+        let mut matrix = |lins: &[&Lin], cols: usize, leaf: fn(u32) -> Leaf| -> Vec<Vec<Term>> {
+            lins.iter()
+                .map(|lin| {
+                    (0..cols)
+                        .map(|j| {
+                            lin.coefs
+                                .iter()
+                                .find(|(l, _)| *l == leaf(j as u32))
+                                .map_or(Term::num(0.0), |&(_, c)| terms.root(c))
+                        })
+                        .collect()
+                })
+                .collect()
+        };
+        let state_rows: Vec<&Lin> = rows.iter().map(|l| &**l).collect();
+        let output_rows: Vec<&Lin> = out_rows.iter().map(|(_, l)| &**l).collect();
+        Symbolic {
+            a: matrix(&state_rows, n, Leaf::State),
+            b: matrix(&state_rows, m, Leaf::Input),
+            c: matrix(&output_rows, n, Leaf::State),
+            d: matrix(&output_rows, m, Leaf::Input),
+        }
+    });
+    Ok(StateSpace {
+        states: state_symbols.to_vec(),
+        inputs,
+        outputs,
+        left_out,
+        a,
+        b,
+        c,
+        d,
+        symbolic,
+    })
+}

@@ -1,0 +1,768 @@
+//! Expressions for people: a small display tree, printed as plain text or
+//! LaTeX with as few parentheses as the precedence of the operators allows.
+//!
+//! A [`Term`] is built from the graph's expressions (the laws as written)
+//! or from the equations IR (the derived state equations), see
+//! [`super::lower`]. The smart constructors ([`Term::add`], [`Term::mul`],
+//! ...) apply only rewrites that are exact in real arithmetic and make the
+//! text read like a textbook (`a + -b` is `a - b`, `1*x` is `x`,
+//! `a/(1/b)` is `b*a`); they never change the value of the expression, so
+//! [`Term::eval`] of a printed term equals the value of what it came from.
+//! Numbers are shown to 12 significant digits.
+//! This module knows nothing of bond graphs.
+
+use crate::graph::expr::{pow, Builtin};
+use crate::syntax::ast::BinaryOp;
+use std::fmt::Write;
+
+/// A name in an expression, with its text and LaTeX spellings.
+///
+/// Invariant: `latex_base` is one LaTeX atom (a letter, a Greek letter
+/// command or `\mathit{..}`); `latex_sub` is the subscript without braces.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Symbol {
+    pub text: String,
+    pub latex_base: String,
+    pub latex_sub: Option<String>,
+}
+
+impl Symbol {
+    /// The LaTeX of the symbol: `q_{C3}`.
+    pub fn latex(&self) -> String {
+        match &self.latex_sub {
+            Some(sub) => format!("{}_{{{}}}", self.latex_base, sub),
+            None => self.latex_base.clone(),
+        }
+    }
+
+    /// The LaTeX of its time derivative: `\dot{q}_{C3}`.
+    pub fn latex_dot(&self) -> String {
+        match &self.latex_sub {
+            Some(sub) => format!("\\dot{{{}}}_{{{}}}", self.latex_base, sub),
+            None => format!("\\dot{{{}}}", self.latex_base),
+        }
+    }
+
+    /// The text of its time derivative: `dq_C3/dt`.
+    pub fn text_dot(&self) -> String {
+        format!("d{}/dt", self.text)
+    }
+}
+
+/// Comparison operators of a term.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Cmp {
+    Lt,
+    Le,
+    Gt,
+    Ge,
+    Eq,
+    Ne,
+}
+
+impl Cmp {
+    fn text(self) -> &'static str {
+        match self {
+            Cmp::Lt => "<",
+            Cmp::Le => "<=",
+            Cmp::Gt => ">",
+            Cmp::Ge => ">=",
+            Cmp::Eq => "==",
+            Cmp::Ne => "!=",
+        }
+    }
+
+    fn latex(self) -> &'static str {
+        match self {
+            Cmp::Lt => "<",
+            Cmp::Le => "\\le",
+            Cmp::Gt => ">",
+            Cmp::Ge => "\\ge",
+            Cmp::Eq => "=",
+            Cmp::Ne => "\\ne",
+        }
+    }
+
+    fn holds(self, a: f64, b: f64) -> bool {
+        match self {
+            Cmp::Lt => a < b,
+            Cmp::Le => a <= b,
+            Cmp::Gt => a > b,
+            Cmp::Ge => a >= b,
+            Cmp::Eq => a == b,
+            Cmp::Ne => a != b,
+        }
+    }
+
+    /// The comparison of a binary operator, if it is one.
+    pub fn of(op: BinaryOp) -> Option<Cmp> {
+        Some(match op {
+            BinaryOp::Lt => Cmp::Lt,
+            BinaryOp::Le => Cmp::Le,
+            BinaryOp::Gt => Cmp::Gt,
+            BinaryOp::Ge => Cmp::Ge,
+            BinaryOp::Eq => Cmp::Eq,
+            BinaryOp::Ne => Cmp::Ne,
+            _ => return None,
+        })
+    }
+}
+
+/// An expression to print.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Term {
+    /// A number, never negative (a negative number is `Neg(Num)`).
+    Num(f64),
+    Sym(Symbol),
+    /// The time derivative of a symbol, `dx/dt`.
+    Dot(Symbol),
+    Neg(Box<Term>),
+    Add(Box<Term>, Box<Term>),
+    Sub(Box<Term>, Box<Term>),
+    Mul(Box<Term>, Box<Term>),
+    Div(Box<Term>, Box<Term>),
+    Pow(Box<Term>, Box<Term>),
+    Call(Builtin, Vec<Term>),
+    Cmp(Cmp, Box<Term>, Box<Term>),
+    And(Box<Term>, Box<Term>),
+    Or(Box<Term>, Box<Term>),
+    Not(Box<Term>),
+    If(Box<Term>, Box<Term>, Box<Term>),
+}
+
+// Precedence levels, loosest first.
+const P_IF: u8 = 0;
+const P_OR: u8 = 1;
+const P_AND: u8 = 2;
+const P_CMP: u8 = 3;
+const P_ADD: u8 = 4;
+const P_MUL: u8 = 5;
+const P_NEG: u8 = 6;
+const P_POW: u8 = 7;
+const P_ATOM: u8 = 8;
+
+impl Term {
+    /// A number; negative numbers become `Neg(Num)`.
+    pub fn num(value: f64) -> Term {
+        if value < 0.0 {
+            Term::Neg(Box::new(Term::Num(-value)))
+        } else if value == 0.0 {
+            Term::Num(0.0)
+        } else {
+            Term::Num(value)
+        }
+    }
+
+    /// `a * b` with a number or a name moved in front of a compound factor
+    /// (`K*p/L` rather than `p/L*K`): for operands whose order means nothing,
+    /// such as the IR's, which sorts them by node.
+    pub fn mul_simple_first(a: Term, b: Term) -> Term {
+        let simple = |t: &Term| matches!(t, Term::Num(_) | Term::Sym(_));
+        if simple(&b) && !simple(&a) {
+            Term::mul(b, a)
+        } else {
+            Term::mul(a, b)
+        }
+    }
+
+    fn is_num(&self, value: f64) -> bool {
+        matches!(self, Term::Num(v) if *v == value)
+    }
+
+    /// `-a`; `--a` is `a`.
+    #[allow(clippy::should_implement_trait)]
+    pub fn neg(a: Term) -> Term {
+        match a {
+            Term::Neg(x) => *x,
+            Term::Num(0.0) => Term::Num(0.0),
+            a => Term::Neg(Box::new(a)),
+        }
+    }
+
+    /// `a + b`; `a + -b` is `a - b`; `0 + b` is `b`.
+    #[allow(clippy::should_implement_trait)]
+    pub fn add(a: Term, b: Term) -> Term {
+        if a.is_num(0.0) {
+            return b;
+        }
+        if b.is_num(0.0) {
+            return a;
+        }
+        match b {
+            Term::Neg(nb) => Term::sub(a, *nb),
+            b => Term::Add(Box::new(a), Box::new(b)),
+        }
+    }
+
+    /// `a - b`; `a - -b` is `a + b`; `0 - b` is `-b`.
+    #[allow(clippy::should_implement_trait)]
+    pub fn sub(a: Term, b: Term) -> Term {
+        if b.is_num(0.0) {
+            return a;
+        }
+        if a.is_num(0.0) {
+            return Term::neg(b);
+        }
+        match b {
+            Term::Neg(nb) => Term::add(a, *nb),
+            b => Term::Sub(Box::new(a), Box::new(b)),
+        }
+    }
+
+    /// `a * b`; signs are pulled out in front, `1*x` is `x`, `x*(1/y)` is `x/y`.
+    #[allow(clippy::should_implement_trait)]
+    pub fn mul(a: Term, b: Term) -> Term {
+        match (a, b) {
+            (Term::Neg(a), b) => Term::neg(Term::mul(*a, b)),
+            (a, Term::Neg(b)) => Term::neg(Term::mul(a, *b)),
+            (a, b) if a.is_num(1.0) => b,
+            (a, b) if b.is_num(1.0) => a,
+            (a, Term::Div(n, d)) if n.is_num(1.0) => Term::div(a, *d),
+            (Term::Div(n, d), b) if n.is_num(1.0) => Term::div(b, *d),
+            (a, b) => Term::Mul(Box::new(a), Box::new(b)),
+        }
+    }
+
+    /// `a / b`; signs are pulled out in front, `x/1` is `x`, `x/(n/d)` is
+    /// `d*x/n` (`x/(1/y)` is `y*x`), `x/b/c` is `x/(b*c)`.
+    #[allow(clippy::should_implement_trait)]
+    pub fn div(a: Term, b: Term) -> Term {
+        match (a, b) {
+            (Term::Neg(a), b) => Term::neg(Term::div(*a, b)),
+            (a, Term::Neg(b)) => Term::neg(Term::div(a, *b)),
+            (a, b) if b.is_num(1.0) => a,
+            (a, Term::Div(n, d)) => Term::div(Term::mul(*d, a), *n),
+            (Term::Div(a, b), c) => Term::div(*a, Term::mul(*b, c)),
+            (a, b) => Term::Div(Box::new(a), Box::new(b)),
+        }
+    }
+
+    /// `a ^ b`.
+    pub fn pow(a: Term, b: Term) -> Term {
+        Term::Pow(Box::new(a), Box::new(b))
+    }
+
+    /// A call of a built-in function.
+    pub fn call(f: Builtin, args: Vec<Term>) -> Term {
+        Term::Call(f, args)
+    }
+
+    /// `a op b`.
+    pub fn cmp(op: Cmp, a: Term, b: Term) -> Term {
+        Term::Cmp(op, Box::new(a), Box::new(b))
+    }
+
+    /// `a && b`.
+    pub fn and(a: Term, b: Term) -> Term {
+        Term::And(Box::new(a), Box::new(b))
+    }
+
+    /// `a || b`.
+    pub fn or(a: Term, b: Term) -> Term {
+        Term::Or(Box::new(a), Box::new(b))
+    }
+
+    /// `!a`.
+    #[allow(clippy::should_implement_trait)]
+    pub fn not(a: Term) -> Term {
+        Term::Not(Box::new(a))
+    }
+
+    /// `if c { a } else { b }`.
+    pub fn if_else(c: Term, a: Term, b: Term) -> Term {
+        Term::If(Box::new(c), Box::new(a), Box::new(b))
+    }
+
+    /// A symbol.
+    pub fn sym(s: &Symbol) -> Term {
+        Term::Sym(s.clone())
+    }
+
+    /// The number of nodes of the tree.
+    pub fn size(&self) -> usize {
+        1 + self.children().iter().map(|c| c.size()).sum::<usize>()
+    }
+
+    fn children(&self) -> Vec<&Term> {
+        match self {
+            Term::Num(_) | Term::Sym(_) | Term::Dot(_) => Vec::new(),
+            Term::Neg(a) | Term::Not(a) => vec![a],
+            Term::Add(a, b)
+            | Term::Sub(a, b)
+            | Term::Mul(a, b)
+            | Term::Div(a, b)
+            | Term::Pow(a, b)
+            | Term::Cmp(_, a, b)
+            | Term::And(a, b)
+            | Term::Or(a, b) => vec![a, b],
+            Term::Call(_, args) => args.iter().collect(),
+            Term::If(c, a, b) => vec![c, a, b],
+        }
+    }
+
+    /// Evaluates the term, with `value` giving each symbol (and `t`, the time).
+    pub fn eval(&self, value: &dyn Fn(&Symbol) -> f64, t: f64) -> f64 {
+        let truth = |c: bool| if c { 1.0 } else { 0.0 };
+        match self {
+            Term::Num(v) => *v,
+            Term::Sym(s) => value(s),
+            Term::Dot(_) => f64::NAN,
+            Term::Neg(a) => -a.eval(value, t),
+            Term::Add(a, b) => a.eval(value, t) + b.eval(value, t),
+            Term::Sub(a, b) => a.eval(value, t) - b.eval(value, t),
+            Term::Mul(a, b) => a.eval(value, t) * b.eval(value, t),
+            Term::Div(a, b) => a.eval(value, t) / b.eval(value, t),
+            Term::Pow(a, b) => pow(a.eval(value, t), b.eval(value, t)),
+            Term::Call(f, args) => {
+                let args: Vec<f64> = args.iter().map(|a| a.eval(value, t)).collect();
+                f.eval(&args, t)
+            }
+            Term::Cmp(op, a, b) => truth(op.holds(a.eval(value, t), b.eval(value, t))),
+            Term::And(a, b) => truth(a.eval(value, t) != 0.0 && b.eval(value, t) != 0.0),
+            Term::Or(a, b) => truth(a.eval(value, t) != 0.0 || b.eval(value, t) != 0.0),
+            Term::Not(a) => truth(a.eval(value, t) == 0.0),
+            Term::If(c, a, b) => {
+                if c.eval(value, t) != 0.0 {
+                    a.eval(value, t)
+                } else {
+                    b.eval(value, t)
+                }
+            }
+        }
+    }
+
+    fn precedence(&self) -> u8 {
+        match self {
+            Term::Num(_) | Term::Sym(_) | Term::Dot(_) | Term::Call(..) => P_ATOM,
+            Term::Neg(_) | Term::Not(_) => P_NEG,
+            Term::Add(..) | Term::Sub(..) => P_ADD,
+            Term::Mul(..) | Term::Div(..) => P_MUL,
+            Term::Pow(..) => P_POW,
+            Term::Cmp(..) => P_CMP,
+            Term::And(..) => P_AND,
+            Term::Or(..) => P_OR,
+            Term::If(..) => P_IF,
+        }
+    }
+
+    /// The term as plain text, in the syntax of `.bg` expressions.
+    pub fn text(&self) -> String {
+        let mut out = String::new();
+        self.write_text(&mut out);
+        out
+    }
+
+    fn text_operand(&self, min: u8, out: &mut String) {
+        if self.precedence() < min {
+            out.push('(');
+            self.write_text(out);
+            out.push(')');
+        } else {
+            self.write_text(out);
+        }
+    }
+
+    /// A right operand of a binary operator: a leading minus needs parentheses.
+    fn text_right(&self, min: u8, out: &mut String) {
+        if matches!(self, Term::Neg(_)) {
+            out.push('(');
+            self.write_text(out);
+            out.push(')');
+        } else {
+            self.text_operand(min, out);
+        }
+    }
+
+    fn write_text(&self, out: &mut String) {
+        match self {
+            Term::Num(v) if *v == std::f64::consts::PI => out.push_str("pi"),
+            Term::Num(v) => out.push_str(&format_rounded(*v, SHOWN_DIGITS)),
+            Term::Sym(s) => out.push_str(&s.text),
+            Term::Dot(s) => out.push_str(&s.text_dot()),
+            Term::Neg(a) => {
+                out.push('-');
+                a.text_operand(P_MUL, out);
+            }
+            Term::Not(a) => {
+                out.push('!');
+                a.text_operand(P_NEG, out);
+            }
+            Term::Add(a, b) => {
+                a.text_operand(P_ADD, out);
+                out.push_str(" + ");
+                b.text_right(P_ADD, out);
+            }
+            Term::Sub(a, b) => {
+                a.text_operand(P_ADD, out);
+                out.push_str(" - ");
+                b.text_right(P_MUL, out);
+            }
+            Term::Mul(a, b) => {
+                a.text_operand(P_MUL, out);
+                out.push('*');
+                b.text_right(P_MUL, out);
+            }
+            Term::Div(a, b) => {
+                a.text_operand(P_MUL, out);
+                out.push('/');
+                b.text_right(P_NEG, out);
+            }
+            Term::Pow(a, b) => {
+                a.text_operand(P_ATOM, out);
+                out.push('^');
+                b.text_operand(P_ATOM, out);
+            }
+            Term::Call(f, args) => {
+                out.push_str(f.name());
+                out.push('(');
+                for (i, a) in args.iter().enumerate() {
+                    if i > 0 {
+                        out.push_str(", ");
+                    }
+                    a.write_text(out);
+                }
+                out.push(')');
+            }
+            Term::Cmp(op, a, b) => {
+                a.text_operand(P_ADD, out);
+                let _ = write!(out, " {} ", op.text());
+                b.text_operand(P_ADD, out);
+            }
+            Term::And(a, b) => {
+                a.text_operand(P_AND, out);
+                out.push_str(" && ");
+                b.text_operand(P_CMP, out);
+            }
+            Term::Or(a, b) => {
+                a.text_operand(P_OR, out);
+                out.push_str(" || ");
+                b.text_operand(P_AND, out);
+            }
+            Term::If(c, a, b) => {
+                out.push_str("if ");
+                c.write_text(out);
+                out.push_str(" { ");
+                a.write_text(out);
+                out.push_str(" } else { ");
+                b.write_text(out);
+                out.push_str(" }");
+            }
+        }
+    }
+
+    /// The term as LaTeX math (no surrounding `$`).
+    pub fn latex(&self) -> String {
+        let mut out = String::new();
+        self.write_latex(&mut out);
+        out
+    }
+
+    /// The precedence as LaTeX sees it: a fraction or a `cases` block is
+    /// delimited by itself, so it needs parentheses only as a power's base.
+    fn latex_precedence(&self) -> u8 {
+        match self {
+            Term::Div(..) => P_POW,
+            Term::If(..) => P_POW,
+            other => other.precedence(),
+        }
+    }
+
+    fn latex_operand(&self, min: u8, out: &mut String) {
+        if self.latex_precedence() < min {
+            out.push_str("\\left(");
+            self.write_latex(out);
+            out.push_str("\\right)");
+        } else {
+            self.write_latex(out);
+        }
+    }
+
+    fn latex_right(&self, min: u8, out: &mut String) {
+        if matches!(self, Term::Neg(_)) {
+            out.push_str("\\left(");
+            self.write_latex(out);
+            out.push_str("\\right)");
+        } else {
+            self.latex_operand(min, out);
+        }
+    }
+
+    fn starts_with_number(&self) -> bool {
+        match self {
+            Term::Num(_) => true,
+            Term::Mul(a, _) | Term::Pow(a, _) => a.starts_with_number(),
+            _ => false,
+        }
+    }
+
+    fn write_latex(&self, out: &mut String) {
+        match self {
+            Term::Num(v) if *v == std::f64::consts::PI => out.push_str("\\pi"),
+            Term::Num(v) => out.push_str(&latex_number(rounded(*v, SHOWN_DIGITS))),
+            Term::Sym(s) => out.push_str(&s.latex()),
+            Term::Dot(s) => out.push_str(&s.latex_dot()),
+            Term::Neg(a) => {
+                out.push('-');
+                a.latex_operand(P_MUL, out);
+            }
+            Term::Not(a) => {
+                out.push_str("\\lnot ");
+                a.latex_operand(P_NEG, out);
+            }
+            Term::Add(a, b) => {
+                a.latex_operand(P_ADD, out);
+                out.push_str(" + ");
+                b.latex_right(P_ADD, out);
+            }
+            Term::Sub(a, b) => {
+                a.latex_operand(P_ADD, out);
+                out.push_str(" - ");
+                b.latex_right(P_MUL, out);
+            }
+            Term::Mul(a, b) => {
+                a.latex_operand(P_MUL, out);
+                let number_next = b.starts_with_number() && b.latex_precedence() >= P_MUL;
+                out.push_str(if number_next { " \\cdot " } else { " \\, " });
+                b.latex_right(P_MUL, out);
+            }
+            Term::Div(a, b) => {
+                out.push_str("\\frac{");
+                a.write_latex(out);
+                out.push_str("}{");
+                b.write_latex(out);
+                out.push('}');
+            }
+            Term::Pow(a, b) => {
+                if matches!(**a, Term::Call(..)) {
+                    out.push_str("\\left(");
+                    a.write_latex(out);
+                    out.push_str("\\right)");
+                } else {
+                    a.latex_operand(P_ATOM, out);
+                }
+                out.push_str("^{");
+                b.write_latex(out);
+                out.push('}');
+            }
+            Term::Call(f, args) => write_latex_call(*f, args, out),
+            Term::Cmp(op, a, b) => {
+                a.latex_operand(P_ADD, out);
+                let _ = write!(out, " {} ", op.latex());
+                b.latex_operand(P_ADD, out);
+            }
+            Term::And(a, b) => {
+                a.latex_operand(P_AND, out);
+                out.push_str(" \\land ");
+                b.latex_operand(P_CMP, out);
+            }
+            Term::Or(a, b) => {
+                a.latex_operand(P_OR, out);
+                out.push_str(" \\lor ");
+                b.latex_operand(P_AND, out);
+            }
+            Term::If(c, a, b) => {
+                out.push_str("\\begin{cases} ");
+                a.write_latex(out);
+                out.push_str(" & \\text{if } ");
+                c.write_latex(out);
+                out.push_str(" \\\\ ");
+                b.write_latex(out);
+                out.push_str(" & \\text{otherwise} \\end{cases}");
+            }
+        }
+    }
+}
+
+fn write_latex_call(f: Builtin, args: &[Term], out: &mut String) {
+    let list = |out: &mut String| {
+        for (i, a) in args.iter().enumerate() {
+            if i > 0 {
+                out.push_str(", ");
+            }
+            a.write_latex(out);
+        }
+    };
+    match f {
+        Builtin::Sqrt => {
+            out.push_str("\\sqrt{");
+            list(out);
+            out.push('}');
+        }
+        Builtin::Abs => {
+            out.push_str("\\left|");
+            list(out);
+            out.push_str("\\right|");
+        }
+        _ => {
+            let name = match f {
+                Builtin::Exp => "\\exp",
+                Builtin::Ln => "\\ln",
+                Builtin::Log10 => "\\log_{10}",
+                Builtin::Sin => "\\sin",
+                Builtin::Cos => "\\cos",
+                Builtin::Tan => "\\tan",
+                Builtin::Atan => "\\arctan",
+                Builtin::Tanh => "\\tanh",
+                Builtin::Min => "\\min",
+                Builtin::Max => "\\max",
+                Builtin::Sign => "\\operatorname{sign}",
+                Builtin::Atan2 => "\\operatorname{atan2}",
+                Builtin::Step => "\\operatorname{step}",
+                Builtin::Ramp => "\\operatorname{ramp}",
+                Builtin::Ssqrt => "\\operatorname{ssqrt}",
+                Builtin::Sqrt | Builtin::Abs => "",
+            };
+            out.push_str(name);
+            out.push_str("\\left(");
+            list(out);
+            out.push_str("\\right)");
+        }
+    }
+}
+
+/// A number as text: integers without a point, the shortest decimal that
+/// reads back to the same value in `[1e-3, 1e6)`, scientific notation outside.
+pub fn format_number(v: f64) -> String {
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    let a = v.abs();
+    if a == 0.0 || (1e-3..1e6).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// A number as LaTeX: `3.3 \cdot 10^{-4}`, `10^{-5}`.
+pub fn latex_number(v: f64) -> String {
+    let text = format_number(v);
+    match text.split_once('e') {
+        Some(("1", exponent)) => format!("10^{{{exponent}}}"),
+        Some((mantissa, exponent)) => format!("{mantissa} \\cdot 10^{{{exponent}}}"),
+        None if v.is_nan() => "\\mathrm{NaN}".to_string(),
+        None if v.is_infinite() => "\\infty".to_string(),
+        None => text,
+    }
+}
+
+/// Significant digits of the numbers in a term: enough for any value
+/// written in a model, few enough to hide the last bit of a folded product
+/// (`2e-9/1e-9` is `1.9999999999999998`, shown as `2`).
+const SHOWN_DIGITS: usize = 12;
+
+/// A number rounded to `digits` significant digits.
+pub fn rounded(v: f64, digits: usize) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return if v == 0.0 { 0.0 } else { v };
+    }
+    format!("{:.*e}", digits.saturating_sub(1), v)
+        .parse()
+        .unwrap_or(v)
+}
+
+/// A number rounded to `digits` significant digits, as text.
+pub fn format_rounded(v: f64, digits: usize) -> String {
+    format_number(rounded(v, digits))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn s(name: &str) -> Term {
+        Term::Sym(Symbol {
+            text: name.to_string(),
+            latex_base: name.to_string(),
+            latex_sub: None,
+        })
+    }
+
+    #[test]
+    fn parentheses_only_where_precedence_needs_them() {
+        let (a, b, c) = (s("a"), s("b"), s("c"));
+        let sum = Term::add(a.clone(), b.clone());
+        assert_eq!(Term::mul(sum.clone(), c.clone()).text(), "(a + b)*c");
+        assert_eq!(Term::sub(c.clone(), sum.clone()).text(), "c - (a + b)");
+        assert_eq!(Term::add(c.clone(), sum.clone()).text(), "c + a + b");
+        let product = Term::Mul(Box::new(a.clone()), Box::new(b.clone()));
+        assert_eq!(Term::div(c.clone(), product.clone()).text(), "c/(a*b)");
+        assert_eq!(Term::div(product.clone(), c.clone()).text(), "a*b/c");
+        assert_eq!(
+            Term::mul(c.clone(), Term::div(a.clone(), b.clone())).text(),
+            "c*a/b"
+        );
+        assert_eq!(
+            Term::sub(a.clone(), Term::div(b.clone(), c.clone())).text(),
+            "a - b/c"
+        );
+        assert_eq!(
+            Term::div(c.clone(), Term::div(a.clone(), b.clone())).text(),
+            "b*c/a"
+        );
+        assert_eq!(
+            Term::div(Term::div(a.clone(), b.clone()), c.clone()).text(),
+            "a/(b*c)"
+        );
+        assert_eq!(Term::neg(sum.clone()).text(), "-(a + b)");
+        assert_eq!(Term::neg(product.clone()).text(), "-a*b");
+        assert_eq!(
+            Term::pow(Term::neg(a.clone()), Term::num(2.0)).text(),
+            "(-a)^2"
+        );
+        assert_eq!(Term::pow(a.clone(), Term::num(-1.0)).text(), "a^(-1)");
+        assert_eq!(Term::pow(sum.clone(), Term::num(0.5)).text(), "(a + b)^0.5");
+        assert_eq!(Term::mul(a.clone(), Term::neg(b.clone())).text(), "-a*b");
+        assert_eq!(Term::add(a.clone(), Term::neg(b.clone())).text(), "a - b");
+        assert_eq!(Term::sub(a.clone(), Term::neg(b.clone())).text(), "a + b");
+        assert_eq!(
+            Term::div(a.clone(), Term::div(Term::num(1.0), b.clone())).text(),
+            "b*a"
+        );
+    }
+
+    #[test]
+    fn latex_uses_fractions_and_roots() {
+        let (a, b) = (s("a"), s("b"));
+        let frac = Term::div(Term::add(a.clone(), b.clone()), b.clone());
+        assert_eq!(frac.latex(), "\\frac{a + b}{b}");
+        assert_eq!(
+            Term::pow(frac.clone(), Term::num(2.0)).latex(),
+            "\\left(\\frac{a + b}{b}\\right)^{2}"
+        );
+        assert_eq!(
+            Term::call(Builtin::Sqrt, vec![a.clone()]).latex(),
+            "\\sqrt{a}"
+        );
+        assert_eq!(Term::mul(Term::num(2.0), a.clone()).latex(), "2 \\, a");
+        assert_eq!(Term::mul(a.clone(), Term::num(2.0)).latex(), "a \\cdot 2");
+        assert_eq!(latex_number(1e-5), "10^{-5}");
+        assert_eq!(latex_number(3.5e7), "3.5 \\cdot 10^{7}");
+    }
+
+    #[test]
+    fn numbers_read_back() {
+        assert_eq!(format_number(0.4), "0.4");
+        assert_eq!(format_number(2.0), "2");
+        assert_eq!(format_number(1e-5), "1e-5");
+        assert_eq!(format_rounded(0.39999999999999997, 6), "0.4");
+        assert_eq!(format_rounded(-974.338941234, 6), "-974.339");
+    }
+
+    #[test]
+    fn rewrites_keep_the_value() {
+        let (a, b) = (s("a"), s("b"));
+        let value = |sym: &Symbol| if sym.text == "a" { 3.0 } else { -2.0 };
+        let terms = [
+            Term::div(a.clone(), Term::div(Term::num(1.0), b.clone())),
+            Term::mul(Term::neg(a.clone()), Term::neg(b.clone())),
+            Term::sub(a.clone(), Term::neg(b.clone())),
+            Term::div(a.clone(), Term::div(b.clone(), Term::num(4.0))),
+            Term::div(Term::div(a.clone(), b.clone()), Term::num(4.0)),
+        ];
+        let expected = [-6.0, -6.0, 1.0, -6.0, -0.375];
+        for (t, e) in terms.iter().zip(expected) {
+            assert_eq!(t.eval(&value, 0.0), e, "{}", t.text());
+        }
+    }
+}
