@@ -1,6 +1,7 @@
 //! Property tests of the front end: whatever the input, `bgc::check` does not
 //! panic, every label of every diagnostic lies within the source (on char
-//! boundaries), and rendering the diagnostics does not panic.
+//! boundaries), and rendering the diagnostics does not panic; nor do the
+//! teaching commands (`bgc explain`, `bgc equations`) on what it accepts.
 //!
 //! Inputs: random strings, every model in `models/` and `tests/ui/`
 //! truncated at a random char boundary, and those models mutated (lines and
@@ -70,6 +71,17 @@ fn check_source(source: &str) -> Result<(), TestCaseError> {
         prop_assert!(!diagnostic.message.is_empty(), "empty message");
     }
     let _ = bgc::diagnostics::render::render_plain("fuzz.bg", source, &checked.diagnostics);
+    if let (Some(graph), Some(causality)) = (&checked.graph, &checked.causality) {
+        let _ = bgc::teach::explain::explain(graph, causality).text();
+        if !checked.has_errors() {
+            let mut sink = bgc::diagnostics::Sink::new();
+            let equations = bgc::equations::derive(graph, causality, &mut sink);
+            if !sink.has_errors() {
+                let d = bgc::teach::derivation::derivation(graph, causality, &equations);
+                let _ = (bgc::teach::render::text(&d), bgc::teach::render::latex(&d));
+            }
+        }
+    }
     Ok(())
 }
 

@@ -40,8 +40,12 @@ fn run_case(root: &Path, model: &Path) -> Result<(), Failed> {
         .current_dir(root)
         .output()
         .map_err(|e| format!("cannot run bgc: {e}"))?;
-    let stdout = String::from_utf8_lossy(&output.stdout).replace('\\', "/");
-    let stderr = String::from_utf8_lossy(&output.stderr).replace('\\', "/");
+    // Only the model's path is normalised: the output may hold backslashes
+    // of its own (LaTeX).
+    let native = relative.display().to_string();
+    let portable = native.replace('\\', "/");
+    let stdout = String::from_utf8_lossy(&output.stdout).replace(&native, &portable);
+    let stderr = String::from_utf8_lossy(&output.stderr).replace(&native, &portable);
     let stdout_path = model.with_extension("stdout");
     let stderr_path = model.with_extension("stderr");
     if std::env::var_os("BLESS").is_some() {

@@ -91,13 +91,17 @@ impl Explanation {
         if self.steps.is_empty() {
             let _ = writeln!(out, "The model has no bonds: nothing to assign.");
         }
+        // A forced step starts where its parent's sentence starts.
+        let mut column: Vec<usize> = Vec::new();
         for step in &self.steps {
-            let indent = "   ".repeat(step.depth);
-            let _ = writeln!(out, "{indent}{} {}", step.number, step.text);
-            let pad = " ".repeat(step.number.len() + 1);
+            column.truncate(step.depth);
+            let indent = column.last().copied().unwrap_or(0);
+            let _ = writeln!(out, "{}{} {}", " ".repeat(indent), step.number, step.text);
+            let text_column = indent + step.number.len() + 1;
             for note in &step.notes {
-                let _ = writeln!(out, "{indent}{pad}- {note}");
+                let _ = writeln!(out, "{}- {note}", " ".repeat(text_column));
             }
+            column.push(text_column);
         }
         let _ = writeln!(out);
         let _ = writeln!(out, "Causal strokes:");
