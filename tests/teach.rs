@@ -600,3 +600,43 @@ fn teaching_guide_transcripts_are_real() {
     let _ = std::fs::remove_dir_all(&scratch);
     assert!(found >= 4, "the guide shows the commands");
 }
+
+/// A chain of `n` masses, springs and dampers (as in `benches/pipeline.rs`).
+fn chain(n: usize) -> String {
+    let mut s =
+        String::from("model chain\nparam m = 1\nparam k = 100\nparam b = 0.5\nparam F = 1\n");
+    s.push_str("Se force = F\nbond f: force -> v1\n");
+    for i in 1..=n {
+        s.push_str(&format!("1 v{i}\nI m{i} = m\nbond m{i}: v{i} -> m{i}\n"));
+        s.push_str(&format!(
+            "0 s{i}\nC k{i} = 1/k\nR b{i} = b\nbond ks{i}: s{i} -> k{i}\n"
+        ));
+        s.push_str(&format!(
+            "1 d{i}\nbond bd{i}: d{i} -> b{i}\nbond sd{i}: s{i} -> d{i}\n"
+        ));
+        s.push_str(&format!("bond vs{i}: v{i} -> s{i}\n"));
+        if i < n {
+            s.push_str(&format!("bond sv{i}: s{i} -> v{}\n", i + 1));
+        } else {
+            s.push_str(&format!("Sf wall = 0\nbond w: s{i} -> wall\n"));
+        }
+    }
+    s
+}
+
+#[test]
+fn large_models_get_equations_but_no_dense_matrices() {
+    for (n, linear) in [(20, true), (21, false)] {
+        let checked = bgc::check(&chain(n));
+        assert!(!checked.has_errors(), "{:#?}", checked.diagnostics);
+        let (graph, causality) = (checked.graph.unwrap(), checked.causality.unwrap());
+        let eq = derive(&graph, &causality, &mut Sink::new());
+        let d = derivation(&graph, &causality, &eq);
+        assert_eq!(d.states.len(), 2 * n);
+        match (&d.linear, linear) {
+            (Ok(ss), true) => assert_eq!(ss.a.len(), 2 * n),
+            (Err(why), false) => assert!(why.contains("more than the 40"), "{why}"),
+            (other, _) => panic!("chain of {n}: {other:?}"),
+        }
+    }
+}

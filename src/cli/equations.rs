@@ -33,11 +33,11 @@ pub(crate) fn run(args: &EquationsArgs, color: ColorChoice) -> u8 {
         diagnostics.extend(sink.into_sorted());
         if !failed {
             let d = derivation::derivation(graph, causality, &equations);
-            if args.latex {
-                print!("{}", render::latex(&d));
+            super::print_stdout(&if args.latex {
+                render::latex(&d)
             } else {
-                print!("{}", render::text(&d));
-            }
+                render::text(&d)
+            });
         }
     }
     print_diagnostics(color, &file, &source, &diagnostics);

@@ -60,6 +60,12 @@ pub fn main() -> ExitCode {
     ExitCode::from(code)
 }
 
+/// Writes text to stdout; a closed pipe (`bgc equations big.bg | head`) is not an error.
+pub(crate) fn print_stdout(text: &str) {
+    use std::io::Write;
+    let _ = std::io::stdout().lock().write_all(text.as_bytes());
+}
+
 /// Reads a model file, or reports why it cannot (exit code 2).
 pub(crate) fn read_model(path: &std::path::Path) -> Result<String, u8> {
     match std::fs::read(path) {

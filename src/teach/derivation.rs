@@ -13,12 +13,13 @@ use super::lower::{self, IrTerms, Leaves};
 use super::names;
 use super::term::{Symbol, Term};
 use crate::causality::loops::junction_setter;
-use crate::causality::Causality;
+use crate::causality::{Causality, StoragePort};
 use crate::equations::ir::Op;
 use crate::equations::{Equations, TearKind};
 use crate::graph::{BondGraph, Element, ElementLaw, NodeKind};
 use crate::syntax::ast::{ElementKind, JunctionKind, PortVariable};
 use petgraph::graph::{EdgeIndex, NodeIndex};
+use std::collections::HashMap;
 
 /// A chain of equal sides, `a = b = c`, with an optional remark.
 #[derive(Debug, Clone, PartialEq)]
@@ -60,22 +61,40 @@ pub struct Derivation {
     pub outputs: Vec<Relation>,
     /// The state-space form, or why the model is not linear.
     pub linear: Result<StateSpace, String>,
+    /// Whether some expression was too long to write out and was cut (`...`).
+    pub cut: bool,
 }
 
 /// The symbols of the states, in the order of [`Equations::states`].
 pub fn state_symbols(graph: &BondGraph, equations: &Equations) -> Vec<Symbol> {
+    let nodes = node_names(graph);
     equations
         .states
         .iter()
-        .map(|s| match graph.node_by_name(&s.element) {
+        .map(|s| match nodes.get(s.element.as_str()).copied() {
             Some(node) => names::state(graph, node, s.port, s.var),
             None => names::named(&s.name),
         })
         .collect()
 }
 
+/// The nodes by name.
+fn node_names(graph: &BondGraph) -> HashMap<&str, NodeIndex> {
+    graph
+        .graph
+        .node_indices()
+        .map(|n| (graph.graph[n].name.as_str(), n))
+        .collect()
+}
+
 /// The symbol of a loop unknown: the bond variable it is (`e4`), or the signal.
-fn tear_symbol(graph: &BondGraph, name: &str, element: &str, kind: TearKind) -> Symbol {
+fn tear_symbol(
+    graph: &BondGraph,
+    nodes: &HashMap<&str, NodeIndex>,
+    name: &str,
+    element: &str,
+    kind: TearKind,
+) -> Symbol {
     if kind == TearKind::Algebraic {
         for (prefix, effort) in [("e[", true), ("f[", false)] {
             if let Some(bond) = name.strip_prefix(prefix).and_then(|r| r.strip_suffix(']')) {
@@ -85,9 +104,7 @@ fn tear_symbol(graph: &BondGraph, name: &str, element: &str, kind: TearKind) -> 
         return names::named(name);
     }
     // Derivative causality: `label.f` of a C, `label.e` of an I.
-    if let (Some(node), Some((label, letter))) =
-        (graph.node_by_name(element), name.rsplit_once('.'))
-    {
+    if let (Some(&node), Some((label, letter))) = (nodes.get(element), name.rsplit_once('.')) {
         if let Some(element) = graph.element(node) {
             for (port, data) in element.ports.iter().enumerate() {
                 if graph.port_label(node, port) == label {
@@ -104,6 +121,12 @@ fn tear_symbol(graph: &BondGraph, name: &str, element: &str, kind: TearKind) -> 
 /// Builds the derivation of a model whose causality and equations were derived.
 pub fn derivation(graph: &BondGraph, causality: &Causality, equations: &Equations) -> Derivation {
     let states = state_symbols(graph, equations);
+    let nodes = node_names(graph);
+    let storage: HashMap<(NodeIndex, usize), &StoragePort> = causality
+        .storage
+        .iter()
+        .map(|s| ((s.node, s.port), s))
+        .collect();
     let params: Vec<Symbol> = graph.params.iter().map(|p| names::named(&p.name)).collect();
     let leaves = Leaves {
         params: params.clone(),
@@ -111,7 +134,7 @@ pub fn derivation(graph: &BondGraph, causality: &Causality, equations: &Equation
         tears: equations
             .tears
             .iter()
-            .map(|t| tear_symbol(graph, &t.name, &t.element, t.kind))
+            .map(|t| tear_symbol(graph, &nodes, &t.name, &t.element, t.kind))
             .collect(),
     };
     let named = equations
@@ -198,10 +221,14 @@ pub fn derivation(graph: &BondGraph, causality: &Causality, equations: &Equation
     for node in graph.graph.node_indices() {
         match &graph.graph[node].kind {
             NodeKind::Junction(kind) => junctions.push(junction(graph, causality, node, *kind)),
-            NodeKind::Element(element) => laws.push(element_laws(graph, causality, node, element)),
+            NodeKind::Element(element) => {
+                laws.push(element_laws(graph, causality, &storage, node, element))
+            }
         }
     }
+    let cut = terms.cut;
     Derivation {
+        cut,
         model: graph.name.clone(),
         junctions,
         laws,
@@ -298,6 +325,7 @@ fn into(graph: &BondGraph, node: NodeIndex, bond: EdgeIndex, x: Term) -> Term {
 fn element_laws(
     graph: &BondGraph,
     causality: &Causality,
+    storage: &HashMap<(NodeIndex, usize), &StoragePort>,
     node: NodeIndex,
     element: &Element,
 ) -> Block {
@@ -364,7 +392,7 @@ fn element_laws(
                 PortVariable::Momentum
             };
             let x = names::state(graph, node, 0, energy);
-            let integral = causality.storage_port(node, 0).is_some_and(|s| s.integral);
+            let integral = storage.get(&(node, 0)).is_some_and(|s| s.integral);
             let (rate, out) = if is_c { (f(b), e(b)) } else { (e(b), f(b)) };
             if integral {
                 relations.push(Relation::new(
@@ -430,7 +458,7 @@ fn element_laws(
                 };
                 let target = law.target == PortVariable::Effort;
                 let lhs = if target { e(b) } else { f(b) };
-                let storage = causality.storage_port(node, law.port);
+                let storage = storage.get(&(node, law.port));
                 match (element.kind, storage.and_then(|s| s.state)) {
                     (ElementKind::C | ElementKind::I, Some(state)) => {
                         let x = names::state(graph, node, law.port, state);

@@ -11,10 +11,11 @@
 //! explanation ends with the strokes, the states and the loops.
 //! This module builds text only; it never prints.
 
-use crate::causality::{Causality, Rule, Step};
+use crate::causality::{Causality, Rule, Step, StoragePort};
 use crate::graph::{BondGraph, ElementLaw, NodeKind};
 use crate::syntax::ast::{ElementKind, JunctionKind, PortVariable, StrokeEnd};
 use petgraph::graph::{EdgeIndex, NodeIndex};
+use std::collections::HashMap;
 use std::fmt::Write;
 
 /// One explained step.
@@ -45,7 +46,15 @@ pub struct Explanation {
 
 /// Explains how the causality of `graph` was assigned.
 pub fn explain(graph: &BondGraph, causality: &Causality) -> Explanation {
-    let teller = Teller { graph, causality };
+    let teller = Teller {
+        graph,
+        causality,
+        storage: causality
+            .storage
+            .iter()
+            .map(|s| ((s.node, s.port), s))
+            .collect(),
+    };
     let mut children: Vec<Vec<usize>> = vec![Vec::new(); causality.steps.len()];
     let mut roots = Vec::new();
     for (i, step) in causality.steps.iter().enumerate() {
@@ -119,6 +128,7 @@ impl Explanation {
 struct Teller<'a> {
     graph: &'a BondGraph,
     causality: &'a Causality,
+    storage: HashMap<(NodeIndex, usize), &'a StoragePort>,
 }
 
 fn list(items: &[String]) -> String {
@@ -424,7 +434,7 @@ impl Teller<'_> {
             let receives = self.receiver(b) == Some(far);
             let desc = self.port_desc(far, b);
             let port = self.graph.port_of(far, b);
-            if let Some(storage) = self.causality.storage_port(far, port) {
+            if let Some(storage) = self.storage.get(&(far, port)) {
                 if storage.integral {
                     let var = storage.state.map_or("", |v| v.letter());
                     notes.push(format!(

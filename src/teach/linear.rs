@@ -28,6 +28,9 @@ use crate::syntax::ast::PortVariable;
 use std::collections::HashMap;
 use std::rc::Rc;
 
+/// The largest model whose matrices are worked out (they are dense).
+pub const MAX_STATES: usize = 40;
+
 /// One input: the value of a source.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Input {
@@ -290,6 +293,12 @@ pub fn state_space(
 ) -> Result<StateSpace, String> {
     if state_symbols.is_empty() {
         return Err("the model has no states".to_string());
+    }
+    if state_symbols.len() > MAX_STATES {
+        return Err(format!(
+            "the model has {} states, more than the {MAX_STATES} for which they are worked out",
+            state_symbols.len()
+        ));
     }
     let mut copy = graph.clone();
     let first_input = graph.params.len();

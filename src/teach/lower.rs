@@ -81,6 +81,10 @@ pub fn expr(graph: &BondGraph, causality: &Causality, expr: &Expr) -> Term {
     }
 }
 
+/// The largest subexpression written out, in nodes of the tree; a larger
+/// one is written `...`.
+pub const MAX_TERM: usize = 20_000;
+
 /// The symbols of the IR's leaves.
 #[derive(Debug, Clone, Default)]
 pub struct Leaves {
@@ -100,6 +104,8 @@ pub struct IrTerms<'a> {
     named: HashMap<NodeId, Symbol>,
     /// The named nodes written by name so far.
     pub used: Vec<NodeId>,
+    /// Whether some subexpression was longer than [`MAX_TERM`] and cut.
+    pub cut: bool,
     memo: HashMap<NodeId, Term>,
 }
 
@@ -121,6 +127,7 @@ impl<'a> IrTerms<'a> {
             leaves,
             named,
             used: Vec::new(),
+            cut: false,
             memo: HashMap::new(),
         }
     }
@@ -141,7 +148,16 @@ impl<'a> IrTerms<'a> {
         if let Some(t) = self.memo.get(&id) {
             return t.clone();
         }
-        let t = self.build(id);
+        let mut t = self.build(id);
+        if t.size() > MAX_TERM {
+            // A DAG written out as a tree can grow exponentially.
+            self.cut = true;
+            t = Term::Sym(Symbol {
+                text: "...".to_string(),
+                latex_base: "\\dots".to_string(),
+                latex_sub: None,
+            });
+        }
         self.memo.insert(id, t.clone());
         t
     }

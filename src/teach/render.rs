@@ -206,11 +206,17 @@ pub fn text(d: &Derivation) -> String {
         let _ = writeln!(out, "  outputs");
         write_relations(&mut out, "    ", &d.outputs);
     }
+    if d.cut {
+        let _ = writeln!(
+            out,
+            "  (`...` stands for a subexpression too long to write out)"
+        );
+    }
     let _ = writeln!(out);
     match &d.linear {
         Ok(ss) => write_state_space(&mut out, ss),
         Err(why) => {
-            let _ = writeln!(out, "(d) No linear state-space form: {why}");
+            let _ = writeln!(out, "(d) No state-space matrices: {why}");
         }
     }
     out
@@ -364,7 +370,11 @@ pub fn latex(d: &Derivation) -> String {
     match &d.linear {
         Ok(ss) => latex_state_space(&mut out, ss),
         Err(why) => {
-            let _ = writeln!(out, "No linear state-space form: {}.", latex_escape(why));
+            let _ = writeln!(
+                out,
+                "No state-space matrices: {}.",
+                latex_escape(&why.replace('`', ""))
+            );
         }
     }
     out
