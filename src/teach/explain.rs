@@ -511,9 +511,14 @@ impl Teller<'_> {
     fn conflicts(&self, s: usize) -> Vec<String> {
         let step = &self.causality.steps[s];
         let mut out = Vec::new();
+        let mut seen = Vec::new();
         for &b in &step.bonds {
             let (tail, head) = self.graph.graph.edge_endpoints(b).expect("bond exists");
             for node in [tail, head] {
+                if seen.contains(&node) {
+                    continue;
+                }
+                seen.push(node);
                 match &self.graph.graph[node].kind {
                     NodeKind::Junction(kind) => {
                         let zero = *kind == JunctionKind::Zero;
@@ -578,7 +583,6 @@ impl Teller<'_> {
                 }
             }
         }
-        out.dedup();
         out
     }
 
