@@ -175,3 +175,27 @@ fn a_closed_pipe_is_not_an_error() {
     );
     assert!(head.starts_with(b"t,P,P1,P2,x,y\n"));
 }
+
+#[test]
+fn a_closed_pipe_after_check_is_not_an_error() {
+    use std::io::Read;
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_bgc"))
+        .args(["check", "--dump", "ast", "models/relief_valve.bg"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdout = child.stdout.take().unwrap();
+    let mut head = [0u8; 16];
+    stdout.read_exact(&mut head).unwrap();
+    drop(stdout);
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

@@ -89,7 +89,7 @@ pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
             "diagnostics": diagnostics,
             "summary": summary,
         });
-        println!(
+        say!(
             "{}",
             serde_json::to_string_pretty(&value).unwrap_or_default()
         );
@@ -97,15 +97,15 @@ pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
     }
     if let Some(dump) = args.dump {
         match dump {
-            Dump::Ast => println!("{:#?}", checked.model),
+            Dump::Ast => say!("{:#?}", checked.model),
             Dump::Graph => {
                 if let Some(graph) = &checked.graph {
-                    print!("{}", crate::graph::dump::dump(graph));
+                    say_part!("{}", crate::graph::dump::dump(graph));
                 }
             }
             Dump::Causality => {
                 if let (Some(graph), Some(causality)) = (&checked.graph, &checked.causality) {
-                    print!("{}", crate::causality::dump::dump(graph, causality));
+                    say_part!("{}", crate::causality::dump::dump(graph, causality));
                 }
             }
         }
@@ -126,7 +126,7 @@ pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
                 .iter()
                 .filter(|s| s.state.is_some())
                 .count();
-            println!(
+            say!(
                 "{}: ok, {} bond{}, {} junction{}, {} element{}, {} state{}",
                 graph.name,
                 bonds,
@@ -143,7 +143,7 @@ pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
                 let bond = graph.element(s.node).and_then(|e| e.ports[s.port].bond);
                 let bond = bond.map_or(String::new(), |b| format!("bond {}", graph.graph[b].name));
                 let kind = graph.element(s.node).map_or("", |e| e.kind.keyword());
-                println!(
+                say!(
                     "  {:<12} {} {} ({})",
                     state_name(graph, s.node, s.port, var),
                     kind,
@@ -153,7 +153,7 @@ pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
             }
             if let Some(eqs) = &derived.equations {
                 for note in &eqs.notes {
-                    println!("  solved: {note}");
+                    say!("  solved: {note}");
                 }
             }
         }

@@ -4,7 +4,25 @@
 //! model has errors or the simulation failed, 2 for usage and I/O errors.
 //! This is the only module that prints or touches files.
 
+/// `println!` that ignores a closed stdout (`bgc check big.bg | head`):
+/// the reader has what it wanted, which is not an error of bgc.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
+/// `print!` that ignores a closed stdout.
+macro_rules! say_part {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stdout(), $($arg)*);
+    }};
+}
+
 mod check;
+mod equations;
 mod explain;
 mod report;
 mod sim;
@@ -37,12 +55,14 @@ pub enum ColorChoice {
 pub enum Command {
     /// Parse a model, build its bond graph, assign causality and report problems.
     Check(check::CheckArgs),
-    /// Explain an error code (`bgc explain E0030`).
+    /// Explain an error code (`bgc explain E0030`), or a model's causality step by step.
     Explain(explain::ExplainArgs),
     /// Simulate a model: CSV of its outputs on stdout (or -o), optionally a plot.
     Sim(sim::SimArgs),
     /// Run a model for every value of swept parameters, in parallel: one CSV, one plot.
     Sweep(sweep::SweepArgs),
+    /// Derive a model's state equations by hand: junction equations, laws, A B C D.
+    Equations(equations::EquationsArgs),
 }
 
 /// Runs the tool with the process arguments.
@@ -57,11 +77,18 @@ pub fn main() -> ExitCode {
     };
     let code = match &cli.command {
         Command::Check(args) => check::run(args, cli.color),
-        Command::Explain(args) => explain::run(args),
+        Command::Explain(args) => explain::run(args, cli.color),
         Command::Sim(args) => sim::run(args, cli.color),
         Command::Sweep(args) => sweep::run(args, cli.color),
+        Command::Equations(args) => equations::run(args, cli.color),
     };
     ExitCode::from(code)
+}
+
+/// Writes text to stdout; a closed pipe (`bgc equations big.bg | head`) is not an error.
+pub(crate) fn print_stdout(text: &str) {
+    use std::io::Write;
+    let _ = std::io::stdout().lock().write_all(text.as_bytes());
 }
 
 /// Reads a model file, or reports why it cannot (exit code 2).
