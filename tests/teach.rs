@@ -640,3 +640,51 @@ fn large_models_get_equations_but_no_dense_matrices() {
         }
     }
 }
+
+/// The poles of `A` (nalgebra's eigenvalues) read as a student would.
+#[test]
+fn poles_of_the_textbook_models() {
+    use bgc::teach::poles::{poles, Pole};
+    // RLC, R = L = C = 1: s^2 + s + 1, wn = 1, zeta = 0.5.
+    let p = poles(&[vec![-1.0, -1.0], vec![1.0, 0.0]]).unwrap();
+    assert_eq!(p.len(), 1);
+    assert!((p[0].natural_frequency() - 1.0).abs() < 1e-12);
+    assert!((p[0].damping_ratio() - 0.5).abs() < 1e-12);
+    // Mass-spring-damper m = 1, k = 4, b = 0.4: wn = 2, zeta = 0.1.
+    let p = poles(&[vec![-0.4, -4.0], vec![1.0, 0.0]]).unwrap();
+    assert!((p[0].natural_frequency() - 2.0).abs() < 1e-12);
+    assert!((p[0].damping_ratio() - 0.1).abs() < 1e-12);
+    // Real poles, slowest first, with their time constants.
+    let p = poles(&[
+        vec![-1.0, 0.0, 0.0],
+        vec![0.0, -10.0, 0.0],
+        vec![0.0, 0.0, 0.0],
+    ])
+    .unwrap();
+    assert_eq!(
+        p,
+        [
+            Pole { re: 0.0, im: 0.0 },
+            Pole { re: -1.0, im: 0.0 },
+            Pole { re: -10.0, im: 0.0 }
+        ]
+    );
+    assert!(p[0].meaning().contains("integrator"));
+    assert!(
+        p[1].meaning().contains("time constant 1 s"),
+        "{}",
+        p[1].meaning()
+    );
+    assert!(poles(&[vec![1.0, f64::NAN], vec![0.0, 1.0]]).is_none());
+    // The command prints them for the RLC.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_bgc"))
+        .args(["equations", "models/rlc_series.bg"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("natural frequency 1 rad/s, damping ratio 0.5"),
+        "{text}"
+    );
+}

@@ -7,7 +7,9 @@
 //! [`Equations`](crate::equations::Equations) into the junction equations,
 //! the constitutive laws in causal form, the state equations and, for a
 //! linear model, the matrices `A`, `B`, `C`, `D` (`bgc equations model.bg`),
-//! which [`render`] prints as text or LaTeX. Expressions are printed through
+//! which [`render`] prints as text or LaTeX, with the poles of `A`
+//! ([`poles`]: eigenvalues by nalgebra, told as time constants, natural
+//! frequencies and damping ratios). Expressions are printed through
 //! the display tree of [`term`].
 //!
 //! This module reads the other stages' results and builds text; it never
@@ -18,5 +20,6 @@ pub mod explain;
 pub mod linear;
 pub mod lower;
 pub mod names;
+pub mod poles;
 pub mod render;
 pub mod term;

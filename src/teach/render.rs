@@ -170,6 +170,10 @@ fn write_state_space(out: &mut String, ss: &StateSpace) {
             "  (numbers only: a loop of several unknowns would have to be solved by hand to write the entries symbolically)"
         );
     }
+    if let Some(p) = super::poles::poles(&ss.a) {
+        let _ = writeln!(out, "  poles (the eigenvalues of A):");
+        out.push_str(&super::poles::text(&p));
+    }
 }
 
 /// The derivation as plain text.
@@ -338,6 +342,12 @@ fn latex_state_space(out: &mut String, ss: &StateSpace) {
             "Left out of $y$ (not linear): {}.",
             latex_escape(&ss.left_out.join(", "))
         );
+    }
+    if let Some(p) = super::poles::poles(&ss.a) {
+        let _ = writeln!(out, "Poles (the eigenvalues of $A$):");
+        let _ = writeln!(out, "\\begin{{align*}}");
+        let _ = writeln!(out, "  {}", super::poles::latex(&p).join(" \\\\\n  "));
+        let _ = writeln!(out, "\\end{{align*}}");
     }
 }
 
