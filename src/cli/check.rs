@@ -42,6 +42,45 @@ fn plural(n: usize) -> &'static str {
     }
 }
 
+/// The grade of the strokes the author wrote: how many agree with the
+/// procedure, and which bonds do not (each has its `E0033`).
+fn stroke_grade(
+    graph: &crate::graph::BondGraph,
+    causality: &crate::causality::Causality,
+) -> Option<String> {
+    let mut written = 0;
+    let mut wrong = Vec::new();
+    for bond in graph.graph.edge_indices() {
+        let Some(stroke) = graph.graph[bond].stroke else {
+            continue;
+        };
+        written += 1;
+        if causality.strokes[bond.index()] != Some(stroke) {
+            wrong.push(graph.graph[bond].name.clone());
+        }
+    }
+    if written == 0 {
+        return None;
+    }
+    Some(if wrong.is_empty() {
+        format!(
+            "strokes: {written} written, {} with the procedure",
+            if written == 1 {
+                "it agrees"
+            } else {
+                "all agree"
+            }
+        )
+    } else {
+        format!(
+            "strokes: {} of {written} written agree with the procedure; {} {} not (E0033)",
+            written - wrong.len(),
+            if wrong.len() == 1 { "bond" } else { "bonds" },
+            wrong.join(", ") + if wrong.len() == 1 { " does" } else { " do" },
+        )
+    })
+}
+
 pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
     let source = match read_model(&args.file) {
         Ok(source) => source,
@@ -111,6 +150,15 @@ pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
         }
     }
     print_diagnostics(color, &file, &source, &checked.diagnostics);
+    let grade = match (&checked.graph, &checked.causality) {
+        (Some(graph), Some(causality)) if args.dump.is_none() => stroke_grade(graph, causality),
+        _ => None,
+    };
+    if failed {
+        if let Some(line) = &grade {
+            say!("{line}");
+        }
+    }
     if let Some(line) = summary_line(&checked.diagnostics) {
         if failed {
             eprintln!("error: {line}");
@@ -155,6 +203,9 @@ pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
                 for note in &eqs.notes {
                     say!("  solved: {note}");
                 }
+            }
+            if let Some(line) = &grade {
+                say!("  {line}");
             }
         }
     }
