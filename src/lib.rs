@@ -13,6 +13,7 @@
 pub mod causality;
 pub mod cli;
 pub mod diagnostics;
+pub mod draw;
 pub mod equations;
 pub mod graph;
 pub mod sim;

@@ -8,6 +8,7 @@
 //! free. Conflicts, derivative causality, algebraic loops and strokes the
 //! author wrote that disagree are reported as diagnostics.
 
+mod conflicts;
 pub mod dump;
 pub mod loops;
 mod scap;

@@ -24,7 +24,7 @@ struct Scap<'g, 's> {
 
 /// What a port of an element requires, prefers or leaves free.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Need {
+pub(super) enum Need {
     /// The element must receive effort on this port (`true`) or impose it (`false`).
     Fixed(bool),
     /// A storage port that prefers to receive (`true`) or impose (`false`) effort.
@@ -33,7 +33,7 @@ enum Need {
     Free,
 }
 
-fn need(graph: &BondGraph, node: NodeIndex, port: usize) -> Option<Need> {
+pub(super) fn need(graph: &BondGraph, node: NodeIndex, port: usize) -> Option<Need> {
     let element = graph.element(node)?;
     Some(match (&element.law, element.kind) {
         (ElementLaw::Source { var, .. }, _) => Need::Fixed(*var == PortVariable::Flow),

@@ -5,6 +5,7 @@
 //! This is the only module that prints or touches files.
 
 mod check;
+mod draw;
 mod explain;
 mod report;
 
@@ -37,6 +38,8 @@ pub enum Command {
     Check(check::CheckArgs),
     /// Explain an error code (`bgc explain E0030`).
     Explain(explain::ExplainArgs),
+    /// Draw the bond graph: SVG (laid out by bgc) or DOT (for Graphviz).
+    Draw(draw::DrawArgs),
 }
 
 /// Runs the tool with the process arguments.
@@ -52,6 +55,7 @@ pub fn main() -> ExitCode {
     let code = match &cli.command {
         Command::Check(args) => check::run(args, cli.color),
         Command::Explain(args) => explain::run(args),
+        Command::Draw(args) => draw::run(args, cli.color),
     };
     ExitCode::from(code)
 }

@@ -1,0 +1,75 @@
+//! Which bonds break a causality rule: the bonds a drawing marks in red.
+//!
+//! This is a local check of the finished assignment, node by node; it
+//! reports nothing (the procedure in `scap` already did) and only reads the
+//! strokes.
+
+use super::scap::{need, Need};
+use super::Causality;
+use crate::graph::{BondGraph, NodeKind};
+use crate::syntax::ast::{ElementKind, JunctionKind};
+
+impl Causality {
+    /// For each bond, indexed by `EdgeIndex::index()`, whether its stroke
+    /// breaks a rule at one of its ends: a 0-junction where not exactly one
+    /// bond brings the effort in, a 1-junction where not exactly one bond
+    /// takes it out (every bond of a junction without such a bond, or every
+    /// bond that competes), a TF whose bonds do not pass the effort through
+    /// or a GY whose bonds do not both receive or both impose it (both
+    /// bonds), a source or a port whose law fixes its causality with the
+    /// stroke the other way, and a stroke the author wrote at the other end.
+    pub fn conflicting_bonds(&self, graph: &BondGraph) -> Vec<bool> {
+        let mut conflict = vec![false; graph.graph.edge_count()];
+        for bond in graph.graph.edge_indices() {
+            let written = graph.graph[bond].stroke;
+            if written.is_some() && written != self.strokes[bond.index()] {
+                conflict[bond.index()] = true;
+            }
+        }
+        for node in graph.graph.node_indices() {
+            let bonds = graph.bonds_at(node);
+            if bonds.iter().any(|b| self.strokes[b.index()].is_none()) {
+                continue;
+            }
+            match &graph.graph[node].kind {
+                NodeKind::Junction(kind) => {
+                    // The bonds that set the junction's common variable.
+                    let setter_receives = *kind == JunctionKind::Zero;
+                    let setters: Vec<_> = bonds
+                        .iter()
+                        .filter(|&&b| self.effort_in(graph, node, b) == setter_receives)
+                        .collect();
+                    match setters.len() {
+                        1 => {}
+                        0 => bonds.iter().for_each(|b| conflict[b.index()] = true),
+                        _ => setters.iter().for_each(|b| conflict[b.index()] = true),
+                    }
+                }
+                NodeKind::Element(element) if element.kind.is_two_port() => {
+                    let (Some(b1), Some(b2)) = (element.ports[0].bond, element.ports[1].bond)
+                    else {
+                        continue;
+                    };
+                    let in1 = self.effort_in(graph, node, b1);
+                    let in2 = self.effort_in(graph, node, b2);
+                    let transformer = matches!(element.kind, ElementKind::TF | ElementKind::MTF);
+                    if (in1 != in2) != transformer {
+                        conflict[b1.index()] = true;
+                        conflict[b2.index()] = true;
+                    }
+                }
+                NodeKind::Element(element) => {
+                    for (port, data) in element.ports.iter().enumerate() {
+                        let Some(bond) = data.bond else { continue };
+                        if let Some(Need::Fixed(receive)) = need(graph, node, port) {
+                            if self.effort_in(graph, node, bond) != receive {
+                                conflict[bond.index()] = true;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        conflict
+    }
+}

@@ -1,0 +1,116 @@
+//! `bgc draw model.bg [-o model.svg] [--format svg|dot]`: the bond graph as a
+//! textbook figure, or as DOT for Graphviz.
+
+use super::report::{print_diagnostics, summary_line};
+use super::{read_model, ColorChoice};
+use crate::draw;
+use std::path::{Path, PathBuf};
+
+/// Output formats of `bgc draw`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// A laid-out figure (bgc's own layout).
+    Svg,
+    /// Graphviz DOT, for laying out with Graphviz.
+    Dot,
+}
+
+/// Arguments of `bgc draw`.
+#[derive(Debug, clap::Args)]
+pub struct DrawArgs {
+    /// The model file.
+    pub file: PathBuf,
+    /// Where to write the drawing (default: standard output).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// The format; by default the extension of `-o` (`.svg`, `.dot`, `.gv`), else SVG.
+    #[arg(long, value_enum)]
+    pub format: Option<Format>,
+}
+
+/// The format asked for, or named by the output's extension.
+fn format_of(args: &DrawArgs) -> Result<Format, String> {
+    if let Some(format) = args.format {
+        return Ok(format);
+    }
+    let Some(path) = &args.output else {
+        return Ok(Format::Svg);
+    };
+    let extension = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match extension.as_deref() {
+        Some("svg") => Ok(Format::Svg),
+        Some("dot" | "gv") => Ok(Format::Dot),
+        _ => Err(format!(
+            "cannot tell the format from {}: use a .svg or .dot path, or --format svg|dot",
+            path.display()
+        )),
+    }
+}
+
+fn write_output(path: Option<&Path>, text: &str) -> Result<(), u8> {
+    match path {
+        Some(path) => std::fs::write(path, text).map_err(|error| {
+            eprintln!("error: cannot write {}: {}", path.display(), error);
+            2
+        }),
+        None => {
+            print!("{text}");
+            Ok(())
+        }
+    }
+}
+
+pub(crate) fn run(args: &DrawArgs, color: ColorChoice) -> u8 {
+    let format = match format_of(args) {
+        Ok(format) => format,
+        Err(message) => {
+            eprintln!("error: {message}");
+            return 2;
+        }
+    };
+    let source = match read_model(&args.file) {
+        Ok(source) => source,
+        Err(code) => return code,
+    };
+    let file = args.file.display().to_string();
+    let checked = crate::check(&source);
+    print_diagnostics(color, &file, &source, &checked.diagnostics);
+    let failed = checked.has_errors();
+    // Without a graph and its causality there is nothing to draw; a
+    // causality with conflicts is drawn, its conflicting bonds in red.
+    let (Some(graph), Some(causality)) = (&checked.graph, &checked.causality) else {
+        if let Some(line) = summary_line(&checked.diagnostics) {
+            eprintln!("error: {line}");
+        }
+        return 1;
+    };
+    let scene = draw::scene(graph, causality);
+    let text = match format {
+        Format::Svg => draw::svg::write(&draw::layout(scene.clone())),
+        Format::Dot => draw::dot::write(&scene),
+    };
+    if let Err(code) = write_output(args.output.as_deref(), &text) {
+        return code;
+    }
+    if let Some(line) = summary_line(&checked.diagnostics) {
+        if failed {
+            let errors = checked.diagnostics.iter().filter(|d| d.is_error()).count();
+            let marked = if scene.bonds.iter().any(|b| b.conflict) {
+                ", conflicting bonds in red"
+            } else {
+                ""
+            };
+            eprintln!(
+                "error: {} error{}; drawn anyway{marked}",
+                errors,
+                if errors == 1 { "" } else { "s" }
+            );
+            return 1;
+        }
+        eprintln!("warning: {line}");
+    }
+    u8::from(failed)
+}
