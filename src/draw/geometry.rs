@@ -25,9 +25,9 @@ pub(super) const BASELINE: f64 = 0.36;
 const MARGIN: f64 = 20.0;
 const TITLE_HEIGHT: f64 = 26.0;
 /// The size of a grid cell, unless wide labels widen a column.
-const MIN_CELL: (f64, f64) = (100.0, 76.0);
+const MIN_CELL: (f64, f64) = (110.0, 80.0);
 /// Room kept between two boxes of a row.
-const CELL_GAP: f64 = 36.0;
+const CELL_GAP: f64 = 48.0;
 /// Gap between a bond's end and the box it points at.
 const END_GAP: f64 = 3.0;
 const BARB_LENGTH: f64 = 9.0;
@@ -38,6 +38,8 @@ const STROKE_HALF: f64 = 6.0;
 const JUNCTION_RADIUS: f64 = 12.0;
 const JUNCTION_RADIUS_BASE: f64 = 5.0;
 const JUNCTION_RADIUS_PER_BOND: f64 = 1.8;
+/// Room a bond number keeps from other boxes, numbers and lines.
+const LABEL_PADDING: f64 = 2.0;
 /// Distance between parallel bonds joining the same two nodes.
 const PARALLEL_GAP: f64 = 10.0;
 
@@ -488,7 +490,7 @@ fn place_labels(scene: &Scene, nodes: &[NodeShape], bonds: &mut [BondShape]) {
                 };
                 let center = base.add(normal, reach);
                 let rect = Rect::around(center, hw, hh);
-                let hits = label_hits(&rect, nodes, bonds, &placed, i);
+                let hits = label_hits(&rect.grow(LABEL_PADDING), nodes, bonds, &placed, i);
                 if best.as_ref().is_none_or(|(h, _, _)| hits < *h) {
                     best = Some((hits, rect, center));
                 }

@@ -8,10 +8,15 @@
 //! any other slant). Each connected component is seeded greedily (the
 //! junction structure first, breadth first from the busiest node, each node
 //! in the cheapest free cell beside its placed neighbours; then the
-//! elements that hang off a single node, beside it), improved by simulated
-//! annealing (moves to nearby cells, swaps with their occupants), turned to
-//! the best of its eight grid symmetries (few crossings, power flowing to
-//! the right and down) and packed left to right.
+//! elements that hang off a single node, beside it), then, as further
+//! starts, smoothed by stress majorisation and snapped back to the grid.
+//! Each start is improved by simulated annealing (a node to a nearby cell
+//! or swapped with its occupant; a junction with its hanging elements; every
+//! node beyond a grid line shifted by one), the cheapest result is kept,
+//! turned to the best of its eight grid symmetries (cheapest, then wider
+//! than tall, then power flowing to the right and down) and the components
+//! are packed left to right. The work is bounded, so a large model gets a
+//! rougher layout rather than a long wait.
 //!
 //! Invariants: no two nodes share a cell; the result depends only on the
 //! problem (the random numbers come from a fixed seed), so a model always
@@ -49,6 +54,8 @@ const MIN_ANGLE: f64 = 0.44;
 /// costs a full evaluation, so only for graphs up to `SHIFT_LIMIT` edges).
 const SHIFT_MOVES: f64 = 0.03;
 const SHIFT_LIMIT: usize = 400;
+/// The share of annealing moves that move a node with its hanging elements.
+const STAR_MOVES: f64 = 0.15;
 /// Annealing starts per component: the greedy seed, then the stress
 /// layout (for components up to `STRESS_LIMIT` nodes) with other random numbers.
 const STARTS: usize = 4;
@@ -225,9 +232,10 @@ impl<'a> Search<'a> {
 
     /// Lays one component out; returns the cells in the component's order.
     ///
-    /// Two starts are annealed, the greedy seed and the same seed after
-    /// stress majorisation (which unfolds the cycles of the junction
-    /// structure), and the cheaper result is kept.
+    /// `STARTS` runs are annealed, from the greedy seed and from the same
+    /// seed after stress majorisation (which unfolds the cycles of the
+    /// junction structure) with different random numbers, and the cheapest
+    /// result is kept.
     fn component(&mut self, nodes: &[usize]) -> Vec<Cell> {
         self.occupied.clear();
         self.seed(nodes);
@@ -489,6 +497,12 @@ impl<'a> Search<'a> {
             0.0
         };
         let mut inside: Vec<usize> = Vec::with_capacity(nodes.len());
+        let mut star: Vec<usize> = Vec::new();
+        let hubs: Vec<usize> = nodes
+            .iter()
+            .copied()
+            .filter(|&n| self.degree(n) > 1)
+            .collect();
         let (t_start, t_end) = (T_START, T_END);
         let mut cost = 0.0;
         let mut best = 0.0;
@@ -546,6 +560,45 @@ impl<'a> Search<'a> {
                 }
                 continue;
             }
+            if !hubs.is_empty() && rng.unit() < STAR_MOVES {
+                // Move a node of the junction structure with the elements
+                // hanging off it, into free cells.
+                let hub = hubs[rng.below(hubs.len())];
+                let by = (rng.offset(2), rng.offset(2));
+                if by == (0, 0) {
+                    continue;
+                }
+                star.clear();
+                star.push(hub);
+                for &e in &self.incident[hub] {
+                    let leaf = self.other(e, hub);
+                    if self.degree(leaf) == 1 && !star.contains(&leaf) {
+                        star.push(leaf);
+                    }
+                }
+                let free = star.iter().all(|&n| {
+                    let to = (self.pos[n].0 + by.0, self.pos[n].1 + by.1);
+                    self.occupied.get(to).is_none_or(|m| star.contains(&m))
+                });
+                if !free {
+                    continue;
+                }
+                let before = self.partial(&star);
+                self.translate(&star, by);
+                let delta = self.partial(&star) - before;
+                if delta <= 0.0 || rng.unit() < (-delta / temperature).exp() {
+                    cost += delta;
+                    if cost < best - 1e-9 {
+                        best = cost;
+                        for (slot, &n) in best_pos.iter_mut().zip(nodes) {
+                            *slot = self.pos[n];
+                        }
+                    }
+                } else {
+                    self.translate(&star, (-by.0, -by.1));
+                }
+                continue;
+            }
             let node = nodes[rng.below(nodes.len())];
             let from = self.pos[node];
             let target = if rng.unit() < 0.4 && !self.incident[node].is_empty() {
@@ -586,6 +639,19 @@ impl<'a> Search<'a> {
             self.put(n, cell);
         }
         self.occupied.fill(nodes.iter().map(|&n| (self.pos[n], n)));
+    }
+
+    /// Moves every node of `group` by `by`, into cells that are free or
+    /// left by the group.
+    fn translate(&mut self, group: &[usize], by: (i32, i32)) {
+        for &n in group {
+            self.occupied.remove(self.pos[n]);
+        }
+        for &n in group {
+            let to = (self.pos[n].0 + by.0, self.pos[n].1 + by.1);
+            self.put(n, to);
+            self.occupied.insert(to, n);
+        }
     }
 
     /// Moves `node` to `target`; the node `swap` sitting there goes to
