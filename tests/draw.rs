@@ -398,3 +398,58 @@ fn the_documented_figure_is_current() {
         "docs/relief_valve_graph.svg is stale: regenerate it as docs/draw.md says"
     );
 }
+
+#[test]
+fn every_ui_model_with_a_graph_draws_cleanly() {
+    // The golden tests' models, valid or not, as a corpus: whatever has a
+    // causality (conflicts included) draws without panicking, every bond
+    // once, no two boxes overlapping.
+    fn collect(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+        let mut entries: Vec<_> = std::fs::read_dir(dir)
+            .expect("readable")
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .collect();
+        entries.sort();
+        for path in entries {
+            if path.is_dir() {
+                collect(&path, out);
+            } else if path.extension().is_some_and(|e| e == "bg") {
+                out.push(path);
+            }
+        }
+    }
+    let mut files = Vec::new();
+    collect(
+        std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/ui")),
+        &mut files,
+    );
+    let mut drawn = 0;
+    for file in files {
+        let source = std::fs::read_to_string(&file).expect("readable");
+        let checked = bgc::check(&source);
+        let (Some(graph), Some(causality)) = (&checked.graph, &checked.causality) else {
+            continue;
+        };
+        let drawing = draw::draw(graph, causality);
+        let svg = draw::svg::write(&drawing);
+        assert_eq!(
+            svg.matches(r#"<g class="bond"#).count(),
+            graph.graph.edge_count(),
+            "{}",
+            file.display()
+        );
+        for (i, a) in drawing.nodes.iter().enumerate() {
+            for b in &drawing.nodes[i + 1..] {
+                assert!(!overlap(&a.bounds, &b.bounds), "{}", file.display());
+            }
+        }
+        let red = drawing.scene.bonds.iter().any(|b| b.conflict);
+        let conflict_reported = checked
+            .diagnostics
+            .iter()
+            .any(|d| ["E0030", "E0031", "E0032", "E0033"].contains(&d.code.as_str()));
+        assert_eq!(red, conflict_reported, "{}", file.display());
+        drawn += 1;
+    }
+    assert!(drawn >= 20, "only {drawn} models drawn");
+}

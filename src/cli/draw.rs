@@ -57,8 +57,20 @@ fn write_output(path: Option<&Path>, text: &str) -> Result<(), u8> {
             2
         }),
         None => {
-            print!("{text}");
-            Ok(())
+            use std::io::Write;
+            let mut stdout = std::io::stdout().lock();
+            match stdout
+                .write_all(text.as_bytes())
+                .and_then(|()| stdout.flush())
+            {
+                Ok(()) => Ok(()),
+                // A reader that stops early (`bgc draw m.bg | head`) is no error.
+                Err(error) if error.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+                Err(error) => {
+                    eprintln!("error: cannot write the drawing: {error}");
+                    Err(2)
+                }
+            }
         }
     }
 }

@@ -275,7 +275,21 @@ pub(super) fn build(scene: Scene) -> Drawing {
         .enumerate()
         .map(|(i, bond)| bond_shape(&scene, &nodes, i, bond.stroke))
         .collect();
-    place_names(&scene, &mut nodes, &bonds);
+    // A junction crowded with bonds keeps its name inside the ring where
+    // its bonds end: the ring grows to make room, and the names are set again.
+    let crowded = place_names(&scene, &mut nodes, &bonds);
+    if !crowded.is_empty() {
+        for &(node, radius) in &crowded {
+            nodes[node].radius = nodes[node].radius.map(|r| r.max(radius));
+        }
+        bonds = scene
+            .bonds
+            .iter()
+            .enumerate()
+            .map(|(i, bond)| bond_shape(&scene, &nodes, i, bond.stroke))
+            .collect();
+        place_names(&scene, &mut nodes, &bonds);
+    }
     place_labels(&scene, &nodes, &mut bonds);
 
     // Move everything into the canvas.
@@ -330,8 +344,12 @@ pub(super) fn build(scene: Scene) -> Drawing {
 /// Sets each junction's name beside its `0` or `1`, in the first place
 /// (below right, like a subscript, then the other corners and sides) that no
 /// bond, body or other name runs through.
-fn place_names(scene: &Scene, nodes: &mut [NodeShape], bonds: &[BondShape]) {
+///
+/// Returns the junctions where every place was in the way of something,
+/// each with the ring radius that would leave room for the nearest place.
+fn place_names(scene: &Scene, nodes: &mut [NodeShape], bonds: &[BondShape]) -> Vec<(usize, f64)> {
     let mut names: Vec<Rect> = Vec::new();
+    let mut crowded = Vec::new();
     for i in 0..nodes.len() {
         if !scene.nodes[i].junction {
             continue;
@@ -343,31 +361,39 @@ fn place_names(scene: &Scene, nodes: &mut [NodeShape], bonds: &[BondShape]) {
         let body = nodes[i].body;
         let c = nodes[i].center;
         let (right, left) = (body.max.x + hw, body.min.x - hw);
-        let (low, high) = (c.y + 6.0, c.y - 7.0);
-        let candidates = [
-            (right, low),
-            (right, high),
-            (left, low),
-            (left, high),
-            (c.x, body.max.y + hh + 1.0),
-            (c.x, body.min.y - hh - 1.0),
-            (right + 4.0, c.y),
-            (left - 4.0, c.y),
+        let (low, high) = (c.y + 7.0, c.y - 8.0);
+        // The corners first (like a subscript), then the sides, each a
+        // little farther out if it is in the way of a bond.
+        let places = [
+            ((right, low), (1.0, 1.0)),
+            ((right, high), (1.0, -1.0)),
+            ((left, low), (-1.0, 1.0)),
+            ((left, high), (-1.0, -1.0)),
+            ((c.x, body.max.y + hh + 1.0), (0.0, 1.0)),
+            ((c.x, body.min.y - hh - 1.0), (0.0, -1.0)),
+            ((right + 4.0, c.y), (1.0, 0.0)),
+            ((left - 4.0, c.y), (-1.0, 0.0)),
         ];
+        let candidates = [0.0, 4.0, 8.0].into_iter().flat_map(|push| {
+            places
+                .iter()
+                .map(move |&((x, y), (dx, dy))| (x + dx * push, y + dy * push))
+        });
         let mut best: Option<(usize, Point, Rect)> = None;
         for (x, y) in candidates {
             let at = Point { x, y };
             let rect = Rect::around(at, hw, hh);
+            let room = rect.grow(LABEL_PADDING);
             let hits = bonds
                 .iter()
                 .filter(|b| {
-                    rect.hits_segment(b.start, b.end)
-                        || rect.hits_segment(b.end, b.barb)
-                        || b.stroke.is_some_and(|(p, q)| rect.hits_segment(p, q))
+                    room.hits_segment(b.start, b.end)
+                        || room.hits_segment(b.end, b.barb)
+                        || b.stroke.is_some_and(|(p, q)| room.hits_segment(p, q))
                 })
                 .count()
                 + nodes.iter().filter(|n| n.body.overlaps(&rect)).count()
-                + names.iter().filter(|r| r.overlaps(&rect)).count();
+                + names.iter().filter(|r| r.overlaps(&room)).count();
             if best.as_ref().is_none_or(|(h, _, _)| hits < *h) {
                 best = Some((hits, at, rect));
             }
@@ -375,12 +401,21 @@ fn place_names(scene: &Scene, nodes: &mut [NodeShape], bonds: &[BondShape]) {
                 break;
             }
         }
-        if let Some((_, at, rect)) = best {
+        if let Some((hits, at, rect)) = best {
             nodes[i].name_at = Some(at);
             nodes[i].bounds = nodes[i].body.union(&rect);
             names.push(rect);
+            if hits > 0 {
+                // The place nearest the glyph: the ring must clear its far corner.
+                let reach = places
+                    .iter()
+                    .map(|&((x, y), _)| ((x - c.x).abs() + hw).hypot((y - c.y).abs() + hh))
+                    .fold(f64::INFINITY, f64::min);
+                crowded.push((i, reach + LABEL_PADDING + END_GAP));
+            }
         }
     }
+    crowded
 }
 
 /// The segment, half-arrow and stroke of one bond.
