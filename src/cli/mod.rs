@@ -22,6 +22,7 @@ macro_rules! say_part {
 }
 
 mod check;
+mod draw;
 mod equations;
 mod explain;
 mod report;
@@ -63,6 +64,8 @@ pub enum Command {
     Sweep(sweep::SweepArgs),
     /// Derive a model's state equations by hand: junction equations, laws, A B C D.
     Equations(equations::EquationsArgs),
+    /// Draw the bond graph: SVG (laid out by bgc) or DOT (for Graphviz).
+    Draw(draw::DrawArgs),
 }
 
 /// Runs the tool with the process arguments.
@@ -81,6 +84,7 @@ pub fn main() -> ExitCode {
         Command::Sim(args) => sim::run(args, cli.color),
         Command::Sweep(args) => sweep::run(args, cli.color),
         Command::Equations(args) => equations::run(args, cli.color),
+        Command::Draw(args) => draw::run(args, cli.color),
     };
     ExitCode::from(code)
 }
