@@ -13,7 +13,7 @@
 //! module knows nothing of bond graphs; it must not evaluate anything but
 //! numbers.
 
-use crate::graph::expr::pow;
+use super::kernels::{finite0, pow, safe_recip, sign, ssqrt};
 use std::collections::HashMap;
 
 /// Index of a node in [`Ir::nodes`].
@@ -144,7 +144,7 @@ pub enum Op {
     Sub(NodeId, NodeId),
     Mul(NodeId, NodeId),
     Div(NodeId, NodeId),
-    /// `a^b` with [`crate::graph::expr::pow`]'s semantics.
+    /// `a^b` with [`super::kernels::pow`]'s semantics.
     Pow(NodeId, NodeId),
     Neg(NodeId),
     Call1(Fn1, NodeId),
@@ -575,7 +575,7 @@ impl Ir {
     /// `sign(a)`, frozen: `modes[k]` with `g = a`.
     pub fn sign(&mut self, a: NodeId) -> NodeId {
         if let Some(x) = self.number(a) {
-            return self.num(crate::graph::expr::sign(x));
+            return self.num(sign(x));
         }
         let switch = self.switch_for(a);
         self.intern(Op::Sign { arg: a, switch })
@@ -742,14 +742,7 @@ impl Ir {
     }
 }
 
-/// 1 for true, 0 for false.
-pub fn truth(b: bool) -> f64 {
-    if b {
-        1.0
-    } else {
-        0.0
-    }
-}
+pub use super::kernels::truth;
 
 /// Evaluates a function of one argument (shared by folding and the tape).
 pub fn eval_fn1(f: Fn1, a: f64) -> f64 {
@@ -763,22 +756,9 @@ pub fn eval_fn1(f: Fn1, a: f64) -> f64 {
         Fn1::Tan => a.tan(),
         Fn1::Atan => a.atan(),
         Fn1::Tanh => a.tanh(),
-        Fn1::SignOf => crate::graph::expr::sign(a),
-        Fn1::SafeRecip => {
-            let r = 1.0 / a;
-            if r.is_finite() {
-                r
-            } else {
-                0.0
-            }
-        }
-        Fn1::Finite0 => {
-            if a.is_finite() {
-                a
-            } else {
-                0.0
-            }
-        }
+        Fn1::SignOf => sign(a),
+        Fn1::SafeRecip => safe_recip(a),
+        Fn1::Finite0 => finite0(a),
     }
 }
 
@@ -786,6 +766,6 @@ pub fn eval_fn1(f: Fn1, a: f64) -> f64 {
 pub fn eval_fn2(f: Fn2, a: f64, b: f64) -> f64 {
     match f {
         Fn2::Atan2 => a.atan2(b),
-        Fn2::Ssqrt => a / (a * a + b * b).sqrt().sqrt(),
+        Fn2::Ssqrt => ssqrt(a, b),
     }
 }

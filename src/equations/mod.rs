@@ -15,6 +15,7 @@
 mod derive;
 pub mod ir;
 mod jacobian;
+pub mod kernels;
 mod loops;
 pub mod system;
 pub mod tape;

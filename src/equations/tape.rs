@@ -14,17 +14,14 @@
 //! A frozen tape reads `modes` for signs and comparisons; an unfrozen one
 //! (switching functions, outputs, bond variables) uses the true values.
 
-use super::ir::{eval_fn1, eval_fn2, truth, CmpOp, Fn1, Fn2, NodeId, Op};
+use super::ir::{eval_fn1, eval_fn2, CmpOp, Fn1, Fn2, NodeId, Op};
+use super::kernels::{lu_factor, lu_solve, max_abs, pow, sign, truth};
 use super::Equations;
-use crate::graph::expr::{pow, sign};
+
+pub use super::kernels::{MAX_NEWTON_ITERATIONS, NEWTON_TOLERANCE};
 
 /// A register index.
 pub type Reg = u32;
-
-/// Most Newton iterations for a nonlinear loop.
-pub const MAX_NEWTON_ITERATIONS: usize = 50;
-/// Newton stops when the step is this small relative to the unknowns (max norm).
-pub const NEWTON_TOLERANCE: f64 = 1e-12;
 
 /// One instruction.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -533,7 +530,12 @@ fn mark(ir: &super::ir::Ir, mask: &mut [bool], roots: impl IntoIterator<Item = N
 }
 
 /// The instruction computing `op` into `dst`; `None` for leaves written by loops.
-fn instr_for(op: Op, dst: Reg, reg: &dyn Fn(NodeId) -> Reg, frozen: bool) -> Option<Instr> {
+pub(crate) fn instr_for(
+    op: Op,
+    dst: Reg,
+    reg: &dyn Fn(NodeId) -> Reg,
+    frozen: bool,
+) -> Option<Instr> {
     Some(match op {
         Op::Const(_) | Op::Param(_) | Op::Tear(_) | Op::TearSens { .. } => return None,
         Op::State(index) => Instr::State { dst, index },
@@ -673,13 +675,6 @@ fn exec_all(instrs: &[Instr], r: &mut [f64], t: f64, x: &[f64], modes: &[i8]) {
     }
 }
 
-fn max_abs(v: impl Iterator<Item = f64>) -> f64 {
-    v.fold(
-        0.0,
-        |m: f64, x| if x.is_nan() { f64::NAN } else { m.max(x.abs()) },
-    )
-}
-
 /// Newton's method on the loop, from the unknowns' previous values. A linear
 /// loop takes one exact step. Stops when the step is below
 /// [`NEWTON_TOLERANCE`] relative to the unknowns, when the residual is zero,
@@ -770,53 +765,6 @@ fn sensitivity(lp: &TapeLoop, r: &mut [f64], s: &mut Scratch) {
         for j in 0..k {
             r[out[j] as usize] = if ok { -s.v[j] } else { 0.0 };
         }
-    }
-}
-
-/// In-place LU with partial pivoting of a row-major `k x k` matrix; `false` if singular.
-fn lu_factor(a: &mut [f64], k: usize, piv: &mut [usize]) -> bool {
-    for c in 0..k {
-        let mut p = c;
-        for i in c + 1..k {
-            if a[i * k + c].abs() > a[p * k + c].abs() {
-                p = i;
-            }
-        }
-        piv[c] = p;
-        if a[p * k + c] == 0.0 || !a[p * k + c].is_finite() {
-            return false;
-        }
-        if p != c {
-            for j in 0..k {
-                a.swap(c * k + j, p * k + j);
-            }
-        }
-        let d = a[c * k + c];
-        for i in c + 1..k {
-            let m = a[i * k + c] / d;
-            a[i * k + c] = m;
-            for j in c + 1..k {
-                a[i * k + j] -= m * a[c * k + j];
-            }
-        }
-    }
-    true
-}
-
-fn lu_solve(a: &[f64], k: usize, piv: &[usize], b: &mut [f64]) {
-    for c in 0..k {
-        b.swap(c, piv[c]);
-    }
-    for c in 0..k {
-        for i in c + 1..k {
-            b[i] -= a[i * k + c] * b[c];
-        }
-    }
-    for c in (0..k).rev() {
-        for j in c + 1..k {
-            b[c] -= a[c * k + j] * b[j];
-        }
-        b[c] /= a[c * k + c];
     }
 }
 

@@ -246,23 +246,12 @@ impl Builtin {
                     (t - a).max(0.0)
                 }
             }
-            Builtin::Ssqrt => a / (a * a + b * b).sqrt().sqrt(),
+            Builtin::Ssqrt => crate::equations::kernels::ssqrt(a, b),
         }
     }
 }
 
-/// `sign(x)` with `sign(0) = 0` (Rust's `f64::signum(0.0)` is 1).
-pub fn sign(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else if x == 0.0 {
-        0.0
-    } else {
-        f64::NAN
-    }
-}
+pub use crate::equations::kernels::{pow, sign};
 
 /// Applies a binary operator to numbers; comparisons and logic give 1 or 0.
 pub fn apply_binary(op: BinaryOp, a: f64, b: f64) -> f64 {
@@ -281,23 +270,6 @@ pub fn apply_binary(op: BinaryOp, a: f64, b: f64) -> f64 {
         BinaryOp::Ne => truth(a != b),
         BinaryOp::And => truth(a != 0.0 && b != 0.0),
         BinaryOp::Or => truth(a != 0.0 || b != 0.0),
-    }
-}
-
-/// `a^b`, with integer exponents by repeated multiplication (exact and fast).
-pub fn pow(a: f64, b: f64) -> f64 {
-    if b == 2.0 {
-        a * a
-    } else if b == 3.0 {
-        a * a * a
-    } else if b == 1.0 {
-        a
-    } else if b == 0.5 {
-        a.sqrt()
-    } else if b.fract() == 0.0 && b.abs() <= 64.0 {
-        a.powi(b as i32)
-    } else {
-        a.powf(b)
     }
 }
 
