@@ -12,6 +12,7 @@
 
 pub mod causality;
 pub mod cli;
+pub mod codegen;
 pub mod diagnostics;
 pub mod equations;
 pub mod graph;

@@ -5,6 +5,7 @@
 //! This is the only module that prints or touches files.
 
 mod check;
+mod emit_rust;
 mod explain;
 mod report;
 mod sim;
@@ -40,6 +41,8 @@ pub enum Command {
     Explain(explain::ExplainArgs),
     /// Simulate a model: CSV of its outputs on stdout (or -o), optionally a plot.
     Sim(sim::SimArgs),
+    /// Write the model as one std-only Rust file (with bgc's solver; `--main` for a program).
+    EmitRust(emit_rust::EmitRustArgs),
 }
 
 /// Runs the tool with the process arguments.
@@ -56,6 +59,7 @@ pub fn main() -> ExitCode {
         Command::Check(args) => check::run(args, cli.color),
         Command::Explain(args) => explain::run(args),
         Command::Sim(args) => sim::run(args, cli.color),
+        Command::EmitRust(args) => emit_rust::run(args, cli.color),
     };
     ExitCode::from(code)
 }

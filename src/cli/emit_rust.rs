@@ -1,0 +1,65 @@
+//! `bgc emit-rust model.bg`: write the model as one std-only Rust file.
+
+use super::sim::{fail, load};
+use super::ColorChoice;
+use crate::codegen::{emit_rust, Input, Options};
+use crate::sim::run::Overrides;
+use std::io::Write;
+use std::path::PathBuf;
+
+/// Arguments of `bgc emit-rust`.
+#[derive(Debug, clap::Args)]
+pub struct EmitRustArgs {
+    /// The model file.
+    pub file: PathBuf,
+    /// Write the Rust source here instead of to stdout.
+    #[arg(short, long, value_name = "FILE.rs")]
+    pub output: Option<PathBuf>,
+    /// Add a `main` that prints the CSV of `bgc sim model.bg`.
+    #[arg(long)]
+    pub main: bool,
+    /// Leave bgc's solvers out (only the model's equations).
+    #[arg(long, conflicts_with = "main")]
+    pub no_solver: bool,
+}
+
+pub(crate) fn run(args: &EmitRustArgs, color: ColorChoice) -> u8 {
+    // The model must be one `bgc sim` can run with its defaults: the same
+    // checks, diagnostics and exit codes.
+    let loaded = match load(&args.file, &Overrides::default(), color) {
+        Ok(loaded) => loaded,
+        Err(code) => return code,
+    };
+    if let Err(e) = loaded.equations.compile(&loaded.plan.params) {
+        fail(color, &loaded.file, &loaded.source, &[e.to_diagnostic()]);
+        return 1;
+    }
+    let input = Input {
+        file: &loaded.file,
+        source: &loaded.source,
+        graph: &loaded.graph,
+        equations: &loaded.equations,
+    };
+    let options = Options {
+        solver: !args.no_solver,
+        main: args.main,
+    };
+    let rust = emit_rust(&input, &options);
+    let written = match &args.output {
+        Some(path) => std::fs::write(path, &rust.code).map_err(|e| (path.display().to_string(), e)),
+        None => {
+            let mut out = std::io::stdout().lock();
+            out.write_all(rust.code.as_bytes())
+                .and_then(|()| out.flush())
+                .map_err(|e| ("stdout".to_string(), e))
+        }
+    };
+    match written {
+        Ok(()) => 0,
+        Err((_, e)) if e.kind() == std::io::ErrorKind::BrokenPipe => 0,
+        Err((place, e)) => {
+            eprintln!("error: cannot write {place}: {e}");
+            2
+        }
+    }
+}

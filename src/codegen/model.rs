@@ -1,0 +1,873 @@
+//! The model half of the emitted file: the layout constants, `Params`
+//! (the model's values as defaults), `Values` (every parameter resolved),
+//! and `Model` with its constructor and its evaluation functions (right-hand
+//! side, exact Jacobian, switching functions, outputs, bond variables),
+//! each written from the same tape the interpreter runs.
+//!
+//! Parameters: `Params` has one field per parameter. A parameter whose
+//! value is a plain constant is an `f64` (default: the model's value); a
+//! derived one (its expression uses other parameters) is an `Option<f64>`,
+//! `None` meaning "computed from its expression", `Some(v)` overriding it
+//! as `bgc sim --set` does. `Model::new(params)` resolves them in
+//! dependency order ([`crate::graph::BondGraph::param_order`]), then
+//! computes every constant node of the tapes (the interpreter's parameter
+//! fold) into the table `c`, the initial state and the time events, so a
+//! changed field changes every quantity that depends on it.
+
+use std::fmt::Write as _;
+
+use crate::equations::ir::{NodeId, Op};
+use crate::equations::tape::{instr_for, Tape};
+use crate::equations::Equations;
+use crate::graph::expr::{ExprKind, ParamId};
+use crate::graph::{BondGraph, NodeKind};
+
+use super::expr;
+use super::tape::{self as tape_code, Constants, Job, Uses};
+use super::writer::{literal, string, Namer, Writer};
+use super::Input;
+
+/// What the model half needs, computed once.
+pub struct Layout<'a> {
+    pub input: &'a Input<'a>,
+    /// Rust field names of the parameters, by parameter index.
+    pub fields: Vec<String>,
+    /// Whether parameter `i` is derived from others.
+    pub derived: Vec<bool>,
+    pub consts: Constants,
+    /// The constant nodes stored in `c`, in arena order (`c[k]` is `stored[k]`).
+    pub stored: Vec<NodeId>,
+    pub rhs: Tape,
+    pub jac: Tape,
+    pub switches: Tape,
+    pub outputs: Tape,
+    pub bonds: Tape,
+    /// Whether any tape solves an algebraic loop.
+    pub has_loops: bool,
+}
+
+impl<'a> Layout<'a> {
+    /// Compiles the tapes and assigns every constant node its text.
+    pub fn new(input: &'a Input<'a>) -> Layout<'a> {
+        let (graph, eq) = (input.graph, input.equations);
+        let mut namer = Namer::new();
+        let fields: Vec<String> = graph.params.iter().map(|p| namer.field(&p.name)).collect();
+        let derived: Vec<bool> = graph
+            .params
+            .iter()
+            .map(|p| {
+                let mut uses = false;
+                p.value
+                    .walk(&mut |e| uses |= matches!(e.kind, ExprKind::Param(_)));
+                uses
+            })
+            .collect();
+        // The instruction lists do not depend on the parameter values (only
+        // the folded registers do, and those are emitted as `c`).
+        let dummy = vec![0.0; graph.params.len()];
+        let jac_roots: Vec<NodeId> = eq.jacobian.entries.iter().map(|e| e.value).collect();
+        let switch_roots: Vec<NodeId> = eq.ir.switches.iter().map(|s| s.g).collect();
+        let output_roots: Vec<NodeId> = eq.outputs.iter().map(|o| o.value).collect();
+        let bond_roots: Vec<NodeId> = eq.bonds.iter().flat_map(|b| [b.effort, b.flow]).collect();
+        let rhs = Tape::compile(eq, &dummy, &eq.derivatives, true);
+        let jac = Tape::compile(eq, &dummy, &jac_roots, true);
+        let switches = Tape::compile(eq, &dummy, &switch_roots, false);
+        let outputs = Tape::compile(eq, &dummy, &output_roots, false);
+        let bonds = Tape::compile(eq, &dummy, &bond_roots, false);
+        // Every constant node some tape, the initial state or a time event reads.
+        let mut roots: Vec<NodeId> = eq.init.clone();
+        roots.extend(eq.time_event_switches().iter().filter_map(|(_, c)| *c));
+        for tape in [&rhs, &jac, &switches, &outputs, &bonds] {
+            for &id in tape.node_of_reg.iter().skip(1) {
+                if eq.ir.node(id).flags.constant {
+                    roots.push(id);
+                }
+            }
+        }
+        let needed = eq.ir.needed(roots);
+        let mut text = vec![None; eq.ir.len()];
+        let mut stored = Vec::new();
+        for (i, node) in eq.ir.nodes.iter().enumerate() {
+            if !needed[i] || !node.flags.constant {
+                continue;
+            }
+            text[i] = Some(match node.op {
+                Op::Const(v) => literal(v.get()),
+                Op::Param(p) => format!("p.{}", fields[p as usize]),
+                _ => {
+                    stored.push(NodeId(i as u32));
+                    format!("c[{}]", stored.len() - 1)
+                }
+            });
+        }
+        let has_loops = [&rhs, &jac, &switches, &outputs, &bonds]
+            .iter()
+            .any(|t| !t.loops.is_empty());
+        Layout {
+            input,
+            fields,
+            derived,
+            consts: Constants { text },
+            stored,
+            rhs,
+            jac,
+            switches,
+            outputs,
+            bonds,
+            has_loops,
+        }
+    }
+
+    fn graph(&self) -> &BondGraph {
+        self.input.graph
+    }
+
+    fn eq(&self) -> &Equations {
+        self.input.equations
+    }
+
+    /// The source text of a span, on one line.
+    fn text(&self, span: crate::syntax::Span) -> String {
+        let s = self.input.source.get(span.start..span.end).unwrap_or("");
+        s.split_whitespace().collect::<Vec<_>>().join(" ")
+    }
+
+    /// The tapes with the model fields that keep their loop unknowns.
+    fn tapes(&self) -> [(&Tape, &'static str); 5] {
+        [
+            (&self.rhs, "guess_rhs"),
+            (&self.jac, "guess_jacobian"),
+            (&self.switches, "guess_switches"),
+            (&self.outputs, "guess_outputs"),
+            (&self.bonds, "guess_bonds"),
+        ]
+    }
+
+    /// Where a state comes from: `the q of the C `C3` (bond 3)`.
+    fn state_origin(&self, i: usize) -> String {
+        let s = &self.eq().states[i];
+        let graph = self.graph();
+        let mut text = format!("`{}`", s.name);
+        if let Some(node) = graph.node_by_name(&s.element) {
+            if let NodeKind::Element(element) = &graph.graph[node].kind {
+                let _ = write!(
+                    text,
+                    ": the {} of the {} `{}`",
+                    var_word(s.var),
+                    element.kind.keyword(),
+                    s.element
+                );
+                if let Some(bond) = element.ports.get(s.port).and_then(|p| p.bond) {
+                    let _ = write!(text, " on bond {}", graph.graph[bond].name);
+                }
+            }
+            if let Some(d) = &graph.graph[node].description {
+                let _ = write!(text, " ({})", doc_text(d));
+            }
+        }
+        text
+    }
+}
+
+/// The name of a port variable in a sentence.
+fn var_word(v: crate::syntax::ast::PortVariable) -> &'static str {
+    use crate::syntax::ast::PortVariable::*;
+    match v {
+        Effort => "effort e (rate form)",
+        Flow => "flow f (rate form)",
+        Displacement => "displacement q",
+        Momentum => "momentum p",
+    }
+}
+
+/// User text for a doc comment: brackets escaped (units such as `[Pa]`
+/// are not links).
+pub fn doc_text(s: &str) -> String {
+    s.replace('[', "\\[").replace(']', "\\]")
+}
+
+/// A list of string literals.
+fn names<'s>(items: impl Iterator<Item = &'s str>) -> String {
+    items.map(string).collect::<Vec<_>>().join(", ")
+}
+
+/// The layout constants and the index modules `state` and `output`.
+pub fn emit_layout(w: &mut Writer, l: &Layout) {
+    let (graph, eq) = (l.graph(), l.eq());
+    let n = eq.states.len();
+    let columns = if eq.outputs.is_empty() {
+        "N_STATES"
+    } else {
+        "N_OUTPUTS"
+    };
+    let consts: [(&str, String, String); 8] = [
+        (
+            "N_STATES",
+            n.to_string(),
+            "The number of states (the length of `x`).".into(),
+        ),
+        (
+            "N_SWITCHES",
+            eq.ir.switches.len().to_string(),
+            "The number of switching functions (the length of `modes`).".into(),
+        ),
+        (
+            "N_OUTPUTS",
+            eq.outputs.len().to_string(),
+            "The number of outputs.".into(),
+        ),
+        (
+            "N_BONDS",
+            eq.bonds.len().to_string(),
+            "The number of bonds.".into(),
+        ),
+        (
+            "N_PARAMS",
+            graph.params.len().to_string(),
+            "The number of parameters.".into(),
+        ),
+        (
+            "N_JACOBIAN",
+            eq.jacobian.entries.len().to_string(),
+            "The number of structurally nonzero entries of the Jacobian.".into(),
+        ),
+        (
+            "N_COLUMNS",
+            columns.to_string(),
+            format!(
+                "The number of CSV columns after `t`: the {}.",
+                if eq.outputs.is_empty() {
+                    "states (the model has no outputs)"
+                } else {
+                    "outputs"
+                }
+            ),
+        ),
+        (
+            "N_CONSTANTS",
+            l.stored.len().to_string(),
+            "The number of constants computed from the parameters (the table `c`).".into(),
+        ),
+    ];
+    w.doc(format!("The model's name, `{}`.", graph.name));
+    w.line("#[allow(dead_code)]");
+    w.line(format!(
+        "pub const MODEL_NAME: &str = {};",
+        string(&graph.name)
+    ));
+    for (name, value, doc) in consts {
+        w.doc(doc);
+        w.line("#[allow(dead_code)]");
+        w.line(format!("pub const {name}: usize = {value};"));
+    }
+    w.doc("The states in the order of `x` (see the module `state`).");
+    w.line("#[allow(dead_code)]");
+    w.line(format!(
+        "pub const STATE_NAMES: [&str; N_STATES] = [{}];",
+        names(eq.states.iter().map(|s| s.name.as_str()))
+    ));
+    w.doc("The outputs in order (see the module `output`).");
+    w.line("#[allow(dead_code)]");
+    w.line(format!(
+        "pub const OUTPUT_NAMES: [&str; N_OUTPUTS] = [{}];",
+        names(eq.outputs.iter().map(|o| o.name.as_str()))
+    ));
+    w.doc("The CSV header after `t`, as `bgc sim` writes it.");
+    w.line("#[allow(dead_code)]");
+    w.line(format!(
+        "pub const COLUMN_NAMES: [&str; N_COLUMNS] = {};",
+        if eq.outputs.is_empty() {
+            "STATE_NAMES"
+        } else {
+            "OUTPUT_NAMES"
+        }
+    ));
+    w.doc("The parameters in declaration order (the fields of `Params`).");
+    w.line("#[allow(dead_code)]");
+    w.line(format!(
+        "pub const PARAM_NAMES: [&str; N_PARAMS] = [{}];",
+        names(graph.params.iter().map(|p| p.name.as_str()))
+    ));
+    let mut doc = String::from(
+        "The bonds in order: `bond_values` gives the effort of bond `b` at `2 b`\nand its flow at `2 b + 1`.\n",
+    );
+    for (b, bond) in eq.bonds.iter().enumerate() {
+        let _ = write!(
+            doc,
+            "\n- {b}: bond `{}`, `{}` -> `{}`",
+            bond.name, bond.tail, bond.head
+        );
+    }
+    w.doc(doc);
+    w.line("#[allow(dead_code)]");
+    w.line(format!(
+        "pub const BOND_NAMES: [&str; N_BONDS] = [{}];",
+        names(eq.bonds.iter().map(|b| b.name.as_str()))
+    ));
+    let mut doc = String::from(
+        "`(row, column)` of each Jacobian entry, sorted: entry `k` is\n`d dx[row] / d x[column]`.",
+    );
+    if !eq.ir.switches.is_empty() {
+        doc.push_str("\n\nThe switching functions (`modes[k]` is the sign of `g[k]`):\n");
+        for (k, s) in eq.ir.switches.iter().enumerate() {
+            let what = s
+                .origin
+                .and_then(|o| eq.ir.origins.get(o as usize))
+                .map_or("the model".to_string(), |o| {
+                    format!("`{}`, {}", o.name, o.what)
+                });
+            let _ = write!(doc, "\n- {k}: in {what}");
+        }
+    }
+    w.doc(doc);
+    w.line("#[allow(dead_code)]");
+    let positions: Vec<String> = eq
+        .jacobian
+        .entries
+        .iter()
+        .map(|e| format!("({}, {})", e.row, e.col))
+        .collect();
+    w.line(format!(
+        "pub const JACOBIAN_POSITIONS: [(usize, usize); N_JACOBIAN] = [{}];",
+        positions.join(", ")
+    ));
+    w.doc("`(lower, upper)` bandwidth of the Jacobian in the state order.");
+    w.line("#[allow(dead_code)]");
+    w.line(format!(
+        "pub const JACOBIAN_BAND: (usize, usize) = ({}, {});",
+        eq.jacobian.lower, eq.jacobian.upper
+    ));
+    w.line("");
+    w.doc("Indices of the states in `x`.");
+    w.line("#[allow(dead_code)]");
+    w.open("pub mod state {");
+    let mut namer = Namer::new();
+    for i in 0..n {
+        w.doc(l.state_origin(i));
+        w.line(format!(
+            "pub const {}: usize = {i};",
+            namer.constant(&eq.states[i].name)
+        ));
+    }
+    w.close("}");
+    w.line("");
+    w.doc("Indices of the outputs (in `Model::outputs`).");
+    w.line("#[allow(dead_code)]");
+    w.open("pub mod output {");
+    let mut namer = Namer::new();
+    for (i, o) in eq.outputs.iter().enumerate() {
+        let mut doc = format!("`{}`", o.name);
+        if let Some(unit) = &o.unit {
+            let _ = write!(doc, " \\[{unit}\\]");
+        }
+        if let Some(decl) = graph.outputs.iter().find(|d| d.name == o.name) {
+            if let Some(d) = &decl.description {
+                let _ = write!(doc, ": {}", doc_text(d));
+            }
+            let _ = write!(doc, "\n\n`output {} = {}`", o.name, l.text(decl.value.span));
+        }
+        w.doc(doc);
+        w.line(format!(
+            "pub const {}: usize = {i};",
+            namer.constant(&o.name)
+        ));
+    }
+    w.close("}");
+}
+
+/// `Params`, its `Default`, `Values` and the resolution in dependency order.
+pub fn emit_params(w: &mut Writer, l: &Layout) {
+    let graph = l.graph();
+    let defaults = graph.param_values(&[]).unwrap_or_default();
+    w.doc(format!(
+        "The parameters of `{}`, the model's values as defaults. A derived\n\
+         parameter (its expression uses others) is `None` to compute it from\n\
+         its expression, or `Some(value)` to override it (as `bgc sim --set`).\n\
+         Pass them to `Model::new`.",
+        graph.name
+    ));
+    w.line("#[derive(Debug, Clone, Copy, PartialEq)]");
+    w.line("#[allow(non_snake_case)]");
+    w.open("pub struct Params {");
+    for (i, p) in graph.params.iter().enumerate() {
+        let mut doc = String::new();
+        if let Some(d) = &p.description {
+            doc.push_str(&doc_text(d));
+        } else {
+            doc.push_str(&format!("`{}`", p.name));
+        }
+        if let Some(unit) = &p.unit {
+            let _ = write!(doc, " \\[{unit}\\]");
+        }
+        let _ = write!(doc, "\n\n`param {} = {}`", p.name, l.text(p.value.span));
+        if l.derived[i] {
+            doc.push_str("\n\n`None`: computed from this expression.");
+        }
+        w.doc(doc);
+        let ty = if l.derived[i] { "Option<f64>" } else { "f64" };
+        w.line(format!("pub {}: {ty},", l.fields[i]));
+    }
+    w.close("}");
+    w.line("");
+    w.open("impl Default for Params {");
+    w.doc("The model's values.");
+    w.open("fn default() -> Params {");
+    w.open("Params {");
+    for (i, _) in graph.params.iter().enumerate() {
+        let value = if l.derived[i] {
+            "None".to_string()
+        } else {
+            literal(defaults.get(i).copied().unwrap_or(f64::NAN))
+        };
+        w.line(format!("{}: {value},", l.fields[i]));
+    }
+    w.close("}");
+    w.close("}");
+    w.close("}");
+    w.line("");
+    w.doc("Every parameter's value, derived ones resolved (`Model::values`).");
+    w.line("#[derive(Debug, Clone, Copy, PartialEq)]");
+    w.line("#[allow(dead_code, non_snake_case)]");
+    w.open("pub struct Values {");
+    for (i, p) in graph.params.iter().enumerate() {
+        w.doc(format!("`{}`", p.name));
+        w.line(format!("pub {}: f64,", l.fields[i]));
+    }
+    w.close("}");
+    w.line("");
+    w.line("#[allow(dead_code)]");
+    w.open("impl Params {");
+    w.doc(
+        "Every value: each derived parameter computed, in dependency order,\n\
+         from the values before it (as `bgc sim` does), unless overridden.",
+    );
+    w.line("#[allow(clippy::approx_constant, clippy::eq_op, clippy::excessive_precision)]");
+    w.open("pub fn resolve(&self) -> Values {");
+    if graph.params.is_empty() {
+        w.line("Values {}");
+    } else {
+        w.open("let mut p = Values {");
+        for f in &l.fields {
+            w.line(format!("{f}: f64::NAN,"));
+        }
+        w.close("};");
+        let param = |id: ParamId| format!("p.{}", l.fields[id.0]);
+        for &id in &graph.param_order {
+            let f = &l.fields[id.0];
+            if l.derived[id.0] {
+                let e = expr::constant(&graph.params[id.0].value, &param);
+                w.open(format!("p.{f} = match self.{f} {{"));
+                w.line("Some(value) => value,");
+                w.line(format!("None => {e},"));
+                w.close("};");
+            } else {
+                w.line(format!("p.{f} = self.{f};"));
+            }
+        }
+        w.line("p");
+    }
+    w.close("}");
+    w.close("}");
+    w.line("");
+    w.line("#[allow(dead_code)]");
+    w.open("impl Values {");
+    w.doc("The values in declaration order (as `PARAM_NAMES`).");
+    w.open("pub fn to_array(self) -> [f64; N_PARAMS] {");
+    let all: Vec<String> = l.fields.iter().map(|f| format!("self.{f}")).collect();
+    w.line(format!("[{}]", all.join(", ")));
+    w.close("}");
+    w.close("}");
+}
+
+/// The `Model` struct.
+pub fn emit_model_struct(w: &mut Writer, l: &Layout) {
+    w.doc(
+        "The model compiled for one set of parameter values: the constants\n\
+         computed from them, the initial state, the time events, and the\n\
+         unknowns of algebraic loops kept between calls (the first guess of\n\
+         the next solve). With bgc's solver included it implements its\n\
+         `OdeSystem`. Cloning gives an independent evaluator.",
+    );
+    w.line("#[derive(Debug, Clone)]");
+    w.open("pub struct Model {");
+    w.line("params: Params,");
+    w.line("values: Values,");
+    w.doc("The constant nodes of the equations (the interpreter's folded registers).");
+    w.line("c: Box<[f64; N_CONSTANTS]>,");
+    w.line("x0: [f64; N_STATES],");
+    w.line("time_events: Vec<f64>,");
+    w.line("jacobian_values: Box<[f64; N_JACOBIAN]>,");
+    for (tape, field) in l.tapes() {
+        let k = tape_code::guess_len(tape);
+        if k > 0 {
+            w.line(format!("{field}: [f64; {k}],"));
+        }
+    }
+    if l.has_loops {
+        w.line("failure: Option<LoopFailure>,");
+    }
+    w.close("}");
+}
+
+/// `Model::new` and the parameter accessors.
+pub fn emit_constructor(w: &mut Writer, l: &Layout) {
+    let eq = l.eq();
+    let consts = &l.consts;
+    w.doc(
+        "Compiles the model for `params`: resolves them, computes every\n\
+         constant of the equations, the initial state and the time events.\n\
+         Fails, as `bgc sim` does, when a parameter or an initial value is\n\
+         not finite.",
+    );
+    w.line("#[allow(clippy::approx_constant, clippy::eq_op, clippy::excessive_precision)]");
+    w.open("pub fn new(params: Params) -> Result<Model, ModelError> {");
+    w.line("let values = params.resolve();");
+    w.open("for (name, value) in PARAM_NAMES.into_iter().zip(values.to_array()) {");
+    w.open("if !value.is_finite() {");
+    w.line("return Err(ModelError::NonFiniteParam { name, value });");
+    w.close("}");
+    w.close("}");
+    let mut body = Writer::new();
+    let mut uses = Uses::default();
+    let note = |text: &str, uses: &mut Uses| {
+        uses.p |= text.contains("p.");
+        uses.c |= text.contains("c[");
+    };
+    for (k, &id) in l.stored.iter().enumerate() {
+        let node = eq.ir.node(id);
+        let instr = instr_for(node.op, id.0, &|a: NodeId| a.0, false);
+        let text = match instr {
+            Some(instr) => tape_code::instr_expr(&instr, &|r| consts.operand(NodeId(r))),
+            None => "f64::NAN".to_string(),
+        };
+        note(&text, &mut uses);
+        let origin = node
+            .origin
+            .and_then(|o| eq.ir.origins.get(o as usize))
+            .map_or(String::new(), |o| format!(" // {}: {}", o.name, o.what));
+        body.line(format!("c[{k}] = {text};{origin}"));
+    }
+    let x0: Vec<String> = eq.init.iter().map(|&id| consts.operand(id)).collect();
+    for t in &x0 {
+        note(t, &mut uses);
+    }
+    let events: Vec<String> = eq
+        .time_event_switches()
+        .iter()
+        .map(|(_, c)| c.map_or("0.0".to_string(), |c| consts.operand(c)))
+        .collect();
+    for t in &events {
+        note(t, &mut uses);
+    }
+    if uses.p || !l.stored.is_empty() {
+        w.line("let p = &values;");
+    }
+    if l.stored.is_empty() {
+        w.line("let c: Box<[f64; N_CONSTANTS]> = Box::new([]);");
+    } else {
+        w.line("let mut c: Box<[f64; N_CONSTANTS]> = vec![0.0; N_CONSTANTS]");
+        w.line("    .into_boxed_slice()");
+        w.line("    .try_into()");
+        w.line("    .expect(\"N_CONSTANTS values\");");
+        w.append(body);
+    }
+    w.line(format!("let x0: [f64; N_STATES] = [{}];", x0.join(", ")));
+    w.open("for (i, &value) in x0.iter().enumerate() {");
+    w.open("if !value.is_finite() {");
+    w.line("return Err(ModelError::NonFiniteInit { state: STATE_NAMES[i], value });");
+    w.close("}");
+    w.close("}");
+    if events.is_empty() {
+        w.line("let time_events = Vec::new();");
+    } else {
+        w.line(format!(
+            "let mut time_events = vec![{}];",
+            events.join(", ")
+        ));
+        w.line("time_events.retain(|t: &f64| t.is_finite());");
+        w.line("time_events.sort_by(f64::total_cmp);");
+        w.line("time_events.dedup();");
+    }
+    w.open("Ok(Model {");
+    w.line("params,");
+    w.line("values,");
+    w.line("c,");
+    w.line("x0,");
+    w.line("time_events,");
+    w.line("jacobian_values: vec![0.0; N_JACOBIAN]");
+    w.line("    .into_boxed_slice()");
+    w.line("    .try_into()");
+    w.line("    .expect(\"N_JACOBIAN values\"),");
+    for (tape, field) in l.tapes() {
+        let k = tape_code::guess_len(tape);
+        if k > 0 {
+            w.line(format!("{field}: [0.0; {k}],"));
+        }
+    }
+    if l.has_loops {
+        w.line("failure: None,");
+    }
+    w.close("})");
+    w.close("}");
+    w.line("");
+    w.doc("The parameters the model was compiled for.");
+    w.open("pub fn params(&self) -> &Params {");
+    w.line("&self.params");
+    w.close("}");
+    w.line("");
+    w.doc("Every parameter's value, derived ones resolved.");
+    w.open("pub fn values(&self) -> &Values {");
+    w.line("&self.values");
+    w.close("}");
+    w.line("");
+    w.doc("The initial state (the model's `init` lines; 0 where none).");
+    w.open("pub fn initial_state(&self) -> &[f64; N_STATES] {");
+    w.line("&self.x0");
+    w.close("}");
+    w.line("");
+    w.doc(
+        "The times where the right-hand side has a kink or a jump in `t`\n\
+         alone (`step`, `ramp`), sorted: the solver stops exactly at each.",
+    );
+    w.open("pub fn time_events(&self) -> &[f64] {");
+    w.line("&self.time_events");
+    w.close("}");
+}
+
+/// What one evaluation function is.
+struct Function<'a> {
+    doc: &'a str,
+    /// `pub fn rhs(&mut self, t: f64, x: &[f64], modes: &[i8], dx: &mut [f64])`.
+    signature: &'a str,
+    tape: &'a Tape,
+    guess: &'a str,
+    /// The output parameter, its length constant, and how root `i` is stored.
+    out: Option<(&'a str, &'a str)>,
+    dest: &'a dyn Fn(usize) -> String,
+    note: &'a dyn Fn(usize) -> String,
+    frozen: bool,
+}
+
+fn emit_function(w: &mut Writer, l: &Layout, f: &Function) {
+    let mut body = Writer::new();
+    let job = Job {
+        tape: f.tape,
+        dest: f.dest,
+        note: f.note,
+        guess: f.guess,
+    };
+    let uses = tape_code::emit(&mut body, l.eq(), &l.consts, &job);
+    w.doc(f.doc);
+    w.line("#[allow(clippy::approx_constant, clippy::eq_op, clippy::excessive_precision)]");
+    w.open(format!("{} {{", f.signature));
+    let mut unused = Vec::new();
+    if !uses.t {
+        unused.push("t");
+    }
+    if uses.x {
+        w.line("let x: &[f64; N_STATES] = x.try_into().expect(\"x has N_STATES values\");");
+    } else {
+        unused.push("x");
+    }
+    if f.frozen {
+        if uses.modes {
+            w.line(
+                "let modes: &[i8; N_SWITCHES] = modes.try_into().expect(\"modes has N_SWITCHES values\");",
+            );
+        } else {
+            unused.push("modes");
+        }
+    }
+    match f.out {
+        Some((name, len)) if !f.tape.roots.is_empty() => {
+            w.line(format!(
+                "let {name}: &mut [f64; {len}] = {name}.try_into().expect(\"{name} has {len} values\");"
+            ));
+        }
+        Some((name, _)) => unused.push(name),
+        None => {}
+    }
+    if !unused.is_empty() {
+        if unused.len() == 1 {
+            w.line(format!("let _ = {};", unused[0]));
+        } else {
+            w.line(format!("let _ = ({});", unused.join(", ")));
+        }
+    }
+    if uses.p {
+        w.line("let p = &self.values;");
+    }
+    if uses.c {
+        w.line("let c = &*self.c;");
+    }
+    if f.out.is_none() && !f.tape.roots.is_empty() {
+        w.line("let out = &mut *self.jacobian_values;");
+    }
+    w.append(body);
+    w.close("}");
+}
+
+/// The evaluation functions of `impl Model`.
+pub fn emit_evaluation(w: &mut Writer, l: &Layout) {
+    let eq = l.eq();
+    let state = |i: usize| eq.states[i].name.clone();
+    w.line("");
+    emit_function(
+        w,
+        l,
+        &Function {
+            doc: "The right-hand side `dx = f(t, x)`, every discontinuous choice frozen\n\
+                  at `modes` (the signs of the switching functions; see `true_modes`).\n\
+                  No allocation.\n\n\
+                  # Panics\n\
+                  If `x` or `dx` has not `N_STATES` values, or `modes` not `N_SWITCHES`.",
+            signature: "pub fn rhs(&mut self, t: f64, x: &[f64], modes: &[i8], dx: &mut [f64])",
+            tape: &l.rhs,
+            guess: "guess_rhs",
+            out: Some(("dx", "N_STATES")),
+            dest: &|i| format!("dx[{i}]"),
+            note: &|i| format!("d {}/dt", state(i)),
+            frozen: true,
+        },
+    );
+    w.line("");
+    let entry = |k: usize| {
+        let e = &eq.jacobian.entries[k];
+        format!("d (d {}/dt) / d {}", state(e.row), state(e.col))
+    };
+    emit_function(
+        w,
+        l,
+        &Function {
+            doc: "Computes the exact Jacobian entries (`JACOBIAN_POSITIONS`) into\n\
+                  `self.jacobian_values`, in the frozen `modes`. No allocation.",
+            signature: "fn eval_jacobian(&mut self, t: f64, x: &[f64], modes: &[i8])",
+            tape: &l.jac,
+            guess: "guess_jacobian",
+            out: None,
+            dest: &|k| format!("out[{k}]"),
+            note: &entry,
+            frozen: true,
+        },
+    );
+    w.line("");
+    w.doc(
+        "The exact Jacobian entries `d dx[row] / d x[column]` at\n\
+         `JACOBIAN_POSITIONS`, in the frozen `modes`. No allocation.",
+    );
+    w.open("pub fn jacobian_entries(&mut self, t: f64, x: &[f64], modes: &[i8]) -> &[f64; N_JACOBIAN] {");
+    w.line("self.eval_jacobian(t, x, modes);");
+    w.line("&self.jacobian_values");
+    w.close("}");
+    w.line("");
+    w.doc(
+        "The exact Jacobian, dense and row-major: `jac[i * N_STATES + j] = d dx[i] / d x[j]`.\n\
+         No allocation.\n\n\
+         # Panics\n\
+         If `jac` has not `N_STATES * N_STATES` values.",
+    );
+    w.open("pub fn jacobian(&mut self, t: f64, x: &[f64], modes: &[i8], jac: &mut [f64]) {");
+    w.line("assert_eq!(jac.len(), N_STATES * N_STATES, \"jac has N_STATES^2 values\");");
+    w.line("self.eval_jacobian(t, x, modes);");
+    w.line("jac.iter_mut().for_each(|v| *v = 0.0);");
+    w.open("for (k, &(i, j)) in JACOBIAN_POSITIONS.iter().enumerate() {");
+    w.line("jac[i * N_STATES + j] = self.jacobian_values[k];");
+    w.close("}");
+    w.close("}");
+    w.line("");
+    emit_function(
+        w,
+        l,
+        &Function {
+            doc: "The switching functions `g` (true values, not frozen); the solver\n\
+                  locates their sign changes. No allocation.\n\n\
+                  # Panics\n\
+                  If `x` has not `N_STATES` values or `g` not `N_SWITCHES`.",
+            signature: "pub fn switches(&mut self, t: f64, x: &[f64], g: &mut [f64])",
+            tape: &l.switches,
+            guess: "guess_switches",
+            out: Some(("g", "N_SWITCHES")),
+            dest: &|k| format!("g[{k}]"),
+            note: &|k| format!("switch {k}"),
+            frozen: false,
+        },
+    );
+    w.line("");
+    w.doc(
+        "The modes that match the true signs of the switching functions at\n\
+         `(t, x)`: what `rhs` needs outside a solver.",
+    );
+    w.open("pub fn true_modes(&mut self, t: f64, x: &[f64]) -> [i8; N_SWITCHES] {");
+    w.line("let mut g = [0.0; N_SWITCHES];");
+    w.line("self.switches(t, x, &mut g);");
+    w.line("g.map(|v| kernels::sign(v) as i8)");
+    w.close("}");
+    w.line("");
+    w.doc("`dx = f(t, x)` with the true modes (`true_modes`, then `rhs`).");
+    w.open("pub fn derivatives(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {");
+    w.line("let modes = self.true_modes(t, x);");
+    w.line("self.rhs(t, x, &modes, dx);");
+    w.close("}");
+    w.line("");
+    let output = |i: usize| eq.outputs[i].name.clone();
+    emit_function(
+        w,
+        l,
+        &Function {
+            doc: "The outputs at `(t, x)` (see the module `output`), with the true\n\
+                  signs. No allocation.\n\n\
+                  # Panics\n\
+                  If `x` has not `N_STATES` values or `out` not `N_OUTPUTS`.",
+            signature: "pub fn outputs(&mut self, t: f64, x: &[f64], out: &mut [f64])",
+            tape: &l.outputs,
+            guess: "guess_outputs",
+            out: Some(("out", "N_OUTPUTS")),
+            dest: &|i| format!("out[{i}]"),
+            note: &output,
+            frozen: false,
+        },
+    );
+    w.line("");
+    let bond = |i: usize| {
+        let b = &eq.bonds[i / 2];
+        format!(
+            "{} of bond {} ({} -> {})",
+            if i.is_multiple_of(2) {
+                "effort"
+            } else {
+                "flow"
+            },
+            b.name,
+            b.tail,
+            b.head
+        )
+    };
+    emit_function(
+        w,
+        l,
+        &Function {
+            doc: "The effort and flow of every bond at `(t, x)` (see `BOND_NAMES`):\n\
+                  `out[2 b]` the effort of bond `b`, `out[2 b + 1]` its flow, with\n\
+                  the true signs. No allocation.\n\n\
+                  # Panics\n\
+                  If `x` has not `N_STATES` values or `out` not `2 * N_BONDS`.",
+            signature: "pub fn bond_values(&mut self, t: f64, x: &[f64], out: &mut [f64])",
+            tape: &l.bonds,
+            guess: "guess_bonds",
+            out: Some(("out", "2 * N_BONDS")),
+            dest: &|i| format!("out[{i}]"),
+            note: &bond,
+            frozen: false,
+        },
+    );
+    if l.has_loops {
+        w.line("");
+        w.doc(
+            "The first algebraic loop that could not be solved since the last\n\
+             call (cleared): the values computed then are NaN.",
+        );
+        w.open("pub fn take_loop_failure(&mut self) -> Option<LoopFailure> {");
+        w.line("self.failure.take()");
+        w.close("}");
+    }
+}

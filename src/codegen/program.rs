@@ -1,0 +1,357 @@
+//! The program half of the emitted file: the error types, the simulation
+//! settings of the model's `sim` block, the `solver::OdeSystem` impl with
+//! the interpreter's choices (band heuristic, banded Jacobian), `simulate`
+//! (the run of `bgc sim`: same grid, tolerances, method and output
+//! evaluation), the optional `main` that prints `bgc sim`'s CSV, and the
+//! runtime modules pasted verbatim (`kernels`, `solver`).
+
+use crate::graph::expr::{Expr, ParamId};
+use crate::graph::SolverChoice;
+use crate::sim::run::{
+    DEFAULT_ATOL, DEFAULT_INTERVALS, DEFAULT_MAX_STEPS, DEFAULT_RTOL, DEFAULT_T_END,
+};
+
+use super::expr;
+use super::model::Layout;
+use super::writer::{literal, Writer};
+
+/// `ModelError` and, for models with algebraic loops, `LoopFailure`.
+pub fn emit_errors(w: &mut Writer, l: &Layout) {
+    w.doc("Why `Model::new` refused a set of parameters.");
+    w.line("#[derive(Debug, Clone, PartialEq)]");
+    w.line("#[allow(dead_code)]");
+    w.open("pub enum ModelError {");
+    w.doc("A parameter value is infinite or NaN.");
+    w.line("NonFiniteParam { name: &'static str, value: f64 },");
+    w.doc("An initial value is infinite or NaN.");
+    w.line("NonFiniteInit { state: &'static str, value: f64 },");
+    w.close("}");
+    w.line("");
+    w.open("impl std::fmt::Display for ModelError {");
+    w.open("fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {");
+    w.open("match self {");
+    w.line("ModelError::NonFiniteParam { name, value } => write!(f, \"the parameter `{name}` is {value}\"),");
+    w.line("ModelError::NonFiniteInit { state, value } => write!(f, \"the initial value of `{state}` is {value}\"),");
+    w.close("}");
+    w.close("}");
+    w.close("}");
+    w.line("");
+    w.line("impl std::error::Error for ModelError {}");
+    if l.has_loops {
+        w.line("");
+        w.doc(
+            "An algebraic loop that Newton's method could not solve (singular\n\
+             matrix, non-finite residual, or no convergence).",
+        );
+        w.line("#[derive(Debug, Clone, Copy, PartialEq)]");
+        w.line("#[allow(dead_code)]");
+        w.open("pub struct LoopFailure {");
+        w.doc("The loop, by its number in the comments of the generated code.");
+        w.line("pub loop_index: usize,");
+        w.line("pub t: f64,");
+        w.doc("The largest absolute residual at the last iterate.");
+        w.line("pub residual: f64,");
+        w.doc("The matrix `d residual / d unknown` was singular.");
+        w.line("pub singular: bool,");
+        w.close("}");
+    }
+}
+
+/// `Settings` (with the solver: also its grid and solver options).
+pub fn emit_settings(w: &mut Writer, l: &Layout, with_solver: bool) {
+    let graph = l.input.graph;
+    let s = &graph.settings;
+    let fields: &[(&str, &str, &Option<Expr>)] = &[
+        ("t_end", "End time \\[s\\] (`t_end`).", &s.t_end),
+        ("dt", "Interval between output rows \\[s\\] (`dt`).", &s.dt),
+        ("rtol", "Relative tolerance (`rtol`).", &s.rtol),
+        (
+            "atol",
+            "Base absolute tolerance (`atol`): state `i` gets `atol * max(1, |x0_i|)`.",
+            &s.atol,
+        ),
+        (
+            "max_step",
+            "Largest solver step \\[s\\] (`max_step`).",
+            &s.max_step,
+        ),
+    ];
+    w.doc(
+        "The settings of a run: the model's `sim` block evaluated for the\n\
+         parameter values, and `bgc sim`'s defaults for what it leaves out.",
+    );
+    w.line("#[derive(Debug, Clone, Copy, PartialEq)]");
+    w.line("#[allow(dead_code)]");
+    w.open("pub struct Settings {");
+    for (name, doc, _) in fields {
+        w.doc(*doc);
+        w.line(format!("pub {name}: f64,"));
+    }
+    if with_solver {
+        w.doc("The method (`solver`; `Auto` chooses from the stiffness at the start).");
+        w.line("pub method: solver::Method,");
+    }
+    w.doc("Most step attempts before the solver gives up.");
+    w.line("pub max_steps: usize,");
+    w.close("}");
+    w.line("");
+    w.line("#[allow(dead_code)]");
+    w.open("impl Settings {");
+    w.doc("The settings for the parameter values `p` (`Model::values`).");
+    w.line("#[allow(clippy::approx_constant, clippy::eq_op, clippy::excessive_precision)]");
+    w.open("pub fn new(p: &Values) -> Settings {");
+    let param = |id: ParamId| format!("p.{}", l.fields[id.0]);
+    let mut uses_p = false;
+    let mut lines = Vec::new();
+    for (name, _, e) in fields {
+        let text = match (e, *name) {
+            (Some(e), _) => {
+                let text = expr::constant(e, &param);
+                uses_p |= text.contains("p.");
+                text
+            }
+            (None, "t_end") => literal(DEFAULT_T_END),
+            (None, "dt") => format!("t_end / {}", literal(DEFAULT_INTERVALS)),
+            (None, "rtol") => literal(DEFAULT_RTOL),
+            (None, "atol") => literal(DEFAULT_ATOL),
+            (None, _) => literal(f64::INFINITY),
+        };
+        lines.push(format!("let {name} = {text};"));
+    }
+    if !uses_p {
+        w.line("let _ = p;");
+    }
+    for line in lines {
+        w.line(line);
+    }
+    w.open("Settings {");
+    for (name, _, _) in fields {
+        w.line(format!("{name},"));
+    }
+    if with_solver {
+        let method = match s.solver.map(|(c, _)| c) {
+            None | Some(SolverChoice::Auto) => "Auto",
+            Some(SolverChoice::Dopri5) => "Dopri5",
+            Some(SolverChoice::Radau5) => "Radau5",
+            Some(SolverChoice::Rodas4) => "Rodas4",
+        };
+        w.line(format!("method: solver::Method::{method},"));
+    }
+    w.line(format!("max_steps: {},", group(DEFAULT_MAX_STEPS)));
+    w.close("}");
+    w.close("}");
+    if with_solver {
+        w.line("");
+        w.doc("The output times: from 0 every `dt`, the last exactly `t_end`.");
+        w.open("pub fn grid(&self) -> Vec<f64> {");
+        w.line("solver::output_grid(0.0, self.t_end, self.dt)");
+        w.close("}");
+        w.line("");
+        w.doc("The solver options for a run from `x0`.");
+        w.open("pub fn solver_options(&self, x0: &[f64]) -> solver::SolverOptions {");
+        w.line("let mut opts = solver::SolverOptions::new(x0.len());");
+        w.line("opts.method = self.method;");
+        w.line("opts.rtol = self.rtol;");
+        w.line("opts.atol = x0.iter().map(|v| self.atol * v.abs().max(1.0)).collect();");
+        w.line("opts.h_max = self.max_step;");
+        w.line("opts.max_steps = self.max_steps;");
+        w.line("opts");
+        w.close("}");
+    }
+    w.close("}");
+}
+
+/// An integer with `_` every three digits (`5_000_000`).
+fn group(n: usize) -> String {
+    let digits = n.to_string();
+    let mut out = String::new();
+    for (i, ch) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
+            out.push('_');
+        }
+        out.push(ch);
+    }
+    out
+}
+
+/// `impl solver::OdeSystem for Model`, with `Model`'s choices of the interpreter.
+pub fn emit_ode_system(w: &mut Writer, l: &Layout) {
+    let eq = l.input.equations;
+    let n = eq.states.len();
+    let (ml, mu) = (eq.jacobian.lower, eq.jacobian.upper);
+    w.open("impl solver::OdeSystem for Model {");
+    w.open("fn n_states(&self) -> usize {");
+    w.line("N_STATES");
+    w.close("}");
+    w.open("fn n_switches(&self) -> usize {");
+    w.line("N_SWITCHES");
+    w.close("}");
+    w.open("fn rhs(&mut self, t: f64, x: &[f64], modes: &[i8], dx: &mut [f64]) {");
+    w.line("Model::rhs(self, t, x, modes, dx);");
+    w.close("}");
+    w.open("fn jacobian(&mut self, t: f64, x: &[f64], modes: &[i8], jac: &mut [f64]) {");
+    w.line("Model::jacobian(self, t, x, modes, jac);");
+    w.close("}");
+    w.open("fn switches(&mut self, t: f64, x: &[f64], g: &mut [f64]) {");
+    w.line("Model::switches(self, t, x, g);");
+    w.close("}");
+    w.open("fn time_events(&self) -> &[f64] {");
+    w.line("&self.time_events");
+    w.close("}");
+    let banded = n >= 16 && 4 * (ml + mu + 1) <= n;
+    w.comment(
+        "Banded when that pays (as bgc's interpreter decides): at least 16\n\
+         states and a band at most a quarter of them wide.",
+    );
+    w.open("fn bandwidth(&self) -> Option<(usize, usize)> {");
+    w.line(if banded {
+        "Some(JACOBIAN_BAND)"
+    } else {
+        "None"
+    });
+    w.close("}");
+    w.open(
+        "fn jacobian_band(&mut self, t: f64, x: &[f64], modes: &[i8], band: &mut [f64]) -> bool {",
+    );
+    w.line("let (ml, mu) = JACOBIAN_BAND;");
+    w.line("let w = ml + mu + 1;");
+    w.line("self.eval_jacobian(t, x, modes);");
+    w.line("band.iter_mut().for_each(|v| *v = 0.0);");
+    w.open("for (k, &(i, j)) in JACOBIAN_POSITIONS.iter().enumerate() {");
+    w.line("band[i * w + (j + ml - i)] = self.jacobian_values[k];");
+    w.close("}");
+    w.line("true");
+    w.close("}");
+    w.close("}");
+}
+
+/// `SimError` and `simulate`.
+pub fn emit_simulate(w: &mut Writer, l: &Layout) {
+    let eq = l.input.equations;
+    w.doc("Why `simulate` stopped early.");
+    w.line("#[derive(Debug, Clone, PartialEq)]");
+    w.line("#[allow(dead_code)]");
+    w.open("pub enum SimError {");
+    w.doc("The solver failed, or `row` returned `false` (kind `Stopped`).");
+    w.line("Solver(solver::SolverError),");
+    w.doc("A column is not finite at `t`: that row was not handed on.");
+    w.line("NonFiniteOutput { t: f64, column: &'static str, value: f64 },");
+    w.close("}");
+    w.line("");
+    w.open("impl std::fmt::Display for SimError {");
+    w.open("fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {");
+    w.open("match self {");
+    w.line("SimError::Solver(e) => write!(f, \"{e}\"),");
+    w.line("SimError::NonFiniteOutput { t, column, value } => write!(f, \"the output `{column}` is {value} at t = {t}\"),");
+    w.close("}");
+    w.close("}");
+    w.close("}");
+    w.line("");
+    w.line("impl std::error::Error for SimError {}");
+    w.line("");
+    w.doc(
+        "The run of `bgc sim`: integrates `model` from its initial state with\n\
+         the settings' method and tolerances, and calls `row(t, columns)` at\n\
+         every time of the settings' grid (`COLUMN_NAMES`, all finite);\n\
+         `row` returns `false` to stop. Same steps, same numbers as the\n\
+         interpreter. Gives the solver's work counters.",
+    );
+    w.line("#[allow(dead_code)]");
+    w.open("pub fn simulate(");
+    w.line("model: &mut Model,");
+    w.line("settings: &Settings,");
+    w.line("row: &mut dyn FnMut(f64, &[f64]) -> bool,");
+    w.reopen(") -> Result<solver::Stats, SimError> {");
+    w.line("let x0 = model.initial_state().to_vec();");
+    w.line("let opts = settings.solver_options(&x0);");
+    w.line("let grid = settings.grid();");
+    w.line("let mut integrator = solver::Integrator::new(model, 0.0, &x0, settings.t_end, &opts)");
+    w.line("    .map_err(SimError::Solver)?;");
+    let has_outputs = !eq.outputs.is_empty();
+    if has_outputs {
+        w.comment("A separate evaluator, as the interpreter's `output_evaluator`.");
+        w.line("let mut outputs = model.clone();");
+    }
+    w.line("let mut values = [0.0; N_COLUMNS];");
+    w.line("let mut bad = None;");
+    w.open(
+        "let result = integrator.advance_with_output(model, settings.t_end, &grid, &mut |t, x| {",
+    );
+    if has_outputs {
+        w.line("outputs.outputs(t, x, &mut values);");
+    } else {
+        w.line("values.copy_from_slice(x);");
+    }
+    w.open("if let Some(i) = values.iter().position(|v| !v.is_finite()) {");
+    w.line(
+        "bad = Some(SimError::NonFiniteOutput { t, column: COLUMN_NAMES[i], value: values[i] });",
+    );
+    w.line("return false;");
+    w.close("}");
+    w.line("row(t, &values)");
+    w.close("});");
+    w.open("match result {");
+    w.line("Ok(()) => Ok(integrator.stats().clone()),");
+    w.line("Err(e) => Err(bad.unwrap_or(SimError::Solver(e))),");
+    w.close("}");
+    w.close("}");
+}
+
+/// `main`: `bgc sim`'s CSV of the default run on stdout.
+pub fn emit_main(w: &mut Writer) {
+    w.doc(
+        "Prints the CSV of `bgc sim` for the model's default run: the header\n\
+         `t,<columns>`, then one row per output time, every number as `{:.10e}`.\n\
+         Exit code 1 when the run fails (the rows before stay printed).",
+    );
+    w.open("fn main() {");
+    w.line("use std::fmt::Write as _;");
+    w.line("use std::io::Write as _;");
+    w.open("let mut model = match Model::new(Params::default()) {");
+    w.line("Ok(model) => model,");
+    w.open("Err(e) => {");
+    w.line("eprintln!(\"error: {e}\");");
+    w.line("std::process::exit(1);");
+    w.close("}");
+    w.close("};");
+    w.line("let settings = Settings::new(model.values());");
+    w.line("let stdout = std::io::stdout();");
+    w.line("let mut out = std::io::BufWriter::new(stdout.lock());");
+    w.line("let mut line = String::from(\"t\");");
+    w.open("for name in COLUMN_NAMES {");
+    w.line("line.push(',');");
+    w.line("line.push_str(name);");
+    w.close("}");
+    w.line("line.push('\\n');");
+    w.line("let mut io_error = out.write_all(line.as_bytes()).err();");
+    w.open("let result = simulate(&mut model, &settings, &mut |t, values| {");
+    w.line("line.clear();");
+    w.line("let _ = write!(line, \"{t:.10e}\");");
+    w.open("for v in values {");
+    w.line("let _ = write!(line, \",{v:.10e}\");");
+    w.close("}");
+    w.line("line.push('\\n');");
+    w.open("match out.write_all(line.as_bytes()) {");
+    w.line("Ok(()) => io_error.is_none(),");
+    w.open("Err(e) => {");
+    w.line("io_error = Some(e);");
+    w.line("false");
+    w.close("}");
+    w.close("}");
+    w.close("});");
+    w.open("if let Err(e) = out.flush() {");
+    w.line("io_error = io_error.or(Some(e));");
+    w.close("}");
+    w.open("if let Some(e) = io_error {");
+    w.open("if e.kind() != std::io::ErrorKind::BrokenPipe {");
+    w.line("eprintln!(\"error: cannot write the CSV: {e}\");");
+    w.line("std::process::exit(2);");
+    w.close("}");
+    w.line("return;");
+    w.close("}");
+    w.open("if let Err(e) = result {");
+    w.line("eprintln!(\"error: {e}\");");
+    w.line("std::process::exit(1);");
+    w.close("}");
+    w.close("}");
+}

@@ -1,0 +1,497 @@
+//! A compiled [`Tape`] as straight-line Rust: one `let` per register, in
+//! the tape's order, each computing the same floating-point operation as
+//! the interpreter's instruction (so emitted code and `bgc sim` agree to
+//! the last bit). An algebraic loop becomes the same Newton iteration as
+//! the tape's `SolveLoop`, written out with the loop's body inside a Rust
+//! `loop`, and its unknowns kept in a model field between calls as the
+//! interpreter keeps them in its registers; a `Sensitivity` becomes the
+//! same LU solve.
+//!
+//! Constant nodes (numbers and parameter expressions) are not computed
+//! here: they are literals, fields of the parameter values (`p.name`) or
+//! entries of the model's constant table (`c[k]`), see [`Constants`].
+
+use crate::equations::ir::{CmpOp, Fn1, Fn2, NodeId, Op};
+use crate::equations::tape::{Instr, Reg, Tape, TapeLoop};
+use crate::equations::Equations;
+
+use super::writer::Writer;
+
+/// The Rust text of every constant node the tapes read.
+#[derive(Debug, Clone)]
+pub struct Constants {
+    /// Per IR node: `Some(text)` for a constant node (a literal, `p.name`
+    /// or `c[k]`), `None` for a node computed at run time.
+    pub text: Vec<Option<String>>,
+}
+
+impl Constants {
+    /// The operand text of a node: its constant text or its variable `vN`.
+    pub fn operand(&self, id: NodeId) -> String {
+        match &self.text[id.index()] {
+            Some(text) => text.clone(),
+            None => var(id),
+        }
+    }
+}
+
+/// The variable of a computed node.
+pub fn var(id: NodeId) -> String {
+    format!("v{}", id.0)
+}
+
+/// Which inputs a piece of generated code reads.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Uses {
+    pub t: bool,
+    pub x: bool,
+    pub modes: bool,
+    /// Parameter values `p`.
+    pub p: bool,
+    /// The constant table `c`.
+    pub c: bool,
+    /// The loop-unknown field and the failure field of the model.
+    pub loops: bool,
+}
+
+impl Uses {
+    fn operand(&mut self, text: &str) {
+        self.p |= text.starts_with("p.");
+        self.c |= text.starts_with("c[");
+    }
+}
+
+/// The Rust expression of a plain instruction whose operands are `operand(reg)`.
+pub fn instr_expr(instr: &Instr, operand: &dyn Fn(Reg) -> String) -> String {
+    let is_literal =
+        |s: &str| s.starts_with(|c: char| c.is_ascii_digit() || c == '-') || s.starts_with("f64::");
+    // A method call on an operand, or the same function by path for a literal.
+    let method = |name: &str, a: Reg, b: Option<Reg>| {
+        let ta = operand(a);
+        let rest = b.map(operand);
+        match (is_literal(&ta), rest) {
+            (false, None) => format!("{ta}.{name}()"),
+            (false, Some(tb)) => format!("{ta}.{name}({tb})"),
+            (true, None) => format!("f64::{name}({ta})"),
+            (true, Some(tb)) => format!("f64::{name}({ta}, {tb})"),
+        }
+    };
+    let bin = |a: Reg, sym: &str, b: Reg| format!("{} {sym} {}", operand(a), operand(b));
+    match *instr {
+        Instr::State { index, .. } => format!("x[{index}]"),
+        Instr::Time { .. } => "t".to_string(),
+        Instr::Add { a, b, .. } => bin(a, "+", b),
+        Instr::Sub { a, b, .. } => bin(a, "-", b),
+        Instr::Mul { a, b, .. } => bin(a, "*", b),
+        Instr::Div { a, b, .. } => bin(a, "/", b),
+        Instr::Pow { a, b, .. } => format!("kernels::pow({}, {})", operand(a), operand(b)),
+        Instr::Neg { a, .. } => {
+            let ta = operand(a);
+            if ta.starts_with('-') {
+                format!("-({ta})")
+            } else {
+                format!("-{ta}")
+            }
+        }
+        Instr::Call1 { f, a, .. } => match f {
+            Fn1::Sqrt => method("sqrt", a, None),
+            Fn1::Exp => method("exp", a, None),
+            Fn1::Ln => method("ln", a, None),
+            Fn1::Log10 => method("log10", a, None),
+            Fn1::Sin => method("sin", a, None),
+            Fn1::Cos => method("cos", a, None),
+            Fn1::Tan => method("tan", a, None),
+            Fn1::Atan => method("atan", a, None),
+            Fn1::Tanh => method("tanh", a, None),
+            Fn1::SignOf => format!("kernels::sign({})", operand(a)),
+            Fn1::SafeRecip => format!("kernels::safe_recip({})", operand(a)),
+            Fn1::Finite0 => format!("kernels::finite0({})", operand(a)),
+        },
+        Instr::Call2 { f, a, b, .. } => match f {
+            Fn2::Atan2 => method("atan2", a, Some(b)),
+            Fn2::Ssqrt => format!("kernels::ssqrt({}, {})", operand(a), operand(b)),
+        },
+        Instr::SignMode { switch, .. } => format!("f64::from(modes[{switch}])"),
+        Instr::Abs { a, .. } => method("abs", a, None),
+        Instr::Min { a, b, .. } => method("min", a, Some(b)),
+        Instr::Max { a, b, .. } => method("max", a, Some(b)),
+        Instr::CmpMode { op, switch, .. } => {
+            // `CmpOp::holds_in_mode`: the sign of `a - b` against zero.
+            format!("kernels::truth(modes[{switch}] {} 0)", op.symbol())
+        }
+        Instr::CmpTrue { op, a, b, .. } => {
+            format!("kernels::truth({})", bin(a, cmp_symbol(op), b))
+        }
+        Instr::And { a, b, .. } => format!(
+            "kernels::truth({} != 0.0 && {} != 0.0)",
+            operand(a),
+            operand(b)
+        ),
+        Instr::Or { a, b, .. } => format!(
+            "kernels::truth({} != 0.0 || {} != 0.0)",
+            operand(a),
+            operand(b)
+        ),
+        Instr::Not { a, .. } => format!("kernels::truth({} == 0.0)", operand(a)),
+        Instr::Select {
+            cond,
+            then,
+            otherwise,
+            ..
+        } => format!(
+            "if {} != 0.0 {{ {} }} else {{ {} }}",
+            operand(cond),
+            operand(then),
+            operand(otherwise)
+        ),
+        Instr::SolveLoop { .. } | Instr::Sensitivity { .. } => "f64::NAN".to_string(),
+    }
+}
+
+fn cmp_symbol(op: CmpOp) -> &'static str {
+    op.symbol()
+}
+
+/// One tape to write as a function body.
+pub struct Job<'a> {
+    pub tape: &'a Tape,
+    /// Where root `i` is stored (`dx[0]`).
+    pub dest: &'a dyn Fn(usize) -> String,
+    /// A comment for root `i` (what it is).
+    pub note: &'a dyn Fn(usize) -> String,
+    /// The model field (`[f64; K]`) that keeps this tape's loop unknowns.
+    pub guess: &'a str,
+}
+
+/// The number of loop unknowns a tape keeps between calls.
+pub fn guess_len(tape: &Tape) -> usize {
+    tape.loops.iter().map(|l| l.tears.len()).sum()
+}
+
+/// Writes the statements of `job` (computation, then the roots into their
+/// destinations) at the writer's indent, and says which inputs they read.
+pub fn emit(w: &mut Writer, eq: &Equations, consts: &Constants, job: &Job) -> Uses {
+    let tape = job.tape;
+    let mut uses = Uses::default();
+    let node = |r: Reg| tape.node_of_reg[r as usize];
+    let operand = |r: Reg| consts.operand(node(r));
+    let mut last_origin = None;
+    let origin_comment = |w: &mut Writer, id: NodeId, last: &mut Option<u32>| {
+        let origin = eq.ir.node(id).origin;
+        if origin != *last {
+            *last = origin;
+            if let Some(o) = origin.and_then(|o| eq.ir.origins.get(o as usize)) {
+                w.comment(format!("{}: {}", o.name, o.what));
+            }
+        }
+    };
+    let live = live_registers(tape);
+    let mut guess_at = 0;
+    for instr in &tape.instrs {
+        match *instr {
+            Instr::SolveLoop { index } => {
+                let lp = &tape.loops[index as usize];
+                uses.loops = true;
+                uses.t = true;
+                emit_loop(w, eq, consts, tape, lp, job.guess, guess_at, &mut uses);
+                guess_at += lp.tears.len();
+                last_origin = None;
+            }
+            Instr::Sensitivity { index } => {
+                let lp = &tape.loops[index as usize];
+                emit_sensitivity(w, eq, consts, tape, lp, index as usize, &mut uses);
+                last_origin = None;
+            }
+            _ => {
+                let dst = instr.dst().expect("a plain instruction");
+                if !live[dst as usize] {
+                    continue;
+                }
+                origin_comment(w, node(dst), &mut last_origin);
+                let text = instr_expr(instr, &operand);
+                note_instr(instr, tape, consts, &mut uses);
+                w.line(format!("let {} = {text};", var(node(dst))));
+            }
+        }
+    }
+    for (i, &r) in tape.roots.iter().enumerate() {
+        let text = operand(r);
+        uses.operand(&text);
+        w.line(format!("{} = {text}; // {}", (job.dest)(i), (job.note)(i)));
+    }
+    uses
+}
+
+/// The registers whose values are read: by the roots, a loop, or a live
+/// instruction. A frozen comparison reads its mode, not its operands, so
+/// the tape may compute values nobody reads; emitted code leaves them out
+/// (values are unchanged: instructions have no side effects).
+fn live_registers(tape: &Tape) -> Vec<bool> {
+    let mut live = vec![false; tape.node_of_reg.len()];
+    for &r in &tape.roots {
+        live[r as usize] = true;
+    }
+    let mark_srcs = |instr: &Instr, live: &mut Vec<bool>| {
+        let (srcs, n) = instr.srcs();
+        for &r in &srcs[..n] {
+            live[r as usize] = true;
+        }
+    };
+    for instr in tape.instrs.iter().rev() {
+        match *instr {
+            Instr::SolveLoop { index } => {
+                let lp = &tape.loops[index as usize];
+                for body in &lp.body {
+                    mark_srcs(body, &mut live);
+                }
+                for &r in lp.residuals.iter().chain(&lp.jac) {
+                    live[r as usize] = true;
+                }
+            }
+            Instr::Sensitivity { index } => {
+                let lp = &tape.loops[index as usize];
+                for &r in lp.sens_partials.iter().chain(&lp.jac) {
+                    live[r as usize] = true;
+                }
+            }
+            _ => {
+                if instr.dst().is_some_and(|d| live[d as usize]) {
+                    mark_srcs(instr, &mut live);
+                }
+            }
+        }
+    }
+    live
+}
+
+/// Records what a plain instruction reads: its inputs and constant operands.
+fn note_instr(instr: &Instr, tape: &Tape, consts: &Constants, uses: &mut Uses) {
+    match instr {
+        Instr::State { .. } => uses.x = true,
+        Instr::Time { .. } => uses.t = true,
+        Instr::SignMode { .. } | Instr::CmpMode { .. } => uses.modes = true,
+        _ => {}
+    }
+    let (srcs, n) = instr.srcs();
+    for &r in &srcs[..n] {
+        uses.operand(&consts.operand(tape.node_of_reg[r as usize]));
+    }
+}
+
+/// The variable of loop unknown `j` (its tear node, or a local when the
+/// tear has no node).
+fn tear_var(tape: &Tape, lp: &TapeLoop, j: usize) -> String {
+    match lp.tears[j] {
+        0 => format!("unknown_{}_{j}", lp.loop_index),
+        r => var(tape.node_of_reg[r as usize]),
+    }
+}
+
+/// `SolveLoop`: the tape's `solve_loop`, statement for statement.
+#[allow(clippy::too_many_arguments)]
+fn emit_loop(
+    w: &mut Writer,
+    eq: &Equations,
+    consts: &Constants,
+    tape: &Tape,
+    lp: &TapeLoop,
+    guess: &str,
+    at: usize,
+    uses: &mut Uses,
+) {
+    let k = lp.tears.len();
+    let l = lp.loop_index;
+    let node = |r: Reg| tape.node_of_reg[r as usize];
+    let operand = |r: Reg| consts.operand(node(r));
+    let source = &eq.loops[l];
+    let unknowns: Vec<String> = source
+        .tears
+        .iter()
+        .map(|&t| format!("`{}`", eq.tears[t].name))
+        .collect();
+    w.comment(format!(
+        "Algebraic loop {l} through {}: unknowns {}, solved by Newton's method{}.",
+        source.elements.join(", "),
+        unknowns.join(", "),
+        if lp.linear {
+            " (linear: one exact step)"
+        } else {
+            ""
+        }
+    ));
+    let tears: Vec<String> = (0..k).map(|j| tear_var(tape, lp, j)).collect();
+    for (j, t) in tears.iter().enumerate() {
+        w.line(format!("let mut {t} = self.{guess}[{}];", at + j));
+    }
+    let all_finite: Vec<String> = tears.iter().map(|t| format!("{t}.is_finite()")).collect();
+    if k == 1 {
+        w.open(format!("if !{} {{", all_finite[0]));
+    } else {
+        w.open(format!("if !({}) {{", all_finite.join(" && ")));
+    }
+    for t in &tears {
+        w.line(format!("{t} = 0.0;"));
+    }
+    w.close("}");
+    for instr in &lp.body {
+        let dst = instr.dst().expect("a plain instruction");
+        w.line(format!("let mut {}: f64;", var(node(dst))));
+    }
+    let residuals: Vec<String> = lp.residuals.iter().map(|&r| operand(r)).collect();
+    let jac: Vec<String> = lp.jac.iter().map(|&r| operand(r)).collect();
+    for text in residuals.iter().chain(&jac) {
+        uses.operand(text);
+    }
+    let set_nan = |w: &mut Writer| {
+        for t in &tears {
+            w.line(format!("{t} = f64::NAN;"));
+        }
+    };
+    w.open("{");
+    w.line("let mut finish = false;");
+    w.line("let mut failed = false;");
+    w.line("let mut singular = false;");
+    w.line("let mut residual = f64::NAN;");
+    if !lp.linear {
+        w.line("let mut first_residual = f64::NAN;");
+        w.line("let mut previous_step = f64::INFINITY;");
+        w.line("let mut iteration = 0;");
+    }
+    w.open("loop {");
+    for instr in &lp.body {
+        let dst = instr.dst().expect("a plain instruction");
+        let text = instr_expr(instr, &operand);
+        note_instr(instr, tape, consts, uses);
+        w.line(format!("{} = {text};", var(node(dst))));
+    }
+    w.open("if finish {");
+    w.line("break;");
+    w.close("}");
+    w.line(format!(
+        "residual = kernels::max_abs([{}].into_iter());",
+        residuals.join(", ")
+    ));
+    w.open("if !residual.is_finite() {");
+    w.line("failed = true;");
+    w.line("finish = true;");
+    set_nan(w);
+    w.line("continue;");
+    w.close("}");
+    if !lp.linear {
+        w.open("if iteration == 0 {");
+        w.line("first_residual = residual;");
+        w.close("}");
+    }
+    w.open("if residual == 0.0 {");
+    w.line("break;");
+    w.close("}");
+    w.line(format!("let mut lu = [{}];", jac.join(", ")));
+    w.line(format!("let mut piv = [0usize; {k}];"));
+    w.open(format!("if !kernels::lu_factor(&mut lu, {k}, &mut piv) {{"));
+    w.line("singular = true;");
+    w.line("failed = true;");
+    w.line("finish = true;");
+    set_nan(w);
+    w.line("continue;");
+    w.close("}");
+    w.line(format!("let mut step = [{}];", residuals.join(", ")));
+    w.line(format!("kernels::lu_solve(&lu, {k}, &piv, &mut step);"));
+    for (j, t) in tears.iter().enumerate() {
+        w.line(format!("{t} -= step[{j}];"));
+    }
+    if lp.linear {
+        w.line("finish = true;");
+    } else {
+        w.line("let step_size = kernels::max_abs(step.into_iter());");
+        w.line(format!(
+            "let size = kernels::max_abs([{}].into_iter());",
+            tears.join(", ")
+        ));
+        w.line("let stalled = iteration >= 2 && step_size >= previous_step && residual <= 1e-8 * first_residual;");
+        w.open("if step_size <= kernels::NEWTON_TOLERANCE * size || stalled {");
+        w.line("finish = true;");
+        w.line("continue;");
+        w.close("}");
+        w.line("previous_step = step_size;");
+        w.line("iteration += 1;");
+        w.open("if iteration == kernels::MAX_NEWTON_ITERATIONS {");
+        w.line("failed = true;");
+        w.line("finish = true;");
+        set_nan(w);
+        w.close("}");
+    }
+    w.close("}");
+    w.open("if failed && self.failure.is_none() {");
+    w.line(format!(
+        "self.failure = Some(LoopFailure {{ loop_index: {l}, t, residual, singular }});"
+    ));
+    w.close("}");
+    w.close("}");
+    for (j, t) in tears.iter().enumerate() {
+        w.line(format!("self.{guess}[{}] = {t};", at + j));
+    }
+}
+
+/// `Sensitivity`: `d tear / d x_s = -A^-1 (d r / d x_s)` at the solution.
+fn emit_sensitivity(
+    w: &mut Writer,
+    eq: &Equations,
+    consts: &Constants,
+    tape: &Tape,
+    lp: &TapeLoop,
+    index: usize,
+    uses: &mut Uses,
+) {
+    let k = lp.tears.len();
+    let node = |r: Reg| tape.node_of_reg[r as usize];
+    let operand = |r: Reg| consts.operand(node(r));
+    w.comment(format!(
+        "Sensitivities of algebraic loop {}: d unknown / d state = -A^-1 d residual / d state.",
+        lp.loop_index
+    ));
+    let jac: Vec<String> = lp.jac.iter().map(|&r| operand(r)).collect();
+    jac.iter().for_each(|t| uses.operand(t));
+    let (lu, piv, ok) = (
+        format!("sens_lu_{index}"),
+        format!("sens_piv_{index}"),
+        format!("sens_ok_{index}"),
+    );
+    w.line(format!("let mut {lu} = [{}];", jac.join(", ")));
+    w.line(format!("let mut {piv} = [0usize; {k}];"));
+    w.line(format!(
+        "let {ok} = kernels::lu_factor(&mut {lu}, {k}, &mut {piv});"
+    ));
+    let states = eq.loops[lp.loop_index].sens.iter().map(|(s, _)| *s);
+    for ((partials, out), s) in lp
+        .sens_partials
+        .chunks(k)
+        .zip(lp.sens_out.chunks(k))
+        .zip(states)
+    {
+        if out.iter().all(|&r| r == 0) {
+            continue;
+        }
+        let v = format!("sens_{index}_{s}");
+        let texts: Vec<String> = partials.iter().map(|&r| operand(r)).collect();
+        texts.iter().for_each(|t| uses.operand(t));
+        w.line(format!(
+            "let mut {v} = [{}]; // d residual / d {}",
+            texts.join(", "),
+            eq.states[s].name
+        ));
+        w.open(format!("if {ok} {{"));
+        w.line(format!("kernels::lu_solve(&{lu}, {k}, &{piv}, &mut {v});"));
+        w.close("}");
+        for (j, &r) in out.iter().enumerate() {
+            if r == 0 {
+                continue;
+            }
+            let target = node(r);
+            debug_assert!(matches!(eq.ir.op(target), Op::TearSens { .. }));
+            w.line(format!(
+                "let {} = if {ok} {{ -{v}[{j}] }} else {{ 0.0 }};",
+                var(target)
+            ));
+        }
+    }
+}
