@@ -829,6 +829,8 @@ impl std::error::Error for ModelError {}
 /// the next solve). With bgc's solver included it implements its
 /// `OdeSystem`. Cloning gives an independent evaluator.
 #[derive(Debug, Clone)]
+// `c` may be read by `new` alone, when every constant feeds the stored Jacobian.
+#[allow(dead_code)]
 pub struct Model {
     params: Params,
     values: Values,
@@ -908,16 +910,20 @@ impl Model {
         time_events.retain(|t: &f64| t.is_finite());
         time_events.sort_by(f64::total_cmp);
         time_events.dedup();
+        // The Jacobian entries that depend on the parameters alone.
+        let mut jacobian_values: Box<[f64; N_JACOBIAN]> = vec![0.0; N_JACOBIAN]
+            .into_boxed_slice()
+            .try_into()
+            .expect("N_JACOBIAN values");
+        jacobian_values[4] = 1.0;
+        jacobian_values[18] = 1.0;
         Ok(Model {
             params,
             values,
             c,
             x0,
             time_events,
-            jacobian_values: vec![0.0; N_JACOBIAN]
-                .into_boxed_slice()
-                .try_into()
-                .expect("N_JACOBIAN values"),
+            jacobian_values,
         })
     }
 
@@ -1150,6 +1156,7 @@ impl Model {
 
     /// Computes the exact Jacobian entries (`JACOBIAN_POSITIONS`) into
     /// `self.jacobian_values`, in the frozen `modes`. No allocation.
+    /// Entries that depend on the parameters alone were stored by `new`.
     #[allow(clippy::approx_constant, clippy::eq_op, clippy::excessive_precision)]
     fn eval_jacobian(&mut self, t: f64, x: &[f64], modes: &[i8]) {
         let x: &[f64; N_STATES] = x.try_into().expect("x has N_STATES values");
@@ -1497,7 +1504,6 @@ impl Model {
         out[1] = v271; // d (d C3.e/dt) / d C14.q
         out[2] = v272; // d (d C3.e/dt) / d Ix.f
         out[3] = v273; // d (d C3.e/dt) / d C23.e
-        out[4] = 1.0; // d (d C14.q/dt) / d Ix.f
         out[5] = v328; // d (d Ix.f/dt) / d C3.e
         out[6] = v329; // d (d Ix.f/dt) / d C14.q
         out[7] = v330; // d (d Ix.f/dt) / d Ix.f
@@ -1511,7 +1517,6 @@ impl Model {
         out[15] = v429; // d (d C29.e/dt) / d C29.e
         out[16] = v430; // d (d C29.e/dt) / d C35.q
         out[17] = v431; // d (d C29.e/dt) / d Iy.f
-        out[18] = 1.0; // d (d C35.q/dt) / d Iy.f
         out[19] = v477; // d (d Iy.f/dt) / d C29.e
         out[20] = v478; // d (d Iy.f/dt) / d C35.q
         out[21] = v479; // d (d Iy.f/dt) / d Iy.f

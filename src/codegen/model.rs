@@ -489,6 +489,8 @@ pub fn emit_model_struct(w: &mut Writer, l: &Layout) {
          `OdeSystem`. Cloning gives an independent evaluator.",
     );
     w.line("#[derive(Debug, Clone)]");
+    w.comment("`c` may be read by `new` alone, when every constant feeds the stored Jacobian.");
+    w.line("#[allow(dead_code)]");
     w.open("pub struct Model {");
     w.line("params: Params,");
     w.line("values: Values,");
@@ -559,16 +561,22 @@ pub fn emit_constructor(w: &mut Writer, l: &Layout) {
     for t in &events {
         note(t, &mut uses);
     }
+    let eq_jac = &eq.jacobian.entries;
+    let constant_entries: Vec<(usize, String)> = eq_jac
+        .iter()
+        .enumerate()
+        .filter_map(|(k, e)| consts.text[e.value.index()].clone().map(|t| (k, t)))
+        .collect();
+    for (_, t) in &constant_entries {
+        note(t, &mut uses);
+    }
     if uses.p || !l.stored.is_empty() {
         w.line("let p = &values;");
     }
     if l.stored.is_empty() {
         w.line("let c: Box<[f64; N_CONSTANTS]> = Box::new([]);");
     } else {
-        w.line("let mut c: Box<[f64; N_CONSTANTS]> = vec![0.0; N_CONSTANTS]");
-        w.line("    .into_boxed_slice()");
-        w.line("    .try_into()");
-        w.line("    .expect(\"N_CONSTANTS values\");");
+        boxed_zeros(w, "let mut c", "N_CONSTANTS");
         w.append(body);
     }
     w.line(format!("let x0: [f64; N_STATES] = [{}];", x0.join(", ")));
@@ -588,16 +596,22 @@ pub fn emit_constructor(w: &mut Writer, l: &Layout) {
         w.line("time_events.sort_by(f64::total_cmp);");
         w.line("time_events.dedup();");
     }
+    if constant_entries.is_empty() {
+        boxed_zeros(w, "let jacobian_values", "N_JACOBIAN");
+    } else {
+        w.comment("The Jacobian entries that depend on the parameters alone.");
+        boxed_zeros(w, "let mut jacobian_values", "N_JACOBIAN");
+        for (k, t) in &constant_entries {
+            w.line(format!("jacobian_values[{k}] = {t};"));
+        }
+    }
     w.open("Ok(Model {");
     w.line("params,");
     w.line("values,");
     w.line("c,");
     w.line("x0,");
     w.line("time_events,");
-    w.line("jacobian_values: vec![0.0; N_JACOBIAN]");
-    w.line("    .into_boxed_slice()");
-    w.line("    .try_into()");
-    w.line("    .expect(\"N_JACOBIAN values\"),");
+    w.line("jacobian_values,");
     for (tape, field) in l.tapes() {
         let k = tape_code::guess_len(tape);
         if k > 0 {
@@ -634,6 +648,15 @@ pub fn emit_constructor(w: &mut Writer, l: &Layout) {
     w.close("}");
 }
 
+/// `LET: Box<[f64; LEN]> = ...` of zeros, built on the heap (no large
+/// array on the stack).
+fn boxed_zeros(w: &mut Writer, binding: &str, len: &str) {
+    w.line(format!("{binding}: Box<[f64; {len}]> = vec![0.0; {len}]"));
+    w.line("    .into_boxed_slice()");
+    w.line("    .try_into()");
+    w.line(format!("    .expect(\"{len} values\");"));
+}
+
 /// What one evaluation function is.
 struct Function<'a> {
     doc: &'a str,
@@ -646,6 +669,8 @@ struct Function<'a> {
     dest: &'a dyn Fn(usize) -> String,
     note: &'a dyn Fn(usize) -> String,
     frozen: bool,
+    /// Constant roots are stored by `Model::new` and not recomputed.
+    skip_constant_roots: bool,
 }
 
 fn emit_function(w: &mut Writer, l: &Layout, f: &Function) {
@@ -655,6 +680,7 @@ fn emit_function(w: &mut Writer, l: &Layout, f: &Function) {
         dest: f.dest,
         note: f.note,
         guess: f.guess,
+        skip_constant_roots: f.skip_constant_roots,
     };
     let uses = tape_code::emit(&mut body, l.eq(), &l.consts, &job);
     w.doc(f.doc);
@@ -700,7 +726,7 @@ fn emit_function(w: &mut Writer, l: &Layout, f: &Function) {
     if uses.c {
         w.line("let c = &*self.c;");
     }
-    if f.out.is_none() && !f.tape.roots.is_empty() {
+    if f.out.is_none() && uses.out {
         w.line("let out = &mut *self.jacobian_values;");
     }
     w.append(body);
@@ -728,6 +754,7 @@ pub fn emit_evaluation(w: &mut Writer, l: &Layout) {
             dest: &|i| format!("dx[{i}]"),
             note: &|i| format!("d {}/dt", state(i)),
             frozen: true,
+            skip_constant_roots: false,
         },
     );
     w.line("");
@@ -740,7 +767,8 @@ pub fn emit_evaluation(w: &mut Writer, l: &Layout) {
         l,
         &Function {
             doc: "Computes the exact Jacobian entries (`JACOBIAN_POSITIONS`) into\n\
-                  `self.jacobian_values`, in the frozen `modes`. No allocation.",
+                  `self.jacobian_values`, in the frozen `modes`. No allocation.\n\
+                  Entries that depend on the parameters alone were stored by `new`.",
             signature: "fn eval_jacobian(&mut self, t: f64, x: &[f64], modes: &[i8])",
             tape: &l.jac,
             guess: "guess_jacobian",
@@ -748,6 +776,7 @@ pub fn emit_evaluation(w: &mut Writer, l: &Layout) {
             dest: &|k| format!("out[{k}]"),
             note: &entry,
             frozen: true,
+            skip_constant_roots: true,
         },
     );
     w.line("");
@@ -790,6 +819,7 @@ pub fn emit_evaluation(w: &mut Writer, l: &Layout) {
             dest: &|k| format!("g[{k}]"),
             note: &|k| format!("switch {k}"),
             frozen: false,
+            skip_constant_roots: false,
         },
     );
     w.line("");
@@ -825,6 +855,7 @@ pub fn emit_evaluation(w: &mut Writer, l: &Layout) {
             dest: &|i| format!("out[{i}]"),
             note: &output,
             frozen: false,
+            skip_constant_roots: false,
         },
     );
     w.line("");
@@ -858,6 +889,7 @@ pub fn emit_evaluation(w: &mut Writer, l: &Layout) {
             dest: &|i| format!("out[{i}]"),
             note: &bond,
             frozen: false,
+            skip_constant_roots: false,
         },
     );
     if l.has_loops {

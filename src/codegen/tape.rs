@@ -52,6 +52,8 @@ pub struct Uses {
     pub c: bool,
     /// The loop-unknown field and the failure field of the model.
     pub loops: bool,
+    /// Some root is stored.
+    pub out: bool,
 }
 
 impl Uses {
@@ -161,6 +163,8 @@ pub struct Job<'a> {
     pub note: &'a dyn Fn(usize) -> String,
     /// The model field (`[f64; K]`) that keeps this tape's loop unknowns.
     pub guess: &'a str,
+    /// Leave out the roots that are constants (stored once by the caller).
+    pub skip_constant_roots: bool,
 }
 
 /// The number of loop unknowns a tape keeps between calls.
@@ -215,8 +219,12 @@ pub fn emit(w: &mut Writer, eq: &Equations, consts: &Constants, job: &Job) -> Us
         }
     }
     for (i, &r) in tape.roots.iter().enumerate() {
+        if job.skip_constant_roots && consts.text[node(r).index()].is_some() {
+            continue;
+        }
         let text = operand(r);
         uses.operand(&text);
+        uses.out = true;
         w.line(format!("{} = {text}; // {}", (job.dest)(i), (job.note)(i)));
     }
     uses
