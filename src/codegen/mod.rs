@@ -18,6 +18,7 @@
 //! [`Tape`]: crate::equations::tape::Tape
 
 mod expr;
+mod functions;
 mod model;
 mod program;
 mod runtime;
@@ -89,7 +90,7 @@ pub fn emit_rust(input: &Input, options: &Options) -> RustSource {
     w.line("#[allow(dead_code)]");
     w.open("impl Model {");
     model::emit_constructor(&mut w, &layout);
-    model::emit_evaluation(&mut w, &layout);
+    functions::emit_evaluation(&mut w, &layout);
     w.close("}");
     if with_solver {
         w.line("");
