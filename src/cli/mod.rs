@@ -23,6 +23,7 @@ macro_rules! say_part {
 
 mod check;
 mod draw;
+mod emit_rust;
 mod equations;
 mod explain;
 mod report;
@@ -66,6 +67,8 @@ pub enum Command {
     Equations(equations::EquationsArgs),
     /// Draw the bond graph: SVG (laid out by bgc) or DOT (for Graphviz).
     Draw(draw::DrawArgs),
+    /// Write the model as one std-only Rust file (with bgc's solver; `--main` for a program).
+    EmitRust(emit_rust::EmitRustArgs),
 }
 
 /// Runs the tool with the process arguments.
@@ -85,6 +88,7 @@ pub fn main() -> ExitCode {
         Command::Sweep(args) => sweep::run(args, cli.color),
         Command::Equations(args) => equations::run(args, cli.color),
         Command::Draw(args) => draw::run(args, cli.color),
+        Command::EmitRust(args) => emit_rust::run(args, cli.color),
     };
     ExitCode::from(code)
 }
