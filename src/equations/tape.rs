@@ -435,6 +435,11 @@ impl Tape {
             failure,
             ..
         } = self;
+        if loops.is_empty() {
+            // No loop instruction: one dispatch per instruction.
+            exec_all(instrs, regs, t, x, modes);
+            return;
+        }
         for instr in instrs.iter() {
             match *instr {
                 Instr::SolveLoop { index } => {
@@ -629,7 +634,7 @@ pub(crate) fn instr_for(
 }
 
 /// Executes one plain instruction.
-#[inline]
+#[inline(always)]
 fn exec_one(instr: &Instr, r: &mut [f64], t: f64, x: &[f64], modes: &[i8]) {
     let v = |i: Reg| r[i as usize];
     let (dst, value) = match *instr {
