@@ -229,6 +229,20 @@ impl Progress {
     }
 }
 
+/// The CSV's destination: the file (created) or stdout, buffered.
+pub(crate) fn open_output(path: Option<&std::path::Path>) -> Result<Box<dyn Write>, u8> {
+    match path {
+        Some(path) => match std::fs::File::create(path) {
+            Ok(f) => Ok(Box::new(io::BufWriter::new(f))),
+            Err(e) => {
+                eprintln!("error: cannot create {}: {e}", path.display());
+                Err(2)
+            }
+        },
+        None => Ok(Box::new(io::BufWriter::new(io::stdout().lock()))),
+    }
+}
+
 /// Refuses a plot path that cannot be written, before a long run.
 pub(crate) fn check_plot_path(path: &std::path::Path) -> Result<(), u8> {
     let ext = path
@@ -257,15 +271,9 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
         Err(code) => return code,
     };
     let (names, units) = run::columns(&loaded.equations);
-    let out: Box<dyn Write> = match &args.output {
-        Some(path) => match std::fs::File::create(path) {
-            Ok(f) => Box::new(io::BufWriter::new(f)),
-            Err(e) => {
-                eprintln!("error: cannot create {}: {e}", path.display());
-                return 2;
-            }
-        },
-        None => Box::new(io::BufWriter::new(io::stdout().lock())),
+    let out = match open_output(args.output.as_deref()) {
+        Ok(out) => out,
+        Err(code) => return code,
     };
     let mut csv = match CsvWriter::new(out, &names) {
         Ok(csv) => csv,

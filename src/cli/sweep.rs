@@ -1,7 +1,7 @@
 //! `bgc sweep model.bg --param yo=0:0.005:5`: one run per parameter value,
 //! in parallel; one CSV and one plot with a curve per value.
 
-use super::sim::{check_plot_path, fail, load, RunArgs};
+use super::sim::{check_plot_path, fail, load, open_output, RunArgs};
 use super::ColorChoice;
 use crate::diagnostics::number;
 use crate::sim::csv::format_number;
@@ -92,15 +92,9 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
     if tty {
         eprint!("\r{}\r", " ".repeat(40));
     }
-    let mut out: Box<dyn Write> = match &args.output {
-        Some(path) => match std::fs::File::create(path) {
-            Ok(f) => Box::new(io::BufWriter::new(f)),
-            Err(e) => {
-                eprintln!("error: cannot create {}: {e}", path.display());
-                return 2;
-            }
-        },
-        None => Box::new(io::BufWriter::new(io::stdout().lock())),
+    let mut out = match open_output(args.output.as_deref()) {
+        Ok(out) => out,
+        Err(code) => return code,
     };
     let names = &loaded.equations;
     let (columns, _) = crate::sim::run::columns(names);
