@@ -5,6 +5,7 @@
 //! syntax error, not only the first.
 
 pub mod ast;
+mod hints;
 mod parser;
 pub mod span;
 

@@ -67,7 +67,8 @@ fn parse_with_recovery(source: &str, sink: &mut Sink) -> Model {
             }
             Err(error) => {
                 let offset = error_offset(&error);
-                sink.push(syntax_diagnostic(&error, pos, rest));
+                let hint = super::hints::hint(source, pos, pos + offset);
+                sink.push(hint.unwrap_or_else(|| syntax_diagnostic(&error, pos, rest)));
                 // Skip at least the character at the error (a whole one: it
                 // may take several bytes).
                 let skip = rest[offset.min(rest.len())..]
