@@ -1,6 +1,8 @@
 //! Simulation: solvers, trajectories and their writers.
 
 pub mod csv;
+mod failure;
+pub mod plan;
 pub mod plot;
 pub mod run;
 pub mod solver;

@@ -1,0 +1,271 @@
+//! The settings of a run ([`Plan`]): the model's `sim` block, the defaults
+//! and the command line's overrides, evaluated with the parameter values
+//! (including `--set`), checked, and turned into solver options with
+//! per-state tolerances.
+
+use super::solver::{output_grid, Method, SolverOptions};
+use crate::diagnostics::{codes, number, Diagnostic};
+use crate::graph::expr::{eval_constant, EvalError, Expr};
+use crate::graph::{BondGraph, SolverChoice};
+
+/// The end time when the model gives none [s].
+pub const DEFAULT_T_END: f64 = 10.0;
+/// The number of output intervals when the model gives no `dt`.
+pub const DEFAULT_INTERVALS: f64 = 1000.0;
+/// Relative tolerance when the model gives none.
+pub const DEFAULT_RTOL: f64 = 1e-6;
+/// Base absolute tolerance when the model gives none.
+pub const DEFAULT_ATOL: f64 = 1e-8;
+/// The most output rows of one run (`t_end / dt + 1`).
+pub const MAX_ROWS: f64 = 1e7;
+/// Step attempts allowed when the command line gives no limit.
+pub const DEFAULT_MAX_STEPS: usize = 5_000_000;
+
+/// Values given on the command line; each replaces the model's.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Overrides {
+    pub t_end: Option<f64>,
+    pub dt: Option<f64>,
+    pub rtol: Option<f64>,
+    pub atol: Option<f64>,
+    pub max_step: Option<f64>,
+    pub method: Option<Method>,
+    pub max_steps: Option<usize>,
+    /// `--set NAME=VALUE`, in order (a later one wins).
+    pub set: Vec<(String, f64)>,
+}
+
+/// The resolved settings of a run.
+///
+/// Invariants: `t_end`, `dt`, `rtol`, `atol`, `max_step` are positive (and
+/// finite, except `max_step`, which may be infinite); `params` holds one
+/// finite-or-not value per parameter of the graph, in its order (compiling
+/// rejects non-finite ones).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    pub t_end: f64,
+    pub dt: f64,
+    pub rtol: f64,
+    /// The base absolute tolerance; state `i` gets `atol * max(1, |x0_i|)`.
+    pub atol: f64,
+    pub max_step: f64,
+    pub method: Method,
+    pub max_steps: usize,
+    pub params: Vec<f64>,
+}
+
+impl Plan {
+    /// The output times: from 0 every `dt`, the last exactly `t_end`.
+    pub fn grid(&self) -> Vec<f64> {
+        output_grid(0.0, self.t_end, self.dt)
+    }
+
+    /// The solver options for a model with initial state `x0`.
+    pub fn solver_options(&self, x0: &[f64]) -> SolverOptions {
+        let mut opts = SolverOptions::new(x0.len());
+        opts.method = self.method;
+        opts.rtol = self.rtol;
+        opts.atol = scaled_atol(self.atol, x0);
+        opts.h_max = self.max_step;
+        opts.max_steps = self.max_steps;
+        opts
+    }
+}
+
+/// Per-state absolute tolerances: `atol * max(1, |x0_i|)`, so that a
+/// pressure of 1e7 Pa and a displacement of 1e-3 m are each controlled in
+/// proportion to their size.
+pub fn scaled_atol(atol: f64, x0: &[f64]) -> Vec<f64> {
+    x0.iter().map(|v| atol * v.abs().max(1.0)).collect()
+}
+
+/// The solver method of a `solver = ...` setting.
+pub fn method_of(choice: SolverChoice) -> Method {
+    match choice {
+        SolverChoice::Auto => Method::Auto,
+        SolverChoice::Dopri5 => Method::Dopri5,
+        SolverChoice::Radau5 => Method::Radau5,
+        SolverChoice::Rodas4 => Method::Rodas4,
+    }
+}
+
+/// Resolves the settings of a run of `graph` (built without errors) with
+/// the command line's `overrides`.
+pub fn plan(graph: &BondGraph, overrides: &Overrides) -> Result<Plan, Vec<Diagnostic>> {
+    let mut errors = Vec::new();
+    let mut set = Vec::new();
+    for (name, value) in &overrides.set {
+        match graph.param_by_name(name) {
+            Some(id) => {
+                set.retain(|(p, _)| *p != id);
+                set.push((id, *value));
+            }
+            None => errors.push(unknown_parameter(graph, name)),
+        }
+    }
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    let params = match graph.param_values(&set) {
+        Ok(values) => values,
+        Err(e) => {
+            let param = &graph.params[e.param.0];
+            let d = match e.reason {
+                EvalError::DivisionByZero(span) => Diagnostic::error(
+                    codes::DIVISION_BY_ZERO,
+                    format!("the parameter `{}` divides by zero", param.name),
+                )
+                .with_primary(span, "this is zero")
+                .with_secondary(param.span, "in this parameter")
+                .with_note("with the values given by --set"),
+                EvalError::NotConstant(span) => Diagnostic::error(
+                    codes::NON_FINITE_PARAMETER,
+                    format!("the parameter `{}` is not a constant", param.name),
+                )
+                .with_primary(span, "not constant"),
+            };
+            return Err(vec![d]);
+        }
+    };
+    let s = &graph.settings;
+    let mut setting = |key: &str, given: Option<f64>, expr: &Option<Expr>, default: f64| {
+        if let Some(v) = given {
+            return v;
+        }
+        let Some(expr) = expr else { return default };
+        match eval_constant(expr, &params) {
+            Ok(v) if v > 0.0 && !v.is_nan() => v,
+            Ok(v) => {
+                let mut d = Diagnostic::error(
+                    codes::BAD_SETTING,
+                    format!("`{key}` must be a positive number, not {v}"),
+                )
+                .with_primary(expr.span, "not positive");
+                if !overrides.set.is_empty() {
+                    d = d.with_note("with the parameter values given by --set");
+                }
+                errors.push(d.with_help(format!("give `--{}` on the command line", flag(key))));
+                default
+            }
+            Err(EvalError::DivisionByZero(span)) => {
+                errors.push(
+                    Diagnostic::error(
+                        codes::DIVISION_BY_ZERO,
+                        format!("the setting `{key}` divides by zero"),
+                    )
+                    .with_primary(span, "this is zero"),
+                );
+                default
+            }
+            Err(EvalError::NotConstant(span)) => {
+                errors.push(
+                    Diagnostic::error(codes::BAD_SETTING, format!("`{key}` is not a constant"))
+                        .with_primary(span, "not constant"),
+                );
+                default
+            }
+        }
+    };
+    let t_end = setting("t_end", overrides.t_end, &s.t_end, DEFAULT_T_END);
+    let dt = setting("dt", overrides.dt, &s.dt, t_end / DEFAULT_INTERVALS);
+    let rtol = setting("rtol", overrides.rtol, &s.rtol, DEFAULT_RTOL);
+    let atol = setting("atol", overrides.atol, &s.atol, DEFAULT_ATOL);
+    let max_step = setting("max_step", overrides.max_step, &s.max_step, f64::INFINITY);
+    for (key, v) in [("t_end", t_end), ("dt", dt), ("rtol", rtol), ("atol", atol)] {
+        if !v.is_finite() {
+            errors.push(
+                Diagnostic::error(codes::BAD_SETTING, format!("`{key}` is {v}"))
+                    .with_help(format!("give a finite `--{}`", flag(key))),
+            );
+        }
+    }
+    if errors.is_empty() && t_end / dt > MAX_ROWS {
+        let mut d = Diagnostic::error(
+            codes::BAD_SETTING,
+            format!(
+                "`dt = {}` gives {:.3e} output rows up to t_end = {}; at most {MAX_ROWS:e} are written",
+                number(dt),
+                t_end / dt + 1.0,
+                number(t_end)
+            ),
+        );
+        if let (None, Some(expr)) = (overrides.dt, &s.dt) {
+            d = d.with_primary(expr.span, "too small for this t_end");
+        }
+        errors.push(d.with_help(format!(
+            "choose `dt` of at least {} (`--dt`)",
+            number(t_end / MAX_ROWS)
+        )));
+    }
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    let method = overrides
+        .method
+        .or(s.solver.map(|(c, _)| method_of(c)))
+        .unwrap_or(Method::Auto);
+    Ok(Plan {
+        t_end,
+        dt,
+        rtol,
+        atol,
+        max_step,
+        method,
+        max_steps: overrides.max_steps.unwrap_or(DEFAULT_MAX_STEPS),
+        params,
+    })
+}
+
+fn flag(key: &str) -> String {
+    key.replace('_', "-")
+}
+
+fn unknown_parameter(graph: &BondGraph, name: &str) -> Diagnostic {
+    let mut d = Diagnostic::error(
+        codes::UNKNOWN_PARAMETER,
+        format!("`--set {name}=...`: the model has no parameter `{name}`"),
+    );
+    let best = graph
+        .params
+        .iter()
+        .map(|p| p.name.as_str())
+        .filter_map(|p| {
+            let other_initial = p.chars().next() != name.chars().next();
+            distance(p, name).map(|d| (d, other_initial, p))
+        })
+        .min();
+    if let Some((_, _, best)) = best {
+        d = d.with_help(format!("a parameter with a similar name exists: `{best}`"));
+    }
+    let all: Vec<&str> = graph.params.iter().map(|p| p.name.as_str()).collect();
+    if all.is_empty() {
+        d.with_note("the model declares no parameters")
+    } else {
+        d.with_note(format!("the parameters are: {}", all.join(", ")))
+    }
+}
+
+/// The edit distance of two names when they are alike: 0 when equal
+/// ignoring case, else at most one edit (two for long names); one-letter
+/// names are alike only by case.
+fn distance(a: &str, b: &str) -> Option<usize> {
+    if a.eq_ignore_ascii_case(b) {
+        return Some(0);
+    }
+    let shortest = a.len().min(b.len());
+    if shortest < 2 {
+        return None;
+    }
+    let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.iter().enumerate() {
+        let mut cur = vec![i + 1];
+        for (j, cb) in b.iter().enumerate() {
+            let sub = prev[j] + usize::from(ca != cb);
+            cur.push(sub.min(prev[j + 1] + 1).min(cur[j] + 1));
+        }
+        prev = cur;
+    }
+    let d = prev[b.len()];
+    (d <= 1 + usize::from(shortest > 6)).then_some(d)
+}
