@@ -160,3 +160,15 @@ fn sweep_command_writes_one_csv_and_a_plot() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("START:STOP:COUNT"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_sweep_too_large_to_hold_is_refused_before_running() {
+    let (graph, eqs) = relief_valve();
+    // 15001 rows a point: 700 points exceed the ten million rows of a run.
+    let axes = [SweepAxis::parse("yo=0:0.005:700").unwrap()];
+    let errors = run_sweep(&graph, &eqs, &Overrides::default(), &axes, 2, &|_| {
+        panic!("nothing runs")
+    })
+    .unwrap_err();
+    assert_eq!(errors[0].code.as_str(), "E0020");
+}

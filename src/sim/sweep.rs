@@ -140,6 +140,18 @@ pub fn run_sweep(
         }
         plans.push(run::plan(graph, &ov)?);
     }
+    let rows: f64 = plans.iter().map(|p| p.t_end / p.dt + 1.0).sum();
+    if rows > run::MAX_ROWS {
+        return Err(vec![Diagnostic::error(
+            crate::diagnostics::codes::BAD_SETTING,
+            format!(
+                "the sweep of {} points would write {rows:.3e} rows; at most {:e} are written",
+                points.len(),
+                run::MAX_ROWS
+            ),
+        )
+        .with_help("sweep fewer values, or give a larger `--dt`")]);
+    }
     let (names, units) = run::columns(eqs);
     let slots: Vec<Mutex<Option<PointResult>>> = points.iter().map(|_| Mutex::new(None)).collect();
     let next = AtomicUsize::new(0);
