@@ -271,6 +271,11 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
         Err(code) => return code,
     };
     let (names, units) = run::columns(&loaded.equations);
+    if names.is_empty() {
+        eprintln!(
+            "warning: the model has no states and no outputs: only the time column is written"
+        );
+    }
     let out = match open_output(args.output.as_deref()) {
         Ok(out) => out,
         Err(code) => return code,
