@@ -631,3 +631,77 @@ sim { t_end = 0.01; dt = 1e-4 }",
         );
     }
 }
+
+/// Two raw square-root orifices' worth of laws in an algebraic loop (no
+/// volume between the resistors), driven through flow reversal: the loop's
+/// pressure passes through zero, where `sign(e)*sqrt(abs(e))` has an
+/// infinite slope. Checked against an independent solution of the same
+/// equations: `c = (1 - t) - q = 2u + sign(u) sqrt|u|` by bisection for the
+/// loop pressure `u`, and `dq/dt = u + sign(u) sqrt|u|`, by RK4.
+#[test]
+fn an_algebraic_loop_through_a_raw_orifice_gets_through_flow_reversal() {
+    let m = load_source(
+        "model orifices
+1 Q
+0 P1
+0 T
+MSe supply = 1 - t
+R o1 { f = e }
+R o2 { f = sign(e)*sqrt(abs(e)) }
+R leak { e = f }
+C tank = 1
+bond 1: supply -> Q
+bond 2: Q -> o1
+bond 3: Q -> P1
+bond 4: P1 -> o2
+bond 5: P1 -> leak
+bond 6: Q -> T
+bond 7: T -> tank
+output q = tank.q
+sim { t_end = 2; dt = 0.1 }",
+    );
+    let s = |u: f64| u.signum() * u.abs().sqrt();
+    let flow = |t: f64, q: f64| {
+        let c = (1.0 - t) - q;
+        let (mut lo, mut hi) = (-10.0f64, 10.0f64);
+        for _ in 0..64 {
+            let mid = 0.5 * (lo + hi);
+            if 2.0 * mid + s(mid) < c {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let u = 0.5 * (lo + hi);
+        u + s(u)
+    };
+    let (mut t, mut q, h) = (0.0f64, 0.0f64, 1e-5);
+    let mut reference = vec![(0.0, 0.0)];
+    for k in 1..=200_000 {
+        let k1 = flow(t, q);
+        let k2 = flow(t + h / 2.0, q + h / 2.0 * k1);
+        let k3 = flow(t + h / 2.0, q + h / 2.0 * k2);
+        let k4 = flow(t + h, q + h * k3);
+        q += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        t = k as f64 * h;
+        if k % 10_000 == 0 {
+            reference.push((t, q));
+        }
+    }
+    for method in SOLVERS {
+        let run = simulate(&m, &tight(method)).unwrap_or_else(|e| panic!("{method:?}: {e}"));
+        let c = run.column("q");
+        assert_eq!(run.rows.len(), reference.len());
+        for ((t, v), (tr, qr)) in run.rows.iter().zip(&reference) {
+            assert!((t - tr).abs() < 1e-12);
+            assert!(
+                (v[c] - qr).abs() < 1e-6,
+                "{method:?}: q({t}) = {}, reference {qr}",
+                v[c]
+            );
+        }
+        // The tank fills, then empties once the supply falls below it.
+        let peak = run.rows.iter().map(|(_, v)| v[c]).fold(f64::MIN, f64::max);
+        assert!(peak > run.rows.last().unwrap().1[c] + 0.1);
+    }
+}

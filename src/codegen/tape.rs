@@ -439,7 +439,7 @@ fn emit_loop(
             "let trial = kernels::max_abs([{}].into_iter());",
             residuals.join(", ")
         ));
-        w.open("if (trial.is_finite() && trial < residual) || halving == kernels::LINE_SEARCH_HALVINGS {");
+        w.open("if (trial.is_finite() && trial <= (1.0 - 0.25 * lambda) * residual) || halving == kernels::LINE_SEARCH_HALVINGS {");
         w.line("break;");
         w.close("}");
         w.line("lambda *= 0.5;");

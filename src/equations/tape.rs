@@ -13,6 +13,8 @@
 //!
 //! A frozen tape reads `modes` for signs and comparisons; an unfrozen one
 //! (switching functions, outputs, bond variables) uses the true values.
+//! What depends on an algebraic loop's unknowns always uses the true values:
+//! Newton's iterates may cross a sign change that the modes do not know of.
 
 use super::ir::{eval_fn1, eval_fn2, CmpOp, Fn1, Fn2, NodeId, Op};
 use super::kernels::{lu_factor, lu_solve, max_abs, pow, sign, truth};
@@ -351,6 +353,15 @@ impl Tape {
                 out.push(instr);
             }
         };
+        // What depends on a loop's unknowns uses the true signs: with a
+        // frozen sign, `sign(e)*sqrt(abs(e))` would be `sqrt(abs(e))` for the
+        // Newton iterates past zero, a law with no root where the true one
+        // has one. The switching functions still stop the solver there.
+        let emit_live = |i: usize, out: &mut Vec<Instr>| {
+            if let Some(instr) = instr_for(ir.nodes[i].op, reg_of[i], &reg, false) {
+                out.push(instr);
+            }
+        };
         let mut instrs = Vec::new();
         let mut loops = Vec::new();
         for &i in &by_level[0] {
@@ -373,13 +384,13 @@ impl Tape {
                 }
                 let mut body = Vec::new();
                 for &i in nodes.iter().filter(|&&i| in_body[i]) {
-                    emit(i, &mut body);
+                    emit_live(i, &mut body);
                 }
                 instrs.push(Instr::SolveLoop {
                     index: loops.len() as u32,
                 });
                 for &i in nodes.iter().filter(|&&i| !in_body[i]) {
-                    emit(i, &mut instrs);
+                    emit_live(i, &mut instrs);
                 }
                 let (mut sens_partials, mut sens_out) = (Vec::new(), Vec::new());
                 if sens[l] {
@@ -403,7 +414,7 @@ impl Tape {
                 });
             }
             for &i in &by_level[2 * l + 2] {
-                emit(i, &mut instrs);
+                emit_live(i, &mut instrs);
             }
         }
         let k = eq.loops.iter().map(|l| l.tears.len()).max().unwrap_or(0);
@@ -685,7 +696,10 @@ fn exec_all(instrs: &[Instr], r: &mut [f64], t: f64, x: &[f64], modes: &[i8]) {
 
 /// Newton's method on the loop, from the unknowns' previous values, damped:
 /// each step is halved (at most [`LINE_SEARCH_HALVINGS`] times) until the
-/// residual's max norm decreases. A linear loop takes one exact step.
+/// residual's max norm falls to `1 - lambda/4` of its value (a sufficient
+/// decrease: a full step that only flips the unknowns around a root of
+/// infinite slope, as `sign(e)*sqrt(abs(e))` does at 0, is halved). A
+/// linear loop takes one exact step.
 /// Stops when the step is below
 /// [`NEWTON_TOLERANCE`] relative to the unknowns, when the residual is zero,
 /// or when the steps stop shrinking at a residual 1e-8 times the first
@@ -747,7 +761,9 @@ fn solve_loop(
             }
             exec_all(&lp.body, r, t, x, modes);
             let trial = max_abs(lp.residuals.iter().map(|&i| r[i as usize]));
-            if (trial.is_finite() && trial < residual) || halving == LINE_SEARCH_HALVINGS {
+            if (trial.is_finite() && trial <= (1.0 - 0.25 * lambda) * residual)
+                || halving == LINE_SEARCH_HALVINGS
+            {
                 break;
             }
             lambda *= 0.5;
