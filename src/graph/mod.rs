@@ -9,10 +9,13 @@
 //! Later stages never mutate it: analyses return side tables.
 
 mod build;
+mod definitions;
 pub mod dump;
 pub mod expr;
 mod laws;
+mod ports;
 mod resolve;
+mod statements;
 
 pub use build::build;
 pub use expr::{Builtin, Expr, ExprKind, ParamId, SignalId};

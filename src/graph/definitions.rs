@@ -1,0 +1,178 @@
+//! Parameters, signals and functions: their order of definition (each after
+//! what it uses, cycles reported) and the check of the parameters' values.
+
+use super::expr::{eval_constant, EvalError, Expr, ExprKind};
+use super::*;
+use crate::diagnostics::{codes, Diagnostic, Sink};
+
+/// Orders definitions so that each follows those it uses; reports cycles.
+pub(super) fn order_definitions(
+    deps: &[Vec<usize>],
+    names: &[String],
+    spans: &[Span],
+    what: &str,
+    sink: &mut Sink,
+) -> Vec<usize> {
+    #[derive(Clone, Copy, PartialEq)]
+    enum Mark {
+        New,
+        Active,
+        Done,
+    }
+    let n = deps.len();
+    let mut marks = vec![Mark::New; n];
+    let mut order = Vec::with_capacity(n);
+    let mut reported = vec![false; n];
+    for root in 0..n {
+        if marks[root] != Mark::New {
+            continue;
+        }
+        // Iterative depth-first search; `stack` holds (node, next dependency).
+        let mut stack = vec![(root, 0usize)];
+        marks[root] = Mark::Active;
+        while let Some(&mut (node, ref mut next)) = stack.last_mut() {
+            if *next < deps[node].len() {
+                let dep = deps[node][*next];
+                *next += 1;
+                match marks[dep] {
+                    Mark::New => {
+                        marks[dep] = Mark::Active;
+                        stack.push((dep, 0));
+                    }
+                    Mark::Active => {
+                        let start = stack.iter().position(|(s, _)| *s == dep).unwrap_or(0);
+                        let cycle: Vec<usize> = stack[start..].iter().map(|(s, _)| *s).collect();
+                        if cycle.iter().all(|&c| !reported[c]) {
+                            for &c in &cycle {
+                                reported[c] = true;
+                            }
+                            let chain: Vec<String> = cycle
+                                .iter()
+                                .chain(std::iter::once(&dep))
+                                .map(|&c| format!("`{}`", names[c]))
+                                .collect();
+                            let mut d = Diagnostic::error(
+                                codes::DEFINITION_CYCLE,
+                                format!(
+                                    "the {what} `{}` is defined in terms of itself",
+                                    names[dep]
+                                ),
+                            )
+                            .with_primary(spans[dep], "part of a cycle")
+                            .with_note(format!("the cycle: {}", chain.join(" uses ")));
+                            for &c in cycle.iter().skip(1) {
+                                d = d.with_secondary(spans[c], "also in the cycle");
+                            }
+                            sink.push(d.with_help(
+                                "give one of them a value that does not depend on the others",
+                            ));
+                        }
+                    }
+                    Mark::Done => {}
+                }
+            } else {
+                marks[node] = Mark::Done;
+                order.push(node);
+                stack.pop();
+            }
+        }
+    }
+    order
+}
+
+/// Evaluates the parameters and settings once with their own values, to
+/// report division by zero and values that are not finite.
+pub(super) fn check_param_values(graph: &BondGraph, sink: &mut Sink) {
+    let mut values = vec![f64::NAN; graph.params.len()];
+    for &id in &graph.param_order {
+        let param = &graph.params[id.0];
+        match eval_constant(&param.value, &values) {
+            Ok(v) if v.is_finite() => values[id.0] = v,
+            Ok(v) => {
+                if !expression_has_nan_literal(&param.value)
+                    && param_inputs_finite(&param.value, &values)
+                {
+                    sink.push(
+                        Diagnostic::error(
+                            codes::NON_FINITE_PARAMETER,
+                            format!("the parameter `{}` evaluates to {}", param.name, v),
+                        )
+                        .with_primary(param.value.span, "not a finite number")
+                        .with_help("check for the square root or logarithm of a negative number, or an overflow"),
+                    );
+                }
+                values[id.0] = v;
+            }
+            Err(EvalError::DivisionByZero(span)) => {
+                sink.push(
+                    Diagnostic::error(
+                        codes::DIVISION_BY_ZERO,
+                        format!("the parameter `{}` divides by zero", param.name),
+                    )
+                    .with_primary(span, "this is zero")
+                    .with_secondary(param.span, "in this parameter"),
+                );
+                values[id.0] = f64::NAN;
+            }
+            Err(EvalError::NotConstant(_)) => values[id.0] = f64::NAN,
+        }
+    }
+    let settings = [
+        ("t_end", &graph.settings.t_end),
+        ("dt", &graph.settings.dt),
+        ("rtol", &graph.settings.rtol),
+        ("atol", &graph.settings.atol),
+        ("max_step", &graph.settings.max_step),
+    ];
+    for (key, setting) in settings {
+        let Some(expr) = setting else { continue };
+        match eval_constant(expr, &values) {
+            Ok(v) if v.is_finite() && v > 0.0 => {}
+            Ok(v)
+                if v.is_nan()
+                    && (!param_inputs_finite(expr, &values)
+                        || expression_has_nan_literal(expr)) => {}
+            Ok(v) => sink.push(
+                Diagnostic::error(
+                    codes::BAD_SETTING,
+                    format!("`{key}` must be a positive number, not {v}"),
+                )
+                .with_primary(expr.span, "not positive"),
+            ),
+            Err(EvalError::DivisionByZero(span)) => sink.push(
+                Diagnostic::error(
+                    codes::DIVISION_BY_ZERO,
+                    format!("the setting `{key}` divides by zero"),
+                )
+                .with_primary(span, "this is zero"),
+            ),
+            Err(EvalError::NotConstant(_)) => {}
+        }
+    }
+}
+
+fn expression_has_nan_literal(expr: &Expr) -> bool {
+    let mut found = false;
+    expr.walk(&mut |e| {
+        if let ExprKind::Number(v) = e.kind {
+            if v.is_nan() {
+                found = true;
+            }
+        }
+    });
+    found
+}
+
+/// Whether every parameter the expression uses has a finite value, so that
+/// a non-finite result is this expression's own fault.
+fn param_inputs_finite(expr: &Expr, values: &[f64]) -> bool {
+    let mut finite = true;
+    expr.walk(&mut |e| {
+        if let ExprKind::Param(id) = e.kind {
+            if !values[id.0].is_finite() {
+                finite = false;
+            }
+        }
+    });
+    finite
+}

@@ -1,0 +1,199 @@
+//! The `init` and `sim` statements: initial values resolved to storage
+//! ports, simulation settings checked.
+
+use super::resolve::{suggest, Context, Resolver};
+use super::*;
+use crate::diagnostics::{codes, Diagnostic};
+use crate::syntax::ast;
+use std::collections::HashMap;
+
+pub(super) fn resolve_inits(
+    resolver: &mut Resolver,
+    graph: &DiGraph<Node, Bond>,
+    nodes: &HashMap<String, NodeIndex>,
+    decls: &[&ast::InitDecl],
+) -> Vec<Init> {
+    let mut inits: Vec<Init> = Vec::new();
+    for decl in decls {
+        resolver.what = "an initial value";
+        let value = resolver.resolve(&decl.value, Context::Constant);
+        let segments = &decl.target.segments;
+        let target_span = decl.target.span;
+        let Some(&node) = nodes.get(&segments[0].name) else {
+            let mut d = Diagnostic::error(
+                codes::BAD_INIT,
+                format!("there is no storage element `{}`", segments[0].name),
+            )
+            .with_primary(segments[0].span, "not declared");
+            if let Some(s) = suggest(&segments[0].name, nodes.keys()) {
+                d = d.with_help(format!("did you mean `{s}`?"));
+            }
+            resolver.sink.push(d);
+            continue;
+        };
+        let element = match &graph[node].kind {
+            NodeKind::Element(e) if e.kind.is_storage() => e,
+            _ => {
+                resolver.sink.push(
+                    Diagnostic::error(
+                        codes::BAD_INIT,
+                        format!("`{}` is not a storage element", segments[0].name),
+                    )
+                    .with_primary(target_span, "has no state")
+                    .with_note("only C and I elements carry states")
+                    .with_help("give the initial value to a C (`init C1.q = ...`) or an I (`init I1.p = ...`)"),
+                );
+                continue;
+            }
+        };
+        let (port, letter) = match segments.len() {
+            2 if element.ports.len() == 1 => (Some(0), &segments[1]),
+            3 => (
+                element
+                    .ports
+                    .iter()
+                    .position(|p| p.name == segments[1].name),
+                &segments[2],
+            ),
+            _ => (None, &segments[segments.len() - 1]),
+        };
+        let var = PortVariable::from_letter(&letter.name);
+        let allowed = port.map_or(Vec::new(), |port| init_variables(element, port));
+        let (Some(port), Some(var)) = (port, var.filter(|v| allowed.contains(v))) else {
+            let first =
+                allowed
+                    .first()
+                    .copied()
+                    .unwrap_or(if element.kind == ast::ElementKind::C {
+                        PortVariable::Displacement
+                    } else {
+                        PortVariable::Momentum
+                    });
+            let state = first.letter();
+            let prefix = if element.ports.len() == 1 {
+                segments[0].name.clone()
+            } else {
+                format!("{}.{}", segments[0].name, element.ports[0].name)
+            };
+            resolver.sink.push(
+                Diagnostic::error(
+                    codes::BAD_INIT,
+                    format!("`{}` is not a state variable", decl.target.text()),
+                )
+                .with_primary(target_span, "not a state")
+                .with_help(if allowed.len() > 1 {
+                    format!(
+                        "write `init {prefix}.{state} = ...` (or `{prefix}.{}` for this linear element)",
+                        allowed[1].letter()
+                    )
+                } else {
+                    format!("the state of this element is `{prefix}.{state}`: write `init {prefix}.{state} = ...`")
+                }),
+            );
+            continue;
+        };
+        if let Some(first) = inits.iter().find(|i| i.node == node && i.port == port) {
+            resolver.sink.push(
+                Diagnostic::error(
+                    codes::BAD_INIT,
+                    format!("`{}` is initialised twice", decl.target.text()),
+                )
+                .with_primary(decl.span, "second initial value")
+                .with_secondary(first.span, "first initial value"),
+            );
+            continue;
+        }
+        inits.push(Init {
+            node,
+            port,
+            var,
+            value,
+            span: decl.span,
+        });
+    }
+    inits
+}
+
+/// The variables an `init` may set on a storage port: the state of its law's
+/// form, and for a linear element also the co-energy variable (q = C e, p = I f).
+fn init_variables(element: &Element, port: usize) -> Vec<PortVariable> {
+    use PortVariable::*;
+    match &element.law {
+        ElementLaw::LinearC { .. } => vec![Displacement, Effort],
+        ElementLaw::LinearI { .. } => vec![Momentum, Flow],
+        ElementLaw::PortLaws(laws) => {
+            let rate = laws.iter().find(|l| l.port == port).is_some_and(|l| l.rate);
+            match (element.kind, rate) {
+                (ast::ElementKind::C, false) => vec![Displacement],
+                (ast::ElementKind::C, true) => vec![Effort],
+                (_, false) => vec![Momentum],
+                (_, true) => vec![Flow],
+            }
+        }
+        _ => Vec::new(),
+    }
+}
+
+pub(super) fn resolve_settings(resolver: &mut Resolver, sims: &[&ast::SimDecl]) -> Settings {
+    let mut settings = Settings::default();
+    let mut seen: HashMap<String, Span> = HashMap::new();
+    for sim in sims {
+        for setting in &sim.settings {
+            let key = setting.key.text();
+            if let Some(&first) = seen.get(&key) {
+                resolver.sink.push(
+                    Diagnostic::error(
+                        codes::BAD_SETTING,
+                        format!("the setting `{key}` is given twice"),
+                    )
+                    .with_primary(setting.key.span, "given again here")
+                    .with_secondary(first, "first given here"),
+                );
+                continue;
+            }
+            seen.insert(key.clone(), setting.key.span);
+            if key == "solver" {
+                let name = match &setting.value.kind {
+                    ast::ExprKind::Path(p) if p.segments.len() == 1 => {
+                        Some(p.segments[0].name.clone())
+                    }
+                    _ => None,
+                };
+                match name.as_deref().and_then(SolverChoice::from_name) {
+                    Some(choice) => settings.solver = Some((choice, setting.value.span)),
+                    None => {
+                        let names: Vec<&str> = SolverChoice::ALL.iter().map(|(_, n)| *n).collect();
+                        resolver.sink.push(
+                            Diagnostic::error(codes::BAD_SETTING, "unknown solver")
+                                .with_primary(setting.value.span, "not a solver of bgc")
+                                .with_help(format!("choose one of {}", names.join(", "))),
+                        );
+                    }
+                }
+                continue;
+            }
+            resolver.what = "a simulation setting";
+            let value = resolver.resolve(&setting.value, Context::Constant);
+            let slot = match key.as_str() {
+                "t_end" => &mut settings.t_end,
+                "dt" => &mut settings.dt,
+                "rtol" => &mut settings.rtol,
+                "atol" => &mut settings.atol,
+                "max_step" => &mut settings.max_step,
+                _ => {
+                    resolver.sink.push(
+                        Diagnostic::error(
+                            codes::BAD_SETTING,
+                            format!("unknown simulation setting `{key}`"),
+                        )
+                        .with_primary(setting.key.span, "not a setting")
+                        .with_help("the settings are t_end, dt, rtol, atol, max_step and solver"),
+                    );
+                    continue;
+                }
+            };
+            *slot = Some(value);
+        }
+    }
+    settings
+}
