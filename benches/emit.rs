@@ -7,43 +7,15 @@
 //! -O`. Prints a table; asserts nothing. Run with `cargo bench --bench emit`
 //! (needs `rustc` on the path; compiling the chain of 1000 takes a while).
 
+mod common;
+
 use bgc::sim::run::{self, Overrides};
 use bgc::sim::solver::OdeSystem;
-use std::fmt::Write as _;
+use common::chain;
 use std::hint::black_box;
 use std::path::PathBuf;
 use std::process::Command;
 use std::time::Instant;
-
-/// A chain of `n` masses joined by springs and dampers, the first one pushed
-/// by a force step, the last one tied to the wall (as in `pipeline.rs`).
-fn chain(n: usize) -> String {
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "model chain{n}\nparam m = 1\nparam k = 100\nparam b = 0.5\nparam F = 1"
-    );
-    let _ = writeln!(s, "Se force = F\nbond f: force -> v1");
-    for i in 1..=n {
-        let _ = writeln!(s, "1 v{i}\nI m{i} = m\nbond m{i}: v{i} -> m{i}");
-        let _ = writeln!(
-            s,
-            "0 s{i}\nC k{i} = 1/k\nR b{i} = b\nbond ks{i}: s{i} -> k{i}"
-        );
-        let _ = writeln!(
-            s,
-            "1 d{i}\nbond bd{i}: d{i} -> b{i}\nbond sd{i}: s{i} -> d{i}"
-        );
-        let _ = writeln!(s, "bond vs{i}: v{i} -> s{i}");
-        if i < n {
-            let _ = writeln!(s, "bond sv{i}: s{i} -> v{}", i + 1);
-        } else {
-            let _ = writeln!(s, "Sf wall = 0\nbond w: s{i} -> wall");
-        }
-    }
-    let _ = writeln!(s, "output x1 = k1.q [m]");
-    s
-}
 
 /// The timings of one side, in seconds.
 #[derive(Debug, Clone, Copy)]

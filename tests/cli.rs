@@ -151,51 +151,37 @@ fn model_errors_exit_with_1_and_write_no_rows() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("error[E0"));
 }
 
-#[test]
-fn a_closed_pipe_is_not_an_error() {
+/// Runs bgc with `args`, reads the first `n` bytes of its stdout, closes the
+/// pipe, and gives those bytes with the exit code and stderr.
+fn read_head_then_close(args: &[&str], n: usize) -> (Vec<u8>, Option<i32>, String) {
     use std::io::Read;
     use std::process::Stdio;
     let mut child = Command::new(env!("CARGO_BIN_EXE_bgc"))
-        .args(["sim", "models/relief_valve.bg"])
+        .args(args)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
     let mut stdout = child.stdout.take().unwrap();
-    let mut head = [0u8; 64];
+    let mut head = vec![0u8; n];
     stdout.read_exact(&mut head).unwrap();
     drop(stdout);
     let out = child.wait_with_output().unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    (head, out.status.code(), stderr)
+}
+
+#[test]
+fn a_closed_pipe_is_not_an_error() {
+    let (head, code, stderr) = read_head_then_close(&["sim", "models/relief_valve.bg"], 64);
+    assert_eq!(code, Some(0), "{stderr}");
     assert!(head.starts_with(b"t,P,P1,P2,x,y\n"));
 }
 
 #[test]
 fn a_closed_pipe_after_check_is_not_an_error() {
-    use std::io::Read;
-    use std::process::Stdio;
-    let mut child = Command::new(env!("CARGO_BIN_EXE_bgc"))
-        .args(["check", "--dump", "ast", "models/relief_valve.bg"])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut stdout = child.stdout.take().unwrap();
-    let mut head = [0u8; 16];
-    stdout.read_exact(&mut head).unwrap();
-    drop(stdout);
-    let out = child.wait_with_output().unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let (_, code, stderr) =
+        read_head_then_close(&["check", "--dump", "ast", "models/relief_valve.bg"], 16);
+    assert_eq!(code, Some(0), "{stderr}");
 }

@@ -3,7 +3,6 @@
 
 use super::report::{print_diagnostics, summary_line};
 use super::{read_model, ColorChoice};
-use crate::diagnostics::Sink;
 use crate::teach::{derivation, render};
 use std::path::PathBuf;
 
@@ -23,25 +22,22 @@ pub(crate) fn run(args: &EquationsArgs, color: ColorChoice) -> u8 {
         Err(code) => return code,
     };
     let file = args.file.display().to_string();
-    let checked = crate::check(&source);
-    let mut diagnostics = checked.diagnostics.clone();
-    let mut failed = checked.has_errors();
-    if let (false, Some(graph), Some(causality)) = (failed, &checked.graph, &checked.causality) {
-        let mut sink = Sink::new();
-        let equations = crate::equations::derive(graph, causality, &mut sink);
-        failed |= sink.has_errors();
-        diagnostics.extend(sink.into_sorted());
-        if !failed {
-            let d = derivation::derivation(graph, causality, &equations);
-            super::print_stdout(&if args.latex {
-                render::latex(&d)
-            } else {
-                render::text(&d)
-            });
-        }
+    let derived = crate::derive(&source);
+    let checked = &derived.checked;
+    let diagnostics = &checked.diagnostics;
+    let failed = checked.has_errors();
+    if let (Some(graph), Some(causality), Some(equations)) =
+        (&checked.graph, &checked.causality, &derived.equations)
+    {
+        let d = derivation::derivation(graph, causality, equations);
+        super::print_stdout(&if args.latex {
+            render::latex(&d)
+        } else {
+            render::text(&d)
+        });
     }
-    print_diagnostics(color, &file, &source, &diagnostics);
-    if let Some(line) = summary_line(&diagnostics) {
+    print_diagnostics(color, &file, &source, diagnostics);
+    if let Some(line) = summary_line(diagnostics) {
         if failed {
             eprintln!("error: {line}");
             return 1;

@@ -4,7 +4,7 @@
 use super::sim::{check_plot_path, fail, load, open_output, RunArgs};
 use super::ColorChoice;
 use crate::diagnostics::number;
-use crate::sim::csv::format_number;
+use crate::sim::csv::push_number;
 use crate::sim::plot::write_sweep_plot;
 use crate::sim::sweep::{run_sweep, SweepAxis};
 use std::io::{self, IsTerminal, Write};
@@ -96,8 +96,7 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
         Ok(out) => out,
         Err(code) => return code,
     };
-    let names = &loaded.equations;
-    let (columns, _) = crate::sim::run::columns(names);
+    let (columns, _) = crate::sim::run::columns(&loaded.equations);
     let mut text = String::new();
     for axis in &args.params {
         text.push_str(&axis.name);
@@ -110,18 +109,16 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
     }
     text.push('\n');
     for r in &results {
-        let prefix: String = r
-            .values
-            .iter()
-            .map(|v| format!("{},", format_number(*v)))
-            .collect();
         for (t, row) in r.trajectory.times.iter().zip(&r.trajectory.rows) {
-            text.push_str(&prefix);
-            text.push_str(&format_number(*t));
-            for v in row {
+            for &v in r.values.iter().chain([t]) {
+                push_number(&mut text, v);
                 text.push(',');
-                text.push_str(&format_number(*v));
             }
+            for v in row {
+                push_number(&mut text, *v);
+                text.push(',');
+            }
+            text.pop();
             text.push('\n');
         }
     }

@@ -670,17 +670,7 @@ impl<'a> Deriver<'a> {
             ExprKind::Binary(op, a, b) => {
                 let a = self.lower(a);
                 let b = self.lower(b);
-                let cmp = |c| Some(c);
-                let comparison = match op {
-                    BinaryOp::Lt => cmp(CmpOp::Lt),
-                    BinaryOp::Le => cmp(CmpOp::Le),
-                    BinaryOp::Gt => cmp(CmpOp::Gt),
-                    BinaryOp::Ge => cmp(CmpOp::Ge),
-                    BinaryOp::Eq => cmp(CmpOp::Eq),
-                    BinaryOp::Ne => cmp(CmpOp::Ne),
-                    _ => None,
-                };
-                if let Some(c) = comparison {
+                if let Some(c) = CmpOp::of(*op) {
                     return self.ir.cmp(c, a, b);
                 }
                 match op {

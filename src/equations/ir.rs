@@ -107,6 +107,20 @@ impl CmpOp {
         }
     }
 
+    /// The comparison a binary operator of the language stands for, if any.
+    pub fn of(op: crate::syntax::ast::BinaryOp) -> Option<CmpOp> {
+        use crate::syntax::ast::BinaryOp;
+        Some(match op {
+            BinaryOp::Lt => CmpOp::Lt,
+            BinaryOp::Le => CmpOp::Le,
+            BinaryOp::Gt => CmpOp::Gt,
+            BinaryOp::Ge => CmpOp::Ge,
+            BinaryOp::Eq => CmpOp::Eq,
+            BinaryOp::Ne => CmpOp::Ne,
+            _ => return None,
+        })
+    }
+
     /// The operator as written.
     pub fn symbol(self) -> &'static str {
         match self {

@@ -13,8 +13,16 @@ use super::trajectory::Trajectory;
 /// (e.g. `3.3333333333e-4`, `1.0000000000e0`, `-2.5000000000e7`; `NaN`,
 /// `inf` and `-inf` for non-finite values), with `-0` written as `0`.
 pub fn format_number(v: f64) -> String {
+    let mut s = String::new();
+    push_number(&mut s, v);
+    s
+}
+
+/// Appends [`format_number`]'s text of `v` to `line`, without allocating.
+pub fn push_number(line: &mut String, v: f64) {
+    use std::fmt::Write as _;
     let v = if v == 0.0 { 0.0 } else { v };
-    format!("{:.10e}", v)
+    let _ = write!(line, "{:.10e}", v);
 }
 
 /// A streaming CSV writer: writes the header on creation, then one row per
@@ -70,10 +78,10 @@ impl<W: Write> CsvWriter<W> {
             ));
         }
         self.line.clear();
-        self.line.push_str(&format_number(t));
+        push_number(&mut self.line, t);
         for &v in values {
             self.line.push(',');
-            self.line.push_str(&format_number(v));
+            push_number(&mut self.line, v);
         }
         self.line.push('\n');
         self.out.write_all(self.line.as_bytes())

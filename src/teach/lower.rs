@@ -10,7 +10,7 @@
 //! `Finite0`) are written as the functions a student knows.
 
 use super::names;
-use super::term::{Cmp, Symbol, Term};
+use super::term::{Symbol, Term};
 use crate::causality::loops::junction_setter;
 use crate::causality::Causality;
 use crate::equations::ir::{CmpOp, Fn1, Fn2, Ir, NodeId, Op};
@@ -59,7 +59,7 @@ pub fn expr(graph: &BondGraph, causality: &Causality, expr: &Expr) -> Term {
         ExprKind::Unary(UnaryOp::Not, a) => Term::not(rec(a)),
         ExprKind::Binary(op, a, b) => {
             let (a, b) = (rec(a), rec(b));
-            if let Some(c) = Cmp::of(*op) {
+            if let Some(c) = CmpOp::of(*op) {
                 return Term::cmp(c, a, b);
             }
             match op {
@@ -246,15 +246,7 @@ impl<'a> IrTerms<'a> {
                 if op == CmpOp::Ge && ir.op(a) == Op::Time {
                     return Term::call(Builtin::Step, vec![self.term(b)]);
                 }
-                let c = match op {
-                    CmpOp::Lt => Cmp::Lt,
-                    CmpOp::Le => Cmp::Le,
-                    CmpOp::Gt => Cmp::Gt,
-                    CmpOp::Ge => Cmp::Ge,
-                    CmpOp::Eq => Cmp::Eq,
-                    CmpOp::Ne => Cmp::Ne,
-                };
-                Term::cmp(c, self.term(a), self.term(b))
+                Term::cmp(op, self.term(a), self.term(b))
             }
             Op::And(a, b) => Term::and(self.term(a), self.term(b)),
             Op::Or(a, b) => Term::or(self.term(a), self.term(b)),

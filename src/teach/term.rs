@@ -11,8 +11,8 @@
 //! Numbers are shown to 12 significant digits.
 //! This module knows nothing of bond graphs.
 
+use crate::equations::ir::CmpOp;
 use crate::graph::expr::{pow, Builtin};
-use crate::syntax::ast::BinaryOp;
 use std::fmt::Write;
 
 /// A name in an expression, with its text and LaTeX spellings.
@@ -49,62 +49,15 @@ impl Symbol {
     }
 }
 
-/// Comparison operators of a term.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Cmp {
-    Lt,
-    Le,
-    Gt,
-    Ge,
-    Eq,
-    Ne,
-}
-
-impl Cmp {
-    fn text(self) -> &'static str {
-        match self {
-            Cmp::Lt => "<",
-            Cmp::Le => "<=",
-            Cmp::Gt => ">",
-            Cmp::Ge => ">=",
-            Cmp::Eq => "==",
-            Cmp::Ne => "!=",
-        }
-    }
-
-    fn latex(self) -> &'static str {
-        match self {
-            Cmp::Lt => "<",
-            Cmp::Le => "\\le",
-            Cmp::Gt => ">",
-            Cmp::Ge => "\\ge",
-            Cmp::Eq => "=",
-            Cmp::Ne => "\\ne",
-        }
-    }
-
-    fn holds(self, a: f64, b: f64) -> bool {
-        match self {
-            Cmp::Lt => a < b,
-            Cmp::Le => a <= b,
-            Cmp::Gt => a > b,
-            Cmp::Ge => a >= b,
-            Cmp::Eq => a == b,
-            Cmp::Ne => a != b,
-        }
-    }
-
-    /// The comparison of a binary operator, if it is one.
-    pub fn of(op: BinaryOp) -> Option<Cmp> {
-        Some(match op {
-            BinaryOp::Lt => Cmp::Lt,
-            BinaryOp::Le => Cmp::Le,
-            BinaryOp::Gt => Cmp::Gt,
-            BinaryOp::Ge => Cmp::Ge,
-            BinaryOp::Eq => Cmp::Eq,
-            BinaryOp::Ne => Cmp::Ne,
-            _ => return None,
-        })
+/// The LaTeX of a comparison operator.
+fn cmp_latex(op: CmpOp) -> &'static str {
+    match op {
+        CmpOp::Lt => "<",
+        CmpOp::Le => "\\le",
+        CmpOp::Gt => ">",
+        CmpOp::Ge => "\\ge",
+        CmpOp::Eq => "=",
+        CmpOp::Ne => "\\ne",
     }
 }
 
@@ -123,7 +76,7 @@ pub enum Term {
     Div(Box<Term>, Box<Term>),
     Pow(Box<Term>, Box<Term>),
     Call(Builtin, Vec<Term>),
-    Cmp(Cmp, Box<Term>, Box<Term>),
+    Cmp(CmpOp, Box<Term>, Box<Term>),
     And(Box<Term>, Box<Term>),
     Or(Box<Term>, Box<Term>),
     Not(Box<Term>),
@@ -248,7 +201,7 @@ impl Term {
     }
 
     /// `a op b`.
-    pub fn cmp(op: Cmp, a: Term, b: Term) -> Term {
+    pub fn cmp(op: CmpOp, a: Term, b: Term) -> Term {
         Term::Cmp(op, Box::new(a), Box::new(b))
     }
 
@@ -425,7 +378,7 @@ impl Term {
             }
             Term::Cmp(op, a, b) => {
                 a.text_operand(P_ADD, out);
-                let _ = write!(out, " {} ", op.text());
+                let _ = write!(out, " {} ", op.symbol());
                 b.text_operand(P_ADD, out);
             }
             Term::And(a, b) => {
@@ -547,7 +500,7 @@ impl Term {
             Term::Call(f, args) => write_latex_call(*f, args, out),
             Term::Cmp(op, a, b) => {
                 a.latex_operand(P_ADD, out);
-                let _ = write!(out, " {} ", op.latex());
+                let _ = write!(out, " {} ", cmp_latex(*op));
                 b.latex_operand(P_ADD, out);
             }
             Term::And(a, b) => {
