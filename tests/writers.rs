@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use bgc::sim::csv::{format_number, read_csv, write_csv, CsvWriter};
-use bgc::sim::plot::{plot_size, write_plot, write_sweep_plot, PlotError};
+use bgc::sim::plot::{plot, plot_size, sweep_plot, PlotError, PlotFormat};
 use bgc::sim::trajectory::Trajectory;
 
 /// A directory of its own for one test, removed on drop.
@@ -179,12 +179,8 @@ fn csv_reader_errors() {
 
 #[test]
 fn svg_and_png_of_two_units() {
-    let dir = TempDir::new("plots");
     let traj = two_unit_trajectory();
-
-    let svg = dir.path("two_units.svg");
-    write_plot(&svg, &traj, "Two units").unwrap();
-    let text = std::fs::read_to_string(&svg).unwrap();
+    let text = String::from_utf8(plot(PlotFormat::Svg, &traj, "Two units").unwrap()).unwrap();
     assert!(text.starts_with("<svg"), "{}", &text[..40.min(text.len())]);
     for needle in [
         "p_C1",
@@ -200,16 +196,13 @@ fn svg_and_png_of_two_units() {
         assert!(text.contains(needle), "SVG lacks {needle:?}");
     }
 
-    let png = dir.path("two_units.png");
-    write_plot(&png, &traj, "Two units").unwrap();
-    let bytes = std::fs::read(&png).unwrap();
+    let bytes = plot(PlotFormat::Png, &traj, "Two units").unwrap();
     assert_eq!(plot_size(3), (1000, 950));
     assert_eq!(png_size(&bytes), plot_size(3));
 }
 
 #[test]
-fn sweep_plot() {
-    let dir = TempDir::new("sweep");
+fn sweep_plots() {
     let runs: Vec<(String, Trajectory)> = [1.0e-3, 2.5e-3, 4.0e-3]
         .iter()
         .map(|&yo| {
@@ -224,9 +217,8 @@ fn sweep_plot() {
             (format!("yo = {yo:e}"), traj)
         })
         .collect();
-    let svg = dir.path("sweep.svg");
-    write_sweep_plot(&svg, &runs, "Sweep of yo").unwrap();
-    let text = std::fs::read_to_string(&svg).unwrap();
+    let svg = sweep_plot(PlotFormat::Svg, &runs, "Sweep of yo").unwrap();
+    let text = String::from_utf8(svg).unwrap();
     for needle in [
         "yo = 1e-3",
         "yo = 2.5e-3",
@@ -237,26 +229,46 @@ fn sweep_plot() {
     ] {
         assert!(text.contains(needle), "SVG lacks {needle:?}");
     }
-    let png = dir.path("sweep.png");
-    write_sweep_plot(&png, &runs, "Sweep of yo").unwrap();
-    assert_eq!(png_size(&std::fs::read(&png).unwrap()), plot_size(2));
+    let png = sweep_plot(PlotFormat::Png, &runs, "Sweep of yo").unwrap();
+    assert_eq!(png_size(&png), plot_size(2));
 }
 
 #[test]
 fn unsupported_extension_is_an_error() {
-    let dir = TempDir::new("ext");
-    let traj = two_unit_trajectory();
-    let err = write_plot(&dir.path("plot.pdf"), &traj, "x").unwrap_err();
+    let err = PlotFormat::of_path(Path::new("plot.pdf")).unwrap_err();
     assert_eq!(err, PlotError::UnsupportedExtension("pdf".into()));
     let msg = err.to_string();
     assert!(msg.contains(".svg") && msg.contains(".png"), "{msg}");
-    assert!(write_plot(&dir.path("plot"), &traj, "x").is_err());
-    // A directory that does not exist gives an error, not a panic.
-    let missing = dir.path("no/such/dir/plot.png");
-    assert!(matches!(
-        write_plot(&missing, &traj, "x"),
-        Err(PlotError::Backend(_))
-    ));
+    assert!(PlotFormat::of_path(Path::new("plot")).is_err());
+    assert_eq!(
+        PlotFormat::of_path(Path::new("a/b.PNG")),
+        Ok(PlotFormat::Png)
+    );
+}
+
+/// Control characters in names, units and the title (which names the file)
+/// would make the SVG invalid XML: they are replaced, whatever the text.
+#[test]
+fn control_characters_never_reach_the_svg() {
+    let mut traj = Trajectory::new(
+        vec!["v\u{1}c".into(), "i\u{7f}".into()],
+        vec![Some("V\u{1b}[31m\r".into()), Some("A\u{0}".into())],
+    );
+    traj.push(0.0, &[1.0, 2.0]);
+    traj.push(1.0, &[2.0, 3.0]);
+    let runs = vec![("R = 1 \u{8}ohm".to_string(), traj.clone())];
+    for svg in [
+        plot(PlotFormat::Svg, &traj, "m\u{c}\u{1f}.bg").unwrap(),
+        sweep_plot(PlotFormat::Svg, &runs, "sweep\u{2}").unwrap(),
+    ] {
+        let text = String::from_utf8(svg).unwrap();
+        let bad = text.chars().find(|&c| c.is_control() && c != '\n');
+        assert_eq!(bad, None, "a control character in the SVG");
+        assert!(
+            text.contains("v\u{fffd}c"),
+            "the name is kept, its control replaced"
+        );
+    }
 }
 
 fn degenerate_trajectories() -> Vec<(&'static str, Trajectory)> {
@@ -303,20 +315,20 @@ fn degenerate_trajectories() -> Vec<(&'static str, Trajectory)> {
 
 #[test]
 fn degenerate_plots_do_not_panic() {
-    let dir = TempDir::new("degenerate");
     for (name, traj) in degenerate_trajectories() {
-        for ext in ["svg", "png"] {
-            let path = dir.path(&format!("{name}.{ext}"));
-            let result = write_plot(&path, &traj, name);
-            assert!(result.is_ok(), "{name}.{ext}: {result:?}");
-            assert!(Path::new(&path).exists(), "{name}.{ext}");
+        for format in [PlotFormat::Svg, PlotFormat::Png] {
+            let result = plot(format, &traj, name);
+            assert!(
+                result.as_ref().is_ok_and(|b| !b.is_empty()),
+                "{name} {format:?}: {result:?}"
+            );
         }
         let runs = vec![
             ("a = 1".to_string(), traj.clone()),
             ("a = 2".to_string(), traj),
         ];
-        let result = write_sweep_plot(&dir.path(&format!("{name}_sweep.svg")), &runs, "");
+        let result = sweep_plot(PlotFormat::Svg, &runs, "");
         assert!(result.is_ok(), "{name} sweep: {result:?}");
     }
-    assert!(write_sweep_plot(&dir.path("empty_sweep.png"), &[], "empty").is_ok());
+    assert!(sweep_plot(PlotFormat::Png, &[], "empty").is_ok());
 }

@@ -1,10 +1,11 @@
 //! `bgc draw model.bg [-o model.svg] [--format svg|dot]`: the bond graph as a
 //! textbook figure, or as DOT for Graphviz.
 
+use super::output::{Claims, Destination};
 use super::report::{print_diagnostics, summary_line};
 use super::{read_model, ColorChoice};
 use crate::draw;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Output formats of `bgc draw`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -50,31 +51,6 @@ fn format_of(args: &DrawArgs) -> Result<Format, String> {
     }
 }
 
-fn write_output(path: Option<&Path>, text: &str) -> Result<(), u8> {
-    match path {
-        Some(path) => std::fs::write(path, text).map_err(|error| {
-            eprintln!("error: cannot write {}: {}", path.display(), error);
-            2
-        }),
-        None => {
-            use std::io::Write;
-            let mut stdout = std::io::stdout().lock();
-            match stdout
-                .write_all(text.as_bytes())
-                .and_then(|()| stdout.flush())
-            {
-                Ok(()) => Ok(()),
-                // A reader that stops early (`bgc draw m.bg | head`) is no error.
-                Err(error) if error.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-                Err(error) => {
-                    eprintln!("error: cannot write the drawing: {error}");
-                    Err(2)
-                }
-            }
-        }
-    }
-}
-
 pub(crate) fn run(args: &DrawArgs, color: ColorChoice) -> u8 {
     let format = match format_of(args) {
         Ok(format) => format,
@@ -82,6 +58,11 @@ pub(crate) fn run(args: &DrawArgs, color: ColorChoice) -> u8 {
             eprintln!("error: {message}");
             return 2;
         }
+    };
+    let mut claims = Claims::reading(&[&args.file]);
+    let out = match Destination::open(&mut claims, args.output.as_deref()) {
+        Ok(out) => out,
+        Err(code) => return code,
     };
     let source = match read_model(&args.file) {
         Ok(source) => source,
@@ -104,7 +85,7 @@ pub(crate) fn run(args: &DrawArgs, color: ColorChoice) -> u8 {
         Format::Svg => draw::svg::write(&draw::layout(scene.clone())),
         Format::Dot => draw::dot::write(&scene),
     };
-    if let Err(code) = write_output(args.output.as_deref(), &text) {
+    if let Err(code) = out.write_all_and_finish(text.as_bytes(), "the drawing") {
         return code;
     }
     if let Some(line) = summary_line(&checked.diagnostics) {

@@ -1,10 +1,10 @@
 //! `bgc emit-rust model.bg`: write the model as one std-only Rust file.
 
+use super::output::{Claims, Destination};
 use super::sim::{fail, load};
 use super::ColorChoice;
 use crate::codegen::{emit_rust, Input, Options};
 use crate::sim::run::Overrides;
-use std::io::Write;
 use std::path::PathBuf;
 
 /// Arguments of `bgc emit-rust`.
@@ -26,6 +26,11 @@ pub struct EmitRustArgs {
 pub(crate) fn run(args: &EmitRustArgs, color: ColorChoice) -> u8 {
     // The model must be one `bgc sim` can run with its defaults: the same
     // checks, diagnostics and exit codes.
+    let mut claims = Claims::reading(&[&args.file]);
+    let out = match Destination::open(&mut claims, args.output.as_deref()) {
+        Ok(out) => out,
+        Err(code) => return code,
+    };
     let loaded = match load(&args.file, &Overrides::default(), color) {
         Ok(loaded) => loaded,
         Err(code) => return code,
@@ -45,21 +50,8 @@ pub(crate) fn run(args: &EmitRustArgs, color: ColorChoice) -> u8 {
         main: args.main,
     };
     let rust = emit_rust(&input, &options);
-    let written = match &args.output {
-        Some(path) => std::fs::write(path, &rust.code).map_err(|e| (path.display().to_string(), e)),
-        None => {
-            let mut out = std::io::stdout().lock();
-            out.write_all(rust.code.as_bytes())
-                .and_then(|()| out.flush())
-                .map_err(|e| ("stdout".to_string(), e))
-        }
-    };
-    match written {
+    match out.write_all_and_finish(rust.code.as_bytes(), "the Rust source") {
         Ok(()) => 0,
-        Err((_, e)) if e.kind() == std::io::ErrorKind::BrokenPipe => 0,
-        Err((place, e)) => {
-            eprintln!("error: cannot write {place}: {e}");
-            2
-        }
+        Err(code) => code,
     }
 }

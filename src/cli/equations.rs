@@ -30,7 +30,7 @@ pub(crate) fn run(args: &EquationsArgs, color: ColorChoice) -> u8 {
         (&checked.graph, &checked.causality, &derived.equations)
     {
         let d = derivation::derivation(graph, causality, equations);
-        super::print_stdout(&if args.latex {
+        super::output::print_stdout(&if args.latex {
             render::latex(&d)
         } else {
             render::text(&d)

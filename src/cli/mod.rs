@@ -1,23 +1,30 @@
 //! The command line: clap commands, one file each, and exit codes.
 //!
 //! Exit codes: 0 when the command succeeded (warnings allowed), 1 when the
-//! model has errors or the simulation failed, 2 for usage and I/O errors.
-//! This is the only module that prints or touches files.
+//! model has errors or the simulation failed, 2 for usage and I/O errors
+//! (also a failed write to standard output; a closed pipe is not one).
+//! This is the only module that prints or touches files; every file it
+//! writes goes through `output` (never onto an input, replaced atomically).
 
-/// `println!` that ignores a closed stdout (`bgc check big.bg | head`):
-/// the reader has what it wanted, which is not an error of bgc.
+/// `println!` for a command's results: a closed stdout (`bgc check big.bg
+/// | head`) is not an error (the reader has what it wanted), another write
+/// error makes the command exit with 2 (`output::note_stdout`).
 macro_rules! say {
     ($($arg:tt)*) => {{
         use std::io::Write as _;
-        let _ = writeln!(std::io::stdout(), $($arg)*);
+        if $crate::cli::output::stdout_open() {
+            $crate::cli::output::note_stdout(writeln!(std::io::stdout(), $($arg)*));
+        }
     }};
 }
 
-/// `print!` that ignores a closed stdout.
+/// `print!` for a command's results, like [`say!`].
 macro_rules! say_part {
     ($($arg:tt)*) => {{
         use std::io::Write as _;
-        let _ = write!(std::io::stdout(), $($arg)*);
+        if $crate::cli::output::stdout_open() {
+            $crate::cli::output::note_stdout(write!(std::io::stdout(), $($arg)*));
+        }
     }};
 }
 
@@ -26,6 +33,7 @@ mod draw;
 mod emit_rust;
 mod equations;
 mod explain;
+mod output;
 mod report;
 mod sim;
 mod sweep;
@@ -90,13 +98,7 @@ pub fn main() -> ExitCode {
         Command::Draw(args) => draw::run(args, cli.color),
         Command::EmitRust(args) => emit_rust::run(args, cli.color),
     };
-    ExitCode::from(code)
-}
-
-/// Writes text to stdout; a closed pipe (`bgc equations big.bg | head`) is not an error.
-pub(crate) fn print_stdout(text: &str) {
-    use std::io::Write;
-    let _ = std::io::stdout().lock().write_all(text.as_bytes());
+    ExitCode::from(output::finish_stdout(code))
 }
 
 /// Reads a model file, or reports why it cannot (exit code 2).

@@ -1,16 +1,17 @@
 //! `bgc sim model.bg`: simulate a model, stream its outputs as CSV, plot them.
 
+use super::output::{write_error, Claims, Destination, FileOutput};
 use super::report::{print_diagnostics, summary_line};
 use super::{read_model, ColorChoice};
 use crate::diagnostics::Diagnostic;
 use crate::equations::Equations;
 use crate::graph::BondGraph;
 use crate::sim::csv::CsvWriter;
-use crate::sim::plot::write_plot;
+use crate::sim::plot::{self, PlotError, PlotFormat};
 use crate::sim::run::{self, Overrides, Plan, Report, RunError};
 use crate::sim::solver::Method;
 use crate::sim::trajectory::Trajectory;
-use std::io::{self, IsTerminal, Write};
+use std::io::{self, IsTerminal};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
@@ -229,43 +230,66 @@ impl Progress {
     }
 }
 
-/// The CSV's destination: the file (created) or stdout, buffered.
-pub(crate) fn open_output(path: Option<&std::path::Path>) -> Result<Box<dyn Write>, u8> {
-    match path {
-        Some(path) => match std::fs::File::create(path) {
-            Ok(f) => Ok(Box::new(io::BufWriter::new(f))),
-            Err(e) => {
-                eprintln!("error: cannot create {}: {e}", path.display());
-                Err(2)
-            }
-        },
-        None => Ok(Box::new(io::BufWriter::new(io::stdout().lock()))),
-    }
+/// The plot's format, from its path; a path that names none is a usage
+/// error, reported before anything runs.
+pub(crate) fn plot_format(path: &std::path::Path) -> Result<PlotFormat, u8> {
+    PlotFormat::of_path(path).map_err(|_| {
+        eprintln!(
+            "error: cannot plot to {}: use a .svg or .png path",
+            path.display()
+        );
+        2
+    })
 }
 
-/// Refuses a plot path that cannot be written, before a long run.
-pub(crate) fn check_plot_path(path: &std::path::Path) -> Result<(), u8> {
-    let ext = path
-        .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase());
-    match ext.as_deref() {
-        Some("svg") | Some("png") => Ok(()),
-        _ => {
+/// A plot to draw after the run: its format, path and claimed file.
+pub(crate) struct PlotOutput {
+    pub format: PlotFormat,
+    pub path: PathBuf,
+    pub file: FileOutput,
+}
+
+impl PlotOutput {
+    /// Claims the plot file `path` (before the run: see `output`).
+    pub(crate) fn claim(claims: &mut Claims, path: &std::path::Path) -> Result<Self, u8> {
+        let format = plot_format(path)?;
+        Ok(PlotOutput {
+            format,
+            path: path.to_path_buf(),
+            file: claims.claim(path)?,
+        })
+    }
+
+    /// Writes the plot drawn by `draw`; exit code 2 when it fails.
+    pub(crate) fn write(
+        self,
+        draw: impl FnOnce(PlotFormat) -> Result<Vec<u8>, PlotError>,
+    ) -> Result<(), u8> {
+        let bytes = draw(self.format).map_err(|e| {
             eprintln!(
-                "error: cannot plot to {}: use a .svg or .png path",
-                path.display()
+                "error: cannot write the plot `{}`: {e}",
+                self.path.display()
             );
-            Err(2)
-        }
+            2
+        })?;
+        Destination::File(self.file).write_all_and_finish(&bytes, "the plot")
     }
 }
 
 pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
-    if let Some(path) = &args.plot {
-        if let Err(code) = check_plot_path(path) {
-            return code;
-        }
-    }
+    let mut claims = Claims::reading(&[&args.file]);
+    let out = match Destination::open(&mut claims, args.output.as_deref()) {
+        Ok(out) => out,
+        Err(code) => return code,
+    };
+    let plot = args
+        .plot
+        .as_deref()
+        .map(|p| PlotOutput::claim(&mut claims, p));
+    let plot = match plot.transpose() {
+        Ok(plot) => plot,
+        Err(code) => return code,
+    };
     let loaded = match load(&args.file, &args.run.overrides(), color) {
         Ok(loaded) => loaded,
         Err(code) => return code,
@@ -276,19 +300,15 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
             "warning: the model has no states and no outputs: only the time column is written"
         );
     }
-    let out = match open_output(args.output.as_deref()) {
-        Ok(out) => out,
-        Err(code) => return code,
-    };
+    let csv_name = out.name("the CSV");
     let mut csv = match CsvWriter::new(out, &names) {
         Ok(csv) => csv,
         Err(e) => {
-            eprintln!("error: cannot write the CSV: {e}");
+            eprintln!("error: cannot write {csv_name}: {e}");
             return 2;
         }
     };
-    let mut traj = args
-        .plot
+    let mut traj = plot
         .as_ref()
         .map(|_| Trajectory::new(names.clone(), units.clone()));
     let mut progress = Progress::new(!args.no_progress, loaded.plan.t_end);
@@ -302,31 +322,28 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
     });
     let wall = start.elapsed();
     progress.finish();
-    let flushed = csv.flush();
     let mut code = 0;
     match outcome {
         Ok(()) => {}
         Err(RunError::Model(d)) => {
+            // The rows before the failure are kept (and said to be).
             fail(color, &loaded.file, &loaded.source, &[d]);
             code = 1;
         }
         Err(RunError::Io(e)) if e.kind() == io::ErrorKind::BrokenPipe => return 0,
         Err(RunError::Io(e)) => {
-            eprintln!("error: cannot write the CSV: {e}");
+            eprintln!("error: cannot write {csv_name}: {e}");
             return 2;
         }
     }
-    if let Err(e) = flushed {
-        if e.kind() != io::ErrorKind::BrokenPipe {
-            eprintln!("error: cannot write the CSV: {e}");
-            return 2;
-        }
+    let finished = csv.into_inner().and_then(Destination::finish);
+    if let Err(code) = write_error(finished, &csv_name) {
+        return code;
     }
-    if let (Some(path), Some(traj)) = (&args.plot, &traj) {
+    if let (Some(plot), Some(traj)) = (plot, &traj) {
         let title = format!("{} ({})", loaded.graph.name, loaded.file);
-        if let Err(e) = write_plot(path, traj, &title) {
-            eprintln!("error: cannot write the plot {}: {e}", path.display());
-            return 2;
+        if let Err(code) = plot.write(|format| plot::plot(format, traj, &title)) {
+            return code;
         }
     }
     if args.stats {

@@ -1,13 +1,14 @@
 //! `bgc sweep model.bg --param yo=0:0.005:5`: one run per parameter value,
 //! in parallel; one CSV and one plot with a curve per value.
 
-use super::sim::{check_plot_path, fail, load, open_output, RunArgs};
+use super::output::{Claims, Destination};
+use super::sim::{fail, load, PlotOutput, RunArgs};
 use super::ColorChoice;
 use crate::diagnostics::number;
 use crate::sim::csv::push_number;
-use crate::sim::plot::write_sweep_plot;
+use crate::sim::plot::sweep_plot;
 use crate::sim::sweep::{run_sweep, SweepAxis};
-use std::io::{self, IsTerminal, Write};
+use std::io::{self, IsTerminal};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -53,11 +54,19 @@ fn label(args: &SweepArgs, graph: &crate::graph::BondGraph, values: &[f64]) -> S
 }
 
 pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
-    if let Some(path) = &args.plot {
-        if let Err(code) = check_plot_path(path) {
-            return code;
-        }
-    }
+    let mut claims = Claims::reading(&[&args.file]);
+    let out = match Destination::open(&mut claims, args.output.as_deref()) {
+        Ok(out) => out,
+        Err(code) => return code,
+    };
+    let plot = args
+        .plot
+        .as_deref()
+        .map(|p| PlotOutput::claim(&mut claims, p));
+    let plot = match plot.transpose() {
+        Ok(plot) => plot,
+        Err(code) => return code,
+    };
     let overrides = args.run.overrides();
     let loaded = match load(&args.file, &overrides, color) {
         Ok(loaded) => loaded,
@@ -92,10 +101,6 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
     if tty {
         eprint!("\r{}\r", " ".repeat(40));
     }
-    let mut out = match open_output(args.output.as_deref()) {
-        Ok(out) => out,
-        Err(code) => return code,
-    };
     let (columns, _) = crate::sim::run::columns(&loaded.equations);
     let mut text = String::new();
     for axis in &args.params {
@@ -122,11 +127,8 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
             text.push('\n');
         }
     }
-    if let Err(e) = out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
-        if e.kind() != io::ErrorKind::BrokenPipe {
-            eprintln!("error: cannot write the CSV: {e}");
-            return 2;
-        }
+    if let Err(code) = out.write_all_and_finish(text.as_bytes(), "the CSV") {
+        return code;
     }
     let mut code = 0;
     for r in &results {
@@ -139,7 +141,7 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
             code = 1;
         }
     }
-    if let Some(path) = &args.plot {
+    if let Some(plot) = plot {
         let runs: Vec<(String, crate::sim::trajectory::Trajectory)> = results
             .iter()
             .map(|r| (label(args, &loaded.graph, &r.values), r.trajectory.clone()))
@@ -148,9 +150,8 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
             let names: Vec<&str> = args.params.iter().map(|a| a.name.as_str()).collect();
             names.join(", ")
         });
-        if let Err(e) = write_sweep_plot(path, &runs, &title) {
-            eprintln!("error: cannot write the plot {}: {e}", path.display());
-            return 2;
+        if let Err(code) = plot.write(|format| sweep_plot(format, &runs, &title)) {
+            return code;
         }
     }
     if args.stats {

@@ -50,24 +50,22 @@ impl Writer {
         self.indent += 1;
     }
 
-    /// A `///` doc comment, one line per line of `text`.
+    /// A `///` doc comment, one line per line of `text` (see [`comment_line`]).
     pub fn doc(&mut self, text: impl AsRef<str>) {
-        for l in text.as_ref().lines() {
-            if l.is_empty() {
-                self.line("///");
-            } else {
-                self.line(format!("/// {l}"));
-            }
-        }
+        self.comment_lines("///", text.as_ref());
     }
 
-    /// A `//` comment, one line per line of `text`.
+    /// A `//` comment, one line per line of `text` (see [`comment_line`]).
     pub fn comment(&mut self, text: impl AsRef<str>) {
-        for l in text.as_ref().lines() {
+        self.comment_lines("//", text.as_ref());
+    }
+
+    fn comment_lines(&mut self, marker: &str, text: &str) {
+        for l in text.lines() {
             if l.is_empty() {
-                self.line("//");
+                self.line(marker);
             } else {
-                self.line(format!("// {l}"));
+                self.line(format!("{marker} {}", comment_line(l)));
             }
         }
     }
@@ -91,6 +89,37 @@ impl Writer {
     pub fn finish(self) -> String {
         self.out
     }
+}
+
+/// One line of comment text that `rustc -D warnings` accepts whatever the
+/// model's text: a control character (a bare CR, an escape) and the
+/// characters that reorder or hide text (bidirectional controls such as
+/// U+202E, zero-width characters, which rustc rejects in comments) are
+/// written as `\u{...}`.
+pub fn comment_line(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        if (c.is_control() && c != '\t') || is_invisible(c) {
+            out.push_str(&format!("\\u{{{:x}}}", c as u32));
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// Characters that change the direction of text or are not seen: the
+/// bidirectional controls, marks and isolates, zero-width characters, the
+/// byte-order mark and the line and paragraph separators.
+fn is_invisible(c: char) -> bool {
+    matches!(
+        c,
+        '\u{061c}'
+            | '\u{200b}'..='\u{200f}'
+            | '\u{2028}'..='\u{202e}'
+            | '\u{2060}'..='\u{2069}'
+            | '\u{feff}'
+    )
 }
 
 /// Strict and reserved keywords of Rust 2021 (usable as `r#name`).

@@ -12,7 +12,8 @@ use super::Scene;
 use crate::syntax::ast::StrokeEnd;
 use std::fmt::Write;
 
-/// A DOT quoted string.
+/// A DOT quoted string; another control character than a line break
+/// becomes U+FFFD.
 fn quote(text: &str) -> String {
     let mut out = String::from("\"");
     for c in text.chars() {
@@ -20,6 +21,7 @@ fn quote(text: &str) -> String {
             '"' => out.push_str("\\\""),
             '\\' => out.push_str("\\\\"),
             '\n' => out.push_str("\\n"),
+            c if c.is_control() => out.push('\u{fffd}'),
             _ => out.push(c),
         }
     }
@@ -27,9 +29,11 @@ fn quote(text: &str) -> String {
     out
 }
 
-/// Escapes text inside a DOT HTML-like label.
+/// Escapes text inside a DOT HTML-like label (control characters become
+/// U+FFFD, as in XML).
 fn html(text: &str) -> String {
-    text.replace('&', "&amp;")
+    text.replace(|c: char| c.is_control(), "\u{fffd}")
+        .replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
         .replace('"', "&quot;")

@@ -16,7 +16,8 @@ const DERIVATIVE: &str = "#e67e00";
 const FAINT: &str = "#555555";
 const LEGEND_HEIGHT: f64 = 22.0;
 
-/// Escapes text for XML content and attribute values.
+/// Escapes text for XML content and attribute values; a control character
+/// (which XML 1.0 does not allow, even escaped) becomes U+FFFD.
 fn escape(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     for c in text.chars() {
@@ -26,6 +27,7 @@ fn escape(text: &str) -> String {
             '>' => out.push_str("&gt;"),
             '"' => out.push_str("&quot;"),
             '\'' => out.push_str("&apos;"),
+            c if c.is_control() => out.push('\u{fffd}'),
             _ => out.push(c),
         }
     }

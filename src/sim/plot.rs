@@ -3,13 +3,18 @@
 //! Outputs are drawn in vertically stacked panels sharing one time axis:
 //! grouped by unit for a single run, one panel per output for a sweep. Text
 //! uses the DejaVu Sans font shipped in `assets/fonts` (through plotters'
-//! `ab_glyph` support), so no system font library is needed. This module
-//! only draws: it must not run models, and it must not panic on any data
-//! (empty, one sample, NaN or infinite values, constant or extreme columns).
+//! `ab_glyph` support), so no system font library is needed. Every text
+//! drawn (names, units, the title) has its control characters replaced,
+//! so the SVG is well-formed XML whatever the model's text. This module
+//! only draws into memory: it must not run models or touch files, and it
+//! must not panic on any data (empty, one sample, NaN or infinite values,
+//! constant or extreme columns).
 
 use std::fmt;
 use std::path::Path;
 use std::sync::OnceLock;
+
+use image::ImageEncoder;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -41,7 +46,27 @@ const COLOURS: [(u8, u8, u8); 10] = [
     (23, 190, 207),
 ];
 
-/// Why a plot could not be written.
+/// The file formats of a plot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlotFormat {
+    Svg,
+    Png,
+}
+
+impl PlotFormat {
+    /// The format named by a path's extension (`.svg`, `.png`, any case).
+    pub fn of_path(path: &Path) -> Result<PlotFormat, PlotError> {
+        let ext = path.extension().map(|e| e.to_string_lossy().into_owned());
+        let ext = ext.unwrap_or_default();
+        match ext.to_ascii_lowercase().as_str() {
+            "svg" => Ok(PlotFormat::Svg),
+            "png" => Ok(PlotFormat::Png),
+            _ => Err(PlotError::UnsupportedExtension(ext)),
+        }
+    }
+}
+
+/// Why a plot could not be drawn.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum PlotError {
     /// The path's extension (given here, possibly empty) is neither `svg`
@@ -49,7 +74,7 @@ pub enum PlotError {
     UnsupportedExtension(String),
     /// The bundled font could not be loaded.
     Font,
-    /// Drawing or writing the file failed (I/O or encoder error).
+    /// Drawing or encoding failed.
     Backend(String),
 }
 
@@ -80,10 +105,10 @@ pub fn plot_size(panels: usize) -> (u32, u32) {
     )
 }
 
-/// Plots a trajectory to `path` (`.svg` or `.png`, by extension): one panel
-/// per unit (outputs without a unit share one), a legend of output names,
-/// `title` on top. Non-finite values are left out (the curve breaks there).
-pub fn write_plot(path: &Path, traj: &Trajectory, title: &str) -> Result<(), PlotError> {
+/// Plots a trajectory (the bytes of an SVG or PNG file): one panel per unit
+/// (outputs without a unit share one), a legend of output names, `title` on
+/// top. Non-finite values are left out (the curve breaks there).
+pub fn plot(format: PlotFormat, traj: &Trajectory, title: &str) -> Result<Vec<u8>, PlotError> {
     let mut panels: Vec<Panel> = Vec::new();
     for (c, name) in traj.names.iter().enumerate() {
         let unit = traj.units.get(c).cloned().flatten();
@@ -96,17 +121,17 @@ pub fn write_plot(path: &Path, traj: &Trajectory, title: &str) -> Result<(), Plo
             }),
         }
     }
-    render(path, title, panels, traj.times.iter().copied())
+    render(format, title, panels, traj.times.iter().copied())
 }
 
-/// Plots a parameter sweep to `path` (`.svg` or `.png`): one panel per
+/// Plots a parameter sweep (the bytes of an SVG or PNG file): one panel per
 /// output name (in order of first appearance across runs), one curve per run
 /// that has that output, labelled with the run's label (e.g. `yo = 2.5e-3`).
-pub fn write_sweep_plot(
-    path: &Path,
+pub fn sweep_plot(
+    format: PlotFormat,
     runs: &[(String, Trajectory)],
     title: &str,
-) -> Result<(), PlotError> {
+) -> Result<Vec<u8>, PlotError> {
     let mut panels: Vec<Panel> = Vec::new();
     for (run, (label, traj)) in runs.iter().enumerate() {
         for (c, name) in traj.names.iter().enumerate() {
@@ -126,7 +151,7 @@ pub fn write_sweep_plot(
         }
     }
     let times = runs.iter().flat_map(|(_, t)| t.times.iter().copied());
-    render(path, title, panels, times)
+    render(format, title, panels, times)
 }
 
 /// One labelled curve: `(t, value)` samples, possibly non-finite, and the
@@ -142,7 +167,7 @@ impl Curve {
         let values = traj.rows.iter().map(|r| r.get(column).copied());
         let points = traj.times.iter().zip(values);
         Curve {
-            label: label.to_string(),
+            label: plain(label),
             colour,
             points: points.map(|(&t, v)| (t, v.unwrap_or(f64::NAN))).collect(),
         }
@@ -293,12 +318,21 @@ fn segments(points: &[(f64, f64)], x: &Axis, y: &Axis) -> Vec<Vec<(f64, f64)>> {
     runs
 }
 
+/// `text` with every control character replaced by U+FFFD: XML 1.0 allows
+/// no C0 control but tab and line breaks, and a line break has no place in
+/// a label either.
+fn plain(text: &str) -> String {
+    text.chars()
+        .map(|c| if c.is_control() { '\u{fffd}' } else { c })
+        .collect()
+}
+
 fn render(
-    path: &Path,
+    format: PlotFormat,
     title: &str,
     mut panels: Vec<Panel>,
     times: impl Iterator<Item = f64>,
-) -> Result<(), PlotError> {
+) -> Result<Vec<u8>, PlotError> {
     static FONT_OK: OnceLock<bool> = OnceLock::new();
     let font_ok = FONT_OK.get_or_init(|| {
         ["sans-serif", "serif", "monospace"]
@@ -315,26 +349,32 @@ fn render(
             curves: Vec::new(),
         });
     }
+    for panel in &mut panels {
+        panel.quantity = panel.quantity.as_deref().map(plain);
+        panel.unit = panel.unit.as_deref().map(plain);
+    }
+    let title = plain(title);
     let x = Axis::new(times, Some("t"), Some("s"), false);
-    let ext = path.extension().map(|e| e.to_string_lossy().into_owned());
-    let ext = ext.unwrap_or_default();
     let size = plot_size(panels.len());
-    let result = match ext.to_ascii_lowercase().as_str() {
-        "svg" => draw(
-            SVGBackend::new(path, size).into_drawing_area(),
-            title,
-            &panels,
-            &x,
-        ),
-        "png" => draw(
-            BitMapBackend::new(path, size).into_drawing_area(),
-            title,
-            &panels,
-            &x,
-        ),
-        _ => return Err(PlotError::UnsupportedExtension(ext)),
-    };
-    result.map_err(PlotError::Backend)
+    match format {
+        PlotFormat::Svg => {
+            let mut text = String::new();
+            let area = SVGBackend::with_string(&mut text, size).into_drawing_area();
+            draw(area, &title, &panels, &x).map_err(PlotError::Backend)?;
+            Ok(text.into_bytes())
+        }
+        PlotFormat::Png => {
+            let (w, h) = size;
+            let mut pixels = vec![255u8; 3 * w as usize * h as usize];
+            let area = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
+            draw(area, &title, &panels, &x).map_err(PlotError::Backend)?;
+            let mut png = Vec::new();
+            image::codecs::png::PngEncoder::new(&mut png)
+                .write_image(&pixels, w, h, image::ColorType::Rgb8)
+                .map_err(|e| PlotError::Backend(e.to_string()))?;
+            Ok(png)
+        }
+    }
 }
 
 fn draw<DB: DrawingBackend>(
