@@ -43,22 +43,22 @@ impl SolverArg {
 #[derive(Debug, Clone, clap::Args)]
 pub struct RunArgs {
     /// End time [s].
-    #[arg(long, value_parser = positive)]
+    #[arg(long, value_parser = setting("t_end"))]
     pub t_end: Option<f64>,
     /// Interval between output rows [s].
-    #[arg(long, value_parser = positive)]
+    #[arg(long, value_parser = setting("dt"))]
     pub dt: Option<f64>,
-    /// Relative tolerance.
-    #[arg(long, value_parser = positive)]
+    /// Relative tolerance (1e-14 to 0.1).
+    #[arg(long, value_parser = setting("rtol"))]
     pub rtol: Option<f64>,
-    /// Base absolute tolerance (state i uses atol * max(1, |x_i(0)|)).
-    #[arg(long, value_parser = positive)]
+    /// Base absolute tolerance (state i uses atol * max(1, |x_i(0)|); 1e-100 to 0.1).
+    #[arg(long, value_parser = setting("atol"))]
     pub atol: Option<f64>,
     /// Largest solver step [s].
-    #[arg(long, value_parser = positive)]
+    #[arg(long, value_parser = setting("max_step"))]
     pub max_step: Option<f64>,
-    /// Most step attempts before giving up.
-    #[arg(long)]
+    /// Most step attempts before giving up (at least 1).
+    #[arg(long, value_parser = at_least_one)]
     pub max_steps: Option<usize>,
     /// The solver.
     #[arg(long, value_enum)]
@@ -104,11 +104,23 @@ pub struct SimArgs {
     pub run: RunArgs,
 }
 
-fn positive(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(v) if v > 0.0 && v.is_finite() => Ok(v),
-        Ok(v) => Err(format!("must be a positive number, not {v}")),
+/// The parser of a setting's option: a number that `plan::setting_error`
+/// accepts for `key` (the model's `sim` block is checked by the same rule).
+fn setting(key: &'static str) -> impl Fn(&str) -> Result<f64, String> + Clone + Send + Sync {
+    move |s: &str| match s.trim().parse::<f64>() {
+        Ok(v) => match crate::sim::plan::setting_error(key, v) {
+            Some(why) => Err(why),
+            None => Ok(v),
+        },
         Err(_) => Err(format!("`{s}` is not a number")),
+    }
+}
+
+fn at_least_one(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(0) => Err("must be at least 1".to_string()),
+        Ok(n) => Ok(n),
+        Err(_) => Err(format!("`{s}` is not a whole number")),
     }
 }
 
@@ -160,6 +172,7 @@ pub(crate) fn load(
             return Err(1);
         }
     };
+    print_diagnostics(color, &file, &source, &plan.warnings);
     Ok(Loaded {
         file,
         source,

@@ -2,12 +2,14 @@
 //! in parallel; one CSV and one plot with a curve per value.
 
 use super::output::{Claims, Destination};
+use super::report::print_diagnostics;
 use super::sim::{fail, load, PlotOutput, RunArgs};
 use super::ColorChoice;
 use crate::diagnostics::number;
 use crate::sim::csv::push_number;
 use crate::sim::plot::sweep_plot;
-use crate::sim::sweep::{run_sweep, SweepAxis};
+use crate::sim::plan::derived_override;
+use crate::sim::sweep::{check_axes, run_sweep, SweepAxis};
 use std::io::{self, IsTerminal};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -68,10 +70,23 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
         Err(code) => return code,
     };
     let overrides = args.run.overrides();
+    if let Err(message) = check_axes(&args.params, &overrides) {
+        eprintln!("error: {message}");
+        return 2;
+    }
     let loaded = match load(&args.file, &overrides, color) {
         Ok(loaded) => loaded,
         Err(code) => return code,
     };
+    let warnings: Vec<_> = args
+        .params
+        .iter()
+        .filter_map(|a| {
+            let id = loaded.graph.param_by_name(&a.name)?;
+            derived_override(&loaded.graph, id, &format!("--param {}=...", a.name))
+        })
+        .collect();
+    print_diagnostics(color, &loaded.file, &loaded.source, &warnings);
     let threads = args.jobs.unwrap_or_else(|| {
         std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
     });

@@ -18,7 +18,7 @@ use std::fmt::Write as _;
 use crate::equations::ir::{NodeId, Op};
 use crate::equations::tape::{instr_for, Tape};
 use crate::equations::Equations;
-use crate::graph::expr::{ExprKind, ParamId};
+use crate::graph::expr::ParamId;
 use crate::graph::{BondGraph, NodeKind};
 
 use super::expr;
@@ -51,16 +51,7 @@ impl<'a> Layout<'a> {
         let (graph, eq) = (input.graph, input.equations);
         let mut namer = Namer::new();
         let fields: Vec<String> = graph.params.iter().map(|p| namer.field(&p.name)).collect();
-        let derived: Vec<bool> = graph
-            .params
-            .iter()
-            .map(|p| {
-                let mut uses = false;
-                p.value
-                    .walk(&mut |e| uses |= matches!(e.kind, ExprKind::Param(_)));
-                uses
-            })
-            .collect();
+        let derived: Vec<bool> = graph.params.iter().map(|p| p.is_derived()).collect();
         // The instruction lists do not depend on the parameter values (only
         // the folded registers do, and those are emitted as `c`).
         let dummy = vec![0.0; graph.params.len()];

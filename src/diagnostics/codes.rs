@@ -92,4 +92,5 @@ registry! {
     DANGLING_JUNCTION = "W0003": "a junction has fewer than two bonds";
     REVERSED_POWER = "W0004": "the half-arrow of a storage or resistor bond points away from the element";
     UNUSED = "W0005": "a parameter, signal or function is never used";
+    DERIVED_OVERRIDE = "W0020": "a parameter given on the command line is derived from others";
 }

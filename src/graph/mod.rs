@@ -144,6 +144,18 @@ pub struct Param {
     pub description: Option<String>,
 }
 
+impl Param {
+    /// Whether the parameter is derived from others (its expression uses
+    /// another parameter): a `--set` then replaces its value alone, and
+    /// emitted code makes it an `Option<f64>` override.
+    pub fn is_derived(&self) -> bool {
+        let mut uses = false;
+        self.value
+            .walk(&mut |e| uses |= matches!(e.kind, expr::ExprKind::Param(_)));
+        uses
+    }
+}
+
 /// A named signal (`let`).
 #[derive(Debug, Clone)]
 pub struct Signal {

@@ -5,7 +5,7 @@
 
 use super::solver::{output_grid, Method, SolverOptions};
 use crate::diagnostics::{codes, number, Diagnostic};
-use crate::graph::expr::{eval_constant, EvalError, Expr};
+use crate::graph::expr::{eval_constant, EvalError, Expr, ExprKind, ParamId};
 use crate::graph::{BondGraph, SolverChoice};
 
 /// The end time when the model gives none [s].
@@ -20,6 +20,48 @@ pub const DEFAULT_ATOL: f64 = 1e-8;
 pub const MAX_ROWS: f64 = 1e7;
 /// Step attempts allowed when the command line gives no limit.
 pub const DEFAULT_MAX_STEPS: usize = 5_000_000;
+/// The relative tolerances a run accepts: from about 45 machine epsilons
+/// (below, no step can meet it) to 10 % (above, the answer is wrong by
+/// more than the tolerance says).
+pub const RTOL_RANGE: (f64, f64) = (1e-14, 0.1);
+/// The base absolute tolerances a run accepts (each state's is scaled by
+/// `max(1, |x_i(0)|)`): above 10 %, a state of order one is not
+/// controlled; below 1e-100, an error estimate divided by it overflows.
+pub const ATOL_RANGE: (f64, f64) = (1e-100, 0.1);
+
+/// Why `value` cannot be the setting `key` (`t_end`, `dt`, `rtol`, `atol`,
+/// `max_step`) on its own, if it cannot. Times must be positive normal
+/// numbers (below `f64::MIN_POSITIVE`, `k * dt` repeats values and the
+/// output times are not distinct), tolerances in their range. The command
+/// line refuses such a value as a usage error; the model's `sim` block
+/// gets `E0020`.
+pub fn setting_error(key: &str, value: f64) -> Option<String> {
+    let range = match key {
+        "rtol" => Some(RTOL_RANGE),
+        "atol" => Some(ATOL_RANGE),
+        _ => None,
+    };
+    if value.is_nan() || value <= 0.0 {
+        return Some(format!("must be a positive number, not {}", number(value)));
+    }
+    if value.is_infinite() && key != "max_step" {
+        return Some(format!("must be finite, not {value}"));
+    }
+    match range {
+        Some((lo, hi)) if !(lo..=hi).contains(&value) => Some(format!(
+            "must be between {} and {}, not {}",
+            number(lo),
+            number(hi),
+            number(value)
+        )),
+        None if value < f64::MIN_POSITIVE => Some(format!(
+            "must be at least 2.2e-308, the smallest normal number (below, the \
+             output times would not be distinct), not {}",
+            number(value)
+        )),
+        _ => None,
+    }
+}
 
 /// Values given on the command line; each replaces the model's.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -52,6 +94,9 @@ pub struct Plan {
     pub method: Method,
     pub max_steps: usize,
     pub params: Vec<f64>,
+    /// What the run should say before it starts: a `--set` of a derived
+    /// parameter (`W0020`).
+    pub warnings: Vec<Diagnostic>,
 }
 
 impl Plan {
@@ -94,13 +139,18 @@ pub fn method_of(choice: SolverChoice) -> Method {
 pub fn plan(graph: &BondGraph, overrides: &Overrides) -> Result<Plan, Vec<Diagnostic>> {
     let mut errors = Vec::new();
     let mut set = Vec::new();
+    let mut warnings = Vec::new();
     for (name, value) in &overrides.set {
         match graph.param_by_name(name) {
             Some(id) => {
+                if !set.iter().any(|(p, _)| *p == id) {
+                    let flag = format!("--set {name}={}", number(*value));
+                    warnings.extend(derived_override(graph, id, &flag));
+                }
                 set.retain(|(p, _)| *p != id);
                 set.push((id, *value));
             }
-            None => errors.push(unknown_parameter(graph, name)),
+            None => errors.push(unknown_parameter(graph, "--set", name)),
         }
     }
     if !errors.is_empty() {
@@ -130,17 +180,23 @@ pub fn plan(graph: &BondGraph, overrides: &Overrides) -> Result<Plan, Vec<Diagno
     let s = &graph.settings;
     let mut setting = |key: &str, given: Option<f64>, expr: &Option<Expr>, default: f64| {
         if let Some(v) = given {
+            if let Some(why) = setting_error(key, v) {
+                errors.push(Diagnostic::error(
+                    codes::BAD_SETTING,
+                    format!("`--{}` {why}", flag(key)),
+                ));
+                return default;
+            }
             return v;
         }
         let Some(expr) = expr else { return default };
         match eval_constant(expr, &params) {
-            Ok(v) if v > 0.0 && !v.is_nan() => v,
+            Ok(v) if setting_error(key, v).is_none() => v,
             Ok(v) => {
-                let mut d = Diagnostic::error(
-                    codes::BAD_SETTING,
-                    format!("`{key}` must be a positive number, not {v}"),
-                )
-                .with_primary(expr.span, "not positive");
+                let why = setting_error(key, v).unwrap_or_default();
+                let label = if v > 0.0 { "out of range" } else { "not positive" };
+                let mut d = Diagnostic::error(codes::BAD_SETTING, format!("`{key}` {why}"))
+                    .with_primary(expr.span, label);
                 if !overrides.set.is_empty() {
                     d = d.with_note("with the parameter values given by --set");
                 }
@@ -171,13 +227,14 @@ pub fn plan(graph: &BondGraph, overrides: &Overrides) -> Result<Plan, Vec<Diagno
     let rtol = setting("rtol", overrides.rtol, &s.rtol, DEFAULT_RTOL);
     let atol = setting("atol", overrides.atol, &s.atol, DEFAULT_ATOL);
     let max_step = setting("max_step", overrides.max_step, &s.max_step, f64::INFINITY);
-    for (key, v) in [("t_end", t_end), ("dt", dt), ("rtol", rtol), ("atol", atol)] {
-        if !v.is_finite() {
-            errors.push(
-                Diagnostic::error(codes::BAD_SETTING, format!("`{key}` is {v}"))
-                    .with_help(format!("give a finite `--{}`", flag(key))),
-            );
-        }
+    if let (None, None, Some(why)) = (overrides.dt, &s.dt, setting_error("dt", dt)) {
+        errors.push(
+            Diagnostic::error(
+                codes::BAD_SETTING,
+                format!("the default `dt = t_end/{DEFAULT_INTERVALS}` {why}"),
+            )
+            .with_help("give a larger `t_end`, or a `dt`"),
+        );
     }
     if errors.is_empty() && t_end / dt > MAX_ROWS {
         let mut d = Diagnostic::error(
@@ -213,17 +270,64 @@ pub fn plan(graph: &BondGraph, overrides: &Overrides) -> Result<Plan, Vec<Diagno
         method,
         max_steps: overrides.max_steps.unwrap_or(DEFAULT_MAX_STEPS),
         params,
+        warnings,
     })
+}
+
+/// The warning for an override (`--set tau=...`, `--param tau=...`, named
+/// by `flag`) of a derived parameter (`param tau = R*C`): the override
+/// replaces the parameter's value alone, as a `Some` does in the `Params`
+/// of emitted code; what the parameter is computed from keeps its value.
+pub fn derived_override(graph: &BondGraph, id: ParamId, flag: &str) -> Option<Diagnostic> {
+    let param = &graph.params[id.0];
+    if !param.is_derived() {
+        return None;
+    }
+    let mut from = Vec::new();
+    param.value.walk(&mut |e| {
+        if let ExprKind::Param(p) = e.kind {
+            let name = format!("`{}`", graph.params[p.0].name);
+            if !from.contains(&name) {
+                from.push(name);
+            }
+        }
+    });
+    let (last, first) = from.split_last()?;
+    let (names, alternatives, keep) = if first.is_empty() {
+        (last.clone(), last.clone(), "keeps its value")
+    } else {
+        (
+            format!("{} and {last}", first.join(", ")),
+            format!("{} or {last}", first.join(", ")),
+            "keep their values",
+        )
+    };
+    Some(
+        Diagnostic::warning(
+            codes::DERIVED_OVERRIDE,
+            format!("`{flag}` replaces the derived parameter `{}`", param.name),
+        )
+        .with_primary(param.value.span, "this definition is not used in the run")
+        .with_note(format!(
+            "{names} {keep}; everything that uses `{}` follows the new value",
+            param.name
+        ))
+        .with_help(format!(
+            "to change `{}` through its definition, set {alternatives} instead",
+            param.name
+        )),
+    )
 }
 
 fn flag(key: &str) -> String {
     key.replace('_', "-")
 }
 
-fn unknown_parameter(graph: &BondGraph, name: &str) -> Diagnostic {
+/// `E0043` for `flag NAME=...` (`--set`, `--param`) naming no parameter.
+pub fn unknown_parameter(graph: &BondGraph, flag: &str, name: &str) -> Diagnostic {
     let mut d = Diagnostic::error(
         codes::UNKNOWN_PARAMETER,
-        format!("`--set {name}=...`: the model has no parameter `{name}`"),
+        format!("`{flag} {name}=...`: the model has no parameter `{name}`"),
     );
     let best = graph
         .params

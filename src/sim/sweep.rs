@@ -66,15 +66,7 @@ impl SweepAxis {
             if count > 100_000 {
                 return Err(format!("{count} values are too many for one sweep axis"));
             }
-            (0..count)
-                .map(|i| {
-                    if i + 1 == count {
-                        stop
-                    } else {
-                        start + (stop - start) * i as f64 / (count - 1).max(1) as f64
-                    }
-                })
-                .collect()
+            linspace(start, stop, count)
         } else {
             values
                 .split(',')
@@ -88,22 +80,82 @@ impl SweepAxis {
     }
 }
 
-/// The points of the sweep over `axes`: every combination of values, the
-/// first axis varying slowest.
-pub fn points(axes: &[SweepAxis]) -> Vec<Vec<f64>> {
-    let mut points = vec![Vec::new()];
-    for axis in axes {
-        let mut next = Vec::with_capacity(points.len() * axis.values.len());
-        for p in &points {
-            for &v in &axis.values {
-                let mut q = p.clone();
-                q.push(v);
-                next.push(q);
+/// `count` values evenly spaced from `start` to `stop`, both included
+/// (exactly), every one finite when `start` and `stop` are: each is
+/// `start * (1 - f) + stop * f`, which cannot overflow where `stop - start`
+/// would (`1e308:-1e308`).
+pub fn linspace(start: f64, stop: f64, count: usize) -> Vec<f64> {
+    (0..count)
+        .map(|i| {
+            if i == 0 {
+                start
+            } else if i + 1 == count {
+                stop
+            } else {
+                let f = i as f64 / (count - 1) as f64;
+                start * (1.0 - f) + stop * f
             }
+        })
+        .collect()
+}
+
+/// The most points (runs) of one sweep.
+pub const MAX_POINTS: usize = 1_000_000;
+
+/// Why the axes cannot make a sweep, if they cannot: a parameter swept
+/// twice, a parameter both swept and given by `--set` in `base`, or more
+/// than [`MAX_POINTS`] points (counted before anything is built). Each is
+/// a mistake of the command line.
+pub fn check_axes(axes: &[SweepAxis], base: &Overrides) -> Result<usize, String> {
+    for (i, axis) in axes.iter().enumerate() {
+        if axes[..i].iter().any(|a| a.name == axis.name) {
+            return Err(format!(
+                "`{}` is swept twice: give one `--param {}=...` with all its values",
+                axis.name, axis.name
+            ));
         }
-        points = next;
+        if base.set.iter().any(|(name, _)| *name == axis.name) {
+            return Err(format!(
+                "`{}` is both swept (`--param {}=...`) and set (`--set {}=...`): drop one",
+                axis.name, axis.name, axis.name
+            ));
+        }
     }
-    points
+    let count = axes
+        .iter()
+        .try_fold(1usize, |n, a| n.checked_mul(a.values.len()))
+        .filter(|&n| n <= MAX_POINTS);
+    count.ok_or_else(|| {
+        let product: f64 = axes.iter().map(|a| a.values.len() as f64).product();
+        format!(
+            "the sweep has {product:.3e} points ({}); at most {MAX_POINTS:e} are run",
+            axes.iter()
+                .map(|a| a.values.len().to_string())
+                .collect::<Vec<_>>()
+                .join(" x ")
+        )
+    })
+}
+
+/// Point `index` of the sweep over `axes` (one value per axis), counting
+/// with the first axis varying slowest.
+pub fn point(axes: &[SweepAxis], index: usize) -> Vec<f64> {
+    let mut rest = index;
+    let mut values = vec![0.0; axes.len()];
+    for (slot, axis) in values.iter_mut().zip(axes).rev() {
+        let n = axis.values.len().max(1);
+        *slot = axis.values[rest % n];
+        rest /= n;
+    }
+    values
+}
+
+/// The points of the sweep over `axes`: every combination of values, the
+/// first axis varying slowest. The caller bounds their number
+/// ([`check_axes`]).
+pub fn points(axes: &[SweepAxis]) -> Vec<Vec<f64>> {
+    let count: usize = axes.iter().map(|a| a.values.len()).product();
+    (0..count).map(|i| point(axes, i)).collect()
 }
 
 /// The result of one point of a sweep.
@@ -131,40 +183,60 @@ pub fn run_sweep(
     threads: usize,
     done: &(dyn Fn(usize) + Sync),
 ) -> Result<Vec<PointResult>, Vec<Diagnostic>> {
-    let points = points(axes);
-    let mut plans = Vec::with_capacity(points.len());
-    for point in &points {
+    let count = check_axes(axes, base).map_err(|message| {
+        vec![Diagnostic::error(crate::diagnostics::codes::BAD_SETTING, message)]
+    })?;
+    let unknown: Vec<Diagnostic> = axes
+        .iter()
+        .filter(|a| graph.param_by_name(&a.name).is_none())
+        .map(|a| super::plan::unknown_parameter(graph, "--param", &a.name))
+        .collect();
+    if !unknown.is_empty() {
+        return Err(unknown);
+    }
+    let plan_of = |i: usize| {
         let mut ov = base.clone();
-        for (axis, &v) in axes.iter().zip(point) {
+        let values = point(axes, i);
+        for (axis, &v) in axes.iter().zip(&values) {
             ov.set.push((axis.name.clone(), v));
         }
-        plans.push(run::plan(graph, &ov)?);
+        run::plan(graph, &ov).map(|plan| (values, plan))
+    };
+    let mut rows = 0.0;
+    for i in 0..count {
+        let (_, plan) = plan_of(i)?;
+        rows += plan.t_end / plan.dt + 1.0;
+        if rows > run::MAX_ROWS {
+            break;
+        }
     }
-    let rows: f64 = plans.iter().map(|p| p.t_end / p.dt + 1.0).sum();
     if rows > run::MAX_ROWS {
         return Err(vec![Diagnostic::error(
             crate::diagnostics::codes::BAD_SETTING,
             format!(
-                "the sweep of {} points would write {rows:.3e} rows; at most {:e} are written",
-                points.len(),
+                "the sweep of {count} points would write more than {:e} rows",
                 run::MAX_ROWS
             ),
         )
         .with_help("sweep fewer values, or give a larger `--dt`")]);
     }
     let (names, units) = run::columns(eqs);
-    let slots: Vec<Mutex<Option<PointResult>>> = points.iter().map(|_| Mutex::new(None)).collect();
+    let slots: Vec<Mutex<Option<PointResult>>> = (0..count).map(|_| Mutex::new(None)).collect();
     let next = AtomicUsize::new(0);
     let finished = AtomicUsize::new(0);
     std::thread::scope(|scope| {
-        for _ in 0..threads.clamp(1, points.len().max(1)) {
+        for _ in 0..threads.clamp(1, count.max(1)) {
             scope.spawn(|| loop {
                 let i = next.fetch_add(1, Ordering::Relaxed);
-                if i >= points.len() {
+                if i >= count {
                     break;
                 }
+                // Checked above: every point has a plan.
+                let Ok((values, plan)) = plan_of(i) else {
+                    continue;
+                };
                 let mut trajectory = Trajectory::new(names.clone(), units.clone());
-                let (report, outcome) = run::simulate(eqs, &plans[i], &mut |t, v| {
+                let (report, outcome) = run::simulate(eqs, &plan, &mut |t, v| {
                     trajectory.push(t, v);
                     Ok(())
                 });
@@ -177,7 +249,7 @@ pub fn run_sweep(
                     )),
                 };
                 let result = PointResult {
-                    values: points[i].clone(),
+                    values,
                     trajectory,
                     report,
                     error,
