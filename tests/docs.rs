@@ -110,7 +110,11 @@ fn every_error_page_example_shows_its_code() {
                 ("error", 1)
             };
             let (exit, text) = run_block(code, 0, first);
-            assert_eq!(exit, Some(status), "{code}: the example's exit code\n{text}");
+            assert_eq!(
+                exit,
+                Some(status),
+                "{code}: the example's exit code\n{text}"
+            );
             assert!(
                 text.contains(&format!("{severity}[{code}]")),
                 "{code}:\n{text}"

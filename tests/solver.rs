@@ -2,7 +2,7 @@
 //! solutions for every method, stiff problems, events, time events, the Zeno
 //! guard, non-finite handling and the banded linear algebra.
 
-use bgc::sim::solver::lu::{BandLu, ComplexLu, Lu};
+use bgc::sim::solver::lu::{BandLu, Complex, DenseLu};
 use bgc::sim::solver::{
     integrate, Integrator, Method, OdeSystem, SolverError, SolverErrorKind, SolverOptions, Stats,
 };
@@ -219,7 +219,7 @@ fn lu_dense_real_complex_and_banded_solve() {
     let mut b: Vec<f64> = (0..n)
         .map(|i| (0..n).map(|j| a[i * n + j] * xs[j]).sum())
         .collect();
-    let mut lu = Lu::new(n);
+    let mut lu = DenseLu::new(n);
     lu.a_mut().copy_from_slice(&a);
     lu.factor().unwrap();
     lu.solve(&mut b);
@@ -227,28 +227,23 @@ fn lu_dense_real_complex_and_banded_solve() {
         assert!((b[i] - xs[i]).abs() < 1e-10, "dense LU: {b:?}");
     }
     // Complex: (A + i D) z = rhs with z = xs + i xs.
-    let mut clu = ComplexLu::new(n);
-    {
-        let (re, im) = clu.parts_mut();
-        re.copy_from_slice(&a);
-        im.iter_mut().for_each(|v| *v = 0.0);
-        for i in 0..n {
-            im[i * n + i] = 2.0;
-        }
+    let mut clu = DenseLu::<Complex>::new(n);
+    for (k, entry) in clu.a_mut().iter_mut().enumerate() {
+        let diagonal = k / n == k % n;
+        *entry = Complex::new(a[k], if diagonal { 2.0 } else { 0.0 });
     }
-    let mut br = vec![0.0; n];
-    let mut bi = vec![0.0; n];
+    let mut bc = vec![Complex::default(); n];
     for i in 0..n {
         for j in 0..n {
             let (ar, ai) = (a[i * n + j], if i == j { 2.0 } else { 0.0 });
-            br[i] += ar * xs[j] - ai * xs[j];
-            bi[i] += ar * xs[j] + ai * xs[j];
+            bc[i].re += ar * xs[j] - ai * xs[j];
+            bc[i].im += ar * xs[j] + ai * xs[j];
         }
     }
     clu.factor().unwrap();
-    clu.solve(&mut br, &mut bi);
+    clu.solve(&mut bc);
     for i in 0..n {
-        assert!((br[i] - xs[i]).abs() < 1e-10 && (bi[i] - xs[i]).abs() < 1e-10);
+        assert!((bc[i].re - xs[i]).abs() < 1e-10 && (bc[i].im - xs[i]).abs() < 1e-10);
     }
     // Banded (ml = 2, mu = 1) with tiny diagonal (forces swaps) vs dense.
     let (n, ml, mu) = (30, 2, 1);
@@ -282,7 +277,7 @@ fn lu_dense_real_complex_and_banded_solve() {
         );
     }
     // Singular matrix is reported.
-    let mut lu = Lu::new(2);
+    let mut lu = DenseLu::new(2);
     lu.a_mut().copy_from_slice(&[1.0, 2.0, 2.0, 4.0]);
     assert!(lu.factor().is_err());
 }

@@ -3,7 +3,8 @@
 //! missing file means empty output). The first line of a model may say which
 //! command to run: `# bgc: check --dump causality` (default: `check`).
 //! The exit code must be 1 when the expected stderr holds an error (or the
-//! expected JSON says `"ok": false`), else 0.
+//! expected JSON says `"ok": false`), 2 when it starts with a usage error
+//! (`error: ` without a code), else 0.
 //! `BLESS=1 cargo test --test ui` rewrites the expected files.
 
 use libtest_mimic::{Arguments, Failed, Trial};
@@ -72,7 +73,8 @@ fn run_case(root: &Path, model: &Path) -> Result<(), Failed> {
         ));
     }
     let failed = expected_stderr.contains("error[") || expected_stdout.contains("\"ok\": false");
-    let expected_code = i32::from(failed);
+    let usage = expected_stderr.starts_with("error: ");
+    let expected_code = if usage { 2 } else { i32::from(failed) };
     if output.status.code() != Some(expected_code) {
         problems.push(format!(
             "exit code {:?}, expected {expected_code}",

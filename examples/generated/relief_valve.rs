@@ -1893,8 +1893,8 @@ impl solver::OdeSystem for Model {
     fn time_events(&self) -> &[f64] {
         &self.time_events
     }
-    // Banded when that pays (as bgc's interpreter decides): at least 16
-    // states and a band at most a quarter of them wide.
+    // Banded when that pays (as bgc's interpreter decides, `linear::band_pays`):
+    // at least 16 states and a band at most a quarter of them wide.
     fn bandwidth(&self) -> Option<(usize, usize)> {
         None
     }
@@ -1907,6 +1907,13 @@ impl solver::OdeSystem for Model {
             band[i * w + (j + ml - i)] = self.jacobian_values[k];
         }
         true
+    }
+    fn sparsity(&self) -> Option<&[(usize, usize)]> {
+        Some(&JACOBIAN_POSITIONS)
+    }
+    fn jacobian_sparse(&mut self, t: f64, x: &[f64], modes: &[i8], values: &mut [f64]) {
+        self.eval_jacobian(t, x, modes);
+        values.copy_from_slice(&self.jacobian_values[..]);
     }
 }
 
@@ -2369,6 +2376,7 @@ pub mod driver {
 //! verbatim into generated code.
 
 use super::events::{self, Zeno};
+use super::linear::{Structure, TooLarge};
 use super::{
     choose_method, Core, Dopri5, Eval, Failure, Method, OdeSystem, Radau5, Rodas4, SolverError,
     SolverErrorKind, SolverOptions, Stats, StepOutcome,
@@ -2387,6 +2395,8 @@ pub struct Integrator {
     ns: usize,
     opts: SolverOptions,
     core: Core,
+    /// The linear algebra of the implicit method (`linear::Structure::name`).
+    linear_algebra: &'static str,
     t: f64,
     x: Vec<f64>,
     h: f64,
@@ -2522,14 +2532,30 @@ impl Integrator {
         } else {
             t0.abs().max(1.0)
         };
+        let structure = match opts.method {
+            Method::Dopri5 => Err(TooLarge { n }),
+            _ => Structure::of(sys),
+        };
         let method = match opts.method {
-            Method::Auto => choose_method(sys, t0, x0, &modes, span),
+            Method::Auto => choose_method(sys, t0, x0, &modes, span, &structure),
             m => m,
         };
-        let core = match method {
-            Method::Dopri5 | Method::Auto => Core::Dopri5(Dopri5::new(n)),
-            Method::Radau5 => Core::Radau5(Radau5::new(n)),
-            Method::Rodas4 => Core::Rodas4(Rodas4::new(n, sys.bandwidth())),
+        let core = match (method, &structure) {
+            (Method::Dopri5 | Method::Auto, _) => Core::Dopri5(Dopri5::new(n)),
+            (_, Err(too_large)) => {
+                return Err(SolverError {
+                    kind: SolverErrorKind::TooLarge { n: too_large.n },
+                    t: t0,
+                    x: x0.to_vec(),
+                    stats: Stats::default(),
+                })
+            }
+            (Method::Radau5, Ok(s)) => Core::Radau5(Box::new(Radau5::new(sys, s))),
+            (Method::Rodas4, Ok(s)) => Core::Rodas4(Box::new(Rodas4::new(sys, s))),
+        };
+        let linear_algebra = match (&core, &structure) {
+            (Core::Dopri5(_), _) | (_, Err(_)) => "none",
+            (_, Ok(s)) => s.name(),
         };
         let mut opts = opts.clone();
         opts.method = method;
@@ -2539,6 +2565,7 @@ impl Integrator {
             h0_pending: opts.h0,
             opts,
             core,
+            linear_algebra,
             t: t0,
             x: x0.to_vec(),
             h: 0.0,
@@ -2578,6 +2605,11 @@ impl Integrator {
     /// The method in use (never `Auto`).
     pub fn method(&self) -> Method {
         self.opts.method
+    }
+    /// The linear algebra of the method: `dense`, `banded`, `sparse`, or
+    /// `none` (DOPRI5).
+    pub fn linear_algebra(&self) -> &'static str {
+        self.linear_algebra
     }
     /// The step size proposed for the next step (0: fresh start pending).
     pub fn step_size(&self) -> f64 {
@@ -3193,39 +3225,408 @@ impl Zeno {
     }
 }
 }
+pub mod linear {
+//! The linear algebra of the implicit solvers, chosen once per integration
+//! from the structure of the Jacobian ([`Structure::of`]): dense for small
+//! systems, banded when the system says a band pays ([`band_pays`]), sparse
+//! (`sparse.rs`) when the ordering predicts little fill, dense again up to
+//! [`DENSE_MAX`] states, and nothing (the integration is refused) beyond.
+//!
+//! [`Jacobian`] holds the Jacobian in the layout of the structure;
+//! [`Factor`] factors `shift I - J` for a real (`f64`) or complex shift and
+//! solves with it. Radau5 and Rodas4 use only these two types, so they
+//! integrate the same way on every structure. No allocation after `new`
+//! (but see `sparse.rs` on a fresh pivoting). This file must not use any
+//! external crate, `crate::` path or `unsafe`: it is pasted verbatim into
+//! generated code.
+
+use super::lu::{BandLu, DenseLu, Scalar};
+use super::sparse::{SparseLu, Symbolic};
+use super::{Eval, OdeSystem};
+
+/// Systems of at most this many states use the dense factorisation
+/// whatever their structure (it is then the cheapest).
+pub const SMALL: usize = 64;
+/// The most states of a dense factorisation (Radau5 keeps three `n * n`
+/// matrices: 96 MB and about a second per factorisation at 2000).
+pub const DENSE_MAX: usize = 2000;
+/// The most entries of `L` a sparse factorisation may have.
+pub const MAX_FILL: usize = 20_000_000;
+
+/// Whether the banded factorisation pays for `n` states and bandwidths
+/// `(ml, mu)`: at least 16 states and a band at most a quarter of them
+/// wide. bgc's compiled models and emitted code both decide with it.
+pub fn band_pays(n: usize, ml: usize, mu: usize) -> bool {
+    n >= 16 && 4 * (ml + mu + 1) <= n
+}
+
+/// How the Jacobian is stored and factored.
+#[derive(Debug, Clone)]
+pub enum Structure {
+    /// Row-major `n * n`.
+    Dense,
+    /// `ml` sub- and `mu` super-diagonals.
+    Band { ml: usize, mu: usize },
+    /// The system's sparsity pattern, analysed.
+    Sparse(Symbolic),
+}
+
+/// No factorisation fits the system: it has `n` states, its Jacobian is not
+/// banded, and a sparse one would fill beyond [`MAX_FILL`] (or the system
+/// gives no sparsity pattern).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TooLarge {
+    pub n: usize,
+}
+
+impl Structure {
+    /// `dense`, `banded` or `sparse`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Structure::Dense => "dense",
+            Structure::Band { .. } => "banded",
+            Structure::Sparse(_) => "sparse",
+        }
+    }
+
+    /// The structure for `sys`: its band when it gives one; dense when it is
+    /// small; sparse when its pattern orders with less than an eighth of the
+    /// dense work (or when dense is too large); else dense up to
+    /// [`DENSE_MAX`] states.
+    pub fn of<S: OdeSystem + ?Sized>(sys: &S) -> Result<Structure, TooLarge> {
+        let n = sys.n_states();
+        if let Some((ml, mu)) = sys.bandwidth() {
+            return Ok(Structure::Band { ml, mu });
+        }
+        if n <= SMALL {
+            return Ok(Structure::Dense);
+        }
+        if let Some(pattern) = sys.sparsity() {
+            if let Some(sym) = Symbolic::analyse(n, pattern, MAX_FILL) {
+                let dense_work = (n as f64).powi(3) / 3.0;
+                if n > DENSE_MAX || 8.0 * sym.work < dense_work {
+                    return Ok(Structure::Sparse(sym));
+                }
+            }
+        }
+        if n <= DENSE_MAX {
+            Ok(Structure::Dense)
+        } else {
+            Err(TooLarge { n })
+        }
+    }
+}
+
+/// The Jacobian at one point, in the layout of a [`Structure`].
+#[derive(Debug, Clone)]
+pub struct Jacobian {
+    n: usize,
+    layout: Layout,
+    values: Vec<f64>,
+    /// Scratch of the banded finite differences.
+    y: Vec<f64>,
+    fy: Vec<f64>,
+}
+
+#[derive(Debug, Clone)]
+enum Layout {
+    Dense,
+    Band { ml: usize, mu: usize },
+    /// The row of each value (for [`Jacobian::max_row_sum`]).
+    Sparse { rows: Vec<usize> },
+}
+
+impl Jacobian {
+    /// Storage for the Jacobian of `sys` in the layout of `structure`.
+    pub fn new<S: OdeSystem + ?Sized>(sys: &S, structure: &Structure) -> Self {
+        let n = sys.n_states();
+        match structure {
+            Structure::Dense => Jacobian::with(n, Layout::Dense, n * n),
+            Structure::Band { ml, mu } => {
+                let mut jac = Jacobian::with(n, Layout::Band { ml: *ml, mu: *mu }, n * (ml + mu + 1));
+                jac.y = vec![0.0; n];
+                jac.fy = vec![0.0; n];
+                jac
+            }
+            Structure::Sparse(_) => Jacobian::sparse(sys).unwrap_or_else(|| Jacobian::with(n, Layout::Dense, n * n)),
+        }
+    }
+
+    /// Storage for the Jacobian of `sys` at its sparsity pattern, if it has one.
+    pub fn sparse<S: OdeSystem + ?Sized>(sys: &S) -> Option<Self> {
+        let pattern = sys.sparsity()?;
+        let rows = pattern.iter().map(|&(i, _)| i).collect();
+        Some(Jacobian::with(sys.n_states(), Layout::Sparse { rows }, pattern.len()))
+    }
+
+    fn with(n: usize, layout: Layout, len: usize) -> Self {
+        Jacobian {
+            n,
+            layout,
+            values: vec![0.0; len],
+            y: Vec::new(),
+            fy: Vec::new(),
+        }
+    }
+
+    /// Evaluates the Jacobian at `(t, x)` in the frozen modes of `ev`;
+    /// `f0 = f(t, x)` (used by banded finite differences when the system
+    /// gives no banded Jacobian). Non-finite entries become 0.
+    pub fn evaluate<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        f0: &[f64],
+    ) {
+        match self.layout {
+            Layout::Dense => ev.jacobian(sys, t, x, &mut self.values),
+            Layout::Band { ml, mu } => ev.jacobian_band(
+                sys,
+                t,
+                x,
+                ml,
+                mu,
+                f0,
+                &mut self.values,
+                &mut self.y,
+                &mut self.fy,
+            ),
+            Layout::Sparse { .. } => ev.jacobian_sparse(sys, t, x, &mut self.values),
+        }
+    }
+
+    /// The largest absolute row sum (Gershgorin's bound of the spectral radius).
+    pub fn max_row_sum(&self) -> f64 {
+        let n = self.n;
+        match &self.layout {
+            Layout::Dense => self
+                .values
+                .chunks(n.max(1))
+                .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
+                .fold(0.0, f64::max),
+            Layout::Band { ml, mu } => self
+                .values
+                .chunks(ml + mu + 1)
+                .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
+                .fold(0.0, f64::max),
+            Layout::Sparse { rows } => {
+                let mut sums = vec![0.0; n];
+                for (&i, v) in rows.iter().zip(&self.values) {
+                    sums[i] += v.abs();
+                }
+                sums.into_iter().fold(0.0, f64::max)
+            }
+        }
+    }
+}
+
+/// A factorisation of `shift I - J` in the layout of a [`Structure`].
+#[derive(Debug, Clone)]
+pub struct Factor<T: Scalar> {
+    n: usize,
+    lu: Lu<T>,
+}
+
+#[derive(Debug, Clone)]
+enum Lu<T: Scalar> {
+    Dense(DenseLu<T>),
+    Band(BandLu<T>, usize, usize),
+    /// Boxed: its many vectors would make every `Factor` large.
+    Sparse(Box<SparseLu<T>>),
+}
+
+impl<T: Scalar> Factor<T> {
+    /// Storage for `n` states in the layout of `structure`.
+    pub fn new(n: usize, structure: &Structure) -> Self {
+        let lu = match structure {
+            Structure::Dense => Lu::Dense(DenseLu::new(n)),
+            Structure::Band { ml, mu } => Lu::Band(BandLu::new(n, *ml, *mu), *ml, *mu),
+            Structure::Sparse(sym) => Lu::Sparse(Box::new(SparseLu::new(sym))),
+        };
+        Factor { n, lu }
+    }
+
+    /// Factors `shift I - J`; `Err(k)` when it is singular (step `k`).
+    pub fn factor(&mut self, shift: T, jac: &Jacobian) -> Result<(), usize> {
+        let n = self.n;
+        match &mut self.lu {
+            Lu::Dense(lu) => {
+                let a = lu.a_mut();
+                for (dst, &j) in a.iter_mut().zip(&jac.values) {
+                    *dst = T::real(-j);
+                }
+                for i in 0..n {
+                    a[i * n + i] = a[i * n + i] + shift;
+                }
+                lu.factor()
+            }
+            Lu::Band(lu, ml, mu) => {
+                let (ml, mu) = (*ml, *mu);
+                let w = ml + mu + 1;
+                lu.clear();
+                for i in 0..n {
+                    for j in i.saturating_sub(ml)..=(i + mu).min(n - 1) {
+                        let v = T::real(-jac.values[i * w + (j + ml - i)]);
+                        lu.set(i, j, if i == j { v + shift } else { v });
+                    }
+                }
+                lu.factor()
+            }
+            Lu::Sparse(lu) => {
+                lu.load(shift, &jac.values);
+                lu.factor()
+            }
+        }
+    }
+
+    /// Solves `(shift I - J) z = b` in place. Requires a successful `factor`.
+    pub fn solve(&mut self, b: &mut [T]) {
+        match &mut self.lu {
+            Lu::Dense(lu) => lu.solve(b),
+            Lu::Band(lu, _, _) => lu.solve(b),
+            Lu::Sparse(lu) => lu.solve(b),
+        }
+    }
+}
+}
 pub mod lu {
-//! Linear algebra for the implicit solvers: dense LU with partial pivoting
-//! (real and complex) and a banded real LU with partial pivoting.
+//! Dense and banded LU factorisations with partial pivoting, of real or
+//! complex matrices ([`Scalar`]: `f64` and [`Complex`]), for the implicit
+//! solvers (the sparse one is in `sparse.rs`).
 //!
 //! Every factorisation owns its storage, allocated once by `new`; `factor`
-//! and `solve` never allocate. This file must not use any external crate,
-//! `crate::` path or `unsafe`: it is pasted verbatim into generated code.
+//! and `solve` never allocate. The complex arithmetic is written out as the
+//! textbook formulas (a quotient through the squared modulus), so a real
+//! and a complex factorisation of the same matrix make the same choices.
+//! This file must not use any external crate, `crate::` path or `unsafe`:
+//! it is pasted verbatim into generated code.
 
-/// Dense real LU factorisation `P A = L U` with partial (row) pivoting.
+use std::ops::{Add, Div, Mul, Sub};
+
+/// The numbers a factorisation works on: `f64`, or [`Complex`] for the
+/// complex system of Radau5.
+pub trait Scalar:
+    Copy
+    + PartialEq
+    + std::fmt::Debug
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+{
+    /// Zero.
+    const ZERO: Self;
+    /// The real number `v`.
+    fn real(v: f64) -> Self;
+    /// The size of a pivot: `|re| + |im|`.
+    fn size(self) -> f64;
+    /// `1 / self`.
+    fn recip(self) -> Self;
+}
+
+impl Scalar for f64 {
+    const ZERO: f64 = 0.0;
+    fn real(v: f64) -> f64 {
+        v
+    }
+    fn size(self) -> f64 {
+        self.abs()
+    }
+    fn recip(self) -> f64 {
+        1.0 / self
+    }
+}
+
+/// A complex number.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Complex {
+    pub re: f64,
+    pub im: f64,
+}
+
+impl Complex {
+    /// `re + i im`.
+    pub fn new(re: f64, im: f64) -> Complex {
+        Complex { re, im }
+    }
+}
+
+impl Add for Complex {
+    type Output = Complex;
+    fn add(self, b: Complex) -> Complex {
+        Complex::new(self.re + b.re, self.im + b.im)
+    }
+}
+
+impl Sub for Complex {
+    type Output = Complex;
+    fn sub(self, b: Complex) -> Complex {
+        Complex::new(self.re - b.re, self.im - b.im)
+    }
+}
+
+impl Mul for Complex {
+    type Output = Complex;
+    fn mul(self, b: Complex) -> Complex {
+        Complex::new(
+            self.re * b.re - self.im * b.im,
+            self.re * b.im + self.im * b.re,
+        )
+    }
+}
+
+impl Div for Complex {
+    type Output = Complex;
+    fn div(self, b: Complex) -> Complex {
+        let d = b.re * b.re + b.im * b.im;
+        Complex::new(
+            (self.re * b.re + self.im * b.im) / d,
+            (self.im * b.re - self.re * b.im) / d,
+        )
+    }
+}
+
+impl Scalar for Complex {
+    const ZERO: Complex = Complex { re: 0.0, im: 0.0 };
+    fn real(v: f64) -> Complex {
+        Complex::new(v, 0.0)
+    }
+    fn size(self) -> f64 {
+        self.re.abs() + self.im.abs()
+    }
+    fn recip(self) -> Complex {
+        let d = self.re * self.re + self.im * self.im;
+        Complex::new(self.re / d, -self.im / d)
+    }
+}
+
+/// Dense LU factorisation `P A = L U` with partial (row) pivoting.
 ///
 /// Invariant: `a` is row-major `n * n` (`a[i * n + j]` is row `i`, column `j`).
-/// Fill it through [`Lu::a_mut`], then call [`Lu::factor`]; after a successful
-/// `factor`, `a` holds `L` (unit diagonal, below) and `U` (on and above) and
-/// `piv[k]` the row swapped with row `k` at step `k`.
+/// Fill it through [`DenseLu::a_mut`], then call [`DenseLu::factor`]; after a
+/// successful `factor`, `a` holds `L` (unit diagonal, below) and `U` (on and
+/// above) and `piv[k]` the row swapped with row `k` at step `k`.
 #[derive(Debug, Clone)]
-pub struct Lu {
+pub struct DenseLu<T: Scalar> {
     n: usize,
-    a: Vec<f64>,
+    a: Vec<T>,
     piv: Vec<usize>,
 }
 
-impl Lu {
+impl<T: Scalar> DenseLu<T> {
     /// Storage for an `n * n` system.
     pub fn new(n: usize) -> Self {
-        Lu {
+        DenseLu {
             n,
-            a: vec![0.0; n * n],
+            a: vec![T::ZERO; n * n],
             piv: vec![0; n],
         }
     }
 
     /// The matrix to factor, row-major `n * n`.
-    pub fn a_mut(&mut self) -> &mut [f64] {
+    pub fn a_mut(&mut self) -> &mut [T] {
         &mut self.a
     }
 
@@ -3236,9 +3637,9 @@ impl Lu {
         let a = &mut self.a;
         for k in 0..n {
             let mut p = k;
-            let mut best = a[k * n + k].abs();
+            let mut best = a[k * n + k].size();
             for i in k + 1..n {
-                let v = a[i * n + k].abs();
+                let v = a[i * n + k].size();
                 if v > best {
                     best = v;
                     p = i;
@@ -3253,13 +3654,13 @@ impl Lu {
                     a.swap(k * n + j, p * n + j);
                 }
             }
-            let inv = 1.0 / a[k * n + k];
+            let inv = a[k * n + k].recip();
             for i in k + 1..n {
                 let m = a[i * n + k] * inv;
                 a[i * n + k] = m;
-                if m != 0.0 {
+                if m != T::ZERO {
                     for j in k + 1..n {
-                        a[i * n + j] -= m * a[k * n + j];
+                        a[i * n + j] = a[i * n + j] - m * a[k * n + j];
                     }
                 }
             }
@@ -3268,7 +3669,7 @@ impl Lu {
     }
 
     /// Solves `A x = b` in place (`b` becomes `x`). Requires a successful `factor`.
-    pub fn solve(&self, b: &mut [f64]) {
+    pub fn solve(&self, b: &mut [T]) {
         let n = self.n;
         let a = &self.a;
         // `factor` swaps whole rows (multipliers included), so all swaps come
@@ -3281,133 +3682,23 @@ impl Lu {
         }
         for k in 0..n {
             let bk = b[k];
-            if bk != 0.0 {
+            if bk != T::ZERO {
                 for i in k + 1..n {
-                    b[i] -= a[i * n + k] * bk;
+                    b[i] = b[i] - a[i * n + k] * bk;
                 }
             }
         }
         for i in (0..n).rev() {
             let mut s = b[i];
             for j in i + 1..n {
-                s -= a[i * n + j] * b[j];
+                s = s - a[i * n + j] * b[j];
             }
             b[i] = s / a[i * n + i];
         }
     }
 }
 
-/// Dense complex LU factorisation with partial pivoting, real and imaginary
-/// parts stored in separate row-major `n * n` arrays.
-///
-/// Invariant: same layout and protocol as [`Lu`]: fill `re`/`im` through
-/// [`ComplexLu::parts_mut`], then `factor`, then `solve`.
-#[derive(Debug, Clone)]
-pub struct ComplexLu {
-    n: usize,
-    re: Vec<f64>,
-    im: Vec<f64>,
-    piv: Vec<usize>,
-}
-
-impl ComplexLu {
-    /// Storage for an `n * n` complex system.
-    pub fn new(n: usize) -> Self {
-        ComplexLu {
-            n,
-            re: vec![0.0; n * n],
-            im: vec![0.0; n * n],
-            piv: vec![0; n],
-        }
-    }
-
-    /// The real and imaginary parts of the matrix to factor, row-major.
-    pub fn parts_mut(&mut self) -> (&mut [f64], &mut [f64]) {
-        (&mut self.re, &mut self.im)
-    }
-
-    /// Factors in place; `Err(k)` on a zero or non-finite pivot in column `k`.
-    pub fn factor(&mut self) -> Result<(), usize> {
-        let n = self.n;
-        let (re, im) = (&mut self.re, &mut self.im);
-        for k in 0..n {
-            let mut p = k;
-            let mut best = re[k * n + k].abs() + im[k * n + k].abs();
-            for i in k + 1..n {
-                let v = re[i * n + k].abs() + im[i * n + k].abs();
-                if v > best {
-                    best = v;
-                    p = i;
-                }
-            }
-            self.piv[k] = p;
-            if best == 0.0 || !best.is_finite() {
-                return Err(k);
-            }
-            if p != k {
-                for j in 0..n {
-                    re.swap(k * n + j, p * n + j);
-                    im.swap(k * n + j, p * n + j);
-                }
-            }
-            let (pr, pi) = (re[k * n + k], im[k * n + k]);
-            let d = pr * pr + pi * pi;
-            let (ir, ii) = (pr / d, -pi / d);
-            for i in k + 1..n {
-                let (ar, ai) = (re[i * n + k], im[i * n + k]);
-                let mr = ar * ir - ai * ii;
-                let mi = ar * ii + ai * ir;
-                re[i * n + k] = mr;
-                im[i * n + k] = mi;
-                if mr != 0.0 || mi != 0.0 {
-                    for j in k + 1..n {
-                        let (ur, ui) = (re[k * n + j], im[k * n + j]);
-                        re[i * n + j] -= mr * ur - mi * ui;
-                        im[i * n + j] -= mr * ui + mi * ur;
-                    }
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// Solves `A x = b` in place for `b = br + i bi`.
-    pub fn solve(&self, br: &mut [f64], bi: &mut [f64]) {
-        let n = self.n;
-        let (re, im) = (&self.re, &self.im);
-        for k in 0..n {
-            let p = self.piv[k];
-            if p != k {
-                br.swap(k, p);
-                bi.swap(k, p);
-            }
-        }
-        for k in 0..n {
-            let (xr, xi) = (br[k], bi[k]);
-            if xr != 0.0 || xi != 0.0 {
-                for i in k + 1..n {
-                    let (mr, mi) = (re[i * n + k], im[i * n + k]);
-                    br[i] -= mr * xr - mi * xi;
-                    bi[i] -= mr * xi + mi * xr;
-                }
-            }
-        }
-        for i in (0..n).rev() {
-            let (mut sr, mut si) = (br[i], bi[i]);
-            for j in i + 1..n {
-                let (ur, ui) = (re[i * n + j], im[i * n + j]);
-                sr -= ur * br[j] - ui * bi[j];
-                si -= ur * bi[j] + ui * br[j];
-            }
-            let (pr, pi) = (re[i * n + i], im[i * n + i]);
-            let d = pr * pr + pi * pi;
-            br[i] = (sr * pr + si * pi) / d;
-            bi[i] = (si * pr - sr * pi) / d;
-        }
-    }
-}
-
-/// Banded real LU with partial pivoting for a matrix with `ml` sub- and `mu`
+/// Banded LU with partial pivoting for a matrix with `ml` sub- and `mu`
 /// super-diagonals.
 ///
 /// Storage invariant: row `i` keeps the columns `i - ml ..= i + ml + mu` (the
@@ -3417,17 +3708,17 @@ impl ComplexLu {
 /// set), then `factor`, then `solve`. The multipliers of step `k` are kept in
 /// `l[k * ml ..]` unswapped (the solve applies swap `k`, then step `k`).
 #[derive(Debug, Clone)]
-pub struct BandLu {
+pub struct BandLu<T: Scalar> {
     n: usize,
     ml: usize,
     mu: usize,
     w: usize,
-    u: Vec<f64>,
-    l: Vec<f64>,
+    u: Vec<T>,
+    l: Vec<T>,
     piv: Vec<usize>,
 }
 
-impl BandLu {
+impl<T: Scalar> BandLu<T> {
     /// Storage for an `n * n` matrix of bandwidths `(ml, mu)`.
     pub fn new(n: usize, ml: usize, mu: usize) -> Self {
         let w = 2 * ml + mu + 1;
@@ -3436,19 +3727,19 @@ impl BandLu {
             ml,
             mu,
             w,
-            u: vec![0.0; n * w],
-            l: vec![0.0; n * ml.max(1)],
+            u: vec![T::ZERO; n * w],
+            l: vec![T::ZERO; n * ml.max(1)],
             piv: vec![0; n],
         }
     }
 
     /// Sets every stored entry to zero.
     pub fn clear(&mut self) {
-        self.u.iter_mut().for_each(|v| *v = 0.0);
+        self.u.iter_mut().for_each(|v| *v = T::ZERO);
     }
 
     /// Sets entry `(i, j)`; requires `i - ml <= j <= i + mu`.
-    pub fn set(&mut self, i: usize, j: usize, v: f64) {
+    pub fn set(&mut self, i: usize, j: usize, v: T) {
         debug_assert!(j + self.ml >= i && j <= i + self.mu);
         self.u[i * self.w + (j + self.ml - i)] = v;
     }
@@ -3461,9 +3752,9 @@ impl BandLu {
             let last_row = (k + ml).min(n - 1);
             let last_col = (k + reach).min(n - 1);
             let mut p = k;
-            let mut best = self.u[k * w + ml].abs();
+            let mut best = self.u[k * w + ml].size();
             for i in k + 1..=last_row {
-                let v = self.u[i * w + (k + ml - i)].abs();
+                let v = self.u[i * w + (k + ml - i)].size();
                 if v > best {
                     best = v;
                     p = i;
@@ -3478,14 +3769,15 @@ impl BandLu {
                     self.u.swap(k * w + (j + ml - k), p * w + (j + ml - p));
                 }
             }
-            let inv = 1.0 / self.u[k * w + ml];
+            let inv = self.u[k * w + ml].recip();
             for i in k + 1..=last_row {
                 let m = self.u[i * w + (k + ml - i)] * inv;
                 self.l[k * ml + (i - k - 1)] = m;
-                self.u[i * w + (k + ml - i)] = 0.0;
-                if m != 0.0 {
+                self.u[i * w + (k + ml - i)] = T::ZERO;
+                if m != T::ZERO {
                     for j in k + 1..=last_col {
-                        self.u[i * w + (j + ml - i)] -= m * self.u[k * w + (j + ml - k)];
+                        let at = i * w + (j + ml - i);
+                        self.u[at] = self.u[at] - m * self.u[k * w + (j + ml - k)];
                     }
                 }
             }
@@ -3494,7 +3786,7 @@ impl BandLu {
     }
 
     /// Solves `A x = b` in place. Requires a successful `factor`.
-    pub fn solve(&self, b: &mut [f64]) {
+    pub fn solve(&self, b: &mut [T]) {
         let (n, ml, w) = (self.n, self.ml, self.w);
         let reach = ml + self.mu;
         for k in 0..n {
@@ -3503,16 +3795,16 @@ impl BandLu {
                 b.swap(k, p);
             }
             let bk = b[k];
-            if bk != 0.0 {
+            if bk != T::ZERO {
                 for i in k + 1..=(k + ml).min(n - 1) {
-                    b[i] -= self.l[k * ml + (i - k - 1)] * bk;
+                    b[i] = b[i] - self.l[k * ml + (i - k - 1)] * bk;
                 }
             }
         }
         for i in (0..n).rev() {
             let mut s = b[i];
             for j in i + 1..=(i + reach).min(n - 1) {
-                s -= self.u[i * w + (j + ml - i)] * b[j];
+                s = s - self.u[i * w + (j + ml - i)] * b[j];
             }
             b[i] = s / self.u[i * w + ml];
         }
@@ -3525,13 +3817,14 @@ pub mod radau5 {
 //! system of size `n`, the exact Jacobian of the model, Gustafsson's
 //! predictive step-size control and the collocation-polynomial dense output.
 //!
-//! Dense linear algebra only (`n * n` Jacobian). One call of
+//! Dense, banded or sparse linear algebra (`linear.rs`). One call of
 //! [`Radau5::step`] attempts one step; the driver in `mod.rs` owns the time,
 //! limits and events. No allocation after `new`. This file must not use any
 //! external crate, `crate::` path or `unsafe`: it is pasted verbatim into
 //! generated code.
 
-use super::lu::{ComplexLu, Lu};
+use super::linear::{Factor, Jacobian, Structure};
+use super::lu::Complex;
 use super::{err_norm, Eval, OdeSystem, StepOutcome};
 
 const S6: f64 = 2.449_489_742_783_178;
@@ -3604,20 +3897,21 @@ enum Newton {
 
 /// RADAU5 workspace and controller state.
 ///
-/// Invariants: `jac` (row-major `n * n`, `jac[i * n + j] = df_i/dx_j`) is the
-/// Jacobian at the current step start when `jac_ok && jac_fresh`, at an older
-/// accepted point when only `jac_ok`. `lu_re`/`lu_c` hold the factors of
+/// Invariants: `jac` is the Jacobian at the current step start when
+/// `jac_ok && jac_fresh`, at an older accepted point when only `jac_ok`. `lu_re`/`lu_c` hold the factors of
 /// `MU/h I - J` for `h == lu_h` (NaN: none). `f0 = f(t, x)` at the step start
 /// when `f0_ok`. After an accepted step, `ynew` is the new state and
 /// `q`, `y_old`, `t_old`, `h_old` the dense output (`has_sol`).
 #[derive(Debug, Clone)]
 pub struct Radau5 {
     n: usize,
-    jac: Vec<f64>,
+    jac: Jacobian,
     jac_ok: bool,
     jac_fresh: bool,
-    lu_re: Lu,
-    lu_c: ComplexLu,
+    lu_re: Factor<f64>,
+    lu_c: Factor<Complex>,
+    /// The complex right-hand side and solution of `lu_c`.
+    zc: Vec<Complex>,
     lu_h: f64,
     f0: Vec<f64>,
     f0_ok: bool,
@@ -3641,15 +3935,18 @@ pub struct Radau5 {
 }
 
 impl Radau5 {
-    /// Workspace for `n` states (two dense `n * n` factorisations).
-    pub fn new(n: usize) -> Self {
+    /// Workspace for the system `sys` with the linear algebra of `structure`
+    /// (a real and a complex factorisation).
+    pub fn new<S: OdeSystem + ?Sized>(sys: &S, structure: &Structure) -> Self {
+        let n = sys.n_states();
         Radau5 {
             n,
-            jac: vec![0.0; n * n],
+            jac: Jacobian::new(sys, structure),
             jac_ok: false,
             jac_fresh: false,
-            lu_re: Lu::new(n),
-            lu_c: ComplexLu::new(n),
+            lu_re: Factor::new(n, structure),
+            lu_c: Factor::new(n, structure),
+            zc: vec![Complex::default(); n],
             lu_h: f64::NAN,
             f0: vec![0.0; n],
             f0_ok: false,
@@ -3704,25 +4001,12 @@ impl Radau5 {
     }
 
     fn factor(&mut self, h: f64, ev: &mut Eval) -> bool {
-        let n = self.n;
-        let a = self.lu_re.a_mut();
-        for (dst, &j) in a.iter_mut().zip(&self.jac) {
-            *dst = -j;
-        }
-        for i in 0..n {
-            a[i * n + i] += MU_RE / h;
-        }
-        let (re, im) = self.lu_c.parts_mut();
-        for (idx, &j) in self.jac.iter().enumerate() {
-            re[idx] = -j;
-            im[idx] = 0.0;
-        }
-        for i in 0..n {
-            re[i * n + i] += MU_CR / h;
-            im[i * n + i] = MU_CI / h;
-        }
         ev.stats.lu_decomps += 2;
-        let ok = self.lu_re.factor().is_ok() && self.lu_c.factor().is_ok();
+        let ok = self.lu_re.factor(MU_RE / h, &self.jac).is_ok()
+            && self
+                .lu_c
+                .factor(Complex::new(MU_CR / h, MU_CI / h), &self.jac)
+                .is_ok();
         self.lu_h = if ok { h } else { f64::NAN };
         ok
     }
@@ -3774,7 +4058,13 @@ impl Radau5 {
                 dci[i] = fi - (MU_CR * w2 + MU_CI * w1) / h;
             }
             self.lu_re.solve(dre);
-            self.lu_c.solve(dcr, dci);
+            for i in 0..n {
+                self.zc[i] = Complex::new(dcr[i], dci[i]);
+            }
+            self.lu_c.solve(&mut self.zc);
+            for i in 0..n {
+                (dcr[i], dci[i]) = (self.zc[i].re, self.zc[i].im);
+            }
             let mut sum = 0.0;
             for s in 0..3 {
                 for i in 0..n {
@@ -3842,7 +4132,7 @@ impl Radau5 {
             self.f0_ok = true;
         }
         if !self.jac_ok {
-            ev.jacobian(sys, t, x, &mut self.jac);
+            self.jac.evaluate(sys, ev, t, x, &self.f0);
             self.jac_ok = true;
             self.jac_fresh = true;
             self.lu_h = f64::NAN;
@@ -3884,7 +4174,7 @@ impl Radau5 {
                         self.rejected = true;
                         return StepOutcome::NewtonFailed { h_next: 0.5 * h };
                     }
-                    ev.jacobian(sys, t, x, &mut self.jac);
+                    self.jac.evaluate(sys, ev, t, x, &self.f0);
                     self.jac_fresh = true;
                     self.lu_h = f64::NAN;
                 }
@@ -3963,7 +4253,7 @@ impl Radau5 {
 pub mod rodas4 {
 //! Rodas4 (Hairer & Wanner's RODAS, method 1): a 6-stage stiffly accurate,
 //! L-stable Rosenbrock method of order 4(3) with its 3rd-order dense output,
-//! on a dense or a banded Jacobian (the system's `bandwidth()`).
+//! on a dense, banded or sparse Jacobian (`linear.rs`).
 //!
 //! The time derivative `df/dt` is taken by one forward difference per step.
 //! One call of [`Rodas4::step`] attempts one step; the driver in `mod.rs` owns
@@ -3971,7 +4261,7 @@ pub mod rodas4 {
 //! use any external crate, `crate::` path or `unsafe`: it is pasted verbatim
 //! into generated code.
 
-use super::lu::{BandLu, Lu};
+use super::linear::{Factor, Jacobian, Structure};
 use super::{err_norm, Eval, OdeSystem, StepOutcome};
 
 const C2: f64 = 0.386;
@@ -4023,20 +4313,6 @@ const SAFE: f64 = 0.9;
 const FAC_UP: f64 = 6.0;
 const FAC_DOWN: f64 = 5.0;
 
-/// The linear algebra of the `gamma`-shifted matrix `1/(h gamma) I - J`.
-#[derive(Debug, Clone)]
-enum Linear {
-    /// Row-major `n * n` Jacobian.
-    Dense { jac: Vec<f64>, lu: Lu },
-    /// Band Jacobian: row `i`, column `j` at `jac[i * (ml + mu + 1) + (j + ml - i)]`.
-    Band {
-        ml: usize,
-        mu: usize,
-        jac: Vec<f64>,
-        lu: BandLu,
-    },
-}
-
 /// Rodas4 workspace and controller state.
 ///
 /// Invariants: when `jac_ok`, the Jacobian, `f0 = f(t, x)` and `dfdt` belong
@@ -4046,7 +4322,9 @@ enum Linear {
 #[derive(Debug, Clone)]
 pub struct Rodas4 {
     n: usize,
-    lin: Linear,
+    jac: Jacobian,
+    /// The factors of `1/(h gamma) I - J`.
+    lu: Factor<f64>,
     jac_ok: bool,
     f0: Vec<f64>,
     dfdt: Vec<f64>,
@@ -4065,23 +4343,13 @@ pub struct Rodas4 {
 }
 
 impl Rodas4 {
-    /// Workspace for `n` states; `band = Some((ml, mu))` uses the banded LU.
-    pub fn new(n: usize, band: Option<(usize, usize)>) -> Self {
-        let lin = match band {
-            Some((ml, mu)) => Linear::Band {
-                ml,
-                mu,
-                jac: vec![0.0; n * (ml + mu + 1)],
-                lu: BandLu::new(n, ml, mu),
-            },
-            None => Linear::Dense {
-                jac: vec![0.0; n * n],
-                lu: Lu::new(n),
-            },
-        };
+    /// Workspace for the system `sys` with the linear algebra of `structure`.
+    pub fn new<S: OdeSystem + ?Sized>(sys: &S, structure: &Structure) -> Self {
+        let n = sys.n_states();
         Rodas4 {
             n,
-            lin,
+            jac: Jacobian::new(sys, structure),
+            lu: Factor::new(n, structure),
             jac_ok: false,
             f0: vec![0.0; n],
             dfdt: vec![0.0; n],
@@ -4127,43 +4395,12 @@ impl Rodas4 {
     /// holds the right-hand side on entry).
     fn solve(&mut self, s: usize) {
         let n = self.n;
-        let b = &mut self.k[s * n..(s + 1) * n];
-        match &self.lin {
-            Linear::Dense { lu, .. } => lu.solve(b),
-            Linear::Band { lu, .. } => lu.solve(b),
-        }
+        self.lu.solve(&mut self.k[s * n..(s + 1) * n]);
     }
 
     fn factor(&mut self, h: f64, ev: &mut Eval) -> bool {
-        let n = self.n;
-        let d = 1.0 / (h * GAMMA);
         ev.stats.lu_decomps += 1;
-        match &mut self.lin {
-            Linear::Dense { jac, lu } => {
-                let a = lu.a_mut();
-                for (dst, &j) in a.iter_mut().zip(jac.iter()) {
-                    *dst = -j;
-                }
-                for i in 0..n {
-                    a[i * n + i] += d;
-                }
-                lu.factor().is_ok()
-            }
-            Linear::Band { ml, mu, jac, lu } => {
-                let (ml, mu) = (*ml, *mu);
-                let w = ml + mu + 1;
-                lu.clear();
-                for i in 0..n {
-                    let j0 = i.saturating_sub(ml);
-                    let j1 = (i + mu).min(n - 1);
-                    for j in j0..=j1 {
-                        let v = -jac[i * w + (j + ml - i)];
-                        lu.set(i, j, if i == j { v + d } else { v });
-                    }
-                }
-                lu.factor().is_ok()
-            }
-        }
+        self.lu.factor(1.0 / (h * GAMMA), &self.jac).is_ok()
     }
 
     /// Attempts one step of size `h` from `(t, x)`.
@@ -4182,13 +4419,7 @@ impl Rodas4 {
             if let Err(i) = ev.rhs(sys, t, x, &mut self.f0) {
                 return StepOutcome::NonFinite { state: i };
             }
-            match &mut self.lin {
-                Linear::Dense { jac, .. } => ev.jacobian(sys, t, x, jac),
-                Linear::Band { ml, mu, jac, .. } => {
-                    let (ml, mu) = (*ml, *mu);
-                    ev.jacobian_band(sys, t, x, ml, mu, &self.f0, jac, &mut self.y, &mut self.dy);
-                }
-            }
+            self.jac.evaluate(sys, ev, t, x, &self.f0);
             // df/dt by a forward difference (Hairer's increment).
             let delt = (f64::EPSILON * t.abs().max(1e-5))
                 .sqrt()
@@ -4306,6 +4537,464 @@ impl Rodas4 {
     }
 }
 }
+pub mod sparse {
+//! Sparse LU for the implicit solvers, for Jacobians that are neither small
+//! nor banded (a hub junction: one row and one column full, the rest
+//! diagonal).
+//!
+//! [`Symbolic::analyse`] runs once per integration on the Jacobian's
+//! structure: a minimum-degree ordering of the symmetrised pattern (ties
+//! broken by index, so the order is a function of the pattern alone), the
+//! fill and work it predicts, and the pattern of `A = s I - J` by columns in
+//! that order. [`SparseLu`] factors `A` left-looking (Gilbert and Peierls:
+//! each column is a sparse triangular solve whose pattern comes from a
+//! depth-first search) with threshold partial pivoting that prefers the
+//! diagonal; later factorisations reuse the pivot sequence and the patterns
+//! of `L` and `U` and only recompute numbers, unless a pivot has become too
+//! small, when the column order is factored afresh with pivoting. The work
+//! is that of the fill: a hub eliminated last factors in `O(n)`.
+//!
+//! No allocation after the first factorisation (a fresh pivoting may grow
+//! the storage of `L` and `U`). This file must not use any external crate,
+//! `crate::` path or `unsafe`: it is pasted verbatim into generated code.
+
+use super::lu::Scalar;
+use std::collections::BTreeSet;
+
+/// No row or step.
+const NONE: usize = usize::MAX;
+/// A column's diagonal is taken as pivot while it is at least this fraction
+/// of the column's largest candidate.
+const PIVOT_TOL: f64 = 0.01;
+/// A reused pivot is kept while it is at least this fraction of its
+/// column's largest entry below it; else the matrix is pivoted afresh.
+const REUSE_TOL: f64 = 1e-3;
+
+/// The structure of `A = s I - J` for a sparse factorisation, and the
+/// fill-reducing column order.
+///
+/// Invariants: `order` is a permutation of `0..n` (step `k` eliminates
+/// column `order[k]`); column `k` of `A` in that order has the rows
+/// `rows[start[k]..start[k + 1]]` (original indices, the diagonal among
+/// them at `diag[k]`); Jacobian entry `p` of the pattern given to
+/// [`Symbolic::analyse`] goes to slot `slot[p]` of `A`.
+#[derive(Debug, Clone)]
+pub struct Symbolic {
+    n: usize,
+    order: Vec<usize>,
+    start: Vec<usize>,
+    rows: Vec<usize>,
+    slot: Vec<usize>,
+    diag: Vec<usize>,
+    /// Entries of `L` (below the diagonal) predicted by the ordering.
+    pub fill: usize,
+    /// Multiply-adds of one factorisation predicted by the ordering.
+    pub work: f64,
+}
+
+impl Symbolic {
+    /// Analyses the `n * n` pattern `positions` (`(row, col)`, each once, in
+    /// the order of the values the solver will pass). `None` when the
+    /// predicted fill exceeds `max_fill` entries (the ordering stops there).
+    pub fn analyse(n: usize, positions: &[(usize, usize)], max_fill: usize) -> Option<Symbolic> {
+        let mut neighbours: Vec<BTreeSet<usize>> = vec![BTreeSet::new(); n];
+        for &(i, j) in positions {
+            if i != j && i < n && j < n {
+                neighbours[i].insert(j);
+                neighbours[j].insert(i);
+            }
+        }
+        let (order, fill, work) = min_degree(neighbours, max_fill)?;
+        // The columns of A in elimination order, with the diagonal.
+        let mut step_of = vec![0; n];
+        for (k, &c) in order.iter().enumerate() {
+            step_of[c] = k;
+        }
+        let mut count = vec![1usize; n];
+        for &(i, j) in positions {
+            if i != j && i < n && j < n {
+                count[step_of[j]] += 1;
+            }
+        }
+        let mut start = vec![0; n + 1];
+        for k in 0..n {
+            start[k + 1] = start[k] + count[k];
+        }
+        let mut next = start.clone();
+        let mut rows = vec![0; start[n]];
+        let mut diag = vec![0; n];
+        for k in 0..n {
+            diag[k] = next[k];
+            rows[next[k]] = order[k];
+            next[k] += 1;
+        }
+        let mut slot = vec![0; positions.len()];
+        for (p, &(i, j)) in positions.iter().enumerate() {
+            if i >= n || j >= n {
+                slot[p] = NONE;
+            } else if i == j {
+                slot[p] = diag[step_of[j]];
+            } else {
+                let k = step_of[j];
+                slot[p] = next[k];
+                rows[next[k]] = i;
+                next[k] += 1;
+            }
+        }
+        Some(Symbolic {
+            n,
+            order,
+            start,
+            rows,
+            slot,
+            diag,
+            fill,
+            work,
+        })
+    }
+
+    /// The elimination order: step `k` eliminates column `order()[k]`.
+    pub fn order(&self) -> &[usize] {
+        &self.order
+    }
+}
+
+/// Minimum-degree elimination order of the graph `neighbours` (symmetric,
+/// without self-loops): repeatedly the node of least degree (the smallest
+/// index among equals), its neighbours then joined into a clique. Gives the
+/// order, the fill (entries of `L`) and the work, or `None` past `max_fill`.
+fn min_degree(
+    mut neighbours: Vec<BTreeSet<usize>>,
+    max_fill: usize,
+) -> Option<(Vec<usize>, usize, f64)> {
+    let n = neighbours.len();
+    let mut queue: BTreeSet<(usize, usize)> = (0..n).map(|v| (neighbours[v].len(), v)).collect();
+    let mut order = Vec::with_capacity(n);
+    let (mut fill, mut work) = (0usize, 0.0f64);
+    let mut clique = Vec::new();
+    while let Some((_, v)) = queue.pop_first() {
+        order.push(v);
+        clique.clear();
+        clique.extend(std::mem::take(&mut neighbours[v]));
+        fill += clique.len();
+        work += (clique.len() * clique.len()) as f64;
+        if fill > max_fill {
+            return None;
+        }
+        for &a in &clique {
+            queue.remove(&(neighbours[a].len(), a));
+            neighbours[a].remove(&v);
+            for &b in &clique {
+                if b != a {
+                    neighbours[a].insert(b);
+                }
+            }
+            queue.insert((neighbours[a].len(), a));
+        }
+    }
+    Some((order, fill, work))
+}
+
+/// A sparse LU factorisation `P A Q = L U` of `A = s I - J` for one
+/// [`Symbolic`] structure, real or complex.
+///
+/// Invariants after a successful factorisation: step `k` eliminated column
+/// `order[k]` with pivot row `prow[k]` (`pinv[prow[k]] == k`); column `k`
+/// of `L` (unit diagonal, not stored) has the rows `l_rows[l_start[k]..
+/// l_start[k + 1]]` (original indices, pivoted later); column `k` of `U`
+/// has the earlier steps `u_steps[u_start[k]..u_start[k + 1]]` in an order
+/// in which every step comes after those it depends on, and `u_diag[k]`.
+#[derive(Debug, Clone)]
+pub struct SparseLu<T: Scalar> {
+    sym: Symbolic,
+    a: Vec<T>,
+    factored: bool,
+    prow: Vec<usize>,
+    pinv: Vec<usize>,
+    l_start: Vec<usize>,
+    l_rows: Vec<usize>,
+    l_vals: Vec<T>,
+    u_start: Vec<usize>,
+    u_steps: Vec<usize>,
+    u_vals: Vec<T>,
+    u_diag: Vec<T>,
+    /// Dense work vector by original row, zero between uses.
+    x: Vec<T>,
+    /// Depth-first search: visit marks, the stack and the output.
+    mark: Vec<usize>,
+    stack: Vec<(usize, usize)>,
+    reach: Vec<usize>,
+}
+
+impl<T: Scalar> SparseLu<T> {
+    /// Storage for the structure `sym`.
+    pub fn new(sym: &Symbolic) -> Self {
+        let n = sym.n;
+        let nnz = sym.fill + n;
+        SparseLu {
+            sym: sym.clone(),
+            a: vec![T::ZERO; sym.rows.len()],
+            factored: false,
+            prow: vec![NONE; n],
+            pinv: vec![NONE; n],
+            l_start: vec![0; n + 1],
+            l_rows: Vec::with_capacity(nnz),
+            l_vals: Vec::with_capacity(nnz),
+            u_start: vec![0; n + 1],
+            u_steps: Vec::with_capacity(nnz),
+            u_vals: Vec::with_capacity(nnz),
+            u_diag: vec![T::ZERO; n],
+            x: vec![T::ZERO; n],
+            mark: vec![NONE; n],
+            stack: Vec::with_capacity(n),
+            reach: Vec::with_capacity(n),
+        }
+    }
+
+    /// Sets `A = shift I - J` from the Jacobian's `values` (in the order of
+    /// the pattern given to [`Symbolic::analyse`]).
+    pub fn load(&mut self, shift: T, values: &[f64]) {
+        self.a.iter_mut().for_each(|v| *v = T::ZERO);
+        for (p, &v) in values.iter().enumerate() {
+            let s = self.sym.slot[p];
+            if s != NONE {
+                self.a[s] = self.a[s] - T::real(v);
+            }
+        }
+        for k in 0..self.sym.n {
+            let d = self.sym.diag[k];
+            self.a[d] = self.a[d] + shift;
+        }
+    }
+
+    /// Factors the loaded matrix; `Err(k)` when no usable pivot is left at
+    /// step `k` (singular to working precision).
+    pub fn factor(&mut self) -> Result<(), usize> {
+        if self.factored && self.refactor() {
+            return Ok(());
+        }
+        self.factored = false;
+        self.pivoting_factor()?;
+        self.factored = true;
+        Ok(())
+    }
+
+    /// The numbers of a factorisation with the last pivots and patterns;
+    /// `false` (and `x` cleared) when a pivot is zero, not finite or too small.
+    fn refactor(&mut self) -> bool {
+        let n = self.sym.n;
+        for k in 0..n {
+            self.scatter(k);
+            for idx in self.u_start[k]..self.u_start[k + 1] {
+                let j = self.u_steps[idx];
+                let xj = self.x[self.prow[j]];
+                self.u_vals[idx] = xj;
+                self.eliminate(j, xj);
+            }
+            let pivot = self.x[self.prow[k]];
+            let below = self.l_rows[self.l_start[k]..self.l_start[k + 1]]
+                .iter()
+                .map(|&i| self.x[i].size())
+                .fold(0.0, f64::max);
+            let size = pivot.size();
+            if size == 0.0 || !size.is_finite() || size < REUSE_TOL * below {
+                self.clear_column(k);
+                return false;
+            }
+            self.u_diag[k] = pivot;
+            let inv = pivot.recip();
+            for idx in self.l_start[k]..self.l_start[k + 1] {
+                let i = self.l_rows[idx];
+                self.l_vals[idx] = self.x[i] * inv;
+                self.x[i] = T::ZERO;
+            }
+            self.clear_column(k);
+        }
+        true
+    }
+
+    /// Factors with threshold partial pivoting, building the patterns.
+    fn pivoting_factor(&mut self) -> Result<(), usize> {
+        let n = self.sym.n;
+        self.pinv.iter_mut().for_each(|p| *p = NONE);
+        self.mark.iter_mut().for_each(|m| *m = NONE);
+        self.l_rows.clear();
+        self.l_vals.clear();
+        self.u_steps.clear();
+        self.u_vals.clear();
+        for k in 0..n {
+            self.l_start[k] = self.l_rows.len();
+            self.u_start[k] = self.u_steps.len();
+            self.find_reach(k);
+            self.scatter(k);
+            // `reach` is in reverse topological order: pivoted rows are
+            // eliminated from the last found to the first.
+            for r in (0..self.reach.len()).rev() {
+                let row = self.reach[r];
+                let j = self.pinv[row];
+                if j != NONE {
+                    let xj = self.x[row];
+                    self.u_steps.push(j);
+                    self.u_vals.push(xj);
+                    self.eliminate(j, xj);
+                    self.x[row] = T::ZERO;
+                }
+            }
+            let diagonal = self.sym.order[k];
+            let (mut best, mut best_size) = (NONE, 0.0);
+            let mut diag_size = -1.0;
+            for &row in &self.reach {
+                if self.pinv[row] == NONE {
+                    let size = self.x[row].size();
+                    if row == diagonal {
+                        diag_size = size;
+                    }
+                    if best == NONE || size > best_size {
+                        best = row;
+                        best_size = size;
+                    }
+                }
+            }
+            if best == NONE || best_size == 0.0 || !best_size.is_finite() {
+                self.clear_reach();
+                return Err(k);
+            }
+            if diag_size >= PIVOT_TOL * best_size && diag_size > 0.0 {
+                best = diagonal;
+            }
+            let pivot = self.x[best];
+            self.pinv[best] = k;
+            self.prow[k] = best;
+            self.u_diag[k] = pivot;
+            let inv = pivot.recip();
+            for r in 0..self.reach.len() {
+                let row = self.reach[r];
+                if self.pinv[row] == NONE {
+                    self.l_rows.push(row);
+                    self.l_vals.push(self.x[row] * inv);
+                }
+            }
+            self.clear_reach();
+        }
+        self.l_start[n] = self.l_rows.len();
+        self.u_start[n] = self.u_steps.len();
+        Ok(())
+    }
+
+    /// The rows reached from column `k` of `A` through the columns of `L`
+    /// found so far, in reverse topological order (depth-first postorder).
+    fn find_reach(&mut self, k: usize) {
+        self.reach.clear();
+        for p in self.sym.start[k]..self.sym.start[k + 1] {
+            let root = self.sym.rows[p];
+            if self.mark[root] == k {
+                continue;
+            }
+            self.mark[root] = k;
+            self.stack.push((root, 0));
+            while let Some(&(row, next)) = self.stack.last() {
+                let j = self.pinv[row];
+                let (lo, hi) = if j == NONE {
+                    (0, 0)
+                } else {
+                    (self.l_start[j], self.l_start[j + 1])
+                };
+                let mut child = lo + next;
+                while child < hi && self.mark[self.l_rows[child]] == k {
+                    child += 1;
+                }
+                if child < hi {
+                    let c = self.l_rows[child];
+                    self.mark[c] = k;
+                    if let Some(top) = self.stack.last_mut() {
+                        top.1 = child + 1 - lo;
+                    }
+                    self.stack.push((c, 0));
+                } else {
+                    self.stack.pop();
+                    self.reach.push(row);
+                }
+            }
+        }
+    }
+
+    /// `x = A(:, k)` (by original row; `x` is zero on entry, and a row
+    /// given twice adds up).
+    fn scatter(&mut self, k: usize) {
+        for p in self.sym.start[k]..self.sym.start[k + 1] {
+            let row = self.sym.rows[p];
+            self.x[row] = self.x[row] + self.a[p];
+        }
+    }
+
+    /// `x -= L(:, j) * xj`.
+    fn eliminate(&mut self, j: usize, xj: T) {
+        if xj != T::ZERO {
+            for idx in self.l_start[j]..self.l_start[j + 1] {
+                let i = self.l_rows[idx];
+                self.x[i] = self.x[i] - self.l_vals[idx] * xj;
+            }
+        }
+    }
+
+    /// Zeroes `x` on the rows of column `k` of `A`, `L` and `U` and its pivot.
+    fn clear_column(&mut self, k: usize) {
+        for p in self.sym.start[k]..self.sym.start[k + 1] {
+            self.x[self.sym.rows[p]] = T::ZERO;
+        }
+        for idx in self.l_start[k]..self.l_start[k + 1] {
+            self.x[self.l_rows[idx]] = T::ZERO;
+        }
+        for idx in self.u_start[k]..self.u_start[k + 1] {
+            self.x[self.prow[self.u_steps[idx]]] = T::ZERO;
+        }
+        self.x[self.prow[k]] = T::ZERO;
+    }
+
+    /// Zeroes `x` on the rows of the last reach.
+    fn clear_reach(&mut self) {
+        for r in 0..self.reach.len() {
+            let row = self.reach[r];
+            self.x[row] = T::ZERO;
+        }
+    }
+
+    /// Solves `A x = b` in place. Requires a successful `factor`.
+    pub fn solve(&mut self, b: &mut [T]) {
+        let n = self.sym.n;
+        let w = &mut self.x;
+        w.copy_from_slice(b);
+        for j in 0..n {
+            let xj = w[self.prow[j]];
+            if xj != T::ZERO {
+                for idx in self.l_start[j]..self.l_start[j + 1] {
+                    let i = self.l_rows[idx];
+                    w[i] = w[i] - self.l_vals[idx] * xj;
+                }
+            }
+        }
+        // z_k (step order) in b, then the backward solve by columns of U.
+        for k in 0..n {
+            b[k] = w[self.prow[k]];
+        }
+        for k in (0..n).rev() {
+            let zk = b[k] / self.u_diag[k];
+            b[k] = zk;
+            if zk != T::ZERO {
+                for idx in self.u_start[k]..self.u_start[k + 1] {
+                    let j = self.u_steps[idx];
+                    b[j] = b[j] - self.u_vals[idx] * zk;
+                }
+            }
+        }
+        for k in 0..n {
+            w[self.sym.order[k]] = b[k];
+        }
+        b.copy_from_slice(w);
+        w.iter_mut().for_each(|v| *v = T::ZERO);
+    }
+}
+}
 
 pub use dopri5::Dopri5;
 pub use driver::{integrate, output_grid, Integrator};
@@ -4351,6 +5040,14 @@ pub trait OdeSystem {
     fn jacobian_band(&mut self, _t: f64, _x: &[f64], _modes: &[i8], _band: &mut [f64]) -> bool {
         false
     }
+    /// Optional sparsity pattern of the Jacobian: the `(row, col)` of every
+    /// entry that may be nonzero, each once; `None` (the default) = unknown.
+    /// A system that gives one must also give [`OdeSystem::jacobian_sparse`].
+    fn sparsity(&self) -> Option<&[(usize, usize)]> {
+        None
+    }
+    /// The Jacobian's entries at the positions of `sparsity()`, in its order.
+    fn jacobian_sparse(&mut self, _t: f64, _x: &[f64], _modes: &[i8], _values: &mut [f64]) {}
 }
 
 /// The integration method.
@@ -4358,9 +5055,9 @@ pub trait OdeSystem {
 pub enum Method {
     /// Dormand-Prince 5(4), explicit, for non-stiff systems.
     Dopri5,
-    /// Radau IIA order 5, implicit, dense linear algebra.
+    /// Radau IIA order 5, implicit (dense, banded or sparse linear algebra).
     Radau5,
-    /// Rodas4, Rosenbrock 4(3), dense or banded linear algebra.
+    /// Rodas4, Rosenbrock 4(3), linearly implicit (dense, banded or sparse).
     Rodas4,
     /// Chosen at creation by [`choose_method`].
     Auto,
@@ -4437,6 +5134,12 @@ pub enum SolverErrorKind {
     SingularMatrix,
     /// More than `max_steps` step attempts.
     TooManySteps,
+    /// An implicit method was asked for (or needed) but no linear algebra
+    /// fits the system's `n` states (see `linear::Structure::of`).
+    TooLarge {
+        /// The number of states.
+        n: usize,
+    },
     /// The output function asked to stop (returned `false`).
     Stopped,
 }
@@ -4473,6 +5176,10 @@ impl fmt::Display for SolverError {
                 write!(f, "singular iteration matrix at t = {}", self.t)
             }
             SolverErrorKind::TooManySteps => write!(f, "too many steps, stopped at t = {}", self.t),
+            SolverErrorKind::TooLarge { n } => write!(
+                f,
+                "no linear algebra fits the {n} states: the Jacobian is neither banded nor sparse enough, and too large for a dense one"
+            ),
             SolverErrorKind::Stopped => write!(f, "stopped by the output at t = {}", self.t),
         }
     }
@@ -4593,6 +5300,20 @@ impl Eval {
         }
         sanitize(band);
     }
+
+    /// The Jacobian's entries at the system's sparsity pattern, non-finite
+    /// ones replaced by 0.
+    pub fn jacobian_sparse<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        values: &mut [f64],
+    ) {
+        sys.jacobian_sparse(t, x, &self.modes, values);
+        self.stats.jac_evals += 1;
+        sanitize(values);
+    }
 }
 
 /// Replaces every non-finite entry by 0; returns how many there were.
@@ -4620,11 +5341,13 @@ pub fn err_norm(err: &[f64], x0: &[f64], x1: &[f64], atol: &[f64], rtol: f64) ->
 }
 
 /// Chooses the method for [`Method::Auto`]: the Gershgorin bound `rho` of the
-/// Jacobian at `(t0, x0)` (the largest absolute row sum; banded systems use
-/// their band) times `span = t_end - t0` measures stiffness. DOPRI5 if the
-/// system has at most 1000 states and `rho * span <= 1000` (DOPRI5 then needs
-/// at most ~300 steps for stability alone); otherwise Rodas4 if the system is
-/// banded or has more than 200 states, else Radau5. Costs one Jacobian
+/// Jacobian at `(t0, x0)` (the largest absolute row sum, in the layout of
+/// `structure`) times `span = t_end - t0` measures stiffness. DOPRI5 if
+/// `rho * span <= 1000` (DOPRI5 then needs at most ~300 steps for stability
+/// alone) and the system has at most 1000 states, or no linear algebra fits
+/// it (`structure` is `Err`; then a system without a sparsity pattern counts
+/// as not stiff); otherwise Rodas4 if the structure is banded or sparse or
+/// the system has more than 200 states, else Radau5. Costs one Jacobian
 /// evaluation (and a few `rhs` calls for a banded system without one).
 pub fn choose_method<S: OdeSystem + ?Sized>(
     sys: &mut S,
@@ -4632,39 +5355,33 @@ pub fn choose_method<S: OdeSystem + ?Sized>(
     x0: &[f64],
     modes: &[i8],
     span: f64,
+    structure: &Result<linear::Structure, linear::TooLarge>,
 ) -> Method {
     let n = x0.len();
-    let band = sys.bandwidth();
-    let rho = match band {
-        Some((ml, mu)) => {
-            let w = ml + mu + 1;
+    let jac = match structure {
+        Ok(s) => Some(linear::Jacobian::new(sys, s)),
+        Err(_) => linear::Jacobian::sparse(sys),
+    };
+    let rho = match jac {
+        Some(mut jac) => {
             let mut ev = Eval {
                 modes: modes.to_vec(),
                 stats: Stats::default(),
             };
             let mut f0 = vec![0.0; n];
-            let (mut y, mut fy) = (vec![0.0; n], vec![0.0; n]);
-            let mut b = vec![0.0; n * w];
-            if ev.rhs(sys, t0, x0, &mut f0).is_err() {
+            let banded = matches!(structure, Ok(linear::Structure::Band { .. }));
+            if banded && ev.rhs(sys, t0, x0, &mut f0).is_err() {
                 return Method::Rodas4;
             }
-            ev.jacobian_band(sys, t0, x0, ml, mu, &f0, &mut b, &mut y, &mut fy);
-            b.chunks(w.max(1))
-                .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
-                .fold(0.0, f64::max)
+            jac.evaluate(sys, &mut ev, t0, x0, &f0);
+            jac.max_row_sum()
         }
-        None => {
-            let mut j = vec![0.0; n * n];
-            sys.jacobian(t0, x0, modes, &mut j);
-            sanitize(&mut j);
-            j.chunks(n.max(1))
-                .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
-                .fold(0.0, f64::max)
-        }
+        None => 0.0,
     };
-    if n <= 1000 && rho * span.abs() <= 1000.0 {
+    let banded = matches!(structure, Ok(linear::Structure::Band { .. }));
+    if rho * span.abs() <= 1000.0 && (n <= 1000 || structure.is_err()) {
         Method::Dopri5
-    } else if band.is_some() || n > 200 {
+    } else if banded || n > 200 {
         Method::Rodas4
     } else {
         Method::Radau5
@@ -4675,8 +5392,9 @@ pub fn choose_method<S: OdeSystem + ?Sized>(
 #[derive(Debug, Clone)]
 enum Core {
     Dopri5(Dopri5),
-    Radau5(Radau5),
-    Rodas4(Rodas4),
+    // Boxed: their linear algebra makes them several times larger.
+    Radau5(Box<Radau5>),
+    Rodas4(Box<Rodas4>),
 }
 
 impl Core {

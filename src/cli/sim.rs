@@ -387,7 +387,7 @@ pub(crate) fn stats_table(report: &Report, wall: Duration) -> String {
          steps         {} accepted, {} rejected\n\
          rhs evals     {}\n\
          jacobians     {}\n\
-         LU            {}\n\
+         LU            {} ({})\n\
          events        {} ({} Zeno holds)\n\
          rows          {} (t reached {})\n\
          wall time     {:.3} s{per_rhs}\n",
@@ -396,6 +396,7 @@ pub(crate) fn stats_table(report: &Report, wall: Duration) -> String {
         s.rhs_evals,
         s.jac_evals,
         s.lu_decomps,
+        report.linear_algebra,
         s.events,
         s.zeno_holds,
         report.rows,

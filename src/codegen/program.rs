@@ -10,6 +10,7 @@ use crate::graph::SolverChoice;
 use crate::sim::run::{
     DEFAULT_ATOL, DEFAULT_INTERVALS, DEFAULT_MAX_STEPS, DEFAULT_RTOL, DEFAULT_T_END,
 };
+use crate::sim::solver::linear::band_pays;
 
 use super::expr;
 use super::model::Layout;
@@ -198,10 +199,10 @@ pub fn emit_ode_system(w: &mut Writer, l: &Layout) {
     w.open("fn time_events(&self) -> &[f64] {");
     w.line("&self.time_events");
     w.close("}");
-    let banded = n >= 16 && 4 * (ml + mu + 1) <= n;
+    let banded = band_pays(n, ml, mu);
     w.comment(
-        "Banded when that pays (as bgc's interpreter decides): at least 16\n\
-         states and a band at most a quarter of them wide.",
+        "Banded when that pays (as bgc's interpreter decides, `linear::band_pays`):\n\
+         at least 16 states and a band at most a quarter of them wide.",
     );
     w.open("fn bandwidth(&self) -> Option<(usize, usize)> {");
     w.line(if banded {
@@ -221,6 +222,13 @@ pub fn emit_ode_system(w: &mut Writer, l: &Layout) {
     w.line("band[i * w + (j + ml - i)] = self.jacobian_values[k];");
     w.close("}");
     w.line("true");
+    w.close("}");
+    w.open("fn sparsity(&self) -> Option<&[(usize, usize)]> {");
+    w.line("Some(&JACOBIAN_POSITIONS)");
+    w.close("}");
+    w.open("fn jacobian_sparse(&mut self, t: f64, x: &[f64], modes: &[i8], values: &mut [f64]) {");
+    w.line("self.eval_jacobian(t, x, modes);");
+    w.line("values.copy_from_slice(&self.jacobian_values[..]);");
     w.close("}");
     w.close("}");
 }

@@ -14,9 +14,11 @@ const SOLVER_FILES: &[(&str, &str)] = &[
     ("dopri5", include_str!("../sim/solver/dopri5.rs")),
     ("driver", include_str!("../sim/solver/driver.rs")),
     ("events", include_str!("../sim/solver/events.rs")),
+    ("linear", include_str!("../sim/solver/linear.rs")),
     ("lu", include_str!("../sim/solver/lu.rs")),
     ("radau5", include_str!("../sim/solver/radau5.rs")),
     ("rodas4", include_str!("../sim/solver/rodas4.rs")),
+    ("sparse", include_str!("../sim/solver/sparse.rs")),
 ];
 
 /// `pub mod kernels { ... }`.

@@ -10,6 +10,7 @@ use super::ir::Origin;
 use super::tape::{mode_of, Culprit, LoopSolveFailure, Tape};
 use super::Equations;
 use crate::diagnostics::{codes, number, Diagnostic};
+use crate::sim::solver::linear::band_pays;
 use crate::sim::solver::OdeSystem;
 use crate::syntax::Span;
 
@@ -389,10 +390,10 @@ impl OdeSystem for Model {
         &self.time_events
     }
 
-    /// Banded when that pays: at least 16 states and a band at most a quarter of them wide.
+    /// Banded when that pays (`linear::band_pays`).
     fn bandwidth(&self) -> Option<(usize, usize)> {
         let (ml, mu) = self.band;
-        (self.n_states >= 16 && 4 * (ml + mu + 1) <= self.n_states).then_some(self.band)
+        band_pays(self.n_states, ml, mu).then_some(self.band)
     }
 
     fn jacobian_band(&mut self, t: f64, x: &[f64], modes: &[i8], band: &mut [f64]) -> bool {
@@ -404,5 +405,16 @@ impl OdeSystem for Model {
             band[i * w + (j + ml - i)] = self.jac.root(k);
         }
         true
+    }
+
+    fn sparsity(&self) -> Option<&[(usize, usize)]> {
+        Some(&self.jac_positions)
+    }
+
+    fn jacobian_sparse(&mut self, t: f64, x: &[f64], modes: &[i8], values: &mut [f64]) {
+        self.jac.run(t, x, modes);
+        for (k, v) in values.iter_mut().enumerate() {
+            *v = self.jac.root(k);
+        }
     }
 }

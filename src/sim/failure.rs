@@ -3,6 +3,7 @@
 //! that changes fastest when the solver gave up (`E0041`), each with the
 //! time and the state.
 
+use super::solver::linear::{DENSE_MAX, MAX_FILL};
 use super::solver::{OdeSystem, SolverError, SolverErrorKind, SolverOptions};
 use crate::diagnostics::{codes, number, Diagnostic};
 use crate::equations::{Equations, Model};
@@ -61,6 +62,9 @@ pub(super) fn solver_failure(
             codes::SOLVER_FAILED,
             format!("the solver cannot start: {what}"),
         );
+    }
+    if let SolverErrorKind::TooLarge { n } = e.kind {
+        return too_large(n, eqs);
     }
     let (t, x) = (e.t, &e.x);
     let modes: Vec<i8> = if modes.len() == model.n_switches {
@@ -176,4 +180,23 @@ fn fastest_state(
         .map(|i| (i, dx[i].abs() / (opts.atol[i] + opts.rtol * x[i].abs())))
         .max_by(|a, b| a.1.total_cmp(&b.1))
         .map(|(i, _)| i)
+}
+
+/// No linear algebra of the implicit solvers fits the model (`E0041`).
+fn too_large(n: usize, eqs: &Equations) -> Diagnostic {
+    Diagnostic::error(
+        codes::SOLVER_FAILED,
+        format!("the solver cannot start: the implicit methods cannot factor the Jacobian of these {n} states"),
+    )
+    .with_note(format!(
+        "it is not banded, a sparse factorisation would fill more than {} entries, \
+         and a dense one is limited to {} states ({} Jacobian entries here)",
+        number(MAX_FILL as f64),
+        DENSE_MAX,
+        eqs.jacobian.entries.len()
+    ))
+    .with_help(
+        "if the model is not stiff, `--solver dopri5` needs no Jacobian; otherwise split it \
+         into smaller models, or couple its states through fewer shared junctions",
+    )
 }

@@ -194,7 +194,11 @@ pub fn plan(graph: &BondGraph, overrides: &Overrides) -> Result<Plan, Vec<Diagno
             Ok(v) if setting_error(key, v).is_none() => v,
             Ok(v) => {
                 let why = setting_error(key, v).unwrap_or_default();
-                let label = if v > 0.0 { "out of range" } else { "not positive" };
+                let label = if v > 0.0 {
+                    "out of range"
+                } else {
+                    "not positive"
+                };
                 let mut d = Diagnostic::error(codes::BAD_SETTING, format!("`{key}` {why}"))
                     .with_primary(expr.span, label);
                 if !overrides.set.is_empty() {

@@ -41,6 +41,8 @@ pub fn columns(eqs: &Equations) -> (Vec<String>, Vec<Option<String>>) {
 pub struct Report {
     /// The method used (never `Auto`), when the integrator could start.
     pub method: Option<Method>,
+    /// Its linear algebra (`dense`, `banded`, `sparse`, `none`; `-` before a start).
+    pub linear_algebra: &'static str,
     pub stats: Stats,
     /// Rows handed on.
     pub rows: usize,
@@ -69,6 +71,7 @@ pub fn simulate(
 ) -> (Report, Result<(), RunError>) {
     let mut report = Report {
         method: None,
+        linear_algebra: "-",
         stats: Stats::default(),
         rows: 0,
         t_reached: 0.0,
@@ -88,6 +91,7 @@ pub fn simulate(
         }
     };
     report.method = Some(integ.method());
+    report.linear_algebra = integ.linear_algebra();
     let mut outputs = model.output_evaluator();
     let use_outputs = !eqs.outputs.is_empty();
     let mut values = vec![

@@ -184,7 +184,10 @@ pub fn run_sweep(
     done: &(dyn Fn(usize) + Sync),
 ) -> Result<Vec<PointResult>, Vec<Diagnostic>> {
     let count = check_axes(axes, base).map_err(|message| {
-        vec![Diagnostic::error(crate::diagnostics::codes::BAD_SETTING, message)]
+        vec![Diagnostic::error(
+            crate::diagnostics::codes::BAD_SETTING,
+            message,
+        )]
     })?;
     let unknown: Vec<Diagnostic> = axes
         .iter()

@@ -18,6 +18,7 @@
 //! verbatim into generated code.
 
 use super::events::{self, Zeno};
+use super::linear::{Structure, TooLarge};
 use super::{
     choose_method, Core, Dopri5, Eval, Failure, Method, OdeSystem, Radau5, Rodas4, SolverError,
     SolverErrorKind, SolverOptions, Stats, StepOutcome,
@@ -36,6 +37,8 @@ pub struct Integrator {
     ns: usize,
     opts: SolverOptions,
     core: Core,
+    /// The linear algebra of the implicit method (`linear::Structure::name`).
+    linear_algebra: &'static str,
     t: f64,
     x: Vec<f64>,
     h: f64,
@@ -171,14 +174,30 @@ impl Integrator {
         } else {
             t0.abs().max(1.0)
         };
+        let structure = match opts.method {
+            Method::Dopri5 => Err(TooLarge { n }),
+            _ => Structure::of(sys),
+        };
         let method = match opts.method {
-            Method::Auto => choose_method(sys, t0, x0, &modes, span),
+            Method::Auto => choose_method(sys, t0, x0, &modes, span, &structure),
             m => m,
         };
-        let core = match method {
-            Method::Dopri5 | Method::Auto => Core::Dopri5(Dopri5::new(n)),
-            Method::Radau5 => Core::Radau5(Radau5::new(n)),
-            Method::Rodas4 => Core::Rodas4(Rodas4::new(n, sys.bandwidth())),
+        let core = match (method, &structure) {
+            (Method::Dopri5 | Method::Auto, _) => Core::Dopri5(Dopri5::new(n)),
+            (_, Err(too_large)) => {
+                return Err(SolverError {
+                    kind: SolverErrorKind::TooLarge { n: too_large.n },
+                    t: t0,
+                    x: x0.to_vec(),
+                    stats: Stats::default(),
+                })
+            }
+            (Method::Radau5, Ok(s)) => Core::Radau5(Box::new(Radau5::new(sys, s))),
+            (Method::Rodas4, Ok(s)) => Core::Rodas4(Box::new(Rodas4::new(sys, s))),
+        };
+        let linear_algebra = match (&core, &structure) {
+            (Core::Dopri5(_), _) | (_, Err(_)) => "none",
+            (_, Ok(s)) => s.name(),
         };
         let mut opts = opts.clone();
         opts.method = method;
@@ -188,6 +207,7 @@ impl Integrator {
             h0_pending: opts.h0,
             opts,
             core,
+            linear_algebra,
             t: t0,
             x: x0.to_vec(),
             h: 0.0,
@@ -227,6 +247,11 @@ impl Integrator {
     /// The method in use (never `Auto`).
     pub fn method(&self) -> Method {
         self.opts.method
+    }
+    /// The linear algebra of the method: `dense`, `banded`, `sparse`, or
+    /// `none` (DOPRI5).
+    pub fn linear_algebra(&self) -> &'static str {
+        self.linear_algebra
     }
     /// The step size proposed for the next step (0: fresh start pending).
     pub fn step_size(&self) -> f64 {

@@ -13,9 +13,11 @@
 pub mod dopri5;
 pub mod driver;
 pub mod events;
+pub mod linear;
 pub mod lu;
 pub mod radau5;
 pub mod rodas4;
+pub mod sparse;
 
 pub use dopri5::Dopri5;
 pub use driver::{integrate, output_grid, Integrator};
@@ -61,6 +63,14 @@ pub trait OdeSystem {
     fn jacobian_band(&mut self, _t: f64, _x: &[f64], _modes: &[i8], _band: &mut [f64]) -> bool {
         false
     }
+    /// Optional sparsity pattern of the Jacobian: the `(row, col)` of every
+    /// entry that may be nonzero, each once; `None` (the default) = unknown.
+    /// A system that gives one must also give [`OdeSystem::jacobian_sparse`].
+    fn sparsity(&self) -> Option<&[(usize, usize)]> {
+        None
+    }
+    /// The Jacobian's entries at the positions of `sparsity()`, in its order.
+    fn jacobian_sparse(&mut self, _t: f64, _x: &[f64], _modes: &[i8], _values: &mut [f64]) {}
 }
 
 /// The integration method.
@@ -68,9 +78,9 @@ pub trait OdeSystem {
 pub enum Method {
     /// Dormand-Prince 5(4), explicit, for non-stiff systems.
     Dopri5,
-    /// Radau IIA order 5, implicit, dense linear algebra.
+    /// Radau IIA order 5, implicit (dense, banded or sparse linear algebra).
     Radau5,
-    /// Rodas4, Rosenbrock 4(3), dense or banded linear algebra.
+    /// Rodas4, Rosenbrock 4(3), linearly implicit (dense, banded or sparse).
     Rodas4,
     /// Chosen at creation by [`choose_method`].
     Auto,
@@ -147,6 +157,12 @@ pub enum SolverErrorKind {
     SingularMatrix,
     /// More than `max_steps` step attempts.
     TooManySteps,
+    /// An implicit method was asked for (or needed) but no linear algebra
+    /// fits the system's `n` states (see `linear::Structure::of`).
+    TooLarge {
+        /// The number of states.
+        n: usize,
+    },
     /// The output function asked to stop (returned `false`).
     Stopped,
 }
@@ -183,6 +199,10 @@ impl fmt::Display for SolverError {
                 write!(f, "singular iteration matrix at t = {}", self.t)
             }
             SolverErrorKind::TooManySteps => write!(f, "too many steps, stopped at t = {}", self.t),
+            SolverErrorKind::TooLarge { n } => write!(
+                f,
+                "no linear algebra fits the {n} states: the Jacobian is neither banded nor sparse enough, and too large for a dense one"
+            ),
             SolverErrorKind::Stopped => write!(f, "stopped by the output at t = {}", self.t),
         }
     }
@@ -303,6 +323,20 @@ impl Eval {
         }
         sanitize(band);
     }
+
+    /// The Jacobian's entries at the system's sparsity pattern, non-finite
+    /// ones replaced by 0.
+    pub fn jacobian_sparse<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        values: &mut [f64],
+    ) {
+        sys.jacobian_sparse(t, x, &self.modes, values);
+        self.stats.jac_evals += 1;
+        sanitize(values);
+    }
 }
 
 /// Replaces every non-finite entry by 0; returns how many there were.
@@ -330,11 +364,13 @@ pub fn err_norm(err: &[f64], x0: &[f64], x1: &[f64], atol: &[f64], rtol: f64) ->
 }
 
 /// Chooses the method for [`Method::Auto`]: the Gershgorin bound `rho` of the
-/// Jacobian at `(t0, x0)` (the largest absolute row sum; banded systems use
-/// their band) times `span = t_end - t0` measures stiffness. DOPRI5 if the
-/// system has at most 1000 states and `rho * span <= 1000` (DOPRI5 then needs
-/// at most ~300 steps for stability alone); otherwise Rodas4 if the system is
-/// banded or has more than 200 states, else Radau5. Costs one Jacobian
+/// Jacobian at `(t0, x0)` (the largest absolute row sum, in the layout of
+/// `structure`) times `span = t_end - t0` measures stiffness. DOPRI5 if
+/// `rho * span <= 1000` (DOPRI5 then needs at most ~300 steps for stability
+/// alone) and the system has at most 1000 states, or no linear algebra fits
+/// it (`structure` is `Err`; then a system without a sparsity pattern counts
+/// as not stiff); otherwise Rodas4 if the structure is banded or sparse or
+/// the system has more than 200 states, else Radau5. Costs one Jacobian
 /// evaluation (and a few `rhs` calls for a banded system without one).
 pub fn choose_method<S: OdeSystem + ?Sized>(
     sys: &mut S,
@@ -342,39 +378,33 @@ pub fn choose_method<S: OdeSystem + ?Sized>(
     x0: &[f64],
     modes: &[i8],
     span: f64,
+    structure: &Result<linear::Structure, linear::TooLarge>,
 ) -> Method {
     let n = x0.len();
-    let band = sys.bandwidth();
-    let rho = match band {
-        Some((ml, mu)) => {
-            let w = ml + mu + 1;
+    let jac = match structure {
+        Ok(s) => Some(linear::Jacobian::new(sys, s)),
+        Err(_) => linear::Jacobian::sparse(sys),
+    };
+    let rho = match jac {
+        Some(mut jac) => {
             let mut ev = Eval {
                 modes: modes.to_vec(),
                 stats: Stats::default(),
             };
             let mut f0 = vec![0.0; n];
-            let (mut y, mut fy) = (vec![0.0; n], vec![0.0; n]);
-            let mut b = vec![0.0; n * w];
-            if ev.rhs(sys, t0, x0, &mut f0).is_err() {
+            let banded = matches!(structure, Ok(linear::Structure::Band { .. }));
+            if banded && ev.rhs(sys, t0, x0, &mut f0).is_err() {
                 return Method::Rodas4;
             }
-            ev.jacobian_band(sys, t0, x0, ml, mu, &f0, &mut b, &mut y, &mut fy);
-            b.chunks(w.max(1))
-                .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
-                .fold(0.0, f64::max)
+            jac.evaluate(sys, &mut ev, t0, x0, &f0);
+            jac.max_row_sum()
         }
-        None => {
-            let mut j = vec![0.0; n * n];
-            sys.jacobian(t0, x0, modes, &mut j);
-            sanitize(&mut j);
-            j.chunks(n.max(1))
-                .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
-                .fold(0.0, f64::max)
-        }
+        None => 0.0,
     };
-    if n <= 1000 && rho * span.abs() <= 1000.0 {
+    let banded = matches!(structure, Ok(linear::Structure::Band { .. }));
+    if rho * span.abs() <= 1000.0 && (n <= 1000 || structure.is_err()) {
         Method::Dopri5
-    } else if band.is_some() || n > 200 {
+    } else if banded || n > 200 {
         Method::Rodas4
     } else {
         Method::Radau5
@@ -385,8 +415,9 @@ pub fn choose_method<S: OdeSystem + ?Sized>(
 #[derive(Debug, Clone)]
 enum Core {
     Dopri5(Dopri5),
-    Radau5(Radau5),
-    Rodas4(Rodas4),
+    // Boxed: their linear algebra makes them several times larger.
+    Radau5(Box<Radau5>),
+    Rodas4(Box<Rodas4>),
 }
 
 impl Core {

@@ -3,13 +3,14 @@
 //! system of size `n`, the exact Jacobian of the model, Gustafsson's
 //! predictive step-size control and the collocation-polynomial dense output.
 //!
-//! Dense linear algebra only (`n * n` Jacobian). One call of
+//! Dense, banded or sparse linear algebra (`linear.rs`). One call of
 //! [`Radau5::step`] attempts one step; the driver in `mod.rs` owns the time,
 //! limits and events. No allocation after `new`. This file must not use any
 //! external crate, `crate::` path or `unsafe`: it is pasted verbatim into
 //! generated code.
 
-use super::lu::{ComplexLu, Lu};
+use super::linear::{Factor, Jacobian, Structure};
+use super::lu::Complex;
 use super::{err_norm, Eval, OdeSystem, StepOutcome};
 
 const S6: f64 = 2.449_489_742_783_178;
@@ -82,20 +83,21 @@ enum Newton {
 
 /// RADAU5 workspace and controller state.
 ///
-/// Invariants: `jac` (row-major `n * n`, `jac[i * n + j] = df_i/dx_j`) is the
-/// Jacobian at the current step start when `jac_ok && jac_fresh`, at an older
-/// accepted point when only `jac_ok`. `lu_re`/`lu_c` hold the factors of
+/// Invariants: `jac` is the Jacobian at the current step start when
+/// `jac_ok && jac_fresh`, at an older accepted point when only `jac_ok`. `lu_re`/`lu_c` hold the factors of
 /// `MU/h I - J` for `h == lu_h` (NaN: none). `f0 = f(t, x)` at the step start
 /// when `f0_ok`. After an accepted step, `ynew` is the new state and
 /// `q`, `y_old`, `t_old`, `h_old` the dense output (`has_sol`).
 #[derive(Debug, Clone)]
 pub struct Radau5 {
     n: usize,
-    jac: Vec<f64>,
+    jac: Jacobian,
     jac_ok: bool,
     jac_fresh: bool,
-    lu_re: Lu,
-    lu_c: ComplexLu,
+    lu_re: Factor<f64>,
+    lu_c: Factor<Complex>,
+    /// The complex right-hand side and solution of `lu_c`.
+    zc: Vec<Complex>,
     lu_h: f64,
     f0: Vec<f64>,
     f0_ok: bool,
@@ -119,15 +121,18 @@ pub struct Radau5 {
 }
 
 impl Radau5 {
-    /// Workspace for `n` states (two dense `n * n` factorisations).
-    pub fn new(n: usize) -> Self {
+    /// Workspace for the system `sys` with the linear algebra of `structure`
+    /// (a real and a complex factorisation).
+    pub fn new<S: OdeSystem + ?Sized>(sys: &S, structure: &Structure) -> Self {
+        let n = sys.n_states();
         Radau5 {
             n,
-            jac: vec![0.0; n * n],
+            jac: Jacobian::new(sys, structure),
             jac_ok: false,
             jac_fresh: false,
-            lu_re: Lu::new(n),
-            lu_c: ComplexLu::new(n),
+            lu_re: Factor::new(n, structure),
+            lu_c: Factor::new(n, structure),
+            zc: vec![Complex::default(); n],
             lu_h: f64::NAN,
             f0: vec![0.0; n],
             f0_ok: false,
@@ -182,25 +187,12 @@ impl Radau5 {
     }
 
     fn factor(&mut self, h: f64, ev: &mut Eval) -> bool {
-        let n = self.n;
-        let a = self.lu_re.a_mut();
-        for (dst, &j) in a.iter_mut().zip(&self.jac) {
-            *dst = -j;
-        }
-        for i in 0..n {
-            a[i * n + i] += MU_RE / h;
-        }
-        let (re, im) = self.lu_c.parts_mut();
-        for (idx, &j) in self.jac.iter().enumerate() {
-            re[idx] = -j;
-            im[idx] = 0.0;
-        }
-        for i in 0..n {
-            re[i * n + i] += MU_CR / h;
-            im[i * n + i] = MU_CI / h;
-        }
         ev.stats.lu_decomps += 2;
-        let ok = self.lu_re.factor().is_ok() && self.lu_c.factor().is_ok();
+        let ok = self.lu_re.factor(MU_RE / h, &self.jac).is_ok()
+            && self
+                .lu_c
+                .factor(Complex::new(MU_CR / h, MU_CI / h), &self.jac)
+                .is_ok();
         self.lu_h = if ok { h } else { f64::NAN };
         ok
     }
@@ -252,7 +244,13 @@ impl Radau5 {
                 dci[i] = fi - (MU_CR * w2 + MU_CI * w1) / h;
             }
             self.lu_re.solve(dre);
-            self.lu_c.solve(dcr, dci);
+            for i in 0..n {
+                self.zc[i] = Complex::new(dcr[i], dci[i]);
+            }
+            self.lu_c.solve(&mut self.zc);
+            for i in 0..n {
+                (dcr[i], dci[i]) = (self.zc[i].re, self.zc[i].im);
+            }
             let mut sum = 0.0;
             for s in 0..3 {
                 for i in 0..n {
@@ -320,7 +318,7 @@ impl Radau5 {
             self.f0_ok = true;
         }
         if !self.jac_ok {
-            ev.jacobian(sys, t, x, &mut self.jac);
+            self.jac.evaluate(sys, ev, t, x, &self.f0);
             self.jac_ok = true;
             self.jac_fresh = true;
             self.lu_h = f64::NAN;
@@ -362,7 +360,7 @@ impl Radau5 {
                         self.rejected = true;
                         return StepOutcome::NewtonFailed { h_next: 0.5 * h };
                     }
-                    ev.jacobian(sys, t, x, &mut self.jac);
+                    self.jac.evaluate(sys, ev, t, x, &self.f0);
                     self.jac_fresh = true;
                     self.lu_h = f64::NAN;
                 }

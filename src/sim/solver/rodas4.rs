@@ -1,6 +1,6 @@
 //! Rodas4 (Hairer & Wanner's RODAS, method 1): a 6-stage stiffly accurate,
 //! L-stable Rosenbrock method of order 4(3) with its 3rd-order dense output,
-//! on a dense or a banded Jacobian (the system's `bandwidth()`).
+//! on a dense, banded or sparse Jacobian (`linear.rs`).
 //!
 //! The time derivative `df/dt` is taken by one forward difference per step.
 //! One call of [`Rodas4::step`] attempts one step; the driver in `mod.rs` owns
@@ -8,7 +8,7 @@
 //! use any external crate, `crate::` path or `unsafe`: it is pasted verbatim
 //! into generated code.
 
-use super::lu::{BandLu, Lu};
+use super::linear::{Factor, Jacobian, Structure};
 use super::{err_norm, Eval, OdeSystem, StepOutcome};
 
 const C2: f64 = 0.386;
@@ -60,20 +60,6 @@ const SAFE: f64 = 0.9;
 const FAC_UP: f64 = 6.0;
 const FAC_DOWN: f64 = 5.0;
 
-/// The linear algebra of the `gamma`-shifted matrix `1/(h gamma) I - J`.
-#[derive(Debug, Clone)]
-enum Linear {
-    /// Row-major `n * n` Jacobian.
-    Dense { jac: Vec<f64>, lu: Lu },
-    /// Band Jacobian: row `i`, column `j` at `jac[i * (ml + mu + 1) + (j + ml - i)]`.
-    Band {
-        ml: usize,
-        mu: usize,
-        jac: Vec<f64>,
-        lu: BandLu,
-    },
-}
-
 /// Rodas4 workspace and controller state.
 ///
 /// Invariants: when `jac_ok`, the Jacobian, `f0 = f(t, x)` and `dfdt` belong
@@ -83,7 +69,9 @@ enum Linear {
 #[derive(Debug, Clone)]
 pub struct Rodas4 {
     n: usize,
-    lin: Linear,
+    jac: Jacobian,
+    /// The factors of `1/(h gamma) I - J`.
+    lu: Factor<f64>,
     jac_ok: bool,
     f0: Vec<f64>,
     dfdt: Vec<f64>,
@@ -102,23 +90,13 @@ pub struct Rodas4 {
 }
 
 impl Rodas4 {
-    /// Workspace for `n` states; `band = Some((ml, mu))` uses the banded LU.
-    pub fn new(n: usize, band: Option<(usize, usize)>) -> Self {
-        let lin = match band {
-            Some((ml, mu)) => Linear::Band {
-                ml,
-                mu,
-                jac: vec![0.0; n * (ml + mu + 1)],
-                lu: BandLu::new(n, ml, mu),
-            },
-            None => Linear::Dense {
-                jac: vec![0.0; n * n],
-                lu: Lu::new(n),
-            },
-        };
+    /// Workspace for the system `sys` with the linear algebra of `structure`.
+    pub fn new<S: OdeSystem + ?Sized>(sys: &S, structure: &Structure) -> Self {
+        let n = sys.n_states();
         Rodas4 {
             n,
-            lin,
+            jac: Jacobian::new(sys, structure),
+            lu: Factor::new(n, structure),
             jac_ok: false,
             f0: vec![0.0; n],
             dfdt: vec![0.0; n],
@@ -164,43 +142,12 @@ impl Rodas4 {
     /// holds the right-hand side on entry).
     fn solve(&mut self, s: usize) {
         let n = self.n;
-        let b = &mut self.k[s * n..(s + 1) * n];
-        match &self.lin {
-            Linear::Dense { lu, .. } => lu.solve(b),
-            Linear::Band { lu, .. } => lu.solve(b),
-        }
+        self.lu.solve(&mut self.k[s * n..(s + 1) * n]);
     }
 
     fn factor(&mut self, h: f64, ev: &mut Eval) -> bool {
-        let n = self.n;
-        let d = 1.0 / (h * GAMMA);
         ev.stats.lu_decomps += 1;
-        match &mut self.lin {
-            Linear::Dense { jac, lu } => {
-                let a = lu.a_mut();
-                for (dst, &j) in a.iter_mut().zip(jac.iter()) {
-                    *dst = -j;
-                }
-                for i in 0..n {
-                    a[i * n + i] += d;
-                }
-                lu.factor().is_ok()
-            }
-            Linear::Band { ml, mu, jac, lu } => {
-                let (ml, mu) = (*ml, *mu);
-                let w = ml + mu + 1;
-                lu.clear();
-                for i in 0..n {
-                    let j0 = i.saturating_sub(ml);
-                    let j1 = (i + mu).min(n - 1);
-                    for j in j0..=j1 {
-                        let v = -jac[i * w + (j + ml - i)];
-                        lu.set(i, j, if i == j { v + d } else { v });
-                    }
-                }
-                lu.factor().is_ok()
-            }
-        }
+        self.lu.factor(1.0 / (h * GAMMA), &self.jac).is_ok()
     }
 
     /// Attempts one step of size `h` from `(t, x)`.
@@ -219,13 +166,7 @@ impl Rodas4 {
             if let Err(i) = ev.rhs(sys, t, x, &mut self.f0) {
                 return StepOutcome::NonFinite { state: i };
             }
-            match &mut self.lin {
-                Linear::Dense { jac, .. } => ev.jacobian(sys, t, x, jac),
-                Linear::Band { ml, mu, jac, .. } => {
-                    let (ml, mu) = (*ml, *mu);
-                    ev.jacobian_band(sys, t, x, ml, mu, &self.f0, jac, &mut self.y, &mut self.dy);
-                }
-            }
+            self.jac.evaluate(sys, ev, t, x, &self.f0);
             // df/dt by a forward difference (Hairer's increment).
             let delt = (f64::EPSILON * t.abs().max(1e-5))
                 .sqrt()
