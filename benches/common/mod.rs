@@ -1,4 +1,6 @@
-//! What the benchmarks share: the generated chain of masses.
+//! What the benchmarks (and the adversarial tests) share: generated
+//! families of models of any size, a chain of masses, a star, a hub
+//! junction with and without an algebraic loop.
 
 use std::fmt::Write;
 
@@ -28,4 +30,96 @@ pub fn chain(n: usize) -> String {
     }
     let _ = writeln!(s, "output x1 = spring1.q [m]");
     s
+}
+
+/// A star: a flow source and a capacitor on one 0-junction with `n`
+/// resistors (`n + 2` bonds, one state).
+pub fn star(n: usize) -> String {
+    let mut s = format!(
+        "model star{n}\nSf source = 1\n0 hub\nC c = 1\nbond s: source -> hub\nbond c: hub -> c\n"
+    );
+    for i in 0..n {
+        let _ = writeln!(s, "R r{i} = 1\nbond b{i}: hub -> r{i}");
+    }
+    s
+}
+
+/// A hub: a capacitor on a 0-junction fed through a resistor, with `n`
+/// resistor-capacitor branches (`3 n + 4` bonds, `n + 1` states; the
+/// Jacobian is an arrow).
+pub fn hub(n: usize) -> String {
+    hub_with(n, true)
+}
+
+/// A hub without its own capacitor: its effort is set by the branches
+/// together, an algebraic loop through every branch (`3 n + 3` bonds, `n`
+/// states, every state coupled to every other).
+pub fn hub_loop(n: usize) -> String {
+    hub_with(n, false)
+}
+
+fn hub_with(n: usize, capacitor: bool) -> String {
+    let mut s = format!(
+        "model hub{n}\nparam R = 1\nparam C = 1e-3\nSe source = 1\n1 feed\nR rf = R\n0 hub\n\
+         bond s: source -> feed\nbond r: feed -> rf\nbond h: feed -> hub\n"
+    );
+    if capacitor {
+        s.push_str("C ch = C\nbond c: hub -> ch\n");
+    }
+    for i in 0..n {
+        let _ = writeln!(
+            s,
+            "1 b{i}\nR r{i} = R*(1 + {i}/{n})\nC c{i} = C\n\
+             bond x{i}: hub -> b{i}\nbond y{i}: b{i} -> r{i}\nbond z{i}: b{i} -> c{i}"
+        );
+    }
+    s.push_str("output v0 = c0.e [V]\n");
+    s
+}
+
+/// A generated family of models: its name, its generator and the number of
+/// bonds of a model of size `n`.
+pub struct Family {
+    pub name: &'static str,
+    pub make: fn(usize) -> String,
+    pub bonds: fn(usize) -> usize,
+    /// The end time of a simulation (long enough for a few hundred steps).
+    pub t_end: f64,
+}
+
+/// The families of the scaling benchmark and the adversarial tests.
+pub const FAMILIES: [Family; 4] = [
+    Family {
+        name: "chain",
+        make: chain,
+        bonds: |n| 6 * n + 1,
+        t_end: 1.0,
+    },
+    Family {
+        name: "star",
+        make: star,
+        bonds: |n| n + 2,
+        t_end: 1.0,
+    },
+    Family {
+        name: "hub",
+        make: hub,
+        bonds: |n| 3 * n + 4,
+        t_end: 0.01,
+    },
+    Family {
+        name: "hub_loop",
+        make: hub_loop,
+        bonds: |n| 3 * n + 3,
+        t_end: 0.01,
+    },
+];
+
+impl Family {
+    /// The size whose model has about `bonds` bonds (the bond count is
+    /// linear in the size).
+    pub fn size_for(&self, bonds: usize) -> usize {
+        let (fixed, per) = ((self.bonds)(0), (self.bonds)(1) - (self.bonds)(0));
+        (bonds.saturating_sub(fixed) / per).max(1)
+    }
 }

@@ -7,6 +7,7 @@
 use super::layout::{self, Problem};
 use super::{text, BondShape, Drawing, NodeShape, Scene};
 use crate::syntax::ast::StrokeEnd;
+use std::collections::HashMap;
 
 /// Font size of element labels (`C:C3`).
 pub(super) const ELEMENT_FONT: f64 = 14.0;
@@ -23,6 +24,9 @@ pub(super) const TITLE_FONT: f64 = 14.0;
 pub(super) const BASELINE: f64 = 0.36;
 
 const MARGIN: f64 = 20.0;
+/// Drawings of more bonds than this put names and bond numbers in their
+/// first place, without looking for a free one (a linear-time picture).
+const LARGE: usize = 1_000;
 const TITLE_HEIGHT: f64 = 26.0;
 /// The size of a grid cell, unless wide labels widen a column.
 const MIN_CELL: (f64, f64) = (110.0, 80.0);
@@ -246,6 +250,15 @@ pub(super) fn build(scene: Scene) -> Drawing {
         cell: MIN_CELL,
     });
     let (min_column, column_x) = column_positions(&cells, &half);
+    let mut degree = vec![0usize; n];
+    for &(a, b) in &edges {
+        degree[a] += 1;
+        degree[b] += 1;
+    }
+    let siblings = parallel_ranks(&scene);
+    // A large drawing takes the first place for every name and number
+    // instead of searching for a free one (which compares every pair).
+    let search = scene.bonds.len() <= LARGE;
 
     // Nodes, in grid pixels (moved into the canvas at the end).
     let mut nodes: Vec<NodeShape> = (0..n)
@@ -256,8 +269,8 @@ pub(super) fn build(scene: Scene) -> Drawing {
             };
             let rect = Rect::around(center, body[i].0, body[i].1);
             let radius = scene.nodes[i].junction.then(|| {
-                let degree = edges.iter().filter(|&&(a, b)| a == i || b == i).count();
-                JUNCTION_RADIUS.max(JUNCTION_RADIUS_BASE + JUNCTION_RADIUS_PER_BOND * degree as f64)
+                JUNCTION_RADIUS
+                    .max(JUNCTION_RADIUS_BASE + JUNCTION_RADIUS_PER_BOND * degree[i] as f64)
             });
             NodeShape {
                 center,
@@ -273,11 +286,11 @@ pub(super) fn build(scene: Scene) -> Drawing {
         .bonds
         .iter()
         .enumerate()
-        .map(|(i, bond)| bond_shape(&scene, &nodes, i, bond.stroke))
+        .map(|(i, bond)| bond_shape(&scene, &nodes, i, bond.stroke, siblings[i]))
         .collect();
     // A junction crowded with bonds keeps its name inside the ring where
     // its bonds end: the ring grows to make room, and the names are set again.
-    let crowded = place_names(&scene, &mut nodes, &bonds);
+    let crowded = place_names(&scene, &mut nodes, &bonds, search);
     if !crowded.is_empty() {
         for &(node, radius) in &crowded {
             nodes[node].radius = nodes[node].radius.map(|r| r.max(radius));
@@ -286,11 +299,11 @@ pub(super) fn build(scene: Scene) -> Drawing {
             .bonds
             .iter()
             .enumerate()
-            .map(|(i, bond)| bond_shape(&scene, &nodes, i, bond.stroke))
+            .map(|(i, bond)| bond_shape(&scene, &nodes, i, bond.stroke, siblings[i]))
             .collect();
-        place_names(&scene, &mut nodes, &bonds);
+        place_names(&scene, &mut nodes, &bonds, search);
     }
-    place_labels(&scene, &nodes, &mut bonds);
+    place_labels(&scene, &nodes, &mut bonds, search);
 
     // Move everything into the canvas.
     let mut extent = nodes
@@ -347,7 +360,12 @@ pub(super) fn build(scene: Scene) -> Drawing {
 ///
 /// Returns the junctions where every place was in the way of something,
 /// each with the ring radius that would leave room for the nearest place.
-fn place_names(scene: &Scene, nodes: &mut [NodeShape], bonds: &[BondShape]) -> Vec<(usize, f64)> {
+fn place_names(
+    scene: &Scene,
+    nodes: &mut [NodeShape],
+    bonds: &[BondShape],
+    search: bool,
+) -> Vec<(usize, f64)> {
     let mut names: Vec<Rect> = Vec::new();
     let mut crowded = Vec::new();
     for i in 0..nodes.len() {
@@ -383,6 +401,10 @@ fn place_names(scene: &Scene, nodes: &mut [NodeShape], bonds: &[BondShape]) -> V
         for (x, y) in candidates {
             let at = Point { x, y };
             let rect = Rect::around(at, hw, hh);
+            if !search {
+                best = Some((0, at, rect));
+                break;
+            }
             let room = rect.grow(LABEL_PADDING);
             let hits = bonds
                 .iter()
@@ -418,12 +440,35 @@ fn place_names(scene: &Scene, nodes: &mut [NodeShape], bonds: &[BondShape]) -> V
     crowded
 }
 
+/// For each bond, its rank among the bonds between the same two nodes (in
+/// bond order) and how many there are.
+fn parallel_ranks(scene: &Scene) -> Vec<(usize, usize)> {
+    let pair = |b: &super::SceneBond| (b.tail.min(b.head), b.tail.max(b.head));
+    let mut count: HashMap<(usize, usize), usize> = HashMap::new();
+    let ranks: Vec<usize> = scene
+        .bonds
+        .iter()
+        .map(|b| {
+            let c = count.entry(pair(b)).or_insert(0);
+            *c += 1;
+            *c - 1
+        })
+        .collect();
+    scene
+        .bonds
+        .iter()
+        .zip(ranks)
+        .map(|(b, rank)| (rank, count[&pair(b)]))
+        .collect()
+}
+
 /// The segment, half-arrow and stroke of one bond.
 fn bond_shape(
     scene: &Scene,
     nodes: &[NodeShape],
     index: usize,
     stroke: Option<StrokeEnd>,
+    (rank, parallel): (usize, usize),
 ) -> BondShape {
     let bond = &scene.bonds[index];
     let (tail, head) = (&nodes[bond.tail], &nodes[bond.head]);
@@ -440,16 +485,8 @@ fn bond_shape(
     };
     // Parallel bonds between the same two nodes are spread apart; `left`
     // is turned to a direction shared by both orientations.
-    let same_pair = |other: &super::SceneBond| {
-        (other.tail == bond.tail && other.head == bond.head)
-            || (other.tail == bond.head && other.head == bond.tail)
-    };
-    let siblings: Vec<usize> = (0..scene.bonds.len())
-        .filter(|&j| same_pair(&scene.bonds[j]))
-        .collect();
-    if siblings.len() > 1 {
-        let rank = siblings.iter().position(|&j| j == index).unwrap_or(0) as f64;
-        let offset = (rank - (siblings.len() - 1) as f64 / 2.0) * PARALLEL_GAP;
+    if parallel > 1 {
+        let offset = (rank as f64 - (parallel - 1) as f64 / 2.0) * PARALLEL_GAP;
         let common = if bond.tail < bond.head { 1.0 } else { -1.0 };
         a = a.add(left, offset * common);
         b = b.add(left, offset * common);
@@ -494,7 +531,7 @@ fn bond_shape(
 
 /// Puts each bond's number beside its line, on the side away from the
 /// barb if there is room, where it hits no box, number or line.
-fn place_labels(scene: &Scene, nodes: &[NodeShape], bonds: &mut [BondShape]) {
+fn place_labels(scene: &Scene, nodes: &[NodeShape], bonds: &mut [BondShape], search: bool) {
     let mut placed: Vec<Rect> = Vec::new();
     for i in 0..bonds.len() {
         let name = &scene.bonds[i].name;
@@ -525,6 +562,10 @@ fn place_labels(scene: &Scene, nodes: &[NodeShape], bonds: &mut [BondShape]) {
                 };
                 let center = base.add(normal, reach);
                 let rect = Rect::around(center, hw, hh);
+                if !search {
+                    best = Some((0, rect, center));
+                    break 'search;
+                }
                 let hits = label_hits(&rect.grow(LABEL_PADDING), nodes, bonds, &placed, i);
                 if best.as_ref().is_none_or(|(h, _, _)| hits < *h) {
                     best = Some((hits, rect, center));

@@ -226,7 +226,11 @@ pub fn derivation(graph: &BondGraph, causality: &Causality, equations: &Equation
             }
         }
     }
-    let cut = terms.cut;
+    let long_junction = graph.graph.node_indices().any(|node| {
+        matches!(graph.graph[node].kind, NodeKind::Junction(_))
+            && graph.bonds_at(node).len() > MAX_SUM
+    });
+    let cut = terms.cut || long_junction;
     Derivation {
         cut,
         model: graph.name.clone(),
@@ -240,7 +244,20 @@ pub fn derivation(graph: &BondGraph, causality: &Causality, equations: &Equation
     }
 }
 
+/// The most terms of a junction's sum written out; a longer sum keeps its
+/// first terms and its last, with `...` between.
+const MAX_SUM: usize = 100;
+
+/// The signed sum of `terms` (`true`: added), at most [`MAX_SUM`] of them
+/// written out.
 fn sum(terms: impl IntoIterator<Item = (Term, bool)>) -> Term {
+    let mut terms: Vec<(Term, bool)> = terms.into_iter().collect();
+    if terms.len() > MAX_SUM {
+        let last = terms.pop();
+        terms.truncate(MAX_SUM - 2);
+        terms.push((Term::Sym(lower::ellipsis()), true));
+        terms.extend(last);
+    }
     let mut total: Option<Term> = None;
     for (t, plus) in terms {
         total = Some(match (total, plus) {

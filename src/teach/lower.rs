@@ -16,7 +16,7 @@ use crate::causality::Causality;
 use crate::equations::ir::{CmpOp, Fn1, Fn2, Ir, NodeId, Op};
 use crate::graph::{BondGraph, Builtin, Expr, ExprKind};
 use crate::syntax::ast::{BinaryOp, PortVariable, UnaryOp};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 /// A graph expression as a term: port variables become the bond variables
 /// `e3`, `f3` or the states `q_C3`, `p_I`; a junction's variable becomes the
@@ -84,6 +84,19 @@ pub fn expr(graph: &BondGraph, causality: &Causality, expr: &Expr) -> Term {
 /// The largest subexpression written out, in nodes of the tree; a larger
 /// one is written `...`.
 pub const MAX_TERM: usize = 20_000;
+/// The deepest subexpression written out (a sum of thousands of terms, as
+/// the junction of a large model gives); a deeper one is written `...`, so
+/// that building, printing and dropping a term never recurse without bound.
+pub const MAX_DEPTH: usize = 2_000;
+
+/// `...`, what stands for a part too long to write out.
+pub fn ellipsis() -> Symbol {
+    Symbol {
+        text: "...".to_string(),
+        latex_base: "\\dots".to_string(),
+        latex_sub: None,
+    }
+}
 
 /// The symbols of the IR's leaves.
 #[derive(Debug, Clone, Default)]
@@ -102,11 +115,18 @@ pub struct IrTerms<'a> {
     ir: &'a Ir,
     leaves: &'a Leaves,
     named: HashMap<NodeId, Symbol>,
-    /// The named nodes written by name so far.
+    /// The named nodes written by name so far, in the order of first use.
     pub used: Vec<NodeId>,
-    /// Whether some subexpression was longer than [`MAX_TERM`] and cut.
+    used_set: HashSet<NodeId>,
+    /// Whether some subexpression was larger than [`MAX_TERM`] or deeper
+    /// than [`MAX_DEPTH`] and cut.
     pub cut: bool,
+    /// The terms of nodes used more than once (the others are built once).
     memo: HashMap<NodeId, Term>,
+    /// How many nodes of the IR use each node.
+    parents: Vec<u32>,
+    /// The size and depth of each node's term, once known (`None`: not yet).
+    shapes: Vec<Option<(usize, usize)>>,
 }
 
 impl<'a> IrTerms<'a> {
@@ -122,14 +142,56 @@ impl<'a> IrTerms<'a> {
                 )
             })
             .collect();
+        let mut parents = vec![0u32; ir.len()];
+        for i in 0..ir.len() {
+            for a in ir.op(NodeId(i as u32)).args() {
+                parents[a.index()] = parents[a.index()].saturating_add(1);
+            }
+        }
         IrTerms {
             ir,
             leaves,
             named,
             used: Vec::new(),
+            used_set: HashSet::new(),
             cut: false,
             memo: HashMap::new(),
+            parents,
+            shapes: vec![None; ir.len()],
         }
+    }
+
+    /// The size and depth of the term of `id` as an operand (a named node
+    /// is one symbol), computed without recursion and without building it.
+    fn shape(&mut self, id: NodeId) -> (usize, usize) {
+        let mut stack = vec![(id, false)];
+        while let Some((node, expanded)) = stack.pop() {
+            if self.shapes[node.index()].is_some() {
+                continue;
+            }
+            if self.named.contains_key(&node) && node != id {
+                self.shapes[node.index()] = Some((1, 1));
+                continue;
+            }
+            let op = self.ir.op(node);
+            if expanded {
+                let (mut size, mut depth) = (1usize, 0usize);
+                for a in op.args() {
+                    let (s, d) = self.shapes[a.index()].unwrap_or((1, 1));
+                    size = size.saturating_add(s);
+                    depth = depth.max(d);
+                }
+                self.shapes[node.index()] = Some((size, depth + 1));
+            } else {
+                stack.push((node, true));
+                for a in op.args() {
+                    if self.shapes[a.index()].is_none() {
+                        stack.push((a, false));
+                    }
+                }
+            }
+        }
+        self.shapes[id.index()].unwrap_or((1, 1))
     }
 
     /// The term of a node, itself written out even if it has a name.
@@ -140,7 +202,7 @@ impl<'a> IrTerms<'a> {
     /// The term of a node as an operand: by name if it has one.
     pub fn term(&mut self, id: NodeId) -> Term {
         if let Some(symbol) = self.named.get(&id) {
-            if !self.used.contains(&id) {
+            if self.used_set.insert(id) {
                 self.used.push(id);
             }
             return Term::Sym(symbol.clone());
@@ -148,17 +210,17 @@ impl<'a> IrTerms<'a> {
         if let Some(t) = self.memo.get(&id) {
             return t.clone();
         }
-        let mut t = self.build(id);
-        if t.size() > MAX_TERM {
-            // A DAG written out as a tree can grow exponentially.
+        // A DAG written out as a tree can grow exponentially, and a long
+        // sum is a deep tree: both are cut before they are built.
+        let (size, depth) = self.shape(id);
+        if size > MAX_TERM || depth > MAX_DEPTH {
             self.cut = true;
-            t = Term::Sym(Symbol {
-                text: "...".to_string(),
-                latex_base: "\\dots".to_string(),
-                latex_sub: None,
-            });
+            return Term::Sym(ellipsis());
         }
-        self.memo.insert(id, t.clone());
+        let t = self.build(id);
+        if self.parents.get(id.index()).copied().unwrap_or(0) > 1 {
+            self.memo.insert(id, t.clone());
+        }
         t
     }
 

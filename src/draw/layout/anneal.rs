@@ -1,8 +1,8 @@
 //! Simulated annealing of a placement, and its final orientation.
 
 use super::{
-    Cell, Rng, Search, MIN_STEPS, SHIFT_LIMIT, SHIFT_MOVES, STARTS, STAR_MOVES, STEPS_PER_NODE,
-    T_END, T_START, WORK,
+    Cell, Rng, Search, ANNEAL_WORK, MIN_STEPS, SHIFT_LIMIT, SHIFT_MOVES, STARTS, STAR_MOVES,
+    STEPS_PER_NODE, T_END, T_START, WORK,
 };
 
 impl Search<'_> {
@@ -14,9 +14,17 @@ impl Search<'_> {
         let mut rng = Rng(0x9E37_79B9_7F4A_7C15 ^ (nodes.len() as u64) ^ (seed << 32));
         // A move costs about a check per edge of the graph.
         let n_edges = self.problem.edges.len().max(1);
+        // What a move costs grows with the degrees it touches (a hub moved
+        // with its elements re-scores all their bonds): a budget of cost
+        // terms per start bounds the moves of graphs with busy nodes.
+        let max_degree = nodes.iter().map(|&n| self.degree(n)).max().unwrap_or(1);
+        let per_move = 2 * n_edges
+            + (n_edges as f64 * STAR_MOVES * max_degree as f64) as usize
+            + max_degree * max_degree;
         let steps = (nodes.len() * STEPS_PER_NODE)
             .max(MIN_STEPS)
-            .min(WORK / (STARTS * n_edges));
+            .min(WORK / (STARTS * n_edges))
+            .min(ANNEAL_WORK / per_move.max(1));
         let shift_moves = if n_edges <= SHIFT_LIMIT {
             SHIFT_MOVES
         } else {
@@ -33,7 +41,12 @@ impl Search<'_> {
         let mut cost = 0.0;
         let mut best = 0.0;
         let mut best_pos: Vec<Cell> = nodes.iter().map(|&n| self.pos[n]).collect();
+        let work_start = self.work;
         for step in 0..steps {
+            // A safety net: the estimate above is far from binding this.
+            if self.work - work_start > 10 * ANNEAL_WORK {
+                break;
+            }
             let temperature = t_start * (t_end / t_start).powf(step as f64 / steps as f64);
             if rng.unit() < shift_moves {
                 // Shift every node beyond a grid line by one cell, towards

@@ -68,6 +68,8 @@ impl Search<'_> {
         }
         let n_edges = self.problem.edges.len();
         let mut cost = 0.0;
+        // The terms evaluated, for the annealing's work budget.
+        let mut work = (touched.len() + moved.len()) * n_edges;
         for &e in &touched {
             cost += self.length_cost(e);
             for f in 0..n_edges {
@@ -80,6 +82,7 @@ impl Search<'_> {
             let (a, b) = self.problem.edges[e];
             let (pa, pb) = (self.pos[a], self.pos[b]);
             for y in pa.1.min(pb.1) - self.reach.1..=pa.1.max(pb.1) + self.reach.1 {
+                work += (pa.0 - pb.0).unsigned_abs() as usize + 1;
                 for x in pa.0.min(pb.0) - self.reach.0..=pa.0.max(pb.0) + self.reach.0 {
                     if let Some(w) = self.occupied.get((x, y)) {
                         cost += self.through_cost(e, w);
@@ -98,6 +101,7 @@ impl Search<'_> {
         // edge to a moved node and any other edge.
         for &x in moved {
             let at = &self.incident[x];
+            work += at.len() * at.len() / 2;
             for (i, &e) in at.iter().enumerate() {
                 for &f in &at[i + 1..] {
                     cost += self.angle_cost(x, e, f);
@@ -109,6 +113,7 @@ impl Search<'_> {
                 if self.node_mark[x] {
                     continue;
                 }
+                work += self.incident[x].len();
                 for &f in &self.incident[x] {
                     // Pairs of two touched edges at x are counted once.
                     if f == e || (self.edge_mark[f] && f < e) {
@@ -125,6 +130,7 @@ impl Search<'_> {
             self.node_mark[node] = false;
         }
         self.touched = touched;
+        self.work += work;
         cost
     }
 

@@ -16,7 +16,10 @@
 //! turned to the best of its eight grid symmetries (cheapest, then wider
 //! than tall, then power flowing to the right and down) and the components
 //! are packed left to right. The work is bounded, so a large model gets a
-//! rougher layout rather than a long wait.
+//! rougher layout rather than a long wait: the annealing stops at a budget
+//! of cost terms, and a component of more than [`LARGE`] bonds is placed
+//! without search, breadth first, each node in the nearest free cell by
+//! its placed neighbour (linear in its size).
 //!
 //! Invariants: no two nodes share a cell; the result depends only on the
 //! problem (the random numbers come from a fixed seed), so a model always
@@ -59,6 +62,16 @@ const STRESS_LIMIT: usize = 300;
 const STEPS_PER_NODE: usize = 1500;
 const MIN_STEPS: usize = 5_000;
 const WORK: usize = 8_000_000;
+/// The cost terms one annealing start may evaluate, as estimated from the
+/// graph before it starts (a move's cost grows with the degrees it
+/// touches, so a hub with a hundred elements gets fewer moves). The models
+/// of a textbook stay below it (the relief valve is estimated at a fifth),
+/// so their drawings do not depend on it.
+const ANNEAL_WORK: usize = 25_000_000;
+/// Components with more bonds than this are placed by [`Search::quick`]
+/// (breadth first, every node in the nearest free cell, no search): a
+/// rough picture in linear time.
+const LARGE: usize = 1_000;
 /// The temperatures at the start and the end of annealing (in cost units:
 /// a crossing costs `W_CROSS`).
 const T_START: f64 = 4.0;
@@ -156,6 +169,8 @@ struct Search<'a> {
     node_mark: Vec<bool>,
     /// Scratch list of the edges a move touches.
     touched: Vec<usize>,
+    /// Cost terms evaluated so far (see `ANNEAL_WORK`).
+    work: usize,
 }
 
 impl<'a> Search<'a> {
@@ -184,6 +199,7 @@ impl<'a> Search<'a> {
             edge_mark: vec![false; problem.edges.len()],
             node_mark: vec![false; n],
             touched: Vec::new(),
+            work: 0,
         }
     }
 
@@ -226,6 +242,15 @@ impl<'a> Search<'a> {
     /// result is kept.
     fn component(&mut self, nodes: &[usize]) -> Vec<Cell> {
         self.occupied.clear();
+        let n_edges = nodes.iter().map(|&n| self.degree(n)).sum::<usize>() / 2;
+        if n_edges > LARGE {
+            self.quick(nodes);
+            let cells = nodes.iter().map(|&n| self.pos[n]).collect();
+            for &node in nodes {
+                self.active[node] = false;
+            }
+            return cells;
+        }
         self.seed(nodes);
         let greedy: Vec<Cell> = nodes.iter().map(|&n| self.pos[n]).collect();
         let mut best: Option<(f64, Vec<Cell>)> = None;

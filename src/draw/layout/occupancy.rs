@@ -13,7 +13,7 @@ pub(super) struct Occupancy {
 
 impl Occupancy {
     const EMPTY: usize = usize::MAX;
-    /// Room added on every side when the grid grows.
+    /// Room added on every side when the grid grows (at least; see `grow`).
     const MARGIN: i32 = 8;
 
     pub(super) fn slot(&self, (x, y): Cell) -> Option<usize> {
@@ -69,11 +69,29 @@ impl Occupancy {
                 (self.origin.1 + self.height - 1).max(cell.1),
             )
         };
-        let origin = (x0 - Self::MARGIN, y0 - Self::MARGIN);
-        let (width, height) = (
-            x1 - x0 + 1 + 2 * Self::MARGIN,
-            y1 - y0 + 1 + 2 * Self::MARGIN,
-        );
+        // The margin grows with the grid along the axes that must grow, so
+        // that a long layout grows it a logarithmic number of times (what
+        // is stored does not depend on it).
+        let (mx, my) = if self.width == 0 {
+            (Self::MARGIN, Self::MARGIN)
+        } else {
+            let outside_x = cell.0 < self.origin.0 || cell.0 >= self.origin.0 + self.width;
+            let outside_y = cell.1 < self.origin.1 || cell.1 >= self.origin.1 + self.height;
+            (
+                if outside_x {
+                    Self::MARGIN.max(self.width / 2)
+                } else {
+                    0
+                },
+                if outside_y {
+                    Self::MARGIN.max(self.height / 2)
+                } else {
+                    0
+                },
+            )
+        };
+        let origin = (x0 - mx, y0 - my);
+        let (width, height) = (x1 - x0 + 1 + 2 * mx, y1 - y0 + 1 + 2 * my);
         let mut slots = vec![Self::EMPTY; (width * height) as usize];
         for dy in 0..self.height {
             for dx in 0..self.width {

@@ -2,7 +2,7 @@
 //! the same graph snapped back to the grid.
 
 use super::{Cell, Search};
-use std::collections::{BTreeSet, HashMap};
+use std::collections::{BTreeSet, HashMap, HashSet};
 
 impl Search<'_> {
     /// Stress majorisation from the given cells: node positions (in cells)
@@ -108,8 +108,10 @@ impl Search<'_> {
         }
     }
 
-    /// Greedy placement: the junction structure breadth first, then the leaves.
-    pub(super) fn seed(&mut self, nodes: &[usize]) {
+    /// The order of the greedy placements: the junction structure breadth
+    /// first from its busiest node, then the leaves in the order of the
+    /// nodes they hang off, then whatever is left.
+    fn placement_order(&self, nodes: &[usize]) -> Vec<usize> {
         let is_leaf = |s: &Self, n: usize| s.degree(n) <= 1;
         let core: Vec<usize> = nodes
             .iter()
@@ -166,8 +168,14 @@ impl Search<'_> {
                 order.push(node);
             }
         }
+        order
+    }
+
+    /// Greedy placement: in [`Search::placement_order`], each node in the
+    /// cheapest free cell near its placed neighbours.
+    pub(super) fn seed(&mut self, nodes: &[usize]) {
         let mut last: Option<Cell> = None;
-        for node in order {
+        for node in self.placement_order(nodes) {
             let mut anchors: Vec<Cell> = self.incident[node]
                 .iter()
                 .map(|&e| self.other(e, node))
@@ -203,4 +211,88 @@ impl Search<'_> {
             last = Some(cell);
         }
     }
+
+    /// Placement without search for a large component: in
+    /// [`Search::placement_order`], each node in the first free cell around
+    /// its first placed neighbour (rings of growing radius, right and down
+    /// first). Each node remembers how far around it the cells are taken,
+    /// so the whole placement is linear in the component's size.
+    pub(super) fn quick(&mut self, nodes: &[usize]) {
+        let mut cursor: HashMap<usize, (i32, usize)> = HashMap::new();
+        // A set, not the dense grid: a large placement may spread far.
+        let mut taken: HashSet<Cell> = HashSet::new();
+        let mut anchored_to: HashMap<usize, usize> = HashMap::new();
+        let mut ring: Vec<Cell> = Vec::new();
+        let mut ring_radius = 0;
+        let order = self.placement_order(nodes);
+        let first = order.first().copied();
+        for node in order {
+            let anchor = self.incident[node]
+                .iter()
+                .map(|&e| self.other(e, node))
+                .find(|&m| self.active[m])
+                .or(first.filter(|&f| f != node && self.active[f]));
+            // Straight on from the anchor's own anchor, when that is free:
+            // a chain is drawn as a line.
+            let ahead = anchor.and_then(|a| {
+                let before = self.pos[anchored_to.get(&a).copied()?];
+                let at = self.pos[a];
+                let cell = (2 * at.0 - before.0, 2 * at.1 - before.1);
+                let step = (at.0 - before.0).abs().max((at.1 - before.1).abs());
+                (step == 1 && !taken.contains(&cell)).then_some(cell)
+            });
+            if let Some(a) = anchor {
+                anchored_to.insert(node, a);
+            }
+            let cell = match (ahead, anchor) {
+                (Some(cell), _) => cell,
+                (None, None) => (0, 0),
+                (None, Some(a)) => {
+                    let centre = self.pos[a];
+                    let (mut radius, mut k) = cursor.get(&a).copied().unwrap_or((1, 0));
+                    loop {
+                        if ring_radius != radius {
+                            ring_cells(radius, &mut ring);
+                            ring_radius = radius;
+                        }
+                        while k < ring.len() {
+                            let (dx, dy) = ring[k];
+                            if !taken.contains(&(centre.0 + dx, centre.1 + dy)) {
+                                break;
+                            }
+                            k += 1;
+                        }
+                        if k < ring.len() {
+                            break;
+                        }
+                        radius += 1;
+                        k = 0;
+                    }
+                    cursor.insert(a, (radius, k + 1));
+                    (centre.0 + ring[k].0, centre.1 + ring[k].1)
+                }
+            };
+            self.active[node] = true;
+            self.put(node, cell);
+            taken.insert(cell);
+        }
+    }
+}
+
+/// The cells at Chebyshev distance `radius` from the origin, nearest
+/// first: the axes (right, down, up, left), then outwards along the sides,
+/// the corners last.
+fn ring_cells(radius: i32, out: &mut Vec<Cell>) {
+    out.clear();
+    out.extend([(radius, 0), (0, radius), (0, -radius), (-radius, 0)]);
+    for d in 1..radius {
+        out.extend([(radius, d), (radius, -d), (-radius, d), (-radius, -d)]);
+        out.extend([(d, radius), (-d, radius), (d, -radius), (-d, -radius)]);
+    }
+    out.extend([
+        (radius, radius),
+        (-radius, radius),
+        (radius, -radius),
+        (-radius, -radius),
+    ]);
 }
