@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use bgc::sim::csv::{format_number, read_csv, write_csv, CsvWriter};
-use bgc::sim::plot::{plot_size, write_plot, write_sweep_plot, PlotError};
+use bgc::sim::plot::{
+    plot_size, write_plot, write_plot_with, write_sweep_plot, PlotError, PlotOptions,
+};
 use bgc::sim::trajectory::Trajectory;
 
 /// A directory of its own for one test, removed on drop.
@@ -192,9 +194,9 @@ fn svg_and_png_of_two_units() {
         "p_C2",
         "ratio",
         "t [s]",
-        "[×1e7 Pa]",
-        "[×1e-3 m]",
-        "value",
+        "p_C1, p_C2 [×1e7 Pa]",
+        "x_M [×1e-3 m]",
+        "ratio",
         "Two units",
     ] {
         assert!(text.contains(needle), "SVG lacks {needle:?}");
@@ -205,6 +207,64 @@ fn svg_and_png_of_two_units() {
     let bytes = std::fs::read(&png).unwrap();
     assert_eq!(plot_size(3), (1000, 950));
     assert_eq!(png_size(&bytes), plot_size(3));
+}
+
+/// A step at t = 0.1 that settles by 0.2, in a run to 1.5.
+fn step_response() -> Trajectory {
+    let mut traj = Trajectory::new(
+        vec!["P".into(), "x".into()],
+        vec![Some("Pa".into()), Some("m".into())],
+    );
+    for i in 0..=1500 {
+        let t = i as f64 * 1e-3;
+        let s = if t < 0.1 { 0.0 } else { 1.0 - (-(t - 0.1) / 0.02).exp() };
+        traj.push(t, &[1e7 * s, 1e-3 * s]);
+    }
+    traj
+}
+
+/// The texts of an SVG's `<text>` elements.
+fn svg_texts(svg: &str) -> Vec<String> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| t.split_once('>').map(|(_, rest)| rest))
+        .filter_map(|t| t.split_once("</text>").map(|(text, _)| text.trim().to_string()))
+        .collect()
+}
+
+#[test]
+fn plot_options_select_outputs_describe_them_and_window_the_time() {
+    let dir = TempDir::new("options");
+    let traj = step_response();
+    // A short transient gets a zoomed chart beside the whole run.
+    let svg = dir.path("zoom.svg");
+    write_plot(&svg, &traj, "Step").unwrap();
+    let texts = svg_texts(&std::fs::read_to_string(&svg).unwrap());
+    assert!(texts.iter().any(|t| t == "t [s], transient"), "{texts:?}");
+    assert!(texts.iter().any(|t| t == "t [s], whole run"), "{texts:?}");
+    // Outputs by name, with their descriptions; a window, no zoom.
+    let options = PlotOptions {
+        outputs: vec!["x".into()],
+        descriptions: vec![("x".into(), "piston displacement".into())],
+        from: Some(0.05),
+        to: Some(0.25),
+        ..PlotOptions::titled("Step, x only")
+    };
+    write_plot_with(&svg, &traj, &options).unwrap();
+    let texts = svg_texts(&std::fs::read_to_string(&svg).unwrap());
+    assert!(texts.iter().any(|t| t == "x: piston displacement"), "{texts:?}");
+    assert!(texts.iter().any(|t| t == "x [×1e-4 m]"), "{texts:?}");
+    assert!(!texts.iter().any(|t| t.contains("Pa")), "{texts:?}");
+    assert!(texts.iter().any(|t| t == "t [s]"), "{texts:?}");
+    // The time ticks are those of the window.
+    for tick in ["0.06", "0.24"] {
+        assert!(texts.iter().any(|t| t == tick), "tick {tick}: {texts:?}");
+    }
+    assert!(!texts.iter().any(|t| t == "1.5"), "{texts:?}");
+    assert_eq!(plot_size(1), (1000, 350));
+    let png = dir.path("x.png");
+    write_plot_with(&png, &traj, &options).unwrap();
+    assert_eq!(png_size(&std::fs::read(&png).unwrap()), plot_size(1));
 }
 
 #[test]

@@ -23,6 +23,11 @@ pub enum Dump {
 
 /// Arguments of `bgc check`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Examples:
+  bgc check models/rlc_series.bg
+  bgc check models/relief_valve.bg --format json
+  bgc check models/rlc_series.bg --dump causality")]
 pub struct CheckArgs {
     /// The model file.
     pub file: PathBuf,

@@ -1,9 +1,10 @@
-//! `bgc draw model.bg [-o model.svg] [--format svg|dot]`: the bond graph as a
-//! textbook figure, or as DOT for Graphviz.
+//! `bgc draw model.bg [-o model.svg|png] [--format svg|png|dot]`: the bond
+//! graph as a textbook figure, or as DOT for Graphviz.
 
 use super::report::{print_diagnostics, summary_line};
 use super::{read_model, ColorChoice};
 use crate::draw;
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 /// Output formats of `bgc draw`.
@@ -11,19 +12,26 @@ use std::path::{Path, PathBuf};
 pub enum Format {
     /// A laid-out figure (bgc's own layout).
     Svg,
+    /// The same figure as a PNG image.
+    Png,
     /// Graphviz DOT, for laying out with Graphviz.
     Dot,
 }
 
 /// Arguments of `bgc draw`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Examples:
+  bgc draw models/relief_valve.bg -o valve.svg
+  bgc draw models/relief_valve.bg -o valve.png
+  bgc draw models/rlc_series.bg --format dot | dot -Tpdf -o rlc.pdf")]
 pub struct DrawArgs {
     /// The model file.
     pub file: PathBuf,
     /// Where to write the drawing (default: standard output).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
-    /// The format; by default the extension of `-o` (`.svg`, `.dot`, `.gv`), else SVG.
+    /// The format; by default the extension of `-o` (`.svg`, `.png`, `.dot`, `.gv`), else SVG.
     #[arg(long, value_enum)]
     pub format: Option<Format>,
 }
@@ -42,15 +50,16 @@ fn format_of(args: &DrawArgs) -> Result<Format, String> {
         .map(str::to_ascii_lowercase);
     match extension.as_deref() {
         Some("svg") => Ok(Format::Svg),
+        Some("png") => Ok(Format::Png),
         Some("dot" | "gv") => Ok(Format::Dot),
         _ => Err(format!(
-            "cannot tell the format from {}: use a .svg or .dot path, or --format svg|dot",
+            "cannot tell the format from {}: use a .svg, .png or .dot path, or --format svg|png|dot",
             path.display()
         )),
     }
 }
 
-fn write_output(path: Option<&Path>, text: &str) -> Result<(), u8> {
+fn write_output(path: Option<&Path>, text: &[u8]) -> Result<(), u8> {
     match path {
         Some(path) => std::fs::write(path, text).map_err(|error| {
             eprintln!("error: cannot write {}: {}", path.display(), error);
@@ -60,7 +69,7 @@ fn write_output(path: Option<&Path>, text: &str) -> Result<(), u8> {
             use std::io::Write;
             let mut stdout = std::io::stdout().lock();
             match stdout
-                .write_all(text.as_bytes())
+                .write_all(text)
                 .and_then(|()| stdout.flush())
             {
                 Ok(()) => Ok(()),
@@ -100,11 +109,22 @@ pub(crate) fn run(args: &DrawArgs, color: ColorChoice) -> u8 {
         return 1;
     };
     let scene = draw::scene(graph, causality);
-    let text = match format {
-        Format::Svg => draw::svg::write(&draw::layout(scene.clone())),
-        Format::Dot => draw::dot::write(&scene),
+    let bytes = match format {
+        Format::Svg => draw::svg::write(&draw::layout(scene.clone())).into_bytes(),
+        Format::Dot => draw::dot::write(&scene).into_bytes(),
+        Format::Png => match draw::png::write(&draw::layout(scene.clone())) {
+            Ok(bytes) => bytes,
+            Err(error) => {
+                eprintln!("error: {error}");
+                return 2;
+            }
+        },
     };
-    if let Err(code) = write_output(args.output.as_deref(), &text) {
+    if format == Format::Png && args.output.is_none() && std::io::stdout().is_terminal() {
+        eprintln!("error: a PNG is not for the terminal: write it with -o model.png, or pipe it");
+        return 2;
+    }
+    if let Err(code) = write_output(args.output.as_deref(), &bytes) {
         return code;
     }
     if let Some(line) = summary_line(&checked.diagnostics) {

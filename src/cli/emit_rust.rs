@@ -9,6 +9,10 @@ use std::path::PathBuf;
 
 /// Arguments of `bgc emit-rust`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Examples:
+  bgc emit-rust models/rlc_series.bg -o rlc.rs
+  bgc emit-rust models/rlc_series.bg --main -o rlc_main.rs && rustc -O rlc_main.rs")]
 pub struct EmitRustArgs {
     /// The model file.
     pub file: PathBuf,

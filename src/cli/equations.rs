@@ -8,6 +8,10 @@ use std::path::PathBuf;
 
 /// Arguments of `bgc equations`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Examples:
+  bgc equations models/rlc_series.bg
+  bgc equations models/dc_motor.bg --latex > dc_motor.tex")]
 pub struct EquationsArgs {
     /// The model file.
     pub file: PathBuf,

@@ -8,6 +8,10 @@ use std::path::Path;
 
 /// Arguments of `bgc explain`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Examples:
+  bgc explain E0030                   # what a diagnostic code means
+  bgc explain models/dc_motor.bg      # the causality, step by step")]
 pub struct ExplainArgs {
     /// A diagnostic code such as E0030 or W0001, or a model file.
     #[arg(value_name = "CODE|MODEL")]

@@ -22,6 +22,7 @@ macro_rules! say_part {
 }
 
 mod check;
+mod completions;
 mod draw;
 mod emit_rust;
 mod equations;
@@ -35,14 +36,27 @@ use std::process::ExitCode;
 
 /// bgc, a bond-graph compiler: check, simulate and generate code from `.bg` models.
 #[derive(Debug, Parser)]
-#[command(name = "bgc", version, about, long_about = None)]
+#[command(name = "bgc", version, about, long_about = None, after_help = EXAMPLES)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
     /// When to colour diagnostics.
-    #[arg(long, value_enum, global = true, default_value_t = ColorChoice::Auto)]
+    #[arg(
+        long,
+        value_enum,
+        global = true,
+        default_value_t = ColorChoice::Auto,
+        help_heading = "Display"
+    )]
     pub color: ColorChoice,
 }
+
+const EXAMPLES: &str = "\
+Examples:
+  bgc check models/rlc_series.bg
+  bgc sim models/relief_valve.bg -o valve.csv --plot valve.svg
+  bgc explain E0030
+  bgc completions bash > ~/.local/share/bash-completion/completions/bgc";
 
 /// Colour of diagnostics.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -69,6 +83,10 @@ pub enum Command {
     Draw(draw::DrawArgs),
     /// Write the model as one std-only Rust file (with bgc's solver; `--main` for a program).
     EmitRust(emit_rust::EmitRustArgs),
+    /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
+    Completions(completions::CompletionsArgs),
+    /// Print the manual page of bgc, or of one of its commands, as roff.
+    Man(completions::ManArgs),
 }
 
 /// Runs the tool with the process arguments.
@@ -89,6 +107,8 @@ pub fn main() -> ExitCode {
         Command::Equations(args) => equations::run(args, cli.color),
         Command::Draw(args) => draw::run(args, cli.color),
         Command::EmitRust(args) => emit_rust::run(args, cli.color),
+        Command::Completions(args) => completions::run_completions(args),
+        Command::Man(args) => completions::run_man(args),
     };
     ExitCode::from(code)
 }

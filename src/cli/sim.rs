@@ -6,7 +6,7 @@ use crate::diagnostics::Diagnostic;
 use crate::equations::Equations;
 use crate::graph::BondGraph;
 use crate::sim::csv::CsvWriter;
-use crate::sim::plot::write_plot;
+use crate::sim::plot::{write_plot_with, PlotOptions};
 use crate::sim::run::{self, Overrides, Plan, Report, RunError};
 use crate::sim::solver::Method;
 use crate::sim::trajectory::Trajectory;
@@ -62,7 +62,7 @@ pub struct RunArgs {
     /// The solver.
     #[arg(long, value_enum)]
     pub solver: Option<SolverArg>,
-    /// Give a parameter a value: `--set yo=2e-3` (repeatable).
+    /// Give a parameter a value, e.g. `--set R=2.2` (repeatable).
     #[arg(long = "set", value_name = "NAME=VALUE", value_parser = assignment)]
     pub set: Vec<(String, f64)>,
 }
@@ -82,25 +82,101 @@ impl RunArgs {
     }
 }
 
+/// What to plot and where: shared by `bgc sim` and `bgc sweep`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct PlotArgs {
+    /// Plot the outputs against time (`.svg` or `.png`).
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// Plot only these outputs, in this order, e.g. `--outputs P,x`.
+    #[arg(long, value_name = "NAME,...", value_delimiter = ',', requires = "plot")]
+    pub outputs: Vec<String>,
+    /// Start of the plotted time window [s] (default: the start of the run).
+    #[arg(long, value_name = "T", requires = "plot", value_parser = finite)]
+    pub from: Option<f64>,
+    /// End of the plotted time window [s] (default: the end of the run).
+    #[arg(long, value_name = "T", requires = "plot", value_parser = finite)]
+    pub to: Option<f64>,
+}
+
 /// Arguments of `bgc sim`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Examples:
+  bgc sim models/rlc_series.bg                     # the CSV on stdout
+  bgc sim models/relief_valve.bg -o valve.csv --plot valve.png --stats
+  bgc sim models/relief_valve.bg --plot p.svg --outputs P,P1 --from 0.09 --to 0.25
+  bgc sim models/rlc_series.bg --set R=0.5 --t-end 40 --solver exact")]
 pub struct SimArgs {
     /// The model file.
     pub file: PathBuf,
     /// Write the CSV here instead of to stdout.
     #[arg(short, long, value_name = "FILE.csv")]
     pub output: Option<PathBuf>,
-    /// Plot the outputs against time (`.svg` or `.png`).
-    #[arg(long, value_name = "FILE.svg")]
-    pub plot: Option<PathBuf>,
     /// Print the solver's work and the wall time to stderr.
     #[arg(long)]
     pub stats: bool,
     /// Never show the progress bar.
     #[arg(long)]
     pub no_progress: bool,
-    #[command(flatten)]
+    #[command(flatten, next_help_heading = "Plot")]
+    pub plot: PlotArgs,
+    #[command(flatten, next_help_heading = "Run settings (each replaces the model's)")]
     pub run: RunArgs,
+}
+
+impl PlotArgs {
+    /// The plot's options for a loaded model, or why they cannot be: an
+    /// output `--outputs` names that the model lacks, or an empty window
+    /// (exit code 2, before any run).
+    pub(crate) fn options(&self, loaded: &Loaded, title: String) -> Result<PlotOptions, u8> {
+        let (names, _) = run::columns(&loaded.equations);
+        for name in &self.outputs {
+            if !names.contains(name) {
+                eprintln!(
+                    "error: --outputs names `{name}`, which {} does not have; its outputs are {}",
+                    loaded.file,
+                    names.join(", ")
+                );
+                return Err(2);
+            }
+        }
+        if let (Some(from), Some(to)) = (self.from, self.to) {
+            if from >= to {
+                eprintln!("error: the plot window --from {from} --to {to} is empty: --from must be before --to");
+                return Err(2);
+            }
+        }
+        let descriptions = loaded
+            .graph
+            .outputs
+            .iter()
+            .filter_map(|o| Some((o.name.clone(), o.description.clone()?)))
+            .collect();
+        Ok(PlotOptions {
+            title,
+            descriptions,
+            outputs: self.outputs.clone(),
+            from: self.from,
+            to: self.to,
+            zoom: true,
+        })
+    }
+}
+
+/// The title of a model's plots: its name and description, not its path.
+pub(crate) fn plot_title(graph: &BondGraph) -> String {
+    match &graph.description {
+        Some(d) => format!("{}: {d}", graph.name),
+        None => graph.name.clone(),
+    }
+}
+
+fn finite(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        _ => Err(format!("`{s}` is not a finite number")),
+    }
 }
 
 fn positive(s: &str) -> Result<f64, String> {
@@ -261,13 +337,17 @@ pub(crate) fn check_plot_path(path: &std::path::Path) -> Result<(), u8> {
 }
 
 pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
-    if let Some(path) = &args.plot {
+    if let Some(path) = &args.plot.plot {
         if let Err(code) = check_plot_path(path) {
             return code;
         }
     }
     let loaded = match load(&args.file, &args.run.overrides(), color) {
         Ok(loaded) => loaded,
+        Err(code) => return code,
+    };
+    let plot_options = match args.plot.options(&loaded, plot_title(&loaded.graph)) {
+        Ok(options) => options,
         Err(code) => return code,
     };
     let (names, units) = run::columns(&loaded.equations);
@@ -288,6 +368,7 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
         }
     };
     let mut traj = args
+        .plot
         .plot
         .as_ref()
         .map(|_| Trajectory::new(names.clone(), units.clone()));
@@ -322,9 +403,8 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
             return 2;
         }
     }
-    if let (Some(path), Some(traj)) = (&args.plot, &traj) {
-        let title = format!("{} ({})", loaded.graph.name, loaded.file);
-        if let Err(e) = write_plot(path, traj, &title) {
+    if let (Some(path), Some(traj)) = (&args.plot.plot, &traj) {
+        if let Err(e) = write_plot_with(path, traj, &plot_options) {
             eprintln!("error: cannot write the plot {}: {e}", path.display());
             return 2;
         }

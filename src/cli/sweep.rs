@@ -1,11 +1,11 @@
-//! `bgc sweep model.bg --param yo=0:0.005:5`: one run per parameter value,
+//! `bgc sweep model.bg --param yo=0..0.005/5`: one run per parameter value,
 //! in parallel; one CSV and one plot with a curve per value.
 
-use super::sim::{check_plot_path, fail, load, open_output, RunArgs};
+use super::sim::{check_plot_path, fail, load, open_output, PlotArgs, RunArgs};
 use super::ColorChoice;
 use crate::diagnostics::number;
 use crate::sim::csv::push_number;
-use crate::sim::plot::write_sweep_plot;
+use crate::sim::plot::write_sweep_plot_with;
 use crate::sim::sweep::{run_sweep, SweepAxis};
 use std::io::{self, IsTerminal, Write};
 use std::path::PathBuf;
@@ -13,27 +13,34 @@ use std::time::Instant;
 
 /// Arguments of `bgc sweep`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Examples:
+  bgc sweep models/rlc_series.bg --param R=0.5..2/4 --plot rlc_sweep.svg
+  bgc sweep models/relief_valve.bg --param yo=0..0.005/5 -o sweep.csv --plot sweep.png
+  bgc sweep models/rlc_series.bg --param R=0.5,1,2 --param L=1,2   # a 3 x 2 grid")]
 pub struct SweepArgs {
     /// The model file.
     pub file: PathBuf,
-    /// A swept parameter: `NAME=START:STOP:COUNT` (COUNT values from START to
-    /// STOP, both included) or `NAME=V1,V2,...`. Several `--param`s sweep
-    /// every combination.
+    /// A swept parameter: `NAME=START..STOP/COUNT` (COUNT values from START
+    /// to STOP, both included: `R=1..2/5` is 1, 1.25, 1.5, 1.75, 2) or
+    /// `NAME=V1,V2,...`. Several `--param`s sweep every combination.
     #[arg(long = "param", value_name = "SPEC", required = true, value_parser = SweepAxis::parse)]
     pub params: Vec<SweepAxis>,
     /// Write the CSV here instead of to stdout.
     #[arg(short, long, value_name = "FILE.csv")]
     pub output: Option<PathBuf>,
-    /// Plot every output against time, one curve per point (`.svg` or `.png`).
-    #[arg(long, value_name = "FILE.svg")]
-    pub plot: Option<PathBuf>,
     /// Threads to run the points on (default: all cores).
     #[arg(long, short = 'j')]
     pub jobs: Option<usize>,
     /// Print each point's solver work and the wall time to stderr.
     #[arg(long)]
     pub stats: bool,
-    #[command(flatten)]
+    /// Never show the count of runs done.
+    #[arg(long)]
+    pub no_progress: bool,
+    #[command(flatten, next_help_heading = "Plot (one curve per point)")]
+    pub plot: PlotArgs,
+    #[command(flatten, next_help_heading = "Run settings (each replaces the model's)")]
     pub run: RunArgs,
 }
 
@@ -53,7 +60,7 @@ fn label(args: &SweepArgs, graph: &crate::graph::BondGraph, values: &[f64]) -> S
 }
 
 pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
-    if let Some(path) = &args.plot {
+    if let Some(path) = &args.plot.plot {
         if let Err(code) = check_plot_path(path) {
             return code;
         }
@@ -63,11 +70,17 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
         Ok(loaded) => loaded,
         Err(code) => return code,
     };
+    let names: Vec<&str> = args.params.iter().map(|a| a.name.as_str()).collect();
+    let title = format!("{}: sweep of {}", loaded.graph.name, names.join(", "));
+    let plot_options = match args.plot.options(&loaded, title) {
+        Ok(options) => options,
+        Err(code) => return code,
+    };
     let threads = args.jobs.unwrap_or_else(|| {
         std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
     });
     let total: usize = args.params.iter().map(|a| a.values.len()).product();
-    let tty = io::stderr().is_terminal();
+    let tty = !args.no_progress && io::stderr().is_terminal();
     let start = Instant::now();
     let progress = |k: usize| {
         if tty {
@@ -139,16 +152,12 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
             code = 1;
         }
     }
-    if let Some(path) = &args.plot {
+    if let Some(path) = &args.plot.plot {
         let runs: Vec<(String, crate::sim::trajectory::Trajectory)> = results
             .iter()
             .map(|r| (label(args, &loaded.graph, &r.values), r.trajectory.clone()))
             .collect();
-        let title = format!("{}: sweep of {}", loaded.graph.name, {
-            let names: Vec<&str> = args.params.iter().map(|a| a.name.as_str()).collect();
-            names.join(", ")
-        });
-        if let Err(e) = write_sweep_plot(path, &runs, &title) {
+        if let Err(e) = write_sweep_plot_with(path, &runs, &plot_options) {
             eprintln!("error: cannot write the plot {}: {e}", path.display());
             return 2;
         }

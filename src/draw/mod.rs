@@ -1,9 +1,10 @@
-//! Drawing a bond graph as a textbook figure: SVG, or DOT for Graphviz.
+//! Drawing a bond graph as a textbook figure: SVG or PNG, or DOT for Graphviz.
 //!
 //! Two steps, each with its own type:
 //!
 //! ```text
 //! BondGraph + Causality --scene--> Scene --layout--> Drawing --svg::write--> SVG text
+//!                                                             --png::write--> PNG bytes
 //!                                  Scene --dot::write--> DOT text
 //! ```
 //!
@@ -23,6 +24,7 @@
 pub mod dot;
 mod geometry;
 mod layout;
+pub mod png;
 pub mod svg;
 mod text;
 

@@ -7,14 +7,63 @@
 //! Coordinates have one decimal, so the output is byte-for-byte stable.
 
 use super::geometry::{BASELINE, BOND_FONT, ELEMENT_FONT, JUNCTION_FONT, NAME_FONT, TITLE_FONT};
-use super::{text, Drawing, Point};
+use super::{text, Drawing, Point, SceneBond};
 use std::fmt::Write;
 
-const INK: &str = "#000000";
-const CONFLICT: &str = "#d62728";
-const DERIVATIVE: &str = "#e67e00";
-const FAINT: &str = "#555555";
-const LEGEND_HEIGHT: f64 = 22.0;
+pub(super) const INK: &str = "#000000";
+pub(super) const CONFLICT: &str = "#d62728";
+pub(super) const DERIVATIVE: &str = "#e67e00";
+pub(super) const FAINT: &str = "#555555";
+pub(super) const LEGEND_HEIGHT: f64 = 22.0;
+
+/// The colour of a bond and its SVG class: red in conflict, orange for
+/// storage in derivative causality, else ink.
+pub(super) fn bond_style(bond: &SceneBond) -> (&'static str, &'static str) {
+    if bond.conflict {
+        (CONFLICT, "bond conflict")
+    } else if bond.derivative {
+        (DERIVATIVE, "bond derivative")
+    } else {
+        (INK, "bond")
+    }
+}
+
+/// What a drawing's page holds besides the drawing: the legend lines (each
+/// with its colour), and the page's size with them.
+pub(super) struct Page {
+    pub legend: Vec<(&'static str, &'static str)>,
+    pub width: f64,
+    pub height: f64,
+}
+
+impl Page {
+    pub(super) fn of(drawing: &Drawing) -> Page {
+        let scene = &drawing.scene;
+        let mut legend: Vec<(&str, &str)> = Vec::new();
+        if scene.bonds.iter().any(|b| b.conflict) {
+            legend.push((CONFLICT, "red: bonds in causal conflict (see bgc check)"));
+        }
+        if scene.bonds.iter().any(|b| b.derivative && !b.conflict) {
+            legend.push((DERIVATIVE, "orange: storage in derivative causality"));
+        }
+        let height = drawing.height + LEGEND_HEIGHT * legend.len() as f64;
+        let width = legend
+            .iter()
+            .map(|(_, line)| text::width(line, BOND_FONT) + 2.0 * drawing.title_at.x)
+            .fold(drawing.width, f64::max)
+            .ceil();
+        Page {
+            legend,
+            width,
+            height,
+        }
+    }
+
+    /// The baseline of legend line `row`.
+    pub(super) fn legend_y(drawing: &Drawing, row: usize) -> f64 {
+        drawing.height + LEGEND_HEIGHT * (row as f64 + 1.0) - 8.0
+    }
+}
 
 /// Escapes text for XML content and attribute values.
 fn escape(text: &str) -> String {
@@ -49,19 +98,11 @@ fn pt(p: Point) -> String {
 /// The SVG document of a drawing.
 pub fn write(drawing: &Drawing) -> String {
     let scene = &drawing.scene;
-    let mut legend: Vec<(&str, &str)> = Vec::new();
-    if scene.bonds.iter().any(|b| b.conflict) {
-        legend.push((CONFLICT, "red: bonds in causal conflict (see bgc check)"));
-    }
-    if scene.bonds.iter().any(|b| b.derivative && !b.conflict) {
-        legend.push((DERIVATIVE, "orange: storage in derivative causality"));
-    }
-    let height = drawing.height + LEGEND_HEIGHT * legend.len() as f64;
-    let width = legend
-        .iter()
-        .map(|(_, line)| text::width(line, BOND_FONT) + 2.0 * drawing.title_at.x)
-        .fold(drawing.width, f64::max)
-        .ceil();
+    let Page {
+        legend,
+        width,
+        height,
+    } = Page::of(drawing);
     let mut out = String::new();
     let _ = writeln!(out, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
     let _ = writeln!(
@@ -81,13 +122,7 @@ pub fn write(drawing: &Drawing) -> String {
         escape(&scene.title)
     );
     for (bond, shape) in scene.bonds.iter().zip(&drawing.bonds) {
-        let (colour, class) = if bond.conflict {
-            (CONFLICT, "bond conflict")
-        } else if bond.derivative {
-            (DERIVATIVE, "bond derivative")
-        } else {
-            (INK, "bond")
-        };
+        let (colour, class) = bond_style(bond);
         let _ = writeln!(
             out,
             r#"<g class="{class}" id="bond-{}" stroke="{colour}" stroke-width="1.3" stroke-linecap="round" fill="none">"#,
@@ -163,7 +198,7 @@ pub fn write(drawing: &Drawing) -> String {
             out,
             r#"<text class="legend" x="{}" y="{}" font-size="{}" fill="{colour}">{line}</text>"#,
             num(drawing.title_at.x),
-            num(drawing.height + LEGEND_HEIGHT * (row as f64 + 1.0) - 8.0),
+            num(Page::legend_y(drawing, row)),
             num(BOND_FONT)
         );
     }

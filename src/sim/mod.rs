@@ -8,3 +8,4 @@ pub mod run;
 pub mod solver;
 pub mod sweep;
 pub mod trajectory;
+pub mod window;

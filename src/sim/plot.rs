@@ -1,7 +1,10 @@
 //! SVG and PNG plots of simulated trajectories and parameter sweeps.
 //!
 //! Outputs are drawn in vertically stacked panels sharing one time axis:
-//! grouped by unit for a single run, one panel per output for a sweep. Text
+//! grouped by unit for a single run, one panel per output for a sweep. When
+//! the run's transient is short (a step response that settles early), each
+//! panel gets a second chart zoomed on it, to the left of the whole run.
+//! [`PlotOptions`] selects outputs and a time window. Text
 //! uses the DejaVu Sans font shipped in `assets/fonts` (through plotters'
 //! `ab_glyph` support), so no system font library is needed. This module
 //! only draws: it must not run models, and it must not panic on any data
@@ -17,6 +20,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{register_font, FontStyle};
 
 use super::trajectory::Trajectory;
+use super::window::{clip, transient, Window};
 
 /// The bundled font (DejaVu Sans, see `assets/fonts/LICENSE-DejaVu.txt`).
 const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
@@ -80,45 +84,114 @@ pub fn plot_size(panels: usize) -> (u32, u32) {
     )
 }
 
-/// Plots a trajectory to `path` (`.svg` or `.png`, by extension): one panel
-/// per unit (outputs without a unit share one), a legend of output names,
-/// `title` on top. Non-finite values are left out (the curve breaks there).
+/// What a plot shows besides the data.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PlotOptions {
+    /// The line on top.
+    pub title: String,
+    /// `(output name, description)`: the legend gives the description
+    /// beside the name.
+    pub descriptions: Vec<(String, String)>,
+    /// The outputs to plot, by name, in this order (empty: every output).
+    pub outputs: Vec<String>,
+    /// Start and end of the time window (`None`: the first and the last
+    /// sample).
+    pub from: Option<f64>,
+    pub to: Option<f64>,
+    /// Without a window given, add a chart zoomed on a short transient.
+    pub zoom: bool,
+}
+
+impl PlotOptions {
+    /// A title and the defaults: every output, the whole run, the zoom on.
+    pub fn titled(title: &str) -> Self {
+        PlotOptions {
+            title: title.to_string(),
+            zoom: true,
+            ..PlotOptions::default()
+        }
+    }
+
+    /// The columns of `names` to plot, in order.
+    fn columns(&self, names: &[String]) -> Vec<usize> {
+        if self.outputs.is_empty() {
+            return (0..names.len()).collect();
+        }
+        let position = |o: &String| names.iter().position(|n| n == o);
+        self.outputs.iter().filter_map(position).collect()
+    }
+
+    /// The legend text of output `name`.
+    fn label(&self, name: &str) -> String {
+        match self.descriptions.iter().find(|(n, _)| n == name) {
+            Some((_, d)) if !d.is_empty() => format!("{name}: {d}"),
+            _ => name.to_string(),
+        }
+    }
+}
+
+/// Plots a trajectory to `path` (`.svg` or `.png`, by extension) with the
+/// defaults of [`PlotOptions::titled`].
 pub fn write_plot(path: &Path, traj: &Trajectory, title: &str) -> Result<(), PlotError> {
+    write_plot_with(path, traj, &PlotOptions::titled(title))
+}
+
+/// Plots a trajectory to `path` (`.svg` or `.png`, by extension): one panel
+/// per unit (outputs without a unit share one), the y axis named by its
+/// outputs, a legend of output names and descriptions. Non-finite values
+/// are left out (the curve breaks there).
+pub fn write_plot_with(
+    path: &Path,
+    traj: &Trajectory,
+    options: &PlotOptions,
+) -> Result<(), PlotError> {
     let mut panels: Vec<Panel> = Vec::new();
-    for (c, name) in traj.names.iter().enumerate() {
+    for c in options.columns(&traj.names) {
+        let name = &traj.names[c];
         let unit = traj.units.get(c).cloned().flatten();
+        let curve = |colour| Curve::new(&options.label(name), colour, traj, c);
         match panels.iter_mut().find(|p| p.unit == unit) {
-            Some(p) => p.curves.push(Curve::new(name, p.curves.len(), traj, c)),
+            Some(p) => {
+                p.names.push(name.clone());
+                p.curves.push(curve(p.curves.len()));
+            }
             None => panels.push(Panel {
-                quantity: unit.is_none().then(|| "value".to_string()),
+                names: vec![name.clone()],
                 unit,
-                curves: vec![Curve::new(name, 0, traj, c)],
+                curves: vec![curve(0)],
             }),
         }
     }
-    render(path, title, panels, traj.times.iter().copied())
+    render(path, options, panels, traj.times.iter().copied())
 }
 
-/// Plots a parameter sweep to `path` (`.svg` or `.png`): one panel per
-/// output name (in order of first appearance across runs), one curve per run
-/// that has that output, labelled with the run's label (e.g. `yo = 2.5e-3`).
+/// Plots a parameter sweep with the defaults of [`PlotOptions::titled`].
 pub fn write_sweep_plot(
     path: &Path,
     runs: &[(String, Trajectory)],
     title: &str,
 ) -> Result<(), PlotError> {
+    write_sweep_plot_with(path, runs, &PlotOptions::titled(title))
+}
+
+/// Plots a parameter sweep to `path` (`.svg` or `.png`): one panel per
+/// output name (in order of first appearance across runs), one curve per run
+/// that has that output, labelled with the run's label (e.g. `yo = 2.5e-3`).
+pub fn write_sweep_plot_with(
+    path: &Path,
+    runs: &[(String, Trajectory)],
+    options: &PlotOptions,
+) -> Result<(), PlotError> {
     let mut panels: Vec<Panel> = Vec::new();
     for (run, (label, traj)) in runs.iter().enumerate() {
-        for (c, name) in traj.names.iter().enumerate() {
+        for c in options.columns(&traj.names) {
+            let name = &traj.names[c];
             // A run keeps its colour in every panel.
             let curve = Curve::new(label, run, traj, c);
-            match panels
-                .iter_mut()
-                .find(|p| p.quantity.as_ref() == Some(name))
-            {
+            match panels.iter_mut().find(|p| p.names == [name.clone()]) {
                 Some(p) => p.curves.push(curve),
                 None => panels.push(Panel {
-                    quantity: Some(name.clone()),
+                    names: vec![name.clone()],
                     unit: traj.units.get(c).cloned().flatten(),
                     curves: vec![curve],
                 }),
@@ -126,7 +199,7 @@ pub fn write_sweep_plot(
         }
     }
     let times = runs.iter().flat_map(|(_, t)| t.times.iter().copied());
-    render(path, title, panels, times)
+    render(path, options, panels, times)
 }
 
 /// One labelled curve: `(t, value)` samples, possibly non-finite, and the
@@ -149,22 +222,32 @@ impl Curve {
     }
 }
 
-/// One panel: its y-axis quantity name and unit, and its curves.
+/// One panel: the outputs it shows (their names make the y axis's
+/// quantity), their unit, and its curves.
 struct Panel {
-    quantity: Option<String>,
+    names: Vec<String>,
     unit: Option<String>,
     curves: Vec<Curve>,
 }
 
 impl Panel {
-    /// The y axis covering all curves of the panel.
-    fn y_axis(&self) -> Axis {
-        let values = self
-            .curves
-            .iter()
-            .flat_map(|c| c.points.iter().map(|p| p.1));
-        Axis::new(values, self.quantity.as_deref(), self.unit.as_deref(), true)
+    /// The y axis covering all curves of the panel inside `window`.
+    fn y_axis(&self, window: Window) -> Axis {
+        let values = self.curves.iter().flat_map(|c| {
+            let inside = c.points.iter().filter(move |p| p.0 >= window.lo && p.0 <= window.hi);
+            inside.map(|p| p.1)
+        });
+        Axis::new(values, Some(&axis_quantity(&self.names)), self.unit.as_deref(), true)
     }
+}
+
+/// The quantity of a y axis: the names of its outputs (`P, P1, P2`), or
+/// `value` for none; long lists are cut with an ellipsis.
+fn axis_quantity(names: &[String]) -> String {
+    if names.is_empty() {
+        return "value".to_string();
+    }
+    truncate(&names.join(", "), 32)
 }
 
 /// A display axis: range in scaled units, the decade `exp` the data was
@@ -222,11 +305,7 @@ impl Axis {
             (e, Some(u)) => format!("×1e{e} {u}"),
             (e, None) => format!("×1e{e}"),
         };
-        let desc = match (quantity, scaled.is_empty()) {
-            (Some(q), true) => q.to_string(),
-            (Some(q), false) => format!("{q} [{scaled}]"),
-            (None, _) => format!("[{scaled}]"),
-        };
+        let desc = axis_label(quantity, &scaled);
         Axis { lo, hi, exp, desc }
     }
 
@@ -247,6 +326,17 @@ impl Axis {
     }
 }
 
+/// The label of an axis, `quantity [unit]`: the one place where axis
+/// labels are made. `unit` is the displayed unit, with its decade factor
+/// (`×1e7 Pa`), or empty.
+fn axis_label(quantity: Option<&str>, unit: &str) -> String {
+    match (quantity, unit.is_empty()) {
+        (Some(q), true) => q.to_string(),
+        (Some(q), false) => format!("{q} [{unit}]"),
+        (None, _) => format!("[{unit}]"),
+    }
+}
+
 /// `v / 10^exp`, in two steps so that neither power over- or underflows.
 fn scale(v: f64, exp: i32) -> f64 {
     let half = -exp / 2;
@@ -258,10 +348,12 @@ fn colour(i: usize) -> RGBColor {
     RGBColor(r, g, b)
 }
 
-/// The finite stretches of a curve, scaled, each reduced to at most about
-/// [`MAX_POINTS`] points by keeping the min and max of each bucket.
-fn segments(points: &[(f64, f64)], x: &Axis, y: &Axis) -> Vec<Vec<(f64, f64)>> {
-    let scaled = points
+/// The finite stretches of a curve inside `window`, scaled, each reduced
+/// to at most about [`MAX_POINTS`] points by keeping the min and max of
+/// each bucket.
+fn segments(points: &[(f64, f64)], window: Window, x: &Axis, y: &Axis) -> Vec<Vec<(f64, f64)>> {
+    let clipped = clip(points, window);
+    let scaled = clipped
         .iter()
         .map(|&(t, v)| (scale(t, x.exp), scale(v, y.exp)));
     let mut runs: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
@@ -293,32 +385,71 @@ fn segments(points: &[(f64, f64)], x: &Axis, y: &Axis) -> Vec<Vec<(f64, f64)>> {
     runs
 }
 
+/// A time axis: the window it shows, its ticks and its label.
+struct TimeAxis {
+    window: Window,
+    axis: Axis,
+}
+
+impl TimeAxis {
+    fn new(window: Window, note: &str) -> Self {
+        let mut axis = Axis::new([window.lo, window.hi].into_iter(), Some("t"), Some("s"), false);
+        axis.desc.push_str(note);
+        TimeAxis { window, axis }
+    }
+}
+
+/// The time windows of a plot: the one asked for (or the whole run), and
+/// the transient's when the plot zooms on it.
+fn time_axes(options: &PlotOptions, panels: &[Panel], times: impl Iterator<Item = f64>) -> Vec<TimeAxis> {
+    let (first, last) = times
+        .filter(|t| t.is_finite())
+        .fold(None, |acc: Option<(f64, f64)>, t| {
+            Some(acc.map_or((t, t), |(lo, hi)| (lo.min(t), hi.max(t))))
+        })
+        .unwrap_or((0.0, 1.0));
+    let lo = options.from.unwrap_or(first);
+    let hi = options.to.unwrap_or(last);
+    let Some(window) = Window::new(lo, hi) else {
+        // One sample, or a window the run does not reach: a unit window.
+        let axis = Axis::new([lo, hi].into_iter(), Some("t"), Some("s"), false);
+        let window = Window::new(axis.lo, axis.hi).unwrap_or(Window { lo: 0.0, hi: 1.0 });
+        return vec![TimeAxis { window, axis }];
+    };
+    let windowed = options.from.is_some() || options.to.is_some();
+    let curves = panels
+        .iter()
+        .flat_map(|p| p.curves.iter().map(|c| c.points.as_slice()));
+    match transient(curves, window).filter(|_| options.zoom && !windowed) {
+        Some(zoom) => vec![
+            TimeAxis::new(zoom, ", transient"),
+            TimeAxis::new(window, ", whole run"),
+        ],
+        None => vec![TimeAxis::new(window, "")],
+    }
+}
+
 fn render(
     path: &Path,
-    title: &str,
+    options: &PlotOptions,
     mut panels: Vec<Panel>,
     times: impl Iterator<Item = f64>,
 ) -> Result<(), PlotError> {
-    static FONT_OK: OnceLock<bool> = OnceLock::new();
-    let font_ok = FONT_OK.get_or_init(|| {
-        ["sans-serif", "serif", "monospace"]
-            .iter()
-            .all(|name| register_font(name, FontStyle::Normal, FONT).is_ok())
-    });
-    if !font_ok {
+    if !register_fonts() {
         return Err(PlotError::Font);
     }
     if panels.is_empty() {
         panels.push(Panel {
-            quantity: Some("value".to_string()),
+            names: Vec::new(),
             unit: None,
             curves: Vec::new(),
         });
     }
-    let x = Axis::new(times, Some("t"), Some("s"), false);
+    let x = time_axes(options, &panels, times);
     let ext = path.extension().map(|e| e.to_string_lossy().into_owned());
     let ext = ext.unwrap_or_default();
     let size = plot_size(panels.len());
+    let title = options.title.as_str();
     let result = match ext.to_ascii_lowercase().as_str() {
         "svg" => draw(
             SVGBackend::new(path, size).into_drawing_area(),
@@ -337,11 +468,23 @@ fn render(
     result.map_err(PlotError::Backend)
 }
 
+/// Registers the bundled font under the generic family names, once; false
+/// when it cannot be loaded. Plots and bitmap drawings (`bgc draw -o
+/// x.png`) both draw their text with it.
+pub(crate) fn register_fonts() -> bool {
+    static FONT_OK: OnceLock<bool> = OnceLock::new();
+    *FONT_OK.get_or_init(|| {
+        ["sans-serif", "serif", "monospace"]
+            .iter()
+            .all(|name| register_font(name, FontStyle::Normal, FONT).is_ok())
+    })
+}
+
 fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     title: &str,
     panels: &[Panel],
-    x: &Axis,
+    x: &[TimeAxis],
 ) -> Result<(), String> {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     root.fill(&WHITE).map_err(err)?;
@@ -360,7 +503,8 @@ fn draw<DB: DrawingBackend>(
         root.estimate_text_size(s, &font)
             .map_or(8 * s.len() as u32, |d| d.0)
     };
-    let y_axes: Vec<Axis> = panels.iter().map(Panel::y_axis).collect();
+    let whole = x.last().map_or(Window { lo: 0.0, hi: 1.0 }, |t| t.window);
+    let y_axes: Vec<Axis> = panels.iter().map(|p| p.y_axis(whole)).collect();
     let ticks = y_axes.iter().flat_map(|y| {
         let ticks = [y.lo, y.hi, 0.5 * (y.lo + y.hi), 0.9 * y.lo + 0.1 * y.hi];
         ticks.map(|v| y.tick(v))
@@ -391,18 +535,36 @@ struct Layout<'a> {
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     panel: &Panel,
-    x: &Axis,
+    x: &[TimeAxis],
     y: &Axis,
     layout: &Layout,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let (w, h) = area.dim_in_pixel();
     let (plot_area, legend) = area.split_horizontally(w.saturating_sub(layout.legend));
-    let labels: Vec<String> = panel
-        .curves
-        .iter()
-        .map(|c| truncate(&c.label, 40))
-        .collect();
-    let mut chart = ChartBuilder::on(&plot_area)
+    // The zoomed chart, when there is one, takes the larger share.
+    let charts = match x {
+        [_, _] => {
+            let (pw, _) = plot_area.dim_in_pixel();
+            let (left, right) = plot_area.split_horizontally(pw * 11 / 20);
+            vec![left, right]
+        }
+        _ => vec![plot_area],
+    };
+    for (chart_area, time) in charts.iter().zip(x) {
+        draw_chart(chart_area, panel, time, y, layout)?;
+    }
+    draw_legend(&legend, panel, h, layout)
+}
+
+fn draw_chart<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+    time: &TimeAxis,
+    y: &Axis,
+    layout: &Layout,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let x = &time.axis;
+    let mut chart = ChartBuilder::on(area)
         .margin_top(15)
         .margin_bottom(5)
         .margin_left(10)
@@ -412,11 +574,12 @@ fn draw_panel<DB: DrawingBackend>(
         .build_cartesian_2d(x.lo..x.hi, y.lo..y.hi)?;
     let x_fmt = |v: &f64| x.tick(*v);
     let y_fmt = |v: &f64| y.tick(*v);
+    let (chart_width, _) = area.dim_in_pixel();
     chart
         .configure_mesh()
         .x_desc(x.desc.as_str())
         .y_desc(y.desc.as_str())
-        .x_labels(10)
+        .x_labels(if chart_width < 600 { 6 } else { 10 })
         .y_labels(7)
         .x_label_formatter(&x_fmt)
         .y_label_formatter(&y_fmt)
@@ -427,9 +590,11 @@ fn draw_panel<DB: DrawingBackend>(
         .bold_line_style(RGBColor(200, 200, 200))
         .draw()?;
 
+    let mut drawn = false;
     for curve in &panel.curves {
         let style = colour(curve.colour).stroke_width(2);
-        for seg in segments(&curve.points, x, y) {
+        for seg in segments(&curve.points, time.window, x, y) {
+            drawn = true;
             if seg.len() == 1 {
                 let dot = Circle::new(seg[0], 3, colour(curve.colour).filled());
                 chart.draw_series(std::iter::once(dot))?;
@@ -438,15 +603,26 @@ fn draw_panel<DB: DrawingBackend>(
             }
         }
     }
-
-    let finite = |&(t, v): &(f64, f64)| t.is_finite() && v.is_finite();
-    if !panel.curves.iter().any(|c| c.points.iter().any(finite)) {
+    if !drawn {
         let style = layout.font.pos(Pos::new(HPos::Center, VPos::Center));
         let centre = (0.5 * (x.lo + x.hi), 0.5 * (y.lo + y.hi));
         chart.draw_series(std::iter::once(Text::new("no data", centre, style)))?;
     }
+    Ok(())
+}
 
-    // Legend rows; what does not fit is summarised on the last row.
+/// Legend rows; what does not fit is summarised on the last row.
+fn draw_legend<DB: DrawingBackend>(
+    legend: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+    h: u32,
+    layout: &Layout,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let labels: Vec<String> = panel
+        .curves
+        .iter()
+        .map(|c| truncate(&c.label, 40))
+        .collect();
     let top = 15;
     let fits = ((h as i32 - top - 50) / LEGEND_ROW).max(1) as usize;
     let shown = if labels.len() > fits {

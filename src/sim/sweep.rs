@@ -25,60 +25,44 @@ pub struct SweepAxis {
 }
 
 impl SweepAxis {
-    /// Parses `NAME=START:STOP:COUNT` (COUNT values evenly spaced from START
-    /// to STOP, both included) or `NAME=V1,V2,...` (the values listed).
+    /// Parses `NAME=START..STOP/COUNT` (COUNT values evenly spaced from
+    /// START to STOP, both ends included) or `NAME=V1,V2,...` (the values
+    /// listed). The colon form `START:STOP:COUNT` of earlier versions reads
+    /// like MATLAB's `start:step:stop`, so it is refused with the new form
+    /// of both readings.
     pub fn parse(spec: &str) -> Result<SweepAxis, String> {
         let Some((name, values)) = spec.split_once('=') else {
             return Err(format!(
-                "`{spec}` is not NAME=START:STOP:COUNT or NAME=V1,V2,..."
+                "`{spec}` is not NAME=START..STOP/COUNT or NAME=V1,V2,... (e.g. R=1..2/5 or R=1,1.5,2)"
             ));
         };
         let name = name.trim();
         if name.is_empty() {
             return Err("the parameter name is empty".into());
         }
-        let number = |s: &str| -> Result<f64, String> {
-            match s.trim().parse::<f64>() {
-                Ok(v) if v.is_finite() => Ok(v),
-                _ => Err(format!("`{}` is not a finite number", s.trim())),
-            }
-        };
         let values = if values.contains(':') {
-            let parts: Vec<&str> = values.split(':').collect();
-            let [start, stop, count] = parts[..] else {
+            return Err(colon_form(name, values));
+        } else if let Some((start, rest)) = values.split_once("..") {
+            let Some((stop, count)) = rest.split_once('/') else {
                 return Err(format!(
-                    "`{values}`: a range is START:STOP:COUNT, e.g. 0:0.005:5 for five values from 0 to 0.005"
+                    "`{values}`: a range needs its number of values, e.g. `{name}={}..{}/5` for 5 values from {} to {}",
+                    start.trim(),
+                    rest.trim(),
+                    start.trim(),
+                    rest.trim()
                 ));
             };
-            let (start, stop) = (number(start)?, number(stop)?);
             let count: usize = count.trim().parse().map_err(|_| {
                 format!(
-                    "`{}`: the third part of START:STOP:COUNT is the number of values, a whole number",
+                    "`{}`: what follows `/` is the number of values, a whole number",
                     count.trim()
                 )
             })?;
-            if count == 0 || (count == 1 && start != stop) {
-                return Err(format!(
-                    "{count} value{} cannot span {start} to {stop}: give a COUNT of at least 2",
-                    if count == 1 { "" } else { "s" }
-                ));
-            }
-            if count > 100_000 {
-                return Err(format!("{count} values are too many for one sweep axis"));
-            }
-            (0..count)
-                .map(|i| {
-                    if i + 1 == count {
-                        stop
-                    } else {
-                        start + (stop - start) * i as f64 / (count - 1).max(1) as f64
-                    }
-                })
-                .collect()
+            linspace(finite(start)?, finite(stop)?, count)?
         } else {
             values
                 .split(',')
-                .map(number)
+                .map(finite)
                 .collect::<Result<Vec<_>, _>>()?
         };
         Ok(SweepAxis {
@@ -86,6 +70,66 @@ impl SweepAxis {
             values,
         })
     }
+}
+
+/// A finite number, or why not.
+fn finite(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        _ => Err(format!("`{}` is not a finite number", s.trim())),
+    }
+}
+
+/// `count` values evenly spaced from `start` to `stop`, the last exactly
+/// `stop` whatever the rounding of the steps.
+fn linspace(start: f64, stop: f64, count: usize) -> Result<Vec<f64>, String> {
+    if count == 0 || (count == 1 && start != stop) {
+        return Err(format!(
+            "{count} value{} cannot span {start} to {stop}: give at least 2",
+            if count == 1 { "" } else { "s" }
+        ));
+    }
+    if count > 100_000 {
+        return Err(format!("{count} values are too many for one sweep axis"));
+    }
+    Ok((0..count)
+        .map(|i| {
+            if i + 1 == count {
+                stop
+            } else {
+                start + (stop - start) * i as f64 / (count - 1).max(1) as f64
+            }
+        })
+        .collect())
+}
+
+/// The error for `NAME=A:B:C`: the range is written `START..STOP/COUNT`
+/// now; the help gives the new spelling of both readings of the old one.
+fn colon_form(name: &str, values: &str) -> String {
+    let parts: Vec<&str> = values.split(':').map(str::trim).collect();
+    let mut message = format!(
+        "`{name}={values}`: ranges are written START..STOP/COUNT, not with colons"
+    );
+    if let [a, b, c] = parts[..] {
+        message.push_str(&format!(
+            "\n  help: for {c} values from {a} to {b} (the old bgc form), write `{name}={a}..{b}/{c}`"
+        ));
+        // MATLAB's start:step:stop, when the step divides the span.
+        if let (Ok(start), Ok(step), Ok(stop)) = (finite(a), finite(b), finite(c)) {
+            let n = (stop - start) / step;
+            if step != 0.0 && n >= 1.0 && (n - n.round()).abs() < 1e-9 * n.max(1.0) && n < 1e5 {
+                message.push_str(&format!(
+                    "\n  help: for steps of {b} from {a} to {c} (MATLAB's start:step:stop), write `{name}={a}..{c}/{}`",
+                    n.round() as usize + 1
+                ));
+            }
+        }
+    } else {
+        message.push_str(&format!(
+            "\n  help: write `{name}=START..STOP/COUNT`, e.g. `{name}=0..1/5` for 5 values from 0 to 1"
+        ));
+    }
+    message
 }
 
 /// The points of the sweep over `axes`: every combination of values, the
