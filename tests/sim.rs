@@ -2,7 +2,10 @@
 //! `sim::run::plan`, `sim::run::simulate`): the textbook models against
 //! their analytic solutions on every solver, energy conservation of the
 //! lossless LC, the power balance at every junction along trajectories, a
-//! stiff non-smooth orifice model, and the relief valve's transient.
+//! stiff non-smooth orifice model, and the relief valve's transient. The
+//! exact solution of the linear models (`sim::exact`, the matrix
+//! exponential) is a second oracle: it matches the analytic solutions to
+//! round-off, and every solver matches it on every linear model.
 
 use bgc::equations::{Equations, Model};
 use bgc::graph::{BondGraph, NodeKind};
@@ -13,6 +16,7 @@ const SOLVERS: [Method; 4] = [Method::Dopri5, Method::Radau5, Method::Rodas4, Me
 
 struct Loaded {
     graph: BondGraph,
+    causality: bgc::causality::Causality,
     eqs: Equations,
 }
 
@@ -27,6 +31,7 @@ fn load_source(source: &str) -> Loaded {
     assert!(errors.is_empty(), "{errors:#?}");
     Loaded {
         graph: derived.checked.graph.expect("graph"),
+        causality: derived.checked.causality.expect("causality"),
         eqs: derived.equations.expect("equations"),
     }
 }
@@ -52,13 +57,28 @@ impl Run {
 }
 
 fn simulate(m: &Loaded, overrides: &Overrides) -> Result<Run, String> {
+    run_with(m, overrides, false)
+}
+
+/// The exact solution of a linear model (`bgc sim --solver exact`).
+fn exact(m: &Loaded) -> Run {
+    bgc::teach::linear::check_lti(&m.graph, &m.causality, &m.eqs).expect("linear");
+    run_with(m, &Overrides::default(), true).expect("an exact run")
+}
+
+fn run_with(m: &Loaded, overrides: &Overrides, exact: bool) -> Result<Run, String> {
     let plan = run::plan(&m.graph, overrides).map_err(|e| format!("{e:#?}"))?;
     let (names, _) = run::columns(&m.eqs);
     let mut rows = Vec::new();
-    let (report, outcome) = run::simulate(&m.eqs, &plan, &mut |t, v| {
+    let mut on_row = |t: f64, v: &[f64]| {
         rows.push((t, v.to_vec()));
         Ok(())
-    });
+    };
+    let (report, outcome) = if exact {
+        bgc::sim::exact::simulate_exact(&m.eqs, &plan, &mut on_row)
+    } else {
+        run::simulate(&m.eqs, &plan, &mut on_row)
+    };
     match outcome {
         Ok(()) => Ok(Run {
             names,
@@ -82,6 +102,15 @@ fn tight(method: Method) -> Overrides {
 /// `|got - want| <= 1e-6 * max|want|` at every row: relative to the size of
 /// the solution (a pointwise relative error is meaningless at its zeros).
 fn assert_matches(run: &Run, column: &str, exact: impl Fn(f64) -> f64, what: &str) {
+    assert_within(run, column, exact, what, 1e-6);
+}
+
+/// The exact solution, to round-off: `1e-11 * max|want|` at every row.
+fn assert_exact(run: &Run, column: &str, exact: impl Fn(f64) -> f64) {
+    assert_within(run, column, exact, "exact", 1e-11);
+}
+
+fn assert_within(run: &Run, column: &str, exact: impl Fn(f64) -> f64, what: &str, tol: f64) {
     let c = run.column(column);
     let scale = run
         .rows
@@ -93,7 +122,7 @@ fn assert_matches(run: &Run, column: &str, exact: impl Fn(f64) -> f64, what: &st
         .iter()
         .map(|(t, v)| (v[c] - exact(*t)).abs() / scale)
         .fold(0.0, f64::max);
-    assert!(worst <= 1e-6, "{what}: {column} off by {worst:e} relative");
+    assert!(worst <= tol, "{what}: {column} off by {worst:e} relative");
 }
 
 #[test]
@@ -131,6 +160,9 @@ fn rlc_matches_the_analytic_solution_on_every_solver() {
         assert_matches(&run, "q", q, &what);
         assert_matches(&run, "i", i, &what);
     }
+    let run = exact(&m);
+    assert_exact(&run, "q", q);
+    assert_exact(&run, "i", i);
 }
 
 #[test]
@@ -148,6 +180,9 @@ fn mass_spring_damper_matches_the_analytic_solution_on_every_solver() {
         assert_matches(&run, "x", x, &what);
         assert_matches(&run, "v", v, &what);
     }
+    let run = exact(&m);
+    assert_exact(&run, "x", x);
+    assert_exact(&run, "v", v);
 }
 
 /// `exp(A t)` of a 2x2 matrix, row-major.
@@ -206,6 +241,44 @@ fn dc_motor_matches_the_analytic_solution_on_every_solver() {
         assert_matches(&run, "torque", |t| k * state(t)[0], &what);
         assert!(run.report.stats.steps > 0);
     }
+    // The step at t_on is an event: the exact run stops there.
+    let run = exact(&m);
+    assert_exact(&run, "current", |t| state(t)[0]);
+    assert_exact(&run, "speed", |t| state(t)[1]);
+    assert_eq!(run.report.stats.events, 1);
+}
+
+/// Every linear model of `models/`, its exact solution against every
+/// solver; the nonlinear ones are refused with the law that is not linear.
+#[test]
+fn every_solver_matches_the_exact_solution_of_every_linear_model() {
+    let dir = format!("{}/models", env!("CARGO_MANIFEST_DIR"));
+    let mut linear = 0;
+    let mut files: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
+    files.sort();
+    for path in files {
+        let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+        let m = load(&name);
+        if let Err(why) = bgc::teach::linear::check_lti(&m.graph, &m.causality, &m.eqs) {
+            assert!(["relief_valve", "orifice_tank"].contains(&name.as_str()), "{name}: {why}");
+            assert!(why.why.contains("not linear") && why.span.is_some(), "{name}: {why:?}");
+            continue;
+        }
+        linear += 1;
+        let exact = exact(&m);
+        for method in SOLVERS {
+            let run = simulate(&m, &tight(method)).unwrap();
+            assert_eq!(run.rows.len(), exact.rows.len());
+            for (c, column) in exact.names.iter().enumerate() {
+                let want = |t: f64| {
+                    let k = exact.rows.partition_point(|r| r.0 < t);
+                    exact.rows[k].1[c]
+                };
+                assert_matches(&run, column, want, &format!("{name}, {method:?}"));
+            }
+        }
+    }
+    assert_eq!(linear, 7);
 }
 
 #[test]

@@ -2,10 +2,12 @@
 
 use super::report::{print_diagnostics, summary_line};
 use super::{read_model, ColorChoice};
-use crate::diagnostics::Diagnostic;
+use crate::diagnostics::{codes, Diagnostic};
 use crate::equations::Equations;
 use crate::graph::BondGraph;
 use crate::sim::csv::CsvWriter;
+use crate::sim::exact::simulate_exact;
+use crate::teach::linear::{check_lti, NotLinear};
 use crate::sim::plot::{write_plot_with, PlotOptions};
 use crate::sim::run::{self, Overrides, Plan, Report, RunError};
 use crate::sim::solver::Method;
@@ -25,15 +27,20 @@ pub enum SolverArg {
     Radau5,
     /// Rosenbrock 4(3), linearly implicit (stiff).
     Rodas4,
+    /// The exact solution of a linear time-invariant model with step or
+    /// constant inputs (matrix exponential), to round-off (`bgc sim` only).
+    Exact,
 }
 
 impl SolverArg {
-    fn method(self) -> Method {
+    /// The integrator, or `None` for the exact solution.
+    fn method(self) -> Option<Method> {
         match self {
-            SolverArg::Auto => Method::Auto,
-            SolverArg::Dopri5 => Method::Dopri5,
-            SolverArg::Radau5 => Method::Radau5,
-            SolverArg::Rodas4 => Method::Rodas4,
+            SolverArg::Auto => Some(Method::Auto),
+            SolverArg::Dopri5 => Some(Method::Dopri5),
+            SolverArg::Radau5 => Some(Method::Radau5),
+            SolverArg::Rodas4 => Some(Method::Rodas4),
+            SolverArg::Exact => None,
         }
     }
 }
@@ -75,7 +82,7 @@ impl RunArgs {
             rtol: self.rtol,
             atol: self.atol,
             max_step: self.max_step,
-            method: self.solver.map(SolverArg::method),
+            method: self.solver.and_then(SolverArg::method),
             max_steps: self.max_steps,
             set: self.set.clone(),
         }
@@ -206,6 +213,7 @@ pub(crate) struct Loaded {
     pub file: String,
     pub source: String,
     pub graph: BondGraph,
+    pub causality: crate::causality::Causality,
     pub equations: Equations,
     pub plan: Plan,
 }
@@ -222,7 +230,11 @@ pub(crate) fn load(
     let derived = crate::derive(&source);
     let diagnostics = derived.checked.diagnostics;
     print_diagnostics(color, &file, &source, &diagnostics);
-    let (Some(graph), Some(equations)) = (derived.checked.graph, derived.equations) else {
+    let (Some(graph), Some(causality), Some(equations)) = (
+        derived.checked.graph,
+        derived.checked.causality,
+        derived.equations,
+    ) else {
         if let Some(line) = summary_line(&diagnostics) {
             eprintln!("error: {line}");
         }
@@ -239,6 +251,7 @@ pub(crate) fn load(
         file,
         source,
         graph,
+        causality,
         equations,
         plan,
     })
@@ -350,6 +363,13 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
         Ok(options) => options,
         Err(code) => return code,
     };
+    let exact = args.run.solver == Some(SolverArg::Exact);
+    if exact {
+        if let Err(why) = check_lti(&loaded.graph, &loaded.causality, &loaded.equations) {
+            fail(color, &loaded.file, &loaded.source, &[not_lti(why)]);
+            return 1;
+        }
+    }
     let (names, units) = run::columns(&loaded.equations);
     if names.is_empty() {
         eprintln!(
@@ -374,13 +394,18 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
         .map(|_| Trajectory::new(names.clone(), units.clone()));
     let mut progress = Progress::new(!args.no_progress, loaded.plan.t_end);
     let start = Instant::now();
-    let (report, outcome) = run::simulate(&loaded.equations, &loaded.plan, &mut |t, values| {
+    let mut on_row = |t: f64, values: &[f64]| {
         progress.update(t);
         if let Some(traj) = traj.as_mut() {
             traj.push(t, values);
         }
         csv.write_row(t, values)
-    });
+    };
+    let (report, outcome) = if exact {
+        simulate_exact(&loaded.equations, &loaded.plan, &mut on_row)
+    } else {
+        run::simulate(&loaded.equations, &loaded.plan, &mut on_row)
+    };
     let wall = start.elapsed();
     progress.finish();
     let flushed = csv.flush();
@@ -410,15 +435,32 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
         }
     }
     if args.stats {
-        eprint!("{}", stats_table(&report, wall));
+        eprint!("{}", stats_table(&report, wall, exact));
     }
     code
 }
 
-/// The `--stats` table.
-pub(crate) fn stats_table(report: &Report, wall: Duration) -> String {
+/// The diagnostic of `--solver exact` on a model that is not linear
+/// time-invariant: what is not, where.
+fn not_lti(why: NotLinear) -> Diagnostic {
+    let d = Diagnostic::error(
+        codes::NOT_LTI,
+        "`--solver exact` needs a linear time-invariant model with piecewise-constant inputs",
+    );
+    let d = match why.span {
+        Some(span) => d.with_primary(span, why.why),
+        None => d.with_note(why.why),
+    };
+    d.with_note("the exact solution is the matrix exponential of `x' = A x + B u`, with A and B constant and each input constant between times known in advance")
+        .with_help("any other solver (`--solver auto`) handles this model")
+}
+
+/// The `--stats` table; `exact` for a run of `--solver exact`, whose
+/// "steps" are propagations and "LU" matrix exponentials.
+pub(crate) fn stats_table(report: &Report, wall: Duration, exact: bool) -> String {
     let s = &report.stats;
     let method = match report.method {
+        _ if exact => "exact (matrix exponential)",
         Some(Method::Dopri5) => "dopri5",
         Some(Method::Radau5) => "radau5",
         Some(Method::Rodas4) => "rodas4",

@@ -65,6 +65,10 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
             return code;
         }
     }
+    if args.run.solver == Some(super::sim::SolverArg::Exact) {
+        eprintln!("error: `--solver exact` is for `bgc sim`; a sweep runs an integrator (`--solver auto`)");
+        return 2;
+    }
     let overrides = args.run.overrides();
     let loaded = match load(&args.file, &overrides, color) {
         Ok(loaded) => loaded,

@@ -87,6 +87,8 @@ registry! {
     SOLVER_FAILED = "E0041": "the solver could not continue";
     NON_FINITE_VALUE = "E0042": "a law produced infinity or NaN during simulation";
     UNKNOWN_PARAMETER = "E0043": "a parameter given on the command line does not exist";
+    NOT_LTI = "E0090": "the exact solver needs a linear time-invariant model with piecewise-constant inputs";
+    EXACT_OVERFLOW = "E0091": "the exact solution of a linear model overflows";
     DERIVATIVE_CAUSALITY = "W0001": "a storage element is in derivative causality";
     ALGEBRAIC_LOOP = "W0002": "an algebraic loop remains after causality assignment";
     DANGLING_JUNCTION = "W0003": "a junction has fewer than two bonds";

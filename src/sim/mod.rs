@@ -1,6 +1,7 @@
 //! Simulation: solvers, trajectories and their writers.
 
 pub mod csv;
+pub mod exact;
 mod failure;
 pub mod plan;
 pub mod plot;

@@ -140,7 +140,12 @@ pub fn simulate(
             )))
         }
     };
-    let outcome = outcome.map_err(|e| match e {
+    (report, outcome.map_err(|e| kept_rows(e, rows, last_t)))
+}
+
+/// A failure after `rows` rows, the last at `last_t`, says that they are kept.
+pub(crate) fn kept_rows(error: RunError, rows: usize, last_t: f64) -> RunError {
+    match error {
         RunError::Model(d) if rows > 0 => RunError::Model(d.with_note(format!(
             "the {rows} row{} up to t = {} {} kept; nothing later was written",
             if rows == 1 { "" } else { "s" },
@@ -148,6 +153,5 @@ pub fn simulate(
             if rows == 1 { "is" } else { "are" },
         ))),
         e => e,
-    });
-    (report, outcome)
+    }
 }

@@ -23,6 +23,8 @@ use crate::diagnostics::Sink;
 use crate::equations::ir::{Ir, NodeId, Op};
 use crate::equations::{derive, Equations};
 use crate::graph::{BondGraph, ElementLaw, Expr, ExprKind, NodeKind, Param, ParamId};
+use crate::syntax::span::Span;
+use petgraph::graph::{EdgeIndex, NodeIndex};
 use crate::sim::solver::OdeSystem;
 use crate::syntax::ast::PortVariable;
 use std::collections::HashMap;
@@ -89,8 +91,8 @@ struct Lin {
     coefs: Vec<(Leaf, NodeId)>,
 }
 
-struct Extract<'a> {
-    ir: &'a mut Ir,
+struct Extract {
+    ir: Ir,
     first_input: u32,
     /// Whether each node of the original arena depends on an input.
     uses_input: Vec<bool>,
@@ -99,7 +101,7 @@ struct Extract<'a> {
     memo: HashMap<NodeId, Option<Rc<Lin>>>,
 }
 
-impl Extract<'_> {
+impl Extract {
     fn pure(&self, id: NodeId) -> bool {
         self.ir.node(id).flags.constant && !self.uses_input[id.index()]
     }
@@ -150,11 +152,11 @@ impl Extract<'_> {
                 ir.mul(k, c)
             }
         };
-        let constant = apply(self.ir, a.constant);
+        let constant = apply(&mut self.ir, a.constant);
         let coefs = a
             .coefs
             .iter()
-            .map(|&(l, c)| (l, apply(self.ir, c)))
+            .map(|&(l, c)| (l, apply(&mut self.ir, c)))
             .collect();
         Rc::new(Lin { constant, coefs })
     }
@@ -199,12 +201,12 @@ impl Extract<'_> {
                 let q = ir.div(c, a);
                 ir.neg(q)
             };
-            let constant = solve(self.ir, r.constant);
+            let constant = solve(&mut self.ir, r.constant);
             let coefs = r
                 .coefs
                 .iter()
                 .filter(|(leaf, _)| *leaf != Leaf::Tear(k))
-                .map(|&(leaf, c)| (leaf, solve(self.ir, c)))
+                .map(|&(leaf, c)| (leaf, solve(&mut self.ir, c)))
                 .collect();
             solved.insert(k, Rc::new(Lin { constant, coefs }));
         }
@@ -284,25 +286,33 @@ fn reads_graph(expr: &Expr) -> bool {
     reads
 }
 
-/// The state-space form, or why the model is not linear.
-pub fn state_space(
+/// Why a model has no linear time-invariant form: what is not linear, and
+/// the source text it comes from, when one can be named.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NotLinear {
+    pub why: String,
+    pub span: Option<Span>,
+}
+
+impl NotLinear {
+    fn new(why: String, span: Option<Span>) -> Self {
+        NotLinear { why, span }
+    }
+}
+
+impl std::fmt::Display for NotLinear {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.why)
+    }
+}
+
+/// The sources whose value is an input: `(node, element, law variable,
+/// value, bond)` for every `Se`, `Sf` and unmodulated `MSe`/`MSf` whose
+/// value reads nothing of the graph.
+fn input_sources(
     graph: &BondGraph,
-    causality: &Causality,
-    state_symbols: &[Symbol],
-    param_symbols: &[Symbol],
-) -> Result<StateSpace, String> {
-    if state_symbols.is_empty() {
-        return Err("the model has no states".to_string());
-    }
-    if state_symbols.len() > MAX_STATES {
-        return Err(format!(
-            "the model has {} states, more than the {MAX_STATES} for which they are worked out",
-            state_symbols.len()
-        ));
-    }
-    let mut copy = graph.clone();
-    let first_input = graph.params.len();
-    let mut inputs = Vec::new();
+) -> Vec<(NodeIndex, &crate::graph::Element, PortVariable, &Expr, EdgeIndex)> {
+    let mut sources = Vec::new();
     for node in graph.graph.node_indices() {
         let NodeKind::Element(element) = &graph.graph[node].kind else {
             continue;
@@ -316,6 +326,40 @@ pub fn state_space(
         let Some(bond) = element.ports.first().and_then(|p| p.bond) else {
             continue;
         };
+        sources.push((node, element, *var, value, bond));
+    }
+    sources
+}
+
+/// The linear form of the equations: every state derivative (and loop
+/// residual) as constant coefficients times states, inputs and loop
+/// unknowns, the outputs that are linear, and what is needed to print or
+/// evaluate them.
+struct Form {
+    copy: BondGraph,
+    eq: Equations,
+    first_input: usize,
+    inputs: Vec<Input>,
+    ex: Extract,
+    rows: Vec<Rc<Lin>>,
+    out_rows: Vec<(usize, Rc<Lin>)>,
+    outputs: Vec<Symbol>,
+    left_out: Vec<String>,
+}
+
+/// The linear form, or what is not linear.
+fn linear_form(
+    graph: &BondGraph,
+    causality: &Causality,
+    state_symbols: &[Symbol],
+) -> Result<Form, NotLinear> {
+    if state_symbols.is_empty() {
+        return Err(NotLinear::new("the model has no states".to_string(), None));
+    }
+    let mut copy = graph.clone();
+    let first_input = graph.params.len();
+    let mut inputs = Vec::new();
+    for (node, element, var, value, bond) in input_sources(graph) {
         let k = inputs.len();
         let id = ParamId(copy.params.len());
         copy.params.push(Param {
@@ -331,7 +375,7 @@ pub fn state_space(
         copy.param_order.push(id);
         if let NodeKind::Element(e) = &mut copy.graph[node].kind {
             e.law = ElementLaw::Source {
-                var: *var,
+                var,
                 value: Expr {
                     kind: ExprKind::Param(id),
                     span: value.span,
@@ -341,18 +385,19 @@ pub fn state_space(
         inputs.push(Input {
             symbol: names::input(k),
             source: format!("{} {}", element.kind.keyword(), graph.graph[node].name),
-            variable: names::bond(graph, bond, *var == PortVariable::Effort),
+            variable: names::bond(graph, bond, var == PortVariable::Effort),
             value: lower::expr(graph, causality, value),
         });
     }
     let mut sink = Sink::new();
     let eq = derive(&copy, causality, &mut sink);
     if sink.has_errors() {
-        return Err("the equations could not be derived".to_string());
+        return Err(NotLinear::new(
+            "the equations could not be derived".to_string(),
+            None,
+        ));
     }
-    let n = eq.n_states();
-    let m = inputs.len();
-    let mut ir = eq.ir.clone();
+    let ir = eq.ir.clone();
     let original = ir.len();
     let mut uses_input = vec![false; original];
     let mut uses_time = vec![false; original];
@@ -363,37 +408,43 @@ pub fn state_space(
         uses_time[i] = op == Op::Time || op.args().any(|a| uses_time[a.index()]);
     }
     let mut ex = Extract {
-        ir: &mut ir,
+        ir,
         first_input: first_input as u32,
         uses_input,
         uses_time,
         memo: HashMap::new(),
     };
-    let why = |what: &str| format!("{what} is not linear in the states and inputs");
+    let state = |i: usize| {
+        state_symbols
+            .get(i)
+            .map_or("?".to_string(), |s| s.text_dot())
+    };
+    let at_state = |i: usize| eq.states.get(i).map(|s| s.span);
     let mut rows = Vec::new();
     for (i, &d) in eq.derivatives.iter().enumerate() {
         let lin = ex.lin(d).ok_or_else(|| {
-            why(&format!(
-                "`{}`",
-                state_symbols
-                    .get(i)
-                    .map_or("?".to_string(), |s| s.text_dot())
-            ))
+            NotLinear::new(
+                format!("`{}` is not linear in the states and inputs", state(i)),
+                at_state(i),
+            )
         })?;
         rows.push(lin);
     }
     for tear in &eq.tears {
         match ex.lin(tear.residual) {
             None => {
-                return Err(format!(
-                    "the loop equation of `{}` is not linear",
-                    tear.name
+                return Err(NotLinear::new(
+                    format!("the loop equation of `{}` is not linear", tear.name),
+                    Some(tear.span),
                 ))
             }
             Some(lin) if ex.ir.number(lin.constant) != Some(0.0) => {
-                return Err(format!(
-                    "the loop equation of `{}` has a constant term: the equations are affine, not linear",
-                    tear.name
+                return Err(NotLinear::new(
+                    format!(
+                        "the loop equation of `{}` has a constant term: the equations are affine, not linear",
+                        tear.name
+                    ),
+                    Some(tear.span),
                 ))
             }
             Some(_) => {}
@@ -413,14 +464,110 @@ pub fn state_space(
     }
     for (i, lin) in rows.iter().enumerate() {
         if ex.ir.number(lin.constant) != Some(0.0) {
-            return Err(format!(
-                "`{}` has a constant term: the equations are affine, not linear",
-                state_symbols
-                    .get(i)
-                    .map_or("?".to_string(), |s| s.text_dot())
+            return Err(NotLinear::new(
+                format!(
+                    "`{}` has a constant term: the equations are affine, not linear",
+                    state(i)
+                ),
+                at_state(i),
             ));
         }
     }
+    Ok(Form {
+        copy,
+        eq,
+        first_input,
+        inputs,
+        ex,
+        rows,
+        out_rows,
+        outputs,
+        left_out,
+    })
+}
+
+/// Whether a model is linear time-invariant with inputs that are constant
+/// between times known in advance (steps, `if` on `t` against a constant),
+/// as `bgc sim --solver exact` needs: `Ok`, or what is not.
+pub fn check_lti(
+    graph: &BondGraph,
+    causality: &Causality,
+    equations: &Equations,
+) -> Result<(), NotLinear> {
+    let states = super::derivation::state_symbols(graph, equations);
+    linear_form(graph, causality, &states)?;
+    for (node, element, _, value, _) in input_sources(graph) {
+        if !piecewise_constant(value) {
+            return Err(NotLinear::new(
+                format!(
+                    "the value of `{} {}` is not constant between known times (only constants, `step(t0)` and `if` on `t` against a constant are)",
+                    element.kind.keyword(),
+                    graph.graph[node].name
+                ),
+                Some(value.span),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Whether an expression of time is constant between times known in
+/// advance: it uses `t` only in `step(c)` and in comparisons of `t` with a
+/// constant, which are the switching functions of time events.
+fn piecewise_constant(expr: &Expr) -> bool {
+    use crate::graph::expr::Builtin;
+    use crate::syntax::ast::BinaryOp;
+    let compares_time = |a: &Expr, b: &Expr| {
+        (matches!(a.kind, ExprKind::Time) && b.is_constant())
+            || (matches!(b.kind, ExprKind::Time) && a.is_constant())
+    };
+    match &expr.kind {
+        ExprKind::Number(_) | ExprKind::Param(_) => true,
+        ExprKind::Call(Builtin::Step, args) => args.iter().all(Expr::is_constant),
+        ExprKind::Call(Builtin::Ramp, _) => false,
+        ExprKind::Call(_, args) => args.iter().all(piecewise_constant),
+        ExprKind::Unary(_, a) => piecewise_constant(a),
+        ExprKind::Binary(
+            BinaryOp::Lt | BinaryOp::Le | BinaryOp::Gt | BinaryOp::Ge | BinaryOp::Eq | BinaryOp::Ne,
+            a,
+            b,
+        ) => compares_time(a, b) || (a.is_constant() && b.is_constant()),
+        ExprKind::Binary(_, a, b) => piecewise_constant(a) && piecewise_constant(b),
+        ExprKind::If {
+            cond,
+            then,
+            otherwise,
+        } => piecewise_constant(cond) && piecewise_constant(then) && piecewise_constant(otherwise),
+        _ => false,
+    }
+}
+
+/// The state-space form, or why the model is not linear.
+pub fn state_space(
+    graph: &BondGraph,
+    causality: &Causality,
+    state_symbols: &[Symbol],
+    param_symbols: &[Symbol],
+) -> Result<StateSpace, String> {
+    if state_symbols.len() > MAX_STATES {
+        return Err(format!(
+            "the model has {} states, more than the {MAX_STATES} for which they are worked out",
+            state_symbols.len()
+        ));
+    }
+    let Form {
+        copy,
+        eq,
+        first_input,
+        inputs,
+        mut ex,
+        mut rows,
+        mut out_rows,
+        outputs,
+        left_out,
+    } = linear_form(graph, causality, state_symbols).map_err(|e| e.why)?;
+    let n = eq.n_states();
+    let m = inputs.len();
     // Loops of one unknown are eliminated for the symbolic matrices.
     if let Some(solved) = ex.eliminate(&eq) {
         for lin in rows.iter_mut() {
@@ -486,7 +633,7 @@ pub fn state_space(
         leaves
             .params
             .extend(inputs.iter().map(|i| i.symbol.clone()));
-        let ir = &*ex.ir;
+        let ir = &ex.ir;
         let mut terms = IrTerms::new(ir, &leaves, Vec::new());
         let mut matrix = |lins: &[&Lin], cols: usize, leaf: fn(u32) -> Leaf| -> Vec<Vec<Term>> {
             lins.iter()
