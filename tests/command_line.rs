@@ -101,13 +101,14 @@ fn completions_and_manual_pages() {
         assert!(script.contains("sweep") && script.contains("no-progress"));
     }
     let out = bgc(&["man"]);
-    let page = String::from_utf8_lossy(&out.stdout);
-    assert!(page.starts_with(".ie") || page.contains(".TH bgc"), "{page}");
+    // roff escapes hyphens.
+    let page = String::from_utf8_lossy(&out.stdout).replace("\\-", "-");
+    assert!(page.contains(".TH bgc"), "{page}");
     for command in commands() {
         assert!(page.contains(&command), "bgc(1) lists {command}");
         let out = bgc(&["man", &command]);
         assert_eq!(out.status.code(), Some(0), "{command}");
-        let page = String::from_utf8_lossy(&out.stdout);
+        let page = String::from_utf8_lossy(&out.stdout).replace("\\-", "-");
         assert!(page.contains(&format!(".TH bgc-{command}")), "{page}");
     }
     let out = bgc(&["man", "simulate"]);
