@@ -28,6 +28,8 @@ const MODELS: &[&str] = &[
     "models/relief_valve.bg",
     "tests/ui/teach/loop_equations.bg",
     "tests/ui/teach/derivative_equations.bg",
+    "tests/ui/teach/motor_gear.bg",
+    "docs/exercises/09-derivative-causality/solution.bg",
 ];
 
 fn read(path: &str) -> String {
@@ -361,12 +363,15 @@ fn every_printed_relation_holds_in_the_compiled_model() {
             checked += 1;
         }
         for (r, y) in d.outputs.iter().zip(&outputs) {
-            let v = r.sides[1].eval(&lookup(&env), t);
-            assert!(
-                close(v, *y),
-                "{path}: output {} = {v}, model {y}",
-                r.sides[0].text()
-            );
+            for side in &r.sides[1..] {
+                let v = side.eval(&lookup(&env), t);
+                assert!(
+                    close(v, *y),
+                    "{path}: output {} = {} = {v}, model {y}",
+                    r.sides[0].text(),
+                    side.text()
+                );
+            }
             checked += 1;
         }
         assert!(checked >= n, "{path}: only {checked} relations checked");

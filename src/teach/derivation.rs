@@ -9,12 +9,13 @@
 //! (23)-(27)); the state equations are the IR's, with parameters by name.
 
 use super::linear::{self, StateSpace};
+use super::algebra::Algebra;
 use super::lower::{self, IrTerms, Leaves};
 use super::names;
 use super::term::{Symbol, Term};
 use crate::causality::loops::junction_setter;
 use crate::causality::{Causality, StoragePort};
-use crate::equations::ir::Op;
+use crate::equations::ir::{NodeId, Op};
 use crate::equations::{Equations, TearKind};
 use crate::graph::{BondGraph, Element, ElementLaw, NodeKind};
 use crate::syntax::ast::{ElementKind, JunctionKind, PortVariable};
@@ -143,64 +144,36 @@ pub fn derivation(graph: &BondGraph, causality: &Causality, equations: &Equation
         .map(|s| (s.value, names::named(&s.name)))
         .collect();
     let mut terms = IrTerms::new(&equations.ir, &leaves, named);
+    // Loops of one unknown that is linear are solved for it, as by hand.
+    let mut algebra = Algebra::new(&equations.ir);
+    let loops = equations
+        .loops
+        .iter()
+        .map(|l| loop_block(equations, l, &leaves, &mut terms, &mut algebra))
+        .collect();
+    let mut relation = |left: Term, id: NodeId| {
+        let mut sides = vec![left, terms.root(id)];
+        // With the unknowns solved for, an equation in the states alone.
+        let uses_solved = algebra
+            .solved
+            .keys()
+            .any(|&k| algebra.depends_on_tear(id, k));
+        if let Some(r) = algebra.ratio(id).filter(|_| uses_solved) {
+            let variable = |a| algebra.is_variable(a);
+            sides.push(r.collected(&variable, &mut |a| terms.term(a.node)));
+        }
+        Relation::new(sides, None)
+    };
     let state_equations = equations
         .derivatives
         .iter()
         .zip(&states)
-        .map(|(&d, s)| Relation::new(vec![Term::Dot(s.clone()), terms.root(d)], None))
-        .collect();
-    let loops = equations
-        .loops
-        .iter()
-        .map(|l| {
-            let first = &equations.tears[l.tears[0]];
-            let how = if l.linear {
-                "linear: solved exactly at each evaluation"
-            } else {
-                "solved by Newton iteration at each evaluation"
-            };
-            let title = match first.kind {
-                TearKind::Algebraic => {
-                    format!("algebraic loop through {} ({how})", l.elements.join(", "))
-                }
-                TearKind::Derivative => format!(
-                    "derivative causality of {} ({how})",
-                    l.tears
-                        .iter()
-                        .map(|&t| equations.tears[t].element.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-            };
-            let relations = l
-                .tears
-                .iter()
-                .map(|&t| {
-                    let tear = &equations.tears[t];
-                    let symbol = Term::Sym(leaves.tears[t].clone());
-                    match equations.ir.op(tear.residual) {
-                        Op::Sub(a, v) if equations.ir.op(a) == Op::Tear(t as u32) => {
-                            Relation::new(vec![symbol, terms.term(v)], None)
-                        }
-                        _ => Relation::new(
-                            vec![Term::num(0.0), terms.root(tear.residual)],
-                            Some(&format!("solved for {}", symbol.text())),
-                        ),
-                    }
-                })
-                .collect();
-            Block { title, relations }
-        })
+        .map(|(&d, s)| relation(Term::Dot(s.clone()), d))
         .collect();
     let outputs = equations
         .outputs
         .iter()
-        .map(|o| {
-            Relation::new(
-                vec![Term::Sym(names::named(&o.name)), terms.root(o.value)],
-                None,
-            )
-        })
+        .map(|o| relation(Term::Sym(names::named(&o.name)), o.value))
         .collect();
     let signals = graph
         .signal_order
@@ -238,6 +211,70 @@ pub fn derivation(graph: &BondGraph, causality: &Causality, equations: &Equation
         outputs,
         linear: linear::state_space(graph, causality, &states, &params),
     }
+}
+
+/// The block of one loop: each unknown's equation as derived and, for a
+/// loop of one unknown that it is linear in, the equation solved for it
+/// (recorded in `algebra` for the state equations).
+fn loop_block(
+    equations: &Equations,
+    l: &crate::equations::Loop,
+    leaves: &Leaves,
+    terms: &mut IrTerms,
+    algebra: &mut Algebra,
+) -> Block {
+    let first = &equations.tears[l.tears[0]];
+    let solved = match l.tears[..] {
+        [k] => {
+            let tear = &equations.tears[k];
+            let node = equations.ir.find(&Op::Tear(k as u32));
+            node.and_then(|z| algebra.solve_tear(k as u32, z, tear.residual))
+        }
+        _ => None,
+    };
+    let how = match (&solved, l.linear) {
+        (Some(_), _) => format!("linear in {}: solved for it", leaves.tears[l.tears[0]].text),
+        (None, true) => "linear: solved exactly at each evaluation".to_string(),
+        (None, false) => "solved by Newton iteration at each evaluation".to_string(),
+    };
+    let title = match first.kind {
+        TearKind::Algebraic => {
+            format!("algebraic loop through {} ({how})", l.elements.join(", "))
+        }
+        TearKind::Derivative => format!(
+            "derivative causality of {} ({how})",
+            l.tears
+                .iter()
+                .map(|&t| equations.tears[t].element.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    };
+    let mut relations: Vec<Relation> = l
+        .tears
+        .iter()
+        .map(|&t| {
+            let tear = &equations.tears[t];
+            let symbol = Term::Sym(leaves.tears[t].clone());
+            match equations.ir.op(tear.residual) {
+                Op::Sub(a, v) if equations.ir.op(a) == Op::Tear(t as u32) => {
+                    Relation::new(vec![symbol, terms.term(v)], None)
+                }
+                _ => Relation::new(
+                    vec![Term::num(0.0), terms.root(tear.residual)],
+                    Some(&format!("solved for {}", symbol.text())),
+                ),
+            }
+        })
+        .collect();
+    if let Some(solution) = solved {
+        let symbol = Term::Sym(leaves.tears[l.tears[0]].clone());
+        let variable = |a| algebra.is_variable(a);
+        let value = solution.collected(&variable, &mut |a| terms.term(a.node));
+        let note = format!("{} collected on the left", symbol.text());
+        relations.push(Relation::new(vec![symbol, value], Some(&note)));
+    }
+    Block { title, relations }
 }
 
 fn sum(terms: impl IntoIterator<Item = (Term, bool)>) -> Term {

@@ -15,6 +15,7 @@
 //! from the compiled model (exact for a linear model: its Jacobian, and its
 //! right-hand side and outputs at unit inputs).
 
+use super::algebra::Algebra;
 use super::lower::{self, IrTerms, Leaves};
 use super::names;
 use super::term::{Symbol, Term};
@@ -635,6 +636,13 @@ pub fn state_space(
             .extend(inputs.iter().map(|i| i.symbol.clone()));
         let ir = &ex.ir;
         let mut terms = IrTerms::new(ir, &leaves, Vec::new());
+        let mut algebra = Algebra::new(ir);
+        // Each entry simplified (common denominators, cancelled factors),
+        // or as derived when it will not simplify.
+        let mut entry = |c: NodeId| match algebra.ratio(c) {
+            Some(r) => r.term(&mut |a| terms.term(a.node)),
+            None => terms.root(c),
+        };
         let mut matrix = |lins: &[&Lin], cols: usize, leaf: fn(u32) -> Leaf| -> Vec<Vec<Term>> {
             lins.iter()
                 .map(|lin| {
@@ -643,7 +651,7 @@ pub fn state_space(
                             lin.coefs
                                 .iter()
                                 .find(|(l, _)| *l == leaf(j as u32))
-                                .map_or(Term::num(0.0), |&(_, c)| terms.root(c))
+                                .map_or(Term::num(0.0), |&(_, c)| entry(c))
                         })
                         .collect()
                 })
