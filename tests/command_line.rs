@@ -64,7 +64,10 @@ fn every_command_has_examples_that_run() {
         assert!(!examples.is_empty(), "{command}");
         for example in examples {
             // Shell redirections and pipes are the user's; the command is bgc's.
-            let line = example.split(['>', '|', '#', '&']).next().unwrap_or_default();
+            let line = example
+                .split(['>', '|', '#', '&'])
+                .next()
+                .unwrap_or_default();
             let args: Vec<String> = line
                 .split_whitespace()
                 .skip(1)
@@ -120,11 +123,23 @@ fn completions_and_manual_pages() {
 fn colour_is_not_a_run_setting() {
     let out = bgc(&["sim", "--help"]);
     let help = String::from_utf8_lossy(&out.stdout);
-    let settings = help.split("Run settings").nth(1).expect("a run settings group");
+    let settings = help
+        .split("Run settings")
+        .nth(1)
+        .expect("a run settings group");
     let settings = settings.split("Display:").next().unwrap_or(settings);
-    assert!(settings.contains("--rtol") && !settings.contains("--color"), "{help}");
-    assert!(help.contains("Display:") && help.contains("--color"), "{help}");
-    assert!(!help.contains("yo="), "--set's help is not the valve's: {help}");
+    assert!(
+        settings.contains("--rtol") && !settings.contains("--color"),
+        "{help}"
+    );
+    assert!(
+        help.contains("Display:") && help.contains("--color"),
+        "{help}"
+    );
+    assert!(
+        !help.contains("yo="),
+        "--set's help is not the valve's: {help}"
+    );
 }
 
 #[test]
@@ -143,9 +158,19 @@ fn draw_writes_png() {
     };
     let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
     let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
-    assert_eq!((w, h), ((2.0 * attr("width")) as u32, (2.0 * attr("height")) as u32));
+    assert_eq!(
+        (w, h),
+        ((2.0 * attr("width")) as u32, (2.0 * attr("height")) as u32)
+    );
     // Not every pixel is white: something is drawn.
-    let out = bgc(&["draw", "models/dc_motor.bg", "--format", "png", "-o", "/dev/null"]);
+    let out = bgc(&[
+        "draw",
+        "models/dc_motor.bg",
+        "--format",
+        "png",
+        "-o",
+        "/dev/null",
+    ]);
     assert_eq!(out.status.code(), Some(0));
     let out = bgc(&["draw", "models/dc_motor.bg", "-o", "x.pdf"]);
     assert_eq!(out.status.code(), Some(2));
@@ -202,19 +227,37 @@ fn plot_outputs_and_window() {
     ]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out));
     let plot = std::fs::read_to_string(&svg).unwrap();
-    for needle in ["P: inlet pressure", "x: piston displacement", "P [×1e7 Pa]", "0.24"] {
+    for needle in [
+        "P: inlet pressure",
+        "x: piston displacement",
+        "P [×1e7 Pa]",
+        "0.24",
+    ] {
         assert!(plot.contains(needle), "the plot shows {needle}");
     }
-    assert!(!plot.contains("P1") && !plot.contains("models/"), "only P and x, no path");
+    assert!(
+        !plot.contains("P1") && !plot.contains("models/"),
+        "only P and x, no path"
+    );
     assert!(plot.contains("relief_valve: Two-stage pressure relief valve"));
     // The default plot of the valve zooms on its transient.
-    let out = bgc(&["sim", "models/relief_valve.bg", "-o", "/dev/null", "--plot", svg.to_str().unwrap()]);
+    let out = bgc(&[
+        "sim",
+        "models/relief_valve.bg",
+        "-o",
+        "/dev/null",
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
     assert_eq!(out.status.code(), Some(0));
     let plot = std::fs::read_to_string(&svg).unwrap();
     assert!(plot.contains("t [s], transient") && plot.contains("t [s], whole run"));
     for (args, says) in [
         (&["--outputs", "P,Q"][..], "`Q`"),
-        (&["--from", "0.3", "--to", "0.2"][..], "--from must be before --to"),
+        (
+            &["--from", "0.3", "--to", "0.2"][..],
+            "--from must be before --to",
+        ),
     ] {
         let mut all = vec!["sim", "models/relief_valve.bg", "--plot", "x.svg"];
         all.extend_from_slice(args);

@@ -48,7 +48,7 @@ fn command_lines(page: &str) -> Vec<String> {
     let mut lines = Vec::new();
     let mut in_block = false;
     let mut paragraph = String::new();
-    let mut flush = |paragraph: &mut String, lines: &mut Vec<String>| {
+    let flush = |paragraph: &mut String, lines: &mut Vec<String>| {
         for (i, span) in paragraph.split('`').enumerate() {
             if i % 2 == 1 && span.starts_with("bgc ") {
                 lines.push(span.to_string());
@@ -102,7 +102,10 @@ fn every_command_line_in_the_docs_exists() {
     for (name, page) in pages() {
         for line in command_lines(&page) {
             // What follows a pipe, a redirection or a comment is the shell's.
-            let line = line.split(['|', '>', '#', '&', ';']).next().unwrap_or_default();
+            let line = line
+                .split(['|', '>', '#', '&', ';'])
+                .next()
+                .unwrap_or_default();
             let mut words = line.split_whitespace().skip(1);
             let Some(sub) = words.next() else { continue };
             // `bgc --help`, `bgc CODE`-style placeholders in capitals.
@@ -128,7 +131,9 @@ fn every_command_line_in_the_docs_exists() {
             // `...`) is a command a user can type: clap accepts it whole,
             // values included (`--param yo=0..0.005/5`).
             let placeholder = |w: &str| {
-                w.contains(['[', ']']) || w.contains("...") || w.chars().any(|c| c.is_ascii_uppercase()) && !w.contains(['/', '.'])
+                w.contains(['[', ']'])
+                    || w.contains("...")
+                    || w.chars().any(|c| c.is_ascii_uppercase()) && !w.contains(['/', '.'])
             };
             // (`bgc sim` or `bgc check --dump` name a command or a flag.)
             let typed = line
@@ -139,7 +144,8 @@ fn every_command_line_in_the_docs_exists() {
                 if let Err(error) = bgc::cli::Cli::try_parse_from(line.split_whitespace()) {
                     let display = matches!(
                         error.kind(),
-                        clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion
+                        clap::error::ErrorKind::DisplayHelp
+                            | clap::error::ErrorKind::DisplayVersion
                     );
                     assert!(display, "{name}: `{line}` is refused:\n{error}");
                 }
@@ -191,7 +197,7 @@ fn the_table_of_codes_is_the_registry() {
     .expect("the table");
     let rows: Vec<Vec<String>> = page
         .lines()
-        .filter(|l| l.starts_with("| [") || l.starts_with("|[" ))
+        .filter(|l| l.starts_with("| [") || l.starts_with("|["))
         .map(|l| {
             l.trim_matches('|')
                 .split('|')
@@ -203,12 +209,22 @@ fn the_table_of_codes_is_the_registry() {
     assert_eq!(rows.len(), all.len(), "one row per code");
     for (row, info) in rows.iter().zip(all) {
         let code = info.code.as_str();
-        let severity = if code.starts_with('E') { "error" } else { "warning" };
+        let severity = if code.starts_with('E') {
+            "error"
+        } else {
+            "warning"
+        };
         assert_eq!(row[0], format!("[{code}]({code}.md)"), "{row:?}");
         assert_eq!(row[1], severity, "{code}");
-        assert_eq!(row[2], info.summary, "{code}: the summary is the registry's");
+        assert_eq!(
+            row[2], info.summary,
+            "{code}: the summary is the registry's"
+        );
         // Every code is produced (tests/registry.rs finds its use in src/).
-        assert!(row.len() == 3, "{code}: the table has no status column: {row:?}");
+        assert!(
+            row.len() == 3,
+            "{code}: the table has no status column: {row:?}"
+        );
     }
 }
 

@@ -70,14 +70,21 @@ fn emitted_rust_passes_clippy_in_an_edition_2024_cargo_project() {
     bgc(&["emit-rust", model, "--main", "-o", main.to_str().unwrap()]);
     // The build script finds bgc on the PATH, as after `cargo install`.
     let bin_dir = Path::new(env!("CARGO_BIN_EXE_bgc")).parent().unwrap();
-    let path = std::env::join_paths(
-        std::iter::once(bin_dir.to_path_buf())
-            .chain(std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default())),
-    )
+    let path = std::env::join_paths(std::iter::once(bin_dir.to_path_buf()).chain(
+        std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default()),
+    ))
     .expect("a PATH");
     let cargo = option_env!("CARGO").unwrap_or("cargo");
     let out = Command::new(cargo)
-        .args(["clippy", "--offline", "--all-targets", "--quiet", "--", "-D", "warnings"])
+        .args([
+            "clippy",
+            "--offline",
+            "--all-targets",
+            "--quiet",
+            "--",
+            "-D",
+            "warnings",
+        ])
         .current_dir(&dir)
         .env("CARGO_TARGET_DIR", dir.join("target"))
         .env("PATH", path)

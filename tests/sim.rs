@@ -254,14 +254,23 @@ fn dc_motor_matches_the_analytic_solution_on_every_solver() {
 fn every_solver_matches_the_exact_solution_of_every_linear_model() {
     let dir = format!("{}/models", env!("CARGO_MANIFEST_DIR"));
     let mut linear = 0;
-    let mut files: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
     files.sort();
     for path in files {
         let name = path.file_stem().unwrap().to_string_lossy().into_owned();
         let m = load(&name);
         if let Err(why) = bgc::teach::linear::check_lti(&m.graph, &m.causality, &m.eqs) {
-            assert!(["relief_valve", "orifice_tank"].contains(&name.as_str()), "{name}: {why}");
-            assert!(why.why.contains("not linear") && why.span.is_some(), "{name}: {why:?}");
+            assert!(
+                ["relief_valve", "orifice_tank"].contains(&name.as_str()),
+                "{name}: {why}"
+            );
+            assert!(
+                why.why.contains("not linear") && why.span.is_some(),
+                "{name}: {why:?}"
+            );
             continue;
         }
         linear += 1;

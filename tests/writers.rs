@@ -217,7 +217,11 @@ fn step_response() -> Trajectory {
     );
     for i in 0..=1500 {
         let t = i as f64 * 1e-3;
-        let s = if t < 0.1 { 0.0 } else { 1.0 - (-(t - 0.1) / 0.02).exp() };
+        let s = if t < 0.1 {
+            0.0
+        } else {
+            1.0 - (-(t - 0.1) / 0.02).exp()
+        };
         traj.push(t, &[1e7 * s, 1e-3 * s]);
     }
     traj
@@ -228,7 +232,10 @@ fn svg_texts(svg: &str) -> Vec<String> {
     svg.split("<text")
         .skip(1)
         .filter_map(|t| t.split_once('>').map(|(_, rest)| rest))
-        .filter_map(|t| t.split_once("</text>").map(|(text, _)| text.trim().to_string()))
+        .filter_map(|t| {
+            t.split_once("</text>")
+                .map(|(text, _)| text.trim().to_string())
+        })
         .collect()
 }
 
@@ -252,7 +259,10 @@ fn plot_options_select_outputs_describe_them_and_window_the_time() {
     };
     write_plot_with(&svg, &traj, &options).unwrap();
     let texts = svg_texts(&std::fs::read_to_string(&svg).unwrap());
-    assert!(texts.iter().any(|t| t == "x: piston displacement"), "{texts:?}");
+    assert!(
+        texts.iter().any(|t| t == "x: piston displacement"),
+        "{texts:?}"
+    );
     assert!(texts.iter().any(|t| t == "x [×1e-4 m]"), "{texts:?}");
     assert!(!texts.iter().any(|t| t.contains("Pa")), "{texts:?}");
     assert!(texts.iter().any(|t| t == "t [s]"), "{texts:?}");

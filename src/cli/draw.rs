@@ -68,10 +68,7 @@ fn write_output(path: Option<&Path>, text: &[u8]) -> Result<(), u8> {
         None => {
             use std::io::Write;
             let mut stdout = std::io::stdout().lock();
-            match stdout
-                .write_all(text)
-                .and_then(|()| stdout.flush())
-            {
+            match stdout.write_all(text).and_then(|()| stdout.flush()) {
                 Ok(()) => Ok(()),
                 // A reader that stops early (`bgc draw m.bg | head`) is no error.
                 Err(error) if error.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),

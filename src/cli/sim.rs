@@ -7,11 +7,11 @@ use crate::equations::Equations;
 use crate::graph::BondGraph;
 use crate::sim::csv::CsvWriter;
 use crate::sim::exact::simulate_exact;
-use crate::teach::linear::{check_lti, NotLinear};
 use crate::sim::plot::{write_plot_with, PlotOptions};
 use crate::sim::run::{self, Overrides, Plan, Report, RunError};
 use crate::sim::solver::Method;
 use crate::sim::trajectory::Trajectory;
+use crate::teach::linear::{check_lti, NotLinear};
 use std::io::{self, IsTerminal, Write};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -96,7 +96,12 @@ pub struct PlotArgs {
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
     /// Plot only these outputs, in this order, e.g. `--outputs P,x`.
-    #[arg(long, value_name = "NAME,...", value_delimiter = ',', requires = "plot")]
+    #[arg(
+        long,
+        value_name = "NAME,...",
+        value_delimiter = ',',
+        requires = "plot"
+    )]
     pub outputs: Vec<String>,
     /// Start of the plotted time window [s] (default: the start of the run).
     #[arg(long, value_name = "T", requires = "plot", value_parser = finite)]
@@ -128,7 +133,10 @@ pub struct SimArgs {
     pub no_progress: bool,
     #[command(flatten, next_help_heading = "Plot")]
     pub plot: PlotArgs,
-    #[command(flatten, next_help_heading = "Run settings (each replaces the model's)")]
+    #[command(
+        flatten,
+        next_help_heading = "Run settings (each replaces the model's)"
+    )]
     pub run: RunArgs,
 }
 

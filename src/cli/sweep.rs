@@ -40,7 +40,10 @@ pub struct SweepArgs {
     pub no_progress: bool,
     #[command(flatten, next_help_heading = "Plot (one curve per point)")]
     pub plot: PlotArgs,
-    #[command(flatten, next_help_heading = "Run settings (each replaces the model's)")]
+    #[command(
+        flatten,
+        next_help_heading = "Run settings (each replaces the model's)"
+    )]
     pub run: RunArgs,
 }
 

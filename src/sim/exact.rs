@@ -160,6 +160,8 @@ fn overflow(eqs: &Equations, t: f64, values: &[f64]) -> Diagnostic {
         format!("the exact solution overflows at t = {}", number(t)),
     )
     .with_primary(span, format!("`{name}` is beyond the largest double here"))
-    .with_note("the model is linear with a pole of positive real part: its solution grows exponentially")
+    .with_note(
+        "the model is linear with a pole of positive real part: its solution grows exponentially",
+    )
     .with_help("shorten the run (`--t-end`), or check the signs of the parameters")
 }

@@ -234,10 +234,18 @@ impl Panel {
     /// The y axis covering all curves of the panel inside `window`.
     fn y_axis(&self, window: Window) -> Axis {
         let values = self.curves.iter().flat_map(|c| {
-            let inside = c.points.iter().filter(move |p| p.0 >= window.lo && p.0 <= window.hi);
+            let inside = c
+                .points
+                .iter()
+                .filter(move |p| p.0 >= window.lo && p.0 <= window.hi);
             inside.map(|p| p.1)
         });
-        Axis::new(values, Some(&axis_quantity(&self.names)), self.unit.as_deref(), true)
+        Axis::new(
+            values,
+            Some(&axis_quantity(&self.names)),
+            self.unit.as_deref(),
+            true,
+        )
     }
 }
 
@@ -393,7 +401,12 @@ struct TimeAxis {
 
 impl TimeAxis {
     fn new(window: Window, note: &str) -> Self {
-        let mut axis = Axis::new([window.lo, window.hi].into_iter(), Some("t"), Some("s"), false);
+        let mut axis = Axis::new(
+            [window.lo, window.hi].into_iter(),
+            Some("t"),
+            Some("s"),
+            false,
+        );
         axis.desc.push_str(note);
         TimeAxis { window, axis }
     }
@@ -401,7 +414,11 @@ impl TimeAxis {
 
 /// The time windows of a plot: the one asked for (or the whole run), and
 /// the transient's when the plot zooms on it.
-fn time_axes(options: &PlotOptions, panels: &[Panel], times: impl Iterator<Item = f64>) -> Vec<TimeAxis> {
+fn time_axes(
+    options: &PlotOptions,
+    panels: &[Panel],
+    times: impl Iterator<Item = f64>,
+) -> Vec<TimeAxis> {
     let (first, last) = times
         .filter(|t| t.is_finite())
         .fold(None, |acc: Option<(f64, f64)>, t| {

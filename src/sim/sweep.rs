@@ -107,9 +107,8 @@ fn linspace(start: f64, stop: f64, count: usize) -> Result<Vec<f64>, String> {
 /// now; the help gives the new spelling of both readings of the old one.
 fn colon_form(name: &str, values: &str) -> String {
     let parts: Vec<&str> = values.split(':').map(str::trim).collect();
-    let mut message = format!(
-        "`{name}={values}`: ranges are written START..STOP/COUNT, not with colons"
-    );
+    let mut message =
+        format!("`{name}={values}`: ranges are written START..STOP/COUNT, not with colons");
     if let [a, b, c] = parts[..] {
         message.push_str(&format!(
             "\n  help: for {c} values from {a} to {b} (the old bgc form), write `{name}={a}..{b}/{c}`"

@@ -73,7 +73,7 @@ pub fn transient<'a>(
                 (a.min(v), b.max(v))
             });
         let band = 0.02 * (max - min);
-        if !(band > 0.0) {
+        if band.is_nan() || band <= 0.0 {
             continue;
         }
         let start = finite.iter().find(|p| (p.1 - first).abs() > band);
@@ -125,7 +125,11 @@ mod tests {
         let points: Vec<(f64, f64)> = (0..=15000)
             .map(|i| {
                 let t = i as f64 * 1e-4;
-                let v = if t < 0.1 { 0.0 } else { 1.0 - (-(t - 0.1) / 0.01).exp() };
+                let v = if t < 0.1 {
+                    0.0
+                } else {
+                    1.0 - (-(t - 0.1) / 0.01).exp()
+                };
                 (t, v)
             })
             .collect();

@@ -178,8 +178,11 @@ impl Poly {
     }
 
     fn mul_term(&self, m: &Monomial, c: f64) -> Poly {
-        let mut out: Vec<(Monomial, f64)> =
-            self.0.iter().map(|(n, d)| (mono_mul(n, m, 1), d * c)).collect();
+        let mut out: Vec<(Monomial, f64)> = self
+            .0
+            .iter()
+            .map(|(n, d)| (mono_mul(n, m, 1), d * c))
+            .collect();
         out.sort_by(|x, y| x.0.cmp(&y.0));
         Poly(out)
     }
@@ -206,7 +209,11 @@ impl Poly {
     /// The lowest exponent of each atom over the terms: the monomial that
     /// divides every term.
     fn monomial_content(&self) -> Monomial {
-        let mut atoms: Vec<Atom> = self.0.iter().flat_map(|(m, _)| m.iter().map(|a| a.0)).collect();
+        let mut atoms: Vec<Atom> = self
+            .0
+            .iter()
+            .flat_map(|(m, _)| m.iter().map(|a| a.0))
+            .collect();
         atoms.sort();
         atoms.dedup();
         atoms
@@ -258,9 +265,17 @@ impl Poly {
             let inverse: Monomial = m.iter().map(|&(a, e)| (a, -e)).collect();
             return Some(self.mul_term(&inverse, 1.0 / c));
         }
-        let shift: Monomial = self.monomial_content().iter().map(|&(a, e)| (a, -e)).collect();
+        let shift: Monomial = self
+            .monomial_content()
+            .iter()
+            .map(|&(a, e)| (a, -e))
+            .collect();
         let mut rest = self.mul_term(&shift, 1.0);
-        let dshift: Monomial = divisor.monomial_content().iter().map(|&(a, e)| (a, -e)).collect();
+        let dshift: Monomial = divisor
+            .monomial_content()
+            .iter()
+            .map(|&(a, e)| (a, -e))
+            .collect();
         let divisor = divisor.mul_term(&dshift, 1.0);
         let (lm, lc) = divisor.leading()?.clone();
         let mut quotient = Poly::zero();

@@ -8,8 +8,8 @@
 //! from the graph (the bond variables `e_N`, `f_N` of the paper's Eqs.
 //! (23)-(27)); the state equations are the IR's, with parameters by name.
 
-use super::linear::{self, StateSpace};
 use super::algebra::Algebra;
+use super::linear::{self, StateSpace};
 use super::lower::{self, IrTerms, Leaves};
 use super::names;
 use super::term::{Symbol, Term};

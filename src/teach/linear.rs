@@ -24,10 +24,10 @@ use crate::diagnostics::Sink;
 use crate::equations::ir::{Ir, NodeId, Op};
 use crate::equations::{derive, Equations};
 use crate::graph::{BondGraph, ElementLaw, Expr, ExprKind, NodeKind, Param, ParamId};
-use crate::syntax::span::Span;
-use petgraph::graph::{EdgeIndex, NodeIndex};
 use crate::sim::solver::OdeSystem;
 use crate::syntax::ast::PortVariable;
+use crate::syntax::span::Span;
+use petgraph::graph::{EdgeIndex, NodeIndex};
 use std::collections::HashMap;
 use std::rc::Rc;
 
@@ -312,7 +312,13 @@ impl std::fmt::Display for NotLinear {
 /// value reads nothing of the graph.
 fn input_sources(
     graph: &BondGraph,
-) -> Vec<(NodeIndex, &crate::graph::Element, PortVariable, &Expr, EdgeIndex)> {
+) -> Vec<(
+    NodeIndex,
+    &crate::graph::Element,
+    PortVariable,
+    &Expr,
+    EdgeIndex,
+)> {
     let mut sources = Vec::new();
     for node in graph.graph.node_indices() {
         let NodeKind::Element(element) = &graph.graph[node].kind else {
