@@ -2497,10 +2497,11 @@ impl Integrator {
         if opts.h_max.is_nan() || opts.h_max <= 0.0 || opts.max_steps == 0 {
             return Err(invalid("h_max and max_steps must be positive", t0, x0));
         }
-        if let Some(h0) = opts.h0 {
-            if !(h0 > 0.0 && h0.is_finite()) {
-                return Err(invalid("h0 must be positive and finite", t0, x0));
-            }
+        // One condition, not a nested `if let`: emitted code is linted
+        // under edition 2024 too, where clippy wants that collapsed into a
+        // let chain, which edition 2021 does not have.
+        if opts.h0.is_some_and(|h0| !(h0 > 0.0 && h0.is_finite())) {
+            return Err(invalid("h0 must be positive and finite", t0, x0));
         }
         if !t0.is_finite() || !t_end.is_finite() || t_end < t0 {
             return Err(invalid(
