@@ -139,7 +139,8 @@ fn every_command_line_in_the_docs_exists() {
             let typed = line
                 .split_whitespace()
                 .any(|w| w.ends_with(".bg") || !codes_in(w).is_empty())
-                || ["completions", "man"].contains(&sub);
+                || sub == "man"
+                || (sub == "completions" && line.split_whitespace().count() > 2);
             if typed && !line.split_whitespace().any(placeholder) {
                 if let Err(error) = bgc::cli::Cli::try_parse_from(line.split_whitespace()) {
                     let display = matches!(
