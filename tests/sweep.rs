@@ -8,15 +8,15 @@ use std::process::Command;
 
 #[test]
 fn sweep_specs() {
-    let a = SweepAxis::parse("yo=0:0.005:5").unwrap();
+    let a = SweepAxis::parse("yo=0..0.005/5").unwrap();
     assert_eq!(a.name, "yo");
     assert_eq!(a.values, [0.0, 0.00125, 0.0025, 0.00375, 0.005]);
     let a = SweepAxis::parse(" k = 1, 2.5 ,1e3").unwrap();
     assert_eq!((a.name.as_str(), a.values), ("k", vec![1.0, 2.5, 1e3]));
-    assert_eq!(SweepAxis::parse("x=3:3:1").unwrap().values, [3.0]);
+    assert_eq!(SweepAxis::parse("x=3..3/1").unwrap().values, [3.0]);
     // The last value is exactly STOP, whatever the rounding of the steps.
     assert_eq!(
-        *SweepAxis::parse("x=0:0.3:7")
+        *SweepAxis::parse("x=0..0.3/7")
             .unwrap()
             .values
             .last()
@@ -26,14 +26,18 @@ fn sweep_specs() {
     for bad in [
         "yo",
         "=1,2",
-        "yo=0:1",
-        "yo=0:1:2:3",
-        "yo=0:1:2.5",
-        "yo=0:1:0",
-        "yo=0:1:1",
+        "yo=0..1",
+        "yo=0..1/2/3",
+        "yo=0..1/2.5",
+        "yo=0..1/0",
+        "yo=0..1/1",
         "yo=a,b",
         "yo=1,,2",
-        "yo=0:inf:3",
+        "yo=0..inf/3",
+        // The colon form of earlier versions reads like MATLAB's
+        // start:step:stop; it is refused, whatever its parts.
+        "yo=0:0.005:5",
+        "yo=0:1",
     ] {
         assert!(SweepAxis::parse(bad).is_err(), "{bad} is refused");
     }
@@ -56,7 +60,7 @@ fn relief_valve() -> (bgc::graph::BondGraph, bgc::equations::Equations) {
 #[test]
 fn relief_valve_pressures_rise_with_the_presetting() {
     let (graph, eqs) = relief_valve();
-    let axes = [SweepAxis::parse("yo=0:0.005:5").unwrap()];
+    let axes = [SweepAxis::parse("yo=0..0.005/5").unwrap()];
     let base = Overrides::default();
     let results = run_sweep(&graph, &eqs, &base, &axes, 2, &|_| {}).unwrap();
     assert_eq!(results.len(), 5);
@@ -157,7 +161,7 @@ fn sweep_command_writes_one_csv_and_a_plot() {
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2), "a bad spec is a usage error");
-    assert!(String::from_utf8_lossy(&out.stderr).contains("START:STOP:COUNT"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("START..STOP/COUNT"));
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -165,7 +169,7 @@ fn sweep_command_writes_one_csv_and_a_plot() {
 fn a_sweep_too_large_to_hold_is_refused_before_running() {
     let (graph, eqs) = relief_valve();
     // 15001 rows a point: 700 points exceed the ten million rows of a run.
-    let axes = [SweepAxis::parse("yo=0:0.005:700").unwrap()];
+    let axes = [SweepAxis::parse("yo=0..0.005/700").unwrap()];
     let errors = run_sweep(&graph, &eqs, &Overrides::default(), &axes, 2, &|_| {
         panic!("nothing runs")
     })
