@@ -18,6 +18,7 @@ pub mod draw;
 pub mod equations;
 pub mod graph;
 pub mod sim;
+pub mod stack;
 pub mod syntax;
 pub mod teach;
 

@@ -78,6 +78,10 @@ registry! {
     BAD_SETTING = "E0020": "an unknown or invalid simulation setting";
     UNSUPPORTED = "E0021": "a reserved construct that this version does not support";
     BAD_BOND = "E0022": "a bond is declared twice or connects a node to itself";
+    TOO_DEEP = "E0023": "an expression is nested too deeply";
+    INLINE_LIMIT = "E0024": "inlining functions makes an expression too large";
+    BAD_CHARACTER = "E0025": "a character that is not allowed where it stands";
+    BAD_ARGUMENT = "E0026": "an argument of a built-in function is out of its range";
     JUNCTION_CONFLICT = "E0030": "a causal conflict at a junction";
     SOURCE_CONFLICT = "E0031": "a source or a fixed-causality port is forced against its causality";
     TWO_PORT_CONFLICT = "E0032": "a transformer or gyrator has inconsistent causal strokes";

@@ -140,11 +140,21 @@ impl Diagnostic {
     }
 }
 
+/// The most diagnostics a [`Sink`] keeps; past that it only counts them, so
+/// that a file of a million bad lines cannot exhaust memory.
+pub const MAX_KEPT: usize = 1000;
+
 /// Collects the diagnostics of a stage, so that it can report every problem
 /// it finds rather than stopping at the first.
+///
+/// Invariant: at most [`MAX_KEPT`] diagnostics are kept; the others are
+/// counted in `omitted_errors` and `omitted_warnings` (and
+/// [`Sink::into_sorted`] says so in a note on the last one kept).
 #[derive(Debug, Default, Clone)]
 pub struct Sink {
     diagnostics: Vec<Diagnostic>,
+    omitted_errors: usize,
+    omitted_warnings: usize,
 }
 
 impl Sink {
@@ -155,32 +165,52 @@ impl Sink {
 
     /// Records a diagnostic.
     pub fn push(&mut self, diagnostic: Diagnostic) {
-        self.diagnostics.push(diagnostic);
+        if self.diagnostics.len() < MAX_KEPT {
+            self.diagnostics.push(diagnostic);
+        } else if diagnostic.is_error() {
+            self.omitted_errors += 1;
+        } else {
+            self.omitted_warnings += 1;
+        }
     }
 
     /// Whether any error was recorded.
     pub fn has_errors(&self) -> bool {
-        self.diagnostics.iter().any(Diagnostic::is_error)
+        self.omitted_errors > 0 || self.diagnostics.iter().any(Diagnostic::is_error)
     }
 
     /// The number of errors recorded.
     pub fn error_count(&self) -> usize {
-        self.diagnostics.iter().filter(|d| d.is_error()).count()
+        self.omitted_errors + self.diagnostics.iter().filter(|d| d.is_error()).count()
     }
 
-    /// All diagnostics so far.
+    /// The diagnostics kept so far.
     pub fn diagnostics(&self) -> &[Diagnostic] {
         &self.diagnostics
     }
 
     /// Moves every diagnostic of `other` into this sink.
     pub fn extend(&mut self, other: Vec<Diagnostic>) {
-        self.diagnostics.extend(other);
+        for diagnostic in other {
+            self.push(diagnostic);
+        }
     }
 
     /// The diagnostics, ordered by source position (stable for equal positions).
     pub fn into_sorted(mut self) -> Vec<Diagnostic> {
         self.diagnostics.sort_by_key(Diagnostic::position);
+        let omitted = self.omitted_errors + self.omitted_warnings;
+        if omitted > 0 {
+            if let Some(last) = self.diagnostics.last_mut() {
+                last.notes.push(format!(
+                    "bgc keeps the first {MAX_KEPT} diagnostics; {} more error{} and {} more warning{} were found",
+                    self.omitted_errors,
+                    if self.omitted_errors == 1 { "" } else { "s" },
+                    self.omitted_warnings,
+                    if self.omitted_warnings == 1 { "" } else { "s" },
+                ));
+            }
+        }
         self.diagnostics
     }
 }

@@ -2,11 +2,58 @@
 //!
 //! This is the only place that knows about codespan-reporting. It writes to
 //! the writer or string it is given and never decides exit codes.
+//!
+//! What a render echoes is bounded whatever the input: at most
+//! [`MAX_SHOWN`] diagnostics (then a count of the rest), and a source line
+//! longer than [`MAX_LINE`] characters is shown as a window around its
+//! labels. Control characters and bidirectional controls, in the source
+//! and in messages (which quote the source), are shown as `\u{..}` escapes,
+//! never sent to the terminal raw.
 
 use super::{Diagnostic, Severity};
 use codespan_reporting::diagnostic as cs;
-use codespan_reporting::files::SimpleFile;
+use codespan_reporting::files::{Files, SimpleFile};
 use codespan_reporting::term;
+use std::borrow::Cow;
+use std::ops::Range;
+
+/// The most diagnostics one render shows.
+pub const MAX_SHOWN: usize = 100;
+
+/// The longest source line a diagnostic echoes whole, in characters.
+pub const MAX_LINE: usize = 120;
+
+/// Characters of context kept before a label in a long line.
+const CONTEXT: usize = 40;
+
+/// The most lines one label spans in a windowed excerpt.
+const MAX_LABEL_LINES: usize = 4;
+
+/// Whether a character must not reach a terminal raw.
+fn unsafe_char(c: char) -> bool {
+    (c.is_control() && c != '\n' && c != '\t') || crate::syntax::is_bidi(c)
+}
+
+/// `text` with every control character (but line feed and tab) and every
+/// bidirectional control written as a `\u{..}` escape.
+pub fn sanitize(text: &str) -> Cow<'_, str> {
+    if !text.chars().any(unsafe_char) {
+        return Cow::Borrowed(text);
+    }
+    let mut out = String::with_capacity(text.len() + 8);
+    for c in text.chars() {
+        if unsafe_char(c) {
+            out.push_str(&escape(c));
+        } else {
+            out.push(c);
+        }
+    }
+    Cow::Owned(out)
+}
+
+fn escape(c: char) -> String {
+    format!("\\u{{{:x}}}", c as u32)
+}
 
 fn to_codespan(diagnostic: &Diagnostic) -> cs::Diagnostic<()> {
     let base = match diagnostic.severity {
@@ -22,46 +69,135 @@ fn to_codespan(diagnostic: &Diagnostic) -> cs::Diagnostic<()> {
             } else {
                 cs::LabelStyle::Secondary
             };
-            cs::Label::new(style, (), label.span.range()).with_message(label.message.clone())
+            cs::Label::new(style, (), label.span.range())
+                .with_message(sanitize(&label.message).into_owned())
         })
         .collect();
     let mut notes: Vec<String> = diagnostic
         .notes
         .iter()
-        .map(|note| format!("note: {note}"))
+        .map(|note| format!("note: {}", sanitize(note)))
         .collect();
-    notes.extend(diagnostic.help.iter().map(|help| format!("help: {help}")));
+    notes.extend(
+        diagnostic
+            .help
+            .iter()
+            .map(|help| format!("help: {}", sanitize(help))),
+    );
     base.with_code(diagnostic.code.as_str())
-        .with_message(diagnostic.message.clone())
+        .with_message(sanitize(&diagnostic.message).into_owned())
         .with_labels(labels)
         .with_notes(notes)
 }
 
-fn clamp_spans(diagnostic: &Diagnostic, source_len: usize) -> Diagnostic {
+fn clamp_spans(diagnostic: &Diagnostic, source: &str) -> Diagnostic {
     let mut clamped = diagnostic.clone();
     for label in &mut clamped.labels {
-        label.span.start = label.span.start.min(source_len);
-        label.span.end = label.span.end.clamp(label.span.start, source_len);
+        label.span.start = floor_char_boundary(source, label.span.start.min(source.len()));
+        label.span.end =
+            floor_char_boundary(source, label.span.end.clamp(label.span.start, source.len()));
     }
     clamped
 }
 
+/// Renders one diagnostic with `emit`, against the whole file when every
+/// line it shows is short and printable, else against an [`Excerpt`].
+fn render_one(
+    file_name: &str,
+    source: &str,
+    diagnostic: &Diagnostic,
+    emit: &mut dyn FnMut(&Shown, &cs::Diagnostic<()>) -> bool,
+) -> bool {
+    let diagnostic = clamp_spans(diagnostic, source);
+    let name = sanitize(file_name);
+    if lines_of(source, &diagnostic).iter().all(|&(start, end)| {
+        source[start..end].chars().count() <= MAX_LINE && !source[start..end].chars().any(unsafe_char)
+    }) {
+        let file = SimpleFile::new(name.as_ref(), source);
+        return emit(&Shown::Whole(file), &to_codespan(&diagnostic));
+    }
+    let (excerpt, mapped) = Excerpt::new(name.as_ref(), source, &diagnostic);
+    emit(&Shown::Excerpt(excerpt), &to_codespan(&mapped))
+}
+
+/// What a diagnostic renders against: the whole file, or an excerpt.
+enum Shown<'a> {
+    Whole(SimpleFile<&'a str, &'a str>),
+    Excerpt(Excerpt<'a>),
+}
+
+type FilesResult<T> = Result<T, codespan_reporting::files::Error>;
+
+impl<'a> Files<'a> for Shown<'_> {
+    type FileId = ();
+    type Name = &'a str;
+    type Source = &'a str;
+
+    fn name(&'a self, (): ()) -> FilesResult<&'a str> {
+        match self {
+            Shown::Whole(file) => Ok(file.name()),
+            Shown::Excerpt(excerpt) => Ok(excerpt.name),
+        }
+    }
+
+    fn source(&'a self, (): ()) -> FilesResult<&'a str> {
+        match self {
+            Shown::Whole(file) => Ok(file.source()),
+            Shown::Excerpt(excerpt) => Ok(&excerpt.text),
+        }
+    }
+
+    fn line_index(&'a self, (): (), byte_index: usize) -> FilesResult<usize> {
+        match self {
+            Shown::Whole(file) => file.line_index((), byte_index),
+            Shown::Excerpt(excerpt) => Ok(excerpt.line_index(byte_index)),
+        }
+    }
+
+    fn column_number(&'a self, (): (), line_index: usize, byte_index: usize) -> FilesResult<usize> {
+        match self {
+            Shown::Whole(file) => file.column_number((), line_index, byte_index),
+            Shown::Excerpt(excerpt) => Ok(excerpt.column_number(line_index, byte_index)),
+        }
+    }
+
+    fn line_range(&'a self, (): (), line_index: usize) -> FilesResult<Range<usize>> {
+        match self {
+            Shown::Whole(file) => file.line_range((), line_index),
+            Shown::Excerpt(excerpt) => Ok(excerpt.line_range(line_index)),
+        }
+    }
+}
+
+/// The line after the shown diagnostics when some were left out.
+fn more_line(total: usize) -> Option<String> {
+    (total > MAX_SHOWN).then(|| {
+        let rest = total - MAX_SHOWN;
+        format!(
+            "note: {rest} more diagnostic{} not shown\n\n",
+            if rest == 1 { "" } else { "s" }
+        )
+    })
+}
+
 /// Renders diagnostics as plain text, the way `bgc` prints them without colour.
 pub fn render_plain(file_name: &str, source: &str, diagnostics: &[Diagnostic]) -> String {
-    let file = SimpleFile::new(file_name, source);
     let config = term::Config::default();
     let mut out = String::new();
-    for diagnostic in diagnostics {
-        let diagnostic = clamp_spans(diagnostic, source.len());
-        if term::emit_to_string(&mut out, &config, &file, &to_codespan(&diagnostic)).is_err() {
+    for diagnostic in diagnostics.iter().take(MAX_SHOWN) {
+        let ok = render_one(file_name, source, diagnostic, &mut |files, d| {
+            term::emit_to_string(&mut out, &config, files, d).is_ok()
+        });
+        if !ok {
             out.push_str(&format!(
                 "{}[{}]: {}\n",
                 severity_word(diagnostic.severity),
                 diagnostic.code,
-                diagnostic.message
+                sanitize(&diagnostic.message)
             ));
         }
     }
+    out.extend(more_line(diagnostics.len()));
     out
 }
 
@@ -72,16 +208,227 @@ pub fn render_color(
     source: &str,
     diagnostics: &[Diagnostic],
 ) {
-    let file = SimpleFile::new(file_name, source);
+    use std::io::Write;
     let config = term::Config::default();
-    for diagnostic in diagnostics {
-        let diagnostic = clamp_spans(diagnostic, source.len());
+    for diagnostic in diagnostics.iter().take(MAX_SHOWN) {
         // A failure to write to the terminal leaves nothing better to do.
-        let _ = term::emit_to_write_style(stream, &config, &file, &to_codespan(&diagnostic));
+        render_one(file_name, source, diagnostic, &mut |files, d| {
+            term::emit_to_write_style(stream, &config, files, d).is_ok()
+        });
+    }
+    if let Some(line) = more_line(diagnostics.len()) {
+        let _ = stream.write_all(line.as_bytes());
+    }
+}
+
+/// The lines (start, end without the newline) that a diagnostic's labels touch.
+fn lines_of(source: &str, diagnostic: &Diagnostic) -> Vec<(usize, usize)> {
+    let mut lines = Vec::new();
+    for label in &diagnostic.labels {
+        for at in [label.span.start, label.span.end] {
+            lines.push(line_bounds(source, at));
+        }
+    }
+    lines.sort_unstable();
+    lines.dedup();
+    lines
+}
+
+/// The line holding byte `at`: its start and its end before the newline.
+fn line_bounds(source: &str, at: usize) -> (usize, usize) {
+    let start = source[..at].rfind('\n').map_or(0, |i| i + 1);
+    let end = source[at..].find('\n').map_or(source.len(), |i| at + i);
+    (start, end)
+}
+
+/// The lines a diagnostic shows, each cut to a window around its labels
+/// and sanitised, with the map back to the file's lines and columns.
+struct Excerpt<'a> {
+    name: &'a str,
+    source: &'a str,
+    text: String,
+    lines: Vec<ExcerptLine>,
+}
+
+/// One line of an excerpt.
+struct ExcerptLine {
+    /// The line's index in the file.
+    index: usize,
+    /// The line's start in the file.
+    file_start: usize,
+    /// Its text in the excerpt, with the newline.
+    range: Range<usize>,
+    /// Pieces `(file offset, excerpt offset, file length, excerpt length)`.
+    pieces: Vec<(usize, usize, usize, usize)>,
+}
+
+impl<'a> Excerpt<'a> {
+    fn new(name: &'a str, source: &'a str, diagnostic: &Diagnostic) -> (Excerpt<'a>, Diagnostic) {
+        let mut diagnostic = diagnostic.clone();
+        // A label over many lines is shown on its first line only.
+        for label in &mut diagnostic.labels {
+            let (_, first_end) = line_bounds(source, label.span.start);
+            if source[label.span.start..label.span.end].matches('\n').count() >= MAX_LABEL_LINES {
+                label.span.end = first_end;
+            }
+        }
+        let mut excerpt = Excerpt {
+            name,
+            source,
+            text: String::new(),
+            lines: Vec::new(),
+        };
+        let mut wanted: Vec<(usize, usize)> = lines_of(source, &diagnostic);
+        // codespan shows a single line between two shown lines.
+        let mut gaps = Vec::new();
+        for pair in wanted.windows(2) {
+            let (_, end) = pair[0];
+            if end < source.len() {
+                let next = line_bounds(source, end + 1);
+                if next.0 < pair[1].0 && next.1 + 1 >= pair[1].0 {
+                    gaps.push(next);
+                }
+            }
+        }
+        wanted.extend(gaps);
+        wanted.sort_unstable();
+        wanted.dedup();
+        for (start, end) in wanted {
+            let points: Vec<usize> = diagnostic
+                .labels
+                .iter()
+                .flat_map(|l| [l.span.start, l.span.end])
+                .filter(|&p| (start..=end).contains(&p))
+                .collect();
+            excerpt.push_line(start, end, points.iter().copied().min().unwrap_or(start));
+        }
+        for label in &mut diagnostic.labels {
+            label.span.start = excerpt.map(label.span.start);
+            label.span.end = excerpt.map(label.span.end).max(label.span.start);
+        }
+        (excerpt, diagnostic)
+    }
+
+    /// Adds the file's line `start..end`, windowed around byte `focus`.
+    fn push_line(&mut self, start: usize, end: usize, focus: usize) {
+        let line = &self.source[start..end];
+        let chars = line.chars().count();
+        let (from, to) = if chars <= MAX_LINE {
+            (start, end)
+        } else {
+            let before = self.source[start..focus].chars().count();
+            let skip = before.saturating_sub(CONTEXT).min(chars - MAX_LINE);
+            let from = start + line.char_indices().nth(skip).map_or(0, |(i, _)| i);
+            let to = from
+                + self.source[from..end]
+                    .char_indices()
+                    .nth(MAX_LINE)
+                    .map_or(end - from, |(i, _)| i);
+            (from, to)
+        };
+        let text_start = self.text.len();
+        let mut pieces = Vec::new();
+        if from > start {
+            pieces.push((from, self.text.len(), 0, "…".len()));
+            self.text.push('…');
+        }
+        for (i, c) in self.source[from..to].char_indices() {
+            let at = from + i;
+            let written = self.text.len();
+            if unsafe_char(c) {
+                self.text.push_str(&escape(c));
+            } else {
+                self.text.push(c);
+            }
+            pieces.push((at, written, c.len_utf8(), self.text.len() - written));
+        }
+        if to < end {
+            pieces.push((to, self.text.len(), 0, "…".len()));
+            self.text.push('…');
+        }
+        self.text.push('\n');
+        self.lines.push(ExcerptLine {
+            index: self.source[..start].matches('\n').count(),
+            file_start: start,
+            range: text_start..self.text.len(),
+            pieces,
+        });
+    }
+
+    /// The excerpt offset of file offset `at`.
+    fn map(&self, at: usize) -> usize {
+        let Some(line) = self
+            .lines
+            .iter()
+            .rev()
+            .find(|l| l.file_start <= at)
+        else {
+            return 0;
+        };
+        let content_end = line.range.end - 1;
+        let mut last = line.range.start;
+        for &(file, excerpt, file_len, excerpt_len) in &line.pieces {
+            if file_len > 0 && at < file {
+                return last;
+            }
+            if file_len > 0 && at < file + file_len {
+                return excerpt;
+            }
+            last = excerpt + excerpt_len;
+        }
+        last.min(content_end)
+    }
+
+    /// The file offset of excerpt offset `at`.
+    fn unmap(&self, line: &ExcerptLine, at: usize) -> usize {
+        let mut file_at = line.file_start;
+        for &(file, excerpt, file_len, _) in &line.pieces {
+            if excerpt > at {
+                break;
+            }
+            file_at = file + if excerpt == at { 0 } else { file_len };
+        }
+        file_at
+    }
+
+    fn line_at(&self, index: usize) -> Option<&ExcerptLine> {
+        self.lines.iter().find(|l| l.index == index)
+    }
+}
+
+impl Excerpt<'_> {
+    fn line_index(&self, byte_index: usize) -> usize {
+        self.lines
+            .iter()
+            .find(|l| byte_index < l.range.end)
+            .or(self.lines.last())
+            .map_or(0, |l| l.index)
+    }
+
+    /// The column in the file, not in the excerpt.
+    fn column_number(&self, line_index: usize, byte_index: usize) -> usize {
+        let Some(line) = self.line_at(line_index) else {
+            return 1;
+        };
+        let file_at = self.unmap(line, byte_index);
+        self.source[line.file_start..file_at].chars().count() + 1
+    }
+
+    fn line_range(&self, line_index: usize) -> Range<usize> {
+        match self.line_at(line_index) {
+            Some(line) => line.range.clone(),
+            None => {
+                // A line that is not shown: empty, where the next shown one starts.
+                let next = self.lines.iter().find(|l| l.index > line_index);
+                let at = next.map_or(self.text.len(), |l| l.range.start);
+                at..at
+            }
+        }
     }
 }
 
 fn severity_word(severity: Severity) -> &'static str {
+
     match severity {
         Severity::Error => "error",
         Severity::Warning => "warning",

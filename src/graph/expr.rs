@@ -18,10 +18,34 @@ pub struct ParamId(pub usize);
 pub struct SignalId(pub usize);
 
 /// A resolved expression with the span of its source text.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// Trees may be deep, so `Clone`, `Drop` and [`Expr::walk`] recurse
+/// through [`crate::stack::guard`].
+#[derive(Debug, PartialEq)]
 pub struct Expr {
     pub kind: ExprKind,
     pub span: Span,
+}
+
+impl Clone for Expr {
+    fn clone(&self) -> Expr {
+        crate::stack::guard(|| Expr {
+            kind: self.kind.clone(),
+            span: self.span,
+        })
+    }
+}
+
+impl Drop for Expr {
+    fn drop(&mut self) {
+        if matches!(
+            self.kind,
+            ExprKind::Unary(..) | ExprKind::Binary(..) | ExprKind::Call(..) | ExprKind::If { .. }
+        ) {
+            let kind = std::mem::replace(&mut self.kind, ExprKind::Number(0.0));
+            crate::stack::guard(move || drop(kind));
+        }
+    }
 }
 
 /// The shapes of resolved expression.
@@ -61,6 +85,10 @@ pub enum ExprKind {
 impl Expr {
     /// Calls `visit` on this expression and every subexpression, parents first.
     pub fn walk(&self, visit: &mut dyn FnMut(&Expr)) {
+        crate::stack::guard(|| self.walk_here(visit));
+    }
+
+    fn walk_here(&self, visit: &mut dyn FnMut(&Expr)) {
         visit(self);
         match &self.kind {
             ExprKind::Unary(_, a) => a.walk(visit),
@@ -309,6 +337,10 @@ pub enum EvalError {
 
 /// Evaluates an expression of numbers and parameters, given the parameter values.
 pub fn eval_constant(expr: &Expr, params: &[f64]) -> Result<f64, EvalError> {
+    crate::stack::guard(|| eval_here(expr, params))
+}
+
+fn eval_here(expr: &Expr, params: &[f64]) -> Result<f64, EvalError> {
     Ok(match &expr.kind {
         ExprKind::Number(v) => *v,
         ExprKind::Param(id) => params.get(id.0).copied().unwrap_or(f64::NAN),

@@ -341,10 +341,41 @@ impl Path {
 }
 
 /// An expression with its span.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// Trees may be deep (a flat `1 + 1 + ...` is left-deep), so `Clone` and
+/// `Drop` recurse through [`crate::stack::guard`].
+#[derive(Debug, PartialEq)]
 pub struct Expr {
     pub kind: ExprKind,
     pub span: Span,
+}
+
+impl Clone for Expr {
+    fn clone(&self) -> Expr {
+        crate::stack::guard(|| Expr {
+            kind: self.kind.clone(),
+            span: self.span,
+        })
+    }
+}
+
+impl Drop for Expr {
+    fn drop(&mut self) {
+        if !matches!(
+            self.kind,
+            ExprKind::Number(_) | ExprKind::Path(_) | ExprKind::BondVar { .. }
+        ) {
+            let kind = std::mem::replace(&mut self.kind, ExprKind::Number(0.0));
+            crate::stack::guard(move || drop(kind));
+        }
+    }
+}
+
+impl Expr {
+    /// Moves the kind out, leaving a number behind (`Expr` implements `Drop`).
+    pub fn take_kind(&mut self) -> ExprKind {
+        std::mem::replace(&mut self.kind, ExprKind::Number(0.0))
+    }
 }
 
 /// Unary operators.

@@ -5,9 +5,12 @@
 //! syntax error, not only the first.
 
 pub mod ast;
+mod expected;
 mod hints;
+mod lexical;
 mod parser;
 pub mod span;
 
+pub use lexical::{is_bidi, MAX_NESTING};
 pub use parser::parse;
 pub use span::Span;

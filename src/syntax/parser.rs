@@ -1,16 +1,15 @@
 //! The pest parser and the conversion of its pairs into the AST.
 //!
-//! Parsing goes statement by statement: a statement that fails to parse is
-//! reported as `E0001` and skipped up to the next line that starts a
-//! statement, so later statements are still checked. No other module sees a
-//! pest type.
+//! A valid file parses in one pass. A file with errors is parsed statement
+//! by statement: a statement that fails to parse is reported (`E0001`, with
+//! the message built by `expected.rs`) and skipped up to the next line that
+//! starts a statement, so later statements are still checked. No other
+//! module sees a pest pair.
 
 use super::ast::*;
 use crate::diagnostics::{codes, Diagnostic, Sink};
 use pest::iterators::Pair;
-use pest::pratt_parser::{Assoc, Op, PrattParser};
 use pest::Parser;
-use std::sync::OnceLock;
 
 #[derive(pest_derive::Parser)]
 #[grammar = "../grammar/bg.pest"]
@@ -19,276 +18,152 @@ struct BgParser;
 /// Parses a whole file. Every syntax error is pushed into `sink`; the returned
 /// model holds every statement that parsed.
 pub fn parse(source: &str, sink: &mut Sink) -> Model {
-    // A valid file parses in one pass. (pest indexes the lines of its whole
-    // input on every call, so parsing statement by statement is quadratic:
-    // it is kept for files with errors, where it gives recovery.)
-    if let Ok(mut pairs) = BgParser::parse(Rule::file, source) {
-        let mut model = Model::default();
-        let file = pairs.next().expect("file always yields a pair");
-        let mut converter = Converter { base: 0, sink };
-        for pair in file.into_inner() {
-            if pair.as_rule() != Rule::EOI {
-                if let Some(item) = converter.item(pair) {
-                    model.items.push(item);
+    // A byte order mark is not part of the model; spans stay file offsets.
+    let start = if source.starts_with('\u{feff}') { 3 } else { 0 };
+    let scan = super::lexical::scan(source, start, sink);
+    let text = scan.text.as_deref().unwrap_or(source);
+    // A valid file parses in one pass.
+    if scan.flagged.is_empty() {
+        if let Ok(mut pairs) = BgParser::parse(Rule::file, &text[start..]) {
+            let mut model = Model::default();
+            let file = pairs.next().expect("file always yields a pair");
+            let mut converter = Converter { base: start, sink };
+            for pair in file.into_inner() {
+                if pair.as_rule() != Rule::EOI {
+                    if let Some(item) = converter.item(pair) {
+                        model.items.push(item);
+                    }
                 }
             }
+            return model;
         }
-        return model;
     }
-    parse_with_recovery(source, sink)
+    parse_with_recovery(text, start, &scan.flagged, sink)
 }
 
 /// Parses statement by statement, reporting each syntax error and resuming
-/// at the next line that starts a statement.
-fn parse_with_recovery(source: &str, sink: &mut Sink) -> Model {
+/// at the next line that starts a statement. Statements that hold a
+/// position the lexical scan flagged (a bad character, too deep a nesting)
+/// are skipped: their error is reported already.
+///
+/// Each statement is parsed in a window that ends at the next line that
+/// starts a statement, widened (doubling) only while the parse reaches the
+/// window's end, so that the cost stays linear in the file (a pest error
+/// scans its whole input).
+fn parse_with_recovery(text: &str, start: usize, flagged: &[usize], sink: &mut Sink) -> Model {
+    // Errors say which tokens were expected at the furthest position.
+    pest::set_error_detail(true);
     let mut model = Model::default();
-    let mut pos = 0;
-    while pos < source.len() {
-        let rest = &source[pos..];
-        if BgParser::parse(Rule::blank_rest, rest).is_ok() {
-            break;
+    let mut pos = skip_blank(text, start);
+    while pos < text.len() {
+        let boundary = next_statement_line(text, pos);
+        let first_flag = flagged.partition_point(|&f| f < pos);
+        if flagged.get(first_flag).is_some_and(|&f| f < boundary) {
+            pos = skip_blank(text, boundary);
+            continue;
         }
-        match BgParser::parse(Rule::item_start, rest) {
-            Ok(mut pairs) => {
-                let start = pairs.next().expect("item_start always yields a pair");
-                let end = start.as_span().end();
-                let mut converter = Converter { base: pos, sink };
-                for pair in start.into_inner() {
-                    if pair.as_rule() != Rule::EOI {
-                        if let Some(item) = converter.item(pair) {
-                            model.items.push(item);
-                        }
-                    }
-                }
-                if end == 0 {
-                    break;
-                }
-                pos += end;
-            }
-            Err(error) => {
-                let offset = error_offset(&error);
-                let hint = super::hints::hint(source, pos, pos + offset);
-                sink.push(hint.unwrap_or_else(|| syntax_diagnostic(&error, pos, rest)));
-                // Skip at least the character at the error (a whole one: it
-                // may take several bytes).
-                let skip = rest[offset.min(rest.len())..]
-                    .chars()
-                    .next()
-                    .map_or(1, char::len_utf8);
-                pos = resync(source, pos + offset + if offset == 0 { skip } else { 0 });
-            }
-        }
+        pos = parse_one(text, pos, boundary, &mut model, sink);
+        pos = skip_blank(text, pos);
     }
     model
 }
 
+/// Parses the statement at `pos`, first in `text[pos..end]`; returns where
+/// parsing goes on.
+fn parse_one(text: &str, pos: usize, mut end: usize, model: &mut Model, sink: &mut Sink) -> usize {
+    loop {
+        let window = &text[pos..end];
+        // A parse that stops at the window's last token may have stopped
+        // for want of what follows the window.
+        let last = super::expected::last_token_start(window);
+        let reaches_end = |at: usize| end < text.len() && at >= last;
+        match BgParser::parse(Rule::item_start, window) {
+            Ok(mut pairs) => {
+                let start = pairs.next().expect("item_start always yields a pair");
+                let stop = start.as_span().end();
+                if reaches_end(stop) {
+                    end = widen(text, pos, end);
+                    continue;
+                }
+                let mut converter = Converter { base: pos, sink };
+                for pair in start.into_inner() {
+                    if let Some(item) = converter.item(pair) {
+                        model.items.push(item);
+                    }
+                }
+                return pos + stop.max(1);
+            }
+            Err(error) => {
+                if reaches_end(super::expected::furthest(&error)) {
+                    end = widen(text, pos, end);
+                    continue;
+                }
+                let offset = error_offset(&error);
+                let hint = super::hints::hint(text, pos, pos + offset);
+                sink.push(hint.unwrap_or_else(|| super::expected::diagnostic(text, pos, &error)));
+                // Skip at least the character at the error (a whole one: it
+                // may take several bytes).
+                let skip = window[offset.min(window.len())..]
+                    .chars()
+                    .next()
+                    .map_or(1, char::len_utf8);
+                return next_statement_line(text, pos + offset + if offset == 0 { skip } else { 0 });
+            }
+        }
+    }
+}
+
+/// A window end about twice as far from `pos` as `end`, where a statement
+/// starts (or the end of the text).
+fn widen(text: &str, pos: usize, end: usize) -> usize {
+    let target = end + (end - pos).max(64);
+    let mut next = end;
+    while next < text.len() && next < target {
+        next = next_statement_line(text, next);
+    }
+    next
+}
+
 /// The byte offset of a pest error, relative to the parsed slice.
-fn error_offset(error: &pest::error::Error<Rule>) -> usize {
+pub(super) fn error_offset(error: &pest::error::Error<Rule>) -> usize {
     match error.location {
         pest::error::InputLocation::Pos(p) => p,
         pest::error::InputLocation::Span((start, _)) => start,
     }
 }
 
-/// The start of the next line after `from` that begins a statement.
-fn resync(source: &str, from: usize) -> usize {
-    let mut line_start = match source[from.min(source.len())..].find('\n') {
+/// The position after the blanks and comments at `from`.
+pub(super) fn skip_blank(text: &str, from: usize) -> usize {
+    let bytes = text.as_bytes();
+    let mut i = from;
+    while i < bytes.len() {
+        match bytes[i] {
+            b' ' | b'\t' | b'\r' | b'\n' => i += 1,
+            b'#' => i = text[i..].find('\n').map_or(text.len(), |n| i + n),
+            _ => break,
+        }
+    }
+    i
+}
+
+/// The first word of the first line after the one holding `from` that
+/// starts a statement, or the end of the text.
+fn next_statement_line(text: &str, from: usize) -> usize {
+    let mut line_start = match text[from.min(text.len())..].find('\n') {
         Some(i) => from + i + 1,
-        None => return source.len(),
+        None => return text.len(),
     };
     loop {
-        let line = &source[line_start..];
-        let trimmed = line.trim_start();
-        if starts_statement(trimmed) {
+        let line = &text[line_start..];
+        let trimmed = line.trim_start_matches([' ', '\t']);
+        if super::lexical::starts_statement(trimmed) {
             return line_start + (line.len() - trimmed.len());
         }
         match line.find('\n') {
             Some(i) => line_start += i + 1,
-            None => return source.len(),
+            None => return text.len(),
         }
     }
-}
-
-fn starts_statement(line: &str) -> bool {
-    let word: String = line
-        .chars()
-        .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
-        .collect();
-    matches!(
-        word.as_str(),
-        "model"
-            | "param"
-            | "fn"
-            | "let"
-            | "bond"
-            | "init"
-            | "output"
-            | "sim"
-            | "submodel"
-            | "use"
-            | "0"
-            | "1"
-    ) || ElementKind::from_keyword(&word).is_some()
-}
-
-fn syntax_diagnostic(error: &pest::error::Error<Rule>, base: usize, rest: &str) -> Diagnostic {
-    let offset = error_offset(error);
-    let found = describe_found(&rest[offset.min(rest.len())..]);
-    let (message, label) = match &error.variant {
-        pest::error::ErrorVariant::ParsingError { positives, .. } => {
-            let mut expected: Vec<&str> = positives.iter().filter_map(|r| friendly(*r)).collect();
-            expected.sort_unstable();
-            expected.dedup();
-            // Every statement keyword at once says no more than "a statement".
-            if expected.contains(&"`bond`") && expected.contains(&"`param`") {
-                expected.retain(|e| {
-                    !e.starts_with('`') && !e.starts_with("a junction") && *e != "an element kind"
-                });
-                expected.push("a statement");
-                expected.sort_unstable();
-                expected.dedup();
-            }
-            let list = match expected.len() {
-                0 => "something else".to_string(),
-                1 => expected[0].to_string(),
-                _ => {
-                    let (last, init) = expected.split_last().expect("non-empty");
-                    format!("{} or {}", init.join(", "), last)
-                }
-            };
-            (
-                format!("expected {list}, found {found}"),
-                format!("expected {list}"),
-            )
-        }
-        pest::error::ErrorVariant::CustomError { message } => (message.clone(), message.clone()),
-    };
-    let start = base + offset;
-    // The label covers the word found, or its first character.
-    let at = &rest[offset.min(rest.len())..];
-    let word_len: usize = at
-        .chars()
-        .take_while(|c| c.is_alphanumeric() || *c == '_')
-        .map(char::len_utf8)
-        .sum();
-    let len = if word_len > 0 {
-        word_len
-    } else {
-        at.chars()
-            .next()
-            .map_or(0, |c| if c == '\n' { 0 } else { c.len_utf8() })
-    };
-    let mut diagnostic = Diagnostic::error(codes::SYNTAX, message)
-        .with_primary(Span::new(start, start + len), label);
-    if let Some(help) = syntax_help(&rest[offset.min(rest.len())..]) {
-        diagnostic = diagnostic.with_help(help);
-    }
-    diagnostic
-}
-
-fn syntax_help(at: &str) -> Option<&'static str> {
-    if at.starts_with("<-") {
-        Some("bonds are written in the direction of power: swap the two ends and write `->`")
-    } else if at.starts_with("=>") || at.starts_with("-->") || at.starts_with('→') {
-        Some("a bond's half-arrow is written `->`, with `|->` or `->|` for a causal stroke")
-    } else if at.starts_with('[') {
-        Some("only `param`, `let` and `output` take a unit; give the value a name: `param V = 12 [V]`")
-    } else if at.starts_with('{') {
-        Some("a law block follows the element's name (and port list): `R name { f = ... }`")
-    } else {
-        None
-    }
-}
-
-fn describe_found(at: &str) -> String {
-    match at.chars().next() {
-        None => "end of file".to_string(),
-        Some('\n') | Some('\r') => "end of line".to_string(),
-        Some(c) if c.is_alphanumeric() || c == '_' => {
-            let word: String = at
-                .chars()
-                .take_while(|c| c.is_alphanumeric() || *c == '_' || *c == '.')
-                .collect();
-            format!("`{word}`")
-        }
-        Some(c) => format!("`{c}`"),
-    }
-}
-
-/// A name for each rule a user may be told was expected.
-fn friendly(rule: Rule) -> Option<&'static str> {
-    Some(match rule {
-        Rule::item | Rule::item_start => "a statement",
-        Rule::model_decl | Rule::kw_model => "`model`",
-        Rule::param_decl | Rule::kw_param => "`param`",
-        Rule::fn_decl | Rule::kw_fn => "`fn`",
-        Rule::let_decl | Rule::kw_let => "`let`",
-        Rule::junction_decl | Rule::junction_kind => "a junction (`0` or `1`)",
-        Rule::element_decl | Rule::element_kind => "an element kind",
-        Rule::bond_decl | Rule::kw_bond => "`bond`",
-        Rule::init_decl | Rule::kw_init => "`init`",
-        Rule::output_decl | Rule::kw_output => "`output`",
-        Rule::sim_decl | Rule::kw_sim => "`sim`",
-        Rule::submodel_decl | Rule::kw_submodel => "`submodel`",
-        Rule::use_decl | Rule::kw_use => "`use`",
-        Rule::kw_as => "`as`",
-        Rule::kw_else => "`else`",
-        Rule::ident | Rule::call_name => "a name",
-        Rule::path => "a name",
-        Rule::string => "a description in quotes",
-        Rule::unit => "a unit in brackets",
-        Rule::expr => "an expression",
-        Rule::number => "a number",
-        Rule::bond_var => "a bond variable like `e[3]`",
-        Rule::if_expr | Rule::kw_if => "`if`",
-        Rule::port_list => "a port list",
-        Rule::element_value => "`=`",
-        Rule::law_block => "`{`",
-        Rule::law | Rule::der_target | Rule::port_var => "a law such as `f = ...`",
-        Rule::var_letter => "`e`, `f`, `q` or `p`",
-        Rule::bond_id => "a bond number or name",
-        Rule::endpoint => "a junction or element name",
-        Rule::port_name => "a port name",
-        Rule::arrow | Rule::stroke_head | Rule::stroke_tail | Rule::plain_arrow => {
-            "`->`, `|->` or `->|`"
-        }
-        Rule::setting => "a setting such as `t_end = 1`",
-        Rule::fn_params => "an argument name",
-        Rule::or
-        | Rule::and
-        | Rule::eq
-        | Rule::ne
-        | Rule::le
-        | Rule::ge
-        | Rule::lt
-        | Rule::gt
-        | Rule::add
-        | Rule::sub
-        | Rule::mul
-        | Rule::div
-        | Rule::pow => "an operator",
-        Rule::neg | Rule::not => "an expression",
-        Rule::EOI => "end of file",
-        _ => return None,
-    })
-}
-
-fn pratt() -> &'static PrattParser<Rule> {
-    static PRATT: OnceLock<PrattParser<Rule>> = OnceLock::new();
-    PRATT.get_or_init(|| {
-        PrattParser::new()
-            .op(Op::infix(Rule::or, Assoc::Left))
-            .op(Op::infix(Rule::and, Assoc::Left))
-            .op(Op::infix(Rule::eq, Assoc::Left) | Op::infix(Rule::ne, Assoc::Left))
-            .op(Op::infix(Rule::lt, Assoc::Left)
-                | Op::infix(Rule::le, Assoc::Left)
-                | Op::infix(Rule::gt, Assoc::Left)
-                | Op::infix(Rule::ge, Assoc::Left))
-            .op(Op::infix(Rule::add, Assoc::Left) | Op::infix(Rule::sub, Assoc::Left))
-            .op(Op::infix(Rule::mul, Assoc::Left) | Op::infix(Rule::div, Assoc::Left))
-            .op(Op::prefix(Rule::neg) | Op::prefix(Rule::not))
-            .op(Op::infix(Rule::pow, Assoc::Right))
-    })
 }
 
 /// Converts pairs to AST nodes, shifting spans by `base` (the offset of the
@@ -571,11 +446,7 @@ impl Converter<'_> {
         mut inner: impl Iterator<Item = Pair<'i, Rule>>,
         span: Span,
     ) -> Option<Item> {
-        let id_pair = inner.next()?;
-        let id = Ident {
-            name: id_pair.as_str().to_string(),
-            span: self.span(&id_pair),
-        };
+        let id = self.bond_id(inner.next()?);
         let tail = self.endpoint(inner.next()?)?;
         let arrow = inner.next()?;
         let arrow_span = self.span(&arrow);
@@ -613,76 +484,62 @@ impl Converter<'_> {
         }
     }
 
+    /// An expression from its flat pair sequence `prefix* primary (infix
+    /// prefix* primary)*`, by operator precedence without recursion (a
+    /// flat sum of any length, or a long run of prefix operators, costs no
+    /// stack); only a parenthesis, a call or an `if` recurses, and the
+    /// lexical scan bounds their nesting.
     fn expr(&mut self, pair: Pair<Rule>) -> Expr {
+        crate::stack::guard(|| self.expr_here(pair))
+    }
+
+    fn expr_here(&mut self, pair: Pair<Rule>) -> Expr {
         let span = self.span(&pair);
-        let base = self.base;
-        // The Pratt parser's closures cannot borrow `self` mutably at once,
-        // so number errors are collected and reported afterwards.
-        let mut number_errors = Vec::new();
-        let result = pratt()
-            .map_primary(|primary| self.primary_with(primary, &mut number_errors))
-            .map_prefix(|op, operand| {
-                let op_span = Span::new(base + op.as_span().start(), base + op.as_span().end());
-                let span = op_span.to(operand.span);
-                let op = match op.as_rule() {
-                    Rule::neg => UnaryOp::Neg,
-                    _ => UnaryOp::Not,
-                };
-                Expr {
-                    kind: ExprKind::Unary(op, Box::new(operand)),
-                    span,
+        let mut operands: Vec<Expr> = Vec::new();
+        let mut operators: Vec<Pending> = Vec::new();
+        for part in pair.into_inner() {
+            let rule = part.as_rule();
+            if let Some(op) = prefix_op(rule) {
+                let start = self.base + part.as_span().start();
+                operators.push(Pending::Prefix(op, start));
+            } else if let Some((op, precedence, right)) = infix_op(rule) {
+                while let Some(top) = operators.last() {
+                    let top_precedence = top.precedence();
+                    if top_precedence > precedence || (top_precedence == precedence && !right) {
+                        let top = operators.pop().expect("just seen");
+                        apply(top, &mut operands);
+                    } else {
+                        break;
+                    }
                 }
-            })
-            .map_infix(|lhs, op, rhs| {
-                let op = match op.as_rule() {
-                    Rule::or => BinaryOp::Or,
-                    Rule::and => BinaryOp::And,
-                    Rule::eq => BinaryOp::Eq,
-                    Rule::ne => BinaryOp::Ne,
-                    Rule::le => BinaryOp::Le,
-                    Rule::ge => BinaryOp::Ge,
-                    Rule::lt => BinaryOp::Lt,
-                    Rule::gt => BinaryOp::Gt,
-                    Rule::add => BinaryOp::Add,
-                    Rule::sub => BinaryOp::Sub,
-                    Rule::mul => BinaryOp::Mul,
-                    Rule::div => BinaryOp::Div,
-                    _ => BinaryOp::Pow,
-                };
-                let span = lhs.span.to(rhs.span);
-                Expr {
-                    kind: ExprKind::Binary(op, Box::new(lhs), Box::new(rhs)),
-                    span,
-                }
-            })
-            .parse(pair.into_inner());
-        for diagnostic in number_errors {
-            self.sink.push(diagnostic);
-        }
-        Expr {
-            kind: result.kind,
-            span: if result.span == Span::default() {
-                span
+                operators.push(Pending::Infix(op, precedence));
             } else {
-                result.span
+                operands.push(self.primary(part));
+            }
+        }
+        while let Some(top) = operators.pop() {
+            apply(top, &mut operands);
+        }
+        match operands.pop() {
+            Some(mut result) if operands.is_empty() => Expr {
+                kind: result.take_kind(),
+                span: if result.span == Span::default() {
+                    span
+                } else {
+                    result.span
+                },
+            },
+            _ => Expr {
+                kind: ExprKind::Number(f64::NAN),
+                span,
             },
         }
     }
 
-    fn primary_with(&self, pair: Pair<Rule>, errors: &mut Vec<Diagnostic>) -> Expr {
+    fn primary(&mut self, pair: Pair<Rule>) -> Expr {
         let span = self.span(&pair);
         let kind = match pair.as_rule() {
-            Rule::number => {
-                let value: f64 = pair.as_str().parse().unwrap_or(f64::INFINITY);
-                if !value.is_finite() {
-                    errors.push(
-                        Diagnostic::error(codes::BAD_NUMBER, "number literal is out of range")
-                            .with_primary(span, "too large for a 64-bit float")
-                            .with_note("numbers must be finite: at most about 1.8e308"),
-                    );
-                }
-                ExprKind::Number(value)
-            }
+            Rule::number => ExprKind::Number(self.number(pair.as_str(), span)),
             Rule::path => ExprKind::Path(self.path(pair)),
             Rule::bond_var => {
                 let mut inner = pair.into_inner();
@@ -692,16 +549,12 @@ impl Converter<'_> {
                 } else {
                     PortVariable::Effort
                 };
-                let bond_pair = inner.next();
-                let bond = bond_pair.map_or(
+                let bond = inner.next().map_or(
                     Ident {
                         name: String::new(),
                         span,
                     },
-                    |p| Ident {
-                        name: p.as_str().to_string(),
-                        span: self.span(&p),
-                    },
+                    |p| self.bond_id(p),
                 );
                 ExprKind::BondVar { var, bond }
             }
@@ -714,56 +567,14 @@ impl Converter<'_> {
                     },
                     |p| self.ident(p),
                 );
-                let mut nested = Converter {
-                    base: self.base,
-                    sink: &mut Sink::new(),
-                };
-                let args: Vec<Expr> = inner.map(|p| nested.expr(p)).collect();
-                errors.extend(nested.sink.diagnostics().iter().cloned());
+                let args = inner.map(|p| self.expr(p)).collect();
                 ExprKind::Call { name, args }
             }
-            Rule::if_expr => {
-                let mut nested_sink = Sink::new();
-                let mut nested = Converter {
-                    base: self.base,
-                    sink: &mut nested_sink,
-                };
-                let mut parts = pair.into_inner().filter(|p| !is_keyword(p.as_rule()));
-                // Errors of an `else if` chain are collected here, not dropped.
-                let mut chain_errors = Vec::new();
-                let mut next_expr = |nested: &mut Converter| -> Expr {
-                    match parts.next() {
-                        Some(p) if p.as_rule() == Rule::if_expr => {
-                            nested.primary_with(p, &mut chain_errors)
-                        }
-                        Some(p) => nested.expr(p),
-                        None => Expr {
-                            kind: ExprKind::Number(f64::NAN),
-                            span,
-                        },
-                    }
-                };
-                let cond = next_expr(&mut nested);
-                let then = next_expr(&mut nested);
-                let otherwise = next_expr(&mut nested);
-                errors.extend(nested_sink.diagnostics().iter().cloned());
-                errors.extend(chain_errors);
-                ExprKind::If {
-                    cond: Box::new(cond),
-                    then: Box::new(then),
-                    otherwise: Box::new(otherwise),
-                }
-            }
+            Rule::if_expr => return self.if_chain(pair),
             Rule::expr => {
-                let mut nested_sink = Sink::new();
-                let mut nested = Converter {
-                    base: self.base,
-                    sink: &mut nested_sink,
-                };
-                let inner = nested.expr(pair);
-                errors.extend(nested_sink.diagnostics().iter().cloned());
+                let mut inner = self.expr(pair);
                 return Expr {
-                    kind: inner.kind,
+                    kind: inner.take_kind(),
                     span,
                 };
             }
@@ -771,6 +582,165 @@ impl Converter<'_> {
         };
         Expr { kind, span }
     }
+
+    /// `if c1 { a1 } else if c2 { a2 } ... else { b }`: the chain is a flat
+    /// repetition in the grammar; it nests in the AST from the end.
+    fn if_chain(&mut self, pair: Pair<Rule>) -> Expr {
+        let span = self.span(&pair);
+        let end = span.end;
+        let mut branches = Vec::new();
+        let mut start = span.start;
+        let mut pending: Option<Expr> = None;
+        let mut otherwise = None;
+        for part in pair.into_inner() {
+            match part.as_rule() {
+                Rule::kw_if => start = self.base + part.as_span().start(),
+                Rule::kw_else => {}
+                _ => {
+                    let value = self.expr(part);
+                    match pending.take() {
+                        None => pending = Some(value),
+                        Some(cond) => branches.push((start, cond, value)),
+                    }
+                }
+            }
+        }
+        // What remains pending is the final `else` block.
+        if let Some(value) = pending {
+            otherwise = Some(value);
+        }
+        let mut result = otherwise.unwrap_or(Expr {
+            kind: ExprKind::Number(f64::NAN),
+            span,
+        });
+        while let Some((start, cond, then)) = branches.pop() {
+            result = Expr {
+                kind: ExprKind::If {
+                    cond: Box::new(cond),
+                    then: Box::new(then),
+                    otherwise: Box::new(result),
+                },
+                span: Span::new(start, end),
+            };
+        }
+        result
+    }
+
+    /// A number literal's value; a literal that overflows to infinity or
+    /// underflows to zero is `E0002`.
+    fn number(&mut self, text: &str, span: Span) -> f64 {
+        let value: f64 = text.parse().unwrap_or(f64::INFINITY);
+        let nonzero_digits = text
+            .split(['e', 'E'])
+            .next()
+            .is_some_and(|mantissa| mantissa.bytes().any(|b| (b'1'..=b'9').contains(&b)));
+        if !value.is_finite() {
+            self.sink.push(
+                Diagnostic::error(codes::BAD_NUMBER, "number literal is out of range")
+                    .with_primary(span, "too large for a 64-bit float")
+                    .with_note("numbers must be finite: at most about 1.8e308"),
+            );
+        } else if value == 0.0 && nonzero_digits {
+            self.sink.push(
+                Diagnostic::error(codes::BAD_NUMBER, "number literal is out of range")
+                    .with_primary(span, "too small for a 64-bit float: it would be 0")
+                    .with_note("the smallest positive 64-bit float is about 4.9e-324")
+                    .with_help("write 0 if zero is meant"),
+            );
+        }
+        value
+    }
+
+    /// A bond's number or name. A number is read as a number: `01` is bond
+    /// `1` (the span keeps what was written).
+    fn bond_id(&self, pair: Pair<Rule>) -> Ident {
+        let text = pair.as_str();
+        let name = if text.bytes().all(|b| b.is_ascii_digit()) {
+            let trimmed = text.trim_start_matches('0');
+            if trimmed.is_empty() { "0" } else { trimmed }.to_string()
+        } else {
+            text.to_string()
+        };
+        Ident {
+            name,
+            span: self.span(&pair),
+        }
+    }
+}
+
+/// An operator waiting for its right operand.
+#[derive(Clone, Copy)]
+enum Pending {
+    /// A prefix operator and the start of its text.
+    Prefix(UnaryOp, usize),
+    /// An infix operator and its precedence.
+    Infix(BinaryOp, u8),
+}
+
+/// Unary minus and not bind tighter than every infix operator but `^`.
+const PREFIX_PRECEDENCE: u8 = 7;
+
+impl Pending {
+    fn precedence(self) -> u8 {
+        match self {
+            Pending::Prefix(..) => PREFIX_PRECEDENCE,
+            Pending::Infix(_, p) => p,
+        }
+    }
+}
+
+fn prefix_op(rule: Rule) -> Option<UnaryOp> {
+    match rule {
+        Rule::neg => Some(UnaryOp::Neg),
+        Rule::not => Some(UnaryOp::Not),
+        _ => None,
+    }
+}
+
+/// An infix operator, its precedence and whether it is right associative.
+fn infix_op(rule: Rule) -> Option<(BinaryOp, u8, bool)> {
+    Some(match rule {
+        Rule::or => (BinaryOp::Or, 1, false),
+        Rule::and => (BinaryOp::And, 2, false),
+        Rule::eq => (BinaryOp::Eq, 3, false),
+        Rule::ne => (BinaryOp::Ne, 3, false),
+        Rule::lt => (BinaryOp::Lt, 4, false),
+        Rule::le => (BinaryOp::Le, 4, false),
+        Rule::gt => (BinaryOp::Gt, 4, false),
+        Rule::ge => (BinaryOp::Ge, 4, false),
+        Rule::add => (BinaryOp::Add, 5, false),
+        Rule::sub => (BinaryOp::Sub, 5, false),
+        Rule::mul => (BinaryOp::Mul, 6, false),
+        Rule::div => (BinaryOp::Div, 6, false),
+        Rule::pow => (BinaryOp::Pow, 8, true),
+        _ => return None,
+    })
+}
+
+/// Applies an operator to the operands on top of the stack.
+fn apply(op: Pending, operands: &mut Vec<Expr>) {
+    let nan = || Expr {
+        kind: ExprKind::Number(f64::NAN),
+        span: Span::default(),
+    };
+    let expr = match op {
+        Pending::Prefix(op, start) => {
+            let operand = operands.pop().unwrap_or_else(nan);
+            Expr {
+                span: Span::new(start, operand.span.end.max(start)),
+                kind: ExprKind::Unary(op, Box::new(operand)),
+            }
+        }
+        Pending::Infix(op, _) => {
+            let rhs = operands.pop().unwrap_or_else(nan);
+            let lhs = operands.pop().unwrap_or_else(nan);
+            Expr {
+                span: lhs.span.to(rhs.span),
+                kind: ExprKind::Binary(op, Box::new(lhs), Box::new(rhs)),
+            }
+        }
+    };
+    operands.push(expr);
 }
 
 /// The length of `text` without trailing blanks and comments. A `#` inside a
