@@ -71,8 +71,27 @@ pub enum Command {
     EmitRust(emit_rust::EmitRustArgs),
 }
 
-/// Runs the tool with the process arguments.
+/// The stack of the thread a command runs on. Recursion over expressions
+/// grows its own stack ([`crate::stack`]); this is defence in depth for
+/// recursion that is not guarded (derived trait impls), at no cost but
+/// address space: the pages are touched only when used.
+const COMMAND_STACK: usize = 256 << 20;
+
+/// Runs the tool with the process arguments, on a thread with a large stack.
 pub fn main() -> ExitCode {
+    match std::thread::Builder::new()
+        .name("bgc".to_string())
+        .stack_size(COMMAND_STACK)
+        .spawn(run)
+    {
+        Ok(worker) => worker
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
+        Err(_) => run(),
+    }
+}
+
+fn run() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(error) => {
@@ -99,23 +118,57 @@ pub(crate) fn print_stdout(text: &str) {
     let _ = std::io::stdout().lock().write_all(text.as_bytes());
 }
 
-/// Reads a model file, or reports why it cannot (exit code 2).
+/// The largest model file bgc reads (64 MiB: a generated model of a
+/// million bonds is about 60 MiB).
+pub(crate) const MAX_MODEL_BYTES: u64 = 64 << 20;
+
+/// Reads a model file, or reports why it cannot (exit code 2): it must be
+/// a regular file (not a device such as `/dev/zero`, a pipe or a folder) of
+/// at most [`MAX_MODEL_BYTES`], in UTF-8. The read itself is bounded too, for
+/// a file that grows while it is read.
 pub(crate) fn read_model(path: &std::path::Path) -> Result<String, u8> {
-    match std::fs::read(path) {
-        Ok(bytes) => match String::from_utf8(bytes) {
-            Ok(text) => Ok(text),
-            Err(error) => {
-                eprintln!(
-                    "error: {} is not UTF-8 text (invalid byte at offset {})",
-                    path.display(),
-                    error.utf8_error().valid_up_to()
-                );
-                Err(2)
-            }
-        },
-        Err(error) => {
-            eprintln!("error: cannot read {}: {}", path.display(), error);
-            Err(2)
+    use std::io::Read;
+    let shown = crate::diagnostics::render::sanitize(&path.display().to_string()).into_owned();
+    let fail = |message: String| {
+        eprintln!("error: {message}");
+        Err(2)
+    };
+    let file = match std::fs::File::open(path) {
+        Ok(file) => file,
+        Err(error) => return fail(format!("cannot read {shown}: {error}")),
+    };
+    match file.metadata() {
+        Ok(meta) if meta.is_dir() => return fail(format!("{shown} is a folder, not a model file")),
+        Ok(meta) if !meta.is_file() => {
+            return fail(format!(
+                "{shown} is not a regular file (a device, a pipe or a socket); bgc reads model files"
+            ))
         }
+        Ok(meta) if meta.len() > MAX_MODEL_BYTES => {
+            return fail(too_large(&shown));
+        }
+        Ok(_) => {}
+        Err(error) => return fail(format!("cannot read {shown}: {error}")),
     }
+    let mut bytes = Vec::new();
+    if let Err(error) = file.take(MAX_MODEL_BYTES + 1).read_to_end(&mut bytes) {
+        return fail(format!("cannot read {shown}: {error}"));
+    }
+    if bytes.len() as u64 > MAX_MODEL_BYTES {
+        return fail(too_large(&shown));
+    }
+    match String::from_utf8(bytes) {
+        Ok(text) => Ok(text),
+        Err(error) => fail(format!(
+            "{shown} is not UTF-8 text (invalid byte at offset {})",
+            error.utf8_error().valid_up_to()
+        )),
+    }
+}
+
+fn too_large(shown: &str) -> String {
+    format!(
+        "{shown} is larger than {} MiB, the most bgc reads as a model",
+        MAX_MODEL_BYTES >> 20
+    )
 }

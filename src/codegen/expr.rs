@@ -38,6 +38,10 @@ fn wrap((text, prec): (String, Prec), min: Prec) -> String {
 }
 
 fn render(expr: &Expr, param: &dyn Fn(ParamId) -> String) -> (String, Prec) {
+    crate::stack::guard(|| render_here(expr, param))
+}
+
+fn render_here(expr: &Expr, param: &dyn Fn(ParamId) -> String) -> (String, Prec) {
     let sub = |e: &Expr, min: Prec| wrap(render(e, param), min);
     match &expr.kind {
         ExprKind::Number(v) => {

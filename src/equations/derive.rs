@@ -197,6 +197,10 @@ impl<'a> Deriver<'a> {
 
     /// The expression of a computed variable, built once.
     fn var(&mut self, v: Var) -> NodeId {
+        crate::stack::guard(|| self.var_here(v))
+    }
+
+    fn var_here(&mut self, v: Var) -> NodeId {
         match self.memo.get(&v).copied() {
             Some(Memo::Done(id)) => return id,
             Some(Memo::Torn(k)) => return self.ir.tear(k),
@@ -644,6 +648,10 @@ impl<'a> Deriver<'a> {
 
     /// Lowers a resolved expression into the IR.
     fn lower(&mut self, expr: &Expr) -> NodeId {
+        crate::stack::guard(|| self.lower_here(expr))
+    }
+
+    fn lower_here(&mut self, expr: &Expr) -> NodeId {
         match &expr.kind {
             ExprKind::Number(v) => self.ir.num(*v),
             ExprKind::Param(id) => self.ir.param(id.0),

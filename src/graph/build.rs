@@ -82,6 +82,11 @@ impl Builder {
                     }
                 }
                 Item::Function(decl) => {
+                    for (i, param) in decl.params.iter().enumerate() {
+                        if let Some(first) = decl.params[..i].iter().find(|p| p.name == param.name) {
+                            duplicate(sink, "argument", param, first.span);
+                        }
+                    }
                     let def = ValueDef::Function(functions.len());
                     if self.declare_value(sink, "function", &decl.name, def) {
                         functions.push(decl.clone());
@@ -427,7 +432,9 @@ impl Builder {
         }
         assign_two_ports(graph, sink);
         // The nodes at the ends of bonds that were reported and left out:
-        // their bond counts would only repeat that error.
+        // their bond counts would only repeat that error. A misspelt end
+        // counts for the node it was suggested to mean (`sprin` for
+        // `spring`), which would otherwise be reported as unconnected.
         let mut incomplete = std::collections::HashSet::new();
         for decl in decls {
             let added = self
@@ -436,9 +443,12 @@ impl Builder {
                 .is_some_and(|&bond| graph[bond].span == decl.span);
             if !added {
                 for end in [&decl.tail, &decl.head] {
-                    if let Some(&node) = self.nodes.get(&end.node.name) {
-                        incomplete.insert(node);
-                    }
+                    let meant = match self.nodes.get(&end.node.name) {
+                        Some(&node) => Some(node),
+                        None => suggest(&end.node.name, self.nodes.keys())
+                            .and_then(|s| self.nodes.get(&s).copied()),
+                    };
+                    incomplete.extend(meant);
                 }
             }
         }

@@ -1,7 +1,7 @@
 //! Parameters, signals and functions: their order of definition (each after
 //! what it uses, cycles reported) and the check of the parameters' values.
 
-use super::expr::{eval_constant, EvalError, Expr, ExprKind};
+use super::expr::{eval_constant, Builtin, EvalError, Expr, ExprKind};
 use super::*;
 use crate::diagnostics::{codes, Diagnostic, Sink};
 
@@ -117,6 +117,7 @@ pub(super) fn check_param_values(graph: &BondGraph, sink: &mut Sink) {
             Err(EvalError::NotConstant(_)) => values[id.0] = f64::NAN,
         }
     }
+    check_ramp_durations(graph, &values, sink);
     let settings = [
         ("t_end", &graph.settings.t_end),
         ("dt", &graph.settings.dt),
@@ -148,6 +149,67 @@ pub(super) fn check_param_values(graph: &BondGraph, sink: &mut Sink) {
             ),
             Err(EvalError::NotConstant(_)) => {}
         }
+    }
+}
+
+/// Every expression of the graph: parameters, signals, outputs, initial
+/// values and the elements' laws.
+fn expressions(graph: &BondGraph) -> Vec<&Expr> {
+    let mut all: Vec<&Expr> = Vec::new();
+    all.extend(graph.params.iter().map(|p| &p.value));
+    all.extend(graph.signals.iter().map(|s| &s.value));
+    all.extend(graph.outputs.iter().map(|o| &o.value));
+    all.extend(graph.inits.iter().map(|i| &i.value));
+    for node in graph.graph.node_indices() {
+        let Some(element) = graph.element(node) else {
+            continue;
+        };
+        match &element.law {
+            ElementLaw::Source { value: e, .. }
+            | ElementLaw::LinearR { r: e }
+            | ElementLaw::LinearC { c: e }
+            | ElementLaw::LinearI { i: e }
+            | ElementLaw::Transformer { modulus: e }
+            | ElementLaw::Gyrator { modulus: e } => all.push(e),
+            ElementLaw::PortLaws(laws) => all.extend(laws.iter().map(|l| &l.value)),
+        }
+    }
+    all
+}
+
+/// `ramp(t0, d)` rises over the duration `d`, which must be positive: with
+/// `d = 0` it divides by zero at `t0`, with `d < 0` it never rises. A
+/// duration that is a constant expression is checked here (`E0026`).
+fn check_ramp_durations(graph: &BondGraph, values: &[f64], sink: &mut Sink) {
+    for expr in expressions(graph) {
+        expr.walk(&mut |e| {
+            let ExprKind::Call(Builtin::Ramp, args) = &e.kind else {
+                return;
+            };
+            let Some(duration) = args.get(1) else {
+                return;
+            };
+            if !duration.is_constant() {
+                return;
+            }
+            match eval_constant(duration, values) {
+                Ok(d) if d > 0.0 && d.is_finite() => {}
+                Ok(d) if d.is_nan() => {}
+                Ok(d) => sink.push(
+                    Diagnostic::error(
+                        codes::BAD_ARGUMENT,
+                        format!(
+                            "the duration of `ramp` must be positive, not {}",
+                            crate::diagnostics::number(d)
+                        ),
+                    )
+                    .with_primary(duration.span, "the time the ramp takes to rise from 0 to 1")
+                    .with_note("`ramp(t0, d)` is 0 before `t0`, rises to 1 over `d`, then stays 1")
+                    .with_help("for a jump at `t0` write `step(t0)`; for a ramp without end write `ramp(t0)`"),
+                ),
+                Err(_) => {}
+            }
+        });
     }
 }
 

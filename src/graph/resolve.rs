@@ -72,8 +72,38 @@ pub(super) struct Resolver<'a, 's> {
     pub what: &'static str,
     /// The stack of functions being inlined, to catch recursion.
     inlining: Vec<usize>,
-    /// Argument bindings of the function being inlined.
-    bindings: Vec<HashMap<String, Expr>>,
+    /// Where each function being inlined was called (parallel to `inlining`).
+    call_sites: Vec<Span>,
+    /// Argument bindings of the function being inlined, with their sizes.
+    bindings: Vec<HashMap<String, (Expr, usize)>>,
+    /// The budget of inlining (see [`Expansion`]).
+    expansion: Expansion,
+}
+
+/// The most nodes inlining may add to one expression.
+pub const MAX_INLINED_PER_EXPRESSION: usize = 200_000;
+
+/// The most nodes inlining may add to the whole model.
+pub const MAX_INLINED_TOTAL: usize = 2_000_000;
+
+/// What inlining has cost so far. Functions are inlined, so a function
+/// that calls another twice doubles the size at every level (30 levels
+/// would be a billion nodes): the nodes that inlining adds are counted and
+/// bounded, per expression and for the model, and the call that goes past
+/// the bound is `E0024`.
+#[derive(Debug, Default)]
+struct Expansion {
+    /// How deep `resolve` is nested: 0 outside, 1 in a top-level expression.
+    level: usize,
+    /// Nodes added by inlining to the current top-level expression.
+    here: usize,
+    /// Nodes added by inlining to the whole model.
+    total: usize,
+    /// The current top-level expression went past the bound: the rest of
+    /// it resolves to NaN.
+    exhausted: bool,
+    /// `E0024` was reported for the whole model's bound.
+    reported_total: bool,
 }
 
 impl<'a, 's> Resolver<'a, 's> {
@@ -86,14 +116,74 @@ impl<'a, 's> Resolver<'a, 's> {
             param_deps: Vec::new(),
             what: "an expression",
             inlining: Vec::new(),
+            call_sites: Vec::new(),
             bindings: Vec::new(),
+            expansion: Expansion::default(),
         }
     }
 
     /// Resolves `expr` in `context`. Errors are reported; the result then
     /// holds a NaN in place of what failed, so checking can go on.
     pub fn resolve(&mut self, expr: &ast::Expr, context: Context) -> Expr {
+        if self.expansion.level == 0 {
+            self.expansion.here = 0;
+            self.expansion.exhausted = false;
+        }
+        self.expansion.level += 1;
+        let resolved = crate::stack::guard(|| self.resolve_here(expr, context));
+        self.expansion.level -= 1;
+        resolved
+    }
+
+    /// Counts `nodes` added by inlining; false (and `E0024` once) past the bound.
+    fn charge(&mut self, nodes: usize) -> bool {
+        if self.inlining.is_empty() {
+            return true;
+        }
+        let e = &mut self.expansion;
+        if e.exhausted {
+            return false;
+        }
+        e.here += nodes;
+        e.total += nodes;
+        let whole_model = e.total > MAX_INLINED_TOTAL;
+        if e.here <= MAX_INLINED_PER_EXPRESSION && !whole_model {
+            return true;
+        }
+        e.exhausted = true;
+        if whole_model && std::mem::replace(&mut e.reported_total, true) {
+            return false;
+        }
+        let function = &self.names.functions[self.inlining[0]];
+        let (message, note) = if whole_model {
+            (
+                format!("inlining functions makes the model larger than {MAX_INLINED_TOTAL} terms"),
+                "every call is replaced by the function's body; the calls of the whole model add up past the bound".to_string(),
+            )
+        } else {
+            (
+                format!(
+                    "inlining `{}` makes this expression larger than {MAX_INLINED_PER_EXPRESSION} terms",
+                    function.name.name
+                ),
+                "every call is replaced by the function's body, so a function that uses an argument or calls another function twice doubles the size at every level".to_string(),
+            )
+        };
+        self.sink.push(
+            Diagnostic::error(codes::INLINE_LIMIT, message)
+                .with_primary(self.call_sites[0], "this call")
+                .with_secondary(function.name.span, "function defined here")
+                .with_note(note)
+                .with_help("compute a value once with `let` (a signal) or `param` and use its name"),
+        );
+        false
+    }
+
+    fn resolve_here(&mut self, expr: &ast::Expr, context: Context) -> Expr {
         let span = expr.span;
+        if !self.charge(1) {
+            return Self::nan(span);
+        }
         let kind = match &expr.kind {
             ast::ExprKind::Number(v) => ExprKind::Number(*v),
             ast::ExprKind::Path(path) => return self.path(path, context),
@@ -238,10 +328,13 @@ impl<'a, 's> Resolver<'a, 's> {
                 }
                 let mut binding = HashMap::new();
                 for (param, arg) in function.params.iter().zip(args) {
-                    binding.insert(param.name.clone(), self.resolve(arg, context));
+                    let value = self.resolve(arg, context);
+                    let size = node_count(&value);
+                    binding.insert(param.name.clone(), (value, size));
                 }
                 let body = function.body.clone();
                 self.inlining.push(index);
+                self.call_sites.push(span);
                 self.bindings.push(binding);
                 // Inside a function body, bare port letters are not the caller's ports.
                 let body_context = match context {
@@ -250,6 +343,7 @@ impl<'a, 's> Resolver<'a, 's> {
                 };
                 let mut result = self.resolve(&body, body_context);
                 self.bindings.pop();
+                self.call_sites.pop();
                 self.inlining.pop();
                 result.span = span;
                 result
@@ -267,6 +361,7 @@ impl<'a, 's> Resolver<'a, 's> {
                     .collect();
                 if let Some(s) = suggest(&name.name, candidates.iter()) {
                     d = d.with_help(format!("did you mean `{s}`?"));
+                    self.used.extend(self.names.values.get(&s).copied());
                 }
                 self.sink.push(d);
                 self.discard_args(args, context);
@@ -300,8 +395,19 @@ impl<'a, 's> Resolver<'a, 's> {
         let segments = &path.segments;
         let first = &segments[0];
         if segments.len() == 1 {
+            let bound = self
+                .bindings
+                .iter()
+                .rev()
+                .find_map(|binding| binding.get(&first.name))
+                .map(|(_, size)| *size);
+            if let Some(size) = bound {
+                if !self.charge(size) {
+                    return Self::nan(span);
+                }
+            }
             for binding in self.bindings.iter().rev() {
-                if let Some(bound) = binding.get(&first.name) {
+                if let Some((bound, _)) = binding.get(&first.name) {
                     let mut bound = bound.clone();
                     bound.span = span;
                     return bound;
@@ -385,6 +491,8 @@ impl<'a, 's> Resolver<'a, 's> {
                 ));
             } else if let Some(s) = suggest(&first.name, self.names.values.keys()) {
                 d = d.with_help(format!("did you mean `{s}`?"));
+                // What was meant counts as used: no `W0005` follows the typo.
+                self.used.extend(self.names.values.get(&s).copied());
             }
             self.sink.push(d);
             return Self::nan(span);
@@ -617,6 +725,13 @@ fn allowed_letters(kind: ast::ElementKind) -> &'static str {
         ast::ElementKind::I => "`e`, `f` and `p`",
         _ => "`e` and `f`",
     }
+}
+
+/// The number of nodes of an expression.
+fn node_count(expr: &Expr) -> usize {
+    let mut n = 0;
+    expr.walk(&mut |_| n += 1);
+    n
 }
 
 /// The closest name by edit distance, if close enough to be a likely typo.

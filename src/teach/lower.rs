@@ -22,6 +22,10 @@ use std::collections::HashMap;
 /// `e3`, `f3` or the states `q_C3`, `p_I`; a junction's variable becomes the
 /// variable of the bond that sets it.
 pub fn expr(graph: &BondGraph, causality: &Causality, expr: &Expr) -> Term {
+    crate::stack::guard(|| expr_here(graph, causality, expr))
+}
+
+fn expr_here(graph: &BondGraph, causality: &Causality, expr: &Expr) -> Term {
     let rec = |e: &Expr| self::expr(graph, causality, e);
     match &expr.kind {
         ExprKind::Number(v) => Term::num(*v),
@@ -139,6 +143,10 @@ impl<'a> IrTerms<'a> {
 
     /// The term of a node as an operand: by name if it has one.
     pub fn term(&mut self, id: NodeId) -> Term {
+        crate::stack::guard(|| self.term_here(id))
+    }
+
+    fn term_here(&mut self, id: NodeId) -> Term {
         if let Some(symbol) = self.named.get(&id) {
             if !self.used.contains(&id) {
                 self.used.push(id);

@@ -233,6 +233,10 @@ impl Term {
 
     /// The number of nodes of the tree.
     pub fn size(&self) -> usize {
+        crate::stack::guard(|| self.size_here())
+    }
+
+    fn size_here(&self) -> usize {
         1 + self.children().iter().map(|c| c.size()).sum::<usize>()
     }
 
@@ -255,6 +259,10 @@ impl Term {
 
     /// Evaluates the term, with `value` giving each symbol (and `t`, the time).
     pub fn eval(&self, value: &dyn Fn(&Symbol) -> f64, t: f64) -> f64 {
+        crate::stack::guard(|| self.eval_here(value, t))
+    }
+
+    fn eval_here(&self, value: &dyn Fn(&Symbol) -> f64, t: f64) -> f64 {
         let truth = |c: bool| if c { 1.0 } else { 0.0 };
         match self {
             Term::Num(v) => *v,
@@ -327,6 +335,10 @@ impl Term {
     }
 
     fn write_text(&self, out: &mut String) {
+        crate::stack::guard(|| self.write_text_here(out))
+    }
+
+    fn write_text_here(&self, out: &mut String) {
         match self {
             Term::Num(v) if *v == std::f64::consts::PI => out.push_str("pi"),
             Term::Num(v) => out.push_str(&format_rounded(*v, SHOWN_DIGITS)),
@@ -449,6 +461,10 @@ impl Term {
     }
 
     fn write_latex(&self, out: &mut String) {
+        crate::stack::guard(|| self.write_latex_here(out))
+    }
+
+    fn write_latex_here(&self, out: &mut String) {
         match self {
             Term::Num(v) if *v == std::f64::consts::PI => out.push_str("\\pi"),
             Term::Num(v) => out.push_str(&latex_number(rounded(*v, SHOWN_DIGITS))),
