@@ -136,7 +136,7 @@ pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
     }
     if let Some(dump) = args.dump {
         match dump {
-            Dump::Ast => say!("{:#?}", checked.model),
+            Dump::Ast => say_part!("{}", crate::syntax::dump::dump(&checked.model)),
             Dump::Graph => {
                 if let Some(graph) = &checked.graph {
                     say_part!("{}", crate::graph::dump::dump(graph));

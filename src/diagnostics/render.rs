@@ -111,7 +111,8 @@ fn render_one(
     let diagnostic = clamp_spans(diagnostic, source);
     let name = sanitize(file_name);
     if lines_of(source, &diagnostic).iter().all(|&(start, end)| {
-        source[start..end].chars().count() <= MAX_LINE && !source[start..end].chars().any(unsafe_char)
+        source[start..end].chars().count() <= MAX_LINE
+            && !source[start..end].chars().any(unsafe_char)
     }) {
         let file = SimpleFile::new(name.as_ref(), source);
         return emit(&Shown::Whole(file), &to_codespan(&diagnostic));
@@ -268,7 +269,11 @@ impl<'a> Excerpt<'a> {
         // A label over many lines is shown on its first line only.
         for label in &mut diagnostic.labels {
             let (_, first_end) = line_bounds(source, label.span.start);
-            if source[label.span.start..label.span.end].matches('\n').count() >= MAX_LABEL_LINES {
+            if source[label.span.start..label.span.end]
+                .matches('\n')
+                .count()
+                >= MAX_LABEL_LINES
+            {
                 label.span.end = first_end;
             }
         }
@@ -357,12 +362,7 @@ impl<'a> Excerpt<'a> {
 
     /// The excerpt offset of file offset `at`.
     fn map(&self, at: usize) -> usize {
-        let Some(line) = self
-            .lines
-            .iter()
-            .rev()
-            .find(|l| l.file_start <= at)
-        else {
+        let Some(line) = self.lines.iter().rev().find(|l| l.file_start <= at) else {
             return 0;
         };
         let content_end = line.range.end - 1;
@@ -428,7 +428,6 @@ impl Excerpt<'_> {
 }
 
 fn severity_word(severity: Severity) -> &'static str {
-
     match severity {
         Severity::Error => "error",
         Severity::Warning => "warning",

@@ -174,7 +174,9 @@ impl<'a, 's> Resolver<'a, 's> {
                 .with_primary(self.call_sites[0], "this call")
                 .with_secondary(function.name.span, "function defined here")
                 .with_note(note)
-                .with_help("compute a value once with `let` (a signal) or `param` and use its name"),
+                .with_help(
+                    "compute a value once with `let` (a signal) or `param` and use its name",
+                ),
         );
         false
     }

@@ -28,14 +28,14 @@ use pest::error::{Error, ErrorVariant};
 
 /// The reserved words of the language.
 pub const RESERVED: &[&str] = &[
-    "model", "param", "fn", "let", "bond", "init", "output", "sim", "submodel", "use", "as",
-    "if", "else", "der",
+    "model", "param", "fn", "let", "bond", "init", "output", "sim", "submodel", "use", "as", "if",
+    "else", "der",
 ];
 
 /// The words that may start a statement.
 const STATEMENT_WORDS: &[&str] = &[
-    "model", "param", "fn", "let", "bond", "init", "output", "sim", "submodel", "use", "Se",
-    "Sf", "MSe", "MSf", "C", "I", "R", "TF", "GY", "MTF", "MGY",
+    "model", "param", "fn", "let", "bond", "init", "output", "sim", "submodel", "use", "Se", "Sf",
+    "MSe", "MSf", "C", "I", "R", "TF", "GY", "MTF", "MGY",
 ];
 
 /// The furthest position of a pest error, relative to the parsed slice.
@@ -80,8 +80,11 @@ pub(super) fn diagnostic(text: &str, stmt: usize, error: &Error<Rule>) -> Diagno
     if let Some(d) = slip(text, stmt, at, &expected, &found) {
         return d;
     }
-    let mut d = Diagnostic::error(codes::SYNTAX, format!("expected {list}, found {}", found.text))
-        .with_primary(Span::new(at, found.end), format!("expected {list}"));
+    let mut d = Diagnostic::error(
+        codes::SYNTAX,
+        format!("expected {list}, found {}", found.text),
+    )
+    .with_primary(Span::new(at, found.end), format!("expected {list}"));
     if let Some(help) = help_at(&text[at..]) {
         d = d.with_help(help);
     }
@@ -146,7 +149,7 @@ impl Found {
 
 /// The end of the last token before `at` in the statement (blanks and
 /// comments skipped backwards).
-fn last_token_end(text: &str, stmt: usize, at: usize) -> usize {
+pub(super) fn last_token_end(text: &str, stmt: usize, at: usize) -> usize {
     let mut end = at;
     loop {
         let trimmed = text[stmt..end].trim_end().len() + stmt;
@@ -310,15 +313,14 @@ fn slip(
     let after_statement = !text[line_start..at].trim().is_empty();
     let rest = &text[at..];
     let line = &rest[..rest.find('\n').unwrap_or(rest.len())];
-    if after_statement && matches!(word.chars().next(), Some('x' | 'X')) && text[..at].ends_with('0')
+    if after_statement
+        && matches!(word.chars().next(), Some('x' | 'X'))
+        && text[..at].ends_with('0')
     {
         let digits = word[1..].to_string();
-        let mut d = Diagnostic::error(
-            codes::SYNTAX,
-            format!("`0{word}` is not a decimal number"),
-        )
-        .with_primary(Span::new(at - 1, found.end), "hexadecimal")
-        .with_note("numbers are decimal: `16`, `0.5`, `2.5e3`");
+        let mut d = Diagnostic::error(codes::SYNTAX, format!("`0{word}` is not a decimal number"))
+            .with_primary(Span::new(at - 1, found.end), "hexadecimal")
+            .with_note("numbers are decimal: `16`, `0.5`, `2.5e3`");
         if let Ok(value) = u64::from_str_radix(&digits, 16) {
             d = d.with_help(format!("write `{value}`"));
         }

@@ -245,7 +245,10 @@ impl Scanner<'_, '_> {
         let diagnostic = if is_bidi(c) {
             Diagnostic::error(
                 codes::BAD_CHARACTER,
-                format!("bidirectional control character {} in the model", describe_char(c)),
+                format!(
+                    "bidirectional control character {} in the model",
+                    describe_char(c)
+                ),
             )
             .with_primary(span, "not allowed, even in a comment or a description")
             .with_note("it makes the text display in another order than the one bgc reads")
@@ -270,7 +273,10 @@ impl Scanner<'_, '_> {
             c.is_alphanumeric() && (name_char(before) || name_char(after))
         };
         let (message, label) = if in_name {
-            (format!("`{c}` cannot be part of a name"), "not an ASCII letter, digit or `_`")
+            (
+                format!("`{c}` cannot be part of a name"),
+                "not an ASCII letter, digit or `_`",
+            )
         } else {
             (format!("unexpected character `{c}`"), "not allowed here")
         };
@@ -281,7 +287,9 @@ impl Scanner<'_, '_> {
             '→' => diagnostic.with_help("a bond's half-arrow is written `->`"),
             '−' | '–' | '—' => diagnostic.with_help("write the minus sign as `-`"),
             '×' | '·' => diagnostic.with_help("write multiplication as `*`"),
-            '“' | '”' => diagnostic.with_help("a description is written between straight quotes `\"`"),
+            '“' | '”' => {
+                diagnostic.with_help("a description is written between straight quotes `\"`")
+            }
             _ if in_name => diagnostic.with_help("spell the name with ASCII letters only"),
             _ => diagnostic.with_help("delete it, or put it in a comment"),
         };
@@ -306,8 +314,9 @@ impl Scanner<'_, '_> {
                 "the file has {n} bare carriage returns: it uses old Mac line endings"
             ));
         }
-        self.sink
-            .push(diagnostic.with_help("save the file with LF (Unix) or CR LF (Windows) line endings"));
+        self.sink.push(
+            diagnostic.with_help("save the file with LF (Unix) or CR LF (Windows) line endings"),
+        );
     }
 }
 

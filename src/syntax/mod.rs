@@ -5,6 +5,7 @@
 //! syntax error, not only the first.
 
 pub mod ast;
+pub mod dump;
 mod expected;
 mod hints;
 mod lexical;

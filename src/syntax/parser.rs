@@ -51,8 +51,6 @@ pub fn parse(source: &str, sink: &mut Sink) -> Model {
 /// window's end, so that the cost stays linear in the file (a pest error
 /// scans its whole input).
 fn parse_with_recovery(text: &str, start: usize, flagged: &[usize], sink: &mut Sink) -> Model {
-    // Errors say which tokens were expected at the furthest position.
-    pest::set_error_detail(true);
     let mut model = Model::default();
     let mut pos = skip_blank(text, start);
     while pos < text.len() {
@@ -73,15 +71,21 @@ fn parse_with_recovery(text: &str, start: usize, flagged: &[usize], sink: &mut S
 fn parse_one(text: &str, pos: usize, mut end: usize, model: &mut Model, sink: &mut Sink) -> usize {
     loop {
         let window = &text[pos..end];
-        // A parse that stops at the window's last token may have stopped
-        // for want of what follows the window.
+        // A failure at the window's last token may be for want of what
+        // follows the window; so may a statement that parses but leaves
+        // part of the window (`a +` cut before its operand). A statement
+        // that takes the whole window is complete: no rule goes on into a
+        // line that starts a statement.
         let last = super::expected::last_token_start(window);
         let reaches_end = |at: usize| end < text.len() && at >= last;
+        pest::set_error_detail(false);
         match BgParser::parse(Rule::item_start, window) {
             Ok(mut pairs) => {
                 let start = pairs.next().expect("item_start always yields a pair");
                 let stop = start.as_span().end();
-                if reaches_end(stop) {
+                let taken = super::expected::last_token_end(window, 0, stop);
+                let whole = taken == super::expected::last_token_end(window, 0, window.len());
+                if !whole && reaches_end(stop) {
                     end = widen(text, pos, end);
                     continue;
                 }
@@ -94,6 +98,13 @@ fn parse_one(text: &str, pos: usize, mut end: usize, model: &mut Model, sink: &m
                 return pos + stop.max(1);
             }
             Err(error) => {
+                // Parse again with pest's error detail (slower): which
+                // tokens were expected at the furthest position.
+                pest::set_error_detail(true);
+                let error = BgParser::parse(Rule::item_start, window)
+                    .err()
+                    .unwrap_or(error);
+                pest::set_error_detail(false);
                 if reaches_end(super::expected::furthest(&error)) {
                     end = widen(text, pos, end);
                     continue;
@@ -107,7 +118,10 @@ fn parse_one(text: &str, pos: usize, mut end: usize, model: &mut Model, sink: &m
                     .chars()
                     .next()
                     .map_or(1, char::len_utf8);
-                return next_statement_line(text, pos + offset + if offset == 0 { skip } else { 0 });
+                return next_statement_line(
+                    text,
+                    pos + offset + if offset == 0 { skip } else { 0 },
+                );
             }
         }
     }

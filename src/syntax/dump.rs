@@ -1,0 +1,208 @@
+//! The `--dump ast` listing: one line per statement, expressions written
+//! as fully parenthesised S-expressions with byte spans.
+//!
+//! The listing is linear in the size of the tree (a pretty `Debug` print
+//! indents every level of a deep tree, which is cubic for a long sum).
+
+use super::ast::*;
+use std::fmt::Write;
+
+/// The listing of a parsed model.
+pub fn dump(model: &Model) -> String {
+    let mut out = String::new();
+    for item in &model.items {
+        item_line(&mut out, item, 0);
+    }
+    out
+}
+
+fn span(s: Span) -> String {
+    format!("@{}..{}", s.start, s.end)
+}
+
+fn item_line(out: &mut String, item: &Item, indent: usize) {
+    let pad = "  ".repeat(indent);
+    let _ = match item {
+        Item::Model(d) => writeln!(out, "{pad}model {} {}", d.name.name, span(d.span)),
+        Item::Param(d) => {
+            let _ = write!(out, "{pad}param {} {} = ", d.name.name, span(d.span));
+            expr(out, &d.value);
+            trailing(out, &d.unit, &d.description)
+        }
+        Item::Let(d) => {
+            let _ = write!(out, "{pad}let {} {} = ", d.name.name, span(d.span));
+            expr(out, &d.value);
+            trailing(out, &d.unit, &d.description)
+        }
+        Item::Output(d) => {
+            let _ = write!(out, "{pad}output {} {} = ", d.name.name, span(d.span));
+            expr(out, &d.value);
+            trailing(out, &d.unit, &d.description)
+        }
+        Item::Function(d) => {
+            let params: Vec<&str> = d.params.iter().map(|p| p.name.as_str()).collect();
+            let _ = write!(
+                out,
+                "{pad}fn {}({}) {} = ",
+                d.name.name,
+                params.join(", "),
+                span(d.span)
+            );
+            expr(out, &d.body);
+            trailing(out, &None, &d.description)
+        }
+        Item::Junction(d) => {
+            let kind = if d.kind == JunctionKind::Zero { 0 } else { 1 };
+            writeln!(out, "{pad}{kind} {} {}", d.name.name, span(d.span))
+        }
+        Item::Element(d) => {
+            let ports: Vec<&str> = d.ports.iter().map(|p| p.name.as_str()).collect();
+            let _ = write!(out, "{pad}{} {}", d.kind.keyword(), d.name.name);
+            if !ports.is_empty() {
+                let _ = write!(out, "({})", ports.join(", "));
+            }
+            let _ = write!(out, " {}", span(d.span));
+            match &d.body {
+                ElementBody::Value(v) => {
+                    out.push_str(" = ");
+                    expr(out, v);
+                }
+                ElementBody::Laws(laws) => {
+                    for law in laws {
+                        let port = law
+                            .target
+                            .port
+                            .as_ref()
+                            .map_or(String::new(), |p| format!("{}.", p.name));
+                        let target = format!("{port}{}", law.target.var.letter());
+                        let target = if law.derivative {
+                            format!("der({target})")
+                        } else {
+                            target
+                        };
+                        let _ = write!(out, " {{ {target} = ");
+                        expr(out, &law.value);
+                        out.push_str(" }");
+                    }
+                }
+            }
+            trailing(out, &None, &d.description)
+        }
+        Item::Bond(d) => {
+            let end = |e: &Endpoint| match &e.port {
+                Some(p) => format!("{}.{}", e.node.name, p.name),
+                None => e.node.name.clone(),
+            };
+            let arrow = match d.stroke {
+                Some(StrokeEnd::Tail) => "|->",
+                Some(StrokeEnd::Head) => "->|",
+                None => "->",
+            };
+            let _ = write!(
+                out,
+                "{pad}bond {} {}: {} {arrow} {}",
+                d.id.name,
+                span(d.span),
+                end(&d.tail),
+                end(&d.head)
+            );
+            trailing(out, &None, &d.description)
+        }
+        Item::Init(d) => {
+            let _ = write!(out, "{pad}init {} {} = ", d.target.text(), span(d.span));
+            expr(out, &d.value);
+            out.push('\n');
+            Ok(())
+        }
+        Item::Sim(d) => {
+            let _ = writeln!(out, "{pad}sim {}", span(d.span));
+            for setting in &d.settings {
+                let _ = write!(out, "{pad}  {} = ", setting.key.text());
+                expr(out, &setting.value);
+                out.push('\n');
+            }
+            Ok(())
+        }
+        Item::Submodel(d) => {
+            let _ = writeln!(out, "{pad}submodel {} {}", d.name.name, span(d.span));
+            for item in &d.items {
+                item_line(out, item, indent + 1);
+            }
+            Ok(())
+        }
+        Item::Use(d) => writeln!(
+            out,
+            "{pad}use {} as {} {}",
+            d.submodel.name,
+            d.instance.name,
+            span(d.span)
+        ),
+    };
+}
+
+fn trailing(
+    out: &mut String,
+    unit: &Option<String>,
+    description: &Option<String>,
+) -> std::fmt::Result {
+    if let Some(unit) = unit {
+        let _ = write!(out, " [{unit}]");
+    }
+    if let Some(description) = description {
+        let _ = write!(out, " {description:?}");
+    }
+    out.push('\n');
+    Ok(())
+}
+
+/// An expression as `(op @span operands...)`.
+fn expr(out: &mut String, e: &Expr) {
+    crate::stack::guard(|| expr_here(out, e));
+}
+
+fn expr_here(out: &mut String, e: &Expr) {
+    let at = span(e.span);
+    match &e.kind {
+        ExprKind::Number(v) => {
+            let _ = write!(out, "{v:?}");
+        }
+        ExprKind::Path(p) => out.push_str(&p.text()),
+        ExprKind::BondVar { var, bond } => {
+            let _ = write!(out, "{}[{}]", var.letter(), bond.name);
+        }
+        ExprKind::Unary(op, a) => {
+            let symbol = if *op == UnaryOp::Neg { "neg" } else { "!" };
+            let _ = write!(out, "({symbol} {at} ");
+            expr(out, a);
+            out.push(')');
+        }
+        ExprKind::Binary(op, a, b) => {
+            let _ = write!(out, "({} {at} ", op.symbol());
+            expr(out, a);
+            out.push(' ');
+            expr(out, b);
+            out.push(')');
+        }
+        ExprKind::Call { name, args } => {
+            let _ = write!(out, "({} {at}", name.name);
+            for arg in args {
+                out.push(' ');
+                expr(out, arg);
+            }
+            out.push(')');
+        }
+        ExprKind::If {
+            cond,
+            then,
+            otherwise,
+        } => {
+            let _ = write!(out, "(if {at} ");
+            expr(out, cond);
+            out.push(' ');
+            expr(out, then);
+            out.push(' ');
+            expr(out, otherwise);
+            out.push(')');
+        }
+    }
+}
