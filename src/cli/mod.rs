@@ -139,9 +139,11 @@ pub(crate) fn read_model(path: &std::path::Path) -> Result<String, u8> {
     };
     match file.metadata() {
         Ok(meta) if meta.is_dir() => return fail(format!("{shown} is a folder, not a model file")),
-        Ok(meta) if !meta.is_file() => return fail(format!(
+        Ok(meta) if !meta.is_file() => {
+            return fail(format!(
             "{shown} is not a regular file (a device, a pipe or a socket); bgc reads model files"
-        )),
+        ))
+        }
         Ok(meta) if meta.len() > MAX_MODEL_BYTES => {
             return fail(too_large(&shown));
         }
