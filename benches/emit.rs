@@ -156,11 +156,12 @@ fn main() {{
 /// compile time.
 fn emitted(name: &str, source: &str, dir: &std::path::Path) -> Result<(Timing, f64), String> {
     let derived = bgc::derive(source);
+    let sources = derived.checked.sources;
     let graph = derived.checked.graph.ok_or("no graph")?;
     let eqs = derived.equations.ok_or("no equations")?;
     let input = bgc::codegen::Input {
         file: name,
-        source,
+        sources: &sources,
         graph: &graph,
         equations: &eqs,
     };

@@ -3,7 +3,7 @@
 //! The pipeline, one stage per module, one type per stage:
 //!
 //! ```text
-//! &str --syntax::parse--> ast::Model --graph::build--> BondGraph
+//! &str --syntax::parse--> ast::Model --elaborate--> FlatModel --graph::build--> BondGraph
 //!      --causality::assign--> Causality --equations::derive--> Equations
 //!      --> sim (Trajectory) | codegen (Rust source)
 //! ```
@@ -15,6 +15,7 @@ pub mod cli;
 pub mod codegen;
 pub mod diagnostics;
 pub mod draw;
+pub mod elaborate;
 pub mod equations;
 pub mod graph;
 pub mod sim;
@@ -22,17 +23,25 @@ pub mod syntax;
 pub mod teach;
 
 use diagnostics::{Diagnostic, Sink};
+use elaborate::{Loader, NoFiles, RootFile};
+use syntax::SourceMap;
 
 /// Everything `bgc check` learns about a model.
 #[derive(Debug)]
 pub struct Checked {
+    /// The model's file as parsed.
     pub model: syntax::ast::Model,
+    /// The model with its instances expanded, when it parsed.
+    pub flat: Option<elaborate::FlatModel>,
     /// The graph, when the model parsed (it may still carry errors).
     pub graph: Option<graph::BondGraph>,
     /// The causality, when the graph was built without errors.
     pub causality: Option<causality::Causality>,
     /// Every diagnostic of every stage that ran, in source order.
     pub diagnostics: Vec<Diagnostic>,
+    /// The files of the model and its imports, and the instances: where
+    /// every span is (for rendering the diagnostics).
+    pub sources: SourceMap,
 }
 
 impl Checked {
@@ -54,7 +63,12 @@ pub struct Derived {
 /// `bgc sim` and `bgc emit-rust`). The equations stage's diagnostics are
 /// added to `checked.diagnostics`.
 pub fn derive(source: &str) -> Derived {
-    let mut checked = check(source);
+    derive_file(&text_root(), source, &mut NoFiles)
+}
+
+/// [`derive`] for the model in the file `root`, whose imports `loader` reads.
+pub fn derive_file(root: &RootFile, source: &str, loader: &mut dyn Loader) -> Derived {
+    let mut checked = check_file(root, source, loader);
     let equations = match (&checked.graph, &checked.causality) {
         (Some(graph), Some(causality)) if !checked.has_errors() => {
             let mut sink = Sink::new();
@@ -68,33 +82,52 @@ pub fn derive(source: &str) -> Derived {
     Derived { checked, equations }
 }
 
+/// The name of a model given as text: `model.bg`.
+fn text_root() -> RootFile {
+    RootFile {
+        key: "<model>".to_string(),
+        name: "model.bg".to_string(),
+    }
+}
+
 /// Parses, builds and assigns causality, stopping after the first stage that
-/// reports errors (each stage reports all of its own).
+/// reports errors (each stage reports all of its own). Files cannot be
+/// imported (the `std.*` modules can): see [`check_file`].
 pub fn check(source: &str) -> Checked {
+    check_file(&text_root(), source, &mut NoFiles)
+}
+
+/// [`check`] for the model in the file `root`, whose imports `loader` reads.
+pub fn check_file(root: &RootFile, source: &str, loader: &mut dyn Loader) -> Checked {
+    let mut sources = SourceMap::single(&root.name, source);
     let mut sink = Sink::new();
     let model = syntax::parse(source, &mut sink);
+    let stop = |model, flat, graph, sink: Sink, sources| Checked {
+        model,
+        flat,
+        graph,
+        causality: None,
+        diagnostics: sink.into_sorted(),
+        sources,
+    };
     if sink.has_errors() {
-        return Checked {
-            model,
-            graph: None,
-            causality: None,
-            diagnostics: sink.into_sorted(),
-        };
+        return stop(model, None, None, sink, sources);
     }
-    let graph = graph::build(&model, &mut sink);
+    let flat = elaborate::elaborate(&model, root, &mut sources, loader, &mut sink);
     if sink.has_errors() {
-        return Checked {
-            model,
-            graph: Some(graph),
-            causality: None,
-            diagnostics: sink.into_sorted(),
-        };
+        return stop(model, Some(flat), None, sink, sources);
+    }
+    let graph = graph::build(&flat, &mut sink);
+    if sink.has_errors() {
+        return stop(model, Some(flat), Some(graph), sink, sources);
     }
     let causality = causality::assign(&graph, &mut sink);
     Checked {
         model,
+        flat: Some(flat),
         graph: Some(graph),
         causality: Some(causality),
         diagnostics: sink.into_sorted(),
+        sources,
     }
 }

@@ -1,7 +1,7 @@
 //! `bgc check model.bg`: report every problem, or summarise a valid model.
 
 use super::report::{print_diagnostics, summary_line};
-use super::{read_model, ColorChoice};
+use super::{derive_model, ColorChoice};
 use crate::causality::dump::state_name;
 use crate::diagnostics::render;
 use std::path::PathBuf;
@@ -82,19 +82,18 @@ fn stroke_grade(
 }
 
 pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
-    let source = match read_model(&args.file) {
-        Ok(source) => source,
+    let derived = match derive_model(&args.file) {
+        Ok(derived) => derived,
         Err(code) => return code,
     };
     let file = args.file.display().to_string();
-    let derived = crate::derive(&source);
     let checked = derived.checked;
     let failed = checked.has_errors();
     if args.format == Format::Json {
         let diagnostics: Vec<serde_json::Value> = checked
             .diagnostics
             .iter()
-            .map(|d| render::to_json(&source, d))
+            .map(|d| render::to_json_map(&checked.sources, d))
             .collect();
         let summary = match (&checked.graph, &checked.causality) {
             (Some(graph), Some(causality)) if !failed => {
@@ -149,7 +148,7 @@ pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
             }
         }
     }
-    print_diagnostics(color, &file, &source, &checked.diagnostics);
+    print_diagnostics(color, &checked.sources, &checked.diagnostics);
     let grade = match (&checked.graph, &checked.causality) {
         (Some(graph), Some(causality)) if args.dump.is_none() => stroke_grade(graph, causality),
         _ => None,

@@ -2,7 +2,7 @@
 //! textbook figure, or as DOT for Graphviz.
 
 use super::report::{print_diagnostics, summary_line};
-use super::{read_model, ColorChoice};
+use super::{check_model, ColorChoice};
 use crate::draw;
 use std::path::{Path, PathBuf};
 
@@ -83,13 +83,11 @@ pub(crate) fn run(args: &DrawArgs, color: ColorChoice) -> u8 {
             return 2;
         }
     };
-    let source = match read_model(&args.file) {
-        Ok(source) => source,
+    let checked = match check_model(&args.file) {
+        Ok(checked) => checked,
         Err(code) => return code,
     };
-    let file = args.file.display().to_string();
-    let checked = crate::check(&source);
-    print_diagnostics(color, &file, &source, &checked.diagnostics);
+    print_diagnostics(color, &checked.sources, &checked.diagnostics);
     let failed = checked.has_errors();
     // Without a graph and its causality there is nothing to draw; a
     // causality with conflicts is drawn, its conflicting bonds in red.

@@ -31,12 +31,12 @@ pub(crate) fn run(args: &EmitRustArgs, color: ColorChoice) -> u8 {
         Err(code) => return code,
     };
     if let Err(e) = loaded.equations.compile(&loaded.plan.params) {
-        fail(color, &loaded.file, &loaded.source, &[e.to_diagnostic()]);
+        fail(color, &loaded.sources, &[e.to_diagnostic()]);
         return 1;
     }
     let input = Input {
         file: &loaded.file,
-        source: &loaded.source,
+        sources: &loaded.sources,
         graph: &loaded.graph,
         equations: &loaded.equations,
     };

@@ -2,7 +2,7 @@
 //! student writes it by hand, as text or (`--latex`) LaTeX.
 
 use super::report::{print_diagnostics, summary_line};
-use super::{read_model, ColorChoice};
+use super::{derive_model, ColorChoice};
 use crate::teach::{derivation, render};
 use std::path::PathBuf;
 
@@ -17,12 +17,10 @@ pub struct EquationsArgs {
 }
 
 pub(crate) fn run(args: &EquationsArgs, color: ColorChoice) -> u8 {
-    let source = match read_model(&args.file) {
-        Ok(source) => source,
+    let derived = match derive_model(&args.file) {
+        Ok(derived) => derived,
         Err(code) => return code,
     };
-    let file = args.file.display().to_string();
-    let derived = crate::derive(&source);
     let checked = &derived.checked;
     let diagnostics = &checked.diagnostics;
     let failed = checked.has_errors();
@@ -36,7 +34,7 @@ pub(crate) fn run(args: &EquationsArgs, color: ColorChoice) -> u8 {
             render::text(&d)
         });
     }
-    print_diagnostics(color, &file, &source, diagnostics);
+    print_diagnostics(color, &checked.sources, diagnostics);
     if let Some(line) = summary_line(diagnostics) {
         if failed {
             eprintln!("error: {line}");

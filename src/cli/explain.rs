@@ -2,7 +2,7 @@
 //! `bgc explain model.bg` tells the causality assignment of a model step by step.
 
 use super::report::{print_diagnostics, summary_line};
-use super::{read_model, ColorChoice};
+use super::{check_model, ColorChoice};
 use crate::diagnostics::codes;
 use std::path::Path;
 
@@ -37,22 +37,20 @@ pub(crate) fn run(args: &ExplainArgs, color: ColorChoice) -> u8 {
         };
     }
     let path = Path::new(&args.what);
-    let source = match read_model(path) {
-        Ok(source) => source,
+    let checked = match check_model(path) {
+        Ok(checked) => checked,
         Err(code) => {
             eprintln!("help: `bgc explain` takes a diagnostic code (E0030) or a model file");
             return code;
         }
     };
-    let file = path.display().to_string();
-    let checked = crate::check(&source);
     if let (Some(graph), Some(causality)) = (&checked.graph, &checked.causality) {
         say_part!(
             "{}",
             crate::teach::explain::explain(graph, causality).text()
         );
     }
-    print_diagnostics(color, &file, &source, &checked.diagnostics);
+    print_diagnostics(color, &checked.sources, &checked.diagnostics);
     if let Some(line) = summary_line(&checked.diagnostics) {
         if checked.has_errors() {
             eprintln!("error: {line}");

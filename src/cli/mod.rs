@@ -26,6 +26,7 @@ mod draw;
 mod emit_rust;
 mod equations;
 mod explain;
+mod loader;
 mod report;
 mod sim;
 mod sweep;
@@ -97,6 +98,21 @@ pub fn main() -> ExitCode {
 pub(crate) fn print_stdout(text: &str) {
     use std::io::Write;
     let _ = std::io::stdout().lock().write_all(text.as_bytes());
+}
+
+/// Reads a model file and checks it, its imports read from the file system;
+/// `Err(exit code)` when the file cannot be read (reported).
+pub(crate) fn check_model(path: &std::path::Path) -> Result<crate::Checked, u8> {
+    let source = read_model(path)?;
+    let (root, mut loader) = loader::root(path);
+    Ok(crate::check_file(&root, &source, &mut loader))
+}
+
+/// [`check_model`] up to the state equations.
+pub(crate) fn derive_model(path: &std::path::Path) -> Result<crate::Derived, u8> {
+    let source = read_model(path)?;
+    let (root, mut loader) = loader::root(path);
+    Ok(crate::derive_file(&root, &source, &mut loader))
 }
 
 /// Reads a model file, or reports why it cannot (exit code 2).

@@ -2,14 +2,14 @@
 
 use super::ColorChoice;
 use crate::diagnostics::{render, Diagnostic};
+use crate::syntax::SourceMap;
 use codespan_reporting::term::termcolor::{ColorChoice as TermColor, StandardStream};
 use std::io::IsTerminal;
 
-/// Prints diagnostics to stderr.
+/// Prints diagnostics, whose spans lie in the files of `sources`, to stderr.
 pub(crate) fn print_diagnostics(
     color: ColorChoice,
-    file: &str,
-    source: &str,
+    sources: &SourceMap,
     diagnostics: &[Diagnostic],
 ) {
     let colored = match color {
@@ -21,9 +21,9 @@ pub(crate) fn print_diagnostics(
     };
     if colored {
         let mut stream = StandardStream::stderr(TermColor::Always);
-        render::render_color(&mut stream, file, source, diagnostics);
+        render::render_color(&mut stream, sources, diagnostics);
     } else {
-        eprint!("{}", render::render_plain(file, source, diagnostics));
+        eprint!("{}", render::render_plain_map(sources, diagnostics));
     }
 }
 

@@ -1,7 +1,7 @@
 //! `bgc sim model.bg`: simulate a model, stream its outputs as CSV, plot them.
 
 use super::report::{print_diagnostics, summary_line};
-use super::{read_model, ColorChoice};
+use super::{derive_model, ColorChoice};
 use crate::diagnostics::Diagnostic;
 use crate::equations::Equations;
 use crate::graph::BondGraph;
@@ -10,6 +10,7 @@ use crate::sim::plot::write_plot;
 use crate::sim::run::{self, Overrides, Plan, Report, RunError};
 use crate::sim::solver::Method;
 use crate::sim::trajectory::Trajectory;
+use crate::syntax::SourceMap;
 use std::io::{self, IsTerminal, Write};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -125,10 +126,10 @@ fn assignment(s: &str) -> Result<(String, f64), String> {
     }
 }
 
-/// A model ready to run: its source, graph, equations and plan.
+/// A model ready to run: its sources, graph, equations and plan.
 pub(crate) struct Loaded {
     pub file: String,
-    pub source: String,
+    pub sources: SourceMap,
     pub graph: BondGraph,
     pub equations: Equations,
     pub plan: Plan,
@@ -141,11 +142,11 @@ pub(crate) fn load(
     overrides: &Overrides,
     color: ColorChoice,
 ) -> Result<Loaded, u8> {
-    let source = read_model(path)?;
+    let derived = derive_model(path)?;
     let file = path.display().to_string();
-    let derived = crate::derive(&source);
     let diagnostics = derived.checked.diagnostics;
-    print_diagnostics(color, &file, &source, &diagnostics);
+    let sources = derived.checked.sources;
+    print_diagnostics(color, &sources, &diagnostics);
     let (Some(graph), Some(equations)) = (derived.checked.graph, derived.equations) else {
         if let Some(line) = summary_line(&diagnostics) {
             eprintln!("error: {line}");
@@ -155,13 +156,13 @@ pub(crate) fn load(
     let plan = match run::plan(&graph, overrides) {
         Ok(plan) => plan,
         Err(errors) => {
-            fail(color, &file, &source, &errors);
+            fail(color, &sources, &errors);
             return Err(1);
         }
     };
     Ok(Loaded {
         file,
-        source,
+        sources,
         graph,
         equations,
         plan,
@@ -169,8 +170,8 @@ pub(crate) fn load(
 }
 
 /// Prints errors and the closing line.
-pub(crate) fn fail(color: ColorChoice, file: &str, source: &str, errors: &[Diagnostic]) {
-    print_diagnostics(color, file, source, errors);
+pub(crate) fn fail(color: ColorChoice, sources: &SourceMap, errors: &[Diagnostic]) {
+    print_diagnostics(color, sources, errors);
     if let Some(line) = summary_line(errors) {
         eprintln!("error: {line}");
     }
@@ -307,7 +308,7 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
     match outcome {
         Ok(()) => {}
         Err(RunError::Model(d)) => {
-            fail(color, &loaded.file, &loaded.source, &[d]);
+            fail(color, &loaded.sources, &[d]);
             code = 1;
         }
         Err(RunError::Io(e)) if e.kind() == io::ErrorKind::BrokenPipe => return 0,

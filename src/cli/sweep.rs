@@ -84,7 +84,7 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
     ) {
         Ok(results) => results,
         Err(errors) => {
-            fail(color, &loaded.file, &loaded.source, &errors);
+            fail(color, &loaded.sources, &errors);
             return 1;
         }
     };
@@ -135,7 +135,7 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
                 "in the run with {}",
                 label(args, &loaded.graph, &r.values)
             ));
-            fail(color, &loaded.file, &loaded.source, &[d]);
+            fail(color, &loaded.sources, &[d]);
             code = 1;
         }
     }

@@ -34,8 +34,8 @@ use writer::Writer;
 pub struct Input<'a> {
     /// The model file as named in the header (`models/rlc_series.bg`).
     pub file: &'a str,
-    /// The model's source text (expressions are quoted in doc comments).
-    pub source: &'a str,
+    /// The model's source texts (expressions are quoted in doc comments).
+    pub sources: &'a crate::syntax::SourceMap,
     pub graph: &'a BondGraph,
     pub equations: &'a Equations,
 }

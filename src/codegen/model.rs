@@ -127,7 +127,7 @@ impl<'a> Layout<'a> {
 
     /// The source text of a span, on one line.
     fn text(&self, span: crate::syntax::Span) -> String {
-        let s = self.input.source.get(span.start..span.end).unwrap_or("");
+        let s = self.input.sources.text(span);
         s.split_whitespace().collect::<Vec<_>>().join(" ")
     }
 

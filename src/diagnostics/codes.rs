@@ -87,9 +87,25 @@ registry! {
     SOLVER_FAILED = "E0041": "the solver could not continue";
     NON_FINITE_VALUE = "E0042": "a law produced infinity or NaN during simulation";
     UNKNOWN_PARAMETER = "E0043": "a parameter given on the command line does not exist";
+    UNKNOWN_SUBMODEL = "E0060": "an instance of a submodel that does not exist";
+    BAD_ARGUMENT = "E0061": "an instance gives a parameter or input its submodel does not have, or gives one twice";
+    MISSING_ARGUMENT = "E0062": "a parameter or input without a default is given no value";
+    PORT_CONNECTION = "E0063": "a port of an instance is left unconnected or connected twice";
+    INNER_PORT = "E0064": "a port of a submodel is not connected inside it, or connected twice";
+    PORT_DIRECTION = "E0065": "the power direction reverses through a port";
+    BAD_INSTANCE_PORT = "E0066": "a bond names a port an instance does not have, or an instance without a port";
+    RECURSIVE_SUBMODEL = "E0067": "a submodel contains itself, or submodels are nested too deeply";
+    IMPORT_FAILED = "E0068": "an import cannot be loaded";
+    IMPORT_CYCLE = "E0069": "files import each other in a cycle";
+    SUBMODEL_CLASH = "E0070": "two submodels of the same name are visible in one file";
+    MISPLACED = "E0071": "a statement stands where it is not allowed";
+    BAD_INDEX = "E0072": "an index of an array of instances or bonds is wrong";
+    TOO_LARGE = "E0073": "the model is too large once its instances are expanded";
+    STROKE_DISAGREEMENT = "E0074": "the causal strokes written on bonds joined through a port disagree";
     DERIVATIVE_CAUSALITY = "W0001": "a storage element is in derivative causality";
     ALGEBRAIC_LOOP = "W0002": "an algebraic loop remains after causality assignment";
     DANGLING_JUNCTION = "W0003": "a junction has fewer than two bonds";
     REVERSED_POWER = "W0004": "the half-arrow of a storage or resistor bond points away from the element";
     UNUSED = "W0005": "a parameter, signal or function is never used";
+    IGNORED_TOP_LEVEL = "W0030": "the top-level statements of an imported file are not imported";
 }

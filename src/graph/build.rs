@@ -7,6 +7,7 @@ use super::expr::{Expr, ExprKind, ParamId, SignalId};
 use super::resolve::{suggest, Context, Names, Resolver, ValueDef};
 use super::*;
 use crate::diagnostics::{codes, Diagnostic, Sink};
+use crate::elaborate::FlatModel;
 use crate::syntax::ast::{self, Item};
 use std::collections::HashMap;
 
@@ -14,8 +15,8 @@ use super::definitions::{check_param_values, order_definitions};
 use super::ports::{assign_two_ports, check_bond_counts, check_power_directions, element_ports};
 use super::statements::{resolve_inits, resolve_settings};
 
-/// Resolves a parsed model into a bond graph, reporting into `sink`.
-pub fn build(model: &ast::Model, sink: &mut Sink) -> BondGraph {
+/// Resolves a flat model into a bond graph, reporting into `sink`.
+pub fn build(model: &FlatModel, sink: &mut Sink) -> BondGraph {
     Builder::default().run(model, sink)
 }
 
@@ -40,7 +41,7 @@ pub(super) fn duplicate(sink: &mut Sink, what: &str, name: &ast::Ident, first: S
 }
 
 impl Builder {
-    fn run(mut self, model: &ast::Model, sink: &mut Sink) -> BondGraph {
+    fn run(mut self, model: &FlatModel, sink: &mut Sink) -> BondGraph {
         let mut graph = DiGraph::<Node, Bond>::new();
         let mut name = String::from("model");
         let mut description = None;
@@ -130,22 +131,24 @@ impl Builder {
                 Item::Init(decl) => inits_ast.push(decl),
                 Item::Output(decl) => outputs_ast.push(decl),
                 Item::Sim(decl) => sims.push(decl),
-                Item::Submodel(decl) => sink.push(
-                    Diagnostic::error(codes::UNSUPPORTED, "submodels are not supported yet")
-                        .with_primary(decl.name.span, "submodel declared here")
-                        .with_note("the grammar reserves `submodel` and `use` for reusable fragments; this version of bgc does not expand them")
-                        .with_help("write the fragment's junctions, elements and bonds into the model itself, with a name prefix per instance"),
-                ),
-                Item::Use(decl) => sink.push(
-                    Diagnostic::error(codes::UNSUPPORTED, "submodel instances are not supported yet")
-                        .with_primary(decl.span, "instance declared here")
-                        .with_help("write the fragment's junctions, elements and bonds into the model itself"),
-                ),
+                // Elaboration leaves none of these in a flat model.
+                Item::Submodel(_)
+                | Item::Use(_)
+                | Item::Import(_)
+                | Item::Input(_)
+                | Item::Instance(_)
+                | Item::For(_) => {}
             }
         }
 
         // Pass 2: bonds.
-        let incomplete = self.add_bonds(&mut graph, &bond_decls, sink);
+        let mut incomplete = self.add_bonds(&mut graph, &bond_decls, sink);
+        incomplete.extend(
+            model
+                .incomplete_nodes
+                .iter()
+                .filter_map(|name| self.nodes.get(name).copied()),
+        );
         check_bond_counts(&mut graph, &incomplete, sink);
         check_power_directions(&graph, sink);
 
@@ -170,7 +173,15 @@ impl Builder {
         for decl in &params_ast {
             resolver.what = "a parameter";
             resolver.param_deps.clear();
-            let value = resolver.resolve(&decl.value, Context::Constant);
+            // A parameter without a value only reaches here from a model whose
+            // elaboration reported it; NaN stands in.
+            let value = match &decl.value {
+                Some(value) => resolver.resolve(value, Context::Constant),
+                None => Expr {
+                    kind: ExprKind::Number(f64::NAN),
+                    span: decl.name.span,
+                },
+            };
             param_deps.push(
                 std::mem::take(&mut resolver.param_deps)
                     .into_iter()
@@ -262,7 +273,7 @@ impl Builder {
         let used = std::mem::take(&mut resolver.used);
         let sink = resolver.sink;
         for (name, def) in &values {
-            if !used.contains(def) {
+            if !used.contains(def) && !model.quiet_values.contains(name) {
                 let what = match def {
                     ValueDef::Param(_) => "parameter",
                     ValueDef::Signal(_) => "signal",

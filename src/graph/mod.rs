@@ -1,6 +1,6 @@
 //! The bond graph: names resolved, nodes and bonds on petgraph.
 //!
-//! [`build`] turns an [`ast::Model`](crate::syntax::ast::Model) into a
+//! [`build`] turns a [`FlatModel`](crate::elaborate::FlatModel) into a
 //! [`BondGraph`]. Invariants of a `BondGraph` returned without errors:
 //! every bond joins two distinct nodes; every element port has exactly one
 //! bond; a TF/GY has its port 1 on the inward bond and port 2 on the outward
@@ -19,6 +19,7 @@ mod statements;
 
 pub use build::build;
 pub use expr::{Builtin, Expr, ExprKind, ParamId, SignalId};
+pub use resolve::suggest;
 
 use crate::syntax::ast::{ElementKind, JunctionKind, PortVariable, StrokeEnd};
 use crate::syntax::Span;

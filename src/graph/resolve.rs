@@ -98,10 +98,12 @@ impl<'a, 's> Resolver<'a, 's> {
             ast::ExprKind::Number(v) => ExprKind::Number(*v),
             ast::ExprKind::Path(path) => return self.path(path, context),
             ast::ExprKind::BondVar { var, bond } => {
+                // After elaboration a bond's path is one segment, its full name.
+                let name = bond.text();
                 if !context.sees_graph() {
-                    self.invisible(span, &format!("{}[{}]", var.letter(), bond.name), context);
+                    self.invisible(span, &format!("{}[{}]", var.letter(), name), context);
                     ExprKind::Number(f64::NAN)
-                } else if let Some(&edge) = self.names.bonds.get(&bond.name) {
+                } else if let Some(&edge) = self.names.bonds.get(&name) {
                     ExprKind::BondVar {
                         bond: edge,
                         var: *var,
@@ -109,10 +111,10 @@ impl<'a, 's> Resolver<'a, 's> {
                 } else {
                     let mut d = Diagnostic::error(
                         codes::UNDEFINED_NAME,
-                        format!("there is no bond `{}`", bond.name),
+                        format!("there is no bond `{name}`"),
                     )
                     .with_primary(bond.span, "no bond has this number or name");
-                    if let Some(s) = suggest(&bond.name, self.names.bonds.keys()) {
+                    if let Some(s) = suggest(&name, self.names.bonds.keys()) {
                         d = d.with_help(format!("did you mean bond `{s}`?"));
                     }
                     self.sink.push(d);
@@ -620,10 +622,7 @@ fn allowed_letters(kind: ast::ElementKind) -> &'static str {
 }
 
 /// The closest name by edit distance, if close enough to be a likely typo.
-pub(super) fn suggest<'n>(
-    name: &str,
-    candidates: impl Iterator<Item = &'n String>,
-) -> Option<String> {
+pub fn suggest<'n>(name: &str, candidates: impl Iterator<Item = &'n String>) -> Option<String> {
     let mut best: Option<(usize, &String)> = None;
     for candidate in candidates {
         let distance = edit_distance(name, candidate);

@@ -34,6 +34,10 @@ pub enum Item {
     Sim(SimDecl),
     Submodel(SubmodelDecl),
     Use(UseDecl),
+    Import(ImportDecl),
+    Input(InputDecl),
+    Instance(InstanceDecl),
+    For(ForDecl),
 }
 
 /// `model name "description"`.
@@ -48,7 +52,8 @@ pub struct ModelDecl {
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParamDecl {
     pub name: Ident,
-    pub value: Expr,
+    /// `None` for a submodel's parameter without a default (`param V [m^3]`).
+    pub value: Option<Expr>,
     pub unit: Option<String>,
     pub description: Option<String>,
     pub span: Span,
@@ -250,10 +255,13 @@ pub enum StrokeEnd {
     Head,
 }
 
-/// One end of a bond: a junction, an element, or an element's port.
+/// One end of a bond: a junction, an element, an element's port, or a
+/// port of an instance (`piston.p_in`, `cell[i].left`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Endpoint {
     pub node: Ident,
+    /// The index of an instance of an array: `cell[i]`.
+    pub index: Option<Box<IndexExpr>>,
     pub port: Option<Ident>,
     pub span: Span,
 }
@@ -263,6 +271,8 @@ pub struct Endpoint {
 pub struct BondDecl {
     /// The bond's number or name.
     pub id: Ident,
+    /// The index of a bond written in a `for` loop: `bond c[i]: ...`.
+    pub index: Option<Box<IndexExpr>>,
     /// Where the power comes from.
     pub tail: Endpoint,
     /// Where the power goes.
@@ -308,16 +318,107 @@ pub struct Setting {
     pub span: Span,
 }
 
-/// `submodel Name(ports) { items }` (reserved for a later release).
+/// `submodel Name(ports) "description" { items }`: a reusable part.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SubmodelDecl {
     pub name: Ident,
+    /// The power ports.
     pub ports: Vec<Ident>,
+    pub description: Option<String>,
     pub items: Vec<Item>,
     pub span: Span,
 }
 
-/// `use Submodel as instance` (reserved for a later release).
+/// `input name = default [unit] "description"`: a signal a submodel takes
+/// from its instance.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputDecl {
+    pub name: Ident,
+    pub default: Option<Expr>,
+    pub unit: Option<String>,
+    pub description: Option<String>,
+    pub span: Span,
+}
+
+/// `Submodel name(arg = value, ...) "description"`, `Submodel name[1..10]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InstanceDecl {
+    pub submodel: Ident,
+    pub name: Ident,
+    pub index: Option<InstanceIndex>,
+    pub args: Vec<Arg>,
+    pub description: Option<String>,
+    pub span: Span,
+}
+
+/// The index of an instance of an array: one (`cell[i]`) or a range (`cell[1..10]`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum InstanceIndex {
+    One(IndexExpr),
+    Range(IndexExpr, IndexExpr),
+}
+
+/// `name = value` in an instance: a parameter or an input of the submodel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Arg {
+    pub name: Ident,
+    pub value: Expr,
+    pub span: Span,
+}
+
+/// `for var in from..to { items }`, both ends included.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ForDecl {
+    pub var: Ident,
+    pub from: IndexExpr,
+    pub to: IndexExpr,
+    pub items: Vec<Item>,
+    pub span: Span,
+}
+
+/// `import "file.bg"` or `import std.hydraulics`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImportDecl {
+    pub target: ImportTarget,
+    pub span: Span,
+}
+
+/// What an import names.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ImportTarget {
+    /// A file, relative to the importing file: the path as written and the
+    /// span of the string.
+    File(String, Span),
+    /// A module of the built-in library: `std.hydraulics`.
+    Module(Path),
+}
+
+/// An integer expression of numbers and loop variables: an index or a
+/// bound of a range.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IndexExpr {
+    pub kind: IndexKind,
+    pub span: Span,
+}
+
+/// The shapes of index expression.
+#[derive(Debug, Clone, PartialEq)]
+pub enum IndexKind {
+    Int(i64),
+    /// A loop variable.
+    Var(Ident),
+    Binary(IndexOp, Box<IndexExpr>, Box<IndexExpr>),
+}
+
+/// The operators of index expressions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum IndexOp {
+    Add,
+    Sub,
+    Mul,
+}
+
+/// `use Submodel as instance` (reserved: an instance is written `Submodel instance(...)`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct UseDecl {
     pub submodel: Ident,
@@ -325,10 +426,13 @@ pub struct UseDecl {
     pub span: Span,
 }
 
-/// A dotted name: `rho`, `C14.q`, `Rx.h.e`.
+/// A dotted name: `rho`, `C14.q`, `Rx.h.e`, `cell[3].x`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Path {
     pub segments: Vec<Ident>,
+    /// The indices of segments that name an instance of an array, as
+    /// (segment position, index); empty for most paths.
+    pub indices: Vec<(usize, IndexExpr)>,
     pub span: Span,
 }
 
@@ -399,10 +503,12 @@ pub enum ExprKind {
     Number(f64),
     /// A name or dotted path.
     Path(Path),
-    /// `e[8]` or `f[8]`.
+    /// `e[8]` or `f[8]`; `e[piston.8]` for a bond inside an instance.
     BondVar {
         var: PortVariable,
-        bond: Ident,
+        /// The bond's number or name as the last segment, after the
+        /// instances it lies in.
+        bond: Path,
     },
     Unary(UnaryOp, Box<Expr>),
     Binary(BinaryOp, Box<Expr>, Box<Expr>),

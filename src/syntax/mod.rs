@@ -7,7 +7,9 @@
 pub mod ast;
 mod hints;
 mod parser;
+pub mod source_map;
 pub mod span;
 
 pub use parser::parse;
+pub use source_map::{FileId, SourceMap};
 pub use span::Span;

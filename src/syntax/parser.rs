@@ -43,10 +43,19 @@ pub fn parse(source: &str, sink: &mut Sink) -> Model {
 fn parse_with_recovery(source: &str, sink: &mut Sink) -> Model {
     let mut model = Model::default();
     let mut pos = 0;
+    // Blocks (`submodel`, `for`) whose statement failed while open: their
+    // closing braces are skipped, not reported again.
+    let mut open_blocks = 0usize;
     while pos < source.len() {
         let rest = &source[pos..];
         if BgParser::parse(Rule::blank_rest, rest).is_ok() {
             break;
+        }
+        let trimmed = rest.trim_start();
+        if open_blocks > 0 && trimmed.starts_with('}') {
+            open_blocks -= 1;
+            pos = resync(source, pos + (rest.len() - trimmed.len()) + 1);
+            continue;
         }
         match BgParser::parse(Rule::item_start, rest) {
             Ok(mut pairs) => {
@@ -67,6 +76,9 @@ fn parse_with_recovery(source: &str, sink: &mut Sink) -> Model {
             }
             Err(error) => {
                 let offset = error_offset(&error);
+                if opens_block(&rest[..offset.min(rest.len())]) {
+                    open_blocks += 1;
+                }
                 let hint = super::hints::hint(source, pos, pos + offset);
                 sink.push(hint.unwrap_or_else(|| syntax_diagnostic(&error, pos, rest)));
                 // Skip at least the character at the error (a whole one: it
@@ -80,6 +92,17 @@ fn parse_with_recovery(source: &str, sink: &mut Sink) -> Model {
         }
     }
     model
+}
+
+/// Whether a statement that failed to parse opened a block before failing:
+/// `submodel Name(...) {` or `for i in 1..3 {`.
+fn opens_block(before_error: &str) -> bool {
+    let word: String = before_error
+        .trim_start()
+        .chars()
+        .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+        .collect();
+    matches!(word.as_str(), "submodel" | "for") && before_error.contains('{')
 }
 
 /// The byte offset of a pest error, relative to the parsed slice.
@@ -126,9 +149,23 @@ fn starts_statement(line: &str) -> bool {
             | "sim"
             | "submodel"
             | "use"
+            | "import"
+            | "input"
+            | "for"
             | "0"
             | "1"
     ) || ElementKind::from_keyword(&word).is_some()
+        || starts_instance(line, &word)
+}
+
+/// Whether a line starts like an instance: a name, blanks, another name.
+fn starts_instance(line: &str, word: &str) -> bool {
+    let rest = &line[word.len()..];
+    let after = rest.trim_start_matches([' ', '\t']);
+    !word.is_empty()
+        && !word.starts_with(|c: char| c.is_ascii_digit())
+        && after.len() < rest.len()
+        && after.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_')
 }
 
 fn syntax_diagnostic(error: &pest::error::Error<Rule>, base: usize, rest: &str) -> Diagnostic {
@@ -231,6 +268,15 @@ fn friendly(rule: Rule) -> Option<&'static str> {
         Rule::sim_decl | Rule::kw_sim => "`sim`",
         Rule::submodel_decl | Rule::kw_submodel => "`submodel`",
         Rule::use_decl | Rule::kw_use => "`use`",
+        Rule::import_decl | Rule::kw_import => "`import`",
+        Rule::input_decl | Rule::kw_input => "`input`",
+        Rule::for_decl | Rule::kw_for => "`for`",
+        Rule::kw_in => "`in`",
+        Rule::instance_start => "a statement",
+        Rule::instance_decl | Rule::instance_name => "an instance",
+        Rule::instance_args | Rule::instance_arg => "a parameter such as `V = 1e-3`",
+        Rule::index | Rule::range | Rule::index_expr | Rule::index_int => "an index",
+        Rule::module_path => "a module such as `std.hydraulics`",
         Rule::kw_as => "`as`",
         Rule::kw_else => "`else`",
         Rule::ident | Rule::call_name => "a name",
@@ -359,13 +405,48 @@ impl Converter<'_> {
             }
             Rule::param_decl => {
                 let name = self.ident(inner.next()?);
-                let value = self.expr(inner.next()?);
-                let (unit, description) = Self::trailing(inner);
+                let (value, unit, description) = self.optional_value(inner);
                 Item::Param(ParamDecl {
                     name,
                     value,
                     unit,
                     description,
+                    span,
+                })
+            }
+            Rule::input_decl => {
+                let name = self.ident(inner.next()?);
+                let (default, unit, description) = self.optional_value(inner);
+                Item::Input(InputDecl {
+                    name,
+                    default,
+                    unit,
+                    description,
+                    span,
+                })
+            }
+            Rule::import_decl => {
+                let target = inner.next()?;
+                let target = match target.as_rule() {
+                    Rule::string => {
+                        let string_span = self.span(&target);
+                        ImportTarget::File(Self::string(target), string_span)
+                    }
+                    _ => ImportTarget::Module(self.path(target)),
+                };
+                Item::Import(ImportDecl { target, span })
+            }
+            Rule::instance_decl => self.instance(inner, span)?,
+            Rule::for_decl => {
+                let var = self.ident(inner.next()?);
+                let from = self.index_expr(inner.next()?);
+                let to = self.index_expr(inner.next()?);
+                let items = inner.filter_map(|pair| self.item(pair)).collect();
+                Item::For(ForDecl {
+                    var,
+                    from,
+                    to,
+                    items,
                     span,
                 })
             }
@@ -459,17 +540,21 @@ impl Converter<'_> {
             Rule::submodel_decl => {
                 let name = self.ident(inner.next()?);
                 let mut ports = Vec::new();
+                let mut description = None;
                 let mut items = Vec::new();
                 for pair in inner {
-                    if pair.as_rule() == Rule::port_list {
-                        ports = pair.into_inner().map(|p| self.ident(p)).collect();
-                    } else if let Some(item) = self.item(pair) {
-                        items.push(item);
+                    match pair.as_rule() {
+                        Rule::port_list => {
+                            ports = pair.into_inner().map(|p| self.ident(p)).collect();
+                        }
+                        Rule::string => description = Some(Self::string(pair)),
+                        _ => items.extend(self.item(pair)),
                     }
                 }
                 Item::Submodel(SubmodelDecl {
                     name,
                     ports,
+                    description,
                     items,
                     span,
                 })
@@ -485,6 +570,156 @@ impl Converter<'_> {
             }
             _ => return None,
         })
+    }
+
+    /// An optional `= value`, then a unit and a description.
+    fn optional_value<'i>(
+        &mut self,
+        pairs: impl Iterator<Item = Pair<'i, Rule>>,
+    ) -> (Option<Expr>, Option<String>, Option<String>) {
+        let mut value = None;
+        let mut unit = None;
+        let mut description = None;
+        for pair in pairs {
+            match pair.as_rule() {
+                Rule::expr => value = Some(self.expr(pair)),
+                Rule::unit => unit = Some(Self::unit(pair)),
+                Rule::string => description = Some(Self::string(pair)),
+                _ => {}
+            }
+        }
+        (value, unit, description)
+    }
+
+    fn instance<'i>(
+        &mut self,
+        mut inner: impl Iterator<Item = Pair<'i, Rule>>,
+        span: Span,
+    ) -> Option<Item> {
+        let submodel = self.ident(inner.next()?);
+        let mut name_parts = inner.next()?.into_inner();
+        let name = self.ident(name_parts.next()?);
+        let index = name_parts.next().map(|pair| {
+            let rule = pair.as_rule();
+            let mut bounds = pair.into_inner().map(|p| self.index_expr(p));
+            let first = bounds.next();
+            let second = bounds.next();
+            match (rule, first, second) {
+                (Rule::range, Some(from), Some(to)) => InstanceIndex::Range(from, to),
+                (_, Some(one), _) => InstanceIndex::One(one),
+                _ => InstanceIndex::One(IndexExpr {
+                    kind: IndexKind::Int(0),
+                    span: name.span,
+                }),
+            }
+        });
+        let mut args = Vec::new();
+        let mut description = None;
+        for pair in inner {
+            match pair.as_rule() {
+                Rule::instance_args => {
+                    for arg in pair.into_inner() {
+                        let arg_span = self.span(&arg);
+                        let mut parts = arg.into_inner();
+                        let name = self.ident(parts.next()?);
+                        let value = self.expr(parts.next()?);
+                        args.push(Arg {
+                            name,
+                            value,
+                            span: arg_span,
+                        });
+                    }
+                }
+                Rule::string => description = Some(Self::string(pair)),
+                _ => {}
+            }
+        }
+        Some(Item::Instance(InstanceDecl {
+            submodel,
+            name,
+            index,
+            args,
+            description,
+            span,
+        }))
+    }
+
+    /// An index expression (`index_expr`, or the `index` around one), with
+    /// `*` binding tighter than `+` and `-`.
+    fn index_expr(&self, pair: Pair<Rule>) -> IndexExpr {
+        let span = self.span(&pair);
+        if pair.as_rule() == Rule::index {
+            return match pair.into_inner().next() {
+                Some(inner) => self.index_expr(inner),
+                None => IndexExpr {
+                    kind: IndexKind::Int(0),
+                    span,
+                },
+            };
+        }
+        let mut terms: Vec<IndexExpr> = Vec::new();
+        let mut ops: Vec<IndexOp> = Vec::new();
+        for part in pair.into_inner() {
+            match part.as_rule() {
+                Rule::index_op => ops.push(match part.as_str() {
+                    "+" => IndexOp::Add,
+                    "-" => IndexOp::Sub,
+                    _ => IndexOp::Mul,
+                }),
+                Rule::index_int => {
+                    let part_span = self.span(&part);
+                    terms.push(IndexExpr {
+                        // A literal too large for an index is caught by the
+                        // elaborator's range checks.
+                        kind: IndexKind::Int(part.as_str().parse().unwrap_or(i64::MAX)),
+                        span: part_span,
+                    });
+                }
+                Rule::ident => {
+                    let ident = self.ident(part);
+                    terms.push(IndexExpr {
+                        span: ident.span,
+                        kind: IndexKind::Var(ident),
+                    });
+                }
+                _ => terms.push(self.index_expr(part)),
+            }
+        }
+        // Products first, then sums and differences, left to right.
+        let mut sums: Vec<IndexExpr> = Vec::new();
+        let mut sum_ops: Vec<IndexOp> = Vec::new();
+        let mut terms = terms.into_iter();
+        let Some(first) = terms.next() else {
+            return IndexExpr {
+                kind: IndexKind::Int(0),
+                span,
+            };
+        };
+        let mut current = first;
+        for (op, term) in ops.into_iter().zip(terms) {
+            if op == IndexOp::Mul {
+                let term_span = current.span.to(term.span);
+                current = IndexExpr {
+                    kind: IndexKind::Binary(op, Box::new(current), Box::new(term)),
+                    span: term_span,
+                };
+            } else {
+                sums.push(current);
+                sum_ops.push(op);
+                current = term;
+            }
+        }
+        sums.push(current);
+        let mut sums = sums.into_iter();
+        let mut result = sums.next().expect("at least one term");
+        for (op, term) in sum_ops.into_iter().zip(sums) {
+            let term_span = result.span.to(term.span);
+            result = IndexExpr {
+                kind: IndexKind::Binary(op, Box::new(result), Box::new(term)),
+                span: term_span,
+            };
+        }
+        result
     }
 
     fn element<'i>(
@@ -571,11 +806,13 @@ impl Converter<'_> {
         mut inner: impl Iterator<Item = Pair<'i, Rule>>,
         span: Span,
     ) -> Option<Item> {
-        let id_pair = inner.next()?;
+        let mut name_parts = inner.next()?.into_inner();
+        let id_pair = name_parts.next()?;
         let id = Ident {
             name: id_pair.as_str().to_string(),
             span: self.span(&id_pair),
         };
+        let index = name_parts.next().map(|p| Box::new(self.index_expr(p)));
         let tail = self.endpoint(inner.next()?)?;
         let arrow = inner.next()?;
         let arrow_span = self.span(&arrow);
@@ -588,6 +825,7 @@ impl Converter<'_> {
         let description = inner.next().map(Self::string);
         Some(Item::Bond(BondDecl {
             id,
+            index,
             tail,
             head,
             stroke,
@@ -599,16 +837,41 @@ impl Converter<'_> {
 
     fn endpoint(&mut self, pair: Pair<Rule>) -> Option<Endpoint> {
         let span = self.span(&pair);
-        let mut inner = pair.into_inner();
-        let node = self.ident(inner.next()?);
-        let port = inner.next().map(|p| self.ident(p));
-        Some(Endpoint { node, port, span })
+        let mut node = None;
+        let mut index = None;
+        let mut port = None;
+        for part in pair.into_inner() {
+            match part.as_rule() {
+                Rule::index => index = Some(Box::new(self.index_expr(part))),
+                Rule::port_name => port = Some(self.ident(part)),
+                _ => node = Some(self.ident(part)),
+            }
+        }
+        Some(Endpoint {
+            node: node?,
+            index,
+            port,
+            span,
+        })
     }
 
+    /// A dotted name whose segments are names (or bond ids) and indices.
     fn path(&self, pair: Pair<Rule>) -> Path {
         let span = self.span(&pair);
+        let mut segments = Vec::new();
+        let mut indices = Vec::new();
+        for part in pair.into_inner() {
+            if part.as_rule() == Rule::index {
+                if let Some(last) = segments.len().checked_sub(1) {
+                    indices.push((last, self.index_expr(part)));
+                }
+            } else {
+                segments.push(self.ident(part));
+            }
+        }
         Path {
-            segments: pair.into_inner().map(|p| self.ident(p)).collect(),
+            segments,
+            indices,
             span,
         }
     }
@@ -692,17 +955,17 @@ impl Converter<'_> {
                 } else {
                     PortVariable::Effort
                 };
-                let bond_pair = inner.next();
-                let bond = bond_pair.map_or(
-                    Ident {
-                        name: String::new(),
+                let bond = match inner.next() {
+                    Some(bond_ref) => self.path(bond_ref),
+                    None => Path {
+                        segments: vec![Ident {
+                            name: String::new(),
+                            span,
+                        }],
+                        indices: Vec::new(),
                         span,
                     },
-                    |p| Ident {
-                        name: p.as_str().to_string(),
-                        span: self.span(&p),
-                    },
-                );
+                };
                 ExprKind::BondVar { var, bond }
             }
             Rule::call => {
@@ -818,5 +1081,9 @@ fn is_keyword(rule: Rule) -> bool {
             | Rule::kw_if
             | Rule::kw_else
             | Rule::kw_der
+            | Rule::kw_import
+            | Rule::kw_input
+            | Rule::kw_for
+            | Rule::kw_in
     )
 }

@@ -1,0 +1,82 @@
+//! The file system behind `import "file.bg"`: a file is found relative to
+//! the directory of the file that imports it, and known by its canonical
+//! path (so that one file imported along two roads is loaded once).
+
+use crate::elaborate::{LoadedFile, Loader, RootFile};
+use std::path::{Path, PathBuf};
+
+/// Reads imported files from the disk.
+#[derive(Debug, Default)]
+pub(crate) struct FsLoader;
+
+/// The root file of a model read from `path`, and the loader of its imports.
+pub(crate) fn root(path: &Path) -> (RootFile, FsLoader) {
+    let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+    (
+        RootFile {
+            key: key.display().to_string(),
+            name: path.display().to_string(),
+        },
+        FsLoader,
+    )
+}
+
+impl Loader for FsLoader {
+    fn load(&mut self, from_key: &str, from_name: &str, path: &str) -> Result<LoadedFile, String> {
+        let dir = Path::new(from_key).parent().unwrap_or(Path::new("."));
+        let file = dir.join(path);
+        let name_dir = Path::new(from_name).parent().unwrap_or(Path::new(""));
+        let name = normalise(&name_dir.join(path));
+        let key = std::fs::canonicalize(&file)
+            .map_err(|e| format!("cannot read {}: {}", name.display(), reason(&e)))?;
+        let bytes = std::fs::read(&key)
+            .map_err(|e| format!("cannot read {}: {}", name.display(), reason(&e)))?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            format!(
+                "{} is not UTF-8 text (invalid byte at offset {})",
+                name.display(),
+                e.utf8_error().valid_up_to()
+            )
+        })?;
+        Ok(LoadedFile {
+            key: key.display().to_string(),
+            name: name.display().to_string().replace('\\', "/"),
+            text,
+        })
+    }
+}
+
+/// An I/O error in words, without the OS error number.
+fn reason(error: &std::io::Error) -> String {
+    match error.kind() {
+        std::io::ErrorKind::NotFound => "no such file".to_string(),
+        std::io::ErrorKind::PermissionDenied => "permission denied".to_string(),
+        _ => {
+            let text = error.to_string();
+            match text.find(" (os error") {
+                Some(i) => text[..i].to_string(),
+                None => text,
+            }
+        }
+    }
+}
+
+/// A path with `a/../` and `./` taken out, for display.
+fn normalise(path: &Path) -> PathBuf {
+    let mut out = PathBuf::new();
+    for part in path.components() {
+        match part {
+            std::path::Component::CurDir => {}
+            std::path::Component::ParentDir
+                if out
+                    .components()
+                    .next_back()
+                    .is_some_and(|c| matches!(c, std::path::Component::Normal(_))) =>
+            {
+                out.pop();
+            }
+            other => out.push(other),
+        }
+    }
+    out
+}

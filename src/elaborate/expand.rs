@@ -1,0 +1,663 @@
+//! Expansion: the model's body, and in it every instance's copy of its
+//! submodel's body, written out as flat statements.
+//!
+//! Bodies are expanded depth first, in the order written: an instance's
+//! statements take its place in the flat model. Each instance gets its own
+//! [`Expansion`](crate::syntax::source_map::Expansion) of offsets, so that
+//! its spans tell which instance they belong to. Bonds are collected, not
+//! written: `ports` joins those that meet at ports before they become flat
+//! bonds.
+
+use super::index::{self, indexed, Bindings};
+use super::load::Library;
+use super::plan::{self, Plan, Value};
+use super::ports::{BondRecord, End, PortPoint, Side};
+use super::rename::Ctx;
+use super::{codes, shift, suggest_name, Instance, MAX_DEPTH, MAX_INSTANCES};
+use crate::diagnostics::{Diagnostic, Sink};
+use crate::syntax::ast::{self, Expr, Ident, InstanceIndex, Item};
+use crate::syntax::{SourceMap, Span};
+use std::collections::{HashMap, HashSet};
+use std::rc::Rc;
+
+/// One body being expanded: the model's own, or an instance's.
+pub(super) struct Frame<'a> {
+    /// The instance's path (`pilot.poppet`), empty for the model.
+    pub path: String,
+    /// The path and a dot, or empty: what the body's names are prefixed with.
+    pub prefix: String,
+    pub plan: Rc<Plan<'a>>,
+    /// The offset from the definition's spans to this instance's.
+    pub delta: usize,
+    pub depth: usize,
+    /// The values the instance gives its parameters and inputs, renamed in
+    /// the parent's body.
+    pub args: HashMap<String, Expr>,
+    /// The instance's entry in [`Expanded::instances`].
+    pub instance: Option<usize>,
+}
+
+/// What expansion produces, before the bonds are joined at the ports.
+#[derive(Default)]
+pub(super) struct Expanded {
+    pub items: Vec<Item>,
+    pub bonds: Vec<BondRecord>,
+    pub points: Vec<PortPoint>,
+    pub point_index: HashMap<(String, String), usize>,
+    pub instances: Vec<Instance>,
+    /// The flat names of the values of instances (never warned as unused).
+    pub quiet: HashSet<String>,
+}
+
+/// Expands bodies; see the module's documentation.
+pub(super) struct Expander<'a> {
+    pub library: &'a Library,
+    pub sources: &'a mut SourceMap,
+    pub sink: &'a mut Sink,
+    plans: Vec<Option<Rc<Plan<'a>>>>,
+    pub out: Expanded,
+    /// The definitions being expanded, outermost first.
+    stack: Vec<usize>,
+    /// Definitions whose unused parameters were checked.
+    checked: HashSet<usize>,
+    /// Instance errors already reported (an array repeats them).
+    reported: HashSet<(Span, &'static str)>,
+    /// Whether the model was found too large (expansion stops).
+    full: bool,
+    seq: usize,
+}
+
+impl<'a> Expander<'a> {
+    pub fn new(library: &'a Library, sources: &'a mut SourceMap, sink: &'a mut Sink) -> Self {
+        Expander {
+            plans: (0..library.definitions.len()).map(|_| None).collect(),
+            library,
+            sources,
+            sink,
+            out: Expanded::default(),
+            stack: Vec::new(),
+            checked: HashSet::new(),
+            reported: HashSet::new(),
+            full: false,
+            seq: 0,
+        }
+    }
+
+    /// The plan of a definition, made once.
+    pub(super) fn plan_of(&mut self, def: usize) -> Rc<Plan<'a>> {
+        if let Some(plan) = &self.plans[def] {
+            return plan.clone();
+        }
+        let definition = &self.library.definitions[def];
+        let plan = Rc::new(plan::plan(
+            self.library,
+            definition.scope,
+            &definition.decl.items,
+            &definition.decl.ports,
+            self.sink,
+        ));
+        self.plans[def] = Some(plan.clone());
+        plan
+    }
+
+    /// Expands the model's own body.
+    pub fn root(&mut self, items: &'a [Item]) {
+        let plan = Rc::new(plan::plan(self.library, 0, items, &[], self.sink));
+        let frame = Frame {
+            path: String::new(),
+            prefix: String::new(),
+            plan,
+            delta: 0,
+            depth: 0,
+            args: HashMap::new(),
+            instance: None,
+        };
+        self.body(&frame);
+    }
+
+    fn body(&mut self, frame: &Frame<'a>) {
+        let plan = frame.plan.clone();
+        for (item, loops) in &plan.items {
+            let mut item = (*item).clone();
+            shift::item(&mut item, frame.delta);
+            self.statement(frame, item, loops);
+        }
+    }
+
+    fn misplaced(&mut self, span: Span, message: &str, help: &str) {
+        self.sink.push(
+            Diagnostic::error(codes::MISPLACED, message.to_string())
+                .with_primary(span, "not allowed here")
+                .with_help(help.to_string()),
+        );
+    }
+
+    fn statement(&mut self, frame: &Frame<'a>, item: Item, loops: &Bindings) {
+        let root = frame.instance.is_none();
+        let ctx = Ctx::new(frame, loops);
+        match item {
+            Item::Model(d) if !root => self.misplaced(
+                d.span,
+                "a submodel has no `model` statement",
+                "name the model in the file that uses the submodel",
+            ),
+            Item::Sim(d) if !root => self.misplaced(
+                d.span,
+                "simulation settings belong to the model, not to a submodel",
+                "move the `sim` block into the model",
+            ),
+            Item::Import(d) if !root => self.misplaced(
+                d.span,
+                "imports stand at the top level of a file",
+                "move the import out of the submodel",
+            ),
+            Item::Import(_) => {}
+            Item::Submodel(d) => {
+                if !root {
+                    self.misplaced(
+                        d.name.span,
+                        "a submodel cannot be defined inside another",
+                        "define it at the top level of the file; the other submodel can still use it",
+                    );
+                }
+            }
+            Item::Use(d) => self.sink.push(
+                Diagnostic::error(codes::UNSUPPORTED, "`use` is not how instances are written")
+                    .with_primary(d.span, "reserved syntax")
+                    .with_note("`use` is reserved; an instance is a statement of its own")
+                    .with_help(format!(
+                        "write `{} {}(...)`, with the parameters in the parentheses",
+                        d.submodel.name, d.instance.name
+                    )),
+            ),
+            Item::Input(d) if root => self.misplaced(
+                d.span,
+                "an input belongs to a submodel",
+                "a model's own signal is a `let`; a constant is a `param`",
+            ),
+            Item::Param(mut d) => {
+                let name = d.name.name.clone();
+                if let Some(value) = frame.args.get(&name) {
+                    d.value = Some(value.clone());
+                } else if let Some(value) = &mut d.value {
+                    self.rename_expr(value, ctx);
+                } else if root {
+                    self.sink.push(
+                        Diagnostic::error(codes::MISSING_ARGUMENT, format!("the parameter `{name}` has no value"))
+                            .with_primary(d.name.span, "no value")
+                            .with_note("only a submodel's parameter may go without a value, which its instances give")
+                            .with_help(format!("give it one: `param {name} = ...`")),
+                    );
+                }
+                self.rename_value(frame, &mut d.name);
+                self.out.items.push(Item::Param(d));
+            }
+            Item::Input(d) => {
+                let value = match frame.args.get(&d.name.name) {
+                    Some(value) => value.clone(),
+                    None => {
+                        let mut value = d.default.clone().unwrap_or(Expr {
+                            kind: ast::ExprKind::Number(f64::NAN),
+                            span: d.name.span,
+                        });
+                        self.rename_expr(&mut value, ctx);
+                        value
+                    }
+                };
+                let mut name = d.name.clone();
+                self.rename_value(frame, &mut name);
+                self.out.items.push(Item::Let(ast::LetDecl {
+                    name,
+                    value,
+                    unit: d.unit,
+                    description: d.description,
+                    span: d.span,
+                }));
+            }
+            Item::Let(mut d) => {
+                self.rename_expr(&mut d.value, ctx);
+                self.rename_value(frame, &mut d.name);
+                self.out.items.push(Item::Let(d));
+            }
+            Item::Function(mut d) => {
+                let args = d.params.clone();
+                let body_ctx = Ctx {
+                    fn_args: &args,
+                    ..ctx
+                };
+                self.rename_expr(&mut d.body, body_ctx);
+                self.rename_value(frame, &mut d.name);
+                self.out.items.push(Item::Function(d));
+            }
+            Item::Junction(mut d) => {
+                d.name.name.insert_str(0, &frame.prefix);
+                self.out.items.push(Item::Junction(d));
+            }
+            Item::Element(mut d) => {
+                let ports = d.ports.clone();
+                match &mut d.body {
+                    ast::ElementBody::Value(value) => self.rename_expr(value, ctx),
+                    ast::ElementBody::Laws(laws) => {
+                        let law_ctx = Ctx {
+                            law_ports: Some(&ports),
+                            ..ctx
+                        };
+                        for law in laws {
+                            self.rename_expr(&mut law.value, law_ctx);
+                        }
+                    }
+                }
+                d.name.name.insert_str(0, &frame.prefix);
+                self.out.items.push(Item::Element(d));
+            }
+            Item::Init(mut d) => {
+                self.rename_path(&mut d.target, ctx);
+                self.rename_expr(&mut d.value, ctx);
+                self.out.items.push(Item::Init(d));
+            }
+            Item::Output(mut d) => {
+                self.rename_expr(&mut d.value, ctx);
+                d.name.name.insert_str(0, &frame.prefix);
+                self.out.items.push(Item::Output(d));
+            }
+            Item::Bond(d) => self.bond(frame, d, loops),
+            Item::Instance(d) => self.instance(frame, &d, loops),
+            // Unrolled by the plan.
+            Item::For(_) => {}
+            other @ (Item::Model(_) | Item::Sim(_)) => self.out.items.push(other),
+        }
+    }
+
+    /// Gives a value of the body its full name.
+    fn rename_value(&mut self, frame: &Frame, name: &mut Ident) {
+        if !frame.prefix.is_empty() {
+            name.name.insert_str(0, &frame.prefix);
+            self.out.quiet.insert(name.name.clone());
+        }
+    }
+
+    fn instance(&mut self, frame: &Frame<'a>, decl: &ast::InstanceDecl, loops: &Bindings) {
+        let Some(entry) = frame.plan.locals.instances.get(&decl.name.name) else {
+            return;
+        };
+        let Some(def) = entry.def else { return };
+        let indices: Vec<Option<i64>> = match &decl.index {
+            None => vec![None],
+            Some(InstanceIndex::One(i)) => match index::eval(i, loops) {
+                Ok(v) => vec![Some(v)],
+                Err(_) => return,
+            },
+            Some(InstanceIndex::Range(a, b)) => {
+                match (index::eval(a, loops), index::eval(b, loops)) {
+                    (Ok(a), Ok(b)) => (a..=b).map(Some).collect(),
+                    _ => return,
+                }
+            }
+        };
+        if self.stack.contains(&def) {
+            if self.reported.insert((decl.span, "recursion")) {
+                let name = &self.library.definitions[def].decl.name;
+                let chain: Vec<String> = self.stack
+                    [self.stack.iter().position(|&d| d == def).unwrap_or(0)..]
+                    .iter()
+                    .map(|&d| format!("`{}`", self.library.definitions[d].decl.name.name))
+                    .chain(std::iter::once(format!("`{}`", name.name)))
+                    .collect();
+                self.sink.push(
+                    Diagnostic::error(codes::RECURSIVE_SUBMODEL, format!("the submodel `{}` contains itself", name.name))
+                        .with_primary(decl.submodel.span, "an instance of a submodel being expanded")
+                        .with_secondary(name.span, "defined here")
+                        .with_note(format!("the chain: {}", chain.join(" contains ")))
+                        .with_note("an instance copies its submodel's body, so a submodel cannot contain itself, even through others")
+                        .with_help("write a chain of parts as an array of instances: `Cell cell[1..10]`"),
+                );
+            }
+            return;
+        }
+        if frame.depth + 1 > MAX_DEPTH {
+            if self.reported.insert((decl.span, "depth")) {
+                self.sink.push(
+                    Diagnostic::error(codes::RECURSIVE_SUBMODEL, "submodels are nested too deeply")
+                        .with_primary(
+                            decl.span,
+                            format!("level {} of nested instances", frame.depth + 1),
+                        )
+                        .with_note(format!("instances nest at most {MAX_DEPTH} levels deep")),
+                );
+            }
+            return;
+        }
+        let plan = self.plan_of(def);
+        let args = self.arguments(frame, decl, def, &plan, loops);
+        for index in indices {
+            if self.full {
+                return;
+            }
+            if self.out.instances.len() >= MAX_INSTANCES {
+                self.full = true;
+                plan::too_large(self.sink, decl.span, self.out.instances.len() + 1);
+                return;
+            }
+            let name = indexed(&decl.name.name, index);
+            let path = format!("{}{name}", frame.prefix);
+            self.expand(frame, decl, def, plan.clone(), path, args.clone());
+        }
+    }
+
+    /// The values an instance gives, renamed in the parent's body; the
+    /// errors of the arguments are reported once per statement.
+    fn arguments(
+        &mut self,
+        frame: &Frame<'a>,
+        decl: &ast::InstanceDecl,
+        def: usize,
+        plan: &Plan,
+        loops: &Bindings,
+    ) -> HashMap<String, Expr> {
+        let definition = &self.library.definitions[def].decl;
+        let mut args: HashMap<String, Expr> = HashMap::new();
+        let mut spans: HashMap<String, Span> = HashMap::new();
+        let first_time = self.reported.insert((decl.span, "arguments"));
+        for arg in &decl.args {
+            match plan.locals.values.get(&arg.name.name) {
+                Some((Value::Param { .. } | Value::Input { .. }, _)) => {}
+                other => {
+                    if first_time {
+                        let what = match other {
+                            Some((Value::Signal, _)) => format!(
+                                "`{}` is a signal of `{}`, not a parameter or input",
+                                arg.name.name, definition.name.name
+                            ),
+                            Some((Value::Function, _)) => format!(
+                                "`{}` is a function of `{}`, not a parameter or input",
+                                arg.name.name, definition.name.name
+                            ),
+                            _ => format!(
+                                "`{}` has no parameter or input `{}`",
+                                definition.name.name, arg.name.name
+                            ),
+                        };
+                        let settable = plan
+                            .locals
+                            .values
+                            .iter()
+                            .filter(|(_, (v, _))| {
+                                matches!(v, Value::Param { .. } | Value::Input { .. })
+                            })
+                            .map(|(n, _)| n);
+                        let mut d = Diagnostic::error(codes::BAD_ARGUMENT, what)
+                            .with_primary(arg.name.span, "not settable here")
+                            .with_secondary(
+                                definition.name.span,
+                                format!("`{}` defined here", definition.name.name),
+                            );
+                        if let Some(s) = suggest_name(&arg.name.name, settable) {
+                            d = d.with_help(format!("did you mean `{s}`?"));
+                        }
+                        self.sink.push(d);
+                    }
+                    continue;
+                }
+            }
+            if let Some(&first) = spans.get(&arg.name.name) {
+                if first_time {
+                    self.sink.push(
+                        Diagnostic::error(
+                            codes::BAD_ARGUMENT,
+                            format!("`{}` is given twice", arg.name.name),
+                        )
+                        .with_primary(arg.name.span, "given again here")
+                        .with_secondary(first, "first given here"),
+                    );
+                }
+                continue;
+            }
+            let mut value = arg.value.clone();
+            self.rename_expr(&mut value, Ctx::new(frame, loops));
+            spans.insert(arg.name.name.clone(), arg.name.span);
+            args.insert(arg.name.name.clone(), value);
+        }
+        if first_time {
+            let mut missing: Vec<(&String, Span, &str)> = plan
+                .locals
+                .values
+                .iter()
+                .filter_map(|(name, (value, span))| match value {
+                    Value::Param { default: false } => Some((name, *span, "parameter")),
+                    Value::Input { default: false } => Some((name, *span, "input")),
+                    _ => None,
+                })
+                .filter(|(name, _, _)| !args.contains_key(*name))
+                .collect();
+            missing.sort_by_key(|(_, span, _)| *span);
+            for (name, span, what) in missing {
+                self.sink.push(
+                    Diagnostic::error(
+                        codes::MISSING_ARGUMENT,
+                        format!(
+                            "the instance `{}` gives no value to the {what} `{name}`",
+                            decl.name.name
+                        ),
+                    )
+                    .with_primary(decl.name.span, format!("`{name}` missing"))
+                    .with_secondary(
+                        span,
+                        format!(
+                            "the {what} of `{}`, without a default",
+                            definition.name.name
+                        ),
+                    )
+                    .with_help(format!(
+                        "give it a value: `{} {}(..., {name} = ...)`",
+                        decl.submodel.name, decl.name.name
+                    )),
+                );
+            }
+        }
+        args
+    }
+
+    fn expand(
+        &mut self,
+        frame: &Frame<'a>,
+        decl: &ast::InstanceDecl,
+        def: usize,
+        plan: Rc<Plan<'a>>,
+        path: String,
+        args: HashMap<String, Expr>,
+    ) {
+        let definition = &self.library.definitions[def].decl;
+        let delta = self.sources.add_expansion(
+            definition.span,
+            path.clone(),
+            definition.name.name.clone(),
+            decl.span,
+        );
+        let instance = self.out.instances.len();
+        self.out.instances.push(Instance {
+            path: path.clone(),
+            submodel: definition.name.name.clone(),
+            ports: definition.ports.iter().map(|p| p.name.clone()).collect(),
+            parent: frame.instance,
+            depth: frame.depth + 1,
+            span: decl.span,
+            name_span: decl.name.span,
+        });
+        for port in &definition.ports {
+            let point = self.point(&path, &port.name);
+            self.out.points[point].instance = Some(instance);
+            self.out.points[point].definition = port.span;
+            self.out.points[point].def = Some(def);
+        }
+        let child = Frame {
+            prefix: format!("{path}."),
+            path,
+            plan,
+            delta,
+            depth: frame.depth + 1,
+            args,
+            instance: Some(instance),
+        };
+        self.stack.push(def);
+        self.body(&child);
+        self.stack.pop();
+        if self.checked.insert(def) {
+            super::unused::check(&self.library.definitions[def].decl, &child.plan, self.sink);
+        }
+    }
+
+    /// The port point of an instance's port, made when first named.
+    pub(super) fn point(&mut self, instance: &str, port: &str) -> usize {
+        let key = (instance.to_string(), port.to_string());
+        if let Some(&point) = self.out.point_index.get(&key) {
+            return point;
+        }
+        let point = self.out.points.len();
+        self.out.points.push(PortPoint {
+            instance: None,
+            def: None,
+            port: port.to_string(),
+            definition: Span::default(),
+            inner: Vec::new(),
+            outer: Vec::new(),
+        });
+        self.out.point_index.insert(key, point);
+        point
+    }
+
+    fn bond(&mut self, frame: &Frame<'a>, decl: ast::BondDecl, loops: &Bindings) {
+        let index = match &decl.index {
+            Some(i) => match index::eval(i, loops) {
+                Ok(v) => Some(v),
+                Err(d) => {
+                    self.sink.push(d);
+                    return;
+                }
+            },
+            None => None,
+        };
+        let name = format!("{}{}", frame.prefix, indexed(&decl.id.name, index));
+        let record = self.out.bonds.len();
+        let tail = self.end(frame, &decl.tail, loops, record, Side::Tail);
+        let head = self.end(frame, &decl.head, loops, record, Side::Head);
+        self.seq += 1;
+        self.out.bonds.push(BondRecord {
+            name,
+            decl,
+            tail,
+            head,
+            depth: frame.depth,
+            seq: self.seq,
+            top: frame.instance.is_none(),
+        });
+    }
+
+    /// Resolves one end of a bond of `frame`: a node, or a port (of the
+    /// body's submodel, or of an instance in the body).
+    fn end(
+        &mut self,
+        frame: &Frame<'a>,
+        endpoint: &ast::Endpoint,
+        loops: &Bindings,
+        record: usize,
+        side: Side,
+    ) -> End {
+        let name = &endpoint.node.name;
+        let locals = &frame.plan.locals;
+        if locals.ports.contains_key(name) {
+            if endpoint.index.is_some() || endpoint.port.is_some() {
+                self.sink.push(
+                    Diagnostic::error(
+                        codes::BAD_INSTANCE_PORT,
+                        format!("`{name}` is a port of this submodel"),
+                    )
+                    .with_primary(endpoint.span, "a port of the submodel itself")
+                    .with_help(format!("name it alone: `{name}`")),
+                );
+                return End::Bad;
+            }
+            let point = self.point(&frame.path, name);
+            self.out.points[point]
+                .inner
+                .push((record, side, endpoint.span));
+            return End::Port(point);
+        }
+        if let Some(entry) = locals.instances.get(name).cloned() {
+            let Some(index) = self.check_index(
+                name,
+                entry.indices.as_ref(),
+                endpoint.index.as_deref(),
+                endpoint.node.span,
+                loops,
+            ) else {
+                return End::Bad;
+            };
+            let Some(def) = entry.def else {
+                return End::Bad;
+            };
+            let path = format!("{}{}", frame.prefix, indexed(name, index));
+            let definition = &self.library.definitions[def].decl;
+            let ports: Vec<String> = definition
+                .ports
+                .iter()
+                .map(|p| format!("`{path}.{}`", p.name))
+                .collect();
+            let Some(port) = &endpoint.port else {
+                self.sink.push(
+                    Diagnostic::error(
+                        codes::BAD_INSTANCE_PORT,
+                        format!("a bond to the instance `{path}` must name one of its ports"),
+                    )
+                    .with_primary(endpoint.span, "which port?")
+                    .with_help(if ports.is_empty() {
+                        format!("`{}` has no ports", definition.name.name)
+                    } else {
+                        format!("write one of {}", ports.join(", "))
+                    }),
+                );
+                return End::Bad;
+            };
+            if !definition.ports.iter().any(|p| p.name == port.name) {
+                let mut d = Diagnostic::error(
+                    codes::BAD_INSTANCE_PORT,
+                    format!("`{}` has no port `{}`", definition.name.name, port.name),
+                )
+                .with_primary(port.span, "no such port")
+                .with_secondary(
+                    definition.name.span,
+                    format!("`{}` defined here", definition.name.name),
+                );
+                let names: Vec<&String> = definition.ports.iter().map(|p| &p.name).collect();
+                d = match suggest_name(&port.name, names.iter().copied()) {
+                    Some(s) => d.with_help(format!("did you mean `{s}`?")),
+                    None if ports.is_empty() => {
+                        d.with_help(format!("`{}` has no ports", definition.name.name))
+                    }
+                    None => d.with_help(format!("its ports are {}", ports.join(", "))),
+                };
+                self.sink.push(d);
+                return End::Bad;
+            }
+            let point = self.point(&path, &port.name);
+            self.out.points[point]
+                .outer
+                .push((record, side, endpoint.span));
+            return End::Port(point);
+        }
+        if let Some(i) = &endpoint.index {
+            self.sink.push(
+                Diagnostic::error(
+                    codes::BAD_INDEX,
+                    format!("`{name}` is not an array of instances"),
+                )
+                .with_primary(i.span, "an index here")
+                .with_note("only the instances of an array are indexed"),
+            );
+            return End::Bad;
+        }
+        End::Node {
+            name: format!("{}{name}", frame.prefix),
+            endpoint: endpoint.clone(),
+        }
+    }
+}

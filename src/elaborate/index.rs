@@ -1,0 +1,60 @@
+//! Index expressions: the integers of arrays of instances and of `for`
+//! loops, evaluated with the loop variables in scope.
+
+use super::codes;
+use crate::diagnostics::Diagnostic;
+use crate::syntax::ast::{IndexExpr, IndexKind, IndexOp};
+
+/// The values of the loop variables around a statement, innermost last.
+pub(super) type Bindings = [(String, i64)];
+
+/// Evaluates an index expression, or says why it has no value.
+pub(super) fn eval(expr: &IndexExpr, loops: &Bindings) -> Result<i64, Diagnostic> {
+    match &expr.kind {
+        IndexKind::Int(v) if *v <= MAX_INDEX => Ok(*v),
+        IndexKind::Int(_) => Err(Diagnostic::error(codes::BAD_INDEX, "the index is too large")
+            .with_primary(expr.span, "too large")
+            .with_note(format!("indices lie between -{MAX_INDEX} and {MAX_INDEX}"))),
+        IndexKind::Var(name) => loops
+            .iter()
+            .rev()
+            .find(|(var, _)| *var == name.name)
+            .map(|(_, v)| *v)
+            .ok_or_else(|| {
+                Diagnostic::error(
+                    codes::BAD_INDEX,
+                    format!("`{}` is not a loop variable", name.name),
+                )
+                .with_primary(name.span, "not a variable of an enclosing `for`")
+                .with_help("an index is an integer, or an expression of the variables of the enclosing `for` loops")
+            }),
+        IndexKind::Binary(op, a, b) => {
+            let (a, b) = (eval(a, loops)?, eval(b, loops)?);
+            let value = match op {
+                IndexOp::Add => a.checked_add(b),
+                IndexOp::Sub => a.checked_sub(b),
+                IndexOp::Mul => a.checked_mul(b),
+            };
+            match value {
+                Some(v) if v.abs() <= MAX_INDEX => Ok(v),
+                _ => Err(
+                    Diagnostic::error(codes::BAD_INDEX, "the index is too large")
+                        .with_primary(expr.span, "too large")
+                        .with_note(format!("indices lie between -{MAX_INDEX} and {MAX_INDEX}")),
+                ),
+            }
+        }
+    }
+}
+
+/// The largest index: far beyond any model, small enough that sums and
+/// products of two indices do not overflow.
+pub(super) const MAX_INDEX: i64 = 1 << 40;
+
+/// An instance name with its index: `cell[3]`.
+pub(super) fn indexed(name: &str, index: Option<i64>) -> String {
+    match index {
+        Some(i) => format!("{name}[{i}]"),
+        None => name.to_string(),
+    }
+}

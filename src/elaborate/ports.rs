@@ -1,0 +1,424 @@
+//! Ports: the bonds that meet at a port joined into one flat bond.
+//!
+//! A port is a point of a submodel's boundary where one bond outside (in
+//! the body that holds the instance) and one bond inside (in the
+//! submodel's body) meet. Power goes through: one of the two bonds points
+//! at the port and the other away from it. The two, and any further bonds
+//! joined through nested ports, are one bond of the flat graph, from the
+//! node at the far tail to the node at the far head. It takes the name of
+//! its bond in the outermost body (the first along the power if several
+//! are), and its place in the flat model is that of the first of its bonds
+//! met when expanding (so the bonds at each junction keep the order in
+//! which they are written).
+
+use super::codes;
+use super::{Instance, TopBond, TopEnd};
+use crate::diagnostics::{Diagnostic, Sink};
+use crate::syntax::ast::{self, Endpoint, Ident, Item};
+use crate::syntax::Span;
+use std::collections::{HashMap, HashSet};
+
+/// Which end of a bond.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Side {
+    Tail,
+    Head,
+}
+
+/// One end of a bond as written.
+#[derive(Debug, Clone)]
+pub(super) enum End {
+    /// A junction or an element (with its port), by its flat name.
+    Node { name: String, endpoint: Endpoint },
+    /// A port point (index into the points).
+    Port(usize),
+    /// An end already reported as wrong.
+    Bad,
+}
+
+/// A bond as written in some body, with its flat name.
+#[derive(Debug, Clone)]
+pub(super) struct BondRecord {
+    pub name: String,
+    pub decl: ast::BondDecl,
+    pub tail: End,
+    pub head: End,
+    /// How deep the body that writes it is (0: the model).
+    pub depth: usize,
+    /// The order in which expansion met it.
+    pub seq: usize,
+    /// Written in the model's own body.
+    pub top: bool,
+}
+
+/// A port of one instance, and the bonds that reach it.
+#[derive(Debug, Clone)]
+pub(super) struct PortPoint {
+    /// The instance, once expanded.
+    pub instance: Option<usize>,
+    /// The submodel's definition.
+    pub def: Option<usize>,
+    pub port: String,
+    /// The port's name in the submodel's port list.
+    pub definition: Span,
+    /// Bonds of the submodel's body at the port: (record, which end, span).
+    pub inner: Vec<(usize, Side, Span)>,
+    /// Bonds of the body holding the instance at the port.
+    pub outer: Vec<(usize, Side, Span)>,
+}
+
+/// The flat bonds, and what the model's drawing needs of them.
+pub(super) struct Joined {
+    pub bonds: Vec<Item>,
+    /// The name each bond as written has in the flat model, where it differs.
+    pub aliases: HashMap<String, String>,
+    pub top: Vec<TopBond>,
+    /// Nodes at the ends of bonds left out for errors already reported.
+    pub incomplete: HashSet<String>,
+}
+
+/// Checks every port and joins the bonds that meet at ports.
+pub(super) fn join(
+    records: &[BondRecord],
+    points: &[PortPoint],
+    instances: &[Instance],
+    sink: &mut Sink,
+) -> Joined {
+    let good = check_points(points, instances, records, sink);
+    let mut joined = Joined {
+        bonds: Vec::new(),
+        aliases: HashMap::new(),
+        top: Vec::new(),
+        incomplete: HashSet::new(),
+    };
+    let mut chain_of = vec![usize::MAX; records.len()];
+    let mut chains: Vec<(usize, Item)> = Vec::new();
+    let mut flat_names: Vec<String> = Vec::new();
+    for start in 0..records.len() {
+        if chain_of[start] != usize::MAX {
+            continue;
+        }
+        let members = chain(start, records, points, &good);
+        let id = flat_names.len();
+        for &m in &members.bonds {
+            chain_of[m] = id;
+        }
+        match members.ends {
+            Some((tail, head)) => {
+                let (seq, item, name) = flat_bond(&members.bonds, tail, head, records, sink);
+                for &m in &members.bonds {
+                    if records[m].name != name {
+                        joined.aliases.insert(records[m].name.clone(), name.clone());
+                    }
+                }
+                flat_names.push(name);
+                chains.push((seq, item));
+            }
+            None => {
+                flat_names.push(String::new());
+                for &m in &members.bonds {
+                    for end in [&records[m].tail, &records[m].head] {
+                        if let End::Node { name, .. } = end {
+                            joined.incomplete.insert(name.clone());
+                        }
+                    }
+                }
+            }
+        }
+    }
+    chains.sort_by_key(|(seq, _)| *seq);
+    joined.bonds = chains.into_iter().map(|(_, item)| item).collect();
+    for (r, record) in records.iter().enumerate() {
+        if !record.top || flat_names[chain_of[r]].is_empty() {
+            continue;
+        }
+        let end = |e: &End| match e {
+            End::Node { name, .. } => Some(TopEnd::Node(name.clone())),
+            End::Port(p) => points[*p].instance.map(|instance| TopEnd::Port {
+                instance,
+                port: points[*p].port.clone(),
+            }),
+            End::Bad => None,
+        };
+        if let (Some(tail), Some(head)) = (end(&record.tail), end(&record.head)) {
+            joined.top.push(TopBond {
+                name: record.name.clone(),
+                tail,
+                head,
+                flat: flat_names[chain_of[r]].clone(),
+            });
+        }
+    }
+    joined
+}
+
+/// Reports the ports connected wrongly; which points join their bonds.
+fn check_points(
+    points: &[PortPoint],
+    instances: &[Instance],
+    records: &[BondRecord],
+    sink: &mut Sink,
+) -> Vec<bool> {
+    let mut reported_inside: HashSet<(usize, String)> = HashSet::new();
+    let mut good = vec![true; points.len()];
+    for (p, point) in points.iter().enumerate() {
+        let Some(instance) = point.instance else {
+            // The instance was never expanded: its error is reported.
+            good[p] = false;
+            continue;
+        };
+        let instance = &instances[instance];
+        let def = point.def.unwrap_or(usize::MAX);
+        let inside_key = (def, point.port.clone());
+        match point.inner.len() {
+            1 => {}
+            0 => {
+                good[p] = false;
+                if reported_inside.insert(inside_key.clone()) {
+                    sink.push(
+                        Diagnostic::error(codes::INNER_PORT, format!("the port `{}` of `{}` is not connected inside it", point.port, instance.submodel))
+                            .with_primary(point.definition, "no bond of the submodel reaches it")
+                            .with_note("a port is where a bond outside meets a bond inside")
+                            .with_help(format!("add a bond from the port to the part it belongs to: `bond 1: {} -> ...`", point.port)),
+                    );
+                }
+            }
+            _ => {
+                good[p] = false;
+                if reported_inside.insert(inside_key.clone()) {
+                    sink.push(
+                        Diagnostic::error(codes::INNER_PORT, format!("the port `{}` of `{}` is connected twice inside it", point.port, instance.submodel))
+                            .with_primary(point.inner[1].2, "second bond at the port")
+                            .with_secondary(point.inner[0].2, "first bond at the port")
+                            .with_secondary(point.definition, "the port")
+                            .with_help("a port takes one bond on each side: join the bonds inside at a junction, and connect the junction to the port"),
+                    );
+                }
+            }
+        }
+        match point.outer.len() {
+            1 => {}
+            0 => {
+                good[p] = false;
+                sink.push(
+                    Diagnostic::error(
+                        codes::PORT_CONNECTION,
+                        format!(
+                            "the port `{}` of `{}` is not connected",
+                            point.port, instance.path
+                        ),
+                    )
+                    .with_primary(
+                        instance.name_span,
+                        format!("`{}.{}` has no bond", instance.path, point.port),
+                    )
+                    .with_secondary(
+                        point.definition,
+                        format!("the port of `{}`", instance.submodel),
+                    )
+                    .with_help(format!(
+                        "connect it: `bond N: ... -> {}.{}`",
+                        instance.path, point.port
+                    )),
+                );
+            }
+            _ => {
+                good[p] = false;
+                sink.push(
+                    Diagnostic::error(
+                        codes::PORT_CONNECTION,
+                        format!(
+                            "the port `{}.{}` is connected twice",
+                            instance.path, point.port
+                        ),
+                    )
+                    .with_primary(point.outer[1].2, "second bond on the port")
+                    .with_secondary(point.outer[0].2, "first bond on the port")
+                    .with_secondary(
+                        point.definition,
+                        format!("the port of `{}`", instance.submodel),
+                    )
+                    .with_note("a port takes exactly one bond from outside")
+                    .with_help("put a junction in between to share the port"),
+                );
+            }
+        }
+        if good[p] && point.inner[0].1 == point.outer[0].1 {
+            good[p] = false;
+            let (inner, outer) = (&point.inner[0], &point.outer[0]);
+            let into = outer.1 == Side::Head;
+            let outer_bond = &records[outer.0].decl;
+            sink.push(
+                Diagnostic::error(codes::PORT_DIRECTION, format!("the power direction reverses at the port `{}.{}`", instance.path, point.port))
+                    .with_primary(outer.2, if into { "this bond points into the port" } else { "this bond points out of the port" })
+                    .with_secondary(inner.2, "and so does the bond inside")
+                    .with_note(format!("inside `{}`, power flows {} the port `{}`: a bond from outside must point {} it", instance.submodel, if into { "out through" } else { "in through" }, point.port, if into { "away from" } else { "into" }))
+                    .with_help(format!("reverse bond {}: write it `{} -> {}`", outer_bond.id.name, endpoint_text(&outer_bond.head), endpoint_text(&outer_bond.tail))),
+            );
+        }
+    }
+    good
+}
+
+fn endpoint_text(e: &Endpoint) -> String {
+    let mut s = e.node.name.clone();
+    if e.index.is_some() {
+        s.push_str("[..]");
+    }
+    if let Some(p) = &e.port {
+        s.push('.');
+        s.push_str(&p.name);
+    }
+    s
+}
+
+struct Chain {
+    /// The members from tail to head.
+    bonds: Vec<usize>,
+    /// The first member's tail and the last one's head, when both are nodes.
+    ends: Option<(usize, usize)>,
+}
+
+/// The bonds joined with `start` through good ports, in power order.
+fn chain(start: usize, records: &[BondRecord], points: &[PortPoint], good: &[bool]) -> Chain {
+    let partner = |bond: usize, point: usize| -> Option<usize> {
+        let p = &points[point];
+        if !good[point] {
+            return None;
+        }
+        if p.inner[0].0 == bond {
+            Some(p.outer[0].0)
+        } else {
+            Some(p.inner[0].0)
+        }
+    };
+    // Walk to the tail-most member.
+    let mut first = start;
+    let mut seen = HashSet::from([start]);
+    let mut broken = false;
+    while let End::Port(point) = records[first].tail {
+        match partner(first, point) {
+            Some(next) if seen.insert(next) => first = next,
+            _ => {
+                broken = true;
+                break;
+            }
+        }
+    }
+    let mut bonds = vec![first];
+    let mut last = first;
+    let mut seen = HashSet::from([first]);
+    if !broken {
+        while let End::Port(point) = records[last].head {
+            match partner(last, point) {
+                Some(next) if seen.insert(next) => {
+                    bonds.push(next);
+                    last = next;
+                }
+                _ => {
+                    broken = true;
+                    break;
+                }
+            }
+        }
+    }
+    if broken {
+        // Keep every bond reached, so that none is visited again.
+        for b in seen {
+            if !bonds.contains(&b) {
+                bonds.push(b);
+            }
+        }
+        if !bonds.contains(&start) {
+            bonds.push(start);
+        }
+    }
+    let ends = match (&records[first].tail, &records[last].head, broken) {
+        (End::Node { .. }, End::Node { .. }, false) => Some((first, last)),
+        _ => None,
+    };
+    Chain { bonds, ends }
+}
+
+/// The flat bond of a chain: its place (seq), its statement and its name.
+fn flat_bond(
+    members: &[usize],
+    tail: usize,
+    head: usize,
+    records: &[BondRecord],
+    sink: &mut Sink,
+) -> (usize, Item, String) {
+    let representative = members
+        .iter()
+        .copied()
+        .min_by_key(|&m| records[m].depth)
+        .expect("a chain has a bond");
+    let rep = &records[representative];
+    let seq = members
+        .iter()
+        .map(|&m| records[m].seq)
+        .min()
+        .unwrap_or(rep.seq);
+    let endpoint = |record: &BondRecord, side: Side| match (side, &record.tail, &record.head) {
+        (Side::Tail, End::Node { name, endpoint }, _)
+        | (Side::Head, _, End::Node { name, endpoint }) => Endpoint {
+            node: Ident {
+                name: name.clone(),
+                span: endpoint.node.span,
+            },
+            index: None,
+            port: endpoint.port.clone(),
+            span: endpoint.span,
+        },
+        _ => unreachable!("the ends of a chain are nodes"),
+    };
+    let mut stroke = None;
+    let mut stroke_at: Option<&BondRecord> = None;
+    for &m in members {
+        let record = &records[m];
+        let Some(s) = record.decl.stroke else {
+            continue;
+        };
+        match (stroke, stroke_at) {
+            (Some(first), Some(at)) if first != s => {
+                sink.push(
+                    Diagnostic::error(
+                        codes::STROKE_DISAGREEMENT,
+                        format!(
+                            "the causal strokes of bonds {} and {} disagree",
+                            at.decl.id.name, record.decl.id.name
+                        ),
+                    )
+                    .with_primary(record.decl.arrow_span, "the stroke at one end")
+                    .with_secondary(at.decl.arrow_span, "the stroke at the other end")
+                    .with_note("the bonds meet at ports: they are one bond, with one stroke")
+                    .with_help("write the stroke on one of them only, or leave it out"),
+                );
+            }
+            (None, _) => {
+                stroke = Some(s);
+                stroke_at = Some(record);
+            }
+            _ => {}
+        }
+    }
+    let description = rep.decl.description.clone().or_else(|| {
+        members
+            .iter()
+            .find_map(|&m| records[m].decl.description.clone())
+    });
+    let item = Item::Bond(ast::BondDecl {
+        id: Ident {
+            name: rep.name.clone(),
+            span: rep.decl.id.span,
+        },
+        index: None,
+        tail: endpoint(&records[tail], Side::Tail),
+        head: endpoint(&records[head], Side::Head),
+        stroke,
+        arrow_span: rep.decl.arrow_span,
+        description,
+        span: rep.decl.span,
+    });
+    (seq, item, rep.name.clone())
+}

@@ -1,0 +1,207 @@
+//! Moving every span of a piece of syntax by one offset: an imported file's
+//! statements into its place in the [`SourceMap`](crate::syntax::SourceMap),
+//! an instance's copy of a submodel's body into its expansion.
+
+use crate::syntax::ast::*;
+use crate::syntax::Span;
+
+fn span(s: &mut Span, delta: usize) {
+    s.start += delta;
+    s.end += delta;
+}
+
+fn ident(i: &mut Ident, delta: usize) {
+    span(&mut i.span, delta);
+}
+
+fn opt_expr(e: &mut Option<Expr>, delta: usize) {
+    if let Some(e) = e {
+        expr(e, delta);
+    }
+}
+
+/// Shifts an index expression.
+pub(super) fn index(e: &mut IndexExpr, delta: usize) {
+    span(&mut e.span, delta);
+    match &mut e.kind {
+        IndexKind::Int(_) => {}
+        IndexKind::Var(v) => ident(v, delta),
+        IndexKind::Binary(_, a, b) => {
+            index(a, delta);
+            index(b, delta);
+        }
+    }
+}
+
+/// Shifts a path.
+pub(super) fn path(p: &mut Path, delta: usize) {
+    span(&mut p.span, delta);
+    p.segments.iter_mut().for_each(|s| ident(s, delta));
+    p.indices.iter_mut().for_each(|(_, i)| index(i, delta));
+}
+
+/// Shifts an expression.
+pub(super) fn expr(e: &mut Expr, delta: usize) {
+    span(&mut e.span, delta);
+    match &mut e.kind {
+        ExprKind::Number(_) => {}
+        ExprKind::Path(p) => path(p, delta),
+        ExprKind::BondVar { bond, .. } => path(bond, delta),
+        ExprKind::Unary(_, a) => expr(a, delta),
+        ExprKind::Binary(_, a, b) => {
+            expr(a, delta);
+            expr(b, delta);
+        }
+        ExprKind::Call { name, args } => {
+            ident(name, delta);
+            args.iter_mut().for_each(|a| expr(a, delta));
+        }
+        ExprKind::If {
+            cond,
+            then,
+            otherwise,
+        } => {
+            expr(cond, delta);
+            expr(then, delta);
+            expr(otherwise, delta);
+        }
+    }
+}
+
+fn endpoint(e: &mut Endpoint, delta: usize) {
+    span(&mut e.span, delta);
+    ident(&mut e.node, delta);
+    if let Some(i) = &mut e.index {
+        index(i, delta);
+    }
+    if let Some(p) = &mut e.port {
+        ident(p, delta);
+    }
+}
+
+/// Shifts a statement and everything in it.
+pub(super) fn item(it: &mut Item, delta: usize) {
+    if delta == 0 {
+        return;
+    }
+    match it {
+        Item::Model(d) => {
+            ident(&mut d.name, delta);
+            span(&mut d.span, delta);
+        }
+        Item::Param(d) => {
+            ident(&mut d.name, delta);
+            opt_expr(&mut d.value, delta);
+            span(&mut d.span, delta);
+        }
+        Item::Input(d) => {
+            ident(&mut d.name, delta);
+            opt_expr(&mut d.default, delta);
+            span(&mut d.span, delta);
+        }
+        Item::Function(d) => {
+            ident(&mut d.name, delta);
+            d.params.iter_mut().for_each(|p| ident(p, delta));
+            expr(&mut d.body, delta);
+            span(&mut d.span, delta);
+        }
+        Item::Let(d) => {
+            ident(&mut d.name, delta);
+            expr(&mut d.value, delta);
+            span(&mut d.span, delta);
+        }
+        Item::Junction(d) => {
+            ident(&mut d.name, delta);
+            span(&mut d.span, delta);
+        }
+        Item::Element(d) => {
+            ident(&mut d.name, delta);
+            d.ports.iter_mut().for_each(|p| ident(p, delta));
+            match &mut d.body {
+                ElementBody::Value(e) => expr(e, delta),
+                ElementBody::Laws(laws) => {
+                    for law in laws {
+                        span(&mut law.target.span, delta);
+                        if let Some(p) = &mut law.target.port {
+                            ident(p, delta);
+                        }
+                        expr(&mut law.value, delta);
+                        span(&mut law.span, delta);
+                    }
+                }
+            }
+            span(&mut d.span, delta);
+        }
+        Item::Bond(d) => {
+            ident(&mut d.id, delta);
+            if let Some(i) = &mut d.index {
+                index(i, delta);
+            }
+            endpoint(&mut d.tail, delta);
+            endpoint(&mut d.head, delta);
+            span(&mut d.arrow_span, delta);
+            span(&mut d.span, delta);
+        }
+        Item::Init(d) => {
+            path(&mut d.target, delta);
+            expr(&mut d.value, delta);
+            span(&mut d.span, delta);
+        }
+        Item::Output(d) => {
+            ident(&mut d.name, delta);
+            expr(&mut d.value, delta);
+            span(&mut d.span, delta);
+        }
+        Item::Sim(d) => {
+            for s in &mut d.settings {
+                path(&mut s.key, delta);
+                expr(&mut s.value, delta);
+                span(&mut s.span, delta);
+            }
+            span(&mut d.span, delta);
+        }
+        Item::Submodel(d) => {
+            ident(&mut d.name, delta);
+            d.ports.iter_mut().for_each(|p| ident(p, delta));
+            d.items.iter_mut().for_each(|i| item(i, delta));
+            span(&mut d.span, delta);
+        }
+        Item::Use(d) => {
+            ident(&mut d.submodel, delta);
+            ident(&mut d.instance, delta);
+            span(&mut d.span, delta);
+        }
+        Item::Import(d) => {
+            match &mut d.target {
+                ImportTarget::File(_, s) => span(s, delta),
+                ImportTarget::Module(p) => path(p, delta),
+            }
+            span(&mut d.span, delta);
+        }
+        Item::Instance(d) => {
+            ident(&mut d.submodel, delta);
+            ident(&mut d.name, delta);
+            match &mut d.index {
+                Some(InstanceIndex::One(i)) => index(i, delta),
+                Some(InstanceIndex::Range(a, b)) => {
+                    index(a, delta);
+                    index(b, delta);
+                }
+                None => {}
+            }
+            for a in &mut d.args {
+                ident(&mut a.name, delta);
+                expr(&mut a.value, delta);
+                span(&mut a.span, delta);
+            }
+            span(&mut d.span, delta);
+        }
+        Item::For(d) => {
+            ident(&mut d.var, delta);
+            index(&mut d.from, delta);
+            index(&mut d.to, delta);
+            d.items.iter_mut().for_each(|i| item(i, delta));
+            span(&mut d.span, delta);
+        }
+    }
+}
