@@ -4,7 +4,8 @@
 //! command to run: `# bgc: check --dump causality` (default: `check`).
 //! The exit code must be 1 when the expected stderr holds an error (or the
 //! expected JSON says `"ok": false`), else 0.
-//! `BLESS=1 cargo test --test ui` rewrites the expected files.
+//! `BLESS=1 cargo test --test ui` rewrites the expected files. The files of a
+//! directory named `imported` are what the tests import, not tests.
 
 use libtest_mimic::{Arguments, Failed, Trial};
 use std::path::{Path, PathBuf};
@@ -18,6 +19,10 @@ fn collect(dir: &Path, out: &mut Vec<PathBuf>) {
     entries.sort();
     for path in entries {
         if path.is_dir() {
+            // Files that tests import are not tests themselves.
+            if path.file_name().is_some_and(|n| n == "imported") {
+                continue;
+            }
             collect(&path, out);
         } else if path.extension().is_some_and(|e| e == "bg") {
             out.push(path);

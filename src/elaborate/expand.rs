@@ -47,6 +47,9 @@ pub(super) struct Expanded {
     pub instances: Vec<Instance>,
     /// The flat names of the values of instances (never warned as unused).
     pub quiet: HashSet<String>,
+    /// Instances with a bond to a port that was reported as wrong: their
+    /// ports are not reported as unconnected as well.
+    pub tried: HashSet<String>,
 }
 
 /// Expands bodies; see the module's documentation.
@@ -124,7 +127,12 @@ impl<'a> Expander<'a> {
         }
     }
 
+    /// Reports a statement that stands where it may not, once per place in
+    /// the text (not once per instance).
     fn misplaced(&mut self, span: Span, message: &str, help: &str) {
+        if !self.reported.insert((self.sources.original(span), "misplaced")) {
+            return;
+        }
         self.sink.push(
             Diagnostic::error(codes::MISPLACED, message.to_string())
                 .with_primary(span, "not allowed here")
@@ -295,7 +303,8 @@ impl<'a> Expander<'a> {
             }
         };
         if self.stack.contains(&def) {
-            if self.reported.insert((decl.span, "recursion")) {
+            let definition = self.library.definitions[def].decl.span;
+            if self.reported.insert((definition, "recursion")) {
                 let name = &self.library.definitions[def].decl.name;
                 let chain: Vec<String> = self.stack
                     [self.stack.iter().position(|&d| d == def).unwrap_or(0)..]
@@ -583,6 +592,9 @@ impl<'a> Expander<'a> {
             return End::Port(point);
         }
         if let Some(entry) = locals.instances.get(name).cloned() {
+            let Some(def) = entry.def else {
+                return End::Bad;
+            };
             let Some(index) = self.check_index(
                 name,
                 entry.indices.as_ref(),
@@ -590,9 +602,6 @@ impl<'a> Expander<'a> {
                 endpoint.node.span,
                 loops,
             ) else {
-                return End::Bad;
-            };
-            let Some(def) = entry.def else {
                 return End::Bad;
             };
             let path = format!("{}{}", frame.prefix, indexed(name, index));
@@ -603,6 +612,7 @@ impl<'a> Expander<'a> {
                 .map(|p| format!("`{path}.{}`", p.name))
                 .collect();
             let Some(port) = &endpoint.port else {
+                self.out.tried.insert(path.clone());
                 self.sink.push(
                     Diagnostic::error(
                         codes::BAD_INSTANCE_PORT,
@@ -618,6 +628,7 @@ impl<'a> Expander<'a> {
                 return End::Bad;
             };
             if !definition.ports.iter().any(|p| p.name == port.name) {
+                self.out.tried.insert(path.clone());
                 let mut d = Diagnostic::error(
                     codes::BAD_INSTANCE_PORT,
                     format!("`{}` has no port `{}`", definition.name.name, port.name),

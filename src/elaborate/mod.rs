@@ -160,7 +160,13 @@ pub fn elaborate(
     let mut expander = expand::Expander::new(&library, sources, sink);
     expander.root(&model.items);
     let expanded = std::mem::take(&mut expander.out);
-    let joined = ports::join(&expanded.bonds, &expanded.points, &expanded.instances, sink);
+    let joined = ports::join(
+        &expanded.bonds,
+        &expanded.points,
+        &expanded.instances,
+        &expanded.tried,
+        sink,
+    );
     let mut items = expanded.items;
     items.extend(joined.bonds);
     if !joined.aliases.is_empty() {

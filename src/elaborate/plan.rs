@@ -265,7 +265,7 @@ fn declare_instance(
             Ok(v) => Some(vec![v]),
             Err(d) => {
                 sink.push(d);
-                return;
+                return failed(locals, decl);
             }
         },
         Some(InstanceIndex::Range(a, b)) => match (index::eval(a, loops), index::eval(b, loops)) {
@@ -287,13 +287,13 @@ fn declare_instance(
                             usize::try_from(b - a + 1).unwrap_or(usize::MAX),
                         );
                     }
-                    return;
+                    return failed(locals, decl);
                 }
                 Some((a..=b).collect())
             }
             (Err(d), _) | (_, Err(d)) => {
                 sink.push(d);
-                return;
+                return failed(locals, decl);
             }
         },
     };
@@ -345,6 +345,19 @@ fn declare_instance(
         }
         (Some(entry), _) => duplicate(sink, "instance", &name.name, name.span, entry.span),
     }
+}
+
+/// Declares an instance whose declaration was reported as wrong, so that
+/// what names it is not reported again.
+fn failed(locals: &mut Locals, decl: &ast::InstanceDecl) {
+    locals
+        .instances
+        .entry(decl.name.name.clone())
+        .or_insert(InstanceEntry {
+            def: None,
+            indices: None,
+            span: decl.name.span,
+        });
 }
 
 /// Reports an instance of a submodel that no file in sight defines.

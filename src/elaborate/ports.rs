@@ -82,9 +82,10 @@ pub(super) fn join(
     records: &[BondRecord],
     points: &[PortPoint],
     instances: &[Instance],
+    tried: &HashSet<String>,
     sink: &mut Sink,
 ) -> Joined {
-    let good = check_points(points, instances, records, sink);
+    let good = check_points(points, instances, records, tried, sink);
     let mut joined = Joined {
         bonds: Vec::new(),
         aliases: HashMap::new(),
@@ -157,6 +158,7 @@ fn check_points(
     points: &[PortPoint],
     instances: &[Instance],
     records: &[BondRecord],
+    tried: &HashSet<String>,
     sink: &mut Sink,
 ) -> Vec<bool> {
     let mut reported_inside: HashSet<(usize, String)> = HashSet::new();
@@ -198,6 +200,7 @@ fn check_points(
         }
         match point.outer.len() {
             1 => {}
+            0 if tried.contains(&instance.path) => good[p] = false,
             0 => {
                 good[p] = false;
                 sink.push(
@@ -386,12 +389,15 @@ fn flat_bond(
                         codes::STROKE_DISAGREEMENT,
                         format!(
                             "the causal strokes of bonds {} and {} disagree",
-                            at.decl.id.name, record.decl.id.name
+                            at.name, record.name
                         ),
                     )
-                    .with_primary(record.decl.arrow_span, "the stroke at one end")
-                    .with_secondary(at.decl.arrow_span, "the stroke at the other end")
-                    .with_note("the bonds meet at ports: they are one bond, with one stroke")
+                    .with_primary(record.decl.arrow_span, "a stroke here")
+                    .with_secondary(at.decl.arrow_span, "and another here")
+                    .with_note(format!(
+                        "bonds {} and {} meet at a port: they are one bond, with one causal stroke",
+                        at.name, record.name
+                    ))
                     .with_help("write the stroke on one of them only, or leave it out"),
                 );
             }

@@ -153,6 +153,8 @@ impl Expander<'_> {
             let Some(entry) = plan.locals.instances.get(&segment.name) else {
                 break;
             };
+            // An instance whose declaration failed was reported there.
+            let def = entry.def?;
             let given = path
                 .indices
                 .iter()
@@ -166,7 +168,6 @@ impl Expander<'_> {
                 ctx.loops,
             )?;
             prefix = format!("{prefix}{}.", indexed(&segment.name, index));
-            let def = entry.def?;
             plan = self.plan_of(def);
             taken += 1;
         }
