@@ -251,12 +251,36 @@ fn check_points(
             let (inner, outer) = (&point.inner[0], &point.outer[0]);
             let into = outer.1 == Side::Head;
             let outer_bond = &records[outer.0].decl;
+            // Turning the bond round mends this port; it breaks the other
+            // end when that is a port taking power the same way.
+            let (far, far_side) = match outer.1 {
+                Side::Head => (&records[outer.0].tail, Side::Tail),
+                Side::Tail => (&records[outer.0].head, Side::Head),
+            };
+            let far_blocks = matches!(far, End::Port(q)
+                if points[*q].inner.len() == 1 && points[*q].inner[0].1 != far_side);
+            let help = if far_blocks {
+                let takes_in = inner.1 == Side::Tail;
+                format!(
+                    "both ends of bond {} are ports that {} power: join them at a junction, `0 j`, with a bond {} each",
+                    outer_bond.id.name,
+                    if takes_in { "take in" } else { "give out" },
+                    if takes_in { "from `j` to" } else { "to `j` from" }
+                )
+            } else {
+                format!(
+                    "reverse bond {}: write it `{} -> {}`",
+                    outer_bond.id.name,
+                    endpoint_text(&outer_bond.head),
+                    endpoint_text(&outer_bond.tail)
+                )
+            };
             sink.push(
                 Diagnostic::error(codes::PORT_DIRECTION, format!("the power direction reverses at the port `{}.{}`", instance.path, point.port))
                     .with_primary(outer.2, if into { "this bond points into the port" } else { "this bond points out of the port" })
                     .with_secondary(inner.2, "and so does the bond inside")
                     .with_note(format!("inside `{}`, power flows {} the port `{}`: a bond from outside must point {} it", instance.submodel, if into { "out through" } else { "in through" }, point.port, if into { "away from" } else { "into" }))
-                    .with_help(format!("reverse bond {}: write it `{} -> {}`", outer_bond.id.name, endpoint_text(&outer_bond.head), endpoint_text(&outer_bond.tail))),
+                    .with_help(help),
             );
         }
     }
