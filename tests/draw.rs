@@ -453,3 +453,91 @@ fn every_ui_model_with_a_graph_draws_cleanly() {
     }
     assert!(drawn >= 20, "only {drawn} models drawn");
 }
+
+/// The word bond graph of the composed relief valve.
+fn word_drawing() -> Drawing {
+    let checked = checked("relief_valve_composed");
+    draw::layout(draw::word::scene(
+        checked.flat.as_ref().expect("a flat model"),
+        checked.graph.as_ref().expect("a graph"),
+        checked.causality.as_ref().expect("a causality"),
+    ))
+}
+
+#[test]
+fn word_bond_graph_of_the_composed_valve() {
+    let drawing = word_drawing();
+    let scene = &drawing.scene;
+    // The five parts of Figs. 4-9, and the seven bonds between them.
+    let boxes: Vec<&str> = scene
+        .nodes
+        .iter()
+        .filter(|n| n.instance)
+        .map(|n| n.label.as_str())
+        .collect();
+    assert_eq!(
+        boxes,
+        [
+            "InletCavity:inlet",
+            "Piston:piston",
+            "FirstCavity:cavity1",
+            "SecondCavity:cavity2",
+            "Poppet:poppet"
+        ]
+    );
+    assert_eq!(scene.nodes.len(), 5, "the valve's top level holds only its parts");
+    let mut names: Vec<&str> = scene.bonds.iter().map(|b| b.name.as_str()).collect();
+    names.sort_unstable();
+    assert_eq!(names, ["21", "27", "31", "32", "4", "7", "8"]);
+    // Each bond names its two ports; its stroke is that of the flat bond
+    // (the same end: the composed bond and the flat one point the same way).
+    let flat = checked("relief_valve");
+    let (graph, causality) = (flat.graph.unwrap(), flat.causality.unwrap());
+    for bond in &scene.bonds {
+        assert!(bond.ports.iter().all(Option::is_some), "bond {}", bond.name);
+        let b = graph.bond_by_name(&bond.name).expect("the flat bond");
+        assert_eq!(bond.stroke, causality.strokes[b.index()], "bond {}", bond.name);
+    }
+    for (i, a) in drawing.nodes.iter().enumerate() {
+        for b in &drawing.nodes[i + 1..] {
+            assert!(!overlap(&a.bounds, &b.bounds));
+        }
+    }
+    // Port names and numbers hit no box and no other label.
+    let mut labels: Vec<(String, Rect)> = Vec::new();
+    for (bond, shape) in scene.bonds.iter().zip(&drawing.bonds) {
+        labels.push((format!("number {}", bond.name), shape.label_box));
+        for (port, label) in bond.ports.iter().zip(&shape.port_labels) {
+            let (_, rect) = label.expect("a port label is placed");
+            labels.push((format!("port {} of {}", port.as_ref().unwrap(), bond.name), rect));
+        }
+    }
+    for (i, (what, rect)) in labels.iter().enumerate() {
+        for node in &drawing.nodes {
+            assert!(!overlap(rect, &node.bounds), "{what} is on a box");
+        }
+        for (other, r) in &labels[i + 1..] {
+            assert!(!overlap(rect, r), "{what} is on {other}");
+        }
+    }
+    let svg = draw::svg::write(&drawing);
+    assert_eq!(svg.matches(r#"class="port""#).count(), 14);
+    assert_eq!(svg.matches("<rect x=").count(), 5);
+    let dot = draw::dot::write(scene);
+    assert!(dot.contains(
+        r#""inlet" -> "piston" [label="8", taillabel="to_piston", headlabel="p", arrowhead=teelvee];"#
+    ));
+}
+
+#[test]
+fn the_documented_word_bond_graph_is_current() {
+    let figure = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/docs/relief_valve_word.svg"
+    ))
+    .expect("docs/relief_valve_word.svg exists");
+    assert!(
+        figure == draw::svg::write(&word_drawing()),
+        "docs/relief_valve_word.svg is stale: regenerate it as docs/draw.md says"
+    );
+}

@@ -185,13 +185,21 @@ pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
                 n_states,
                 if n_states == 1 { "" } else { "s" }
             );
+            // The names column is 12 wide, wider for the paths of instances.
+            let width = causality
+                .storage
+                .iter()
+                .filter_map(|s| Some(state_name(graph, s.node, s.port, s.state?).len()))
+                .max()
+                .unwrap_or(0)
+                .max(12);
             for s in &causality.storage {
                 let Some(var) = s.state else { continue };
                 let bond = graph.element(s.node).and_then(|e| e.ports[s.port].bond);
                 let bond = bond.map_or(String::new(), |b| format!("bond {}", graph.graph[b].name));
                 let kind = graph.element(s.node).map_or("", |e| e.kind.keyword());
                 say!(
-                    "  {:<12} {} {} ({})",
+                    "  {:<width$} {} {} ({})",
                     state_name(graph, s.node, s.port, var),
                     kind,
                     graph.graph[s.node].name,

@@ -1,5 +1,6 @@
-//! `bgc draw model.bg [-o model.svg] [--format svg|dot]`: the bond graph as a
-//! textbook figure, or as DOT for Graphviz.
+//! `bgc draw model.bg [-o model.svg] [--format svg|dot] [--flat]`: the bond
+//! graph as a textbook figure, or as DOT for Graphviz; a model built from
+//! submodels as its word bond graph, or (`--flat`) its whole graph.
 
 use super::report::{print_diagnostics, summary_line};
 use super::{check_model, ColorChoice};
@@ -26,6 +27,10 @@ pub struct DrawArgs {
     /// The format; by default the extension of `-o` (`.svg`, `.dot`, `.gv`), else SVG.
     #[arg(long, value_enum)]
     pub format: Option<Format>,
+    /// Draw the whole flattened graph of a model built from submodels (by
+    /// default its top level is drawn, each instance as a box).
+    #[arg(long)]
+    pub flat: bool,
 }
 
 /// The format asked for, or named by the output's extension.
@@ -97,7 +102,12 @@ pub(crate) fn run(args: &DrawArgs, color: ColorChoice) -> u8 {
         }
         return 1;
     };
-    let scene = draw::scene(graph, causality);
+    let scene = match &checked.flat {
+        Some(flat) if !args.flat && !flat.instances.is_empty() => {
+            draw::word::scene(flat, graph, causality)
+        }
+        _ => draw::scene(graph, causality),
+    };
     let text = match format {
         Format::Svg => draw::svg::write(&draw::layout(scene.clone())),
         Format::Dot => draw::dot::write(&scene),

@@ -81,12 +81,19 @@ pub fn write(scene: &Scene) -> String {
                 html(&node.label),
                 html(&node.name)
             );
+        } else if node.instance {
+            let _ = writeln!(out, "  {id} [label={}, shape=box];", quote(&node.label));
         } else {
             let _ = writeln!(out, "  {id} [label={}];", quote(&node.label));
         }
     }
     for bond in &scene.bonds {
         let mut attributes = vec![format!("label={}", quote(&bond.name))];
+        for (key, port) in ["taillabel", "headlabel"].iter().zip(&bond.ports) {
+            if let Some(port) = port {
+                attributes.push(format!("{key}={}", quote(port)));
+            }
+        }
         match bond.stroke {
             Some(StrokeEnd::Head) => attributes.push("arrowhead=teelvee".to_string()),
             Some(StrokeEnd::Tail) => {

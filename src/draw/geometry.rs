@@ -16,6 +16,8 @@ pub(super) const JUNCTION_FONT: f64 = 17.0;
 pub(super) const NAME_FONT: f64 = 10.0;
 /// Font size of bond numbers.
 pub(super) const BOND_FONT: f64 = 11.0;
+/// Font size of the port names of instances in a word bond graph.
+pub(super) const PORT_FONT: f64 = 10.0;
 /// Font size of the title.
 pub(super) const TITLE_FONT: f64 = 14.0;
 /// Where a baseline sits below the vertical centre of a line of text, per
@@ -28,6 +30,10 @@ const TITLE_HEIGHT: f64 = 26.0;
 const MIN_CELL: (f64, f64) = (110.0, 80.0);
 /// Room kept between two boxes of a row.
 const CELL_GAP: f64 = 48.0;
+/// The cell and the gap of a word bond graph, whose bonds carry the names
+/// of ports at both ends besides their numbers.
+const WORD_CELL: (f64, f64) = (170.0, 110.0);
+const WORD_GAP: f64 = 150.0;
 /// Gap between a bond's end and the box it points at.
 const END_GAP: f64 = 3.0;
 const BARB_LENGTH: f64 = 9.0;
@@ -42,6 +48,8 @@ const JUNCTION_RADIUS_PER_BOND: f64 = 1.8;
 const LABEL_PADDING: f64 = 2.0;
 /// Distance between parallel bonds joining the same two nodes.
 const PARALLEL_GAP: f64 = 10.0;
+/// The same, for the bonds of a word bond graph.
+const WORD_PARALLEL_GAP: f64 = 30.0;
 
 /// A point in pixels.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -187,6 +195,9 @@ fn body_half(scene: &Scene, node: usize) -> (f64, f64) {
     if data.junction {
         let glyph = text::width(&data.label, JUNCTION_FONT);
         (glyph / 2.0 + 2.0, JUNCTION_FONT * 0.5 + 1.0)
+    } else if data.instance {
+        let width = text::width(&data.label, ELEMENT_FONT) + 16.0;
+        (width / 2.0, ELEMENT_FONT * 0.5 + 8.0)
     } else {
         let width = text::width(&data.label, ELEMENT_FONT) + 6.0;
         (width / 2.0, ELEMENT_FONT * 0.5 + 3.0)
@@ -194,8 +205,13 @@ fn body_half(scene: &Scene, node: usize) -> (f64, f64) {
 }
 
 /// The x of each grid column: at least a cell apart, and far enough apart
-/// that the boxes of one row keep `CELL_GAP` between them.
-fn column_positions(cells: &[(i32, i32)], half: &[(f64, f64)]) -> (i32, Vec<f64>) {
+/// that the boxes of one row keep `gap` between them.
+fn column_positions(
+    cells: &[(i32, i32)],
+    half: &[(f64, f64)],
+    cell: (f64, f64),
+    gap: f64,
+) -> (i32, Vec<f64>) {
     let min = cells.iter().map(|c| c.0).min().unwrap_or(0);
     let max = cells.iter().map(|c| c.0).max().unwrap_or(0);
     let mut by_column: Vec<Vec<usize>> = vec![Vec::new(); (max - min + 1) as usize];
@@ -209,12 +225,12 @@ fn column_positions(cells: &[(i32, i32)], half: &[(f64, f64)]) -> (i32, Vec<f64>
         let mut position = if column == 0 {
             0.0
         } else {
-            x[column - 1] + MIN_CELL.0
+            x[column - 1] + cell.0
         };
         for &node in &by_column[column] {
             if let Some(&left) = last_in_row.get(&cells[node].1) {
                 let left_column = (cells[left].0 - min) as usize;
-                position = position.max(x[left_column] + half[left].0 + half[node].0 + CELL_GAP);
+                position = position.max(x[left_column] + half[left].0 + half[node].0 + gap);
             }
         }
         x[column] = position;
@@ -240,19 +256,25 @@ pub(super) fn build(scene: Scene) -> Drawing {
         })
         .collect();
     let edges: Vec<(usize, usize)> = scene.bonds.iter().map(|b| (b.tail, b.head)).collect();
+    let word = scene.bonds.iter().any(|b| b.ports.iter().any(Option::is_some));
+    let (cell, gap) = if word {
+        (WORD_CELL, WORD_GAP)
+    } else {
+        (MIN_CELL, CELL_GAP)
+    };
     let cells = layout::place(&Problem {
         edges: &edges,
         half: &half,
-        cell: MIN_CELL,
+        cell,
     });
-    let (min_column, column_x) = column_positions(&cells, &half);
+    let (min_column, column_x) = column_positions(&cells, &half, cell, gap);
 
     // Nodes, in grid pixels (moved into the canvas at the end).
     let mut nodes: Vec<NodeShape> = (0..n)
         .map(|i| {
             let center = Point {
                 x: column_x[(cells[i].0 - min_column) as usize],
-                y: f64::from(cells[i].1) * MIN_CELL.1,
+                y: f64::from(cells[i].1) * cell.1,
             };
             let rect = Rect::around(center, body[i].0, body[i].1);
             let radius = scene.nodes[i].junction.then(|| {
@@ -291,6 +313,7 @@ pub(super) fn build(scene: Scene) -> Drawing {
         place_names(&scene, &mut nodes, &bonds);
     }
     place_labels(&scene, &nodes, &mut bonds);
+    place_ports(&scene, &nodes, &mut bonds);
 
     // Move everything into the canvas.
     let mut extent = nodes
@@ -301,6 +324,9 @@ pub(super) fn build(scene: Scene) -> Drawing {
     }
     for bond in &bonds {
         extent = extent.union(&bond.label_box);
+        for (_, rect) in bond.port_labels.iter().flatten() {
+            extent = extent.union(rect);
+        }
         for p in [bond.start, bond.end, bond.barb] {
             extent = extent.union(&Rect::around(p, 0.0, 0.0));
         }
@@ -324,6 +350,9 @@ pub(super) fn build(scene: Scene) -> Drawing {
         bond.stroke = bond.stroke.map(|(a, b)| (moved(a), moved(b)));
         bond.label_at = moved(bond.label_at);
         bond.label_box = bond.label_box.shift(dx, dy);
+        for label in bond.port_labels.iter_mut().flatten() {
+            *label = (moved(label.0), label.1.shift(dx, dy));
+        }
     }
     let title_width = text::width(&scene.title, TITLE_FONT);
     let width = (extent.max.x - extent.min.x + 2.0 * MARGIN).max(title_width + 2.0 * MARGIN);
@@ -449,7 +478,13 @@ fn bond_shape(
         .collect();
     if siblings.len() > 1 {
         let rank = siblings.iter().position(|&j| j == index).unwrap_or(0) as f64;
-        let offset = (rank - (siblings.len() - 1) as f64 / 2.0) * PARALLEL_GAP;
+        // A word bond graph's bonds carry port names: room for a line of them.
+        let gap = if bond.ports.iter().any(Option::is_some) {
+            WORD_PARALLEL_GAP
+        } else {
+            PARALLEL_GAP
+        };
+        let offset = (rank - (siblings.len() - 1) as f64 / 2.0) * gap;
         let common = if bond.tail < bond.head { 1.0 } else { -1.0 };
         a = a.add(left, offset * common);
         b = b.add(left, offset * common);
@@ -489,6 +524,55 @@ fn bond_shape(
         stroke,
         label_at: start,
         label_box: Rect::around(start, 0.0, 0.0),
+        port_labels: [None, None],
+    }
+}
+
+/// Puts the name of each instance port beside the end of its bond, near
+/// the box, where it hits no box, number or line.
+fn place_ports(scene: &Scene, nodes: &[NodeShape], bonds: &mut [BondShape]) {
+    let mut placed: Vec<Rect> = bonds.iter().map(|b| b.label_box).collect();
+    for i in 0..bonds.len() {
+        for (side, port) in scene.bonds[i].ports.iter().enumerate() {
+            let Some(port) = port else { continue };
+            let (hw, hh) = (text::width(port, PORT_FONT) / 2.0 + 1.0, PORT_FONT * 0.5);
+            // From the port's end of the bond towards the other end.
+            let (from, to) = if side == 0 {
+                (bonds[i].start, bonds[i].end)
+            } else {
+                (bonds[i].end, bonds[i].start)
+            };
+            let length = ((to.x - from.x).powi(2) + (to.y - from.y).powi(2))
+                .sqrt()
+                .max(1e-9);
+            let dir = Point {
+                x: (to.x - from.x) / length,
+                y: (to.y - from.y) / length,
+            };
+            let normal = Point {
+                x: -dir.y,
+                y: dir.x,
+            };
+            let mut best: Option<(usize, Rect, Point)> = None;
+            'search: for along in [hw + 2.0, hw + 8.0, hw + 16.0, hw + 26.0] {
+                for (sign, extra) in [(-1.0, 0.0), (1.0, 0.0), (-1.0, 8.0), (1.0, 8.0)] {
+                    let reach = (normal.x.abs() * hw + normal.y.abs() * hh + 2.0 + extra) * sign;
+                    let center = from.add(dir, along.min(length / 2.0)).add(normal, reach);
+                    let rect = Rect::around(center, hw, hh);
+                    let hits = label_hits(&rect.grow(LABEL_PADDING), nodes, bonds, &placed, i);
+                    if best.as_ref().is_none_or(|(h, _, _)| hits < *h) {
+                        best = Some((hits, rect, center));
+                    }
+                    if hits == 0 {
+                        break 'search;
+                    }
+                }
+            }
+            if let Some((_, rect, center)) = best {
+                bonds[i].port_labels[side] = Some((center, rect));
+                placed.push(rect);
+            }
+        }
     }
 }
 
@@ -512,13 +596,21 @@ fn place_labels(scene: &Scene, nodes: &[NodeShape], bonds: &mut [BondShape]) {
             y: dir.x,
         };
         let mut best: Option<(usize, Rect, Point)> = None;
-        'search: for t in [0.5, 0.4, 0.6, 0.3, 0.7, 0.2, 0.8] {
+        'search: for (t, extra) in [0.5, 0.4, 0.6, 0.3, 0.7, 0.2, 0.8]
+            .into_iter()
+            .map(|t| (t, 0.0))
+            .chain(
+                [8.0, 16.0, 28.0]
+                    .into_iter()
+                    .flat_map(|extra| [0.5, 0.35, 0.65, 0.2, 0.8].map(|t| (t, extra))),
+            )
+        {
             for side in [1.0, -1.0] {
                 let normal = Point {
                     x: right.x * side,
                     y: right.y * side,
                 };
-                let reach = normal.x.abs() * hw + normal.y.abs() * hh + 2.0;
+                let reach = normal.x.abs() * hw + normal.y.abs() * hh + 2.0 + extra;
                 let base = Point {
                     x: start.x + (end.x - start.x) * t,
                     y: start.y + (end.y - start.y) * t,

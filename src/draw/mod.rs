@@ -22,6 +22,7 @@
 
 pub mod dot;
 mod geometry;
+pub mod word;
 mod layout;
 pub mod svg;
 mod text;
@@ -49,9 +50,12 @@ pub struct SceneNode {
     /// The node's name (unique in the graph).
     pub name: String,
     /// `KIND:name` for an element (`C:C3`, `Se:pump`), `0` or `1` for a
-    /// junction, whose name is drawn small beside it.
+    /// junction, whose name is drawn small beside it, `Submodel:name` for an
+    /// instance of a word bond graph.
     pub label: String,
     pub junction: bool,
+    /// An instance of a submodel, drawn as a box (a word bond graph).
+    pub instance: bool,
 }
 
 /// A bond as drawn.
@@ -70,6 +74,9 @@ pub struct SceneBond {
     /// Whether the bond is that of a C or I port in derivative causality
     /// (drawn in orange).
     pub derivative: bool,
+    /// The port of an instance at the tail and at the head, drawn beside
+    /// the box (a word bond graph).
+    pub ports: [Option<String>; 2],
 }
 
 /// What to draw for a model whose graph was built without errors.
@@ -88,11 +95,13 @@ pub fn scene(graph: &BondGraph, causality: &Causality) -> Scene {
                     .to_string(),
                     name: node.name.clone(),
                     junction: true,
+                    instance: false,
                 },
                 NodeKind::Element(element) => SceneNode {
                     label: format!("{}:{}", element.kind.keyword(), node.name),
                     name: node.name.clone(),
                     junction: false,
+                    instance: false,
                 },
             }
         })
@@ -120,6 +129,7 @@ pub fn scene(graph: &BondGraph, causality: &Causality) -> Scene {
                 stroke: causality.strokes.get(b.index()).copied().flatten(),
                 conflict: conflicts.get(b.index()).copied().unwrap_or(false),
                 derivative: derivative[b.index()],
+                ports: [None, None],
             }
         })
         .collect();
@@ -176,6 +186,8 @@ pub struct BondShape {
     pub label_at: Point,
     /// The box of the bond's number.
     pub label_box: Rect,
+    /// The centres and boxes of the port names at the tail and the head.
+    pub port_labels: [Option<(Point, Rect)>; 2],
 }
 
 /// Lays a scene out.

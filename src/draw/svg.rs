@@ -6,7 +6,9 @@
 //! derivative causality in orange, each with a legend line.
 //! Coordinates have one decimal, so the output is byte-for-byte stable.
 
-use super::geometry::{BASELINE, BOND_FONT, ELEMENT_FONT, JUNCTION_FONT, NAME_FONT, TITLE_FONT};
+use super::geometry::{
+    BASELINE, BOND_FONT, ELEMENT_FONT, JUNCTION_FONT, NAME_FONT, PORT_FONT, TITLE_FONT,
+};
 use super::{text, Drawing, Point};
 use std::fmt::Write;
 
@@ -125,11 +127,25 @@ pub fn write(drawing: &Drawing) -> String {
             num(BOND_FONT),
             escape(&bond.name)
         );
+        for (port, label) in bond.ports.iter().zip(&shape.port_labels) {
+            if let (Some(port), Some((at, _))) = (port, label) {
+                let _ = writeln!(
+                    out,
+                    r#"  <text class="port" x="{}" y="{}" font-size="{}" font-style="italic" text-anchor="middle" stroke="none" fill="{FAINT}">{}</text>"#,
+                    num(at.x),
+                    num(at.y + PORT_FONT * BASELINE),
+                    num(PORT_FONT),
+                    escape(port)
+                );
+            }
+        }
         let _ = writeln!(out, "</g>");
     }
     for (node, shape) in scene.nodes.iter().zip(&drawing.nodes) {
         let (class, size) = if node.junction {
             ("node junction", JUNCTION_FONT)
+        } else if node.instance {
+            ("node instance", ELEMENT_FONT)
         } else {
             ("node element", ELEMENT_FONT)
         };
@@ -138,6 +154,17 @@ pub fn write(drawing: &Drawing) -> String {
             r#"<g class="{class}" id="node-{}">"#,
             escape(&node.name)
         );
+        if node.instance {
+            let body = shape.body;
+            let _ = writeln!(
+                out,
+                r#"  <rect x="{}" y="{}" width="{}" height="{}" rx="3" fill="none" stroke="{INK}" stroke-width="1.2"/>"#,
+                num(body.min.x),
+                num(body.min.y),
+                num(body.max.x - body.min.x),
+                num(body.max.y - body.min.y)
+            );
+        }
         let _ = writeln!(
             out,
             r#"  <text x="{}" y="{}" font-size="{}" text-anchor="middle">{}</text>"#,
