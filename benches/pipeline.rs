@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::chain;
+use common::{chain, composed_chain};
 use std::time::Instant;
 
 fn time<T>(f: impl FnOnce() -> T) -> (T, f64) {
@@ -167,5 +167,44 @@ fn main() {
     };
     for n in [10, 100, 1000, 10000] {
         print_row(&measure(&format!("chain N = {n}"), &chain(n), &ten_seconds));
+    }
+    println!("\nthe same chains written with submodels (an array of N cells and a for loop):");
+    println!("check time against the flat text's; the composed text's parse and elaboration");
+    println!("(which make the flat model the graph stage takes) in all and per instance\n");
+    println!(
+        "{:<24} {:>9} {:>11} {:>15} {:>15} {:>16}",
+        "model", "instances", "flat [ms]", "composed [ms]", "elaborate [ms]", "per instance [us]"
+    );
+    for n in [10, 100, 1000, 10000] {
+        let (flat, flat_time) = time(|| bgc::check(&chain(n)));
+        let text = composed_chain(n);
+        let (composed, composed_time) = time(|| bgc::check(&text));
+        assert!(!flat.has_errors() && !composed.has_errors());
+        let (_, elaborate_time) = time(|| {
+            let mut sink = bgc::diagnostics::Sink::new();
+            let mut sources = bgc::syntax::SourceMap::single("chain.bg", &text);
+            let model = bgc::syntax::parse(&text, &mut sink);
+            let root = bgc::elaborate::RootFile {
+                key: "chain.bg".into(),
+                name: "chain.bg".into(),
+            };
+            bgc::elaborate::elaborate(
+                &model,
+                &root,
+                &mut sources,
+                &mut bgc::elaborate::NoFiles,
+                &mut sink,
+            )
+        });
+        let instances = composed.flat.as_ref().map_or(0, |f| f.instances.len());
+        println!(
+            "{:<24} {:>9} {:>11.2} {:>15.2} {:>15.2} {:>16.1}",
+            format!("chain N = {n}"),
+            instances,
+            flat_time * 1e3,
+            composed_time * 1e3,
+            elaborate_time * 1e3,
+            elaborate_time * 1e6 / instances as f64
+        );
     }
 }

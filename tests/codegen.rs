@@ -11,7 +11,8 @@
 //!   within 1e-9 relative;
 //! - parameters: a program that changes `Params` fields (a plain one, a
 //!   derived one overridden) prints the CSV of `bgc sim --set` for the same
-//!   values.
+//!   values (also for the composed relief valve, whose fields and `--set`
+//!   names are instance paths: `poppet_yo`, `poppet.yo`).
 //!
 //! Compilers run with the package root as working directory so that rustup
 //! picks the toolchain of `rust-toolchain.toml`.
@@ -401,6 +402,14 @@ fn main() {
         }),
         Trial::test("params_relief_valve", || {
             params_match_set("models/relief_valve.bg", "yo: 2.0e-3", &["yo=2.0e-3"])
+        }),
+        // A composed model: the fields and `--set` use the instance paths.
+        Trial::test("params_relief_valve_composed", || {
+            params_match_set(
+                "models/relief_valve_composed.bg",
+                "poppet_yo: 2.0e-3",
+                &["poppet.yo=2.0e-3"],
+            )
         }),
     ];
     for model in models() {

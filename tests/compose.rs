@@ -67,10 +67,19 @@ fn describe(derived: &bgc::Derived, rename: &dyn Fn(&str) -> String) -> Descript
 fn same_model(flat: &str, composed: &str, rename: &dyn Fn(&str) -> String) {
     let flat = derive(flat);
     let composed = derive(composed);
-    assert_eq!(describe(&composed, rename), describe(&flat, &|n| n.to_string()));
+    assert_eq!(
+        describe(&composed, rename),
+        describe(&flat, &|n| n.to_string())
+    );
     // The right-hand sides, at the initial state and at random states.
-    let (fg, cg) = (flat.checked.graph.as_ref().unwrap(), composed.checked.graph.as_ref().unwrap());
-    let (fe, ce) = (flat.equations.as_ref().unwrap(), composed.equations.as_ref().unwrap());
+    let (fg, cg) = (
+        flat.checked.graph.as_ref().unwrap(),
+        composed.checked.graph.as_ref().unwrap(),
+    );
+    let (fe, ce) = (
+        flat.equations.as_ref().unwrap(),
+        composed.equations.as_ref().unwrap(),
+    );
     let fp = run::plan(fg, &run::Overrides::default()).expect("a plan");
     let cp = run::plan(cg, &run::Overrides::default()).expect("a plan");
     let mut fm = fe.compile(&fp.params).expect("compiles");
@@ -107,7 +116,12 @@ fn same_model(flat: &str, composed: &str, rename: &dyn Fn(&str) -> String) {
     let rows = |eqs: &bgc::equations::Equations, plan: &run::Plan| {
         let mut rows: Vec<Vec<u64>> = Vec::new();
         let (_, outcome) = run::simulate(eqs, plan, &mut |t, v| {
-            rows.push(std::iter::once(t).chain(v.iter().copied()).map(f64::to_bits).collect());
+            rows.push(
+                std::iter::once(t)
+                    .chain(v.iter().copied())
+                    .map(f64::to_bits)
+                    .collect(),
+            );
             Ok(())
         });
         assert!(outcome.is_ok(), "the simulation runs");
@@ -122,7 +136,9 @@ fn same_model(flat: &str, composed: &str, rename: &dyn Fn(&str) -> String) {
 
 /// `inlet.C3` -> `C3`: the name without its instance.
 fn strip_instance(name: &str) -> String {
-    name.split_once('.').map_or(name, |(_, rest)| rest).to_string()
+    name.split_once('.')
+        .map_or(name, |(_, rest)| rest)
+        .to_string()
 }
 
 fn read(path: &str) -> String {
@@ -136,46 +152,6 @@ fn relief_valve_composed_is_the_flat_valve() {
         &read("models/relief_valve_composed.bg"),
         &strip_instance,
     );
-}
-
-/// The chain of the benchmarks, composed: an array of cells joined by a loop.
-fn composed_chain(n: usize) -> String {
-    format!(
-        "model chain{n}
-param m = 1
-param k = 100
-param b = 0.5
-param F = 1
-submodel Cell(left, right) \"a mass, joined to the next by a spring and a damper\" {{
-    param m [kg]
-    param k [N/m]
-    param b [N s/m]
-    1 v
-    I mass = m
-    0 F
-    1 d
-    C spring = 1/k
-    R damper = b
-    bond inward: left -> v
-    bond m: v -> mass
-    bond a: v -> F
-    bond b: F -> right
-    bond c: F -> d
-    bond s: d -> spring
-    bond r: d -> damper
-}}
-Se force = F
-Sf wall = 0
-Cell cell[1..{n}](m = m, k = k, b = b)
-bond push: force -> cell[1].left
-for i in 1..{last} {{
-    bond link[i]: cell[i].right -> cell[i+1].left
-}}
-bond end: cell[{n}].right -> wall
-output x1 = cell[1].spring.q [m]
-",
-        last = n - 1
-    )
 }
 
 #[test]
@@ -201,7 +177,7 @@ fn chain_of_cells_is_the_generated_chain() {
             None => name.to_string(),
         }
     };
-    same_model(&common::chain(n), &composed_chain(n), &rename);
+    same_model(&common::chain(n), &common::composed_chain(n), &rename);
 }
 
 #[test]

@@ -12,7 +12,12 @@ use std::process::Command;
 
 /// Runs `bgc ARGS example.bg` on a block in a fresh directory, with the
 /// page's support files beside it; gives the exit code and stdout + stderr.
-fn run_block(code: &str, index: usize, block: &str, files: &[(String, String)]) -> (Option<i32>, String) {
+fn run_block(
+    code: &str,
+    index: usize,
+    block: &str,
+    files: &[(String, String)],
+) -> (Option<i32>, String) {
     let args: Vec<&str> = block
         .lines()
         .next()
@@ -67,7 +72,11 @@ fn examples_and_files(text: &str) -> (Vec<String>, Vec<(String, String)>) {
     let mut examples = Vec::new();
     let mut files = Vec::new();
     for block in bg_blocks(text) {
-        match block.lines().next().and_then(|l| l.strip_prefix("# file: ")) {
+        match block
+            .lines()
+            .next()
+            .and_then(|l| l.strip_prefix("# file: "))
+        {
             Some(name) => files.push((name.trim().to_string(), block.clone())),
             None => examples.push(block),
         }

@@ -485,7 +485,11 @@ fn word_bond_graph_of_the_composed_valve() {
             "Poppet:poppet"
         ]
     );
-    assert_eq!(scene.nodes.len(), 5, "the valve's top level holds only its parts");
+    assert_eq!(
+        scene.nodes.len(),
+        5,
+        "the valve's top level holds only its parts"
+    );
     let mut names: Vec<&str> = scene.bonds.iter().map(|b| b.name.as_str()).collect();
     names.sort_unstable();
     assert_eq!(names, ["21", "27", "31", "32", "4", "7", "8"]);
@@ -496,7 +500,12 @@ fn word_bond_graph_of_the_composed_valve() {
     for bond in &scene.bonds {
         assert!(bond.ports.iter().all(Option::is_some), "bond {}", bond.name);
         let b = graph.bond_by_name(&bond.name).expect("the flat bond");
-        assert_eq!(bond.stroke, causality.strokes[b.index()], "bond {}", bond.name);
+        assert_eq!(
+            bond.stroke,
+            causality.strokes[b.index()],
+            "bond {}",
+            bond.name
+        );
     }
     for (i, a) in drawing.nodes.iter().enumerate() {
         for b in &drawing.nodes[i + 1..] {
@@ -509,7 +518,10 @@ fn word_bond_graph_of_the_composed_valve() {
         labels.push((format!("number {}", bond.name), shape.label_box));
         for (port, label) in bond.ports.iter().zip(&shape.port_labels) {
             let (_, rect) = label.expect("a port label is placed");
-            labels.push((format!("port {} of {}", port.as_ref().unwrap(), bond.name), rect));
+            labels.push((
+                format!("port {} of {}", port.as_ref().unwrap(), bond.name),
+                rect,
+            ));
         }
     }
     for (i, (what, rect)) in labels.iter().enumerate() {

@@ -1,12 +1,16 @@
 //! Property tests of the front end: whatever the input, `bgc::check` does not
 //! panic, every label of every diagnostic lies within the source (on char
-//! boundaries), and rendering the diagnostics does not panic; nor do the
+//! boundaries, in its file), and rendering the diagnostics does not panic; nor do the
 //! teaching commands (`bgc explain`, `bgc equations`) on what it accepts;
 //! an input that checks clean is also simulated (a bounded run), without panic.
 //!
-//! Inputs: random strings, every model in `models/` and `tests/ui/`
-//! truncated at a random char boundary, and those models mutated (lines and
-//! tokens deleted, duplicated or swapped, names replaced, junk inserted).
+//! Inputs: random strings, every model in `models/`, `tests/ui/` and the
+//! standard library truncated at a random char boundary, and those models
+//! mutated (lines and tokens deleted, duplicated or swapped, names replaced,
+//! junk inserted). Imports are served from memory (the ui tests' imported
+//! files, and the model itself as `self.bg`), and every label must lie in a
+//! file of the model. Fixed tests cover what random text rarely reaches:
+//! recursive and deeply nested submodels, and a model of 1000 instances.
 //! A panic found here is fixed in the front end and its input added under
 //! `tests/ui/` so that it stays fixed.
 
@@ -35,6 +39,7 @@ fn seeds() -> &'static [String] {
         let mut paths = Vec::new();
         collect_models(&root.join("models"), &mut paths);
         collect_models(&root.join("tests/ui"), &mut paths);
+        collect_models(&root.join("lib/std"), &mut paths);
         paths.sort();
         let seeds: Vec<String> = paths
             .iter()
@@ -45,35 +50,112 @@ fn seeds() -> &'static [String] {
     })
 }
 
+/// Files the models may import, from memory: the files of the ui tests'
+/// `imported/` folders by their names there, and `self.bg`, the model being
+/// checked (so that a mutation can make it import itself).
+struct MemoryLoader<'a> {
+    this: &'a str,
+}
+
+fn imported_files() -> &'static [(String, String)] {
+    static FILES: std::sync::OnceLock<Vec<(String, String)>> = std::sync::OnceLock::new();
+    FILES.get_or_init(|| {
+        let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/ui/submodels/imported");
+        let mut files: Vec<(String, String)> = std::fs::read_dir(&dir)
+            .map(|entries| {
+                entries
+                    .flatten()
+                    .filter_map(|e| {
+                        let name = e.file_name().to_string_lossy().into_owned();
+                        Some((name, std::fs::read_to_string(e.path()).ok()?))
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        files.sort();
+        files
+    })
+}
+
+impl bgc::elaborate::Loader for MemoryLoader<'_> {
+    fn load(&mut self, _: &str, _: &str, path: &str) -> Result<bgc::elaborate::LoadedFile, String> {
+        let name = path.rsplit('/').next().unwrap_or(path);
+        let text = if name == "self.bg" {
+            Some(self.this.to_string())
+        } else {
+            imported_files()
+                .iter()
+                .find(|(n, _)| n == name)
+                .map(|(_, t)| t.clone())
+        };
+        text.map(|text| bgc::elaborate::LoadedFile {
+            key: name.to_string(),
+            name: name.to_string(),
+            text,
+        })
+        .ok_or_else(|| format!("no file {name}"))
+    }
+}
+
+fn root() -> bgc::elaborate::RootFile {
+    bgc::elaborate::RootFile {
+        key: "self.bg".to_string(),
+        name: "self.bg".to_string(),
+    }
+}
+
+/// Every label of a diagnostic lies in a file of the model (its span, with
+/// the instance's expansion undone, within one file's text and on char
+/// boundaries), and the diagnostic renders.
+fn labels_in_files(
+    sources: &bgc::syntax::SourceMap,
+    diagnostic: &bgc::diagnostics::Diagnostic,
+) -> Result<(), TestCaseError> {
+    for label in &diagnostic.labels {
+        let span = sources.original(label.span);
+        let file = sources
+            .files()
+            .iter()
+            .rev()
+            .find(|f| f.base <= span.start)
+            .expect("a file at or before every offset");
+        let (start, end) = (span.start - file.base, span.end.saturating_sub(file.base));
+        prop_assert!(
+            start <= end && end <= file.text.len(),
+            "{} label {}..{} outside {} ({} bytes): {:?}",
+            diagnostic.code,
+            start,
+            end,
+            file.name,
+            file.text.len(),
+            diagnostic.message
+        );
+        prop_assert!(
+            file.text.is_char_boundary(start) && file.text.is_char_boundary(end),
+            "{} label {}..{} not on char boundaries: {:?}",
+            diagnostic.code,
+            start,
+            end,
+            diagnostic.message
+        );
+    }
+    prop_assert!(!diagnostic.message.is_empty(), "empty message");
+    let _ = bgc::diagnostics::render::render_plain_map(sources, std::slice::from_ref(diagnostic));
+    let _ = bgc::diagnostics::render::to_json_map(sources, diagnostic);
+    Ok(())
+}
+
 /// Runs the front end on `source` and checks the properties.
 fn check_source(source: &str) -> Result<(), TestCaseError> {
-    let checked = bgc::check(source);
+    let checked = bgc::check_file(&root(), source, &mut MemoryLoader { this: source });
     for diagnostic in &checked.diagnostics {
-        for label in &diagnostic.labels {
-            let (start, end) = (label.span.start, label.span.end);
-            prop_assert!(
-                start <= end && end <= source.len(),
-                "{} label {}..{} outside a source of {} bytes: {:?}",
-                diagnostic.code,
-                start,
-                end,
-                source.len(),
-                diagnostic.message
-            );
-            prop_assert!(
-                source.is_char_boundary(start) && source.is_char_boundary(end),
-                "{} label {}..{} not on char boundaries: {:?}",
-                diagnostic.code,
-                start,
-                end,
-                diagnostic.message
-            );
-        }
-        prop_assert!(!diagnostic.message.is_empty(), "empty message");
+        labels_in_files(&checked.sources, diagnostic)?;
     }
-    let _ = bgc::diagnostics::render::render_plain("fuzz.bg", source, &checked.diagnostics);
     if let (Some(graph), Some(causality)) = (&checked.graph, &checked.causality) {
         let _ = bgc::teach::explain::explain(graph, causality).text();
+        if let Some(flat) = &checked.flat {
+            let _ = bgc::draw::word::scene(flat, graph, causality);
+        }
         if !checked.has_errors() {
             let mut sink = bgc::diagnostics::Sink::new();
             let equations = bgc::equations::derive(graph, causality, &mut sink);
@@ -94,7 +176,7 @@ fn check_source(source: &str) -> Result<(), TestCaseError> {
 /// and no row carries a non-finite value.
 fn simulate_source(source: &str) -> Result<(), TestCaseError> {
     use bgc::sim::run::{self, Overrides, RunError};
-    let derived = bgc::derive(source);
+    let derived = bgc::derive_file(&root(), source, &mut MemoryLoader { this: source });
     let (Some(graph), Some(eqs)) = (&derived.checked.graph, &derived.equations) else {
         return Ok(());
     };
@@ -113,14 +195,7 @@ fn simulate_source(source: &str) -> Result<(), TestCaseError> {
     });
     prop_assert!(finite, "a non-finite value was handed on");
     if let Err(RunError::Model(d)) = outcome {
-        for label in &d.labels {
-            prop_assert!(
-                label.span.end <= source.len(),
-                "{} label outside the source",
-                d.code
-            );
-        }
-        let _ = bgc::diagnostics::render::render_plain("fuzz.bg", source, &[d]);
+        labels_in_files(&derived.checked.sources, &d)?;
     }
     Ok(())
 }
@@ -228,6 +303,24 @@ const FRAGMENTS: &[&str] = &[
     "\t",
     "x.y.z",
     "9999999999999999999999",
+    "import",
+    "input",
+    "for",
+    "in",
+    "..",
+    "[1..3]",
+    "[i+1]",
+    "[0]",
+    "cell[2].left",
+    "std.hydraulics",
+    "import std.mechanics",
+    "import \"self.bg\"",
+    "import \"parts.bg\"",
+    "Orifice o(A = 1e-6)",
+    "Mass m(m = 1)",
+    "Volume v",
+    "for i in 1..2 {",
+    "submodel S(a, b) {",
 ];
 
 fn name_strategy() -> impl Strategy<Value = String> {
@@ -365,4 +458,92 @@ fn models_cut_at_every_line_do_not_panic() {
             }
         }
     }
+}
+
+/// A chain of `depth` submodels, each holding an instance of the next, the
+/// last a capacitor: a model of one state, `depth` instances deep.
+fn nested(depth: usize) -> String {
+    let mut s = String::from("model nested\n");
+    for level in 1..depth {
+        s.push_str(&format!(
+            "submodel S{level}(a) {{\n  S{next} inner\n  bond 1: a -> inner.a\n}}\n",
+            next = level + 1
+        ));
+    }
+    s.push_str(&format!(
+        "submodel S{depth}(a) {{\n  C c = 1\n  bond 1: a -> c\n}}\n"
+    ));
+    s.push_str("Sf source = 1\nS1 top\nbond 1: source -> top.a\n");
+    s
+}
+
+#[test]
+fn deep_nesting_is_expanded_or_reported() {
+    // Within the limit: one bond through every port, named at the top.
+    let checked = bgc::check(&nested(60));
+    assert!(checked.diagnostics.is_empty(), "{:#?}", checked.diagnostics);
+    let graph = checked.graph.expect("a graph");
+    assert_eq!(graph.graph.edge_count(), 1);
+    assert!(graph.bond_by_name("1").is_some());
+    let c = "top.".to_string() + &"inner.".repeat(59) + "c";
+    assert!(graph.node_by_name(&c).is_some(), "{c}");
+    // Past it: reported once, without a stack overflow.
+    let checked = bgc::check(&nested(500));
+    let codes: Vec<&str> = checked
+        .diagnostics
+        .iter()
+        .map(|d| d.code.as_str())
+        .collect();
+    assert_eq!(codes, ["E0067"], "{:#?}", checked.diagnostics);
+    check_source(&nested(500)).unwrap();
+}
+
+#[test]
+fn recursive_submodels_are_reported() {
+    for source in [
+        // Directly, and through another submodel.
+        "model r\nsubmodel A(p) {\n  A again\n  bond 1: p -> again.p\n}\nSf s = 1\nA a\nbond 1: s -> a.p\n",
+        "model r\nsubmodel A(p) {\n  B b\n  bond 1: p -> b.p\n}\nsubmodel B(p) {\n  A a\n  bond 1: p -> a.p\n}\nSf s = 1\nA a\nbond 1: s -> a.p\n",
+        // In an array and a loop.
+        "model r\nsubmodel A(p) {\n  A many[1..3]\n  for i in 1..3 {\n    bond b[i]: p -> many[i].p\n  }\n}\nSf s = 1\nA a\nbond 1: s -> a.p\n",
+    ] {
+        let checked = bgc::check(source);
+        let codes: Vec<&str> = checked.diagnostics.iter().map(|d| d.code.as_str()).collect();
+        assert!(codes.contains(&"E0067"), "{source}\n{:#?}", checked.diagnostics);
+        check_source(source).unwrap();
+    }
+    // A file that imports itself.
+    check_source("model r\nimport \"self.bg\"\nSf s = 1\nR r = 1\nbond 1: s -> r\n").unwrap();
+    let checked = bgc::check_file(
+        &root(),
+        "model r\nimport \"self.bg\"\n",
+        &mut MemoryLoader {
+            this: "model r\nimport \"self.bg\"\n",
+        },
+    );
+    assert_eq!(checked.diagnostics[0].code.as_str(), "E0069");
+}
+
+#[test]
+fn a_model_of_a_thousand_instances_checks() {
+    // The benchmark chain written with an array and a loop: 1000 cells,
+    // each a mass, a spring and a damper. (Its check time, against the flat
+    // chain's, is in `cargo bench --bench pipeline`.)
+    #[path = "../benches/common/mod.rs"]
+    mod common;
+    let checked = bgc::check(&common::composed_chain(1000));
+    assert!(checked.diagnostics.is_empty(), "{:#?}", checked.diagnostics);
+    let flat = checked.flat.as_ref().expect("a flat model");
+    assert_eq!(flat.instances.len(), 1000);
+    let graph = checked.graph.as_ref().expect("a graph");
+    assert_eq!(graph.graph.edge_count(), 6001);
+    let states = checked
+        .causality
+        .as_ref()
+        .expect("causality")
+        .storage
+        .iter()
+        .filter(|s| s.state.is_some())
+        .count();
+    assert_eq!(states, 2000);
 }

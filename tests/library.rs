@@ -124,7 +124,9 @@ output delivery = pump.P
         0.5,
     );
     follows(&run, "P", 1e-9, 1e-6, |t| 1e5 + 1.2e9 * 1e-5 * t / 1e-3);
-    follows(&run, "delivery", 1e-9, 1e-6, |t| 1e5 + 1.2e9 * 1e-5 * t / 1e-3);
+    follows(&run, "delivery", 1e-9, 1e-6, |t| {
+        1e5 + 1.2e9 * 1e-5 * t / 1e-3
+    });
 }
 
 #[test]
@@ -188,7 +190,10 @@ fn smooth_orifice_holds_the_regularised_law() {
     close("P", run.last("P"), expected, 1e-6, 0.0);
     // Far from the transition it is the raw law.
     let raw = RHO / 2.0 * (q / (cd * a)).powi(2);
-    assert!((expected - raw).abs() > 1e-3 * raw, "the test is near the transition");
+    assert!(
+        (expected - raw).abs() > 1e-3 * raw,
+        "the test is near the transition"
+    );
 }
 
 #[test]
@@ -198,10 +203,15 @@ fn laminar_restriction_charges_like_an_rc() {
     let r = 128.0 * mu * l / (std::f64::consts::PI * d.powi(4));
     let c = 1e-4 / 1e9;
     let run = simulate(
-        &drained(q, &format!("LaminarRestriction part(d = {d}, L = {l}, mu = {mu})")),
+        &drained(
+            q,
+            &format!("LaminarRestriction part(d = {d}, L = {l}, mu = {mu})"),
+        ),
         5.0 * r * c,
     );
-    follows(&run, "P", 1e-7, 1e-3, |t| q * r * (1.0 - (-t / (r * c)).exp()));
+    follows(&run, "P", 1e-7, 1e-3, |t| {
+        q * r * (1.0 - (-t / (r * c)).exp())
+    });
 }
 
 #[test]
@@ -216,11 +226,20 @@ fn leakage_is_linear() {
 fn metering_port_opens_past_its_overlap() {
     let (q, w, x0, x, cd) = (1e-4, 0.05, 1e-4, 3e-4, 0.61);
     let run = simulate(
-        &drained(q, &format!("MeteringPort part(w = {w}, x0 = {x0}, x = {x})")),
+        &drained(
+            q,
+            &format!("MeteringPort part(w = {w}, x0 = {x0}, x = {x})"),
+        ),
         0.5,
     );
     let area = w * (x - x0);
-    close("P", run.last("P"), RHO / 2.0 * (q / (cd * area)).powi(2), 1e-6, 0.0);
+    close(
+        "P",
+        run.last("P"),
+        RHO / 2.0 * (q / (cd * area)).powi(2),
+        1e-6,
+        0.0,
+    );
 }
 
 #[test]
@@ -233,7 +252,13 @@ fn poppet_seat_has_the_conical_area() {
     );
     let pi = std::f64::consts::PI;
     let area = pi * d * beta.sin() * y - pi * beta.sin().powi(2) * beta.cos() * y * y;
-    close("P", run.last("P"), RHO / 2.0 * (q / (cd * area)).powi(2), 1e-6, 0.0);
+    close(
+        "P",
+        run.last("P"),
+        RHO / 2.0 * (q / (cd * area)).powi(2),
+        1e-6,
+        0.0,
+    );
 }
 
 #[test]
@@ -362,7 +387,9 @@ output F = damper.F
         ),
         3.0,
     );
-    follows(&run, "v", 1e-8, 1e-10, |t| f / c * (1.0 - (-c * t / m).exp()));
+    follows(&run, "v", 1e-8, 1e-10, |t| {
+        f / c * (1.0 - (-c * t / m).exp())
+    });
     follows(&run, "F", 1e-8, 1e-10, |t| f * (1.0 - (-c * t / m).exp()));
 }
 
@@ -564,7 +591,9 @@ output i = l.i
         ),
         0.1,
     );
-    follows(&run, "i", 1e-8, 1e-10, |t| v / r * (1.0 - (-r * t / l).exp()));
+    follows(&run, "i", 1e-8, 1e-10, |t| {
+        v / r * (1.0 - (-r * t / l).exp())
+    });
 }
 
 #[test]
@@ -695,8 +724,12 @@ output T = drag.T
         ),
         3.0,
     );
-    follows(&run, "w", 1e-8, 1e-10, |t| torque / c * (1.0 - (-c * t / j).exp()));
-    follows(&run, "T", 1e-8, 1e-10, |t| torque * (1.0 - (-c * t / j).exp()));
+    follows(&run, "w", 1e-8, 1e-10, |t| {
+        torque / c * (1.0 - (-c * t / j).exp())
+    });
+    follows(&run, "T", 1e-8, 1e-10, |t| {
+        torque * (1.0 - (-c * t / j).exp())
+    });
 }
 
 #[test]
@@ -730,7 +763,8 @@ fn every_part_is_tested() {
                 .take_while(|c| c.is_ascii_alphanumeric())
                 .collect();
             assert!(
-                this.contains(&format!("{name} ")) && this.contains(&format!("import std.{module}")),
+                this.contains(&format!("{name} "))
+                    && this.contains(&format!("import std.{module}")),
                 "the part {name} of std.{module} has no test"
             );
         }

@@ -1,4 +1,5 @@
-//! What the benchmarks share: the generated chain of masses.
+//! What the benchmarks share: the chain of masses, generated flat and
+//! written with submodels (`tests/compose.rs` checks that they are one model).
 
 use std::fmt::Write;
 
@@ -28,4 +29,46 @@ pub fn chain(n: usize) -> String {
     }
     let _ = writeln!(s, "output x1 = spring1.q [m]");
     s
+}
+
+/// The same chain written in `.bg` with submodels: an array of `n` cells,
+/// each joined to the next by a `for` loop.
+#[allow(dead_code)] // Not every bench uses it.
+pub fn composed_chain(n: usize) -> String {
+    format!(
+        "model chain{n}
+param m = 1
+param k = 100
+param b = 0.5
+param F = 1
+submodel Cell(left, right) \"a mass, joined to the next by a spring and a damper\" {{
+    param m [kg]
+    param k [N/m]
+    param b [N s/m]
+    1 v
+    I mass = m
+    0 F
+    1 d
+    C spring = 1/k
+    R damper = b
+    bond inward: left -> v
+    bond m: v -> mass
+    bond a: v -> F
+    bond b: F -> right
+    bond c: F -> d
+    bond s: d -> spring
+    bond r: d -> damper
+}}
+Se force = F
+Sf wall = 0
+Cell cell[1..{n}](m = m, k = k, b = b)
+bond push: force -> cell[1].left
+for i in 1..{last} {{
+    bond link[i]: cell[i].right -> cell[i+1].left
+}}
+bond end: cell[{n}].right -> wall
+output x1 = cell[1].spring.q [m]
+",
+        last = n - 1
+    )
 }

@@ -256,7 +256,10 @@ pub(super) fn build(scene: Scene) -> Drawing {
         })
         .collect();
     let edges: Vec<(usize, usize)> = scene.bonds.iter().map(|b| (b.tail, b.head)).collect();
-    let word = scene.bonds.iter().any(|b| b.ports.iter().any(Option::is_some));
+    let word = scene
+        .bonds
+        .iter()
+        .any(|b| b.ports.iter().any(Option::is_some));
     let (cell, gap) = if word {
         (WORD_CELL, WORD_GAP)
     } else {

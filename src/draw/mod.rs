@@ -22,10 +22,10 @@
 
 pub mod dot;
 mod geometry;
-pub mod word;
 mod layout;
 pub mod svg;
 mod text;
+pub mod word;
 
 pub use geometry::{Point, Rect};
 

@@ -43,13 +43,15 @@ pub fn scene(flat: &FlatModel, graph: &BondGraph, causality: &Causality) -> Scen
     for bond in &flat.top_bonds {
         let end = |end: &TopEnd| match end {
             TopEnd::Node(name) => index.get(name).map(|&n| (n, None)),
-            TopEnd::Port { instance, port } => {
-                instance_node.get(instance).map(|&n| (n, Some(port.clone())))
-            }
+            TopEnd::Port { instance, port } => instance_node
+                .get(instance)
+                .map(|&n| (n, Some(port.clone()))),
         };
-        let (Some((tail, tail_port)), Some((head, head_port)), Some(drawn)) =
-            (end(&bond.tail), end(&bond.head), flat_bonds.get(bond.flat.as_str()))
-        else {
+        let (Some((tail, tail_port)), Some((head, head_port)), Some(drawn)) = (
+            end(&bond.tail),
+            end(&bond.head),
+            flat_bonds.get(bond.flat.as_str()),
+        ) else {
             continue;
         };
         bonds.push(SceneBond {

@@ -130,7 +130,10 @@ impl<'a> Expander<'a> {
     /// Reports a statement that stands where it may not, once per place in
     /// the text (not once per instance).
     fn misplaced(&mut self, span: Span, message: &str, help: &str) {
-        if !self.reported.insert((self.sources.original(span), "misplaced")) {
+        if !self
+            .reported
+            .insert((self.sources.original(span), "misplaced"))
+        {
             return;
         }
         self.sink.push(

@@ -36,7 +36,7 @@ use std::collections::{HashMap, HashSet};
 /// How deep instances may nest.
 pub const MAX_DEPTH: usize = 64;
 /// How many instances a model may have once expanded.
-pub const MAX_INSTANCES: usize = 1_000_000;
+pub const MAX_INSTANCES: usize = 500_000;
 
 /// Reads the files a model imports. The library never touches the file
 /// system: the command line supplies a loader that does.

@@ -63,7 +63,7 @@ pub(super) struct Plan<'a> {
 }
 
 /// How many statements all unrolled loops of one body may give.
-const MAX_UNROLLED: usize = 4_000_000;
+const MAX_UNROLLED: usize = 500_000;
 
 /// Makes the plan of a body in `scope` with the given ports.
 pub(super) fn plan<'a>(
