@@ -201,11 +201,9 @@ sim { t_end = 20; dt = 0.01; rtol = 1e-8; atol = 1e-10; solver = auto }
 ";
     // mass.body -> mass: the library part's element, named after the instance.
     let rename = |name: &str| -> String {
-        let name = name
-            .replace("mass.body", "mass")
+        name.replace("mass.body", "mass")
             .replace("spring.spring", "spring")
-            .replace("damper.damper", "damper");
-        name
+            .replace("damper.damper", "damper")
     };
     same_model(&read("models/mass_spring_damper.bg"), composed, &rename);
 }
