@@ -6,6 +6,7 @@ use std::fmt::Write;
 /// A chain of `n` masses, each joined to the next (the last to a wall) by
 /// a spring and a damper in parallel; the first mass is pushed by a constant
 /// force from t = 0.
+#[allow(dead_code)] // Not every user of this module uses both chains.
 pub fn chain(n: usize) -> String {
     let mut s = String::new();
     let _ = writeln!(
@@ -33,7 +34,7 @@ pub fn chain(n: usize) -> String {
 
 /// The same chain written in `.bg` with submodels: an array of `n` cells,
 /// each joined to the next by a `for` loop.
-#[allow(dead_code)] // Not every bench uses it.
+#[allow(dead_code)] // Not every user of this module uses both chains.
 pub fn composed_chain(n: usize) -> String {
     format!(
         "model chain{n}
