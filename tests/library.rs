@@ -770,3 +770,62 @@ fn every_part_is_tested() {
         }
     }
 }
+
+#[test]
+fn the_reference_documents_every_part_and_parameter() {
+    let page = include_str!("../docs/library.md");
+    for (module, text) in bgc::elaborate::library::MODULES {
+        assert!(page.contains(&format!("## std.{module}")), "std.{module}");
+        let mut part = String::new();
+        for line in text.lines().map(str::trim) {
+            if let Some(rest) = line.strip_prefix("submodel ") {
+                part = rest
+                    .chars()
+                    .take_while(|c| c.is_ascii_alphanumeric())
+                    .collect();
+                assert!(page.contains(&format!("### {part}\n")), "the part {part}");
+                continue;
+            }
+            for keyword in ["param ", "input "] {
+                if let Some(rest) = line.strip_prefix(keyword) {
+                    let name: String = rest
+                        .chars()
+                        .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                        .collect();
+                    assert!(
+                        page.contains(&format!("| `{name}` |")),
+                        "the {keyword}{name} of {part}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn rigidly_coupled_parts_share_a_state() {
+    // Two masses on one velocity: derivative causality for the second
+    // (W0001), whose default start value is dropped, not an error.
+    let derived = bgc::derive(
+        "model pair
+import std.mechanics
+1 v
+Force push(F = 6)
+Mass first(m = 1)
+Mass second(m = 2)
+bond 1: push.p -> v
+bond 2: v -> first.p
+bond 3: v -> second.p
+output v = first.v
+",
+    );
+    let codes: Vec<&str> = derived
+        .checked
+        .diagnostics
+        .iter()
+        .map(|d| d.code.as_str())
+        .collect();
+    assert_eq!(codes, ["W0001"]);
+    let eqs = derived.equations.expect("equations");
+    assert_eq!(eqs.n_states(), 1);
+}

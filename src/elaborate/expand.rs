@@ -50,6 +50,8 @@ pub(super) struct Expanded {
     /// Instances with a bond to a port that was reported as wrong: their
     /// ports are not reported as unconnected as well.
     pub tried: HashSet<String>,
+    /// The spans of the `init` statements of instances.
+    pub default_inits: HashSet<Span>,
 }
 
 /// Expands bodies; see the module's documentation.
@@ -264,6 +266,9 @@ impl<'a> Expander<'a> {
             Item::Init(mut d) => {
                 self.rename_path(&mut d.target, ctx);
                 self.rename_expr(&mut d.value, ctx);
+                if !root {
+                    self.out.default_inits.insert(d.span);
+                }
                 self.out.items.push(Item::Init(d));
             }
             Item::Output(mut d) => {

@@ -90,6 +90,9 @@ pub struct FlatModel {
     /// Nodes at the ends of bonds left out for errors already reported:
     /// their bond counts would only repeat them.
     pub incomplete_nodes: HashSet<String>,
+    /// The spans of the `init` statements of instances: defaults, which
+    /// apply when the element has a state (`graph::Init::default`).
+    pub default_inits: HashSet<Span>,
 }
 
 /// One instance of a submodel.
@@ -180,6 +183,7 @@ pub fn elaborate(
         top_bonds: joined.top,
         quiet_values: expanded.quiet,
         incomplete_nodes: joined.incomplete,
+        default_inits: expanded.default_inits,
     }
 }
 

@@ -595,6 +595,11 @@ impl<'a> Deriver<'a> {
                 span: given.span,
             }));
             let Some(s) = self.state_index.get(&(given.node, given.port)).copied() else {
+                if given.default {
+                    // A submodel's start value, for when it has a state.
+                    self.ir.restore_origin(previous);
+                    continue;
+                }
                 self.errors.push(
                     Diagnostic::error(
                         codes::BAD_INIT,

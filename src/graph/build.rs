@@ -266,7 +266,13 @@ impl Builder {
             });
         }
 
-        let inits = resolve_inits(&mut resolver, &graph, &nodes, &inits_ast);
+        let inits = resolve_inits(
+            &mut resolver,
+            &graph,
+            &nodes,
+            &inits_ast,
+            &model.default_inits,
+        );
         let settings = resolve_settings(&mut resolver, &sims);
 
         // Unused definitions.

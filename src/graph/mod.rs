@@ -173,6 +173,9 @@ pub struct Init {
     pub var: PortVariable,
     pub value: Expr,
     pub span: Span,
+    /// Written in a submodel: the start of the state when the element has
+    /// one, dropped when the model puts it in derivative causality.
+    pub default: bool,
 }
 
 /// The solvers a model may ask for.

@@ -12,6 +12,7 @@ pub(super) fn resolve_inits(
     graph: &DiGraph<Node, Bond>,
     nodes: &HashMap<String, NodeIndex>,
     decls: &[&ast::InitDecl],
+    defaults: &std::collections::HashSet<Span>,
 ) -> Vec<Init> {
     let mut inits: Vec<Init> = Vec::new();
     for decl in decls {
@@ -109,6 +110,7 @@ pub(super) fn resolve_inits(
             var,
             value,
             span: decl.span,
+            default: defaults.contains(&decl.span),
         });
     }
     inits
