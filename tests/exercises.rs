@@ -159,10 +159,14 @@ struct Run {
 }
 
 impl Run {
+    /// A parameter by name, or else the first of an instance's by that
+    /// name (`Qp` is `inlet.Qp` in the composed valve).
     fn param(&self, name: &str) -> f64 {
+        let suffix = format!(".{name}");
         self.params
             .iter()
             .find(|(n, _)| n == name)
+            .or_else(|| self.params.iter().find(|(n, _)| n.ends_with(&suffix)))
             .unwrap_or_else(|| panic!("{}: no parameter {name}", self.rel))
             .1
     }
@@ -300,13 +304,13 @@ const CHECKS: &[(&str, Check)] = &[
     ("12-valve-main-stage/solution.bg", main_stage),
     ("13-valve-pilot-poppet/solution.bg", pilot),
     ("14-valve-assembly/solution.bg", valve),
+    ("15-hydraulic-press/solution.bg", press),
 ];
 
 /// Starters whose statement says what they simulate to.
 const STARTER_CHECKS: &[(&str, Check)] = &[
     ("04-lever/starter.bg", lever_starter),
     ("11-valve-inlet-cavity/starter.bg", dcv_closed),
-    ("14-valve-assembly/starter.bg", valve_unjoined),
 ];
 
 /// RC: `v_C = V (1 - exp(-t/RC))`; at `t >> RC` the capacitor voltage is the
@@ -777,36 +781,47 @@ fn valve(run: &Run) {
     assert!((1.3e7..1.45e7).contains(&peak), "pressure peak {peak}");
 }
 
-/// The unjoined starter: the main stage alone holds about 2.24 bar once
-/// the DCV is shut, and the pilot's cavity drains.
-fn valve_unjoined(run: &Run) {
-    let (ts, pp) = (&run.t, run.series("P"));
-    for k in 0..ts.len() {
-        if ts[k] > 0.2 {
-            assert!(
-                (pp[k] / 2.24e5 - 1.0).abs() < 0.01,
-                "P({}) = {}",
-                ts[k],
-                pp[k]
-            );
-        }
-    }
-    assert!(run.last("P2").abs() < 1.0, "the pilot's cavity drains");
+/// The press: the ram extends at nearly Q/A while the relief valve is
+/// shut; at rest the relief valve passes the pump's flow (its static
+/// balance, solved here) and the spring holds the ram where k x = A P.
+fn press(run: &Run) {
+    use std::f64::consts::PI;
+    let (q, a, pc) = (run.param("Q"), run.param("A"), run.param("p_relief"));
+    // The library's relief valve, with its default poppet.
+    let (d, k, cd, rho, beta) = (6e-3, 2e4, 0.61, 870.0, PI / 4.0);
+    let ap = PI * d * d / 4.0;
+    let flow = |p: f64| {
+        let y = ((p - pc) * ap / k).clamp(0.0, d / (2.0 * beta).sin());
+        let area = PI * d * beta.sin() * y - PI * beta.sin().powi(2) * beta.cos() * y * y;
+        cd * area * (2.0 * p / rho).sqrt()
+    };
+    let p_held = bisect(pc, 1.1 * pc, |p| flow(p) - q);
+    assert_close(run, "P at rest", run.last("P"), p_held, 1e-6);
+    assert_close(run, "x at rest", run.last("x"), a * p_held / 5e4, 1e-6);
+    assert_close(run, "Q_relief at rest", run.last("Q_relief"), q, 1e-6);
+    let v = run.at("v", 0.5);
+    assert!(
+        v < q / a && v > 0.98 * q / a,
+        "the ram extends at nearly Q/A: {v}"
+    );
+    assert_eq!(run.at("Q_relief", 0.5), 0.0, "the relief valve is shut");
 }
 
-/// Exercise 14's solution is the project's model of the valve, verbatim.
+/// Exercise 14's solution is the project's model of the valve composed
+/// from its parts, verbatim (`tests/compose.rs` checks that it is the flat
+/// model, bit for bit).
 #[test]
-fn the_assembled_valve_is_models_relief_valve() {
+fn the_assembled_valve_is_models_relief_valve_composed() {
     let model = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("models/relief_valve.bg"),
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("models/relief_valve_composed.bg"),
     )
-    .expect("models/relief_valve.bg");
+    .expect("models/relief_valve_composed.bg");
     let solution = read("14-valve-assembly/solution.bg");
     assert_eq!(
         solution.strip_prefix("# expect: clean\n"),
         Some(model.as_str()),
         "docs/exercises/14-valve-assembly/solution.bg must be `# expect: clean` \
-         followed by models/relief_valve.bg"
+         followed by models/relief_valve_composed.bg"
     );
 }
 

@@ -829,3 +829,65 @@ output v = first.v
     let eqs = derived.equations.expect("equations");
     assert_eq!(eqs.n_states(), 1);
 }
+
+#[test]
+fn cylinder_with_a_locked_rod_is_a_chamber() {
+    // The rod held still: dP/dt = B Q / V0, and the force is A P.
+    let (q, a, v0, b) = (1e-5, 1.2e-3, 2e-4, 1.2e9);
+    let run = simulate(
+        &format!(
+            "model locked
+import std.hydraulics
+Pump pump(Q = {q})
+Cylinder cylinder(A = {a}, V0 = {v0}, B = {b}, x = 0)
+1 rod
+Sf hold = 0 \"holds the rod still\"
+bond 1: pump.p -> cylinder.p
+bond 2: cylinder.rod -> rod
+bond 3: rod -> hold
+output P = cylinder.P
+output F = cylinder.F
+"
+        ),
+        0.2,
+    );
+    follows(&run, "P", 1e-9, 1e-6, |t| b * q * t / v0);
+    follows(&run, "F", 1e-9, 1e-8, |t| a * b * q * t / v0);
+}
+
+#[test]
+fn cylinder_extends_against_a_spring() {
+    // A leak to tank in parallel: at rest P = Q/k_leak, and the spring
+    // holds the rod where k x = A P.
+    let (q, kl, a, k) = (1e-5, 2e-12, 1.2e-3, 2e5);
+    let run = simulate(
+        &format!(
+            "model press
+import std.hydraulics
+import std.mechanics
+Pump pump(Q = {q})
+0 P
+Cylinder cylinder(A = {a}, V0 = 1e-4, x = spring.x)
+Leakage leak(k = {kl})
+Tank tank
+1 v
+Mass rod(m = 1)
+Spring spring(k = {k})
+Damper friction(c = 5e3)
+bond 1: pump.p -> P
+bond 2: P -> cylinder.p
+bond 3: P -> leak.a
+bond 4: leak.b -> tank.p
+bond 5: cylinder.rod -> v
+bond 6: v -> rod.p
+bond 7: v -> spring.p
+bond 8: v -> friction.p
+output P = cylinder.P
+output x = spring.x
+"
+        ),
+        200.0,
+    );
+    close("P", run.last("P"), q / kl, 1e-6, 0.0);
+    close("x", run.last("x"), a * q / kl / k, 1e-6, 0.0);
+}

@@ -219,10 +219,14 @@ fn check_points(
                         point.definition,
                         format!("the port of `{}`", instance.submodel),
                     )
-                    .with_help(format!(
-                        "connect it: `bond N: ... -> {}.{}`",
-                        instance.path, point.port
-                    )),
+                    .with_help(
+                        // A port whose bond inside leaves it takes power in.
+                        if point.inner.first().is_some_and(|i| i.1 == Side::Head) {
+                            format!("connect it: `bond N: {}.{} -> ...`", instance.path, point.port)
+                        } else {
+                            format!("connect it: `bond N: ... -> {}.{}`", instance.path, point.port)
+                        },
+                    ),
                 );
             }
             _ => {
