@@ -19,6 +19,7 @@ pub mod elaborate;
 pub mod equations;
 pub mod graph;
 pub mod sim;
+pub mod stack;
 pub mod syntax;
 pub mod teach;
 

@@ -29,14 +29,9 @@ impl Loader for FsLoader {
         let name = normalise(&name_dir.join(path));
         let key = std::fs::canonicalize(&file)
             .map_err(|e| format!("cannot read {}: {}", name.display(), reason(&e)))?;
-        let bytes = std::fs::read(&key)
-            .map_err(|e| format!("cannot read {}: {}", name.display(), reason(&e)))?;
-        let text = String::from_utf8(bytes).map_err(|e| {
-            format!(
-                "{} is not UTF-8 text (invalid byte at offset {})",
-                name.display(),
-                e.utf8_error().valid_up_to()
-            )
+        let text = super::read_text(&key).map_err(|message| {
+            // The message names the canonical path; the user wrote the other.
+            message.replace(&key.display().to_string(), &name.display().to_string())
         })?;
         Ok(LoadedFile {
             key: key.display().to_string(),

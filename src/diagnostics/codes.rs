@@ -78,6 +78,10 @@ registry! {
     BAD_SETTING = "E0020": "an unknown or invalid simulation setting";
     UNSUPPORTED = "E0021": "a reserved construct that this version does not support";
     BAD_BOND = "E0022": "a bond is declared twice or connects a node to itself";
+    TOO_DEEP = "E0023": "an expression is nested too deeply";
+    INLINE_LIMIT = "E0024": "inlining functions makes an expression too large";
+    BAD_CHARACTER = "E0025": "a character that is not allowed where it stands";
+    BAD_ARGUMENT = "E0026": "an argument of a built-in function is out of its range";
     JUNCTION_CONFLICT = "E0030": "a causal conflict at a junction";
     SOURCE_CONFLICT = "E0031": "a source or a fixed-causality port is forced against its causality";
     TWO_PORT_CONFLICT = "E0032": "a transformer or gyrator has inconsistent causal strokes";
@@ -88,7 +92,7 @@ registry! {
     NON_FINITE_VALUE = "E0042": "a law produced infinity or NaN during simulation";
     UNKNOWN_PARAMETER = "E0043": "a parameter given on the command line does not exist";
     UNKNOWN_SUBMODEL = "E0060": "an instance of a submodel that does not exist";
-    BAD_ARGUMENT = "E0061": "an instance gives a parameter or input its submodel does not have, or gives one twice";
+    BAD_INSTANCE_ARGUMENT = "E0061": "an instance gives a parameter or input its submodel does not have, or gives one twice";
     MISSING_ARGUMENT = "E0062": "a parameter or input without a default is given no value";
     PORT_CONNECTION = "E0063": "a port of an instance is left unconnected or connected twice";
     INNER_PORT = "E0064": "a port of a submodel is not connected inside it, or connected twice";
@@ -102,6 +106,9 @@ registry! {
     BAD_INDEX = "E0072": "an index of an array of instances or bonds is wrong";
     TOO_LARGE = "E0073": "the model is too large once its instances are expanded";
     STROKE_DISAGREEMENT = "E0074": "the causal strokes written on bonds joined through a port disagree";
+    SUBMODEL_NAME = "E0075": "a submodel's name does not start with a capital letter";
+    NOT_LTI = "E0090": "the exact solver needs a linear time-invariant model with piecewise-constant inputs";
+    EXACT_OVERFLOW = "E0091": "the exact solution of a linear model overflows";
     DERIVATIVE_CAUSALITY = "W0001": "a storage element is in derivative causality";
     ALGEBRAIC_LOOP = "W0002": "an algebraic loop remains after causality assignment";
     DANGLING_JUNCTION = "W0003": "a junction has fewer than two bonds";

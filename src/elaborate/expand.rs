@@ -402,7 +402,7 @@ impl<'a> Expander<'a> {
                                 matches!(v, Value::Param { .. } | Value::Input { .. })
                             })
                             .map(|(n, _)| n);
-                        let mut d = Diagnostic::error(codes::BAD_ARGUMENT, what)
+                        let mut d = Diagnostic::error(codes::BAD_INSTANCE_ARGUMENT, what)
                             .with_primary(arg.name.span, "not settable here")
                             .with_secondary(
                                 definition.name.span,
@@ -420,7 +420,7 @@ impl<'a> Expander<'a> {
                 if first_time {
                     self.sink.push(
                         Diagnostic::error(
-                            codes::BAD_ARGUMENT,
+                            codes::BAD_INSTANCE_ARGUMENT,
                             format!("`{}` is given twice", arg.name.name),
                         )
                         .with_primary(arg.name.span, "given again here")

@@ -3,13 +3,17 @@
 
 use super::codes;
 use crate::diagnostics::Diagnostic;
-use crate::syntax::ast::{IndexExpr, IndexKind, IndexOp};
+use crate::syntax::ast::{IndexExpr, IndexKind};
 
 /// The values of the loop variables around a statement, innermost last.
 pub(super) type Bindings = [(String, i64)];
 
 /// Evaluates an index expression, or says why it has no value.
 pub(super) fn eval(expr: &IndexExpr, loops: &Bindings) -> Result<i64, Diagnostic> {
+    crate::stack::guard(|| eval_here(expr, loops))
+}
+
+fn eval_here(expr: &IndexExpr, loops: &Bindings) -> Result<i64, Diagnostic> {
     match &expr.kind {
         IndexKind::Int(v) if *v <= MAX_INDEX => Ok(*v),
         IndexKind::Int(_) => Err(Diagnostic::error(codes::BAD_INDEX, "the index is too large")
@@ -28,22 +32,34 @@ pub(super) fn eval(expr: &IndexExpr, loops: &Bindings) -> Result<i64, Diagnostic
                 .with_primary(name.span, "not a variable of an enclosing `for`")
                 .with_help("an index is an integer, or an expression of the variables of the enclosing `for` loops")
             }),
-        IndexKind::Binary(op, a, b) => {
-            let (a, b) = (eval(a, loops)?, eval(b, loops)?);
-            let value = match op {
-                IndexOp::Add => a.checked_add(b),
-                IndexOp::Sub => a.checked_sub(b),
-                IndexOp::Mul => a.checked_mul(b),
-            };
-            match value {
-                Some(v) if v.abs() <= MAX_INDEX => Ok(v),
-                _ => Err(
-                    Diagnostic::error(codes::BAD_INDEX, "the index is too large")
-                        .with_primary(expr.span, "too large")
-                        .with_note(format!("indices lie between -{MAX_INDEX} and {MAX_INDEX}")),
-                ),
+        IndexKind::Sum(terms) => {
+            let mut total: i64 = 0;
+            for (negative, term) in terms {
+                let v = eval(term, loops)?;
+                total = bounded(expr, if *negative { total - v } else { total + v })?;
             }
+            Ok(total)
         }
+        IndexKind::Product(factors) => {
+            let mut total: i64 = 1;
+            for factor in factors {
+                let v = eval(factor, loops)?;
+                total = bounded(expr, total.checked_mul(v).unwrap_or(i64::MAX))?;
+            }
+            Ok(total)
+        }
+    }
+}
+
+/// A value within the indices' range, or the error of one that is not
+/// (sums of two values within it cannot overflow).
+fn bounded(expr: &IndexExpr, v: i64) -> Result<i64, Diagnostic> {
+    if v.abs() <= MAX_INDEX {
+        Ok(v)
+    } else {
+        Err(Diagnostic::error(codes::BAD_INDEX, "the index is too large")
+            .with_primary(expr.span, "too large")
+            .with_note(format!("indices lie between -{MAX_INDEX} and {MAX_INDEX}")))
     }
 }
 

@@ -130,6 +130,24 @@ impl Loading<'_> {
             );
             return;
         }
+        if !name.starts_with(|c: char| c.is_ascii_uppercase()) {
+            let capital = crate::syntax::capitalised(name);
+            let help = if capital == *name {
+                "start it with a capital letter".to_string()
+            } else {
+                format!("call it `{capital}`")
+            };
+            self.sink.push(
+                Diagnostic::error(
+                    codes::SUBMODEL_NAME,
+                    format!("the submodel `{name}` does not start with a capital letter"),
+                )
+                .with_primary(decl.name.span, "starts in lower case")
+                .with_note("an instance is told from other statements by its submodel's capital: `Pipe p1(...)`")
+                .with_help(help),
+            );
+            return;
+        }
         if crate::syntax::ast::ElementKind::from_keyword(name).is_some() {
             self.sink.push(
                 Diagnostic::error(

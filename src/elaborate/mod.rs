@@ -214,6 +214,10 @@ fn alias_bonds(item: &mut Item, aliases: &HashMap<String, String>) {
 }
 
 fn walk_mut(e: &mut ast::Expr, f: &mut dyn FnMut(&mut ast::Expr)) {
+    crate::stack::guard(|| walk_here(e, f));
+}
+
+fn walk_here(e: &mut ast::Expr, f: &mut dyn FnMut(&mut ast::Expr)) {
     f(e);
     match &mut e.kind {
         ExprKind::Unary(_, a) => walk_mut(a, f),

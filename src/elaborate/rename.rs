@@ -52,6 +52,10 @@ enum Resolved {
 impl Expander<'_> {
     /// Rewrites an expression in place.
     pub(super) fn rename_expr(&mut self, expr: &mut Expr, ctx: Ctx) {
+        crate::stack::guard(|| self.rename_here(expr, ctx));
+    }
+
+    fn rename_here(&mut self, expr: &mut Expr, ctx: Ctx) {
         match &mut expr.kind {
             ExprKind::Number(_) => {}
             ExprKind::Path(path) => match self.resolve_path(path, ctx, false) {

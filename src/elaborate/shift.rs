@@ -22,14 +22,16 @@ fn opt_expr(e: &mut Option<Expr>, delta: usize) {
 
 /// Shifts an index expression.
 pub(super) fn index(e: &mut IndexExpr, delta: usize) {
+    crate::stack::guard(|| index_here(e, delta));
+}
+
+fn index_here(e: &mut IndexExpr, delta: usize) {
     span(&mut e.span, delta);
     match &mut e.kind {
         IndexKind::Int(_) => {}
         IndexKind::Var(v) => ident(v, delta),
-        IndexKind::Binary(_, a, b) => {
-            index(a, delta);
-            index(b, delta);
-        }
+        IndexKind::Sum(terms) => terms.iter_mut().for_each(|(_, t)| index(t, delta)),
+        IndexKind::Product(factors) => factors.iter_mut().for_each(|f| index(f, delta)),
     }
 }
 
@@ -40,8 +42,12 @@ pub(super) fn path(p: &mut Path, delta: usize) {
     p.indices.iter_mut().for_each(|(_, i)| index(i, delta));
 }
 
-/// Shifts an expression.
+/// Shifts an expression (guarded: a long sum is a deep tree).
 pub(super) fn expr(e: &mut Expr, delta: usize) {
+    crate::stack::guard(|| expr_here(e, delta));
+}
+
+fn expr_here(e: &mut Expr, delta: usize) {
     span(&mut e.span, delta);
     match &mut e.kind {
         ExprKind::Number(_) => {}

@@ -63,6 +63,10 @@ fn opt(e: &Option<Expr>, used: &mut HashSet<String>) {
 }
 
 fn expr(e: &Expr, used: &mut HashSet<String>) {
+    crate::stack::guard(|| expr_here(e, used));
+}
+
+fn expr_here(e: &Expr, used: &mut HashSet<String>) {
     match &e.kind {
         ExprKind::Number(_) | ExprKind::BondVar { .. } => {}
         ExprKind::Path(p) => {

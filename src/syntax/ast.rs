@@ -401,21 +401,17 @@ pub struct IndexExpr {
     pub span: Span,
 }
 
-/// The shapes of index expression.
+/// The shapes of index expression. Sums and products are lists, not
+/// trees, so that only parentheses nest (and the parser bounds those).
 #[derive(Debug, Clone, PartialEq)]
 pub enum IndexKind {
     Int(i64),
     /// A loop variable.
     Var(Ident),
-    Binary(IndexOp, Box<IndexExpr>, Box<IndexExpr>),
-}
-
-/// The operators of index expressions.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum IndexOp {
-    Add,
-    Sub,
-    Mul,
+    /// `a + b - c`: the terms, each `true` when it is subtracted.
+    Sum(Vec<(bool, IndexExpr)>),
+    /// `a * b * c`.
+    Product(Vec<IndexExpr>),
 }
 
 /// `use Submodel as instance` (reserved: an instance is written `Submodel instance(...)`).
@@ -445,10 +441,41 @@ impl Path {
 }
 
 /// An expression with its span.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// Trees may be deep (a flat `1 + 1 + ...` is left-deep), so `Clone` and
+/// `Drop` recurse through [`crate::stack::guard`].
+#[derive(Debug, PartialEq)]
 pub struct Expr {
     pub kind: ExprKind,
     pub span: Span,
+}
+
+impl Clone for Expr {
+    fn clone(&self) -> Expr {
+        crate::stack::guard(|| Expr {
+            kind: self.kind.clone(),
+            span: self.span,
+        })
+    }
+}
+
+impl Drop for Expr {
+    fn drop(&mut self) {
+        if !matches!(
+            self.kind,
+            ExprKind::Number(_) | ExprKind::Path(_) | ExprKind::BondVar { .. }
+        ) {
+            let kind = std::mem::replace(&mut self.kind, ExprKind::Number(0.0));
+            crate::stack::guard(move || drop(kind));
+        }
+    }
+}
+
+impl Expr {
+    /// Moves the kind out, leaving a number behind (`Expr` implements `Drop`).
+    pub fn take_kind(&mut self) -> ExprKind {
+        std::mem::replace(&mut self.kind, ExprKind::Number(0.0))
+    }
 }
 
 /// Unary operators.

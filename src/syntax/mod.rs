@@ -5,11 +5,15 @@
 //! syntax error, not only the first.
 
 pub mod ast;
+pub mod dump;
+mod expected;
 mod hints;
+mod lexical;
 mod parser;
 pub mod source_map;
 pub mod span;
 
+pub use lexical::{capitalised, is_bidi, MAX_NESTING};
 pub use parser::parse;
 pub use source_map::{FileId, SourceMap};
 pub use span::Span;
