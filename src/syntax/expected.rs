@@ -20,7 +20,7 @@
 //! Errors that pest reports far from their cause (an unclosed `(`, an
 //! operator at the end of a line) are recognised first by `hints.rs`.
 
-use super::lexical::{describe_char, starts_statement};
+use super::lexical::{capitalised, describe_char, starts_statement, two_names};
 use super::parser::{error_offset, Rule};
 use super::Span;
 use crate::diagnostics::{codes, Diagnostic};
@@ -379,6 +379,12 @@ fn slip(
             d = d.with_note(
                 "a statement starts with a keyword (`param`, `bond`, ...), an element kind (`R`, `C`, ...) or a junction (`0`, `1`)",
             );
+            if two_names(rest, word) {
+                d = d.with_help(format!(
+                    "an instance starts with its submodel's name, and that starts with a capital letter: `{}`",
+                    capitalised(word)
+                ));
+            }
         }
         return Some(d);
     }
