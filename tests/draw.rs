@@ -553,3 +553,43 @@ fn the_documented_word_bond_graph_is_current() {
         "docs/relief_valve_word.svg is stale: regenerate it as docs/draw.md says"
     );
 }
+
+/// The PNG of a word bond graph outlines each instance's box: the middle of
+/// every edge of every box is dark (with the outline missing, it is white).
+#[test]
+fn the_png_outlines_the_instances() {
+    let drawing = word_drawing();
+    let bytes = draw::png::write(&drawing).expect("a PNG");
+    let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+    let mut reader = decoder.read_info().expect("a PNG header");
+    let mut pixels = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut pixels).expect("a frame");
+    let (width, channels) = (info.width as usize, info.color_type.samples());
+    // The darkest pixel within one pixel of (x, y) of the SVG (twice in the PNG).
+    let dark = |x: f64, y: f64| {
+        let (cx, cy) = ((x * 2.0).round() as usize, (y * 2.0).round() as usize);
+        (cy - 1..=cy + 1)
+            .flat_map(|py| (cx - 1..=cx + 1).map(move |px| (px, py)))
+            .map(|(px, py)| pixels[(py * width + px) * channels] as u32)
+            .min()
+            .unwrap()
+            < 100
+    };
+    let mut boxes = 0;
+    for (node, shape) in drawing.scene.nodes.iter().zip(&drawing.nodes) {
+        if !node.instance {
+            continue;
+        }
+        boxes += 1;
+        let b = shape.body;
+        let (mx, my) = ((b.min.x + b.max.x) / 2.0, (b.min.y + b.max.y) / 2.0);
+        for (x, y) in [(mx, b.min.y), (mx, b.max.y), (b.min.x, my), (b.max.x, my)] {
+            assert!(
+                dark(x, y),
+                "the box of {} has no edge at ({x}, {y})",
+                node.name
+            );
+        }
+    }
+    assert_eq!(boxes, 5, "the five parts of the valve");
+}

@@ -80,7 +80,10 @@ fn to_codespan(
             } else {
                 cs::LabelStyle::Secondary
             };
-            Some(cs::Label::new(style, file, range).with_message(sanitize(&label.message).into_owned()))
+            Some(
+                cs::Label::new(style, file, range)
+                    .with_message(sanitize(&label.message).into_owned()),
+            )
         })
         .collect();
     let mut notes: Vec<String> = diagnostic
@@ -218,7 +221,12 @@ impl<'a> Files<'a> for ShownFiles<'_> {
         self.file(id)?.line_index((), byte_index)
     }
 
-    fn column_number(&'a self, id: usize, line_index: usize, byte_index: usize) -> FilesResult<usize> {
+    fn column_number(
+        &'a self,
+        id: usize,
+        line_index: usize,
+        byte_index: usize,
+    ) -> FilesResult<usize> {
         self.file(id)?.column_number((), line_index, byte_index)
     }
 

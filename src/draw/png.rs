@@ -4,7 +4,7 @@
 //! with the DejaVu Sans font the plots ship. The image is returned as PNG
 //! bytes; nothing here touches files.
 
-use super::geometry::{BOND_FONT, ELEMENT_FONT, JUNCTION_FONT, NAME_FONT, TITLE_FONT};
+use super::geometry::{BOND_FONT, ELEMENT_FONT, JUNCTION_FONT, NAME_FONT, PORT_FONT, TITLE_FONT};
 use super::svg::{bond_style, Page, FAINT, INK};
 use super::{Drawing, Point};
 use plotters::prelude::*;
@@ -88,6 +88,11 @@ fn paint<'a>(root: &Area<'a>, drawing: &Drawing, page: &Page) -> Result<(), Fail
             line(a, b, colour, 1.8)?;
         }
         text(&bond.name, shape.label_at, BOND_FONT, colour, false)?;
+        for (port, label) in bond.ports.iter().zip(&shape.port_labels) {
+            if let (Some(port), Some((p, _))) = (port, label) {
+                text(port, *p, PORT_FONT, rgb(FAINT), false)?;
+            }
+        }
     }
     for (node, shape) in scene.nodes.iter().zip(&drawing.nodes) {
         let size = if node.junction {
@@ -95,6 +100,24 @@ fn paint<'a>(root: &Area<'a>, drawing: &Drawing, page: &Page) -> Result<(), Fail
         } else {
             ELEMENT_FONT
         };
+        if node.instance {
+            let b = shape.body;
+            let corners = [
+                b.min,
+                Point {
+                    x: b.max.x,
+                    y: b.min.y,
+                },
+                b.max,
+                Point {
+                    x: b.min.x,
+                    y: b.max.y,
+                },
+            ];
+            for k in 0..4 {
+                line(corners[k], corners[(k + 1) % 4], rgb(INK), 1.2)?;
+            }
+        }
         text(&node.label, shape.center, size, rgb(INK), false)?;
         if let Some(p) = shape.name_at {
             text(&node.name, p, NAME_FONT, rgb(FAINT), false)?;

@@ -57,9 +57,11 @@ fn bounded(expr: &IndexExpr, v: i64) -> Result<i64, Diagnostic> {
     if v.abs() <= MAX_INDEX {
         Ok(v)
     } else {
-        Err(Diagnostic::error(codes::BAD_INDEX, "the index is too large")
-            .with_primary(expr.span, "too large")
-            .with_note(format!("indices lie between -{MAX_INDEX} and {MAX_INDEX}")))
+        Err(
+            Diagnostic::error(codes::BAD_INDEX, "the index is too large")
+                .with_primary(expr.span, "too large")
+                .with_note(format!("indices lie between -{MAX_INDEX} and {MAX_INDEX}")),
+        )
     }
 }
 

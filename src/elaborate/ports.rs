@@ -222,9 +222,15 @@ fn check_points(
                     .with_help(
                         // A port whose bond inside leaves it takes power in.
                         if point.inner.first().is_some_and(|i| i.1 == Side::Head) {
-                            format!("connect it: `bond N: {}.{} -> ...`", instance.path, point.port)
+                            format!(
+                                "connect it: `bond N: {}.{} -> ...`",
+                                instance.path, point.port
+                            )
                         } else {
-                            format!("connect it: `bond N: ... -> {}.{}`", instance.path, point.port)
+                            format!(
+                                "connect it: `bond N: ... -> {}.{}`",
+                                instance.path, point.port
+                            )
                         },
                     ),
                 );

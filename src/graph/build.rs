@@ -84,7 +84,8 @@ impl Builder {
                 }
                 Item::Function(decl) => {
                     for (i, param) in decl.params.iter().enumerate() {
-                        if let Some(first) = decl.params[..i].iter().find(|p| p.name == param.name) {
+                        if let Some(first) = decl.params[..i].iter().find(|p| p.name == param.name)
+                        {
                             duplicate(sink, "argument", param, first.span);
                         }
                     }

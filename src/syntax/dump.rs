@@ -158,7 +158,9 @@ fn item_line(out: &mut String, item: &Item, indent: usize) {
                 out,
                 "{pad}bond {}{} {}: {} {arrow} {}",
                 d.id.name,
-                d.index.as_ref().map_or(String::new(), |i| format!("[{}]", index(i))),
+                d.index
+                    .as_ref()
+                    .map_or(String::new(), |i| format!("[{}]", index(i))),
                 span(d.span),
                 end(&d.tail),
                 end(&d.head)

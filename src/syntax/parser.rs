@@ -533,23 +533,24 @@ impl Converter<'_> {
         let mut sum: Vec<(bool, IndexExpr)> = Vec::new();
         let mut product: Vec<IndexExpr> = Vec::new();
         let mut negative = false;
-        let close = |sum: &mut Vec<(bool, IndexExpr)>, product: &mut Vec<IndexExpr>, negative: bool| {
-            let term = match product.len() {
-                1 => product.pop().expect("one factor"),
-                _ => {
-                    let factors = std::mem::take(product);
-                    let at = factors
-                        .first()
-                        .zip(factors.last())
-                        .map_or(span, |(a, b)| a.span.to(b.span));
-                    IndexExpr {
-                        kind: IndexKind::Product(factors),
-                        span: at,
+        let close =
+            |sum: &mut Vec<(bool, IndexExpr)>, product: &mut Vec<IndexExpr>, negative: bool| {
+                let term = match product.len() {
+                    1 => product.pop().expect("one factor"),
+                    _ => {
+                        let factors = std::mem::take(product);
+                        let at = factors
+                            .first()
+                            .zip(factors.last())
+                            .map_or(span, |(a, b)| a.span.to(b.span));
+                        IndexExpr {
+                            kind: IndexKind::Product(factors),
+                            span: at,
+                        }
                     }
-                }
+                };
+                sum.push((negative, term));
             };
-            sum.push((negative, term));
-        };
         for part in pair.into_inner() {
             match part.as_rule() {
                 Rule::index_op => match part.as_str() {
