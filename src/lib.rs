@@ -75,7 +75,8 @@ pub fn derive_file(root: &RootFile, source: &str, loader: &mut dyn Loader) -> De
             let mut sink = Sink::new();
             let eqs = equations::derive(graph, causality, &mut sink);
             let failed = sink.has_errors();
-            checked.diagnostics.extend(sink.into_sorted());
+            let found = diagnostics::instances::fold(&checked.sources, sink.into_sorted());
+            checked.diagnostics.extend(found);
             (!failed).then_some(eqs)
         }
         _ => None,
@@ -108,7 +109,7 @@ pub fn check_file(root: &RootFile, source: &str, loader: &mut dyn Loader) -> Che
         flat,
         graph,
         causality: None,
-        diagnostics: sink.into_sorted(),
+        diagnostics: diagnostics::instances::fold(&sources, sink.into_sorted()),
         sources,
     };
     if sink.has_errors() {
@@ -128,7 +129,7 @@ pub fn check_file(root: &RootFile, source: &str, loader: &mut dyn Loader) -> Che
         flat: Some(flat),
         graph: Some(graph),
         causality: Some(causality),
-        diagnostics: sink.into_sorted(),
+        diagnostics: diagnostics::instances::fold(&sources, sink.into_sorted()),
         sources,
     }
 }

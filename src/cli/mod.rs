@@ -178,9 +178,11 @@ pub(crate) fn read_text(path: &std::path::Path) -> Result<String, String> {
         std::fs::File::open(path).map_err(|error| format!("cannot read {shown}: {error}"))?;
     match file.metadata() {
         Ok(meta) if meta.is_dir() => return Err(format!("{shown} is a folder, not a model file")),
-        Ok(meta) if !meta.is_file() => return Err(format!(
+        Ok(meta) if !meta.is_file() => {
+            return Err(format!(
             "{shown} is not a regular file (a device, a pipe or a socket); bgc reads model files"
-        )),
+        ))
+        }
         Ok(meta) if meta.len() > MAX_MODEL_BYTES => return Err(too_large(&shown)),
         Ok(_) => {}
         Err(error) => return Err(format!("cannot read {shown}: {error}")),

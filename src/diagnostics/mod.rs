@@ -6,6 +6,7 @@
 //! text. Nothing here does I/O except writing to the writer it is handed.
 
 pub mod codes;
+pub mod instances;
 pub mod render;
 
 pub use codes::Code;
@@ -70,6 +71,9 @@ pub struct Diagnostic {
     pub labels: Vec<Label>,
     pub notes: Vec<String>,
     pub help: Vec<String>,
+    /// The other instances of a submodel where the same problem was found,
+    /// by path (filled by [`instances::fold`]; the render names them).
+    pub also_in: Vec<String>,
 }
 
 impl Diagnostic {
@@ -82,6 +86,7 @@ impl Diagnostic {
             labels: Vec::new(),
             notes: Vec::new(),
             help: Vec::new(),
+            also_in: Vec::new(),
         }
     }
 

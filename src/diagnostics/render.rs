@@ -125,8 +125,9 @@ pub fn annotate(map: &SourceMap, diagnostic: &Diagnostic) -> Diagnostic {
         .map(|(file, line, _)| format!(", defined at {}:{line}", map.file(file).name))
         .unwrap_or_default();
     annotated.notes.push(format!(
-        "in instance `{}` of `{}`{defined}",
-        innermost.instance, innermost.submodel
+        "in {} of `{}`{defined}",
+        instances(&innermost.instance, &diagnostic.also_in),
+        innermost.submodel
     ));
     annotated.labels.push(Label {
         span: innermost.use_span,
@@ -135,6 +136,30 @@ pub fn annotate(map: &SourceMap, diagnostic: &Diagnostic) -> Diagnostic {
     });
     annotated
 }
+
+/// "instance `a`", or "instances `a`, `b` and `c`" (at most
+/// [`MAX_INSTANCES`] named, then how many more).
+fn instances(first: &str, others: &[String]) -> String {
+    if others.is_empty() {
+        return format!("instance `{first}`");
+    }
+    let all: Vec<String> = std::iter::once(first)
+        .chain(others.iter().map(String::as_str))
+        .take(MAX_INSTANCES)
+        .map(|p| format!("`{p}`"))
+        .collect();
+    let more = others.len() + 1 - all.len();
+    let listed = if more > 0 {
+        format!("{} and {more} more", all.join(", "))
+    } else {
+        let (last, rest) = all.split_last().expect("two or more");
+        format!("{} and {last}", rest.join(", "))
+    };
+    format!("instances {listed}")
+}
+
+/// The most instances a note names.
+const MAX_INSTANCES: usize = 5;
 
 /// Renders one diagnostic with `emit`, each file it shows whole when every
 /// line it shows there is short and printable, else as an [`Excerpt`].
