@@ -547,7 +547,7 @@ impl<'a> Expander<'a> {
             Some(i) => match index::eval(i, loops) {
                 Ok(v) => Some(v),
                 Err(d) => {
-                    self.sink.push(d);
+                    self.sink.push(*d);
                     return;
                 }
             },

@@ -145,7 +145,7 @@ fn unroll<'a>(
                     (Ok(from), Ok(to)) => (from, to),
                     (Err(d), _) | (_, Err(d)) => {
                         if reported.insert(decl.span) {
-                            sink.push(d);
+                            sink.push(*d);
                         }
                         continue;
                     }
@@ -264,7 +264,7 @@ fn declare_instance(
         Some(InstanceIndex::One(i)) => match index::eval(i, loops) {
             Ok(v) => Some(vec![v]),
             Err(d) => {
-                sink.push(d);
+                sink.push(*d);
                 return failed(locals, decl);
             }
         },
@@ -292,7 +292,7 @@ fn declare_instance(
                 Some((a..=b).collect())
             }
             (Err(d), _) | (_, Err(d)) => {
-                sink.push(d);
+                sink.push(*d);
                 return failed(locals, decl);
             }
         },

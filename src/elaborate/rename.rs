@@ -224,7 +224,7 @@ impl Expander<'_> {
             Some((_, i)) => match index::eval(i, ctx.loops) {
                 Ok(v) => Some(v),
                 Err(d) => {
-                    self.sink.push(d);
+                    self.sink.push(*d);
                     return None;
                 }
             },
@@ -286,7 +286,7 @@ impl Expander<'_> {
                     None
                 }
                 Err(d) => {
-                    self.sink.push(d);
+                    self.sink.push(*d);
                     None
                 }
             },
