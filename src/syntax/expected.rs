@@ -47,8 +47,15 @@ pub(super) fn furthest(error: &Error<Rule>) -> usize {
 }
 
 /// The diagnostic of a syntax error in the statement that starts at byte
-/// `stmt` of `text`.
-pub(super) fn diagnostic(text: &str, stmt: usize, error: &Error<Rule>) -> Diagnostic {
+/// `stmt` of `text`; `ends` is where the statement was complete, when it
+/// was parsed with what follows it on its line (`item_alone`): there, the
+/// end of the statement was expected too.
+pub(super) fn diagnostic(
+    text: &str,
+    stmt: usize,
+    error: &Error<Rule>,
+    ends: Option<usize>,
+) -> Diagnostic {
     let furthest = stmt + furthest(error).min(text.len() - stmt);
     let at = at_word_start(text, stmt, furthest);
     if let ErrorVariant::CustomError { message } = &error.variant {
@@ -57,7 +64,10 @@ pub(super) fn diagnostic(text: &str, stmt: usize, error: &Error<Rule>) -> Diagno
             .with_primary(Span::new(at, at), message.clone())
             .with_help("give an inner part a name with `let` or `param`, and use the name");
     }
-    let expected = expected_list(text, furthest, error);
+    let mut expected = expected_list(text, furthest, error);
+    if ends.is_some_and(|e| skip_blanks(text, e) == furthest) {
+        expected.push("the end of the statement");
+    }
     let found = Found::at(text, at);
     let list = join(&expected);
     let last = last_token_end(text, stmt, at);
@@ -77,6 +87,15 @@ pub(super) fn diagnostic(text: &str, stmt: usize, error: &Error<Rule>) -> Diagno
         }
         return d;
     }
+    if at > stmt && text[at..].starts_with([' ', '\t']) {
+        // Inside a token that takes no blank: `C1. q`, `e[3 ]`.
+        let before = token_before(text, at);
+        return Diagnostic::error(codes::SYNTAX, format!("expected {list} after `{before}`"))
+            .with_primary(Span::new(at, at), format!("expected {list} here"))
+            .with_note(
+                "a dotted name (`C1.q`) and a bond variable (`e[3]`) are written without blanks",
+            );
+    }
     if let Some(d) = slip(text, stmt, at, &expected, &found) {
         return d;
     }
@@ -85,15 +104,19 @@ pub(super) fn diagnostic(text: &str, stmt: usize, error: &Error<Rule>) -> Diagno
         format!("expected {list}, found {}", found.text),
     )
     .with_primary(Span::new(at, found.end), format!("expected {list}"));
-    if let Some(help) = help_at(&text[at..]) {
+    if let Some(help) = help_at(&text[at..], &expected) {
         d = d.with_help(help);
     }
     d
 }
 
-/// A reserved word is matched to be refused (`ident` starts with
-/// `!keyword`), which takes pest's furthest position past it: the error is
-/// at the word's start.
+/// The start of the word that `at` is in, when pest stopped inside it: a
+/// reserved word is matched to be refused (`ident` starts with
+/// `!keyword`), which takes pest's furthest position past it (`param as`),
+/// and a keyword, an element kind or a junction is matched as a prefix
+/// (`10` tried as the junction `1`). The statement's own first word, which
+/// pest took whole (`bond:`), stays behind `at`, and so does a keyword used
+/// inside a statement.
 fn at_word_start(text: &str, stmt: usize, at: usize) -> usize {
     let is_word = |b: u8| b.is_ascii_alphanumeric() || b == b'_';
     let bytes = text.as_bytes();
@@ -105,7 +128,14 @@ fn at_word_start(text: &str, stmt: usize, at: usize) -> usize {
     while end < bytes.len() && is_word(bytes[end]) {
         end += 1;
     }
-    if start < at && RESERVED.contains(&&text[start..end]) {
+    let word = &text[start..end];
+    let inside = start < at && at < end;
+    // `if`, `else` and `der` are keywords inside a statement: touching
+    // what follows (`if[`), pest took them as such and failed after them.
+    let keyword = matches!(word, "if" | "else" | "der")
+        && text[at..].starts_with(|c: char| !c.is_whitespace());
+    let reserved = start > stmt && RESERVED.contains(&word) && !keyword;
+    if inside || reserved {
         start
     } else {
         at
@@ -160,6 +190,12 @@ pub(super) fn last_token_end(text: &str, stmt: usize, at: usize) -> usize {
             _ => return trimmed,
         }
     }
+}
+
+/// The position after the spaces and tabs at `at`.
+fn skip_blanks(text: &str, at: usize) -> usize {
+    let rest = &text[at..];
+    at + rest.len() - rest.trim_start_matches([' ', '\t']).len()
 }
 
 /// The start of the last token of `text` (blanks and comments skipped).
@@ -225,7 +261,8 @@ fn expected_list(text: &str, at: usize, error: &Error<Rule>) -> Vec<&'static str
                 "}" => Some("`}`"),
                 "]" => Some("`]`"),
                 "{" => Some("`{`"),
-                "(" | "if" => {
+                "(" => Some("`(`"),
+                "if" => {
                     operand = true;
                     None
                 }
@@ -258,8 +295,12 @@ fn expected_list(text: &str, at: usize, error: &Error<Rule>) -> Vec<&'static str
         }
     }
     if operand {
-        names.retain(|n| *n != "a name" && !n.starts_with("a law"));
+        names.retain(|n| *n != "a name" && *n != "`(`" && !n.starts_with("a law"));
         names.push("an expression");
+    }
+    // A law starts with a name (`h.f = ...`): "a name" says no more.
+    if names.iter().any(|n| n.starts_with("a law")) {
+        names.retain(|n| *n != "a name");
     }
     if statements >= 3 {
         names.push("a statement");
@@ -294,7 +335,12 @@ fn slip(
     found: &Found,
 ) -> Option<Diagnostic> {
     let word = found.word.as_str();
-    let wants_name = expected.contains(&"a name") || expected.contains(&"an expression");
+    let wants_name = expected.iter().any(|e| {
+        matches!(
+            *e,
+            "a name" | "an expression" | "a bond number or name" | "a junction or element name"
+        )
+    });
     if wants_name && RESERVED.contains(&word) && word != "if" {
         return Some(
             Diagnostic::error(
@@ -312,11 +358,45 @@ fn slip(
     let line_start = text[..at].rfind('\n').map_or(0, |i| i + 1);
     let after_statement = !text[line_start..at].trim().is_empty();
     let rest = &text[at..];
-    let line = &rest[..rest.find('\n').unwrap_or(rest.len())];
-    if after_statement
-        && matches!(word.chars().next(), Some('x' | 'X'))
-        && text[..at].ends_with('0')
-    {
+    if after_statement {
+        if let Some(d) = after_complete(text, at) {
+            return Some(d);
+        }
+    }
+    if let Some(d) = never_closed(text, at) {
+        return Some(d);
+    }
+    if after_statement && !word.is_empty() {
+        return Some(left_over(text, at));
+    }
+    if !word.is_empty() && !starts_statement(rest) {
+        let mut d = Diagnostic::error(
+            codes::SYNTAX,
+            format!("expected a statement, found {}", found.text),
+        )
+        .with_primary(Span::new(at, found.end), "not a statement");
+        if let Some(suggestion) = statement_word_like(word) {
+            d = d.with_help(format!("did you mean `{suggestion}`?"));
+            if suggestion.eq_ignore_ascii_case(word) {
+                d = d.with_note("keywords and element kinds are case-sensitive");
+            }
+        } else {
+            d = d.with_note(
+                "a statement starts with a keyword (`param`, `bond`, ...), an element kind (`R`, `C`, ...) or a junction (`0`, `1`)",
+            );
+        }
+        return Some(d);
+    }
+    None
+}
+
+/// The known slips of what follows a complete statement on its line, at
+/// `at`: a hexadecimal number (`0x10` reads as `0` then `x10`), a unit or a
+/// description never closed.
+pub(super) fn after_complete(text: &str, at: usize) -> Option<Diagnostic> {
+    let found = Found::at(text, at);
+    let word = found.word.as_str();
+    if matches!(word.chars().next(), Some('x' | 'X')) && text[..at].ends_with('0') {
         let digits = word[1..].to_string();
         let mut d = Diagnostic::error(codes::SYNTAX, format!("`0{word}` is not a decimal number"))
             .with_primary(Span::new(at - 1, found.end), "hexadecimal")
@@ -326,6 +406,13 @@ fn slip(
         }
         return Some(d);
     }
+    never_closed(text, at)
+}
+
+/// A unit or a description at `at` that its line never closes.
+pub(super) fn never_closed(text: &str, at: usize) -> Option<Diagnostic> {
+    let rest = &text[at..];
+    let line = &rest[..rest.find('\n').unwrap_or(rest.len())];
     if line.starts_with('[') && !line.contains(']') {
         let unit = line[1..].trim_end();
         return Some(
@@ -352,35 +439,18 @@ fn slip(
                 .with_help(format!("close it: `\"{description}\"`")),
         );
     }
-    if after_statement && !word.is_empty() {
-        return Some(
-            Diagnostic::error(
-                codes::SYNTAX,
-                format!("expected the end of the statement, found {}", found.text),
-            )
-            .with_primary(Span::new(at, found.end), "not part of the statement before")
-            .with_help("start each statement on a line of its own"),
-        );
-    }
-    if !word.is_empty() && !starts_statement(rest) {
-        let mut d = Diagnostic::error(
-            codes::SYNTAX,
-            format!("expected a statement, found {}", found.text),
-        )
-        .with_primary(Span::new(at, found.end), "not a statement");
-        if let Some(suggestion) = statement_word_like(word) {
-            d = d.with_help(format!("did you mean `{suggestion}`?"));
-            if suggestion.eq_ignore_ascii_case(word) {
-                d = d.with_note("keywords and element kinds are case-sensitive");
-            }
-        } else {
-            d = d.with_note(
-                "a statement starts with a keyword (`param`, `bond`, ...), an element kind (`R`, `C`, ...) or a junction (`0`, `1`)",
-            );
-        }
-        return Some(d);
-    }
     None
+}
+
+/// Something after a complete statement on its line, at `at`.
+pub(super) fn left_over(text: &str, at: usize) -> Diagnostic {
+    let found = Found::at(text, at);
+    Diagnostic::error(
+        codes::SYNTAX,
+        format!("expected the end of the statement, found {}", found.text),
+    )
+    .with_primary(Span::new(at, found.end), "not part of the statement before")
+    .with_help("start each statement on a line of its own")
 }
 
 /// The statement word `word` was probably meant to be: the same in another
@@ -422,13 +492,14 @@ fn edit_distance(a: &str, b: &str) -> usize {
     previous[b.len()]
 }
 
-/// Help for a wrong token that looks like a known mistake.
-fn help_at(at: &str) -> Option<&'static str> {
+/// Help for a wrong token that looks like a known mistake (a `[` where
+/// an operand was expected is no unit).
+fn help_at(at: &str, expected: &[&str]) -> Option<&'static str> {
     if at.starts_with("<-") {
         Some("bonds are written in the direction of power: swap the two ends and write `->`")
     } else if at.starts_with("=>") || at.starts_with("-->") {
         Some("a bond's half-arrow is written `->`, with `|->` or `->|` for a causal stroke")
-    } else if at.starts_with('[') {
+    } else if at.starts_with('[') && !expected.contains(&"an expression") {
         Some("only `param`, `let` and `output` take a unit; give the value a name: `param V = 12 [V]`")
     } else if at.starts_with('{') {
         Some("a law block follows the element's name (and port list): `R name { f = ... }`")

@@ -61,6 +61,25 @@ fn unclosed(text: &str) -> Option<usize> {
     open.last().copied()
 }
 
+/// Whether `rest` closes a `(` opened before it (`sqrt(e 2)` fails at
+/// `2`, but its `(` is closed further on).
+fn closes_one(rest: &str) -> bool {
+    let mut depth = 0usize;
+    let mut in_string = false;
+    for ch in code_part(rest).chars() {
+        match ch {
+            '"' => in_string = !in_string,
+            '(' if !in_string => depth += 1,
+            ')' if !in_string => match depth.checked_sub(1) {
+                Some(d) => depth = d,
+                None => return true,
+            },
+            _ => {}
+        }
+    }
+    false
+}
+
 fn never_closed(p: usize) -> Diagnostic {
     Diagnostic::error(codes::SYNTAX, "this `(` is never closed")
         .with_primary(Span::new(p, p + 1), "opened here")
@@ -73,8 +92,11 @@ fn never_closed(p: usize) -> Diagnostic {
 /// `None` keeps pest's message.
 pub(super) fn hint(source: &str, stmt: usize, at: usize) -> Option<Diagnostic> {
     if stmt < at {
+        let (_, line_end) = line_around(source, at);
         if let Some(p) = source.get(stmt..at).and_then(unclosed) {
-            return Some(never_closed(stmt + p));
+            if !closes_one(&source[at..line_end]) {
+                return Some(never_closed(stmt + p));
+            }
         }
     }
     cut_statement(source, at).or_else(|| operator_ends_previous_line(source, at))

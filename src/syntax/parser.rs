@@ -66,9 +66,18 @@ fn parse_with_recovery(text: &str, start: usize, flagged: &[usize], sink: &mut S
     model
 }
 
-/// Parses the statement at `pos`, first in `text[pos..end]`; returns where
+/// Parses the statement at `pos`, first in `text[pos..boundary]`, where
+/// `boundary` is the next line that starts a statement; returns where
 /// parsing goes on.
-fn parse_one(text: &str, pos: usize, mut end: usize, model: &mut Model, sink: &mut Sink) -> usize {
+///
+/// A statement that runs on past `boundary` and then fails, or leaves
+/// something on its last line that starts no statement, took the first
+/// word of that line as its own (`R r =` before `MSe push ...` reads
+/// `R r = MSe`): it is reported as cut short at `boundary`. A statement
+/// that parses but leaves something on its own line is reported where it
+/// went wrong (`ran_on`, `left_over`).
+fn parse_one(text: &str, pos: usize, boundary: usize, model: &mut Model, sink: &mut Sink) -> usize {
+    let mut end = boundary;
     loop {
         let window = &text[pos..end];
         // A failure at the window's last token may be for want of what
@@ -89,6 +98,15 @@ fn parse_one(text: &str, pos: usize, mut end: usize, model: &mut Model, sink: &m
                     end = widen(text, pos, end);
                     continue;
                 }
+                if let Some(junk) = left_over(text, pos + taken) {
+                    let d = if pos + taken > boundary {
+                        ran_on(text, pos, boundary, junk)
+                    } else {
+                        leaves(text, pos, junk)
+                    };
+                    sink.push(d);
+                    return next_statement_line(text, junk);
+                }
                 let mut converter = Converter { base: pos, sink };
                 for pair in start.into_inner() {
                     if let Some(item) = converter.item(pair) {
@@ -105,13 +123,19 @@ fn parse_one(text: &str, pos: usize, mut end: usize, model: &mut Model, sink: &m
                     .err()
                     .unwrap_or(error);
                 pest::set_error_detail(false);
-                if reaches_end(super::expected::furthest(&error)) {
+                let furthest = super::expected::furthest(&error);
+                if reaches_end(furthest) {
                     end = widen(text, pos, end);
                     continue;
                 }
                 let offset = error_offset(&error);
-                let hint = super::hints::hint(text, pos, pos + offset);
-                sink.push(hint.unwrap_or_else(|| super::expected::diagnostic(text, pos, &error)));
+                let d = if pos + furthest > boundary {
+                    ran_on(text, pos, boundary, pos + offset)
+                } else {
+                    super::hints::hint(text, pos, pos + offset)
+                        .unwrap_or_else(|| super::expected::diagnostic(text, pos, &error, None))
+                };
+                sink.push(d);
                 // Skip at least the character at the error (a whole one: it
                 // may take several bytes).
                 let skip = window[offset.min(window.len())..]
@@ -124,6 +148,54 @@ fn parse_one(text: &str, pos: usize, mut end: usize, model: &mut Model, sink: &m
                 );
             }
         }
+    }
+}
+
+/// What follows a statement that ends at `end`, when it starts no
+/// statement: anything on the statement's last line (but a comment), or a
+/// closing `)`, `]` or `}` on a later line (after a block that was already
+/// closed). Anything else on a later line is read as a statement, so that
+/// a misspelt keyword is reported as one.
+fn left_over(text: &str, end: usize) -> Option<usize> {
+    let at = skip_blank(text, end);
+    let c = text[at..].chars().next()?;
+    let same_line = !text[end..at].contains('\n');
+    let continues = same_line || matches!(c, ')' | ']' | '}');
+    (continues && !super::lexical::starts_statement(&text[at..])).then_some(at)
+}
+
+/// The statement at `pos` ran on into the line at `boundary`, which starts
+/// a statement, and went wrong at `at`: it is cut short at `boundary`
+/// (unless a hint knows better: an unclosed `(`, an operator at the end of
+/// the line).
+fn ran_on(text: &str, pos: usize, boundary: usize, at: usize) -> Diagnostic {
+    super::hints::hint(text, pos, at).unwrap_or_else(|| alone(text, pos, boundary, at, false))
+}
+
+/// The statement at `pos` parsed, but `junk` follows it on its line: the
+/// error is where pest got furthest with the statement and its line alone
+/// (`2**x` stops after `2`, but fails at the second `*`).
+fn leaves(text: &str, pos: usize, junk: usize) -> Diagnostic {
+    if let Some(hint) = super::hints::hint(text, pos, junk) {
+        return hint;
+    }
+    if let Some(slip) = super::expected::after_complete(text, junk) {
+        return slip;
+    }
+    let line_end = text[junk..].find('\n').map_or(text.len(), |i| junk + i);
+    alone(text, pos, line_end, junk, true)
+}
+
+/// The diagnostic of the statement at `pos` parsed alone in
+/// `text[pos..end]`; `junk` is where it was left (where it could end, if
+/// `ends`), and what is reported if that parse succeeds.
+fn alone(text: &str, pos: usize, end: usize, junk: usize, ends: bool) -> Diagnostic {
+    pest::set_error_detail(true);
+    let result = BgParser::parse(Rule::item_alone, &text[pos..end]);
+    pest::set_error_detail(false);
+    match result {
+        Err(error) => super::expected::diagnostic(text, pos, &error, ends.then_some(junk)),
+        Ok(_) => super::expected::left_over(text, junk),
     }
 }
 
