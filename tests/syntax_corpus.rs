@@ -1,12 +1,14 @@
 //! The syntax-error corpus (issue 16): every statement of a few small valid
-//! models, each token deleted, duplicated, or swapped with the next one.
+//! models, each token deleted, duplicated, or swapped with the next one,
+//! and the statement cut short after each token.
 //!
 //! The models ([`WORLDS`]) hold every statement kind and form of the
 //! grammar (checked by `corpus_covers_the_grammar`). Each statement is
 //! split into tokens by a small tokenizer of this file, and every mutation
 //! of one token is put back into its model twice: in the statement's own
 //! place, between its valid neighbours, and moved to the last line of the
-//! file. A mutation that leaves the model valid, or valid in syntax with an
+//! file (a statement cut short then ends the file, without a final
+//! newline). Every check must return within [`HANG`]. A mutation that leaves the model valid, or valid in syntax with an
 //! error of a later stage, needs nothing more than `bgc::check` not
 //! panicking. A mutation that is a syntax error must give:
 //!
@@ -36,6 +38,7 @@ use bgc::diagnostics::Diagnostic;
 use bgc::syntax::ast::{ElementBody, Item};
 use std::collections::BTreeSet;
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::time::{Duration, Instant};
 
 /// Small valid models. A statement starts at a line that begins with a
 /// letter or a digit; indented lines and lines starting with `}` continue it.
@@ -317,6 +320,9 @@ struct Mutation {
     /// can be found before it (the end of the token before a deletion or a
     /// swap, the end of the first copy of a duplicate).
     changed_at: usize,
+    /// The statement was cut short: put last, it ends the file, without a
+    /// final newline (a file cut short).
+    truncated: bool,
 }
 
 /// Every mutation of one token of `statement`, without repeats and without
@@ -349,6 +355,7 @@ fn mutations(statement: &str) -> Vec<Mutation> {
                 (tokens[i].text.clone(), from, to)
             });
         out.push(Mutation {
+            truncated: what.starts_with("truncate"),
             what,
             text,
             deleted,
@@ -369,6 +376,15 @@ fn mutations(statement: &str) -> Vec<Mutation> {
             let mut order: Vec<usize> = (0..n).collect();
             order.swap(i, i + 1);
             add(describe("swap", &tokens, i), order, None, i);
+        }
+        // Cut short after token `i`: a statement left unfinished.
+        if i + 1 < n {
+            add(
+                describe("truncate after", &tokens, i),
+                (0..=i).collect(),
+                None,
+                i + 1,
+            );
         }
     }
     out
@@ -716,7 +732,9 @@ impl Mutant<'_> {
         let first = line_of(&text, start);
         text.push_str(&mutation.text);
         let end = text.len();
-        text.push('\n');
+        if !(after.is_empty() && mutation.truncated) {
+            text.push('\n');
+        }
         for line in after {
             text.push_str(line);
             text.push('\n');
@@ -792,21 +810,34 @@ struct Tally {
     mutations: usize,
     syntax_errors: usize,
     failures: Vec<String>,
+    /// The longest check of one mutant, and what the mutant was.
+    slowest: (Duration, String),
 }
+
+/// The longest a check of one small mutant may take. It is no speed target
+/// (a check takes well under a millisecond): it catches a front end that
+/// backtracks without bound, with room for a loaded machine.
+const HANG: Duration = Duration::from_secs(2);
 
 const SYNTAX_CODES: &[&str] = &["E0001", "E0002", "E0023", "E0025"];
 
 /// Checks one mutant.
 fn run(mutant: &Mutant, what: &str, tally: &mut Tally) {
     tally.mutations += 1;
-    let checked = match catch_unwind(AssertUnwindSafe(|| bgc::check(&mutant.text))) {
-        Ok(checked) => checked,
-        Err(_) => {
-            tally
-                .failures
-                .push(format!("{what}: panicked\n{}", mutant.text));
-            return;
-        }
+    let started = Instant::now();
+    let checked = catch_unwind(AssertUnwindSafe(|| bgc::check(&mutant.text)));
+    let took = started.elapsed();
+    if took > tally.slowest.0 {
+        tally.slowest = (took, what.to_string());
+    }
+    if took > HANG {
+        tally.failures.push(format!("{what}: took {took:?}"));
+    }
+    let Ok(checked) = checked else {
+        tally
+            .failures
+            .push(format!("{what}: panicked\n{}", mutant.text));
+        return;
     };
     let syntax = checked
         .diagnostics
@@ -881,10 +912,12 @@ fn corpus(name: &str) -> Tally {
 fn assert_corpus(name: &str) {
     let tally = corpus(name);
     println!(
-        "{name}: {} mutated models, {} with a syntax error, {} failures",
+        "{name}: {} mutated models, {} with a syntax error, {} failures; slowest {:?} ({})",
         tally.mutations,
         tally.syntax_errors,
-        tally.failures.len()
+        tally.failures.len(),
+        tally.slowest.0,
+        tally.slowest.1
     );
     assert!(tally.syntax_errors > 0, "the corpus found no syntax error");
     if !tally.failures.is_empty() {

@@ -57,7 +57,7 @@ pub(super) fn diagnostic(
     ends: Option<usize>,
 ) -> Diagnostic {
     let furthest = stmt + furthest(error).min(text.len() - stmt);
-    let at = at_word_start(text, stmt, furthest);
+    let at = at_word_start(text, stmt, furthest, wants_more(error));
     if let ErrorVariant::CustomError { message } = &error.variant {
         // pest's own guards: its stack or its call budget ran out.
         return Diagnostic::error(codes::TOO_DEEP, "expression nested too deeply to parse")
@@ -116,8 +116,9 @@ pub(super) fn diagnostic(
 /// and a keyword, an element kind or a junction is matched as a prefix
 /// (`10` tried as the junction `1`). The statement's own first word, which
 /// pest took whole (`bond:`), stays behind `at`, and so does a keyword used
-/// inside a statement.
-fn at_word_start(text: &str, stmt: usize, at: usize) -> usize {
+/// inside a statement, and so does a reserved word that pest took as a
+/// keyword (`taken`: what it expected after the word is not more of it).
+fn at_word_start(text: &str, stmt: usize, at: usize, taken: bool) -> usize {
     let is_word = |b: u8| b.is_ascii_alphanumeric() || b == b'_';
     let bytes = text.as_bytes();
     let mut start = at;
@@ -133,13 +134,26 @@ fn at_word_start(text: &str, stmt: usize, at: usize) -> usize {
     // `if`, `else` and `der` are keywords inside a statement: touching
     // what follows (`if[`), pest took them as such and failed after them.
     let keyword = matches!(word, "if" | "else" | "der")
-        && text[at..].starts_with(|c: char| !c.is_whitespace());
+        && text[at..].starts_with(|c: char| !c.is_whitespace())
+        || at == end && taken;
     let reserved = start > stmt && RESERVED.contains(&word) && !keyword;
     if inside || reserved {
         start
     } else {
         at
     }
+}
+
+/// Whether pest expected at its furthest position something other than
+/// more of a word (a blank, a `(`): a word that ends there was taken
+/// whole, as a keyword (`use Pipe as` at the end of the file), not refused
+/// as a name (`param as`, where only a longer word would do).
+fn wants_more(error: &Error<Rule>) -> bool {
+    error.parse_attempts().is_some_and(|a| {
+        a.expected_tokens()
+            .iter()
+            .any(|t| !matches!(t.to_string().as_str(), "_" | "0..9" | "a..z" | "A..Z"))
+    })
 }
 
 /// What stands at the error: its description and the end of its label.

@@ -8,8 +8,9 @@
 
 use super::ast::*;
 use crate::diagnostics::{codes, Diagnostic, Sink};
-use pest::iterators::Pair;
+use pest::iterators::{Pair, Pairs};
 use pest::Parser;
+use std::sync::{Mutex, PoisonError};
 
 #[derive(pest_derive::Parser)]
 #[grammar = "../grammar/bg.pest"]
@@ -40,6 +41,22 @@ pub fn parse(source: &str, sink: &mut Sink) -> Model {
     }
     parse_with_recovery(text, start, &scan.flagged, sink)
 }
+
+/// Parses `text` as `rule`, with pest's error detail (which tokens were
+/// expected at the furthest position: slower) or without.
+///
+/// The detail is a process-wide switch of pest, read when a parse starts:
+/// the lock keeps two threads that check models at once (the tests, a
+/// library user) from switching it under each other's parse, which would
+/// make a message depend on timing.
+fn parse_rule(rule: Rule, text: &str, detail: bool) -> Result<Pairs<'_, Rule>, PestError> {
+    static DETAIL: Mutex<()> = Mutex::new(());
+    let _held = DETAIL.lock().unwrap_or_else(PoisonError::into_inner);
+    pest::set_error_detail(detail);
+    BgParser::parse(rule, text)
+}
+
+type PestError = pest::error::Error<Rule>;
 
 /// Parses statement by statement, reporting each syntax error and resuming
 /// at the next line that starts a statement. Statements that hold a
@@ -87,8 +104,7 @@ fn parse_one(text: &str, pos: usize, boundary: usize, model: &mut Model, sink: &
         // line that starts a statement.
         let last = super::expected::last_token_start(window);
         let reaches_end = |at: usize| end < text.len() && at >= last;
-        pest::set_error_detail(false);
-        match BgParser::parse(Rule::item_start, window) {
+        match parse_rule(Rule::item_start, window, false) {
             Ok(mut pairs) => {
                 let start = pairs.next().expect("item_start always yields a pair");
                 let stop = start.as_span().end();
@@ -118,11 +134,9 @@ fn parse_one(text: &str, pos: usize, boundary: usize, model: &mut Model, sink: &
             Err(error) => {
                 // Parse again with pest's error detail (slower): which
                 // tokens were expected at the furthest position.
-                pest::set_error_detail(true);
-                let error = BgParser::parse(Rule::item_start, window)
+                let error = parse_rule(Rule::item_start, window, true)
                     .err()
                     .unwrap_or(error);
-                pest::set_error_detail(false);
                 let furthest = super::expected::furthest(&error);
                 if reaches_end(furthest) {
                     end = widen(text, pos, end);
@@ -190,10 +204,7 @@ fn leaves(text: &str, pos: usize, junk: usize) -> Diagnostic {
 /// `text[pos..end]`; `junk` is where it was left (where it could end, if
 /// `ends`), and what is reported if that parse succeeds.
 fn alone(text: &str, pos: usize, end: usize, junk: usize, ends: bool) -> Diagnostic {
-    pest::set_error_detail(true);
-    let result = BgParser::parse(Rule::item_alone, &text[pos..end]);
-    pest::set_error_detail(false);
-    match result {
+    match parse_rule(Rule::item_alone, &text[pos..end], true) {
         Err(error) => super::expected::diagnostic(text, pos, &error, ends.then_some(junk)),
         Ok(_) => super::expected::left_over(text, junk),
     }
