@@ -55,7 +55,12 @@ pub struct Derived {
 /// `bgc sim` and `bgc emit-rust`). The equations stage's diagnostics are
 /// added to `checked.diagnostics`.
 pub fn derive(source: &str) -> Derived {
-    let mut checked = check(source);
+    derive_with(source, &mut graph::NoFiles)
+}
+
+/// [`derive`], reading the files of tables through `files`.
+pub fn derive_with(source: &str, files: &mut dyn graph::DataFiles) -> Derived {
+    let mut checked = check_with(source, files);
     let equations = match (&checked.graph, &checked.causality) {
         (Some(graph), Some(causality)) if !checked.has_errors() => {
             let mut sink = Sink::new();
@@ -70,8 +75,15 @@ pub fn derive(source: &str) -> Derived {
 }
 
 /// Parses, builds and assigns causality, stopping after the first stage that
-/// reports errors (each stage reports all of its own).
+/// reports errors (each stage reports all of its own). A table's file
+/// cannot be read (`E0097`): see [`check_with`].
 pub fn check(source: &str) -> Checked {
+    check_with(source, &mut graph::NoFiles)
+}
+
+/// [`check`], reading the files of tables through `files` (the command
+/// line's reads them relative to the model's folder).
+pub fn check_with(source: &str, files: &mut dyn graph::DataFiles) -> Checked {
     let mut sink = Sink::new();
     let model = syntax::parse(source, &mut sink);
     if sink.has_errors() {
@@ -82,7 +94,7 @@ pub fn check(source: &str) -> Checked {
             diagnostics: sink.into_sorted(),
         };
     }
-    let graph = graph::build(&model, &mut sink);
+    let graph = graph::build_with(&model, files, &mut sink);
     if sink.has_errors() {
         return Checked {
             model,

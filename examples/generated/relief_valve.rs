@@ -38,6 +38,9 @@ pub const N_COLUMNS: usize = N_OUTPUTS;
 /// The number of constants computed from the parameters (the table `c`).
 #[allow(dead_code)]
 pub const N_CONSTANTS: usize = 40;
+/// The number of `stop when` conditions.
+#[allow(dead_code)]
+pub const N_STOPS: usize = 0;
 /// The states in the order of `x` (see the module `state`).
 #[allow(dead_code)]
 pub const STATE_NAMES: [&str; N_STATES] = ["C3.e", "C14.q", "Ix.f", "C23.e", "C29.e", "C35.q", "Iy.f"];
@@ -747,6 +750,8 @@ impl Values {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[allow(dead_code)]
 pub struct Settings {
+    /// Start time \[s\] (`t_start`): the initial state is the state then.
+    pub t_start: f64,
     /// End time \[s\] (`t_end`).
     pub t_end: f64,
     /// Interval between output rows \[s\] (`dt`).
@@ -769,12 +774,14 @@ impl Settings {
     #[allow(clippy::approx_constant, clippy::eq_op, clippy::excessive_precision)]
     pub fn new(p: &Values) -> Settings {
         let _ = p;
+        let t_start = 0.0;
         let t_end = 1.5;
         let dt = 0.0001;
         let rtol = 1e-6;
         let atol = 1e-8;
         let max_step = f64::INFINITY;
         Settings {
+            t_start,
             t_end,
             dt,
             rtol,
@@ -785,9 +792,9 @@ impl Settings {
         }
     }
 
-    /// The output times: from 0 every `dt`, the last exactly `t_end`.
+    /// The output times: from `t_start` every `dt`, the last exactly `t_end`.
     pub fn grid(&self) -> Vec<f64> {
-        solver::output_grid(0.0, self.t_end, self.dt)
+        solver::output_grid(self.t_start, self.t_end, self.dt)
     }
 
     /// The solver options for a run from `x0`.
@@ -906,7 +913,7 @@ impl Model {
                 return Err(ModelError::NonFiniteInit { state: STATE_NAMES[i], value });
             }
         }
-        let mut time_events = vec![p.t0, c[0]];
+        let mut time_events: Vec<f64> = vec![p.t0, c[0]];
         time_events.retain(|t: &f64| t.is_finite());
         time_events.sort_by(f64::total_cmp);
         time_events.dedup();
@@ -943,7 +950,8 @@ impl Model {
     }
 
     /// The times where the right-hand side has a kink or a jump in `t`
-    /// alone (`step`, `ramp`), sorted: the solver stops exactly at each.
+    /// alone (`step`, `ramp`, the breakpoints of tables in time), sorted:
+    /// the solver stops exactly at each.
     pub fn time_events(&self) -> &[f64] {
         &self.time_events
     }
@@ -1934,8 +1942,9 @@ impl std::error::Error for SimError {}
 /// The run of `bgc sim`: integrates `model` from its initial state with
 /// the settings' method and tolerances, and calls `row(t, columns)` at
 /// every time of the settings' grid (`COLUMN_NAMES`, all finite);
-/// `row` returns `false` to stop. Same steps, same numbers as the
-/// interpreter. Gives the solver's work counters.
+/// `row` returns `false` to stop. A `stop when` condition ends the run
+/// with a last row at the time it first holds. Same steps, same numbers
+/// as the interpreter. Gives the solver's work counters.
 #[allow(dead_code)]
 pub fn simulate(
     model: &mut Model,
@@ -1945,7 +1954,7 @@ pub fn simulate(
     let x0 = model.initial_state().to_vec();
     let opts = settings.solver_options(&x0);
     let grid = settings.grid();
-    let mut integrator = solver::Integrator::new(model, 0.0, &x0, settings.t_end, &opts)
+    let mut integrator = solver::Integrator::new(model, settings.t_start, &x0, settings.t_end, &opts)
         .map_err(SimError::Solver)?;
     // A separate evaluator, as the interpreter's `output_evaluator`.
     let mut outputs = model.clone();
@@ -1970,7 +1979,9 @@ pub fn simulate(
 pub mod kernels {
 //! Numerical kernels shared by the interpreter and emitted code: the
 //! language's `^` and `sign`, the guarded functions of the Jacobian, truth
-//! values, and the small dense LU and Newton constants of algebraic loops.
+//! values, the small dense LU and Newton constants of algebraic loops, and
+//! the interpolation of tables (their values, derivatives, switching
+//! function and the slopes of the monotone cubic).
 //!
 //! Constant evaluation (`graph::expr`), the IR's folding and the tape
 //! call these functions, and the code generator pastes this file
@@ -2104,6 +2115,154 @@ pub fn lu_solve(a: &[f64], k: usize, piv: &[usize], b: &mut [f64]) {
             b[c] -= a[c * k + j] * b[j];
         }
         b[c] /= a[c * k + c];
+    }
+}
+
+/// The segment of a table at `u`: `Ok(k)` when `x[k] <= u < x[k + 1]`
+/// (and for a NaN `u`, `Ok(0)`, so that the NaN propagates), `Err(0)`
+/// below the first breakpoint, `Err(n - 1)` at or above the last one.
+/// `x` is strictly increasing with at least two entries.
+fn table_segment(x: &[f64], u: f64) -> Result<usize, usize> {
+    let n = x.len();
+    let count = x.partition_point(|&b| b <= u);
+    if count == n {
+        Err(n - 1)
+    } else if count == 0 && u < x[0] {
+        Err(0)
+    } else {
+        Ok(count.max(1) - 1)
+    }
+}
+
+/// A table's value (`order` 0) or its derivative of order 1 to 3 at `u`:
+/// linear between the points when `slopes` is empty, else the cubic
+/// Hermite polynomial with `slopes[k]` the derivative at `x[k]`. Outside
+/// `[x[0], x[n-1]]` the end values are held (the derivatives are 0). Each
+/// segment is right-closed at its start: at a breakpoint the table is
+/// exactly `y[k]` and its derivative is the segment's to the right.
+pub fn table(x: &[f64], y: &[f64], slopes: &[f64], u: f64, order: u8) -> f64 {
+    let k = match table_segment(x, u) {
+        Ok(k) => k,
+        Err(end) => return if order == 0 { y[end] } else { 0.0 },
+    };
+    let h = x[k + 1] - x[k];
+    let s = (u - x[k]) / h;
+    if slopes.is_empty() {
+        return match order {
+            0 => y[k] + (y[k + 1] - y[k]) * s,
+            1 => (y[k + 1] - y[k]) / h,
+            _ => 0.0,
+        };
+    }
+    let (y0, y1) = (y[k], y[k + 1]);
+    let (m0, m1) = (h * slopes[k], h * slopes[k + 1]);
+    // The Hermite basis h00, h10, h01, h11 in s, and its derivatives in s.
+    let r = 1.0 - s;
+    let (b00, b10, b01, b11, scale) = match order {
+        0 => (
+            (1.0 + 2.0 * s) * r * r,
+            s * r * r,
+            s * s * (3.0 - 2.0 * s),
+            s * s * (s - 1.0),
+            1.0,
+        ),
+        1 => (
+            6.0 * s * (s - 1.0),
+            (3.0 * s - 4.0) * s + 1.0,
+            6.0 * s * (1.0 - s),
+            (3.0 * s - 2.0) * s,
+            h,
+        ),
+        2 => (
+            12.0 * s - 6.0,
+            6.0 * s - 4.0,
+            6.0 - 12.0 * s,
+            6.0 * s - 2.0,
+            h * h,
+        ),
+        3 => (12.0, 6.0, -12.0, 6.0, h * h * h),
+        _ => return 0.0,
+    };
+    (b00 * y0 + b10 * m0 + b01 * y1 + b11 * m1) / scale
+}
+
+/// A switching function of a table at `u` whose sign changes at every
+/// breakpoint and nowhere else: `(u - x[k]) (x[k+1] - u) / (x[k+1] - x[k])`
+/// on segment `k`, with the sign `(-1)^k`; `u - x[0]` below the table and
+/// `(-1)^(n-1) (u - x[n-1])` above it. Continuous, with slope of
+/// magnitude 1 at each breakpoint, so a crossing is located like `u = x[k]`.
+pub fn table_switch(x: &[f64], u: f64) -> f64 {
+    let n = x.len();
+    match table_segment(x, u) {
+        Err(0) => u - x[0],
+        Err(_) => {
+            let g = u - x[n - 1];
+            if (n - 1).is_multiple_of(2) {
+                g
+            } else {
+                -g
+            }
+        }
+        Ok(k) => {
+            let g = (u - x[k]) * (x[k + 1] - u) / (x[k + 1] - x[k]);
+            if k.is_multiple_of(2) {
+                g
+            } else {
+                -g
+            }
+        }
+    }
+}
+
+/// The slopes at the points of the monotone piecewise cubic through
+/// `(x, y)` (Fritsch and Carlson's conditions, with Fritsch and Butland's
+/// weighted harmonic mean at interior points and the shape-preserving
+/// three-point formula at the ends, as MATLAB's `pchip` and SciPy's
+/// `PchipInterpolator`): zero at a local extremum, so the curve never
+/// overshoots the data; two points give the straight line.
+pub fn monotone_slopes(x: &[f64], y: &[f64]) -> Vec<f64> {
+    let n = x.len();
+    let h: Vec<f64> = (0..n - 1).map(|k| x[k + 1] - x[k]).collect();
+    let delta: Vec<f64> = (0..n - 1).map(|k| (y[k + 1] - y[k]) / h[k]).collect();
+    if n == 2 {
+        return vec![delta[0], delta[0]];
+    }
+    let mut d = vec![0.0; n];
+    for k in 1..n - 1 {
+        let (a, b) = (delta[k - 1], delta[k]);
+        if a == 0.0 || b == 0.0 || (a > 0.0) != (b > 0.0) {
+            d[k] = 0.0;
+        } else {
+            let w1 = 2.0 * h[k] + h[k - 1];
+            let w2 = h[k] + 2.0 * h[k - 1];
+            d[k] = (w1 + w2) / (w1 / a + w2 / b);
+        }
+    }
+    d[0] = end_slope(h[0], h[1], delta[0], delta[1]);
+    d[n - 1] = end_slope(h[n - 2], h[n - 3], delta[n - 2], delta[n - 3]);
+    d
+}
+
+/// The slope at an end of a monotone cubic: the three-point estimate,
+/// set to 0 if its sign differs from the end segment's, and capped at
+/// three times that segment's slope where the data turn.
+fn end_slope(h0: f64, h1: f64, delta0: f64, delta1: f64) -> f64 {
+    let d = ((2.0 * h0 + h1) * delta0 - h0 * delta1) / (h0 + h1);
+    let sign = |v: f64| {
+        if v > 0.0 {
+            1
+        } else if v < 0.0 {
+            -1
+        } else {
+            0
+        }
+    };
+    if sign(d) != sign(delta0) {
+        0.0
+    } else if sign(delta0) != sign(delta1) && d.abs() > 3.0 * delta0.abs() {
+        3.0 * delta0
+    } else {
+        d
     }
 }
 }
@@ -2364,6 +2523,12 @@ pub mod driver {
 //! whose value became non-zero is an event at the step start (the step is
 //! discarded). Crossings of an even number inside one step are not seen.
 //!
+//! Terminal condition ([`OdeSystem::stop`]): checked at the start, after
+//! each event and at each step end; when it first holds at a step end, the
+//! first time it holds is located on the dense output (bisection of its
+//! truth, to the same tolerance as a crossing). The run ends there, with a
+//! last row at that time ([`Integrator::stopped`]).
+//!
 //! No allocation in the step loop (only when building an error). This file
 //! must not use any external crate, `crate::` path or `unsafe`: it is pasted
 //! verbatim into generated code.
@@ -2402,6 +2567,7 @@ pub struct Integrator {
     zeno: Zeno,
     span: f64,
     te_idx: usize,
+    stopped: bool,
 }
 
 fn invalid(what: &'static str, t: f64, x: &[f64]) -> SolverError {
@@ -2557,6 +2723,7 @@ impl Integrator {
             zeno: Zeno::new(ns, span),
             span,
             te_idx: 0,
+            stopped: false,
         })
     }
 
@@ -2583,6 +2750,11 @@ impl Integrator {
     /// The step size proposed for the next step (0: fresh start pending).
     pub fn step_size(&self) -> f64 {
         self.h
+    }
+    /// Whether the run ended at `t()` because the system's terminal
+    /// condition holds ([`OdeSystem::stop`]); later calls do not advance.
+    pub fn stopped(&self) -> bool {
+        self.stopped
     }
 
     /// Replaces the state (e.g. an outside reset in a real-time loop):
@@ -2612,6 +2784,7 @@ impl Integrator {
         self.core.reset();
         self.h = 0.0;
         self.te_idx = 0;
+        self.stopped = false;
         Ok(())
     }
 
@@ -2726,6 +2899,12 @@ impl Integrator {
                 return Err(self.error(SolverErrorKind::Stopped));
             }
         }
+        if !self.stopped && sys.stop(self.t, &self.x) {
+            return self.finish_stop(grid, gi, output);
+        }
+        if self.stopped {
+            return Ok(());
+        }
         let mut attempts = 0usize;
         let mut last_fail = Failure::ErrorTest;
         while self.t < t_end {
@@ -2816,8 +2995,21 @@ impl Integrator {
             if self.ns > 0 {
                 sys.switches(t_new, self.core.x_new(), &mut self.g_new);
                 if self.handle_events(sys, t_new, grid, &mut gi, output)? {
+                    if sys.stop(self.t, &self.x) {
+                        return self.finish_stop(grid, gi, output);
+                    }
                     continue;
                 }
+            }
+            if sys.stop(t_new, self.core.x_new()) {
+                let t_s = self.locate_stop(sys, t, t_new)?;
+                if let Err(kind) = emit(&self.core, t_s, &self.xr, grid, &mut gi, &mut self.ybuf, output) {
+                    return Err(self.error(kind));
+                }
+                self.t = t_s;
+                self.x.copy_from_slice(&self.xr);
+                self.ev.stats.steps += 1;
+                return self.finish_stop(grid, gi, output);
             }
             let emitted = emit(
                 &self.core,
@@ -2976,6 +3168,59 @@ impl Integrator {
         self.core.reset();
         self.h = 0.0;
         Ok(true)
+    }
+
+    /// The first time in `(t_a, t_b]` where the terminal condition holds
+    /// (it holds at `t_b`), by bisection of its truth on the dense output
+    /// of the step just accepted; the state there is left in `xr`.
+    fn locate_stop<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t_a: f64,
+        t_b: f64,
+    ) -> Result<f64, SolverError> {
+        let core = &self.core;
+        let xr = &mut self.xr;
+        let t_s = events::locate(
+            |tau| {
+                core.dense(tau, xr);
+                if sys.stop(tau, xr) {
+                    -1.0
+                } else {
+                    1.0
+                }
+            },
+            t_a,
+            1.0,
+            t_b,
+            -1.0,
+            events::root_tolerance(t_a, t_b),
+        );
+        if t_s == t_b {
+            self.xr.copy_from_slice(self.core.x_new());
+        } else {
+            self.core.dense(t_s, &mut self.xr);
+        }
+        match self.xr.iter().position(|v| !v.is_finite()) {
+            Some(i) => Err(self.error(SolverErrorKind::NonFinite { state: i })),
+            None => Ok(t_s),
+        }
+    }
+
+    /// Ends the run at the current `(t, x)` for the terminal condition: a
+    /// last row there unless the grid's last row is there already.
+    fn finish_stop(
+        &mut self,
+        grid: &[f64],
+        gi: usize,
+        output: &mut dyn FnMut(f64, &[f64]) -> bool,
+    ) -> Result<(), SolverError> {
+        self.stopped = true;
+        let on_grid = gi > 0 && grid[gi - 1] == self.t;
+        if !on_grid && !output(self.t, &self.x) {
+            return Err(self.error(SolverErrorKind::Stopped));
+        }
+        Ok(())
     }
 
     /// Sets mode `k` to `s` at an event at time `t`, through the Zeno guard.
@@ -4341,6 +4586,13 @@ pub trait OdeSystem {
     /// corners, steps), sorted increasing; the solver stops exactly at each
     /// and restarts there.
     fn time_events(&self) -> &[f64];
+    /// Whether the run must end at `(t, x)`: a terminal condition holds
+    /// (with the true signs, like [`OdeSystem::switches`]). The driver asks
+    /// at the start, after every step and at every event, and locates the
+    /// first time it holds on the dense output. Default: never.
+    fn stop(&mut self, _t: f64, _x: &[f64]) -> bool {
+        false
+    }
     /// Optional band structure `(lower, upper)` of the Jacobian; `None` = dense.
     fn bandwidth(&self) -> Option<(usize, usize)> {
         None

@@ -92,7 +92,7 @@ pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
         Err(code) => return code,
     };
     let file = args.file.display().to_string();
-    let derived = crate::derive(&source);
+    let derived = crate::derive_with(&source, &mut super::data::ModelFolder::of(&args.file));
     let checked = derived.checked;
     let failed = checked.has_errors();
     if args.format == Format::Json {

@@ -94,7 +94,7 @@ pub(crate) fn run(args: &DrawArgs, color: ColorChoice) -> u8 {
         Err(code) => return code,
     };
     let file = args.file.display().to_string();
-    let checked = crate::check(&source);
+    let checked = crate::check_with(&source, &mut super::data::ModelFolder::of(&args.file));
     print_diagnostics(color, &file, &source, &checked.diagnostics);
     let failed = checked.has_errors();
     // Without a graph and its causality there is nothing to draw; a

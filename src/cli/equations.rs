@@ -26,7 +26,7 @@ pub(crate) fn run(args: &EquationsArgs, color: ColorChoice) -> u8 {
         Err(code) => return code,
     };
     let file = args.file.display().to_string();
-    let derived = crate::derive(&source);
+    let derived = crate::derive_with(&source, &mut super::data::ModelFolder::of(&args.file));
     let checked = &derived.checked;
     let diagnostics = &checked.diagnostics;
     let failed = checked.has_errors();

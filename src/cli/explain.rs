@@ -49,7 +49,7 @@ pub(crate) fn run(args: &ExplainArgs, color: ColorChoice) -> u8 {
         }
     };
     let file = path.display().to_string();
-    let checked = crate::check(&source);
+    let checked = crate::check_with(&source, &mut super::data::ModelFolder::of(path));
     if let (Some(graph), Some(causality)) = (&checked.graph, &checked.causality) {
         say_part!(
             "{}",

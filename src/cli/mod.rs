@@ -23,6 +23,8 @@ macro_rules! say_part {
 
 mod check;
 mod completions;
+mod data;
+pub use data::ModelFolder;
 mod draw;
 mod emit_rust;
 mod equations;

@@ -48,6 +48,9 @@ impl SolverArg {
 /// Settings shared by `bgc sim` and `bgc sweep`: each replaces the model's.
 #[derive(Debug, Clone, clap::Args)]
 pub struct RunArgs {
+    /// Start time [s]: the initial state is the state then, rows from here.
+    #[arg(long, value_parser = finite, allow_negative_numbers = true)]
+    pub t_start: Option<f64>,
     /// End time [s].
     #[arg(long, value_parser = positive)]
     pub t_end: Option<f64>,
@@ -77,6 +80,7 @@ pub struct RunArgs {
 impl RunArgs {
     pub(crate) fn overrides(&self) -> Overrides {
         Overrides {
+            t_start: self.t_start,
             t_end: self.t_end,
             dt: self.dt,
             rtol: self.rtol,
@@ -235,7 +239,7 @@ pub(crate) fn load(
 ) -> Result<Loaded, u8> {
     let source = read_model(path)?;
     let file = path.display().to_string();
-    let derived = crate::derive(&source);
+    let derived = crate::derive_with(&source, &mut super::data::ModelFolder::of(path));
     let diagnostics = derived.checked.diagnostics;
     print_diagnostics(color, &file, &source, &diagnostics);
     let (Some(graph), Some(causality), Some(equations)) = (
@@ -277,6 +281,7 @@ pub(crate) fn fail(color: ColorChoice, file: &str, source: &str, errors: &[Diagn
 /// stderr is a terminal and the run has lasted half a second.
 struct Progress {
     enabled: bool,
+    t_start: f64,
     t_end: f64,
     start: Instant,
     last: Instant,
@@ -284,10 +289,11 @@ struct Progress {
 }
 
 impl Progress {
-    fn new(enabled: bool, t_end: f64) -> Self {
+    fn new(enabled: bool, t_start: f64, t_end: f64) -> Self {
         let now = Instant::now();
         Progress {
             enabled: enabled && io::stderr().is_terminal(),
+            t_start,
             t_end,
             start: now,
             last: now,
@@ -307,7 +313,7 @@ impl Progress {
         }
         self.last = now;
         self.drawn = true;
-        let frac = (t / self.t_end).clamp(0.0, 1.0);
+        let frac = ((t - self.t_start) / (self.t_end - self.t_start)).clamp(0.0, 1.0);
         let width = 40;
         let done = (frac * width as f64) as usize;
         eprint!(
@@ -400,7 +406,7 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
         .plot
         .as_ref()
         .map(|_| Trajectory::new(names.clone(), units.clone()));
-    let mut progress = Progress::new(!args.no_progress, loaded.plan.t_end);
+    let mut progress = Progress::new(!args.no_progress, loaded.plan.t_start, loaded.plan.t_end);
     let start = Instant::now();
     let mut on_row = |t: f64, values: &[f64]| {
         progress.update(t);
@@ -444,8 +450,23 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
     }
     if args.stats {
         eprint!("{}", stats_table(&report, wall, exact));
+        if let Some(line) = stop_line(&loaded, &report) {
+            eprintln!("{line}");
+        }
     }
     code
+}
+
+/// The `--stats` line of a run that a `stop when` condition ended.
+pub(crate) fn stop_line(loaded: &Loaded, report: &Report) -> Option<String> {
+    let stop = &loaded.graph.stops[report.stopped_by?];
+    let text = loaded.source.get(stop.span.start..stop.span.end).unwrap_or("");
+    let text: Vec<&str> = text.split_whitespace().collect();
+    Some(format!(
+        "stopped       at t = {} by `{}`",
+        crate::diagnostics::number(report.t_reached),
+        text.join(" ")
+    ))
 }
 
 /// The diagnostic of `--solver exact` on a model that is not linear

@@ -2,7 +2,8 @@
 //! the exact Jacobian, the switching functions, the outputs and the bond
 //! variables, each written from the same tape the interpreter runs (see
 //! `tape.rs`), with the slice-to-array conversions and the inputs each one
-//! reads; plus `true_modes`, `derivatives` and `take_loop_failure`.
+//! reads; plus `true_modes`, `derivatives`, `take_loop_failure` and, for
+//! a model with `stop when`, `stop_conditions` and `stop`.
 
 use crate::equations::tape::Tape;
 
@@ -245,6 +246,35 @@ pub fn emit_evaluation(w: &mut Writer, l: &Layout) {
             skip_constant_roots: false,
         },
     );
+    if !eq.stops.is_empty() {
+        let stop = |i: usize| format!("stop condition {i}");
+        w.line("");
+        emit_function(
+            w,
+            l,
+            &Function {
+                doc: "The truth (1 or 0) of each `stop when` condition at `(t, x)`, with\n\
+                      the true signs. No allocation.\n\n\
+                      # Panics\n\
+                      If `x` has not `N_STATES` values or `out` not `N_STOPS`.",
+                signature: "pub fn stop_conditions(&mut self, t: f64, x: &[f64], out: &mut [f64])",
+                tape: &l.stops,
+                guess: "guess_stops",
+                out: Some(("out", "N_STOPS")),
+                dest: &|i| format!("out[{i}]"),
+                note: &stop,
+                frozen: false,
+                skip_constant_roots: false,
+            },
+        );
+        w.line("");
+        w.doc("Whether a `stop when` condition holds at `(t, x)`: the run ends there.");
+        w.open("pub fn stop(&mut self, t: f64, x: &[f64]) -> bool {");
+        w.line("let mut holds = [0.0; N_STOPS];");
+        w.line("self.stop_conditions(t, x, &mut holds);");
+        w.line("holds.iter().any(|&v| v != 0.0)");
+        w.close("}");
+    }
     if l.has_loops {
         w.line("");
         w.doc(

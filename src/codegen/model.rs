@@ -17,7 +17,7 @@ use std::fmt::Write as _;
 
 use crate::equations::ir::{NodeId, Op};
 use crate::equations::tape::{instr_for, Tape};
-use crate::equations::Equations;
+use crate::equations::{Equations, TimeShift};
 use crate::graph::expr::{ExprKind, ParamId};
 use crate::graph::{BondGraph, NodeKind};
 
@@ -41,6 +41,8 @@ pub struct Layout<'a> {
     pub switches: Tape,
     pub outputs: Tape,
     pub bonds: Tape,
+    /// The `stop when` conditions.
+    pub stops: Tape,
     /// Whether any tape solves an algebraic loop.
     pub has_loops: bool,
 }
@@ -73,10 +75,13 @@ impl<'a> Layout<'a> {
         let switches = Tape::compile(eq, &dummy, &switch_roots, false);
         let outputs = Tape::compile(eq, &dummy, &output_roots, false);
         let bonds = Tape::compile(eq, &dummy, &bond_roots, false);
+        let stop_roots: Vec<NodeId> = eq.stops.iter().map(|s| s.condition).collect();
+        let stops = Tape::compile(eq, &dummy, &stop_roots, false);
         // Every constant node some tape, the initial state or a time event reads.
         let mut roots: Vec<NodeId> = eq.init.clone();
         roots.extend(eq.time_event_switches().iter().filter_map(|(_, c)| *c));
-        for tape in [&rhs, &jac, &switches, &outputs, &bonds] {
+        roots.extend(eq.time_tables.iter().filter_map(|tt| tt.shift.node()));
+        for tape in [&rhs, &jac, &switches, &outputs, &bonds, &stops] {
             for &id in tape.node_of_reg.iter().skip(1) {
                 if eq.ir.node(id).flags.constant {
                     roots.push(id);
@@ -99,7 +104,7 @@ impl<'a> Layout<'a> {
                 }
             });
         }
-        let has_loops = [&rhs, &jac, &switches, &outputs, &bonds]
+        let has_loops = [&rhs, &jac, &switches, &outputs, &bonds, &stops]
             .iter()
             .any(|t| !t.loops.is_empty());
         Layout {
@@ -113,6 +118,7 @@ impl<'a> Layout<'a> {
             switches,
             outputs,
             bonds,
+            stops,
             has_loops,
         }
     }
@@ -132,13 +138,14 @@ impl<'a> Layout<'a> {
     }
 
     /// The tapes with the model fields that keep their loop unknowns.
-    pub fn tapes(&self) -> [(&Tape, &'static str); 5] {
+    pub fn tapes(&self) -> [(&Tape, &'static str); 6] {
         [
             (&self.rhs, "guess_rhs"),
             (&self.jac, "guess_jacobian"),
             (&self.switches, "guess_switches"),
             (&self.outputs, "guess_outputs"),
             (&self.bonds, "guess_bonds"),
+            (&self.stops, "guess_stops"),
         ]
     }
 
@@ -199,7 +206,7 @@ pub fn emit_layout(w: &mut Writer, l: &Layout) {
     } else {
         "N_OUTPUTS"
     };
-    let consts: [(&str, String, String); 8] = [
+    let consts: [(&str, String, String); 9] = [
         (
             "N_STATES",
             n.to_string(),
@@ -247,6 +254,11 @@ pub fn emit_layout(w: &mut Writer, l: &Layout) {
             l.stored.len().to_string(),
             "The number of constants computed from the parameters (the table `c`).".into(),
         ),
+        (
+            "N_STOPS",
+            eq.stops.len().to_string(),
+            "The number of `stop when` conditions.".into(),
+        ),
     ];
     w.doc(format!("The model's name, `{}`.", graph.name));
     w.line("#[allow(dead_code)]");
@@ -259,6 +271,7 @@ pub fn emit_layout(w: &mut Writer, l: &Layout) {
         w.line("#[allow(dead_code)]");
         w.line(format!("pub const {name}: usize = {value};"));
     }
+    emit_tables(w, l);
     w.doc("The states in the order of `x` (see the module `state`).");
     w.line("#[allow(dead_code)]");
     w.line(format!(
@@ -478,6 +491,43 @@ pub fn emit_params(w: &mut Writer, l: &Layout) {
     w.close("}");
 }
 
+/// The data of every lookup table as constants: `TABLE_k_X` (the
+/// breakpoints), `TABLE_k_Y` (the values), `TABLE_k_SLOPES` (the slopes of
+/// a cubic, empty for a linear table), exactly the interpreter's numbers.
+fn emit_tables(w: &mut Writer, l: &Layout) {
+    for (k, table) in l.eq().tables.iter().enumerate() {
+        let parts: [(&str, &[f64], String); 3] = [
+            ("X", &table.x, "breakpoints".to_string()),
+            ("Y", &table.y, "values".to_string()),
+            (
+                "SLOPES",
+                &table.slopes,
+                "slopes at the breakpoints (empty: linear)".to_string(),
+            ),
+        ];
+        for (part, data, what) in parts {
+            w.doc(format!(
+                "The {what} of the table `{}` ({}, {}).",
+                table.name,
+                doc_text(&table.origin),
+                table.method.keyword()
+            ));
+            w.line("#[allow(dead_code, clippy::approx_constant, clippy::excessive_precision)]");
+            let name = tape_code::table_const(k as u32, part);
+            if data.is_empty() {
+                w.line(format!("pub const {name}: [f64; 0] = [];"));
+                continue;
+            }
+            w.open(format!("pub const {name}: [f64; {}] = [", data.len()));
+            for chunk in data.chunks(6) {
+                let items: Vec<String> = chunk.iter().map(|&v| literal(v)).collect();
+                w.line(format!("{},", items.join(", ")));
+            }
+            w.close("];");
+        }
+    }
+}
+
 /// The `Model` struct.
 pub fn emit_model_struct(w: &mut Writer, l: &Layout) {
     w.doc(
@@ -560,6 +610,22 @@ pub fn emit_constructor(w: &mut Writer, l: &Layout) {
     for t in &events {
         note(t, &mut uses);
     }
+    let table_events: Vec<(u32, String)> = eq
+        .time_tables
+        .iter()
+        .map(|tt| {
+            let c = tt.shift.node().map(|c| consts.operand(c));
+            let event = match (tt.shift, c) {
+                (TimeShift::Delay(_), Some(c)) => format!("x + {c}"),
+                (TimeShift::Advance(_), Some(c)) => format!("x - {c}"),
+                _ => "x".to_string(),
+            };
+            (tt.table as u32, event)
+        })
+        .collect();
+    for (_, t) in &table_events {
+        note(t, &mut uses);
+    }
     let eq_jac = &eq.jacobian.entries;
     let constant_entries: Vec<(usize, String)> = eq_jac
         .iter()
@@ -584,13 +650,22 @@ pub fn emit_constructor(w: &mut Writer, l: &Layout) {
     w.line("return Err(ModelError::NonFiniteInit { state: STATE_NAMES[i], value });");
     w.close("}");
     w.close("}");
-    if events.is_empty() {
+    if events.is_empty() && table_events.is_empty() {
         w.line("let time_events = Vec::new();");
     } else {
         w.line(format!(
-            "let mut time_events = vec![{}];",
+            "let mut time_events: Vec<f64> = vec![{}];",
             events.join(", ")
         ));
+        for (table, event) in &table_events {
+            w.comment("The breakpoints of a table in time.");
+            let x = tape_code::table_const(*table, "X");
+            if event == "x" {
+                w.line(format!("time_events.extend({x}.iter().copied());"));
+            } else {
+                w.line(format!("time_events.extend({x}.iter().map(|&x| {event}));"));
+            }
+        }
         w.line("time_events.retain(|t: &f64| t.is_finite());");
         w.line("time_events.sort_by(f64::total_cmp);");
         w.line("time_events.dedup();");
@@ -640,7 +715,8 @@ pub fn emit_constructor(w: &mut Writer, l: &Layout) {
     w.line("");
     w.doc(
         "The times where the right-hand side has a kink or a jump in `t`\n\
-         alone (`step`, `ramp`), sorted: the solver stops exactly at each.",
+         alone (`step`, `ramp`, the breakpoints of tables in time), sorted:\n\
+         the solver stops exactly at each.",
     );
     w.open("pub fn time_events(&self) -> &[f64] {");
     w.line("&self.time_events");

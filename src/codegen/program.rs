@@ -62,6 +62,11 @@ pub fn emit_settings(w: &mut Writer, l: &Layout, with_solver: bool) {
     let graph = l.input.graph;
     let s = &graph.settings;
     let fields: &[(&str, &str, &Option<Expr>)] = &[
+        (
+            "t_start",
+            "Start time \\[s\\] (`t_start`): the initial state is the state then.",
+            &s.t_start,
+        ),
         ("t_end", "End time \\[s\\] (`t_end`).", &s.t_end),
         ("dt", "Interval between output rows \\[s\\] (`dt`).", &s.dt),
         ("rtol", "Relative tolerance (`rtol`).", &s.rtol),
@@ -110,8 +115,9 @@ pub fn emit_settings(w: &mut Writer, l: &Layout, with_solver: bool) {
                 uses_p |= text.contains("p.");
                 text
             }
-            (None, "t_end") => literal(DEFAULT_T_END),
-            (None, "dt") => format!("t_end / {}", literal(DEFAULT_INTERVALS)),
+            (None, "t_start") => literal(0.0),
+            (None, "t_end") => format!("t_start + {}", literal(DEFAULT_T_END)),
+            (None, "dt") => format!("(t_end - t_start) / {}", literal(DEFAULT_INTERVALS)),
             (None, "rtol") => literal(DEFAULT_RTOL),
             (None, "atol") => literal(DEFAULT_ATOL),
             (None, _) => literal(f64::INFINITY),
@@ -142,9 +148,9 @@ pub fn emit_settings(w: &mut Writer, l: &Layout, with_solver: bool) {
     w.close("}");
     if with_solver {
         w.line("");
-        w.doc("The output times: from 0 every `dt`, the last exactly `t_end`.");
+        w.doc("The output times: from `t_start` every `dt`, the last exactly `t_end`.");
         w.open("pub fn grid(&self) -> Vec<f64> {");
-        w.line("solver::output_grid(0.0, self.t_end, self.dt)");
+        w.line("solver::output_grid(self.t_start, self.t_end, self.dt)");
         w.close("}");
         w.line("");
         w.doc("The solver options for a run from `x0`.");
@@ -198,6 +204,11 @@ pub fn emit_ode_system(w: &mut Writer, l: &Layout) {
     w.open("fn time_events(&self) -> &[f64] {");
     w.line("&self.time_events");
     w.close("}");
+    if !eq.stops.is_empty() {
+        w.open("fn stop(&mut self, t: f64, x: &[f64]) -> bool {");
+        w.line("Model::stop(self, t, x)");
+        w.close("}");
+    }
     let banded = n >= 16 && 4 * (ml + mu + 1) <= n;
     w.comment(
         "Banded when that pays (as bgc's interpreter decides): at least 16\n\
@@ -253,8 +264,9 @@ pub fn emit_simulate(w: &mut Writer, l: &Layout) {
         "The run of `bgc sim`: integrates `model` from its initial state with\n\
          the settings' method and tolerances, and calls `row(t, columns)` at\n\
          every time of the settings' grid (`COLUMN_NAMES`, all finite);\n\
-         `row` returns `false` to stop. Same steps, same numbers as the\n\
-         interpreter. Gives the solver's work counters.",
+         `row` returns `false` to stop. A `stop when` condition ends the run\n\
+         with a last row at the time it first holds. Same steps, same numbers\n\
+         as the interpreter. Gives the solver's work counters.",
     );
     w.line("#[allow(dead_code)]");
     w.open("pub fn simulate(");
@@ -265,7 +277,7 @@ pub fn emit_simulate(w: &mut Writer, l: &Layout) {
     w.line("let x0 = model.initial_state().to_vec();");
     w.line("let opts = settings.solver_options(&x0);");
     w.line("let grid = settings.grid();");
-    w.line("let mut integrator = solver::Integrator::new(model, 0.0, &x0, settings.t_end, &opts)");
+    w.line("let mut integrator = solver::Integrator::new(model, settings.t_start, &x0, settings.t_end, &opts)");
     w.line("    .map_err(SimError::Solver)?;");
     let has_outputs = !eq.outputs.is_empty();
     if has_outputs {

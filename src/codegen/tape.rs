@@ -146,8 +146,28 @@ pub fn instr_expr(instr: &Instr, operand: &dyn Fn(Reg) -> String) -> String {
             operand(then),
             operand(otherwise)
         ),
+        Instr::Table {
+            table, a, order, ..
+        } => format!(
+            "kernels::table(&{}, &{}, &{}, {}, {order})",
+            table_const(table, "X"),
+            table_const(table, "Y"),
+            table_const(table, "SLOPES"),
+            operand(a)
+        ),
+        Instr::TableSwitch { table, a, .. } => format!(
+            "kernels::table_switch(&{}, {})",
+            table_const(table, "X"),
+            operand(a)
+        ),
         Instr::SolveLoop { .. } | Instr::Sensitivity { .. } => "f64::NAN".to_string(),
     }
+}
+
+/// The name of a table's constant array: `TABLE_0_X` (breakpoints), `_Y`
+/// (values), `_SLOPES` (the cubic's slopes; empty for a linear table).
+pub fn table_const(table: u32, part: &str) -> String {
+    format!("TABLE_{table}_{part}")
 }
 
 fn cmp_symbol(op: CmpOp) -> &'static str {

@@ -93,9 +93,14 @@ registry! {
     UNKNOWN_PARAMETER = "E0043": "a parameter given on the command line does not exist";
     NOT_LTI = "E0090": "the exact solver needs a linear time-invariant model with piecewise-constant inputs";
     EXACT_OVERFLOW = "E0091": "the exact solution of a linear model overflows";
+    TABLE_UNSORTED = "E0095": "the breakpoints of a table do not increase strictly";
+    TABLE_VALUE = "E0096": "a value in a table's file is not a finite number";
+    TABLE_FILE = "E0097": "a table's file cannot be read";
+    TABLE_COLUMN = "E0098": "a table's file has no such column";
+    TABLE_TOO_SHORT = "E0099": "a table has fewer than two points";
     DERIVATIVE_CAUSALITY = "W0001": "a storage element is in derivative causality";
     ALGEBRAIC_LOOP = "W0002": "an algebraic loop remains after causality assignment";
     DANGLING_JUNCTION = "W0003": "a junction has fewer than two bonds";
     REVERSED_POWER = "W0004": "the half-arrow of a storage or resistor bond points away from the element";
-    UNUSED = "W0005": "a parameter, signal or function is never used";
+    UNUSED = "W0005": "a parameter, signal, function or table is never used";
 }

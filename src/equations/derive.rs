@@ -75,6 +75,24 @@ pub fn derive(graph: &BondGraph, causality: &Causality, sink: &mut Sink) -> Equa
             span: s.span,
         })
         .collect();
+    let stops = graph
+        .stops
+        .iter()
+        .map(|stop| {
+            let previous = d.ir.set_origin(Some(Origin {
+                name: "stop when".to_string(),
+                what: "the stop condition".to_string(),
+                span: stop.span,
+            }));
+            let condition = d.lower(&stop.condition);
+            let condition = d.ir.truth_of(condition);
+            d.ir.restore_origin(previous);
+            super::StopCondition {
+                condition,
+                span: stop.span,
+            }
+        })
+        .collect();
     d.derivative_residuals(&derivatives);
     let init = d.initial_values();
     let mut notes = Vec::new();
@@ -105,6 +123,9 @@ pub fn derive(graph: &BondGraph, causality: &Causality, sink: &mut Sink) -> Equa
         bonds,
         signals,
         outputs,
+        tables: graph.tables.clone(),
+        time_tables: d.time_tables,
+        stops,
         notes,
     }
 }
@@ -145,6 +166,8 @@ struct Deriver<'a> {
     states: Vec<StateVar>,
     tears: Vec<PendingTear>,
     derivative_ports: Vec<DerivativePort>,
+    /// The tables called with time as their argument, once each.
+    time_tables: Vec<super::TimeTable>,
     errors: Vec<Diagnostic>,
 }
 
@@ -160,6 +183,7 @@ impl<'a> Deriver<'a> {
             states: Vec::new(),
             tears: Vec::new(),
             derivative_ports: Vec::new(),
+            time_tables: Vec::new(),
             errors: Vec::new(),
         };
         let rank = breadth_first_rank(graph);
@@ -735,6 +759,10 @@ impl<'a> Deriver<'a> {
                     // Arity is checked when the graph is built.
                     (Builtin::Stribeck, Some(_)) => self.nan(),
                 }
+            }
+            ExprKind::Table(table, arg) => {
+                let a = self.lower(arg);
+                super::inputs::lower_table(&mut self.ir, &mut self.time_tables, table.0, a)
             }
             ExprKind::If {
                 cond,

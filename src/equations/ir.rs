@@ -202,6 +202,20 @@ pub enum Op {
         then: NodeId,
         otherwise: NodeId,
     },
+    /// Table `table` of [`super::Equations::tables`] at `arg` (`order` 0),
+    /// or its derivative of order 1 to 3: the true value, continuous; a
+    /// [`Op::TableSwitch`] or time events mark the breakpoints.
+    Table {
+        table: u32,
+        arg: NodeId,
+        order: u8,
+    },
+    /// The switching function of a table at `arg`: its sign changes at
+    /// every breakpoint ([`super::kernels::table_switch`]).
+    TableSwitch {
+        table: u32,
+        arg: NodeId,
+    },
 }
 
 impl Op {
@@ -213,7 +227,10 @@ impl Op {
             }
             Op::TearSens { .. } => ([NodeId(0); 3], 0),
             Op::Neg(x) | Op::Call1(_, x) | Op::Not(x) => ([x, x, x], 1),
-            Op::Sign { arg, .. } | Op::Abs { arg, .. } => ([arg, arg, arg], 1),
+            Op::Sign { arg, .. }
+            | Op::Abs { arg, .. }
+            | Op::Table { arg, .. }
+            | Op::TableSwitch { arg, .. } => ([arg, arg, arg], 1),
             Op::Add(a, b)
             | Op::Sub(a, b)
             | Op::Mul(a, b)
@@ -391,7 +408,9 @@ impl Ir {
             }
             Op::Call1(Fn1::SafeRecip | Fn1::Finite0, _) => (constant, true),
             Op::Call1(Fn1::Sin | Fn1::Cos | Fn1::Tanh | Fn1::Atan | Fn1::SignOf, _)
-            | Op::Neg(_) => (constant, all_safe),
+            | Op::Neg(_)
+            | Op::Table { .. }
+            | Op::TableSwitch { .. } => (constant, all_safe),
             Op::Select {
                 then, otherwise, ..
             } => (
@@ -729,6 +748,27 @@ impl Ir {
         let g = self.sub(t, end);
         let top = self.min_with(up, d, g);
         self.div(top, d)
+    }
+
+    /// Table `table` (or its derivative of order `order`) at `a`. Not folded
+    /// here (the IR holds no data): a constant argument makes a constant
+    /// node, which the tape folds.
+    pub fn table(&mut self, table: usize, a: NodeId, order: u8) -> NodeId {
+        self.intern(Op::Table {
+            table: table as u32,
+            arg: a,
+            order,
+        })
+    }
+
+    /// The switching function of table `table` at `a`, registered unless
+    /// `a` is constant.
+    pub fn table_switch(&mut self, table: usize, a: NodeId) -> Option<u32> {
+        let g = self.intern(Op::TableSwitch {
+            table: table as u32,
+            arg: a,
+        });
+        self.switch_for(g)
     }
 
     /// The nodes that `roots` depend on (themselves included), as a mask over the arena.

@@ -10,8 +10,9 @@
 //! every `1/u` of a derivative rule is `SafeRecip(u)` (0 where `1/u` is not
 //! finite: `d sqrt(u)` at `u = 0`, `d ln(u)` at 0, `d (a/b)` at `b = 0`,
 //! `d ssqrt` at `x = x_tr = 0`), and every state-Jacobian entry is wrapped in
-//! `Finite0` (the value if finite, else 0: e.g. `d u^0.3` at 0). This module
-//! only builds nodes.
+//! `Finite0` (the value if finite, else 0: e.g. `d u^0.3` at 0). A table's
+//! derivative is the slope of its segment at the true argument. This
+//! module only builds nodes.
 
 use super::ir::{CmpOp, Fn1, Fn2, Ir, NodeId, Op};
 use super::{JacEntry, Jacobian, Loop};
@@ -225,6 +226,14 @@ impl<'a> Diff<'a> {
                 then,
                 otherwise,
             } => choose(ir, cond, &g(self, then), &g(self, otherwise)),
+            // A table's derivative is the table's next derivative (the
+            // third is the last a cubic has: its fourth is zero).
+            Op::Table { table, arg, order } if order < 3 => {
+                let d = ir.table(table as usize, arg, order + 1);
+                lin(ir, &[(Coef::Node(d), &g(self, arg))])
+            }
+            // Switching functions are never differentiated.
+            Op::Table { .. } | Op::TableSwitch { .. } => Vec::new(),
         }
     }
 }

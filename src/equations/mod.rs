@@ -13,6 +13,7 @@
 //! and spans.
 
 mod derive;
+mod inputs;
 pub mod ir;
 mod jacobian;
 pub mod kernels;
@@ -57,6 +58,13 @@ pub struct Equations {
     pub bonds: Vec<BondVars>,
     pub signals: Vec<NamedValue>,
     pub outputs: Vec<NamedValue>,
+    /// The lookup tables, by the index `Op::Table` names (the graph's).
+    pub tables: Vec<std::sync::Arc<crate::graph::Table>>,
+    /// The tables whose argument is time (plus a constant): their
+    /// breakpoints are time events, not switching functions.
+    pub time_tables: Vec<TimeTable>,
+    /// The `stop when` conditions: truth values, with the true signs.
+    pub stops: Vec<StopCondition>,
     /// What this stage did beyond the textbook procedure (loops torn,
     /// derivative causality solved), for `bgc check`.
     pub notes: Vec<String>,
@@ -149,6 +157,55 @@ pub struct Loop {
     /// sensitivity `d tear / d state = -jac^-1 * partials`: one entry per
     /// state that appears, each with `k` nodes.
     pub sens: Vec<(usize, Vec<NodeId>)>,
+}
+
+/// A table called with time as its argument, `xv(t)`, `xv(t - t0)` or
+/// `xv(t + c)`: its breakpoints `x` are crossed at `t = x - shift`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeTable {
+    /// Index into [`Equations::tables`].
+    pub table: usize,
+    pub shift: TimeShift,
+}
+
+/// How a table's argument differs from time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TimeShift {
+    /// `xv(t)`: breakpoint `x` is crossed at `t = x`.
+    None,
+    /// `xv(t - c)`: at `t = x + c` (`c` a constant node).
+    Delay(NodeId),
+    /// `xv(t + c)`: at `t = x - c`.
+    Advance(NodeId),
+}
+
+impl TimeShift {
+    /// The constant node of the shift, if any.
+    pub fn node(self) -> Option<NodeId> {
+        match self {
+            TimeShift::None => None,
+            TimeShift::Delay(c) | TimeShift::Advance(c) => Some(c),
+        }
+    }
+
+    /// The time at which breakpoint `x` is crossed, for the shift's value
+    /// `c` (the one formula of the interpreter and emitted code).
+    pub fn event(self, x: f64, c: f64) -> f64 {
+        match self {
+            TimeShift::None => x,
+            TimeShift::Delay(_) => x + c,
+            TimeShift::Advance(_) => x - c,
+        }
+    }
+}
+
+/// A `stop when` condition.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StopCondition {
+    /// Its truth value (1 or 0).
+    pub condition: NodeId,
+    /// The `stop when` statement.
+    pub span: Span,
 }
 
 /// The symbolic Jacobian `d derivatives / d states`.

@@ -137,6 +137,8 @@ pub struct Model {
     switch_tape: Tape,
     output_tape: Tape,
     bond_tape: Tape,
+    /// The `stop when` conditions, with the true signs.
+    stop_tape: Tape,
     origins: Origins,
     modes_scratch: Vec<i8>,
 }
@@ -210,7 +212,13 @@ impl Equations {
                 value: x0[i],
             });
         }
-        let mut event_tape = Tape::compile(self, params, &event_nodes, false);
+        let shift_nodes: Vec<_> = self
+            .time_tables
+            .iter()
+            .filter_map(|tt| tt.shift.node())
+            .collect();
+        let event_roots: Vec<_> = event_nodes.iter().chain(&shift_nodes).copied().collect();
+        let mut event_tape = Tape::compile(self, params, &event_roots, false);
         event_tape.run(0.0, &vec![0.0; n], &[]);
         let mut time_events: Vec<f64> = events
             .iter()
@@ -223,6 +231,18 @@ impl Equations {
                 next += 1;
             }
         }
+        let mut shift = event_nodes.len();
+        for tt in &self.time_tables {
+            let c = match tt.shift.node() {
+                Some(_) => {
+                    shift += 1;
+                    event_tape.root(shift - 1)
+                }
+                None => 0.0,
+            };
+            let table = &self.tables[tt.table];
+            time_events.extend(table.x.iter().map(|&x| tt.shift.event(x, c)));
+        }
         time_events.retain(|t| t.is_finite());
         time_events.sort_by(f64::total_cmp);
         time_events.dedup();
@@ -230,6 +250,7 @@ impl Equations {
         let switch_roots: Vec<_> = self.ir.switches.iter().map(|s| s.g).collect();
         let output_roots: Vec<_> = self.outputs.iter().map(|o| o.value).collect();
         let bond_roots: Vec<_> = self.bonds.iter().flat_map(|b| [b.effort, b.flow]).collect();
+        let stop_roots: Vec<_> = self.stops.iter().map(|s| s.condition).collect();
         Ok(Model {
             n_states: n,
             n_switches: self.ir.switches.len(),
@@ -249,6 +270,7 @@ impl Equations {
             switch_tape: Tape::compile(self, params, &switch_roots, false),
             output_tape: Tape::compile(self, params, &output_roots, false),
             bond_tape: Tape::compile(self, params, &bond_roots, false),
+            stop_tape: Tape::compile(self, params, &stop_roots, false),
             origins: Origins {
                 origins: self.ir.origins.clone(),
                 node_origins: self.ir.nodes.iter().map(|n| n.origin).collect(),
@@ -295,6 +317,16 @@ impl Model {
         for (i, o) in out.iter_mut().enumerate() {
             *o = self.bond_tape.root(i);
         }
+    }
+
+    /// The first `stop when` condition (by its index in
+    /// [`Equations::stops`]) that holds at `(t, x)`, with the true signs.
+    pub fn stop_reason(&mut self, t: f64, x: &[f64]) -> Option<usize> {
+        if self.stop_tape.n_roots() == 0 {
+            return None;
+        }
+        self.stop_tape.run(t, x, &[]);
+        (0..self.stop_tape.n_roots()).find(|&i| self.stop_tape.root(i) != 0.0)
     }
 
     /// The first loop that failed since the last call, if any (cleared).
@@ -387,6 +419,10 @@ impl OdeSystem for Model {
 
     fn time_events(&self) -> &[f64] {
         &self.time_events
+    }
+
+    fn stop(&mut self, t: f64, x: &[f64]) -> bool {
+        self.stop_reason(t, x).is_some()
     }
 
     /// Banded when that pays: at least 16 states and a band at most a quarter of them wide.

@@ -19,6 +19,8 @@
 use super::ir::{eval_fn1, eval_fn2, CmpOp, Fn1, Fn2, NodeId, Op};
 use super::kernels::{lu_factor, lu_solve, max_abs, pow, sign, truth};
 use super::Equations;
+use crate::graph::Table;
+use std::sync::Arc;
 
 pub use super::kernels::{LINE_SEARCH_HALVINGS, MAX_NEWTON_ITERATIONS, NEWTON_TOLERANCE};
 
@@ -127,6 +129,19 @@ pub enum Instr {
         then: Reg,
         otherwise: Reg,
     },
+    /// Table `table` (or its derivative of `order`) at `a`.
+    Table {
+        dst: Reg,
+        table: u32,
+        a: Reg,
+        order: u8,
+    },
+    /// The switching function of table `table` at `a`.
+    TableSwitch {
+        dst: Reg,
+        table: u32,
+        a: Reg,
+    },
     /// Solves loop `index` of [`Tape::loops`].
     SolveLoop {
         index: u32,
@@ -161,6 +176,8 @@ impl Instr {
             | And { dst, .. }
             | Or { dst, .. }
             | Not { dst, .. }
+            | Table { dst, .. }
+            | TableSwitch { dst, .. }
             | Select { dst, .. } => Some(dst),
             SolveLoop { .. } | Sensitivity { .. } => None,
         }
@@ -172,7 +189,12 @@ impl Instr {
         match *self {
             State { .. } | Time { .. } | SignMode { .. } | CmpMode { .. } => ([0; 3], 0),
             SolveLoop { .. } | Sensitivity { .. } => ([0; 3], 0),
-            Neg { a, .. } | Call1 { a, .. } | Abs { a, .. } | Not { a, .. } => ([a, 0, 0], 1),
+            Neg { a, .. }
+            | Call1 { a, .. }
+            | Abs { a, .. }
+            | Not { a, .. }
+            | Table { a, .. }
+            | TableSwitch { a, .. } => ([a, 0, 0], 1),
             Add { a, b, .. }
             | Sub { a, b, .. }
             | Mul { a, b, .. }
@@ -248,6 +270,8 @@ pub struct Tape {
     /// The node each register holds (register 0 is scratch).
     pub node_of_reg: Vec<NodeId>,
     pub frozen: bool,
+    /// The tables its instructions read (shared with the equations).
+    tables: Vec<Arc<Table>>,
     regs: Vec<f64>,
     scratch: Scratch,
     /// The first loop failure since [`Tape::take_failure`].
@@ -320,6 +344,7 @@ impl Tape {
             }
         }
         let reg = |id: NodeId| reg_of[id.index()];
+        let tables = eq.tables.clone();
         // Fold the constants, in arena order.
         for i in 0..n {
             if !mask[i] || !ir.nodes[i].flags.constant {
@@ -331,7 +356,7 @@ impl Tape {
                 Op::Param(p) => params.get(p as usize).copied().unwrap_or(f64::NAN),
                 op => {
                     let instr = instr_for(op, reg_of[i], &reg, false).expect("an operation");
-                    exec_one(&instr, &mut regs, 0.0, &[], &[]);
+                    exec_one(&instr, &mut regs, 0.0, &[], &[], &tables);
                     regs[r]
                 }
             };
@@ -424,6 +449,7 @@ impl Tape {
             roots: roots.iter().map(|&r| reg(r)).collect(),
             node_of_reg,
             frozen,
+            tables,
             regs,
             scratch: Scratch {
                 lu: vec![0.0; k * k],
@@ -441,6 +467,7 @@ impl Tape {
         let Tape {
             instrs,
             loops,
+            tables,
             regs,
             scratch,
             failure,
@@ -448,21 +475,21 @@ impl Tape {
         } = self;
         if loops.is_empty() {
             // No loop instruction: one dispatch per instruction.
-            exec_all(instrs, regs, t, x, modes);
+            exec_all(instrs, regs, t, x, modes, tables);
             return;
         }
         for instr in instrs.iter() {
             match *instr {
                 Instr::SolveLoop { index } => {
                     let lp = &loops[index as usize];
-                    if let Err(f) = solve_loop(lp, regs, scratch, t, x, modes) {
+                    if let Err(f) = solve_loop(lp, regs, scratch, t, x, modes, tables) {
                         if failure.is_none() {
                             *failure = Some(f);
                         }
                     }
                 }
                 Instr::Sensitivity { index } => sensitivity(&loops[index as usize], regs, scratch),
-                _ => exec_one(instr, regs, t, x, modes),
+                _ => exec_one(instr, regs, t, x, modes, tables),
             }
         }
     }
@@ -500,7 +527,9 @@ impl Tape {
             match *instr {
                 Instr::SolveLoop { index } => {
                     let lp = &self.loops[index as usize];
-                    if let Err(f) = solve_loop(lp, &mut self.regs, &mut self.scratch, t, x, modes) {
+                    let solved =
+                        solve_loop(lp, &mut self.regs, &mut self.scratch, t, x, modes, &self.tables);
+                    if let Err(f) = solved {
                         return Some(Culprit::Loop(f));
                     }
                 }
@@ -510,7 +539,7 @@ impl Tape {
                     &mut self.scratch,
                 ),
                 _ => {
-                    exec_one(instr, &mut self.regs, t, x, modes);
+                    exec_one(instr, &mut self.regs, t, x, modes, &self.tables);
                     let dst = instr.dst().expect("a plain instruction") as usize;
                     let (srcs, k) = instr.srcs();
                     let inputs_finite =
@@ -641,12 +670,23 @@ pub(crate) fn instr_for(
             then: reg(then),
             otherwise: reg(otherwise),
         },
+        Op::Table { table, arg, order } => Instr::Table {
+            dst,
+            table,
+            a: reg(arg),
+            order,
+        },
+        Op::TableSwitch { table, arg } => Instr::TableSwitch {
+            dst,
+            table,
+            a: reg(arg),
+        },
     })
 }
 
 /// Executes one plain instruction.
 #[inline(always)]
-fn exec_one(instr: &Instr, r: &mut [f64], t: f64, x: &[f64], modes: &[i8]) {
+fn exec_one(instr: &Instr, r: &mut [f64], t: f64, x: &[f64], modes: &[i8], tables: &[Arc<Table>]) {
     let v = |i: Reg| r[i as usize];
     let (dst, value) = match *instr {
         Instr::State { dst, index } => (dst, x[index as usize]),
@@ -683,14 +723,28 @@ fn exec_one(instr: &Instr, r: &mut [f64], t: f64, x: &[f64], modes: &[i8]) {
                 v(otherwise)
             },
         ),
+        Instr::Table {
+            dst,
+            table,
+            a,
+            order,
+        } => (dst, tables[table as usize].eval(v(a), order)),
+        Instr::TableSwitch { dst, table, a } => (dst, tables[table as usize].switch(v(a))),
         Instr::SolveLoop { .. } | Instr::Sensitivity { .. } => return,
     };
     r[dst as usize] = value;
 }
 
-fn exec_all(instrs: &[Instr], r: &mut [f64], t: f64, x: &[f64], modes: &[i8]) {
+fn exec_all(
+    instrs: &[Instr],
+    r: &mut [f64],
+    t: f64,
+    x: &[f64],
+    modes: &[i8],
+    tables: &[Arc<Table>],
+) {
     for instr in instrs {
-        exec_one(instr, r, t, x, modes);
+        exec_one(instr, r, t, x, modes, tables);
     }
 }
 
@@ -712,6 +766,7 @@ fn solve_loop(
     t: f64,
     x: &[f64],
     modes: &[i8],
+    tables: &[Arc<Table>],
 ) -> Result<(), LoopSolveFailure> {
     let k = lp.tears.len();
     if lp.tears.iter().any(|&tr| !r[tr as usize].is_finite()) {
@@ -724,7 +779,7 @@ fn solve_loop(
     let mut residual = f64::NAN;
     let mut singular = false;
     for iteration in 0..MAX_NEWTON_ITERATIONS {
-        exec_all(&lp.body, r, t, x, modes);
+        exec_all(&lp.body, r, t, x, modes, tables);
         residual = max_abs(lp.residuals.iter().map(|&i| r[i as usize]));
         if !residual.is_finite() {
             break;
@@ -759,7 +814,7 @@ fn solve_loop(
             if lp.linear {
                 break;
             }
-            exec_all(&lp.body, r, t, x, modes);
+            exec_all(&lp.body, r, t, x, modes, tables);
             let trial = max_abs(lp.residuals.iter().map(|&i| r[i as usize]));
             if (trial.is_finite() && trial <= (1.0 - 0.25 * lambda) * residual)
                 || halving == LINE_SEARCH_HALVINGS
@@ -772,7 +827,7 @@ fn solve_loop(
         let size = max_abs(lp.tears.iter().map(|&tr| r[tr as usize]));
         let stalled = iteration >= 2 && step >= previous_step && residual <= 1e-8 * first_residual;
         if lp.linear || step <= NEWTON_TOLERANCE * size || stalled {
-            exec_all(&lp.body, r, t, x, modes);
+            exec_all(&lp.body, r, t, x, modes, tables);
             return Ok(());
         }
         previous_step = step;
@@ -787,7 +842,7 @@ fn solve_loop(
     for &tr in &lp.tears {
         r[tr as usize] = f64::NAN;
     }
-    exec_all(&lp.body, r, t, x, modes);
+    exec_all(&lp.body, r, t, x, modes, tables);
     Err(failure)
 }
 

@@ -3,7 +3,7 @@
 //! The builder reports every problem it finds into the sink and keeps going
 //! with what it could resolve, so one run lists every error of the stage.
 
-use super::expr::{Expr, ExprKind, ParamId, SignalId};
+use super::expr::{Expr, ExprKind, ParamId, SignalId, TableId};
 use super::resolve::{suggest, Context, Names, Resolver, ValueDef};
 use super::*;
 use crate::diagnostics::{codes, Diagnostic, Sink};
@@ -14,9 +14,15 @@ use super::definitions::{check_param_values, order_definitions};
 use super::ports::{assign_two_ports, check_bond_counts, check_power_directions, element_ports};
 use super::statements::{resolve_inits, resolve_settings};
 
-/// Resolves a parsed model into a bond graph, reporting into `sink`.
+/// Resolves a parsed model into a bond graph, reporting into `sink`. A
+/// table's file cannot be read (see [`build_with`]).
 pub fn build(model: &ast::Model, sink: &mut Sink) -> BondGraph {
-    Builder::default().run(model, sink)
+    build_with(model, &mut super::NoFiles, sink)
+}
+
+/// [`build`], reading the files of tables through `files`.
+pub fn build_with(model: &ast::Model, files: &mut dyn DataFiles, sink: &mut Sink) -> BondGraph {
+    Builder::default().run(model, files, sink)
 }
 
 #[derive(Default)]
@@ -40,7 +46,7 @@ pub(super) fn duplicate(sink: &mut Sink, what: &str, name: &ast::Ident, first: S
 }
 
 impl Builder {
-    fn run(mut self, model: &ast::Model, sink: &mut Sink) -> BondGraph {
+    fn run(mut self, model: &ast::Model, files: &mut dyn DataFiles, sink: &mut Sink) -> BondGraph {
         let mut graph = DiGraph::<Node, Bond>::new();
         let mut name = String::from("model");
         let mut description = None;
@@ -52,6 +58,8 @@ impl Builder {
         let mut outputs_ast = Vec::new();
         let mut inits_ast = Vec::new();
         let mut sims = Vec::new();
+        let mut tables_ast = Vec::new();
+        let mut stops_ast = Vec::new();
         let mut model_span: Option<Span> = None;
 
         // Pass 1: namespaces and nodes.
@@ -81,6 +89,13 @@ impl Builder {
                         signals_ast.push(decl);
                     }
                 }
+                Item::Table(decl) => {
+                    let def = ValueDef::Table(TableId(tables_ast.len()));
+                    if self.declare_value(sink, "table", &decl.name, def) {
+                        tables_ast.push(decl);
+                    }
+                }
+                Item::Stop(decl) => stops_ast.push(decl),
                 Item::Function(decl) => {
                     for (i, param) in decl.params.iter().enumerate() {
                         if let Some(first) = decl.params[..i].iter().find(|p| p.name == param.name) {
@@ -154,6 +169,13 @@ impl Builder {
         check_bond_counts(&mut graph, &incomplete, sink);
         check_power_directions(&graph, sink);
 
+        // The tables' data, before the expressions that call them.
+        let tables: Vec<std::sync::Arc<Table>> = tables_ast
+            .iter()
+            .map(|decl| std::sync::Arc::new(super::tables::build_table(decl, files, sink)))
+            .collect();
+        let table_spans: Vec<Span> = tables.iter().map(|t| t.span).collect();
+
         // Pass 3: expressions.
         let values = std::mem::take(&mut self.values);
         let nodes = std::mem::take(&mut self.nodes);
@@ -166,6 +188,7 @@ impl Builder {
                 bonds: &bonds,
                 graph: &graph_for_names,
                 functions: &functions,
+                tables: &table_spans,
             },
             sink,
         );
@@ -260,6 +283,16 @@ impl Builder {
             });
         }
 
+        let stops = stops_ast
+            .iter()
+            .map(|decl| {
+                resolver.what = "a stop condition";
+                Stop {
+                    condition: resolver.resolve(&decl.condition, Context::Signal),
+                    span: decl.span,
+                }
+            })
+            .collect();
         let inits = resolve_inits(&mut resolver, &graph, &nodes, &inits_ast);
         let settings = resolve_settings(&mut resolver, &sims);
 
@@ -272,6 +305,7 @@ impl Builder {
                     ValueDef::Param(_) => "parameter",
                     ValueDef::Signal(_) => "signal",
                     ValueDef::Function(_) => "function",
+                    ValueDef::Table(_) => "table",
                 };
                 let span = self.value_spans[def];
                 sink.push(
@@ -294,6 +328,8 @@ impl Builder {
             signals,
             signal_order,
             outputs,
+            tables,
+            stops,
             inits,
             settings,
         };

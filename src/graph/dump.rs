@@ -108,5 +108,19 @@ pub fn dump(graph: &BondGraph) -> String {
             graph.port_label(head, graph.port_of(head, bond))
         );
     }
+    for table in &graph.tables {
+        let (first, last) = (table.x[0], table.x[table.x.len() - 1]);
+        let _ = writeln!(
+            out,
+            "table {} {}, {} points from {first} to {last} ({})",
+            table.name,
+            table.method.keyword(),
+            table.x.len(),
+            table.origin
+        );
+    }
+    if !graph.stops.is_empty() {
+        let _ = writeln!(out, "{}", plural(graph.stops.len(), "stop condition"));
+    }
     out
 }

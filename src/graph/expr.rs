@@ -17,6 +17,10 @@ pub struct ParamId(pub usize);
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct SignalId(pub usize);
 
+/// Index of a lookup table in [`super::BondGraph::tables`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct TableId(pub usize);
+
 /// A resolved expression with the span of its source text.
 ///
 /// Trees may be deep, so `Clone`, `Drop` and [`Expr::walk`] recurse
@@ -40,7 +44,11 @@ impl Drop for Expr {
     fn drop(&mut self) {
         if matches!(
             self.kind,
-            ExprKind::Unary(..) | ExprKind::Binary(..) | ExprKind::Call(..) | ExprKind::If { .. }
+            ExprKind::Unary(..)
+                | ExprKind::Binary(..)
+                | ExprKind::Call(..)
+                | ExprKind::Table(..)
+                | ExprKind::If { .. }
         ) {
             let kind = std::mem::replace(&mut self.kind, ExprKind::Number(0.0));
             crate::stack::guard(move || drop(kind));
@@ -75,6 +83,8 @@ pub enum ExprKind {
     Unary(UnaryOp, Box<Expr>),
     Binary(BinaryOp, Box<Expr>, Box<Expr>),
     Call(Builtin, Vec<Expr>),
+    /// `xv(t)`: a lookup table at its argument (visible where time is).
+    Table(TableId, Box<Expr>),
     If {
         cond: Box<Expr>,
         then: Box<Expr>,
@@ -91,7 +101,7 @@ impl Expr {
     fn walk_here(&self, visit: &mut dyn FnMut(&Expr)) {
         visit(self);
         match &self.kind {
-            ExprKind::Unary(_, a) => a.walk(visit),
+            ExprKind::Unary(_, a) | ExprKind::Table(_, a) => a.walk(visit),
             ExprKind::Binary(_, a, b) => {
                 a.walk(visit);
                 b.walk(visit);
@@ -110,7 +120,8 @@ impl Expr {
         }
     }
 
-    /// Whether the expression uses anything but numbers and parameters.
+    /// Whether the expression uses anything but numbers and parameters
+    /// (a table counts as varying: tables stand where time is visible).
     pub fn is_constant(&self) -> bool {
         let mut constant = true;
         self.walk(&mut |e| {

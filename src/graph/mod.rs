@@ -16,9 +16,11 @@ mod laws;
 mod ports;
 mod resolve;
 mod statements;
+pub mod tables;
 
-pub use build::build;
-pub use expr::{Builtin, Expr, ExprKind, ParamId, SignalId};
+pub use build::{build, build_with};
+pub use expr::{Builtin, Expr, ExprKind, ParamId, SignalId, TableId};
+pub use tables::{DataFiles, NoFiles, Table};
 
 use crate::syntax::ast::{ElementKind, JunctionKind, PortVariable, StrokeEnd};
 use crate::syntax::Span;
@@ -39,8 +41,21 @@ pub struct BondGraph {
     /// The signals in an order where each comes after the signals it uses.
     pub signal_order: Vec<SignalId>,
     pub outputs: Vec<Output>,
+    /// The lookup tables, their data read and checked (shared, read-only,
+    /// with the equations and the teaching terms).
+    pub tables: Vec<std::sync::Arc<Table>>,
+    /// The `stop when` conditions, in source order.
+    pub stops: Vec<Stop>,
     pub inits: Vec<Init>,
     pub settings: Settings,
+}
+
+/// `stop when condition`: the run ends at the first time it holds.
+#[derive(Debug, Clone)]
+pub struct Stop {
+    pub condition: Expr,
+    /// The whole statement.
+    pub span: Span,
 }
 
 /// A junction or an element.
@@ -213,6 +228,7 @@ impl SolverChoice {
 /// constant expression of the parameters.
 #[derive(Debug, Clone, Default)]
 pub struct Settings {
+    pub t_start: Option<Expr>,
     pub t_end: Option<Expr>,
     pub dt: Option<Expr>,
     pub rtol: Option<Expr>,

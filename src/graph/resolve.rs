@@ -6,7 +6,7 @@
 //! that is out of sight is `E0012`, an unknown one `E0003`. User functions
 //! are inlined here, so later stages only meet built-ins.
 
-use super::expr::{Builtin, Expr, ExprKind, ParamId, SignalId};
+use super::expr::{Builtin, Expr, ExprKind, ParamId, SignalId, TableId};
 use super::{Node, NodeKind};
 use crate::diagnostics::{codes, Diagnostic, Sink};
 use crate::syntax::ast::{self, JunctionKind, PortVariable};
@@ -20,6 +20,7 @@ pub(super) enum ValueDef {
     Param(ParamId),
     Signal(SignalId),
     Function(usize),
+    Table(TableId),
 }
 
 /// Where an expression stands, which decides what it may see.
@@ -56,6 +57,8 @@ pub(super) struct Names<'a> {
     pub bonds: &'a HashMap<String, EdgeIndex>,
     pub graph: &'a DiGraph<Node, super::Bond>,
     pub functions: &'a [ast::FnDecl],
+    /// The span of each table's name, by [`TableId`].
+    pub tables: &'a [Span],
 }
 
 /// Resolves expressions, reporting into a sink and recording what was used.
@@ -294,6 +297,7 @@ impl<'a, 's> Resolver<'a, 's> {
             };
         }
         match self.names.values.get(&name.name).copied() {
+            Some(ValueDef::Table(id)) => self.table_call(id, name, args, span, context),
             Some(ValueDef::Function(index)) => {
                 self.used.insert(ValueDef::Function(index));
                 let function = &self.names.functions[index];
@@ -356,19 +360,80 @@ impl<'a, 's> Resolver<'a, 's> {
                     format!("there is no function `{}`", name.name),
                 )
                 .with_primary(name.span, "not a built-in or a `fn` of this model");
-                let candidates: Vec<String> = Builtin::ALL
+                let own: Vec<String> = self
+                    .names
+                    .values
                     .iter()
-                    .map(|b| b.name().to_string())
-                    .chain(self.names.functions.iter().map(|f| f.name.name.clone()))
+                    .filter(|(_, def)| matches!(def, ValueDef::Function(_) | ValueDef::Table(_)))
+                    .map(|(n, _)| n.clone())
                     .collect();
+                let builtins: Vec<String> =
+                    Builtin::ALL.iter().map(|b| b.name().to_string()).collect();
+                let candidates: Vec<String> = builtins.iter().chain(&own).cloned().collect();
+                let lookup_like = ["interp", "interp1", "lookup", "table", "tab", "csv"]
+                    .contains(&name.name.to_ascii_lowercase().as_str());
                 if let Some(s) = suggest(&name.name, candidates.iter()) {
                     d = d.with_help(format!("did you mean `{s}`?"));
                     self.used.extend(self.names.values.get(&s).copied());
+                } else if lookup_like {
+                    d = d.with_help("data to interpolate is a table, called like a function: `table xv = [0, 0; 0.1, 1e-3]` or `table xv = csv(\"xv.csv\", \"t\", \"xv\")`, then `xv(t)`");
+                }
+                d = d.with_note(format!("the built-in functions are {}", builtins.join(", ")));
+                if !own.is_empty() {
+                    let mut own = own;
+                    own.sort();
+                    d = d.with_note(format!(
+                        "this model defines {}",
+                        own.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")
+                    ));
                 }
                 self.sink.push(d);
                 self.discard_args(args, context);
                 Self::nan(span)
             }
+        }
+    }
+
+    /// `xv(u)`: a table at one argument, visible where time is.
+    fn table_call(
+        &mut self,
+        id: TableId,
+        name: &ast::Ident,
+        args: &[ast::Expr],
+        span: Span,
+        context: Context,
+    ) -> Expr {
+        self.used.insert(ValueDef::Table(id));
+        if args.len() != 1 {
+            self.sink.push(
+                Diagnostic::error(
+                    codes::ARITY,
+                    format!(
+                        "the table `{}` takes 1 argument, but {} {} given",
+                        name.name,
+                        args.len(),
+                        if args.len() == 1 { "was" } else { "were" }
+                    ),
+                )
+                .with_primary(span, "expected 1")
+                .with_secondary(self.names.tables[id.0], "table defined here")
+                .with_help(format!(
+                    "a table is a function of one value: `{}(t)`, `{}(x)`",
+                    name.name, name.name
+                )),
+            );
+            self.discard_args(args, context);
+            return Self::nan(span);
+        }
+        if !context.sees_time() {
+            self.invisible(span, &format!("the table `{}`", name.name), context);
+            self.discard_args(args, context);
+            return Self::nan(span);
+        }
+        let arg = self.resolve(&args[0], context);
+        Expr {
+            kind: ExprKind::Table(id, Box::new(arg)),
+            span,
         }
     }
 
@@ -462,12 +527,17 @@ impl<'a, 's> Resolver<'a, 's> {
                         span,
                     };
                 }
-                Some(def @ ValueDef::Function(_)) => {
+                Some(def @ (ValueDef::Function(_) | ValueDef::Table(_))) => {
                     self.used.insert(def);
+                    let what = if matches!(def, ValueDef::Table(_)) {
+                        "table"
+                    } else {
+                        "function"
+                    };
                     self.sink.push(
                         Diagnostic::error(
                             codes::UNDEFINED_NAME,
-                            format!("`{}` is a function, not a value", first.name),
+                            format!("`{}` is a {what}, not a value", first.name),
                         )
                         .with_primary(span, "used as a value")
                         .with_help(format!("call it: `{}(...)`", first.name)),

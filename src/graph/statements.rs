@@ -175,6 +175,7 @@ pub(super) fn resolve_settings(resolver: &mut Resolver, sims: &[&ast::SimDecl]) 
             resolver.what = "a simulation setting";
             let value = resolver.resolve(&setting.value, Context::Constant);
             let slot = match key.as_str() {
+                "t_start" => &mut settings.t_start,
                 "t_end" => &mut settings.t_end,
                 "dt" => &mut settings.dt,
                 "rtol" => &mut settings.rtol,
@@ -187,7 +188,7 @@ pub(super) fn resolve_settings(resolver: &mut Resolver, sims: &[&ast::SimDecl]) 
                             format!("unknown simulation setting `{key}`"),
                         )
                         .with_primary(setting.key.span, "not a setting")
-                        .with_help("the settings are t_end, dt, rtol, atol, max_step and solver"),
+                        .with_help("the settings are t_start, t_end, dt, rtol, atol, max_step and solver"),
                     );
                     continue;
                 }

@@ -65,7 +65,8 @@ pub fn simulate_exact(
         method: None,
         stats: Stats::default(),
         rows: 0,
-        t_reached: 0.0,
+        t_reached: plan.t_start,
+        stopped_by: None,
     };
     let mut model = match eqs.compile(&plan.params) {
         Ok(model) => model,
@@ -73,9 +74,9 @@ pub fn simulate_exact(
     };
     let n = model.x0.len();
     let zeros = vec![0.0; n];
-    let modes = model.true_modes(0.0, &zeros);
+    let modes = model.true_modes(plan.t_start, &zeros);
     let mut jac = vec![0.0; n * n];
-    model.jacobian(0.0, &zeros, &modes, &mut jac);
+    model.jacobian(plan.t_start, &zeros, &modes, &mut jac);
     let a = DMatrix::from_row_slice(n, n, &jac);
     report.stats.jac_evals = 1;
     // The intervals between events, each with its constant `g`, evaluated
@@ -84,11 +85,11 @@ pub fn simulate_exact(
         .time_events
         .iter()
         .copied()
-        .filter(|&t| t > 0.0 && t < plan.t_end)
+        .filter(|&t| t > plan.t_start && t < plan.t_end)
         .collect();
     breaks.push(plan.t_end);
     let mut inputs = Vec::with_capacity(breaks.len());
-    let mut start = 0.0;
+    let mut start = plan.t_start;
     for &end in &breaks {
         let mid = 0.5 * (start + end);
         let modes = model.true_modes(mid, &zeros);
@@ -103,7 +104,7 @@ pub fn simulate_exact(
     let use_outputs = !eqs.outputs.is_empty();
     let mut values = vec![0.0; if use_outputs { eqs.outputs.len() } else { n }];
     let mut x = nalgebra::DVector::from_vec(model.x0.clone());
-    let mut t = 0.0;
+    let mut t = plan.t_start;
     let mut interval = 0;
     let mut cached: Option<Propagator> = None;
     for &target in &plan.grid() {

@@ -24,6 +24,7 @@ pub const DEFAULT_MAX_STEPS: usize = 5_000_000;
 /// Values given on the command line; each replaces the model's.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Overrides {
+    pub t_start: Option<f64>,
     pub t_end: Option<f64>,
     pub dt: Option<f64>,
     pub rtol: Option<f64>,
@@ -37,12 +38,15 @@ pub struct Overrides {
 
 /// The resolved settings of a run.
 ///
-/// Invariants: `t_end`, `dt`, `rtol`, `atol`, `max_step` are positive (and
-/// finite, except `max_step`, which may be infinite); `params` holds one
+/// Invariants: `t_start` is finite and below `t_end`; `t_end`, `dt`,
+/// `rtol`, `atol`, `max_step` are positive (and finite, except `max_step`,
+/// which may be infinite); `params` holds one
 /// finite-or-not value per parameter of the graph, in its order (compiling
 /// rejects non-finite ones).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
+    /// The start of the run: the initial state is the state at `t_start`.
+    pub t_start: f64,
     pub t_end: f64,
     pub dt: f64,
     pub rtol: f64,
@@ -55,9 +59,9 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// The output times: from 0 every `dt`, the last exactly `t_end`.
+    /// The output times: from `t_start` every `dt`, the last exactly `t_end`.
     pub fn grid(&self) -> Vec<f64> {
-        output_grid(0.0, self.t_end, self.dt)
+        output_grid(self.t_start, self.t_end, self.dt)
     }
 
     /// The solver options for a model with initial state `x0`.
@@ -128,6 +132,7 @@ pub fn plan(graph: &BondGraph, overrides: &Overrides) -> Result<Plan, Vec<Diagno
         }
     };
     let s = &graph.settings;
+    let t_start = start_time(overrides, &s.t_start, &params, &mut errors);
     let mut setting = |key: &str, given: Option<f64>, expr: &Option<Expr>, default: f64| {
         if let Some(v) = given {
             return v;
@@ -166,8 +171,13 @@ pub fn plan(graph: &BondGraph, overrides: &Overrides) -> Result<Plan, Vec<Diagno
             }
         }
     };
-    let t_end = setting("t_end", overrides.t_end, &s.t_end, DEFAULT_T_END);
-    let dt = setting("dt", overrides.dt, &s.dt, t_end / DEFAULT_INTERVALS);
+    let t_end = setting("t_end", overrides.t_end, &s.t_end, t_start + DEFAULT_T_END);
+    let dt = setting(
+        "dt",
+        overrides.dt,
+        &s.dt,
+        (t_end - t_start) / DEFAULT_INTERVALS,
+    );
     let rtol = setting("rtol", overrides.rtol, &s.rtol, DEFAULT_RTOL);
     let atol = setting("atol", overrides.atol, &s.atol, DEFAULT_ATOL);
     let max_step = setting("max_step", overrides.max_step, &s.max_step, f64::INFINITY);
@@ -179,13 +189,30 @@ pub fn plan(graph: &BondGraph, overrides: &Overrides) -> Result<Plan, Vec<Diagno
             );
         }
     }
-    if errors.is_empty() && t_end / dt > MAX_ROWS {
+    if errors.is_empty() && t_end <= t_start {
+        let mut d = Diagnostic::error(
+            codes::BAD_SETTING,
+            format!(
+                "the run ends at t_end = {} but starts at t_start = {}",
+                number(t_end),
+                number(t_start)
+            ),
+        );
+        if let (None, Some(expr)) = (overrides.t_end, &s.t_end) {
+            d = d.with_primary(expr.span, "not after t_start");
+        }
+        if let (None, Some(expr)) = (overrides.t_start, &s.t_start) {
+            d = d.with_secondary(expr.span, "the start");
+        }
+        errors.push(d.with_help("`t_end` is a time, not a duration: make it larger than `t_start` (`--t-end`)"));
+    }
+    if errors.is_empty() && (t_end - t_start) / dt > MAX_ROWS {
         let mut d = Diagnostic::error(
             codes::BAD_SETTING,
             format!(
                 "`dt = {}` gives {:.3e} output rows up to t_end = {}; at most {MAX_ROWS:e} are written",
                 number(dt),
-                t_end / dt + 1.0,
+                (t_end - t_start) / dt + 1.0,
                 number(t_end)
             ),
         );
@@ -194,7 +221,7 @@ pub fn plan(graph: &BondGraph, overrides: &Overrides) -> Result<Plan, Vec<Diagno
         }
         errors.push(d.with_help(format!(
             "choose `dt` of at least {} (`--dt`)",
-            number(t_end / MAX_ROWS)
+            number((t_end - t_start) / MAX_ROWS)
         )));
     }
     if !errors.is_empty() {
@@ -205,6 +232,7 @@ pub fn plan(graph: &BondGraph, overrides: &Overrides) -> Result<Plan, Vec<Diagno
         .or(s.solver.map(|(c, _)| method_of(c)))
         .unwrap_or(Method::Auto);
     Ok(Plan {
+        t_start,
         t_end,
         dt,
         rtol,
@@ -214,6 +242,36 @@ pub fn plan(graph: &BondGraph, overrides: &Overrides) -> Result<Plan, Vec<Diagno
         max_steps: overrides.max_steps.unwrap_or(DEFAULT_MAX_STEPS),
         params,
     })
+}
+
+/// `t_start`: the command line's, the model's (a finite constant of any
+/// sign) or 0.
+fn start_time(
+    overrides: &Overrides,
+    expr: &Option<Expr>,
+    params: &[f64],
+    errors: &mut Vec<Diagnostic>,
+) -> f64 {
+    if let Some(v) = overrides.t_start {
+        return v;
+    }
+    let Some(expr) = expr else { return 0.0 };
+    let d = match eval_constant(expr, params) {
+        Ok(v) if v.is_finite() => return v,
+        Ok(v) => Diagnostic::error(codes::BAD_SETTING, format!("`t_start` is {v}"))
+            .with_primary(expr.span, "not a finite number"),
+        Err(EvalError::DivisionByZero(span)) => Diagnostic::error(
+            codes::DIVISION_BY_ZERO,
+            "the setting `t_start` divides by zero",
+        )
+        .with_primary(span, "this is zero"),
+        Err(EvalError::NotConstant(span)) => {
+            Diagnostic::error(codes::BAD_SETTING, "`t_start` is not a constant")
+                .with_primary(span, "not constant")
+        }
+    };
+    errors.push(d);
+    0.0
 }
 
 fn flag(key: &str) -> String {

@@ -46,6 +46,9 @@ pub struct Report {
     pub rows: usize,
     /// The last time reached by the solver.
     pub t_reached: f64,
+    /// The `stop when` condition that ended the run at `t_reached` (its
+    /// index in [`Equations::stops`]).
+    pub stopped_by: Option<usize>,
 }
 
 /// Why a run stopped early.
@@ -71,7 +74,8 @@ pub fn simulate(
         method: None,
         stats: Stats::default(),
         rows: 0,
-        t_reached: 0.0,
+        t_reached: plan.t_start,
+        stopped_by: None,
     };
     let mut model = match eqs.compile(&plan.params) {
         Ok(model) => model,
@@ -80,7 +84,7 @@ pub fn simulate(
     let x0 = model.x0.clone();
     let opts = plan.solver_options(&x0);
     let grid = plan.grid();
-    let mut integ = match Integrator::new(&mut model, 0.0, &x0, plan.t_end, &opts) {
+    let mut integ = match Integrator::new(&mut model, plan.t_start, &x0, plan.t_end, &opts) {
         Ok(integ) => integ,
         Err(e) => {
             let d = solver_failure(eqs, &mut model, &opts, &e, &[]);
@@ -128,6 +132,9 @@ pub fn simulate(
     report.rows = rows;
     report.stats = integ.stats().clone();
     report.t_reached = integ.t();
+    if integ.stopped() {
+        report.stopped_by = model.stop_reason(integ.t(), integ.x());
+    }
     let outcome = match result {
         Ok(()) => Ok(()),
         Err(e) if e.kind == SolverErrorKind::Stopped => {

@@ -183,7 +183,10 @@ pub fn run_sweep(
         }
         plans.push(run::plan(graph, &ov)?);
     }
-    let rows: f64 = plans.iter().map(|p| p.t_end / p.dt + 1.0).sum();
+    let rows: f64 = plans
+        .iter()
+        .map(|p| (p.t_end - p.t_start) / p.dt + 1.0)
+        .sum();
     if rows > run::MAX_ROWS {
         return Err(vec![Diagnostic::error(
             crate::diagnostics::codes::BAD_SETTING,

@@ -26,12 +26,14 @@ pub enum Item {
     Param(ParamDecl),
     Function(FnDecl),
     Let(LetDecl),
+    Table(TableDecl),
     Junction(JunctionDecl),
     Element(ElementDecl),
     Bond(BondDecl),
     Init(InitDecl),
     Output(OutputDecl),
     Sim(SimDecl),
+    Stop(StopDecl),
     Submodel(SubmodelDecl),
     Use(UseDecl),
 }
@@ -71,6 +73,93 @@ pub struct LetDecl {
     pub value: Expr,
     pub unit: Option<String>,
     pub description: Option<String>,
+    pub span: Span,
+}
+
+/// `table name = [x, y; ...] method [unit] "description"`, or with
+/// `csv("file.csv", column, column)` for the points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TableDecl {
+    pub name: Ident,
+    pub points: TablePoints,
+    /// `linear` or `cubic` as written, with its span; `None` is linear.
+    pub method: Option<(Interpolation, Span)>,
+    pub unit: Option<String>,
+    pub description: Option<String>,
+    pub span: Span,
+}
+
+/// Where a table's points are.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TablePoints {
+    /// `[x, y; x, y]`, in the model.
+    Inline(Vec<TablePoint>),
+    /// `csv("file.csv", "t", "xv")`: two columns of a file.
+    File(TableFile),
+}
+
+/// One point `x, y` of an inline table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TablePoint {
+    pub x: f64,
+    pub y: f64,
+    pub x_span: Span,
+    pub y_span: Span,
+}
+
+/// `csv("file.csv", x, y)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TableFile {
+    /// The path as written, relative to the model's folder.
+    pub path: String,
+    pub path_span: Span,
+    /// The column of the breakpoints.
+    pub x: Column,
+    /// The column of the values.
+    pub y: Column,
+    pub span: Span,
+}
+
+/// A column of a CSV file, as written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Column {
+    pub key: ColumnKey,
+    pub span: Span,
+}
+
+/// How a column is named.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ColumnKey {
+    /// By its header: `"xv"`.
+    Header(String),
+    /// By its number, from 1.
+    Number(usize),
+}
+
+/// How a table interpolates between its points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Interpolation {
+    /// Straight lines between the points.
+    Linear,
+    /// The monotone piecewise cubic of Fritsch and Carlson (slopes by
+    /// Fritsch and Butland's harmonic mean, as in PCHIP).
+    Cubic,
+}
+
+impl Interpolation {
+    /// The word as written.
+    pub fn keyword(self) -> &'static str {
+        match self {
+            Interpolation::Linear => "linear",
+            Interpolation::Cubic => "cubic",
+        }
+    }
+}
+
+/// `stop when condition`: a run ends at the first time the condition holds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StopDecl {
+    pub condition: Expr,
     pub span: Span,
 }
 

@@ -123,6 +123,37 @@ fn item_line(out: &mut String, item: &Item, indent: usize) {
             }
             Ok(())
         }
+        Item::Table(d) => {
+            let method = d.method.map_or("linear", |(m, _)| m.keyword());
+            let _ = write!(out, "{pad}table {} {} {method} ", d.name.name, span(d.span));
+            match &d.points {
+                TablePoints::Inline(points) => {
+                    let list: Vec<String> =
+                        points.iter().map(|p| format!("{:?}, {:?}", p.x, p.y)).collect();
+                    let _ = write!(out, "[{}]", list.join("; "));
+                }
+                TablePoints::File(f) => {
+                    let column = |c: &Column| match &c.key {
+                        ColumnKey::Header(h) => format!("{h:?}"),
+                        ColumnKey::Number(n) => n.to_string(),
+                    };
+                    let _ = write!(
+                        out,
+                        "csv({:?}, {}, {})",
+                        f.path,
+                        column(&f.x),
+                        column(&f.y)
+                    );
+                }
+            }
+            trailing(out, &d.unit, &d.description)
+        }
+        Item::Stop(d) => {
+            let _ = write!(out, "{pad}stop when {} ", span(d.span));
+            expr(out, &d.condition);
+            out.push('\n');
+            Ok(())
+        }
         Item::Submodel(d) => {
             let _ = writeln!(out, "{pad}submodel {} {}", d.name.name, span(d.span));
             for item in &d.items {

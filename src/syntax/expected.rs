@@ -34,7 +34,8 @@ pub const RESERVED: &[&str] = &[
 
 /// The words that may start a statement.
 const STATEMENT_WORDS: &[&str] = &[
-    "model", "param", "fn", "let", "bond", "init", "output", "sim", "submodel", "use", "Se", "Sf",
+    "model", "param", "fn", "let", "bond", "init", "output", "sim", "submodel", "use", "table",
+    "stop", "Se", "Sf",
     "MSe", "MSf", "C", "I", "R", "TF", "GY", "MTF", "MGY",
 ];
 
@@ -461,6 +462,12 @@ fn friendly(rule: Rule) -> Option<&'static str> {
         Rule::fn_params => "an argument name",
         Rule::kw_else => "`else`",
         Rule::kw_as => "`as`",
+        Rule::kw_when => "`when`",
+        Rule::table_points | Rule::table_file => "the points `[x, y; ...]` or `csv(\"file.csv\", ...)`",
+        Rule::table_point => "a point `x, y`",
+        Rule::signed_number => "a number",
+        Rule::table_column => "a column: its header in quotes or its number",
+        Rule::table_method => "`linear` or `cubic`",
         Rule::EOI => "end of file",
         _ => return None,
     })

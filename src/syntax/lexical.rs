@@ -338,6 +338,8 @@ pub(super) fn starts_statement(line: &str) -> bool {
             | "sim"
             | "submodel"
             | "use"
+            | "table"
+            | "stop"
             | "0"
             | "1"
     ) || super::ast::ElementKind::from_keyword(word).is_some()

@@ -307,6 +307,11 @@ impl Converter<'_> {
                     span,
                 })
             }
+            Rule::table_decl => self.table(inner, span)?,
+            Rule::stop_decl => Item::Stop(StopDecl {
+                condition: self.expr(inner.next()?),
+                span,
+            }),
             Rule::element_decl => self.element(inner, span)?,
             Rule::bond_decl => self.bond(inner, span)?,
             Rule::init_decl => {
@@ -413,6 +418,99 @@ impl Converter<'_> {
             description,
             span,
         }))
+    }
+
+    fn table<'i>(
+        &mut self,
+        mut inner: impl Iterator<Item = Pair<'i, Rule>>,
+        span: Span,
+    ) -> Option<Item> {
+        let name = self.ident(inner.next()?);
+        let mut points = None;
+        let mut method = None;
+        let mut unit = None;
+        let mut description = None;
+        for pair in inner {
+            match pair.as_rule() {
+                Rule::table_points => {
+                    let mut list = Vec::new();
+                    for point in pair.into_inner() {
+                        let mut numbers = point.into_inner();
+                        let (x, x_span) = self.signed_number(numbers.next()?);
+                        let (y, y_span) = self.signed_number(numbers.next()?);
+                        list.push(TablePoint {
+                            x,
+                            y,
+                            x_span,
+                            y_span,
+                        });
+                    }
+                    points = Some(TablePoints::Inline(list));
+                }
+                Rule::table_file => {
+                    let file_span = self.span(&pair);
+                    let mut parts = pair.into_inner().filter(|p| !is_keyword(p.as_rule()));
+                    let path_pair = parts.next()?;
+                    let path_span = self.span(&path_pair);
+                    let path = Self::string(path_pair);
+                    let x = self.column(parts.next()?)?;
+                    let y = self.column(parts.next()?)?;
+                    points = Some(TablePoints::File(TableFile {
+                        path,
+                        path_span,
+                        x,
+                        y,
+                        span: file_span,
+                    }));
+                }
+                Rule::table_method => {
+                    let m = if pair.as_str() == "cubic" {
+                        Interpolation::Cubic
+                    } else {
+                        Interpolation::Linear
+                    };
+                    method = Some((m, self.span(&pair)));
+                }
+                Rule::unit => unit = Some(Self::unit(pair)),
+                Rule::string => description = Some(Self::string(pair)),
+                _ => {}
+            }
+        }
+        Some(Item::Table(TableDecl {
+            name,
+            points: points?,
+            method,
+            unit,
+            description,
+            span,
+        }))
+    }
+
+    /// `-0.5`: a number of a table, with its span.
+    fn signed_number(&mut self, pair: Pair<Rule>) -> (f64, Span) {
+        let span = self.span(&pair);
+        let text = pair.as_str();
+        let negative = text.starts_with('-');
+        let digits = pair
+            .into_inner()
+            .next()
+            .map_or(Span::new(span.start, span.end), |p| self.span(&p));
+        let body = text.trim_start_matches('-').trim_start();
+        let value = self.number(body, digits);
+        (if negative { -value } else { value }, span)
+    }
+
+    /// A column of a table's file: `"xv"` or `2`.
+    fn column(&self, pair: Pair<Rule>) -> Option<Column> {
+        let span = self.span(&pair);
+        let part = pair.into_inner().next()?;
+        let key = match part.as_rule() {
+            Rule::column_number => {
+                ColumnKey::Number(part.as_str().parse().unwrap_or(usize::MAX))
+            }
+            _ => ColumnKey::Header(Self::string(part)),
+        };
+        Some(Column { key, span })
     }
 
     fn law(&mut self, pair: Pair<Rule>) -> Option<Law> {
@@ -802,5 +900,9 @@ fn is_keyword(rule: Rule) -> bool {
             | Rule::kw_if
             | Rule::kw_else
             | Rule::kw_der
+            | Rule::kw_table
+            | Rule::kw_stop
+            | Rule::kw_when
+            | Rule::kw_csv
     )
 }

@@ -137,6 +137,7 @@ pub fn derivation(graph: &BondGraph, causality: &Causality, equations: &Equation
             .iter()
             .map(|t| tear_symbol(graph, &nodes, &t.name, &t.element, t.kind))
             .collect(),
+        tables: equations.tables.clone(),
     };
     let named = equations
         .signals

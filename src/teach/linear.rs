@@ -501,6 +501,13 @@ pub fn check_lti(
     causality: &Causality,
     equations: &Equations,
 ) -> Result<(), NotLinear> {
+    if let Some(stop) = graph.stops.first() {
+        return Err(NotLinear::new(
+            "the exact solver runs to `t_end` and does not stop at a `stop when` condition"
+                .to_string(),
+            Some(stop.span),
+        ));
+    }
     let states = super::derivation::state_symbols(graph, equations);
     linear_form(graph, causality, &states)?;
     for (node, element, _, value, _) in input_sources(graph) {
@@ -636,6 +643,7 @@ pub fn state_space(
             params: param_symbols.to_vec(),
             states: state_symbols.to_vec(),
             tears: Vec::new(),
+            tables: eq.tables.clone(),
         };
         leaves
             .params

@@ -77,6 +77,7 @@ fn expr_here(graph: &BondGraph, causality: &Causality, expr: &Expr) -> Term {
             }
         }
         ExprKind::Call(f, args) => Term::call(*f, args.iter().map(rec).collect()),
+        ExprKind::Table(id, a) => Term::table(graph.tables[id.0].clone(), 0, rec(a)),
         ExprKind::If {
             cond,
             then,
@@ -98,6 +99,8 @@ pub struct Leaves {
     pub states: Vec<Symbol>,
     /// One per `Op::Tear` index.
     pub tears: Vec<Symbol>,
+    /// One per `Op::Table` index (the equations' tables).
+    pub tables: Vec<std::sync::Arc<crate::graph::Table>>,
 }
 
 /// Turns IR nodes into terms, writing named nodes by name.
@@ -264,6 +267,15 @@ impl<'a> IrTerms<'a> {
                 then,
                 otherwise,
             } => Term::if_else(self.term(cond), self.term(then), self.term(otherwise)),
+            Op::Table { table, arg, order } => match self.leaves.tables.get(table as usize) {
+                Some(t) => Term::table(t.clone(), order, self.term(arg)),
+                None => Term::Sym(names::named(&format!("table{table}"))),
+            },
+            // Switching functions are not printed; the breakpoints are the table's.
+            Op::TableSwitch { table, arg } => match self.leaves.tables.get(table as usize) {
+                Some(t) => Term::table(t.clone(), 0, self.term(arg)),
+                None => Term::Sym(names::named(&format!("table{table}"))),
+            },
         }
     }
 }

@@ -13,6 +13,7 @@
 
 use crate::equations::ir::CmpOp;
 use crate::graph::expr::{pow, Builtin};
+use crate::graph::Table;
 use std::fmt::Write;
 
 /// A name in an expression, with its text and LaTeX spellings.
@@ -76,6 +77,13 @@ pub enum Term {
     Div(Box<Term>, Box<Term>),
     Pow(Box<Term>, Box<Term>),
     Call(Builtin, Vec<Term>),
+    /// A lookup table (or its derivative of `order`) at its argument:
+    /// `xv(t)`, `xv'(x)`.
+    Table {
+        table: std::sync::Arc<Table>,
+        order: u8,
+        arg: Box<Term>,
+    },
     Cmp(CmpOp, Box<Term>, Box<Term>),
     And(Box<Term>, Box<Term>),
     Or(Box<Term>, Box<Term>),
@@ -200,6 +208,15 @@ impl Term {
         Term::Call(f, args)
     }
 
+    /// A table, or its derivative of `order`, at `arg`.
+    pub fn table(table: std::sync::Arc<Table>, order: u8, arg: Term) -> Term {
+        Term::Table {
+            table,
+            order,
+            arg: Box::new(arg),
+        }
+    }
+
     /// `a op b`.
     pub fn cmp(op: CmpOp, a: Term, b: Term) -> Term {
         Term::Cmp(op, Box::new(a), Box::new(b))
@@ -243,7 +260,7 @@ impl Term {
     fn children(&self) -> Vec<&Term> {
         match self {
             Term::Num(_) | Term::Sym(_) | Term::Dot(_) => Vec::new(),
-            Term::Neg(a) | Term::Not(a) => vec![a],
+            Term::Neg(a) | Term::Not(a) | Term::Table { arg: a, .. } => vec![a],
             Term::Add(a, b)
             | Term::Sub(a, b)
             | Term::Mul(a, b)
@@ -278,6 +295,7 @@ impl Term {
                 let args: Vec<f64> = args.iter().map(|a| a.eval(value, t)).collect();
                 f.eval(&args, t)
             }
+            Term::Table { table, order, arg } => table.eval(arg.eval(value, t), *order),
             Term::Cmp(op, a, b) => truth(op.holds(a.eval(value, t), b.eval(value, t))),
             Term::And(a, b) => truth(a.eval(value, t) != 0.0 && b.eval(value, t) != 0.0),
             Term::Or(a, b) => truth(a.eval(value, t) != 0.0 || b.eval(value, t) != 0.0),
@@ -294,7 +312,9 @@ impl Term {
 
     fn precedence(&self) -> u8 {
         match self {
-            Term::Num(_) | Term::Sym(_) | Term::Dot(_) | Term::Call(..) => P_ATOM,
+            Term::Num(_) | Term::Sym(_) | Term::Dot(_) | Term::Call(..) | Term::Table { .. } => {
+                P_ATOM
+            }
             Term::Neg(_) | Term::Not(_) => P_NEG,
             Term::Add(..) | Term::Sub(..) => P_ADD,
             Term::Mul(..) | Term::Div(..) => P_MUL,
@@ -386,6 +406,13 @@ impl Term {
                     }
                     a.write_text(out);
                 }
+                out.push(')');
+            }
+            Term::Table { table, order, arg } => {
+                out.push_str(&table.name);
+                out.push_str(&"'".repeat(*order as usize));
+                out.push('(');
+                arg.write_text(out);
                 out.push(')');
             }
             Term::Cmp(op, a, b) => {
@@ -502,7 +529,7 @@ impl Term {
                 out.push('}');
             }
             Term::Pow(a, b) => {
-                if matches!(**a, Term::Call(..)) {
+                if matches!(**a, Term::Call(..) | Term::Table { .. }) {
                     out.push_str("\\left(");
                     a.write_latex(out);
                     out.push_str("\\right)");
@@ -514,6 +541,16 @@ impl Term {
                 out.push('}');
             }
             Term::Call(f, args) => write_latex_call(*f, args, out),
+            Term::Table { table, order, arg } => {
+                let _ = write!(
+                    out,
+                    "\\operatorname{{{}}}{}\\left(",
+                    table.name.replace('_', "\\_"),
+                    "'".repeat(*order as usize)
+                );
+                arg.write_latex(out);
+                out.push_str("\\right)");
+            }
             Term::Cmp(op, a, b) => {
                 a.latex_operand(P_ADD, out);
                 let _ = write!(out, " {} ", cmp_latex(*op));

@@ -13,6 +13,12 @@
 //! whose value became non-zero is an event at the step start (the step is
 //! discarded). Crossings of an even number inside one step are not seen.
 //!
+//! Terminal condition ([`OdeSystem::stop`]): checked at the start, after
+//! each event and at each step end; when it first holds at a step end, the
+//! first time it holds is located on the dense output (bisection of its
+//! truth, to the same tolerance as a crossing). The run ends there, with a
+//! last row at that time ([`Integrator::stopped`]).
+//!
 //! No allocation in the step loop (only when building an error). This file
 //! must not use any external crate, `crate::` path or `unsafe`: it is pasted
 //! verbatim into generated code.
@@ -51,6 +57,7 @@ pub struct Integrator {
     zeno: Zeno,
     span: f64,
     te_idx: usize,
+    stopped: bool,
 }
 
 fn invalid(what: &'static str, t: f64, x: &[f64]) -> SolverError {
@@ -206,6 +213,7 @@ impl Integrator {
             zeno: Zeno::new(ns, span),
             span,
             te_idx: 0,
+            stopped: false,
         })
     }
 
@@ -232,6 +240,11 @@ impl Integrator {
     /// The step size proposed for the next step (0: fresh start pending).
     pub fn step_size(&self) -> f64 {
         self.h
+    }
+    /// Whether the run ended at `t()` because the system's terminal
+    /// condition holds ([`OdeSystem::stop`]); later calls do not advance.
+    pub fn stopped(&self) -> bool {
+        self.stopped
     }
 
     /// Replaces the state (e.g. an outside reset in a real-time loop):
@@ -261,6 +274,7 @@ impl Integrator {
         self.core.reset();
         self.h = 0.0;
         self.te_idx = 0;
+        self.stopped = false;
         Ok(())
     }
 
@@ -375,6 +389,12 @@ impl Integrator {
                 return Err(self.error(SolverErrorKind::Stopped));
             }
         }
+        if !self.stopped && sys.stop(self.t, &self.x) {
+            return self.finish_stop(grid, gi, output);
+        }
+        if self.stopped {
+            return Ok(());
+        }
         let mut attempts = 0usize;
         let mut last_fail = Failure::ErrorTest;
         while self.t < t_end {
@@ -465,8 +485,21 @@ impl Integrator {
             if self.ns > 0 {
                 sys.switches(t_new, self.core.x_new(), &mut self.g_new);
                 if self.handle_events(sys, t_new, grid, &mut gi, output)? {
+                    if sys.stop(self.t, &self.x) {
+                        return self.finish_stop(grid, gi, output);
+                    }
                     continue;
                 }
+            }
+            if sys.stop(t_new, self.core.x_new()) {
+                let t_s = self.locate_stop(sys, t, t_new)?;
+                if let Err(kind) = emit(&self.core, t_s, &self.xr, grid, &mut gi, &mut self.ybuf, output) {
+                    return Err(self.error(kind));
+                }
+                self.t = t_s;
+                self.x.copy_from_slice(&self.xr);
+                self.ev.stats.steps += 1;
+                return self.finish_stop(grid, gi, output);
             }
             let emitted = emit(
                 &self.core,
@@ -625,6 +658,59 @@ impl Integrator {
         self.core.reset();
         self.h = 0.0;
         Ok(true)
+    }
+
+    /// The first time in `(t_a, t_b]` where the terminal condition holds
+    /// (it holds at `t_b`), by bisection of its truth on the dense output
+    /// of the step just accepted; the state there is left in `xr`.
+    fn locate_stop<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t_a: f64,
+        t_b: f64,
+    ) -> Result<f64, SolverError> {
+        let core = &self.core;
+        let xr = &mut self.xr;
+        let t_s = events::locate(
+            |tau| {
+                core.dense(tau, xr);
+                if sys.stop(tau, xr) {
+                    -1.0
+                } else {
+                    1.0
+                }
+            },
+            t_a,
+            1.0,
+            t_b,
+            -1.0,
+            events::root_tolerance(t_a, t_b),
+        );
+        if t_s == t_b {
+            self.xr.copy_from_slice(self.core.x_new());
+        } else {
+            self.core.dense(t_s, &mut self.xr);
+        }
+        match self.xr.iter().position(|v| !v.is_finite()) {
+            Some(i) => Err(self.error(SolverErrorKind::NonFinite { state: i })),
+            None => Ok(t_s),
+        }
+    }
+
+    /// Ends the run at the current `(t, x)` for the terminal condition: a
+    /// last row there unless the grid's last row is there already.
+    fn finish_stop(
+        &mut self,
+        grid: &[f64],
+        gi: usize,
+        output: &mut dyn FnMut(f64, &[f64]) -> bool,
+    ) -> Result<(), SolverError> {
+        self.stopped = true;
+        let on_grid = gi > 0 && grid[gi - 1] == self.t;
+        if !on_grid && !output(self.t, &self.x) {
+            return Err(self.error(SolverErrorKind::Stopped));
+        }
+        Ok(())
     }
 
     /// Sets mode `k` to `s` at an event at time `t`, through the Zeno guard.

@@ -50,6 +50,13 @@ pub trait OdeSystem {
     /// corners, steps), sorted increasing; the solver stops exactly at each
     /// and restarts there.
     fn time_events(&self) -> &[f64];
+    /// Whether the run must end at `(t, x)`: a terminal condition holds
+    /// (with the true signs, like [`OdeSystem::switches`]). The driver asks
+    /// at the start, after every step and at every event, and locates the
+    /// first time it holds on the dense output. Default: never.
+    fn stop(&mut self, _t: f64, _x: &[f64]) -> bool {
+        false
+    }
     /// Optional band structure `(lower, upper)` of the Jacobian; `None` = dense.
     fn bandwidth(&self) -> Option<(usize, usize)> {
         None
