@@ -2,14 +2,23 @@
 //! `docs/language.md` and of the README checks clean, and every error page's
 //! first ```bg block produces the page's own code. An example whose first
 //! line is `# bgc: ARGS` is run with the `bgc` binary (`bgc ARGS
-//! example.bg`): the first must fail with the code and print every line of
-//! the page's output block, the fix must succeed.
+//! example.bg`): the first must fail with the code (or, for a warning, show
+//! it) and print every line of the page's output block, the fix must
+//! succeed. A block whose first line is `# file: NAME` is not an example but
+//! a file the examples import or read (a table's CSV), written beside them;
+//! an example of the language reference that imports or reads a file is run
+//! with the binary too.
 
 use std::process::Command;
 
-/// Runs `bgc ARGS example.bg` on a block in a fresh directory; gives the
-/// exit code and stdout + stderr.
-fn run_block(code: &str, index: usize, block: &str) -> (Option<i32>, String) {
+/// Runs `bgc ARGS example.bg` on a block in a fresh directory, with the
+/// page's support files beside it; gives the exit code and stdout + stderr.
+fn run_block(
+    code: &str,
+    index: usize,
+    block: &str,
+    files: &[(String, String)],
+) -> (Option<i32>, String) {
     let args: Vec<&str> = block
         .lines()
         .next()
@@ -20,6 +29,9 @@ fn run_block(code: &str, index: usize, block: &str) -> (Option<i32>, String) {
     let dir = std::env::temp_dir().join(format!("bgc-docs-{code}-{index}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     std::fs::write(dir.join("example.bg"), block).expect("write example");
+    for (name, text) in files {
+        std::fs::write(dir.join(name), text).expect("write a support file");
+    }
     let out = Command::new(env!("CARGO_BIN_EXE_bgc"))
         .args(&args)
         .arg("example.bg")
@@ -55,6 +67,24 @@ fn shown_output(page: &str) -> Vec<String> {
     lines
 }
 
+/// The ```bg blocks of a text that are examples, and its support files:
+/// the blocks whose first line is `# file: NAME` (files the examples import).
+fn examples_and_files(text: &str) -> (Vec<String>, Vec<(String, String)>) {
+    let mut examples = Vec::new();
+    let mut files = Vec::new();
+    for block in bg_blocks(text) {
+        match block
+            .lines()
+            .next()
+            .and_then(|l| l.strip_prefix("# file: "))
+        {
+            Some(name) => files.push((name.trim().to_string(), block.clone())),
+            None => examples.push(block),
+        }
+    }
+    (examples, files)
+}
+
 fn bg_blocks(text: &str) -> Vec<String> {
     let mut blocks = Vec::new();
     let mut current: Option<String> = None;
@@ -79,9 +109,29 @@ fn read(path: &str) -> String {
 #[test]
 fn language_reference_examples_check_clean() {
     for file in ["docs/language.md", "README.md"] {
-        let blocks = bg_blocks(&read(file));
+        let (blocks, files) = examples_and_files(&read(file));
         assert!(!blocks.is_empty(), "{file} has examples");
+        for (name, text) in files.iter().filter(|(name, _)| name.ends_with(".bg")) {
+            let checked = bgc::check(text);
+            assert!(
+                checked.diagnostics.is_empty(),
+                "{file}, file {name}:\n{text}\n{:#?}",
+                checked.diagnostics
+            );
+        }
         for (i, block) in blocks.iter().enumerate() {
+            if block.contains("import \"") || block.contains("csv(\"") {
+                // A file import or a table's file needs the file system: the
+                // binary, with the document's files beside the example.
+                let command = format!("# bgc: check\n{block}");
+                let (exit, text) = run_block("language", i, &command, &files);
+                assert!(
+                    exit == Some(0) && !text.contains("warning["),
+                    "{file}, example {}:\n{block}\n{text}",
+                    i + 1
+                );
+                continue;
+            }
             let checked = bgc::check(block);
             assert!(
                 checked.diagnostics.is_empty(),
@@ -97,14 +147,19 @@ fn language_reference_examples_check_clean() {
 fn every_error_page_example_shows_its_code() {
     for info in bgc::diagnostics::codes::ALL {
         let code = info.code.as_str();
-        let blocks = bg_blocks(info.page);
+        let (blocks, files) = examples_and_files(info.page);
         let first = blocks
             .first()
             .unwrap_or_else(|| panic!("{code} has an example"));
         if first.starts_with("# bgc:") {
-            let (exit, text) = run_block(code, 0, first);
-            assert_eq!(exit, Some(1), "{code}: the example fails\n{text}");
-            assert!(text.contains(&format!("error[{code}]")), "{code}:\n{text}");
+            let (exit, text) = run_block(code, 0, first, &files);
+            let (status, tag) = if code.starts_with('W') {
+                (Some(0), format!("warning[{code}]"))
+            } else {
+                (Some(1), format!("error[{code}]"))
+            };
+            assert_eq!(exit, status, "{code}: the example's exit code\n{text}");
+            assert!(text.contains(&tag), "{code}:\n{text}");
             for line in shown_output(info.page) {
                 assert!(
                     text.contains(&line),
@@ -112,7 +167,7 @@ fn every_error_page_example_shows_its_code() {
                 );
             }
             let fix = blocks.get(1).unwrap_or_else(|| panic!("{code} has a fix"));
-            let (exit, text) = run_block(code, 1, fix);
+            let (exit, text) = run_block(code, 1, fix, &files);
             assert_eq!(exit, Some(0), "{code}: the fix runs\n{text}");
             continue;
         }

@@ -23,7 +23,9 @@ fn models() -> Vec<String> {
 }
 
 fn checked(name: &str) -> bgc::Checked {
-    let checked = bgc::check(&model_source(name));
+    let path = format!("{}/models/{name}.bg", env!("CARGO_MANIFEST_DIR"));
+    let folder = &mut bgc::cli::ModelFolder::of(std::path::Path::new(&path));
+    let checked = bgc::check_with(&model_source(name), folder);
     assert!(!checked.has_errors(), "{name} has errors");
     checked
 }

@@ -21,7 +21,12 @@ struct Loaded {
 }
 
 fn load_source(source: &str) -> Loaded {
-    let derived = bgc::derive(source);
+    load_with(source, &mut bgc::graph::NoFiles)
+}
+
+/// A model with its tables' files read through `files`.
+fn load_with(source: &str, files: &mut dyn bgc::graph::DataFiles) -> Loaded {
+    let derived = bgc::derive_with(source, files);
     let errors: Vec<_> = derived
         .checked
         .diagnostics
@@ -38,7 +43,8 @@ fn load_source(source: &str) -> Loaded {
 
 fn load(model: &str) -> Loaded {
     let path = format!("{}/models/{model}.bg", env!("CARGO_MANIFEST_DIR"));
-    load_source(&std::fs::read_to_string(path).expect("model file"))
+    let source = std::fs::read_to_string(&path).expect("model file");
+    load_with(&source, &mut bgc::cli::ModelFolder::of(std::path::Path::new(&path)))
 }
 
 struct Run {
@@ -257,6 +263,7 @@ fn every_solver_matches_the_exact_solution_of_every_linear_model() {
     let mut files: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "bg"))
         .collect();
     files.sort();
     for path in files {
