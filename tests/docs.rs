@@ -5,7 +5,8 @@
 //! example.bg`): the first must fail with the code (or, for a warning, show
 //! it) and print every line of the page's output block, the fix must
 //! succeed. A block whose first line is `# file: NAME` is not an example but
-//! a file the examples import or read (a table's CSV), written beside them;
+//! a file the examples after it import or read (a table's CSV), written
+//! beside them;
 //! an example of the language reference that imports or reads a file is run
 //! with the binary too.
 
@@ -67,22 +68,40 @@ fn shown_output(page: &str) -> Vec<String> {
     lines
 }
 
-/// The ```bg blocks of a text that are examples, and its support files:
-/// the blocks whose first line is `# file: NAME` (files the examples import).
-fn examples_and_files(text: &str) -> (Vec<String>, Vec<(String, String)>) {
+/// An example of a page with the support files defined before it.
+struct Example {
+    text: String,
+    files: Vec<(String, String)>,
+}
+
+/// The ```bg blocks of a text that are examples, and every support file:
+/// the blocks whose first line is `# file: NAME` (files the examples import
+/// or read). Each example sees the files defined above it, the last
+/// definition of a name winning, so a page can show a bad file and then
+/// its fix under the same name.
+fn examples_and_files(text: &str) -> (Vec<Example>, Vec<(String, String)>) {
     let mut examples = Vec::new();
-    let mut files = Vec::new();
+    let mut all = Vec::new();
+    let mut current: Vec<(String, String)> = Vec::new();
     for block in bg_blocks(text) {
         match block
             .lines()
             .next()
             .and_then(|l| l.strip_prefix("# file: "))
         {
-            Some(name) => files.push((name.trim().to_string(), block.clone())),
-            None => examples.push(block),
+            Some(name) => {
+                let name = name.trim().to_string();
+                current.retain(|(n, _)| *n != name);
+                current.push((name.clone(), block.clone()));
+                all.push((name, block));
+            }
+            None => examples.push(Example {
+                text: block,
+                files: current.clone(),
+            }),
         }
     }
-    (examples, files)
+    (examples, all)
 }
 
 fn bg_blocks(text: &str) -> Vec<String> {
@@ -119,12 +138,12 @@ fn language_reference_examples_check_clean() {
                 checked.diagnostics
             );
         }
-        for (i, block) in blocks.iter().enumerate() {
+        for (i, Example { text: block, files }) in blocks.iter().enumerate() {
             if block.contains("import \"") || block.contains("csv(\"") {
                 // A file import or a table's file needs the file system: the
-                // binary, with the document's files beside the example.
+                // binary, with the files defined above it beside the example.
                 let command = format!("# bgc: check\n{block}");
-                let (exit, text) = run_block("language", i, &command, &files);
+                let (exit, text) = run_block("language", i, &command, files);
                 assert!(
                     exit == Some(0) && !text.contains("warning["),
                     "{file}, example {}:\n{block}\n{text}",
@@ -147,12 +166,12 @@ fn language_reference_examples_check_clean() {
 fn every_error_page_example_shows_its_code() {
     for info in bgc::diagnostics::codes::ALL {
         let code = info.code.as_str();
-        let (blocks, files) = examples_and_files(info.page);
+        let (blocks, _) = examples_and_files(info.page);
         let first = blocks
             .first()
             .unwrap_or_else(|| panic!("{code} has an example"));
-        if first.starts_with("# bgc:") {
-            let (exit, text) = run_block(code, 0, first, &files);
+        if first.text.starts_with("# bgc:") {
+            let (exit, text) = run_block(code, 0, &first.text, &first.files);
             let (status, tag) = if code.starts_with('W') {
                 (Some(0), format!("warning[{code}]"))
             } else {
@@ -167,11 +186,11 @@ fn every_error_page_example_shows_its_code() {
                 );
             }
             let fix = blocks.get(1).unwrap_or_else(|| panic!("{code} has a fix"));
-            let (exit, text) = run_block(code, 1, fix, &files);
+            let (exit, text) = run_block(code, 1, &fix.text, &fix.files);
             assert_eq!(exit, Some(0), "{code}: the fix runs\n{text}");
             continue;
         }
-        let checked = bgc::check(first);
+        let checked = bgc::check(&first.text);
         assert!(
             checked.diagnostics.iter().any(|d| d.code.as_str() == code),
             "the first example of {code} gives {:?}",
