@@ -44,7 +44,10 @@ fn load_with(source: &str, files: &mut dyn bgc::graph::DataFiles) -> Loaded {
 fn load(model: &str) -> Loaded {
     let path = format!("{}/models/{model}.bg", env!("CARGO_MANIFEST_DIR"));
     let source = std::fs::read_to_string(&path).expect("model file");
-    load_with(&source, &mut bgc::cli::ModelFolder::of(std::path::Path::new(&path)))
+    load_with(
+        &source,
+        &mut bgc::cli::ModelFolder::of(std::path::Path::new(&path)),
+    )
 }
 
 struct Run {

@@ -71,7 +71,9 @@ fn simulate(source: &str, overrides: &Overrides) -> Run {
 
 /// `sin` sampled every 0.25 s on [0, 3]: the knots of the linear table.
 fn knots() -> Vec<(f64, f64)> {
-    (0..=12).map(|k| (0.25 * k as f64, (0.25 * k as f64 * 1.7).sin())).collect()
+    (0..=12)
+        .map(|k| (0.25 * k as f64, (0.25 * k as f64 * 1.7).sin()))
+        .collect()
 }
 
 /// `der(q) = u(t)`: a flow source driven by the table into a capacitor.
@@ -123,7 +125,10 @@ fn a_linear_table_is_its_data_at_the_knots_and_linear_between() {
         } else {
             let (y0, y1) = (k[i / 2].1, k[i / 2 + 1].1);
             let linear = y0 + (y1 - y0) * 0.5;
-            assert!((value - linear).abs() <= 1e-15, "at t = {t}: {value} vs {linear}");
+            assert!(
+                (value - linear).abs() <= 1e-15,
+                "at t = {t}: {value} vs {linear}"
+            );
         }
     }
 }
@@ -139,7 +144,10 @@ fn the_steps_land_on_the_breakpoints_so_the_integral_is_exact() {
             method: Some(method),
             ..Overrides::default()
         };
-        let run = simulate(&integrator("t_end = 3; dt = 0.125; rtol = 1e-5; atol = 1e-7"), &overrides);
+        let run = simulate(
+            &integrator("t_end = 3; dt = 0.125; rtol = 1e-5; atol = 1e-7"),
+            &overrides,
+        );
         for (t, q) in run.values("q") {
             assert!(
                 (q - integral(t)).abs() <= 1e-12,
@@ -153,7 +161,10 @@ fn the_steps_land_on_the_breakpoints_so_the_integral_is_exact() {
     let plan = run::plan(&graph, &Overrides::default()).expect("a plan");
     let model = eqs.compile(&plan.params).expect("a model");
     let breakpoints: Vec<f64> = knots().iter().map(|k| k.0).collect();
-    assert_eq!(bgc::sim::solver::OdeSystem::time_events(&model), &breakpoints[..]);
+    assert_eq!(
+        bgc::sim::solver::OdeSystem::time_events(&model),
+        &breakpoints[..]
+    );
 }
 
 #[test]
@@ -163,11 +174,18 @@ fn t_start_shifts_the_run_and_the_table_reads_absolute_time() {
         &Overrides::default(),
     );
     let q = run.values("q");
-    assert_eq!(q.first(), Some(&(1.0, 0.0)), "the initial state is at t_start");
+    assert_eq!(
+        q.first(),
+        Some(&(1.0, 0.0)),
+        "the initial state is at t_start"
+    );
     assert_eq!(q.len(), 17);
     for (t, value) in q {
         let want = integral(t) - integral(1.0);
-        assert!((value - want).abs() <= 1e-12, "at t = {t}: {value} vs {want}");
+        assert!(
+            (value - want).abs() <= 1e-12,
+            "at t = {t}: {value} vs {want}"
+        );
     }
     // The command line's --t-start replaces the model's.
     let run = simulate(
@@ -218,7 +236,11 @@ fn a_table_of_a_state_switches_where_the_state_crosses_a_breakpoint() {
             },
         );
         for (t, q) in run.values("q") {
-            assert!((q - exact(t)).abs() <= 1e-8, "{method:?} at t = {t}: {q} vs {}", exact(t));
+            assert!(
+                (q - exact(t)).abs() <= 1e-8,
+                "{method:?} at t = {t}: {q} vs {}",
+                exact(t)
+            );
         }
         // The crossings of q = 1 and q = 2 are events.
         assert!(run.report.stats.events >= 2, "{:?}", run.report.stats);
@@ -247,7 +269,10 @@ fn the_monotone_cubic_has_the_pchip_slopes_and_passes_through_the_data() {
     assert!((b.eval(0.5, 0) - 0.6875).abs() <= 1e-15);
     for i in 0..=300 {
         let u = 1.0 + i as f64 / 300.0;
-        assert!((b.eval(u, 0) - 1.0).abs() <= 1e-15, "flat between equal values at {u}");
+        assert!(
+            (b.eval(u, 0) - 1.0).abs() <= 1e-15,
+            "flat between equal values at {u}"
+        );
     }
     // Through the data, with a continuous first derivative at the knots.
     for table in [a, b] {
@@ -257,7 +282,11 @@ fn the_monotone_cubic_has_the_pchip_slopes_and_passes_through_the_data() {
             let left = table.eval(x - eps, 1);
             let right = table.eval(x + eps, 1);
             if k > 0 && k + 1 < table.x.len() {
-                assert!((left - right).abs() < 1e-5, "{} at {x}: {left} vs {right}", table.name);
+                assert!(
+                    (left - right).abs() < 1e-5,
+                    "{} at {x}: {left} vs {right}",
+                    table.name
+                );
             }
             assert!((table.eval(x, 1) - table.slopes[k]).abs() < 1e-12 || k + 1 == table.x.len());
         }
@@ -306,7 +335,11 @@ fn the_first_stop_condition_to_hold_ends_the_run() {
         &Overrides::default(),
     );
     assert_eq!(run.report.stopped_by, Some(1));
-    assert!((run.report.t_reached - 0.25).abs() <= 1e-11, "{}", run.report.t_reached);
+    assert!(
+        (run.report.t_reached - 0.25).abs() <= 1e-11,
+        "{}",
+        run.report.t_reached
+    );
     // A condition that holds at the start ends the run there, with one row.
     let run = simulate(&charging("stop when q >= 0"), &Overrides::default());
     assert_eq!(run.rows.len(), 1);
@@ -322,7 +355,10 @@ fn the_first_stop_condition_to_hold_ends_the_run() {
 fn model(name: &str) -> (String, bgc::cli::ModelFolder) {
     let path = format!("{}/models/{name}.bg", env!("CARGO_MANIFEST_DIR"));
     let source = std::fs::read_to_string(&path).expect("the model");
-    (source, bgc::cli::ModelFolder::of(std::path::Path::new(&path)))
+    (
+        source,
+        bgc::cli::ModelFolder::of(std::path::Path::new(&path)),
+    )
 }
 
 #[test]

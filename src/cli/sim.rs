@@ -460,7 +460,10 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
 /// The `--stats` line of a run that a `stop when` condition ended.
 pub(crate) fn stop_line(loaded: &Loaded, report: &Report) -> Option<String> {
     let stop = &loaded.graph.stops[report.stopped_by?];
-    let text = loaded.source.get(stop.span.start..stop.span.end).unwrap_or("");
+    let text = loaded
+        .source
+        .get(stop.span.start..stop.span.end)
+        .unwrap_or("");
     let text: Vec<&str> = text.split_whitespace().collect();
     Some(format!(
         "stopped       at t = {} by `{}`",

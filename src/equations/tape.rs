@@ -527,8 +527,15 @@ impl Tape {
             match *instr {
                 Instr::SolveLoop { index } => {
                     let lp = &self.loops[index as usize];
-                    let solved =
-                        solve_loop(lp, &mut self.regs, &mut self.scratch, t, x, modes, &self.tables);
+                    let solved = solve_loop(
+                        lp,
+                        &mut self.regs,
+                        &mut self.scratch,
+                        t,
+                        x,
+                        modes,
+                        &self.tables,
+                    );
                     if let Err(f) = solved {
                         return Some(Culprit::Loop(f));
                     }

@@ -378,13 +378,19 @@ impl<'a, 's> Resolver<'a, 's> {
                 } else if lookup_like {
                     d = d.with_help("data to interpolate is a table, called like a function: `table xv = [0, 0; 0.1, 1e-3]` or `table xv = csv(\"xv.csv\", \"t\", \"xv\")`, then `xv(t)`");
                 }
-                d = d.with_note(format!("the built-in functions are {}", builtins.join(", ")));
+                d = d.with_note(format!(
+                    "the built-in functions are {}",
+                    builtins.join(", ")
+                ));
                 if !own.is_empty() {
                     let mut own = own;
                     own.sort();
                     d = d.with_note(format!(
                         "this model defines {}",
-                        own.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")
+                        own.iter()
+                            .map(|n| format!("`{n}`"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
                     ));
                 }
                 self.sink.push(d);

@@ -188,7 +188,9 @@ pub(super) fn resolve_settings(resolver: &mut Resolver, sims: &[&ast::SimDecl]) 
                             format!("unknown simulation setting `{key}`"),
                         )
                         .with_primary(setting.key.span, "not a setting")
-                        .with_help("the settings are t_start, t_end, dt, rtol, atol, max_step and solver"),
+                        .with_help(
+                            "the settings are t_start, t_end, dt, rtol, atol, max_step and solver",
+                        ),
                     );
                     continue;
                 }

@@ -171,7 +171,9 @@ fn unsorted(decl: &ast::TableDecl, before: f64, after: f64) -> Diagnostic {
         ),
     )
     .with_note("a table's breakpoints (its first column) must increase strictly")
-    .with_help("sort the points by breakpoint; a jump needs two distinct breakpoints, however close")
+    .with_help(
+        "sort the points by breakpoint; a jump needs two distinct breakpoints, however close",
+    )
 }
 
 /// The points of a `csv(...)` table, from the file's two columns.
@@ -299,14 +301,12 @@ fn resolve_column(
     };
     let d = match &column.key {
         ColumnKey::Number(n) if (1..=width).contains(n) => return Some(n - 1),
-        ColumnKey::Number(n) => missing(format!(
-            "the table file `{}` has no column {n}",
-            file.path
-        ))
-        .with_note(format!(
-            "its lines have {width} column{}, numbered from 1",
-            if width == 1 { "" } else { "s" }
-        )),
+        ColumnKey::Number(n) => {
+            missing(format!("the table file `{}` has no column {n}", file.path)).with_note(format!(
+                "its lines have {width} column{}, numbered from 1",
+                if width == 1 { "" } else { "s" }
+            ))
+        }
         ColumnKey::Header(name) => {
             let Some(header) = &csv.header else {
                 sink.push(

@@ -204,7 +204,9 @@ pub fn plan(graph: &BondGraph, overrides: &Overrides) -> Result<Plan, Vec<Diagno
         if let (None, Some(expr)) = (overrides.t_start, &s.t_start) {
             d = d.with_secondary(expr.span, "the start");
         }
-        errors.push(d.with_help("`t_end` is a time, not a duration: make it larger than `t_start` (`--t-end`)"));
+        errors.push(d.with_help(
+            "`t_end` is a time, not a duration: make it larger than `t_start` (`--t-end`)",
+        ));
     }
     if errors.is_empty() && (t_end - t_start) / dt > MAX_ROWS {
         let mut d = Diagnostic::error(

@@ -128,8 +128,10 @@ fn item_line(out: &mut String, item: &Item, indent: usize) {
             let _ = write!(out, "{pad}table {} {} {method} ", d.name.name, span(d.span));
             match &d.points {
                 TablePoints::Inline(points) => {
-                    let list: Vec<String> =
-                        points.iter().map(|p| format!("{:?}, {:?}", p.x, p.y)).collect();
+                    let list: Vec<String> = points
+                        .iter()
+                        .map(|p| format!("{:?}, {:?}", p.x, p.y))
+                        .collect();
                     let _ = write!(out, "[{}]", list.join("; "));
                 }
                 TablePoints::File(f) => {
@@ -137,13 +139,7 @@ fn item_line(out: &mut String, item: &Item, indent: usize) {
                         ColumnKey::Header(h) => format!("{h:?}"),
                         ColumnKey::Number(n) => n.to_string(),
                     };
-                    let _ = write!(
-                        out,
-                        "csv({:?}, {}, {})",
-                        f.path,
-                        column(&f.x),
-                        column(&f.y)
-                    );
+                    let _ = write!(out, "csv({:?}, {}, {})", f.path, column(&f.x), column(&f.y));
                 }
             }
             trailing(out, &d.unit, &d.description)

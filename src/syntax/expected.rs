@@ -35,8 +35,7 @@ pub const RESERVED: &[&str] = &[
 /// The words that may start a statement.
 const STATEMENT_WORDS: &[&str] = &[
     "model", "param", "fn", "let", "bond", "init", "output", "sim", "submodel", "use", "table",
-    "stop", "Se", "Sf",
-    "MSe", "MSf", "C", "I", "R", "TF", "GY", "MTF", "MGY",
+    "stop", "Se", "Sf", "MSe", "MSf", "C", "I", "R", "TF", "GY", "MTF", "MGY",
 ];
 
 /// The furthest position of a pest error, relative to the parsed slice.
@@ -463,7 +462,9 @@ fn friendly(rule: Rule) -> Option<&'static str> {
         Rule::kw_else => "`else`",
         Rule::kw_as => "`as`",
         Rule::kw_when => "`when`",
-        Rule::table_points | Rule::table_file => "the points `[x, y; ...]` or `csv(\"file.csv\", ...)`",
+        Rule::table_points | Rule::table_file => {
+            "the points `[x, y; ...]` or `csv(\"file.csv\", ...)`"
+        }
         Rule::table_point => "a point `x, y`",
         Rule::signed_number => "a number",
         Rule::table_column => "a column: its header in quotes or its number",

@@ -505,9 +505,7 @@ impl Converter<'_> {
         let span = self.span(&pair);
         let part = pair.into_inner().next()?;
         let key = match part.as_rule() {
-            Rule::column_number => {
-                ColumnKey::Number(part.as_str().parse().unwrap_or(usize::MAX))
-            }
+            Rule::column_number => ColumnKey::Number(part.as_str().parse().unwrap_or(usize::MAX)),
             _ => ColumnKey::Header(Self::string(part)),
         };
         Some(Column { key, span })
