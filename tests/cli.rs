@@ -185,3 +185,39 @@ fn a_closed_pipe_after_check_is_not_an_error() {
         read_head_then_close(&["check", "--dump", "ast", "models/relief_valve.bg"], 16);
     assert_eq!(code, Some(0), "{stderr}");
 }
+
+/// A run ended by `stop when`: the CSV's last row at the crossing, and
+/// `--stats` names the condition and the time; a model with a table read
+/// from a file beside it, run from another directory.
+#[test]
+fn stats_name_the_stop_and_tables_are_read_beside_the_model() {
+    let out = bgc(&["sim", "tests/ui/tables/stop_when.bg", "--stats"]);
+    assert_eq!(out.status.code(), Some(0));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("stopped       at t = 0.69314718")
+            && stderr.contains("by `stop when cap.q > 0.5`"),
+        "{stderr}"
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let last = stdout.lines().last().expect("rows");
+    assert!(last.starts_with("6.931471805"), "{last}");
+    let out = Command::new(env!("CARGO_BIN_EXE_bgc"))
+        .args(["check", "relief_valve_table.bg"])
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/models"))
+        .output()
+        .expect("bgc runs");
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = bgc(&["check", "models/relief_valve_table.bg"]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

@@ -3003,7 +3003,15 @@ impl Integrator {
             }
             if sys.stop(t_new, self.core.x_new()) {
                 let t_s = self.locate_stop(sys, t, t_new)?;
-                if let Err(kind) = emit(&self.core, t_s, &self.xr, grid, &mut gi, &mut self.ybuf, output) {
+                if let Err(kind) = emit(
+                    &self.core,
+                    t_s,
+                    &self.xr,
+                    grid,
+                    &mut gi,
+                    &mut self.ybuf,
+                    output,
+                ) {
                     return Err(self.error(kind));
                 }
                 self.t = t_s;
