@@ -160,6 +160,21 @@ output jet = Rx.m.e [N]
 "#,
     ),
     (
+        "inputs",
+        r#"model corpus_inputs
+table push = [0, 0; 0.5, -1; 1.2, 1] [N] "force profile"
+table stiff = [-1, 3; 0, 1; 1, 2.5] cubic
+table flow = csv("pump.csv", "dp", 2) linear [m^3/s] "pump curve"
+1 j
+MSe force = push(t - 0.1) + flow(0)*stiff(0)
+I mass = 1
+bond 1: force -> j
+bond 2: j -> mass
+stop when mass.f > 1 && t >= 0.5
+sim { t_start = -1; t_end = 2 }
+"#,
+    ),
+    (
         "reserved",
         r#"model corpus_reserved
 submodel Pipe(a, b) { 0 J }
@@ -168,8 +183,8 @@ use Pipe as p1
     ),
 ];
 
-/// The worlds whose check is clean; the others (reserved constructs) only
-/// parse.
+/// The worlds whose check is clean; the others (reserved constructs, a
+/// table's file that `bgc::check` cannot read) only parse.
 const CHECKS_CLEAN: &[&str] = &["rlc", "hydraulic", "motor", "multiport"];
 
 // ------------------------------------------------------------------ tokens
@@ -232,12 +247,14 @@ fn tokenize(statement: &str) -> Vec<Token> {
                 .find(|op| statement[i..].starts_with(**op))
                 .unwrap_or_else(|| panic!("no token at {:?}", &statement[i..]));
             i += op.len();
+            // A table's points, `= [x, y; ...]`, are tokens like any others.
+            let points = c == b'[' && tokens.last().is_some_and(|t: &Token| t.text == "=");
             push(&mut tokens, gap_start, start, i);
             gap_start = i;
             // The text of a description, unit or bond index: one token.
             let close = match c {
                 b'"' => Some('"'),
-                b'[' => Some(']'),
+                b'[' if !points => Some(']'),
                 _ => None,
             };
             if let Some(close) = close {
@@ -249,6 +266,12 @@ fn tokenize(statement: &str) -> Vec<Token> {
                 }
                 gap_start = end;
                 i = end;
+                // The closing quote, which opens nothing.
+                if close == '"' && i < bytes.len() {
+                    push(&mut tokens, gap_start, i, i + 1);
+                    i += 1;
+                    gap_start = i;
+                }
             }
             continue;
         }
@@ -411,8 +434,8 @@ fn statements(world: &str) -> Vec<String> {
 /// The words that start a statement.
 fn starts_statement(word: &str) -> bool {
     const WORDS: &[&str] = &[
-        "model", "param", "fn", "let", "bond", "init", "output", "sim", "submodel", "use", "Se",
-        "Sf", "MSe", "MSf", "C", "I", "R", "TF", "GY", "MTF", "MGY", "0", "1",
+        "model", "param", "fn", "let", "bond", "init", "output", "sim", "submodel", "use", "table",
+        "stop", "Se", "Sf", "MSe", "MSf", "C", "I", "R", "TF", "GY", "MTF", "MGY", "0", "1",
     ];
     WORDS.contains(&word)
 }
@@ -453,6 +476,11 @@ const EXPECTABLE: &[&str] = &[
     "`e`, `f`, `q` or `p`",
     "end of file",
     "the end of the statement",
+    "`when`",
+    "the points `[x, y; ...]` or `csv(\"file.csv\", ...)`",
+    "a point `x, y`",
+    "a column: its header in quotes or its number",
+    "`linear` or `cubic`",
 ];
 
 /// The reserved words of the language.
@@ -480,6 +508,9 @@ fn names_for(token: &str) -> Vec<&'static str> {
         match token {
             "else" => names.push("`else`"),
             "as" => names.push("`as`"),
+            "when" => names.push("`when`"),
+            "csv" => names.push("the points `[x, y; ...]` or `csv(\"file.csv\", ...)`"),
+            "linear" | "cubic" => names.push("`linear` or `cubic`"),
             _ => {}
         }
         return names;
@@ -499,7 +530,10 @@ fn names_for(token: &str) -> Vec<&'static str> {
             vec!["an operator"]
         }
         "-" | "!" => vec!["an operator", "an expression"],
-        "[" => vec!["a unit in brackets"],
+        "[" => vec![
+            "a unit in brackets",
+            "the points `[x, y; ...]` or `csv(\"file.csv\", ...)`",
+        ],
         "\"" => vec!["a description in quotes", "`\"`"],
         ":" => vec!["`:`"],
         "=" => vec!["`=`"],
@@ -963,6 +997,11 @@ fn corpus_multiport() {
 }
 
 #[test]
+fn corpus_inputs() {
+    assert_corpus("inputs");
+}
+
+#[test]
 fn corpus_reserved() {
     assert_corpus("reserved");
 }
@@ -1044,6 +1083,13 @@ fn corpus_covers_the_grammar() {
         "sim",
         "submodel",
         "use",
+        "table",
+        "table cubic",
+        "table linear",
+        "table from a file",
+        "table with unit",
+        "table with description",
+        "stop when",
     ]
     .iter()
     .map(|s| s.to_string())
@@ -1065,7 +1111,8 @@ fn corpus_covers_the_grammar() {
         "model", "param", "fn", "let", "bond", "init", "output", "sim", "submodel", "use", "as",
         "if", "else", "der", "->", "|->", "->|", "||", "&&", "==", "!=", "<=", ">=", "<", ">", "+",
         "-", "*", "/", "^", "!", "=", ":", ";", ",", ".", "(", ")", "{", "}", "[", "]", "\"", "e",
-        "f", "q", "p", ".5", "5.", "2.5E3", "1e-3",
+        "f", "q", "p", ".5", "5.", "2.5E3", "1e-3", "table", "stop", "when", "csv", "cubic",
+        "linear",
     ];
     let missing: Vec<&&str> = grammar_tokens
         .iter()
@@ -1157,6 +1204,22 @@ fn item_forms(item: &Item) -> Vec<String> {
         Item::Sim(_) => forms.push("sim".into()),
         Item::Submodel(_) => forms.push("submodel".into()),
         Item::Use(_) => forms.push("use".into()),
+        Item::Table(t) => {
+            forms.push("table".into());
+            if let Some((method, _)) = t.method {
+                forms.push(format!("table {}", method.keyword()));
+            }
+            if matches!(t.points, bgc::syntax::ast::TablePoints::File(_)) {
+                forms.push("table from a file".into());
+            }
+            if t.unit.is_some() {
+                forms.push("table with unit".into());
+            }
+            if t.description.is_some() {
+                forms.push("table with description".into());
+            }
+        }
+        Item::Stop(_) => forms.push("stop when".into()),
     }
     forms
 }

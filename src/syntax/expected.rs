@@ -253,6 +253,9 @@ fn token_before(text: &str, end: usize) -> String {
 }
 
 /// The names of what was expected at `at`.
+/// What a table's `=` is followed by.
+const TABLE_POINTS: &str = "the points `[x, y; ...]` or `csv(\"file.csv\", ...)`";
+
 fn expected_list(text: &str, at: usize, error: &Error<Rule>) -> Vec<&'static str> {
     let previous = text[..at].chars().next_back();
     let continues_word = previous.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_');
@@ -289,6 +292,9 @@ fn expected_list(text: &str, at: usize, error: &Error<Rule>) -> Vec<&'static str
                 }
                 "else" => Some("`else`"),
                 "as" => Some("`as`"),
+                "when" => Some("`when`"),
+                "csv" => Some(TABLE_POINTS),
+                "linear" | "cubic" => Some("`linear` or `cubic`"),
                 "der" | "e" | "f" | "q" | "p" => Some("a law such as `f = ...`"),
                 "0..9" if continues_word || continues_number => None,
                 "0..9" => {
@@ -315,6 +321,10 @@ fn expected_list(text: &str, at: usize, error: &Error<Rule>) -> Vec<&'static str
     // A law starts with a name (`h.f = ...`): "a name" says no more.
     if names.iter().any(|n| n.starts_with("a law")) {
         names.retain(|n| *n != "a name");
+    }
+    // A table's `[` opens its points, not a unit.
+    if names.contains(&TABLE_POINTS) {
+        names.retain(|n| *n != "a unit in brackets");
     }
     if statements >= 3 {
         names.push("a statement");
@@ -547,9 +557,7 @@ fn friendly(rule: Rule) -> Option<&'static str> {
         Rule::kw_else => "`else`",
         Rule::kw_as => "`as`",
         Rule::kw_when => "`when`",
-        Rule::table_points | Rule::table_file => {
-            "the points `[x, y; ...]` or `csv(\"file.csv\", ...)`"
-        }
+        Rule::table_points | Rule::table_file => TABLE_POINTS,
         Rule::table_point => "a point `x, y`",
         Rule::signed_number => "a number",
         Rule::table_column => "a column: its header in quotes or its number",
