@@ -64,12 +64,23 @@ pub struct Derived {
 /// `bgc sim` and `bgc emit-rust`). The equations stage's diagnostics are
 /// added to `checked.diagnostics`.
 pub fn derive(source: &str) -> Derived {
-    derive_file(&text_root(), source, &mut NoFiles)
+    derive_with(source, &mut graph::NoFiles)
 }
 
-/// [`derive`] for the model in the file `root`, whose imports `loader` reads.
-pub fn derive_file(root: &RootFile, source: &str, loader: &mut dyn Loader) -> Derived {
-    let mut checked = check_file(root, source, loader);
+/// [`derive`], reading the files of tables through `files`.
+pub fn derive_with(source: &str, files: &mut dyn graph::DataFiles) -> Derived {
+    derive_file(&text_root(), source, &mut NoFiles, files)
+}
+
+/// [`derive`] for the model in the file `root`, whose imports `loader`
+/// reads and the files of whose tables `files` reads.
+pub fn derive_file(
+    root: &RootFile,
+    source: &str,
+    loader: &mut dyn Loader,
+    files: &mut dyn graph::DataFiles,
+) -> Derived {
+    let mut checked = check_file(root, source, loader, files);
     let equations = match (&checked.graph, &checked.causality) {
         (Some(graph), Some(causality)) if !checked.has_errors() => {
             let mut sink = Sink::new();
@@ -94,13 +105,28 @@ fn text_root() -> RootFile {
 
 /// Parses, builds and assigns causality, stopping after the first stage that
 /// reports errors (each stage reports all of its own). Files cannot be
-/// imported (the `std.*` modules can): see [`check_file`].
+/// imported (the `std.*` modules can) and a table's file cannot be read
+/// (`E0097`): see [`check_with`] and [`check_file`].
 pub fn check(source: &str) -> Checked {
-    check_file(&text_root(), source, &mut NoFiles)
+    check_with(source, &mut graph::NoFiles)
 }
 
-/// [`check`] for the model in the file `root`, whose imports `loader` reads.
-pub fn check_file(root: &RootFile, source: &str, loader: &mut dyn Loader) -> Checked {
+/// [`check`], reading the files of tables through `files` (the command
+/// line's reads them relative to the model's folder).
+pub fn check_with(source: &str, files: &mut dyn graph::DataFiles) -> Checked {
+    check_file(&text_root(), source, &mut NoFiles, files)
+}
+
+/// [`check`] for the model in the file `root`, whose imports `loader`
+/// reads and the files of whose tables `files` reads (a table of an
+/// imported file names its file relative to that file: the elaborated
+/// model's paths are relative to the model's own).
+pub fn check_file(
+    root: &RootFile,
+    source: &str,
+    loader: &mut dyn Loader,
+    files: &mut dyn graph::DataFiles,
+) -> Checked {
     let mut sources = SourceMap::single(&root.name, source);
     let mut sink = Sink::new();
     let model = syntax::parse(source, &mut sink);
@@ -119,7 +145,7 @@ pub fn check_file(root: &RootFile, source: &str, loader: &mut dyn Loader) -> Che
     if sink.has_errors() {
         return stop(model, Some(flat), None, sink, sources);
     }
-    let graph = graph::build(&flat, &mut sink);
+    let graph = graph::build_with(&flat, files, &mut sink);
     if sink.has_errors() {
         return stop(model, Some(flat), Some(graph), sink, sources);
     }

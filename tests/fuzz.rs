@@ -147,7 +147,12 @@ fn labels_in_files(
 
 /// Runs the front end on `source` and checks the properties.
 fn check_source(source: &str) -> Result<(), TestCaseError> {
-    let checked = bgc::check_file(&root(), source, &mut MemoryLoader { this: source });
+    let checked = bgc::check_file(
+        &root(),
+        source,
+        &mut MemoryLoader { this: source },
+        &mut bgc::graph::NoFiles,
+    );
     for diagnostic in &checked.diagnostics {
         labels_in_files(&checked.sources, diagnostic)?;
     }
@@ -176,7 +181,12 @@ fn check_source(source: &str) -> Result<(), TestCaseError> {
 /// and no row carries a non-finite value.
 fn simulate_source(source: &str) -> Result<(), TestCaseError> {
     use bgc::sim::run::{self, Overrides, RunError};
-    let derived = bgc::derive_file(&root(), source, &mut MemoryLoader { this: source });
+    let derived = bgc::derive_file(
+        &root(),
+        source,
+        &mut MemoryLoader { this: source },
+        &mut bgc::graph::NoFiles,
+    );
     let (Some(graph), Some(eqs)) = (&derived.checked.graph, &derived.equations) else {
         return Ok(());
     };
@@ -520,6 +530,7 @@ fn recursive_submodels_are_reported() {
         &mut MemoryLoader {
             this: "model r\nimport \"self.bg\"\n",
         },
+        &mut bgc::graph::NoFiles,
     );
     assert_eq!(checked.diagnostics[0].code.as_str(), "E0069");
 }

@@ -23,6 +23,8 @@ macro_rules! say_part {
 
 mod check;
 mod completions;
+mod data;
+pub use data::ModelFolder;
 mod draw;
 mod emit_rust;
 mod equations;
@@ -144,14 +146,16 @@ pub(crate) fn print_stdout(text: &str) {
 pub(crate) fn check_model(path: &std::path::Path) -> Result<crate::Checked, u8> {
     let source = read_model(path)?;
     let (root, mut loader) = loader::root(path);
-    Ok(crate::check_file(&root, &source, &mut loader))
+    let mut files = data::ModelFolder::of(path);
+    Ok(crate::check_file(&root, &source, &mut loader, &mut files))
 }
 
 /// [`check_model`] up to the state equations.
 pub(crate) fn derive_model(path: &std::path::Path) -> Result<crate::Derived, u8> {
     let source = read_model(path)?;
     let (root, mut loader) = loader::root(path);
-    Ok(crate::derive_file(&root, &source, &mut loader))
+    let mut files = data::ModelFolder::of(path);
+    Ok(crate::derive_file(&root, &source, &mut loader, &mut files))
 }
 
 /// The largest model file bgc reads (64 MiB: a generated model of a

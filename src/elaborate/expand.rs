@@ -35,6 +35,8 @@ pub(super) struct Frame<'a> {
     pub args: HashMap<String, Expr>,
     /// The instance's entry in [`Expanded::instances`].
     pub instance: Option<usize>,
+    /// The file (scope of the library) the body is written in.
+    pub scope: usize,
 }
 
 /// What expansion produces, before the bonds are joined at the ports.
@@ -116,6 +118,7 @@ impl<'a> Expander<'a> {
             depth: 0,
             args: HashMap::new(),
             instance: None,
+            scope: 0,
         };
         self.body(&frame);
     }
@@ -280,6 +283,23 @@ impl<'a> Expander<'a> {
             Item::Instance(d) => self.instance(frame, &d, loops),
             // Unrolled by the plan.
             Item::For(_) => {}
+            Item::Table(mut d) => {
+                if let ast::TablePoints::File(file) = &mut d.points {
+                    let dir = &self.library.scopes[frame.scope].dir;
+                    file.path = super::load::beside(dir, &file.path);
+                }
+                self.rename_value(frame, &mut d.name);
+                self.out.items.push(Item::Table(d));
+            }
+            Item::Stop(d) if !root => self.misplaced(
+                d.span,
+                "a stop condition belongs to the model, not to a submodel",
+                "move `stop when` into the model; it can read the instance's signals (`stop when valve.y > 1e-4`)",
+            ),
+            Item::Stop(mut d) => {
+                self.rename_expr(&mut d.condition, ctx);
+                self.out.items.push(Item::Stop(d));
+            }
             other @ (Item::Model(_) | Item::Sim(_)) => self.out.items.push(other),
         }
     }
@@ -387,6 +407,10 @@ impl<'a> Expander<'a> {
                             ),
                             Some((Value::Function, _)) => format!(
                                 "`{}` is a function of `{}`, not a parameter or input",
+                                arg.name.name, definition.name.name
+                            ),
+                            Some((Value::Table, _)) => format!(
+                                "`{}` is a table of `{}`, not a parameter or input",
                                 arg.name.name, definition.name.name
                             ),
                             _ => format!(
@@ -514,6 +538,7 @@ impl<'a> Expander<'a> {
             depth: frame.depth + 1,
             args,
             instance: Some(instance),
+            scope: self.library.definitions[def].scope,
         };
         self.stack.push(def);
         self.body(&child);

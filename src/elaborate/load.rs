@@ -31,6 +31,10 @@ pub(super) struct Scope {
     pub visible: HashMap<String, usize>,
     /// The definitions written in this file, in order.
     pub local: Vec<usize>,
+    /// The file's folder relative to the model's (`parts/`, empty for the
+    /// model's own and the built-in modules): a table's `csv("...")` in a
+    /// submodel is relative to the file that declares it.
+    pub dir: String,
 }
 
 /// Every definition of every file loaded, and the scope of each file.
@@ -69,15 +73,18 @@ pub(super) fn load(
         loaded: HashMap::new(),
         stack: Vec::new(),
     };
-    loading.file(&root.key, &root.name, items, true);
+    loading.file(&root.key, &root.name, String::new(), items, true);
     loading.library
 }
 
 impl Loading<'_> {
     /// Loads one file whose statements are parsed; returns its scope.
-    fn file(&mut self, key: &str, name: &str, items: &[Item], root: bool) -> usize {
+    fn file(&mut self, key: &str, name: &str, dir: String, items: &[Item], root: bool) -> usize {
         let scope = self.library.scopes.len();
-        self.library.scopes.push(Scope::default());
+        self.library.scopes.push(Scope {
+            dir,
+            ..Scope::default()
+        });
         self.loaded.insert(key.to_string(), scope);
         self.stack.push((key.to_string(), name.to_string()));
         // Definitions first, so that a clash with an import names both.
@@ -90,7 +97,8 @@ impl Loading<'_> {
         for item in items {
             match item {
                 Item::Import(decl) => {
-                    if let Some(imported) = self.import(key, name, decl) {
+                    let dir = self.library.scopes[scope].dir.clone();
+                    if let Some(imported) = self.import(key, name, &dir, decl) {
                         self.bring_in(scope, imported, decl.span);
                     }
                 }
@@ -201,8 +209,14 @@ impl Loading<'_> {
     }
 
     /// Loads the file an import names (once); its scope.
-    fn import(&mut self, from_key: &str, from_name: &str, decl: &ast::ImportDecl) -> Option<usize> {
-        let (key, name, text, at) = match &decl.target {
+    fn import(
+        &mut self,
+        from_key: &str,
+        from_name: &str,
+        from_dir: &str,
+        decl: &ast::ImportDecl,
+    ) -> Option<usize> {
+        let (key, name, text, at, dir) = match &decl.target {
             ImportTarget::Module(path) => {
                 let module = path.text();
                 let Some(text) = library::module(&module) else {
@@ -226,10 +240,22 @@ impl Loading<'_> {
                     return None;
                 };
                 let file = format!("std/{}.bg", &module["std.".len()..]);
-                (format!("<{module}>"), file, text.to_string(), path.span)
+                (
+                    format!("<{module}>"),
+                    file,
+                    text.to_string(),
+                    path.span,
+                    String::new(),
+                )
             }
             ImportTarget::File(path, span) => match self.loader.load(from_key, from_name, path) {
-                Ok(file) => (file.key, file.name, file.text, *span),
+                Ok(file) => {
+                    let dir = match path.rfind('/') {
+                        Some(slash) => beside(from_dir, &path[..=slash]),
+                        None => from_dir.to_string(),
+                    };
+                    (file.key, file.name, file.text, *span, dir)
+                }
                 Err(reason) => {
                     self.sink.push(
                         Diagnostic::error(codes::IMPORT_FAILED, format!("cannot import `{path}`"))
@@ -278,8 +304,19 @@ impl Loading<'_> {
         }
         let (_, base) = self.sources.add_file(&name, &text);
         let items = parse_at(&text, base, self.sink);
-        Some(self.file(&key, &name, &items, false))
+        Some(self.file(&key, &name, dir, &items, false))
     }
+}
+
+/// The path `path`, written in a file of the folder `dir` (relative to the
+/// model's, ending in `/` or empty), made relative to the model's folder.
+/// An absolute path stays as it is.
+pub(super) fn beside(dir: &str, path: &str) -> String {
+    if dir.is_empty() || std::path::Path::new(path).is_absolute() {
+        return path.to_string();
+    }
+    let path = path.strip_prefix("./").unwrap_or(path);
+    format!("{dir}{path}")
 }
 
 /// Parses a file placed at `base` in the source map: its statements and
@@ -313,6 +350,8 @@ pub(super) fn item_span(item: &Item) -> Span {
         Item::Init(d) => d.span,
         Item::Output(d) => d.span,
         Item::Sim(d) => d.span,
+        Item::Table(d) => d.span,
+        Item::Stop(d) => d.span,
         Item::Submodel(d) => d.span,
         Item::Use(d) => d.span,
         Item::Import(d) => d.span,

@@ -209,6 +209,7 @@ fn alias_bonds(item: &mut Item, aliases: &HashMap<String, String>) {
         },
         Item::Init(d) => visit(&mut d.value),
         Item::Output(d) => visit(&mut d.value),
+        Item::Stop(d) => visit(&mut d.condition),
         _ => {}
     }
 }

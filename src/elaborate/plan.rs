@@ -27,6 +27,7 @@ pub(super) enum Value {
     },
     Signal,
     Function,
+    Table,
 }
 
 /// An instance name of a body: one instance, or an array of them.
@@ -227,6 +228,7 @@ fn declare(
         ),
         Item::Let(d) => value(&d.name, Value::Signal),
         Item::Function(d) => value(&d.name, Value::Function),
+        Item::Table(d) => value(&d.name, Value::Table),
         Item::Junction(ast::JunctionDecl { name, .. })
         | Item::Element(ast::ElementDecl { name, .. }) => {
             if let Some(&first) = locals.ports.get(&name.name) {

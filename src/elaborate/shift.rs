@@ -158,6 +158,31 @@ pub(super) fn item(it: &mut Item, delta: usize) {
             expr(&mut d.value, delta);
             span(&mut d.span, delta);
         }
+        Item::Table(d) => {
+            ident(&mut d.name, delta);
+            match &mut d.points {
+                TablePoints::Inline(points) => {
+                    for p in points {
+                        span(&mut p.x_span, delta);
+                        span(&mut p.y_span, delta);
+                    }
+                }
+                TablePoints::File(file) => {
+                    span(&mut file.path_span, delta);
+                    span(&mut file.x.span, delta);
+                    span(&mut file.y.span, delta);
+                    span(&mut file.span, delta);
+                }
+            }
+            if let Some((_, s)) = &mut d.method {
+                span(s, delta);
+            }
+            span(&mut d.span, delta);
+        }
+        Item::Stop(d) => {
+            expr(&mut d.condition, delta);
+            span(&mut d.span, delta);
+        }
         Item::Sim(d) => {
             for s in &mut d.settings {
                 path(&mut s.key, delta);

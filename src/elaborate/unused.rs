@@ -1,4 +1,4 @@
-//! Parameters, inputs and functions a submodel declares but never uses,
+//! Parameters, inputs, functions and tables a submodel declares but never uses,
 //! warned about once, at the definition (not once per instance). A
 //! submodel's signals are what its users may read, so they are never
 //! warned about.
@@ -23,6 +23,7 @@ pub(super) fn check(decl: &ast::SubmodelDecl, plan: &Plan, sink: &mut Sink) {
         let what = match value {
             Value::Param { .. } => "parameter",
             Value::Input { .. } => "input",
+            Value::Table => "table",
             _ => "function",
         };
         sink.push(

@@ -35,7 +35,8 @@ pub const RESERVED: &[&str] = &[
 /// The words that may start a statement.
 const STATEMENT_WORDS: &[&str] = &[
     "model", "param", "fn", "let", "bond", "init", "output", "sim", "submodel", "use", "import",
-    "input", "for", "Se", "Sf", "MSe", "MSf", "C", "I", "R", "TF", "GY", "MTF", "MGY",
+    "input", "for", "table", "stop", "Se", "Sf", "MSe", "MSf", "C", "I", "R", "TF", "GY", "MTF",
+    "MGY",
 ];
 
 /// The furthest position of a pest error, relative to the parsed slice.
@@ -253,6 +254,9 @@ fn token_before(text: &str, end: usize) -> String {
 }
 
 /// The names of what was expected at `at`.
+/// What a table's `=` is followed by.
+const TABLE_POINTS: &str = "the points `[x, y; ...]` or `csv(\"file.csv\", ...)`";
+
 fn expected_list(text: &str, at: usize, error: &Error<Rule>) -> Vec<&'static str> {
     let previous = text[..at].chars().next_back();
     let continues_word = previous.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_');
@@ -289,6 +293,9 @@ fn expected_list(text: &str, at: usize, error: &Error<Rule>) -> Vec<&'static str
                 }
                 "else" => Some("`else`"),
                 "as" => Some("`as`"),
+                "when" => Some("`when`"),
+                "csv" => Some(TABLE_POINTS),
+                "linear" | "cubic" => Some("`linear` or `cubic`"),
                 "der" | "e" | "f" | "q" | "p" => Some("a law such as `f = ...`"),
                 "0..9" if continues_word || continues_number => None,
                 "0..9" => {
@@ -315,6 +322,10 @@ fn expected_list(text: &str, at: usize, error: &Error<Rule>) -> Vec<&'static str
     // A law starts with a name (`h.f = ...`): "a name" says no more.
     if names.iter().any(|n| n.starts_with("a law")) {
         names.retain(|n| *n != "a name");
+    }
+    // A table's `[` opens its points, not a unit.
+    if names.contains(&TABLE_POINTS) {
+        names.retain(|n| *n != "a unit in brackets");
     }
     if statements >= 3 {
         // A name there is an instance's submodel: a statement too.
@@ -559,6 +570,12 @@ fn friendly(rule: Rule) -> Option<&'static str> {
         Rule::instance_args | Rule::instance_arg => "a parameter such as `V = 1e-3`",
         Rule::index | Rule::range | Rule::index_expr | Rule::index_int => "an index",
         Rule::module_path => "a module such as `std.hydraulics`",
+        Rule::kw_when => "`when`",
+        Rule::table_points | Rule::table_file => TABLE_POINTS,
+        Rule::table_point => "a point `x, y`",
+        Rule::signed_number => "a number",
+        Rule::table_column => "a column: its header in quotes or its number",
+        Rule::table_method => "`linear` or `cubic`",
         Rule::EOI => "end of file",
         _ => return None,
     })

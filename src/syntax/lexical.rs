@@ -341,6 +341,8 @@ pub(super) fn starts_statement(line: &str) -> bool {
             | "import"
             | "input"
             | "for"
+            | "table"
+            | "stop"
             | "0"
             | "1"
     ) || super::ast::ElementKind::from_keyword(word).is_some()
