@@ -4,7 +4,7 @@
 //! reports nothing (the procedure in `scap` already did) and only reads the
 //! strokes.
 
-use super::scap::{need, Need};
+use super::problem::{Need, Problem};
 use super::Causality;
 use crate::graph::{BondGraph, NodeKind};
 use crate::syntax::ast::{ElementKind, JunctionKind};
@@ -16,7 +16,7 @@ impl Causality {
     /// takes it out (every bond of a junction without such a bond, or every
     /// bond that competes), a TF whose bonds do not pass the effort through
     /// or a GY whose bonds do not both receive or both impose it (both
-    /// bonds), a source or a port whose law fixes its causality with the
+    /// bonds), a source or a port whose law cannot be inverted with the
     /// stroke the other way, and a stroke the author wrote at the other end.
     pub fn conflicting_bonds(&self, graph: &BondGraph) -> Vec<bool> {
         let mut conflict = vec![false; graph.graph.edge_count()];
@@ -58,15 +58,17 @@ impl Causality {
                         conflict[b2.index()] = true;
                     }
                 }
-                NodeKind::Element(element) => {
-                    for (port, data) in element.ports.iter().enumerate() {
-                        let Some(bond) = data.bond else { continue };
-                        if let Some(Need::Fixed(receive)) = need(graph, node, port) {
-                            if self.effort_in(graph, node, bond) != receive {
-                                conflict[bond.index()] = true;
-                            }
-                        }
-                    }
+                NodeKind::Element(_) => {}
+            }
+        }
+        // Sources and laws that cannot be inverted, with the stroke the other way.
+        for port in &Problem::new(graph).ports {
+            if let Need::Fixed { receives, .. } = port.need {
+                let bond = petgraph::graph::EdgeIndex::new(port.bond as usize);
+                if self.strokes[bond.index()].is_some()
+                    && self.effort_in(graph, port.node, bond) != receives
+                {
+                    conflict[bond.index()] = true;
                 }
             }
         }

@@ -1,16 +1,17 @@
 //! Algebraic loops: cycles of instantaneous dependencies between variables.
 //!
 //! Once every bond has a stroke, each junction, two-port and law computes
-//! some variables from others. [`dependencies`] builds that directed graph
-//! (petgraph); its strongly connected components with more than one member
-//! are algebraic loops. The equations stage uses the same graph to order the
-//! computation and to find what Newton iteration must solve.
+//! some variables from others; the strongly connected components of that
+//! dependency graph are the algebraic loops (found in [`super::evaluate`]).
+//! This module holds their description, the warning that reports them, and
+//! how an expression's leaves and a junction's common variable map to the
+//! variables computed, which the equations stage shares.
 
 use super::Causality;
 use crate::diagnostics::{codes, Diagnostic, Sink};
-use crate::graph::{BondGraph, ElementLaw, Expr, ExprKind, NodeKind, SignalId};
+use crate::graph::{BondGraph, Expr, ExprKind, NodeKind, SignalId};
 use crate::syntax::ast::{JunctionKind, PortVariable};
-use petgraph::graph::{DiGraph, EdgeIndex, NodeIndex};
+use petgraph::graph::{EdgeIndex, NodeIndex};
 
 /// A variable that is computed, not integrated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -28,25 +29,15 @@ pub struct AlgebraicLoop {
     pub elements: Vec<NodeIndex>,
 }
 
-/// The variables in a fixed order: efforts and flows of each bond, then signals.
-pub fn all_vars(graph: &BondGraph) -> Vec<Var> {
-    let mut vars = Vec::new();
-    for bond in graph.graph.edge_indices() {
-        vars.push(Var::Effort(bond));
-        vars.push(Var::Flow(bond));
-    }
-    for i in 0..graph.signals.len() {
-        vars.push(Var::Signal(SignalId(i)));
-    }
-    vars
-}
-
 /// The bond whose effort (0-junction) or flow (1-junction) sets a junction's common variable.
 pub fn junction_setter(
     graph: &BondGraph,
     causality: &Causality,
     node: NodeIndex,
 ) -> Option<EdgeIndex> {
+    if let Some(setter) = causality.setters.get(node.index()) {
+        return *setter;
+    }
     let NodeKind::Junction(kind) = &graph.graph[node].kind else {
         return None;
     };
@@ -84,197 +75,14 @@ pub fn leaf_var(graph: &BondGraph, causality: &Causality, expr: &Expr) -> Option
     }
 }
 
-fn refs(graph: &BondGraph, causality: &Causality, expr: &Expr) -> Vec<Var> {
-    let mut out = Vec::new();
-    expr.walk(&mut |e| {
-        if let Some(v) = leaf_var(graph, causality, e) {
-            out.push(v);
-        }
-    });
-    out
-}
-
-/// Every (input, output) pair of instantaneous dependency.
-pub fn dependencies(graph: &BondGraph, causality: &Causality) -> Vec<(Var, Var)> {
-    let mut edges = Vec::new();
-    let effort_in = |node, bond| causality.effort_in(graph, node, bond);
-    for node in graph.graph.node_indices() {
-        match &graph.graph[node].kind {
-            NodeKind::Junction(kind) => {
-                let bonds = graph.bonds_at(node);
-                let Some(setter) = junction_setter(graph, causality, node) else {
-                    continue;
-                };
-                for &b in &bonds {
-                    if b == setter {
-                        continue;
-                    }
-                    match kind {
-                        JunctionKind::Zero => {
-                            edges.push((Var::Effort(setter), Var::Effort(b)));
-                            edges.push((Var::Flow(b), Var::Flow(setter)));
-                        }
-                        JunctionKind::One => {
-                            edges.push((Var::Flow(setter), Var::Flow(b)));
-                            edges.push((Var::Effort(b), Var::Effort(setter)));
-                        }
-                    }
-                }
-            }
-            NodeKind::Element(element) => {
-                let port_bond = |p: usize| element.ports.get(p).and_then(|port| port.bond);
-                match &element.law {
-                    ElementLaw::Source { var, value } => {
-                        let Some(b) = port_bond(0) else { continue };
-                        let out = if *var == PortVariable::Flow {
-                            Var::Flow(b)
-                        } else {
-                            Var::Effort(b)
-                        };
-                        for r in refs(graph, causality, value) {
-                            edges.push((r, out));
-                        }
-                    }
-                    ElementLaw::LinearR { r } => {
-                        let Some(b) = port_bond(0) else { continue };
-                        let (input, out) = if effort_in(node, b) {
-                            (Var::Effort(b), Var::Flow(b))
-                        } else {
-                            (Var::Flow(b), Var::Effort(b))
-                        };
-                        edges.push((input, out));
-                        for r in refs(graph, causality, r) {
-                            edges.push((r, out));
-                        }
-                    }
-                    ElementLaw::LinearC { c: k } | ElementLaw::LinearI { i: k } => {
-                        let Some(b) = port_bond(0) else { continue };
-                        let out = if effort_in(node, b) {
-                            Var::Flow(b)
-                        } else {
-                            Var::Effort(b)
-                        };
-                        for r in refs(graph, causality, k) {
-                            edges.push((r, out));
-                        }
-                    }
-                    ElementLaw::Transformer { modulus } | ElementLaw::Gyrator { modulus } => {
-                        let (Some(b1), Some(b2)) = (port_bond(0), port_bond(1)) else {
-                            continue;
-                        };
-                        let transformer = matches!(element.law, ElementLaw::Transformer { .. });
-                        let in1 = effort_in(node, b1);
-                        let pairs = match (transformer, in1) {
-                            (true, true) => [
-                                (Var::Effort(b1), Var::Effort(b2)),
-                                (Var::Flow(b2), Var::Flow(b1)),
-                            ],
-                            (true, false) => [
-                                (Var::Effort(b2), Var::Effort(b1)),
-                                (Var::Flow(b1), Var::Flow(b2)),
-                            ],
-                            (false, true) => [
-                                (Var::Effort(b1), Var::Flow(b2)),
-                                (Var::Effort(b2), Var::Flow(b1)),
-                            ],
-                            (false, false) => [
-                                (Var::Flow(b2), Var::Effort(b1)),
-                                (Var::Flow(b1), Var::Effort(b2)),
-                            ],
-                        };
-                        let module_refs = refs(graph, causality, modulus);
-                        for (input, out) in pairs {
-                            edges.push((input, out));
-                            for &r in &module_refs {
-                                edges.push((r, out));
-                            }
-                        }
-                    }
-                    ElementLaw::PortLaws(laws) => {
-                        for law in laws {
-                            let Some(b) = port_bond(law.port) else {
-                                continue;
-                            };
-                            let out = if law.target == PortVariable::Flow {
-                                Var::Flow(b)
-                            } else {
-                                Var::Effort(b)
-                            };
-                            // The law's variable in integral causality comes from the state.
-                            let storage = causality.storage_port(node, law.port);
-                            if law.rate || storage.is_some() {
-                                continue;
-                            }
-                            for r in refs(graph, causality, &law.value) {
-                                edges.push((r, out));
-                            }
-                        }
-                    }
-                }
-            }
-        }
-    }
-    for (i, signal) in graph.signals.iter().enumerate() {
-        for r in refs(graph, causality, &signal.value) {
-            edges.push((r, Var::Signal(SignalId(i))));
-        }
-    }
-    edges
-}
-
-/// Finds the algebraic loops.
-pub(super) fn find(graph: &BondGraph, causality: &Causality) -> Vec<AlgebraicLoop> {
-    let vars = all_vars(graph);
-    let positions: std::collections::HashMap<Var, usize> =
-        vars.iter().enumerate().map(|(i, &v)| (v, i)).collect();
-    let index = |v: Var| positions.get(&v).copied();
-    let mut dep_graph = DiGraph::<Var, ()>::new();
-    let nodes: Vec<_> = vars.iter().map(|&v| dep_graph.add_node(v)).collect();
-    for (from, to) in dependencies(graph, causality) {
-        if let (Some(a), Some(b)) = (index(from), index(to)) {
-            dep_graph.add_edge(nodes[a], nodes[b], ());
-        }
-    }
-    let mut loops = Vec::new();
-    for component in petgraph::algo::tarjan_scc(&dep_graph) {
-        let self_loop = component.len() == 1 && dep_graph.contains_edge(component[0], component[0]);
-        if component.len() < 2 && !self_loop {
-            continue;
-        }
-        let mut members: Vec<Var> = component.iter().map(|&n| dep_graph[n]).collect();
-        members.sort();
-        let mut bonds: Vec<EdgeIndex> = members
-            .iter()
-            .filter_map(|v| match v {
-                Var::Effort(b) | Var::Flow(b) => Some(*b),
-                Var::Signal(_) => None,
-            })
-            .collect();
-        bonds.sort();
-        bonds.dedup();
-        let mut elements: Vec<NodeIndex> = bonds
-            .iter()
-            .flat_map(|&b| {
-                let (t, h) = graph.graph.edge_endpoints(b).expect("bond exists");
-                [t, h]
-            })
-            .filter(|&n| graph.element(n).is_some())
-            .collect();
-        elements.sort();
-        elements.dedup();
-        loops.push(AlgebraicLoop {
-            vars: members,
-            bonds,
-            elements,
-        });
-    }
-    loops.sort_by(|a, b| a.bonds.cmp(&b.bonds));
-    loops
-}
-
-/// Reports each loop as a warning naming its bonds and elements.
-pub(super) fn report(graph: &BondGraph, causality: &Causality, sink: &mut Sink) {
-    for found in &causality.loops {
+/// Reports each loop of `loops` as a warning naming its bonds and elements.
+pub(super) fn report(
+    graph: &BondGraph,
+    causality: &Causality,
+    loops: &[AlgebraicLoop],
+    sink: &mut Sink,
+) {
+    for found in loops {
         let bond_names: Vec<String> = found
             .bonds
             .iter()

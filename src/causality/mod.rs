@@ -1,31 +1,53 @@
-//! Causality: the sequential causality assignment procedure (SCAP).
+//! Causality: the sequential causality assignment procedure (SCAP), made complete.
 //!
 //! [`assign`] reads a [`BondGraph`] and returns a [`Causality`] side table:
-//! the graph is never mutated. The procedure runs in the textbook order:
-//! sources and fixed-causality ports first, each propagated through the
-//! junctions, transformers and gyrators; then the preferred integral
-//! causality of each storage port, propagated; then the resistor ports left
-//! free. Conflicts, derivative causality, algebraic loops and strokes the
-//! author wrote that disagree are reported as diagnostics.
+//! the graph is never mutated. The procedure keeps the textbook order and
+//! preferences: sources and ports whose law fixes their causality first,
+//! then laws in the form they are written in, integral causality of the
+//! storage ports, the free resistors, and any bond left; each propagated
+//! through junctions, transformers and gyrators. Where a choice leads to a
+//! conflict, or to more storage in derivative causality or more algebraic
+//! loops than another would, the search undoes it ([`search`]): a conflict
+//! is reported only when no valid assignment exists, and the assignment
+//! kept is the best one, the first in a canonical order among equals
+//! (choice points sorted by name, so the order of declaration does not
+//! matter). An assignment whose junction structure leaves a flow or an
+//! effort undetermined is not valid (`E0035`). Derivative causality, loops,
+//! laws used in the other causal form and strokes written by the author
+//! that disagree are reported as diagnostics.
 
+mod bound;
 mod conflicts;
 pub mod dump;
+mod evaluate;
+pub mod invert;
 pub mod loops;
+mod problem;
+mod report;
 mod scap;
+mod search;
+mod singular;
+mod strokes;
 
+pub use invert::Inverse;
 pub use loops::AlgebraicLoop;
+pub use search::Cost;
+pub use strokes::{describe, StrokeGrade};
 
-use crate::diagnostics::Sink;
+use crate::diagnostics::{codes, Diagnostic, Sink};
 use crate::graph::BondGraph;
 use crate::syntax::ast::{PortVariable, StrokeEnd};
+use loops::Var;
 use petgraph::graph::{EdgeIndex, NodeIndex};
+use problem::{Need, Problem};
 
 /// The result of causality assignment, beside the graph it describes.
 ///
 /// Invariants: `strokes` has one entry per bond of the graph, indexed by
 /// `EdgeIndex::index()`, and every entry is `Some` (a conflict still leaves
 /// a stroke, the one the procedure placed, with the conflict reported);
-/// `storage` has one entry per port of every C and I, in node order.
+/// `storage` has one entry per port of every C and I, sorted by node and
+/// port; `inverted` is sorted by node and port.
 #[derive(Debug, Clone)]
 pub struct Causality {
     /// For each bond, the end that receives the effort (the stroke end).
@@ -38,6 +60,55 @@ pub struct Causality {
     pub steps: Vec<Step>,
     /// Algebraic loops that remain.
     pub loops: Vec<AlgebraicLoop>,
+    /// The laws used in the causal form they are not written in: a resistor
+    /// law solved for its input, a nonlinear storage law in derivative
+    /// causality solved for its energy variable (or, in rate form, for the
+    /// variable its rate does not give).
+    pub inverted: Vec<InvertedLaw>,
+    /// What the search did.
+    pub search: SearchSummary,
+    /// How the strokes written in the model compare with the assignment.
+    pub grade: StrokeGrade,
+    /// The ports whose law fixes their causality (it cannot be used the
+    /// other way), sorted by node and port.
+    pub fixed: Vec<FixedLaw>,
+    /// For each node, the bond that sets its common variable when it is a
+    /// junction (the first one if a conflict left several); empty until
+    /// the strokes are final.
+    pub setters: Vec<Option<EdgeIndex>>,
+}
+
+/// A law used in the other causal form, and how it is solved.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InvertedLaw {
+    pub node: NodeIndex,
+    pub port: usize,
+    /// The variable the law is solved for: `e` or `f` of a resistor, `q` or
+    /// `p` of a storage law, `f` (C) or `e` (I) of a rate law.
+    pub solve_for: PortVariable,
+    pub inverse: Inverse,
+}
+
+/// A port whose law bgc cannot use in the other causal form.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FixedLaw {
+    pub node: NodeIndex,
+    pub port: usize,
+    /// Whether its law makes it receive the effort.
+    pub receives: bool,
+    /// Why: `it has no unique inverse for `e` ...`.
+    pub reason: String,
+}
+
+/// What the search for the best assignment did.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SearchSummary {
+    /// The cost of the assignment kept, when one is valid.
+    pub cost: Option<Cost>,
+    /// Complete assignments evaluated (1 when the procedure's first one was the best).
+    pub evaluated: u64,
+    /// Whether the search finished (it has a work limit).
+    pub complete: bool,
 }
 
 /// The causality of one port of a C or I.
@@ -57,7 +128,8 @@ pub struct StoragePort {
 pub enum Rule {
     /// A source of effort or flow fixes its bond.
     Source,
-    /// A port whose law is written in one causal form fixes its bond.
+    /// A port whose law is written in one causal form: it fixes its bond
+    /// when the law cannot be inverted, else it prefers that form.
     FixedPort,
     /// A storage port takes its preferred integral causality.
     IntegralStorage,
@@ -67,6 +139,20 @@ pub enum Rule {
     Arbitrary,
     /// A junction, TF or GY forces strokes on its other bonds.
     Propagation,
+}
+
+/// Why a step took the stroke the procedure does not prefer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Undone {
+    /// Every assignment keeping the preferred stroke runs into a conflict,
+    /// the first one at this node.
+    Conflict(NodeIndex),
+    /// Every valid assignment keeping it leaves a flow or an effort undetermined.
+    Singular,
+    /// The best assignment keeping it costs this much (more than the one kept).
+    Costlier { preferred: Cost },
+    /// No assignment keeping it does better than the one kept.
+    NotBetter,
 }
 
 /// One step of the procedure.
@@ -81,16 +167,278 @@ pub struct Step {
     pub bonds: Vec<EdgeIndex>,
     /// The step this one follows from (for propagation), so that chains can be traced.
     pub parent: Option<usize>,
+    /// The first step of its chain (itself for a step with no parent).
+    pub origin: usize,
+    /// How many steps precede it in its chain.
+    pub depth: usize,
     /// Whether this step ran into a conflict.
     pub conflict: bool,
+    /// For a step that took the other stroke than its rule prefers: why
+    /// the preferred one was undone.
+    pub undone: Option<Undone>,
 }
 
-/// Runs the SCAP on a graph that was built without errors.
+/// Runs the complete procedure on a graph that was built without errors.
 pub fn assign(graph: &BondGraph, sink: &mut Sink) -> Causality {
-    let mut causality = scap::run(graph, sink);
-    causality.loops = loops::find(graph, &causality);
-    loops::report(graph, &causality, sink);
+    let p = Problem::new(graph);
+    let outcome = search::search(&p, &[]);
+    let solution = outcome.best.as_ref().or(outcome.singular.as_ref());
+    let mut graded = (StrokeGrade::None, None);
+    let mut causality = scap::run(
+        &p,
+        solution,
+        outcome.complete,
+        &mut |placed| {
+            graded = strokes::grade(&p, &outcome, placed);
+            match &graded.0 {
+                StrokeGrade::Invalid { wrong, .. } => wrong.clone(),
+                _ => Vec::new(),
+            }
+        },
+        sink,
+    );
+    let values: Vec<bool> = causality
+        .strokes
+        .iter()
+        .map(|s| *s == Some(StrokeEnd::Head))
+        .collect();
+    let evaluation = match solution {
+        Some(s) => s.evaluation.clone(),
+        None => evaluate::evaluate(&p, &values),
+    };
+    causality.setters = evaluate::setters(&p, &values)
+        .into_iter()
+        .map(|b| (b != problem::NONE).then(|| EdgeIndex::new(b as usize)))
+        .collect();
+    causality.loops = algebraic_loops(&p, &evaluation.loops);
+    causality.inverted = inverted_laws(&p, &values);
+    causality.fixed = p
+        .ports
+        .iter()
+        .filter_map(|port| match &port.need {
+            Need::Fixed { receives, why } => {
+                let reason = match why {
+                    problem::FixedWhy::Source => return None,
+                    problem::FixedWhy::Law(n) => n.reason.clone(),
+                    problem::FixedWhy::ZeroResistance => {
+                        "its resistance is zero: its effort is zero whatever its flow".to_string()
+                    }
+                };
+                Some(FixedLaw {
+                    node: port.node,
+                    port: port.port,
+                    receives: *receives,
+                    reason,
+                })
+            }
+            _ => None,
+        })
+        .collect();
+    causality.fixed.sort_by_key(|f| (f.node, f.port));
+    causality.search = SearchSummary {
+        cost: outcome.best.as_ref().map(|s| s.cost),
+        evaluated: outcome.leaves,
+        complete: outcome.complete,
+    };
+    if outcome.best.is_none() {
+        if let Some(s) = &outcome.singular {
+            singular::report(&p, &s.values, &s.evaluation, sink);
+        }
+    }
+    let regular: Vec<AlgebraicLoop> = causality
+        .loops
+        .iter()
+        .zip(&evaluation.singular)
+        .filter(|(_, s)| **s != Some(true))
+        .map(|(l, _)| l.clone())
+        .collect();
+    loops::report(graph, &causality, &regular, sink);
+    report_inverted(graph, &causality, sink);
+    if !outcome.complete {
+        report_limit(graph, sink);
+    }
+    if let (Some(theirs), Some(best)) = (&graded.1, &outcome.best) {
+        strokes::report_worse(&p, &graded.0, &best.values, theirs, sink);
+    }
+    causality.grade = graded.0;
     causality
+}
+
+/// The loops of an evaluation as bonds and elements.
+fn algebraic_loops(p: &Problem, loops: &[Vec<u32>]) -> Vec<AlgebraicLoop> {
+    let graph = p.graph;
+    let mut out: Vec<AlgebraicLoop> = loops
+        .iter()
+        .map(|vars| {
+            let members: Vec<Var> = vars
+                .iter()
+                .map(|&v| {
+                    let v = v as usize;
+                    if v < 2 * p.n_bonds {
+                        let bond = EdgeIndex::new(v / 2);
+                        if v % 2 == 0 {
+                            Var::Effort(bond)
+                        } else {
+                            Var::Flow(bond)
+                        }
+                    } else {
+                        Var::Signal(crate::graph::SignalId(v - 2 * p.n_bonds))
+                    }
+                })
+                .collect();
+            let mut bonds: Vec<EdgeIndex> = members
+                .iter()
+                .filter_map(|v| match v {
+                    Var::Effort(b) | Var::Flow(b) => Some(*b),
+                    Var::Signal(_) => None,
+                })
+                .collect();
+            bonds.sort();
+            bonds.dedup();
+            let mut elements: Vec<NodeIndex> = bonds
+                .iter()
+                .flat_map(|&b| {
+                    let (t, h) = graph.graph.edge_endpoints(b).expect("bond exists");
+                    [t, h]
+                })
+                .filter(|&n| graph.element(n).is_some())
+                .collect();
+            elements.sort();
+            elements.dedup();
+            AlgebraicLoop {
+                vars: members,
+                bonds,
+                elements,
+            }
+        })
+        .collect();
+    out.sort_by(|a, b| a.bonds.cmp(&b.bonds));
+    out
+}
+
+/// The laws the strokes use in the other causal form.
+fn inverted_laws(p: &Problem, values: &[bool]) -> Vec<InvertedLaw> {
+    let graph = p.graph;
+    let mut out = Vec::new();
+    for port in &p.ports {
+        let node = port.node.index() as u32;
+        let receives = p.receives(node, port.bond, values[port.bond as usize]);
+        let Some(element) = graph.element(port.node) else {
+            continue;
+        };
+        let law = match &element.law {
+            crate::graph::ElementLaw::PortLaws(laws) => laws.iter().find(|l| l.port == port.port),
+            _ => None,
+        };
+        let Some(law) = law else { continue };
+        let (inverse, solve_for) = match &port.need {
+            Need::Written {
+                receives: written,
+                inverse,
+            } if *written != receives => (
+                inverse,
+                if law.target == PortVariable::Effort {
+                    PortVariable::Flow
+                } else {
+                    PortVariable::Effort
+                },
+            ),
+            Need::Storage {
+                integral_receives,
+                derivative: Ok(Some(inverse)),
+            } if *integral_receives != receives => {
+                let solve_for = match (element.kind, law.rate) {
+                    (crate::syntax::ast::ElementKind::C, false) => PortVariable::Displacement,
+                    (crate::syntax::ast::ElementKind::C, true) => PortVariable::Flow,
+                    (_, false) => PortVariable::Momentum,
+                    (_, true) => PortVariable::Effort,
+                };
+                (inverse, solve_for)
+            }
+            _ => continue,
+        };
+        out.push(InvertedLaw {
+            node: port.node,
+            port: port.port,
+            solve_for,
+            inverse: inverse.clone(),
+        });
+    }
+    out.sort_by_key(|l| (l.node, l.port));
+    out
+}
+
+/// A warning for each resistor law used in the causal form it is not written in.
+fn report_inverted(graph: &BondGraph, causality: &Causality, sink: &mut Sink) {
+    for law in &causality.inverted {
+        let Some(element) = graph.element(law.node) else {
+            continue;
+        };
+        if element.kind.is_storage() {
+            continue;
+        }
+        let Some(bond) = element.ports.get(law.port).and_then(|p| p.bond) else {
+            continue;
+        };
+        let name = graph.port_label(law.node, law.port);
+        let span = match &element.law {
+            crate::graph::ElementLaw::PortLaws(laws) => laws
+                .iter()
+                .find(|l| l.port == law.port)
+                .map_or(graph.graph[law.node].name_span, |l| l.span),
+            _ => graph.graph[law.node].name_span,
+        };
+        let (written, input) = if law.solve_for == PortVariable::Effort {
+            ("f", "e")
+        } else {
+            ("e", "f")
+        };
+        let how = match law.inverse {
+            Inverse::Symbolic(_) => format!("bgc solves it for `{input}` in closed form"),
+            Inverse::Newton => {
+                format!("bgc solves it for `{input}` by Newton iteration at each evaluation")
+            }
+        };
+        let origin = causality.placed_by[bond.index()].map(|s| &causality.steps[causality.steps[s].origin]);
+        let mut d = Diagnostic::warning(
+            codes::INVERTED_LAW,
+            format!("the law of `{name}` is used in the other causal form"),
+        )
+        .with_primary(span, format!("written for `{written}`, used to compute `{input}`"))
+        .with_secondary(
+            graph.graph[bond].arrow_span,
+            "the causality of this bond needs it",
+        )
+        .with_note(how);
+        if let Some(origin) = origin {
+            if origin.node != law.node {
+                d = d.with_note(format!(
+                    "the stroke comes from `{}`",
+                    graph.graph[origin.node].name
+                ));
+            }
+        }
+        d = d.with_help(format!(
+            "write the law as `{input} = ...` to use it as it is written"
+        ));
+        sink.push(d);
+    }
+}
+
+/// A warning when the search stopped before it could prove its result the best.
+fn report_limit(graph: &BondGraph, sink: &mut Sink) {
+    let Some(first) = graph.graph.edge_indices().next() else {
+        return;
+    };
+    sink.push(
+        Diagnostic::warning(
+            codes::SEARCH_LIMIT,
+            "the causality search stopped at its work limit",
+        )
+        .with_primary(graph.graph[first].arrow_span, "the assignment starts here")
+        .with_note("the strokes kept are valid if no conflict is reported, but another assignment might have fewer storage elements in derivative causality or fewer algebraic loops")
+        .with_help("split the model's large regions of free causality with storage elements, or write the strokes you want into the bonds"),
+    );
 }
 
 impl Causality {
@@ -107,22 +455,64 @@ impl Causality {
     /// The storage entry of a port, if the port is a C or I port.
     pub fn storage_port(&self, node: NodeIndex, port: usize) -> Option<&StoragePort> {
         self.storage
-            .iter()
-            .find(|s| s.node == node && s.port == port)
+            .binary_search_by_key(&(node, port), |s| (s.node, s.port))
+            .ok()
+            .map(|i| &self.storage[i])
     }
 
-    /// The chain of steps leading to `step`, oldest first.
-    pub fn chain(&self, step: usize) -> Vec<usize> {
-        let mut chain = vec![step];
-        let mut current = step;
-        while let Some(parent) = self.steps[current].parent {
-            if chain.contains(&parent) {
-                break;
-            }
-            chain.push(parent);
-            current = parent;
-        }
-        chain.reverse();
-        chain
+    /// The fixed law of a port, if its law cannot be used the other way.
+    pub fn fixed_law(&self, node: NodeIndex, port: usize) -> Option<&FixedLaw> {
+        self.fixed
+            .binary_search_by_key(&(node, port), |f| (f.node, f.port))
+            .ok()
+            .map(|i| &self.fixed[i])
     }
+
+    /// The inversion of a port's law, if the port uses it in the other causal form.
+    pub fn inverted_law(&self, node: NodeIndex, port: usize) -> Option<&InvertedLaw> {
+        self.inverted
+            .binary_search_by_key(&(node, port), |l| (l.node, l.port))
+            .ok()
+            .map(|i| &self.inverted[i])
+    }
+
+    /// The chain of steps leading to `step`, oldest first, shortened in
+    /// the middle when it is long (see [`told_chain`]).
+    pub fn chain(&self, step: usize) -> Vec<ChainLink> {
+        told_chain(&self.steps, step)
+    }
+}
+
+/// One link of a chain as it is told.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ChainLink {
+    Step(usize),
+    /// This many steps left out.
+    Skipped(usize),
+}
+
+/// A chain longer than this is told by its origin and its last links.
+const CHAIN_TOLD: usize = 8;
+
+/// The chain of steps leading to `step`, oldest first: all of it when it
+/// is short, else its origin, the number of steps left out and the last
+/// few (so telling a chain costs the same whatever its length).
+pub fn told_chain(steps: &[Step], step: usize) -> Vec<ChainLink> {
+    let depth = steps[step].depth;
+    let keep = if depth < CHAIN_TOLD { depth + 1 } else { CHAIN_TOLD / 2 };
+    let mut last = Vec::with_capacity(keep);
+    let mut current = step;
+    for _ in 0..keep {
+        last.push(ChainLink::Step(current));
+        match steps[current].parent {
+            Some(parent) if parent < current => current = parent,
+            _ => break,
+        }
+    }
+    if depth >= CHAIN_TOLD {
+        last.push(ChainLink::Skipped(depth - keep));
+        last.push(ChainLink::Step(steps[step].origin));
+    }
+    last.reverse();
+    last
 }

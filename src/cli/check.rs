@@ -43,41 +43,63 @@ fn plural(n: usize) -> &'static str {
 }
 
 /// The grade of the strokes the author wrote: how many agree with the
-/// procedure, and which bonds do not (each has its `E0033`).
+/// procedure, whether those that differ are consistent (an equal or a
+/// costlier alternative, `W0011`) or wrong (`E0033`).
 fn stroke_grade(
     graph: &crate::graph::BondGraph,
     causality: &crate::causality::Causality,
 ) -> Option<String> {
-    let mut written = 0;
-    let mut wrong = Vec::new();
-    for bond in graph.graph.edge_indices() {
-        let Some(stroke) = graph.graph[bond].stroke else {
-            continue;
-        };
-        written += 1;
-        if causality.strokes[bond.index()] != Some(stroke) {
-            wrong.push(graph.graph[bond].name.clone());
-        }
-    }
-    if written == 0 {
-        return None;
-    }
-    Some(if wrong.is_empty() {
+    use crate::causality::StrokeGrade;
+    let names = |bonds: &[petgraph::graph::EdgeIndex]| -> String {
+        let names: Vec<&str> = bonds.iter().map(|&b| graph.graph[b].name.as_str()).collect();
         format!(
+            "{} {}",
+            if names.len() == 1 { "bond" } else { "bonds" },
+            names.join(", ")
+        )
+    };
+    let differing = |written: usize| {
+        let differ: Vec<petgraph::graph::EdgeIndex> = graph
+            .graph
+            .edge_indices()
+            .filter(|&b| {
+                graph.graph[b]
+                    .stroke
+                    .is_some_and(|s| causality.strokes[b.index()] != Some(s))
+            })
+            .collect();
+        (written - differ.len(), differ)
+    };
+    Some(match &causality.grade {
+        StrokeGrade::None => return None,
+        StrokeGrade::Agree { written } => format!(
             "strokes: {written} written, {} with the procedure",
-            if written == 1 {
+            if *written == 1 {
                 "it agrees"
             } else {
                 "all agree"
             }
-        )
-    } else {
-        format!(
-            "strokes: {} of {written} written agree with the procedure; {} {} not (E0033)",
-            written - wrong.len(),
-            if wrong.len() == 1 { "bond" } else { "bonds" },
-            wrong.join(", ") + if wrong.len() == 1 { " does" } else { " do" },
-        )
+        ),
+        StrokeGrade::Equivalent { written, differ } => format!(
+            "strokes: {written} written, consistent and as good as the procedure's ({} {} from it: an equal alternative)",
+            names(differ),
+            if differ.len() == 1 { "differs" } else { "differ" }
+        ),
+        StrokeGrade::Worse {
+            written, differ, ..
+        } => format!(
+            "strokes: {written} written, consistent but not the procedure's choice: {} {} (W0011)",
+            names(differ),
+            if differ.len() == 1 { "differs" } else { "differ" }
+        ),
+        StrokeGrade::Invalid { written, wrong } => {
+            let (agree, _) = differing(*written);
+            format!(
+                "strokes: {agree} of {written} written agree with the procedure; {} {} wrong (E0033)",
+                names(wrong),
+                if wrong.len() == 1 { "is" } else { "are" }
+            )
+        }
     })
 }
 

@@ -83,6 +83,7 @@ registry! {
     TWO_PORT_CONFLICT = "E0032": "a transformer or gyrator has inconsistent causal strokes";
     STROKE_MISMATCH = "E0033": "a causal stroke written in the model disagrees with the assigned causality";
     NONLINEAR_DERIVATIVE = "E0034": "a nonlinear storage element is forced into derivative causality";
+    SINGULAR_STRUCTURE = "E0035": "the junction structure leaves a flow or an effort undetermined";
     LOOP_NOT_CONVERGED = "E0040": "an algebraic loop could not be solved";
     SOLVER_FAILED = "E0041": "the solver could not continue";
     NON_FINITE_VALUE = "E0042": "a law produced infinity or NaN during simulation";
@@ -92,4 +93,7 @@ registry! {
     DANGLING_JUNCTION = "W0003": "a junction has fewer than two bonds";
     REVERSED_POWER = "W0004": "the half-arrow of a storage or resistor bond points away from the element";
     UNUSED = "W0005": "a parameter, signal or function is never used";
+    INVERTED_LAW = "W0010": "a law is used in the causal form it is not written in";
+    STROKES_NOT_PREFERRED = "W0011": "the causal strokes written are valid but not the ones the procedure prefers";
+    SEARCH_LIMIT = "W0012": "the causality search stopped at its work limit";
 }

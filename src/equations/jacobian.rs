@@ -279,26 +279,53 @@ fn choose(ir: &mut Ir, cond: NodeId, a: &Grad, b: &Grad) -> Grad {
     out
 }
 
-/// `d e / dt` along the trajectory: `sum_s (d e / d x_s) dx_s/dt + d e / d t`,
-/// for an expression `e` of states, time and parameters (no tears).
-pub(super) fn time_derivative(ir: &mut Ir, e: NodeId, derivatives: &[NodeId]) -> NodeId {
-    let n = derivatives.len() as u32;
+/// Time derivatives along the trajectory, `d e/dt = sum_s (d e/d x_s) dx_s/dt
+/// + d e/d t`, for expressions of states, time and parameters (no tears);
+/// one context for many expressions, so that what they share is
+/// differentiated once.
+pub(super) struct TimeDerivative {
+    diff: Diff<'static>,
+    n_states: u32,
+}
+
+impl TimeDerivative {
+    pub(super) fn new(n_states: usize) -> TimeDerivative {
+        let n = n_states as u32;
+        TimeDerivative {
+            diff: Diff::new(Box::new(move |ir: &mut Ir, op: Op| match op {
+                Op::State(s) => vec![(s, ir.num(1.0))],
+                Op::Time => vec![(n, ir.num(1.0))],
+                _ => Vec::new(),
+            })),
+            n_states: n,
+        }
+    }
+
+    /// `d e/dt`, with `rates[s]` standing for `dx_s/dt`.
+    pub(super) fn of(&mut self, ir: &mut Ir, e: NodeId, rates: &[NodeId]) -> NodeId {
+        let grad = self.diff.grad(ir, e);
+        let mut sum = ir.num(0.0);
+        for &(v, d) in grad.iter() {
+            let term = if v == self.n_states {
+                d
+            } else {
+                ir.mul(d, rates[v as usize])
+            };
+            sum = ir.add(sum, term);
+        }
+        sum
+    }
+}
+
+/// `d e / d tear_k`, the other tears held fixed.
+pub(super) fn partial(ir: &mut Ir, e: NodeId, tear: usize) -> NodeId {
+    let k = tear as u32;
     let mut diff = Diff::new(Box::new(move |ir: &mut Ir, op: Op| match op {
-        Op::State(s) => vec![(s, ir.num(1.0))],
-        Op::Time => vec![(n, ir.num(1.0))],
+        Op::Tear(t) if t == k => vec![(0, ir.num(1.0))],
         _ => Vec::new(),
     }));
     let grad = diff.grad(ir, e);
-    let mut sum = ir.num(0.0);
-    for &(v, d) in grad.iter() {
-        let term = if v == n {
-            d
-        } else {
-            ir.mul(d, derivatives[v as usize])
-        };
-        sum = ir.add(sum, term);
-    }
-    sum
+    grad.first().map_or_else(|| ir.num(0.0), |&(_, d)| d)
 }
 
 /// `d residual_i / d tear_j` of one loop, row-major, each entry finite-guarded.

@@ -56,24 +56,28 @@ pub(super) fn group(
             .iter()
             .map(|&t| format!("`{}`", pending[t].name))
             .collect();
+        let names = shortened(&names);
         let how = if linear {
             "linear, solved exactly at each evaluation"
         } else {
             "nonlinear, solved by Newton iteration at each evaluation"
         };
+        let elements_list: Vec<String> = elements.iter().map(|e| format!("`{e}`")).collect();
         let note = match first.kind {
             TearKind::Algebraic => format!(
-                "algebraic loop through {}: torn at {}; {how}",
-                elements
-                    .iter()
-                    .map(|e| format!("`{e}`"))
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                names.join(", ")
+                "algebraic loop through {}: torn at {names}; {how}",
+                shortened(&elements_list)
             ),
             TearKind::Derivative => format!(
-                "derivative causality: {} follows from the time derivatives of the states; {how}",
-                names.join(", ")
+                "derivative causality: {names} follows from the time derivatives of the states; {how}"
+            ),
+            TearKind::Law if tears.len() == 1 => format!(
+                "the law of `{}` solved for {names} by Newton iteration at each evaluation",
+                first.element
+            ),
+            TearKind::Law => format!(
+                "laws used in the other causal form, solved together for {names} with {}; {how}",
+                shortened(&elements_list)
             ),
         };
         notes.push(note);
@@ -97,9 +101,24 @@ pub(super) fn group(
             loop_index: loop_of[k],
             element: p.element,
             span: p.span,
+            rate_of: p.rate_of,
         })
         .collect();
     (tears, loops)
+}
+
+/// A list of names, its middle left out when it is long.
+fn shortened(names: &[String]) -> String {
+    const SHOWN: usize = 6;
+    if names.len() <= SHOWN {
+        return names.join(", ");
+    }
+    format!(
+        "{}, ... ({} more), {}",
+        names[..SHOWN - 1].join(", "),
+        names.len() - SHOWN,
+        names[names.len() - 1]
+    )
 }
 
 /// The unknowns an expression uses (walking only nodes that use some).

@@ -109,9 +109,14 @@ pub struct BondVars {
 pub enum TearKind {
     /// A tearing variable of an algebraic loop.
     Algebraic,
-    /// The flow of a C (effort of an I) in derivative causality: `f = dq/dt`
-    /// with `q` an expression of the states.
+    /// An unknown of derivative causality: the flow of a C (effort of an I)
+    /// in derivative causality, `f = dq/dt` with `q` an expression of the
+    /// states, or the rate of a state those expressions use.
     Derivative,
+    /// The input of a law used in the other causal form with no closed
+    /// inverse (a resistor's effort or flow, a storage law's energy
+    /// variable): its residual is the law itself.
+    Law,
 }
 
 /// An unknown solved at each evaluation, with its residual `r = 0`.
@@ -127,6 +132,9 @@ pub struct TearVar {
     /// The element the variable belongs to, for messages.
     pub element: String,
     pub span: Span,
+    /// The state whose rate this unknown is, in the state-rate form of
+    /// derivative causality.
+    pub rate_of: Option<usize>,
 }
 
 /// A set of unknowns solved together: the tearing variables of one

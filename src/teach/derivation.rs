@@ -13,7 +13,8 @@ use super::lower::{self, IrTerms, Leaves};
 use super::names;
 use super::term::{Symbol, Term};
 use crate::causality::loops::junction_setter;
-use crate::causality::{Causality, StoragePort};
+use crate::causality::invert;
+use crate::causality::{Causality, Inverse, StoragePort};
 use crate::equations::ir::Op;
 use crate::equations::{Equations, TearKind};
 use crate::graph::{BondGraph, Element, ElementLaw, NodeKind};
@@ -87,35 +88,45 @@ fn node_names(graph: &BondGraph) -> HashMap<&str, NodeIndex> {
         .collect()
 }
 
-/// The symbol of a loop unknown: the bond variable it is (`e4`), or the signal.
-fn tear_symbol(
+/// The term of a loop unknown: the bond variable it is (`e4`), the
+/// signal, a storage element's energy variable (`q_C3`), or the rate of a
+/// state (`dq_C3/dt`).
+fn tear_term(
     graph: &BondGraph,
     nodes: &HashMap<&str, NodeIndex>,
-    name: &str,
-    element: &str,
-    kind: TearKind,
-) -> Symbol {
-    if kind == TearKind::Algebraic {
+    states: &[Symbol],
+    tear: &crate::equations::TearVar,
+) -> Term {
+    if let Some(s) = tear.rate_of {
+        return Term::Dot(states[s].clone());
+    }
+    let name = tear.name.as_str();
+    if matches!(tear.kind, TearKind::Algebraic | TearKind::Law) {
         for (prefix, effort) in [("e[", true), ("f[", false)] {
             if let Some(bond) = name.strip_prefix(prefix).and_then(|r| r.strip_suffix(']')) {
-                return names::bond_var(bond, effort);
+                return Term::Sym(names::bond_var(bond, effort));
             }
         }
-        return names::named(name);
     }
-    // Derivative causality: `label.f` of a C, `label.e` of an I.
-    if let (Some(&node), Some((label, letter))) = (nodes.get(element), name.rsplit_once('.')) {
+    // `label.f` of a C, `label.e` of an I in derivative causality;
+    // `label.q`, `label.p` of one whose law is solved by Newton iteration.
+    if let (Some(&node), Some((label, letter))) =
+        (nodes.get(tear.element.as_str()), name.rsplit_once('.'))
+    {
         if let Some(element) = graph.element(node) {
             for (port, data) in element.ports.iter().enumerate() {
                 if graph.port_label(node, port) == label {
-                    if let Some(bond) = data.bond {
-                        return names::bond(graph, bond, letter == "e");
-                    }
+                    let Some(bond) = data.bond else { continue };
+                    return Term::Sym(match letter {
+                        "q" => names::state(graph, node, port, PortVariable::Displacement),
+                        "p" => names::state(graph, node, port, PortVariable::Momentum),
+                        _ => names::bond(graph, bond, letter == "e"),
+                    });
                 }
             }
         }
     }
-    names::named(name)
+    Term::Sym(names::named(name))
 }
 
 /// Builds the derivation of a model whose causality and equations were derived.
@@ -134,7 +145,7 @@ pub fn derivation(graph: &BondGraph, causality: &Causality, equations: &Equation
         tears: equations
             .tears
             .iter()
-            .map(|t| tear_symbol(graph, &nodes, &t.name, &t.element, t.kind))
+            .map(|t| tear_term(graph, &nodes, &states, t))
             .collect(),
     };
     let named = equations
@@ -171,13 +182,17 @@ pub fn derivation(graph: &BondGraph, causality: &Causality, equations: &Equation
                         .collect::<Vec<_>>()
                         .join(", ")
                 ),
+                TearKind::Law => format!(
+                    "the law of {} used in the other causal form ({how})",
+                    l.elements.join(", ")
+                ),
             };
             let relations = l
                 .tears
                 .iter()
                 .map(|&t| {
                     let tear = &equations.tears[t];
-                    let symbol = Term::Sym(leaves.tears[t].clone());
+                    let symbol = leaves.tears[t].clone();
                     match equations.ir.op(tear.residual) {
                         Op::Sub(a, v) if equations.ir.op(a) == Op::Tear(t as u32) => {
                             Relation::new(vec![symbol, terms.term(v)], None)
@@ -311,6 +326,123 @@ fn junction(
         }
     }
     Block { title, relations }
+}
+
+/// The law of a resistor port in its causal form: as written, solved for
+/// its input in closed form, or as written with the note that it is solved
+/// by Newton iteration.
+fn resistor_law(
+    graph: &BondGraph,
+    causality: &Causality,
+    node: NodeIndex,
+    b: EdgeIndex,
+    law: &crate::graph::PortLaw,
+) -> Relation {
+    let target = law.target == PortVariable::Effort;
+    let var = |effort: bool| Term::Sym(names::bond(graph, b, effort));
+    let expr = |x| lower::expr(graph, causality, x);
+    match causality.inverted_law(node, law.port).map(|l| &l.inverse) {
+        None => Relation::new(
+            vec![var(target), expr(&law.value)],
+            Some(if target {
+                "flow in, effort out: as the law is written"
+            } else {
+                "effort in, flow out: as the law is written"
+            }),
+        ),
+        Some(Inverse::Symbolic(steps)) => {
+            let y = own_var(node, law.port, law.target, law.span);
+            let inverse = invert::apply(steps, y, &mut invert::ExprBuilder { span: law.span });
+            Relation::new(
+                vec![var(!target), expr(&inverse)],
+                Some(if target {
+                    "effort in, flow out: the law solved for the flow"
+                } else {
+                    "flow in, effort out: the law solved for the effort"
+                }),
+            )
+        }
+        Some(Inverse::Newton) => Relation::new(
+            vec![var(target), expr(&law.value)],
+            Some(if target {
+                "effort in, flow out: solved for the flow by Newton iteration"
+            } else {
+                "flow in, effort out: solved for the effort by Newton iteration"
+            }),
+        ),
+    }
+}
+
+/// The expression of an element's own port variable.
+fn own_var(
+    node: NodeIndex,
+    port: usize,
+    var: PortVariable,
+    span: crate::syntax::Span,
+) -> crate::graph::Expr {
+    crate::graph::Expr {
+        kind: crate::graph::ExprKind::PortVar { node, port, var },
+        span,
+    }
+}
+
+/// The law of a nonlinear storage port in derivative causality: its
+/// energy variable from the imposed variable, and its output the energy
+/// variable's rate; or, in rate form, the law the output solves.
+fn derivative_law(
+    graph: &BondGraph,
+    causality: &Causality,
+    node: NodeIndex,
+    b: EdgeIndex,
+    law: &crate::graph::PortLaw,
+    relations: &mut Vec<Relation>,
+) {
+    let Some(element) = graph.element(node) else {
+        return;
+    };
+    let is_c = element.kind == ElementKind::C;
+    let expr = |x| lower::expr(graph, causality, x);
+    let inverse = causality.inverted_law(node, law.port).map(|l| &l.inverse);
+    if law.rate {
+        // der(e) = g(e, f): the output solves it, with de/dt from the states.
+        let note = match inverse {
+            Some(Inverse::Newton) => {
+                "derivative causality: the output solves the rate law, by Newton iteration"
+            }
+            _ => "derivative causality: the output solves the rate law",
+        };
+        relations.push(Relation::new(
+            vec![Term::Dot(names::bond(graph, b, is_c)), expr(&law.value)],
+            Some(note),
+        ));
+        return;
+    }
+    let imposed = Term::Sym(names::bond(graph, b, is_c));
+    let output = Term::Sym(names::bond(graph, b, !is_c));
+    let energy = if is_c {
+        PortVariable::Displacement
+    } else {
+        PortVariable::Momentum
+    };
+    let x = names::state(graph, node, law.port, energy);
+    match inverse {
+        Some(Inverse::Symbolic(steps)) => {
+            let y = own_var(node, law.port, law.target, law.span);
+            let solved = invert::apply(steps, y, &mut invert::ExprBuilder { span: law.span });
+            relations.push(Relation::new(
+                vec![Term::Sym(x.clone()), expr(&solved)],
+                Some("derivative causality: the law solved for the energy variable"),
+            ));
+        }
+        _ => relations.push(Relation::new(
+            vec![imposed, expr(&law.value)],
+            Some("derivative causality: solved for the energy variable by Newton iteration"),
+        )),
+    }
+    relations.push(Relation::new(
+        vec![output, into(graph, node, b, Term::Dot(x))],
+        None,
+    ));
 }
 
 /// `x` when the bond points into the node, `-x` when it points out.
@@ -481,25 +613,10 @@ fn element_laws(
                             relations.push(Relation::new(vec![lhs, expr(&law.value)], None));
                         }
                     }
-                    _ => {
-                        // A rate law here belongs to storage in derivative
-                        // causality, which the equations stage rejects.
-                        let lhs = if law.rate {
-                            Term::Dot(names::bond(graph, b, target))
-                        } else {
-                            lhs
-                        };
-                        let note = match (element.kind, target) {
-                            (ElementKind::R, true) => {
-                                Some("flow in, effort out: as the law is written")
-                            }
-                            (ElementKind::R, false) => {
-                                Some("effort in, flow out: as the law is written")
-                            }
-                            _ => None,
-                        };
-                        relations.push(Relation::new(vec![lhs, expr(&law.value)], note));
+                    (ElementKind::C | ElementKind::I, None) => {
+                        derivative_law(graph, causality, node, b, law, &mut relations)
                     }
+                    _ => relations.push(resistor_law(graph, causality, node, b, law)),
                 }
             }
         }

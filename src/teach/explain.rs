@@ -11,7 +11,7 @@
 //! explanation ends with the strokes, the states and the loops.
 //! This module builds text only; it never prints.
 
-use crate::causality::{Causality, Rule, Step, StoragePort};
+use crate::causality::{describe, Causality, ChainLink, Rule, Step, StoragePort, Undone};
 use crate::graph::{BondGraph, ElementLaw, NodeKind};
 use crate::syntax::ast::{ElementKind, JunctionKind, PortVariable, StrokeEnd};
 use petgraph::graph::{EdgeIndex, NodeIndex};
@@ -215,6 +215,30 @@ impl Teller<'_> {
         }
     }
 
+    /// Why a step's preferred stroke was undone, as a clause.
+    fn why(&self, undone: &Undone) -> String {
+        match undone {
+            Undone::Conflict(node) => format!(
+                "every assignment that keeps it runs into a conflict, the first at the {}",
+                self.desc(*node)
+            ),
+            Undone::Singular => {
+                "every assignment that keeps it leaves a flow or an effort undetermined".to_string()
+            }
+            Undone::Costlier { preferred } => match self.causality.search.cost {
+                Some(chosen) => format!(
+                    "the best assignment that keeps it has {}, where the one kept has {}",
+                    describe(preferred),
+                    describe(&chosen)
+                ),
+                None => format!("the best assignment that keeps it has {}", describe(preferred)),
+            },
+            Undone::NotBetter => {
+                "no assignment that keeps it does as well as the one kept".to_string()
+            }
+        }
+    }
+
     fn sentence(&self, s: usize) -> String {
         let step = &self.causality.steps[s];
         let node = step.node;
@@ -222,6 +246,7 @@ impl Teller<'_> {
             return format!("{}: no bond placed", self.desc(node));
         };
         let kind = self.graph.element(node).map(|e| e.kind);
+        let undone = step.undone.as_ref().map(|u| self.why(u));
         match step.rule {
             Rule::Source => {
                 let desc = self.desc(node);
@@ -240,15 +265,43 @@ impl Teller<'_> {
             }
             Rule::FixedPort => {
                 let desc = self.port_desc(node, first);
-                if self.receiver(first) == Some(node) {
+                let port = self.graph.port_of(node, first);
+                let receives = self.receiver(first) == Some(node);
+                let inverted = self.causality.inverted_law(node, port).is_some();
+                let written_receives = receives != inverted;
+                let form = if written_receives { "f = g(e)" } else { "e = g(f)" };
+                if let Some(why) = undone {
+                    let does = if receives {
+                        "receive the effort"
+                    } else {
+                        "impose the effort"
+                    };
                     format!(
-                        "{desc} has its law written as f = g(e): it must receive the effort on bond {}: stroke at {}",
+                        "{desc} has its law written as {form}, but {why}; so it must {does} on bond {}, with its law solved for {}: stroke at {}",
+                        self.bond(first),
+                        if receives { "f" } else { "e" },
+                        self.end(first, node)
+                    )
+                } else if let Some(fixed) = self.causality.fixed_law(node, port) {
+                    let does = if receives {
+                        "receive the effort"
+                    } else {
+                        "impose the effort"
+                    };
+                    format!(
+                        "{desc} has its law written as {form}, which bgc cannot use the other way ({}): it must {does} on bond {}: stroke at {}",
+                        fixed.reason,
                         self.bond(first),
                         self.end(first, node)
                     )
                 } else {
+                    let does = if receives {
+                        "receives the effort"
+                    } else {
+                        "imposes the effort"
+                    };
                     format!(
-                        "{desc} has its law written as e = g(f): it must impose the effort on bond {}: stroke at {}",
+                        "{desc} has its law written as {form}: it {does} on bond {}, as written: stroke at {}",
                         self.bond(first),
                         self.end(first, node)
                     )
@@ -256,6 +309,13 @@ impl Teller<'_> {
             }
             Rule::IntegralStorage => {
                 let desc = self.port_desc(node, first);
+                if let Some(why) = undone {
+                    return format!(
+                        "{desc} would take integral causality on bond {}, but {why}: bgc undoes that choice and puts it in derivative causality: stroke at {}",
+                        self.bond(first),
+                        self.end(first, node)
+                    );
+                }
                 let what = if kind == Some(ElementKind::I) {
                     "the effort is its input, the flow its output"
                 } else {
@@ -267,17 +327,32 @@ impl Teller<'_> {
                     self.end(first, node)
                 )
             }
-            Rule::FreeResistor => format!(
-                "{} still has free causality: bgc chooses to give it the effort on bond {} (it computes its flow from it): stroke at {}",
-                self.port_desc(node, first),
-                self.bond(first),
-                self.end(first, node)
-            ),
-            Rule::Arbitrary => format!(
-                "bond {} is still open: bgc places its stroke arbitrarily, at {}",
-                self.bond(first),
-                self.end(first, node)
-            ),
+            Rule::FreeResistor => match undone {
+                Some(why) => format!(
+                    "{} still has free causality: the procedure would give it the effort, but {why}; so bgc gives it the flow on bond {} (it computes its effort from it): stroke at {}",
+                    self.port_desc(node, first),
+                    self.bond(first),
+                    self.end(first, node)
+                ),
+                None => format!(
+                    "{} still has free causality: bgc chooses to give it the effort on bond {} (it computes its flow from it): stroke at {}",
+                    self.port_desc(node, first),
+                    self.bond(first),
+                    self.end(first, node)
+                ),
+            },
+            Rule::Arbitrary => match undone {
+                Some(why) => format!(
+                    "bond {} is still open: the procedure would place its stroke at the other end, but {why}; so bgc places it at {}",
+                    self.bond(first),
+                    self.end(first, node)
+                ),
+                None => format!(
+                    "bond {} is still open: bgc places its stroke arbitrarily, at {}",
+                    self.bond(first),
+                    self.end(first, node)
+                ),
+            },
             Rule::Propagation => self.propagation(step),
         }
     }
@@ -324,7 +399,13 @@ impl Teller<'_> {
                     "strokes"
                 };
                 if zero {
-                    let ends: Vec<String> = step.bonds.iter().map(|&b| self.end(b, node)).collect();
+                    let mut ends: Vec<String> = Vec::new();
+                    for &b in &step.bonds {
+                        let end = self.end(b, node);
+                        if !ends.contains(&end) {
+                            ends.push(end);
+                        }
+                    }
                     let ends = if ends.len() > 1
                         && step.bonds.iter().all(|&b| {
                             !self.is_junction(self.other_end(b, node))
@@ -386,26 +467,44 @@ impl Teller<'_> {
         }
     }
 
-    /// What a fixed port or source needs: `Some(true)` to receive the effort.
+    /// What a source or a law bgc cannot invert needs: `Some(true)` to
+    /// receive the effort.
     fn fixed_need(&self, node: NodeIndex, bond: EdgeIndex) -> Option<bool> {
         let element = self.graph.element(node)?;
+        let port = self.graph.port_of(node, bond);
         match &element.law {
             ElementLaw::Source { var, .. } => Some(*var == PortVariable::Flow),
-            ElementLaw::PortLaws(laws) if !element.kind.is_storage() => {
-                let port = self.graph.port_of(node, bond);
-                laws.iter()
-                    .find(|l| l.port == port)
-                    .map(|l| l.target == PortVariable::Flow)
-            }
-            _ => None,
+            _ => self.causality.fixed_law(node, port).map(|f| f.receives),
         }
+    }
+
+    /// For a resistor law that bgc may use either way: whether it is written
+    /// to receive the effort.
+    fn written_need(&self, node: NodeIndex, bond: EdgeIndex) -> Option<bool> {
+        let element = self.graph.element(node)?;
+        let ElementLaw::PortLaws(laws) = &element.law else {
+            return None;
+        };
+        if element.kind.is_storage() {
+            return None;
+        }
+        let port = self.graph.port_of(node, bond);
+        laws.iter()
+            .find(|l| l.port == port)
+            .map(|l| l.target == PortVariable::Flow)
     }
 
     /// The chain of steps that led to step `s`, ending with `bond`.
     fn chain(&self, s: usize, bond: EdgeIndex) -> String {
-        let chain = self.causality.chain(s);
         let mut parts = Vec::new();
-        for (i, &c) in chain.iter().enumerate() {
+        for (i, link) in self.causality.chain(s).into_iter().enumerate() {
+            let c = match link {
+                ChainLink::Step(c) => c,
+                ChainLink::Skipped(n) => {
+                    parts.push(format!("... ({n} more steps)"));
+                    continue;
+                }
+            };
             let step = &self.causality.steps[c];
             if i > 0 {
                 if let Some(t) = step.trigger {
@@ -449,6 +548,21 @@ impl Teller<'_> {
                         self.chain(s, b)
                     ));
                 }
+                continue;
+            }
+            if let (None, Some(written)) = (self.fixed_need(far, b), self.written_need(far, b)) {
+                notes.push(if written == receives {
+                    format!(
+                        "{desc} {} the effort, as its law is written",
+                        if receives { "receives" } else { "imposes" }
+                    )
+                } else {
+                    format!(
+                        "{desc} {} the effort: its law, written the other way, is solved for {} (W0010)",
+                        if receives { "receives" } else { "imposes" },
+                        if receives { "f" } else { "e" }
+                    )
+                });
                 continue;
             }
             if let Some(need) = self.fixed_need(far, b) {
@@ -668,6 +782,39 @@ impl Teller<'_> {
                     list(&elements)
                 ));
             }
+        }
+        let inverted: Vec<String> = self
+            .causality
+            .inverted
+            .iter()
+            .map(|l| {
+                format!(
+                    "{} (solved for {} {})",
+                    self.graph.port_label(l.node, l.port),
+                    l.solve_for.letter(),
+                    match l.inverse {
+                        crate::causality::Inverse::Symbolic(_) => "in closed form",
+                        crate::causality::Inverse::Newton => "by Newton iteration",
+                    }
+                )
+            })
+            .collect();
+        if !inverted.is_empty() {
+            out.push(format!(
+                "Laws used in the other causal form: {}",
+                list(&inverted)
+            ));
+        }
+        let undone = self
+            .causality
+            .steps
+            .iter()
+            .filter(|s| s.undone.is_some())
+            .count();
+        if undone > 0 {
+            out.push(format!(
+                "Choices undone: {undone} (the procedure's first choice led to a conflict or to a costlier assignment)"
+            ));
         }
         let conflicts = self.causality.steps.iter().filter(|s| s.conflict).count();
         if conflicts > 0 {

@@ -92,8 +92,8 @@ pub struct Leaves {
     pub params: Vec<Symbol>,
     /// One per `Op::State` index.
     pub states: Vec<Symbol>,
-    /// One per `Op::Tear` index.
-    pub tears: Vec<Symbol>,
+    /// One per `Op::Tear` index: a symbol, or the rate `dq/dt` of a state.
+    pub tears: Vec<Term>,
 }
 
 /// Turns IR nodes into terms, writing named nodes by name.
@@ -181,6 +181,14 @@ impl<'a> IrTerms<'a> {
         }
     }
 
+    fn tear(&self, k: u32) -> Term {
+        self.leaves
+            .tears
+            .get(k as usize)
+            .cloned()
+            .unwrap_or_else(|| Term::Sym(names::named(&format!("z{k}"))))
+    }
+
     fn build(&mut self, id: NodeId) -> Term {
         let ir = self.ir;
         match ir.op(id) {
@@ -188,9 +196,9 @@ impl<'a> IrTerms<'a> {
             Op::Param(p) => Self::sym(&self.leaves.params, p, "param"),
             Op::State(s) => Self::sym(&self.leaves.states, s, "x"),
             Op::Time => Term::Sym(names::time()),
-            Op::Tear(k) => Self::sym(&self.leaves.tears, k, "z"),
+            Op::Tear(k) => self.tear(k),
             Op::TearSens { tear, state } => {
-                let z = Self::sym(&self.leaves.tears, tear, "z").text();
+                let z = self.tear(tear).text();
                 let x = Self::sym(&self.leaves.states, state, "x").text();
                 Term::Sym(names::named(&format!("d{z}/d{x}")))
             }

@@ -9,16 +9,22 @@
 //! own expression is being built closes an algebraic loop: it becomes a
 //! tearing variable (an IR `Tear` leaf) with the residual `tear - value`,
 //! and [`super::loops`] groups the tears into loops. Storage in derivative
-//! causality gets an unknown too (see [`Deriver::derivative_residuals`]).
-//! This module builds expressions only: it evaluates nothing.
+//! causality gets unknowns too ([`storage`]), and so does a law used in the
+//! other causal form that has no closed inverse (a `Law` tear whose
+//! residual is the law itself). This module builds expressions only: it
+//! evaluates nothing.
 
-use super::ir::{CmpOp, Fn1, Fn2, Ir, NodeId, Origin};
+mod lower;
+mod storage;
+
+use super::ir::{Ir, NodeId, Origin};
 use super::{jacobian, loops, BondVars, Equations, NamedValue, ParamInfo, StateVar, TearKind};
-use crate::causality::loops::{junction_setter, leaf_var, Var};
-use crate::causality::Causality;
-use crate::diagnostics::{codes, Diagnostic, Sink};
-use crate::graph::{BondGraph, Builtin, Element, ElementLaw, Expr, ExprKind, NodeKind};
-use crate::syntax::ast::{BinaryOp, ElementKind, JunctionKind, PortVariable, StrokeEnd, UnaryOp};
+use crate::causality::loops::{junction_setter, Var};
+use crate::causality::invert;
+use crate::causality::{Causality, Inverse};
+use crate::diagnostics::{Diagnostic, Sink};
+use crate::graph::{BondGraph, Element, ElementLaw, NodeKind};
+use crate::syntax::ast::{JunctionKind, PortVariable, StrokeEnd};
 use crate::syntax::Span;
 use petgraph::graph::{EdgeIndex, NodeIndex};
 use std::collections::{HashMap, VecDeque};
@@ -31,7 +37,8 @@ use std::collections::{HashMap, VecDeque};
 /// non-states) are pushed into `sink`.
 pub fn derive(graph: &BondGraph, causality: &Causality, sink: &mut Sink) -> Equations {
     let mut d = Deriver::new(graph, causality);
-    let derivatives: Vec<NodeId> = (0..d.states.len()).map(|s| d.derivative(s)).collect();
+    d.plan_derivative_causality();
+    let derivatives: Vec<NodeId> = (0..d.states.len()).map(|s| d.state_derivative(s)).collect();
     let outputs = graph
         .outputs
         .iter()
@@ -122,16 +129,20 @@ enum Memo {
 pub(super) struct PendingTear {
     pub name: String,
     pub kind: TearKind,
+    /// The state whose rate this unknown is (state-rate form of derivative causality).
+    pub rate_of: Option<usize>,
     pub residual: Option<NodeId>,
     pub element: String,
     pub span: Span,
 }
 
-/// A storage port in derivative causality, waiting for its residual.
+/// A storage port in derivative causality whose output is an unknown,
+/// waiting for its residual.
 #[derive(Debug, Clone, Copy)]
 struct DerivativePort {
     tear: usize,
     node: NodeIndex,
+    port: usize,
     bond: EdgeIndex,
 }
 
@@ -145,6 +156,16 @@ struct Deriver<'a> {
     states: Vec<StateVar>,
     tears: Vec<PendingTear>,
     derivative_ports: Vec<DerivativePort>,
+    /// In the state-rate form of derivative causality, the unknown rate of
+    /// each state involved (see [`storage`]); empty in the port form.
+    rates: Vec<Option<NodeId>>,
+    /// The states whose rates are unknowns, with their tears.
+    rate_tears: Vec<(usize, usize)>,
+    /// The energy variable of nonlinear storage in derivative causality
+    /// solved by Newton iteration: the tear of each port.
+    energy_tears: HashMap<(NodeIndex, usize), usize>,
+    /// The differentiation context of derivative causality, made when first needed.
+    time_derivative: Option<jacobian::TimeDerivative>,
     errors: Vec<Diagnostic>,
 }
 
@@ -160,6 +181,10 @@ impl<'a> Deriver<'a> {
             states: Vec::new(),
             tears: Vec::new(),
             derivative_ports: Vec::new(),
+            rates: Vec::new(),
+            rate_tears: Vec::new(),
+            energy_tears: HashMap::new(),
+            time_derivative: None,
             errors: Vec::new(),
         };
         let rank = breadth_first_rank(graph);
@@ -209,6 +234,7 @@ impl<'a> Deriver<'a> {
                     residual: None,
                     element,
                     span,
+                    rate_of: None,
                 });
                 self.memo.insert(v, Memo::Torn(k));
                 return self.ir.tear(k);
@@ -320,6 +346,56 @@ impl<'a> Deriver<'a> {
         }
     }
 
+    /// A resistor law used in the causal form it is not written in: its
+    /// input computed from its output, in closed form or as a tear solved
+    /// by Newton iteration with the law as its residual.
+    fn inverted_law(
+        &mut self,
+        node: NodeIndex,
+        port: usize,
+        bond: EdgeIndex,
+        law: &crate::graph::PortLaw,
+        is_effort: bool,
+    ) -> NodeId {
+        let output = if is_effort {
+            Var::Flow(bond)
+        } else {
+            Var::Effort(bond)
+        };
+        match self.causality.inverted_law(node, port).map(|l| &l.inverse) {
+            Some(Inverse::Symbolic(steps)) => {
+                let y = self.var(output);
+                invert::apply(steps, y, self)
+            }
+            Some(Inverse::Newton) => {
+                let input = if is_effort {
+                    Var::Effort(bond)
+                } else {
+                    Var::Flow(bond)
+                };
+                let k = self.tears.len();
+                self.tears.push(PendingTear {
+                    name: self.var_name(input),
+                    kind: TearKind::Law,
+                    residual: None,
+                    element: self.graph.graph[node].name.clone(),
+                    span: law.span,
+                    rate_of: None,
+                });
+                // The law's own input reads the unknown from here on.
+                let tear = self.ir.tear(k);
+                self.memo.insert(input, Memo::Done(tear));
+                let value = self.lower(&law.value);
+                let y = self.var(output);
+                let previous = self.ir.set_origin(None);
+                self.tears[k].residual = Some(self.ir.sub(value, y));
+                self.ir.restore_origin(previous);
+                tear
+            }
+            None => self.nan(),
+        }
+    }
+
     /// A junction's variable: the common one copied, or the setter's signed sum.
     fn junction(
         &mut self,
@@ -409,7 +485,7 @@ impl<'a> Deriver<'a> {
                         let k = self.lower(k);
                         self.ir.div(x, k)
                     }
-                    None if is_effort != is_c => self.derivative_tear(node, bond),
+                    None if is_effort != is_c => self.derivative_output(node, port, bond),
                     _ => self.nan(),
                 }
             }
@@ -442,13 +518,17 @@ impl<'a> Deriver<'a> {
                 let Some(law) = laws.iter().find(|l| l.port == port) else {
                     return self.nan();
                 };
+                let defines_effort = law.target == PortVariable::Effort;
                 if element.kind.is_storage() {
                     let Some(s) = self.state_index.get(&(node, port)).copied() else {
-                        // Nonlinear storage in derivative causality: E0034 was reported.
-                        return self.nan();
+                        // Derivative causality: the port gives the other variable.
+                        return if is_effort != defines_effort {
+                            self.derivative_output(node, port, bond)
+                        } else {
+                            self.nan()
+                        };
                     };
                     let state_var = self.states[s].var;
-                    let defines_effort = element.kind == ElementKind::C;
                     if is_effort != defines_effort {
                         return self.nan();
                     }
@@ -457,318 +537,12 @@ impl<'a> Deriver<'a> {
                     } else {
                         self.lower(&law.value)
                     }
-                } else if (law.target == PortVariable::Effort) == is_effort {
+                } else if defines_effort == is_effort {
                     self.lower(&law.value)
                 } else {
-                    self.nan()
+                    self.inverted_law(node, port, bond, law, is_effort)
                 }
             }
-        }
-    }
-
-    /// The unknown output of a linear storage port in derivative causality.
-    fn derivative_tear(&mut self, node: NodeIndex, bond: EdgeIndex) -> NodeId {
-        let k = self.tears.len();
-        let is_c = self
-            .graph
-            .element(node)
-            .is_some_and(|e| e.kind == ElementKind::C);
-        let name = format!(
-            "{}.{}",
-            self.graph.port_label(node, self.graph.port_of(node, bond)),
-            if is_c { "f" } else { "e" }
-        );
-        self.tears.push(PendingTear {
-            name,
-            kind: TearKind::Derivative,
-            residual: None,
-            element: self.graph.graph[node].name.clone(),
-            span: self.graph.graph[node].name_span,
-        });
-        self.derivative_ports.push(DerivativePort {
-            tear: k,
-            node,
-            bond,
-        });
-        self.ir.tear(k)
-    }
-
-    /// `dx_s/dt` for state `s`.
-    fn derivative(&mut self, s: usize) -> NodeId {
-        let (node, port, bond) = self.state_ports[s];
-        let graph = self.graph;
-        let element = graph.element(node).expect("states belong to elements");
-        let rate_law = match &element.law {
-            ElementLaw::PortLaws(laws) => laws.iter().find(|l| l.port == port && l.rate),
-            _ => None,
-        };
-        let previous = self.ir.set_origin(Some(Origin {
-            name: graph.graph[node].name.clone(),
-            what: format!("the derivative of `{}`", self.states[s].name),
-            span: rate_law.map_or(graph.graph[node].name_span, |l| l.span),
-        }));
-        let value = match rate_law {
-            Some(law) => self.lower(&law.value),
-            None => {
-                // dq/dt = f into a C, dp/dt = e into an I.
-                let v = if element.kind == ElementKind::C {
-                    Var::Flow(bond)
-                } else {
-                    Var::Effort(bond)
-                };
-                let x = self.var(v);
-                if graph.is_inward(node, bond) {
-                    x
-                } else {
-                    self.ir.neg(x)
-                }
-            }
-        };
-        self.ir.restore_origin(previous);
-        value
-    }
-
-    /// The residuals of storage in derivative causality: for a C,
-    /// `f - d(c e)/dt` (`e` an expression of the states, its time derivative
-    /// by the chain rule through the state derivatives, which contain the
-    /// unknowns `f`); for an I, `e - d(i f)/dt`. The system is linear in the
-    /// unknowns when the elements between are linear.
-    fn derivative_residuals(&mut self, derivatives: &[NodeId]) {
-        for port in self.derivative_ports.clone() {
-            let graph = self.graph;
-            let element = graph.element(port.node).expect("an element");
-            let (k, other) = match &element.law {
-                ElementLaw::LinearC { c } => (c, Var::Effort(port.bond)),
-                ElementLaw::LinearI { i } => (i, Var::Flow(port.bond)),
-                _ => continue,
-            };
-            let previous = self.ir.set_origin(Some(Origin {
-                name: graph.graph[port.node].name.clone(),
-                what: format!(
-                    "the derivative causality of `{}`",
-                    graph.graph[port.node].name
-                ),
-                span: graph.graph[port.node].name_span,
-            }));
-            let k = self.lower(k);
-            let x = self.var(other);
-            let energy = self.ir.mul(k, x);
-            let tear = self.ir.tear(port.tear);
-            let residual = if self.ir.node(energy).flags.uses_tear {
-                self.errors.push(
-                    Diagnostic::error(
-                        codes::UNSUPPORTED,
-                        format!(
-                            "the derivative causality of `{}` goes through an algebraic loop or another storage element in derivative causality",
-                            graph.graph[port.node].name
-                        ),
-                    )
-                    .with_primary(graph.graph[port.node].name_span, "its energy variable depends on a loop")
-                    .with_note("bgc solves derivative causality only when the element's effort (flow for an I) is an expression of the states")
-                    .with_help("add a small storage element or a resistor that decouples it"),
-                );
-                let nan = self.nan();
-                self.ir.sub(tear, nan)
-            } else {
-                let rate = jacobian::time_derivative(&mut self.ir, energy, derivatives);
-                let rate = if graph.is_inward(port.node, port.bond) {
-                    rate
-                } else {
-                    self.ir.neg(rate)
-                };
-                self.ir.sub(tear, rate)
-            };
-            self.tears[port.tear].residual = Some(residual);
-            self.ir.restore_origin(previous);
-        }
-    }
-
-    /// The initial value of each state: `init`, converted from `e` or `f`
-    /// for a linear element (`q = c e`, `p = i f`), default 0.
-    fn initial_values(&mut self) -> Vec<NodeId> {
-        let graph = self.graph;
-        let mut init: Vec<NodeId> = (0..self.states.len()).map(|_| self.ir.num(0.0)).collect();
-        for given in &graph.inits {
-            let previous = self.ir.set_origin(Some(Origin {
-                name: graph.graph[given.node].name.clone(),
-                what: "an initial value".to_string(),
-                span: given.span,
-            }));
-            let Some(s) = self.state_index.get(&(given.node, given.port)).copied() else {
-                self.errors.push(
-                    Diagnostic::error(
-                        codes::BAD_INIT,
-                        format!("`{}` has no state of its own", graph.port_label(given.node, given.port)),
-                    )
-                    .with_primary(given.span, "not a state")
-                    .with_note("the element is in derivative causality: its energy variable follows the others"),
-                );
-                continue;
-            };
-            let value = self.lower(&given.value);
-            let state_var = self.states[s].var;
-            let converted = if given.var == state_var {
-                Some(value)
-            } else {
-                match graph.element(given.node).map(|e| &e.law) {
-                    Some(ElementLaw::LinearC { c: k }) | Some(ElementLaw::LinearI { i: k }) => {
-                        let k = self.lower(k);
-                        Some(self.ir.mul(k, value))
-                    }
-                    _ => None,
-                }
-            };
-            match converted {
-                Some(v) => init[s] = v,
-                None => self.errors.push(
-                    Diagnostic::error(
-                        codes::BAD_INIT,
-                        format!(
-                            "the state of `{}` is `{}`, which cannot be computed from `{}`",
-                            graph.port_label(given.node, given.port),
-                            state_var.letter(),
-                            given.var.letter()
-                        ),
-                    )
-                    .with_primary(given.span, "not the state variable")
-                    .with_note(
-                        "only a linear element converts between its effort (flow) and its state",
-                    )
-                    .with_help(format!("give `{}` instead", self.states[s].name)),
-                ),
-            }
-            self.ir.restore_origin(previous);
-        }
-        init
-    }
-
-    /// Lowers a resolved expression into the IR.
-    fn lower(&mut self, expr: &Expr) -> NodeId {
-        match &expr.kind {
-            ExprKind::Number(v) => self.ir.num(*v),
-            ExprKind::Param(id) => self.ir.param(id.0),
-            ExprKind::Time => self.ir.time(),
-            ExprKind::PortVar {
-                node,
-                port,
-                var: var @ (PortVariable::Displacement | PortVariable::Momentum),
-            } => self.energy_variable(*node, *port, *var),
-            ExprKind::Signal(_)
-            | ExprKind::PortVar { .. }
-            | ExprKind::JunctionVar { .. }
-            | ExprKind::BondVar { .. } => match leaf_var(self.graph, self.causality, expr) {
-                Some(v) => self.var(v),
-                None => self.nan(),
-            },
-            ExprKind::Unary(op, a) => {
-                let a = self.lower(a);
-                match op {
-                    UnaryOp::Neg => self.ir.neg(a),
-                    UnaryOp::Not => self.ir.not(a),
-                }
-            }
-            ExprKind::Binary(op, a, b) => {
-                let a = self.lower(a);
-                let b = self.lower(b);
-                if let Some(c) = CmpOp::of(*op) {
-                    return self.ir.cmp(c, a, b);
-                }
-                match op {
-                    BinaryOp::Add => self.ir.add(a, b),
-                    BinaryOp::Sub => self.ir.sub(a, b),
-                    BinaryOp::Mul => self.ir.mul(a, b),
-                    BinaryOp::Div => self.ir.div(a, b),
-                    BinaryOp::Pow => self.ir.pow(a, b),
-                    BinaryOp::And => self.ir.and(a, b),
-                    _ => self.ir.or(a, b),
-                }
-            }
-            ExprKind::Call(builtin, args) => {
-                let args: Vec<NodeId> = args.iter().map(|a| self.lower(a)).collect();
-                let a = args
-                    .first()
-                    .copied()
-                    .unwrap_or_else(|| self.ir.num(f64::NAN));
-                let b = args.get(1).copied();
-                let one = |ir: &mut Ir, f| ir.call1(f, a);
-                match (builtin, b) {
-                    (Builtin::Sqrt, _) => one(&mut self.ir, Fn1::Sqrt),
-                    (Builtin::Exp, _) => one(&mut self.ir, Fn1::Exp),
-                    (Builtin::Ln, _) => one(&mut self.ir, Fn1::Ln),
-                    (Builtin::Log10, _) => one(&mut self.ir, Fn1::Log10),
-                    (Builtin::Sin, _) => one(&mut self.ir, Fn1::Sin),
-                    (Builtin::Cos, _) => one(&mut self.ir, Fn1::Cos),
-                    (Builtin::Tan, _) => one(&mut self.ir, Fn1::Tan),
-                    (Builtin::Atan, _) => one(&mut self.ir, Fn1::Atan),
-                    (Builtin::Tanh, _) => one(&mut self.ir, Fn1::Tanh),
-                    (Builtin::Abs, _) => self.ir.abs(a),
-                    (Builtin::Sign, _) => self.ir.sign(a),
-                    (Builtin::Step, _) => self.ir.step(a),
-                    (Builtin::Ramp, None) => self.ir.ramp(a),
-                    (Builtin::Ramp, Some(d)) => self.ir.ramp2(a, d),
-                    (Builtin::Stribeck, _) if args.len() == 5 => {
-                        let (fc, fs, vs, eps) = (args[1], args[2], args[3], args[4]);
-                        let u = self.ir.div(a, vs);
-                        let u2 = self.ir.mul(u, u);
-                        let decay = self.ir.neg(u2);
-                        let decay = self.ir.call1(Fn1::Exp, decay);
-                        let peak = self.ir.sub(fs, fc);
-                        let peak = self.ir.mul(peak, decay);
-                        let level = self.ir.add(fc, peak);
-                        let w = self.ir.div(a, eps);
-                        let direction = self.ir.call1(Fn1::Tanh, w);
-                        self.ir.mul(level, direction)
-                    }
-                    (_, None) => self.nan(),
-                    (Builtin::Min, Some(b)) => self.ir.min(a, b),
-                    (Builtin::Max, Some(b)) => self.ir.max(a, b),
-                    (Builtin::Atan2, Some(b)) => self.ir.call2(Fn2::Atan2, a, b),
-                    (Builtin::Ssqrt, Some(b)) => self.ir.call2(Fn2::Ssqrt, a, b),
-                    // Arity is checked when the graph is built.
-                    (Builtin::Stribeck, Some(_)) => self.nan(),
-                }
-            }
-            ExprKind::If {
-                cond,
-                then,
-                otherwise,
-            } => {
-                let c = self.lower(cond);
-                let c = self.ir.truth_of(c);
-                let a = self.lower(then);
-                let b = self.lower(otherwise);
-                self.ir.select(c, a, b)
-            }
-        }
-    }
-
-    /// `q` of a C or `p` of an I: the state, or `c e` / `i f` for a linear
-    /// element in derivative causality.
-    fn energy_variable(&mut self, node: NodeIndex, port: usize, var: PortVariable) -> NodeId {
-        if let Some(s) = self.state_index.get(&(node, port)).copied() {
-            if self.states[s].var == var {
-                return self.ir.state(s);
-            }
-        }
-        let Some(element) = self.graph.element(node) else {
-            return self.nan();
-        };
-        let Some(bond) = element.ports.get(port).and_then(|p| p.bond) else {
-            return self.nan();
-        };
-        match (&element.law, var) {
-            (ElementLaw::LinearC { c: k }, PortVariable::Displacement)
-            | (ElementLaw::LinearI { i: k }, PortVariable::Momentum) => {
-                let other = if var == PortVariable::Displacement {
-                    Var::Effort(bond)
-                } else {
-                    Var::Flow(bond)
-                };
-                let k = self.lower(k);
-                let x = self.var(other);
-                self.ir.mul(k, x)
-            }
-            _ => self.nan(),
         }
     }
 }

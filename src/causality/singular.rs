@@ -1,0 +1,299 @@
+//! Singular junction structures: equations that do not determine every
+//! variable, and the diagnostic that says which.
+//!
+//! An assignment is singular when one of its loops (see
+//! [`super::evaluate`]) has a singular linearised matrix. What is then
+//! undetermined is a direction `x` with `(I - A) x = 0`: it lies in the
+//! singular loops and what depends on them, and this module computes a
+//! basis of those directions there ([`null_space`]). Each basis direction is
+//! one diagnostic: the bonds it moves, and whether it moves their efforts,
+//! their flows or both (a loop of 0-junctions lets a flow circulate, a loop
+//! of 1-junctions an effort). A direction that moves no variable of a
+//! storage bond stays undetermined whatever causality the storage ports
+//! get ([`storage_free`]), which ends the search early.
+
+use super::evaluate::{self, Edge, Evaluation};
+use super::problem::{Problem, NONE};
+use crate::diagnostics::{codes, Diagnostic, Sink};
+use crate::graph::NodeKind;
+use crate::syntax::ast::JunctionKind;
+
+/// Subsystems larger than this are analysed loop by loop (the analysis is dense).
+const SUBSYSTEM_LIMIT: usize = 600;
+
+/// The undetermined directions of an assignment.
+struct NullSpace {
+    /// The variables the directions are expressed in, sorted.
+    vars: Vec<u32>,
+    /// Each direction, one entry per variable of `vars`.
+    vectors: Vec<Vec<f64>>,
+}
+
+/// The variables of the singular loops and of everything that depends on them.
+fn subsystem(p: &Problem, eval: &Evaluation, edges: &[Edge]) -> Vec<u32> {
+    let n = p.n_vars();
+    let mut next: Vec<Vec<u32>> = vec![Vec::new(); n];
+    for e in edges {
+        next[e.from as usize].push(e.to);
+    }
+    let mut seen = vec![false; n];
+    let mut stack: Vec<u32> = Vec::new();
+    for (vars, singular) in eval.loops.iter().zip(&eval.singular) {
+        if *singular == Some(true) {
+            stack.extend(vars);
+        }
+    }
+    let mut out = Vec::new();
+    while let Some(v) = stack.pop() {
+        if std::mem::replace(&mut seen[v as usize], true) {
+            continue;
+        }
+        out.push(v);
+        stack.extend(next[v as usize].iter().filter(|&&w| !seen[w as usize]));
+    }
+    out.sort_unstable();
+    out
+}
+
+/// A basis of the null space of a `rows x cols` matrix, by reduction to
+/// row echelon form with partial pivoting.
+fn kernel(mut m: Vec<f64>, rows: usize, cols: usize) -> Vec<Vec<f64>> {
+    let scale = m.iter().fold(0.0f64, |a, &x| a.max(x.abs()));
+    let tolerance = 1e-10 * scale.max(f64::MIN_POSITIVE);
+    let mut pivots: Vec<(usize, usize)> = Vec::new();
+    let mut row = 0;
+    for col in 0..cols {
+        if row == rows {
+            break;
+        }
+        let (best, value) = (row..rows)
+            .map(|r| (r, m[r * cols + col].abs()))
+            .fold((row, -1.0), |b, x| if x.1 > b.1 { x } else { b });
+        if value <= tolerance {
+            continue;
+        }
+        if best != row {
+            for j in 0..cols {
+                m.swap(row * cols + j, best * cols + j);
+            }
+        }
+        let pivot = m[row * cols + col];
+        for j in 0..cols {
+            m[row * cols + j] /= pivot;
+        }
+        for r in 0..rows {
+            if r != row {
+                let factor = m[r * cols + col];
+                if factor != 0.0 {
+                    for j in 0..cols {
+                        m[r * cols + j] -= factor * m[row * cols + j];
+                    }
+                }
+            }
+        }
+        pivots.push((row, col));
+        row += 1;
+    }
+    let pivot_cols: Vec<usize> = pivots.iter().map(|&(_, c)| c).collect();
+    (0..cols)
+        .filter(|c| !pivot_cols.contains(c))
+        .map(|free| {
+            let mut x = vec![0.0; cols];
+            x[free] = 1.0;
+            for &(r, c) in &pivots {
+                let v = -m[r * cols + free];
+                x[c] = if v.abs() <= 1e-12 { 0.0 } else { v };
+            }
+            x
+        })
+        .collect()
+}
+
+/// The undetermined directions, or `None` when the subsystem is too large.
+fn null_space(p: &Problem, eval: &Evaluation, edges: &[Edge]) -> Option<NullSpace> {
+    let vars = subsystem(p, eval, edges);
+    if vars.len() > SUBSYSTEM_LIMIT {
+        return None;
+    }
+    let k = vars.len();
+    let vectors = kernel(evaluate::block_matrix(&vars, edges), k, k);
+    Some(NullSpace { vars, vectors })
+}
+
+/// Whether a variable belongs to a bond with a storage port at one end.
+fn storage_var(p: &Problem, v: u32) -> bool {
+    let bond = (v / 2) as usize;
+    if bond >= p.n_bonds {
+        return false;
+    }
+    p.port_at[bond].iter().any(|&i| {
+        i != NONE
+            && matches!(
+                p.ports[i as usize].need,
+                super::problem::Need::Storage { .. }
+            )
+    })
+}
+
+/// Whether some undetermined direction moves no variable of a storage bond.
+pub(super) fn storage_free(p: &Problem, values: &[bool], eval: &Evaluation) -> bool {
+    let edges = evaluate::edges(p, values);
+    let Some(space) = null_space(p, eval, &edges) else {
+        return false;
+    };
+    let rows: Vec<usize> = (0..space.vars.len())
+        .filter(|&i| storage_var(p, space.vars[i]))
+        .collect();
+    let k = space.vectors.len();
+    if k == 0 {
+        return false;
+    }
+    // Directions `N c` that vanish on the storage variables: the kernel of N_S.
+    let mut m = Vec::with_capacity(rows.len() * k);
+    for &r in &rows {
+        for v in &space.vectors {
+            m.push(v[r]);
+        }
+    }
+    !kernel(m, rows.len(), k).is_empty()
+}
+
+/// Reports each undetermined direction of a singular assignment.
+pub(super) fn report(p: &Problem, values: &[bool], eval: &Evaluation, sink: &mut Sink) {
+    let edges = evaluate::edges(p, values);
+    match null_space(p, eval, &edges) {
+        Some(space) if !space.vectors.is_empty() => {
+            for x in &space.vectors {
+                let largest = x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                let support: Vec<u32> = space
+                    .vars
+                    .iter()
+                    .zip(x)
+                    .filter(|(_, v)| v.abs() > 1e-9 * largest)
+                    .map(|(&var, _)| var)
+                    .collect();
+                sink.push(diagnostic(p, &support));
+            }
+        }
+        _ => {
+            for (vars, singular) in eval.loops.iter().zip(&eval.singular) {
+                if *singular == Some(true) {
+                    sink.push(diagnostic(p, vars));
+                }
+            }
+        }
+    }
+}
+
+fn list(items: &[String]) -> String {
+    match items.len() {
+        0 => String::new(),
+        1 => items[0].clone(),
+        n => format!("{} and {}", items[..n - 1].join(", "), items[n - 1]),
+    }
+}
+
+/// The diagnostic of one undetermined direction moving `support`.
+fn diagnostic(p: &Problem, support: &[u32]) -> Diagnostic {
+    let graph = p.graph;
+    let mut bonds: Vec<u32> = support
+        .iter()
+        .filter(|&&v| (v as usize) < 2 * p.n_bonds)
+        .map(|&v| v / 2)
+        .collect();
+    bonds.sort_unstable();
+    bonds.dedup();
+    let efforts = support
+        .iter()
+        .any(|&v| evaluate::is_effort(p, v) == Some(true));
+    let flows = support
+        .iter()
+        .any(|&v| evaluate::is_effort(p, v) == Some(false));
+    let what = match (efforts, flows) {
+        (true, false) => "effort",
+        (false, true) => "flow",
+        _ => "effort and flow",
+    };
+    let names: Vec<String> = bonds
+        .iter()
+        .map(|&b| graph.graph[petgraph::graph::EdgeIndex::new(b as usize)].name.clone())
+        .collect();
+    let edge = |b: u32| petgraph::graph::EdgeIndex::new(b as usize);
+    // The nodes the moving bonds join.
+    let mut junctions: Vec<String> = Vec::new();
+    let mut elements: Vec<String> = Vec::new();
+    let mut kinds = (false, false);
+    for &b in &bonds {
+        for node in [p.tail[b as usize], p.head[b as usize]] {
+            let n = petgraph::graph::NodeIndex::new(node as usize);
+            let label = format!("`{}`", graph.graph[n].name);
+            match &graph.graph[n].kind {
+                NodeKind::Junction(kind) => {
+                    match kind {
+                        JunctionKind::Zero => kinds.0 = true,
+                        JunctionKind::One => kinds.1 = true,
+                    }
+                    if !junctions.contains(&label) {
+                        junctions.push(label);
+                    }
+                }
+                NodeKind::Element(_) => {
+                    if !elements.contains(&label) {
+                        elements.push(label);
+                    }
+                }
+            }
+        }
+    }
+    let only_junctions = bonds
+        .iter()
+        .all(|&b| p.port_at[b as usize].iter().all(|&i| i == NONE));
+    let word = if names.len() == 1 { "bond" } else { "bonds" };
+    let message = if only_junctions {
+        format!(
+            "singular junction structure: the {what} around the loop of {word} {} is undetermined",
+            list(&names)
+        )
+    } else {
+        format!(
+            "singular junction structure: the {what} of {word} {} is undetermined",
+            list(&names)
+        )
+    };
+    let mut d = Diagnostic::error(codes::SINGULAR_STRUCTURE, message);
+    for (i, &b) in bonds.iter().enumerate() {
+        let span = graph.graph[edge(b)].arrow_span;
+        d = if i == 0 {
+            d.with_primary(span, format!("the {what} of this bond is not fixed by any equation"))
+        } else {
+            d.with_secondary(span, "and of this one")
+        };
+    }
+    let note = if only_junctions {
+        match (what, kinds) {
+            ("flow", (true, false)) => format!(
+                "the 0-junctions {} are joined in a loop: a flow can circulate around it without passing any element, and nothing decides how much",
+                list(&junctions)
+            ),
+            ("effort", (false, true)) => format!(
+                "the 1-junctions {} are joined in a loop: an effort can act around it without acting on any element, and nothing decides how much",
+                list(&junctions)
+            ),
+            _ => format!(
+                "the junctions {} are joined in a loop whose {what} no element fixes",
+                list(&junctions)
+            ),
+        }
+    } else {
+        format!(
+            "the equations of {} on these bonds are dependent, with the values in the file: they leave the {what} free",
+            list(&[junctions.clone(), elements.clone()].concat())
+        )
+    };
+    d = d.with_note(note);
+    d.with_help(if only_junctions {
+        "bonds between junctions of the same kind in a loop are one wire: join those junctions into one, or remove a bond of the loop".to_string()
+    } else {
+        "change the structure or the values on the loop (a storage element or a resistor on it fixes what is free)".to_string()
+    })
+}
