@@ -50,11 +50,23 @@ pub struct Derived {
     pub equations: Option<equations::Equations>,
 }
 
+/// Options of the checking stages.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct CheckOptions {
+    /// The causality search's work limit, instead of its default.
+    pub search_limit: Option<u64>,
+}
+
 /// Checks a model and derives its state equations (the front half of
 /// `bgc sim` and `bgc emit-rust`). The equations stage's diagnostics are
 /// added to `checked.diagnostics`.
 pub fn derive(source: &str) -> Derived {
-    let mut checked = check(source);
+    derive_with(source, &CheckOptions::default())
+}
+
+/// [`derive`] with options.
+pub fn derive_with(source: &str, options: &CheckOptions) -> Derived {
+    let mut checked = check_with(source, options);
     let equations = match (&checked.graph, &checked.causality) {
         (Some(graph), Some(causality)) if !checked.has_errors() => {
             let mut sink = Sink::new();
@@ -71,6 +83,11 @@ pub fn derive(source: &str) -> Derived {
 /// Parses, builds and assigns causality, stopping after the first stage that
 /// reports errors (each stage reports all of its own).
 pub fn check(source: &str) -> Checked {
+    check_with(source, &CheckOptions::default())
+}
+
+/// [`check`] with options.
+pub fn check_with(source: &str, options: &CheckOptions) -> Checked {
     let mut sink = Sink::new();
     let model = syntax::parse(source, &mut sink);
     if sink.has_errors() {
@@ -90,7 +107,7 @@ pub fn check(source: &str) -> Checked {
             diagnostics: sink.into_sorted(),
         };
     }
-    let causality = causality::assign(&graph, &mut sink);
+    let causality = causality::assign_with(&graph, options.search_limit, &mut sink);
     Checked {
         model,
         graph: Some(graph),

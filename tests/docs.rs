@@ -2,8 +2,9 @@
 //! `docs/language.md` and of the README checks clean, and every error page's
 //! first ```bg block produces the page's own code. An example whose first
 //! line is `# bgc: ARGS` is run with the `bgc` binary (`bgc ARGS
-//! example.bg`): the first must fail with the code and print every line of
-//! the page's output block, the fix must succeed.
+//! example.bg`): the first must show the code (failing for an error,
+//! succeeding for a warning) and print every line of the page's output
+//! block, the fix must succeed.
 
 use std::process::Command;
 
@@ -102,9 +103,19 @@ fn every_error_page_example_shows_its_code() {
             .first()
             .unwrap_or_else(|| panic!("{code} has an example"));
         if first.starts_with("# bgc:") {
+            // An error fails the run; a warning is shown on a run that succeeds.
             let (exit, text) = run_block(code, 0, first);
-            assert_eq!(exit, Some(1), "{code}: the example fails\n{text}");
-            assert!(text.contains(&format!("error[{code}]")), "{code}:\n{text}");
+            let warning = code.starts_with('W');
+            assert_eq!(
+                exit,
+                Some(i32::from(!warning)),
+                "{code}: the example's exit code\n{text}"
+            );
+            let shown = if warning { "warning" } else { "error" };
+            assert!(
+                text.contains(&format!("{shown}[{code}]")),
+                "{code}:\n{text}"
+            );
             for line in shown_output(info.page) {
                 assert!(
                     text.contains(&line),

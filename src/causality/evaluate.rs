@@ -58,28 +58,54 @@ fn generic(from: u32, to: u32) -> f64 {
     }
 }
 
-/// The setter of each junction under `values` ([`NONE`] where there is none).
-pub(super) fn setters(p: &Problem, values: &[bool]) -> Vec<u32> {
+/// A stroke of a possibly partial assignment: `-1` open, `1` when the head
+/// receives the effort, `0` when the tail does.
+pub(super) type Stroke = i8;
+
+/// The stroke of a bond, if placed.
+pub(super) fn stroke(values: &[Stroke], bond: u32) -> Option<bool> {
+    match values[bond as usize] {
+        -1 => None,
+        v => Some(v == 1),
+    }
+}
+
+/// A complete assignment as strokes.
+pub(super) fn strokes(values: &[bool]) -> Vec<Stroke> {
+    values.iter().map(|&v| Stroke::from(v)).collect()
+}
+
+/// The setter of each junction under `values` ([`NONE`] where there is
+/// none, or where a bond is still open).
+pub(super) fn setters(p: &Problem, values: &[Stroke]) -> Vec<u32> {
     let mut out = vec![NONE; p.rule.len()];
     for (node, rule) in p.rule.iter().enumerate() {
         let NodeRule::ExactlyOne { special } = *rule else {
             continue;
         };
-        if p.graph.element(petgraph::graph::NodeIndex::new(node)).is_some() {
+        if p.graph
+            .element(petgraph::graph::NodeIndex::new(node))
+            .is_some()
+        {
             continue;
         }
-        let node = node as u32;
-        out[node as usize] = p.bonds_at[node as usize]
+        let n = node as u32;
+        let bonds = &p.bonds_at[node];
+        if bonds.iter().any(|&b| stroke(values, b).is_none()) {
+            continue;
+        }
+        out[node] = bonds
             .iter()
             .copied()
-            .find(|&b| p.receives(node, b, values[b as usize]) == special)
+            .find(|&b| stroke(values, b).is_some_and(|v| p.receives(n, b, v) == special))
             .unwrap_or(NONE);
     }
     out
 }
 
-/// Whether the port `i` is a storage port in integral causality.
-fn integral(p: &Problem, values: &[bool], i: u32) -> Option<bool> {
+/// Whether the port `i` is a storage port in integral causality (`None`
+/// for another port, or an open bond).
+fn integral(p: &Problem, values: &[Stroke], i: u32) -> Option<bool> {
     let port = &p.ports[i as usize];
     let Need::Storage {
         integral_receives, ..
@@ -88,17 +114,22 @@ fn integral(p: &Problem, values: &[bool], i: u32) -> Option<bool> {
         return None;
     };
     let node = port.node.index() as u32;
-    Some(p.receives(node, port.bond, values[port.bond as usize]) == integral_receives)
+    let v = stroke(values, port.bond)?;
+    Some(p.receives(node, port.bond, v) == integral_receives)
 }
 
-/// The linearised dependencies of a complete assignment.
-pub(super) fn edges(p: &Problem, values: &[bool]) -> Vec<Edge> {
+/// The linearised dependencies of an assignment, where it is placed: a
+/// node contributes its equations once all its bonds have strokes. A
+/// reference to what an unplaced node computes comes from the vertex
+/// `n_vars + node` (for [`super::decompose`]); a complete assignment has none.
+pub(super) fn edges(p: &Problem, values: &[Stroke]) -> Vec<Edge> {
     let setter = setters(p, values);
     let mut out = Vec::new();
     let push = |out: &mut Vec<Edge>, from: u32, to: u32, coef: f64| {
         out.push(Edge { from, to, coef });
     };
     let var = Problem::var;
+    let n_vars = p.n_vars() as u32;
     // Junctions.
     for (node, rule) in p.rule.iter().enumerate() {
         let s = setter[node];
@@ -118,7 +149,12 @@ pub(super) fn edges(p: &Problem, values: &[bool]) -> Vec<Edge> {
             // 0-junction: the common effort out, the setter's flow from the others.
             let common_effort = special;
             push(&mut out, var(s, common_effort), var(b, common_effort), 1.0);
-            push(&mut out, var(b, !common_effort), var(s, !common_effort), sign);
+            push(
+                &mut out,
+                var(b, !common_effort),
+                var(s, !common_effort),
+                sign,
+            );
         }
     }
     // Elements.
@@ -129,10 +165,18 @@ pub(super) fn edges(p: &Problem, values: &[bool]) -> Vec<Edge> {
             if s != NONE {
                 let zero = matches!(p.rule[node.index()], NodeRule::ExactlyOne { special: true });
                 out.push(var(s, zero));
+            } else if p.bonds_at[node.index()]
+                .iter()
+                .any(|&b| stroke(values, b).is_none())
+            {
+                out.push(n_vars + node.index() as u32);
             }
         }
         Ref::Energy(i) => {
-            if integral(p, values, i) == Some(false) {
+            let port = &p.ports[i as usize];
+            if stroke(values, port.bond).is_none() {
+                out.push(n_vars + port.node.index() as u32);
+            } else if integral(p, values, i) == Some(false) {
                 let port = &p.ports[i as usize];
                 let is_c = matches!(
                     port.need,
@@ -147,6 +191,9 @@ pub(super) fn edges(p: &Problem, values: &[bool]) -> Vec<Edge> {
     };
     let mut refs = Vec::new();
     for c in &p.computations {
+        if !determined(p, values, c) {
+            continue;
+        }
         refs.clear();
         for &r in &c.refs {
             resolve(r, &mut refs);
@@ -170,10 +217,22 @@ pub(super) fn edges(p: &Problem, values: &[bool]) -> Vec<Edge> {
     out
 }
 
+/// Whether a computation's causality is known: its port's bond (or both of
+/// a TF/GY) placed.
+pub(super) fn determined(p: &Problem, values: &[Stroke], c: &super::problem::Computation) -> bool {
+    match c.what {
+        Computes::Source(_) | Computes::Signal(_) => true,
+        Computes::Port(i) => stroke(values, p.ports[i as usize].bond).is_some(),
+        Computes::TwoPort => p.bonds_at[c.node.index()]
+            .iter()
+            .all(|&b| stroke(values, b).is_some()),
+    }
+}
+
 /// A TF or GY: pushes its two dependencies and sets `targets` to its outputs.
 fn two_port(
     p: &Problem,
-    values: &[bool],
+    values: &[Stroke],
     node: petgraph::graph::NodeIndex,
     out: &mut Vec<Edge>,
     targets: &mut Vec<u32>,
@@ -190,7 +249,10 @@ fn two_port(
         _ => return,
     };
     let m = p.constant(modulus);
-    let in1 = p.receives(n, b1, values[b1 as usize]);
+    let Some(v1) = stroke(values, b1) else {
+        return;
+    };
+    let in1 = p.receives(n, b1, v1);
     let var = Problem::var;
     // TF: e1 = m e2, f2 = m f1. GY: e1 = r f2, e2 = r f1.
     let pairs = match (transformer, in1) {
@@ -227,7 +289,7 @@ fn two_port(
 /// sets `targets`.
 fn port_equation(
     p: &Problem,
-    values: &[bool],
+    values: &[Stroke],
     i: u32,
     refs: &mut Vec<u32>,
     out: &mut Vec<Edge>,
@@ -236,7 +298,10 @@ fn port_equation(
     let port = &p.ports[i as usize];
     let node = port.node.index() as u32;
     let b = port.bond;
-    let receives = p.receives(node, b, values[b as usize]);
+    let Some(v) = stroke(values, b) else {
+        return;
+    };
+    let receives = p.receives(node, b, v);
     let var = Problem::var;
     // The output: the flow when the port receives the effort, else the effort.
     let (input, output) = if receives {
@@ -271,7 +336,12 @@ fn port_equation(
             }
             targets.push(output);
         }
-        (Need::Written { receives: written, .. }, _) if *written != receives => {
+        (
+            Need::Written {
+                receives: written, ..
+            },
+            _,
+        ) if *written != receives => {
             // Inverted: the law's input is computed from its target.
             refs.retain(|&r| r != output);
             refs.push(input);
@@ -421,13 +491,28 @@ pub(super) fn singular(mut m: Vec<f64>, k: usize) -> bool {
 
 /// The loops of a complete assignment and whether each is singular.
 pub(super) fn evaluate(p: &Problem, values: &[bool]) -> Evaluation {
-    let edges = edges(p, values);
+    let values = strokes(values);
+    let edges = edges(p, &values);
     let loops = cycles(p.n_vars(), &edges);
     let singular = loops
         .iter()
         .map(|vars| {
-            (vars.len() <= DENSE_LIMIT)
-                .then(|| singular(block_matrix(vars, &edges), vars.len()))
+            (vars.len() <= DENSE_LIMIT).then(|| singular(block_matrix(vars, &edges), vars.len()))
+        })
+        .collect();
+    Evaluation { loops, singular }
+}
+
+/// The loops of a region's assignment (others may be open): those through
+/// one of the variables `vars` (sorted), and whether each is singular.
+pub(super) fn evaluate_region(p: &Problem, values: &[Stroke], vars: &[u32]) -> Evaluation {
+    let edges = edges(p, values);
+    let mut loops = cycles(p.n_vars() + p.rule.len(), &edges);
+    loops.retain(|l| l.iter().any(|v| vars.binary_search(v).is_ok()));
+    let singular = loops
+        .iter()
+        .map(|vars| {
+            (vars.len() <= DENSE_LIMIT).then(|| singular(block_matrix(vars, &edges), vars.len()))
         })
         .collect();
     Evaluation { loops, singular }

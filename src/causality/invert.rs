@@ -107,8 +107,12 @@ pub trait Builder {
     fn binary(&mut self, op: BinaryOp, a: Self::Value, b: Self::Value) -> Self::Value;
     fn neg(&mut self, a: Self::Value) -> Self::Value;
     fn call(&mut self, f: Builtin, args: Vec<Self::Value>) -> Self::Value;
-    fn select(&mut self, cond: Self::Value, then: Self::Value, otherwise: Self::Value)
-        -> Self::Value;
+    fn select(
+        &mut self,
+        cond: Self::Value,
+        then: Self::Value,
+        otherwise: Self::Value,
+    ) -> Self::Value;
     /// Whether to keep the inverse NaN outside the law's range (as the
     /// equations must); a printed inverse may leave the guard out.
     fn guards(&self) -> bool {
@@ -436,7 +440,10 @@ impl Inverter<'_> {
             return a;
         }
         let span = a.span;
-        self.make(ExprKind::Binary(BinaryOp::Add, Box::new(a), Box::new(b)), span)
+        self.make(
+            ExprKind::Binary(BinaryOp::Add, Box::new(a), Box::new(b)),
+            span,
+        )
     }
 
     fn sub(&self, a: Expr, b: Expr) -> Expr {
@@ -447,7 +454,10 @@ impl Inverter<'_> {
         if is_number(&a, 0.0) {
             return self.neg(b);
         }
-        self.make(ExprKind::Binary(BinaryOp::Sub, Box::new(a), Box::new(b)), span)
+        self.make(
+            ExprKind::Binary(BinaryOp::Sub, Box::new(a), Box::new(b)),
+            span,
+        )
     }
 
     fn neg(&self, a: Expr) -> Expr {
@@ -469,7 +479,10 @@ impl Inverter<'_> {
             return b;
         }
         let span = a.span;
-        self.make(ExprKind::Binary(BinaryOp::Mul, Box::new(a), Box::new(b)), span)
+        self.make(
+            ExprKind::Binary(BinaryOp::Mul, Box::new(a), Box::new(b)),
+            span,
+        )
     }
 
     fn div(&self, a: Expr, b: Expr) -> Expr {
@@ -477,7 +490,10 @@ impl Inverter<'_> {
             return a;
         }
         let span = a.span;
-        self.make(ExprKind::Binary(BinaryOp::Div, Box::new(a), Box::new(b)), span)
+        self.make(
+            ExprKind::Binary(BinaryOp::Div, Box::new(a), Box::new(b)),
+            span,
+        )
     }
 
     /// `value = a x + b` with `a` and `b` free of the input `x`.
@@ -806,13 +822,11 @@ impl Inverter<'_> {
                     Mono::Other
                 }
             }
-            ExprKind::Binary(BinaryOp::Pow, c, a) if !self.depends(c) => {
-                match self.constant(c) {
-                    Some(base) if base > 1.0 && base.is_finite() => self.mono(a),
-                    Some(base) if base > 0.0 && base < 1.0 => self.mono(a).flip(),
-                    _ => Mono::Other,
-                }
-            }
+            ExprKind::Binary(BinaryOp::Pow, c, a) if !self.depends(c) => match self.constant(c) {
+                Some(base) if base > 1.0 && base.is_finite() => self.mono(a),
+                Some(base) if base > 0.0 && base < 1.0 => self.mono(a).flip(),
+                _ => Mono::Other,
+            },
             ExprKind::Call(
                 Builtin::Sqrt
                 | Builtin::Exp

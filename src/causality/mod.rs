@@ -18,6 +18,7 @@
 
 mod bound;
 mod conflicts;
+mod decompose;
 pub mod dump;
 mod evaluate;
 pub mod invert;
@@ -180,7 +181,18 @@ pub struct Step {
 
 /// Runs the complete procedure on a graph that was built without errors.
 pub fn assign(graph: &BondGraph, sink: &mut Sink) -> Causality {
-    let p = Problem::new(graph);
+    assign_with(graph, None, sink)
+}
+
+/// [`assign`] with a work limit for the search other than the default
+/// (strokes placed, and a bond's worth per assignment evaluated; the
+/// default is 30 million, or 400 per bond for larger graphs).
+pub fn assign_with(graph: &BondGraph, work_limit: Option<u64>, sink: &mut Sink) -> Causality {
+    let mut p = Problem::new(graph);
+    if let Some(limit) = work_limit {
+        p.work_limit = limit;
+    }
+    let p = p;
     let outcome = search::search(&p, &[]);
     let solution = outcome.best.as_ref().or(outcome.singular.as_ref());
     let mut graded = (StrokeGrade::None, None);
@@ -206,7 +218,7 @@ pub fn assign(graph: &BondGraph, sink: &mut Sink) -> Causality {
         Some(s) => s.evaluation.clone(),
         None => evaluate::evaluate(&p, &values),
     };
-    causality.setters = evaluate::setters(&p, &values)
+    causality.setters = evaluate::setters(&p, &evaluate::strokes(&values))
         .into_iter()
         .map(|b| (b != problem::NONE).then(|| EdgeIndex::new(b as usize)))
         .collect();
@@ -254,8 +266,8 @@ pub fn assign(graph: &BondGraph, sink: &mut Sink) -> Causality {
         .collect();
     loops::report(graph, &causality, &regular, sink);
     report_inverted(graph, &causality, sink);
-    if !outcome.complete {
-        report_limit(graph, sink);
+    if let Some(bond) = outcome.stopped_at {
+        report_limit(graph, EdgeIndex::new(bond as usize), sink);
     }
     if let (Some(theirs), Some(best)) = (&graded.1, &outcome.best) {
         strokes::report_worse(&p, &graded.0, &best.values, theirs, sink);
@@ -399,12 +411,16 @@ fn report_inverted(graph: &BondGraph, causality: &Causality, sink: &mut Sink) {
                 format!("bgc solves it for `{input}` by Newton iteration at each evaluation")
             }
         };
-        let origin = causality.placed_by[bond.index()].map(|s| &causality.steps[causality.steps[s].origin]);
+        let origin =
+            causality.placed_by[bond.index()].map(|s| &causality.steps[causality.steps[s].origin]);
         let mut d = Diagnostic::warning(
             codes::INVERTED_LAW,
             format!("the law of `{name}` is used in the other causal form"),
         )
-        .with_primary(span, format!("written for `{written}`, used to compute `{input}`"))
+        .with_primary(
+            span,
+            format!("written for `{written}`, used to compute `{input}`"),
+        )
         .with_secondary(
             graph.graph[bond].arrow_span,
             "the causality of this bond needs it",
@@ -426,18 +442,18 @@ fn report_inverted(graph: &BondGraph, causality: &Causality, sink: &mut Sink) {
 }
 
 /// A warning when the search stopped before it could prove its result the best.
-fn report_limit(graph: &BondGraph, sink: &mut Sink) {
-    let Some(first) = graph.graph.edge_indices().next() else {
-        return;
-    };
+fn report_limit(graph: &BondGraph, bond: EdgeIndex, sink: &mut Sink) {
     sink.push(
         Diagnostic::warning(
             codes::SEARCH_LIMIT,
             "the causality search stopped at its work limit",
         )
-        .with_primary(graph.graph[first].arrow_span, "the assignment starts here")
+        .with_primary(
+            graph.graph[bond].arrow_span,
+            "it stopped in the part of the graph around this bond",
+        )
         .with_note("the strokes kept are valid if no conflict is reported, but another assignment might have fewer storage elements in derivative causality or fewer algebraic loops")
-        .with_help("split the model's large regions of free causality with storage elements, or write the strokes you want into the bonds"),
+        .with_help("raise the limit with `--search-limit`, split large regions of free causality with storage elements, or write the strokes you want into the bonds"),
     );
 }
 
@@ -499,7 +515,11 @@ const CHAIN_TOLD: usize = 8;
 /// few (so telling a chain costs the same whatever its length).
 pub fn told_chain(steps: &[Step], step: usize) -> Vec<ChainLink> {
     let depth = steps[step].depth;
-    let keep = if depth < CHAIN_TOLD { depth + 1 } else { CHAIN_TOLD / 2 };
+    let keep = if depth < CHAIN_TOLD {
+        depth + 1
+    } else {
+        CHAIN_TOLD / 2
+    };
     let mut last = Vec::with_capacity(keep);
     let mut current = step;
     for _ in 0..keep {

@@ -148,6 +148,8 @@ pub(super) struct Problem<'g> {
     pub computations: Vec<Computation>,
     /// The values of the parameters (NaN where they could not be computed).
     pub params: Vec<f64>,
+    /// The work the search may spend (strokes placed, a bond's worth per evaluation).
+    pub work_limit: u64,
 }
 
 impl<'g> Problem<'g> {
@@ -170,6 +172,7 @@ impl<'g> Problem<'g> {
             first_free: 0,
             computations: Vec::new(),
             params,
+            work_limit: 30_000_000u64.max(400 * n_bonds as u64),
         };
         for bond in graph.graph.edge_indices() {
             let (t, h) = graph.graph.edge_endpoints(bond).expect("bond exists");
@@ -513,7 +516,8 @@ impl<'g> Problem<'g> {
         }
         for bond in graph.graph.edge_indices() {
             let b = bond.index() as u32;
-            let near = distance[self.tail[b as usize] as usize].min(distance[self.head[b as usize] as usize]);
+            let near = distance[self.tail[b as usize] as usize]
+                .min(distance[self.head[b as usize] as usize]);
             choices.push((
                 ChoiceKind::Arbitrary,
                 near,

@@ -61,9 +61,11 @@ impl Scap<'_, '_, '_> {
         }
     }
 
-
     /// The chain of bonds and nodes that led to `bond`'s stroke, as text and labels.
-    pub(super) fn chain_text(&self, bond: EdgeIndex) -> (String, Vec<(crate::syntax::Span, String)>) {
+    pub(super) fn chain_text(
+        &self,
+        bond: EdgeIndex,
+    ) -> (String, Vec<(crate::syntax::Span, String)>) {
         let graph = self.graph;
         let Some(step) = self.placed_by[bond.index()] else {
             return (String::new(), Vec::new());
@@ -108,7 +110,13 @@ impl Scap<'_, '_, '_> {
         (parts.join(" -> "), labels)
     }
 
-    pub(super) fn fixed_conflict(&mut self, node: NodeIndex, port: usize, bond: EdgeIndex, receive: bool) {
+    pub(super) fn fixed_conflict(
+        &mut self,
+        node: NodeIndex,
+        port: usize,
+        bond: EdgeIndex,
+        receive: bool,
+    ) {
         let graph = self.graph;
         self.mark_conflict(Some(bond));
         let element = graph.element(node).expect("an element");
@@ -249,7 +257,12 @@ impl Scap<'_, '_, '_> {
             })
     }
 
-    pub(super) fn junction_conflict(&mut self, node: NodeIndex, kind: JunctionKind, special: &[EdgeIndex]) {
+    pub(super) fn junction_conflict(
+        &mut self,
+        node: NodeIndex,
+        kind: JunctionKind,
+        special: &[EdgeIndex],
+    ) {
         if !self.reported.insert(node) {
             return;
         }

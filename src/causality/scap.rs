@@ -16,8 +16,8 @@
 use super::problem::{ChoiceKind, FixedWhy, Need, NodeRule, Problem};
 use super::search::{Solution, Why};
 use super::{Causality, Rule, Step, StoragePort, Undone};
-use crate::diagnostics::{codes, Diagnostic};
 use crate::diagnostics::Sink;
+use crate::diagnostics::{codes, Diagnostic};
 use crate::graph::{BondGraph, ElementLaw, NodeKind};
 use crate::syntax::ast::{ElementKind, JunctionKind, PortVariable, StrokeEnd};
 use petgraph::graph::{EdgeIndex, NodeIndex};
@@ -62,8 +62,7 @@ fn items(p: &Problem) -> Vec<Item> {
         match &port.need {
             Need::Fixed { why, .. } => fixed.push((*why != FixedWhy::Source, i as u32)),
             Need::Storage {
-                derivative: Err(_),
-                ..
+                derivative: Err(_), ..
             } => storage.push((i as u32, None)),
             _ => {}
         }
@@ -185,11 +184,7 @@ pub(super) fn run(
         let port = &p.ports.get(item.port as usize);
         let node = match port {
             Some(port) => port.node,
-            None => graph
-                .graph
-                .edge_endpoints(bond)
-                .expect("bond exists")
-                .1,
+            None => graph.graph.edge_endpoints(bond).expect("bond exists").1,
         };
         let value = solution.map_or(item.preferred, |s| s.values[item.bond as usize]);
         let receiver = |v: bool| {
@@ -451,7 +446,10 @@ impl Scap<'_, '_, '_> {
                 ElementLaw::LinearC { .. } => PortVariable::Displacement,
                 ElementLaw::LinearI { .. } => PortVariable::Momentum,
                 ElementLaw::PortLaws(laws) => {
-                    let rate = laws.iter().find(|l| l.port == index).is_some_and(|l| l.rate);
+                    let rate = laws
+                        .iter()
+                        .find(|l| l.port == index)
+                        .is_some_and(|l| l.rate);
                     match (element.kind, rate) {
                         (ElementKind::C, false) => PortVariable::Displacement,
                         (ElementKind::C, true) => PortVariable::Effort,

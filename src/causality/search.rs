@@ -22,8 +22,9 @@
 //! limit bounds the search on adversarial graphs; the outcome says whether
 //! it was reached. This module only searches; it reports nothing.
 
+use super::decompose::{self, Region};
 use super::evaluate::{self, Evaluation};
-use super::problem::{Need, NodeRule, Problem, NONE};
+use super::problem::{ChoiceKind, Need, NodeRule, Problem, NONE};
 
 /// What an assignment costs, compared lexicographically.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -78,6 +79,8 @@ pub(super) struct Outcome {
     pub complete: bool,
     /// Complete assignments evaluated.
     pub leaves: u64,
+    /// A bond of the region where the work limit stopped the search.
+    pub stopped_at: Option<u32>,
 }
 
 /// What one branch of a choice point led to.
@@ -125,16 +128,11 @@ const WANT_OTHER: u8 = 2;
 
 const OPEN: i8 = -1;
 
-/// Work units (strokes placed, and a bond's worth per evaluation) the search may spend.
-fn work_limit(n_bonds: usize) -> u64 {
-    30_000_000u64.max(400 * n_bonds as u64)
-}
-
 /// The propagation state.
 pub(super) struct State<'a, 'g> {
     p: &'a Problem<'g>,
-    value: Vec<i8>,
-    trail: Vec<u32>,
+    pub value: Vec<i8>,
+    pub trail: Vec<u32>,
     queue: Vec<u32>,
     special: Vec<u32>,
     open: Vec<u32>,
@@ -142,12 +140,14 @@ pub(super) struct State<'a, 'g> {
     want_other: Vec<u32>,
     /// For each bond, its role at its tail and at its head.
     role: Vec<[u8; 2]>,
-    unavoidable: u32,
-    derivative: u32,
-    inverted: u32,
+    pub unavoidable: u32,
+    pub derivative: u32,
+    pub inverted: u32,
     /// The least derivative count of any complete assignment ([`super::bound`]).
     floor: u32,
-    work: u64,
+    /// The groups of that bound, for the bound of one region.
+    floor_groups: super::bound::Groups,
+    pub work: u64,
 }
 
 impl<'a, 'g> State<'a, 'g> {
@@ -166,12 +166,17 @@ impl<'a, 'g> State<'a, 'g> {
             unavoidable: 0,
             derivative: 0,
             inverted: 0,
-            floor: super::bound::derivative_bound(p),
+            floor: 0,
+            floor_groups: super::bound::Groups::new(p),
             work: 0,
         };
         for b in 0..p.n_bonds as u32 {
             for end in 0..2 {
-                let node = if end == 0 { p.tail[b as usize] } else { p.head[b as usize] };
+                let node = if end == 0 {
+                    p.tail[b as usize]
+                } else {
+                    p.head[b as usize]
+                };
                 let NodeRule::ExactlyOne { special } = p.rule[node as usize] else {
                     continue;
                 };
@@ -210,11 +215,12 @@ impl<'a, 'g> State<'a, 'g> {
         for node in 0..n {
             s.unavoidable += s.unavoidable_at(node);
         }
+        s.floor = s.floor_groups.total();
         s
     }
 
     /// Storage ports at a node that cannot all have their preferred causality.
-    fn unavoidable_at(&self, node: usize) -> u32 {
+    pub fn unavoidable_at(&self, node: usize) -> u32 {
         if !matches!(self.p.rule[node], NodeRule::ExactlyOne { .. }) {
             return 0;
         }
@@ -236,6 +242,11 @@ impl<'a, 'g> State<'a, 'g> {
             OPEN => None,
             v => Some(v == 1),
         }
+    }
+
+    /// The least derivative count of a region's storage ports.
+    fn region_floor(&self, region: &Region) -> u32 {
+        self.floor_groups.region(self.p, region)
     }
 
     /// The lower bound of every completion's cost.
@@ -413,6 +424,7 @@ pub(super) fn search(p: &Problem, extra: &[(u32, bool)]) -> Outcome {
         singular: None,
         complete: true,
         leaves: 0,
+        stopped_at: None,
     };
     if state.root().is_err() {
         return out;
@@ -422,8 +434,143 @@ pub(super) fn search(p: &Problem, extra: &[(u32, bool)]) -> Outcome {
             return out;
         }
     }
-    let limit = work_limit(p.n_bonds);
-    let n = p.choices.len();
+    let root = state.trail.len();
+    // The procedure's own assignment: the best when it meets the bound.
+    let floor = state.bound();
+    let mut fallback: Option<Vec<i8>> = None;
+    if greedy(p, &mut state) {
+        let values = state.values();
+        let evaluation = evaluate::evaluate(p, &values);
+        out.leaves = 1;
+        let cost = Cost {
+            loops: evaluation.loops.len() as u32,
+            ..state.bound()
+        };
+        let quick = Cost {
+            derivative: state.derivative,
+            loops: cost.loops,
+            inverted: state.inverted,
+        };
+        if !evaluation.is_singular() {
+            if quick == floor {
+                out.best = Some(Solution {
+                    values,
+                    cost: quick,
+                    evaluation,
+                    undone: Vec::new(),
+                });
+                return out;
+            }
+            fallback = Some(state.value.clone());
+        }
+    }
+    state.undo(root);
+    // Otherwise each independent region on its own.
+    let limit = p.work_limit;
+    let mut undone = Vec::new();
+    let mut singular = false;
+    for region in decompose::regions(p, &state.value) {
+        let mut found = explore(p, &mut state, &region, limit, &mut out);
+        if !out.complete && !matches!(found, Found::Regular(..)) {
+            // Out of work before a valid assignment: the procedure's own, if it was one.
+            if let Some(values) = &fallback {
+                let strokes = region
+                    .bonds
+                    .iter()
+                    .map(|&b| values[b as usize] == 1)
+                    .collect();
+                found = Found::Regular(strokes, Vec::new());
+            }
+        }
+        let (values, list, is_singular) = match found {
+            Found::Regular(values, list) => (values, list, false),
+            Found::Singular(values, list) => (values, list, true),
+            Found::None => {
+                out.best = None;
+                out.singular = None;
+                return out;
+            }
+        };
+        singular |= is_singular;
+        undone.extend(list);
+        for (&b, &v) in region.bonds.iter().zip(&values) {
+            state.assign(b, v);
+        }
+        let consistent = state.propagate();
+        debug_assert!(consistent.is_ok(), "a region's assignment is its own");
+    }
+    let values = state.values();
+    let evaluation = evaluate::evaluate(p, &values);
+    let solution = Solution {
+        cost: Cost {
+            derivative: state.derivative,
+            loops: evaluation.loops.len() as u32,
+            inverted: state.inverted,
+        },
+        values,
+        undone,
+        evaluation,
+    };
+    if singular || solution.evaluation.is_singular() {
+        out.singular = Some(solution);
+    } else {
+        out.best = Some(solution);
+    }
+    out
+}
+
+/// Places the preferred stroke of every open choice in order; whether the
+/// assignment completed without a conflict.
+fn greedy(p: &Problem, state: &mut State) -> bool {
+    for choice in &p.choices {
+        if state.get(choice.bond).is_some() {
+            continue;
+        }
+        state.assign(choice.bond, choice.preferred);
+        if state.propagate().is_err() {
+            return false;
+        }
+    }
+    true
+}
+
+/// What the search of a region found: the strokes of its open bonds and
+/// the choices undone, for a regular assignment, or for the best singular
+/// one when there is no regular one.
+enum Found {
+    Regular(Vec<bool>, Vec<Undone>),
+    Singular(Vec<bool>, Vec<Undone>),
+    None,
+}
+
+/// The best assignment of one region, by depth-first search over its
+/// choice points with branch and bound.
+fn explore(
+    p: &Problem,
+    state: &mut State,
+    region: &Region,
+    limit: u64,
+    out: &mut Outcome,
+) -> Found {
+    let choices = &region.choices;
+    let n = choices.len();
+    let first_free = choices
+        .iter()
+        .position(|&c| p.choices[c].kind >= ChoiceKind::FreeResistor)
+        .unwrap_or(n);
+    let mut ctx = RegionSearch {
+        region,
+        d0: state.derivative,
+        others: state.unavoidable
+            - region
+                .nodes
+                .iter()
+                .map(|&n| state.unavoidable_at(n as usize))
+                .sum::<u32>(),
+        floor: state.region_floor(region),
+        best: None,
+        singular: None,
+    };
     let mut frames: Vec<Frame> = Vec::new();
     let mut position = 0;
     // Set when a complete assignment was met below the costly choices:
@@ -431,33 +578,39 @@ pub(super) fn search(p: &Problem, extra: &[(u32, bool)]) -> Outcome {
     let mut completed = false;
     'search: loop {
         // Descend to the next open choice point.
-        while position < n && state.get(p.choices[position].bond).is_some() {
+        while position < n && state.get(p.choices[choices[position]].bond).is_some() {
             position += 1;
         }
-        let best_cost = out.best.as_ref().map(|s| s.cost);
-        let pruned = best_cost.is_some_and(|b| state.bound() >= b);
+        let pruned = ctx
+            .best
+            .as_ref()
+            .is_some_and(|b| ctx.bound(state) >= b.cost);
         if state.work > limit {
             out.complete = false;
+            out.stopped_at = Some(p.choices[choices[0]].bond);
             break 'search;
         }
         if pruned {
             if let Some(top) = frames.last_mut() {
                 top.branches[top.tried].pruned = true;
             }
-            completed = position >= p.first_free;
+            completed = position >= first_free;
         } else if position == n {
-            let singular = leaf(p, &state, &mut frames, &mut out);
+            let singular = ctx.leaf(p, state, &mut frames, out);
             state.work += p.n_bonds as u64;
             completed = true;
-            if singular && out.best.is_none() {
-                let found = out.singular.as_ref().expect("a singular leaf is kept");
-                if super::singular::storage_free(p, &found.values, &found.evaluation) {
+            if singular && ctx.best.is_none() {
+                if super::singular::storage_free(
+                    p,
+                    &state.value,
+                    &ctx.singular.as_ref().expect("kept").evaluation,
+                ) {
                     // Singular whatever the storage ports do: nothing to find.
                     break 'search;
                 }
             }
         } else {
-            let choice = p.choices[position];
+            let choice = p.choices[choices[position]];
             let mark = state.trail.len();
             frames.push(Frame {
                 choice: position,
@@ -483,13 +636,13 @@ pub(super) fn search(p: &Problem, extra: &[(u32, bool)]) -> Outcome {
                 break 'search;
             };
             state.undo(top.mark);
-            let skip = completed && top.choice >= p.first_free;
+            let skip = completed && top.choice >= first_free;
             if top.tried == 0 && !skip {
                 top.tried = 1;
-                if top.choice < p.first_free {
+                if top.choice < first_free {
                     completed = false;
                 }
-                let choice = p.choices[top.choice];
+                let choice = p.choices[choices[top.choice]];
                 state.assign(choice.bond, !choice.preferred);
                 match state.propagate() {
                     Ok(()) => {
@@ -503,7 +656,7 @@ pub(super) fn search(p: &Problem, extra: &[(u32, bool)]) -> Outcome {
                 }
             }
             let done = frames.pop().expect("a frame");
-            if done.choice < p.first_free {
+            if done.choice < first_free {
                 completed = false;
             }
             if let Some(parent) = frames.last_mut() {
@@ -513,71 +666,125 @@ pub(super) fn search(p: &Problem, extra: &[(u32, bool)]) -> Outcome {
             }
         }
     }
-    out
+    if let Some(top) = frames.first() {
+        state.undo(top.mark);
+    }
+    let undone = |kept: &Kept| {
+        kept.undone
+            .iter()
+            .map(|u| Undone {
+                choice: choices[u.choice],
+                why: u.why,
+            })
+            .collect()
+    };
+    match (&ctx.best, &ctx.singular) {
+        (Some(kept), _) => Found::Regular(kept.values.clone(), undone(kept)),
+        (None, Some(kept)) => Found::Singular(kept.values.clone(), undone(kept)),
+        (None, None) => Found::None,
+    }
 }
 
-/// Evaluates a complete assignment and keeps it if it is the best so far;
-/// returns whether it was evaluated and found singular.
-fn leaf(p: &Problem, state: &State, frames: &mut [Frame], out: &mut Outcome) -> bool {
-    let top = frames.len().checked_sub(1);
-    let mut note = |f: &mut dyn FnMut(&mut Branch)| {
-        if let Some(t) = top {
-            let tried = frames[t].tried;
-            f(&mut frames[t].branches[tried]);
+/// An assignment of a region kept during its search.
+struct Kept {
+    /// The strokes of the region's open bonds.
+    values: Vec<bool>,
+    cost: Cost,
+    evaluation: Evaluation,
+    /// Choice points by their position in the region.
+    undone: Vec<Undone>,
+}
+
+/// The state of one region's search.
+struct RegionSearch<'r> {
+    region: &'r Region,
+    /// The derivative count when the region's search started.
+    d0: u32,
+    /// The unavoidable count of the other regions (constant here).
+    others: u32,
+    /// The least derivative count of this region's storage ports.
+    floor: u32,
+    best: Option<Kept>,
+    singular: Option<Kept>,
+}
+
+impl RegionSearch<'_> {
+    /// The lower bound of every completion's cost, as a total.
+    fn bound(&self, state: &State) -> Cost {
+        let mine = state.derivative - self.d0 + (state.unavoidable - self.others);
+        Cost {
+            derivative: self.d0 + mine.max(self.floor),
+            loops: 0,
+            inverted: state.inverted,
         }
-    };
-    let quick = Cost {
-        derivative: state.derivative,
-        loops: 0,
-        inverted: state.inverted,
-    };
-    let best = out.best.as_ref().map(|s| s.cost);
-    if best.is_some_and(|b| quick >= b) {
-        note(&mut |b| b.pruned = true);
-        return false;
     }
-    out.leaves += 1;
-    let values = state.values();
-    let evaluation = evaluate::evaluate(p, &values);
-    let cost = Cost {
-        loops: evaluation.loops.len() as u32,
-        ..quick
-    };
-    let singular = evaluation.is_singular();
-    note(&mut |b| {
-        if singular {
-            b.singular = true;
-        } else {
-            b.best = Some(b.best.map_or(cost, |c| c.min(cost)));
+
+    /// Evaluates a complete assignment of the region and keeps it if it is
+    /// the best so far; returns whether it was evaluated and found singular.
+    fn leaf(
+        &mut self,
+        p: &Problem,
+        state: &State,
+        frames: &mut [Frame],
+        out: &mut Outcome,
+    ) -> bool {
+        let top = frames.len().checked_sub(1);
+        let mut note = |f: &mut dyn FnMut(&mut Branch)| {
+            if let Some(t) = top {
+                let tried = frames[t].tried;
+                f(&mut frames[t].branches[tried]);
+            }
+        };
+        let quick = Cost {
+            derivative: state.derivative,
+            loops: 0,
+            inverted: state.inverted,
+        };
+        let best = self.best.as_ref().map(|s| s.cost);
+        if best.is_some_and(|b| quick >= b) {
+            note(&mut |b| b.pruned = true);
+            return false;
         }
-    });
-    let undone = || {
-        frames
-            .iter()
-            .filter(|f| f.tried == 1)
-            .map(|f| Undone {
-                choice: f.choice,
-                why: f.branches[0].why(),
-            })
-            .collect::<Vec<_>>()
-    };
-    if singular {
-        if out.singular.as_ref().map_or(true, |s| cost < s.cost) {
-            out.singular = Some(Solution {
-                values,
-                cost,
-                evaluation,
-                undone: undone(),
-            });
-        }
-    } else if best.map_or(true, |b| cost < b) {
-        out.best = Some(Solution {
-            values,
-            cost,
-            evaluation,
-            undone: undone(),
+        out.leaves += 1;
+        let evaluation = evaluate::evaluate_region(p, &state.value, &self.region.vars);
+        let cost = Cost {
+            loops: evaluation.loops.len() as u32,
+            ..quick
+        };
+        let singular = evaluation.is_singular();
+        note(&mut |b| {
+            if singular {
+                b.singular = true;
+            } else {
+                b.best = Some(b.best.map_or(cost, |c| c.min(cost)));
+            }
         });
-        out.singular = None;
+        let kept = || Kept {
+            values: self
+                .region
+                .bonds
+                .iter()
+                .map(|&b| state.get(b).expect("a complete region"))
+                .collect(),
+            cost,
+            evaluation: evaluation.clone(),
+            undone: frames
+                .iter()
+                .filter(|f| f.tried == 1)
+                .map(|f| Undone {
+                    choice: f.choice,
+                    why: f.branches[0].why(),
+                })
+                .collect(),
+        };
+        if singular {
+            if self.singular.as_ref().map_or(true, |s| cost < s.cost) {
+                self.singular = Some(kept());
+            }
+        } else if best.map_or(true, |b| cost < b) {
+            self.best = Some(kept());
+            self.singular = None;
+        }
+        singular
     }
-    singular
 }

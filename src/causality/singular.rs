@@ -31,7 +31,7 @@ struct NullSpace {
 
 /// The variables of the singular loops and of everything that depends on them.
 fn subsystem(p: &Problem, eval: &Evaluation, edges: &[Edge]) -> Vec<u32> {
-    let n = p.n_vars();
+    let n = p.n_vars() + p.rule.len();
     let mut next: Vec<Vec<u32>> = vec![Vec::new(); n];
     for e in edges {
         next[e.from as usize].push(e.to);
@@ -51,6 +51,8 @@ fn subsystem(p: &Problem, eval: &Evaluation, edges: &[Edge]) -> Vec<u32> {
         out.push(v);
         stack.extend(next[v as usize].iter().filter(|&&w| !seen[w as usize]));
     }
+    // Only variables: the vertices of unplaced nodes stand for nothing here.
+    out.retain(|&v| (v as usize) < p.n_vars());
     out.sort_unstable();
     out
 }
@@ -136,7 +138,7 @@ fn storage_var(p: &Problem, v: u32) -> bool {
 }
 
 /// Whether some undetermined direction moves no variable of a storage bond.
-pub(super) fn storage_free(p: &Problem, values: &[bool], eval: &Evaluation) -> bool {
+pub(super) fn storage_free(p: &Problem, values: &[evaluate::Stroke], eval: &Evaluation) -> bool {
     let edges = evaluate::edges(p, values);
     let Some(space) = null_space(p, eval, &edges) else {
         return false;
@@ -160,9 +162,12 @@ pub(super) fn storage_free(p: &Problem, values: &[bool], eval: &Evaluation) -> b
 
 /// Reports each undetermined direction of a singular assignment.
 pub(super) fn report(p: &Problem, values: &[bool], eval: &Evaluation, sink: &mut Sink) {
-    let edges = evaluate::edges(p, values);
+    let edges = evaluate::edges(p, &evaluate::strokes(values));
     match null_space(p, eval, &edges) {
         Some(space) if !space.vectors.is_empty() => {
+            // One diagnostic per loop: directions that move the same bonds
+            // (the effort and the flow of one junction loop) are one.
+            let mut loops: Vec<(Vec<u32>, Vec<u32>)> = Vec::new();
             for x in &space.vectors {
                 let largest = x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
                 let support: Vec<u32> = space
@@ -172,6 +177,14 @@ pub(super) fn report(p: &Problem, values: &[bool], eval: &Evaluation, sink: &mut
                     .filter(|(_, v)| v.abs() > 1e-9 * largest)
                     .map(|(&var, _)| var)
                     .collect();
+                let mut bonds: Vec<u32> = support.iter().map(|&v| v / 2).collect();
+                bonds.dedup();
+                match loops.iter_mut().find(|(b, _)| *b == bonds) {
+                    Some((_, vars)) => vars.extend(support),
+                    None => loops.push((bonds, support)),
+                }
+            }
+            for (_, support) in loops {
                 sink.push(diagnostic(p, &support));
             }
         }
@@ -209,14 +222,18 @@ fn diagnostic(p: &Problem, support: &[u32]) -> Diagnostic {
     let flows = support
         .iter()
         .any(|&v| evaluate::is_effort(p, v) == Some(false));
-    let what = match (efforts, flows) {
-        (true, false) => "effort",
-        (false, true) => "flow",
-        _ => "effort and flow",
+    let (what, is) = match (efforts, flows) {
+        (true, false) => ("effort", "is"),
+        (false, true) => ("flow", "is"),
+        _ => ("effort and flow", "are"),
     };
     let names: Vec<String> = bonds
         .iter()
-        .map(|&b| graph.graph[petgraph::graph::EdgeIndex::new(b as usize)].name.clone())
+        .map(|&b| {
+            graph.graph[petgraph::graph::EdgeIndex::new(b as usize)]
+                .name
+                .clone()
+        })
         .collect();
     let edge = |b: u32| petgraph::graph::EdgeIndex::new(b as usize);
     // The nodes the moving bonds join.
@@ -251,12 +268,12 @@ fn diagnostic(p: &Problem, support: &[u32]) -> Diagnostic {
     let word = if names.len() == 1 { "bond" } else { "bonds" };
     let message = if only_junctions {
         format!(
-            "singular junction structure: the {what} around the loop of {word} {} is undetermined",
+            "singular junction structure: the {what} around the loop of {word} {} {is} undetermined",
             list(&names)
         )
     } else {
         format!(
-            "singular junction structure: the {what} of {word} {} is undetermined",
+            "singular junction structure: the {what} of {word} {} {is} undetermined",
             list(&names)
         )
     };
@@ -264,7 +281,10 @@ fn diagnostic(p: &Problem, support: &[u32]) -> Diagnostic {
     for (i, &b) in bonds.iter().enumerate() {
         let span = graph.graph[edge(b)].arrow_span;
         d = if i == 0 {
-            d.with_primary(span, format!("the {what} of this bond is not fixed by any equation"))
+            d.with_primary(
+                span,
+                format!("the {what} of this bond {is} fixed by no equation"),
+            )
         } else {
             d.with_secondary(span, "and of this one")
         };
@@ -277,6 +297,10 @@ fn diagnostic(p: &Problem, support: &[u32]) -> Diagnostic {
             ),
             ("effort", (false, true)) => format!(
                 "the 1-junctions {} are joined in a loop: an effort can act around it without acting on any element, and nothing decides how much",
+                list(&junctions)
+            ),
+            ("effort and flow", _) => format!(
+                "the junctions {} form a loop with nothing attached: no source or element sets its effort or its flow",
                 list(&junctions)
             ),
             _ => format!(
@@ -292,7 +316,7 @@ fn diagnostic(p: &Problem, support: &[u32]) -> Diagnostic {
     };
     d = d.with_note(note);
     d.with_help(if only_junctions {
-        "bonds between junctions of the same kind in a loop are one wire: join those junctions into one, or remove a bond of the loop".to_string()
+        "join the junctions of the loop into one junction, or remove one of its bonds".to_string()
     } else {
         "change the structure or the values on the loop (a storage element or a resistor on it fixes what is free)".to_string()
     })

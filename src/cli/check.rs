@@ -32,6 +32,11 @@ pub struct CheckArgs {
     /// Print a stage's internal form (for debugging bgc or a model).
     #[arg(long, value_enum)]
     pub dump: Option<Dump>,
+    /// The causality search's work limit (strokes placed; default 30
+    /// million, 400 per bond for larger models). When it is reached, bgc
+    /// keeps the best assignment found so far and says so (W0012).
+    #[arg(long, value_name = "N")]
+    pub search_limit: Option<u64>,
 }
 
 fn plural(n: usize) -> &'static str {
@@ -51,7 +56,10 @@ fn stroke_grade(
 ) -> Option<String> {
     use crate::causality::StrokeGrade;
     let names = |bonds: &[petgraph::graph::EdgeIndex]| -> String {
-        let names: Vec<&str> = bonds.iter().map(|&b| graph.graph[b].name.as_str()).collect();
+        let names: Vec<&str> = bonds
+            .iter()
+            .map(|&b| graph.graph[b].name.as_str())
+            .collect();
         format!(
             "{} {}",
             if names.len() == 1 { "bond" } else { "bonds" },
@@ -109,7 +117,12 @@ pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
         Err(code) => return code,
     };
     let file = args.file.display().to_string();
-    let derived = crate::derive(&source);
+    let derived = crate::derive_with(
+        &source,
+        &crate::CheckOptions {
+            search_limit: args.search_limit,
+        },
+    );
     let checked = derived.checked;
     let failed = checked.has_errors();
     if args.format == Format::Json {

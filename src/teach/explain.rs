@@ -231,7 +231,10 @@ impl Teller<'_> {
                     describe(preferred),
                     describe(&chosen)
                 ),
-                None => format!("the best assignment that keeps it has {}", describe(preferred)),
+                None => format!(
+                    "the best assignment that keeps it has {}",
+                    describe(preferred)
+                ),
             },
             Undone::NotBetter => {
                 "no assignment that keeps it does as well as the one kept".to_string()

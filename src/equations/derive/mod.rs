@@ -19,8 +19,8 @@ mod storage;
 
 use super::ir::{Ir, NodeId, Origin};
 use super::{jacobian, loops, BondVars, Equations, NamedValue, ParamInfo, StateVar, TearKind};
-use crate::causality::loops::{junction_setter, Var};
 use crate::causality::invert;
+use crate::causality::loops::{junction_setter, Var};
 use crate::causality::{Causality, Inverse};
 use crate::diagnostics::{Diagnostic, Sink};
 use crate::graph::{BondGraph, Element, ElementLaw, NodeKind};

@@ -281,7 +281,11 @@ impl Deriver<'_> {
         }
         let k = self.tears.len();
         let element = self.graph.element(node).expect("an element");
-        let letter = if element.kind == ElementKind::C { "q" } else { "p" };
+        let letter = if element.kind == ElementKind::C {
+            "q"
+        } else {
+            "p"
+        };
         let span = self
             .storage_law(node, port)
             .map_or(self.graph.graph[node].name_span, |l| l.span);
