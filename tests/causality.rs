@@ -59,8 +59,12 @@ enum Kind {
         invertible: bool,
     },
     /// A storage port; `invertible`: whether it may be in derivative causality.
-    C { invertible: bool },
-    I { invertible: bool },
+    C {
+        invertible: bool,
+    },
+    I {
+        invertible: bool,
+    },
     Tf,
     Gy,
 }
@@ -124,7 +128,12 @@ fn generate(rng: &mut Rng, max_bonds: usize) -> Model {
     let mut nodes: Vec<(String, Node)> = Vec::new();
     let n_junctions = 1 + rng.below(4);
     for j in 0..n_junctions {
-        nodes.push((format!("J{j}"), Node::Junction { zero: rng.chance(50) }));
+        nodes.push((
+            format!("J{j}"),
+            Node::Junction {
+                zero: rng.chance(50),
+            },
+        ));
     }
     let mut elements = Vec::new();
     let n_elements = 1 + rng.below(5);
@@ -198,11 +207,7 @@ fn generate(rng: &mut Rng, max_bonds: usize) -> Model {
         };
         let name = format!("{prefix}{k}");
         let text = format!("{} {name} {body}", prefix);
-        elements.push(Element {
-            kind,
-            text,
-            value,
-        });
+        elements.push(Element { kind, text, value });
         nodes.push((name, Node::Element(elements.len() - 1)));
     }
     let mut bonds: Vec<(usize, usize)> = Vec::new();
@@ -473,11 +478,23 @@ impl<'m> Oracle<'m> {
                             let (b1, b2) = self.two_port(node);
                             let m = element.value.expect("a modulus");
                             if element.kind == Kind::Tf {
-                                rows.push(vec![(Self::var(b1, true), 1.0), (Self::var(b2, true), -m)]);
-                                rows.push(vec![(Self::var(b2, false), 1.0), (Self::var(b1, false), -m)]);
+                                rows.push(vec![
+                                    (Self::var(b1, true), 1.0),
+                                    (Self::var(b2, true), -m),
+                                ]);
+                                rows.push(vec![
+                                    (Self::var(b2, false), 1.0),
+                                    (Self::var(b1, false), -m),
+                                ]);
                             } else {
-                                rows.push(vec![(Self::var(b1, true), 1.0), (Self::var(b2, false), -m)]);
-                                rows.push(vec![(Self::var(b2, true), 1.0), (Self::var(b1, false), -m)]);
+                                rows.push(vec![
+                                    (Self::var(b1, true), 1.0),
+                                    (Self::var(b2, false), -m),
+                                ]);
+                                rows.push(vec![
+                                    (Self::var(b2, true), 1.0),
+                                    (Self::var(b1, false), -m),
+                                ]);
                             }
                         }
                         Kind::R { written, .. } => {
@@ -552,10 +569,7 @@ fn strokes(m: &Model, source: &str) -> Result<(Vec<String>, Option<u32>), String
 }
 
 /// With the number of assignments bgc evaluated.
-fn strokes_and_search(
-    m: &Model,
-    source: &str,
-) -> Result<(Vec<String>, Option<u32>, u64), String> {
+fn strokes_and_search(m: &Model, source: &str) -> Result<(Vec<String>, Option<u32>, u64), String> {
     let checked = bgc::check(source);
     let codes: Vec<String> = checked
         .diagnostics
@@ -624,17 +638,15 @@ fn check_one(seed: u64) -> Result<(), TestCaseError> {
     let all = oracle.all();
     let (codes, bits, evaluated) = strokes_and_search(&m, &source).map_err(TestCaseError::fail)?;
     let bits = bits.expect("strokes");
-    let graph_errors: Vec<&String> = codes
-        .iter()
-        .filter(|c| c.as_str() < "E0030")
-        .collect();
+    let graph_errors: Vec<&String> = codes.iter().filter(|c| c.as_str() < "E0030").collect();
     prop_assume!(graph_errors.is_empty());
     let regular: Vec<&(u32, Cost, bool)> = all.iter().filter(|a| a.2).collect();
     let context = || format!("seed {seed}\n{source}\nbgc: {codes:?}");
     if all.is_empty() {
         tally(|t| t.conflict += 1);
         prop_assert!(
-            codes.iter().any(|c| CONFLICTS.contains(&c.as_str())) && !codes.contains(&"E0035".to_string()),
+            codes.iter().any(|c| CONFLICTS.contains(&c.as_str()))
+                && !codes.contains(&"E0035".to_string()),
             "no valid assignment, but bgc says otherwise\n{}",
             context()
         );
@@ -666,15 +678,14 @@ fn check_one(seed: u64) -> Result<(), TestCaseError> {
         t.searched += usize::from(evaluated > 1);
     });
     let ours = all.iter().find(|a| a.0 == bits);
-    prop_assert!(ours.is_some(), "bgc's strokes {bits:b} are not valid\n{}", context());
-    let ours = ours.expect("checked");
-    prop_assert!(ours.2, "bgc's strokes {bits:b} are singular\n{}", context());
-    prop_assert_eq!(
-        ours.1,
-        best,
-        "bgc's cost is not the least\n{}",
+    prop_assert!(
+        ours.is_some(),
+        "bgc's strokes {bits:b} are not valid\n{}",
         context()
     );
+    let ours = ours.expect("checked");
+    prop_assert!(ours.2, "bgc's strokes {bits:b} are singular\n{}", context());
+    prop_assert_eq!(ours.1, best, "bgc's cost is not the least\n{}", context());
     // The order of declaration does not matter.
     let mut shuffled = order.clone();
     for i in (1..shuffled.len()).rev() {
@@ -720,6 +731,9 @@ fn causality_matches_the_exhaustive_oracle() {
         ("equal alternatives", t.ties),
         ("a search beyond the first assignment", t.searched),
     ] {
-        assert!(n >= share / 3, "only {n} graphs with {what} in {cases}: {t:?}");
+        assert!(
+            n >= share / 3,
+            "only {n} graphs with {what} in {cases}: {t:?}"
+        );
     }
 }
