@@ -264,8 +264,12 @@ pub fn assign_with(graph: &BondGraph, work_limit: Option<u64>, sink: &mut Sink) 
         .filter(|(_, s)| **s != Some(true))
         .map(|(l, _)| l.clone())
         .collect();
-    loops::report(graph, &causality, &regular, sink);
-    report_inverted(graph, &causality, sink);
+    // With no valid assignment the strokes are the conflict's: their loops
+    // and inverted laws mean nothing.
+    if solution.is_some() {
+        loops::report(graph, &causality, &regular, sink);
+        report_inverted(graph, &causality, sink);
+    }
     if let Some(bond) = outcome.stopped_at {
         report_limit(graph, EdgeIndex::new(bond as usize), sink);
     }

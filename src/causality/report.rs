@@ -172,7 +172,9 @@ impl Scap<'_, '_, '_> {
                         "all bonds of a 0-junction share one effort, so exactly one of them may set it"
                     } else {
                         "all bonds of a 1-junction share one flow, so exactly one of them may set it"
-                    })
+                    });
+                d = self
+                    .fixed_note(d, node, port)
                     .with_help(match element.kind {
                         ElementKind::Se | ElementKind::MSe | ElementKind::Sf | ElementKind::MSf => {
                             "two ideal sources cannot drive one junction: remove one, or put a resistor between them"
@@ -220,22 +222,7 @@ impl Scap<'_, '_, '_> {
         if !chain.is_empty() {
             d = d.with_note(format!("the stroke was forced along {chain}"));
         }
-        if let Some(why) = self.fixed_why(node, port) {
-            match why {
-                FixedWhy::Law(reason) => {
-                    d = d.with_note(format!(
-                        "bgc cannot use the law of `{name}` in the other causal form: {}",
-                        reason.reason
-                    ));
-                }
-                FixedWhy::ZeroResistance => {
-                    d = d.with_note(format!(
-                        "`{name}` has zero resistance: its effort is zero whatever its flow, so it cannot take the effort"
-                    ));
-                }
-                FixedWhy::Source => {}
-            }
-        }
+        d = self.fixed_note(d, node, port);
         d = self.tried_note(d, &[bond]);
         d = d.with_help(if element.kind.is_source() {
             "a source's causality is fixed; check the source kind (Se or Sf) and what it drives"
@@ -243,6 +230,21 @@ impl Scap<'_, '_, '_> {
             "write the law in the other causal form (`e = g(f)` instead of `f = g(e)`, or the reverse), as a function that bgc can invert"
         });
         self.sink.push(d);
+    }
+
+    /// Adds why a port's causality is fixed, when a law or a zero resistance fixes it.
+    fn fixed_note(&self, d: Diagnostic, node: NodeIndex, port: usize) -> Diagnostic {
+        let name = self.graph.port_label(node, port);
+        match self.fixed_why(node, port) {
+            Some(FixedWhy::Law(reason)) => d.with_note(format!(
+                "bgc cannot use the law of `{name}` in the other causal form: {}",
+                reason.reason
+            )),
+            Some(FixedWhy::ZeroResistance) => d.with_note(format!(
+                "`{name}` has zero resistance: its effort is zero whatever its flow, so it cannot take the effort"
+            )),
+            Some(FixedWhy::Source) | None => d,
+        }
     }
 
     /// Why a port's causality is fixed, if it is.
