@@ -82,7 +82,7 @@ registry! {
     SOURCE_CONFLICT = "E0031": "a source or a fixed-causality port is forced against its causality";
     TWO_PORT_CONFLICT = "E0032": "a transformer or gyrator has inconsistent causal strokes";
     STROKE_MISMATCH = "E0033": "a causal stroke written in the model disagrees with the assigned causality";
-    NONLINEAR_DERIVATIVE = "E0034": "a nonlinear storage element is forced into derivative causality";
+    NONLINEAR_DERIVATIVE = "E0034": "a storage element whose law cannot be inverted is forced into derivative causality";
     SINGULAR_STRUCTURE = "E0035": "the junction structure leaves a flow or an effort undetermined";
     LOOP_NOT_CONVERGED = "E0040": "an algebraic loop could not be solved";
     SOLVER_FAILED = "E0041": "the solver could not continue";
