@@ -460,12 +460,16 @@ impl Inverter<'_> {
         )
     }
 
-    fn neg(&self, a: Expr) -> Expr {
+    fn neg(&self, mut a: Expr) -> Expr {
         if let ExprKind::Number(v) = a.kind {
             return self.number(-v, a.span);
         }
-        if let ExprKind::Unary(UnaryOp::Neg, inner) = a.kind {
-            return *inner;
+        if matches!(a.kind, ExprKind::Unary(UnaryOp::Neg, _)) {
+            // `Expr` drops its children itself: take them out first.
+            if let ExprKind::Unary(_, inner) = std::mem::replace(&mut a.kind, ExprKind::Number(0.0))
+            {
+                return *inner;
+            }
         }
         let span = a.span;
         self.make(ExprKind::Unary(UnaryOp::Neg, Box::new(a)), span)
@@ -498,75 +502,77 @@ impl Inverter<'_> {
 
     /// `value = a x + b` with `a` and `b` free of the input `x`.
     fn linear(&self, e: &Expr) -> Option<(Expr, Expr)> {
-        if !self.depends(e) {
-            return Some((self.number(0.0, e.span), e.clone()));
-        }
-        if (self.is_input)(e) {
-            return Some((self.number(1.0, e.span), self.number(0.0, e.span)));
-        }
-        match &e.kind {
-            ExprKind::Unary(UnaryOp::Neg, a) => {
-                let (ca, cb) = self.linear(a)?;
-                Some((self.neg(ca), self.neg(cb)))
+        crate::stack::guard(|| {
+            if !self.depends(e) {
+                return Some((self.number(0.0, e.span), e.clone()));
             }
-            ExprKind::Binary(op @ (BinaryOp::Add | BinaryOp::Sub), a, b) => {
-                let (a1, b1) = self.linear(a)?;
-                let (a2, b2) = self.linear(b)?;
-                Some(if *op == BinaryOp::Add {
-                    (self.add(a1, a2), self.add(b1, b2))
-                } else {
-                    (self.sub(a1, a2), self.sub(b1, b2))
-                })
+            if (self.is_input)(e) {
+                return Some((self.number(1.0, e.span), self.number(0.0, e.span)));
             }
-            ExprKind::Binary(BinaryOp::Mul, a, b) => {
-                let (factor, rest) = if !self.depends(a) {
-                    (a, b)
-                } else if !self.depends(b) {
-                    (b, a)
-                } else {
-                    return None;
-                };
-                let (ca, cb) = self.linear(rest)?;
-                Some((
-                    self.mul((**factor).clone(), ca),
-                    self.mul((**factor).clone(), cb),
-                ))
-            }
-            ExprKind::Binary(BinaryOp::Div, a, b) if !self.depends(b) => {
-                let (ca, cb) = self.linear(a)?;
-                Some((self.div(ca, (**b).clone()), self.div(cb, (**b).clone())))
-            }
-            ExprKind::If {
-                cond,
-                then,
-                otherwise,
-            } if !self.depends(cond) => {
-                let (a1, b1) = self.linear(then)?;
-                let (a2, b2) = self.linear(otherwise)?;
-                let branch = |x: Expr, y: Expr| {
-                    self.make(
-                        ExprKind::If {
-                            cond: cond.clone(),
-                            then: Box::new(x),
-                            otherwise: Box::new(y),
-                        },
-                        e.span,
-                    )
-                };
-                // A branch that does not depend on the input makes the law
-                // constant there: no inverse.
-                if self.constant(&a1) == Some(0.0) || self.constant(&a2) == Some(0.0) {
-                    return None;
+            match &e.kind {
+                ExprKind::Unary(UnaryOp::Neg, a) => {
+                    let (ca, cb) = self.linear(a)?;
+                    Some((self.neg(ca), self.neg(cb)))
                 }
-                Some((branch(a1, a2), branch(b1, b2)))
+                ExprKind::Binary(op @ (BinaryOp::Add | BinaryOp::Sub), a, b) => {
+                    let (a1, b1) = self.linear(a)?;
+                    let (a2, b2) = self.linear(b)?;
+                    Some(if *op == BinaryOp::Add {
+                        (self.add(a1, a2), self.add(b1, b2))
+                    } else {
+                        (self.sub(a1, a2), self.sub(b1, b2))
+                    })
+                }
+                ExprKind::Binary(BinaryOp::Mul, a, b) => {
+                    let (factor, rest) = if !self.depends(a) {
+                        (a, b)
+                    } else if !self.depends(b) {
+                        (b, a)
+                    } else {
+                        return None;
+                    };
+                    let (ca, cb) = self.linear(rest)?;
+                    Some((
+                        self.mul((**factor).clone(), ca),
+                        self.mul((**factor).clone(), cb),
+                    ))
+                }
+                ExprKind::Binary(BinaryOp::Div, a, b) if !self.depends(b) => {
+                    let (ca, cb) = self.linear(a)?;
+                    Some((self.div(ca, (**b).clone()), self.div(cb, (**b).clone())))
+                }
+                ExprKind::If {
+                    cond,
+                    then,
+                    otherwise,
+                } if !self.depends(cond) => {
+                    let (a1, b1) = self.linear(then)?;
+                    let (a2, b2) = self.linear(otherwise)?;
+                    let branch = |x: Expr, y: Expr| {
+                        self.make(
+                            ExprKind::If {
+                                cond: cond.clone(),
+                                then: Box::new(x),
+                                otherwise: Box::new(y),
+                            },
+                            e.span,
+                        )
+                    };
+                    // A branch that does not depend on the input makes the law
+                    // constant there: no inverse.
+                    if self.constant(&a1) == Some(0.0) || self.constant(&a2) == Some(0.0) {
+                        return None;
+                    }
+                    Some((branch(a1, a2), branch(b1, b2)))
+                }
+                _ => None,
             }
-            _ => None,
-        }
+        })
     }
 
     /// Flattens a product (through `*` and `/` by factors free of the input).
     fn factors<'e>(&self, e: &'e Expr, divides: bool, out: &mut Factors<'e>) {
-        match &e.kind {
+        crate::stack::guard(|| match &e.kind {
             ExprKind::Binary(BinaryOp::Mul, a, b) => {
                 self.factors(a, divides, out);
                 self.factors(b, divides, out);
@@ -577,55 +583,57 @@ impl Inverter<'_> {
             }
             _ if !self.depends(e) => out.constant.push((e, divides)),
             _ => out.varying.push(e),
-        }
+        })
     }
 
     /// `sign(u) * sqrt(k*abs(u))` or `sign(u) * abs(u)^p` among the varying factors.
     fn signed_power<'e>(&self, varying: &[&'e Expr]) -> Option<SignedPower<'e>> {
-        let [a, b] = varying else { return None };
-        let (sign, other) = match (&a.kind, &b.kind) {
-            (ExprKind::Call(Builtin::Sign, _), _) => (*a, *b),
-            (_, ExprKind::Call(Builtin::Sign, _)) => (*b, *a),
-            _ => return None,
-        };
-        let ExprKind::Call(Builtin::Sign, args) = &sign.kind else {
-            return None;
-        };
-        let u = args.first()?;
-        let abs_of_u = |e: &Expr| match &e.kind {
-            ExprKind::Call(Builtin::Abs, args) => args.first().is_some_and(|x| same(x, u)),
-            _ => false,
-        };
-        match &other.kind {
-            ExprKind::Call(Builtin::Sqrt, args) => {
-                let mut inner = Factors {
-                    constant: Vec::new(),
-                    varying: Vec::new(),
-                };
-                self.factors(args.first()?, false, &mut inner);
-                let positive = inner
-                    .constant
-                    .iter()
-                    .all(|(c, _)| self.sign_of(c).is_some_and(|s| s > 0.0));
-                (inner.varying.len() == 1 && abs_of_u(inner.varying[0]) && positive).then(|| {
-                    SignedPower {
+        crate::stack::guard(|| {
+            let [a, b] = varying else { return None };
+            let (sign, other) = match (&a.kind, &b.kind) {
+                (ExprKind::Call(Builtin::Sign, _), _) => (*a, *b),
+                (_, ExprKind::Call(Builtin::Sign, _)) => (*b, *a),
+                _ => return None,
+            };
+            let ExprKind::Call(Builtin::Sign, args) = &sign.kind else {
+                return None;
+            };
+            let u = args.first()?;
+            let abs_of_u = |e: &Expr| match &e.kind {
+                ExprKind::Call(Builtin::Abs, args) => args.first().is_some_and(|x| same(x, u)),
+                _ => false,
+            };
+            match &other.kind {
+                ExprKind::Call(Builtin::Sqrt, args) => {
+                    let mut inner = Factors {
+                        constant: Vec::new(),
+                        varying: Vec::new(),
+                    };
+                    self.factors(args.first()?, false, &mut inner);
+                    let positive = inner
+                        .constant
+                        .iter()
+                        .all(|(c, _)| self.sign_of(c).is_some_and(|s| s > 0.0));
+                    (inner.varying.len() == 1 && abs_of_u(inner.varying[0]) && positive).then(
+                        || SignedPower {
+                            u,
+                            power: None,
+                            inner: inner.constant,
+                        },
+                    )
+                }
+                ExprKind::Binary(BinaryOp::Pow, base, p)
+                    if abs_of_u(base) && self.sign_of(p).is_some_and(|s| s > 0.0) =>
+                {
+                    Some(SignedPower {
                         u,
-                        power: None,
-                        inner: inner.constant,
-                    }
-                })
+                        power: Some(p),
+                        inner: Vec::new(),
+                    })
+                }
+                _ => None,
             }
-            ExprKind::Binary(BinaryOp::Pow, base, p)
-                if abs_of_u(base) && self.sign_of(p).is_some_and(|s| s > 0.0) =>
-            {
-                Some(SignedPower {
-                    u,
-                    power: Some(p),
-                    inner: Vec::new(),
-                })
-            }
-            _ => None,
-        }
+        })
     }
 
     /// The product of factors (dividing where marked), or `None` for none.
@@ -645,213 +653,220 @@ impl Inverter<'_> {
     /// Undoes the law from the outside in, where the input occurs once (or
     /// as a signed root); pushes the steps. Returns whether it succeeded.
     fn peel(&self, e: &Expr, steps: &mut Vec<SolveStep>) -> bool {
-        if (self.is_input)(e) {
-            return true;
-        }
-        let free = |x: &Expr| !self.depends(x);
-        let nonzero = |x: &Expr| self.constant(x) != Some(0.0);
-        match &e.kind {
-            ExprKind::Unary(UnaryOp::Neg, a) => {
-                steps.push(SolveStep::Neg);
-                self.peel(a, steps)
+        crate::stack::guard(|| {
+            if (self.is_input)(e) {
+                return true;
             }
-            ExprKind::Binary(BinaryOp::Add, a, b) if free(b) => {
-                steps.push(SolveStep::Sub((**b).clone()));
-                self.peel(a, steps)
-            }
-            ExprKind::Binary(BinaryOp::Add, a, b) if free(a) => {
-                steps.push(SolveStep::Sub((**a).clone()));
-                self.peel(b, steps)
-            }
-            ExprKind::Binary(BinaryOp::Sub, a, b) if free(b) => {
-                steps.push(SolveStep::Add((**b).clone()));
-                self.peel(a, steps)
-            }
-            ExprKind::Binary(BinaryOp::Sub, a, b) if free(a) => {
-                steps.push(SolveStep::SubFrom((**a).clone()));
-                self.peel(b, steps)
-            }
-            ExprKind::Binary(BinaryOp::Mul, a, b) if free(b) && nonzero(b) => {
-                steps.push(SolveStep::Div((**b).clone()));
-                self.peel(a, steps)
-            }
-            ExprKind::Binary(BinaryOp::Mul, a, b) if free(a) && nonzero(a) => {
-                steps.push(SolveStep::Div((**a).clone()));
-                self.peel(b, steps)
-            }
-            ExprKind::Binary(BinaryOp::Div, a, b) if free(b) => {
-                steps.push(SolveStep::Mul((**b).clone()));
-                self.peel(a, steps)
-            }
-            ExprKind::Binary(BinaryOp::Div, a, b) if free(a) && nonzero(a) => {
-                steps.push(SolveStep::DivInto((**a).clone()));
-                self.peel(b, steps)
-            }
-            ExprKind::Binary(BinaryOp::Mul | BinaryOp::Div, ..) => {
-                let mut factors = Factors {
-                    constant: Vec::new(),
-                    varying: Vec::new(),
-                };
-                self.factors(e, false, &mut factors);
-                let Some(signed) = self.signed_power(&factors.varying) else {
-                    return false;
-                };
-                if factors.constant.iter().any(|(c, _)| !nonzero(c)) {
-                    return false;
+            let free = |x: &Expr| !self.depends(x);
+            let nonzero = |x: &Expr| self.constant(x) != Some(0.0);
+            match &e.kind {
+                ExprKind::Unary(UnaryOp::Neg, a) => {
+                    steps.push(SolveStep::Neg);
+                    self.peel(a, steps)
                 }
-                let mut scale = self.product(&factors.constant, e.span);
-                if let Some(inner) = self.product(&signed.inner, e.span) {
-                    // sqrt(k*abs(u)) = sqrt(k)*sqrt(abs(u)).
-                    let root = self.make(ExprKind::Call(Builtin::Sqrt, vec![inner]), e.span);
-                    scale = Some(match scale {
-                        Some(k) => self.mul(k, root),
-                        None => root,
+                ExprKind::Binary(BinaryOp::Add, a, b) if free(b) => {
+                    steps.push(SolveStep::Sub((**b).clone()));
+                    self.peel(a, steps)
+                }
+                ExprKind::Binary(BinaryOp::Add, a, b) if free(a) => {
+                    steps.push(SolveStep::Sub((**a).clone()));
+                    self.peel(b, steps)
+                }
+                ExprKind::Binary(BinaryOp::Sub, a, b) if free(b) => {
+                    steps.push(SolveStep::Add((**b).clone()));
+                    self.peel(a, steps)
+                }
+                ExprKind::Binary(BinaryOp::Sub, a, b) if free(a) => {
+                    steps.push(SolveStep::SubFrom((**a).clone()));
+                    self.peel(b, steps)
+                }
+                ExprKind::Binary(BinaryOp::Mul, a, b) if free(b) && nonzero(b) => {
+                    steps.push(SolveStep::Div((**b).clone()));
+                    self.peel(a, steps)
+                }
+                ExprKind::Binary(BinaryOp::Mul, a, b) if free(a) && nonzero(a) => {
+                    steps.push(SolveStep::Div((**a).clone()));
+                    self.peel(b, steps)
+                }
+                ExprKind::Binary(BinaryOp::Div, a, b) if free(b) => {
+                    steps.push(SolveStep::Mul((**b).clone()));
+                    self.peel(a, steps)
+                }
+                ExprKind::Binary(BinaryOp::Div, a, b) if free(a) && nonzero(a) => {
+                    steps.push(SolveStep::DivInto((**a).clone()));
+                    self.peel(b, steps)
+                }
+                ExprKind::Binary(BinaryOp::Mul | BinaryOp::Div, ..) => {
+                    let mut factors = Factors {
+                        constant: Vec::new(),
+                        varying: Vec::new(),
+                    };
+                    self.factors(e, false, &mut factors);
+                    let Some(signed) = self.signed_power(&factors.varying) else {
+                        return false;
+                    };
+                    if factors.constant.iter().any(|(c, _)| !nonzero(c)) {
+                        return false;
+                    }
+                    let mut scale = self.product(&factors.constant, e.span);
+                    if let Some(inner) = self.product(&signed.inner, e.span) {
+                        // sqrt(k*abs(u)) = sqrt(k)*sqrt(abs(u)).
+                        let root = self.make(ExprKind::Call(Builtin::Sqrt, vec![inner]), e.span);
+                        scale = Some(match scale {
+                            Some(k) => self.mul(k, root),
+                            None => root,
+                        });
+                    }
+                    if let Some(k) = scale {
+                        steps.push(SolveStep::Div(k));
+                    }
+                    steps.push(SolveStep::Apply(match signed.power {
+                        None => InverseFn::SignedSquare,
+                        Some(p) => InverseFn::SignedRoot(p.clone()),
+                    }));
+                    self.peel(signed.u, steps)
+                }
+                ExprKind::Binary(BinaryOp::Pow, a, p) if free(p) => {
+                    let Some(n) = self.constant(p) else {
+                        return false;
+                    };
+                    let odd = n.fract() == 0.0 && (n as i64) % 2 != 0;
+                    if n == 0.0 || (n.fract() == 0.0 && !odd) || (n < 0.0 && n.fract() == 0.0) {
+                        return false;
+                    }
+                    steps.push(SolveStep::Apply(if odd {
+                        InverseFn::SignedRoot((**p).clone())
+                    } else {
+                        InverseFn::Root((**p).clone())
+                    }));
+                    self.peel(a, steps)
+                }
+                ExprKind::Binary(BinaryOp::Pow, c, a) if free(c) => {
+                    let Some(base) = self.constant(c) else {
+                        return false;
+                    };
+                    if base <= 0.0 || base == 1.0 || !base.is_finite() {
+                        return false;
+                    }
+                    steps.push(SolveStep::Apply(InverseFn::LogBase((**c).clone())));
+                    self.peel(a, steps)
+                }
+                ExprKind::Call(f, args) if args.len() == 1 => {
+                    let inverse = match f {
+                        Builtin::Sqrt => InverseFn::Square,
+                        Builtin::Exp => InverseFn::Ln,
+                        Builtin::Ln => InverseFn::Exp,
+                        Builtin::Log10 => InverseFn::Exp10,
+                        Builtin::Atan => InverseFn::Tan,
+                        Builtin::Tanh => InverseFn::Atanh,
+                        _ => return false,
+                    };
+                    steps.push(SolveStep::Apply(inverse));
+                    self.peel(&args[0], steps)
+                }
+                ExprKind::If {
+                    cond,
+                    then,
+                    otherwise,
+                } if free(cond) => {
+                    let (mut a, mut b) = (Vec::new(), Vec::new());
+                    if !self.peel(then, &mut a) || !self.peel(otherwise, &mut b) {
+                        return false;
+                    }
+                    steps.push(SolveStep::Branch {
+                        cond: (**cond).clone(),
+                        then: a,
+                        otherwise: b,
                     });
+                    true
                 }
-                if let Some(k) = scale {
-                    steps.push(SolveStep::Div(k));
-                }
-                steps.push(SolveStep::Apply(match signed.power {
-                    None => InverseFn::SignedSquare,
-                    Some(p) => InverseFn::SignedRoot(p.clone()),
-                }));
-                self.peel(signed.u, steps)
+                _ => false,
             }
-            ExprKind::Binary(BinaryOp::Pow, a, p) if free(p) => {
-                let Some(n) = self.constant(p) else {
-                    return false;
-                };
-                let odd = n.fract() == 0.0 && (n as i64) % 2 != 0;
-                if n == 0.0 || (n.fract() == 0.0 && !odd) || (n < 0.0 && n.fract() == 0.0) {
-                    return false;
-                }
-                steps.push(SolveStep::Apply(if odd {
-                    InverseFn::SignedRoot((**p).clone())
-                } else {
-                    InverseFn::Root((**p).clone())
-                }));
-                self.peel(a, steps)
-            }
-            ExprKind::Binary(BinaryOp::Pow, c, a) if free(c) => {
-                let Some(base) = self.constant(c) else {
-                    return false;
-                };
-                if base <= 0.0 || base == 1.0 || !base.is_finite() {
-                    return false;
-                }
-                steps.push(SolveStep::Apply(InverseFn::LogBase((**c).clone())));
-                self.peel(a, steps)
-            }
-            ExprKind::Call(f, args) if args.len() == 1 => {
-                let inverse = match f {
-                    Builtin::Sqrt => InverseFn::Square,
-                    Builtin::Exp => InverseFn::Ln,
-                    Builtin::Ln => InverseFn::Exp,
-                    Builtin::Log10 => InverseFn::Exp10,
-                    Builtin::Atan => InverseFn::Tan,
-                    Builtin::Tanh => InverseFn::Atanh,
-                    _ => return false,
-                };
-                steps.push(SolveStep::Apply(inverse));
-                self.peel(&args[0], steps)
-            }
-            ExprKind::If {
-                cond,
-                then,
-                otherwise,
-            } if free(cond) => {
-                let (mut a, mut b) = (Vec::new(), Vec::new());
-                if !self.peel(then, &mut a) || !self.peel(otherwise, &mut b) {
-                    return false;
-                }
-                steps.push(SolveStep::Branch {
-                    cond: (**cond).clone(),
-                    then: a,
-                    otherwise: b,
-                });
-                true
-            }
-            _ => false,
-        }
+        })
     }
 
     /// How `e` varies with the input.
     fn mono(&self, e: &Expr) -> Mono {
-        if !self.depends(e) {
-            return Mono::Constant;
-        }
-        if (self.is_input)(e) {
-            return Mono::Increasing;
-        }
-        match &e.kind {
-            ExprKind::Unary(UnaryOp::Neg, a) => self.mono(a).flip(),
-            ExprKind::Binary(BinaryOp::Add, a, b) => self.mono(a).plus(self.mono(b)),
-            ExprKind::Binary(BinaryOp::Sub, a, b) => self.mono(a).plus(self.mono(b).flip()),
-            ExprKind::Binary(BinaryOp::Mul | BinaryOp::Div, ..) => {
-                let mut factors = Factors {
-                    constant: Vec::new(),
-                    varying: Vec::new(),
-                };
-                self.factors(e, false, &mut factors);
-                let inner = match factors.varying.as_slice() {
-                    // A quotient by a varying divisor is not split: not proven.
-                    [one] if std::ptr::eq(*one, e) => return Mono::Other,
-                    [one] => self.mono(one),
-                    more => match self.signed_power(more) {
-                        Some(signed) => self.mono(signed.u),
-                        None => return Mono::Other,
-                    },
-                };
-                // A factor of unknown sign (one that varies in time) keeps the
-                // law strictly monotonic while it is not zero.
-                factors
-                    .constant
-                    .iter()
-                    .fold(inner, |m, (c, _)| m.scaled(self.sign_of(c)))
+        crate::stack::guard(|| {
+            if !self.depends(e) {
+                return Mono::Constant;
             }
-            ExprKind::Binary(BinaryOp::Pow, a, p) if !self.depends(p) => {
-                let Some(n) = self.constant(p) else {
-                    return Mono::Other;
-                };
-                let odd = n.fract() == 0.0 && (n as i64) % 2 != 0;
-                if n > 0.0 && (odd || n.fract() != 0.0) {
-                    self.mono(a)
-                } else if n < 0.0 && n.fract() != 0.0 {
-                    self.mono(a).flip()
-                } else {
-                    Mono::Other
+            if (self.is_input)(e) {
+                return Mono::Increasing;
+            }
+            match &e.kind {
+                ExprKind::Unary(UnaryOp::Neg, a) => self.mono(a).flip(),
+                ExprKind::Binary(BinaryOp::Add, a, b) => self.mono(a).plus(self.mono(b)),
+                ExprKind::Binary(BinaryOp::Sub, a, b) => self.mono(a).plus(self.mono(b).flip()),
+                ExprKind::Binary(BinaryOp::Mul | BinaryOp::Div, ..) => {
+                    let mut factors = Factors {
+                        constant: Vec::new(),
+                        varying: Vec::new(),
+                    };
+                    self.factors(e, false, &mut factors);
+                    let inner = match factors.varying.as_slice() {
+                        // A quotient by a varying divisor is not split: not proven.
+                        [one] if std::ptr::eq(*one, e) => return Mono::Other,
+                        [one] => self.mono(one),
+                        more => match self.signed_power(more) {
+                            Some(signed) => self.mono(signed.u),
+                            None => return Mono::Other,
+                        },
+                    };
+                    // A factor of unknown sign (one that varies in time) keeps the
+                    // law strictly monotonic while it is not zero.
+                    factors
+                        .constant
+                        .iter()
+                        .fold(inner, |m, (c, _)| m.scaled(self.sign_of(c)))
                 }
-            }
-            ExprKind::Binary(BinaryOp::Pow, c, a) if !self.depends(c) => match self.constant(c) {
-                Some(base) if base > 1.0 && base.is_finite() => self.mono(a),
-                Some(base) if base > 0.0 && base < 1.0 => self.mono(a).flip(),
+                ExprKind::Binary(BinaryOp::Pow, a, p) if !self.depends(p) => {
+                    let Some(n) = self.constant(p) else {
+                        return Mono::Other;
+                    };
+                    let odd = n.fract() == 0.0 && (n as i64) % 2 != 0;
+                    if n > 0.0 && (odd || n.fract() != 0.0) {
+                        self.mono(a)
+                    } else if n < 0.0 && n.fract() != 0.0 {
+                        self.mono(a).flip()
+                    } else {
+                        Mono::Other
+                    }
+                }
+                ExprKind::Binary(BinaryOp::Pow, c, a) if !self.depends(c) => match self.constant(c)
+                {
+                    Some(base) if base > 1.0 && base.is_finite() => self.mono(a),
+                    Some(base) if base > 0.0 && base < 1.0 => self.mono(a).flip(),
+                    _ => Mono::Other,
+                },
+                ExprKind::Call(
+                    Builtin::Sqrt
+                    | Builtin::Exp
+                    | Builtin::Ln
+                    | Builtin::Log10
+                    | Builtin::Atan
+                    | Builtin::Tanh,
+                    args,
+                ) if args.len() == 1 => self.mono(&args[0]),
+                ExprKind::Call(Builtin::Ssqrt, args)
+                    if args.len() == 2 && !self.depends(&args[1]) =>
+                {
+                    self.mono(&args[0])
+                }
+                ExprKind::If {
+                    cond,
+                    then,
+                    otherwise,
+                } if !self.depends(cond) => self.mono(then).either(self.mono(otherwise)),
                 _ => Mono::Other,
-            },
-            ExprKind::Call(
-                Builtin::Sqrt
-                | Builtin::Exp
-                | Builtin::Ln
-                | Builtin::Log10
-                | Builtin::Atan
-                | Builtin::Tanh,
-                args,
-            ) if args.len() == 1 => self.mono(&args[0]),
-            ExprKind::Call(Builtin::Ssqrt, args) if args.len() == 2 && !self.depends(&args[1]) => {
-                self.mono(&args[0])
             }
-            ExprKind::If {
-                cond,
-                then,
-                otherwise,
-            } if !self.depends(cond) => self.mono(then).either(self.mono(otherwise)),
-            _ => Mono::Other,
-        }
+        })
     }
 }
 
 /// Structural equality of expressions, spans aside.
 pub fn same(a: &Expr, b: &Expr) -> bool {
-    match (&a.kind, &b.kind) {
+    crate::stack::guard(|| match (&a.kind, &b.kind) {
         (ExprKind::Number(x), ExprKind::Number(y)) => x.to_bits() == y.to_bits(),
         (ExprKind::Unary(o1, a1), ExprKind::Unary(o2, a2)) => o1 == o2 && same(a1, a2),
         (ExprKind::Binary(o1, a1, b1), ExprKind::Binary(o2, a2, b2)) => {
@@ -873,5 +888,5 @@ pub fn same(a: &Expr, b: &Expr) -> bool {
             },
         ) => same(c1, c2) && same(t1, t2) && same(o1, o2),
         (x, y) => x == y,
-    }
+    })
 }

@@ -1,6 +1,7 @@
 //! Simulation: solvers, trajectories and their writers.
 
 pub mod csv;
+pub mod exact;
 mod failure;
 pub mod plan;
 pub mod plot;
@@ -8,3 +9,4 @@ pub mod run;
 pub mod solver;
 pub mod sweep;
 pub mod trajectory;
+pub mod window;

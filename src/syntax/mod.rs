@@ -5,9 +5,13 @@
 //! syntax error, not only the first.
 
 pub mod ast;
+pub mod dump;
+mod expected;
 mod hints;
+mod lexical;
 mod parser;
 pub mod span;
 
+pub use lexical::{is_bidi, MAX_NESTING};
 pub use parser::parse;
 pub use span::Span;

@@ -17,6 +17,10 @@ use crate::syntax::ast::{BinaryOp, PortVariable, UnaryOp};
 impl Deriver<'_> {
     /// Lowers a resolved expression into the IR.
     pub(super) fn lower(&mut self, expr: &Expr) -> NodeId {
+        crate::stack::guard(|| self.lower_here(expr))
+    }
+
+    fn lower_here(&mut self, expr: &Expr) -> NodeId {
         match &expr.kind {
             ExprKind::Number(v) => self.ir.num(*v),
             ExprKind::Param(id) => self.ir.param(id.0),

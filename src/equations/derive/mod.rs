@@ -222,6 +222,10 @@ impl<'a> Deriver<'a> {
 
     /// The expression of a computed variable, built once.
     fn var(&mut self, v: Var) -> NodeId {
+        crate::stack::guard(|| self.var_here(v))
+    }
+
+    fn var_here(&mut self, v: Var) -> NodeId {
         match self.memo.get(&v).copied() {
             Some(Memo::Done(id)) => return id,
             Some(Memo::Torn(k)) => return self.ir.tear(k),
