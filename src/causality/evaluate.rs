@@ -36,7 +36,7 @@ pub(super) struct Evaluation {
 
 impl Evaluation {
     pub fn is_singular(&self) -> bool {
-        self.singular.iter().any(|s| *s == Some(true))
+        self.singular.contains(&Some(true))
     }
 }
 
@@ -520,5 +520,5 @@ pub(super) fn evaluate_region(p: &Problem, values: &[Stroke], vars: &[u32]) -> E
 
 /// Whether a variable is an effort (else a flow or a signal).
 pub(super) fn is_effort(p: &Problem, v: u32) -> Option<bool> {
-    ((v as usize) < 2 * p.n_bonds).then_some(v % 2 == 0)
+    ((v as usize) < 2 * p.n_bonds).then_some(v.is_multiple_of(2))
 }

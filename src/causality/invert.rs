@@ -614,8 +614,8 @@ impl Inverter<'_> {
                         .constant
                         .iter()
                         .all(|(c, _)| self.sign_of(c).is_some_and(|s| s > 0.0));
-                    (inner.varying.len() == 1 && abs_of_u(inner.varying[0]) && positive).then(
-                        || SignedPower {
+                    (inner.varying.len() == 1 && abs_of_u(inner.varying[0]) && positive).then_some(
+                        SignedPower {
                             u,
                             power: None,
                             inner: inner.constant,

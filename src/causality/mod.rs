@@ -292,7 +292,7 @@ fn algebraic_loops(p: &Problem, loops: &[Vec<u32>]) -> Vec<AlgebraicLoop> {
                     let v = v as usize;
                     if v < 2 * p.n_bonds {
                         let bond = EdgeIndex::new(v / 2);
-                        if v % 2 == 0 {
+                        if v.is_multiple_of(2) {
                             Var::Effort(bond)
                         } else {
                             Var::Flow(bond)

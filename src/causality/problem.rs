@@ -266,7 +266,7 @@ impl<'g> Problem<'g> {
                 why: FixedWhy::Source,
             },
             ElementLaw::LinearR { r } => match self.constant(r) {
-                Some(v) if v == 0.0 => Need::Fixed {
+                Some(0.0) => Need::Fixed {
                     receives: false,
                     why: FixedWhy::ZeroResistance,
                 },

@@ -599,15 +599,16 @@ fn explore(
             let singular = ctx.leaf(p, state, &mut frames, out);
             state.work += p.n_bonds as u64;
             completed = true;
-            if singular && ctx.best.is_none() {
-                if super::singular::storage_free(
+            if singular
+                && ctx.best.is_none()
+                && super::singular::storage_free(
                     p,
                     &state.value,
                     &ctx.singular.as_ref().expect("kept").evaluation,
-                ) {
-                    // Singular whatever the storage ports do: nothing to find.
-                    break 'search;
-                }
+                )
+            {
+                // Singular whatever the storage ports do: nothing to find.
+                break 'search;
             }
         } else {
             let choice = p.choices[choices[position]];
@@ -778,10 +779,10 @@ impl RegionSearch<'_> {
                 .collect(),
         };
         if singular {
-            if self.singular.as_ref().map_or(true, |s| cost < s.cost) {
+            if self.singular.as_ref().is_none_or(|s| cost < s.cost) {
                 self.singular = Some(kept());
             }
-        } else if best.map_or(true, |b| cost < b) {
+        } else if best.is_none_or(|b| cost < b) {
             self.best = Some(kept());
             self.singular = None;
         }

@@ -279,8 +279,8 @@ fn choose(ir: &mut Ir, cond: NodeId, a: &Grad, b: &Grad) -> Grad {
     out
 }
 
-/// Time derivatives along the trajectory, `d e/dt = sum_s (d e/d x_s) dx_s/dt
-/// + d e/d t`, for expressions of states, time and parameters (no tears);
+/// Time derivatives along the trajectory, `d e/dt = sum_s (d e/d x_s)
+/// dx_s/dt + d e/d t`, for expressions of states, time and parameters (no tears);
 /// one context for many expressions, so that what they share is
 /// differentiated once.
 pub(super) struct TimeDerivative {

@@ -176,7 +176,7 @@ impl Deriver<'_> {
 
     /// `x` or `-x` by the direction of the bond: a storage law's energy
     /// variable grows with the flow (effort) into the element.
-    fn into_element(&mut self, node: NodeIndex, bond: EdgeIndex, x: NodeId) -> NodeId {
+    fn toward_element(&mut self, node: NodeIndex, bond: EdgeIndex, x: NodeId) -> NodeId {
         if self.graph.is_inward(node, bond) {
             x
         } else {
@@ -225,7 +225,7 @@ impl Deriver<'_> {
                 let k = self.lower(k);
                 let energy = self.ir.mul(k, imposed);
                 let rate = rate_of(self, energy);
-                Output::Value(self.into_element(node, bond, rate))
+                Output::Value(self.toward_element(node, bond, rate))
             }
             ElementLaw::PortLaws(_) => {
                 let Some(law) = self.storage_law(node, port).cloned() else {
@@ -240,7 +240,7 @@ impl Deriver<'_> {
                     (false, Some(Inverse::Symbolic(steps))) => {
                         let energy = invert::apply(&steps, imposed, self);
                         let rate = rate_of(self, energy);
-                        Output::Value(self.into_element(node, bond, rate))
+                        Output::Value(self.toward_element(node, bond, rate))
                     }
                     (false, Some(Inverse::Newton)) => {
                         // dq/dt = (de/dt) / g'(q), q the unknown solving g(q) = e.
@@ -253,7 +253,7 @@ impl Deriver<'_> {
                         let imposed_rate = rate_of(self, imposed);
                         let inverse = self.ir.call1(Fn1::SafeRecip, slope);
                         let rate = self.ir.mul(imposed_rate, inverse);
-                        Output::Value(self.into_element(node, bond, rate))
+                        Output::Value(self.toward_element(node, bond, rate))
                     }
                     // der(e) = g(e, f): the output solves g(e, f) = de/dt.
                     (true, Some(Inverse::Symbolic(steps))) => {
@@ -333,7 +333,7 @@ impl Deriver<'_> {
                     Var::Effort(bond)
                 };
                 let x = self.var(v);
-                self.into_element(node, bond, x)
+                self.toward_element(node, bond, x)
             }
         };
         self.ir.restore_origin(previous);
