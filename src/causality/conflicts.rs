@@ -17,12 +17,14 @@ impl Causality {
     /// bond that competes), a TF whose bonds do not pass the effort through
     /// or a GY whose bonds do not both receive or both impose it (both
     /// bonds), a source or a port whose law cannot be inverted with the
-    /// stroke the other way, and a stroke the author wrote at the other end.
+    /// stroke the other way, and a stroke the author wrote that no valid
+    /// assignment keeps (`E0033`).
     pub fn conflicting_bonds(&self, graph: &BondGraph) -> Vec<bool> {
         let mut conflict = vec![false; graph.graph.edge_count()];
-        for bond in graph.graph.edge_indices() {
-            let written = graph.graph[bond].stroke;
-            if written.is_some() && written != self.strokes[bond.index()] {
+        // Written strokes that differ but that a valid assignment keeps
+        // (W0011, or an equal alternative) are no conflict.
+        if let super::StrokeGrade::Invalid { wrong, .. } = &self.grade {
+            for bond in wrong {
                 conflict[bond.index()] = true;
             }
         }
