@@ -51,6 +51,13 @@ pub struct Derived {
     pub equations: Option<equations::Equations>,
 }
 
+/// Options of the checking stages.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct CheckOptions {
+    /// The causality search's work limit, instead of its default.
+    pub search_limit: Option<u64>,
+}
+
 /// Checks a model and derives its state equations (the front half of
 /// `bgc sim` and `bgc emit-rust`). The equations stage's diagnostics are
 /// added to `checked.diagnostics`.
@@ -60,7 +67,16 @@ pub fn derive(source: &str) -> Derived {
 
 /// [`derive`], reading the files of tables through `files`.
 pub fn derive_with(source: &str, files: &mut dyn graph::DataFiles) -> Derived {
-    let mut checked = check_with(source, files);
+    derive_options(source, files, &CheckOptions::default())
+}
+
+/// [`derive_with`] with options of the checking stages.
+pub fn derive_options(
+    source: &str,
+    files: &mut dyn graph::DataFiles,
+    options: &CheckOptions,
+) -> Derived {
+    let mut checked = check_options(source, files, options);
     let equations = match (&checked.graph, &checked.causality) {
         (Some(graph), Some(causality)) if !checked.has_errors() => {
             let mut sink = Sink::new();
@@ -84,6 +100,15 @@ pub fn check(source: &str) -> Checked {
 /// [`check`], reading the files of tables through `files` (the command
 /// line's reads them relative to the model's folder).
 pub fn check_with(source: &str, files: &mut dyn graph::DataFiles) -> Checked {
+    check_options(source, files, &CheckOptions::default())
+}
+
+/// [`check_with`] with options of the checking stages.
+pub fn check_options(
+    source: &str,
+    files: &mut dyn graph::DataFiles,
+    options: &CheckOptions,
+) -> Checked {
     let mut sink = Sink::new();
     let model = syntax::parse(source, &mut sink);
     if sink.has_errors() {
@@ -103,7 +128,7 @@ pub fn check_with(source: &str, files: &mut dyn graph::DataFiles) -> Checked {
             diagnostics: sink.into_sorted(),
         };
     }
-    let causality = causality::assign(&graph, &mut sink);
+    let causality = causality::assign_with(&graph, options.search_limit, &mut sink);
     Checked {
         model,
         graph: Some(graph),
