@@ -60,6 +60,13 @@ pub struct Derived {
     pub equations: Option<equations::Equations>,
 }
 
+/// Options of the checking stages.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct CheckOptions {
+    /// The causality search's work limit, instead of its default.
+    pub search_limit: Option<u64>,
+}
+
 /// Checks a model and derives its state equations (the front half of
 /// `bgc sim` and `bgc emit-rust`). The equations stage's diagnostics are
 /// added to `checked.diagnostics`.
@@ -69,7 +76,16 @@ pub fn derive(source: &str) -> Derived {
 
 /// [`derive`], reading the files of tables through `files`.
 pub fn derive_with(source: &str, files: &mut dyn graph::DataFiles) -> Derived {
-    derive_file(&text_root(), source, &mut NoFiles, files)
+    derive_options(source, files, &CheckOptions::default())
+}
+
+/// [`derive_with`] with options of the checking stages.
+pub fn derive_options(
+    source: &str,
+    files: &mut dyn graph::DataFiles,
+    options: &CheckOptions,
+) -> Derived {
+    derive_file(&text_root(), source, &mut NoFiles, files, options)
 }
 
 /// [`derive`] for the model in the file `root`, whose imports `loader`
@@ -79,8 +95,9 @@ pub fn derive_file(
     source: &str,
     loader: &mut dyn Loader,
     files: &mut dyn graph::DataFiles,
+    options: &CheckOptions,
 ) -> Derived {
-    let mut checked = check_file(root, source, loader, files);
+    let mut checked = check_file(root, source, loader, files, options);
     let equations = match (&checked.graph, &checked.causality) {
         (Some(graph), Some(causality)) if !checked.has_errors() => {
             let mut sink = Sink::new();
@@ -114,7 +131,16 @@ pub fn check(source: &str) -> Checked {
 /// [`check`], reading the files of tables through `files` (the command
 /// line's reads them relative to the model's folder).
 pub fn check_with(source: &str, files: &mut dyn graph::DataFiles) -> Checked {
-    check_file(&text_root(), source, &mut NoFiles, files)
+    check_options(source, files, &CheckOptions::default())
+}
+
+/// [`check_with`] with options of the checking stages.
+pub fn check_options(
+    source: &str,
+    files: &mut dyn graph::DataFiles,
+    options: &CheckOptions,
+) -> Checked {
+    check_file(&text_root(), source, &mut NoFiles, files, options)
 }
 
 /// [`check`] for the model in the file `root`, whose imports `loader`
@@ -126,6 +152,7 @@ pub fn check_file(
     source: &str,
     loader: &mut dyn Loader,
     files: &mut dyn graph::DataFiles,
+    options: &CheckOptions,
 ) -> Checked {
     let mut sources = SourceMap::single(&root.name, source);
     let mut sink = Sink::new();
@@ -149,7 +176,7 @@ pub fn check_file(
     if sink.has_errors() {
         return stop(model, Some(flat), Some(graph), sink, sources);
     }
-    let causality = causality::assign(&graph, &mut sink);
+    let causality = causality::assign_with(&graph, options.search_limit, &mut sink);
     Checked {
         model,
         flat: Some(flat),

@@ -152,6 +152,7 @@ fn check_source(source: &str) -> Result<(), TestCaseError> {
         source,
         &mut MemoryLoader { this: source },
         &mut bgc::graph::NoFiles,
+        &bgc::CheckOptions::default(),
     );
     for diagnostic in &checked.diagnostics {
         labels_in_files(&checked.sources, diagnostic)?;
@@ -186,6 +187,7 @@ fn simulate_source(source: &str) -> Result<(), TestCaseError> {
         source,
         &mut MemoryLoader { this: source },
         &mut bgc::graph::NoFiles,
+        &bgc::CheckOptions::default(),
     );
     let (Some(graph), Some(eqs)) = (&derived.checked.graph, &derived.equations) else {
         return Ok(());
@@ -531,6 +533,7 @@ fn recursive_submodels_are_reported() {
             this: "model r\nimport \"self.bg\"\n",
         },
         &mut bgc::graph::NoFiles,
+        &bgc::CheckOptions::default(),
     );
     assert_eq!(checked.diagnostics[0].code.as_str(), "E0069");
 }

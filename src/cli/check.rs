@@ -1,7 +1,7 @@
 //! `bgc check model.bg`: report every problem, or summarise a valid model.
 
 use super::report::{print_diagnostics, summary_line};
-use super::{derive_model, ColorChoice};
+use super::{derive_model_with, ColorChoice};
 use crate::causality::dump::state_name;
 use crate::diagnostics::render;
 use std::path::PathBuf;
@@ -37,6 +37,11 @@ pub struct CheckArgs {
     /// Print a stage's internal form (for debugging bgc or a model).
     #[arg(long, value_enum)]
     pub dump: Option<Dump>,
+    /// The causality search's work limit (strokes placed; default 30
+    /// million, 400 per bond for larger models). When it is reached, bgc
+    /// keeps the best assignment found so far and says so (W0012).
+    #[arg(long, value_name = "N")]
+    pub search_limit: Option<u64>,
 }
 
 fn plural(n: usize) -> &'static str {
@@ -48,46 +53,74 @@ fn plural(n: usize) -> &'static str {
 }
 
 /// The grade of the strokes the author wrote: how many agree with the
-/// procedure, and which bonds do not (each has its `E0033`).
+/// procedure, whether those that differ are consistent (an equal or a
+/// costlier alternative, `W0011`) or wrong (`E0033`).
 fn stroke_grade(
     graph: &crate::graph::BondGraph,
     causality: &crate::causality::Causality,
 ) -> Option<String> {
-    let mut written = 0;
-    let mut wrong = Vec::new();
-    for bond in graph.graph.edge_indices() {
-        let Some(stroke) = graph.graph[bond].stroke else {
-            continue;
-        };
-        written += 1;
-        if causality.strokes[bond.index()] != Some(stroke) {
-            wrong.push(graph.graph[bond].name.clone());
-        }
-    }
-    if written == 0 {
-        return None;
-    }
-    Some(if wrong.is_empty() {
+    use crate::causality::StrokeGrade;
+    let names = |bonds: &[petgraph::graph::EdgeIndex]| -> String {
+        let names: Vec<&str> = bonds
+            .iter()
+            .map(|&b| graph.graph[b].name.as_str())
+            .collect();
         format!(
+            "{} {}",
+            if names.len() == 1 { "bond" } else { "bonds" },
+            names.join(", ")
+        )
+    };
+    let differing = |written: usize| {
+        let differ: Vec<petgraph::graph::EdgeIndex> = graph
+            .graph
+            .edge_indices()
+            .filter(|&b| {
+                graph.graph[b]
+                    .stroke
+                    .is_some_and(|s| causality.strokes[b.index()] != Some(s))
+            })
+            .collect();
+        (written - differ.len(), differ)
+    };
+    Some(match &causality.grade {
+        StrokeGrade::None => return None,
+        StrokeGrade::Agree { written } => format!(
             "strokes: {written} written, {} with the procedure",
-            if written == 1 {
+            if *written == 1 {
                 "it agrees"
             } else {
                 "all agree"
             }
-        )
-    } else {
-        format!(
-            "strokes: {} of {written} written agree with the procedure; {} {} not (E0033)",
-            written - wrong.len(),
-            if wrong.len() == 1 { "bond" } else { "bonds" },
-            wrong.join(", ") + if wrong.len() == 1 { " does" } else { " do" },
-        )
+        ),
+        StrokeGrade::Equivalent { written, differ } => format!(
+            "strokes: {written} written, consistent and as good as the procedure's ({} {} from it: an equal alternative)",
+            names(differ),
+            if differ.len() == 1 { "differs" } else { "differ" }
+        ),
+        StrokeGrade::Worse {
+            written, differ, ..
+        } => format!(
+            "strokes: {written} written, consistent but not the procedure's choice: {} {} (W0011)",
+            names(differ),
+            if differ.len() == 1 { "differs" } else { "differ" }
+        ),
+        StrokeGrade::Invalid { written, wrong } => {
+            let (agree, _) = differing(*written);
+            format!(
+                "strokes: {agree} of {written} written agree with the procedure; {} {} wrong (E0033)",
+                names(wrong),
+                if wrong.len() == 1 { "is" } else { "are" }
+            )
+        }
     })
 }
 
 pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
-    let derived = match derive_model(&args.file) {
+    let options = crate::CheckOptions {
+        search_limit: args.search_limit,
+    };
+    let derived = match derive_model_with(&args.file, &options) {
         Ok(derived) => derived,
         Err(code) => return code,
     };

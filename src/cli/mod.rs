@@ -147,15 +147,35 @@ pub(crate) fn check_model(path: &std::path::Path) -> Result<crate::Checked, u8> 
     let source = read_model(path)?;
     let (root, mut loader) = loader::root(path);
     let mut files = data::ModelFolder::of(path);
-    Ok(crate::check_file(&root, &source, &mut loader, &mut files))
+    Ok(crate::check_file(
+        &root,
+        &source,
+        &mut loader,
+        &mut files,
+        &crate::CheckOptions::default(),
+    ))
 }
 
 /// [`check_model`] up to the state equations.
 pub(crate) fn derive_model(path: &std::path::Path) -> Result<crate::Derived, u8> {
+    derive_model_with(path, &crate::CheckOptions::default())
+}
+
+/// [`derive_model`] with options of the checking stages.
+pub(crate) fn derive_model_with(
+    path: &std::path::Path,
+    options: &crate::CheckOptions,
+) -> Result<crate::Derived, u8> {
     let source = read_model(path)?;
     let (root, mut loader) = loader::root(path);
     let mut files = data::ModelFolder::of(path);
-    Ok(crate::derive_file(&root, &source, &mut loader, &mut files))
+    Ok(crate::derive_file(
+        &root,
+        &source,
+        &mut loader,
+        &mut files,
+        options,
+    ))
 }
 
 /// The largest model file bgc reads (64 MiB: a generated model of a
