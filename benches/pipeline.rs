@@ -63,12 +63,14 @@ fn measure(name: &str, text: &str, overrides: &bgc::sim::run::Overrides) -> Row 
         rhs_us: 0.0,
         failed: None,
     };
-    let (Some(graph), Some(causality)) = (&checked.graph, &checked.causality) else {
+    let (Some(graph), Some(dimensions), Some(causality)) =
+        (&checked.graph, &checked.dimensions, &checked.causality)
+    else {
         row.failed = Some("model errors".into());
         return row;
     };
     let mut sink = bgc::diagnostics::Sink::new();
-    let (eqs, derive) = time(|| bgc::equations::derive(graph, causality, &mut sink));
+    let (eqs, derive) = time(|| bgc::equations::derive(graph, causality, dimensions, &mut sink));
     row.derive = derive;
     row.states = eqs.n_states();
     let plan = match bgc::sim::run::plan(graph, overrides) {
@@ -143,7 +145,7 @@ fn print_row(r: &Row) {
 fn main() {
     println!("bgc pipeline benchmark (release build; wall times of one run each)");
     println!(
-        "check = parse + graph + causality; sim = compile + integrate with the model's settings;"
+        "check = parse + graph + dimensions + causality; sim = compile + integrate with the model's settings;"
     );
     println!("rhs = one right-hand-side evaluation at x0; step = sim time per step attempt\n");
     print_header();

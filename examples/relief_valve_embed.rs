@@ -9,9 +9,13 @@
 //! with bgc's own solver (the same steps as `bgc sim --set yo=...`) and
 //! reads the pressure output; a secant iteration adjusts `yo`.
 //!
+//! Emitted code keeps SI inside: the fields of `Params` are SI (`yo` in m,
+//! although the model writes it in mm), and the outputs are in the units
+//! the model gives them (`output P = C3.e [bar]`: bar).
+//!
 //! ```text
-//! cargo run --release --example relief_valve_embed            # target 10 MPa
-//! cargo run --release --example relief_valve_embed -- 12.5    # target in MPa
+//! cargo run --release --example relief_valve_embed            # target 100 bar
+//! cargo run --release --example relief_valve_embed -- 125     # target in bar
 //! ```
 
 // Generated code keeps its own layout: `cargo fmt` leaves it alone.
@@ -22,7 +26,7 @@ mod relief_valve;
 use relief_valve::{output, solver, Model, Params, Settings};
 use std::time::Instant;
 
-/// The inlet pressure [Pa] at the end of the model's run (`t_end`, long
+/// The inlet pressure [bar] at the end of the model's run (`t_end`, long
 /// after the valve has settled) for the presetting `yo` [m].
 fn settled_pressure(yo: f64) -> Result<f64, String> {
     let params = Params {
@@ -52,7 +56,7 @@ struct Trial {
 
 /// The secant iteration on `settled_pressure(yo) = target`, from the
 /// model's presetting and 10 % more, until the pressure is within
-/// `tolerance` [Pa]. Gives every trial, the last one the answer.
+/// `tolerance` [bar]. Gives every trial, the last one the answer.
 fn find_presetting(target: f64, tolerance: f64) -> Result<Vec<Trial>, String> {
     let yo0 = Params::default().yo;
     let mut trials = Vec::new();
@@ -87,32 +91,27 @@ fn find_presetting(target: f64, tolerance: f64) -> Result<Vec<Trial>, String> {
 }
 
 fn main() {
-    let target_mpa = match std::env::args().nth(1).map(|a| a.parse::<f64>()) {
-        None => 10.0,
+    let target_bar = match std::env::args().nth(1).map(|a| a.parse::<f64>()) {
+        None => 100.0,
         Some(Ok(v)) if v > 0.0 && v.is_finite() => v,
         Some(_) => {
-            eprintln!("usage: relief_valve_embed [TARGET_PRESSURE_MPA]");
+            eprintln!("usage: relief_valve_embed [TARGET_PRESSURE_BAR]");
             std::process::exit(2);
         }
     };
     let start = Instant::now();
-    match find_presetting(target_mpa * 1e6, 1e2) {
+    match find_presetting(target_bar, 1e-3) {
         Ok(trials) => {
-            println!("{:>6} {:>12} {:>14}", "trial", "yo [mm]", "P [MPa]");
+            println!("{:>6} {:>12} {:>14}", "trial", "yo [mm]", "P [bar]");
             for (i, t) in trials.iter().enumerate() {
-                println!(
-                    "{:>6} {:>12.6} {:>14.6}",
-                    i + 1,
-                    t.yo * 1e3,
-                    t.pressure * 1e-6
-                );
+                println!("{:>6} {:>12.6} {:>14.6}", i + 1, t.yo * 1e3, t.pressure);
             }
             let best = trials[trials.len() - 1];
             println!(
-                "presetting yo = {:.4} mm gives a settled inlet pressure of {:.4} MPa \
+                "presetting yo = {:.4} mm gives a settled inlet pressure of {:.4} bar \
                  ({} runs of {} s of valve time in {:.2} s)",
                 best.yo * 1e3,
-                best.pressure * 1e-6,
+                best.pressure,
                 trials.len(),
                 Settings::new(&Params::default().resolve()).t_end,
                 start.elapsed().as_secs_f64()
@@ -131,17 +130,17 @@ mod tests {
 
     #[test]
     fn the_default_presetting_gives_the_pressure_of_bgc_sim() {
-        // `bgc sim models/relief_valve.bg` ends at P = 1.1359529017e7 Pa.
+        // `bgc sim models/relief_valve.bg` ends at P = 1.1359529017e2 bar.
         let p = settled_pressure(Params::default().yo).expect("the run");
-        assert!((p - 1.1359529017e7).abs() <= 1e-9 * p, "{p}");
+        assert!((p - 1.1359529017e2).abs() <= 1e-9 * p, "{p}");
     }
 
     #[test]
-    fn finds_the_presetting_for_ten_megapascal() {
-        let trials = find_presetting(10e6, 1e2).expect("the search");
+    fn finds_the_presetting_for_a_hundred_bar() {
+        let trials = find_presetting(100.0, 1e-3).expect("the search");
         let best = trials[trials.len() - 1];
-        assert!((best.pressure - 10e6).abs() <= 1e2, "{best:?}");
-        // bgc sim: 9.33 MPa at yo = 2.0 mm, 11.36 MPa at 2.5 mm.
+        assert!((best.pressure - 100.0).abs() <= 1e-3, "{best:?}");
+        // bgc sim: 93.3 bar at yo = 2.0 mm, 113.6 bar at 2.5 mm.
         assert!(best.yo > 2.0e-3 && best.yo < 2.5e-3, "{best:?}");
         // The pressure is nearly linear in yo: the secant needs few trials.
         assert!(trials.len() <= 6, "{trials:?}");

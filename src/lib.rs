@@ -4,7 +4,8 @@
 //!
 //! ```text
 //! &str --syntax::parse--> ast::Model --graph::build--> BondGraph
-//!      --causality::assign--> Causality --equations::derive--> Equations
+//!      --dimensions::check--> Dimensions (beside) --causality::assign--> Causality
+//!      --equations::derive--> Equations
 //!      --> sim (Trajectory) | codegen (Rust source)
 //! ```
 //!
@@ -14,12 +15,14 @@ pub mod causality;
 pub mod cli;
 pub mod codegen;
 pub mod diagnostics;
+pub mod dimensions;
 pub mod draw;
 pub mod equations;
 pub mod graph;
 pub mod sim;
 pub mod syntax;
 pub mod teach;
+pub mod units;
 
 use diagnostics::{Diagnostic, Sink};
 
@@ -29,6 +32,8 @@ pub struct Checked {
     pub model: syntax::ast::Model,
     /// The graph, when the model parsed (it may still carry errors).
     pub graph: Option<graph::BondGraph>,
+    /// The dimensions, when the graph was built without errors.
+    pub dimensions: Option<dimensions::Dimensions>,
     /// The causality, when the graph was built without errors.
     pub causality: Option<causality::Causality>,
     /// Every diagnostic of every stage that ran, in source order.
@@ -55,10 +60,10 @@ pub struct Derived {
 /// added to `checked.diagnostics`.
 pub fn derive(source: &str) -> Derived {
     let mut checked = check(source);
-    let equations = match (&checked.graph, &checked.causality) {
-        (Some(graph), Some(causality)) if !checked.has_errors() => {
+    let equations = match (&checked.graph, &checked.dimensions, &checked.causality) {
+        (Some(graph), Some(dimensions), Some(causality)) if !checked.has_errors() => {
             let mut sink = Sink::new();
-            let eqs = equations::derive(graph, causality, &mut sink);
+            let eqs = equations::derive(graph, causality, dimensions, &mut sink);
             let failed = sink.has_errors();
             checked.diagnostics.extend(sink.into_sorted());
             (!failed).then_some(eqs)
@@ -68,8 +73,9 @@ pub fn derive(source: &str) -> Derived {
     Derived { checked, equations }
 }
 
-/// Parses, builds and assigns causality, stopping after the first stage that
-/// reports errors (each stage reports all of its own).
+/// Parses, builds, checks dimensions and assigns causality, stopping after
+/// the first stage that reports errors (each stage reports all of its own;
+/// the dimension check and causality are one stage, two side tables).
 pub fn check(source: &str) -> Checked {
     let mut sink = Sink::new();
     let model = syntax::parse(source, &mut sink);
@@ -77,6 +83,7 @@ pub fn check(source: &str) -> Checked {
         return Checked {
             model,
             graph: None,
+            dimensions: None,
             causality: None,
             diagnostics: sink.into_sorted(),
         };
@@ -86,14 +93,19 @@ pub fn check(source: &str) -> Checked {
         return Checked {
             model,
             graph: Some(graph),
+            dimensions: None,
             causality: None,
             diagnostics: sink.into_sorted(),
         };
     }
+    // The dimension check and causality both read the graph alone: both
+    // run, so that a model's unit slips and causal conflicts show at once.
+    let dimensions = dimensions::check(&graph, &mut sink);
     let causality = causality::assign(&graph, &mut sink);
     Checked {
         model,
         graph: Some(graph),
+        dimensions: Some(dimensions),
         causality: Some(causality),
         diagnostics: sink.into_sorted(),
     }

@@ -52,14 +52,17 @@ fn sim_writes_csv_plot_and_stats() {
     }
     let text = std::fs::read_to_string(&csv).unwrap();
     let (names, rows) = bgc::sim::csv::read_csv(&text).unwrap();
-    assert_eq!(names, ["t", "P", "P1", "P2", "x", "y"]);
+    assert_eq!(
+        names,
+        ["t [s]", "P [bar]", "P1 [bar]", "P2 [bar]", "x [mm]", "y [mm]"]
+    );
     assert_eq!(rows.len(), 15001, "t_end 1.5 s every 1e-4 s");
     assert_eq!(rows[0][0], 0.0);
     assert_eq!(rows.last().unwrap()[0], 1.5);
     assert!(!text.contains("NaN") && !text.contains("inf"));
     let svg_text = std::fs::read_to_string(&svg).unwrap();
     assert!(svg_text.starts_with("<svg") || svg_text.contains("<svg"));
-    for label in ["P1", "P2", "Pa", "t [s]"] {
+    for label in ["P1", "P2", "pressure [bar]", "length [mm]", "time [s]"] {
         assert!(svg_text.contains(label), "the plot shows {label}");
     }
     let out = bgc(&[
@@ -80,7 +83,7 @@ fn sim_csv_on_stdout_matches_the_library() {
     let out = bgc(&["sim", "models/mass_spring_damper.bg", "--dt", "0.5"]);
     assert_eq!(out.status.code(), Some(0));
     let (names, rows) = bgc::sim::csv::read_csv(&String::from_utf8_lossy(&out.stdout)).unwrap();
-    assert_eq!(names, ["t", "x", "v"]);
+    assert_eq!(names, ["t [s]", "x [m]", "v [m/s]"]);
     let source = std::fs::read_to_string(format!(
         "{}/models/mass_spring_damper.bg",
         env!("CARGO_MANIFEST_DIR")
@@ -176,7 +179,7 @@ fn read_head_then_close(args: &[&str], n: usize) -> (Vec<u8>, Option<i32>, Strin
 fn a_closed_pipe_is_not_an_error() {
     let (head, code, stderr) = read_head_then_close(&["sim", "models/relief_valve.bg"], 64);
     assert_eq!(code, Some(0), "{stderr}");
-    assert!(head.starts_with(b"t,P,P1,P2,x,y\n"));
+    assert!(head.starts_with(b"t [s],P [bar],P1 [bar],P2 [bar],x [mm],y [mm]\n"));
 }
 
 #[test]

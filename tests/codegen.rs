@@ -323,12 +323,7 @@ fn main() {{
     let params = Params {{ {assignments}, ..Params::default() }};
     let mut model = Model::new(params).expect("parameters");
     let settings = Settings::new(model.values());
-    let mut csv = String::from("t");
-    for name in COLUMN_NAMES {{
-        csv.push(',');
-        csv.push_str(name);
-    }}
-    csv.push('\n');
+    let mut csv = String::from(CSV_HEADER);
     simulate(&mut model, &settings, &mut |t, values| {{
         let _ = write!(csv, "{{t:.10e}}");
         for v in values {{
@@ -400,7 +395,8 @@ fn main() {
             )
         }),
         Trial::test("params_relief_valve", || {
-            params_match_set("models/relief_valve.bg", "yo: 2.0e-3", &["yo=2.0e-3"])
+            // `Params` holds SI values; `--set` takes the model's unit (mm).
+            params_match_set("models/relief_valve.bg", "yo: 2.0e-3", &["yo=2.0"])
         }),
     ];
     for model in models() {

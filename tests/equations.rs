@@ -39,8 +39,9 @@ fn load(source: &str) -> Loaded {
     assert!(!checked.has_errors(), "{:#?}", checked.diagnostics);
     let graph = checked.graph.expect("a graph");
     let causality = checked.causality.expect("a causality");
+    let dimensions = checked.dimensions.expect("dimensions");
     let mut sink = Sink::new();
-    let eq = derive(&graph, &causality, &mut sink);
+    let eq = derive(&graph, &causality, &dimensions, &mut sink);
     assert!(!sink.has_errors(), "{:#?}", sink.diagnostics());
     let params = graph.param_values(&[]).expect("parameters evaluate");
     let model = eq.compile(&params).expect("compiles");
@@ -194,7 +195,7 @@ fn relief_reference(m: &Loaded, t: f64, s: [f64; 7]) -> ([f64; 7], [f64; 7]) {
     );
     let (cc1, phi, ls, a1, fc, v_eps, kr, fr) = (
         p("Cc1"),
-        p("phi_deg") * pi / 180.0,
+        p("phi"),
         p("Ls"),
         p("a1"),
         p("fc"),
@@ -208,7 +209,7 @@ fn relief_reference(m: &Loaded, t: f64, s: [f64; 7]) -> ([f64; 7], [f64; 7]) {
         p("V1"),
         p("V2"),
         p("dp"),
-        p("beta_deg") * pi / 180.0,
+        p("beta"),
         p("my"),
         p("ky"),
         p("yo"),
@@ -671,9 +672,10 @@ fn chain_timings(n: usize) -> (f64, f64, f64, Equations, Model) {
     let front = start.elapsed().as_secs_f64();
     let graph = checked.graph.unwrap();
     let causality = checked.causality.unwrap();
+    let dimensions = checked.dimensions.unwrap();
     let start = Instant::now();
     let mut sink = Sink::new();
-    let eq = derive(&graph, &causality, &mut sink);
+    let eq = derive(&graph, &causality, &dimensions, &mut sink);
     let derive_time = start.elapsed().as_secs_f64();
     assert!(!sink.has_errors());
     let params = graph.param_values(&[]).unwrap();

@@ -147,7 +147,7 @@ fn every_file_gives_the_codes_its_first_line_expects() {
 // ------------------------------------------------------------ simulation
 
 /// A simulated solution: the output grid, the states and outputs on it,
-/// and the parameter values.
+/// and the parameter values, all in SI.
 struct Run {
     rel: String,
     t: Vec<f64>,
@@ -218,8 +218,9 @@ fn simulate(rel: &str) -> Run {
     assert!(!checked.has_errors(), "{rel}: {:#?}", checked.diagnostics);
     let graph = checked.graph.expect("a graph");
     let causality = checked.causality.expect("a causality");
+    let dimensions = checked.dimensions.expect("dimensions");
     let mut sink = Sink::new();
-    let eq = derive(&graph, &causality, &mut sink);
+    let eq = derive(&graph, &causality, &dimensions, &mut sink);
     assert!(!sink.has_errors(), "{rel}: {:#?}", sink.diagnostics());
     // The settings, tolerances and output grid of `bgc sim`.
     let plan = bgc::sim::run::plan(&graph, &Default::default())
@@ -239,10 +240,17 @@ fn simulate(rel: &str) -> Run {
     })
     .unwrap_or_else(|e| panic!("{rel}: the solver failed: {e:?}"));
     assert_eq!(rows.len(), t_out.len(), "{rel}: one row per output time");
+    // The outputs back in SI from the units they are shown in (`[bar]`,
+    // `[mm]`), so that every check computes in SI.
     let mut outputs = Vec::new();
     for (t, x) in &rows {
         let mut out = vec![0.0; model.output_names.len()];
         model.outputs(*t, x, &mut out);
+        for (v, o) in out.iter_mut().zip(&graph.outputs) {
+            if let Some(w) = &o.unit {
+                *v = w.unit.to_si(*v);
+            }
+        }
         outputs.push(out);
     }
     for ((t, x), out) in rows.iter().zip(&outputs) {

@@ -76,7 +76,8 @@ fn check_source(source: &str) -> Result<(), TestCaseError> {
         let _ = bgc::teach::explain::explain(graph, causality).text();
         if !checked.has_errors() {
             let mut sink = bgc::diagnostics::Sink::new();
-            let equations = bgc::equations::derive(graph, causality, &mut sink);
+            let dimensions = checked.dimensions.as_ref().expect("dimensions");
+            let equations = bgc::equations::derive(graph, causality, dimensions, &mut sink);
             if !sink.has_errors() {
                 let d = bgc::teach::derivation::derivation(graph, causality, &equations);
                 let _ = (bgc::teach::render::text(&d), bgc::teach::render::latex(&d));

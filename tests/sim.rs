@@ -298,12 +298,13 @@ const ORIFICE_FLOW_REVERSAL: &str = "
 model reversing
 param p0 = 1e6 [Pa]
 param freq = 50 [Hz]
-param k = 1e-7
+param k = 1e-7 [m^3/(s Pa^0.5)]
+param B_V = 1e14 [Pa/m^3]
 0 P
 1 Q
 MSe supply = p0*sin(2*pi*freq*t)
 R orifice { f = k*sign(e)*sqrt(abs(e)) }
-C chamber { der(e) = 1e14*f }
+C chamber { der(e) = B_V*f }
 bond 1: supply -> Q
 bond 2: Q -> orifice
 bond 3: Q -> P
@@ -559,10 +560,15 @@ fn friction_model(force: f64) -> String {
     format!(
         "model slider
 param F = {force} [N]
+param Fc = 1 [N]
+param Fs = 3 [N]
+param vs = 0.1 [m/s]
+param v_eps = 1e-3 [m/s]
+param b = 1 [N s/m]
 1 v
 Se push = F
 I mass = 1
-R friction {{ e = stribeck(f, 1, 3, 0.1, 1e-3) + 1*f }}
+R friction {{ e = stribeck(f, Fc, Fs, vs, v_eps) + b*f }}
 bond 1: push -> v
 bond 2: v -> mass
 bond 3: v -> friction

@@ -56,7 +56,8 @@ fn relief_valve() -> (bgc::graph::BondGraph, bgc::equations::Equations) {
 #[test]
 fn relief_valve_pressures_rise_with_the_presetting() {
     let (graph, eqs) = relief_valve();
-    let axes = [SweepAxis::parse("yo=0:0.005:5").unwrap()];
+    // yo is written in mm, so the swept values are millimetres.
+    let axes = [SweepAxis::parse("yo=0:5:5").unwrap()];
     let base = Overrides::default();
     let results = run_sweep(&graph, &eqs, &base, &axes, 2, &|_| {}).unwrap();
     assert_eq!(results.len(), 5);
@@ -78,16 +79,17 @@ fn relief_valve_pressures_rise_with_the_presetting() {
     for f in &finals {
         assert!(f[p] > f[p1] && f[p1] > f[p2]);
     }
-    // PARAMETERS.md D12: at yo = yo_max the valve relieves at about 215 bar.
+    // PARAMETERS.md D12: at yo = yo_max the valve relieves at about 215 bar
+    // (the output P is in bar).
     let top = finals[4][p];
-    assert!((200e5..230e5).contains(&top), "P(yo_max) = {top:e}");
+    assert!((200.0..230.0).contains(&top), "P(yo_max) = {top:e}");
     // The same runs on one thread, and one by one with --set, bit for bit.
     let serial = run_sweep(&graph, &eqs, &base, &axes, 1, &|_| {}).unwrap();
     for (a, b) in results.iter().zip(&serial) {
         assert_eq!(a.trajectory, b.trajectory);
     }
     let single = Overrides {
-        set: vec![("yo".into(), 0.00375)],
+        set: vec![("yo".into(), 3.75)],
         ..Overrides::default()
     };
     let plan = run::plan(&graph, &single).unwrap();
@@ -145,7 +147,7 @@ fn sweep_command_writes_one_csv_and_a_plot() {
     );
     let text = std::fs::read_to_string(&csv).unwrap();
     let (names, rows) = bgc::sim::csv::read_csv(&text).unwrap();
-    assert_eq!(&names[..2], ["R", "t"]);
+    assert_eq!(&names[..2], ["R [ohm]", "t [s]"]);
     assert_eq!(rows.len(), 6);
     assert_eq!(rows[0][..2], [1.0, 0.0]);
     assert_eq!(rows[5][..2], [2.0, 1.0]);

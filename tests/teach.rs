@@ -48,8 +48,9 @@ fn load(path: &str) -> Loaded {
     assert!(!checked.has_errors(), "{path}: {:#?}", checked.diagnostics);
     let graph = checked.graph.expect("a graph");
     let causality = checked.causality.expect("a causality");
+    let dimensions = checked.dimensions.expect("dimensions");
     let mut sink = Sink::new();
-    let eq = derive(&graph, &causality, &mut sink);
+    let eq = derive(&graph, &causality, &dimensions, &mut sink);
     assert!(!sink.has_errors(), "{path}: {:#?}", sink.diagnostics());
     let derivation = derivation(&graph, &causality, &eq);
     let params = graph.param_values(&[]).expect("parameters evaluate");
@@ -630,7 +631,8 @@ fn large_models_get_equations_but_no_dense_matrices() {
         let checked = bgc::check(&chain(n));
         assert!(!checked.has_errors(), "{:#?}", checked.diagnostics);
         let (graph, causality) = (checked.graph.unwrap(), checked.causality.unwrap());
-        let eq = derive(&graph, &causality, &mut Sink::new());
+        let dimensions = checked.dimensions.unwrap();
+        let eq = derive(&graph, &causality, &dimensions, &mut Sink::new());
         let d = derivation(&graph, &causality, &eq);
         assert_eq!(d.states.len(), 2 * n);
         match (&d.linear, linear) {

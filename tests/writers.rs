@@ -94,7 +94,20 @@ fn csv_header_is_exact() {
     let traj = Trajectory::new(vec!["p_C1".into(), "x_M".into()], vec![None, None]);
     let mut out = Vec::new();
     write_csv(&mut out, &traj).unwrap();
-    assert_eq!(String::from_utf8(out).unwrap(), "t,p_C1,x_M\n");
+    assert_eq!(String::from_utf8(out).unwrap(), "t [s],p_C1,x_M\n");
+
+    // Units go into the header field, `name [unit]`; dimensionless columns
+    // stay bare.
+    let traj = Trajectory::new(
+        vec!["P".into(), "Q".into(), "r".into()],
+        vec![Some("bar".into()), Some("L/min".into()), Some("1".into())],
+    );
+    let mut out = Vec::new();
+    write_csv(&mut out, &traj).unwrap();
+    assert_eq!(
+        String::from_utf8(out).unwrap(),
+        "t [s],P [bar],Q [L/min],r\n"
+    );
 
     let mut traj = Trajectory::new(vec!["a".into()], vec![None]);
     traj.push(0.5, &[-1e-3]);
@@ -102,7 +115,7 @@ fn csv_header_is_exact() {
     write_csv(&mut out, &traj).unwrap();
     assert_eq!(
         String::from_utf8(out).unwrap(),
-        "t,a\n5.0000000000e-1,-1.0000000000e-3\n"
+        "t [s],a\n5.0000000000e-1,-1.0000000000e-3\n"
     );
 }
 
@@ -114,7 +127,10 @@ fn csv_round_trip() {
     write_csv(&mut out, &traj).unwrap();
     let text = String::from_utf8(out).unwrap();
     let (header, rows) = read_csv(&text).unwrap();
-    assert_eq!(header, ["t", "p_C1", "x_M", "p_C2", "ratio"]);
+    assert_eq!(
+        header,
+        ["t [s]", "p_C1 [Pa]", "x_M [m]", "p_C2 [Pa]", "ratio"]
+    );
     assert_eq!(rows.len(), traj.times.len());
     for ((row, t), values) in rows.iter().zip(&traj.times).zip(&traj.rows) {
         assert!(close(row[0], *t), "time {} vs {}", row[0], t);
@@ -137,7 +153,7 @@ fn csv_streaming_writer() {
     let text = String::from_utf8(csv.into_inner().unwrap()).unwrap();
     assert_eq!(
         text,
-        "t,q,p\n\
+        "t [s],q,p\n\
          0.0000000000e0,1.0000000000e0,2.0000000000e0\n\
          1.0000000000e-1,3.0000000000e0,4.0000000000e0\n"
     );
@@ -153,7 +169,7 @@ fn csv_streaming_writer() {
         // The "simulation" fails here; the writer is dropped unfinished.
     }
     let (header, rows) = read_csv(&std::fs::read_to_string(&path).unwrap()).unwrap();
-    assert_eq!(header, ["t", "q", "p"]);
+    assert_eq!(header, ["t [s]", "q", "p"]);
     assert_eq!(rows, vec![vec![0.0, 1.0, 2.0], vec![0.1, 3.0, 4.0]]);
 
     let bad = CsvWriter::new(Vec::new(), &["a,b".to_string()]);
@@ -191,7 +207,7 @@ fn svg_and_png_of_two_units() {
         "x_M",
         "p_C2",
         "ratio",
-        "t [s]",
+        "time [s]",
         "[×1e7 Pa]",
         "[×1e-3 m]",
         "value",
@@ -233,7 +249,7 @@ fn sweep_plot() {
         "yo = 4e-3",
         "x_M [×1e-3 m]",
         "p_C1",
-        "t [s]",
+        "time [s]",
     ] {
         assert!(text.contains(needle), "SVG lacks {needle:?}");
     }

@@ -280,17 +280,17 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
         Ok(out) => out,
         Err(code) => return code,
     };
-    let mut csv = match CsvWriter::new(out, &names) {
+    let mut csv = match CsvWriter::new(out, &crate::sim::csv::fields(&names, &units)) {
         Ok(csv) => csv,
         Err(e) => {
             eprintln!("error: cannot write the CSV: {e}");
             return 2;
         }
     };
-    let mut traj = args
-        .plot
-        .as_ref()
-        .map(|_| Trajectory::new(names.clone(), units.clone()));
+    let mut traj = args.plot.as_ref().map(|_| {
+        Trajectory::new(names.clone(), units.clone())
+            .with_quantities(run::quantities(&loaded.equations))
+    });
     let mut progress = Progress::new(!args.no_progress, loaded.plan.t_end);
     let start = Instant::now();
     let (report, outcome) = run::simulate(&loaded.equations, &loaded.plan, &mut |t, values| {

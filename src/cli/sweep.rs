@@ -37,15 +37,21 @@ pub struct SweepArgs {
     pub run: RunArgs,
 }
 
+/// The unit a parameter is written in, which its swept values are in.
+fn param_unit(graph: &crate::graph::BondGraph, name: &str) -> Option<String> {
+    let id = graph.param_by_name(name)?;
+    graph.params[id.0]
+        .unit
+        .as_ref()
+        .map(|u| u.unit.text.clone())
+}
+
 fn label(args: &SweepArgs, graph: &crate::graph::BondGraph, values: &[f64]) -> String {
     args.params
         .iter()
         .zip(values)
         .map(|(a, v)| {
-            let unit = graph
-                .param_by_name(&a.name)
-                .and_then(|id| graph.params[id.0].unit.clone())
-                .map_or(String::new(), |u| format!(" {u}"));
+            let unit = param_unit(graph, &a.name).map_or(String::new(), |u| format!(" {u}"));
             format!("{} = {}{unit}", a.name, number(*v))
         })
         .collect::<Vec<_>>()
@@ -96,18 +102,17 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
         Ok(out) => out,
         Err(code) => return code,
     };
-    let (columns, _) = crate::sim::run::columns(&loaded.equations);
+    let (columns, units) = crate::sim::run::columns(&loaded.equations);
     let mut text = String::new();
     for axis in &args.params {
-        text.push_str(&axis.name);
+        let unit = param_unit(&loaded.graph, &axis.name);
+        text.push_str(&crate::sim::csv::field(&axis.name, unit.as_deref()));
         text.push(',');
     }
-    text.push('t');
-    for c in &columns {
-        text.push(',');
-        text.push_str(c);
-    }
-    text.push('\n');
+    text.push_str(
+        &crate::sim::csv::header_line(&crate::sim::csv::fields(&columns, &units))
+            .unwrap_or_default(),
+    );
     for r in &results {
         for (t, row) in r.trajectory.times.iter().zip(&r.trajectory.rows) {
             for &v in r.values.iter().chain([t]) {

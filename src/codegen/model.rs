@@ -281,6 +281,12 @@ pub fn emit_layout(w: &mut Writer, l: &Layout) {
             "OUTPUT_NAMES"
         }
     ));
+    let (columns, units) = crate::sim::run::columns(eq);
+    let header = crate::sim::csv::header_line(&crate::sim::csv::fields(&columns, &units))
+        .unwrap_or_default();
+    w.doc("The CSV header line, with the columns' units, as `bgc sim` writes it.");
+    w.line("#[allow(dead_code)]");
+    w.line(format!("pub const CSV_HEADER: &str = {};", string(&header)));
     w.doc("The parameters in declaration order (the fields of `Params`).");
     w.line("#[allow(dead_code)]");
     w.line(format!(
@@ -379,7 +385,8 @@ pub fn emit_params(w: &mut Writer, l: &Layout) {
     let graph = l.graph();
     let defaults = graph.param_values(&[]).unwrap_or_default();
     w.doc(format!(
-        "The parameters of `{}`, the model's values as defaults. A derived\n\
+        "The parameters of `{}`, the model's values as defaults, in SI units\n\
+         (a value the model writes in `mm` is here in `m`). A derived\n\
          parameter (its expression uses others) is `None` to compute it from\n\
          its expression, or `Some(value)` to override it (as `bgc sim --set`).\n\
          Pass them to `Model::new`.",
@@ -395,8 +402,21 @@ pub fn emit_params(w: &mut Writer, l: &Layout) {
         } else {
             doc.push_str(&format!("`{}`", p.name));
         }
-        if let Some(unit) = &p.unit {
-            let _ = write!(doc, " \\[{unit}\\]");
+        let info = &l.eq().params[i];
+        match (&info.unit, &info.si_unit) {
+            (Some(written), Some(si)) => {
+                let _ = write!(
+                    doc,
+                    " \\[{si}\\] (the model writes it in {written}; the value here is SI)"
+                );
+            }
+            (Some(written), None) => {
+                let _ = write!(doc, " \\[{written}\\]");
+            }
+            (None, Some(si)) => {
+                let _ = write!(doc, " \\[{si}\\]");
+            }
+            (None, None) => {}
         }
         let _ = write!(doc, "\n\n`param {} = {}`", p.name, l.text(p.value.span));
         if l.derived[i] {

@@ -301,7 +301,7 @@ pub fn emit_simulate(w: &mut Writer, l: &Layout) {
 pub fn emit_main(w: &mut Writer) {
     w.doc(
         "Prints the CSV of `bgc sim` for the model's default run: the header\n\
-         `t,<columns>`, then one row per output time, every number as `{:.10e}`.\n\
+         `CSV_HEADER`, then one row per output time, every number as `{:.10e}`.\n\
          Exit code 1 when the run fails (the rows before stay printed).",
     );
     w.open("fn main() {");
@@ -317,12 +317,7 @@ pub fn emit_main(w: &mut Writer) {
     w.line("let settings = Settings::new(model.values());");
     w.line("let stdout = std::io::stdout();");
     w.line("let mut out = std::io::BufWriter::new(stdout.lock());");
-    w.line("let mut line = String::from(\"t\");");
-    w.open("for name in COLUMN_NAMES {");
-    w.line("line.push(',');");
-    w.line("line.push_str(name);");
-    w.close("}");
-    w.line("line.push('\\n');");
+    w.line("let mut line = String::from(CSV_HEADER);");
     w.line("let mut io_error = out.write_all(line.as_bytes()).err();");
     w.open("let result = simulate(&mut model, &settings, &mut |t, values| {");
     w.line("line.clear();");

@@ -87,9 +87,19 @@ registry! {
     SOLVER_FAILED = "E0041": "the solver could not continue";
     NON_FINITE_VALUE = "E0042": "a law produced infinity or NaN during simulation";
     UNKNOWN_PARAMETER = "E0043": "a parameter given on the command line does not exist";
+    UNKNOWN_UNIT = "E0080": "a unit that bgc does not know";
+    MALFORMED_UNIT = "E0081": "a unit written in a form bgc cannot read";
+    LAW_DIMENSION = "E0082": "the two sides of a constitutive law have different dimensions";
+    MIXED_DIMENSIONS = "E0083": "values of different dimensions are added, compared or chosen between";
+    DIMENSIONLESS_ARGUMENT = "E0084": "a function or an exponent is given a value with a dimension";
+    DECLARED_UNIT = "E0085": "a value's dimension disagrees with its unit or with its place";
+    ELEMENT_DIMENSION = "E0086": "an element's parameter or modulus does not have the dimension its bonds require";
+    BOND_UNITS = "E0087": "bonds that meet at a junction are declared with different units";
+    POWER_EXPONENT = "E0088": "a quantity with a dimension is raised to a power bgc cannot follow";
     DERIVATIVE_CAUSALITY = "W0001": "a storage element is in derivative causality";
     ALGEBRAIC_LOOP = "W0002": "an algebraic loop remains after causality assignment";
     DANGLING_JUNCTION = "W0003": "a junction has fewer than two bonds";
     REVERSED_POWER = "W0004": "the half-arrow of a storage or resistor bond points away from the element";
     UNUSED = "W0005": "a parameter, signal or function is never used";
+    INFERRED_UNIT = "W0040": "a number written without a unit takes its dimension from its use";
 }

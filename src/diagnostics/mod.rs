@@ -40,6 +40,39 @@ pub fn number(v: f64) -> String {
     }
 }
 
+/// The closest name by edit distance, if close enough to be a likely typo.
+pub fn suggest<'n>(name: &str, candidates: impl Iterator<Item = &'n String>) -> Option<String> {
+    let mut best: Option<(usize, &String)> = None;
+    for candidate in candidates {
+        let distance = edit_distance(name, candidate);
+        // Ties go to the name that sorts first, so that the suggestion does
+        // not depend on the iteration order of a hash map.
+        if distance <= (name.len().max(2) / 3).max(1)
+            && best.is_none_or(|(d, b)| distance < d || (distance == d && candidate < b))
+        {
+            best = Some((distance, candidate));
+        }
+    }
+    best.map(|(_, s)| s.clone())
+}
+
+fn edit_distance(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().collect();
+    let b: Vec<char> = b.chars().collect();
+    let mut previous: Vec<usize> = (0..=b.len()).collect();
+    for i in 1..=a.len() {
+        let mut current = vec![i; b.len() + 1];
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            current[j] = (previous[j] + 1)
+                .min(current[j - 1] + 1)
+                .min(previous[j - 1] + cost);
+        }
+        previous = current;
+    }
+    previous[b.len()]
+}
+
 /// How bad a diagnostic is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Severity {

@@ -17,9 +17,13 @@ use super::{jacobian, loops, BondVars, Equations, NamedValue, ParamInfo, StateVa
 use crate::causality::loops::{junction_setter, leaf_var, Var};
 use crate::causality::Causality;
 use crate::diagnostics::{codes, Diagnostic, Sink};
-use crate::graph::{BondGraph, Builtin, Element, ElementLaw, Expr, ExprKind, NodeKind};
+use crate::dimensions::{Dimensions, Found};
+use crate::graph::{
+    BondGraph, Builtin, Element, ElementLaw, Expr, ExprKind, NodeKind, WrittenUnit,
+};
 use crate::syntax::ast::{BinaryOp, ElementKind, JunctionKind, PortVariable, StrokeEnd, UnaryOp};
 use crate::syntax::Span;
+use crate::units::{quantity, Step};
 use petgraph::graph::{EdgeIndex, NodeIndex};
 use std::collections::{HashMap, VecDeque};
 
@@ -29,23 +33,43 @@ use std::collections::{HashMap, VecDeque};
 /// errors anyway, the affected variables become NaN. Problems found here
 /// (derivative causality this stage cannot solve, initial values of
 /// non-states) are pushed into `sink`.
-pub fn derive(graph: &BondGraph, causality: &Causality, sink: &mut Sink) -> Equations {
+///
+/// An output with a unit is computed in that unit (`output P = P.e [bar]`
+/// is the pressure divided by 1e5); every other value stays in SI.
+pub fn derive(
+    graph: &BondGraph,
+    causality: &Causality,
+    dimensions: &Dimensions,
+    sink: &mut Sink,
+) -> Equations {
     let mut d = Deriver::new(graph, causality);
+    for (state, &(_, _, bond)) in d.states.iter_mut().zip(&d.state_ports) {
+        state.unit = dimensions.of_bond(bond, state.var).and_then(si_unit);
+    }
     let derivatives: Vec<NodeId> = (0..d.states.len()).map(|s| d.derivative(s)).collect();
     let outputs = graph
         .outputs
         .iter()
-        .map(|o| {
+        .enumerate()
+        .map(|(i, o)| {
             let previous = d.ir.set_origin(Some(Origin {
                 name: o.name.clone(),
                 what: format!("the output `{}`", o.name),
                 span: o.span,
             }));
-            let value = d.lower(&o.value);
+            let mut value = d.lower(&o.value);
+            if let Some(w) = &o.unit {
+                value = d.in_unit(value, &w.unit.from_si_steps());
+            }
             d.ir.restore_origin(previous);
+            let found = dimensions.outputs.get(i).copied();
             NamedValue {
                 name: o.name.clone(),
-                unit: o.unit.clone(),
+                unit: display_unit(o.unit.as_ref(), found),
+                quantity: found
+                    .filter(|f| f.determined || o.unit.is_some())
+                    .and_then(|f| quantity(&f.dim, o.unit.as_ref().map(|w| w.unit.text.as_str())))
+                    .map(str::to_string),
                 value,
                 span: o.span,
             }
@@ -70,7 +94,9 @@ pub fn derive(graph: &BondGraph, causality: &Causality, sink: &mut Sink) -> Equa
         .enumerate()
         .map(|(i, s)| NamedValue {
             name: s.name.clone(),
-            unit: s.unit.clone(),
+            // A signal's value is SI whatever unit it is written with.
+            unit: dimensions.signals.get(i).and_then(|f| si_unit(*f)),
+            quantity: None,
             value: d.var(Var::Signal(crate::graph::SignalId(i))),
             span: s.span,
         })
@@ -86,9 +112,15 @@ pub fn derive(graph: &BondGraph, causality: &Causality, sink: &mut Sink) -> Equa
     let params = graph
         .params
         .iter()
-        .map(|p| ParamInfo {
+        .enumerate()
+        .map(|(i, p)| ParamInfo {
             name: p.name.clone(),
-            unit: p.unit.clone(),
+            unit: p.unit.as_ref().map(|u| u.unit.text.clone()),
+            si_unit: match &p.unit {
+                Some(w) if w.unit.is_coherent() => None,
+                Some(w) => Some(si_text(&w.unit.dim)),
+                None => dimensions.params.get(i).and_then(|f| si_unit(*f)),
+            },
             span: p.span,
         })
         .collect();
@@ -106,6 +138,26 @@ pub fn derive(graph: &BondGraph, causality: &Causality, sink: &mut Sink) -> Equa
         signals,
         outputs,
         notes,
+    }
+}
+
+/// The SI unit of a dimension the model determines, named (`Pa`) or in
+/// base form (`m^3/s`); `None` when it is dimensionless or nothing
+/// determines it.
+fn si_unit(found: Found) -> Option<String> {
+    (found.determined && !found.dim.is_none()).then(|| si_text(&found.dim))
+}
+
+fn si_text(dim: &crate::units::Dim) -> String {
+    crate::units::si_name(dim).map_or_else(|| dim.to_string(), str::to_string)
+}
+
+/// The unit an output is shown in: its own, or the SI form of its
+/// dimension when the model determines it.
+fn display_unit(written: Option<&WrittenUnit>, found: Option<Found>) -> Option<String> {
+    match written {
+        Some(w) => Some(w.unit.text.clone()),
+        None => found.and_then(si_unit),
     }
 }
 
@@ -185,6 +237,7 @@ impl<'a> Deriver<'a> {
                 element: graph.graph[node].name.clone(),
                 port,
                 var,
+                unit: None,
                 span: graph.graph[node].name_span,
             });
         }
@@ -643,6 +696,28 @@ impl<'a> Deriver<'a> {
     }
 
     /// Lowers a resolved expression into the IR.
+    /// `value` taken through the steps of a unit conversion.
+    fn in_unit(&mut self, value: NodeId, steps: &[Step]) -> NodeId {
+        steps.iter().fold(value, |v, step| match *step {
+            Step::Add(c) => {
+                let c = self.ir.num(c);
+                self.ir.add(v, c)
+            }
+            Step::Sub(c) => {
+                let c = self.ir.num(c);
+                self.ir.sub(v, c)
+            }
+            Step::Mul(c) => {
+                let c = self.ir.num(c);
+                self.ir.mul(v, c)
+            }
+            Step::Div(c) => {
+                let c = self.ir.num(c);
+                self.ir.div(v, c)
+            }
+        })
+    }
+
     fn lower(&mut self, expr: &Expr) -> NodeId {
         match &expr.kind {
             ExprKind::Number(v) => self.ir.num(*v),

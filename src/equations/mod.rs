@@ -72,6 +72,8 @@ pub struct StateVar {
     pub port: usize,
     /// `q` or `p`, or `e`/`f` for the rate form.
     pub var: PortVariable,
+    /// The SI unit of its dimension, when the model determines it.
+    pub unit: Option<String>,
     /// The element's name in its declaration.
     pub span: Span,
 }
@@ -80,7 +82,11 @@ pub struct StateVar {
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParamInfo {
     pub name: String,
+    /// The unit as written (the value is SI whatever it is).
     pub unit: Option<String>,
+    /// The SI unit its value is in, when that is not the unit as written
+    /// (`m` for `[mm]`) or no unit is written and the model determines one.
+    pub si_unit: Option<String>,
     pub span: Span,
 }
 
@@ -88,7 +94,12 @@ pub struct ParamInfo {
 #[derive(Debug, Clone, PartialEq)]
 pub struct NamedValue {
     pub name: String,
+    /// The unit its value is in: an output's own unit (its value is
+    /// converted to it), otherwise the SI form of its dimension when the
+    /// model determines one.
     pub unit: Option<String>,
+    /// What it measures (`pressure`), for plot axes.
+    pub quantity: Option<String>,
     pub value: NodeId,
     pub span: Span,
 }

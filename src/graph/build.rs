@@ -13,6 +13,7 @@ use std::collections::HashMap;
 use super::definitions::{check_param_values, order_definitions};
 use super::ports::{assign_two_ports, check_bond_counts, check_power_directions, element_ports};
 use super::statements::{resolve_inits, resolve_settings};
+use super::units;
 
 /// Resolves a parsed model into a bond graph, reporting into `sink`.
 pub fn build(model: &ast::Model, sink: &mut Sink) -> BondGraph {
@@ -171,6 +172,11 @@ impl Builder {
             resolver.what = "a parameter";
             resolver.param_deps.clear();
             let value = resolver.resolve(&decl.value, Context::Constant);
+            let unit = decl
+                .unit
+                .as_ref()
+                .and_then(|u| units::read_unit(u, resolver.sink));
+            let value = units::to_si(value, unit.as_ref());
             param_deps.push(
                 std::mem::take(&mut resolver.param_deps)
                     .into_iter()
@@ -181,7 +187,7 @@ impl Builder {
                 name: decl.name.name.clone(),
                 span: decl.name.span,
                 value,
-                unit: decl.unit.clone(),
+                unit,
                 description: decl.description.clone(),
             });
         }
@@ -204,6 +210,11 @@ impl Builder {
             resolver.what = "a signal";
             resolver.signal_deps.clear();
             let value = resolver.resolve(&decl.value, Context::Signal);
+            let unit = decl
+                .unit
+                .as_ref()
+                .and_then(|u| units::read_unit(u, resolver.sink));
+            let value = units::to_si(value, unit.as_ref());
             signal_deps.push(
                 std::mem::take(&mut resolver.signal_deps)
                     .into_iter()
@@ -214,7 +225,7 @@ impl Builder {
                 name: decl.name.name.clone(),
                 span: decl.name.span,
                 value,
-                unit: decl.unit.clone(),
+                unit,
                 description: decl.description.clone(),
             });
         }
@@ -246,11 +257,16 @@ impl Builder {
             }
             resolver.what = "an output";
             let value = resolver.resolve(&decl.value, Context::Signal);
+            let unit = decl
+                .unit
+                .as_ref()
+                .and_then(|u| units::read_unit(u, resolver.sink));
+            let value = units::to_si(value, unit.as_ref());
             outputs.push(Output {
                 name: decl.name.name.clone(),
                 span: decl.name.span,
                 value,
-                unit: decl.unit.clone(),
+                unit,
                 description: decl.description.clone(),
             });
         }
@@ -415,6 +431,10 @@ impl Builder {
                     arrow_span: decl.arrow_span,
                     tail_span: decl.tail.span,
                     head_span: decl.head.span,
+                    units: decl
+                        .unit
+                        .as_ref()
+                        .and_then(|u| units::read_bond_units(u, sink)),
                     description: decl.description.clone(),
                 },
             );

@@ -106,6 +106,23 @@ impl Expr {
         constant
     }
 
+    /// Whether the expression is made of numbers alone (`2.5`, `1/4e3`,
+    /// `69*pi/180`, `0.5*(1 - step(3))`): no parameter, signal, time `t` or
+    /// graph variable; `step` and `ramp` of numbers are numbers too. Such a
+    /// value stands for a quantity in the unit its place gives it.
+    pub fn is_numbers_only(&self) -> bool {
+        let mut numbers = true;
+        self.walk(&mut |e| match &e.kind {
+            ExprKind::Number(_)
+            | ExprKind::Unary(..)
+            | ExprKind::Binary(..)
+            | ExprKind::Call(..)
+            | ExprKind::If { .. } => {}
+            _ => numbers = false,
+        });
+        numbers
+    }
+
     /// Whether the expression uses graph variables or signals (not only parameters and time).
     pub fn uses_graph(&self) -> bool {
         let mut uses = false;

@@ -16,6 +16,7 @@ mod laws;
 mod ports;
 mod resolve;
 mod statements;
+pub mod units;
 
 pub use build::build;
 pub use expr::{Builtin, Expr, ExprKind, ParamId, SignalId};
@@ -131,16 +132,34 @@ pub struct Bond {
     pub arrow_span: Span,
     pub tail_span: Span,
     pub head_span: Span,
+    /// The units of the effort and flow, when the model writes them.
+    pub units: Option<BondUnits>,
     pub description: Option<String>,
 }
 
-/// A parameter.
+/// A unit written in the model, understood: `[mm]` on a parameter.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WrittenUnit {
+    pub unit: crate::units::Unit,
+    /// The unit's text in the source (inside the brackets).
+    pub span: Span,
+}
+
+/// The units written on a bond, `[Pa, m^3/s]`: its effort's and its flow's.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BondUnits {
+    pub effort: WrittenUnit,
+    pub flow: WrittenUnit,
+}
+
+/// A parameter. Its value is in SI: a value of numbers alone written with a
+/// unit was converted when the graph was built (see [`units`]).
 #[derive(Debug, Clone)]
 pub struct Param {
     pub name: String,
     pub span: Span,
     pub value: Expr,
-    pub unit: Option<String>,
+    pub unit: Option<WrittenUnit>,
     pub description: Option<String>,
 }
 
@@ -150,7 +169,7 @@ pub struct Signal {
     pub name: String,
     pub span: Span,
     pub value: Expr,
-    pub unit: Option<String>,
+    pub unit: Option<WrittenUnit>,
     pub description: Option<String>,
 }
 
@@ -160,7 +179,7 @@ pub struct Output {
     pub name: String,
     pub span: Span,
     pub value: Expr,
-    pub unit: Option<String>,
+    pub unit: Option<WrittenUnit>,
     pub description: Option<String>,
 }
 

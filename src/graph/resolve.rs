@@ -8,6 +8,7 @@
 
 use super::expr::{Builtin, Expr, ExprKind, ParamId, SignalId};
 use super::{Node, NodeKind};
+pub(super) use crate::diagnostics::suggest;
 use crate::diagnostics::{codes, Diagnostic, Sink};
 use crate::syntax::ast::{self, JunctionKind, PortVariable};
 use crate::syntax::Span;
@@ -617,40 +618,4 @@ fn allowed_letters(kind: ast::ElementKind) -> &'static str {
         ast::ElementKind::I => "`e`, `f` and `p`",
         _ => "`e` and `f`",
     }
-}
-
-/// The closest name by edit distance, if close enough to be a likely typo.
-pub(super) fn suggest<'n>(
-    name: &str,
-    candidates: impl Iterator<Item = &'n String>,
-) -> Option<String> {
-    let mut best: Option<(usize, &String)> = None;
-    for candidate in candidates {
-        let distance = edit_distance(name, candidate);
-        // Ties go to the name that sorts first, so that the suggestion does
-        // not depend on the iteration order of a hash map.
-        if distance <= (name.len().max(2) / 3).max(1)
-            && best.is_none_or(|(d, b)| distance < d || (distance == d && candidate < b))
-        {
-            best = Some((distance, candidate));
-        }
-    }
-    best.map(|(_, s)| s.clone())
-}
-
-fn edit_distance(a: &str, b: &str) -> usize {
-    let a: Vec<char> = a.chars().collect();
-    let b: Vec<char> = b.chars().collect();
-    let mut previous: Vec<usize> = (0..=b.len()).collect();
-    for i in 1..=a.len() {
-        let mut current = vec![i; b.len() + 1];
-        for j in 1..=b.len() {
-            let cost = usize::from(a[i - 1] != b[j - 1]);
-            current[j] = (previous[j] + 1)
-                .min(current[j - 1] + 1)
-                .min(previous[j - 1] + cost);
-        }
-        previous = current;
-    }
-    previous[b.len()]
 }

@@ -1,8 +1,10 @@
 //! CSV output (and a small reader) for simulated trajectories.
 //!
-//! The format is plain: a header `t,<names...>` and one line per sample,
-//! every number printed by [`format_number`] (Rust's `{:.10e}`), which is
-//! also the format generated code emits. This module only formats and parses
+//! The format is plain: a header `t [s],<columns...>` and one line per
+//! sample, every number printed by [`format_number`] (Rust's `{:.10e}`),
+//! which is also the format generated code emits. A column with a unit is
+//! headed `name [unit]` (`P [bar]`): one field, no quotes, which every CSV
+//! reader takes as the column's name. This module only formats and parses
 //! text; it must not run models, pick file names or open files itself.
 
 use std::io::{self, Write};
@@ -25,6 +27,43 @@ pub fn push_number(line: &mut String, v: f64) {
     let _ = write!(line, "{:.10e}", v);
 }
 
+/// The header field of the time column.
+pub const TIME_FIELD: &str = "t [s]";
+
+/// The header field of a column: `P [bar]`, or the name alone when it has
+/// no unit (or is dimensionless).
+pub fn field(name: &str, unit: Option<&str>) -> String {
+    match unit {
+        Some(u) if !u.is_empty() && u != "1" && u != "-" => format!("{name} [{u}]"),
+        _ => name.to_string(),
+    }
+}
+
+/// The header fields of columns with their units.
+pub fn fields(names: &[String], units: &[Option<String>]) -> Vec<String> {
+    names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| field(n, units.get(i).and_then(|u| u.as_deref())))
+        .collect()
+}
+
+/// The header line, `t [s],<fields...>` and a line break; `None` when a
+/// field holds a comma, a quote or a line break (it would break the
+/// unquoted header).
+pub fn header_line(fields: &[String]) -> Option<String> {
+    let mut line = String::from(TIME_FIELD);
+    for f in fields {
+        if f.contains([',', '"', '\n', '\r']) {
+            return None;
+        }
+        line.push(',');
+        line.push_str(f);
+    }
+    line.push('\n');
+    Some(line)
+}
+
 /// A streaming CSV writer: writes the header on creation, then one row per
 /// [`CsvWriter::write_row`] call, so a run that fails half-way keeps the rows
 /// it produced.
@@ -38,27 +77,25 @@ pub struct CsvWriter<W: Write> {
 }
 
 impl<W: Write> CsvWriter<W> {
-    /// Writes the header `t,<names...>` to `out` and returns a writer for
-    /// rows of `names.len()` values. A name containing a comma, a quote or a
-    /// line break is refused (`InvalidInput`), since it would break the
-    /// unquoted header.
-    pub fn new(mut out: W, names: &[String]) -> io::Result<Self> {
-        let mut line = String::from("t");
-        for name in names {
-            if name.contains([',', '"', '\n', '\r']) {
-                return Err(io::Error::new(
-                    io::ErrorKind::InvalidInput,
-                    format!("output name {name:?} cannot be written as a CSV header field"),
-                ));
-            }
-            line.push(',');
-            line.push_str(name);
-        }
-        line.push('\n');
+    /// Writes the header `t [s],<fields...>` to `out` (see [`fields`]) and
+    /// returns a writer for rows of `fields.len()` values. A field holding
+    /// a comma, a quote or a line break is refused (`InvalidInput`), since
+    /// it would break the unquoted header.
+    pub fn new(mut out: W, fields: &[String]) -> io::Result<Self> {
+        let Some(line) = header_line(fields) else {
+            let bad = fields.iter().find(|f| f.contains([',', '"', '\n', '\r']));
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!(
+                    "output name {:?} cannot be written as a CSV header field",
+                    bad.map_or("", |s| s.as_str())
+                ),
+            ));
+        };
         out.write_all(line.as_bytes())?;
         Ok(CsvWriter {
             out,
-            columns: names.len(),
+            columns: fields.len(),
             line,
         })
     }
@@ -99,10 +136,10 @@ impl<W: Write> CsvWriter<W> {
     }
 }
 
-/// Writes a whole trajectory as CSV: header `t,<names...>`, then one line per
-/// sample.
+/// Writes a whole trajectory as CSV: header `t [s],<columns...>` with their
+/// units, then one line per sample.
 pub fn write_csv(w: &mut dyn Write, traj: &Trajectory) -> io::Result<()> {
-    let mut csv = CsvWriter::new(w, &traj.names)?;
+    let mut csv = CsvWriter::new(w, &fields(&traj.names, &traj.units))?;
     for (t, row) in traj.times.iter().zip(&traj.rows) {
         csv.write_row(*t, row)?;
     }

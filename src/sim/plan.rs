@@ -31,7 +31,9 @@ pub struct Overrides {
     pub max_step: Option<f64>,
     pub method: Option<Method>,
     pub max_steps: Option<usize>,
-    /// `--set NAME=VALUE`, in order (a later one wins).
+    /// `--set NAME=VALUE`, in order (a later one wins); each value is in
+    /// the unit the parameter is written in (`--set yo=3` is 3 mm for
+    /// `param yo = 2.5 [mm]`).
     pub set: Vec<(String, f64)>,
 }
 
@@ -97,8 +99,13 @@ pub fn plan(graph: &BondGraph, overrides: &Overrides) -> Result<Plan, Vec<Diagno
     for (name, value) in &overrides.set {
         match graph.param_by_name(name) {
             Some(id) => {
+                // A value given for a parameter is in the parameter's unit.
+                let si = graph.params[id.0]
+                    .unit
+                    .as_ref()
+                    .map_or(*value, |w| w.unit.to_si(*value));
                 set.retain(|(p, _)| *p != id);
-                set.push((id, *value));
+                set.push((id, si));
             }
             None => errors.push(unknown_parameter(graph, name)),
         }

@@ -81,16 +81,29 @@ pub fn plot_size(panels: usize) -> (u32, u32) {
 }
 
 /// Plots a trajectory to `path` (`.svg` or `.png`, by extension): one panel
-/// per unit (outputs without a unit share one), a legend of output names,
-/// `title` on top. Non-finite values are left out (the curve breaks there).
+/// per unit (outputs without a unit share one), its axis labelled with the
+/// quantity its curves measure and the unit (`pressure [bar]`), a legend of
+/// output names, `title` on top. Non-finite values are left out (the curve
+/// breaks there).
 pub fn write_plot(path: &Path, traj: &Trajectory, title: &str) -> Result<(), PlotError> {
     let mut panels: Vec<Panel> = Vec::new();
     for (c, name) in traj.names.iter().enumerate() {
         let unit = traj.units.get(c).cloned().flatten();
+        let quantity = traj.quantities.get(c).cloned().flatten();
         match panels.iter_mut().find(|p| p.unit == unit) {
-            Some(p) => p.curves.push(Curve::new(name, p.curves.len(), traj, c)),
+            Some(p) => {
+                // Curves of one unit that measure different things share
+                // the axis under the unit alone.
+                if p.unit.is_some() && p.quantity != quantity {
+                    p.quantity = None;
+                }
+                p.curves.push(Curve::new(name, p.curves.len(), traj, c))
+            }
             None => panels.push(Panel {
-                quantity: unit.is_none().then(|| "value".to_string()),
+                quantity: match &unit {
+                    None => Some("value".to_string()),
+                    Some(_) => quantity,
+                },
                 unit,
                 curves: vec![Curve::new(name, 0, traj, c)],
             }),
@@ -315,7 +328,7 @@ fn render(
             curves: Vec::new(),
         });
     }
-    let x = Axis::new(times, Some("t"), Some("s"), false);
+    let x = Axis::new(times, Some("time"), Some("s"), false);
     let ext = path.extension().map(|e| e.to_string_lossy().into_owned());
     let ext = ext.unwrap_or_default();
     let size = plot_size(panels.len());

@@ -26,13 +26,22 @@ pub fn columns(eqs: &Equations) -> (Vec<String>, Vec<Option<String>>) {
     if eqs.outputs.is_empty() {
         (
             eqs.states.iter().map(|s| s.name.clone()).collect(),
-            vec![None; eqs.states.len()],
+            eqs.states.iter().map(|s| s.unit.clone()).collect(),
         )
     } else {
         (
             eqs.outputs.iter().map(|o| o.name.clone()).collect(),
             eqs.outputs.iter().map(|o| o.unit.clone()).collect(),
         )
+    }
+}
+
+/// What each column of [`columns`] measures, when known (for plot axes).
+pub fn quantities(eqs: &Equations) -> Vec<Option<String>> {
+    if eqs.outputs.is_empty() {
+        vec![None; eqs.states.len()]
+    } else {
+        eqs.outputs.iter().map(|o| o.quantity.clone()).collect()
     }
 }
 

@@ -163,7 +163,8 @@ pub fn run_sweep(
                 if i >= points.len() {
                     break;
                 }
-                let mut trajectory = Trajectory::new(names.clone(), units.clone());
+                let mut trajectory = Trajectory::new(names.clone(), units.clone())
+                    .with_quantities(run::quantities(eqs));
                 let (report, outcome) = run::simulate(eqs, &plans[i], &mut |t, v| {
                     trajectory.push(t, v);
                     Ok(())

@@ -6,13 +6,16 @@
 /// Output samples on a time grid.
 ///
 /// Invariants: `times` is strictly increasing; `rows[i]` holds one value per
-/// name in `names`, sampled at `times[i]`; `units` has one entry per name.
+/// name in `names`, sampled at `times[i]`; `units` and `quantities` have
+/// one entry per name.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Trajectory {
     /// Output names, in column order (the CSV header after `t`).
     pub names: Vec<String>,
     /// Unit of each output, when the model gave one (`"Pa"`, `"m"`).
     pub units: Vec<Option<String>>,
+    /// What each output measures (`"pressure"`), when known, for axes.
+    pub quantities: Vec<Option<String>>,
     /// Sample times.
     pub times: Vec<f64>,
     /// One row of output values per sample time.
@@ -23,11 +26,18 @@ impl Trajectory {
     /// An empty trajectory with the given columns.
     pub fn new(names: Vec<String>, units: Vec<Option<String>>) -> Self {
         Trajectory {
+            quantities: vec![None; names.len()],
             names,
             units,
             times: Vec::new(),
             rows: Vec::new(),
         }
+    }
+
+    /// The same columns, with what each measures.
+    pub fn with_quantities(mut self, quantities: Vec<Option<String>>) -> Self {
+        self.quantities = quantities;
+        self
     }
 
     /// Appends one sample.

@@ -13,6 +13,14 @@ pub struct Ident {
     pub span: Span,
 }
 
+/// The text of a unit in brackets, `[kg/m^3]`, trimmed, with the span of
+/// that text (inside the brackets). `crate::units` reads it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UnitText {
+    pub text: String,
+    pub span: Span,
+}
+
 /// A parsed `.bg` file: its statements in source order.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Model {
@@ -49,7 +57,7 @@ pub struct ModelDecl {
 pub struct ParamDecl {
     pub name: Ident,
     pub value: Expr,
-    pub unit: Option<String>,
+    pub unit: Option<UnitText>,
     pub description: Option<String>,
     pub span: Span,
 }
@@ -69,7 +77,7 @@ pub struct FnDecl {
 pub struct LetDecl {
     pub name: Ident,
     pub value: Expr,
-    pub unit: Option<String>,
+    pub unit: Option<UnitText>,
     pub description: Option<String>,
     pub span: Span,
 }
@@ -271,6 +279,8 @@ pub struct BondDecl {
     pub stroke: Option<StrokeEnd>,
     /// The span of the arrow.
     pub arrow_span: Span,
+    /// `[Pa, m^3/s]`: the units of the bond's effort and flow, if given.
+    pub unit: Option<UnitText>,
     pub description: Option<String>,
     pub span: Span,
 }
@@ -288,7 +298,7 @@ pub struct InitDecl {
 pub struct OutputDecl {
     pub name: Ident,
     pub value: Expr,
-    pub unit: Option<String>,
+    pub unit: Option<UnitText>,
     pub description: Option<String>,
     pub span: Span,
 }

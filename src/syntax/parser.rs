@@ -321,21 +321,32 @@ impl Converter<'_> {
             .map_or(String::new(), |p| p.as_str().to_string())
     }
 
-    fn unit(pair: Pair<Rule>) -> String {
-        pair.into_inner()
-            .next()
-            .map_or(String::new(), |p| p.as_str().trim().to_string())
+    fn unit(&self, pair: Pair<Rule>) -> UnitText {
+        let Some(text) = pair.into_inner().next() else {
+            return UnitText {
+                text: String::new(),
+                span: Span::default(),
+            };
+        };
+        let raw = text.as_str();
+        let start = self.span(&text).start + (raw.len() - raw.trim_start().len());
+        let trimmed = raw.trim();
+        UnitText {
+            text: trimmed.to_string(),
+            span: Span::new(start, start + trimmed.len()),
+        }
     }
 
     /// Unit and description that may follow a definition.
     fn trailing<'i>(
+        &self,
         pairs: impl Iterator<Item = Pair<'i, Rule>>,
-    ) -> (Option<String>, Option<String>) {
+    ) -> (Option<UnitText>, Option<String>) {
         let mut unit = None;
         let mut description = None;
         for pair in pairs {
             match pair.as_rule() {
-                Rule::unit => unit = Some(Self::unit(pair)),
+                Rule::unit => unit = Some(self.unit(pair)),
                 Rule::string => description = Some(Self::string(pair)),
                 _ => {}
             }
@@ -360,7 +371,7 @@ impl Converter<'_> {
             Rule::param_decl => {
                 let name = self.ident(inner.next()?);
                 let value = self.expr(inner.next()?);
-                let (unit, description) = Self::trailing(inner);
+                let (unit, description) = self.trailing(inner);
                 Item::Param(ParamDecl {
                     name,
                     value,
@@ -372,7 +383,7 @@ impl Converter<'_> {
             Rule::let_decl => {
                 let name = self.ident(inner.next()?);
                 let value = self.expr(inner.next()?);
-                let (unit, description) = Self::trailing(inner);
+                let (unit, description) = self.trailing(inner);
                 Item::Let(LetDecl {
                     name,
                     value,
@@ -432,7 +443,7 @@ impl Converter<'_> {
             Rule::output_decl => {
                 let name = self.ident(inner.next()?);
                 let value = self.expr(inner.next()?);
-                let (unit, description) = Self::trailing(inner);
+                let (unit, description) = self.trailing(inner);
                 Item::Output(OutputDecl {
                     name,
                     value,
@@ -585,13 +596,14 @@ impl Converter<'_> {
             _ => None,
         };
         let head = self.endpoint(inner.next()?)?;
-        let description = inner.next().map(Self::string);
+        let (unit, description) = self.trailing(inner);
         Some(Item::Bond(BondDecl {
             id,
             tail,
             head,
             stroke,
             arrow_span,
+            unit,
             description,
             span,
         }))

@@ -346,7 +346,8 @@ pub fn state_space(
         });
     }
     let mut sink = Sink::new();
-    let eq = derive(&copy, causality, &mut sink);
+    let dimensions = crate::dimensions::check(&copy, &mut Sink::new());
+    let eq = derive(&copy, causality, &dimensions, &mut sink);
     if sink.has_errors() {
         return Err("the equations could not be derived".to_string());
     }

@@ -1,0 +1,118 @@
+//! The dimension check: every law, bond, junction, parameter and output of
+//! a [`BondGraph`] has a dimension, and they agree.
+//!
+//! [`check`] reads the graph (it never changes it) and returns a side table,
+//! [`Dimensions`]: the dimension of every parameter, signal, output and bond
+//! variable. Unknown dimensions (a parameter without a unit, the effort and
+//! flow of a bond, a number standing for a whole quantity) are solved from
+//! the rules, a linear system over exponent vectors ([`linear`]):
+//!
+//! - the two sides of a law agree; `+`, `-`, comparisons, `min`, `max` and
+//!   the branches of `if` join values of one dimension; `sqrt` halves a
+//!   dimension; `exp`, `ln`, `sin`, `tanh`... take dimensionless arguments;
+//!   a number is dimensionless, except `0`, which fits any dimension;
+//! - all bonds on a junction share their effort's and their flow's
+//!   dimensions, and every bond's `e*f` is a power (unless its written
+//!   units say otherwise: a pseudo bond graph); a TF or GY modulus has the
+//!   dimension its two bonds require; a C's `q` is the integral of its
+//!   flow, an I's `p` of its effort;
+//! - a value with a unit has that unit's dimension.
+//!
+//! Each rule that cannot hold is reported where it fails ([`report`]),
+//! with both dimensions, once the rules before it (in a fixed order: the
+//! written units, the bonds, the parameters, the signals, the elements,
+//! the outputs) are taken as true. What no rule determines is
+//! dimensionless. The pass is linear in the size of the model.
+
+mod linear;
+mod report;
+mod rules;
+mod solve;
+
+use crate::diagnostics::Sink;
+use crate::graph::BondGraph;
+use crate::syntax::ast::PortVariable;
+use crate::units::Dim;
+use petgraph::graph::{EdgeIndex, NodeIndex};
+
+/// A dimension found by the check, and whether the model determines it or
+/// it was taken as dimensionless because nothing did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Found {
+    pub dim: Dim,
+    /// `false` when no unit and no rule fixed it.
+    pub determined: bool,
+}
+
+/// The dimensions of a model's quantities, indexed like the graph
+/// (`params[ParamId.0]`, `bonds[EdgeIndex::index()]`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Dimensions {
+    pub params: Vec<Found>,
+    pub signals: Vec<Found>,
+    pub outputs: Vec<Found>,
+    /// The effort and the flow of each bond.
+    pub bonds: Vec<(Found, Found)>,
+    /// Bonds whose `e*f` is not a power (their written units say so).
+    pub pseudo: Vec<bool>,
+}
+
+impl Dimensions {
+    /// The dimension of a port variable of the bond `bond`: `e`, `f`, or
+    /// the integrals `q` (of the flow) and `p` (of the effort). This is the
+    /// scale hook for per-state tolerances: a state's dimension is
+    /// `dimensions.of_bond(bond, var)` for the state's variable.
+    pub fn of_bond(&self, bond: EdgeIndex, var: PortVariable) -> Option<Found> {
+        let &(effort, flow) = self.bonds.get(bond.index())?;
+        let integral = |x: Found| Found {
+            dim: x.dim.mul(&Dim::TIME).unwrap_or(x.dim),
+            determined: x.determined,
+        };
+        Some(match var {
+            PortVariable::Effort => effort,
+            PortVariable::Flow => flow,
+            PortVariable::Displacement => integral(flow),
+            PortVariable::Momentum => integral(effort),
+        })
+    }
+
+    /// The dimension of a port variable of an element's port.
+    pub fn of_port(
+        &self,
+        graph: &BondGraph,
+        node: NodeIndex,
+        port: usize,
+        var: PortVariable,
+    ) -> Option<Found> {
+        let bond = graph.element(node)?.ports.get(port)?.bond?;
+        self.of_bond(bond, var)
+    }
+}
+
+/// Checks the dimensions of a graph built without errors; reports every
+/// rule that fails into `sink`.
+///
+/// A model that writes no unit on a parameter, a signal or a bond is taken
+/// as written in SI and is not checked: its numbers may stand for
+/// quantities of any dimension, so no rule could be told to fail (units on
+/// its outputs still choose how they are shown). Every dimension is then
+/// undetermined.
+pub fn check(graph: &BondGraph, sink: &mut Sink) -> Dimensions {
+    let book = UnitBook::of(graph);
+    if !book.any {
+        let none = Found {
+            dim: Dim::NONE,
+            determined: false,
+        };
+        return Dimensions {
+            params: vec![none; graph.params.len()],
+            signals: vec![none; graph.signals.len()],
+            outputs: vec![none; graph.outputs.len()],
+            bonds: vec![(none, none); graph.graph.edge_count()],
+            pseudo: vec![false; graph.graph.edge_count()],
+        };
+    }
+    solve::solve(rules::Rules::of(graph), &book, sink)
+}
+
+pub use report::UnitBook;

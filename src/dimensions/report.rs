@@ -1,0 +1,473 @@
+//! How the check reports a failed rule, and the fixes it can suggest.
+//!
+//! A dimension is shown in the units the model itself writes, then in the
+//! SI base form: `Pa (kg/(m s^2))`, `N s/m (kg/s)`, `m^3/s`. A failure
+//! shows the value's dimension and the expected one, and where the
+//! expected one came from. The help lines recognise the usual slips: a
+//! square root too few or too many, a length where an area is meant (or an
+//! area missing), a number with a unit written inline.
+
+use super::linear::Form;
+use super::rules::{RuleKind, Rules};
+use super::solve::{trace, Pass};
+use crate::diagnostics::{codes, Code, Diagnostic, Sink};
+use crate::graph::{BondGraph, Builtin, Expr, ExprKind};
+use crate::syntax::ast::{BinaryOp, UnaryOp};
+use crate::syntax::Span;
+use crate::units::{quantity, si_name, Dim, Q};
+use std::collections::{HashMap, HashSet};
+
+/// The units a model writes, by dimension: the names its author uses.
+#[derive(Debug, Clone, Default)]
+pub struct UnitBook {
+    names: HashMap<Dim, String>,
+    /// Whether the model writes a unit on a parameter, a signal or a bond
+    /// (units on outputs alone only choose how they are shown).
+    pub any: bool,
+}
+
+impl UnitBook {
+    /// The coherent units of a model (those whose values are SI, `Pa`,
+    /// `N s/m`), first written first.
+    pub fn of(graph: &BondGraph) -> UnitBook {
+        let mut book = UnitBook::default();
+        let written = graph
+            .params
+            .iter()
+            .map(|p| &p.unit)
+            .chain(graph.signals.iter().map(|s| &s.unit))
+            .flatten()
+            .map(|w| &w.unit);
+        let bonds: Vec<&crate::units::Unit> = graph
+            .graph
+            .edge_weights()
+            .filter_map(|b| b.units.as_ref())
+            .flat_map(|u| [&u.effort.unit, &u.flow.unit])
+            .collect();
+        let outputs = graph
+            .outputs
+            .iter()
+            .filter_map(|o| o.unit.as_ref())
+            .map(|w| &w.unit);
+        book.any = written.clone().next().is_some() || !bonds.is_empty();
+        for unit in written.chain(bonds).chain(outputs) {
+            if unit.is_coherent() && !unit.dim.is_none() {
+                book.names
+                    .entry(unit.dim)
+                    .or_insert_with(|| unit.text.clone());
+            }
+        }
+        book
+    }
+
+    /// The name of a dimension: the model's unit, or the named SI unit, or
+    /// the SI base form, followed by the base form when it differs.
+    pub fn show(&self, dim: &Dim) -> String {
+        if dim.is_none() {
+            return "dimensionless".to_string();
+        }
+        let base = dim.to_string();
+        let name = self
+            .names
+            .get(dim)
+            .map(String::as_str)
+            .or_else(|| si_name(dim));
+        match name {
+            Some(n) if n != base => format!("{n} ({base})"),
+            _ => base,
+        }
+    }
+
+    /// The model's own name for a dimension, or its SI name, for examples
+    /// in help lines (`[mm]`-style suggestions use this unit).
+    pub fn unit_text(&self, dim: &Dim) -> String {
+        if dim.is_none() {
+            return "1".to_string();
+        }
+        self.names
+            .get(dim)
+            .cloned()
+            .or_else(|| si_name(dim).map(str::to_string))
+            .unwrap_or_else(|| dim.to_string())
+    }
+}
+
+const LENGTH: Dim = Dim::of([0, 1, 0, 0, 0, 0, 0]);
+const AREA: Dim = Dim::of([0, 2, 0, 0, 0, 0, 0]);
+
+/// A help line for an expression of dimension `actual` where `expected` is
+/// needed, from the ratio between them: a length where an area is meant, a
+/// missing area. `factors` are the dimensions of the expression's factors.
+pub fn ratio_help(
+    book: &UnitBook,
+    actual: &Dim,
+    expected: &Dim,
+    factors: &[Dim],
+) -> Option<String> {
+    let missing = expected.div(actual)?;
+    let extra = actual.div(expected)?;
+    if missing == LENGTH && factors.contains(&LENGTH) {
+        return Some(
+            "the two differ by a length: is a length (a diameter, a stroke) written where an area is meant?"
+                .to_string(),
+        );
+    }
+    if extra == LENGTH && factors.contains(&AREA) {
+        return Some(
+            "the two differ by a length: is an area written where a length is meant?".to_string(),
+        );
+    }
+    if !missing.is_integral() || missing.is_none() {
+        return None;
+    }
+    if let Some(what) = quantity(&missing, None) {
+        return Some(format!(
+            "the expression lacks a factor of {}: {} {what} may be missing",
+            book.show(&missing),
+            article(what)
+        ));
+    }
+    let what = quantity(&extra, None)?;
+    Some(format!(
+        "the expression has a factor of {} too many: {} {what} may be extra",
+        book.show(&extra),
+        article(what)
+    ))
+}
+
+fn article(word: &str) -> &'static str {
+    if word.starts_with(['a', 'e', 'i', 'o', 'u']) {
+        "an"
+    } else {
+        "a"
+    }
+}
+
+/// Whether replacing a factor of dimension `factor` (with sign `sign`: 1 in
+/// the numerator, -1 in the denominator) by its square root turns `actual`
+/// into `expected`.
+pub fn root_would_fix(actual: &Dim, expected: &Dim, factor: &Dim, sign: i64) -> bool {
+    let half = factor.pow(Q::new(i128::from(sign), 2).unwrap_or(Q::HALF));
+    half.and_then(|h| actual.div(&h)).as_ref() == Some(expected)
+}
+
+/// Builds the diagnostics of a pass's failures.
+pub(super) struct Reporter<'r, 'g> {
+    rules: &'r Rules<'g>,
+    book: &'r UnitBook,
+    pass: &'r mut Pass,
+    /// How many more failures may be traced.
+    traces: usize,
+    reported: HashSet<(Code, Span, String)>,
+}
+
+impl<'r, 'g> Reporter<'r, 'g> {
+    pub fn new(
+        rules: &'r Rules<'g>,
+        book: &'r UnitBook,
+        pass: &'r mut Pass,
+        traces: usize,
+    ) -> Self {
+        Reporter {
+            rules,
+            book,
+            pass,
+            traces,
+            reported: HashSet::new(),
+        }
+    }
+
+    /// A dimension as a message shows it.
+    fn show(&mut self, form: &Form) -> String {
+        match self.pass.solver.resolve(form) {
+            Some(f) if f.terms.is_empty() => self.book.show(&f.constant),
+            Some(f) => {
+                let unknowns: Vec<&str> = f
+                    .terms
+                    .iter()
+                    .map(|(v, _)| self.rules.names[*v as usize].as_str())
+                    .collect();
+                let known = if f.constant.is_none() {
+                    String::new()
+                } else {
+                    format!("{} times ", self.book.show(&f.constant))
+                };
+                format!(
+                    "{known}a power of the dimension of {}, which nothing fixes",
+                    unknowns.join(" and ")
+                )
+            }
+            None => "too complex to follow".to_string(),
+        }
+    }
+
+    fn known(&mut self, form: &Form) -> Option<Dim> {
+        self.pass.solver.known(form)
+    }
+
+    /// Where the accepted rule that fixed `form` is stated (the call, for
+    /// a rule inside a function body), while traces are left.
+    fn origin(&mut self, form: &Form) -> Option<(Span, bool)> {
+        if self.traces == 0 || form.terms.is_empty() {
+            return None;
+        }
+        self.traces -= 1;
+        let i = trace(self.rules, &self.pass.accepted, form)?;
+        let rule = &self.rules.rules[i];
+        let span = self.call_of(i).unwrap_or(rule.span);
+        Some((span, matches!(rule.kind, RuleKind::Power)))
+    }
+
+    /// The call a rule inside a function body was inlined from.
+    fn call_of(&self, i: usize) -> Option<Span> {
+        let item = &self.rules.items[self.rules.rules[i].item];
+        item.calls
+            .iter()
+            .find(|(r, _)| *r == i)
+            .map(|&(_, call)| call)
+    }
+
+    fn push(&mut self, sink: &mut Sink, d: Diagnostic) {
+        let primary = d.labels.iter().find(|l| l.primary);
+        let key = (
+            d.code,
+            primary.map_or(Span::default(), |l| l.span),
+            primary.map_or(String::new(), |l| l.message.clone()),
+        );
+        if self.reported.insert(key) {
+            sink.push(d);
+        }
+    }
+
+    /// Reports every failed rule of the pass.
+    pub fn report_failures(&mut self, sink: &mut Sink) {
+        for i in self.pass.failed.clone() {
+            let d = self.failure(i);
+            let d = match self.call_of(i) {
+                Some(call) => d.with_secondary(call, "in this call"),
+                None => d,
+            };
+            self.push(sink, d);
+        }
+        for i in self.pass.overflowed.clone() {
+            let d = Diagnostic::error(
+                codes::POWER_EXPONENT,
+                "the dimension of this expression is too complex to follow",
+            )
+            .with_primary(self.rules.rules[i].span, "its exponents overflow")
+            .with_note("bgc follows exponents as fractions of 64-bit integers");
+            self.push(sink, d);
+        }
+    }
+
+    fn failure(&mut self, i: usize) -> Diagnostic {
+        let rule = &self.rules.rules[i];
+        let (a, b) = (rule.a.clone(), rule.b.clone());
+        let (sa, sb) = (self.show(&a), self.show(&b));
+        match &rule.kind {
+            RuleKind::Power => Diagnostic::error(codes::BOND_UNITS, "the effort times the flow of this bond is not a power")
+                .with_primary(rule.span, format!("this is {sa}")),
+            RuleKind::BondUnit { bond, effort } => {
+                let what = if *effort { "effort" } else { "flow" };
+                let mut d = Diagnostic::error(
+                    codes::BOND_UNITS,
+                    format!("{} is written with another {what} than the bonds it meets", self.rules.graph.bond_label(*bond)),
+                )
+                .with_primary(rule.span, format!("this {what} is {sb}"));
+                if let Some((span, _)) = self.origin(&a) {
+                    d = d.with_secondary(span, format!("the {what} there is {sa}"));
+                }
+                d.with_note("all bonds on a junction carry one effort and one flow dimension")
+            }
+            RuleKind::Same { what, a: ea, b: eb } => {
+                let mut d = Diagnostic::error(codes::MIXED_DIMENSIONS, format!("{what} have different dimensions"))
+                    .with_primary(eb.span, format!("this is {sb}"));
+                if !within(eb.span, ea.span) && !within(ea.span, eb.span) {
+                    d = d.with_secondary(ea.span, format!("this is {sa}"));
+                } else {
+                    d = d.with_note(format!("the other side is {sa}"));
+                }
+                for (literal, other) in [(*eb, &a), (*ea, &b)] {
+                    if let ExprKind::Number(v) = literal.kind {
+                        if let Some(dim) = self.known(other).filter(|d| !d.is_none()) {
+                            let unit = self.book.unit_text(&dim);
+                            return d.with_help(format!(
+                                "a number has no dimension: give this one a name and its unit, such as `param x_ref = {} [{unit}]`, or the unit it is in (`[mm]` for millimetres)",
+                                crate::diagnostics::number(v)
+                            ));
+                        }
+                    }
+                }
+                d
+            }
+            RuleKind::Dimensionless { what, arg } => {
+                let help = match self.known(&a) {
+                    Some(d) if d == Dim::TIME => "multiply the time by an angular frequency or divide it by a time constant: `sin(w*t)` with `param w = 2*pi [rad/s]`, `exp(-t/tau)` with `param tau = 1 [s]`".to_string(),
+                    Some(d) => format!("divide it by a reference value of the same dimension: `x/x_ref` with `param x_ref = 1 [{}]`", self.book.unit_text(&d)),
+                    None => "divide it by a reference value of the same dimension".to_string(),
+                };
+                Diagnostic::error(codes::DIMENSIONLESS_ARGUMENT, format!("{what} needs a dimensionless value"))
+                    .with_primary(arg.span, format!("this is {sa}"))
+                    .with_help(help)
+            }
+            RuleKind::PowerBase { base, exponent } => Diagnostic::error(codes::POWER_EXPONENT, "a quantity with a dimension is raised to a power that is not a number")
+                .with_primary(exponent.span, "this exponent is not a number")
+                .with_secondary(base.span, format!("this is {sa}"))
+                .with_note(format!("the dimension of `x^n` depends on n: a quantity with a dimension takes a number as its exponent (`2`, `-1`, `1/4`, a fraction with a denominator up to {})", super::rules::MAX_EXPONENT_DEN))
+                .with_help("raise a dimensionless ratio instead, such as `(x/x_ref)^n` with `x_ref` of the dimension of `x`"),
+            RuleKind::Whole { code, message, value, what, anchor } => {
+                let primary = narrow(value);
+                let mut d = Diagnostic::error(*code, message.clone())
+                    .with_primary(primary.span, format!("this is {sa}, {what} {sb}"));
+                if let Some(anchor) = anchor {
+                    d = d.with_secondary(*anchor, format!("{sb} here"));
+                }
+                if let Some((span, power)) = self.origin(&b) {
+                    if span != primary.span && Some(span) != *anchor {
+                        let label = if power {
+                            format!("`e*f` of this bond is a power, which makes it {sb}")
+                        } else {
+                            format!("this makes it {sb}")
+                        };
+                        d = d.with_secondary(span, label);
+                    }
+                }
+                match (self.known(&a), self.known(&b)) {
+                    (Some(actual), Some(expected)) => self.fix_help(d, rule.item, primary, &actual, &expected),
+                    _ => d,
+                }
+            }
+        }
+    }
+
+    fn memo_dim(&mut self, item: usize, node: &Expr) -> Option<Dim> {
+        let form = self.rules.items[item]
+            .memo
+            .iter()
+            .rev()
+            .find(|(p, _)| std::ptr::eq(*p, node))
+            .map(|(_, f)| f.clone())?;
+        self.known(&form)
+    }
+
+    /// The help lines of a whole value of dimension `actual` where
+    /// `expected` is needed: a square root missing or extra, an area for a
+    /// length.
+    fn fix_help(
+        &mut self,
+        d: Diagnostic,
+        item: usize,
+        value: &Expr,
+        actual: &Dim,
+        expected: &Dim,
+    ) -> Diagnostic {
+        let mut factors = Vec::new();
+        collect_factors(value, 1, &mut factors);
+        let mut dims = Vec::new();
+        for &(node, sign) in &factors {
+            let Some(dim) = self.memo_dim(item, node) else {
+                continue;
+            };
+            if node.is_numbers_only() || dim.is_none() {
+                continue;
+            }
+            if root_would_fix(actual, expected, &dim, sign) {
+                let shown = self.book.show(&dim);
+                return d
+                    .with_secondary(node.span, format!("the square root of this ({shown})?"))
+                    .with_help("a square root may be missing: with the square root of the marked factor the two sides agree");
+            }
+            if let ExprKind::Call(Builtin::Sqrt, args) = &node.kind {
+                if let Some(inner) = self.memo_dim(item, &args[0]) {
+                    if root_would_fix(actual, expected, &inner, -sign) {
+                        return d
+                            .with_secondary(node.span, "this square root")
+                            .with_help("a square root may be one too many: without the marked one the two sides agree");
+                    }
+                }
+            }
+            dims.push(dim);
+        }
+        match ratio_help(self.book, actual, expected, &dims) {
+            Some(help) => d.with_help(help),
+            None => d,
+        }
+    }
+
+    /// Warns about numbers without a unit whose use gives them a dimension,
+    /// in a model that writes units.
+    pub fn unwritten_numbers(&mut self, sink: &mut Sink) {
+        if !self.book.any {
+            return;
+        }
+        for &(is_param, index, var) in &self.rules.numbers {
+            let form = Form::var(var);
+            let Some(dim) = self.known(&form).filter(|d| !d.is_none()) else {
+                continue;
+            };
+            let graph = self.rules.graph;
+            let (what, name, value) = if is_param {
+                let p = &graph.params[index];
+                ("parameter", &p.name, &p.value)
+            } else {
+                let s = &graph.signals[index];
+                ("signal", &s.name, &s.value)
+            };
+            let shown = self.book.show(&dim);
+            let unit = self.book.unit_text(&dim);
+            let mut d = Diagnostic::warning(
+                codes::INFERRED_UNIT,
+                format!("the {what} `{name}` has no unit, and its use makes it {shown}"),
+            )
+            .with_primary(value.span, format!("read as {unit}"));
+            if let Some((span, _)) = self.origin(&form) {
+                d = d.with_secondary(span, format!("this use makes it {shown}"));
+            }
+            let d = d.with_help(format!(
+                "write the unit its number is in: `[{unit}]`, or a scaled unit such as `[mm]` or `[bar]` if that is what the number means"
+            ));
+            self.push(sink, d);
+        }
+    }
+}
+
+fn within(inner: Span, outer: Span) -> bool {
+    super::rules::within(inner, outer)
+}
+
+/// The part of a value to point at: through a unary minus, and through an
+/// `if` to the branch that is not a zero.
+fn narrow(value: &Expr) -> &Expr {
+    match &value.kind {
+        ExprKind::Unary(UnaryOp::Neg, a) => narrow(a),
+        ExprKind::If {
+            then, otherwise, ..
+        } => {
+            let zero = |e: &Expr| matches!(e.kind, ExprKind::Number(v) if v == 0.0);
+            match (zero(then), zero(otherwise)) {
+                (true, false) => narrow(otherwise),
+                (false, true) => narrow(then),
+                _ => value,
+            }
+        }
+        _ => value,
+    }
+}
+
+/// The factors of a product or quotient, parents first, with their sign
+/// (1 in the numerator, -1 in the denominator).
+fn collect_factors<'e>(e: &'e Expr, sign: i64, out: &mut Vec<(&'e Expr, i64)>) {
+    out.push((e, sign));
+    match &e.kind {
+        ExprKind::Binary(BinaryOp::Mul, a, b) => {
+            collect_factors(a, sign, out);
+            collect_factors(b, sign, out);
+        }
+        ExprKind::Binary(BinaryOp::Div, a, b) => {
+            collect_factors(a, sign, out);
+            collect_factors(b, -sign, out);
+        }
+        ExprKind::Unary(UnaryOp::Neg, a) => collect_factors(a, sign, out),
+        _ => {}
+    }
+}

@@ -1,0 +1,891 @@
+//! The rules of a graph: one walk states every dimension rule as an
+//! equation between two [`Form`]s, with what to say if it fails.
+//!
+//! Nothing is solved here. The rules come in a fixed order, which is the
+//! order they are trusted in ([`super::solve`]): the written units of bonds,
+//! the power of each bond, the parameters (in their order of definition),
+//! the signals, the elements, the outputs, the initial values and the
+//! settings. Inside a value, the rules of its parts come before the rule of
+//! the whole (its `whole` rule), so a wrong part is reported where it is.
+
+use super::linear::{Form, Var};
+use crate::diagnostics::{codes, Code, Diagnostic};
+use crate::graph::expr::eval_constant;
+use crate::graph::{BondGraph, Builtin, ElementLaw, Expr, ExprKind, NodeKind, WrittenUnit};
+use crate::syntax::ast::{BinaryOp, PortVariable, UnaryOp};
+use crate::syntax::Span;
+use crate::units::{Dim, Q};
+use petgraph::graph::{EdgeIndex, NodeIndex};
+
+/// The largest denominator of an exponent the check follows (`x^(1/4)`).
+pub const MAX_EXPONENT_DEN: i64 = 1000;
+
+/// One rule: `a` and `b` are one dimension.
+pub struct Rule<'g> {
+    pub a: Form,
+    pub b: Form,
+    /// The declaration (element, law, parameter...) the rule belongs to.
+    pub item: usize,
+    /// The rule of a whole value, skipped when a rule of one of its parts
+    /// failed (the part is reported, not the whole again).
+    pub whole: bool,
+    /// Where the rule is stated, for "this makes it ..." labels.
+    pub span: Span,
+    pub kind: RuleKind<'g>,
+}
+
+/// What a rule is, for its diagnostic.
+pub enum RuleKind<'g> {
+    /// `e*f` of a bond is a power.
+    Power,
+    /// A bond's written unit (`effort` or flow).
+    BondUnit { bond: EdgeIndex, effort: bool },
+    /// Two operands of one dimension (`+`, `min`, the branches of `if`).
+    Same {
+        what: String,
+        a: &'g Expr,
+        b: &'g Expr,
+    },
+    /// A dimensionless argument (`tanh`, an exponent).
+    Dimensionless { what: String, arg: &'g Expr },
+    /// The base of a power whose exponent is not a number.
+    PowerBase { base: &'g Expr, exponent: &'g Expr },
+    /// A whole value against what its place needs.
+    Whole {
+        code: Code,
+        message: String,
+        value: &'g Expr,
+        /// `the flow of bond 13 is`, `its unit `m^2` is`.
+        what: String,
+        /// Where the expected dimension is written, if it is.
+        anchor: Option<Span>,
+    },
+}
+
+impl RuleKind<'_> {
+    /// Whether the rule states a written unit or the power of a bond, which
+    /// are trusted over every other rule.
+    pub fn is_written(&self) -> bool {
+        matches!(self, RuleKind::Power | RuleKind::BondUnit { .. })
+            || matches!(
+                self,
+                RuleKind::Whole {
+                    anchor: Some(_),
+                    ..
+                }
+            )
+    }
+}
+
+/// A declaration whose rules are stated together.
+pub struct Item {
+    pub span: Span,
+    /// The forms of the nodes of its values, for the help lines.
+    pub memo: Vec<(*const Expr, Form)>,
+    /// For each rule of a part of a value, the call it was inlined from
+    /// when it sits in a function body.
+    pub calls: Vec<(usize, Span)>,
+}
+
+/// Bonds joined by junctions share a class, and its effort and flow.
+pub struct Classes {
+    pub class_of: Vec<usize>,
+    pub junction_class: Vec<Option<usize>>,
+    pub efforts: Vec<Var>,
+    pub flows: Vec<Var>,
+    /// Classes whose written units are not a power: a pseudo bond graph.
+    pub pseudo: Vec<bool>,
+}
+
+/// Every rule of a graph, and the unknowns they use.
+pub struct Rules<'g> {
+    pub graph: &'g BondGraph,
+    /// A name for each unknown, for messages.
+    pub names: Vec<String>,
+    pub classes: Classes,
+    pub params: Vec<Form>,
+    pub signals: Vec<Form>,
+    pub outputs: Vec<Form>,
+    /// Numbers without a unit that stand for a parameter (`true`) or a
+    /// signal: their index and unknown.
+    pub numbers: Vec<(bool, usize, Var)>,
+    pub rules: Vec<Rule<'g>>,
+    pub items: Vec<Item>,
+    /// Diagnostics of the walk itself (exponents that overflow).
+    pub errors: Vec<Diagnostic>,
+    stack: Vec<Span>,
+}
+
+fn find(parent: &mut [usize], mut x: usize) -> usize {
+    while parent[x] != x {
+        parent[x] = parent[parent[x]];
+        x = parent[x];
+    }
+    x
+}
+
+pub fn within(inner: Span, outer: Span) -> bool {
+    inner.start >= outer.start && inner.end <= outer.end
+}
+
+fn word(var: PortVariable) -> &'static str {
+    match var {
+        PortVariable::Effort => "effort",
+        PortVariable::Flow => "flow",
+        PortVariable::Displacement => "displacement",
+        PortVariable::Momentum => "momentum",
+    }
+}
+
+impl<'g> Rules<'g> {
+    /// States every rule of `graph`.
+    pub fn of(graph: &'g BondGraph) -> Rules<'g> {
+        let mut rules = Rules {
+            graph,
+            names: Vec::new(),
+            classes: Classes {
+                class_of: Vec::new(),
+                junction_class: Vec::new(),
+                efforts: Vec::new(),
+                flows: Vec::new(),
+                pseudo: Vec::new(),
+            },
+            params: vec![Form::known(Dim::NONE); graph.params.len()],
+            signals: vec![Form::known(Dim::NONE); graph.signals.len()],
+            outputs: Vec::new(),
+            numbers: Vec::new(),
+            rules: Vec::new(),
+            items: Vec::new(),
+            errors: Vec::new(),
+            stack: Vec::new(),
+        };
+        rules.classes();
+        rules.bond_units();
+        rules.power_of_bonds();
+        for &id in &graph.param_order {
+            rules.param(id.0);
+        }
+        for &id in &graph.signal_order {
+            rules.signal(id.0);
+        }
+        for node in graph.graph.node_indices() {
+            rules.element(node);
+        }
+        for i in 0..graph.outputs.len() {
+            rules.output(i);
+        }
+        rules.inits();
+        rules.settings();
+        rules
+    }
+
+    fn fresh(&mut self, name: String) -> Form {
+        self.names.push(name);
+        Form::var((self.names.len() - 1) as Var)
+    }
+
+    // ------------------------------------------------------------ bonds
+
+    fn classes(&mut self) {
+        let graph = self.graph;
+        let n_bonds = graph.graph.edge_count();
+        let mut parent: Vec<usize> = (0..n_bonds).collect();
+        let mut junction_root = vec![None; graph.graph.node_count()];
+        for node in graph.graph.node_indices() {
+            if !matches!(graph.graph[node].kind, NodeKind::Junction(_)) {
+                continue;
+            }
+            let bonds = graph.bonds_at(node);
+            if let Some(first) = bonds.first() {
+                for b in &bonds[1..] {
+                    let (x, y) = (
+                        find(&mut parent, first.index()),
+                        find(&mut parent, b.index()),
+                    );
+                    parent[y] = x;
+                }
+                junction_root[node.index()] = Some(first.index());
+            }
+        }
+        let mut index_of_root = vec![usize::MAX; n_bonds];
+        let mut class_of = vec![0; n_bonds];
+        for b in 0..n_bonds {
+            let root = find(&mut parent, b);
+            if index_of_root[root] == usize::MAX {
+                index_of_root[root] = self.classes.efforts.len();
+                let label = graph.bond_label(EdgeIndex::new(b));
+                let e = self.fresh(format!("the effort of {label}"));
+                let f = self.fresh(format!("the flow of {label}"));
+                self.classes.efforts.push(e.terms[0].0);
+                self.classes.flows.push(f.terms[0].0);
+            }
+            class_of[b] = index_of_root[root];
+        }
+        self.classes.junction_class = junction_root
+            .iter()
+            .map(|r| r.map(|b| class_of[b]))
+            .collect();
+        self.classes.pseudo = vec![false; self.classes.efforts.len()];
+        self.classes.class_of = class_of;
+    }
+
+    fn class(&self, bond: EdgeIndex) -> usize {
+        self.classes.class_of[bond.index()]
+    }
+
+    /// The form of a bond variable: `e`, `f`, or their integrals `p`, `q`.
+    pub fn bond_var(&self, bond: EdgeIndex, var: PortVariable) -> Form {
+        let class = self.class(bond);
+        let (e, f) = (self.classes.efforts[class], self.classes.flows[class]);
+        let integral = |v: Var| {
+            Form::var(v)
+                .mul(&Form::known(Dim::TIME))
+                .unwrap_or(Form::var(v))
+        };
+        match var {
+            PortVariable::Effort => Form::var(e),
+            PortVariable::Flow => Form::var(f),
+            PortVariable::Displacement => integral(f),
+            PortVariable::Momentum => integral(e),
+        }
+    }
+
+    fn port_bond(&self, node: NodeIndex, port: usize) -> Option<EdgeIndex> {
+        self.graph.element(node)?.ports.get(port)?.bond
+    }
+
+    fn bond_units(&mut self) {
+        let graph = self.graph;
+        for bond in graph.graph.edge_indices() {
+            let Some(units) = &graph.graph[bond].units else {
+                continue;
+            };
+            if units.effort.unit.dim.mul(&units.flow.unit.dim) != Some(Dim::POWER) {
+                let class = self.class(bond);
+                self.classes.pseudo[class] = true;
+            }
+            let item = self.begin(graph.graph[bond].span);
+            for (var, written) in [
+                (PortVariable::Effort, &units.effort),
+                (PortVariable::Flow, &units.flow),
+            ] {
+                let a = self.bond_var(bond, var);
+                self.push(
+                    item,
+                    true,
+                    a,
+                    Form::known(written.unit.dim),
+                    written.span,
+                    RuleKind::BondUnit {
+                        bond,
+                        effort: var == PortVariable::Effort,
+                    },
+                );
+            }
+        }
+    }
+
+    fn power_of_bonds(&mut self) {
+        let graph = self.graph;
+        let mut done = vec![false; self.classes.efforts.len()];
+        for bond in graph.graph.edge_indices() {
+            let class = self.class(bond);
+            if done[class] || self.classes.pseudo[class] {
+                continue;
+            }
+            done[class] = true;
+            let (e, f) = (self.classes.efforts[class], self.classes.flows[class]);
+            if let Some(product) = Form::var(e).mul(&Form::var(f)) {
+                let item = self.begin(graph.graph[bond].span);
+                self.push(
+                    item,
+                    true,
+                    product,
+                    Form::known(Dim::POWER),
+                    graph.graph[bond].span,
+                    RuleKind::Power,
+                );
+            }
+        }
+    }
+
+    // ------------------------------------------------------------ items
+
+    fn begin(&mut self, span: Span) -> usize {
+        self.items.push(Item {
+            span,
+            memo: Vec::new(),
+            calls: Vec::new(),
+        });
+        self.stack.clear();
+        self.items.len() - 1
+    }
+
+    fn push(&mut self, item: usize, whole: bool, a: Form, b: Form, span: Span, kind: RuleKind<'g>) {
+        if !whole {
+            let outer = self.items[item].span;
+            if !within(span, outer) {
+                if let Some(&call) = self.stack.iter().rev().find(|s| within(**s, outer)) {
+                    let index = self.rules.len();
+                    self.items[item].calls.push((index, call));
+                }
+            }
+        }
+        self.rules.push(Rule {
+            a,
+            b,
+            item,
+            whole,
+            span,
+            kind,
+        });
+    }
+
+    /// The rule of a whole value: a value of numbers alone fits anything.
+    fn whole(
+        &mut self,
+        item: usize,
+        code: Code,
+        message: String,
+        value: &'g Expr,
+        expected: Form,
+        what: String,
+        anchor: Option<Span>,
+    ) {
+        if value.is_numbers_only() {
+            return;
+        }
+        let actual = self.dim(item, value);
+        self.whole_of(item, code, message, value, actual, expected, what, anchor);
+    }
+
+    /// The rule of a whole value whose dimension is `actual`.
+    fn whole_of(
+        &mut self,
+        item: usize,
+        code: Code,
+        message: String,
+        value: &'g Expr,
+        actual: Form,
+        expected: Form,
+        what: String,
+        anchor: Option<Span>,
+    ) {
+        let span = anchor.unwrap_or(value.span);
+        self.push(
+            item,
+            true,
+            actual,
+            expected,
+            span,
+            RuleKind::Whole {
+                code,
+                message,
+                value,
+                what,
+                anchor,
+            },
+        );
+    }
+
+    // ------------------------------------------------------------ definitions
+
+    /// The dimension of a definition, with the rule of its unit.
+    fn definition(
+        &mut self,
+        what: &str,
+        name: &str,
+        span: Span,
+        value: &'g Expr,
+        unit: &Option<WrittenUnit>,
+    ) -> Form {
+        let mut whole_span = span.to(value.span);
+        if let Some(w) = unit {
+            whole_span = whole_span.to(w.span);
+        }
+        let item = self.begin(whole_span);
+        match unit {
+            Some(w) => {
+                let dim = Form::known(w.unit.dim);
+                let message = format!(
+                    "the value of the {what} `{name}` does not have the dimension of its unit"
+                );
+                let its = format!("its unit `{}` is", w.unit.text);
+                self.whole(
+                    item,
+                    codes::DECLARED_UNIT,
+                    message,
+                    value,
+                    dim.clone(),
+                    its,
+                    Some(w.span),
+                );
+                dim
+            }
+            None if value.is_numbers_only() => self.fresh(format!("`{name}`")),
+            None => self.dim(item, value),
+        }
+    }
+
+    fn param(&mut self, i: usize) {
+        let p = &self.graph.params[i];
+        let form = self.definition("parameter", &p.name, p.span, &p.value, &p.unit);
+        if p.unit.is_none() && p.value.is_numbers_only() {
+            self.numbers.push((true, i, form.terms[0].0));
+        }
+        self.params[i] = form;
+    }
+
+    fn signal(&mut self, i: usize) {
+        let s = &self.graph.signals[i];
+        let form = self.definition("signal", &s.name, s.span, &s.value, &s.unit);
+        if s.unit.is_none() && s.value.is_numbers_only() {
+            self.numbers.push((false, i, form.terms[0].0));
+        }
+        self.signals[i] = form;
+    }
+
+    fn output(&mut self, i: usize) {
+        let o = &self.graph.outputs[i];
+        let form = self.definition("output", &o.name, o.span, &o.value, &o.unit);
+        self.outputs.push(form);
+    }
+
+    // ------------------------------------------------------------ elements
+
+    fn element(&mut self, node: NodeIndex) {
+        let graph = self.graph;
+        let NodeKind::Element(element) = &graph.graph[node].kind else {
+            return;
+        };
+        let name = &graph.graph[node].name;
+        let bonds: Vec<Option<EdgeIndex>> = (0..element.ports.len())
+            .map(|p| self.port_bond(node, p))
+            .collect();
+        let label = |b: EdgeIndex| graph.bond_label(b);
+        let item = self.begin(graph.graph[node].span);
+        let code = codes::ELEMENT_DIMENSION;
+        match (&element.law, bonds.first().copied().flatten()) {
+            (ElementLaw::Source { var, value }, Some(b)) => {
+                let w = word(*var);
+                let expected = self.bond_var(b, *var);
+                let message = format!("the value of `{name}` is not the {w} of its bond");
+                self.whole(
+                    item,
+                    code,
+                    message,
+                    value,
+                    expected,
+                    format!("the {w} of {} is", label(b)),
+                    None,
+                );
+            }
+            (ElementLaw::LinearR { r }, Some(b)) => {
+                let expected = self.ratio((b, PortVariable::Effort), (b, PortVariable::Flow));
+                let message = format!("the resistance of `{name}` does not fit its bond");
+                self.whole(
+                    item,
+                    code,
+                    message,
+                    r,
+                    expected,
+                    format!("a resistance on {}, its effort over its flow, is", label(b)),
+                    None,
+                );
+            }
+            (ElementLaw::LinearC { c }, Some(b)) => {
+                let expected =
+                    self.ratio((b, PortVariable::Displacement), (b, PortVariable::Effort));
+                let message = format!("the capacitance of `{name}` does not fit its bond");
+                self.whole(
+                    item,
+                    code,
+                    message,
+                    c,
+                    expected,
+                    format!(
+                        "a capacitance on {}, its displacement over its effort, is",
+                        label(b)
+                    ),
+                    None,
+                );
+            }
+            (ElementLaw::LinearI { i }, Some(b)) => {
+                let expected = self.ratio((b, PortVariable::Momentum), (b, PortVariable::Flow));
+                let message = format!("the inertance of `{name}` does not fit its bond");
+                self.whole(
+                    item,
+                    code,
+                    message,
+                    i,
+                    expected,
+                    format!(
+                        "an inertance on {}, its momentum over its flow, is",
+                        label(b)
+                    ),
+                    None,
+                );
+            }
+            (ElementLaw::Transformer { modulus } | ElementLaw::Gyrator { modulus }, Some(b1)) => {
+                let Some(b2) = bonds.get(1).copied().flatten() else {
+                    return;
+                };
+                use PortVariable::{Effort, Flow};
+                // TF: e1 = m e2, f2 = m f1. GY: e1 = r f2, e2 = r f1.
+                let pairs = if matches!(element.law, ElementLaw::Gyrator { .. }) {
+                    [((b1, Effort), (b2, Flow)), ((b2, Effort), (b1, Flow))]
+                } else {
+                    [((b1, Effort), (b2, Effort)), ((b2, Flow), (b1, Flow))]
+                };
+                if modulus.is_numbers_only() {
+                    return;
+                }
+                let actual = self.dim(item, modulus);
+                for (num, den) in pairs {
+                    let expected = self.ratio(num, den);
+                    let what = format!(
+                        "the {} of {} over the {} of {} is",
+                        word(num.1),
+                        label(num.0),
+                        word(den.1),
+                        label(den.0)
+                    );
+                    let message = format!("the modulus of `{name}` does not fit its bonds");
+                    self.whole_of(
+                        item,
+                        code,
+                        message,
+                        modulus,
+                        actual.clone(),
+                        expected,
+                        what,
+                        None,
+                    );
+                }
+            }
+            (ElementLaw::PortLaws(laws), _) => {
+                for law in laws {
+                    let Some(b) = bonds.get(law.port).copied().flatten() else {
+                        continue;
+                    };
+                    let port = graph.port_label(node, law.port);
+                    let item = self.begin(law.span.to(law.value.span));
+                    let w = word(law.target);
+                    let mut expected = self.bond_var(b, law.target);
+                    let mut what = format!("the {w} of {} is", label(b));
+                    if law.rate {
+                        expected = expected.div(&Form::known(Dim::TIME)).unwrap_or(expected);
+                        what = format!("the rate of change of the {w} of {} is", label(b));
+                    }
+                    let message =
+                        format!("the two sides of the law of `{port}` have different dimensions");
+                    self.whole(
+                        item,
+                        codes::LAW_DIMENSION,
+                        message,
+                        &law.value,
+                        expected,
+                        what,
+                        None,
+                    );
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// `num / den` of bond variables.
+    fn ratio(&self, num: (EdgeIndex, PortVariable), den: (EdgeIndex, PortVariable)) -> Form {
+        let n = self.bond_var(num.0, num.1);
+        n.div(&self.bond_var(den.0, den.1)).unwrap_or(n)
+    }
+
+    fn inits(&mut self) {
+        let graph = self.graph;
+        for init in &graph.inits {
+            let Some(bond) = self.port_bond(init.node, init.port) else {
+                continue;
+            };
+            let state = format!(
+                "{}.{}",
+                graph.port_label(init.node, init.port),
+                init.var.letter()
+            );
+            let item = self.begin(init.span);
+            let expected = self.bond_var(bond, init.var);
+            let message = format!("the initial value of `{state}` does not have its dimension");
+            self.whole(
+                item,
+                codes::DECLARED_UNIT,
+                message,
+                &init.value,
+                expected,
+                format!("`{state}` is"),
+                None,
+            );
+        }
+    }
+
+    fn settings(&mut self) {
+        let s = &self.graph.settings;
+        for (key, setting, dim) in [
+            ("t_end", &s.t_end, Dim::TIME),
+            ("dt", &s.dt, Dim::TIME),
+            ("max_step", &s.max_step, Dim::TIME),
+            ("rtol", &s.rtol, Dim::NONE),
+            ("atol", &s.atol, Dim::NONE),
+        ] {
+            let Some(value) = setting else { continue };
+            let item = self.begin(value.span);
+            let message = format!("the setting `{key}` does not have its dimension");
+            self.whole(
+                item,
+                codes::DECLARED_UNIT,
+                message,
+                value,
+                Form::known(dim),
+                format!("`{key}` is"),
+                None,
+            );
+        }
+    }
+
+    // ------------------------------------------------------------ expressions
+
+    /// The dimension of an expression, stating the rules of its parts.
+    fn dim(&mut self, item: usize, e: &'g Expr) -> Form {
+        self.stack.push(e.span);
+        let form = self.dim_of(item, e);
+        self.stack.pop();
+        self.items[item].memo.push((e as *const Expr, form.clone()));
+        form
+    }
+
+    fn dim_of(&mut self, item: usize, e: &'g Expr) -> Form {
+        match &e.kind {
+            ExprKind::Number(v) if *v == 0.0 => self.fresh("0".to_string()),
+            ExprKind::Number(_) => Form::known(Dim::NONE),
+            ExprKind::Param(id) => self.params[id.0].clone(),
+            ExprKind::Signal(id) => self.signals[id.0].clone(),
+            ExprKind::Time => Form::known(Dim::TIME),
+            ExprKind::PortVar { node, port, var } => match self.port_bond(*node, *port) {
+                Some(bond) => self.bond_var(bond, *var),
+                None => self.fresh("a port without a bond".to_string()),
+            },
+            ExprKind::JunctionVar { node, var } => {
+                match self.classes.junction_class[node.index()] {
+                    Some(class) if *var == PortVariable::Effort => {
+                        Form::var(self.classes.efforts[class])
+                    }
+                    Some(class) => Form::var(self.classes.flows[class]),
+                    None => self.fresh("a junction without bonds".to_string()),
+                }
+            }
+            ExprKind::BondVar { bond, var } => self.bond_var(*bond, *var),
+            ExprKind::Unary(UnaryOp::Neg, a) => self.dim(item, a),
+            ExprKind::Unary(UnaryOp::Not, a) => {
+                self.dim(item, a);
+                Form::known(Dim::NONE)
+            }
+            ExprKind::Binary(op, a, b) => self.binary(item, e, *op, a, b),
+            ExprKind::Call(builtin, args) => self.call(item, e, *builtin, args),
+            ExprKind::If {
+                cond,
+                then,
+                otherwise,
+            } => {
+                self.dim(item, cond);
+                let t = self.dim(item, then);
+                let o = self.dim(item, otherwise);
+                self.same(item, "the two branches of `if`", then, t, otherwise, o)
+            }
+        }
+    }
+
+    /// `a` and `b` have one dimension; gives `a`'s.
+    fn same(
+        &mut self,
+        item: usize,
+        what: &str,
+        a: &'g Expr,
+        fa: Form,
+        b: &'g Expr,
+        fb: Form,
+    ) -> Form {
+        let kind = RuleKind::Same {
+            what: what.to_string(),
+            a,
+            b,
+        };
+        self.push(item, false, fa.clone(), fb, b.span, kind);
+        fa
+    }
+
+    fn dimensionless(&mut self, item: usize, what: &str, arg: &'g Expr, form: Form) {
+        let kind = RuleKind::Dimensionless {
+            what: what.to_string(),
+            arg,
+        };
+        self.push(item, false, form, Form::known(Dim::NONE), arg.span, kind);
+    }
+
+    fn binary(&mut self, item: usize, e: &'g Expr, op: BinaryOp, a: &'g Expr, b: &'g Expr) -> Form {
+        let fa = self.dim(item, a);
+        let fb = self.dim(item, b);
+        let sides = || format!("the two sides of `{}`", op.symbol());
+        let result = match op {
+            BinaryOp::Add | BinaryOp::Sub => Some(self.same(item, &sides(), a, fa, b, fb)),
+            BinaryOp::Mul => fa.mul(&fb),
+            BinaryOp::Div => fa.div(&fb),
+            BinaryOp::Pow => return self.raised(item, e, a, fa, b, fb),
+            BinaryOp::Lt
+            | BinaryOp::Le
+            | BinaryOp::Gt
+            | BinaryOp::Ge
+            | BinaryOp::Eq
+            | BinaryOp::Ne => {
+                self.same(item, &sides(), a, fa, b, fb);
+                Some(Form::known(Dim::NONE))
+            }
+            BinaryOp::And | BinaryOp::Or => Some(Form::known(Dim::NONE)),
+        };
+        result.unwrap_or_else(|| self.too_complex(e))
+    }
+
+    fn raised(
+        &mut self,
+        item: usize,
+        e: &'g Expr,
+        a: &'g Expr,
+        fa: Form,
+        b: &'g Expr,
+        fb: Form,
+    ) -> Form {
+        self.dimensionless(item, "an exponent", b, fb);
+        let exponent = b
+            .is_numbers_only()
+            .then(|| eval_constant(b, &[]).ok())
+            .flatten()
+            .and_then(|k| Q::from_f64(k, MAX_EXPONENT_DEN));
+        if let Some(k) = exponent {
+            return fa.pow(k).unwrap_or_else(|| self.too_complex(e));
+        }
+        let kind = RuleKind::PowerBase {
+            base: a,
+            exponent: b,
+        };
+        self.push(item, false, fa, Form::known(Dim::NONE), a.span, kind);
+        Form::known(Dim::NONE)
+    }
+
+    fn call(&mut self, item: usize, e: &'g Expr, builtin: Builtin, args: &'g [Expr]) -> Form {
+        let forms: Vec<Form> = args.iter().map(|a| self.dim(item, a)).collect();
+        let none = Form::known(Dim::NONE);
+        let name = builtin.name();
+        let pair = |i: usize, j: usize| (&args[i], forms[i].clone(), &args[j], forms[j].clone());
+        match builtin {
+            Builtin::Sqrt => forms[0].pow(Q::HALF).unwrap_or_else(|| self.too_complex(e)),
+            Builtin::Abs => forms[0].clone(),
+            Builtin::Sign => none,
+            Builtin::Min | Builtin::Max | Builtin::Atan2 => {
+                let (a, fa, b, fb) = pair(0, 1);
+                let x = self.same(
+                    item,
+                    &format!("the two arguments of `{name}`"),
+                    a,
+                    fa,
+                    b,
+                    fb,
+                );
+                if builtin == Builtin::Atan2 {
+                    none
+                } else {
+                    x
+                }
+            }
+            Builtin::Exp
+            | Builtin::Ln
+            | Builtin::Log10
+            | Builtin::Sin
+            | Builtin::Cos
+            | Builtin::Tan
+            | Builtin::Atan
+            | Builtin::Tanh => {
+                self.dimensionless(item, &format!("`{name}`"), &args[0], forms[0].clone());
+                none
+            }
+            Builtin::Step | Builtin::Ramp => {
+                // Switching times are times; written as numbers alone, they are seconds.
+                for (a, fa) in args.iter().zip(&forms) {
+                    if !a.is_numbers_only() {
+                        let kind = RuleKind::Same {
+                            what: format!("the time `t` and the argument of `{name}`"),
+                            a: e,
+                            b: a,
+                        };
+                        self.push(
+                            item,
+                            false,
+                            Form::known(Dim::TIME),
+                            fa.clone(),
+                            a.span,
+                            kind,
+                        );
+                    }
+                }
+                if builtin == Builtin::Ramp && args.len() == 1 {
+                    Form::known(Dim::TIME)
+                } else {
+                    none
+                }
+            }
+            Builtin::Ssqrt => {
+                let (a, fa, b, fb) = pair(0, 1);
+                let x = self.same(item, "the two arguments of `ssqrt`", a, fa, b, fb);
+                x.pow(Q::HALF).unwrap_or_else(|| self.too_complex(e))
+            }
+            Builtin::Stribeck => {
+                let (v, fv, vs, fvs) = pair(0, 3);
+                self.same(
+                    item,
+                    "the speed `v` and the Stribeck speed `vs` of `stribeck`",
+                    v,
+                    fv.clone(),
+                    vs,
+                    fvs,
+                );
+                let (_, _, eps, feps) = pair(0, 4);
+                self.same(
+                    item,
+                    "the speed `v` and the band `v_eps` of `stribeck`",
+                    v,
+                    fv,
+                    eps,
+                    feps,
+                );
+                let (fc, ffc, fs, ffs) = pair(1, 2);
+                self.same(
+                    item,
+                    "the two friction forces `Fc` and `Fs` of `stribeck`",
+                    fc,
+                    ffc,
+                    fs,
+                    ffs,
+                )
+            }
+        }
+    }
+
+    /// Reports an expression whose exponents overflow; gives an unknown.
+    fn too_complex(&mut self, e: &Expr) -> Form {
+        self.errors.push(
+            Diagnostic::error(
+                codes::POWER_EXPONENT,
+                "the dimension of this expression is too complex to follow",
+            )
+            .with_primary(e.span, "its exponents overflow")
+            .with_note("bgc follows exponents as fractions of 64-bit integers"),
+        );
+        self.fresh("a value in error".to_string())
+    }
+}
