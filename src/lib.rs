@@ -20,6 +20,7 @@ pub mod draw;
 pub mod equations;
 pub mod graph;
 pub mod sim;
+pub mod stack;
 pub mod syntax;
 pub mod teach;
 pub mod units;

@@ -62,7 +62,13 @@ fn sim_writes_csv_plot_and_stats() {
     assert!(!text.contains("NaN") && !text.contains("inf"));
     let svg_text = std::fs::read_to_string(&svg).unwrap();
     assert!(svg_text.starts_with("<svg") || svg_text.contains("<svg"));
-    for label in ["P1", "P2", "pressure [bar]", "length [mm]", "time [s]"] {
+    for label in [
+        "P1",
+        "P2",
+        "pressure: P, P1, P2 [bar]",
+        "length: x, y [mm]",
+        "t [s]",
+    ] {
         assert!(svg_text.contains(label), "the plot shows {label}");
     }
     let out = bgc(&[

@@ -2,14 +2,16 @@
 
 use super::report::{print_diagnostics, summary_line};
 use super::{read_model, ColorChoice};
-use crate::diagnostics::Diagnostic;
+use crate::diagnostics::{codes, Diagnostic};
 use crate::equations::Equations;
 use crate::graph::BondGraph;
 use crate::sim::csv::CsvWriter;
-use crate::sim::plot::write_plot;
+use crate::sim::exact::simulate_exact;
+use crate::sim::plot::{write_plot_with, PlotOptions};
 use crate::sim::run::{self, Overrides, Plan, Report, RunError};
 use crate::sim::solver::Method;
 use crate::sim::trajectory::Trajectory;
+use crate::teach::linear::{check_lti, NotLinear};
 use std::io::{self, IsTerminal, Write};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -25,15 +27,20 @@ pub enum SolverArg {
     Radau5,
     /// Rosenbrock 4(3), linearly implicit (stiff).
     Rodas4,
+    /// The exact solution of a linear time-invariant model with step or
+    /// constant inputs (matrix exponential), to round-off (`bgc sim` only).
+    Exact,
 }
 
 impl SolverArg {
-    fn method(self) -> Method {
+    /// The integrator, or `None` for the exact solution.
+    fn method(self) -> Option<Method> {
         match self {
-            SolverArg::Auto => Method::Auto,
-            SolverArg::Dopri5 => Method::Dopri5,
-            SolverArg::Radau5 => Method::Radau5,
-            SolverArg::Rodas4 => Method::Rodas4,
+            SolverArg::Auto => Some(Method::Auto),
+            SolverArg::Dopri5 => Some(Method::Dopri5),
+            SolverArg::Radau5 => Some(Method::Radau5),
+            SolverArg::Rodas4 => Some(Method::Rodas4),
+            SolverArg::Exact => None,
         }
     }
 }
@@ -62,7 +69,7 @@ pub struct RunArgs {
     /// The solver.
     #[arg(long, value_enum)]
     pub solver: Option<SolverArg>,
-    /// Give a parameter a value: `--set yo=2e-3` (repeatable).
+    /// Give a parameter a value, e.g. `--set R=2.2` (repeatable).
     #[arg(long = "set", value_name = "NAME=VALUE", value_parser = assignment)]
     pub set: Vec<(String, f64)>,
 }
@@ -75,32 +82,116 @@ impl RunArgs {
             rtol: self.rtol,
             atol: self.atol,
             max_step: self.max_step,
-            method: self.solver.map(SolverArg::method),
+            method: self.solver.and_then(SolverArg::method),
             max_steps: self.max_steps,
             set: self.set.clone(),
         }
     }
 }
 
+/// What to plot and where: shared by `bgc sim` and `bgc sweep`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct PlotArgs {
+    /// Plot the outputs against time (`.svg` or `.png`).
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// Plot only these outputs, in this order, e.g. `--outputs P,x`.
+    #[arg(
+        long,
+        value_name = "NAME,...",
+        value_delimiter = ',',
+        requires = "plot"
+    )]
+    pub outputs: Vec<String>,
+    /// Start of the plotted time window [s] (default: the start of the run).
+    #[arg(long, value_name = "T", requires = "plot", value_parser = finite)]
+    pub from: Option<f64>,
+    /// End of the plotted time window [s] (default: the end of the run).
+    #[arg(long, value_name = "T", requires = "plot", value_parser = finite)]
+    pub to: Option<f64>,
+}
+
 /// Arguments of `bgc sim`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Examples:
+  bgc sim models/rlc_series.bg                     # the CSV on stdout
+  bgc sim models/relief_valve.bg -o valve.csv --plot valve.png --stats
+  bgc sim models/relief_valve.bg --plot p.svg --outputs P,P1 --from 0.09 --to 0.25
+  bgc sim models/rlc_series.bg --set R=0.5 --t-end 40 --solver exact")]
 pub struct SimArgs {
     /// The model file.
     pub file: PathBuf,
     /// Write the CSV here instead of to stdout.
     #[arg(short, long, value_name = "FILE.csv")]
     pub output: Option<PathBuf>,
-    /// Plot the outputs against time (`.svg` or `.png`).
-    #[arg(long, value_name = "FILE.svg")]
-    pub plot: Option<PathBuf>,
     /// Print the solver's work and the wall time to stderr.
     #[arg(long)]
     pub stats: bool,
     /// Never show the progress bar.
     #[arg(long)]
     pub no_progress: bool,
-    #[command(flatten)]
+    #[command(flatten, next_help_heading = "Plot")]
+    pub plot: PlotArgs,
+    #[command(
+        flatten,
+        next_help_heading = "Run settings (each replaces the model's)"
+    )]
     pub run: RunArgs,
+}
+
+impl PlotArgs {
+    /// The plot's options for a loaded model, or why they cannot be: an
+    /// output `--outputs` names that the model lacks, or an empty window
+    /// (exit code 2, before any run).
+    pub(crate) fn options(&self, loaded: &Loaded, title: String) -> Result<PlotOptions, u8> {
+        let (names, _) = run::columns(&loaded.equations);
+        for name in &self.outputs {
+            if !names.contains(name) {
+                eprintln!(
+                    "error: --outputs names `{name}`, which {} does not have; its outputs are {}",
+                    loaded.file,
+                    names.join(", ")
+                );
+                return Err(2);
+            }
+        }
+        if let (Some(from), Some(to)) = (self.from, self.to) {
+            if from >= to {
+                eprintln!("error: the plot window --from {from} --to {to} is empty: --from must be before --to");
+                return Err(2);
+            }
+        }
+        let descriptions = loaded
+            .graph
+            .outputs
+            .iter()
+            .filter_map(|o| Some((o.name.clone(), o.description.clone()?)))
+            .collect();
+        Ok(PlotOptions {
+            title,
+            descriptions,
+            outputs: self.outputs.clone(),
+            from: self.from,
+            to: self.to,
+            zoom: true,
+        })
+    }
+}
+
+/// The title of a model's plots: its name and description, not its path.
+pub(crate) fn plot_title(graph: &BondGraph) -> String {
+    match &graph.description {
+        Some(d) => format!("{}: {d}", graph.name),
+        None => graph.name.clone(),
+    }
+}
+
+fn finite(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        _ => Err(format!("`{s}` is not a finite number")),
+    }
 }
 
 fn positive(s: &str) -> Result<f64, String> {
@@ -130,6 +221,7 @@ pub(crate) struct Loaded {
     pub file: String,
     pub source: String,
     pub graph: BondGraph,
+    pub causality: crate::causality::Causality,
     pub equations: Equations,
     pub plan: Plan,
 }
@@ -146,7 +238,11 @@ pub(crate) fn load(
     let derived = crate::derive(&source);
     let diagnostics = derived.checked.diagnostics;
     print_diagnostics(color, &file, &source, &diagnostics);
-    let (Some(graph), Some(equations)) = (derived.checked.graph, derived.equations) else {
+    let (Some(graph), Some(causality), Some(equations)) = (
+        derived.checked.graph,
+        derived.checked.causality,
+        derived.equations,
+    ) else {
         if let Some(line) = summary_line(&diagnostics) {
             eprintln!("error: {line}");
         }
@@ -163,6 +259,7 @@ pub(crate) fn load(
         file,
         source,
         graph,
+        causality,
         equations,
         plan,
     })
@@ -261,7 +358,7 @@ pub(crate) fn check_plot_path(path: &std::path::Path) -> Result<(), u8> {
 }
 
 pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
-    if let Some(path) = &args.plot {
+    if let Some(path) = &args.plot.plot {
         if let Err(code) = check_plot_path(path) {
             return code;
         }
@@ -270,6 +367,17 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
         Ok(loaded) => loaded,
         Err(code) => return code,
     };
+    let plot_options = match args.plot.options(&loaded, plot_title(&loaded.graph)) {
+        Ok(options) => options,
+        Err(code) => return code,
+    };
+    let exact = args.run.solver == Some(SolverArg::Exact);
+    if exact {
+        if let Err(why) = check_lti(&loaded.graph, &loaded.causality, &loaded.equations) {
+            fail(color, &loaded.file, &loaded.source, &[not_lti(why)]);
+            return 1;
+        }
+    }
     let (names, units) = run::columns(&loaded.equations);
     if names.is_empty() {
         eprintln!(
@@ -287,19 +395,24 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
             return 2;
         }
     };
-    let mut traj = args.plot.as_ref().map(|_| {
+    let mut traj = args.plot.plot.as_ref().map(|_| {
         Trajectory::new(names.clone(), units.clone())
             .with_quantities(run::quantities(&loaded.equations))
     });
     let mut progress = Progress::new(!args.no_progress, loaded.plan.t_end);
     let start = Instant::now();
-    let (report, outcome) = run::simulate(&loaded.equations, &loaded.plan, &mut |t, values| {
+    let mut on_row = |t: f64, values: &[f64]| {
         progress.update(t);
         if let Some(traj) = traj.as_mut() {
             traj.push(t, values);
         }
         csv.write_row(t, values)
-    });
+    };
+    let (report, outcome) = if exact {
+        simulate_exact(&loaded.equations, &loaded.plan, &mut on_row)
+    } else {
+        run::simulate(&loaded.equations, &loaded.plan, &mut on_row)
+    };
     let wall = start.elapsed();
     progress.finish();
     let flushed = csv.flush();
@@ -322,23 +435,39 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
             return 2;
         }
     }
-    if let (Some(path), Some(traj)) = (&args.plot, &traj) {
-        let title = format!("{} ({})", loaded.graph.name, loaded.file);
-        if let Err(e) = write_plot(path, traj, &title) {
+    if let (Some(path), Some(traj)) = (&args.plot.plot, &traj) {
+        if let Err(e) = write_plot_with(path, traj, &plot_options) {
             eprintln!("error: cannot write the plot {}: {e}", path.display());
             return 2;
         }
     }
     if args.stats {
-        eprint!("{}", stats_table(&report, wall));
+        eprint!("{}", stats_table(&report, wall, exact));
     }
     code
 }
 
-/// The `--stats` table.
-pub(crate) fn stats_table(report: &Report, wall: Duration) -> String {
+/// The diagnostic of `--solver exact` on a model that is not linear
+/// time-invariant: what is not, where.
+fn not_lti(why: NotLinear) -> Diagnostic {
+    let d = Diagnostic::error(
+        codes::NOT_LTI,
+        "`--solver exact` needs a linear time-invariant model with piecewise-constant inputs",
+    );
+    let d = match why.span {
+        Some(span) => d.with_primary(span, why.why),
+        None => d.with_note(why.why),
+    };
+    d.with_note("the exact solution is the matrix exponential of `x' = A x + B u`, with A and B constant and each input constant between times known in advance")
+        .with_help("any other solver (`--solver auto`) handles this model")
+}
+
+/// The `--stats` table; `exact` for a run of `--solver exact`, whose
+/// "steps" are propagations and "LU" matrix exponentials.
+pub(crate) fn stats_table(report: &Report, wall: Duration, exact: bool) -> String {
     let s = &report.stats;
     let method = match report.method {
+        _ if exact => "exact (matrix exponential)",
         Some(Method::Dopri5) => "dopri5",
         Some(Method::Radau5) => "radau5",
         Some(Method::Rodas4) => "rodas4",

@@ -290,11 +290,7 @@ impl<'r, 'g> Reporter<'r, 'g> {
                 for (literal, other) in [(*eb, &a), (*ea, &b)] {
                     if let ExprKind::Number(v) = literal.kind {
                         if let Some(dim) = self.known(other).filter(|d| !d.is_none()) {
-                            let unit = self.book.unit_text(&dim);
-                            return d.with_help(format!(
-                                "a number has no dimension: give this one a name and its unit, such as `param x_ref = {} [{unit}]`, or the unit it is in (`[mm]` for millimetres)",
-                                crate::diagnostics::number(v)
-                            ));
+                            return d.with_help(self.number_help(v, &dim));
                         }
                     }
                 }
@@ -338,6 +334,21 @@ impl<'r, 'g> Reporter<'r, 'g> {
                 }
             }
         }
+    }
+
+    /// How to give a number written inline the dimension `dim` it needs.
+    fn number_help(&self, v: f64, dim: &Dim) -> String {
+        let v = crate::diagnostics::number(v);
+        if *dim == Dim::TIME {
+            return format!("a number has no dimension: name this time with its unit, `param t1 = {v} [s]`, or switch with `step({v})`");
+        }
+        let unit = self.book.unit_text(dim);
+        let scaled = if *dim == LENGTH {
+            " (`[mm]` if it is in millimetres)"
+        } else {
+            ""
+        };
+        format!("a number has no dimension: give it a name and its unit, such as `param x_ref = {v} [{unit}]`{scaled}")
     }
 
     fn memo_dim(&mut self, item: usize, node: &Expr) -> Option<Dim> {
