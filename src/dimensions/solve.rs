@@ -11,7 +11,7 @@
 
 use super::linear::{Form, Outcome, Solver, Var};
 use super::report::{Reporter, UnitBook};
-use super::rules::Rules;
+use super::rules::{Rule, RuleKind, Rules};
 use super::{Dimensions, Found};
 use crate::diagnostics::Sink;
 use crate::units::Dim;
@@ -74,22 +74,37 @@ pub(super) fn trace(rules: &Rules, accepted: &[usize], form: &Form) -> Option<us
     None
 }
 
-/// The rules to move to the end: those that fixed what several failures
-/// (or one written unit) expected, and are not written units themselves.
+/// The rules to move to the end: those of a declaration that fixed what
+/// several failures (or one written unit) expected, but its written units.
+/// A declaration is counted whole: a TF's modulus states two rules, one for
+/// its efforts and one for its flows, and a wrong modulus fails one of each.
+/// A value whose dimension comes from written units alone (`Sf pump = Q`
+/// with `Q` in `[L/min]`) is trusted like a written unit: when many laws
+/// disagree with it, the fault is more likely what they share (a function
+/// without its square root) than the unit the user wrote.
 fn demoted(rules: &Rules, first: &Pass) -> Vec<usize> {
-    let mut count = vec![0usize; rules.rules.len()];
+    let mut count = vec![0usize; rules.items.len()];
     for &f in first.failed.iter().take(TRACED) {
         let rule = &rules.rules[f];
         let weight = if rule.kind.is_written() { 2 } else { 1 };
         for side in [&rule.a, &rule.b] {
             if let Some(d) = trace(rules, &first.accepted, side) {
-                if !rules.rules[d].kind.is_written() && rules.rules[d].item != rule.item {
-                    count[d] += weight;
+                let fixer = &rules.rules[d];
+                if !trusted(fixer) && fixer.item != rule.item {
+                    count[fixer.item] += weight;
                 }
             }
         }
     }
-    (0..count.len()).filter(|&d| count[d] >= 2).collect()
+    (0..rules.rules.len())
+        .filter(|&d| count[rules.rules[d].item] >= 2 && !trusted(&rules.rules[d]))
+        .collect()
+}
+
+/// A written unit, or a whole value of written units alone.
+fn trusted(rule: &Rule) -> bool {
+    rule.kind.is_written()
+        || (matches!(rule.kind, RuleKind::Whole { .. }) && rule.a.terms.is_empty())
 }
 
 pub(super) fn solve(rules: Rules, book: &UnitBook, sink: &mut Sink) -> Dimensions {
