@@ -3,7 +3,7 @@
 
 use super::report::{print_diagnostics, summary_line};
 use super::{read_model, ColorChoice};
-use crate::teach::{derivation, render};
+use crate::teach::{derivation, render, units};
 use std::path::PathBuf;
 
 /// Arguments of `bgc equations`.
@@ -11,13 +11,17 @@ use std::path::PathBuf;
 #[command(after_help = "\
 Examples:
   bgc equations models/rlc_series.bg
-  bgc equations models/dc_motor.bg --latex > dc_motor.tex")]
+  bgc equations models/dc_motor.bg --latex > dc_motor.tex
+  bgc equations models/orifice_tank.bg --units")]
 pub struct EquationsArgs {
     /// The model file.
     pub file: PathBuf,
     /// Print LaTeX (`align*` environments, for a document with amsmath).
     #[arg(long)]
     pub latex: bool,
+    /// Also print the unit of every state, bond variable and parameter.
+    #[arg(long)]
+    pub units: bool,
 }
 
 pub(crate) fn run(args: &EquationsArgs, color: ColorChoice) -> u8 {
@@ -30,15 +34,27 @@ pub(crate) fn run(args: &EquationsArgs, color: ColorChoice) -> u8 {
     let checked = &derived.checked;
     let diagnostics = &checked.diagnostics;
     let failed = checked.has_errors();
-    if let (Some(graph), Some(causality), Some(equations)) =
-        (&checked.graph, &checked.causality, &derived.equations)
-    {
+    if let (Some(graph), Some(causality), Some(dimensions), Some(equations)) = (
+        &checked.graph,
+        &checked.causality,
+        &checked.dimensions,
+        &derived.equations,
+    ) {
         let d = derivation::derivation(graph, causality, equations);
-        super::print_stdout(&if args.latex {
+        let mut out = if args.latex {
             render::latex(&d)
         } else {
             render::text(&d)
-        });
+        };
+        if args.units {
+            let table = units::text(&units::units(graph, dimensions, equations));
+            if args.latex {
+                out.push_str(&format!("\\begin{{verbatim}}{table}\\end{{verbatim}}\n"));
+            } else {
+                out.push_str(&table);
+            }
+        }
+        super::print_stdout(&out);
     }
     print_diagnostics(color, &file, &source, diagnostics);
     if let Some(line) = summary_line(diagnostics) {

@@ -24,3 +24,4 @@ pub mod names;
 pub mod poles;
 pub mod render;
 pub mod term;
+pub mod units;
