@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::chain;
+use common::{chain, chain_with_units};
 use std::time::Instant;
 
 fn time<T>(f: impl FnOnce() -> T) -> (T, f64) {
@@ -169,5 +169,44 @@ fn main() {
     };
     for n in [10, 100, 1000, 10000] {
         print_row(&measure(&format!("chain N = {n}"), &chain(n), &ten_seconds));
+    }
+    dimension_check();
+}
+
+/// The cost of the dimension check: `bgc::check` on the chain without
+/// units (the check is skipped: the cost before it existed) and with units
+/// on its parameters, and the dimension pass alone.
+fn dimension_check() {
+    println!("\ndimension check on the chains (wall times of one run; best of 3)\n");
+    println!(
+        "{:>8} {:>8} {:>16} {:>16} {:>16} {:>14}",
+        "N", "bonds", "check, no units", "check, units", "dimensions", "per bond"
+    );
+    for n in [1000, 10000, 100000] {
+        let best = |f: &dyn Fn() -> f64| (0..3).map(|_| f()).fold(f64::INFINITY, f64::min);
+        let plain = chain(n);
+        let with_units = chain_with_units(n);
+        let before = best(&|| time(|| bgc::check(&plain)).1);
+        let after = best(&|| time(|| bgc::check(&with_units)).1);
+        let mut sink = bgc::diagnostics::Sink::new();
+        let model = bgc::syntax::parse(&with_units, &mut sink);
+        let graph = bgc::graph::build(&model, &mut sink);
+        assert!(!sink.has_errors(), "the chain builds");
+        let bonds = graph.graph.edge_count();
+        let pass = best(&|| {
+            let mut sink = bgc::diagnostics::Sink::new();
+            let (dims, t) = time(|| bgc::dimensions::check(&graph, &mut sink));
+            assert!(!sink.has_errors() && dims.bonds.iter().all(|(e, _)| e.determined));
+            t
+        });
+        println!(
+            "{:>8} {:>8} {:>13.1} ms {:>13.1} ms {:>13.1} ms {:>11.2} us",
+            n,
+            bonds,
+            before * 1e3,
+            after * 1e3,
+            pass * 1e3,
+            pass * 1e6 / bonds as f64
+        );
     }
 }

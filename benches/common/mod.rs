@@ -6,10 +6,21 @@ use std::fmt::Write;
 /// a spring and a damper in parallel; the first mass is pushed by a constant
 /// force from t = 0.
 pub fn chain(n: usize) -> String {
+    chain_of(n, ["", "", "", ""])
+}
+
+/// The same chain with units on its parameters, so that the dimension
+/// check runs on every law, bond and junction.
+#[allow(dead_code)] // used by the pipeline bench only
+pub fn chain_with_units(n: usize) -> String {
+    chain_of(n, [" [kg]", " [N/m]", " [N s/m]", " [N]"])
+}
+
+fn chain_of(n: usize, [m, k, b, f]: [&str; 4]) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "model chain{n}\nparam m = 1\nparam k = 100\nparam b = 0.5\nparam F = 1"
+        "model chain{n}\nparam m = 1{m}\nparam k = 100{k}\nparam b = 0.5{b}\nparam F = 1{f}"
     );
     let _ = writeln!(s, "Se force = F\nSf wall = 0\nbond push: force -> v1");
     for i in 1..=n {
