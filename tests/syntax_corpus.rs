@@ -43,11 +43,16 @@ use std::time::{Duration, Instant};
 /// Small valid models. A statement starts at a line that begins with a
 /// letter or a digit; indented lines and lines starting with `}` continue it.
 const WORLDS: &[(&str, &str)] = &[
+    // The worlds' parameters and signals carry no unit: their expressions
+    // are there for their tokens, not their physics, so each model is taken
+    // as SI and its dimensions are not checked (`tests/units.rs` and
+    // `tests/ui/units/` test the check; units on outputs only display).
+    // The forms `param` and `let` with a unit are in the `reserved` world.
     (
         "rlc",
         r#"model corpus_rlc "a series RLC circuit"
-param V = 12 [V] "source voltage"
-param R0 = 2*V/(1 + V^2) - -0.5 [ohm]
+param V = 12 "source voltage"
+param R0 = 2*V/(1 + V^2) - -0.5
 fn half(x, y) = x/2 + 0*y "half of x"
 fn zero() = 0
 1 loop "the loop current"
@@ -59,7 +64,7 @@ bond 1: source ->| loop "power in"
 bond 2: loop -> resistor
 bond 3: loop ->| inductor
 bond cap: loop |-> capacitor
-let i = inductor.f [A] "loop current"
+let i = inductor.f "loop current"
 init capacitor.q = -1e-3
 init inductor.p = .5
 output vc = if e[cap] > 0.5 { 1 } else if !(i < 0 || f[2] >= 1) { -e[3] } else { capacitor.e } [V] "clipped"
@@ -69,7 +74,7 @@ sim { t_end = 5.; dt = 0.01, solver = radau5 }
     (
         "hydraulic",
         r#"model corpus_hydraulic
-param A = 2e-4 [m^2]
+param A = 2e-4
 param kv = 1e-7
 0 P "pressure"
 1 xdot
@@ -90,7 +95,7 @@ bond 6: xdot -> mass
 bond 7: xdot -> spring
 bond 8: xdot -> friction
 bond 9: preload -> xdot
-let x = spring.q [m]
+let x = spring.q
 let gate = (x == 0) + (x != 1)*(x <= 2.5E3) && P.e > 0
 init chamber.e = 1e5
 init mass.f = 0
@@ -162,6 +167,8 @@ output jet = Rx.m.e [N]
     (
         "reserved",
         r#"model corpus_reserved
+param k = 100 [N/m] "stiffness"
+let x = 2*k [N/m]
 submodel Pipe(a, b) { 0 J }
 use Pipe as p1
 "#,
