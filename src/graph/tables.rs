@@ -52,7 +52,8 @@ pub struct Table {
     pub y: Vec<f64>,
     /// The derivative at each point, for the cubic.
     pub slopes: Vec<f64>,
-    pub unit: Option<String>,
+    /// The unit the values were written in; `y` holds them in SI.
+    pub unit: Option<super::WrittenUnit>,
     pub description: Option<String>,
     /// Where the points come from: `inline` or `xv.csv, columns "t" and "xv"`.
     pub origin: String,
@@ -91,7 +92,16 @@ pub(super) fn build_table(
             (from_file(decl, file, files, sink), origin)
         }
     };
-    let (x, y) = points.unwrap_or_else(|| (vec![0.0, 1.0], vec![f64::NAN; 2]));
+    let (x, mut y) = points.unwrap_or_else(|| (vec![0.0, 1.0], vec![f64::NAN; 2]));
+    let unit = decl
+        .unit
+        .as_ref()
+        .and_then(|text| super::units::read_unit(text, sink));
+    if let Some(w) = &unit {
+        for v in &mut y {
+            *v = w.unit.to_si(*v);
+        }
+    }
     let slopes = match method {
         Interpolation::Linear => Vec::new(),
         Interpolation::Cubic => kernels::monotone_slopes(&x, &y),
@@ -103,7 +113,7 @@ pub(super) fn build_table(
         x,
         y,
         slopes,
-        unit: decl.unit.clone(),
+        unit,
         description: decl.description.clone(),
         origin,
     }

@@ -137,8 +137,9 @@ pub fn write_plot(path: &Path, traj: &Trajectory, title: &str) -> Result<(), Plo
 }
 
 /// Plots a trajectory to `path` (`.svg` or `.png`, by extension): one panel
-/// per unit (outputs without a unit share one), the y axis named by its
-/// outputs, a legend of output names and descriptions. Non-finite values
+/// per unit (outputs without a unit share one), the y axis named by the
+/// quantity its outputs measure and by the outputs (`pressure: P, P1, P2
+/// [bar]`), a legend of output names and descriptions. Non-finite values
 /// are left out (the curve breaks there).
 pub fn write_plot_with(
     path: &Path,
@@ -149,14 +150,21 @@ pub fn write_plot_with(
     for c in options.columns(&traj.names) {
         let name = &traj.names[c];
         let unit = traj.units.get(c).cloned().flatten();
+        let quantity = traj.quantities.get(c).cloned().flatten();
         let curve = |colour| Curve::new(&options.label(name), colour, traj, c);
         match panels.iter_mut().find(|p| p.unit == unit) {
             Some(p) => {
+                // Outputs of one unit that measure different things share
+                // the axis under their names alone.
+                if p.quantity != quantity {
+                    p.quantity = None;
+                }
                 p.names.push(name.clone());
                 p.curves.push(curve(p.curves.len()));
             }
             None => panels.push(Panel {
                 names: vec![name.clone()],
+                quantity,
                 unit,
                 curves: vec![curve(0)],
             }),
@@ -192,6 +200,7 @@ pub fn write_sweep_plot_with(
                 Some(p) => p.curves.push(curve),
                 None => panels.push(Panel {
                     names: vec![name.clone()],
+                    quantity: traj.quantities.get(c).cloned().flatten(),
                     unit: traj.units.get(c).cloned().flatten(),
                     curves: vec![curve],
                 }),
@@ -222,10 +231,12 @@ impl Curve {
     }
 }
 
-/// One panel: the outputs it shows (their names make the y axis's
-/// quantity), their unit, and its curves.
+/// One panel: the outputs it shows (their names and what they measure make
+/// the y axis's quantity), their unit, and its curves.
 struct Panel {
     names: Vec<String>,
+    /// What every output of the panel measures (`pressure`), if they agree.
+    quantity: Option<String>,
     unit: Option<String>,
     curves: Vec<Curve>,
 }
@@ -242,20 +253,25 @@ impl Panel {
         });
         Axis::new(
             values,
-            Some(&axis_quantity(&self.names)),
+            Some(&axis_quantity(self.quantity.as_deref(), &self.names)),
             self.unit.as_deref(),
             true,
         )
     }
 }
 
-/// The quantity of a y axis: the names of its outputs (`P, P1, P2`), or
-/// `value` for none; long lists are cut with an ellipsis.
-fn axis_quantity(names: &[String]) -> String {
+/// The quantity of a y axis: what its outputs measure and their names
+/// (`pressure: P, P1, P2`), the names alone when the quantity is not
+/// known, or `value` for none; long lists are cut with an ellipsis.
+fn axis_quantity(quantity: Option<&str>, names: &[String]) -> String {
     if names.is_empty() {
         return "value".to_string();
     }
-    truncate(&names.join(", "), 32)
+    let names = truncate(&names.join(", "), 32);
+    match quantity {
+        Some(q) => format!("{q}: {names}"),
+        None => names,
+    }
 }
 
 /// A display axis: range in scaled units, the decade `exp` the data was
@@ -458,6 +474,7 @@ fn render(
     if panels.is_empty() {
         panels.push(Panel {
             names: Vec::new(),
+            quantity: None,
             unit: None,
             curves: Vec::new(),
         });

@@ -13,6 +13,14 @@ pub struct Ident {
     pub span: Span,
 }
 
+/// The text of a unit in brackets, `[kg/m^3]`, trimmed, with the span of
+/// that text (inside the brackets). `crate::units` reads it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UnitText {
+    pub text: String,
+    pub span: Span,
+}
+
 /// A parsed `.bg` file: its statements in source order.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Model {
@@ -51,7 +59,7 @@ pub struct ModelDecl {
 pub struct ParamDecl {
     pub name: Ident,
     pub value: Expr,
-    pub unit: Option<String>,
+    pub unit: Option<UnitText>,
     pub description: Option<String>,
     pub span: Span,
 }
@@ -71,7 +79,7 @@ pub struct FnDecl {
 pub struct LetDecl {
     pub name: Ident,
     pub value: Expr,
-    pub unit: Option<String>,
+    pub unit: Option<UnitText>,
     pub description: Option<String>,
     pub span: Span,
 }
@@ -84,7 +92,8 @@ pub struct TableDecl {
     pub points: TablePoints,
     /// `linear` or `cubic` as written, with its span; `None` is linear.
     pub method: Option<(Interpolation, Span)>,
-    pub unit: Option<String>,
+    /// The unit of the table's values (not of its breakpoints).
+    pub unit: Option<UnitText>,
     pub description: Option<String>,
     pub span: Span,
 }
@@ -360,6 +369,8 @@ pub struct BondDecl {
     pub stroke: Option<StrokeEnd>,
     /// The span of the arrow.
     pub arrow_span: Span,
+    /// `[Pa, m^3/s]`: the units of the bond's effort and flow, if given.
+    pub unit: Option<UnitText>,
     pub description: Option<String>,
     pub span: Span,
 }
@@ -377,7 +388,7 @@ pub struct InitDecl {
 pub struct OutputDecl {
     pub name: Ident,
     pub value: Expr,
-    pub unit: Option<String>,
+    pub unit: Option<UnitText>,
     pub description: Option<String>,
     pub span: Span,
 }

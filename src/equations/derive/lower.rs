@@ -13,8 +13,31 @@ use crate::causality::loops::leaf_var;
 use crate::equations::ir::{CmpOp, Fn1, Fn2, Ir, NodeId};
 use crate::graph::{Builtin, Expr, ExprKind};
 use crate::syntax::ast::{BinaryOp, PortVariable, UnaryOp};
+use crate::units::Step;
 
 impl Deriver<'_> {
+    /// `value` taken through the steps of a unit conversion.
+    pub(super) fn in_unit(&mut self, value: NodeId, steps: &[Step]) -> NodeId {
+        steps.iter().fold(value, |v, step| match *step {
+            Step::Add(c) => {
+                let c = self.ir.num(c);
+                self.ir.add(v, c)
+            }
+            Step::Sub(c) => {
+                let c = self.ir.num(c);
+                self.ir.sub(v, c)
+            }
+            Step::Mul(c) => {
+                let c = self.ir.num(c);
+                self.ir.mul(v, c)
+            }
+            Step::Div(c) => {
+                let c = self.ir.num(c);
+                self.ir.div(v, c)
+            }
+        })
+    }
+
     /// Lowers a resolved expression into the IR.
     pub(super) fn lower(&mut self, expr: &Expr) -> NodeId {
         crate::stack::guard(|| self.lower_here(expr))
