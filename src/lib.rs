@@ -4,7 +4,8 @@
 //!
 //! ```text
 //! &str --syntax::parse--> ast::Model --elaborate--> FlatModel --graph::build--> BondGraph
-//!      --causality::assign--> Causality --equations::derive--> Equations
+//!      --dimensions::check--> Dimensions (beside) --causality::assign--> Causality
+//!      --equations::derive--> Equations
 //!      --> sim (Trajectory) | codegen (Rust source)
 //! ```
 //!
@@ -14,6 +15,7 @@ pub mod causality;
 pub mod cli;
 pub mod codegen;
 pub mod diagnostics;
+pub mod dimensions;
 pub mod draw;
 pub mod elaborate;
 pub mod equations;
@@ -22,6 +24,7 @@ pub mod sim;
 pub mod stack;
 pub mod syntax;
 pub mod teach;
+pub mod units;
 
 use diagnostics::{Diagnostic, Sink};
 use elaborate::{Loader, NoFiles, RootFile};
@@ -36,6 +39,8 @@ pub struct Checked {
     pub flat: Option<elaborate::FlatModel>,
     /// The graph, when the model parsed (it may still carry errors).
     pub graph: Option<graph::BondGraph>,
+    /// The dimensions, when the graph was built without errors.
+    pub dimensions: Option<dimensions::Dimensions>,
     /// The causality, when the graph was built without errors.
     pub causality: Option<causality::Causality>,
     /// Every diagnostic of every stage that ran, in source order.
@@ -98,10 +103,10 @@ pub fn derive_file(
     options: &CheckOptions,
 ) -> Derived {
     let mut checked = check_file(root, source, loader, files, options);
-    let equations = match (&checked.graph, &checked.causality) {
-        (Some(graph), Some(causality)) if !checked.has_errors() => {
+    let equations = match (&checked.graph, &checked.dimensions, &checked.causality) {
+        (Some(graph), Some(dimensions), Some(causality)) if !checked.has_errors() => {
             let mut sink = Sink::new();
-            let eqs = equations::derive(graph, causality, &mut sink);
+            let eqs = equations::derive(graph, causality, dimensions, &mut sink);
             let failed = sink.has_errors();
             let found = diagnostics::instances::fold(&checked.sources, sink.into_sorted());
             checked.diagnostics.extend(found);
@@ -120,10 +125,12 @@ fn text_root() -> RootFile {
     }
 }
 
-/// Parses, builds and assigns causality, stopping after the first stage that
-/// reports errors (each stage reports all of its own). Files cannot be
-/// imported (the `std.*` modules can) and a table's file cannot be read
-/// (`E0097`): see [`check_with`] and [`check_file`].
+/// Parses, elaborates, builds, checks dimensions and assigns causality,
+/// stopping after the first stage that reports errors (each stage reports all
+/// of its own; the dimension check and causality are one stage, two side
+/// tables). Files cannot be imported (the `std.*` modules can) and a
+/// table's file cannot be read (`E0097`): see [`check_with`] and
+/// [`check_file`].
 pub fn check(source: &str) -> Checked {
     check_with(source, &mut graph::NoFiles)
 }
@@ -161,6 +168,7 @@ pub fn check_file(
         model,
         flat,
         graph,
+        dimensions: None,
         causality: None,
         diagnostics: diagnostics::instances::fold(&sources, sink.into_sorted()),
         sources,
@@ -176,11 +184,15 @@ pub fn check_file(
     if sink.has_errors() {
         return stop(model, Some(flat), Some(graph), sink, sources);
     }
+    // The dimension check and causality both read the graph alone: both
+    // run, so that a model's unit slips and causal conflicts show at once.
+    let dimensions = dimensions::check(&graph, &mut sink);
     let causality = causality::assign_with(&graph, options.search_limit, &mut sink);
     Checked {
         model,
         flat: Some(flat),
         graph: Some(graph),
+        dimensions: Some(dimensions),
         causality: Some(causality),
         diagnostics: diagnostics::instances::fold(&sources, sink.into_sorted()),
         sources,

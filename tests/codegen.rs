@@ -324,12 +324,7 @@ fn main() {{
     let params = Params {{ {assignments}, ..Params::default() }};
     let mut model = Model::new(params).expect("parameters");
     let settings = Settings::new(model.values());
-    let mut csv = String::from("t");
-    for name in COLUMN_NAMES {{
-        csv.push(',');
-        csv.push_str(name);
-    }}
-    csv.push('\n');
+    let mut csv = String::from(CSV_HEADER);
     simulate(&mut model, &settings, &mut |t, values| {{
         let _ = write!(csv, "{{t:.10e}}");
         for v in values {{
@@ -401,14 +396,16 @@ fn main() {
             )
         }),
         Trial::test("params_relief_valve", || {
-            params_match_set("models/relief_valve.bg", "yo: 2.0e-3", &["yo=2.0e-3"])
+            // `Params` holds SI values; `--set` takes the model's unit (mm).
+            params_match_set("models/relief_valve.bg", "yo: 2.0e-3", &["yo=2.0"])
         }),
-        // A composed model: the fields and `--set` use the instance paths.
+        // A composed model: the fields and `--set` use the instance paths (and
+        // the unit of the part's parameter, mm).
         Trial::test("params_relief_valve_composed", || {
             params_match_set(
                 "models/relief_valve_composed.bg",
                 "poppet_yo: 2.0e-3",
-                &["poppet.yo=2.0e-3"],
+                &["poppet.yo=2.0"],
             )
         }),
     ];

@@ -193,7 +193,7 @@ fn sweep_ranges_are_unmistakable() {
     ]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out));
     let (header, rows) = bgc::sim::csv::read_csv(&std::fs::read_to_string(&csv).unwrap()).unwrap();
-    assert_eq!(header[0], "R");
+    assert_eq!(header[0], "R [ohm]");
     let mut values: Vec<f64> = rows.iter().map(|r| r[0]).collect();
     values.dedup();
     assert_eq!(values, [0.5, 1.0, 1.5, 2.0]);
@@ -230,7 +230,8 @@ fn plot_outputs_and_window() {
     for needle in [
         "P: inlet pressure",
         "x: piston displacement",
-        "P [×1e7 Pa]",
+        "pressure: P [bar]",
+        "length: x [mm]",
         "0.24",
     ] {
         assert!(plot.contains(needle), "the plot shows {needle}");

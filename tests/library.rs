@@ -137,8 +137,9 @@ fn chamber_with_a_moving_wall() {
         &format!(
             "model moving_wall
 import std.hydraulics
+param v = {v} [m/s] \"speed of the wall\"
 Pump pump(Q = {q})
-Chamber c(V0 = {v0}, B = {b}, A = {a}, x = {v}*t)
+Chamber c(V0 = {v0}, B = {b}, A = {a}, x = v*t)
 bond 1: pump.p -> c.p
 output P = c.P
 "
@@ -399,7 +400,8 @@ fn position_integrates_the_velocity() {
         "model travel
 import std.mechanics
 1 v
-Velocity drive(v = 2*t)
+param a = 2 [m/s^2] \"acceleration of the drive\"
+Velocity drive(v = a*t)
 Position x(x0 = 1)
 Damper load(c = 3)
 bond 1: drive.p -> v
@@ -473,7 +475,8 @@ fn stribeck_friction_follows_its_curve() {
             "model curve
 import std.mechanics
 1 v
-Velocity drive(v = t)
+param a = 1 [m/s^2] \"acceleration of the drive\"
+Velocity drive(v = a*t)
 StribeckFriction friction(Fc = {fc}, Fs = {fs}, vs = {vs}, v_eps = {v_eps})
 bond 1: drive.p -> v
 bond 2: v -> friction.p

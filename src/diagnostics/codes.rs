@@ -108,6 +108,15 @@ registry! {
     TOO_LARGE = "E0073": "the model is too large once its instances are expanded";
     STROKE_DISAGREEMENT = "E0074": "the causal strokes written on bonds joined through a port disagree";
     SUBMODEL_NAME = "E0075": "a submodel's name does not start with a capital letter";
+    UNKNOWN_UNIT = "E0080": "a unit that bgc does not know";
+    MALFORMED_UNIT = "E0081": "a unit written in a form bgc cannot read";
+    LAW_DIMENSION = "E0082": "the two sides of a constitutive law have different dimensions";
+    MIXED_DIMENSIONS = "E0083": "values of different dimensions are added, compared or chosen between";
+    DIMENSIONLESS_ARGUMENT = "E0084": "a function or an exponent is given a value with a dimension";
+    DECLARED_UNIT = "E0085": "a value's dimension disagrees with its unit or with its place";
+    ELEMENT_DIMENSION = "E0086": "an element's parameter or modulus does not have the dimension its bonds require";
+    BOND_UNITS = "E0087": "bonds that meet at a junction are declared with different units";
+    POWER_EXPONENT = "E0088": "a quantity with a dimension is raised to a power bgc cannot follow";
     NOT_LTI = "E0090": "the exact solver needs a linear time-invariant model with piecewise-constant inputs";
     EXACT_OVERFLOW = "E0091": "the exact solution of a linear model overflows";
     TABLE_UNSORTED = "E0095": "the breakpoints of a table do not increase strictly";
@@ -124,4 +133,5 @@ registry! {
     STROKES_NOT_PREFERRED = "W0011": "the causal strokes written are valid but not the ones the procedure prefers";
     SEARCH_LIMIT = "W0012": "the causality search stopped at its work limit";
     IGNORED_TOP_LEVEL = "W0030": "the top-level statements of an imported file are not imported";
+    INFERRED_UNIT = "W0040": "a number written without a unit takes its dimension from its use";
 }

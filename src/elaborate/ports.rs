@@ -447,6 +447,13 @@ fn flat_bond(
             .iter()
             .find_map(|&m| records[m].decl.description.clone())
     });
+    // The bonds joined are one bond: the first units written on any of
+    // them are its units (the dimension check compares them with its ends).
+    let unit = rep
+        .decl
+        .unit
+        .clone()
+        .or_else(|| members.iter().find_map(|&m| records[m].decl.unit.clone()));
     let item = Item::Bond(ast::BondDecl {
         id: Ident {
             name: rep.name.clone(),
@@ -457,6 +464,7 @@ fn flat_bond(
         head: endpoint(&records[head], Side::Head),
         stroke,
         arrow_span: rep.decl.arrow_span,
+        unit,
         description,
         span: rep.decl.span,
     });

@@ -14,6 +14,12 @@ fn ident(i: &mut Ident, delta: usize) {
     span(&mut i.span, delta);
 }
 
+fn unit(u: &mut Option<UnitText>, delta: usize) {
+    if let Some(u) = u {
+        span(&mut u.span, delta);
+    }
+}
+
 fn opt_expr(e: &mut Option<Expr>, delta: usize) {
     if let Some(e) = e {
         expr(e, delta);
@@ -98,11 +104,13 @@ pub(super) fn item(it: &mut Item, delta: usize) {
         Item::Param(d) => {
             ident(&mut d.name, delta);
             opt_expr(&mut d.value, delta);
+            unit(&mut d.unit, delta);
             span(&mut d.span, delta);
         }
         Item::Input(d) => {
             ident(&mut d.name, delta);
             opt_expr(&mut d.default, delta);
+            unit(&mut d.unit, delta);
             span(&mut d.span, delta);
         }
         Item::Function(d) => {
@@ -114,6 +122,7 @@ pub(super) fn item(it: &mut Item, delta: usize) {
         Item::Let(d) => {
             ident(&mut d.name, delta);
             expr(&mut d.value, delta);
+            unit(&mut d.unit, delta);
             span(&mut d.span, delta);
         }
         Item::Junction(d) => {
@@ -146,6 +155,7 @@ pub(super) fn item(it: &mut Item, delta: usize) {
             endpoint(&mut d.tail, delta);
             endpoint(&mut d.head, delta);
             span(&mut d.arrow_span, delta);
+            unit(&mut d.unit, delta);
             span(&mut d.span, delta);
         }
         Item::Init(d) => {
@@ -156,6 +166,7 @@ pub(super) fn item(it: &mut Item, delta: usize) {
         Item::Output(d) => {
             ident(&mut d.name, delta);
             expr(&mut d.value, delta);
+            unit(&mut d.unit, delta);
             span(&mut d.span, delta);
         }
         Item::Table(d) => {
@@ -177,6 +188,7 @@ pub(super) fn item(it: &mut Item, delta: usize) {
             if let Some((_, s)) = &mut d.method {
                 span(s, delta);
             }
+            unit(&mut d.unit, delta);
             span(&mut d.span, delta);
         }
         Item::Stop(d) => {

@@ -14,6 +14,7 @@ use std::collections::HashMap;
 use super::definitions::{check_param_values, order_definitions};
 use super::ports::{assign_two_ports, check_bond_counts, check_power_directions, element_ports};
 use super::statements::{resolve_inits, resolve_settings};
+use super::units;
 
 /// Resolves a flat model into a bond graph, reporting into `sink`. A
 /// table's file cannot be read (see [`build_with`]).
@@ -211,6 +212,11 @@ impl Builder {
                     span: decl.name.span,
                 },
             };
+            let unit = decl
+                .unit
+                .as_ref()
+                .and_then(|u| units::read_unit(u, resolver.sink));
+            let value = units::to_si(value, unit.as_ref());
             param_deps.push(
                 std::mem::take(&mut resolver.param_deps)
                     .into_iter()
@@ -221,7 +227,7 @@ impl Builder {
                 name: decl.name.name.clone(),
                 span: decl.name.span,
                 value,
-                unit: decl.unit.clone(),
+                unit,
                 description: decl.description.clone(),
             });
         }
@@ -244,6 +250,11 @@ impl Builder {
             resolver.what = "a signal";
             resolver.signal_deps.clear();
             let value = resolver.resolve(&decl.value, Context::Signal);
+            let unit = decl
+                .unit
+                .as_ref()
+                .and_then(|u| units::read_unit(u, resolver.sink));
+            let value = units::to_si(value, unit.as_ref());
             signal_deps.push(
                 std::mem::take(&mut resolver.signal_deps)
                     .into_iter()
@@ -254,7 +265,7 @@ impl Builder {
                 name: decl.name.name.clone(),
                 span: decl.name.span,
                 value,
-                unit: decl.unit.clone(),
+                unit,
                 description: decl.description.clone(),
             });
         }
@@ -286,11 +297,16 @@ impl Builder {
             }
             resolver.what = "an output";
             let value = resolver.resolve(&decl.value, Context::Signal);
+            let unit = decl
+                .unit
+                .as_ref()
+                .and_then(|u| units::read_unit(u, resolver.sink));
+            let value = units::to_si(value, unit.as_ref());
             outputs.push(Output {
                 name: decl.name.name.clone(),
                 span: decl.name.span,
                 value,
-                unit: decl.unit.clone(),
+                unit,
                 description: decl.description.clone(),
             });
         }
@@ -474,6 +490,10 @@ impl Builder {
                     arrow_span: decl.arrow_span,
                     tail_span: decl.tail.span,
                     head_span: decl.head.span,
+                    units: decl
+                        .unit
+                        .as_ref()
+                        .and_then(|u| units::read_bond_units(u, sink)),
                     description: decl.description.clone(),
                 },
             );

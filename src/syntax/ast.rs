@@ -13,6 +13,14 @@ pub struct Ident {
     pub span: Span,
 }
 
+/// The text of a unit in brackets, `[kg/m^3]`, trimmed, with the span of
+/// that text (inside the brackets). `crate::units` reads it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UnitText {
+    pub text: String,
+    pub span: Span,
+}
+
 /// A parsed `.bg` file: its statements in source order.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Model {
@@ -56,7 +64,7 @@ pub struct ParamDecl {
     pub name: Ident,
     /// `None` for a submodel's parameter without a default (`param V [m^3]`).
     pub value: Option<Expr>,
-    pub unit: Option<String>,
+    pub unit: Option<UnitText>,
     pub description: Option<String>,
     pub span: Span,
 }
@@ -76,7 +84,7 @@ pub struct FnDecl {
 pub struct LetDecl {
     pub name: Ident,
     pub value: Expr,
-    pub unit: Option<String>,
+    pub unit: Option<UnitText>,
     pub description: Option<String>,
     pub span: Span,
 }
@@ -89,7 +97,8 @@ pub struct TableDecl {
     pub points: TablePoints,
     /// `linear` or `cubic` as written, with its span; `None` is linear.
     pub method: Option<(Interpolation, Span)>,
-    pub unit: Option<String>,
+    /// The unit of the table's values (not of its breakpoints).
+    pub unit: Option<UnitText>,
     pub description: Option<String>,
     pub span: Span,
 }
@@ -371,6 +380,8 @@ pub struct BondDecl {
     pub stroke: Option<StrokeEnd>,
     /// The span of the arrow.
     pub arrow_span: Span,
+    /// `[Pa, m^3/s]`: the units of the bond's effort and flow, if given.
+    pub unit: Option<UnitText>,
     pub description: Option<String>,
     pub span: Span,
 }
@@ -388,7 +399,7 @@ pub struct InitDecl {
 pub struct OutputDecl {
     pub name: Ident,
     pub value: Expr,
-    pub unit: Option<String>,
+    pub unit: Option<UnitText>,
     pub description: Option<String>,
     pub span: Span,
 }
@@ -425,7 +436,7 @@ pub struct SubmodelDecl {
 pub struct InputDecl {
     pub name: Ident,
     pub default: Option<Expr>,
-    pub unit: Option<String>,
+    pub unit: Option<UnitText>,
     pub description: Option<String>,
     pub span: Span,
 }

@@ -165,7 +165,7 @@ fn item_line(out: &mut String, item: &Item, indent: usize) {
                 end(&d.tail),
                 end(&d.head)
             );
-            trailing(out, &None, &d.description)
+            trailing(out, &d.unit, &d.description)
         }
         Item::Init(d) => {
             let _ = write!(out, "{pad}init {} {} = ", d.target.text(), span(d.span));
@@ -235,11 +235,11 @@ fn item_line(out: &mut String, item: &Item, indent: usize) {
 
 fn trailing(
     out: &mut String,
-    unit: &Option<String>,
+    unit: &Option<UnitText>,
     description: &Option<String>,
 ) -> std::fmt::Result {
     if let Some(unit) = unit {
-        let _ = write!(out, " [{unit}]");
+        let _ = write!(out, " [{}]", unit.text);
     }
     if let Some(description) = description {
         let _ = write!(out, " {description:?}");

@@ -397,7 +397,8 @@ fn linear_form(
         });
     }
     let mut sink = Sink::new();
-    let eq = derive(&copy, causality, &mut sink);
+    let dimensions = crate::dimensions::check(&copy, &mut Sink::new());
+    let eq = derive(&copy, causality, &dimensions, &mut sink);
     if sink.has_errors() {
         return Err(NotLinear::new(
             "the equations could not be derived".to_string(),
