@@ -58,7 +58,7 @@ impl DataFiles for ModelFolder {
 }
 
 /// An I/O error in words, without the OS error number.
-fn reason(error: &std::io::Error) -> String {
+pub(super) fn reason(error: &std::io::Error) -> String {
     match error.kind() {
         std::io::ErrorKind::NotFound => "no such file".to_string(),
         std::io::ErrorKind::PermissionDenied => "permission denied".to_string(),

@@ -2,6 +2,7 @@
 //! the directory of the file that imports it, and known by its canonical
 //! path (so that one file imported along two roads is loaded once).
 
+use super::data::reason;
 use crate::elaborate::{LoadedFile, Loader, RootFile};
 use std::path::{Path, PathBuf};
 
@@ -38,21 +39,6 @@ impl Loader for FsLoader {
             name: name.display().to_string().replace('\\', "/"),
             text,
         })
-    }
-}
-
-/// An I/O error in words, without the OS error number.
-fn reason(error: &std::io::Error) -> String {
-    match error.kind() {
-        std::io::ErrorKind::NotFound => "no such file".to_string(),
-        std::io::ErrorKind::PermissionDenied => "permission denied".to_string(),
-        _ => {
-            let text = error.to_string();
-            match text.find(" (os error") {
-                Some(i) => text[..i].to_string(),
-                None => text,
-            }
-        }
     }
 }
 
