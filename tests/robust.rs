@@ -180,6 +180,74 @@ fn the_check_valve_cylinder_gets_through_every_cracking_pressure_with_the_defaul
     }
 }
 
+/// The cylinder with its check valve written as `max` (`sqrt(2*max(e -
+/// p_crack, 0)/rho)`): `max` has a switching surface like `if`, so the
+/// default run gets through every cracking pressure (before, 802k steps at
+/// 1e5 and E0041 in the tight run).
+#[test]
+fn the_cylinder_with_a_max_law_gets_through_every_cracking_pressure() {
+    let path = format!(
+        "{}/models/check_valve_cylinder.bg",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let source = std::fs::read_to_string(path).expect("model file");
+    let raw = "f = if e > p_crack { Cd*A0*sqrt(2*(e - p_crack)/rho) } else { 0 }";
+    assert!(source.contains(raw));
+    let m = load_source(&source.replace(raw, "f = Cd*A0*sqrt(2*max(e - p_crack, 0)/rho)"));
+    for i in 0..8 {
+        assert_default_matches_tight(&m, Some(1e5 + 3e5 * i as f64 / 7.0), 2);
+    }
+}
+
+/// A relay `f = Imax*sign(e)` between two capacitors fed by a flow
+/// `F0 sin(w t)`: the relay's switching surface `e = q1/C1 - q2/C2 = 0` is
+/// sliding from the start (`|f_eq| < Imax`), and the Filippov solution has
+/// the relay carry the equivalent flow, so `q2 = C2/(C1 + C2) F0/w (1 -
+/// cos w t)`. A held surface frozen at `sign = 0` gave `q2` 0.5 % of its range
+/// off; DOPRI5 and the default both match to 1e-6 of it now.
+#[test]
+fn a_sliding_relay_follows_its_filippov_solution() {
+    let source = "
+model relay
+param C1 = 1
+param C2 = 3
+param F0 = 1
+param w = 10
+param Imax = 2
+Sf src = F0*sin(w*t)
+0 P1
+C c1 = C1
+1 j
+R relay { f = Imax*sign(e) }
+C c2 = C2
+bond 1: src -> P1
+bond 2: P1 -> c1
+bond 3: P1 -> j
+bond 4: j -> relay
+bond 5: j -> c2
+output q2 = c2.q
+sim { t_end = 1; dt = 1e-3 }
+";
+    let m = load_source(source);
+    for method in [None, Some(Method::Dopri5), Some(Method::Radau5)] {
+        let overrides = Overrides {
+            method,
+            ..Overrides::default()
+        };
+        let (report, rows) = simulate(&m, &overrides);
+        let rows = rows.unwrap_or_else(|e| panic!("{method:?}: {e}"));
+        let exact = |t: f64| 0.75 * 0.1 * (1.0 - (10.0 * t).cos());
+        for (t, v) in &rows {
+            let off = (v[0] - exact(*t)).abs();
+            assert!(
+                off <= 1e-6 * 0.15,
+                "{method:?} at t = {t}: q2 off by {off:e} ({:?})",
+                report.recovery
+            );
+        }
+    }
+}
+
 /// A line relieved by a poppet check valve with a mass, a preloaded spring
 /// and a stiff seat contact: the valve opens, the poppet leaves its seat.
 const POPPET: &str = "
@@ -307,6 +375,18 @@ fn a_sqrt_orifice_from_equal_pressures_gets_through_and_matches_a_smooth_law() {
                 1e-3,
                 &format!("V = {vol}, {method:?}"),
             );
+            // The difference, 1e6 times smaller than the pressures: a
+            // held surface once froze the orifice shut (`sign = 0`) and let
+            // it grow to 600 times its true value at V = 1e-8.
+            let dp = |r: &Rows| r.iter().map(|(_, p)| p[0] - p[1]).collect::<Vec<_>>();
+            let (dp_raw, dp_ref) = (dp(&rows), dp(&reference));
+            let range = dp_ref.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+            for (a, b) in dp_raw.iter().zip(&dp_ref) {
+                assert!(
+                    (a - b).abs() <= 1e-2 * range,
+                    "V = {vol}, {method:?}: p1 - p2 = {a:e}, reference {b:e}"
+                );
+            }
             let v: f64 = vol.parse().unwrap();
             let sum = |t: f64| 1.4e9 / v * 1e-5 / 100.0 * (1.0 - (100.0 * t).cos());
             let range = sum(0.01 * std::f64::consts::PI);

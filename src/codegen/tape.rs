@@ -117,6 +117,19 @@ pub fn instr_expr(instr: &Instr, operand: &dyn Fn(Reg) -> String) -> String {
         Instr::Abs { a, .. } => method("abs", a, None),
         Instr::Min { a, b, .. } => method("min", a, Some(b)),
         Instr::Max { a, b, .. } => method("max", a, Some(b)),
+        Instr::AbsMode { a, switch, .. } => {
+            format!("kernels::abs_in(modes[{switch}], {})", operand(a))
+        }
+        Instr::MinMode { a, b, switch, .. } => format!(
+            "kernels::min_in(modes[{switch}], {}, {})",
+            operand(a),
+            operand(b)
+        ),
+        Instr::MaxMode { a, b, switch, .. } => format!(
+            "kernels::max_in(modes[{switch}], {}, {})",
+            operand(a),
+            operand(b)
+        ),
         Instr::CmpMode { op, switch, .. } => {
             // `CmpOp::holds_in_mode`: the sign of `a - b` against zero.
             format!("kernels::truth(modes[{switch}] {} 0)", op.symbol())
@@ -297,7 +310,11 @@ fn note_instr(instr: &Instr, tape: &Tape, consts: &Constants, uses: &mut Uses) {
     match instr {
         Instr::State { .. } => uses.x = true,
         Instr::Time { .. } => uses.t = true,
-        Instr::SignMode { .. } | Instr::CmpMode { .. } => uses.modes = true,
+        Instr::SignMode { .. }
+        | Instr::CmpMode { .. }
+        | Instr::AbsMode { .. }
+        | Instr::MinMode { .. }
+        | Instr::MaxMode { .. } => uses.modes = true,
         _ => {}
     }
     let (srcs, n) = instr.srcs();

@@ -135,9 +135,10 @@ impl CmpOp {
 }
 
 /// One operation. `switch: Some(k)` means the operation reads `modes[k]`
-/// (or, for `Abs`, `Min`, `Max`, only registers `k` so the solver stops at
-/// the kink); `None` means the argument is constant in a run and the true
-/// value is used.
+/// in a frozen tape (`Abs`, `Min`, `Max` take the branch of the mode, so
+/// that each side of the kink is smooth between events, like an `if`);
+/// `None` means the argument is constant in a run and the true value is
+/// used.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Op {
     Const(Num),
@@ -168,18 +169,18 @@ pub enum Op {
         arg: NodeId,
         switch: Option<u32>,
     },
-    /// `abs(a)`: the true value; the switch only marks the kink.
+    /// `abs(a)`: `a` or `-a` by `modes[k]` when switched (the true value in mode 0).
     Abs {
         arg: NodeId,
         switch: Option<u32>,
     },
-    /// `min(a, b)`: the true value; the switch marks the kink.
+    /// `min(a, b)`: `b` or `a` by the mode of `a - b` when switched.
     Min {
         a: NodeId,
         b: NodeId,
         switch: Option<u32>,
     },
-    /// `max(a, b)`: the true value; the switch marks the kink.
+    /// `max(a, b)`: `a` or `b` by the mode of `a - b` when switched.
     Max {
         a: NodeId,
         b: NodeId,
@@ -614,7 +615,7 @@ impl Ir {
         self.intern(Op::Sign { arg: a, switch })
     }
 
-    /// `abs(a)`: the true value; `g = a` marks the kink.
+    /// `abs(a)`, frozen by the mode of `g = a`.
     pub fn abs(&mut self, a: NodeId) -> NodeId {
         if let Some(x) = self.number(a) {
             return self.num(x.abs());
@@ -623,7 +624,7 @@ impl Ir {
         self.intern(Op::Abs { arg: a, switch })
     }
 
-    /// `min(a, b)`: the true value; `g = a - b` marks the kink.
+    /// `min(a, b)`, frozen by the mode of `g = a - b`.
     pub fn min(&mut self, a: NodeId, b: NodeId) -> NodeId {
         let g = self.sub(a, b);
         self.min_with(a, b, g)
@@ -638,7 +639,7 @@ impl Ir {
         self.intern(Op::Min { a, b, switch })
     }
 
-    /// `max(a, b)`: the true value; `g = a - b` marks the kink.
+    /// `max(a, b)`, frozen by the mode of `g = a - b`.
     pub fn max(&mut self, a: NodeId, b: NodeId) -> NodeId {
         if let (Some(x), Some(y)) = (self.number(a), self.number(b)) {
             return self.num(x.max(y));

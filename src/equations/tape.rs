@@ -11,7 +11,8 @@
 //! solution, kept in the registers, as the first guess; its sensitivity
 //! `d tear / d x = -A^-1 dr/dx` is an [`Instr::Sensitivity`].
 //!
-//! A frozen tape reads `modes` for signs and comparisons; an unfrozen one
+//! A frozen tape reads `modes` for signs, comparisons, `abs`, `min` and
+//! `max` (each branch of a kink is smooth between events); an unfrozen one
 //! (switching functions, outputs, bond variables) uses the true values.
 //! What depends on an algebraic loop's unknowns always uses the true values:
 //! Newton's iterates may cross a sign change that the modes do not know of.
@@ -19,7 +20,9 @@
 use super::ir::{eval_fn1, eval_fn2, CmpOp, Fn1, Fn2, NodeId, Op};
 use super::Equations;
 use crate::graph::Table;
-use crate::runtime::kernels::{lu_factor, lu_solve, pow, sign, truth};
+use crate::runtime::kernels::{
+    abs_in, lu_factor, lu_solve, max_in, min_in, pow, sign, truth,
+};
 use crate::runtime::newton::{newton, work_len, Pass, MAX_NEWTON_ITERATIONS};
 use std::sync::Arc;
 
@@ -84,6 +87,26 @@ pub enum Instr {
     Abs {
         dst: Reg,
         a: Reg,
+    },
+    /// `abs(a)` in `modes[switch]` ([`abs_in`]).
+    AbsMode {
+        dst: Reg,
+        a: Reg,
+        switch: u32,
+    },
+    /// `min(a, b)` in `modes[switch]` ([`min_in`]).
+    MinMode {
+        dst: Reg,
+        a: Reg,
+        b: Reg,
+        switch: u32,
+    },
+    /// `max(a, b)` in `modes[switch]` ([`max_in`]).
+    MaxMode {
+        dst: Reg,
+        a: Reg,
+        b: Reg,
+        switch: u32,
     },
     Min {
         dst: Reg,
@@ -170,6 +193,9 @@ impl Instr {
             | Abs { dst, .. }
             | Min { dst, .. }
             | Max { dst, .. }
+            | AbsMode { dst, .. }
+            | MinMode { dst, .. }
+            | MaxMode { dst, .. }
             | CmpMode { dst, .. }
             | CmpTrue { dst, .. }
             | And { dst, .. }
@@ -191,6 +217,7 @@ impl Instr {
             Neg { a, .. }
             | Call1 { a, .. }
             | Abs { a, .. }
+            | AbsMode { a, .. }
             | Not { a, .. }
             | Table { a, .. }
             | TableSwitch { a, .. } => ([a, 0, 0], 1),
@@ -202,6 +229,8 @@ impl Instr {
             | Call2 { a, b, .. }
             | Min { a, b, .. }
             | Max { a, b, .. }
+            | MinMode { a, b, .. }
+            | MaxMode { a, b, .. }
             | CmpTrue { a, b, .. }
             | And { a, b, .. }
             | Or { a, b, .. } => ([a, b, 0], 2),
@@ -638,16 +667,39 @@ pub(crate) fn instr_for(
                 a: reg(arg),
             },
         },
-        Op::Abs { arg, .. } => Instr::Abs { dst, a: reg(arg) },
-        Op::Min { a, b, .. } => Instr::Min {
-            dst,
-            a: reg(a),
-            b: reg(b),
+        Op::Abs { arg, switch } => match switch {
+            Some(switch) if frozen => Instr::AbsMode {
+                dst,
+                a: reg(arg),
+                switch,
+            },
+            _ => Instr::Abs { dst, a: reg(arg) },
         },
-        Op::Max { a, b, .. } => Instr::Max {
-            dst,
-            a: reg(a),
-            b: reg(b),
+        Op::Min { a, b, switch } => match switch {
+            Some(switch) if frozen => Instr::MinMode {
+                dst,
+                a: reg(a),
+                b: reg(b),
+                switch,
+            },
+            _ => Instr::Min {
+                dst,
+                a: reg(a),
+                b: reg(b),
+            },
+        },
+        Op::Max { a, b, switch } => match switch {
+            Some(switch) if frozen => Instr::MaxMode {
+                dst,
+                a: reg(a),
+                b: reg(b),
+                switch,
+            },
+            _ => Instr::Max {
+                dst,
+                a: reg(a),
+                b: reg(b),
+            },
         },
         Op::Cmp { op, a, b, switch } => match switch {
             Some(switch) if frozen => Instr::CmpMode { dst, op, switch },
@@ -712,6 +764,13 @@ fn exec_one(instr: &Instr, r: &mut [f64], t: f64, x: &[f64], modes: &[i8], table
         Instr::Abs { dst, a } => (dst, v(a).abs()),
         Instr::Min { dst, a, b } => (dst, v(a).min(v(b))),
         Instr::Max { dst, a, b } => (dst, v(a).max(v(b))),
+        Instr::AbsMode { dst, a, switch } => (dst, abs_in(modes[switch as usize], v(a))),
+        Instr::MinMode { dst, a, b, switch } => {
+            (dst, min_in(modes[switch as usize], v(a), v(b)))
+        }
+        Instr::MaxMode { dst, a, b, switch } => {
+            (dst, max_in(modes[switch as usize], v(a), v(b)))
+        }
         Instr::CmpMode { dst, op, switch } => {
             (dst, truth(op.holds_in_mode(modes[switch as usize])))
         }

@@ -40,6 +40,35 @@ pub fn sign(x: f64) -> f64 {
     }
 }
 
+/// `max(a, b)` in the frozen mode of its switching function `a - b`: `a`
+/// for mode `+1`, `b` for `-1`, the true value for 0 (where both agree on
+/// the surface). Frozen, the law is smooth between events, as an `if` is.
+pub fn max_in(mode: i8, a: f64, b: f64) -> f64 {
+    match mode {
+        1 => a,
+        -1 => b,
+        _ => a.max(b),
+    }
+}
+
+/// `min(a, b)` in the frozen mode of `a - b` (see [`max_in`]).
+pub fn min_in(mode: i8, a: f64, b: f64) -> f64 {
+    match mode {
+        1 => b,
+        -1 => a,
+        _ => a.min(b),
+    }
+}
+
+/// `abs(a)` in the frozen mode of `a` (see [`max_in`]).
+pub fn abs_in(mode: i8, a: f64) -> f64 {
+    match mode {
+        1 => a,
+        -1 => -a,
+        _ => a.abs(),
+    }
+}
+
 /// 1 for true, 0 for false.
 pub fn truth(b: bool) -> f64 {
     if b {

@@ -264,10 +264,7 @@ impl Integrator {
             x: x0.to_vec(),
             peak: x0.iter().map(|v| v.abs()).collect(),
             h: 0.0,
-            ev: Eval {
-                modes,
-                stats: Stats::default(),
-            },
+            ev: Eval::new(modes, n, span),
             g,
             g_new: vec![0.0; ns],
             g_tmp: vec![0.0; ns],
@@ -773,10 +770,21 @@ impl Integrator {
             self.accept(t_new);
             self.g.copy_from_slice(&self.g_new);
             self.h = if landing { h_next.max(self.h) } else { h_next };
-            // Zeno holds that ended: back to the true sign.
+            // Zeno holds that ended, or whose function no longer slides
+            // (both sides' fields do not push towards its surface): back to
+            // the true sign, so that its crossings are located again.
+            // An early end counts as an event for the chatter test of
+            // DOPRI5 (the function left its surface as at a crossing).
             let mut restart = false;
+            let mut left = false;
             for k in 0..self.ns {
-                if self.zeno.expired(k, self.t) {
+                if !self.zeno.is_held(k) {
+                    continue;
+                }
+                let expired = self.zeno.expired(k, self.t);
+                let leaves = !expired && !self.ev.slides(sys, self.t, &self.x, &self.g, k);
+                left |= leaves;
+                if expired || leaves {
                     self.zeno.release(k);
                     let s = events::sign(self.g[k]);
                     restart |= s != self.ev.modes[k];
@@ -797,6 +805,10 @@ impl Integrator {
                 self.h = 0.0;
             }
             self.after_accepted();
+            if left {
+                self.ev.stats.events += 1;
+                self.after_event();
+            }
         }
         Ok(())
     }

@@ -97,10 +97,10 @@ pub fn locate<F: FnMut(f64) -> f64>(
 ///
 /// Every mode change of function `k` at time `t` is recorded. When more than
 /// [`ZENO_EVENTS`] changes fall within `window` of the first of them, or
-/// [`ZENO_SAME_TIME`] at one and the same time, `k` is put *on hold*: its mode is frozen at 0 (the `sign(0) = 0` middle value,
-/// which is the Filippov average of a symmetric relay and is exact for the
-/// continuous choices abs/min/max at `g = 0`) and its crossings are not
-/// checked until `hold_until[k]`. Then it is released (its mode set to the
+/// [`ZENO_SAME_TIME`] at one and the same time, `k` is put *on hold*: its mode is set to 0,
+/// which [`super::Eval`] evaluates as the Filippov combination of the two
+/// sides (the sliding motion, or the side the state is on: see
+/// [`Filippov`]), and its crossings are not checked until `hold_until[k]`. Then it is released (its mode set to the
 /// sign of `g` again). Each new hold of the same function lasts twice the
 /// previous one, from `hold_min` up to `hold_max`, so a persistent sliding
 /// mode costs a bounded number of events over the whole run.
@@ -212,5 +212,100 @@ impl Zeno {
         } else {
             false
         }
+    }
+}
+
+/// The most switching functions in mode 0 that one evaluation blends (each
+/// doubles its cost); further ones are evaluated in mode 0 as they stand.
+pub const MAX_BLEND: usize = 3;
+
+/// The workspace of the Filippov evaluation of [`super::Eval`].
+///
+/// A switching function in mode 0 sits on its surface: on Zeno hold (a
+/// sliding mode) or exactly 0 when its mode was set. There the model is
+/// evaluated as Filippov's convex combination of the two sides, `f = f- +
+/// w (f+ - f-)` (`f-`, `f+`: the field with the function's mode `-1`, `+1`),
+/// with `w` from [`filippov_weight`]: the equivalent control that keeps the
+/// state on the surface (`dg/dt = 0`) when both sides push towards it, and
+/// otherwise the side the state is on. Up to [`MAX_BLEND`] functions are
+/// blended, nested one in the other.
+#[derive(Debug, Clone)]
+pub struct Filippov {
+    /// Per nesting level, the field with the function's mode at `-1` and `+1`.
+    pub lo: Vec<Vec<f64>>,
+    pub hi: Vec<Vec<f64>>,
+    /// The blended functions of the evaluation under way, and how many.
+    pub which: [usize; MAX_BLEND],
+    pub count: usize,
+    /// The switching functions at the point of the evaluation, and at a probe.
+    pub g0: Vec<f64>,
+    pub g1: Vec<f64>,
+    /// A probe state.
+    pub y: Vec<f64>,
+    /// The time step of the difference quotient of `dg/dt` along a field.
+    pub delta: f64,
+}
+
+impl Filippov {
+    /// Workspace for `n` states and `ns` switching functions over an
+    /// integration span `span` (the difference step is `1e-6 * span`).
+    pub fn new(n: usize, ns: usize, span: f64) -> Self {
+        let levels = if ns == 0 { 0 } else { MAX_BLEND };
+        Filippov {
+            lo: vec![vec![0.0; n]; levels],
+            hi: vec![vec![0.0; n]; levels],
+            which: [0; MAX_BLEND],
+            count: 0,
+            g0: vec![0.0; ns],
+            g1: vec![0.0; ns],
+            y: vec![0.0; if ns == 0 { 0 } else { n }],
+            delta: 1e-6 * span,
+        }
+    }
+
+    /// Records the functions in mode 0 (at most [`MAX_BLEND`]); returns how many.
+    pub fn select(&mut self, modes: &[i8]) -> usize {
+        self.count = 0;
+        for (k, &m) in modes.iter().enumerate() {
+            if m == 0 && self.count < MAX_BLEND {
+                self.which[self.count] = k;
+                self.count += 1;
+            }
+        }
+        self.count
+    }
+}
+
+/// Rates of a switching function below this fraction of `a - b` count as
+/// zero in [`sliding`] (round-off at an equilibrium on the surface).
+pub const SLIDING_SLACK: f64 = 1e-6;
+
+/// Whether rates `a` (along the `-1` side's field) and `b` (the `+1` side's)
+/// of a switching function make a sliding mode: both push towards the
+/// surface (`a >= 0 >= b`, each within [`SLIDING_SLACK`] of `a - b > 0`).
+pub fn sliding(a: f64, b: f64) -> bool {
+    let span = a - b;
+    span > 0.0 && a >= -SLIDING_SLACK * span && b <= SLIDING_SLACK * span
+}
+
+/// The Filippov weight of the `+1` side for a switching function at `g`
+/// (its value at the point) whose rates along the two sides' fields are
+/// `a` (`-1` side) and `b` (`+1` side), `None` for a side whose field is not
+/// finite: `a / (a - b)` when both sides push towards the surface (`a >= 0
+/// >= b`, `a > b`: a sliding mode, the weight that makes `dg/dt = 0`);
+/// otherwise the side the state is on (`0` or `1`), or for `g == 0` the
+/// side both fields lead to (`0.5` when they lead away on both sides). A
+/// side whose field is not finite is never weighted unless the state is on
+/// it.
+pub fn filippov_weight(g: f64, a: Option<f64>, b: Option<f64>) -> f64 {
+    match (a, b) {
+        (Some(a), Some(b)) if sliding(a, b) => (a / (a - b)).clamp(0.0, 1.0),
+        _ if g > 0.0 => 1.0,
+        _ if g < 0.0 => 0.0,
+        (Some(a), Some(b)) if a > 0.0 && b > 0.0 => 1.0,
+        (Some(a), Some(b)) if a < 0.0 && b < 0.0 => 0.0,
+        (Some(_), Some(_)) => 0.5,
+        (None, Some(_)) => 1.0,
+        _ => 0.0,
     }
 }

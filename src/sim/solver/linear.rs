@@ -96,6 +96,9 @@ pub struct Jacobian {
     n: usize,
     layout: Layout,
     values: Vec<f64>,
+    /// The other side's Jacobian of a Filippov blend (empty without
+    /// switching functions).
+    blend: Vec<f64>,
     /// Scratch of the banded finite differences.
     y: Vec<f64>,
     fy: Vec<f64>,
@@ -118,18 +121,22 @@ impl Jacobian {
     /// Storage for the Jacobian of `sys` in the layout of `structure`.
     pub fn new<S: OdeSystem + ?Sized>(sys: &S, structure: &Structure) -> Self {
         let n = sys.n_states();
+        let ns = sys.n_switches();
         match structure {
-            Structure::Dense => Jacobian::with(n, Layout::Dense, n * n),
+            Structure::Dense => Jacobian::with(n, ns, Layout::Dense, n * n),
             Structure::Band { ml, mu } => {
-                let mut jac =
-                    Jacobian::with(n, Layout::Band { ml: *ml, mu: *mu }, n * (ml + mu + 1));
+                let mut jac = Jacobian::with(
+                    n,
+                    ns,
+                    Layout::Band { ml: *ml, mu: *mu },
+                    n * (ml + mu + 1),
+                );
                 jac.y = vec![0.0; n];
                 jac.fy = vec![0.0; n];
                 jac
             }
-            Structure::Sparse(_) => {
-                Jacobian::sparse(sys).unwrap_or_else(|| Jacobian::with(n, Layout::Dense, n * n))
-            }
+            Structure::Sparse(_) => Jacobian::sparse(sys)
+                .unwrap_or_else(|| Jacobian::with(n, ns, Layout::Dense, n * n)),
         }
     }
 
@@ -139,16 +146,18 @@ impl Jacobian {
         let rows = pattern.iter().map(|&(i, _)| i).collect();
         Some(Jacobian::with(
             sys.n_states(),
+            sys.n_switches(),
             Layout::Sparse { rows },
             pattern.len(),
         ))
     }
 
-    fn with(n: usize, layout: Layout, len: usize) -> Self {
+    fn with(n: usize, ns: usize, layout: Layout, len: usize) -> Self {
         Jacobian {
             n,
             layout,
             values: vec![0.0; len],
+            blend: vec![0.0; if ns == 0 { 0 } else { len }],
             y: Vec::new(),
             fy: Vec::new(),
         }
@@ -156,8 +165,45 @@ impl Jacobian {
 
     /// Evaluates the Jacobian at `(t, x)` in the frozen modes of `ev`;
     /// `f0 = f(t, x)` (used by banded finite differences when the system
-    /// gives no banded Jacobian). Non-finite entries become 0.
+    /// gives no banded Jacobian). Non-finite entries become 0. A switching
+    /// function in mode 0 gives the Filippov blend of its two sides'
+    /// Jacobians, with the weight of the right-hand side (the first such
+    /// function only; the others stay in mode 0).
     pub fn evaluate<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        f0: &[f64],
+    ) {
+        let Some((k, w)) = ev.jacobian_blend(sys, t, x) else {
+            self.evaluate_in(sys, ev, t, x, f0);
+            return;
+        };
+        let lo = std::mem::take(&mut ev.filippov.lo[0]);
+        let hi = std::mem::take(&mut ev.filippov.hi[0]);
+        if w < 1.0 {
+            ev.modes[k] = -1;
+            self.evaluate_in(sys, ev, t, x, &lo);
+        }
+        if w > 0.0 {
+            std::mem::swap(&mut self.values, &mut self.blend);
+            ev.modes[k] = 1;
+            self.evaluate_in(sys, ev, t, x, &hi);
+            if w < 1.0 {
+                for (v, b) in self.values.iter_mut().zip(&self.blend) {
+                    *v = b + w * (*v - b);
+                }
+            }
+        }
+        ev.modes[k] = 0;
+        ev.filippov.lo[0] = lo;
+        ev.filippov.hi[0] = hi;
+    }
+
+    /// [`Jacobian::evaluate`] in the modes of `ev` as they stand.
+    fn evaluate_in<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &mut S,
         ev: &mut Eval,

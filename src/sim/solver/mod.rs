@@ -292,16 +292,32 @@ pub enum StepOutcome {
 }
 
 /// The frozen modes plus the work counters: every evaluation of the model by
-/// a method goes through here.
+/// a method goes through here. A switching function in mode 0 (on Zeno hold,
+/// or exactly 0 when its mode was set) is evaluated as Filippov's convex
+/// combination of its two sides ([`events::Filippov`]), in the right-hand
+/// side and the Jacobian alike, so that a held surface gives the sliding
+/// motion, not the law's middle value.
 #[derive(Debug, Clone)]
 pub struct Eval {
     /// The frozen mode of each switching function.
     pub modes: Vec<i8>,
     /// Work counters.
     pub stats: Stats,
+    /// The workspace of the Filippov evaluation.
+    pub filippov: events::Filippov,
 }
 
 impl Eval {
+    /// Modes `modes` for `n` states, over an integration span `span`.
+    pub fn new(modes: Vec<i8>, n: usize, span: f64) -> Self {
+        let ns = modes.len();
+        Eval {
+            modes,
+            stats: Stats::default(),
+            filippov: events::Filippov::new(n, ns, span),
+        }
+    }
+
     /// `dx = f(t, x)` in the frozen modes; `Err(i)`: `dx[i]` is the first
     /// non-finite component.
     pub fn rhs<S: OdeSystem + ?Sized>(
@@ -311,12 +327,130 @@ impl Eval {
         x: &[f64],
         dx: &mut [f64],
     ) -> Result<(), usize> {
-        sys.rhs(t, x, &self.modes, dx);
-        self.stats.rhs_evals += 1;
+        if self.filippov.select(&self.modes) == 0 {
+            sys.rhs(t, x, &self.modes, dx);
+            self.stats.rhs_evals += 1;
+        } else {
+            sys.switches(t, x, &mut self.filippov.g0);
+            self.field(sys, t, x, dx, 0);
+        }
         match dx.iter().position(|v| !v.is_finite()) {
             Some(i) => Err(i),
             None => Ok(()),
         }
+    }
+
+    /// The field with the blended functions from `level` on blended (see
+    /// [`events::Filippov`]); `filippov.g0` holds the switching functions at
+    /// `(t, x)`.
+    fn field<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        out: &mut [f64],
+        level: usize,
+    ) {
+        if level == self.filippov.count {
+            sys.rhs(t, x, &self.modes, out);
+            self.stats.rhs_evals += 1;
+            return;
+        }
+        let (w, _) = self.corners(sys, t, x, level);
+        let (lo, hi) = (&self.filippov.lo[level], &self.filippov.hi[level]);
+        for i in 0..out.len() {
+            out[i] = if w == 0.0 {
+                lo[i]
+            } else if w == 1.0 {
+                hi[i]
+            } else {
+                lo[i] + w * (hi[i] - lo[i])
+            };
+        }
+    }
+
+    /// The fields of the two sides of the function blended at `level` (in
+    /// `filippov.lo[level]`, `filippov.hi[level]`), its Filippov weight, and
+    /// whether it slides.
+    fn corners<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        level: usize,
+    ) -> (f64, bool) {
+        let k = self.filippov.which[level];
+        let mut lo = std::mem::take(&mut self.filippov.lo[level]);
+        let mut hi = std::mem::take(&mut self.filippov.hi[level]);
+        self.modes[k] = -1;
+        self.field(sys, t, x, &mut lo, level + 1);
+        self.modes[k] = 1;
+        self.field(sys, t, x, &mut hi, level + 1);
+        self.modes[k] = 0;
+        let a = self.rate(sys, t, x, &lo, k);
+        let b = self.rate(sys, t, x, &hi, k);
+        self.filippov.lo[level] = lo;
+        self.filippov.hi[level] = hi;
+        let slides = matches!((a, b), (Some(a), Some(b)) if events::sliding(a, b));
+        (events::filippov_weight(self.filippov.g0[k], a, b), slides)
+    }
+
+    /// Whether switching function `k` (in mode 0) slides at `(t, x)`, where
+    /// the switching functions are `g`: both sides' fields push towards
+    /// its surface (the other functions in mode 0 as they stand).
+    pub fn slides<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        g: &[f64],
+        k: usize,
+    ) -> bool {
+        self.filippov.g0.copy_from_slice(g);
+        self.filippov.which[0] = k;
+        self.filippov.count = 1;
+        self.corners(sys, t, x, 0).1
+    }
+
+    /// `dg_k/dt` along the field `f` at `(t, x)` (a forward difference of
+    /// the switching function), `None` if `f` is not finite.
+    fn rate<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        f: &[f64],
+        k: usize,
+    ) -> Option<f64> {
+        if f.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let fl = &mut self.filippov;
+        let d = fl.delta;
+        for i in 0..x.len() {
+            fl.y[i] = x[i] + d * f[i];
+        }
+        sys.switches(t + d, &fl.y, &mut fl.g1);
+        let rate = (fl.g1[k] - fl.g0[k]) / d;
+        rate.is_finite().then_some(rate)
+    }
+
+    /// For a Jacobian at `(t, x)`: the first function in mode 0, its mode set
+    /// to the side of the larger Filippov weight, the weight `w` of the `+1`
+    /// side, and the fields of both sides in `filippov.lo[0]`, `hi[0]`.
+    /// `None`: no function is in mode 0.
+    fn jacobian_blend<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+    ) -> Option<(usize, f64)> {
+        if self.filippov.select(&self.modes) == 0 {
+            return None;
+        }
+        sys.switches(t, x, &mut self.filippov.g0);
+        let (w, _) = self.corners(sys, t, x, 0);
+        Some((self.filippov.which[0], w))
     }
 
     /// The dense row-major Jacobian, non-finite entries replaced by 0.
@@ -438,10 +572,7 @@ pub fn choose_method<S: OdeSystem + ?Sized>(
     };
     let rho = match jac {
         Some(mut jac) => {
-            let mut ev = Eval {
-                modes: modes.to_vec(),
-                stats: Stats::default(),
-            };
+            let mut ev = Eval::new(modes.to_vec(), n, span);
             let mut f0 = vec![0.0; n];
             let banded = matches!(structure, Ok(linear::Structure::Band { .. }));
             if banded && ev.rhs(sys, t0, x0, &mut f0).is_err() {
