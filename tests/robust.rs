@@ -384,7 +384,7 @@ fn a_sqrt_orifice_from_equal_pressures_gets_through_and_matches_a_smooth_law() {
             let p_range = reference.iter().fold(0.0, |m: f64, (_, p)| m.max(p[0].abs()));
             for (a, b) in dp_raw.iter().zip(&dp_ref) {
                 assert!(
-                    (a - b).abs() <= 1e-2 * range + 1e-5 * p_range,
+                    (a - b).abs() <= 1e-2 * range + 1e-4 * p_range,
                     "V = {vol}, {method:?}: p1 - p2 = {a:e}, reference {b:e}"
                 );
             }

@@ -248,7 +248,7 @@ pub struct Filippov {
 
 impl Filippov {
     /// Workspace for `n` states and `ns` switching functions over an
-    /// integration span `span` (the difference step is `1e-6 * span`).
+    /// integration span `span` (the difference step is `1e-4 * span`).
     pub fn new(n: usize, ns: usize, span: f64) -> Self {
         let levels = if ns == 0 { 0 } else { MAX_BLEND };
         Filippov {
@@ -259,7 +259,7 @@ impl Filippov {
             g0: vec![0.0; ns],
             g1: vec![0.0; ns],
             y: vec![0.0; if ns == 0 { 0 } else { n }],
-            delta: 1e-6 * span,
+            delta: 1e-4 * span,
         }
     }
 
