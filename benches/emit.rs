@@ -9,8 +9,8 @@
 
 mod common;
 
+use bgc::runtime::solver::OdeSystem;
 use bgc::sim::run::{self, Overrides};
-use bgc::sim::solver::OdeSystem;
 use common::chain;
 use std::hint::black_box;
 use std::path::PathBuf;

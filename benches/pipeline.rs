@@ -15,7 +15,7 @@ fn time<T>(f: impl FnOnce() -> T) -> (T, f64) {
 
 /// The mean time of one right-hand-side evaluation at the initial state [us].
 fn rhs_time(model: &mut bgc::equations::Model) -> f64 {
-    use bgc::sim::solver::OdeSystem;
+    use bgc::runtime::solver::OdeSystem;
     let x0 = model.x0.clone();
     let modes = model.true_modes(0.0, &x0);
     let mut dx = vec![0.0; x0.len()];
@@ -27,8 +27,8 @@ fn rhs_time(model: &mut bgc::equations::Model) -> f64 {
     start.elapsed().as_secs_f64() * 1e6 / reps as f64
 }
 
-fn method_name(m: Option<bgc::sim::solver::Method>) -> &'static str {
-    use bgc::sim::solver::Method;
+fn method_name(m: Option<bgc::runtime::solver::Method>) -> &'static str {
+    use bgc::runtime::solver::Method;
     match m {
         Some(Method::Dopri5) => "dopri5",
         Some(Method::Radau5) => "radau5",

@@ -88,7 +88,7 @@ fn stage(name: &str, text: &str, t_end: f64) -> Result<String, String> {
             ))
         }
         sim if sim.starts_with("sim-") => {
-            use bgc::sim::solver::Method;
+            use bgc::runtime::solver::Method;
             let method = match &sim[4..] {
                 "dopri5" => Method::Dopri5,
                 "radau5" => Method::Radau5,

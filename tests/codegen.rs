@@ -187,7 +187,7 @@ fn compiled_matches_sim(model: &str) -> Result<(), Failed> {
 }
 
 /// The line that replaces the pasted runtime in the golden file.
-const RUNTIME_MARK: &str = "// bgc's runtime (src/runtime/), verbatim.";
+const RUNTIME_MARK: &str = "// bgc's runtime (src/runtime/), verbatim";
 
 /// Compares `text` with a golden file, or rewrites it under `BLESS=1`.
 fn golden(text: &str, path: &Path) -> Result<(), Failed> {
@@ -221,32 +221,40 @@ fn golden_rlc() -> Result<(), Failed> {
         .find(RUNTIME_MARK)
         .ok_or("the emitted file has no runtime modules")?;
     let text = format!(
-        "{}{RUNTIME_MARK}\n// (the runtime modules `runtime` and `solver` follow here in the emitted file)\n",
+        "{}{RUNTIME_MARK}\n// (the runtime module `runtime` follows here in the emitted file)\n",
         &code[..cut]
     );
     golden(&text, &root().join("tests/codegen/rlc_series.rs.golden"))
 }
 
-fn runtime_is_verbatim() -> Result<(), Failed> {
-    let code = bgc(&["emit-rust", "models/rlc_series.bg"])?;
-    let files = [
-        "src/runtime/kernels.rs",
-        "src/runtime/newton.rs",
-        "src/sim/solver/dopri5.rs",
-        "src/sim/solver/driver.rs",
-        "src/sim/solver/events.rs",
-        "src/sim/solver/lu.rs",
-        "src/sim/solver/radau5.rs",
-        "src/sim/solver/rodas4.rs",
-    ];
-    for file in files {
-        let text =
-            std::fs::read_to_string(root().join(file)).map_err(|e| format!("{file}: {e}"))?;
-        if !code.contains(&text) {
-            return Err(format!("the emitted file does not hold {file} verbatim").into());
+/// The `.rs` files under `dir`, recursively.
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for entry in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+        let path = entry.path();
+        if path.is_dir() {
+            rust_files(&path, out);
+        } else if path.extension().is_some_and(|e| e == "rs") {
+            out.push(path);
         }
     }
-    // No `pub mod name;` of solver/mod.rs is left: every one is inlined.
+}
+
+fn runtime_is_verbatim() -> Result<(), Failed> {
+    let code = bgc(&["emit-rust", "models/rlc_series.bg"])?;
+    let mut files = Vec::new();
+    rust_files(&root().join("src/runtime"), &mut files);
+    if files.len() < 15 {
+        return Err(format!("src/runtime has too few files: {files:?}").into());
+    }
+    for file in &files {
+        let text = std::fs::read_to_string(file).map_err(|e| format!("{file:?}: {e}"))?;
+        // A `mod.rs` is pasted with its `pub mod name;` lines inlined.
+        let pasted = file.file_name().is_some_and(|n| n != "mod.rs");
+        if pasted && !code.contains(&text) {
+            return Err(format!("the emitted file does not hold {file:?} verbatim").into());
+        }
+    }
+    // No `pub mod name;` of a `mod.rs` is left: every one is inlined.
     if code
         .lines()
         .any(|l| l.starts_with("pub mod ") && l.ends_with(';'))

@@ -9,8 +9,8 @@
 #[path = "../benches/common/mod.rs"]
 mod common;
 
+use bgc::runtime::solver::OdeSystem;
 use bgc::sim::run;
-use bgc::sim::solver::OdeSystem;
 use bgc::syntax::ast::StrokeEnd;
 
 /// What must be equal: bonds (name, tail, head, stroke end's node),

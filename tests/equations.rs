@@ -8,7 +8,7 @@
 use bgc::diagnostics::Sink;
 use bgc::equations::{derive, Equations, Model};
 use bgc::graph::{BondGraph, NodeKind};
-use bgc::sim::solver::OdeSystem;
+use bgc::runtime::solver::OdeSystem;
 use std::time::Instant;
 
 /// A small deterministic generator (xorshift64*), so failures reproduce.
@@ -806,7 +806,7 @@ bond 3: z -> drain
 
 #[test]
 fn rlc_integrates_to_the_analytic_solution() {
-    use bgc::sim::solver::{integrate, Method, SolverOptions};
+    use bgc::runtime::solver::{integrate, Method, SolverOptions};
     let mut m = load(&model_file("rlc_series.bg"));
     let (iq, ip) = (m.state("capacitor.q"), m.state("inductor.p"));
     let t_out: Vec<f64> = (0..=20).map(f64::from).collect();
@@ -833,7 +833,7 @@ fn rlc_integrates_to_the_analytic_solution() {
 
 #[test]
 fn relief_valve_integrates() {
-    use bgc::sim::solver::{integrate, Method, SolverOptions};
+    use bgc::runtime::solver::{integrate, Method, SolverOptions};
     let mut m = load(&model_file("relief_valve.bg"));
     let ip = m.state("C3.e");
     let t_out: Vec<f64> = (0..=30).map(|k| 0.01 * f64::from(k)).collect();

@@ -13,7 +13,7 @@
 use bgc::diagnostics::Sink;
 use bgc::equations::derive;
 
-use bgc::sim::solver::integrate;
+use bgc::runtime::solver::integrate;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 

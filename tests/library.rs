@@ -3,8 +3,8 @@
 //! analytic solution or a root found here by bisection, simulated through
 //! the library's run API with tight tolerances.
 
+use bgc::runtime::solver::Method;
 use bgc::sim::run::{self, Overrides, RunError};
-use bgc::sim::solver::Method;
 
 struct Run {
     names: Vec<String>,

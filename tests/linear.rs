@@ -1,13 +1,13 @@
-//! The linear algebra of the implicit solvers (`bgc::sim::solver::{lu,
+//! The linear algebra of the implicit solvers (`bgc::runtime::solver::{lu,
 //! sparse, linear}`): the sparse LU against the dense one on random
 //! patterns (real and complex, with zero diagonals that need pivoting, and
 //! refactorisations whose old pivots go bad), the fill of a hub, and the
 //! choice of structure.
 
-use bgc::sim::solver::linear::{band_pays, Structure};
-use bgc::sim::solver::lu::{Complex, DenseLu, Scalar};
-use bgc::sim::solver::sparse::{SparseLu, Symbolic};
-use bgc::sim::solver::OdeSystem;
+use bgc::runtime::solver::linear::{band_pays, Structure};
+use bgc::runtime::solver::lu::{Complex, DenseLu, Scalar};
+use bgc::runtime::solver::sparse::{SparseLu, Symbolic};
+use bgc::runtime::solver::OdeSystem;
 
 /// A deterministic pseudo-random sequence in [0, 1).
 struct Lcg(u64);

@@ -7,8 +7,8 @@
 //! state (an orifice between equal pressures, a check valve on its surface)
 //! against smooth forms of the same laws.
 
+use bgc::runtime::solver::Method;
 use bgc::sim::run::{self, Overrides, RunError};
-use bgc::sim::solver::Method;
 
 struct Loaded {
     graph: bgc::graph::BondGraph,
@@ -97,7 +97,7 @@ fn a_tank_in_volume_form_is_accurate_with_the_default_tolerances() {
 /// initial value is.
 #[test]
 fn a_declared_scale_in_a_unit_is_converted_to_si() {
-    use bgc::sim::solver::tolerance::StateScale;
+    use bgc::runtime::solver::tolerance::StateScale;
     let c = 1e-5 / 1.25e9;
     for (init, want) in [
         ("init tank.q = 0 nominal 1e-9", StateScale::Nominal(1e-9)),

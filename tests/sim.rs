@@ -9,8 +9,8 @@
 
 use bgc::equations::{Equations, Model};
 use bgc::graph::{BondGraph, NodeKind};
+use bgc::runtime::solver::{integrate, Method, OdeSystem};
 use bgc::sim::run::{self, Overrides, Plan, RunError};
-use bgc::sim::solver::{integrate, Method, OdeSystem};
 
 const SOLVERS: [Method; 4] = [Method::Dopri5, Method::Radau5, Method::Rodas4, Method::Auto];
 
@@ -368,7 +368,7 @@ fn power_balances_at_every_junction_along_trajectories() {
         let mut model = m.eqs.compile(&plan.params).unwrap();
         let x0 = model.x0.clone();
         let opts = plan.solver_options(&mut model);
-        let grid = bgc::sim::solver::output_grid(0.0, plan.t_end, plan.t_end / 200.0);
+        let grid = bgc::runtime::solver::output_grid(0.0, plan.t_end, plan.t_end / 200.0);
         let mut states = Vec::new();
         integrate(&mut model, 0.0, &x0, &grid, &opts, &mut |t, x| {
             states.push((t, x.to_vec()));

@@ -1,9 +1,9 @@
-//! Tests of the ODE solver core (`bgc::sim::solver`): accuracy against exact
+//! Tests of the ODE solver core (`bgc::runtime::solver`): accuracy against exact
 //! solutions for every method, stiff problems, events, time events, the Zeno
 //! guard, non-finite handling and the banded linear algebra.
 
-use bgc::sim::solver::lu::{BandLu, Complex, DenseLu};
-use bgc::sim::solver::{
+use bgc::runtime::solver::lu::{BandLu, Complex, DenseLu};
+use bgc::runtime::solver::{
     integrate, Integrator, Method, OdeSystem, SolverError, SolverErrorKind, SolverOptions, Stats,
 };
 

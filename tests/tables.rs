@@ -9,8 +9,8 @@
 //! compared with `bgc sim` in `tests/codegen.rs`.)
 
 use bgc::graph::{BondGraph, DataFiles, NoFiles};
+use bgc::runtime::solver::Method;
 use bgc::sim::run::{self, Overrides, Report, RunError};
-use bgc::sim::solver::Method;
 
 struct Run {
     names: Vec<String>,
@@ -162,7 +162,7 @@ fn the_steps_land_on_the_breakpoints_so_the_integral_is_exact() {
     let model = eqs.compile(&plan.params).expect("a model");
     let breakpoints: Vec<f64> = knots().iter().map(|k| k.0).collect();
     assert_eq!(
-        bgc::sim::solver::OdeSystem::time_events(&model),
+        bgc::runtime::solver::OdeSystem::time_events(&model),
         &breakpoints[..]
     );
 }

@@ -9,7 +9,7 @@
 use bgc::diagnostics::Sink;
 use bgc::equations::{derive, Equations, Model};
 use bgc::graph::BondGraph;
-use bgc::sim::solver::OdeSystem;
+use bgc::runtime::solver::OdeSystem;
 use bgc::teach::derivation::{derivation, state_symbols, Derivation, Relation};
 use bgc::teach::term::{Symbol, Term};
 use bgc::teach::{explain, render};

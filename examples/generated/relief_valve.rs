@@ -1992,10 +1992,14 @@ pub fn simulate(
     }
 }
 
-// bgc's runtime (src/runtime/), verbatim.
+// bgc's runtime (src/runtime/), verbatim: the kernels, Newton's method of
+// loops and the solvers (DOPRI5, Radau IIA 5 and Rodas4 with event location),
+// the same code as `bgc sim`. A program uses only part of it, hence the
+// allowances.
 #[allow(unused_imports)]
 use runtime::{kernels, newton};
-#[allow(dead_code, clippy::needless_range_loop)]
+pub use runtime::solver;
+#[allow(dead_code, unused_imports, clippy::needless_range_loop, clippy::too_many_arguments)]
 pub mod runtime {
 //! The ground floor: bgc's numerical runtime, shared verbatim by the
 //! interpreter and emitted code.
@@ -2010,7 +2014,10 @@ pub mod runtime {
 //! - [`kernels`]: the language's `^` and `sign`, guarded functions, truth
 //!   values, the small dense LU of loops, table interpolation;
 //! - [`newton`]: the damped Newton iteration of algebraic loops, the loop
-//!   body a closure.
+//!   body a closure;
+//! - [`solver`]: the ODE solvers (DOPRI5, Radau IIA 5, Rodas4), their
+//!   linear algebra, the tolerance rule and the driver with events and
+//!   recovery.
 
 pub mod kernels {
 //! Numerical kernels shared by the interpreter and emitted code: the
@@ -2425,12 +2432,6 @@ where
     Err(NewtonFailure { residual, singular })
 }
 }
-}
-
-// bgc's solvers (src/sim/solver/), verbatim: DOPRI5, Radau IIA 5 and Rodas4
-// with event location, the same code as `bgc sim`. A program uses only part
-// of it, hence the allowances.
-#[allow(dead_code, unused_imports, clippy::needless_range_loop, clippy::too_many_arguments)]
 pub mod solver {
 //! The numerical ODE solver core of bgc: the [`OdeSystem`] interface, options,
 //! statistics and errors, the tolerance rule ([`tolerance`]), and the driver
@@ -6754,10 +6755,10 @@ pub fn grow(atol: &mut [f64], growth: &[f64], peak: &mut [f64], x: &[f64]) {
 }
 }
 
-pub use dopri5::Dopri5;
-pub use driver::{integrate, output_grid, Integrator};
-pub use radau5::Radau5;
-pub use rodas4::Rodas4;
+pub use self::dopri5::Dopri5;
+pub use self::driver::{integrate, output_grid, Integrator};
+pub use self::radau5::Radau5;
+pub use self::rodas4::Rodas4;
 
 use std::fmt;
 
@@ -7219,5 +7220,6 @@ impl Failure {
             Failure::Singular => SolverErrorKind::SingularMatrix,
         }
     }
+}
 }
 }

@@ -6,11 +6,11 @@ use super::{derive_model, ColorChoice};
 use crate::diagnostics::{codes, Diagnostic};
 use crate::equations::Equations;
 use crate::graph::BondGraph;
+use crate::runtime::solver::Method;
 use crate::sim::csv::CsvWriter;
 use crate::sim::exact::{simulate_exact, too_large as exact_too_large};
 use crate::sim::plot::{self, PlotError, PlotFormat, PlotOptions};
 use crate::sim::run::{self, Overrides, Plan, Report, RunError};
-use crate::sim::solver::Method;
 use crate::sim::trajectory::Trajectory;
 use crate::syntax::SourceMap;
 use crate::teach::linear::{check_lti, NotLinear};
@@ -624,7 +624,7 @@ fn method_spans(report: &Report) -> String {
 }
 
 /// The remedies the solver needed, when it needed any.
-fn recovery_line(s: &crate::sim::solver::recovery::RecoveryStats) -> String {
+fn recovery_line(s: &crate::runtime::solver::recovery::RecoveryStats) -> String {
     let parts: Vec<String> = [
         (s.surface_restarts, "switching-point restarts"),
         (s.surface_holds, "holds at a switching surface"),

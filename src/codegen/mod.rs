@@ -103,11 +103,7 @@ pub fn emit_rust(input: &Input, options: &Options) -> RustSource {
         program::emit_main(&mut w);
     }
     w.line("");
-    runtime::emit_runtime(&mut w);
-    if with_solver {
-        w.line("");
-        runtime::emit_solver(&mut w);
-    }
+    runtime::emit_runtime(&mut w, with_solver);
     RustSource { code: w.finish() }
 }
 

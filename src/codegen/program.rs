@@ -6,11 +6,11 @@
 //! runtime modules pasted verbatim (`runtime`, `solver`).
 
 use crate::graph::expr::{Expr, ParamId};
+use crate::runtime::solver::linear::band_pays;
+use crate::runtime::solver::Method;
 use crate::sim::run::{
     DEFAULT_ATOL, DEFAULT_INTERVALS, DEFAULT_MAX_STEPS, DEFAULT_RTOL, DEFAULT_T_END,
 };
-use crate::sim::solver::linear::band_pays;
-use crate::sim::solver::Method;
 
 use super::expr;
 use super::model::Layout;

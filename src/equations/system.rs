@@ -3,16 +3,16 @@
 //! A [`Model`] holds one tape per job (right-hand side, Jacobian, switching
 //! functions, outputs, bond variables), the initial state and the time
 //! events, all for one set of parameter values, and implements
-//! [`crate::sim::solver::OdeSystem`]. After a non-finite derivative it can
+//! [`crate::runtime::solver::OdeSystem`]. After a non-finite derivative it can
 //! name the law that produced it ([`Model::diagnose`]). It never prints.
 
 use super::ir::Origin;
 use super::tape::{mode_of, Culprit, LoopSolveFailure, Tape};
 use super::Equations;
 use crate::diagnostics::{codes, number, Diagnostic};
-use crate::sim::solver::linear::band_pays;
-use crate::sim::solver::tolerance::StateScale;
-use crate::sim::solver::OdeSystem;
+use crate::runtime::solver::linear::band_pays;
+use crate::runtime::solver::tolerance::StateScale;
+use crate::runtime::solver::OdeSystem;
 use crate::syntax::ast::ScaleKind;
 use crate::syntax::Span;
 

@@ -24,7 +24,7 @@ pub use expr::{Builtin, Expr, ExprKind, ParamId, SignalId, TableId};
 pub use resolve::suggest;
 pub use tables::{DataFiles, NoFiles, Table};
 
-use crate::sim::solver::Method;
+use crate::runtime::solver::Method;
 use crate::syntax::ast::{ElementKind, JunctionKind, PortVariable, StrokeEnd};
 use crate::syntax::Span;
 use petgraph::graph::{DiGraph, EdgeIndex, NodeIndex};

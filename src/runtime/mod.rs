@@ -11,7 +11,11 @@
 //! - [`kernels`]: the language's `^` and `sign`, guarded functions, truth
 //!   values, the small dense LU of loops, table interpolation;
 //! - [`newton`]: the damped Newton iteration of algebraic loops, the loop
-//!   body a closure.
+//!   body a closure;
+//! - [`solver`]: the ODE solvers (DOPRI5, Radau IIA 5, Rodas4), their
+//!   linear algebra, the tolerance rule and the driver with events and
+//!   recovery.
 
 pub mod kernels;
 pub mod newton;
+pub mod solver;

@@ -18,9 +18,9 @@ use nalgebra::DMatrix;
 
 use super::plan::Plan;
 use super::run::{Report, RunError};
-use super::solver::OdeSystem;
 use crate::diagnostics::{codes, number, Diagnostic};
 use crate::equations::Equations;
+use crate::runtime::solver::OdeSystem;
 use crate::syntax::span::Span;
 
 /// The most states the exact solver takes: the matrix exponential of a

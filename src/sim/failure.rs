@@ -6,11 +6,11 @@
 //! the state. The help never suggests a method the run already tried.
 
 use super::singular::{singular_law, Blowup, Operation, Singularity};
-use super::solver::linear::{DENSE_MAX, MAX_FILL};
-use super::solver::recovery::MethodLog;
-use super::solver::{Method, OdeSystem, SolverError, SolverErrorKind, SolverOptions};
 use crate::diagnostics::{codes, number, Diagnostic};
 use crate::equations::{Equations, Model};
+use crate::runtime::solver::linear::{DENSE_MAX, MAX_FILL};
+use crate::runtime::solver::recovery::MethodLog;
+use crate::runtime::solver::{Method, OdeSystem, SolverError, SolverErrorKind, SolverOptions};
 
 /// The diagnostic of a non-finite output value at `(t, x)`.
 pub(super) fn output_failure(

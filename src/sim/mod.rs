@@ -1,4 +1,5 @@
-//! Simulation: solvers, trajectories and their writers.
+//! Simulation: runs of the solvers (`crate::runtime::solver`) on a
+//! model, trajectories and their writers.
 
 pub mod csv;
 pub mod exact;
@@ -8,7 +9,11 @@ pub mod plot;
 pub mod run;
 mod scales;
 mod singular;
-pub mod solver;
 pub mod sweep;
 pub mod trajectory;
 pub mod window;
+
+/// The solvers at their former path: they live in the ground floor,
+/// [`crate::runtime::solver`]; this re-export keeps `crate::sim::solver`
+/// paths of branches written before the move building.
+pub use crate::runtime::solver;

@@ -1,14 +1,14 @@
 //! The settings of a run ([`Plan`]): the model's `sim` block, the defaults
 //! and the command line's overrides, evaluated with the parameter values
 //! (including `--set`), checked, and turned into solver options with
-//! per-state tolerances (the rule of [`super::solver::tolerance`]).
+//! per-state tolerances (the rule of [`crate::runtime::solver::tolerance`]).
 
-use super::solver::tolerance::{options_with, state_tolerances, StateTolerances};
-use super::solver::{output_grid, Method, SolverOptions};
 use crate::diagnostics::{codes, number, Diagnostic};
 use crate::equations::Model;
 use crate::graph::expr::{eval_constant, EvalError, Expr, ExprKind, ParamId};
 use crate::graph::BondGraph;
+use crate::runtime::solver::tolerance::{options_with, state_tolerances, StateTolerances};
+use crate::runtime::solver::{output_grid, Method, SolverOptions};
 
 /// The end time when the model gives none [s].
 pub const DEFAULT_T_END: f64 = 10.0;
@@ -98,7 +98,7 @@ pub struct Plan {
     pub dt: f64,
     pub rtol: f64,
     /// The absolute tolerance as a fraction of each state's scale (see
-    /// [`super::solver::tolerance`]).
+    /// [`crate::runtime::solver::tolerance`]).
     pub atol: f64,
     pub max_step: f64,
     pub method: Method,

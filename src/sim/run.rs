@@ -13,10 +13,10 @@ use std::io;
 use super::failure::{output_failure, solver_failure, Context};
 pub use super::scales::tolerance_warnings;
 use super::scales::uncontrolled_warnings;
-use super::solver::recovery::{MethodLog, RecoveryStats};
-use super::solver::{Integrator, Method, SolverErrorKind, Stats};
 use crate::diagnostics::{number, Diagnostic};
 use crate::equations::Equations;
+use crate::runtime::solver::recovery::{MethodLog, RecoveryStats};
+use crate::runtime::solver::{Integrator, Method, SolverErrorKind, Stats};
 
 pub use super::plan::{
     plan, Overrides, Plan, DEFAULT_ATOL, DEFAULT_INTERVALS, DEFAULT_MAX_STEPS, DEFAULT_RTOL,

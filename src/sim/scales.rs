@@ -5,10 +5,10 @@
 //! name the state and the fix (`init X = ... nominal V`).
 
 use super::plan::Plan;
-use super::solver::tolerance::{ScaleSource, StateTolerances};
 use crate::diagnostics::{codes, number, Diagnostic};
 use crate::equations::Equations;
 use crate::graph::BondGraph;
+use crate::runtime::solver::tolerance::{ScaleSource, StateTolerances};
 use crate::syntax::ast::ScaleKind;
 
 /// A tolerance above this fraction of the state's scale is not "far below" it.

@@ -68,7 +68,7 @@ pub fn singular_law(
     span: f64,
 ) -> Option<Singularity> {
     let mut dx = vec![0.0; x.len()];
-    crate::sim::solver::OdeSystem::rhs(model, t, x, modes, &mut dx);
+    crate::runtime::solver::OdeSystem::rhs(model, t, x, modes, &mut dx);
     if dx.iter().any(|v| !v.is_finite()) {
         return None;
     }

@@ -24,7 +24,7 @@ use crate::diagnostics::Sink;
 use crate::equations::ir::{Ir, NodeId, Op};
 use crate::equations::{derive, Equations};
 use crate::graph::{BondGraph, ElementLaw, Expr, ExprKind, NodeKind, Param, ParamId};
-use crate::sim::solver::OdeSystem;
+use crate::runtime::solver::OdeSystem;
 use crate::syntax::ast::PortVariable;
 use crate::syntax::span::Span;
 use petgraph::graph::{EdgeIndex, NodeIndex};

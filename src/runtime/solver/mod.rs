@@ -24,10 +24,10 @@ pub mod rodas4;
 pub mod sparse;
 pub mod tolerance;
 
-pub use dopri5::Dopri5;
-pub use driver::{integrate, output_grid, Integrator};
-pub use radau5::Radau5;
-pub use rodas4::Rodas4;
+pub use self::dopri5::Dopri5;
+pub use self::driver::{integrate, output_grid, Integrator};
+pub use self::radau5::Radau5;
+pub use self::rodas4::Rodas4;
 
 use std::fmt;
 
