@@ -16,7 +16,7 @@ use super::evaluate::{self, Edge, Evaluation};
 use super::problem::{Problem, NONE};
 use crate::diagnostics::{codes, Diagnostic, Sink};
 use crate::graph::NodeKind;
-use crate::syntax::ast::JunctionKind;
+use crate::syntax::ast::{ElementKind, JunctionKind};
 
 /// Subsystems larger than this are analysed loop by loop (the analysis is dense).
 const SUBSYSTEM_LIMIT: usize = 600;
@@ -167,25 +167,34 @@ pub(super) fn report(p: &Problem, values: &[bool], eval: &Evaluation, sink: &mut
         Some(space) if !space.vectors.is_empty() => {
             // One diagnostic per loop: directions that move the same bonds
             // (the effort and the flow of one junction loop) are one.
-            let mut loops: Vec<(Vec<u32>, Vec<u32>)> = Vec::new();
+            // Each entry: the bonds, the variables moved, and whether one
+            // direction alone moves them all by the same amount (a level
+            // that nothing references, as an ungrounded circuit's potential).
+            let mut loops: Vec<(Vec<u32>, Vec<u32>, bool)> = Vec::new();
             for x in &space.vectors {
                 let largest = x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-                let support: Vec<u32> = space
-                    .vars
-                    .iter()
-                    .zip(x)
-                    .filter(|(_, v)| v.abs() > 1e-9 * largest)
-                    .map(|(&var, _)| var)
-                    .collect();
+                let moved = || {
+                    space
+                        .vars
+                        .iter()
+                        .zip(x)
+                        .filter(|(_, v)| v.abs() > 1e-9 * largest)
+                };
+                let support: Vec<u32> = moved().map(|(&var, _)| var).collect();
+                let level = moved().all(|(_, v)| (v.abs() - largest).abs() <= 1e-9 * largest);
                 let mut bonds: Vec<u32> = support.iter().map(|&v| v / 2).collect();
                 bonds.dedup();
-                match loops.iter_mut().find(|(b, _)| *b == bonds) {
-                    Some((_, vars)) => vars.extend(support),
-                    None => loops.push((bonds, support)),
+                match loops.iter_mut().find(|(b, _, _)| *b == bonds) {
+                    Some((_, vars, level)) => {
+                        vars.extend(support);
+                        *level = false;
+                    }
+                    None => loops.push((bonds, support, level)),
                 }
             }
-            for (_, support) in loops {
-                sink.push(diagnostic(p, &support));
+            for (_, support, level) in loops {
+                let floating = if level { floating(p, &support) } else { None };
+                sink.push(floating.unwrap_or_else(|| diagnostic(p, &support)));
             }
         }
         _ => {
@@ -204,6 +213,93 @@ fn list(items: &[String]) -> String {
         1 => items[0].clone(),
         n => format!("{} and {}", items[..n - 1].join(", "), items[n - 1]),
     }
+}
+
+/// The diagnostic of a level with no reference: a direction that moves
+/// only efforts (or only flows), each by the same amount, and no element's
+/// variable but a source's of the other kind (an Sf's effort). Every 0-junction it touches (every 1-junction, for
+/// flows) then rises with the others, as the node potentials of a circuit
+/// with no ground, or the velocities of a mechanism with no fixed frame.
+/// `None` when the direction is of another kind.
+fn floating(p: &Problem, support: &[u32]) -> Option<Diagnostic> {
+    let graph = p.graph;
+    let mut efforts = support.iter().map(|&v| evaluate::is_effort(p, v));
+    let effort = efforts.next()??;
+    if !efforts.all(|e| e == Some(effort)) {
+        return None;
+    }
+    let (kind, what, junction) = if effort {
+        (JunctionKind::Zero, "effort", "0-junction")
+    } else {
+        (JunctionKind::One, "flow", "1-junction")
+    };
+    let (free_source, free_modulated) = if effort {
+        (ElementKind::Sf, ElementKind::MSf)
+    } else {
+        (ElementKind::Se, ElementKind::MSe)
+    };
+    let mut nodes: Vec<u32> = Vec::new();
+    for &v in support {
+        let b = (v / 2) as usize;
+        if b >= p.n_bonds {
+            return None;
+        }
+        for node in [p.tail[b], p.head[b]] {
+            match &graph.graph[petgraph::graph::NodeIndex::new(node as usize)].kind {
+                NodeKind::Junction(k) if *k == kind && !nodes.contains(&node) => nodes.push(node),
+                NodeKind::Junction(_) => {}
+                // Only a source of the other variable lets this one move.
+                NodeKind::Element(e) if e.kind == free_source || e.kind == free_modulated => {}
+                NodeKind::Element(_) => return None,
+            }
+        }
+    }
+    nodes.sort_unstable();
+    if nodes.len() < 2 {
+        return None;
+    }
+    let node = |i: u32| &graph.graph[petgraph::graph::NodeIndex::new(i as usize)];
+    let names: Vec<String> = nodes
+        .iter()
+        .map(|&n| format!("`{}`", node(n).name))
+        .collect();
+    let mut d = Diagnostic::error(
+        codes::SINGULAR_STRUCTURE,
+        format!(
+            "singular junction structure: the common {what} of the {junction}s {} is undetermined",
+            list(&names)
+        ),
+    );
+    for (i, &n) in nodes.iter().enumerate() {
+        let span = node(n).name_span;
+        d = if i == 0 {
+            d.with_primary(
+                span,
+                format!("the {what} of this {junction} is fixed by no equation"),
+            )
+        } else {
+            d.with_secondary(span, "and rises with it")
+        };
+    }
+    let (level, reference) = if effort {
+        (
+            "an absolute voltage or pressure",
+            "the ground of a circuit, the atmosphere or a tank of a hydraulic net",
+        )
+    } else {
+        (
+            "a velocity of the whole mechanism",
+            "the fixed frame, at rest",
+        )
+    };
+    Some(
+        d.with_note(format!(
+            "nothing ties these junctions to a reference: adding the same {what} at all of them ({level}) keeps every equation true, and nothing decides how much"
+        ))
+        .with_help(format!(
+            "choose one {junction} as the reference ({reference}) and remove it with its bonds: the others are then measured from it"
+        )),
+    )
 }
 
 /// The diagnostic of one undetermined direction moving `support`.
