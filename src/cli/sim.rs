@@ -62,7 +62,7 @@ pub struct RunArgs {
     /// Relative tolerance (1e-14 to 0.1).
     #[arg(long, value_parser = setting("rtol"))]
     pub rtol: Option<f64>,
-    /// Base absolute tolerance (state i uses atol * max(1, |x_i(0)|); 1e-100 to 0.1).
+    /// Absolute tolerance, a fraction of each state's scale (its `nominal`, or its units, parameters and start value, grown with the magnitudes it reaches; 1e-100 to 0.1).
     #[arg(long, value_parser = setting("atol"))]
     pub atol: Option<f64>,
     /// Largest solver step [s].

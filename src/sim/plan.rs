@@ -27,9 +27,9 @@ pub const DEFAULT_MAX_STEPS: usize = 5_000_000;
 /// (below, no step can meet it) to 10 % (above, the answer is wrong by
 /// more than the tolerance says).
 pub const RTOL_RANGE: (f64, f64) = (1e-14, 0.1);
-/// The base absolute tolerances a run accepts (each state's is scaled by
-/// `max(1, |x_i(0)|)`): above 10 %, a state of order one is not
-/// controlled; below 1e-100, an error estimate divided by it overflows.
+/// The absolute tolerances a run accepts, as fractions of each state's
+/// scale: above 10 %, a state is not controlled; below 1e-100, an error
+/// estimate divided by it overflows.
 pub const ATOL_RANGE: (f64, f64) = (1e-100, 0.1);
 
 /// Why `value` cannot be the setting `key` (`t_end`, `dt`, `rtol`, `atol`,
