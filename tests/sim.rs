@@ -804,3 +804,39 @@ sim { t_end = 2; dt = 0.1 }",
         assert!(peak > run.rows.last().unwrap().1[c] + 0.1);
     }
 }
+
+/// A non-finite value names the operation that produced it and what it was
+/// given, for each kind of operation: the help is tailored to it.
+#[test]
+fn a_non_finite_value_names_its_operation_and_arguments() {
+    use bgc::equations::Cause;
+    let cases: [(&str, f64, Cause); 5] = [
+        ("sqrt(cap.q)", -4.0, Cause::Sqrt(-4.0)),
+        ("ln(cap.q)", 0.0, Cause::Log(0.0)),
+        ("2/cap.q", 0.0, Cause::Div { num: 2.0, den: 0.0 }),
+        (
+            "cap.q^0.5",
+            -1.0,
+            Cause::Pow {
+                base: -1.0,
+                exp: 0.5,
+            },
+        ),
+        ("exp(cap.q)", 800.0, Cause::Overflow),
+    ];
+    for (law, q, cause) in cases {
+        let source = format!(
+            "model m\n0 u\nSf drain = 1\nC cap = 1\nbond 1: u -> drain\nbond 2: u -> cap\noutput y = {law}\n"
+        );
+        let m = load_source(&source);
+        let params = m.graph.param_values(&[]).expect("parameters");
+        let model = m.eqs.compile(&params).expect("compiles");
+        let found = model.output_evaluator().diagnose(0.0, &[q]);
+        let Some(Ok(nf)) = found else {
+            panic!("{law} at q = {q}: {found:?}")
+        };
+        assert_eq!(nf.cause, Some(cause), "{law} at q = {q}");
+        let d = nf.to_diagnostic();
+        assert_eq!(d.code.as_str(), "E0042", "{law}");
+    }
+}

@@ -21,7 +21,8 @@ pub mod system;
 pub mod tape;
 
 pub use derive::derive;
-pub use system::{CompileError, LoopFailure, Model, NonFinite, Outputs};
+pub use system::{CompileError, LoopFailure, Model, NonFinite, Outputs, GENERAL_HELP};
+pub use tape::Cause;
 
 use crate::syntax::ast::PortVariable;
 use crate::syntax::Span;

@@ -7,7 +7,7 @@
 //! name the law that produced it ([`Model::diagnose`]). It never prints.
 
 use super::ir::Origin;
-use super::tape::{mode_of, Culprit, LoopSolveFailure, Tape};
+use super::tape::{mode_of, Cause, Culprit, LoopSolveFailure, Tape};
 use super::Equations;
 use crate::diagnostics::{codes, number, Diagnostic};
 use crate::runtime::solver::linear::band_pays;
@@ -121,11 +121,22 @@ pub struct NonFinite {
     pub value: f64,
     /// The element, signal or output whose law produced it, and the law's span.
     pub origin: Option<Origin>,
+    /// The operation that produced it and what it was given, when known.
+    pub cause: Option<Cause>,
 }
 
 impl NonFinite {
-    /// The diagnostic (`E0042`).
+    /// The diagnostic (`E0042`), with a note on the operation and a help
+    /// for it when the cause is known, a general help otherwise.
     pub fn to_diagnostic(&self) -> Diagnostic {
+        let d = self.headline();
+        match self.cause.map(explain_cause) {
+            Some((note, help)) => d.with_note(note).with_help(help),
+            None => d.with_help(GENERAL_HELP),
+        }
+    }
+
+    fn headline(&self) -> Diagnostic {
         match &self.origin {
             Some(o) => Diagnostic::error(
                 codes::NON_FINITE_VALUE,
@@ -142,6 +153,36 @@ impl NonFinite {
                 format!("a derivative is {} at t = {}", self.value, number(self.t)),
             ),
         }
+    }
+}
+
+/// The help of a non-finite value whose operation is not known.
+pub const GENERAL_HELP: &str = "look for a law that divides by a state that reaches zero, or takes the square root or logarithm of a negative value";
+
+/// The note (what the operation was given) and the help (a form of the law
+/// that does not fail there) for the operation that failed.
+fn explain_cause(cause: Cause) -> (String, &'static str) {
+    match cause {
+        Cause::Sqrt(a) => (
+            format!("it took the square root of {}", number(a)),
+            "a square root of a quantity that can cross zero: write `sqrt(max(u, 0))` where the law holds on one side only (an orifice that closes, a tank that empties), or `sign(u)*sqrt(abs(u))` or `ssqrt(u, u_tr)` for a flow that can reverse",
+        ),
+        Cause::Log(a) => (
+            format!("it took the logarithm of {}", number(a)),
+            "a logarithm of a quantity that reaches zero: bound its argument (`ln(max(u, u_min))`), or end the run before it (`stop when`)",
+        ),
+        Cause::Div { num, den } => (
+            format!("it divided {} by {}", number(num), number(den)),
+            "a division by a quantity that reaches zero (a volume or a gap that closes): bound the divisor (`max(V, V_min)`), add what keeps it away from zero, or end the run before it (`stop when`)",
+        ),
+        Cause::Pow { base, exp } => (
+            format!("it raised {} to the power {}", number(base), number(exp)),
+            "a power of a quantity that can cross zero: write `sign(u)*abs(u)^p` for an odd law, or `max(u, 0)^p` where it holds on one side only",
+        ),
+        Cause::Overflow => (
+            "the value grew past the largest double (about 1.8e308)".to_string(),
+            "a value that grows without bound (an `exp` of a large argument, a product of large values): check the units and values of the law's parameters",
+        ),
     }
 }
 
@@ -196,14 +237,19 @@ impl Origins {
 
     fn explain(&self, culprit: Culprit, t: f64) -> Result<NonFinite, LoopFailure> {
         match culprit {
-            Culprit::Node { node, value } => {
+            Culprit::Node { node, value, cause } => {
                 let origin = self
                     .node_origins
                     .get(node.index())
                     .copied()
                     .flatten()
                     .and_then(|o| self.origins.get(o as usize).cloned());
-                Ok(NonFinite { t, value, origin })
+                Ok(NonFinite {
+                    t,
+                    value,
+                    origin,
+                    cause,
+                })
             }
             Culprit::Loop(f) => Err(self.describe_loop(f)),
         }

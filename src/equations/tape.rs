@@ -521,7 +521,11 @@ impl Tape {
     /// (or a non-finite folded constant), or the failing loop.
     pub fn first_non_finite(&mut self, t: f64, x: &[f64], modes: &[i8]) -> Option<Culprit> {
         if let Some((node, value)) = self.bad_constant {
-            return Some(Culprit::Node { node, value });
+            return Some(Culprit::Node {
+                node,
+                value,
+                cause: None,
+            });
         }
         self.failure = None;
         let instrs = self.instrs.clone();
@@ -557,6 +561,7 @@ impl Tape {
                         return Some(Culprit::Node {
                             node: self.node_of_reg[dst],
                             value: self.regs[dst],
+                            cause: Cause::of(instr, &self.regs),
                         });
                     }
                 }
@@ -569,10 +574,60 @@ impl Tape {
 /// What [`Tape::first_non_finite`] found.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Culprit {
-    /// The node whose operation first produced a non-finite value.
-    Node { node: NodeId, value: f64 },
+    /// The node whose operation first produced a non-finite value, and
+    /// what that operation was given, when it says why.
+    Node {
+        node: NodeId,
+        value: f64,
+        cause: Option<Cause>,
+    },
     /// A loop that could not be solved.
     Loop(LoopSolveFailure),
+}
+
+/// The operation that turned finite values into a non-finite one, with the
+/// values it was given: what a failure's help is tailored to.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Cause {
+    /// `sqrt(a)` of a negative `a`.
+    Sqrt(f64),
+    /// `ln(a)` or `log10(a)` of an `a` at or below zero.
+    Log(f64),
+    /// `a/b` with `b` zero (or so small that the quotient overflows).
+    Div { num: f64, den: f64 },
+    /// `a^b` with a negative base and a fractional exponent, or zero to a
+    /// negative power.
+    Pow { base: f64, exp: f64 },
+    /// A finite result too large for a double (`exp` of a large argument).
+    Overflow,
+}
+
+impl Cause {
+    /// What `instr`, run on `regs`, was given, if that explains its result.
+    fn of(instr: &Instr, regs: &[f64]) -> Option<Cause> {
+        let r = |reg: Reg| regs[reg as usize];
+        let result = r(instr.dst()?);
+        Some(match *instr {
+            Instr::Call1 {
+                f: Fn1::Sqrt, a, ..
+            } => Cause::Sqrt(r(a)),
+            Instr::Call1 {
+                f: Fn1::Ln | Fn1::Log10,
+                a,
+                ..
+            } => Cause::Log(r(a)),
+            Instr::Div { a, b, .. } => Cause::Div {
+                num: r(a),
+                den: r(b),
+            },
+            Instr::Pow { a, b, .. } if r(a) <= 0.0 => Cause::Pow {
+                base: r(a),
+                exp: r(b),
+            },
+            _ if result.is_infinite() => Cause::Overflow,
+            _ => return None,
+        })
+    }
 }
 
 fn mark(ir: &super::ir::Ir, mask: &mut [bool], roots: impl IntoIterator<Item = NodeId>) {

@@ -7,7 +7,7 @@
 
 use super::singular::{singular_law, Blowup, Operation, Singularity};
 use crate::diagnostics::{codes, number, Diagnostic};
-use crate::equations::{Equations, Model};
+use crate::equations::{Equations, Model, GENERAL_HELP};
 use crate::runtime::solver::linear::{DENSE_MAX, MAX_FILL};
 use crate::runtime::solver::recovery::MethodLog;
 use crate::runtime::solver::{Method, OdeSystem, SolverError, SolverErrorKind, SolverOptions};
@@ -123,11 +123,10 @@ pub(super) fn solver_failure(
                     ),
                 )
                 .with_primary(s.span, "this state")
+                .with_help(GENERAL_HELP)
             }
         };
-        return d
-            .with_note(state_note(eqs, t, x))
-            .with_help("look for a law that divides by a state that reaches zero, or takes the square root or logarithm of a negative value");
+        return d.with_note(state_note(eqs, t, x));
     }
     let why = match e.kind {
         SolverErrorKind::StepSizeTooSmall => "the step size fell below the round-off limit",
