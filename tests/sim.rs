@@ -9,8 +9,8 @@
 
 use bgc::equations::{Equations, Model};
 use bgc::graph::{BondGraph, NodeKind};
+use bgc::runtime::solver::{integrate, Method, OdeSystem};
 use bgc::sim::run::{self, Overrides, Plan, RunError};
-use bgc::sim::solver::{integrate, Method, OdeSystem};
 
 const SOLVERS: [Method; 4] = [Method::Dopri5, Method::Radau5, Method::Rodas4, Method::Auto];
 
@@ -368,7 +368,7 @@ fn power_balances_at_every_junction_along_trajectories() {
         let mut model = m.eqs.compile(&plan.params).unwrap();
         let x0 = model.x0.clone();
         let opts = plan.solver_options(&mut model);
-        let grid = bgc::sim::solver::output_grid(0.0, plan.t_end, plan.t_end / 200.0);
+        let grid = bgc::runtime::solver::output_grid(0.0, plan.t_end, plan.t_end / 200.0);
         let mut states = Vec::new();
         integrate(&mut model, 0.0, &x0, &grid, &opts, &mut |t, x| {
             states.push((t, x.to_vec()));
@@ -802,5 +802,41 @@ sim { t_end = 2; dt = 0.1 }",
         // The tank fills, then empties once the supply falls below it.
         let peak = run.rows.iter().map(|(_, v)| v[c]).fold(f64::MIN, f64::max);
         assert!(peak > run.rows.last().unwrap().1[c] + 0.1);
+    }
+}
+
+/// A non-finite value names the operation that produced it and what it was
+/// given, for each kind of operation: the help is tailored to it.
+#[test]
+fn a_non_finite_value_names_its_operation_and_arguments() {
+    use bgc::equations::Cause;
+    let cases: [(&str, f64, Cause); 5] = [
+        ("sqrt(cap.q)", -4.0, Cause::Sqrt(-4.0)),
+        ("ln(cap.q)", 0.0, Cause::Log(0.0)),
+        ("2/cap.q", 0.0, Cause::Div { num: 2.0, den: 0.0 }),
+        (
+            "cap.q^0.5",
+            -1.0,
+            Cause::Pow {
+                base: -1.0,
+                exp: 0.5,
+            },
+        ),
+        ("exp(cap.q)", 800.0, Cause::Overflow),
+    ];
+    for (law, q, cause) in cases {
+        let source = format!(
+            "model m\n0 u\nSf drain = 1\nC cap = 1\nbond 1: u -> drain\nbond 2: u -> cap\noutput y = {law}\n"
+        );
+        let m = load_source(&source);
+        let params = m.graph.param_values(&[]).expect("parameters");
+        let model = m.eqs.compile(&params).expect("compiles");
+        let found = model.output_evaluator().diagnose(0.0, &[q]);
+        let Some(Ok(nf)) = found else {
+            panic!("{law} at q = {q}: {found:?}")
+        };
+        assert_eq!(nf.cause, Some(cause), "{law} at q = {q}");
+        let d = nf.to_diagnostic();
+        assert_eq!(d.code.as_str(), "E0042", "{law}");
     }
 }

@@ -6,11 +6,11 @@
 //! the state. The help never suggests a method the run already tried.
 
 use super::singular::{singular_law, Blowup, Operation, Singularity};
-use super::solver::linear::{DENSE_MAX, MAX_FILL};
-use super::solver::recovery::MethodLog;
-use super::solver::{Method, OdeSystem, SolverError, SolverErrorKind, SolverOptions};
 use crate::diagnostics::{codes, number, Diagnostic};
-use crate::equations::{Equations, Model};
+use crate::equations::{Equations, Model, GENERAL_HELP};
+use crate::runtime::solver::linear::{DENSE_MAX, MAX_FILL};
+use crate::runtime::solver::recovery::MethodLog;
+use crate::runtime::solver::{Method, OdeSystem, SolverError, SolverErrorKind, SolverOptions};
 
 /// The diagnostic of a non-finite output value at `(t, x)`.
 pub(super) fn output_failure(
@@ -123,11 +123,10 @@ pub(super) fn solver_failure(
                     ),
                 )
                 .with_primary(s.span, "this state")
+                .with_help(GENERAL_HELP)
             }
         };
-        return d
-            .with_note(state_note(eqs, t, x))
-            .with_help("look for a law that divides by a state that reaches zero, or takes the square root or logarithm of a negative value");
+        return d.with_note(state_note(eqs, t, x));
     }
     let why = match e.kind {
         SolverErrorKind::StepSizeTooSmall => "the step size fell below the round-off limit",
