@@ -381,7 +381,9 @@ fn a_sqrt_orifice_from_equal_pressures_gets_through_and_matches_a_smooth_law() {
             let dp = |r: &Rows| r.iter().map(|(_, p)| p[0] - p[1]).collect::<Vec<_>>();
             let (dp_raw, dp_ref) = (dp(&rows), dp(&reference));
             let range = dp_ref.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
-            let p_range = reference.iter().fold(0.0, |m: f64, (_, p)| m.max(p[0].abs()));
+            let p_range = reference
+                .iter()
+                .fold(0.0, |m: f64, (_, p)| m.max(p[0].abs()));
             for (a, b) in dp_raw.iter().zip(&dp_ref) {
                 assert!(
                     (a - b).abs() <= 1e-2 * range + 1e-4 * p_range,

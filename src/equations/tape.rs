@@ -20,9 +20,7 @@
 use super::ir::{eval_fn1, eval_fn2, CmpOp, Fn1, Fn2, NodeId, Op};
 use super::Equations;
 use crate::graph::Table;
-use crate::runtime::kernels::{
-    abs_in, lu_factor, lu_solve, max_in, min_in, pow, sign, truth,
-};
+use crate::runtime::kernels::{abs_in, lu_factor, lu_solve, max_in, min_in, pow, sign, truth};
 use crate::runtime::newton::{newton, work_len, Pass, MAX_NEWTON_ITERATIONS};
 use std::sync::Arc;
 
@@ -820,12 +818,8 @@ fn exec_one(instr: &Instr, r: &mut [f64], t: f64, x: &[f64], modes: &[i8], table
         Instr::Min { dst, a, b } => (dst, v(a).min(v(b))),
         Instr::Max { dst, a, b } => (dst, v(a).max(v(b))),
         Instr::AbsMode { dst, a, switch } => (dst, abs_in(modes[switch as usize], v(a))),
-        Instr::MinMode { dst, a, b, switch } => {
-            (dst, min_in(modes[switch as usize], v(a), v(b)))
-        }
-        Instr::MaxMode { dst, a, b, switch } => {
-            (dst, max_in(modes[switch as usize], v(a), v(b)))
-        }
+        Instr::MinMode { dst, a, b, switch } => (dst, min_in(modes[switch as usize], v(a), v(b))),
+        Instr::MaxMode { dst, a, b, switch } => (dst, max_in(modes[switch as usize], v(a), v(b))),
         Instr::CmpMode { dst, op, switch } => {
             (dst, truth(op.holds_in_mode(modes[switch as usize])))
         }

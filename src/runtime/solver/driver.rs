@@ -97,11 +97,14 @@ fn invalid(what: &'static str, t: f64, x: &[f64]) -> SolverError {
 }
 
 /// Emits every grid time in `(.., t_hi]` from `grid[*gi..]`, by the dense
-/// output of `core` (`x_hi` exactly at `t_hi`). Errors: component `i` of an
-/// interpolated state is not finite (nothing is emitted for that time), or
-/// the output function returned `false` (the time was emitted).
+/// output `dense` of the stretch that ends at `t_hi` (`x_hi` exactly at
+/// `t_hi`). The caller guarantees that the stretch starts at or before
+/// `grid[*gi]` (see [`Integrator`]'s invariant on `t`: every grid time up to
+/// it has been emitted). Errors: component `i` of an interpolated state is
+/// not finite (nothing is emitted for that time), or the output function
+/// returned `false` (the time was emitted).
 fn emit(
-    core: &Methods,
+    dense: &mut dyn FnMut(f64, &mut [f64]),
     t_hi: f64,
     x_hi: &[f64],
     grid: &[f64],
@@ -114,7 +117,7 @@ fn emit(
         let go_on = if tg == t_hi {
             output(tg, x_hi)
         } else {
-            core.dense(tg, ybuf);
+            dense(tg, ybuf);
             if let Some(i) = ybuf.iter().position(|v| !v.is_finite()) {
                 return Err(SolverErrorKind::NonFinite { state: i });
             }
@@ -401,6 +404,9 @@ impl Integrator {
         sys: &mut S,
         h_fail: f64,
         last: Failure,
+        grid: &[f64],
+        gi: &mut usize,
+        output: &mut dyn FnMut(f64, &[f64]) -> bool,
     ) -> Result<(), SolverErrorKind> {
         let kind = last.kind();
         if !(self.opts.recover || self.auto) {
@@ -409,7 +415,7 @@ impl Integrator {
         self.rec.fail_at(self.t, self.span, self.methods.active());
         if self.ns > 0 && self.rec.take_surface() {
             let s_max = h_fail.max(1e3 * self.h_min(self.t));
-            if self.restart_at_surface(sys, s_max) {
+            if self.restart_at_surface(sys, s_max, grid, gi, output)? {
                 return Ok(());
             }
         }
@@ -440,7 +446,14 @@ impl Integrator {
     /// The switching-point restart of [`surface_restart`] from the current
     /// state within `s_max`: on success the state is at the crossing, the
     /// modes set there (through the Zeno guard) and the method restarted.
-    fn restart_at_surface<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, s_max: f64) -> bool {
+    fn restart_at_surface<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        s_max: f64,
+        grid: &[f64],
+        gi: &mut usize,
+        output: &mut dyn FnMut(f64, &[f64]) -> bool,
+    ) -> Result<bool, SolverErrorKind> {
         let found = surface_restart(
             sys,
             &mut self.ev,
@@ -456,11 +469,27 @@ impl Integrator {
             &mut self.xr,
         );
         let Some(s) = found else {
-            return false;
+            return Ok(false);
         };
         self.recovery.surface_restarts += 1;
         self.ev.stats.events += 1;
         let t_c = self.t + s;
+        // The rows on the way: the restart's Euler line `x + (tau - t) f0`
+        // (within the tolerance by its error test). The next step starts at
+        // `t_c`; its dense output does not reach back before it.
+        let (t, x, f0) = (self.t, &self.x, &self.scratch.f0);
+        let line = &mut |tau: f64, out: &mut [f64]| {
+            for i in 0..out.len() {
+                out[i] = x[i] + (tau - t) * f0[i];
+            }
+        };
+        if let Err(kind) = emit(line, t_c, &self.xr, grid, gi, &mut self.ybuf, output) {
+            if kind == SolverErrorKind::Stopped {
+                self.t = t_c;
+                self.x.copy_from_slice(&self.xr);
+            }
+            return Err(kind);
+        }
         self.log.step(self.methods.active(), self.t, t_c);
         self.t = t_c;
         self.x.copy_from_slice(&self.xr);
@@ -479,7 +508,7 @@ impl Integrator {
         }
         self.methods.reset();
         self.h = 0.0;
-        true
+        Ok(true)
     }
 
     /// Puts on Zeno hold every switching function that sits on its surface:
@@ -643,7 +672,7 @@ impl Integrator {
                         Ok(h) => h,
                         Err(i) => {
                             last_fail = Failure::NonFinite(i);
-                            match self.recover(sys, h_min, last_fail) {
+                            match self.recover(sys, h_min, last_fail, grid, &mut gi, output) {
                                 Ok(()) => continue,
                                 Err(kind) => return Err(self.error(kind)),
                             }
@@ -654,7 +683,7 @@ impl Integrator {
             self.h = self.h.min(self.opts.h_max);
             if self.h.is_nan() || self.h < h_min {
                 let first = if h_fail.is_nan() { h_min } else { h_fail };
-                match self.recover(sys, first, last_fail) {
+                match self.recover(sys, first, last_fail, grid, &mut gi, output) {
                     Ok(()) => {
                         h_fail = f64::NAN;
                         last_fail = Failure::ErrorTest;
@@ -672,8 +701,15 @@ impl Integrator {
                     h = h.next_down();
                 }
                 if h <= 0.0 {
-                    // The event is the next floating-point time: step over it.
+                    // The event is the next floating-point time: step over it
+                    // (a row there has the state as it is).
+                    let x = &self.x;
+                    let same = &mut |_: f64, out: &mut [f64]| out.copy_from_slice(x);
+                    let emitted = emit(same, t_lim, x, grid, &mut gi, &mut self.ybuf, output);
                     self.t = t_lim;
+                    if let Err(kind) = emitted {
+                        return Err(self.error(kind));
+                    }
                     self.methods.reset();
                     self.h = 0.0;
                     continue;
@@ -711,8 +747,11 @@ impl Integrator {
                 let recover = self.opts.recover || self.auto;
                 if matches!(fail, Failure::NonFinite(_)) && self.ns > 0 && recover {
                     let repeated = self.rec.nonfinite_at(t, self.span) >= NONFINITE_HOLD;
-                    if self.restart_at_surface(sys, h) || (repeated && self.hold_at_surface(sys, h))
-                    {
+                    let restarted = match self.restart_at_surface(sys, h, grid, &mut gi, output) {
+                        Ok(r) => r,
+                        Err(kind) => return Err(self.error(kind)),
+                    };
+                    if restarted || (repeated && self.hold_at_surface(sys, h)) {
                         last_fail = Failure::ErrorTest;
                         h_fail = f64::NAN;
                     }
@@ -736,7 +775,7 @@ impl Integrator {
             if sys.stop(t_new, self.methods.x_new()) {
                 let t_s = self.locate_stop(sys, t, t_new)?;
                 if let Err(kind) = emit(
-                    &self.methods,
+                    &mut |tau, out| self.methods.dense(tau, out),
                     t_s,
                     &self.xr,
                     grid,
@@ -753,7 +792,7 @@ impl Integrator {
                 return self.finish_stop(grid, gi, output);
             }
             let emitted = emit(
-                &self.methods,
+                &mut |tau, out| self.methods.dense(tau, out),
                 t_new,
                 self.methods.x_new(),
                 grid,
@@ -918,7 +957,7 @@ impl Integrator {
         let stepped = t_r > t_a;
         if stepped {
             if let Err(kind) = emit(
-                &self.methods,
+                &mut |tau, out| self.methods.dense(tau, out),
                 t_r,
                 &self.xr,
                 grid,

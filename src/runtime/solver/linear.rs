@@ -125,18 +125,15 @@ impl Jacobian {
         match structure {
             Structure::Dense => Jacobian::with(n, ns, Layout::Dense, n * n),
             Structure::Band { ml, mu } => {
-                let mut jac = Jacobian::with(
-                    n,
-                    ns,
-                    Layout::Band { ml: *ml, mu: *mu },
-                    n * (ml + mu + 1),
-                );
+                let mut jac =
+                    Jacobian::with(n, ns, Layout::Band { ml: *ml, mu: *mu }, n * (ml + mu + 1));
                 jac.y = vec![0.0; n];
                 jac.fy = vec![0.0; n];
                 jac
             }
-            Structure::Sparse(_) => Jacobian::sparse(sys)
-                .unwrap_or_else(|| Jacobian::with(n, ns, Layout::Dense, n * n)),
+            Structure::Sparse(_) => {
+                Jacobian::sparse(sys).unwrap_or_else(|| Jacobian::with(n, ns, Layout::Dense, n * n))
+            }
         }
     }
 
