@@ -979,8 +979,8 @@ impl Model {
         // av: the signal `av`
         let v13 = t;
         let v14 = v13 - p.t0;
-        let v16 = v14.max(0.0);
-        let v19 = v16.min(p.Tc);
+        let v16 = kernels::max_in(modes[0], v14, 0.0);
+        let v19 = kernels::min_in(modes[1], v16, p.Tc);
         let v20 = v19 / p.Tc;
         let v21 = 1.0 - v20;
         let v22 = p.av_max * v21;
@@ -1026,7 +1026,7 @@ impl Model {
         let v60 = v28 / c[5];
         // Rx: the effort of bond 12
         let v62 = v42 * p.gjx;
-        let v63 = v28.abs();
+        let v63 = kernels::abs_in(modes[3], v28);
         let v64 = v62 * v63;
         // xdot: the effort of bond 20
         let v65 = v60 - v64;
@@ -1049,13 +1049,13 @@ impl Model {
         let v83 = v69 - v82;
         // R17: the effort of bond 17
         let v85 = v56 * p.kfx;
-        let v86 = v56.abs();
+        let v86 = kernels::abs_in(modes[6], v56);
         let v87 = v85 * v86;
         // xdot: the effort of bond 20
         let v88 = v83 - v87;
         let v91 = v88 - c[7];
         // R19: the effort of bond 19
-        let v93 = v50.abs();
+        let v93 = kernels::abs_in(modes[7], v50);
         let v94 = p.fc * v93;
         let v96 = v56 / p.v_eps;
         let v97 = v96.tanh();
@@ -1090,7 +1090,7 @@ impl Model {
         // y: the signal `y`
         let v123 = x[5];
         // yc: the signal `yc`
-        let v124 = v123.max(0.0);
+        let v124 = kernels::max_in(modes[8], v123, 0.0);
         // ap_y: the signal `ap_y`
         let v128 = v124 * c[10];
         let v129 = p.dp - v128;
@@ -1133,14 +1133,14 @@ impl Model {
         let v164 = p.rho * v163;
         let v170 = v164 / c[22];
         let v171 = v136 * v170;
-        let v172 = v136.abs();
+        let v172 = kernels::abs_in(modes[9], v136);
         let v173 = v171 * v172;
         // ydot: the effort of bond 38
         let v174 = v161 - v173;
         let v177 = v174 - c[23];
         // Ry: the effort of bond 41
         let v179 = v150 * p.gjy;
-        let v180 = v112.abs();
+        let v180 = kernels::abs_in(modes[10], v112);
         let v181 = v179 * v180;
         // ydot: the effort of bond 38
         let v182 = v177 - v181;
@@ -1182,8 +1182,8 @@ impl Model {
         // av: the signal `av`
         let v13 = t;
         let v14 = v13 - p.t0;
-        let v16 = v14.max(0.0);
-        let v19 = v16.min(p.Tc);
+        let v16 = kernels::max_in(modes[0], v14, 0.0);
+        let v19 = kernels::min_in(modes[1], v16, p.Tc);
         let v20 = v19 / p.Tc;
         let v21 = 1.0 - v20;
         let v22 = p.av_max * v21;
@@ -1225,15 +1225,15 @@ impl Model {
         let v58 = v54 - v57;
         // Rx: the effort of bond 12
         let v62 = v42 * p.gjx;
-        let v63 = v28.abs();
+        let v63 = kernels::abs_in(modes[3], v28);
         // R15: the effort of bond 15
         let v70 = kernels::truth(modes[4] < 0);
         let v78 = kernels::truth(modes[5] > 0);
         // R17: the effort of bond 17
         let v85 = v56 * p.kfx;
-        let v86 = v56.abs();
+        let v86 = kernels::abs_in(modes[6], v56);
         // R19: the effort of bond 19
-        let v93 = v50.abs();
+        let v93 = kernels::abs_in(modes[7], v50);
         let v94 = p.fc * v93;
         let v96 = v56 / p.v_eps;
         let v97 = v96.tanh();
@@ -1257,7 +1257,7 @@ impl Model {
         // y: the signal `y`
         let v123 = x[5];
         // yc: the signal `yc`
-        let v124 = v123.max(0.0);
+        let v124 = kernels::max_in(modes[8], v123, 0.0);
         // ap_y: the signal `ap_y`
         let v128 = v124 * c[10];
         let v129 = p.dp - v128;
@@ -1294,10 +1294,10 @@ impl Model {
         let v164 = p.rho * v163;
         let v170 = v164 / c[22];
         let v171 = v136 * v170;
-        let v172 = v136.abs();
+        let v172 = kernels::abs_in(modes[9], v136);
         // Ry: the effort of bond 41
         let v179 = v150 * p.gjy;
-        let v180 = v112.abs();
+        let v180 = kernels::abs_in(modes[10], v112);
         // Rsy: the effort of bond seat_y
         let v183 = kernels::truth(modes[8] < 0);
         let v211 = v50 * v50;
@@ -2062,6 +2062,35 @@ pub fn sign(x: f64) -> f64 {
     }
 }
 
+/// `max(a, b)` in the frozen mode of its switching function `a - b`: `a`
+/// for mode `+1`, `b` for `-1`, the true value for 0 (where both agree on
+/// the surface). Frozen, the law is smooth between events, as an `if` is.
+pub fn max_in(mode: i8, a: f64, b: f64) -> f64 {
+    match mode {
+        1 => a,
+        -1 => b,
+        _ => a.max(b),
+    }
+}
+
+/// `min(a, b)` in the frozen mode of `a - b` (see [`max_in`]).
+pub fn min_in(mode: i8, a: f64, b: f64) -> f64 {
+    match mode {
+        1 => b,
+        -1 => a,
+        _ => a.min(b),
+    }
+}
+
+/// `abs(a)` in the frozen mode of `a` (see [`max_in`]).
+pub fn abs_in(mode: i8, a: f64) -> f64 {
+    match mode {
+        1 => a,
+        -1 => -a,
+        _ => a.abs(),
+    }
+}
+
 /// 1 for true, 0 for false.
 pub fn truth(b: bool) -> f64 {
     if b {
@@ -2789,11 +2818,14 @@ fn invalid(what: &'static str, t: f64, x: &[f64]) -> SolverError {
 }
 
 /// Emits every grid time in `(.., t_hi]` from `grid[*gi..]`, by the dense
-/// output of `core` (`x_hi` exactly at `t_hi`). Errors: component `i` of an
-/// interpolated state is not finite (nothing is emitted for that time), or
-/// the output function returned `false` (the time was emitted).
+/// output `dense` of the stretch that ends at `t_hi` (`x_hi` exactly at
+/// `t_hi`). The caller guarantees that the stretch starts at or before
+/// `grid[*gi]` (see [`Integrator`]'s invariant on `t`: every grid time up to
+/// it has been emitted). Errors: component `i` of an interpolated state is
+/// not finite (nothing is emitted for that time), or the output function
+/// returned `false` (the time was emitted).
 fn emit(
-    core: &Methods,
+    dense: &mut dyn FnMut(f64, &mut [f64]),
     t_hi: f64,
     x_hi: &[f64],
     grid: &[f64],
@@ -2806,7 +2838,7 @@ fn emit(
         let go_on = if tg == t_hi {
             output(tg, x_hi)
         } else {
-            core.dense(tg, ybuf);
+            dense(tg, ybuf);
             if let Some(i) = ybuf.iter().position(|v| !v.is_finite()) {
                 return Err(SolverErrorKind::NonFinite { state: i });
             }
@@ -2956,10 +2988,7 @@ impl Integrator {
             x: x0.to_vec(),
             peak: x0.iter().map(|v| v.abs()).collect(),
             h: 0.0,
-            ev: Eval {
-                modes,
-                stats: Stats::default(),
-            },
+            ev: Eval::new(modes, n, span),
             g,
             g_new: vec![0.0; ns],
             g_tmp: vec![0.0; ns],
@@ -3096,6 +3125,9 @@ impl Integrator {
         sys: &mut S,
         h_fail: f64,
         last: Failure,
+        grid: &[f64],
+        gi: &mut usize,
+        output: &mut dyn FnMut(f64, &[f64]) -> bool,
     ) -> Result<(), SolverErrorKind> {
         let kind = last.kind();
         if !(self.opts.recover || self.auto) {
@@ -3104,7 +3136,7 @@ impl Integrator {
         self.rec.fail_at(self.t, self.span, self.methods.active());
         if self.ns > 0 && self.rec.take_surface() {
             let s_max = h_fail.max(1e3 * self.h_min(self.t));
-            if self.restart_at_surface(sys, s_max) {
+            if self.restart_at_surface(sys, s_max, grid, gi, output)? {
                 return Ok(());
             }
         }
@@ -3135,7 +3167,14 @@ impl Integrator {
     /// The switching-point restart of [`surface_restart`] from the current
     /// state within `s_max`: on success the state is at the crossing, the
     /// modes set there (through the Zeno guard) and the method restarted.
-    fn restart_at_surface<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, s_max: f64) -> bool {
+    fn restart_at_surface<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        s_max: f64,
+        grid: &[f64],
+        gi: &mut usize,
+        output: &mut dyn FnMut(f64, &[f64]) -> bool,
+    ) -> Result<bool, SolverErrorKind> {
         let found = surface_restart(
             sys,
             &mut self.ev,
@@ -3151,11 +3190,27 @@ impl Integrator {
             &mut self.xr,
         );
         let Some(s) = found else {
-            return false;
+            return Ok(false);
         };
         self.recovery.surface_restarts += 1;
         self.ev.stats.events += 1;
         let t_c = self.t + s;
+        // The rows on the way: the restart's Euler line `x + (tau - t) f0`
+        // (within the tolerance by its error test). The next step starts at
+        // `t_c`; its dense output does not reach back before it.
+        let (t, x, f0) = (self.t, &self.x, &self.scratch.f0);
+        let line = &mut |tau: f64, out: &mut [f64]| {
+            for i in 0..out.len() {
+                out[i] = x[i] + (tau - t) * f0[i];
+            }
+        };
+        if let Err(kind) = emit(line, t_c, &self.xr, grid, gi, &mut self.ybuf, output) {
+            if kind == SolverErrorKind::Stopped {
+                self.t = t_c;
+                self.x.copy_from_slice(&self.xr);
+            }
+            return Err(kind);
+        }
         self.log.step(self.methods.active(), self.t, t_c);
         self.t = t_c;
         self.x.copy_from_slice(&self.xr);
@@ -3174,7 +3229,7 @@ impl Integrator {
         }
         self.methods.reset();
         self.h = 0.0;
-        true
+        Ok(true)
     }
 
     /// Puts on Zeno hold every switching function that sits on its surface:
@@ -3338,7 +3393,7 @@ impl Integrator {
                         Ok(h) => h,
                         Err(i) => {
                             last_fail = Failure::NonFinite(i);
-                            match self.recover(sys, h_min, last_fail) {
+                            match self.recover(sys, h_min, last_fail, grid, &mut gi, output) {
                                 Ok(()) => continue,
                                 Err(kind) => return Err(self.error(kind)),
                             }
@@ -3349,7 +3404,7 @@ impl Integrator {
             self.h = self.h.min(self.opts.h_max);
             if self.h.is_nan() || self.h < h_min {
                 let first = if h_fail.is_nan() { h_min } else { h_fail };
-                match self.recover(sys, first, last_fail) {
+                match self.recover(sys, first, last_fail, grid, &mut gi, output) {
                     Ok(()) => {
                         h_fail = f64::NAN;
                         last_fail = Failure::ErrorTest;
@@ -3367,8 +3422,15 @@ impl Integrator {
                     h = h.next_down();
                 }
                 if h <= 0.0 {
-                    // The event is the next floating-point time: step over it.
+                    // The event is the next floating-point time: step over it
+                    // (a row there has the state as it is).
+                    let x = &self.x;
+                    let same = &mut |_: f64, out: &mut [f64]| out.copy_from_slice(x);
+                    let emitted = emit(same, t_lim, x, grid, &mut gi, &mut self.ybuf, output);
                     self.t = t_lim;
+                    if let Err(kind) = emitted {
+                        return Err(self.error(kind));
+                    }
                     self.methods.reset();
                     self.h = 0.0;
                     continue;
@@ -3406,8 +3468,11 @@ impl Integrator {
                 let recover = self.opts.recover || self.auto;
                 if matches!(fail, Failure::NonFinite(_)) && self.ns > 0 && recover {
                     let repeated = self.rec.nonfinite_at(t, self.span) >= NONFINITE_HOLD;
-                    if self.restart_at_surface(sys, h) || (repeated && self.hold_at_surface(sys, h))
-                    {
+                    let restarted = match self.restart_at_surface(sys, h, grid, &mut gi, output) {
+                        Ok(r) => r,
+                        Err(kind) => return Err(self.error(kind)),
+                    };
+                    if restarted || (repeated && self.hold_at_surface(sys, h)) {
                         last_fail = Failure::ErrorTest;
                         h_fail = f64::NAN;
                     }
@@ -3431,7 +3496,7 @@ impl Integrator {
             if sys.stop(t_new, self.methods.x_new()) {
                 let t_s = self.locate_stop(sys, t, t_new)?;
                 if let Err(kind) = emit(
-                    &self.methods,
+                    &mut |tau, out| self.methods.dense(tau, out),
                     t_s,
                     &self.xr,
                     grid,
@@ -3448,7 +3513,7 @@ impl Integrator {
                 return self.finish_stop(grid, gi, output);
             }
             let emitted = emit(
-                &self.methods,
+                &mut |tau, out| self.methods.dense(tau, out),
                 t_new,
                 self.methods.x_new(),
                 grid,
@@ -3465,10 +3530,21 @@ impl Integrator {
             self.accept(t_new);
             self.g.copy_from_slice(&self.g_new);
             self.h = if landing { h_next.max(self.h) } else { h_next };
-            // Zeno holds that ended: back to the true sign.
+            // Zeno holds that ended, or whose function no longer slides
+            // (both sides' fields do not push towards its surface): back to
+            // the true sign, so that its crossings are located again.
+            // An early end counts as an event for the chatter test of
+            // DOPRI5 (the function left its surface as at a crossing).
             let mut restart = false;
+            let mut left = false;
             for k in 0..self.ns {
-                if self.zeno.expired(k, self.t) {
+                if !self.zeno.is_held(k) {
+                    continue;
+                }
+                let expired = self.zeno.expired(k, self.t);
+                let leaves = !expired && !self.ev.slides(sys, self.t, &self.x, &self.g, k);
+                left |= leaves;
+                if expired || leaves {
                     self.zeno.release(k);
                     let s = events::sign(self.g[k]);
                     restart |= s != self.ev.modes[k];
@@ -3489,6 +3565,10 @@ impl Integrator {
                 self.h = 0.0;
             }
             self.after_accepted();
+            if left {
+                self.ev.stats.events += 1;
+                self.after_event();
+            }
         }
         Ok(())
     }
@@ -3598,7 +3678,7 @@ impl Integrator {
         let stepped = t_r > t_a;
         if stepped {
             if let Err(kind) = emit(
-                &self.methods,
+                &mut |tau, out| self.methods.dense(tau, out),
                 t_r,
                 &self.xr,
                 grid,
@@ -3834,10 +3914,10 @@ pub fn locate<F: FnMut(f64) -> f64>(
 ///
 /// Every mode change of function `k` at time `t` is recorded. When more than
 /// [`ZENO_EVENTS`] changes fall within `window` of the first of them, or
-/// [`ZENO_SAME_TIME`] at one and the same time, `k` is put *on hold*: its mode is frozen at 0 (the `sign(0) = 0` middle value,
-/// which is the Filippov average of a symmetric relay and is exact for the
-/// continuous choices abs/min/max at `g = 0`) and its crossings are not
-/// checked until `hold_until[k]`. Then it is released (its mode set to the
+/// [`ZENO_SAME_TIME`] at one and the same time, `k` is put *on hold*: its mode is set to 0,
+/// which [`super::Eval`] evaluates as the Filippov combination of the two
+/// sides (the sliding motion, or the side the state is on: see
+/// [`Filippov`]), and its crossings are not checked until `hold_until[k]`. Then it is released (its mode set to the
 /// sign of `g` again). Each new hold of the same function lasts twice the
 /// previous one, from `hold_min` up to `hold_max`, so a persistent sliding
 /// mode costs a bounded number of events over the whole run.
@@ -3951,6 +4031,102 @@ impl Zeno {
         }
     }
 }
+
+/// The most switching functions in mode 0 that one evaluation blends (each
+/// doubles its cost); further ones are evaluated in mode 0 as they stand.
+pub const MAX_BLEND: usize = 3;
+
+/// The workspace of the Filippov evaluation of [`super::Eval`].
+///
+/// A switching function in mode 0 sits on its surface: on Zeno hold (a
+/// sliding mode) or exactly 0 when its mode was set. There the model is
+/// evaluated as Filippov's convex combination of the two sides, `f = f- +
+/// w (f+ - f-)` (`f-`, `f+`: the field with the function's mode `-1`, `+1`),
+/// with `w` from [`filippov_weight`]: the equivalent control that keeps the
+/// state on the surface (`dg/dt = 0`) when both sides push towards it, and
+/// otherwise the side the state is on. Up to [`MAX_BLEND`] functions are
+/// blended, nested one in the other.
+#[derive(Debug, Clone)]
+pub struct Filippov {
+    /// Per nesting level, the field with the function's mode at `-1` and `+1`.
+    pub lo: Vec<Vec<f64>>,
+    pub hi: Vec<Vec<f64>>,
+    /// The blended functions of the evaluation under way, and how many.
+    pub which: [usize; MAX_BLEND],
+    pub count: usize,
+    /// The switching functions at the point of the evaluation, and at a probe.
+    pub g0: Vec<f64>,
+    pub g1: Vec<f64>,
+    /// A probe state.
+    pub y: Vec<f64>,
+    /// The time step of the difference quotient of `dg/dt` along a field.
+    pub delta: f64,
+}
+
+impl Filippov {
+    /// Workspace for `n` states and `ns` switching functions over an
+    /// integration span `span` (the difference step is `1e-4 * span`).
+    pub fn new(n: usize, ns: usize, span: f64) -> Self {
+        let levels = if ns == 0 { 0 } else { MAX_BLEND };
+        Filippov {
+            lo: vec![vec![0.0; n]; levels],
+            hi: vec![vec![0.0; n]; levels],
+            which: [0; MAX_BLEND],
+            count: 0,
+            g0: vec![0.0; ns],
+            g1: vec![0.0; ns],
+            y: vec![0.0; if ns == 0 { 0 } else { n }],
+            delta: 1e-4 * span,
+        }
+    }
+
+    /// Records the functions in mode 0 (at most [`MAX_BLEND`]); returns how many.
+    pub fn select(&mut self, modes: &[i8]) -> usize {
+        self.count = 0;
+        for (k, &m) in modes.iter().enumerate() {
+            if m == 0 && self.count < MAX_BLEND {
+                self.which[self.count] = k;
+                self.count += 1;
+            }
+        }
+        self.count
+    }
+}
+
+/// Rates of a switching function below this fraction of `a - b` count as
+/// zero in [`sliding`] (round-off at an equilibrium on the surface).
+pub const SLIDING_SLACK: f64 = 1e-6;
+
+/// Whether rates `a` (along the `-1` side's field) and `b` (the `+1` side's)
+/// of a switching function make a sliding mode: both push towards the
+/// surface (`a >= 0 >= b`, each within [`SLIDING_SLACK`] of `a - b > 0`).
+pub fn sliding(a: f64, b: f64) -> bool {
+    let span = a - b;
+    span > 0.0 && a >= -SLIDING_SLACK * span && b <= SLIDING_SLACK * span
+}
+
+/// The Filippov weight of the `+1` side for a switching function at `g`
+/// (its value at the point) whose rates along the two sides' fields are
+/// `a` (`-1` side) and `b` (`+1` side), `None` for a side whose field is not
+/// finite: `a / (a - b)` when both sides push towards the surface
+/// (`a >= 0 >= b`, `a > b`: a sliding mode, the weight that makes
+/// `dg/dt = 0`);
+/// otherwise the side the state is on (`0` or `1`), or for `g == 0` the
+/// side both fields lead to (`0.5` when they lead away on both sides). A
+/// side whose field is not finite is never weighted unless the state is on
+/// it.
+pub fn filippov_weight(g: f64, a: Option<f64>, b: Option<f64>) -> f64 {
+    match (a, b) {
+        (Some(a), Some(b)) if sliding(a, b) => (a / (a - b)).clamp(0.0, 1.0),
+        _ if g > 0.0 => 1.0,
+        _ if g < 0.0 => 0.0,
+        (Some(a), Some(b)) if a > 0.0 && b > 0.0 => 1.0,
+        (Some(a), Some(b)) if a < 0.0 && b < 0.0 => 0.0,
+        (Some(_), Some(_)) => 0.5,
+        (None, Some(_)) => 1.0,
+        _ => 0.0,
+    }
+}
 }
 pub mod linear {
 //! The linear algebra of the implicit solvers, chosen once per integration
@@ -4051,6 +4227,9 @@ pub struct Jacobian {
     n: usize,
     layout: Layout,
     values: Vec<f64>,
+    /// The other side's Jacobian of a Filippov blend (empty without
+    /// switching functions).
+    blend: Vec<f64>,
     /// Scratch of the banded finite differences.
     y: Vec<f64>,
     fy: Vec<f64>,
@@ -4073,17 +4252,18 @@ impl Jacobian {
     /// Storage for the Jacobian of `sys` in the layout of `structure`.
     pub fn new<S: OdeSystem + ?Sized>(sys: &S, structure: &Structure) -> Self {
         let n = sys.n_states();
+        let ns = sys.n_switches();
         match structure {
-            Structure::Dense => Jacobian::with(n, Layout::Dense, n * n),
+            Structure::Dense => Jacobian::with(n, ns, Layout::Dense, n * n),
             Structure::Band { ml, mu } => {
                 let mut jac =
-                    Jacobian::with(n, Layout::Band { ml: *ml, mu: *mu }, n * (ml + mu + 1));
+                    Jacobian::with(n, ns, Layout::Band { ml: *ml, mu: *mu }, n * (ml + mu + 1));
                 jac.y = vec![0.0; n];
                 jac.fy = vec![0.0; n];
                 jac
             }
             Structure::Sparse(_) => {
-                Jacobian::sparse(sys).unwrap_or_else(|| Jacobian::with(n, Layout::Dense, n * n))
+                Jacobian::sparse(sys).unwrap_or_else(|| Jacobian::with(n, ns, Layout::Dense, n * n))
             }
         }
     }
@@ -4094,16 +4274,18 @@ impl Jacobian {
         let rows = pattern.iter().map(|&(i, _)| i).collect();
         Some(Jacobian::with(
             sys.n_states(),
+            sys.n_switches(),
             Layout::Sparse { rows },
             pattern.len(),
         ))
     }
 
-    fn with(n: usize, layout: Layout, len: usize) -> Self {
+    fn with(n: usize, ns: usize, layout: Layout, len: usize) -> Self {
         Jacobian {
             n,
             layout,
             values: vec![0.0; len],
+            blend: vec![0.0; if ns == 0 { 0 } else { len }],
             y: Vec::new(),
             fy: Vec::new(),
         }
@@ -4111,8 +4293,45 @@ impl Jacobian {
 
     /// Evaluates the Jacobian at `(t, x)` in the frozen modes of `ev`;
     /// `f0 = f(t, x)` (used by banded finite differences when the system
-    /// gives no banded Jacobian). Non-finite entries become 0.
+    /// gives no banded Jacobian). Non-finite entries become 0. A switching
+    /// function in mode 0 gives the Filippov blend of its two sides'
+    /// Jacobians, with the weight of the right-hand side (the first such
+    /// function only; the others stay in mode 0).
     pub fn evaluate<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        f0: &[f64],
+    ) {
+        let Some((k, w)) = ev.jacobian_blend(sys, t, x) else {
+            self.evaluate_in(sys, ev, t, x, f0);
+            return;
+        };
+        let lo = std::mem::take(&mut ev.filippov.lo[0]);
+        let hi = std::mem::take(&mut ev.filippov.hi[0]);
+        if w < 1.0 {
+            ev.modes[k] = -1;
+            self.evaluate_in(sys, ev, t, x, &lo);
+        }
+        if w > 0.0 {
+            std::mem::swap(&mut self.values, &mut self.blend);
+            ev.modes[k] = 1;
+            self.evaluate_in(sys, ev, t, x, &hi);
+            if w < 1.0 {
+                for (v, b) in self.values.iter_mut().zip(&self.blend) {
+                    *v = b + w * (*v - b);
+                }
+            }
+        }
+        ev.modes[k] = 0;
+        ev.filippov.lo[0] = lo;
+        ev.filippov.hi[0] = hi;
+    }
+
+    /// [`Jacobian::evaluate`] in the modes of `ev` as they stand.
+    fn evaluate_in<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &mut S,
         ev: &mut Eval,
@@ -7023,16 +7242,32 @@ pub enum StepOutcome {
 }
 
 /// The frozen modes plus the work counters: every evaluation of the model by
-/// a method goes through here.
+/// a method goes through here. A switching function in mode 0 (on Zeno hold,
+/// or exactly 0 when its mode was set) is evaluated as Filippov's convex
+/// combination of its two sides ([`events::Filippov`]), in the right-hand
+/// side and the Jacobian alike, so that a held surface gives the sliding
+/// motion, not the law's middle value.
 #[derive(Debug, Clone)]
 pub struct Eval {
     /// The frozen mode of each switching function.
     pub modes: Vec<i8>,
     /// Work counters.
     pub stats: Stats,
+    /// The workspace of the Filippov evaluation.
+    pub filippov: events::Filippov,
 }
 
 impl Eval {
+    /// Modes `modes` for `n` states, over an integration span `span`.
+    pub fn new(modes: Vec<i8>, n: usize, span: f64) -> Self {
+        let ns = modes.len();
+        Eval {
+            modes,
+            stats: Stats::default(),
+            filippov: events::Filippov::new(n, ns, span),
+        }
+    }
+
     /// `dx = f(t, x)` in the frozen modes; `Err(i)`: `dx[i]` is the first
     /// non-finite component.
     pub fn rhs<S: OdeSystem + ?Sized>(
@@ -7042,12 +7277,130 @@ impl Eval {
         x: &[f64],
         dx: &mut [f64],
     ) -> Result<(), usize> {
-        sys.rhs(t, x, &self.modes, dx);
-        self.stats.rhs_evals += 1;
+        if self.filippov.select(&self.modes) == 0 {
+            sys.rhs(t, x, &self.modes, dx);
+            self.stats.rhs_evals += 1;
+        } else {
+            sys.switches(t, x, &mut self.filippov.g0);
+            self.field(sys, t, x, dx, 0);
+        }
         match dx.iter().position(|v| !v.is_finite()) {
             Some(i) => Err(i),
             None => Ok(()),
         }
+    }
+
+    /// The field with the blended functions from `level` on blended (see
+    /// [`events::Filippov`]); `filippov.g0` holds the switching functions at
+    /// `(t, x)`.
+    fn field<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        out: &mut [f64],
+        level: usize,
+    ) {
+        if level == self.filippov.count {
+            sys.rhs(t, x, &self.modes, out);
+            self.stats.rhs_evals += 1;
+            return;
+        }
+        let (w, _) = self.corners(sys, t, x, level);
+        let (lo, hi) = (&self.filippov.lo[level], &self.filippov.hi[level]);
+        for i in 0..out.len() {
+            out[i] = if w == 0.0 {
+                lo[i]
+            } else if w == 1.0 {
+                hi[i]
+            } else {
+                lo[i] + w * (hi[i] - lo[i])
+            };
+        }
+    }
+
+    /// The fields of the two sides of the function blended at `level` (in
+    /// `filippov.lo[level]`, `filippov.hi[level]`), its Filippov weight, and
+    /// whether it slides.
+    fn corners<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        level: usize,
+    ) -> (f64, bool) {
+        let k = self.filippov.which[level];
+        let mut lo = std::mem::take(&mut self.filippov.lo[level]);
+        let mut hi = std::mem::take(&mut self.filippov.hi[level]);
+        self.modes[k] = -1;
+        self.field(sys, t, x, &mut lo, level + 1);
+        self.modes[k] = 1;
+        self.field(sys, t, x, &mut hi, level + 1);
+        self.modes[k] = 0;
+        let a = self.rate(sys, t, x, &lo, k);
+        let b = self.rate(sys, t, x, &hi, k);
+        self.filippov.lo[level] = lo;
+        self.filippov.hi[level] = hi;
+        let slides = matches!((a, b), (Some(a), Some(b)) if events::sliding(a, b));
+        (events::filippov_weight(self.filippov.g0[k], a, b), slides)
+    }
+
+    /// Whether switching function `k` (in mode 0) slides at `(t, x)`, where
+    /// the switching functions are `g`: both sides' fields push towards
+    /// its surface (the other functions in mode 0 as they stand).
+    pub fn slides<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        g: &[f64],
+        k: usize,
+    ) -> bool {
+        self.filippov.g0.copy_from_slice(g);
+        self.filippov.which[0] = k;
+        self.filippov.count = 1;
+        self.corners(sys, t, x, 0).1
+    }
+
+    /// `dg_k/dt` along the field `f` at `(t, x)` (a forward difference of
+    /// the switching function), `None` if `f` is not finite.
+    fn rate<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        f: &[f64],
+        k: usize,
+    ) -> Option<f64> {
+        if f.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let fl = &mut self.filippov;
+        let d = fl.delta;
+        for i in 0..x.len() {
+            fl.y[i] = x[i] + d * f[i];
+        }
+        sys.switches(t + d, &fl.y, &mut fl.g1);
+        let rate = (fl.g1[k] - fl.g0[k]) / d;
+        rate.is_finite().then_some(rate)
+    }
+
+    /// For a Jacobian at `(t, x)`: the first function in mode 0, its mode set
+    /// to the side of the larger Filippov weight, the weight `w` of the `+1`
+    /// side, and the fields of both sides in `filippov.lo[0]`, `hi[0]`.
+    /// `None`: no function is in mode 0.
+    fn jacobian_blend<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+    ) -> Option<(usize, f64)> {
+        if self.filippov.select(&self.modes) == 0 {
+            return None;
+        }
+        sys.switches(t, x, &mut self.filippov.g0);
+        let (w, _) = self.corners(sys, t, x, 0);
+        Some((self.filippov.which[0], w))
     }
 
     /// The dense row-major Jacobian, non-finite entries replaced by 0.
@@ -7169,10 +7522,7 @@ pub fn choose_method<S: OdeSystem + ?Sized>(
     };
     let rho = match jac {
         Some(mut jac) => {
-            let mut ev = Eval {
-                modes: modes.to_vec(),
-                stats: Stats::default(),
-            };
+            let mut ev = Eval::new(modes.to_vec(), n, span);
             let mut f0 = vec![0.0; n];
             let banded = matches!(structure, Ok(linear::Structure::Band { .. }));
             if banded && ev.rhs(sys, t0, x0, &mut f0).is_err() {

@@ -291,8 +291,9 @@ pub fn sliding(a: f64, b: f64) -> bool {
 /// The Filippov weight of the `+1` side for a switching function at `g`
 /// (its value at the point) whose rates along the two sides' fields are
 /// `a` (`-1` side) and `b` (`+1` side), `None` for a side whose field is not
-/// finite: `a / (a - b)` when both sides push towards the surface (`a >= 0
-/// >= b`, `a > b`: a sliding mode, the weight that makes `dg/dt = 0`);
+/// finite: `a / (a - b)` when both sides push towards the surface
+/// (`a >= 0 >= b`, `a > b`: a sliding mode, the weight that makes
+/// `dg/dt = 0`);
 /// otherwise the side the state is on (`0` or `1`), or for `g == 0` the
 /// side both fields lead to (`0.5` when they lead away on both sides). A
 /// side whose field is not finite is never weighted unless the state is on
