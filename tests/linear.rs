@@ -1,11 +1,11 @@
-//! The linear algebra of the implicit solvers (`bgc::runtime::solver::{lu,
-//! sparse, linear}`): the sparse LU against the dense one on random
+//! The linear algebra of the implicit solvers (`bgc::runtime::lu`,
+//! `bgc::runtime::solver::{sparse, linear}`): the sparse LU against the dense one on random
 //! patterns (real and complex, with zero diagonals that need pivoting, and
 //! refactorisations whose old pivots go bad), the fill of a hub, and the
 //! choice of structure.
 
+use bgc::runtime::lu::{Complex, DenseLu, Scalar};
 use bgc::runtime::solver::linear::{band_pays, Structure};
-use bgc::runtime::solver::lu::{Complex, DenseLu, Scalar};
 use bgc::runtime::solver::sparse::{SparseLu, Symbolic};
 use bgc::runtime::solver::OdeSystem;
 

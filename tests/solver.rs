@@ -2,7 +2,7 @@
 //! solutions for every method, stiff problems, events, time events, the Zeno
 //! guard, non-finite handling and the banded linear algebra.
 
-use bgc::runtime::solver::lu::{BandLu, Complex, DenseLu};
+use bgc::runtime::lu::{BandLu, Complex, DenseLu};
 use bgc::runtime::solver::{
     integrate, Integrator, Method, OdeSystem, SolverError, SolverErrorKind, SolverOptions, Stats,
 };

@@ -1997,7 +1997,7 @@ pub fn simulate(
 // the same code as `bgc sim`. A program uses only part of it, hence the
 // allowances.
 #[allow(unused_imports)]
-use runtime::{kernels, newton};
+use runtime::{kernels, lu, newton};
 pub use runtime::solver;
 #[allow(dead_code, unused_imports, clippy::needless_range_loop, clippy::too_many_arguments)]
 pub mod runtime {
@@ -2012,7 +2012,9 @@ pub mod runtime {
 //! computes.
 //!
 //! - [`kernels`]: the language's `^` and `sign`, guarded functions, truth
-//!   values, the small dense LU of loops, table interpolation;
+//!   values, table interpolation;
+//! - [`lu`]: the dense and banded LU with partial pivoting (real or
+//!   complex), the one LU of loops and of the implicit solvers;
 //! - [`newton`]: the damped Newton iteration of algebraic loops, the loop
 //!   body a closure;
 //! - [`solver`]: the ODE solvers (DOPRI5, Radau IIA 5, Rodas4), their
@@ -2022,8 +2024,8 @@ pub mod runtime {
 pub mod kernels {
 //! Numerical kernels shared by the interpreter and emitted code: the
 //! language's `^` and `sign`, the guarded functions of the Jacobian, truth
-//! values, the small dense LU of algebraic loops, and the interpolation of tables (their values, derivatives, switching
-//! function and the slopes of the monotone cubic).
+//! values, and the interpolation of tables (their values, derivatives,
+//! switching function and the slopes of the monotone cubic).
 //!
 //! Constant evaluation (`graph::expr`), the IR's folding and the tape
 //! call these functions, and the code generator pastes this file
@@ -2102,54 +2104,6 @@ pub fn max_abs(v: impl Iterator<Item = f64>) -> f64 {
         0.0,
         |m: f64, x| if x.is_nan() { f64::NAN } else { m.max(x.abs()) },
     )
-}
-
-/// In-place LU with partial pivoting of a row-major `k x k` matrix; `false` if singular.
-pub fn lu_factor(a: &mut [f64], k: usize, piv: &mut [usize]) -> bool {
-    for c in 0..k {
-        let mut p = c;
-        for i in c + 1..k {
-            if a[i * k + c].abs() > a[p * k + c].abs() {
-                p = i;
-            }
-        }
-        piv[c] = p;
-        if a[p * k + c] == 0.0 || !a[p * k + c].is_finite() {
-            return false;
-        }
-        if p != c {
-            for j in 0..k {
-                a.swap(c * k + j, p * k + j);
-            }
-        }
-        let d = a[c * k + c];
-        for i in c + 1..k {
-            let m = a[i * k + c] / d;
-            a[i * k + c] = m;
-            for j in c + 1..k {
-                a[i * k + j] -= m * a[c * k + j];
-            }
-        }
-    }
-    true
-}
-
-/// Solves `A x = b` in place with the factors of [`lu_factor`].
-pub fn lu_solve(a: &[f64], k: usize, piv: &[usize], b: &mut [f64]) {
-    for c in 0..k {
-        b.swap(c, piv[c]);
-    }
-    for c in 0..k {
-        for i in c + 1..k {
-            b[i] -= a[i * k + c] * b[c];
-        }
-    }
-    for c in (0..k).rev() {
-        for j in c + 1..k {
-            b[c] -= a[c * k + j] * b[j];
-        }
-        b[c] /= a[c * k + c];
-    }
 }
 
 /// The segment of a table at `u`: `Ok(k)` when `x[k] <= u < x[k + 1]`
@@ -2300,13 +2254,350 @@ fn end_slope(h0: f64, h1: f64, delta0: f64, delta1: f64) -> f64 {
     }
 }
 }
+pub mod lu {
+//! Dense and banded LU factorisations with partial pivoting, of real or
+//! complex matrices ([`Scalar`]: `f64` and [`Complex`]): the one dense LU
+//! of the runtime, for the implicit solvers (the sparse one is in
+//! `solver/sparse.rs`) and for Newton's method of algebraic loops.
+//!
+//! [`DenseLu`] and [`BandLu`] own their storage, allocated once by `new`;
+//! [`dense_factor`] and [`dense_solve`] work on storage the caller owns;
+//! nothing here allocates when it factors or solves. The complex arithmetic is written out as the
+//! textbook formulas (a quotient through the squared modulus), so a real
+//! and a complex factorisation of the same matrix make the same choices.
+//! Like all of `runtime/`, this file uses only `std`: it is pasted verbatim
+//! into generated code.
+
+use std::ops::{Add, Div, Mul, Sub};
+
+/// The numbers a factorisation works on: `f64`, or [`Complex`] for the
+/// complex system of Radau5.
+pub trait Scalar:
+    Copy
+    + PartialEq
+    + std::fmt::Debug
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+{
+    /// Zero.
+    const ZERO: Self;
+    /// The real number `v`.
+    fn real(v: f64) -> Self;
+    /// The size of a pivot: `|re| + |im|`.
+    fn size(self) -> f64;
+    /// `1 / self`.
+    fn recip(self) -> Self;
+}
+
+impl Scalar for f64 {
+    const ZERO: f64 = 0.0;
+    fn real(v: f64) -> f64 {
+        v
+    }
+    fn size(self) -> f64 {
+        self.abs()
+    }
+    fn recip(self) -> f64 {
+        1.0 / self
+    }
+}
+
+/// A complex number.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Complex {
+    pub re: f64,
+    pub im: f64,
+}
+
+impl Complex {
+    /// `re + i im`.
+    pub fn new(re: f64, im: f64) -> Complex {
+        Complex { re, im }
+    }
+}
+
+impl Add for Complex {
+    type Output = Complex;
+    fn add(self, b: Complex) -> Complex {
+        Complex::new(self.re + b.re, self.im + b.im)
+    }
+}
+
+impl Sub for Complex {
+    type Output = Complex;
+    fn sub(self, b: Complex) -> Complex {
+        Complex::new(self.re - b.re, self.im - b.im)
+    }
+}
+
+impl Mul for Complex {
+    type Output = Complex;
+    fn mul(self, b: Complex) -> Complex {
+        Complex::new(
+            self.re * b.re - self.im * b.im,
+            self.re * b.im + self.im * b.re,
+        )
+    }
+}
+
+impl Div for Complex {
+    type Output = Complex;
+    fn div(self, b: Complex) -> Complex {
+        let d = b.re * b.re + b.im * b.im;
+        Complex::new(
+            (self.re * b.re + self.im * b.im) / d,
+            (self.im * b.re - self.re * b.im) / d,
+        )
+    }
+}
+
+impl Scalar for Complex {
+    const ZERO: Complex = Complex { re: 0.0, im: 0.0 };
+    fn real(v: f64) -> Complex {
+        Complex::new(v, 0.0)
+    }
+    fn size(self) -> f64 {
+        self.re.abs() + self.im.abs()
+    }
+    fn recip(self) -> Complex {
+        let d = self.re * self.re + self.im * self.im;
+        Complex::new(self.re / d, -self.im / d)
+    }
+}
+
+/// Dense LU factorisation `P A = L U` with partial (row) pivoting.
+///
+/// Invariant: `a` is row-major `n * n` (`a[i * n + j]` is row `i`, column `j`).
+/// Fill it through [`DenseLu::a_mut`], then call [`DenseLu::factor`]; after a
+/// successful `factor`, `a` holds `L` (unit diagonal, below) and `U` (on and
+/// above) and `piv[k]` the row swapped with row `k` at step `k`.
+#[derive(Debug, Clone)]
+pub struct DenseLu<T: Scalar> {
+    n: usize,
+    a: Vec<T>,
+    piv: Vec<usize>,
+}
+
+impl<T: Scalar> DenseLu<T> {
+    /// Storage for an `n * n` system.
+    pub fn new(n: usize) -> Self {
+        DenseLu {
+            n,
+            a: vec![T::ZERO; n * n],
+            piv: vec![0; n],
+        }
+    }
+
+    /// The matrix to factor, row-major `n * n`.
+    pub fn a_mut(&mut self) -> &mut [T] {
+        &mut self.a
+    }
+
+    /// Factors the matrix in place ([`dense_factor`]). `Err(k)` if the pivot
+    /// of column `k` is zero or not finite (the matrix is singular to
+    /// working precision).
+    pub fn factor(&mut self) -> Result<(), usize> {
+        dense_factor(&mut self.a, self.n, &mut self.piv)
+    }
+
+    /// Solves `A x = b` in place (`b` becomes `x`). Requires a successful `factor`.
+    pub fn solve(&self, b: &mut [T]) {
+        dense_solve(&self.a, self.n, &self.piv, b);
+    }
+}
+
+/// Factors the row-major `n * n` matrix `a` in place, `P A = L U` with
+/// partial (row) pivoting: afterwards `a` holds `L` (unit diagonal, below)
+/// and `U` (on and above) and `piv[k]` the row swapped with row `k` at step
+/// `k`. `Err(k)` if the pivot of column `k` is zero or not finite (the
+/// matrix is singular to working precision). The storage is the caller's
+/// ([`DenseLu`] owns one; Newton's method of loops and emitted code pass
+/// their own), so nothing allocates.
+pub fn dense_factor<T: Scalar>(a: &mut [T], n: usize, piv: &mut [usize]) -> Result<(), usize> {
+    for k in 0..n {
+        let mut p = k;
+        let mut best = a[k * n + k].size();
+        for i in k + 1..n {
+            let v = a[i * n + k].size();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        piv[k] = p;
+        if best == 0.0 || !best.is_finite() {
+            return Err(k);
+        }
+        if p != k {
+            for j in 0..n {
+                a.swap(k * n + j, p * n + j);
+            }
+        }
+        let inv = a[k * n + k].recip();
+        for i in k + 1..n {
+            let m = a[i * n + k] * inv;
+            a[i * n + k] = m;
+            if m != T::ZERO {
+                for j in k + 1..n {
+                    a[i * n + j] = a[i * n + j] - m * a[k * n + j];
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Solves `A x = b` in place (`b` becomes `x`) with the factors of a
+/// successful [`dense_factor`] of `a`.
+pub fn dense_solve<T: Scalar>(a: &[T], n: usize, piv: &[usize], b: &mut [T]) {
+    // `dense_factor` swaps whole rows (multipliers included), so all swaps
+    // come first, then the unit-lower-triangular solve.
+    for k in 0..n {
+        let p = piv[k];
+        if p != k {
+            b.swap(k, p);
+        }
+    }
+    for k in 0..n {
+        let bk = b[k];
+        if bk != T::ZERO {
+            for i in k + 1..n {
+                b[i] = b[i] - a[i * n + k] * bk;
+            }
+        }
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for j in i + 1..n {
+            s = s - a[i * n + j] * b[j];
+        }
+        b[i] = s / a[i * n + i];
+    }
+}
+
+/// Banded LU with partial pivoting for a matrix with `ml` sub- and `mu`
+/// super-diagonals.
+///
+/// Storage invariant: row `i` keeps the columns `i - ml ..= i + ml + mu` (the
+/// extra `ml` columns on the right take the fill-in caused by row swaps) at
+/// `u[i * w + (j + ml - i)]`, `w = 2 * ml + mu + 1`. Fill the matrix with
+/// [`BandLu::clear`] and [`BandLu::set`] (only `-ml <= j - i <= mu` may be
+/// set), then `factor`, then `solve`. The multipliers of step `k` are kept in
+/// `l[k * ml ..]` unswapped (the solve applies swap `k`, then step `k`).
+#[derive(Debug, Clone)]
+pub struct BandLu<T: Scalar> {
+    n: usize,
+    ml: usize,
+    mu: usize,
+    w: usize,
+    u: Vec<T>,
+    l: Vec<T>,
+    piv: Vec<usize>,
+}
+
+impl<T: Scalar> BandLu<T> {
+    /// Storage for an `n * n` matrix of bandwidths `(ml, mu)`.
+    pub fn new(n: usize, ml: usize, mu: usize) -> Self {
+        let w = 2 * ml + mu + 1;
+        BandLu {
+            n,
+            ml,
+            mu,
+            w,
+            u: vec![T::ZERO; n * w],
+            l: vec![T::ZERO; n * ml.max(1)],
+            piv: vec![0; n],
+        }
+    }
+
+    /// Sets every stored entry to zero.
+    pub fn clear(&mut self) {
+        self.u.iter_mut().for_each(|v| *v = T::ZERO);
+    }
+
+    /// Sets entry `(i, j)`; requires `i - ml <= j <= i + mu`.
+    pub fn set(&mut self, i: usize, j: usize, v: T) {
+        debug_assert!(j + self.ml >= i && j <= i + self.mu);
+        self.u[i * self.w + (j + self.ml - i)] = v;
+    }
+
+    /// Factors in place; `Err(k)` on a zero or non-finite pivot in column `k`.
+    pub fn factor(&mut self) -> Result<(), usize> {
+        let (n, ml, w) = (self.n, self.ml, self.w);
+        let reach = ml + self.mu;
+        for k in 0..n {
+            let last_row = (k + ml).min(n - 1);
+            let last_col = (k + reach).min(n - 1);
+            let mut p = k;
+            let mut best = self.u[k * w + ml].size();
+            for i in k + 1..=last_row {
+                let v = self.u[i * w + (k + ml - i)].size();
+                if v > best {
+                    best = v;
+                    p = i;
+                }
+            }
+            self.piv[k] = p;
+            if best == 0.0 || !best.is_finite() {
+                return Err(k);
+            }
+            if p != k {
+                for j in k..=last_col {
+                    self.u.swap(k * w + (j + ml - k), p * w + (j + ml - p));
+                }
+            }
+            let inv = self.u[k * w + ml].recip();
+            for i in k + 1..=last_row {
+                let m = self.u[i * w + (k + ml - i)] * inv;
+                self.l[k * ml + (i - k - 1)] = m;
+                self.u[i * w + (k + ml - i)] = T::ZERO;
+                if m != T::ZERO {
+                    for j in k + 1..=last_col {
+                        let at = i * w + (j + ml - i);
+                        self.u[at] = self.u[at] - m * self.u[k * w + (j + ml - k)];
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Solves `A x = b` in place. Requires a successful `factor`.
+    pub fn solve(&self, b: &mut [T]) {
+        let (n, ml, w) = (self.n, self.ml, self.w);
+        let reach = ml + self.mu;
+        for k in 0..n {
+            let p = self.piv[k];
+            if p != k {
+                b.swap(k, p);
+            }
+            let bk = b[k];
+            if bk != T::ZERO {
+                for i in k + 1..=(k + ml).min(n - 1) {
+                    b[i] = b[i] - self.l[k * ml + (i - k - 1)] * bk;
+                }
+            }
+        }
+        for i in (0..n).rev() {
+            let mut s = b[i];
+            for j in i + 1..=(i + reach).min(n - 1) {
+                s = s - self.u[i * w + (j + ml - i)] * b[j];
+            }
+            b[i] = s / self.u[i * w + ml];
+        }
+    }
+}
+}
 pub mod newton {
 //! Damped Newton's method for the algebraic loops of a model, with the loop
 //! body as a closure: the interpreter's tape (`equations::tape`) and emitted
 //! code (which pastes this file) both call [`newton`], so the iteration and
 //! its constants are written once.
 
-use super::kernels::{lu_factor, lu_solve, max_abs};
+use super::kernels::max_abs;
+use super::lu::{dense_factor, dense_solve};
 
 /// Most Newton iterations for a nonlinear algebraic loop.
 pub const MAX_NEWTON_ITERATIONS: usize = 50;
@@ -2391,12 +2682,12 @@ where
         if residual == 0.0 {
             return Ok(());
         }
-        if !lu_factor(lu, k, piv) {
+        if dense_factor(lu, k, piv).is_err() {
             singular = true;
             break;
         }
         step.copy_from_slice(res);
-        lu_solve(lu, k, piv, step);
+        dense_solve(lu, k, piv, step);
         old.copy_from_slice(u);
         // Damped Newton: halve the step until the residual decreases (a full
         // step overshoots near a root of infinite slope, like an orifice's).
@@ -4227,326 +4518,6 @@ impl<T: Scalar> Factor<T> {
             Lu::Dense(lu) => lu.solve(b),
             Lu::Band(lu, _, _) => lu.solve(b),
             Lu::Sparse(lu) => lu.solve(b),
-        }
-    }
-}
-}
-pub mod lu {
-//! Dense and banded LU factorisations with partial pivoting, of real or
-//! complex matrices ([`Scalar`]: `f64` and [`Complex`]), for the implicit
-//! solvers (the sparse one is in `sparse.rs`).
-//!
-//! Every factorisation owns its storage, allocated once by `new`; `factor`
-//! and `solve` never allocate. The complex arithmetic is written out as the
-//! textbook formulas (a quotient through the squared modulus), so a real
-//! and a complex factorisation of the same matrix make the same choices.
-//! This file must not use any external crate, `crate::` path or `unsafe`:
-//! it is pasted verbatim into generated code.
-
-use std::ops::{Add, Div, Mul, Sub};
-
-/// The numbers a factorisation works on: `f64`, or [`Complex`] for the
-/// complex system of Radau5.
-pub trait Scalar:
-    Copy
-    + PartialEq
-    + std::fmt::Debug
-    + Add<Output = Self>
-    + Sub<Output = Self>
-    + Mul<Output = Self>
-    + Div<Output = Self>
-{
-    /// Zero.
-    const ZERO: Self;
-    /// The real number `v`.
-    fn real(v: f64) -> Self;
-    /// The size of a pivot: `|re| + |im|`.
-    fn size(self) -> f64;
-    /// `1 / self`.
-    fn recip(self) -> Self;
-}
-
-impl Scalar for f64 {
-    const ZERO: f64 = 0.0;
-    fn real(v: f64) -> f64 {
-        v
-    }
-    fn size(self) -> f64 {
-        self.abs()
-    }
-    fn recip(self) -> f64 {
-        1.0 / self
-    }
-}
-
-/// A complex number.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Complex {
-    pub re: f64,
-    pub im: f64,
-}
-
-impl Complex {
-    /// `re + i im`.
-    pub fn new(re: f64, im: f64) -> Complex {
-        Complex { re, im }
-    }
-}
-
-impl Add for Complex {
-    type Output = Complex;
-    fn add(self, b: Complex) -> Complex {
-        Complex::new(self.re + b.re, self.im + b.im)
-    }
-}
-
-impl Sub for Complex {
-    type Output = Complex;
-    fn sub(self, b: Complex) -> Complex {
-        Complex::new(self.re - b.re, self.im - b.im)
-    }
-}
-
-impl Mul for Complex {
-    type Output = Complex;
-    fn mul(self, b: Complex) -> Complex {
-        Complex::new(
-            self.re * b.re - self.im * b.im,
-            self.re * b.im + self.im * b.re,
-        )
-    }
-}
-
-impl Div for Complex {
-    type Output = Complex;
-    fn div(self, b: Complex) -> Complex {
-        let d = b.re * b.re + b.im * b.im;
-        Complex::new(
-            (self.re * b.re + self.im * b.im) / d,
-            (self.im * b.re - self.re * b.im) / d,
-        )
-    }
-}
-
-impl Scalar for Complex {
-    const ZERO: Complex = Complex { re: 0.0, im: 0.0 };
-    fn real(v: f64) -> Complex {
-        Complex::new(v, 0.0)
-    }
-    fn size(self) -> f64 {
-        self.re.abs() + self.im.abs()
-    }
-    fn recip(self) -> Complex {
-        let d = self.re * self.re + self.im * self.im;
-        Complex::new(self.re / d, -self.im / d)
-    }
-}
-
-/// Dense LU factorisation `P A = L U` with partial (row) pivoting.
-///
-/// Invariant: `a` is row-major `n * n` (`a[i * n + j]` is row `i`, column `j`).
-/// Fill it through [`DenseLu::a_mut`], then call [`DenseLu::factor`]; after a
-/// successful `factor`, `a` holds `L` (unit diagonal, below) and `U` (on and
-/// above) and `piv[k]` the row swapped with row `k` at step `k`.
-#[derive(Debug, Clone)]
-pub struct DenseLu<T: Scalar> {
-    n: usize,
-    a: Vec<T>,
-    piv: Vec<usize>,
-}
-
-impl<T: Scalar> DenseLu<T> {
-    /// Storage for an `n * n` system.
-    pub fn new(n: usize) -> Self {
-        DenseLu {
-            n,
-            a: vec![T::ZERO; n * n],
-            piv: vec![0; n],
-        }
-    }
-
-    /// The matrix to factor, row-major `n * n`.
-    pub fn a_mut(&mut self) -> &mut [T] {
-        &mut self.a
-    }
-
-    /// Factors the matrix in place. `Err(k)` if the pivot of column `k` is zero
-    /// or not finite (the matrix is singular to working precision).
-    pub fn factor(&mut self) -> Result<(), usize> {
-        let n = self.n;
-        let a = &mut self.a;
-        for k in 0..n {
-            let mut p = k;
-            let mut best = a[k * n + k].size();
-            for i in k + 1..n {
-                let v = a[i * n + k].size();
-                if v > best {
-                    best = v;
-                    p = i;
-                }
-            }
-            self.piv[k] = p;
-            if best == 0.0 || !best.is_finite() {
-                return Err(k);
-            }
-            if p != k {
-                for j in 0..n {
-                    a.swap(k * n + j, p * n + j);
-                }
-            }
-            let inv = a[k * n + k].recip();
-            for i in k + 1..n {
-                let m = a[i * n + k] * inv;
-                a[i * n + k] = m;
-                if m != T::ZERO {
-                    for j in k + 1..n {
-                        a[i * n + j] = a[i * n + j] - m * a[k * n + j];
-                    }
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// Solves `A x = b` in place (`b` becomes `x`). Requires a successful `factor`.
-    pub fn solve(&self, b: &mut [T]) {
-        let n = self.n;
-        let a = &self.a;
-        // `factor` swaps whole rows (multipliers included), so all swaps come
-        // first, then the unit-lower-triangular solve.
-        for k in 0..n {
-            let p = self.piv[k];
-            if p != k {
-                b.swap(k, p);
-            }
-        }
-        for k in 0..n {
-            let bk = b[k];
-            if bk != T::ZERO {
-                for i in k + 1..n {
-                    b[i] = b[i] - a[i * n + k] * bk;
-                }
-            }
-        }
-        for i in (0..n).rev() {
-            let mut s = b[i];
-            for j in i + 1..n {
-                s = s - a[i * n + j] * b[j];
-            }
-            b[i] = s / a[i * n + i];
-        }
-    }
-}
-
-/// Banded LU with partial pivoting for a matrix with `ml` sub- and `mu`
-/// super-diagonals.
-///
-/// Storage invariant: row `i` keeps the columns `i - ml ..= i + ml + mu` (the
-/// extra `ml` columns on the right take the fill-in caused by row swaps) at
-/// `u[i * w + (j + ml - i)]`, `w = 2 * ml + mu + 1`. Fill the matrix with
-/// [`BandLu::clear`] and [`BandLu::set`] (only `-ml <= j - i <= mu` may be
-/// set), then `factor`, then `solve`. The multipliers of step `k` are kept in
-/// `l[k * ml ..]` unswapped (the solve applies swap `k`, then step `k`).
-#[derive(Debug, Clone)]
-pub struct BandLu<T: Scalar> {
-    n: usize,
-    ml: usize,
-    mu: usize,
-    w: usize,
-    u: Vec<T>,
-    l: Vec<T>,
-    piv: Vec<usize>,
-}
-
-impl<T: Scalar> BandLu<T> {
-    /// Storage for an `n * n` matrix of bandwidths `(ml, mu)`.
-    pub fn new(n: usize, ml: usize, mu: usize) -> Self {
-        let w = 2 * ml + mu + 1;
-        BandLu {
-            n,
-            ml,
-            mu,
-            w,
-            u: vec![T::ZERO; n * w],
-            l: vec![T::ZERO; n * ml.max(1)],
-            piv: vec![0; n],
-        }
-    }
-
-    /// Sets every stored entry to zero.
-    pub fn clear(&mut self) {
-        self.u.iter_mut().for_each(|v| *v = T::ZERO);
-    }
-
-    /// Sets entry `(i, j)`; requires `i - ml <= j <= i + mu`.
-    pub fn set(&mut self, i: usize, j: usize, v: T) {
-        debug_assert!(j + self.ml >= i && j <= i + self.mu);
-        self.u[i * self.w + (j + self.ml - i)] = v;
-    }
-
-    /// Factors in place; `Err(k)` on a zero or non-finite pivot in column `k`.
-    pub fn factor(&mut self) -> Result<(), usize> {
-        let (n, ml, w) = (self.n, self.ml, self.w);
-        let reach = ml + self.mu;
-        for k in 0..n {
-            let last_row = (k + ml).min(n - 1);
-            let last_col = (k + reach).min(n - 1);
-            let mut p = k;
-            let mut best = self.u[k * w + ml].size();
-            for i in k + 1..=last_row {
-                let v = self.u[i * w + (k + ml - i)].size();
-                if v > best {
-                    best = v;
-                    p = i;
-                }
-            }
-            self.piv[k] = p;
-            if best == 0.0 || !best.is_finite() {
-                return Err(k);
-            }
-            if p != k {
-                for j in k..=last_col {
-                    self.u.swap(k * w + (j + ml - k), p * w + (j + ml - p));
-                }
-            }
-            let inv = self.u[k * w + ml].recip();
-            for i in k + 1..=last_row {
-                let m = self.u[i * w + (k + ml - i)] * inv;
-                self.l[k * ml + (i - k - 1)] = m;
-                self.u[i * w + (k + ml - i)] = T::ZERO;
-                if m != T::ZERO {
-                    for j in k + 1..=last_col {
-                        let at = i * w + (j + ml - i);
-                        self.u[at] = self.u[at] - m * self.u[k * w + (j + ml - k)];
-                    }
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// Solves `A x = b` in place. Requires a successful `factor`.
-    pub fn solve(&self, b: &mut [T]) {
-        let (n, ml, w) = (self.n, self.ml, self.w);
-        let reach = ml + self.mu;
-        for k in 0..n {
-            let p = self.piv[k];
-            if p != k {
-                b.swap(k, p);
-            }
-            let bk = b[k];
-            if bk != T::ZERO {
-                for i in k + 1..=(k + ml).min(n - 1) {
-                    b[i] = b[i] - self.l[k * ml + (i - k - 1)] * bk;
-                }
-            }
-        }
-        for i in (0..n).rev() {
-            let mut s = b[i];
-            for j in i + 1..=(i + reach).min(n - 1) {
-                s = s - self.u[i * w + (j + ml - i)] * b[j];
-            }
-            b[i] = s / self.u[i * w + ml];
         }
     }
 }
@@ -6759,6 +6730,9 @@ pub use self::dopri5::Dopri5;
 pub use self::driver::{integrate, output_grid, Integrator};
 pub use self::radau5::Radau5;
 pub use self::rodas4::Rodas4;
+/// The dense and banded LU of the runtime ([`super::lu`]), which the
+/// implicit methods use.
+pub use super::lu;
 
 use std::fmt;
 

@@ -12,6 +12,7 @@ use super::writer::Writer;
 const RUNTIME_FILES: &[(&str, &str)] = &[
     ("mod.rs", include_str!("../runtime/mod.rs")),
     ("kernels.rs", include_str!("../runtime/kernels.rs")),
+    ("lu.rs", include_str!("../runtime/lu.rs")),
     ("newton.rs", include_str!("../runtime/newton.rs")),
     ("solver/mod.rs", include_str!("../runtime/solver/mod.rs")),
     (
@@ -30,7 +31,6 @@ const RUNTIME_FILES: &[(&str, &str)] = &[
         "solver/linear.rs",
         include_str!("../runtime/solver/linear.rs"),
     ),
-    ("solver/lu.rs", include_str!("../runtime/solver/lu.rs")),
     (
         "solver/methods.rs",
         include_str!("../runtime/solver/methods.rs"),
@@ -73,7 +73,7 @@ pub fn emit_runtime(w: &mut Writer, with_solver: bool) {
          allowances.",
     );
     w.line("#[allow(unused_imports)]");
-    w.line("use runtime::{kernels, newton};");
+    w.line("use runtime::{kernels, lu, newton};");
     if with_solver {
         w.line("pub use runtime::solver;");
     }

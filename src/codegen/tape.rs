@@ -464,7 +464,7 @@ fn emit_sensitivity(
     w.line(format!("let mut {lu} = [{}];", jac.join(", ")));
     w.line(format!("let mut {piv} = [0usize; {k}];"));
     w.line(format!(
-        "let {ok} = kernels::lu_factor(&mut {lu}, {k}, &mut {piv});"
+        "let {ok} = lu::dense_factor(&mut {lu}, {k}, &mut {piv}).is_ok();"
     ));
     let states = eq.loops[lp.loop_index].sens.iter().map(|(s, _)| *s);
     for ((partials, out), s) in lp
@@ -485,7 +485,7 @@ fn emit_sensitivity(
             eq.states[s].name
         ));
         w.open(format!("if {ok} {{"));
-        w.line(format!("kernels::lu_solve(&{lu}, {k}, &{piv}, &mut {v});"));
+        w.line(format!("lu::dense_solve(&{lu}, {k}, &{piv}, &mut {v});"));
         w.close("}");
         for (j, &r) in out.iter().enumerate() {
             if r == 0 {

@@ -19,7 +19,8 @@
 use super::ir::{eval_fn1, eval_fn2, CmpOp, Fn1, Fn2, NodeId, Op};
 use super::Equations;
 use crate::graph::Table;
-use crate::runtime::kernels::{lu_factor, lu_solve, pow, sign, truth};
+use crate::runtime::kernels::{pow, sign, truth};
+use crate::runtime::lu::{dense_factor, dense_solve};
 use crate::runtime::newton::{newton, work_len, Pass, MAX_NEWTON_ITERATIONS};
 use std::sync::Arc;
 
@@ -811,13 +812,13 @@ fn sensitivity(lp: &TapeLoop, r: &mut [f64], s: &mut Scratch) {
     for (slot, &a) in s.lu[..k * k].iter_mut().zip(&lp.jac) {
         *slot = r[a as usize];
     }
-    let ok = lu_factor(&mut s.lu[..k * k], k, &mut s.piv[..k]);
+    let ok = dense_factor(&mut s.lu[..k * k], k, &mut s.piv[..k]).is_ok();
     for (partials, out) in lp.sens_partials.chunks(k).zip(lp.sens_out.chunks(k)) {
         for i in 0..k {
             s.v[i] = r[partials[i] as usize];
         }
         if ok {
-            lu_solve(&s.lu[..k * k], k, &s.piv[..k], &mut s.v[..k]);
+            dense_solve(&s.lu[..k * k], k, &s.piv[..k], &mut s.v[..k]);
         }
         for j in 0..k {
             r[out[j] as usize] = if ok { -s.v[j] } else { 0.0 };

@@ -1,7 +1,7 @@
 //! Numerical kernels shared by the interpreter and emitted code: the
 //! language's `^` and `sign`, the guarded functions of the Jacobian, truth
-//! values, the small dense LU of algebraic loops, and the interpolation of tables (their values, derivatives, switching
-//! function and the slopes of the monotone cubic).
+//! values, and the interpolation of tables (their values, derivatives,
+//! switching function and the slopes of the monotone cubic).
 //!
 //! Constant evaluation (`graph::expr`), the IR's folding and the tape
 //! call these functions, and the code generator pastes this file
@@ -80,54 +80,6 @@ pub fn max_abs(v: impl Iterator<Item = f64>) -> f64 {
         0.0,
         |m: f64, x| if x.is_nan() { f64::NAN } else { m.max(x.abs()) },
     )
-}
-
-/// In-place LU with partial pivoting of a row-major `k x k` matrix; `false` if singular.
-pub fn lu_factor(a: &mut [f64], k: usize, piv: &mut [usize]) -> bool {
-    for c in 0..k {
-        let mut p = c;
-        for i in c + 1..k {
-            if a[i * k + c].abs() > a[p * k + c].abs() {
-                p = i;
-            }
-        }
-        piv[c] = p;
-        if a[p * k + c] == 0.0 || !a[p * k + c].is_finite() {
-            return false;
-        }
-        if p != c {
-            for j in 0..k {
-                a.swap(c * k + j, p * k + j);
-            }
-        }
-        let d = a[c * k + c];
-        for i in c + 1..k {
-            let m = a[i * k + c] / d;
-            a[i * k + c] = m;
-            for j in c + 1..k {
-                a[i * k + j] -= m * a[c * k + j];
-            }
-        }
-    }
-    true
-}
-
-/// Solves `A x = b` in place with the factors of [`lu_factor`].
-pub fn lu_solve(a: &[f64], k: usize, piv: &[usize], b: &mut [f64]) {
-    for c in 0..k {
-        b.swap(c, piv[c]);
-    }
-    for c in 0..k {
-        for i in c + 1..k {
-            b[i] -= a[i * k + c] * b[c];
-        }
-    }
-    for c in (0..k).rev() {
-        for j in c + 1..k {
-            b[c] -= a[c * k + j] * b[j];
-        }
-        b[c] /= a[c * k + c];
-    }
 }
 
 /// The segment of a table at `u`: `Ok(k)` when `x[k] <= u < x[k + 1]`

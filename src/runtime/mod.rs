@@ -9,7 +9,9 @@
 //! computes.
 //!
 //! - [`kernels`]: the language's `^` and `sign`, guarded functions, truth
-//!   values, the small dense LU of loops, table interpolation;
+//!   values, table interpolation;
+//! - [`lu`]: the dense and banded LU with partial pivoting (real or
+//!   complex), the one LU of loops and of the implicit solvers;
 //! - [`newton`]: the damped Newton iteration of algebraic loops, the loop
 //!   body a closure;
 //! - [`solver`]: the ODE solvers (DOPRI5, Radau IIA 5, Rodas4), their
@@ -17,5 +19,6 @@
 //!   recovery.
 
 pub mod kernels;
+pub mod lu;
 pub mod newton;
 pub mod solver;

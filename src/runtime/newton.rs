@@ -3,7 +3,8 @@
 //! code (which pastes this file) both call [`newton`], so the iteration and
 //! its constants are written once.
 
-use super::kernels::{lu_factor, lu_solve, max_abs};
+use super::kernels::max_abs;
+use super::lu::{dense_factor, dense_solve};
 
 /// Most Newton iterations for a nonlinear algebraic loop.
 pub const MAX_NEWTON_ITERATIONS: usize = 50;
@@ -88,12 +89,12 @@ where
         if residual == 0.0 {
             return Ok(());
         }
-        if !lu_factor(lu, k, piv) {
+        if dense_factor(lu, k, piv).is_err() {
             singular = true;
             break;
         }
         step.copy_from_slice(res);
-        lu_solve(lu, k, piv, step);
+        dense_solve(lu, k, piv, step);
         old.copy_from_slice(u);
         // Damped Newton: halve the step until the residual decreases (a full
         // step overshoots near a root of infinite slope, like an orifice's).

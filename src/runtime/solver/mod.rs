@@ -15,7 +15,6 @@ pub mod dopri5;
 pub mod driver;
 pub mod events;
 pub mod linear;
-pub mod lu;
 pub mod methods;
 pub mod radau5;
 pub mod recovery;
@@ -28,6 +27,9 @@ pub use self::dopri5::Dopri5;
 pub use self::driver::{integrate, output_grid, Integrator};
 pub use self::radau5::Radau5;
 pub use self::rodas4::Rodas4;
+/// The dense and banded LU of the runtime ([`super::lu`]), which the
+/// implicit methods use.
+pub use super::lu;
 
 use std::fmt;
 

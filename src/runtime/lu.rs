@@ -1,13 +1,15 @@
 //! Dense and banded LU factorisations with partial pivoting, of real or
-//! complex matrices ([`Scalar`]: `f64` and [`Complex`]), for the implicit
-//! solvers (the sparse one is in `sparse.rs`).
+//! complex matrices ([`Scalar`]: `f64` and [`Complex`]): the one dense LU
+//! of the runtime, for the implicit solvers (the sparse one is in
+//! `solver/sparse.rs`) and for Newton's method of algebraic loops.
 //!
-//! Every factorisation owns its storage, allocated once by `new`; `factor`
-//! and `solve` never allocate. The complex arithmetic is written out as the
+//! [`DenseLu`] and [`BandLu`] own their storage, allocated once by `new`;
+//! [`dense_factor`] and [`dense_solve`] work on storage the caller owns;
+//! nothing here allocates when it factors or solves. The complex arithmetic is written out as the
 //! textbook formulas (a quotient through the squared modulus), so a real
 //! and a complex factorisation of the same matrix make the same choices.
-//! This file must not use any external crate, `crate::` path or `unsafe`:
-//! it is pasted verbatim into generated code.
+//! Like all of `runtime/`, this file uses only `std`: it is pasted verbatim
+//! into generated code.
 
 use std::ops::{Add, Div, Mul, Sub};
 
@@ -136,71 +138,85 @@ impl<T: Scalar> DenseLu<T> {
         &mut self.a
     }
 
-    /// Factors the matrix in place. `Err(k)` if the pivot of column `k` is zero
-    /// or not finite (the matrix is singular to working precision).
+    /// Factors the matrix in place ([`dense_factor`]). `Err(k)` if the pivot
+    /// of column `k` is zero or not finite (the matrix is singular to
+    /// working precision).
     pub fn factor(&mut self) -> Result<(), usize> {
-        let n = self.n;
-        let a = &mut self.a;
-        for k in 0..n {
-            let mut p = k;
-            let mut best = a[k * n + k].size();
-            for i in k + 1..n {
-                let v = a[i * n + k].size();
-                if v > best {
-                    best = v;
-                    p = i;
-                }
-            }
-            self.piv[k] = p;
-            if best == 0.0 || !best.is_finite() {
-                return Err(k);
-            }
-            if p != k {
-                for j in 0..n {
-                    a.swap(k * n + j, p * n + j);
-                }
-            }
-            let inv = a[k * n + k].recip();
-            for i in k + 1..n {
-                let m = a[i * n + k] * inv;
-                a[i * n + k] = m;
-                if m != T::ZERO {
-                    for j in k + 1..n {
-                        a[i * n + j] = a[i * n + j] - m * a[k * n + j];
-                    }
-                }
-            }
-        }
-        Ok(())
+        dense_factor(&mut self.a, self.n, &mut self.piv)
     }
 
     /// Solves `A x = b` in place (`b` becomes `x`). Requires a successful `factor`.
     pub fn solve(&self, b: &mut [T]) {
-        let n = self.n;
-        let a = &self.a;
-        // `factor` swaps whole rows (multipliers included), so all swaps come
-        // first, then the unit-lower-triangular solve.
-        for k in 0..n {
-            let p = self.piv[k];
-            if p != k {
-                b.swap(k, p);
+        dense_solve(&self.a, self.n, &self.piv, b);
+    }
+}
+
+/// Factors the row-major `n * n` matrix `a` in place, `P A = L U` with
+/// partial (row) pivoting: afterwards `a` holds `L` (unit diagonal, below)
+/// and `U` (on and above) and `piv[k]` the row swapped with row `k` at step
+/// `k`. `Err(k)` if the pivot of column `k` is zero or not finite (the
+/// matrix is singular to working precision). The storage is the caller's
+/// ([`DenseLu`] owns one; Newton's method of loops and emitted code pass
+/// their own), so nothing allocates.
+pub fn dense_factor<T: Scalar>(a: &mut [T], n: usize, piv: &mut [usize]) -> Result<(), usize> {
+    for k in 0..n {
+        let mut p = k;
+        let mut best = a[k * n + k].size();
+        for i in k + 1..n {
+            let v = a[i * n + k].size();
+            if v > best {
+                best = v;
+                p = i;
             }
         }
-        for k in 0..n {
-            let bk = b[k];
-            if bk != T::ZERO {
-                for i in k + 1..n {
-                    b[i] = b[i] - a[i * n + k] * bk;
+        piv[k] = p;
+        if best == 0.0 || !best.is_finite() {
+            return Err(k);
+        }
+        if p != k {
+            for j in 0..n {
+                a.swap(k * n + j, p * n + j);
+            }
+        }
+        let inv = a[k * n + k].recip();
+        for i in k + 1..n {
+            let m = a[i * n + k] * inv;
+            a[i * n + k] = m;
+            if m != T::ZERO {
+                for j in k + 1..n {
+                    a[i * n + j] = a[i * n + j] - m * a[k * n + j];
                 }
             }
         }
-        for i in (0..n).rev() {
-            let mut s = b[i];
-            for j in i + 1..n {
-                s = s - a[i * n + j] * b[j];
-            }
-            b[i] = s / a[i * n + i];
+    }
+    Ok(())
+}
+
+/// Solves `A x = b` in place (`b` becomes `x`) with the factors of a
+/// successful [`dense_factor`] of `a`.
+pub fn dense_solve<T: Scalar>(a: &[T], n: usize, piv: &[usize], b: &mut [T]) {
+    // `dense_factor` swaps whole rows (multipliers included), so all swaps
+    // come first, then the unit-lower-triangular solve.
+    for k in 0..n {
+        let p = piv[k];
+        if p != k {
+            b.swap(k, p);
         }
+    }
+    for k in 0..n {
+        let bk = b[k];
+        if bk != T::ZERO {
+            for i in k + 1..n {
+                b[i] = b[i] - a[i * n + k] * bk;
+            }
+        }
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for j in i + 1..n {
+            s = s - a[i * n + j] * b[j];
+        }
+        b[i] = s / a[i * n + i];
     }
 }
 
