@@ -5,8 +5,9 @@
 //!   relief valve checked in for the example
 //!   (`examples/generated/relief_valve.rs`); `BLESS=1` rewrites both;
 //! - compiled: for every model in `models/` and `tests/codegen/models/`, the
-//!   file emitted with `--main` is compiled by the real `rustc --edition 2021
-//!   -D warnings -O` (and checked by `clippy-driver -D warnings`), run, and
+//!   file emitted with `--main` is compiled by plain `rustc -D warnings -O`
+//!   (edition 2015, rustc's default) and checked by `clippy-driver
+//!   --edition 2021 -D warnings`, run, and
 //!   its CSV compared with `bgc sim`'s: same header, same rows, every value
 //!   within 1e-9 relative;
 //! - parameters: a program that changes `Params` fields (a plain one, a
@@ -72,23 +73,13 @@ fn compile(tool: &str, args: &[&str]) -> Result<(), Failed> {
     Ok(())
 }
 
-/// Compiles `source` as a program with rustc and checks it with clippy.
+/// Compiles `source` as a program with plain rustc (edition 2015, its
+/// default) and checks it with clippy under edition 2021 (clippy-driver
+/// also gives rustc's own warnings for that edition).
 fn build_program(dir: &Path, source: &Path) -> Result<PathBuf, Failed> {
     let exe = dir.join("program");
     let (src, out) = (source.to_string_lossy(), exe.to_string_lossy());
-    compile(
-        "rustc",
-        &[
-            "--edition",
-            "2021",
-            "-D",
-            "warnings",
-            "-O",
-            &src,
-            "-o",
-            &out,
-        ],
-    )?;
+    compile("rustc", &["-D", "warnings", "-O", &src, "-o", &out])?;
     let meta = dir.join("clippy");
     compile(
         "clippy-driver",
@@ -301,23 +292,25 @@ fn library_compiles(model: &str, flag: Option<&str>) -> Result<(), Failed> {
     args.extend(flag);
     std::fs::write(&source, bgc(&args)?).map_err(|e| format!("cannot write: {e}"))?;
     let src = source.to_string_lossy().into_owned();
-    for tool in ["rustc", "clippy-driver"] {
+    // Plain rustc (edition 2015), then clippy under edition 2021.
+    for (tool, edition) in [("rustc", None), ("clippy-driver", Some("2021"))] {
         let out = dir.join(format!("lib{tool}.rlib"));
-        compile(
-            tool,
-            &[
-                "--edition",
-                "2021",
-                "-D",
-                "warnings",
-                "--crate-type",
-                "lib",
-                "--emit=metadata",
-                &src,
-                "-o",
-                &out.to_string_lossy(),
-            ],
-        )?;
+        let mut args = Vec::new();
+        if let Some(edition) = edition {
+            args.extend(["--edition", edition]);
+        }
+        let out = out.to_string_lossy();
+        args.extend([
+            "-D",
+            "warnings",
+            "--crate-type",
+            "lib",
+            "--emit=metadata",
+            &src,
+            "-o",
+            &out,
+        ]);
+        compile(tool, &args)?;
     }
     let _ = std::fs::remove_dir_all(&dir);
     Ok(())

@@ -2,7 +2,7 @@
 // Model `relief_valve`: Two-stage pressure relief valve (Gad 2013, Fig. 10): DCV closure step response
 // 7 states, 11 switching functions, 5 outputs, 32 bonds, 52 parameters.
 //
-// Plain Rust with the standard library alone (`rustc --edition 2021`).
+// Plain Rust with the standard library alone (plain `rustc`, any edition).
 // Use it as a module of your program, checked in:
 //     #[rustfmt::skip] #[path = "relief_valve.rs"] mod relief_valve;
 // or written by a build script:
@@ -851,15 +851,13 @@ impl Model {
     #[allow(clippy::approx_constant, clippy::eq_op, clippy::excessive_precision)]
     pub fn new(params: Params) -> Result<Model, ModelError> {
         let values = params.resolve();
-        for (name, value) in PARAM_NAMES.into_iter().zip(values.to_array()) {
+        for (name, value) in PARAM_NAMES.iter().copied().zip(values.to_array()) {
             if !value.is_finite() {
                 return Err(ModelError::NonFiniteParam { name, value });
             }
         }
         let p = &values;
-        let mut c: Box<[f64; N_CONSTANTS]> = vec![0.0; N_CONSTANTS]
-            .into_boxed_slice()
-            .try_into()
+        let mut c: Box<[f64; N_CONSTANTS]> = std::convert::TryInto::try_into(vec![0.0; N_CONSTANTS].into_boxed_slice())
             .expect("N_CONSTANTS values");
         c[0] = p.t0 + p.Tc; // av: the signal `av`
         c[1] = 2.0 / p.rho; // R2: the flow of bond 2
@@ -913,9 +911,7 @@ impl Model {
         time_events.sort_by(f64::total_cmp);
         time_events.dedup();
         // The Jacobian entries that depend on the parameters alone.
-        let mut jacobian_values: Box<[f64; N_JACOBIAN]> = vec![0.0; N_JACOBIAN]
-            .into_boxed_slice()
-            .try_into()
+        let mut jacobian_values: Box<[f64; N_JACOBIAN]> = std::convert::TryInto::try_into(vec![0.0; N_JACOBIAN].into_boxed_slice())
             .expect("N_JACOBIAN values");
         jacobian_values[4] = 1.0;
         jacobian_values[18] = 1.0;
@@ -965,9 +961,9 @@ impl Model {
     /// If `x` or `dx` has not `N_STATES` values, or `modes` not `N_SWITCHES`.
     #[allow(clippy::approx_constant, clippy::eq_op, clippy::excessive_precision)]
     pub fn rhs(&mut self, t: f64, x: &[f64], modes: &[i8], dx: &mut [f64]) {
-        let x: &[f64; N_STATES] = x.try_into().expect("x has N_STATES values");
-        let modes: &[i8; N_SWITCHES] = modes.try_into().expect("modes has N_SWITCHES values");
-        let dx: &mut [f64; N_STATES] = dx.try_into().expect("dx has N_STATES values");
+        let x: &[f64; N_STATES] = std::convert::TryInto::try_into(x).expect("x has N_STATES values");
+        let modes: &[i8; N_SWITCHES] = std::convert::TryInto::try_into(modes).expect("modes has N_SWITCHES values");
+        let dx: &mut [f64; N_STATES] = std::convert::TryInto::try_into(dx).expect("dx has N_STATES values");
         let p = &self.values;
         let c = &*self.c;
         // x: the signal `x`
@@ -1168,8 +1164,8 @@ impl Model {
     /// Entries that depend on the parameters alone were stored by `new`.
     #[allow(clippy::approx_constant, clippy::eq_op, clippy::excessive_precision)]
     fn eval_jacobian(&mut self, t: f64, x: &[f64], modes: &[i8]) {
-        let x: &[f64; N_STATES] = x.try_into().expect("x has N_STATES values");
-        let modes: &[i8; N_SWITCHES] = modes.try_into().expect("modes has N_SWITCHES values");
+        let x: &[f64; N_STATES] = std::convert::TryInto::try_into(x).expect("x has N_STATES values");
+        let modes: &[i8; N_SWITCHES] = std::convert::TryInto::try_into(modes).expect("modes has N_SWITCHES values");
         let p = &self.values;
         let c = &*self.c;
         let out = &mut *self.jacobian_values;
@@ -1559,8 +1555,8 @@ impl Model {
     /// If `x` has not `N_STATES` values or `g` not `N_SWITCHES`.
     #[allow(clippy::approx_constant, clippy::eq_op, clippy::excessive_precision)]
     pub fn switches(&mut self, t: f64, x: &[f64], g: &mut [f64]) {
-        let x: &[f64; N_STATES] = x.try_into().expect("x has N_STATES values");
-        let g: &mut [f64; N_SWITCHES] = g.try_into().expect("g has N_SWITCHES values");
+        let x: &[f64; N_STATES] = std::convert::TryInto::try_into(x).expect("x has N_STATES values");
+        let g: &mut [f64; N_SWITCHES] = std::convert::TryInto::try_into(g).expect("g has N_SWITCHES values");
         let p = &self.values;
         let c = &*self.c;
         // x: the signal `x`
@@ -1621,8 +1617,8 @@ impl Model {
     /// If `x` has not `N_STATES` values or `out` not `N_OUTPUTS`.
     #[allow(clippy::approx_constant, clippy::eq_op, clippy::excessive_precision)]
     pub fn outputs(&mut self, t: f64, x: &[f64], out: &mut [f64]) {
-        let x: &[f64; N_STATES] = x.try_into().expect("x has N_STATES values");
-        let out: &mut [f64; N_OUTPUTS] = out.try_into().expect("out has N_OUTPUTS values");
+        let x: &[f64; N_STATES] = std::convert::TryInto::try_into(x).expect("x has N_STATES values");
+        let out: &mut [f64; N_OUTPUTS] = std::convert::TryInto::try_into(out).expect("out has N_OUTPUTS values");
         let _ = t;
         // x: the signal `x`
         let v3 = x[1];
@@ -1659,8 +1655,8 @@ impl Model {
     /// If `x` has not `N_STATES` values or `out` not `2 * N_BONDS`.
     #[allow(clippy::approx_constant, clippy::eq_op, clippy::excessive_precision)]
     pub fn bond_values(&mut self, t: f64, x: &[f64], out: &mut [f64]) {
-        let x: &[f64; N_STATES] = x.try_into().expect("x has N_STATES values");
-        let out: &mut [f64; 2 * N_BONDS] = out.try_into().expect("out has 2 * N_BONDS values");
+        let x: &[f64; N_STATES] = std::convert::TryInto::try_into(x).expect("x has N_STATES values");
+        let out: &mut [f64; 2 * N_BONDS] = std::convert::TryInto::try_into(out).expect("out has 2 * N_BONDS values");
         let p = &self.values;
         let c = &*self.c;
         // x: the signal `x`
@@ -1997,8 +1993,8 @@ pub fn simulate(
 // the same code as `bgc sim`. A program uses only part of it, hence the
 // allowances.
 #[allow(unused_imports)]
-use runtime::{kernels, lu, newton};
-pub use runtime::solver;
+use self::runtime::{kernels, lu, newton};
+pub use self::runtime::solver;
 #[allow(dead_code, unused_imports, clippy::needless_range_loop, clippy::too_many_arguments)]
 pub mod runtime {
 //! The ground floor: bgc's numerical runtime, shared verbatim by the
@@ -2733,7 +2729,8 @@ pub mod solver {
 //! These files use std only: no external crate, no `crate::` path, no
 //! `unsafe`, no test modules; siblings are reached through `super::`. The code
 //! generator pastes them verbatim into generated Rust as nested inline
-//! modules, so they must compile with plain `rustc --edition 2021 -D warnings`.
+//! modules, so they must compile with plain `rustc -D warnings` (editions
+//! 2015 to 2024).
 //! Nothing in the step loop allocates, hashes or looks up names: all
 //! workspaces are allocated when the [`Integrator`] is created.
 
@@ -5302,8 +5299,11 @@ impl Recovery {
             Method::Rodas4 => [Method::Radau5, Method::Dopri5, Method::Rodas4],
             _ => [Method::Rodas4, Method::Radau5, Method::Dopri5],
         };
+        // `iter().copied()`, not `into_iter()`: an array's `into_iter` gives
+        // references before edition 2021, and emitted code compiles in 2015.
         let m = order
-            .into_iter()
+            .iter()
+            .copied()
             .find(|&m| !self.tried[index(m)] && available(m))?;
         self.tried[index(m)] = true;
         Some(m)

@@ -12,7 +12,7 @@ use std::path::PathBuf;
 #[command(after_help = "\
 Examples:
   bgc emit-rust models/rlc_series.bg -o rlc.rs
-  bgc emit-rust models/rlc_series.bg --main -o rlc_main.rs && rustc --edition 2021 -O rlc_main.rs")]
+  bgc emit-rust models/rlc_series.bg --main -o rlc_main.rs && rustc -O rlc_main.rs")]
 pub struct EmitRustArgs {
     /// The model file.
     pub file: PathBuf,

@@ -45,14 +45,14 @@ fn emit_function(w: &mut Writer, l: &Layout, f: &Function) {
         unused.push("t");
     }
     if uses.x {
-        w.line("let x: &[f64; N_STATES] = x.try_into().expect(\"x has N_STATES values\");");
+        w.line("let x: &[f64; N_STATES] = std::convert::TryInto::try_into(x).expect(\"x has N_STATES values\");");
     } else {
         unused.push("x");
     }
     if f.frozen {
         if uses.modes {
             w.line(
-                "let modes: &[i8; N_SWITCHES] = modes.try_into().expect(\"modes has N_SWITCHES values\");",
+                "let modes: &[i8; N_SWITCHES] = std::convert::TryInto::try_into(modes).expect(\"modes has N_SWITCHES values\");",
             );
         } else {
             unused.push("modes");
@@ -61,7 +61,7 @@ fn emit_function(w: &mut Writer, l: &Layout, f: &Function) {
     match f.out {
         Some((name, len)) if !f.tape.roots.is_empty() => {
             w.line(format!(
-                "let {name}: &mut [f64; {len}] = {name}.try_into().expect(\"{name} has {len} values\");"
+                "let {name}: &mut [f64; {len}] = std::convert::TryInto::try_into({name}).expect(\"{name} has {len} values\");"
             ));
         }
         Some((name, _)) => unused.push(name),

@@ -1,7 +1,8 @@
 //! Code generation: the stage `Equations -> RustSource`.
 //!
-//! [`emit_rust`] writes one Rust file that compiles with `rustc --edition
-//! 2021` and the standard library alone, without warnings: the model's
+//! [`emit_rust`] writes one Rust file that compiles with plain `rustc` (any
+//! edition, 2015 rustc's default included) and the standard library alone,
+//! without warnings: the model's
 //! layout (state, output, parameter and bond names), `Params` with the
 //! model's values as defaults, `Model` with the right-hand side, the exact
 //! Jacobian, the switching functions, the outputs and the bond variables,
@@ -62,8 +63,8 @@ impl Default for Options {
 
 /// An emitted Rust source file.
 ///
-/// Invariant: compiles with `rustc --edition 2021 -D warnings` and `std`
-/// alone, as a crate root or as a module (`#[path]` or `include!`): it has
+/// Invariant: compiles with `rustc -D warnings` (editions 2015 to 2024)
+/// and `std` alone, as a crate root or as a module (`#[path]` or `include!`): it has
 /// no inner attributes and refers to its own items by relative paths.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct RustSource {
@@ -131,7 +132,7 @@ fn header(w: &mut Writer, input: &Input) {
     ));
     w.comment(format!(
         "\n\
-         Plain Rust with the standard library alone (`rustc --edition 2021`).\n\
+         Plain Rust with the standard library alone (plain `rustc`, any edition).\n\
          Use it as a module of your program, checked in:\n\
          \x20   #[rustfmt::skip] #[path = \"{name}.rs\"] mod {name};\n\
          or written by a build script:\n\

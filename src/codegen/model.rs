@@ -615,7 +615,7 @@ pub fn emit_constructor(w: &mut Writer, l: &Layout) {
     w.line("#[allow(clippy::approx_constant, clippy::eq_op, clippy::excessive_precision)]");
     w.open("pub fn new(params: Params) -> Result<Model, ModelError> {");
     w.line("let values = params.resolve();");
-    w.open("for (name, value) in PARAM_NAMES.into_iter().zip(values.to_array()) {");
+    w.open("for (name, value) in PARAM_NAMES.iter().copied().zip(values.to_array()) {");
     w.open("if !value.is_finite() {");
     w.line("return Err(ModelError::NonFiniteParam { name, value });");
     w.close("}");
@@ -793,8 +793,8 @@ pub fn emit_constructor(w: &mut Writer, l: &Layout) {
 /// `LET: Box<[f64; LEN]> = ...` of zeros, built on the heap (no large
 /// array on the stack).
 fn boxed_zeros(w: &mut Writer, binding: &str, len: &str) {
-    w.line(format!("{binding}: Box<[f64; {len}]> = vec![0.0; {len}]"));
-    w.line("    .into_boxed_slice()");
-    w.line("    .try_into()");
+    w.line(format!(
+        "{binding}: Box<[f64; {len}]> = std::convert::TryInto::try_into(vec![0.0; {len}].into_boxed_slice())"
+    ));
     w.line(format!("    .expect(\"{len} values\");"));
 }

@@ -73,9 +73,9 @@ pub fn emit_runtime(w: &mut Writer, with_solver: bool) {
          allowances.",
     );
     w.line("#[allow(unused_imports)]");
-    w.line("use runtime::{kernels, lu, newton};");
+    w.line("use self::runtime::{kernels, lu, newton};");
     if with_solver {
-        w.line("pub use runtime::solver;");
+        w.line("pub use self::runtime::solver;");
     }
     w.line("#[allow(dead_code, unused_imports, clippy::needless_range_loop, clippy::too_many_arguments)]");
     w.line("pub mod runtime {");

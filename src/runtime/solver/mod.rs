@@ -7,7 +7,8 @@
 //! These files use std only: no external crate, no `crate::` path, no
 //! `unsafe`, no test modules; siblings are reached through `super::`. The code
 //! generator pastes them verbatim into generated Rust as nested inline
-//! modules, so they must compile with plain `rustc --edition 2021 -D warnings`.
+//! modules, so they must compile with plain `rustc -D warnings` (editions
+//! 2015 to 2024).
 //! Nothing in the step loop allocates, hashes or looks up names: all
 //! workspaces are allocated when the [`Integrator`] is created.
 

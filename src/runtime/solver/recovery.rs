@@ -156,8 +156,11 @@ impl Recovery {
             Method::Rodas4 => [Method::Radau5, Method::Dopri5, Method::Rodas4],
             _ => [Method::Rodas4, Method::Radau5, Method::Dopri5],
         };
+        // `iter().copied()`, not `into_iter()`: an array's `into_iter` gives
+        // references before edition 2021, and emitted code compiles in 2015.
         let m = order
-            .into_iter()
+            .iter()
+            .copied()
             .find(|&m| !self.tried[index(m)] && available(m))?;
         self.tried[index(m)] = true;
         Some(m)
