@@ -18,33 +18,38 @@ use std::io::{self, IsTerminal};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-/// The solvers on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+/// `--solver`: one of the runtime's methods (named as in [`Method::ALL`]),
+/// or `exact`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SolverArg {
-    /// Explicit or stiff, chosen from an estimate of the stiffness.
-    Auto,
-    /// Dormand-Prince 5(4), explicit.
-    Dopri5,
-    /// Radau IIA order 5, implicit (stiff).
-    Radau5,
-    /// Rosenbrock 4(3), linearly implicit (stiff).
-    Rodas4,
-    /// The exact solution of a linear time-invariant model with step or
-    /// constant inputs (matrix exponential), to round-off (`bgc sim` only).
+    /// An integrator.
+    Method(Method),
+    /// The exact solution of a linear time-invariant model (`bgc sim` only).
     Exact,
 }
 
-impl SolverArg {
-    /// The integrator, or `None` for the exact solution.
-    fn method(self) -> Option<Method> {
-        match self {
-            SolverArg::Auto => Some(Method::Auto),
-            SolverArg::Dopri5 => Some(Method::Dopri5),
-            SolverArg::Radau5 => Some(Method::Radau5),
-            SolverArg::Rodas4 => Some(Method::Rodas4),
-            SolverArg::Exact => None,
-        }
+/// What `--help` says of a method.
+fn method_help(method: Method) -> &'static str {
+    match method {
+        Method::Auto => "Explicit or stiff, chosen from an estimate of the stiffness",
+        Method::Dopri5 => "Dormand-Prince 5(4), explicit",
+        Method::Radau5 => "Radau IIA order 5, implicit (stiff)",
+        Method::Rodas4 => "Rosenbrock 4(3), linearly implicit (stiff)",
     }
+}
+
+/// The parser of `--solver`: the names of [`Method::ALL`], then `exact`.
+fn solver_arg() -> impl clap::builder::TypedValueParser<Value = SolverArg> {
+    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+    let methods = Method::ALL
+        .iter()
+        .map(|&(method, name)| PossibleValue::new(name).help(method_help(method)));
+    let exact = PossibleValue::new("exact").help(
+        "The exact solution of a linear time-invariant model with step or constant \
+         inputs (matrix exponential), to round-off (`bgc sim` only)",
+    );
+    PossibleValuesParser::new(methods.chain([exact]))
+        .map(|name| Method::from_name(&name).map_or(SolverArg::Exact, SolverArg::Method))
 }
 
 /// Settings shared by `bgc sim` and `bgc sweep`: each replaces the model's.
@@ -72,7 +77,7 @@ pub struct RunArgs {
     #[arg(long, value_parser = at_least_one)]
     pub max_steps: Option<usize>,
     /// The solver.
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = solver_arg())]
     pub solver: Option<SolverArg>,
     /// Give a parameter a value, e.g. `--set R=2.2` (repeatable).
     #[arg(long = "set", value_name = "NAME=VALUE", value_parser = assignment)]
@@ -88,7 +93,10 @@ impl RunArgs {
             rtol: self.rtol,
             atol: self.atol,
             max_step: self.max_step,
-            method: self.solver.and_then(SolverArg::method),
+            method: match self.solver {
+                Some(SolverArg::Method(method)) => Some(method),
+                _ => None,
+            },
             max_steps: self.max_steps,
             set: self.set.clone(),
         }
