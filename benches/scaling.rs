@@ -14,9 +14,7 @@
 mod common;
 
 use common::{Family, FAMILIES};
-use std::io::Read;
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 const STAGES: &[&str] = &[
     "check",
@@ -133,47 +131,21 @@ enum Cell {
 }
 
 fn measure(stage_name: &str, file: &std::path::Path, t_end: f64, limit: f64, memory: u64) -> Cell {
-    let exe = std::env::current_exe().expect("the bench binary");
-    let script = format!("ulimit -v {}; exec \"$0\" \"$@\"", memory * 1024);
-    let spawned = Command::new("sh")
-        .arg("-c")
-        .arg(script)
-        .arg(exe)
-        .args(["--child", stage_name])
-        .arg(file)
-        .arg(t_end.to_string())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn();
-    let Ok(mut proc) = spawned else {
-        return Cell::Limit("cannot start".into());
+    let args = [
+        stage_name.to_string(),
+        file.display().to_string(),
+        t_end.to_string(),
+    ];
+    let out = match common::run_child(&args, limit, Some(memory)) {
+        Ok(out) => out,
+        Err(why) => return Cell::Limit(why),
     };
-    let start = Instant::now();
-    loop {
-        match proc.try_wait() {
-            Ok(Some(status)) => {
-                let mut out = String::new();
-                if let Some(mut stdout) = proc.stdout.take() {
-                    let _ = stdout.read_to_string(&mut out);
-                }
-                let mut fields = out.trim().splitn(3, '\t');
-                let seconds = fields.next().and_then(|v| v.parse().ok());
-                let peak = fields.next().and_then(|v| v.parse().ok());
-                return match (status.success(), seconds, peak) {
-                    (true, Some(s), Some(p)) => {
-                        Cell::Done(s, p, fields.next().unwrap_or("").into())
-                    }
-                    _ => Cell::Limit(format!("died ({status}; memory limit?)")),
-                };
-            }
-            Ok(None) if start.elapsed().as_secs_f64() > limit => {
-                let _ = proc.kill();
-                let _ = proc.wait();
-                return Cell::Limit(format!("over {limit:.0} s"));
-            }
-            Ok(None) => std::thread::sleep(Duration::from_millis(5)),
-            Err(_) => return Cell::Limit("lost".into()),
-        }
+    let mut fields = out.trim().splitn(3, '\t');
+    let seconds = fields.next().and_then(|v| v.parse().ok());
+    let peak = fields.next().and_then(|v| v.parse().ok());
+    match (seconds, peak) {
+        (Some(s), Some(p)) => Cell::Done(s, p, fields.next().unwrap_or("").into()),
+        _ => Cell::Limit("no measurement".into()),
     }
 }
 

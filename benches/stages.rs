@@ -5,15 +5,17 @@
 //!
 //! Run with `cargo bench --bench stages` (all families up to 1e5 bonds),
 //! or `cargo bench --bench stages -- FAMILY... [--max BONDS]` with the
-//! families `chain`, `chain-units`, `hub-rc`, `hub-c`, `hub-r`, `hub-i`
+//! families `chain`, `chain-units`, `hub`, `hub-c`, `hub-r`, `hub-i`
 //! (and `--max BONDS`, 100000 by default, up to 1000000). The stages:
 //! `bgc check` is parse .. derive, `compile` builds the tapes (`bgc sim`'s
 //! start), `equations` is the derivation `bgc equations` prints. Each size runs in
-//! a child process of its own, so that its peak memory (`VmHWM`) is its own.
+//! a child process of its own (`common::run_child`), so that its peak memory
+//! (`VmHWM`) is its own. Each stage's time is its CPU time (the machine may be
+//! shared: the wall time would count the waits for a core too); the wall time
+//! of `bgc check` is given beside its CPU time.
 
 mod common;
 
-use std::process::Command;
 use std::time::Instant;
 
 /// The stages timed, in pipeline order.
@@ -33,7 +35,7 @@ fn generate(family: &str, bonds: usize) -> Option<String> {
     Some(match family {
         "chain" => common::chain((bonds / 6).max(1)),
         "chain-units" => common::chain_with_units((bonds / 6).max(1)),
-        "hub-rc" => common::hub_rc((bonds / 3).max(1)),
+        "hub" => common::hub((bonds / 3).max(1)),
         "hub-c" => common::hub_of("C", "0", bonds.max(2) - 1),
         "hub-r" => common::hub_of("R", "0", bonds.max(2) - 1),
         "hub-i" => common::hub_of("I", "1", bonds.max(2) - 1),
@@ -41,12 +43,21 @@ fn generate(family: &str, bonds: usize) -> Option<String> {
     })
 }
 
-/// Runs every stage on one model and prints `bonds`, then `time peak` per
-/// stage, on one line (the child's side).
+/// Runs every stage on one model and prints `bonds`, then `wall cpu peak`
+/// per stage, on one line (the child's side).
 fn child(family: &str, bonds: usize) {
     let text = generate(family, bonds).expect("a known family");
     let mut out = Vec::new();
-    let mut lap = |start: Instant| out.push((start.elapsed().as_secs_f64(), common::peak_mb()));
+    let mut cpu = common::cpu_s();
+    let mut lap = |start: Instant| {
+        let now = common::cpu_s();
+        out.push(Lap {
+            wall: start.elapsed().as_secs_f64(),
+            cpu: now - cpu,
+            peak: common::peak_mb(),
+        });
+        cpu = now;
+    };
     let mut sink = bgc::diagnostics::Sink::new();
     let start = Instant::now();
     let model = bgc::syntax::parse(&text, &mut sink);
@@ -94,7 +105,10 @@ fn child(family: &str, bonds: usize) {
         (true, _) => "errors",
         _ => "no-compile",
     };
-    let cells: Vec<String> = out.iter().map(|(t, m)| format!("{t} {m}")).collect();
+    let cells: Vec<String> = out
+        .iter()
+        .map(|l| format!("{} {} {}", l.wall, l.cpu, l.peak))
+        .collect();
     println!(
         "{} {} {}",
         graph.graph.edge_count(),
@@ -104,43 +118,35 @@ fn child(family: &str, bonds: usize) {
 }
 
 /// The time one size may take, all stages together [s].
-const LIMIT_S: u64 = 300;
+const LIMIT_S: f64 = 300.0;
+
+/// One stage of one size: its wall and CPU time [s] and the peak memory
+/// after it [MB].
+struct Lap {
+    wall: f64,
+    cpu: f64,
+    peak: f64,
+}
 
 /// One size's results, read back from its child.
 struct Run {
     bonds: usize,
     status: String,
-    /// `(seconds, peak MB)` per stage.
-    stages: Vec<(f64, f64)>,
+    stages: Vec<Lap>,
 }
 
-fn run_child(family: &str, bonds: usize) -> Result<Run, String> {
-    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
-    let mut child = Command::new(exe)
-        .args(["--child", family, &bonds.to_string()])
-        .stdout(std::process::Stdio::piped())
-        .spawn()
-        .map_err(|e| e.to_string())?;
-    let start = Instant::now();
-    while child.try_wait().map_err(|e| e.to_string())?.is_none() {
-        if start.elapsed().as_secs() > LIMIT_S {
-            let _ = child.kill();
-            let _ = child.wait();
-            return Err(format!("over {LIMIT_S} s: stopped"));
-        }
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
-    let out = child.wait_with_output().map_err(|e| e.to_string())?;
-    if !out.status.success() {
-        return Err(format!("child failed: {}", out.status));
-    }
-    let text = String::from_utf8_lossy(&out.stdout);
+fn measure(family: &str, bonds: usize) -> Result<Run, String> {
+    let text = common::run_child(&[family.to_string(), bonds.to_string()], LIMIT_S, None)?;
     let line = text.lines().last().ok_or("no output")?;
     let words: Vec<&str> = line.split_whitespace().collect();
     let num = |w: &str| w.parse::<f64>().map_err(|e| e.to_string());
     let mut stages = Vec::new();
-    for pair in words[2..].chunks(2) {
-        stages.push((num(pair[0])?, num(pair[1])?));
+    for lap in words[2..].chunks(3) {
+        stages.push(Lap {
+            wall: num(lap[0])?,
+            cpu: num(lap[1])?,
+            peak: num(lap[2])?,
+        });
     }
     Ok(Run {
         bonds: words[0].parse().map_err(|_| "bonds")?,
@@ -149,26 +155,19 @@ fn run_child(family: &str, bonds: usize) -> Result<Run, String> {
     })
 }
 
-/// `log(b/a) / log(n_b/n_a)`: 1 for linear growth, 2 for quadratic.
-fn exponent(a: f64, b: f64, na: usize, nb: usize) -> f64 {
-    if a <= 0.0 || b <= 0.0 {
-        return f64::NAN;
-    }
-    (b / a).ln() / (nb as f64 / na as f64).ln()
-}
-
 fn report(family: &str, sizes: &[usize]) {
-    println!(
-        "\n{family}: time of each stage [ms], peak RSS after the stage [MB]; ^k = growth exponent"
-    );
+    println!("\n{family}: CPU time of each stage [ms] ^ growth exponent, peak RSS after it [MB]");
     print!("{:>8} {:>8}", "bonds", "status");
     for s in STAGES {
-        print!(" {s:>16}");
+        print!(" {s:>20}");
     }
-    println!(" {:>10} {:>9} {:>8}", "check [ms]", "peak [MB]", "B/bond");
+    println!(
+        " {:>10} {:>10} {:>9} {:>8}",
+        "check cpu", "check wall", "peak [MB]", "B/bond"
+    );
     let mut previous: Option<Run> = None;
     for &size in sizes {
-        let run = match run_child(family, size) {
+        let run = match measure(family, size) {
             Ok(run) => run,
             Err(e) => {
                 println!("{size:>8} {e}");
@@ -176,22 +175,25 @@ fn report(family: &str, sizes: &[usize]) {
             }
         };
         print!("{:>8} {:>8}", run.bonds, run.status);
-        for (k, &(t, _)) in run.stages.iter().enumerate() {
+        for (k, lap) in run.stages.iter().enumerate() {
             let growth = previous.as_ref().map_or(String::new(), |p| {
-                format!("^{:.2}", exponent(p.stages[k].0, t, p.bonds, run.bonds))
+                let e = common::exponent(p.stages[k].cpu, lap.cpu, p.bonds, run.bonds);
+                format!("^{e:.2}")
             });
-            print!(" {:>10.1}{growth:>6}", t * 1e3);
+            print!(" {:>8.1}{growth:>6}{:>6.0}", lap.cpu * 1e3, lap.peak);
         }
         // `bgc check`: parse .. derive, and its peak memory.
-        let total: f64 = run.stages[..6].iter().map(|s| s.0).sum();
-        let peak = run.stages[5].1;
+        let cpu: f64 = run.stages[..6].iter().map(|s| s.cpu).sum();
+        let wall: f64 = run.stages[..6].iter().map(|s| s.wall).sum();
+        let peak = run.stages[5].peak;
         println!(
-            " {:>10.1} {:>9.1} {:>8.0}",
-            total * 1e3,
+            " {:>10.1} {:>10.1} {:>9.1} {:>8.0}",
+            cpu * 1e3,
+            wall * 1e3,
             peak,
             peak * 1048576.0 / run.bonds as f64
         );
-        let slow = run.stages.iter().map(|s| s.0).sum::<f64>() > 60.0;
+        let slow = run.stages.iter().map(|s| s.wall).sum::<f64>() > 60.0;
         previous = Some(run);
         if slow {
             println!("(larger sizes skipped: this one took over a minute)");
@@ -217,7 +219,7 @@ fn main() {
         }
     }
     if families.is_empty() {
-        families = ["chain", "chain-units", "hub-rc", "hub-c", "hub-r", "hub-i"]
+        families = ["chain", "chain-units", "hub", "hub-c", "hub-r", "hub-i"]
             .map(String::from)
             .into();
     }
@@ -226,6 +228,10 @@ fn main() {
         .filter(|&s| s <= max)
         .collect();
     println!("bgc front-stage scaling (release build; one run per size, each in its own process)");
+    if let Ok(load) = std::fs::read_to_string("/proc/loadavg") {
+        let minute = load.split_whitespace().next().unwrap_or("?");
+        println!("load average at the start: {minute}");
+    }
     for family in &families {
         report(family, &sizes);
     }

@@ -5,6 +5,9 @@
 #![allow(dead_code)] // each bench and test uses its part
 
 use std::fmt::Write;
+use std::io::Read;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
 
 /// This process's peak resident memory so far [MB], from `/proc`'s
 /// `VmHWM` (NaN where that is not known: not Linux).
@@ -15,6 +18,72 @@ pub fn peak_mb() -> f64 {
         .find_map(|l| l.strip_prefix("VmHWM:"))
         .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
         .map_or(f64::NAN, |kb| kb / 1024.0)
+}
+
+/// This thread's CPU time so far [s], from `/proc/thread-self/schedstat`
+/// (NaN where that is not known: not Linux). On a loaded machine a stage's
+/// wall time also counts its waits for a core; this does not.
+pub fn cpu_s() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or(f64::NAN, |ns| ns * 1e-9)
+}
+
+/// Runs this benchmark's own binary again, `exe --child ARGS...`, so that a
+/// measurement's peak memory is its own, and gives what it printed. It is
+/// stopped after `seconds`, and when `memory_mb` is given it may take that
+/// much address space at most (`ulimit -v`); a child stopped or dead says
+/// why instead.
+pub fn run_child(args: &[String], seconds: f64, memory_mb: Option<u64>) -> Result<String, String> {
+    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    let mut command = match memory_mb {
+        Some(mb) => {
+            let mut sh = Command::new("sh");
+            let script = format!("ulimit -v {}; exec \"$0\" \"$@\"", mb * 1024);
+            sh.arg("-c").arg(script).arg(exe);
+            sh
+        }
+        None => Command::new(exe),
+    };
+    let mut child = command
+        .arg("--child")
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .map_err(|e| format!("cannot start: {e}"))?;
+    let start = Instant::now();
+    loop {
+        match child.try_wait() {
+            Ok(Some(status)) => {
+                let mut out = String::new();
+                if let Some(mut stdout) = child.stdout.take() {
+                    let _ = stdout.read_to_string(&mut out);
+                }
+                return match status.success() {
+                    true => Ok(out),
+                    false => Err(format!("died ({status}; memory limit?)")),
+                };
+            }
+            Ok(None) if start.elapsed().as_secs_f64() > seconds => {
+                let _ = child.kill();
+                let _ = child.wait();
+                return Err(format!("over {seconds:.0} s: stopped"));
+            }
+            Ok(None) => std::thread::sleep(Duration::from_millis(5)),
+            Err(e) => return Err(format!("lost: {e}")),
+        }
+    }
+}
+
+/// `log(b/a) / log(n_b/n_a)`: how a measurement grows with the size, 1 for
+/// linear growth, 2 for quadratic (NaN when a measurement is not positive).
+pub fn exponent(a: f64, b: f64, na: usize, nb: usize) -> f64 {
+    if a <= 0.0 || b <= 0.0 {
+        return f64::NAN;
+    }
+    (b / a).ln() / (nb as f64 / na as f64).ln()
 }
 
 /// A chain of `n` masses, each joined to the next (the last to a wall) by
@@ -186,26 +255,6 @@ output x1 = cell[1].spring.q [m]
 ",
         last = n - 1
     )
-}
-
-/// One 0-junction driven by a voltage source, with `n` branches of a
-/// resistor and a capacitor in series (a 1-junction each).
-#[allow(dead_code)] // used by the stages bench only
-pub fn hub_rc(n: usize) -> String {
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "model hub_rc{n}\nparam R = 1 [ohm]\nparam C = 1 [F]\nparam V = 1 [V]\nSe source = V\n0 hub\nbond in: source -> hub"
-    );
-    for i in 1..=n {
-        let _ = writeln!(
-            s,
-            "1 b{i}\nR r{i} = R\nC c{i} = C\nbond h{i}: hub -> b{i}\n\
-             bond r{i}: b{i} -> r{i}\nbond c{i}: b{i} -> c{i}"
-        );
-    }
-    let _ = writeln!(s, "output v1 = c1.e [V]");
-    s
 }
 
 /// One `junction` (`0` or `1`) driven by a source (a flow source on a

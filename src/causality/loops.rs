@@ -11,8 +11,8 @@ use super::Causality;
 use crate::diagnostics::{codes, shortened, Diagnostic, Sink};
 use crate::graph::{BondGraph, Expr, ExprKind, NodeKind, SignalId};
 use crate::syntax::ast::{JunctionKind, PortVariable};
+use foldhash::HashSet;
 use petgraph::graph::{EdgeIndex, NodeIndex};
-use std::collections::HashSet;
 
 /// A variable that is computed, not integrated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]

@@ -20,8 +20,9 @@ use crate::diagnostics::Sink;
 use crate::diagnostics::{codes, Diagnostic};
 use crate::graph::{BondGraph, ElementLaw, NodeKind};
 use crate::syntax::ast::{ElementKind, JunctionKind, PortVariable, StrokeEnd};
+use foldhash::{HashSet, HashSetExt};
 use petgraph::graph::{EdgeIndex, NodeIndex};
-use std::collections::{HashSet, VecDeque};
+use std::collections::VecDeque;
 
 pub(super) struct Scap<'a, 'g, 's> {
     pub p: &'a Problem<'g>,

@@ -249,6 +249,14 @@ impl Sink {
         }
     }
 
+    /// Moves every diagnostic of `other` into this sink, and its counts of
+    /// the diagnostics it left out.
+    pub fn append(&mut self, other: Sink) {
+        self.extend(other.diagnostics);
+        self.omitted_errors += other.omitted_errors;
+        self.omitted_warnings += other.omitted_warnings;
+    }
+
     /// The diagnostics, ordered by source position (stable for equal positions).
     pub fn into_sorted(mut self) -> Vec<Diagnostic> {
         self.diagnostics.sort_by_key(Diagnostic::position);

@@ -89,7 +89,7 @@ impl<'g> Rules<'g> {
         let bond = &self.graph.graph[at.bond];
         match &bond.parts {
             Some(parts) => parts.units.get(at.part)?.as_ref(),
-            None => bond.units.as_ref(),
+            None => bond.units.as_deref(),
         }
     }
 

@@ -17,7 +17,7 @@ use super::{codes, shift, suggest_name, Instance, MAX_DEPTH, MAX_INSTANCES};
 use crate::diagnostics::{Diagnostic, Sink};
 use crate::syntax::ast::{self, Expr, Ident, InstanceIndex, Item};
 use crate::syntax::{SourceMap, Span};
-use std::collections::{HashMap, HashSet};
+use foldhash::{HashMap, HashMapExt, HashSet, HashSetExt};
 use std::rc::Rc;
 
 /// A value an instance gives a parameter or input, and the unit written

@@ -11,7 +11,7 @@ use super::{codes, Loader, RootFile};
 use crate::diagnostics::{Diagnostic, Sink};
 use crate::syntax::ast::{self, ImportTarget, Item};
 use crate::syntax::{SourceMap, Span};
-use std::collections::HashMap;
+use foldhash::{HashMap, HashMapExt};
 
 /// How deep imports may nest (a chain of files, each importing the next).
 const MAX_IMPORT_DEPTH: usize = 64;

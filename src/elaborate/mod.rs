@@ -31,7 +31,7 @@ mod unused;
 use crate::diagnostics::{codes, Sink};
 use crate::syntax::ast::{self, ExprKind, Item};
 use crate::syntax::{SourceMap, Span};
-use std::collections::{HashMap, HashSet};
+use foldhash::{HashMap, HashSet};
 
 /// How deep instances may nest.
 pub const MAX_DEPTH: usize = 64;

@@ -11,7 +11,7 @@ use super::{codes, library, suggest_name};
 use crate::diagnostics::{Diagnostic, Sink};
 use crate::syntax::ast::{self, InstanceIndex, Item};
 use crate::syntax::Span;
-use std::collections::{HashMap, HashSet};
+use foldhash::{HashMap, HashSet, HashSetExt};
 use std::rc::Rc;
 
 /// What a value name of a body is.

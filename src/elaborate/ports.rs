@@ -16,7 +16,7 @@ use super::{BondParts, Crossing, Instance, TopBond, TopEnd};
 use crate::diagnostics::{Diagnostic, Sink};
 use crate::syntax::ast::{self, Endpoint, Ident, Item};
 use crate::syntax::Span;
-use std::collections::{HashMap, HashSet};
+use foldhash::{HashMap, HashMapExt, HashSet, HashSetExt};
 
 /// Which end of a bond.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -338,7 +338,7 @@ fn chain(start: usize, records: &[BondRecord], points: &[PortPoint], good: &[boo
     };
     // Walk to the tail-most member.
     let mut first = start;
-    let mut seen = HashSet::from([start]);
+    let mut seen = HashSet::from_iter([start]);
     let mut broken = false;
     while let End::Port(point) = records[first].tail {
         match partner(first, point) {
@@ -351,7 +351,7 @@ fn chain(start: usize, records: &[BondRecord], points: &[PortPoint], good: &[boo
     }
     let mut bonds = vec![first];
     let mut last = first;
-    let mut seen = HashSet::from([first]);
+    let mut seen = HashSet::from_iter([first]);
     if !broken {
         while let End::Port(point) = records[last].head {
             match partner(last, point) {

@@ -241,7 +241,7 @@ impl Expander<'_> {
     pub(super) fn check_index(
         &mut self,
         name: &str,
-        indices: Option<&std::collections::HashSet<i64>>,
+        indices: Option<&foldhash::HashSet<i64>>,
         given: Option<&ast::IndexExpr>,
         span: crate::syntax::Span,
         loops: &Bindings,

@@ -6,7 +6,7 @@
 use super::plan::{Plan, Value};
 use crate::diagnostics::{codes, Diagnostic, Sink};
 use crate::syntax::ast::{self, ElementBody, Expr, ExprKind, Item};
-use std::collections::HashSet;
+use foldhash::{HashSet, HashSetExt};
 
 /// Warns about the unused parameters, inputs and functions of a definition.
 pub(super) fn check(decl: &ast::SubmodelDecl, plan: &Plan, sink: &mut Sink) {

@@ -14,7 +14,7 @@
 //! numbers.
 
 use crate::runtime::kernels::{finite0, pow, safe_recip, sign, ssqrt};
-use std::collections::HashMap;
+use foldhash::HashMap;
 
 /// Index of a node in [`Ir::nodes`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]

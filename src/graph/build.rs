@@ -9,7 +9,7 @@ use super::*;
 use crate::diagnostics::{codes, Diagnostic, Sink};
 use crate::elaborate::FlatModel;
 use crate::syntax::ast::{self, Item};
-use std::collections::HashMap;
+use foldhash::{HashMap, HashMapExt};
 
 use super::definitions::{check_param_values, order_definitions};
 use super::ports::{assign_two_ports, check_bond_counts, check_power_directions, element_ports};
@@ -49,7 +49,20 @@ pub(super) fn duplicate(sink: &mut Sink, what: &str, name: &ast::Ident, first: S
 
 impl Builder {
     fn run(mut self, model: &FlatModel, files: &mut dyn DataFiles, sink: &mut Sink) -> BondGraph {
-        let mut graph = DiGraph::<Node, Bond>::new();
+        // Sized once: a graph grown by doubling holds up to twice its bonds.
+        let nodes = model
+            .items
+            .iter()
+            .filter(|i| matches!(i, Item::Junction(_) | Item::Element(_)));
+        let bonds = model
+            .items
+            .iter()
+            .filter(|i| matches!(i, Item::Bond(_)))
+            .count();
+        let nodes = nodes.count();
+        let mut graph = DiGraph::<Node, Bond>::with_capacity(nodes, bonds);
+        self.nodes.reserve(nodes);
+        self.bonds.reserve(bonds);
         let mut name = String::from("model");
         let mut description = None;
         let mut params_ast = Vec::new();
@@ -413,7 +426,7 @@ impl Builder {
         decls: &[&ast::BondDecl],
         bond_parts: &HashMap<String, crate::elaborate::BondParts>,
         sink: &mut Sink,
-    ) -> std::collections::HashSet<NodeIndex> {
+    ) -> foldhash::HashSet<NodeIndex> {
         // (node, port) -> the bond that took it.
         let mut taken: HashMap<(NodeIndex, usize), Span> = HashMap::new();
         for decl in decls {
@@ -517,7 +530,8 @@ impl Builder {
                             .unit
                             .as_ref()
                             .and_then(|u| units::read_bond_units(u, sink)),
-                    },
+                    }
+                    .map(Box::new),
                     description: decl.description.clone(),
                     parts,
                 },
@@ -534,7 +548,7 @@ impl Builder {
         // their bond counts would only repeat that error. A misspelt end
         // counts for the node it was suggested to mean (`sprin` for
         // `spring`), which would otherwise be reported as unconnected.
-        let mut incomplete = std::collections::HashSet::new();
+        let mut incomplete = foldhash::HashSet::default();
         for decl in decls {
             let added = self
                 .bonds

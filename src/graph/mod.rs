@@ -149,8 +149,9 @@ pub struct Bond {
     pub arrow_span: Span,
     pub tail_span: Span,
     pub head_span: Span,
-    /// The units of the effort and flow, when the model writes them.
-    pub units: Option<BondUnits>,
+    /// The units of the effort and flow, when the model writes them (boxed:
+    /// they are about 440 bytes and most bonds have none).
+    pub units: Option<Box<BondUnits>>,
     pub description: Option<String>,
     /// For a bond joined from bonds written in several bodies, its parts
     /// and the ports between them.

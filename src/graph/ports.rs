@@ -161,7 +161,7 @@ pub(super) fn check_power_directions(graph: &DiGraph<Node, Bond>, sink: &mut Sin
 /// Every element port needs one bond; a junction needs some.
 pub(super) fn check_bond_counts(
     graph: &mut DiGraph<Node, Bond>,
-    incomplete: &std::collections::HashSet<NodeIndex>,
+    incomplete: &foldhash::HashSet<NodeIndex>,
     sink: &mut Sink,
 ) {
     for node in graph.node_indices() {

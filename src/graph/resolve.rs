@@ -12,8 +12,8 @@ pub use crate::diagnostics::suggest;
 use crate::diagnostics::{codes, Diagnostic, Sink};
 use crate::syntax::ast::{self, JunctionKind, PortVariable};
 use crate::syntax::Span;
+use foldhash::{HashMap, HashMapExt};
 use petgraph::graph::{DiGraph, EdgeIndex, NodeIndex};
-use std::collections::HashMap;
 
 /// What a value name denotes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -67,7 +67,7 @@ pub(super) struct Resolver<'a, 's> {
     pub names: Names<'a>,
     pub sink: &'s mut Sink,
     /// Value names used by any resolved expression (for unused warnings).
-    pub used: std::collections::HashSet<ValueDef>,
+    pub used: foldhash::HashSet<ValueDef>,
     /// Signals used by the expression being resolved (for ordering signals).
     pub signal_deps: Vec<SignalId>,
     /// Parameters used by the expression being resolved (for ordering parameters).

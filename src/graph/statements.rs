@@ -5,14 +5,14 @@ use super::resolve::{suggest, Context, Resolver};
 use super::*;
 use crate::diagnostics::{codes, Diagnostic};
 use crate::syntax::ast;
-use std::collections::HashMap;
+use foldhash::{HashMap, HashMapExt};
 
 pub(super) fn resolve_inits(
     resolver: &mut Resolver,
     graph: &DiGraph<Node, Bond>,
     nodes: &HashMap<String, NodeIndex>,
     decls: &[&ast::InitDecl],
-    defaults: &std::collections::HashSet<Span>,
+    defaults: &foldhash::HashSet<Span>,
 ) -> Vec<Init> {
     let mut inits: Vec<Init> = Vec::new();
     for decl in decls {

@@ -25,21 +25,47 @@ pub fn parse(source: &str, sink: &mut Sink) -> Model {
     let text = scan.text.as_deref().unwrap_or(source);
     // A valid file parses in one pass.
     if scan.flagged.is_empty() {
-        if let Ok(mut pairs) = BgParser::parse(Rule::file, &text[start..]) {
-            let mut model = Model::default();
-            let file = pairs.next().expect("file always yields a pair");
-            let mut converter = Converter { base: start, sink };
-            for pair in file.into_inner() {
-                if pair.as_rule() != Rule::EOI {
-                    if let Some(item) = converter.item(pair) {
-                        model.items.push(item);
-                    }
-                }
-            }
+        if let Some(model) = parse_valid(text, start, sink) {
             return model;
         }
     }
     parse_with_recovery(text, start, &scan.flagged, sink)
+}
+
+/// Parses a file without syntax errors in one pass, one statement at a
+/// time (`item_start` at each), so that the pest pairs of one statement
+/// are alive at a time, not those of the whole file (they take about 20
+/// times the memory of its AST). Gives `None`, with `sink` untouched, at
+/// the first statement that does not parse: the file then goes through
+/// [`parse_with_recovery`] from its start.
+///
+/// This reads the file as `file = { SOI ~ item* ~ EOI }` does: no rule of
+/// a statement looks behind its start, and between statements there are
+/// only blanks and comments (`skip_blank` skips what pest's `WHITESPACE`
+/// and `COMMENT` do).
+fn parse_valid(text: &str, start: usize, sink: &mut Sink) -> Option<Model> {
+    let mut model = Model::default();
+    let mut found = Sink::new();
+    let mut pos = skip_blank(text, start);
+    while pos < text.len() {
+        let mut pairs = BgParser::parse(Rule::item_start, &text[pos..]).ok()?;
+        let statement = pairs.next()?;
+        let stop = statement.as_span().end();
+        if stop == 0 {
+            return None;
+        }
+        let mut converter = Converter {
+            base: pos,
+            sink: &mut found,
+        };
+        for pair in statement.into_inner() {
+            model.items.extend(converter.item(pair));
+        }
+        pos = skip_blank(text, pos + stop);
+    }
+    sink.append(found);
+    model.items.shrink_to_fit();
+    Some(model)
 }
 
 /// Parses `text` as `rule`, with pest's error detail (which tokens were

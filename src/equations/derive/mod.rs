@@ -28,8 +28,9 @@ use crate::graph::{BondGraph, Element, ElementLaw, NodeKind, WrittenUnit};
 use crate::syntax::ast::{JunctionKind, PortVariable, StrokeEnd};
 use crate::syntax::Span;
 use crate::units::quantity;
+use foldhash::{HashMap, HashMapExt};
 use petgraph::graph::{EdgeIndex, NodeIndex};
-use std::collections::{HashMap, VecDeque};
+use std::collections::VecDeque;
 
 /// Derives the equations of a graph whose causality was assigned.
 ///

@@ -77,7 +77,7 @@ impl Deriver<'_> {
             return;
         }
         let mut used = vec![false; self.states.len()];
-        let mut seen = std::collections::HashSet::new();
+        let mut seen = foldhash::HashSet::default();
         let mut tears = false;
         for &(node, _, bond) in &ports {
             let imposed = self.imposed(node, bond);
