@@ -1,10 +1,10 @@
 //! The pest parser and the conversion of its pairs into the AST.
 //!
-//! A valid file parses in one pass. A file with errors is parsed statement
-//! by statement: a statement that fails to parse is reported (`E0001`, with
-//! the message built by `expected.rs`) and skipped up to the next line that
-//! starts a statement, so later statements are still checked. No other
-//! module sees a pest pair.
+//! A valid file parses in one pass, a statement at a time. A file with
+//! errors is parsed statement by statement in windows: a statement that
+//! fails to parse is reported (`E0001`, with the message built by
+//! `expected.rs`) and skipped up to the next line that starts a statement,
+//! so later statements are still checked. No other module sees a pest pair.
 
 use super::ast::*;
 use crate::diagnostics::{codes, Diagnostic, Sink};
@@ -34,8 +34,8 @@ pub fn parse(source: &str, sink: &mut Sink) -> Model {
 
 /// Parses a file without syntax errors in one pass, one statement at a
 /// time (`item_start` at each), so that the pest pairs of one statement
-/// are alive at a time, not those of the whole file (they take about 20
-/// times the memory of its AST). Gives `None`, with `sink` untouched, at
+/// are alive at a time, not those of the whole file (which took more
+/// memory than the AST made of them). Gives `None`, with `sink` untouched, at
 /// the first statement that does not parse: the file then goes through
 /// [`parse_with_recovery`] from its start.
 ///
@@ -1282,6 +1282,9 @@ fn apply(op: Pending, operands: &mut Vec<Expr>) {
 /// description in quotes or a unit in brackets does not start a comment.
 fn trimmed_len(text: &str) -> usize {
     let mut end = text.trim_end().len();
+    if !text.contains('#') {
+        return end;
+    }
     loop {
         let line_start = text[..end].rfind('\n').map_or(0, |i| i + 1);
         let mut in_string = false;
