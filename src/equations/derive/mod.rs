@@ -206,6 +206,41 @@ enum Memo {
     Torn(usize),
 }
 
+/// The memos of the variables, in one slot each: a bond's effort at
+/// `2 b`, its flow at `2 b + 1`, signal `s` after the bonds' (an index, not
+/// a hash map: every variable of the graph is looked up several times).
+struct Memos {
+    slots: Vec<Option<Memo>>,
+    bonds: usize,
+}
+
+impl Memos {
+    fn new(graph: &BondGraph) -> Memos {
+        let bonds = graph.graph.edge_count();
+        Memos {
+            slots: vec![None; 2 * bonds + graph.signals.len()],
+            bonds,
+        }
+    }
+
+    fn slot(&self, v: Var) -> usize {
+        match v {
+            Var::Effort(b) => 2 * b.index(),
+            Var::Flow(b) => 2 * b.index() + 1,
+            Var::Signal(s) => 2 * self.bonds + s.0,
+        }
+    }
+
+    fn get(&self, v: &Var) -> Option<&Memo> {
+        self.slots.get(self.slot(*v))?.as_ref()
+    }
+
+    fn insert(&mut self, v: Var, memo: Memo) {
+        let slot = self.slot(v);
+        self.slots[slot] = Some(memo);
+    }
+}
+
 /// An unknown found during derivation, before it is grouped into a loop.
 #[derive(Debug, Clone)]
 pub(super) struct PendingTear {
@@ -232,7 +267,7 @@ struct Deriver<'a> {
     graph: &'a BondGraph,
     causality: &'a Causality,
     ir: Ir,
-    memo: HashMap<Var, Memo>,
+    memo: Memos,
     state_index: HashMap<(NodeIndex, usize), usize>,
     state_ports: Vec<(NodeIndex, usize, EdgeIndex)>,
     states: Vec<StateVar>,
@@ -262,7 +297,7 @@ impl<'a> Deriver<'a> {
             graph,
             causality,
             ir: Ir::new(),
-            memo: HashMap::new(),
+            memo: Memos::new(graph),
             state_index: HashMap::new(),
             state_ports: Vec::new(),
             states: Vec::new(),
