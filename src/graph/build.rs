@@ -198,13 +198,12 @@ impl Builder {
         let values = std::mem::take(&mut self.values);
         let nodes = std::mem::take(&mut self.nodes);
         let bonds = std::mem::take(&mut self.bonds);
-        let graph_for_names = graph.clone();
         let mut resolver = Resolver::new(
             Names {
                 values: &values,
                 nodes: &nodes,
                 bonds: &bonds,
-                graph: &graph_for_names,
+                graph: &graph,
                 functions: &functions,
                 tables: &table_spans,
             },
@@ -303,11 +302,13 @@ impl Builder {
         .map(SignalId)
         .collect();
 
+        // The laws go into the graph once the resolver, which reads its
+        // names and ports (never its laws), is done with it; the `init`s
+        // read them from here before.
+        let mut laws: HashMap<NodeIndex, ElementLaw> = HashMap::with_capacity(element_decls.len());
         for (index, decl) in &element_decls {
-            let law = super::laws::resolve_law(&mut resolver, &graph_for_names, *index, decl);
-            if let NodeKind::Element(element) = &mut graph[*index].kind {
-                element.law = law;
-            }
+            let law = super::laws::resolve_law(&mut resolver, &graph, *index, decl);
+            laws.insert(*index, law);
         }
 
         let mut outputs: Vec<Output> = Vec::new();
@@ -345,6 +346,7 @@ impl Builder {
         let inits = resolve_inits(
             &mut resolver,
             &graph,
+            &laws,
             &nodes,
             &inits_ast,
             &model.default_inits,
@@ -354,6 +356,11 @@ impl Builder {
         // Unused definitions.
         let used = std::mem::take(&mut resolver.used);
         let sink = resolver.sink;
+        for (node, law) in laws {
+            if let NodeKind::Element(element) = &mut graph[node].kind {
+                element.law = law;
+            }
+        }
         for (name, def) in &values {
             if !used.contains(def) && !model.quiet_values.contains(name) {
                 let what = match def {

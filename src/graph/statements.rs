@@ -10,6 +10,7 @@ use foldhash::{HashMap, HashMapExt};
 pub(super) fn resolve_inits(
     resolver: &mut Resolver,
     graph: &DiGraph<Node, Bond>,
+    laws: &HashMap<NodeIndex, ElementLaw>,
     nodes: &HashMap<String, NodeIndex>,
     decls: &[&ast::InitDecl],
     defaults: &foldhash::HashSet<Span>,
@@ -76,7 +77,8 @@ pub(super) fn resolve_inits(
             _ => (None, &segments[segments.len() - 1]),
         };
         let var = PortVariable::from_letter(&letter.name);
-        let allowed = port.map_or(Vec::new(), |port| init_variables(element, port));
+        let law = laws.get(&node).unwrap_or(&element.law);
+        let allowed = port.map_or(Vec::new(), |port| init_variables(element, law, port));
         let (Some(port), Some(var)) = (port, var.filter(|v| allowed.contains(v))) else {
             let first =
                 allowed
@@ -136,9 +138,9 @@ pub(super) fn resolve_inits(
 
 /// The variables an `init` may set on a storage port: the state of its law's
 /// form, and for a linear element also the co-energy variable (q = C e, p = I f).
-fn init_variables(element: &Element, port: usize) -> Vec<PortVariable> {
+fn init_variables(element: &Element, law: &ElementLaw, port: usize) -> Vec<PortVariable> {
     use PortVariable::*;
-    match &element.law {
+    match law {
         ElementLaw::LinearC { .. } => vec![Displacement, Effort],
         ElementLaw::LinearI { .. } => vec![Momentum, Flow],
         ElementLaw::PortLaws(laws) => {
