@@ -1,10 +1,10 @@
 //! The pest parser and the conversion of its pairs into the AST.
 //!
-//! A valid file parses in one pass. A file with errors is parsed statement
-//! by statement: a statement that fails to parse is reported (`E0001`, with
-//! the message built by `expected.rs`) and skipped up to the next line that
-//! starts a statement, so later statements are still checked. No other
-//! module sees a pest pair.
+//! A valid file parses in one pass, a statement at a time. A file with
+//! errors is parsed statement by statement in windows: a statement that
+//! fails to parse is reported (`E0001`, with the message built by
+//! `expected.rs`) and skipped up to the next line that starts a statement,
+//! so later statements are still checked. No other module sees a pest pair.
 
 use super::ast::*;
 use crate::diagnostics::{codes, Diagnostic, Sink};
@@ -25,21 +25,47 @@ pub fn parse(source: &str, sink: &mut Sink) -> Model {
     let text = scan.text.as_deref().unwrap_or(source);
     // A valid file parses in one pass.
     if scan.flagged.is_empty() {
-        if let Ok(mut pairs) = BgParser::parse(Rule::file, &text[start..]) {
-            let mut model = Model::default();
-            let file = pairs.next().expect("file always yields a pair");
-            let mut converter = Converter { base: start, sink };
-            for pair in file.into_inner() {
-                if pair.as_rule() != Rule::EOI {
-                    if let Some(item) = converter.item(pair) {
-                        model.items.push(item);
-                    }
-                }
-            }
+        if let Some(model) = parse_valid(text, start, sink) {
             return model;
         }
     }
     parse_with_recovery(text, start, &scan.flagged, sink)
+}
+
+/// Parses a file without syntax errors in one pass, one statement at a
+/// time (`item_start` at each), so that the pest pairs of one statement
+/// are alive at a time, not those of the whole file (which took more
+/// memory than the AST made of them). Gives `None`, with `sink` untouched, at
+/// the first statement that does not parse: the file then goes through
+/// [`parse_with_recovery`] from its start.
+///
+/// This reads the file as `file = { SOI ~ item* ~ EOI }` does: no rule of
+/// a statement looks behind its start, and between statements there are
+/// only blanks and comments (`skip_blank` skips what pest's `WHITESPACE`
+/// and `COMMENT` do).
+fn parse_valid(text: &str, start: usize, sink: &mut Sink) -> Option<Model> {
+    let mut model = Model::default();
+    let mut found = Sink::new();
+    let mut pos = skip_blank(text, start);
+    while pos < text.len() {
+        let mut pairs = BgParser::parse(Rule::item_start, &text[pos..]).ok()?;
+        let statement = pairs.next()?;
+        let stop = statement.as_span().end();
+        if stop == 0 {
+            return None;
+        }
+        let mut converter = Converter {
+            base: pos,
+            sink: &mut found,
+        };
+        for pair in statement.into_inner() {
+            model.items.extend(converter.item(pair));
+        }
+        pos = skip_blank(text, pos + stop);
+    }
+    sink.append(found);
+    model.items.shrink_to_fit();
+    Some(model)
 }
 
 /// Parses `text` as `rule`, with pest's error detail (which tokens were
@@ -1256,6 +1282,9 @@ fn apply(op: Pending, operands: &mut Vec<Expr>) {
 /// description in quotes or a unit in brackets does not start a comment.
 fn trimmed_len(text: &str) -> usize {
     let mut end = text.trim_end().len();
+    if !text.contains('#') {
+        return end;
+    }
     loop {
         let line_start = text[..end].rfind('\n').map_or(0, |i| i + 1);
         let mut in_string = false;

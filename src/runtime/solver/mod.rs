@@ -7,7 +7,8 @@
 //! These files use std only: no external crate, no `crate::` path, no
 //! `unsafe`, no test modules; siblings are reached through `super::`. The code
 //! generator pastes them verbatim into generated Rust as nested inline
-//! modules, so they must compile with plain `rustc --edition 2021 -D warnings`.
+//! modules, so they must compile with plain `rustc -D warnings` (editions
+//! 2015 to 2024).
 //! Nothing in the step loop allocates, hashes or looks up names: all
 //! workspaces are allocated when the [`Integrator`] is created.
 
@@ -15,7 +16,6 @@ pub mod dopri5;
 pub mod driver;
 pub mod events;
 pub mod linear;
-pub mod lu;
 pub mod methods;
 pub mod radau5;
 pub mod recovery;
@@ -28,6 +28,9 @@ pub use self::dopri5::Dopri5;
 pub use self::driver::{integrate, output_grid, Integrator};
 pub use self::radau5::Radau5;
 pub use self::rodas4::Rodas4;
+/// The dense and banded LU of the runtime ([`super::lu`]), which the
+/// implicit methods use.
+pub use super::lu;
 
 use std::fmt;
 
