@@ -3783,8 +3783,11 @@ impl Integrator {
             }
             if sys.stop(t_new, self.methods.x_new()) {
                 let t_s = self.locate_stop(sys, t, t_new)?;
+                // A borrow of the field alone: emitted code is edition 2015, whose
+                // closures capture all of `self`.
+                let methods = &self.methods;
                 if let Err(kind) = emit(
-                    &mut |tau, out| self.methods.dense(tau, out),
+                    &mut |tau, out| methods.dense(tau, out),
                     t_s,
                     &self.xr,
                     grid,
@@ -3800,8 +3803,9 @@ impl Integrator {
                 self.ev.stats.steps += 1;
                 return self.finish_stop(grid, gi, output);
             }
+            let methods = &self.methods;
             let emitted = emit(
-                &mut |tau, out| self.methods.dense(tau, out),
+                &mut |tau, out| methods.dense(tau, out),
                 t_new,
                 self.methods.x_new(),
                 grid,
@@ -3965,8 +3969,9 @@ impl Integrator {
         }
         let stepped = t_r > t_a;
         if stepped {
+            let methods = &self.methods;
             if let Err(kind) = emit(
-                &mut |tau, out| self.methods.dense(tau, out),
+                &mut |tau, out| methods.dense(tau, out),
                 t_r,
                 &self.xr,
                 grid,
