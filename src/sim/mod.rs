@@ -12,8 +12,3 @@ mod singular;
 pub mod sweep;
 pub mod trajectory;
 pub mod window;
-
-/// The solvers at their former path: they live in the ground floor,
-/// [`crate::runtime::solver`]; this re-export keeps `crate::sim::solver`
-/// paths of branches written before the move building.
-pub use crate::runtime::solver;
