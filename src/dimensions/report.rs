@@ -115,12 +115,14 @@ const AREA: Dim = Dim::of([0, 2, 0, 0, 0, 0, 0]);
 
 /// A help line for an expression of dimension `actual` where `expected` is
 /// needed, from the ratio between them: a length where an area is meant, a
-/// missing area. `factors` are the dimensions of the expression's factors.
+/// missing area. `factors` are the dimensions of the expression's factors;
+/// `single` says the expression is one name or call (no product).
 pub fn ratio_help(
     book: &UnitBook,
     actual: &Dim,
     expected: &Dim,
     factors: &[Dim],
+    single: bool,
 ) -> Option<String> {
     let missing = expected.div(actual)?;
     let extra = actual.div(expected)?;
@@ -137,6 +139,21 @@ pub fn ratio_help(
     }
     if !missing.is_integral() || missing.is_none() {
         return None;
+    }
+    if single {
+        if let Some(what) = quantity(&missing, None) {
+            return Some(format!(
+                "the two differ by a factor of {}: is a multiplication by {} {what} missing?",
+                book.show(&missing),
+                article(what)
+            ));
+        }
+        let what = quantity(&extra, None)?;
+        return Some(format!(
+            "the two differ by a factor of {}: is a division by {} {what} missing?",
+            book.show(&extra),
+            article(what)
+        ));
     }
     if let Some(what) = quantity(&missing, None) {
         return Some(format!(
@@ -443,6 +460,7 @@ impl<'r, 'g> Reporter<'r, 'g> {
         let mut factors = Vec::new();
         collect_factors(value, 1, &mut factors);
         let mut dims = Vec::new();
+        let mut leaves = Vec::new();
         for &(node, sign) in &factors {
             let Some(dim) = self.memo_dim(item, node) else {
                 continue;
@@ -465,9 +483,27 @@ impl<'r, 'g> Reporter<'r, 'g> {
                     }
                 }
             }
+            if !matches!(
+                node.kind,
+                ExprKind::Binary(BinaryOp::Mul | BinaryOp::Div, ..) | ExprKind::Unary(..)
+            ) {
+                leaves.push((node, sign, dim));
+            }
             dims.push(dim);
         }
-        match ratio_help(self.book, actual, expected, &dims) {
+        if let Some((marked, under)) = root_of_product(actual, expected, &leaves) {
+            let shown = self.book.show(&under);
+            let d = marked.iter().fold(d, |d, node| {
+                d.with_secondary(node.span, "under the square root?")
+            });
+            return d.with_help(format!(
+                "a square root may be missing: with the square root of the product of the marked factors ({shown}) the two sides agree"
+            ));
+        }
+        // A single name or call has no factor to drop: the help then says
+        // what it would take to multiply or divide it by.
+        let single = factors.len() == 1;
+        match ratio_help(self.book, actual, expected, &dims, single) {
             Some(help) => d.with_help(help),
             None => d,
         }
@@ -531,6 +567,42 @@ fn narrow(value: &Expr) -> &Expr {
         }
         _ => value,
     }
+}
+
+/// Products of at most this many leaf factors are searched for a missing
+/// square root (every subset is tried: 2^12 at most).
+const MAX_LEAVES: usize = 12;
+
+/// The smallest set of at least two leaf factors (with their sign and
+/// dimension) whose product under one square root turns `actual` into
+/// `expected`: `Cd*A*2*dp/rho` where `Cd*A*sqrt(2*dp/rho)` was meant marks
+/// `dp` and `rho`. Returns the factors and the dimension of their product.
+fn root_of_product<'e>(
+    actual: &Dim,
+    expected: &Dim,
+    leaves: &[(&'e Expr, i64, Dim)],
+) -> Option<(Vec<&'e Expr>, Dim)> {
+    let n = leaves.len();
+    if !(2..=MAX_LEAVES).contains(&n) {
+        return None;
+    }
+    let want = actual.div(expected)?.pow(Q::int(2))?;
+    let product = |mask: u32| {
+        let mut dim = Some(Dim::NONE);
+        for (i, (_, sign, d)) in leaves.iter().enumerate() {
+            if mask & (1 << i) != 0 {
+                dim = dim.and_then(|p| if *sign > 0 { p.mul(d) } else { p.div(d) });
+            }
+        }
+        dim
+    };
+    let mut masks: Vec<u32> = (1u32..1 << n).filter(|m| m.count_ones() >= 2).collect();
+    masks.sort_by_key(|m| m.count_ones());
+    let mask = masks
+        .into_iter()
+        .find(|&m| product(m).as_ref() == Some(&want))?;
+    let marked = (0..n).filter(|i| mask & (1 << i) != 0).map(|i| leaves[i].0);
+    Some((marked.collect(), want))
 }
 
 /// The factors of a product or quotient, parents first, with their sign
