@@ -162,97 +162,14 @@ impl<'a> Expander<'a> {
 
     fn statement(&mut self, frame: &Frame<'a>, item: Item, loops: &Bindings) {
         let root = frame.instance.is_none();
+        if !self.in_place(&item, root) {
+            return;
+        }
         let ctx = Ctx::new(frame, loops);
         match item {
-            Item::Model(d) if !root => self.misplaced(
-                d.span,
-                "a submodel has no `model` statement",
-                "name the model in the file that uses the submodel",
-            ),
-            Item::Sim(d) if !root => self.misplaced(
-                d.span,
-                "simulation settings belong to the model, not to a submodel",
-                "move the `sim` block into the model",
-            ),
-            Item::Import(d) if !root => self.misplaced(
-                d.span,
-                "imports stand at the top level of a file",
-                "move the import out of the submodel",
-            ),
-            Item::Import(_) => {}
-            Item::Submodel(d) => {
-                if !root {
-                    self.misplaced(
-                        d.name.span,
-                        "a submodel cannot be defined inside another",
-                        "define it at the top level of the file; the other submodel can still use it",
-                    );
-                }
-            }
-            Item::Use(d) => self.sink.push(
-                Diagnostic::error(codes::UNSUPPORTED, "`use` is not how instances are written")
-                    .with_primary(d.span, "reserved syntax")
-                    .with_note("`use` is reserved; an instance is a statement of its own")
-                    .with_help(format!(
-                        "write `{} {}(...)`, with the parameters in the parentheses",
-                        d.submodel.name, d.instance.name
-                    )),
-            ),
-            Item::Input(d) if root => self.misplaced(
-                d.span,
-                "an input belongs to a submodel",
-                "a model's own signal is a `let`; a constant is a `param`",
-            ),
-            Item::Param(mut d) => {
-                let name = d.name.name.clone();
-                if let Some(given) = frame.args.get(&name) {
-                    d.value = Some(given.value.clone());
-                    if let Some(unit) = &given.unit {
-                        d.declared = d.unit.replace(unit.clone());
-                    }
-                } else if let Some(value) = &mut d.value {
-                    self.rename_expr(value, ctx);
-                } else if root {
-                    self.sink.push(
-                        Diagnostic::error(codes::MISSING_ARGUMENT, format!("the parameter `{name}` has no value"))
-                            .with_primary(d.name.span, "no value")
-                            .with_note("only a submodel's parameter may go without a value, which its instances give")
-                            .with_help(format!("give it one: `param {name} = ...`")),
-                    );
-                }
-                self.rename_value(frame, &mut d.name);
-                self.out.items.push(Item::Param(d));
-            }
-            Item::Input(d) => {
-                let mut unit = d.unit;
-                let mut declared = None;
-                let value = match frame.args.get(&d.name.name) {
-                    Some(given) => {
-                        if let Some(u) = &given.unit {
-                            declared = unit.replace(u.clone());
-                        }
-                        given.value.clone()
-                    }
-                    None => {
-                        let mut value = d.default.clone().unwrap_or(Expr {
-                            kind: ast::ExprKind::Number(f64::NAN),
-                            span: d.name.span,
-                        });
-                        self.rename_expr(&mut value, ctx);
-                        value
-                    }
-                };
-                let mut name = d.name.clone();
-                self.rename_value(frame, &mut name);
-                self.out.items.push(Item::Let(ast::LetDecl {
-                    name,
-                    value,
-                    unit,
-                    declared,
-                    description: d.description,
-                    span: d.span,
-                }));
-            }
+            Item::Import(_) | Item::Submodel(_) | Item::Use(_) | Item::For(_) => {}
+            Item::Param(d) => self.param(frame, d, ctx),
+            Item::Input(d) => self.input(frame, d, ctx),
             Item::Let(mut d) => {
                 self.rename_expr(&mut d.value, ctx);
                 self.rename_value(frame, &mut d.name);
@@ -272,23 +189,7 @@ impl<'a> Expander<'a> {
                 d.name.name.insert_str(0, &frame.prefix);
                 self.out.items.push(Item::Junction(d));
             }
-            Item::Element(mut d) => {
-                let ports = d.ports.clone();
-                match &mut d.body {
-                    ast::ElementBody::Value(value) => self.rename_expr(value, ctx),
-                    ast::ElementBody::Laws(laws) => {
-                        let law_ctx = Ctx {
-                            law_ports: Some(&ports),
-                            ..ctx
-                        };
-                        for law in laws {
-                            self.rename_expr(&mut law.value, law_ctx);
-                        }
-                    }
-                }
-                d.name.name.insert_str(0, &frame.prefix);
-                self.out.items.push(Item::Element(d));
-            }
+            Item::Element(d) => self.element(frame, d, ctx),
             Item::Init(mut d) => {
                 self.rename_path(&mut d.target, ctx);
                 self.rename_expr(&mut d.value, ctx);
@@ -307,8 +208,6 @@ impl<'a> Expander<'a> {
             }
             Item::Bond(d) => self.bond(frame, d, loops),
             Item::Instance(d) => self.instance(frame, &d, loops),
-            // Unrolled by the plan.
-            Item::For(_) => {}
             Item::Table(mut d) => {
                 if let ast::TablePoints::File(file) = &mut d.points {
                     let dir = &self.library.scopes[frame.scope].dir;
@@ -317,17 +216,145 @@ impl<'a> Expander<'a> {
                 self.rename_value(frame, &mut d.name);
                 self.out.items.push(Item::Table(d));
             }
-            Item::Stop(d) if !root => self.misplaced(
-                d.span,
-                "a stop condition belongs to the model, not to a submodel",
-                "move `stop when` into the model; it can read the instance's signals (`stop when valve.y > 1e-4`)",
-            ),
             Item::Stop(mut d) => {
                 self.rename_expr(&mut d.condition, ctx);
                 self.out.items.push(Item::Stop(d));
             }
             other @ (Item::Model(_) | Item::Sim(_)) => self.out.items.push(other),
         }
+    }
+
+    /// Whether a statement may stand in this body (`root`: the model's own);
+    /// reports one that may not, and `use`, which is reserved. `for` loops
+    /// are unrolled by the plan, imports and submodels read by the loader:
+    /// they are in place, with nothing left to expand.
+    fn in_place(&mut self, item: &Item, root: bool) -> bool {
+        let (span, message, help) = match item {
+            Item::Model(d) if !root => (
+                d.span,
+                "a submodel has no `model` statement",
+                "name the model in the file that uses the submodel",
+            ),
+            Item::Sim(d) if !root => (
+                d.span,
+                "simulation settings belong to the model, not to a submodel",
+                "move the `sim` block into the model",
+            ),
+            Item::Import(d) if !root => (
+                d.span,
+                "imports stand at the top level of a file",
+                "move the import out of the submodel",
+            ),
+            Item::Submodel(d) if !root => (
+                d.name.span,
+                "a submodel cannot be defined inside another",
+                "define it at the top level of the file; the other submodel can still use it",
+            ),
+            Item::Input(d) if root => (
+                d.span,
+                "an input belongs to a submodel",
+                "a model's own signal is a `let`; a constant is a `param`",
+            ),
+            Item::Stop(d) if !root => (
+                d.span,
+                "a stop condition belongs to the model, not to a submodel",
+                "move `stop when` into the model; it can read the instance's signals (`stop when valve.y > 1e-4`)",
+            ),
+            Item::Use(d) => {
+                self.sink.push(
+                    Diagnostic::error(codes::UNSUPPORTED, "`use` is not how instances are written")
+                        .with_primary(d.span, "reserved syntax")
+                        .with_note("`use` is reserved; an instance is a statement of its own")
+                        .with_help(format!(
+                            "write `{} {}(...)`, with the parameters in the parentheses",
+                            d.submodel.name, d.instance.name
+                        )),
+                );
+                return false;
+            }
+            _ => return true,
+        };
+        self.misplaced(span, message, help);
+        false
+    }
+
+    /// A parameter: the value an instance gives, or its own default.
+    fn param(&mut self, frame: &Frame<'a>, mut d: ast::ParamDecl, ctx: Ctx) {
+        let name = d.name.name.clone();
+        if let Some(given) = frame.args.get(&name) {
+            d.value = Some(given.value.clone());
+            if let Some(unit) = &given.unit {
+                d.declared = d.unit.replace(unit.clone());
+            }
+        } else if let Some(value) = &mut d.value {
+            self.rename_expr(value, ctx);
+        } else if frame.instance.is_none() {
+            self.sink.push(
+                Diagnostic::error(
+                    codes::MISSING_ARGUMENT,
+                    format!("the parameter `{name}` has no value"),
+                )
+                .with_primary(d.name.span, "no value")
+                .with_note(
+                    "only a submodel's parameter may go without a value, which its instances give",
+                )
+                .with_help(format!("give it one: `param {name} = ...`")),
+            );
+        }
+        self.rename_value(frame, &mut d.name);
+        self.out.items.push(Item::Param(d));
+    }
+
+    /// An input becomes a signal (`let`) of the value its instance gives,
+    /// or of its default.
+    fn input(&mut self, frame: &Frame<'a>, d: ast::InputDecl, ctx: Ctx) {
+        let mut unit = d.unit;
+        let mut declared = None;
+        let value = match frame.args.get(&d.name.name) {
+            Some(given) => {
+                if let Some(u) = &given.unit {
+                    declared = unit.replace(u.clone());
+                }
+                given.value.clone()
+            }
+            None => {
+                let mut value = d.default.clone().unwrap_or(Expr {
+                    kind: ast::ExprKind::Number(f64::NAN),
+                    span: d.name.span,
+                });
+                self.rename_expr(&mut value, ctx);
+                value
+            }
+        };
+        let mut name = d.name.clone();
+        self.rename_value(frame, &mut name);
+        self.out.items.push(Item::Let(ast::LetDecl {
+            name,
+            value,
+            unit,
+            declared,
+            description: d.description,
+            span: d.span,
+        }));
+    }
+
+    /// An element: its value or laws renamed, its name given the prefix.
+    fn element(&mut self, frame: &Frame<'a>, mut d: ast::ElementDecl, ctx: Ctx) {
+        let ports = d.ports.clone();
+        match &mut d.body {
+            ast::ElementBody::Value(value) => self.rename_expr(value, ctx),
+            ast::ElementBody::Laws(laws) => {
+                let law_ctx = Ctx {
+                    law_ports: Some(&ports),
+                    ..ctx
+                };
+                for law in laws {
+                    self.rename_expr(&mut law.value, law_ctx);
+                }
+            }
+        }
+        d.name.name.insert_str(0, &frame.prefix);
+        self.out.items.push(Item::Element(d));
     }
 
     /// Gives a value of the body its full name.
