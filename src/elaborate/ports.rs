@@ -177,131 +177,195 @@ fn check_points(
             continue;
         };
         let instance = &instances[instance];
-        let def = point.def.unwrap_or(usize::MAX);
-        let inside_key = (def, point.port.clone());
-        match point.inner.len() {
-            1 => {}
-            0 => {
-                good[p] = false;
-                if reported_inside.insert(inside_key.clone()) {
-                    sink.push(
-                        Diagnostic::error(codes::INNER_PORT, format!("the port `{}` of `{}` is not connected inside it", point.port, instance.submodel))
-                            .with_primary(point.definition, "no bond of the submodel reaches it")
-                            .with_note("a port is where a bond outside meets a bond inside")
-                            .with_help(format!("add a bond from the port to the part it belongs to: `bond 1: {} -> ...`", point.port)),
-                    );
-                }
-            }
-            _ => {
-                good[p] = false;
-                if reported_inside.insert(inside_key.clone()) {
-                    sink.push(
-                        Diagnostic::error(codes::INNER_PORT, format!("the port `{}` of `{}` is connected twice inside it", point.port, instance.submodel))
-                            .with_primary(point.inner[1].2, "second bond at the port")
-                            .with_secondary(point.inner[0].2, "first bond at the port")
-                            .with_secondary(point.definition, "the port")
-                            .with_help("a port takes one bond on each side: join the bonds inside at a junction, and connect the junction to the port"),
-                    );
-                }
-            }
-        }
-        match point.outer.len() {
-            1 => {}
-            0 if tried.contains(&instance.path) => good[p] = false,
-            0 => {
-                good[p] = false;
-                sink.push(
-                    Diagnostic::error(
-                        codes::PORT_CONNECTION,
-                        format!(
-                            "the port `{}` of `{}` is not connected",
-                            point.port, instance.path
-                        ),
-                    )
-                    .with_primary(
-                        instance.name_span,
-                        format!("`{}.{}` has no bond", instance.path, point.port),
-                    )
-                    .with_secondary(
-                        point.definition,
-                        format!("the port of `{}`", instance.submodel),
-                    )
-                    .with_help(
-                        // A port whose bond inside leaves it takes power in.
-                        if point.inner.first().is_some_and(|i| i.1 == Side::Head) {
-                            format!(
-                                "connect it: `bond N: {}.{} -> ...`",
-                                instance.path, point.port
-                            )
-                        } else {
-                            format!(
-                                "connect it: `bond N: ... -> {}.{}`",
-                                instance.path, point.port
-                            )
-                        },
-                    ),
-                );
-            }
-            _ => {
-                good[p] = false;
-                sink.push(
-                    Diagnostic::error(
-                        codes::PORT_CONNECTION,
-                        format!(
-                            "the port `{}.{}` is connected twice",
-                            instance.path, point.port
-                        ),
-                    )
-                    .with_primary(point.outer[1].2, "second bond on the port")
-                    .with_secondary(point.outer[0].2, "first bond on the port")
-                    .with_secondary(
-                        point.definition,
-                        format!("the port of `{}`", instance.submodel),
-                    )
-                    .with_note("a port takes exactly one bond from outside")
-                    .with_help("put a junction in between to share the port"),
-                );
-            }
-        }
-        if good[p] && point.inner[0].1 == point.outer[0].1 {
-            good[p] = false;
-            let (inner, outer) = (&point.inner[0], &point.outer[0]);
-            let into = outer.1 == Side::Head;
-            let outer_bond = &records[outer.0].decl;
-            // Turning the bond round mends this port; it breaks the other
-            // end when that is a port taking power the same way.
-            let (far, far_side) = match outer.1 {
-                Side::Head => (&records[outer.0].tail, Side::Tail),
-                Side::Tail => (&records[outer.0].head, Side::Head),
-            };
-            let far_blocks = matches!(far, End::Port(q)
-                if points[*q].inner.len() == 1 && points[*q].inner[0].1 != far_side);
-            let help = if far_blocks {
-                let takes_in = inner.1 == Side::Tail;
-                format!(
-                    "both ends of bond {} are ports that {} power: join them at a junction, `0 j`, with a bond {} each",
-                    outer_bond.id.name,
-                    if takes_in { "take in" } else { "give out" },
-                    if takes_in { "from `j` to" } else { "to `j` from" }
-                )
-            } else {
-                format!(
-                    "reverse bond {}: write it `{} -> {}`",
-                    outer_bond.id.name,
-                    endpoint_text(&outer_bond.head),
-                    endpoint_text(&outer_bond.tail)
-                )
-            };
-            sink.push(
-                Diagnostic::error(codes::PORT_DIRECTION, format!("the power direction reverses at the port `{}.{}`", instance.path, point.port))
-                    .with_primary(outer.2, if into { "this bond points into the port" } else { "this bond points out of the port" })
-                    .with_secondary(inner.2, "and so does the bond inside")
-                    .with_note(format!("inside `{}`, power flows {} the port `{}`: a bond from outside must point {} it", instance.submodel, if into { "out through" } else { "in through" }, point.port, if into { "away from" } else { "into" }))
-                    .with_help(help),
-            );
-        }
+        let inside = inner_port(point, instance, &mut reported_inside, sink);
+        let outside = outer_port(point, instance, tried, sink);
+        good[p] = inside && outside && same_direction(points, p, instance, records, sink);
     }
     good
+}
+
+/// Whether the port has one bond inside its submodel; reports it (once
+/// per definition) otherwise.
+fn inner_port(
+    point: &PortPoint,
+    instance: &Instance,
+    reported: &mut HashSet<(usize, String)>,
+    sink: &mut Sink,
+) -> bool {
+    let inside_key = (point.def.unwrap_or(usize::MAX), point.port.clone());
+    let reported_inside = reported;
+    match point.inner.len() {
+        1 => true,
+        0 => {
+            if reported_inside.insert(inside_key.clone()) {
+                sink.push(
+                    Diagnostic::error(
+                        codes::INNER_PORT,
+                        format!(
+                            "the port `{}` of `{}` is not connected inside it",
+                            point.port, instance.submodel
+                        ),
+                    )
+                    .with_primary(point.definition, "no bond of the submodel reaches it")
+                    .with_note("a port is where a bond outside meets a bond inside")
+                    .with_help(format!(
+                        "add a bond from the port to the part it belongs to: `bond 1: {} -> ...`",
+                        point.port
+                    )),
+                );
+            }
+            false
+        }
+        _ => {
+            if reported_inside.insert(inside_key.clone()) {
+                sink.push(
+                    Diagnostic::error(codes::INNER_PORT, format!("the port `{}` of `{}` is connected twice inside it", point.port, instance.submodel))
+                        .with_primary(point.inner[1].2, "second bond at the port")
+                        .with_secondary(point.inner[0].2, "first bond at the port")
+                        .with_secondary(point.definition, "the port")
+                        .with_help("a port takes one bond on each side: join the bonds inside at a junction, and connect the junction to the port"),
+                );
+            }
+            false
+        }
+    }
+}
+
+/// Whether the port of an instance has one bond outside; reports it
+/// otherwise (not for an instance whose expansion failed: `tried`).
+fn outer_port(
+    point: &PortPoint,
+    instance: &Instance,
+    tried: &HashSet<String>,
+    sink: &mut Sink,
+) -> bool {
+    match point.outer.len() {
+        1 => true,
+        0 if tried.contains(&instance.path) => false,
+        0 => {
+            sink.push(
+                Diagnostic::error(
+                    codes::PORT_CONNECTION,
+                    format!(
+                        "the port `{}` of `{}` is not connected",
+                        point.port, instance.path
+                    ),
+                )
+                .with_primary(
+                    instance.name_span,
+                    format!("`{}.{}` has no bond", instance.path, point.port),
+                )
+                .with_secondary(
+                    point.definition,
+                    format!("the port of `{}`", instance.submodel),
+                )
+                .with_help(
+                    // A port whose bond inside leaves it takes power in.
+                    if point.inner.first().is_some_and(|i| i.1 == Side::Head) {
+                        format!(
+                            "connect it: `bond N: {}.{} -> ...`",
+                            instance.path, point.port
+                        )
+                    } else {
+                        format!(
+                            "connect it: `bond N: ... -> {}.{}`",
+                            instance.path, point.port
+                        )
+                    },
+                ),
+            );
+            false
+        }
+        _ => {
+            sink.push(
+                Diagnostic::error(
+                    codes::PORT_CONNECTION,
+                    format!(
+                        "the port `{}.{}` is connected twice",
+                        instance.path, point.port
+                    ),
+                )
+                .with_primary(point.outer[1].2, "second bond on the port")
+                .with_secondary(point.outer[0].2, "first bond on the port")
+                .with_secondary(
+                    point.definition,
+                    format!("the port of `{}`", instance.submodel),
+                )
+                .with_note("a port takes exactly one bond from outside")
+                .with_help("put a junction in between to share the port"),
+            );
+            false
+        }
+    }
+}
+
+/// Whether the bonds inside and outside the port point the same way
+/// through it (one into it, one away); reports it otherwise.
+fn same_direction(
+    points: &[PortPoint],
+    p: usize,
+    instance: &Instance,
+    records: &[BondRecord],
+    sink: &mut Sink,
+) -> bool {
+    let point = &points[p];
+    if point.inner[0].1 != point.outer[0].1 {
+        return true;
+    }
+    let (inner, outer) = (&point.inner[0], &point.outer[0]);
+    let into = outer.1 == Side::Head;
+    let outer_bond = &records[outer.0].decl;
+    // Turning the bond round mends this port; it breaks the other
+    // end when that is a port taking power the same way.
+    let (far, far_side) = match outer.1 {
+        Side::Head => (&records[outer.0].tail, Side::Tail),
+        Side::Tail => (&records[outer.0].head, Side::Head),
+    };
+    let far_blocks = matches!(far, End::Port(q)
+        if points[*q].inner.len() == 1 && points[*q].inner[0].1 != far_side);
+    let help = if far_blocks {
+        let takes_in = inner.1 == Side::Tail;
+        format!(
+            "both ends of bond {} are ports that {} power: join them at a junction, `0 j`, with a bond {} each",
+            outer_bond.id.name,
+            if takes_in { "take in" } else { "give out" },
+            if takes_in { "from `j` to" } else { "to `j` from" }
+        )
+    } else {
+        format!(
+            "reverse bond {}: write it `{} -> {}`",
+            outer_bond.id.name,
+            endpoint_text(&outer_bond.head),
+            endpoint_text(&outer_bond.tail)
+        )
+    };
+    sink.push(
+        Diagnostic::error(
+            codes::PORT_DIRECTION,
+            format!(
+                "the power direction reverses at the port `{}.{}`",
+                instance.path, point.port
+            ),
+        )
+        .with_primary(
+            outer.2,
+            if into {
+                "this bond points into the port"
+            } else {
+                "this bond points out of the port"
+            },
+        )
+        .with_secondary(inner.2, "and so does the bond inside")
+        .with_note(format!(
+            "inside `{}`, power flows {} the port `{}`: a bond from outside must point {} it",
+            instance.submodel,
+            if into { "out through" } else { "in through" },
+            point.port,
+            if into { "away from" } else { "into" }
+        ))
+        .with_help(help),
+    );
+    false
 }
 
 fn endpoint_text(e: &Endpoint) -> String {

@@ -129,35 +129,8 @@ pub(super) fn item(it: &mut Item, delta: usize) {
             ident(&mut d.name, delta);
             span(&mut d.span, delta);
         }
-        Item::Element(d) => {
-            ident(&mut d.name, delta);
-            d.ports.iter_mut().for_each(|p| ident(p, delta));
-            match &mut d.body {
-                ElementBody::Value(e) => expr(e, delta),
-                ElementBody::Laws(laws) => {
-                    for law in laws {
-                        span(&mut law.target.span, delta);
-                        if let Some(p) = &mut law.target.port {
-                            ident(p, delta);
-                        }
-                        expr(&mut law.value, delta);
-                        span(&mut law.span, delta);
-                    }
-                }
-            }
-            span(&mut d.span, delta);
-        }
-        Item::Bond(d) => {
-            ident(&mut d.id, delta);
-            if let Some(i) = &mut d.index {
-                index(i, delta);
-            }
-            endpoint(&mut d.tail, delta);
-            endpoint(&mut d.head, delta);
-            span(&mut d.arrow_span, delta);
-            unit(&mut d.unit, delta);
-            span(&mut d.span, delta);
-        }
+        Item::Element(d) => element(d, delta),
+        Item::Bond(d) => bond(d, delta),
         Item::Init(d) => {
             path(&mut d.target, delta);
             expr(&mut d.value, delta);
@@ -174,28 +147,7 @@ pub(super) fn item(it: &mut Item, delta: usize) {
             unit(&mut d.unit, delta);
             span(&mut d.span, delta);
         }
-        Item::Table(d) => {
-            ident(&mut d.name, delta);
-            match &mut d.points {
-                TablePoints::Inline(points) => {
-                    for p in points {
-                        span(&mut p.x_span, delta);
-                        span(&mut p.y_span, delta);
-                    }
-                }
-                TablePoints::File(file) => {
-                    span(&mut file.path_span, delta);
-                    span(&mut file.x.span, delta);
-                    span(&mut file.y.span, delta);
-                    span(&mut file.span, delta);
-                }
-            }
-            if let Some((_, s)) = &mut d.method {
-                span(s, delta);
-            }
-            unit(&mut d.unit, delta);
-            span(&mut d.span, delta);
-        }
+        Item::Table(d) => table(d, delta),
         Item::Stop(d) => {
             expr(&mut d.condition, delta);
             span(&mut d.span, delta);
@@ -226,25 +178,7 @@ pub(super) fn item(it: &mut Item, delta: usize) {
             }
             span(&mut d.span, delta);
         }
-        Item::Instance(d) => {
-            ident(&mut d.submodel, delta);
-            ident(&mut d.name, delta);
-            match &mut d.index {
-                Some(InstanceIndex::One(i)) => index(i, delta),
-                Some(InstanceIndex::Range(a, b)) => {
-                    index(a, delta);
-                    index(b, delta);
-                }
-                None => {}
-            }
-            for a in &mut d.args {
-                ident(&mut a.name, delta);
-                expr(&mut a.value, delta);
-                unit(&mut a.unit, delta);
-                span(&mut a.span, delta);
-            }
-            span(&mut d.span, delta);
-        }
+        Item::Instance(d) => instance(d, delta),
         Item::For(d) => {
             ident(&mut d.var, delta);
             index(&mut d.from, delta);
@@ -253,4 +187,78 @@ pub(super) fn item(it: &mut Item, delta: usize) {
             span(&mut d.span, delta);
         }
     }
+}
+
+fn element(d: &mut ElementDecl, delta: usize) {
+    ident(&mut d.name, delta);
+    d.ports.iter_mut().for_each(|p| ident(p, delta));
+    match &mut d.body {
+        ElementBody::Value(e) => expr(e, delta),
+        ElementBody::Laws(laws) => {
+            for law in laws {
+                span(&mut law.target.span, delta);
+                if let Some(p) = &mut law.target.port {
+                    ident(p, delta);
+                }
+                expr(&mut law.value, delta);
+                span(&mut law.span, delta);
+            }
+        }
+    }
+    span(&mut d.span, delta);
+}
+
+fn bond(d: &mut BondDecl, delta: usize) {
+    ident(&mut d.id, delta);
+    if let Some(i) = &mut d.index {
+        index(i, delta);
+    }
+    endpoint(&mut d.tail, delta);
+    endpoint(&mut d.head, delta);
+    span(&mut d.arrow_span, delta);
+    unit(&mut d.unit, delta);
+    span(&mut d.span, delta);
+}
+
+fn table(d: &mut TableDecl, delta: usize) {
+    ident(&mut d.name, delta);
+    match &mut d.points {
+        TablePoints::Inline(points) => {
+            for p in points {
+                span(&mut p.x_span, delta);
+                span(&mut p.y_span, delta);
+            }
+        }
+        TablePoints::File(file) => {
+            span(&mut file.path_span, delta);
+            span(&mut file.x.span, delta);
+            span(&mut file.y.span, delta);
+            span(&mut file.span, delta);
+        }
+    }
+    if let Some((_, s)) = &mut d.method {
+        span(s, delta);
+    }
+    unit(&mut d.unit, delta);
+    span(&mut d.span, delta);
+}
+
+fn instance(d: &mut InstanceDecl, delta: usize) {
+    ident(&mut d.submodel, delta);
+    ident(&mut d.name, delta);
+    match &mut d.index {
+        Some(InstanceIndex::One(i)) => index(i, delta),
+        Some(InstanceIndex::Range(a, b)) => {
+            index(a, delta);
+            index(b, delta);
+        }
+        None => {}
+    }
+    for a in &mut d.args {
+        ident(&mut a.name, delta);
+        expr(&mut a.value, delta);
+        unit(&mut a.unit, delta);
+        span(&mut a.span, delta);
+    }
+    span(&mut d.span, delta);
 }
