@@ -500,42 +500,7 @@ impl<'a> Expander<'a> {
                 Some((Value::Param { .. } | Value::Input { .. }, _)) => {}
                 other => {
                     if first_time {
-                        let what = match other {
-                            Some((Value::Signal, _)) => format!(
-                                "`{}` is a signal of `{}`, not a parameter or input",
-                                arg.name.name, definition.name.name
-                            ),
-                            Some((Value::Function, _)) => format!(
-                                "`{}` is a function of `{}`, not a parameter or input",
-                                arg.name.name, definition.name.name
-                            ),
-                            Some((Value::Table, _)) => format!(
-                                "`{}` is a table of `{}`, not a parameter or input",
-                                arg.name.name, definition.name.name
-                            ),
-                            _ => format!(
-                                "`{}` has no parameter or input `{}`",
-                                definition.name.name, arg.name.name
-                            ),
-                        };
-                        let settable = plan
-                            .locals
-                            .values
-                            .iter()
-                            .filter(|(_, (v, _))| {
-                                matches!(v, Value::Param { .. } | Value::Input { .. })
-                            })
-                            .map(|(n, _)| n);
-                        let mut d = Diagnostic::error(codes::BAD_INSTANCE_ARGUMENT, what)
-                            .with_primary(arg.name.span, "not settable here")
-                            .with_secondary(
-                                definition.name.span,
-                                format!("`{}` defined here", definition.name.name),
-                            );
-                        if let Some(s) = suggest_name(&arg.name.name, settable) {
-                            d = d.with_help(format!("did you mean `{s}`?"));
-                        }
-                        self.sink.push(d);
+                        self.sink.push(not_settable(arg, other, definition, plan));
                     }
                     continue;
                 }
@@ -565,40 +530,8 @@ impl<'a> Expander<'a> {
             );
         }
         if first_time {
-            let mut missing: Vec<(&String, Span, &str)> = plan
-                .locals
-                .values
-                .iter()
-                .filter_map(|(name, (value, span))| match value {
-                    Value::Param { default: false } => Some((name, *span, "parameter")),
-                    Value::Input { default: false } => Some((name, *span, "input")),
-                    _ => None,
-                })
-                .filter(|(name, _, _)| !args.contains_key(*name))
-                .collect();
-            missing.sort_by_key(|(_, span, _)| *span);
-            for (name, span, what) in missing {
-                self.sink.push(
-                    Diagnostic::error(
-                        codes::MISSING_ARGUMENT,
-                        format!(
-                            "the instance `{}` gives no value to the {what} `{name}`",
-                            decl.name.name
-                        ),
-                    )
-                    .with_primary(decl.name.span, format!("`{name}` missing"))
-                    .with_secondary(
-                        span,
-                        format!(
-                            "the {what} of `{}`, without a default",
-                            definition.name.name
-                        ),
-                    )
-                    .with_help(format!(
-                        "give it a value: `{} {}(..., {name} = ...)`",
-                        decl.submodel.name, decl.name.name
-                    )),
-                );
+            for d in missing_arguments(decl, definition, plan, &args) {
+                self.sink.push(d);
             }
         }
         args
@@ -809,5 +742,96 @@ impl<'a> Expander<'a> {
             name: format!("{}{name}", frame.prefix),
             endpoint: endpoint.clone(),
         }
+    }
+}
+
+/// The errors of the parameters and inputs without a default to which an
+/// instance gives no value, in the order of the submodel's text.
+fn missing_arguments(
+    decl: &ast::InstanceDecl,
+    definition: &ast::SubmodelDecl,
+    plan: &Plan,
+    args: &HashMap<String, Given>,
+) -> Vec<Diagnostic> {
+    let mut out = Vec::new();
+    let mut missing: Vec<(&String, Span, &str)> = plan
+        .locals
+        .values
+        .iter()
+        .filter_map(|(name, (value, span))| match value {
+            Value::Param { default: false } => Some((name, *span, "parameter")),
+            Value::Input { default: false } => Some((name, *span, "input")),
+            _ => None,
+        })
+        .filter(|(name, _, _)| !args.contains_key(*name))
+        .collect();
+    missing.sort_by_key(|(_, span, _)| *span);
+    for (name, span, what) in missing {
+        out.push(
+            Diagnostic::error(
+                codes::MISSING_ARGUMENT,
+                format!(
+                    "the instance `{}` gives no value to the {what} `{name}`",
+                    decl.name.name
+                ),
+            )
+            .with_primary(decl.name.span, format!("`{name}` missing"))
+            .with_secondary(
+                span,
+                format!(
+                    "the {what} of `{}`, without a default",
+                    definition.name.name
+                ),
+            )
+            .with_help(format!(
+                "give it a value: `{} {}(..., {name} = ...)`",
+                decl.submodel.name, decl.name.name
+            )),
+        );
+    }
+    out
+}
+
+/// The error of an instance's argument that names no parameter or input
+/// of its submodel (`found`: what the name is there, if anything).
+fn not_settable(
+    arg: &ast::Arg,
+    found: Option<&(Value, Span)>,
+    definition: &ast::SubmodelDecl,
+    plan: &Plan,
+) -> Diagnostic {
+    let what = match found {
+        Some((Value::Signal, _)) => format!(
+            "`{}` is a signal of `{}`, not a parameter or input",
+            arg.name.name, definition.name.name
+        ),
+        Some((Value::Function, _)) => format!(
+            "`{}` is a function of `{}`, not a parameter or input",
+            arg.name.name, definition.name.name
+        ),
+        Some((Value::Table, _)) => format!(
+            "`{}` is a table of `{}`, not a parameter or input",
+            arg.name.name, definition.name.name
+        ),
+        _ => format!(
+            "`{}` has no parameter or input `{}`",
+            definition.name.name, arg.name.name
+        ),
+    };
+    let settable = plan
+        .locals
+        .values
+        .iter()
+        .filter(|(_, (v, _))| matches!(v, Value::Param { .. } | Value::Input { .. }))
+        .map(|(n, _)| n);
+    let d = Diagnostic::error(codes::BAD_INSTANCE_ARGUMENT, what)
+        .with_primary(arg.name.span, "not settable here")
+        .with_secondary(
+            definition.name.span,
+            format!("`{}` defined here", definition.name.name),
+        );
+    match suggest_name(&arg.name.name, settable) {
+        Some(s) => d.with_help(format!("did you mean `{s}`?")),
+        None => d,
     }
 }
