@@ -517,6 +517,231 @@ fn into(graph: &BondGraph, node: NodeIndex, bond: EdgeIndex, x: Term) -> Term {
     }
 }
 
+/// What the laws of one element are derived from.
+struct Laws<'l> {
+    graph: &'l BondGraph,
+    causality: &'l Causality,
+    storage: &'l HashMap<(NodeIndex, usize), &'l StoragePort>,
+    node: NodeIndex,
+    element: &'l Element,
+}
+
+impl Laws<'_> {
+    fn port_bond(&self, p: usize) -> Option<EdgeIndex> {
+        self.element.ports.get(p).and_then(|port| port.bond)
+    }
+
+    fn e(&self, b: EdgeIndex) -> Term {
+        Term::Sym(names::bond(self.graph, b, true))
+    }
+
+    fn f(&self, b: EdgeIndex) -> Term {
+        Term::Sym(names::bond(self.graph, b, false))
+    }
+
+    fn expr(&self, x: &crate::graph::Expr) -> Term {
+        lower::expr(self.graph, self.causality, x)
+    }
+
+    /// `R r, bond 3`, `TF t, bonds 4 and 5`, `C c (a: bond 1, b: bond 2)`.
+    fn title(&self) -> String {
+        let (graph, element) = (self.graph, self.element);
+        let name = &graph.graph[self.node].name;
+        let bonds: Vec<String> = element
+            .ports
+            .iter()
+            .filter_map(|port| {
+                let bond = &graph.graph[port.bond?].name;
+                Some(if element.ports.len() > 1 && !element.kind.is_two_port() {
+                    format!("{}: bond {bond}", port.name)
+                } else {
+                    bond.clone()
+                })
+            })
+            .collect();
+        let on = match bonds.len() {
+            0 => String::new(),
+            1 => format!(", bond {}", bonds[0]),
+            _ if element.kind.is_two_port() => format!(", bonds {}", bonds.join(" and ")),
+            _ => format!(" ({})", bonds.join(", ")),
+        };
+        format!("{} {name}{on}", element.kind.keyword())
+    }
+
+    fn relations(&self) -> Vec<Relation> {
+        let mut relations = Vec::new();
+        match &self.element.law {
+            ElementLaw::Source { var, value } => {
+                if let Some(b) = self.port_bond(0) {
+                    let (lhs, note) = if *var == PortVariable::Effort {
+                        (self.e(b), "effort source")
+                    } else {
+                        (self.f(b), "flow source")
+                    };
+                    relations.push(Relation::new(vec![lhs, self.expr(value)], Some(note)));
+                }
+            }
+            ElementLaw::LinearR { r } => {
+                if let Some(b) = self.port_bond(0) {
+                    relations.push(self.linear_r(b, r));
+                }
+            }
+            ElementLaw::LinearC { c: k } | ElementLaw::LinearI { i: k } => {
+                if let Some(b) = self.port_bond(0) {
+                    self.linear_storage(b, k, &mut relations);
+                }
+            }
+            ElementLaw::Transformer { modulus } | ElementLaw::Gyrator { modulus } => {
+                if let (Some(b1), Some(b2)) = (self.port_bond(0), self.port_bond(1)) {
+                    self.two_port(b1, b2, modulus, &mut relations);
+                }
+            }
+            ElementLaw::PortLaws(port_laws) => {
+                for law in port_laws {
+                    if let Some(b) = self.port_bond(law.port) {
+                        self.port_law(b, law, &mut relations);
+                    }
+                }
+            }
+        }
+        relations
+    }
+
+    fn linear_r(&self, b: EdgeIndex, r: &crate::graph::Expr) -> Relation {
+        if self.causality.effort_in(self.graph, self.node, b) {
+            Relation::new(
+                vec![self.f(b), Term::div(self.e(b), self.expr(r))],
+                Some("effort in, flow out: conductance causality"),
+            )
+        } else {
+            Relation::new(
+                vec![self.e(b), Term::mul(self.expr(r), self.f(b))],
+                Some("flow in, effort out: resistance causality"),
+            )
+        }
+    }
+
+    /// A linear C or I: `dq/dt = f, e = q/C` in integral causality,
+    /// `q = C e, f = dq/dt` in derivative causality.
+    fn linear_storage(&self, b: EdgeIndex, k: &crate::graph::Expr, relations: &mut Vec<Relation>) {
+        let (graph, node) = (self.graph, self.node);
+        let is_c = self.element.kind == ElementKind::C;
+        let energy = if is_c {
+            PortVariable::Displacement
+        } else {
+            PortVariable::Momentum
+        };
+        let x = names::state(graph, node, 0, energy);
+        let integral = self.storage.get(&(node, 0)).is_some_and(|s| s.integral);
+        let (rate, out) = if is_c {
+            (self.f(b), self.e(b))
+        } else {
+            (self.e(b), self.f(b))
+        };
+        if integral {
+            relations.push(Relation::new(
+                vec![Term::Dot(x.clone()), into(graph, node, b, rate)],
+                Some("integral causality"),
+            ));
+            relations.push(Relation::new(
+                vec![out, Term::div(Term::Sym(x), self.expr(k))],
+                None,
+            ));
+        } else {
+            relations.push(Relation::new(
+                vec![Term::Sym(x.clone()), Term::mul(self.expr(k), out)],
+                Some("derivative causality: no state of its own"),
+            ));
+            relations.push(Relation::new(
+                vec![rate, into(graph, node, b, Term::Dot(x))],
+                None,
+            ));
+        }
+    }
+
+    /// A TF (`e1 = m e2, f2 = m f1`) or a GY (`e1 = r f2, e2 = r f1`),
+    /// solved for what its causality makes it compute.
+    fn two_port(
+        &self,
+        b1: EdgeIndex,
+        b2: EdgeIndex,
+        modulus: &crate::graph::Expr,
+        relations: &mut Vec<Relation>,
+    ) {
+        let (e, f) = (|b| self.e(b), |b| self.f(b));
+        let m = self.expr(modulus);
+        let in1 = self.causality.effort_in(self.graph, self.node, b1);
+        let transformer = matches!(self.element.law, ElementLaw::Transformer { .. });
+        let pairs = match (transformer, in1) {
+            (true, true) => [
+                (e(b2), Term::div(e(b1), m.clone())),
+                (f(b1), Term::div(f(b2), m)),
+            ],
+            (true, false) => [
+                (e(b1), Term::mul(m.clone(), e(b2))),
+                (f(b2), Term::mul(m, f(b1))),
+            ],
+            (false, true) => [
+                (f(b2), Term::div(e(b1), m.clone())),
+                (f(b1), Term::div(e(b2), m)),
+            ],
+            (false, false) => [
+                (e(b1), Term::mul(m.clone(), f(b2))),
+                (e(b2), Term::mul(m, f(b1))),
+            ],
+        };
+        let (n1, n2) = (&self.graph.graph[b1].name, &self.graph.graph[b2].name);
+        let note = match (transformer, in1) {
+            (true, true) => format!("the effort comes in on bond {n1}, goes out on bond {n2}"),
+            (true, false) => format!("the effort comes in on bond {n2}, goes out on bond {n1}"),
+            (false, true) => format!("efforts in on bonds {n1} and {n2}: flows out"),
+            (false, false) => format!("flows in on bonds {n1} and {n2}: efforts out"),
+        };
+        let [first, second] = pairs;
+        relations.push(Relation::new(vec![first.0, first.1], Some(&note)));
+        relations.push(Relation::new(vec![second.0, second.1], None));
+    }
+
+    /// One law of an element written with laws (`f = ...`, `der(e) = ...`).
+    fn port_law(&self, b: EdgeIndex, law: &crate::graph::PortLaw, relations: &mut Vec<Relation>) {
+        let (graph, causality, node) = (self.graph, self.causality, self.node);
+        let kind = self.element.kind;
+        let lhs = if law.target == PortVariable::Effort {
+            self.e(b)
+        } else {
+            self.f(b)
+        };
+        let storage = self.storage.get(&(node, law.port));
+        match (kind, storage.and_then(|s| s.state)) {
+            (ElementKind::C | ElementKind::I, Some(state)) => {
+                let x = names::state(graph, node, law.port, state);
+                if law.rate {
+                    relations.push(Relation::new(
+                        vec![Term::Dot(x.clone()), self.expr(&law.value)],
+                        Some("integral causality, rate form"),
+                    ));
+                    relations.push(Relation::new(vec![lhs, Term::Sym(x)], None));
+                } else {
+                    let rate = if kind == ElementKind::C {
+                        self.f(b)
+                    } else {
+                        self.e(b)
+                    };
+                    relations.push(Relation::new(
+                        vec![Term::Dot(x), into(graph, node, b, rate)],
+                        Some("integral causality"),
+                    ));
+                    relations.push(Relation::new(vec![lhs, self.expr(&law.value)], None));
+                }
+            }
+            (ElementKind::C | ElementKind::I, None) => {
+                derivative_law(graph, causality, node, b, law, relations)
+            }
+            _ => relations.push(resistor_law(graph, causality, node, b, law)),
+        }
+    }
+}
+
 fn element_laws(
     graph: &BondGraph,
     causality: &Causality,
@@ -524,165 +749,15 @@ fn element_laws(
     node: NodeIndex,
     element: &Element,
 ) -> Block {
-    let name = &graph.graph[node].name;
-    let keyword = element.kind.keyword();
-    let bonds: Vec<String> = element
-        .ports
-        .iter()
-        .filter_map(|port| {
-            let bond = &graph.graph[port.bond?].name;
-            Some(if element.ports.len() > 1 && !element.kind.is_two_port() {
-                format!("{}: bond {bond}", port.name)
-            } else {
-                bond.clone()
-            })
-        })
-        .collect();
-    let on = match bonds.len() {
-        0 => String::new(),
-        1 => format!(", bond {}", bonds[0]),
-        _ if element.kind.is_two_port() => format!(", bonds {}", bonds.join(" and ")),
-        _ => format!(" ({})", bonds.join(", ")),
+    let laws = Laws {
+        graph,
+        causality,
+        storage,
+        node,
+        element,
     };
-    let title = format!("{keyword} {name}{on}");
-    let mut relations = Vec::new();
-    let port_bond = |p: usize| element.ports.get(p).and_then(|port| port.bond);
-    let e = |b: EdgeIndex| Term::Sym(names::bond(graph, b, true));
-    let f = |b: EdgeIndex| Term::Sym(names::bond(graph, b, false));
-    let expr = |x| lower::expr(graph, causality, x);
-    match &element.law {
-        ElementLaw::Source { var, value } => {
-            if let Some(b) = port_bond(0) {
-                let (lhs, note) = if *var == PortVariable::Effort {
-                    (e(b), "effort source")
-                } else {
-                    (f(b), "flow source")
-                };
-                relations.push(Relation::new(vec![lhs, expr(value)], Some(note)));
-            }
-        }
-        ElementLaw::LinearR { r } => {
-            if let Some(b) = port_bond(0) {
-                relations.push(if causality.effort_in(graph, node, b) {
-                    Relation::new(
-                        vec![f(b), Term::div(e(b), expr(r))],
-                        Some("effort in, flow out: conductance causality"),
-                    )
-                } else {
-                    Relation::new(
-                        vec![e(b), Term::mul(expr(r), f(b))],
-                        Some("flow in, effort out: resistance causality"),
-                    )
-                });
-            }
-        }
-        ElementLaw::LinearC { c: k } | ElementLaw::LinearI { i: k } => {
-            let Some(b) = port_bond(0) else {
-                return Block { title, relations };
-            };
-            let is_c = element.kind == ElementKind::C;
-            let energy = if is_c {
-                PortVariable::Displacement
-            } else {
-                PortVariable::Momentum
-            };
-            let x = names::state(graph, node, 0, energy);
-            let integral = storage.get(&(node, 0)).is_some_and(|s| s.integral);
-            let (rate, out) = if is_c { (f(b), e(b)) } else { (e(b), f(b)) };
-            if integral {
-                relations.push(Relation::new(
-                    vec![Term::Dot(x.clone()), into(graph, node, b, rate)],
-                    Some("integral causality"),
-                ));
-                relations.push(Relation::new(
-                    vec![out, Term::div(Term::Sym(x), expr(k))],
-                    None,
-                ));
-            } else {
-                relations.push(Relation::new(
-                    vec![Term::Sym(x.clone()), Term::mul(expr(k), out)],
-                    Some("derivative causality: no state of its own"),
-                ));
-                relations.push(Relation::new(
-                    vec![rate, into(graph, node, b, Term::Dot(x))],
-                    None,
-                ));
-            }
-        }
-        ElementLaw::Transformer { modulus } | ElementLaw::Gyrator { modulus } => {
-            let (Some(b1), Some(b2)) = (port_bond(0), port_bond(1)) else {
-                return Block { title, relations };
-            };
-            let m = expr(modulus);
-            let in1 = causality.effort_in(graph, node, b1);
-            let transformer = matches!(element.law, ElementLaw::Transformer { .. });
-            // TF: e1 = m e2, f2 = m f1. GY: e1 = r f2, e2 = r f1.
-            let pairs = match (transformer, in1) {
-                (true, true) => [
-                    (e(b2), Term::div(e(b1), m.clone())),
-                    (f(b1), Term::div(f(b2), m)),
-                ],
-                (true, false) => [
-                    (e(b1), Term::mul(m.clone(), e(b2))),
-                    (f(b2), Term::mul(m, f(b1))),
-                ],
-                (false, true) => [
-                    (f(b2), Term::div(e(b1), m.clone())),
-                    (f(b1), Term::div(e(b2), m)),
-                ],
-                (false, false) => [
-                    (e(b1), Term::mul(m.clone(), f(b2))),
-                    (e(b2), Term::mul(m, f(b1))),
-                ],
-            };
-            let (n1, n2) = (&graph.graph[b1].name, &graph.graph[b2].name);
-            let note = match (transformer, in1) {
-                (true, true) => format!("the effort comes in on bond {n1}, goes out on bond {n2}"),
-                (true, false) => format!("the effort comes in on bond {n2}, goes out on bond {n1}"),
-                (false, true) => format!("efforts in on bonds {n1} and {n2}: flows out"),
-                (false, false) => format!("flows in on bonds {n1} and {n2}: efforts out"),
-            };
-            let [first, second] = pairs;
-            relations.push(Relation::new(vec![first.0, first.1], Some(&note)));
-            relations.push(Relation::new(vec![second.0, second.1], None));
-        }
-        ElementLaw::PortLaws(port_laws) => {
-            for law in port_laws {
-                let Some(b) = port_bond(law.port) else {
-                    continue;
-                };
-                let target = law.target == PortVariable::Effort;
-                let lhs = if target { e(b) } else { f(b) };
-                let storage = storage.get(&(node, law.port));
-                match (element.kind, storage.and_then(|s| s.state)) {
-                    (ElementKind::C | ElementKind::I, Some(state)) => {
-                        let x = names::state(graph, node, law.port, state);
-                        if law.rate {
-                            relations.push(Relation::new(
-                                vec![Term::Dot(x.clone()), expr(&law.value)],
-                                Some("integral causality, rate form"),
-                            ));
-                            relations.push(Relation::new(vec![lhs, Term::Sym(x)], None));
-                        } else {
-                            let rate = if element.kind == ElementKind::C {
-                                f(b)
-                            } else {
-                                e(b)
-                            };
-                            relations.push(Relation::new(
-                                vec![Term::Dot(x), into(graph, node, b, rate)],
-                                Some("integral causality"),
-                            ));
-                            relations.push(Relation::new(vec![lhs, expr(&law.value)], None));
-                        }
-                    }
-                    (ElementKind::C | ElementKind::I, None) => {
-                        derivative_law(graph, causality, node, b, law, &mut relations)
-                    }
-                    _ => relations.push(resistor_law(graph, causality, node, b, law)),
-                }
-            }
-        }
+    Block {
+        title: laws.title(),
+        relations: laws.relations(),
     }
-    Block { title, relations }
 }
