@@ -103,6 +103,26 @@ struct Extract {
 }
 
 impl Extract {
+    /// The extraction of linear forms from `ir`, whose parameters from
+    /// `first_input` on are the inputs.
+    fn new(ir: Ir, first_input: usize) -> Extract {
+        let n = ir.len();
+        let mut uses_input = vec![false; n];
+        let mut uses_time = vec![false; n];
+        for i in 0..n {
+            let op = ir.nodes[i].op;
+            uses_input[i] = matches!(op, Op::Param(p) if p as usize >= first_input)
+                || op.args().any(|a| uses_input[a.index()]);
+            uses_time[i] = op == Op::Time || op.args().any(|a| uses_time[a.index()]);
+        }
+        Extract {
+            ir,
+            first_input: first_input as u32,
+            uses_input,
+            uses_time,
+            memo: HashMap::new(),
+        }
+    }
     fn pure(&self, id: NodeId) -> bool {
         self.ir.node(id).flags.constant && !self.uses_input[id.index()]
     }
@@ -363,8 +383,49 @@ fn linear_form(
     if state_symbols.is_empty() {
         return Err(NotLinear::new("the model has no states".to_string(), None));
     }
-    let mut copy = graph.clone();
     let first_input = graph.params.len();
+    let (copy, inputs) = with_inputs(graph, causality);
+    let mut sink = Sink::new();
+    let dimensions = crate::dimensions::check(&copy, &mut Sink::new());
+    let eq = derive(&copy, causality, &dimensions, &mut sink);
+    if sink.has_errors() {
+        return Err(NotLinear::new(
+            "the equations could not be derived".to_string(),
+            None,
+        ));
+    }
+    let mut ex = Extract::new(eq.ir.clone(), first_input);
+    let rows = state_rows(&mut ex, &eq, state_symbols)?;
+    let mut out_rows = Vec::new();
+    let mut outputs = Vec::new();
+    let mut left_out = Vec::new();
+    for (k, o) in eq.outputs.iter().enumerate() {
+        match ex.lin(o.value) {
+            Some(lin) if ex.ir.number(lin.constant) == Some(0.0) => {
+                out_rows.push((k, lin));
+                outputs.push(names::named(&o.name));
+            }
+            _ => left_out.push(o.name.clone()),
+        }
+    }
+    Ok(Form {
+        copy,
+        eq,
+        first_input,
+        inputs,
+        ex,
+        rows,
+        out_rows,
+        outputs,
+        left_out,
+    })
+}
+
+/// A copy of the graph whose sources take their values from new
+/// parameters, one input each (numbered after the model's parameters),
+/// and those inputs.
+fn with_inputs(graph: &BondGraph, causality: &Causality) -> (BondGraph, Vec<Input>) {
+    let mut copy = graph.clone();
     let mut inputs = Vec::new();
     for (node, element, var, value, bond) in input_sources(graph) {
         let k = inputs.len();
@@ -397,32 +458,16 @@ fn linear_form(
             value: lower::expr(graph, causality, value),
         });
     }
-    let mut sink = Sink::new();
-    let dimensions = crate::dimensions::check(&copy, &mut Sink::new());
-    let eq = derive(&copy, causality, &dimensions, &mut sink);
-    if sink.has_errors() {
-        return Err(NotLinear::new(
-            "the equations could not be derived".to_string(),
-            None,
-        ));
-    }
-    let ir = eq.ir.clone();
-    let original = ir.len();
-    let mut uses_input = vec![false; original];
-    let mut uses_time = vec![false; original];
-    for i in 0..original {
-        let op = ir.nodes[i].op;
-        uses_input[i] = matches!(op, Op::Param(p) if p as usize >= first_input)
-            || op.args().any(|a| uses_input[a.index()]);
-        uses_time[i] = op == Op::Time || op.args().any(|a| uses_time[a.index()]);
-    }
-    let mut ex = Extract {
-        ir,
-        first_input: first_input as u32,
-        uses_input,
-        uses_time,
-        memo: HashMap::new(),
-    };
+    (copy, inputs)
+}
+
+/// The rows of the state derivatives, linear in the states and inputs with
+/// no constant term, with every loop equation linear too; or what is not.
+fn state_rows(
+    ex: &mut Extract,
+    eq: &Equations,
+    state_symbols: &[Symbol],
+) -> Result<Vec<Rc<Lin>>, NotLinear> {
     let state = |i: usize| {
         state_symbols
             .get(i)
@@ -459,18 +504,6 @@ fn linear_form(
             Some(_) => {}
         }
     }
-    let mut out_rows = Vec::new();
-    let mut outputs = Vec::new();
-    let mut left_out = Vec::new();
-    for (k, o) in eq.outputs.iter().enumerate() {
-        match ex.lin(o.value) {
-            Some(lin) if ex.ir.number(lin.constant) == Some(0.0) => {
-                out_rows.push((k, lin));
-                outputs.push(names::named(&o.name));
-            }
-            _ => left_out.push(o.name.clone()),
-        }
-    }
     for (i, lin) in rows.iter().enumerate() {
         if ex.ir.number(lin.constant) != Some(0.0) {
             return Err(NotLinear::new(
@@ -482,17 +515,7 @@ fn linear_form(
             ));
         }
     }
-    Ok(Form {
-        copy,
-        eq,
-        first_input,
-        inputs,
-        ex,
-        rows,
-        out_rows,
-        outputs,
-        left_out,
-    })
+    Ok(rows)
 }
 
 /// Whether a model is linear time-invariant with inputs that are constant
@@ -582,7 +605,6 @@ pub fn state_space(
         outputs,
         left_out,
     } = linear_form(graph, causality, state_symbols).map_err(|e| e.why)?;
-    let n = eq.n_states();
     let m = inputs.len();
     // Loops of one unknown are eliminated for the symbolic matrices.
     if let Some(solved) = ex.eliminate(&eq) {
@@ -598,7 +620,43 @@ pub fn state_space(
             .iter()
             .any(|(leaf, _)| matches!(leaf, Leaf::Tear(_)))
     });
-    // The numbers, from the compiled model.
+    let [a, b, c, d] = numbers(&copy, &eq, first_input, m, &out_rows)?;
+    let symbolic = (!uses_tears).then(|| {
+        let mut leaves = Leaves {
+            params: param_symbols.to_vec(),
+            states: state_symbols.to_vec(),
+            tears: Vec::new(),
+            tables: eq.tables.clone(),
+        };
+        leaves
+            .params
+            .extend(inputs.iter().map(|i| i.symbol.clone()));
+        symbolic(&ex.ir, &leaves, &rows, &out_rows, m)
+    });
+    Ok(StateSpace {
+        states: state_symbols.to_vec(),
+        inputs,
+        outputs,
+        left_out,
+        a,
+        b,
+        c,
+        d,
+        symbolic,
+    })
+}
+
+/// The matrices A, B, C, D in numbers, from the compiled model: the
+/// Jacobian at the zero state, the outputs of each unit state, and each
+/// unit input (`first_input + j` the parameter of input `j`).
+fn numbers(
+    copy: &BondGraph,
+    eq: &Equations,
+    first_input: usize,
+    m: usize,
+    out_rows: &[(usize, Rc<Lin>)],
+) -> Result<[Vec<Vec<f64>>; 4], String> {
+    let n = eq.n_states();
     let mut values = copy
         .param_values(&[])
         .map_err(|_| "the parameters cannot be evaluated".to_string())?;
@@ -640,57 +698,45 @@ pub fn state_space(
             d[r][j] = y[*k];
         }
     }
-    let symbolic = (!uses_tears).then(|| {
-        let mut leaves = Leaves {
-            params: param_symbols.to_vec(),
-            states: state_symbols.to_vec(),
-            tears: Vec::new(),
-            tables: eq.tables.clone(),
-        };
-        leaves
-            .params
-            .extend(inputs.iter().map(|i| i.symbol.clone()));
-        let ir = &ex.ir;
-        let mut terms = IrTerms::new(ir, &leaves, Vec::new());
-        let mut algebra = Algebra::new(ir);
-        // Each entry simplified (common denominators, cancelled factors),
-        // or as derived when it will not simplify.
-        let mut entry = |c: NodeId| match algebra.ratio(c) {
-            Some(r) => r.term(&mut |a| terms.term(a.node)),
-            None => terms.root(c),
-        };
-        let mut matrix = |lins: &[&Lin], cols: usize, leaf: fn(u32) -> Leaf| -> Vec<Vec<Term>> {
-            lins.iter()
-                .map(|lin| {
-                    (0..cols)
-                        .map(|j| {
-                            lin.coefs
-                                .iter()
-                                .find(|(l, _)| *l == leaf(j as u32))
-                                .map_or(Term::num(0.0), |&(_, c)| entry(c))
-                        })
-                        .collect()
-                })
-                .collect()
-        };
-        let state_rows: Vec<&Lin> = rows.iter().map(|l| &**l).collect();
-        let output_rows: Vec<&Lin> = out_rows.iter().map(|(_, l)| &**l).collect();
-        Symbolic {
-            a: matrix(&state_rows, n, Leaf::State),
-            b: matrix(&state_rows, m, Leaf::Input),
-            c: matrix(&output_rows, n, Leaf::State),
-            d: matrix(&output_rows, m, Leaf::Input),
-        }
-    });
-    Ok(StateSpace {
-        states: state_symbols.to_vec(),
-        inputs,
-        outputs,
-        left_out,
-        a,
-        b,
-        c,
-        d,
-        symbolic,
-    })
+    Ok([a, b, c, d])
+}
+
+/// The matrices A, B, C, D in symbols, each entry simplified (common
+/// denominators, cancelled factors) or as derived when it will not simplify.
+fn symbolic(
+    ir: &Ir,
+    leaves: &Leaves,
+    rows: &[Rc<Lin>],
+    out_rows: &[(usize, Rc<Lin>)],
+    m: usize,
+) -> Symbolic {
+    let n = rows.len();
+    let mut terms = IrTerms::new(ir, leaves, Vec::new());
+    let mut algebra = Algebra::new(ir);
+    let mut entry = |c: NodeId| match algebra.ratio(c) {
+        Some(r) => r.term(&mut |a| terms.term(a.node)),
+        None => terms.root(c),
+    };
+    let mut matrix = |lins: &[&Lin], cols: usize, leaf: fn(u32) -> Leaf| -> Vec<Vec<Term>> {
+        lins.iter()
+            .map(|lin| {
+                (0..cols)
+                    .map(|j| {
+                        lin.coefs
+                            .iter()
+                            .find(|(l, _)| *l == leaf(j as u32))
+                            .map_or(Term::num(0.0), |&(_, c)| entry(c))
+                    })
+                    .collect()
+            })
+            .collect()
+    };
+    let state_rows: Vec<&Lin> = rows.iter().map(|l| &**l).collect();
+    let output_rows: Vec<&Lin> = out_rows.iter().map(|(_, l)| &**l).collect();
+    Symbolic {
+        a: matrix(&state_rows, n, Leaf::State),
+        b: matrix(&state_rows, m, Leaf::Input),
+        c: matrix(&output_rows, n, Leaf::State),
+        d: matrix(&output_rows, m, Leaf::Input),
+    }
 }
