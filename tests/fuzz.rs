@@ -200,7 +200,7 @@ fn simulate_source(source: &str) -> Result<(), TestCaseError> {
     let Ok(mut plan) = run::plan(graph, &ov) else {
         return Ok(());
     };
-    plan.dt = plan.dt.max(plan.t_end / 200.0);
+    plan.settings.dt = plan.settings.dt.max(plan.settings.t_end / 200.0);
     let mut finite = true;
     let (_, outcome) = run::simulate(eqs, &plan, &mut |_, v| {
         finite &= v.iter().all(|x| x.is_finite());

@@ -368,7 +368,11 @@ fn power_balances_at_every_junction_along_trajectories() {
         let mut model = m.eqs.compile(&plan.params).unwrap();
         let x0 = model.x0.clone();
         let opts = plan.solver_options(&mut model);
-        let grid = bgc::runtime::solver::output_grid(0.0, plan.t_end, plan.t_end / 200.0);
+        let grid = bgc::runtime::settings::output_grid(
+            0.0,
+            plan.settings.t_end,
+            plan.settings.t_end / 200.0,
+        );
         let mut states = Vec::new();
         integrate(&mut model, 0.0, &x0, &grid, &opts, &mut |t, x| {
             states.push((t, x.to_vec()));

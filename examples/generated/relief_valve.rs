@@ -726,7 +726,8 @@ impl Values {
 }
 
 /// The settings of a run: the model's `sim` block evaluated for the
-/// parameter values, and `bgc sim`'s defaults for what it leaves out.
+/// parameter values, and `bgc sim`'s defaults for what it leaves out
+/// (`runtime::settings`, the same code).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[allow(dead_code)]
 pub struct Settings {
@@ -755,46 +756,56 @@ impl Settings {
     #[allow(clippy::approx_constant, clippy::eq_op, clippy::excessive_precision)]
     pub fn new(p: &Values) -> Settings {
         let _ = p;
-        let t_start = 0.0;
-        let t_end = 1.5;
-        let dt = 0.0001;
-        let rtol = 1e-6;
-        let atol = 1e-8;
-        let max_step = f64::INFINITY;
+        let s = runtime::settings::Given {
+            t_start: None,
+            t_end: Some(1.5),
+            dt: Some(0.0001),
+            rtol: Some(1e-6),
+            atol: Some(1e-8),
+            max_step: None,
+            max_steps: None,
+        }
+        .resolve();
         Settings {
-            t_start,
-            t_end,
-            dt,
-            rtol,
-            atol,
-            max_step,
+            t_start: s.t_start,
+            t_end: s.t_end,
+            dt: s.dt,
+            rtol: s.rtol,
+            atol: s.atol,
+            max_step: s.max_step,
             method: solver::Method::Radau5,
-            max_steps: 5_000_000,
+            max_steps: s.max_steps,
+        }
+    }
+
+    /// These settings as the runtime takes them (`runtime::settings`), the method apart.
+    pub fn run(&self) -> runtime::settings::Settings {
+        runtime::settings::Settings {
+            t_start: self.t_start,
+            t_end: self.t_end,
+            dt: self.dt,
+            rtol: self.rtol,
+            atol: self.atol,
+            max_step: self.max_step,
+            max_steps: self.max_steps,
         }
     }
 
     /// The output times: from `t_start` every `dt`, the last exactly `t_end`.
     pub fn grid(&self) -> Vec<f64> {
-        solver::output_grid(self.t_start, self.t_end, self.dt)
+        self.run().grid()
     }
 
     /// The solver options for a run of `model` from its initial state: the
-    /// tolerance rule of `bgc sim` (`solver::tolerance`, the same code).
+    /// tolerance rule of `bgc sim` (`runtime::run::tolerances`, the same code).
     pub fn solver_options(&self, model: &mut Model) -> solver::SolverOptions {
         let x0 = model.initial_state().to_vec();
         let given: Vec<solver::tolerance::StateScale> = (0..N_STATES)
             .map(|i| solver::tolerance::StateScale::from_kind(STATE_SCALE_KIND[i], model.state_scale()[i]))
             .collect();
-        solver::tolerance::run_options(
-            model,
-            &x0,
-            self.method,
-            self.rtol,
-            self.atol,
-            &given,
-            self.max_step,
-            self.max_steps,
-        )
+        let run = self.run();
+        let tol = runtime::run::tolerances(model, &run, &x0, &given);
+        runtime::run::options(&run, self.method, &tol)
     }
 }
 
@@ -907,9 +918,7 @@ impl Model {
         }
         let state_scale: [f64; N_STATES] = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
         let mut time_events: Vec<f64> = vec![p.t0, c[0]];
-        time_events.retain(|t: &f64| t.is_finite());
-        time_events.sort_by(f64::total_cmp);
-        time_events.dedup();
+        runtime::model::order_events(&mut time_events);
         // The Jacobian entries that depend on the parameters alone.
         let mut jacobian_values: Box<[f64; N_JACOBIAN]> = std::convert::TryInto::try_into(vec![0.0; N_JACOBIAN].into_boxed_slice())
             .expect("N_JACOBIAN values");
@@ -1542,10 +1551,8 @@ impl Model {
     pub fn jacobian(&mut self, t: f64, x: &[f64], modes: &[i8], jac: &mut [f64]) {
         assert_eq!(jac.len(), N_STATES * N_STATES, "jac has N_STATES^2 values");
         self.eval_jacobian(t, x, modes);
-        jac.iter_mut().for_each(|v| *v = 0.0);
-        for (k, &(i, j)) in JACOBIAN_POSITIONS.iter().enumerate() {
-            jac[i * N_STATES + j] = self.jacobian_values[k];
-        }
+        let values = &self.jacobian_values;
+        runtime::model::scatter_dense(&JACOBIAN_POSITIONS, N_STATES, jac, |k| values[k]);
     }
 
     /// The switching functions `g` (true values, not frozen); the solver
@@ -1908,19 +1915,15 @@ impl solver::OdeSystem for Model {
     fn time_events(&self) -> &[f64] {
         &self.time_events
     }
-    // Banded when that pays (as bgc's interpreter decides, `linear::band_pays`):
-    // at least 16 states and a band at most a quarter of them wide.
+    // Banded when that pays, as bgc's interpreter decides (`linear::band_pays`).
     fn bandwidth(&self) -> Option<(usize, usize)> {
-        None
+        let (ml, mu) = JACOBIAN_BAND;
+        solver::linear::band_pays(N_STATES, ml, mu).then_some(JACOBIAN_BAND)
     }
     fn jacobian_band(&mut self, t: f64, x: &[f64], modes: &[i8], band: &mut [f64]) -> bool {
-        let (ml, mu) = JACOBIAN_BAND;
-        let w = ml + mu + 1;
         self.eval_jacobian(t, x, modes);
-        band.iter_mut().for_each(|v| *v = 0.0);
-        for (k, &(i, j)) in JACOBIAN_POSITIONS.iter().enumerate() {
-            band[i * w + (j + ml - i)] = self.jacobian_values[k];
-        }
+        let values = &self.jacobian_values;
+        runtime::model::scatter_band(&JACOBIAN_POSITIONS, JACOBIAN_BAND, band, |k| values[k]);
         true
     }
     fn sparsity(&self) -> Option<&[(usize, usize)]> {
@@ -1967,30 +1970,25 @@ pub fn simulate(
 ) -> Result<solver::Stats, SimError> {
     let x0 = model.initial_state().to_vec();
     let opts = settings.solver_options(model);
-    let grid = settings.grid();
-    let mut integrator = solver::Integrator::new(model, settings.t_start, &x0, settings.t_end, &opts)
-        .map_err(SimError::Solver)?;
+    let run = settings.run();
+    let mut integrator = runtime::run::start(model, &run, &x0, &opts).map_err(SimError::Solver)?;
     // A separate evaluator, as the interpreter's `output_evaluator`.
     let mut outputs = model.clone();
     let mut values = [0.0; N_COLUMNS];
-    let mut bad = None;
-    let result = integrator.advance_with_output(model, settings.t_end, &grid, &mut |t, x| {
-        outputs.outputs(t, x, &mut values);
-        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
-            bad = Some(SimError::NonFiniteOutput { t, column: COLUMN_NAMES[i], value: values[i] });
-            return false;
-        }
-        row(t, &values)
-    });
+    let result = runtime::run::run(&mut integrator, model, &run, Some(&mut |t, x, v| outputs.outputs(t, x, v)), &mut values, row);
     match result {
         Ok(()) => Ok(integrator.stats().clone()),
-        Err(e) => Err(bad.unwrap_or(SimError::Solver(e))),
+        Err(runtime::run::RunError::Solver(e)) => Err(SimError::Solver(e)),
+        Err(runtime::run::RunError::NonFiniteOutput { t, column, value, .. }) => {
+            Err(SimError::NonFiniteOutput { t, column: COLUMN_NAMES[column], value })
+        }
     }
 }
 
 // bgc's runtime (src/runtime/), verbatim: the kernels, Newton's method of
-// loops and the solvers (DOPRI5, Radau IIA 5 and Rodas4 with event location),
-// the same code as `bgc sim`. A program uses only part of it, hence the
+// loops, the settings and the run over the output grid, and the solvers
+// (DOPRI5, Radau IIA 5 and Rodas4 with event location), the same code as
+// `bgc sim`. A program uses only part of it, hence the
 // allowances.
 #[allow(unused_imports)]
 use self::runtime::{kernels, lu, newton};
@@ -2007,16 +2005,53 @@ pub mod runtime {
 //! `include_str!` and emitted code computes bit for bit what `bgc sim`
 //! computes.
 //!
+//! - [`settings`]: the settings of a run, `bgc sim`'s defaults and the
+//!   output grid;
+//! - [`csv`]: the text of a CSV row (bgc's number format);
 //! - [`kernels`]: the language's `^` and `sign`, guarded functions, truth
 //!   values, table interpolation;
 //! - [`lu`]: the dense and banded LU with partial pivoting (real or
 //!   complex), the one LU of loops and of the implicit solvers;
+//! - [`model`]: what a compiled model does besides its tapes (its time
+//!   events in order, its Jacobian entries scattered into dense or band
+//!   storage);
 //! - [`newton`]: the damped Newton iteration of algebraic loops, the loop
 //!   body a closure;
 //! - [`solver`]: the ODE solvers (DOPRI5, Radau IIA 5, Rodas4), their
 //!   linear algebra, the tolerance rule and the driver with events and
-//!   recovery.
+//!   recovery;
+//! - [`run`]: the run over the output grid (tolerances, solver options,
+//!   start, the loop that evaluates and hands on every row).
 
+pub mod csv {
+//! The text of a CSV row, the one copy of bgc's number format: `bgc sim`'s
+//! writer (`sim::csv`) and the `main` of emitted code both write with
+//! [`push_row`], so their CSVs are the same bytes.
+//!
+//! std-only: this file must not use any external crate, `crate::` path or
+//! `unsafe`; it is pasted verbatim into emitted code.
+
+use std::fmt::Write;
+
+/// Appends the text of `v` to `line`, without allocating: `{:.10e}` (e.g.
+/// `3.3333333333e-4`, `1.0000000000e0`, `-2.5000000000e7`; `NaN`, `inf`
+/// and `-inf` for non-finite values), with `-0` written as `0`.
+pub fn push_number(line: &mut String, v: f64) {
+    let v = if v == 0.0 { 0.0 } else { v };
+    let _ = write!(line, "{:.10e}", v);
+}
+
+/// Appends one CSV row to `line`: `t`, then every value, separated by
+/// commas, and a line break.
+pub fn push_row(line: &mut String, t: f64, values: &[f64]) {
+    push_number(line, t);
+    for &v in values {
+        line.push(',');
+        push_number(line, v);
+    }
+    line.push('\n');
+}
+}
 pub mod kernels {
 //! Numerical kernels shared by the interpreter and emitted code: the
 //! language's `^` and `sign`, the guarded functions of the Jacobian, truth
@@ -2615,6 +2650,55 @@ impl<T: Scalar> BandLu<T> {
     }
 }
 }
+pub mod model {
+//! What a compiled model does besides evaluating its tapes, the same for
+//! the interpreter's `equations::Model` and the `Model` of emitted code:
+//! its time events in order, and its Jacobian entries (given at their
+//! positions) scattered into the dense and the banded storage the solvers
+//! read (`OdeSystem::jacobian`, `OdeSystem::jacobian_band`).
+//!
+//! std-only: this file must not use any external crate, `crate::` path or
+//! `unsafe`; it is pasted verbatim into emitted code, with or without the
+//! solver.
+
+/// Puts the time events of a model in the order the solver needs: the
+/// finite ones, sorted, without duplicates.
+pub fn order_events(events: &mut Vec<f64>) {
+    events.retain(|t| t.is_finite());
+    events.sort_by(f64::total_cmp);
+    events.dedup();
+}
+
+/// The dense row-major `n x n` Jacobian `jac` from its entries: zero, then
+/// `value(k)` at `positions[k] = (row, col)`.
+pub fn scatter_dense<F: Fn(usize) -> f64>(
+    positions: &[(usize, usize)],
+    n: usize,
+    jac: &mut [f64],
+    value: F,
+) {
+    jac.iter_mut().for_each(|v| *v = 0.0);
+    for (k, &(i, j)) in positions.iter().enumerate() {
+        jac[i * n + j] = value(k);
+    }
+}
+
+/// The banded Jacobian `band` (`ml` bands below the diagonal, `mu` above;
+/// row `i` holds columns `i - ml ..= i + mu` at `i * (ml + mu + 1) + (j +
+/// ml - i)`) from its entries, as [`scatter_dense`].
+pub fn scatter_band<F: Fn(usize) -> f64>(
+    positions: &[(usize, usize)],
+    (ml, mu): (usize, usize),
+    band: &mut [f64],
+    value: F,
+) {
+    let w = ml + mu + 1;
+    band.iter_mut().for_each(|v| *v = 0.0);
+    for (k, &(i, j)) in positions.iter().enumerate() {
+        band[i * w + (j + ml - i)] = value(k);
+    }
+}
+}
 pub mod newton {
 //! Damped Newton's method for the algebraic loops of a model, with the loop
 //! body as a closure: the interpreter's tape (`equations::tape`) and emitted
@@ -2746,6 +2830,239 @@ where
     u.fill(f64::NAN);
     body(u, res, lu, Pass::Final);
     Err(NewtonFailure { residual, singular })
+}
+}
+pub mod run {
+//! The run of `bgc sim` over its output grid, the one copy of it: the
+//! tolerances and solver options of a run ([`tolerances`], [`options`]),
+//! the start of the integrator ([`start`]) and the loop over the grid
+//! ([`run`]) that evaluates the columns of every row, refuses a row that is
+//! not finite and hands the others on. The interpreter (`sim::run`) and
+//! emitted code's `simulate` both call these functions, so they take the
+//! same steps and write the same rows.
+//!
+//! std-only: this file must not use any external crate, `crate::` path or
+//! `unsafe`; it is pasted verbatim into emitted code with the solver.
+
+use super::settings::Settings;
+use super::solver::tolerance::{options_with, state_tolerances, StateScale, StateTolerances};
+use super::solver::{Integrator, Method, OdeSystem, SolverError, SolverOptions};
+
+/// The tolerances of every state of `sys` for a run from `x0` with
+/// `settings` (the rule of [`super::solver::tolerance`]); `given` is what
+/// the model declares per state (empty: nothing).
+pub fn tolerances<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    settings: &Settings,
+    x0: &[f64],
+    given: &[StateScale],
+) -> StateTolerances {
+    state_tolerances(sys, 0.0, x0, settings.atol, given)
+}
+
+/// The solver options of a run: `method`, the settings' `rtol`, step limit
+/// and most step attempts, and the tolerances `tol` (of [`tolerances`]),
+/// recovery on.
+pub fn options(settings: &Settings, method: Method, tol: &StateTolerances) -> SolverOptions {
+    options_with(
+        tol,
+        method,
+        settings.rtol,
+        settings.max_step,
+        settings.max_steps,
+    )
+}
+
+/// The integrator of a run of `sys` from `(settings.t_start, x0)` to
+/// `settings.t_end` with the options `opts` (of [`options`]).
+pub fn start<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    settings: &Settings,
+    x0: &[f64],
+    opts: &SolverOptions,
+) -> Result<Integrator, SolverError> {
+    Integrator::new(sys, settings.t_start, x0, settings.t_end, opts)
+}
+
+/// What evaluates the columns of a row: `columns(t, x, values)`.
+pub type Columns<'a> = &'a mut dyn FnMut(f64, &[f64], &mut [f64]);
+
+/// Why [`run`] stopped before the end.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunError {
+    /// The solver failed, or the row function returned `false` (kind
+    /// `Stopped`).
+    Solver(SolverError),
+    /// Column `column` of the row at `t` is `value`, not finite: that row
+    /// was not handed on. `x` is the state then.
+    NonFiniteOutput {
+        t: f64,
+        column: usize,
+        value: f64,
+        x: Vec<f64>,
+    },
+}
+
+/// Integrates `sys` with `integ` (of [`start`]) to `settings.t_end` and
+/// hands on every row of the settings' grid: at each output time `t` with
+/// the state `x`, the columns are `outputs(t, x, values)` (the states
+/// themselves when `outputs` is `None`) and, when all are finite,
+/// `row(t, values)` gets them; `row` returns `false` to stop. A `stop
+/// when` condition of `sys` ends the run early with `Ok` (the integrator
+/// says so). On an error the rows before stay handed on, and `values`
+/// holds the columns of the row that failed.
+pub fn run<S: OdeSystem + ?Sized>(
+    integ: &mut Integrator,
+    sys: &mut S,
+    settings: &Settings,
+    outputs: Option<Columns>,
+    values: &mut [f64],
+    row: &mut dyn FnMut(f64, &[f64]) -> bool,
+) -> Result<(), RunError> {
+    let grid = settings.grid();
+    let mut outputs = outputs;
+    let mut bad = None;
+    let result = integ.advance_with_output(sys, settings.t_end, &grid, &mut |t, x| {
+        match outputs {
+            Some(ref mut eval) => eval(t, x, values),
+            None => values.copy_from_slice(x),
+        }
+        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+            bad = Some(RunError::NonFiniteOutput {
+                t,
+                column: i,
+                value: values[i],
+                x: x.to_vec(),
+            });
+            return false;
+        }
+        row(t, values)
+    });
+    result.map_err(|e| bad.unwrap_or(RunError::Solver(e)))
+}
+}
+pub mod settings {
+//! The settings of a run, `bgc sim`'s defaults for what a model leaves
+//! out, and the output grid: the one copy of these rules. The interpreter
+//! (`sim::plan`) resolves its settings with [`Given::resolve`] after
+//! checking them; emitted code's `Settings::new` calls the same function
+//! on its `sim` block evaluated for the parameter values.
+//!
+//! Pasted into emitted code with or without the solver, so this file uses
+//! nothing but `std` (no external crate, `crate::` path, `unsafe`, nor any
+//! other module of the runtime).
+
+/// The end time when the model gives none: `t_start + DEFAULT_T_END` [s].
+pub const DEFAULT_T_END: f64 = 10.0;
+/// The number of output intervals when the model gives no `dt`.
+pub const DEFAULT_INTERVALS: f64 = 1000.0;
+/// Relative tolerance when the model gives none.
+pub const DEFAULT_RTOL: f64 = 1e-6;
+/// Absolute tolerance, as a fraction of each state's scale, when the model
+/// gives none.
+pub const DEFAULT_ATOL: f64 = 1e-8;
+/// Step attempts allowed when nothing gives a limit.
+pub const DEFAULT_MAX_STEPS: usize = 5_000_000;
+/// The most output rows of one run (`(t_end - t_start) / dt + 1`).
+pub const MAX_ROWS: f64 = 1e7;
+/// The relative tolerances a run accepts: from about 45 machine epsilons
+/// (below, no step can meet it) to 10 % (above, the answer is wrong by
+/// more than the tolerance says).
+pub const RTOL_RANGE: (f64, f64) = (1e-14, 0.1);
+/// The absolute tolerances a run accepts, as fractions of each state's
+/// scale: above 10 %, a state is not controlled; below 1e-100, an error
+/// estimate divided by it overflows.
+pub const ATOL_RANGE: (f64, f64) = (1e-100, 0.1);
+
+/// What a model's `sim` block (or a command line) gives of a run's
+/// settings, `None` where it says nothing. The values are taken as they
+/// are: checking them is the caller's business (the interpreter refuses
+/// bad ones with diagnostics before it resolves).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Given {
+    pub t_start: Option<f64>,
+    pub t_end: Option<f64>,
+    pub dt: Option<f64>,
+    pub rtol: Option<f64>,
+    pub atol: Option<f64>,
+    pub max_step: Option<f64>,
+    pub max_steps: Option<usize>,
+}
+
+/// The resolved settings of a run (the method apart, which belongs to the
+/// solver).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    /// Start time \[s\]: the initial state is the state then.
+    pub t_start: f64,
+    /// End time \[s\].
+    pub t_end: f64,
+    /// Interval between output rows \[s\].
+    pub dt: f64,
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance as a fraction of each state's scale.
+    pub atol: f64,
+    /// Largest solver step \[s\] (infinite: no limit).
+    pub max_step: f64,
+    /// Most step attempts before the solver gives up.
+    pub max_steps: usize,
+}
+
+impl Given {
+    /// The settings with `bgc sim`'s defaults for what is not given:
+    /// `t_start` 0, `t_end = t_start + DEFAULT_T_END`, `dt = (t_end -
+    /// t_start) / DEFAULT_INTERVALS`, `DEFAULT_RTOL`, `DEFAULT_ATOL`, no
+    /// step limit, `DEFAULT_MAX_STEPS`.
+    pub fn resolve(&self) -> Settings {
+        let t_start = self.t_start.unwrap_or(0.0);
+        let t_end = self.t_end.unwrap_or(t_start + DEFAULT_T_END);
+        let dt = self.dt.unwrap_or(default_dt(t_start, t_end));
+        Settings {
+            t_start,
+            t_end,
+            dt,
+            rtol: self.rtol.unwrap_or(DEFAULT_RTOL),
+            atol: self.atol.unwrap_or(DEFAULT_ATOL),
+            max_step: self.max_step.unwrap_or(f64::INFINITY),
+            max_steps: self.max_steps.unwrap_or(DEFAULT_MAX_STEPS),
+        }
+    }
+}
+
+/// The interval between output rows when none is given.
+fn default_dt(t_start: f64, t_end: f64) -> f64 {
+    (t_end - t_start) / DEFAULT_INTERVALS
+}
+
+impl Settings {
+    /// The output times: from `t_start` every `dt`, the last exactly `t_end`.
+    pub fn grid(&self) -> Vec<f64> {
+        output_grid(self.t_start, self.t_end, self.dt)
+    }
+}
+
+/// The output times of a run: `t0`, then `t0 + k * dt` (computed as a
+/// product, so the times do not drift from a sum of rounded increments)
+/// for every `k` with `t0 + k * dt < t_end - 1e-9 * dt`, then `t_end`
+/// exactly. Invalid arguments (non-finite, `dt <= 0`, `t_end < t0`) give
+/// `[t0]`.
+pub fn output_grid(t0: f64, t_end: f64, dt: f64) -> Vec<f64> {
+    let mut grid = vec![t0];
+    if !(t0.is_finite() && t_end.is_finite() && dt > 0.0 && dt.is_finite() && t_end > t0) {
+        return grid;
+    }
+    let mut k = 1.0;
+    loop {
+        let t = t0 + k * dt;
+        if t >= t_end - 1e-9 * dt {
+            break;
+        }
+        grid.push(t);
+        k += 1.0;
+    }
+    grid.push(t_end);
+    grid
 }
 }
 pub mod solver {
@@ -3138,28 +3455,6 @@ fn emit(
         }
     }
     Ok(())
-}
-
-/// The output times of a run from `t0` to `t_end` every `dt`: `t0 + k * dt`
-/// for every `k` with `t0 + k * dt < t_end - 1e-9 * dt`, then `t_end`
-/// exactly. Invalid arguments (non-finite, `dt <= 0`, `t_end < t0`) give
-/// `[t0]`. The same function builds the grid of `bgc sim` and of emitted code.
-pub fn output_grid(t0: f64, t_end: f64, dt: f64) -> Vec<f64> {
-    let mut grid = vec![t0];
-    if !(t0.is_finite() && t_end.is_finite() && dt > 0.0 && dt.is_finite() && t_end > t0) {
-        return grid;
-    }
-    let mut k = 1.0;
-    loop {
-        let t = t0 + k * dt;
-        if t >= t_end - 1e-9 * dt {
-            break;
-        }
-        grid.push(t);
-        k += 1.0;
-    }
-    grid.push(t_end);
-    grid
 }
 
 impl Integrator {
@@ -6846,25 +7141,10 @@ pub fn state_tolerances<S: OdeSystem + ?Sized>(
     out
 }
 
-/// The solver options of a run of `bgc sim` (and of emitted code, which
-/// calls this same function): the method, `rtol`, the tolerances of
-/// [`state_tolerances`] from the base `atol`, the step limit and the most
-/// step attempts, recovery on.
-pub fn run_options<S: OdeSystem + ?Sized>(
-    sys: &mut S,
-    x0: &[f64],
-    method: Method,
-    rtol: f64,
-    atol: f64,
-    given: &[StateScale],
-    h_max: f64,
-    max_steps: usize,
-) -> SolverOptions {
-    let tol = state_tolerances(sys, 0.0, x0, atol, given);
-    options_with(&tol, method, rtol, h_max, max_steps)
-}
-
-/// The solver options of a run with the tolerances `tol` (see [`run_options`]).
+/// The solver options of a run with the tolerances `tol` (of
+/// [`state_tolerances`]): the method, `rtol`, the step limit and the most
+/// step attempts, recovery on (`super::super::run::options` applies it to
+/// a run's settings).
 pub fn options_with(
     tol: &StateTolerances,
     method: Method,
@@ -6951,7 +7231,7 @@ pub fn grow(atol: &mut [f64], growth: &[f64], peak: &mut [f64], x: &[f64]) {
 }
 
 pub use self::dopri5::Dopri5;
-pub use self::driver::{integrate, output_grid, Integrator};
+pub use self::driver::{integrate, Integrator};
 pub use self::radau5::Radau5;
 pub use self::rodas4::Rodas4;
 /// The dense and banded LU of the runtime ([`super::lu`]), which the

@@ -465,7 +465,11 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
         Trajectory::new(names.clone(), units.clone())
             .with_quantities(run::quantities(&loaded.equations))
     });
-    let mut progress = Progress::new(!args.no_progress, loaded.plan.t_start, loaded.plan.t_end);
+    let mut progress = Progress::new(
+        !args.no_progress,
+        loaded.plan.settings.t_start,
+        loaded.plan.settings.t_end,
+    );
     let start = Instant::now();
     let mut on_row = |t: f64, values: &[f64]| {
         progress.update(t);

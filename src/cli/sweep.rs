@@ -6,7 +6,7 @@ use super::report::print_diagnostics;
 use super::sim::{claim_outputs, fail, load, PlotArgs, RunArgs};
 use super::ColorChoice;
 use crate::diagnostics::{number, Diagnostic};
-use crate::sim::csv::push_number;
+use crate::runtime::csv::push_number;
 use crate::sim::plan::derived_override;
 use crate::sim::plot::{sweep_plot_with, SweepRun};
 use crate::sim::sweep::{check_axes, run_sweep, PointResult, SweepAxis};

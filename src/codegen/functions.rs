@@ -152,10 +152,8 @@ pub fn emit_evaluation(w: &mut Writer, l: &Layout) {
     w.open("pub fn jacobian(&mut self, t: f64, x: &[f64], modes: &[i8], jac: &mut [f64]) {");
     w.line("assert_eq!(jac.len(), N_STATES * N_STATES, \"jac has N_STATES^2 values\");");
     w.line("self.eval_jacobian(t, x, modes);");
-    w.line("jac.iter_mut().for_each(|v| *v = 0.0);");
-    w.open("for (k, &(i, j)) in JACOBIAN_POSITIONS.iter().enumerate() {");
-    w.line("jac[i * N_STATES + j] = self.jacobian_values[k];");
-    w.close("}");
+    w.line("let values = &self.jacobian_values;");
+    w.line("runtime::model::scatter_dense(&JACOBIAN_POSITIONS, N_STATES, jac, |k| values[k]);");
     w.close("}");
     w.line("");
     emit_function(

@@ -727,9 +727,7 @@ pub fn emit_constructor(w: &mut Writer, l: &Layout) {
                 w.line(format!("time_events.extend({x}.iter().map(|&x| {event}));"));
             }
         }
-        w.line("time_events.retain(|t: &f64| t.is_finite());");
-        w.line("time_events.sort_by(f64::total_cmp);");
-        w.line("time_events.dedup();");
+        w.line("runtime::model::order_events(&mut time_events);");
     }
     if constant_entries.is_empty() {
         boxed_zeros(w, "let jacobian_values", "N_JACOBIAN");

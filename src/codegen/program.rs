@@ -6,15 +6,11 @@
 //! runtime modules pasted verbatim (`runtime`, `solver`).
 
 use crate::graph::expr::{Expr, ParamId};
-use crate::runtime::solver::linear::band_pays;
 use crate::runtime::solver::Method;
-use crate::sim::run::{
-    DEFAULT_ATOL, DEFAULT_INTERVALS, DEFAULT_MAX_STEPS, DEFAULT_RTOL, DEFAULT_T_END,
-};
 
 use super::expr;
 use super::model::Layout;
-use super::writer::{literal, Writer};
+use super::writer::Writer;
 
 /// `ModelError` and, for models with algebraic loops, `LoopFailure`.
 pub fn emit_errors(w: &mut Writer, l: &Layout) {
@@ -88,7 +84,8 @@ pub fn emit_settings(w: &mut Writer, l: &Layout, with_solver: bool) {
     ];
     w.doc(
         "The settings of a run: the model's `sim` block evaluated for the\n\
-         parameter values, and `bgc sim`'s defaults for what it leaves out.",
+         parameter values, and `bgc sim`'s defaults for what it leaves out\n\
+         (`runtime::settings`, the same code).",
     );
     w.line("#[derive(Debug, Clone, Copy, PartialEq)]");
     w.line("#[allow(dead_code)]");
@@ -107,6 +104,19 @@ pub fn emit_settings(w: &mut Writer, l: &Layout, with_solver: bool) {
     w.line("");
     w.line("#[allow(dead_code)]");
     w.open("impl Settings {");
+    emit_settings_new(w, l, fields, with_solver);
+    if with_solver {
+        emit_settings_run(w, fields);
+    }
+    w.close("}");
+}
+
+/// The settings' fields: name, documentation and the model's expression.
+type Fields<'a> = [(&'a str, &'a str, &'a Option<Expr>)];
+
+/// `Settings::new`: the `sim` block's expressions for the parameter
+/// values, resolved by `runtime::settings::Given::resolve`.
+fn emit_settings_new(w: &mut Writer, l: &Layout, fields: &Fields, with_solver: bool) {
     w.doc("The settings for the parameter values `p` (`Model::values`).");
     w.line("#[allow(clippy::approx_constant, clippy::eq_op, clippy::excessive_precision)]");
     w.open("pub fn new(p: &Values) -> Settings {");
@@ -114,88 +124,82 @@ pub fn emit_settings(w: &mut Writer, l: &Layout, with_solver: bool) {
     let mut uses_p = false;
     let mut lines = Vec::new();
     for (name, _, e) in fields {
-        let text = match (e, *name) {
-            (Some(e), _) => {
+        let text = match e {
+            Some(e) => {
                 let text = expr::constant(e, &param);
                 uses_p |= text.contains("p.");
-                text
+                format!("Some({text})")
             }
-            (None, "t_start") => literal(0.0),
-            (None, "t_end") => format!("t_start + {}", literal(DEFAULT_T_END)),
-            (None, "dt") => format!("(t_end - t_start) / {}", literal(DEFAULT_INTERVALS)),
-            (None, "rtol") => literal(DEFAULT_RTOL),
-            (None, "atol") => literal(DEFAULT_ATOL),
-            (None, _) => literal(f64::INFINITY),
+            None => "None".to_string(),
         };
-        lines.push(format!("let {name} = {text};"));
+        lines.push(format!("{name}: {text},"));
     }
     if !uses_p {
         w.line("let _ = p;");
     }
+    w.open("let s = runtime::settings::Given {");
     for line in lines {
         w.line(line);
     }
+    w.line("max_steps: None,");
+    w.close("}");
+    w.line(".resolve();");
     w.open("Settings {");
     for (name, _, _) in fields {
-        w.line(format!("{name},"));
+        w.line(format!("{name}: s.{name},"));
     }
     if with_solver {
         // The variant's name in the pasted solver is its `Debug` form.
-        let method = s.solver.map_or(Method::Auto, |(m, _)| m);
+        let method = l
+            .input
+            .graph
+            .settings
+            .solver
+            .map_or(Method::Auto, |(m, _)| m);
         w.line(format!("method: solver::Method::{method:?},"));
     }
-    w.line(format!("max_steps: {},", group(DEFAULT_MAX_STEPS)));
+    w.line("max_steps: s.max_steps,");
     w.close("}");
-    w.close("}");
-    if with_solver {
-        w.line("");
-        w.doc("The output times: from `t_start` every `dt`, the last exactly `t_end`.");
-        w.open("pub fn grid(&self) -> Vec<f64> {");
-        w.line("solver::output_grid(self.t_start, self.t_end, self.dt)");
-        w.close("}");
-        w.line("");
-        w.doc(
-            "The solver options for a run of `model` from its initial state: the\n\
-             tolerance rule of `bgc sim` (`solver::tolerance`, the same code).",
-        );
-        w.open("pub fn solver_options(&self, model: &mut Model) -> solver::SolverOptions {");
-        w.line("let x0 = model.initial_state().to_vec();");
-        w.line("let given: Vec<solver::tolerance::StateScale> = (0..N_STATES)");
-        w.line("    .map(|i| solver::tolerance::StateScale::from_kind(STATE_SCALE_KIND[i], model.state_scale()[i]))");
-        w.line("    .collect();");
-        w.open("solver::tolerance::run_options(");
-        w.line("model,");
-        w.line("&x0,");
-        w.line("self.method,");
-        w.line("self.rtol,");
-        w.line("self.atol,");
-        w.line("&given,");
-        w.line("self.max_step,");
-        w.line("self.max_steps,");
-        w.close(")");
-        w.close("}");
-    }
     w.close("}");
 }
 
-/// An integer with `_` every three digits (`5_000_000`).
-fn group(n: usize) -> String {
-    let digits = n.to_string();
-    let mut out = String::new();
-    for (i, ch) in digits.chars().enumerate() {
-        if i > 0 && (digits.len() - i).is_multiple_of(3) {
-            out.push('_');
-        }
-        out.push(ch);
+/// `Settings::run`, `grid` and `solver_options`: the runtime's form of
+/// the settings and the runtime's rules on it.
+fn emit_settings_run(w: &mut Writer, fields: &Fields) {
+    w.line("");
+    w.doc("These settings as the runtime takes them (`runtime::settings`), the method apart.");
+    w.open("pub fn run(&self) -> runtime::settings::Settings {");
+    w.open("runtime::settings::Settings {");
+    for (name, _, _) in fields {
+        w.line(format!("{name}: self.{name},"));
     }
-    out
+    w.line("max_steps: self.max_steps,");
+    w.close("}");
+    w.close("}");
+    w.line("");
+    w.doc("The output times: from `t_start` every `dt`, the last exactly `t_end`.");
+    w.open("pub fn grid(&self) -> Vec<f64> {");
+    w.line("self.run().grid()");
+    w.close("}");
+    w.line("");
+    w.doc(
+        "The solver options for a run of `model` from its initial state: the\n\
+         tolerance rule of `bgc sim` (`runtime::run::tolerances`, the same code).",
+    );
+    w.open("pub fn solver_options(&self, model: &mut Model) -> solver::SolverOptions {");
+    w.line("let x0 = model.initial_state().to_vec();");
+    w.line("let given: Vec<solver::tolerance::StateScale> = (0..N_STATES)");
+    w.line("    .map(|i| solver::tolerance::StateScale::from_kind(STATE_SCALE_KIND[i], model.state_scale()[i]))");
+    w.line("    .collect();");
+    w.line("let run = self.run();");
+    w.line("let tol = runtime::run::tolerances(model, &run, &x0, &given);");
+    w.line("runtime::run::options(&run, self.method, &tol)");
+    w.close("}");
 }
 
 /// `impl solver::OdeSystem for Model`, with `Model`'s choices of the interpreter.
 pub fn emit_ode_system(w: &mut Writer, l: &Layout) {
     let eq = l.input.equations;
-    let n = eq.states.len();
-    let (ml, mu) = (eq.jacobian.lower, eq.jacobian.upper);
     w.open("impl solver::OdeSystem for Model {");
     w.open("fn n_states(&self) -> usize {");
     w.line("N_STATES");
@@ -220,28 +224,19 @@ pub fn emit_ode_system(w: &mut Writer, l: &Layout) {
         w.line("Model::stop(self, t, x)");
         w.close("}");
     }
-    let banded = band_pays(n, ml, mu);
-    w.comment(
-        "Banded when that pays (as bgc's interpreter decides, `linear::band_pays`):\n\
-         at least 16 states and a band at most a quarter of them wide.",
-    );
+    w.comment("Banded when that pays, as bgc's interpreter decides (`linear::band_pays`).");
     w.open("fn bandwidth(&self) -> Option<(usize, usize)> {");
-    w.line(if banded {
-        "Some(JACOBIAN_BAND)"
-    } else {
-        "None"
-    });
+    w.line("let (ml, mu) = JACOBIAN_BAND;");
+    w.line("solver::linear::band_pays(N_STATES, ml, mu).then_some(JACOBIAN_BAND)");
     w.close("}");
     w.open(
         "fn jacobian_band(&mut self, t: f64, x: &[f64], modes: &[i8], band: &mut [f64]) -> bool {",
     );
-    w.line("let (ml, mu) = JACOBIAN_BAND;");
-    w.line("let w = ml + mu + 1;");
     w.line("self.eval_jacobian(t, x, modes);");
-    w.line("band.iter_mut().for_each(|v| *v = 0.0);");
-    w.open("for (k, &(i, j)) in JACOBIAN_POSITIONS.iter().enumerate() {");
-    w.line("band[i * w + (j + ml - i)] = self.jacobian_values[k];");
-    w.close("}");
+    w.line("let values = &self.jacobian_values;");
+    w.line(
+        "runtime::model::scatter_band(&JACOBIAN_POSITIONS, JACOBIAN_BAND, band, |k| values[k]);",
+    );
     w.line("true");
     w.close("}");
     w.open("fn sparsity(&self) -> Option<&[(usize, usize)]> {");
@@ -294,35 +289,25 @@ pub fn emit_simulate(w: &mut Writer, l: &Layout) {
     w.reopen(") -> Result<solver::Stats, SimError> {");
     w.line("let x0 = model.initial_state().to_vec();");
     w.line("let opts = settings.solver_options(model);");
-    w.line("let grid = settings.grid();");
-    w.line("let mut integrator = solver::Integrator::new(model, settings.t_start, &x0, settings.t_end, &opts)");
-    w.line("    .map_err(SimError::Solver)?;");
-    let has_outputs = !eq.outputs.is_empty();
-    if has_outputs {
+    w.line("let run = settings.run();");
+    w.line("let mut integrator = runtime::run::start(model, &run, &x0, &opts).map_err(SimError::Solver)?;");
+    let outputs = if eq.outputs.is_empty() {
+        "None"
+    } else {
         w.comment("A separate evaluator, as the interpreter's `output_evaluator`.");
         w.line("let mut outputs = model.clone();");
-    }
+        "Some(&mut |t, x, v| outputs.outputs(t, x, v))"
+    };
     w.line("let mut values = [0.0; N_COLUMNS];");
-    w.line("let mut bad = None;");
-    w.open(
-        "let result = integrator.advance_with_output(model, settings.t_end, &grid, &mut |t, x| {",
-    );
-    if has_outputs {
-        w.line("outputs.outputs(t, x, &mut values);");
-    } else {
-        w.line("values.copy_from_slice(x);");
-    }
-    w.open("if let Some(i) = values.iter().position(|v| !v.is_finite()) {");
-    w.line(
-        "bad = Some(SimError::NonFiniteOutput { t, column: COLUMN_NAMES[i], value: values[i] });",
-    );
-    w.line("return false;");
-    w.close("}");
-    w.line("row(t, &values)");
-    w.close("});");
+    w.line(format!(
+        "let result = runtime::run::run(&mut integrator, model, &run, {outputs}, &mut values, row);"
+    ));
     w.open("match result {");
     w.line("Ok(()) => Ok(integrator.stats().clone()),");
-    w.line("Err(e) => Err(bad.unwrap_or(SimError::Solver(e))),");
+    w.line("Err(runtime::run::RunError::Solver(e)) => Err(SimError::Solver(e)),");
+    w.open("Err(runtime::run::RunError::NonFiniteOutput { t, column, value, .. }) => {");
+    w.line("Err(SimError::NonFiniteOutput { t, column: COLUMN_NAMES[column], value })");
+    w.close("}");
     w.close("}");
     w.close("}");
 }
@@ -331,11 +316,10 @@ pub fn emit_simulate(w: &mut Writer, l: &Layout) {
 pub fn emit_main(w: &mut Writer) {
     w.doc(
         "Prints the CSV of `bgc sim` for the model's default run: the header\n\
-         `CSV_HEADER`, then one row per output time, every number as `{:.10e}`.\n\
+         `CSV_HEADER`, then one row per output time (`runtime::csv::push_row`).\n\
          Exit code 1 when the run fails (the rows before stay printed).",
     );
     w.open("fn main() {");
-    w.line("use std::fmt::Write as _;");
     w.line("use std::io::Write as _;");
     w.open("let mut model = match Model::new(Params::default()) {");
     w.line("Ok(model) => model,");
@@ -351,11 +335,7 @@ pub fn emit_main(w: &mut Writer) {
     w.line("let mut io_error = out.write_all(line.as_bytes()).err();");
     w.open("let result = simulate(&mut model, &settings, &mut |t, values| {");
     w.line("line.clear();");
-    w.line("let _ = write!(line, \"{t:.10e}\");");
-    w.open("for v in values {");
-    w.line("let _ = write!(line, \",{v:.10e}\");");
-    w.close("}");
-    w.line("line.push('\\n');");
+    w.line("runtime::csv::push_row(&mut line, t, values);");
     w.open("match out.write_all(line.as_bytes()) {");
     w.line("Ok(()) => io_error.is_none(),");
     w.open("Err(e) => {");

@@ -1,6 +1,6 @@
 //! The runtime of emitted code, pasted verbatim from bgc's own sources: the
 //! ground floor `src/runtime/` (kernels, Newton's method of loops, the
-//! solvers) as `pub mod runtime`, each `pub mod name;` of a `mod.rs` replaced
+//! settings and the run, the solvers) as `pub mod runtime`, each `pub mod name;` of a `mod.rs` replaced
 //! by the inline module. Emitted code therefore evaluates and integrates with
 //! the very code `bgc sim` runs. The files are embedded at bgc's build time
 //! with `include_str!`; they use only `std` and `self::`/`super::` paths (see
@@ -11,9 +11,13 @@ use super::writer::Writer;
 /// The files of `src/runtime/`, by path in the tree.
 const RUNTIME_FILES: &[(&str, &str)] = &[
     ("mod.rs", include_str!("../runtime/mod.rs")),
+    ("csv.rs", include_str!("../runtime/csv.rs")),
     ("kernels.rs", include_str!("../runtime/kernels.rs")),
     ("lu.rs", include_str!("../runtime/lu.rs")),
+    ("model.rs", include_str!("../runtime/model.rs")),
     ("newton.rs", include_str!("../runtime/newton.rs")),
+    ("run.rs", include_str!("../runtime/run.rs")),
+    ("settings.rs", include_str!("../runtime/settings.rs")),
     ("solver/mod.rs", include_str!("../runtime/solver/mod.rs")),
     (
         "solver/dopri5.rs",
@@ -63,13 +67,14 @@ const RUNTIME_FILES: &[(&str, &str)] = &[
 
 /// `pub mod runtime { ... }`, the `use` of its modules and `solver` at the
 /// top of the file (`model::solver::Method`, as before the move); without the
-/// solver (`with_solver` false) the tree stops at the kernels and Newton's
-/// method.
+/// solver (`with_solver` false) the tree leaves out `solver` and `run`, the
+/// run that needs it.
 pub fn emit_runtime(w: &mut Writer, with_solver: bool) {
     w.comment(
         "bgc's runtime (src/runtime/), verbatim: the kernels, Newton's method of\n\
-         loops and the solvers (DOPRI5, Radau IIA 5 and Rodas4 with event location),\n\
-         the same code as `bgc sim`. A program uses only part of it, hence the\n\
+         loops, the settings and the run over the output grid, and the solvers\n\
+         (DOPRI5, Radau IIA 5 and Rodas4 with event location), the same code as\n\
+         `bgc sim`. A program uses only part of it, hence the\n\
          allowances.",
     );
     w.line("#[allow(unused_imports)]");
@@ -79,7 +84,7 @@ pub fn emit_runtime(w: &mut Writer, with_solver: bool) {
     }
     w.line("#[allow(dead_code, unused_imports, clippy::needless_range_loop, clippy::too_many_arguments)]");
     w.line("pub mod runtime {");
-    let skip: &[&str] = if with_solver { &[] } else { &["solver"] };
+    let skip: &[&str] = if with_solver { &[] } else { &["run", "solver"] };
     w.verbatim(&tree_source(RUNTIME_FILES, "", skip));
     w.line("}");
 }

@@ -10,6 +10,7 @@ use super::ir::Origin;
 use super::tape::{mode_of, Cause, Culprit, LoopSolveFailure, Tape};
 use super::Equations;
 use crate::diagnostics::{codes, number, Diagnostic};
+use crate::runtime::model::{order_events, scatter_band, scatter_dense};
 use crate::runtime::solver::linear::band_pays;
 use crate::runtime::solver::tolerance::StateScale;
 use crate::runtime::solver::OdeSystem;
@@ -340,9 +341,7 @@ impl Equations {
             let table = &self.tables[tt.table];
             time_events.extend(table.x.iter().map(|&x| tt.shift.event(x, c)));
         }
-        time_events.retain(|t| t.is_finite());
-        time_events.sort_by(f64::total_cmp);
-        time_events.dedup();
+        order_events(&mut time_events);
         let jac_roots: Vec<_> = self.jacobian.entries.iter().map(|e| e.value).collect();
         let switch_roots: Vec<_> = self.ir.switches.iter().map(|s| s.g).collect();
         let output_roots: Vec<_> = self.outputs.iter().map(|o| o.value).collect();
@@ -526,11 +525,8 @@ impl OdeSystem for Model {
 
     fn jacobian(&mut self, t: f64, x: &[f64], modes: &[i8], jac: &mut [f64]) {
         self.jac.run(t, x, modes);
-        jac.iter_mut().for_each(|v| *v = 0.0);
-        let n = self.n_states;
-        for (k, &(i, j)) in self.jac_positions.iter().enumerate() {
-            jac[i * n + j] = self.jac.root(k);
-        }
+        let tape = &self.jac;
+        scatter_dense(&self.jac_positions, self.n_states, jac, |k| tape.root(k));
     }
 
     fn switches(&mut self, t: f64, x: &[f64], g: &mut [f64]) {
@@ -555,13 +551,9 @@ impl OdeSystem for Model {
     }
 
     fn jacobian_band(&mut self, t: f64, x: &[f64], modes: &[i8], band: &mut [f64]) -> bool {
-        let (ml, mu) = self.band;
-        let w = ml + mu + 1;
         self.jac.run(t, x, modes);
-        band.iter_mut().for_each(|v| *v = 0.0);
-        for (k, &(i, j)) in self.jac_positions.iter().enumerate() {
-            band[i * w + (j + ml - i)] = self.jac.root(k);
-        }
+        let tape = &self.jac;
+        scatter_band(&self.jac_positions, self.band, band, |k| tape.root(k));
         true
     }
 

@@ -2,7 +2,7 @@
 //!
 //! The format is plain: a header `t [s],<columns...>` and one line per
 //! sample, every number printed by [`format_number`] (Rust's `{:.10e}`),
-//! which is also the format generated code emits. A column with a unit is
+//! the rule of `runtime::csv`, which generated code calls too. A column with a unit is
 //! headed `name [unit]` (`P [bar]`): one field, no quotes, which every CSV
 //! reader takes as the column's name. This module only formats and parses
 //! text; it must not run models, pick file names or open files itself.
@@ -10,6 +10,7 @@
 use std::io::{self, Write};
 
 use super::trajectory::Trajectory;
+use crate::runtime::csv::{push_number, push_row};
 
 /// Formats one value the way every CSV writer of bgc does: `{:.10e}`
 /// (e.g. `3.3333333333e-4`, `1.0000000000e0`, `-2.5000000000e7`; `NaN`,
@@ -18,13 +19,6 @@ pub fn format_number(v: f64) -> String {
     let mut s = String::new();
     push_number(&mut s, v);
     s
-}
-
-/// Appends [`format_number`]'s text of `v` to `line`, without allocating.
-pub fn push_number(line: &mut String, v: f64) {
-    use std::fmt::Write as _;
-    let v = if v == 0.0 { 0.0 } else { v };
-    let _ = write!(line, "{:.10e}", v);
 }
 
 /// The header field of the time column.
@@ -115,12 +109,7 @@ impl<W: Write> CsvWriter<W> {
             ));
         }
         self.line.clear();
-        push_number(&mut self.line, t);
-        for &v in values {
-            self.line.push(',');
-            push_number(&mut self.line, v);
-        }
-        self.line.push('\n');
+        push_row(&mut self.line, t, values);
         self.out.write_all(self.line.as_bytes())
     }
 

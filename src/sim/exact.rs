@@ -68,7 +68,7 @@ pub fn simulate_exact(
 ) -> (Report, Result<(), RunError>) {
     let mut report = Report {
         linear_algebra: "dense",
-        t_reached: plan.t_start,
+        t_reached: plan.settings.t_start,
         ..Report::default()
     };
     if let Some(d) = too_large(eqs) {
@@ -80,9 +80,9 @@ pub fn simulate_exact(
     };
     let n = model.x0.len();
     let zeros = vec![0.0; n];
-    let modes = model.true_modes(plan.t_start, &zeros);
+    let modes = model.true_modes(plan.settings.t_start, &zeros);
     let mut jac = vec![0.0; n * n];
-    model.jacobian(plan.t_start, &zeros, &modes, &mut jac);
+    model.jacobian(plan.settings.t_start, &zeros, &modes, &mut jac);
     let a = DMatrix::from_row_slice(n, n, &jac);
     report.stats.jac_evals = 1;
     // The intervals between events, each with its constant `g`, evaluated
@@ -91,11 +91,11 @@ pub fn simulate_exact(
         .time_events
         .iter()
         .copied()
-        .filter(|&t| t > plan.t_start && t < plan.t_end)
+        .filter(|&t| t > plan.settings.t_start && t < plan.settings.t_end)
         .collect();
-    breaks.push(plan.t_end);
+    breaks.push(plan.settings.t_end);
     let mut inputs = Vec::with_capacity(breaks.len());
-    let mut start = plan.t_start;
+    let mut start = plan.settings.t_start;
     for &end in &breaks {
         let mid = 0.5 * (start + end);
         let modes = model.true_modes(mid, &zeros);
@@ -110,7 +110,7 @@ pub fn simulate_exact(
     let use_outputs = !eqs.outputs.is_empty();
     let mut values = vec![0.0; if use_outputs { eqs.outputs.len() } else { n }];
     let mut x = nalgebra::DVector::from_vec(model.x0.clone());
-    let mut t = plan.t_start;
+    let mut t = plan.settings.t_start;
     let mut interval = 0;
     let mut cached: Option<Propagator> = None;
     for &target in &plan.grid() {

@@ -1,36 +1,21 @@
 //! The settings of a run ([`Plan`]): the model's `sim` block, the defaults
 //! and the command line's overrides, evaluated with the parameter values
 //! (including `--set`), checked, and turned into solver options with
-//! per-state tolerances (the rule of [`crate::runtime::solver::tolerance`]).
+//! per-state tolerances. The defaults, the grid and the tolerance rule are
+//! the runtime's ([`crate::runtime::settings`], [`crate::runtime::run`]),
+//! the same code emitted programs run; this module checks the values and
+//! says what is wrong with them.
 
 use crate::diagnostics::{codes, number, Diagnostic};
 use crate::equations::Model;
 use crate::graph::expr::{eval_constant, EvalError, Expr, ExprKind, ParamId};
 use crate::graph::BondGraph;
-use crate::runtime::solver::tolerance::{options_with, state_tolerances, StateTolerances};
-use crate::runtime::solver::{output_grid, Method, SolverOptions};
-
-/// The end time when the model gives none [s].
-pub const DEFAULT_T_END: f64 = 10.0;
-/// The number of output intervals when the model gives no `dt`.
-pub const DEFAULT_INTERVALS: f64 = 1000.0;
-/// Relative tolerance when the model gives none.
-pub const DEFAULT_RTOL: f64 = 1e-6;
-/// Absolute tolerance, as a fraction of each state's scale, when the model
-/// gives none.
-pub const DEFAULT_ATOL: f64 = 1e-8;
-/// The most output rows of one run (`t_end / dt + 1`).
-pub const MAX_ROWS: f64 = 1e7;
-/// Step attempts allowed when the command line gives no limit.
-pub const DEFAULT_MAX_STEPS: usize = 5_000_000;
-/// The relative tolerances a run accepts: from about 45 machine epsilons
-/// (below, no step can meet it) to 10 % (above, the answer is wrong by
-/// more than the tolerance says).
-pub const RTOL_RANGE: (f64, f64) = (1e-14, 0.1);
-/// The absolute tolerances a run accepts, as fractions of each state's
-/// scale: above 10 %, a state is not controlled; below 1e-100, an error
-/// estimate divided by it overflows.
-pub const ATOL_RANGE: (f64, f64) = (1e-100, 0.1);
+use crate::runtime::run;
+use crate::runtime::settings::{
+    Given, Settings, ATOL_RANGE, DEFAULT_INTERVALS, MAX_ROWS, RTOL_RANGE,
+};
+use crate::runtime::solver::tolerance::StateTolerances;
+use crate::runtime::solver::{Method, SolverOptions};
 
 /// Why `value` cannot be the setting `key` (`t_end`, `dt`, `rtol`, `atol`,
 /// `max_step`) on its own, if it cannot. Times must be positive normal
@@ -85,24 +70,17 @@ pub struct Overrides {
 
 /// The resolved settings of a run.
 ///
-/// Invariants: `t_start` is finite and below `t_end`; `t_end`, `dt`,
-/// `rtol`, `atol`, `max_step` are positive (and finite, except `max_step`,
-/// which may be infinite); `params` holds one
-/// finite-or-not value per parameter of the graph, in its order (compiling
-/// rejects non-finite ones).
+/// Invariants: `settings.t_start` is finite and below `t_end`; `t_end`,
+/// `dt`, `rtol`, `atol`, `max_step` are positive (and finite, except
+/// `max_step`, which may be infinite), and the grid has at most
+/// [`MAX_ROWS`] rows; `params` holds one finite-or-not value per parameter
+/// of the graph, in its order (compiling rejects non-finite ones).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
-    /// The start of the run: the initial state is the state at `t_start`.
-    pub t_start: f64,
-    pub t_end: f64,
-    pub dt: f64,
-    pub rtol: f64,
-    /// The absolute tolerance as a fraction of each state's scale (see
-    /// [`crate::runtime::solver::tolerance`]).
-    pub atol: f64,
-    pub max_step: f64,
+    /// The times, tolerances and limits (`atol` a fraction of each state's
+    /// scale, see [`crate::runtime::solver::tolerance`]).
+    pub settings: Settings,
     pub method: Method,
-    pub max_steps: usize,
     pub params: Vec<f64>,
     /// What the run should say before it starts: a `--set` of a derived
     /// parameter (`W0020`).
@@ -112,7 +90,7 @@ pub struct Plan {
 impl Plan {
     /// The output times: from `t_start` every `dt`, the last exactly `t_end`.
     pub fn grid(&self) -> Vec<f64> {
-        output_grid(self.t_start, self.t_end, self.dt)
+        self.settings.grid()
     }
 
     /// The tolerances of every state of `model` (compiled for this plan's
@@ -120,7 +98,7 @@ impl Plan {
     pub fn tolerances(&self, model: &mut Model) -> StateTolerances {
         let x0 = model.x0.clone();
         let given = model.state_scales.clone();
-        state_tolerances(model, 0.0, &x0, self.atol, &given)
+        run::tolerances(model, &self.settings, &x0, &given)
     }
 
     /// The solver options for `model` (compiled for this plan's parameters).
@@ -131,13 +109,39 @@ impl Plan {
 
     /// The solver options with the tolerances `tol` (of [`Plan::tolerances`]).
     pub fn options_with(&self, tol: &StateTolerances) -> SolverOptions {
-        options_with(tol, self.method, self.rtol, self.max_step, self.max_steps)
+        run::options(&self.settings, self.method, tol)
     }
 }
 
 /// Resolves the settings of a run of `graph` (built without errors) with
 /// the command line's `overrides`.
 pub fn plan(graph: &BondGraph, overrides: &Overrides) -> Result<Plan, Vec<Diagnostic>> {
+    let (params, warnings) = parameter_values(graph, overrides)?;
+    let mut errors = Vec::new();
+    let given = given_settings(graph, overrides, &params, &mut errors);
+    let settings = given.resolve();
+    check_times(graph, overrides, &settings, &mut errors);
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    let method = overrides
+        .method
+        .or(graph.settings.solver.map(|(m, _)| m))
+        .unwrap_or(Method::Auto);
+    Ok(Plan {
+        settings,
+        method,
+        params,
+        warnings,
+    })
+}
+
+/// The value of every parameter with the `--set` overrides, and the
+/// warnings of overridden derived parameters.
+fn parameter_values(
+    graph: &BondGraph,
+    overrides: &Overrides,
+) -> Result<(Vec<f64>, Vec<Diagnostic>), Vec<Diagnostic>> {
     let mut errors = Vec::new();
     let mut set = Vec::new();
     let mut warnings = Vec::new();
@@ -162,8 +166,8 @@ pub fn plan(graph: &BondGraph, overrides: &Overrides) -> Result<Plan, Vec<Diagno
     if !errors.is_empty() {
         return Err(errors);
     }
-    let params = match graph.param_values(&set) {
-        Ok(values) => values,
+    match graph.param_values(&set) {
+        Ok(values) => Ok((values, warnings)),
         Err(e) => {
             let param = &graph.params[e.param.0];
             let d = match e.reason {
@@ -180,69 +184,100 @@ pub fn plan(graph: &BondGraph, overrides: &Overrides) -> Result<Plan, Vec<Diagno
                 )
                 .with_primary(span, "not constant"),
             };
-            return Err(vec![d]);
+            Err(vec![d])
         }
-    };
+    }
+}
+
+/// The settings the command line and the model's `sim` block give, each
+/// checked: a bad one is reported in `errors` and left out (the run's
+/// default stands in for it, so that later checks still have a value).
+fn given_settings(
+    graph: &BondGraph,
+    overrides: &Overrides,
+    params: &[f64],
+    errors: &mut Vec<Diagnostic>,
+) -> Given {
     let s = &graph.settings;
-    let t_start = start_time(overrides, &s.t_start, &params, &mut errors);
-    let mut setting = |key: &str, given: Option<f64>, expr: &Option<Expr>, default: f64| {
-        if let Some(v) = given {
-            if let Some(why) = setting_error(key, v) {
-                errors.push(Diagnostic::error(
-                    codes::BAD_SETTING,
-                    format!("`--{}` {why}", flag(key)),
-                ));
-                return default;
-            }
-            return v;
+    let t_start = start_time(overrides, &s.t_start, params, errors);
+    let mut setting = |key: &str, given: Option<f64>, expr: &Option<Expr>| {
+        setting_value(key, given, expr.as_ref(), params, overrides, errors)
+    };
+    Given {
+        t_start: Some(t_start),
+        t_end: setting("t_end", overrides.t_end, &s.t_end),
+        dt: setting("dt", overrides.dt, &s.dt),
+        rtol: setting("rtol", overrides.rtol, &s.rtol),
+        atol: setting("atol", overrides.atol, &s.atol),
+        max_step: setting("max_step", overrides.max_step, &s.max_step),
+        max_steps: overrides.max_steps,
+    }
+}
+
+/// The setting `key`: the command line's value `given`, else the model's
+/// `expr` evaluated with `params`, checked by [`setting_error`]; `None`
+/// when neither gives one or the value is refused (with its error in
+/// `errors`).
+fn setting_value(
+    key: &str,
+    given: Option<f64>,
+    expr: Option<&Expr>,
+    params: &[f64],
+    overrides: &Overrides,
+    errors: &mut Vec<Diagnostic>,
+) -> Option<f64> {
+    if let Some(v) = given {
+        if let Some(why) = setting_error(key, v) {
+            errors.push(Diagnostic::error(
+                codes::BAD_SETTING,
+                format!("`--{}` {why}", flag(key)),
+            ));
+            return None;
         }
-        let Some(expr) = expr else { return default };
-        match eval_constant(expr, &params) {
-            Ok(v) if setting_error(key, v).is_none() => v,
-            Ok(v) => {
-                let why = setting_error(key, v).unwrap_or_default();
-                let label = if v > 0.0 {
-                    "out of range"
-                } else {
-                    "not positive"
-                };
-                let mut d = Diagnostic::error(codes::BAD_SETTING, format!("`{key}` {why}"))
-                    .with_primary(expr.span, label);
-                if !overrides.set.is_empty() {
-                    d = d.with_note("with the parameter values given by --set");
-                }
-                errors.push(d.with_help(format!("give `--{}` on the command line", flag(key))));
-                default
+        return Some(v);
+    }
+    let expr = expr?;
+    let d = match eval_constant(expr, params) {
+        Ok(v) => {
+            let Some(why) = setting_error(key, v) else {
+                return Some(v);
+            };
+            let label = if v > 0.0 {
+                "out of range"
+            } else {
+                "not positive"
+            };
+            let mut d = Diagnostic::error(codes::BAD_SETTING, format!("`{key}` {why}"))
+                .with_primary(expr.span, label);
+            if !overrides.set.is_empty() {
+                d = d.with_note("with the parameter values given by --set");
             }
-            Err(EvalError::DivisionByZero(span)) => {
-                errors.push(
-                    Diagnostic::error(
-                        codes::DIVISION_BY_ZERO,
-                        format!("the setting `{key}` divides by zero"),
-                    )
-                    .with_primary(span, "this is zero"),
-                );
-                default
-            }
-            Err(EvalError::NotConstant(span)) => {
-                errors.push(
-                    Diagnostic::error(codes::BAD_SETTING, format!("`{key}` is not a constant"))
-                        .with_primary(span, "not constant"),
-                );
-                default
-            }
+            d.with_help(format!("give `--{}` on the command line", flag(key)))
+        }
+        Err(EvalError::DivisionByZero(span)) => Diagnostic::error(
+            codes::DIVISION_BY_ZERO,
+            format!("the setting `{key}` divides by zero"),
+        )
+        .with_primary(span, "this is zero"),
+        Err(EvalError::NotConstant(span)) => {
+            Diagnostic::error(codes::BAD_SETTING, format!("`{key}` is not a constant"))
+                .with_primary(span, "not constant")
         }
     };
-    let t_end = setting("t_end", overrides.t_end, &s.t_end, t_start + DEFAULT_T_END);
-    let dt = setting(
-        "dt",
-        overrides.dt,
-        &s.dt,
-        (t_end - t_start) / DEFAULT_INTERVALS,
-    );
-    let rtol = setting("rtol", overrides.rtol, &s.rtol, DEFAULT_RTOL);
-    let atol = setting("atol", overrides.atol, &s.atol, DEFAULT_ATOL);
-    let max_step = setting("max_step", overrides.max_step, &s.max_step, f64::INFINITY);
+    errors.push(d);
+    None
+}
+
+/// The checks of the resolved times: a default `dt` that is too small, a
+/// run that ends before it starts, too many output rows.
+fn check_times(
+    graph: &BondGraph,
+    overrides: &Overrides,
+    settings: &Settings,
+    errors: &mut Vec<Diagnostic>,
+) {
+    let s = &graph.settings;
+    let (t_start, t_end, dt) = (settings.t_start, settings.t_end, settings.dt);
     // The default interval of a run that ends before it starts is no
     // error of its own: the order of the times is (below).
     let default_dt = overrides.dt.is_none() && s.dt.is_none() && t_end > t_start;
@@ -292,25 +327,6 @@ pub fn plan(graph: &BondGraph, overrides: &Overrides) -> Result<Plan, Vec<Diagno
             number((t_end - t_start) / MAX_ROWS)
         )));
     }
-    if !errors.is_empty() {
-        return Err(errors);
-    }
-    let method = overrides
-        .method
-        .or(s.solver.map(|(m, _)| m))
-        .unwrap_or(Method::Auto);
-    Ok(Plan {
-        t_start,
-        t_end,
-        dt,
-        rtol,
-        atol,
-        max_step,
-        method,
-        max_steps: overrides.max_steps.unwrap_or(DEFAULT_MAX_STEPS),
-        params,
-        warnings,
-    })
 }
 
 /// The warning for an override (`--set tau=...`, `--param tau=...`, named

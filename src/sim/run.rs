@@ -15,13 +15,11 @@ pub use super::scales::tolerance_warnings;
 use super::scales::uncontrolled_warnings;
 use crate::diagnostics::{number, Diagnostic};
 use crate::equations::Equations;
+use crate::runtime::run::{self, RunError as Stop};
 use crate::runtime::solver::recovery::{MethodLog, RecoveryStats};
-use crate::runtime::solver::{Integrator, Method, SolverErrorKind, Stats};
+use crate::runtime::solver::{Method, SolverErrorKind, Stats};
 
-pub use super::plan::{
-    plan, Overrides, Plan, DEFAULT_ATOL, DEFAULT_INTERVALS, DEFAULT_MAX_STEPS, DEFAULT_RTOL,
-    DEFAULT_T_END, MAX_ROWS,
-};
+pub use super::plan::{plan, Overrides, Plan};
 
 /// The columns of a run after `t`: the model's outputs, or its states when
 /// it declares no output. Gives `(names, units)`.
@@ -84,15 +82,17 @@ pub enum RunError {
 /// Compiles `eqs` for the plan's parameters and integrates it, calling
 /// `row(t, values)` for every output time, in order (values are the
 /// [`columns`], all finite). On failure the rows handed on so far stay
-/// handed on.
+/// handed on. The run itself is the runtime's ([`run::run`]), the one
+/// emitted code runs; this function adds the diagnostics and the report.
 pub fn simulate(
     eqs: &Equations,
     plan: &Plan,
     row: &mut dyn FnMut(f64, &[f64]) -> io::Result<()>,
 ) -> (Report, Result<(), RunError>) {
+    let settings = &plan.settings;
     let mut report = Report {
         linear_algebra: "-",
-        t_reached: plan.t_start,
+        t_reached: settings.t_start,
         ..Report::default()
     };
     let mut model = match eqs.compile(&plan.params) {
@@ -102,57 +102,48 @@ pub fn simulate(
     let x0 = model.x0.clone();
     let tol = plan.tolerances(&mut model);
     let opts = plan.options_with(&tol);
-    let grid = plan.grid();
-    let mut integ = match Integrator::new(&mut model, plan.t_start, &x0, plan.t_end, &opts) {
+    let cx = |methods| Context {
+        span: settings.t_end - settings.t_start,
+        methods,
+    };
+    let mut integ = match run::start(&mut model, settings, &x0, &opts) {
         Ok(integ) => integ,
         Err(e) => {
-            let cx = Context {
-                span: plan.t_end - plan.t_start,
-                methods: &report.methods,
-            };
-            let d = solver_failure(eqs, &mut model, &opts, &e, &[], &cx);
+            let d = solver_failure(eqs, &mut model, &opts, &e, &[], &cx(&report.methods));
             return (report, Err(RunError::Model(d)));
         }
     };
     report.method = Some(integ.method());
     report.linear_algebra = integ.linear_algebra();
     let mut outputs = model.output_evaluator();
-    let use_outputs = !eqs.outputs.is_empty();
-    let mut values = vec![
-        0.0;
-        if use_outputs {
-            eqs.outputs.len()
-        } else {
-            x0.len()
-        }
-    ];
-    let mut stop: Option<RunError> = None;
+    let columns = if eqs.outputs.is_empty() {
+        x0.len()
+    } else {
+        eqs.outputs.len()
+    };
+    let mut values = vec![0.0; columns];
+    let mut io_error = None;
     let mut rows = 0usize;
     let mut last_t = f64::NAN;
-    let result = integ.advance_with_output(&mut model, plan.t_end, &grid, &mut |t, x| {
-        if use_outputs {
-            outputs.eval(t, x, &mut values);
-        } else {
-            values.copy_from_slice(x);
-        }
-        if values.iter().any(|v| !v.is_finite()) {
-            stop = Some(RunError::Model(output_failure(
-                eqs,
-                &mut outputs,
-                t,
-                x,
-                &values,
-            )));
-            return false;
-        }
-        if let Err(e) = row(t, &values) {
-            stop = Some(RunError::Io(e));
-            return false;
-        }
-        rows += 1;
-        last_t = t;
-        true
-    });
+    let mut eval = |t: f64, x: &[f64], v: &mut [f64]| outputs.eval(t, x, v);
+    let result = run::run(
+        &mut integ,
+        &mut model,
+        settings,
+        (!eqs.outputs.is_empty()).then_some(&mut eval as run::Columns),
+        &mut values,
+        &mut |t, v| match row(t, v) {
+            Ok(()) => {
+                rows += 1;
+                last_t = t;
+                true
+            }
+            Err(e) => {
+                io_error = Some(e);
+                false
+            }
+        },
+    );
     report.rows = rows;
     report.stats = integ.stats().clone();
     report.t_reached = integ.t();
@@ -164,17 +155,25 @@ pub fn simulate(
     }
     let outcome = match result {
         Ok(()) => Ok(()),
-        Err(e) if e.kind == SolverErrorKind::Stopped => {
-            Err(stop.unwrap_or_else(|| RunError::Io(io::Error::other("stopped"))))
-        }
-        Err(e) => {
+        Err(Stop::NonFiniteOutput { t, x, .. }) => Err(RunError::Model(output_failure(
+            eqs,
+            &mut outputs,
+            t,
+            &x,
+            &values,
+        ))),
+        Err(Stop::Solver(e)) if e.kind == SolverErrorKind::Stopped => Err(RunError::Io(
+            io_error.unwrap_or_else(|| io::Error::other("stopped")),
+        )),
+        Err(Stop::Solver(e)) => {
             let modes = integ.modes().to_vec();
-            let cx = Context {
-                span: plan.t_end - plan.t_start,
-                methods: &report.methods,
-            };
             Err(RunError::Model(solver_failure(
-                eqs, &mut model, &opts, &e, &modes, &cx,
+                eqs,
+                &mut model,
+                &opts,
+                &e,
+                &modes,
+                &cx(&report.methods),
             )))
         }
     };

@@ -27,13 +27,13 @@ pub const NOISE: f64 = 1e-6;
 /// run reports that).
 pub fn tolerance_warnings(graph: &BondGraph, eqs: &Equations, plan: &Plan) -> Vec<Diagnostic> {
     let mut out = Vec::new();
-    if plan.atol > LOOSE {
+    if plan.settings.atol > LOOSE {
         let mut d = Diagnostic::warning(
             codes::LOOSE_TOLERANCE,
             format!(
                 "`atol = {}` is not far below the scale of the states: each may be off by {} of its magnitude",
-                number(plan.atol),
-                percent(plan.atol)
+                number(plan.settings.atol),
+                percent(plan.settings.atol)
             ),
         );
         if let Some(expr) = &graph.settings.atol {

@@ -14,6 +14,7 @@ use super::trajectory::Trajectory;
 use crate::diagnostics::Diagnostic;
 use crate::equations::Equations;
 use crate::graph::BondGraph;
+use crate::runtime::settings::MAX_ROWS;
 
 /// One swept parameter and its values.
 ///
@@ -245,17 +246,17 @@ pub fn run_sweep(
     let mut rows = 0.0;
     for i in 0..count {
         let (_, plan) = plan_of(i)?;
-        rows += (plan.t_end - plan.t_start) / plan.dt + 1.0;
-        if rows > run::MAX_ROWS {
+        rows += (plan.settings.t_end - plan.settings.t_start) / plan.settings.dt + 1.0;
+        if rows > MAX_ROWS {
             break;
         }
     }
-    if rows > run::MAX_ROWS {
+    if rows > MAX_ROWS {
         return Err(vec![Diagnostic::error(
             crate::diagnostics::codes::BAD_SETTING,
             format!(
                 "the sweep of {count} points would write more than {:e} rows",
-                run::MAX_ROWS
+                MAX_ROWS
             ),
         )
         .with_help("sweep fewer values, or give a larger `--dt`")]);

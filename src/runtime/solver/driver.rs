@@ -131,28 +131,6 @@ fn emit(
     Ok(())
 }
 
-/// The output times of a run from `t0` to `t_end` every `dt`: `t0 + k * dt`
-/// for every `k` with `t0 + k * dt < t_end - 1e-9 * dt`, then `t_end`
-/// exactly. Invalid arguments (non-finite, `dt <= 0`, `t_end < t0`) give
-/// `[t0]`. The same function builds the grid of `bgc sim` and of emitted code.
-pub fn output_grid(t0: f64, t_end: f64, dt: f64) -> Vec<f64> {
-    let mut grid = vec![t0];
-    if !(t0.is_finite() && t_end.is_finite() && dt > 0.0 && dt.is_finite() && t_end > t0) {
-        return grid;
-    }
-    let mut k = 1.0;
-    loop {
-        let t = t0 + k * dt;
-        if t >= t_end - 1e-9 * dt {
-            break;
-        }
-        grid.push(t);
-        k += 1.0;
-    }
-    grid.push(t_end);
-    grid
-}
-
 impl Integrator {
     /// Prepares an integration from `(t0, x0)`. `t_end` is the intended end
     /// (it sizes the Auto stiffness test, the Zeno window `1e-9 * (t_end -

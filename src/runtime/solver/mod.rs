@@ -25,7 +25,7 @@ pub mod sparse;
 pub mod tolerance;
 
 pub use self::dopri5::Dopri5;
-pub use self::driver::{integrate, output_grid, Integrator};
+pub use self::driver::{integrate, Integrator};
 pub use self::radau5::Radau5;
 pub use self::rodas4::Rodas4;
 /// The dense and banded LU of the runtime ([`super::lu`]), which the

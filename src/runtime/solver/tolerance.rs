@@ -152,25 +152,10 @@ pub fn state_tolerances<S: OdeSystem + ?Sized>(
     out
 }
 
-/// The solver options of a run of `bgc sim` (and of emitted code, which
-/// calls this same function): the method, `rtol`, the tolerances of
-/// [`state_tolerances`] from the base `atol`, the step limit and the most
-/// step attempts, recovery on.
-pub fn run_options<S: OdeSystem + ?Sized>(
-    sys: &mut S,
-    x0: &[f64],
-    method: Method,
-    rtol: f64,
-    atol: f64,
-    given: &[StateScale],
-    h_max: f64,
-    max_steps: usize,
-) -> SolverOptions {
-    let tol = state_tolerances(sys, 0.0, x0, atol, given);
-    options_with(&tol, method, rtol, h_max, max_steps)
-}
-
-/// The solver options of a run with the tolerances `tol` (see [`run_options`]).
+/// The solver options of a run with the tolerances `tol` (of
+/// [`state_tolerances`]): the method, `rtol`, the step limit and the most
+/// step attempts, recovery on (`super::super::run::options` applies it to
+/// a run's settings).
 pub fn options_with(
     tol: &StateTolerances,
     method: Method,

@@ -1,0 +1,107 @@
+//! The run of `bgc sim` over its output grid, the one copy of it: the
+//! tolerances and solver options of a run ([`tolerances`], [`options`]),
+//! the start of the integrator ([`start`]) and the loop over the grid
+//! ([`run`]) that evaluates the columns of every row, refuses a row that is
+//! not finite and hands the others on. The interpreter (`sim::run`) and
+//! emitted code's `simulate` both call these functions, so they take the
+//! same steps and write the same rows.
+//!
+//! std-only: this file must not use any external crate, `crate::` path or
+//! `unsafe`; it is pasted verbatim into emitted code with the solver.
+
+use super::settings::Settings;
+use super::solver::tolerance::{options_with, state_tolerances, StateScale, StateTolerances};
+use super::solver::{Integrator, Method, OdeSystem, SolverError, SolverOptions};
+
+/// The tolerances of every state of `sys` for a run from `x0` with
+/// `settings` (the rule of [`super::solver::tolerance`]); `given` is what
+/// the model declares per state (empty: nothing).
+pub fn tolerances<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    settings: &Settings,
+    x0: &[f64],
+    given: &[StateScale],
+) -> StateTolerances {
+    state_tolerances(sys, 0.0, x0, settings.atol, given)
+}
+
+/// The solver options of a run: `method`, the settings' `rtol`, step limit
+/// and most step attempts, and the tolerances `tol` (of [`tolerances`]),
+/// recovery on.
+pub fn options(settings: &Settings, method: Method, tol: &StateTolerances) -> SolverOptions {
+    options_with(
+        tol,
+        method,
+        settings.rtol,
+        settings.max_step,
+        settings.max_steps,
+    )
+}
+
+/// The integrator of a run of `sys` from `(settings.t_start, x0)` to
+/// `settings.t_end` with the options `opts` (of [`options`]).
+pub fn start<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    settings: &Settings,
+    x0: &[f64],
+    opts: &SolverOptions,
+) -> Result<Integrator, SolverError> {
+    Integrator::new(sys, settings.t_start, x0, settings.t_end, opts)
+}
+
+/// What evaluates the columns of a row: `columns(t, x, values)`.
+pub type Columns<'a> = &'a mut dyn FnMut(f64, &[f64], &mut [f64]);
+
+/// Why [`run`] stopped before the end.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunError {
+    /// The solver failed, or the row function returned `false` (kind
+    /// `Stopped`).
+    Solver(SolverError),
+    /// Column `column` of the row at `t` is `value`, not finite: that row
+    /// was not handed on. `x` is the state then.
+    NonFiniteOutput {
+        t: f64,
+        column: usize,
+        value: f64,
+        x: Vec<f64>,
+    },
+}
+
+/// Integrates `sys` with `integ` (of [`start`]) to `settings.t_end` and
+/// hands on every row of the settings' grid: at each output time `t` with
+/// the state `x`, the columns are `outputs(t, x, values)` (the states
+/// themselves when `outputs` is `None`) and, when all are finite,
+/// `row(t, values)` gets them; `row` returns `false` to stop. A `stop
+/// when` condition of `sys` ends the run early with `Ok` (the integrator
+/// says so). On an error the rows before stay handed on, and `values`
+/// holds the columns of the row that failed.
+pub fn run<S: OdeSystem + ?Sized>(
+    integ: &mut Integrator,
+    sys: &mut S,
+    settings: &Settings,
+    outputs: Option<Columns>,
+    values: &mut [f64],
+    row: &mut dyn FnMut(f64, &[f64]) -> bool,
+) -> Result<(), RunError> {
+    let grid = settings.grid();
+    let mut outputs = outputs;
+    let mut bad = None;
+    let result = integ.advance_with_output(sys, settings.t_end, &grid, &mut |t, x| {
+        match outputs {
+            Some(ref mut eval) => eval(t, x, values),
+            None => values.copy_from_slice(x),
+        }
+        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+            bad = Some(RunError::NonFiniteOutput {
+                t,
+                column: i,
+                value: values[i],
+                x: x.to_vec(),
+            });
+            return false;
+        }
+        row(t, values)
+    });
+    result.map_err(|e| bad.unwrap_or(RunError::Solver(e)))
+}
