@@ -30,14 +30,12 @@ impl Search<'_> {
         } else {
             0.0
         };
-        let mut inside: Vec<usize> = Vec::with_capacity(nodes.len());
-        let mut star: Vec<usize> = Vec::new();
+        let mut scratch = Vec::with_capacity(nodes.len());
         let hubs: Vec<usize> = nodes
             .iter()
             .copied()
             .filter(|&n| self.degree(n) > 1)
             .collect();
-        let (t_start, t_end) = (T_START, T_END);
         let mut cost = 0.0;
         let mut best = 0.0;
         let mut best_pos: Vec<Cell> = nodes.iter().map(|&n| self.pos[n]).collect();
@@ -47,137 +45,149 @@ impl Search<'_> {
             if self.work - work_start > 10 * ANNEAL_WORK {
                 break;
             }
-            let temperature = t_start * (t_end / t_start).powf(step as f64 / steps as f64);
-            if rng.unit() < shift_moves {
-                // Shift every node beyond a grid line by one cell, towards
-                // the line or away from it: a move no single node can make.
-                let vertical = rng.unit() < 0.5;
-                let coordinate = |c: Cell| if vertical { c.0 } else { c.1 };
-                let line = coordinate(self.pos[nodes[rng.below(nodes.len())]]);
-                let by = if rng.unit() < 0.5 { -1 } else { 1 };
-                inside.clear();
-                inside.extend(
-                    nodes
-                        .iter()
-                        .copied()
-                        .filter(|&n| coordinate(self.pos[n]) > line),
-                );
-                let step_of = |c: Cell, by: i32| {
-                    if vertical {
-                        (c.0 + by, c.1)
-                    } else {
-                        (c.0, c.1 + by)
-                    }
-                };
-                let blocked = by < 0
-                    && inside.iter().any(|&n| {
-                        self.occupied
-                            .get(step_of(self.pos[n], by))
-                            .is_some_and(|m| coordinate(self.pos[m]) <= line)
-                    });
-                if inside.is_empty() || blocked {
-                    continue;
-                }
-                let before = self.total(nodes);
-                for &n in &inside {
-                    self.put(n, step_of(self.pos[n], by));
-                }
-                let delta = self.total(nodes) - before;
-                if delta <= 0.0 || rng.unit() < (-delta / temperature).exp() {
-                    self.occupied.fill(nodes.iter().map(|&n| (self.pos[n], n)));
-                    cost += delta;
-                    if cost < best - 1e-9 {
-                        best = cost;
-                        for (slot, &n) in best_pos.iter_mut().zip(nodes) {
-                            *slot = self.pos[n];
-                        }
-                    }
-                } else {
-                    for &n in &inside {
-                        self.put(n, step_of(self.pos[n], -by));
-                    }
-                }
-                continue;
-            }
-            if !hubs.is_empty() && rng.unit() < STAR_MOVES {
-                // Move a node of the junction structure with the elements
-                // hanging off it, into free cells.
-                let hub = hubs[rng.below(hubs.len())];
-                let by = (rng.offset(2), rng.offset(2));
-                if by == (0, 0) {
-                    continue;
-                }
-                star.clear();
-                star.push(hub);
-                for &e in &self.incident[hub] {
-                    let leaf = self.other(e, hub);
-                    if self.degree(leaf) == 1 && !star.contains(&leaf) {
-                        star.push(leaf);
-                    }
-                }
-                let free = star.iter().all(|&n| {
-                    let to = (self.pos[n].0 + by.0, self.pos[n].1 + by.1);
-                    self.occupied.get(to).is_none_or(|m| star.contains(&m))
-                });
-                if !free {
-                    continue;
-                }
-                let before = self.partial(&star);
-                self.translate(&star, by);
-                let delta = self.partial(&star) - before;
-                if delta <= 0.0 || rng.unit() < (-delta / temperature).exp() {
-                    cost += delta;
-                    if cost < best - 1e-9 {
-                        best = cost;
-                        for (slot, &n) in best_pos.iter_mut().zip(nodes) {
-                            *slot = self.pos[n];
-                        }
-                    }
-                } else {
-                    self.translate(&star, (-by.0, -by.1));
-                }
-                continue;
-            }
-            let node = nodes[rng.below(nodes.len())];
-            let from = self.pos[node];
-            let target = if rng.unit() < 0.4 && !self.incident[node].is_empty() {
-                let e = self.incident[node][rng.below(self.incident[node].len())];
-                let (x, y) = self.pos[self.other(e, node)];
-                (x + rng.offset(1), y + rng.offset(1))
-            } else {
-                let radius = if rng.unit() < 0.7 { 1 } else { 3 };
-                (from.0 + rng.offset(radius), from.1 + rng.offset(radius))
+            let temperature = T_START * (T_END / T_START).powf(step as f64 / steps as f64);
+            let mut walk = Walk {
+                rng: &mut rng,
+                temperature,
+                scratch: &mut scratch,
             };
-            if target == from {
-                continue;
-            }
-            let swap = self.occupied.get(target);
-            let pair = [node, swap.unwrap_or(node)];
-            let moved = if swap.is_some() {
-                &pair[..]
+            let accepted = if walk.rng.unit() < shift_moves {
+                self.shift_move(nodes, &mut walk)
+            } else if !hubs.is_empty() && walk.rng.unit() < STAR_MOVES {
+                self.star_move(&hubs, &mut walk)
             } else {
-                &pair[..1]
+                self.node_move(nodes, &mut walk)
             };
-            let before = self.partial(moved);
-            self.shift(node, target, swap);
-            let after = self.partial(moved);
-            let delta = after - before;
-            if delta <= 0.0 || rng.unit() < (-delta / temperature).exp() {
-                cost += delta;
-                if cost < best - 1e-9 {
-                    best = cost;
-                    for (slot, &n) in best_pos.iter_mut().zip(nodes) {
-                        *slot = self.pos[n];
-                    }
+            let Some(delta) = accepted else {
+                continue;
+            };
+            cost += delta;
+            if cost < best - 1e-9 {
+                best = cost;
+                for (slot, &n) in best_pos.iter_mut().zip(nodes) {
+                    *slot = self.pos[n];
                 }
-            } else {
-                self.shift(node, from, swap);
             }
         }
         for (&n, &cell) in nodes.iter().zip(&best_pos) {
             self.put(n, cell);
         }
         self.occupied.fill(nodes.iter().map(|&n| (self.pos[n], n)));
+    }
+
+    /// Shifts every node beyond a grid line by one cell, towards the line
+    /// or away from it: a move no single node can make. The change of cost
+    /// when the move is made and kept.
+    fn shift_move(&mut self, nodes: &[usize], walk: &mut Walk) -> Option<f64> {
+        let vertical = walk.rng.unit() < 0.5;
+        let coordinate = |c: Cell| if vertical { c.0 } else { c.1 };
+        let line = coordinate(self.pos[nodes[walk.rng.below(nodes.len())]]);
+        let by = if walk.rng.unit() < 0.5 { -1 } else { 1 };
+        let inside = &mut *walk.scratch;
+        inside.clear();
+        inside.extend(
+            nodes
+                .iter()
+                .copied()
+                .filter(|&n| coordinate(self.pos[n]) > line),
+        );
+        let step_of = |c: Cell, by: i32| {
+            if vertical {
+                (c.0 + by, c.1)
+            } else {
+                (c.0, c.1 + by)
+            }
+        };
+        let blocked = by < 0
+            && inside.iter().any(|&n| {
+                self.occupied
+                    .get(step_of(self.pos[n], by))
+                    .is_some_and(|m| coordinate(self.pos[m]) <= line)
+            });
+        if inside.is_empty() || blocked {
+            return None;
+        }
+        let before = self.total(nodes);
+        for &n in inside.iter() {
+            self.put(n, step_of(self.pos[n], by));
+        }
+        let delta = self.total(nodes) - before;
+        if walk.accepts(delta) {
+            self.occupied.fill(nodes.iter().map(|&n| (self.pos[n], n)));
+            return Some(delta);
+        }
+        for &n in walk.scratch.iter() {
+            self.put(n, step_of(self.pos[n], -by));
+        }
+        None
+    }
+
+    /// Moves a node of the junction structure with the elements hanging
+    /// off it, into free cells. The change of cost when it is kept.
+    fn star_move(&mut self, hubs: &[usize], walk: &mut Walk) -> Option<f64> {
+        let hub = hubs[walk.rng.below(hubs.len())];
+        let by = (walk.rng.offset(2), walk.rng.offset(2));
+        if by == (0, 0) {
+            return None;
+        }
+        let star = &mut *walk.scratch;
+        star.clear();
+        star.push(hub);
+        for &e in &self.incident[hub] {
+            let leaf = self.other(e, hub);
+            if self.degree(leaf) == 1 && !star.contains(&leaf) {
+                star.push(leaf);
+            }
+        }
+        let free = star.iter().all(|&n| {
+            let to = (self.pos[n].0 + by.0, self.pos[n].1 + by.1);
+            self.occupied.get(to).is_none_or(|m| star.contains(&m))
+        });
+        if !free {
+            return None;
+        }
+        let before = self.partial(star);
+        self.translate(star, by);
+        let delta = self.partial(star) - before;
+        if walk.accepts(delta) {
+            return Some(delta);
+        }
+        self.translate(walk.scratch, (-by.0, -by.1));
+        None
+    }
+
+    /// Moves one node near a neighbour or near where it is, swapping with
+    /// the node there. The change of cost when it is kept.
+    fn node_move(&mut self, nodes: &[usize], walk: &mut Walk) -> Option<f64> {
+        let rng = &mut *walk.rng;
+        let node = nodes[rng.below(nodes.len())];
+        let from = self.pos[node];
+        let target = if rng.unit() < 0.4 && !self.incident[node].is_empty() {
+            let e = self.incident[node][rng.below(self.incident[node].len())];
+            let (x, y) = self.pos[self.other(e, node)];
+            (x + rng.offset(1), y + rng.offset(1))
+        } else {
+            let radius = if rng.unit() < 0.7 { 1 } else { 3 };
+            (from.0 + rng.offset(radius), from.1 + rng.offset(radius))
+        };
+        if target == from {
+            return None;
+        }
+        let swap = self.occupied.get(target);
+        let pair = [node, swap.unwrap_or(node)];
+        let moved = if swap.is_some() {
+            &pair[..]
+        } else {
+            &pair[..1]
+        };
+        let before = self.partial(moved);
+        self.shift(node, target, swap);
+        let delta = self.partial(moved) - before;
+        if walk.accepts(delta) {
+            return Some(delta);
+        }
+        self.shift(node, from, swap);
+        None
     }
 
     /// Moves every node of `group` by `by`, into cells that are free or
@@ -248,4 +258,20 @@ fn transform((x, y): Cell, symmetry: usize) -> Cell {
     let x = if symmetry & 1 != 0 { -x } else { x };
     let y = if symmetry & 2 != 0 { -y } else { y };
     (x, y)
+}
+
+/// One step of the annealing: its random numbers, its temperature, and a
+/// list of nodes to reuse.
+struct Walk<'w> {
+    rng: &'w mut Rng,
+    temperature: f64,
+    scratch: &'w mut Vec<usize>,
+}
+
+impl Walk<'_> {
+    /// Metropolis: a move that lowers the cost is kept, one that raises it
+    /// by `delta` with probability `exp(-delta/T)`.
+    fn accepts(&mut self, delta: f64) -> bool {
+        delta <= 0.0 || self.rng.unit() < (-delta / self.temperature).exp()
+    }
 }
