@@ -4,7 +4,7 @@
 //!
 //! Sizes are in pixels; the font sizes here are the ones `svg` writes.
 
-use super::layout::{self, Problem};
+use super::layout::{self, Cell, Problem};
 use super::{text, BondShape, Drawing, NodeShape, Scene};
 use crate::syntax::ast::StrokeEnd;
 use std::collections::HashMap;
@@ -286,26 +286,14 @@ pub(super) fn build(scene: Scene) -> Drawing {
     let search = scene.bonds.len() <= LARGE;
 
     // Nodes, in grid pixels (moved into the canvas at the end).
-    let mut nodes: Vec<NodeShape> = (0..n)
-        .map(|i| {
-            let center = Point {
-                x: column_x[(cells[i].0 - min_column) as usize],
-                y: f64::from(cells[i].1) * cell.1,
-            };
-            let rect = Rect::around(center, body[i].0, body[i].1);
-            let radius = scene.nodes[i].junction.then(|| {
-                JUNCTION_RADIUS
-                    .max(JUNCTION_RADIUS_BASE + JUNCTION_RADIUS_PER_BOND * degree[i] as f64)
-            });
-            NodeShape {
-                center,
-                body: rect,
-                radius,
-                bounds: rect,
-                name_at: None,
-            }
-        })
-        .collect();
+    let mut nodes = node_shapes(
+        &scene,
+        &cells,
+        &body,
+        &degree,
+        (min_column, &column_x),
+        cell,
+    );
 
     let mut bonds: Vec<BondShape> = scene
         .bonds
@@ -331,45 +319,7 @@ pub(super) fn build(scene: Scene) -> Drawing {
     place_labels(&scene, &nodes, &mut bonds, search);
     place_ports(&scene, &nodes, &mut bonds, search);
 
-    // Move everything into the canvas.
-    let mut extent = nodes
-        .first()
-        .map_or(Rect::around((0.0, 0.0).into(), 0.0, 0.0), |n| n.bounds);
-    for node in &nodes {
-        extent = extent.union(&node.bounds);
-    }
-    for bond in &bonds {
-        extent = extent.union(&bond.label_box);
-        for (_, rect) in bond.port_labels.iter().flatten() {
-            extent = extent.union(rect);
-        }
-        for p in [bond.start, bond.end, bond.barb] {
-            extent = extent.union(&Rect::around(p, 0.0, 0.0));
-        }
-    }
-    let dx = MARGIN - extent.min.x;
-    let dy = MARGIN + TITLE_HEIGHT - extent.min.y;
-    let moved = |p: Point| Point {
-        x: p.x + dx,
-        y: p.y + dy,
-    };
-    for node in &mut nodes {
-        node.center = moved(node.center);
-        node.body = node.body.shift(dx, dy);
-        node.bounds = node.bounds.shift(dx, dy);
-        node.name_at = node.name_at.map(moved);
-    }
-    for bond in &mut bonds {
-        bond.start = moved(bond.start);
-        bond.end = moved(bond.end);
-        bond.barb = moved(bond.barb);
-        bond.stroke = bond.stroke.map(|(a, b)| (moved(a), moved(b)));
-        bond.label_at = moved(bond.label_at);
-        bond.label_box = bond.label_box.shift(dx, dy);
-        for label in bond.port_labels.iter_mut().flatten() {
-            *label = (moved(label.0), label.1.shift(dx, dy));
-        }
-    }
+    let extent = into_canvas(&mut nodes, &mut bonds);
     let title_width = text::width(&scene.title, TITLE_FONT);
     let width = (extent.max.x - extent.min.x + 2.0 * MARGIN).max(title_width + 2.0 * MARGIN);
     let height = extent.max.y - extent.min.y + 2.0 * MARGIN + TITLE_HEIGHT;
@@ -384,6 +334,83 @@ pub(super) fn build(scene: Scene) -> Drawing {
         nodes,
         bonds,
     }
+}
+
+/// The shape of every node at its cell: its body, and a junction's ring
+/// sized by its bonds. `columns` is the first column and each column's x.
+fn node_shapes(
+    scene: &Scene,
+    cells: &[Cell],
+    body: &[(f64, f64)],
+    degree: &[usize],
+    (min_column, column_x): (i32, &[f64]),
+    cell: (f64, f64),
+) -> Vec<NodeShape> {
+    let n = scene.nodes.len();
+    (0..n)
+        .map(|i| {
+            let center = Point {
+                x: column_x[(cells[i].0 - min_column) as usize],
+                y: f64::from(cells[i].1) * cell.1,
+            };
+            let rect = Rect::around(center, body[i].0, body[i].1);
+            let radius = scene.nodes[i].junction.then(|| {
+                JUNCTION_RADIUS
+                    .max(JUNCTION_RADIUS_BASE + JUNCTION_RADIUS_PER_BOND * degree[i] as f64)
+            });
+            NodeShape {
+                center,
+                body: rect,
+                radius,
+                bounds: rect,
+                name_at: None,
+            }
+        })
+        .collect()
+}
+
+/// Moves every shape into the canvas (a margin and the title above) and
+/// gives the extent they had before.
+fn into_canvas(nodes: &mut [NodeShape], bonds: &mut [BondShape]) -> Rect {
+    let mut extent = nodes
+        .first()
+        .map_or(Rect::around((0.0, 0.0).into(), 0.0, 0.0), |n| n.bounds);
+    for node in nodes.iter() {
+        extent = extent.union(&node.bounds);
+    }
+    for bond in bonds.iter() {
+        extent = extent.union(&bond.label_box);
+        for (_, rect) in bond.port_labels.iter().flatten() {
+            extent = extent.union(rect);
+        }
+        for p in [bond.start, bond.end, bond.barb] {
+            extent = extent.union(&Rect::around(p, 0.0, 0.0));
+        }
+    }
+    let dx = MARGIN - extent.min.x;
+    let dy = MARGIN + TITLE_HEIGHT - extent.min.y;
+    let moved = |p: Point| Point {
+        x: p.x + dx,
+        y: p.y + dy,
+    };
+    for node in nodes.iter_mut() {
+        node.center = moved(node.center);
+        node.body = node.body.shift(dx, dy);
+        node.bounds = node.bounds.shift(dx, dy);
+        node.name_at = node.name_at.map(moved);
+    }
+    for bond in bonds.iter_mut() {
+        bond.start = moved(bond.start);
+        bond.end = moved(bond.end);
+        bond.barb = moved(bond.barb);
+        bond.stroke = bond.stroke.map(|(a, b)| (moved(a), moved(b)));
+        bond.label_at = moved(bond.label_at);
+        bond.label_box = bond.label_box.shift(dx, dy);
+        for label in bond.port_labels.iter_mut().flatten() {
+            *label = (moved(label.0), label.1.shift(dx, dy));
+        }
+    }
+    extent
 }
 
 /// Sets each junction's name beside its `0` or `1`, in the first place
