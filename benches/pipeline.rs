@@ -191,7 +191,7 @@ fn main() {
                 name: "chain.bg".into(),
             };
             bgc::elaborate::elaborate(
-                &model,
+                model,
                 &root,
                 &mut sources,
                 &mut bgc::elaborate::NoFiles,

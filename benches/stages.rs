@@ -68,8 +68,10 @@ fn child(family: &str, bonds: usize) {
         key: "model.bg".into(),
         name: "model.bg".into(),
     };
-    let flat = bgc::elaborate::elaborate(
-        &model,
+    // What `bgc::check_file` keeps of each stage: the AST goes into the
+    // flat model, whose statements are dropped once the graph is built.
+    let mut flat = bgc::elaborate::elaborate(
+        model,
         &root,
         &mut sources,
         &mut bgc::elaborate::NoFiles,
@@ -78,6 +80,7 @@ fn child(family: &str, bonds: usize) {
     lap(start);
     let start = Instant::now();
     let graph = bgc::graph::build(&flat, &mut sink);
+    flat.drop_items();
     lap(start);
     let start = Instant::now();
     let dimensions = bgc::dimensions::check(&graph, &mut sink);

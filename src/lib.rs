@@ -34,9 +34,9 @@ use syntax::SourceMap;
 /// Everything `bgc check` learns about a model.
 #[derive(Debug)]
 pub struct Checked {
-    /// The model's file as parsed.
-    pub model: syntax::ast::Model,
-    /// The model with its instances expanded, when it parsed.
+    /// The model with its instances expanded, when it parsed; without its
+    /// statements once the graph is built ([`elaborate::FlatModel::drop_items`]).
+    /// The AST is not kept (`syntax::parse` gives it again: `--dump ast`).
     pub flat: Option<elaborate::FlatModel>,
     /// The graph, when the model parsed (it may still carry errors).
     pub graph: Option<graph::BondGraph>,
@@ -165,8 +165,7 @@ pub fn check_file(
     let mut sources = SourceMap::single(&root.name, source);
     let mut sink = Sink::new();
     let model = syntax::parse(source, &mut sink);
-    let stop = |model, flat, graph, sink: Sink, sources| Checked {
-        model,
+    let stop = |flat, graph, sink: Sink, sources| Checked {
         flat,
         graph,
         dimensions: None,
@@ -175,22 +174,22 @@ pub fn check_file(
         sources,
     };
     if sink.has_errors() {
-        return stop(model, None, None, sink, sources);
+        return stop(None, None, sink, sources);
     }
-    let flat = elaborate::elaborate(&model, root, &mut sources, loader, &mut sink);
+    let mut flat = elaborate::elaborate(model, root, &mut sources, loader, &mut sink);
     if sink.has_errors() {
-        return stop(model, Some(flat), None, sink, sources);
+        return stop(Some(flat), None, sink, sources);
     }
     let graph = graph::build_with(&flat, files, &mut sink);
+    flat.drop_items();
     if sink.has_errors() {
-        return stop(model, Some(flat), Some(graph), sink, sources);
+        return stop(Some(flat), Some(graph), sink, sources);
     }
     // The dimension check and causality both read the graph alone: both
     // run, so that a model's unit slips and causal conflicts show at once.
     let dimensions = dimensions::check(&graph, &mut sink);
     let causality = causality::assign_with(&graph, options.search_limit, &mut sink);
     Checked {
-        model,
         flat: Some(flat),
         graph: Some(graph),
         dimensions: Some(dimensions),

@@ -1053,7 +1053,8 @@ fn corpus_covers_the_grammar() {
         for statement in statements(world) {
             tokens.extend(tokenize(&statement).into_iter().map(|t| t.text));
         }
-        for item in bgc::check(world).model.items {
+        let model = bgc::syntax::parse(world, &mut bgc::diagnostics::Sink::new());
+        for item in model.items {
             forms.extend(item_forms(&item));
         }
     }

@@ -174,7 +174,13 @@ pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
     }
     if let Some(dump) = args.dump {
         match dump {
-            Dump::Ast => say_part!("{}", crate::syntax::dump::dump(&checked.model)),
+            Dump::Ast => {
+                // The AST is not kept after elaboration: the file is parsed
+                // again (its diagnostics are reported already).
+                let text = &checked.sources.files()[0].text;
+                let model = crate::syntax::parse(text, &mut crate::diagnostics::Sink::new());
+                say_part!("{}", crate::syntax::dump::dump(&model));
+            }
             Dump::Graph => {
                 if let Some(graph) = &checked.graph {
                     say_part!("{}", crate::graph::dump::dump(graph));

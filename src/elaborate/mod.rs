@@ -76,6 +76,10 @@ pub struct RootFile {
 }
 
 /// A model with its instances expanded; see the module's invariants.
+///
+/// Once the graph is built from it, its statements are dropped
+/// ([`FlatModel::drop_items`]): the graph holds what later stages read, and
+/// the instances and top-level bonds (the word bond graph) stay.
 #[derive(Debug, Clone, Default)]
 pub struct FlatModel {
     pub items: Vec<Item>,
@@ -95,6 +99,14 @@ pub struct FlatModel {
     pub default_inits: HashSet<Span>,
     /// The flat bonds made of bonds written in several bodies, by name.
     pub bond_parts: HashMap<String, BondParts>,
+}
+
+impl FlatModel {
+    /// Drops the statements, which `graph::build` has read: what is left
+    /// is the outline of the instances (`draw::word` reads it).
+    pub fn drop_items(&mut self) {
+        self.items = Vec::new();
+    }
 }
 
 /// A flat bond made of bonds written in several bodies and joined at
@@ -178,17 +190,19 @@ fn needs_elaboration(model: &ast::Model) -> bool {
 }
 
 /// Elaborates a parsed model (the file `root`, already in `sources`),
-/// loading its imports with `loader`; reports into `sink`.
+/// loading its imports with `loader`; reports into `sink`. The model is
+/// taken, not copied: a model that needs no elaboration is its own flat
+/// model, and the AST of one that does is dropped once it is expanded.
 pub fn elaborate(
-    model: &ast::Model,
+    model: ast::Model,
     root: &RootFile,
     sources: &mut SourceMap,
     loader: &mut dyn Loader,
     sink: &mut Sink,
 ) -> FlatModel {
-    if !needs_elaboration(model) {
+    if !needs_elaboration(&model) {
         return FlatModel {
-            items: model.items.clone(),
+            items: model.items,
             ..FlatModel::default()
         };
     }
