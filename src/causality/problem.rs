@@ -488,7 +488,10 @@ impl<'g> Problem<'g> {
     fn collect_choices(&mut self) {
         let graph = self.graph;
         let distance = self.source_distance();
-        let mut choices: Vec<(ChoiceKind, u32, &str, usize, Choice)> = Vec::new();
+        // Each choice's key, its place in this list last (so that the
+        // unstable sort below gives the order of a stable one), and itself.
+        let mut choices: Vec<(ChoiceKind, u32, &str, usize, usize, Choice)> =
+            Vec::with_capacity(self.ports.len() + graph.graph.edge_count());
         for (i, p) in self.ports.iter().enumerate() {
             let name = graph.graph[p.node].name.as_str();
             let near = distance[p.node.index()];
@@ -512,7 +515,7 @@ impl<'g> Problem<'g> {
                 port: i as u32,
                 preferred: self.value_for(p.node.index() as u32, p.bond, receives),
             };
-            choices.push((kind, near, name, p.port, choice));
+            choices.push((kind, near, name, p.port, choices.len(), choice));
         }
         for bond in graph.graph.edge_indices() {
             let b = bond.index() as u32;
@@ -523,6 +526,7 @@ impl<'g> Problem<'g> {
                 near,
                 graph.graph[bond].name.as_str(),
                 0,
+                choices.len(),
                 Choice {
                     kind: ChoiceKind::Arbitrary,
                     bond: b,
@@ -531,12 +535,12 @@ impl<'g> Problem<'g> {
                 },
             ));
         }
-        choices.sort_by(|a, b| (a.0, a.1, a.2, a.3).cmp(&(b.0, b.1, b.2, b.3)));
+        choices.sort_unstable_by(|a, b| (a.0, a.1, a.2, a.3, a.4).cmp(&(b.0, b.1, b.2, b.3, b.4)));
         self.first_free = choices
             .iter()
             .position(|c| c.0 >= ChoiceKind::FreeResistor)
             .unwrap_or(choices.len());
-        self.choices = choices.into_iter().map(|c| c.4).collect();
+        self.choices = choices.into_iter().map(|c| c.5).collect();
     }
 
     /// The forced strokes: sources, laws that cannot be inverted, and storage
