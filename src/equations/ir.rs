@@ -300,8 +300,34 @@ pub struct Origin {
     /// The element (or signal, output) name.
     pub name: String,
     /// What was being derived: "the law of R2", "the effort of bond 3".
-    pub what: String,
+    pub what: What,
     pub span: crate::syntax::Span,
+}
+
+/// What was being derived, put into words only when shown (`Display`):
+/// the derivation makes one for every effort and flow it computes, and
+/// few are ever shown.
+#[derive(Debug, Clone, PartialEq)]
+pub enum What {
+    /// Already in words: "the output `x`", "an initial value".
+    Text(String),
+    /// The effort (`effort`) or the flow of the bond of this name.
+    BondVar { effort: bool, bond: String },
+    /// The derivative of the state of this name.
+    Derivative(String),
+}
+
+impl std::fmt::Display for What {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            What::Text(text) => f.write_str(text),
+            What::BondVar { effort, bond } => {
+                let var = if *effort { "effort" } else { "flow" };
+                write!(f, "the {var} of {}", crate::graph::BondLabel(bond))
+            }
+            What::Derivative(state) => write!(f, "the derivative of `{state}`"),
+        }
+    }
 }
 
 /// A switching function `g`: the solver locates its sign changes and freezes

@@ -29,6 +29,15 @@ use crate::syntax::ast::{ElementKind, JunctionKind, PortVariable, StrokeEnd};
 use crate::syntax::Span;
 use petgraph::graph::{DiGraph, EdgeIndex, NodeIndex};
 
+/// How messages name a bond: `bond 3`, `bond push`.
+pub struct BondLabel<'a>(pub &'a str);
+
+impl std::fmt::Display for BondLabel<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "bond {}", self.0)
+    }
+}
+
 /// A resolved model: the graph, its parameters, signals, outputs and settings.
 #[derive(Debug, Clone)]
 pub struct BondGraph {
@@ -283,7 +292,7 @@ impl BondGraph {
 
     /// A bond's display name: `bond 4`.
     pub fn bond_label(&self, bond: EdgeIndex) -> String {
-        format!("bond {}", self.graph[bond].name)
+        BondLabel(&self.graph[bond].name).to_string()
     }
 
     /// The port of `node` that `bond` attaches to.

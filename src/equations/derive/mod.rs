@@ -17,7 +17,7 @@
 mod lower;
 mod storage;
 
-use super::ir::{Ir, NodeId, Origin};
+use super::ir::{Ir, NodeId, Origin, What};
 use super::{jacobian, loops, BondVars, Equations, NamedValue, ParamInfo, StateVar, TearKind};
 use crate::causality::invert;
 use crate::causality::loops::{junction_setter, Var};
@@ -60,7 +60,7 @@ pub fn derive(
         .map(|(i, o)| {
             let previous = d.ir.set_origin(Some(Origin {
                 name: o.name.clone(),
-                what: format!("the output `{}`", o.name),
+                what: What::Text(format!("the output `{}`", o.name)),
                 span: o.span,
             }));
             let mut value = d.lower(&o.value);
@@ -113,7 +113,7 @@ pub fn derive(
         .map(|stop| {
             let previous = d.ir.set_origin(Some(Origin {
                 name: "stop when".to_string(),
-                what: "the stop condition".to_string(),
+                what: What::Text("the stop condition".to_string()),
                 span: stop.span,
             }));
             let condition = d.lower(&stop.condition);
@@ -430,7 +430,7 @@ impl<'a> Deriver<'a> {
                 let signal = &self.graph.signals[id.0];
                 let previous = self.ir.set_origin(Some(Origin {
                     name: signal.name.clone(),
-                    what: format!("the signal `{}`", signal.name),
+                    what: What::Text(format!("the signal `{}`", signal.name)),
                     span: signal.span,
                 }));
                 let value = self.lower(&signal.value);
@@ -443,11 +443,10 @@ impl<'a> Deriver<'a> {
                     return self.nan();
                 };
                 let graph = self.graph;
-                let what = format!(
-                    "the {} of {}",
-                    if is_effort { "effort" } else { "flow" },
-                    graph.bond_label(bond)
-                );
+                let what = What::BondVar {
+                    effort: is_effort,
+                    bond: graph.graph[bond].name.clone(),
+                };
                 let span = match &graph.graph[node].kind {
                     NodeKind::Element(Element {
                         law: ElementLaw::PortLaws(laws),

@@ -17,7 +17,7 @@
 use super::{jacobian, DerivativePort, Deriver, PendingTear, Var};
 use crate::causality::{invert, Inverse};
 use crate::diagnostics::{codes, Diagnostic};
-use crate::equations::ir::{Fn1, Ir, NodeId, Op, Origin};
+use crate::equations::ir::{Fn1, Ir, NodeId, Op, Origin, What};
 use crate::equations::{StateScaleDecl, TearKind};
 use crate::graph::{ElementLaw, PortLaw};
 use crate::syntax::ast::{ElementKind, PortVariable};
@@ -320,7 +320,7 @@ impl Deriver<'_> {
         };
         let previous = self.ir.set_origin(Some(Origin {
             name: graph.graph[node].name.clone(),
-            what: format!("the derivative of `{}`", self.states[s].name),
+            what: What::Derivative(self.states[s].name.clone()),
             span: rate_law.map_or(graph.graph[node].name_span, |l| l.span),
         }));
         let value = match rate_law {
@@ -361,10 +361,10 @@ impl Deriver<'_> {
             let graph = self.graph;
             let previous = self.ir.set_origin(Some(Origin {
                 name: graph.graph[port.node].name.clone(),
-                what: format!(
+                what: What::Text(format!(
                     "the derivative causality of `{}`",
                     graph.graph[port.node].name
-                ),
+                )),
                 span: graph.graph[port.node].name_span,
             }));
             let tear = self.ir.tear(port.tear);
@@ -391,7 +391,7 @@ impl Deriver<'_> {
         for given in &graph.inits {
             let previous = self.ir.set_origin(Some(Origin {
                 name: graph.graph[given.node].name.clone(),
-                what: "an initial value".to_string(),
+                what: What::Text("an initial value".to_string()),
                 span: given.span,
             }));
             let Some(s) = self.state_index.get(&(given.node, given.port)).copied() else {
