@@ -208,11 +208,11 @@ fn finite(s: &str) -> Result<f64, String> {
     }
 }
 
-/// The parser of a setting's option: a number that `plan::setting_error`
+/// The parser of a setting's option: a number that `graph::settings::setting_error`
 /// accepts for `key` (the model's `sim` block is checked by the same rule).
 fn setting(key: &'static str) -> impl Fn(&str) -> Result<f64, String> + Clone + Send + Sync {
     move |s: &str| match s.trim().parse::<f64>() {
-        Ok(v) => match crate::sim::plan::setting_error(key, v) {
+        Ok(v) => match crate::graph::settings::setting_error(key, v) {
             Some(why) => Err(why),
             None => Ok(v),
         },

@@ -2,6 +2,7 @@
 //! what it uses, cycles reported) and the check of the parameters' values.
 
 use super::expr::{eval_constant, Builtin, EvalError, Expr, ExprKind};
+use super::settings::{has_nan_literal, param_inputs_finite};
 use super::*;
 use crate::diagnostics::{codes, Diagnostic, Sink};
 
@@ -80,8 +81,9 @@ pub(super) fn order_definitions(
     order
 }
 
-/// Evaluates the parameters and settings once with their own values, to
-/// report division by zero and values that are not finite.
+/// Evaluates the parameters once with their own values, to report division
+/// by zero and values that are not finite, then checks the ramps' durations
+/// and the settings with these values.
 pub(super) fn check_param_values(graph: &BondGraph, sink: &mut Sink) {
     let mut values = vec![f64::NAN; graph.params.len()];
     for &id in &graph.param_order {
@@ -89,9 +91,7 @@ pub(super) fn check_param_values(graph: &BondGraph, sink: &mut Sink) {
         match eval_constant(&param.value, &values) {
             Ok(v) if v.is_finite() => values[id.0] = v,
             Ok(v) => {
-                if !expression_has_nan_literal(&param.value)
-                    && param_inputs_finite(&param.value, &values)
-                {
+                if !has_nan_literal(&param.value) && param_inputs_finite(&param.value, &values) {
                     sink.push(
                         Diagnostic::error(
                             codes::NON_FINITE_PARAMETER,
@@ -118,38 +118,7 @@ pub(super) fn check_param_values(graph: &BondGraph, sink: &mut Sink) {
         }
     }
     check_ramp_durations(graph, &values, sink);
-    let settings = [
-        ("t_end", &graph.settings.t_end),
-        ("dt", &graph.settings.dt),
-        ("rtol", &graph.settings.rtol),
-        ("atol", &graph.settings.atol),
-        ("max_step", &graph.settings.max_step),
-    ];
-    for (key, setting) in settings {
-        let Some(expr) = setting else { continue };
-        match eval_constant(expr, &values) {
-            Ok(v) if v.is_finite() && v > 0.0 => {}
-            Ok(v)
-                if v.is_nan()
-                    && (!param_inputs_finite(expr, &values)
-                        || expression_has_nan_literal(expr)) => {}
-            Ok(v) => sink.push(
-                Diagnostic::error(
-                    codes::BAD_SETTING,
-                    format!("`{key}` must be a positive number, not {v}"),
-                )
-                .with_primary(expr.span, "not positive"),
-            ),
-            Err(EvalError::DivisionByZero(span)) => sink.push(
-                Diagnostic::error(
-                    codes::DIVISION_BY_ZERO,
-                    format!("the setting `{key}` divides by zero"),
-                )
-                .with_primary(span, "this is zero"),
-            ),
-            Err(EvalError::NotConstant(_)) => {}
-        }
-    }
+    super::settings::check_model(&graph.settings, &values, sink);
 }
 
 /// Every expression of the graph: parameters, signals, outputs, initial
@@ -211,30 +180,4 @@ fn check_ramp_durations(graph: &BondGraph, values: &[f64], sink: &mut Sink) {
             }
         });
     }
-}
-
-fn expression_has_nan_literal(expr: &Expr) -> bool {
-    let mut found = false;
-    expr.walk(&mut |e| {
-        if let ExprKind::Number(v) = e.kind {
-            if v.is_nan() {
-                found = true;
-            }
-        }
-    });
-    found
-}
-
-/// Whether every parameter the expression uses has a finite value, so that
-/// a non-finite result is this expression's own fault.
-fn param_inputs_finite(expr: &Expr, values: &[f64]) -> bool {
-    let mut finite = true;
-    expr.walk(&mut |e| {
-        if let ExprKind::Param(id) = e.kind {
-            if !values[id.0].is_finite() {
-                finite = false;
-            }
-        }
-    });
-    finite
 }

@@ -15,6 +15,7 @@ pub mod expr;
 mod laws;
 mod ports;
 mod resolve;
+pub mod settings;
 mod statements;
 pub mod tables;
 pub mod units;

@@ -1,55 +1,20 @@
-//! The settings of a run ([`Plan`]): the model's `sim` block, the defaults
-//! and the command line's overrides, evaluated with the parameter values
-//! (including `--set`), checked, and turned into solver options with
+//! The settings of a run ([`Plan`]): the parameter values with `--set`,
+//! the model's `sim` block, the defaults and the command line's overrides,
+//! resolved and checked by [`crate::graph::settings::resolve`] (the rules
+//! the model's own check applies), and turned into solver options with
 //! per-state tolerances. The defaults, the grid and the tolerance rule are
 //! the runtime's ([`crate::runtime::settings`], [`crate::runtime::run`]),
-//! the same code emitted programs run; this module checks the values and
-//! says what is wrong with them.
+//! the same code emitted programs run.
 
 use crate::diagnostics::{codes, number, Diagnostic};
 use crate::equations::Model;
-use crate::graph::expr::{eval_constant, EvalError, Expr, ExprKind, ParamId};
+use crate::graph::expr::{EvalError, ExprKind, ParamId};
+use crate::graph::settings::{self, Asker};
 use crate::graph::BondGraph;
 use crate::runtime::run;
-use crate::runtime::settings::{
-    Given, Settings, ATOL_RANGE, DEFAULT_INTERVALS, MAX_ROWS, RTOL_RANGE,
-};
+use crate::runtime::settings::{Given, Settings};
 use crate::runtime::solver::tolerance::StateTolerances;
 use crate::runtime::solver::{Method, SolverOptions};
-
-/// Why `value` cannot be the setting `key` (`t_end`, `dt`, `rtol`, `atol`,
-/// `max_step`) on its own, if it cannot. Times must be positive normal
-/// numbers (below `f64::MIN_POSITIVE`, `k * dt` repeats values and the
-/// output times are not distinct), tolerances in their range. The command
-/// line refuses such a value as a usage error; the model's `sim` block
-/// gets `E0020`.
-pub fn setting_error(key: &str, value: f64) -> Option<String> {
-    let range = match key {
-        "rtol" => Some(RTOL_RANGE),
-        "atol" => Some(ATOL_RANGE),
-        _ => None,
-    };
-    if value.is_nan() || value <= 0.0 {
-        return Some(format!("must be a positive number, not {}", number(value)));
-    }
-    if value.is_infinite() && key != "max_step" {
-        return Some(format!("must be finite, not {value}"));
-    }
-    match range {
-        Some((lo, hi)) if !(lo..=hi).contains(&value) => Some(format!(
-            "must be between {} and {}, not {}",
-            number(lo),
-            number(hi),
-            number(value)
-        )),
-        None if value < f64::MIN_POSITIVE => Some(format!(
-            "must be at least 2.2e-308, the smallest normal number (below, the \
-             output times would not be distinct), not {}",
-            number(value)
-        )),
-        _ => None,
-    }
-}
 
 /// Values given on the command line; each replaces the model's.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -117,13 +82,20 @@ impl Plan {
 /// the command line's `overrides`.
 pub fn plan(graph: &BondGraph, overrides: &Overrides) -> Result<Plan, Vec<Diagnostic>> {
     let (params, warnings) = parameter_values(graph, overrides)?;
-    let mut errors = Vec::new();
-    let given = given_settings(graph, overrides, &params, &mut errors);
-    let settings = given.resolve();
-    check_times(graph, overrides, &settings, &mut errors);
-    if !errors.is_empty() {
-        return Err(errors);
-    }
+    let given = Given {
+        t_start: overrides.t_start,
+        t_end: overrides.t_end,
+        dt: overrides.dt,
+        rtol: overrides.rtol,
+        atol: overrides.atol,
+        max_step: overrides.max_step,
+        max_steps: overrides.max_steps,
+    };
+    let asker = Asker::Run {
+        given: &given,
+        set: !overrides.set.is_empty(),
+    };
+    let settings = settings::resolve(&graph.settings, &params, asker)?;
     let method = overrides
         .method
         .or(graph.settings.solver.map(|(m, _)| m))
@@ -189,146 +161,6 @@ fn parameter_values(
     }
 }
 
-/// The settings the command line and the model's `sim` block give, each
-/// checked: a bad one is reported in `errors` and left out (the run's
-/// default stands in for it, so that later checks still have a value).
-fn given_settings(
-    graph: &BondGraph,
-    overrides: &Overrides,
-    params: &[f64],
-    errors: &mut Vec<Diagnostic>,
-) -> Given {
-    let s = &graph.settings;
-    let t_start = start_time(overrides, &s.t_start, params, errors);
-    let mut setting = |key: &str, given: Option<f64>, expr: &Option<Expr>| {
-        setting_value(key, given, expr.as_ref(), params, overrides, errors)
-    };
-    Given {
-        t_start: Some(t_start),
-        t_end: setting("t_end", overrides.t_end, &s.t_end),
-        dt: setting("dt", overrides.dt, &s.dt),
-        rtol: setting("rtol", overrides.rtol, &s.rtol),
-        atol: setting("atol", overrides.atol, &s.atol),
-        max_step: setting("max_step", overrides.max_step, &s.max_step),
-        max_steps: overrides.max_steps,
-    }
-}
-
-/// The setting `key`: the command line's value `given`, else the model's
-/// `expr` evaluated with `params`, checked by [`setting_error`]; `None`
-/// when neither gives one or the value is refused (with its error in
-/// `errors`).
-fn setting_value(
-    key: &str,
-    given: Option<f64>,
-    expr: Option<&Expr>,
-    params: &[f64],
-    overrides: &Overrides,
-    errors: &mut Vec<Diagnostic>,
-) -> Option<f64> {
-    if let Some(v) = given {
-        if let Some(why) = setting_error(key, v) {
-            errors.push(Diagnostic::error(
-                codes::BAD_SETTING,
-                format!("`--{}` {why}", flag(key)),
-            ));
-            return None;
-        }
-        return Some(v);
-    }
-    let expr = expr?;
-    let d = match eval_constant(expr, params) {
-        Ok(v) => {
-            let Some(why) = setting_error(key, v) else {
-                return Some(v);
-            };
-            let label = if v > 0.0 {
-                "out of range"
-            } else {
-                "not positive"
-            };
-            let mut d = Diagnostic::error(codes::BAD_SETTING, format!("`{key}` {why}"))
-                .with_primary(expr.span, label);
-            if !overrides.set.is_empty() {
-                d = d.with_note("with the parameter values given by --set");
-            }
-            d.with_help(format!("give `--{}` on the command line", flag(key)))
-        }
-        Err(EvalError::DivisionByZero(span)) => Diagnostic::error(
-            codes::DIVISION_BY_ZERO,
-            format!("the setting `{key}` divides by zero"),
-        )
-        .with_primary(span, "this is zero"),
-        Err(EvalError::NotConstant(span)) => {
-            Diagnostic::error(codes::BAD_SETTING, format!("`{key}` is not a constant"))
-                .with_primary(span, "not constant")
-        }
-    };
-    errors.push(d);
-    None
-}
-
-/// The checks of the resolved times: a default `dt` that is too small, a
-/// run that ends before it starts, too many output rows.
-fn check_times(
-    graph: &BondGraph,
-    overrides: &Overrides,
-    settings: &Settings,
-    errors: &mut Vec<Diagnostic>,
-) {
-    let s = &graph.settings;
-    let (t_start, t_end, dt) = (settings.t_start, settings.t_end, settings.dt);
-    // The default interval of a run that ends before it starts is no
-    // error of its own: the order of the times is (below).
-    let default_dt = overrides.dt.is_none() && s.dt.is_none() && t_end > t_start;
-    if let (true, Some(why)) = (default_dt, setting_error("dt", dt)) {
-        errors.push(
-            Diagnostic::error(
-                codes::BAD_SETTING,
-                format!("the default `dt = (t_end - t_start)/{DEFAULT_INTERVALS}` {why}"),
-            )
-            .with_help("give a larger `t_end`, or a `dt`"),
-        );
-    }
-    if errors.is_empty() && t_end <= t_start {
-        let mut d = Diagnostic::error(
-            codes::BAD_SETTING,
-            format!(
-                "the run ends at t_end = {} but starts at t_start = {}",
-                number(t_end),
-                number(t_start)
-            ),
-        );
-        if let (None, Some(expr)) = (overrides.t_end, &s.t_end) {
-            d = d.with_primary(expr.span, "not after t_start");
-        }
-        if let (None, Some(expr)) = (overrides.t_start, &s.t_start) {
-            d = d.with_secondary(expr.span, "the start");
-        }
-        errors.push(d.with_help(
-            "`t_end` is a time, not a duration: make it larger than `t_start` (`--t-end`)",
-        ));
-    }
-    if errors.is_empty() && (t_end - t_start) / dt > MAX_ROWS {
-        let mut d = Diagnostic::error(
-            codes::BAD_SETTING,
-            format!(
-                "`dt = {}` gives {:.3e} output rows up to t_end = {}; at most {MAX_ROWS:e} are written",
-                number(dt),
-                (t_end - t_start) / dt + 1.0,
-                number(t_end)
-            ),
-        );
-        if let (None, Some(expr)) = (overrides.dt, &s.dt) {
-            d = d.with_primary(expr.span, "too small for this t_end");
-        }
-        errors.push(d.with_help(format!(
-            "choose `dt` of at least {} (`--dt`)",
-            number((t_end - t_start) / MAX_ROWS)
-        )));
-    }
-}
-
 /// The warning for an override (`--set tau=...`, `--param tau=...`, named
 /// by `flag`) of a derived parameter (`param tau = R*C`): the override
 /// replaces the parameter's value alone, as a `Some` does in the `Params`
@@ -372,40 +204,6 @@ pub fn derived_override(graph: &BondGraph, id: ParamId, flag: &str) -> Option<Di
             param.name
         )),
     )
-}
-
-/// `t_start`: the command line's, the model's (a finite constant of any
-/// sign) or 0.
-fn start_time(
-    overrides: &Overrides,
-    expr: &Option<Expr>,
-    params: &[f64],
-    errors: &mut Vec<Diagnostic>,
-) -> f64 {
-    if let Some(v) = overrides.t_start {
-        return v;
-    }
-    let Some(expr) = expr else { return 0.0 };
-    let d = match eval_constant(expr, params) {
-        Ok(v) if v.is_finite() => return v,
-        Ok(v) => Diagnostic::error(codes::BAD_SETTING, format!("`t_start` is {v}"))
-            .with_primary(expr.span, "not a finite number"),
-        Err(EvalError::DivisionByZero(span)) => Diagnostic::error(
-            codes::DIVISION_BY_ZERO,
-            "the setting `t_start` divides by zero",
-        )
-        .with_primary(span, "this is zero"),
-        Err(EvalError::NotConstant(span)) => {
-            Diagnostic::error(codes::BAD_SETTING, "`t_start` is not a constant")
-                .with_primary(span, "not constant")
-        }
-    };
-    errors.push(d);
-    0.0
-}
-
-fn flag(key: &str) -> String {
-    key.replace('_', "-")
 }
 
 /// `E0043` for `flag NAME=...` (`--set`, `--param`) naming no parameter.
