@@ -7,81 +7,17 @@
 //! state (an orifice between equal pressures, a check valve on its surface)
 //! against smooth forms of the same laws.
 
+#[path = "robust/family.rs"]
+mod family;
+
 use bgc::runtime::solver::Method;
-use bgc::sim::run::{self, Overrides, RunError};
-
-struct Loaded {
-    graph: bgc::graph::BondGraph,
-    eqs: bgc::equations::Equations,
-}
-
-fn load_source(source: &str) -> Loaded {
-    let derived = bgc::derive(source);
-    let errors: Vec<_> = derived
-        .checked
-        .diagnostics
-        .iter()
-        .filter(|d| d.is_error())
-        .collect();
-    assert!(errors.is_empty(), "{errors:#?}");
-    Loaded {
-        graph: derived.checked.graph.expect("graph"),
-        eqs: derived.equations.expect("equations"),
-    }
-}
-
-fn load(model: &str) -> Loaded {
-    let path = format!("{}/models/{model}.bg", env!("CARGO_MANIFEST_DIR"));
-    load_source(&std::fs::read_to_string(path).expect("model file"))
-}
-
-/// The rows of a run: `(t, values)`.
-type Rows = Vec<(f64, Vec<f64>)>;
-
-/// The rows of a run, or its diagnostic; and its report.
-fn simulate(m: &Loaded, overrides: &Overrides) -> (run::Report, Result<Rows, String>) {
-    let plan = run::plan(&m.graph, overrides).expect("a valid plan");
-    let mut rows = Vec::new();
-    let (report, outcome) = run::simulate(&m.eqs, &plan, &mut |t, v| {
-        rows.push((t, v.to_vec()));
-        Ok(())
-    });
-    let outcome = match outcome {
-        Ok(()) => Ok(rows),
-        Err(RunError::Model(d)) => Err(format!("{}: {}", d.code.as_str(), d.message)),
-        Err(RunError::Io(e)) => Err(e.to_string()),
-    };
-    (report, outcome)
-}
-
-/// A tank filled from a supply pressure through a square-root orifice,
-/// written as a linear C whose state is a volume of about 1e-9 m^3.
-const TANK: &str = "
-model tank_volume
-param Ps = 2e5 [Pa]
-param V = 1e-5 [m^3]
-param B = 1.25e9 [Pa]
-param k = 2.4e-9 [m^3/(s Pa^0.5)]
-Se supply = Ps
-1 j
-R orifice { f = k*sign(e)*sqrt(abs(e)) }
-0 P
-C tank = V/B
-bond 1: supply -> j
-bond 2: j -> orifice
-bond 3: j -> P
-bond 4: P -> tank
-output p = tank.e [Pa]
-sim { t_end = 2.5e-3; dt = 1e-5 }
-";
+use bgc::sim::run::{self, Overrides};
+use family::*;
 
 #[test]
 fn a_tank_in_volume_form_is_accurate_with_the_default_tolerances() {
-    // q' = k sqrt(Ps - q/C): with u = sqrt(Ps - P), u' = -k/(2C), so
-    // P(t) = Ps - (sqrt(Ps) - k t/(2C))^2 until P reaches Ps at 2 C sqrt(Ps)/k = 2.98 ms.
     let m = load_source(TANK);
-    let (ps, c, k): (f64, f64, f64) = (2e5, 1e-5 / 1.25e9, 2.4e-9);
-    let exact = |t: f64| ps - (ps.sqrt() - k * t / (2.0 * c)).powi(2);
+    let exact = tank_exact;
     let (_, rows) = simulate(&m, &Overrides::default());
     let rows = rows.expect("the default run succeeds");
     assert_eq!(rows.len(), 251);
@@ -186,14 +122,7 @@ fn the_check_valve_cylinder_gets_through_every_cracking_pressure_with_the_defaul
 /// 1e5 and E0041 in the tight run).
 #[test]
 fn the_cylinder_with_a_max_law_gets_through_every_cracking_pressure() {
-    let path = format!(
-        "{}/models/check_valve_cylinder.bg",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let source = std::fs::read_to_string(path).expect("model file");
-    let raw = "f = if e > p_crack { Cd*A0*sqrt(2*(e - p_crack)/rho) } else { 0 }";
-    assert!(source.contains(raw));
-    let m = load_source(&source.replace(raw, "f = Cd*A0*sqrt(2*max(e - p_crack, 0)/rho)"));
+    let m = load_source(&cylinder_max());
     for i in 0..8 {
         assert_default_matches_tight(&m, Some(1e5 + 3e5 * i as f64 / 7.0), 2);
     }
@@ -207,28 +136,7 @@ fn the_cylinder_with_a_max_law_gets_through_every_cracking_pressure() {
 /// off; DOPRI5 and the default both match to 1e-6 of it now.
 #[test]
 fn a_sliding_relay_follows_its_filippov_solution() {
-    let source = "
-model relay
-param C1 = 1
-param C2 = 3
-param F0 = 1
-param w = 10
-param Imax = 2
-Sf src = F0*sin(w*t)
-0 P1
-C c1 = C1
-1 j
-R relay { f = Imax*sign(e) }
-C c2 = C2
-bond 1: src -> P1
-bond 2: P1 -> c1
-bond 3: P1 -> j
-bond 4: j -> relay
-bond 5: j -> c2
-output q2 = c2.q
-sim { t_end = 1; dt = 1e-3 }
-";
-    let m = load_source(source);
+    let m = load_source(RELAY);
     for method in [None, Some(Method::Dopri5), Some(Method::Radau5)] {
         let overrides = Overrides {
             method,
@@ -236,7 +144,7 @@ sim { t_end = 1; dt = 1e-3 }
         };
         let (report, rows) = simulate(&m, &overrides);
         let rows = rows.unwrap_or_else(|e| panic!("{method:?}: {e}"));
-        let exact = |t: f64| 0.75 * 0.1 * (1.0 - (10.0 * t).cos());
+        let exact = relay_exact;
         for (t, v) in &rows {
             let off = (v[0] - exact(*t)).abs();
             assert!(
@@ -248,99 +156,22 @@ sim { t_end = 1; dt = 1e-3 }
     }
 }
 
-/// A line relieved by a poppet check valve with a mass, a preloaded spring
-/// and a stiff seat contact: the valve opens, the poppet leaves its seat.
-const POPPET: &str = "
-model poppet
-param Q = 1e-4 [m^3/s]
-param B = 1.4e9 [Pa]
-param V = 1e-4 [m^3]
-param Ap = 1e-4 [m^2]
-param mp = 0.05 [kg]
-param kp = 2e4 [N/m]
-param F0 = 50 [N]
-param cp = 20 [N s/m]
-param k_seat = 1e8 [N/m]
-param c_seat = 1e3 [N s/m]
-param Cd = 0.65
-param w = 0.01 [m]
-param rho = 870 [kg/m^3]
-let x = spring.q [m]
-let v = mass.f [m/s]
-Sf pump = Q*step(0.005)
-0 P
-C line { der(e) = B/V*f }
-R valve { f = if x > 0 { Cd*w*x*sqrt(2*abs(e)/rho) } else { 0 } }
-TF area = 1/Ap
-1 pv
-I mass = mp
-C spring { e = kp*q + F0 }
-R damp = cp
-R seat { e = if x < 0 { k_seat*x + c_seat*v } else { 0 } }
-bond 1: pump -> P
-bond 2: P -> line
-bond 3: P -> valve
-bond 4: P -> area
-bond 5: area -> pv
-bond 6: pv -> mass
-bond 7: pv -> spring
-bond 8: pv -> damp
-bond 9: pv -> seat
-output p = line.e [Pa]
-output xp = x [m]
-sim { t_end = 0.1; dt = 1e-4 }
-";
-
 #[test]
 fn a_poppet_valve_with_a_seat_contact_matches_a_tight_run() {
-    let m = load_source(POPPET);
+    let m = load_source(&poppet("Q*step(0.005)"));
     assert_default_matches_tight(&m, None, 2);
 }
 
-/// Two stiff volumes of size `VOL` joined by an orifice whose law `LAW` is
-/// infinitely stiff at `e = 0`, where the run starts: both pressures 0, the
-/// pump `FLOW` into the first one starting from 0 or not.
-const TWO_VOLUMES: &str = "
-model two_volumes
-param B = 1.4e9 [Pa]
-param V = VOL [m^3]
-param Cd = 0.65
-param A = 1e-6 [m^2]
-param rho = 870 [kg/m^3]
-param Q = 1e-5 [m^3/s]
-param w = 100 [rad/s]
-param d = 1e-9 [Pa]
-Sf pump = FLOW
-0 P1
-C c1 { der(e) = B/V*f }
-1 dP
-R orif { f = LAW }
-0 P2
-C c2 { der(e) = B/V*f }
-bond 1: pump -> P1
-bond 2: P1 -> c1
-bond 3: P1 -> dP
-bond 4: dP -> orif
-bond 5: dP -> P2
-bond 6: P2 -> c2
-output p1 = P1.e [Pa]
-output p2 = P2.e [Pa]
-sim { t_end = 0.05; dt = 5e-5 }
-";
-
 /// The two volumes with `vol`, `flow` and `law` filled in, run with
 /// `method` (`None`: auto) and `rtol` (`None`: the default).
-fn two_volumes(
+fn run_two_volumes(
     vol: &str,
     flow: &str,
     law: &str,
     method: Option<Method>,
     rtol: Option<f64>,
 ) -> Rows {
-    let source = TWO_VOLUMES
-        .replace("VOL", vol)
-        .replace("FLOW", flow)
-        .replace("LAW", law);
+    let source = two_volumes(vol, flow, law);
     let overrides = Overrides {
         method,
         rtol,
@@ -361,13 +192,11 @@ fn two_volumes(
 /// (the orifice only moves oil between equal volumes).
 #[test]
 fn a_sqrt_orifice_from_equal_pressures_gets_through_and_matches_a_smooth_law() {
-    let raw = "sign(e)*Cd*A*sqrt(2*abs(e)/rho)";
-    let smooth = "Cd*A*sqrt(2/rho)*e/sqrt(sqrt(e^2 + d^2))";
-    let flow = "Q*sin(w*t)";
+    let (raw, smooth, flow) = (ORIFICE_RAW, ORIFICE_SMOOTH, REVERSING);
     for vol in ["1e-6", "1e-8"] {
-        let reference = two_volumes(vol, flow, smooth, None, Some(1e-10));
+        let reference = run_two_volumes(vol, flow, smooth, None, Some(1e-10));
         for method in [None, Some(Method::Dopri5)] {
-            let rows = two_volumes(vol, flow, raw, method, None);
+            let rows = run_two_volumes(vol, flow, raw, method, None);
             assert_rows_close(
                 &rows,
                 &reference,
@@ -409,12 +238,11 @@ fn a_sqrt_orifice_from_equal_pressures_gets_through_and_matches_a_smooth_law() {
 /// law without a switching function (`max(e, 0)`) at `rtol = 1e-10`.
 #[test]
 fn a_check_valve_whose_surface_holds_the_initial_state_matches_a_smooth_law() {
-    let raw = "if e > 0 { Cd*A*sqrt(2*e/rho) } else { 0 }";
-    let smooth = "Cd*A*sqrt(2*max(e, 0)/rho)";
+    let (raw, smooth) = (CHECK_RAW, CHECK_SMOOTH);
     for vol in ["1e-6", "1e-8"] {
-        let reference = two_volumes(vol, "Q", smooth, None, Some(1e-10));
+        let reference = run_two_volumes(vol, "Q", smooth, None, Some(1e-10));
         for method in [None, Some(Method::Dopri5), Some(Method::Radau5)] {
-            let rows = two_volumes(vol, "Q", raw, method, None);
+            let rows = run_two_volumes(vol, "Q", raw, method, None);
             assert_rows_close(
                 &rows,
                 &reference,

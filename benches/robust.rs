@@ -1,0 +1,107 @@
+//! The robust-simulation family of `tests/robust/family.rs` (issue 11), run
+//! with each method: per case and method, the method `auto` chose, the
+//! steps accepted and rejected, the right-hand sides, the fallbacks the
+//! driver needed (its recovery record, as `--stats` prints it: which method
+//! covered how much time, restarts at switching points, holds, method
+//! switches), the wall time (best of three) and the worst error against the
+//! case's reference as a fraction of each column's range. Prints a table;
+//! asserts nothing (the test asserts the default runs). Run with `cargo
+//! bench --bench robust [-- FILTER]`, FILTER a part of a case's name.
+
+#[path = "../tests/robust/family.rs"]
+mod family;
+
+use bgc::runtime::solver::recovery::RecoveryStats;
+use bgc::runtime::solver::Method;
+use bgc::sim::run::Report;
+use std::time::Instant;
+
+/// Which method covered how much of the run, when more than one did.
+fn coverage(report: &Report) -> String {
+    let log = &report.methods;
+    if !log.switched() {
+        return String::new();
+    }
+    let names = ["dopri5", "radau5", "rodas4"];
+    let span = report.t_reached.max(f64::MIN_POSITIVE);
+    let parts: Vec<String> = names
+        .iter()
+        .zip(&log.totals)
+        .filter(|(_, (_, steps))| *steps > 0)
+        .map(|(m, (time, steps))| format!("{m} {:.0}%/{steps}", 100.0 * time / span))
+        .collect();
+    format!(
+        "{} in {} spans",
+        parts.join(" "),
+        log.spans().len() + log.more
+    )
+}
+
+/// The remedies of the recovery, when any was needed.
+fn remedies(r: &RecoveryStats) -> String {
+    [
+        (r.surface_restarts, "restart"),
+        (r.surface_holds, "hold"),
+        (r.fresh_restarts, "fresh"),
+        (r.fallbacks, "fallback"),
+        (r.stiffness_switches, "stiff"),
+    ]
+    .iter()
+    .filter(|(n, _)| *n > 0)
+    .map(|(n, what)| format!("{what} {n}"))
+    .collect::<Vec<_>>()
+    .join(", ")
+}
+
+fn main() {
+    let filter = std::env::args()
+        .skip(1)
+        .find(|a| !a.starts_with('-'))
+        .unwrap_or_default();
+    println!(
+        "{:<30} {:<7} {:<7} {:>7} {:>6} {:>8} {:>5} {:>8} {:>9}  fallbacks (time%/steps per method; remedies)",
+        "case", "solver", "chosen", "steps", "rej", "rhs", "zeno", "wall ms", "error"
+    );
+    for case in family::cases() {
+        if !case.name.contains(&filter) {
+            continue;
+        }
+        let reference = case.reference();
+        for (method, name) in Method::ALL {
+            let method = (*method != Method::Auto).then_some(*method);
+            let mut wall = f64::INFINITY;
+            let mut last = None;
+            for _ in 0..3 {
+                let start = Instant::now();
+                let run = case.run(method, None);
+                wall = wall.min(start.elapsed().as_secs_f64());
+                last = Some(run);
+            }
+            let (report, rows) = last.expect("three runs");
+            let error = match &rows {
+                Ok(rows) => format!("{:.2e}", family::worst_error(rows, &reference)),
+                Err(e) => e.split(':').next().unwrap_or("failed").to_string(),
+            };
+            let s = &report.stats;
+            println!(
+                "{:<30} {:<7} {:<7} {:>7} {:>6} {:>8} {:>5} {:>8.1} {:>9}  {}{}{}",
+                case.name,
+                name,
+                report.method.map_or("-", |m| m.name()),
+                s.steps,
+                s.rejected,
+                s.rhs_evals,
+                s.zeno_holds,
+                wall * 1e3,
+                error,
+                coverage(&report),
+                if report.methods.switched() && report.recovery != RecoveryStats::default() {
+                    "; "
+                } else {
+                    ""
+                },
+                remedies(&report.recovery),
+            );
+        }
+    }
+}
