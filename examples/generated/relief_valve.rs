@@ -3359,11 +3359,12 @@ impl Integrator {
             sys.switches(t, x, &mut self.g);
         }
         for k in 0..self.ns {
-            self.ev.modes[k] = if self.zeno.is_held(k) {
+            let m = if self.zeno.is_held(k) {
                 0
             } else {
                 events::sign(self.g[k])
             };
+            self.ev.set_mode(k, m);
         }
         self.methods.reset();
         self.h = 0.0;
@@ -3537,7 +3538,7 @@ impl Integrator {
             let on_surface = self.g[k].abs() <= (self.g_tmp[k] - self.g[k]).abs();
             if !self.zeno.is_held(k) && self.ev.modes[k] != 0 && on_surface {
                 self.zeno.hold(k, t);
-                self.ev.modes[k] = 0;
+                self.ev.set_mode(k, 0);
                 self.ev.stats.zeno_holds += 1;
                 self.recovery.surface_holds += 1;
                 held = true;
@@ -3840,14 +3841,15 @@ impl Integrator {
                     self.zeno.release(k);
                     let s = events::sign(self.g[k]);
                     restart |= s != self.ev.modes[k];
-                    self.ev.modes[k] = s;
+                    self.ev.set_mode(k, s);
                 }
             }
             // A time event: stop, re-read the modes, restart.
             if landing && te == Some(t_lim) {
                 for k in 0..self.ns {
                     if !self.zeno.is_held(k) {
-                        self.ev.modes[k] = events::sign(self.g[k]);
+                        let s = events::sign(self.g[k]);
+                        self.ev.set_mode(k, s);
                     }
                 }
                 restart = true;
@@ -4077,10 +4079,10 @@ impl Integrator {
     /// Sets mode `k` to `s` at an event at time `t`, through the Zeno guard.
     fn set_mode(&mut self, k: usize, s: i8, t: f64) {
         if self.zeno.record(k, t) {
-            self.ev.modes[k] = 0;
+            self.ev.set_mode(k, 0);
             self.ev.stats.zeno_holds += 1;
         } else {
-            self.ev.modes[k] = s;
+            self.ev.set_mode(k, s);
         }
     }
 }
@@ -5935,8 +5937,10 @@ pub fn surface_restart<S: OdeSystem + ?Sized>(
     }
     s.modes.copy_from_slice(&ev.modes);
     ev.modes.copy_from_slice(&s.new_modes);
+    ev.recount();
     let finite = ev.rhs(sys, t + s_c, x_out, &mut s.f1).is_ok();
     ev.modes.copy_from_slice(&s.modes);
+    ev.recount();
     if !finite {
         return None;
     }
@@ -7226,10 +7230,18 @@ pub enum StepOutcome {
 /// combination of its two sides ([`events::Filippov`]), in the right-hand
 /// side and the Jacobian alike, so that a held surface gives the sliding
 /// motion, not the law's middle value.
+///
+/// Invariant: `held` is at least the number of modes that are 0 (exactly
+/// that number outside a Filippov evaluation, which sets a held mode to
+/// `-1` and `+1` for a while), so that an evaluation with no function on
+/// its surface, the common case, does not scan the modes. Change a mode
+/// with [`Eval::set_mode`], or call [`Eval::recount`] after writing
+/// `modes` directly.
 #[derive(Debug, Clone)]
 pub struct Eval {
-    /// The frozen mode of each switching function.
+    /// The frozen mode of each switching function (see the invariant).
     pub modes: Vec<i8>,
+    held: usize,
     /// Work counters.
     pub stats: Stats,
     /// The workspace of the Filippov evaluation.
@@ -7240,11 +7252,36 @@ impl Eval {
     /// Modes `modes` for `n` states, over an integration span `span`.
     pub fn new(modes: Vec<i8>, n: usize, span: f64) -> Self {
         let ns = modes.len();
-        Eval {
+        let mut ev = Eval {
             modes,
+            held: 0,
             stats: Stats::default(),
             filippov: events::Filippov::new(n, ns, span),
+        };
+        ev.recount();
+        ev
+    }
+
+    /// Sets the mode of switching function `k` to `m`, keeping the count of
+    /// held modes.
+    pub fn set_mode(&mut self, k: usize, m: i8) {
+        let old = self.modes[k];
+        if old == 0 && m != 0 {
+            self.held -= 1;
+        } else if old != 0 && m == 0 {
+            self.held += 1;
         }
+        self.modes[k] = m;
+    }
+
+    /// Counts the held modes again (after `modes` was written directly).
+    pub fn recount(&mut self) {
+        self.held = self.modes.iter().filter(|&&m| m == 0).count();
+    }
+
+    /// Whether some switching function may be in mode 0.
+    fn any_held(&self) -> bool {
+        self.held > 0
     }
 
     /// `dx = f(t, x)` in the frozen modes; `Err(i)`: `dx[i]` is the first
@@ -7256,7 +7293,7 @@ impl Eval {
         x: &[f64],
         dx: &mut [f64],
     ) -> Result<(), usize> {
-        if self.filippov.select(&self.modes) == 0 {
+        if !self.any_held() || self.filippov.select(&self.modes) == 0 {
             sys.rhs(t, x, &self.modes, dx);
             self.stats.rhs_evals += 1;
         } else {
@@ -7374,7 +7411,7 @@ impl Eval {
         t: f64,
         x: &[f64],
     ) -> Option<(usize, f64)> {
-        if self.filippov.select(&self.modes) == 0 {
+        if !self.any_held() || self.filippov.select(&self.modes) == 0 {
             return None;
         }
         sys.switches(t, x, &mut self.filippov.g0);

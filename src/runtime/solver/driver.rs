@@ -350,11 +350,12 @@ impl Integrator {
             sys.switches(t, x, &mut self.g);
         }
         for k in 0..self.ns {
-            self.ev.modes[k] = if self.zeno.is_held(k) {
+            let m = if self.zeno.is_held(k) {
                 0
             } else {
                 events::sign(self.g[k])
             };
+            self.ev.set_mode(k, m);
         }
         self.methods.reset();
         self.h = 0.0;
@@ -528,7 +529,7 @@ impl Integrator {
             let on_surface = self.g[k].abs() <= (self.g_tmp[k] - self.g[k]).abs();
             if !self.zeno.is_held(k) && self.ev.modes[k] != 0 && on_surface {
                 self.zeno.hold(k, t);
-                self.ev.modes[k] = 0;
+                self.ev.set_mode(k, 0);
                 self.ev.stats.zeno_holds += 1;
                 self.recovery.surface_holds += 1;
                 held = true;
@@ -831,14 +832,15 @@ impl Integrator {
                     self.zeno.release(k);
                     let s = events::sign(self.g[k]);
                     restart |= s != self.ev.modes[k];
-                    self.ev.modes[k] = s;
+                    self.ev.set_mode(k, s);
                 }
             }
             // A time event: stop, re-read the modes, restart.
             if landing && te == Some(t_lim) {
                 for k in 0..self.ns {
                     if !self.zeno.is_held(k) {
-                        self.ev.modes[k] = events::sign(self.g[k]);
+                        let s = events::sign(self.g[k]);
+                        self.ev.set_mode(k, s);
                     }
                 }
                 restart = true;
@@ -1068,10 +1070,10 @@ impl Integrator {
     /// Sets mode `k` to `s` at an event at time `t`, through the Zeno guard.
     fn set_mode(&mut self, k: usize, s: i8, t: f64) {
         if self.zeno.record(k, t) {
-            self.ev.modes[k] = 0;
+            self.ev.set_mode(k, 0);
             self.ev.stats.zeno_holds += 1;
         } else {
-            self.ev.modes[k] = s;
+            self.ev.set_mode(k, s);
         }
     }
 }

@@ -300,10 +300,18 @@ pub enum StepOutcome {
 /// combination of its two sides ([`events::Filippov`]), in the right-hand
 /// side and the Jacobian alike, so that a held surface gives the sliding
 /// motion, not the law's middle value.
+///
+/// Invariant: `held` is at least the number of modes that are 0 (exactly
+/// that number outside a Filippov evaluation, which sets a held mode to
+/// `-1` and `+1` for a while), so that an evaluation with no function on
+/// its surface, the common case, does not scan the modes. Change a mode
+/// with [`Eval::set_mode`], or call [`Eval::recount`] after writing
+/// `modes` directly.
 #[derive(Debug, Clone)]
 pub struct Eval {
-    /// The frozen mode of each switching function.
+    /// The frozen mode of each switching function (see the invariant).
     pub modes: Vec<i8>,
+    held: usize,
     /// Work counters.
     pub stats: Stats,
     /// The workspace of the Filippov evaluation.
@@ -314,11 +322,36 @@ impl Eval {
     /// Modes `modes` for `n` states, over an integration span `span`.
     pub fn new(modes: Vec<i8>, n: usize, span: f64) -> Self {
         let ns = modes.len();
-        Eval {
+        let mut ev = Eval {
             modes,
+            held: 0,
             stats: Stats::default(),
             filippov: events::Filippov::new(n, ns, span),
+        };
+        ev.recount();
+        ev
+    }
+
+    /// Sets the mode of switching function `k` to `m`, keeping the count of
+    /// held modes.
+    pub fn set_mode(&mut self, k: usize, m: i8) {
+        let old = self.modes[k];
+        if old == 0 && m != 0 {
+            self.held -= 1;
+        } else if old != 0 && m == 0 {
+            self.held += 1;
         }
+        self.modes[k] = m;
+    }
+
+    /// Counts the held modes again (after `modes` was written directly).
+    pub fn recount(&mut self) {
+        self.held = self.modes.iter().filter(|&&m| m == 0).count();
+    }
+
+    /// Whether some switching function may be in mode 0.
+    fn any_held(&self) -> bool {
+        self.held > 0
     }
 
     /// `dx = f(t, x)` in the frozen modes; `Err(i)`: `dx[i]` is the first
@@ -330,7 +363,7 @@ impl Eval {
         x: &[f64],
         dx: &mut [f64],
     ) -> Result<(), usize> {
-        if self.filippov.select(&self.modes) == 0 {
+        if !self.any_held() || self.filippov.select(&self.modes) == 0 {
             sys.rhs(t, x, &self.modes, dx);
             self.stats.rhs_evals += 1;
         } else {
@@ -448,7 +481,7 @@ impl Eval {
         t: f64,
         x: &[f64],
     ) -> Option<(usize, f64)> {
-        if self.filippov.select(&self.modes) == 0 {
+        if !self.any_held() || self.filippov.select(&self.modes) == 0 {
             return None;
         }
         sys.switches(t, x, &mut self.filippov.g0);

@@ -214,8 +214,10 @@ pub fn surface_restart<S: OdeSystem + ?Sized>(
     }
     s.modes.copy_from_slice(&ev.modes);
     ev.modes.copy_from_slice(&s.new_modes);
+    ev.recount();
     let finite = ev.rhs(sys, t + s_c, x_out, &mut s.f1).is_ok();
     ev.modes.copy_from_slice(&s.modes);
+    ev.recount();
     if !finite {
         return None;
     }
