@@ -186,7 +186,7 @@ fn the_default_run_gets_through_every_case_of_the_family() {
         let cut =
             |r: &Rows| -> Rows { r.iter().map(|(t, v)| (*t, v[..columns].to_vec())).collect() };
         let error = worst_error(&cut(&rows), &cut(&reference));
-        if !(error <= 1e-3) {
+        if error.is_nan() || error > 1e-3 {
             failed.push(format!(
                 "{}: off by {error:e} of a range ({:?})",
                 case.name, report.recovery
