@@ -177,6 +177,46 @@ fn compiled_matches_sim(model: &str) -> Result<(), Failed> {
     Ok(())
 }
 
+/// An emitted program whose run fails keeps the rows before, as `bgc sim`
+/// does, exits with 1, and names the last state and the command that names
+/// the law.
+fn failure_names_the_state() -> Result<(), Failed> {
+    let model = "tests/codegen/failing/pole.bg";
+    let dir = scratch("pole");
+    let source = dir.join("pole.rs");
+    let code = bgc(&["emit-rust", model, "--main"])?;
+    std::fs::write(&source, code).map_err(|e| format!("cannot write: {e}"))?;
+    let exe = build_program(&dir, &source)?;
+    let output = Command::new(&exe)
+        .output()
+        .map_err(|e| format!("cannot run {}: {e}", exe.display()))?;
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    if output.status.code() != Some(1) {
+        return Err(format!("exit {:?}, stderr: {stderr}", output.status).into());
+    }
+    let sim = Command::new(env!("CARGO_BIN_EXE_bgc"))
+        .args(["sim", model, "--no-progress"])
+        .current_dir(root())
+        .output()
+        .map_err(|e| format!("cannot run bgc: {e}"))?;
+    let kept = String::from_utf8_lossy(&output.stdout);
+    if kept != String::from_utf8_lossy(&sim.stdout) || kept.lines().count() != 4 {
+        return Err(format!("rows kept: {kept}").into());
+    }
+    let state = stderr
+        .lines()
+        .find(|l| l.trim_start().starts_with("the state at t = 0.53"))
+        .ok_or_else(|| format!("no state in: {stderr}"))?;
+    if !state.contains("mass.p = -7.5") || !state.contains("spring.q = 0.5") {
+        return Err(format!("the state: {state}").into());
+    }
+    if !stderr.contains(&format!("`bgc sim {model}` names the law")) {
+        return Err(format!("no hint in: {stderr}").into());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(())
+}
+
 /// The line that replaces the pasted runtime in the golden file.
 const RUNTIME_MARK: &str = "// bgc's runtime (src/runtime/), verbatim";
 
@@ -379,6 +419,7 @@ fn main() {
         Trial::test("runtime_is_verbatim", runtime_is_verbatim),
         Trial::test("deterministic", deterministic),
         Trial::test("example_file_is_current", example_file_is_current),
+        Trial::test("failure_names_the_state", failure_names_the_state),
         Trial::test("library_with_solver", || {
             library_compiles("tests/codegen/models/nonlinear_loop.bg", None)
         }),

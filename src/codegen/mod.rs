@@ -101,7 +101,7 @@ pub fn emit_rust(input: &Input, options: &Options) -> RustSource {
     }
     if options.main {
         w.line("");
-        program::emit_main(&mut w);
+        program::emit_main(&mut w, input.file);
     }
     w.line("");
     runtime::emit_runtime(&mut w, with_solver);

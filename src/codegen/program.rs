@@ -313,11 +313,12 @@ pub fn emit_simulate(w: &mut Writer, l: &Layout) {
 }
 
 /// `main`: `bgc sim`'s CSV of the default run on stdout.
-pub fn emit_main(w: &mut Writer) {
+pub fn emit_main(w: &mut Writer, file: &str) {
     w.doc(
         "Prints the CSV of `bgc sim` for the model's default run: the header\n\
          `CSV_HEADER`, then one row per output time (`runtime::csv::push_row`).\n\
-         Exit code 1 when the run fails (the rows before stay printed).",
+         Exit code 1 when the run fails (the rows before stay printed); a\n\
+         solver failure also prints the last state, by name.",
     );
     w.open("fn main() {");
     w.line("use std::io::Write as _;");
@@ -356,6 +357,20 @@ pub fn emit_main(w: &mut Writer) {
     w.close("}");
     w.open("if let Err(e) = result {");
     w.line("eprintln!(\"error: {e}\");");
+    w.open("if let SimError::Solver(s) = &e {");
+    w.comment("The last accepted state, by name, as `bgc sim`'s note gives it.");
+    w.line("let state: Vec<String> = STATE_NAMES.iter().zip(&s.x).map(|(n, v)| format!(\"{n} = {v}\")).collect();");
+    w.open("if !state.is_empty() {");
+    w.line("eprintln!(\"  the state at t = {}: {}\", s.t, state.join(\", \"));");
+    w.close("}");
+    w.line(format!(
+        "eprintln!(\"  `bgc sim {}` names the law that caused it\");",
+        file.escape_default()
+            .to_string()
+            .replace('{', "{{")
+            .replace('}', "}}")
+    ));
+    w.close("}");
     w.line("std::process::exit(1);");
     w.close("}");
     w.close("}");
