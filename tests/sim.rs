@@ -844,3 +844,52 @@ fn a_non_finite_value_names_its_operation_and_arguments() {
         assert_eq!(d.code.as_str(), "E0042", "{law}");
     }
 }
+
+/// A tank filled through a pump that starts at `t_on`, from `t_start`.
+fn delayed_tank(t_on: f64) -> String {
+    format!(
+        "
+model delayed_tank
+Sf pump = 1e-4*step({t_on})
+0 p
+C tank = 1e-9
+R leak = 1e9
+bond 1: pump -> p
+bond 2: p -> tank
+bond 3: p -> leak
+output P = tank.e
+"
+    )
+}
+
+#[test]
+fn tolerances_are_taken_at_the_start_of_the_run() {
+    // The same run shifted in time: a pump on from 1 s run from t = 2 s,
+    // and a pump on from -1 s run from t = 0. The state's scale comes from
+    // its response (it starts at 0), which must be taken at t_start: the
+    // pump is off at t = 0 in the first model.
+    let late = load_source(&delayed_tank(1.0));
+    let early = load_source(&delayed_tank(-1.0));
+    let at = |m: &Loaded, t_start: f64| {
+        let overrides = Overrides {
+            t_start: Some(t_start),
+            t_end: Some(t_start + 1.0),
+            ..Overrides::default()
+        };
+        let plan = run::plan(&m.graph, &overrides).expect("a valid plan");
+        let mut model = m.eqs.compile(&plan.params).expect("compiles");
+        let tol = plan.tolerances(&mut model);
+        let rows = simulate(m, &overrides).expect("a run").rows;
+        (tol, rows)
+    };
+    let (late_tol, late_rows) = at(&late, 2.0);
+    let (early_tol, early_rows) = at(&early, 0.0);
+    assert_eq!(late_tol, early_tol);
+    assert_eq!(late_rows.len(), early_rows.len());
+    for ((_, a), (_, b)) in late_rows.iter().zip(&early_rows) {
+        assert!(
+            (a[0] - b[0]).abs() <= 1e-9 * b[0].abs().max(1.0),
+            "{a:?} {b:?}"
+        );
+    }
+}

@@ -290,9 +290,9 @@ impl Check<'_> {
             let mut d = Diagnostic::error(
                 codes::BAD_SETTING,
                 format!(
-                    "`dt = {}` gives {:.3e} output rows up to t_end = {}; at most {MAX_ROWS:e} are written",
+                    "`dt = {}` gives {} output rows up to t_end = {}; at most {MAX_ROWS:e} are written",
                     number(dt),
-                    (t_end - t_start) / dt + 1.0,
+                    row_count((t_end - t_start) / dt + 1.0),
                     number(t_end)
                 ),
             );
@@ -339,4 +339,14 @@ pub(super) fn param_inputs_finite(expr: &Expr, values: &[f64]) -> bool {
         }
     });
     finite
+}
+
+/// A count of rows for a message: `1.235e9`, or "more than 1e308" when it
+/// does not fit a float.
+fn row_count(rows: f64) -> String {
+    if rows.is_finite() {
+        format!("{rows:.3e}")
+    } else {
+        "more than 1e308".to_string()
+    }
 }
