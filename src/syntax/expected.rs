@@ -549,7 +549,7 @@ fn help_at(at: &str, expected: &[&str]) -> Option<&'static str> {
 /// no tokens).
 fn friendly(rule: Rule) -> Option<&'static str> {
     Some(match rule {
-        Rule::item | Rule::item_start => "a statement",
+        Rule::item | Rule::item_start | Rule::item_batch => "a statement",
         Rule::ident | Rule::call_name | Rule::path => "a name",
         Rule::string => "a description in quotes",
         Rule::unit => "a unit in brackets",

@@ -32,10 +32,11 @@ pub fn parse(source: &str, sink: &mut Sink) -> Model {
     parse_with_recovery(text, start, &scan.flagged, sink)
 }
 
-/// Parses a file without syntax errors in one pass, one statement at a
-/// time (`item_start` at each), so that the pest pairs of one statement
-/// are alive at a time, not those of the whole file (which took more
-/// memory than the AST made of them). Gives `None`, with `sink` untouched, at
+/// Parses a file without syntax errors in one pass, a batch of up to 32
+/// statements at a time (`item_batch` at each), so that the pest pairs of
+/// one batch are alive at a time, not those of the whole file (which took
+/// more memory than the AST made of them), and a parser state is set up once
+/// per batch, not per statement. Gives `None`, with `sink` untouched, at
 /// the first statement that does not parse: the file then goes through
 /// [`parse_with_recovery`] from its start.
 ///
@@ -48,7 +49,7 @@ fn parse_valid(text: &str, start: usize, sink: &mut Sink) -> Option<Model> {
     let mut found = Sink::new();
     let mut pos = skip_blank(text, start);
     while pos < text.len() {
-        let mut pairs = BgParser::parse(Rule::item_start, &text[pos..]).ok()?;
+        let mut pairs = BgParser::parse(Rule::item_batch, &text[pos..]).ok()?;
         let statement = pairs.next()?;
         let stop = statement.as_span().end();
         if stop == 0 {
