@@ -7,19 +7,22 @@
 //!
 //! The error of a run is the largest difference from the reference over
 //! every output row and column, as a fraction of that column's range in the
-//! reference. The reference is Radau5 at `rtol = atol = 1e-10` (Rodas4 when
-//! Radau5 fails there and Rodas4 does not; a failure is printed); the
-//! table's first line per model gives its distance from the other method at
-//! the same tolerance, the floor below which the error column means
-//! nothing. Each run's absolute
-//! tolerance (a fraction of each state's scale, as `--atol` is) equals its
+//! reference (`family::worst_error`, shared with the robust-simulation
+//! tests; `-` for a run that failed). The reference is Radau5 at
+//! `rtol = atol = 1e-10` (Rodas4 when Radau5 fails there and Rodas4 does
+//! not; a failure is printed); the table's first line per model gives its
+//! distance from the other method at the same tolerance, the floor below
+//! which the error column means nothing. Each run's absolute tolerance (a fraction of each state's scale, as `--atol` is) equals its
 //! `rtol`, as in Hairer and Wanner's work-precision diagrams: with bgc's
 //! default `atol` a tight `rtol` would measure the default instead.
 
 mod common;
+#[path = "../tests/robust/family.rs"]
+mod family;
 
 use bgc::runtime::solver::Method;
-use bgc::sim::run::{self, Overrides};
+use bgc::sim::run::Overrides;
+use family::{Loaded, Rows};
 use std::time::Instant;
 
 /// The tolerance of the reference runs (tighter ones grind on the valve's
@@ -30,65 +33,41 @@ const REFERENCE: f64 = 1e-10;
 /// Loads one of the table's models.
 type Loader = fn() -> Model;
 
-/// The rows of a run: time, then the outputs.
-type Rows = Vec<Vec<f64>>;
-
 struct Model {
     name: &'static str,
-    eqs: bgc::equations::Equations,
-    graph: bgc::graph::BondGraph,
+    loaded: Loaded,
     base: Overrides,
 }
 
-fn load(name: &'static str, text: &str, base: Overrides) -> Model {
-    let derived = bgc::derive(text);
-    let eqs = derived
-        .equations
-        .unwrap_or_else(|| panic!("{name} does not derive"));
-    let graph = derived.checked.graph.expect("a derived model has a graph");
-    Model {
-        name,
-        eqs,
-        graph,
-        base,
-    }
-}
-
 struct Run {
-    rows: Rows,
+    /// The rows, or the diagnostic of the failure (`CODE: message`).
+    rows: Result<Rows, String>,
     seconds: f64,
     steps: usize,
     rejected: usize,
     rhs: usize,
     method: &'static str,
-    failed: Option<f64>,
+    t_reached: f64,
 }
 
-/// Runs `model` with `method` at `rtol`; the time is the best of `repeats`.
-fn run(model: &Model, method: Method, rtol: f64, repeats: usize) -> Run {
+/// Runs `model` with `method` at `rtol = atol = tol`; the time (of the
+/// whole run: plan, integration, rows) is the best of `repeats`.
+fn run(model: &Model, method: Method, tol: f64, repeats: usize) -> Run {
     let overrides = Overrides {
-        rtol: Some(rtol),
-        atol: Some(rtol),
+        rtol: Some(tol),
+        atol: Some(tol),
         method: Some(method),
         ..model.base.clone()
     };
-    let plan = run::plan(&model.graph, &overrides).expect("the settings are valid");
     let mut best = f64::INFINITY;
     let mut last = None;
     for _ in 0..repeats.max(1) {
-        let mut rows = Rows::new();
         let start = Instant::now();
-        let (report, outcome) = run::simulate(&model.eqs, &plan, &mut |t, values| {
-            let mut row = Vec::with_capacity(values.len() + 1);
-            row.push(t);
-            row.extend_from_slice(values);
-            rows.push(row);
-            Ok(())
-        });
+        let outcome = family::simulate(&model.loaded, &overrides);
         best = best.min(start.elapsed().as_secs_f64());
-        last = Some((report, outcome.is_err(), rows));
+        last = Some(outcome);
     }
-    let (report, failed, rows) = last.expect("at least one run");
+    let (report, rows) = last.expect("at least one run");
     Run {
         rows,
         seconds: best,
@@ -96,82 +75,76 @@ fn run(model: &Model, method: Method, rtol: f64, repeats: usize) -> Run {
         rejected: report.stats.rejected,
         rhs: report.stats.rhs_evals,
         method: report.method.map_or("-", Method::name),
-        failed: failed.then_some(report.t_reached),
+        t_reached: report.t_reached,
     }
 }
 
-/// The largest difference of `rows` from `reference` over the rows both
-/// have, as a fraction of each column's range in the reference.
-fn error(rows: &Rows, reference: &Rows) -> f64 {
-    let columns = reference.first().map_or(0, |r| r.len());
-    let mut worst: f64 = 0.0;
-    for c in 1..columns {
-        let (lo, hi) = reference
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
-                (lo.min(r[c]), hi.max(r[c]))
-            });
-        let range = (hi - lo).max(f64::MIN_POSITIVE);
-        for (row, reference) in rows.iter().zip(reference) {
-            worst = worst.max((row[c] - reference[c]).abs() / range);
-        }
+/// The error of `run` against `reference` ([`family::worst_error`]), or
+/// `-` when either failed.
+fn error(run: &Run, reference: &Run) -> String {
+    match (&run.rows, &reference.rows) {
+        (Ok(rows), Ok(reference)) => format!("{:.1e}", family::worst_error(rows, reference)),
+        _ => "-".to_string(),
     }
-    worst
 }
 
 fn print_model(model: &Model) {
     let mut reference = run(model, Method::Radau5, REFERENCE, 1);
     let mut check = run(model, Method::Rodas4, REFERENCE, 1);
     for r in [&reference, &check] {
-        if let Some(t) = r.failed {
+        if let Err(why) = &r.rows {
             println!(
-                "\n{} at rtol = atol = {REFERENCE:.0e} failed at t = {t:.4e} ({} steps)",
-                r.method, r.steps
+                "\n{} at rtol = atol = {REFERENCE:.0e} failed at t = {:.4e} ({} steps): {why}",
+                r.method, r.t_reached, r.steps
             );
         }
     }
-    if reference.failed.is_some() && check.failed.is_none() {
+    if reference.rows.is_err() && check.rows.is_ok() {
         std::mem::swap(&mut reference, &mut check);
     }
     println!(
-        "\n{}: {} states, {} rows; reference {} at rtol = atol = {REFERENCE:.0e} ({} steps), {} there differs by {:.1e} of range",
+        "\n{}: {} states, {} rows; reference {} at rtol = atol = {REFERENCE:.0e} ({} steps), {} there differs by {} of range",
         model.name,
-        model.eqs.n_states(),
-        reference.rows.len(),
+        model.loaded.eqs.n_states(),
+        reference.rows.as_ref().map_or(0, Vec::len),
         reference.method,
         reference.steps,
         check.method,
-        error(&check.rows, &reference.rows)
+        error(&check, &reference)
     );
     println!(
         "{:>8} {:>8} {:>8} {:>10} {:>8} {:>9} {:>10} {:>10}",
         "rtol", "method", "chosen", "time [ms]", "steps", "rejected", "rhs evals", "error"
     );
     for exponent in 3..=9 {
-        let rtol = 10f64.powi(-exponent);
+        let tol = 10f64.powi(-exponent);
         for &(method, name) in Method::ALL {
-            let r = run(model, method, rtol, 3);
-            let failed = r
-                .failed
-                .map_or(String::new(), |t| format!("  (failed at t = {t:.4e})"));
+            let r = run(model, method, tol, 3);
+            let failed = match &r.rows {
+                Err(_) => format!("  (failed at t = {:.4e})", r.t_reached),
+                Ok(_) => String::new(),
+            };
             println!(
-                "{:>8.0e} {:>8} {:>8} {:>10.2} {:>8} {:>9} {:>10} {:>10.1e}{failed}",
-                rtol,
+                "{:>8.0e} {:>8} {:>8} {:>10.2} {:>8} {:>9} {:>10} {:>10}{failed}",
+                tol,
                 name,
                 r.method,
                 r.seconds * 1e3,
                 r.steps,
                 r.rejected,
                 r.rhs,
-                error(&r.rows, &reference.rows)
+                error(&r, &reference)
             );
         }
     }
 }
 
-fn model_file(name: &str) -> String {
-    let path = format!("{}/models/{name}.bg", env!("CARGO_MANIFEST_DIR"));
-    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
+fn model(name: &'static str, text: &str, base: Overrides) -> Model {
+    Model {
+        name,
+        loaded: family::load_source(text),
+        base,
+    }
 }
 
 fn main() {
@@ -179,21 +152,19 @@ fn main() {
         .skip(1)
         .find(|a| !a.starts_with('-'))
         .unwrap_or_default();
-    println!(
-        "bgc work-precision table (release build; time = best of 3 runs of the integration alone)"
-    );
+    println!("bgc work-precision table (release build; time = best of 3 whole runs)");
     let models: [(&str, Loader); 3] = [
         ("relief_valve", || {
             let dt = Overrides {
                 dt: Some(1e-3),
                 ..Overrides::default()
             };
-            load("relief_valve", &model_file("relief_valve"), dt)
+            model("relief_valve", &family::model_source("relief_valve"), dt)
         }),
         ("check_valve_cylinder", || {
-            load(
+            model(
                 "check_valve_cylinder",
-                &model_file("check_valve_cylinder"),
+                &family::model_source("check_valve_cylinder"),
                 Overrides::default(),
             )
         }),
@@ -203,7 +174,7 @@ fn main() {
                 dt: Some(0.01),
                 ..Overrides::default()
             };
-            load("chain N = 100", &common::chain(100), ten_seconds)
+            model("chain N = 100", &common::chain(100), ten_seconds)
         }),
     ];
     for (name, make) in models {
