@@ -20,6 +20,7 @@ pub mod draw;
 pub mod elaborate;
 pub mod equations;
 pub mod graph;
+pub mod raster;
 pub mod runtime;
 pub mod sim;
 pub mod stack;

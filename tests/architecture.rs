@@ -4,11 +4,17 @@
 //! pasted verbatim into emitted code) uses only `std` and `self::`/`super::`
 //! paths: no `crate::` path, no external crate, no `unsafe`, no test module,
 //! and opens with `//!`.
+//!
+//! `modules_form_no_cycle`: the top-level modules of `src/`, with an arrow
+//! from each to every module its code names by a `crate::` path, form no
+//! cycle, so that the layout reads from the ground floor (`diagnostics`,
+//! `runtime`, which use no other module; `stack`, `units` and `raster`
+//! use only them) up to `cli`.
 
 use std::path::{Path, PathBuf};
 
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    for entry in std::fs::read_dir(dir).expect("src/runtime is readable") {
+    for entry in std::fs::read_dir(dir).expect("the folder is readable") {
         let path = entry.expect("a directory entry").path();
         if path.is_dir() {
             rust_files(&path, out);
@@ -64,4 +70,97 @@ fn runtime_is_std_only() {
         }
     }
     assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
+
+/// The code of a line: what comes before a `//` comment.
+fn code(line: &str) -> &str {
+    line.split("//").next().unwrap_or("")
+}
+
+/// The top-level module a file of `src/` belongs to (`src/sim/plan.rs` and
+/// `src/sim.rs` both to `sim`), or `None` for the crate root.
+fn module_of(src: &Path, file: &Path) -> Option<String> {
+    let first = file.strip_prefix(src).ok()?.components().next()?;
+    let name = first
+        .as_os_str()
+        .to_str()?
+        .trim_end_matches(".rs")
+        .to_string();
+    (name != "lib" && name != "main").then_some(name)
+}
+
+#[test]
+fn modules_form_no_cycle() {
+    use std::collections::{BTreeMap, BTreeSet};
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    let modules: BTreeSet<String> = files.iter().filter_map(|f| module_of(&src, f)).collect();
+    assert!(modules.len() >= 10, "src has its modules: {modules:?}");
+    let mut arrows: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for file in &files {
+        let Some(from) = module_of(&src, file) else {
+            continue;
+        };
+        let text = std::fs::read_to_string(file).expect("a source file is readable");
+        for line in text.lines() {
+            for (at, _) in code(line).match_indices("crate::") {
+                let rest = &code(line)[at + "crate::".len()..];
+                let to: String = rest
+                    .chars()
+                    .take_while(|c| c.is_alphanumeric() || *c == '_')
+                    .collect();
+                if to != from && modules.contains(&to) {
+                    arrows.entry(from.clone()).or_default().insert(to);
+                }
+            }
+        }
+    }
+    // Depth-first search; a module met again while it is on the path closes a cycle.
+    fn visit(
+        m: &str,
+        arrows: &BTreeMap<String, BTreeSet<String>>,
+        path: &mut Vec<String>,
+        done: &mut BTreeSet<String>,
+    ) -> Option<Vec<String>> {
+        if let Some(at) = path.iter().position(|p| p == m) {
+            let mut cycle = path[at..].to_vec();
+            cycle.push(m.to_string());
+            return Some(cycle);
+        }
+        if done.contains(m) {
+            return None;
+        }
+        path.push(m.to_string());
+        for next in arrows.get(m).into_iter().flatten() {
+            if let Some(cycle) = visit(next, arrows, path, done) {
+                return Some(cycle);
+            }
+        }
+        path.pop();
+        done.insert(m.to_string());
+        None
+    }
+    let mut done = BTreeSet::new();
+    for m in &modules {
+        let cycle = visit(m, &arrows, &mut Vec::new(), &mut done);
+        assert!(
+            cycle.is_none(),
+            "an import cycle: {}",
+            cycle.unwrap_or_default().join(" -> ")
+        );
+    }
+    // The ground floor uses nothing; the small helpers only the ground floor.
+    let ground = ["diagnostics", "runtime"];
+    for (m, allowed) in [
+        ("diagnostics", &[][..]),
+        ("runtime", &[]),
+        ("stack", &ground),
+        ("units", &ground),
+        ("raster", &ground),
+    ] {
+        let used = arrows.get(m).into_iter().flatten();
+        let above: Vec<&String> = used.filter(|to| !allowed.contains(&to.as_str())).collect();
+        assert!(above.is_empty(), "{m} uses {above:?}, above it");
+    }
 }

@@ -9,7 +9,7 @@
 //! [`Diagnostic::also_in`].
 
 use super::Diagnostic;
-use crate::syntax::SourceMap;
+use super::SourceMap;
 use std::collections::hash_map::{Entry, HashMap};
 use std::fmt::Write;
 

@@ -8,10 +8,13 @@
 pub mod codes;
 pub mod instances;
 pub mod render;
+pub mod source_map;
+pub mod span;
 
 pub use codes::Code;
-
-use crate::syntax::Span;
+pub use render::is_bidi;
+pub use source_map::{FileId, SourceMap};
+pub use span::Span;
 
 /// A number as messages print it: plain for moderate magnitudes
 /// (`0.4844294106`), scientific otherwise (`1.5660433589e-7`), with at most

@@ -12,8 +12,8 @@
 //! and in messages (which quote the source), are shown as `\u{..}` escapes,
 //! never sent to the terminal raw.
 
+use super::SourceMap;
 use super::{Diagnostic, Label, Severity};
-use crate::syntax::SourceMap;
 use codespan_reporting::diagnostic as cs;
 use codespan_reporting::files::{Files, SimpleFile};
 use codespan_reporting::term;
@@ -32,9 +32,15 @@ const CONTEXT: usize = 40;
 /// The most lines one label spans in a windowed excerpt.
 const MAX_LABEL_LINES: usize = 4;
 
+/// Whether `c` is a bidirectional formatting character (it would reorder
+/// the text a terminal shows around it).
+pub fn is_bidi(c: char) -> bool {
+    matches!(c, '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}' | '\u{200E}' | '\u{200F}' | '\u{061C}')
+}
+
 /// Whether a character must not reach a terminal raw.
 fn unsafe_char(c: char) -> bool {
-    (c.is_control() && c != '\n' && c != '\t') || crate::syntax::is_bidi(c)
+    (c.is_control() && c != '\n' && c != '\t') || is_bidi(c)
 }
 
 /// `text` with every control character (but line feed and tab) and every
@@ -192,7 +198,7 @@ fn render_one(
                 .map(|&i| {
                     let (_, range) = located[i].clone().expect("located");
                     Label {
-                        span: crate::syntax::Span::new(range.start, range.end),
+                        span: super::Span::new(range.start, range.end),
                         ..diagnostic.labels[i].clone()
                     }
                 })

@@ -27,7 +27,7 @@ impl std::error::Error for PngError {}
 
 /// The PNG file (its bytes) of a drawing.
 pub fn write(drawing: &Drawing) -> Result<Vec<u8>, PngError> {
-    if !crate::sim::plot::register_fonts() {
+    if !crate::raster::register_fonts() {
         return Err(PngError("the bundled font could not be loaded".into()));
     }
     let page = Page::of(drawing);
@@ -39,7 +39,7 @@ pub fn write(drawing: &Drawing) -> Result<Vec<u8>, PngError> {
         paint(&root, drawing, &page).map_err(|e| PngError(e.to_string()))?;
         root.present().map_err(|e| PngError(e.to_string()))?;
     }
-    crate::sim::plot::encode_png(&pixels, width, height).map_err(PngError)
+    crate::raster::encode_png(&pixels, width, height).map_err(PngError)
 }
 
 type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;

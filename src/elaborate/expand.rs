@@ -3,7 +3,7 @@
 //!
 //! Bodies are expanded depth first, in the order written: an instance's
 //! statements take its place in the flat model. Each instance gets its own
-//! [`Expansion`](crate::syntax::source_map::Expansion) of offsets, so that
+//! [`Expansion`](crate::diagnostics::source_map::Expansion) of offsets, so that
 //! its spans tell which instance they belong to. Bonds are collected, not
 //! written: `ports` joins those that meet at ports before they become flat
 //! bonds.

@@ -298,5 +298,5 @@ pub(super) fn suggest_name<'n>(
     name: &str,
     candidates: impl Iterator<Item = &'n String>,
 ) -> Option<String> {
-    crate::graph::suggest(name, candidates)
+    crate::diagnostics::suggest(name, candidates)
 }

@@ -12,8 +12,8 @@ use super::expand::{Expander, Frame};
 use super::index::{self, indexed, Bindings};
 use super::plan::Plan;
 use crate::diagnostics::Diagnostic;
-use crate::graph::Builtin;
 use crate::syntax::ast::{self, Expr, ExprKind, Ident, Path, PortVariable};
+use crate::syntax::Builtin;
 use std::rc::Rc;
 
 /// Where an expression stands.

@@ -21,7 +21,7 @@ use super::run::{Report, RunError};
 use crate::diagnostics::{codes, number, Diagnostic};
 use crate::equations::Equations;
 use crate::runtime::solver::OdeSystem;
-use crate::syntax::span::Span;
+use crate::syntax::Span;
 
 /// The most states the exact solver takes: the matrix exponential of a
 /// `2n x 2n` matrix costs about `n^3` per step size (a few seconds at 250

@@ -15,18 +15,14 @@
 
 use std::fmt;
 use std::path::Path;
-use std::sync::OnceLock;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
-use plotters::style::{register_font, FontStyle};
 
 use super::trajectory::Trajectory;
 use super::window::{clip, transient, Window};
 
-/// The bundled font (DejaVu Sans, see `assets/fonts/LICENSE-DejaVu.txt`).
-const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 const FAMILY: &str = "sans-serif";
 const WIDTH: u32 = 1000;
 const PANEL_HEIGHT: u32 = 300;
@@ -534,26 +530,13 @@ fn plain(text: &str) -> String {
         .collect()
 }
 
-/// The PNG file (its bytes) of an RGB image of `width` by `height` pixels.
-pub(crate) fn encode_png(pixels: &[u8], width: u32, height: u32) -> Result<Vec<u8>, String> {
-    let mut bytes = Vec::new();
-    let mut encoder = png::Encoder::new(&mut bytes, width, height);
-    encoder.set_color(png::ColorType::Rgb);
-    encoder.set_depth(png::BitDepth::Eight);
-    encoder
-        .write_header()
-        .and_then(|mut w| w.write_image_data(pixels))
-        .map_err(|e| e.to_string())?;
-    Ok(bytes)
-}
-
 fn render(
     format: PlotFormat,
     options: &PlotOptions,
     mut panels: Vec<Panel>,
     times: impl Iterator<Item = f64>,
 ) -> Result<Vec<u8>, PlotError> {
-    if !register_fonts() {
+    if !crate::raster::register_fonts() {
         return Err(PlotError::Font);
     }
     if panels.is_empty() {
@@ -583,21 +566,9 @@ fn render(
             let mut pixels = vec![255u8; 3 * w as usize * h as usize];
             let area = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
             draw(area, &title, &panels, &x).map_err(PlotError::Backend)?;
-            encode_png(&pixels, w, h).map_err(PlotError::Backend)
+            crate::raster::encode_png(&pixels, w, h).map_err(PlotError::Backend)
         }
     }
-}
-
-/// Registers the bundled font under the generic family names, once; false
-/// when it cannot be loaded. Plots and bitmap drawings (`bgc draw -o
-/// x.png`) both draw their text with it.
-pub(crate) fn register_fonts() -> bool {
-    static FONT_OK: OnceLock<bool> = OnceLock::new();
-    *FONT_OK.get_or_init(|| {
-        ["sans-serif", "serif", "monospace"]
-            .iter()
-            .all(|name| register_font(name, FontStyle::Normal, FONT).is_ok())
-    })
 }
 
 fn draw<DB: DrawingBackend>(

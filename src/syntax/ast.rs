@@ -4,7 +4,7 @@
 //! nothing. Every node carries the [`Span`] of its text so that later stages
 //! can point diagnostics at the source. The parser is the only producer.
 
-pub use super::span::Span;
+pub use crate::diagnostics::Span;
 
 /// A name as written, with its span.
 #[derive(Debug, Clone, PartialEq)]

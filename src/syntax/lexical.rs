@@ -23,7 +23,7 @@
 //! with a vaguer message. The scan is one pass, linear in the text.
 
 use super::Span;
-use crate::diagnostics::{codes, Diagnostic, Sink};
+use crate::diagnostics::{codes, is_bidi, Diagnostic, Sink};
 
 /// The deepest nesting of parentheses, braces and `if` conditions.
 pub const MAX_NESTING: usize = 256;
@@ -54,11 +54,6 @@ enum Open {
     Brace,
     /// The condition of an `if`, until its `{`.
     Condition,
-}
-
-/// Whether `c` is a bidirectional formatting character.
-pub fn is_bidi(c: char) -> bool {
-    matches!(c, '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}' | '\u{200E}' | '\u{200F}' | '\u{061C}')
 }
 
 /// Whether `c` may never appear in a model (tab and line feed may; a

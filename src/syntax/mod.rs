@@ -5,15 +5,15 @@
 //! syntax error, not only the first.
 
 pub mod ast;
+mod builtin;
 pub mod dump;
 mod expected;
 mod hints;
 mod lexical;
 mod parser;
-pub mod source_map;
-pub mod span;
 
-pub use lexical::{capitalised, is_bidi, MAX_NESTING};
+/// The positions the parser gives every node: the diagnostics' spans and map.
+pub use crate::diagnostics::{FileId, SourceMap, Span};
+pub use builtin::Builtin;
+pub use lexical::{capitalised, MAX_NESTING};
 pub use parser::parse;
-pub use source_map::{FileId, SourceMap};
-pub use span::Span;

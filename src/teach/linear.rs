@@ -26,7 +26,7 @@ use crate::equations::{derive, Equations};
 use crate::graph::{BondGraph, ElementLaw, Expr, ExprKind, NodeKind, Param, ParamId};
 use crate::runtime::solver::OdeSystem;
 use crate::syntax::ast::PortVariable;
-use crate::syntax::span::Span;
+use crate::syntax::Span;
 use petgraph::graph::{EdgeIndex, NodeIndex};
 use std::collections::HashMap;
 use std::rc::Rc;

@@ -13,7 +13,7 @@
 //! The map is plain data: it neither reads files nor renders; the renderer
 //! (`diagnostics::render`) maps spans back through it.
 
-use super::span::Span;
+use super::Span;
 
 /// The index of a file in a [`SourceMap`], in the order the files were added.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]

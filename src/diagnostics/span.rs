@@ -1,7 +1,8 @@
 //! Byte spans into the source text.
 //!
-//! A span is a half-open byte range of the one file being compiled. Spans are
-//! plain data: they never own or look at the text.
+//! A span is a half-open byte range in the one offset space of a model's
+//! files ([`SourceMap`](super::SourceMap)). Spans are plain data: they
+//! never own or look at the text.
 
 /// A half-open byte range `start..end` in the source.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, PartialOrd, Ord)]
