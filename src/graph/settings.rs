@@ -258,13 +258,23 @@ impl Check<'_> {
         // error of its own: the order of the times is (below).
         let default_dt = cli.dt.is_none() && s.dt.is_none() && t_end > t_start;
         if let (true, Some(why)) = (default_dt, setting_error("dt", dt)) {
-            self.errors.push(
-                Diagnostic::error(
-                    codes::BAD_SETTING,
-                    format!("the default `dt = (t_end - t_start)/{DEFAULT_INTERVALS}` {why}"),
-                )
-                .with_help("give a larger `t_end`, or a `dt`"),
+            let mut d = Diagnostic::error(
+                codes::BAD_SETTING,
+                format!("the default `dt = (t_end - t_start)/{DEFAULT_INTERVALS}` {why}"),
             );
+            if let (None, Some(expr)) = (cli.t_end, &s.t_end) {
+                d = d.with_primary(
+                    expr.span,
+                    "the default `dt` is a thousandth of the run to here",
+                );
+            }
+            if let (None, Some(expr)) = (cli.t_start, &s.t_start) {
+                d = d.with_secondary(expr.span, "the start");
+            }
+            self.errors.push(d.with_help(format!(
+                "give a larger `t_end`, or a `dt`{}",
+                self.asker.run_hint("dt")
+            )));
         }
         if self.errors.is_empty() && t_end <= t_start {
             let mut d = Diagnostic::error(
