@@ -424,81 +424,12 @@ impl Converter<'_> {
                     span,
                 })
             }
-            Rule::import_decl => {
-                let target = inner.next()?;
-                let target = match target.as_rule() {
-                    Rule::string => {
-                        let string_span = self.span(&target);
-                        ImportTarget::File(Self::string(target), string_span)
-                    }
-                    _ => ImportTarget::Module(self.path(target)),
-                };
-                Item::Import(ImportDecl { target, span })
-            }
+            Rule::import_decl => self.import(inner, span)?,
             Rule::instance_decl => self.instance(inner, span)?,
-            Rule::for_decl => {
-                let var = self.ident(inner.next()?);
-                let from = self.index_expr(inner.next()?);
-                let to = self.index_expr(inner.next()?);
-                let items = inner.filter_map(|pair| self.item(pair)).collect();
-                Item::For(ForDecl {
-                    var,
-                    from,
-                    to,
-                    items,
-                    span,
-                })
-            }
-            Rule::let_decl => {
-                let name = self.ident(inner.next()?);
-                let value = self.expr(inner.next()?);
-                let (unit, description) = self.trailing(inner);
-                Item::Let(LetDecl {
-                    name,
-                    value,
-                    unit,
-                    declared: None,
-                    description,
-                    span,
-                })
-            }
-            Rule::fn_decl => {
-                let name = self.ident(inner.next()?);
-                let mut params = Vec::new();
-                let mut body = None;
-                let mut description = None;
-                for pair in inner {
-                    match pair.as_rule() {
-                        Rule::fn_params => {
-                            params = pair.into_inner().map(|p| self.ident(p)).collect();
-                        }
-                        Rule::expr => body = Some(self.expr(pair)),
-                        Rule::string => description = Some(Self::string(pair)),
-                        _ => {}
-                    }
-                }
-                Item::Function(FnDecl {
-                    name,
-                    params,
-                    body: body?,
-                    description,
-                    span,
-                })
-            }
-            Rule::junction_decl => {
-                let kind = match inner.next()?.as_str() {
-                    "0" => JunctionKind::Zero,
-                    _ => JunctionKind::One,
-                };
-                let name = self.ident(inner.next()?);
-                let description = inner.next().map(Self::string);
-                Item::Junction(JunctionDecl {
-                    kind,
-                    name,
-                    description,
-                    span,
-                })
-            }
+            Rule::for_decl => self.for_loop(inner, span)?,
+            Rule::let_decl => self.let_signal(inner, span)?,
+            Rule::fn_decl => self.function(inner, span)?,
+            Rule::junction_decl => self.junction(inner, span)?,
             Rule::table_decl => self.table(inner, span)?,
             Rule::stop_decl => Item::Stop(StopDecl {
                 condition: self.expr(inner.next()?),
@@ -506,17 +437,7 @@ impl Converter<'_> {
             }),
             Rule::element_decl => self.element(inner, span)?,
             Rule::bond_decl => self.bond(inner, span)?,
-            Rule::init_decl => {
-                let target = self.path(inner.next()?);
-                let value = self.expr(inner.next()?);
-                let scale = inner.next().and_then(|p| self.scale(p));
-                Item::Init(InitDecl {
-                    target,
-                    value,
-                    scale,
-                    span,
-                })
-            }
+            Rule::init_decl => self.init(inner, span)?,
             Rule::output_decl => {
                 let name = self.ident(inner.next()?);
                 let value = self.expr(inner.next()?);
@@ -529,43 +450,8 @@ impl Converter<'_> {
                     span,
                 })
             }
-            Rule::sim_decl => {
-                let mut settings = Vec::new();
-                for setting in inner {
-                    let setting_span = self.span(&setting);
-                    let mut parts = setting.into_inner();
-                    let key = self.path(parts.next()?);
-                    let value = self.expr(parts.next()?);
-                    settings.push(Setting {
-                        key,
-                        value,
-                        span: setting_span,
-                    });
-                }
-                Item::Sim(SimDecl { settings, span })
-            }
-            Rule::submodel_decl => {
-                let name = self.ident(inner.next()?);
-                let mut ports = Vec::new();
-                let mut description = None;
-                let mut items = Vec::new();
-                for pair in inner {
-                    match pair.as_rule() {
-                        Rule::port_list => {
-                            ports = pair.into_inner().map(|p| self.ident(p)).collect();
-                        }
-                        Rule::string => description = Some(Self::string(pair)),
-                        _ => items.extend(self.item(pair)),
-                    }
-                }
-                Item::Submodel(SubmodelDecl {
-                    name,
-                    ports,
-                    description,
-                    items,
-                    span,
-                })
-            }
+            Rule::sim_decl => self.sim(inner, span)?,
+            Rule::submodel_decl => self.submodel(inner, span)?,
             Rule::use_decl => {
                 let submodel = self.ident(inner.next()?);
                 let instance = self.ident(inner.next()?);
@@ -596,6 +482,172 @@ impl Converter<'_> {
             }
         }
         (value, unit, description)
+    }
+
+    /// `0 name` or `1 name`, with a description.
+    fn junction<'i>(
+        &mut self,
+        mut inner: impl Iterator<Item = Pair<'i, Rule>>,
+        span: Span,
+    ) -> Option<Item> {
+        let kind = match inner.next()?.as_str() {
+            "0" => JunctionKind::Zero,
+            _ => JunctionKind::One,
+        };
+        let name = self.ident(inner.next()?);
+        let description = inner.next().map(Self::string);
+        Some(Item::Junction(JunctionDecl {
+            kind,
+            name,
+            description,
+            span,
+        }))
+    }
+
+    /// `init path = value`, with a scale.
+    fn init<'i>(
+        &mut self,
+        mut inner: impl Iterator<Item = Pair<'i, Rule>>,
+        span: Span,
+    ) -> Option<Item> {
+        let target = self.path(inner.next()?);
+        let value = self.expr(inner.next()?);
+        let scale = inner.next().and_then(|p| self.scale(p));
+        Some(Item::Init(InitDecl {
+            target,
+            value,
+            scale,
+            span,
+        }))
+    }
+
+    /// `let name = value [unit] "description"`.
+    fn let_signal<'i>(
+        &mut self,
+        mut inner: impl Iterator<Item = Pair<'i, Rule>>,
+        span: Span,
+    ) -> Option<Item> {
+        let name = self.ident(inner.next()?);
+        let value = self.expr(inner.next()?);
+        let (unit, description) = self.trailing(inner);
+        Some(Item::Let(LetDecl {
+            name,
+            value,
+            unit,
+            declared: None,
+            description,
+            span,
+        }))
+    }
+
+    /// `import "file"` or `import std.module`.
+    fn import<'i>(
+        &mut self,
+        mut inner: impl Iterator<Item = Pair<'i, Rule>>,
+        span: Span,
+    ) -> Option<Item> {
+        let target = inner.next()?;
+        let target = match target.as_rule() {
+            Rule::string => {
+                let string_span = self.span(&target);
+                ImportTarget::File(Self::string(target), string_span)
+            }
+            _ => ImportTarget::Module(self.path(target)),
+        };
+        Some(Item::Import(ImportDecl { target, span }))
+    }
+
+    /// `for i in a..b { ... }`: the items of its body.
+    fn for_loop<'i>(
+        &mut self,
+        mut inner: impl Iterator<Item = Pair<'i, Rule>>,
+        span: Span,
+    ) -> Option<Item> {
+        let var = self.ident(inner.next()?);
+        let from = self.index_expr(inner.next()?);
+        let to = self.index_expr(inner.next()?);
+        let items = inner.filter_map(|pair| self.item(pair)).collect();
+        Some(Item::For(ForDecl {
+            var,
+            from,
+            to,
+            items,
+            span,
+        }))
+    }
+
+    /// `fn name(args) = body`.
+    fn function<'i>(
+        &mut self,
+        mut inner: impl Iterator<Item = Pair<'i, Rule>>,
+        span: Span,
+    ) -> Option<Item> {
+        let name = self.ident(inner.next()?);
+        let mut params = Vec::new();
+        let mut body = None;
+        let mut description = None;
+        for pair in inner {
+            match pair.as_rule() {
+                Rule::fn_params => {
+                    params = pair.into_inner().map(|p| self.ident(p)).collect();
+                }
+                Rule::expr => body = Some(self.expr(pair)),
+                Rule::string => description = Some(Self::string(pair)),
+                _ => {}
+            }
+        }
+        Some(Item::Function(FnDecl {
+            name,
+            params,
+            body: body?,
+            description,
+            span,
+        }))
+    }
+
+    /// `sim { key = value; ... }`.
+    fn sim<'i>(&mut self, inner: impl Iterator<Item = Pair<'i, Rule>>, span: Span) -> Option<Item> {
+        let mut settings = Vec::new();
+        for setting in inner {
+            let setting_span = self.span(&setting);
+            let mut parts = setting.into_inner();
+            let key = self.path(parts.next()?);
+            let value = self.expr(parts.next()?);
+            settings.push(Setting {
+                key,
+                value,
+                span: setting_span,
+            });
+        }
+        Some(Item::Sim(SimDecl { settings, span }))
+    }
+
+    /// `submodel Name(ports) "description" { ... }`.
+    fn submodel<'i>(
+        &mut self,
+        mut inner: impl Iterator<Item = Pair<'i, Rule>>,
+        span: Span,
+    ) -> Option<Item> {
+        let name = self.ident(inner.next()?);
+        let mut ports = Vec::new();
+        let mut description = None;
+        let mut items = Vec::new();
+        for pair in inner {
+            match pair.as_rule() {
+                Rule::port_list => {
+                    ports = pair.into_inner().map(|p| self.ident(p)).collect();
+                }
+                Rule::string => description = Some(Self::string(pair)),
+                _ => items.extend(self.item(pair)),
+            }
+        }
+        Some(Item::Submodel(SubmodelDecl {
+            name,
+            ports,
+            description,
+            items,
+            span,
+        }))
     }
 
     fn instance<'i>(
