@@ -9,7 +9,7 @@
 use super::geometry::{
     BASELINE, BOND_FONT, ELEMENT_FONT, JUNCTION_FONT, NAME_FONT, PORT_FONT, TITLE_FONT,
 };
-use super::{text, Drawing, Point, SceneBond};
+use super::{text, BondShape, Drawing, NodeShape, Point, SceneBond, SceneNode};
 use std::fmt::Write;
 
 pub(super) const INK: &str = "#000000";
@@ -126,101 +126,10 @@ pub fn write(drawing: &Drawing) -> String {
         escape(&scene.title)
     );
     for (bond, shape) in scene.bonds.iter().zip(&drawing.bonds) {
-        let (colour, class) = bond_style(bond);
-        let _ = writeln!(
-            out,
-            r#"<g class="{class}" id="bond-{}" stroke="{colour}" stroke-width="1.3" stroke-linecap="round" fill="none">"#,
-            escape(&bond.name)
-        );
-        let _ = writeln!(
-            out,
-            r#"  <line x1="{}" y1="{}" x2="{}" y2="{}"/>"#,
-            num(shape.start.x),
-            num(shape.start.y),
-            num(shape.end.x),
-            num(shape.end.y)
-        );
-        let _ = writeln!(
-            out,
-            r#"  <polyline class="half-arrow" points="{} {}"/>"#,
-            pt(shape.end),
-            pt(shape.barb)
-        );
-        if let Some((a, b)) = shape.stroke {
-            let _ = writeln!(
-                out,
-                r#"  <line class="stroke" x1="{}" y1="{}" x2="{}" y2="{}" stroke-width="1.8"/>"#,
-                num(a.x),
-                num(a.y),
-                num(b.x),
-                num(b.y)
-            );
-        }
-        let _ = writeln!(
-            out,
-            r#"  <text class="bond-label" x="{}" y="{}" font-size="{}" text-anchor="middle" stroke="none" fill="{colour}">{}</text>"#,
-            num(shape.label_at.x),
-            num(shape.label_at.y + BOND_FONT * BASELINE),
-            num(BOND_FONT),
-            escape(&bond.name)
-        );
-        for (port, label) in bond.ports.iter().zip(&shape.port_labels) {
-            if let (Some(port), Some((at, _))) = (port, label) {
-                let _ = writeln!(
-                    out,
-                    r#"  <text class="port" x="{}" y="{}" font-size="{}" font-style="italic" text-anchor="middle" stroke="none" fill="{FAINT}">{}</text>"#,
-                    num(at.x),
-                    num(at.y + PORT_FONT * BASELINE),
-                    num(PORT_FONT),
-                    escape(port)
-                );
-            }
-        }
-        let _ = writeln!(out, "</g>");
+        write_bond(&mut out, bond, shape);
     }
     for (node, shape) in scene.nodes.iter().zip(&drawing.nodes) {
-        let (class, size) = if node.junction {
-            ("node junction", JUNCTION_FONT)
-        } else if node.instance {
-            ("node instance", ELEMENT_FONT)
-        } else {
-            ("node element", ELEMENT_FONT)
-        };
-        let _ = writeln!(
-            out,
-            r#"<g class="{class}" id="node-{}">"#,
-            escape(&node.name)
-        );
-        if node.instance {
-            let body = shape.body;
-            let _ = writeln!(
-                out,
-                r#"  <rect x="{}" y="{}" width="{}" height="{}" rx="3" fill="none" stroke="{INK}" stroke-width="1.2"/>"#,
-                num(body.min.x),
-                num(body.min.y),
-                num(body.max.x - body.min.x),
-                num(body.max.y - body.min.y)
-            );
-        }
-        let _ = writeln!(
-            out,
-            r#"  <text x="{}" y="{}" font-size="{}" text-anchor="middle">{}</text>"#,
-            num(shape.center.x),
-            num(shape.center.y + size * BASELINE),
-            num(size),
-            escape(&node.label)
-        );
-        if let Some(at) = shape.name_at {
-            let _ = writeln!(
-                out,
-                r#"  <text class="junction-name" x="{}" y="{}" font-size="{}" font-style="italic" text-anchor="middle" fill="{FAINT}">{}</text>"#,
-                num(at.x),
-                num(at.y + NAME_FONT * BASELINE),
-                num(NAME_FONT),
-                escape(&node.name)
-            );
-        }
-        let _ = writeln!(out, "</g>");
+        write_node(&mut out, node, shape);
     }
     for (row, (colour, line)) in legend.iter().enumerate() {
         let _ = writeln!(
@@ -233,4 +142,106 @@ pub fn write(drawing: &Drawing) -> String {
     }
     let _ = writeln!(out, "</svg>");
     out
+}
+
+/// Writes a bond: its line, half-arrow, causal stroke and labels, in a group.
+fn write_bond(out: &mut String, bond: &SceneBond, shape: &BondShape) {
+    let (colour, class) = bond_style(bond);
+    let _ = writeln!(
+        out,
+        r#"<g class="{class}" id="bond-{}" stroke="{colour}" stroke-width="1.3" stroke-linecap="round" fill="none">"#,
+        escape(&bond.name)
+    );
+    let _ = writeln!(
+        out,
+        r#"  <line x1="{}" y1="{}" x2="{}" y2="{}"/>"#,
+        num(shape.start.x),
+        num(shape.start.y),
+        num(shape.end.x),
+        num(shape.end.y)
+    );
+    let _ = writeln!(
+        out,
+        r#"  <polyline class="half-arrow" points="{} {}"/>"#,
+        pt(shape.end),
+        pt(shape.barb)
+    );
+    if let Some((a, b)) = shape.stroke {
+        let _ = writeln!(
+            out,
+            r#"  <line class="stroke" x1="{}" y1="{}" x2="{}" y2="{}" stroke-width="1.8"/>"#,
+            num(a.x),
+            num(a.y),
+            num(b.x),
+            num(b.y)
+        );
+    }
+    let _ = writeln!(
+        out,
+        r#"  <text class="bond-label" x="{}" y="{}" font-size="{}" text-anchor="middle" stroke="none" fill="{colour}">{}</text>"#,
+        num(shape.label_at.x),
+        num(shape.label_at.y + BOND_FONT * BASELINE),
+        num(BOND_FONT),
+        escape(&bond.name)
+    );
+    for (port, label) in bond.ports.iter().zip(&shape.port_labels) {
+        if let (Some(port), Some((at, _))) = (port, label) {
+            let _ = writeln!(
+                out,
+                r#"  <text class="port" x="{}" y="{}" font-size="{}" font-style="italic" text-anchor="middle" stroke="none" fill="{FAINT}">{}</text>"#,
+                num(at.x),
+                num(at.y + PORT_FONT * BASELINE),
+                num(PORT_FONT),
+                escape(port)
+            );
+        }
+    }
+    let _ = writeln!(out, "</g>");
+}
+
+/// Writes a node: its label (a box around an instance, the name under a
+/// junction), in a group.
+fn write_node(out: &mut String, node: &SceneNode, shape: &NodeShape) {
+    let (class, size) = if node.junction {
+        ("node junction", JUNCTION_FONT)
+    } else if node.instance {
+        ("node instance", ELEMENT_FONT)
+    } else {
+        ("node element", ELEMENT_FONT)
+    };
+    let _ = writeln!(
+        out,
+        r#"<g class="{class}" id="node-{}">"#,
+        escape(&node.name)
+    );
+    if node.instance {
+        let body = shape.body;
+        let _ = writeln!(
+            out,
+            r#"  <rect x="{}" y="{}" width="{}" height="{}" rx="3" fill="none" stroke="{INK}" stroke-width="1.2"/>"#,
+            num(body.min.x),
+            num(body.min.y),
+            num(body.max.x - body.min.x),
+            num(body.max.y - body.min.y)
+        );
+    }
+    let _ = writeln!(
+        out,
+        r#"  <text x="{}" y="{}" font-size="{}" text-anchor="middle">{}</text>"#,
+        num(shape.center.x),
+        num(shape.center.y + size * BASELINE),
+        num(size),
+        escape(&node.label)
+    );
+    if let Some(at) = shape.name_at {
+        let _ = writeln!(
+            out,
+            r#"  <text class="junction-name" x="{}" y="{}" font-size="{}" font-style="italic" text-anchor="middle" fill="{FAINT}">{}</text>"#,
+            num(at.x),
+            num(at.y + NAME_FONT * BASELINE),
+            num(NAME_FONT),
+            escape(&node.name)
+        );
+    }
+    let _ = writeln!(out, "</g>");
 }
