@@ -47,6 +47,8 @@ struct Run {
     rejected: usize,
     rhs: usize,
     method: &'static str,
+    /// Which method covered how much of the run, when more than one did.
+    coverage: String,
     t_reached: f64,
 }
 
@@ -59,16 +61,22 @@ fn run(model: &Model, method: Method, tol: f64, repeats: usize) -> Run {
         method: Some(method),
         ..model.base.clone()
     };
+    run_with(model, &overrides, repeats)
+}
+
+/// Runs `model` with `overrides`, the time the best of `repeats`.
+fn run_with(model: &Model, overrides: &Overrides, repeats: usize) -> Run {
     let mut best = f64::INFINITY;
     let mut last = None;
     for _ in 0..repeats.max(1) {
         let start = Instant::now();
-        let outcome = family::simulate(&model.loaded, &overrides);
+        let outcome = family::simulate(&model.loaded, overrides);
         best = best.min(start.elapsed().as_secs_f64());
         last = Some(outcome);
     }
     let (report, rows) = last.expect("at least one run");
     Run {
+        coverage: family::coverage(&report),
         rows,
         seconds: best,
         steps: report.stats.steps,
@@ -152,6 +160,10 @@ fn main() {
         .skip(1)
         .find(|a| !a.starts_with('-'))
         .unwrap_or_default();
+    if std::env::args().any(|a| a == "--auto") {
+        auto_table(&filter);
+        return;
+    }
     println!("bgc work-precision table (release build; time = best of 3 whole runs)");
     let models: [(&str, Loader); 3] = [
         ("relief_valve", || {
@@ -180,6 +192,162 @@ fn main() {
     for (name, make) in models {
         if name.contains(&filter) {
             print_model(&make());
+        }
+    }
+}
+
+/// A model of `auto`'s table: its settings, and the method of its
+/// reference run.
+struct Case {
+    name: &'static str,
+    source: String,
+    base: Overrides,
+    reference: Method,
+    /// The tolerance of the reference (looser for the largest chains).
+    tight: f64,
+}
+
+/// The output grid `t_end`, `dt`.
+fn span(t_end: f64, dt: f64) -> Overrides {
+    Overrides {
+        t_end: Some(t_end),
+        dt: Some(dt),
+        ..Overrides::default()
+    }
+}
+
+fn auto_cases() -> Vec<Case> {
+    let case = |name, source, base, reference, tight| Case {
+        name,
+        source,
+        base,
+        reference,
+        tight,
+    };
+    let chain = |n, k, b| common::spring_chain(n, k, b, ["", "", "", ""]);
+    vec![
+        case(
+            "relief_valve",
+            family::model_source("relief_valve"),
+            Overrides {
+                dt: Some(1e-3),
+                ..Overrides::default()
+            },
+            Method::Radau5,
+            REFERENCE,
+        ),
+        case(
+            "check_valve_cylinder",
+            family::model_source("check_valve_cylinder"),
+            Overrides::default(),
+            Method::Rodas4,
+            REFERENCE,
+        ),
+        case(
+            "chain 100 damped",
+            chain(100, 100.0, 0.5),
+            span(10.0, 0.01),
+            Method::Dopri5,
+            REFERENCE,
+        ),
+        case(
+            "chain 100 undamped",
+            chain(100, 100.0, 0.0),
+            span(10.0, 0.01),
+            Method::Dopri5,
+            REFERENCE,
+        ),
+        case(
+            "chain 1000 damped",
+            chain(1000, 100.0, 0.5),
+            span(1.0, 0.01),
+            Method::Dopri5,
+            REFERENCE,
+        ),
+        case(
+            "chain 1000 undamped",
+            chain(1000, 100.0, 0.0),
+            span(1.0, 0.01),
+            Method::Dopri5,
+            REFERENCE,
+        ),
+        case(
+            "chain 10000 damped",
+            chain(10000, 100.0, 0.5),
+            span(1.0, 0.01),
+            Method::Dopri5,
+            1e-9,
+        ),
+        case(
+            "chain 10000 undamped",
+            chain(10000, 100.0, 0.0),
+            span(1.0, 0.01),
+            Method::Dopri5,
+            1e-9,
+        ),
+        case(
+            "stiff chain 100",
+            chain(100, 1e6, 1e4),
+            span(1.0, 0.01),
+            Method::Radau5,
+            REFERENCE,
+        ),
+        case(
+            "stiff chain 1000",
+            chain(1000, 1e6, 1e4),
+            span(1.0, 0.01),
+            Method::Rodas4,
+            REFERENCE,
+        ),
+    ]
+}
+
+/// `auto`'s choice at the default tolerances: per model, what `auto` ran
+/// (the method it started on, and which method covered how much of the
+/// run), against each method forced, with its time, steps and error.
+fn auto_table(filter: &str) {
+    println!("bgc auto's choice at the default tolerances (release build; time = best of 3 whole runs, 1 for runs over 1 s)");
+    println!(
+        "{:<22} {:>7} {:>8} {:>10} {:>8} {:>9} {:>10} {:>9}  coverage",
+        "model", "solver", "started", "time [ms]", "steps", "rejected", "rhs evals", "error"
+    );
+    for case in auto_cases() {
+        if !case.name.contains(filter) {
+            continue;
+        }
+        let m = model(case.name, &case.source, case.base.clone());
+        let tight = Overrides {
+            rtol: Some(case.tight),
+            atol: Some(case.tight),
+            method: Some(case.reference),
+            ..case.base.clone()
+        };
+        let reference = run_with(&m, &tight, 1);
+        let n = m.loaded.eqs.n_states();
+        for &(method, name) in Method::ALL {
+            if method == Method::Radau5 && n > 1000 {
+                continue;
+            }
+            let o = Overrides {
+                method: Some(method),
+                ..case.base.clone()
+            };
+            let mut r = run_with(&m, &o, 1);
+            if r.seconds < 1.0 {
+                r = run_with(&m, &o, 3);
+            }
+            println!(
+                "{:<22} {:>7} {:>8} {:>10.2} {:>8} {:>9} {:>10} {:>9}  {}",
+                case.name,
+                name,
+                r.method,
+                r.seconds * 1e3,
+                r.steps,
+                r.rejected,
+                r.rhs,
+                error(&r, &reference),
+                r.coverage
+            );
         }
     }
 }

@@ -13,29 +13,7 @@ mod family;
 
 use bgc::runtime::solver::recovery::RecoveryStats;
 use bgc::runtime::solver::Method;
-use bgc::sim::run::Report;
 use std::time::Instant;
-
-/// Which method covered how much of the run, when more than one did.
-fn coverage(report: &Report) -> String {
-    let log = &report.methods;
-    if !log.switched() {
-        return String::new();
-    }
-    let names = ["dopri5", "radau5", "rodas4"];
-    let span = report.t_reached.max(f64::MIN_POSITIVE);
-    let parts: Vec<String> = names
-        .iter()
-        .zip(&log.totals)
-        .filter(|(_, (_, steps))| *steps > 0)
-        .map(|(m, (time, steps))| format!("{m} {:.0}%/{steps}", 100.0 * time / span))
-        .collect();
-    format!(
-        "{} in {} spans",
-        parts.join(" "),
-        log.spans().len() + log.more
-    )
-}
 
 /// The remedies of the recovery, when any was needed.
 fn remedies(r: &RecoveryStats) -> String {
@@ -94,7 +72,7 @@ fn main() {
                 s.zeno_holds,
                 wall * 1e3,
                 error,
-                coverage(&report),
+                family::coverage(&report),
                 if report.methods.switched() && report.recovery != RecoveryStats::default() {
                     "; "
                 } else {

@@ -421,6 +421,75 @@ fn auto_picks_explicit_for_nonstiff_and_implicit_for_stiff() {
     assert_eq!(i.method(), Method::Radau5);
 }
 
+/// `auto` follows stiffness, not size: on a chain of 1000 masses (2000
+/// states, banded) that oscillates with frequencies up to 200 rad/s but
+/// decays slowly, it runs DOPRI5 to the end (Hairer's test does not take
+/// the oscillation for stiffness), in fewer right-hand sides than Rodas4
+/// takes, to the same result; with strong damping (decay rates up to
+/// 1e4 / s) it starts on Rodas4 on the band.
+#[test]
+fn auto_follows_stiffness_not_size() {
+    let masses = 1000;
+    let n = 2 * masses;
+    let chain = |damp| Chain {
+        masses,
+        band: Some((3, 1)),
+        exact_band: true,
+        damp,
+    };
+    let x0 = vec![0.0; n];
+    let t_out = grid(0.0, 2.0, 20);
+    let (auto_rows, auto_stats) = {
+        let o = opts(n, Method::Auto, 1e-6, 1e-9);
+        let mut sys = chain(DAMP);
+        let mut integ = Integrator::new(&mut sys, 0.0, &x0, 2.0, &o).unwrap();
+        assert_eq!(integ.method(), Method::Dopri5);
+        integ.advance_to(&mut sys, 2.0).unwrap();
+        assert_eq!(integ.method(), Method::Dopri5, "no stiffness switch");
+        assert_eq!(integ.recovery_stats().stiffness_switches, 0);
+        let (rows, stats) = run(&mut chain(DAMP), &x0, &t_out, &o);
+        (rows, stats.unwrap())
+    };
+    let (rodas_rows, rodas_stats) = run(
+        &mut chain(DAMP),
+        &x0,
+        &t_out,
+        &opts(n, Method::Rodas4, 1e-6, 1e-9),
+    );
+    let rodas_stats = rodas_stats.unwrap();
+    let (reference, _) = run(
+        &mut chain(DAMP),
+        &x0,
+        &t_out,
+        &opts(n, Method::Rodas4, 1e-10, 1e-14),
+    );
+    let scale = reference
+        .iter()
+        .flat_map(|r| r.1.iter())
+        .fold(0.0f64, |a, v| a.max(v.abs()));
+    let error = |rows: &[(f64, Vec<f64>)]| {
+        rows.iter()
+            .zip(&reference)
+            .flat_map(|(a, b)| a.1.iter().zip(&b.1).map(|(x, y)| (x - y).abs()))
+            .fold(0.0f64, f64::max)
+            / scale
+    };
+    let (e_auto, e_rodas) = (error(&auto_rows), error(&rodas_rows));
+    println!("chain of 1000: auto (DOPRI5) {auto_stats:?}, error {e_auto:e}; Rodas4 {rodas_stats:?}, error {e_rodas:e}");
+    assert!(
+        e_auto <= 1e-2 && e_auto <= 10.0 * e_rodas,
+        "{e_auto:e} vs {e_rodas:e}"
+    );
+    assert!(
+        auto_stats.rhs_evals < rodas_stats.rhs_evals,
+        "{auto_stats:?} vs {rodas_stats:?}"
+    );
+    let o = opts(n, Method::Auto, 1e-6, 1e-9);
+    let integ = Integrator::new(&mut chain(1e4), 0.0, &x0, 2.0, &o).unwrap();
+    assert_eq!(integ.method(), Method::Rodas4);
+    assert_eq!(integ.linear_algebra(), "banded");
+}
+
 /// x' = 1 below x = 0.5 and 2 above, switching function x - 0.5.
 fn slope_change() -> FnSys {
     FnSys::new(
@@ -669,9 +738,13 @@ struct Chain {
     masses: usize,
     band: Option<(usize, usize)>,
     exact_band: bool,
+    /// The damping of each mass (per unit velocity).
+    damp: f64,
 }
 
 const KS: f64 = 1e4;
+/// Light damping: the chain oscillates (eigenvalues about `-0.5 +- i w`,
+/// `w` up to `2 sqrt(KS)`), it is not stiff.
 const DAMP: f64 = 1.0;
 
 impl OdeSystem for Chain {
@@ -688,7 +761,7 @@ impl OdeSystem for Chain {
             let ql = if i > 0 { x[2 * i - 2] } else { 0.0 };
             let qr = if i + 1 < m { x[2 * i + 2] } else { 0.0 };
             dx[2 * i] = x[2 * i + 1];
-            dx[2 * i + 1] = KS * (ql - 2.0 * q + qr) - DAMP * x[2 * i + 1];
+            dx[2 * i + 1] = KS * (ql - 2.0 * q + qr) - self.damp * x[2 * i + 1];
         }
         dx[1] += (3.0 * t).sin();
     }
@@ -699,7 +772,7 @@ impl OdeSystem for Chain {
             jac[(2 * i) * n + 2 * i + 1] = 1.0;
             let r = (2 * i + 1) * n;
             jac[r + 2 * i] = -2.0 * KS;
-            jac[r + 2 * i + 1] = -DAMP;
+            jac[r + 2 * i + 1] = -self.damp;
             if i > 0 {
                 jac[r + 2 * i - 2] = KS;
             }
@@ -725,7 +798,7 @@ impl OdeSystem for Chain {
         for i in 0..self.masses {
             set(2 * i, 2 * i + 1, 1.0);
             set(2 * i + 1, 2 * i, -2.0 * KS);
-            set(2 * i + 1, 2 * i + 1, -DAMP);
+            set(2 * i + 1, 2 * i + 1, -self.damp);
             if i > 0 {
                 set(2 * i + 1, 2 * i - 2, KS);
             }
@@ -748,18 +821,21 @@ fn banded_chain_matches_dense() {
         masses,
         band: None,
         exact_band: false,
+        damp: DAMP,
     };
     let (rd, sd) = run(&mut dense, &x0, &t_out, &o);
     let mut banded = Chain {
         masses,
         band: Some((3, 1)),
         exact_band: true,
+        damp: DAMP,
     };
     let (rb, sb) = run(&mut banded, &x0, &t_out, &o);
     let mut fd = Chain {
         masses,
         band: Some((3, 1)),
         exact_band: false,
+        damp: DAMP,
     };
     let (rf, sf) = run(&mut fd, &x0, &t_out, &o);
     let (sd, sb, sf) = (sd.unwrap(), sb.unwrap(), sf.unwrap());
@@ -787,18 +863,19 @@ fn banded_chain_matches_dense() {
     assert_eq!(sd.steps, sb.steps);
     println!("chain of {masses}: dense {sd:?}\n  banded {sb:?}\n  FD banded {sf:?}");
 
-    // 1000 masses (2000 states), banded only; Auto must choose Rodas4.
+    // 1000 masses (2000 states), banded only: Rodas4 on the band.
     let masses = 1000;
     let n = 2 * masses;
     let mut big = Chain {
         masses,
         band: Some((3, 1)),
         exact_band: true,
+        damp: DAMP,
     };
-    let o = opts(n, Method::Auto, 1e-6, 1e-9);
+    let o = opts(n, Method::Rodas4, 1e-6, 1e-9);
     let start = std::time::Instant::now();
     let mut integ = Integrator::new(&mut big, 0.0, &vec![0.0; n], 2.0, &o).unwrap();
-    assert_eq!(integ.method(), Method::Rodas4);
+    assert_eq!(integ.linear_algebra(), "banded");
     integ.advance_to(&mut big, 2.0).unwrap();
     // Far from the forced end the chain has not moved yet; near it, it has.
     assert!(integ.x()[0].abs() > 1e-6 && integ.x()[n - 2].abs() < 1e-12);

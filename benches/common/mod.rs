@@ -99,11 +99,19 @@ pub fn chain_with_units(n: usize) -> String {
     chain_of(n, [" [kg]", " [N/m]", " [N s/m]", " [N]"])
 }
 
-fn chain_of(n: usize, [m, k, b, f]: [&str; 4]) -> String {
+fn chain_of(n: usize, units: [&str; 4]) -> String {
+    spring_chain(n, 100.0, 0.5, units)
+}
+
+/// The chain of [`chain`] with springs of stiffness `k` and dampers of
+/// `b` (masses of 1): `b = 0` is undamped (its eigenvalues are imaginary,
+/// up to `2 sqrt(k)`); a large `b` with a large `k` is stiff (real parts
+/// down to about `-4 b`).
+pub fn spring_chain(n: usize, k: f64, b: f64, [m, ku, bu, f]: [&str; 4]) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "model chain{n}\nparam m = 1{m}\nparam k = 100{k}\nparam b = 0.5{b}\nparam F = 1{f}"
+        "model chain{n}\nparam m = 1{m}\nparam k = {k}{ku}\nparam b = {b}{bu}\nparam F = 1{f}"
     );
     let _ = writeln!(s, "Se force = F\nSf wall = 0\nbond push: force -> v1");
     for i in 1..=n {

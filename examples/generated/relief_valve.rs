@@ -3197,6 +3197,23 @@ impl Dopri5 {
         self.stiff
     }
 
+    /// The state that carries the stiffness of the last accepted step: the
+    /// largest component of `x_new - y_6` relative to its error weight
+    /// `atol_i + rtol |x_new_i|`. That difference is what Hairer's measure
+    /// ([`Dopri5::stiffness`]) divides by: a power-iteration step towards
+    /// the fastest mode, whose error limits a step held back by stability.
+    pub fn stiff_state(&self, rtol: f64, atol: &[f64]) -> usize {
+        let mut best = (0, -1.0);
+        for i in 0..self.n {
+            let w = atol[i] + rtol * self.ynew[i].abs();
+            let d = (self.ynew[i] - self.ytmp[i]).abs() / w;
+            if d > best.1 {
+                best = (i, d);
+            }
+        }
+        best.0
+    }
+
     /// Dense output of the last accepted step at `t` in `[t_old, t_old + h]`.
     pub fn dense(&self, t: f64, out: &mut [f64]) {
         let n = self.n;
@@ -3393,6 +3410,9 @@ pub struct Integrator {
     methods: Methods,
     rec: Recovery,
     stiffness: Stiffness,
+    /// Where a DOPRI5 run the caller chose was first found stiff: the time
+    /// and the state that carried the stiffness.
+    stiff_found: Option<(f64, usize)>,
     log: MethodLog,
     recovery: RecoveryStats,
     t: f64,
@@ -3565,6 +3585,7 @@ impl Integrator {
             methods,
             rec: Recovery::new(method),
             stiffness: Stiffness::default(),
+            stiff_found: None,
             log,
             recovery: RecoveryStats::default(),
             opts,
@@ -3609,6 +3630,14 @@ impl Integrator {
     /// Which method covered which span of time so far.
     pub fn method_log(&self) -> &MethodLog {
         &self.log
+    }
+    /// Where a run on DOPRI5 that the caller chose (not `auto`, which
+    /// switches instead) was first found stiff, by Hairer's test (its steps
+    /// held back by stability, not accuracy) or by stepping from one
+    /// switching event to the next: the time and the state that carried
+    /// the stiffness ([`super::Dopri5::stiff_state`]).
+    pub fn stiff_found(&self) -> Option<(f64, usize)> {
+        self.stiff_found
     }
     /// What the recovery from failures did so far.
     pub fn recovery_stats(&self) -> RecoveryStats {
@@ -3878,6 +3907,11 @@ impl Integrator {
     /// chatters (`chatter`) on a run of DOPRI5 with recovery on, to a stiff
     /// method for a stretch.
     fn found_stiff(&mut self, chatter: bool) {
+        let chosen = !self.auto && self.rec.primary == Method::Dopri5;
+        if chosen && self.stiff_found.is_none() {
+            let state = self.methods.stiff_state(self.opts.rtol, &self.opts.atol);
+            self.stiff_found = state.map(|i| (self.t, i));
+        }
         if self.methods.active() != self.rec.primary {
             self.rec.end_fallback();
             let primary = self.rec.primary;
@@ -4833,9 +4867,10 @@ enum Layout {
         ml: usize,
         mu: usize,
     },
-    /// The row of each value (for [`Jacobian::max_row_sum`]).
+    /// The place of each diagonal entry among the values, where the
+    /// pattern has one (for [`Jacobian::fastest_decay`]).
     Sparse {
-        rows: Vec<usize>,
+        diagonal: Vec<usize>,
     },
 }
 
@@ -4862,11 +4897,13 @@ impl Jacobian {
     /// Storage for the Jacobian of `sys` at its sparsity pattern, if it has one.
     pub fn sparse<S: OdeSystem + ?Sized>(sys: &S) -> Option<Self> {
         let pattern = sys.sparsity()?;
-        let rows = pattern.iter().map(|&(i, _)| i).collect();
+        let diagonal = (0..pattern.len())
+            .filter(|&k| pattern[k].0 == pattern[k].1)
+            .collect();
         Some(Jacobian::with(
             sys.n_states(),
             sys.n_switches(),
-            Layout::Sparse { rows },
+            Layout::Sparse { diagonal },
             pattern.len(),
         ))
     }
@@ -4947,28 +4984,23 @@ impl Jacobian {
         }
     }
 
-    /// The largest absolute row sum (Gershgorin's bound of the spectral radius).
-    pub fn max_row_sum(&self) -> f64 {
+    /// The fastest rate at which a state relaxes on its own: the largest
+    /// `-J_ii` over the diagonal (0 when none is negative). Unlike a bound
+    /// of the spectral radius it does not count the coupling between
+    /// states, which makes oscillations (imaginary eigenvalues, not stiff)
+    /// as well as stiff modes; and it is the same in any units of the
+    /// states (a diagonal scaling leaves the diagonal as it is).
+    pub fn fastest_decay(&self) -> f64 {
         let n = self.n;
-        match &self.layout {
-            Layout::Dense => self
-                .values
-                .chunks(n.max(1))
-                .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
+        let entry = |k: usize| -self.values[k];
+        let fastest = match &self.layout {
+            Layout::Dense => (0..n).map(|i| entry(i * n + i)).fold(0.0, f64::max),
+            Layout::Band { ml, mu } => (0..n)
+                .map(|i| entry(i * (ml + mu + 1) + ml))
                 .fold(0.0, f64::max),
-            Layout::Band { ml, mu } => self
-                .values
-                .chunks(ml + mu + 1)
-                .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
-                .fold(0.0, f64::max),
-            Layout::Sparse { rows } => {
-                let mut sums = vec![0.0; n];
-                for (&i, v) in rows.iter().zip(&self.values) {
-                    sums[i] += v.abs();
-                }
-                sums.into_iter().fold(0.0, f64::max)
-            }
-        }
+            Layout::Sparse { diagonal } => diagonal.iter().map(|&k| entry(k)).fold(0.0, f64::max),
+        };
+        fastest.max(0.0)
     }
 }
 
@@ -5197,6 +5229,15 @@ impl Methods {
     pub fn stiffness(&self) -> Option<f64> {
         match (self.active, &self.dopri5) {
             (Method::Dopri5, Some(d)) => Some(d.stiffness()),
+            _ => None,
+        }
+    }
+
+    /// The state that carries DOPRI5's stiffness in its last accepted step
+    /// ([`Dopri5::stiff_state`]); `None` on another method.
+    pub fn stiff_state(&self, rtol: f64, atol: &[f64]) -> Option<usize> {
+        match (self.active, &self.dopri5) {
+            (Method::Dopri5, Some(d)) => Some(d.stiff_state(rtol, atol)),
             _ => None,
         }
     }
@@ -7795,15 +7836,28 @@ pub fn err_norm(err: &[f64], x0: &[f64], x1: &[f64], atol: &[f64], rtol: f64) ->
     (sum / err.len().max(1) as f64).sqrt()
 }
 
-/// Chooses the method for [`Method::Auto`]: the Gershgorin bound `rho` of the
-/// Jacobian at `(t0, x0)` (the largest absolute row sum, in the layout of
-/// `structure`) times `span = t_end - t0` measures stiffness. DOPRI5 if
-/// `rho * span <= 1000` (DOPRI5 then needs at most ~300 steps for stability
-/// alone) and the system has at most 1000 states, or no linear algebra fits
-/// it (`structure` is `Err`; then a system without a sparsity pattern counts
-/// as not stiff); otherwise Rodas4 if the structure is banded or sparse or
-/// the system has more than 200 states, else Radau5. Costs one Jacobian
-/// evaluation (and a few `rhs` calls for a banded system without one).
+/// The stiffness above which `auto` starts on a stiff method: the fastest
+/// decay rate of a state at the start times the span. DOPRI5's stability
+/// interval on the negative real axis is about `h |lambda| <= 3.3`, so
+/// above it DOPRI5 would need more than about 300 steps for the stability
+/// of that mode alone.
+pub const STIFF: f64 = 1000.0;
+
+/// Chooses the method for [`Method::Auto`] by stiffness, not by size: a
+/// stiff method ([`stiff_method`]) when the model is clearly
+/// dissipative-stiff at `(t0, x0)`, that is when the fastest rate at which
+/// a state relaxes on its own, `-df_i/dx_i` ([`linear::Jacobian::fastest_decay`]),
+/// times `span = t_end - t0` exceeds [`STIFF`]; DOPRI5 otherwise, and
+/// always when no linear algebra fits the system (`structure` is `Err`)
+/// and it gives no sparsity pattern to measure with. An oscillation, stiff
+/// or not, has imaginary eigenvalues and no decay of its own: a spring
+/// chain is not stiff however large `k/m`, and DOPRI5 integrates it (its
+/// steps must resolve the oscillation anyway). A run that starts on
+/// DOPRI5 switches to the stiff method when Hairer's test finds it stiff
+/// later (`driver.rs`), so a stiffness that appears during the run, or that
+/// this estimate misses, costs a few stability-limited steps. Costs one
+/// Jacobian evaluation (and a few `rhs` calls for a banded system without
+/// one).
 pub fn choose_method<S: OdeSystem + ?Sized>(
     sys: &mut S,
     t0: f64,
@@ -7817,20 +7871,20 @@ pub fn choose_method<S: OdeSystem + ?Sized>(
         Ok(s) => Some(linear::Jacobian::new(sys, s)),
         Err(_) => linear::Jacobian::sparse(sys),
     };
-    let rho = match jac {
+    let decay = match jac {
         Some(mut jac) => {
             let mut ev = Eval::new(modes.to_vec(), n, span);
             let mut f0 = vec![0.0; n];
             let banded = matches!(structure, Ok(linear::Structure::Band { .. }));
             if banded && ev.rhs(sys, t0, x0, &mut f0).is_err() {
-                return Method::Rodas4;
+                return stiff_method(n, structure);
             }
             jac.evaluate(sys, &mut ev, t0, x0, &f0);
-            jac.max_row_sum()
+            jac.fastest_decay()
         }
         None => 0.0,
     };
-    if rho * span.abs() <= 1000.0 && (n <= 1000 || structure.is_err()) {
+    if decay * span.abs() <= STIFF {
         Method::Dopri5
     } else {
         stiff_method(n, structure)

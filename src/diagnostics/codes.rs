@@ -139,6 +139,7 @@ registry! {
     SEARCH_LIMIT = "W0012": "the causality search stopped at its work limit";
     LOOSE_TOLERANCE = "W0015": "a state's absolute tolerance is not far below its scale";
     UNCONTROLLED_STATE = "W0016": "a state stayed below its absolute tolerance for the whole run";
+    STIFF_EXPLICIT = "W0017": "an explicit method chosen for the run found the model stiff";
     DERIVED_OVERRIDE = "W0020": "a parameter given on the command line is derived from others";
     IGNORED_TOP_LEVEL = "W0030": "the top-level statements of an imported file are not imported";
     INFERRED_UNIT = "W0040": "a number written without a unit takes its dimension from its use";

@@ -9,6 +9,7 @@ pub mod plot;
 pub mod run;
 mod scales;
 mod singular;
+mod stiff;
 pub mod sweep;
 pub mod trajectory;
 pub mod window;

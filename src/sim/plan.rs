@@ -15,6 +15,7 @@ use crate::runtime::run;
 use crate::runtime::settings::{Given, Settings};
 use crate::runtime::solver::tolerance::StateTolerances;
 use crate::runtime::solver::{Method, SolverOptions};
+use crate::syntax::Span;
 
 /// Values given on the command line; each replaces the model's.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -46,6 +47,9 @@ pub struct Plan {
     /// scale, see [`crate::runtime::solver::tolerance`]).
     pub settings: Settings,
     pub method: Method,
+    /// Where the model's `sim` block chose `method`; `None` when it came
+    /// from the command line or is the default.
+    pub method_span: Option<Span>,
     pub params: Vec<f64>,
     /// What the run should say before it starts: a `--set` of a derived
     /// parameter (`W0020`).
@@ -96,13 +100,15 @@ pub fn plan(graph: &BondGraph, overrides: &Overrides) -> Result<Plan, Vec<Diagno
         set: !overrides.set.is_empty(),
     };
     let settings = settings::resolve(&graph.settings, &params, asker)?;
+    let from_model = graph.settings.solver.filter(|_| overrides.method.is_none());
     let method = overrides
         .method
-        .or(graph.settings.solver.map(|(m, _)| m))
+        .or(from_model.map(|(m, _)| m))
         .unwrap_or(Method::Auto);
     Ok(Plan {
         settings,
         method,
+        method_span: from_model.map(|(_, span)| span),
         params,
         warnings,
     })

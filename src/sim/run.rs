@@ -13,6 +13,7 @@ use std::io;
 use super::failure::{output_failure, solver_failure, Context};
 pub use super::scales::tolerance_warnings;
 use super::scales::uncontrolled_warnings;
+use super::stiff::stiffness_warning;
 use crate::diagnostics::{number, Diagnostic};
 use crate::equations::Equations;
 use crate::runtime::run::{self, RunError as Stop};
@@ -62,8 +63,12 @@ pub struct Report {
     pub methods: MethodLog,
     /// What the solver did to recover from failures.
     pub recovery: RecoveryStats,
-    /// Warnings about the run (`W0016`: a state the solver did not control).
+    /// Warnings about the run (`W0016`: a state the solver did not
+    /// control; `W0017`: an explicit method chosen for a stiff model).
     pub warnings: Vec<Diagnostic>,
+    /// Where a run of a DOPRI5 that the user chose was first found stiff:
+    /// the time and the state (`Integrator::stiff_found`).
+    pub stiff: Option<(f64, usize)>,
     /// The `stop when` condition that ended the run at `t_reached` (its
     /// index in [`Equations::stops`]).
     pub stopped_by: Option<usize>,
@@ -150,6 +155,13 @@ pub fn simulate(
     report.methods = integ.method_log().clone();
     report.recovery = integ.recovery_stats();
     report.warnings = uncontrolled_warnings(eqs, &tol, integ.peak());
+    report.stiff = integ.stiff_found();
+    report.warnings.extend(stiffness_warning(
+        eqs,
+        plan,
+        report.stiff,
+        report.stats.steps,
+    ));
     if integ.stopped() {
         report.stopped_by = model.stop_reason(integ.t(), integ.x());
     }

@@ -392,3 +392,24 @@ pub fn cases() -> Vec<Case> {
     });
     cases
 }
+
+/// Which method covered how much of the run, when more than one did.
+pub fn coverage(report: &run::Report) -> String {
+    let log = &report.methods;
+    if !log.switched() {
+        return String::new();
+    }
+    let names = ["dopri5", "radau5", "rodas4"];
+    let span = report.t_reached.max(f64::MIN_POSITIVE);
+    let parts: Vec<String> = names
+        .iter()
+        .zip(&log.totals)
+        .filter(|(_, (_, steps))| *steps > 0)
+        .map(|(m, (time, steps))| format!("{m} {:.0}%/{steps}", 100.0 * time / span))
+        .collect();
+    format!(
+        "{} in {} spans",
+        parts.join(" "),
+        log.spans().len() + log.more
+    )
+}

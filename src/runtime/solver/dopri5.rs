@@ -113,6 +113,23 @@ impl Dopri5 {
         self.stiff
     }
 
+    /// The state that carries the stiffness of the last accepted step: the
+    /// largest component of `x_new - y_6` relative to its error weight
+    /// `atol_i + rtol |x_new_i|`. That difference is what Hairer's measure
+    /// ([`Dopri5::stiffness`]) divides by: a power-iteration step towards
+    /// the fastest mode, whose error limits a step held back by stability.
+    pub fn stiff_state(&self, rtol: f64, atol: &[f64]) -> usize {
+        let mut best = (0, -1.0);
+        for i in 0..self.n {
+            let w = atol[i] + rtol * self.ynew[i].abs();
+            let d = (self.ynew[i] - self.ytmp[i]).abs() / w;
+            if d > best.1 {
+                best = (i, d);
+            }
+        }
+        best.0
+    }
+
     /// Dense output of the last accepted step at `t` in `[t_old, t_old + h]`.
     pub fn dense(&self, t: f64, out: &mut [f64]) {
         let n = self.n;

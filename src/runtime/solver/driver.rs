@@ -66,6 +66,9 @@ pub struct Integrator {
     methods: Methods,
     rec: Recovery,
     stiffness: Stiffness,
+    /// Where a DOPRI5 run the caller chose was first found stiff: the time
+    /// and the state that carried the stiffness.
+    stiff_found: Option<(f64, usize)>,
     log: MethodLog,
     recovery: RecoveryStats,
     t: f64,
@@ -238,6 +241,7 @@ impl Integrator {
             methods,
             rec: Recovery::new(method),
             stiffness: Stiffness::default(),
+            stiff_found: None,
             log,
             recovery: RecoveryStats::default(),
             opts,
@@ -282,6 +286,14 @@ impl Integrator {
     /// Which method covered which span of time so far.
     pub fn method_log(&self) -> &MethodLog {
         &self.log
+    }
+    /// Where a run on DOPRI5 that the caller chose (not `auto`, which
+    /// switches instead) was first found stiff, by Hairer's test (its steps
+    /// held back by stability, not accuracy) or by stepping from one
+    /// switching event to the next: the time and the state that carried
+    /// the stiffness ([`super::Dopri5::stiff_state`]).
+    pub fn stiff_found(&self) -> Option<(f64, usize)> {
+        self.stiff_found
     }
     /// What the recovery from failures did so far.
     pub fn recovery_stats(&self) -> RecoveryStats {
@@ -551,6 +563,11 @@ impl Integrator {
     /// chatters (`chatter`) on a run of DOPRI5 with recovery on, to a stiff
     /// method for a stretch.
     fn found_stiff(&mut self, chatter: bool) {
+        let chosen = !self.auto && self.rec.primary == Method::Dopri5;
+        if chosen && self.stiff_found.is_none() {
+            let state = self.methods.stiff_state(self.opts.rtol, &self.opts.atol);
+            self.stiff_found = state.map(|i| (self.t, i));
+        }
         if self.methods.active() != self.rec.primary {
             self.rec.end_fallback();
             let primary = self.rec.primary;

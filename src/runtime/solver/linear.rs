@@ -111,9 +111,10 @@ enum Layout {
         ml: usize,
         mu: usize,
     },
-    /// The row of each value (for [`Jacobian::max_row_sum`]).
+    /// The place of each diagonal entry among the values, where the
+    /// pattern has one (for [`Jacobian::fastest_decay`]).
     Sparse {
-        rows: Vec<usize>,
+        diagonal: Vec<usize>,
     },
 }
 
@@ -140,11 +141,13 @@ impl Jacobian {
     /// Storage for the Jacobian of `sys` at its sparsity pattern, if it has one.
     pub fn sparse<S: OdeSystem + ?Sized>(sys: &S) -> Option<Self> {
         let pattern = sys.sparsity()?;
-        let rows = pattern.iter().map(|&(i, _)| i).collect();
+        let diagonal = (0..pattern.len())
+            .filter(|&k| pattern[k].0 == pattern[k].1)
+            .collect();
         Some(Jacobian::with(
             sys.n_states(),
             sys.n_switches(),
-            Layout::Sparse { rows },
+            Layout::Sparse { diagonal },
             pattern.len(),
         ))
     }
@@ -225,28 +228,23 @@ impl Jacobian {
         }
     }
 
-    /// The largest absolute row sum (Gershgorin's bound of the spectral radius).
-    pub fn max_row_sum(&self) -> f64 {
+    /// The fastest rate at which a state relaxes on its own: the largest
+    /// `-J_ii` over the diagonal (0 when none is negative). Unlike a bound
+    /// of the spectral radius it does not count the coupling between
+    /// states, which makes oscillations (imaginary eigenvalues, not stiff)
+    /// as well as stiff modes; and it is the same in any units of the
+    /// states (a diagonal scaling leaves the diagonal as it is).
+    pub fn fastest_decay(&self) -> f64 {
         let n = self.n;
-        match &self.layout {
-            Layout::Dense => self
-                .values
-                .chunks(n.max(1))
-                .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
+        let entry = |k: usize| -self.values[k];
+        let fastest = match &self.layout {
+            Layout::Dense => (0..n).map(|i| entry(i * n + i)).fold(0.0, f64::max),
+            Layout::Band { ml, mu } => (0..n)
+                .map(|i| entry(i * (ml + mu + 1) + ml))
                 .fold(0.0, f64::max),
-            Layout::Band { ml, mu } => self
-                .values
-                .chunks(ml + mu + 1)
-                .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
-                .fold(0.0, f64::max),
-            Layout::Sparse { rows } => {
-                let mut sums = vec![0.0; n];
-                for (&i, v) in rows.iter().zip(&self.values) {
-                    sums[i] += v.abs();
-                }
-                sums.into_iter().fold(0.0, f64::max)
-            }
-        }
+            Layout::Sparse { diagonal } => diagonal.iter().map(|&k| entry(k)).fold(0.0, f64::max),
+        };
+        fastest.max(0.0)
     }
 }
 

@@ -157,6 +157,15 @@ impl Methods {
         }
     }
 
+    /// The state that carries DOPRI5's stiffness in its last accepted step
+    /// ([`Dopri5::stiff_state`]); `None` on another method.
+    pub fn stiff_state(&self, rtol: f64, atol: &[f64]) -> Option<usize> {
+        match (self.active, &self.dopri5) {
+            (Method::Dopri5, Some(d)) => Some(d.stiff_state(rtol, atol)),
+            _ => None,
+        }
+    }
+
     // The accessors below are only called for the active method, whose
     // workspace exists (the invariant); a missing one is a bug of this file.
     fn dopri5_mut(&mut self) -> &mut Dopri5 {

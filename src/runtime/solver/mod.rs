@@ -584,15 +584,28 @@ pub fn err_norm(err: &[f64], x0: &[f64], x1: &[f64], atol: &[f64], rtol: f64) ->
     (sum / err.len().max(1) as f64).sqrt()
 }
 
-/// Chooses the method for [`Method::Auto`]: the Gershgorin bound `rho` of the
-/// Jacobian at `(t0, x0)` (the largest absolute row sum, in the layout of
-/// `structure`) times `span = t_end - t0` measures stiffness. DOPRI5 if
-/// `rho * span <= 1000` (DOPRI5 then needs at most ~300 steps for stability
-/// alone) and the system has at most 1000 states, or no linear algebra fits
-/// it (`structure` is `Err`; then a system without a sparsity pattern counts
-/// as not stiff); otherwise Rodas4 if the structure is banded or sparse or
-/// the system has more than 200 states, else Radau5. Costs one Jacobian
-/// evaluation (and a few `rhs` calls for a banded system without one).
+/// The stiffness above which `auto` starts on a stiff method: the fastest
+/// decay rate of a state at the start times the span. DOPRI5's stability
+/// interval on the negative real axis is about `h |lambda| <= 3.3`, so
+/// above it DOPRI5 would need more than about 300 steps for the stability
+/// of that mode alone.
+pub const STIFF: f64 = 1000.0;
+
+/// Chooses the method for [`Method::Auto`] by stiffness, not by size: a
+/// stiff method ([`stiff_method`]) when the model is clearly
+/// dissipative-stiff at `(t0, x0)`, that is when the fastest rate at which
+/// a state relaxes on its own, `-df_i/dx_i` ([`linear::Jacobian::fastest_decay`]),
+/// times `span = t_end - t0` exceeds [`STIFF`]; DOPRI5 otherwise, and
+/// always when no linear algebra fits the system (`structure` is `Err`)
+/// and it gives no sparsity pattern to measure with. An oscillation, stiff
+/// or not, has imaginary eigenvalues and no decay of its own: a spring
+/// chain is not stiff however large `k/m`, and DOPRI5 integrates it (its
+/// steps must resolve the oscillation anyway). A run that starts on
+/// DOPRI5 switches to the stiff method when Hairer's test finds it stiff
+/// later (`driver.rs`), so a stiffness that appears during the run, or that
+/// this estimate misses, costs a few stability-limited steps. Costs one
+/// Jacobian evaluation (and a few `rhs` calls for a banded system without
+/// one).
 pub fn choose_method<S: OdeSystem + ?Sized>(
     sys: &mut S,
     t0: f64,
@@ -606,20 +619,20 @@ pub fn choose_method<S: OdeSystem + ?Sized>(
         Ok(s) => Some(linear::Jacobian::new(sys, s)),
         Err(_) => linear::Jacobian::sparse(sys),
     };
-    let rho = match jac {
+    let decay = match jac {
         Some(mut jac) => {
             let mut ev = Eval::new(modes.to_vec(), n, span);
             let mut f0 = vec![0.0; n];
             let banded = matches!(structure, Ok(linear::Structure::Band { .. }));
             if banded && ev.rhs(sys, t0, x0, &mut f0).is_err() {
-                return Method::Rodas4;
+                return stiff_method(n, structure);
             }
             jac.evaluate(sys, &mut ev, t0, x0, &f0);
-            jac.max_row_sum()
+            jac.fastest_decay()
         }
         None => 0.0,
     };
-    if rho * span.abs() <= 1000.0 && (n <= 1000 || structure.is_err()) {
+    if decay * span.abs() <= STIFF {
         Method::Dopri5
     } else {
         stiff_method(n, structure)
