@@ -15,6 +15,15 @@
 //! which the error column means nothing. Each run's absolute tolerance (a fraction of each state's scale, as `--atol` is) equals its
 //! `rtol`, as in Hairer and Wanner's work-precision diagrams: with bgc's
 //! default `atol` a tight `rtol` would measure the default instead.
+//!
+//! `-- --auto [MODEL]` prints `auto`'s table instead: at the default
+//! tolerances, on the valve, the cylinder, chains of 100, 1000 and 10000
+//! masses (lightly damped and undamped: oscillating, not stiff) and stiff
+//! chains (stiff springs, strong dampers), the method `auto` started on
+//! and which method covered how much of the run, against each method
+//! forced, with its time, steps and error against a tight reference (Radau5
+//! or Rodas4 for the stiff models, DOPRI5 for the chains; at `1e-9` for the
+//! chains of 10000).
 
 mod common;
 #[path = "../tests/robust/family.rs"]

@@ -31,7 +31,7 @@ pub enum SolverArg {
 /// What `--help` says of a method.
 fn method_help(method: Method) -> &'static str {
     match method {
-        Method::Auto => "Explicit or stiff, chosen from an estimate of the stiffness",
+        Method::Auto => "Explicit unless the model is clearly stiff at the start (a state's own decay rate times the span over 1000); switches to a stiff method when the run becomes stiff",
         Method::Dopri5 => "Dormand-Prince 5(4), explicit",
         Method::Radau5 => "Radau IIA order 5, implicit (stiff)",
         Method::Rodas4 => "Rosenbrock 4(3), linearly implicit (stiff)",
