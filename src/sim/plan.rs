@@ -6,7 +6,7 @@
 //! the runtime's ([`crate::runtime::settings`], [`crate::runtime::run`]),
 //! the same code emitted programs run.
 
-use crate::diagnostics::{codes, number, Diagnostic};
+use crate::diagnostics::{codes, number, Diagnostic, Span};
 use crate::equations::Model;
 use crate::graph::expr::{EvalError, ExprKind, ParamId};
 use crate::graph::settings::{self, Asker};
@@ -15,7 +15,6 @@ use crate::runtime::run;
 use crate::runtime::settings::{Given, Settings};
 use crate::runtime::solver::tolerance::StateTolerances;
 use crate::runtime::solver::{Method, SolverOptions};
-use crate::syntax::Span;
 
 /// Values given on the command line; each replaces the model's.
 #[derive(Debug, Clone, Default, PartialEq)]
