@@ -45,9 +45,8 @@ fn best(reps: usize, mut f: impl FnMut()) -> f64 {
 
 fn interpreted(source: &str) -> Timing {
     let derived = bgc::derive(source);
-    let graph = derived.checked.graph.expect("a graph");
     let eqs = derived.equations.expect("equations");
-    let plan = run::plan(&graph, &Overrides::default()).expect("a plan");
+    let plan = run::plan(&eqs, &Overrides::default()).expect("a plan");
     let (reps, calls) = counts(eqs.n_states());
     let sim = best(reps, || {
         let (_, outcome) = run::simulate(&eqs, &plan, &mut |t, values| {
@@ -157,19 +156,17 @@ fn main() {{
 fn emitted(name: &str, source: &str, dir: &std::path::Path) -> Result<(Timing, f64), String> {
     let derived = bgc::derive(source);
     let sources = derived.checked.sources;
-    let graph = derived.checked.graph.ok_or("no graph")?;
     let eqs = derived.equations.ok_or("no equations")?;
     let input = bgc::codegen::Input {
         file: name,
         sources: &sources,
-        graph: &graph,
         equations: &eqs,
     };
     let (reps, calls) = counts(eqs.n_states());
     let code = bgc::codegen::emit_rust(&input, &bgc::codegen::Options::default()).code
         + &bench_main(reps, calls);
-    let src = dir.join(format!("{}.rs", graph.name));
-    let exe = dir.join(&graph.name);
+    let src = dir.join(format!("{}.rs", eqs.name));
+    let exe = dir.join(&eqs.name);
     std::fs::write(&src, code).map_err(|e| e.to_string())?;
     let start = Instant::now();
     let out = Command::new("rustc")

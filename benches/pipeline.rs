@@ -73,7 +73,7 @@ fn measure(name: &str, text: &str, overrides: &bgc::sim::run::Overrides) -> Row 
     let (eqs, derive) = time(|| bgc::equations::derive(graph, causality, dimensions, &mut sink));
     row.derive = derive;
     row.states = eqs.n_states();
-    let plan = match bgc::sim::run::plan(graph, overrides) {
+    let plan = match bgc::sim::run::plan(&eqs, overrides) {
         Ok(plan) => plan,
         Err(_) => {
             row.failed = Some("settings".into());
@@ -162,11 +162,11 @@ fn main() {
     }
     println!("\nchains of N masses, springs and dampers, simulated for 10 s (auto solver)\n");
     print_header();
-    let ten_seconds = bgc::sim::run::Overrides {
+    let ten_seconds = bgc::sim::run::Overrides::from(bgc::sim::run::Given {
         t_end: Some(10.0),
         dt: Some(0.01),
         ..Default::default()
-    };
+    });
     for n in [10, 100, 1000, 10000] {
         print_row(&measure(&format!("chain N = {n}"), &chain(n), &ten_seconds));
     }

@@ -21,7 +21,7 @@ mod common;
 mod family;
 
 use bgc::runtime::solver::Method;
-use bgc::sim::run::Overrides;
+use bgc::sim::run::{Given, Overrides};
 use family::{Loaded, Rows};
 use std::time::Instant;
 
@@ -53,12 +53,10 @@ struct Run {
 /// Runs `model` with `method` at `rtol = atol = tol`; the time (of the
 /// whole run: plan, integration, rows) is the best of `repeats`.
 fn run(model: &Model, method: Method, tol: f64, repeats: usize) -> Run {
-    let overrides = Overrides {
-        rtol: Some(tol),
-        atol: Some(tol),
-        method: Some(method),
-        ..model.base.clone()
-    };
+    let mut overrides = model.base.clone();
+    overrides.given.rtol = Some(tol);
+    overrides.given.atol = Some(tol);
+    overrides.method = Some(method);
     let mut best = f64::INFINITY;
     let mut last = None;
     for _ in 0..repeats.max(1) {
@@ -155,10 +153,10 @@ fn main() {
     println!("bgc work-precision table (release build; time = best of 3 whole runs)");
     let models: [(&str, Loader); 3] = [
         ("relief_valve", || {
-            let dt = Overrides {
+            let dt = Overrides::from(Given {
                 dt: Some(1e-3),
-                ..Overrides::default()
-            };
+                ..Given::default()
+            });
             model("relief_valve", &family::model_source("relief_valve"), dt)
         }),
         ("check_valve_cylinder", || {
@@ -169,11 +167,11 @@ fn main() {
             )
         }),
         ("chain N = 100", || {
-            let ten_seconds = Overrides {
+            let ten_seconds = Overrides::from(Given {
                 t_end: Some(10.0),
                 dt: Some(0.01),
-                ..Overrides::default()
-            };
+                ..Given::default()
+            });
             model("chain N = 100", &common::chain(100), ten_seconds)
         }),
     ];

@@ -68,12 +68,11 @@ fn stage(name: &str, text: &str, t_end: f64) -> Result<String, String> {
             Ok(format!("{} bytes", bgc::draw::svg::write(&drawing).len()))
         }
         "emit" => {
-            let (g, _, e) = derived()?;
+            let (_, _, e) = derived()?;
             let sources = bgc::syntax::SourceMap::single("model.bg", text);
             let input = bgc::codegen::Input {
                 file: "model.bg",
                 sources: &sources,
-                graph: &g,
                 equations: &e,
             };
             let options = bgc::codegen::Options {
@@ -93,14 +92,17 @@ fn stage(name: &str, text: &str, t_end: f64) -> Result<String, String> {
                 "rodas4" => Method::Rodas4,
                 _ => Method::Auto,
             };
-            let (g, _, e) = derived()?;
+            let (_, _, e) = derived()?;
             let overrides = bgc::sim::run::Overrides {
-                t_end: Some(t_end),
-                dt: Some(t_end / 100.0),
+                given: bgc::sim::run::Given {
+                    t_end: Some(t_end),
+                    dt: Some(t_end / 100.0),
+                    ..Default::default()
+                },
                 method: Some(method),
                 ..Default::default()
             };
-            let plan = bgc::sim::run::plan(&g, &overrides).map_err(|_| "no plan".to_string())?;
+            let plan = bgc::sim::run::plan(&e, &overrides).map_err(|_| "no plan".to_string())?;
             let (report, outcome) = bgc::sim::run::simulate(&e, &plan, &mut |_, _| Ok(()));
             let steps = report.stats.steps + report.stats.rejected;
             match outcome {

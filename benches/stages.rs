@@ -93,7 +93,7 @@ fn child(family: &str, bonds: usize) {
     let eqs = bgc::equations::derive(&graph, &causality, &dimensions, &mut sink);
     lap(start);
     let start = Instant::now();
-    let plan = bgc::sim::run::plan(&graph, &Default::default());
+    let plan = bgc::sim::run::plan(&eqs, &Default::default());
     let compiled = plan.ok().map(|p| eqs.compile(&p.params).is_ok());
     lap(start);
     // `bgc equations`: the derivation as text.

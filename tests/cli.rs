@@ -96,13 +96,12 @@ fn sim_csv_on_stdout_matches_the_library() {
     ))
     .unwrap();
     let derived = bgc::derive(&source);
-    let graph = derived.checked.graph.unwrap();
     let eqs = derived.equations.unwrap();
-    let ov = bgc::sim::run::Overrides {
+    let ov = bgc::sim::run::Overrides::from(bgc::sim::run::Given {
         dt: Some(0.5),
         ..Default::default()
-    };
-    let plan = bgc::sim::run::plan(&graph, &ov).unwrap();
+    });
+    let plan = bgc::sim::run::plan(&eqs, &ov).unwrap();
     let mut lib = Vec::new();
     let (_, outcome) = bgc::sim::run::simulate(&eqs, &plan, &mut |t, v| {
         let mut row = vec![t];

@@ -72,16 +72,12 @@ fn same_model(flat: &str, composed: &str, rename: &dyn Fn(&str) -> String) {
         describe(&flat, &|n| n.to_string())
     );
     // The right-hand sides, at the initial state and at random states.
-    let (fg, cg) = (
-        flat.checked.graph.as_ref().unwrap(),
-        composed.checked.graph.as_ref().unwrap(),
-    );
     let (fe, ce) = (
         flat.equations.as_ref().unwrap(),
         composed.equations.as_ref().unwrap(),
     );
-    let fp = run::plan(fg, &run::Overrides::default()).expect("a plan");
-    let cp = run::plan(cg, &run::Overrides::default()).expect("a plan");
+    let fp = run::plan(fe, &run::Overrides::default()).expect("a plan");
+    let cp = run::plan(ce, &run::Overrides::default()).expect("a plan");
     let mut fm = fe.compile(&fp.params).expect("compiles");
     let mut cm = ce.compile(&cp.params).expect("compiles");
     assert_eq!(fm.x0, cm.x0, "initial states");

@@ -227,8 +227,8 @@ fn simulate(rel: &str) -> Run {
     let eq = derive(&graph, &causality, &dimensions, &mut sink);
     assert!(!sink.has_errors(), "{rel}: {:#?}", sink.diagnostics());
     // The settings, tolerances and output grid of `bgc sim`.
-    let plan = bgc::sim::run::plan(&graph, &Default::default())
-        .unwrap_or_else(|e| panic!("{rel}: {e:#?}"));
+    let plan =
+        bgc::sim::run::plan(&eq, &Default::default()).unwrap_or_else(|e| panic!("{rel}: {e:#?}"));
     let params = plan.params.clone();
     let mut model = eq
         .compile(&params)

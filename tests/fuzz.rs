@@ -190,14 +190,14 @@ fn simulate_source(source: &str) -> Result<(), TestCaseError> {
         &mut bgc::graph::NoFiles,
         &bgc::CheckOptions::default(),
     );
-    let (Some(graph), Some(eqs)) = (&derived.checked.graph, &derived.equations) else {
+    let Some(eqs) = &derived.equations else {
         return Ok(());
     };
-    let ov = Overrides {
+    let ov = Overrides::from(run::Given {
         max_steps: Some(2_000),
-        ..Overrides::default()
-    };
-    let Ok(mut plan) = run::plan(graph, &ov) else {
+        ..Default::default()
+    });
+    let Ok(mut plan) = run::plan(eqs, &ov) else {
         return Ok(());
     };
     plan.settings.dt = plan.settings.dt.max(plan.settings.t_end / 200.0);

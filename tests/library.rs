@@ -4,7 +4,7 @@
 //! the library's run API with tight tolerances.
 
 use bgc::runtime::solver::Method;
-use bgc::sim::run::{self, Overrides, RunError};
+use bgc::sim::run::{self, Given, Overrides, RunError};
 
 struct Run {
     names: Vec<String>,
@@ -31,17 +31,19 @@ fn simulate(source: &str, t_end: f64) -> Run {
     let derived = bgc::derive(source);
     let diagnostics = &derived.checked.diagnostics;
     assert!(diagnostics.is_empty(), "{source}\n{diagnostics:#?}");
-    let graph = derived.checked.graph.expect("graph");
     let eqs = derived.equations.expect("equations");
     let overrides = Overrides {
-        t_end: Some(t_end),
-        dt: Some(t_end / 200.0),
-        rtol: Some(1e-10),
-        atol: Some(1e-12),
+        given: Given {
+            t_end: Some(t_end),
+            dt: Some(t_end / 200.0),
+            rtol: Some(1e-10),
+            atol: Some(1e-12),
+            ..Given::default()
+        },
         method: Some(Method::Auto),
         ..Overrides::default()
     };
-    let plan = run::plan(&graph, &overrides).expect("a plan");
+    let plan = run::plan(&eqs, &overrides).expect("a plan");
     let (names, _) = run::columns(&eqs);
     let mut rows = Vec::new();
     let (_, outcome) = run::simulate(&eqs, &plan, &mut |t, v| {

@@ -11,7 +11,7 @@
 mod family;
 
 use bgc::runtime::solver::Method;
-use bgc::sim::run::{self, Overrides};
+use bgc::sim::run::{self, Given, Overrides};
 use family::*;
 
 #[test]
@@ -48,7 +48,7 @@ fn a_declared_scale_in_a_unit_is_converted_to_si() {
         ),
     ] {
         let m = load_source(&TANK.replace("output p", &format!("{init}\noutput p")));
-        let plan = run::plan(&m.graph, &Overrides::default()).expect("a valid plan");
+        let plan = run::plan(&m.eqs, &Overrides::default()).expect("a valid plan");
         let model = m.eqs.compile(&plan.params).expect("compiles");
         let (got, want) = match (model.state_scales[0], want) {
             (StateScale::Nominal(a), StateScale::Nominal(b)) => (a, b),
@@ -65,7 +65,10 @@ fn a_declared_scale_in_a_unit_is_converted_to_si() {
 /// A run of `m` with `p_crack` set (if given) and `rtol` (default if `None`).
 fn run_at(m: &Loaded, p_crack: Option<f64>, rtol: Option<f64>) -> (run::Report, Rows) {
     let overrides = Overrides {
-        rtol,
+        given: Given {
+            rtol,
+            ..Given::default()
+        },
         set: p_crack
             .map(|p| ("p_crack".to_string(), p))
             .into_iter()
@@ -208,7 +211,10 @@ fn run_two_volumes(
     let source = two_volumes(vol, flow, law);
     let overrides = Overrides {
         method,
-        rtol,
+        given: Given {
+            rtol,
+            ..Given::default()
+        },
         ..Overrides::default()
     };
     let (report, rows) = simulate(&load_source(&source), &overrides);

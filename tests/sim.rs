@@ -10,7 +10,7 @@
 use bgc::equations::{Equations, Model};
 use bgc::graph::{BondGraph, NodeKind};
 use bgc::runtime::solver::{integrate, Method, OdeSystem};
-use bgc::sim::run::{self, Overrides, Plan, RunError};
+use bgc::sim::run::{self, Given, Overrides, Plan, RunError};
 
 const SOLVERS: [Method; 4] = [Method::Dopri5, Method::Radau5, Method::Rodas4, Method::Auto];
 
@@ -76,7 +76,7 @@ fn exact(m: &Loaded) -> Run {
 }
 
 fn run_with(m: &Loaded, overrides: &Overrides, exact: bool) -> Result<Run, String> {
-    let plan = run::plan(&m.graph, overrides).map_err(|e| format!("{e:#?}"))?;
+    let plan = run::plan(&m.eqs, overrides).map_err(|e| format!("{e:#?}"))?;
     let (names, _) = run::columns(&m.eqs);
     let mut rows = Vec::new();
     let mut on_row = |t: f64, v: &[f64]| {
@@ -101,9 +101,12 @@ fn run_with(m: &Loaded, overrides: &Overrides, exact: bool) -> Result<Run, Strin
 
 fn tight(method: Method) -> Overrides {
     Overrides {
+        given: Given {
+            rtol: Some(1e-10),
+            atol: Some(1e-12),
+            ..Given::default()
+        },
         method: Some(method),
-        rtol: Some(1e-10),
-        atol: Some(1e-12),
         ..Overrides::default()
     }
 }
@@ -144,11 +147,11 @@ fn output_grid_from_zero_to_t_end() {
     assert_eq!(run.rows.last().unwrap().0, 20.0);
     assert!(run.rows.windows(2).all(|w| w[1].0 > w[0].0));
     // A t_end that is not a multiple of dt still ends exactly there.
-    let ov = Overrides {
+    let ov = Overrides::from(Given {
         t_end: Some(1.005),
         dt: Some(0.1),
-        ..Overrides::default()
-    };
+        ..Given::default()
+    });
     let run = simulate(&m, &ov).unwrap();
     let times: Vec<f64> = run.rows.iter().map(|r| r.0).collect();
     assert_eq!(times.len(), 12);
@@ -312,11 +315,9 @@ fn lossless_lc_conserves_energy_over_many_periods() {
     // L = 1, C = 0.25: period pi; 100 periods.
     let m = load("lc_oscillator");
     for method in [Method::Dopri5, Method::Radau5, Method::Rodas4] {
-        let ov = Overrides {
-            t_end: Some(100.0 * std::f64::consts::PI),
-            dt: Some(0.05),
-            ..tight(method)
-        };
+        let mut ov = tight(method);
+        ov.given.t_end = Some(100.0 * std::f64::consts::PI);
+        ov.given.dt = Some(0.05);
         let run = simulate(&m, &ov).unwrap();
         let e = run.column("E");
         let e0 = run.rows[0].1[e];
@@ -364,7 +365,7 @@ fn power_balances_at_every_junction_along_trajectories() {
         "rlc_series",
     ] {
         let m = load(name);
-        let plan: Plan = run::plan(&m.graph, &Overrides::default()).unwrap();
+        let plan: Plan = run::plan(&m.eqs, &Overrides::default()).unwrap();
         let mut model = m.eqs.compile(&plan.params).unwrap();
         let x0 = model.x0.clone();
         let opts = plan.solver_options(&mut model);
@@ -464,9 +465,12 @@ fn raw_square_root_orifice_tank_matches_its_implicit_solution() {
     };
     for method in [Method::Radau5, Method::Rodas4, Method::Auto] {
         let ov = Overrides {
+            given: Given {
+                rtol: Some(1e-8),
+                t_end: Some(2e-3),
+                ..Given::default()
+            },
             method: Some(method),
-            rtol: Some(1e-8),
-            t_end: Some(2e-3),
             ..Overrides::default()
         };
         let run = simulate(&m, &ov).unwrap_or_else(|e| panic!("{method:?}: {e}"));
@@ -544,7 +548,7 @@ fn relief_valve_step_response_settles_at_a_steady_state() {
     assert!(settled, "P is steady after t = 1 s");
     // The end state is a steady state: every derivative is small against
     // the state's own scale over the run's duration.
-    let plan = run::plan(&m.graph, &Overrides::default()).unwrap();
+    let plan = run::plan(&m.eqs, &Overrides::default()).unwrap();
     let mut model = m.eqs.compile(&plan.params).unwrap();
     let x0 = model.x0.clone();
     let opts = plan.solver_options(&mut model);
@@ -584,7 +588,7 @@ fn set_changes_a_parameter_and_unknown_names_are_refused() {
         set: vec![("v".into(), 2.0)],
         ..Overrides::default()
     };
-    let errors = run::plan(&m.graph, &ov).unwrap_err();
+    let errors = run::plan(&m.eqs, &ov).unwrap_err();
     assert_eq!(errors[0].code.as_str(), "E0043");
     assert!(
         errors[0].help.iter().any(|h| h.contains("`V`")),
@@ -610,7 +614,7 @@ sim { t_end = 5*tau; dt = tau/10 }",
         set: vec![("tau".into(), -1.0)],
         ..Overrides::default()
     };
-    let errors = run::plan(&m.graph, &ov).unwrap_err();
+    let errors = run::plan(&m.eqs, &ov).unwrap_err();
     assert!(
         errors.iter().all(|d| d.code.as_str() == "E0020"),
         "{errors:#?}"
@@ -871,12 +875,12 @@ fn tolerances_are_taken_at_the_start_of_the_run() {
     let late = load_source(&delayed_tank(1.0));
     let early = load_source(&delayed_tank(-1.0));
     let at = |m: &Loaded, t_start: f64| {
-        let overrides = Overrides {
+        let overrides = Overrides::from(Given {
             t_start: Some(t_start),
             t_end: Some(t_start + 1.0),
-            ..Overrides::default()
-        };
-        let plan = run::plan(&m.graph, &overrides).expect("a valid plan");
+            ..Given::default()
+        });
+        let plan = run::plan(&m.eqs, &overrides).expect("a valid plan");
         let mut model = m.eqs.compile(&plan.params).expect("compiles");
         let tol = plan.tolerances(&mut model);
         let rows = simulate(m, &overrides).expect("a run").rows;

@@ -8,9 +8,9 @@
 //! (The emitted Rust of models with tables, `t_start` and `stop when` is
 //! compared with `bgc sim` in `tests/codegen.rs`.)
 
-use bgc::graph::{BondGraph, DataFiles, NoFiles};
+use bgc::graph::{DataFiles, NoFiles};
 use bgc::runtime::solver::Method;
-use bgc::sim::run::{self, Overrides, Report, RunError};
+use bgc::sim::run::{self, Given, Overrides, Report, RunError};
 
 struct Run {
     names: Vec<String>,
@@ -29,7 +29,7 @@ impl Run {
     }
 }
 
-fn graph_of(source: &str, files: &mut dyn DataFiles) -> (BondGraph, bgc::equations::Equations) {
+fn equations_of(source: &str, files: &mut dyn DataFiles) -> bgc::equations::Equations {
     let derived = bgc::derive_with(source, files);
     let errors: Vec<_> = derived
         .checked
@@ -38,15 +38,12 @@ fn graph_of(source: &str, files: &mut dyn DataFiles) -> (BondGraph, bgc::equatio
         .filter(|d| d.is_error())
         .collect();
     assert!(errors.is_empty(), "{source}\n{errors:#?}");
-    (
-        derived.checked.graph.expect("a graph"),
-        derived.equations.expect("equations"),
-    )
+    derived.equations.expect("equations")
 }
 
 fn simulate_with(source: &str, files: &mut dyn DataFiles, overrides: &Overrides) -> Run {
-    let (graph, eqs) = graph_of(source, files);
-    let plan = run::plan(&graph, overrides).expect("a plan");
+    let eqs = equations_of(source, files);
+    let plan = run::plan(&eqs, overrides).expect("a plan");
     let (names, _) = run::columns(&eqs);
     let mut rows = Vec::new();
     let (report, outcome) = run::simulate(&eqs, &plan, &mut |t, v| {
@@ -157,8 +154,8 @@ fn the_steps_land_on_the_breakpoints_so_the_integral_is_exact() {
         }
     }
     // The breakpoints are the model's time events (t = 0 is the start).
-    let (graph, eqs) = graph_of(&integrator("t_end = 3"), &mut NoFiles);
-    let plan = run::plan(&graph, &Overrides::default()).expect("a plan");
+    let eqs = equations_of(&integrator("t_end = 3"), &mut NoFiles);
+    let plan = run::plan(&eqs, &Overrides::default()).expect("a plan");
     let model = eqs.compile(&plan.params).expect("a model");
     let breakpoints: Vec<f64> = knots().iter().map(|k| k.0).collect();
     assert_eq!(
@@ -190,10 +187,10 @@ fn t_start_shifts_the_run_and_the_table_reads_absolute_time() {
     // The command line's --t-start replaces the model's.
     let run = simulate(
         &integrator("t_start = 1; t_end = 3; dt = 0.125"),
-        &Overrides {
+        &Overrides::from(Given {
             t_start: Some(2.5),
-            ..Overrides::default()
-        },
+            ..Given::default()
+        }),
     );
     assert_eq!(run.rows.first().map(|r| r.0), Some(2.5));
     assert_eq!(run.rows.len(), 5);

@@ -114,15 +114,16 @@ sim { t_end = 1; dt = 1 }
 "#;
 
 fn params(source: &str, set: &[(&str, f64)]) -> Vec<(String, f64)> {
-    let checked = bgc::check(source);
-    assert!(checked.diagnostics.is_empty(), "{:#?}", checked.diagnostics);
-    let graph = checked.graph.expect("a graph");
+    let derived = bgc::derive(source);
+    let diagnostics = &derived.checked.diagnostics;
+    assert!(diagnostics.is_empty(), "{diagnostics:#?}");
+    let eqs = derived.equations.expect("equations");
     let overrides = bgc::sim::run::Overrides {
         set: set.iter().map(|(n, v)| (n.to_string(), *v)).collect(),
         ..Default::default()
     };
-    let plan = bgc::sim::run::plan(&graph, &overrides).expect("a plan");
-    graph
+    let plan = bgc::sim::run::plan(&eqs, &overrides).expect("a plan");
+    eqs.definitions
         .params
         .iter()
         .map(|p| p.name.clone())

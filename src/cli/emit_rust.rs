@@ -46,7 +46,6 @@ pub(crate) fn run(args: &EmitRustArgs, color: ColorChoice) -> u8 {
     let input = Input {
         file: &loaded.file,
         sources: &loaded.sources,
-        graph: &loaded.graph,
         equations: &loaded.equations,
     };
     let options = Options {

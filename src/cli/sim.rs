@@ -87,17 +87,19 @@ pub struct RunArgs {
 impl RunArgs {
     pub(crate) fn overrides(&self) -> Overrides {
         Overrides {
-            t_start: self.t_start,
-            t_end: self.t_end,
-            dt: self.dt,
-            rtol: self.rtol,
-            atol: self.atol,
-            max_step: self.max_step,
+            given: crate::runtime::settings::Given {
+                t_start: self.t_start,
+                t_end: self.t_end,
+                dt: self.dt,
+                rtol: self.rtol,
+                atol: self.atol,
+                max_step: self.max_step,
+                max_steps: self.max_steps,
+            },
             method: match self.solver {
                 Some(SolverArg::Method(method)) => Some(method),
                 _ => None,
             },
-            max_steps: self.max_steps,
             set: self.set.clone(),
         }
     }
@@ -276,7 +278,7 @@ pub(crate) fn load(
         }
         return Err(1);
     };
-    let plan = match run::plan(&graph, overrides) {
+    let plan = match run::plan(&equations, overrides) {
         Ok(plan) => plan,
         Err(errors) => {
             fail(color, &sources, &errors);
@@ -284,7 +286,7 @@ pub(crate) fn load(
         }
     };
     let mut warnings = plan.warnings.clone();
-    warnings.extend(run::tolerance_warnings(&graph, &equations, &plan));
+    warnings.extend(run::tolerance_warnings(&equations, &plan));
     print_diagnostics(color, &sources, &warnings);
     Ok(Loaded {
         file,

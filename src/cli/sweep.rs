@@ -105,8 +105,9 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
         .params
         .iter()
         .filter_map(|a| {
-            let id = loaded.graph.param_by_name(&a.name)?;
-            derived_override(&loaded.graph, id, &format!("--param {}=...", a.name))
+            let defs = &loaded.equations.definitions;
+            let id = defs.param_by_name(&a.name)?;
+            derived_override(defs, id, &format!("--param {}=...", a.name))
         })
         .collect();
     print_diagnostics(color, &loaded.sources, &warnings);
@@ -128,7 +129,6 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
         }
     };
     let results = match run_sweep(
-        &loaded.graph,
         &loaded.equations,
         &overrides,
         &args.params,

@@ -8,20 +8,17 @@
 //! derived one (its expression uses other parameters) is an `Option<f64>`,
 //! `None` meaning "computed from its expression", `Some(v)` overriding it
 //! as `bgc sim --set` does. `Model::new(params)` resolves them in
-//! dependency order ([`crate::graph::BondGraph::param_order`]), then
+//! dependency order ([`crate::equations::Definitions::param_order`]), then
 //! computes every constant node of the tapes (the interpreter's parameter
 //! fold) into the table `c`, the initial state and the time events, so a
 //! changed field changes every quantity that depends on it.
 
-use petgraph::graph::NodeIndex;
-use std::collections::HashMap;
 use std::fmt::Write as _;
 
 use crate::equations::ir::{NodeId, Op};
 use crate::equations::tape::{instr_for, Tape};
-use crate::equations::{Equations, TimeShift};
+use crate::equations::{Definitions, Equations, TimeShift};
 use crate::graph::expr::ParamId;
-use crate::graph::{BondGraph, NodeKind};
 use crate::syntax::ast::ScaleKind;
 
 use super::expr;
@@ -48,20 +45,19 @@ pub struct Layout<'a> {
     pub stops: Tape,
     /// Whether any tape solves an algebraic loop.
     pub has_loops: bool,
-    /// The graph's nodes by name (one lookup per state).
-    nodes_by_name: HashMap<&'a str, NodeIndex>,
 }
 
 impl<'a> Layout<'a> {
     /// Compiles the tapes and assigns every constant node its text.
     pub fn new(input: &'a Input<'a>) -> Layout<'a> {
-        let (graph, eq) = (input.graph, input.equations);
+        let eq = input.equations;
+        let params = &eq.definitions.params;
         let mut namer = Namer::new();
-        let fields: Vec<String> = graph.params.iter().map(|p| namer.field(&p.name)).collect();
-        let derived: Vec<bool> = graph.params.iter().map(|p| p.is_derived()).collect();
+        let fields: Vec<String> = params.iter().map(|p| namer.field(&p.name)).collect();
+        let derived: Vec<bool> = params.iter().map(|p| p.is_derived()).collect();
         // The instruction lists do not depend on the parameter values (only
         // the folded registers do, and those are emitted as `c`).
-        let dummy = vec![0.0; graph.params.len()];
+        let dummy = vec![0.0; params.len()];
         let jac_roots: Vec<NodeId> = eq.jacobian.entries.iter().map(|e| e.value).collect();
         let switch_roots: Vec<NodeId> = eq.ir.switches.iter().map(|s| s.g).collect();
         let output_roots: Vec<NodeId> = eq.outputs.iter().map(|o| o.value).collect();
@@ -117,16 +113,12 @@ impl<'a> Layout<'a> {
             bonds,
             stops,
             has_loops,
-            nodes_by_name: graph
-                .graph
-                .node_indices()
-                .map(|n| (graph.graph[n].name.as_str(), n))
-                .collect(),
         }
     }
 
-    pub fn graph(&self) -> &BondGraph {
-        self.input.graph
+    /// The model's parameters and settings.
+    pub fn defs(&self) -> &Definitions {
+        &self.input.equations.definitions
     }
 
     pub fn eq(&self) -> &Equations {
@@ -154,24 +146,16 @@ impl<'a> Layout<'a> {
     /// Where a state comes from: `the q of the C `C3` (bond 3)`.
     fn state_origin(&self, i: usize) -> String {
         let s = &self.eq().states[i];
-        let graph = self.graph();
-        let mut text = format!("`{}`", s.name);
-        if let Some(&node) = self.nodes_by_name.get(s.element.as_str()) {
-            if let NodeKind::Element(element) = &graph.graph[node].kind {
-                let _ = write!(
-                    text,
-                    ": the {} of the {} `{}`",
-                    var_word(s.var),
-                    element.kind.keyword(),
-                    s.element
-                );
-                if let Some(bond) = element.ports.get(s.port).and_then(|p| p.bond) {
-                    let _ = write!(text, " on bond {}", graph.graph[bond].name);
-                }
-            }
-            if let Some(d) = &graph.graph[node].description {
-                let _ = write!(text, " ({})", doc_text(d));
-            }
+        let mut text = format!(
+            "`{}`: the {} of the {} `{}` on bond {}",
+            s.name,
+            var_word(s.var),
+            s.kind.keyword(),
+            s.element,
+            s.bond
+        );
+        if let Some(d) = &s.description {
+            let _ = write!(text, " ({})", doc_text(d));
         }
         text
     }
@@ -201,7 +185,7 @@ fn names<'s>(items: impl Iterator<Item = &'s str>) -> String {
 
 /// The layout constants and the index modules `state` and `output`.
 pub fn emit_layout(w: &mut Writer, l: &Layout) {
-    let (graph, eq) = (l.graph(), l.eq());
+    let (defs, eq) = (l.defs(), l.eq());
     let n = eq.states.len();
     let columns = if eq.outputs.is_empty() {
         "N_STATES"
@@ -231,7 +215,7 @@ pub fn emit_layout(w: &mut Writer, l: &Layout) {
         ),
         (
             "N_PARAMS",
-            graph.params.len().to_string(),
+            defs.params.len().to_string(),
             "The number of parameters.".into(),
         ),
         (
@@ -262,11 +246,11 @@ pub fn emit_layout(w: &mut Writer, l: &Layout) {
             "The number of `stop when` conditions.".into(),
         ),
     ];
-    w.doc(format!("The model's name, `{}`.", graph.name));
+    w.doc(format!("The model's name, `{}`.", eq.name));
     w.line("#[allow(dead_code)]");
     w.line(format!(
         "pub const MODEL_NAME: &str = {};",
-        string(&graph.name)
+        string(&eq.name)
     ));
     for (name, value, doc) in consts {
         w.doc(doc);
@@ -324,7 +308,7 @@ pub fn emit_layout(w: &mut Writer, l: &Layout) {
     w.line("#[allow(dead_code)]");
     w.line(format!(
         "pub const PARAM_NAMES: [&str; N_PARAMS] = [{}];",
-        names(graph.params.iter().map(|p| p.name.as_str()))
+        names(defs.params.iter().map(|p| p.name.as_str()))
     ));
     let mut doc = String::from(
         "The bonds in order: `bond_values` gives the effort of bond `b` at `2 b`\nand its flow at `2 b + 1`.\n",
@@ -398,12 +382,10 @@ pub fn emit_layout(w: &mut Writer, l: &Layout) {
         if let Some(unit) = &o.unit {
             let _ = write!(doc, " \\[{unit}\\]");
         }
-        if let Some(decl) = graph.outputs.iter().find(|d| d.name == o.name) {
-            if let Some(d) = &decl.description {
-                let _ = write!(doc, ": {}", doc_text(d));
-            }
-            let _ = write!(doc, "\n\n`output {} = {}`", o.name, l.text(decl.value.span));
+        if let Some(d) = &o.description {
+            let _ = write!(doc, ": {}", doc_text(d));
         }
+        let _ = write!(doc, "\n\n`output {} = {}`", o.name, l.text(o.value_span));
         w.doc(doc);
         w.line(format!(
             "pub const {}: usize = {i};",
@@ -415,28 +397,27 @@ pub fn emit_layout(w: &mut Writer, l: &Layout) {
 
 /// `Params`, its `Default`, `Values` and the resolution in dependency order.
 pub fn emit_params(w: &mut Writer, l: &Layout) {
-    let graph = l.graph();
-    let defaults = graph.param_values(&[]).unwrap_or_default();
+    let (defs, eq) = (l.defs(), l.eq());
+    let defaults = defs.param_values(&[]).unwrap_or_default();
     w.doc(format!(
         "The parameters of `{}`, the model's values as defaults, in SI units\n\
          (a value the model writes in `mm` is here in `m`). A derived\n\
          parameter (its expression uses others) is `None` to compute it from\n\
          its expression, or `Some(value)` to override it (as `bgc sim --set`).\n\
          Pass them to `Model::new`.",
-        graph.name
+        eq.name
     ));
     w.line("#[derive(Debug, Clone, Copy, PartialEq)]");
     w.line("#[allow(non_snake_case)]");
     w.open("pub struct Params {");
-    for (i, p) in graph.params.iter().enumerate() {
+    for (i, p) in defs.params.iter().enumerate() {
         let mut doc = String::new();
         if let Some(d) = &p.description {
             doc.push_str(&doc_text(d));
         } else {
             doc.push_str(&format!("`{}`", p.name));
         }
-        let info = &l.eq().params[i];
-        match (&info.unit, &info.si_unit) {
+        match (p.unit.as_ref().map(|u| &u.text), &p.si_unit) {
             (Some(written), Some(si)) => {
                 let _ = write!(
                     doc,
@@ -465,7 +446,7 @@ pub fn emit_params(w: &mut Writer, l: &Layout) {
     w.doc("The model's values.");
     w.open("fn default() -> Params {");
     w.open("Params {");
-    for (i, _) in graph.params.iter().enumerate() {
+    for (i, _) in defs.params.iter().enumerate() {
         let value = if l.derived[i] {
             "None".to_string()
         } else {
@@ -481,7 +462,7 @@ pub fn emit_params(w: &mut Writer, l: &Layout) {
     w.line("#[derive(Debug, Clone, Copy, PartialEq)]");
     w.line("#[allow(dead_code, non_snake_case)]");
     w.open("pub struct Values {");
-    for (i, p) in graph.params.iter().enumerate() {
+    for (i, p) in defs.params.iter().enumerate() {
         w.doc(format!("`{}`", p.name));
         w.line(format!("pub {}: f64,", l.fields[i]));
     }
@@ -495,7 +476,7 @@ pub fn emit_params(w: &mut Writer, l: &Layout) {
     );
     w.line("#[allow(clippy::approx_constant, clippy::eq_op, clippy::excessive_precision)]");
     w.open("pub fn resolve(&self) -> Values {");
-    if graph.params.is_empty() {
+    if defs.params.is_empty() {
         w.line("Values {}");
     } else {
         w.open("let mut p = Values {");
@@ -504,10 +485,10 @@ pub fn emit_params(w: &mut Writer, l: &Layout) {
         }
         w.close("};");
         let param = |id: ParamId| format!("p.{}", l.fields[id.0]);
-        for &id in &graph.param_order {
+        for &id in &defs.param_order {
             let f = &l.fields[id.0];
             if l.derived[id.0] {
-                let e = expr::constant(&graph.params[id.0].value, &param);
+                let e = expr::constant(&defs.params[id.0].value, &param);
                 w.open(format!("p.{f} = match self.{f} {{"));
                 w.line("Some(value) => value,");
                 w.line(format!("None => {e},"));

@@ -59,8 +59,7 @@ pub fn emit_errors(w: &mut Writer, l: &Layout) {
 
 /// `Settings` (with the solver: also its grid and solver options).
 pub fn emit_settings(w: &mut Writer, l: &Layout, with_solver: bool) {
-    let graph = l.input.graph;
-    let s = &graph.settings;
+    let s = &l.defs().settings;
     let fields: &[(&str, &str, &Option<Expr>)] = &[
         (
             "t_start",
@@ -145,22 +144,24 @@ fn emit_settings_new(w: &mut Writer, l: &Layout, fields: &Fields, with_solver: b
     w.close("}");
     w.line(".resolve();");
     w.open("Settings {");
-    for (name, _, _) in fields {
-        w.line(format!("{name}: s.{name},"));
-    }
+    copy_fields(w, fields, "s");
     if with_solver {
         // The variant's name in the pasted solver is its `Debug` form.
-        let method = l
-            .input
-            .graph
-            .settings
-            .solver
-            .map_or(Method::Auto, |(m, _)| m);
+        let method = l.defs().settings.solver.map_or(Method::Auto, |(m, _)| m);
         w.line(format!("method: solver::Method::{method:?},"));
     }
     w.line("max_steps: s.max_steps,");
     w.close("}");
     w.close("}");
+}
+
+/// The settings' fields of a struct expression, each from the same field
+/// of `from` (the emitted `Settings` and the runtime's have the same
+/// fields, the method and `max_steps` apart).
+fn copy_fields(w: &mut Writer, fields: &Fields, from: &str) {
+    for (name, _, _) in fields {
+        w.line(format!("{name}: {from}.{name},"));
+    }
 }
 
 /// `Settings::run`, `grid` and `solver_options`: the runtime's form of
@@ -170,9 +171,7 @@ fn emit_settings_run(w: &mut Writer, fields: &Fields) {
     w.doc("These settings as the runtime takes them (`runtime::settings`), the method apart.");
     w.open("pub fn run(&self) -> runtime::settings::Settings {");
     w.open("runtime::settings::Settings {");
-    for (name, _, _) in fields {
-        w.line(format!("{name}: self.{name},"));
-    }
+    copy_fields(w, fields, "self");
     w.line("max_steps: self.max_steps,");
     w.close("}");
     w.close("}");

@@ -24,7 +24,8 @@ pub use derive::derive;
 pub use system::{CompileError, LoopFailure, Model, NonFinite, Outputs, GENERAL_HELP};
 pub use tape::Cause;
 
-use crate::syntax::ast::PortVariable;
+use crate::graph::expr::{Expr, ParamId};
+use crate::syntax::ast::{ElementKind, PortVariable};
 use crate::syntax::Span;
 use ir::{Ir, NodeId};
 
@@ -40,11 +41,14 @@ use ir::{Ir, NodeId};
 #[derive(Debug, Clone)]
 pub struct Equations {
     pub name: String,
+    /// What the model declares besides its equations: its parameters and
+    /// their expressions, its `sim` block and its description (what
+    /// `sim::plan` and code generation read, so that they need no graph).
+    pub definitions: Definitions,
     pub ir: Ir,
     /// The states, ordered by a breadth-first walk of the graph from its
     /// first element (so a chain of elements gives a banded Jacobian).
     pub states: Vec<StateVar>,
-    pub params: Vec<ParamInfo>,
     /// `dx_i/dt`, one per state.
     pub derivatives: Vec<NodeId>,
     /// Initial values, one per state (default 0).
@@ -73,18 +77,58 @@ pub struct Equations {
     pub notes: Vec<String>,
 }
 
+/// The model's declarations that are not equations, copied from the graph.
+///
+/// Invariants: `params` are the graph's, in its order (`ParamId(i)` is
+/// `params[i]`), their expressions resolved and SI; `param_order` lists
+/// every parameter after those its expression uses; `settings` are the
+/// `sim` block the graph checked (`graph::settings`).
+#[derive(Debug, Clone)]
+pub struct Definitions {
+    /// The model's description (its leading comment).
+    pub description: Option<String>,
+    pub params: Vec<ParamInfo>,
+    /// The parameters in an order where each comes after those it uses.
+    pub param_order: Vec<ParamId>,
+    /// The `sim` block: constant expressions of the parameters.
+    pub settings: crate::graph::Settings,
+}
+
+impl Definitions {
+    /// Evaluates every parameter, with `overrides` replacing the values of
+    /// the named parameters (their expressions are not evaluated).
+    pub fn param_values(
+        &self,
+        overrides: &[(ParamId, f64)],
+    ) -> Result<Vec<f64>, crate::graph::ParamError> {
+        let value = |id: ParamId| &self.params[id.0].value;
+        crate::graph::param_values(self.params.len(), &self.param_order, value, overrides)
+    }
+
+    /// Looks a parameter up by name.
+    pub fn param_by_name(&self, name: &str) -> Option<ParamId> {
+        self.params.iter().position(|p| p.name == name).map(ParamId)
+    }
+}
+
 /// A state variable.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StateVar {
     /// `C14.q`, `C3.e`, `Rx.h.p`.
     pub name: String,
     pub element: String,
+    /// The element's kind (`C`, `I`, a multiport's `C`).
+    pub kind: ElementKind,
     /// The port index (0 for a one-port).
     pub port: usize,
+    /// The name of the bond at that port, as written (`3`, `push`).
+    pub bond: String,
     /// `q` or `p`, or `e`/`f` for the rate form.
     pub var: PortVariable,
     /// The SI unit of its dimension, when the model determines it.
     pub unit: Option<String>,
+    /// The element's description, when the model gives one.
+    pub description: Option<String>,
     /// The element's name in its declaration.
     pub span: Span,
 }
@@ -99,16 +143,28 @@ pub struct StateScaleDecl {
     pub span: Span,
 }
 
-/// A parameter, for code generation.
+/// A parameter: its defining expression and its units.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParamInfo {
     pub name: String,
-    /// The unit as written (the value is SI whatever it is).
-    pub unit: Option<String>,
+    /// Its value, an expression of the parameters before it, in SI.
+    pub value: Expr,
+    /// The unit as written (the value is SI whatever it is; a `--set`
+    /// value is in this unit).
+    pub unit: Option<crate::units::Unit>,
     /// The SI unit its value is in, when that is not the unit as written
     /// (`m` for `[mm]`) or no unit is written and the model determines one.
     pub si_unit: Option<String>,
+    pub description: Option<String>,
     pub span: Span,
+}
+
+impl ParamInfo {
+    /// Whether the parameter is derived from others (as
+    /// [`crate::graph::Param::is_derived`]).
+    pub fn is_derived(&self) -> bool {
+        self.value.uses_params()
+    }
 }
 
 /// A named value (signal or output).
@@ -122,7 +178,12 @@ pub struct NamedValue {
     /// What it measures (`pressure`), for plot axes.
     pub quantity: Option<String>,
     pub value: NodeId,
+    /// The declaration's description, when the model gives one.
+    pub description: Option<String>,
+    /// The declaration.
     pub span: Span,
+    /// The expression of its value as written.
+    pub value_span: Span,
 }
 
 /// The effort and flow of a bond.

@@ -266,10 +266,16 @@ impl Equations {
     pub fn compile(&self, params: &[f64]) -> Result<Model, CompileError> {
         assert_eq!(
             params.len(),
-            self.params.len(),
+            self.definitions.params.len(),
             "one value per parameter of the model"
         );
-        if let Some((p, &v)) = self.params.iter().zip(params).find(|(_, v)| !v.is_finite()) {
+        if let Some((p, &v)) = self
+            .definitions
+            .params
+            .iter()
+            .zip(params)
+            .find(|(_, v)| !v.is_finite())
+        {
             return Err(CompileError::NonFiniteParam {
                 name: p.name.clone(),
                 span: p.span,

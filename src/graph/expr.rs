@@ -93,6 +93,13 @@ pub enum ExprKind {
 }
 
 impl Expr {
+    /// Whether the expression uses a parameter.
+    pub fn uses_params(&self) -> bool {
+        let mut uses = false;
+        self.walk(&mut |e| uses |= matches!(e.kind, ExprKind::Param(_)));
+        uses
+    }
+
     /// Calls `visit` on this expression and every subexpression, parents first.
     pub fn walk(&self, visit: &mut dyn FnMut(&Expr)) {
         crate::stack::guard(|| self.walk_here(visit));

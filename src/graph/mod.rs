@@ -28,7 +28,10 @@ pub use tables::{DataFiles, NoFiles, Table};
 use crate::runtime::solver::Method;
 use crate::syntax::ast::{ElementKind, JunctionKind, PortVariable, StrokeEnd};
 use crate::syntax::Span;
-use petgraph::graph::{DiGraph, EdgeIndex, NodeIndex};
+use petgraph::graph::DiGraph;
+/// A bond's and a node's index: side tables of later stages are indexed
+/// by `index()`.
+pub use petgraph::graph::{EdgeIndex, NodeIndex};
 
 /// How messages name a bond: `bond 3`, `bond push`.
 pub struct BondLabel<'a>(pub &'a str);
@@ -215,10 +218,7 @@ impl Param {
     /// another parameter): a `--set` then replaces its value alone, and
     /// emitted code makes it an `Option<f64>` override.
     pub fn is_derived(&self) -> bool {
-        let mut uses = false;
-        self.value
-            .walk(&mut |e| uses |= matches!(e.kind, expr::ExprKind::Param(_)));
-        uses
+        self.value.uses_params()
     }
 }
 
@@ -282,7 +282,63 @@ pub struct Settings {
     pub solver: Option<(Method, Span)>,
 }
 
+impl std::ops::Index<NodeIndex> for BondGraph {
+    type Output = Node;
+    fn index(&self, node: NodeIndex) -> &Node {
+        &self.graph[node]
+    }
+}
+
+impl std::ops::Index<EdgeIndex> for BondGraph {
+    type Output = Bond;
+    fn index(&self, bond: EdgeIndex) -> &Bond {
+        &self.graph[bond]
+    }
+}
+
+/// The domain API the stages after the graph use (`graph[node]`,
+/// `graph[bond]` and these): no stage outside `graph` reaches petgraph.
 impl BondGraph {
+    /// The bonds, in declaration order.
+    pub fn bonds(&self) -> impl Iterator<Item = EdgeIndex> + '_ {
+        self.graph.edge_indices()
+    }
+
+    /// The nodes (junctions and elements), in declaration order.
+    pub fn nodes(&self) -> impl Iterator<Item = NodeIndex> + '_ {
+        self.graph.node_indices()
+    }
+
+    /// The number of bonds.
+    pub fn bond_count(&self) -> usize {
+        self.graph.edge_count()
+    }
+
+    /// The number of nodes.
+    pub fn node_count(&self) -> usize {
+        self.graph.node_count()
+    }
+
+    /// A bond's ends, `(tail, head)`: power flows from the tail to the head.
+    pub fn ends(&self, bond: EdgeIndex) -> (NodeIndex, NodeIndex) {
+        self.graph
+            .edge_endpoints(bond)
+            .expect("a bond of this graph")
+    }
+
+    /// The elements with their nodes, in declaration order.
+    pub fn elements(&self) -> impl Iterator<Item = (NodeIndex, &Element)> + '_ {
+        self.nodes().filter_map(|n| Some((n, self.element(n)?)))
+    }
+
+    /// The port of an element by its name (`h`, `1`; empty for a one-port).
+    pub fn port_by_name(&self, node: NodeIndex, name: &str) -> Option<usize> {
+        self.element(node)?
+            .ports
+            .iter()
+            .position(|p| p.name == name)
+    }
+
     /// The node's element, if it is one.
     pub fn element(&self, node: NodeIndex) -> Option<&Element> {
         match &self.graph[node].kind {
@@ -298,7 +354,7 @@ impl BondGraph {
 
     /// The port of `node` that `bond` attaches to.
     pub fn port_of(&self, node: NodeIndex, bond: EdgeIndex) -> usize {
-        let (tail, _) = self.graph.edge_endpoints(bond).expect("bond exists");
+        let (tail, _) = self.ends(bond);
         if tail == node {
             self.graph[bond].tail_port
         } else {
@@ -342,20 +398,8 @@ impl BondGraph {
     /// Evaluates every parameter, with `overrides` replacing the values of
     /// the named parameters (their expressions are not evaluated).
     pub fn param_values(&self, overrides: &[(ParamId, f64)]) -> Result<Vec<f64>, ParamError> {
-        let mut values = vec![f64::NAN; self.params.len()];
-        for &id in &self.param_order {
-            if let Some((_, v)) = overrides.iter().find(|(o, _)| *o == id) {
-                values[id.0] = *v;
-                continue;
-            }
-            let value =
-                expr::eval_constant(&self.params[id.0].value, &values).map_err(|e| ParamError {
-                    param: id,
-                    reason: e,
-                })?;
-            values[id.0] = value;
-        }
-        Ok(values)
+        let value = |id: ParamId| &self.params[id.0].value;
+        param_values(self.params.len(), &self.param_order, value, overrides)
     }
 
     /// Looks a parameter up by name.
@@ -390,6 +434,31 @@ impl BondGraph {
             self.graph.node_count() - junctions,
         )
     }
+}
+
+/// Evaluates `count` parameters whose expressions `value` gives, each
+/// after those it uses (`order`), with `overrides`
+/// replacing the values of the named parameters (their expressions are
+/// not evaluated): the one evaluation of the graph's and the equations'
+/// parameters.
+pub fn param_values<'a>(
+    count: usize,
+    order: &[ParamId],
+    value: impl Fn(ParamId) -> &'a Expr,
+    overrides: &[(ParamId, f64)],
+) -> Result<Vec<f64>, ParamError> {
+    let mut values = vec![f64::NAN; count];
+    for &id in order {
+        if let Some((_, v)) = overrides.iter().find(|(o, _)| *o == id) {
+            values[id.0] = *v;
+            continue;
+        }
+        values[id.0] = expr::eval_constant(value(id), &values).map_err(|e| ParamError {
+            param: id,
+            reason: e,
+        })?;
+    }
+    Ok(values)
 }
 
 /// A parameter that could not be evaluated.

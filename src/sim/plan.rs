@@ -7,10 +7,9 @@
 //! the same code emitted programs run.
 
 use crate::diagnostics::{codes, number, Diagnostic};
-use crate::equations::Model;
+use crate::equations::{Definitions, Equations, Model};
 use crate::graph::expr::{EvalError, ExprKind, ParamId};
 use crate::graph::settings::{self, Asker};
-use crate::graph::BondGraph;
 use crate::runtime::run;
 use crate::runtime::settings::{Given, Settings};
 use crate::runtime::solver::tolerance::StateTolerances;
@@ -19,18 +18,23 @@ use crate::runtime::solver::{Method, SolverOptions};
 /// Values given on the command line; each replaces the model's.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Overrides {
-    pub t_start: Option<f64>,
-    pub t_end: Option<f64>,
-    pub dt: Option<f64>,
-    pub rtol: Option<f64>,
-    pub atol: Option<f64>,
-    pub max_step: Option<f64>,
+    /// The times, tolerances and step limit (`--t-end`, `--rtol`, ...).
+    pub given: Given,
     pub method: Option<Method>,
-    pub max_steps: Option<usize>,
     /// `--set NAME=VALUE`, in order (a later one wins); each value is in
     /// the unit the parameter is written in (`--set yo=3` is 3 mm for
     /// `param yo = 2.5 [mm]`).
     pub set: Vec<(String, f64)>,
+}
+
+impl From<Given> for Overrides {
+    /// The settings `given`, with the model's method and parameter values.
+    fn from(given: Given) -> Overrides {
+        Overrides {
+            given,
+            ..Overrides::default()
+        }
+    }
 }
 
 /// The resolved settings of a run.
@@ -39,7 +43,7 @@ pub struct Overrides {
 /// `dt`, `rtol`, `atol`, `max_step` are positive (and finite, except
 /// `max_step`, which may be infinite), and the grid has at most
 /// [`MAX_ROWS`] rows; `params` holds one finite-or-not value per parameter
-/// of the graph, in its order (compiling rejects non-finite ones).
+/// of the model, in its order (compiling rejects non-finite ones).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
     /// The times, tolerances and limits (`atol` a fraction of each state's
@@ -78,27 +82,19 @@ impl Plan {
     }
 }
 
-/// Resolves the settings of a run of `graph` (built without errors) with
+/// Resolves the settings of a run of `eqs` (derived without errors) with
 /// the command line's `overrides`.
-pub fn plan(graph: &BondGraph, overrides: &Overrides) -> Result<Plan, Vec<Diagnostic>> {
-    let (params, warnings) = parameter_values(graph, overrides)?;
-    let given = Given {
-        t_start: overrides.t_start,
-        t_end: overrides.t_end,
-        dt: overrides.dt,
-        rtol: overrides.rtol,
-        atol: overrides.atol,
-        max_step: overrides.max_step,
-        max_steps: overrides.max_steps,
-    };
+pub fn plan(eqs: &Equations, overrides: &Overrides) -> Result<Plan, Vec<Diagnostic>> {
+    let defs = &eqs.definitions;
+    let (params, warnings) = parameter_values(defs, overrides)?;
     let asker = Asker::Run {
-        given: &given,
+        given: &overrides.given,
         set: !overrides.set.is_empty(),
     };
-    let settings = settings::resolve(&graph.settings, &params, asker)?;
+    let settings = settings::resolve(&defs.settings, &params, asker)?;
     let method = overrides
         .method
-        .or(graph.settings.solver.map(|(m, _)| m))
+        .or(defs.settings.solver.map(|(m, _)| m))
         .unwrap_or(Method::Auto);
     Ok(Plan {
         settings,
@@ -111,37 +107,37 @@ pub fn plan(graph: &BondGraph, overrides: &Overrides) -> Result<Plan, Vec<Diagno
 /// The value of every parameter with the `--set` overrides, and the
 /// warnings of overridden derived parameters.
 fn parameter_values(
-    graph: &BondGraph,
+    defs: &Definitions,
     overrides: &Overrides,
 ) -> Result<(Vec<f64>, Vec<Diagnostic>), Vec<Diagnostic>> {
     let mut errors = Vec::new();
     let mut set = Vec::new();
     let mut warnings = Vec::new();
     for (name, value) in &overrides.set {
-        match graph.param_by_name(name) {
+        match defs.param_by_name(name) {
             Some(id) => {
                 if !set.iter().any(|(p, _)| *p == id) {
                     let flag = format!("--set {name}={}", number(*value));
-                    warnings.extend(derived_override(graph, id, &flag));
+                    warnings.extend(derived_override(defs, id, &flag));
                 }
                 // A value given for a parameter is in the parameter's unit.
-                let si = graph.params[id.0]
+                let si = defs.params[id.0]
                     .unit
                     .as_ref()
-                    .map_or(*value, |w| w.unit.to_si(*value));
+                    .map_or(*value, |u| u.to_si(*value));
                 set.retain(|(p, _)| *p != id);
                 set.push((id, si));
             }
-            None => errors.push(unknown_parameter(graph, "--set", name)),
+            None => errors.push(unknown_parameter(defs, "--set", name)),
         }
     }
     if !errors.is_empty() {
         return Err(errors);
     }
-    match graph.param_values(&set) {
+    match defs.param_values(&set) {
         Ok(values) => Ok((values, warnings)),
         Err(e) => {
-            let param = &graph.params[e.param.0];
+            let param = &defs.params[e.param.0];
             let d = match e.reason {
                 EvalError::DivisionByZero(span) => Diagnostic::error(
                     codes::DIVISION_BY_ZERO,
@@ -165,15 +161,15 @@ fn parameter_values(
 /// by `flag`) of a derived parameter (`param tau = R*C`): the override
 /// replaces the parameter's value alone, as a `Some` does in the `Params`
 /// of emitted code; what the parameter is computed from keeps its value.
-pub fn derived_override(graph: &BondGraph, id: ParamId, flag: &str) -> Option<Diagnostic> {
-    let param = &graph.params[id.0];
+pub fn derived_override(defs: &Definitions, id: ParamId, flag: &str) -> Option<Diagnostic> {
+    let param = &defs.params[id.0];
     if !param.is_derived() {
         return None;
     }
     let mut from = Vec::new();
     param.value.walk(&mut |e| {
         if let ExprKind::Param(p) = e.kind {
-            let name = format!("`{}`", graph.params[p.0].name);
+            let name = format!("`{}`", defs.params[p.0].name);
             if !from.contains(&name) {
                 from.push(name);
             }
@@ -207,12 +203,12 @@ pub fn derived_override(graph: &BondGraph, id: ParamId, flag: &str) -> Option<Di
 }
 
 /// `E0043` for `flag NAME=...` (`--set`, `--param`) naming no parameter.
-pub fn unknown_parameter(graph: &BondGraph, flag: &str, name: &str) -> Diagnostic {
+pub fn unknown_parameter(defs: &Definitions, flag: &str, name: &str) -> Diagnostic {
     let mut d = Diagnostic::error(
         codes::UNKNOWN_PARAMETER,
         format!("`{flag} {name}=...`: the model has no parameter `{name}`"),
     );
-    let best = graph
+    let best = defs
         .params
         .iter()
         .map(|p| p.name.as_str())
@@ -224,7 +220,7 @@ pub fn unknown_parameter(graph: &BondGraph, flag: &str, name: &str) -> Diagnosti
     if let Some((_, _, best)) = best {
         d = d.with_help(format!("a parameter with a similar name exists: `{best}`"));
     }
-    let all: Vec<&str> = graph.params.iter().map(|p| p.name.as_str()).collect();
+    let all: Vec<&str> = defs.params.iter().map(|p| p.name.as_str()).collect();
     if all.is_empty() {
         d.with_note("the model declares no parameters")
     } else {

@@ -20,6 +20,7 @@ use crate::runtime::solver::recovery::{MethodLog, RecoveryStats};
 use crate::runtime::solver::{Method, SolverErrorKind, Stats};
 
 pub use super::plan::{plan, Overrides, Plan};
+pub use crate::runtime::settings::Given;
 
 /// The columns of a run after `t`: the model's outputs, or its states when
 /// it declares no output. Gives `(names, units)`.

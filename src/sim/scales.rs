@@ -7,7 +7,6 @@
 use super::plan::Plan;
 use crate::diagnostics::{codes, number, Diagnostic};
 use crate::equations::Equations;
-use crate::graph::BondGraph;
 use crate::runtime::solver::tolerance::{ScaleSource, StateTolerances};
 use crate::syntax::ast::ScaleKind;
 
@@ -25,7 +24,7 @@ pub const NOISE: f64 = 1e-6;
 /// declared `atol` that is not far below what the run knows of its state's
 /// magnitude. Compiles the model; nothing when it cannot be compiled (the
 /// run reports that).
-pub fn tolerance_warnings(graph: &BondGraph, eqs: &Equations, plan: &Plan) -> Vec<Diagnostic> {
+pub fn tolerance_warnings(eqs: &Equations, plan: &Plan) -> Vec<Diagnostic> {
     let mut out = Vec::new();
     if plan.settings.atol > LOOSE {
         let mut d = Diagnostic::warning(
@@ -36,7 +35,7 @@ pub fn tolerance_warnings(graph: &BondGraph, eqs: &Equations, plan: &Plan) -> Ve
                 percent(plan.settings.atol)
             ),
         );
-        if let Some(expr) = &graph.settings.atol {
+        if let Some(expr) = &eqs.definitions.settings.atol {
             d = d.with_primary(expr.span, "a fraction of each state's scale");
         }
         out.push(

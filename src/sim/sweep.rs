@@ -13,7 +13,6 @@ use super::run::{self, Overrides, Report, RunError};
 use super::trajectory::Trajectory;
 use crate::diagnostics::Diagnostic;
 use crate::equations::Equations;
-use crate::graph::BondGraph;
 use crate::runtime::settings::MAX_ROWS;
 
 /// One swept parameter and its values.
@@ -214,7 +213,6 @@ pub struct PointResult {
 /// invalid by a value) are returned before anything runs. `done` is called
 /// after each point with the number finished so far.
 pub fn run_sweep(
-    graph: &BondGraph,
     eqs: &Equations,
     base: &Overrides,
     axes: &[SweepAxis],
@@ -229,8 +227,8 @@ pub fn run_sweep(
     })?;
     let unknown: Vec<Diagnostic> = axes
         .iter()
-        .filter(|a| graph.param_by_name(&a.name).is_none())
-        .map(|a| super::plan::unknown_parameter(graph, "--param", &a.name))
+        .filter(|a| eqs.definitions.param_by_name(&a.name).is_none())
+        .map(|a| super::plan::unknown_parameter(&eqs.definitions, "--param", &a.name))
         .collect();
     if !unknown.is_empty() {
         return Err(unknown);
@@ -241,7 +239,7 @@ pub fn run_sweep(
         for (axis, &v) in axes.iter().zip(&values) {
             ov.set.push((axis.name.clone(), v));
         }
-        run::plan(graph, &ov).map(|plan| (values, plan))
+        run::plan(eqs, &ov).map(|plan| (values, plan))
     };
     let mut rows = 0.0;
     for i in 0..count {

@@ -7,7 +7,7 @@
 #![allow(dead_code)] // the test and the bench each use their part
 
 use bgc::runtime::solver::Method;
-use bgc::sim::run::{self, Overrides, RunError};
+use bgc::sim::run::{self, Given, Overrides, RunError};
 
 /// A checked model and its equations.
 pub struct Loaded {
@@ -47,7 +47,7 @@ pub type Rows = Vec<(f64, Vec<f64>)>;
 
 /// The rows of a run, or its diagnostic (`CODE: message`); and its report.
 pub fn simulate(m: &Loaded, overrides: &Overrides) -> (run::Report, Result<Rows, String>) {
-    let plan = run::plan(&m.graph, overrides).expect("a valid plan");
+    let plan = run::plan(&m.eqs, overrides).expect("a valid plan");
     let mut rows = Vec::new();
     let (report, outcome) = run::simulate(&m.eqs, &plan, &mut |t, v| {
         rows.push((t, v.to_vec()));
@@ -109,10 +109,12 @@ pub struct Case {
 impl Case {
     fn overrides(&self, method: Option<Method>, rtol: Option<f64>) -> Overrides {
         Overrides {
+            given: Given {
+                rtol,
+                ..Given::default()
+            },
             method,
-            rtol,
             set: self.set.clone(),
-            ..Overrides::default()
         }
     }
 

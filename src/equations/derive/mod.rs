@@ -18,7 +18,9 @@ mod lower;
 mod storage;
 
 use super::ir::{Ir, NodeId, Origin, What};
-use super::{jacobian, loops, BondVars, Equations, NamedValue, ParamInfo, StateVar, TearKind};
+use super::{
+    jacobian, loops, BondVars, Definitions, Equations, NamedValue, ParamInfo, StateVar, TearKind,
+};
 use crate::causality::invert;
 use crate::causality::loops::{junction_setter, Var};
 use crate::causality::{Causality, Inverse};
@@ -77,7 +79,9 @@ pub fn derive(
                     .and_then(|f| quantity(&f.dim, o.unit.as_ref().map(|w| w.unit.text.as_str())))
                     .map(str::to_string),
                 value,
+                description: o.description.clone(),
                 span: o.span,
+                value_span: o.value.span,
             }
         })
         .collect();
@@ -104,7 +108,9 @@ pub fn derive(
             unit: dimensions.signals.get(i).and_then(|f| si_unit(*f)),
             quantity: None,
             value: d.var(Var::Signal(crate::graph::SignalId(i))),
+            description: s.description.clone(),
             span: s.span,
+            value_span: s.value.span,
         })
         .collect();
     let stops = graph
@@ -148,20 +154,28 @@ pub fn derive(
         .enumerate()
         .map(|(i, p)| ParamInfo {
             name: p.name.clone(),
-            unit: p.unit.as_ref().map(|u| u.unit.text.clone()),
+            value: p.value.clone(),
+            unit: p.unit.as_ref().map(|u| u.unit.clone()),
             si_unit: match &p.unit {
                 Some(w) if w.unit.is_coherent() => None,
                 Some(w) => Some(si_text(&w.unit.dim)),
                 None => dimensions.params.get(i).and_then(|f| si_unit(*f)),
             },
+            description: p.description.clone(),
             span: p.span,
         })
         .collect();
+    let definitions = Definitions {
+        description: graph.description.clone(),
+        params,
+        param_order: graph.param_order.clone(),
+        settings: graph.settings.clone(),
+    };
     Equations {
         name: graph.name.clone(),
+        definitions,
         ir: d.ir,
         states: d.states,
-        params,
         derivatives,
         init,
         scales,
@@ -319,23 +333,26 @@ impl<'a> Deriver<'a> {
             .collect();
         ports.sort_by_key(|&(node, port, _)| (rank[node.index()], port));
         for (node, port, var) in ports {
-            let Some(bond) = graph
-                .element(node)
-                .and_then(|e| e.ports.get(port))
-                .and_then(|p| p.bond)
-            else {
+            let Some((kind, bond)) = graph.element(node).and_then(|e| {
+                let bond = e.ports.get(port)?.bond?;
+                Some((e.kind, bond))
+            }) else {
                 continue;
             };
             let index = d.states.len();
             d.state_index.insert((node, port), index);
             d.state_ports.push((node, port, bond));
+            let element = &graph.graph[node];
             d.states.push(StateVar {
                 name: format!("{}.{}", graph.port_label(node, port), var.letter()),
-                element: graph.graph[node].name.clone(),
+                element: element.name.clone(),
+                kind,
                 port,
+                bond: graph.graph[bond].name.clone(),
                 var,
                 unit: None,
-                span: graph.graph[node].name_span,
+                description: element.description.clone(),
+                span: element.name_span,
             });
         }
         d
