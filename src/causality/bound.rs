@@ -67,7 +67,7 @@ impl Groups {
             if bonds.is_empty() {
                 continue;
             }
-            if let Some(element) = p.graph.element(petgraph::graph::NodeIndex::new(node)) {
+            if let Some(element) = p.graph.element(crate::graph::NodeIndex::new(node)) {
                 // A TF: one effort and one flow relation.
                 if matches!(element.law, ElementLaw::Transformer { .. }) && bonds.len() == 2 {
                     equations.push(vec![var(bonds[0], true), var(bonds[1], true)]);

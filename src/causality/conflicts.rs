@@ -20,7 +20,7 @@ impl Causality {
     /// stroke the other way, and a stroke the author wrote that no valid
     /// assignment keeps (`E0033`).
     pub fn conflicting_bonds(&self, graph: &BondGraph) -> Vec<bool> {
-        let mut conflict = vec![false; graph.graph.edge_count()];
+        let mut conflict = vec![false; graph.bond_count()];
         // Written strokes that differ but that a valid assignment keeps
         // (W0011, or an equal alternative) are no conflict.
         if let super::StrokeGrade::Invalid { wrong, .. } = &self.grade {
@@ -28,12 +28,12 @@ impl Causality {
                 conflict[bond.index()] = true;
             }
         }
-        for node in graph.graph.node_indices() {
+        for node in graph.nodes() {
             let bonds = graph.bonds_at(node);
             if bonds.iter().any(|b| self.strokes[b.index()].is_none()) {
                 continue;
             }
-            match &graph.graph[node].kind {
+            match &graph[node].kind {
                 NodeKind::Junction(kind) => {
                     // The bonds that set the junction's common variable.
                     let setter_receives = *kind == JunctionKind::Zero;
@@ -66,7 +66,7 @@ impl Causality {
         // Sources and laws that cannot be inverted, with the stroke the other way.
         for port in &Problem::new(graph).ports {
             if let Need::Fixed { receives, .. } = port.need {
-                let bond = petgraph::graph::EdgeIndex::new(port.bond as usize);
+                let bond = crate::graph::EdgeIndex::new(port.bond as usize);
                 if self.strokes[bond.index()].is_some()
                     && self.effort_in(graph, port.node, bond) != receives
                 {

@@ -8,7 +8,7 @@ use std::fmt::Write;
 /// The name of a storage port's state: `C3.e`, `C14.q`, `F.a.q`.
 pub fn state_name(
     graph: &BondGraph,
-    node: petgraph::graph::NodeIndex,
+    node: crate::graph::NodeIndex,
     port: usize,
     var: PortVariable,
 ) -> String {
@@ -19,22 +19,22 @@ pub fn state_name(
 pub fn dump(graph: &BondGraph, causality: &Causality) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "bonds:");
-    for bond in graph.graph.edge_indices() {
-        let (tail, head) = graph.graph.edge_endpoints(bond).expect("bond exists");
+    for bond in graph.bonds() {
+        let (tail, head) = graph.ends(bond);
         let arrow = match causality.strokes[bond.index()] {
             Some(StrokeEnd::Tail) => "|->",
             Some(StrokeEnd::Head) => "->|",
             None => "->",
         };
         let receiver = match causality.strokes[bond.index()] {
-            Some(StrokeEnd::Tail) => graph.graph[tail].name.as_str(),
-            Some(StrokeEnd::Head) => graph.graph[head].name.as_str(),
+            Some(StrokeEnd::Tail) => graph[tail].name.as_str(),
+            Some(StrokeEnd::Head) => graph[head].name.as_str(),
             None => "?",
         };
         let _ = writeln!(
             out,
             "  {:>4}: {} {} {}   effort into {}",
-            graph.graph[bond].name,
+            graph[bond].name,
             graph.port_label(tail, graph.port_of(tail, bond)),
             arrow,
             graph.port_label(head, graph.port_of(head, bond)),
@@ -67,11 +67,7 @@ pub fn dump(graph: &BondGraph, causality: &Causality) -> String {
             Rule::Arbitrary => "arbitrary",
             Rule::Propagation => "propagation",
         };
-        let bonds: Vec<&str> = step
-            .bonds
-            .iter()
-            .map(|&b| graph.graph[b].name.as_str())
-            .collect();
+        let bonds: Vec<&str> = step.bonds.iter().map(|&b| graph[b].name.as_str()).collect();
         let parent = step
             .parent
             .map_or(String::new(), |p| format!(" (from step {})", p + 1));
@@ -80,7 +76,7 @@ pub fn dump(graph: &BondGraph, causality: &Causality) -> String {
             out,
             "  {:>3}. {rule} at {}: bonds {}{parent}{conflict}",
             i + 1,
-            graph.graph[step.node].name,
+            graph[step.node].name,
             bonds.join(", ")
         );
     }
@@ -90,7 +86,7 @@ pub fn dump(graph: &BondGraph, causality: &Causality) -> String {
             let bonds: Vec<&str> = found
                 .bonds
                 .iter()
-                .map(|&b| graph.graph[b].name.as_str())
+                .map(|&b| graph[b].name.as_str())
                 .collect();
             let _ = writeln!(out, "  bonds {}", bonds.join(", "));
         }

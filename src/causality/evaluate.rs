@@ -84,7 +84,7 @@ pub(super) fn setters(p: &Problem, values: &[Stroke]) -> Vec<u32> {
             continue;
         };
         if p.graph
-            .element(petgraph::graph::NodeIndex::new(node))
+            .element(crate::graph::NodeIndex::new(node))
             .is_some()
         {
             continue;
@@ -233,7 +233,7 @@ pub(super) fn determined(p: &Problem, values: &[Stroke], c: &super::problem::Com
 fn two_port(
     p: &Problem,
     values: &[Stroke],
-    node: petgraph::graph::NodeIndex,
+    node: crate::graph::NodeIndex,
     out: &mut Vec<Edge>,
     targets: &mut Vec<u32>,
 ) {

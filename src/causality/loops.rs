@@ -10,9 +10,9 @@
 use super::Causality;
 use crate::diagnostics::{codes, shortened, Diagnostic, Sink};
 use crate::graph::{BondGraph, Expr, ExprKind, NodeKind, SignalId};
+use crate::graph::{EdgeIndex, NodeIndex};
 use crate::syntax::ast::{JunctionKind, PortVariable};
 use foldhash::HashSet;
-use petgraph::graph::{EdgeIndex, NodeIndex};
 
 /// A variable that is computed, not integrated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -39,7 +39,7 @@ pub fn junction_setter(
     if let Some(setter) = causality.setters.get(node.index()) {
         return *setter;
     }
-    let NodeKind::Junction(kind) = &graph.graph[node].kind else {
+    let NodeKind::Junction(kind) = &graph[node].kind else {
         return None;
     };
     let want_in = *kind == JunctionKind::Zero;
@@ -88,15 +88,11 @@ pub(super) fn report(
     sink: &mut Sink,
 ) {
     for found in loops {
-        let bond_names: Vec<String> = found
-            .bonds
-            .iter()
-            .map(|&b| graph.graph[b].name.clone())
-            .collect();
+        let bond_names: Vec<String> = found.bonds.iter().map(|&b| graph[b].name.clone()).collect();
         let element_names: Vec<String> = found
             .elements
             .iter()
-            .map(|&n| format!("`{}`", graph.graph[n].name))
+            .map(|&n| format!("`{}`", graph[n].name))
             .collect();
         let Some(&first) = found.bonds.first() else {
             continue;
@@ -105,18 +101,18 @@ pub(super) fn report(
             codes::ALGEBRAIC_LOOP,
             format!("algebraic loop through bonds {}", shortened(&bond_names)),
         )
-        .with_primary(graph.graph[first].arrow_span, "the loop passes this bond");
+        .with_primary(graph[first].arrow_span, "the loop passes this bond");
         // A long loop's first bonds show where it is; all of them would
         // print the model.
         for &b in found.bonds.iter().skip(1).take(MAX_MARKED) {
-            d = d.with_secondary(graph.graph[b].arrow_span, "and this one");
+            d = d.with_secondary(graph[b].arrow_span, "and this one");
         }
         let in_loop: HashSet<_> = found.elements.iter().collect();
         let free: Vec<String> = causality
             .steps
             .iter()
             .filter(|s| s.rule == super::Rule::FreeResistor && in_loop.contains(&s.node))
-            .map(|s| format!("`{}`", graph.graph[s.node].name))
+            .map(|s| format!("`{}`", graph[s.node].name))
             .collect();
         if !element_names.is_empty() {
             d = d.with_note(format!("the loop involves {}", shortened(&element_names)));

@@ -37,9 +37,9 @@ pub use strokes::{describe, StrokeGrade};
 
 use crate::diagnostics::{codes, Diagnostic, Sink};
 use crate::graph::BondGraph;
+use crate::graph::{EdgeIndex, NodeIndex};
 use crate::syntax::ast::{PortVariable, StrokeEnd};
 use loops::Var;
-use petgraph::graph::{EdgeIndex, NodeIndex};
 use problem::{Need, Problem};
 
 /// The result of causality assignment, beside the graph it describes.
@@ -314,7 +314,7 @@ fn algebraic_loops(p: &Problem, loops: &[Vec<u32>]) -> Vec<AlgebraicLoop> {
             let mut elements: Vec<NodeIndex> = bonds
                 .iter()
                 .flat_map(|&b| {
-                    let (t, h) = graph.graph.edge_endpoints(b).expect("bond exists");
+                    let (t, h) = graph.ends(b);
                     [t, h]
                 })
                 .filter(|&n| graph.element(n).is_some())
@@ -401,8 +401,8 @@ fn report_inverted(graph: &BondGraph, causality: &Causality, sink: &mut Sink) {
             crate::graph::ElementLaw::PortLaws(laws) => laws
                 .iter()
                 .find(|l| l.port == law.port)
-                .map_or(graph.graph[law.node].name_span, |l| l.span),
-            _ => graph.graph[law.node].name_span,
+                .map_or(graph[law.node].name_span, |l| l.span),
+            _ => graph[law.node].name_span,
         };
         let (written, input) = if law.solve_for == PortVariable::Effort {
             ("f", "e")
@@ -426,7 +426,7 @@ fn report_inverted(graph: &BondGraph, causality: &Causality, sink: &mut Sink) {
             format!("written for `{written}`, used to compute `{input}`"),
         )
         .with_secondary(
-            graph.graph[bond].arrow_span,
+            graph[bond].arrow_span,
             "the causality of this bond needs it",
         )
         .with_note(how);
@@ -434,7 +434,7 @@ fn report_inverted(graph: &BondGraph, causality: &Causality, sink: &mut Sink) {
             if origin.node != law.node {
                 d = d.with_note(format!(
                     "the stroke comes from `{}`",
-                    graph.graph[origin.node].name
+                    graph[origin.node].name
                 ));
             }
         }
@@ -453,7 +453,7 @@ fn report_limit(graph: &BondGraph, bond: EdgeIndex, sink: &mut Sink) {
             "the causality search stopped at its work limit",
         )
         .with_primary(
-            graph.graph[bond].arrow_span,
+            graph[bond].arrow_span,
             "it stopped in the part of the graph around this bond",
         )
         .with_note("the strokes kept are valid if no conflict is reported, but another assignment might have fewer storage elements in derivative causality or fewer algebraic loops")
@@ -464,7 +464,7 @@ fn report_limit(graph: &BondGraph, bond: EdgeIndex, sink: &mut Sink) {
 impl Causality {
     /// Whether the node at `node`'s end of `bond` receives the effort.
     pub fn effort_in(&self, graph: &BondGraph, node: NodeIndex, bond: EdgeIndex) -> bool {
-        let (tail, _) = graph.graph.edge_endpoints(bond).expect("bond exists");
+        let (tail, _) = graph.ends(bond);
         match self.strokes[bond.index()] {
             Some(StrokeEnd::Tail) => tail == node,
             Some(StrokeEnd::Head) => tail != node,

@@ -11,8 +11,8 @@
 
 use super::invert::{self, Inverse, Inverter, NotInvertible};
 use crate::graph::{BondGraph, ElementLaw, Expr, ExprKind, NodeKind};
+use crate::graph::{EdgeIndex, NodeIndex};
 use crate::syntax::ast::{ElementKind, JunctionKind, PortVariable};
-use petgraph::graph::{EdgeIndex, NodeIndex};
 
 /// "No entry" in the index tables.
 pub(super) const NONE: u32 = u32::MAX;
@@ -154,8 +154,8 @@ pub(super) struct Problem<'g> {
 
 impl<'g> Problem<'g> {
     pub fn new(graph: &'g BondGraph) -> Problem<'g> {
-        let n_nodes = graph.graph.node_count();
-        let n_bonds = graph.graph.edge_count();
+        let n_nodes = graph.node_count();
+        let n_bonds = graph.bond_count();
         let params = graph
             .param_values(&[])
             .unwrap_or_else(|_| vec![f64::NAN; graph.params.len()]);
@@ -174,8 +174,8 @@ impl<'g> Problem<'g> {
             params,
             work_limit: 30_000_000u64.max(400 * n_bonds as u64),
         };
-        for bond in graph.graph.edge_indices() {
-            let (t, h) = graph.graph.edge_endpoints(bond).expect("bond exists");
+        for bond in graph.bonds() {
+            let (t, h) = graph.ends(bond);
             let b = bond.index();
             p.tail[b] = t.index() as u32;
             p.head[b] = h.index() as u32;
@@ -185,8 +185,8 @@ impl<'g> Problem<'g> {
         for list in &mut p.bonds_at {
             list.sort_unstable();
         }
-        for node in graph.graph.node_indices() {
-            p.rule[node.index()] = match &graph.graph[node].kind {
+        for node in graph.nodes() {
+            p.rule[node.index()] = match &graph[node].kind {
                 NodeKind::Junction(JunctionKind::Zero) => NodeRule::ExactlyOne { special: true },
                 NodeKind::Junction(JunctionKind::One) => NodeRule::ExactlyOne { special: false },
                 NodeKind::Element(e) => match e.law {
@@ -234,7 +234,7 @@ impl<'g> Problem<'g> {
 
     fn collect_ports(&mut self) {
         let graph = self.graph;
-        for node in graph.graph.node_indices() {
+        for node in graph.nodes() {
             let Some(element) = graph.element(node) else {
                 continue;
             };
@@ -389,7 +389,7 @@ impl<'g> Problem<'g> {
     fn collect_computations(&mut self) {
         let graph = self.graph;
         let mut computations = Vec::new();
-        for node in graph.graph.node_indices() {
+        for node in graph.nodes() {
             let Some(element) = graph.element(node) else {
                 continue;
             };
@@ -463,7 +463,7 @@ impl<'g> Problem<'g> {
     fn source_distance(&self) -> Vec<u32> {
         let mut distance = vec![u32::MAX; self.rule.len()];
         let mut queue = std::collections::VecDeque::new();
-        for node in self.graph.graph.node_indices() {
+        for node in self.graph.nodes() {
             if self.graph.element(node).is_some_and(|e| e.kind.is_source()) {
                 distance[node.index()] = 0;
                 queue.push_back(node.index() as u32);
@@ -491,9 +491,9 @@ impl<'g> Problem<'g> {
         // Each choice's key, its place in this list last (so that the
         // unstable sort below gives the order of a stable one), and itself.
         let mut choices: Vec<(ChoiceKind, u32, &str, usize, usize, Choice)> =
-            Vec::with_capacity(self.ports.len() + graph.graph.edge_count());
+            Vec::with_capacity(self.ports.len() + graph.bond_count());
         for (i, p) in self.ports.iter().enumerate() {
-            let name = graph.graph[p.node].name.as_str();
+            let name = graph[p.node].name.as_str();
             let near = distance[p.node.index()];
             let (kind, receives) = match &p.need {
                 Need::Fixed { .. } => continue,
@@ -517,14 +517,14 @@ impl<'g> Problem<'g> {
             };
             choices.push((kind, near, name, p.port, choices.len(), choice));
         }
-        for bond in graph.graph.edge_indices() {
+        for bond in graph.bonds() {
             let b = bond.index() as u32;
             let near = distance[self.tail[b as usize] as usize]
                 .min(distance[self.head[b as usize] as usize]);
             choices.push((
                 ChoiceKind::Arbitrary,
                 near,
-                graph.graph[bond].name.as_str(),
+                graph[bond].name.as_str(),
                 0,
                 choices.len(),
                 Choice {

@@ -12,8 +12,8 @@ use super::scap::{junction_word, Scap};
 use super::{told_chain, ChainLink, Rule};
 use crate::diagnostics::{codes, Diagnostic};
 use crate::graph::NodeKind;
+use crate::graph::{EdgeIndex, NodeIndex};
 use crate::syntax::ast::{ElementKind, JunctionKind};
-use petgraph::graph::{EdgeIndex, NodeIndex};
 
 impl Scap<'_, '_, '_> {
     /// Whether the chain behind `bond` starts at a stroke the procedure chose.
@@ -51,7 +51,7 @@ impl Scap<'_, '_, '_> {
             return String::new();
         };
         let first = &self.steps[self.steps[step].origin];
-        let origin = &graph.graph[first.node].name;
+        let origin = &graph[first.node].name;
         match first.rule {
             Rule::Source => format!("forced by the source `{origin}`"),
             Rule::FixedPort => format!("forced by the law of `{origin}`"),
@@ -83,30 +83,30 @@ impl Scap<'_, '_, '_> {
             let data = &self.steps[s];
             if i > 0 {
                 if let Some(t) = data.trigger {
-                    parts.push(format!("bond {}", graph.graph[t].name));
+                    parts.push(format!("bond {}", graph[t].name));
                 }
             }
-            let name = &graph.graph[data.node].name;
+            let name = &graph[data.node].name;
             let number = data.depth + 1;
             if data.rule == Rule::Propagation {
-                let what = match &graph.graph[data.node].kind {
+                let what = match &graph[data.node].kind {
                     NodeKind::Junction(kind) => format!("{} `{name}`", junction_word(*kind)),
                     NodeKind::Element(e) => format!("{} `{name}`", e.kind.keyword()),
                 };
                 labels.push((
-                    graph.graph[data.node].name_span,
+                    graph[data.node].name_span,
                     format!("{number}: the {what} passes it on"),
                 ));
                 parts.push(what);
             } else {
                 labels.push((
-                    graph.graph[data.node].name_span,
+                    graph[data.node].name_span,
                     format!("{number}: the chain starts at `{name}`"),
                 ));
                 parts.push(format!("`{name}`"));
             }
         }
-        parts.push(format!("bond {}", graph.graph[bond].name));
+        parts.push(format!("bond {}", graph[bond].name));
         (parts.join(" -> "), labels)
     }
 
@@ -132,7 +132,7 @@ impl Scap<'_, '_, '_> {
                 self.effort_in(data.node, bond) == Some(*kind == JunctionKind::Zero)
             };
             if let (Rule::Propagation, NodeKind::Junction(kind)) =
-                (data.rule, &graph.graph[data.node].kind)
+                (data.rule, &graph[data.node].kind)
             {
                 if forced_setter(kind) {
                     return self.forced_against(node, port, bond, receive);
@@ -149,25 +149,25 @@ impl Scap<'_, '_, '_> {
                     format!(
                         "causal conflict: two bonds impose {variable} on the {} `{}`",
                         junction_word(*kind),
-                        graph.graph[junction].name
+                        graph[junction].name
                     ),
                 )
                 .with_primary(
-                    graph.graph[bond].arrow_span,
+                    graph[bond].arrow_span,
                     format!("`{name}` also imposes {variable} here"),
                 );
                 if let Some(first) = first {
                     let origin = self.origin_phrase(first);
                     d = d.with_secondary(
-                        graph.graph[first].arrow_span,
+                        graph[first].arrow_span,
                         format!(
                             "{variable} already imposed by bond {} ({origin})",
-                            graph.graph[first].name
+                            graph[first].name
                         ),
                     );
                 }
                 d = d
-                    .with_secondary(graph.graph[junction].name_span, format!("the {} here", junction_word(*kind)))
+                    .with_secondary(graph[junction].name_span, format!("the {} here", junction_word(*kind)))
                     .with_note(if *kind == JunctionKind::Zero {
                         "all bonds of a 0-junction share one effort, so exactly one of them may set it"
                     } else {
@@ -213,7 +213,7 @@ impl Scap<'_, '_, '_> {
             format!("causal conflict: {what} is forced against its causality"),
         )
         .with_primary(
-            graph.graph[bond].arrow_span,
+            graph[bond].arrow_span,
             format!("`{name}` must {wanted} on this bond"),
         );
         for (span, label) in labels {
@@ -269,7 +269,7 @@ impl Scap<'_, '_, '_> {
             return;
         }
         let graph = self.graph;
-        let name = &graph.graph[node].name;
+        let name = &graph[node].name;
         let variable = if kind == JunctionKind::Zero {
             "effort"
         } else {
@@ -285,7 +285,7 @@ impl Scap<'_, '_, '_> {
                 ),
             )
             .with_primary(
-                graph.graph[node].name_span,
+                graph[node].name_span,
                 format!("every bond here expects the junction to give it the {variable}"),
             )
             .with_note(format!(
@@ -302,7 +302,7 @@ impl Scap<'_, '_, '_> {
                 ),
             )
             .with_primary(
-                graph.graph[special[special.len() - 1]].arrow_span,
+                graph[special[special.len() - 1]].arrow_span,
                 format!(
                     "{variable} imposed again here ({})",
                     self.origin_phrase(special[special.len() - 1])
@@ -310,7 +310,7 @@ impl Scap<'_, '_, '_> {
             );
             for &bond in &special[..special.len() - 1] {
                 d = d.with_secondary(
-                    graph.graph[bond].arrow_span,
+                    graph[bond].arrow_span,
                     format!(
                         "{variable} already imposed here ({})",
                         self.origin_phrase(bond)
@@ -318,7 +318,7 @@ impl Scap<'_, '_, '_> {
                 );
             }
             d.with_secondary(
-                graph.graph[node].name_span,
+                graph[node].name_span,
                 format!("the {} here", junction_word(kind)),
             )
             .with_note(format!(
@@ -356,14 +356,14 @@ impl Scap<'_, '_, '_> {
         self.mark_conflict(Some(b2));
         let graph = self.graph;
         let element = graph.element(node).expect("an element");
-        let name = &graph.graph[node].name;
+        let name = &graph[node].name;
         let d = Diagnostic::error(
             codes::TWO_PORT_CONFLICT,
             format!("causal conflict at the {} `{name}`", element.kind.keyword()),
         )
-        .with_primary(graph.graph[b2].arrow_span, format!("bond {} ({})", graph.graph[b2].name, self.origin_phrase(b2)))
-        .with_secondary(graph.graph[b1].arrow_span, format!("bond {} ({})", graph.graph[b1].name, self.origin_phrase(b1)))
-        .with_secondary(graph.graph[node].name_span, "here")
+        .with_primary(graph[b2].arrow_span, format!("bond {} ({})", graph[b2].name, self.origin_phrase(b2)))
+        .with_secondary(graph[b1].arrow_span, format!("bond {} ({})", graph[b1].name, self.origin_phrase(b1)))
+        .with_secondary(graph[node].name_span, "here")
         .with_note(if transformer {
             "a transformer passes effort through: one of its bonds brings the effort in, the other takes it out"
         } else {
@@ -398,11 +398,11 @@ impl Scap<'_, '_, '_> {
             ),
         };
         d = d.with_primary(
-            graph.graph[node].name_span,
+            graph[node].name_span,
             "no state of its own: its energy variable follows the others",
         );
         d = d.with_secondary(
-            graph.graph[bond].arrow_span,
+            graph[bond].arrow_span,
             format!("stroke {}", self.origin_phrase(bond)),
         );
         for (span, label) in labels {

@@ -19,9 +19,9 @@ use super::{Causality, Rule, Step, StoragePort, Undone};
 use crate::diagnostics::Sink;
 use crate::diagnostics::{codes, Diagnostic};
 use crate::graph::{BondGraph, ElementLaw, NodeKind};
+use crate::graph::{EdgeIndex, NodeIndex};
 use crate::syntax::ast::{ElementKind, JunctionKind, PortVariable, StrokeEnd};
 use foldhash::{HashSet, HashSetExt};
-use petgraph::graph::{EdgeIndex, NodeIndex};
 use std::collections::VecDeque;
 
 pub(super) struct Scap<'a, 'g, 's> {
@@ -55,7 +55,7 @@ struct Item {
 fn items(p: &Problem) -> Vec<Item> {
     let name = |i: u32| {
         let port = &p.ports[i as usize];
-        (p.graph.graph[port.node].name.as_str(), port.port)
+        (p.graph[port.node].name.as_str(), port.port)
     };
     let mut fixed: Vec<(bool, u32)> = Vec::new();
     let mut storage: Vec<(u32, Option<usize>)> = Vec::new();
@@ -174,7 +174,7 @@ pub(super) fn run(
         search_complete,
     };
     // A junction with a single bond forces it at once.
-    for node in graph.graph.node_indices() {
+    for node in graph.nodes() {
         if p.bonds_at[node.index()].len() == 1 && graph.element(node).is_none() {
             scap.examine(node, None, None);
             scap.propagate();
@@ -185,11 +185,11 @@ pub(super) fn run(
         let port = &p.ports.get(item.port as usize);
         let node = match port {
             Some(port) => port.node,
-            None => graph.graph.edge_endpoints(bond).expect("bond exists").1,
+            None => graph.ends(bond).1,
         };
         let value = solution.map_or(item.preferred, |s| s.values[item.bond as usize]);
         let receiver = |v: bool| {
-            let (tail, head) = graph.graph.edge_endpoints(bond).expect("bond exists");
+            let (tail, head) = graph.ends(bond);
             if v {
                 head
             } else {
@@ -218,7 +218,7 @@ pub(super) fn run(
             Some(_) => {}
         }
     }
-    for node in graph.graph.node_indices() {
+    for node in graph.nodes() {
         scap.examine(node, None, None);
     }
     let storage = scap.storage();
@@ -245,7 +245,7 @@ pub(super) fn run(
 }
 
 pub(super) fn other_end(graph: &BondGraph, bond: EdgeIndex, node: NodeIndex) -> NodeIndex {
-    let (tail, head) = graph.graph.edge_endpoints(bond).expect("bond exists");
+    let (tail, head) = graph.ends(bond);
     if tail == node {
         head
     } else {
@@ -262,7 +262,7 @@ pub(super) fn junction_word(kind: JunctionKind) -> &'static str {
 
 impl Scap<'_, '_, '_> {
     pub(super) fn effort_in(&self, node: NodeIndex, bond: EdgeIndex) -> Option<bool> {
-        let (tail, _) = self.graph.graph.edge_endpoints(bond).expect("bond exists");
+        let (tail, _) = self.graph.ends(bond);
         self.strokes[bond.index()].map(|end| match end {
             StrokeEnd::Tail => tail == node,
             StrokeEnd::Head => tail != node,
@@ -272,7 +272,7 @@ impl Scap<'_, '_, '_> {
     /// Places the stroke of `bond` so that `receiver` receives the effort, as
     /// part of step `step`, and queues both ends.
     fn place(&mut self, bond: EdgeIndex, receiver: NodeIndex, step: usize) {
-        let (tail, head) = self.graph.graph.edge_endpoints(bond).expect("bond exists");
+        let (tail, head) = self.graph.ends(bond);
         self.strokes[bond.index()] = Some(if receiver == tail {
             StrokeEnd::Tail
         } else {
@@ -351,7 +351,7 @@ impl Scap<'_, '_, '_> {
     /// Applies the rule of a junction, TF or GY to its bonds.
     fn examine(&mut self, node: NodeIndex, parent: Option<usize>, trigger: Option<EdgeIndex>) {
         let graph = self.graph;
-        match &graph.graph[node].kind {
+        match &graph[node].kind {
             NodeKind::Junction(kind) => {
                 // At a 0-junction exactly one bond brings the effort in; at a
                 // 1-junction exactly one bond takes the effort out (sets the flow).
@@ -478,7 +478,7 @@ impl Scap<'_, '_, '_> {
     /// `E0033` for a written stroke that no valid assignment keeps.
     fn wrong_stroke(&mut self, bond: EdgeIndex) {
         let graph = self.graph;
-        let data = &graph.graph[bond];
+        let data = &graph[bond];
         let (Some(written), Some(placed)) = (data.stroke, self.strokes[bond.index()]) else {
             return;
         };
@@ -486,10 +486,10 @@ impl Scap<'_, '_, '_> {
             return;
         }
         {
-            let (tail, head) = graph.graph.edge_endpoints(bond).expect("bond exists");
+            let (tail, head) = graph.ends(bond);
             let receiver = |end: StrokeEnd| match end {
-                StrokeEnd::Tail => &graph.graph[tail].name,
-                StrokeEnd::Head => &graph.graph[head].name,
+                StrokeEnd::Tail => &graph[tail].name,
+                StrokeEnd::Head => &graph[head].name,
             };
             let arrow = match placed {
                 StrokeEnd::Tail => "|->",

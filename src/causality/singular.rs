@@ -245,7 +245,7 @@ fn floating(p: &Problem, support: &[u32]) -> Option<Diagnostic> {
             return None;
         }
         for node in [p.tail[b], p.head[b]] {
-            match &graph.graph[petgraph::graph::NodeIndex::new(node as usize)].kind {
+            match &graph[crate::graph::NodeIndex::new(node as usize)].kind {
                 NodeKind::Junction(k) if *k == kind && !nodes.contains(&node) => nodes.push(node),
                 NodeKind::Junction(_) => {}
                 // Only a source of the other variable lets this one move.
@@ -258,7 +258,7 @@ fn floating(p: &Problem, support: &[u32]) -> Option<Diagnostic> {
     if nodes.len() < 2 {
         return None;
     }
-    let node = |i: u32| &graph.graph[petgraph::graph::NodeIndex::new(i as usize)];
+    let node = |i: u32| &graph[crate::graph::NodeIndex::new(i as usize)];
     let names: Vec<String> = nodes
         .iter()
         .map(|&n| format!("`{}`", node(n).name))
@@ -325,22 +325,18 @@ fn diagnostic(p: &Problem, support: &[u32]) -> Diagnostic {
     };
     let names: Vec<String> = bonds
         .iter()
-        .map(|&b| {
-            graph.graph[petgraph::graph::EdgeIndex::new(b as usize)]
-                .name
-                .clone()
-        })
+        .map(|&b| graph[crate::graph::EdgeIndex::new(b as usize)].name.clone())
         .collect();
-    let edge = |b: u32| petgraph::graph::EdgeIndex::new(b as usize);
+    let edge = |b: u32| crate::graph::EdgeIndex::new(b as usize);
     // The nodes the moving bonds join.
     let mut junctions: Vec<String> = Vec::new();
     let mut elements: Vec<String> = Vec::new();
     let mut kinds = (false, false);
     for &b in &bonds {
         for node in [p.tail[b as usize], p.head[b as usize]] {
-            let n = petgraph::graph::NodeIndex::new(node as usize);
-            let label = format!("`{}`", graph.graph[n].name);
-            match &graph.graph[n].kind {
+            let n = crate::graph::NodeIndex::new(node as usize);
+            let label = format!("`{}`", graph[n].name);
+            match &graph[n].kind {
                 NodeKind::Junction(kind) => {
                     match kind {
                         JunctionKind::Zero => kinds.0 = true,
@@ -375,7 +371,7 @@ fn diagnostic(p: &Problem, support: &[u32]) -> Diagnostic {
     };
     let mut d = Diagnostic::error(codes::SINGULAR_STRUCTURE, message);
     for (i, &b) in bonds.iter().enumerate() {
-        let span = graph.graph[edge(b)].arrow_span;
+        let span = graph[edge(b)].arrow_span;
         d = if i == 0 {
             d.with_primary(
                 span,

@@ -13,8 +13,8 @@
 use super::problem::{Need, Problem};
 use super::search::{self, Cost, Outcome};
 use crate::diagnostics::{codes, Diagnostic, Sink};
+use crate::graph::EdgeIndex;
 use crate::syntax::ast::StrokeEnd;
-use petgraph::graph::EdgeIndex;
 
 /// How the written strokes compare with the procedure's.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -49,10 +49,9 @@ const CHECK_LIMIT: usize = 64;
 /// The written strokes, as (bond, head receives).
 fn written(p: &Problem) -> Vec<(u32, bool)> {
     p.graph
-        .graph
-        .edge_indices()
+        .bonds()
         .filter_map(|b| {
-            let stroke = p.graph.graph[b].stroke?;
+            let stroke = p.graph[b].stroke?;
             Some((b.index() as u32, stroke == StrokeEnd::Head))
         })
         .collect()
@@ -163,28 +162,28 @@ pub(super) fn report_worse(
             } if receives(theirs) != *integral_receives && receives(ours) == *integral_receives => {
                 format!(
                     "bond {} puts {kind} `{name}` in derivative causality, which the procedure avoids",
-                    graph.graph[bond].name
+                    graph[bond].name
                 )
             }
             Need::Written { receives: w, .. } if receives(theirs) != *w && receives(ours) == *w => {
                 format!(
                     "bond {} makes bgc use the law of `{name}` in the other causal form, which the procedure avoids",
-                    graph.graph[bond].name
+                    graph[bond].name
                 )
             }
             _ => continue,
         };
         d = if labelled {
-            d.with_secondary(graph.graph[bond].arrow_span, label)
+            d.with_secondary(graph[bond].arrow_span, label)
         } else {
-            d.with_primary(graph.graph[bond].arrow_span, label)
+            d.with_primary(graph[bond].arrow_span, label)
         };
         labelled = true;
     }
     if !labelled {
         if let Some(&first) = differ.first() {
             d = d.with_primary(
-                graph.graph[first].arrow_span,
+                graph[first].arrow_span,
                 "this stroke differs from the procedure's",
             );
         }
@@ -194,10 +193,7 @@ pub(super) fn report_worse(
         describe(their_cost),
         describe(our_cost)
     ));
-    let names: Vec<String> = differ
-        .iter()
-        .map(|&b| graph.graph[b].name.clone())
-        .collect();
+    let names: Vec<String> = differ.iter().map(|&b| graph[b].name.clone()).collect();
     d = d.with_help(format!(
         "move the stroke of {} {} to the other end, or leave the strokes out and let bgc place them",
         if names.len() == 1 { "bond" } else { "bonds" },
