@@ -27,11 +27,11 @@ use crate::causality::{Causality, Inverse};
 use crate::diagnostics::{Diagnostic, Sink};
 use crate::dimensions::{Dimensions, Found};
 use crate::graph::{BondGraph, Element, ElementLaw, NodeKind, WrittenUnit};
+use crate::graph::{EdgeIndex, NodeIndex};
 use crate::syntax::ast::{JunctionKind, PortVariable, StrokeEnd};
 use crate::syntax::Span;
 use crate::units::quantity;
 use foldhash::{HashMap, HashMapExt};
-use petgraph::graph::{EdgeIndex, NodeIndex};
 use std::collections::VecDeque;
 
 /// Derives the equations of a graph whose causality was assigned.
@@ -86,16 +86,16 @@ pub fn derive(
         })
         .collect();
     let mut bonds = Vec::new();
-    for bond in graph.graph.edge_indices() {
+    for bond in graph.bonds() {
         let effort = d.var(Var::Effort(bond));
         let flow = d.var(Var::Flow(bond));
-        let (tail, head) = graph.graph.edge_endpoints(bond).expect("bond exists");
+        let (tail, head) = graph.ends(bond);
         bonds.push(BondVars {
-            name: graph.graph[bond].name.clone(),
+            name: graph[bond].name.clone(),
             effort,
             flow,
-            tail: graph.graph[tail].name.clone(),
-            head: graph.graph[head].name.clone(),
+            tail: graph[tail].name.clone(),
+            head: graph[head].name.clone(),
         });
     }
     let signals = graph
@@ -230,7 +230,7 @@ struct Memos {
 
 impl Memos {
     fn new(graph: &BondGraph) -> Memos {
-        let bonds = graph.graph.edge_count();
+        let bonds = graph.bond_count();
         Memos {
             slots: vec![None; 2 * bonds + graph.signals.len()],
             bonds,
@@ -342,13 +342,13 @@ impl<'a> Deriver<'a> {
             let index = d.states.len();
             d.state_index.insert((node, port), index);
             d.state_ports.push((node, port, bond));
-            let element = &graph.graph[node];
+            let element = &graph[node];
             d.states.push(StateVar {
                 name: format!("{}.{}", graph.port_label(node, port), var.letter()),
                 element: element.name.clone(),
                 kind,
                 port,
-                bond: graph.graph[bond].name.clone(),
+                bond: graph[bond].name.clone(),
                 var,
                 unit: None,
                 description: element.description.clone(),
@@ -405,8 +405,8 @@ impl<'a> Deriver<'a> {
 
     fn var_name(&self, v: Var) -> String {
         match v {
-            Var::Effort(b) => format!("e[{}]", self.graph.graph[b].name),
-            Var::Flow(b) => format!("f[{}]", self.graph.graph[b].name),
+            Var::Effort(b) => format!("e[{}]", self.graph[b].name),
+            Var::Flow(b) => format!("f[{}]", self.graph[b].name),
             Var::Signal(id) => self.graph.signals[id.0].name.clone(),
         }
     }
@@ -419,18 +419,15 @@ impl<'a> Deriver<'a> {
                 (s.name.clone(), s.span)
             }
             Var::Effort(b) | Var::Flow(b) => match self.computing_node(v, b) {
-                Some(node) => (
-                    self.graph.graph[node].name.clone(),
-                    self.graph.graph[node].name_span,
-                ),
-                None => (self.graph.bond_label(b), self.graph.graph[b].arrow_span),
+                Some(node) => (self.graph[node].name.clone(), self.graph[node].name_span),
+                None => (self.graph.bond_label(b), self.graph[b].arrow_span),
             },
         }
     }
 
     /// The node that computes the effort or flow of `bond`.
     fn computing_node(&self, v: Var, bond: EdgeIndex) -> Option<NodeIndex> {
-        let (tail, head) = self.graph.graph.edge_endpoints(bond)?;
+        let (tail, head) = self.graph.ends(bond);
         let (receiver, sender) = match self.causality.strokes[bond.index()]? {
             StrokeEnd::Tail => (tail, head),
             StrokeEnd::Head => (head, tail),
@@ -462,9 +459,9 @@ impl<'a> Deriver<'a> {
                 let graph = self.graph;
                 let what = What::BondVar {
                     effort: is_effort,
-                    bond: graph.graph[bond].name.clone(),
+                    bond: graph[bond].name.clone(),
                 };
-                let span = match &graph.graph[node].kind {
+                let span = match &graph[node].kind {
                     NodeKind::Element(Element {
                         law: ElementLaw::PortLaws(laws),
                         ..
@@ -472,16 +469,16 @@ impl<'a> Deriver<'a> {
                         let port = graph.port_of(node, bond);
                         laws.iter()
                             .find(|l| l.port == port)
-                            .map_or(graph.graph[node].name_span, |l| l.span)
+                            .map_or(graph[node].name_span, |l| l.span)
                     }
-                    _ => graph.graph[node].name_span,
+                    _ => graph[node].name_span,
                 };
                 let previous = self.ir.set_origin(Some(Origin {
-                    name: graph.graph[node].name.clone(),
+                    name: graph[node].name.clone(),
                     what,
                     span,
                 }));
-                let value = match &graph.graph[node].kind {
+                let value = match &graph[node].kind {
                     NodeKind::Junction(kind) => self.junction(node, *kind, bond, is_effort),
                     NodeKind::Element(element) => self.element(node, element, bond, is_effort),
                 };
@@ -523,7 +520,7 @@ impl<'a> Deriver<'a> {
                     name: self.var_name(input),
                     kind: TearKind::Law,
                     residual: None,
-                    element: self.graph.graph[node].name.clone(),
+                    element: self.graph[node].name.clone(),
                     span: law.span,
                     rate_of: None,
                 });
@@ -700,14 +697,11 @@ impl<'a> Deriver<'a> {
 /// The rank of each node in a breadth-first walk of the graph (bonds
 /// undirected) from the first element, then from each node not yet reached.
 fn breadth_first_rank(graph: &BondGraph) -> Vec<usize> {
-    let n = graph.graph.node_count();
+    let n = graph.node_count();
     let mut rank = vec![usize::MAX; n];
     let mut next = 0;
-    let first_element = graph
-        .graph
-        .node_indices()
-        .find(|&v| graph.element(v).is_some());
-    let starts = first_element.into_iter().chain(graph.graph.node_indices());
+    let first_element = graph.nodes().find(|&v| graph.element(v).is_some());
+    let starts = first_element.into_iter().chain(graph.nodes());
     let mut queue = VecDeque::new();
     for start in starts {
         if rank[start.index()] != usize::MAX {
@@ -718,7 +712,7 @@ fn breadth_first_rank(graph: &BondGraph) -> Vec<usize> {
         queue.push_back(start);
         while let Some(v) = queue.pop_front() {
             for bond in graph.bonds_at(v) {
-                let (tail, head) = graph.graph.edge_endpoints(bond).expect("bond exists");
+                let (tail, head) = graph.ends(bond);
                 let w = if tail == v { head } else { tail };
                 if rank[w.index()] == usize::MAX {
                     rank[w.index()] = next;

@@ -19,9 +19,9 @@ use crate::causality::{invert, Inverse};
 use crate::diagnostics::{codes, Diagnostic};
 use crate::equations::ir::{Fn1, Ir, NodeId, Op, Origin, What};
 use crate::equations::{StateScaleDecl, TearKind};
+use crate::graph::{EdgeIndex, NodeIndex};
 use crate::graph::{ElementLaw, PortLaw};
 use crate::syntax::ast::{ElementKind, PortVariable};
-use petgraph::graph::{EdgeIndex, NodeIndex};
 
 /// The output of a storage port in derivative causality.
 enum Output {
@@ -161,8 +161,8 @@ impl Deriver<'_> {
             name,
             kind: TearKind::Derivative,
             residual: None,
-            element: self.graph.graph[node].name.clone(),
-            span: self.graph.graph[node].name_span,
+            element: self.graph[node].name.clone(),
+            span: self.graph[node].name_span,
             rate_of: None,
         });
         self.derivative_ports.push(DerivativePort {
@@ -202,10 +202,10 @@ impl Deriver<'_> {
                     codes::UNSUPPORTED,
                     format!(
                         "the derivative causality of `{}` goes through an algebraic loop or another storage element in derivative causality",
-                        graph.graph[node].name
+                        graph[node].name
                     ),
                 )
-                .with_primary(graph.graph[node].name_span, "its energy variable depends on a loop")
+                .with_primary(graph[node].name_span, "its energy variable depends on a loop")
                 .with_note("bgc solves derivative causality only when the element's effort (flow for an I) is an expression of the states")
                 .with_help("add a small storage element or a resistor that decouples it"),
             );
@@ -288,12 +288,12 @@ impl Deriver<'_> {
         };
         let span = self
             .storage_law(node, port)
-            .map_or(self.graph.graph[node].name_span, |l| l.span);
+            .map_or(self.graph[node].name_span, |l| l.span);
         self.tears.push(PendingTear {
             name: format!("{}.{letter}", self.graph.port_label(node, port)),
             kind: TearKind::Law,
             residual: None,
-            element: self.graph.graph[node].name.clone(),
+            element: self.graph[node].name.clone(),
             span,
             rate_of: None,
         });
@@ -319,9 +319,9 @@ impl Deriver<'_> {
             _ => None,
         };
         let previous = self.ir.set_origin(Some(Origin {
-            name: graph.graph[node].name.clone(),
+            name: graph[node].name.clone(),
             what: What::Derivative(self.states[s].name.clone()),
-            span: rate_law.map_or(graph.graph[node].name_span, |l| l.span),
+            span: rate_law.map_or(graph[node].name_span, |l| l.span),
         }));
         let value = match rate_law {
             Some(law) => self.lower(&law.value),
@@ -360,12 +360,12 @@ impl Deriver<'_> {
         for port in self.derivative_ports.clone() {
             let graph = self.graph;
             let previous = self.ir.set_origin(Some(Origin {
-                name: graph.graph[port.node].name.clone(),
+                name: graph[port.node].name.clone(),
                 what: What::Text(format!(
                     "the derivative causality of `{}`",
-                    graph.graph[port.node].name
+                    graph[port.node].name
                 )),
-                span: graph.graph[port.node].name_span,
+                span: graph[port.node].name_span,
             }));
             let tear = self.ir.tear(port.tear);
             let residual = match self.derivative_law(port.node, port.port, port.bond, &rates) {
@@ -390,7 +390,7 @@ impl Deriver<'_> {
         let mut scales = vec![None; self.states.len()];
         for given in &graph.inits {
             let previous = self.ir.set_origin(Some(Origin {
-                name: graph.graph[given.node].name.clone(),
+                name: graph[given.node].name.clone(),
                 what: What::Text("an initial value".to_string()),
                 span: given.span,
             }));
