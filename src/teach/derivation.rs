@@ -19,8 +19,8 @@ use crate::causality::{Causality, Inverse, StoragePort};
 use crate::equations::ir::{NodeId, Op};
 use crate::equations::{Equations, TearKind};
 use crate::graph::{BondGraph, Element, ElementLaw, NodeKind};
+use crate::graph::{EdgeIndex, NodeIndex};
 use crate::syntax::ast::{ElementKind, JunctionKind, PortVariable};
-use petgraph::graph::{EdgeIndex, NodeIndex};
 use std::collections::HashMap;
 
 /// A chain of equal sides, `a = b = c`, with an optional remark.
@@ -90,11 +90,7 @@ pub fn state_symbols(graph: &BondGraph, equations: &Equations) -> Vec<Symbol> {
 
 /// The nodes by name.
 fn node_names(graph: &BondGraph) -> HashMap<&str, NodeIndex> {
-    graph
-        .graph
-        .node_indices()
-        .map(|n| (graph.graph[n].name.as_str(), n))
-        .collect()
+    graph.nodes().map(|n| (graph[n].name.as_str(), n)).collect()
 }
 
 /// The term of a loop unknown: the bond variable it is (`e4`), the
@@ -208,17 +204,16 @@ pub fn derivation(graph: &BondGraph, causality: &Causality, equations: &Equation
         .collect();
     let mut junctions = Vec::new();
     let mut laws = Vec::new();
-    for node in graph.graph.node_indices() {
-        match &graph.graph[node].kind {
+    for node in graph.nodes() {
+        match &graph[node].kind {
             NodeKind::Junction(kind) => junctions.push(junction(graph, causality, node, *kind)),
             NodeKind::Element(element) => {
                 laws.push(element_laws(graph, causality, &storage, node, element))
             }
         }
     }
-    let long_junction = graph.graph.node_indices().any(|node| {
-        matches!(graph.graph[node].kind, NodeKind::Junction(_))
-            && graph.bonds_at(node).len() > MAX_SUM
+    let long_junction = graph.nodes().any(|node| {
+        matches!(graph[node].kind, NodeKind::Junction(_)) && graph.bonds_at(node).len() > MAX_SUM
     });
     let cut = terms.cut || long_junction;
     Derivation {
@@ -350,9 +345,9 @@ fn junction(
     let title = match setter {
         Some(s) => format!(
             "{word} {}: one {common}, set by bond {}",
-            graph.graph[node].name, graph.graph[s].name
+            graph[node].name, graph[s].name
         ),
-        None => format!("{word} {}: one {common}", graph.graph[node].name),
+        None => format!("{word} {}: one {common}", graph[node].name),
     };
     let mut relations = Vec::new();
     if bonds.len() > 1 {
@@ -384,7 +379,7 @@ fn junction(
                 .map(|&b| (var(b, !zero), graph.is_inward(node, b) != setter_in));
             relations.push(Relation::new(
                 vec![var(s, !zero), sum(others)],
-                Some(&format!("solved for bond {}", graph.graph[s].name)),
+                Some(&format!("solved for bond {}", graph[s].name)),
             ));
         }
     }
@@ -546,12 +541,12 @@ impl Laws<'_> {
     /// `R r, bond 3`, `TF t, bonds 4 and 5`, `C c (a: bond 1, b: bond 2)`.
     fn title(&self) -> String {
         let (graph, element) = (self.graph, self.element);
-        let name = &graph.graph[self.node].name;
+        let name = &graph[self.node].name;
         let bonds: Vec<String> = element
             .ports
             .iter()
             .filter_map(|port| {
-                let bond = &graph.graph[port.bond?].name;
+                let bond = &graph[port.bond?].name;
                 Some(if element.ports.len() > 1 && !element.kind.is_two_port() {
                     format!("{}: bond {bond}", port.name)
                 } else {
@@ -690,7 +685,7 @@ impl Laws<'_> {
                 (e(b2), Term::mul(m, f(b1))),
             ],
         };
-        let (n1, n2) = (&self.graph.graph[b1].name, &self.graph.graph[b2].name);
+        let (n1, n2) = (&self.graph[b1].name, &self.graph[b2].name);
         let note = match (transformer, in1) {
             (true, true) => format!("the effort comes in on bond {n1}, goes out on bond {n2}"),
             (true, false) => format!("the effort comes in on bond {n2}, goes out on bond {n1}"),

@@ -13,8 +13,8 @@
 
 use crate::causality::{describe, Causality, ChainLink, Rule, Step, StoragePort, Undone};
 use crate::graph::{BondGraph, ElementLaw, NodeKind};
+use crate::graph::{EdgeIndex, NodeIndex};
 use crate::syntax::ast::{ElementKind, JunctionKind, PortVariable, StrokeEnd};
-use petgraph::graph::{EdgeIndex, NodeIndex};
 use std::collections::HashMap;
 use std::fmt::Write;
 
@@ -141,12 +141,12 @@ fn list(items: &[String]) -> String {
 
 impl Teller<'_> {
     fn name(&self, node: NodeIndex) -> &str {
-        &self.graph.graph[node].name
+        &self.graph[node].name
     }
 
     /// `C C3`, `0-junction P`.
     fn desc(&self, node: NodeIndex) -> String {
-        match &self.graph.graph[node].kind {
+        match &self.graph[node].kind {
             NodeKind::Junction(JunctionKind::Zero) => format!("0-junction {}", self.name(node)),
             NodeKind::Junction(JunctionKind::One) => format!("1-junction {}", self.name(node)),
             NodeKind::Element(e) => format!("{} {}", e.kind.keyword(), self.name(node)),
@@ -165,7 +165,7 @@ impl Teller<'_> {
     }
 
     fn bond(&self, bond: EdgeIndex) -> &str {
-        &self.graph.graph[bond].name
+        &self.graph[bond].name
     }
 
     fn bonds(&self, bonds: &[EdgeIndex]) -> String {
@@ -175,7 +175,7 @@ impl Teller<'_> {
     }
 
     fn other_end(&self, bond: EdgeIndex, node: NodeIndex) -> NodeIndex {
-        let (tail, head) = self.graph.graph.edge_endpoints(bond).expect("bond exists");
+        let (tail, head) = self.graph.ends(bond);
         if tail == node {
             head
         } else {
@@ -185,7 +185,7 @@ impl Teller<'_> {
 
     /// The node at the stroke end of a bond: the one that receives the effort.
     fn receiver(&self, bond: EdgeIndex) -> Option<NodeIndex> {
-        let (tail, head) = self.graph.graph.edge_endpoints(bond)?;
+        let (tail, head) = self.graph.ends(bond);
         Some(match self.causality.strokes[bond.index()]? {
             StrokeEnd::Tail => tail,
             StrokeEnd::Head => head,
@@ -193,7 +193,7 @@ impl Teller<'_> {
     }
 
     fn is_junction(&self, node: NodeIndex) -> bool {
-        matches!(self.graph.graph[node].kind, NodeKind::Junction(_))
+        matches!(self.graph[node].kind, NodeKind::Junction(_))
     }
 
     /// Where the stroke of `bond` is, seen from `actor`: `the junction end`,
@@ -364,7 +364,7 @@ impl Teller<'_> {
         let node = step.node;
         let desc = self.desc(node);
         let placed = self.bonds(&step.bonds);
-        match &self.graph.graph[node].kind {
+        match &self.graph[node].kind {
             NodeKind::Junction(kind) => {
                 let zero = *kind == JunctionKind::Zero;
                 let (var, setter_receives) = if zero {
@@ -630,13 +630,13 @@ impl Teller<'_> {
         let mut out = Vec::new();
         let mut seen = Vec::new();
         for &b in &step.bonds {
-            let (tail, head) = self.graph.graph.edge_endpoints(b).expect("bond exists");
+            let (tail, head) = self.graph.ends(b);
             for node in [tail, head] {
                 if seen.contains(&node) {
                     continue;
                 }
                 seen.push(node);
-                match &self.graph.graph[node].kind {
+                match &self.graph[node].kind {
                     NodeKind::Junction(kind) => {
                         let zero = *kind == JunctionKind::Zero;
                         let bonds = self.graph.bonds_at(node);
@@ -705,10 +705,9 @@ impl Teller<'_> {
 
     fn strokes(&self) -> Vec<String> {
         self.graph
-            .graph
-            .edge_indices()
+            .bonds()
             .map(|b| {
-                let (tail, head) = self.graph.graph.edge_endpoints(b).expect("bond exists");
+                let (tail, head) = self.graph.ends(b);
                 let arrow = match self.causality.strokes[b.index()] {
                     Some(StrokeEnd::Tail) => "|->",
                     Some(StrokeEnd::Head) => "->|",

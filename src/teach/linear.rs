@@ -24,10 +24,10 @@ use crate::diagnostics::Sink;
 use crate::equations::ir::{Ir, NodeId, Op};
 use crate::equations::{derive, Equations};
 use crate::graph::{BondGraph, ElementLaw, Expr, ExprKind, NodeKind, Param, ParamId};
+use crate::graph::{EdgeIndex, NodeIndex};
 use crate::runtime::solver::OdeSystem;
 use crate::syntax::ast::PortVariable;
 use crate::syntax::span::Span;
-use petgraph::graph::{EdgeIndex, NodeIndex};
 use std::collections::HashMap;
 use std::rc::Rc;
 
@@ -340,8 +340,8 @@ fn input_sources(
     EdgeIndex,
 )> {
     let mut sources = Vec::new();
-    for node in graph.graph.node_indices() {
-        let NodeKind::Element(element) = &graph.graph[node].kind else {
+    for node in graph.nodes() {
+        let NodeKind::Element(element) = &graph[node].kind else {
             continue;
         };
         let ElementLaw::Source { var, value } = &element.law else {
@@ -453,7 +453,7 @@ fn with_inputs(graph: &BondGraph, causality: &Causality) -> (BondGraph, Vec<Inpu
         }
         inputs.push(Input {
             symbol: names::input(k),
-            source: format!("{} {}", element.kind.keyword(), graph.graph[node].name),
+            source: format!("{} {}", element.kind.keyword(), graph[node].name),
             variable: names::bond(graph, bond, var == PortVariable::Effort),
             value: lower::expr(graph, causality, value),
         });
@@ -541,7 +541,7 @@ pub fn check_lti(
                 format!(
                     "the value of `{} {}` is not constant between known times (only constants, `step(t0)` and `if` on `t` against a constant are)",
                     element.kind.keyword(),
-                    graph.graph[node].name
+                    graph[node].name
                 ),
                 Some(value.span),
             ));

@@ -51,7 +51,7 @@ fn expr_here(graph: &BondGraph, causality: &Causality, expr: &Expr) -> Term {
                 Some(b) => Term::Sym(names::bond(graph, b, *var != PortVariable::Flow)),
                 None => Term::Sym(names::named(&format!(
                     "{}.{}",
-                    graph.graph[*node].name,
+                    graph[*node].name,
                     var.letter()
                 ))),
             }

@@ -4,8 +4,8 @@
 
 use super::term::Symbol;
 use crate::graph::{BondGraph, ParamId};
+use crate::graph::{EdgeIndex, NodeIndex};
 use crate::syntax::ast::PortVariable;
-use petgraph::graph::{EdgeIndex, NodeIndex};
 
 const GREEK: &[&str] = &[
     "alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota", "kappa",
@@ -113,7 +113,7 @@ pub fn bond_var(name: &str, effort: bool) -> Symbol {
 
 /// The effort or flow of a bond of the graph.
 pub fn bond(graph: &BondGraph, bond: EdgeIndex, effort: bool) -> Symbol {
-    bond_var(&graph.graph[bond].name, effort)
+    bond_var(&graph[bond].name, effort)
 }
 
 /// The energy (or rate-form) variable of a storage port: `q_C3`, `p_mass`, `e_C3`.

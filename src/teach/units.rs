@@ -38,11 +38,8 @@ pub fn units(graph: &BondGraph, dimensions: &Dimensions, equations: &Equations) 
         Some(f) if f.determined => book.show(&f.dim),
         _ => "dimensionless (nothing fixes it)".to_string(),
     };
-    let nodes: std::collections::HashMap<&str, _> = graph
-        .graph
-        .node_indices()
-        .map(|n| (graph.graph[n].name.as_str(), n))
-        .collect();
+    let nodes: std::collections::HashMap<&str, _> =
+        graph.nodes().map(|n| (graph[n].name.as_str(), n)).collect();
     let states = state_symbols(graph, equations)
         .into_iter()
         .zip(&equations.states)
@@ -57,10 +54,9 @@ pub fn units(graph: &BondGraph, dimensions: &Dimensions, equations: &Equations) 
         })
         .collect();
     let bonds = graph
-        .graph
-        .edge_indices()
+        .bonds()
         .map(|b| {
-            let name = &graph.graph[b].name;
+            let name = &graph[b].name;
             let (e, f) = dimensions.bonds.get(b.index()).copied().unzip();
             let pseudo = dimensions.pseudo.get(b.index()).copied().unwrap_or(false);
             UnitRow {
