@@ -84,10 +84,9 @@ pub struct SceneBond {
 /// What to draw for a model whose graph was built without errors.
 pub fn scene(graph: &BondGraph, causality: &Causality) -> Scene {
     let nodes = graph
-        .graph
-        .node_indices()
+        .nodes()
         .map(|n| {
-            let node = &graph.graph[n];
+            let node = &graph[n];
             match &node.kind {
                 NodeKind::Junction(kind) => SceneNode {
                     label: match kind {
@@ -109,7 +108,7 @@ pub fn scene(graph: &BondGraph, causality: &Causality) -> Scene {
         })
         .collect();
     let conflicts = causality.conflicting_bonds(graph);
-    let mut derivative = vec![false; graph.graph.edge_count()];
+    let mut derivative = vec![false; graph.bond_count()];
     for storage in causality.storage.iter().filter(|s| !s.integral) {
         let bond = graph
             .element(storage.node)
@@ -120,12 +119,11 @@ pub fn scene(graph: &BondGraph, causality: &Causality) -> Scene {
         }
     }
     let bonds = graph
-        .graph
-        .edge_indices()
+        .bonds()
         .map(|b| {
-            let (tail, head) = graph.graph.edge_endpoints(b).expect("bond exists");
+            let (tail, head) = graph.ends(b);
             SceneBond {
-                name: graph.graph[b].name.clone(),
+                name: graph[b].name.clone(),
                 tail: tail.index(),
                 head: head.index(),
                 stroke: causality.strokes.get(b.index()).copied().flatten(),
