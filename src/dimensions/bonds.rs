@@ -14,9 +14,9 @@
 use super::linear::{Form, Var};
 use super::rules::{RuleKind, Rules};
 use crate::graph::{BondUnits, NodeKind};
+use crate::graph::{EdgeIndex, NodeIndex};
 use crate::syntax::ast::PortVariable;
 use crate::units::Dim;
-use petgraph::graph::{EdgeIndex, NodeIndex};
 
 /// One part of a bond: the bond, and which of its parts (0 for a bond
 /// written in one body).
@@ -50,7 +50,7 @@ fn find(parent: &mut [usize], mut x: usize) -> usize {
 impl<'g> Rules<'g> {
     /// How many parts a bond has.
     fn n_parts(&self, bond: EdgeIndex) -> usize {
-        self.graph.graph[bond]
+        self.graph[bond]
             .parts
             .as_ref()
             .map_or(1, |p| p.crossings.len() + 1)
@@ -59,17 +59,13 @@ impl<'g> Rules<'g> {
     /// The part of `bond` that its name stands for (`e[3]`): the part of
     /// the outermost statement.
     pub fn named(&self, bond: EdgeIndex) -> At {
-        let part = self.graph.graph[bond].parts.as_ref().map_or(0, |p| p.named);
+        let part = self.graph[bond].parts.as_ref().map_or(0, |p| p.named);
         At { bond, part }
     }
 
     /// The part of `bond` at its end on `node`.
     fn at_node(&self, bond: EdgeIndex, node: NodeIndex) -> At {
-        let (tail, _) = self
-            .graph
-            .graph
-            .edge_endpoints(bond)
-            .expect("a bond of the graph");
+        let (tail, _) = self.graph.ends(bond);
         let part = if tail == node {
             0
         } else {
@@ -86,7 +82,7 @@ impl<'g> Rules<'g> {
 
     /// The units written on a part.
     fn units_of(&self, at: At) -> Option<&'g BondUnits> {
-        let bond = &self.graph.graph[at.bond];
+        let bond = &self.graph[at.bond];
         match &bond.parts {
             Some(parts) => parts.units.get(at.part)?.as_ref(),
             None => bond.units.as_deref(),
@@ -95,17 +91,17 @@ impl<'g> Rules<'g> {
 
     pub(super) fn classes(&mut self) {
         let graph = self.graph;
-        let mut first_part = Vec::with_capacity(graph.graph.edge_count());
+        let mut first_part = Vec::with_capacity(graph.bond_count());
         let mut n_parts = 0;
-        for bond in graph.graph.edge_indices() {
+        for bond in graph.bonds() {
             first_part.push(n_parts);
             n_parts += self.n_parts(bond);
         }
         let index = |at: At| first_part[at.bond.index()] + at.part;
         let mut parent: Vec<usize> = (0..n_parts).collect();
-        let mut junction_root = vec![None; graph.graph.node_count()];
-        for node in graph.graph.node_indices() {
-            if !matches!(graph.graph[node].kind, NodeKind::Junction(_)) {
+        let mut junction_root = vec![None; graph.node_count()];
+        for node in graph.nodes() {
+            if !matches!(graph[node].kind, NodeKind::Junction(_)) {
                 continue;
             }
             let parts: Vec<usize> = graph
@@ -123,7 +119,7 @@ impl<'g> Rules<'g> {
         }
         let mut index_of_root = vec![usize::MAX; n_parts];
         let mut class_of = vec![0; n_parts];
-        for bond in graph.graph.edge_indices() {
+        for bond in graph.bonds() {
             for part in 0..self.n_parts(bond) {
                 let p = index(At { bond, part });
                 let root = find(&mut parent, p);
@@ -172,8 +168,7 @@ impl<'g> Rules<'g> {
     /// Every part of every bond.
     fn parts(&self) -> Vec<At> {
         self.graph
-            .graph
-            .edge_indices()
+            .bonds()
             .flat_map(|bond| (0..self.n_parts(bond)).map(move |part| At { bond, part }))
             .collect()
     }
@@ -188,7 +183,7 @@ impl<'g> Rules<'g> {
                 let class = self.class(at);
                 self.classes.pseudo[class] = true;
             }
-            let item = self.begin(graph.graph[at.bond].span);
+            let item = self.begin(graph[at.bond].span);
             for (var, written) in [
                 (PortVariable::Effort, &units.effort),
                 (PortVariable::Flow, &units.flow),
@@ -220,7 +215,7 @@ impl<'g> Rules<'g> {
             done[class] = true;
             let (e, f) = (self.classes.efforts[class], self.classes.flows[class]);
             if let Some(product) = Form::var(e).mul(&Form::var(f)) {
-                let span = graph.graph[at.bond].span;
+                let span = graph[at.bond].span;
                 let item = self.begin(span);
                 self.push(
                     item,
@@ -242,14 +237,14 @@ impl<'g> Rules<'g> {
     pub(super) fn crossings(&mut self) {
         let graph = self.graph;
         let mut all: Vec<(usize, EdgeIndex, usize)> = Vec::new();
-        for bond in graph.graph.edge_indices() {
-            if let Some(parts) = &graph.graph[bond].parts {
+        for bond in graph.bonds() {
+            if let Some(parts) = &graph[bond].parts {
                 all.extend((0..parts.crossings.len()).map(|i| (parts.crossings[i].depth, bond, i)));
             }
         }
         all.sort_by_key(|&(depth, _, _)| std::cmp::Reverse(depth));
         for (_, bond, i) in all {
-            let Some(parts) = &graph.graph[bond].parts else {
+            let Some(parts) = &graph[bond].parts else {
                 continue;
             };
             {

@@ -33,9 +33,9 @@ mod solve;
 
 use crate::diagnostics::Sink;
 use crate::graph::BondGraph;
+use crate::graph::{EdgeIndex, NodeIndex};
 use crate::syntax::ast::PortVariable;
 use crate::units::Dim;
-use petgraph::graph::{EdgeIndex, NodeIndex};
 
 /// A dimension found by the check, and whether the model determines it or
 /// it was taken as dimensionless because nothing did.
@@ -110,8 +110,8 @@ pub fn check(graph: &BondGraph, sink: &mut Sink) -> Dimensions {
             params: vec![none; graph.params.len()],
             signals: vec![none; graph.signals.len()],
             outputs: vec![none; graph.outputs.len()],
-            bonds: vec![(none, none); graph.graph.edge_count()],
-            pseudo: vec![false; graph.graph.edge_count()],
+            bonds: vec![(none, none); graph.bond_count()],
+            pseudo: vec![false; graph.bond_count()],
         };
     }
     solve::solve(rules::Rules::of(graph), &book, sink)

@@ -41,9 +41,8 @@ impl UnitBook {
             .flatten()
             .map(|w| &w.unit);
         let bonds: Vec<&crate::units::Unit> = graph
-            .graph
-            .edge_weights()
-            .filter_map(|b| b.units.as_ref())
+            .bonds()
+            .filter_map(|b| graph[b].units.as_ref())
             .flat_map(|u| [&u.effort.unit, &u.flow.unit])
             .collect();
         let outputs = graph
@@ -315,7 +314,7 @@ impl<'r, 'g> Reporter<'r, 'g> {
                 d.with_note("all bonds on a junction carry one effort and one flow dimension")
             }
             RuleKind::Crossing { bond, crossing, effort, others } => {
-                let c = &self.rules.graph.graph[*bond]
+                let c = &self.rules.graph[*bond]
                     .parts
                     .as_ref()
                     .expect("a bond that crosses a port has parts")

@@ -15,10 +15,10 @@ use crate::graph::expr::eval_constant;
 use crate::graph::{
     BondGraph, Builtin, ElementLaw, Expr, ExprKind, InitScale, NodeKind, WrittenUnit,
 };
+use crate::graph::{EdgeIndex, NodeIndex};
 use crate::syntax::ast::{BinaryOp, PortVariable, ScaleKind, UnaryOp};
 use crate::syntax::Span;
 use crate::units::{Dim, Q};
-use petgraph::graph::{EdgeIndex, NodeIndex};
 
 /// The largest denominator of an exponent the check follows (`x^(1/4)`).
 pub const MAX_EXPONENT_DEN: i64 = 1000;
@@ -175,7 +175,7 @@ impl<'g> Rules<'g> {
         for &id in &graph.signal_order {
             rules.signal(id.0);
         }
-        for node in graph.graph.node_indices() {
+        for node in graph.nodes() {
             rules.element(node);
         }
         rules.crossings();
@@ -360,15 +360,15 @@ impl<'g> Rules<'g> {
 
     fn element(&mut self, node: NodeIndex) {
         let graph = self.graph;
-        let NodeKind::Element(element) = &graph.graph[node].kind else {
+        let NodeKind::Element(element) = &graph[node].kind else {
             return;
         };
-        let name = &graph.graph[node].name;
+        let name = &graph[node].name;
         let bonds: Vec<Option<At>> = (0..element.ports.len())
             .map(|p| self.port_bond(node, p))
             .collect();
         let label = |b: At| graph.bond_label(b.bond);
-        let item = self.begin(graph.graph[node].span);
+        let item = self.begin(graph[node].span);
         let code = codes::ELEMENT_DIMENSION;
         match (&element.law, bonds.first().copied().flatten()) {
             (ElementLaw::Source { var, value }, Some(b)) => {

@@ -135,7 +135,7 @@ pub(super) fn solve(rules: Rules, book: &UnitBook, sink: &mut Sink) -> Dimension
 /// signals first) and builds the table.
 fn table(rules: &Rules, solver: &mut Solver) -> Dimensions {
     let graph = rules.graph;
-    let bonds: Vec<_> = graph.graph.edge_indices().collect();
+    let bonds: Vec<_> = graph.bonds().collect();
     let bond_forms: Vec<Form> = bonds
         .iter()
         .flat_map(|&b| {
