@@ -61,11 +61,8 @@ fn stroke_grade(
     causality: &crate::causality::Causality,
 ) -> Option<String> {
     use crate::causality::StrokeGrade;
-    let names = |bonds: &[petgraph::graph::EdgeIndex]| -> String {
-        let names: Vec<&str> = bonds
-            .iter()
-            .map(|&b| graph.graph[b].name.as_str())
-            .collect();
+    let names = |bonds: &[crate::graph::EdgeIndex]| -> String {
+        let names: Vec<&str> = bonds.iter().map(|&b| graph[b].name.as_str()).collect();
         format!(
             "{} {}",
             if names.len() == 1 { "bond" } else { "bonds" },
@@ -73,11 +70,10 @@ fn stroke_grade(
         )
     };
     let differing = |written: usize| {
-        let differ: Vec<petgraph::graph::EdgeIndex> = graph
-            .graph
-            .edge_indices()
+        let differ: Vec<crate::graph::EdgeIndex> = graph
+            .bonds()
             .filter(|&b| {
-                graph.graph[b]
+                graph[b]
                     .stroke
                     .is_some_and(|s| causality.strokes[b.index()] != Some(s))
             })
@@ -145,8 +141,8 @@ pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
                         let bond = graph.element(s.node)?.ports[s.port].bond?;
                         Some(serde_json::json!({
                             "name": state_name(graph, s.node, s.port, var),
-                            "element": graph.graph[s.node].name,
-                            "bond": graph.graph[bond].name,
+                            "element": graph[s.node].name,
+                            "bond": graph[bond].name,
                         }))
                     })
                     .collect();
@@ -241,13 +237,13 @@ pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
             for s in &causality.storage {
                 let Some(var) = s.state else { continue };
                 let bond = graph.element(s.node).and_then(|e| e.ports[s.port].bond);
-                let bond = bond.map_or(String::new(), |b| format!("bond {}", graph.graph[b].name));
+                let bond = bond.map_or(String::new(), |b| format!("bond {}", graph[b].name));
                 let kind = graph.element(s.node).map_or("", |e| e.kind.keyword());
                 say!(
                     "  {:<width$} {} {} ({})",
                     state_name(graph, s.node, s.port, var),
                     kind,
-                    graph.graph[s.node].name,
+                    graph[s.node].name,
                     bond
                 );
             }
