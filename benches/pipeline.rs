@@ -54,7 +54,7 @@ fn measure(name: &str, text: &str, overrides: &bgc::sim::run::Overrides) -> Row 
     let (checked, front) = time(|| bgc::check(text));
     let mut row = Row {
         name: name.to_string(),
-        bonds: checked.graph.as_ref().map_or(0, |g| g.graph.edge_count()),
+        bonds: checked.graph.as_ref().map_or(0, |g| g.bond_count()),
         states: 0,
         front,
         derive: 0.0,
@@ -230,7 +230,7 @@ fn dimension_check() {
         let checked = bgc::check(&with_units);
         assert!(!checked.has_errors(), "the chain builds");
         let graph = checked.graph.expect("the chain builds");
-        let bonds = graph.graph.edge_count();
+        let bonds = graph.bond_count();
         let pass = best(&|| {
             let mut sink = bgc::diagnostics::Sink::new();
             let (dims, t) = time(|| bgc::dimensions::check(&graph, &mut sink));

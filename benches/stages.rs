@@ -112,12 +112,7 @@ fn child(family: &str, bonds: usize) {
         .iter()
         .map(|l| format!("{} {} {}", l.wall, l.cpu, l.peak))
         .collect();
-    println!(
-        "{} {} {}",
-        graph.graph.edge_count(),
-        status,
-        cells.join(" ")
-    );
+    println!("{} {} {}", graph.bond_count(), status, cells.join(" "));
 }
 
 /// The time one size may take, all stages together [s].

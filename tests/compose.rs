@@ -37,20 +37,19 @@ fn describe(derived: &bgc::Derived, rename: &dyn Fn(&str) -> String) -> Descript
     let causality = derived.checked.causality.as_ref().expect("causality");
     let eqs = derived.equations.as_ref().expect("equations");
     let mut bonds: Vec<String> = graph
-        .graph
-        .edge_indices()
+        .bonds()
         .map(|b| {
-            let (tail, head) = graph.graph.edge_endpoints(b).expect("a bond");
+            let (tail, head) = graph.ends(b);
             let stroke = match causality.strokes[b.index()] {
-                Some(StrokeEnd::Tail) => rename(&graph.graph[tail].name),
-                Some(StrokeEnd::Head) => rename(&graph.graph[head].name),
+                Some(StrokeEnd::Tail) => rename(&graph[tail].name),
+                Some(StrokeEnd::Head) => rename(&graph[head].name),
                 None => "none".to_string(),
             };
             format!(
                 "{}: {} -> {} (effort into {stroke})",
-                rename(&graph.graph[b].name),
-                rename(&graph.graph[tail].name),
-                rename(&graph.graph[head].name)
+                rename(&graph[b].name),
+                rename(&graph[tail].name),
+                rename(&graph[head].name)
             )
         })
         .collect();

@@ -103,10 +103,10 @@ fn every_bond_appears_once_with_its_number() {
     let checked = checked("relief_valve");
     let graph = checked.graph.as_ref().expect("a graph");
     let svg = draw::svg::write(relief_valve());
-    assert_eq!(graph.graph.edge_count(), 32);
+    assert_eq!(graph.bond_count(), 32);
     assert_eq!(svg.matches(r#"<g class="bond"#).count(), 32);
     assert_eq!(svg.matches(r#"class="half-arrow""#).count(), 32);
-    for bond in graph.graph.edge_weights() {
+    for bond in graph.bonds().map(|b| &graph[b]) {
         let group = format!(r#"id="bond-{}""#, bond.name);
         assert_eq!(svg.matches(&group).count(), 1, "bond {}", bond.name);
         let number = format!(">{}</text>", bond.name);
@@ -140,15 +140,15 @@ fn strokes_are_at_the_end_that_receives_the_effort() {
     let checked = checked("relief_valve");
     let (graph, causality) = (checked.graph.unwrap(), checked.causality.unwrap());
     let drawing = relief_valve();
-    for bond in graph.graph.edge_indices() {
-        let name = &graph.graph[bond].name;
+    for bond in graph.bonds() {
+        let name = &graph[bond].name;
         let shape = &drawing.bonds[bond.index()];
         let (p, q) = shape.stroke.expect("every bond has a stroke");
         let middle = Point {
             x: (p.x + q.x) / 2.0,
             y: (p.y + q.y) / 2.0,
         };
-        let (tail, head) = graph.graph.edge_endpoints(bond).unwrap();
+        let (tail, head) = graph.ends(bond);
         let (receiver, other, end) = match causality.strokes[bond.index()] {
             Some(StrokeEnd::Head) => (head, tail, shape.end),
             Some(StrokeEnd::Tail) => (tail, head, shape.start),
@@ -320,12 +320,12 @@ fn dot_has_one_edge_per_bond_with_its_stroke() {
         );
         assert!(dot.trim_end().ends_with('}'), "{model}");
         let edges: Vec<&str> = dot.lines().filter(|l| l.contains(" -> ")).collect();
-        assert_eq!(edges.len(), graph.graph.edge_count(), "{model}");
-        for bond in graph.graph.edge_indices() {
-            let (tail, head) = graph.graph.edge_endpoints(bond).unwrap();
+        assert_eq!(edges.len(), graph.bond_count(), "{model}");
+        for bond in graph.bonds() {
+            let (tail, head) = graph.ends(bond);
             let start = format!(
                 "  \"{}\" -> \"{}\" [label=\"{}\"",
-                graph.graph[tail].name, graph.graph[head].name, graph.graph[bond].name
+                graph[tail].name, graph[head].name, graph[bond].name
             );
             let line: Vec<&&str> = edges.iter().filter(|l| l.starts_with(&start)).collect();
             assert_eq!(line.len(), 1, "{model}: {start}");
@@ -340,7 +340,7 @@ fn dot_has_one_edge_per_bond_with_its_stroke() {
         let nodes = dot
             .lines()
             .filter(|l| l.starts_with("  \"") && !l.contains(" -> "));
-        assert_eq!(nodes.count(), graph.graph.node_count(), "{model}");
+        assert_eq!(nodes.count(), graph.node_count(), "{model}");
     }
 }
 
@@ -436,7 +436,7 @@ fn every_ui_model_with_a_graph_draws_cleanly() {
         let svg = draw::svg::write(&drawing);
         assert_eq!(
             svg.matches(r#"<g class="bond"#).count(),
-            graph.graph.edge_count(),
+            graph.bond_count(),
             "{}",
             file.display()
         );

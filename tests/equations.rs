@@ -109,8 +109,8 @@ impl Loaded {
         self.model.bond_values(t, x, &mut values);
         let g = &self.graph;
         let mut out = Vec::new();
-        for node in g.graph.node_indices() {
-            if !matches!(g.graph[node].kind, NodeKind::Junction(_)) {
+        for node in g.nodes() {
+            if !matches!(g[node].kind, NodeKind::Junction(_)) {
                 continue;
             }
             let (mut sum, mut scale) = (0.0, 0.0);
@@ -119,7 +119,7 @@ impl Loaded {
                 sum += if g.is_inward(node, bond) { p } else { -p };
                 scale += p.abs();
             }
-            out.push((g.graph[node].name.clone(), sum, scale));
+            out.push((g[node].name.clone(), sum, scale));
         }
         out
     }

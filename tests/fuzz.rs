@@ -496,7 +496,7 @@ fn deep_nesting_is_expanded_or_reported() {
     let checked = bgc::check(&nested(60));
     assert!(checked.diagnostics.is_empty(), "{:#?}", checked.diagnostics);
     let graph = checked.graph.expect("a graph");
-    assert_eq!(graph.graph.edge_count(), 1);
+    assert_eq!(graph.bond_count(), 1);
     assert!(graph.bond_by_name("1").is_some());
     let c = "top.".to_string() + &"inner.".repeat(59) + "c";
     assert!(graph.node_by_name(&c).is_some(), "{c}");
@@ -551,7 +551,7 @@ fn a_model_of_a_thousand_instances_checks() {
     let flat = checked.flat.as_ref().expect("a flat model");
     assert_eq!(flat.instances.len(), 1000);
     let graph = checked.graph.as_ref().expect("a graph");
-    assert_eq!(graph.graph.edge_count(), 6001);
+    assert_eq!(graph.bond_count(), 6001);
     let states = checked
         .causality
         .as_ref()

@@ -337,11 +337,11 @@ fn lossless_lc_conserves_energy_over_many_periods() {
 
 /// The signed power sum at every junction, with the sum of |e f| as scale.
 fn junction_power(graph: &BondGraph, model: &mut Model, t: f64, x: &[f64]) -> Vec<(f64, f64)> {
-    let mut values = vec![0.0; 2 * graph.graph.edge_count()];
+    let mut values = vec![0.0; 2 * graph.bond_count()];
     model.bond_values(t, x, &mut values);
     let mut out = Vec::new();
-    for node in graph.graph.node_indices() {
-        if !matches!(graph.graph[node].kind, NodeKind::Junction(_)) {
+    for node in graph.nodes() {
+        if !matches!(graph[node].kind, NodeKind::Junction(_)) {
             continue;
         }
         let (mut sum, mut scale) = (0.0, 0.0);

@@ -48,8 +48,9 @@ pub struct BondGraph {
     pub name: String,
     pub description: Option<String>,
     /// Nodes are junctions and elements; edges are bonds, directed along the
-    /// half-arrow (from where power comes to where it goes).
-    pub graph: DiGraph<Node, Bond>,
+    /// half-arrow (from where power comes to where it goes). Private: the
+    /// other stages use the domain API below, never petgraph.
+    graph: DiGraph<Node, Bond>,
     pub params: Vec<Param>,
     /// The parameters in an order where each comes after those it uses.
     pub param_order: Vec<ParamId>,
@@ -289,6 +290,13 @@ impl std::ops::Index<NodeIndex> for BondGraph {
     }
 }
 
+/// For a changed copy of a graph (`teach::linear` replaces sources' values).
+impl std::ops::IndexMut<NodeIndex> for BondGraph {
+    fn index_mut(&mut self, node: NodeIndex) -> &mut Node {
+        &mut self.graph[node]
+    }
+}
+
 impl std::ops::Index<EdgeIndex> for BondGraph {
     type Output = Bond;
     fn index(&self, bond: EdgeIndex) -> &Bond {
@@ -324,19 +332,6 @@ impl BondGraph {
         self.graph
             .edge_endpoints(bond)
             .expect("a bond of this graph")
-    }
-
-    /// The elements with their nodes, in declaration order.
-    pub fn elements(&self) -> impl Iterator<Item = (NodeIndex, &Element)> + '_ {
-        self.nodes().filter_map(|n| Some((n, self.element(n)?)))
-    }
-
-    /// The port of an element by its name (`h`, `1`; empty for a one-port).
-    pub fn port_by_name(&self, node: NodeIndex, name: &str) -> Option<usize> {
-        self.element(node)?
-            .ports
-            .iter()
-            .position(|p| p.name == name)
     }
 
     /// The node's element, if it is one.

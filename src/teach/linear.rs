@@ -442,7 +442,7 @@ fn with_inputs(graph: &BondGraph, causality: &Causality) -> (BondGraph, Vec<Inpu
             description: None,
         });
         copy.param_order.push(id);
-        if let NodeKind::Element(e) = &mut copy.graph[node].kind {
+        if let NodeKind::Element(e) = &mut copy[node].kind {
             e.law = ElementLaw::Source {
                 var,
                 value: Expr {
