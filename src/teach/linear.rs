@@ -27,7 +27,7 @@ use crate::graph::{BondGraph, ElementLaw, Expr, ExprKind, NodeKind, Param, Param
 use crate::graph::{EdgeIndex, NodeIndex};
 use crate::runtime::solver::OdeSystem;
 use crate::syntax::ast::PortVariable;
-use crate::syntax::span::Span;
+use crate::syntax::Span;
 use std::collections::HashMap;
 use std::rc::Rc;
 
