@@ -30,7 +30,7 @@ mod common;
 mod family;
 
 use bgc::runtime::solver::Method;
-use bgc::sim::run::Overrides;
+use bgc::sim::run::{Given, Overrides};
 use family::{Loaded, Rows};
 use std::time::Instant;
 
@@ -64,12 +64,10 @@ struct Run {
 /// Runs `model` with `method` at `rtol = atol = tol`; the time (of the
 /// whole run: plan, integration, rows) is the best of `repeats`.
 fn run(model: &Model, method: Method, tol: f64, repeats: usize) -> Run {
-    let overrides = Overrides {
-        rtol: Some(tol),
-        atol: Some(tol),
-        method: Some(method),
-        ..model.base.clone()
-    };
+    let mut overrides = model.base.clone();
+    overrides.given.rtol = Some(tol);
+    overrides.given.atol = Some(tol);
+    overrides.method = Some(method);
     run_with(model, &overrides, repeats)
 }
 
@@ -176,10 +174,10 @@ fn main() {
     println!("bgc work-precision table (release build; time = best of 3 whole runs)");
     let models: [(&str, Loader); 3] = [
         ("relief_valve", || {
-            let dt = Overrides {
+            let dt = Overrides::from(Given {
                 dt: Some(1e-3),
-                ..Overrides::default()
-            };
+                ..Given::default()
+            });
             model("relief_valve", &family::model_source("relief_valve"), dt)
         }),
         ("check_valve_cylinder", || {
@@ -190,11 +188,11 @@ fn main() {
             )
         }),
         ("chain N = 100", || {
-            let ten_seconds = Overrides {
+            let ten_seconds = Overrides::from(Given {
                 t_end: Some(10.0),
                 dt: Some(0.01),
-                ..Overrides::default()
-            };
+                ..Given::default()
+            });
             model("chain N = 100", &common::chain(100), ten_seconds)
         }),
     ];
@@ -218,11 +216,11 @@ struct Case {
 
 /// The output grid `t_end`, `dt`.
 fn span(t_end: f64, dt: f64) -> Overrides {
-    Overrides {
+    Overrides::from(Given {
         t_end: Some(t_end),
         dt: Some(dt),
-        ..Overrides::default()
-    }
+        ..Given::default()
+    })
 }
 
 fn auto_cases() -> Vec<Case> {
@@ -238,10 +236,10 @@ fn auto_cases() -> Vec<Case> {
         case(
             "relief_valve",
             family::model_source("relief_valve"),
-            Overrides {
+            Overrides::from(Given {
                 dt: Some(1e-3),
-                ..Overrides::default()
-            },
+                ..Given::default()
+            }),
             Method::Radau5,
             REFERENCE,
         ),
@@ -325,12 +323,10 @@ fn auto_table(filter: &str) {
             continue;
         }
         let m = model(case.name, &case.source, case.base.clone());
-        let tight = Overrides {
-            rtol: Some(case.tight),
-            atol: Some(case.tight),
-            method: Some(case.reference),
-            ..case.base.clone()
-        };
+        let mut tight = case.base.clone();
+        tight.given.rtol = Some(case.tight);
+        tight.given.atol = Some(case.tight);
+        tight.method = Some(case.reference);
         let reference = run_with(&m, &tight, 1);
         let n = m.loaded.eqs.n_states();
         for &(method, name) in Method::ALL {

@@ -37,20 +37,19 @@ fn describe(derived: &bgc::Derived, rename: &dyn Fn(&str) -> String) -> Descript
     let causality = derived.checked.causality.as_ref().expect("causality");
     let eqs = derived.equations.as_ref().expect("equations");
     let mut bonds: Vec<String> = graph
-        .graph
-        .edge_indices()
+        .bonds()
         .map(|b| {
-            let (tail, head) = graph.graph.edge_endpoints(b).expect("a bond");
+            let (tail, head) = graph.ends(b);
             let stroke = match causality.strokes[b.index()] {
-                Some(StrokeEnd::Tail) => rename(&graph.graph[tail].name),
-                Some(StrokeEnd::Head) => rename(&graph.graph[head].name),
+                Some(StrokeEnd::Tail) => rename(&graph[tail].name),
+                Some(StrokeEnd::Head) => rename(&graph[head].name),
                 None => "none".to_string(),
             };
             format!(
                 "{}: {} -> {} (effort into {stroke})",
-                rename(&graph.graph[b].name),
-                rename(&graph.graph[tail].name),
-                rename(&graph.graph[head].name)
+                rename(&graph[b].name),
+                rename(&graph[tail].name),
+                rename(&graph[head].name)
             )
         })
         .collect();
@@ -72,16 +71,12 @@ fn same_model(flat: &str, composed: &str, rename: &dyn Fn(&str) -> String) {
         describe(&flat, &|n| n.to_string())
     );
     // The right-hand sides, at the initial state and at random states.
-    let (fg, cg) = (
-        flat.checked.graph.as_ref().unwrap(),
-        composed.checked.graph.as_ref().unwrap(),
-    );
     let (fe, ce) = (
         flat.equations.as_ref().unwrap(),
         composed.equations.as_ref().unwrap(),
     );
-    let fp = run::plan(fg, &run::Overrides::default()).expect("a plan");
-    let cp = run::plan(cg, &run::Overrides::default()).expect("a plan");
+    let fp = run::plan(fe, &run::Overrides::default()).expect("a plan");
+    let cp = run::plan(ce, &run::Overrides::default()).expect("a plan");
     let mut fm = fe.compile(&fp.params).expect("compiles");
     let mut cm = ce.compile(&cp.params).expect("compiles");
     assert_eq!(fm.x0, cm.x0, "initial states");

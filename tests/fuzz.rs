@@ -190,14 +190,14 @@ fn simulate_source(source: &str) -> Result<(), TestCaseError> {
         &mut bgc::graph::NoFiles,
         &bgc::CheckOptions::default(),
     );
-    let (Some(graph), Some(eqs)) = (&derived.checked.graph, &derived.equations) else {
+    let Some(eqs) = &derived.equations else {
         return Ok(());
     };
-    let ov = Overrides {
+    let ov = Overrides::from(run::Given {
         max_steps: Some(2_000),
-        ..Overrides::default()
-    };
-    let Ok(mut plan) = run::plan(graph, &ov) else {
+        ..Default::default()
+    });
+    let Ok(mut plan) = run::plan(eqs, &ov) else {
         return Ok(());
     };
     plan.settings.dt = plan.settings.dt.max(plan.settings.t_end / 200.0);
@@ -496,7 +496,7 @@ fn deep_nesting_is_expanded_or_reported() {
     let checked = bgc::check(&nested(60));
     assert!(checked.diagnostics.is_empty(), "{:#?}", checked.diagnostics);
     let graph = checked.graph.expect("a graph");
-    assert_eq!(graph.graph.edge_count(), 1);
+    assert_eq!(graph.bond_count(), 1);
     assert!(graph.bond_by_name("1").is_some());
     let c = "top.".to_string() + &"inner.".repeat(59) + "c";
     assert!(graph.node_by_name(&c).is_some(), "{c}");
@@ -551,7 +551,7 @@ fn a_model_of_a_thousand_instances_checks() {
     let flat = checked.flat.as_ref().expect("a flat model");
     assert_eq!(flat.instances.len(), 1000);
     let graph = checked.graph.as_ref().expect("a graph");
-    assert_eq!(graph.graph.edge_count(), 6001);
+    assert_eq!(graph.bond_count(), 6001);
     let states = checked
         .causality
         .as_ref()
