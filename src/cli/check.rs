@@ -125,69 +125,10 @@ pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
     let checked = derived.checked;
     let failed = checked.has_errors();
     if args.format == Format::Json {
-        let diagnostics: Vec<serde_json::Value> = checked
-            .diagnostics
-            .iter()
-            .map(|d| render::to_json_map(&checked.sources, d))
-            .collect();
-        let summary = match (&checked.graph, &checked.causality) {
-            (Some(graph), Some(causality)) if !failed => {
-                let (bonds, junctions, elements) = graph.counts();
-                let states: Vec<serde_json::Value> = causality
-                    .storage
-                    .iter()
-                    .filter_map(|s| {
-                        let var = s.state?;
-                        let bond = graph.element(s.node)?.ports[s.port].bond?;
-                        Some(serde_json::json!({
-                            "name": state_name(graph, s.node, s.port, var),
-                            "element": graph[s.node].name,
-                            "bond": graph[bond].name,
-                        }))
-                    })
-                    .collect();
-                serde_json::json!({
-                    "model": graph.name,
-                    "bonds": bonds,
-                    "junctions": junctions,
-                    "elements": elements,
-                    "states": states,
-                })
-            }
-            _ => serde_json::Value::Null,
-        };
-        let value = serde_json::json!({
-            "file": file,
-            "ok": !failed,
-            "diagnostics": diagnostics,
-            "summary": summary,
-        });
-        say!(
-            "{}",
-            serde_json::to_string_pretty(&value).unwrap_or_default()
-        );
-        return u8::from(failed);
+        return json_report(file, &checked, failed);
     }
     if let Some(dump) = args.dump {
-        match dump {
-            Dump::Ast => {
-                // The AST is not kept after elaboration: the file is parsed
-                // again (its diagnostics are reported already).
-                let text = &checked.sources.files()[0].text;
-                let model = crate::syntax::parse(text, &mut crate::diagnostics::Sink::new());
-                say_part!("{}", crate::syntax::dump::dump(&model));
-            }
-            Dump::Graph => {
-                if let Some(graph) = &checked.graph {
-                    say_part!("{}", crate::graph::dump::dump(graph));
-                }
-            }
-            Dump::Causality => {
-                if let (Some(graph), Some(causality)) = (&checked.graph, &checked.causality) {
-                    say_part!("{}", crate::causality::dump::dump(graph, causality));
-                }
-            }
-        }
+        print_dump(dump, &checked);
     }
     print_diagnostics(color, &checked.sources, &checked.diagnostics);
     let grade = match (&checked.graph, &checked.causality) {
@@ -208,54 +149,134 @@ pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
     }
     if args.dump.is_none() {
         if let (Some(graph), Some(causality)) = (&checked.graph, &checked.causality) {
-            let (bonds, junctions, elements) = graph.counts();
-            let n_states = causality
-                .storage
-                .iter()
-                .filter(|s| s.state.is_some())
-                .count();
-            say!(
-                "{}: ok, {} bond{}, {} junction{}, {} element{}, {} state{}",
-                graph.name,
-                bonds,
-                plural(bonds),
-                junctions,
-                plural(junctions),
-                elements,
-                plural(elements),
-                n_states,
-                if n_states == 1 { "" } else { "s" }
-            );
-            // The names column is 12 wide, wider for the paths of instances.
-            let width = causality
-                .storage
-                .iter()
-                .filter_map(|s| Some(state_name(graph, s.node, s.port, s.state?).len()))
-                .max()
-                .unwrap_or(0)
-                .max(12);
-            for s in &causality.storage {
-                let Some(var) = s.state else { continue };
-                let bond = graph.element(s.node).and_then(|e| e.ports[s.port].bond);
-                let bond = bond.map_or(String::new(), |b| format!("bond {}", graph[b].name));
-                let kind = graph.element(s.node).map_or("", |e| e.kind.keyword());
-                say!(
-                    "  {:<width$} {} {} ({})",
-                    state_name(graph, s.node, s.port, var),
-                    kind,
-                    graph[s.node].name,
-                    bond
-                );
-            }
-            if let Some(eqs) = &derived.equations {
-                for note in &eqs.notes {
-                    say!("  solved: {note}");
-                }
-            }
-            if let Some(line) = &grade {
-                say!("  {line}");
-            }
+            let notes = derived.equations.as_ref().map_or(&[][..], |e| &e.notes[..]);
+            print_summary(graph, causality, notes, grade.as_deref());
         }
     }
     u8::from(failed)
+}
+
+/// `--format json`: the diagnostics and, for a model without errors, its
+/// counts and states, as one JSON document; the exit code.
+fn json_report(file: String, checked: &crate::Checked, failed: bool) -> u8 {
+    let diagnostics: Vec<serde_json::Value> = checked
+        .diagnostics
+        .iter()
+        .map(|d| render::to_json_map(&checked.sources, d))
+        .collect();
+    let summary = match (&checked.graph, &checked.causality) {
+        (Some(graph), Some(causality)) if !failed => {
+            let (bonds, junctions, elements) = graph.counts();
+            let states: Vec<serde_json::Value> = causality
+                .storage
+                .iter()
+                .filter_map(|s| {
+                    let var = s.state?;
+                    let bond = graph.element(s.node)?.ports[s.port].bond?;
+                    Some(serde_json::json!({
+                        "name": state_name(graph, s.node, s.port, var),
+                        "element": graph[s.node].name,
+                        "bond": graph[bond].name,
+                    }))
+                })
+                .collect();
+            serde_json::json!({
+                "model": graph.name,
+                "bonds": bonds,
+                "junctions": junctions,
+                "elements": elements,
+                "states": states,
+            })
+        }
+        _ => serde_json::Value::Null,
+    };
+    let value = serde_json::json!({
+        "file": file,
+        "ok": !failed,
+        "diagnostics": diagnostics,
+        "summary": summary,
+    });
+    say!(
+        "{}",
+        serde_json::to_string_pretty(&value).unwrap_or_default()
+    );
+    u8::from(failed)
+}
+
+/// `--dump`: the listing of one stage.
+fn print_dump(dump: Dump, checked: &crate::Checked) {
+    match dump {
+        Dump::Ast => {
+            // The AST is not kept after elaboration: the file is parsed
+            // again (its diagnostics are reported already).
+            let text = &checked.sources.files()[0].text;
+            let model = crate::syntax::parse(text, &mut crate::diagnostics::Sink::new());
+            say_part!("{}", crate::syntax::dump::dump(&model));
+        }
+        Dump::Graph => {
+            if let Some(graph) = &checked.graph {
+                say_part!("{}", crate::graph::dump::dump(graph));
+            }
+        }
+        Dump::Causality => {
+            if let (Some(graph), Some(causality)) = (&checked.graph, &checked.causality) {
+                say_part!("{}", crate::causality::dump::dump(graph, causality));
+            }
+        }
+    }
+}
+
+/// The summary of a model without errors: its counts, then a line per
+/// state (name, kind, element, bond), the loops solved, the stroke grade.
+fn print_summary(
+    graph: &crate::graph::BondGraph,
+    causality: &crate::causality::Causality,
+    notes: &[String],
+    grade: Option<&str>,
+) {
+    let (bonds, junctions, elements) = graph.counts();
+    let n_states = causality
+        .storage
+        .iter()
+        .filter(|s| s.state.is_some())
+        .count();
+    say!(
+        "{}: ok, {} bond{}, {} junction{}, {} element{}, {} state{}",
+        graph.name,
+        bonds,
+        plural(bonds),
+        junctions,
+        plural(junctions),
+        elements,
+        plural(elements),
+        n_states,
+        if n_states == 1 { "" } else { "s" }
+    );
+    // The names column is 12 wide, wider for the paths of instances.
+    let width = causality
+        .storage
+        .iter()
+        .filter_map(|s| Some(state_name(graph, s.node, s.port, s.state?).len()))
+        .max()
+        .unwrap_or(0)
+        .max(12);
+    for s in &causality.storage {
+        let Some(var) = s.state else { continue };
+        let bond = graph.element(s.node).and_then(|e| e.ports[s.port].bond);
+        let bond = bond.map_or(String::new(), |b| format!("bond {}", graph[b].name));
+        let kind = graph.element(s.node).map_or("", |e| e.kind.keyword());
+        say!(
+            "  {:<width$} {} {} ({})",
+            state_name(graph, s.node, s.port, var),
+            kind,
+            graph[s.node].name,
+            bond
+        );
+    }
+    for note in notes {
+        say!("  solved: {note}");
+    }
+    if let Some(line) = grade {
+        say!("  {line}");
+    }
 }

@@ -3,7 +3,7 @@
 
 use super::output::Claims;
 use super::report::print_diagnostics;
-use super::sim::{claim_outputs, fail, load, PlotArgs, RunArgs};
+use super::sim::{claim_outputs, fail, load, Loaded, PlotArgs, RunArgs};
 use super::ColorChoice;
 use crate::diagnostics::{number, Diagnostic};
 use crate::runtime::csv::push_number;
@@ -145,6 +145,33 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
     if tty {
         eprint!("\r{}\r", " ".repeat(40));
     }
+    let text = csv_text(args, &loaded, &results);
+    if let Err(code) = out.write_all_and_finish(text.as_bytes(), "the CSV") {
+        return code;
+    }
+    let code = report_points(args, color, &loaded, &results);
+    if let Some(plot) = plot {
+        let runs: Vec<SweepRun> = results
+            .iter()
+            .map(|r| SweepRun {
+                label: label(args, &loaded.graph, &r.values),
+                trajectory: r.trajectory.clone(),
+                failed_at: r.error.as_ref().map(|_| r.report.t_reached),
+            })
+            .collect();
+        if let Err(code) = plot.write(|format| sweep_plot_with(format, &runs, &plot_options)) {
+            return code;
+        }
+    }
+    if args.stats {
+        print_stats(args, &loaded, &results, threads, wall);
+    }
+    code
+}
+
+/// The sweep's CSV: the swept values, then each point's rows; a failed
+/// point's comment line after its rows.
+fn csv_text(args: &SweepArgs, loaded: &Loaded, results: &[PointResult]) -> String {
     let (columns, units) = crate::sim::run::columns(&loaded.equations);
     let mut text = String::new();
     for axis in &args.params {
@@ -156,7 +183,7 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
         &crate::sim::csv::header_line(&crate::sim::csv::fields(&columns, &units))
             .unwrap_or_default(),
     );
-    for r in &results {
+    for r in results {
         for (t, row) in r.trajectory.times.iter().zip(&r.trajectory.rows) {
             for &v in r.values.iter().chain([t]) {
                 push_number(&mut text, v);
@@ -173,11 +200,19 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
             text.push_str(&failed_line(&label(args, &loaded.graph, &r.values), r, d));
         }
     }
-    if let Err(code) = out.write_all_and_finish(text.as_bytes(), "the CSV") {
-        return code;
-    }
+    text
+}
+
+/// Prints each point's warnings and failure (with the point), then the
+/// failed points; the exit code (1 if any point failed).
+fn report_points(
+    args: &SweepArgs,
+    color: ColorChoice,
+    loaded: &Loaded,
+    results: &[PointResult],
+) -> u8 {
     let mut failed = Vec::new();
-    for r in &results {
+    for r in results {
         let point = label(args, &loaded.graph, &r.values);
         let warnings: Vec<_> = r
             .report
@@ -192,7 +227,7 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
             failed.push(format!("{point} (at t = {})", number(r.report.t_reached)));
         }
     }
-    let code = if failed.is_empty() {
+    if failed.is_empty() {
         0
     } else {
         let others = if failed.len() < results.len() {
@@ -207,38 +242,32 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
             failed.join(", ")
         );
         1
-    };
-    if let Some(plot) = plot {
-        let runs: Vec<SweepRun> = results
-            .iter()
-            .map(|r| SweepRun {
-                label: label(args, &loaded.graph, &r.values),
-                trajectory: r.trajectory.clone(),
-                failed_at: r.error.as_ref().map(|_| r.report.t_reached),
-            })
-            .collect();
-        if let Err(code) = plot.write(|format| sweep_plot_with(format, &runs, &plot_options)) {
-            return code;
-        }
     }
-    if args.stats {
-        for r in &results {
-            let s = &r.report.stats;
-            eprintln!(
-                "{:<24} {:>7} steps {:>6} rejected {:>8} rhs {:>6} LU",
-                label(args, &loaded.graph, &r.values),
-                s.steps,
-                s.rejected,
-                s.rhs_evals,
-                s.lu_decomps
-            );
-        }
+}
+
+/// `--stats`: each point's steps, then the threads and the wall time.
+fn print_stats(
+    args: &SweepArgs,
+    loaded: &Loaded,
+    results: &[PointResult],
+    threads: usize,
+    wall: std::time::Duration,
+) {
+    for r in results {
+        let s = &r.report.stats;
         eprintln!(
-            "{} runs on {} threads in {:.3} s",
-            results.len(),
-            threads.min(results.len()).max(1),
-            wall.as_secs_f64()
+            "{:<24} {:>7} steps {:>6} rejected {:>8} rhs {:>6} LU",
+            label(args, &loaded.graph, &r.values),
+            s.steps,
+            s.rejected,
+            s.rhs_evals,
+            s.lu_decomps
         );
     }
-    code
+    eprintln!(
+        "{} runs on {} threads in {:.3} s",
+        results.len(),
+        threads.min(results.len()).max(1),
+        wall.as_secs_f64()
+    );
 }
