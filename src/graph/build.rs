@@ -11,7 +11,7 @@ use crate::elaborate::FlatModel;
 use crate::syntax::ast::{self, Item};
 use foldhash::{HashMap, HashMapExt};
 
-use super::definitions::{check_param_values, order_definitions};
+use super::definitions::{check_param_values, resolve_outputs, resolve_params, resolve_signals};
 use super::ports::{assign_two_ports, check_bond_counts, check_power_directions, element_ports};
 use super::statements::{resolve_inits, resolve_settings};
 use super::units;
@@ -210,97 +210,9 @@ impl Builder {
             sink,
         );
 
-        let mut params = Vec::new();
-        let mut param_deps = Vec::new();
-        for decl in &params_ast {
-            resolver.what = "a parameter";
-            resolver.param_deps.clear();
-            // A parameter without a value only reaches here from a model whose
-            // elaboration reported it; NaN stands in.
-            let value = match &decl.value {
-                Some(value) => resolver.resolve(value, Context::Constant),
-                None => Expr {
-                    kind: ExprKind::Number(f64::NAN),
-                    span: decl.name.span,
-                },
-            };
-            let unit = decl
-                .unit
-                .as_ref()
-                .and_then(|u| units::read_unit(u, resolver.sink));
-            let value = units::to_si(value, unit.as_ref());
-            param_deps.push(
-                std::mem::take(&mut resolver.param_deps)
-                    .into_iter()
-                    .map(|p| p.0)
-                    .collect::<Vec<_>>(),
-            );
-            params.push(Param {
-                name: decl.name.name.clone(),
-                span: decl.name.span,
-                value,
-                unit,
-                declared: decl
-                    .declared
-                    .as_ref()
-                    .and_then(|u| units::read_unit(u, resolver.sink)),
-                description: decl.description.clone(),
-            });
-        }
-        let param_spans: Vec<Span> = params.iter().map(|p| p.span).collect();
-        let param_names: Vec<String> = params.iter().map(|p| p.name.clone()).collect();
-        let param_order = order_definitions(
-            &param_deps,
-            &param_names,
-            &param_spans,
-            "parameter",
-            resolver.sink,
-        )
-        .into_iter()
-        .map(ParamId)
-        .collect();
+        let (params, param_order) = resolve_params(&mut resolver, &params_ast);
 
-        let mut signals = Vec::new();
-        let mut signal_deps = Vec::new();
-        for decl in &signals_ast {
-            resolver.what = "a signal";
-            resolver.signal_deps.clear();
-            let value = resolver.resolve(&decl.value, Context::Signal);
-            let unit = decl
-                .unit
-                .as_ref()
-                .and_then(|u| units::read_unit(u, resolver.sink));
-            let value = units::to_si(value, unit.as_ref());
-            signal_deps.push(
-                std::mem::take(&mut resolver.signal_deps)
-                    .into_iter()
-                    .map(|s| s.0)
-                    .collect::<Vec<_>>(),
-            );
-            signals.push(Signal {
-                name: decl.name.name.clone(),
-                span: decl.name.span,
-                value,
-                unit,
-                declared: decl
-                    .declared
-                    .as_ref()
-                    .and_then(|u| units::read_unit(u, resolver.sink)),
-                description: decl.description.clone(),
-            });
-        }
-        let signal_spans: Vec<Span> = signals.iter().map(|s| s.span).collect();
-        let signal_names: Vec<String> = signals.iter().map(|s| s.name.clone()).collect();
-        let signal_order = order_definitions(
-            &signal_deps,
-            &signal_names,
-            &signal_spans,
-            "signal",
-            resolver.sink,
-        )
-        .into_iter()
-        .map(SignalId)
-        .collect();
+        let (signals, signal_order) = resolve_signals(&mut resolver, &signals_ast);
 
         // The laws go into the graph once the resolver, which reads its
         // names and ports (never its laws), is done with it; the `init`s
@@ -311,27 +223,7 @@ impl Builder {
             laws.insert(*index, law);
         }
 
-        let mut outputs: Vec<Output> = Vec::new();
-        for decl in &outputs_ast {
-            if let Some(first) = outputs.iter().find(|o| o.name == decl.name.name) {
-                duplicate(resolver.sink, "output", &decl.name, first.span);
-                continue;
-            }
-            resolver.what = "an output";
-            let value = resolver.resolve(&decl.value, Context::Signal);
-            let unit = decl
-                .unit
-                .as_ref()
-                .and_then(|u| units::read_unit(u, resolver.sink));
-            let value = units::to_si(value, unit.as_ref());
-            outputs.push(Output {
-                name: decl.name.name.clone(),
-                span: decl.name.span,
-                value,
-                unit,
-                description: decl.description.clone(),
-            });
-        }
+        let outputs = resolve_outputs(&mut resolver, &outputs_ast);
 
         let stops = stops_ast
             .iter()
@@ -361,25 +253,7 @@ impl Builder {
                 element.law = law;
             }
         }
-        for (name, def) in &values {
-            if !used.contains(def) && !model.quiet_values.contains(name) {
-                let what = match def {
-                    ValueDef::Param(_) => "parameter",
-                    ValueDef::Signal(_) => "signal",
-                    ValueDef::Function(_) => "function",
-                    ValueDef::Table(_) => "table",
-                };
-                let span = self.value_spans[def];
-                sink.push(
-                    Diagnostic::warning(
-                        codes::UNUSED,
-                        format!("the {what} `{name}` is never used"),
-                    )
-                    .with_primary(span, "defined here")
-                    .with_help("remove it, or use it in a law, a signal or an output"),
-                );
-            }
-        }
+        self.warn_unused(&values, &used, &model.quiet_values, sink);
 
         let bond_graph = BondGraph {
             name,
@@ -397,6 +271,36 @@ impl Builder {
         };
         check_param_values(&bond_graph, sink);
         bond_graph
+    }
+
+    /// `W0005` for every parameter, signal, function and table that no
+    /// expression uses (but those `quiet`: a submodel's, unused by design).
+    fn warn_unused(
+        &self,
+        values: &HashMap<String, ValueDef>,
+        used: &foldhash::HashSet<ValueDef>,
+        quiet: &foldhash::HashSet<String>,
+        sink: &mut Sink,
+    ) {
+        for (name, def) in values {
+            if !used.contains(def) && !quiet.contains(name) {
+                let what = match def {
+                    ValueDef::Param(_) => "parameter",
+                    ValueDef::Signal(_) => "signal",
+                    ValueDef::Function(_) => "function",
+                    ValueDef::Table(_) => "table",
+                };
+                let span = self.value_spans[def];
+                sink.push(
+                    Diagnostic::warning(
+                        codes::UNUSED,
+                        format!("the {what} `{name}` is never used"),
+                    )
+                    .with_primary(span, "defined here")
+                    .with_help("remove it, or use it in a law, a signal or an output"),
+                );
+            }
+        }
     }
 
     fn declare_value(

@@ -1,10 +1,151 @@
-//! Parameters, signals and functions: their order of definition (each after
-//! what it uses, cycles reported) and the check of the parameters' values.
+//! Parameters, signals, outputs and functions: their resolution (units to
+//! SI), their order of definition (each after what it uses, cycles
+//! reported) and the check of the parameters' values.
 
+use super::build::duplicate;
 use super::expr::{eval_constant, Builtin, EvalError, Expr, ExprKind};
+use super::expr::{ParamId, SignalId};
+use super::resolve::{Context, Resolver};
 use super::settings::{has_nan_literal, param_inputs_finite};
+use super::units;
 use super::*;
 use crate::diagnostics::{codes, Diagnostic, Sink};
+use crate::syntax::ast;
+
+/// The parameters, resolved (their values in SI), and an order in which
+/// each comes after those it uses.
+pub(super) fn resolve_params(
+    resolver: &mut Resolver,
+    decls: &[&ast::ParamDecl],
+) -> (Vec<Param>, Vec<ParamId>) {
+    let mut params = Vec::new();
+    let mut param_deps = Vec::new();
+    for decl in decls {
+        resolver.what = "a parameter";
+        resolver.param_deps.clear();
+        // A parameter without a value only reaches here from a model whose
+        // elaboration reported it; NaN stands in.
+        let value = match &decl.value {
+            Some(value) => resolver.resolve(value, Context::Constant),
+            None => Expr {
+                kind: ExprKind::Number(f64::NAN),
+                span: decl.name.span,
+            },
+        };
+        let unit = decl
+            .unit
+            .as_ref()
+            .and_then(|u| units::read_unit(u, resolver.sink));
+        let value = units::to_si(value, unit.as_ref());
+        param_deps.push(
+            std::mem::take(&mut resolver.param_deps)
+                .into_iter()
+                .map(|p| p.0)
+                .collect::<Vec<_>>(),
+        );
+        params.push(Param {
+            name: decl.name.name.clone(),
+            span: decl.name.span,
+            value,
+            unit,
+            declared: decl
+                .declared
+                .as_ref()
+                .and_then(|u| units::read_unit(u, resolver.sink)),
+            description: decl.description.clone(),
+        });
+    }
+    let param_spans: Vec<Span> = params.iter().map(|p| p.span).collect();
+    let param_names: Vec<String> = params.iter().map(|p| p.name.clone()).collect();
+    let order = order_definitions(
+        &param_deps,
+        &param_names,
+        &param_spans,
+        "parameter",
+        resolver.sink,
+    )
+    .into_iter()
+    .map(ParamId)
+    .collect();
+    (params, order)
+}
+
+/// The signals, resolved (their values in SI), and an order in which each
+/// comes after those it uses.
+pub(super) fn resolve_signals(
+    resolver: &mut Resolver,
+    decls: &[&ast::LetDecl],
+) -> (Vec<Signal>, Vec<SignalId>) {
+    let mut signals = Vec::new();
+    let mut signal_deps = Vec::new();
+    for decl in decls {
+        resolver.what = "a signal";
+        resolver.signal_deps.clear();
+        let value = resolver.resolve(&decl.value, Context::Signal);
+        let unit = decl
+            .unit
+            .as_ref()
+            .and_then(|u| units::read_unit(u, resolver.sink));
+        let value = units::to_si(value, unit.as_ref());
+        signal_deps.push(
+            std::mem::take(&mut resolver.signal_deps)
+                .into_iter()
+                .map(|s| s.0)
+                .collect::<Vec<_>>(),
+        );
+        signals.push(Signal {
+            name: decl.name.name.clone(),
+            span: decl.name.span,
+            value,
+            unit,
+            declared: decl
+                .declared
+                .as_ref()
+                .and_then(|u| units::read_unit(u, resolver.sink)),
+            description: decl.description.clone(),
+        });
+    }
+    let signal_spans: Vec<Span> = signals.iter().map(|s| s.span).collect();
+    let signal_names: Vec<String> = signals.iter().map(|s| s.name.clone()).collect();
+    let order = order_definitions(
+        &signal_deps,
+        &signal_names,
+        &signal_spans,
+        "signal",
+        resolver.sink,
+    )
+    .into_iter()
+    .map(SignalId)
+    .collect();
+    (signals, order)
+}
+
+/// The outputs, resolved (their values in SI); a second output of a name
+/// is reported and left out.
+pub(super) fn resolve_outputs(resolver: &mut Resolver, decls: &[&ast::OutputDecl]) -> Vec<Output> {
+    let mut outputs: Vec<Output> = Vec::new();
+    for decl in decls {
+        if let Some(first) = outputs.iter().find(|o| o.name == decl.name.name) {
+            duplicate(resolver.sink, "output", &decl.name, first.span);
+            continue;
+        }
+        resolver.what = "an output";
+        let value = resolver.resolve(&decl.value, Context::Signal);
+        let unit = decl
+            .unit
+            .as_ref()
+            .and_then(|u| units::read_unit(u, resolver.sink));
+        let value = units::to_si(value, unit.as_ref());
+        outputs.push(Output {
+            name: decl.name.name.clone(),
+            span: decl.name.span,
+            value,
+            unit,
+            description: decl.description.clone(),
+        });
+    }
+    outputs
+}
 
 /// Orders definitions so that each follows those it uses; reports cycles.
 pub(super) fn order_definitions(
