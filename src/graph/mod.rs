@@ -154,9 +154,11 @@ pub struct Bond {
     pub name_span: Span,
     /// The whole declaration.
     pub span: Span,
-    /// The port index at the tail node (0 for junctions and one-ports).
+    /// The port index at the tail node (0 for junctions and one-ports;
+    /// `usize::MAX` in a graph with errors, when no port of a multiport
+    /// could take the bond).
     pub tail_port: usize,
-    /// The port index at the head node.
+    /// The port index at the head node (as `tail_port`).
     pub head_port: usize,
     /// The causal stroke the author wrote, if any.
     pub stroke: Option<StrokeEnd>,
@@ -379,13 +381,16 @@ impl BondGraph {
             .is_some_and(|(_, head)| head == node)
     }
 
-    /// A port's display name: `Rx.h`, or the element name for a one-port.
+    /// A port's display name: `Rx.h`, or the element name for a one-port;
+    /// `TF1.?` for a bond no port of a multiport could take (a graph with
+    /// errors, as `bgc check --dump graph` shows it).
     pub fn port_label(&self, node: NodeIndex, port: usize) -> String {
         let name = &self.graph[node].name;
         match self.element(node) {
-            Some(element) if element.ports.len() > 1 => {
-                format!("{}.{}", name, element.ports[port].name)
-            }
+            Some(element) if element.ports.len() > 1 => match element.ports.get(port) {
+                Some(p) => format!("{}.{}", name, p.name),
+                None => format!("{name}.?"),
+            },
             _ => name.clone(),
         }
     }
