@@ -1,6 +1,7 @@
 //! Property tests of the front end: whatever the input, `bgc::check` does not
 //! panic, every label of every diagnostic lies within the source (on char
 //! boundaries, in its file), and rendering the diagnostics does not panic; nor do the
+//! listings of the graph and the causality (with errors too), nor the
 //! teaching commands (`bgc explain`, `bgc equations`) on what it accepts;
 //! an input that checks clean is also simulated (a bounded run), without panic.
 //!
@@ -157,7 +158,13 @@ fn check_source(source: &str) -> Result<(), TestCaseError> {
     for diagnostic in &checked.diagnostics {
         labels_in_files(&checked.sources, diagnostic)?;
     }
+    // The listings of `--dump graph` and `--dump causality` are shown for
+    // graphs with errors too.
+    if let Some(graph) = &checked.graph {
+        let _ = bgc::graph::dump::dump(graph);
+    }
     if let (Some(graph), Some(causality)) = (&checked.graph, &checked.causality) {
+        let _ = bgc::causality::dump::dump(graph, causality);
         let _ = bgc::teach::explain::explain(graph, causality).text();
         if let Some(flat) = &checked.flat {
             let _ = bgc::draw::word::scene(flat, graph, causality);
