@@ -19,7 +19,7 @@ pub(super) fn resolve_params(
     decls: &[&ast::ParamDecl],
 ) -> (Vec<Param>, Vec<ParamId>) {
     let mut params = Vec::new();
-    let mut param_deps = Vec::new();
+    let mut deps = Vec::new();
     for decl in decls {
         resolver.what = "a parameter";
         resolver.param_deps.clear();
@@ -32,42 +32,20 @@ pub(super) fn resolve_params(
                 span: decl.name.span,
             },
         };
-        let unit = decl
-            .unit
-            .as_ref()
-            .and_then(|u| units::read_unit(u, resolver.sink));
-        let value = units::to_si(value, unit.as_ref());
-        param_deps.push(
-            std::mem::take(&mut resolver.param_deps)
-                .into_iter()
-                .map(|p| p.0)
-                .collect::<Vec<_>>(),
-        );
+        let (value, unit, declared) = in_si(resolver, value, &decl.unit, &decl.declared);
+        deps.push(resolver.param_deps.drain(..).map(|p| p.0).collect());
         params.push(Param {
             name: decl.name.name.clone(),
             span: decl.name.span,
             value,
             unit,
-            declared: decl
-                .declared
-                .as_ref()
-                .and_then(|u| units::read_unit(u, resolver.sink)),
+            declared,
             description: decl.description.clone(),
         });
     }
-    let param_spans: Vec<Span> = params.iter().map(|p| p.span).collect();
-    let param_names: Vec<String> = params.iter().map(|p| p.name.clone()).collect();
-    let order = order_definitions(
-        &param_deps,
-        &param_names,
-        &param_spans,
-        "parameter",
-        resolver.sink,
-    )
-    .into_iter()
-    .map(ParamId)
-    .collect();
-    (params, order)
+    let named = params.iter().map(|p| (p.name.clone(), p.span));
+    let order = order_of(&deps, named, "parameter", resolver.sink);
+    (params, order.into_iter().map(ParamId).collect())
 }
 
 /// The signals, resolved (their values in SI), and an order in which each
@@ -77,47 +55,56 @@ pub(super) fn resolve_signals(
     decls: &[&ast::LetDecl],
 ) -> (Vec<Signal>, Vec<SignalId>) {
     let mut signals = Vec::new();
-    let mut signal_deps = Vec::new();
+    let mut deps = Vec::new();
     for decl in decls {
         resolver.what = "a signal";
         resolver.signal_deps.clear();
         let value = resolver.resolve(&decl.value, Context::Signal);
-        let unit = decl
-            .unit
-            .as_ref()
-            .and_then(|u| units::read_unit(u, resolver.sink));
-        let value = units::to_si(value, unit.as_ref());
-        signal_deps.push(
-            std::mem::take(&mut resolver.signal_deps)
-                .into_iter()
-                .map(|s| s.0)
-                .collect::<Vec<_>>(),
-        );
+        let (value, unit, declared) = in_si(resolver, value, &decl.unit, &decl.declared);
+        deps.push(resolver.signal_deps.drain(..).map(|s| s.0).collect());
         signals.push(Signal {
             name: decl.name.name.clone(),
             span: decl.name.span,
             value,
             unit,
-            declared: decl
-                .declared
-                .as_ref()
-                .and_then(|u| units::read_unit(u, resolver.sink)),
+            declared,
             description: decl.description.clone(),
         });
     }
-    let signal_spans: Vec<Span> = signals.iter().map(|s| s.span).collect();
-    let signal_names: Vec<String> = signals.iter().map(|s| s.name.clone()).collect();
-    let order = order_definitions(
-        &signal_deps,
-        &signal_names,
-        &signal_spans,
-        "signal",
-        resolver.sink,
-    )
-    .into_iter()
-    .map(SignalId)
-    .collect();
-    (signals, order)
+    let named = signals.iter().map(|s| (s.name.clone(), s.span));
+    let order = order_of(&deps, named, "signal", resolver.sink);
+    (signals, order.into_iter().map(SignalId).collect())
+}
+
+/// A definition's value converted to SI from the unit it is written in,
+/// with that unit and the unit it is declared in (a submodel's parameter
+/// given in another unit).
+fn in_si(
+    resolver: &mut Resolver,
+    value: Expr,
+    unit: &Option<ast::UnitText>,
+    declared: &Option<ast::UnitText>,
+) -> (Expr, Option<WrittenUnit>, Option<WrittenUnit>) {
+    let unit = unit
+        .as_ref()
+        .and_then(|u| units::read_unit(u, resolver.sink));
+    let value = units::to_si(value, unit.as_ref());
+    let declared = declared
+        .as_ref()
+        .and_then(|u| units::read_unit(u, resolver.sink));
+    (value, unit, declared)
+}
+
+/// [`order_definitions`] of the `named` definitions (name, span) with the
+/// dependencies `deps`.
+fn order_of(
+    deps: &[Vec<usize>],
+    named: impl Iterator<Item = (String, Span)>,
+    what: &str,
+    sink: &mut Sink,
+) -> Vec<usize> {
+    let (names, spans): (Vec<String>, Vec<Span>) = named.unzip();
+    order_definitions(deps, &names, &spans, what, sink)
 }
 
 /// The outputs, resolved (their values in SI); a second output of a name
@@ -131,11 +118,7 @@ pub(super) fn resolve_outputs(resolver: &mut Resolver, decls: &[&ast::OutputDecl
         }
         resolver.what = "an output";
         let value = resolver.resolve(&decl.value, Context::Signal);
-        let unit = decl
-            .unit
-            .as_ref()
-            .and_then(|u| units::read_unit(u, resolver.sink));
-        let value = units::to_si(value, unit.as_ref());
+        let (value, unit, _) = in_si(resolver, value, &decl.unit, &None);
         outputs.push(Output {
             name: decl.name.name.clone(),
             span: decl.name.span,
