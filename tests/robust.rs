@@ -94,19 +94,10 @@ fn assert_default_matches_tight(m: &Loaded, p_crack: Option<f64>, columns: usize
 fn assert_rows_close(rows: &Rows, reference: &Rows, columns: usize, rel: f64, label: &str) {
     assert_eq!(rows.len(), reference.len(), "{label}");
     for c in 0..columns {
-        let column = reference.iter().map(|(_, v)| v[c]);
-        let (lo, hi) = column.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
-        });
-        let worst = rows
-            .iter()
-            .zip(reference)
-            .map(|((_, a), (_, b))| (a[c] - b[c]).abs())
-            .fold(0.0, f64::max);
+        let (worst, range) = column_error(rows, reference, c);
         assert!(
-            worst <= rel * (hi - lo),
-            "{label}: column {c} off by {worst:e}, range {:e}",
-            hi - lo
+            worst <= rel * range,
+            "{label}: column {c} off by {worst:e}, range {range:e}"
         );
     }
 }

@@ -71,20 +71,27 @@ pub fn worst_error(rows: &Rows, reference: &Rows) -> f64 {
     let columns = reference[0].1.len();
     (0..columns)
         .map(|c| {
-            let (lo, hi) = reference
-                .iter()
-                .map(|(_, v)| v[c])
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-                    (lo.min(v), hi.max(v))
-                });
-            let worst = rows
-                .iter()
-                .zip(reference)
-                .map(|((_, a), (_, b))| (a[c] - b[c]).abs())
-                .fold(0.0, f64::max);
-            worst / (hi - lo)
+            let (worst, range) = column_error(rows, reference, c);
+            worst / range
         })
         .fold(0.0, f64::max)
+}
+
+/// The largest difference of column `c` of `rows` from `reference` over
+/// the rows, and the range of that column in the reference.
+pub fn column_error(rows: &Rows, reference: &Rows, c: usize) -> (f64, f64) {
+    let (lo, hi) = reference
+        .iter()
+        .map(|(_, v)| v[c])
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    let worst = rows
+        .iter()
+        .zip(reference)
+        .map(|((_, a), (_, b))| (a[c] - b[c]).abs())
+        .fold(0.0, f64::max);
+    (worst, hi - lo)
 }
 
 /// What a case is checked against.
