@@ -194,6 +194,22 @@ fn a_closed_pipe_after_check_is_not_an_error() {
     assert_eq!(code, Some(0), "{stderr}");
 }
 
+/// A closed stderr (`bgc sim bad.bg 2>&1 | head -1`) is no reason to panic:
+/// the command still ends with its own exit code.
+#[test]
+fn a_closed_stderr_is_not_a_panic() {
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let out = Command::new(env!("CARGO_BIN_EXE_bgc"))
+        .args(["sim", "models/relief_valve.bg", "--t-end", "1e300"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stderr(writer)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(out.stdout.is_empty());
+}
+
 /// A run ended by `stop when`: the CSV's last row at the crossing, and
 /// `--stats` names the condition and the time; a model with a table read
 /// from a file beside it, run from another directory.

@@ -28,6 +28,25 @@ macro_rules! say_part {
     }};
 }
 
+/// `eprintln!` for messages to stderr, shadowing std's within the CLI: a
+/// stderr that cannot be written (a closed pipe, `bgc sim m.bg 2>&1 | head`)
+/// is ignored, as there is nowhere left to say anything, where std's macro
+/// would panic. The exit code still tells the outcome.
+macro_rules! eprintln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
+/// `eprint!`, like [`eprintln!`].
+macro_rules! eprint {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stderr(), $($arg)*);
+    }};
+}
+
 mod check;
 mod completions;
 mod data;
