@@ -163,4 +163,10 @@ fn modules_form_no_cycle() {
         let above: Vec<&String> = used.filter(|to| !allowed.contains(&to.as_str())).collect();
         assert!(above.is_empty(), "{m} uses {above:?}, above it");
     }
+    // The two back ends are peers: both read `Equations` and the runtime,
+    // neither the other (the CSV format both write is `runtime::csv`).
+    for (m, peer) in [("sim", "codegen"), ("codegen", "sim")] {
+        let uses = arrows.get(m).is_some_and(|to| to.contains(peer));
+        assert!(!uses, "{m} uses {peer}, its peer back end");
+    }
 }

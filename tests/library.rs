@@ -44,7 +44,7 @@ fn simulate(source: &str, t_end: f64) -> Run {
         ..Overrides::default()
     };
     let plan = run::plan(&eqs, &overrides).expect("a plan");
-    let (names, _) = run::columns(&eqs);
+    let (names, _) = eqs.columns();
     let mut rows = Vec::new();
     let (_, outcome) = run::simulate(&eqs, &plan, &mut |t, v| {
         rows.push((t, v.to_vec()));

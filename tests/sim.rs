@@ -77,7 +77,7 @@ fn exact(m: &Loaded) -> Run {
 
 fn run_with(m: &Loaded, overrides: &Overrides, exact: bool) -> Result<Run, String> {
     let plan = run::plan(&m.eqs, overrides).map_err(|e| format!("{e:#?}"))?;
-    let (names, _) = run::columns(&m.eqs);
+    let (names, _) = m.eqs.columns();
     let mut rows = Vec::new();
     let mut on_row = |t: f64, v: &[f64]| {
         rows.push((t, v.to_vec()));

@@ -65,7 +65,7 @@ fn relief_valve_pressures_rise_with_the_presetting() {
     let base = Overrides::default();
     let results = run_sweep(&eqs, &base, &axes, 2, &|_| {}).unwrap();
     assert_eq!(results.len(), 5);
-    let (names, _) = run::columns(&eqs);
+    let (names, _) = eqs.columns();
     let col = |n: &str| names.iter().position(|c| c == n).unwrap();
     let (p, p1, p2) = (col("P"), col("P1"), col("P2"));
     let finals: Vec<&Vec<f64>> = results

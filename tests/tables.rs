@@ -44,7 +44,7 @@ fn equations_of(source: &str, files: &mut dyn DataFiles) -> bgc::equations::Equa
 fn simulate_with(source: &str, files: &mut dyn DataFiles, overrides: &Overrides) -> Run {
     let eqs = equations_of(source, files);
     let plan = run::plan(&eqs, overrides).expect("a plan");
-    let (names, _) = run::columns(&eqs);
+    let (names, _) = eqs.columns();
     let mut rows = Vec::new();
     let (report, outcome) = run::simulate(&eqs, &plan, &mut |t, v| {
         rows.push((t, v.to_vec()));

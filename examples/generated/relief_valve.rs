@@ -2024,9 +2024,10 @@ pub mod runtime {
 //!   start, the loop that evaluates and hands on every row).
 
 pub mod csv {
-//! The text of a CSV row, the one copy of bgc's number format: `bgc sim`'s
-//! writer (`sim::csv`) and the `main` of emitted code both write with
-//! [`push_row`], so their CSVs are the same bytes.
+//! The text of a CSV header and row, the one copy of bgc's CSV format:
+//! `bgc sim`'s writer (`sim::csv`) and the `main` of emitted code both head
+//! their CSV with [`header_line`] and write its rows with [`push_row`], so
+//! their CSVs are the same bytes.
 //!
 //! std-only: this file must not use any external crate, `crate::` path or
 //! `unsafe`; it is pasted verbatim into emitted code.
@@ -2050,6 +2051,43 @@ pub fn push_row(line: &mut String, t: f64, values: &[f64]) {
         push_number(line, v);
     }
     line.push('\n');
+}
+
+/// The header field of the time column.
+pub const TIME_FIELD: &str = "t [s]";
+
+/// The header field of a column: `P [bar]`, or the name alone when it has
+/// no unit (or is dimensionless).
+pub fn field(name: &str, unit: Option<&str>) -> String {
+    match unit {
+        Some(u) if !u.is_empty() && u != "1" && u != "-" => format!("{name} [{u}]"),
+        _ => name.to_string(),
+    }
+}
+
+/// The header fields of columns with their units.
+pub fn fields(names: &[String], units: &[Option<String>]) -> Vec<String> {
+    names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| field(n, units.get(i).and_then(|u| u.as_deref())))
+        .collect()
+}
+
+/// The header line, `t [s],<fields...>` and a line break; `None` when a
+/// field holds a comma, a quote or a line break (it would break the
+/// unquoted header).
+pub fn header_line(fields: &[String]) -> Option<String> {
+    let mut line = String::from(TIME_FIELD);
+    for f in fields {
+        if f.contains([',', '"', '\n', '\r']) {
+            return None;
+        }
+        line.push(',');
+        line.push_str(f);
+    }
+    line.push('\n');
+    Some(line)
 }
 }
 pub mod kernels {

@@ -161,7 +161,7 @@ impl PlotArgs {
     /// output `--outputs` names that the model lacks, or an empty window
     /// (exit code 2, before any run).
     pub(crate) fn options(&self, loaded: &Loaded, title: String) -> Result<PlotOptions, u8> {
-        let (names, _) = run::columns(&loaded.equations);
+        let (names, _) = loaded.equations.columns();
         for name in &self.outputs {
             if !names.contains(name) {
                 eprintln!(
@@ -449,14 +449,14 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
             return 1;
         }
     }
-    let (names, units) = run::columns(&loaded.equations);
+    let (names, units) = loaded.equations.columns();
     if names.is_empty() {
         eprintln!(
             "warning: the model has no states and no outputs: only the time column is written"
         );
     }
     let csv_name = out.name("the CSV");
-    let mut csv = match CsvWriter::new(out, &crate::sim::csv::fields(&names, &units)) {
+    let mut csv = match CsvWriter::new(out, &crate::runtime::csv::fields(&names, &units)) {
         Ok(csv) => csv,
         Err(e) => {
             eprintln!("error: cannot write {csv_name}: {e}");
@@ -464,8 +464,7 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
         }
     };
     let mut traj = plot.as_ref().map(|_| {
-        Trajectory::new(names.clone(), units.clone())
-            .with_quantities(run::quantities(&loaded.equations))
+        Trajectory::new(names.clone(), units.clone()).with_quantities(loaded.equations.quantities())
     });
     let mut progress = Progress::new(
         !args.no_progress,

@@ -172,15 +172,15 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
 /// The sweep's CSV: the swept values, then each point's rows; a failed
 /// point's comment line after its rows.
 fn csv_text(args: &SweepArgs, loaded: &Loaded, results: &[PointResult]) -> String {
-    let (columns, units) = crate::sim::run::columns(&loaded.equations);
+    let (columns, units) = loaded.equations.columns();
     let mut text = String::new();
     for axis in &args.params {
         let unit = param_unit(&loaded.graph, &axis.name);
-        text.push_str(&crate::sim::csv::field(&axis.name, unit.as_deref()));
+        text.push_str(&crate::runtime::csv::field(&axis.name, unit.as_deref()));
         text.push(',');
     }
     text.push_str(
-        &crate::sim::csv::header_line(&crate::sim::csv::fields(&columns, &units))
+        &crate::runtime::csv::header_line(&crate::runtime::csv::fields(&columns, &units))
             .unwrap_or_default(),
     );
     for r in results {

@@ -298,8 +298,8 @@ pub fn emit_layout(w: &mut Writer, l: &Layout) {
             "OUTPUT_NAMES"
         }
     ));
-    let (columns, units) = crate::sim::run::columns(eq);
-    let header = crate::sim::csv::header_line(&crate::sim::csv::fields(&columns, &units))
+    let (columns, units) = eq.columns();
+    let header = crate::runtime::csv::header_line(&crate::runtime::csv::fields(&columns, &units))
         .unwrap_or_default();
     w.doc("The CSV header line, with the columns' units, as `bgc sim` writes it.");
     w.line("#[allow(dead_code)]");

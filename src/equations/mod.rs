@@ -327,6 +327,35 @@ impl Equations {
         self.states.len()
     }
 
+    /// The columns of a run after `t`: the model's outputs, or its states
+    /// when it declares no output. Gives `(names, units)`; a CSV (`bgc
+    /// sim`'s and emitted code's) and a trajectory have these columns.
+    pub fn columns(&self) -> (Vec<String>, Vec<Option<String>>) {
+        if self.outputs.is_empty() {
+            let states = self.states.iter();
+            (
+                states.clone().map(|s| s.name.clone()).collect(),
+                states.map(|s| s.unit.clone()).collect(),
+            )
+        } else {
+            let outputs = self.outputs.iter();
+            (
+                outputs.clone().map(|o| o.name.clone()).collect(),
+                outputs.map(|o| o.unit.clone()).collect(),
+            )
+        }
+    }
+
+    /// What each column of [`Equations::columns`] measures, when known (for
+    /// plot axes).
+    pub fn quantities(&self) -> Vec<Option<String>> {
+        if self.outputs.is_empty() {
+            vec![None; self.states.len()]
+        } else {
+            self.outputs.iter().map(|o| o.quantity.clone()).collect()
+        }
+    }
+
     /// Looks a state up by name (`C14.q`).
     pub fn state_by_name(&self, name: &str) -> Option<usize> {
         self.states.iter().position(|s| s.name == name)

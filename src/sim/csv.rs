@@ -10,7 +10,7 @@
 use std::io::{self, Write};
 
 use super::trajectory::Trajectory;
-use crate::runtime::csv::{push_number, push_row};
+use crate::runtime::csv::{fields, header_line, push_number, push_row};
 
 /// Formats one value the way every CSV writer of bgc does: `{:.10e}`
 /// (e.g. `3.3333333333e-4`, `1.0000000000e0`, `-2.5000000000e7`; `NaN`,
@@ -19,43 +19,6 @@ pub fn format_number(v: f64) -> String {
     let mut s = String::new();
     push_number(&mut s, v);
     s
-}
-
-/// The header field of the time column.
-pub const TIME_FIELD: &str = "t [s]";
-
-/// The header field of a column: `P [bar]`, or the name alone when it has
-/// no unit (or is dimensionless).
-pub fn field(name: &str, unit: Option<&str>) -> String {
-    match unit {
-        Some(u) if !u.is_empty() && u != "1" && u != "-" => format!("{name} [{u}]"),
-        _ => name.to_string(),
-    }
-}
-
-/// The header fields of columns with their units.
-pub fn fields(names: &[String], units: &[Option<String>]) -> Vec<String> {
-    names
-        .iter()
-        .enumerate()
-        .map(|(i, n)| field(n, units.get(i).and_then(|u| u.as_deref())))
-        .collect()
-}
-
-/// The header line, `t [s],<fields...>` and a line break; `None` when a
-/// field holds a comma, a quote or a line break (it would break the
-/// unquoted header).
-pub fn header_line(fields: &[String]) -> Option<String> {
-    let mut line = String::from(TIME_FIELD);
-    for f in fields {
-        if f.contains([',', '"', '\n', '\r']) {
-            return None;
-        }
-        line.push(',');
-        line.push_str(f);
-    }
-    line.push('\n');
-    Some(line)
 }
 
 /// A streaming CSV writer: writes the header on creation, then one row per

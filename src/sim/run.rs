@@ -23,31 +23,6 @@ use crate::runtime::solver::{Method, SolverErrorKind, Stats};
 pub use super::plan::{plan, Overrides, Plan};
 pub use crate::runtime::settings::Given;
 
-/// The columns of a run after `t`: the model's outputs, or its states when
-/// it declares no output. Gives `(names, units)`.
-pub fn columns(eqs: &Equations) -> (Vec<String>, Vec<Option<String>>) {
-    if eqs.outputs.is_empty() {
-        (
-            eqs.states.iter().map(|s| s.name.clone()).collect(),
-            eqs.states.iter().map(|s| s.unit.clone()).collect(),
-        )
-    } else {
-        (
-            eqs.outputs.iter().map(|o| o.name.clone()).collect(),
-            eqs.outputs.iter().map(|o| o.unit.clone()).collect(),
-        )
-    }
-}
-
-/// What each column of [`columns`] measures, when known (for plot axes).
-pub fn quantities(eqs: &Equations) -> Vec<Option<String>> {
-    if eqs.outputs.is_empty() {
-        vec![None; eqs.states.len()]
-    } else {
-        eqs.outputs.iter().map(|o| o.quantity.clone()).collect()
-    }
-}
-
 /// What a run did, whether it reached the end or not.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Report {

@@ -259,7 +259,7 @@ pub fn run_sweep(
         )
         .with_help("sweep fewer values, or give a larger `--dt`")]);
     }
-    let (names, units) = run::columns(eqs);
+    let (names, units) = eqs.columns();
     let slots: Vec<Mutex<Option<PointResult>>> = (0..count).map(|_| Mutex::new(None)).collect();
     let next = AtomicUsize::new(0);
     let finished = AtomicUsize::new(0);
@@ -274,8 +274,8 @@ pub fn run_sweep(
                 let Ok((values, plan)) = plan_of(i) else {
                     continue;
                 };
-                let mut trajectory = Trajectory::new(names.clone(), units.clone())
-                    .with_quantities(run::quantities(eqs));
+                let mut trajectory =
+                    Trajectory::new(names.clone(), units.clone()).with_quantities(eqs.quantities());
                 let (report, outcome) = run::simulate(eqs, &plan, &mut |t, v| {
                     trajectory.push(t, v);
                     Ok(())
