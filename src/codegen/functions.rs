@@ -89,6 +89,25 @@ fn emit_function(w: &mut Writer, l: &Layout, f: &Function) {
 
 /// The evaluation functions of `impl Model`.
 pub fn emit_evaluation(w: &mut Writer, l: &Layout) {
+    emit_rhs_and_jacobian(w, l);
+    emit_switches(w, l);
+    emit_observers(w, l);
+    emit_stops(w, l);
+    if l.has_loops {
+        w.line("");
+        w.doc(
+            "The first algebraic loop that could not be solved since the last\n\
+             call (cleared): the values computed then are NaN.",
+        );
+        w.open("pub fn take_loop_failure(&mut self) -> Option<LoopFailure> {");
+        w.line("self.failure.take()");
+        w.close("}");
+    }
+}
+
+/// `rhs` (frozen modes) and the Jacobian: `eval_jacobian` into the model's
+/// storage, `jacobian_entries` and the dense `jacobian`.
+fn emit_rhs_and_jacobian(w: &mut Writer, l: &Layout) {
     let eq = l.eq();
     let state = |i: usize| eq.states[i].name.clone();
     w.line("");
@@ -155,6 +174,11 @@ pub fn emit_evaluation(w: &mut Writer, l: &Layout) {
     w.line("let values = &self.jacobian_values;");
     w.line("runtime::model::scatter_dense(&JACOBIAN_POSITIONS, N_STATES, jac, |k| values[k]);");
     w.close("}");
+}
+
+/// `switches` (the true switching functions), `true_modes` and
+/// `derivatives` with the true modes.
+fn emit_switches(w: &mut Writer, l: &Layout) {
     w.line("");
     emit_function(
         w,
@@ -191,6 +215,11 @@ pub fn emit_evaluation(w: &mut Writer, l: &Layout) {
     w.line("self.rhs(t, x, &modes, dx);");
     w.close("}");
     w.line("");
+}
+
+/// `outputs` and `bond_values`, with the true signs.
+fn emit_observers(w: &mut Writer, l: &Layout) {
+    let eq = l.eq();
     let output = |i: usize| eq.outputs[i].name.clone();
     emit_function(
         w,
@@ -244,6 +273,11 @@ pub fn emit_evaluation(w: &mut Writer, l: &Layout) {
             skip_constant_roots: false,
         },
     );
+}
+
+/// `stop_conditions` and `stop`, when the model has `stop when`.
+fn emit_stops(w: &mut Writer, l: &Layout) {
+    let eq = l.eq();
     if !eq.stops.is_empty() {
         let stop = |i: usize| format!("stop condition {i}");
         w.line("");
@@ -271,16 +305,6 @@ pub fn emit_evaluation(w: &mut Writer, l: &Layout) {
         w.line("let mut holds = [0.0; N_STOPS];");
         w.line("self.stop_conditions(t, x, &mut holds);");
         w.line("holds.iter().any(|&v| v != 0.0)");
-        w.close("}");
-    }
-    if l.has_loops {
-        w.line("");
-        w.doc(
-            "The first algebraic loop that could not be solved since the last\n\
-             call (cleared): the values computed then are NaN.",
-        );
-        w.open("pub fn take_loop_failure(&mut self) -> Option<LoopFailure> {");
-        w.line("self.failure.take()");
         w.close("}");
     }
 }

@@ -19,10 +19,11 @@ use crate::equations::ir::{NodeId, Op};
 use crate::equations::tape::{instr_for, Tape};
 use crate::equations::{Definitions, Equations, TimeShift};
 use crate::graph::expr::ParamId;
+use crate::runtime::csv;
 use crate::syntax::ast::ScaleKind;
 
 use super::expr;
-use super::tape::{self as tape_code, Constants, Uses};
+use super::tape::{self as tape_code, Constants};
 use super::writer::{literal, string, Namer, Writer};
 use super::Input;
 
@@ -185,17 +186,32 @@ fn names<'s>(items: impl Iterator<Item = &'s str>) -> String {
 
 /// The layout constants and the index modules `state` and `output`.
 pub fn emit_layout(w: &mut Writer, l: &Layout) {
+    let eq = l.eq();
+    w.item(
+        format!("The model's name, `{}`.", eq.name),
+        format!("pub const MODEL_NAME: &str = {};", string(&eq.name)),
+    );
+    for (name, value, doc) in counts(l) {
+        w.item(doc, format!("pub const {name}: usize = {value};"));
+    }
+    emit_tables(w, l);
+    emit_name_lists(w, l);
+    emit_bonds_and_jacobian(w, eq);
+    emit_index_modules(w, l);
+}
+
+/// The sizes of the model's arrays: `(name, value, doc)` of each `N_*`.
+fn counts(l: &Layout) -> [(&'static str, String, String); 9] {
     let (defs, eq) = (l.defs(), l.eq());
-    let n = eq.states.len();
-    let columns = if eq.outputs.is_empty() {
-        "N_STATES"
+    let (columns, of) = if eq.outputs.is_empty() {
+        ("N_STATES", "states (the model has no outputs)")
     } else {
-        "N_OUTPUTS"
+        ("N_OUTPUTS", "outputs")
     };
-    let consts: [(&str, String, String); 9] = [
+    [
         (
             "N_STATES",
-            n.to_string(),
+            eq.states.len().to_string(),
             "The number of states (the length of `x`).".into(),
         ),
         (
@@ -226,14 +242,7 @@ pub fn emit_layout(w: &mut Writer, l: &Layout) {
         (
             "N_COLUMNS",
             columns.to_string(),
-            format!(
-                "The number of CSV columns after `t`: the {}.",
-                if eq.outputs.is_empty() {
-                    "states (the model has no outputs)"
-                } else {
-                    "outputs"
-                }
-            ),
+            format!("The number of CSV columns after `t`: the {of}."),
         ),
         (
             "N_CONSTANTS",
@@ -245,30 +254,19 @@ pub fn emit_layout(w: &mut Writer, l: &Layout) {
             eq.stops.len().to_string(),
             "The number of `stop when` conditions.".into(),
         ),
-    ];
-    w.doc(format!("The model's name, `{}`.", eq.name));
-    w.line("#[allow(dead_code)]");
-    w.line(format!(
-        "pub const MODEL_NAME: &str = {};",
-        string(&eq.name)
-    ));
-    for (name, value, doc) in consts {
-        w.doc(doc);
-        w.line("#[allow(dead_code)]");
-        w.line(format!("pub const {name}: usize = {value};"));
-    }
-    emit_tables(w, l);
-    w.doc("The states in the order of `x` (see the module `state`).");
-    w.line("#[allow(dead_code)]");
-    w.line(format!(
-        "pub const STATE_NAMES: [&str; N_STATES] = [{}];",
-        names(eq.states.iter().map(|s| s.name.as_str()))
-    ));
-    w.doc(
-        "What each state's `init` declares about its scale: 0 nothing, 1 a\n\
-         `nominal` value, 2 an `atol` (the value is `Model::state_scale`).",
+    ]
+}
+/// The name lists: states (with what their `init` declares of their
+/// scale), outputs, the CSV's columns and header, parameters.
+fn emit_name_lists(w: &mut Writer, l: &Layout) {
+    let (defs, eq) = (l.defs(), l.eq());
+    w.item(
+        "The states in the order of `x` (see the module `state`).",
+        format!(
+            "pub const STATE_NAMES: [&str; N_STATES] = [{}];",
+            names(eq.states.iter().map(|s| s.name.as_str()))
+        ),
     );
-    w.line("#[allow(dead_code)]");
     let kinds: Vec<&str> = eq
         .scales
         .iter()
@@ -278,38 +276,48 @@ pub fn emit_layout(w: &mut Writer, l: &Layout) {
             Some(ScaleKind::Atol) => "2",
         })
         .collect();
-    w.line(format!(
-        "pub const STATE_SCALE_KIND: [u8; N_STATES] = [{}];",
-        kinds.join(", ")
-    ));
-    w.doc("The outputs in order (see the module `output`).");
-    w.line("#[allow(dead_code)]");
-    w.line(format!(
-        "pub const OUTPUT_NAMES: [&str; N_OUTPUTS] = [{}];",
-        names(eq.outputs.iter().map(|o| o.name.as_str()))
-    ));
-    w.doc("The CSV header after `t`, as `bgc sim` writes it.");
-    w.line("#[allow(dead_code)]");
-    w.line(format!(
-        "pub const COLUMN_NAMES: [&str; N_COLUMNS] = {};",
-        if eq.outputs.is_empty() {
-            "STATE_NAMES"
-        } else {
-            "OUTPUT_NAMES"
-        }
-    ));
+    w.item(
+        "What each state's `init` declares about its scale: 0 nothing, 1 a\n\
+         `nominal` value, 2 an `atol` (the value is `Model::state_scale`).",
+        format!(
+            "pub const STATE_SCALE_KIND: [u8; N_STATES] = [{}];",
+            kinds.join(", ")
+        ),
+    );
+    w.item(
+        "The outputs in order (see the module `output`).",
+        format!(
+            "pub const OUTPUT_NAMES: [&str; N_OUTPUTS] = [{}];",
+            names(eq.outputs.iter().map(|o| o.name.as_str()))
+        ),
+    );
+    let listed = if eq.outputs.is_empty() {
+        "STATE_NAMES"
+    } else {
+        "OUTPUT_NAMES"
+    };
+    w.item(
+        "The CSV header after `t`, as `bgc sim` writes it.",
+        format!("pub const COLUMN_NAMES: [&str; N_COLUMNS] = {listed};"),
+    );
     let (columns, units) = eq.columns();
-    let header = crate::runtime::csv::header_line(&crate::runtime::csv::fields(&columns, &units))
-        .unwrap_or_default();
-    w.doc("The CSV header line, with the columns' units, as `bgc sim` writes it.");
-    w.line("#[allow(dead_code)]");
-    w.line(format!("pub const CSV_HEADER: &str = {};", string(&header)));
-    w.doc("The parameters in declaration order (the fields of `Params`).");
-    w.line("#[allow(dead_code)]");
-    w.line(format!(
-        "pub const PARAM_NAMES: [&str; N_PARAMS] = [{}];",
-        names(defs.params.iter().map(|p| p.name.as_str()))
-    ));
+    let header = csv::header_line(&csv::fields(&columns, &units)).unwrap_or_default();
+    w.item(
+        "The CSV header line, with the columns' units, as `bgc sim` writes it.",
+        format!("pub const CSV_HEADER: &str = {};", string(&header)),
+    );
+    w.item(
+        "The parameters in declaration order (the fields of `Params`).",
+        format!(
+            "pub const PARAM_NAMES: [&str; N_PARAMS] = [{}];",
+            names(defs.params.iter().map(|p| p.name.as_str()))
+        ),
+    );
+}
+
+/// The bonds' names, the Jacobian's positions (documented with the
+/// switching functions) and its band.
+fn emit_bonds_and_jacobian(w: &mut Writer, eq: &Equations) {
     let mut doc = String::from(
         "The bonds in order: `bond_values` gives the effort of bond `b` at `2 b`\nand its flow at `2 b + 1`.\n",
     );
@@ -320,12 +328,13 @@ pub fn emit_layout(w: &mut Writer, l: &Layout) {
             bond.name, bond.tail, bond.head
         );
     }
-    w.doc(doc);
-    w.line("#[allow(dead_code)]");
-    w.line(format!(
-        "pub const BOND_NAMES: [&str; N_BONDS] = [{}];",
-        names(eq.bonds.iter().map(|b| b.name.as_str()))
-    ));
+    w.item(
+        doc,
+        format!(
+            "pub const BOND_NAMES: [&str; N_BONDS] = [{}];",
+            names(eq.bonds.iter().map(|b| b.name.as_str()))
+        ),
+    );
     let mut doc = String::from(
         "`(row, column)` of each Jacobian entry, sorted: entry `k` is\n`d dx[row] / d x[column]`.",
     );
@@ -341,34 +350,42 @@ pub fn emit_layout(w: &mut Writer, l: &Layout) {
             let _ = write!(doc, "\n- {k}: in {what}");
         }
     }
-    w.doc(doc);
-    w.line("#[allow(dead_code)]");
     let positions: Vec<String> = eq
         .jacobian
         .entries
         .iter()
         .map(|e| format!("({}, {})", e.row, e.col))
         .collect();
-    w.line(format!(
-        "pub const JACOBIAN_POSITIONS: [(usize, usize); N_JACOBIAN] = [{}];",
-        positions.join(", ")
-    ));
-    w.doc("`(lower, upper)` bandwidth of the Jacobian in the state order.");
-    w.line("#[allow(dead_code)]");
-    w.line(format!(
-        "pub const JACOBIAN_BAND: (usize, usize) = ({}, {});",
-        eq.jacobian.lower, eq.jacobian.upper
-    ));
+    w.item(
+        doc,
+        format!(
+            "pub const JACOBIAN_POSITIONS: [(usize, usize); N_JACOBIAN] = [{}];",
+            positions.join(", ")
+        ),
+    );
+    w.item(
+        "`(lower, upper)` bandwidth of the Jacobian in the state order.",
+        format!(
+            "pub const JACOBIAN_BAND: (usize, usize) = ({}, {});",
+            eq.jacobian.lower, eq.jacobian.upper
+        ),
+    );
+}
+
+/// The modules `state` and `output`: a constant per index, named after the
+/// state or output and documented with where it comes from.
+fn emit_index_modules(w: &mut Writer, l: &Layout) {
+    let eq = l.eq();
     w.line("");
     w.doc("Indices of the states in `x`.");
     w.line("#[allow(dead_code)]");
     w.open("pub mod state {");
     let mut namer = Namer::new();
-    for i in 0..n {
+    for (i, s) in eq.states.iter().enumerate() {
         w.doc(l.state_origin(i));
         w.line(format!(
             "pub const {}: usize = {i};",
-            namer.constant(&eq.states[i].name)
+            namer.constant(&s.name)
         ));
     }
     w.close("}");
@@ -583,10 +600,86 @@ pub fn emit_model_struct(w: &mut Writer, l: &Layout) {
     w.close("}");
 }
 
-/// `Model::new` and the parameter accessors.
+/// What `Model::new` computes from the parameters, as Rust expressions of
+/// `p` (the values) and `c` (the constants, stored first).
+struct Computed {
+    /// The lines `c[k] = ...;` storing the constants.
+    constants: Writer,
+    /// The initial state, one expression per state.
+    x0: Vec<String>,
+    /// The declared scales, one per state (`0.0` where none).
+    scales: Vec<String>,
+    /// The time events of `step` and `ramp`: their times.
+    events: Vec<String>,
+    /// The tables in time: the table and its breakpoint `x` moved by the shift.
+    table_events: Vec<(u32, String)>,
+    /// The Jacobian entries constant in `t` and `x`: their index and value.
+    constant_entries: Vec<(usize, String)>,
+    /// Whether the expressions besides the constants read `p`.
+    reads_p: bool,
+}
+
+impl Computed {
+    fn of(l: &Layout) -> Computed {
+        let (eq, consts) = (l.eq(), &l.consts);
+        let mut constants = Writer::new();
+        for (k, &id) in l.stored.iter().enumerate() {
+            let node = eq.ir.node(id);
+            let instr = instr_for(node.op, id.0, &|a: NodeId| a.0, false);
+            let text = match instr {
+                Some(instr) => tape_code::instr_expr(&instr, &|r| consts.operand(NodeId(r))),
+                None => "f64::NAN".to_string(),
+            };
+            let origin = node
+                .origin
+                .and_then(|o| eq.ir.origins.get(o as usize))
+                .map_or(String::new(), |o| format!(" // {}: {}", o.name, o.what));
+            constants.line(format!("c[{k}] = {text};{origin}"));
+        }
+        let table_events = eq
+            .time_tables
+            .iter()
+            .map(|tt| {
+                let c = tt.shift.node().map(|c| consts.operand(c));
+                let event = match (tt.shift, c) {
+                    (TimeShift::Delay(_), Some(c)) => format!("x + {c}"),
+                    (TimeShift::Advance(_), Some(c)) => format!("x - {c}"),
+                    _ => "x".to_string(),
+                };
+                (tt.table as u32, event)
+            })
+            .collect();
+        let computed = Computed {
+            x0: eq.init.iter().map(|&id| consts.operand(id)).collect(),
+            scales: (eq.scales.iter())
+                .map(|d| d.map_or("0.0".to_string(), |d| consts.operand(d.value)))
+                .collect(),
+            events: (eq.time_event_switches().iter())
+                .map(|(_, c)| c.map_or("0.0".to_string(), |c| consts.operand(c)))
+                .collect(),
+            table_events,
+            constant_entries: (eq.jacobian.entries.iter().enumerate())
+                .filter_map(|(k, e)| consts.text[e.value.index()].clone().map(|t| (k, t)))
+                .collect(),
+            reads_p: false,
+            constants,
+        };
+        // The constants are left out: when there are any, `p` is bound anyway.
+        let mut texts = (computed.x0.iter())
+            .chain(&computed.scales)
+            .chain(&computed.events)
+            .chain(computed.table_events.iter().map(|(_, t)| t))
+            .chain(computed.constant_entries.iter().map(|(_, t)| t));
+        let reads_p = texts.any(|t| t.contains("p."));
+        Computed {
+            reads_p,
+            ..computed
+        }
+    }
+}
+
+/// `Model::new` and the accessors of what it computed.
 pub fn emit_constructor(w: &mut Writer, l: &Layout) {
-    let eq = l.eq();
-    let consts = &l.consts;
     w.doc(
         "Compiles the model for `params`: resolves them, computes every\n\
          constant of the equations, the initial state and the time events.\n\
@@ -601,80 +694,35 @@ pub fn emit_constructor(w: &mut Writer, l: &Layout) {
     w.line("return Err(ModelError::NonFiniteParam { name, value });");
     w.close("}");
     w.close("}");
-    let mut body = Writer::new();
-    let mut uses = Uses::default();
-    let note = |text: &str, uses: &mut Uses| {
-        uses.p |= text.contains("p.");
-        uses.c |= text.contains("c[");
-    };
-    for (k, &id) in l.stored.iter().enumerate() {
-        let node = eq.ir.node(id);
-        let instr = instr_for(node.op, id.0, &|a: NodeId| a.0, false);
-        let text = match instr {
-            Some(instr) => tape_code::instr_expr(&instr, &|r| consts.operand(NodeId(r))),
-            None => "f64::NAN".to_string(),
-        };
-        note(&text, &mut uses);
-        let origin = node
-            .origin
-            .and_then(|o| eq.ir.origins.get(o as usize))
-            .map_or(String::new(), |o| format!(" // {}: {}", o.name, o.what));
-        body.line(format!("c[{k}] = {text};{origin}"));
-    }
-    let x0: Vec<String> = eq.init.iter().map(|&id| consts.operand(id)).collect();
-    for t in &x0 {
-        note(t, &mut uses);
-    }
-    let scales: Vec<String> = eq
-        .scales
-        .iter()
-        .map(|d| d.map_or("0.0".to_string(), |d| consts.operand(d.value)))
-        .collect();
-    for t in &scales {
-        note(t, &mut uses);
-    }
-    let events: Vec<String> = eq
-        .time_event_switches()
-        .iter()
-        .map(|(_, c)| c.map_or("0.0".to_string(), |c| consts.operand(c)))
-        .collect();
-    for t in &events {
-        note(t, &mut uses);
-    }
-    let table_events: Vec<(u32, String)> = eq
-        .time_tables
-        .iter()
-        .map(|tt| {
-            let c = tt.shift.node().map(|c| consts.operand(c));
-            let event = match (tt.shift, c) {
-                (TimeShift::Delay(_), Some(c)) => format!("x + {c}"),
-                (TimeShift::Advance(_), Some(c)) => format!("x - {c}"),
-                _ => "x".to_string(),
-            };
-            (tt.table as u32, event)
-        })
-        .collect();
-    for (_, t) in &table_events {
-        note(t, &mut uses);
-    }
-    let eq_jac = &eq.jacobian.entries;
-    let constant_entries: Vec<(usize, String)> = eq_jac
-        .iter()
-        .enumerate()
-        .filter_map(|(k, e)| consts.text[e.value.index()].clone().map(|t| (k, t)))
-        .collect();
-    for (_, t) in &constant_entries {
-        note(t, &mut uses);
-    }
-    if uses.p || !l.stored.is_empty() {
+    let computed = Computed::of(l);
+    if computed.reads_p || !l.stored.is_empty() {
         w.line("let p = &values;");
     }
     if l.stored.is_empty() {
         w.line("let c: Box<[f64; N_CONSTANTS]> = Box::new([]);");
     } else {
         boxed_zeros(w, "let mut c", "N_CONSTANTS");
-        w.append(body);
+        w.append(computed.constants);
     }
+    emit_initial_state(w, l.eq(), &computed.x0, &computed.scales);
+    emit_time_events(w, &computed.events, &computed.table_events);
+    if computed.constant_entries.is_empty() {
+        boxed_zeros(w, "let jacobian_values", "N_JACOBIAN");
+    } else {
+        w.comment("The Jacobian entries that depend on the parameters alone.");
+        boxed_zeros(w, "let mut jacobian_values", "N_JACOBIAN");
+        for (k, t) in &computed.constant_entries {
+            w.line(format!("jacobian_values[{k}] = {t};"));
+        }
+    }
+    emit_model_value(w, l);
+    w.close("}");
+    emit_accessors(w);
+}
+
+/// `x0` and `state_scale`, each refused when not finite (a scale also
+/// when not positive).
+fn emit_initial_state(w: &mut Writer, eq: &Equations, x0: &[String], scales: &[String]) {
     w.line(format!("let x0: [f64; N_STATES] = [{}];", x0.join(", ")));
     w.open("for (i, &value) in x0.iter().enumerate() {");
     w.open("if !value.is_finite() {");
@@ -692,41 +740,45 @@ pub fn emit_constructor(w: &mut Writer, l: &Layout) {
         w.close("}");
         w.close("}");
     }
+}
+
+/// `time_events`: the times of `step` and `ramp` and the breakpoints of
+/// the tables in time, in order.
+fn emit_time_events(w: &mut Writer, events: &[String], table_events: &[(u32, String)]) {
     if events.is_empty() && table_events.is_empty() {
         w.line("let time_events = Vec::new();");
-    } else {
-        w.line(format!(
-            "let mut time_events: Vec<f64> = vec![{}];",
-            events.join(", ")
-        ));
-        for (table, event) in &table_events {
-            w.comment("The breakpoints of a table in time.");
-            let x = tape_code::table_const(*table, "X");
-            if event == "x" {
-                w.line(format!("time_events.extend({x}.iter().copied());"));
-            } else {
-                w.line(format!("time_events.extend({x}.iter().map(|&x| {event}));"));
-            }
-        }
-        w.line("runtime::model::order_events(&mut time_events);");
+        return;
     }
-    if constant_entries.is_empty() {
-        boxed_zeros(w, "let jacobian_values", "N_JACOBIAN");
-    } else {
-        w.comment("The Jacobian entries that depend on the parameters alone.");
-        boxed_zeros(w, "let mut jacobian_values", "N_JACOBIAN");
-        for (k, t) in &constant_entries {
-            w.line(format!("jacobian_values[{k}] = {t};"));
+    w.line(format!(
+        "let mut time_events: Vec<f64> = vec![{}];",
+        events.join(", ")
+    ));
+    for (table, event) in table_events {
+        w.comment("The breakpoints of a table in time.");
+        let x = tape_code::table_const(*table, "X");
+        if event == "x" {
+            w.line(format!("time_events.extend({x}.iter().copied());"));
+        } else {
+            w.line(format!("time_events.extend({x}.iter().map(|&x| {event}));"));
         }
     }
+    w.line("runtime::model::order_events(&mut time_events);");
+}
+
+/// `Ok(Model { ... })`: the fields, with the tapes' registers zeroed.
+fn emit_model_value(w: &mut Writer, l: &Layout) {
     w.open("Ok(Model {");
-    w.line("params,");
-    w.line("values,");
-    w.line("c,");
-    w.line("x0,");
-    w.line("state_scale,");
-    w.line("time_events,");
-    w.line("jacobian_values,");
+    for field in [
+        "params",
+        "values",
+        "c",
+        "x0",
+        "state_scale",
+        "time_events",
+        "jacobian_values",
+    ] {
+        w.line(format!("{field},"));
+    }
     for (tape, field) in l.tapes() {
         let k = tape_code::guess_len(tape);
         if k > 0 {
@@ -737,36 +789,38 @@ pub fn emit_constructor(w: &mut Writer, l: &Layout) {
         w.line("failure: None,");
     }
     w.close("})");
-    w.close("}");
-    w.line("");
-    w.doc("The parameters the model was compiled for.");
-    w.open("pub fn params(&self) -> &Params {");
-    w.line("&self.params");
-    w.close("}");
-    w.line("");
-    w.doc("Every parameter's value, derived ones resolved.");
-    w.open("pub fn values(&self) -> &Values {");
-    w.line("&self.values");
-    w.close("}");
-    w.line("");
-    w.doc("The initial state (the model's `init` lines; 0 where none).");
-    w.open("pub fn initial_state(&self) -> &[f64; N_STATES] {");
-    w.line("&self.x0");
-    w.close("}");
-    w.line("");
-    w.doc("The declared scale of each state (`nominal` or `atol` of its `init`, see `STATE_SCALE_KIND`).");
-    w.open("pub fn state_scale(&self) -> &[f64; N_STATES] {");
-    w.line("&self.state_scale");
-    w.close("}");
-    w.line("");
-    w.doc(
-        "The times where the right-hand side has a kink or a jump in `t`\n\
-         alone (`step`, `ramp`, the breakpoints of tables in time), sorted:\n\
-         the solver stops exactly at each.",
-    );
-    w.open("pub fn time_events(&self) -> &[f64] {");
-    w.line("&self.time_events");
-    w.close("}");
+}
+
+/// The accessors of `Model`'s fields that `new` computed.
+fn emit_accessors(w: &mut Writer) {
+    let accessors = [
+        ("The parameters the model was compiled for.", "params(&self) -> &Params", "params"),
+        ("Every parameter's value, derived ones resolved.", "values(&self) -> &Values", "values"),
+        (
+            "The initial state (the model's `init` lines; 0 where none).",
+            "initial_state(&self) -> &[f64; N_STATES]",
+            "x0",
+        ),
+        (
+            "The declared scale of each state (`nominal` or `atol` of its `init`, see `STATE_SCALE_KIND`).",
+            "state_scale(&self) -> &[f64; N_STATES]",
+            "state_scale",
+        ),
+        (
+            "The times where the right-hand side has a kink or a jump in `t`\n\
+             alone (`step`, `ramp`, the breakpoints of tables in time), sorted:\n\
+             the solver stops exactly at each.",
+            "time_events(&self) -> &[f64]",
+            "time_events",
+        ),
+    ];
+    for (doc, signature, field) in accessors {
+        w.line("");
+        w.doc(doc);
+        w.open(format!("pub fn {signature} {{"));
+        w.line(format!("&self.{field}"));
+        w.close("}");
+    }
 }
 
 /// `LET: Box<[f64; LEN]> = ...` of zeros, built on the heap (no large

@@ -55,6 +55,14 @@ impl Writer {
         self.comment_lines("///", text.as_ref());
     }
 
+    /// A documented item a program may leave unused: the doc comment `doc`,
+    /// `#[allow(dead_code)]`, and the item's line `text`.
+    pub fn item(&mut self, doc: impl AsRef<str>, text: impl AsRef<str>) {
+        self.doc(doc);
+        self.line("#[allow(dead_code)]");
+        self.line(text);
+    }
+
     /// A `//` comment, one line per line of `text` (see [`comment_line`]).
     pub fn comment(&mut self, text: impl AsRef<str>) {
         self.comment_lines("//", text.as_ref());
