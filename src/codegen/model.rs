@@ -17,7 +17,7 @@ use std::fmt::Write as _;
 
 use crate::equations::ir::{NodeId, Op};
 use crate::equations::tape::{instr_for, Tape};
-use crate::equations::{Definitions, Equations, TimeShift};
+use crate::equations::{Definitions, Equations, ParamInfo, TimeShift};
 use crate::graph::expr::ParamId;
 use crate::runtime::csv;
 use crate::syntax::ast::ScaleKind;
@@ -415,7 +415,6 @@ fn emit_index_modules(w: &mut Writer, l: &Layout) {
 /// `Params`, its `Default`, `Values` and the resolution in dependency order.
 pub fn emit_params(w: &mut Writer, l: &Layout) {
     let (defs, eq) = (l.defs(), l.eq());
-    let defaults = defs.param_values(&[]).unwrap_or_default();
     w.doc(format!(
         "The parameters of `{}`, the model's values as defaults, in SI units\n\
          (a value the model writes in `mm` is here in `m`). A derived\n\
@@ -428,36 +427,59 @@ pub fn emit_params(w: &mut Writer, l: &Layout) {
     w.line("#[allow(non_snake_case)]");
     w.open("pub struct Params {");
     for (i, p) in defs.params.iter().enumerate() {
-        let mut doc = String::new();
-        if let Some(d) = &p.description {
-            doc.push_str(&doc_text(d));
-        } else {
-            doc.push_str(&format!("`{}`", p.name));
-        }
-        match (p.unit.as_ref().map(|u| &u.text), &p.si_unit) {
-            (Some(written), Some(si)) => {
-                let _ = write!(
-                    doc,
-                    " \\[{si}\\] (the model writes it in {written}; the value here is SI)"
-                );
-            }
-            (Some(written), None) => {
-                let _ = write!(doc, " \\[{written}\\]");
-            }
-            (None, Some(si)) => {
-                let _ = write!(doc, " \\[{si}\\]");
-            }
-            (None, None) => {}
-        }
-        let _ = write!(doc, "\n\n`param {} = {}`", p.name, l.text(p.value.span));
-        if l.derived[i] {
-            doc.push_str("\n\n`None`: computed from this expression.");
-        }
-        w.doc(doc);
+        w.doc(param_doc(l, i, p));
         let ty = if l.derived[i] { "Option<f64>" } else { "f64" };
         w.line(format!("pub {}: {ty},", l.fields[i]));
     }
     w.close("}");
+    emit_defaults_and_values(w, l);
+    emit_resolve(w, l);
+    w.line("");
+    w.line("#[allow(dead_code)]");
+    w.open("impl Values {");
+    w.doc("The values in declaration order (as `PARAM_NAMES`).");
+    w.open("pub fn to_array(self) -> [f64; N_PARAMS] {");
+    let all: Vec<String> = l.fields.iter().map(|f| format!("self.{f}")).collect();
+    w.line(format!("[{}]", all.join(", ")));
+    w.close("}");
+    w.close("}");
+}
+
+/// The doc comment of the field of parameter `i`, `p`: its description,
+/// unit (SI, and how the model writes it) and definition.
+fn param_doc(l: &Layout, i: usize, p: &ParamInfo) -> String {
+    let mut doc = String::new();
+    if let Some(d) = &p.description {
+        doc.push_str(&doc_text(d));
+    } else {
+        doc.push_str(&format!("`{}`", p.name));
+    }
+    match (p.unit.as_ref().map(|u| &u.text), &p.si_unit) {
+        (Some(written), Some(si)) => {
+            let _ = write!(
+                doc,
+                " \\[{si}\\] (the model writes it in {written}; the value here is SI)"
+            );
+        }
+        (Some(written), None) => {
+            let _ = write!(doc, " \\[{written}\\]");
+        }
+        (None, Some(si)) => {
+            let _ = write!(doc, " \\[{si}\\]");
+        }
+        (None, None) => {}
+    }
+    let _ = write!(doc, "\n\n`param {} = {}`", p.name, l.text(p.value.span));
+    if l.derived[i] {
+        doc.push_str("\n\n`None`: computed from this expression.");
+    }
+    doc
+}
+
+/// `impl Default for Params` (the model's values) and `struct Values`.
+fn emit_defaults_and_values(w: &mut Writer, l: &Layout) {
+    let defs = l.defs();
+    let defaults = defs.param_values(&[]).unwrap_or_default();
     w.line("");
     w.open("impl Default for Params {");
     w.doc("The model's values.");
@@ -484,6 +506,12 @@ pub fn emit_params(w: &mut Writer, l: &Layout) {
         w.line(format!("pub {}: f64,", l.fields[i]));
     }
     w.close("}");
+}
+
+/// `Params::resolve`: every derived parameter computed in dependency order,
+/// unless overridden.
+fn emit_resolve(w: &mut Writer, l: &Layout) {
+    let defs = l.defs();
     w.line("");
     w.line("#[allow(dead_code)]");
     w.open("impl Params {");
@@ -516,15 +544,6 @@ pub fn emit_params(w: &mut Writer, l: &Layout) {
         }
         w.line("p");
     }
-    w.close("}");
-    w.close("}");
-    w.line("");
-    w.line("#[allow(dead_code)]");
-    w.open("impl Values {");
-    w.doc("The values in declaration order (as `PARAM_NAMES`).");
-    w.open("pub fn to_array(self) -> [f64; N_PARAMS] {");
-    let all: Vec<String> = l.fields.iter().map(|f| format!("self.{f}")).collect();
-    w.line(format!("[{}]", all.join(", ")));
     w.close("}");
     w.close("}");
 }

@@ -79,6 +79,20 @@ pub fn instr_expr(instr: &Instr, operand: &dyn Fn(Reg) -> String) -> String {
         }
     };
     let bin = |a: Reg, sym: &str, b: Reg| format!("{} {sym} {}", operand(a), operand(b));
+    let both = |op: &str, a: Reg, b: Reg| {
+        format!(
+            "kernels::truth({} != 0.0 {op} {} != 0.0)",
+            operand(a),
+            operand(b)
+        )
+    };
+    let in_mode = |kernel: &str, switch: u32, a: Reg, b: Reg| {
+        format!(
+            "kernels::{kernel}(modes[{switch}], {}, {})",
+            operand(a),
+            operand(b)
+        )
+    };
     match *instr {
         Instr::State { index, .. } => format!("x[{index}]"),
         Instr::Time { .. } => "t".to_string(),
@@ -95,19 +109,9 @@ pub fn instr_expr(instr: &Instr, operand: &dyn Fn(Reg) -> String) -> String {
                 format!("-{ta}")
             }
         }
-        Instr::Call1 { f, a, .. } => match f {
-            Fn1::Sqrt => method("sqrt", a, None),
-            Fn1::Exp => method("exp", a, None),
-            Fn1::Ln => method("ln", a, None),
-            Fn1::Log10 => method("log10", a, None),
-            Fn1::Sin => method("sin", a, None),
-            Fn1::Cos => method("cos", a, None),
-            Fn1::Tan => method("tan", a, None),
-            Fn1::Atan => method("atan", a, None),
-            Fn1::Tanh => method("tanh", a, None),
-            Fn1::SignOf => format!("kernels::sign({})", operand(a)),
-            Fn1::SafeRecip => format!("kernels::safe_recip({})", operand(a)),
-            Fn1::Finite0 => format!("kernels::finite0({})", operand(a)),
+        Instr::Call1 { f, a, .. } => match call1(f) {
+            Ok(name) => method(name, a, None),
+            Err(kernel) => format!("kernels::{kernel}({})", operand(a)),
         },
         Instr::Call2 { f, a, b, .. } => match f {
             Fn2::Atan2 => method("atan2", a, Some(b)),
@@ -120,16 +124,8 @@ pub fn instr_expr(instr: &Instr, operand: &dyn Fn(Reg) -> String) -> String {
         Instr::AbsMode { a, switch, .. } => {
             format!("kernels::abs_in(modes[{switch}], {})", operand(a))
         }
-        Instr::MinMode { a, b, switch, .. } => format!(
-            "kernels::min_in(modes[{switch}], {}, {})",
-            operand(a),
-            operand(b)
-        ),
-        Instr::MaxMode { a, b, switch, .. } => format!(
-            "kernels::max_in(modes[{switch}], {}, {})",
-            operand(a),
-            operand(b)
-        ),
+        Instr::MinMode { a, b, switch, .. } => in_mode("min_in", switch, a, b),
+        Instr::MaxMode { a, b, switch, .. } => in_mode("max_in", switch, a, b),
         Instr::CmpMode { op, switch, .. } => {
             // `CmpOp::holds_in_mode`: the sign of `a - b` against zero.
             format!("kernels::truth(modes[{switch}] {} 0)", op.symbol())
@@ -137,16 +133,8 @@ pub fn instr_expr(instr: &Instr, operand: &dyn Fn(Reg) -> String) -> String {
         Instr::CmpTrue { op, a, b, .. } => {
             format!("kernels::truth({})", bin(a, cmp_symbol(op), b))
         }
-        Instr::And { a, b, .. } => format!(
-            "kernels::truth({} != 0.0 && {} != 0.0)",
-            operand(a),
-            operand(b)
-        ),
-        Instr::Or { a, b, .. } => format!(
-            "kernels::truth({} != 0.0 || {} != 0.0)",
-            operand(a),
-            operand(b)
-        ),
+        Instr::And { a, b, .. } => both("&&", a, b),
+        Instr::Or { a, b, .. } => both("||", a, b),
         Instr::Not { a, .. } => format!("kernels::truth({} == 0.0)", operand(a)),
         Instr::Select {
             cond,
@@ -174,6 +162,25 @@ pub fn instr_expr(instr: &Instr, operand: &dyn Fn(Reg) -> String) -> String {
             operand(a)
         ),
         Instr::SolveLoop { .. } | Instr::Sensitivity { .. } => "f64::NAN".to_string(),
+    }
+}
+
+/// How a one-argument function is called: `Ok` the name of an `f64`
+/// method, `Err` the name of a kernel (`kernels::sign`).
+fn call1(f: Fn1) -> Result<&'static str, &'static str> {
+    match f {
+        Fn1::Sqrt => Ok("sqrt"),
+        Fn1::Exp => Ok("exp"),
+        Fn1::Ln => Ok("ln"),
+        Fn1::Log10 => Ok("log10"),
+        Fn1::Sin => Ok("sin"),
+        Fn1::Cos => Ok("cos"),
+        Fn1::Tan => Ok("tan"),
+        Fn1::Atan => Ok("atan"),
+        Fn1::Tanh => Ok("tanh"),
+        Fn1::SignOf => Err("sign"),
+        Fn1::SafeRecip => Err("safe_recip"),
+        Fn1::Finite0 => Err("finite0"),
     }
 }
 
@@ -395,6 +402,35 @@ fn emit_loop(
             w.line(format!("{t} = u[{j}];"));
         }
     }
+    emit_loop_body(w, consts, tape, lp, uses);
+    for (i, r) in residuals.iter().enumerate() {
+        w.line(format!("res[{i}] = {r};"));
+    }
+    w.open("if pass == newton::Pass::Newton {");
+    for (i, a) in jac.iter().enumerate() {
+        w.line(format!("jac[{i}] = {a};"));
+    }
+    w.close("}");
+    w.close("});");
+    w.open("if let Err(f) = solved {");
+    w.open("if self.failure.is_none() {");
+    w.line(format!(
+        "self.failure = Some(LoopFailure {{ loop_index: {l}, t, residual: f.residual, singular: f.singular }});"
+    ));
+    w.close("}");
+    w.close("}");
+    for j in 0..k {
+        w.line(format!("self.{guess}[{}] = u[{j}];", at + j));
+    }
+    w.close("}");
+}
+
+/// The statements of a loop's body inside its Newton closure: all of them,
+/// or for a trial point of a nonlinear loop's line search only those the
+/// residuals read (the rest is computed at the next Newton or final pass).
+fn emit_loop_body(w: &mut Writer, consts: &Constants, tape: &Tape, lp: &TapeLoop, uses: &mut Uses) {
+    let node = |r: Reg| tape.node_of_reg[r as usize];
+    let operand = |r: Reg| consts.operand(node(r));
     let body_lines = |w: &mut Writer, body: &[&Instr], uses: Option<&mut Uses>| {
         let mut uses = uses;
         for instr in body {
@@ -432,26 +468,6 @@ fn emit_loop(
         body_lines(w, &all, Some(uses));
         w.close("}");
     }
-    for (i, r) in residuals.iter().enumerate() {
-        w.line(format!("res[{i}] = {r};"));
-    }
-    w.open("if pass == newton::Pass::Newton {");
-    for (i, a) in jac.iter().enumerate() {
-        w.line(format!("jac[{i}] = {a};"));
-    }
-    w.close("}");
-    w.close("});");
-    w.open("if let Err(f) = solved {");
-    w.open("if self.failure.is_none() {");
-    w.line(format!(
-        "self.failure = Some(LoopFailure {{ loop_index: {l}, t, residual: f.residual, singular: f.singular }});"
-    ));
-    w.close("}");
-    w.close("}");
-    for j in 0..k {
-        w.line(format!("self.{guess}[{}] = u[{j}];", at + j));
-    }
-    w.close("}");
 }
 
 /// `Sensitivity`: `d tear / d x_s = -A^-1 (d r / d x_s)` at the solution.
