@@ -12,7 +12,7 @@
 //! This module builds text only; it never prints.
 
 use crate::causality::{describe, Causality, ChainLink, Rule, Step, StoragePort, Undone};
-use crate::graph::{BondGraph, ElementLaw, NodeKind};
+use crate::graph::{BondGraph, Element, ElementLaw, NodeKind};
 use crate::graph::{EdgeIndex, NodeIndex};
 use crate::syntax::ast::{ElementKind, JunctionKind, PortVariable, StrokeEnd};
 use std::collections::HashMap;
@@ -266,50 +266,7 @@ impl Teller<'_> {
                     ),
                 }
             }
-            Rule::FixedPort => {
-                let desc = self.port_desc(node, first);
-                let port = self.graph.port_of(node, first);
-                let receives = self.receiver(first) == Some(node);
-                let inverted = self.causality.inverted_law(node, port).is_some();
-                let written_receives = receives != inverted;
-                let form = if written_receives { "f = g(e)" } else { "e = g(f)" };
-                if let Some(why) = undone {
-                    let does = if receives {
-                        "receive the effort"
-                    } else {
-                        "impose the effort"
-                    };
-                    format!(
-                        "{desc} has its law written as {form}, but {why}; so it must {does} on bond {}, with its law solved for {}: stroke at {}",
-                        self.bond(first),
-                        if receives { "f" } else { "e" },
-                        self.end(first, node)
-                    )
-                } else if let Some(fixed) = self.causality.fixed_law(node, port) {
-                    let does = if receives {
-                        "receive the effort"
-                    } else {
-                        "impose the effort"
-                    };
-                    format!(
-                        "{desc} has its law written as {form}, which bgc cannot use the other way ({}): it must {does} on bond {}: stroke at {}",
-                        fixed.reason,
-                        self.bond(first),
-                        self.end(first, node)
-                    )
-                } else {
-                    let does = if receives {
-                        "receives the effort"
-                    } else {
-                        "imposes the effort"
-                    };
-                    format!(
-                        "{desc} has its law written as {form}: it {does} on bond {}, as written: stroke at {}",
-                        self.bond(first),
-                        self.end(first, node)
-                    )
-                }
-            }
+            Rule::FixedPort => self.fixed_port_sentence(node, first, undone),
             Rule::IntegralStorage => {
                 let desc = self.port_desc(node, first);
                 if let Some(why) = undone {
@@ -361,112 +318,176 @@ impl Teller<'_> {
     }
 
     fn propagation(&self, step: &Step) -> String {
+        match &self.graph[step.node].kind {
+            NodeKind::Junction(kind) => self.junction_propagation(step, *kind),
+            NodeKind::Element(element) => self.element_propagation(step, element),
+        }
+    }
+
+    /// A junction passes strokes on: the bonds it placed take the effort
+    /// (or flow) that one bond sets.
+    fn junction_propagation(&self, step: &Step, kind: JunctionKind) -> String {
         let node = step.node;
         let desc = self.desc(node);
         let placed = self.bonds(&step.bonds);
-        match &self.graph[node].kind {
-            NodeKind::Junction(kind) => {
-                let zero = *kind == JunctionKind::Zero;
-                let (var, setter_receives) = if zero {
-                    ("effort", true)
-                } else {
-                    ("flow", false)
-                };
-                let sets = |b: EdgeIndex| (self.receiver(b) == Some(node)) == setter_receives;
-                let forced_setter = step.bonds.len() == 1 && sets(step.bonds[0]);
-                if forced_setter {
-                    let b = step.bonds[0];
-                    return format!(
-                        "{desc}: every other bond takes the {var} from it, so bond {} must set the {var}: stroke at {}",
-                        self.bond(b),
-                        self.end(b, node)
-                    );
-                }
-                let setter = self
-                    .graph
-                    .bonds_at(node)
-                    .into_iter()
-                    .filter(|b| !step.bonds.contains(b) && sets(*b))
-                    .min_by_key(|b| self.causality.placed_by[b.index()]);
-                let by = setter.map_or(String::new(), |s| {
-                    format!("bond {} sets the {var}; ", self.bond(s))
-                });
-                let take = if step.bonds.len() == 1 {
-                    "takes"
-                } else {
-                    "take"
-                };
-                let strokes = if step.bonds.len() == 1 {
-                    "stroke"
-                } else {
-                    "strokes"
-                };
-                if zero {
-                    let mut ends: Vec<String> = Vec::new();
-                    for &b in &step.bonds {
-                        let end = self.end(b, node);
-                        if !ends.contains(&end) {
-                            ends.push(end);
-                        }
-                    }
-                    let ends = if ends.len() > 1
-                        && step.bonds.iter().all(|&b| {
-                            !self.is_junction(self.other_end(b, node))
-                                && self.receiver(b) != Some(node)
-                        }) {
-                        "the element ends".to_string()
-                    } else {
-                        list(&ends)
-                    };
-                    format!("{desc}: {by}{placed} {take} the effort from it: {strokes} at {ends}")
-                } else {
-                    let give = if step.bonds.len() == 1 {
-                        "gives its effort"
-                    } else {
-                        "give their efforts"
-                    };
-                    format!(
-                        "{desc}: {by}{placed} {take} the flow from it and {give} to it: {strokes} at the junction end"
-                    )
+        let zero = kind == JunctionKind::Zero;
+        let (var, setter_receives) = if zero {
+            ("effort", true)
+        } else {
+            ("flow", false)
+        };
+        let sets = |b: EdgeIndex| (self.receiver(b) == Some(node)) == setter_receives;
+        let forced_setter = step.bonds.len() == 1 && sets(step.bonds[0]);
+        if forced_setter {
+            let b = step.bonds[0];
+            return format!(
+                "{desc}: every other bond takes the {var} from it, so bond {} must set the {var}: stroke at {}",
+                self.bond(b),
+                self.end(b, node)
+            );
+        }
+        let setter = self
+            .graph
+            .bonds_at(node)
+            .into_iter()
+            .filter(|b| !step.bonds.contains(b) && sets(*b))
+            .min_by_key(|b| self.causality.placed_by[b.index()]);
+        let by = setter.map_or(String::new(), |s| {
+            format!("bond {} sets the {var}; ", self.bond(s))
+        });
+        let take = if step.bonds.len() == 1 {
+            "takes"
+        } else {
+            "take"
+        };
+        let strokes = if step.bonds.len() == 1 {
+            "stroke"
+        } else {
+            "strokes"
+        };
+        if zero {
+            let mut ends: Vec<String> = Vec::new();
+            for &b in &step.bonds {
+                let end = self.end(b, node);
+                if !ends.contains(&end) {
+                    ends.push(end);
                 }
             }
-            NodeKind::Element(element) => {
-                let Some(&b) = step.bonds.first() else {
-                    return desc;
-                };
-                let transformer = matches!(element.law, ElementLaw::Transformer { .. });
-                let other = element
-                    .ports
-                    .iter()
-                    .filter_map(|p| p.bond)
-                    .find(|&o| o != b);
-                let way = |x: EdgeIndex| {
-                    if self.receiver(x) == Some(node) {
-                        format!("comes in on bond {}", self.bond(x))
-                    } else {
-                        format!("goes out on bond {}", self.bond(x))
-                    }
-                };
-                let what = if transformer {
-                    "passes the effort through"
-                } else {
-                    "turns flow into effort"
-                };
-                let also = if transformer { "" } else { " as well" };
-                match other {
-                    Some(o) => format!(
-                        "{desc} {what}: the effort {}, so it {}{also}: stroke at {}",
-                        way(o),
-                        way(b),
-                        self.end(b, node)
-                    ),
-                    None => format!(
-                        "{desc} {what}: the effort {}: stroke at {}",
-                        way(b),
-                        self.end(b, node)
-                    ),
-                }
+            let ends = if ends.len() > 1
+                && step.bonds.iter().all(|&b| {
+                    !self.is_junction(self.other_end(b, node)) && self.receiver(b) != Some(node)
+                }) {
+                "the element ends".to_string()
+            } else {
+                list(&ends)
+            };
+            format!("{desc}: {by}{placed} {take} the effort from it: {strokes} at {ends}")
+        } else {
+            let give = if step.bonds.len() == 1 {
+                "gives its effort"
+            } else {
+                "give their efforts"
+            };
+            format!(
+                "{desc}: {by}{placed} {take} the flow from it and {give} to it: {strokes} at the junction end"
+            )
+        }
+    }
+
+    /// A TF, GY or multiport passes a stroke on from its other bond.
+    fn element_propagation(&self, step: &Step, element: &Element) -> String {
+        let node = step.node;
+        let desc = self.desc(node);
+        let Some(&b) = step.bonds.first() else {
+            return desc;
+        };
+        let transformer = matches!(element.law, ElementLaw::Transformer { .. });
+        let other = element
+            .ports
+            .iter()
+            .filter_map(|p| p.bond)
+            .find(|&o| o != b);
+        let way = |x: EdgeIndex| {
+            if self.receiver(x) == Some(node) {
+                format!("comes in on bond {}", self.bond(x))
+            } else {
+                format!("goes out on bond {}", self.bond(x))
             }
+        };
+        let what = if transformer {
+            "passes the effort through"
+        } else {
+            "turns flow into effort"
+        };
+        let also = if transformer { "" } else { " as well" };
+        match other {
+            Some(o) => format!(
+                "{desc} {what}: the effort {}, so it {}{also}: stroke at {}",
+                way(o),
+                way(b),
+                self.end(b, node)
+            ),
+            None => format!(
+                "{desc} {what}: the effort {}: stroke at {}",
+                way(b),
+                self.end(b, node)
+            ),
+        }
+    }
+
+    /// A port whose law fixes its causality: as written, or solved the
+    /// other way when keeping it fails (`undone`), or not invertible.
+    fn fixed_port_sentence(
+        &self,
+        node: NodeIndex,
+        first: EdgeIndex,
+        undone: Option<String>,
+    ) -> String {
+        let desc = self.port_desc(node, first);
+        let port = self.graph.port_of(node, first);
+        let receives = self.receiver(first) == Some(node);
+        let inverted = self.causality.inverted_law(node, port).is_some();
+        let written_receives = receives != inverted;
+        let form = if written_receives {
+            "f = g(e)"
+        } else {
+            "e = g(f)"
+        };
+        if let Some(why) = undone {
+            let does = if receives {
+                "receive the effort"
+            } else {
+                "impose the effort"
+            };
+            format!(
+                "{desc} has its law written as {form}, but {why}; so it must {does} on bond {}, with its law solved for {}: stroke at {}",
+                self.bond(first),
+                if receives { "f" } else { "e" },
+                self.end(first, node)
+            )
+        } else if let Some(fixed) = self.causality.fixed_law(node, port) {
+            let does = if receives {
+                "receive the effort"
+            } else {
+                "impose the effort"
+            };
+            format!(
+                "{desc} has its law written as {form}, which bgc cannot use the other way ({}): it must {does} on bond {}: stroke at {}",
+                fixed.reason,
+                self.bond(first),
+                self.end(first, node)
+            )
+        } else {
+            let does = if receives {
+                "receives the effort"
+            } else {
+                "imposes the effort"
+            };
+            format!(
+                "{desc} has its law written as {form}: it {does} on bond {}, as written: stroke at {}",
+                self.bond(first),
+                self.end(first, node)
+            )
         }
     }
 
@@ -524,74 +545,9 @@ impl Teller<'_> {
     /// placed, and the conflicts, derivative causality and loops found there.
     fn notes(&self, s: usize) -> Vec<String> {
         let step = &self.causality.steps[s];
-        let mut notes = Vec::new();
-        for &b in &step.bonds {
-            let far = self.other_end(b, step.node);
-            let Some(element) = self.graph.element(far) else {
-                continue;
-            };
-            if element.kind.is_two_port() {
-                continue;
-            }
-            let receives = self.receiver(b) == Some(far);
-            let desc = self.port_desc(far, b);
-            let port = self.graph.port_of(far, b);
-            if let Some(storage) = self.storage.get(&(far, port)) {
-                if storage.integral {
-                    let var = storage.state.map_or("", |v| v.letter());
-                    notes.push(format!(
-                        "{desc} {} the effort: integral causality, as it prefers (state {}.{var})",
-                        if receives { "receives" } else { "imposes" },
-                        self.graph.port_label(far, port)
-                    ));
-                } else {
-                    notes.push(format!(
-                        "{desc} {} the effort: derivative causality, it has no state of its own (forced along {})",
-                        if receives { "receives" } else { "imposes" },
-                        self.chain(s, b)
-                    ));
-                }
-                continue;
-            }
-            if let (None, Some(written)) = (self.fixed_need(far, b), self.written_need(far, b)) {
-                notes.push(if written == receives {
-                    format!(
-                        "{desc} {} the effort, as its law is written",
-                        if receives { "receives" } else { "imposes" }
-                    )
-                } else {
-                    format!(
-                        "{desc} {} the effort: its law, written the other way, is solved for {} (W0010)",
-                        if receives { "receives" } else { "imposes" },
-                        if receives { "f" } else { "e" }
-                    )
-                });
-                continue;
-            }
-            if let Some(need) = self.fixed_need(far, b) {
-                if need == receives {
-                    notes.push(format!(
-                        "{desc} {} the effort, as its law wants",
-                        if receives { "receives" } else { "imposes" }
-                    ));
-                } else {
-                    let must = if need { "receive" } else { "impose" };
-                    notes.push(format!(
-                        "conflict: {desc} must {must} the effort on bond {}, but the stroke was forced the other way, along {}",
-                        self.bond(b),
-                        self.chain(s, b)
-                    ));
-                }
-                continue;
-            }
-            if matches!(element.law, ElementLaw::LinearR { .. }) {
-                notes.push(if receives {
-                    format!("{desc} receives the effort and gives the flow f = e/R (conductance causality)")
-                } else {
-                    format!("{desc} receives the flow and gives the effort e = R f (resistance causality)")
-                });
-            }
-        }
+        let mut notes: Vec<String> = (step.bonds.iter())
+            .filter_map(|&b| self.far_note(s, b))
+            .collect();
         if step.conflict {
             for line in self.conflicts(s) {
                 if !notes.contains(&line) {
@@ -622,6 +578,66 @@ impl Teller<'_> {
             }
         }
         notes
+    }
+
+    /// What step `s` did to the element at the far end of bond `b`.
+    fn far_note(&self, s: usize, b: EdgeIndex) -> Option<String> {
+        let far = self.other_end(b, self.causality.steps[s].node);
+        let element = self.graph.element(far)?;
+        if element.kind.is_two_port() {
+            return None;
+        }
+        let receives = self.receiver(b) == Some(far);
+        let does = if receives { "receives" } else { "imposes" };
+        let desc = self.port_desc(far, b);
+        let port = self.graph.port_of(far, b);
+        if let Some(storage) = self.storage.get(&(far, port)) {
+            return Some(if storage.integral {
+                let var = storage.state.map_or("", |v| v.letter());
+                format!(
+                    "{desc} {does} the effort: integral causality, as it prefers (state {}.{var})",
+                    self.graph.port_label(far, port)
+                )
+            } else {
+                format!(
+                    "{desc} {does} the effort: derivative causality, it has no state of its own (forced along {})",
+                    self.chain(s, b)
+                )
+            });
+        }
+        if let (None, Some(written)) = (self.fixed_need(far, b), self.written_need(far, b)) {
+            return Some(if written == receives {
+                format!("{desc} {does} the effort, as its law is written")
+            } else {
+                format!(
+                    "{desc} {does} the effort: its law, written the other way, is solved for {} (W0010)",
+                    if receives { "f" } else { "e" }
+                )
+            });
+        }
+        if let Some(need) = self.fixed_need(far, b) {
+            return Some(if need == receives {
+                format!("{desc} {does} the effort, as its law wants")
+            } else {
+                let must = if need { "receive" } else { "impose" };
+                format!(
+                    "conflict: {desc} must {must} the effort on bond {}, but the stroke was forced the other way, along {}",
+                    self.bond(b),
+                    self.chain(s, b)
+                )
+            });
+        }
+        matches!(element.law, ElementLaw::LinearR { .. }).then(|| {
+            if receives {
+                format!(
+                    "{desc} receives the effort and gives the flow f = e/R (conductance causality)"
+                )
+            } else {
+                format!(
+                    "{desc} receives the flow and gives the effort e = R f (resistance causality)"
+                )
+            }
+        })
     }
 
     /// The conflicts at the junctions and two-ports touched by step `s`.
@@ -725,36 +741,7 @@ impl Teller<'_> {
     }
 
     fn summary(&self) -> Vec<String> {
-        let mut out = Vec::new();
-        let states: Vec<String> = self
-            .causality
-            .storage
-            .iter()
-            .filter_map(|s| {
-                let var = s.state?;
-                let bond = self.graph.element(s.node)?.ports[s.port].bond?;
-                Some(format!(
-                    "{}.{} ({}, bond {})",
-                    self.graph.port_label(s.node, s.port),
-                    var.letter(),
-                    self.desc(s.node),
-                    self.bond(bond)
-                ))
-            })
-            .collect();
-        let n = states.len();
-        out.push(format!(
-            "States: {n} ({} in integral causality){}",
-            if n == 1 {
-                "one storage port"
-            } else {
-                "storage ports"
-            },
-            if n == 0 { "" } else { ":" }
-        ));
-        for s in states {
-            out.push(format!("  {s}"));
-        }
+        let mut out = self.states_lines();
         let derivative: Vec<String> = self
             .causality
             .storage
@@ -823,6 +810,42 @@ impl Teller<'_> {
             out.push(format!(
                 "Conflicts: {conflicts} (the diagnostics say how to fix them)"
             ));
+        }
+        out
+    }
+
+    /// The summary's lines of the states: how many, and each with its
+    /// element and bond.
+    fn states_lines(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let states: Vec<String> = self
+            .causality
+            .storage
+            .iter()
+            .filter_map(|s| {
+                let var = s.state?;
+                let bond = self.graph.element(s.node)?.ports[s.port].bond?;
+                Some(format!(
+                    "{}.{} ({}, bond {})",
+                    self.graph.port_label(s.node, s.port),
+                    var.letter(),
+                    self.desc(s.node),
+                    self.bond(bond)
+                ))
+            })
+            .collect();
+        let n = states.len();
+        out.push(format!(
+            "States: {n} ({} in integral causality){}",
+            if n == 1 {
+                "one storage port"
+            } else {
+                "storage ports"
+            },
+            if n == 0 { "" } else { ":" }
+        ));
+        for s in states {
+            out.push(format!("  {s}"));
         }
         out
     }
