@@ -110,6 +110,34 @@ fn the_check_valve_cylinder_gets_through_every_cracking_pressure_with_the_defaul
     }
 }
 
+/// The check-valve cylinder at tight tolerances, Radau5 at `rtol = atol =
+/// 1e-10` through its `t_end` of 10 s, equals the run at `1e-11` within
+/// 1e-9 of each column's range (measured: 5e-11). From t = 2.3 its valve
+/// sits open about 1e-7 Pa past its cracking pressure, where its flow
+/// balances the leak: the held surface was released and held again at
+/// nearly every step, and the run ended in E0041 at t = 2.6.
+#[test]
+fn the_cylinder_at_tight_tolerances_gets_through() {
+    let m = load("check_valve_cylinder");
+    let tight = |tol: f64| {
+        let overrides = Overrides {
+            method: Some(Method::Radau5),
+            given: Given {
+                rtol: Some(tol),
+                atol: Some(tol),
+                ..Given::default()
+            },
+            ..Overrides::default()
+        };
+        let (report, rows) = simulate(&m, &overrides);
+        let rows = rows.unwrap_or_else(|e| panic!("tolerance {tol:e}: {e}"));
+        assert_eq!(report.t_reached, 10.0, "tolerance {tol:e}");
+        rows
+    };
+    let (rows, reference) = (tight(1e-10), tight(1e-11));
+    assert_rows_close(&rows, &reference, 2, 1e-9, "rtol = atol = 1e-10");
+}
+
 /// The cylinder with its check valve written as `max` (`sqrt(2*max(e -
 /// p_crack, 0)/rho)`): `max` has a switching surface like `if`, so the
 /// default run gets through every cracking pressure (before, 802k steps at

@@ -4153,11 +4153,11 @@ impl Integrator {
             self.accept(t_new);
             self.g.copy_from_slice(&self.g_new);
             self.h = if landing { h_next.max(self.h) } else { h_next };
-            // Zeno holds that ended, or whose function no longer slides
-            // (both sides' fields do not push towards its surface): back to
-            // the true sign, so that its crossings are located again.
-            // An early end counts as an event for the chatter test of
-            // DOPRI5 (the function left its surface as at a crossing).
+            // Zeno holds that ended, or whose function left its surface
+            // (see [`Integrator::leaves_surface`]): back to the true sign, so
+            // that its crossings are located again. An early end counts as
+            // an event for the chatter test of DOPRI5 (the function left its
+            // surface as at a crossing).
             let mut restart = false;
             let mut left = false;
             for k in 0..self.ns {
@@ -4165,7 +4165,7 @@ impl Integrator {
                     continue;
                 }
                 let expired = self.zeno.expired(k, self.t);
-                let leaves = !expired && !self.ev.slides(sys, self.t, &self.x, &self.g, k);
+                let leaves = !expired && self.leaves_surface(sys, k);
                 left |= leaves;
                 if expired || leaves {
                     self.zeno.release(k);
@@ -4195,6 +4195,47 @@ impl Integrator {
             }
         }
         Ok(())
+    }
+
+    /// Whether held switching function `k` has left its surface at the
+    /// current `(t, x)`: it no longer slides (both sides' fields do not push
+    /// towards the surface), unless both sides' fields are finite and `g_k`
+    /// is still within what a change of the state within its tolerance makes
+    /// of it ([`Integrator::within_tolerance`]). That keeps the hold at a
+    /// point the state cannot be told apart from the surface, where the
+    /// sliding test is decided by round-off (a check valve whose flow
+    /// balances a leak `1e-7` Pa past its cracking pressure), so the run
+    /// does not release and re-hold it at every step. Where one side's field
+    /// is not finite (a law undefined past its switch in the frozen mode:
+    /// `sqrt(abs(e))` at `e = 0`), the test cannot tell a sliding point from
+    /// a trajectory passing through the surface, and held there the Newton
+    /// iteration of the implicit methods fails at nearly every step: the
+    /// hold ends.
+    fn leaves_surface<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, k: usize) -> bool {
+        let (a, b) = self.ev.side_rates(sys, self.t, &self.x, &self.g, k);
+        match (a, b) {
+            (Some(a), Some(b)) => !events::sliding(a, b) && !self.within_tolerance(sys, k),
+            _ => true,
+        }
+    }
+
+    /// Whether switching function `k` is within its tolerance of its
+    /// surface at the current `(t, x)`: `|g_k|` is at most the change of
+    /// `g_k` that moving every state by its tolerance `atol_i + rtol |x_i|`
+    /// makes (probed all of one sign, then of alternating signs).
+    fn within_tolerance<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, k: usize) -> bool {
+        let (t, x) = (self.t, &self.x);
+        let mut g_tol = 0.0f64;
+        for pass in 0..2 {
+            for i in 0..self.n {
+                let s = self.opts.atol[i] + self.opts.rtol * x[i].abs();
+                let flip = pass == 1 && i % 2 == 1;
+                self.scratch.y[i] = if flip { x[i] - s } else { x[i] + s };
+            }
+            sys.switches(t, &self.scratch.y, &mut self.g_tmp);
+            g_tol = g_tol.max((self.g_tmp[k] - self.g[k]).abs());
+        }
+        self.g[k].abs() <= g_tol
     }
 
     /// Takes the state at the end of the step just accepted (to `t_new`):
@@ -7644,7 +7685,7 @@ impl Eval {
             self.stats.rhs_evals += 1;
             return;
         }
-        let (w, _) = self.corners(sys, t, x, level);
+        let (w, _, _) = self.corners(sys, t, x, level);
         let (lo, hi) = (&self.filippov.lo[level], &self.filippov.hi[level]);
         for i in 0..out.len() {
             out[i] = if w == 0.0 {
@@ -7659,14 +7700,14 @@ impl Eval {
 
     /// The fields of the two sides of the function blended at `level` (in
     /// `filippov.lo[level]`, `filippov.hi[level]`), its Filippov weight, and
-    /// whether it slides.
+    /// its rates along the two sides' fields (see [`Eval::side_rates`]).
     fn corners<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &mut S,
         t: f64,
         x: &[f64],
         level: usize,
-    ) -> (f64, bool) {
+    ) -> (f64, Option<f64>, Option<f64>) {
         let k = self.filippov.which[level];
         let mut lo = std::mem::take(&mut self.filippov.lo[level]);
         let mut hi = std::mem::take(&mut self.filippov.hi[level]);
@@ -7679,25 +7720,27 @@ impl Eval {
         let b = self.rate(sys, t, x, &hi, k);
         self.filippov.lo[level] = lo;
         self.filippov.hi[level] = hi;
-        let slides = matches!((a, b), (Some(a), Some(b)) if events::sliding(a, b));
-        (events::filippov_weight(self.filippov.g0[k], a, b), slides)
+        (events::filippov_weight(self.filippov.g0[k], a, b), a, b)
     }
 
-    /// Whether switching function `k` (in mode 0) slides at `(t, x)`, where
-    /// the switching functions are `g`: both sides' fields push towards
-    /// its surface (the other functions in mode 0 as they stand).
-    pub fn slides<S: OdeSystem + ?Sized>(
+    /// The rates `dg_k/dt` of switching function `k` (in mode 0) at `(t,
+    /// x)` along the field of its `-1` side and of its `+1` side (`None`:
+    /// that field is not finite there), where the switching functions are
+    /// `g` (the other functions in mode 0 as they stand). The function
+    /// slides when both push towards its surface ([`events::sliding`]).
+    pub fn side_rates<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &mut S,
         t: f64,
         x: &[f64],
         g: &[f64],
         k: usize,
-    ) -> bool {
+    ) -> (Option<f64>, Option<f64>) {
         self.filippov.g0.copy_from_slice(g);
         self.filippov.which[0] = k;
         self.filippov.count = 1;
-        self.corners(sys, t, x, 0).1
+        let (_, a, b) = self.corners(sys, t, x, 0);
+        (a, b)
     }
 
     /// `dg_k/dt` along the field `f` at `(t, x)` (a forward difference of
@@ -7737,7 +7780,7 @@ impl Eval {
             return None;
         }
         sys.switches(t, x, &mut self.filippov.g0);
-        let (w, _) = self.corners(sys, t, x, 0);
+        let (w, _, _) = self.corners(sys, t, x, 0);
         Some((self.filippov.which[0], w))
     }
 

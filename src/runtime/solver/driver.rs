@@ -809,11 +809,11 @@ impl Integrator {
             self.accept(t_new);
             self.g.copy_from_slice(&self.g_new);
             self.h = if landing { h_next.max(self.h) } else { h_next };
-            // Zeno holds that ended, or whose function no longer slides
-            // (both sides' fields do not push towards its surface): back to
-            // the true sign, so that its crossings are located again.
-            // An early end counts as an event for the chatter test of
-            // DOPRI5 (the function left its surface as at a crossing).
+            // Zeno holds that ended, or whose function left its surface
+            // (see [`Integrator::leaves_surface`]): back to the true sign, so
+            // that its crossings are located again. An early end counts as
+            // an event for the chatter test of DOPRI5 (the function left its
+            // surface as at a crossing).
             let mut restart = false;
             let mut left = false;
             for k in 0..self.ns {
@@ -821,7 +821,7 @@ impl Integrator {
                     continue;
                 }
                 let expired = self.zeno.expired(k, self.t);
-                let leaves = !expired && !self.ev.slides(sys, self.t, &self.x, &self.g, k);
+                let leaves = !expired && self.leaves_surface(sys, k);
                 left |= leaves;
                 if expired || leaves {
                     self.zeno.release(k);
@@ -851,6 +851,47 @@ impl Integrator {
             }
         }
         Ok(())
+    }
+
+    /// Whether held switching function `k` has left its surface at the
+    /// current `(t, x)`: it no longer slides (both sides' fields do not push
+    /// towards the surface), unless both sides' fields are finite and `g_k`
+    /// is still within what a change of the state within its tolerance makes
+    /// of it ([`Integrator::within_tolerance`]). That keeps the hold at a
+    /// point the state cannot be told apart from the surface, where the
+    /// sliding test is decided by round-off (a check valve whose flow
+    /// balances a leak `1e-7` Pa past its cracking pressure), so the run
+    /// does not release and re-hold it at every step. Where one side's field
+    /// is not finite (a law undefined past its switch in the frozen mode:
+    /// `sqrt(abs(e))` at `e = 0`), the test cannot tell a sliding point from
+    /// a trajectory passing through the surface, and held there the Newton
+    /// iteration of the implicit methods fails at nearly every step: the
+    /// hold ends.
+    fn leaves_surface<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, k: usize) -> bool {
+        let (a, b) = self.ev.side_rates(sys, self.t, &self.x, &self.g, k);
+        match (a, b) {
+            (Some(a), Some(b)) => !events::sliding(a, b) && !self.within_tolerance(sys, k),
+            _ => true,
+        }
+    }
+
+    /// Whether switching function `k` is within its tolerance of its
+    /// surface at the current `(t, x)`: `|g_k|` is at most the change of
+    /// `g_k` that moving every state by its tolerance `atol_i + rtol |x_i|`
+    /// makes (probed all of one sign, then of alternating signs).
+    fn within_tolerance<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, k: usize) -> bool {
+        let (t, x) = (self.t, &self.x);
+        let mut g_tol = 0.0f64;
+        for pass in 0..2 {
+            for i in 0..self.n {
+                let s = self.opts.atol[i] + self.opts.rtol * x[i].abs();
+                let flip = pass == 1 && i % 2 == 1;
+                self.scratch.y[i] = if flip { x[i] - s } else { x[i] + s };
+            }
+            sys.switches(t, &self.scratch.y, &mut self.g_tmp);
+            g_tol = g_tol.max((self.g_tmp[k] - self.g[k]).abs());
+        }
+        self.g[k].abs() <= g_tol
     }
 
     /// Takes the state at the end of the step just accepted (to `t_new`):

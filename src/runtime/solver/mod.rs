@@ -392,7 +392,7 @@ impl Eval {
             self.stats.rhs_evals += 1;
             return;
         }
-        let (w, _) = self.corners(sys, t, x, level);
+        let (w, _, _) = self.corners(sys, t, x, level);
         let (lo, hi) = (&self.filippov.lo[level], &self.filippov.hi[level]);
         for i in 0..out.len() {
             out[i] = if w == 0.0 {
@@ -407,14 +407,14 @@ impl Eval {
 
     /// The fields of the two sides of the function blended at `level` (in
     /// `filippov.lo[level]`, `filippov.hi[level]`), its Filippov weight, and
-    /// whether it slides.
+    /// its rates along the two sides' fields (see [`Eval::side_rates`]).
     fn corners<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &mut S,
         t: f64,
         x: &[f64],
         level: usize,
-    ) -> (f64, bool) {
+    ) -> (f64, Option<f64>, Option<f64>) {
         let k = self.filippov.which[level];
         let mut lo = std::mem::take(&mut self.filippov.lo[level]);
         let mut hi = std::mem::take(&mut self.filippov.hi[level]);
@@ -427,25 +427,27 @@ impl Eval {
         let b = self.rate(sys, t, x, &hi, k);
         self.filippov.lo[level] = lo;
         self.filippov.hi[level] = hi;
-        let slides = matches!((a, b), (Some(a), Some(b)) if events::sliding(a, b));
-        (events::filippov_weight(self.filippov.g0[k], a, b), slides)
+        (events::filippov_weight(self.filippov.g0[k], a, b), a, b)
     }
 
-    /// Whether switching function `k` (in mode 0) slides at `(t, x)`, where
-    /// the switching functions are `g`: both sides' fields push towards
-    /// its surface (the other functions in mode 0 as they stand).
-    pub fn slides<S: OdeSystem + ?Sized>(
+    /// The rates `dg_k/dt` of switching function `k` (in mode 0) at `(t,
+    /// x)` along the field of its `-1` side and of its `+1` side (`None`:
+    /// that field is not finite there), where the switching functions are
+    /// `g` (the other functions in mode 0 as they stand). The function
+    /// slides when both push towards its surface ([`events::sliding`]).
+    pub fn side_rates<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &mut S,
         t: f64,
         x: &[f64],
         g: &[f64],
         k: usize,
-    ) -> bool {
+    ) -> (Option<f64>, Option<f64>) {
         self.filippov.g0.copy_from_slice(g);
         self.filippov.which[0] = k;
         self.filippov.count = 1;
-        self.corners(sys, t, x, 0).1
+        let (_, a, b) = self.corners(sys, t, x, 0);
+        (a, b)
     }
 
     /// `dg_k/dt` along the field `f` at `(t, x)` (a forward difference of
@@ -485,7 +487,7 @@ impl Eval {
             return None;
         }
         sys.switches(t, x, &mut self.filippov.g0);
-        let (w, _) = self.corners(sys, t, x, 0);
+        let (w, _, _) = self.corners(sys, t, x, 0);
         Some((self.filippov.which[0], w))
     }
 
