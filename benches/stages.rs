@@ -13,6 +13,13 @@
 //! (`VmHWM`) is its own. Each stage's time is its CPU time (the machine may be
 //! shared: the wall time would count the waits for a core too); the wall time
 //! of `bgc check` is given beside its CPU time.
+//!
+//! Issue 15's target is `check` (parse .. derive) of a 100k-bond chain in
+//! under 1 s, in under 1 KB per bond, linear up to 1M bonds:
+//! `cargo bench --bench stages -- chain --max 1000000`. `B/bond` is the
+//! child's whole peak resident memory over its bonds (the strict measure:
+//! it counts the program and the model's text); `+B/bond` is what the stages
+//! added to the peak before them, which is what grows with the model.
 
 mod common;
 
@@ -47,6 +54,8 @@ fn generate(family: &str, bonds: usize) -> Option<String> {
 /// per stage, on one line (the child's side).
 fn child(family: &str, bonds: usize) {
     let text = generate(family, bonds).expect("a known family");
+    // The memory before the first stage: the program and the model's text.
+    let base = common::peak_mb();
     let mut out = Vec::new();
     let mut cpu = common::cpu_s();
     let mut lap = |start: Instant| {
@@ -112,7 +121,13 @@ fn child(family: &str, bonds: usize) {
         .iter()
         .map(|l| format!("{} {} {}", l.wall, l.cpu, l.peak))
         .collect();
-    println!("{} {} {}", graph.bond_count(), status, cells.join(" "));
+    println!(
+        "{} {} {} {}",
+        graph.bond_count(),
+        status,
+        base,
+        cells.join(" ")
+    );
 }
 
 /// The time one size may take, all stages together [s].
@@ -130,6 +145,8 @@ struct Lap {
 struct Run {
     bonds: usize,
     status: String,
+    /// The peak memory before the first stage [MB].
+    base: f64,
     stages: Vec<Lap>,
 }
 
@@ -139,7 +156,7 @@ fn measure(family: &str, bonds: usize) -> Result<Run, String> {
     let words: Vec<&str> = line.split_whitespace().collect();
     let num = |w: &str| w.parse::<f64>().map_err(|e| e.to_string());
     let mut stages = Vec::new();
-    for lap in words[2..].chunks(3) {
+    for lap in words[3..].chunks(3) {
         stages.push(Lap {
             wall: num(lap[0])?,
             cpu: num(lap[1])?,
@@ -149,6 +166,7 @@ fn measure(family: &str, bonds: usize) -> Result<Run, String> {
     Ok(Run {
         bonds: words[0].parse().map_err(|_| "bonds")?,
         status: words[1].to_string(),
+        base: num(words[2])?,
         stages,
     })
 }
@@ -160,8 +178,8 @@ fn report(family: &str, sizes: &[usize]) {
         print!(" {s:>20}");
     }
     println!(
-        " {:>10} {:>10} {:>9} {:>8}",
-        "check cpu", "check wall", "peak [MB]", "B/bond"
+        " {:>10} {:>10} {:>9} {:>8} {:>8}",
+        "check cpu", "check wall", "peak [MB]", "B/bond", "+B/bond"
     );
     let mut previous: Option<Run> = None;
     for &size in sizes {
@@ -184,12 +202,14 @@ fn report(family: &str, sizes: &[usize]) {
         let cpu: f64 = run.stages[..6].iter().map(|s| s.cpu).sum();
         let wall: f64 = run.stages[..6].iter().map(|s| s.wall).sum();
         let peak = run.stages[5].peak;
+        let per_bond = |mb: f64| mb * 1048576.0 / run.bonds as f64;
         println!(
-            " {:>10.1} {:>10.1} {:>9.1} {:>8.0}",
+            " {:>10.1} {:>10.1} {:>9.1} {:>8.0} {:>8.0}",
             cpu * 1e3,
             wall * 1e3,
             peak,
-            peak * 1048576.0 / run.bonds as f64
+            per_bond(peak),
+            per_bond(peak - run.base)
         );
         let slow = run.stages.iter().map(|s| s.wall).sum::<f64>() > 60.0;
         previous = Some(run);
