@@ -60,9 +60,13 @@ pub fn shortened(names: &[String]) -> String {
 }
 
 /// The closest name by edit distance, if close enough to be a likely typo.
-pub fn suggest<'n>(name: &str, candidates: impl Iterator<Item = &'n String>) -> Option<String> {
-    let mut best: Option<(usize, &String)> = None;
+pub fn suggest<'n, S: AsRef<str> + ?Sized + 'n>(
+    name: &str,
+    candidates: impl Iterator<Item = &'n S>,
+) -> Option<String> {
+    let mut best: Option<(usize, &str)> = None;
     for candidate in candidates {
+        let candidate = candidate.as_ref();
         let distance = edit_distance(name, candidate);
         // Ties go to the name that sorts first, so that the suggestion does
         // not depend on the iteration order of a hash map.
@@ -72,7 +76,7 @@ pub fn suggest<'n>(name: &str, candidates: impl Iterator<Item = &'n String>) -> 
             best = Some((distance, candidate));
         }
     }
-    best.map(|(_, s)| s.clone())
+    best.map(|(_, s)| s.to_string())
 }
 
 fn edit_distance(a: &str, b: &str) -> usize {

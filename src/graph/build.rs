@@ -27,12 +27,14 @@ pub fn build_with(model: &FlatModel, files: &mut dyn DataFiles, sink: &mut Sink)
     Builder::default().run(model, files, sink)
 }
 
+/// The namespaces of the model, keyed by names borrowed from its
+/// statements (a String per name would be a heap block per node and bond).
 #[derive(Default)]
-struct Builder {
-    values: HashMap<String, ValueDef>,
+struct Builder<'a> {
+    values: HashMap<&'a str, ValueDef>,
     value_spans: HashMap<ValueDef, Span>,
-    nodes: HashMap<String, NodeIndex>,
-    bonds: HashMap<String, EdgeIndex>,
+    nodes: HashMap<&'a str, NodeIndex>,
+    bonds: HashMap<&'a str, EdgeIndex>,
 }
 
 pub(super) fn duplicate(sink: &mut Sink, what: &str, name: &ast::Ident, first: Span) {
@@ -47,8 +49,8 @@ pub(super) fn duplicate(sink: &mut Sink, what: &str, name: &ast::Ident, first: S
     );
 }
 
-impl Builder {
-    fn run(mut self, model: &FlatModel, files: &mut dyn DataFiles, sink: &mut Sink) -> BondGraph {
+impl<'a> Builder<'a> {
+    fn run(mut self, model: &'a FlatModel, files: &mut dyn DataFiles, sink: &mut Sink) -> BondGraph {
         // Sized once: a graph grown by doubling holds up to twice its bonds.
         let nodes = model
             .items
@@ -124,7 +126,7 @@ impl Builder {
                     }
                 }
                 Item::Junction(decl) => {
-                    if let Some(&first) = self.nodes.get(&decl.name.name) {
+                    if let Some(&first) = self.nodes.get(decl.name.name.as_str()) {
                         duplicate(sink, "node", &decl.name, graph[first].name_span);
                         continue;
                     }
@@ -135,10 +137,10 @@ impl Builder {
                         description: decl.description.clone(),
                         kind: NodeKind::Junction(decl.kind),
                     });
-                    self.nodes.insert(decl.name.name.clone(), index);
+                    self.nodes.insert(&decl.name.name, index);
                 }
                 Item::Element(decl) => {
-                    if let Some(&first) = self.nodes.get(&decl.name.name) {
+                    if let Some(&first) = self.nodes.get(decl.name.name.as_str()) {
                         duplicate(sink, "node", &decl.name, graph[first].name_span);
                         continue;
                     }
@@ -159,7 +161,7 @@ impl Builder {
                             },
                         }),
                     });
-                    self.nodes.insert(decl.name.name.clone(), index);
+                    self.nodes.insert(&decl.name.name, index);
                     element_decls.push((index, decl));
                 }
                 Item::Bond(decl) => bond_decls.push(decl),
@@ -182,7 +184,7 @@ impl Builder {
             model
                 .incomplete_nodes
                 .iter()
-                .filter_map(|name| self.nodes.get(name).copied()),
+                .filter_map(|name| self.nodes.get(name.as_str()).copied()),
         );
         check_bond_counts(&mut graph, &incomplete, sink);
         check_power_directions(&graph, sink);
@@ -277,13 +279,13 @@ impl Builder {
     /// expression uses (but those `quiet`: a submodel's, unused by design).
     fn warn_unused(
         &self,
-        values: &HashMap<String, ValueDef>,
+        values: &HashMap<&str, ValueDef>,
         used: &foldhash::HashSet<ValueDef>,
         quiet: &foldhash::HashSet<String>,
         sink: &mut Sink,
     ) {
         for (name, def) in values {
-            if !used.contains(def) && !quiet.contains(name) {
+            if !used.contains(def) && !quiet.contains(*name) {
                 let what = match def {
                     ValueDef::Param(_) => "parameter",
                     ValueDef::Signal(_) => "signal",
@@ -307,7 +309,7 @@ impl Builder {
         &mut self,
         sink: &mut Sink,
         what: &str,
-        name: &ast::Ident,
+        name: &'a ast::Ident,
         def: ValueDef,
     ) -> bool {
         if matches!(name.name.as_str(), "t" | "pi") {
@@ -322,11 +324,11 @@ impl Builder {
             );
             return false;
         }
-        if let Some(first) = self.values.get(&name.name) {
+        if let Some(first) = self.values.get(name.name.as_str()) {
             duplicate(sink, what, name, self.value_spans[first]);
             return false;
         }
-        self.values.insert(name.name.clone(), def);
+        self.values.insert(&name.name, def);
         self.value_spans.insert(def, name.span);
         true
     }
@@ -334,14 +336,14 @@ impl Builder {
     fn add_bonds(
         &mut self,
         graph: &mut DiGraph<Node, Bond>,
-        decls: &[&ast::BondDecl],
+        decls: &[&'a ast::BondDecl],
         bond_parts: &HashMap<String, crate::elaborate::BondParts>,
         sink: &mut Sink,
     ) -> foldhash::HashSet<NodeIndex> {
         // (node, port) -> the bond that took it.
         let mut taken: HashMap<(NodeIndex, usize), Span> = HashMap::new();
         for decl in decls {
-            if let Some(&first) = self.bonds.get(&decl.id.name) {
+            if let Some(&first) = self.bonds.get(decl.id.name.as_str()) {
                 sink.push(
                     Diagnostic::error(
                         codes::BAD_BOND,
@@ -452,7 +454,7 @@ impl Builder {
                     element.ports[port].bond = Some(bond);
                 }
             }
-            self.bonds.insert(decl.id.name.clone(), bond);
+            self.bonds.insert(&decl.id.name, bond);
         }
         assign_two_ports(graph, sink);
         // The nodes at the ends of bonds that were reported and left out:
@@ -463,14 +465,14 @@ impl Builder {
         for decl in decls {
             let added = self
                 .bonds
-                .get(&decl.id.name)
+                .get(decl.id.name.as_str())
                 .is_some_and(|&bond| graph[bond].span == decl.span);
             if !added {
                 for end in [&decl.tail, &decl.head] {
-                    let meant = match self.nodes.get(&end.node.name) {
+                    let meant = match self.nodes.get(end.node.name.as_str()) {
                         Some(&node) => Some(node),
                         None => suggest(&end.node.name, self.nodes.keys())
-                            .and_then(|s| self.nodes.get(&s).copied()),
+                            .and_then(|s| self.nodes.get(s.as_str()).copied()),
                     };
                     incomplete.extend(meant);
                 }
@@ -487,7 +489,7 @@ impl Builder {
         endpoint: &ast::Endpoint,
         sink: &mut Sink,
     ) -> Option<(NodeIndex, Option<usize>)> {
-        let Some(&node) = self.nodes.get(&endpoint.node.name) else {
+        let Some(&node) = self.nodes.get(endpoint.node.name.as_str()) else {
             let mut d = Diagnostic::error(
                 codes::MISSING_NODE,
                 format!("there is no junction or element `{}`", endpoint.node.name),

@@ -53,9 +53,9 @@ impl Context {
 
 /// The names an expression can be resolved against.
 pub(super) struct Names<'a> {
-    pub values: &'a HashMap<String, ValueDef>,
-    pub nodes: &'a HashMap<String, NodeIndex>,
-    pub bonds: &'a HashMap<String, EdgeIndex>,
+    pub values: &'a HashMap<&'a str, ValueDef>,
+    pub nodes: &'a HashMap<&'a str, NodeIndex>,
+    pub bonds: &'a HashMap<&'a str, EdgeIndex>,
     pub graph: &'a DiGraph<Node, super::Bond>,
     pub functions: &'a [ast::FnDecl],
     /// The span of each table's name, by [`TableId`].
@@ -199,7 +199,7 @@ impl<'a, 's> Resolver<'a, 's> {
                 if !context.sees_graph() {
                     self.invisible(span, &format!("{}[{}]", var.letter(), name), context);
                     ExprKind::Number(f64::NAN)
-                } else if let Some(&edge) = self.names.bonds.get(&name) {
+                } else if let Some(&edge) = self.names.bonds.get(name.as_str()) {
                     ExprKind::BondVar {
                         bond: edge,
                         var: *var,
@@ -299,7 +299,7 @@ impl<'a, 's> Resolver<'a, 's> {
                 span,
             };
         }
-        match self.names.values.get(&name.name).copied() {
+        match self.names.values.get(name.name.as_str()).copied() {
             Some(ValueDef::Table(id)) => self.table_call(id, name, args, span, context),
             Some(ValueDef::Function(index)) => {
                 self.used.insert(ValueDef::Function(index));
@@ -368,7 +368,7 @@ impl<'a, 's> Resolver<'a, 's> {
                     .values
                     .iter()
                     .filter(|(_, def)| matches!(def, ValueDef::Function(_) | ValueDef::Table(_)))
-                    .map(|(n, _)| n.clone())
+                    .map(|(n, _)| n.to_string())
                     .collect();
                 let builtins: Vec<String> =
                     Builtin::ALL.iter().map(|b| b.name().to_string()).collect();
@@ -377,7 +377,7 @@ impl<'a, 's> Resolver<'a, 's> {
                     .contains(&name.name.to_ascii_lowercase().as_str());
                 if let Some(s) = suggest(&name.name, candidates.iter()) {
                     d = d.with_help(format!("did you mean `{s}`?"));
-                    self.used.extend(self.names.values.get(&s).copied());
+                    self.used.extend(self.names.values.get(s.as_str()).copied());
                 } else if lookup_like {
                     d = d.with_help("data to interpolate is a table, called like a function: `table xv = [0, 0; 0.1, 1e-3]` or `table xv = csv(\"xv.csv\", \"t\", \"xv\")`, then `xv(t)`");
                 }
@@ -515,7 +515,7 @@ impl<'a, 's> Resolver<'a, 's> {
                 }
                 _ => {}
             }
-            match self.names.values.get(&first.name).copied() {
+            match self.names.values.get(first.name.as_str()).copied() {
                 Some(def @ ValueDef::Param(id)) => {
                     self.used.insert(def);
                     self.param_deps.push(id);
@@ -560,7 +560,7 @@ impl<'a, 's> Resolver<'a, 's> {
                 format!("cannot find `{}` in this model", first.name),
             )
             .with_primary(span, "not defined");
-            if let Some(&node) = self.names.nodes.get(&first.name) {
+            if let Some(&node) = self.names.nodes.get(first.name.as_str()) {
                 let var = match &self.names.graph[node].kind {
                     NodeKind::Junction(JunctionKind::Zero) => "e",
                     NodeKind::Junction(JunctionKind::One) => "f",
@@ -573,7 +573,7 @@ impl<'a, 's> Resolver<'a, 's> {
             } else if let Some(s) = suggest(&first.name, self.names.values.keys()) {
                 d = d.with_help(format!("did you mean `{s}`?"));
                 // What was meant counts as used: no `W0005` follows the typo.
-                self.used.extend(self.names.values.get(&s).copied());
+                self.used.extend(self.names.values.get(s.as_str()).copied());
             }
             self.sink.push(d);
             return Self::nan(span);
@@ -590,7 +590,7 @@ impl<'a, 's> Resolver<'a, 's> {
                 }
             }
         }
-        let Some(&node) = self.names.nodes.get(&first.name) else {
+        let Some(&node) = self.names.nodes.get(first.name.as_str()) else {
             let mut d = Diagnostic::error(
                 codes::UNDEFINED_NAME,
                 format!("there is no junction or element `{}`", first.name),

@@ -11,7 +11,7 @@ pub(super) fn resolve_inits(
     resolver: &mut Resolver,
     graph: &DiGraph<Node, Bond>,
     laws: &HashMap<NodeIndex, ElementLaw>,
-    nodes: &HashMap<String, NodeIndex>,
+    nodes: &HashMap<&str, NodeIndex>,
     decls: &[&ast::InitDecl],
     defaults: &foldhash::HashSet<Span>,
 ) -> Vec<Init> {
@@ -38,7 +38,7 @@ pub(super) fn resolve_inits(
         });
         let segments = &decl.target.segments;
         let target_span = decl.target.span;
-        let Some(&node) = nodes.get(&segments[0].name) else {
+        let Some(&node) = nodes.get(segments[0].name.as_str()) else {
             let mut d = Diagnostic::error(
                 codes::BAD_INIT,
                 format!("there is no storage element `{}`", segments[0].name),
