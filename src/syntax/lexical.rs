@@ -59,7 +59,11 @@ enum Open {
 /// Whether `c` may never appear in a model (tab and line feed may; a
 /// carriage return only before a line feed, which the scan decides).
 pub fn is_forbidden(c: char) -> bool {
-    (c.is_control() && c != '\t' && c != '\n') || is_bidi(c)
+    // ASCII (almost every character of a model) without the Unicode tables.
+    if c.is_ascii() {
+        return c.is_ascii_control() && c != '\t' && c != '\n';
+    }
+    c.is_control() || is_bidi(c)
 }
 
 /// A character as a message shows it: printable ones in backticks,
@@ -116,8 +120,9 @@ impl Scanner<'_, '_> {
         let source = self.source;
         let mut mode = Mode::Code;
         let mut line_start = true;
-        for (i, c) in source[start..].char_indices() {
-            let i = start + i;
+        let mut i = start;
+        while let Some(c) = source[i..].chars().next() {
+            let next = i + c.len_utf8();
             if c == '\r' && !source[i + 1..].starts_with('\n') {
                 self.bare_cr.push(i);
                 self.flagged.push(i);
@@ -128,6 +133,7 @@ impl Scanner<'_, '_> {
                 self.end_word(i);
                 mode = Mode::Code;
                 line_start = true;
+                i = next;
                 continue;
             }
             if line_start && mode == Mode::Code && !c.is_whitespace() {
@@ -153,6 +159,7 @@ impl Scanner<'_, '_> {
                 }
                 Mode::Code => mode = self.code(i, c),
             }
+            i = inert_end(source.as_bytes(), next, mode, self.word_start.is_some());
         }
         self.end_word(source.len());
     }
@@ -313,6 +320,26 @@ impl Scanner<'_, '_> {
             diagnostic.with_help("save the file with LF (Unix) or CR LF (Windows) line endings"),
         );
     }
+}
+
+/// The end of the run of bytes from `i` that the scan passes over without
+/// effect in `mode` (the rest of a name in code, the printable ASCII and
+/// tabs of a comment, a description or a unit up to its end): skipped in
+/// one loop, not decoded and tested character by character. None of them
+/// is a line break, a control or a non-ASCII character, and `line_start`
+/// is false inside a name, a comment, a description or a unit.
+fn inert_end(bytes: &[u8], mut i: usize, mode: Mode, in_word: bool) -> usize {
+    let printable = |b: u8| b == b'\t' || (b' '..=b'~').contains(&b);
+    let inert = |b: u8| match mode {
+        Mode::Code => in_word && (b.is_ascii_alphanumeric() || b == b'_'),
+        Mode::Comment => printable(b),
+        Mode::Quoted => printable(b) && b != b'"',
+        Mode::Bracketed => printable(b) && b != b']',
+    };
+    while i < bytes.len() && inert(bytes[i]) {
+        i += 1;
+    }
+    i
 }
 
 /// The words that start a statement at the beginning of a line.
