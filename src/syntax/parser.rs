@@ -1026,7 +1026,9 @@ impl Converter<'_> {
     /// A dotted name whose segments are names (or bond ids) and indices.
     fn path(&self, pair: Pair<Rule>) -> Path {
         let span = self.span(&pair);
-        let mut segments = Vec::new();
+        // Most paths are one name: room for one, not the four a first
+        // push makes (a path is kept in the AST until the graph is built).
+        let mut segments = Vec::with_capacity(1);
         let mut indices = Vec::new();
         for part in pair.into_inner() {
             if part.as_rule() == Rule::index {
