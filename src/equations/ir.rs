@@ -350,6 +350,15 @@ pub struct Ir {
     lookup: HashMap<Op, NodeId>,
     switch_of: HashMap<NodeId, u32>,
     current_origin: Option<u32>,
+    /// Whether a node or a switching function took `current_origin`.
+    origin_taken: bool,
+}
+
+/// What [`Ir::set_origin`] replaced, for [`Ir::restore_origin`].
+#[derive(Debug, Clone, Copy)]
+pub struct OriginScope {
+    previous: Option<u32>,
+    previous_taken: bool,
 }
 
 impl Ir {
@@ -382,18 +391,31 @@ impl Ir {
     }
 
     /// Nodes created from now on record `origin` (until changed).
-    pub fn set_origin(&mut self, origin: Option<Origin>) -> Option<u32> {
-        let previous = self.current_origin;
+    pub fn set_origin(&mut self, origin: Option<Origin>) -> OriginScope {
+        let scope = OriginScope {
+            previous: self.current_origin,
+            previous_taken: self.origin_taken,
+        };
         self.current_origin = origin.map(|o| {
             self.origins.push(o);
             (self.origins.len() - 1) as u32
         });
-        previous
+        self.origin_taken = false;
+        scope
     }
 
-    /// Restores an origin index returned by [`Ir::set_origin`].
-    pub fn restore_origin(&mut self, previous: Option<u32>) {
-        self.current_origin = previous;
+    /// Restores the origin [`Ir::set_origin`] replaced. The origin it set
+    /// is dropped again when nothing took it and it is still the last one:
+    /// most efforts and flows the derivation computes are passed on by a
+    /// junction and make no node, and their origins were most of `origins`.
+    pub fn restore_origin(&mut self, scope: OriginScope) {
+        if let Some(o) = self.current_origin {
+            if !self.origin_taken && o as usize + 1 == self.origins.len() {
+                self.origins.pop();
+            }
+        }
+        self.current_origin = scope.previous;
+        self.origin_taken = scope.previous_taken;
     }
 
     fn intern(&mut self, op: Op) -> NodeId {
@@ -402,6 +424,7 @@ impl Ir {
         }
         let flags = self.flags_of(&op);
         let id = NodeId(self.nodes.len() as u32);
+        self.origin_taken |= self.current_origin.is_some();
         self.nodes.push(Node {
             op,
             flags,
@@ -624,6 +647,7 @@ impl Ir {
             return Some(k);
         }
         let k = self.switches.len() as u32;
+        self.origin_taken |= self.current_origin.is_some();
         self.switches.push(Switch {
             g,
             origin: self.current_origin,
