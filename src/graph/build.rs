@@ -50,7 +50,12 @@ pub(super) fn duplicate(sink: &mut Sink, what: &str, name: &ast::Ident, first: S
 }
 
 impl<'a> Builder<'a> {
-    fn run(mut self, model: &'a FlatModel, files: &mut dyn DataFiles, sink: &mut Sink) -> BondGraph {
+    fn run(
+        mut self,
+        model: &'a FlatModel,
+        files: &mut dyn DataFiles,
+        sink: &mut Sink,
+    ) -> BondGraph {
         // Sized once: a graph grown by doubling holds up to twice its bonds.
         let nodes = model
             .items
