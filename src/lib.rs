@@ -12,14 +12,15 @@
 //! This file only chains the stages; it does no I/O.
 
 pub mod causality;
-pub mod cli;
 pub mod codegen;
 pub mod diagnostics;
 pub mod dimensions;
 pub mod draw;
 pub mod elaborate;
 pub mod equations;
+pub mod files;
 pub mod graph;
+mod model;
 pub mod raster;
 pub mod runtime;
 pub mod sim;
@@ -27,6 +28,9 @@ pub mod stack;
 pub mod syntax;
 pub mod teach;
 pub mod units;
+
+pub use model::{LoadError, Model, Overrides, Run, SimError};
+pub use sim::sweep::SweepAxis;
 
 use diagnostics::{Diagnostic, Sink};
 use elaborate::{Loader, NoFiles, RootFile};

@@ -7,6 +7,13 @@
 //! code that exists. Pages are `README.md` and every `.md` under `docs/`.
 
 use clap::{CommandFactory, Parser};
+
+// The command line is the binary's alone (src/main.rs): this test compiles
+// its module once more, to ask its clap parser about every line of the
+// docs without running a command (see ARCHITECTURE.md's Decisions).
+#[allow(dead_code)]
+#[path = "../src/cli/mod.rs"]
+mod cli;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
@@ -96,7 +103,7 @@ fn options(command: &clap::Command) -> BTreeSet<String> {
 
 #[test]
 fn every_command_line_in_the_docs_exists() {
-    let mut cli = bgc::cli::Cli::command();
+    let mut cli = cli::Cli::command();
     cli.build();
     let mut checked = 0;
     for (name, page) in pages() {
@@ -142,7 +149,7 @@ fn every_command_line_in_the_docs_exists() {
                 || sub == "man"
                 || (sub == "completions" && line.split_whitespace().count() > 2);
             if typed && !line.split_whitespace().any(placeholder) {
-                if let Err(error) = bgc::cli::Cli::try_parse_from(line.split_whitespace()) {
+                if let Err(error) = cli::Cli::try_parse_from(line.split_whitespace()) {
                     let display = matches!(
                         error.kind(),
                         clap::error::ErrorKind::DisplayHelp

@@ -24,7 +24,7 @@ fn models() -> Vec<String> {
 
 fn checked(name: &str) -> bgc::Checked {
     let path = format!("{}/models/{name}.bg", env!("CARGO_MANIFEST_DIR"));
-    let folder = &mut bgc::cli::ModelFolder::of(std::path::Path::new(&path));
+    let folder = &mut bgc::files::TableFolder::of(std::path::Path::new(&path));
     let checked = bgc::check_with(&model_source(name), folder);
     assert!(!checked.has_errors(), "{name} has errors");
     checked

@@ -46,7 +46,7 @@ fn load(model: &str) -> Loaded {
     let source = std::fs::read_to_string(&path).expect("model file");
     load_with(
         &source,
-        &mut bgc::cli::ModelFolder::of(std::path::Path::new(&path)),
+        &mut bgc::files::TableFolder::of(std::path::Path::new(&path)),
     )
 }
 

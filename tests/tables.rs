@@ -349,12 +349,12 @@ fn the_first_stop_condition_to_hold_ends_the_run() {
 }
 
 /// A model of `models/` with the reader of the files beside it.
-fn model(name: &str) -> (String, bgc::cli::ModelFolder) {
+fn model(name: &str) -> (String, bgc::files::TableFolder) {
     let path = format!("{}/models/{name}.bg", env!("CARGO_MANIFEST_DIR"));
     let source = std::fs::read_to_string(&path).expect("the model");
     (
         source,
-        bgc::cli::ModelFolder::of(std::path::Path::new(&path)),
+        bgc::files::TableFolder::of(std::path::Path::new(&path)),
     )
 }
 

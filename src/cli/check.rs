@@ -3,8 +3,8 @@
 use super::output::Claims;
 use super::report::{print_diagnostics, summary_line};
 use super::{derive_model_with, ColorChoice};
-use crate::causality::dump::state_name;
-use crate::diagnostics::render;
+use bgc::causality::dump::state_name;
+use bgc::diagnostics::render;
 use std::path::PathBuf;
 
 /// Output formats of `bgc check`.
@@ -57,11 +57,11 @@ fn plural(n: usize) -> &'static str {
 /// procedure, whether those that differ are consistent (an equal or a
 /// costlier alternative, `W0011`) or wrong (`E0033`).
 fn stroke_grade(
-    graph: &crate::graph::BondGraph,
-    causality: &crate::causality::Causality,
+    graph: &bgc::graph::BondGraph,
+    causality: &bgc::causality::Causality,
 ) -> Option<String> {
-    use crate::causality::StrokeGrade;
-    let names = |bonds: &[crate::graph::EdgeIndex]| -> String {
+    use bgc::causality::StrokeGrade;
+    let names = |bonds: &[bgc::graph::EdgeIndex]| -> String {
         let names: Vec<&str> = bonds.iter().map(|&b| graph[b].name.as_str()).collect();
         format!(
             "{} {}",
@@ -70,7 +70,7 @@ fn stroke_grade(
         )
     };
     let differing = |written: usize| {
-        let differ: Vec<crate::graph::EdgeIndex> = graph
+        let differ: Vec<bgc::graph::EdgeIndex> = graph
             .bonds()
             .filter(|&b| {
                 graph[b]
@@ -114,7 +114,7 @@ fn stroke_grade(
 }
 
 pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
-    let options = crate::CheckOptions {
+    let options = bgc::CheckOptions {
         search_limit: args.search_limit,
     };
     let derived = match derive_model_with(&args.file, &options, &mut Claims::default()) {
@@ -158,7 +158,7 @@ pub(crate) fn run(args: &CheckArgs, color: ColorChoice) -> u8 {
 
 /// `--format json`: the diagnostics and, for a model without errors, its
 /// counts and states, as one JSON document; the exit code.
-fn json_report(file: String, checked: &crate::Checked, failed: bool) -> u8 {
+fn json_report(file: String, checked: &bgc::Checked, failed: bool) -> u8 {
     let diagnostics: Vec<serde_json::Value> = checked
         .diagnostics
         .iter()
@@ -204,23 +204,23 @@ fn json_report(file: String, checked: &crate::Checked, failed: bool) -> u8 {
 }
 
 /// `--dump`: the listing of one stage.
-fn print_dump(dump: Dump, checked: &crate::Checked) {
+fn print_dump(dump: Dump, checked: &bgc::Checked) {
     match dump {
         Dump::Ast => {
             // The AST is not kept after elaboration: the file is parsed
             // again (its diagnostics are reported already).
             let text = &checked.sources.files()[0].text;
-            let model = crate::syntax::parse(text, &mut crate::diagnostics::Sink::new());
-            say_part!("{}", crate::syntax::dump::dump(&model));
+            let model = bgc::syntax::parse(text, &mut bgc::diagnostics::Sink::new());
+            say_part!("{}", bgc::syntax::dump::dump(&model));
         }
         Dump::Graph => {
             if let Some(graph) = &checked.graph {
-                say_part!("{}", crate::graph::dump::dump(graph));
+                say_part!("{}", bgc::graph::dump::dump(graph));
             }
         }
         Dump::Causality => {
             if let (Some(graph), Some(causality)) = (&checked.graph, &checked.causality) {
-                say_part!("{}", crate::causality::dump::dump(graph, causality));
+                say_part!("{}", bgc::causality::dump::dump(graph, causality));
             }
         }
     }
@@ -229,8 +229,8 @@ fn print_dump(dump: Dump, checked: &crate::Checked) {
 /// The summary of a model without errors: its counts, then a line per
 /// state (name, kind, element, bond), the loops solved, the stroke grade.
 fn print_summary(
-    graph: &crate::graph::BondGraph,
-    causality: &crate::causality::Causality,
+    graph: &bgc::graph::BondGraph,
+    causality: &bgc::causality::Causality,
     notes: &[String],
     grade: Option<&str>,
 ) {

@@ -5,7 +5,7 @@
 use super::output::{Claims, Destination};
 use super::report::{print_diagnostics, summary_line};
 use super::{check_model, ColorChoice};
-use crate::draw;
+use bgc::draw;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 

@@ -3,8 +3,8 @@
 use super::output::{Claims, Destination};
 use super::sim::{fail, load};
 use super::ColorChoice;
-use crate::codegen::{emit_rust, Input, Options};
-use crate::sim::run::Overrides;
+use bgc::codegen::Options;
+use bgc::sim::run::Overrides;
 use std::path::PathBuf;
 
 /// Arguments of `bgc emit-rust`.
@@ -39,21 +39,18 @@ pub(crate) fn run(args: &EmitRustArgs, color: ColorChoice) -> u8 {
         Ok(loaded) => loaded,
         Err(code) => return code,
     };
-    if let Err(e) = loaded.equations.compile(&loaded.plan.params) {
-        fail(color, &loaded.sources, &[e.to_diagnostic()]);
-        return 1;
-    }
-    let input = Input {
-        file: &loaded.file,
-        sources: &loaded.sources,
-        equations: &loaded.equations,
-    };
     let options = Options {
         solver: !args.no_solver,
         main: args.main,
     };
-    let rust = emit_rust(&input, &options);
-    match out.write_all_and_finish(rust.code.as_bytes(), "the Rust source") {
+    let rust = match loaded.model.emit_rust(&loaded.plan, &options) {
+        Ok(rust) => rust,
+        Err(e) => {
+            fail(color, loaded.model.sources(), &[e]);
+            return 1;
+        }
+    };
+    match out.write_all_and_finish(rust.as_bytes(), "the Rust source") {
         Ok(()) => 0,
         Err(code) => code,
     }

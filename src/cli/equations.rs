@@ -4,7 +4,7 @@
 use super::output::Claims;
 use super::report::{print_diagnostics, summary_line};
 use super::{derive_model, ColorChoice};
-use crate::teach::{derivation, render, units};
+use bgc::teach::{derivation, render, units};
 use std::path::PathBuf;
 
 /// Arguments of `bgc equations`.

@@ -4,7 +4,7 @@
 use super::output::Claims;
 use super::report::{print_diagnostics, summary_line};
 use super::{check_model, ColorChoice};
-use crate::diagnostics::codes;
+use bgc::diagnostics::codes;
 use std::path::Path;
 
 /// Arguments of `bgc explain`.
@@ -50,10 +50,7 @@ pub(crate) fn run(args: &ExplainArgs, color: ColorChoice) -> u8 {
         }
     };
     if let (Some(graph), Some(causality)) = (&checked.graph, &checked.causality) {
-        say_part!(
-            "{}",
-            crate::teach::explain::explain(graph, causality).text()
-        );
+        say_part!("{}", bgc::teach::explain::explain(graph, causality).text());
     }
     print_diagnostics(color, &checked.sources, &checked.diagnostics);
     if let Some(line) = summary_line(&checked.diagnostics) {

@@ -30,14 +30,10 @@ macro_rules! say_part {
 
 mod check;
 mod completions;
-mod data;
-pub use data::ModelFolder;
 mod draw;
 mod emit_rust;
 mod equations;
 mod explain;
-mod input;
-mod loader;
 mod output;
 mod report;
 mod sim;
@@ -102,7 +98,7 @@ pub enum Command {
 }
 
 /// The stack of the thread a command runs on. Recursion over expressions
-/// grows its own stack ([`crate::stack`]); this is defence in depth for
+/// grows its own stack ([`bgc::stack`]); this is defence in depth for
 /// recursion that is not guarded (derived trait impls), at no cost but
 /// address space: the pages are touched only when used.
 const COMMAND_STACK: usize = 256 << 20;
@@ -150,59 +146,41 @@ fn run() -> ExitCode {
 pub(crate) fn check_model(
     path: &std::path::Path,
     claims: &mut output::Claims,
-) -> Result<crate::Checked, u8> {
-    with_files(path, claims, |root, source, loader, files| {
-        crate::check_file(root, source, loader, files, &crate::CheckOptions::default())
-    })
+) -> Result<bgc::Checked, u8> {
+    claimed(
+        bgc::files::check_path(path, &bgc::CheckOptions::default()),
+        claims,
+    )
 }
 
 /// [`check_model`] up to the state equations.
 pub(crate) fn derive_model(
     path: &std::path::Path,
     claims: &mut output::Claims,
-) -> Result<crate::Derived, u8> {
-    derive_model_with(path, &crate::CheckOptions::default(), claims)
+) -> Result<bgc::Derived, u8> {
+    derive_model_with(path, &bgc::CheckOptions::default(), claims)
 }
 
 /// [`derive_model`] with options of the checking stages.
 pub(crate) fn derive_model_with(
     path: &std::path::Path,
-    options: &crate::CheckOptions,
+    options: &bgc::CheckOptions,
     claims: &mut output::Claims,
-) -> Result<crate::Derived, u8> {
-    with_files(path, claims, |root, source, loader, files| {
-        crate::derive_file(root, source, loader, files, options)
-    })
+) -> Result<bgc::Derived, u8> {
+    claimed(bgc::files::derive_path(path, options), claims)
 }
 
-/// Runs `stage` on the model file `path` with the file system behind its
-/// imports and tables, then adds the files it read to the inputs of
-/// `claims` (refused when one of them is a claimed output).
-fn with_files<T>(
-    path: &std::path::Path,
+/// A stage's output on a model file, once the files it read have joined
+/// the inputs of `claims` (refused when one of them is a claimed output);
+/// a file that cannot be read is reported (exit code 2).
+fn claimed<T>(
+    result: Result<bgc::files::FromFile<T>, bgc::files::ReadError>,
     claims: &mut output::Claims,
-    stage: impl FnOnce(
-        &crate::elaborate::RootFile,
-        &str,
-        &mut loader::FsLoader,
-        &mut data::ModelFolder,
-    ) -> T,
 ) -> Result<T, u8> {
-    let source = read_model(path)?;
-    let (root, mut loader) = loader::root(path);
-    let mut files = data::ModelFolder::of(path);
-    let result = stage(&root, &source, &mut loader, &mut files);
-    let read = loader.files_read().iter().chain(files.files_read());
-    claims.also_reading(read.map(|p| p.as_path()))?;
-    Ok(result)
-}
-
-/// Reads a model file (`input::read_bounded`), or reports why it cannot
-/// (exit code 2).
-pub(crate) fn read_model(path: &std::path::Path) -> Result<String, u8> {
-    input::read_bounded(path).map_err(|why| {
-        let shown = crate::diagnostics::render::sanitize(&path.display().to_string()).into_owned();
-        eprintln!("error: cannot read {shown}: {why}");
+    let from_file = result.map_err(|error| {
+        eprintln!("error: {error}");
         2
-    })
+    })?;
+    claims.also_reading(from_file.read.iter().map(|p| p.as_path()))?;
+    Ok(from_file.value)
 }

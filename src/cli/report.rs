@@ -1,8 +1,9 @@
 //! Printing diagnostics to stderr, with or without colour.
 
 use super::ColorChoice;
-use crate::diagnostics::{render, Diagnostic};
-use crate::syntax::SourceMap;
+pub(crate) use bgc::diagnostics::render::summary_line;
+use bgc::diagnostics::{render, Diagnostic};
+use bgc::syntax::SourceMap;
 use codespan_reporting::term::termcolor::{ColorChoice as TermColor, StandardStream};
 use std::io::IsTerminal;
 
@@ -24,22 +25,5 @@ pub(crate) fn print_diagnostics(
         render::render_color(&mut stream, sources, diagnostics);
     } else {
         eprint!("{}", render::render_plain_map(sources, diagnostics));
-    }
-}
-
-/// The closing line of a failed command, like rustc's.
-pub(crate) fn summary_line(diagnostics: &[Diagnostic]) -> Option<String> {
-    let errors = diagnostics.iter().filter(|d| d.is_error()).count();
-    let warnings = diagnostics.len() - errors;
-    let plural = |n: usize, word: &str| format!("{n} {word}{}", if n == 1 { "" } else { "s" });
-    match (errors, warnings) {
-        (0, 0) => None,
-        (0, w) => Some(format!("{} emitted", plural(w, "warning"))),
-        (e, 0) => Some(format!("aborting: {}", plural(e, "error"))),
-        (e, w) => Some(format!(
-            "aborting: {}, {}",
-            plural(e, "error"),
-            plural(w, "warning")
-        )),
     }
 }

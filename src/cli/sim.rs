@@ -3,17 +3,16 @@
 use super::output::{write_error, Claims, Destination, FileOutput};
 use super::report::{print_diagnostics, summary_line};
 use super::{derive_model, ColorChoice};
-use crate::diagnostics::{codes, Diagnostic};
-use crate::equations::Equations;
-use crate::graph::BondGraph;
-use crate::runtime::solver::Method;
-use crate::sim::csv::CsvWriter;
-use crate::sim::exact::{simulate_exact, too_large as exact_too_large};
-use crate::sim::plot::{self, PlotError, PlotFormat, PlotOptions};
-use crate::sim::run::{self, Overrides, Plan, Report, RunError};
-use crate::sim::trajectory::Trajectory;
-use crate::syntax::SourceMap;
-use crate::teach::linear::{check_lti, NotLinear};
+use bgc::diagnostics::{codes, Diagnostic};
+use bgc::graph::BondGraph;
+use bgc::runtime::solver::Method;
+use bgc::sim::csv::CsvWriter;
+use bgc::sim::exact::{simulate_exact, too_large as exact_too_large};
+use bgc::sim::plot::{self, PlotError, PlotFormat, PlotOptions};
+use bgc::sim::run::{self, Overrides, Plan, Report, RunError};
+use bgc::syntax::SourceMap;
+use bgc::teach::linear::{check_lti, NotLinear};
+use bgc::{LoadError, Model};
 use std::io::{self, IsTerminal};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -87,7 +86,7 @@ pub struct RunArgs {
 impl RunArgs {
     pub(crate) fn overrides(&self) -> Overrides {
         Overrides {
-            given: crate::runtime::settings::Given {
+            given: bgc::runtime::settings::Given {
                 t_start: self.t_start,
                 t_end: self.t_end,
                 dt: self.dt,
@@ -161,12 +160,12 @@ impl PlotArgs {
     /// output `--outputs` names that the model lacks, or an empty window
     /// (exit code 2, before any run).
     pub(crate) fn options(&self, loaded: &Loaded, title: String) -> Result<PlotOptions, u8> {
-        let (names, _) = run::columns(&loaded.equations);
+        let (names, _) = run::columns(loaded.model.equations());
         for name in &self.outputs {
             if !names.contains(name) {
                 eprintln!(
                     "error: --outputs names `{name}`, which {} does not have; its outputs are {}",
-                    loaded.file,
+                    loaded.model.name(),
                     names.join(", ")
                 );
                 return Err(2);
@@ -179,7 +178,8 @@ impl PlotArgs {
             }
         }
         let descriptions = loaded
-            .graph
+            .model
+            .graph()
             .outputs
             .iter()
             .filter_map(|o| Some((o.name.clone(), o.description.clone()?)))
@@ -214,7 +214,7 @@ fn finite(s: &str) -> Result<f64, String> {
 /// accepts for `key` (the model's `sim` block is checked by the same rule).
 fn setting(key: &'static str) -> impl Fn(&str) -> Result<f64, String> + Clone + Send + Sync {
     move |s: &str| match s.trim().parse::<f64>() {
-        Ok(v) => match crate::graph::settings::setting_error(key, v) {
+        Ok(v) => match bgc::graph::settings::setting_error(key, v) {
             Some(why) => Err(why),
             None => Ok(v),
         },
@@ -244,13 +244,9 @@ fn assignment(s: &str) -> Result<(String, f64), String> {
     }
 }
 
-/// A model ready to run: its sources, graph, equations and plan.
+/// A model ready to run, and its plan.
 pub(crate) struct Loaded {
-    pub file: String,
-    pub sources: SourceMap,
-    pub graph: BondGraph,
-    pub causality: crate::causality::Causality,
-    pub equations: Equations,
+    pub model: Model,
     pub plan: Plan,
 }
 
@@ -264,38 +260,30 @@ pub(crate) fn load(
     claims: &mut Claims,
 ) -> Result<Loaded, u8> {
     let derived = derive_model(path, claims)?;
-    let file = path.display().to_string();
-    let diagnostics = derived.checked.diagnostics;
-    let sources = derived.checked.sources;
-    print_diagnostics(color, &sources, &diagnostics);
-    let (Some(graph), Some(causality), Some(equations)) = (
-        derived.checked.graph,
-        derived.checked.causality,
-        derived.equations,
-    ) else {
-        if let Some(line) = summary_line(&diagnostics) {
-            eprintln!("error: {line}");
+    let checked = &derived.checked;
+    print_diagnostics(color, &checked.sources, &checked.diagnostics);
+    let model = match Model::from_derived(derived) {
+        Ok(model) => model,
+        Err(LoadError::Invalid(derived)) => {
+            if let Some(line) = summary_line(&derived.checked.diagnostics) {
+                eprintln!("error: {line}");
+            }
+            return Err(1);
         }
-        return Err(1);
+        Err(LoadError::Read(error)) => {
+            eprintln!("error: {error}");
+            return Err(2);
+        }
     };
-    let plan = match run::plan(&equations, overrides) {
+    let plan = match model.plan(overrides) {
         Ok(plan) => plan,
         Err(errors) => {
-            fail(color, &sources, &errors);
+            fail(color, model.sources(), &errors);
             return Err(1);
         }
     };
-    let mut warnings = plan.warnings.clone();
-    warnings.extend(run::tolerance_warnings(&equations, &plan));
-    print_diagnostics(color, &sources, &warnings);
-    Ok(Loaded {
-        file,
-        sources,
-        graph,
-        causality,
-        equations,
-        plan,
-    })
+    print_diagnostics(color, model.sources(), &plan.warnings);
+    Ok(Loaded { model, plan })
 }
 
 /// Prints errors and the closing line.
@@ -434,39 +422,40 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
         Ok(loaded) => loaded,
         Err(code) => return code,
     };
-    let plot_options = match args.plot.options(&loaded, plot_title(&loaded.graph)) {
+    let plot_options = match args.plot.options(&loaded, plot_title(loaded.model.graph())) {
         Ok(options) => options,
         Err(code) => return code,
     };
     let exact = args.run.solver == Some(SolverArg::Exact);
     if exact {
-        if let Some(d) = exact_too_large(&loaded.equations) {
-            fail(color, &loaded.sources, &[d]);
+        if let Some(d) = exact_too_large(loaded.model.equations()) {
+            fail(color, loaded.model.sources(), &[d]);
             return 1;
         }
-        if let Err(why) = check_lti(&loaded.graph, &loaded.causality, &loaded.equations) {
-            fail(color, &loaded.sources, &[not_lti(why)]);
+        if let Err(why) = check_lti(
+            loaded.model.graph(),
+            loaded.model.causality(),
+            loaded.model.equations(),
+        ) {
+            fail(color, loaded.model.sources(), &[not_lti(why)]);
             return 1;
         }
     }
-    let (names, units) = run::columns(&loaded.equations);
+    let (names, units) = run::columns(loaded.model.equations());
     if names.is_empty() {
         eprintln!(
             "warning: the model has no states and no outputs: only the time column is written"
         );
     }
     let csv_name = out.name("the CSV");
-    let mut csv = match CsvWriter::new(out, &crate::sim::csv::fields(&names, &units)) {
+    let mut csv = match CsvWriter::new(out, &bgc::sim::csv::fields(&names, &units)) {
         Ok(csv) => csv,
         Err(e) => {
             eprintln!("error: cannot write {csv_name}: {e}");
             return 2;
         }
     };
-    let mut traj = plot.as_ref().map(|_| {
-        Trajectory::new(names.clone(), units.clone())
-            .with_quantities(run::quantities(&loaded.equations))
-    });
+    let mut traj = plot.as_ref().map(|_| loaded.model.trajectory());
     let mut progress = Progress::new(
         !args.no_progress,
         loaded.plan.settings.t_start,
@@ -481,19 +470,19 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
         csv.write_row(t, values)
     };
     let (report, outcome) = if exact {
-        simulate_exact(&loaded.equations, &loaded.plan, &mut on_row)
+        simulate_exact(loaded.model.equations(), &loaded.plan, &mut on_row)
     } else {
-        run::simulate(&loaded.equations, &loaded.plan, &mut on_row)
+        loaded.model.simulate_rows(&loaded.plan, &mut on_row)
     };
     let wall = start.elapsed();
     progress.finish();
-    print_diagnostics(color, &loaded.sources, &report.warnings);
+    print_diagnostics(color, loaded.model.sources(), &report.warnings);
     let mut code = 0;
     match outcome {
         Ok(()) => {}
         Err(RunError::Model(d)) => {
             // The rows before the failure are kept (and said to be).
-            fail(color, &loaded.sources, &[d]);
+            fail(color, loaded.model.sources(), &[d]);
             code = 1;
         }
         Err(RunError::Io(e)) if e.kind() == io::ErrorKind::BrokenPipe => return 0,
@@ -522,12 +511,12 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
 
 /// The `--stats` line of a run that a `stop when` condition ended.
 pub(crate) fn stop_line(loaded: &Loaded, report: &Report) -> Option<String> {
-    let stop = &loaded.graph.stops[report.stopped_by?];
-    let text = loaded.sources.text(stop.span);
+    let stop = &loaded.model.graph().stops[report.stopped_by?];
+    let text = loaded.model.sources().text(stop.span);
     let text: Vec<&str> = text.split_whitespace().collect();
     Some(format!(
         "stopped       at t = {} by `{}`",
-        crate::diagnostics::number(report.t_reached),
+        bgc::diagnostics::number(report.t_reached),
         text.join(" ")
     ))
 }
@@ -611,8 +600,8 @@ fn method_spans(report: &Report) -> String {
         out.push_str(&format!(
             "  {:<11} t = {} .. {} ({} steps)\n",
             method_name(span.method),
-            crate::diagnostics::number(span.t_start),
-            crate::diagnostics::number(span.t_end),
+            bgc::diagnostics::number(span.t_start),
+            bgc::diagnostics::number(span.t_end),
             span.steps
         ));
     }
@@ -628,7 +617,7 @@ fn method_spans(report: &Report) -> String {
             format!(
                 "{} {} s ({} steps)",
                 method_name(*m),
-                crate::diagnostics::number(*time),
+                bgc::diagnostics::number(*time),
                 steps
             )
         })
@@ -638,7 +627,7 @@ fn method_spans(report: &Report) -> String {
 }
 
 /// The remedies the solver needed, when it needed any.
-fn recovery_line(s: &crate::runtime::solver::recovery::RecoveryStats) -> String {
+fn recovery_line(s: &bgc::runtime::solver::recovery::RecoveryStats) -> String {
     let parts: Vec<String> = [
         (s.surface_restarts, "switching-point restarts"),
         (s.surface_holds, "holds at a switching surface"),

@@ -5,11 +5,11 @@ use super::output::Claims;
 use super::report::print_diagnostics;
 use super::sim::{claim_outputs, fail, load, Loaded, PlotArgs, RunArgs};
 use super::ColorChoice;
-use crate::diagnostics::{number, Diagnostic};
-use crate::runtime::csv::push_number;
-use crate::sim::plan::derived_override;
-use crate::sim::plot::{sweep_plot_with, SweepRun};
-use crate::sim::sweep::{check_axes, run_sweep, PointResult, SweepAxis};
+use bgc::diagnostics::{number, Diagnostic};
+use bgc::runtime::csv::push_number;
+use bgc::sim::plan::derived_override;
+use bgc::sim::plot::{sweep_plot_with, SweepRun};
+use bgc::sim::sweep::{check_axes, PointResult, SweepAxis};
 use std::io::{self, IsTerminal};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -62,7 +62,7 @@ fn failed_line(point: &str, r: &PointResult, d: &Diagnostic) -> String {
 }
 
 /// The unit a parameter is written in, which its swept values are in.
-fn param_unit(graph: &crate::graph::BondGraph, name: &str) -> Option<String> {
+fn param_unit(graph: &bgc::graph::BondGraph, name: &str) -> Option<String> {
     let id = graph.param_by_name(name)?;
     graph.params[id.0]
         .unit
@@ -70,7 +70,7 @@ fn param_unit(graph: &crate::graph::BondGraph, name: &str) -> Option<String> {
         .map(|u| u.unit.text.clone())
 }
 
-fn label(args: &SweepArgs, graph: &crate::graph::BondGraph, values: &[f64]) -> String {
+fn label(args: &SweepArgs, graph: &bgc::graph::BondGraph, values: &[f64]) -> String {
     args.params
         .iter()
         .zip(values)
@@ -105,14 +105,18 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
         .params
         .iter()
         .filter_map(|a| {
-            let defs = &loaded.equations.definitions;
+            let defs = &loaded.model.equations().definitions;
             let id = defs.param_by_name(&a.name)?;
             derived_override(defs, id, &format!("--param {}=...", a.name))
         })
         .collect();
-    print_diagnostics(color, &loaded.sources, &warnings);
+    print_diagnostics(color, loaded.model.sources(), &warnings);
     let names: Vec<&str> = args.params.iter().map(|a| a.name.as_str()).collect();
-    let title = format!("{}: sweep of {}", loaded.graph.name, names.join(", "));
+    let title = format!(
+        "{}: sweep of {}",
+        loaded.model.graph().name,
+        names.join(", ")
+    );
     let plot_options = match args.plot.options(&loaded, title) {
         Ok(options) => options,
         Err(code) => return code,
@@ -128,16 +132,13 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
             eprint!("\r{k}/{total} runs done");
         }
     };
-    let results = match run_sweep(
-        &loaded.equations,
-        &overrides,
-        &args.params,
-        threads,
-        &progress,
-    ) {
+    let results = match loaded
+        .model
+        .sweep(&overrides, &args.params, threads, &progress)
+    {
         Ok(results) => results,
         Err(errors) => {
-            fail(color, &loaded.sources, &errors);
+            fail(color, loaded.model.sources(), &errors);
             return 1;
         }
     };
@@ -154,7 +155,7 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
         let runs: Vec<SweepRun> = results
             .iter()
             .map(|r| SweepRun {
-                label: label(args, &loaded.graph, &r.values),
+                label: label(args, loaded.model.graph(), &r.values),
                 trajectory: r.trajectory.clone(),
                 failed_at: r.error.as_ref().map(|_| r.report.t_reached),
             })
@@ -172,16 +173,15 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
 /// The sweep's CSV: the swept values, then each point's rows; a failed
 /// point's comment line after its rows.
 fn csv_text(args: &SweepArgs, loaded: &Loaded, results: &[PointResult]) -> String {
-    let (columns, units) = crate::sim::run::columns(&loaded.equations);
+    let (columns, units) = bgc::sim::run::columns(loaded.model.equations());
     let mut text = String::new();
     for axis in &args.params {
-        let unit = param_unit(&loaded.graph, &axis.name);
-        text.push_str(&crate::sim::csv::field(&axis.name, unit.as_deref()));
+        let unit = param_unit(loaded.model.graph(), &axis.name);
+        text.push_str(&bgc::sim::csv::field(&axis.name, unit.as_deref()));
         text.push(',');
     }
     text.push_str(
-        &crate::sim::csv::header_line(&crate::sim::csv::fields(&columns, &units))
-            .unwrap_or_default(),
+        &bgc::sim::csv::header_line(&bgc::sim::csv::fields(&columns, &units)).unwrap_or_default(),
     );
     for r in results {
         for (t, row) in r.trajectory.times.iter().zip(&r.trajectory.rows) {
@@ -197,7 +197,11 @@ fn csv_text(args: &SweepArgs, loaded: &Loaded, results: &[PointResult]) -> Strin
             text.push('\n');
         }
         if let Some(d) = &r.error {
-            text.push_str(&failed_line(&label(args, &loaded.graph, &r.values), r, d));
+            text.push_str(&failed_line(
+                &label(args, loaded.model.graph(), &r.values),
+                r,
+                d,
+            ));
         }
     }
     text
@@ -213,17 +217,17 @@ fn report_points(
 ) -> u8 {
     let mut failed = Vec::new();
     for r in results {
-        let point = label(args, &loaded.graph, &r.values);
+        let point = label(args, loaded.model.graph(), &r.values);
         let warnings: Vec<_> = r
             .report
             .warnings
             .iter()
             .map(|w| w.clone().with_note(format!("in the run with {point}")))
             .collect();
-        print_diagnostics(color, &loaded.sources, &warnings);
+        print_diagnostics(color, loaded.model.sources(), &warnings);
         if let Some(d) = &r.error {
             let d = d.clone().with_note(format!("in the run with {point}"));
-            print_diagnostics(color, &loaded.sources, &[d]);
+            print_diagnostics(color, loaded.model.sources(), &[d]);
             failed.push(format!("{point} (at t = {})", number(r.report.t_reached)));
         }
     }
@@ -257,7 +261,7 @@ fn print_stats(
         let s = &r.report.stats;
         eprintln!(
             "{:<24} {:>7} steps {:>6} rejected {:>8} rhs {:>6} LU",
-            label(args, &loaded.graph, &r.values),
+            label(args, loaded.model.graph(), &r.values),
             s.steps,
             s.rejected,
             s.rhs_evals,

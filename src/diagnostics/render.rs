@@ -648,3 +648,22 @@ pub fn to_json_map(map: &SourceMap, diagnostic: &Diagnostic) -> serde_json::Valu
         "help": diagnostic.help,
     })
 }
+
+/// The closing line of diagnostics, like rustc's: `aborting: 2 errors, 1
+/// warning` when there are errors, `1 warning emitted` when there are
+/// only warnings, `None` for none.
+pub fn summary_line(diagnostics: &[Diagnostic]) -> Option<String> {
+    let errors = diagnostics.iter().filter(|d| d.is_error()).count();
+    let warnings = diagnostics.len() - errors;
+    let plural = |n: usize, word: &str| format!("{n} {word}{}", if n == 1 { "" } else { "s" });
+    match (errors, warnings) {
+        (0, 0) => None,
+        (0, w) => Some(format!("{} emitted", plural(w, "warning"))),
+        (e, 0) => Some(format!("aborting: {}", plural(e, "error"))),
+        (e, w) => Some(format!(
+            "aborting: {}, {}",
+            plural(e, "error"),
+            plural(w, "warning")
+        )),
+    }
+}

@@ -20,11 +20,57 @@ use crate::runtime::solver::{Method, SolverOptions};
 pub struct Overrides {
     /// The times, tolerances and step limit (`--t-end`, `--rtol`, ...).
     pub given: Given,
+    /// The integration method (`--solver`), instead of the model's.
     pub method: Option<Method>,
     /// `--set NAME=VALUE`, in order (a later one wins); each value is in
     /// the unit the parameter is written in (`--set yo=3` is 3 mm for
     /// `param yo = 2.5 [mm]`).
     pub set: Vec<(String, f64)>,
+}
+
+impl Overrides {
+    /// Gives the parameter `name` the value `value`, in the unit the
+    /// parameter is written in (`--set name=value`); a later one wins.
+    pub fn with_param(mut self, name: &str, value: f64) -> Self {
+        self.set.push((name.to_string(), value));
+        self
+    }
+
+    /// The start time \[s\] (`--t-start`).
+    pub fn t_start(mut self, t: f64) -> Self {
+        self.given.t_start = Some(t);
+        self
+    }
+
+    /// The end time \[s\] (`--t-end`).
+    pub fn t_end(mut self, t: f64) -> Self {
+        self.given.t_end = Some(t);
+        self
+    }
+
+    /// The interval between output rows \[s\] (`--dt`).
+    pub fn dt(mut self, dt: f64) -> Self {
+        self.given.dt = Some(dt);
+        self
+    }
+
+    /// The relative tolerance (`--rtol`).
+    pub fn rtol(mut self, rtol: f64) -> Self {
+        self.given.rtol = Some(rtol);
+        self
+    }
+
+    /// The absolute tolerance, a fraction of each state's scale (`--atol`).
+    pub fn atol(mut self, atol: f64) -> Self {
+        self.given.atol = Some(atol);
+        self
+    }
+
+    /// The integration method (`--solver`).
+    pub fn solver(mut self, method: Method) -> Self {
+        self.method = Some(method);
+        self
+    }
 }
 
 impl From<Given> for Overrides {

@@ -5,8 +5,8 @@
 //! `/dev/zero`, a pipe or a folder; checked before it is opened, since
 //! opening a FIFO waits for a writer) of at most [`MAX_INPUT_BYTES`], in
 //! UTF-8. The read itself is bounded too, for a file that grows while it
-//! is read. The paths read are recorded by the loader and the table folder
-//! so that no output is written onto one of them (`output::Claims`).
+//! is read. The paths read are recorded by the import reader and the table
+//! folder, so that a caller can refuse to write onto one of them.
 
 use std::io::Read;
 use std::path::Path;
@@ -14,12 +14,12 @@ use std::path::Path;
 /// The largest file bgc reads as a model, an import or a table (64 MiB: a
 /// generated model of a million bonds is about 60 MiB, a table of two
 /// columns of a million rows about 30 MiB).
-pub(crate) const MAX_INPUT_BYTES: u64 = 64 << 20;
+pub const MAX_INPUT_BYTES: u64 = 64 << 20;
 
 /// The text of the file `path` under the rules of the module, or why it
 /// cannot be read, as a phrase that follows "cannot read FILE: " (`no such
 /// file`, `it is a folder`, ...).
-pub(crate) fn read_bounded(path: &Path) -> Result<String, String> {
+pub fn read_bounded(path: &Path) -> Result<String, String> {
     // Before opening: a FIFO would block the open itself.
     regular(std::fs::metadata(path).map_err(|e| reason(&e))?)?;
     let file = std::fs::File::open(path).map_err(|e| reason(&e))?;

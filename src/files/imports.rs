@@ -1,38 +1,39 @@
 //! The file system behind `import "file.bg"`: a file is found relative to
 //! the directory of the file that imports it, and known by its canonical
 //! path (so that one file imported along two roads is loaded once), read
-//! like a model file (`input::read_bounded`).
+//! like a model file ([`read_bounded`]).
 
-use super::input::{read_bounded, reason};
+use super::read::{read_bounded, reason};
 use crate::elaborate::{LoadedFile, Loader, RootFile};
 use std::path::{Path, PathBuf};
 
 /// Reads imported files from the disk, and remembers which it read.
 #[derive(Debug, Default)]
-pub(crate) struct FsLoader {
+pub struct ImportFiles {
     read: Vec<PathBuf>,
 }
 
-impl FsLoader {
+impl ImportFiles {
+    /// The root file of a model read from `path` (known by its canonical
+    /// path, named as given), and the reader of its imports.
+    pub fn root(path: &Path) -> (RootFile, ImportFiles) {
+        let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+        (
+            RootFile {
+                key: key.display().to_string(),
+                name: path.display().to_string(),
+            },
+            ImportFiles::default(),
+        )
+    }
+
     /// The files read so far, by their canonical paths.
-    pub(crate) fn files_read(&self) -> &[PathBuf] {
+    pub fn files_read(&self) -> &[PathBuf] {
         &self.read
     }
 }
 
-/// The root file of a model read from `path`, and the loader of its imports.
-pub(crate) fn root(path: &Path) -> (RootFile, FsLoader) {
-    let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
-    (
-        RootFile {
-            key: key.display().to_string(),
-            name: path.display().to_string(),
-        },
-        FsLoader::default(),
-    )
-}
-
-impl Loader for FsLoader {
+impl Loader for ImportFiles {
     fn load(&mut self, from_key: &str, from_name: &str, path: &str) -> Result<LoadedFile, String> {
         let dir = Path::new(from_key).parent().unwrap_or(Path::new("."));
         let file = dir.join(path);

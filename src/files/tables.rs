@@ -1,27 +1,27 @@
 //! The files of tables, read from the disk: a `csv("xv.csv", ...)` path is
 //! relative to the folder of the model file that names it, read like a
-//! model file (`input::read_bounded`). Public for tests and embedders that
-//! check a model file with its tables:
-//! `bgc::check_with(&source, &mut ModelFolder::of(path))`.
+//! model file ([`super::read_bounded`]). For a model given as text whose
+//! tables lie beside a file: `crate::check_with(&source, &mut
+//! TableFolder::of(path))`.
 
 use crate::graph::tables::DataFiles;
 use std::path::{Path, PathBuf};
 
 /// Reads table files beside a model file, and remembers which it read.
 #[derive(Debug, Clone)]
-pub struct ModelFolder {
+pub struct TableFolder {
     dir: PathBuf,
     read: Vec<PathBuf>,
 }
 
-impl ModelFolder {
+impl TableFolder {
     /// The folder of the model file `model`.
-    pub fn of(model: &Path) -> ModelFolder {
+    pub fn of(model: &Path) -> TableFolder {
         let dir = model
             .parent()
             .filter(|d| !d.as_os_str().is_empty())
             .unwrap_or(Path::new("."));
-        ModelFolder {
+        TableFolder {
             dir: dir.to_path_buf(),
             read: Vec::new(),
         }
@@ -33,10 +33,10 @@ impl ModelFolder {
     }
 }
 
-impl DataFiles for ModelFolder {
+impl DataFiles for TableFolder {
     fn read(&mut self, path: &str) -> Result<String, String> {
         let file = self.dir.join(path);
-        let text = super::input::read_bounded(&file)?;
+        let text = super::read::read_bounded(&file)?;
         if !self.read.contains(&file) {
             self.read.push(file);
         }
