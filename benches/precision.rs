@@ -120,7 +120,7 @@ fn print_model(model: &Model) {
     println!(
         "\n{}: {} states, {} rows; reference {} at rtol = atol = {REFERENCE:.0e} ({} steps), {} there differs by {} of range",
         model.name,
-        model.loaded.eqs.n_states(),
+        model.loaded.equations().n_states(),
         reference.rows.as_ref().map_or(0, Vec::len),
         reference.method,
         reference.steps,
@@ -328,7 +328,7 @@ fn auto_table(filter: &str) {
         tight.given.atol = Some(case.tight);
         tight.method = Some(case.reference);
         let reference = run_with(&m, &tight, 1);
-        let n = m.loaded.eqs.n_states();
+        let n = m.loaded.equations().n_states();
         for &(method, name) in Method::ALL {
             if method == Method::Radau5 && n > 1000 {
                 continue;

@@ -11,22 +11,37 @@
 //!
 //! This file only chains the stages; it does no I/O.
 
+#![warn(missing_docs)]
+
+// Every public item of the library has a doc comment (`missing_docs`,
+// an error under clippy's `-D warnings`), except, for now, in the modules
+// marked below: their fields and variants are documented where they are
+// not evident. `runtime` stays so: it is pasted verbatim into emitted
+// programs, which keep their text.
+#[allow(missing_docs)]
 pub mod causality;
 pub mod codegen;
 pub mod diagnostics;
 pub mod dimensions;
 pub mod draw;
+#[allow(missing_docs)]
 pub mod elaborate;
+#[allow(missing_docs)]
 pub mod equations;
 pub mod files;
+#[allow(missing_docs)]
 pub mod graph;
 mod model;
 pub mod raster;
+#[allow(missing_docs)]
 pub mod runtime;
 pub mod sim;
 pub mod stack;
+#[allow(missing_docs)]
 pub mod syntax;
+#[allow(missing_docs)]
 pub mod teach;
+#[allow(missing_docs)]
 pub mod units;
 
 pub use model::{LoadError, Model, Overrides, Run, SimError};
@@ -66,6 +81,7 @@ impl Checked {
 /// A checked model and, when it had no errors, its state equations.
 #[derive(Debug)]
 pub struct Derived {
+    /// The model as far as the checking stages took it, with every diagnostic.
     pub checked: Checked,
     /// The equations, when every stage up to causality had no errors.
     pub equations: Option<equations::Equations>,

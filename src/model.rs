@@ -183,6 +183,15 @@ impl Model {
         render_plain_map(&self.sources, diagnostics)
     }
 
+    /// A failed [`Model::simulate`] rendered as `bgc sim` prints its
+    /// errors without colour.
+    pub fn render_error(&self, error: &SimError) -> String {
+        match error {
+            SimError::Settings(errors) => self.render(errors),
+            SimError::Failed { error, .. } => self.render(std::slice::from_ref(&**error)),
+        }
+    }
+
     /// The settings of a run: the model's `sim` block and parameters with
     /// `overrides` applied, checked. The plan's warnings include those of
     /// its tolerances (`W0015`, `W0016`); `Err` holds every error.
@@ -290,13 +299,13 @@ impl Model {
     /// let model = Model::from_file("models/rlc_series.bg")?;
     /// let plan = model.plan(&Overrides::default()).map_err(|e| model.render(&e))?;
     /// let rust = model.emit_rust(&plan, &bgc::codegen::Options::default())
-    ///     .map_err(|e| model.render(&[e]))?;
+    ///     .map_err(|e| model.render(&e))?;
     /// assert!(rust.contains("pub fn simulate"));
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
-    pub fn emit_rust(&self, plan: &Plan, options: &Options) -> Result<String, Diagnostic> {
+    pub fn emit_rust(&self, plan: &Plan, options: &Options) -> Result<String, Vec<Diagnostic>> {
         if let Err(e) = self.equations.compile(&plan.params) {
-            return Err(e.to_diagnostic());
+            return Err(vec![e.to_diagnostic()]);
         }
         let input = codegen::Input {
             file: self.name(),

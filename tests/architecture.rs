@@ -164,3 +164,94 @@ fn modules_form_no_cycle() {
         assert!(above.is_empty(), "{m} uses {above:?}, above it");
     }
 }
+
+/// `line` without its comment and with the contents of its string literals
+/// taken out (`"..."` becomes `""`), so that emitted code in strings and
+/// words in docs do not count.
+fn code_outside_strings(line: &str) -> String {
+    let mut out = String::new();
+    let mut chars = line.chars().peekable();
+    let mut in_string = false;
+    while let Some(c) = chars.next() {
+        match (in_string, c) {
+            (false, '/') if chars.peek() == Some(&'/') => break,
+            (false, '\'') => {
+                // A char literal such as '"' or '\\'; a lifetime is left as is.
+                let rest: String = chars.clone().take(3).collect();
+                if rest.starts_with("\"'") || rest.starts_with("\\\"'") {
+                    chars.nth(rest.find('\'').unwrap_or(0));
+                }
+                out.push(c);
+            }
+            (false, '"') => {
+                in_string = true;
+                out.push(c);
+            }
+            (true, '\\') => {
+                chars.next();
+            }
+            (true, '"') => {
+                in_string = false;
+                out.push(c);
+            }
+            (true, _) => {}
+            (false, _) => out.push(c),
+        }
+    }
+    out
+}
+
+/// Whether `code` names `word`: not as the tail of a longer name
+/// (`SimpleFile::` does not name `File::`).
+fn names(code: &str, word: &str) -> bool {
+    code.match_indices(word).any(|(at, _)| {
+        !code[..at]
+            .chars()
+            .next_back()
+            .is_some_and(|c| c.is_alphanumeric() || c == '_')
+    })
+}
+
+/// The library does no command-line work: no clap, no exit, no printing
+/// (`src/cli/` is the binary's, `mod cli` in `src/main.rs`), and only
+/// `src/files/` touches the file system (it reads; the binary writes).
+#[test]
+fn the_library_prints_nothing_and_only_files_reads() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let lib = std::fs::read_to_string(src.join("lib.rs")).expect("lib.rs");
+    assert!(
+        !lib.lines().any(|l| code(l).contains("mod cli")),
+        "the library declares the command line"
+    );
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    let mut problems = Vec::new();
+    for file in &files {
+        let name = file.strip_prefix(&src).unwrap_or(file);
+        if name.starts_with("cli") || name == Path::new("main.rs") {
+            continue;
+        }
+        let reads = name.starts_with("files");
+        let text = std::fs::read_to_string(file).expect("a source file is readable");
+        for (i, line) in text.lines().enumerate() {
+            let code = code_outside_strings(line);
+            let mut words = vec![
+                "clap",
+                "std::process",
+                "println!",
+                "print!",
+                "eprintln!",
+                "eprint!",
+                "stdout()",
+                "stderr()",
+            ];
+            if !reads {
+                words.extend(["std::fs", "fs::", "File::"]);
+            }
+            for word in words.iter().filter(|w| names(&code, w)) {
+                problems.push(format!("{}:{}: {word}: {line}", name.display(), i + 1));
+            }
+        }
+    }
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+}

@@ -4,7 +4,7 @@
 //! the library's run API with tight tolerances.
 
 use bgc::runtime::solver::Method;
-use bgc::sim::run::{self, Given, Overrides, RunError};
+use bgc::sim::run::{Given, Overrides};
 
 struct Run {
     names: Vec<String>,
@@ -28,10 +28,9 @@ impl Run {
 
 /// Checks and simulates a model up to `t_end`, with tight tolerances.
 fn simulate(source: &str, t_end: f64) -> Run {
-    let derived = bgc::derive(source);
-    let diagnostics = &derived.checked.diagnostics;
-    assert!(diagnostics.is_empty(), "{source}\n{diagnostics:#?}");
-    let eqs = derived.equations.expect("equations");
+    let model = bgc::Model::from_source(source).unwrap_or_else(|e| panic!("{source}\n{e}"));
+    let warnings = model.warnings();
+    assert!(warnings.is_empty(), "{source}\n{warnings:#?}");
     let overrides = Overrides {
         given: Given {
             t_end: Some(t_end),
@@ -43,17 +42,13 @@ fn simulate(source: &str, t_end: f64) -> Run {
         method: Some(Method::Auto),
         ..Overrides::default()
     };
-    let plan = run::plan(&eqs, &overrides).expect("a plan");
-    let (names, _) = run::columns(&eqs);
-    let mut rows = Vec::new();
-    let (_, outcome) = run::simulate(&eqs, &plan, &mut |t, v| {
-        rows.push((t, v.to_vec()));
-        Ok(())
-    });
-    match outcome {
-        Ok(()) => Run { names, rows },
-        Err(RunError::Model(d)) => panic!("{source}\n{d:#?}"),
-        Err(RunError::Io(e)) => panic!("{e}"),
+    let run = model
+        .simulate(&overrides)
+        .unwrap_or_else(|e| panic!("{source}\n{}", model.render_error(&e)));
+    let trajectory = run.trajectory;
+    Run {
+        names: trajectory.names,
+        rows: trajectory.times.into_iter().zip(trajectory.rows).collect(),
     }
 }
 

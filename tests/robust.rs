@@ -48,8 +48,8 @@ fn a_declared_scale_in_a_unit_is_converted_to_si() {
         ),
     ] {
         let m = load_source(&TANK.replace("output p", &format!("{init}\noutput p")));
-        let plan = run::plan(&m.eqs, &Overrides::default()).expect("a valid plan");
-        let model = m.eqs.compile(&plan.params).expect("compiles");
+        let plan = run::plan(m.equations(), &Overrides::default()).expect("a valid plan");
+        let model = m.equations().compile(&plan.params).expect("compiles");
         let (got, want) = match (model.state_scales[0], want) {
             (StateScale::Nominal(a), StateScale::Nominal(b)) => (a, b),
             (StateScale::Atol(a), StateScale::Atol(b)) => (a, b),

@@ -1,4 +1,4 @@
-//! Simulation end to end, through the library's run API (`bgc::derive`,
+//! Simulation end to end, through the library's run API (`bgc::Model`,
 //! `sim::run::plan`, `sim::run::simulate`): the textbook models against
 //! their analytic solutions on every solver, energy conservation of the
 //! lossless LC, the power balance at every junction along trajectories, a
@@ -7,47 +7,22 @@
 //! exponential) is a second oracle: it matches the analytic solutions to
 //! round-off, and every solver matches it on every linear model.
 
-use bgc::equations::{Equations, Model};
+use bgc::equations::Model as Compiled;
 use bgc::graph::{BondGraph, NodeKind};
 use bgc::runtime::solver::{integrate, Method, OdeSystem};
 use bgc::sim::run::{self, Given, Overrides, Plan, RunError};
+use bgc::Model;
 
 const SOLVERS: [Method; 4] = [Method::Dopri5, Method::Radau5, Method::Rodas4, Method::Auto];
 
-struct Loaded {
-    graph: BondGraph,
-    causality: bgc::causality::Causality,
-    eqs: Equations,
+fn load_source(source: &str) -> Model {
+    Model::from_source(source).unwrap_or_else(|e| panic!("{e}"))
 }
 
-fn load_source(source: &str) -> Loaded {
-    load_with(source, &mut bgc::graph::NoFiles)
-}
-
-/// A model with its tables' files read through `files`.
-fn load_with(source: &str, files: &mut dyn bgc::graph::DataFiles) -> Loaded {
-    let derived = bgc::derive_with(source, files);
-    let errors: Vec<_> = derived
-        .checked
-        .diagnostics
-        .iter()
-        .filter(|d| d.is_error())
-        .collect();
-    assert!(errors.is_empty(), "{errors:#?}");
-    Loaded {
-        graph: derived.checked.graph.expect("graph"),
-        causality: derived.checked.causality.expect("causality"),
-        eqs: derived.equations.expect("equations"),
-    }
-}
-
-fn load(model: &str) -> Loaded {
+/// A model of `models/`, its tables read beside it.
+fn load(model: &str) -> Model {
     let path = format!("{}/models/{model}.bg", env!("CARGO_MANIFEST_DIR"));
-    let source = std::fs::read_to_string(&path).expect("model file");
-    load_with(
-        &source,
-        &mut bgc::files::TableFolder::of(std::path::Path::new(&path)),
-    )
+    Model::from_file(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
 struct Run {
@@ -65,28 +40,28 @@ impl Run {
     }
 }
 
-fn simulate(m: &Loaded, overrides: &Overrides) -> Result<Run, String> {
+fn simulate(m: &Model, overrides: &Overrides) -> Result<Run, String> {
     run_with(m, overrides, false)
 }
 
 /// The exact solution of a linear model (`bgc sim --solver exact`).
-fn exact(m: &Loaded) -> Run {
-    bgc::teach::linear::check_lti(&m.graph, &m.causality, &m.eqs).expect("linear");
+fn exact(m: &Model) -> Run {
+    bgc::teach::linear::check_lti(m.graph(), m.causality(), m.equations()).expect("linear");
     run_with(m, &Overrides::default(), true).expect("an exact run")
 }
 
-fn run_with(m: &Loaded, overrides: &Overrides, exact: bool) -> Result<Run, String> {
-    let plan = run::plan(&m.eqs, overrides).map_err(|e| format!("{e:#?}"))?;
-    let (names, _) = run::columns(&m.eqs);
+fn run_with(m: &Model, overrides: &Overrides, exact: bool) -> Result<Run, String> {
+    let plan = run::plan(m.equations(), overrides).map_err(|e| format!("{e:#?}"))?;
+    let (names, _) = run::columns(m.equations());
     let mut rows = Vec::new();
     let mut on_row = |t: f64, v: &[f64]| {
         rows.push((t, v.to_vec()));
         Ok(())
     };
     let (report, outcome) = if exact {
-        bgc::sim::exact::simulate_exact(&m.eqs, &plan, &mut on_row)
+        bgc::sim::exact::simulate_exact(m.equations(), &plan, &mut on_row)
     } else {
-        run::simulate(&m.eqs, &plan, &mut on_row)
+        run::simulate(m.equations(), &plan, &mut on_row)
     };
     match outcome {
         Ok(()) => Ok(Run {
@@ -275,7 +250,7 @@ fn every_solver_matches_the_exact_solution_of_every_linear_model() {
     for path in files {
         let name = path.file_stem().unwrap().to_string_lossy().into_owned();
         let m = load(&name);
-        if let Err(why) = bgc::teach::linear::check_lti(&m.graph, &m.causality, &m.eqs) {
+        if let Err(why) = bgc::teach::linear::check_lti(m.graph(), m.causality(), m.equations()) {
             assert!(
                 [
                     "relief_valve",
@@ -336,7 +311,7 @@ fn lossless_lc_conserves_energy_over_many_periods() {
 }
 
 /// The signed power sum at every junction, with the sum of |e f| as scale.
-fn junction_power(graph: &BondGraph, model: &mut Model, t: f64, x: &[f64]) -> Vec<(f64, f64)> {
+fn junction_power(graph: &BondGraph, model: &mut Compiled, t: f64, x: &[f64]) -> Vec<(f64, f64)> {
     let mut values = vec![0.0; 2 * graph.bond_count()];
     model.bond_values(t, x, &mut values);
     let mut out = Vec::new();
@@ -365,8 +340,8 @@ fn power_balances_at_every_junction_along_trajectories() {
         "rlc_series",
     ] {
         let m = load(name);
-        let plan: Plan = run::plan(&m.eqs, &Overrides::default()).unwrap();
-        let mut model = m.eqs.compile(&plan.params).unwrap();
+        let plan: Plan = run::plan(m.equations(), &Overrides::default()).unwrap();
+        let mut model = m.equations().compile(&plan.params).unwrap();
         let x0 = model.x0.clone();
         let opts = plan.solver_options(&mut model);
         let grid = bgc::runtime::settings::output_grid(
@@ -383,7 +358,7 @@ fn power_balances_at_every_junction_along_trajectories() {
         assert_eq!(states.len(), grid.len());
         let mut junctions = 0;
         for (t, x) in &states {
-            for (sum, scale) in junction_power(&m.graph, &mut model, *t, x) {
+            for (sum, scale) in junction_power(m.graph(), &mut model, *t, x) {
                 junctions += 1;
                 assert!(
                     sum.abs() <= 1e-12 * scale + 1e-300,
@@ -548,8 +523,8 @@ fn relief_valve_step_response_settles_at_a_steady_state() {
     assert!(settled, "P is steady after t = 1 s");
     // The end state is a steady state: every derivative is small against
     // the state's own scale over the run's duration.
-    let plan = run::plan(&m.eqs, &Overrides::default()).unwrap();
-    let mut model = m.eqs.compile(&plan.params).unwrap();
+    let plan = run::plan(m.equations(), &Overrides::default()).unwrap();
+    let mut model = m.equations().compile(&plan.params).unwrap();
     let x0 = model.x0.clone();
     let opts = plan.solver_options(&mut model);
     let mut states = Vec::new();
@@ -588,7 +563,7 @@ fn set_changes_a_parameter_and_unknown_names_are_refused() {
         set: vec![("v".into(), 2.0)],
         ..Overrides::default()
     };
-    let errors = run::plan(&m.eqs, &ov).unwrap_err();
+    let errors = run::plan(m.equations(), &ov).unwrap_err();
     assert_eq!(errors[0].code.as_str(), "E0043");
     assert!(
         errors[0].help.iter().any(|h| h.contains("`V`")),
@@ -614,7 +589,7 @@ sim { t_end = 5*tau; dt = tau/10 }",
         set: vec![("tau".into(), -1.0)],
         ..Overrides::default()
     };
-    let errors = run::plan(&m.eqs, &ov).unwrap_err();
+    let errors = run::plan(m.equations(), &ov).unwrap_err();
     assert!(
         errors.iter().all(|d| d.code.as_str() == "E0020"),
         "{errors:#?}"
@@ -837,8 +812,8 @@ fn a_non_finite_value_names_its_operation_and_arguments() {
             "model m\n0 u\nSf drain = 1\nC cap = 1\nbond 1: u -> drain\nbond 2: u -> cap\noutput y = {law}\n"
         );
         let m = load_source(&source);
-        let params = m.graph.param_values(&[]).expect("parameters");
-        let model = m.eqs.compile(&params).expect("compiles");
+        let params = m.graph().param_values(&[]).expect("parameters");
+        let model = m.equations().compile(&params).expect("compiles");
         let found = model.output_evaluator().diagnose(0.0, &[q]);
         let Some(Ok(nf)) = found else {
             panic!("{law} at q = {q}: {found:?}")
@@ -874,14 +849,14 @@ fn tolerances_are_taken_at_the_start_of_the_run() {
     // pump is off at t = 0 in the first model.
     let late = load_source(&delayed_tank(1.0));
     let early = load_source(&delayed_tank(-1.0));
-    let at = |m: &Loaded, t_start: f64| {
+    let at = |m: &Model, t_start: f64| {
         let overrides = Overrides::from(Given {
             t_start: Some(t_start),
             t_end: Some(t_start + 1.0),
             ..Given::default()
         });
-        let plan = run::plan(&m.eqs, &overrides).expect("a valid plan");
-        let mut model = m.eqs.compile(&plan.params).expect("compiles");
+        let plan = run::plan(m.equations(), &overrides).expect("a valid plan");
+        let mut model = m.equations().compile(&plan.params).expect("compiles");
         let tol = plan.tolerances(&mut model);
         let rows = simulate(m, &overrides).expect("a run").rows;
         (tol, rows)

@@ -51,21 +51,21 @@ fn sweep_specs() {
     assert_eq!(grid[5], [2.0, 30.0]);
 }
 
-fn relief_valve() -> bgc::equations::Equations {
+fn relief_valve() -> bgc::Model {
     let path = format!("{}/models/relief_valve.bg", env!("CARGO_MANIFEST_DIR"));
-    let derived = bgc::derive(&std::fs::read_to_string(path).unwrap());
-    derived.equations.unwrap()
+    bgc::Model::from_file(path).unwrap_or_else(|e| panic!("{e}"))
 }
 
 #[test]
 fn relief_valve_pressures_rise_with_the_presetting() {
-    let eqs = relief_valve();
+    let model = relief_valve();
+    let eqs = model.equations();
     // yo is written in mm, so the swept values are millimetres.
     let axes = [SweepAxis::parse("yo=0..5/5").unwrap()];
     let base = Overrides::default();
-    let results = run_sweep(&eqs, &base, &axes, 2, &|_| {}).unwrap();
+    let results = run_sweep(eqs, &base, &axes, 2, &|_| {}).unwrap();
     assert_eq!(results.len(), 5);
-    let (names, _) = run::columns(&eqs);
+    let (names, _) = run::columns(eqs);
     let col = |n: &str| names.iter().position(|c| c == n).unwrap();
     let (p, p1, p2) = (col("P"), col("P1"), col("P2"));
     let finals: Vec<&Vec<f64>> = results
@@ -88,7 +88,7 @@ fn relief_valve_pressures_rise_with_the_presetting() {
     let top = finals[4][p];
     assert!((200.0..230.0).contains(&top), "P(yo_max) = {top:e}");
     // The same runs on one thread, and one by one with --set, bit for bit.
-    let serial = run_sweep(&eqs, &base, &axes, 1, &|_| {}).unwrap();
+    let serial = run_sweep(eqs, &base, &axes, 1, &|_| {}).unwrap();
     for (a, b) in results.iter().zip(&serial) {
         assert_eq!(a.trajectory, b.trajectory);
     }
@@ -96,9 +96,9 @@ fn relief_valve_pressures_rise_with_the_presetting() {
         set: vec![("yo".into(), 3.75)],
         ..Overrides::default()
     };
-    let plan = run::plan(&eqs, &single).unwrap();
+    let plan = run::plan(eqs, &single).unwrap();
     let mut rows = Vec::new();
-    let (_, outcome) = run::simulate(&eqs, &plan, &mut |_, v| {
+    let (_, outcome) = run::simulate(eqs, &plan, &mut |_, v| {
         rows.push(v.to_vec());
         Ok(())
     });
@@ -108,9 +108,10 @@ fn relief_valve_pressures_rise_with_the_presetting() {
 
 #[test]
 fn an_unknown_swept_parameter_is_refused_before_running() {
-    let eqs = relief_valve();
+    let model = relief_valve();
+    let eqs = model.equations();
     let axes = [SweepAxis::parse("y0=0,1").unwrap()];
-    let errors = run_sweep(&eqs, &Overrides::default(), &axes, 2, &|_| {
+    let errors = run_sweep(eqs, &Overrides::default(), &axes, 2, &|_| {
         panic!("nothing runs")
     })
     .unwrap_err();
@@ -169,10 +170,11 @@ fn sweep_command_writes_one_csv_and_a_plot() {
 
 #[test]
 fn a_sweep_too_large_to_hold_is_refused_before_running() {
-    let eqs = relief_valve();
+    let model = relief_valve();
+    let eqs = model.equations();
     // 15001 rows a point: 700 points exceed the ten million rows of a run.
     let axes = [SweepAxis::parse("yo=0..0.005/700").unwrap()];
-    let errors = run_sweep(&eqs, &Overrides::default(), &axes, 2, &|_| {
+    let errors = run_sweep(eqs, &Overrides::default(), &axes, 2, &|_| {
         panic!("nothing runs")
     })
     .unwrap_err();

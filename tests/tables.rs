@@ -10,7 +10,8 @@
 
 use bgc::graph::{DataFiles, NoFiles};
 use bgc::runtime::solver::Method;
-use bgc::sim::run::{self, Given, Overrides, Report, RunError};
+use bgc::sim::run::{Given, Overrides, Report};
+use bgc::Model;
 
 struct Run {
     names: Vec<String>,
@@ -29,36 +30,22 @@ impl Run {
     }
 }
 
-fn equations_of(source: &str, files: &mut dyn DataFiles) -> bgc::equations::Equations {
-    let derived = bgc::derive_with(source, files);
-    let errors: Vec<_> = derived
-        .checked
-        .diagnostics
-        .iter()
-        .filter(|d| d.is_error())
-        .collect();
-    assert!(errors.is_empty(), "{source}\n{errors:#?}");
-    derived.equations.expect("equations")
+/// The model of `source`, its tables' files read through `files`; panics
+/// with the rendered diagnostics on an error.
+fn model_of(source: &str, files: &mut dyn DataFiles) -> Model {
+    Model::from_source_with(source, files).unwrap_or_else(|e| panic!("{source}\n{e}"))
 }
 
 fn simulate_with(source: &str, files: &mut dyn DataFiles, overrides: &Overrides) -> Run {
-    let eqs = equations_of(source, files);
-    let plan = run::plan(&eqs, overrides).expect("a plan");
-    let (names, _) = run::columns(&eqs);
-    let mut rows = Vec::new();
-    let (report, outcome) = run::simulate(&eqs, &plan, &mut |t, v| {
-        rows.push((t, v.to_vec()));
-        Ok(())
-    });
-    match outcome {
-        Ok(()) => {}
-        Err(RunError::Model(d)) => panic!("{d:#?}"),
-        Err(RunError::Io(e)) => panic!("{e}"),
-    }
+    let model = model_of(source, files);
+    let run = model
+        .simulate(overrides)
+        .unwrap_or_else(|e| panic!("{}", model.render_error(&e)));
+    let trajectory = run.trajectory;
     Run {
-        names,
-        rows,
-        report,
+        names: trajectory.names,
+        rows: trajectory.times.into_iter().zip(trajectory.rows).collect(),
+        report: run.report,
     }
 }
 
@@ -154,9 +141,9 @@ fn the_steps_land_on_the_breakpoints_so_the_integral_is_exact() {
         }
     }
     // The breakpoints are the model's time events (t = 0 is the start).
-    let eqs = equations_of(&integrator("t_end = 3"), &mut NoFiles);
-    let plan = run::plan(&eqs, &Overrides::default()).expect("a plan");
-    let model = eqs.compile(&plan.params).expect("a model");
+    let model = model_of(&integrator("t_end = 3"), &mut NoFiles);
+    let plan = model.plan(&Overrides::default()).expect("a plan");
+    let model = model.equations().compile(&plan.params).expect("a model");
     let breakpoints: Vec<f64> = knots().iter().map(|k| k.0).collect();
     assert_eq!(
         bgc::runtime::solver::OdeSystem::time_events(&model),

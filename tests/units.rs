@@ -114,15 +114,15 @@ sim { t_end = 1; dt = 1 }
 "#;
 
 fn params(source: &str, set: &[(&str, f64)]) -> Vec<(String, f64)> {
-    let derived = bgc::derive(source);
-    let diagnostics = &derived.checked.diagnostics;
-    assert!(diagnostics.is_empty(), "{diagnostics:#?}");
-    let eqs = derived.equations.expect("equations");
+    let model = bgc::Model::from_source(source).unwrap_or_else(|e| panic!("{e}"));
+    let warnings = model.warnings();
+    assert!(warnings.is_empty(), "{warnings:#?}");
+    let eqs = model.equations();
     let overrides = bgc::sim::run::Overrides {
         set: set.iter().map(|(n, v)| (n.to_string(), *v)).collect(),
         ..Default::default()
     };
-    let plan = bgc::sim::run::plan(&eqs, &overrides).expect("a plan");
+    let plan = bgc::sim::run::plan(eqs, &overrides).expect("a plan");
     eqs.definitions
         .params
         .iter()

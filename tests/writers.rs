@@ -250,6 +250,39 @@ fn step_response() -> Trajectory {
     traj
 }
 
+/// The bytes a plot writes into a writer of the caller's (here a `Vec`).
+fn in_memory(plot: impl FnOnce(&mut dyn std::io::Write) -> Result<(), PlotError>) -> Vec<u8> {
+    let mut bytes = Vec::new();
+    plot(&mut bytes).expect("the plot is written");
+    bytes
+}
+
+/// A writer that refuses every byte.
+struct Refusing;
+
+impl std::io::Write for Refusing {
+    fn write(&mut self, _: &[u8]) -> std::io::Result<usize> {
+        Err(std::io::Error::other("the disk is full"))
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+#[test]
+fn a_writer_that_refuses_the_plot_gives_its_error() {
+    let traj = two_unit_trajectory();
+    let options = PlotOptions::titled("Two units");
+    for format in [PlotFormat::Svg, PlotFormat::Png] {
+        let error = plot_with(format, &traj, &options, &mut Refusing).unwrap_err();
+        assert_eq!(
+            error,
+            PlotError::Write(std::io::ErrorKind::Other, "the disk is full".to_string())
+        );
+        assert_eq!(error.to_string(), "the disk is full");
+    }
+}
+
 /// The texts of an SVG's `<text>` elements.
 fn svg_texts(svg: &str) -> Vec<String> {
     svg.split("<text")
@@ -278,7 +311,9 @@ fn plot_options_select_outputs_describe_them_and_window_the_time() {
         to: Some(0.25),
         ..PlotOptions::titled("Step, x only")
     };
-    let texts = svg_texts(&svg(plot_with(PlotFormat::Svg, &traj, &options).unwrap()));
+    let texts = svg_texts(&svg(in_memory(|out| {
+        plot_with(PlotFormat::Svg, &traj, &options, out)
+    })));
     assert!(
         texts.iter().any(|t| t == "x: piston displacement"),
         "{texts:?}"
@@ -292,7 +327,7 @@ fn plot_options_select_outputs_describe_them_and_window_the_time() {
     }
     assert!(!texts.iter().any(|t| t == "1.5"), "{texts:?}");
     assert_eq!(plot_size(1), (1000, 350));
-    let png = plot_with(PlotFormat::Png, &traj, &options).unwrap();
+    let png = in_memory(|out| plot_with(PlotFormat::Png, &traj, &options, out));
     assert_eq!(png_size(&png), plot_size(1));
 }
 

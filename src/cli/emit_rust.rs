@@ -46,7 +46,7 @@ pub(crate) fn run(args: &EmitRustArgs, color: ColorChoice) -> u8 {
     let rust = match loaded.model.emit_rust(&loaded.plan, &options) {
         Ok(rust) => rust,
         Err(e) => {
-            fail(color, loaded.model.sources(), &[e]);
+            fail(color, loaded.model.sources(), &e);
             return 1;
         }
     };

@@ -396,19 +396,30 @@ impl PlotOutput {
         })
     }
 
-    /// Writes the plot drawn by `draw`; exit code 2 when it fails.
+    /// Writes the plot that `draw` writes into the claimed file, and puts
+    /// it in place; exit code 2 when drawing or writing fails (the file
+    /// is then left as it was).
     pub(crate) fn write(
         self,
-        draw: impl FnOnce(PlotFormat) -> Result<Vec<u8>, PlotError>,
+        draw: impl FnOnce(PlotFormat, &mut dyn io::Write) -> Result<(), PlotError>,
     ) -> Result<(), u8> {
-        let bytes = draw(self.format).map_err(|e| {
-            eprintln!(
-                "error: cannot write the plot `{}`: {e}",
-                self.path.display()
-            );
-            2
-        })?;
-        Destination::File(self.file).write_all_and_finish(&bytes, "the plot")
+        let mut dest = Destination::File(self.file);
+        let what = dest.name("the plot");
+        match draw(self.format, &mut dest) {
+            Ok(()) => write_error(dest.finish(), &what),
+            Err(PlotError::Write(io::ErrorKind::BrokenPipe, _)) => Ok(()),
+            Err(PlotError::Write(_, message)) => {
+                eprintln!("error: cannot write {what}: {message}");
+                Err(2)
+            }
+            Err(e) => {
+                eprintln!(
+                    "error: cannot write the plot `{}`: {e}",
+                    self.path.display()
+                );
+                Err(2)
+            }
+        }
     }
 }
 
@@ -496,7 +507,9 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
         return code;
     }
     if let (Some(plot), Some(traj)) = (plot, &traj) {
-        if let Err(code) = plot.write(|format| plot::plot_with(format, traj, &plot_options)) {
+        if let Err(code) =
+            plot.write(|format, out| plot::plot_with(format, traj, &plot_options, out))
+        {
             return code;
         }
     }

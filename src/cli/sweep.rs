@@ -160,7 +160,9 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
                 failed_at: r.error.as_ref().map(|_| r.report.t_reached),
             })
             .collect();
-        if let Err(code) = plot.write(|format| sweep_plot_with(format, &runs, &plot_options)) {
+        if let Err(code) =
+            plot.write(|format, out| sweep_plot_with(format, &runs, &plot_options, out))
+        {
             return code;
         }
     }

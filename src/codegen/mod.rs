@@ -36,6 +36,7 @@ pub struct Input<'a> {
     pub file: &'a str,
     /// The model's source texts (expressions are quoted in doc comments).
     pub sources: &'a crate::syntax::SourceMap,
+    /// The state equations to write.
     pub equations: &'a Equations,
 }
 
@@ -66,6 +67,7 @@ impl Default for Options {
 /// no inner attributes and refers to its own items by relative paths.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct RustSource {
+    /// The source text: one file that `rustc` compiles with std alone.
     pub code: String,
 }
 

@@ -43,7 +43,9 @@ macro_rules! registry {
 /// A registry entry.
 #[derive(Debug, Clone, Copy)]
 pub struct CodeInfo {
+    /// The code.
     pub code: Code,
+    /// What it means, in a line (the index of `docs/errors/README.md`).
     pub summary: &'static str,
     /// The Markdown page from `docs/errors/`.
     pub page: &'static str,

@@ -105,8 +105,11 @@ pub enum Severity {
 /// labels on the other party.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Label {
+    /// The text it covers.
     pub span: Span,
+    /// What the label says of that text.
     pub message: String,
+    /// Whether it marks the offending text (`^`) rather than the other party (`-`).
     pub primary: bool,
 }
 
@@ -116,11 +119,17 @@ pub struct Label {
 /// in the source; messages are lowercase and carry no trailing period.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Diagnostic {
+    /// The stable code (`E0030`), listed in [`codes`].
     pub code: Code,
+    /// Error or warning.
     pub severity: Severity,
+    /// What is wrong, lowercase, without a trailing period.
     pub message: String,
+    /// The labelled spans: the primary first, then the other parties.
     pub labels: Vec<Label>,
+    /// The rule broken (`note:` lines).
     pub notes: Vec<String>,
+    /// How to fix it (`help:` lines).
     pub help: Vec<String>,
     /// The other instances of a submodel where the same problem was found,
     /// by path (filled by [`instances::fold`]; the render names them).

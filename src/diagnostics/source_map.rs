@@ -25,6 +25,7 @@ pub struct SourceFile {
     /// The name diagnostics show: a path as the user would write it, or
     /// `std/hydraulics.bg` for a built-in library file.
     pub name: String,
+    /// The file's whole text.
     pub text: String,
     /// The global offset of the file's first byte.
     pub base: usize,
@@ -34,7 +35,9 @@ pub struct SourceFile {
 /// `start..start + len` stands for the same span shifted to `target`.
 #[derive(Debug, Clone)]
 pub struct Expansion {
+    /// The global offset where the copy starts.
     pub start: usize,
+    /// The copy's length in bytes (the definition's).
     pub len: usize,
     /// The global offset of the definition's text (always in a file, never
     /// in another expansion).

@@ -41,6 +41,7 @@ use crate::units::Dim;
 /// it was taken as dimensionless because nothing did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Found {
+    /// The dimension.
     pub dim: Dim,
     /// `false` when no unit and no rule fixed it.
     pub determined: bool,
@@ -50,8 +51,11 @@ pub struct Found {
 /// (`params[ParamId.0]`, `bonds[EdgeIndex::index()]`).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Dimensions {
+    /// Of each parameter.
     pub params: Vec<Found>,
+    /// Of each signal (`let`, `input`, `table`).
     pub signals: Vec<Found>,
+    /// Of each output.
     pub outputs: Vec<Found>,
     /// The effort and the flow of each bond.
     pub bonds: Vec<(Found, Found)>,

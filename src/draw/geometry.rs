@@ -58,7 +58,9 @@ const WORD_PARALLEL_GAP: f64 = 30.0;
 /// A point in pixels.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Point {
+    /// Rightwards.
     pub x: f64,
+    /// Downwards.
     pub y: f64,
 }
 
@@ -80,7 +82,9 @@ impl Point {
 /// An axis-aligned box: `min` is the top-left corner.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Rect {
+    /// The top-left corner.
     pub min: Point,
+    /// The bottom-right corner.
     pub max: Point,
 }
 

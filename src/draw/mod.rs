@@ -55,6 +55,7 @@ pub struct SceneNode {
     /// junction, whose name is drawn small beside it, `Submodel:name` for an
     /// instance of a word bond graph.
     pub label: String,
+    /// Whether it is a 0- or 1-junction (drawn as its label alone).
     pub junction: bool,
     /// An instance of a submodel, drawn as a box (a word bond graph).
     pub instance: bool,
@@ -143,8 +144,11 @@ pub fn scene(graph: &BondGraph, causality: &Causality) -> Scene {
 /// A laid-out scene, in pixels (y grows downwards).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Drawing {
+    /// The nodes and bonds, placed.
     pub scene: Scene,
+    /// The width of the picture.
     pub width: f64,
+    /// The height of the picture.
     pub height: f64,
     /// Where the title's baseline starts.
     pub title_at: Point,

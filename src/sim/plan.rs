@@ -95,10 +95,13 @@ pub struct Plan {
     /// The times, tolerances and limits (`atol` a fraction of each state's
     /// scale, see [`crate::runtime::solver::tolerance`]).
     pub settings: Settings,
+    /// The integration method the run starts with (`auto` chooses by
+    /// stiffness at the start, and may switch during the run).
     pub method: Method,
     /// Where the model's `sim` block chose `method`; `None` when it came
     /// from the command line or is the default.
     pub method_span: Option<Span>,
+    /// The value of every parameter, in SI units, in the model's order.
     pub params: Vec<f64>,
     /// What the run should say before it starts: a `--set` of a derived
     /// parameter (`W0020`).

@@ -11,9 +11,12 @@
 //! replaced, so the SVG is well-formed XML whatever the model's text. This
 //! module only draws into memory: it must not run models or touch files,
 //! and it must not panic on any data (empty, one sample, NaN or infinite
-//! values, constant or extreme columns).
+//! values, constant or extreme columns). A plot is written to a writer the
+//! caller owns ([`plot_with`], [`sweep_plot_with`]): the command line
+//! passes its output file, [`plot`] and [`sweep_plot`] a `Vec`.
 
 use std::fmt;
+use std::io::{self, Write};
 use std::path::Path;
 
 use plotters::coord::Shift;
@@ -49,7 +52,9 @@ const COLOURS: [(u8, u8, u8); 10] = [
 /// The file formats of a plot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PlotFormat {
+    /// Scalable vector graphics (text).
     Svg,
+    /// A PNG image, 1000 pixels wide.
     Png,
 }
 
@@ -76,6 +81,15 @@ pub enum PlotError {
     Font,
     /// Drawing or encoding failed.
     Backend(String),
+    /// The writer refused the plot's bytes: the kind of the I/O error and
+    /// its message.
+    Write(io::ErrorKind, String),
+}
+
+impl From<io::Error> for PlotError {
+    fn from(error: io::Error) -> PlotError {
+        PlotError::Write(error.kind(), error.to_string())
+    }
 }
 
 impl fmt::Display for PlotError {
@@ -89,6 +103,7 @@ impl fmt::Display for PlotError {
             }
             PlotError::Font => write!(f, "the bundled plot font could not be loaded"),
             PlotError::Backend(msg) => write!(f, "cannot draw the plot: {msg}"),
+            PlotError::Write(_, msg) => write!(f, "{msg}"),
         }
     }
 }
@@ -115,9 +130,9 @@ pub struct PlotOptions {
     pub descriptions: Vec<(String, String)>,
     /// The outputs to plot, by name, in this order (empty: every output).
     pub outputs: Vec<String>,
-    /// Start and end of the time window (`None`: the first and the last
-    /// sample).
+    /// Start of the time window (`None`: the first sample).
     pub from: Option<f64>,
+    /// End of the time window (`None`: the last sample).
     pub to: Option<f64>,
     /// Without a window given, add a chart zoomed on a short transient.
     pub zoom: bool,
@@ -151,13 +166,15 @@ impl PlotOptions {
     }
 }
 
-/// Plots a trajectory (the bytes of an SVG or PNG file) with the defaults
-/// of [`PlotOptions::titled`].
+/// Plots a trajectory into memory (the bytes of an SVG or PNG file) with
+/// the defaults of [`PlotOptions::titled`].
 pub fn plot(format: PlotFormat, traj: &Trajectory, title: &str) -> Result<Vec<u8>, PlotError> {
-    plot_with(format, traj, &PlotOptions::titled(title))
+    let mut bytes = Vec::new();
+    plot_with(format, traj, &PlotOptions::titled(title), &mut bytes)?;
+    Ok(bytes)
 }
 
-/// Plots a trajectory (the bytes of an SVG or PNG file): one panel per unit
+/// Plots a trajectory as an SVG or PNG file written to `out`: one panel per unit
 /// (outputs without a unit share one), the y axis named by the quantity its
 /// outputs measure and by the outputs (`pressure: P, P1, P2 [bar]`), a
 /// legend of output names and descriptions. Non-finite values are left out
@@ -166,7 +183,8 @@ pub fn plot_with(
     format: PlotFormat,
     traj: &Trajectory,
     options: &PlotOptions,
-) -> Result<Vec<u8>, PlotError> {
+    out: &mut dyn Write,
+) -> Result<(), PlotError> {
     let mut panels: Vec<Panel> = Vec::new();
     for c in options.columns(&traj.names) {
         let name = &traj.names[c];
@@ -191,15 +209,18 @@ pub fn plot_with(
             }),
         }
     }
-    render(format, options, panels, traj.times.iter().copied())
+    render(format, options, panels, traj.times.iter().copied(), out)
 }
 
 /// One run of a sweep, for its plot: the label (e.g. `yo = 2.5e-3`), the
 /// rows computed, and the time the run failed at, if it did.
 #[derive(Debug, Clone)]
 pub struct SweepRun {
+    /// The legend's label of the run's curves.
     pub label: String,
+    /// The rows the run computed.
     pub trajectory: Trajectory,
+    /// When the run failed, if it did (its curves are dashed).
     pub failed_at: Option<f64>,
 }
 
@@ -226,16 +247,19 @@ impl SweepRun {
     }
 }
 
-/// Plots a parameter sweep with the defaults of [`PlotOptions::titled`].
+/// Plots a parameter sweep into memory with the defaults of
+/// [`PlotOptions::titled`].
 pub fn sweep_plot(
     format: PlotFormat,
     runs: &[SweepRun],
     title: &str,
 ) -> Result<Vec<u8>, PlotError> {
-    sweep_plot_with(format, runs, &PlotOptions::titled(title))
+    let mut bytes = Vec::new();
+    sweep_plot_with(format, runs, &PlotOptions::titled(title), &mut bytes)?;
+    Ok(bytes)
 }
 
-/// Plots a parameter sweep (the bytes of an SVG or PNG file): one panel per
+/// Plots a parameter sweep as an SVG or PNG file written to `out`: one panel per
 /// output name (in order of first appearance across runs), one curve per run
 /// that has that output, labelled with the run's label (e.g. `yo = 2.5e-3`).
 /// A run that failed is drawn dashed, up to where it failed, and its label
@@ -244,7 +268,8 @@ pub fn sweep_plot_with(
     format: PlotFormat,
     runs: &[SweepRun],
     options: &PlotOptions,
-) -> Result<Vec<u8>, PlotError> {
+    out: &mut dyn Write,
+) -> Result<(), PlotError> {
     let mut panels: Vec<Panel> = Vec::new();
     for (run, r) in runs.iter().enumerate() {
         let (label, traj) = (r.legend(), &r.trajectory);
@@ -265,7 +290,7 @@ pub fn sweep_plot_with(
         }
     }
     let times = runs.iter().flat_map(|r| r.trajectory.times.iter().copied());
-    render(format, options, panels, times)
+    render(format, options, panels, times, out)
 }
 
 /// One labelled curve: `(t, value)` samples, possibly non-finite, the
@@ -535,7 +560,8 @@ fn render(
     options: &PlotOptions,
     mut panels: Vec<Panel>,
     times: impl Iterator<Item = f64>,
-) -> Result<Vec<u8>, PlotError> {
+    out: &mut dyn Write,
+) -> Result<(), PlotError> {
     if !crate::raster::register_fonts() {
         return Err(PlotError::Font);
     }
@@ -559,14 +585,15 @@ fn render(
             let mut text = String::new();
             let area = SVGBackend::with_string(&mut text, size).into_drawing_area();
             draw(area, &title, &panels, &x).map_err(PlotError::Backend)?;
-            Ok(text.into_bytes())
+            Ok(out.write_all(text.as_bytes())?)
         }
         PlotFormat::Png => {
             let (w, h) = size;
             let mut pixels = vec![255u8; 3 * w as usize * h as usize];
             let area = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
             draw(area, &title, &panels, &x).map_err(PlotError::Backend)?;
-            crate::raster::encode_png(&pixels, w, h).map_err(PlotError::Backend)
+            let png = crate::raster::encode_png(&pixels, w, h).map_err(PlotError::Backend)?;
+            Ok(out.write_all(&png)?)
         }
     }
 }

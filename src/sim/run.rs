@@ -55,6 +55,7 @@ pub struct Report {
     pub method: Option<Method>,
     /// Its linear algebra (`dense`, `banded`, `sparse`, `none`; `-` before a start).
     pub linear_algebra: &'static str,
+    /// The solver's work: steps, rejections, evaluations, factorisations.
     pub stats: Stats,
     /// Rows handed on.
     pub rows: usize,

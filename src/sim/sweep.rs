@@ -20,7 +20,9 @@ use crate::runtime::settings::MAX_ROWS;
 /// Invariant: `values` is non-empty and every value is finite.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepAxis {
+    /// The swept parameter.
     pub name: String,
+    /// Its values, in the unit the parameter is written in.
     pub values: Vec<f64>,
 }
 
@@ -202,6 +204,7 @@ pub struct PointResult {
     pub values: Vec<f64>,
     /// The rows computed (all of them, or those before a failure).
     pub trajectory: Trajectory,
+    /// The run's solver work and warnings.
     pub report: Report,
     /// Why the run stopped early, if it did.
     pub error: Option<Diagnostic>,

@@ -7,7 +7,9 @@
 /// A closed time interval `[lo, hi]`, `lo < hi`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Window {
+    /// The start.
     pub lo: f64,
+    /// The end.
     pub hi: f64,
 }
 
@@ -17,6 +19,7 @@ impl Window {
         (lo.is_finite() && hi.is_finite() && lo < hi).then_some(Window { lo, hi })
     }
 
+    /// Its length, `hi - lo`.
     pub fn len(&self) -> f64 {
         self.hi - self.lo
     }

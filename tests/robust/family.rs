@@ -10,25 +10,11 @@ use bgc::runtime::solver::Method;
 use bgc::sim::run::{self, Given, Overrides, RunError};
 
 /// A checked model and its equations.
-pub struct Loaded {
-    pub graph: bgc::graph::BondGraph,
-    pub eqs: bgc::equations::Equations,
-}
+pub type Loaded = bgc::Model;
 
-/// Checks and derives `source`; panics on an error.
+/// Checks and derives `source`; panics with the diagnostics on an error.
 pub fn load_source(source: &str) -> Loaded {
-    let derived = bgc::derive(source);
-    let errors: Vec<_> = derived
-        .checked
-        .diagnostics
-        .iter()
-        .filter(|d| d.is_error())
-        .collect();
-    assert!(errors.is_empty(), "{errors:#?}");
-    Loaded {
-        graph: derived.checked.graph.expect("graph"),
-        eqs: derived.equations.expect("equations"),
-    }
+    bgc::Model::from_source(source).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// The text of `models/NAME.bg`.
@@ -47,9 +33,9 @@ pub type Rows = Vec<(f64, Vec<f64>)>;
 
 /// The rows of a run, or its diagnostic (`CODE: message`); and its report.
 pub fn simulate(m: &Loaded, overrides: &Overrides) -> (run::Report, Result<Rows, String>) {
-    let plan = run::plan(&m.eqs, overrides).expect("a valid plan");
+    let plan = run::plan(m.equations(), overrides).expect("a valid plan");
     let mut rows = Vec::new();
-    let (report, outcome) = run::simulate(&m.eqs, &plan, &mut |t, v| {
+    let (report, outcome) = run::simulate(m.equations(), &plan, &mut |t, v| {
         rows.push((t, v.to_vec()));
         Ok(())
     });
