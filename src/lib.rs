@@ -51,6 +51,12 @@ use diagnostics::{Diagnostic, Sink};
 use elaborate::{Loader, NoFiles, RootFile};
 use syntax::SourceMap;
 
+/// The README's example of the library, run as a doctest (its other
+/// blocks are shell, text and `.bg`, which rustdoc does not run).
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
+
 /// Everything `bgc check` learns about a model.
 #[derive(Debug)]
 pub struct Checked {
