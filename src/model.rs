@@ -257,8 +257,8 @@ impl Model {
     /// An empty trajectory with the columns of a run: the outputs (or the
     /// states), their units and what each measures.
     pub fn trajectory(&self) -> Trajectory {
-        let (names, units) = run::columns(&self.equations);
-        Trajectory::new(names, units).with_quantities(run::quantities(&self.equations))
+        let (names, units) = self.equations.columns();
+        Trajectory::new(names, units).with_quantities(self.equations.quantities())
     }
 
     /// Runs the model for every combination of the values of `axes`, on

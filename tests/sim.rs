@@ -52,7 +52,7 @@ fn exact(m: &Model) -> Run {
 
 fn run_with(m: &Model, overrides: &Overrides, exact: bool) -> Result<Run, String> {
     let plan = run::plan(m.equations(), overrides).map_err(|e| format!("{e:#?}"))?;
-    let (names, _) = run::columns(m.equations());
+    let (names, _) = m.equations().columns();
     let mut rows = Vec::new();
     let mut on_row = |t: f64, v: &[f64]| {
         rows.push((t, v.to_vec()));

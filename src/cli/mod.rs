@@ -1,10 +1,12 @@
-//! The command line: clap commands, one file each, and exit codes.
+//! The command line, a module of the binary (`mod cli` in `src/main.rs`):
+//! clap commands, one file each, and exit codes.
 //!
 //! Exit codes: 0 when the command succeeded (warnings allowed), 1 when the
 //! model has errors or the simulation failed, 2 for usage and I/O errors
 //! (also a failed write to standard output; a closed pipe is not one).
-//! This is the only module that prints or touches files; every file it
-//! writes goes through `output` (never onto an input, replaced atomically).
+//! This is the only code that prints or writes files (the library reads
+//! model files, `bgc::files`); every file it writes goes through `output`
+//! (never onto an input, replaced atomically).
 
 /// `println!` for a command's results: a closed stdout (`bgc check big.bg
 /// | head`) is not an error (the reader has what it wanted), another write
@@ -25,6 +27,25 @@ macro_rules! say_part {
         if $crate::cli::output::stdout_open() {
             $crate::cli::output::note_stdout(write!(std::io::stdout(), $($arg)*));
         }
+    }};
+}
+
+/// `eprintln!` for messages to stderr, shadowing std's within the CLI: a
+/// stderr that cannot be written (a closed pipe, `bgc sim m.bg 2>&1 | head`)
+/// is ignored, as there is nowhere left to say anything, where std's macro
+/// would panic. The exit code still tells the outcome.
+macro_rules! eprintln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
+/// `eprint!`, like [`eprintln!`].
+macro_rules! eprint {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stderr(), $($arg)*);
     }};
 }
 

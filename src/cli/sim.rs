@@ -9,7 +9,7 @@ use bgc::runtime::solver::Method;
 use bgc::sim::csv::CsvWriter;
 use bgc::sim::exact::{simulate_exact, too_large as exact_too_large};
 use bgc::sim::plot::{self, PlotError, PlotFormat, PlotOptions};
-use bgc::sim::run::{self, Overrides, Plan, Report, RunError};
+use bgc::sim::run::{Overrides, Plan, Report, RunError};
 use bgc::syntax::SourceMap;
 use bgc::teach::linear::{check_lti, NotLinear};
 use bgc::{LoadError, Model};
@@ -160,7 +160,7 @@ impl PlotArgs {
     /// output `--outputs` names that the model lacks, or an empty window
     /// (exit code 2, before any run).
     pub(crate) fn options(&self, loaded: &Loaded, title: String) -> Result<PlotOptions, u8> {
-        let (names, _) = run::columns(loaded.model.equations());
+        let (names, _) = loaded.model.equations().columns();
         for name in &self.outputs {
             if !names.contains(name) {
                 eprintln!(
@@ -452,14 +452,14 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
             return 1;
         }
     }
-    let (names, units) = run::columns(loaded.model.equations());
+    let (names, units) = loaded.model.equations().columns();
     if names.is_empty() {
         eprintln!(
             "warning: the model has no states and no outputs: only the time column is written"
         );
     }
     let csv_name = out.name("the CSV");
-    let mut csv = match CsvWriter::new(out, &bgc::sim::csv::fields(&names, &units)) {
+    let mut csv = match CsvWriter::new(out, &bgc::runtime::csv::fields(&names, &units)) {
         Ok(csv) => csv,
         Err(e) => {
             eprintln!("error: cannot write {csv_name}: {e}");

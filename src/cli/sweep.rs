@@ -175,15 +175,16 @@ pub(crate) fn run(args: &SweepArgs, color: ColorChoice) -> u8 {
 /// The sweep's CSV: the swept values, then each point's rows; a failed
 /// point's comment line after its rows.
 fn csv_text(args: &SweepArgs, loaded: &Loaded, results: &[PointResult]) -> String {
-    let (columns, units) = bgc::sim::run::columns(loaded.model.equations());
+    let (columns, units) = loaded.model.equations().columns();
     let mut text = String::new();
     for axis in &args.params {
         let unit = param_unit(loaded.model.graph(), &axis.name);
-        text.push_str(&bgc::sim::csv::field(&axis.name, unit.as_deref()));
+        text.push_str(&bgc::runtime::csv::field(&axis.name, unit.as_deref()));
         text.push(',');
     }
     text.push_str(
-        &bgc::sim::csv::header_line(&bgc::sim::csv::fields(&columns, &units)).unwrap_or_default(),
+        &bgc::runtime::csv::header_line(&bgc::runtime::csv::fields(&columns, &units))
+            .unwrap_or_default(),
     );
     for r in results {
         for (t, row) in r.trajectory.times.iter().zip(&r.trajectory.rows) {
