@@ -10,6 +10,25 @@
 //! ```
 //!
 //! This file only chains the stages; it does no I/O.
+//!
+//! The short way through is [`Model`]: load a model from a file (with its
+//! imports and tables) or a string, with its diagnostics, then simulate it
+//! with settings that override the model's ([`Overrides`], what `--set`
+//! and `--t-end` do), as a whole trajectory or row by row
+//! ([`Model::simulate_rows`]), sweep it ([`Model::sweep`]) or emit it as
+//! Rust ([`Model::emit_rust`]). `bgc sim`, `bgc sweep` and `bgc emit-rust`
+//! are built on these calls.
+//!
+//! ```
+//! use bgc::{Model, Overrides};
+//!
+//! let model = Model::from_file("models/rlc_series.bg")?;
+//! let run = model.simulate(&Overrides::default().with_param("R", 0.5).t_end(5.0))?;
+//! let i = run.trajectory.names.iter().position(|n| n == "i").unwrap();
+//! let last = run.trajectory.rows.last().unwrap();
+//! assert!(last[i].abs() < 1.0);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 #![warn(missing_docs)]
 
@@ -41,7 +60,6 @@ pub mod stack;
 pub mod syntax;
 #[allow(missing_docs)]
 pub mod teach;
-#[allow(missing_docs)]
 pub mod units;
 
 pub use model::{LoadError, Model, Overrides, Run, SimError};
@@ -107,7 +125,7 @@ pub fn derive(source: &str) -> Derived {
     derive_with(source, &mut graph::NoFiles)
 }
 
-/// [`derive`], reading the files of tables through `files`.
+/// [`derive()`], reading the files of tables through `files`.
 pub fn derive_with(source: &str, files: &mut dyn graph::DataFiles) -> Derived {
     derive_options(source, files, &CheckOptions::default())
 }
@@ -121,7 +139,7 @@ pub fn derive_options(
     derive_file(&text_root(), source, &mut NoFiles, files, options)
 }
 
-/// [`derive`] for the model in the file `root`, whose imports `loader`
+/// [`derive()`] for the model in the file `root`, whose imports `loader`
 /// reads and the files of whose tables `files` reads.
 pub fn derive_file(
     root: &RootFile,

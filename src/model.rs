@@ -3,19 +3,9 @@
 //! or row by row), swept or emitted as Rust, each with settings that
 //! override the model's ([`Overrides`], what `--set` and `--t-end` do).
 //!
-//! The command line is built on these calls alone, so that a model runs
-//! the same from `bgc sim` and from a program:
-//!
-//! ```
-//! use bgc::{Model, Overrides};
-//!
-//! let model = Model::from_file("models/rlc_series.bg")?;
-//! let run = model.simulate(&Overrides::default().with_param("R", 0.5).t_end(5.0))?;
-//! let i = run.trajectory.names.iter().position(|n| n == "i").unwrap();
-//! let last = run.trajectory.rows.last().unwrap();
-//! assert!(last[i].abs() < 1.0);
-//! # Ok::<(), Box<dyn std::error::Error>>(())
-//! ```
+//! `bgc sim`, `bgc sweep` and `bgc emit-rust` are built on these calls, so
+//! that a model runs the same from the command line and from a program (the crate's page has an
+//! example).
 //!
 //! Invariant: a `Model` had no error in any stage up to the equations;
 //! its [`Model::warnings`] are what those stages said.

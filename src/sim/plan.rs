@@ -88,7 +88,7 @@ impl From<Given> for Overrides {
 /// Invariants: `settings.t_start` is finite and below `t_end`; `t_end`,
 /// `dt`, `rtol`, `atol`, `max_step` are positive (and finite, except
 /// `max_step`, which may be infinite), and the grid has at most
-/// [`MAX_ROWS`] rows; `params` holds one finite-or-not value per parameter
+/// [`crate::runtime::settings::MAX_ROWS`] rows; `params` holds one finite-or-not value per parameter
 /// of the model, in its order (compiling rejects non-finite ones).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {

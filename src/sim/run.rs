@@ -63,7 +63,7 @@ pub enum RunError {
 
 /// Compiles `eqs` for the plan's parameters and integrates it, calling
 /// `row(t, values)` for every output time, in order (values are the
-/// [`columns`], all finite). On failure the rows handed on so far stay
+/// [`Equations::columns`], all finite). On failure the rows handed on so far stay
 /// handed on. The run itself is the runtime's ([`run::run`]), the one
 /// emitted code runs; this function adds the diagnostics and the report.
 pub fn simulate(

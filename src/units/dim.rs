@@ -52,6 +52,7 @@ impl Dim {
     /// Power, W = kg m^2/s^3.
     pub const POWER: Dim = Dim::of([1, 2, -3, 0, 0, 0, 0]);
 
+    /// Whether this is the dimension of a pure number (every exponent 0).
     pub fn is_none(&self) -> bool {
         self.0.iter().all(|q| q.is_zero())
     }

@@ -30,8 +30,11 @@ pub use scale::{Scale, Step};
 pub struct Unit {
     /// The text as written, trimmed: `L/min`.
     pub text: String,
+    /// The dimension it measures.
     pub dim: Dim,
+    /// Its factor to the SI unit of that dimension.
     pub scale: Scale,
+    /// The offset of a temperature scale: `SI = (x + offset) * scale`.
     pub offset: Option<f64>,
 }
 

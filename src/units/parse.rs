@@ -24,11 +24,15 @@ use std::ops::Range;
 /// Why a unit could not be read.
 #[derive(Debug, Clone, PartialEq)]
 pub struct UnitError {
+    /// What kind of mistake.
     pub kind: UnitErrorKind,
     /// The offending bytes of the unit text.
     pub range: Range<usize>,
+    /// The diagnostic's message.
     pub message: String,
+    /// The label on `range`.
     pub label: String,
+    /// How to fix it, when known.
     pub help: Option<String>,
 }
 

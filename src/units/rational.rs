@@ -24,8 +24,11 @@ fn gcd(mut a: i128, mut b: i128) -> i128 {
 }
 
 impl Q {
+    /// Zero.
     pub const ZERO: Q = Q { num: 0, den: 1 };
+    /// One.
     pub const ONE: Q = Q { num: 1, den: 1 };
+    /// One half.
     pub const HALF: Q = Q { num: 1, den: 2 };
 
     /// The integer `n`.
@@ -50,22 +53,27 @@ impl Q {
         })
     }
 
+    /// The numerator (the sign is here).
     pub fn num(self) -> i64 {
         self.num
     }
 
+    /// The denominator, positive.
     pub fn den(self) -> i64 {
         self.den
     }
 
+    /// Whether it is 0.
     pub fn is_zero(self) -> bool {
         self.num == 0
     }
 
+    /// Whether it is an integer (the denominator is 1).
     pub fn is_integer(self) -> bool {
         self.den == 1
     }
 
+    /// The sum; `None` on overflow.
     pub fn plus(self, o: Q) -> Option<Q> {
         let (a, b, c, d) = (
             self.num as i128,
@@ -76,10 +84,12 @@ impl Q {
         Q::new(a.checked_mul(d)?.checked_add(c.checked_mul(b)?)?, b * d)
     }
 
+    /// The difference; `None` on overflow.
     pub fn minus(self, o: Q) -> Option<Q> {
         self.plus(o.negated()?)
     }
 
+    /// The product; `None` on overflow.
     pub fn times(self, o: Q) -> Option<Q> {
         Q::new(
             (self.num as i128).checked_mul(o.num as i128)?,
@@ -87,6 +97,7 @@ impl Q {
         )
     }
 
+    /// The quotient; `None` on overflow or a zero divisor.
     pub fn over(self, o: Q) -> Option<Q> {
         Q::new(
             (self.num as i128).checked_mul(o.den as i128)?,
@@ -94,6 +105,7 @@ impl Q {
         )
     }
 
+    /// The opposite; `None` on overflow.
     pub fn negated(self) -> Option<Q> {
         Some(Q {
             num: self.num.checked_neg()?,

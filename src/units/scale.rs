@@ -14,7 +14,14 @@ use super::rational::Q;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Scale {
     /// `num/den * pi^pi`, reduced, `den > 0`.
-    Exact { num: i128, den: i128, pi: i32 },
+    Exact {
+        /// The numerator.
+        num: i128,
+        /// The denominator, positive.
+        den: i128,
+        /// The power of pi.
+        pi: i32,
+    },
     /// A factor that is not a rational times a power of pi.
     Float(f64),
 }
@@ -22,9 +29,13 @@ pub enum Scale {
 /// One arithmetic step of a conversion, applied in order.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Step {
+    /// Adds the value.
     Add(f64),
+    /// Subtracts the value.
     Sub(f64),
+    /// Multiplies by the value.
     Mul(f64),
+    /// Divides by the value.
     Div(f64),
 }
 
@@ -50,6 +61,7 @@ fn gcd(mut a: i128, mut b: i128) -> i128 {
 }
 
 impl Scale {
+    /// The factor 1.
     pub const ONE: Scale = Scale::Exact {
         num: 1,
         den: 1,
@@ -76,6 +88,7 @@ impl Scale {
         }
     }
 
+    /// Whether the factor is exactly 1.
     pub fn is_one(self) -> bool {
         match self {
             Scale::Exact { num, den, pi } => num == den && pi == 0,

@@ -12,9 +12,13 @@ use super::scale::Scale;
 /// What a symbol means.
 #[derive(Debug, Clone, Copy)]
 pub struct Entry {
+    /// The symbol as written (`Pa`, `L`).
     pub symbol: &'static str,
+    /// The unit's name in words (`pascal`).
     pub name: &'static str,
+    /// The dimension it measures.
     pub dim: Dim,
+    /// Its factor to SI.
     pub scale: Scale,
     /// Whether SI prefixes apply (`mm`, `kPa`, `mbar`).
     pub prefixes: bool,
@@ -241,7 +245,9 @@ pub const PREFIXES: &[(&str, &str, Scale)] = &[
 /// factor including the prefix.
 #[derive(Debug, Clone, Copy)]
 pub struct Found {
+    /// The unit of the table.
     pub entry: &'static Entry,
+    /// The factor to SI, the prefix's included.
     pub scale: Scale,
 }
 
