@@ -10,27 +10,70 @@
 //! ```
 //!
 //! This file only chains the stages; it does no I/O.
+//!
+//! The short way through is [`Model`]: load a model from a file (with its
+//! imports and tables) or a string, with its diagnostics, then simulate it
+//! with settings that override the model's ([`Overrides`], what `--set`
+//! and `--t-end` do), as a whole trajectory or row by row
+//! ([`Model::simulate_rows`]), sweep it ([`Model::sweep`]) or emit it as
+//! Rust ([`Model::emit_rust`]). `bgc sim`, `bgc sweep` and `bgc emit-rust`
+//! are built on these calls.
+//!
+//! ```
+//! use bgc::{Model, Overrides};
+//!
+//! let model = Model::from_file("models/rlc_series.bg")?;
+//! let run = model.simulate(&Overrides::default().with_param("R", 0.5).t_end(5.0))?;
+//! let i = run.trajectory.names.iter().position(|n| n == "i").unwrap();
+//! let last = run.trajectory.rows.last().unwrap();
+//! assert!(last[i].abs() < 1.0);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
+#![warn(missing_docs)]
+
+// Every public item of the library has a doc comment (`missing_docs`,
+// an error under clippy's `-D warnings`), except, for now, in the modules
+// marked below: their fields and variants are documented where they are
+// not evident. `runtime` stays so: it is pasted verbatim into emitted
+// programs, which keep their text.
+#[allow(missing_docs)]
 pub mod causality;
-pub mod cli;
 pub mod codegen;
 pub mod diagnostics;
 pub mod dimensions;
 pub mod draw;
+#[allow(missing_docs)]
 pub mod elaborate;
+#[allow(missing_docs)]
 pub mod equations;
+pub mod files;
+#[allow(missing_docs)]
 pub mod graph;
+mod model;
 pub mod raster;
+#[allow(missing_docs)]
 pub mod runtime;
 pub mod sim;
 pub mod stack;
+#[allow(missing_docs)]
 pub mod syntax;
+#[allow(missing_docs)]
 pub mod teach;
 pub mod units;
+
+pub use model::{LoadError, Model, Overrides, Run, SimError};
+pub use sim::sweep::SweepAxis;
 
 use diagnostics::{Diagnostic, Sink};
 use elaborate::{Loader, NoFiles, RootFile};
 use syntax::SourceMap;
+
+/// The README's example of the library, run as a doctest (its other
+/// blocks are shell, text and `.bg`, which rustdoc does not run).
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
 
 /// Everything `bgc check` learns about a model.
 #[derive(Debug)]
@@ -62,6 +105,7 @@ impl Checked {
 /// A checked model and, when it had no errors, its state equations.
 #[derive(Debug)]
 pub struct Derived {
+    /// The model as far as the checking stages took it, with every diagnostic.
     pub checked: Checked,
     /// The equations, when every stage up to causality had no errors.
     pub equations: Option<equations::Equations>,
@@ -81,7 +125,7 @@ pub fn derive(source: &str) -> Derived {
     derive_with(source, &mut graph::NoFiles)
 }
 
-/// [`derive`], reading the files of tables through `files`.
+/// [`derive()`], reading the files of tables through `files`.
 pub fn derive_with(source: &str, files: &mut dyn graph::DataFiles) -> Derived {
     derive_options(source, files, &CheckOptions::default())
 }
@@ -95,7 +139,7 @@ pub fn derive_options(
     derive_file(&text_root(), source, &mut NoFiles, files, options)
 }
 
-/// [`derive`] for the model in the file `root`, whose imports `loader`
+/// [`derive()`] for the model in the file `root`, whose imports `loader`
 /// reads and the files of whose tables `files` reads.
 pub fn derive_file(
     root: &RootFile,

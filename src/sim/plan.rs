@@ -20,11 +20,57 @@ use crate::runtime::solver::{Method, SolverOptions};
 pub struct Overrides {
     /// The times, tolerances and step limit (`--t-end`, `--rtol`, ...).
     pub given: Given,
+    /// The integration method (`--solver`), instead of the model's.
     pub method: Option<Method>,
     /// `--set NAME=VALUE`, in order (a later one wins); each value is in
     /// the unit the parameter is written in (`--set yo=3` is 3 mm for
     /// `param yo = 2.5 [mm]`).
     pub set: Vec<(String, f64)>,
+}
+
+impl Overrides {
+    /// Gives the parameter `name` the value `value`, in the unit the
+    /// parameter is written in (`--set name=value`); a later one wins.
+    pub fn with_param(mut self, name: &str, value: f64) -> Self {
+        self.set.push((name.to_string(), value));
+        self
+    }
+
+    /// The start time \[s\] (`--t-start`).
+    pub fn t_start(mut self, t: f64) -> Self {
+        self.given.t_start = Some(t);
+        self
+    }
+
+    /// The end time \[s\] (`--t-end`).
+    pub fn t_end(mut self, t: f64) -> Self {
+        self.given.t_end = Some(t);
+        self
+    }
+
+    /// The interval between output rows \[s\] (`--dt`).
+    pub fn dt(mut self, dt: f64) -> Self {
+        self.given.dt = Some(dt);
+        self
+    }
+
+    /// The relative tolerance (`--rtol`).
+    pub fn rtol(mut self, rtol: f64) -> Self {
+        self.given.rtol = Some(rtol);
+        self
+    }
+
+    /// The absolute tolerance, a fraction of each state's scale (`--atol`).
+    pub fn atol(mut self, atol: f64) -> Self {
+        self.given.atol = Some(atol);
+        self
+    }
+
+    /// The integration method (`--solver`).
+    pub fn solver(mut self, method: Method) -> Self {
+        self.method = Some(method);
+        self
+    }
 }
 
 impl From<Given> for Overrides {
@@ -42,17 +88,20 @@ impl From<Given> for Overrides {
 /// Invariants: `settings.t_start` is finite and below `t_end`; `t_end`,
 /// `dt`, `rtol`, `atol`, `max_step` are positive (and finite, except
 /// `max_step`, which may be infinite), and the grid has at most
-/// [`MAX_ROWS`] rows; `params` holds one finite-or-not value per parameter
+/// [`crate::runtime::settings::MAX_ROWS`] rows; `params` holds one finite-or-not value per parameter
 /// of the model, in its order (compiling rejects non-finite ones).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
     /// The times, tolerances and limits (`atol` a fraction of each state's
     /// scale, see [`crate::runtime::solver::tolerance`]).
     pub settings: Settings,
+    /// The integration method the run starts with (`auto` chooses by
+    /// stiffness at the start, and may switch during the run).
     pub method: Method,
     /// Where the model's `sim` block chose `method`; `None` when it came
     /// from the command line or is the default.
     pub method_span: Option<Span>,
+    /// The value of every parameter, in SI units, in the model's order.
     pub params: Vec<f64>,
     /// What the run should say before it starts: a `--set` of a derived
     /// parameter (`W0020`).

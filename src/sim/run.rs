@@ -30,6 +30,7 @@ pub struct Report {
     pub method: Option<Method>,
     /// Its linear algebra (`dense`, `banded`, `sparse`, `none`; `-` before a start).
     pub linear_algebra: &'static str,
+    /// The solver's work: steps, rejections, evaluations, factorisations.
     pub stats: Stats,
     /// Rows handed on.
     pub rows: usize,
@@ -62,7 +63,7 @@ pub enum RunError {
 
 /// Compiles `eqs` for the plan's parameters and integrates it, calling
 /// `row(t, values)` for every output time, in order (values are the
-/// [`columns`], all finite). On failure the rows handed on so far stay
+/// [`Equations::columns`], all finite). On failure the rows handed on so far stay
 /// handed on. The run itself is the runtime's ([`run::run`]), the one
 /// emitted code runs; this function adds the diagnostics and the report.
 pub fn simulate(
