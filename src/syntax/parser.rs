@@ -49,7 +49,7 @@ fn parse_valid(text: &str, start: usize, sink: &mut Sink) -> Option<Model> {
     let mut found = Sink::new();
     let mut pos = skip_blank(text, start);
     while pos < text.len() {
-        let mut pairs = BgParser::parse(Rule::item_batch, &text[pos..]).ok()?;
+        let mut pairs = parse_rule(Rule::item_batch, &text[pos..], false).ok()?;
         let statement = pairs.next()?;
         let stop = statement.as_span().end();
         if stop == 0 {
@@ -69,18 +69,24 @@ fn parse_valid(text: &str, start: usize, sink: &mut Sink) -> Option<Model> {
     Some(model)
 }
 
+/// Held while pest's error-detail switch is set and a parse reads it.
+static DETAIL: Mutex<()> = Mutex::new(());
+
 /// Parses `text` as `rule`, with pest's error detail (which tokens were
 /// expected at the furthest position: slower) or without.
 ///
 /// The detail is a process-wide switch of pest, read when a parse starts:
 /// the lock keeps two threads that check models at once (the tests, a
 /// library user) from switching it under each other's parse, which would
-/// make a message depend on timing.
+/// make a message depend on timing. The switch is off again when this
+/// returns, so that no later parse (of this file or the next) runs in the
+/// slower mode.
 fn parse_rule(rule: Rule, text: &str, detail: bool) -> Result<Pairs<'_, Rule>, PestError> {
-    static DETAIL: Mutex<()> = Mutex::new(());
     let _held = DETAIL.lock().unwrap_or_else(PoisonError::into_inner);
     pest::set_error_detail(detail);
-    BgParser::parse(rule, text)
+    let parsed = BgParser::parse(rule, text);
+    pest::set_error_detail(false);
+    parsed
 }
 
 type PestError = pest::error::Error<Rule>;
@@ -1390,4 +1396,22 @@ fn is_keyword(rule: Rule) -> bool {
             | Rule::kw_when
             | Rule::kw_csv
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// After a file with errors (whose messages take pest's error detail),
+    /// pest is back in its fast mode: an error it gives carries no record
+    /// of parse attempts.
+    #[test]
+    fn a_file_with_errors_leaves_pest_in_its_fast_mode() {
+        let mut sink = Sink::new();
+        parse("R r = \nC c = 1\n", &mut sink);
+        assert!(sink.has_errors());
+        let _held = DETAIL.lock().unwrap_or_else(PoisonError::into_inner);
+        let error = BgParser::parse(Rule::item_start, "R r = ").unwrap_err();
+        assert!(error.parse_attempts().is_none(), "pest left in detail mode");
+    }
 }
