@@ -481,7 +481,7 @@ fn parts(
         crossings,
         units: members
             .iter()
-            .map(|&m| records[m].decl.unit.clone())
+            .map(|&m| records[m].decl.unit.as_deref().cloned())
             .collect(),
         named,
     }

@@ -216,7 +216,9 @@ fn bond(d: &mut BondDecl, delta: usize) {
     endpoint(&mut d.tail, delta);
     endpoint(&mut d.head, delta);
     span(&mut d.arrow_span, delta);
-    unit(&mut d.unit, delta);
+    if let Some(u) = d.unit.as_deref_mut() {
+        span(&mut u.span, delta);
+    }
     span(&mut d.span, delta);
 }
 

@@ -170,7 +170,7 @@ impl<'a> Builder<'a> {
                     element_decls.push((index, decl));
                 }
                 Item::Bond(decl) => bond_decls.push(decl),
-                Item::Init(decl) => inits_ast.push(decl),
+                Item::Init(decl) => inits_ast.push(&**decl),
                 Item::Output(decl) => outputs_ast.push(decl),
                 Item::Sim(decl) => sims.push(decl),
                 // Elaboration leaves none of these in a flat model.

@@ -34,11 +34,11 @@ pub enum Item {
     Param(ParamDecl),
     Function(FnDecl),
     Let(LetDecl),
-    Table(TableDecl),
+    Table(Box<TableDecl>),
     Junction(JunctionDecl),
     Element(ElementDecl),
     Bond(BondDecl),
-    Init(InitDecl),
+    Init(Box<InitDecl>),
     Output(OutputDecl),
     Sim(SimDecl),
     Stop(StopDecl),
@@ -367,7 +367,9 @@ pub struct Endpoint {
     pub node: Ident,
     /// The index of an instance of an array: `cell[i]`.
     pub index: Option<Box<IndexExpr>>,
-    pub port: Option<Ident>,
+    /// Boxed: most ends name no port, and a bond statement is the most
+    /// common one (the size of every [`Item`]).
+    pub port: Option<Box<Ident>>,
     pub span: Span,
 }
 
@@ -387,7 +389,7 @@ pub struct BondDecl {
     /// The span of the arrow.
     pub arrow_span: Span,
     /// `[Pa, m^3/s]`: the units of the bond's effort and flow, if given.
-    pub unit: Option<UnitText>,
+    pub unit: Option<Box<UnitText>>,
     pub description: Option<String>,
     pub span: Span,
 }

@@ -30,7 +30,7 @@ fn item_line(out: &mut String, item: &Item, indent: usize) {
                 out.push_str(" = ");
                 expr(out, value);
             }
-            trailing(out, &d.unit, &d.description)
+            trailing(out, d.unit.as_ref(), &d.description)
         }
         Item::Input(d) => {
             let _ = write!(out, "{pad}input {} {}", d.name.name, span(d.span));
@@ -38,7 +38,7 @@ fn item_line(out: &mut String, item: &Item, indent: usize) {
                 out.push_str(" = ");
                 expr(out, value);
             }
-            trailing(out, &d.unit, &d.description)
+            trailing(out, d.unit.as_ref(), &d.description)
         }
         Item::Import(d) => match &d.target {
             ImportTarget::File(path, _) => writeln!(out, "{pad}import {path:?} {}", span(d.span)),
@@ -64,12 +64,12 @@ fn item_line(out: &mut String, item: &Item, indent: usize) {
         Item::Let(d) => {
             let _ = write!(out, "{pad}let {} {} = ", d.name.name, span(d.span));
             expr(out, &d.value);
-            trailing(out, &d.unit, &d.description)
+            trailing(out, d.unit.as_ref(), &d.description)
         }
         Item::Output(d) => {
             let _ = write!(out, "{pad}output {} {} = ", d.name.name, span(d.span));
             expr(out, &d.value);
-            trailing(out, &d.unit, &d.description)
+            trailing(out, d.unit.as_ref(), &d.description)
         }
         Item::Function(d) => function_line(out, d, &pad),
         Item::Junction(d) => {
@@ -132,7 +132,7 @@ fn instance_line(out: &mut String, d: &InstanceDecl, pad: &str) -> std::fmt::Res
             let _ = write!(out, " [{}]", unit.text);
         }
     }
-    trailing(out, &None, &d.description)
+    trailing(out, None, &d.description)
 }
 
 /// Writes the line of an element, its laws in braces.
@@ -167,7 +167,7 @@ fn element_line(out: &mut String, d: &ElementDecl, pad: &str) -> std::fmt::Resul
             }
         }
     }
-    trailing(out, &None, &d.description)
+    trailing(out, None, &d.description)
 }
 
 /// Writes the line of a bond.
@@ -198,7 +198,7 @@ fn bond_line(out: &mut String, d: &BondDecl, pad: &str) -> std::fmt::Result {
         end(&d.tail),
         end(&d.head)
     );
-    trailing(out, &d.unit, &d.description)
+    trailing(out, d.unit.as_deref(), &d.description)
 }
 
 /// Writes the line of an `init`, with its scale.
@@ -240,7 +240,7 @@ fn table_line(out: &mut String, d: &TableDecl, pad: &str) -> std::fmt::Result {
             let _ = write!(out, "csv({:?}, {}, {})", f.path, column(&f.x), column(&f.y));
         }
     }
-    trailing(out, &d.unit, &d.description)
+    trailing(out, d.unit.as_ref(), &d.description)
 }
 
 /// Writes the line of a function.
@@ -254,7 +254,7 @@ fn function_line(out: &mut String, d: &FnDecl, pad: &str) -> std::fmt::Result {
         span(d.span)
     );
     expr(out, &d.body);
-    trailing(out, &None, &d.description)
+    trailing(out, None, &d.description)
 }
 
 /// Writes a `sim` block, a line per setting.
@@ -270,7 +270,7 @@ fn sim_lines(out: &mut String, d: &SimDecl, pad: &str) -> std::fmt::Result {
 
 fn trailing(
     out: &mut String,
-    unit: &Option<UnitText>,
+    unit: Option<&UnitText>,
     description: &Option<String>,
 ) -> std::fmt::Result {
     if let Some(unit) = unit {

@@ -519,12 +519,12 @@ impl Converter<'_> {
         let target = self.path(inner.next()?);
         let value = self.expr(inner.next()?);
         let scale = inner.next().and_then(|p| self.scale(p));
-        Some(Item::Init(InitDecl {
+        Some(Item::Init(Box::new(InitDecl {
             target,
             value,
             scale,
             span,
-        }))
+        })))
     }
 
     /// `let name = value [unit] "description"`.
@@ -885,14 +885,14 @@ impl Converter<'_> {
                 _ => {}
             }
         }
-        Some(Item::Table(TableDecl {
+        Some(Item::Table(Box::new(TableDecl {
             name,
             points: points?,
             method,
             unit,
             description,
             span,
-        }))
+        })))
     }
 
     /// `-0.5`: a number of a table, with its span.
@@ -985,7 +985,7 @@ impl Converter<'_> {
             head,
             stroke,
             arrow_span,
-            unit,
+            unit: unit.map(Box::new),
             description,
             span,
         }))
@@ -999,7 +999,7 @@ impl Converter<'_> {
         for part in pair.into_inner() {
             match part.as_rule() {
                 Rule::index => index = Some(Box::new(self.index_expr(part))),
-                Rule::port_name => port = Some(self.ident(part)),
+                Rule::port_name => port = Some(Box::new(self.ident(part))),
                 _ => node = Some(self.ident(part)),
             }
         }
