@@ -179,7 +179,7 @@ fn compiled_matches_sim(model: &str) -> Result<(), Failed> {
 
 /// An emitted program whose run fails keeps the rows before, as `bgc sim`
 /// does, exits with 1, and names the last state and the command that names
-/// the law.
+/// the law; with its stderr closed it exits with 1 all the same.
 fn failure_names_the_state() -> Result<(), Failed> {
     let model = "tests/codegen/failing/pole.bg";
     let dir = scratch("pole");
@@ -212,6 +212,16 @@ fn failure_names_the_state() -> Result<(), Failed> {
     }
     if !stderr.contains(&format!("`bgc sim {model}` names the law")) {
         return Err(format!("no hint in: {stderr}").into());
+    }
+    // A closed stderr changes nothing but what is said: the same exit.
+    let (reader, writer) = std::io::pipe().map_err(|e| format!("no pipe: {e}"))?;
+    drop(reader);
+    let closed = Command::new(&exe)
+        .stderr(writer)
+        .output()
+        .map_err(|e| format!("cannot run {}: {e}", exe.display()))?;
+    if closed.status.code() != Some(1) || closed.stdout != output.stdout {
+        return Err(format!("with stderr closed: exit {:?}", closed.status).into());
     }
     let _ = std::fs::remove_dir_all(&dir);
     Ok(())

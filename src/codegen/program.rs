@@ -317,14 +317,16 @@ pub fn emit_main(w: &mut Writer, file: &str) {
         "Prints the CSV of `bgc sim` for the model's default run: the header\n\
          `CSV_HEADER`, then one row per output time (`runtime::csv::push_row`).\n\
          Exit code 1 when the run fails (the rows before stay printed); a\n\
-         solver failure also prints the last state, by name.",
+         solver failure also prints the last state, by name. A closed stdout\n\
+         ends the run quietly (the reader has what it wanted); a closed\n\
+         stderr is ignored (no panic).",
     );
     w.open("fn main() {");
     w.line("use std::io::Write as _;");
     w.open("let mut model = match Model::new(Params::default()) {");
     w.line("Ok(model) => model,");
     w.open("Err(e) => {");
-    w.line("eprintln!(\"error: {e}\");");
+    w.line("let _ = writeln!(std::io::stderr(), \"error: {e}\");");
     w.line("std::process::exit(1);");
     w.close("}");
     w.close("};");
@@ -349,21 +351,21 @@ pub fn emit_main(w: &mut Writer, file: &str) {
     w.close("}");
     w.open("if let Some(e) = io_error {");
     w.open("if e.kind() != std::io::ErrorKind::BrokenPipe {");
-    w.line("eprintln!(\"error: cannot write the CSV: {e}\");");
+    w.line("let _ = writeln!(std::io::stderr(), \"error: cannot write the CSV: {e}\");");
     w.line("std::process::exit(2);");
     w.close("}");
     w.line("return;");
     w.close("}");
     w.open("if let Err(e) = result {");
-    w.line("eprintln!(\"error: {e}\");");
+    w.line("let _ = writeln!(std::io::stderr(), \"error: {e}\");");
     w.open("if let SimError::Solver(s) = &e {");
     w.comment("The last accepted state, by name, as `bgc sim`'s note gives it.");
     w.line("let state: Vec<String> = STATE_NAMES.iter().zip(&s.x).map(|(n, v)| format!(\"{n} = {v}\")).collect();");
     w.open("if !state.is_empty() {");
-    w.line("eprintln!(\"  the state at t = {}: {}\", s.t, state.join(\", \"));");
+    w.line("let _ = writeln!(std::io::stderr(), \"  the state at t = {}: {}\", s.t, state.join(\", \"));");
     w.close("}");
     w.line(format!(
-        "eprintln!(\"  `bgc sim {}` names the law that caused it\");",
+        "let _ = writeln!(std::io::stderr(), \"  `bgc sim {}` names the law that caused it\");",
         file.escape_default()
             .to_string()
             .replace('{', "{{")
