@@ -56,7 +56,6 @@ pub mod raster;
 pub mod runtime;
 pub mod sim;
 pub mod stack;
-#[allow(missing_docs)]
 pub mod syntax;
 #[allow(missing_docs)]
 pub mod teach;

@@ -9,7 +9,10 @@ pub use crate::diagnostics::Span;
 /// A name as written, with its span.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Ident {
+    /// The text: as written, or after elaboration the flat name it denotes
+    /// (`pilot.C35`).
     pub name: String,
+    /// Where the name is written.
     pub span: Span,
 }
 
@@ -17,81 +20,120 @@ pub struct Ident {
 /// that text (inside the brackets). `crate::units` reads it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct UnitText {
+    /// The text between the brackets, trimmed of spaces.
     pub text: String,
+    /// The span of `text`, inside the brackets.
     pub span: Span,
 }
 
 /// A parsed `.bg` file: its statements in source order.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Model {
+    /// The statements, in source order.
     pub items: Vec<Item>,
 }
 
 /// One statement.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Item {
+    /// `model name "description"`.
     Model(ModelDecl),
+    /// `param name = value`.
     Param(ParamDecl),
+    /// `fn name(args) = body`.
     Function(FnDecl),
+    /// `let name = value`.
     Let(LetDecl),
+    /// `table name = ...`; boxed, to keep [`Item`] small.
     Table(Box<TableDecl>),
+    /// `0 name` or `1 name`.
     Junction(JunctionDecl),
+    /// `R name = value`, `C name { laws }`, ...
     Element(ElementDecl),
+    /// `bond id: tail -> head`.
     Bond(BondDecl),
+    /// `init path = value`; boxed, to keep [`Item`] small.
     Init(Box<InitDecl>),
+    /// `output name = value`.
     Output(OutputDecl),
+    /// `sim { ... }`.
     Sim(SimDecl),
+    /// `stop when condition`.
     Stop(StopDecl),
+    /// `submodel Name(ports) { items }`.
     Submodel(SubmodelDecl),
+    /// `use Submodel as instance` (reserved).
     Use(UseDecl),
+    /// `import "file.bg"` or `import std.module`.
     Import(ImportDecl),
+    /// `input name = default`, in a submodel.
     Input(InputDecl),
+    /// `Submodel name(args)`: an instance of a submodel.
     Instance(InstanceDecl),
+    /// `for var in from..to { items }`.
     For(ForDecl),
 }
 
 /// `model name "description"`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelDecl {
+    /// The model's name.
     pub name: Ident,
+    /// The quoted text after the name, without its quotes.
     pub description: Option<String>,
+    /// The whole statement.
     pub span: Span,
 }
 
 /// `param name = value [unit] "description"`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParamDecl {
+    /// The parameter's name.
     pub name: Ident,
     /// `None` for a submodel's parameter without a default (`param V [m^3]`).
     pub value: Option<Expr>,
+    /// `[unit]`: the unit the value is written in.
     pub unit: Option<UnitText>,
     /// The submodel's own unit when an instance gave the value in another
     /// (`d = 2.5 [mm]`): then `unit` is the instance's, which the value is
     /// in, and this one a claim on its dimension. Never written in a file.
     pub declared: Option<UnitText>,
+    /// The quoted text at the end, without its quotes.
     pub description: Option<String>,
+    /// The whole statement.
     pub span: Span,
 }
 
 /// `fn name(a, b) = body`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FnDecl {
+    /// The function's name.
     pub name: Ident,
+    /// The names of its arguments, in order.
     pub params: Vec<Ident>,
+    /// The body, inlined at each call with the arguments substituted.
     pub body: Expr,
+    /// The quoted text at the end, without its quotes.
     pub description: Option<String>,
+    /// The whole statement.
     pub span: Span,
 }
 
 /// `let name = value [unit] "description"`: a named signal.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LetDecl {
+    /// The signal's name.
     pub name: Ident,
+    /// The signal's value: an expression of time, parameters, signals and
+    /// graph variables.
     pub value: Expr,
+    /// `[unit]`: the unit the value is in.
     pub unit: Option<UnitText>,
     /// As [`ParamDecl::declared`], for an input given in another unit.
     pub declared: Option<UnitText>,
+    /// The quoted text at the end, without its quotes.
     pub description: Option<String>,
+    /// The whole statement.
     pub span: Span,
 }
 
@@ -99,13 +141,17 @@ pub struct LetDecl {
 /// `csv("file.csv", column, column)` for the points.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TableDecl {
+    /// The table's name, called as a function of one argument: `name(x)`.
     pub name: Ident,
+    /// The points, inline or in a CSV file.
     pub points: TablePoints,
     /// `linear` or `cubic` as written, with its span; `None` is linear.
     pub method: Option<(Interpolation, Span)>,
     /// The unit of the table's values (not of its breakpoints).
     pub unit: Option<UnitText>,
+    /// The quoted text at the end, without its quotes.
     pub description: Option<String>,
+    /// The whole statement.
     pub span: Span,
 }
 
@@ -121,9 +167,13 @@ pub enum TablePoints {
 /// One point `x, y` of an inline table.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TablePoint {
+    /// The breakpoint.
     pub x: f64,
+    /// The value at the breakpoint.
     pub y: f64,
+    /// The span of the breakpoint's number.
     pub x_span: Span,
+    /// The span of the value's number.
     pub y_span: Span,
 }
 
@@ -133,18 +183,22 @@ pub struct TableFile {
     /// The path as written, relative to the folder of its file (after
     /// elaboration, relative to the model's folder).
     pub path: String,
+    /// The span of the path's string.
     pub path_span: Span,
     /// The column of the breakpoints.
     pub x: Column,
     /// The column of the values.
     pub y: Column,
+    /// The whole `csv(...)`.
     pub span: Span,
 }
 
 /// A column of a CSV file, as written.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Column {
+    /// The header or the number.
     pub key: ColumnKey,
+    /// The span of the column's string or number.
     pub span: Span,
 }
 
@@ -180,7 +234,9 @@ impl Interpolation {
 /// `stop when condition`: a run ends at the first time the condition holds.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StopDecl {
+    /// The condition: it holds when not zero (a comparison gives 1 or 0).
     pub condition: Expr,
+    /// The whole statement.
     pub span: Span,
 }
 
@@ -196,25 +252,42 @@ pub enum JunctionKind {
 /// `0 name "description"` or `1 name`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JunctionDecl {
+    /// A 0- or a 1-junction.
     pub kind: JunctionKind,
+    /// The junction's name.
     pub name: Ident,
+    /// The quoted text at the end, without its quotes.
     pub description: Option<String>,
+    /// The whole statement.
     pub span: Span,
 }
 
 /// The kinds of element.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum ElementKind {
+    /// An effort source: `e` is its value.
     Se,
+    /// A flow source: `f` is its value.
     Sf,
+    /// A modulated effort source: its value may use signals and graph variables.
     MSe,
+    /// A modulated flow source: its value may use signals and graph variables.
     MSf,
+    /// A capacitive storage (spring, tank): its state is the displacement `q`,
+    /// or `e` under a `der(e)` law.
     C,
+    /// An inertial storage (mass, fluid inertia): its state is the momentum
+    /// `p`, or `f` under a `der(f)` law.
     I,
+    /// A resistor: dissipates power, an algebraic law between `e` and `f`.
     R,
+    /// A transformer: `e1 = m e2`, `f2 = m f1`, with a constant modulus `m`.
     TF,
+    /// A gyrator: `e1 = r f2`, `e2 = r f1`, with a constant modulus `r`.
     GY,
+    /// A modulated transformer: its modulus may use time and signals.
     MTF,
+    /// A modulated gyrator: its modulus may use time and signals.
     MGY,
 }
 
@@ -279,12 +352,17 @@ impl ElementKind {
 /// An element declaration.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ElementDecl {
+    /// What kind of element.
     pub kind: ElementKind,
+    /// The element's name.
     pub name: Ident,
     /// The declared port names of a multiport element; empty for a one-port.
     pub ports: Vec<Ident>,
+    /// Its value or its laws.
     pub body: ElementBody,
+    /// The quoted text at the end, without its quotes.
     pub description: Option<String>,
+    /// The whole statement.
     pub span: Span,
 }
 
@@ -336,8 +414,11 @@ impl PortVariable {
 /// `port.e`, or `e` on a one-port element.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PortVar {
+    /// The port, when the element has declared ports (`h` in `h.e`).
     pub port: Option<Ident>,
+    /// Which variable of the port.
     pub var: PortVariable,
+    /// Where the variable is written.
     pub span: Span,
 }
 
@@ -346,8 +427,12 @@ pub struct PortVar {
 pub struct Law {
     /// The variable defined; `derivative` for `der(e) = ...`.
     pub target: PortVar,
+    /// `true` for `der(target) = value`: the value is the target's time
+    /// derivative.
     pub derivative: bool,
+    /// The right-hand side.
     pub value: Expr,
+    /// The whole law.
     pub span: Span,
 }
 
@@ -364,12 +449,14 @@ pub enum StrokeEnd {
 /// port of an instance (`piston.p_in`, `cell[i].left`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Endpoint {
+    /// The junction, element or instance named.
     pub node: Ident,
     /// The index of an instance of an array: `cell[i]`.
     pub index: Option<Box<IndexExpr>>,
     /// Boxed: most ends name no port, and a bond statement is the most
     /// common one (the size of every [`Item`]).
     pub port: Option<Box<Ident>>,
+    /// The whole end, from the node to its port.
     pub span: Span,
 }
 
@@ -390,16 +477,22 @@ pub struct BondDecl {
     pub arrow_span: Span,
     /// `[Pa, m^3/s]`: the units of the bond's effort and flow, if given.
     pub unit: Option<Box<UnitText>>,
+    /// The quoted text at the end, without its quotes.
     pub description: Option<String>,
+    /// The whole statement.
     pub span: Span,
 }
 
 /// `init path = value`, optionally `nominal v` or `atol v` after it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct InitDecl {
+    /// The state's port variable: `tank.q`, `mass.p`, `chamber.e`.
     pub target: Path,
+    /// The state's value at `t = 0`.
     pub value: Expr,
+    /// `nominal v` or `atol v`, if written.
     pub scale: Option<ScaleDecl>,
+    /// The whole statement.
     pub span: Span,
 }
 
@@ -415,7 +508,9 @@ pub enum ScaleKind {
 /// `nominal 1e-9` or `atol 1e-17` in an `init`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ScaleDecl {
+    /// Nominal magnitude or absolute tolerance.
     pub kind: ScaleKind,
+    /// The magnitude or tolerance, in the unit of the state's variable (or `unit`).
     pub value: Expr,
     /// The unit the value is written in: `nominal 1 [mm^3]`.
     pub unit: Option<UnitText>,
@@ -426,36 +521,51 @@ pub struct ScaleDecl {
 /// `output name = value [unit] "description"`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OutputDecl {
+    /// The column's name in the simulation's result (outputs have their own
+    /// namespace).
     pub name: Ident,
+    /// The value; it sees what a signal sees.
     pub value: Expr,
+    /// `[unit]`: the unit the column is converted into, from SI.
     pub unit: Option<UnitText>,
+    /// The quoted text at the end, without its quotes.
     pub description: Option<String>,
+    /// The whole statement.
     pub span: Span,
 }
 
 /// `sim { key = value ... }`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimDecl {
+    /// The settings, in source order.
     pub settings: Vec<Setting>,
+    /// The whole block.
     pub span: Span,
 }
 
 /// One `key = value` of a `sim` block.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Setting {
+    /// The setting's name: `t_end`, `dt`, `solver`, ...
     pub key: Path,
+    /// The value: an expression of parameters (`5*tau`), or a word (`auto`).
     pub value: Expr,
+    /// The whole setting.
     pub span: Span,
 }
 
 /// `submodel Name(ports) "description" { items }`: a reusable part.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SubmodelDecl {
+    /// The submodel's name, which instances write before theirs.
     pub name: Ident,
     /// The power ports.
     pub ports: Vec<Ident>,
+    /// The quoted text after the ports, without its quotes.
     pub description: Option<String>,
+    /// Its body, expanded once per instance.
     pub items: Vec<Item>,
+    /// The whole definition, from `submodel` to the closing brace.
     pub span: Span,
 }
 
@@ -463,55 +573,78 @@ pub struct SubmodelDecl {
 /// from its instance.
 #[derive(Debug, Clone, PartialEq)]
 pub struct InputDecl {
+    /// The input's name.
     pub name: Ident,
+    /// The value when the instance gives none; without one, an instance must.
     pub default: Option<Expr>,
+    /// `[unit]`: the unit the value is in.
     pub unit: Option<UnitText>,
+    /// The quoted text at the end, without its quotes.
     pub description: Option<String>,
+    /// The whole statement.
     pub span: Span,
 }
 
 /// `Submodel name(arg = value, ...) "description"`, `Submodel name[1..10]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct InstanceDecl {
+    /// The submodel instantiated.
     pub submodel: Ident,
+    /// The instance's name, which prefixes the names of its parts.
     pub name: Ident,
+    /// `[i]` or `[1..10]`: an instance of, or a whole, array.
     pub index: Option<InstanceIndex>,
+    /// The values given to parameters and inputs, in source order.
     pub args: Vec<Arg>,
+    /// The quoted text at the end, without its quotes.
     pub description: Option<String>,
+    /// The whole statement.
     pub span: Span,
 }
 
 /// The index of an instance of an array: one (`cell[i]`) or a range (`cell[1..10]`).
 #[derive(Debug, Clone, PartialEq)]
 pub enum InstanceIndex {
+    /// `[i]`: one instance of an array, in a loop or by number.
     One(IndexExpr),
+    /// `[from..to]`: the instances `from` to `to`, both included.
     Range(IndexExpr, IndexExpr),
 }
 
 /// `name = value` in an instance: a parameter or an input of the submodel.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Arg {
+    /// The parameter or input set.
     pub name: Ident,
+    /// The value, written in the scope of the instance's parent.
     pub value: Expr,
     /// `[mm]` in `d = 2.5 [mm]`: the unit the value is in.
     pub unit: Option<UnitText>,
+    /// The whole argument.
     pub span: Span,
 }
 
 /// `for var in from..to { items }`, both ends included.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ForDecl {
+    /// The loop variable.
     pub var: Ident,
+    /// The first value.
     pub from: IndexExpr,
+    /// The last value, included.
     pub to: IndexExpr,
+    /// The body, expanded once per value.
     pub items: Vec<Item>,
+    /// The whole loop.
     pub span: Span,
 }
 
 /// `import "file.bg"` or `import std.hydraulics`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ImportDecl {
+    /// The file or the library module.
     pub target: ImportTarget,
+    /// The whole statement.
     pub span: Span,
 }
 
@@ -529,7 +662,9 @@ pub enum ImportTarget {
 /// bound of a range.
 #[derive(Debug, Clone, PartialEq)]
 pub struct IndexExpr {
+    /// The shape.
     pub kind: IndexKind,
+    /// The expression's text.
     pub span: Span,
 }
 
@@ -537,6 +672,7 @@ pub struct IndexExpr {
 /// trees, so that only parentheses nest (and the parser bounds those).
 #[derive(Debug, Clone, PartialEq)]
 pub enum IndexKind {
+    /// An integer literal.
     Int(i64),
     /// A loop variable.
     Var(Ident),
@@ -549,18 +685,23 @@ pub enum IndexKind {
 /// `use Submodel as instance` (reserved: an instance is written `Submodel instance(...)`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct UseDecl {
+    /// The submodel named.
     pub submodel: Ident,
+    /// The instance's name.
     pub instance: Ident,
+    /// The whole statement.
     pub span: Span,
 }
 
 /// A dotted name: `rho`, `C14.q`, `Rx.h.e`, `cell[3].x`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Path {
+    /// The names between the dots, at least one.
     pub segments: Vec<Ident>,
     /// The indices of segments that name an instance of an array, as
     /// (segment position, index); empty for most paths.
     pub indices: Vec<(usize, IndexExpr)>,
+    /// The whole path, indices included.
     pub span: Span,
 }
 
@@ -578,7 +719,9 @@ impl Path {
 /// `Drop` recurse through [`crate::stack::guard`].
 #[derive(Debug, PartialEq)]
 pub struct Expr {
+    /// The shape, with the sub-expressions.
     pub kind: ExprKind,
+    /// The expression's text.
     pub span: Span,
 }
 
@@ -613,25 +756,40 @@ impl Expr {
 /// Unary operators.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum UnaryOp {
+    /// `-a`.
     Neg,
+    /// `!a`: 1 when `a` is zero, else 0.
     Not,
 }
 
 /// Binary operators.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum BinaryOp {
+    /// `a + b`.
     Add,
+    /// `a - b`.
     Sub,
+    /// `a * b`.
     Mul,
+    /// `a / b`.
     Div,
+    /// `a ^ b`.
     Pow,
+    /// `a < b`: 1 when true, else 0, as every comparison.
     Lt,
+    /// `a <= b`.
     Le,
+    /// `a > b`.
     Gt,
+    /// `a >= b`.
     Ge,
+    /// `a == b`.
     Eq,
+    /// `a != b`.
     Ne,
+    /// `a && b`: 1 when both are non-zero, else 0.
     And,
+    /// `a || b`: 1 when either is non-zero, else 0.
     Or,
 }
 
@@ -659,25 +817,36 @@ impl BinaryOp {
 /// The shapes of expression.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ExprKind {
+    /// A literal number.
     Number(f64),
     /// A name or dotted path.
     Path(Path),
     /// `e[8]` or `f[8]`; `e[piston.8]` for a bond inside an instance.
     BondVar {
+        /// Effort or flow (`q` and `p` are not bond variables).
         var: PortVariable,
         /// The bond's number or name as the last segment, after the
         /// instances it lies in.
         bond: Path,
     },
+    /// A unary operator applied.
     Unary(UnaryOp, Box<Expr>),
+    /// A binary operator applied.
     Binary(BinaryOp, Box<Expr>, Box<Expr>),
+    /// `name(args)`: a built-in, a function, or a table.
     Call {
+        /// The function called.
         name: Ident,
+        /// Its arguments, in order.
         args: Vec<Expr>,
     },
+    /// `if cond { then } else { otherwise }`; an `else if` chain nests in `otherwise`.
     If {
+        /// The condition: it holds when not zero.
         cond: Box<Expr>,
+        /// The value when `cond` holds.
         then: Box<Expr>,
+        /// The value otherwise.
         otherwise: Box<Expr>,
     },
 }

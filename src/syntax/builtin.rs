@@ -9,19 +9,33 @@ use crate::runtime::kernels::sign;
 /// The built-in functions of the language.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Builtin {
+    /// `sqrt(x)`: NaN below zero.
     Sqrt,
+    /// `abs(x)`.
     Abs,
+    /// `sign(x)`: -1, 0 or 1 (NaN for NaN).
     Sign,
+    /// `min(a, b)`.
     Min,
+    /// `max(a, b)`.
     Max,
+    /// `exp(x)`.
     Exp,
+    /// `ln(x)`: the natural logarithm.
     Ln,
+    /// `log10(x)`: the logarithm to base 10.
     Log10,
+    /// `sin(x)`, `x` in radians.
     Sin,
+    /// `cos(x)`, `x` in radians.
     Cos,
+    /// `tan(x)`, `x` in radians.
     Tan,
+    /// `atan(x)`, in radians.
     Atan,
+    /// `atan2(y, x)`: the angle of the point `(x, y)`, in radians, in `[-pi, pi]`.
     Atan2,
+    /// `tanh(x)`.
     Tanh,
     /// `step(t0)`: 0 before `t0`, 1 from `t0` on.
     Step,
