@@ -43,7 +43,6 @@ pub mod codegen;
 pub mod diagnostics;
 pub mod dimensions;
 pub mod draw;
-#[allow(missing_docs)]
 pub mod elaborate;
 #[allow(missing_docs)]
 pub mod equations;

@@ -54,6 +54,7 @@ pub struct LoadedFile {
     pub key: String,
     /// Its name in diagnostics (the path as the user would write it).
     pub name: String,
+    /// The file's contents.
     pub text: String,
 }
 
@@ -71,7 +72,10 @@ impl Loader for NoFiles {
 /// The model's own file: its key for the loader and its name.
 #[derive(Debug, Clone)]
 pub struct RootFile {
+    /// As [`LoadedFile::key`]: imports relative to it are asked of the
+    /// loader with it, and an import of it is a cycle.
     pub key: String,
+    /// As [`LoadedFile::name`].
     pub name: String,
 }
 
@@ -82,6 +86,8 @@ pub struct RootFile {
 /// the instances and top-level bonds (the word bond graph) stay.
 #[derive(Debug, Clone, Default)]
 pub struct FlatModel {
+    /// The statements of the model and of its instances' bodies, with
+    /// full-path names (empty once [`FlatModel::drop_items`] has run).
     pub items: Vec<Item>,
     /// Every instance, in the order expanded (a parent before its children).
     pub instances: Vec<Instance>,
@@ -127,12 +133,13 @@ pub struct BondParts {
 pub struct Crossing {
     /// The instance's path and the port's name: `t.p`.
     pub port: String,
+    /// The name of the instance's submodel.
     pub submodel: String,
     /// The port in the submodel's list of ports.
     pub definition: Span,
-    /// Where the bond outside names the port (`t.p`), and where the bond
-    /// inside does (`p`).
+    /// Where the bond outside names the port (`t.p`).
     pub outer: Span,
+    /// Where the bond inside names it (`p`).
     pub inner: Span,
     /// Whether the bond outside is the part toward the tail.
     pub outer_first: bool,
@@ -145,7 +152,9 @@ pub struct Crossing {
 pub struct Instance {
     /// The full path: `pilot.poppet`, `cell[3]`.
     pub path: String,
+    /// The name of the submodel it instantiates.
     pub submodel: String,
+    /// The submodel's ports, in their declared order.
     pub ports: Vec<String>,
     /// The enclosing instance, if any (an index into `instances`).
     pub parent: Option<usize>,
@@ -153,14 +162,18 @@ pub struct Instance {
     pub depth: usize,
     /// The instance statement.
     pub span: Span,
+    /// The instance's name in that statement.
     pub name_span: Span,
 }
 
 /// A bond of the model's own body, as written.
 #[derive(Debug, Clone)]
 pub struct TopBond {
+    /// The bond's number or name, as written.
     pub name: String,
+    /// Where the power comes from.
     pub tail: TopEnd,
+    /// Where the power goes.
     pub head: TopEnd,
     /// The flat bond it is part of.
     pub flat: String,
@@ -171,8 +184,13 @@ pub struct TopBond {
 pub enum TopEnd {
     /// A junction or element of the model's own body.
     Node(String),
-    /// A port of an instance (an index into `instances`).
-    Port { instance: usize, port: String },
+    /// A port of an instance.
+    Port {
+        /// The instance, an index into [`FlatModel::instances`].
+        instance: usize,
+        /// The port's name in the instance's submodel.
+        port: String,
+    },
 }
 
 /// Whether a model needs expanding: it imports, defines or uses submodels.
