@@ -56,7 +56,6 @@ pub mod runtime;
 pub mod sim;
 pub mod stack;
 pub mod syntax;
-#[allow(missing_docs)]
 pub mod teach;
 pub mod units;
 

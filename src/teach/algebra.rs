@@ -326,15 +326,6 @@ impl Ratio {
         Ratio::poly(Poly::atom(a))
     }
 
-    /// The value when it is a number.
-    pub fn number(&self) -> Option<f64> {
-        match (self.num.single(), self.num.is_zero()) {
-            (_, true) => Some(0.0),
-            (Some((m, c)), _) if m.is_empty() && self.den.is_empty() => Some(*c),
-            _ => None,
-        }
-    }
-
     fn expanded_den(&self) -> Option<Poly> {
         let mut out = Poly::constant(1.0);
         for (f, k) in &self.den {
@@ -428,11 +419,6 @@ impl Ratio {
         } else {
             Some(out)
         }
-    }
-
-    /// Whether an atom occurs.
-    pub fn has(&self, atom: Atom) -> bool {
-        self.num.has(atom) || self.den.iter().any(|(f, _)| f.has(atom))
     }
 
     /// The atoms that occur.

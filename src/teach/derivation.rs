@@ -26,7 +26,9 @@ use std::collections::HashMap;
 /// A chain of equal sides, `a = b = c`, with an optional remark.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Relation {
+    /// The sides, left to right.
     pub sides: Vec<Term>,
+    /// A remark printed beside the chain (`x collected on the left`), if any.
     pub note: Option<String>,
 }
 
@@ -50,13 +52,16 @@ impl Relation {
 /// A titled group of relations: one junction, one element, one loop.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Block {
+    /// What the block is about: the junction, element or loop.
     pub title: String,
+    /// Its relations, in the order derived.
     pub relations: Vec<Relation>,
 }
 
 /// The whole derivation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Derivation {
+    /// The model's name.
     pub model: String,
     /// One block per junction, in declaration order.
     pub junctions: Vec<Block>,
@@ -68,6 +73,7 @@ pub struct Derivation {
     pub states: Vec<Relation>,
     /// The algebraic loops and derivative-causality systems solved at each evaluation.
     pub loops: Vec<Block>,
+    /// `name = ...`, one per `output`.
     pub outputs: Vec<Relation>,
     /// The state-space form, or why the model is not linear.
     pub linear: Result<StateSpace, String>,

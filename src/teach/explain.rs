@@ -27,6 +27,7 @@ pub struct ExplainedStep {
     pub depth: usize,
     /// The index into [`Causality::steps`].
     pub step: usize,
+    /// The step told as a sentence.
     pub text: String,
     /// Consequences, conflicts, derivative causality and loops found here.
     pub notes: Vec<String>,
@@ -35,6 +36,7 @@ pub struct ExplainedStep {
 /// The explanation of a causality assignment.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Explanation {
+    /// The model's name.
     pub model: String,
     /// The steps in the order of the tree: each step followed by what it forced.
     pub steps: Vec<ExplainedStep>,

@@ -50,9 +50,13 @@ pub struct Input {
 /// The matrices with their entries as expressions of the parameters.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Symbolic {
+    /// `A`, by rows, the shape of [`StateSpace::a`].
     pub a: Vec<Vec<Term>>,
+    /// `B`, by rows, the shape of [`StateSpace::b`].
     pub b: Vec<Vec<Term>>,
+    /// `C`, by rows, the shape of [`StateSpace::c`].
     pub c: Vec<Vec<Term>>,
+    /// `D`, by rows, the shape of [`StateSpace::d`].
     pub d: Vec<Vec<Term>>,
 }
 
@@ -62,15 +66,21 @@ pub struct Symbolic {
 /// with `n = states.len()`, `m = inputs.len()`, `p = outputs.len()`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StateSpace {
+    /// `x`: the states, in the state order of the equations.
     pub states: Vec<Symbol>,
+    /// `u`: the sources' values.
     pub inputs: Vec<Input>,
     /// The model's outputs that are linear, in declaration order.
     pub outputs: Vec<Symbol>,
     /// The outputs left out of `y` because they are not linear.
     pub left_out: Vec<String>,
+    /// `A`, `n x n`, with the parameters' values.
     pub a: Vec<Vec<f64>>,
+    /// `B`, `n x m`.
     pub b: Vec<Vec<f64>>,
+    /// `C`, `p x n`.
     pub c: Vec<Vec<f64>>,
+    /// `D`, `p x m`.
     pub d: Vec<Vec<f64>>,
     /// `None` when a loop of several unknowns is involved (they would have
     /// to be solved for by hand).
@@ -311,7 +321,9 @@ fn reads_graph(expr: &Expr) -> bool {
 /// the source text it comes from, when one can be named.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NotLinear {
+    /// What is not linear, as a phrase: `the model has no states`.
     pub why: String,
+    /// The source text it comes from, when one can be named.
     pub span: Option<Span>,
 }
 

@@ -15,7 +15,7 @@
 //! This module reads the other stages' results and builds text; it never
 //! prints and never changes what it reads.
 
-pub mod algebra;
+pub(crate) mod algebra;
 pub mod derivation;
 pub mod explain;
 pub mod linear;

@@ -10,7 +10,9 @@ use std::fmt::Write;
 /// `re ± im i`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pole {
+    /// The real part [1/s]: negative for a mode that decays.
     pub re: f64,
+    /// The imaginary part [rad/s], never negative: 0 for a real pole.
     pub im: f64,
 }
 

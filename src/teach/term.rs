@@ -22,8 +22,11 @@ use std::fmt::Write;
 /// command or `\mathit{..}`); `latex_sub` is the subscript without braces.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Symbol {
+    /// The plain-text spelling: `q_C3`.
     pub text: String,
+    /// The LaTeX of the letter: `q`, `\alpha`.
     pub latex_base: String,
+    /// The LaTeX subscript, if any: `C3`.
     pub latex_sub: Option<String>,
 }
 
@@ -67,27 +70,43 @@ fn cmp_latex(op: CmpOp) -> &'static str {
 pub enum Term {
     /// A number, never negative (a negative number is `Neg(Num)`).
     Num(f64),
+    /// A name.
     Sym(Symbol),
     /// The time derivative of a symbol, `dx/dt`.
     Dot(Symbol),
+    /// `-a`.
     Neg(Box<Term>),
+    /// `a + b`.
     Add(Box<Term>, Box<Term>),
+    /// `a - b`.
     Sub(Box<Term>, Box<Term>),
+    /// `a*b` in text, `a \, b` in LaTeX.
     Mul(Box<Term>, Box<Term>),
+    /// `a/b` in text, a `\frac` in LaTeX.
     Div(Box<Term>, Box<Term>),
+    /// `a ^ b`.
     Pow(Box<Term>, Box<Term>),
+    /// A built-in function applied to its arguments.
     Call(Builtin, Vec<Term>),
     /// A lookup table (or its derivative of `order`) at its argument:
     /// `xv(t)`, `xv'(x)`.
     Table {
+        /// The table, for its name.
         table: std::sync::Arc<Table>,
+        /// 0 for the table itself, 1 for its slope, ...
         order: u8,
+        /// Where it is read.
         arg: Box<Term>,
     },
+    /// A comparison: `a < b`.
     Cmp(CmpOp, Box<Term>, Box<Term>),
+    /// `a && b`.
     And(Box<Term>, Box<Term>),
+    /// `a || b`.
     Or(Box<Term>, Box<Term>),
+    /// `!a`.
     Not(Box<Term>),
+    /// `if cond { then } else { otherwise }`, in that order.
     If(Box<Term>, Box<Term>, Box<Term>),
 }
 

@@ -16,7 +16,9 @@ use std::fmt::Write;
 /// One symbol and its unit, as shown.
 #[derive(Debug, Clone, PartialEq)]
 pub struct UnitRow {
+    /// The symbol as text: `q_C3`, or `e1, f1` for a bond.
     pub symbol: String,
+    /// The unit as shown (`Pa`), or why none is known.
     pub unit: String,
 }
 
@@ -25,9 +27,11 @@ pub struct UnitRow {
 pub struct Units {
     /// False when the model writes no unit and was not checked.
     pub checked: bool,
+    /// One row per state, in the state order.
     pub states: Vec<UnitRow>,
     /// One row per bond: `e1, f1` and the two units.
     pub bonds: Vec<UnitRow>,
+    /// One row per parameter, in declaration order.
     pub params: Vec<UnitRow>,
 }
 
