@@ -37,7 +37,6 @@
 // marked below: their fields and variants are documented where they are
 // not evident. `runtime` stays so: it is pasted verbatim into emitted
 // programs, which keep their text.
-#[allow(missing_docs)]
 pub mod causality;
 pub mod codegen;
 pub mod diagnostics;

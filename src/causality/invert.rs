@@ -48,7 +48,12 @@ pub struct NotInvertible {
 #[derive(Debug, Clone, PartialEq)]
 pub enum SolveStep {
     /// `y <- (y - b) / a`.
-    Affine { a: Expr, b: Expr },
+    Affine {
+        /// The coefficient of the input, free of it.
+        a: Expr,
+        /// The term free of the input.
+        b: Expr,
+    },
     /// `y <- y + c`.
     Add(Expr),
     /// `y <- y - c`.
@@ -67,8 +72,11 @@ pub enum SolveStep {
     Apply(InverseFn),
     /// `y <- if cond { then(y) } else { otherwise(y) }` (the last step).
     Branch {
+        /// The law's condition, which does not involve the input.
         cond: Expr,
+        /// The steps that undo the law's `then` branch.
         then: Vec<SolveStep>,
+        /// The steps that undo its `else` branch.
         otherwise: Vec<SolveStep>,
     },
 }
@@ -100,13 +108,19 @@ pub enum InverseFn {
 
 /// What the inverse is built of: IR nodes in the equations stage, expressions in teaching.
 pub trait Builder {
+    /// What is built: an IR node, an expression.
     type Value: Clone;
     /// A subexpression of the law that does not involve the input.
     fn lower(&mut self, expr: &Expr) -> Self::Value;
+    /// A number.
     fn num(&mut self, value: f64) -> Self::Value;
+    /// `a op b`.
     fn binary(&mut self, op: BinaryOp, a: Self::Value, b: Self::Value) -> Self::Value;
+    /// `-a`.
     fn neg(&mut self, a: Self::Value) -> Self::Value;
+    /// A built-in applied to its arguments.
     fn call(&mut self, f: Builtin, args: Vec<Self::Value>) -> Self::Value;
+    /// `if cond { then } else { otherwise }`, `cond` true when not zero.
     fn select(
         &mut self,
         cond: Self::Value,
@@ -258,6 +272,7 @@ fn apply_fn<B: Builder>(f: &InverseFn, y: B::Value, b: &mut B) -> B::Value {
 /// for printing it (without the guards of the law's range), with the law's
 /// span on every new node.
 pub struct ExprBuilder {
+    /// The law's span, given to every node built.
     pub span: Span,
 }
 

@@ -17,16 +17,22 @@ use foldhash::HashSet;
 /// A variable that is computed, not integrated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Var {
+    /// The effort of a bond.
     Effort(EdgeIndex),
+    /// The flow of a bond.
     Flow(EdgeIndex),
+    /// A signal (`let`).
     Signal(SignalId),
 }
 
 /// One algebraic loop: the variables in it, and the bonds and elements they belong to.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AlgebraicLoop {
+    /// The variables that depend on each other around the loop.
     pub vars: Vec<Var>,
+    /// The bonds whose effort or flow is in `vars`, sorted.
     pub bonds: Vec<EdgeIndex>,
+    /// The elements at the ends of those bonds, sorted.
     pub elements: Vec<NodeIndex>,
 }
 

@@ -82,18 +82,23 @@ pub struct Causality {
 /// A law used in the other causal form, and how it is solved.
 #[derive(Debug, Clone, PartialEq)]
 pub struct InvertedLaw {
+    /// The element whose law it is.
     pub node: NodeIndex,
+    /// The port of the element, by index (0 for a one-port).
     pub port: usize,
     /// The variable the law is solved for: `e` or `f` of a resistor, `q` or
     /// `p` of a storage law, `f` (C) or `e` (I) of a rate law.
     pub solve_for: PortVariable,
+    /// How it is solved: in closed form or by Newton iteration.
     pub inverse: Inverse,
 }
 
 /// A port whose law bgc cannot use in the other causal form.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FixedLaw {
+    /// The element whose law it is.
     pub node: NodeIndex,
+    /// The port of the element, by index (0 for a one-port).
     pub port: usize,
     /// Whether its law makes it receive the effort.
     pub receives: bool,
@@ -115,7 +120,9 @@ pub struct SearchSummary {
 /// The causality of one port of a C or I.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StoragePort {
+    /// The C or I.
     pub node: NodeIndex,
+    /// The port of the element, by index (0 for a one-port).
     pub port: usize,
     /// Integral causality: the port carries a state.
     pub integral: bool,
@@ -151,7 +158,10 @@ pub enum Undone {
     /// Every valid assignment keeping it leaves a flow or an effort undetermined.
     Singular,
     /// The best assignment keeping it costs this much (more than the one kept).
-    Costlier { preferred: Cost },
+    Costlier {
+        /// The cost of the best assignment that keeps the preferred stroke.
+        preferred: Cost,
+    },
     /// No assignment keeping it does better than the one kept.
     NotBetter,
 }
@@ -159,6 +169,7 @@ pub enum Undone {
 /// One step of the procedure.
 #[derive(Debug, Clone)]
 pub struct Step {
+    /// Why the step placed its strokes.
     pub rule: Rule,
     /// The element that started the step, or the node that propagated.
     pub node: NodeIndex,
@@ -506,6 +517,7 @@ impl Causality {
 /// One link of a chain as it is told.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ChainLink {
+    /// A step, by its index into [`Causality::steps`].
     Step(usize),
     /// This many steps left out.
     Skipped(usize),

@@ -23,22 +23,34 @@ pub enum StrokeGrade {
     #[default]
     None,
     /// Every written stroke is the procedure's.
-    Agree { written: usize },
+    Agree {
+        /// How many bonds carry a written stroke.
+        written: usize,
+    },
     /// Some differ, but a valid assignment keeps them all, as good as the procedure's.
     Equivalent {
+        /// How many bonds carry a written stroke.
         written: usize,
+        /// The bonds whose written stroke is not the procedure's.
         differ: Vec<EdgeIndex>,
     },
     /// Some differ; a valid assignment keeps them all, but it costs more.
     Worse {
+        /// How many bonds carry a written stroke.
         written: usize,
+        /// The bonds whose written stroke is not the procedure's.
         differ: Vec<EdgeIndex>,
+        /// The cost of the best assignment that keeps the written strokes.
         theirs: Cost,
+        /// The cost of the procedure's assignment.
         ours: Cost,
     },
     /// No valid assignment keeps them: these are wrong (`E0033`).
     Invalid {
+        /// How many bonds carry a written stroke.
         written: usize,
+        /// The bonds to blame: those whose stroke no valid assignment keeps
+        /// even alone, else every one whose stroke is not the procedure's.
         wrong: Vec<EdgeIndex>,
     },
 }
