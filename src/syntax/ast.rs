@@ -592,7 +592,7 @@ pub struct InstanceDecl {
     pub submodel: Ident,
     /// The instance's name, which prefixes the names of its parts.
     pub name: Ident,
-    /// `[i]` or `[1..10]`: an instance of, or a whole, array.
+    /// `[i]` for one instance of an array, `[1..10]` for the whole array.
     pub index: Option<InstanceIndex>,
     /// The values given to parameters and inputs, in source order.
     pub args: Vec<Arg>,
