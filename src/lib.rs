@@ -37,13 +37,11 @@
 // marked below: their fields and variants are documented where they are
 // not evident. `runtime` stays so: it is pasted verbatim into emitted
 // programs, which keep their text.
-#[allow(missing_docs)]
 pub mod causality;
 pub mod codegen;
 pub mod diagnostics;
 pub mod dimensions;
 pub mod draw;
-#[allow(missing_docs)]
 pub mod elaborate;
 #[allow(missing_docs)]
 pub mod equations;
@@ -56,9 +54,7 @@ pub mod raster;
 pub mod runtime;
 pub mod sim;
 pub mod stack;
-#[allow(missing_docs)]
 pub mod syntax;
-#[allow(missing_docs)]
 pub mod teach;
 pub mod units;
 
