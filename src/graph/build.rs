@@ -49,6 +49,24 @@ pub(super) fn duplicate(sink: &mut Sink, what: &str, name: &ast::Ident, first: S
     );
 }
 
+/// The statements of a flat model sorted by kind (pass 1), each kept only
+/// when its name was new; the elements with the node each became.
+struct Declarations<'a> {
+    name: String,
+    description: Option<String>,
+    model_span: Option<Span>,
+    params: Vec<&'a ast::ParamDecl>,
+    signals: Vec<&'a ast::LetDecl>,
+    functions: Vec<ast::FnDecl>,
+    tables: Vec<&'a ast::TableDecl>,
+    elements: Vec<(NodeIndex, &'a ast::ElementDecl)>,
+    bonds: Vec<&'a ast::BondDecl>,
+    outputs: Vec<&'a ast::OutputDecl>,
+    inits: Vec<&'a ast::InitDecl>,
+    sims: Vec<&'a ast::SimDecl>,
+    stops: Vec<&'a ast::StopDecl>,
+}
+
 impl<'a> Builder<'a> {
     fn run(
         mut self,
@@ -56,7 +74,21 @@ impl<'a> Builder<'a> {
         files: &mut dyn DataFiles,
         sink: &mut Sink,
     ) -> BondGraph {
-        // Sized once: a graph grown by doubling holds up to twice its bonds.
+        let mut graph = self.sized_graph(model);
+        let decls = self.declare(model, &mut graph, sink);
+        self.connect(model, &mut graph, &decls.bonds, sink);
+        // The tables' data, before the expressions that call them.
+        let tables: Vec<std::sync::Arc<Table>> = decls
+            .tables
+            .iter()
+            .map(|decl| std::sync::Arc::new(super::tables::build_table(decl, files, sink)))
+            .collect();
+        self.resolve_expressions(model, graph, decls, tables, sink)
+    }
+
+    /// An empty graph (and namespaces) sized once for the model's nodes and
+    /// bonds: a graph grown by doubling holds up to twice its bonds.
+    fn sized_graph(&mut self, model: &FlatModel) -> DiGraph<Node, Bond> {
         let nodes = model
             .items
             .iter()
@@ -67,112 +99,73 @@ impl<'a> Builder<'a> {
             .filter(|i| matches!(i, Item::Bond(_)))
             .count();
         let nodes = nodes.count();
-        let mut graph = DiGraph::<Node, Bond>::with_capacity(nodes, bonds);
         self.nodes.reserve(nodes);
         self.bonds.reserve(bonds);
-        let mut name = String::from("model");
-        let mut description = None;
-        let mut params_ast = Vec::new();
-        let mut signals_ast = Vec::new();
-        let mut functions: Vec<ast::FnDecl> = Vec::new();
-        let mut element_decls = Vec::new();
-        let mut bond_decls = Vec::new();
-        let mut outputs_ast = Vec::new();
-        let mut inits_ast = Vec::new();
-        let mut sims = Vec::new();
-        let mut tables_ast = Vec::new();
-        let mut stops_ast = Vec::new();
-        let mut model_span: Option<Span> = None;
+        DiGraph::<Node, Bond>::with_capacity(nodes, bonds)
+    }
 
-        // Pass 1: namespaces and nodes.
+    /// Pass 1: the namespaces and the nodes; every other statement sorted
+    /// by kind for the passes after.
+    fn declare(
+        &mut self,
+        model: &'a FlatModel,
+        graph: &mut DiGraph<Node, Bond>,
+        sink: &mut Sink,
+    ) -> Declarations<'a> {
+        let mut decls = Declarations {
+            name: String::from("model"),
+            description: None,
+            model_span: None,
+            params: Vec::new(),
+            signals: Vec::new(),
+            functions: Vec::new(),
+            tables: Vec::new(),
+            elements: Vec::new(),
+            bonds: Vec::new(),
+            outputs: Vec::new(),
+            inits: Vec::new(),
+            sims: Vec::new(),
+            stops: Vec::new(),
+        };
         for item in &model.items {
             match item {
-                Item::Model(decl) => {
-                    if let Some(first) = model_span {
-                        sink.push(
-                            Diagnostic::error(codes::DUPLICATE_NAME, "the model is named twice")
-                                .with_primary(decl.span, "second `model` statement")
-                                .with_secondary(first, "first named here"),
-                        );
-                    }
-                    model_span = Some(decl.span);
-                    name = decl.name.name.clone();
-                    description = decl.description.clone();
-                }
+                Item::Model(decl) => decls.name_model(decl, sink),
                 Item::Param(decl) => {
-                    let def = ValueDef::Param(ParamId(params_ast.len()));
+                    let def = ValueDef::Param(ParamId(decls.params.len()));
                     if self.declare_value(sink, "parameter", &decl.name, def) {
-                        params_ast.push(decl);
+                        decls.params.push(decl);
                     }
                 }
                 Item::Let(decl) => {
-                    let def = ValueDef::Signal(SignalId(signals_ast.len()));
+                    let def = ValueDef::Signal(SignalId(decls.signals.len()));
                     if self.declare_value(sink, "signal", &decl.name, def) {
-                        signals_ast.push(decl);
+                        decls.signals.push(decl);
                     }
                 }
                 Item::Table(decl) => {
-                    let def = ValueDef::Table(TableId(tables_ast.len()));
+                    let def = ValueDef::Table(TableId(decls.tables.len()));
                     if self.declare_value(sink, "table", &decl.name, def) {
-                        tables_ast.push(decl);
+                        decls.tables.push(decl);
                     }
                 }
-                Item::Stop(decl) => stops_ast.push(decl),
-                Item::Function(decl) => {
-                    for (i, param) in decl.params.iter().enumerate() {
-                        if let Some(first) = decl.params[..i].iter().find(|p| p.name == param.name)
-                        {
-                            duplicate(sink, "argument", param, first.span);
-                        }
-                    }
-                    let def = ValueDef::Function(functions.len());
-                    if self.declare_value(sink, "function", &decl.name, def) {
-                        functions.push(decl.clone());
-                    }
-                }
+                Item::Stop(decl) => decls.stops.push(decl),
+                Item::Function(decl) => self.declare_function(decl, &mut decls.functions, sink),
                 Item::Junction(decl) => {
-                    if let Some(&first) = self.nodes.get(decl.name.name.as_str()) {
-                        duplicate(sink, "node", &decl.name, graph[first].name_span);
-                        continue;
-                    }
-                    let index = graph.add_node(Node {
-                        name: decl.name.name.clone(),
-                        name_span: decl.name.span,
-                        span: decl.span,
-                        description: decl.description.clone(),
-                        kind: NodeKind::Junction(decl.kind),
-                    });
-                    self.nodes.insert(&decl.name.name, index);
+                    let kind = |_: &mut Sink| NodeKind::Junction(decl.kind);
+                    self.add_node(graph, &decl.name, decl.span, &decl.description, kind, sink);
                 }
                 Item::Element(decl) => {
-                    if let Some(&first) = self.nodes.get(decl.name.name.as_str()) {
-                        duplicate(sink, "node", &decl.name, graph[first].name_span);
-                        continue;
+                    let kind = |sink: &mut Sink| new_element(decl, sink);
+                    let node =
+                        self.add_node(graph, &decl.name, decl.span, &decl.description, kind, sink);
+                    if let Some(index) = node {
+                        decls.elements.push((index, decl));
                     }
-                    let ports = element_ports(decl, sink);
-                    let index = graph.add_node(Node {
-                        name: decl.name.name.clone(),
-                        name_span: decl.name.span,
-                        span: decl.span,
-                        description: decl.description.clone(),
-                        kind: NodeKind::Element(Element {
-                            kind: decl.kind,
-                            ports,
-                            law: ElementLaw::LinearR {
-                                r: Expr {
-                                    kind: ExprKind::Number(f64::NAN),
-                                    span: decl.span,
-                                },
-                            },
-                        }),
-                    });
-                    self.nodes.insert(&decl.name.name, index);
-                    element_decls.push((index, decl));
                 }
-                Item::Bond(decl) => bond_decls.push(decl),
-                Item::Init(decl) => inits_ast.push(&**decl),
-                Item::Output(decl) => outputs_ast.push(decl),
-                Item::Sim(decl) => sims.push(decl),
+                Item::Bond(decl) => decls.bonds.push(decl),
+                Item::Init(decl) => decls.inits.push(&**decl),
+                Item::Output(decl) => decls.outputs.push(decl),
+                Item::Sim(decl) => decls.sims.push(decl),
                 // Elaboration leaves none of these in a flat model.
                 Item::Submodel(_)
                 | Item::Use(_)
@@ -182,75 +175,110 @@ impl<'a> Builder<'a> {
                 | Item::For(_) => {}
             }
         }
+        decls
+    }
 
-        // Pass 2: bonds.
-        let mut incomplete = self.add_bonds(&mut graph, &bond_decls, &model.bond_parts, sink);
+    /// A function declared (its arguments each named once).
+    fn declare_function(
+        &mut self,
+        decl: &'a ast::FnDecl,
+        functions: &mut Vec<ast::FnDecl>,
+        sink: &mut Sink,
+    ) {
+        for (i, param) in decl.params.iter().enumerate() {
+            if let Some(first) = decl.params[..i].iter().find(|p| p.name == param.name) {
+                duplicate(sink, "argument", param, first.span);
+            }
+        }
+        let def = ValueDef::Function(functions.len());
+        if self.declare_value(sink, "function", &decl.name, def) {
+            functions.push(decl.clone());
+        }
+    }
+
+    /// A junction or element added as a node, unless its name is taken;
+    /// `kind` is made only for a new name.
+    fn add_node(
+        &mut self,
+        graph: &mut DiGraph<Node, Bond>,
+        name: &'a ast::Ident,
+        span: Span,
+        description: &Option<String>,
+        kind: impl FnOnce(&mut Sink) -> NodeKind,
+        sink: &mut Sink,
+    ) -> Option<NodeIndex> {
+        if let Some(&first) = self.nodes.get(name.name.as_str()) {
+            duplicate(sink, "node", name, graph[first].name_span);
+            return None;
+        }
+        let kind = kind(sink);
+        let index = graph.add_node(Node {
+            name: name.name.clone(),
+            name_span: name.span,
+            span,
+            description: description.clone(),
+            kind,
+        });
+        self.nodes.insert(&name.name, index);
+        Some(index)
+    }
+
+    /// Pass 2: the bonds, then the bond count of every node and the power
+    /// directions.
+    fn connect(
+        &mut self,
+        model: &FlatModel,
+        graph: &mut DiGraph<Node, Bond>,
+        bond_decls: &[&'a ast::BondDecl],
+        sink: &mut Sink,
+    ) {
+        let mut incomplete = self.add_bonds(graph, bond_decls, &model.bond_parts, sink);
         incomplete.extend(
             model
                 .incomplete_nodes
                 .iter()
                 .filter_map(|name| self.nodes.get(name.as_str()).copied()),
         );
-        check_bond_counts(&mut graph, &incomplete, sink);
-        check_power_directions(&graph, sink);
+        check_bond_counts(graph, &incomplete, sink);
+        check_power_directions(graph, sink);
+    }
 
-        // The tables' data, before the expressions that call them.
-        let tables: Vec<std::sync::Arc<Table>> = tables_ast
-            .iter()
-            .map(|decl| std::sync::Arc::new(super::tables::build_table(decl, files, sink)))
-            .collect();
+    /// Pass 3: every expression resolved (parameters, signals, laws,
+    /// outputs, stop conditions, inits, settings), the laws put in the
+    /// graph, the unused definitions warned of and the parameter values
+    /// checked.
+    fn resolve_expressions(
+        &mut self,
+        model: &FlatModel,
+        mut graph: DiGraph<Node, Bond>,
+        decls: Declarations<'a>,
+        tables: Vec<std::sync::Arc<Table>>,
+        sink: &mut Sink,
+    ) -> BondGraph {
         let table_spans: Vec<Span> = tables.iter().map(|t| t.span).collect();
-
-        // Pass 3: expressions.
         let values = std::mem::take(&mut self.values);
         let nodes = std::mem::take(&mut self.nodes);
         let bonds = std::mem::take(&mut self.bonds);
-        let mut resolver = Resolver::new(
-            Names {
-                values: &values,
-                nodes: &nodes,
-                bonds: &bonds,
-                graph: &graph,
-                functions: &functions,
-                tables: &table_spans,
-            },
-            sink,
-        );
-
-        let (params, param_order) = resolve_params(&mut resolver, &params_ast);
-
-        let (signals, signal_order) = resolve_signals(&mut resolver, &signals_ast);
-
+        let names = Names {
+            values: &values,
+            nodes: &nodes,
+            bonds: &bonds,
+            graph: &graph,
+            functions: &decls.functions,
+            tables: &table_spans,
+        };
+        let mut resolver = Resolver::new(names, sink);
+        let (params, param_order) = resolve_params(&mut resolver, &decls.params);
+        let (signals, signal_order) = resolve_signals(&mut resolver, &decls.signals);
         // The laws go into the graph once the resolver, which reads its
         // names and ports (never its laws), is done with it; the `init`s
         // read them from here before.
-        let mut laws: HashMap<NodeIndex, ElementLaw> = HashMap::with_capacity(element_decls.len());
-        for (index, decl) in &element_decls {
-            let law = super::laws::resolve_law(&mut resolver, &graph, *index, decl);
-            laws.insert(*index, law);
-        }
-
-        let outputs = resolve_outputs(&mut resolver, &outputs_ast);
-
-        let stops = stops_ast
-            .iter()
-            .map(|decl| {
-                resolver.what = "a stop condition";
-                Stop {
-                    condition: resolver.resolve(&decl.condition, Context::Signal),
-                    span: decl.span,
-                }
-            })
-            .collect();
-        let inits = resolve_inits(
-            &mut resolver,
-            &graph,
-            &laws,
-            &nodes,
-            &inits_ast,
-            &model.default_inits,
-        );
-        let settings = resolve_settings(&mut resolver, &sims);
+        let laws = resolve_laws(&mut resolver, &graph, &decls.elements);
+        let outputs = resolve_outputs(&mut resolver, &decls.outputs);
+        let stops = resolve_stops(&mut resolver, &decls.stops);
+        let defaults = &model.default_inits;
+        let inits = resolve_inits(&mut resolver, &graph, &laws, &nodes, &decls.inits, defaults);
+        let settings = resolve_settings(&mut resolver, &decls.sims);
 
         // Unused definitions.
         let used = std::mem::take(&mut resolver.used);
@@ -263,8 +291,8 @@ impl<'a> Builder<'a> {
         self.warn_unused(&values, &used, &model.quiet_values, sink);
 
         let bond_graph = BondGraph {
-            name,
-            description,
+            name: decls.name,
+            description: decls.description,
             graph,
             params,
             param_order,
@@ -599,4 +627,65 @@ impl<'a> Builder<'a> {
             }
         }
     }
+}
+
+impl<'a> Declarations<'a> {
+    /// The `model` statement's name and description (`E0004` when the
+    /// model is named twice).
+    fn name_model(&mut self, decl: &ast::ModelDecl, sink: &mut Sink) {
+        if let Some(first) = self.model_span {
+            sink.push(
+                Diagnostic::error(codes::DUPLICATE_NAME, "the model is named twice")
+                    .with_primary(decl.span, "second `model` statement")
+                    .with_secondary(first, "first named here"),
+            );
+        }
+        self.model_span = Some(decl.span);
+        self.name = decl.name.name.clone();
+        self.description = decl.description.clone();
+    }
+}
+
+/// An element's node kind with its ports and a placeholder law (replaced
+/// once the laws are resolved).
+fn new_element(decl: &ast::ElementDecl, sink: &mut Sink) -> NodeKind {
+    let ports = element_ports(decl, sink);
+    NodeKind::Element(Element {
+        kind: decl.kind,
+        ports,
+        law: ElementLaw::LinearR {
+            r: Expr {
+                kind: ExprKind::Number(f64::NAN),
+                span: decl.span,
+            },
+        },
+    })
+}
+
+/// Every element's law, resolved against its kind.
+fn resolve_laws(
+    resolver: &mut Resolver,
+    graph: &DiGraph<Node, Bond>,
+    elements: &[(NodeIndex, &ast::ElementDecl)],
+) -> HashMap<NodeIndex, ElementLaw> {
+    let mut laws: HashMap<NodeIndex, ElementLaw> = HashMap::with_capacity(elements.len());
+    for (index, decl) in elements {
+        let law = super::laws::resolve_law(resolver, graph, *index, decl);
+        laws.insert(*index, law);
+    }
+    laws
+}
+
+/// The `stop when` conditions, resolved as signals.
+fn resolve_stops(resolver: &mut Resolver, decls: &[&ast::StopDecl]) -> Vec<Stop> {
+    decls
+        .iter()
+        .map(|decl| {
+            resolver.what = "a stop condition";
+            Stop {
+                condition: resolver.resolve(&decl.condition, Context::Signal),
+                span: decl.span,
+            }
+        })
+        .collect()
 }
