@@ -22,182 +22,231 @@ pub(super) fn resolve_law(
     let NodeKind::Element(element) = &graph[node].kind else {
         unreachable!("laws are resolved for elements only");
     };
-    let kind = decl.kind;
-    let keyword = kind.keyword();
     match &decl.body {
-        ElementBody::Value(value) => {
-            let (context, what) = match kind {
-                ElementKind::Se | ElementKind::Sf => {
-                    (Context::Unmodulated { time: true }, "a source value")
-                }
-                ElementKind::TF | ElementKind::GY => {
-                    (Context::Unmodulated { time: false }, "a modulus")
-                }
-                ElementKind::MSe | ElementKind::MSf => (Context::Signal, "a source value"),
-                ElementKind::MTF | ElementKind::MGY => (Context::Signal, "a modulus"),
-                _ => (Context::Signal, "a linear coefficient"),
-            };
-            resolver.what = what;
-            let value = resolver.resolve(value, context);
-            reject_own_ports(resolver, node, &value, what);
-            if element.ports.len() > 1 && !kind.is_two_port() {
-                resolver.sink.push(
-                    Diagnostic::error(
-                        codes::LAW_COUNT,
-                        format!(
-                            "the multiport {keyword} `{}` needs one law per port",
-                            decl.name.name
-                        ),
-                    )
-                    .with_primary(decl.name.span, "a single value cannot define several ports")
-                    .with_help(format!(
-                        "write a law block: `{keyword} {}({}) {{ ... }}`",
-                        decl.name.name,
-                        decl.ports
-                            .iter()
-                            .map(|p| p.name.as_str())
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    )),
-                );
-            }
-            match kind {
-                ElementKind::Se | ElementKind::MSe => ElementLaw::Source {
-                    var: PortVariable::Effort,
-                    value,
-                },
-                ElementKind::Sf | ElementKind::MSf => ElementLaw::Source {
-                    var: PortVariable::Flow,
-                    value,
-                },
-                ElementKind::R => ElementLaw::LinearR { r: value },
-                ElementKind::C => ElementLaw::LinearC { c: value },
-                ElementKind::I => ElementLaw::LinearI { i: value },
-                ElementKind::TF | ElementKind::MTF => ElementLaw::Transformer { modulus: value },
-                ElementKind::GY | ElementKind::MGY => ElementLaw::Gyrator { modulus: value },
-            }
-        }
-        ElementBody::Laws(laws) => {
-            if kind.is_two_port() {
-                resolver.sink.push(
-                    Diagnostic::error(
-                        codes::BAD_LAW_TARGET,
-                        format!("a {keyword} is defined by its modulus, not by laws"),
-                    )
-                    .with_primary(decl.name.span, "law block not allowed here")
-                    .with_help(format!(
-                        "write `{keyword} {} = m` (e1 = m*e2, f2 = m*f1 for a TF)",
-                        decl.name.name
-                    )),
-                );
-                return ElementLaw::Transformer {
-                    modulus: nan(decl.span),
-                };
-            }
-            let mut port_laws: Vec<PortLaw> = Vec::new();
-            // A law reported as malformed may have been meant for any port, so
-            // "no law" would only repeat that error.
-            let mut rejected = false;
-            for law in laws {
-                let Some(port) = law_port(resolver, element, decl, law) else {
-                    rejected = true;
-                    continue;
-                };
-                if !target_allowed(resolver, kind, law) {
-                    rejected = true;
-                    continue;
-                }
-                if let Some(first) = port_laws.iter().find(|l| l.port == port) {
-                    resolver.sink.push(
-                        Diagnostic::error(
-                            codes::LAW_COUNT,
-                            format!("{} has two laws", port_name(decl, element, port)),
-                        )
-                        .with_primary(law.target.span, "second law")
-                        .with_secondary(first.span, "first law")
-                        .with_note("each port has exactly one law, written in one causal form"),
-                    );
-                    continue;
-                }
-                resolver.what = "a law";
-                let context = match kind {
-                    ElementKind::Se | ElementKind::Sf => Context::Unmodulated { time: true },
-                    ElementKind::MSe | ElementKind::MSf => Context::Signal,
-                    _ => Context::Law(node),
-                };
-                let value = resolver.resolve(&law.value, context);
-                check_law_variables(resolver, kind, law, node, port, &value);
-                port_laws.push(PortLaw {
-                    port,
-                    target: law.target.var,
-                    rate: law.derivative,
-                    value,
-                    span: law.target.span,
-                });
-            }
-            for (index, port) in element.ports.iter().enumerate() {
-                if !rejected && !port_laws.iter().any(|l| l.port == index) {
-                    let examples: &[&str] = match kind {
-                        ElementKind::C => &["e = q/C", "der(e) = f/C"],
-                        ElementKind::I => &["f = p/m", "der(f) = e/m"],
-                        ElementKind::R => &["f = g(e)", "e = g(f)"],
-                        ElementKind::Se | ElementKind::MSe => &["e = value"],
-                        _ => &["f = value"],
-                    };
-                    // On a multiport every port variable carries its port's name.
-                    let with_port = |example: &str| -> String {
-                        if element.ports.len() == 1 {
-                            return example.to_string();
-                        }
-                        let mut out = String::new();
-                        let mut previous = ' ';
-                        for c in example.chars() {
-                            if matches!(c, 'e' | 'f' | 'q' | 'p') && !previous.is_alphanumeric() {
-                                out.push_str(&port.name);
-                                out.push('.');
-                            }
-                            out.push(c);
-                            previous = c;
-                        }
-                        out
-                    };
-                    let target = examples
-                        .iter()
-                        .map(|e| format!("`{}`", with_port(e)))
-                        .collect::<Vec<_>>()
-                        .join(" or ");
-                    resolver.sink.push(
-                        Diagnostic::error(
-                            codes::LAW_COUNT,
-                            format!("{} has no law", port_name(decl, element, index)),
-                        )
-                        .with_primary(
-                            if element.ports.len() == 1 {
-                                decl.name.span
-                            } else {
-                                port.span
-                            },
-                            "no law defines this port",
-                        )
-                        .with_help(format!("add a law such as {target}")),
-                    );
-                }
-            }
-            if kind.is_source() {
-                return match port_laws.into_iter().next() {
-                    Some(law) => ElementLaw::Source {
-                        var: law.target,
-                        value: law.value,
-                    },
-                    None => ElementLaw::Source {
-                        var: PortVariable::Effort,
-                        value: nan(decl.span),
-                    },
-                };
-            }
-            ElementLaw::PortLaws(port_laws)
-        }
+        ElementBody::Value(value) => value_law(resolver, element, node, decl, value),
+        ElementBody::Laws(laws) => law_block(resolver, element, node, decl, laws),
     }
+}
+
+/// The law of an element written `= value`: a source value, a modulus or a
+/// linear coefficient, by the element's kind (`E0016` on a multiport).
+fn value_law(
+    resolver: &mut Resolver,
+    element: &super::Element,
+    node: NodeIndex,
+    decl: &ast::ElementDecl,
+    value: &ast::Expr,
+) -> ElementLaw {
+    let kind = decl.kind;
+    let (context, what) = match kind {
+        ElementKind::Se | ElementKind::Sf => {
+            (Context::Unmodulated { time: true }, "a source value")
+        }
+        ElementKind::TF | ElementKind::GY => (Context::Unmodulated { time: false }, "a modulus"),
+        ElementKind::MSe | ElementKind::MSf => (Context::Signal, "a source value"),
+        ElementKind::MTF | ElementKind::MGY => (Context::Signal, "a modulus"),
+        _ => (Context::Signal, "a linear coefficient"),
+    };
+    resolver.what = what;
+    let value = resolver.resolve(value, context);
+    reject_own_ports(resolver, node, &value, what);
+    if element.ports.len() > 1 && !kind.is_two_port() {
+        let keyword = kind.keyword();
+        resolver.sink.push(
+            Diagnostic::error(
+                codes::LAW_COUNT,
+                format!(
+                    "the multiport {keyword} `{}` needs one law per port",
+                    decl.name.name
+                ),
+            )
+            .with_primary(decl.name.span, "a single value cannot define several ports")
+            .with_help(format!(
+                "write a law block: `{keyword} {}({}) {{ ... }}`",
+                decl.name.name,
+                decl.ports
+                    .iter()
+                    .map(|p| p.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )),
+        );
+    }
+    match kind {
+        ElementKind::Se | ElementKind::MSe => ElementLaw::Source {
+            var: PortVariable::Effort,
+            value,
+        },
+        ElementKind::Sf | ElementKind::MSf => ElementLaw::Source {
+            var: PortVariable::Flow,
+            value,
+        },
+        ElementKind::R => ElementLaw::LinearR { r: value },
+        ElementKind::C => ElementLaw::LinearC { c: value },
+        ElementKind::I => ElementLaw::LinearI { i: value },
+        ElementKind::TF | ElementKind::MTF => ElementLaw::Transformer { modulus: value },
+        ElementKind::GY | ElementKind::MGY => ElementLaw::Gyrator { modulus: value },
+    }
+}
+
+/// The law of an element written as a block of port laws: each law checked
+/// against its port and the element's kind, each port given exactly one.
+fn law_block(
+    resolver: &mut Resolver,
+    element: &super::Element,
+    node: NodeIndex,
+    decl: &ast::ElementDecl,
+    laws: &[ast::Law],
+) -> ElementLaw {
+    let kind = decl.kind;
+    if kind.is_two_port() {
+        let keyword = kind.keyword();
+        resolver.sink.push(
+            Diagnostic::error(
+                codes::BAD_LAW_TARGET,
+                format!("a {keyword} is defined by its modulus, not by laws"),
+            )
+            .with_primary(decl.name.span, "law block not allowed here")
+            .with_help(format!(
+                "write `{keyword} {} = m` (e1 = m*e2, f2 = m*f1 for a TF)",
+                decl.name.name
+            )),
+        );
+        return ElementLaw::Transformer {
+            modulus: nan(decl.span),
+        };
+    }
+    let mut port_laws: Vec<PortLaw> = Vec::new();
+    // A law reported as malformed may have been meant for any port, so
+    // "no law" would only repeat that error.
+    let mut rejected = false;
+    for law in laws {
+        let Some(port) = law_port(resolver, element, decl, law) else {
+            rejected = true;
+            continue;
+        };
+        if !target_allowed(resolver, kind, law) {
+            rejected = true;
+            continue;
+        }
+        if let Some(first) = port_laws.iter().find(|l| l.port == port) {
+            resolver.sink.push(
+                Diagnostic::error(
+                    codes::LAW_COUNT,
+                    format!("{} has two laws", port_name(decl, element, port)),
+                )
+                .with_primary(law.target.span, "second law")
+                .with_secondary(first.span, "first law")
+                .with_note("each port has exactly one law, written in one causal form"),
+            );
+            continue;
+        }
+        port_laws.push(resolve_port_law(resolver, kind, node, port, law));
+    }
+    if !rejected {
+        report_missing_laws(resolver, element, decl, &port_laws);
+    }
+    if kind.is_source() {
+        return match port_laws.into_iter().next() {
+            Some(law) => ElementLaw::Source {
+                var: law.target,
+                value: law.value,
+            },
+            None => ElementLaw::Source {
+                var: PortVariable::Effort,
+                value: nan(decl.span),
+            },
+        };
+    }
+    ElementLaw::PortLaws(port_laws)
+}
+
+/// One law of a block, resolved in its kind's context and its variables
+/// checked.
+fn resolve_port_law(
+    resolver: &mut Resolver,
+    kind: ElementKind,
+    node: NodeIndex,
+    port: usize,
+    law: &ast::Law,
+) -> PortLaw {
+    resolver.what = "a law";
+    let context = match kind {
+        ElementKind::Se | ElementKind::Sf => Context::Unmodulated { time: true },
+        ElementKind::MSe | ElementKind::MSf => Context::Signal,
+        _ => Context::Law(node),
+    };
+    let value = resolver.resolve(&law.value, context);
+    check_law_variables(resolver, kind, law, node, port, &value);
+    PortLaw {
+        port,
+        target: law.target.var,
+        rate: law.derivative,
+        value,
+        span: law.target.span,
+    }
+}
+
+/// `E0016` for every port of the element that no law defines, with
+/// example laws of its kind.
+fn report_missing_laws(
+    resolver: &mut Resolver,
+    element: &super::Element,
+    decl: &ast::ElementDecl,
+    port_laws: &[PortLaw],
+) {
+    for (index, port) in element.ports.iter().enumerate() {
+        if port_laws.iter().any(|l| l.port == index) {
+            continue;
+        }
+        let examples: &[&str] = match decl.kind {
+            ElementKind::C => &["e = q/C", "der(e) = f/C"],
+            ElementKind::I => &["f = p/m", "der(f) = e/m"],
+            ElementKind::R => &["f = g(e)", "e = g(f)"],
+            ElementKind::Se | ElementKind::MSe => &["e = value"],
+            _ => &["f = value"],
+        };
+        let one_port = element.ports.len() == 1;
+        let target = examples
+            .iter()
+            .map(|e| {
+                let e = if one_port {
+                    e.to_string()
+                } else {
+                    with_port(e, &port.name)
+                };
+                format!("`{e}`")
+            })
+            .collect::<Vec<_>>()
+            .join(" or ");
+        resolver.sink.push(
+            Diagnostic::error(
+                codes::LAW_COUNT,
+                format!("{} has no law", port_name(decl, element, index)),
+            )
+            .with_primary(
+                if one_port { decl.name.span } else { port.span },
+                "no law defines this port",
+            )
+            .with_help(format!("add a law such as {target}")),
+        );
+    }
+}
+
+/// An example law with its port variables named on a multiport's `port`
+/// (`e = q/C` on `a` reads `a.e = a.q/C`).
+fn with_port(example: &str, port: &str) -> String {
+    let mut out = String::new();
+    let mut previous = ' ';
+    for c in example.chars() {
+        if matches!(c, 'e' | 'f' | 'q' | 'p') && !previous.is_alphanumeric() {
+            out.push_str(port);
+            out.push('.');
+        }
+        out.push(c);
+        previous = c;
+    }
+    out
 }
 
 fn nan(span: crate::syntax::Span) -> Expr {
