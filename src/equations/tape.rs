@@ -312,170 +312,27 @@ pub struct Tape {
 impl Tape {
     /// Compiles the computation of `roots`, with `params` folded in.
     pub fn compile(eq: &Equations, params: &[f64], roots: &[NodeId], frozen: bool) -> Tape {
-        let ir = &eq.ir;
-        let n = ir.len();
-        let mut mask = vec![false; n];
-        mark(ir, &mut mask, roots.iter().copied());
-        let tear_node = |t: usize| ir.find(&Op::Tear(t as u32));
-        let sens_node = |t: usize, s: usize| {
-            ir.find(&Op::TearSens {
-                tear: t as u32,
-                state: s as u32,
-            })
+        let (mask, solve, sens) = mark_needed(eq, roots);
+        let level = levels(eq, &mask);
+        let (reg_of, node_of_reg) = allocate(&mask);
+        let plan = Plan {
+            eq,
+            mask,
+            solve,
+            sens,
+            level,
+            reg_of,
+            frozen,
         };
-        let mut solve = vec![false; eq.loops.len()];
-        let mut sens = vec![false; eq.loops.len()];
-        for (l, lp) in eq.loops.iter().enumerate().rev() {
-            let sens_used = lp.tears.iter().any(|&t| {
-                lp.sens
-                    .iter()
-                    .any(|(s, _)| sens_node(t, *s).is_some_and(|id| mask[id.index()]))
-            });
-            if sens_used {
-                sens[l] = true;
-                let partials: Vec<NodeId> = lp
-                    .sens
-                    .iter()
-                    .flat_map(|(_, p)| p.iter().copied())
-                    .collect();
-                mark(ir, &mut mask, partials);
-            }
-            let used = lp
-                .tears
-                .iter()
-                .any(|&t| tear_node(t).is_some_and(|id| mask[id.index()]));
-            if used || sens_used {
-                solve[l] = true;
-                mark(ir, &mut mask, lp.residuals.iter().chain(&lp.jac).copied());
-            }
-        }
-        // Levels: 2l+1 depends on loop l's unknowns, 2l+2 on its sensitivities.
-        let mut level = vec![0usize; n];
-        for i in 0..n {
-            if !mask[i] {
-                continue;
-            }
-            let op = ir.nodes[i].op;
-            level[i] = match op {
-                Op::Tear(t) => 2 * eq.tears[t as usize].loop_index + 1,
-                Op::TearSens { tear, .. } => 2 * eq.tears[tear as usize].loop_index + 2,
-                _ => op.args().map(|a| level[a.index()]).max().unwrap_or(0),
-            };
-        }
-        let mut reg_of = vec![u32::MAX; n];
-        let mut node_of_reg = vec![NodeId(0)];
-        let mut regs = vec![0.0];
-        for i in 0..n {
-            if mask[i] {
-                reg_of[i] = node_of_reg.len() as Reg;
-                node_of_reg.push(NodeId(i as u32));
-                regs.push(0.0);
-            }
-        }
-        let reg = |id: NodeId| reg_of[id.index()];
+        let mut regs = vec![0.0; node_of_reg.len()];
         let tables = eq.tables.clone();
-        // Fold the constants, in arena order.
-        for i in 0..n {
-            if !mask[i] || !ir.nodes[i].flags.constant {
-                continue;
-            }
-            let r = reg_of[i] as usize;
-            regs[r] = match ir.nodes[i].op {
-                Op::Const(v) => v.get(),
-                Op::Param(p) => params.get(p as usize).copied().unwrap_or(f64::NAN),
-                op => {
-                    let instr = instr_for(op, reg_of[i], &reg, false).expect("an operation");
-                    exec_one(&instr, &mut regs, 0.0, &[], &[], &tables);
-                    regs[r]
-                }
-            };
-        }
-        let bad_constant = (0..n)
-            .find(|&i| {
-                mask[i] && ir.nodes[i].flags.constant && !regs[reg_of[i] as usize].is_finite()
-            })
-            .map(|i| (NodeId(i as u32), regs[reg_of[i] as usize]));
-        let n_levels = 2 * eq.loops.len() + 1;
-        let mut by_level: Vec<Vec<usize>> = vec![Vec::new(); n_levels];
-        for i in 0..n {
-            if mask[i] && !ir.nodes[i].flags.constant {
-                by_level[level[i]].push(i);
-            }
-        }
-        let emit = |i: usize, out: &mut Vec<Instr>| {
-            if let Some(instr) = instr_for(ir.nodes[i].op, reg_of[i], &reg, frozen) {
-                out.push(instr);
-            }
-        };
-        // What depends on a loop's unknowns uses the true signs: with a
-        // frozen sign, `sign(e)*sqrt(abs(e))` would be `sqrt(abs(e))` for the
-        // Newton iterates past zero, a law with no root where the true one
-        // has one. The switching functions still stop the solver there.
-        let emit_live = |i: usize, out: &mut Vec<Instr>| {
-            if let Some(instr) = instr_for(ir.nodes[i].op, reg_of[i], &reg, false) {
-                out.push(instr);
-            }
-        };
-        let mut instrs = Vec::new();
-        let mut loops = Vec::new();
-        for &i in &by_level[0] {
-            emit(i, &mut instrs);
-        }
-        let sink_reg = |id: Option<NodeId>| id.map_or(0, &reg);
-        for (l, lp) in eq.loops.iter().enumerate() {
-            let nodes = &by_level[2 * l + 1];
-            if solve[l] {
-                let target = 2 * l + 1;
-                let mut in_body = vec![false; n];
-                let mut stack: Vec<NodeId> = lp.residuals.iter().chain(&lp.jac).copied().collect();
-                while let Some(id) = stack.pop() {
-                    let i = id.index();
-                    if in_body[i] || level[i] != target || ir.nodes[i].flags.constant {
-                        continue;
-                    }
-                    in_body[i] = true;
-                    stack.extend(ir.nodes[i].op.args());
-                }
-                let mut body = Vec::new();
-                for &i in nodes.iter().filter(|&&i| in_body[i]) {
-                    emit_live(i, &mut body);
-                }
-                instrs.push(Instr::SolveLoop {
-                    index: loops.len() as u32,
-                });
-                for &i in nodes.iter().filter(|&&i| !in_body[i]) {
-                    emit_live(i, &mut instrs);
-                }
-                let (mut sens_partials, mut sens_out) = (Vec::new(), Vec::new());
-                if sens[l] {
-                    for (s, partials) in &lp.sens {
-                        sens_partials.extend(partials.iter().map(|&p| reg(p)));
-                        sens_out.extend(lp.tears.iter().map(|&t| sink_reg(sens_node(t, *s))));
-                    }
-                    instrs.push(Instr::Sensitivity {
-                        index: loops.len() as u32,
-                    });
-                }
-                loops.push(TapeLoop {
-                    loop_index: l,
-                    tears: lp.tears.iter().map(|&t| sink_reg(tear_node(t))).collect(),
-                    residuals: lp.residuals.iter().map(|&r| reg(r)).collect(),
-                    jac: lp.jac.iter().map(|&a| reg(a)).collect(),
-                    linear: lp.linear,
-                    body,
-                    sens_partials,
-                    sens_out,
-                });
-            }
-            for &i in &by_level[2 * l + 2] {
-                emit_live(i, &mut instrs);
-            }
-        }
+        let bad_constant = plan.fold_constants(params, &mut regs, &tables);
+        let (instrs, loops) = plan.emit();
         let k = eq.loops.iter().map(|l| l.tears.len()).max().unwrap_or(0);
         Tape {
             instrs,
             loops,
-            roots: roots.iter().map(|&r| reg(r)).collect(),
+            roots: roots.iter().map(|&r| plan.reg(r)).collect(),
             node_of_reg,
             frozen,
             tables,
@@ -937,4 +794,233 @@ fn sensitivity(lp: &TapeLoop, r: &mut [f64], s: &mut Scratch) {
 /// The true sign of a switching function as a mode.
 pub fn mode_of(g: f64) -> i8 {
     sign(g) as i8
+}
+
+/// The IR node of tear variable `t`, if the derivation made one.
+fn tear_node(ir: &super::ir::Ir, t: usize) -> Option<NodeId> {
+    ir.find(&Op::Tear(t as u32))
+}
+
+/// The IR node of the sensitivity of tear `t` to state `s`, if any.
+fn sens_node(ir: &super::ir::Ir, t: usize, s: usize) -> Option<NodeId> {
+    ir.find(&Op::TearSens {
+        tear: t as u32,
+        state: s as u32,
+    })
+}
+
+/// The nodes `roots` need (with the residuals and Jacobians of the loops
+/// they depend on, and the partials of the sensitivities they read), which
+/// loops the tape solves and which loops' sensitivities it computes.
+fn mark_needed(eq: &Equations, roots: &[NodeId]) -> (Vec<bool>, Vec<bool>, Vec<bool>) {
+    let ir = &eq.ir;
+    let mut mask = vec![false; ir.len()];
+    mark(ir, &mut mask, roots.iter().copied());
+    let mut solve = vec![false; eq.loops.len()];
+    let mut sens = vec![false; eq.loops.len()];
+    for (l, lp) in eq.loops.iter().enumerate().rev() {
+        let sens_used = lp.tears.iter().any(|&t| {
+            lp.sens
+                .iter()
+                .any(|(s, _)| sens_node(ir, t, *s).is_some_and(|id| mask[id.index()]))
+        });
+        if sens_used {
+            sens[l] = true;
+            let partials: Vec<NodeId> = lp
+                .sens
+                .iter()
+                .flat_map(|(_, p)| p.iter().copied())
+                .collect();
+            mark(ir, &mut mask, partials);
+        }
+        let used = lp
+            .tears
+            .iter()
+            .any(|&t| tear_node(ir, t).is_some_and(|id| mask[id.index()]));
+        if used || sens_used {
+            solve[l] = true;
+            mark(ir, &mut mask, lp.residuals.iter().chain(&lp.jac).copied());
+        }
+    }
+    (mask, solve, sens)
+}
+
+/// The level of every needed node: 0 for what depends on no loop, 2l+1
+/// for what depends on loop l's unknowns, 2l+2 on its sensitivities.
+fn levels(eq: &Equations, mask: &[bool]) -> Vec<usize> {
+    let ir = &eq.ir;
+    let mut level = vec![0usize; ir.len()];
+    for i in 0..ir.len() {
+        if !mask[i] {
+            continue;
+        }
+        let op = ir.nodes[i].op;
+        level[i] = match op {
+            Op::Tear(t) => 2 * eq.tears[t as usize].loop_index + 1,
+            Op::TearSens { tear, .. } => 2 * eq.tears[tear as usize].loop_index + 2,
+            _ => op.args().map(|a| level[a.index()]).max().unwrap_or(0),
+        };
+    }
+    level
+}
+
+/// A register for every needed node, in arena order (register 0 is the
+/// sink of values nobody reads): the register of each node and the node
+/// of each register.
+fn allocate(mask: &[bool]) -> (Vec<Reg>, Vec<NodeId>) {
+    let mut reg_of = vec![u32::MAX; mask.len()];
+    let mut node_of_reg = vec![NodeId(0)];
+    for (i, _) in mask.iter().enumerate().filter(|(_, &m)| m) {
+        reg_of[i] = node_of_reg.len() as Reg;
+        node_of_reg.push(NodeId(i as u32));
+    }
+    (reg_of, node_of_reg)
+}
+
+/// What a tape computes and where: the needed nodes, the loops solved and
+/// those whose sensitivities are computed, each node's level and register.
+struct Plan<'a> {
+    eq: &'a Equations,
+    mask: Vec<bool>,
+    solve: Vec<bool>,
+    sens: Vec<bool>,
+    level: Vec<usize>,
+    reg_of: Vec<Reg>,
+    frozen: bool,
+}
+
+impl Plan<'_> {
+    fn reg(&self, id: NodeId) -> Reg {
+        self.reg_of[id.index()]
+    }
+
+    /// Register 0 for a node the derivation did not make.
+    fn sink_reg(&self, id: Option<NodeId>) -> Reg {
+        id.map_or(0, |id| self.reg(id))
+    }
+
+    /// The constants folded into `regs`, in arena order; the first one that
+    /// is not finite, with its value.
+    fn fold_constants(
+        &self,
+        params: &[f64],
+        regs: &mut [f64],
+        tables: &[Arc<Table>],
+    ) -> Option<(NodeId, f64)> {
+        let ir = &self.eq.ir;
+        let constant = |i: usize| self.mask[i] && ir.nodes[i].flags.constant;
+        for i in (0..ir.len()).filter(|&i| constant(i)) {
+            let r = self.reg_of[i] as usize;
+            regs[r] = match ir.nodes[i].op {
+                Op::Const(v) => v.get(),
+                Op::Param(p) => params.get(p as usize).copied().unwrap_or(f64::NAN),
+                op => {
+                    let reg = |id: NodeId| self.reg(id);
+                    let instr = instr_for(op, self.reg_of[i], &reg, false).expect("an operation");
+                    exec_one(&instr, regs, 0.0, &[], &[], tables);
+                    regs[r]
+                }
+            };
+        }
+        (0..ir.len())
+            .find(|&i| constant(i) && !regs[self.reg_of[i] as usize].is_finite())
+            .map(|i| (NodeId(i as u32), regs[self.reg_of[i] as usize]))
+    }
+
+    /// The instruction of node `i`, if it needs one. What depends on a
+    /// loop's unknowns is emitted with `frozen` false, the true signs: with
+    /// a frozen sign, `sign(e)*sqrt(abs(e))` would be `sqrt(abs(e))` for
+    /// the Newton iterates past zero, a law with no root where the true one
+    /// has one. The switching functions still stop the solver there.
+    fn push(&self, i: usize, frozen: bool, out: &mut Vec<Instr>) {
+        let reg = |id: NodeId| self.reg(id);
+        if let Some(instr) = instr_for(self.eq.ir.nodes[i].op, self.reg_of[i], &reg, frozen) {
+            out.push(instr);
+        }
+    }
+
+    /// The program: the nodes of level 0, then for each loop its solve (and
+    /// sensitivities) and what depends on them, level by level.
+    fn emit(&self) -> (Vec<Instr>, Vec<TapeLoop>) {
+        let ir = &self.eq.ir;
+        let mut by_level: Vec<Vec<usize>> = vec![Vec::new(); 2 * self.eq.loops.len() + 1];
+        for i in 0..ir.len() {
+            if self.mask[i] && !ir.nodes[i].flags.constant {
+                by_level[self.level[i]].push(i);
+            }
+        }
+        let mut instrs = Vec::new();
+        let mut loops = Vec::new();
+        for &i in &by_level[0] {
+            self.push(i, self.frozen, &mut instrs);
+        }
+        for l in 0..self.eq.loops.len() {
+            if self.solve[l] {
+                let index = loops.len() as u32;
+                loops.push(self.emit_loop(l, &by_level[2 * l + 1], index, &mut instrs));
+            }
+            for &i in &by_level[2 * l + 2] {
+                self.push(i, false, &mut instrs);
+            }
+        }
+        (instrs, loops)
+    }
+
+    /// Loop `l` (the `index`th the tape solves): its body (the nodes of
+    /// level 2l+1 its residuals and Jacobian read), the solve, the other
+    /// nodes of its level, and its sensitivities when needed.
+    fn emit_loop(
+        &self,
+        l: usize,
+        nodes: &[usize],
+        index: u32,
+        instrs: &mut Vec<Instr>,
+    ) -> TapeLoop {
+        let (ir, lp) = (&self.eq.ir, &self.eq.loops[l]);
+        let target = 2 * l + 1;
+        let mut in_body = vec![false; ir.len()];
+        let mut stack: Vec<NodeId> = lp.residuals.iter().chain(&lp.jac).copied().collect();
+        while let Some(id) = stack.pop() {
+            let i = id.index();
+            if in_body[i] || self.level[i] != target || ir.nodes[i].flags.constant {
+                continue;
+            }
+            in_body[i] = true;
+            stack.extend(ir.nodes[i].op.args());
+        }
+        let mut body = Vec::new();
+        for &i in nodes.iter().filter(|&&i| in_body[i]) {
+            self.push(i, false, &mut body);
+        }
+        instrs.push(Instr::SolveLoop { index });
+        for &i in nodes.iter().filter(|&&i| !in_body[i]) {
+            self.push(i, false, instrs);
+        }
+        let (mut sens_partials, mut sens_out) = (Vec::new(), Vec::new());
+        if self.sens[l] {
+            for (s, partials) in &lp.sens {
+                sens_partials.extend(partials.iter().map(|&p| self.reg(p)));
+                sens_out.extend(
+                    lp.tears
+                        .iter()
+                        .map(|&t| self.sink_reg(sens_node(ir, t, *s))),
+                );
+            }
+            instrs.push(Instr::Sensitivity { index });
+        }
+        TapeLoop {
+            loop_index: l,
+            tears: lp
+                .tears
+                .iter()
+                .map(|&t| self.sink_reg(tear_node(ir, t)))
+                .collect(),
+            residuals: lp.residuals.iter().map(|&r| self.reg(r)).collect(),
+            jac: lp.jac.iter().map(|&a| self.reg(a)).collect(),
+            linear: lp.linear,
+            body,
+            sens_partials,
+            sens_out,
+        }
+    }
 }
