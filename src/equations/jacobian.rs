@@ -123,86 +123,21 @@ impl<'a> Diff<'a> {
                 }
             }
             Op::Call1(f, a) => {
-                let c = match f {
-                    Fn1::Sqrt => {
-                        let r = ir.call1(Fn1::SafeRecip, id);
-                        let half = ir.num(0.5);
-                        Some(ir.mul(half, r))
-                    }
-                    Fn1::Exp => Some(id),
-                    Fn1::Ln => Some(ir.call1(Fn1::SafeRecip, a)),
-                    Fn1::Log10 => {
-                        let r = ir.call1(Fn1::SafeRecip, a);
-                        let k = ir.num(std::f64::consts::LOG10_E);
-                        Some(ir.mul(k, r))
-                    }
-                    Fn1::Sin => Some(ir.call1(Fn1::Cos, a)),
-                    Fn1::Cos => {
-                        let s = ir.call1(Fn1::Sin, a);
-                        Some(ir.neg(s))
-                    }
-                    Fn1::Tan => {
-                        let one = ir.num(1.0);
-                        let sq = ir.mul(id, id);
-                        Some(ir.add(one, sq))
-                    }
-                    Fn1::Atan => {
-                        let one = ir.num(1.0);
-                        let sq = ir.mul(a, a);
-                        let den = ir.add(one, sq);
-                        Some(ir.call1(Fn1::SafeRecip, den))
-                    }
-                    Fn1::Tanh => {
-                        let one = ir.num(1.0);
-                        let sq = ir.mul(id, id);
-                        Some(ir.sub(one, sq))
-                    }
-                    Fn1::SignOf => None,
-                    Fn1::SafeRecip => {
-                        let sq = ir.mul(id, id);
-                        Some(ir.neg(sq))
-                    }
-                    Fn1::Finite0 => Some(ir.num(1.0)),
-                };
+                let c = fn1_derivative(ir, f, id, a);
                 match c {
                     Some(c) => lin(ir, &[(Coef::Node(c), &g(self, a))]),
                     None => Vec::new(),
                 }
             }
             Op::Call2(Fn2::Atan2, y, x) => {
-                let xx = ir.mul(x, x);
-                let yy = ir.mul(y, y);
-                let w = ir.add(xx, yy);
-                let d = ir.call1(Fn1::SafeRecip, w);
-                let cy = ir.mul(x, d);
-                let yd = ir.mul(y, d);
-                let cx = ir.neg(yd);
+                let (cy, cx) = atan2_partials(ir, y, x);
                 lin(
                     ir,
                     &[(Coef::Node(cy), &g(self, y)), (Coef::Node(cx), &g(self, x))],
                 )
             }
             Op::Call2(Fn2::Ssqrt, a, b) => {
-                // f = a w^(-1/4), w = a^2 + b^2:
-                // df/da = w^(-1/4) (1 - a^2/(2w)), df/db = -a b w^(-1/4) / (2w).
-                let aa = ir.mul(a, a);
-                let bb = ir.mul(b, b);
-                let w = ir.add(aa, bb);
-                let s = ir.call1(Fn1::Sqrt, w);
-                let s = ir.call1(Fn1::Sqrt, s);
-                let rs = ir.call1(Fn1::SafeRecip, s);
-                let rw = ir.call1(Fn1::SafeRecip, w);
-                let half = ir.num(0.5);
-                let one = ir.num(1.0);
-                let t = ir.mul(aa, rw);
-                let t = ir.mul(half, t);
-                let t = ir.sub(one, t);
-                let ca = ir.mul(rs, t);
-                let ab = ir.mul(a, b);
-                let u = ir.mul(rs, rw);
-                let u = ir.mul(ab, u);
-                let u = ir.mul(half, u);
-                let cb = ir.neg(u);
+                let (ca, cb) = ssqrt_partials(ir, a, b);
                 lin(
                     ir,
                     &[(Coef::Node(ca), &g(self, a)), (Coef::Node(cb), &g(self, b))],
@@ -236,6 +171,89 @@ impl<'a> Diff<'a> {
             Op::Table { .. } | Op::TableSwitch { .. } => Vec::new(),
         }
     }
+}
+
+/// The derivative of `f` at `a`, `id` being `f(a)`; `None` where it is
+/// zero (the sign, piecewise constant).
+fn fn1_derivative(ir: &mut Ir, f: Fn1, id: NodeId, a: NodeId) -> Option<NodeId> {
+    match f {
+        Fn1::Sqrt => {
+            let r = ir.call1(Fn1::SafeRecip, id);
+            let half = ir.num(0.5);
+            Some(ir.mul(half, r))
+        }
+        Fn1::Exp => Some(id),
+        Fn1::Ln => Some(ir.call1(Fn1::SafeRecip, a)),
+        Fn1::Log10 => {
+            let r = ir.call1(Fn1::SafeRecip, a);
+            let k = ir.num(std::f64::consts::LOG10_E);
+            Some(ir.mul(k, r))
+        }
+        Fn1::Sin => Some(ir.call1(Fn1::Cos, a)),
+        Fn1::Cos => {
+            let s = ir.call1(Fn1::Sin, a);
+            Some(ir.neg(s))
+        }
+        Fn1::Tan => {
+            let one = ir.num(1.0);
+            let sq = ir.mul(id, id);
+            Some(ir.add(one, sq))
+        }
+        Fn1::Atan => {
+            let one = ir.num(1.0);
+            let sq = ir.mul(a, a);
+            let den = ir.add(one, sq);
+            Some(ir.call1(Fn1::SafeRecip, den))
+        }
+        Fn1::Tanh => {
+            let one = ir.num(1.0);
+            let sq = ir.mul(id, id);
+            Some(ir.sub(one, sq))
+        }
+        Fn1::SignOf => None,
+        Fn1::SafeRecip => {
+            let sq = ir.mul(id, id);
+            Some(ir.neg(sq))
+        }
+        Fn1::Finite0 => Some(ir.num(1.0)),
+    }
+}
+
+/// The partials of `atan2(y, x)` in `y` and in `x`.
+fn atan2_partials(ir: &mut Ir, y: NodeId, x: NodeId) -> (NodeId, NodeId) {
+    let xx = ir.mul(x, x);
+    let yy = ir.mul(y, y);
+    let w = ir.add(xx, yy);
+    let d = ir.call1(Fn1::SafeRecip, w);
+    let cy = ir.mul(x, d);
+    let yd = ir.mul(y, d);
+    let cx = ir.neg(yd);
+    (cy, cx)
+}
+
+/// The partials of `ssqrt(a, b)` in `a` and in `b`.
+fn ssqrt_partials(ir: &mut Ir, a: NodeId, b: NodeId) -> (NodeId, NodeId) {
+    // f = a w^(-1/4), w = a^2 + b^2:
+    // df/da = w^(-1/4) (1 - a^2/(2w)), df/db = -a b w^(-1/4) / (2w).
+    let aa = ir.mul(a, a);
+    let bb = ir.mul(b, b);
+    let w = ir.add(aa, bb);
+    let s = ir.call1(Fn1::Sqrt, w);
+    let s = ir.call1(Fn1::Sqrt, s);
+    let rs = ir.call1(Fn1::SafeRecip, s);
+    let rw = ir.call1(Fn1::SafeRecip, w);
+    let half = ir.num(0.5);
+    let one = ir.num(1.0);
+    let t = ir.mul(aa, rw);
+    let t = ir.mul(half, t);
+    let t = ir.sub(one, t);
+    let ca = ir.mul(rs, t);
+    let ab = ir.mul(a, b);
+    let u = ir.mul(rs, rw);
+    let u = ir.mul(ab, u);
+    let u = ir.mul(half, u);
+    let cb = ir.neg(u);
+    (ca, cb)
 }
 
 /// `sum_i coef_i * grad_i`.
