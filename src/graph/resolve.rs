@@ -252,6 +252,7 @@ impl<'a, 's> Resolver<'a, 's> {
         }
     }
 
+    /// A call: of a built-in, of a table, or of a `fn` of the model (inlined).
     fn call(
         &mut self,
         name: &ast::Ident,
@@ -260,147 +261,168 @@ impl<'a, 's> Resolver<'a, 's> {
         context: Context,
     ) -> Expr {
         if let Some(builtin) = Builtin::from_name(&name.name) {
-            let (lo, hi) = builtin.arity();
-            if args.len() < lo || args.len() > hi {
-                let expected = if lo == hi {
-                    format!("{lo}")
-                } else {
-                    format!("{lo} or {hi}")
-                };
-                self.sink.push(
-                    Diagnostic::error(
-                        codes::ARITY,
-                        format!(
-                            "`{}` takes {} argument{}, but {} {} given",
-                            name.name,
-                            expected,
-                            if hi == 1 { "" } else { "s" },
-                            args.len(),
-                            if args.len() == 1 { "was" } else { "were" }
-                        ),
-                    )
-                    .with_primary(span, format!("expected {expected}")),
-                );
-                self.discard_args(args, context);
-                return Self::nan(span);
-            }
-            if builtin.is_time_function() && !context.sees_time() {
-                self.invisible(
-                    span,
-                    &format!("{}(..), a function of time", name.name),
-                    context,
-                );
-                self.discard_args(args, context);
-                return Self::nan(span);
-            }
-            let resolved = args.iter().map(|a| self.resolve(a, context)).collect();
-            return Expr {
-                kind: ExprKind::Call(builtin, resolved),
-                span,
-            };
+            return self.builtin_call(builtin, name, args, span, context);
         }
         match self.names.values.get(name.name.as_str()).copied() {
             Some(ValueDef::Table(id)) => self.table_call(id, name, args, span, context),
-            Some(ValueDef::Function(index)) => {
-                self.used.insert(ValueDef::Function(index));
-                let function = &self.names.functions[index];
-                if self.inlining.contains(&index) {
-                    self.sink.push(
-                        Diagnostic::error(
-                            codes::DEFINITION_CYCLE,
-                            format!("function `{}` calls itself", function.name.name),
-                        )
-                        .with_primary(name.span, "recursive call")
-                        .with_secondary(function.name.span, "function defined here")
-                        .with_note("functions are inlined, so they cannot be recursive"),
-                    );
-                    return Self::nan(span);
-                }
-                if args.len() != function.params.len() {
-                    self.sink.push(
-                        Diagnostic::error(
-                            codes::ARITY,
-                            format!(
-                                "`{}` takes {} argument{}, but {} {} given",
-                                function.name.name,
-                                function.params.len(),
-                                if function.params.len() == 1 { "" } else { "s" },
-                                args.len(),
-                                if args.len() == 1 { "was" } else { "were" }
-                            ),
-                        )
-                        .with_primary(span, format!("expected {}", function.params.len()))
-                        .with_secondary(function.name.span, "function defined here"),
-                    );
-                    self.discard_args(args, context);
-                    return Self::nan(span);
-                }
-                let mut binding = HashMap::new();
-                for (param, arg) in function.params.iter().zip(args) {
-                    let value = self.resolve(arg, context);
-                    let size = node_count(&value);
-                    binding.insert(param.name.clone(), (value, size));
-                }
-                let body = function.body.clone();
-                self.inlining.push(index);
-                self.call_sites.push(span);
-                self.bindings.push(binding);
-                // Inside a function body, bare port letters are not the caller's ports.
-                let body_context = match context {
-                    Context::Law(_) => Context::Signal,
-                    other => other,
-                };
-                let mut result = self.resolve(&body, body_context);
-                self.bindings.pop();
-                self.call_sites.pop();
-                self.inlining.pop();
-                result.span = span;
-                result
-            }
+            Some(ValueDef::Function(index)) => self.inline_call(index, name, args, span, context),
             _ => {
-                let mut d = Diagnostic::error(
-                    codes::UNKNOWN_FUNCTION,
-                    format!("there is no function `{}`", name.name),
-                )
-                .with_primary(name.span, "not a built-in or a `fn` of this model");
-                let own: Vec<String> = self
-                    .names
-                    .values
-                    .iter()
-                    .filter(|(_, def)| matches!(def, ValueDef::Function(_) | ValueDef::Table(_)))
-                    .map(|(n, _)| n.to_string())
-                    .collect();
-                let builtins: Vec<String> =
-                    Builtin::ALL.iter().map(|b| b.name().to_string()).collect();
-                let candidates: Vec<String> = builtins.iter().chain(&own).cloned().collect();
-                let lookup_like = ["interp", "interp1", "lookup", "table", "tab", "csv"]
-                    .contains(&name.name.to_ascii_lowercase().as_str());
-                if let Some(s) = suggest(&name.name, candidates.iter()) {
-                    d = d.with_help(format!("did you mean `{s}`?"));
-                    self.used.extend(self.names.values.get(s.as_str()).copied());
-                } else if lookup_like {
-                    d = d.with_help("data to interpolate is a table, called like a function: `table xv = [0, 0; 0.1, 1e-3]` or `table xv = csv(\"xv.csv\", \"t\", \"xv\")`, then `xv(t)`");
-                }
-                d = d.with_note(format!(
-                    "the built-in functions are {}",
-                    builtins.join(", ")
-                ));
-                if !own.is_empty() {
-                    let mut own = own;
-                    own.sort();
-                    d = d.with_note(format!(
-                        "this model defines {}",
-                        own.iter()
-                            .map(|n| format!("`{n}`"))
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    ));
-                }
-                self.sink.push(d);
+                self.unknown_function(name);
                 self.discard_args(args, context);
                 Self::nan(span)
             }
         }
+    }
+
+    /// A built-in called with its arity, where it is visible.
+    fn builtin_call(
+        &mut self,
+        builtin: Builtin,
+        name: &ast::Ident,
+        args: &[ast::Expr],
+        span: Span,
+        context: Context,
+    ) -> Expr {
+        let (lo, hi) = builtin.arity();
+        if args.len() < lo || args.len() > hi {
+            let expected = if lo == hi {
+                format!("{lo}")
+            } else {
+                format!("{lo} or {hi}")
+            };
+            self.sink.push(
+                Diagnostic::error(
+                    codes::ARITY,
+                    arity_message(&name.name, &expected, hi == 1, args.len()),
+                )
+                .with_primary(span, format!("expected {expected}")),
+            );
+            self.discard_args(args, context);
+            return Self::nan(span);
+        }
+        if builtin.is_time_function() && !context.sees_time() {
+            self.invisible(
+                span,
+                &format!("{}(..), a function of time", name.name),
+                context,
+            );
+            self.discard_args(args, context);
+            return Self::nan(span);
+        }
+        let resolved = args.iter().map(|a| self.resolve(a, context)).collect();
+        Expr {
+            kind: ExprKind::Call(builtin, resolved),
+            span,
+        }
+    }
+
+    /// A call of the model's function `index`, inlined: its body resolved
+    /// with its parameters bound to the resolved arguments (`E0011` when it
+    /// calls itself, `E0006` for a wrong number of arguments).
+    fn inline_call(
+        &mut self,
+        index: usize,
+        name: &ast::Ident,
+        args: &[ast::Expr],
+        span: Span,
+        context: Context,
+    ) -> Expr {
+        self.used.insert(ValueDef::Function(index));
+        let function = &self.names.functions[index];
+        if self.inlining.contains(&index) {
+            self.sink.push(
+                Diagnostic::error(
+                    codes::DEFINITION_CYCLE,
+                    format!("function `{}` calls itself", function.name.name),
+                )
+                .with_primary(name.span, "recursive call")
+                .with_secondary(function.name.span, "function defined here")
+                .with_note("functions are inlined, so they cannot be recursive"),
+            );
+            return Self::nan(span);
+        }
+        let n_params = function.params.len();
+        if args.len() != n_params {
+            self.sink.push(
+                Diagnostic::error(
+                    codes::ARITY,
+                    arity_message(
+                        &function.name.name,
+                        &n_params.to_string(),
+                        n_params == 1,
+                        args.len(),
+                    ),
+                )
+                .with_primary(span, format!("expected {n_params}"))
+                .with_secondary(function.name.span, "function defined here"),
+            );
+            self.discard_args(args, context);
+            return Self::nan(span);
+        }
+        let mut binding = HashMap::new();
+        for (param, arg) in function.params.iter().zip(args) {
+            let value = self.resolve(arg, context);
+            let size = node_count(&value);
+            binding.insert(param.name.clone(), (value, size));
+        }
+        let body = function.body.clone();
+        self.inlining.push(index);
+        self.call_sites.push(span);
+        self.bindings.push(binding);
+        // Inside a function body, bare port letters are not the caller's ports.
+        let body_context = match context {
+            Context::Law(_) => Context::Signal,
+            other => other,
+        };
+        let mut result = self.resolve(&body, body_context);
+        self.bindings.pop();
+        self.call_sites.pop();
+        self.inlining.pop();
+        result.span = span;
+        result
+    }
+
+    /// `E0005` for a call of a function that does not exist, with the
+    /// nearest name, the built-ins and the model's own functions and tables.
+    fn unknown_function(&mut self, name: &ast::Ident) {
+        let mut d = Diagnostic::error(
+            codes::UNKNOWN_FUNCTION,
+            format!("there is no function `{}`", name.name),
+        )
+        .with_primary(name.span, "not a built-in or a `fn` of this model");
+        let own: Vec<String> = self
+            .names
+            .values
+            .iter()
+            .filter(|(_, def)| matches!(def, ValueDef::Function(_) | ValueDef::Table(_)))
+            .map(|(n, _)| n.to_string())
+            .collect();
+        let builtins: Vec<String> = Builtin::ALL.iter().map(|b| b.name().to_string()).collect();
+        let candidates: Vec<String> = builtins.iter().chain(&own).cloned().collect();
+        let lookup_like = ["interp", "interp1", "lookup", "table", "tab", "csv"]
+            .contains(&name.name.to_ascii_lowercase().as_str());
+        if let Some(s) = suggest(&name.name, candidates.iter()) {
+            d = d.with_help(format!("did you mean `{s}`?"));
+            self.used.extend(self.names.values.get(s.as_str()).copied());
+        } else if lookup_like {
+            d = d.with_help("data to interpolate is a table, called like a function: `table xv = [0, 0; 0.1, 1e-3]` or `table xv = csv(\"xv.csv\", \"t\", \"xv\")`, then `xv(t)`");
+        }
+        d = d.with_note(format!(
+            "the built-in functions are {}",
+            builtins.join(", ")
+        ));
+        if !own.is_empty() {
+            let mut own = own;
+            own.sort();
+            d = d.with_note(format!(
+                "this model defines {}",
+                own.iter()
+                    .map(|n| format!("`{n}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
+        self.sink.push(d);
     }
 
     /// `xv(u)`: a table at one argument, visible where time is.
@@ -812,4 +834,16 @@ fn node_count(expr: &Expr) -> usize {
     let mut n = 0;
     expr.walk(&mut |_| n += 1);
     n
+}
+
+/// The message of a call with the wrong number of arguments.
+fn arity_message(name: &str, expected: &str, one: bool, given: usize) -> String {
+    format!(
+        "`{}` takes {} argument{}, but {} {} given",
+        name,
+        expected,
+        if one { "" } else { "s" },
+        given,
+        if given == 1 { "was" } else { "were" }
+    )
 }
