@@ -366,6 +366,8 @@ impl<'a> Builder<'a> {
         true
     }
 
+    /// Pass 2's bonds, each added with its ports (two-ports assigned after);
+    /// the nodes whose bond counts would only repeat an error reported here.
     fn add_bonds(
         &mut self,
         graph: &mut DiGraph<Node, Bond>,
@@ -376,120 +378,88 @@ impl<'a> Builder<'a> {
         // (node, port) -> the bond that took it.
         let mut taken: HashMap<(NodeIndex, usize), Span> = HashMap::new();
         for decl in decls {
-            if let Some(&first) = self.bonds.get(decl.id.name.as_str()) {
-                sink.push(
-                    Diagnostic::error(
-                        codes::BAD_BOND,
-                        format!("bond {} is declared twice", decl.id.name),
-                    )
-                    .with_primary(decl.id.span, "declared again here")
-                    .with_secondary(graph[first].name_span, "first declared here")
-                    .with_help("give every bond its own number or name"),
-                );
-                continue;
-            }
-            let tail = self.endpoint(graph, &decl.tail, sink);
-            let head = self.endpoint(graph, &decl.head, sink);
-            let (Some((tail, tail_port)), Some((head, head_port))) = (tail, head) else {
-                continue;
-            };
-            if tail == head {
-                sink.push(
-                    Diagnostic::error(
-                        codes::BAD_BOND,
-                        format!(
-                            "bond {} connects `{}` to itself",
-                            decl.id.name, graph[tail].name
-                        ),
-                    )
-                    .with_primary(decl.head.span, "the same node as the tail")
-                    .with_help("a bond joins two different junctions or elements"),
-                );
-                continue;
-            }
-            let mut ok = true;
-            for (node, port, endpoint) in
-                [(tail, tail_port, &decl.tail), (head, head_port, &decl.head)]
-            {
-                let NodeKind::Element(element) = &graph[node].kind else {
-                    continue;
-                };
-                let Some(port) = port else { continue };
-                if let Some(&first) = taken.get(&(node, port)) {
-                    let label = if element.ports.len() > 1 {
-                        format!(
-                            "port `{}` of `{}`",
-                            element.ports[port].name, graph[node].name
-                        )
-                    } else {
-                        format!("`{}`", graph[node].name)
-                    };
-                    sink.push(
-                        Diagnostic::error(
-                            codes::PORT_REUSED,
-                            format!("{label} is connected by two bonds"),
-                        )
-                        .with_primary(endpoint.span, "second bond on this port")
-                        .with_secondary(first, "first bond on this port")
-                        .with_help(if element.ports.len() > 1 {
-                            "each port takes exactly one bond; connect the other bond to another port or put a junction in between"
-                        } else {
-                            "a one-port element takes exactly one bond; put a junction in between to share it"
-                        }),
-                    );
-                    ok = false;
-                } else {
-                    taken.insert((node, port), endpoint.span);
-                }
-            }
-            if !ok {
-                continue;
-            }
-            // A bond joined at ports: the units of each of its parts.
-            let parts = bond_parts.get(&decl.id.name).map(|p| {
-                Box::new(super::Parts {
-                    crossings: p.crossings.clone(),
-                    units: p
-                        .units
-                        .iter()
-                        .map(|u| u.as_ref().and_then(|u| units::read_bond_units(u, sink)))
-                        .collect(),
-                    named: p.named,
-                })
-            });
-            let bond = graph.add_edge(
-                tail,
-                head,
-                Bond {
-                    name: decl.id.name.clone(),
-                    name_span: decl.id.span,
-                    span: decl.span,
-                    tail_port: tail_port.unwrap_or(usize::MAX),
-                    head_port: head_port.unwrap_or(usize::MAX),
-                    stroke: decl.stroke,
-                    arrow_span: decl.arrow_span,
-                    tail_span: decl.tail.span,
-                    head_span: decl.head.span,
-                    units: match &parts {
-                        Some(p) => p.units.iter().flatten().next().cloned(),
-                        None => decl
-                            .unit
-                            .as_ref()
-                            .and_then(|u| units::read_bond_units(u, sink)),
-                    }
-                    .map(Box::new),
-                    description: decl.description.clone(),
-                    parts,
-                },
-            );
-            for (node, port) in [(tail, tail_port), (head, head_port)] {
-                if let (NodeKind::Element(element), Some(port)) = (&mut graph[node].kind, port) {
-                    element.ports[port].bond = Some(bond);
-                }
-            }
-            self.bonds.insert(&decl.id.name, bond);
+            self.add_bond(graph, decl, bond_parts, &mut taken, sink);
         }
         assign_two_ports(graph, sink);
+        self.incomplete_ends(graph, decls)
+    }
+
+    /// One bond added, unless its name is taken, an end is unknown, it
+    /// joins a node to itself or a port it needs has a bond already.
+    fn add_bond(
+        &mut self,
+        graph: &mut DiGraph<Node, Bond>,
+        decl: &'a ast::BondDecl,
+        bond_parts: &HashMap<String, crate::elaborate::BondParts>,
+        taken: &mut HashMap<(NodeIndex, usize), Span>,
+        sink: &mut Sink,
+    ) {
+        if let Some(&first) = self.bonds.get(decl.id.name.as_str()) {
+            sink.push(
+                Diagnostic::error(
+                    codes::BAD_BOND,
+                    format!("bond {} is declared twice", decl.id.name),
+                )
+                .with_primary(decl.id.span, "declared again here")
+                .with_secondary(graph[first].name_span, "first declared here")
+                .with_help("give every bond its own number or name"),
+            );
+            return;
+        }
+        let tail = self.endpoint(graph, &decl.tail, sink);
+        let head = self.endpoint(graph, &decl.head, sink);
+        let (Some((tail, tail_port)), Some((head, head_port))) = (tail, head) else {
+            return;
+        };
+        if tail == head {
+            sink.push(
+                Diagnostic::error(
+                    codes::BAD_BOND,
+                    format!(
+                        "bond {} connects `{}` to itself",
+                        decl.id.name, graph[tail].name
+                    ),
+                )
+                .with_primary(decl.head.span, "the same node as the tail")
+                .with_help("a bond joins two different junctions or elements"),
+            );
+            return;
+        }
+        let ends = [(tail, tail_port, &decl.tail), (head, head_port, &decl.head)];
+        if !take_ports(graph, &ends, taken, sink) {
+            return;
+        }
+        // A bond joined at ports: the units of each of its parts.
+        let parts = bond_parts.get(&decl.id.name).map(|p| {
+            Box::new(super::Parts {
+                crossings: p.crossings.clone(),
+                units: p
+                    .units
+                    .iter()
+                    .map(|u| u.as_ref().and_then(|u| units::read_bond_units(u, sink)))
+                    .collect(),
+                named: p.named,
+            })
+        });
+        let bond = graph.add_edge(
+            tail,
+            head,
+            new_bond(decl, tail_port, head_port, parts, sink),
+        );
+        for (node, port) in [(tail, tail_port), (head, head_port)] {
+            if let (NodeKind::Element(element), Some(port)) = (&mut graph[node].kind, port) {
+                element.ports[port].bond = Some(bond);
+            }
+        }
+        self.bonds.insert(&decl.id.name, bond);
+    }
+
+    /// The nodes at the ends of bonds that were reported and left out.
+    fn incomplete_ends(
+        &self,
+        graph: &DiGraph<Node, Bond>,
+        decls: &[&'a ast::BondDecl],
+    ) -> foldhash::HashSet<NodeIndex> {
         // The nodes at the ends of bonds that were reported and left out:
         // their bond counts would only repeat that error. A misspelt end
         // counts for the node it was suggested to mean (`sprin` for
@@ -688,4 +658,80 @@ fn resolve_stops(resolver: &mut Resolver, decls: &[&ast::StopDecl]) -> Vec<Stop>
             }
         })
         .collect()
+}
+
+/// The element ports a bond's two ends take, recorded in `taken`; false
+/// (with `E0010`) when one has a bond already.
+fn take_ports(
+    graph: &DiGraph<Node, Bond>,
+    ends: &[(NodeIndex, Option<usize>, &ast::Endpoint); 2],
+    taken: &mut HashMap<(NodeIndex, usize), Span>,
+    sink: &mut Sink,
+) -> bool {
+    let mut ok = true;
+    for &(node, port, endpoint) in ends {
+        let NodeKind::Element(element) = &graph[node].kind else {
+            continue;
+        };
+        let Some(port) = port else { continue };
+        if let Some(&first) = taken.get(&(node, port)) {
+            let label = if element.ports.len() > 1 {
+                format!(
+                    "port `{}` of `{}`",
+                    element.ports[port].name, graph[node].name
+                )
+            } else {
+                format!("`{}`", graph[node].name)
+            };
+            sink.push(
+                    Diagnostic::error(
+                        codes::PORT_REUSED,
+                        format!("{label} is connected by two bonds"),
+                    )
+                    .with_primary(endpoint.span, "second bond on this port")
+                    .with_secondary(first, "first bond on this port")
+                    .with_help(if element.ports.len() > 1 {
+                        "each port takes exactly one bond; connect the other bond to another port or put a junction in between"
+                    } else {
+                        "a one-port element takes exactly one bond; put a junction in between to share it"
+                    }),
+                );
+            ok = false;
+        } else {
+            taken.insert((node, port), endpoint.span);
+        }
+    }
+    ok
+}
+
+/// The bond of a declaration, its units read (those of a joined bond's
+/// first part that has any).
+fn new_bond(
+    decl: &ast::BondDecl,
+    tail_port: Option<usize>,
+    head_port: Option<usize>,
+    parts: Option<Box<super::Parts>>,
+    sink: &mut Sink,
+) -> Bond {
+    Bond {
+        name: decl.id.name.clone(),
+        name_span: decl.id.span,
+        span: decl.span,
+        tail_port: tail_port.unwrap_or(usize::MAX),
+        head_port: head_port.unwrap_or(usize::MAX),
+        stroke: decl.stroke,
+        arrow_span: decl.arrow_span,
+        tail_span: decl.tail.span,
+        head_span: decl.head.span,
+        units: match &parts {
+            Some(p) => p.units.iter().flatten().next().cloned(),
+            None => decl
+                .unit
+                .as_ref()
+                .and_then(|u| units::read_bond_units(u, sink)),
+        }
+        .map(Box::new),
+        description: decl.description.clone(),
+        parts,
+    }
 }
