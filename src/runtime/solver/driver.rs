@@ -85,6 +85,13 @@ pub struct Integrator {
     ybuf: Vec<f64>,
     scratch: Scratch,
     zeno: Zeno,
+    /// Per switching function: the mode its last change left and the event
+    /// (`ev.stats.events`) of that change (see [`Integrator::restart_at_surface`]).
+    left_mode: Vec<i8>,
+    left_event: Vec<usize>,
+    /// Per switching function: on a hold placed by a restart loop, which
+    /// a side's non-finite field does not end (see [`Integrator::leaves_surface`]).
+    looped: Vec<bool>,
     span: f64,
     te_idx: usize,
     stopped: bool,
@@ -257,6 +264,9 @@ impl Integrator {
             ybuf: vec![0.0; n],
             scratch: Scratch::new(n, ns),
             zeno: Zeno::new(ns, span),
+            left_mode: vec![0; ns],
+            left_event: vec![usize::MAX; ns],
+            looped: vec![false; ns],
             span,
             te_idx: 0,
             stopped: false,
@@ -459,19 +469,24 @@ impl Integrator {
             &mut self.scratch,
             &mut self.xr,
         );
-        let Some(s) = found else {
+        let Some((s, d)) = found else {
             return Ok(false);
         };
         self.recovery.surface_restarts += 1;
         self.ev.stats.events += 1;
-        let t_c = self.t + s;
+        let t_c = self.t + s + d;
         // The rows on the way: the restart's Euler line `x + (tau - t) f0`
-        // (within the tolerance by its error test). The next step starts at
-        // `t_c`; its dense output does not reach back before it.
-        let (t, x, f0) = (self.t, &self.x, &self.scratch.f0);
+        // (within the tolerance by its error test) to the surface, then the
+        // move off it along the new modes' field `f1`. The next step starts
+        // at `t_c`; its dense output does not reach back before it.
+        let (t, x, sc) = (self.t, &self.x, &self.scratch);
         let line = &mut |tau: f64, out: &mut [f64]| {
             for i in 0..out.len() {
-                out[i] = x[i] + (tau - t) * f0[i];
+                out[i] = if tau <= t + s {
+                    x[i] + (tau - t) * sc.f0[i]
+                } else {
+                    sc.x_c[i] + (tau - t - s) * sc.f1[i]
+                };
             }
         };
         if let Err(kind) = emit(line, t_c, &self.xr, grid, gi, &mut self.ybuf, output) {
@@ -491,9 +506,25 @@ impl Integrator {
             &self.x,
         );
         self.g.copy_from_slice(&self.g_tmp);
+        let event = self.ev.stats.events;
         for k in 0..self.ns {
             let new = self.scratch.new_modes[k];
-            if new != self.ev.modes[k] {
+            if new == self.ev.modes[k] {
+                continue;
+            }
+            // A restart that sends a function straight back to the mode it
+            // left at the event just before: the two modes hand the state
+            // to each other on the surface (a side's law undefined beside
+            // it). Hold the function there instead of looping.
+            let back = new == self.left_mode[k] && self.left_event[k].wrapping_add(1) == event;
+            if back && !self.zeno.is_held(k) {
+                self.zeno.hold(k, t_c);
+                self.ev.set_mode(k, 0);
+                self.ev.stats.zeno_holds += 1;
+                self.recovery.surface_holds += 1;
+                self.left_event[k] = usize::MAX;
+                self.looped[k] = true;
+            } else {
                 self.set_mode(k, new, t_c);
             }
         }
@@ -825,6 +856,7 @@ impl Integrator {
                 left |= leaves;
                 if expired || leaves {
                     self.zeno.release(k);
+                    self.looped[k] = false;
                     let s = events::sign(self.g[k]);
                     restart |= s != self.ev.modes[k];
                     self.ev.set_mode(k, s);
@@ -871,6 +903,10 @@ impl Integrator {
         let (a, b) = self.ev.side_rates(sys, self.t, &self.x, &self.g, k);
         match (a, b) {
             (Some(a), Some(b)) => !events::sliding(a, b) && !self.within_tolerance(sys, k),
+            // A hold placed on a restart loop stays while the finite side
+            // pushes towards the surface and the state is within tolerance.
+            (Some(a), None) => !(self.looped[k] && a > 0.0 && self.within_tolerance(sys, k)),
+            (None, Some(b)) => !(self.looped[k] && b < 0.0 && self.within_tolerance(sys, k)),
             _ => true,
         }
     }
@@ -1105,6 +1141,8 @@ impl Integrator {
 
     /// Sets mode `k` to `s` at an event at time `t`, through the Zeno guard.
     fn set_mode(&mut self, k: usize, s: i8, t: f64) {
+        self.left_mode[k] = self.ev.modes[k];
+        self.left_event[k] = self.ev.stats.events;
         if self.zeno.record(k, t) {
             self.ev.set_mode(k, 0);
             self.ev.stats.zeno_holds += 1;

@@ -73,6 +73,10 @@ const P: [[f64; 3]; 3] = [
 const NEWTON_MAXITER: usize = 6;
 const FAC_MIN: f64 = 0.2;
 const FAC_MAX: f64 = 10.0;
+/// A switching function that a converged step moves by more than this many
+/// times its size at the step start makes the Jacobian suspect (see
+/// [`Radau5::step`]).
+const LAW_MOVE: f64 = 10.0;
 
 /// Result of the simplified Newton iteration.
 enum Newton {
@@ -84,7 +88,8 @@ enum Newton {
 /// RADAU5 workspace and controller state.
 ///
 /// Invariants: `jac` is the Jacobian at the current step start when
-/// `jac_ok && jac_fresh`, at an older accepted point when only `jac_ok`. `lu_re`/`lu_c` hold the factors of
+/// `jac_ok && jac_fresh`, at an older accepted point or at the end of an
+/// attempted step ([`Radau5::law_moved`]) when only `jac_ok`. `lu_re`/`lu_c` hold the factors of
 /// `MU/h I - J` for `h == lu_h` (NaN: none). `f0 = f(t, x)` at the step start
 /// when `f0_ok`. After an accepted step, `ynew` is the new state and
 /// `q`, `y_old`, `t_old`, `h_old` the dense output (`has_sol`).
@@ -118,6 +123,14 @@ pub struct Radau5 {
     rejected: bool,
     h_acc_old: f64,
     err_acc_old: f64,
+    /// The switching functions at the step start (`g0_ok`) and at the
+    /// converged end of a step.
+    g0: Vec<f64>,
+    g1: Vec<f64>,
+    g0_ok: bool,
+    /// The stages of the first converged iteration, kept while it is
+    /// continued with a Jacobian taken again.
+    z_first: Vec<f64>,
 }
 
 impl Radau5 {
@@ -153,6 +166,10 @@ impl Radau5 {
             rejected: false,
             h_acc_old: 0.0,
             err_acc_old: 0.0,
+            g0: vec![0.0; sys.n_switches()],
+            g1: vec![0.0; sys.n_switches()],
+            g0_ok: false,
+            z_first: vec![0.0; 3 * n],
         }
     }
 
@@ -164,6 +181,7 @@ impl Radau5 {
         self.jac_fresh = false;
         self.lu_h = f64::NAN;
         self.f0_ok = false;
+        self.g0_ok = false;
         self.has_sol = false;
         self.first = true;
         self.rejected = false;
@@ -289,6 +307,70 @@ impl Radau5 {
         Newton::Diverged
     }
 
+    /// Whether the converged stages move a switching function that is not on
+    /// hold (`modes[k] != 0`) by more than [`LAW_MOVE`] times its size at
+    /// the step start `(t, x)`: then the state started beside the point
+    /// where that function switches, where a law may have an infinite
+    /// slope (`sqrt|e|` at `e = 0`), and the Jacobian taken there can make
+    /// the simplified Newton iteration look converged while it barely moved
+    /// the law's argument (its increments are swamped by the other states').
+    fn law_moved<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        modes: &[i8],
+    ) -> bool {
+        if self.g0.is_empty() {
+            return false;
+        }
+        let n = self.n;
+        if !self.g0_ok {
+            sys.switches(t, x, &mut self.g0);
+            self.g0_ok = true;
+        }
+        for i in 0..n {
+            self.ytmp[i] = x[i] + self.z[2 * n + i];
+        }
+        sys.switches(t + h, &self.ytmp, &mut self.g1);
+        (0..self.g0.len()).any(|k| {
+            let (a, b) = (self.g0[k], self.g1[k]);
+            modes[k] != 0 && (b - a).abs() > LAW_MOVE * a.abs()
+        })
+    }
+
+    /// After [`Radau5::law_moved`]: the Jacobian taken again at the end of
+    /// the step (`x + z_3`, where the stages are), and the Newton iteration
+    /// continued from the stages with it. The collocation solution does not
+    /// depend on the Jacobian, only the iteration's convergence does.
+    /// `Some((iterations, rate))`; `None` if the continued iteration failed
+    /// (the caller keeps the first one's stages, as before this check).
+    fn newton_at_end<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        tol: f64,
+    ) -> Option<(usize, f64)> {
+        let n = self.n;
+        for i in 0..n {
+            self.ytmp[i] = x[i] + self.z[2 * n + i];
+        }
+        ev.rhs(sys, t + h, &self.ytmp, &mut self.err).ok()?;
+        self.jac.evaluate(sys, ev, t + h, &self.ytmp, &self.err);
+        self.jac_fresh = false;
+        if !self.factor(h, ev) {
+            return None;
+        }
+        match self.newton(sys, ev, t, x, h, tol) {
+            Newton::Converged { iters, rate } => Some((iters, rate)),
+            _ => None,
+        }
+    }
+
     /// Gustafsson's predictive factor `h_new / h` (before safety and limits).
     fn predict(&self, h: f64, err: f64) -> f64 {
         let mult = if self.first || self.h_acc_old == 0.0 || err == 0.0 {
@@ -327,7 +409,7 @@ impl Radau5 {
             self.scale[i] = atol[i] + x[i].abs() * rtol;
         }
         let tol = (10.0 * f64::EPSILON / rtol).max(0.03f64.min(rtol.sqrt()));
-        let (iters, rate) = loop {
+        let (mut iters, mut rate) = loop {
             if self.lu_h != h && !self.factor(h, ev) {
                 self.rejected = true;
                 return StepOutcome::Singular { h_next: 0.5 * h };
@@ -366,6 +448,13 @@ impl Radau5 {
                 }
             }
         };
+        if self.law_moved(sys, t, x, h, &ev.modes) {
+            self.z_first.copy_from_slice(&self.z);
+            match self.newton_at_end(sys, ev, t, x, h, tol) {
+                Some((more, last)) => (iters, rate) = (iters + more, last),
+                None => self.z.copy_from_slice(&self.z_first),
+            }
+        }
         for i in 0..n {
             self.ynew[i] = x[i] + self.z[2 * n + i];
         }
@@ -424,6 +513,7 @@ impl Radau5 {
         self.h_old = h;
         self.has_sol = true;
         self.f0_ok = false;
+        self.g0_ok = false;
         if recompute_jac {
             self.jac_ok = false;
         }

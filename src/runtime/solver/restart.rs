@@ -23,6 +23,11 @@ pub struct Scratch {
     pub modes: Vec<i8>,
     /// The modes a switching-point restart found (length `ns`).
     pub new_modes: Vec<i8>,
+    /// The restart's point on the surface, before [`step_off`] moved it.
+    pub x_c: Vec<f64>,
+    /// The field and the switching functions where [`step_off`] moves to.
+    pub f_off: Vec<f64>,
+    pub g_off: Vec<f64>,
 }
 
 impl Scratch {
@@ -34,6 +39,9 @@ impl Scratch {
             y: vec![0.0; n],
             modes: vec![0; ns],
             new_modes: vec![0; ns],
+            x_c: vec![0.0; n],
+            f_off: vec![0.0; n],
+            g_off: vec![0.0; ns],
         }
     }
 }
@@ -109,9 +117,11 @@ pub fn starting_step<S: OdeSystem + ?Sized>(
 /// other side) and puts the state there into `x_out` when that Euler step
 /// passes the error test of its Heun companion (`rtol`, `atol`, within
 /// [`SURFACE_ERROR`]), the
-/// derivative past the crossing taken in the new modes. Gives `Some(s_c)` on
-/// success, with the new modes in `s.new_modes` and the switching functions
-/// at `(t + s_c, x_out)` in `g_tmp`; the caller sets the modes. `g` holds the
+/// derivative past the crossing taken in the new modes (in `s.f1`); a state
+/// exactly on a surface is then moved off it ([`step_off`]). Gives
+/// `Some((s_c, d))` on success, the state `x_out` at `t + s_c + d` (`s.x_c`
+/// at `t + s_c` when `d > 0`), with the new modes in `s.new_modes` and the
+/// switching functions at `x_out` in `g_tmp`; the caller sets the modes. `g` holds the
 /// switching functions at `(t, x)`; `ev.modes` are as they were on return.
 pub fn surface_restart<S: OdeSystem + ?Sized>(
     sys: &mut S,
@@ -126,7 +136,7 @@ pub fn surface_restart<S: OdeSystem + ?Sized>(
     zeno: &Zeno,
     s: &mut Scratch,
     x_out: &mut [f64],
-) -> Option<f64> {
+) -> Option<(f64, f64)> {
     let n = x.len();
     let ns = g.len();
     if ns == 0 || s_max.is_nan() || s_max <= 0.0 || ev.rhs(sys, t, x, &mut s.f0).is_err() {
@@ -224,5 +234,74 @@ pub fn surface_restart<S: OdeSystem + ?Sized>(
     for i in 0..n {
         s.y[i] = 0.5 * s_c * (s.f1[i] - s.f0[i]);
     }
-    (err_norm(&s.y, x, x_out, atol, rtol) <= SURFACE_ERROR).then_some(s_c)
+    if err_norm(&s.y, x, x_out, atol, rtol) > SURFACE_ERROR {
+        return None;
+    }
+    let off = step_off(sys, ev, t + s_c, x_out, rtol, atol, g_tmp, zeno, s);
+    Some((s_c, off))
+}
+
+/// After [`surface_restart`] put the state `x_out` at `t_c` and found the
+/// new modes (`s.new_modes`, the field there in them in `s.f1`, the
+/// switching functions in `g`): if a function is exactly `0` there, the
+/// state is moved off its surface along `s.f1` by [`SURFACE_ERROR`] of the
+/// tolerance, onto the side of its new mode, so that no method starts on the
+/// surface itself, where a law of the new mode may have an infinite slope
+/// (`sqrt(e)` at `e = 0`) and the Newton iteration of the implicit methods
+/// fails at every step size. Gives the time moved (`0`: the state stays, as
+/// when the move does not reach that side, changes another function's side
+/// or its field is not finite); on a move `x_out`, `g` and `s.f1` are at the
+/// new point, and `s.x_c` keeps the point on the surface.
+fn step_off<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    ev: &mut Eval,
+    t_c: f64,
+    x_out: &mut [f64],
+    rtol: f64,
+    atol: &[f64],
+    g: &mut [f64],
+    zeno: &Zeno,
+    s: &mut Scratch,
+) -> f64 {
+    let on_surface = |k: usize| !zeno.is_held(k) && s.new_modes[k] != 0 && g[k] == 0.0;
+    if !(0..g.len()).any(on_surface) {
+        return 0.0;
+    }
+    let n = x_out.len();
+    let mut rate = 0.0f64;
+    for i in 0..n {
+        rate = rate.max(s.f1[i].abs() / (atol[i] + rtol * x_out[i].abs()));
+    }
+    let d = SURFACE_ERROR / rate;
+    if !d.is_finite() || d <= 0.0 {
+        return 0.0;
+    }
+    for i in 0..n {
+        s.x_c[i] = x_out[i];
+        s.y[i] = x_out[i] + d * s.f1[i];
+    }
+    sys.switches(t_c + d, &s.y, &mut s.g_off);
+    let lands = (0..g.len()).all(|k| {
+        let mode = s.new_modes[k];
+        if on_surface(k) {
+            events::sign(s.g_off[k]) == mode
+        } else {
+            zeno.is_held(k) || mode == 0 || !events::crossed(mode, s.g_off[k])
+        }
+    });
+    if !lands {
+        return 0.0;
+    }
+    s.modes.copy_from_slice(&ev.modes);
+    ev.modes.copy_from_slice(&s.new_modes);
+    ev.recount();
+    let finite = ev.rhs(sys, t_c + d, &s.y, &mut s.f_off).is_ok();
+    ev.modes.copy_from_slice(&s.modes);
+    ev.recount();
+    if !finite {
+        return 0.0;
+    }
+    x_out.copy_from_slice(&s.y);
+    g.copy_from_slice(&s.g_off);
+    d
 }
