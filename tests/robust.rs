@@ -119,23 +119,38 @@ fn the_check_valve_cylinder_gets_through_every_cracking_pressure_with_the_defaul
 #[test]
 fn the_cylinder_at_tight_tolerances_gets_through() {
     let m = load("check_valve_cylinder");
-    let tight = |tol: f64| {
-        let overrides = Overrides {
-            method: Some(Method::Radau5),
-            given: Given {
-                rtol: Some(tol),
-                atol: Some(tol),
-                ..Given::default()
-            },
-            ..Overrides::default()
-        };
-        let (report, rows) = simulate(&m, &overrides);
-        let rows = rows.unwrap_or_else(|e| panic!("tolerance {tol:e}: {e}"));
-        assert_eq!(report.t_reached, 10.0, "tolerance {tol:e}");
-        rows
-    };
-    let (rows, reference) = (tight(1e-10), tight(1e-11));
+    let (rows, reference) = (run_tight(&m, 1e-10, 10.0), run_tight(&m, 1e-11, 10.0));
     assert_rows_close(&rows, &reference, 2, 1e-9, "rtol = atol = 1e-10");
+}
+
+/// A run of `m` with Radau5 at `rtol = atol = tol`, which must reach `t_end`.
+fn run_tight(m: &Loaded, tol: f64, t_end: f64) -> Rows {
+    let overrides = Overrides {
+        method: Some(Method::Radau5),
+        given: Given {
+            rtol: Some(tol),
+            atol: Some(tol),
+            ..Given::default()
+        },
+        ..Overrides::default()
+    };
+    let (report, rows) = simulate(m, &overrides);
+    let rows = rows.unwrap_or_else(|e| panic!("tolerance {tol:e}: {e}"));
+    assert_eq!(report.t_reached, t_end, "tolerance {tol:e}");
+    rows
+}
+
+/// The relief valve at Radau5 `rtol = atol = 1e-11` gets through its 1.5 s
+/// (without the first it ended in E0041 at t =
+/// 0.0477 after 30 s, measured on a branch) and equals the `1e-10` run
+/// within 1e-9 of each column's range (measured: 1.7e-10, on `y`). It took
+/// re-taking the Jacobian after a step that moved a switching function far
+/// from where it was taken, and the step off a surface after a restart.
+#[test]
+fn the_relief_valve_at_tight_tolerances_gets_through() {
+    let m = load("relief_valve");
+    let (rows, reference) = (run_tight(&m, 1e-11, 1.5), run_tight(&m, 1e-10, 1.5));
+    assert_rows_close(&rows, &reference, 5, 1e-9, "rtol = atol = 1e-11");
 }
 
 /// The cylinder with its check valve written as `max` (`sqrt(2*max(e -
@@ -184,8 +199,8 @@ fn a_sliding_relay_follows_its_filippov_solution() {
 /// form) gets through with the default settings, within 1e-3 of each
 /// column's range of its independent reference. Open (issue 11): the
 /// pressure difference of the orifice reversal, a difference of two states
-/// 1e5 to 1e6 times larger, is off by up to 6.5e-3 (V = 1e-6) and 2.7
-/// (V = 1e-8) of its range, so for those two cases only the pressures are
+/// 1e5 to 1e6 times larger, is off by up to 5.7e-3 (V = 1e-6) and 8.3e-2
+/// (V = 1e-8) of its range (measured), so for those two cases only the pressures are
 /// checked here (and their difference in the test below, more loosely).
 #[test]
 fn the_default_run_gets_through_every_case_of_the_family() {
