@@ -3467,6 +3467,13 @@ pub struct Integrator {
     ybuf: Vec<f64>,
     scratch: Scratch,
     zeno: Zeno,
+    /// Per switching function: the mode its last change left and the event
+    /// (`ev.stats.events`) of that change (see [`Integrator::restart_at_surface`]).
+    left_mode: Vec<i8>,
+    left_event: Vec<usize>,
+    /// Per switching function: on a hold placed by a restart loop, which
+    /// a side's non-finite field does not end (see [`Integrator::leaves_surface`]).
+    looped: Vec<bool>,
     span: f64,
     te_idx: usize,
     stopped: bool,
@@ -3639,6 +3646,9 @@ impl Integrator {
             ybuf: vec![0.0; n],
             scratch: Scratch::new(n, ns),
             zeno: Zeno::new(ns, span),
+            left_mode: vec![0; ns],
+            left_event: vec![usize::MAX; ns],
+            looped: vec![false; ns],
             span,
             te_idx: 0,
             stopped: false,
@@ -3841,19 +3851,24 @@ impl Integrator {
             &mut self.scratch,
             &mut self.xr,
         );
-        let Some(s) = found else {
+        let Some((s, d)) = found else {
             return Ok(false);
         };
         self.recovery.surface_restarts += 1;
         self.ev.stats.events += 1;
-        let t_c = self.t + s;
+        let t_c = self.t + s + d;
         // The rows on the way: the restart's Euler line `x + (tau - t) f0`
-        // (within the tolerance by its error test). The next step starts at
-        // `t_c`; its dense output does not reach back before it.
-        let (t, x, f0) = (self.t, &self.x, &self.scratch.f0);
+        // (within the tolerance by its error test) to the surface, then the
+        // move off it along the new modes' field `f1`. The next step starts
+        // at `t_c`; its dense output does not reach back before it.
+        let (t, x, sc) = (self.t, &self.x, &self.scratch);
         let line = &mut |tau: f64, out: &mut [f64]| {
             for i in 0..out.len() {
-                out[i] = x[i] + (tau - t) * f0[i];
+                out[i] = if tau <= t + s {
+                    x[i] + (tau - t) * sc.f0[i]
+                } else {
+                    sc.x_c[i] + (tau - t - s) * sc.f1[i]
+                };
             }
         };
         if let Err(kind) = emit(line, t_c, &self.xr, grid, gi, &mut self.ybuf, output) {
@@ -3873,9 +3888,25 @@ impl Integrator {
             &self.x,
         );
         self.g.copy_from_slice(&self.g_tmp);
+        let event = self.ev.stats.events;
         for k in 0..self.ns {
             let new = self.scratch.new_modes[k];
-            if new != self.ev.modes[k] {
+            if new == self.ev.modes[k] {
+                continue;
+            }
+            // A restart that sends a function straight back to the mode it
+            // left at the event just before: the two modes hand the state
+            // to each other on the surface (a side's law undefined beside
+            // it). Hold the function there instead of looping.
+            let back = new == self.left_mode[k] && self.left_event[k].wrapping_add(1) == event;
+            if back && !self.zeno.is_held(k) {
+                self.zeno.hold(k, t_c);
+                self.ev.set_mode(k, 0);
+                self.ev.stats.zeno_holds += 1;
+                self.recovery.surface_holds += 1;
+                self.left_event[k] = usize::MAX;
+                self.looped[k] = true;
+            } else {
                 self.set_mode(k, new, t_c);
             }
         }
@@ -4207,6 +4238,7 @@ impl Integrator {
                 left |= leaves;
                 if expired || leaves {
                     self.zeno.release(k);
+                    self.looped[k] = false;
                     let s = events::sign(self.g[k]);
                     restart |= s != self.ev.modes[k];
                     self.ev.set_mode(k, s);
@@ -4253,6 +4285,10 @@ impl Integrator {
         let (a, b) = self.ev.side_rates(sys, self.t, &self.x, &self.g, k);
         match (a, b) {
             (Some(a), Some(b)) => !events::sliding(a, b) && !self.within_tolerance(sys, k),
+            // A hold placed on a restart loop stays while the finite side
+            // pushes towards the surface and the state is within tolerance.
+            (Some(a), None) => !(self.looped[k] && a > 0.0 && self.within_tolerance(sys, k)),
+            (None, Some(b)) => !(self.looped[k] && b < 0.0 && self.within_tolerance(sys, k)),
             _ => true,
         }
     }
@@ -4487,6 +4523,8 @@ impl Integrator {
 
     /// Sets mode `k` to `s` at an event at time `t`, through the Zeno guard.
     fn set_mode(&mut self, k: usize, s: i8, t: f64) {
+        self.left_mode[k] = self.ev.modes[k];
+        self.left_event[k] = self.ev.stats.events;
         if self.zeno.record(k, t) {
             self.ev.set_mode(k, 0);
             self.ev.stats.zeno_holds += 1;
@@ -5419,6 +5457,10 @@ const P: [[f64; 3]; 3] = [
 const NEWTON_MAXITER: usize = 6;
 const FAC_MIN: f64 = 0.2;
 const FAC_MAX: f64 = 10.0;
+/// A switching function that a converged step moves by more than this many
+/// times its size at the step start makes the Jacobian suspect (see
+/// [`Radau5::step`]).
+const LAW_MOVE: f64 = 10.0;
 
 /// Result of the simplified Newton iteration.
 enum Newton {
@@ -5430,7 +5472,8 @@ enum Newton {
 /// RADAU5 workspace and controller state.
 ///
 /// Invariants: `jac` is the Jacobian at the current step start when
-/// `jac_ok && jac_fresh`, at an older accepted point when only `jac_ok`. `lu_re`/`lu_c` hold the factors of
+/// `jac_ok && jac_fresh`, at an older accepted point or at the end of an
+/// attempted step ([`Radau5::law_moved`]) when only `jac_ok`. `lu_re`/`lu_c` hold the factors of
 /// `MU/h I - J` for `h == lu_h` (NaN: none). `f0 = f(t, x)` at the step start
 /// when `f0_ok`. After an accepted step, `ynew` is the new state and
 /// `q`, `y_old`, `t_old`, `h_old` the dense output (`has_sol`).
@@ -5464,6 +5507,14 @@ pub struct Radau5 {
     rejected: bool,
     h_acc_old: f64,
     err_acc_old: f64,
+    /// The switching functions at the step start (`g0_ok`) and at the
+    /// converged end of a step.
+    g0: Vec<f64>,
+    g1: Vec<f64>,
+    g0_ok: bool,
+    /// The stages of the first converged iteration, kept while it is
+    /// continued with a Jacobian taken again.
+    z_first: Vec<f64>,
 }
 
 impl Radau5 {
@@ -5499,6 +5550,10 @@ impl Radau5 {
             rejected: false,
             h_acc_old: 0.0,
             err_acc_old: 0.0,
+            g0: vec![0.0; sys.n_switches()],
+            g1: vec![0.0; sys.n_switches()],
+            g0_ok: false,
+            z_first: vec![0.0; 3 * n],
         }
     }
 
@@ -5510,6 +5565,7 @@ impl Radau5 {
         self.jac_fresh = false;
         self.lu_h = f64::NAN;
         self.f0_ok = false;
+        self.g0_ok = false;
         self.has_sol = false;
         self.first = true;
         self.rejected = false;
@@ -5635,6 +5691,70 @@ impl Radau5 {
         Newton::Diverged
     }
 
+    /// Whether the converged stages move a switching function that is not on
+    /// hold (`modes[k] != 0`) by more than [`LAW_MOVE`] times its size at
+    /// the step start `(t, x)`: then the state started beside the point
+    /// where that function switches, where a law may have an infinite
+    /// slope (`sqrt|e|` at `e = 0`), and the Jacobian taken there can make
+    /// the simplified Newton iteration look converged while it barely moved
+    /// the law's argument (its increments are swamped by the other states').
+    fn law_moved<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        modes: &[i8],
+    ) -> bool {
+        if self.g0.is_empty() {
+            return false;
+        }
+        let n = self.n;
+        if !self.g0_ok {
+            sys.switches(t, x, &mut self.g0);
+            self.g0_ok = true;
+        }
+        for i in 0..n {
+            self.ytmp[i] = x[i] + self.z[2 * n + i];
+        }
+        sys.switches(t + h, &self.ytmp, &mut self.g1);
+        (0..self.g0.len()).any(|k| {
+            let (a, b) = (self.g0[k], self.g1[k]);
+            modes[k] != 0 && (b - a).abs() > LAW_MOVE * a.abs()
+        })
+    }
+
+    /// After [`Radau5::law_moved`]: the Jacobian taken again at the end of
+    /// the step (`x + z_3`, where the stages are), and the Newton iteration
+    /// continued from the stages with it. The collocation solution does not
+    /// depend on the Jacobian, only the iteration's convergence does.
+    /// `Some((iterations, rate))`; `None` if the continued iteration failed
+    /// (the caller keeps the first one's stages, as before this check).
+    fn newton_at_end<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        tol: f64,
+    ) -> Option<(usize, f64)> {
+        let n = self.n;
+        for i in 0..n {
+            self.ytmp[i] = x[i] + self.z[2 * n + i];
+        }
+        ev.rhs(sys, t + h, &self.ytmp, &mut self.err).ok()?;
+        self.jac.evaluate(sys, ev, t + h, &self.ytmp, &self.err);
+        self.jac_fresh = false;
+        if !self.factor(h, ev) {
+            return None;
+        }
+        match self.newton(sys, ev, t, x, h, tol) {
+            Newton::Converged { iters, rate } => Some((iters, rate)),
+            _ => None,
+        }
+    }
+
     /// Gustafsson's predictive factor `h_new / h` (before safety and limits).
     fn predict(&self, h: f64, err: f64) -> f64 {
         let mult = if self.first || self.h_acc_old == 0.0 || err == 0.0 {
@@ -5673,7 +5793,7 @@ impl Radau5 {
             self.scale[i] = atol[i] + x[i].abs() * rtol;
         }
         let tol = (10.0 * f64::EPSILON / rtol).max(0.03f64.min(rtol.sqrt()));
-        let (iters, rate) = loop {
+        let (mut iters, mut rate) = loop {
             if self.lu_h != h && !self.factor(h, ev) {
                 self.rejected = true;
                 return StepOutcome::Singular { h_next: 0.5 * h };
@@ -5712,6 +5832,13 @@ impl Radau5 {
                 }
             }
         };
+        if self.law_moved(sys, t, x, h, &ev.modes) {
+            self.z_first.copy_from_slice(&self.z);
+            match self.newton_at_end(sys, ev, t, x, h, tol) {
+                Some((more, last)) => (iters, rate) = (iters + more, last),
+                None => self.z.copy_from_slice(&self.z_first),
+            }
+        }
         for i in 0..n {
             self.ynew[i] = x[i] + self.z[2 * n + i];
         }
@@ -5770,6 +5897,7 @@ impl Radau5 {
         self.h_old = h;
         self.has_sol = true;
         self.f0_ok = false;
+        self.g0_ok = false;
         if recompute_jac {
             self.jac_ok = false;
         }
@@ -6162,6 +6290,11 @@ pub struct Scratch {
     pub modes: Vec<i8>,
     /// The modes a switching-point restart found (length `ns`).
     pub new_modes: Vec<i8>,
+    /// The restart's point on the surface, before [`step_off`] moved it.
+    pub x_c: Vec<f64>,
+    /// The field and the switching functions where [`step_off`] moves to.
+    pub f_off: Vec<f64>,
+    pub g_off: Vec<f64>,
 }
 
 impl Scratch {
@@ -6173,6 +6306,9 @@ impl Scratch {
             y: vec![0.0; n],
             modes: vec![0; ns],
             new_modes: vec![0; ns],
+            x_c: vec![0.0; n],
+            f_off: vec![0.0; n],
+            g_off: vec![0.0; ns],
         }
     }
 }
@@ -6248,9 +6384,11 @@ pub fn starting_step<S: OdeSystem + ?Sized>(
 /// other side) and puts the state there into `x_out` when that Euler step
 /// passes the error test of its Heun companion (`rtol`, `atol`, within
 /// [`SURFACE_ERROR`]), the
-/// derivative past the crossing taken in the new modes. Gives `Some(s_c)` on
-/// success, with the new modes in `s.new_modes` and the switching functions
-/// at `(t + s_c, x_out)` in `g_tmp`; the caller sets the modes. `g` holds the
+/// derivative past the crossing taken in the new modes (in `s.f1`); a state
+/// exactly on a surface is then moved off it ([`step_off`]). Gives
+/// `Some((s_c, d))` on success, the state `x_out` at `t + s_c + d` (`s.x_c`
+/// at `t + s_c` when `d > 0`), with the new modes in `s.new_modes` and the
+/// switching functions at `x_out` in `g_tmp`; the caller sets the modes. `g` holds the
 /// switching functions at `(t, x)`; `ev.modes` are as they were on return.
 pub fn surface_restart<S: OdeSystem + ?Sized>(
     sys: &mut S,
@@ -6265,7 +6403,7 @@ pub fn surface_restart<S: OdeSystem + ?Sized>(
     zeno: &Zeno,
     s: &mut Scratch,
     x_out: &mut [f64],
-) -> Option<f64> {
+) -> Option<(f64, f64)> {
     let n = x.len();
     let ns = g.len();
     if ns == 0 || s_max.is_nan() || s_max <= 0.0 || ev.rhs(sys, t, x, &mut s.f0).is_err() {
@@ -6363,7 +6501,79 @@ pub fn surface_restart<S: OdeSystem + ?Sized>(
     for i in 0..n {
         s.y[i] = 0.5 * s_c * (s.f1[i] - s.f0[i]);
     }
-    (err_norm(&s.y, x, x_out, atol, rtol) <= SURFACE_ERROR).then_some(s_c)
+    if err_norm(&s.y, x, x_out, atol, rtol) > SURFACE_ERROR {
+        return None;
+    }
+    let off = step_off(sys, ev, t + s_c, x_out, rtol, atol, g_tmp, zeno, s);
+    Some((s_c, off))
+}
+
+/// After [`surface_restart`] put the state `x_out` at `t_c` and found the
+/// new modes (`s.new_modes`, the field there in them in `s.f1`, the
+/// switching functions in `g`): if a function is exactly `0` there, the
+/// state is moved off its surface along `s.f1` by [`SURFACE_ERROR`] of the
+/// tolerance, onto the side of its new mode, so that no method starts on the
+/// surface itself, where a law of the new mode may have an infinite slope
+/// (`sqrt(e)` at `e = 0`) and the Newton iteration of the implicit methods
+/// fails at every step size. Gives the time moved (`0`: the state stays, as
+/// when the move does not reach that side, changes another function's side
+/// or its field is not finite); on a move `x_out`, `g` and `s.f1` are at the
+/// new point, and `s.x_c` keeps the point on the surface.
+fn step_off<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    ev: &mut Eval,
+    t_c: f64,
+    x_out: &mut [f64],
+    rtol: f64,
+    atol: &[f64],
+    g: &mut [f64],
+    zeno: &Zeno,
+    s: &mut Scratch,
+) -> f64 {
+    // A borrow of the field alone: emitted code is edition 2015, whose
+    // closures capture all of `s`.
+    let new_modes = &s.new_modes;
+    let on_surface = |k: usize| !zeno.is_held(k) && new_modes[k] != 0 && g[k] == 0.0;
+    if !(0..g.len()).any(on_surface) {
+        return 0.0;
+    }
+    let n = x_out.len();
+    let mut rate = 0.0f64;
+    for i in 0..n {
+        rate = rate.max(s.f1[i].abs() / (atol[i] + rtol * x_out[i].abs()));
+    }
+    let d = SURFACE_ERROR / rate;
+    if !d.is_finite() || d <= 0.0 {
+        return 0.0;
+    }
+    for i in 0..n {
+        s.x_c[i] = x_out[i];
+        s.y[i] = x_out[i] + d * s.f1[i];
+    }
+    sys.switches(t_c + d, &s.y, &mut s.g_off);
+    let lands = (0..g.len()).all(|k| {
+        let mode = s.new_modes[k];
+        if on_surface(k) {
+            events::sign(s.g_off[k]) == mode
+        } else {
+            zeno.is_held(k) || mode == 0 || !events::crossed(mode, s.g_off[k])
+        }
+    });
+    if !lands {
+        return 0.0;
+    }
+    s.modes.copy_from_slice(&ev.modes);
+    ev.modes.copy_from_slice(&s.new_modes);
+    ev.recount();
+    let finite = ev.rhs(sys, t_c + d, &s.y, &mut s.f_off).is_ok();
+    ev.modes.copy_from_slice(&s.modes);
+    ev.recount();
+    if !finite {
+        return 0.0;
+    }
+    x_out.copy_from_slice(&s.y);
+    g.copy_from_slice(&s.g_off);
+    d
 }
 }
 pub mod rodas4 {

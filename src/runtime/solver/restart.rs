@@ -263,7 +263,10 @@ fn step_off<S: OdeSystem + ?Sized>(
     zeno: &Zeno,
     s: &mut Scratch,
 ) -> f64 {
-    let on_surface = |k: usize| !zeno.is_held(k) && s.new_modes[k] != 0 && g[k] == 0.0;
+    // A borrow of the field alone: emitted code is edition 2015, whose
+    // closures capture all of `s`.
+    let new_modes = &s.new_modes;
+    let on_surface = |k: usize| !zeno.is_held(k) && new_modes[k] != 0 && g[k] == 0.0;
     if !(0..g.len()).any(on_surface) {
         return 0.0;
     }
