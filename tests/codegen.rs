@@ -227,6 +227,67 @@ fn failure_names_the_state() -> Result<(), Failed> {
     Ok(())
 }
 
+/// An emitted program whose DOPRI5 run (chosen in the model's `sim` block)
+/// turns out stiff warns as `bgc sim` does (`W0017`: the time and the
+/// state), prints the same CSV and exits with 0; a model that is not stiff
+/// says nothing.
+fn stiffness_warns_as_sim_does() -> Result<(), Failed> {
+    let model = "tests/ui/sim/stiff_explicit.bg";
+    let dir = scratch("stiff");
+    let source = dir.join("stiff.rs");
+    std::fs::write(&source, bgc(&["emit-rust", model, "--main"])?)
+        .map_err(|e| format!("cannot write: {e}"))?;
+    let exe = build_program(&dir, &source)?;
+    let output = Command::new(&exe)
+        .output()
+        .map_err(|e| format!("cannot run {}: {e}", exe.display()))?;
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    let sim = Command::new(env!("CARGO_BIN_EXE_bgc"))
+        .args(["sim", model, "--no-progress", "--color", "never"])
+        .current_dir(root())
+        .output()
+        .map_err(|e| format!("cannot run bgc: {e}"))?;
+    let sim_stderr = String::from_utf8_lossy(&sim.stderr);
+    if !output.status.success() || output.stdout != sim.stdout {
+        return Err(format!("exit {:?}, stderr: {stderr}", output.status).into());
+    }
+    // bgc gives the time to 10 significant digits, the program in full.
+    let time = |text: &str| -> Option<f64> {
+        let rest = text.split("from t = ").nth(1)?;
+        rest.split(' ').next()?.parse().ok()
+    };
+    let (emitted, interpreted) = (time(&stderr), time(&sim_stderr));
+    let close = match (emitted, interpreted) {
+        (Some(a), Some(b)) => (a - b).abs() <= 1e-9 * b.abs(),
+        _ => false,
+    };
+    if !stderr.starts_with("warning[W0017]: the model is stiff for `solver = dopri5`")
+        || !close
+        || !stderr.contains("the state `line.q`")
+        || !sim_stderr.contains("`line.q`")
+    {
+        return Err(format!("emitted: {stderr}\nbgc sim: {sim_stderr}").into());
+    }
+    let quiet = run_stderr(&dir, "models/rlc_series.bg")?;
+    if !quiet.is_empty() {
+        return Err(format!("a model that is not stiff: {quiet}").into());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(())
+}
+
+/// Emits `model` with `--main` into `dir`, builds and runs it; gives its stderr.
+fn run_stderr(dir: &Path, model: &str) -> Result<String, Failed> {
+    let source = dir.join("quiet.rs");
+    std::fs::write(&source, bgc(&["emit-rust", model, "--main"])?)
+        .map_err(|e| format!("cannot write: {e}"))?;
+    let exe = build_program(dir, &source)?;
+    let output = Command::new(&exe)
+        .output()
+        .map_err(|e| format!("cannot run {}: {e}", exe.display()))?;
+    Ok(String::from_utf8_lossy(&output.stderr).into_owned())
+}
+
 /// The line that replaces the pasted runtime in the golden file.
 const RUNTIME_MARK: &str = "// bgc's runtime (src/runtime/), verbatim";
 
@@ -430,6 +491,7 @@ fn main() {
         Trial::test("deterministic", deterministic),
         Trial::test("example_file_is_current", example_file_is_current),
         Trial::test("failure_names_the_state", failure_names_the_state),
+        Trial::test("stiffness_warns_as_sim_does", stiffness_warns_as_sim_does),
         Trial::test("library_with_solver", || {
             library_compiles("tests/codegen/models/nonlinear_loop.bg", None)
         }),

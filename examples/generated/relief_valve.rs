@@ -1956,18 +1956,31 @@ impl std::fmt::Display for SimError {
 
 impl std::error::Error for SimError {}
 
+/// What a run of `simulate` found on its way.
+#[derive(Debug, Clone, PartialEq)]
+#[allow(dead_code)]
+pub struct Report {
+    /// The solver's work counters.
+    pub stats: solver::Stats,
+    /// Where a DOPRI5 run (`solver = dopri5` in the model's `sim` block) was
+    /// first found stiff: the time and the state (an index of `STATE_NAMES`)
+    /// that carried the stiffness. `bgc sim` warns of it (`W0017`).
+    pub stiff: Option<(f64, usize)>,
+}
+
 /// The run of `bgc sim`: integrates `model` from its initial state with
 /// the settings' method and tolerances, and calls `row(t, columns)` at
 /// every time of the settings' grid (`COLUMN_NAMES`, all finite);
 /// `row` returns `false` to stop. A `stop when` condition ends the run
 /// with a last row at the time it first holds. Same steps, same numbers
-/// as the interpreter. Gives the solver's work counters.
+/// as the interpreter. Gives the solver's work counters and where an
+/// explicit run was found stiff.
 #[allow(dead_code)]
 pub fn simulate(
     model: &mut Model,
     settings: &Settings,
     row: &mut dyn FnMut(f64, &[f64]) -> bool,
-) -> Result<solver::Stats, SimError> {
+) -> Result<Report, SimError> {
     let x0 = model.initial_state().to_vec();
     let opts = settings.solver_options(model);
     let run = settings.run();
@@ -1977,7 +1990,7 @@ pub fn simulate(
     let mut values = [0.0; N_COLUMNS];
     let result = runtime::run::run(&mut integrator, model, &run, Some(&mut |t, x, v| outputs.outputs(t, x, v)), &mut values, row);
     match result {
-        Ok(()) => Ok(integrator.stats().clone()),
+        Ok(()) => Ok(Report { stats: integrator.stats().clone(), stiff: integrator.stiff_found() }),
         Err(runtime::run::RunError::Solver(e)) => Err(SimError::Solver(e)),
         Err(runtime::run::RunError::NonFiniteOutput { t, column, value, .. }) => {
             Err(SimError::NonFiniteOutput { t, column: COLUMN_NAMES[column], value })

@@ -272,20 +272,35 @@ pub fn emit_simulate(w: &mut Writer, l: &Layout) {
     w.line("");
     w.line("impl std::error::Error for SimError {}");
     w.line("");
+    w.doc("What a run of `simulate` found on its way.");
+    w.line("#[derive(Debug, Clone, PartialEq)]");
+    w.line("#[allow(dead_code)]");
+    w.open("pub struct Report {");
+    w.doc("The solver's work counters.");
+    w.line("pub stats: solver::Stats,");
+    w.doc(
+        "Where a DOPRI5 run (`solver = dopri5` in the model's `sim` block) was\n\
+         first found stiff: the time and the state (an index of `STATE_NAMES`)\n\
+         that carried the stiffness. `bgc sim` warns of it (`W0017`).",
+    );
+    w.line("pub stiff: Option<(f64, usize)>,");
+    w.close("}");
+    w.line("");
     w.doc(
         "The run of `bgc sim`: integrates `model` from its initial state with\n\
          the settings' method and tolerances, and calls `row(t, columns)` at\n\
          every time of the settings' grid (`COLUMN_NAMES`, all finite);\n\
          `row` returns `false` to stop. A `stop when` condition ends the run\n\
          with a last row at the time it first holds. Same steps, same numbers\n\
-         as the interpreter. Gives the solver's work counters.",
+         as the interpreter. Gives the solver's work counters and where an\n\
+         explicit run was found stiff.",
     );
     w.line("#[allow(dead_code)]");
     w.open("pub fn simulate(");
     w.line("model: &mut Model,");
     w.line("settings: &Settings,");
     w.line("row: &mut dyn FnMut(f64, &[f64]) -> bool,");
-    w.reopen(") -> Result<solver::Stats, SimError> {");
+    w.reopen(") -> Result<Report, SimError> {");
     w.line("let x0 = model.initial_state().to_vec();");
     w.line("let opts = settings.solver_options(model);");
     w.line("let run = settings.run();");
@@ -302,7 +317,7 @@ pub fn emit_simulate(w: &mut Writer, l: &Layout) {
         "let result = runtime::run::run(&mut integrator, model, &run, {outputs}, &mut values, row);"
     ));
     w.open("match result {");
-    w.line("Ok(()) => Ok(integrator.stats().clone()),");
+    w.line("Ok(()) => Ok(Report { stats: integrator.stats().clone(), stiff: integrator.stiff_found() }),");
     w.line("Err(runtime::run::RunError::Solver(e)) => Err(SimError::Solver(e)),");
     w.open("Err(runtime::run::RunError::NonFiniteOutput { t, column, value, .. }) => {");
     w.line("Err(SimError::NonFiniteOutput { t, column: COLUMN_NAMES[column], value })");
@@ -317,7 +332,8 @@ pub fn emit_main(w: &mut Writer, file: &str) {
         "Prints the CSV of `bgc sim` for the model's default run: the header\n\
          `CSV_HEADER`, then one row per output time (`runtime::csv::push_row`).\n\
          Exit code 1 when the run fails (the rows before stay printed); a\n\
-         solver failure also prints the last state, by name. A closed stdout\n\
+         solver failure also prints the last state, by name. A DOPRI5 run\n\
+         found stiff warns as `bgc sim` does (`W0017`). A closed stdout\n\
          ends the run quietly (the reader has what it wanted); a closed\n\
          stderr is ignored (no panic).",
     );
@@ -356,7 +372,18 @@ pub fn emit_main(w: &mut Writer, file: &str) {
     w.close("}");
     w.line("return;");
     w.close("}");
-    w.open("if let Err(e) = result {");
+    w.open("let e = match result {");
+    w.open("Ok(report) => {");
+    w.open("if let Some((t, i)) = report.stiff {");
+    w.comment("`bgc sim`'s W0017, in its words.");
+    w.line("let _ = writeln!(std::io::stderr(), \"warning[W0017]: the model is stiff for `solver = dopri5`: from t = {t} its steps were held back by stability, not accuracy\");");
+    w.line("let _ = writeln!(std::io::stderr(), \"  the stiffness is in the state `{}`\", STATE_NAMES[i]);");
+    w.line("let _ = writeln!(std::io::stderr(), \"  help: `solver = auto` (or no `solver`) switches to a stiff method when the run becomes stiff; or choose one: `solver = radau5`\");");
+    w.close("}");
+    w.line("return;");
+    w.close("}");
+    w.line("Err(e) => e,");
+    w.close("};");
     w.line("let _ = writeln!(std::io::stderr(), \"error: {e}\");");
     w.open("if let SimError::Solver(s) = &e {");
     w.comment("The last accepted state, by name, as `bgc sim`'s note gives it.");
@@ -373,6 +400,5 @@ pub fn emit_main(w: &mut Writer, file: &str) {
     ));
     w.close("}");
     w.line("std::process::exit(1);");
-    w.close("}");
     w.close("}");
 }
