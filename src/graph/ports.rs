@@ -153,8 +153,37 @@ pub(super) fn check_power_directions(graph: &DiGraph<Node, Bond>, sink: &mut Sin
             .with_note(format!(
                 "by convention the half-arrow of a C, I or R bond points into the element, so that {what} counts as positive"
             ))
-            .with_help(format!("reverse the bond: `bond {}: {other} -> {name}`", data.name)),
+            .with_help(reversal_help(graph, head, &data.name, name, other)),
         );
+    }
+}
+
+/// The fix of a half-arrow that points away from the one-port `name`:
+/// reverse the bond, or, when `other` at its head is a one-port C, I or R
+/// as well (reversing would only move the warning to it), join the two at
+/// a 0-junction with a bond into each.
+fn reversal_help(
+    graph: &DiGraph<Node, Bond>,
+    head: NodeIndex,
+    bond: &str,
+    name: &str,
+    other: &str,
+) -> String {
+    match &graph[head].kind {
+        NodeKind::Element(e)
+            if e.ports.len() == 1
+                && matches!(
+                    e.kind,
+                    ast::ElementKind::C | ast::ElementKind::I | ast::ElementKind::R
+                ) =>
+        {
+            let article = if e.kind == ast::ElementKind::C { "a" } else { "an" };
+            format!(
+                "`{other}` is {article} {} as well, so reversing the bond only moves the warning to it: join the two at a 0-junction, with a bond into each: `0 J`, `bond {bond}: J -> {name}`, and a new bond `J -> {other}`",
+                e.kind.keyword()
+            )
+        }
+        _ => format!("reverse the bond: `bond {bond}: {other} -> {name}`"),
     }
 }
 
