@@ -12,14 +12,17 @@
 
 use crate::causality::Causality;
 use crate::codegen::{self, Options};
+use crate::diagnostics::codes;
 use crate::diagnostics::render::{render_plain_map, summary_line};
 use crate::diagnostics::{Diagnostic, SourceMap};
 use crate::equations::Equations;
 use crate::files::ReadError;
 use crate::graph::{BondGraph, DataFiles};
+use crate::sim::exact;
 use crate::sim::run::{self, Plan, Report, RunError};
 use crate::sim::sweep::{run_sweep, PointResult, SweepAxis};
 use crate::sim::trajectory::Trajectory;
+use crate::teach::linear::{check_lti, NotLinear};
 use crate::{CheckOptions, Derived};
 use std::fmt;
 use std::path::Path;
@@ -95,7 +98,7 @@ impl Model {
     /// assert_eq!(model.equations().states.len(), 1);
     /// // The model runs, but a stage had a word to say.
     /// assert_eq!(model.warnings()[0].code.as_str(), "W0004");
-    /// assert!(model.render(model.warnings()).contains("reverse the bond"));
+    /// assert!(model.render(model.warnings()).contains("join the two at a 0-junction"));
     /// # Ok::<(), bgc::LoadError>(())
     /// ```
     pub fn from_source(source: &str) -> Result<Model, LoadError> {
@@ -244,6 +247,48 @@ impl Model {
         run::simulate(&self.equations, plan, &mut row)
     }
 
+    /// Runs `plan` by the exact solution of a linear time-invariant model
+    /// (`bgc sim --solver exact`): the matrix exponential of `x' = A x + B u`
+    /// over each output interval, with each input constant between times
+    /// known in advance. `row` is called as by [`Model::simulate_rows`]
+    /// (the plan's method and tolerances are not used). A model that is
+    /// not linear time-invariant, or too large, gives its diagnostic
+    /// before any row.
+    ///
+    /// ```
+    /// use bgc::{Model, Overrides};
+    ///
+    /// let model = Model::from_file("models/rlc_series.bg")?;
+    /// let plan = model.plan(&Overrides::default()).map_err(|e| model.render(&e))?;
+    /// let mut rows = 0;
+    /// let (_, outcome) = model
+    ///     .simulate_exact_rows(&plan, |_t, _values| {
+    ///         rows += 1;
+    ///         Ok(())
+    ///     })
+    ///     .map_err(|e| model.render(&e))?;
+    /// assert!(outcome.is_ok() && rows > 1);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn simulate_exact_rows(
+        &self,
+        plan: &Plan,
+        mut row: impl FnMut(f64, &[f64]) -> std::io::Result<()>,
+    ) -> Result<(Report, Result<(), RunError>), Vec<Diagnostic>> {
+        self.check_exact()?;
+        Ok(exact::simulate_exact(&self.equations, plan, &mut row))
+    }
+
+    /// Whether the model can be run exactly ([`Model::simulate_exact_rows`]):
+    /// linear time-invariant, with piecewise-constant inputs, and small
+    /// enough for the matrix exponential; its diagnostic if not.
+    pub fn check_exact(&self) -> Result<(), Vec<Diagnostic>> {
+        if let Some(d) = exact::too_large(&self.equations) {
+            return Err(vec![d]);
+        }
+        check_lti(&self.graph, &self.causality, &self.equations).map_err(|why| vec![not_lti(why)])
+    }
+
     /// An empty trajectory with the columns of a run: the outputs (or the
     /// states), their units and what each measures.
     pub fn trajectory(&self) -> Trajectory {
@@ -350,3 +395,18 @@ impl fmt::Display for SimError {
 }
 
 impl std::error::Error for SimError {}
+
+/// The diagnostic of `--solver exact` on a model that is not linear
+/// time-invariant: what is not, where.
+fn not_lti(why: NotLinear) -> Diagnostic {
+    let d = Diagnostic::error(
+        codes::NOT_LTI,
+        "`--solver exact` needs a linear time-invariant model with piecewise-constant inputs",
+    );
+    let d = match why.span {
+        Some(span) => d.with_primary(span, why.why),
+        None => d.with_note(why.why),
+    };
+    d.with_note("the exact solution is the matrix exponential of `x' = A x + B u`, with A and B constant and each input constant between times known in advance")
+        .with_help("any other solver (`--solver auto`) handles this model")
+}

@@ -3,15 +3,13 @@
 use super::output::{write_error, Claims, Destination, FileOutput};
 use super::report::{print_diagnostics, summary_line};
 use super::{derive_model, ColorChoice};
-use bgc::diagnostics::{codes, Diagnostic};
+use bgc::diagnostics::Diagnostic;
 use bgc::graph::BondGraph;
 use bgc::runtime::solver::Method;
 use bgc::sim::csv::CsvWriter;
-use bgc::sim::exact::{simulate_exact, too_large as exact_too_large};
 use bgc::sim::plot::{self, PlotError, PlotFormat, PlotOptions};
 use bgc::sim::run::{Overrides, Plan, Report, RunError};
 use bgc::syntax::SourceMap;
-use bgc::teach::linear::{check_lti, NotLinear};
 use bgc::{LoadError, Model};
 use std::io::{self, IsTerminal};
 use std::path::PathBuf;
@@ -438,19 +436,9 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
         Err(code) => return code,
     };
     let exact = args.run.solver == Some(SolverArg::Exact);
-    if exact {
-        if let Some(d) = exact_too_large(loaded.model.equations()) {
-            fail(color, loaded.model.sources(), &[d]);
-            return 1;
-        }
-        if let Err(why) = check_lti(
-            loaded.model.graph(),
-            loaded.model.causality(),
-            loaded.model.equations(),
-        ) {
-            fail(color, loaded.model.sources(), &[not_lti(why)]);
-            return 1;
-        }
+    if let (true, Err(errors)) = (exact, loaded.model.check_exact()) {
+        fail(color, loaded.model.sources(), &errors);
+        return 1;
     }
     let (names, units) = loaded.model.equations().columns();
     if names.is_empty() {
@@ -481,7 +469,13 @@ pub(crate) fn run(args: &SimArgs, color: ColorChoice) -> u8 {
         csv.write_row(t, values)
     };
     let (report, outcome) = if exact {
-        simulate_exact(loaded.model.equations(), &loaded.plan, &mut on_row)
+        match loaded.model.simulate_exact_rows(&loaded.plan, &mut on_row) {
+            Ok(run) => run,
+            Err(errors) => {
+                fail(color, loaded.model.sources(), &errors);
+                return 1;
+            }
+        }
     } else {
         loaded.model.simulate_rows(&loaded.plan, &mut on_row)
     };
@@ -532,21 +526,6 @@ pub(crate) fn stop_line(loaded: &Loaded, report: &Report) -> Option<String> {
         bgc::diagnostics::number(report.t_reached),
         text.join(" ")
     ))
-}
-
-/// The diagnostic of `--solver exact` on a model that is not linear
-/// time-invariant: what is not, where.
-fn not_lti(why: NotLinear) -> Diagnostic {
-    let d = Diagnostic::error(
-        codes::NOT_LTI,
-        "`--solver exact` needs a linear time-invariant model with piecewise-constant inputs",
-    );
-    let d = match why.span {
-        Some(span) => d.with_primary(span, why.why),
-        None => d.with_note(why.why),
-    };
-    d.with_note("the exact solution is the matrix exponential of `x' = A x + B u`, with A and B constant and each input constant between times known in advance")
-        .with_help("any other solver (`--solver auto`) handles this model")
 }
 
 /// The `--stats` table; `exact` for a run of `--solver exact`, whose

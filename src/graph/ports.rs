@@ -177,7 +177,11 @@ fn reversal_help(
                     ast::ElementKind::C | ast::ElementKind::I | ast::ElementKind::R
                 ) =>
         {
-            let article = if e.kind == ast::ElementKind::C { "a" } else { "an" };
+            let article = if e.kind == ast::ElementKind::C {
+                "a"
+            } else {
+                "an"
+            };
             format!(
                 "`{other}` is {article} {} as well, so reversing the bond only moves the warning to it: join the two at a 0-junction, with a bond into each: `0 J`, `bond {bond}: J -> {name}`, and a new bond `J -> {other}`",
                 e.kind.keyword()
