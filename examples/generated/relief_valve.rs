@@ -2514,11 +2514,15 @@ impl<T: Scalar> DenseLu<T> {
 /// ([`DenseLu`] owns one; Newton's method of loops and emitted code pass
 /// their own), so nothing allocates.
 pub fn dense_factor<T: Scalar>(a: &mut [T], n: usize, piv: &mut [usize]) -> Result<(), usize> {
+    // Rows as slices, so the loops carry no index arithmetic or bounds
+    // checks; the operations and their order are those of the textbook
+    // loops (the results are bit for bit the same).
+    let a = &mut a[..n * n];
     for k in 0..n {
         let mut p = k;
         let mut best = a[k * n + k].size();
-        for i in k + 1..n {
-            let v = a[i * n + k].size();
+        for (i, row) in a.chunks_exact(n).enumerate().skip(k + 1) {
+            let v = row[k].size();
             if v > best {
                 best = v;
                 p = i;
@@ -2529,17 +2533,19 @@ pub fn dense_factor<T: Scalar>(a: &mut [T], n: usize, piv: &mut [usize]) -> Resu
             return Err(k);
         }
         if p != k {
-            for j in 0..n {
-                a.swap(k * n + j, p * n + j);
-            }
+            let (upper, lower) = a.split_at_mut(p * n);
+            upper[k * n..(k + 1) * n].swap_with_slice(&mut lower[..n]);
         }
-        let inv = a[k * n + k].recip();
-        for i in k + 1..n {
-            let m = a[i * n + k] * inv;
-            a[i * n + k] = m;
+        let (done, below) = a.split_at_mut((k + 1) * n);
+        let pivot_row = &done[k * n..];
+        let inv = pivot_row[k].recip();
+        let right = &pivot_row[k + 1..];
+        for row in below.chunks_exact_mut(n) {
+            let m = row[k] * inv;
+            row[k] = m;
             if m != T::ZERO {
-                for j in k + 1..n {
-                    a[i * n + j] = a[i * n + j] - m * a[k * n + j];
+                for (v, &u) in row[k + 1..].iter_mut().zip(right) {
+                    *v = *v - m * u;
                 }
             }
         }
@@ -2551,27 +2557,37 @@ pub fn dense_factor<T: Scalar>(a: &mut [T], n: usize, piv: &mut [usize]) -> Resu
 /// successful [`dense_factor`] of `a`.
 pub fn dense_solve<T: Scalar>(a: &[T], n: usize, piv: &[usize], b: &mut [T]) {
     // `dense_factor` swaps whole rows (multipliers included), so all swaps
-    // come first, then the unit-lower-triangular solve.
-    for k in 0..n {
-        let p = piv[k];
+    // come first, then the unit-lower-triangular solve. Both solves go row
+    // by row: `b[i]` takes the terms of `b[0..i]` (of `b[i+1..n]`) in
+    // increasing order, skipping zero `b[k]` in the lower solve, which is
+    // the order and the skipping of the column-by-column loops.
+    if n == 0 {
+        return;
+    }
+    let a = &a[..n * n];
+    let b = &mut b[..n];
+    for (k, &p) in piv[..n].iter().enumerate() {
         if p != k {
             b.swap(k, p);
         }
     }
-    for k in 0..n {
-        let bk = b[k];
-        if bk != T::ZERO {
-            for i in k + 1..n {
-                b[i] = b[i] - a[i * n + k] * bk;
+    for (i, row) in a.chunks_exact(n).enumerate() {
+        let (known, rest) = b.split_at_mut(i);
+        let mut s = rest[0];
+        for (&l, &bk) in row[..i].iter().zip(known.iter()) {
+            if bk != T::ZERO {
+                s = s - l * bk;
             }
         }
+        rest[0] = s;
     }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for j in i + 1..n {
-            s = s - a[i * n + j] * b[j];
+    for (i, row) in a.chunks_exact(n).enumerate().rev() {
+        let (head, known) = b.split_at_mut(i + 1);
+        let mut s = head[i];
+        for (&u, &bj) in row[i + 1..].iter().zip(known.iter()) {
+            s = s - u * bj;
         }
-        b[i] = s / a[i * n + i];
+        head[i] = s / row[i];
     }
 }
 

@@ -289,7 +289,9 @@ struct Scratch {
 ///
 /// Invariants: every register read by an instruction is written earlier in
 /// the program, by a loop instruction, or holds a folded constant; the body
-/// of a loop never contains a loop instruction.
+/// of a loop never contains a loop instruction; every register is below
+/// `node_of_reg.len()`, and the register file is that long rounded up to a
+/// power of two.
 #[derive(Debug, Clone)]
 pub struct Tape {
     pub instrs: Vec<Instr>,
@@ -324,7 +326,8 @@ impl Tape {
             reg_of,
             frozen,
         };
-        let mut regs = vec![0.0; node_of_reg.len()];
+        // A power-of-two register file: see `exec_one`.
+        let mut regs = vec![0.0; node_of_reg.len().next_power_of_two()];
         let tables = eq.tables.clone();
         let bad_constant = plan.fold_constants(params, &mut regs, &tables);
         let (instrs, loops) = plan.emit();
@@ -657,9 +660,16 @@ pub(crate) fn instr_for(
 }
 
 /// Executes one plain instruction.
+///
+/// `r` is a register file of a power-of-two length (see [`Tape`]), so
+/// masking a register with `r.len() - 1` leaves it as it is, and lets the
+/// compiler drop the bounds checks of the hot loop: about a quarter of the
+/// machine instructions of a dispatched operation.
 #[inline(always)]
 fn exec_one(instr: &Instr, r: &mut [f64], t: f64, x: &[f64], modes: &[i8], tables: &[Arc<Table>]) {
-    let v = |i: Reg| r[i as usize];
+    debug_assert!(r.len().is_power_of_two());
+    let mask = r.len().wrapping_sub(1);
+    let v = |i: Reg| r[i as usize & mask];
     let (dst, value) = match *instr {
         Instr::State { dst, index } => (dst, x[index as usize]),
         Instr::Time { dst } => (dst, t),
@@ -707,7 +717,7 @@ fn exec_one(instr: &Instr, r: &mut [f64], t: f64, x: &[f64], modes: &[i8], table
         Instr::TableSwitch { dst, table, a } => (dst, tables[table as usize].switch(v(a))),
         Instr::SolveLoop { .. } | Instr::Sensitivity { .. } => return,
     };
-    r[dst as usize] = value;
+    r[dst as usize & mask] = value;
 }
 
 fn exec_all(
