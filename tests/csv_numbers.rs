@@ -57,7 +57,7 @@ fn random_bit_patterns_print_as_fmt_does() {
 fn numbers_over_the_decades_print_as_fmt_does() {
     let mut rng = Lcg(7);
     let mut fast = 0;
-    let n = 200_000;
+    let n: usize = 200_000;
     for i in 0..n {
         let e = (i % 60) as i32 - 20;
         let v = (1.0 + 9.0 * rng.unit()) * 10f64.powi(e);
