@@ -2050,9 +2050,99 @@ use std::fmt::Write;
 /// Appends the text of `v` to `line`, without allocating: `{:.10e}` (e.g.
 /// `3.3333333333e-4`, `1.0000000000e0`, `-2.5000000000e7`; `NaN`, `inf`
 /// and `-inf` for non-finite values), with `-0` written as `0`.
+///
+/// The common case does not go through `fmt` ([`push_scientific`]); where
+/// that cannot be sure of the rounding, `write!` decides, so the text is
+/// always `{:.10e}`'s.
 pub fn push_number(line: &mut String, v: f64) {
     let v = if v == 0.0 { 0.0 } else { v };
-    let _ = write!(line, "{:.10e}", v);
+    if !push_scientific(line, v) {
+        let _ = write!(line, "{:.10e}", v);
+    }
+}
+
+/// The powers of ten that are exact in `f64`.
+const EXACT_POWERS: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// Appends `v` as `{:.10e}` does and returns true, or appends nothing and
+/// returns false when `v` is zero, not finite, outside `1e-12 ..= 1e32` in
+/// magnitude, or within `1e-4` of a tie between two 11-digit roundings.
+///
+/// Why it is exact: `|v|` is scaled by an exact power of ten `10^k` into
+/// `[1e10, 1e11)` with one rounded multiplication or division, so the
+/// scaled value is off by at most half an ulp of `2^37`, under `2e-5`.
+/// Outside the tie window the nearest integer of the scaled value is then
+/// that of the exact one: the 11 significant digits `{:.10e}` prints.
+pub fn push_scientific(line: &mut String, v: f64) -> bool {
+    let a = v.abs();
+    if !(1e-12..=1e32).contains(&a) {
+        return false;
+    }
+    let mut e = a.log10().floor() as i32;
+    let mut scaled = scale(a, 10 - e);
+    if scaled < 1e10 {
+        e -= 1;
+        scaled = scale(a, 10 - e);
+    } else if scaled >= 1e11 {
+        e += 1;
+        scaled = scale(a, 10 - e);
+    }
+    let whole = scaled.floor();
+    let frac = scaled - whole;
+    if (frac - 0.5).abs() < 1e-4 || !(1e10..1e11).contains(&whole) {
+        return false;
+    }
+    let mut digits = whole as u64 + u64::from(frac > 0.5);
+    if digits == 100_000_000_000 {
+        digits = 10_000_000_000;
+        e += 1;
+    }
+    let mut text = [0u8; 24];
+    let mut at = 0;
+    if v < 0.0 {
+        text[0] = b'-';
+        at = 1;
+    }
+    let mut place = 10_000_000_000;
+    for i in 0..11 {
+        text[at] = b'0' + (digits / place % 10) as u8;
+        at += 1;
+        place /= 10;
+        if i == 0 {
+            text[at] = b'.';
+            at += 1;
+        }
+    }
+    text[at] = b'e';
+    at += 1;
+    if e < 0 {
+        text[at] = b'-';
+        at += 1;
+    }
+    let magnitude = e.unsigned_abs();
+    if magnitude >= 10 {
+        text[at] = b'0' + (magnitude / 10) as u8;
+        at += 1;
+    }
+    text[at] = b'0' + (magnitude % 10) as u8;
+    at += 1;
+    match std::str::from_utf8(&text[..at]) {
+        Ok(s) => line.push_str(s),
+        Err(_) => return false,
+    }
+    true
+}
+
+/// `a * 10^k` with one rounding, for `-22 <= k <= 22`.
+fn scale(a: f64, k: i32) -> f64 {
+    if k >= 0 {
+        a * EXACT_POWERS[k.min(22) as usize]
+    } else {
+        a / EXACT_POWERS[(-k).min(22) as usize]
+    }
 }
 
 /// Appends one CSV row to `line`: `t`, then every value, separated by
@@ -2527,11 +2617,15 @@ impl<T: Scalar> DenseLu<T> {
 /// ([`DenseLu`] owns one; Newton's method of loops and emitted code pass
 /// their own), so nothing allocates.
 pub fn dense_factor<T: Scalar>(a: &mut [T], n: usize, piv: &mut [usize]) -> Result<(), usize> {
+    // Rows as slices, so the loops carry no index arithmetic or bounds
+    // checks; the operations and their order are those of the textbook
+    // loops (the results are bit for bit the same).
+    let a = &mut a[..n * n];
     for k in 0..n {
         let mut p = k;
         let mut best = a[k * n + k].size();
-        for i in k + 1..n {
-            let v = a[i * n + k].size();
+        for (i, row) in a.chunks_exact(n).enumerate().skip(k + 1) {
+            let v = row[k].size();
             if v > best {
                 best = v;
                 p = i;
@@ -2542,17 +2636,19 @@ pub fn dense_factor<T: Scalar>(a: &mut [T], n: usize, piv: &mut [usize]) -> Resu
             return Err(k);
         }
         if p != k {
-            for j in 0..n {
-                a.swap(k * n + j, p * n + j);
-            }
+            let (upper, lower) = a.split_at_mut(p * n);
+            upper[k * n..(k + 1) * n].swap_with_slice(&mut lower[..n]);
         }
-        let inv = a[k * n + k].recip();
-        for i in k + 1..n {
-            let m = a[i * n + k] * inv;
-            a[i * n + k] = m;
+        let (done, below) = a.split_at_mut((k + 1) * n);
+        let pivot_row = &done[k * n..];
+        let inv = pivot_row[k].recip();
+        let right = &pivot_row[k + 1..];
+        for row in below.chunks_exact_mut(n) {
+            let m = row[k] * inv;
+            row[k] = m;
             if m != T::ZERO {
-                for j in k + 1..n {
-                    a[i * n + j] = a[i * n + j] - m * a[k * n + j];
+                for (v, &u) in row[k + 1..].iter_mut().zip(right) {
+                    *v = *v - m * u;
                 }
             }
         }
@@ -2564,27 +2660,37 @@ pub fn dense_factor<T: Scalar>(a: &mut [T], n: usize, piv: &mut [usize]) -> Resu
 /// successful [`dense_factor`] of `a`.
 pub fn dense_solve<T: Scalar>(a: &[T], n: usize, piv: &[usize], b: &mut [T]) {
     // `dense_factor` swaps whole rows (multipliers included), so all swaps
-    // come first, then the unit-lower-triangular solve.
-    for k in 0..n {
-        let p = piv[k];
+    // come first, then the unit-lower-triangular solve. Both solves go row
+    // by row: `b[i]` takes the terms of `b[0..i]` (of `b[i+1..n]`) in
+    // increasing order, skipping zero `b[k]` in the lower solve, which is
+    // the order and the skipping of the column-by-column loops.
+    if n == 0 {
+        return;
+    }
+    let a = &a[..n * n];
+    let b = &mut b[..n];
+    for (k, &p) in piv[..n].iter().enumerate() {
         if p != k {
             b.swap(k, p);
         }
     }
-    for k in 0..n {
-        let bk = b[k];
-        if bk != T::ZERO {
-            for i in k + 1..n {
-                b[i] = b[i] - a[i * n + k] * bk;
+    for (i, row) in a.chunks_exact(n).enumerate() {
+        let (known, rest) = b.split_at_mut(i);
+        let mut s = rest[0];
+        for (&l, &bk) in row[..i].iter().zip(known.iter()) {
+            if bk != T::ZERO {
+                s = s - l * bk;
             }
         }
+        rest[0] = s;
     }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for j in i + 1..n {
-            s = s - a[i * n + j] * b[j];
+    for (i, row) in a.chunks_exact(n).enumerate().rev() {
+        let (head, known) = b.split_at_mut(i + 1);
+        let mut s = head[i];
+        for (&u, &bj) in row[i + 1..].iter().zip(known.iter()) {
+            s = s - u * bj;
         }
-        b[i] = s / a[i * n + i];
+        head[i] = s / row[i];
     }
 }
 
