@@ -197,11 +197,12 @@ fn a_sliding_relay_follows_its_filippov_solution() {
 /// and without a poppet mass, seat contacts, the relief valve's cracking,
 /// flow reversals between stiff volumes, a sliding relay, a tank in volume
 /// form) gets through with the default settings, within 1e-3 of each
-/// column's range of its independent reference. Open (issue 11): the
-/// pressure difference of the orifice reversal, a difference of two states
-/// 1e5 to 1e6 times larger, is off by up to 5.7e-3 (V = 1e-6) and 8.3e-2
-/// (V = 1e-8) of its range (measured), so for those two cases only the pressures are
-/// checked here (and their difference in the test below, more loosely).
+/// column's range of its independent reference. Open (issue 11): at
+/// V = 1e-8 the orifice reversal's pressure difference, a difference of
+/// two states 3e5 times its range, is off by 8.3e-2 of its range
+/// (measured), so it is checked to 1e-1 there: its pressures are within
+/// 1.6e-7 of their range, inside the default `rtol = 1e-6`, and 1e-3 of
+/// the difference asks 4e-9 of them.
 #[test]
 fn the_default_run_gets_through_every_case_of_the_family() {
     let mut failed = Vec::new();
@@ -215,15 +216,13 @@ fn the_default_run_gets_through_every_case_of_the_family() {
                 continue;
             }
         };
-        let columns = if case.name.starts_with("orifice reversal") {
-            2
+        let bound = if case.name == "orifice reversal V=1e-8" {
+            1e-1
         } else {
-            reference[0].1.len()
+            1e-3
         };
-        let cut =
-            |r: &Rows| -> Rows { r.iter().map(|(t, v)| (*t, v[..columns].to_vec())).collect() };
-        let error = worst_error(&cut(&rows), &cut(&reference));
-        if error.is_nan() || error > 1e-3 {
+        let error = worst_error(&rows, &reference);
+        if error.is_nan() || error > bound {
             failed.push(format!(
                 "{}: off by {error:e} of a range ({:?})",
                 case.name, report.recovery

@@ -128,6 +128,9 @@ pub struct Radau5 {
     g0: Vec<f64>,
     g1: Vec<f64>,
     g0_ok: bool,
+    /// The switching functions where a failed continued iteration left
+    /// the stages ([`Radau5::first_was_far`]).
+    g_more: Vec<f64>,
     /// The stages of the first converged iteration, kept while it is
     /// continued with a Jacobian taken again.
     z_first: Vec<f64>,
@@ -168,6 +171,7 @@ impl Radau5 {
             err_acc_old: 0.0,
             g0: vec![0.0; sys.n_switches()],
             g1: vec![0.0; sys.n_switches()],
+            g_more: vec![0.0; sys.n_switches()],
             g0_ok: false,
             z_first: vec![0.0; 3 * n],
         }
@@ -340,12 +344,45 @@ impl Radau5 {
         })
     }
 
+    /// After [`Radau5::newton_at_end`] failed: whether its iterates (the
+    /// stages `z`) took a switching function that is not on hold deeper
+    /// into its mode's side, to more than [`LAW_MOVE`] times its value at
+    /// the end of the first iteration's stages (`g1`, from
+    /// [`Radau5::law_moved`]), with no change of sign. Then the
+    /// first iteration's convergence was false, its stages are no solution
+    /// and the error estimate, filtered by the Jacobian beside the switch,
+    /// would pass them: the reversing orifice went from dp = -0.01 to
+    /// -7.5 Pa in one step of 1.1e-3 s, where the continued iteration
+    /// reached -137 Pa and the solution -300 Pa. Otherwise the first
+    /// stages are kept (the continued iteration failed its rate test near
+    /// the solution: the relief valve at `rtol = 1e-11`).
+    fn first_was_far<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        modes: &[i8],
+    ) -> bool {
+        let n = self.n;
+        for i in 0..n {
+            self.ytmp[i] = x[i] + self.z[2 * n + i];
+        }
+        sys.switches(t + h, &self.ytmp, &mut self.g_more);
+        (0..self.g1.len()).any(|k| {
+            let (first, more) = (self.g1[k], self.g_more[k]);
+            let deeper = more * f64::from(modes[k]) > 0.0 && first * more > 0.0;
+            modes[k] != 0 && deeper && more.abs() > LAW_MOVE * first.abs()
+        })
+    }
+
     /// After [`Radau5::law_moved`]: the Jacobian taken again at the end of
     /// the step (`x + z_3`, where the stages are), and the Newton iteration
     /// continued from the stages with it. The collocation solution does not
     /// depend on the Jacobian, only the iteration's convergence does.
     /// `Some((iterations, rate))`; `None` if the continued iteration failed
-    /// (the caller keeps the first one's stages, as before this check).
+    /// (the caller then rejects the step or keeps the first one's stages:
+    /// [`Radau5::first_was_far`]).
     fn newton_at_end<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &mut S,
@@ -452,6 +489,11 @@ impl Radau5 {
             self.z_first.copy_from_slice(&self.z);
             match self.newton_at_end(sys, ev, t, x, h, tol) {
                 Some((more, last)) => (iters, rate) = (iters + more, last),
+                None if self.first_was_far(sys, t, x, h, &ev.modes) => {
+                    self.rejected = true;
+                    self.jac_ok = false;
+                    return StepOutcome::NewtonFailed { h_next: 0.5 * h };
+                }
                 None => self.z.copy_from_slice(&self.z_first),
             }
         }
