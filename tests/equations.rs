@@ -794,7 +794,7 @@ bond 3: z -> drain
         .expect("a culprit")
         .expect("a law");
     let origin = found.origin.clone().expect("an origin");
-    assert_eq!(origin.name, "drain");
+    assert_eq!(&*origin.name, "drain");
     let d = found.to_diagnostic();
     assert_eq!(d.code, bgc::diagnostics::codes::NON_FINITE_VALUE);
     // The Jacobian stays finite at the infinite slope of sqrt at 0.

@@ -39,7 +39,7 @@ use crate::units::Dim;
 
 /// A dimension found by the check, and whether the model determines it or
 /// it was taken as dimensionless because nothing did.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Found {
     /// The dimension.
     pub dim: Dim,
@@ -48,7 +48,11 @@ pub struct Found {
 }
 
 /// The dimensions of a model's quantities, indexed like the graph
-/// (`params[ParamId.0]`, `bonds[EdgeIndex::index()]`).
+/// (`params[ParamId.0]`, [`Dimensions::bond`] by `EdgeIndex`).
+///
+/// A model has few distinct dimensions and many bonds: each bond holds two
+/// `u32` indices into one table of the distinct ones (a [`Found`] is 120
+/// bytes), so the table costs 8 bytes a bond, not 240.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Dimensions {
     /// Of each parameter.
@@ -57,19 +61,62 @@ pub struct Dimensions {
     pub signals: Vec<Found>,
     /// Of each output.
     pub outputs: Vec<Found>,
-    /// The effort and the flow of each bond.
-    pub bonds: Vec<(Found, Found)>,
+    /// The effort's and the flow's index into `distinct`, of each bond.
+    bonds: Box<[[u32; 2]]>,
+    /// The distinct dimensions of the bonds, each once.
+    distinct: Vec<Found>,
     /// Bonds whose `e*f` is not a power (their written units say so).
     pub pseudo: Vec<bool>,
 }
 
 impl Dimensions {
+    /// The table of `params`, `signals`, `outputs`, the effort and flow of
+    /// each bond in bond order, and `pseudo`.
+    pub fn new(
+        params: Vec<Found>,
+        signals: Vec<Found>,
+        outputs: Vec<Found>,
+        bonds: impl IntoIterator<Item = (Found, Found)>,
+        pseudo: Vec<bool>,
+    ) -> Dimensions {
+        let mut distinct: Vec<Found> = Vec::new();
+        let mut index = std::collections::HashMap::new();
+        let mut id = |found: Found| {
+            *index.entry(found).or_insert_with(|| {
+                distinct.push(found);
+                distinct.len() as u32 - 1
+            })
+        };
+        let bonds = bonds.into_iter().map(|(e, f)| [id(e), id(f)]).collect();
+        Dimensions {
+            params,
+            signals,
+            outputs,
+            bonds,
+            distinct,
+            pseudo,
+        }
+    }
+
+    /// The dimensions of the effort and the flow of a bond.
+    pub fn bond(&self, bond: EdgeIndex) -> Option<(Found, Found)> {
+        let [e, f] = *self.bonds.get(bond.index())?;
+        Some((self.distinct[e as usize], self.distinct[f as usize]))
+    }
+
+    /// The dimensions of the effort and the flow of every bond, in bond order.
+    pub fn bonds(&self) -> impl Iterator<Item = (Found, Found)> + '_ {
+        self.bonds
+            .iter()
+            .map(|&[e, f]| (self.distinct[e as usize], self.distinct[f as usize]))
+    }
+
     /// The dimension of a port variable of the bond `bond`: `e`, `f`, or
     /// the integrals `q` (of the flow) and `p` (of the effort). This is the
     /// scale hook for per-state tolerances: a state's dimension is
     /// `dimensions.of_bond(bond, var)` for the state's variable.
     pub fn of_bond(&self, bond: EdgeIndex, var: PortVariable) -> Option<Found> {
-        let &(effort, flow) = self.bonds.get(bond.index())?;
+        let (effort, flow) = self.bond(bond)?;
         let integral = |x: Found| Found {
             dim: x.dim.mul(&Dim::TIME).unwrap_or(x.dim),
             determined: x.determined,
@@ -110,13 +157,13 @@ pub fn check(graph: &BondGraph, sink: &mut Sink) -> Dimensions {
             dim: Dim::NONE,
             determined: false,
         };
-        return Dimensions {
-            params: vec![none; graph.params.len()],
-            signals: vec![none; graph.signals.len()],
-            outputs: vec![none; graph.outputs.len()],
-            bonds: vec![(none, none); graph.bond_count()],
-            pseudo: vec![false; graph.bond_count()],
-        };
+        return Dimensions::new(
+            vec![none; graph.params.len()],
+            vec![none; graph.signals.len()],
+            vec![none; graph.outputs.len()],
+            std::iter::repeat_n((none, none), graph.bond_count()),
+            vec![false; graph.bond_count()],
+        );
     }
     solve::solve(rules::Rules::of(graph), &book, sink)
 }

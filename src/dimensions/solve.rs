@@ -167,19 +167,10 @@ fn table(rules: &Rules, solver: &mut Solver) -> Dimensions {
     let params = found.by_ref().take(rules.params.len()).collect();
     let signals = found.by_ref().take(rules.signals.len()).collect();
     let outputs = found.by_ref().take(rules.outputs.len()).collect();
-    let mut bond_dims = Vec::with_capacity(bonds.len());
-    while let (Some(e), Some(f)) = (found.next(), found.next()) {
-        bond_dims.push((e, f));
-    }
+    let bond_dims = std::iter::from_fn(|| Some((found.next()?, found.next()?)));
     let pseudo = bonds
         .iter()
         .map(|&b| rules.classes.pseudo[rules.class(rules.named(b))])
         .collect();
-    Dimensions {
-        params,
-        signals,
-        outputs,
-        bonds: bond_dims,
-        pseudo,
-    }
+    Dimensions::new(params, signals, outputs, bond_dims, pseudo)
 }

@@ -297,8 +297,9 @@ pub struct Node {
 /// Where a computation came from, for runtime errors.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Origin {
-    /// The element (or signal, output) name.
-    pub name: String,
+    /// The element (or signal, output) name, shared by every origin of
+    /// that element (a model has more origins than bonds).
+    pub name: std::sync::Arc<str>,
     /// What was being derived: "the law of R2", "the effort of bond 3".
     pub what: What,
     pub span: crate::syntax::Span,
@@ -312,7 +313,10 @@ pub enum What {
     /// Already in words: "the output `x`", "an initial value".
     Text(String),
     /// The effort (`effort`) or the flow of the bond of this name.
-    BondVar { effort: bool, bond: String },
+    BondVar {
+        effort: bool,
+        bond: std::sync::Arc<str>,
+    },
     /// The derivative of the state of this name.
     Derivative(String),
 }

@@ -227,8 +227,8 @@ fn loop_elements(ir: &Ir, residuals: &[NodeId], own: &dyn Fn(&Op) -> bool) -> Ve
             }
             if let Some(o) = ir.node(id).origin {
                 let name = &ir.origins[o as usize].name;
-                if !names.contains(name) {
-                    names.push(name.clone());
+                if !names.iter().any(|n: &String| **n == **name) {
+                    names.push(name.to_string());
                 }
             }
             stack.extend(ir.op(id).args());

@@ -61,7 +61,7 @@ pub fn units(graph: &BondGraph, dimensions: &Dimensions, equations: &Equations) 
         .bonds()
         .map(|b| {
             let name = &graph[b].name;
-            let (e, f) = dimensions.bonds.get(b.index()).copied().unzip();
+            let (e, f) = dimensions.bond(b).unzip();
             let pseudo = dimensions.pseudo.get(b.index()).copied().unwrap_or(false);
             UnitRow {
                 symbol: format!(
@@ -96,8 +96,7 @@ pub fn units(graph: &BondGraph, dimensions: &Dimensions, equations: &Equations) 
     Units {
         checked: dimensions.params.iter().any(|f| f.determined)
             || dimensions
-                .bonds
-                .iter()
+                .bonds()
                 .any(|(e, f)| e.determined || f.determined),
         states,
         bonds,

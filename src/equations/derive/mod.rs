@@ -29,6 +29,7 @@ use crate::dimensions::{Dimensions, Found};
 use crate::graph::{BondGraph, Element, ElementLaw, NodeKind, WrittenUnit};
 use crate::graph::{EdgeIndex, NodeIndex};
 use crate::syntax::ast::{JunctionKind, PortVariable, StrokeEnd};
+use std::sync::Arc;
 use crate::syntax::Span;
 use crate::units::quantity;
 use foldhash::{HashMap, HashMapExt};
@@ -61,7 +62,7 @@ pub fn derive(
         .enumerate()
         .map(|(i, o)| {
             let previous = d.ir.set_origin(Some(Origin {
-                name: o.name.clone(),
+                name: o.name.as_str().into(),
                 what: What::Text(format!("the output `{}`", o.name)),
                 span: o.span,
             }));
@@ -118,7 +119,7 @@ pub fn derive(
         .iter()
         .map(|stop| {
             let previous = d.ir.set_origin(Some(Origin {
-                name: "stop when".to_string(),
+                name: "stop when".into(),
                 what: What::Text("the stop condition".to_string()),
                 span: stop.span,
             }));
@@ -303,6 +304,36 @@ struct Deriver<'a> {
     /// Each junction's setter once found (a hub's variables would look it
     /// up once per bond, each a pass over its bonds).
     setters: HashMap<NodeIndex, Option<EdgeIndex>>,
+    /// The name of each node and bond, made once for all its origins.
+    names: Names,
+}
+
+/// The names of a graph's nodes and bonds as the origins hold them, each
+/// made when first asked for and then shared.
+struct Names {
+    nodes: Vec<Option<Arc<str>>>,
+    bonds: Vec<Option<Arc<str>>>,
+}
+
+impl Names {
+    fn new(graph: &BondGraph) -> Names {
+        Names {
+            nodes: vec![None; graph.node_count()],
+            bonds: vec![None; graph.bond_count()],
+        }
+    }
+
+    fn node(&mut self, graph: &BondGraph, node: NodeIndex) -> Arc<str> {
+        self.nodes[node.index()]
+            .get_or_insert_with(|| graph[node].name.as_str().into())
+            .clone()
+    }
+
+    fn bond(&mut self, graph: &BondGraph, bond: EdgeIndex) -> Arc<str> {
+        self.bonds[bond.index()]
+            .get_or_insert_with(|| graph[bond].name.as_str().into())
+            .clone()
+    }
 }
 
 impl<'a> Deriver<'a> {
@@ -324,6 +355,7 @@ impl<'a> Deriver<'a> {
             time_derivative: None,
             errors: Vec::new(),
             setters: HashMap::new(),
+            names: Names::new(graph),
         };
         let rank = breadth_first_rank(graph);
         let mut ports: Vec<_> = causality
@@ -443,7 +475,7 @@ impl<'a> Deriver<'a> {
             Var::Signal(id) => {
                 let signal = &self.graph.signals[id.0];
                 let previous = self.ir.set_origin(Some(Origin {
-                    name: signal.name.clone(),
+                    name: signal.name.as_str().into(),
                     what: What::Text(format!("the signal `{}`", signal.name)),
                     span: signal.span,
                 }));
@@ -459,7 +491,7 @@ impl<'a> Deriver<'a> {
                 let graph = self.graph;
                 let what = What::BondVar {
                     effort: is_effort,
-                    bond: graph[bond].name.clone(),
+                    bond: self.names.bond(graph, bond),
                 };
                 let span = match &graph[node].kind {
                     NodeKind::Element(Element {
@@ -474,7 +506,7 @@ impl<'a> Deriver<'a> {
                     _ => graph[node].name_span,
                 };
                 let previous = self.ir.set_origin(Some(Origin {
-                    name: graph[node].name.clone(),
+                    name: self.names.node(graph, node),
                     what,
                     span,
                 }));

@@ -319,7 +319,7 @@ impl Deriver<'_> {
             _ => None,
         };
         let previous = self.ir.set_origin(Some(Origin {
-            name: graph[node].name.clone(),
+            name: self.names.node(graph, node),
             what: What::Derivative(self.states[s].name.clone()),
             span: rate_law.map_or(graph[node].name_span, |l| l.span),
         }));
@@ -360,7 +360,7 @@ impl Deriver<'_> {
         for port in self.derivative_ports.clone() {
             let graph = self.graph;
             let previous = self.ir.set_origin(Some(Origin {
-                name: graph[port.node].name.clone(),
+                name: self.names.node(graph, port.node),
                 what: What::Text(format!(
                     "the derivative causality of `{}`",
                     graph[port.node].name
@@ -390,7 +390,7 @@ impl Deriver<'_> {
         let mut scales = vec![None; self.states.len()];
         for given in &graph.inits {
             let previous = self.ir.set_origin(Some(Origin {
-                name: graph[given.node].name.clone(),
+                name: self.names.node(graph, given.node),
                 what: What::Text("an initial value".to_string()),
                 span: given.span,
             }));
