@@ -332,7 +332,7 @@ fn emit_bonds_and_jacobian(w: &mut Writer, eq: &Equations) {
         doc,
         format!(
             "pub const BOND_NAMES: [&str; N_BONDS] = [{}];",
-            names(eq.bonds.iter().map(|b| b.name.as_str()))
+            names(eq.bonds.iter().map(|b| &*b.name))
         ),
     );
     let mut doc = String::from(

@@ -351,7 +351,7 @@ pub struct Ir {
     pub nodes: Vec<Node>,
     pub switches: Vec<Switch>,
     pub origins: Vec<Origin>,
-    lookup: HashMap<Op, NodeId>,
+    lookup: super::hashcons::HashCons,
     switch_of: HashMap<NodeId, u32>,
     current_origin: Option<u32>,
     /// Whether a node or a switching function took `current_origin`.
@@ -383,7 +383,7 @@ impl Ir {
 
     /// The node with this exact operation, if it was built.
     pub fn find(&self, op: &Op) -> Option<NodeId> {
-        self.lookup.get(op).copied()
+        self.lookup.find(op, &self.nodes)
     }
 
     /// The number a node holds, if it is a constant number.
@@ -423,7 +423,7 @@ impl Ir {
     }
 
     fn intern(&mut self, op: Op) -> NodeId {
-        if let Some(&id) = self.lookup.get(&op) {
+        if let Some(id) = self.lookup.find(&op, &self.nodes) {
             return id;
         }
         let flags = self.flags_of(&op);
@@ -434,7 +434,7 @@ impl Ir {
             flags,
             origin: self.current_origin,
         });
-        self.lookup.insert(op, id);
+        self.lookup.insert(id, &self.nodes);
         id
     }
 

@@ -13,6 +13,7 @@
 //! and spans.
 
 mod derive;
+mod hashcons;
 mod inputs;
 pub mod ir;
 mod jacobian;
@@ -187,14 +188,17 @@ pub struct NamedValue {
 }
 
 /// The effort and flow of a bond.
+///
+/// The names are shared with the origins of [`ir::Ir`] (one allocation
+/// per name, whoever holds it).
 #[derive(Debug, Clone, PartialEq)]
 pub struct BondVars {
-    pub name: String,
+    pub name: std::sync::Arc<str>,
     pub effort: NodeId,
     pub flow: NodeId,
     /// The names of the tail and head nodes.
-    pub tail: String,
-    pub head: String,
+    pub tail: std::sync::Arc<str>,
+    pub head: std::sync::Arc<str>,
 }
 
 /// Why an unknown must be solved for.
@@ -363,7 +367,7 @@ impl Equations {
 
     /// Looks a bond up by name.
     pub fn bond_by_name(&self, name: &str) -> Option<&BondVars> {
-        self.bonds.iter().find(|b| b.name == name)
+        self.bonds.iter().find(|b| *b.name == *name)
     }
 
     /// The switching functions whose zero is a time known in advance:

@@ -86,17 +86,17 @@ pub fn derive(
             }
         })
         .collect();
-    let mut bonds = Vec::new();
+    let mut bonds = Vec::with_capacity(graph.bond_count());
     for bond in graph.bonds() {
         let effort = d.var(Var::Effort(bond));
         let flow = d.var(Var::Flow(bond));
         let (tail, head) = graph.ends(bond);
         bonds.push(BondVars {
-            name: graph[bond].name.clone(),
+            name: d.names.bond(graph, bond),
             effort,
             flow,
-            tail: graph[tail].name.clone(),
-            head: graph[head].name.clone(),
+            tail: d.names.node(graph, tail),
+            head: d.names.node(graph, head),
         });
     }
     let signals = graph
