@@ -80,12 +80,19 @@ impl Dimensions {
         pseudo: Vec<bool>,
     ) -> Dimensions {
         let mut distinct: Vec<Found> = Vec::new();
-        let mut index = std::collections::HashMap::new();
-        let mut id = |found: Found| {
-            *index.entry(found).or_insert_with(|| {
-                distinct.push(found);
-                distinct.len() as u32 - 1
-            })
+        let mut index = foldhash::HashMap::default();
+        // Neighbouring bonds mostly have the dimensions of the one before.
+        let mut last: Option<(Found, u32)> = None;
+        let mut id = |found: Found| match last {
+            Some((seen, k)) if seen == found => k,
+            _ => {
+                let k = *index.entry(found).or_insert_with(|| {
+                    distinct.push(found);
+                    distinct.len() as u32 - 1
+                });
+                last = Some((found, k));
+                k
+            }
         };
         let bonds = bonds.into_iter().map(|(e, f)| [id(e), id(f)]).collect();
         Dimensions {

@@ -29,11 +29,11 @@ use crate::dimensions::{Dimensions, Found};
 use crate::graph::{BondGraph, Element, ElementLaw, NodeKind, WrittenUnit};
 use crate::graph::{EdgeIndex, NodeIndex};
 use crate::syntax::ast::{JunctionKind, PortVariable, StrokeEnd};
-use std::sync::Arc;
 use crate::syntax::Span;
 use crate::units::quantity;
 use foldhash::{HashMap, HashMapExt};
 use std::collections::VecDeque;
+use std::sync::Arc;
 
 /// Derives the equations of a graph whose causality was assigned.
 ///
