@@ -234,7 +234,7 @@ fn dimension_check() {
         let pass = best(&|| {
             let mut sink = bgc::diagnostics::Sink::new();
             let (dims, t) = time(|| bgc::dimensions::check(&graph, &mut sink));
-            assert!(!sink.has_errors() && dims.bonds.iter().all(|(e, _)| e.determined));
+            assert!(!sink.has_errors() && dims.bonds().all(|(e, _)| e.determined));
             t
         });
         println!(
