@@ -297,8 +297,9 @@ pub struct Node {
 /// Where a computation came from, for runtime errors.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Origin {
-    /// The element (or signal, output) name.
-    pub name: String,
+    /// The element (or signal, output) name, shared by every origin of
+    /// that element (a model has more origins than bonds).
+    pub name: std::sync::Arc<str>,
     /// What was being derived: "the law of R2", "the effort of bond 3".
     pub what: What,
     pub span: crate::syntax::Span,
@@ -312,7 +313,10 @@ pub enum What {
     /// Already in words: "the output `x`", "an initial value".
     Text(String),
     /// The effort (`effort`) or the flow of the bond of this name.
-    BondVar { effort: bool, bond: String },
+    BondVar {
+        effort: bool,
+        bond: std::sync::Arc<str>,
+    },
     /// The derivative of the state of this name.
     Derivative(String),
 }
@@ -347,7 +351,7 @@ pub struct Ir {
     pub nodes: Vec<Node>,
     pub switches: Vec<Switch>,
     pub origins: Vec<Origin>,
-    lookup: HashMap<Op, NodeId>,
+    lookup: super::hashcons::HashCons,
     switch_of: HashMap<NodeId, u32>,
     current_origin: Option<u32>,
     /// Whether a node or a switching function took `current_origin`.
@@ -379,7 +383,7 @@ impl Ir {
 
     /// The node with this exact operation, if it was built.
     pub fn find(&self, op: &Op) -> Option<NodeId> {
-        self.lookup.get(op).copied()
+        self.lookup.find(op, &self.nodes)
     }
 
     /// The number a node holds, if it is a constant number.
@@ -419,7 +423,7 @@ impl Ir {
     }
 
     fn intern(&mut self, op: Op) -> NodeId {
-        if let Some(&id) = self.lookup.get(&op) {
+        if let Some(id) = self.lookup.find(&op, &self.nodes) {
             return id;
         }
         let flags = self.flags_of(&op);
@@ -430,7 +434,7 @@ impl Ir {
             flags,
             origin: self.current_origin,
         });
-        self.lookup.insert(op, id);
+        self.lookup.insert(id, &self.nodes);
         id
     }
 
