@@ -474,7 +474,7 @@ impl Teller<'_> {
                 "impose the effort"
             };
             format!(
-                "{desc} has its law written as {form}, which bgc cannot use the other way ({}): it must {does} on bond {}: stroke at {}",
+                "{desc} has its law written as {form}, which bgc cannot use the other way, because {}: it must {does} on bond {}: stroke at {}",
                 fixed.reason,
                 self.bond(first),
                 self.end(first, node)
