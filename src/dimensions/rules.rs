@@ -13,7 +13,7 @@ use super::linear::{Form, Var};
 use crate::diagnostics::{codes, Code, Diagnostic};
 use crate::graph::expr::eval_constant;
 use crate::graph::{
-    BondGraph, Builtin, ElementLaw, Expr, ExprKind, InitScale, NodeKind, WrittenUnit,
+    BondGraph, Builtin, ElementLaw, Expr, ExprKind, InitScale, NodeKind, PortLaw, WrittenUnit,
 };
 use crate::graph::{EdgeIndex, NodeIndex};
 use crate::syntax::ast::{BinaryOp, PortVariable, ScaleKind, UnaryOp};
@@ -369,133 +369,136 @@ impl<'g> Rules<'g> {
             .collect();
         let label = |b: At| graph.bond_label(b.bond);
         let item = self.begin(graph[node].span);
-        let code = codes::ELEMENT_DIMENSION;
+        use PortVariable::{Displacement, Effort, Flow, Momentum};
         match (&element.law, bonds.first().copied().flatten()) {
             (ElementLaw::Source { var, value }, Some(b)) => {
                 let w = word(*var);
                 let expected = self.bond_var(b, *var);
                 let message = format!("the value of `{name}` is not the {w} of its bond");
-                self.whole(
-                    item,
-                    code,
-                    message,
-                    value,
-                    expected,
-                    format!("the {w} of {} is", label(b)),
-                    None,
-                );
+                let what = format!("the {w} of {} is", label(b));
+                let code = codes::ELEMENT_DIMENSION;
+                self.whole(item, code, message, value, expected, what, None);
             }
             (ElementLaw::LinearR { r }, Some(b)) => {
-                let expected = self.ratio((b, PortVariable::Effort), (b, PortVariable::Flow));
-                let message = format!("the resistance of `{name}` does not fit its bond");
-                self.whole(
-                    item,
-                    code,
-                    message,
-                    r,
-                    expected,
-                    format!("a resistance on {}, its effort over its flow, is", label(b)),
-                    None,
-                );
+                let noun = ("resistance", "a resistance", "its effort over its flow");
+                self.linear(item, name, b, r, (Effort, Flow), noun);
             }
             (ElementLaw::LinearC { c }, Some(b)) => {
-                let expected =
-                    self.ratio((b, PortVariable::Displacement), (b, PortVariable::Effort));
-                let message = format!("the capacitance of `{name}` does not fit its bond");
-                self.whole(
-                    item,
-                    code,
-                    message,
-                    c,
-                    expected,
-                    format!(
-                        "a capacitance on {}, its displacement over its effort, is",
-                        label(b)
-                    ),
-                    None,
+                let noun = (
+                    "capacitance",
+                    "a capacitance",
+                    "its displacement over its effort",
                 );
+                self.linear(item, name, b, c, (Displacement, Effort), noun);
             }
             (ElementLaw::LinearI { i }, Some(b)) => {
-                let expected = self.ratio((b, PortVariable::Momentum), (b, PortVariable::Flow));
-                let message = format!("the inertance of `{name}` does not fit its bond");
-                self.whole(
-                    item,
-                    code,
-                    message,
-                    i,
-                    expected,
-                    format!(
-                        "an inertance on {}, its momentum over its flow, is",
-                        label(b)
-                    ),
-                    None,
-                );
+                let noun = ("inertance", "an inertance", "its momentum over its flow");
+                self.linear(item, name, b, i, (Momentum, Flow), noun);
             }
             (ElementLaw::Transformer { modulus } | ElementLaw::Gyrator { modulus }, Some(b1)) => {
-                let Some(b2) = bonds.get(1).copied().flatten() else {
-                    return;
-                };
-                use PortVariable::{Effort, Flow};
-                // TF: e1 = m e2, f2 = m f1. GY: e1 = r f2, e2 = r f1.
-                let pairs = if matches!(element.law, ElementLaw::Gyrator { .. }) {
-                    [((b1, Effort), (b2, Flow)), ((b2, Effort), (b1, Flow))]
-                } else {
-                    [((b1, Effort), (b2, Effort)), ((b2, Flow), (b1, Flow))]
-                };
-                if modulus.is_numbers_only() {
-                    return;
-                }
-                let actual = self.dim(item, modulus);
-                for (num, den) in pairs {
-                    let expected = self.ratio(num, den);
-                    let what = format!(
-                        "the {} of {} over the {} of {} is",
-                        word(num.1),
-                        label(num.0),
-                        word(den.1),
-                        label(den.0)
-                    );
-                    let message = format!("the modulus of `{name}` does not fit its bonds");
-                    self.whole_of(
-                        item,
-                        code,
-                        message,
-                        modulus,
-                        actual.clone(),
-                        expected,
-                        what,
-                        None,
-                    );
+                if let Some(b2) = bonds.get(1).copied().flatten() {
+                    let gyrator = matches!(element.law, ElementLaw::Gyrator { .. });
+                    self.two_port(item, name, modulus, (b1, b2), gyrator);
                 }
             }
-            (ElementLaw::PortLaws(laws), _) => {
-                for law in laws {
-                    let Some(b) = bonds.get(law.port).copied().flatten() else {
-                        continue;
-                    };
-                    let port = graph.port_label(node, law.port);
-                    let item = self.begin(law.span.to(law.value.span));
-                    let w = word(law.target);
-                    let mut expected = self.bond_var(b, law.target);
-                    let mut what = format!("the {w} of {} is", label(b));
-                    if law.rate {
-                        expected = expected.div(&Form::known(Dim::TIME)).unwrap_or(expected);
-                        what = format!("the rate of change of the {w} of {} is", label(b));
-                    }
-                    let message =
-                        format!("the two sides of the law of `{port}` have different dimensions");
-                    self.whole(
-                        item,
-                        codes::LAW_DIMENSION,
-                        message,
-                        &law.value,
-                        expected,
-                        what,
-                        None,
-                    );
-                }
-            }
+            (ElementLaw::PortLaws(laws), _) => self.port_laws(node, laws, &bonds),
             _ => {}
+        }
+    }
+
+    /// The rule of a linear one-port on bond `b`: its parameter `value` is
+    /// the ratio `vars.0 / vars.1` of the bond's variables; `noun` names
+    /// it (alone, with its article, and as that ratio).
+    fn linear(
+        &mut self,
+        item: usize,
+        name: &str,
+        b: At,
+        value: &'g Expr,
+        vars: (PortVariable, PortVariable),
+        noun: (&str, &str, &str),
+    ) {
+        let expected = self.ratio((b, vars.0), (b, vars.1));
+        let message = format!("the {} of `{name}` does not fit its bond", noun.0);
+        let label = self.graph.bond_label(b.bond);
+        let what = format!("{} on {label}, {}, is", noun.1, noun.2);
+        let code = codes::ELEMENT_DIMENSION;
+        self.whole(item, code, message, value, expected, what, None);
+    }
+
+    /// The two rules of a TF (`e1 = m e2`, `f2 = m f1`) or a GY (`e1 = r
+    /// f2`, `e2 = r f1`) on `bonds`: its modulus is each ratio.
+    fn two_port(
+        &mut self,
+        item: usize,
+        name: &str,
+        modulus: &'g Expr,
+        (b1, b2): (At, At),
+        gyrator: bool,
+    ) {
+        use PortVariable::{Effort, Flow};
+        let pairs = if gyrator {
+            [((b1, Effort), (b2, Flow)), ((b2, Effort), (b1, Flow))]
+        } else {
+            [((b1, Effort), (b2, Effort)), ((b2, Flow), (b1, Flow))]
+        };
+        if modulus.is_numbers_only() {
+            return;
+        }
+        let actual = self.dim(item, modulus);
+        let label = |b: At| self.graph.bond_label(b.bond);
+        for (num, den) in pairs {
+            let expected = self.ratio(num, den);
+            let what = format!(
+                "the {} of {} over the {} of {} is",
+                word(num.1),
+                label(num.0),
+                word(den.1),
+                label(den.0)
+            );
+            let message = format!("the modulus of `{name}` does not fit its bonds");
+            let code = codes::ELEMENT_DIMENSION;
+            self.whole_of(
+                item,
+                code,
+                message,
+                modulus,
+                actual.clone(),
+                expected,
+                what,
+                None,
+            );
+        }
+    }
+
+    /// The rules of the laws written at an element's ports: each side of
+    /// a law has the dimension of its target (over a time for a rate law).
+    fn port_laws(&mut self, node: NodeIndex, laws: &'g [PortLaw], bonds: &[Option<At>]) {
+        let graph = self.graph;
+        for law in laws {
+            let Some(b) = bonds.get(law.port).copied().flatten() else {
+                continue;
+            };
+            let port = graph.port_label(node, law.port);
+            let item = self.begin(law.span.to(law.value.span));
+            let w = word(law.target);
+            let label = graph.bond_label(b.bond);
+            let mut expected = self.bond_var(b, law.target);
+            let mut what = format!("the {w} of {label} is");
+            if law.rate {
+                expected = expected.div(&Form::known(Dim::TIME)).unwrap_or(expected);
+                what = format!("the rate of change of the {w} of {label} is");
+            }
+            let message = format!("the two sides of the law of `{port}` have different dimensions");
+            self.whole(
+                item,
+                codes::LAW_DIMENSION,
+                message,
+                &law.value,
+                expected,
+                what,
+                None,
+            );
         }
     }
 
