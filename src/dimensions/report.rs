@@ -11,7 +11,7 @@ use super::linear::Form;
 use super::rules::{RuleKind, Rules};
 use super::solve::{trace, Pass};
 use crate::diagnostics::{codes, Code, Diagnostic, Sink};
-use crate::graph::{BondGraph, Builtin, Expr, ExprKind};
+use crate::graph::{BondGraph, Builtin, EdgeIndex, Expr, ExprKind};
 use crate::syntax::ast::{BinaryOp, UnaryOp};
 use crate::syntax::Span;
 use crate::units::{quantity, si_name, Dim, Q};
@@ -314,42 +314,7 @@ impl<'r, 'g> Reporter<'r, 'g> {
                 d.with_note("all bonds on a junction carry one effort and one flow dimension")
             }
             RuleKind::Crossing { bond, crossing, effort, others } => {
-                let c = &self.rules.graph[*bond]
-                    .parts
-                    .as_ref()
-                    .expect("a bond that crosses a port has parts")
-                    .crossings[*crossing];
-                // The effort and the flow of the parts before and after the port.
-                let (before, after) = if *effort {
-                    ((a.clone(), others.0.clone()), (b.clone(), others.1.clone()))
-                } else {
-                    ((others.0.clone(), a.clone()), (others.1.clone(), b.clone()))
-                };
-                let (outside, inside) = if c.outer_first { (before, after) } else { (after, before) };
-                let side = |r: &mut Self, (e, f): &(Form, Form)| format!("effort {}, flow {}", r.show(e), r.show(f));
-                let (so, si) = (side(self, &outside), side(self, &inside));
-                let (_, port) = c.port.rsplit_once('.').unwrap_or(("", &c.port));
-                let mut d = Diagnostic::error(
-                    codes::PORT_DIMENSION,
-                    format!("the port `{}` of `{}` is joined to a bond of another dimension", c.port, c.submodel),
-                )
-                .with_primary(c.outer, format!("outside: {so}"))
-                .with_secondary(c.inner, format!("inside: {si}"))
-                .with_secondary(c.definition, format!("the port `{port}` of `{}`", c.submodel))
-                .with_note("a port joins the bond outside and the bond inside into one bond, with one effort and one flow");
-                if let (Some(e), Some(f)) = (self.known(&inside.0), self.known(&inside.1)) {
-                    let name = |dim: &Dim| match quantity(dim, None) {
-                        Some(q) => format!("{} {q}", article(q)),
-                        None => self.book.unit_text(dim),
-                    };
-                    d = d.with_help(format!(
-                        "connect `{}` to a junction of {} and {}, or convert between the two with a TF or a GY (a piston's area, a lever's ratio, a motor's constant)",
-                        c.port,
-                        name(&e),
-                        name(&f)
-                    ));
-                }
-                d
+                self.crossing_failure((*bond, *crossing), *effort, (&a, &b), others)
             }
             RuleKind::GivenUnit { name, given, declared } => {
                 let (g, d) = (&given.unit, &declared.unit);
@@ -384,27 +349,97 @@ impl<'r, 'g> Reporter<'r, 'g> {
                 .with_note(format!("the dimension of `x^n` depends on n: a quantity with a dimension takes a number as its exponent (`2`, `-1`, `1/4`, a fraction with a denominator up to {})", super::rules::MAX_EXPONENT_DEN))
                 .with_help("raise a dimensionless ratio instead, such as `(x/x_ref)^n` with `x_ref` of the dimension of `x`"),
             RuleKind::Whole { code, message, value, what, anchor } => {
-                let primary = narrow(value);
-                let mut d = Diagnostic::error(*code, message.clone())
-                    .with_primary(primary.span, format!("this is {sa}, {what} {sb}"));
-                if let Some(anchor) = anchor {
-                    d = d.with_secondary(*anchor, format!("{sb} here"));
-                }
-                if let Some((span, power)) = self.origin(&b) {
-                    if span != primary.span && Some(span) != *anchor {
-                        let label = if power {
-                            format!("`e*f` of this bond is a power, which makes it {sb}")
-                        } else {
-                            format!("this makes it {sb}")
-                        };
-                        d = d.with_secondary(span, label);
-                    }
-                }
-                match (self.known(&a), self.known(&b)) {
-                    (Some(actual), Some(expected)) => self.fix_help(d, rule.item, primary, &actual, &expected),
-                    _ => d,
-                }
+                let d = Diagnostic::error(*code, message.clone());
+                let sides = [(&a, sa.as_str()), (&b, sb.as_str())];
+                self.whole_failure(d, rule.item, value, what, *anchor, sides)
             }
+        }
+    }
+
+    /// The diagnostic of a bond whose dimension changes where it crosses
+    /// the port `crossing` of a submodel: `ab` is the variable (effort if
+    /// `effort`) outside and inside, `others` the other variable's.
+    fn crossing_failure(
+        &mut self,
+        (bond, crossing): (EdgeIndex, usize),
+        effort: bool,
+        (a, b): (&Form, &Form),
+        others: &(Form, Form),
+    ) -> Diagnostic {
+        let c = &self.rules.graph[bond]
+            .parts
+            .as_ref()
+            .expect("a bond that crosses a port has parts")
+            .crossings[crossing];
+        // The effort and the flow of the parts before and after the port.
+        let (before, after) = if effort {
+            ((a.clone(), others.0.clone()), (b.clone(), others.1.clone()))
+        } else {
+            ((others.0.clone(), a.clone()), (others.1.clone(), b.clone()))
+        };
+        let (outside, inside) = if c.outer_first {
+            (before, after)
+        } else {
+            (after, before)
+        };
+        let side = |r: &mut Self, (e, f): &(Form, Form)| {
+            format!("effort {}, flow {}", r.show(e), r.show(f))
+        };
+        let (so, si) = (side(self, &outside), side(self, &inside));
+        let (_, port) = c.port.rsplit_once('.').unwrap_or(("", &c.port));
+        let d = Diagnostic::error(
+            codes::PORT_DIMENSION,
+            format!("the port `{}` of `{}` is joined to a bond of another dimension", c.port, c.submodel),
+        )
+        .with_primary(c.outer, format!("outside: {so}"))
+        .with_secondary(c.inner, format!("inside: {si}"))
+        .with_secondary(c.definition, format!("the port `{port}` of `{}`", c.submodel))
+        .with_note("a port joins the bond outside and the bond inside into one bond, with one effort and one flow");
+        let (Some(e), Some(f)) = (self.known(&inside.0), self.known(&inside.1)) else {
+            return d;
+        };
+        let name = |dim: &Dim| match quantity(dim, None) {
+            Some(q) => format!("{} {q}", article(q)),
+            None => self.book.unit_text(dim),
+        };
+        d.with_help(format!(
+            "connect `{}` to a junction of {} and {}, or convert between the two with a TF or a GY (a piston's area, a lever's ratio, a motor's constant)",
+            c.port,
+            name(&e),
+            name(&f)
+        ))
+    }
+
+    /// The diagnostic `d` of a value (`value`, of item `item`) whose
+    /// dimension `a` (shown as `sa`) is not `b` (`sb`), the one `what`
+    /// says it must have: `sides` is `[(a, sa), (b, sb)]`.
+    fn whole_failure(
+        &mut self,
+        d: Diagnostic,
+        item: usize,
+        value: &Expr,
+        what: &str,
+        anchor: Option<Span>,
+        [(a, sa), (b, sb)]: [(&Form, &str); 2],
+    ) -> Diagnostic {
+        let primary = narrow(value);
+        let mut d = d.with_primary(primary.span, format!("this is {sa}, {what} {sb}"));
+        if let Some(anchor) = anchor {
+            d = d.with_secondary(anchor, format!("{sb} here"));
+        }
+        if let Some((span, power)) = self.origin(b) {
+            if span != primary.span && Some(span) != anchor {
+                let label = if power {
+                    format!("`e*f` of this bond is a power, which makes it {sb}")
+                } else {
+                    format!("this makes it {sb}")
+                };
+                d = d.with_secondary(span, label);
+            }
+        }
+        match (self.known(a), self.known(b)) {
+            (Some(actual), Some(expected)) => self.fix_help(d, item, primary, &actual, &expected),
+            _ => d,
         }
     }
 
