@@ -328,32 +328,7 @@ fn diagnostic(p: &Problem, support: &[u32]) -> Diagnostic {
         .map(|&b| graph[crate::graph::EdgeIndex::new(b as usize)].name.clone())
         .collect();
     let edge = |b: u32| crate::graph::EdgeIndex::new(b as usize);
-    // The nodes the moving bonds join.
-    let mut junctions: Vec<String> = Vec::new();
-    let mut elements: Vec<String> = Vec::new();
-    let mut kinds = (false, false);
-    for &b in &bonds {
-        for node in [p.tail[b as usize], p.head[b as usize]] {
-            let n = crate::graph::NodeIndex::new(node as usize);
-            let label = format!("`{}`", graph[n].name);
-            match &graph[n].kind {
-                NodeKind::Junction(kind) => {
-                    match kind {
-                        JunctionKind::Zero => kinds.0 = true,
-                        JunctionKind::One => kinds.1 = true,
-                    }
-                    if !junctions.contains(&label) {
-                        junctions.push(label);
-                    }
-                }
-                NodeKind::Element(_) => {
-                    if !elements.contains(&label) {
-                        elements.push(label);
-                    }
-                }
-            }
-        }
-    }
+    let (junctions, elements, kinds) = moving_nodes(p, &bonds);
     let only_junctions = bonds
         .iter()
         .all(|&b| p.port_at[b as usize].iter().all(|&i| i == NONE));
@@ -382,24 +357,7 @@ fn diagnostic(p: &Problem, support: &[u32]) -> Diagnostic {
         };
     }
     let note = if only_junctions {
-        match (what, kinds) {
-            ("flow", (true, false)) => format!(
-                "the 0-junctions {} are joined in a loop: a flow can circulate around it without passing any element, and nothing decides how much",
-                list(&junctions)
-            ),
-            ("effort", (false, true)) => format!(
-                "the 1-junctions {} are joined in a loop: an effort can act around it without acting on any element, and nothing decides how much",
-                list(&junctions)
-            ),
-            ("effort and flow", _) => format!(
-                "the junctions {} form a loop with nothing attached: no source or element sets its effort or its flow",
-                list(&junctions)
-            ),
-            _ => format!(
-                "the junctions {} are joined in a loop whose {what} no element fixes",
-                list(&junctions)
-            ),
-        }
+        loop_note(what, kinds, &junctions)
     } else {
         format!(
             "the equations of {} on these bonds are dependent, with the values in the file: they leave the {what} free",
@@ -412,4 +370,57 @@ fn diagnostic(p: &Problem, support: &[u32]) -> Diagnostic {
     } else {
         "change the structure or the values on the loop (a storage element or a resistor on it fixes what is free)".to_string()
     })
+}
+
+/// The junctions (and whether 0- and 1-junctions are among them) and the
+/// elements that the moving `bonds` join, as quoted names in bond order.
+fn moving_nodes(p: &Problem, bonds: &[u32]) -> (Vec<String>, Vec<String>, (bool, bool)) {
+    let graph = p.graph;
+    let mut junctions: Vec<String> = Vec::new();
+    let mut elements: Vec<String> = Vec::new();
+    let mut kinds = (false, false);
+    for &b in bonds {
+        for node in [p.tail[b as usize], p.head[b as usize]] {
+            let n = crate::graph::NodeIndex::new(node as usize);
+            let label = format!("`{}`", graph[n].name);
+            let list = match &graph[n].kind {
+                NodeKind::Junction(JunctionKind::Zero) => {
+                    kinds.0 = true;
+                    &mut junctions
+                }
+                NodeKind::Junction(JunctionKind::One) => {
+                    kinds.1 = true;
+                    &mut junctions
+                }
+                NodeKind::Element(_) => &mut elements,
+            };
+            if !list.contains(&label) {
+                list.push(label);
+            }
+        }
+    }
+    (junctions, elements, kinds)
+}
+
+/// The note of a loop of junctions alone whose `what` is undetermined;
+/// `kinds` says whether 0- and 1-junctions are on it.
+fn loop_note(what: &str, kinds: (bool, bool), junctions: &[String]) -> String {
+    match (what, kinds) {
+        ("flow", (true, false)) => format!(
+            "the 0-junctions {} are joined in a loop: a flow can circulate around it without passing any element, and nothing decides how much",
+            list(junctions)
+        ),
+        ("effort", (false, true)) => format!(
+            "the 1-junctions {} are joined in a loop: an effort can act around it without acting on any element, and nothing decides how much",
+            list(junctions)
+        ),
+        ("effort and flow", _) => format!(
+            "the junctions {} form a loop with nothing attached: no source or element sets its effort or its flow",
+            list(junctions)
+        ),
+        _ => format!(
+            "the junctions {} are joined in a loop whose {what} no element fixes",
+            list(junctions)
+        ),
+    }
 }
