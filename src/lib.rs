@@ -33,10 +33,9 @@
 #![warn(missing_docs)]
 
 // Every public item of the library has a doc comment (`missing_docs`,
-// an error under clippy's `-D warnings`), except, for now, in the modules
-// marked below: their fields and variants are documented where they are
-// not evident. `runtime` stays so: it is pasted verbatim into emitted
-// programs, which keep their text.
+// an error under clippy's `-D warnings`), except, for now, in the module
+// marked below: its fields and variants are documented where they are
+// not evident.
 pub mod causality;
 pub mod codegen;
 pub mod diagnostics;
@@ -46,11 +45,9 @@ pub mod elaborate;
 #[allow(missing_docs)]
 pub mod equations;
 pub mod files;
-#[allow(missing_docs)]
 pub mod graph;
 mod model;
 pub mod raster;
-#[allow(missing_docs)]
 pub mod runtime;
 pub mod sim;
 pub mod stack;

@@ -2508,7 +2508,9 @@ impl Scalar for f64 {
 /// A complex number.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Complex {
+    /// The real part.
     pub re: f64,
+    /// The imaginary part.
     pub im: f64,
 }
 
@@ -3054,9 +3056,13 @@ pub enum RunError {
     /// Column `column` of the row at `t` is `value`, not finite: that row
     /// was not handed on. `x` is the state then.
     NonFiniteOutput {
+        /// The output time of the row \[s\].
         t: f64,
+        /// The index of the column among the row's values.
         column: usize,
+        /// What it evaluated to (NaN or infinite).
         value: f64,
+        /// The state at `t`, one entry per state.
         x: Vec<f64>,
     },
 }
@@ -3110,7 +3116,7 @@ pub mod settings {
 //! nothing but `std` (no external crate, `crate::` path, `unsafe`, nor any
 //! other module of the runtime).
 
-/// The end time when the model gives none: `t_start + DEFAULT_T_END` [s].
+/// The end time when the model gives none: `t_start + DEFAULT_T_END` \[s\].
 pub const DEFAULT_T_END: f64 = 10.0;
 /// The number of output intervals when the model gives no `dt`.
 pub const DEFAULT_INTERVALS: f64 = 1000.0;
@@ -3138,12 +3144,21 @@ pub const ATOL_RANGE: (f64, f64) = (1e-100, 0.1);
 /// bad ones with diagnostics before it resolves).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Given {
+    /// Start time \[s\] (`t_start`; default 0).
     pub t_start: Option<f64>,
+    /// End time \[s\] (`t_end`; default `t_start + DEFAULT_T_END`).
     pub t_end: Option<f64>,
+    /// Interval between output rows \[s\] (`dt`; default the span over
+    /// `DEFAULT_INTERVALS`).
     pub dt: Option<f64>,
+    /// Relative tolerance (`rtol`; default `DEFAULT_RTOL`).
     pub rtol: Option<f64>,
+    /// Absolute tolerance as a fraction of each state's scale (`atol`;
+    /// default `DEFAULT_ATOL`).
     pub atol: Option<f64>,
+    /// Largest solver step \[s\] (`max_step`; default no limit).
     pub max_step: Option<f64>,
+    /// Most step attempts (`max_steps`; default `DEFAULT_MAX_STEPS`).
     pub max_steps: Option<usize>,
 }
 
@@ -4909,14 +4924,18 @@ pub const MAX_BLEND: usize = 3;
 /// blended, nested one in the other.
 #[derive(Debug, Clone)]
 pub struct Filippov {
-    /// Per nesting level, the field with the function's mode at `-1` and `+1`.
+    /// Per nesting level, the field with the function's mode at `-1`.
     pub lo: Vec<Vec<f64>>,
+    /// Per nesting level, the field with the function's mode at `+1`.
     pub hi: Vec<Vec<f64>>,
-    /// The blended functions of the evaluation under way, and how many.
+    /// The blended functions of the evaluation under way (the first
+    /// `count` entries are used).
     pub which: [usize; MAX_BLEND],
+    /// How many functions the evaluation under way blends.
     pub count: usize,
-    /// The switching functions at the point of the evaluation, and at a probe.
+    /// The switching functions at the point of the evaluation.
     pub g0: Vec<f64>,
+    /// The switching functions at the probe state `y`.
     pub g1: Vec<f64>,
     /// A probe state.
     pub y: Vec<f64>,
@@ -5030,7 +5049,12 @@ pub enum Structure {
     /// Row-major `n * n`.
     Dense,
     /// `ml` sub- and `mu` super-diagonals.
-    Band { ml: usize, mu: usize },
+    Band {
+        /// Sub-diagonals.
+        ml: usize,
+        /// Super-diagonals.
+        mu: usize,
+    },
     /// The system's sparsity pattern, analysed.
     Sparse(Symbolic),
 }
@@ -5040,6 +5064,7 @@ pub enum Structure {
 /// gives no sparsity pattern).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct TooLarge {
+    /// The number of states.
     pub n: usize,
 }
 
@@ -6341,8 +6366,11 @@ impl Stiffness {
 /// One stretch of time covered by one method.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MethodSpan {
+    /// The method that took the steps (never `Auto` in a logged span).
     pub method: Method,
+    /// Where the stretch starts \[s\].
     pub t_start: f64,
+    /// Where the stretch ends \[s\].
     pub t_end: f64,
     /// Accepted steps in the stretch.
     pub steps: usize,
@@ -6444,17 +6472,22 @@ pub const SURFACE_ERROR: f64 = 0.01;
 /// Scratch vectors of length `n` owned by the integrator.
 #[derive(Debug, Clone)]
 pub struct Scratch {
+    /// The field at the point the driver starts or restarts from.
     pub f0: Vec<f64>,
+    /// The field at a trial point (after a restart, the field in the new
+    /// modes).
     pub f1: Vec<f64>,
+    /// A trial state (or, in a restart's error test, the error vector).
     pub y: Vec<f64>,
     /// Saved modes (length `ns`).
     pub modes: Vec<i8>,
     /// The modes a switching-point restart found (length `ns`).
     pub new_modes: Vec<i8>,
-    /// The restart's point on the surface, before [`step_off`] moved it.
+    /// The restart's point on the surface, before `step_off` moved it.
     pub x_c: Vec<f64>,
-    /// The field and the switching functions where [`step_off`] moves to.
+    /// The field where `step_off` moves to.
     pub f_off: Vec<f64>,
+    /// The switching functions where `step_off` moves to (length `ns`).
     pub g_off: Vec<f64>,
 }
 
@@ -7557,6 +7590,7 @@ pub struct StateTolerances {
     /// The scale of each state: its absolute tolerance is `atol * scale`
     /// unless declared.
     pub scale: Vec<f64>,
+    /// Where each state's `scale` came from.
     pub source: Vec<ScaleSource>,
     /// What the run knows of each state's magnitude before it starts, from
     /// its initial value or its response (1 when neither says anything), to

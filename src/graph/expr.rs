@@ -27,7 +27,10 @@ pub struct TableId(pub usize);
 /// through [`crate::stack::guard`].
 #[derive(Debug, PartialEq)]
 pub struct Expr {
+    /// What the expression is.
     pub kind: ExprKind,
+    /// The span of its source text (the result of an inlined function
+    /// spans the call).
     pub span: Span,
 }
 
@@ -59,35 +62,52 @@ impl Drop for Expr {
 /// The shapes of resolved expression.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ExprKind {
+    /// A literal number.
     Number(f64),
+    /// A parameter's value.
     Param(ParamId),
+    /// A named signal's value.
     Signal(SignalId),
     /// Simulation time `t`.
     Time,
     /// A port variable of an element: `e`, `C14.q`, `Rx.h.e`.
     PortVar {
+        /// The element.
         node: NodeIndex,
+        /// The index of the port in its [`super::Element::ports`].
         port: usize,
+        /// The variable: `e`, `f`, `q` or `p`.
         var: PortVariable,
     },
     /// The common variable of a junction: `P.e` on a 0-junction, `xdot.f` on a 1-junction.
     JunctionVar {
+        /// The junction.
         node: NodeIndex,
+        /// Its common variable: effort of a 0-, flow of a 1-junction.
         var: PortVariable,
     },
     /// The effort or flow of a bond: `e[8]`.
     BondVar {
+        /// The bond.
         bond: EdgeIndex,
+        /// Effort or flow.
         var: PortVariable,
     },
+    /// A unary operator applied ([`apply_unary`]).
     Unary(UnaryOp, Box<Expr>),
+    /// A binary operator applied ([`apply_binary`]).
     Binary(BinaryOp, Box<Expr>, Box<Expr>),
+    /// A built-in function called with its arguments, in order.
     Call(Builtin, Vec<Expr>),
     /// `xv(t)`: a lookup table at its argument (visible where time is).
     Table(TableId, Box<Expr>),
+    /// `if cond { then } else { otherwise }`.
     If {
+        /// The condition: it holds when not zero.
         cond: Box<Expr>,
+        /// The value when `cond` holds.
         then: Box<Expr>,
+        /// The value otherwise.
         otherwise: Box<Expr>,
     },
 }

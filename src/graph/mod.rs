@@ -45,31 +45,39 @@ impl std::fmt::Display for BondLabel<'_> {
 /// A resolved model: the graph, its parameters, signals, outputs and settings.
 #[derive(Debug, Clone)]
 pub struct BondGraph {
+    /// The name of the `model` statement (`model` when there is none).
     pub name: String,
+    /// The `model` statement's quoted text, without its quotes.
     pub description: Option<String>,
     /// Nodes are junctions and elements; edges are bonds, directed along the
     /// half-arrow (from where power comes to where it goes). Private: the
     /// other stages use the domain API below, never petgraph.
     graph: DiGraph<Node, Bond>,
+    /// The parameters in source order, indexed by [`ParamId`].
     pub params: Vec<Param>,
     /// The parameters in an order where each comes after those it uses.
     pub param_order: Vec<ParamId>,
+    /// The named signals (`let`) in source order, indexed by [`SignalId`].
     pub signals: Vec<Signal>,
     /// The signals in an order where each comes after the signals it uses.
     pub signal_order: Vec<SignalId>,
+    /// The `output` statements in source order, a name at most once.
     pub outputs: Vec<Output>,
     /// The lookup tables, their data read and checked (shared, read-only,
     /// with the equations and the teaching terms).
     pub tables: Vec<std::sync::Arc<Table>>,
     /// The `stop when` conditions, in source order.
     pub stops: Vec<Stop>,
+    /// The `init` statements that name a state, at most one per port.
     pub inits: Vec<Init>,
+    /// The model's `sim` block, resolved.
     pub settings: Settings,
 }
 
 /// `stop when condition`: the run ends at the first time it holds.
 #[derive(Debug, Clone)]
 pub struct Stop {
+    /// The condition, resolved as a signal: it holds when not zero.
     pub condition: Expr,
     /// The whole statement.
     pub span: Span,
@@ -78,29 +86,37 @@ pub struct Stop {
 /// A junction or an element.
 #[derive(Debug, Clone)]
 pub struct Node {
+    /// The name as declared (after elaboration, the flat name:
+    /// `pilot.C35`).
     pub name: String,
     /// The span of the name in its declaration.
     pub name_span: Span,
     /// The span of the whole declaration.
     pub span: Span,
+    /// The declaration's quoted text, without its quotes.
     pub description: Option<String>,
+    /// A junction or an element.
     pub kind: NodeKind,
 }
 
 /// What a node is.
 #[derive(Debug, Clone)]
 pub enum NodeKind {
+    /// A 0- or 1-junction: its bonds share an effort or a flow.
     Junction(JunctionKind),
+    /// An element, with its ports and law.
     Element(Element),
 }
 
 /// An element: its kind, ports and constitutive law.
 #[derive(Debug, Clone)]
 pub struct Element {
+    /// The keyword it is declared with (`C`, `MTF`, ...).
     pub kind: ElementKind,
     /// One port for one-port elements; ports `1` and `2` for TF/GY; the
     /// declared ports of a multiport.
     pub ports: Vec<Port>,
+    /// The constitutive law, resolved.
     pub law: ElementLaw,
 }
 
@@ -109,6 +125,8 @@ pub struct Element {
 pub struct Port {
     /// Empty for a one-port element.
     pub name: String,
+    /// The port's name in the element's port list; for a one-port element
+    /// and a TF/GY (ports `1` and `2`), the element's name.
     pub span: Span,
     /// The bond attached to this port.
     pub bond: Option<EdgeIndex>,
@@ -118,17 +136,43 @@ pub struct Port {
 #[derive(Debug, Clone)]
 pub enum ElementLaw {
     /// Se, MSe: `e = value`; Sf, MSf: `f = value`.
-    Source { var: PortVariable, value: Expr },
+    Source {
+        /// The variable the source imposes (`e` or `f`).
+        var: PortVariable,
+        /// Its value: of numbers, parameters and time; for MSe and MSf
+        /// also of signals and graph variables.
+        value: Expr,
+    },
     /// A linear resistor `e = r f`: free causality.
-    LinearR { r: Expr },
+    LinearR {
+        /// The resistance: it may use parameters, time, signals and graph
+        /// variables.
+        r: Expr,
+    },
     /// A linear compliance `e = q / c`.
-    LinearC { c: Expr },
+    LinearC {
+        /// The compliance: it may use parameters, time, signals and graph
+        /// variables.
+        c: Expr,
+    },
     /// A linear inertia `f = p / i`.
-    LinearI { i: Expr },
+    LinearI {
+        /// The inertance: it may use parameters, time, signals and graph
+        /// variables.
+        i: Expr,
+    },
     /// TF, MTF with modulus m: `e1 = m e2`, `f2 = m f1`.
-    Transformer { modulus: Expr },
+    Transformer {
+        /// `m`: of numbers and parameters for a TF; an MTF's may also use
+        /// time, signals and graph variables.
+        modulus: Expr,
+    },
     /// GY, MGY with modulus r: `e1 = r f2`, `e2 = r f1`.
-    Gyrator { modulus: Expr },
+    Gyrator {
+        /// `r`: of numbers and parameters for a GY; an MGY's may also use
+        /// time, signals and graph variables.
+        modulus: Expr,
+    },
     /// One law per port, each written in one causal form.
     PortLaws(Vec<PortLaw>),
 }
@@ -136,12 +180,15 @@ pub enum ElementLaw {
 /// One port's law of a nonlinear or multiport element.
 #[derive(Debug, Clone)]
 pub struct PortLaw {
+    /// The index of the port in [`Element::ports`].
     pub port: usize,
     /// The variable the law defines (`e` or `f`).
     pub target: PortVariable,
     /// `der(target) = value`: the rate form of a C (state e) or an I (state f).
     pub rate: bool,
+    /// The right-hand side, resolved.
     pub value: Expr,
+    /// Where the law's target variable is written (`e`, `h.f`).
     pub span: Span,
 }
 
@@ -162,12 +209,16 @@ pub struct Bond {
     pub head_port: usize,
     /// The causal stroke the author wrote, if any.
     pub stroke: Option<StrokeEnd>,
+    /// The span of the arrow.
     pub arrow_span: Span,
+    /// Where the declaration names the tail (where the power comes from).
     pub tail_span: Span,
+    /// Where the declaration names the head (where the power goes).
     pub head_span: Span,
     /// The units of the effort and flow, when the model writes them (boxed:
     /// they are about 440 bytes and most bonds have none).
     pub units: Option<Box<BondUnits>>,
+    /// The declaration's quoted text, without its quotes.
     pub description: Option<String>,
     /// For a bond joined from bonds written in several bodies, its parts
     /// and the ports between them.
@@ -178,6 +229,8 @@ pub struct Bond {
 /// `i` lies before `crossings[i]` and part `i + 1` after it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Parts {
+    /// The ports crossed, from the tail to the head (one fewer than the
+    /// parts).
     pub crossings: Vec<crate::elaborate::Crossing>,
     /// The units written on each part (the bond's `units` are the first
     /// of them written).
@@ -189,6 +242,7 @@ pub struct Parts {
 /// A unit written in the model, understood: `[mm]` on a parameter.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WrittenUnit {
+    /// The unit read: its dimension and its factor to SI.
     pub unit: crate::units::Unit,
     /// The unit's text in the source (inside the brackets).
     pub span: Span,
@@ -197,7 +251,9 @@ pub struct WrittenUnit {
 /// The units written on a bond, `[Pa, m^3/s]`: its effort's and its flow's.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BondUnits {
+    /// The effort's unit (the first of the pair).
     pub effort: WrittenUnit,
+    /// The flow's unit (the second of the pair).
     pub flow: WrittenUnit,
 }
 
@@ -205,14 +261,19 @@ pub struct BondUnits {
 /// unit was converted when the graph was built (see [`units`]).
 #[derive(Debug, Clone)]
 pub struct Param {
+    /// The name as declared (after elaboration, the flat name).
     pub name: String,
+    /// The span of the name in its declaration.
     pub span: Span,
+    /// The value: a constant expression of numbers and other parameters
+    /// (NaN for a parameter without a value, which was reported).
     pub value: Expr,
     /// The unit the value is written in (an instance's, when it gives one).
     pub unit: Option<WrittenUnit>,
     /// The submodel's unit, when an instance gave the value in its own:
     /// a claim on the value's dimension.
     pub declared: Option<WrittenUnit>,
+    /// The declaration's quoted text, without its quotes.
     pub description: Option<String>,
 }
 
@@ -228,22 +289,34 @@ impl Param {
 /// A named signal (`let`).
 #[derive(Debug, Clone)]
 pub struct Signal {
+    /// The name as declared (after elaboration, the flat name).
     pub name: String,
+    /// The span of the name in its declaration.
     pub span: Span,
+    /// The value, in SI: an expression of time, parameters, tables, other
+    /// signals and graph variables.
     pub value: Expr,
+    /// The unit the value is written in.
     pub unit: Option<WrittenUnit>,
     /// As [`Param::declared`].
     pub declared: Option<WrittenUnit>,
+    /// The declaration's quoted text, without its quotes.
     pub description: Option<String>,
 }
 
 /// A named output.
 #[derive(Debug, Clone)]
 pub struct Output {
+    /// The column's name in a run's result (outputs have their own
+    /// namespace).
     pub name: String,
+    /// The span of the name in its declaration.
     pub span: Span,
+    /// The value, in SI: an expression as a signal's.
     pub value: Expr,
+    /// The unit the value is written in.
     pub unit: Option<WrittenUnit>,
+    /// The declaration's quoted text, without its quotes.
     pub description: Option<String>,
 }
 
@@ -251,11 +324,19 @@ pub struct Output {
 /// (`nominal v` or `atol v`, in the unit of `var`).
 #[derive(Debug, Clone)]
 pub struct Init {
+    /// The storage element.
     pub node: NodeIndex,
+    /// The index of the state's port in [`Element::ports`].
     pub port: usize,
+    /// The variable given: the port's state, or for a linear element also
+    /// its co-energy variable (`e` of a C, `f` of an I).
     pub var: PortVariable,
+    /// The value at the start, a constant expression (numbers and
+    /// parameters).
     pub value: Expr,
+    /// `nominal v` or `atol v`, if written.
     pub scale: Option<InitScale>,
+    /// The whole statement.
     pub span: Span,
     /// Written in a submodel: the start of the state when the element has
     /// one, dropped when the model puts it in derivative causality.
@@ -266,9 +347,13 @@ pub struct Init {
 /// value of numbers alone written with a unit was converted).
 #[derive(Debug, Clone)]
 pub struct InitScale {
+    /// Nominal magnitude or absolute tolerance.
     pub kind: crate::syntax::ast::ScaleKind,
+    /// The magnitude or tolerance, in SI.
     pub value: Expr,
+    /// The unit the value is written in: `nominal 1 [mm^3]`.
     pub unit: Option<WrittenUnit>,
+    /// From the keyword to the end of the value (or of its unit).
     pub span: Span,
 }
 
@@ -276,12 +361,19 @@ pub struct InitScale {
 /// constant expression of the parameters.
 #[derive(Debug, Clone, Default)]
 pub struct Settings {
+    /// `t_start`: the start time \[s\].
     pub t_start: Option<Expr>,
+    /// `t_end`: the end time \[s\].
     pub t_end: Option<Expr>,
+    /// `dt`: the interval between output rows \[s\].
     pub dt: Option<Expr>,
+    /// `rtol`: the relative tolerance.
     pub rtol: Option<Expr>,
+    /// `atol`: the absolute tolerance, a fraction of each state's scale.
     pub atol: Option<Expr>,
+    /// `max_step`: the largest solver step \[s\].
     pub max_step: Option<Expr>,
+    /// `solver`: the method named, with the span of its name.
     pub solver: Option<(Method, Span)>,
 }
 
@@ -464,6 +556,8 @@ pub fn param_values<'a>(
 /// A parameter that could not be evaluated.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParamError {
+    /// The parameter whose value failed.
     pub param: ParamId,
+    /// Why its expression has no value.
     pub reason: expr::EvalError,
 }

@@ -1,6 +1,6 @@
 //! The check of a run's settings: the one copy of each rule and each
 //! message (`E0020`). Building the graph checks the model's `sim` block
-//! with the model's parameter values ([`check_model`]), so `bgc check`
+//! with the model's parameter values (`check_model`), so `bgc check`
 //! reports every error of the model's own settings; a run checks the
 //! command line's values and the `sim` block again with the `--set`
 //! parameter values ([`resolve`], called by `sim::plan`); the command
@@ -61,7 +61,12 @@ pub enum Asker<'a> {
     /// A run: the command line's values (`given`, each replacing the
     /// model's) and the parameter values with `--set` (`set`: whether any
     /// was given).
-    Run { given: &'a Given, set: bool },
+    Run {
+        /// The command line's settings.
+        given: &'a Given,
+        /// Whether any `--set` was given.
+        set: bool,
+    },
 }
 
 impl Asker<'_> {

@@ -43,16 +43,21 @@ impl DataFiles for NoFiles {
 /// points; the graph then carries those errors and goes no further.)
 #[derive(Debug, Clone, PartialEq)]
 pub struct Table {
+    /// The name, called as a function of one argument: `name(x)`.
     pub name: String,
     /// The span of the name in its declaration.
     pub span: Span,
+    /// Linear or monotone cubic between the points.
     pub method: Interpolation,
+    /// The breakpoints, as written (the table's unit is its values').
     pub x: Vec<f64>,
+    /// The values at the breakpoints, in SI.
     pub y: Vec<f64>,
     /// The derivative at each point, for the cubic.
     pub slopes: Vec<f64>,
     /// The unit the values were written in; `y` holds them in SI.
     pub unit: Option<super::WrittenUnit>,
+    /// The declaration's quoted text, without its quotes.
     pub description: Option<String>,
     /// Where the points come from: `inline` or `xv.csv, columns "t" and "xv"`.
     pub origin: String,

@@ -50,7 +50,9 @@ impl Scalar for f64 {
 /// A complex number.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Complex {
+    /// The real part.
     pub re: f64,
+    /// The imaginary part.
     pub im: f64,
 }
 

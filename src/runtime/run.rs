@@ -62,9 +62,13 @@ pub enum RunError {
     /// Column `column` of the row at `t` is `value`, not finite: that row
     /// was not handed on. `x` is the state then.
     NonFiniteOutput {
+        /// The output time of the row \[s\].
         t: f64,
+        /// The index of the column among the row's values.
         column: usize,
+        /// What it evaluated to (NaN or infinite).
         value: f64,
+        /// The state at `t`, one entry per state.
         x: Vec<f64>,
     },
 }

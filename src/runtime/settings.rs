@@ -8,7 +8,7 @@
 //! nothing but `std` (no external crate, `crate::` path, `unsafe`, nor any
 //! other module of the runtime).
 
-/// The end time when the model gives none: `t_start + DEFAULT_T_END` [s].
+/// The end time when the model gives none: `t_start + DEFAULT_T_END` \[s\].
 pub const DEFAULT_T_END: f64 = 10.0;
 /// The number of output intervals when the model gives no `dt`.
 pub const DEFAULT_INTERVALS: f64 = 1000.0;
@@ -36,12 +36,21 @@ pub const ATOL_RANGE: (f64, f64) = (1e-100, 0.1);
 /// bad ones with diagnostics before it resolves).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Given {
+    /// Start time \[s\] (`t_start`; default 0).
     pub t_start: Option<f64>,
+    /// End time \[s\] (`t_end`; default `t_start + DEFAULT_T_END`).
     pub t_end: Option<f64>,
+    /// Interval between output rows \[s\] (`dt`; default the span over
+    /// `DEFAULT_INTERVALS`).
     pub dt: Option<f64>,
+    /// Relative tolerance (`rtol`; default `DEFAULT_RTOL`).
     pub rtol: Option<f64>,
+    /// Absolute tolerance as a fraction of each state's scale (`atol`;
+    /// default `DEFAULT_ATOL`).
     pub atol: Option<f64>,
+    /// Largest solver step \[s\] (`max_step`; default no limit).
     pub max_step: Option<f64>,
+    /// Most step attempts (`max_steps`; default `DEFAULT_MAX_STEPS`).
     pub max_steps: Option<usize>,
 }
 

@@ -231,14 +231,18 @@ pub const MAX_BLEND: usize = 3;
 /// blended, nested one in the other.
 #[derive(Debug, Clone)]
 pub struct Filippov {
-    /// Per nesting level, the field with the function's mode at `-1` and `+1`.
+    /// Per nesting level, the field with the function's mode at `-1`.
     pub lo: Vec<Vec<f64>>,
+    /// Per nesting level, the field with the function's mode at `+1`.
     pub hi: Vec<Vec<f64>>,
-    /// The blended functions of the evaluation under way, and how many.
+    /// The blended functions of the evaluation under way (the first
+    /// `count` entries are used).
     pub which: [usize; MAX_BLEND],
+    /// How many functions the evaluation under way blends.
     pub count: usize,
-    /// The switching functions at the point of the evaluation, and at a probe.
+    /// The switching functions at the point of the evaluation.
     pub g0: Vec<f64>,
+    /// The switching functions at the probe state `y`.
     pub g1: Vec<f64>,
     /// A probe state.
     pub y: Vec<f64>,

@@ -38,7 +38,12 @@ pub enum Structure {
     /// Row-major `n * n`.
     Dense,
     /// `ml` sub- and `mu` super-diagonals.
-    Band { ml: usize, mu: usize },
+    Band {
+        /// Sub-diagonals.
+        ml: usize,
+        /// Super-diagonals.
+        mu: usize,
+    },
     /// The system's sparsity pattern, analysed.
     Sparse(Symbolic),
 }
@@ -48,6 +53,7 @@ pub enum Structure {
 /// gives no sparsity pattern).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct TooLarge {
+    /// The number of states.
     pub n: usize,
 }
 

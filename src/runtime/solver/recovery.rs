@@ -267,8 +267,11 @@ impl Stiffness {
 /// One stretch of time covered by one method.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MethodSpan {
+    /// The method that took the steps (never `Auto` in a logged span).
     pub method: Method,
+    /// Where the stretch starts \[s\].
     pub t_start: f64,
+    /// Where the stretch ends \[s\].
     pub t_end: f64,
     /// Accepted steps in the stretch.
     pub steps: usize,

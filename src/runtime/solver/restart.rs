@@ -16,17 +16,22 @@ pub const SURFACE_ERROR: f64 = 0.01;
 /// Scratch vectors of length `n` owned by the integrator.
 #[derive(Debug, Clone)]
 pub struct Scratch {
+    /// The field at the point the driver starts or restarts from.
     pub f0: Vec<f64>,
+    /// The field at a trial point (after a restart, the field in the new
+    /// modes).
     pub f1: Vec<f64>,
+    /// A trial state (or, in a restart's error test, the error vector).
     pub y: Vec<f64>,
     /// Saved modes (length `ns`).
     pub modes: Vec<i8>,
     /// The modes a switching-point restart found (length `ns`).
     pub new_modes: Vec<i8>,
-    /// The restart's point on the surface, before [`step_off`] moved it.
+    /// The restart's point on the surface, before `step_off` moved it.
     pub x_c: Vec<f64>,
-    /// The field and the switching functions where [`step_off`] moves to.
+    /// The field where `step_off` moves to.
     pub f_off: Vec<f64>,
+    /// The switching functions where `step_off` moves to (length `ns`).
     pub g_off: Vec<f64>,
 }
 

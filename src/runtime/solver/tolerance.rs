@@ -72,6 +72,7 @@ pub struct StateTolerances {
     /// The scale of each state: its absolute tolerance is `atol * scale`
     /// unless declared.
     pub scale: Vec<f64>,
+    /// Where each state's `scale` came from.
     pub source: Vec<ScaleSource>,
     /// What the run knows of each state's magnitude before it starts, from
     /// its initial value or its response (1 when neither says anything), to
