@@ -33,16 +33,14 @@
 #![warn(missing_docs)]
 
 // Every public item of the library has a doc comment (`missing_docs`,
-// an error under clippy's `-D warnings`), except, for now, in the module
-// marked below: its fields and variants are documented where they are
-// not evident.
+// an error under clippy's `-D warnings`), the runtime's too: it is pasted
+// into emitted programs with its comments.
 pub mod causality;
 pub mod codegen;
 pub mod diagnostics;
 pub mod dimensions;
 pub mod draw;
 pub mod elaborate;
-#[allow(missing_docs)]
 pub mod equations;
 pub mod files;
 pub mod graph;

@@ -10,13 +10,11 @@
 //! of `bgc sim`. With [`Options::main`] it also has a `main` that prints the
 //! CSV `bgc sim` prints for the model's default run.
 //!
-//! Every evaluation function is written from the same [`Tape`] the
+//! Every evaluation function is written from the same `Tape` the
 //! interpreter runs, one `let` per register, with the same floating-point
 //! operations in the same order, so emitted code and `bgc sim` take the
 //! same steps and print the same numbers. The output is deterministic:
 //! the same model gives the same bytes. This stage does no I/O.
-//!
-//! [`Tape`]: crate::equations::tape::Tape
 
 mod expr;
 mod functions;

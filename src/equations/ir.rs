@@ -46,14 +46,23 @@ impl Num {
 /// Smooth (or internally guarded) functions of one argument.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Fn1 {
+    /// `sqrt(x)` (NaN below 0).
     Sqrt,
+    /// `exp(x)`.
     Exp,
+    /// The natural logarithm `ln(x)` (NaN below 0, `-inf` at 0).
     Ln,
+    /// `log10(x)`, as `Ln`.
     Log10,
+    /// `sin(x)`, `x` in radians.
     Sin,
+    /// `cos(x)`, `x` in radians.
     Cos,
+    /// `tan(x)`, `x` in radians.
     Tan,
+    /// `atan(x)`, in radians.
     Atan,
+    /// `tanh(x)`.
     Tanh,
     /// The true sign (`sign(0) = 0`), never frozen: only derivatives of `abs` use it.
     SignOf,
@@ -66,6 +75,8 @@ pub enum Fn1 {
 /// Smooth functions of two arguments.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Fn2 {
+    /// `atan2(y, x)`: the angle of the point `(x, y)` in radians, in
+    /// `[-pi, pi]`.
     Atan2,
     /// `ssqrt(x, x_tr) = x / (x^2 + x_tr^2)^(1/4)`.
     Ssqrt,
@@ -74,11 +85,17 @@ pub enum Fn2 {
 /// Comparison operators.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum CmpOp {
+    /// `<`
     Lt,
+    /// `<=`
     Le,
+    /// `>`
     Gt,
+    /// `>=`
     Ge,
+    /// `==`
     Eq,
+    /// `!=`
     Ne,
 }
 
@@ -141,80 +158,116 @@ impl CmpOp {
 /// used.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Op {
+    /// A number.
     Const(Num),
     /// A parameter, by index into the graph's parameters.
     Param(u32),
     /// A state, by index into [`super::Equations::states`].
     State(u32),
+    /// Simulation time `t`.
     Time,
     /// An unknown of an algebraic loop (or of the derivative-causality
     /// system), by index into [`super::Equations::tears`].
     Tear(u32),
     /// `d tear / d state`, computed by the loop's sensitivity solve.
     TearSens {
+        /// The unknown, by index into [`super::Equations::tears`].
         tear: u32,
+        /// The state, by index into [`super::Equations::states`].
         state: u32,
     },
+    /// `a + b`.
     Add(NodeId, NodeId),
+    /// `a - b`.
     Sub(NodeId, NodeId),
+    /// `a * b`.
     Mul(NodeId, NodeId),
+    /// `a / b`.
     Div(NodeId, NodeId),
     /// `a^b` with [`crate::runtime::kernels::pow`]'s semantics.
     Pow(NodeId, NodeId),
+    /// `-a`.
     Neg(NodeId),
+    /// A function of one argument.
     Call1(Fn1, NodeId),
+    /// A function of two arguments, in order.
     Call2(Fn2, NodeId, NodeId),
     /// `sign(a)`: `modes[k]` when switched.
     Sign {
+        /// The argument.
         arg: NodeId,
+        /// Its switching function (the sign of `arg`), if not constant.
         switch: Option<u32>,
     },
     /// `abs(a)`: `a` or `-a` by `modes[k]` when switched (the true value in mode 0).
     Abs {
+        /// The argument.
         arg: NodeId,
+        /// Its switching function (the sign of `arg`), if not constant.
         switch: Option<u32>,
     },
     /// `min(a, b)`: `b` or `a` by the mode of `a - b` when switched.
     Min {
+        /// The first argument.
         a: NodeId,
+        /// The second argument.
         b: NodeId,
+        /// The switching function `a - b`, if not constant.
         switch: Option<u32>,
     },
     /// `max(a, b)`: `a` or `b` by the mode of `a - b` when switched.
     Max {
+        /// The first argument.
         a: NodeId,
+        /// The second argument.
         b: NodeId,
+        /// The switching function `a - b`, if not constant.
         switch: Option<u32>,
     },
     /// `a op b` as 1 or 0, from `modes[k]` (the sign of `a - b`) when switched.
     Cmp {
+        /// The comparison.
         op: CmpOp,
+        /// The left operand.
         a: NodeId,
+        /// The right operand.
         b: NodeId,
+        /// The switching function `a - b`, if not constant.
         switch: Option<u32>,
     },
-    /// Logic on truth values (nonzero is true); results are 1 or 0.
+    /// Logic on truth values (nonzero is true; results are 1 or 0): `a
+    /// and b`, 1 when both are nonzero.
     And(NodeId, NodeId),
+    /// `a or b`: 1 when either is nonzero.
     Or(NodeId, NodeId),
+    /// `not a`: 1 when `a` is zero.
     Not(NodeId),
     /// `if cond != 0 { then } else { otherwise }`.
     Select {
+        /// The condition: it holds when nonzero.
         cond: NodeId,
+        /// The value when `cond` holds.
         then: NodeId,
+        /// The value otherwise.
         otherwise: NodeId,
     },
     /// Table `table` of [`super::Equations::tables`] at `arg` (`order` 0),
     /// or its derivative of order 1 to 3: the true value, continuous; a
     /// [`Op::TableSwitch`] or time events mark the breakpoints.
     Table {
+        /// The table, by index into [`super::Equations::tables`].
         table: u32,
+        /// The argument.
         arg: NodeId,
+        /// 0 for the value, 1 to 3 for a derivative.
         order: u8,
     },
     /// The switching function of a table at `arg`: its sign changes at
     /// every breakpoint ([`crate::runtime::kernels::table_switch`]).
     TableSwitch {
+        /// The table, by index into [`super::Equations::tables`].
         table: u32,
+        /// The argument.
         arg: NodeId,
     },
 }
@@ -287,7 +340,9 @@ pub struct Flags {
 /// A node: its operation, flags, and the origin that first created it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Node {
+    /// The operation; its operands are earlier nodes.
     pub op: Op,
+    /// What its value may depend on.
     pub flags: Flags,
     /// Index into [`Ir::origins`] of the element or law being derived when
     /// the node was first built (later sharers keep the first origin).
@@ -302,6 +357,8 @@ pub struct Origin {
     pub name: std::sync::Arc<str>,
     /// What was being derived: "the law of R2", "the effort of bond 3".
     pub what: What,
+    /// The source text the computation comes from: the law, the element's
+    /// name or the definition.
     pub span: crate::syntax::Span,
 }
 
@@ -314,7 +371,9 @@ pub enum What {
     Text(String),
     /// The effort (`effort`) or the flow of the bond of this name.
     BondVar {
+        /// `true` for the effort, `false` for the flow.
         effort: bool,
+        /// The bond's name as written.
         bond: std::sync::Arc<str>,
     },
     /// The derivative of the state of this name.
@@ -338,7 +397,10 @@ impl std::fmt::Display for What {
 /// its sign as `modes[k]` in between.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Switch {
+    /// The node of `g`.
     pub g: NodeId,
+    /// Index into [`Ir::origins`] of what was being derived when the
+    /// function was made.
     pub origin: Option<u32>,
 }
 
@@ -348,8 +410,13 @@ pub struct Switch {
 /// `op`; each switching function node appears once in `switches`.
 #[derive(Debug, Clone, Default)]
 pub struct Ir {
+    /// The nodes, operands before their users, indexed by [`NodeId`].
     pub nodes: Vec<Node>,
+    /// The switching functions; `modes[k]` is the frozen sign of
+    /// `switches[k]`.
     pub switches: Vec<Switch>,
+    /// The origins of nodes and switching functions, in the order the
+    /// derivation made them.
     pub origins: Vec<Origin>,
     lookup: super::hashcons::HashCons,
     switch_of: HashMap<NodeId, u32>,

@@ -5,7 +5,7 @@
 //! output, with the algebraic loops and the derivative-causality system
 //! collected as [`Loop`]s to be solved at every evaluation, and the exact
 //! symbolic Jacobian. [`Equations::compile`] folds parameter values in and
-//! compiles flat register programs ([`tape`]); the resulting [`Model`]
+//! compiles flat register programs (`tape`); the resulting [`Model`]
 //! implements the solver's `OdeSystem` ([`system`]).
 //!
 //! This stage never mutates the graph or the causality, does no I/O, and
@@ -19,11 +19,11 @@ pub mod ir;
 mod jacobian;
 mod loops;
 pub mod system;
-pub mod tape;
+pub(crate) mod tape;
 
 pub use derive::derive;
 pub use system::{CompileError, LoopFailure, Model, NonFinite, Outputs, GENERAL_HELP};
-pub use tape::Cause;
+pub use tape::{Cause, LoopSolveFailure};
 
 use crate::graph::expr::{Expr, ParamId};
 use crate::syntax::ast::{ElementKind, PortVariable};
@@ -41,11 +41,13 @@ use ir::{Ir, NodeId};
 /// so that it is finite whenever its inputs are.
 #[derive(Debug, Clone)]
 pub struct Equations {
+    /// The model's name (the graph's).
     pub name: String,
     /// What the model declares besides its equations: its parameters and
     /// their expressions, its `sim` block and its description (what
     /// `sim::plan` and code generation read, so that they need no graph).
     pub definitions: Definitions,
+    /// The arena of every expression below.
     pub ir: Ir,
     /// The states, ordered by a breadth-first walk of the graph from its
     /// first element (so a chain of elements gives a banded Jacobian).
@@ -60,11 +62,17 @@ pub struct Equations {
     /// The unknowns solved at each evaluation: tearing variables of
     /// algebraic loops and outputs of storage in derivative causality.
     pub tears: Vec<TearVar>,
+    /// The unknowns grouped into the systems solved together, in
+    /// dependency order.
     pub loops: Vec<Loop>,
+    /// The exact symbolic Jacobian of `derivatives` by the states.
     pub jacobian: Jacobian,
     /// Effort and flow of every bond, in bond order.
     pub bonds: Vec<BondVars>,
+    /// The named signals (`let`), in the graph's order.
     pub signals: Vec<NamedValue>,
+    /// The outputs, in the graph's order: the columns of a run (the
+    /// states when there are none).
     pub outputs: Vec<NamedValue>,
     /// The lookup tables, by the index `Op::Table` names (the graph's).
     pub tables: Vec<std::sync::Arc<crate::graph::Table>>,
@@ -88,6 +96,7 @@ pub struct Equations {
 pub struct Definitions {
     /// The model's description (its leading comment).
     pub description: Option<String>,
+    /// The parameters, indexed by [`ParamId`].
     pub params: Vec<ParamInfo>,
     /// The parameters in an order where each comes after those it uses.
     pub param_order: Vec<ParamId>,
@@ -117,6 +126,7 @@ impl Definitions {
 pub struct StateVar {
     /// `C14.q`, `C3.e`, `Rx.h.p`.
     pub name: String,
+    /// The storage element's name (`C14`, `pilot.C35`).
     pub element: String,
     /// The element's kind (`C`, `I`, a multiport's `C`).
     pub kind: ElementKind,
@@ -138,15 +148,18 @@ pub struct StateVar {
 /// converted to the state variable (`q = c e` for a linear C).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StateScaleDecl {
+    /// Nominal magnitude or absolute tolerance.
     pub kind: crate::syntax::ast::ScaleKind,
     /// A constant node.
     pub value: NodeId,
+    /// From the keyword to the end of the value (or of its unit).
     pub span: Span,
 }
 
 /// A parameter: its defining expression and its units.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParamInfo {
+    /// The name as declared (after elaboration, the flat name).
     pub name: String,
     /// Its value, an expression of the parameters before it, in SI.
     pub value: Expr,
@@ -156,7 +169,9 @@ pub struct ParamInfo {
     /// The SI unit its value is in, when that is not the unit as written
     /// (`m` for `[mm]`) or no unit is written and the model determines one.
     pub si_unit: Option<String>,
+    /// The declaration's quoted text, without its quotes.
     pub description: Option<String>,
+    /// The span of the name in its declaration.
     pub span: Span,
 }
 
@@ -171,6 +186,7 @@ impl ParamInfo {
 /// A named value (signal or output).
 #[derive(Debug, Clone, PartialEq)]
 pub struct NamedValue {
+    /// The signal's or output's name.
     pub name: String,
     /// The unit its value is in: an output's own unit (its value is
     /// converted to it), otherwise the SI form of its dimension when the
@@ -178,6 +194,7 @@ pub struct NamedValue {
     pub unit: Option<String>,
     /// What it measures (`pressure`), for plot axes.
     pub quantity: Option<String>,
+    /// Its value, in `unit`.
     pub value: NodeId,
     /// The declaration's description, when the model gives one.
     pub description: Option<String>,
@@ -193,11 +210,15 @@ pub struct NamedValue {
 /// per name, whoever holds it).
 #[derive(Debug, Clone, PartialEq)]
 pub struct BondVars {
+    /// The bond's number or name as written.
     pub name: std::sync::Arc<str>,
+    /// The effort, in SI.
     pub effort: NodeId,
+    /// The flow, in SI.
     pub flow: NodeId,
-    /// The names of the tail and head nodes.
+    /// The name of the tail node (where the power comes from).
     pub tail: std::sync::Arc<str>,
+    /// The name of the head node (where the power goes).
     pub head: std::sync::Arc<str>,
 }
 
@@ -221,6 +242,7 @@ pub enum TearKind {
 pub struct TearVar {
     /// `e[4]`, `f[7]`, or the signal name.
     pub name: String,
+    /// Why it must be solved for.
     pub kind: TearKind,
     /// `tear - value(tears)`; zero at the solution.
     pub residual: NodeId,
@@ -228,6 +250,8 @@ pub struct TearVar {
     pub loop_index: usize,
     /// The element the variable belongs to, for messages.
     pub element: String,
+    /// Where it comes from in the source: its element's name, the law or
+    /// the signal.
     pub span: Span,
     /// The state whose rate this unknown is, in the state-rate form of
     /// derivative causality.
@@ -244,11 +268,16 @@ pub struct TearVar {
 pub struct Loop {
     /// Indices into [`Equations::tears`].
     pub tears: Vec<usize>,
+    /// The residuals of those unknowns, in the same order.
     pub residuals: Vec<NodeId>,
+    /// `d residual_i / d tear_j`, row-major (empty for a loop too large
+    /// to solve, which was reported).
     pub jac: Vec<NodeId>,
+    /// Whether `jac` is free of the loop's own unknowns.
     pub linear: bool,
     /// The elements involved, for messages.
     pub elements: Vec<String>,
+    /// The span of its first unknown ([`TearVar::span`]).
     pub span: Span,
     /// `d residual / d state` with the loop's own unknowns fixed, for the
     /// sensitivity `d tear / d state = -jac^-1 * partials`: one entry per
@@ -262,6 +291,7 @@ pub struct Loop {
 pub struct TimeTable {
     /// Index into [`Equations::tables`].
     pub table: usize,
+    /// How the argument differs from time.
     pub shift: TimeShift,
 }
 
@@ -312,16 +342,22 @@ pub struct StopCondition {
 /// `row - col` and `col - row` among them.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Jacobian {
+    /// The structurally nonzero entries.
     pub entries: Vec<JacEntry>,
+    /// The lower bandwidth: the largest `row - col`.
     pub lower: usize,
+    /// The upper bandwidth: the largest `col - row`.
     pub upper: usize,
 }
 
 /// One structurally nonzero Jacobian entry.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JacEntry {
+    /// The state whose derivative is differentiated.
     pub row: usize,
+    /// The state it is differentiated by.
     pub col: usize,
+    /// `d derivatives[row] / d states[col]`, finite whenever its inputs are.
     pub value: NodeId,
 }
 

@@ -22,21 +22,31 @@ use crate::syntax::Span;
 pub enum CompileError {
     /// A parameter value is infinite or NaN.
     NonFiniteParam {
+        /// The parameter's name.
         name: String,
+        /// The span of its name in its declaration.
         span: Span,
+        /// What it evaluated to.
         value: f64,
     },
     /// An initial value is infinite or NaN.
     NonFiniteInit {
+        /// The state's name (`C14.q`).
         state: String,
+        /// The state's element in its declaration.
         span: Span,
+        /// What it evaluated to.
         value: f64,
     },
     /// A declared `nominal` or `atol` is not a positive number.
     BadScale {
+        /// The state's name.
         state: String,
+        /// Which of the two was declared.
         kind: ScaleKind,
+        /// From the keyword to the end of the value.
         span: Span,
+        /// What it evaluated to, in the state's SI unit.
         value: f64,
     },
 }
@@ -81,9 +91,13 @@ impl CompileError {
 /// A loop that could not be solved, with what is needed to report it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoopFailure {
+    /// What the solve found.
     pub failure: LoopSolveFailure,
+    /// The elements on the loop, quoted.
     pub elements: Vec<String>,
+    /// The loop's unknowns, quoted (`` `e[4]` ``).
     pub unknowns: Vec<String>,
+    /// Where the loop is torn ([`super::Loop::span`]).
     pub span: Span,
 }
 
@@ -118,7 +132,9 @@ impl LoopFailure {
 /// The first non-finite value of a right-hand-side evaluation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NonFinite {
+    /// The time of the evaluation \[s\].
     pub t: f64,
+    /// The value: NaN or infinite.
     pub value: f64,
     /// The element, signal or output whose law produced it, and the law's span.
     pub origin: Option<Origin>,
@@ -193,13 +209,20 @@ fn explain_cause(cause: Cause) -> (String, &'static str) {
 /// the Jacobian tape; `time_events` is sorted, finite and without duplicates.
 #[derive(Debug, Clone)]
 pub struct Model {
+    /// The number of states.
     pub n_states: usize,
+    /// The number of switching functions (the length of `modes`).
     pub n_switches: usize,
+    /// The states' names ([`super::StateVar::name`]), in state order.
     pub state_names: Vec<String>,
+    /// The outputs' names, in order.
     pub output_names: Vec<String>,
+    /// The initial state, for these parameter values.
     pub x0: Vec<f64>,
     /// What the model declares about each state's scale (`nominal`, `atol`).
     pub state_scales: Vec<StateScale>,
+    /// The times known in advance at which a switching function changes
+    /// sign (`g = t - c`) or a time table crosses a breakpoint \[s\].
     pub time_events: Vec<f64>,
     /// `(row, col)` of each Jacobian nonzero.
     pub jac_positions: Vec<(usize, usize)>,
@@ -258,7 +281,7 @@ impl Origins {
 }
 
 impl Equations {
-    /// Compiles the tapes for `params` (one value per [`Equations::params`],
+    /// Compiles the tapes for `params` (one value per [`Definitions::params`](super::Definitions::params),
     /// e.g. from [`crate::graph::BondGraph::param_values`]).
     ///
     /// # Panics
@@ -456,7 +479,7 @@ impl Model {
 
     /// The right-hand-side program (for the search of a singular law after
     /// a failure: its instructions and which node each register holds).
-    pub fn rhs_tape(&self) -> &Tape {
+    pub(crate) fn rhs_tape(&self) -> &Tape {
         &self.rhs
     }
 

@@ -266,7 +266,9 @@ pub struct TapeLoop {
 pub struct LoopSolveFailure {
     /// Index into [`Equations::loops`].
     pub loop_index: usize,
+    /// The time of the evaluation \[s\].
     pub t: f64,
+    /// The Newton iterations taken.
     pub iterations: usize,
     /// The largest absolute residual at the last iterate.
     pub residual: f64,
@@ -300,7 +302,6 @@ pub struct Tape {
     pub roots: Vec<Reg>,
     /// The node each register holds (register 0 is scratch).
     pub node_of_reg: Vec<NodeId>,
-    pub frozen: bool,
     /// The tables its instructions read (shared with the equations).
     tables: Vec<Arc<Table>>,
     regs: Vec<f64>,
@@ -337,7 +338,6 @@ impl Tape {
             loops,
             roots: roots.iter().map(|&r| plan.reg(r)).collect(),
             node_of_reg,
-            frozen,
             tables,
             regs,
             scratch: Scratch {
@@ -482,10 +482,20 @@ pub enum Cause {
     /// `ln(a)` or `log10(a)` of an `a` at or below zero.
     Log(f64),
     /// `a/b` with `b` zero (or so small that the quotient overflows).
-    Div { num: f64, den: f64 },
+    Div {
+        /// The numerator.
+        num: f64,
+        /// The denominator.
+        den: f64,
+    },
     /// `a^b` with a negative base and a fractional exponent, or zero to a
     /// negative power.
-    Pow { base: f64, exp: f64 },
+    Pow {
+        /// The base.
+        base: f64,
+        /// The exponent.
+        exp: f64,
+    },
     /// A finite result too large for a double (`exp` of a large argument).
     Overflow,
 }
