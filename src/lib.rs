@@ -33,24 +33,19 @@
 #![warn(missing_docs)]
 
 // Every public item of the library has a doc comment (`missing_docs`,
-// an error under clippy's `-D warnings`), except, for now, in the modules
-// marked below: their fields and variants are documented where they are
-// not evident. `runtime` stays so: it is pasted verbatim into emitted
-// programs, which keep their text.
+// an error under clippy's `-D warnings`), the runtime's too: it is pasted
+// into emitted programs with its comments.
 pub mod causality;
 pub mod codegen;
 pub mod diagnostics;
 pub mod dimensions;
 pub mod draw;
 pub mod elaborate;
-#[allow(missing_docs)]
 pub mod equations;
 pub mod files;
-#[allow(missing_docs)]
 pub mod graph;
 mod model;
 pub mod raster;
-#[allow(missing_docs)]
 pub mod runtime;
 pub mod sim;
 pub mod stack;
