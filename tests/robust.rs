@@ -197,12 +197,14 @@ fn a_sliding_relay_follows_its_filippov_solution() {
 /// and without a poppet mass, seat contacts, the relief valve's cracking,
 /// flow reversals between stiff volumes, a sliding relay, a tank in volume
 /// form) gets through with the default settings, within 1e-3 of each
-/// column's range of its independent reference. Open (issue 11): at
-/// V = 1e-8 the orifice reversal's pressure difference, a difference of
-/// two states 3e5 times its range, is off by 8.3e-2 of its range
-/// (measured), so it is checked to 1e-1 there: its pressures are within
-/// 1.6e-7 of their range, inside the default `rtol = 1e-6`, and 1e-3 of
-/// the difference asks 4e-9 of them.
+/// column's range of its independent reference, and without `W0018`. The
+/// one exception: at V = 1e-8 the orifice reversal's pressure difference,
+/// a difference of two states 1e6 times its largest value, is off by
+/// 8.3e-2 of its range (measured), so it is checked to 1e-1 there: its
+/// pressures are within 1.6e-7 of their range, inside the default
+/// `rtol = 1e-6`, and 1e-3 of the difference asks 4e-9 of them. That run
+/// is not silent: it warns `W0018` on the output (the next test checks
+/// that its help resolves it).
 #[test]
 fn the_default_run_gets_through_every_case_of_the_family() {
     let mut failed = Vec::new();
@@ -216,11 +218,15 @@ fn the_default_run_gets_through_every_case_of_the_family() {
                 continue;
             }
         };
-        let bound = if case.name == "orifice reversal V=1e-8" {
-            1e-1
-        } else {
-            1e-3
-        };
+        let cancels = case.name == "orifice reversal V=1e-8";
+        let bound = if cancels { 1e-1 } else { 1e-3 };
+        if warns_cancelling(&report) != cancels {
+            failed.push(format!(
+                "{}: W0018 {}",
+                case.name,
+                if cancels { "missing" } else { "given" }
+            ));
+        }
         let error = worst_error(&rows, &reference);
         if error.is_nan() || error > bound {
             failed.push(format!(
@@ -230,6 +236,54 @@ fn the_default_run_gets_through_every_case_of_the_family() {
         }
     }
     assert!(failed.is_empty(), "{failed:#?}");
+}
+
+/// Whether the run warned `W0018` (an output cancelling its states).
+fn warns_cancelling(report: &run::Report) -> bool {
+    report.warnings.iter().any(|d| d.code.as_str() == "W0018")
+}
+
+/// The V = 1e-8 orifice reversal's `dp` (a difference of two pressures
+/// 1e6 times its largest value) gets `W0018` at the default settings, and
+/// the `--rtol` its help gives brings `dp` within 1e-3 of its range of the
+/// smooth law's tight reference, without the warning; the V = 1e-6 case
+/// (its bound 5.4e-3 of the range, measured) does not warn.
+#[test]
+fn a_difference_of_large_states_warns_and_its_help_resolves_it() {
+    let case = cases()
+        .into_iter()
+        .find(|c| c.name == "orifice reversal V=1e-8")
+        .expect("the case");
+    let (report, _) = case.run(None, None);
+    let w = report
+        .warnings
+        .iter()
+        .find(|d| d.code.as_str() == "W0018")
+        .expect("W0018 at the default settings");
+    assert!(
+        w.message.starts_with("`dp` is a small difference"),
+        "{}",
+        w.message
+    );
+    let help = w.help.first().expect("a help");
+    let rtol: f64 = help
+        .split("`--rtol ")
+        .nth(1)
+        .and_then(|rest| rest.split('`').next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no --rtol in {help}"));
+    let (report, rows) = case.run(None, Some(rtol));
+    let rows = rows.expect("the run at the help's rtol");
+    assert!(!warns_cancelling(&report), "{:?}", report.warnings);
+    let (worst, range) = column_error(&rows, &case.reference(), 2);
+    assert!(
+        worst <= 1e-3 * range,
+        "dp off by {:e} of its range at rtol {rtol:e}",
+        worst / range
+    );
+    let small = two_volumes("1e-6", REVERSING, ORIFICE_RAW);
+    let (report, _) = simulate(&load_source(&small), &Overrides::default());
+    assert!(!warns_cancelling(&report), "{:?}", report.warnings);
 }
 
 /// The two volumes with `vol`, `flow` and `law` filled in, run with

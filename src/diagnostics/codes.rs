@@ -142,6 +142,7 @@ registry! {
     LOOSE_TOLERANCE = "W0015": "a state's absolute tolerance is not far below its scale";
     UNCONTROLLED_STATE = "W0016": "a state stayed below its absolute tolerance for the whole run";
     STIFF_EXPLICIT = "W0017": "an explicit method chosen for the run found the model stiff";
+    CANCELLING_OUTPUT = "W0018": "an output is a small difference of large states, and their tolerances allow an error of a sizeable part of its range";
     DERIVED_OVERRIDE = "W0020": "a parameter given on the command line is derived from others";
     IGNORED_TOP_LEVEL = "W0030": "the top-level statements of an imported file are not imported";
     INFERRED_UNIT = "W0040": "a number written without a unit takes its dimension from its use";

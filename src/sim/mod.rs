@@ -1,6 +1,7 @@
 //! Simulation: runs of the solvers (`crate::runtime::solver`) on a
 //! model, trajectories and their writers.
 
+mod cancel;
 pub mod csv;
 pub mod exact;
 mod failure;

@@ -10,6 +10,7 @@
 
 use std::io;
 
+use super::cancel::{cancelling_warnings, OutputErrors};
 use super::failure::{output_failure, solver_failure, Context};
 pub use super::scales::tolerance_warnings;
 use super::scales::uncontrolled_warnings;
@@ -41,7 +42,8 @@ pub struct Report {
     /// What the solver did to recover from failures.
     pub recovery: RecoveryStats,
     /// Warnings about the run (`W0016`: a state the solver did not
-    /// control; `W0017`: an explicit method chosen for a stiff model).
+    /// control; `W0017`: an explicit method chosen for a stiff model;
+    /// `W0018`: an output that cancels its states beyond their tolerances).
     pub warnings: Vec<Diagnostic>,
     /// Where a run of a DOPRI5 that the user chose was first found stiff:
     /// the time and the state (`Integrator::stiff_found`).
@@ -107,7 +109,16 @@ pub fn simulate(
     let mut io_error = None;
     let mut rows = 0usize;
     let mut last_t = f64::NAN;
-    let mut eval = |t: f64, x: &[f64], v: &mut [f64]| outputs.eval(t, x, v);
+    let mut errors = OutputErrors::new(
+        settings.rtol,
+        &tol.atol,
+        eqs.outputs.len(),
+        settings.grid().len(),
+    );
+    let mut eval = |t: f64, x: &[f64], v: &mut [f64]| {
+        outputs.eval(t, x, v);
+        errors.record(t, x, v, &mut |t, x, w| outputs.eval(t, x, w));
+    };
     let result = run::run(
         &mut integ,
         &mut model,
@@ -143,7 +154,12 @@ pub fn simulate(
         report.stopped_by = model.stop_reason(integ.t(), integ.x());
     }
     let outcome = match result {
-        Ok(()) => Ok(()),
+        Ok(()) => {
+            report
+                .warnings
+                .extend(cancelling_warnings(eqs, plan, &errors));
+            Ok(())
+        }
         Err(Stop::NonFiniteOutput { t, x, .. }) => Err(RunError::Model(output_failure(
             eqs,
             &mut outputs,
