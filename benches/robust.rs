@@ -13,6 +13,7 @@ mod family;
 
 use bgc::runtime::solver::recovery::RecoveryStats;
 use bgc::runtime::solver::Method;
+use bgc::sim::run;
 use std::time::Instant;
 
 /// The remedies of the recovery, when any was needed.
@@ -29,6 +30,15 @@ fn remedies(r: &RecoveryStats) -> String {
     .map(|(n, what)| format!("{what} {n}"))
     .collect::<Vec<_>>()
     .join(", ")
+}
+
+/// The run's `W0018` (an output cancelling its states), when it warned.
+fn warned(report: &run::Report) -> &'static str {
+    if report.warnings.iter().any(|d| d.code.as_str() == "W0018") {
+        " [W0018]"
+    } else {
+        ""
+    }
 }
 
 fn main() {
@@ -62,7 +72,7 @@ fn main() {
             };
             let s = &report.stats;
             println!(
-                "{:<30} {:<7} {:<7} {:>7} {:>6} {:>8} {:>5} {:>8.1} {:>9}  {}{}{}",
+                "{:<30} {:<7} {:<7} {:>7} {:>6} {:>8} {:>5} {:>8.1} {:>9}  {}{}{}{}",
                 case.name,
                 name,
                 report.method.map_or("-", |m| m.name()),
@@ -79,6 +89,7 @@ fn main() {
                     ""
                 },
                 remedies(&report.recovery),
+                warned(&report),
             );
         }
     }
