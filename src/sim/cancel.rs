@@ -10,9 +10,9 @@
 //! holds across a switching law too), and [`OutputErrors::warnings`] turns
 //! each column whose bound is a sizeable part of its range, and whose
 //! terms cancel, into a warning naming the states and the `--rtol` (or
-//! per-state `atol`) that resolves it. Nothing is allocated per row; a
-//! large model is checked on every k-th row only (a budget of
-//! [`BUDGET`] state perturbations per run).
+//! per-state `atol`) that resolves it. Nothing is allocated per row; the
+//! bound is measured on every k-th row only (about [`CHECKED_ROWS`]
+//! rows and [`BUDGET`] state perturbations per run).
 
 use super::plan::Plan;
 use crate::diagnostics::{codes, number, Diagnostic};
@@ -21,6 +21,11 @@ use crate::runtime::run;
 
 /// The most state perturbations (one output evaluation each) per run.
 pub const BUDGET: usize = 200_000;
+/// About how many rows have their bound measured: the bound follows the states'
+/// magnitudes, which the output grid samples far more finely than this
+/// needs, and a bound at every row of the relief valve's 15 001 costs 31%
+/// of its run (measured in instructions).
+pub const CHECKED_ROWS: usize = 500;
 /// An output whose terms `sum_i |d out / d x_i| |x_i|` stay below this many
 /// times its largest magnitude does not cancel: its error is its states'
 /// error, which `rtol` already says.
@@ -88,7 +93,9 @@ impl OutputErrors {
         OutputErrors {
             rtol,
             atol: atol.to_vec(),
-            stride: (rows.saturating_mul(n) / BUDGET).max(1),
+            stride: (rows.saturating_mul(n) / BUDGET)
+                .max(rows / CHECKED_ROWS)
+                .max(1),
             rows: 0,
             lo: vec![f64::INFINITY; columns],
             hi: vec![f64::NEG_INFINITY; columns],
