@@ -68,11 +68,12 @@ fn child(family: &str, bonds: usize) {
         cpu = now;
     };
     let mut sink = bgc::diagnostics::Sink::new();
+    // The text moves into the source map, as `bgc::check_file` takes it.
+    let mut sources = bgc::syntax::SourceMap::single("model.bg", text);
     let start = Instant::now();
-    let model = bgc::syntax::parse(&text, &mut sink);
+    let model = bgc::syntax::parse(&sources.files()[0].text, &mut sink);
     lap(start);
     let start = Instant::now();
-    let mut sources = bgc::syntax::SourceMap::single("model.bg", &text);
     let root = bgc::elaborate::RootFile {
         key: "model.bg".into(),
         name: "model.bg".into(),

@@ -136,10 +136,11 @@ pub fn derive_options(
 }
 
 /// [`derive()`] for the model in the file `root`, whose imports `loader`
-/// reads and the files of whose tables `files` reads.
+/// reads and the files of whose tables `files` reads; the text is taken
+/// as [`check_file`] takes it.
 pub fn derive_file(
     root: &RootFile,
-    source: &str,
+    source: impl Into<String>,
     loader: &mut dyn Loader,
     files: &mut dyn graph::DataFiles,
     options: &CheckOptions,
@@ -195,17 +196,20 @@ pub fn check_options(
 /// [`check`] for the model in the file `root`, whose imports `loader`
 /// reads and the files of whose tables `files` reads (a table of an
 /// imported file names its file relative to that file: the elaborated
-/// model's paths are relative to the model's own).
+/// model's paths are relative to the model's own). The text is kept in
+/// [`Checked::sources`]: a `String` passed in is moved there, not copied.
 pub fn check_file(
     root: &RootFile,
-    source: &str,
+    source: impl Into<String>,
     loader: &mut dyn Loader,
     files: &mut dyn graph::DataFiles,
     options: &CheckOptions,
 ) -> Checked {
+    // The source map holds the text (an owned one is moved in, not copied);
+    // the AST owns its names, so the text is read from the map.
     let mut sources = SourceMap::single(&root.name, source);
     let mut sink = Sink::new();
-    let model = syntax::parse(source, &mut sink);
+    let model = syntax::parse(&sources.files()[0].text, &mut sink);
     let stop = |flat, graph, sink: Sink, sources| Checked {
         flat,
         graph,

@@ -68,20 +68,23 @@ impl SourceMap {
         SourceMap::default()
     }
 
-    /// A map of one file, at offset 0.
-    pub fn single(name: &str, text: &str) -> SourceMap {
+    /// A map of one file, at offset 0. An owned text is kept, not copied
+    /// (a model's text is then held once, here).
+    pub fn single(name: &str, text: impl Into<String>) -> SourceMap {
         let mut map = SourceMap::new();
         map.add_file(name, text);
         map
     }
 
-    /// Adds a file; its spans start at the returned base offset.
-    pub fn add_file(&mut self, name: &str, text: &str) -> (FileId, usize) {
+    /// Adds a file (an owned text is kept, not copied); its spans start at
+    /// the returned base offset.
+    pub fn add_file(&mut self, name: &str, text: impl Into<String>) -> (FileId, usize) {
+        let text = text.into();
         let base = self.next;
         self.next = base + text.len() + 1;
         self.files.push(SourceFile {
             name: name.to_string(),
-            text: text.to_string(),
+            text,
             base,
         });
         (FileId(self.files.len() - 1), base)

@@ -70,10 +70,11 @@ pub fn derive_path(path: &Path, options: &CheckOptions) -> Result<FromFile<Deriv
 }
 
 /// Runs `stage` on the model file `path` with the file system behind its
-/// imports and tables.
+/// imports and tables; the file's text is given to it (the source map
+/// keeps it, once).
 fn with_files<T>(
     path: &Path,
-    stage: impl FnOnce(&RootFile, &str, &mut ImportFiles, &mut TableFolder) -> T,
+    stage: impl FnOnce(&RootFile, String, &mut ImportFiles, &mut TableFolder) -> T,
 ) -> Result<FromFile<T>, ReadError> {
     let source = read_bounded(path).map_err(|why| ReadError {
         path: path.to_path_buf(),
@@ -81,7 +82,7 @@ fn with_files<T>(
     })?;
     let (root, mut imports) = ImportFiles::root(path);
     let mut tables = TableFolder::of(path);
-    let value = stage(&root, &source, &mut imports, &mut tables);
+    let value = stage(&root, source, &mut imports, &mut tables);
     let read = imports.files_read().iter().chain(tables.files_read());
     Ok(FromFile {
         value,
