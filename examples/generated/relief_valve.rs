@@ -5617,7 +5617,7 @@ enum Newton {
 ///
 /// Invariants: `jac` is the Jacobian at the current step start when
 /// `jac_ok && jac_fresh`, at an older accepted point or at the end of an
-/// attempted step ([`Radau5::law_moved`]) when only `jac_ok`. `lu_re`/`lu_c` hold the factors of
+/// attempted step (`Radau5::law_moved`) when only `jac_ok`. `lu_re`/`lu_c` hold the factors of
 /// `MU/h I - J` for `h == lu_h` (NaN: none). `f0 = f(t, x)` at the step start
 /// when `f0_ok`. After an accepted step, `ynew` is the new state and
 /// `q`, `y_old`, `t_old`, `h_old` the dense output (`has_sol`).
@@ -6579,7 +6579,7 @@ pub fn starting_step<S: OdeSystem + ?Sized>(
 /// passes the error test of its Heun companion (`rtol`, `atol`, within
 /// [`SURFACE_ERROR`]), the
 /// derivative past the crossing taken in the new modes (in `s.f1`); a state
-/// exactly on a surface is then moved off it ([`step_off`]). Gives
+/// exactly on a surface is then moved off it (`step_off`). Gives
 /// `Some((s_c, d))` on success, the state `x_out` at `t + s_c + d` (`s.x_c`
 /// at `t + s_c` when `d > 0`), with the new modes in `s.new_modes` and the
 /// switching functions at `x_out` in `g_tmp`; the caller sets the modes. `g` holds the

@@ -2,7 +2,7 @@
 //!
 //! Once every bond has a stroke, each junction, two-port and law computes
 //! some variables from others; the strongly connected components of that
-//! dependency graph are the algebraic loops (found in [`super::evaluate`]).
+//! dependency graph are the algebraic loops (found in `evaluate.rs`).
 //! This module holds their description, the warning that reports them, and
 //! how an expression's leaves and a junction's common variable map to the
 //! variables computed, which the equations stage shares.

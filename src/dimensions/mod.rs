@@ -5,7 +5,7 @@
 //! [`Dimensions`]: the dimension of every parameter, signal, output and bond
 //! variable. Unknown dimensions (a parameter without a unit, the effort and
 //! flow of a bond, a number standing for a whole quantity) are solved from
-//! the rules, a linear system over exponent vectors ([`linear`]):
+//! the rules, a linear system over exponent vectors (`linear.rs`):
 //!
 //! - the two sides of a law agree; `+`, `-`, comparisons, `min`, `max` and
 //!   the branches of `if` join values of one dimension; `sqrt` halves a
@@ -19,7 +19,7 @@
 //!   flow, an I's `p` of its effort;
 //! - a value with a unit has that unit's dimension.
 //!
-//! Each rule that cannot hold is reported where it fails ([`report`]),
+//! Each rule that cannot hold is reported where it fails (`report.rs`),
 //! with both dimensions, once the rules before it (in a fixed order: the
 //! written units, the bonds, the parameters, the signals, the elements,
 //! the outputs) are taken as true. What no rule determines is

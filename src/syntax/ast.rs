@@ -488,7 +488,8 @@ pub struct BondDecl {
 pub struct InitDecl {
     /// The state's port variable: `tank.q`, `mass.p`, `chamber.e`.
     pub target: Path,
-    /// The state's value at `t = 0`.
+    /// The state's value at the start of the run (`t_start`, 0 unless the
+    /// `sim` block sets it).
     pub value: Expr,
     /// `nominal v` or `atol v`, if written.
     pub scale: Option<ScaleDecl>,

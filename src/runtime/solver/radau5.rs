@@ -89,7 +89,7 @@ enum Newton {
 ///
 /// Invariants: `jac` is the Jacobian at the current step start when
 /// `jac_ok && jac_fresh`, at an older accepted point or at the end of an
-/// attempted step ([`Radau5::law_moved`]) when only `jac_ok`. `lu_re`/`lu_c` hold the factors of
+/// attempted step (`Radau5::law_moved`) when only `jac_ok`. `lu_re`/`lu_c` hold the factors of
 /// `MU/h I - J` for `h == lu_h` (NaN: none). `f0 = f(t, x)` at the step start
 /// when `f0_ok`. After an accepted step, `ynew` is the new state and
 /// `q`, `y_old`, `t_old`, `h_old` the dense output (`has_sol`).

@@ -123,7 +123,7 @@ pub fn starting_step<S: OdeSystem + ?Sized>(
 /// passes the error test of its Heun companion (`rtol`, `atol`, within
 /// [`SURFACE_ERROR`]), the
 /// derivative past the crossing taken in the new modes (in `s.f1`); a state
-/// exactly on a surface is then moved off it ([`step_off`]). Gives
+/// exactly on a surface is then moved off it (`step_off`). Gives
 /// `Some((s_c, d))` on success, the state `x_out` at `t + s_c + d` (`s.x_c`
 /// at `t + s_c` when `d > 0`), with the new modes in `s.new_modes` and the
 /// switching functions at `x_out` in `g_tmp`; the caller sets the modes. `g` holds the
