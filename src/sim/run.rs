@@ -109,11 +109,14 @@ pub fn simulate(
     let mut io_error = None;
     let mut rows = 0usize;
     let mut last_t = f64::NAN;
+    // About the grid's length, for the stride of the checked rows only
+    // (`run::run` builds the grid itself; no second copy of it here).
+    let span_rows = ((settings.t_end - settings.t_start) / settings.dt).ceil() as usize;
     let mut errors = OutputErrors::new(
         settings.rtol,
         &tol.atol,
         eqs.outputs.len(),
-        settings.grid().len(),
+        span_rows.saturating_add(1),
     );
     let mut eval = |t: f64, x: &[f64], v: &mut [f64]| {
         outputs.eval(t, x, v);
