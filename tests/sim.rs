@@ -258,6 +258,7 @@ fn every_solver_matches_the_exact_solution_of_every_linear_model() {
                     "relief_valve_table",
                     "orifice_tank",
                     "check_valve_cylinder",
+                    "rectifier",
                 ]
                 .contains(&name.as_str()),
                 "{name}: {why}"

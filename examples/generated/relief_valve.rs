@@ -2812,7 +2812,8 @@ impl<T: Scalar> BandLu<T> {
 pub mod model {
 //! What a compiled model does besides evaluating its tapes, the same for
 //! the interpreter's `equations::Model` and the `Model` of emitted code:
-//! its time events in order, and its Jacobian entries (given at their
+//! its time events in order, the step its periodic inputs allow, and its
+//! Jacobian entries (given at their
 //! positions) scattered into the dense and the banded storage the solvers
 //! read (`OdeSystem::jacobian`, `OdeSystem::jacobian_band`).
 //!
@@ -2826,6 +2827,28 @@ pub fn order_events(events: &mut Vec<f64>) {
     events.retain(|t| t.is_finite());
     events.sort_by(f64::total_cmp);
     events.dedup();
+}
+
+/// Steps per period of a periodic input: the solver never takes a longer
+/// step than this fraction of the shortest period.
+pub const STEPS_PER_PERIOD: f64 = 20.0;
+
+/// The longest step that samples every periodic input of a model (`sin`,
+/// `cos`, `tan` of a linear function of time) often enough for the error
+/// estimate to see its features: a [`STEPS_PER_PERIOD`]-th of the shortest
+/// period `2 pi / |rate|`, from the inputs' angular `rates` \[rad/s\];
+/// infinite when no rate is finite and nonzero (a constant argument).
+pub fn input_step_limit(rates: &[f64]) -> f64 {
+    let fastest = rates
+        .iter()
+        .map(|r| r.abs())
+        .filter(|r| r.is_finite() && *r > 0.0)
+        .fold(0.0, f64::max);
+    if fastest > 0.0 {
+        2.0 * std::f64::consts::PI / fastest / STEPS_PER_PERIOD
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// The dense row-major `n x n` Jacobian `jac` from its entries: zero, then
@@ -3034,13 +3057,23 @@ pub fn options(settings: &Settings, method: Method, tol: &StateTolerances) -> So
 }
 
 /// The integrator of a run of `sys` from `(settings.t_start, x0)` to
-/// `settings.t_end` with the options `opts` (of [`options`]).
+/// `settings.t_end` with the options `opts` (of [`options`]), its step
+/// limited further by `sys`'s periodic inputs
+/// ([`OdeSystem::input_step_limit`]).
 pub fn start<S: OdeSystem + ?Sized>(
     sys: &mut S,
     settings: &Settings,
     x0: &[f64],
     opts: &SolverOptions,
 ) -> Result<Integrator, SolverError> {
+    let limit = sys.input_step_limit();
+    if limit < opts.h_max {
+        let opts = SolverOptions {
+            h_max: limit,
+            ..opts.clone()
+        };
+        return Integrator::new(sys, settings.t_start, x0, settings.t_end, &opts);
+    }
     Integrator::new(sys, settings.t_start, x0, settings.t_end, opts)
 }
 
@@ -7796,6 +7829,12 @@ pub trait OdeSystem {
     /// corners, steps), sorted increasing; the solver stops exactly at each
     /// and restarts there.
     fn time_events(&self) -> &[f64];
+    /// The longest step the model's periodic inputs allow
+    /// (`runtime::model::input_step_limit`); the run takes the smaller of
+    /// it and `max_step`. Default: no limit.
+    fn input_step_limit(&self) -> f64 {
+        f64::INFINITY
+    }
     /// Whether the run must end at `(t, x)`: a terminal condition holds
     /// (with the true signs, like [`OdeSystem::switches`]). The driver asks
     /// at the start, after every step and at every event, and locates the

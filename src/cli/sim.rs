@@ -67,7 +67,7 @@ pub struct RunArgs {
     /// Absolute tolerance, a fraction of each state's scale (its `nominal`, or its units, parameters and start value, grown with the magnitudes it reaches; 1e-100 to 0.1).
     #[arg(long, value_parser = setting("atol"))]
     pub atol: Option<f64>,
-    /// Largest solver step [s].
+    /// Largest solver step [s] (a step is also never longer than a twentieth of a periodic input's period).
     #[arg(long, value_parser = setting("max_step"))]
     pub max_step: Option<f64>,
     /// Most step attempts before giving up (at least 1).

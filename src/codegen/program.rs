@@ -218,6 +218,7 @@ pub fn emit_ode_system(w: &mut Writer, l: &Layout) {
     w.open("fn time_events(&self) -> &[f64] {");
     w.line("&self.time_events");
     w.close("}");
+    emit_input_step_limit(w, l);
     if !eq.stops.is_empty() {
         w.open("fn stop(&mut self, t: f64, x: &[f64]) -> bool {");
         w.line("Model::stop(self, t, x)");
@@ -245,6 +246,29 @@ pub fn emit_ode_system(w: &mut Writer, l: &Layout) {
     w.line("self.eval_jacobian(t, x, modes);");
     w.line("values.copy_from_slice(&self.jacobian_values[..]);");
     w.close("}");
+    w.close("}");
+}
+
+/// `input_step_limit` when the model has periodic inputs (else the trait's
+/// default, no limit): the runtime's rule on the rates of
+/// `Equations::periodic`, for the parameter values.
+fn emit_input_step_limit(w: &mut Writer, l: &Layout) {
+    let periodic = &l.input.equations.periodic;
+    if periodic.is_empty() {
+        return;
+    }
+    let rates: Vec<String> = periodic.iter().map(|&r| l.consts.operand(r)).collect();
+    w.open("fn input_step_limit(&self) -> f64 {");
+    if rates.iter().any(|t| t.contains("p.")) {
+        w.line("let p = &self.values;");
+    }
+    if rates.iter().any(|t| t.contains("c[")) {
+        w.line("let c = &self.c;");
+    }
+    w.line(format!(
+        "runtime::model::input_step_limit(&[{}])",
+        rates.join(", ")
+    ));
     w.close("}");
 }
 

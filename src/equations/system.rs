@@ -10,7 +10,7 @@ use super::ir::Origin;
 use super::tape::{mode_of, Cause, Culprit, LoopSolveFailure, Tape};
 use super::Equations;
 use crate::diagnostics::{codes, number, Diagnostic};
-use crate::runtime::model::{order_events, scatter_band, scatter_dense};
+use crate::runtime::model::{input_step_limit, order_events, scatter_band, scatter_dense};
 use crate::runtime::solver::linear::band_pays;
 use crate::runtime::solver::tolerance::StateScale;
 use crate::runtime::solver::OdeSystem;
@@ -224,6 +224,9 @@ pub struct Model {
     /// The times known in advance at which a switching function changes
     /// sign (`g = t - c`) or a time table crosses a breakpoint \[s\].
     pub time_events: Vec<f64>,
+    /// The longest step the periodic inputs allow \[s\]
+    /// (`runtime::model::input_step_limit` of [`super::Equations::periodic`]).
+    pub input_step_limit: f64,
     /// `(row, col)` of each Jacobian nonzero.
     pub jac_positions: Vec<(usize, usize)>,
     /// `(lower, upper)` bandwidth of the Jacobian in the state order.
@@ -344,7 +347,11 @@ impl Equations {
             .iter()
             .filter_map(|tt| tt.shift.node())
             .collect();
-        let event_roots: Vec<_> = event_nodes.iter().chain(&shift_nodes).copied().collect();
+        let event_roots: Vec<_> = (event_nodes.iter())
+            .chain(&shift_nodes)
+            .chain(&self.periodic)
+            .copied()
+            .collect();
         let mut event_tape = Tape::compile(self, params, &event_roots, false);
         event_tape.run(0.0, &vec![0.0; n], &[]);
         let mut time_events: Vec<f64> = events
@@ -371,6 +378,10 @@ impl Equations {
             time_events.extend(table.x.iter().map(|&x| tt.shift.event(x, c)));
         }
         order_events(&mut time_events);
+        let rates: Vec<f64> = (shift..shift + self.periodic.len())
+            .map(|k| event_tape.root(k))
+            .collect();
+        let input_step_limit = input_step_limit(&rates);
         let jac_roots: Vec<_> = self.jacobian.entries.iter().map(|e| e.value).collect();
         let switch_roots: Vec<_> = self.ir.switches.iter().map(|s| s.g).collect();
         let output_roots: Vec<_> = self.outputs.iter().map(|o| o.value).collect();
@@ -384,6 +395,7 @@ impl Equations {
             x0,
             state_scales,
             time_events,
+            input_step_limit,
             jac_positions: self
                 .jacobian
                 .entries
@@ -567,6 +579,9 @@ impl OdeSystem for Model {
 
     fn time_events(&self) -> &[f64] {
         &self.time_events
+    }
+    fn input_step_limit(&self) -> f64 {
+        self.input_step_limit
     }
 
     fn stop(&mut self, t: f64, x: &[f64]) -> bool {

@@ -1,6 +1,7 @@
 //! What a compiled model does besides evaluating its tapes, the same for
 //! the interpreter's `equations::Model` and the `Model` of emitted code:
-//! its time events in order, and its Jacobian entries (given at their
+//! its time events in order, the step its periodic inputs allow, and its
+//! Jacobian entries (given at their
 //! positions) scattered into the dense and the banded storage the solvers
 //! read (`OdeSystem::jacobian`, `OdeSystem::jacobian_band`).
 //!
@@ -14,6 +15,28 @@ pub fn order_events(events: &mut Vec<f64>) {
     events.retain(|t| t.is_finite());
     events.sort_by(f64::total_cmp);
     events.dedup();
+}
+
+/// Steps per period of a periodic input: the solver never takes a longer
+/// step than this fraction of the shortest period.
+pub const STEPS_PER_PERIOD: f64 = 20.0;
+
+/// The longest step that samples every periodic input of a model (`sin`,
+/// `cos`, `tan` of a linear function of time) often enough for the error
+/// estimate to see its features: a [`STEPS_PER_PERIOD`]-th of the shortest
+/// period `2 pi / |rate|`, from the inputs' angular `rates` \[rad/s\];
+/// infinite when no rate is finite and nonzero (a constant argument).
+pub fn input_step_limit(rates: &[f64]) -> f64 {
+    let fastest = rates
+        .iter()
+        .map(|r| r.abs())
+        .filter(|r| r.is_finite() && *r > 0.0)
+        .fold(0.0, f64::max);
+    if fastest > 0.0 {
+        2.0 * std::f64::consts::PI / fastest / STEPS_PER_PERIOD
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// The dense row-major `n x n` Jacobian `jac` from its entries: zero, then

@@ -40,13 +40,23 @@ pub fn options(settings: &Settings, method: Method, tol: &StateTolerances) -> So
 }
 
 /// The integrator of a run of `sys` from `(settings.t_start, x0)` to
-/// `settings.t_end` with the options `opts` (of [`options`]).
+/// `settings.t_end` with the options `opts` (of [`options`]), its step
+/// limited further by `sys`'s periodic inputs
+/// ([`OdeSystem::input_step_limit`]).
 pub fn start<S: OdeSystem + ?Sized>(
     sys: &mut S,
     settings: &Settings,
     x0: &[f64],
     opts: &SolverOptions,
 ) -> Result<Integrator, SolverError> {
+    let limit = sys.input_step_limit();
+    if limit < opts.h_max {
+        let opts = SolverOptions {
+            h_max: limit,
+            ..opts.clone()
+        };
+        return Integrator::new(sys, settings.t_start, x0, settings.t_end, &opts);
+    }
     Integrator::new(sys, settings.t_start, x0, settings.t_end, opts)
 }
 

@@ -56,7 +56,7 @@ pub fn derive(
     }
     d.plan_derivative_causality();
     let derivatives: Vec<NodeId> = (0..d.states.len()).map(|s| d.state_derivative(s)).collect();
-    let outputs = graph
+    let outputs: Vec<NamedValue> = graph
         .outputs
         .iter()
         .enumerate()
@@ -114,7 +114,7 @@ pub fn derive(
             value_span: s.value.span,
         })
         .collect();
-    let stops = graph
+    let stops: Vec<super::StopCondition> = graph
         .stops
         .iter()
         .map(|stop| {
@@ -166,6 +166,9 @@ pub fn derive(
             span: p.span,
         })
         .collect();
+    let mut stepped: Vec<NodeId> = derivatives.clone();
+    stepped.extend(stops.iter().map(|s| s.condition));
+    let periodic = super::periods::angular_rates(&mut d.ir, &stepped);
     let definitions = Definitions {
         description: graph.description.clone(),
         params,
@@ -189,6 +192,7 @@ pub fn derive(
         tables: graph.tables.clone(),
         time_tables: d.time_tables,
         stops,
+        periodic,
         notes,
     }
 }

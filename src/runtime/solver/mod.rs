@@ -60,6 +60,12 @@ pub trait OdeSystem {
     /// corners, steps), sorted increasing; the solver stops exactly at each
     /// and restarts there.
     fn time_events(&self) -> &[f64];
+    /// The longest step the model's periodic inputs allow
+    /// (`runtime::model::input_step_limit`); the run takes the smaller of
+    /// it and `max_step`. Default: no limit.
+    fn input_step_limit(&self) -> f64 {
+        f64::INFINITY
+    }
     /// Whether the run must end at `(t, x)`: a terminal condition holds
     /// (with the true signs, like [`OdeSystem::switches`]). The driver asks
     /// at the start, after every step and at every event, and locates the

@@ -1,0 +1,92 @@
+//! The periodic inputs of a model: every `sin`, `cos` or `tan` whose
+//! argument is a linear function of time and parameters (`sin(w*t)`,
+//! `cos(2*pi*f*(t - t0))`), found in what the solver evaluates, and the
+//! angular rate of each, `d arg/dt`, as a constant node. Only what the
+//! steps evaluate counts (the derivatives, switching functions and `stop
+//! when` conditions): an output is evaluated exactly at its rows.
+//!
+//! Why: a step longer than such an input's period can step over a whole
+//! feature of it with no stage inside, and no error estimate sees what no
+//! stage sampled: a diode conducting near the crests of a sine, a square
+//! wave `if sin(w*t) > 0 { V } else { -V }` whose two sign changes fall in
+//! one step. The rates bound the step
+//! (`crate::runtime::model::input_step_limit`).
+//!
+//! An argument that also depends on a state (`sin(theta)` of a pendulum)
+//! is the solver's to follow, as any state; one whose rate changes in time
+//! (`sin(k*t^2)`) is not bounded here (docs/language.md, Limitations).
+
+use super::ir::{Fn1, Ir, NodeId, Op};
+use super::jacobian::Diff;
+
+/// The angular rate \[rad/s\] of every periodic function of time that the
+/// nodes `roots` (the derivatives and stop conditions) and the switching
+/// functions use: one constant node per
+/// distinct argument, `d arg/dt`, doubled for `tan` (whose period is `pi`).
+pub(super) fn angular_rates(ir: &mut Ir, roots: &[NodeId]) -> Vec<NodeId> {
+    let mut all: Vec<NodeId> = roots.to_vec();
+    all.extend(ir.switches.iter().map(|s| s.g));
+    let needed = ir.needed(all);
+    let timed = time_only(ir, &needed);
+    let mut calls = Vec::new();
+    for (i, &used) in needed.iter().enumerate() {
+        if let (true, Op::Call1(f @ (Fn1::Sin | Fn1::Cos | Fn1::Tan), a)) =
+            (used, ir.op(NodeId(i as u32)))
+        {
+            if timed[a.index()] {
+                calls.push((f, a));
+            }
+        }
+    }
+    let mut diff = Diff::new(Box::new(|ir: &mut Ir, op: Op| match op {
+        Op::Time => vec![(0, ir.num(1.0))],
+        _ => Vec::new(),
+    }));
+    let mut rates = Vec::new();
+    for (f, a) in calls {
+        let grad = diff.grad(ir, a);
+        let Some(&(_, slope)) = grad.first() else {
+            continue;
+        };
+        if !ir.node(slope).flags.constant {
+            continue;
+        }
+        let rate = match f {
+            Fn1::Tan => {
+                let two = ir.num(2.0);
+                ir.mul(two, slope)
+            }
+            _ => slope,
+        };
+        if !rates.contains(&rate) {
+            rates.push(rate);
+        }
+    }
+    rates
+}
+
+/// Per node (where `needed`): whether its value depends on time and on
+/// nothing but time, parameters and numbers (no state, no loop unknown).
+/// The arena is in topological order, so one pass forward suffices.
+fn time_only(ir: &Ir, needed: &[bool]) -> Vec<bool> {
+    let n = needed.len();
+    let mut uses_time = vec![false; n];
+    let mut uses_other = vec![false; n];
+    for i in 0..n {
+        if !needed[i] {
+            continue;
+        }
+        let op = ir.op(NodeId(i as u32));
+        match op {
+            Op::Time => uses_time[i] = true,
+            Op::State(_) | Op::Tear(_) | Op::TearSens { .. } => uses_other[i] = true,
+            _ => {
+                for a in op.args() {
+                    uses_time[i] |= uses_time[a.index()];
+                    uses_other[i] |= uses_other[a.index()];
+                }
+            }
+        }
+    }
+    (0..n).map(|i| uses_time[i] && !uses_other[i]).collect()
+}
