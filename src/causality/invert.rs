@@ -667,137 +667,177 @@ impl Inverter<'_> {
 
     /// Undoes the law from the outside in, where the input occurs once (or
     /// as a signed root); pushes the steps. Returns whether it succeeded.
+    /// Each step undoes the outermost operation of what is left, and the
+    /// steps of a branch free of the input are two peelings of their own.
     fn peel(&self, e: &Expr, steps: &mut Vec<SolveStep>) -> bool {
         crate::stack::guard(|| {
             if (self.is_input)(e) {
                 return true;
             }
-            let free = |x: &Expr| !self.depends(x);
-            let nonzero = |x: &Expr| self.constant(x) != Some(0.0);
-            match &e.kind {
-                ExprKind::Unary(UnaryOp::Neg, a) => {
-                    steps.push(SolveStep::Neg);
-                    self.peel(a, steps)
-                }
-                ExprKind::Binary(BinaryOp::Add, a, b) if free(b) => {
-                    steps.push(SolveStep::Sub((**b).clone()));
-                    self.peel(a, steps)
-                }
-                ExprKind::Binary(BinaryOp::Add, a, b) if free(a) => {
-                    steps.push(SolveStep::Sub((**a).clone()));
-                    self.peel(b, steps)
-                }
-                ExprKind::Binary(BinaryOp::Sub, a, b) if free(b) => {
-                    steps.push(SolveStep::Add((**b).clone()));
-                    self.peel(a, steps)
-                }
-                ExprKind::Binary(BinaryOp::Sub, a, b) if free(a) => {
-                    steps.push(SolveStep::SubFrom((**a).clone()));
-                    self.peel(b, steps)
-                }
-                ExprKind::Binary(BinaryOp::Mul, a, b) if free(b) && nonzero(b) => {
-                    steps.push(SolveStep::Div((**b).clone()));
-                    self.peel(a, steps)
-                }
-                ExprKind::Binary(BinaryOp::Mul, a, b) if free(a) && nonzero(a) => {
-                    steps.push(SolveStep::Div((**a).clone()));
-                    self.peel(b, steps)
-                }
-                ExprKind::Binary(BinaryOp::Div, a, b) if free(b) => {
-                    steps.push(SolveStep::Mul((**b).clone()));
-                    self.peel(a, steps)
-                }
-                ExprKind::Binary(BinaryOp::Div, a, b) if free(a) && nonzero(a) => {
-                    steps.push(SolveStep::DivInto((**a).clone()));
-                    self.peel(b, steps)
-                }
-                ExprKind::Binary(BinaryOp::Mul | BinaryOp::Div, ..) => {
-                    let mut factors = Factors {
-                        constant: Vec::new(),
-                        varying: Vec::new(),
-                    };
-                    self.factors(e, false, &mut factors);
-                    let Some(signed) = self.signed_power(&factors.varying) else {
-                        return false;
-                    };
-                    if factors.constant.iter().any(|(c, _)| !nonzero(c)) {
-                        return false;
-                    }
-                    let mut scale = self.product(&factors.constant, e.span);
-                    if let Some(inner) = self.product(&signed.inner, e.span) {
-                        // sqrt(k*abs(u)) = sqrt(k)*sqrt(abs(u)).
-                        let root = self.make(ExprKind::Call(Builtin::Sqrt, vec![inner]), e.span);
-                        scale = Some(match scale {
-                            Some(k) => self.mul(k, root),
-                            None => root,
-                        });
-                    }
-                    if let Some(k) = scale {
-                        steps.push(SolveStep::Div(k));
-                    }
-                    steps.push(SolveStep::Apply(match signed.power {
-                        None => InverseFn::SignedSquare,
-                        Some(p) => InverseFn::SignedRoot(p.clone()),
-                    }));
-                    self.peel(signed.u, steps)
-                }
-                ExprKind::Binary(BinaryOp::Pow, a, p) if free(p) => {
-                    let Some(n) = self.constant(p) else {
-                        return false;
-                    };
-                    let odd = n.fract() == 0.0 && (n as i64) % 2 != 0;
-                    if n == 0.0 || (n.fract() == 0.0 && !odd) || (n < 0.0 && n.fract() == 0.0) {
-                        return false;
-                    }
-                    steps.push(SolveStep::Apply(if odd {
-                        InverseFn::SignedRoot((**p).clone())
-                    } else {
-                        InverseFn::Root((**p).clone())
-                    }));
-                    self.peel(a, steps)
-                }
-                ExprKind::Binary(BinaryOp::Pow, c, a) if free(c) => {
-                    let Some(base) = self.constant(c) else {
-                        return false;
-                    };
-                    if base <= 0.0 || base == 1.0 || !base.is_finite() {
-                        return false;
-                    }
-                    steps.push(SolveStep::Apply(InverseFn::LogBase((**c).clone())));
-                    self.peel(a, steps)
-                }
-                ExprKind::Call(f, args) if args.len() == 1 => {
-                    let inverse = match f {
-                        Builtin::Sqrt => InverseFn::Square,
-                        Builtin::Exp => InverseFn::Ln,
-                        Builtin::Ln => InverseFn::Exp,
-                        Builtin::Log10 => InverseFn::Exp10,
-                        Builtin::Atan => InverseFn::Tan,
-                        Builtin::Tanh => InverseFn::Atanh,
-                        _ => return false,
-                    };
-                    steps.push(SolveStep::Apply(inverse));
-                    self.peel(&args[0], steps)
-                }
-                ExprKind::If {
-                    cond,
-                    then,
-                    otherwise,
-                } if free(cond) => {
-                    let (mut a, mut b) = (Vec::new(), Vec::new());
-                    if !self.peel(then, &mut a) || !self.peel(otherwise, &mut b) {
-                        return false;
-                    }
-                    steps.push(SolveStep::Branch {
-                        cond: (**cond).clone(),
-                        then: a,
-                        otherwise: b,
-                    });
-                    true
-                }
-                _ => false,
+            if let ExprKind::If {
+                cond,
+                then,
+                otherwise,
+            } = &e.kind
+            {
+                return self.free(cond) && self.peel_branches(cond, then, otherwise, steps);
+            }
+            match self.undo_outer(e, steps) {
+                Some(inner) => self.peel(inner, steps),
+                None => false,
             }
         })
+    }
+
+    /// `e` does not depend on the input.
+    fn free(&self, e: &Expr) -> bool {
+        !self.depends(e)
+    }
+
+    /// `e` is not the constant zero (it may be unknown until run time).
+    fn nonzero(&self, e: &Expr) -> bool {
+        self.constant(e) != Some(0.0)
+    }
+
+    /// Pushes the steps that undo the outermost operation of `e` (not a
+    /// branch) and returns the operand that holds the input; `None` (with
+    /// nothing pushed) when that operation cannot be undone.
+    fn undo_outer<'e>(&self, e: &'e Expr, steps: &mut Vec<SolveStep>) -> Option<&'e Expr> {
+        if let Some((step, inner)) = self.undo_arithmetic(e) {
+            steps.push(step);
+            return Some(inner);
+        }
+        let (step, inner) = match &e.kind {
+            ExprKind::Binary(BinaryOp::Mul | BinaryOp::Div, ..) => {
+                return self.undo_signed_power(e, steps);
+            }
+            ExprKind::Binary(BinaryOp::Pow, a, p) => self.undo_power(a, p)?,
+            ExprKind::Call(f, args) if args.len() == 1 => {
+                let inverse = match f {
+                    Builtin::Sqrt => InverseFn::Square,
+                    Builtin::Exp => InverseFn::Ln,
+                    Builtin::Ln => InverseFn::Exp,
+                    Builtin::Log10 => InverseFn::Exp10,
+                    Builtin::Atan => InverseFn::Tan,
+                    Builtin::Tanh => InverseFn::Atanh,
+                    _ => return None,
+                };
+                (SolveStep::Apply(inverse), &args[0])
+            }
+            _ => return None,
+        };
+        steps.push(step);
+        Some(inner)
+    }
+
+    /// The step that undoes a negation, or a sum, difference, product or
+    /// quotient with one operand free of the input (a factor or divisor
+    /// that is not the constant zero), and the other operand.
+    fn undo_arithmetic<'e>(&self, e: &'e Expr) -> Option<(SolveStep, &'e Expr)> {
+        let free = |x: &Expr| self.free(x);
+        let nonzero = |x: &Expr| self.nonzero(x);
+        Some(match &e.kind {
+            ExprKind::Unary(UnaryOp::Neg, a) => (SolveStep::Neg, a),
+            ExprKind::Binary(BinaryOp::Add, a, b) if free(b) => (SolveStep::Sub((**b).clone()), a),
+            ExprKind::Binary(BinaryOp::Add, a, b) if free(a) => (SolveStep::Sub((**a).clone()), b),
+            ExprKind::Binary(BinaryOp::Sub, a, b) if free(b) => (SolveStep::Add((**b).clone()), a),
+            ExprKind::Binary(BinaryOp::Sub, a, b) if free(a) => {
+                (SolveStep::SubFrom((**a).clone()), b)
+            }
+            ExprKind::Binary(BinaryOp::Mul, a, b) if free(b) && nonzero(b) => {
+                (SolveStep::Div((**b).clone()), a)
+            }
+            ExprKind::Binary(BinaryOp::Mul, a, b) if free(a) && nonzero(a) => {
+                (SolveStep::Div((**a).clone()), b)
+            }
+            ExprKind::Binary(BinaryOp::Div, a, b) if free(b) => (SolveStep::Mul((**b).clone()), a),
+            ExprKind::Binary(BinaryOp::Div, a, b) if free(a) && nonzero(a) => {
+                (SolveStep::DivInto((**a).clone()), b)
+            }
+            _ => return None,
+        })
+    }
+
+    /// Undoes a product or quotient whose varying factors make a signed
+    /// power of the input (`u*abs(u)`, `sign(u)*sqrt(abs(u))`, ...): divides
+    /// by the constant factors (all nonzero), then applies the inverse
+    /// signed power. Returns the `u` inside.
+    fn undo_signed_power<'e>(&self, e: &'e Expr, steps: &mut Vec<SolveStep>) -> Option<&'e Expr> {
+        let mut factors = Factors {
+            constant: Vec::new(),
+            varying: Vec::new(),
+        };
+        self.factors(e, false, &mut factors);
+        let signed = self.signed_power(&factors.varying)?;
+        if factors.constant.iter().any(|(c, _)| !self.nonzero(c)) {
+            return None;
+        }
+        let mut scale = self.product(&factors.constant, e.span);
+        if let Some(inner) = self.product(&signed.inner, e.span) {
+            // sqrt(k*abs(u)) = sqrt(k)*sqrt(abs(u)).
+            let root = self.make(ExprKind::Call(Builtin::Sqrt, vec![inner]), e.span);
+            scale = Some(match scale {
+                Some(k) => self.mul(k, root),
+                None => root,
+            });
+        }
+        if let Some(k) = scale {
+            steps.push(SolveStep::Div(k));
+        }
+        steps.push(SolveStep::Apply(match signed.power {
+            None => InverseFn::SignedSquare,
+            Some(p) => InverseFn::SignedRoot(p.clone()),
+        }));
+        Some(signed.u)
+    }
+
+    /// The step that undoes `a ^ p`: with `p` free of the input, a root
+    /// (signed for an odd integer; an even, zero or negative integer power
+    /// has none); with `a` free, a logarithm of base `a` (positive, finite,
+    /// not 1). Returns the operand that holds the input.
+    fn undo_power<'e>(&self, a: &'e Expr, p: &'e Expr) -> Option<(SolveStep, &'e Expr)> {
+        if self.free(p) {
+            let n = self.constant(p)?;
+            let odd = n.fract() == 0.0 && (n as i64) % 2 != 0;
+            if n == 0.0 || (n.fract() == 0.0 && !odd) || (n < 0.0 && n.fract() == 0.0) {
+                return None;
+            }
+            let root = if odd {
+                InverseFn::SignedRoot(p.clone())
+            } else {
+                InverseFn::Root(p.clone())
+            };
+            Some((SolveStep::Apply(root), a))
+        } else if self.free(a) {
+            let base = self.constant(a)?;
+            if base <= 0.0 || base == 1.0 || !base.is_finite() {
+                return None;
+            }
+            Some((SolveStep::Apply(InverseFn::LogBase(a.clone())), p))
+        } else {
+            None
+        }
+    }
+
+    /// Peels both arms of `if cond then ... else ...` (`cond` free of the
+    /// input) into one branch step.
+    fn peel_branches(
+        &self,
+        cond: &Expr,
+        then: &Expr,
+        otherwise: &Expr,
+        steps: &mut Vec<SolveStep>,
+    ) -> bool {
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        if !self.peel(then, &mut a) || !self.peel(otherwise, &mut b) {
+            return false;
+        }
+        steps.push(SolveStep::Branch {
+            cond: cond.clone(),
+            then: a,
+            otherwise: b,
+        });
+        true
     }
 
     /// How `e` varies with the input.

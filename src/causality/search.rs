@@ -416,7 +416,9 @@ impl<'a, 'g> State<'a, 'g> {
 }
 
 /// Runs the search on a problem, with `extra` strokes (bond, head receives)
-/// placed as if they were forced.
+/// placed as if they were forced: the procedure's own assignment when it
+/// meets the lower bound, otherwise each independent region searched on
+/// its own and their assignments joined.
 pub(super) fn search(p: &Problem, extra: &[(u32, bool)]) -> Outcome {
     let mut state = State::new(p);
     let mut out = Outcome {
@@ -426,79 +428,24 @@ pub(super) fn search(p: &Problem, extra: &[(u32, bool)]) -> Outcome {
         leaves: 0,
         stopped_at: None,
     };
-    if state.root().is_err() {
+    if !state.place_forced(extra) {
         return out;
     }
-    for &(bond, head_receives) in extra {
-        if !state.assign(bond, head_receives) || state.propagate().is_err() {
+    let root = state.trail.len();
+    let fallback = match procedure(p, &mut state, &mut out) {
+        Ok(best) => {
+            out.best = Some(best);
             return out;
         }
-    }
-    let root = state.trail.len();
-    // The procedure's own assignment: the best when it meets the bound.
-    let floor = state.bound();
-    let mut fallback: Option<Vec<i8>> = None;
-    if greedy(p, &mut state) {
-        let values = state.values();
-        let evaluation = evaluate::evaluate(p, &values);
-        out.leaves = 1;
-        let cost = Cost {
-            loops: evaluation.loops.len() as u32,
-            ..state.bound()
-        };
-        let quick = Cost {
-            derivative: state.derivative,
-            loops: cost.loops,
-            inverted: state.inverted,
-        };
-        if !evaluation.is_singular() {
-            if quick == floor {
-                out.best = Some(Solution {
-                    values,
-                    cost: quick,
-                    evaluation,
-                    undone: Vec::new(),
-                });
-                return out;
-            }
-            fallback = Some(state.value.clone());
-        }
-    }
+        Err(fallback) => fallback,
+    };
     state.undo(root);
-    // Otherwise each independent region on its own.
-    let limit = p.work_limit;
-    let mut undone = Vec::new();
-    let mut singular = false;
-    for region in decompose::regions(p, &state.value) {
-        let mut found = explore(p, &mut state, &region, limit, &mut out);
-        if !out.complete && !matches!(found, Found::Regular(..)) {
-            // Out of work before a valid assignment: the procedure's own, if it was one.
-            if let Some(values) = &fallback {
-                let strokes = region
-                    .bonds
-                    .iter()
-                    .map(|&b| values[b as usize] == 1)
-                    .collect();
-                found = Found::Regular(strokes, Vec::new());
-            }
-        }
-        let (values, list, is_singular) = match found {
-            Found::Regular(values, list) => (values, list, false),
-            Found::Singular(values, list) => (values, list, true),
-            Found::None => {
-                out.best = None;
-                out.singular = None;
-                return out;
-            }
-        };
-        singular |= is_singular;
-        undone.extend(list);
-        for (&b, &v) in region.bonds.iter().zip(&values) {
-            state.assign(b, v);
-        }
-        let consistent = state.propagate();
-        debug_assert!(consistent.is_ok(), "a region's assignment is its own");
-    }
+    let Some((undone, singular)) = search_regions(p, &mut state, fallback.as_deref(), &mut out)
+    else {
+        out.best = None;
+        out.singular = None;
+        return out;
+    };
     let values = state.values();
     let evaluation = evaluate::evaluate(p, &values);
     let solution = Solution {
@@ -517,6 +464,97 @@ pub(super) fn search(p: &Problem, extra: &[(u32, bool)]) -> Outcome {
         out.best = Some(solution);
     }
     out
+}
+
+impl State<'_, '_> {
+    /// Places the forced strokes and the `extra` ones and propagates them;
+    /// whether that met no conflict.
+    fn place_forced(&mut self, extra: &[(u32, bool)]) -> bool {
+        if self.root().is_err() {
+            return false;
+        }
+        extra.iter().all(|&(bond, head_receives)| {
+            self.assign(bond, head_receives) && self.propagate().is_ok()
+        })
+    }
+}
+
+/// The procedure's own assignment (every preferred stroke in order, from
+/// the root state): `Ok` when it is regular and meets the lower bound (it
+/// is then the best), else `Err` with its strokes when it is regular (a
+/// fallback for a search out of work) or `None`. The state is left at the
+/// end of the assignment; the caller undoes it.
+fn procedure(
+    p: &Problem,
+    state: &mut State,
+    out: &mut Outcome,
+) -> Result<Solution, Option<Vec<i8>>> {
+    let floor = state.bound();
+    if !greedy(p, state) {
+        return Err(None);
+    }
+    let values = state.values();
+    let evaluation = evaluate::evaluate(p, &values);
+    out.leaves = 1;
+    let quick = Cost {
+        derivative: state.derivative,
+        loops: evaluation.loops.len() as u32,
+        inverted: state.inverted,
+    };
+    if evaluation.is_singular() {
+        return Err(None);
+    }
+    if quick == floor {
+        return Ok(Solution {
+            values,
+            cost: quick,
+            evaluation,
+            undone: Vec::new(),
+        });
+    }
+    Err(Some(state.value.clone()))
+}
+
+/// Searches each independent region of the open bonds in turn and places
+/// its assignment (a region out of work before a regular assignment takes
+/// the `fallback`'s strokes, when there is one). Returns the choices
+/// undone and whether any region is singular; `None` when a region has no
+/// valid assignment at all.
+fn search_regions(
+    p: &Problem,
+    state: &mut State,
+    fallback: Option<&[i8]>,
+    out: &mut Outcome,
+) -> Option<(Vec<Undone>, bool)> {
+    let mut undone = Vec::new();
+    let mut singular = false;
+    for region in decompose::regions(p, &state.value) {
+        let mut found = explore(p, state, &region, p.work_limit, out);
+        if !out.complete && !matches!(found, Found::Regular(..)) {
+            // Out of work before a valid assignment: the procedure's own, if it was one.
+            if let Some(values) = fallback {
+                let strokes = region
+                    .bonds
+                    .iter()
+                    .map(|&b| values[b as usize] == 1)
+                    .collect();
+                found = Found::Regular(strokes, Vec::new());
+            }
+        }
+        let (values, list, is_singular) = match found {
+            Found::Regular(values, list) => (values, list, false),
+            Found::Singular(values, list) => (values, list, true),
+            Found::None => return None,
+        };
+        singular |= is_singular;
+        undone.extend(list);
+        for (&b, &v) in region.bonds.iter().zip(&values) {
+            state.assign(b, v);
+        }
+        let consistent = state.propagate();
+        debug_assert!(consistent.is_ok(), "a region's assignment is its own");
+    }
+    Some((undone, singular))
 }
 
 /// Places the preferred stroke of every open choice in order; whether the
@@ -544,7 +582,11 @@ enum Found {
 }
 
 /// The best assignment of one region, by depth-first search over its
-/// choice points with branch and bound.
+/// choice points with branch and bound. Each pass descends to the next
+/// open choice point, then either stops (out of work), prunes (the bound
+/// reaches the best cost), evaluates a complete assignment, or tries the
+/// preferred stroke; whatever does not go deeper backtracks to the next
+/// alternative. The state is left as it was found.
 fn explore(
     p: &Problem,
     state: &mut State,
@@ -554,30 +596,17 @@ fn explore(
 ) -> Found {
     let choices = &region.choices;
     let n = choices.len();
-    let first_free = choices
-        .iter()
-        .position(|&c| p.choices[c].kind >= ChoiceKind::FreeResistor)
-        .unwrap_or(n);
-    let mut ctx = RegionSearch {
-        region,
-        d0: state.derivative,
-        others: state.unavoidable
-            - region
-                .nodes
-                .iter()
-                .map(|&n| state.unavoidable_at(n as usize))
-                .sum::<u32>(),
-        floor: state.region_floor(region),
-        best: None,
-        singular: None,
+    let mut ctx = RegionSearch::new(state, region);
+    let mut walk = Walk {
+        frames: Vec::new(),
+        first_free: choices
+            .iter()
+            .position(|&c| p.choices[c].kind >= ChoiceKind::FreeResistor)
+            .unwrap_or(n),
+        completed: false,
     };
-    let mut frames: Vec<Frame> = Vec::new();
     let mut position = 0;
-    // Set when a complete assignment was met below the costly choices:
-    // every other completion of those choices costs the same.
-    let mut completed = false;
-    'search: loop {
-        // Descend to the next open choice point.
+    loop {
         while position < n && state.get(p.choices[choices[position]].bond).is_some() {
             position += 1;
         }
@@ -588,101 +617,105 @@ fn explore(
         if state.work > limit {
             out.complete = false;
             out.stopped_at = Some(p.choices[choices[0]].bond);
-            break 'search;
+            break;
         }
         if pruned {
-            if let Some(top) = frames.last_mut() {
+            if let Some(top) = walk.frames.last_mut() {
                 top.branches[top.tried].pruned = true;
             }
-            completed = position >= first_free;
+            walk.completed = position >= walk.first_free;
         } else if position == n {
-            let singular = ctx.leaf(p, state, &mut frames, out);
-            state.work += p.n_bonds as u64;
-            completed = true;
-            if singular
-                && ctx.best.is_none()
-                && super::singular::storage_free(
-                    p,
-                    &state.value,
-                    &ctx.singular.as_ref().expect("kept").evaluation,
-                )
-            {
-                // Singular whatever the storage ports do: nothing to find.
-                break 'search;
+            if ctx.complete(p, state, &mut walk, out) {
+                break;
             }
-        } else {
-            let choice = p.choices[choices[position]];
-            let mark = state.trail.len();
-            frames.push(Frame {
-                choice: position,
-                tried: 0,
-                mark,
-                branches: [Branch::default(); 2],
-            });
-            state.assign(choice.bond, choice.preferred);
-            match state.propagate() {
-                Ok(()) => {
-                    position += 1;
-                    continue 'search;
-                }
-                Err(node) => {
-                    let top = frames.last_mut().expect("just pushed");
-                    top.branches[0].conflict.get_or_insert(node);
-                }
+        } else if walk.try_preferred(p, state, choices, position) {
+            position += 1;
+            continue;
+        }
+        match walk.backtrack(p, state, choices) {
+            Some(next) => position = next,
+            None => break,
+        }
+    }
+    if let Some(top) = walk.frames.first() {
+        state.undo(top.mark);
+    }
+    ctx.found(choices)
+}
+
+/// The path of a region's search: one frame per choice point tried, the
+/// position of the first choice that costs nothing either way, and whether
+/// a complete assignment was met below the costly choices (then every
+/// other completion of those choices costs the same).
+struct Walk {
+    frames: Vec<Frame>,
+    first_free: usize,
+    completed: bool,
+}
+
+impl Walk {
+    /// Opens the choice point at `position` and places its preferred
+    /// stroke; whether propagating it met no conflict (else the conflict is
+    /// noted on the branch, and the caller backtracks).
+    fn try_preferred(
+        &mut self,
+        p: &Problem,
+        state: &mut State,
+        choices: &[usize],
+        position: usize,
+    ) -> bool {
+        let choice = p.choices[choices[position]];
+        self.frames.push(Frame {
+            choice: position,
+            tried: 0,
+            mark: state.trail.len(),
+            branches: [Branch::default(); 2],
+        });
+        state.assign(choice.bond, choice.preferred);
+        match state.propagate() {
+            Ok(()) => true,
+            Err(node) => {
+                let top = self.frames.last_mut().expect("just pushed");
+                top.branches[0].conflict.get_or_insert(node);
+                false
             }
         }
-        // Backtrack to the next alternative.
+    }
+
+    /// Undoes back to the deepest choice point with an alternative worth
+    /// trying, places it and returns the position to go on from; `None`
+    /// when every alternative is spent. A closed frame's branches are
+    /// merged into its parent's current branch.
+    fn backtrack(&mut self, p: &Problem, state: &mut State, choices: &[usize]) -> Option<usize> {
         loop {
-            let Some(top) = frames.last_mut() else {
-                break 'search;
-            };
+            let top = self.frames.last_mut()?;
             state.undo(top.mark);
-            let skip = completed && top.choice >= first_free;
+            let skip = self.completed && top.choice >= self.first_free;
             if top.tried == 0 && !skip {
                 top.tried = 1;
-                if top.choice < first_free {
-                    completed = false;
+                if top.choice < self.first_free {
+                    self.completed = false;
                 }
                 let choice = p.choices[choices[top.choice]];
                 state.assign(choice.bond, !choice.preferred);
                 match state.propagate() {
-                    Ok(()) => {
-                        position = top.choice + 1;
-                        continue 'search;
-                    }
+                    Ok(()) => return Some(top.choice + 1),
                     Err(node) => {
                         top.branches[1].conflict.get_or_insert(node);
                         continue;
                     }
                 }
             }
-            let done = frames.pop().expect("a frame");
-            if done.choice < first_free {
-                completed = false;
+            let done = self.frames.pop().expect("a frame");
+            if done.choice < self.first_free {
+                self.completed = false;
             }
-            if let Some(parent) = frames.last_mut() {
+            if let Some(parent) = self.frames.last_mut() {
                 let mut merged = done.branches[0];
                 merged.merge(&done.branches[1]);
                 parent.branches[parent.tried].merge(&merged);
             }
         }
-    }
-    if let Some(top) = frames.first() {
-        state.undo(top.mark);
-    }
-    let undone = |kept: &Kept| {
-        kept.undone
-            .iter()
-            .map(|u| Undone {
-                choice: choices[u.choice],
-                why: u.why,
-            })
-            .collect()
-    };
-    match (&ctx.best, &ctx.singular) {
-        (Some(kept), _) => Found::Regular(kept.values.clone(), undone(kept)),
-        (None, Some(kept)) => Found::Singular(kept.values.clone(), undone(kept)),
-        (None, None) => Found::None,
     }
 }
 
@@ -709,7 +742,65 @@ struct RegionSearch<'r> {
     singular: Option<Kept>,
 }
 
-impl RegionSearch<'_> {
+impl<'r> RegionSearch<'r> {
+    /// The search of `region` from the state as it is now.
+    fn new(state: &State, region: &'r Region) -> Self {
+        RegionSearch {
+            region,
+            d0: state.derivative,
+            others: state.unavoidable
+                - region
+                    .nodes
+                    .iter()
+                    .map(|&n| state.unavoidable_at(n as usize))
+                    .sum::<u32>(),
+            floor: state.region_floor(region),
+            best: None,
+            singular: None,
+        }
+    }
+
+    /// Evaluates a complete assignment ([`RegionSearch::leaf`]) and counts
+    /// its work; whether the search can stop there: it is singular whatever
+    /// the storage ports do, and nothing regular was found.
+    fn complete(
+        &mut self,
+        p: &Problem,
+        state: &mut State,
+        walk: &mut Walk,
+        out: &mut Outcome,
+    ) -> bool {
+        let singular = self.leaf(p, state, &mut walk.frames, out);
+        state.work += p.n_bonds as u64;
+        walk.completed = true;
+        singular
+            && self.best.is_none()
+            && super::singular::storage_free(
+                p,
+                &state.value,
+                &self.singular.as_ref().expect("kept").evaluation,
+            )
+    }
+
+    /// What the search found, with the choices undone named by their index
+    /// in the problem (`choices` are the region's).
+    fn found(&self, choices: &[usize]) -> Found {
+        let undone = |kept: &Kept| {
+            kept.undone
+                .iter()
+                .map(|u| Undone {
+                    choice: choices[u.choice],
+                    why: u.why,
+                })
+                .collect()
+        };
+        match (&self.best, &self.singular) {
+            (Some(kept), _) => Found::Regular(kept.values.clone(), undone(kept)),
+            (None, Some(kept)) => Found::Singular(kept.values.clone(), undone(kept)),
+            (None, None) => Found::None,
+        }
+    }
+
     /// The lower bound of every completion's cost, as a total.
     fn bound(&self, state: &State) -> Cost {
         let mine = state.derivative - self.d0 + (state.unavoidable - self.others);

@@ -38,19 +38,7 @@ pub(super) fn group(
         .iter()
         .map(|p| p.residual.unwrap_or_else(|| ir.num(f64::NAN)))
         .collect();
-    let mut deps = DiGraph::<usize, ()>::new();
-    let nodes: Vec<_> = (0..n).map(|k| deps.add_node(k)).collect();
-    let mut wide = None;
-    for (k, &r) in residuals.iter().enumerate() {
-        match tears_used(ir, r, MAX_LOOP) {
-            Some(used) => {
-                for used in used {
-                    deps.add_edge(nodes[used], nodes[k], ());
-                }
-            }
-            None => wide = wide.or(Some(k)),
-        }
-    }
+    let (deps, wide) = dependencies(ir, &residuals);
     if let Some(k) = wide {
         errors.push(too_large(&pending, k));
     }
@@ -83,55 +71,9 @@ pub(super) fn group(
             });
             continue;
         }
-        for &t in &tears {
-            in_loop[t] = true;
-        }
-        let jac = jacobian::loop_matrix(ir, &loop_residuals, &tears);
-        let own = |op: &Op| matches!(op, Op::Tear(t) if in_loop[*t as usize]);
-        let linear = !jac.iter().any(|&a| depends_on(ir, a, &own));
-        let elements = loop_elements(ir, &loop_residuals, &own);
-        for &t in &tears {
-            in_loop[t] = false;
-        }
-        let first = &pending[tears[0]];
-        let names: Vec<String> = tears
-            .iter()
-            .map(|&t| format!("`{}`", pending[t].name))
-            .collect();
-        let names = shortened(&names);
-        let how = if linear {
-            "linear, solved exactly at each evaluation"
-        } else {
-            "nonlinear, solved by Newton iteration at each evaluation"
-        };
-        let elements_list: Vec<String> = elements.iter().map(|e| format!("`{e}`")).collect();
-        let note = match first.kind {
-            TearKind::Algebraic => format!(
-                "algebraic loop through {}: torn at {names}; {how}",
-                shortened(&elements_list)
-            ),
-            TearKind::Derivative => format!(
-                "derivative causality: {names} follows from the time derivatives of the states; {how}"
-            ),
-            TearKind::Law if tears.len() == 1 => format!(
-                "the law of `{}` solved for {names} by Newton iteration at each evaluation",
-                first.element
-            ),
-            TearKind::Law => format!(
-                "laws used in the other causal form, solved together for {names} with {}; {how}",
-                shortened(&elements_list)
-            ),
-        };
-        notes.push(note);
-        loops.push(Loop {
-            tears,
-            residuals: loop_residuals,
-            jac,
-            linear,
-            elements,
-            span: first.span,
-            sens: Vec::new(),
-        });
+        let solved = solved_loop(ir, &pending, tears, loop_residuals, &mut in_loop);
+        notes.push(loop_note(&pending, &solved));
+        loops.push(solved);
     }
     let tears = pending
         .into_iter()
@@ -147,6 +89,95 @@ pub(super) fn group(
         })
         .collect();
     (tears, loops)
+}
+
+/// The graph "unknown `a` feeds unknown `b`" (an edge from `a` to `b` when
+/// `b`'s residual uses `a`; node weights are the unknowns' indices), and the
+/// first unknown whose residual uses more than [`MAX_LOOP`] unknowns, whose
+/// edges are left out.
+fn dependencies(ir: &Ir, residuals: &[NodeId]) -> (DiGraph<usize, ()>, Option<usize>) {
+    let mut deps = DiGraph::<usize, ()>::new();
+    let nodes: Vec<_> = (0..residuals.len()).map(|k| deps.add_node(k)).collect();
+    let mut wide = None;
+    for (k, &r) in residuals.iter().enumerate() {
+        match tears_used(ir, r, MAX_LOOP) {
+            Some(used) => {
+                for used in used {
+                    deps.add_edge(nodes[used], nodes[k], ());
+                }
+            }
+            None => wide = wide.or(Some(k)),
+        }
+    }
+    (deps, wide)
+}
+
+/// The loop of the unknowns `tears` (sorted) with their `residuals`: its
+/// exact matrix, whether it is linear (no entry depends on the loop's own
+/// unknowns) and the elements its residuals go through. `in_loop` is all
+/// `false` before and after; in between it marks the loop's unknowns.
+fn solved_loop(
+    ir: &mut Ir,
+    pending: &[PendingTear],
+    tears: Vec<usize>,
+    residuals: Vec<NodeId>,
+    in_loop: &mut [bool],
+) -> Loop {
+    for &t in &tears {
+        in_loop[t] = true;
+    }
+    let jac = jacobian::loop_matrix(ir, &residuals, &tears);
+    let own = |op: &Op| matches!(op, Op::Tear(t) if in_loop[*t as usize]);
+    let linear = !jac.iter().any(|&a| depends_on(ir, a, &own));
+    let elements = loop_elements(ir, &residuals, &own);
+    for &t in &tears {
+        in_loop[t] = false;
+    }
+    let span = pending[tears[0]].span;
+    Loop {
+        tears,
+        residuals,
+        jac,
+        linear,
+        elements,
+        span,
+        sens: Vec::new(),
+    }
+}
+
+/// The note that says what a solved loop is and how it is solved, by the
+/// kind of its first unknown.
+fn loop_note(pending: &[PendingTear], solved: &Loop) -> String {
+    let first = &pending[solved.tears[0]];
+    let names: Vec<String> = solved
+        .tears
+        .iter()
+        .map(|&t| format!("`{}`", pending[t].name))
+        .collect();
+    let names = shortened(&names);
+    let how = if solved.linear {
+        "linear, solved exactly at each evaluation"
+    } else {
+        "nonlinear, solved by Newton iteration at each evaluation"
+    };
+    let elements: Vec<String> = solved.elements.iter().map(|e| format!("`{e}`")).collect();
+    match first.kind {
+        TearKind::Algebraic => format!(
+            "algebraic loop through {}: torn at {names}; {how}",
+            shortened(&elements)
+        ),
+        TearKind::Derivative => format!(
+            "derivative causality: {names} follows from the time derivatives of the states; {how}"
+        ),
+        TearKind::Law if solved.tears.len() == 1 => format!(
+            "the law of `{}` solved for {names} by Newton iteration at each evaluation",
+            first.element
+        ),
+        TearKind::Law => format!(
+            "laws used in the other causal form, solved together for {names} with {}; {how}",
+            shortened(&elements)
+        ),
+    }
 }
 
 /// The unknowns an expression uses (walking only nodes that use some), or

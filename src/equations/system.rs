@@ -287,29 +287,75 @@ impl Equations {
     /// # Panics
     /// If `params.len()` differs from the number of parameters (a caller bug).
     pub fn compile(&self, params: &[f64]) -> Result<Model, CompileError> {
+        self.check_params(params)?;
+        let (x0, state_scales) = self.initial_values(params)?;
+        let time_events = self.time_events(params);
+        let jac_roots: Vec<_> = self.jacobian.entries.iter().map(|e| e.value).collect();
+        let switch_roots: Vec<_> = self.ir.switches.iter().map(|s| s.g).collect();
+        let output_roots: Vec<_> = self.outputs.iter().map(|o| o.value).collect();
+        let bond_roots: Vec<_> = self.bonds.iter().flat_map(|b| [b.effort, b.flow]).collect();
+        let stop_roots: Vec<_> = self.stops.iter().map(|s| s.condition).collect();
+        Ok(Model {
+            n_states: self.states.len(),
+            n_switches: self.ir.switches.len(),
+            state_names: self.states.iter().map(|s| s.name.clone()).collect(),
+            output_names: self.outputs.iter().map(|o| o.name.clone()).collect(),
+            x0,
+            state_scales,
+            time_events,
+            jac_positions: self
+                .jacobian
+                .entries
+                .iter()
+                .map(|e| (e.row, e.col))
+                .collect(),
+            band: (self.jacobian.lower, self.jacobian.upper),
+            rhs: Tape::compile(self, params, &self.derivatives, true),
+            jac: Tape::compile(self, params, &jac_roots, true),
+            switch_tape: Tape::compile(self, params, &switch_roots, false),
+            output_tape: Tape::compile(self, params, &output_roots, false),
+            bond_tape: Tape::compile(self, params, &bond_roots, false),
+            stop_tape: Tape::compile(self, params, &stop_roots, false),
+            origins: self.origins(),
+            modes_scratch: vec![0; self.ir.switches.len()],
+        })
+    }
+
+    /// Every parameter value is finite (`E0014` names the first that is not).
+    ///
+    /// # Panics
+    /// If `params.len()` differs from the number of parameters.
+    fn check_params(&self, params: &[f64]) -> Result<(), CompileError> {
         assert_eq!(
             params.len(),
             self.definitions.params.len(),
             "one value per parameter of the model"
         );
-        if let Some((p, &v)) = self
+        match self
             .definitions
             .params
             .iter()
             .zip(params)
             .find(|(_, v)| !v.is_finite())
         {
-            return Err(CompileError::NonFiniteParam {
+            Some((p, &v)) => Err(CompileError::NonFiniteParam {
                 name: p.name.clone(),
                 span: p.span,
                 value: v,
-            });
+            }),
+            None => Ok(()),
         }
+    }
+
+    /// The initial state and the declared scale of each state, from one
+    /// tape over the `init` expressions followed by the declared `nominal`
+    /// and `atol` expressions (in state order). Every initial value is
+    /// finite and every declared scale finite and positive, or the first
+    /// that is not is the error.
+    fn initial_values(&self, params: &[f64]) -> Result<(Vec<f64>, Vec<StateScale>), CompileError> {
         let n = self.states.len();
         let mut constants: Vec<_> = self.init.clone();
         constants.extend(self.scales.iter().flatten().map(|d| d.value));
-        let events = self.time_event_switches();
-        let event_nodes: Vec<_> = events.iter().filter_map(|(_, c)| *c).collect();
         let mut init_tape = Tape::compile(self, params, &constants, false);
         init_tape.run(0.0, &vec![0.0; n], &[]);
         let x0: Vec<f64> = (0..n).map(|i| init_tape.root(i)).collect();
@@ -339,6 +385,18 @@ impl Equations {
                 ScaleKind::Atol => StateScale::Atol(value),
             };
         }
+        Ok((x0, state_scales))
+    }
+
+    /// The times at which the integrator must stop and restart, finite,
+    /// sorted and without duplicates ([`order_events`]): one per time-event
+    /// switch (0 for `g = t`), then every breakpoint of each time table,
+    /// moved by its constant shift. The constants come from one tape: the
+    /// switches' times, then the shifts.
+    fn time_events(&self, params: &[f64]) -> Vec<f64> {
+        let n = self.states.len();
+        let events = self.time_event_switches();
+        let event_nodes: Vec<_> = events.iter().filter_map(|(_, c)| *c).collect();
         let shift_nodes: Vec<_> = self
             .time_tables
             .iter()
@@ -371,52 +429,30 @@ impl Equations {
             time_events.extend(table.x.iter().map(|&x| tt.shift.event(x, c)));
         }
         order_events(&mut time_events);
-        let jac_roots: Vec<_> = self.jacobian.entries.iter().map(|e| e.value).collect();
-        let switch_roots: Vec<_> = self.ir.switches.iter().map(|s| s.g).collect();
-        let output_roots: Vec<_> = self.outputs.iter().map(|o| o.value).collect();
-        let bond_roots: Vec<_> = self.bonds.iter().flat_map(|b| [b.effort, b.flow]).collect();
-        let stop_roots: Vec<_> = self.stops.iter().map(|s| s.condition).collect();
-        Ok(Model {
-            n_states: n,
-            n_switches: self.ir.switches.len(),
-            state_names: self.states.iter().map(|s| s.name.clone()).collect(),
-            output_names: self.outputs.iter().map(|o| o.name.clone()).collect(),
-            x0,
-            state_scales,
-            time_events,
-            jac_positions: self
-                .jacobian
-                .entries
+        time_events
+    }
+
+    /// What messages need to name the law behind an IR node and the
+    /// elements and unknowns of each loop.
+    fn origins(&self) -> Origins {
+        Origins {
+            origins: self.ir.origins.clone(),
+            node_origins: self.ir.nodes.iter().map(|n| n.origin).collect(),
+            loops: self
+                .loops
                 .iter()
-                .map(|e| (e.row, e.col))
+                .map(|l| {
+                    (
+                        l.elements.iter().map(|e| format!("`{e}`")).collect(),
+                        l.tears
+                            .iter()
+                            .map(|&t| format!("`{}`", self.tears[t].name))
+                            .collect(),
+                        l.span,
+                    )
+                })
                 .collect(),
-            band: (self.jacobian.lower, self.jacobian.upper),
-            rhs: Tape::compile(self, params, &self.derivatives, true),
-            jac: Tape::compile(self, params, &jac_roots, true),
-            switch_tape: Tape::compile(self, params, &switch_roots, false),
-            output_tape: Tape::compile(self, params, &output_roots, false),
-            bond_tape: Tape::compile(self, params, &bond_roots, false),
-            stop_tape: Tape::compile(self, params, &stop_roots, false),
-            origins: Origins {
-                origins: self.ir.origins.clone(),
-                node_origins: self.ir.nodes.iter().map(|n| n.origin).collect(),
-                loops: self
-                    .loops
-                    .iter()
-                    .map(|l| {
-                        (
-                            l.elements.iter().map(|e| format!("`{e}`")).collect(),
-                            l.tears
-                                .iter()
-                                .map(|&t| format!("`{}`", self.tears[t].name))
-                                .collect(),
-                            l.span,
-                        )
-                    })
-                    .collect(),
-            },
-            modes_scratch: vec![0; self.ir.switches.len()],
-        })
+        }
     }
 }
 

@@ -540,12 +540,71 @@ fn mark(ir: &super::ir::Ir, mask: &mut [bool], roots: impl IntoIterator<Item = N
 }
 
 /// The instruction computing `op` into `dst`; `None` for leaves written by loops.
+///
+/// A `frozen` tape (the one the solver steps with) reads a switched
+/// operation's mode instead of the sign of its argument, so the function
+/// stays smooth within a step; any other tape computes it as written.
 pub(crate) fn instr_for(
     op: Op,
     dst: Reg,
     reg: &dyn Fn(NodeId) -> Reg,
     frozen: bool,
 ) -> Option<Instr> {
+    match frozen.then(|| mode_instr(op, dst, reg)).flatten() {
+        Some(instr) => Some(instr),
+        None => plain_instr(op, dst, reg),
+    }
+}
+
+/// The instruction of a switched operation (`sign`, `abs`, `min`, `max`, a
+/// comparison, with its switch) that reads the switch's mode; `None` for
+/// any other operation.
+fn mode_instr(op: Op, dst: Reg, reg: &dyn Fn(NodeId) -> Reg) -> Option<Instr> {
+    Some(match op {
+        Op::Sign {
+            switch: Some(switch),
+            ..
+        } => Instr::SignMode { dst, switch },
+        Op::Abs {
+            arg,
+            switch: Some(switch),
+        } => Instr::AbsMode {
+            dst,
+            a: reg(arg),
+            switch,
+        },
+        Op::Min {
+            a,
+            b,
+            switch: Some(switch),
+        } => Instr::MinMode {
+            dst,
+            a: reg(a),
+            b: reg(b),
+            switch,
+        },
+        Op::Max {
+            a,
+            b,
+            switch: Some(switch),
+        } => Instr::MaxMode {
+            dst,
+            a: reg(a),
+            b: reg(b),
+            switch,
+        },
+        Op::Cmp {
+            op,
+            switch: Some(switch),
+            ..
+        } => Instr::CmpMode { dst, op, switch },
+        _ => return None,
+    })
+}
+
+/// The instruction computing `op` as written, from its arguments' values;
+/// `None` for leaves written by loops.
+fn plain_instr(op: Op, dst: Reg, reg: &dyn Fn(NodeId) -> Reg) -> Option<Instr> {
     Some(match op {
         Op::Const(_) | Op::Param(_) | Op::Tear(_) | Op::TearSens { .. } => return None,
         Op::State(index) => Instr::State { dst, index },
@@ -583,56 +642,27 @@ pub(crate) fn instr_for(
             a: reg(a),
             b: reg(b),
         },
-        Op::Sign { arg, switch } => match switch {
-            Some(switch) if frozen => Instr::SignMode { dst, switch },
-            _ => Instr::Call1 {
-                dst,
-                f: Fn1::SignOf,
-                a: reg(arg),
-            },
+        Op::Sign { arg, .. } => Instr::Call1 {
+            dst,
+            f: Fn1::SignOf,
+            a: reg(arg),
         },
-        Op::Abs { arg, switch } => match switch {
-            Some(switch) if frozen => Instr::AbsMode {
-                dst,
-                a: reg(arg),
-                switch,
-            },
-            _ => Instr::Abs { dst, a: reg(arg) },
+        Op::Abs { arg, .. } => Instr::Abs { dst, a: reg(arg) },
+        Op::Min { a, b, .. } => Instr::Min {
+            dst,
+            a: reg(a),
+            b: reg(b),
         },
-        Op::Min { a, b, switch } => match switch {
-            Some(switch) if frozen => Instr::MinMode {
-                dst,
-                a: reg(a),
-                b: reg(b),
-                switch,
-            },
-            _ => Instr::Min {
-                dst,
-                a: reg(a),
-                b: reg(b),
-            },
+        Op::Max { a, b, .. } => Instr::Max {
+            dst,
+            a: reg(a),
+            b: reg(b),
         },
-        Op::Max { a, b, switch } => match switch {
-            Some(switch) if frozen => Instr::MaxMode {
-                dst,
-                a: reg(a),
-                b: reg(b),
-                switch,
-            },
-            _ => Instr::Max {
-                dst,
-                a: reg(a),
-                b: reg(b),
-            },
-        },
-        Op::Cmp { op, a, b, switch } => match switch {
-            Some(switch) if frozen => Instr::CmpMode { dst, op, switch },
-            _ => Instr::CmpTrue {
-                dst,
-                op,
-                a: reg(a),
-                b: reg(b),
-            },
+        Op::Cmp { op, a, b, .. } => Instr::CmpTrue {
+            dst,
+            op,
+            a: reg(a),
+            b: reg(b),
         },
         Op::And(a, b) => Instr::And {
             dst,

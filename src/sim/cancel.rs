@@ -15,6 +15,7 @@
 //! rows and [`BUDGET`] state perturbations per run).
 
 use super::plan::Plan;
+use super::run::{prepare, Prepared};
 use crate::diagnostics::{codes, number, Diagnostic};
 use crate::equations::Equations;
 use crate::runtime::run;
@@ -327,12 +328,12 @@ impl OutputErrors {
 fn columns_of_run(eqs: &Equations, plan: &Plan, rtol: f64, columns: &[usize]) -> Option<Vec<f64>> {
     let mut plan = plan.clone();
     plan.settings.rtol = rtol;
-    let mut model = eqs.compile(&plan.params).ok()?;
-    let x0 = model.x0.clone();
-    let tol = plan.tolerances(&mut model);
-    let opts = plan.options_with(&tol);
-    let mut integ = run::start(&mut model, &plan.settings, &x0, &opts).ok()?;
-    let mut outputs = model.output_evaluator();
+    let Prepared {
+        mut model,
+        mut integ,
+        mut outputs,
+        ..
+    } = prepare(eqs, &plan).ok()?;
     let mut eval = |t: f64, x: &[f64], v: &mut [f64]| outputs.eval(t, x, v);
     let mut values = vec![0.0; eqs.outputs.len()];
     let mut kept = Vec::new();

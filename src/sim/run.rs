@@ -17,9 +17,13 @@ use super::scales::uncontrolled_warnings;
 use super::stiff::stiffness_warning;
 use crate::diagnostics::{number, Diagnostic};
 use crate::equations::Equations;
+use crate::equations::{CompileError, Model, Outputs};
 use crate::runtime::run::{self, RunError as Stop};
 use crate::runtime::solver::recovery::{MethodLog, RecoveryStats};
-use crate::runtime::solver::{Method, SolverErrorKind, Stats};
+use crate::runtime::solver::tolerance::StateTolerances;
+use crate::runtime::solver::{
+    Integrator, Method, SolverError, SolverErrorKind, SolverOptions, Stats,
+};
 
 pub use super::plan::{plan, Overrides, Plan};
 pub use crate::runtime::settings::Given;
@@ -79,73 +83,189 @@ pub fn simulate(
         t_reached: settings.t_start,
         ..Report::default()
     };
-    let mut model = match eqs.compile(&plan.params) {
-        Ok(model) => model,
-        Err(e) => return (report, Err(RunError::Model(e.to_diagnostic()))),
+    let mut run = match prepare(eqs, plan) {
+        Ok(run) => run,
+        Err(e) => return (report, Err(RunError::Model(e.diagnostic(eqs, plan)))),
     };
+    report.method = Some(run.integ.method());
+    report.linear_algebra = run.integ.linear_algebra();
+    let mut values = vec![0.0; run.n_columns(eqs)];
+    let mut errors = output_errors(eqs, plan, &run.tol);
+    let mut handed = Handed::default();
+    let result = {
+        let Prepared {
+            model,
+            integ,
+            outputs,
+            ..
+        } = &mut run;
+        let mut eval = |t: f64, x: &[f64], v: &mut [f64]| {
+            outputs.eval(t, x, v);
+            errors.record(t, x, v, &mut |t, x, w| outputs.eval(t, x, w));
+        };
+        run::run(
+            integ,
+            model,
+            settings,
+            (!eqs.outputs.is_empty()).then_some(&mut eval as run::Columns),
+            &mut values,
+            &mut |t, v| handed.hand_on(row(t, v), t),
+        )
+    };
+    report.rows = handed.rows;
+    finish_report(&mut report, eqs, plan, &mut run);
+    let outcome = match result {
+        Ok(()) => {
+            report
+                .warnings
+                .extend(cancelling_warnings(eqs, plan, &errors));
+            Ok(())
+        }
+        Err(stop) => Err(stop_error(
+            eqs,
+            plan,
+            &mut run,
+            stop,
+            &values,
+            &report,
+            handed.io_error,
+        )),
+    };
+    (
+        report,
+        outcome.map_err(|e| kept_rows(e, handed.rows, handed.last_t)),
+    )
+}
+
+/// A run ready for its first step ([`prepare`]): the model compiled for
+/// the plan's parameters, its per-state tolerances, the solver options
+/// built from them, the integrator started at `t_start` and the model's
+/// output evaluator.
+pub(crate) struct Prepared {
+    pub model: Model,
+    pub tol: StateTolerances,
+    pub opts: SolverOptions,
+    pub integ: Integrator,
+    pub outputs: Outputs,
+}
+
+/// Why [`prepare`] could not get a run to its first step.
+pub(crate) enum Unprepared {
+    /// The model does not compile for the plan's parameters.
+    Compile(CompileError),
+    /// The integrator cannot start (with the model and options it was given).
+    Start(Box<(Model, SolverOptions, SolverError)>),
+}
+
+/// The one setup of a run, shared by [`simulate`] and `W0018`'s confirming
+/// runs: compile, tolerances, options, start. Nothing is integrated yet.
+pub(crate) fn prepare(eqs: &Equations, plan: &Plan) -> Result<Prepared, Unprepared> {
+    let mut model = eqs.compile(&plan.params).map_err(Unprepared::Compile)?;
     let x0 = model.x0.clone();
     let tol = plan.tolerances(&mut model);
     let opts = plan.options_with(&tol);
-    let cx = |methods| Context {
-        span: settings.t_end - settings.t_start,
-        methods,
-    };
-    let mut integ = match run::start(&mut model, settings, &x0, &opts) {
+    let integ = match run::start(&mut model, &plan.settings, &x0, &opts) {
         Ok(integ) => integ,
-        Err(e) => {
-            let d = solver_failure(eqs, &mut model, &opts, &e, &[], &cx(&report.methods));
-            return (report, Err(RunError::Model(d)));
+        Err(e) => return Err(Unprepared::Start(Box::new((model, opts, e)))),
+    };
+    let outputs = model.output_evaluator();
+    Ok(Prepared {
+        model,
+        tol,
+        opts,
+        integ,
+        outputs,
+    })
+}
+
+impl Unprepared {
+    /// The diagnostic of the failure (`E0014` for a compile error, the
+    /// solver's failure at the start otherwise).
+    fn diagnostic(self, eqs: &Equations, plan: &Plan) -> Diagnostic {
+        match self {
+            Unprepared::Compile(e) => e.to_diagnostic(),
+            Unprepared::Start(start) => {
+                let (mut model, opts, e) = *start;
+                let methods = MethodLog::default();
+                solver_failure(eqs, &mut model, &opts, &e, &[], &context(plan, &methods))
+            }
         }
-    };
-    report.method = Some(integ.method());
-    report.linear_algebra = integ.linear_algebra();
-    let mut outputs = model.output_evaluator();
-    let columns = if eqs.outputs.is_empty() {
-        x0.len()
-    } else {
-        eqs.outputs.len()
-    };
-    let mut values = vec![0.0; columns];
-    let mut io_error = None;
-    let mut rows = 0usize;
-    let mut last_t = f64::NAN;
+    }
+}
+
+impl Prepared {
+    /// The number of values in a row: the outputs, or the states when the
+    /// model declares no output.
+    fn n_columns(&self, eqs: &Equations) -> usize {
+        if eqs.outputs.is_empty() {
+            self.model.x0.len()
+        } else {
+            eqs.outputs.len()
+        }
+    }
+}
+
+/// The failure context of a run of `plan` that used `methods`.
+fn context<'a>(plan: &Plan, methods: &'a MethodLog) -> Context<'a> {
+    Context {
+        span: plan.settings.t_end - plan.settings.t_start,
+        methods,
+    }
+}
+
+/// The bookkeeping of `W0018` for a run of `plan` with the tolerances `tol`.
+fn output_errors(eqs: &Equations, plan: &Plan, tol: &StateTolerances) -> OutputErrors {
+    let settings = &plan.settings;
     // About the grid's length, for the stride of the checked rows only
     // (`run::run` builds the grid itself; no second copy of it here).
     let span_rows = ((settings.t_end - settings.t_start) / settings.dt).ceil() as usize;
-    let mut errors = OutputErrors::new(
+    OutputErrors::new(
         settings.rtol,
         &tol.atol,
         eqs.outputs.len(),
         span_rows.saturating_add(1),
-    );
-    let mut eval = |t: f64, x: &[f64], v: &mut [f64]| {
-        outputs.eval(t, x, v);
-        errors.record(t, x, v, &mut |t, x, w| outputs.eval(t, x, w));
-    };
-    let result = run::run(
-        &mut integ,
-        &mut model,
-        settings,
-        (!eqs.outputs.is_empty()).then_some(&mut eval as run::Columns),
-        &mut values,
-        &mut |t, v| match row(t, v) {
+    )
+}
+
+/// What the row function made of the rows handed to it.
+#[derive(Default)]
+struct Handed {
+    /// Rows it accepted.
+    rows: usize,
+    /// The time of the last of them (0 before the first).
+    last_t: f64,
+    /// Its error, which stopped the run.
+    io_error: Option<io::Error>,
+}
+
+impl Handed {
+    /// Counts a row at `t` that the row function took, or keeps its error;
+    /// `false` stops the run.
+    fn hand_on(&mut self, taken: io::Result<()>, t: f64) -> bool {
+        match taken {
             Ok(()) => {
-                rows += 1;
-                last_t = t;
+                self.rows += 1;
+                self.last_t = t;
                 true
             }
             Err(e) => {
-                io_error = Some(e);
+                self.io_error = Some(e);
                 false
             }
-        },
-    );
-    report.rows = rows;
+        }
+    }
+}
+
+/// Fills the report from the integrator after the run: its work, where it
+/// got to, its methods and recoveries, `W0016`, `W0017`, and the `stop
+/// when` condition that ended it.
+fn finish_report(report: &mut Report, eqs: &Equations, plan: &Plan, run: &mut Prepared) {
+    let integ = &run.integ;
     report.stats = integ.stats().clone();
     report.t_reached = integ.t();
     report.methods = integ.method_log().clone();
     report.recovery = integ.recovery_stats();
-    report.warnings = uncontrolled_warnings(eqs, &tol, integ.peak());
+    report.warnings = uncontrolled_warnings(eqs, &run.tol, integ.peak());
     report.stiff = integ.stiff_found();
     report.warnings.extend(stiffness_warning(
         eqs,
@@ -154,38 +274,41 @@ pub fn simulate(
         report.stats.steps,
     ));
     if integ.stopped() {
-        report.stopped_by = model.stop_reason(integ.t(), integ.x());
+        report.stopped_by = run.model.stop_reason(integ.t(), integ.x());
     }
-    let outcome = match result {
-        Ok(()) => {
-            report
-                .warnings
-                .extend(cancelling_warnings(eqs, plan, &errors));
-            Ok(())
+}
+
+/// The error of a run that `stop`ped early: the output that was not
+/// finite, the row function's own error, or the solver's failure.
+fn stop_error(
+    eqs: &Equations,
+    plan: &Plan,
+    run: &mut Prepared,
+    stop: Stop,
+    values: &[f64],
+    report: &Report,
+    io_error: Option<io::Error>,
+) -> RunError {
+    match stop {
+        Stop::NonFiniteOutput { t, x, .. } => {
+            RunError::Model(output_failure(eqs, &mut run.outputs, t, &x, values))
         }
-        Err(Stop::NonFiniteOutput { t, x, .. }) => Err(RunError::Model(output_failure(
-            eqs,
-            &mut outputs,
-            t,
-            &x,
-            &values,
-        ))),
-        Err(Stop::Solver(e)) if e.kind == SolverErrorKind::Stopped => Err(RunError::Io(
-            io_error.unwrap_or_else(|| io::Error::other("stopped")),
-        )),
-        Err(Stop::Solver(e)) => {
-            let modes = integ.modes().to_vec();
-            Err(RunError::Model(solver_failure(
+        Stop::Solver(e) if e.kind == SolverErrorKind::Stopped => {
+            RunError::Io(io_error.unwrap_or_else(|| io::Error::other("stopped")))
+        }
+        Stop::Solver(e) => {
+            let modes = run.integ.modes().to_vec();
+            let cx = context(plan, &report.methods);
+            RunError::Model(solver_failure(
                 eqs,
-                &mut model,
-                &opts,
+                &mut run.model,
+                &run.opts,
                 &e,
                 &modes,
-                &cx(&report.methods),
-            )))
+                &cx,
+            ))
         }
-    };
-    (report, outcome.map_err(|e| kept_rows(e, rows, last_t)))
+    }
 }
 
 /// A failure after `rows` rows, the last at `last_t`, says that they are kept.
