@@ -375,24 +375,45 @@ impl Term {
         out
     }
 
-    fn text_operand(&self, min: u8, out: &mut String) {
-        if self.precedence() < min {
-            out.push('(');
-            self.write_text(out);
-            out.push(')');
+    /// The term written in notation `n`.
+    fn write_in(&self, n: Notation, out: &mut String) {
+        match n {
+            Notation::Text => self.write_text(out),
+            Notation::Latex => self.write_latex(out),
+        }
+    }
+
+    /// The term in parentheses (`\left(` and `\right)` in LaTeX).
+    fn parenthesized(&self, n: Notation, out: &mut String) {
+        let (open, close) = match n {
+            Notation::Text => ("(", ")"),
+            Notation::Latex => ("\\left(", "\\right)"),
+        };
+        out.push_str(open);
+        self.write_in(n, out);
+        out.push_str(close);
+    }
+
+    /// An operand of an operator that needs at least precedence `min`
+    /// (as notation `n` sees it): in parentheses when it binds less.
+    fn operand(&self, n: Notation, min: u8, out: &mut String) {
+        let precedence = match n {
+            Notation::Text => self.precedence(),
+            Notation::Latex => self.latex_precedence(),
+        };
+        if precedence < min {
+            self.parenthesized(n, out);
         } else {
-            self.write_text(out);
+            self.write_in(n, out);
         }
     }
 
     /// A right operand of a binary operator: a leading minus needs parentheses.
-    fn text_right(&self, min: u8, out: &mut String) {
+    fn right(&self, n: Notation, min: u8, out: &mut String) {
         if matches!(self, Term::Neg(_)) {
-            out.push('(');
-            self.write_text(out);
-            out.push(')');
+            self.parenthesized(n, out);
         } else {
-            self.text_operand(min, out);
+            self.operand(n, min, out);
         }
     }
 
@@ -406,39 +427,13 @@ impl Term {
             Term::Num(v) => out.push_str(&format_rounded(*v, SHOWN_DIGITS)),
             Term::Sym(s) => out.push_str(&s.text),
             Term::Dot(s) => out.push_str(&s.text_dot()),
-            Term::Neg(a) => {
-                out.push('-');
-                a.text_operand(P_MUL, out);
-            }
-            Term::Not(a) => {
-                out.push('!');
-                a.text_operand(P_NEG, out);
-            }
-            Term::Add(a, b) => {
-                a.text_operand(P_ADD, out);
-                out.push_str(" + ");
-                b.text_right(P_ADD, out);
-            }
-            Term::Sub(a, b) => {
-                a.text_operand(P_ADD, out);
-                out.push_str(" - ");
-                b.text_right(P_MUL, out);
-            }
-            Term::Mul(a, b) => {
-                a.text_operand(P_MUL, out);
-                out.push('*');
-                b.text_right(P_MUL, out);
-            }
-            Term::Div(a, b) => {
-                a.text_operand(P_MUL, out);
-                out.push('/');
-                b.text_right(P_NEG, out);
-            }
-            Term::Pow(a, b) => {
-                a.text_operand(P_ATOM, out);
-                out.push('^');
-                b.text_operand(P_ATOM, out);
-            }
+            Term::Neg(a) => prefix("-", a, P_MUL, TEXT, out),
+            Term::Not(a) => prefix("!", a, P_NEG, TEXT, out),
+            Term::Add(a, b) => infix(a, P_ADD, " + ", b, Right(P_ADD), TEXT, out),
+            Term::Sub(a, b) => infix(a, P_ADD, " - ", b, Right(P_MUL), TEXT, out),
+            Term::Mul(a, b) => infix(a, P_MUL, "*", b, Right(P_MUL), TEXT, out),
+            Term::Div(a, b) => infix(a, P_MUL, "/", b, Right(P_NEG), TEXT, out),
+            Term::Pow(a, b) => infix(a, P_ATOM, "^", b, Operand(P_ATOM), TEXT, out),
             Term::Call(f, args) => {
                 out.push_str(f.name());
                 out.push('(');
@@ -458,20 +453,11 @@ impl Term {
                 out.push(')');
             }
             Term::Cmp(op, a, b) => {
-                a.text_operand(P_ADD, out);
-                let _ = write!(out, " {} ", op.symbol());
-                b.text_operand(P_ADD, out);
+                let op = format!(" {} ", op.symbol());
+                infix(a, P_ADD, &op, b, Operand(P_ADD), TEXT, out);
             }
-            Term::And(a, b) => {
-                a.text_operand(P_AND, out);
-                out.push_str(" && ");
-                b.text_operand(P_CMP, out);
-            }
-            Term::Or(a, b) => {
-                a.text_operand(P_OR, out);
-                out.push_str(" || ");
-                b.text_operand(P_AND, out);
-            }
+            Term::And(a, b) => infix(a, P_AND, " && ", b, Operand(P_CMP), TEXT, out),
+            Term::Or(a, b) => infix(a, P_OR, " || ", b, Operand(P_AND), TEXT, out),
             Term::If(c, a, b) => {
                 out.push_str("if ");
                 c.write_text(out);
@@ -501,26 +487,6 @@ impl Term {
         }
     }
 
-    fn latex_operand(&self, min: u8, out: &mut String) {
-        if self.latex_precedence() < min {
-            out.push_str("\\left(");
-            self.write_latex(out);
-            out.push_str("\\right)");
-        } else {
-            self.write_latex(out);
-        }
-    }
-
-    fn latex_right(&self, min: u8, out: &mut String) {
-        if matches!(self, Term::Neg(_)) {
-            out.push_str("\\left(");
-            self.write_latex(out);
-            out.push_str("\\right)");
-        } else {
-            self.latex_operand(min, out);
-        }
-    }
-
     fn starts_with_number(&self) -> bool {
         match self {
             Term::Num(_) => true,
@@ -539,29 +505,14 @@ impl Term {
             Term::Num(v) => out.push_str(&latex_number(rounded(*v, SHOWN_DIGITS))),
             Term::Sym(s) => out.push_str(&s.latex()),
             Term::Dot(s) => out.push_str(&s.latex_dot()),
-            Term::Neg(a) => {
-                out.push('-');
-                a.latex_operand(P_MUL, out);
-            }
-            Term::Not(a) => {
-                out.push_str("\\lnot ");
-                a.latex_operand(P_NEG, out);
-            }
-            Term::Add(a, b) => {
-                a.latex_operand(P_ADD, out);
-                out.push_str(" + ");
-                b.latex_right(P_ADD, out);
-            }
-            Term::Sub(a, b) => {
-                a.latex_operand(P_ADD, out);
-                out.push_str(" - ");
-                b.latex_right(P_MUL, out);
-            }
+            Term::Neg(a) => prefix("-", a, P_MUL, LATEX, out),
+            Term::Not(a) => prefix("\\lnot ", a, P_NEG, LATEX, out),
+            Term::Add(a, b) => infix(a, P_ADD, " + ", b, Right(P_ADD), LATEX, out),
+            Term::Sub(a, b) => infix(a, P_ADD, " - ", b, Right(P_MUL), LATEX, out),
             Term::Mul(a, b) => {
-                a.latex_operand(P_MUL, out);
                 let number_next = b.starts_with_number() && b.latex_precedence() >= P_MUL;
-                out.push_str(if number_next { " \\cdot " } else { " \\, " });
-                b.latex_right(P_MUL, out);
+                let op = if number_next { " \\cdot " } else { " \\, " };
+                infix(a, P_MUL, op, b, Right(P_MUL), LATEX, out);
             }
             Term::Div(a, b) => {
                 out.push_str("\\frac{");
@@ -572,11 +523,9 @@ impl Term {
             }
             Term::Pow(a, b) => {
                 if matches!(**a, Term::Call(..) | Term::Table { .. }) {
-                    out.push_str("\\left(");
-                    a.write_latex(out);
-                    out.push_str("\\right)");
+                    a.parenthesized(LATEX, out);
                 } else {
-                    a.latex_operand(P_ATOM, out);
+                    a.operand(LATEX, P_ATOM, out);
                 }
                 out.push_str("^{");
                 b.write_latex(out);
@@ -594,20 +543,11 @@ impl Term {
                 out.push_str("\\right)");
             }
             Term::Cmp(op, a, b) => {
-                a.latex_operand(P_ADD, out);
-                let _ = write!(out, " {} ", cmp_latex(*op));
-                b.latex_operand(P_ADD, out);
+                let op = format!(" {} ", cmp_latex(*op));
+                infix(a, P_ADD, &op, b, Operand(P_ADD), LATEX, out);
             }
-            Term::And(a, b) => {
-                a.latex_operand(P_AND, out);
-                out.push_str(" \\land ");
-                b.latex_operand(P_CMP, out);
-            }
-            Term::Or(a, b) => {
-                a.latex_operand(P_OR, out);
-                out.push_str(" \\lor ");
-                b.latex_operand(P_AND, out);
-            }
+            Term::And(a, b) => infix(a, P_AND, " \\land ", b, Operand(P_CMP), LATEX, out),
+            Term::Or(a, b) => infix(a, P_OR, " \\lor ", b, Operand(P_AND), LATEX, out),
             Term::If(c, a, b) => {
                 out.push_str("\\begin{cases} ");
                 a.write_latex(out);
@@ -618,6 +558,50 @@ impl Term {
                 out.push_str(" & \\text{otherwise} \\end{cases}");
             }
         }
+    }
+}
+
+/// The two notations a term is written in: `.bg` text and LaTeX math.
+#[derive(Debug, Clone, Copy)]
+enum Notation {
+    Text,
+    Latex,
+}
+
+const TEXT: Notation = Notation::Text;
+const LATEX: Notation = Notation::Latex;
+
+/// How the right operand of an operator is written: as any operand
+/// ([`Term::operand`]), or with a leading minus in parentheses too
+/// ([`Term::right`]); with the least precedence it needs.
+#[derive(Debug, Clone, Copy)]
+enum RightOperand {
+    Operand(u8),
+    Right(u8),
+}
+use RightOperand::{Operand, Right};
+
+/// `op a`, with `a` needing precedence `min`.
+fn prefix(op: &str, a: &Term, min: u8, n: Notation, out: &mut String) {
+    out.push_str(op);
+    a.operand(n, min, out);
+}
+
+/// `a op b`, with `a` needing precedence `left`.
+fn infix(
+    a: &Term,
+    left: u8,
+    op: &str,
+    b: &Term,
+    right: RightOperand,
+    n: Notation,
+    out: &mut String,
+) {
+    a.operand(n, left, out);
+    out.push_str(op);
+    match right {
+        Operand(min) => b.operand(n, min, out),
+        Right(min) => b.right(n, min, out),
     }
 }
 
