@@ -179,8 +179,8 @@ pub(crate) fn prepare(eqs: &Equations, plan: &Plan) -> Result<Prepared, Unprepar
 }
 
 impl Unprepared {
-    /// The diagnostic of the failure (`E0014` for a compile error, the
-    /// solver's failure at the start otherwise).
+    /// The diagnostic of the failure: the compile error's, or the
+    /// solver's failure at the start (no method has run yet).
     fn diagnostic(self, eqs: &Equations, plan: &Plan) -> Diagnostic {
         match self {
             Unprepared::Compile(e) => e.to_diagnostic(),
