@@ -7,9 +7,19 @@
 //! case's reference as a fraction of each column's range. Prints a table;
 //! asserts nothing (the test asserts the default runs). Run with `cargo
 //! bench --bench robust [-- FILTER]`, FILTER a part of a case's name.
+//!
+//! `cargo bench --bench robust -- --rtol-grid [FILTER]` runs instead every
+//! case of the family and every model of `models/` and the std-parts
+//! exercises at `--rtol` 1e-3, 1e-4, ..., 1e-10 with auto, radau5 and rodas4
+//! (and dopri5 where auto chose it): per case and method, a cell per rtol
+//! holding the worst error against the case's reference in units of that
+//! rtol (of each column's range), or the failure's code; then each failure
+//! with its time and steps.
 
 #[path = "../tests/robust/family.rs"]
 mod family;
+#[path = "robust/grid.rs"]
+mod grid;
 
 use bgc::runtime::solver::recovery::RecoveryStats;
 use bgc::runtime::solver::Method;
@@ -46,6 +56,10 @@ fn main() {
         .skip(1)
         .find(|a| !a.starts_with('-'))
         .unwrap_or_default();
+    if std::env::args().any(|a| a == "--rtol-grid") {
+        grid::run(&filter);
+        return;
+    }
     println!(
         "{:<30} {:<7} {:<7} {:>7} {:>6} {:>8} {:>5} {:>8} {:>9}  fallbacks (time%/steps per method; remedies)",
         "case", "solver", "chosen", "steps", "rej", "rhs", "zeno", "wall ms", "error"

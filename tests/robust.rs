@@ -434,3 +434,57 @@ sim { t_end = 2; dt = 0.25 }
     );
     assert!(message.contains("a pole in time"), "{message}");
 }
+
+/// The rtol grid of [`the_hardest_cases_get_through_every_rtol`].
+const RTOLS: [f64; 8] = [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10];
+
+/// The family's hardest cases (the flow reversals between stiff volumes,
+/// whose start-up chatters across the infinitely stiff law within 1e-10 s)
+/// get through at every `--rtol` from 1e-3 to 1e-10 with auto, radau5 and
+/// rodas4: the V = 1e-8 orifice failed with `E0045` at 1e-7 .. 1e-9 (auto)
+/// and 1e-6 (radau5), and `E0041` at 1e-4 (radau5), because the fallback
+/// that got through the chatter counted as tried for the next failure in
+/// the same 5e-8 s window. Each pressure equals the smooth law's reference
+/// (itself at rtol 1e-10) within `k` rtol plus a floor of its range
+/// (`dp`, a difference of the two, is `W0018`'s; its own test checks it).
+/// Measured worst: the orifices 20 rtol, and 145 with rodas4 at 1e-10
+/// (1.5e-8 of range); the check valve 350 rtol (auto, 1e-8) and 7.4e-6 of
+/// range (rodas4, 1e-10): its closings are located less well.
+#[test]
+fn the_hardest_cases_get_through_every_rtol() {
+    let cases_bounds = [
+        ("orifice reversal V=1e-8", 30.0, 2e-8),
+        ("orifice reversal V=1e-6", 30.0, 2e-8),
+        ("check valve reversal V=1e-8", 500.0, 1e-5),
+    ];
+    let methods = [None, Some(Method::Radau5), Some(Method::Rodas4)];
+    let mut failed = Vec::new();
+    for case in cases() {
+        let Some(&(_, k, floor)) = cases_bounds.iter().find(|b| b.0 == case.name) else {
+            continue;
+        };
+        let reference = case.reference();
+        for method in methods {
+            for rtol in RTOLS {
+                let label = format!("{} {method:?} rtol {rtol:e}", case.name);
+                let rows = match case.run(method, Some(rtol)).1 {
+                    Ok(rows) => rows,
+                    Err(e) => {
+                        failed.push(format!("{label}: {e}"));
+                        continue;
+                    }
+                };
+                let errors: Vec<f64> = (0..2)
+                    .map(|c| {
+                        let (worst, range) = column_error(&rows, &reference, c);
+                        worst / range
+                    })
+                    .collect();
+                if errors.iter().any(|e| e.is_nan() || *e > k * rtol + floor) {
+                    failed.push(format!("{label}: {errors:?} of range"));
+                }
+            }
+        }
+    }
+    assert!(failed.is_empty(), "{failed:#?}");
+}

@@ -28,7 +28,9 @@
 //!    doubles the next stretch.
 //!
 //! Each remedy is tried once per failure point (failures within
-//! [`POINT_WINDOW`] of the span count as the same point). `auto` also
+//! [`POINT_WINDOW`] of the span count as the same point), except that a
+//! fallback whose stretch got through may be taken again at that point,
+//! for a stretch twice as long. `auto` also
 //! switches from DOPRI5 to its stiff method when Hairer's stiffness test
 //! fires ([`Stiffness`]).
 //!
@@ -179,6 +181,12 @@ impl Recovery {
 
     /// Counts an accepted step; `true` when a fallback stretch has just
     /// ended (the caller goes back to the primary method).
+    ///
+    /// A stretch that ends has got through: its method is no longer counted
+    /// as tried at the failure point, so that a failure of the primary
+    /// method soon after (within [`POINT_WINDOW`], as in the chatter of a
+    /// start-up that spans 1e-10 s of a 0.05 s run) falls back to it again,
+    /// for a stretch twice as long, instead of running out of methods.
     pub fn accepted(&mut self, on_primary: bool) -> bool {
         if on_primary {
             self.since_back = self.since_back.saturating_add(1);
@@ -187,6 +195,8 @@ impl Recovery {
         self.fallback_left = self.fallback_left.saturating_sub(1);
         if self.fallback_left == 0 {
             self.since_back = 0;
+            self.tried = [false; 3];
+            self.tried[index(self.primary)] = true;
             return true;
         }
         false
