@@ -6127,7 +6127,9 @@ pub mod recovery {
 //!    doubles the next stretch.
 //!
 //! Each remedy is tried once per failure point (failures within
-//! [`POINT_WINDOW`] of the span count as the same point). `auto` also
+//! [`POINT_WINDOW`] of the span count as the same point), except that a
+//! fallback whose stretch got through may be taken again at that point,
+//! for a stretch twice as long. `auto` also
 //! switches from DOPRI5 to its stiff method when Hairer's stiffness test
 //! fires ([`Stiffness`]).
 //!
