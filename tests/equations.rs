@@ -119,7 +119,7 @@ impl Loaded {
                 sum += if g.is_inward(node, bond) { p } else { -p };
                 scale += p.abs();
             }
-            out.push((g[node].name.clone(), sum, scale));
+            out.push((g[node].name.to_string(), sum, scale));
         }
         out
     }

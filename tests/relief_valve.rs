@@ -64,12 +64,12 @@ fn bonds_and_causality_are_those_of_fig10() {
             .bond_by_name(name)
             .unwrap_or_else(|| panic!("bond {name} is missing"));
         let (t, h) = graph.ends(bond);
-        assert_eq!(graph[t].name, tail, "tail of bond {name}");
-        assert_eq!(graph[h].name, head, "head of bond {name}");
+        assert_eq!(&*graph[t].name, tail, "tail of bond {name}");
+        assert_eq!(&*graph[h].name, head, "head of bond {name}");
         let stroke = causality.strokes[bond.index()].expect("every bond has a stroke");
         let actual = match stroke {
-            StrokeEnd::Tail => &graph[t].name,
-            StrokeEnd::Head => &graph[h].name,
+            StrokeEnd::Tail => &*graph[t].name,
+            StrokeEnd::Head => &*graph[h].name,
         };
         assert_eq!(
             actual, receiver,
@@ -103,7 +103,7 @@ fn seven_states_in_integral_causality() {
                 "{} is in integral causality",
                 graph[s.node].name
             );
-            (graph[s.node].name.clone(), s.state.unwrap())
+            (graph[s.node].name.to_string(), s.state.unwrap())
         })
         .collect();
     use PortVariable::*;
@@ -150,7 +150,7 @@ fn junction_structure_is_that_of_fig10() {
         let mut ins: Vec<String> = Vec::new();
         let mut outs: Vec<String> = Vec::new();
         for bond in graph.bonds_at(node) {
-            let bond_name = graph[bond].name.clone();
+            let bond_name = graph[bond].name.to_string();
             if graph.is_inward(node, bond) {
                 ins.push(bond_name);
             } else {

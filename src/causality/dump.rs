@@ -27,8 +27,8 @@ pub fn dump(graph: &BondGraph, causality: &Causality) -> String {
             None => "->",
         };
         let receiver = match causality.strokes[bond.index()] {
-            Some(StrokeEnd::Tail) => graph[tail].name.as_str(),
-            Some(StrokeEnd::Head) => graph[head].name.as_str(),
+            Some(StrokeEnd::Tail) => graph[tail].name.as_ref(),
+            Some(StrokeEnd::Head) => graph[head].name.as_ref(),
             None => "?",
         };
         let _ = writeln!(
@@ -67,7 +67,7 @@ pub fn dump(graph: &BondGraph, causality: &Causality) -> String {
             Rule::Arbitrary => "arbitrary",
             Rule::Propagation => "propagation",
         };
-        let bonds: Vec<&str> = step.bonds.iter().map(|&b| graph[b].name.as_str()).collect();
+        let bonds: Vec<&str> = step.bonds.iter().map(|&b| &*graph[b].name).collect();
         let parent = step
             .parent
             .map_or(String::new(), |p| format!(" (from step {})", p + 1));
@@ -86,7 +86,7 @@ pub fn dump(graph: &BondGraph, causality: &Causality) -> String {
             let bonds: Vec<&str> = found
                 .bonds
                 .iter()
-                .map(|&b| graph[b].name.as_str())
+                .map(|&b| &*graph[b].name)
                 .collect();
             let _ = writeln!(out, "  bonds {}", bonds.join(", "));
         }

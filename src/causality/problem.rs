@@ -493,7 +493,7 @@ impl<'g> Problem<'g> {
         let mut choices: Vec<(ChoiceKind, u32, &str, usize, usize, Choice)> =
             Vec::with_capacity(self.ports.len() + graph.bond_count());
         for (i, p) in self.ports.iter().enumerate() {
-            let name = graph[p.node].name.as_str();
+            let name = &*graph[p.node].name;
             let near = distance[p.node.index()];
             let (kind, receives) = match &p.need {
                 Need::Fixed { .. } => continue,
@@ -524,7 +524,7 @@ impl<'g> Problem<'g> {
             choices.push((
                 ChoiceKind::Arbitrary,
                 near,
-                graph[bond].name.as_str(),
+                &graph[bond].name,
                 0,
                 choices.len(),
                 Choice {

@@ -55,7 +55,7 @@ struct Item {
 fn items(p: &Problem) -> Vec<Item> {
     let name = |i: u32| {
         let port = &p.ports[i as usize];
-        (p.graph[port.node].name.as_str(), port.port)
+        (&*p.graph[port.node].name, port.port)
     };
     let mut fixed: Vec<(bool, u32)> = Vec::new();
     let mut storage: Vec<(u32, Option<usize>)> = Vec::new();

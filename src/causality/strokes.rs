@@ -205,7 +205,7 @@ pub(super) fn report_worse(
         describe(their_cost),
         describe(our_cost)
     ));
-    let names: Vec<String> = differ.iter().map(|&b| graph[b].name.clone()).collect();
+    let names: Vec<String> = differ.iter().map(|&b| graph[b].name.to_string()).collect();
     d = d.with_help(format!(
         "move the stroke of {} {} to the other end, or leave the strokes out and let bgc place them",
         if names.len() == 1 { "bond" } else { "bonds" },

@@ -62,7 +62,7 @@ fn stroke_grade(
 ) -> Option<String> {
     use bgc::causality::StrokeGrade;
     let names = |bonds: &[bgc::graph::EdgeIndex]| -> String {
-        let names: Vec<&str> = bonds.iter().map(|&b| graph[b].name.as_str()).collect();
+        let names: Vec<&str> = bonds.iter().map(|&b| &*graph[b].name).collect();
         format!(
             "{} {}",
             if names.len() == 1 { "bond" } else { "bonds" },
@@ -175,8 +175,8 @@ fn json_report(file: String, checked: &bgc::Checked, failed: bool) -> u8 {
                     let bond = graph.element(s.node)?.ports[s.port].bond?;
                     Some(serde_json::json!({
                         "name": state_name(graph, s.node, s.port, var),
-                        "element": graph[s.node].name,
-                        "bond": graph[bond].name,
+                        "element": &*graph[s.node].name,
+                        "bond": &*graph[bond].name,
                     }))
                 })
                 .collect();

@@ -95,13 +95,13 @@ pub fn scene(graph: &BondGraph, causality: &Causality) -> Scene {
                         JunctionKind::One => "1",
                     }
                     .to_string(),
-                    name: node.name.clone(),
+                    name: node.name.to_string(),
                     junction: true,
                     instance: false,
                 },
                 NodeKind::Element(element) => SceneNode {
                     label: format!("{}:{}", element.kind.keyword(), node.name),
-                    name: node.name.clone(),
+                    name: node.name.to_string(),
                     junction: false,
                     instance: false,
                 },
@@ -124,7 +124,7 @@ pub fn scene(graph: &BondGraph, causality: &Causality) -> Scene {
         .map(|b| {
             let (tail, head) = graph.ends(b);
             SceneBond {
-                name: graph[b].name.clone(),
+                name: graph[b].name.to_string(),
                 tail: tail.index(),
                 head: head.index(),
                 stroke: causality.strokes.get(b.index()).copied().flatten(),

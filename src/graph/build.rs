@@ -213,7 +213,7 @@ impl<'a> Builder<'a> {
         }
         let kind = kind(sink);
         let index = graph.add_node(Node {
-            name: name.name.clone(),
+            name: name.name.as_str().into(),
             name_span: name.span,
             span,
             description: description.clone(),
@@ -714,7 +714,7 @@ fn new_bond(
     sink: &mut Sink,
 ) -> Bond {
     Bond {
-        name: decl.id.name.clone(),
+        name: decl.id.name.as_str().into(),
         name_span: decl.id.span,
         span: decl.span,
         tail_port: tail_port.unwrap_or(usize::MAX),

@@ -45,7 +45,7 @@ pub fn dump(graph: &BondGraph) -> String {
                     .map(|p| {
                         let bond = p
                             .bond
-                            .map_or("-".to_string(), |b| graph.graph[b].name.clone());
+                            .map_or("-".to_string(), |b| graph.graph[b].name.to_string());
                         if p.name.is_empty() {
                             format!("bond {bond}")
                         } else {

@@ -87,8 +87,8 @@ pub struct Stop {
 #[derive(Debug, Clone)]
 pub struct Node {
     /// The name as declared (after elaboration, the flat name:
-    /// `pilot.C35`).
-    pub name: String,
+    /// `pilot.C35`), shared with the derivation's origins.
+    pub name: std::sync::Arc<str>,
     /// The span of the name in its declaration.
     pub name_span: Span,
     /// The span of the whole declaration.
@@ -195,8 +195,9 @@ pub struct PortLaw {
 /// A bond.
 #[derive(Debug, Clone)]
 pub struct Bond {
-    /// The bond's number or name as written.
-    pub name: String,
+    /// The bond's number or name as written, shared with the derivation's
+    /// origins.
+    pub name: std::sync::Arc<str>,
     /// The span of the number or name.
     pub name_span: Span,
     /// The whole declaration.
@@ -483,7 +484,7 @@ impl BondGraph {
                 Some(p) => format!("{}.{}", name, p.name),
                 None => format!("{name}.?"),
             },
-            _ => name.clone(),
+            _ => name.to_string(),
         }
     }
 
@@ -503,14 +504,14 @@ impl BondGraph {
     pub fn node_by_name(&self, name: &str) -> Option<NodeIndex> {
         self.graph
             .node_indices()
-            .find(|&n| self.graph[n].name == name)
+            .find(|&n| *self.graph[n].name == *name)
     }
 
     /// Looks a bond up by name.
     pub fn bond_by_name(&self, name: &str) -> Option<EdgeIndex> {
         self.graph
             .edge_indices()
-            .find(|&b| self.graph[b].name == name)
+            .find(|&b| *self.graph[b].name == *name)
     }
 
     /// Counts of bonds, junctions and elements.

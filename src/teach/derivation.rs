@@ -96,7 +96,7 @@ pub fn state_symbols(graph: &BondGraph, equations: &Equations) -> Vec<Symbol> {
 
 /// The nodes by name.
 fn node_names(graph: &BondGraph) -> HashMap<&str, NodeIndex> {
-    graph.nodes().map(|n| (graph[n].name.as_str(), n)).collect()
+    graph.nodes().map(|n| (&*graph[n].name, n)).collect()
 }
 
 /// The term of a loop unknown: the bond variable it is (`e4`), the
@@ -556,7 +556,7 @@ impl Laws<'_> {
                 Some(if element.ports.len() > 1 && !element.kind.is_two_port() {
                     format!("{}: bond {bond}", port.name)
                 } else {
-                    bond.clone()
+                    bond.to_string()
                 })
             })
             .collect();

@@ -43,7 +43,7 @@ pub fn units(graph: &BondGraph, dimensions: &Dimensions, equations: &Equations) 
         _ => "dimensionless (nothing fixes it)".to_string(),
     };
     let nodes: std::collections::HashMap<&str, _> =
-        graph.nodes().map(|n| (graph[n].name.as_str(), n)).collect();
+        graph.nodes().map(|n| (&*graph[n].name, n)).collect();
     let states = state_symbols(graph, equations)
         .into_iter()
         .zip(&equations.states)

@@ -33,7 +33,6 @@ use crate::syntax::Span;
 use crate::units::quantity;
 use foldhash::{HashMap, HashMapExt};
 use std::collections::VecDeque;
-use std::sync::Arc;
 
 /// Derives the equations of a graph whose causality was assigned.
 ///
@@ -92,11 +91,11 @@ pub fn derive(
         let flow = d.var(Var::Flow(bond));
         let (tail, head) = graph.ends(bond);
         bonds.push(BondVars {
-            name: d.names.bond(graph, bond),
+            name: graph[bond].name.clone(),
             effort,
             flow,
-            tail: d.names.node(graph, tail),
-            head: d.names.node(graph, head),
+            tail: graph[tail].name.clone(),
+            head: graph[head].name.clone(),
         });
     }
     let signals = graph
@@ -304,36 +303,6 @@ struct Deriver<'a> {
     /// Each junction's setter once found (a hub's variables would look it
     /// up once per bond, each a pass over its bonds).
     setters: HashMap<NodeIndex, Option<EdgeIndex>>,
-    /// The name of each node and bond, made once for all its origins.
-    names: Names,
-}
-
-/// The names of a graph's nodes and bonds as the origins hold them, each
-/// made when first asked for and then shared.
-struct Names {
-    nodes: Vec<Option<Arc<str>>>,
-    bonds: Vec<Option<Arc<str>>>,
-}
-
-impl Names {
-    fn new(graph: &BondGraph) -> Names {
-        Names {
-            nodes: vec![None; graph.node_count()],
-            bonds: vec![None; graph.bond_count()],
-        }
-    }
-
-    fn node(&mut self, graph: &BondGraph, node: NodeIndex) -> Arc<str> {
-        self.nodes[node.index()]
-            .get_or_insert_with(|| graph[node].name.as_str().into())
-            .clone()
-    }
-
-    fn bond(&mut self, graph: &BondGraph, bond: EdgeIndex) -> Arc<str> {
-        self.bonds[bond.index()]
-            .get_or_insert_with(|| graph[bond].name.as_str().into())
-            .clone()
-    }
 }
 
 impl<'a> Deriver<'a> {
@@ -355,7 +324,6 @@ impl<'a> Deriver<'a> {
             time_derivative: None,
             errors: Vec::new(),
             setters: HashMap::new(),
-            names: Names::new(graph),
         };
         let rank = breadth_first_rank(graph);
         let mut ports: Vec<_> = causality
@@ -377,10 +345,10 @@ impl<'a> Deriver<'a> {
             let element = &graph[node];
             d.states.push(StateVar {
                 name: format!("{}.{}", graph.port_label(node, port), var.letter()),
-                element: element.name.clone(),
+                element: element.name.to_string(),
                 kind,
                 port,
-                bond: graph[bond].name.clone(),
+                bond: graph[bond].name.to_string(),
                 var,
                 unit: None,
                 description: element.description.clone(),
@@ -451,7 +419,7 @@ impl<'a> Deriver<'a> {
                 (s.name.clone(), s.span)
             }
             Var::Effort(b) | Var::Flow(b) => match self.computing_node(v, b) {
-                Some(node) => (self.graph[node].name.clone(), self.graph[node].name_span),
+                Some(node) => (self.graph[node].name.to_string(), self.graph[node].name_span),
                 None => (self.graph.bond_label(b), self.graph[b].arrow_span),
             },
         }
@@ -491,7 +459,7 @@ impl<'a> Deriver<'a> {
                 let graph = self.graph;
                 let what = What::BondVar {
                     effort: is_effort,
-                    bond: self.names.bond(graph, bond),
+                    bond: graph[bond].name.clone(),
                 };
                 let span = match &graph[node].kind {
                     NodeKind::Element(Element {
@@ -506,7 +474,7 @@ impl<'a> Deriver<'a> {
                     _ => graph[node].name_span,
                 };
                 let previous = self.ir.set_origin(Some(Origin {
-                    name: self.names.node(graph, node),
+                    name: graph[node].name.clone(),
                     what,
                     span,
                 }));
@@ -552,7 +520,7 @@ impl<'a> Deriver<'a> {
                     name: self.var_name(input),
                     kind: TearKind::Law,
                     residual: None,
-                    element: self.graph[node].name.clone(),
+                    element: self.graph[node].name.to_string(),
                     span: law.span,
                     rate_of: None,
                 });

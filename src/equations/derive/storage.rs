@@ -161,7 +161,7 @@ impl Deriver<'_> {
             name,
             kind: TearKind::Derivative,
             residual: None,
-            element: self.graph[node].name.clone(),
+            element: self.graph[node].name.to_string(),
             span: self.graph[node].name_span,
             rate_of: None,
         });
@@ -293,7 +293,7 @@ impl Deriver<'_> {
             name: format!("{}.{letter}", self.graph.port_label(node, port)),
             kind: TearKind::Law,
             residual: None,
-            element: self.graph[node].name.clone(),
+            element: self.graph[node].name.to_string(),
             span,
             rate_of: None,
         });
@@ -319,7 +319,7 @@ impl Deriver<'_> {
             _ => None,
         };
         let previous = self.ir.set_origin(Some(Origin {
-            name: self.names.node(graph, node),
+            name: graph[node].name.clone(),
             what: What::Derivative(self.states[s].name.clone()),
             span: rate_law.map_or(graph[node].name_span, |l| l.span),
         }));
@@ -360,7 +360,7 @@ impl Deriver<'_> {
         for port in self.derivative_ports.clone() {
             let graph = self.graph;
             let previous = self.ir.set_origin(Some(Origin {
-                name: self.names.node(graph, port.node),
+                name: graph[port.node].name.clone(),
                 what: What::Text(format!(
                     "the derivative causality of `{}`",
                     graph[port.node].name
@@ -390,7 +390,7 @@ impl Deriver<'_> {
         let mut scales = vec![None; self.states.len()];
         for given in &graph.inits {
             let previous = self.ir.set_origin(Some(Origin {
-                name: self.names.node(graph, given.node),
+                name: graph[given.node].name.clone(),
                 what: What::Text("an initial value".to_string()),
                 span: given.span,
             }));
