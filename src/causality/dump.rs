@@ -83,11 +83,7 @@ pub fn dump(graph: &BondGraph, causality: &Causality) -> String {
     if !causality.loops.is_empty() {
         let _ = writeln!(out, "algebraic loops:");
         for found in &causality.loops {
-            let bonds: Vec<&str> = found
-                .bonds
-                .iter()
-                .map(|&b| &*graph[b].name)
-                .collect();
+            let bonds: Vec<&str> = found.bonds.iter().map(|&b| &*graph[b].name).collect();
             let _ = writeln!(out, "  bonds {}", bonds.join(", "));
         }
     }

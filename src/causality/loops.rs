@@ -94,7 +94,11 @@ pub(super) fn report(
     sink: &mut Sink,
 ) {
     for found in loops {
-        let bond_names: Vec<String> = found.bonds.iter().map(|&b| graph[b].name.to_string()).collect();
+        let bond_names: Vec<String> = found
+            .bonds
+            .iter()
+            .map(|&b| graph[b].name.to_string())
+            .collect();
         let element_names: Vec<String> = found
             .elements
             .iter()

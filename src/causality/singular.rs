@@ -325,7 +325,11 @@ fn diagnostic(p: &Problem, support: &[u32]) -> Diagnostic {
     };
     let names: Vec<String> = bonds
         .iter()
-        .map(|&b| graph[crate::graph::EdgeIndex::new(b as usize)].name.to_string())
+        .map(|&b| {
+            graph[crate::graph::EdgeIndex::new(b as usize)]
+                .name
+                .to_string()
+        })
         .collect();
     let edge = |b: u32| crate::graph::EdgeIndex::new(b as usize);
     let (junctions, elements, kinds) = moving_nodes(p, &bonds);

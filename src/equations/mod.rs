@@ -126,14 +126,16 @@ impl Definitions {
 pub struct StateVar {
     /// `C14.q`, `C3.e`, `Rx.h.p`.
     pub name: String,
-    /// The storage element's name (`C14`, `pilot.C35`).
-    pub element: String,
+    /// The storage element's name (`C14`, `pilot.C35`), shared with the
+    /// graph.
+    pub element: std::sync::Arc<str>,
     /// The element's kind (`C`, `I`, a multiport's `C`).
     pub kind: ElementKind,
     /// The port index (0 for a one-port).
     pub port: usize,
-    /// The name of the bond at that port, as written (`3`, `push`).
-    pub bond: String,
+    /// The name of the bond at that port, as written (`3`, `push`), shared
+    /// with the graph.
+    pub bond: std::sync::Arc<str>,
     /// `q` or `p`, or `e`/`f` for the rate form.
     pub var: PortVariable,
     /// The SI unit of its dimension, when the model determines it.

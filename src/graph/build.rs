@@ -216,7 +216,7 @@ impl<'a> Builder<'a> {
             name: name.name.as_str().into(),
             name_span: name.span,
             span,
-            description: description.clone(),
+            description: description.as_deref().map(Box::from),
             kind,
         });
         self.nodes.insert(&name.name, index);
@@ -731,7 +731,7 @@ fn new_bond(
                 .and_then(|u| units::read_bond_units(u, sink)),
         }
         .map(Box::new),
-        description: decl.description.clone(),
+        description: decl.description.as_deref().map(Box::from),
         parts,
     }
 }

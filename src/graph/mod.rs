@@ -94,7 +94,7 @@ pub struct Node {
     /// The span of the whole declaration.
     pub span: Span,
     /// The declaration's quoted text, without its quotes.
-    pub description: Option<String>,
+    pub description: Option<Box<str>>,
     /// A junction or an element.
     pub kind: NodeKind,
 }
@@ -220,7 +220,7 @@ pub struct Bond {
     /// they are about 440 bytes and most bonds have none).
     pub units: Option<Box<BondUnits>>,
     /// The declaration's quoted text, without its quotes.
-    pub description: Option<String>,
+    pub description: Option<Box<str>>,
     /// For a bond joined from bonds written in several bodies, its parts
     /// and the ports between them.
     pub parts: Option<Box<Parts>>,

@@ -87,7 +87,7 @@ pub fn state_symbols(graph: &BondGraph, equations: &Equations) -> Vec<Symbol> {
     equations
         .states
         .iter()
-        .map(|s| match nodes.get(s.element.as_str()).copied() {
+        .map(|s| match nodes.get(&*s.element).copied() {
             Some(node) => names::state(graph, node, s.port, s.var),
             None => names::named(&s.name),
         })

@@ -49,7 +49,7 @@ pub fn units(graph: &BondGraph, dimensions: &Dimensions, equations: &Equations) 
         .zip(&equations.states)
         .map(|(symbol, s)| {
             let found = nodes
-                .get(s.element.as_str())
+                .get(&*s.element)
                 .and_then(|&n| dimensions.of_port(graph, n, s.port, s.var));
             UnitRow {
                 symbol: symbol.text,

@@ -345,13 +345,13 @@ impl<'a> Deriver<'a> {
             let element = &graph[node];
             d.states.push(StateVar {
                 name: format!("{}.{}", graph.port_label(node, port), var.letter()),
-                element: element.name.to_string(),
+                element: element.name.clone(),
                 kind,
                 port,
-                bond: graph[bond].name.to_string(),
+                bond: graph[bond].name.clone(),
                 var,
                 unit: None,
-                description: element.description.clone(),
+                description: element.description.as_deref().map(String::from),
                 span: element.name_span,
             });
         }
@@ -419,7 +419,10 @@ impl<'a> Deriver<'a> {
                 (s.name.clone(), s.span)
             }
             Var::Effort(b) | Var::Flow(b) => match self.computing_node(v, b) {
-                Some(node) => (self.graph[node].name.to_string(), self.graph[node].name_span),
+                Some(node) => (
+                    self.graph[node].name.to_string(),
+                    self.graph[node].name_span,
+                ),
                 None => (self.graph.bond_label(b), self.graph[b].arrow_span),
             },
         }

@@ -105,7 +105,7 @@ impl Deriver<'_> {
                 name: format!("d{}/dt", state.name),
                 kind: TearKind::Derivative,
                 residual: None,
-                element: state.element.clone(),
+                element: state.element.to_string(),
                 span: state.span,
                 rate_of: Some(s),
             });
