@@ -213,10 +213,10 @@ impl<'a> Builder<'a> {
         }
         let kind = kind(sink);
         let index = graph.add_node(Node {
-            name: name.name.clone(),
+            name: name.name.as_str().into(),
             name_span: name.span,
             span,
-            description: description.clone(),
+            description: description.as_deref().map(Box::from),
             kind,
         });
         self.nodes.insert(&name.name, index);
@@ -714,7 +714,7 @@ fn new_bond(
     sink: &mut Sink,
 ) -> Bond {
     Bond {
-        name: decl.id.name.clone(),
+        name: decl.id.name.as_str().into(),
         name_span: decl.id.span,
         span: decl.span,
         tail_port: tail_port.unwrap_or(usize::MAX),
@@ -731,7 +731,7 @@ fn new_bond(
                 .and_then(|u| units::read_bond_units(u, sink)),
         }
         .map(Box::new),
-        description: decl.description.clone(),
+        description: decl.description.as_deref().map(Box::from),
         parts,
     }
 }

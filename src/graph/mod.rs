@@ -87,14 +87,14 @@ pub struct Stop {
 #[derive(Debug, Clone)]
 pub struct Node {
     /// The name as declared (after elaboration, the flat name:
-    /// `pilot.C35`).
-    pub name: String,
+    /// `pilot.C35`), shared with the derivation's origins.
+    pub name: std::sync::Arc<str>,
     /// The span of the name in its declaration.
     pub name_span: Span,
     /// The span of the whole declaration.
     pub span: Span,
     /// The declaration's quoted text, without its quotes.
-    pub description: Option<String>,
+    pub description: Option<Box<str>>,
     /// A junction or an element.
     pub kind: NodeKind,
 }
@@ -195,8 +195,9 @@ pub struct PortLaw {
 /// A bond.
 #[derive(Debug, Clone)]
 pub struct Bond {
-    /// The bond's number or name as written.
-    pub name: String,
+    /// The bond's number or name as written, shared with the derivation's
+    /// origins.
+    pub name: std::sync::Arc<str>,
     /// The span of the number or name.
     pub name_span: Span,
     /// The whole declaration.
@@ -219,7 +220,7 @@ pub struct Bond {
     /// they are about 440 bytes and most bonds have none).
     pub units: Option<Box<BondUnits>>,
     /// The declaration's quoted text, without its quotes.
-    pub description: Option<String>,
+    pub description: Option<Box<str>>,
     /// For a bond joined from bonds written in several bodies, its parts
     /// and the ports between them.
     pub parts: Option<Box<Parts>>,
@@ -483,7 +484,7 @@ impl BondGraph {
                 Some(p) => format!("{}.{}", name, p.name),
                 None => format!("{name}.?"),
             },
-            _ => name.clone(),
+            _ => name.to_string(),
         }
     }
 
@@ -503,14 +504,14 @@ impl BondGraph {
     pub fn node_by_name(&self, name: &str) -> Option<NodeIndex> {
         self.graph
             .node_indices()
-            .find(|&n| self.graph[n].name == name)
+            .find(|&n| *self.graph[n].name == *name)
     }
 
     /// Looks a bond up by name.
     pub fn bond_by_name(&self, name: &str) -> Option<EdgeIndex> {
         self.graph
             .edge_indices()
-            .find(|&b| self.graph[b].name == name)
+            .find(|&b| *self.graph[b].name == *name)
     }
 
     /// Counts of bonds, junctions and elements.

@@ -43,13 +43,13 @@ pub fn units(graph: &BondGraph, dimensions: &Dimensions, equations: &Equations) 
         _ => "dimensionless (nothing fixes it)".to_string(),
     };
     let nodes: std::collections::HashMap<&str, _> =
-        graph.nodes().map(|n| (graph[n].name.as_str(), n)).collect();
+        graph.nodes().map(|n| (&*graph[n].name, n)).collect();
     let states = state_symbols(graph, equations)
         .into_iter()
         .zip(&equations.states)
         .map(|(symbol, s)| {
             let found = nodes
-                .get(s.element.as_str())
+                .get(&*s.element)
                 .and_then(|&n| dimensions.of_port(graph, n, s.port, s.var));
             UnitRow {
                 symbol: symbol.text,
