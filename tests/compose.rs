@@ -203,6 +203,37 @@ sim { t_end = 20; dt = 0.01; rtol = 1e-8; atol = 1e-10; solver = auto }
     same_model(&read("models/mass_spring_damper.bg"), composed, &rename);
 }
 
+/// An `init` in the model of a state inside a part replaces the part's own
+/// `init` of it (the part's default start): `init spring.spring.q = 1` is
+/// the model with `Spring spring(x0 = 1)`, in either order of the two
+/// statements. Two `init`s of one state in the model stay `E0019`.
+#[test]
+fn a_model_init_replaces_a_parts_default_start() {
+    let body = |spring: &str, init: &str| {
+        format!(
+            "model msd
+import std.mechanics
+1 v
+{init}Mass mass(m = 1)
+Spring spring(k = 4{spring})
+Damper damper(c = 0.4)
+bond 1: v -> mass.p
+bond 2: v -> spring.p
+bond 3: v -> damper.p
+output x = spring.x [m]
+"
+        )
+    };
+    let given = body(", x0 = 1", "");
+    let same = |name: &str| name.to_string();
+    same_model(&given, &body("", "init spring.spring.q = 1\n"), &same);
+    let after = format!("{}init spring.spring.q = 1\n", body("", ""));
+    same_model(&given, &after, &same);
+    let twice = format!("{after}init spring.spring.q = 2\n");
+    let err = bgc::Model::from_source(&twice).expect_err("initialised twice");
+    assert!(err.to_string().contains("E0019"), "{err}");
+}
+
 #[test]
 fn rlc_circuit_of_library_parts() {
     let flat = "model rlc

@@ -112,18 +112,7 @@ pub(super) fn resolve_inits(
             );
             continue;
         };
-        if let Some(first) = inits.iter().find(|i| i.node == node && i.port == port) {
-            resolver.sink.push(
-                Diagnostic::error(
-                    codes::BAD_INIT,
-                    format!("`{}` is initialised twice", decl.target.text()),
-                )
-                .with_primary(decl.span, "second initial value")
-                .with_secondary(first.span, "first initial value"),
-            );
-            continue;
-        }
-        inits.push(Init {
+        let init = Init {
             node,
             port,
             var,
@@ -131,7 +120,21 @@ pub(super) fn resolve_inits(
             scale,
             span: decl.span,
             default: defaults.contains(&decl.span),
-        });
+        };
+        // The model's `init` replaces a part's own (its default start).
+        match inits.iter().position(|i| i.node == node && i.port == port) {
+            None => inits.push(init),
+            Some(i) if inits[i].default && !init.default => inits[i] = init,
+            Some(i) if !inits[i].default && init.default => {}
+            Some(i) => resolver.sink.push(
+                Diagnostic::error(
+                    codes::BAD_INIT,
+                    format!("`{}` is initialised twice", decl.target.text()),
+                )
+                .with_primary(decl.span, "second initial value")
+                .with_secondary(inits[i].span, "first initial value"),
+            ),
+        }
     }
     inits
 }
