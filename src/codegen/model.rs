@@ -75,7 +75,7 @@ impl<'a> Layout<'a> {
         roots.extend(eq.scales.iter().flatten().map(|d| d.value));
         roots.extend(eq.time_event_switches().iter().filter_map(|(_, c)| *c));
         roots.extend(eq.time_tables.iter().filter_map(|tt| tt.shift.node()));
-        roots.extend(eq.periodic.iter().copied());
+        roots.extend(eq.periodic.iter().map(|p| p.rate));
         for tape in [&rhs, &jac, &switches, &outputs, &bonds, &stops] {
             for &id in tape.node_of_reg.iter().skip(1) {
                 if eq.ir.node(id).flags.constant {

@@ -257,7 +257,7 @@ fn emit_input_step_limit(w: &mut Writer, l: &Layout) {
     if periodic.is_empty() {
         return;
     }
-    let rates: Vec<String> = periodic.iter().map(|&r| l.consts.operand(r)).collect();
+    let rates: Vec<String> = periodic.iter().map(|p| l.consts.operand(p.rate)).collect();
     w.open("fn input_step_limit(&self) -> f64 {");
     if rates.iter().any(|t| t.contains("p.")) {
         w.line("let p = &self.values;");

@@ -19,6 +19,7 @@ pub mod ir;
 mod jacobian;
 mod loops;
 mod periods;
+pub use periods::Periodic;
 pub mod system;
 pub(crate) mod tape;
 
@@ -82,10 +83,10 @@ pub struct Equations {
     pub time_tables: Vec<TimeTable>,
     /// The `stop when` conditions: truth values, with the true signs.
     pub stops: Vec<StopCondition>,
-    /// The angular rates \[rad/s\] of the periodic functions of time the
-    /// solver evaluates (`sin`, `cos`, `tan` of a linear function of time):
-    /// constant nodes, which bound the step (see `periods`).
-    pub periodic: Vec<NodeId>,
+    /// The periodic functions of time the solver evaluates (`sin`, `cos`,
+    /// `tan` of a linear function of time), with their angular rates, which
+    /// bound the step (see `periods`).
+    pub periodic: Vec<Periodic>,
     /// What this stage did beyond the textbook procedure (loops torn,
     /// derivative causality solved), for `bgc check`.
     pub notes: Vec<String>,

@@ -19,11 +19,22 @@
 use super::ir::{Fn1, Ir, NodeId, Op};
 use super::jacobian::Diff;
 
+/// One periodic input of the model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Periodic {
+    /// Its angular rate \[rad/s\], `d arg/dt` (doubled for `tan`): a
+    /// constant node.
+    pub rate: NodeId,
+    /// Where the `sin`, `cos` or `tan` comes from (an index into
+    /// [`Ir::origins`]), for messages.
+    pub origin: Option<u32>,
+}
+
 /// The angular rate \[rad/s\] of every periodic function of time that the
 /// nodes `roots` (the derivatives and stop conditions) and the switching
 /// functions use: one constant node per
 /// distinct argument, `d arg/dt`, doubled for `tan` (whose period is `pi`).
-pub(super) fn angular_rates(ir: &mut Ir, roots: &[NodeId]) -> Vec<NodeId> {
+pub(super) fn angular_rates(ir: &mut Ir, roots: &[NodeId]) -> Vec<Periodic> {
     let mut all: Vec<NodeId> = roots.to_vec();
     all.extend(ir.switches.iter().map(|s| s.g));
     let needed = ir.needed(all);
@@ -34,7 +45,7 @@ pub(super) fn angular_rates(ir: &mut Ir, roots: &[NodeId]) -> Vec<NodeId> {
             (used, ir.op(NodeId(i as u32)))
         {
             if timed[a.index()] {
-                calls.push((f, a));
+                calls.push((f, a, ir.node(NodeId(i as u32)).origin));
             }
         }
     }
@@ -42,8 +53,8 @@ pub(super) fn angular_rates(ir: &mut Ir, roots: &[NodeId]) -> Vec<NodeId> {
         Op::Time => vec![(0, ir.num(1.0))],
         _ => Vec::new(),
     }));
-    let mut rates = Vec::new();
-    for (f, a) in calls {
+    let mut rates: Vec<Periodic> = Vec::new();
+    for (f, a, origin) in calls {
         let grad = diff.grad(ir, a);
         let Some(&(_, slope)) = grad.first() else {
             continue;
@@ -58,8 +69,8 @@ pub(super) fn angular_rates(ir: &mut Ir, roots: &[NodeId]) -> Vec<NodeId> {
             }
             _ => slope,
         };
-        if !rates.contains(&rate) {
-            rates.push(rate);
+        if rates.iter().all(|p| p.rate != rate) {
+            rates.push(Periodic { rate, origin });
         }
     }
     rates

@@ -6,7 +6,7 @@
 //! [`crate::runtime::solver::OdeSystem`]. After a non-finite derivative it can
 //! name the law that produced it ([`Model::diagnose`]). It never prints.
 
-use super::ir::Origin;
+use super::ir::{NodeId, Origin};
 use super::tape::{mode_of, Cause, Culprit, LoopSolveFailure, Tape};
 use super::Equations;
 use crate::diagnostics::{codes, number, Diagnostic};
@@ -224,8 +224,11 @@ pub struct Model {
     /// The times known in advance at which a switching function changes
     /// sign (`g = t - c`) or a time table crosses a breakpoint \[s\].
     pub time_events: Vec<f64>,
+    /// The angular rate of each of [`super::Equations::periodic`] for these
+    /// parameter values \[rad/s\].
+    pub periodic_rates: Vec<f64>,
     /// The longest step the periodic inputs allow \[s\]
-    /// (`runtime::model::input_step_limit` of [`super::Equations::periodic`]).
+    /// (`runtime::model::input_step_limit` of `periodic_rates`).
     pub input_step_limit: f64,
     /// `(row, col)` of each Jacobian nonzero.
     pub jac_positions: Vec<(usize, usize)>,
@@ -293,6 +296,7 @@ impl Equations {
         self.check_params(params)?;
         let (x0, state_scales) = self.initial_values(params)?;
         let time_events = self.time_events(params);
+        let periodic_rates = self.periodic_rates(params);
         let jac_roots: Vec<_> = self.jacobian.entries.iter().map(|e| e.value).collect();
         let switch_roots: Vec<_> = self.ir.switches.iter().map(|s| s.g).collect();
         let output_roots: Vec<_> = self.outputs.iter().map(|o| o.value).collect();
@@ -306,7 +310,8 @@ impl Equations {
             x0,
             state_scales,
             time_events,
-            input_step_limit: self.input_step_limit(params),
+            input_step_limit: input_step_limit(&periodic_rates),
+            periodic_rates,
             jac_positions: self
                 .jacobian
                 .entries
@@ -436,16 +441,15 @@ impl Equations {
         time_events
     }
 
-    /// The longest step the periodic inputs allow for `params`: the
-    /// runtime's rule on the rates of [`super::Equations::periodic`].
-    fn input_step_limit(&self, params: &[f64]) -> f64 {
+    /// The angular rates of [`super::Equations::periodic`] for `params`.
+    fn periodic_rates(&self, params: &[f64]) -> Vec<f64> {
         if self.periodic.is_empty() {
-            return f64::INFINITY;
+            return Vec::new();
         }
-        let mut tape = Tape::compile(self, params, &self.periodic, false);
+        let roots: Vec<NodeId> = self.periodic.iter().map(|p| p.rate).collect();
+        let mut tape = Tape::compile(self, params, &roots, false);
         tape.run(0.0, &vec![0.0; self.states.len()], &[]);
-        let rates: Vec<f64> = (0..self.periodic.len()).map(|k| tape.root(k)).collect();
-        input_step_limit(&rates)
+        (0..roots.len()).map(|k| tape.root(k)).collect()
     }
 
     /// What messages need to name the law behind an IR node and the

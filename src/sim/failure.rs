@@ -157,6 +157,11 @@ pub(super) fn solver_failure(
             tried.join(", ")
         ));
     }
+    if e.kind == SolverErrorKind::TooManySteps {
+        if let Some(d) = bounded_by_input(d.clone(), eqs, model, opts, cx.span) {
+            return d;
+        }
+    }
     let used_stiff = [Method::Radau5, Method::Rodas4]
         .iter()
         .any(|m| tried_method(cx.methods, *m));
@@ -171,6 +176,47 @@ pub(super) fn solver_failure(
             "loosen the tolerances (`--rtol 1e-4`), or write the law that changes fastest in a smooth form (`ssqrt` for an orifice)",
         ),
     }
+}
+
+/// When the step bound of the periodic inputs alone asks for more than
+/// half the steps allowed, `d` with the help that says so (and the
+/// fastest input labelled): a stiff solver or looser tolerances cannot
+/// help then.
+fn bounded_by_input(
+    d: Diagnostic,
+    eqs: &Equations,
+    model: &Model,
+    opts: &SolverOptions,
+    span: f64,
+) -> Option<Diagnostic> {
+    let limit = model.input_step_limit;
+    let needed = span / limit;
+    if !(limit.is_finite() && needed > 0.5 * opts.max_steps as f64) {
+        return None;
+    }
+    let fastest = (0..model.periodic_rates.len()).max_by(|&a, &b| {
+        model.periodic_rates[a]
+            .abs()
+            .total_cmp(&model.periodic_rates[b].abs())
+    })?;
+    let period = 2.0 * std::f64::consts::PI / model.periodic_rates[fastest].abs();
+    let mut d = d.with_note(format!(
+        "no step is longer than a twentieth of the period of the fastest periodic input \
+         ({} s): this run needs at least {} steps",
+        number(period),
+        number(needed.ceil())
+    ));
+    let origin = eqs.periodic[fastest].origin;
+    if let Some(o) = origin.and_then(|o| eqs.ir.origins.get(o as usize)) {
+        d = d.with_secondary(
+            o.span,
+            format!("`{}` has a period of {} s", o.name, number(period)),
+        );
+    }
+    Some(d.with_help(format!(
+        "raise `--max-steps` above {}, or shorten the run (`--t-end`)",
+        number(needed.ceil())
+    )))
 }
 
 /// The methods that took steps in the run, by name.
