@@ -140,7 +140,7 @@ registry! {
     STROKES_NOT_PREFERRED = "W0011": "the causal strokes written are valid but not the ones the procedure prefers";
     SEARCH_LIMIT = "W0012": "the causality search stopped at its work limit";
     LOOSE_TOLERANCE = "W0015": "a state's absolute tolerance is not far below its scale";
-    UNCONTROLLED_STATE = "W0016": "a state stayed below its absolute tolerance for the whole run";
+    UNCONTROLLED_STATE = "W0016": "a state's absolute tolerance was too coarse for the magnitude it reached";
     STIFF_EXPLICIT = "W0017": "an explicit method chosen for the run found the model stiff";
     CANCELLING_OUTPUT = "W0018": "an output is a small difference of large states, and their tolerances allow an error of a sizeable part of its range";
     DERIVED_OVERRIDE = "W0020": "a parameter given on the command line is derived from others";

@@ -14,16 +14,23 @@ use super::solver::tolerance::{options_with, state_tolerances, StateScale, State
 use super::solver::{Integrator, Method, OdeSystem, SolverError, SolverOptions};
 
 /// The tolerances of every state of `sys` for a run from `x0` at
-/// `settings.t_start` (the rule of [`super::solver::tolerance`], whose
-/// response is taken there); `given` is what the model declares per state
-/// (empty: nothing).
+/// `settings.t_start` to `settings.t_end` (the rule of
+/// [`super::solver::tolerance`], whose response is taken at the start and,
+/// for a state at rest there, over the run); `given` is what the model
+/// declares per state (empty: nothing).
 pub fn tolerances<S: OdeSystem + ?Sized>(
     sys: &mut S,
     settings: &Settings,
     x0: &[f64],
     given: &[StateScale],
 ) -> StateTolerances {
-    state_tolerances(sys, settings.t_start, x0, settings.atol, given)
+    state_tolerances(
+        sys,
+        (settings.t_start, settings.t_end),
+        x0,
+        settings.atol,
+        given,
+    )
 }
 
 /// The solver options of a run: `method`, the settings' `rtol`, step limit

@@ -265,7 +265,7 @@ fn finish_report(report: &mut Report, eqs: &Equations, plan: &Plan, run: &mut Pr
     report.t_reached = integ.t();
     report.methods = integ.method_log().clone();
     report.recovery = integ.recovery_stats();
-    report.warnings = uncontrolled_warnings(eqs, &run.tol, integ.peak());
+    report.warnings = uncontrolled_warnings(eqs, &run.tol, integ.peak(), plan.settings.rtol);
     report.stiff = integ.stiff_found();
     report.warnings.extend(stiffness_warning(
         eqs,

@@ -6,7 +6,7 @@
 
 use super::plan::Plan;
 use crate::diagnostics::{codes, number, Diagnostic};
-use crate::equations::Equations;
+use crate::equations::{Equations, StateVar};
 use crate::runtime::solver::tolerance::{ScaleSource, StateTolerances};
 use crate::syntax::ast::ScaleKind;
 
@@ -15,6 +15,10 @@ pub const LOOSE: f64 = 1e-3;
 /// A state whose peak stays below this many times its absolute tolerance
 /// was not controlled by the solver.
 pub const UNCONTROLLED: f64 = 10.0;
+/// A state with no found scale whose absolute tolerance at the start is
+/// above this many times `rtol` times its peak was held to far less than
+/// the relative accuracy asked for.
+pub const DOMINATED: f64 = 100.0;
 /// Peaks below this fraction of the tolerance are round-off, not a state
 /// too small for its tolerance.
 pub const NOISE: f64 = 1e-6;
@@ -81,41 +85,76 @@ pub fn tolerance_warnings(eqs: &Equations, plan: &Plan) -> Vec<Diagnostic> {
     out
 }
 
-/// `W0016` after a run: every state whose largest magnitude stayed below
-/// [`UNCONTROLLED`] times its absolute tolerance at the start (and above
-/// round-off), when its scale was not declared.
+/// `W0016` after a run: every state whose scale was not declared and whose
+/// largest magnitude stayed below [`UNCONTROLLED`] times its absolute
+/// tolerance at the start (and above round-off), and every state for which
+/// no scale was found (1 in its unit) whose tolerance dominated its control:
+/// above [`DOMINATED`] times `rtol` times its largest magnitude.
 pub fn uncontrolled_warnings(
     eqs: &Equations,
     tol: &StateTolerances,
     peak: &[f64],
+    rtol: f64,
 ) -> Vec<Diagnostic> {
     let mut out = Vec::new();
     for (i, s) in eqs.states.iter().enumerate() {
         let (a, p) = (tol.atol[i], peak.get(i).copied().unwrap_or(0.0));
-        if tol.source[i] == ScaleSource::Declared || !(p < UNCONTROLLED * a && p > NOISE * a) {
+        let noise = p.is_nan() || p <= NOISE * a;
+        if tol.source[i] == ScaleSource::Declared || noise {
             continue;
         }
-        out.push(
-            Diagnostic::warning(
-                codes::UNCONTROLLED_STATE,
-                format!(
-                    "`{}` never rose well above its absolute tolerance (largest |{}| = {}, tolerance {}): its error was not controlled",
-                    s.name,
-                    s.name,
-                    number(p),
-                    number(a)
-                ),
-            )
-            .with_primary(s.span, "this state")
-            .with_note("bgc found no scale for it before the run: not declared, zero at the start, and at rest there")
-            .with_note("the values written for it, and for what is computed from it, may be wrong in every digit")
-            .with_help(format!(
-                "declare the magnitude it reaches: `init {} = 0 nominal V` (its values here are not to be trusted for V)",
-                s.name
-            )),
-        );
+        if p < UNCONTROLLED * a {
+            out.push(uncontrolled(s, a, p));
+        } else if tol.source[i] == ScaleSource::Default && a > DOMINATED * rtol * p {
+            out.push(dominated(s, a, p, rtol));
+        }
     }
     out
+}
+
+/// `W0016` for a state whose peak `p` stayed below ten times its tolerance `a`.
+fn uncontrolled(s: &StateVar, a: f64, p: f64) -> Diagnostic {
+    Diagnostic::warning(
+        codes::UNCONTROLLED_STATE,
+        format!(
+            "`{}` never rose well above its absolute tolerance (largest |{}| = {}, tolerance {}): its error was not controlled",
+            s.name,
+            s.name,
+            number(p),
+            number(a)
+        ),
+    )
+    .with_primary(s.span, "this state")
+    .with_note("bgc found no scale for it before the run: not declared, zero at the start, and at rest there")
+    .with_note("the values written for it, and for what is computed from it, may be wrong in every digit")
+    .with_help(format!(
+        "declare the magnitude it reaches: `init {} = 0 nominal V` (its values here are not to be trusted for V)",
+        s.name
+    ))
+}
+
+/// `W0016` for a state with no found scale whose tolerance `a` was far
+/// above `rtol` times its peak `p`.
+fn dominated(s: &StateVar, a: f64, p: f64, rtol: f64) -> Diagnostic {
+    Diagnostic::warning(
+        codes::UNCONTROLLED_STATE,
+        format!(
+            "`{}` was held only to its absolute tolerance ({}, {} of its largest magnitude {}), far looser than `rtol = {}`",
+            s.name,
+            number(a),
+            number(a / p),
+            number(p),
+            number(rtol)
+        ),
+    )
+    .with_primary(s.span, "this state")
+    .with_note("bgc found no scale for it before the run (not declared, zero at the start, and no response at the initial state over the run), so its tolerance was `atol` in its own unit")
+    .with_note("the values written for it, and for what is computed from it, may be off by that fraction")
+    .with_help(format!(
+        "declare the magnitude it reaches: `init {} = 0 nominal {}`",
+        s.name,
+        number(p)
+    ))
 }
 
 fn percent(fraction: f64) -> String {

@@ -5,7 +5,10 @@
 //! value the model declares, else the magnitude of its initial value, else
 //! its *response* at the start (`|f_i / J_ii|`, how far the state moves
 //! before its own feedback stops it: `C V` for a capacitor charged through a
-//! resistor), else 1. During the run the tolerance grows with the largest
+//! resistor), else its largest response at the initial state over
+//! [`RESPONSE_SAMPLES`] times spread over the run when that is below 1 (an
+//! input that is zero at the start and switches on later: a sine, a
+//! `step(t_on)`, a ramp), else 1. During the run the tolerance grows with the largest
 //! magnitude the state has reached (`atol * max |x_i|`), so that a pressure
 //! that rose to 1e6 Pa is not held to 1e-8 Pa when it crosses zero. A state
 //! whose absolute tolerance the model gives is held to it all run long.
@@ -50,6 +53,9 @@ pub enum ScaleSource {
     Initial,
     /// The response at the start, `|f_i / J_ii|`.
     Response,
+    /// The largest response at the initial state over times spread over
+    /// the run (none at the start), when below 1.
+    RunResponse,
     /// Nothing known: 1 in the state's own unit.
     Default,
 }
@@ -57,6 +63,17 @@ pub enum ScaleSource {
 /// The largest state count for which the response is estimated from the
 /// dense Jacobian (a banded model uses its band at any size).
 pub const RESPONSE_DENSE_LIMIT: usize = 1000;
+
+/// How many times over the run the response of a state with no scale at
+/// the start is sampled.
+pub const RESPONSE_SAMPLES: usize = 16;
+
+/// The fractional part of the golden ratio: sample `k` of the run's
+/// response is at the fraction `frac(k * GOLDEN)` of the span, a sequence
+/// that fills the span evenly and whose gaps are never a rational fraction
+/// of it, so that the samples do not all fall on the same phase of a
+/// periodic input (a period is mostly a plain fraction of the span).
+const GOLDEN: f64 = 0.618_033_988_749_894_8;
 
 /// The tolerances of every state at the start of a run.
 ///
@@ -82,14 +99,16 @@ pub struct StateTolerances {
     pub magnitude_source: Vec<ScaleSource>,
 }
 
-/// The tolerance rule at `(t0, x0)`: `atol` is the base (a fraction of each
-/// state's scale), `given` what the model declares per state (empty: nothing
-/// declared). Costs one evaluation of the right-hand side and one of the
-/// Jacobian (a banded one for a banded system; none for a dense system of
-/// more than [`RESPONSE_DENSE_LIMIT`] states, whose unknown scales are then 1).
+/// The tolerance rule of a run from `(t0, x0)` to `t_end`: `atol` is the
+/// base (a fraction of each state's scale), `given` what the model declares
+/// per state (empty: nothing declared). Costs one evaluation of the
+/// right-hand side and one of the Jacobian (a banded one for a banded
+/// system; none for a dense system of more than [`RESPONSE_DENSE_LIMIT`]
+/// states, whose unknown scales are then 1), and [`RESPONSE_SAMPLES`] more
+/// of each when a state declares nothing, is zero and at rest at the start.
 pub fn state_tolerances<S: OdeSystem + ?Sized>(
     sys: &mut S,
-    t0: f64,
+    (t0, t_end): (f64, f64),
     x0: &[f64],
     atol: f64,
     given: &[StateScale],
@@ -112,16 +131,38 @@ pub fn state_tolerances<S: OdeSystem + ?Sized>(
     } else {
         None
     };
-    if let Some((f, jii, terms)) = response {
+    if let Some(r) = response {
+        take_response(
+            &r,
+            &mut magnitude,
+            &mut magnitude_source,
+            ScaleSource::Response,
+        );
+    }
+    // A state still without a scale (nothing declared, zero and at rest at
+    // the start): its largest response over the run, when that is below
+    // the default 1. A larger one would only loosen the tolerance of a
+    // state that has not moved yet, which the growth with its magnitude
+    // does anyway once it moves; this way the rule never makes any state's
+    // tolerance looser than the default.
+    let unknown = |i: usize, source: &[ScaleSource]| {
+        let declared = given.get(i).copied().unwrap_or(StateScale::Unknown);
+        source[i] == ScaleSource::Default && declared == StateScale::Unknown
+    };
+    if (0..n).any(|i| unknown(i, &magnitude_source)) && t_end > t0 && t_end.is_finite() {
+        let mut found = vec![0.0; n];
+        let mut found_source = vec![ScaleSource::Default; n];
+        for k in 1..=RESPONSE_SAMPLES {
+            let t = t0 + (t_end - t0) * (k as f64 * GOLDEN).fract();
+            if let Some(r) = response_diagonal(sys, t, x0) {
+                take_response(&r, &mut found, &mut found_source, ScaleSource::RunResponse);
+            }
+        }
         for i in 0..n {
-            // A derivative that is only the round-off of cancelling terms
-            // says nothing about the state's scale.
-            let significant = f[i].abs() > 1e-9 * terms[i];
-            let d = f[i].abs() / jii[i].abs();
-            let known = magnitude_source[i] != ScaleSource::Default;
-            if !known && significant && jii[i] != 0.0 && d > 0.0 && d.is_finite() {
-                magnitude[i] = d;
-                magnitude_source[i] = ScaleSource::Response;
+            let taken = found_source[i] == ScaleSource::RunResponse && found[i] < 1.0;
+            if unknown(i, &magnitude_source) && taken {
+                magnitude[i] = found[i];
+                magnitude_source[i] = ScaleSource::RunResponse;
             }
         }
     }
@@ -172,6 +213,29 @@ pub fn options_with(
     opts.h_max = h_max;
     opts.max_steps = max_steps;
     opts
+}
+
+/// The response `|f_i / J_ii|` of each state of `r` (of
+/// [`response_diagonal`]) whose source is still `Default`, or whose
+/// response is larger than `magnitude[i]` already taken from `source`:
+/// written to `magnitude[i]`, `source[i]` set to `source`. A derivative
+/// that is only the round-off of cancelling terms says nothing about the
+/// state's scale.
+fn take_response(
+    (f, jii, terms): &(Vec<f64>, Vec<f64>, Vec<f64>),
+    magnitude: &mut [f64],
+    sources: &mut [ScaleSource],
+    source: ScaleSource,
+) {
+    for i in 0..magnitude.len() {
+        let significant = f[i].abs() > 1e-9 * terms[i];
+        let d = f[i].abs() / jii[i].abs();
+        let open = sources[i] == ScaleSource::Default || (sources[i] == source && d > magnitude[i]);
+        if open && significant && jii[i] != 0.0 && d > 0.0 && d.is_finite() {
+            magnitude[i] = d;
+            sources[i] = source;
+        }
+    }
 }
 
 /// `f(t0, x0)`, the diagonal of the Jacobian and, per row, the magnitude of
