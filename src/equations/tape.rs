@@ -22,7 +22,7 @@ use super::Equations;
 use crate::graph::Table;
 use crate::runtime::kernels::{abs_in, max_in, min_in, pow, sign, truth};
 use crate::runtime::lu::{dense_factor, dense_solve};
-use crate::runtime::newton::{newton, work_len, Pass, MAX_NEWTON_ITERATIONS};
+use crate::runtime::newton::{newton, work_len, Pass};
 use std::sync::Arc;
 
 /// A register index.
@@ -815,7 +815,7 @@ fn solve_loop(
     solved.map_err(|f| LoopSolveFailure {
         loop_index: lp.loop_index,
         t,
-        iterations: MAX_NEWTON_ITERATIONS,
+        iterations: f.iterations,
         residual: f.residual,
         singular: f.singular,
     })
