@@ -37,36 +37,6 @@ pub enum Inverse {
     Newton,
 }
 
-impl Inverse {
-    /// Whether the closed form undoes a law defined for every input whose
-    /// values are bounded on one side (`exp`, `c^x`, `tanh`, `atan`): its
-    /// inverse (`ln`, `atanh`, `tan`) is NaN outside that range, which a
-    /// first guess of a loop solve easily is, while the law as written is
-    /// finite everywhere.
-    pub fn narrows_domain(&self) -> bool {
-        match self {
-            Inverse::Symbolic(steps) => steps.iter().any(SolveStep::narrows_domain),
-            Inverse::Newton => false,
-        }
-    }
-}
-
-impl SolveStep {
-    /// [`Inverse::narrows_domain`] for one step (and the steps of its branches).
-    fn narrows_domain(&self) -> bool {
-        match self {
-            SolveStep::Apply(f) => matches!(
-                f,
-                InverseFn::Ln | InverseFn::LogBase(_) | InverseFn::Atanh | InverseFn::Tan
-            ),
-            SolveStep::Branch {
-                then, otherwise, ..
-            } => then.iter().chain(otherwise).any(SolveStep::narrows_domain),
-            _ => false,
-        }
-    }
-}
-
 /// Why a law cannot be used in the other causal form.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NotInvertible {

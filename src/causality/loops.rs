@@ -7,7 +7,7 @@
 //! how an expression's leaves and a junction's common variable map to the
 //! variables computed, which the equations stage shares.
 
-use super::{Causality, Inverse, InvertedLaw};
+use super::Causality;
 use crate::diagnostics::{codes, shortened, Diagnostic, Sink};
 use crate::graph::{BondGraph, Expr, ExprKind, NodeKind, SignalId};
 use crate::graph::{EdgeIndex, NodeIndex};
@@ -133,27 +133,5 @@ pub(super) fn report(
             .with_note("bgc solves the loop at every evaluation (exactly when it is linear, by Newton iteration otherwise)")
             .with_help("to remove the loop, add a small storage element (C or I) where the resistors meet");
         sink.push(d);
-    }
-}
-
-/// Resistor laws on a loop keep their written form where their closed-form
-/// inverse narrows the domain ([`Inverse::narrows_domain`]): the loop's
-/// Newton iteration then solves the law as written (`g(e) - f = 0` for a
-/// diode's `f = g(e)`, finite for every guess) instead of evaluating
-/// `e = Vt*ln(...)` at guesses where the logarithm's argument is negative.
-/// Both have the same roots wherever the inverse is defined.
-pub(super) fn keep_written_in_loops(
-    graph: &BondGraph,
-    loops: &[AlgebraicLoop],
-    inverted: &mut [InvertedLaw],
-) {
-    for law in inverted.iter_mut() {
-        let on_loop = loops.iter().any(|l| l.elements.contains(&law.node));
-        let resistor = graph
-            .element(law.node)
-            .is_some_and(|e| !e.kind.is_storage());
-        if on_loop && resistor && law.inverse.narrows_domain() {
-            law.inverse = Inverse::Newton;
-        }
     }
 }

@@ -235,7 +235,6 @@ pub fn assign_with(graph: &BondGraph, work_limit: Option<u64>, sink: &mut Sink) 
         .collect();
     causality.loops = algebraic_loops(&p, &evaluation.loops);
     causality.inverted = inverted_laws(&p, &values);
-    loops::keep_written_in_loops(graph, &causality.loops, &mut causality.inverted);
     causality.fixed = p
         .ports
         .iter()

@@ -107,6 +107,11 @@ impl LoopFailure {
         let f = &self.failure;
         let why = if f.singular {
             "its matrix is singular".to_string()
+        } else if f.stuck {
+            format!(
+                "after {} Newton iterations no step lowers its residual {:e}: the laws are not finite or grow along the whole step",
+                f.iterations, f.residual
+            )
         } else if f.residual.is_finite() {
             format!(
                 "no convergence in {} Newton iterations, residual {:e}",

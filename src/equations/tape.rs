@@ -274,6 +274,8 @@ pub struct LoopSolveFailure {
     pub residual: f64,
     /// The matrix `d r / d tear` was singular.
     pub singular: bool,
+    /// No halving of the last Newton step gave a finite, smaller residual.
+    pub stuck: bool,
 }
 
 #[derive(Debug, Clone, Default)]
@@ -818,6 +820,7 @@ fn solve_loop(
         iterations: f.iterations,
         residual: f.residual,
         singular: f.singular,
+        stuck: f.stuck,
     })
 }
 

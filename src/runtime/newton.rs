@@ -45,6 +45,9 @@ pub struct NewtonFailure {
     pub residual: f64,
     /// The Jacobian was singular.
     pub singular: bool,
+    /// No halving of the last step gave a finite, smaller residual (the
+    /// laws on the loop overflow or leave their domain along the whole step).
+    pub stuck: bool,
 }
 
 /// The length of the `work` slice [`newton`] needs for `k` unknowns.
@@ -94,6 +97,7 @@ where
     let mut previous_step = f64::INFINITY;
     let mut residual = f64::NAN;
     let mut singular = false;
+    let mut stuck = false;
     let mut iterations = 0;
     while iterations < MAX_FALLING_ITERATIONS {
         let iteration = iterations;
@@ -124,14 +128,15 @@ where
             return Ok(());
         }
         let Some((lambda, trial)) = line_search(u, old, step, res, lu, residual, &mut body) else {
+            stuck = true;
             break;
         };
         let step_size = lambda * max_abs(step.iter().copied());
         let size = max_abs(u.iter().copied());
         let stalled =
             iteration >= 2 && step_size >= previous_step && residual <= 1e-8 * first_residual;
-        let overflowed = lambda < LAST_HALVING;
-        if !overflowed && (step_size <= NEWTON_TOLERANCE * size || stalled) {
+        let extended = lambda < LAST_HALVING;
+        if !extended && (step_size <= NEWTON_TOLERANCE * size || stalled) {
             body(u, res, lu, Pass::Final);
             return Ok(());
         }
@@ -146,6 +151,7 @@ where
         iterations,
         residual,
         singular,
+        stuck,
     })
 }
 
@@ -182,7 +188,15 @@ where
         let trial = max_abs(res.iter().copied());
         overflowed |= !trial.is_finite();
         let decreased = trial.is_finite() && trial <= (1.0 - 0.25 * lambda) * residual;
-        if decreased || (halving == LINE_SEARCH_HALVINGS && !overflowed) {
+        // The last ordinary trial is taken as today's iteration took it
+        // unless a trial overflowed, and then still when its step is
+        // below the tolerance (the iteration stops there).
+        let last = halving == LINE_SEARCH_HALVINGS
+            && trial.is_finite()
+            && (!overflowed
+                || lambda * max_abs(step.iter().copied())
+                    <= NEWTON_TOLERANCE * max_abs(u.iter().copied()));
+        if decreased || last {
             return Some((lambda, trial));
         }
         lambda *= 0.5;
