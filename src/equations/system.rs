@@ -235,6 +235,9 @@ pub struct Model {
     jac: Tape,
     switch_tape: Tape,
     output_tape: Tape,
+    /// The outputs in frozen modes, for rows on a surface (empty without
+    /// switching functions).
+    output_frozen: Tape,
     bond_tape: Tape,
     /// The `stop when` conditions, with the true signs.
     stop_tape: Tape,
@@ -318,6 +321,16 @@ impl Equations {
             jac: Tape::compile(self, params, &jac_roots, true),
             switch_tape: Tape::compile(self, params, &switch_roots, false),
             output_tape: Tape::compile(self, params, &output_roots, false),
+            output_frozen: Tape::compile(
+                self,
+                params,
+                if self.ir.switches.is_empty() {
+                    &[]
+                } else {
+                    &output_roots
+                },
+                true,
+            ),
             bond_tape: Tape::compile(self, params, &bond_roots, false),
             stop_tape: Tape::compile(self, params, &stop_roots, false),
             origins: self.origins(),
@@ -559,6 +572,7 @@ impl Model {
     pub fn output_evaluator(&self) -> Outputs {
         Outputs {
             tape: self.output_tape.clone(),
+            frozen: self.output_frozen.clone(),
             origins: self.origins.clone(),
         }
     }
@@ -568,6 +582,7 @@ impl Model {
 #[derive(Debug, Clone)]
 pub struct Outputs {
     tape: Tape,
+    frozen: Tape,
     origins: Origins,
 }
 
@@ -577,6 +592,20 @@ impl Outputs {
         self.tape.run(t, x, &[]);
         for (i, o) in out.iter_mut().enumerate() {
             *o = self.tape.root(i);
+        }
+    }
+
+    /// The outputs at `(t, x)`: with the true signs for `modes` `None` (as
+    /// [`Outputs::eval`]), else in the frozen `modes` (a side of a
+    /// switching function on its surface, for the rows' Filippov blend of
+    /// [`crate::runtime::run::run`]).
+    pub fn eval_in(&mut self, t: f64, x: &[f64], modes: Option<&[i8]>, out: &mut [f64]) {
+        let Some(modes) = modes else {
+            return self.eval(t, x, out);
+        };
+        self.frozen.run(t, x, modes);
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = self.frozen.root(i);
         }
     }
 

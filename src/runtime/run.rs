@@ -11,6 +11,7 @@
 
 use super::settings::Settings;
 use super::solver::tolerance::{options_with, state_tolerances, StateScale, StateTolerances};
+use super::solver::events::RowBlend;
 use super::solver::{Integrator, Method, OdeSystem, SolverError, SolverOptions};
 
 /// The tolerances of every state of `sys` for a run from `x0` at
@@ -60,8 +61,10 @@ pub fn start<S: OdeSystem + ?Sized>(
     Integrator::new(sys, settings.t_start, x0, settings.t_end, opts)
 }
 
-/// What evaluates the columns of a row: `columns(t, x, values)`.
-pub type Columns<'a> = &'a mut dyn FnMut(f64, &[f64], &mut [f64]);
+/// What evaluates the columns of a row: `columns(t, x, modes, values)`,
+/// with the true signs when `modes` is `None`, else in those frozen modes
+/// (every switched law on the side its mode says).
+pub type Columns<'a> = &'a mut dyn FnMut(f64, &[f64], Option<&[i8]>, &mut [f64]);
 
 /// Why [`run`] stopped before the end.
 #[derive(Debug, Clone, PartialEq)]
@@ -85,9 +88,14 @@ pub enum RunError {
 
 /// Integrates `sys` with `integ` (of [`start`]) to `settings.t_end` and
 /// hands on every row of the settings' grid: at each output time `t` with
-/// the state `x`, the columns are `outputs(t, x, values)` (the states
+/// the state `x`, the columns are `outputs(t, x, None, values)` (the states
 /// themselves when `outputs` is `None`) and, when all are finite,
-/// `row(t, values)` gets them; `row` returns `false` to stop. A `stop
+/// `row(t, values)` gets them; `row` returns `false` to stop. At a row
+/// where a switching function is on its surface (a Zeno hold: the solver
+/// follows the sliding motion), the columns are Filippov's combination of
+/// its sides with the motion's weights ([`RowBlend`], [`blend_columns`]),
+/// not the law at its true sign (dry friction at rest reads the force that
+/// holds the body, not `Fc sign(v)` of a velocity of `1e-12`). A `stop
 /// when` condition of `sys` ends the run early with `Ok` (the integrator
 /// says so). On an error the rows before stay handed on, and `values`
 /// holds the columns of the row that failed.
@@ -102,9 +110,20 @@ pub fn run<S: OdeSystem + ?Sized>(
     let grid = settings.grid();
     let mut outputs = outputs;
     let mut bad = None;
-    let result = integ.advance_with_output(sys, settings.t_end, &grid, &mut |t, x| {
+    // The blend's workspace (no allocation without switching functions).
+    let ns = sys.n_switches();
+    let mut modes = vec![0i8; ns];
+    let mut corner = if ns > 0 {
+        vec![0.0; values.len()]
+    } else {
+        Vec::new()
+    };
+    let result = integ.advance_with_output(sys, settings.t_end, &grid, &mut |t, x, blend| {
         match outputs {
-            Some(ref mut eval) => eval(t, x, values),
+            Some(ref mut eval) if blend.count > 0 => {
+                blend_columns(&mut **eval, t, x, blend, &mut modes, &mut corner, values)
+            }
+            Some(ref mut eval) => eval(t, x, None, values),
             None => values.copy_from_slice(x),
         }
         if let Some(i) = values.iter().position(|v| !v.is_finite()) {
@@ -119,4 +138,34 @@ pub fn run<S: OdeSystem + ?Sized>(
         row(t, values)
     });
     result.map_err(|e| bad.unwrap_or(RunError::Solver(e)))
+}
+
+/// The columns at `(t, x)` as Filippov's combination of the sides of the
+/// functions of `blend`: the sum over its corners of the corner's weight
+/// times the columns in its modes (a corner of weight 0 is not evaluated,
+/// so a side whose law is not finite there never spoils the row). `modes`
+/// (one per switching function) and `corner` (one per column) are scratch.
+pub fn blend_columns(
+    eval: &mut dyn FnMut(f64, &[f64], Option<&[i8]>, &mut [f64]),
+    t: f64,
+    x: &[f64],
+    blend: &RowBlend,
+    modes: &mut [i8],
+    corner: &mut [f64],
+    values: &mut [f64],
+) {
+    for v in values.iter_mut() {
+        *v = 0.0;
+    }
+    for c in 0..blend.corners() {
+        modes.copy_from_slice(&blend.modes);
+        let w = blend.corner(c, modes);
+        if w == 0.0 {
+            continue;
+        }
+        eval(t, x, Some(modes), corner);
+        for (v, &o) in values.iter_mut().zip(corner.iter()) {
+            *v += w * o;
+        }
+    }
 }

@@ -129,7 +129,7 @@ impl OutputErrors {
             let relative = self.rtol * x[i].abs();
             let step = self.atol[i] + relative;
             self.x[i] = x[i] + step;
-            eval(t, &self.x, &mut self.v);
+            eval(t, &self.x, None, &mut self.v);
             self.x[i] = x[i];
             for (c, b) in self.row.iter_mut().enumerate() {
                 let d = (self.v[c] - values[c]).abs();
@@ -334,7 +334,8 @@ fn columns_of_run(eqs: &Equations, plan: &Plan, rtol: f64, columns: &[usize]) ->
         mut outputs,
         ..
     } = prepare(eqs, &plan).ok()?;
-    let mut eval = |t: f64, x: &[f64], v: &mut [f64]| outputs.eval(t, x, v);
+    let mut eval =
+        |t: f64, x: &[f64], modes: Option<&[i8]>, v: &mut [f64]| outputs.eval_in(t, x, modes, v);
     let mut values = vec![0.0; eqs.outputs.len()];
     let mut kept = Vec::new();
     let result = run::run(

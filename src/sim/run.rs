@@ -99,9 +99,13 @@ pub fn simulate(
             outputs,
             ..
         } = &mut run;
-        let mut eval = |t: f64, x: &[f64], v: &mut [f64]| {
-            outputs.eval(t, x, v);
-            errors.record(t, x, v, &mut |t, x, w| outputs.eval(t, x, w));
+        let mut eval = |t: f64, x: &[f64], modes: Option<&[i8]>, v: &mut [f64]| {
+            outputs.eval_in(t, x, modes, v);
+            // A side of a row's Filippov blend is not a row (FIXME: the
+            // blended rows are left out of the cancellation estimate).
+            if modes.is_none() {
+                errors.record(t, x, v, &mut |t, x, m, w| outputs.eval_in(t, x, m, w));
+            }
         };
         run::run(
             integ,

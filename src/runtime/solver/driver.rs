@@ -30,7 +30,7 @@
 //! must not use any external crate, `crate::` path or `unsafe`: it is pasted
 //! verbatim into generated code.
 
-use super::events::{self, Zeno};
+use super::events::{self, RowBlend, Zeno};
 use super::linear::{Structure, TooLarge};
 use super::methods::Methods;
 use super::recovery::{MethodLog, Recovery, RecoveryStats, Stiffness};
@@ -83,6 +83,8 @@ pub struct Integrator {
     g_tmp: Vec<f64>,
     xr: Vec<f64>,
     ybuf: Vec<f64>,
+    /// The blend of the row being handed on ([`Eval::row_blend`]).
+    blend: RowBlend,
     scratch: Scratch,
     zeno: Zeno,
     /// Per switching function: the mode its last change left and the event
@@ -120,18 +122,18 @@ fn emit(
     grid: &[f64],
     gi: &mut usize,
     ybuf: &mut [f64],
-    output: &mut dyn FnMut(f64, &[f64]) -> bool,
+    row: &mut dyn FnMut(f64, &[f64]) -> bool,
 ) -> Result<(), SolverErrorKind> {
     while *gi < grid.len() && grid[*gi] <= t_hi {
         let tg = grid[*gi];
         let go_on = if tg == t_hi {
-            output(tg, x_hi)
+            row(tg, x_hi)
         } else {
             dense(tg, ybuf);
             if let Some(i) = ybuf.iter().position(|v| !v.is_finite()) {
                 return Err(SolverErrorKind::NonFinite { state: i });
             }
-            output(tg, ybuf)
+            row(tg, ybuf)
         };
         *gi += 1;
         if !go_on {
@@ -139,6 +141,20 @@ fn emit(
         }
     }
     Ok(())
+}
+
+/// Hands on the row at `(t, x)`: its blend ([`Eval::row_blend`]), then
+/// `output(t, x, blend)`.
+fn hand_row<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    ev: &mut Eval,
+    blend: &mut RowBlend,
+    t: f64,
+    x: &[f64],
+    output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
+) -> bool {
+    ev.row_blend(sys, t, x, blend);
+    output(t, x, blend)
 }
 
 impl Integrator {
@@ -262,6 +278,7 @@ impl Integrator {
             g_tmp: vec![0.0; ns],
             xr: vec![0.0; n],
             ybuf: vec![0.0; n],
+            blend: RowBlend::new(ns),
             scratch: Scratch::new(n, ns),
             zeno: Zeno::new(ns, span),
             left_mode: vec![0; ns],
@@ -380,7 +397,7 @@ impl Integrator {
         sys: &mut S,
         t_target: f64,
     ) -> Result<(), SolverError> {
-        self.advance_with_output(sys, t_target, &[], &mut |_, _| true)
+        self.advance_with_output(sys, t_target, &[], &mut |_, _, _| true)
     }
 
     /// The round-off limit of the step size at time `t`.
@@ -407,7 +424,7 @@ impl Integrator {
         last: Failure,
         grid: &[f64],
         gi: &mut usize,
-        output: &mut dyn FnMut(f64, &[f64]) -> bool,
+        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
     ) -> Result<(), SolverErrorKind> {
         let kind = last.kind();
         if !(self.opts.recover || self.auto) {
@@ -453,7 +470,7 @@ impl Integrator {
         s_max: f64,
         grid: &[f64],
         gi: &mut usize,
-        output: &mut dyn FnMut(f64, &[f64]) -> bool,
+        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
     ) -> Result<bool, SolverErrorKind> {
         let found = surface_restart(
             sys,
@@ -489,7 +506,8 @@ impl Integrator {
                 };
             }
         };
-        if let Err(kind) = emit(line, t_c, &self.xr, grid, gi, &mut self.ybuf, output) {
+        let (ev, blend) = (&mut self.ev, &mut self.blend);
+        if let Err(kind) = emit(line, t_c, &self.xr, grid, gi, &mut self.ybuf, &mut |t, x| hand_row(sys, ev, blend, t, x, output)) {
             if kind == SolverErrorKind::Stopped {
                 self.t = t_c;
                 self.x.copy_from_slice(&self.xr);
@@ -631,7 +649,7 @@ impl Integrator {
         sys: &mut S,
         t_end: f64,
         grid: &[f64],
-        output: &mut dyn FnMut(f64, &[f64]) -> bool,
+        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
     ) -> Result<(), SolverError> {
         if !t_end.is_finite() || t_end < self.t {
             return Err(self.error(SolverErrorKind::InvalidInput(
@@ -650,12 +668,12 @@ impl Integrator {
         let mut gi = 0;
         while gi < grid.len() && grid[gi] == self.t {
             gi += 1;
-            if !output(self.t, &self.x) {
+            if !hand_row(sys, &mut self.ev, &mut self.blend, self.t, &self.x, output) {
                 return Err(self.error(SolverErrorKind::Stopped));
             }
         }
         if !self.stopped && sys.stop(self.t, &self.x) {
-            return self.finish_stop(grid, gi, output);
+            return self.finish_stop(sys, grid, gi, output);
         }
         if self.stopped {
             return Ok(());
@@ -732,7 +750,8 @@ impl Integrator {
                     // (a row there has the state as it is).
                     let x = &self.x;
                     let same = &mut |_: f64, out: &mut [f64]| out.copy_from_slice(x);
-                    let emitted = emit(same, t_lim, x, grid, &mut gi, &mut self.ybuf, output);
+                    let (ev, blend) = (&mut self.ev, &mut self.blend);
+                    let emitted = emit(same, t_lim, x, grid, &mut gi, &mut self.ybuf, &mut |t, x| hand_row(sys, ev, blend, t, x, output));
                     self.t = t_lim;
                     if let Err(kind) = emitted {
                         return Err(self.error(kind));
@@ -794,7 +813,7 @@ impl Integrator {
                 if self.handle_events(sys, t_new, grid, &mut gi, output)? {
                     self.after_event();
                     if sys.stop(self.t, &self.x) {
-                        return self.finish_stop(grid, gi, output);
+                        return self.finish_stop(sys, grid, gi, output);
                     }
                     continue;
                 }
@@ -803,6 +822,7 @@ impl Integrator {
                 let t_s = self.locate_stop(sys, t, t_new)?;
                 // A borrow of the field alone: emitted code is edition 2015, whose
                 // closures capture all of `self`.
+                let (ev, blend) = (&mut self.ev, &mut self.blend);
                 let methods = &self.methods;
                 if let Err(kind) = emit(
                     &mut |tau, out| methods.dense(tau, out),
@@ -811,7 +831,7 @@ impl Integrator {
                     grid,
                     &mut gi,
                     &mut self.ybuf,
-                    output,
+                    &mut |t, x| hand_row(sys, ev, blend, t, x, output),
                 ) {
                     return Err(self.error(kind));
                 }
@@ -819,8 +839,9 @@ impl Integrator {
                 self.t = t_s;
                 self.x.copy_from_slice(&self.xr);
                 self.ev.stats.steps += 1;
-                return self.finish_stop(grid, gi, output);
+                return self.finish_stop(sys, grid, gi, output);
             }
+            let (ev, blend) = (&mut self.ev, &mut self.blend);
             let methods = &self.methods;
             let emitted = emit(
                 &mut |tau, out| methods.dense(tau, out),
@@ -829,7 +850,7 @@ impl Integrator {
                 grid,
                 &mut gi,
                 &mut self.ybuf,
-                output,
+                &mut |t, x| hand_row(sys, ev, blend, t, x, output),
             );
             if let Err(kind) = emitted {
                 if kind == SolverErrorKind::Stopped {
@@ -954,7 +975,7 @@ impl Integrator {
         t_new: f64,
         grid: &[f64],
         gi: &mut usize,
-        output: &mut dyn FnMut(f64, &[f64]) -> bool,
+        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
     ) -> Result<bool, SolverError> {
         let ns = self.ns;
         let mut any = false;
@@ -1034,6 +1055,7 @@ impl Integrator {
         }
         let stepped = t_r > t_a;
         if stepped {
+            let (ev, blend) = (&mut self.ev, &mut self.blend);
             let methods = &self.methods;
             if let Err(kind) = emit(
                 &mut |tau, out| methods.dense(tau, out),
@@ -1042,7 +1064,7 @@ impl Integrator {
                 grid,
                 gi,
                 &mut self.ybuf,
-                output,
+                &mut |t, x| hand_row(sys, ev, blend, t, x, output),
             ) {
                 if kind == SolverErrorKind::Stopped {
                     self.t = t_r;
@@ -1125,15 +1147,16 @@ impl Integrator {
 
     /// Ends the run at the current `(t, x)` for the terminal condition: a
     /// last row there unless the grid's last row is there already.
-    fn finish_stop(
+    fn finish_stop<S: OdeSystem + ?Sized>(
         &mut self,
+        sys: &mut S,
         grid: &[f64],
         gi: usize,
-        output: &mut dyn FnMut(f64, &[f64]) -> bool,
+        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
     ) -> Result<(), SolverError> {
         self.stopped = true;
         let on_grid = gi > 0 && grid[gi - 1] == self.t;
-        if !on_grid && !output(self.t, &self.x) {
+        if !on_grid && !hand_row(sys, &mut self.ev, &mut self.blend, self.t, &self.x, output) {
             return Err(self.error(SolverErrorKind::Stopped));
         }
         Ok(())
@@ -1163,7 +1186,7 @@ pub fn integrate<S: OdeSystem + ?Sized>(
     x0: &[f64],
     t_out: &[f64],
     opts: &SolverOptions,
-    output: &mut dyn FnMut(f64, &[f64]) -> bool,
+    output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
 ) -> Result<Stats, SolverError> {
     if t_out.first() != Some(&t0) {
         return Err(invalid("t_out must start at t0", t0, x0));

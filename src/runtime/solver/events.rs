@@ -219,6 +219,61 @@ impl Zeno {
 /// doubles its cost); further ones are evaluated in mode 0 as they stand.
 pub const MAX_BLEND: usize = 3;
 
+/// The nodes of the tree of weights of [`RowBlend`]: one per function and
+/// side above it, `2^MAX_BLEND - 1`.
+pub const BLEND_NODES: usize = (1 << MAX_BLEND) - 1;
+
+/// How a row at `(t, x)` combines the sides of the switching functions on
+/// their surface, the same combination as the motion's
+/// ([`super::Eval::row_blend`]): functions `which[..count]` are blended, the
+/// weight of the `+1` side of level `l` at tree node `n` is `weights[n]`
+/// (the root is node 0; the `-1` child of node `n` is `2n + 1`, the `+1`
+/// child `2n + 2`), and `modes` are the frozen modes of the others.
+/// `count == 0`: nothing is on its surface, the row has the true signs.
+#[derive(Debug, Clone)]
+pub struct RowBlend {
+    /// How many functions are blended (0: none).
+    pub count: usize,
+    /// The blended functions, outermost first.
+    pub which: [usize; MAX_BLEND],
+    /// The tree of weights of the `+1` sides.
+    pub weights: [f64; BLEND_NODES],
+    /// The modes of the step (the blended ones are 0).
+    pub modes: Vec<i8>,
+}
+
+impl RowBlend {
+    /// No blend, for `ns` switching functions.
+    pub fn new(ns: usize) -> Self {
+        RowBlend {
+            count: 0,
+            which: [0; MAX_BLEND],
+            weights: [0.0; BLEND_NODES],
+            modes: vec![0; ns],
+        }
+    }
+
+    /// The number of corners (combinations of sides) of the blend.
+    pub fn corners(&self) -> usize {
+        1 << self.count
+    }
+
+    /// Corner `c` (bit `l` set: the `+1` side of level `l`): writes its
+    /// modes into `modes` (a copy of [`RowBlend::modes`]) and returns its
+    /// weight, the product of the weights on its path through the tree.
+    pub fn corner(&self, c: usize, modes: &mut [i8]) -> f64 {
+        let (mut node, mut weight) = (0, 1.0);
+        for level in 0..self.count {
+            let plus = (c >> level) & 1 == 1;
+            let w = self.weights[node];
+            weight *= if plus { w } else { 1.0 - w };
+            modes[self.which[level]] = if plus { 1 } else { -1 };
+            node = 2 * node + if plus { 2 } else { 1 };
+        }
+        weight
+    }
+}
+
 /// The workspace of the Filippov evaluation of [`super::Eval`].
 ///
 /// A switching function in mode 0 sits on its surface: on Zeno hold (a

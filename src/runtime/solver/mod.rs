@@ -479,6 +479,55 @@ impl Eval {
         rate.is_finite().then_some(rate)
     }
 
+    /// The blend of a row at `(t, x)` (see [`events::RowBlend`]): the
+    /// functions in mode 0 and their Filippov weights, computed as the
+    /// field's are ([`Eval::corners`] at every level and side). Nothing
+    /// (`count == 0`) when no function is in mode 0, at the cost of one test.
+    /// The model evaluations are not counted in the work counters (they are
+    /// the rows', not the solver's).
+    pub fn row_blend<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        blend: &mut events::RowBlend,
+    ) {
+        blend.count = 0;
+        if !self.any_held() || self.filippov.select(&self.modes) == 0 {
+            return;
+        }
+        let counted = self.stats.rhs_evals;
+        sys.switches(t, x, &mut self.filippov.g0);
+        self.blend_weights(sys, t, x, 0, 0, &mut blend.weights);
+        self.stats.rhs_evals = counted;
+        blend.count = self.filippov.count;
+        blend.which = self.filippov.which;
+        blend.modes.copy_from_slice(&self.modes);
+    }
+
+    /// The weights of the blend from `level` on at tree node `node`.
+    fn blend_weights<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        level: usize,
+        node: usize,
+        weights: &mut [f64],
+    ) {
+        if level == self.filippov.count {
+            return;
+        }
+        let (w, _, _) = self.corners(sys, t, x, level);
+        weights[node] = w;
+        let k = self.filippov.which[level];
+        for (child, m) in [(1, -1), (2, 1)] {
+            self.modes[k] = m;
+            self.blend_weights(sys, t, x, level + 1, 2 * node + child, weights);
+        }
+        self.modes[k] = 0;
+    }
+
     /// For a Jacobian at `(t, x)`: the first function in mode 0, its mode set
     /// to the side of the larger Filippov weight, the weight `w` of the `+1`
     /// side, and the fields of both sides in `filippov.lo[0]`, `hi[0]`.
