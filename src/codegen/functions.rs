@@ -239,6 +239,29 @@ fn emit_observers(w: &mut Writer, l: &Layout) {
             skip_constant_roots: false,
         },
     );
+    if let Some(frozen) = &l.outputs_frozen {
+        w.line("");
+        emit_function(
+            w,
+            l,
+            &Function {
+                doc: "The outputs at `(t, x)` in the frozen `modes` (the sides of a row's\n\
+                      Filippov blend on a switching surface; see `runtime::run::run`).\n\
+                      No allocation.\n\n\
+                      # Panics\n\
+                      If `x` has not `N_STATES` values, `modes` not `N_SWITCHES` or `out`\n\
+                      not `N_OUTPUTS`.",
+                signature: "pub fn outputs_in(&mut self, t: f64, x: &[f64], modes: &[i8], out: &mut [f64])",
+                tape: frozen,
+                guess: "guess_outputs",
+                out: Some(("out", "N_OUTPUTS")),
+                dest: &|i| format!("out[{i}]"),
+                note: &output,
+                frozen: true,
+                skip_constant_roots: false,
+            },
+        );
+    }
     w.line("");
     let bond = |i: usize| {
         let b = &eq.bonds[i / 2];

@@ -41,6 +41,9 @@ pub struct Layout<'a> {
     pub jac: Tape,
     pub switches: Tape,
     pub outputs: Tape,
+    /// The outputs in frozen modes (`outputs_in`), when the model has
+    /// switching functions and outputs.
+    pub outputs_frozen: Option<Tape>,
     pub bonds: Tape,
     /// The `stop when` conditions.
     pub stops: Tape,
@@ -67,6 +70,8 @@ impl<'a> Layout<'a> {
         let jac = Tape::compile(eq, &dummy, &jac_roots, true);
         let switches = Tape::compile(eq, &dummy, &switch_roots, false);
         let outputs = Tape::compile(eq, &dummy, &output_roots, false);
+        let outputs_frozen = (!eq.ir.switches.is_empty() && !output_roots.is_empty())
+            .then(|| Tape::compile(eq, &dummy, &output_roots, true));
         let bonds = Tape::compile(eq, &dummy, &bond_roots, false);
         let stop_roots: Vec<NodeId> = eq.stops.iter().map(|s| s.condition).collect();
         let stops = Tape::compile(eq, &dummy, &stop_roots, false);
@@ -112,6 +117,7 @@ impl<'a> Layout<'a> {
             jac,
             switches,
             outputs,
+            outputs_frozen,
             bonds,
             stops,
             has_loops,

@@ -334,7 +334,11 @@ pub fn emit_simulate(w: &mut Writer, l: &Layout) {
     } else {
         w.comment("A separate evaluator, as the interpreter's `output_evaluator`.");
         w.line("let mut outputs = model.clone();");
-        "Some(&mut |t, x, v| outputs.outputs(t, x, v))"
+        if l.outputs_frozen.is_some() {
+            "Some(&mut |t: f64, x: &[f64], modes: Option<&[i8]>, v: &mut [f64]| match modes { Some(m) => outputs.outputs_in(t, x, m, v), None => outputs.outputs(t, x, v) })"
+        } else {
+            "Some(&mut |t: f64, x: &[f64], _: Option<&[i8]>, v: &mut [f64]| outputs.outputs(t, x, v))"
+        }
     };
     w.line("let mut values = [0.0; N_COLUMNS];");
     w.line(format!(
