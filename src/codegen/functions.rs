@@ -251,7 +251,8 @@ fn emit_observers(w: &mut Writer, l: &Layout) {
                       # Panics\n\
                       If `x` has not `N_STATES` values, `modes` not `N_SWITCHES` or `out`\n\
                       not `N_OUTPUTS`.",
-                signature: "pub fn outputs_in(&mut self, t: f64, x: &[f64], modes: &[i8], out: &mut [f64])",
+                signature:
+                    "pub fn outputs_in(&mut self, t: f64, x: &[f64], modes: &[i8], out: &mut [f64])",
                 tape: frozen,
                 guess: "guess_outputs",
                 out: Some(("out", "N_OUTPUTS")),

@@ -10,8 +10,8 @@
 //! `unsafe`; it is pasted verbatim into emitted code with the solver.
 
 use super::settings::Settings;
-use super::solver::tolerance::{options_with, state_tolerances, StateScale, StateTolerances};
 use super::solver::events::RowBlend;
+use super::solver::tolerance::{options_with, state_tolerances, StateScale, StateTolerances};
 use super::solver::{Integrator, Method, OdeSystem, SolverError, SolverOptions};
 
 /// The tolerances of every state of `sys` for a run from `x0` at

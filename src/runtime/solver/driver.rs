@@ -507,7 +507,15 @@ impl Integrator {
             }
         };
         let (ev, blend) = (&mut self.ev, &mut self.blend);
-        if let Err(kind) = emit(line, t_c, &self.xr, grid, gi, &mut self.ybuf, &mut |t, x| hand_row(sys, ev, blend, t, x, output)) {
+        if let Err(kind) = emit(
+            line,
+            t_c,
+            &self.xr,
+            grid,
+            gi,
+            &mut self.ybuf,
+            &mut |t, x| hand_row(sys, ev, blend, t, x, output),
+        ) {
             if kind == SolverErrorKind::Stopped {
                 self.t = t_c;
                 self.x.copy_from_slice(&self.xr);
@@ -751,7 +759,15 @@ impl Integrator {
                     let x = &self.x;
                     let same = &mut |_: f64, out: &mut [f64]| out.copy_from_slice(x);
                     let (ev, blend) = (&mut self.ev, &mut self.blend);
-                    let emitted = emit(same, t_lim, x, grid, &mut gi, &mut self.ybuf, &mut |t, x| hand_row(sys, ev, blend, t, x, output));
+                    let emitted = emit(
+                        same,
+                        t_lim,
+                        x,
+                        grid,
+                        &mut gi,
+                        &mut self.ybuf,
+                        &mut |t, x| hand_row(sys, ev, blend, t, x, output),
+                    );
                     self.t = t_lim;
                     if let Err(kind) = emitted {
                         return Err(self.error(kind));
