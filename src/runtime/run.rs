@@ -64,7 +64,10 @@ pub fn start<S: OdeSystem + ?Sized>(
 /// What evaluates the columns of a row: `columns(t, x, modes, values)`,
 /// with the true signs when `modes` is `None`, else in those frozen modes
 /// (every switched law on the side its mode says).
-pub type Columns<'a> = &'a mut dyn FnMut(f64, &[f64], Option<&[i8]>, &mut [f64]);
+pub type Columns<'a> = &'a mut ColumnsFn<'a>;
+
+/// The function behind [`Columns`].
+pub type ColumnsFn<'a> = dyn FnMut(f64, &[f64], Option<&[i8]>, &mut [f64]) + 'a;
 
 /// Why [`run`] stopped before the end.
 #[derive(Debug, Clone, PartialEq)]
@@ -146,7 +149,7 @@ pub fn run<S: OdeSystem + ?Sized>(
 /// so a side whose law is not finite there never spoils the row). `modes`
 /// (one per switching function) and `corner` (one per column) are scratch.
 pub fn blend_columns(
-    eval: &mut dyn FnMut(f64, &[f64], Option<&[i8]>, &mut [f64]),
+    eval: &mut ColumnsFn<'_>,
     t: f64,
     x: &[f64],
     blend: &RowBlend,
