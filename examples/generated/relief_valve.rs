@@ -1654,6 +1654,45 @@ impl Model {
         out[4] = v199; // y
     }
 
+    /// The outputs at `(t, x)` in the frozen `modes` (the sides of a row's
+    /// Filippov blend on a switching surface; see `runtime::run::run`).
+    /// No allocation.
+    ///
+    /// # Panics
+    /// If `x` has not `N_STATES` values, `modes` not `N_SWITCHES` or `out`
+    /// not `N_OUTPUTS`.
+    #[allow(clippy::approx_constant, clippy::eq_op, clippy::excessive_precision)]
+    pub fn outputs_in(&mut self, t: f64, x: &[f64], modes: &[i8], out: &mut [f64]) {
+        let x: &[f64; N_STATES] = std::convert::TryInto::try_into(x).expect("x has N_STATES values");
+        let out: &mut [f64; N_OUTPUTS] = std::convert::TryInto::try_into(out).expect("out has N_OUTPUTS values");
+        let _ = (t, modes);
+        // x: the signal `x`
+        let v3 = x[1];
+        // C3: the effort of bond 3
+        let v28 = x[0];
+        // C23: the effort of bond 23
+        let v49 = x[3];
+        // C29: the effort of bond 29
+        let v112 = x[4];
+        // y: the signal `y`
+        let v123 = x[5];
+        // P: the output `P`
+        let v194 = v28 / 100000.0;
+        // P1: the output `P1`
+        let v195 = v49 / 100000.0;
+        // P2: the output `P2`
+        let v196 = v112 / 100000.0;
+        // x: the output `x`
+        let v198 = v3 * 1000.0;
+        // y: the output `y`
+        let v199 = v123 * 1000.0;
+        out[0] = v194; // P
+        out[1] = v195; // P1
+        out[2] = v196; // P2
+        out[3] = v198; // x
+        out[4] = v199; // y
+    }
+
     /// The effort and flow of every bond at `(t, x)` (see `BOND_NAMES`):
     /// `out[2 b]` the effort of bond `b`, `out[2 b + 1]` its flow, with
     /// the true signs. No allocation.
@@ -1988,7 +2027,7 @@ pub fn simulate(
     // A separate evaluator, as the interpreter's `output_evaluator`.
     let mut outputs = model.clone();
     let mut values = [0.0; N_COLUMNS];
-    let result = runtime::run::run(&mut integrator, model, &run, Some(&mut |t, x, v| outputs.outputs(t, x, v)), &mut values, row);
+    let result = runtime::run::run(&mut integrator, model, &run, Some(&mut |t: f64, x: &[f64], modes: Option<&[i8]>, v: &mut [f64]| match modes { Some(m) => outputs.outputs_in(t, x, m, v), None => outputs.outputs(t, x, v) }), &mut values, row);
     match result {
         Ok(()) => Ok(Report { stats: integrator.stats().clone(), stiff: integrator.stiff_found() }),
         Err(runtime::run::RunError::Solver(e)) => Err(SimError::Solver(e)),
@@ -3027,6 +3066,7 @@ pub mod run {
 //! `unsafe`; it is pasted verbatim into emitted code with the solver.
 
 use super::settings::Settings;
+use super::solver::events::RowBlend;
 use super::solver::tolerance::{options_with, state_tolerances, StateScale, StateTolerances};
 use super::solver::{Integrator, Method, OdeSystem, SolverError, SolverOptions};
 
@@ -3077,8 +3117,13 @@ pub fn start<S: OdeSystem + ?Sized>(
     Integrator::new(sys, settings.t_start, x0, settings.t_end, opts)
 }
 
-/// What evaluates the columns of a row: `columns(t, x, values)`.
-pub type Columns<'a> = &'a mut dyn FnMut(f64, &[f64], &mut [f64]);
+/// What evaluates the columns of a row: `columns(t, x, modes, values)`,
+/// with the true signs when `modes` is `None`, else in those frozen modes
+/// (every switched law on the side its mode says).
+pub type Columns<'a> = &'a mut ColumnsFn<'a>;
+
+/// The function behind [`Columns`].
+pub type ColumnsFn<'a> = dyn FnMut(f64, &[f64], Option<&[i8]>, &mut [f64]) + 'a;
 
 /// Why [`run`] stopped before the end.
 #[derive(Debug, Clone, PartialEq)]
@@ -3102,9 +3147,14 @@ pub enum RunError {
 
 /// Integrates `sys` with `integ` (of [`start`]) to `settings.t_end` and
 /// hands on every row of the settings' grid: at each output time `t` with
-/// the state `x`, the columns are `outputs(t, x, values)` (the states
+/// the state `x`, the columns are `outputs(t, x, None, values)` (the states
 /// themselves when `outputs` is `None`) and, when all are finite,
-/// `row(t, values)` gets them; `row` returns `false` to stop. A `stop
+/// `row(t, values)` gets them; `row` returns `false` to stop. At a row
+/// where a switching function is on its surface (a Zeno hold: the solver
+/// follows the sliding motion), the columns are Filippov's combination of
+/// its sides with the motion's weights ([`RowBlend`], [`blend_columns`]),
+/// not the law at its true sign (dry friction at rest reads the force that
+/// holds the body, not `Fc sign(v)` of a velocity of `1e-12`). A `stop
 /// when` condition of `sys` ends the run early with `Ok` (the integrator
 /// says so). On an error the rows before stay handed on, and `values`
 /// holds the columns of the row that failed.
@@ -3119,9 +3169,20 @@ pub fn run<S: OdeSystem + ?Sized>(
     let grid = settings.grid();
     let mut outputs = outputs;
     let mut bad = None;
-    let result = integ.advance_with_output(sys, settings.t_end, &grid, &mut |t, x| {
+    // The blend's workspace (no allocation without switching functions).
+    let ns = sys.n_switches();
+    let mut modes = vec![0i8; ns];
+    let mut corner = if ns > 0 {
+        vec![0.0; values.len()]
+    } else {
+        Vec::new()
+    };
+    let result = integ.advance_with_output(sys, settings.t_end, &grid, &mut |t, x, blend| {
         match outputs {
-            Some(ref mut eval) => eval(t, x, values),
+            Some(ref mut eval) if blend.count > 0 => {
+                blend_columns(&mut **eval, t, x, blend, &mut modes, &mut corner, values)
+            }
+            Some(ref mut eval) => eval(t, x, None, values),
             None => values.copy_from_slice(x),
         }
         if let Some(i) = values.iter().position(|v| !v.is_finite()) {
@@ -3136,6 +3197,36 @@ pub fn run<S: OdeSystem + ?Sized>(
         row(t, values)
     });
     result.map_err(|e| bad.unwrap_or(RunError::Solver(e)))
+}
+
+/// The columns at `(t, x)` as Filippov's combination of the sides of the
+/// functions of `blend`: the sum over its corners of the corner's weight
+/// times the columns in its modes (a corner of weight 0 is not evaluated,
+/// so a side whose law is not finite there never spoils the row). `modes`
+/// (one per switching function) and `corner` (one per column) are scratch.
+pub fn blend_columns(
+    eval: &mut ColumnsFn<'_>,
+    t: f64,
+    x: &[f64],
+    blend: &RowBlend,
+    modes: &mut [i8],
+    corner: &mut [f64],
+    values: &mut [f64],
+) {
+    for v in values.iter_mut() {
+        *v = 0.0;
+    }
+    for c in 0..blend.corners() {
+        modes.copy_from_slice(&blend.modes);
+        let w = blend.corner(c, modes);
+        if w == 0.0 {
+            continue;
+        }
+        eval(t, x, Some(modes), corner);
+        for (v, &o) in values.iter_mut().zip(corner.iter()) {
+            *v += w * o;
+        }
+    }
 }
 }
 pub mod settings {
@@ -3579,7 +3670,7 @@ pub mod driver {
 //! must not use any external crate, `crate::` path or `unsafe`: it is pasted
 //! verbatim into generated code.
 
-use super::events::{self, Zeno};
+use super::events::{self, RowBlend, Zeno};
 use super::linear::{Structure, TooLarge};
 use super::methods::Methods;
 use super::recovery::{MethodLog, Recovery, RecoveryStats, Stiffness};
@@ -3632,6 +3723,8 @@ pub struct Integrator {
     g_tmp: Vec<f64>,
     xr: Vec<f64>,
     ybuf: Vec<f64>,
+    /// The blend of the row being handed on ([`Eval::row_blend`]).
+    blend: RowBlend,
     scratch: Scratch,
     zeno: Zeno,
     /// Per switching function: the mode its last change left and the event
@@ -3669,18 +3762,18 @@ fn emit(
     grid: &[f64],
     gi: &mut usize,
     ybuf: &mut [f64],
-    output: &mut dyn FnMut(f64, &[f64]) -> bool,
+    row: &mut dyn FnMut(f64, &[f64]) -> bool,
 ) -> Result<(), SolverErrorKind> {
     while *gi < grid.len() && grid[*gi] <= t_hi {
         let tg = grid[*gi];
         let go_on = if tg == t_hi {
-            output(tg, x_hi)
+            row(tg, x_hi)
         } else {
             dense(tg, ybuf);
             if let Some(i) = ybuf.iter().position(|v| !v.is_finite()) {
                 return Err(SolverErrorKind::NonFinite { state: i });
             }
-            output(tg, ybuf)
+            row(tg, ybuf)
         };
         *gi += 1;
         if !go_on {
@@ -3688,6 +3781,20 @@ fn emit(
         }
     }
     Ok(())
+}
+
+/// Hands on the row at `(t, x)`: its blend ([`Eval::row_blend`]), then
+/// `output(t, x, blend)`.
+fn hand_row<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    ev: &mut Eval,
+    blend: &mut RowBlend,
+    t: f64,
+    x: &[f64],
+    output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
+) -> bool {
+    ev.row_blend(sys, t, x, blend);
+    output(t, x, blend)
 }
 
 impl Integrator {
@@ -3811,6 +3918,7 @@ impl Integrator {
             g_tmp: vec![0.0; ns],
             xr: vec![0.0; n],
             ybuf: vec![0.0; n],
+            blend: RowBlend::new(ns),
             scratch: Scratch::new(n, ns),
             zeno: Zeno::new(ns, span),
             left_mode: vec![0; ns],
@@ -3929,7 +4037,7 @@ impl Integrator {
         sys: &mut S,
         t_target: f64,
     ) -> Result<(), SolverError> {
-        self.advance_with_output(sys, t_target, &[], &mut |_, _| true)
+        self.advance_with_output(sys, t_target, &[], &mut |_, _, _| true)
     }
 
     /// The round-off limit of the step size at time `t`.
@@ -3956,7 +4064,7 @@ impl Integrator {
         last: Failure,
         grid: &[f64],
         gi: &mut usize,
-        output: &mut dyn FnMut(f64, &[f64]) -> bool,
+        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
     ) -> Result<(), SolverErrorKind> {
         let kind = last.kind();
         if !(self.opts.recover || self.auto) {
@@ -4002,7 +4110,7 @@ impl Integrator {
         s_max: f64,
         grid: &[f64],
         gi: &mut usize,
-        output: &mut dyn FnMut(f64, &[f64]) -> bool,
+        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
     ) -> Result<bool, SolverErrorKind> {
         let found = surface_restart(
             sys,
@@ -4038,7 +4146,16 @@ impl Integrator {
                 };
             }
         };
-        if let Err(kind) = emit(line, t_c, &self.xr, grid, gi, &mut self.ybuf, output) {
+        let (ev, blend) = (&mut self.ev, &mut self.blend);
+        if let Err(kind) = emit(
+            line,
+            t_c,
+            &self.xr,
+            grid,
+            gi,
+            &mut self.ybuf,
+            &mut |t, x| hand_row(sys, ev, blend, t, x, output),
+        ) {
             if kind == SolverErrorKind::Stopped {
                 self.t = t_c;
                 self.x.copy_from_slice(&self.xr);
@@ -4180,7 +4297,7 @@ impl Integrator {
         sys: &mut S,
         t_end: f64,
         grid: &[f64],
-        output: &mut dyn FnMut(f64, &[f64]) -> bool,
+        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
     ) -> Result<(), SolverError> {
         if !t_end.is_finite() || t_end < self.t {
             return Err(self.error(SolverErrorKind::InvalidInput(
@@ -4199,12 +4316,12 @@ impl Integrator {
         let mut gi = 0;
         while gi < grid.len() && grid[gi] == self.t {
             gi += 1;
-            if !output(self.t, &self.x) {
+            if !hand_row(sys, &mut self.ev, &mut self.blend, self.t, &self.x, output) {
                 return Err(self.error(SolverErrorKind::Stopped));
             }
         }
         if !self.stopped && sys.stop(self.t, &self.x) {
-            return self.finish_stop(grid, gi, output);
+            return self.finish_stop(sys, grid, gi, output);
         }
         if self.stopped {
             return Ok(());
@@ -4281,7 +4398,16 @@ impl Integrator {
                     // (a row there has the state as it is).
                     let x = &self.x;
                     let same = &mut |_: f64, out: &mut [f64]| out.copy_from_slice(x);
-                    let emitted = emit(same, t_lim, x, grid, &mut gi, &mut self.ybuf, output);
+                    let (ev, blend) = (&mut self.ev, &mut self.blend);
+                    let emitted = emit(
+                        same,
+                        t_lim,
+                        x,
+                        grid,
+                        &mut gi,
+                        &mut self.ybuf,
+                        &mut |t, x| hand_row(sys, ev, blend, t, x, output),
+                    );
                     self.t = t_lim;
                     if let Err(kind) = emitted {
                         return Err(self.error(kind));
@@ -4343,7 +4469,7 @@ impl Integrator {
                 if self.handle_events(sys, t_new, grid, &mut gi, output)? {
                     self.after_event();
                     if sys.stop(self.t, &self.x) {
-                        return self.finish_stop(grid, gi, output);
+                        return self.finish_stop(sys, grid, gi, output);
                     }
                     continue;
                 }
@@ -4352,6 +4478,7 @@ impl Integrator {
                 let t_s = self.locate_stop(sys, t, t_new)?;
                 // A borrow of the field alone: emitted code is edition 2015, whose
                 // closures capture all of `self`.
+                let (ev, blend) = (&mut self.ev, &mut self.blend);
                 let methods = &self.methods;
                 if let Err(kind) = emit(
                     &mut |tau, out| methods.dense(tau, out),
@@ -4360,7 +4487,7 @@ impl Integrator {
                     grid,
                     &mut gi,
                     &mut self.ybuf,
-                    output,
+                    &mut |t, x| hand_row(sys, ev, blend, t, x, output),
                 ) {
                     return Err(self.error(kind));
                 }
@@ -4368,8 +4495,9 @@ impl Integrator {
                 self.t = t_s;
                 self.x.copy_from_slice(&self.xr);
                 self.ev.stats.steps += 1;
-                return self.finish_stop(grid, gi, output);
+                return self.finish_stop(sys, grid, gi, output);
             }
+            let (ev, blend) = (&mut self.ev, &mut self.blend);
             let methods = &self.methods;
             let emitted = emit(
                 &mut |tau, out| methods.dense(tau, out),
@@ -4378,7 +4506,7 @@ impl Integrator {
                 grid,
                 &mut gi,
                 &mut self.ybuf,
-                output,
+                &mut |t, x| hand_row(sys, ev, blend, t, x, output),
             );
             if let Err(kind) = emitted {
                 if kind == SolverErrorKind::Stopped {
@@ -4503,7 +4631,7 @@ impl Integrator {
         t_new: f64,
         grid: &[f64],
         gi: &mut usize,
-        output: &mut dyn FnMut(f64, &[f64]) -> bool,
+        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
     ) -> Result<bool, SolverError> {
         let ns = self.ns;
         let mut any = false;
@@ -4583,6 +4711,7 @@ impl Integrator {
         }
         let stepped = t_r > t_a;
         if stepped {
+            let (ev, blend) = (&mut self.ev, &mut self.blend);
             let methods = &self.methods;
             if let Err(kind) = emit(
                 &mut |tau, out| methods.dense(tau, out),
@@ -4591,7 +4720,7 @@ impl Integrator {
                 grid,
                 gi,
                 &mut self.ybuf,
-                output,
+                &mut |t, x| hand_row(sys, ev, blend, t, x, output),
             ) {
                 if kind == SolverErrorKind::Stopped {
                     self.t = t_r;
@@ -4674,15 +4803,16 @@ impl Integrator {
 
     /// Ends the run at the current `(t, x)` for the terminal condition: a
     /// last row there unless the grid's last row is there already.
-    fn finish_stop(
+    fn finish_stop<S: OdeSystem + ?Sized>(
         &mut self,
+        sys: &mut S,
         grid: &[f64],
         gi: usize,
-        output: &mut dyn FnMut(f64, &[f64]) -> bool,
+        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
     ) -> Result<(), SolverError> {
         self.stopped = true;
         let on_grid = gi > 0 && grid[gi - 1] == self.t;
-        if !on_grid && !output(self.t, &self.x) {
+        if !on_grid && !hand_row(sys, &mut self.ev, &mut self.blend, self.t, &self.x, output) {
             return Err(self.error(SolverErrorKind::Stopped));
         }
         Ok(())
@@ -4712,7 +4842,7 @@ pub fn integrate<S: OdeSystem + ?Sized>(
     x0: &[f64],
     t_out: &[f64],
     opts: &SolverOptions,
-    output: &mut dyn FnMut(f64, &[f64]) -> bool,
+    output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
 ) -> Result<Stats, SolverError> {
     if t_out.first() != Some(&t0) {
         return Err(invalid("t_out must start at t0", t0, x0));
@@ -4944,6 +5074,61 @@ impl Zeno {
 /// The most switching functions in mode 0 that one evaluation blends (each
 /// doubles its cost); further ones are evaluated in mode 0 as they stand.
 pub const MAX_BLEND: usize = 3;
+
+/// The nodes of the tree of weights of [`RowBlend`]: one per function and
+/// side above it, `2^MAX_BLEND - 1`.
+pub const BLEND_NODES: usize = (1 << MAX_BLEND) - 1;
+
+/// How a row at `(t, x)` combines the sides of the switching functions on
+/// their surface, the same combination as the motion's
+/// ([`super::Eval::row_blend`]): functions `which[..count]` are blended, the
+/// weight of the `+1` side of level `l` at tree node `n` is `weights[n]`
+/// (the root is node 0; the `-1` child of node `n` is `2n + 1`, the `+1`
+/// child `2n + 2`), and `modes` are the frozen modes of the others.
+/// `count == 0`: nothing is on its surface, the row has the true signs.
+#[derive(Debug, Clone)]
+pub struct RowBlend {
+    /// How many functions are blended (0: none).
+    pub count: usize,
+    /// The blended functions, outermost first.
+    pub which: [usize; MAX_BLEND],
+    /// The tree of weights of the `+1` sides.
+    pub weights: [f64; BLEND_NODES],
+    /// The modes of the step (the blended ones are 0).
+    pub modes: Vec<i8>,
+}
+
+impl RowBlend {
+    /// No blend, for `ns` switching functions.
+    pub fn new(ns: usize) -> Self {
+        RowBlend {
+            count: 0,
+            which: [0; MAX_BLEND],
+            weights: [0.0; BLEND_NODES],
+            modes: vec![0; ns],
+        }
+    }
+
+    /// The number of corners (combinations of sides) of the blend.
+    pub fn corners(&self) -> usize {
+        1 << self.count
+    }
+
+    /// Corner `c` (bit `l` set: the `+1` side of level `l`): writes its
+    /// modes into `modes` (a copy of [`RowBlend::modes`]) and returns its
+    /// weight, the product of the weights on its path through the tree.
+    pub fn corner(&self, c: usize, modes: &mut [i8]) -> f64 {
+        let (mut node, mut weight) = (0, 1.0);
+        for level in 0..self.count {
+            let plus = (c >> level) & 1 == 1;
+            let w = self.weights[node];
+            weight *= if plus { w } else { 1.0 - w };
+            modes[self.which[level]] = if plus { 1 } else { -1 };
+            node = 2 * node + if plus { 2 } else { 1 };
+        }
+        weight
+    }
+}
 
 /// The workspace of the Filippov evaluation of [`super::Eval`].
 ///
@@ -8256,6 +8441,55 @@ impl Eval {
         sys.switches(t + d, &fl.y, &mut fl.g1);
         let rate = (fl.g1[k] - fl.g0[k]) / d;
         rate.is_finite().then_some(rate)
+    }
+
+    /// The blend of a row at `(t, x)` (see [`events::RowBlend`]): the
+    /// functions in mode 0 and their Filippov weights, computed as the
+    /// field's are ([`Eval::corners`] at every level and side). Nothing
+    /// (`count == 0`) when no function is in mode 0, at the cost of one test.
+    /// The model evaluations are not counted in the work counters (they are
+    /// the rows', not the solver's).
+    pub fn row_blend<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        blend: &mut events::RowBlend,
+    ) {
+        blend.count = 0;
+        if !self.any_held() || self.filippov.select(&self.modes) == 0 {
+            return;
+        }
+        let counted = self.stats.rhs_evals;
+        sys.switches(t, x, &mut self.filippov.g0);
+        self.blend_weights(sys, t, x, 0, 0, &mut blend.weights);
+        self.stats.rhs_evals = counted;
+        blend.count = self.filippov.count;
+        blend.which = self.filippov.which;
+        blend.modes.copy_from_slice(&self.modes);
+    }
+
+    /// The weights of the blend from `level` on at tree node `node`.
+    fn blend_weights<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        level: usize,
+        node: usize,
+        weights: &mut [f64],
+    ) {
+        if level == self.filippov.count {
+            return;
+        }
+        let (w, _, _) = self.corners(sys, t, x, level);
+        weights[node] = w;
+        let k = self.filippov.which[level];
+        for (child, m) in [(1, -1), (2, 1)] {
+            self.modes[k] = m;
+            self.blend_weights(sys, t, x, level + 1, 2 * node + child, weights);
+        }
+        self.modes[k] = 0;
     }
 
     /// For a Jacobian at `(t, x)`: the first function in mode 0, its mode set
