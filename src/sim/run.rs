@@ -99,13 +99,22 @@ pub fn simulate(
             outputs,
             ..
         } = &mut run;
+        // The cancellation estimate sees every row once, with the true signs
+        // (a side of a row's Filippov blend is not a row; FIXME: it sees a
+        // blended row as the law at its true sign, as before the blend).
+        let mut true_row = vec![0.0; values.len()];
+        let mut recorded = f64::NAN;
         let mut eval = |t: f64, x: &[f64], modes: Option<&[i8]>, v: &mut [f64]| {
             outputs.eval_in(t, x, modes, v);
-            // A side of a row's Filippov blend is not a row (FIXME: the
-            // blended rows are left out of the cancellation estimate).
             if modes.is_none() {
                 errors.record(t, x, v, &mut |t, x, m, w| outputs.eval_in(t, x, m, w));
+            } else if t != recorded {
+                outputs.eval(t, x, &mut true_row);
+                errors.record(t, x, &true_row, &mut |t, x, m, w| {
+                    outputs.eval_in(t, x, m, w)
+                });
             }
+            recorded = t;
         };
         run::run(
             integ,
