@@ -128,6 +128,21 @@ pub(super) fn solver_failure(
         };
         return d.with_note(state_note(eqs, t, x));
     }
+    stopped(eqs, model, opts, e, &modes, cx)
+}
+
+/// `E0041` when no law is to blame: why the solver stopped, the state
+/// that changes fastest, the methods tried, and the help that fits (the
+/// bound of a periodic input, a stiff solver, looser tolerances).
+fn stopped(
+    eqs: &Equations,
+    model: &mut Model,
+    opts: &SolverOptions,
+    e: &SolverError,
+    modes: &[i8],
+    cx: &Context,
+) -> Diagnostic {
+    let (t, x) = (e.t, &e.x);
     let why = match e.kind {
         SolverErrorKind::StepSizeTooSmall => "the step size fell below the round-off limit",
         SolverErrorKind::NewtonFailed => "the Newton iteration of the implicit method kept failing",
@@ -139,7 +154,7 @@ pub(super) fn solver_failure(
         codes::SOLVER_FAILED,
         format!("the solver stopped at t = {}: {why}", number(t)),
     );
-    if let Some(i) = fastest_state(model, opts, t, x, &modes) {
+    if let Some(i) = fastest_state(model, opts, t, x, modes) {
         let s = &eqs.states[i];
         d = d.with_primary(
             s.span,
