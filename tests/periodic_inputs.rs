@@ -6,7 +6,10 @@
 //! before that bound; each is checked against an oracle of its own: the
 //! exact piecewise solution, and a fixed-step integration written here.
 
+mod oracle;
+
 use bgc::{Model, Overrides};
+use oracle::{off_by, rk4};
 
 fn load(source: &str) -> Model {
     Model::from_source(source).unwrap_or_else(|e| panic!("{e}"))
@@ -22,20 +25,6 @@ fn column(model: &Model, overrides: &Overrides, name: &str) -> (Vec<f64>, Vec<f6
     let j = tr.names.iter().position(|n| n == name).expect("the column");
     let values = tr.rows.iter().map(|r| r[j]).collect();
     (tr.times, values)
-}
-
-/// The largest difference of `a` from `b`, as a fraction of `b`'s range.
-fn off_by(a: &[f64], b: &[f64]) -> f64 {
-    assert_eq!(a.len(), b.len());
-    let (lo, hi) = b
-        .iter()
-        .fold((f64::MAX, f64::MIN), |(l, h), &v| (l.min(v), h.max(v)));
-    let worst = a
-        .iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max);
-    worst / (hi - lo)
 }
 
 const SQUARE: &str = "
@@ -108,22 +97,7 @@ fn rectifier_reference(times: &[f64]) -> Vec<f64> {
         1e3,
     );
     let rate = |t: f64, v: f64| (is * (((vm * (w * t).sin() - v) / vt).exp() - 1.0) - v / rl) / c;
-    let h: f64 = 1e-6;
-    let (mut t, mut v) = (0.0, 0.0);
-    let mut out = Vec::with_capacity(times.len());
-    for &target in times {
-        while t < target - 1e-12 {
-            let step = h.min(target - t);
-            let k1 = rate(t, v);
-            let k2 = rate(t + step / 2.0, v + step / 2.0 * k1);
-            let k3 = rate(t + step / 2.0, v + step / 2.0 * k2);
-            let k4 = rate(t + step, v + step * k3);
-            v += step / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-            t += step;
-        }
-        out.push(v);
-    }
-    out
+    rk4(rate, 0.0, times, 1e-6)
 }
 
 /// The diode conducts for about 4 ms near each crest. Before the bound,

@@ -9,8 +9,11 @@
 //! independent reference: a fixed-step RK4 of the model's own equation
 //! written here, or the exact solution.
 
+mod oracle;
+
 use bgc::runtime::solver::Method;
 use bgc::{Model, Overrides};
+use oracle::{off_by, rk4};
 
 fn load(source: &str) -> Model {
     Model::from_source(source).unwrap_or_else(|e| panic!("{e}"))
@@ -31,20 +34,6 @@ fn column(model: &Model, overrides: &Overrides, name: &str) -> (Vec<f64>, Vec<f6
     let j = tr.names.iter().position(|n| n == name).expect("the column");
     let values = tr.rows.iter().map(|r| r[j]).collect();
     (tr.times, values, codes)
-}
-
-/// The largest difference of `a` from `b`, as a fraction of `b`'s range.
-fn off_by(a: &[f64], b: &[f64]) -> f64 {
-    assert_eq!(a.len(), b.len());
-    let (lo, hi) = b
-        .iter()
-        .fold((f64::MAX, f64::MIN), |(l, h), &v| (l.min(v), h.max(v)));
-    let worst = a
-        .iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max);
-    worst / (hi - lo)
 }
 
 /// The runs every model here is checked with: the defaults, two `rtol`s
@@ -148,22 +137,9 @@ sim {{ t_end = {} }}
     /// steps per output interval (the step is then well inside RK4's
     /// stability bound for the fastest rate, `(Rs + Rl)/L`).
     fn reference(&self, times: &[f64]) -> Vec<f64> {
-        let per = 100;
-        let h = self.t_end / ((times.len() - 1) * per) as f64;
-        let (mut p, mut out) = (0.0, vec![self.node(0.0)]);
-        for row in 1..times.len() {
-            for k in 0..per {
-                let t = ((row - 1) * per + k) as f64 * h;
-                let k1 = self.rate(t, p);
-                let k2 = self.rate(t + h / 2.0, p + h / 2.0 * k1);
-                let k3 = self.rate(t + h / 2.0, p + h / 2.0 * k2);
-                let k4 = self.rate(t + h, p + h * k3);
-                p += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-            }
-            assert!((times[row] - row as f64 * per as f64 * h).abs() < 1e-12 * self.t_end);
-            out.push(self.node(p / self.l));
-        }
-        out
+        let h = self.t_end / ((times.len() - 1) * 100) as f64;
+        let momentum = rk4(|t, p| self.rate(t, p), 0.0, times, h);
+        momentum.iter().map(|p| self.node(p / self.l)).collect()
     }
 }
 
