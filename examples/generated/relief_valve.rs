@@ -4366,13 +4366,15 @@ impl Integrator {
         }
     }
 
-    /// Advances exactly to `t_end`, calling `output(t, x)` for every time of
+    /// Advances exactly to `t_end`, calling `output(t, x, blend)` for every time of
     /// `grid` (non-decreasing, within `[t(), t_end]`; a time equal to `t()` is
     /// output with the current state) from the dense output, with exact hits
     /// at step ends. `output` returns `false` to stop the run there (error
     /// kind `Stopped`). On failure the rows already output stay output and the
     /// error carries the last accepted `(t, x)`. At most `max_steps` step
-    /// attempts per call.
+    /// attempts per call. `blend` says how the row combines the sides of the
+    /// switching functions on their surface ([`Eval::row_blend`]; `count`
+    /// 0, at the cost of one test, when none is).
     pub fn advance_with_output<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &mut S,
@@ -4923,14 +4925,14 @@ pub fn integrate<S: OdeSystem + ?Sized>(
     x0: &[f64],
     t_out: &[f64],
     opts: &SolverOptions,
-    output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
+    output: &mut dyn FnMut(f64, &[f64]) -> bool,
 ) -> Result<Stats, SolverError> {
     if t_out.first() != Some(&t0) {
         return Err(invalid("t_out must start at t0", t0, x0));
     }
     let t_end = t_out[t_out.len() - 1];
     let mut integ = Integrator::new(sys, t0, x0, t_end, opts)?;
-    integ.advance_with_output(sys, t_end, t_out, output)?;
+    integ.advance_with_output(sys, t_end, t_out, &mut |t, x, _| output(t, x))?;
     Ok(integ.ev.stats.clone())
 }
 }
