@@ -59,6 +59,19 @@ fn dry_friction_at_rest_reads_the_force_that_holds_the_body() {
     assert!(stuck > 800, "{stuck} rows at rest");
 }
 
+/// The stuck body stays held for its 1.7 s at rest: a hold placed on
+/// chattering that ends while the function still slides is renewed, not
+/// released into a chatter of about 21 events until the next hold (852
+/// holds and 17,893 events before; one hold and 22 events now).
+#[test]
+fn a_body_at_rest_is_held_once_not_at_every_hold_end() {
+    let (report, rows) = simulate(&load_source(&stick()), &Overrides::default());
+    assert!(rows.is_ok(), "the default run succeeds");
+    let stats = &report.stats;
+    assert_eq!(stats.zeno_holds, 1, "one hold for the whole stick");
+    assert!(stats.events <= 40, "{} events", stats.events);
+}
+
 /// The relay of the robust family (`f = Imax sign(e)` between two
 /// capacitors fed by `F0 sin(w t)`) slides from the start: its flow is the
 /// equivalent flow `C2/(C1 + C2) F0 sin(w t)` (the rate of `q2` of

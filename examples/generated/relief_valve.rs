@@ -4602,7 +4602,9 @@ impl Integrator {
             self.h = if landing { h_next.max(self.h) } else { h_next };
             // Zeno holds that ended, or whose function left its surface
             // (see [`Integrator::leaves_surface`]): back to the true sign, so
-            // that its crossings are located again. An early end counts as
+            // that its crossings are located again. A hold that ends while
+            // its function still slides is renewed instead: released there,
+            // the mode would chatter across the surface until held again. An early end counts as
             // an event for the chatter test of DOPRI5 (the function left its
             // surface as at a crossing).
             let mut restart = false;
@@ -4612,6 +4614,10 @@ impl Integrator {
                     continue;
                 }
                 let expired = self.zeno.expired(k, self.t);
+                if expired && self.zeno.renews(k) && self.still_sliding(sys, k) {
+                    self.zeno.renew(k, self.t);
+                    continue;
+                }
                 let leaves = !expired && self.leaves_surface(sys, k);
                 left |= leaves;
                 if expired || leaves {
@@ -4669,6 +4675,15 @@ impl Integrator {
             (None, Some(b)) => !(self.looped[k] && b < 0.0 && self.within_tolerance(sys, k)),
             _ => true,
         }
+    }
+
+    /// Whether held switching function `k` still slides at the current
+    /// `(t, x)`: both sides' fields are finite and push towards its surface
+    /// ([`events::sliding`]).
+    fn still_sliding<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, k: usize) -> bool {
+        let (a, b) = self.ev.side_rates(sys, self.t, &self.x, &self.g, k);
+        matches!((a, b), (Some(a), Some(b)) if events::sliding(a, b))
+            && self.within_tolerance(sys, k)
     }
 
     /// Whether switching function `k` is within its tolerance of its
@@ -5039,10 +5054,13 @@ pub fn locate<F: FnMut(f64) -> f64>(
 /// [`ZENO_SAME_TIME`] at one and the same time, `k` is put *on hold*: its mode is set to 0,
 /// which [`super::Eval`] evaluates as the Filippov combination of the two
 /// sides (the sliding motion, or the side the state is on: see
-/// [`Filippov`]), and its crossings are not checked until `hold_until[k]`. Then it is released (its mode set to the
-/// sign of `g` again). Each new hold of the same function lasts twice the
-/// previous one, from `hold_min` up to `hold_max`, so a persistent sliding
-/// mode costs a bounded number of events over the whole run.
+/// [`Filippov`]), and its crossings are not checked until `hold_until[k]`. Then the driver
+/// renews a hold placed on chattering if the function still slides
+/// ([`sliding`]; see [`Zeno::renews`]), and otherwise
+/// releases it (its mode set to the sign of `g` again). Each new or renewed
+/// hold of the same function lasts twice the previous one, from `hold_min`
+/// up to `hold_max`, so a persistent sliding mode costs a few events and
+/// one step per `hold_max` at most, not a chatter at every hold's end.
 #[derive(Debug, Clone)]
 pub struct Zeno {
     start: Vec<f64>,
@@ -5052,6 +5070,7 @@ pub struct Zeno {
     held: Vec<bool>,
     hold_len: Vec<f64>,
     hold_until: Vec<f64>,
+    chatter: Vec<bool>,
     /// The time window of [`ZENO_EVENTS`] changes that signals chattering.
     pub window: f64,
     /// The first hold of a function lasts this long.
@@ -5072,6 +5091,7 @@ impl Zeno {
             held: vec![false; ns],
             hold_len: vec![0.0; ns],
             hold_until: vec![0.0; ns],
+            chatter: vec![false; ns],
             window: 1e-9 * span,
             hold_min: 1e-6 * span,
             hold_max: 1e-3 * span,
@@ -5126,8 +5146,29 @@ impl Zeno {
         self.hold_len[k] = len;
         self.hold_until[k] = t + len;
         self.held[k] = true;
+        self.chatter[k] = false;
         self.count[k] = 0;
         self.same[k] = 0;
+    }
+
+    /// Whether the hold of function `k` was placed on chattering
+    /// ([`Zeno::record`]) or renewed from one, so that it may be renewed
+    /// when it ends while its function still slides. A hold the driver
+    /// placed to recover from failing steps (a restart loop, a surface that
+    /// keeps the steps failing) is not: there a side's law is undefined or
+    /// infinitely steep beside the surface, and a Rodas4 run kept held on
+    /// the check-valve cylinder ground through 228,000 steps where releases
+    /// took 2,100.
+    pub fn renews(&self, k: usize) -> bool {
+        self.chatter[k]
+    }
+
+    /// Renews the chatter hold of function `k` from time `t` as
+    /// [`Zeno::hold`] would place a new one (twice its previous length, at
+    /// most `hold_max`): for a hold that ends while its function still slides.
+    pub fn renew(&mut self, k: usize, t: f64) {
+        self.hold(k, t);
+        self.chatter[k] = true;
     }
 
     /// Records a mode change of function `k` at time `t`. Returns `true` if
@@ -5147,6 +5188,7 @@ impl Zeno {
         self.last[k] = t;
         if self.count[k] > ZENO_EVENTS || self.same[k] >= ZENO_SAME_TIME {
             self.hold(k, t);
+            self.chatter[k] = true;
             true
         } else {
             false

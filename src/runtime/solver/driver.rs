@@ -881,7 +881,9 @@ impl Integrator {
             self.h = if landing { h_next.max(self.h) } else { h_next };
             // Zeno holds that ended, or whose function left its surface
             // (see [`Integrator::leaves_surface`]): back to the true sign, so
-            // that its crossings are located again. An early end counts as
+            // that its crossings are located again. A hold that ends while
+            // its function still slides is renewed instead: released there,
+            // the mode would chatter across the surface until held again. An early end counts as
             // an event for the chatter test of DOPRI5 (the function left its
             // surface as at a crossing).
             let mut restart = false;
@@ -891,6 +893,10 @@ impl Integrator {
                     continue;
                 }
                 let expired = self.zeno.expired(k, self.t);
+                if expired && self.zeno.renews(k) && self.still_sliding(sys, k) {
+                    self.zeno.renew(k, self.t);
+                    continue;
+                }
                 let leaves = !expired && self.leaves_surface(sys, k);
                 left |= leaves;
                 if expired || leaves {
@@ -948,6 +954,15 @@ impl Integrator {
             (None, Some(b)) => !(self.looped[k] && b < 0.0 && self.within_tolerance(sys, k)),
             _ => true,
         }
+    }
+
+    /// Whether held switching function `k` still slides at the current
+    /// `(t, x)`: both sides' fields are finite and push towards its surface
+    /// ([`events::sliding`]).
+    fn still_sliding<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, k: usize) -> bool {
+        let (a, b) = self.ev.side_rates(sys, self.t, &self.x, &self.g, k);
+        matches!((a, b), (Some(a), Some(b)) if events::sliding(a, b))
+            && self.within_tolerance(sys, k)
     }
 
     /// Whether switching function `k` is within its tolerance of its
