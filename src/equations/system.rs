@@ -230,11 +230,9 @@ pub struct Model {
     /// sign (`g = t - c`) or a time table crosses a breakpoint \[s\].
     pub time_events: Vec<f64>,
     /// The angular rate of each of [`super::Equations::periodic`] for these
-    /// parameter values \[rad/s\].
+    /// parameter values \[rad/s\]; the step they allow is
+    /// [`OdeSystem::input_step_limit`].
     pub periodic_rates: Vec<f64>,
-    /// The longest step the periodic inputs allow \[s\]
-    /// (`runtime::model::input_step_limit` of `periodic_rates`).
-    pub input_step_limit: f64,
     /// `(row, col)` of each Jacobian nonzero.
     pub jac_positions: Vec<(usize, usize)>,
     /// `(lower, upper)` bandwidth of the Jacobian in the state order.
@@ -318,7 +316,6 @@ impl Equations {
             x0,
             state_scales,
             time_events,
-            input_step_limit: input_step_limit(&periodic_rates),
             periodic_rates,
             jac_positions: self
                 .jacobian
@@ -659,7 +656,7 @@ impl OdeSystem for Model {
         &self.time_events
     }
     fn input_step_limit(&self) -> f64 {
-        self.input_step_limit
+        input_step_limit(&self.periodic_rates)
     }
 
     fn stop(&mut self, t: f64, x: &[f64]) -> bool {

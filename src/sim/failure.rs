@@ -204,7 +204,7 @@ fn bounded_by_input(
     opts: &SolverOptions,
     span: f64,
 ) -> Option<Diagnostic> {
-    let limit = model.input_step_limit;
+    let limit = OdeSystem::input_step_limit(model);
     let needed = span / limit;
     if !(limit.is_finite() && needed > 0.5 * opts.max_steps as f64) {
         return None;
