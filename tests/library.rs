@@ -127,6 +127,36 @@ output delivery = pump.P
 }
 
 #[test]
+fn a_pump_and_a_tank_may_vary_in_time() {
+    // A pump switched on at 0.2 s fills the chamber from then on; a tank
+    // whose pressure rises linearly takes the flow at that pressure.
+    let run = simulate(
+        "model started
+import std.hydraulics
+Pump pump(Q = 1e-5*step(0.2))
+Chamber c(V0 = 1e-3, B = 1.2e9)
+bond 1: pump.p -> c.p
+output P = c.P
+",
+        0.5,
+    );
+    follows(&run, "P", 1e-9, 1e-6, |t| {
+        1.2e9 * 1e-5 * (t - 0.2).max(0.0) / 1e-3
+    });
+    let run = simulate(
+        "model rising
+import std.hydraulics
+Pump pump(Q = 2e-4)
+Tank tank(Pt = 1e5*t)
+bond 1: pump.p -> tank.p
+output P = pump.P
+",
+        1.0,
+    );
+    follows(&run, "P", 1e-12, 1e-9, |t| 1e5 * t);
+}
+
+#[test]
 fn chamber_with_a_moving_wall() {
     // V = V0 + A v t: P = B Q/(A v) ln(1 + A v t / V0).
     let (q, b, v0, a, v) = (1e-5, 1e9, 1e-4, 1e-3, 0.01);

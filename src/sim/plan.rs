@@ -138,7 +138,7 @@ impl Plan {
 /// the command line's `overrides`.
 pub fn plan(eqs: &Equations, overrides: &Overrides) -> Result<Plan, Vec<Diagnostic>> {
     let defs = &eqs.definitions;
-    let (params, warnings) = parameter_values(defs, overrides)?;
+    let (params, warnings) = parameter_values(eqs, overrides)?;
     let asker = Asker::Run {
         given: &overrides.given,
         set: !overrides.set.is_empty(),
@@ -161,9 +161,10 @@ pub fn plan(eqs: &Equations, overrides: &Overrides) -> Result<Plan, Vec<Diagnost
 /// The value of every parameter with the `--set` overrides, and the
 /// warnings of overridden derived parameters.
 fn parameter_values(
-    defs: &Definitions,
+    eqs: &Equations,
     overrides: &Overrides,
 ) -> Result<(Vec<f64>, Vec<Diagnostic>), Vec<Diagnostic>> {
+    let defs = &eqs.definitions;
     let mut errors = Vec::new();
     let mut set = Vec::new();
     let mut warnings = Vec::new();
@@ -182,7 +183,7 @@ fn parameter_values(
                 set.retain(|(p, _)| *p != id);
                 set.push((id, si));
             }
-            None => errors.push(unknown_parameter(defs, "--set", name)),
+            None => errors.push(unknown_parameter(eqs, "--set", name)),
         }
     }
     if !errors.is_empty() {
@@ -257,11 +258,19 @@ pub fn derived_override(defs: &Definitions, id: ParamId, flag: &str) -> Option<D
 }
 
 /// `E0043` for `flag NAME=...` (`--set`, `--param`) naming no parameter.
-pub fn unknown_parameter(defs: &Definitions, flag: &str, name: &str) -> Diagnostic {
-    let mut d = Diagnostic::error(
+/// When `NAME` is a signal (a `let`, or an input a part's instance gives),
+/// the error points at its value and names the parameters it is computed
+/// from, which can be set.
+pub fn unknown_parameter(eqs: &Equations, flag: &str, name: &str) -> Diagnostic {
+    let defs = &eqs.definitions;
+    let d = Diagnostic::error(
         codes::UNKNOWN_PARAMETER,
         format!("`{flag} {name}=...`: the model has no parameter `{name}`"),
     );
+    if let Some(signal) = eqs.signals.iter().find(|s| s.name == name) {
+        return signal_not_parameter(eqs, d, signal, flag);
+    }
+    let mut d = d;
     let best = defs
         .params
         .iter()
@@ -279,6 +288,41 @@ pub fn unknown_parameter(defs: &Definitions, flag: &str, name: &str) -> Diagnost
         d.with_note("the model declares no parameters")
     } else {
         d.with_note(format!("the parameters are: {}", all.join(", ")))
+    }
+}
+
+/// `E0043`'s label and help when the name is the signal `signal`: its value
+/// is computed, and the parameters it uses are what can be set.
+fn signal_not_parameter(
+    eqs: &Equations,
+    d: Diagnostic,
+    signal: &crate::equations::NamedValue,
+    flag: &str,
+) -> Diagnostic {
+    let needed = eqs.ir.needed([signal.value]);
+    let used: Vec<String> = (0..eqs.ir.len())
+        .filter(|&i| needed[i])
+        .filter_map(
+            |i| match eqs.ir.op(crate::equations::ir::NodeId(i as u32)) {
+                crate::equations::ir::Op::Param(p) => {
+                    Some(&eqs.definitions.params[p as usize].name)
+                }
+                _ => None,
+            },
+        )
+        .map(|p| format!("`{flag} {p}=...`"))
+        .collect();
+    let d = d.with_primary(
+        signal.value_span,
+        format!("`{}` is a signal, computed from this", signal.name),
+    );
+    match used.as_slice() {
+        [] => d.with_help("its value uses no parameter: change it in the model"),
+        [one] => d.with_help(format!("set the parameter it uses instead: {one}")),
+        _ => d.with_help(format!(
+            "set a parameter it uses instead: {}",
+            used.join(", ")
+        )),
     }
 }
 

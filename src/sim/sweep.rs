@@ -231,7 +231,7 @@ pub fn run_sweep(
     let unknown: Vec<Diagnostic> = axes
         .iter()
         .filter(|a| eqs.definitions.param_by_name(&a.name).is_none())
-        .map(|a| super::plan::unknown_parameter(&eqs.definitions, "--param", &a.name))
+        .map(|a| super::plan::unknown_parameter(eqs, "--param", &a.name))
         .collect();
     if !unknown.is_empty() {
         return Err(unknown);
