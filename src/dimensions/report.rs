@@ -438,8 +438,37 @@ impl<'r, 'g> Reporter<'r, 'g> {
             }
         }
         match (self.known(a), self.known(b)) {
-            (Some(actual), Some(expected)) => self.fix_help(d, item, primary, &actual, &expected),
+            (Some(actual), Some(expected)) => match self.pseudo_help(&actual, &expected) {
+                Some(help) => d.with_help(help),
+                None => self.fix_help(d, item, primary, &actual, &expected),
+            },
             _ => d,
+        }
+    }
+
+    /// The help for a model that writes no units on its bonds, where a
+    /// value misses its place by a power of a temperature or of an amount
+    /// of substance alone: the mark of a thermal or chemical pseudo bond
+    /// graph (temperature and heat flow) read as a power bond graph, in
+    /// which every bond's `e*f` is a power.
+    fn pseudo_help(&self, actual: &Dim, expected: &Dim) -> Option<&'static str> {
+        const TEMPERATURE: usize = 4;
+        const AMOUNT: usize = 5;
+        let ratio = actual.div(expected)?;
+        let only = |base: usize| {
+            ratio.0[base] != Q::ZERO
+                && (0..ratio.0.len()).all(|j| j == base || ratio.0[j] == Q::ZERO)
+        };
+        let graph = self.rules.graph;
+        if graph.bonds().any(|b| graph[b].units.is_some()) {
+            return None;
+        }
+        if only(TEMPERATURE) {
+            Some("every bond's effort times flow is taken as a power: for a thermal pseudo bond graph (a temperature and a heat flow), write the units on one bond, `bond 1: a -> b [K, W]`, and the bonds joined to it may carry any product")
+        } else if only(AMOUNT) {
+            Some("every bond's effort times flow is taken as a power: for a chemical pseudo bond graph (a concentration and a molar flow), write the units on one bond, `bond 1: a -> b [mol/m^3, mol/s]`, and the bonds joined to it may carry any product")
+        } else {
+            None
         }
     }
 
