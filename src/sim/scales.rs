@@ -90,26 +90,147 @@ pub fn tolerance_warnings(eqs: &Equations, plan: &Plan) -> Vec<Diagnostic> {
 /// tolerance at the start (and above round-off), and every state for which
 /// no scale was found (1 in its unit) whose tolerance dominated its control:
 /// above [`DOMINATED`] times `rtol` times its largest magnitude.
+///
+/// The states of one element of the instances of an array (`s[1].comp.q`,
+/// `s[2].comp.q`, ...) share one warning, which names the first and how
+/// many more: a line of 100 segments gives one warning, not 100.
 pub fn uncontrolled_warnings(
     eqs: &Equations,
     tol: &StateTolerances,
     peak: &[f64],
     rtol: f64,
 ) -> Vec<Diagnostic> {
-    let mut out = Vec::new();
+    // (dominated, the name without array indices) -> the states, in order.
+    let mut groups: Vec<((bool, String), Vec<usize>)> = Vec::new();
     for (i, s) in eqs.states.iter().enumerate() {
         let (a, p) = (tol.atol[i], peak.get(i).copied().unwrap_or(0.0));
         let noise = p.is_nan() || p <= NOISE * a;
         if tol.source[i] == ScaleSource::Declared || noise {
             continue;
         }
-        if p < UNCONTROLLED * a {
-            out.push(uncontrolled(s, a, p));
+        let kind = if p < UNCONTROLLED * a {
+            false
         } else if tol.source[i] == ScaleSource::Default && a > DOMINATED * rtol * p {
-            out.push(dominated(s, a, p, rtol));
+            true
+        } else {
+            continue;
+        };
+        let key = (kind, without_indices(&s.name));
+        match groups.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, members)) => members.push(i),
+            None => groups.push((key, vec![i])),
+        }
+    }
+    let peak_of = |i: usize| peak.get(i).copied().unwrap_or(0.0);
+    groups
+        .into_iter()
+        .map(|((dominated_kind, _), members)| {
+            let i = members[0];
+            let (s, a, p) = (&eqs.states[i], tol.atol[i], peak_of(i));
+            let d = if dominated_kind {
+                dominated(s, a, p, rtol)
+            } else {
+                uncontrolled(s, a, p)
+            };
+            match members.len() {
+                1 => d,
+                _ => shared(d, dominated_kind, eqs, tol, &members, peak_of),
+            }
+        })
+        .collect()
+}
+
+/// The warning `d` of the first of `members` (states of one element of an
+/// array's instances) said of them all: how many, the range of their peaks
+/// and tolerances, and the one declaration that gives them a magnitude.
+fn shared(
+    d: Diagnostic,
+    dominated_kind: bool,
+    eqs: &Equations,
+    tol: &StateTolerances,
+    members: &[usize],
+    peak_of: impl Fn(usize) -> f64,
+) -> Diagnostic {
+    let names: Vec<&str> = members
+        .iter()
+        .map(|&i| eqs.states[i].name.as_str())
+        .collect();
+    let range = |f: &dyn Fn(usize) -> f64| {
+        let (lo, hi) = members
+            .iter()
+            .map(|&i| f(i))
+            .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            });
+        if lo == hi {
+            number(lo)
+        } else {
+            format!("{} to {}", number(lo), number(hi))
+        }
+    };
+    let (peaks, atols) = (range(&peak_of), range(&|i| tol.atol[i]));
+    let subject = format!("`{}` and {} more states like it", names[0], names.len() - 1);
+    let mut d = d;
+    d.message = if dominated_kind {
+        format!(
+            "{subject} were held only to their absolute tolerance ({atols}, largest magnitudes {peaks}), far looser than `rtol`"
+        )
+    } else {
+        format!(
+            "{subject} never rose well above their absolute tolerance (largest magnitudes {peaks}, tolerance {atols}): their errors were not controlled"
+        )
+    };
+    // The help of one state names its full path; one line covers them all.
+    d.help.clear();
+    d.with_note(format!(
+        "the {} states are {}, ..., {}",
+        names.len(),
+        names[0],
+        names[names.len() - 1]
+    ))
+    .with_help(format!(
+        "declare the magnitude they reach once, beside the element's declaration (in its submodel, for every instance): `init {} = 0 nominal V`",
+        common_suffix(&names)
+    ))
+}
+
+/// A state's name with the indices of arrays taken out: `s[].comp.q` for
+/// `s[12].comp.q`.
+fn without_indices(name: &str) -> String {
+    let mut out = String::with_capacity(name.len());
+    let mut inside = false;
+    for c in name.chars() {
+        match c {
+            '[' => {
+                inside = true;
+                out.push(c);
+            }
+            ']' => {
+                inside = false;
+                out.push(c);
+            }
+            _ if inside => {}
+            _ => out.push(c),
         }
     }
     out
+}
+
+/// The longest dot-separated ending the names share (`comp.q` of
+/// `s[1].comp.q` and `s[2].comp.q`): the state's name inside its part.
+fn common_suffix(names: &[&str]) -> String {
+    let split: Vec<Vec<&str>> = names.iter().map(|n| n.split('.').rev().collect()).collect();
+    let mut shared = Vec::new();
+    for k in 0.. {
+        let Some(part) = split[0].get(k) else { break };
+        if split.iter().all(|s| s.get(k) == Some(part)) {
+            shared.push(*part);
+        } else {
+            break;
+        }
+    }
+    shared.reverse();
+    shared.join(".")
 }
 
 /// `W0016` for a state whose peak `p` stayed below ten times its tolerance `a`.
