@@ -38,6 +38,15 @@ pub(super) fn output_failure(
             .with_primary(o.span, "this output")
         }
     };
+    with_state(d, eqs, t, x)
+}
+
+/// `d` with a note listing the state at `t` (none for a model without
+/// states).
+fn with_state(d: Diagnostic, eqs: &Equations, t: f64, x: &[f64]) -> Diagnostic {
+    if eqs.states.is_empty() {
+        return d;
+    }
     d.with_note(state_note(eqs, t, x))
 }
 
@@ -95,15 +104,15 @@ pub(super) fn solver_failure(
     );
     if here.is_none() && collapsed {
         if let Some(found) = singular_law(eqs, model, t, x, &modes, cx.span) {
-            return singular_diagnostic(&found, t).with_note(state_note(eqs, t, x));
+            return with_state(singular_diagnostic(&found, t), eqs, t, x);
         }
     }
     let found = here.or_else(|| probe(model, t, x, &modes));
     if let (None, Some(lf)) = (&found, stale_loop) {
-        return lf.to_diagnostic().with_note(state_note(eqs, t, x));
+        return with_state(lf.to_diagnostic(), eqs, t, x);
     }
     if let Some(Err(lf)) = found {
-        return lf.to_diagnostic().with_note(state_note(eqs, t, x));
+        return with_state(lf.to_diagnostic(), eqs, t, x);
     }
     if let SolverErrorKind::NonFinite { state } = e.kind {
         let d = match found {
@@ -111,7 +120,7 @@ pub(super) fn solver_failure(
             Some(Err(lf)) => lf.to_diagnostic(),
             None => {
                 if let Some(found) = singular_law(eqs, model, t, x, &modes, cx.span) {
-                    return singular_diagnostic(&found, t).with_note(state_note(eqs, t, x));
+                    return with_state(singular_diagnostic(&found, t), eqs, t, x);
                 }
                 let s = &eqs.states[state.min(eqs.states.len().saturating_sub(1))];
                 Diagnostic::error(
@@ -126,7 +135,7 @@ pub(super) fn solver_failure(
                 .with_help(GENERAL_HELP)
             }
         };
-        return d.with_note(state_note(eqs, t, x));
+        return with_state(d, eqs, t, x);
     }
     stopped(eqs, model, opts, e, &modes, cx)
 }
@@ -164,7 +173,7 @@ fn stopped(
             ),
         );
     }
-    d = d.with_note(state_note(eqs, t, x));
+    d = with_state(d, eqs, t, x);
     let tried = tried_methods(cx.methods);
     if e.kind != SolverErrorKind::TooManySteps && !tried.is_empty() {
         d = d.with_note(format!(

@@ -39,7 +39,8 @@ pub struct Report {
     pub stats: Stats,
     /// Rows handed on.
     pub rows: usize,
-    /// The last time reached by the solver.
+    /// The last time reached by the solver; for a run stopped by an output
+    /// that was not finite, the time of that row (where it failed).
     pub t_reached: f64,
     /// Which method covered which span of time.
     pub methods: MethodLog,
@@ -127,6 +128,11 @@ pub fn simulate(
     };
     report.rows = handed.rows;
     finish_report(&mut report, eqs, plan, &mut run);
+    if let Err(Stop::NonFiniteOutput { t, .. }) = &result {
+        // The solver may have stepped past the row that failed: the run
+        // ended at that row, and nothing after it was written.
+        report.t_reached = *t;
+    }
     let outcome = match result {
         Ok(()) => {
             report
