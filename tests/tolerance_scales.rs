@@ -240,3 +240,45 @@ sim { t_end = 1e-3 }
         ts.iter().map(|&t| exact(t)).collect()
     });
 }
+
+#[test]
+fn the_error_keeps_falling_with_rtol_for_every_method() {
+    // A damped oscillator started from a displaced spring: its momentum
+    // starts at zero with a response scale of 5 N s, and with a fixed
+    // default `atol` (1e-8 of the scale) every method's error stopped at
+    // about 1e-7 of the range below `rtol = 1e-8`. With `atol` following a
+    // tighter `rtol`, the error stays within a small multiple of `rtol`.
+    let model = load(
+        "model osc
+param m = 1 [kg]
+param k = 100 [N/m]
+param c = 0.2 [N s/m]
+1 v
+I mass = m
+C spring = 1/k
+R damper = c
+bond 1: v -> mass
+bond 2: v -> spring
+bond 3: v -> damper
+init spring.q = 0.01
+output x = spring.q [m]
+sim { t_end = 10; dt = 0.01 }
+",
+    );
+    let (wn, zeta) = (10.0f64, 0.01f64);
+    let wd = wn * (1.0 - zeta * zeta).sqrt();
+    let exact =
+        |t: f64| 0.01 * (-zeta * wn * t).exp() * ((wd * t).cos() + zeta * wn / wd * (wd * t).sin());
+    for method in [Method::Dopri5, Method::Radau5, Method::Rodas4] {
+        for rtol in [1e-6, 1e-8, 1e-10] {
+            let overrides = Overrides::default().solver(method).rtol(rtol);
+            let (times, values, _) = column(&model, &overrides, "x");
+            let expected: Vec<f64> = times.iter().map(|&t| exact(t)).collect();
+            let off = off_by(&values, &expected);
+            assert!(
+                off < 20.0 * rtol,
+                "{method:?} at rtol {rtol}: off by {off:.2e} of the range"
+            );
+        }
+    }
+}
