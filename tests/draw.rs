@@ -595,3 +595,80 @@ fn the_png_outlines_the_instances() {
     }
     assert_eq!(boxes, 5, "the five parts of the valve");
 }
+
+/// A drawing wider than an image may be (a chain of 120 parts is about
+/// 28000 SVG pixels wide) is drawn whole at a smaller scale, not cut off at
+/// 16384 pixels: the image keeps the page's proportions, and the box of the
+/// last part has its right edge where the scale puts it.
+#[test]
+fn a_png_too_wide_for_an_image_is_drawn_whole_smaller() {
+    let source = "model chain
+submodel Cell(a, b) {
+    1 v
+    I mass = 1
+    0 f
+    C spring = 1
+    bond in: a -> v
+    bond 1: v -> mass
+    bond 2: v -> f
+    bond 3: f -> spring
+    bond out: f -> b
+}
+Se push = 1
+Sf wall = 0
+Cell c[1..120]
+bond first: push -> c[1].a
+for i in 1..119 {
+    bond link[i]: c[i].b -> c[i+1].a
+}
+bond last: c[120].b -> wall
+";
+    let checked = bgc::check(source);
+    assert!(!checked.has_errors(), "{:?}", checked.diagnostics);
+    let drawing = draw::layout(draw::word::scene(
+        checked.flat.as_ref().expect("a flat model"),
+        checked.graph.as_ref().expect("a graph"),
+        checked.causality.as_ref().expect("a causality"),
+    ));
+    let svg = draw::svg::write(&drawing);
+    let attribute = |name: &str| -> f64 {
+        let rest = svg.split(&format!(" {name}=\"")).nth(1).expect(name);
+        rest[..rest.find('"').unwrap()].parse().unwrap()
+    };
+    let (page_w, page_h) = (attribute("width"), attribute("height"));
+    assert!(page_w * 2.0 > 16384.0, "the page is {page_w} wide");
+    let bytes = draw::png::write(&drawing).expect("a PNG");
+    let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+    let mut reader = decoder.read_info().expect("a PNG header");
+    let mut pixels = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut pixels).expect("a frame");
+    let (width, height) = (info.width as f64, info.height as f64);
+    let channels = info.color_type.samples();
+    assert!(width <= 16384.0, "{width} pixels wide");
+    let scale = width / page_w;
+    assert!(
+        (height / page_h - scale).abs() < 0.01 * scale,
+        "the image ({width} x {height}) keeps the page's proportions ({page_w} x {page_h})"
+    );
+    let (node, shape) = drawing
+        .scene
+        .nodes
+        .iter()
+        .zip(&drawing.nodes)
+        .filter(|(n, _)| n.instance)
+        .max_by(|a, b| a.1.body.max.x.total_cmp(&b.1.body.max.x))
+        .expect("the parts");
+    assert_eq!(node.name, "c[120]");
+    let b = shape.body;
+    let (x, y) = (b.max.x * scale, (b.min.y + b.max.y) / 2.0 * scale);
+    let (cx, cy) = (x.round() as usize, y.round() as usize);
+    let darkest = (cy - 1..=cy + 1)
+        .flat_map(|py| (cx - 1..=cx + 1).map(move |px| (px, py)))
+        .map(|(px, py)| pixels[(py * info.width as usize + px) * channels])
+        .min()
+        .unwrap();
+    assert!(
+        darkest < 160,
+        "no edge of the last box at ({x}, {y}): {darkest}"
+    );
+}

@@ -146,8 +146,9 @@ output P = c.P
     let run = simulate(
         "model rising
 import std.hydraulics
+param rate = 1e5 [Pa/s]
 Pump pump(Q = 2e-4)
-Tank tank(Pt = 1e5*t)
+Tank tank(Pt = rate*t)
 bond 1: pump.p -> tank.p
 output P = pump.P
 ",

@@ -3328,8 +3328,11 @@ pub const DEFAULT_INTERVALS: f64 = 1000.0;
 /// Relative tolerance when the model gives none.
 pub const DEFAULT_RTOL: f64 = 1e-6;
 /// Absolute tolerance, as a fraction of each state's scale, when the model
-/// gives none.
+/// gives none and its `rtol` is the default or looser (see [`default_atol`]).
 pub const DEFAULT_ATOL: f64 = 1e-8;
+/// The default absolute tolerance over the relative one it goes with: the
+/// ratio of the defaults, kept when `rtol` is tightened.
+pub const ATOL_PER_RTOL: f64 = DEFAULT_ATOL / DEFAULT_RTOL;
 /// Step attempts allowed when nothing gives a limit.
 pub const DEFAULT_MAX_STEPS: usize = 5_000_000;
 /// The most output rows of one run (`(t_end - t_start) / dt + 1`).
@@ -3359,7 +3362,7 @@ pub struct Given {
     /// Relative tolerance (`rtol`; default `DEFAULT_RTOL`).
     pub rtol: Option<f64>,
     /// Absolute tolerance as a fraction of each state's scale (`atol`;
-    /// default `DEFAULT_ATOL`).
+    /// default [`default_atol`] of the run's `rtol`).
     pub atol: Option<f64>,
     /// Largest solver step \[s\] (`max_step`; default no limit).
     pub max_step: Option<f64>,
@@ -3390,22 +3393,33 @@ pub struct Settings {
 impl Given {
     /// The settings with `bgc sim`'s defaults for what is not given:
     /// `t_start` 0, `t_end = t_start + DEFAULT_T_END`, `dt = (t_end -
-    /// t_start) / DEFAULT_INTERVALS`, `DEFAULT_RTOL`, `DEFAULT_ATOL`, no
+    /// t_start) / DEFAULT_INTERVALS`, `DEFAULT_RTOL`, [`default_atol`], no
     /// step limit, `DEFAULT_MAX_STEPS`.
     pub fn resolve(&self) -> Settings {
         let t_start = self.t_start.unwrap_or(0.0);
         let t_end = self.t_end.unwrap_or(t_start + DEFAULT_T_END);
         let dt = self.dt.unwrap_or(default_dt(t_start, t_end));
+        let rtol = self.rtol.unwrap_or(DEFAULT_RTOL);
         Settings {
             t_start,
             t_end,
             dt,
-            rtol: self.rtol.unwrap_or(DEFAULT_RTOL),
-            atol: self.atol.unwrap_or(DEFAULT_ATOL),
+            rtol,
+            atol: self.atol.unwrap_or(default_atol(rtol)),
             max_step: self.max_step.unwrap_or(f64::INFINITY),
             max_steps: self.max_steps.unwrap_or(DEFAULT_MAX_STEPS),
         }
     }
+}
+
+/// The absolute tolerance when none is given: `DEFAULT_ATOL`, or
+/// `ATOL_PER_RTOL * rtol` when `rtol` is tighter than the default. A
+/// fixed `atol` would stop the error falling with `rtol`: a state whose
+/// scale is near its magnitude is held to `rtol |x| + atol scale`, and
+/// below `rtol = 1e-8` the second term would be all of it (a damped
+/// oscillator run at `rtol = 1e-10` was 1e-7 off with every method).
+pub fn default_atol(rtol: f64) -> f64 {
+    DEFAULT_ATOL.min(ATOL_PER_RTOL * rtol)
 }
 
 /// The interval between output rows when none is given.

@@ -64,7 +64,7 @@ pub struct RunArgs {
     /// Relative tolerance (1e-14 to 0.1).
     #[arg(long, value_parser = setting("rtol"))]
     pub rtol: Option<f64>,
-    /// Absolute tolerance, a fraction of each state's scale (its `nominal`, or its units, parameters and start value, grown with the magnitudes it reaches; 1e-100 to 0.1; default 1e-8, or rtol/100 for an rtol below 1e-6).
+    /// Absolute tolerance, a fraction of each state's scale (its `nominal`, or its units, parameters and start value, grown with the magnitudes it reaches; 1e-100 to 0.1; default 1e-8, or rtol/100 for an rtol below 1e-6, down to 1e-10).
     #[arg(long, value_parser = setting("atol"))]
     pub atol: Option<f64>,
     /// Largest solver step [s] (a step is also never longer than a twentieth of a periodic input's period).

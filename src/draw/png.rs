@@ -1,7 +1,8 @@
 //! A drawing as a PNG image: the same lines, half-arrows, strokes and text
 //! as the SVG (`svg.rs` says what colour each has and what the legend
 //! holds), painted by plotters' bitmap backend at twice the SVG's scale
-//! with the DejaVu Sans font the plots ship. The image is returned as PNG
+//! (less for a drawing too large for an image, never cut off) with the
+//! DejaVu Sans font the plots ship. The image is returned as PNG
 //! bytes; nothing here touches files.
 
 use super::geometry::{BOND_FONT, ELEMENT_FONT, JUNCTION_FONT, NAME_FONT, PORT_FONT, TITLE_FONT};
@@ -10,8 +11,24 @@ use super::{Drawing, Point};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-/// Pixels of the image per pixel of the SVG.
+/// Pixels of the image per pixel of the SVG, for a drawing that fits.
 const SCALE: f64 = 2.0;
+/// The longest side of an image, in pixels.
+const MAX_SIDE: f64 = 16384.0;
+/// The most pixels of an image (about 200 MB of RGB while it is painted).
+const MAX_PIXELS: f64 = 64e6;
+
+/// Pixels of the image per pixel of the SVG for a page `width` x `height`:
+/// [`SCALE`], or less for a page too large for [`MAX_SIDE`] and
+/// [`MAX_PIXELS`]. The whole drawing is always in the image, smaller: a
+/// long chain of parts is not cut off at the image's edge.
+pub fn scale_for(width: f64, height: f64) -> f64 {
+    let (w, h) = (width.max(1.0), height.max(1.0));
+    SCALE
+        .min(MAX_SIDE / w)
+        .min(MAX_SIDE / h)
+        .min((MAX_PIXELS / (w * h)).sqrt())
+}
 
 /// Why a drawing could not be made into a PNG.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -31,12 +48,13 @@ pub fn write(drawing: &Drawing) -> Result<Vec<u8>, PngError> {
         return Err(PngError("the bundled font could not be loaded".into()));
     }
     let page = Page::of(drawing);
-    let size = |v: f64| (v * SCALE).ceil().clamp(1.0, 16384.0) as u32;
+    let scale = scale_for(page.width, page.height);
+    let size = |v: f64| (v * scale).ceil().clamp(1.0, MAX_SIDE) as u32;
     let (width, height) = (size(page.width), size(page.height));
     let mut pixels = vec![255u8; width as usize * height as usize * 3];
     {
         let root = BitMapBackend::with_buffer(&mut pixels, (width, height)).into_drawing_area();
-        paint(&root, drawing, &page).map_err(|e| PngError(e.to_string()))?;
+        paint(&root, drawing, &page, scale).map_err(|e| PngError(e.to_string()))?;
         root.present().map_err(|e| PngError(e.to_string()))?;
     }
     crate::raster::encode_png(&pixels, width, height).map_err(PngError)
@@ -45,17 +63,23 @@ pub fn write(drawing: &Drawing) -> Result<Vec<u8>, PngError> {
 type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
 type Failed<'a> = DrawingAreaErrorKind<<BitMapBackend<'a> as DrawingBackend>::ErrorType>;
 
-fn paint<'a>(root: &Area<'a>, drawing: &Drawing, page: &Page) -> Result<(), Failed<'a>> {
+/// Paints the drawing at `scale` image pixels per SVG pixel.
+fn paint<'a>(
+    root: &Area<'a>,
+    drawing: &Drawing,
+    page: &Page,
+    scale: f64,
+) -> Result<(), Failed<'a>> {
     let scene = &drawing.scene;
-    let at = |p: Point| ((p.x * SCALE).round() as i32, (p.y * SCALE).round() as i32);
+    let at = |p: Point| ((p.x * scale).round() as i32, (p.y * scale).round() as i32);
     let line = |a: Point, b: Point, colour: RGBColor, width: f64| {
-        let style = colour.stroke_width((width * SCALE).round().max(1.0) as u32);
+        let style = colour.stroke_width((width * scale).round().max(1.0) as u32);
         root.draw(&PathElement::new(vec![at(a), at(b)], style))
     };
     // Text centred on `p` (horizontally too, unless `left`).
     let text = |s: &str, p: Point, size: f64, colour: RGBColor, left: bool| {
         let h = if left { HPos::Left } else { HPos::Center };
-        let style = TextStyle::from(("sans-serif", size * SCALE).into_font())
+        let style = TextStyle::from(("sans-serif", size * scale).into_font())
             .color(&colour)
             .pos(Pos::new(h, VPos::Center));
         root.draw_text(s, &style, at(p))
