@@ -3333,6 +3333,11 @@ pub const DEFAULT_ATOL: f64 = 1e-8;
 /// The default absolute tolerance over the relative one it goes with: the
 /// ratio of the defaults, kept when `rtol` is tightened.
 pub const ATOL_PER_RTOL: f64 = DEFAULT_ATOL / DEFAULT_RTOL;
+/// The tightest default absolute tolerance, whatever `rtol`: a state
+/// that starts on the infinite slope of a square root at zero (an orifice
+/// at rest) cannot be started by any step above the round-off limit once
+/// its absolute tolerance is far below this.
+pub const MIN_DEFAULT_ATOL: f64 = 1e-10;
 /// Step attempts allowed when nothing gives a limit.
 pub const DEFAULT_MAX_STEPS: usize = 5_000_000;
 /// The most output rows of one run (`(t_end - t_start) / dt + 1`).
@@ -3413,13 +3418,14 @@ impl Given {
 }
 
 /// The absolute tolerance when none is given: `DEFAULT_ATOL`, or
-/// `ATOL_PER_RTOL * rtol` when `rtol` is tighter than the default. A
+/// `ATOL_PER_RTOL * rtol` when `rtol` is tighter than the default, down to
+/// `MIN_DEFAULT_ATOL`. A
 /// fixed `atol` would stop the error falling with `rtol`: a state whose
 /// scale is near its magnitude is held to `rtol |x| + atol scale`, and
 /// below `rtol = 1e-8` the second term would be all of it (a damped
 /// oscillator run at `rtol = 1e-10` was 1e-7 off with every method).
 pub fn default_atol(rtol: f64) -> f64 {
-    DEFAULT_ATOL.min(ATOL_PER_RTOL * rtol)
+    (ATOL_PER_RTOL * rtol).clamp(MIN_DEFAULT_ATOL, DEFAULT_ATOL)
 }
 
 /// The interval between output rows when none is given.
