@@ -3462,7 +3462,7 @@ pub mod dopri5 {
 //! Dormand-Prince 5(4) (DOPRI5): explicit Runge-Kutta with Hairer's error
 //! control (Lund-stabilised step-size controller) and 4th-order dense output.
 //!
-//! One call of [`Dopri5::step`] attempts one step; the driver in `mod.rs`
+//! One call of [`Dopri5::step`] attempts one step; the driver (`driver/`)
 //! owns the time, limits and events. No allocation after `new`. This file must
 //! not use any external crate, `crate::` path or `unsafe`: it is pasted
 //! verbatim into generated code.
@@ -3603,7 +3603,10 @@ impl Dopri5 {
         }
     }
 
-    /// Attempts one step of size `h` from `(t, x)`.
+    /// Attempts one step of size `h` from `(t, x)`: the seven stages
+    /// ([`Dopri5::stages`]), the error test, and on acceptance the next step
+    /// size by the PI controller and the dense output
+    /// ([`Dopri5::accept`]).
     pub fn step<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &mut S,
@@ -3614,108 +3617,138 @@ impl Dopri5 {
         rtol: f64,
         atol: &[f64],
     ) -> StepOutcome {
+        if let Err(i) = self.stages(sys, ev, t, x, h) {
+            return StepOutcome::NonFinite { state: i };
+        }
+        let err = err_norm(&self.err, x, &self.ynew, atol, rtol);
+        if !err.is_finite() {
+            return StepOutcome::non_finite_in(&self.ynew);
+        }
+        let fac11 = err.powf(EXPO1);
+        if err > 1.0 {
+            self.rejected = true;
+            return StepOutcome::Rejected {
+                h_next: h / (fac11 / SAFE).min(1.0 / FAC_MIN),
+            };
+        }
+        let fac = (fac11 / self.facold.powf(BETA) / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+        let mut h_next = h / fac;
+        if self.rejected {
+            h_next = h_next.min(h);
+        }
+        self.facold = err.max(1e-4);
+        self.rejected = false;
+        self.accept(t, x, h);
+        StepOutcome::Accepted { h_next }
+    }
+
+    /// The stages `k_1..k_7` of the step of size `h` from `(t, x)` (`k_1`
+    /// kept from the last step, first same as last), the new state `ynew`
+    /// (`ytmp` left at the sixth stage's state) and the error estimate
+    /// `err`. `Err(i)`: a stage's field is not finite in component `i`.
+    fn stages<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        h: f64,
+    ) -> Result<(), usize> {
         let n = self.n;
-        let (k1, rest) = self.k.split_at_mut(n);
-        let (k2, rest) = rest.split_at_mut(n);
-        let (k3, rest) = rest.split_at_mut(n);
-        let (k4, rest) = rest.split_at_mut(n);
-        let (k5, rest) = rest.split_at_mut(n);
-        let (k6, k7) = rest.split_at_mut(n);
+        let (k1, k2, k3, k4, k5, k6, k7) = stages_of(&mut self.k, n);
         let y = &mut self.ytmp;
         if !self.k1_ok {
-            if let Err(i) = ev.rhs(sys, t, x, k1) {
-                return StepOutcome::NonFinite { state: i };
-            }
+            ev.rhs(sys, t, x, k1)?;
             self.k1_ok = true;
         }
         for i in 0..n {
             y[i] = x[i] + h * A21 * k1[i];
         }
-        if let Err(i) = ev.rhs(sys, t + C2 * h, y, k2) {
-            return StepOutcome::NonFinite { state: i };
-        }
+        ev.rhs(sys, t + C2 * h, y, k2)?;
         for i in 0..n {
             y[i] = x[i] + h * (A31 * k1[i] + A32 * k2[i]);
         }
-        if let Err(i) = ev.rhs(sys, t + C3 * h, y, k3) {
-            return StepOutcome::NonFinite { state: i };
-        }
+        ev.rhs(sys, t + C3 * h, y, k3)?;
         for i in 0..n {
             y[i] = x[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
         }
-        if let Err(i) = ev.rhs(sys, t + C4 * h, y, k4) {
-            return StepOutcome::NonFinite { state: i };
-        }
+        ev.rhs(sys, t + C4 * h, y, k4)?;
         for i in 0..n {
             y[i] = x[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
         }
-        if let Err(i) = ev.rhs(sys, t + C5 * h, y, k5) {
-            return StepOutcome::NonFinite { state: i };
-        }
+        ev.rhs(sys, t + C5 * h, y, k5)?;
         for i in 0..n {
             y[i] = x[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
         }
-        if let Err(i) = ev.rhs(sys, t + h, y, k6) {
-            return StepOutcome::NonFinite { state: i };
-        }
+        ev.rhs(sys, t + h, y, k6)?;
         let ynew = &mut self.ynew;
         for i in 0..n {
             ynew[i] =
                 x[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
         }
-        if let Err(i) = ev.rhs(sys, t + h, ynew, k7) {
-            return StepOutcome::NonFinite { state: i };
-        }
+        ev.rhs(sys, t + h, ynew, k7)?;
         for i in 0..n {
             self.err[i] =
                 h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
         }
-        let err = err_norm(&self.err, x, ynew, atol, rtol);
-        if !err.is_finite() {
-            let i = ynew.iter().position(|v| !v.is_finite()).unwrap_or(0);
-            return StepOutcome::NonFinite { state: i };
-        }
-        let fac11 = err.powf(EXPO1);
-        if err <= 1.0 {
-            let fac = (fac11 / self.facold.powf(BETA) / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
-            let mut h_next = h / fac;
-            if self.rejected {
-                h_next = h_next.min(h);
-            }
-            self.facold = err.max(1e-4);
-            self.rejected = false;
-            let c = &mut self.cont;
-            for i in 0..n {
-                let ydiff = ynew[i] - x[i];
-                let bspl = h * k1[i] - ydiff;
-                c[i] = x[i];
-                c[n + i] = ydiff;
-                c[2 * n + i] = bspl;
-                c[3 * n + i] = ydiff - h * k7[i] - bspl;
-                c[4 * n + i] = h
-                    * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
-            }
-            let (mut num, mut den) = (0.0, 0.0);
-            for i in 0..n {
-                num += (k7[i] - k6[i]) * (k7[i] - k6[i]);
-                den += (ynew[i] - y[i]) * (ynew[i] - y[i]);
-            }
-            self.stiff = if den > 0.0 {
-                h * (num / den).sqrt()
-            } else {
-                0.0
-            };
-            k1.copy_from_slice(k7);
-            self.t_old = t;
-            self.h_old = h;
-            StepOutcome::Accepted { h_next }
-        } else {
-            self.rejected = true;
-            StepOutcome::Rejected {
-                h_next: h / (fac11 / SAFE).min(1.0 / FAC_MIN),
-            }
-        }
+        Ok(())
     }
+
+    /// Takes the step of size `h` from `(t, x)` whose stages passed the
+    /// error test: the dense output's coefficients, Hairer's stiffness
+    /// measure ([`Dopri5::stiffness`]) and `k_7` as the next step's `k_1`.
+    fn accept(&mut self, t: f64, x: &[f64], h: f64) {
+        let n = self.n;
+        let (k1, _, k3, k4, k5, k6, k7) = stages_of(&mut self.k, n);
+        let (y, ynew) = (&self.ytmp, &self.ynew);
+        let c = &mut self.cont;
+        for i in 0..n {
+            let ydiff = ynew[i] - x[i];
+            let bspl = h * k1[i] - ydiff;
+            c[i] = x[i];
+            c[n + i] = ydiff;
+            c[2 * n + i] = bspl;
+            c[3 * n + i] = ydiff - h * k7[i] - bspl;
+            c[4 * n + i] =
+                h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
+        }
+        let (mut num, mut den) = (0.0, 0.0);
+        for i in 0..n {
+            num += (k7[i] - k6[i]) * (k7[i] - k6[i]);
+            den += (ynew[i] - y[i]) * (ynew[i] - y[i]);
+        }
+        self.stiff = if den > 0.0 {
+            h * (num / den).sqrt()
+        } else {
+            0.0
+        };
+        k1.copy_from_slice(k7);
+        self.t_old = t;
+        self.h_old = h;
+    }
+}
+
+/// The seven stages `k_1..k_7` of length `n` each, apart, in `k`.
+type Stages<'a> = (
+    &'a mut [f64],
+    &'a mut [f64],
+    &'a mut [f64],
+    &'a mut [f64],
+    &'a mut [f64],
+    &'a mut [f64],
+    &'a mut [f64],
+);
+
+/// Splits `k` into its seven stages of length `n`.
+#[inline]
+fn stages_of(k: &mut [f64], n: usize) -> Stages<'_> {
+    let (k1, rest) = k.split_at_mut(n);
+    let (k2, rest) = rest.split_at_mut(n);
+    let (k3, rest) = rest.split_at_mut(n);
+    let (k4, rest) = rest.split_at_mut(n);
+    let (k5, rest) = rest.split_at_mut(n);
+    let (k6, k7) = rest.split_at_mut(n);
+    (k1, k2, k3, k4, k5, k6, k7)
 }
 }
 pub mod driver {
@@ -3724,6 +3757,21 @@ pub mod driver {
 //! It owns time, step limits, tolerances, time events, switching events, the
 //! Zeno guard, the choice of method and the recovery from failures, and
 //! output; the methods only attempt single steps.
+//!
+//! The step loop ([`Integrator::advance_with_output`]) reads as its steps:
+//! the limit of the next step (time events, ends of Zeno holds), its size
+//! (a fresh start or the controller's proposal; the remedies when it
+//! collapses), the attempt, and on acceptance the events at its end
+//! ([`crossings`]), the rows on the way and the state taken. Events and
+//! the terminal condition are in [`crossings`], the recovery from failures
+//! (the failure policy) in [`remedies`].
+//!
+//! No allocation in the step loop (only when building an error). These files
+//! must not use any external crate, `crate::` path or `unsafe`: they are
+//! pasted verbatim into generated code.
+
+pub mod crossings {
+//! The events at the end of an accepted step, and the terminal condition.
 //!
 //! Event policy: after each accepted step the signs of the switching functions
 //! at the step end are compared with the frozen modes ([`events::crossed`]: a
@@ -3735,11 +3783,8 @@ pub mod driver {
 //! (fresh starting step, Jacobian recomputed). A function whose mode is 0 and
 //! whose value became non-zero is an event at the step start (the step is
 //! discarded). Crossings of an even number inside one step are not seen.
-//!
-//! Failure policy: when the step size falls below the round-off limit, the
-//! remedies of [`super::recovery`] are tried before the run reports the
-//! failure. `auto` starts on [`choose_method`]'s method and, on DOPRI5,
-//! switches to its stiff method when Hairer's test finds the problem stiff.
+//! After each step taken, the Zeno holds are reviewed: ended, renewed, or
+//! released when their function left its surface.
 //!
 //! Terminal condition ([`OdeSystem::stop`]): checked at the start, after
 //! each event and at each step end; when it first holds at a step end, the
@@ -3747,23 +3792,668 @@ pub mod driver {
 //! truth, to the same tolerance as a crossing). The run ends there, with a
 //! last row at that time ([`Integrator::stopped`]).
 //!
-//! No allocation in the step loop (only when building an error). This file
-//! must not use any external crate, `crate::` path or `unsafe`: it is pasted
-//! verbatim into generated code.
+//! No allocation. This file must not use any external crate, `crate::` path
+//! or `unsafe`: it is pasted verbatim into generated code.
+
+use super::super::events::{self, RowBlend};
+use super::super::{OdeSystem, SolverError, SolverErrorKind};
+use super::{hand_row, Integrator};
+
+impl Integrator {
+    /// Checks the signs at the end of the step just accepted by the method
+    /// (`g_new` at `t_new`). Returns `Ok(true)` if an event was handled (the
+    /// step was discarded or cut short and the method restarted).
+    pub(super) fn handle_events<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t_new: f64,
+        grid: &[f64],
+        gi: &mut usize,
+        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
+    ) -> Result<bool, SolverError> {
+        let Some(from_zero) = self.crossing() else {
+            return Ok(false);
+        };
+        self.ev.stats.events += 1;
+        let t_a = self.t;
+        if from_zero {
+            self.leave_zero(t_a);
+            self.methods.reset();
+            self.h = 0.0;
+            return Ok(true);
+        }
+        let t_r = self.earliest_crossing(sys, t_new);
+        self.state_at(t_r, t_new)?;
+        let stepped = t_r > t_a;
+        if stepped {
+            if let Err(kind) = self.emit_step(sys, t_r, false, grid, gi, output) {
+                if kind == SolverErrorKind::Stopped {
+                    self.move_to_xr(t_r);
+                }
+                return Err(self.error(kind));
+            }
+            self.ev.stats.steps += 1;
+            self.log.step(self.methods.active(), t_a, t_r);
+        }
+        self.move_to_xr(t_r);
+        self.grow_tolerances();
+        sys.switches(t_r, &self.x, &mut self.g);
+        self.modes_past(t_r);
+        self.methods.reset();
+        self.h = 0.0;
+        if stepped {
+            self.after_accepted();
+        }
+        Ok(true)
+    }
+
+    /// Whether a switching function that is not on hold has crossed at the
+    /// step end (`g_new`): `None` if none has, `Some(true)` if one of them
+    /// had mode 0 (an event at the step start).
+    fn crossing(&self) -> Option<bool> {
+        let mut any = false;
+        let mut from_zero = false;
+        for k in 0..self.ns {
+            if !self.zeno.is_held(k) && events::crossed(self.ev.modes[k], self.g_new[k]) {
+                any = true;
+                from_zero |= self.ev.modes[k] == 0;
+            }
+        }
+        if any {
+            Some(from_zero)
+        } else {
+            None
+        }
+    }
+
+    /// Mode 0 at the step start `t_a` and non-zero at its end: each such
+    /// function takes the side it went to, at `t_a` (the step is discarded).
+    fn leave_zero(&mut self, t_a: f64) {
+        for k in 0..self.ns {
+            if !self.zeno.is_held(k) && self.ev.modes[k] == 0 {
+                let s = events::sign(self.g_new[k]);
+                if s != 0 {
+                    self.set_mode(k, s, t_a);
+                }
+            }
+        }
+    }
+
+    /// The earliest crossing among the functions that crossed in the step
+    /// just accepted, from `t()` to `t_new`: located on the dense output to
+    /// [`events::root_tolerance`]; `t()` itself when a function that crossed
+    /// has no valid value on its side there.
+    fn earliest_crossing<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, t_new: f64) -> f64 {
+        let t_a = self.t;
+        let tol = events::root_tolerance(t_a, t_new);
+        let mut t_r = t_new;
+        for k in 0..self.ns {
+            let m = self.ev.modes[k] as f64;
+            if self.zeno.is_held(k) || !events::crossed(self.ev.modes[k], self.g_new[k]) {
+                continue;
+            }
+            let phi_a = m * self.g[k];
+            let phi_r = if t_r == t_new {
+                m * self.g_new[k]
+            } else {
+                self.methods.dense(t_r, &mut self.xr);
+                sys.switches(t_r, &self.xr, &mut self.g_tmp);
+                m * self.g_tmp[k]
+            };
+            if phi_r > 0.0 {
+                continue; // crosses only after the current earliest one
+            }
+            if phi_a.is_nan() || phi_a <= 0.0 {
+                t_r = t_a;
+                break;
+            }
+            let core = &self.methods;
+            let xr = &mut self.xr;
+            let g_tmp = &mut self.g_tmp;
+            t_r = events::locate(
+                |tau| {
+                    core.dense(tau, xr);
+                    sys.switches(tau, xr, g_tmp);
+                    m * g_tmp[k]
+                },
+                t_a,
+                phi_a,
+                t_r,
+                phi_r,
+                tol,
+            );
+        }
+        t_r
+    }
+
+    /// The modes past a crossing at `t_r` (`g` there): for each function
+    /// not on hold, the side at `t_r`, or, for a function exactly 0 there,
+    /// the side the step went on to (`g_new`).
+    fn modes_past(&mut self, t_r: f64) {
+        for k in 0..self.ns {
+            let mode = self.ev.modes[k];
+            if self.zeno.is_held(k) {
+                continue;
+            }
+            let s = if events::crossed(mode, self.g[k]) {
+                events::sign(self.g[k])
+            } else if self.g[k] == 0.0 && events::crossed(mode, self.g_new[k]) {
+                events::sign(self.g_new[k])
+            } else {
+                continue;
+            };
+            self.set_mode(k, s, t_r);
+        }
+    }
+
+    /// Puts the state at `t` into `xr`: the end of the step just accepted
+    /// when `t` is its end `t_end`, else the step's dense output there.
+    /// Errors when a component is not finite.
+    fn state_at(&mut self, t: f64, t_end: f64) -> Result<(), SolverError> {
+        if t == t_end {
+            self.xr.copy_from_slice(self.methods.x_new());
+        } else {
+            self.methods.dense(t, &mut self.xr);
+        }
+        match self.xr.iter().position(|v| !v.is_finite()) {
+            Some(i) => Err(self.error(SolverErrorKind::NonFinite { state: i })),
+            None => Ok(()),
+        }
+    }
+
+    /// Sets mode `k` to `s` at an event at time `t`, through the Zeno guard.
+    pub(super) fn set_mode(&mut self, k: usize, s: i8, t: f64) {
+        self.left_mode[k] = self.ev.modes[k];
+        self.left_event[k] = self.ev.stats.events;
+        if self.zeno.record(k, t) {
+            self.ev.set_mode(k, 0);
+            self.ev.stats.zeno_holds += 1;
+        } else {
+            self.ev.set_mode(k, s);
+        }
+    }
+
+    /// Reviews the Zeno holds after a step taken: holds that ended, or whose
+    /// function left its surface ([`Integrator::leaves_surface`]), go back
+    /// to the true sign, so that their crossings are located again. A hold
+    /// that ends while its function still slides is renewed instead:
+    /// released there, the mode would chatter across the surface until held
+    /// again. Gives whether a mode changed (the method must restart) and
+    /// whether a function left its surface before its hold ended (an event
+    /// for the chatter test of DOPRI5: it left as at a crossing).
+    pub(super) fn release_holds<S: OdeSystem + ?Sized>(&mut self, sys: &mut S) -> (bool, bool) {
+        let mut restart = false;
+        let mut left = false;
+        for k in 0..self.ns {
+            if !self.zeno.is_held(k) {
+                continue;
+            }
+            let expired = self.zeno.expired(k, self.t);
+            if expired && self.zeno.renews(k) && self.still_sliding(sys, k) {
+                self.zeno.renew(k, self.t);
+                continue;
+            }
+            let leaves = !expired && self.leaves_surface(sys, k);
+            left |= leaves;
+            if expired || leaves {
+                self.zeno.release(k);
+                self.looped[k] = false;
+                let s = events::sign(self.g[k]);
+                restart |= s != self.ev.modes[k];
+                self.ev.set_mode(k, s);
+            }
+        }
+        (restart, left)
+    }
+
+    /// Whether held switching function `k` has left its surface at the
+    /// current `(t, x)`: it no longer slides (both sides' fields do not push
+    /// towards the surface), unless both sides' fields are finite and `g_k`
+    /// is still within what a change of the state within its tolerance makes
+    /// of it ([`Integrator::within_tolerance`]). That keeps the hold at a
+    /// point the state cannot be told apart from the surface, where the
+    /// sliding test is decided by round-off (a check valve whose flow
+    /// balances a leak `1e-7` Pa past its cracking pressure), so the run
+    /// does not release and re-hold it at every step. Where one side's field
+    /// is not finite (a law undefined past its switch in the frozen mode:
+    /// `sqrt(abs(e))` at `e = 0`), the test cannot tell a sliding point from
+    /// a trajectory passing through the surface, and held there the Newton
+    /// iteration of the implicit methods fails at nearly every step: the
+    /// hold ends.
+    fn leaves_surface<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, k: usize) -> bool {
+        let (a, b) = self.ev.side_rates(sys, self.t, &self.x, &self.g, k);
+        match (a, b) {
+            (Some(a), Some(b)) => !events::sliding(a, b) && !self.within_tolerance(sys, k),
+            // A hold placed on a restart loop stays while the finite side
+            // pushes towards the surface and the state is within tolerance.
+            (Some(a), None) => !(self.looped[k] && a > 0.0 && self.within_tolerance(sys, k)),
+            (None, Some(b)) => !(self.looped[k] && b < 0.0 && self.within_tolerance(sys, k)),
+            _ => true,
+        }
+    }
+
+    /// Whether held switching function `k` still slides at the current
+    /// `(t, x)`: both sides' fields are finite and push towards its surface
+    /// ([`events::sliding`]).
+    fn still_sliding<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, k: usize) -> bool {
+        let (a, b) = self.ev.side_rates(sys, self.t, &self.x, &self.g, k);
+        matches!((a, b), (Some(a), Some(b)) if events::sliding(a, b))
+            && self.within_tolerance(sys, k)
+    }
+
+    /// Whether switching function `k` is within its tolerance of its
+    /// surface at the current `(t, x)`: `|g_k|` is at most the change of
+    /// `g_k` that moving every state by its tolerance `atol_i + rtol |x_i|`
+    /// makes (probed all of one sign, then of alternating signs).
+    fn within_tolerance<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, k: usize) -> bool {
+        let (t, x) = (self.t, &self.x);
+        let mut g_tol = 0.0f64;
+        for pass in 0..2 {
+            for i in 0..self.n {
+                let s = self.opts.atol[i] + self.opts.rtol * x[i].abs();
+                let flip = pass == 1 && i % 2 == 1;
+                self.scratch.y[i] = if flip { x[i] - s } else { x[i] + s };
+            }
+            sys.switches(t, &self.scratch.y, &mut self.g_tmp);
+            g_tol = g_tol.max((self.g_tmp[k] - self.g[k]).abs());
+        }
+        self.g[k].abs() <= g_tol
+    }
+
+    /// The terminal condition holds at the end `t_new` of the step from `t`
+    /// just accepted: the run ends at the first time it holds
+    /// ([`Integrator::locate_stop`]), with the rows up to there.
+    pub(super) fn stop_in_step<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        t_new: f64,
+        grid: &[f64],
+        gi: &mut usize,
+        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
+    ) -> Result<(), SolverError> {
+        let t_s = self.locate_stop(sys, t, t_new)?;
+        if let Err(kind) = self.emit_step(sys, t_s, false, grid, gi, output) {
+            return Err(self.error(kind));
+        }
+        self.log.step(self.methods.active(), self.t, t_s);
+        self.move_to_xr(t_s);
+        self.ev.stats.steps += 1;
+        self.finish_stop(sys, grid, *gi, output)
+    }
+
+    /// The first time in `(t_a, t_b]` where the terminal condition holds
+    /// (it holds at `t_b`), by bisection of its truth on the dense output
+    /// of the step just accepted; the state there is left in `xr`.
+    fn locate_stop<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t_a: f64,
+        t_b: f64,
+    ) -> Result<f64, SolverError> {
+        let core = &self.methods;
+        let xr = &mut self.xr;
+        let t_s = events::locate(
+            |tau| {
+                core.dense(tau, xr);
+                if sys.stop(tau, xr) {
+                    -1.0
+                } else {
+                    1.0
+                }
+            },
+            t_a,
+            1.0,
+            t_b,
+            -1.0,
+            events::root_tolerance(t_a, t_b),
+        );
+        self.state_at(t_s, t_b)?;
+        Ok(t_s)
+    }
+
+    /// Ends the run at the current `(t, x)` for the terminal condition: a
+    /// last row there unless the grid's last row is there already.
+    pub(super) fn finish_stop<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        grid: &[f64],
+        gi: usize,
+        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
+    ) -> Result<(), SolverError> {
+        self.stopped = true;
+        let on_grid = gi > 0 && grid[gi - 1] == self.t;
+        if !on_grid && !hand_row(sys, &mut self.ev, &mut self.blend, self.t, &self.x, output) {
+            return Err(self.error(SolverErrorKind::Stopped));
+        }
+        Ok(())
+    }
+}
+}
+pub mod remedies {
+//! What the driver does when a step fails, and when the method in use
+//! should change.
+//!
+//! Failure policy: when the step size falls below the round-off limit, the
+//! remedies of [`super::super::recovery`] are tried before the run reports
+//! the failure. A step that meets a non-finite value at a switching point
+//! (a law undefined past its switch in the frozen mode) restarts there
+//! ([`Integrator::restart_at_surface`]) instead of shrinking towards it.
+//! `auto` starts on [`super::super::choose_method`]'s method and, on DOPRI5,
+//! switches to its stiff method when Hairer's test finds the problem stiff.
+//!
+//! No allocation. This file must not use any external crate, `crate::` path
+//! or `unsafe`: it is pasted verbatim into generated code.
+
+use super::super::events::RowBlend;
+use super::super::restart::surface_restart;
+use super::super::{Failure, Method, OdeSystem, SolverError, SolverErrorKind};
+use super::{emit, hand_row, Failures, Integrator};
+
+/// Failures on a non-finite value at one point before a switching function
+/// that sits on its surface is put on hold.
+const NONFINITE_HOLD: u32 = 3;
+
+impl Integrator {
+    /// After an attempt of size `h` from `t` failed with `fail`: counted,
+    /// recorded in `fails`, and `h_retry` the next proposal. On a
+    /// non-finite value in a run with switching functions that recovers,
+    /// the run steps to the switching point instead of shrinking towards it
+    /// ([`Integrator::restart_at_surface`]), or, when the failure repeats at
+    /// one point, holds the functions that sit on their surface
+    /// ([`Integrator::hold_at_surface`]); either clears `fails`.
+    pub(super) fn after_failure<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        h: f64,
+        fail: Failure,
+        h_retry: f64,
+        fails: &mut Failures,
+        grid: &[f64],
+        gi: &mut usize,
+        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
+    ) -> Result<(), SolverError> {
+        self.ev.stats.rejected += 1;
+        fails.record(fail, h);
+        self.h = h_retry;
+        let recover = self.opts.recover || self.auto;
+        if matches!(fail, Failure::NonFinite(_)) && self.ns > 0 && recover {
+            let repeated = self.rec.nonfinite_at(t, self.span) >= NONFINITE_HOLD;
+            let restarted = self
+                .restart_at_surface(sys, h, grid, gi, output)
+                .map_err(|kind| self.error(kind))?;
+            if restarted || (repeated && self.hold_at_surface(sys, h)) {
+                *fails = Failures::none();
+            }
+        }
+        Ok(())
+    }
+
+    /// Makes `m` the method in use from a fresh start.
+    pub(super) fn switch_method(&mut self, m: Method) {
+        if self.methods.switch_to(m) {
+            self.stiffness.reset();
+            self.h = 0.0;
+            self.h0_pending = None;
+        }
+    }
+
+    /// The remedies of [`super::super::recovery`] at a point where the step size
+    /// collapsed (`h_fail`: the first step size that failed there). `Err`:
+    /// every remedy has been tried; the run reports `last`.
+    pub(super) fn recover<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        h_fail: f64,
+        last: Failure,
+        grid: &[f64],
+        gi: &mut usize,
+        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
+    ) -> Result<(), SolverErrorKind> {
+        let kind = last.kind();
+        if !(self.opts.recover || self.auto) {
+            return Err(kind);
+        }
+        self.rec.fail_at(self.t, self.span, self.methods.active());
+        if self.ns > 0 && self.rec.take_surface() {
+            let s_max = h_fail.max(1e3 * self.h_min(self.t));
+            if self.restart_at_surface(sys, s_max, grid, gi, output)? {
+                return Ok(());
+            }
+        }
+        if self.rec.take_fresh() {
+            self.recovery.fresh_restarts += 1;
+            self.methods.reset();
+            self.h = 0.0;
+            self.h0_pending = None;
+            return Ok(());
+        }
+        let methods = &self.methods;
+        match self.rec.next_method(methods.active(), |m| methods.has(m)) {
+            Some(m) => {
+                self.recovery.fallbacks += 1;
+                if self.methods.active() == self.rec.primary {
+                    self.rec.start_fallback();
+                }
+                self.switch_method(m);
+                if m == self.rec.primary {
+                    self.rec.end_fallback();
+                }
+                Ok(())
+            }
+            None => Err(kind),
+        }
+    }
+
+    /// The switching-point restart of [`surface_restart`] from the current
+    /// state within `s_max`: on success the state is at the crossing (the
+    /// rows on the way emitted), the modes set there (through the Zeno
+    /// guard) and the method restarted.
+    fn restart_at_surface<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        s_max: f64,
+        grid: &[f64],
+        gi: &mut usize,
+        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
+    ) -> Result<bool, SolverErrorKind> {
+        let found = surface_restart(
+            sys,
+            &mut self.ev,
+            self.t,
+            &self.x,
+            s_max,
+            self.opts.rtol,
+            &self.opts.atol,
+            &self.g,
+            &mut self.g_tmp,
+            &self.zeno,
+            &mut self.scratch,
+            &mut self.xr,
+        );
+        let Some((s, d)) = found else {
+            return Ok(false);
+        };
+        self.recovery.surface_restarts += 1;
+        self.ev.stats.events += 1;
+        let t_c = self.t + s + d;
+        if let Err(kind) = self.emit_restart(sys, s, t_c, grid, gi, output) {
+            if kind == SolverErrorKind::Stopped {
+                self.move_to_xr(t_c);
+            }
+            return Err(kind);
+        }
+        self.log.step(self.methods.active(), self.t, t_c);
+        self.move_to_xr(t_c);
+        self.grow_tolerances();
+        self.g.copy_from_slice(&self.g_tmp);
+        self.modes_after_restart(t_c);
+        self.methods.reset();
+        self.h = 0.0;
+        Ok(true)
+    }
+
+    /// The rows on the way of a switching-point restart that reached the
+    /// surface at `t() + s` and ends at `t_c` (state `xr`): the restart's
+    /// Euler line `x + (tau - t) f0` (within the tolerance by its error
+    /// test) to the surface, then the move off it along the new modes'
+    /// field `f1`. The next step starts at `t_c`; its dense output does not
+    /// reach back before it.
+    fn emit_restart<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        s: f64,
+        t_c: f64,
+        grid: &[f64],
+        gi: &mut usize,
+        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
+    ) -> Result<(), SolverErrorKind> {
+        let (t, x, sc) = (self.t, &self.x, &self.scratch);
+        let line = &mut |tau: f64, out: &mut [f64]| {
+            for i in 0..out.len() {
+                out[i] = if tau <= t + s {
+                    x[i] + (tau - t) * sc.f0[i]
+                } else {
+                    sc.x_c[i] + (tau - t - s) * sc.f1[i]
+                };
+            }
+        };
+        let (ev, blend) = (&mut self.ev, &mut self.blend);
+        emit(
+            line,
+            t_c,
+            &self.xr,
+            grid,
+            gi,
+            &mut self.ybuf,
+            &mut |t, x| hand_row(sys, ev, blend, t, x, output),
+        )
+    }
+
+    /// The modes a switching-point restart found (`scratch.new_modes`),
+    /// set at `t_c` through the Zeno guard. A restart that sends a function
+    /// straight back to the mode it left at the event just before: the two
+    /// modes hand the state to each other on the surface (a side's law
+    /// undefined beside it). The function is held there instead of looping.
+    fn modes_after_restart(&mut self, t_c: f64) {
+        let event = self.ev.stats.events;
+        for k in 0..self.ns {
+            let new = self.scratch.new_modes[k];
+            if new == self.ev.modes[k] {
+                continue;
+            }
+            let back = new == self.left_mode[k] && self.left_event[k].wrapping_add(1) == event;
+            if back && !self.zeno.is_held(k) {
+                self.zeno.hold(k, t_c);
+                self.ev.set_mode(k, 0);
+                self.ev.stats.zeno_holds += 1;
+                self.recovery.surface_holds += 1;
+                self.left_event[k] = usize::MAX;
+                self.looped[k] = true;
+            } else {
+                self.set_mode(k, new, t_c);
+            }
+        }
+    }
+
+    /// Puts on Zeno hold every switching function that sits on its surface:
+    /// `|g_k|` at most its change along the Euler line over `h` (also when
+    /// both are 0). `true` if one was held (the method is then restarted).
+    fn hold_at_surface<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, h: f64) -> bool {
+        let t = self.t;
+        if self.ev.rhs(sys, t, &self.x, &mut self.scratch.f0).is_err() {
+            return false;
+        }
+        for i in 0..self.n {
+            self.scratch.y[i] = self.x[i] + h * self.scratch.f0[i];
+        }
+        sys.switches(t + h, &self.scratch.y, &mut self.g_tmp);
+        let mut held = false;
+        for k in 0..self.ns {
+            let on_surface = self.g[k].abs() <= (self.g_tmp[k] - self.g[k]).abs();
+            if !self.zeno.is_held(k) && self.ev.modes[k] != 0 && on_surface {
+                self.zeno.hold(k, t);
+                self.ev.set_mode(k, 0);
+                self.ev.stats.zeno_holds += 1;
+                self.recovery.surface_holds += 1;
+                held = true;
+            }
+        }
+        if held {
+            self.methods.reset();
+            self.h = 0.0;
+        }
+        held
+    }
+
+    /// After an accepted step of the method in use: the end of a fallback
+    /// stretch, and the stiffness test of DOPRI5.
+    pub(super) fn after_accepted(&mut self) {
+        let active = self.methods.active();
+        let on_primary = active == self.rec.primary;
+        if self.rec.accepted(on_primary) {
+            let primary = self.rec.primary;
+            self.switch_method(primary);
+            return;
+        }
+        let Some(h_lambda) = self.methods.stiffness() else {
+            return;
+        };
+        if self.stiffness.check(h_lambda) {
+            self.found_stiff(false);
+        }
+    }
+
+    /// After an event: DOPRI5 stepping from crossing to crossing has found
+    /// the problem stiff (see [`Stiffness`]).
+    pub(super) fn after_event(&mut self) {
+        if self.methods.stiffness().is_some() && self.stiffness.event() {
+            self.found_stiff(true);
+        }
+    }
+
+    /// DOPRI5 found the problem stiff: from a fallback stretch back to the
+    /// run's method; under `auto`, to its stiff method for good; and when it
+    /// chatters (`chatter`) on a run of DOPRI5 with recovery on, to a stiff
+    /// method for a stretch.
+    fn found_stiff(&mut self, chatter: bool) {
+        let chosen = !self.auto && self.rec.primary == Method::Dopri5;
+        if chosen && self.stiff_found.is_none() {
+            let state = self.methods.stiff_state(self.opts.rtol, &self.opts.atol);
+            self.stiff_found = state.map(|i| (self.t, i));
+        }
+        if self.methods.active() != self.rec.primary {
+            self.rec.end_fallback();
+            let primary = self.rec.primary;
+            self.switch_method(primary);
+        } else if self.auto && self.methods.has(self.stiff_choice) {
+            self.recovery.stiffness_switches += 1;
+            self.rec.primary = self.stiff_choice;
+            let m = self.stiff_choice;
+            self.switch_method(m);
+        } else if chatter && self.opts.recover {
+            self.rec.fail_at(self.t, self.span, Method::Dopri5);
+            let methods = &self.methods;
+            if let Some(m) = self.rec.next_method(Method::Dopri5, |m| methods.has(m)) {
+                self.recovery.fallbacks += 1;
+                self.rec.start_fallback();
+                self.switch_method(m);
+            }
+        }
+    }
+}
+}
 
 use super::events::{self, RowBlend, Zeno};
 use super::linear::{Structure, TooLarge};
 use super::methods::Methods;
 use super::recovery::{MethodLog, Recovery, RecoveryStats, Stiffness};
-use super::restart::{starting_step, surface_restart, Scratch};
+use super::restart::{starting_step, Scratch};
 use super::{
     choose_method, stiff_method, tolerance, Eval, Failure, Method, OdeSystem, SolverError,
     SolverErrorKind, SolverOptions, Stats, StepOutcome,
 };
-
-/// Failures on a non-finite value at one point before a switching function
-/// that sits on its surface is put on hold.
-const NONFINITE_HOLD: u32 = 3;
 
 /// A reusable integrator: the current `(t, x)`, modes, method workspaces and
 /// step-size proposal persist between calls of [`Integrator::advance_to`].
@@ -3878,6 +4568,62 @@ fn hand_row<S: OdeSystem + ?Sized>(
     output(t, x, blend)
 }
 
+/// Checks the arguments of [`Integrator::new`]: `x0` and the tolerances of
+/// length `n`, finite and positive where they must be, and `t0 <= t_end`
+/// both finite.
+fn check_start(
+    n: usize,
+    t0: f64,
+    x0: &[f64],
+    t_end: f64,
+    opts: &SolverOptions,
+) -> Result<(), SolverError> {
+    if x0.len() != n {
+        return Err(invalid("x0 length differs from n_states()", t0, x0));
+    }
+    if opts.atol.len() != n {
+        return Err(invalid("atol length differs from n_states()", t0, x0));
+    }
+    if !(opts.atol_growth.is_empty() || opts.atol_growth.len() == n) {
+        return Err(invalid(
+            "atol_growth must be empty or of length n_states()",
+            t0,
+            x0,
+        ));
+    }
+    if !(opts.rtol > 0.0 && opts.rtol.is_finite()) {
+        return Err(invalid("rtol must be positive and finite", t0, x0));
+    }
+    if opts.atol.iter().any(|a| !(a.is_finite() && *a >= 0.0))
+        || opts
+            .atol_growth
+            .iter()
+            .any(|a| !(a.is_finite() && *a >= 0.0))
+    {
+        return Err(invalid("atol entries must be finite and >= 0", t0, x0));
+    }
+    if opts.h_max.is_nan() || opts.h_max <= 0.0 || opts.max_steps == 0 {
+        return Err(invalid("h_max and max_steps must be positive", t0, x0));
+    }
+    // One condition, not a nested `if let`: emitted code is linted
+    // under edition 2024 too, where clippy wants that collapsed into a
+    // let chain, which edition 2021 does not have.
+    if opts.h0.is_some_and(|h0| !(h0 > 0.0 && h0.is_finite())) {
+        return Err(invalid("h0 must be positive and finite", t0, x0));
+    }
+    if !t0.is_finite() || !t_end.is_finite() || t_end < t0 {
+        return Err(invalid(
+            "t0 and t_end must be finite with t_end >= t0",
+            t0,
+            x0,
+        ));
+    }
+    if x0.iter().any(|v| !v.is_finite()) {
+        return Err(invalid("x0 must be finite", t0, x0));
+    }
+    Ok(())
+}
+
 impl Integrator {
     /// Prepares an integration from `(t0, x0)`. `t_end` is the intended end
     /// (it sizes the Auto stiffness test, the Zeno window `1e-9 * (t_end -
@@ -3893,49 +4639,7 @@ impl Integrator {
     ) -> Result<Self, SolverError> {
         let n = sys.n_states();
         let ns = sys.n_switches();
-        if x0.len() != n {
-            return Err(invalid("x0 length differs from n_states()", t0, x0));
-        }
-        if opts.atol.len() != n {
-            return Err(invalid("atol length differs from n_states()", t0, x0));
-        }
-        if !(opts.atol_growth.is_empty() || opts.atol_growth.len() == n) {
-            return Err(invalid(
-                "atol_growth must be empty or of length n_states()",
-                t0,
-                x0,
-            ));
-        }
-        if !(opts.rtol > 0.0 && opts.rtol.is_finite()) {
-            return Err(invalid("rtol must be positive and finite", t0, x0));
-        }
-        if opts.atol.iter().any(|a| !(a.is_finite() && *a >= 0.0))
-            || opts
-                .atol_growth
-                .iter()
-                .any(|a| !(a.is_finite() && *a >= 0.0))
-        {
-            return Err(invalid("atol entries must be finite and >= 0", t0, x0));
-        }
-        if opts.h_max.is_nan() || opts.h_max <= 0.0 || opts.max_steps == 0 {
-            return Err(invalid("h_max and max_steps must be positive", t0, x0));
-        }
-        // One condition, not a nested `if let`: emitted code is linted
-        // under edition 2024 too, where clippy wants that collapsed into a
-        // let chain, which edition 2021 does not have.
-        if opts.h0.is_some_and(|h0| !(h0 > 0.0 && h0.is_finite())) {
-            return Err(invalid("h0 must be positive and finite", t0, x0));
-        }
-        if !t0.is_finite() || !t_end.is_finite() || t_end < t0 {
-            return Err(invalid(
-                "t0 and t_end must be finite with t_end >= t0",
-                t0,
-                x0,
-            ));
-        }
-        if x0.iter().any(|v| !v.is_finite()) {
-            return Err(invalid("x0 must be finite", t0, x0));
-        }
+        check_start(n, t0, x0, t_end, opts)?;
         let mut g = vec![0.0; ns];
         if ns > 0 {
             sys.switches(t0, x0, &mut g);
@@ -4126,246 +4830,6 @@ impl Integrator {
         1e-14 * t.abs().max(self.span)
     }
 
-    /// Makes `m` the method in use from a fresh start.
-    fn switch_method(&mut self, m: Method) {
-        if self.methods.switch_to(m) {
-            self.stiffness.reset();
-            self.h = 0.0;
-            self.h0_pending = None;
-        }
-    }
-
-    /// The remedies of [`super::recovery`] at a point where the step size
-    /// collapsed (`h_fail`: the first step size that failed there). `Err`:
-    /// every remedy has been tried; the run reports `last`.
-    fn recover<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        h_fail: f64,
-        last: Failure,
-        grid: &[f64],
-        gi: &mut usize,
-        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
-    ) -> Result<(), SolverErrorKind> {
-        let kind = last.kind();
-        if !(self.opts.recover || self.auto) {
-            return Err(kind);
-        }
-        self.rec.fail_at(self.t, self.span, self.methods.active());
-        if self.ns > 0 && self.rec.take_surface() {
-            let s_max = h_fail.max(1e3 * self.h_min(self.t));
-            if self.restart_at_surface(sys, s_max, grid, gi, output)? {
-                return Ok(());
-            }
-        }
-        if self.rec.take_fresh() {
-            self.recovery.fresh_restarts += 1;
-            self.methods.reset();
-            self.h = 0.0;
-            self.h0_pending = None;
-            return Ok(());
-        }
-        let methods = &self.methods;
-        match self.rec.next_method(methods.active(), |m| methods.has(m)) {
-            Some(m) => {
-                self.recovery.fallbacks += 1;
-                if self.methods.active() == self.rec.primary {
-                    self.rec.start_fallback();
-                }
-                self.switch_method(m);
-                if m == self.rec.primary {
-                    self.rec.end_fallback();
-                }
-                Ok(())
-            }
-            None => Err(kind),
-        }
-    }
-
-    /// The switching-point restart of [`surface_restart`] from the current
-    /// state within `s_max`: on success the state is at the crossing, the
-    /// modes set there (through the Zeno guard) and the method restarted.
-    fn restart_at_surface<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        s_max: f64,
-        grid: &[f64],
-        gi: &mut usize,
-        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
-    ) -> Result<bool, SolverErrorKind> {
-        let found = surface_restart(
-            sys,
-            &mut self.ev,
-            self.t,
-            &self.x,
-            s_max,
-            self.opts.rtol,
-            &self.opts.atol,
-            &self.g,
-            &mut self.g_tmp,
-            &self.zeno,
-            &mut self.scratch,
-            &mut self.xr,
-        );
-        let Some((s, d)) = found else {
-            return Ok(false);
-        };
-        self.recovery.surface_restarts += 1;
-        self.ev.stats.events += 1;
-        let t_c = self.t + s + d;
-        // The rows on the way: the restart's Euler line `x + (tau - t) f0`
-        // (within the tolerance by its error test) to the surface, then the
-        // move off it along the new modes' field `f1`. The next step starts
-        // at `t_c`; its dense output does not reach back before it.
-        let (t, x, sc) = (self.t, &self.x, &self.scratch);
-        let line = &mut |tau: f64, out: &mut [f64]| {
-            for i in 0..out.len() {
-                out[i] = if tau <= t + s {
-                    x[i] + (tau - t) * sc.f0[i]
-                } else {
-                    sc.x_c[i] + (tau - t - s) * sc.f1[i]
-                };
-            }
-        };
-        let (ev, blend) = (&mut self.ev, &mut self.blend);
-        if let Err(kind) = emit(
-            line,
-            t_c,
-            &self.xr,
-            grid,
-            gi,
-            &mut self.ybuf,
-            &mut |t, x| hand_row(sys, ev, blend, t, x, output),
-        ) {
-            if kind == SolverErrorKind::Stopped {
-                self.t = t_c;
-                self.x.copy_from_slice(&self.xr);
-            }
-            return Err(kind);
-        }
-        self.log.step(self.methods.active(), self.t, t_c);
-        self.t = t_c;
-        self.x.copy_from_slice(&self.xr);
-        tolerance::grow(
-            &mut self.opts.atol,
-            &self.opts.atol_growth,
-            &mut self.peak,
-            &self.x,
-        );
-        self.g.copy_from_slice(&self.g_tmp);
-        let event = self.ev.stats.events;
-        for k in 0..self.ns {
-            let new = self.scratch.new_modes[k];
-            if new == self.ev.modes[k] {
-                continue;
-            }
-            // A restart that sends a function straight back to the mode it
-            // left at the event just before: the two modes hand the state
-            // to each other on the surface (a side's law undefined beside
-            // it). Hold the function there instead of looping.
-            let back = new == self.left_mode[k] && self.left_event[k].wrapping_add(1) == event;
-            if back && !self.zeno.is_held(k) {
-                self.zeno.hold(k, t_c);
-                self.ev.set_mode(k, 0);
-                self.ev.stats.zeno_holds += 1;
-                self.recovery.surface_holds += 1;
-                self.left_event[k] = usize::MAX;
-                self.looped[k] = true;
-            } else {
-                self.set_mode(k, new, t_c);
-            }
-        }
-        self.methods.reset();
-        self.h = 0.0;
-        Ok(true)
-    }
-
-    /// Puts on Zeno hold every switching function that sits on its surface:
-    /// `|g_k|` at most its change along the Euler line over `h` (also when
-    /// both are 0). `true` if one was held (the method is then restarted).
-    fn hold_at_surface<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, h: f64) -> bool {
-        let t = self.t;
-        if self.ev.rhs(sys, t, &self.x, &mut self.scratch.f0).is_err() {
-            return false;
-        }
-        for i in 0..self.n {
-            self.scratch.y[i] = self.x[i] + h * self.scratch.f0[i];
-        }
-        sys.switches(t + h, &self.scratch.y, &mut self.g_tmp);
-        let mut held = false;
-        for k in 0..self.ns {
-            let on_surface = self.g[k].abs() <= (self.g_tmp[k] - self.g[k]).abs();
-            if !self.zeno.is_held(k) && self.ev.modes[k] != 0 && on_surface {
-                self.zeno.hold(k, t);
-                self.ev.set_mode(k, 0);
-                self.ev.stats.zeno_holds += 1;
-                self.recovery.surface_holds += 1;
-                held = true;
-            }
-        }
-        if held {
-            self.methods.reset();
-            self.h = 0.0;
-        }
-        held
-    }
-
-    /// After an accepted step of the method in use: the end of a fallback
-    /// stretch, and the stiffness test of DOPRI5.
-    fn after_accepted(&mut self) {
-        let active = self.methods.active();
-        let on_primary = active == self.rec.primary;
-        if self.rec.accepted(on_primary) {
-            let primary = self.rec.primary;
-            self.switch_method(primary);
-            return;
-        }
-        let Some(h_lambda) = self.methods.stiffness() else {
-            return;
-        };
-        if self.stiffness.check(h_lambda) {
-            self.found_stiff(false);
-        }
-    }
-
-    /// After an event: DOPRI5 stepping from crossing to crossing has found
-    /// the problem stiff (see [`Stiffness`]).
-    fn after_event(&mut self) {
-        if self.methods.stiffness().is_some() && self.stiffness.event() {
-            self.found_stiff(true);
-        }
-    }
-
-    /// DOPRI5 found the problem stiff: from a fallback stretch back to the
-    /// run's method; under `auto`, to its stiff method for good; and when it
-    /// chatters (`chatter`) on a run of DOPRI5 with recovery on, to a stiff
-    /// method for a stretch.
-    fn found_stiff(&mut self, chatter: bool) {
-        let chosen = !self.auto && self.rec.primary == Method::Dopri5;
-        if chosen && self.stiff_found.is_none() {
-            let state = self.methods.stiff_state(self.opts.rtol, &self.opts.atol);
-            self.stiff_found = state.map(|i| (self.t, i));
-        }
-        if self.methods.active() != self.rec.primary {
-            self.rec.end_fallback();
-            let primary = self.rec.primary;
-            self.switch_method(primary);
-        } else if self.auto && self.methods.has(self.stiff_choice) {
-            self.recovery.stiffness_switches += 1;
-            self.rec.primary = self.stiff_choice;
-            let m = self.stiff_choice;
-            self.switch_method(m);
-        } else if chatter && self.opts.recover {
-            self.rec.fail_at(self.t, self.span, Method::Dopri5);
-            let methods = &self.methods;
-            if let Some(m) = self.rec.next_method(Method::Dopri5, |m| methods.has(m)) {
-                self.recovery.fallbacks += 1;
-                self.rec.start_fallback();
-                self.switch_method(m);
-            }
-        }
-    }
-
     /// Advances exactly to `t_end`, calling `output(t, x, blend)` for every time of
     /// `grid` (non-decreasing, within `[t(), t_end]`; a time equal to `t()` is
     /// output with the current state) from the dense output, with exact hits
@@ -4382,20 +4846,7 @@ impl Integrator {
         grid: &[f64],
         output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
     ) -> Result<(), SolverError> {
-        if !t_end.is_finite() || t_end < self.t {
-            return Err(self.error(SolverErrorKind::InvalidInput(
-                "t_end must be finite and >= t",
-            )));
-        }
-        let mut prev = self.t;
-        for &tg in grid {
-            if !(tg >= prev && tg <= t_end) {
-                return Err(self.error(SolverErrorKind::InvalidInput(
-                    "output times must be sorted within [t, t_end]",
-                )));
-            }
-            prev = tg;
-        }
+        self.check_grid(t_end, grid)?;
         let mut gi = 0;
         while gi < grid.len() && grid[gi] == self.t {
             gi += 1;
@@ -4410,93 +4861,22 @@ impl Integrator {
             return Ok(());
         }
         let mut attempts = 0usize;
-        let mut last_fail = Failure::ErrorTest;
-        // The first step size that failed since the last accepted step.
-        let mut h_fail = f64::NAN;
+        let mut fails = Failures::none();
         while self.t < t_end {
+            // The step's limit and size, shortened to land on a limit
+            // near it, or stopped short of a time event.
             let t = self.t;
-            let te = {
-                let tev = sys.time_events();
-                while self.te_idx < tev.len() && tev[self.te_idx] <= t {
-                    self.te_idx += 1;
-                }
-                tev.get(self.te_idx).copied()
-            };
-            let t_lim = te.map_or(t_end, |e| e.min(t_end));
-            let t_lim = if self.ns > 0 {
-                t_lim.min(self.zeno.next_release().max(t))
-            } else {
-                t_lim
-            };
-            let h_min = self.h_min(t);
-            if self.h <= 0.0 {
-                let limit = self.opts.h_max.min(t_lim - t);
-                self.h = match self.h0_pending.take() {
-                    Some(h0) => h0.min(self.opts.h_max),
-                    None => match starting_step(
-                        sys,
-                        &mut self.ev,
-                        t,
-                        &self.x,
-                        self.opts.rtol,
-                        &self.opts.atol,
-                        self.methods.hinit_order(),
-                        limit,
-                        100.0 * h_min,
-                        &mut self.scratch,
-                    ) {
-                        Ok(h) => h,
-                        Err(i) => {
-                            last_fail = Failure::NonFinite(i);
-                            match self.recover(sys, h_min, last_fail, grid, &mut gi, output) {
-                                Ok(()) => continue,
-                                Err(kind) => return Err(self.error(kind)),
-                            }
-                        }
-                    },
-                };
-            }
-            self.h = self.h.min(self.opts.h_max);
-            if self.h.is_nan() || self.h < h_min {
-                let first = if h_fail.is_nan() { h_min } else { h_fail };
-                match self.recover(sys, first, last_fail, grid, &mut gi, output) {
-                    Ok(()) => {
-                        h_fail = f64::NAN;
-                        last_fail = Failure::ErrorTest;
-                        continue;
-                    }
-                    Err(kind) => return Err(self.error(kind)),
-                }
+            let (te, t_lim) = self.step_limit(sys, t_end);
+            if !self.size_step(sys, t_lim, &mut fails, grid, &mut gi, output)? {
+                continue;
             }
             let landing = t + 1.01 * self.h >= t_lim;
+            let time_event = landing && te == Some(t_lim);
             let mut h = if landing { t_lim - t } else { self.h };
-            if landing && te == Some(t_lim) {
-                // Stage times stay strictly before a time event, so that a jump
-                // at it (`t >= te`) is not seen by the step that ends there.
-                while h > 0.0 && t + h >= t_lim {
-                    h = h.next_down();
-                }
+            if time_event {
+                h = before_event(t, h, t_lim);
                 if h <= 0.0 {
-                    // The event is the next floating-point time: step over it
-                    // (a row there has the state as it is).
-                    let x = &self.x;
-                    let same = &mut |_: f64, out: &mut [f64]| out.copy_from_slice(x);
-                    let (ev, blend) = (&mut self.ev, &mut self.blend);
-                    let emitted = emit(
-                        same,
-                        t_lim,
-                        x,
-                        grid,
-                        &mut gi,
-                        &mut self.ybuf,
-                        &mut |t, x| hand_row(sys, ev, blend, t, x, output),
-                    );
-                    self.t = t_lim;
-                    if let Err(kind) = emitted {
-                        return Err(self.error(kind));
-                    }
-                    self.methods.reset();
-                    self.h = 0.0;
+                    self.step_over_event(sys, t_lim, grid, &mut gi, output)?;
                     continue;
                 }
             }
@@ -4504,6 +4884,7 @@ impl Integrator {
                 return Err(self.error(SolverErrorKind::TooManySteps));
             }
             attempts += 1;
+            // The attempt; a failure retries (or recovers) from `t`.
             let outcome = self.methods.step(
                 sys,
                 &mut self.ev,
@@ -4513,39 +4894,14 @@ impl Integrator {
                 self.opts.rtol,
                 &self.opts.atol,
             );
-            let (fail, h_retry) = match outcome {
-                StepOutcome::Accepted { h_next } => (None, h_next),
-                StepOutcome::Rejected { h_next } => (Some(Failure::ErrorTest), h_next),
-                StepOutcome::NonFinite { state } => (Some(Failure::NonFinite(state)), 0.25 * h),
-                StepOutcome::NewtonFailed { h_next } => (Some(Failure::Newton), h_next),
-                StepOutcome::Singular { h_next } => (Some(Failure::Singular), h_next),
-            };
+            let (fail, h_next) = failure_of(outcome, h);
             if let Some(fail) = fail {
-                self.ev.stats.rejected += 1;
-                last_fail = fail;
-                if h_fail.is_nan() {
-                    h_fail = h;
-                }
-                self.h = h_retry;
-                // A law undefined past its switch in the frozen mode: step
-                // to the switching point instead of shrinking towards it.
-                let recover = self.opts.recover || self.auto;
-                if matches!(fail, Failure::NonFinite(_)) && self.ns > 0 && recover {
-                    let repeated = self.rec.nonfinite_at(t, self.span) >= NONFINITE_HOLD;
-                    let restarted = match self.restart_at_surface(sys, h, grid, &mut gi, output) {
-                        Ok(r) => r,
-                        Err(kind) => return Err(self.error(kind)),
-                    };
-                    if restarted || (repeated && self.hold_at_surface(sys, h)) {
-                        last_fail = Failure::ErrorTest;
-                        h_fail = f64::NAN;
-                    }
-                }
+                self.after_failure(sys, t, h, fail, h_next, &mut fails, grid, &mut gi, output)?;
                 continue;
             }
-            let h_next = h_retry;
-            last_fail = Failure::ErrorTest;
-            h_fail = f64::NAN;
+            // Accepted: events at its end cut it short, the terminal
+            // condition ends the run; otherwise the step is taken.
+            fails = Failures::none();
             let t_new = if landing { t_lim } else { t + h };
             if self.ns > 0 {
                 sys.switches(t_new, self.methods.x_new(), &mut self.g_new);
@@ -4558,151 +4914,193 @@ impl Integrator {
                 }
             }
             if sys.stop(t_new, self.methods.x_new()) {
-                let t_s = self.locate_stop(sys, t, t_new)?;
-                // A borrow of the field alone: emitted code is edition 2015, whose
-                // closures capture all of `self`.
-                let (ev, blend) = (&mut self.ev, &mut self.blend);
-                let methods = &self.methods;
-                if let Err(kind) = emit(
-                    &mut |tau, out| methods.dense(tau, out),
-                    t_s,
-                    &self.xr,
-                    grid,
-                    &mut gi,
-                    &mut self.ybuf,
-                    &mut |t, x| hand_row(sys, ev, blend, t, x, output),
-                ) {
-                    return Err(self.error(kind));
-                }
-                self.log.step(self.methods.active(), self.t, t_s);
-                self.t = t_s;
-                self.x.copy_from_slice(&self.xr);
-                self.ev.stats.steps += 1;
-                return self.finish_stop(sys, grid, gi, output);
+                return self.stop_in_step(sys, t, t_new, grid, &mut gi, output);
             }
-            let (ev, blend) = (&mut self.ev, &mut self.blend);
-            let methods = &self.methods;
-            let emitted = emit(
-                &mut |tau, out| methods.dense(tau, out),
-                t_new,
-                self.methods.x_new(),
-                grid,
-                &mut gi,
-                &mut self.ybuf,
-                &mut |t, x| hand_row(sys, ev, blend, t, x, output),
-            );
-            if let Err(kind) = emitted {
-                if kind == SolverErrorKind::Stopped {
-                    self.accept(t_new);
-                }
-                return Err(self.error(kind));
-            }
-            self.accept(t_new);
-            self.g.copy_from_slice(&self.g_new);
+            self.take_step(sys, t_new, grid, &mut gi, output)?;
             self.h = if landing { h_next.max(self.h) } else { h_next };
-            // Zeno holds that ended, or whose function left its surface
-            // (see [`Integrator::leaves_surface`]): back to the true sign, so
-            // that its crossings are located again. A hold that ends while
-            // its function still slides is renewed instead: released there,
-            // the mode would chatter across the surface until held again. An early end counts as
-            // an event for the chatter test of DOPRI5 (the function left its
-            // surface as at a crossing).
-            let mut restart = false;
-            let mut left = false;
-            for k in 0..self.ns {
-                if !self.zeno.is_held(k) {
-                    continue;
-                }
-                let expired = self.zeno.expired(k, self.t);
-                if expired && self.zeno.renews(k) && self.still_sliding(sys, k) {
-                    self.zeno.renew(k, self.t);
-                    continue;
-                }
-                let leaves = !expired && self.leaves_surface(sys, k);
-                left |= leaves;
-                if expired || leaves {
-                    self.zeno.release(k);
-                    self.looped[k] = false;
-                    let s = events::sign(self.g[k]);
-                    restart |= s != self.ev.modes[k];
-                    self.ev.set_mode(k, s);
-                }
-            }
-            // A time event: stop, re-read the modes, restart.
-            if landing && te == Some(t_lim) {
-                for k in 0..self.ns {
-                    if !self.zeno.is_held(k) {
-                        let s = events::sign(self.g[k]);
-                        self.ev.set_mode(k, s);
-                    }
-                }
-                restart = true;
-            }
-            if restart {
-                self.methods.reset();
-                self.h = 0.0;
-            }
-            self.after_accepted();
-            if left {
-                self.ev.stats.events += 1;
-                self.after_event();
-            }
+            self.after_step(sys, time_event);
         }
         Ok(())
     }
 
-    /// Whether held switching function `k` has left its surface at the
-    /// current `(t, x)`: it no longer slides (both sides' fields do not push
-    /// towards the surface), unless both sides' fields are finite and `g_k`
-    /// is still within what a change of the state within its tolerance makes
-    /// of it ([`Integrator::within_tolerance`]). That keeps the hold at a
-    /// point the state cannot be told apart from the surface, where the
-    /// sliding test is decided by round-off (a check valve whose flow
-    /// balances a leak `1e-7` Pa past its cracking pressure), so the run
-    /// does not release and re-hold it at every step. Where one side's field
-    /// is not finite (a law undefined past its switch in the frozen mode:
-    /// `sqrt(abs(e))` at `e = 0`), the test cannot tell a sliding point from
-    /// a trajectory passing through the surface, and held there the Newton
-    /// iteration of the implicit methods fails at nearly every step: the
-    /// hold ends.
-    fn leaves_surface<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, k: usize) -> bool {
-        let (a, b) = self.ev.side_rates(sys, self.t, &self.x, &self.g, k);
-        match (a, b) {
-            (Some(a), Some(b)) => !events::sliding(a, b) && !self.within_tolerance(sys, k),
-            // A hold placed on a restart loop stays while the finite side
-            // pushes towards the surface and the state is within tolerance.
-            (Some(a), None) => !(self.looped[k] && a > 0.0 && self.within_tolerance(sys, k)),
-            (None, Some(b)) => !(self.looped[k] && b < 0.0 && self.within_tolerance(sys, k)),
-            _ => true,
+    /// Checks the arguments of [`Integrator::advance_with_output`]: `t_end`
+    /// finite and not before `t()`, the grid sorted within `[t(), t_end]`.
+    fn check_grid(&self, t_end: f64, grid: &[f64]) -> Result<(), SolverError> {
+        if !t_end.is_finite() || t_end < self.t {
+            return Err(self.error(SolverErrorKind::InvalidInput(
+                "t_end must be finite and >= t",
+            )));
         }
-    }
-
-    /// Whether held switching function `k` still slides at the current
-    /// `(t, x)`: both sides' fields are finite and push towards its surface
-    /// ([`events::sliding`]).
-    fn still_sliding<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, k: usize) -> bool {
-        let (a, b) = self.ev.side_rates(sys, self.t, &self.x, &self.g, k);
-        matches!((a, b), (Some(a), Some(b)) if events::sliding(a, b))
-            && self.within_tolerance(sys, k)
-    }
-
-    /// Whether switching function `k` is within its tolerance of its
-    /// surface at the current `(t, x)`: `|g_k|` is at most the change of
-    /// `g_k` that moving every state by its tolerance `atol_i + rtol |x_i|`
-    /// makes (probed all of one sign, then of alternating signs).
-    fn within_tolerance<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, k: usize) -> bool {
-        let (t, x) = (self.t, &self.x);
-        let mut g_tol = 0.0f64;
-        for pass in 0..2 {
-            for i in 0..self.n {
-                let s = self.opts.atol[i] + self.opts.rtol * x[i].abs();
-                let flip = pass == 1 && i % 2 == 1;
-                self.scratch.y[i] = if flip { x[i] - s } else { x[i] + s };
+        let mut prev = self.t;
+        for &tg in grid {
+            if !(tg >= prev && tg <= t_end) {
+                return Err(self.error(SolverErrorKind::InvalidInput(
+                    "output times must be sorted within [t, t_end]",
+                )));
             }
-            sys.switches(t, &self.scratch.y, &mut self.g_tmp);
-            g_tol = g_tol.max((self.g_tmp[k] - self.g[k]).abs());
+            prev = tg;
         }
-        self.g[k].abs() <= g_tol
+        Ok(())
+    }
+
+    /// The next time event after `t()` (`None`: none left) and the time the
+    /// next step may not pass: that event, `t_end`, or the earliest end of a
+    /// Zeno hold.
+    fn step_limit<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, t_end: f64) -> (Option<f64>, f64) {
+        let t = self.t;
+        let tev = sys.time_events();
+        while self.te_idx < tev.len() && tev[self.te_idx] <= t {
+            self.te_idx += 1;
+        }
+        let te = tev.get(self.te_idx).copied();
+        let t_lim = te.map_or(t_end, |e| e.min(t_end));
+        let t_lim = if self.ns > 0 {
+            t_lim.min(self.zeno.next_release().max(t))
+        } else {
+            t_lim
+        };
+        (te, t_lim)
+    }
+
+    /// Sets the size `h` of the next attempt from `t()` towards `t_lim`:
+    /// a fresh start's ([`Integrator::fresh_step`]) when `h` is 0, at most
+    /// `h_max`. Where the field is not finite at a fresh start, or `h` fell
+    /// below the round-off limit, applies the next remedy
+    /// ([`Integrator::recover`], from the first step size that failed) and
+    /// gives `false`: the loop starts over. `Err` when no remedy is left.
+    fn size_step<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t_lim: f64,
+        fails: &mut Failures,
+        grid: &[f64],
+        gi: &mut usize,
+        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
+    ) -> Result<bool, SolverError> {
+        let h_min = self.h_min(self.t);
+        if self.h <= 0.0 {
+            match self.fresh_step(sys, t_lim) {
+                Ok(h) => self.h = h,
+                Err(i) => {
+                    fails.last = Failure::NonFinite(i);
+                    self.recover(sys, h_min, fails.last, grid, gi, output)
+                        .map_err(|kind| self.error(kind))?;
+                    return Ok(false);
+                }
+            }
+        }
+        self.h = self.h.min(self.opts.h_max);
+        if self.h.is_nan() || self.h < h_min {
+            let first = if fails.h_first.is_nan() {
+                h_min
+            } else {
+                fails.h_first
+            };
+            self.recover(sys, first, fails.last, grid, gi, output)
+                .map_err(|kind| self.error(kind))?;
+            *fails = Failures::none();
+            return Ok(false);
+        }
+        Ok(true)
+    }
+
+    /// The first step size of a fresh start towards `t_lim`: `h0` when it
+    /// is pending (given and not used yet), else Hairer's starting step
+    /// ([`starting_step`]). `Err(i)`: the field at `(t, x)` is not finite in
+    /// component `i`.
+    fn fresh_step<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, t_lim: f64) -> Result<f64, usize> {
+        if let Some(h0) = self.h0_pending.take() {
+            return Ok(h0.min(self.opts.h_max));
+        }
+        let t = self.t;
+        let limit = self.opts.h_max.min(t_lim - t);
+        let floor = 100.0 * self.h_min(t);
+        starting_step(
+            sys,
+            &mut self.ev,
+            t,
+            &self.x,
+            self.opts.rtol,
+            &self.opts.atol,
+            self.methods.hinit_order(),
+            limit,
+            floor,
+            &mut self.scratch,
+        )
+    }
+
+    /// Steps over a time event `te` at the next floating-point time after
+    /// `t()`: the rows up to it have the state as it is, and the method
+    /// restarts there.
+    fn step_over_event<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        te: f64,
+        grid: &[f64],
+        gi: &mut usize,
+        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
+    ) -> Result<(), SolverError> {
+        let x = &self.x;
+        let same = &mut |_: f64, out: &mut [f64]| out.copy_from_slice(x);
+        let (ev, blend) = (&mut self.ev, &mut self.blend);
+        let emitted = emit(same, te, x, grid, gi, &mut self.ybuf, &mut |t, x| {
+            hand_row(sys, ev, blend, t, x, output)
+        });
+        self.t = te;
+        if let Err(kind) = emitted {
+            return Err(self.error(kind));
+        }
+        self.methods.reset();
+        self.h = 0.0;
+        Ok(())
+    }
+
+    /// [`emit`] on the dense output of the step just accepted, up to `t_hi`,
+    /// where the state is the step's end (`at_end`) or `xr`.
+    fn emit_step<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t_hi: f64,
+        at_end: bool,
+        grid: &[f64],
+        gi: &mut usize,
+        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
+    ) -> Result<(), SolverErrorKind> {
+        // Borrows of the fields alone: emitted code is edition 2015, whose
+        // closures capture all of `self`.
+        let (ev, blend, methods) = (&mut self.ev, &mut self.blend, &self.methods);
+        let x_hi = if at_end { methods.x_new() } else { &self.xr };
+        emit(
+            &mut |tau, out| methods.dense(tau, out),
+            t_hi,
+            x_hi,
+            grid,
+            gi,
+            &mut self.ybuf,
+            &mut |t, x| hand_row(sys, ev, blend, t, x, output),
+        )
+    }
+
+    /// Takes the step just accepted, to `t_new`: the rows on the way, then
+    /// its end ([`Integrator::accept`]) and the switching functions there
+    /// (`g_new`). A step whose rows the output stopped is still taken.
+    fn take_step<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t_new: f64,
+        grid: &[f64],
+        gi: &mut usize,
+        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
+    ) -> Result<(), SolverError> {
+        if let Err(kind) = self.emit_step(sys, t_new, true, grid, gi, output) {
+            if kind == SolverErrorKind::Stopped {
+                self.accept(t_new);
+            }
+            return Err(self.error(kind));
+        }
+        self.accept(t_new);
+        self.g.copy_from_slice(&self.g_new);
+        Ok(())
     }
 
     /// Takes the state at the end of the step just accepted (to `t_new`):
@@ -4712,6 +5110,18 @@ impl Integrator {
         self.t = t_new;
         self.x.copy_from_slice(self.methods.x_new());
         self.ev.stats.steps += 1;
+        self.grow_tolerances();
+    }
+
+    /// Makes `xr` the state, at time `t`.
+    fn move_to_xr(&mut self, t: f64) {
+        self.t = t;
+        self.x.copy_from_slice(&self.xr);
+    }
+
+    /// Grows each state's absolute tolerance with the magnitude it has
+    /// reached ([`tolerance::grow`]).
+    fn grow_tolerances(&mut self) {
         tolerance::grow(
             &mut self.opts.atol,
             &self.opts.atol_growth,
@@ -4720,213 +5130,85 @@ impl Integrator {
         );
     }
 
-    /// Checks the signs at the end of the step just accepted by the method
-    /// (`g_new` at `t_new`). Returns `Ok(true)` if an event was handled (the
-    /// step was discarded or cut short and the method restarted).
-    fn handle_events<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        t_new: f64,
-        grid: &[f64],
-        gi: &mut usize,
-        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
-    ) -> Result<bool, SolverError> {
-        let ns = self.ns;
-        let mut any = false;
-        let mut from_zero = false;
-        for k in 0..ns {
-            if !self.zeno.is_held(k) && events::crossed(self.ev.modes[k], self.g_new[k]) {
-                any = true;
-                from_zero |= self.ev.modes[k] == 0;
-            }
-        }
-        if !any {
-            return Ok(false);
-        }
-        self.ev.stats.events += 1;
-        let t_a = self.t;
-        if from_zero {
-            // Mode 0 at the step start and non-zero now: an event at t_a.
-            for k in 0..ns {
-                if !self.zeno.is_held(k) && self.ev.modes[k] == 0 {
-                    let s = events::sign(self.g_new[k]);
-                    if s != 0 {
-                        self.set_mode(k, s, t_a);
-                    }
+    /// After a step taken: the Zeno holds reviewed
+    /// ([`Integrator::release_holds`]); at a time event (`time_event`) the
+    /// modes read again; the method restarted when a mode changed or at a
+    /// time event; then the end of a fallback and the stiffness test
+    /// ([`Integrator::after_accepted`]). A function that left its surface
+    /// counts as an event for the chatter test of DOPRI5 (as at a
+    /// crossing).
+    fn after_step<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, time_event: bool) {
+        let (mut restart, left) = self.release_holds(sys);
+        if time_event {
+            for k in 0..self.ns {
+                if !self.zeno.is_held(k) {
+                    let s = events::sign(self.g[k]);
+                    self.ev.set_mode(k, s);
                 }
             }
+            restart = true;
+        }
+        if restart {
             self.methods.reset();
             self.h = 0.0;
-            return Ok(true);
         }
-        // The earliest crossing among the mismatched functions.
-        let tol = events::root_tolerance(t_a, t_new);
-        let mut t_r = t_new;
-        for k in 0..ns {
-            let m = self.ev.modes[k] as f64;
-            if self.zeno.is_held(k) || !events::crossed(self.ev.modes[k], self.g_new[k]) {
-                continue;
-            }
-            let phi_a = m * self.g[k];
-            let phi_r = if t_r == t_new {
-                m * self.g_new[k]
-            } else {
-                self.methods.dense(t_r, &mut self.xr);
-                sys.switches(t_r, &self.xr, &mut self.g_tmp);
-                m * self.g_tmp[k]
-            };
-            if phi_r > 0.0 {
-                continue; // crosses only after the current earliest one
-            }
-            if phi_a.is_nan() || phi_a <= 0.0 {
-                t_r = t_a;
-                break;
-            }
-            let core = &self.methods;
-            let xr = &mut self.xr;
-            let g_tmp = &mut self.g_tmp;
-            t_r = events::locate(
-                |tau| {
-                    core.dense(tau, xr);
-                    sys.switches(tau, xr, g_tmp);
-                    m * g_tmp[k]
-                },
-                t_a,
-                phi_a,
-                t_r,
-                phi_r,
-                tol,
-            );
+        self.after_accepted();
+        if left {
+            self.ev.stats.events += 1;
+            self.after_event();
         }
-        // The state at t_r: the accepted step end, or interpolated.
-        if t_r == t_new {
-            self.xr.copy_from_slice(self.methods.x_new());
-        } else {
-            self.methods.dense(t_r, &mut self.xr);
-        }
-        if let Some(i) = self.xr.iter().position(|v| !v.is_finite()) {
-            return Err(self.error(SolverErrorKind::NonFinite { state: i }));
-        }
-        let stepped = t_r > t_a;
-        if stepped {
-            let (ev, blend) = (&mut self.ev, &mut self.blend);
-            let methods = &self.methods;
-            if let Err(kind) = emit(
-                &mut |tau, out| methods.dense(tau, out),
-                t_r,
-                &self.xr,
-                grid,
-                gi,
-                &mut self.ybuf,
-                &mut |t, x| hand_row(sys, ev, blend, t, x, output),
-            ) {
-                if kind == SolverErrorKind::Stopped {
-                    self.t = t_r;
-                    self.x.copy_from_slice(&self.xr);
-                }
-                return Err(self.error(kind));
-            }
-            self.ev.stats.steps += 1;
-            self.log.step(self.methods.active(), t_a, t_r);
-        }
-        self.t = t_r;
-        self.x.copy_from_slice(&self.xr);
-        tolerance::grow(
-            &mut self.opts.atol,
-            &self.opts.atol_growth,
-            &mut self.peak,
-            &self.x,
-        );
-        sys.switches(t_r, &self.x, &mut self.g);
-        for k in 0..ns {
-            let mode = self.ev.modes[k];
-            if self.zeno.is_held(k) {
-                continue;
-            }
-            // The side at t_r, or, for a function exactly 0 there, the side
-            // the step went on to.
-            let s = if events::crossed(mode, self.g[k]) {
-                events::sign(self.g[k])
-            } else if self.g[k] == 0.0 && events::crossed(mode, self.g_new[k]) {
-                events::sign(self.g_new[k])
-            } else {
-                continue;
-            };
-            self.set_mode(k, s, t_r);
-        }
-        self.methods.reset();
-        self.h = 0.0;
-        if stepped {
-            self.after_accepted();
-        }
-        Ok(true)
     }
+}
 
-    /// The first time in `(t_a, t_b]` where the terminal condition holds
-    /// (it holds at `t_b`), by bisection of its truth on the dense output
-    /// of the step just accepted; the state there is left in `xr`.
-    fn locate_stop<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        t_a: f64,
-        t_b: f64,
-    ) -> Result<f64, SolverError> {
-        let core = &self.methods;
-        let xr = &mut self.xr;
-        let t_s = events::locate(
-            |tau| {
-                core.dense(tau, xr);
-                if sys.stop(tau, xr) {
-                    -1.0
-                } else {
-                    1.0
-                }
-            },
-            t_a,
-            1.0,
-            t_b,
-            -1.0,
-            events::root_tolerance(t_a, t_b),
-        );
-        if t_s == t_b {
-            self.xr.copy_from_slice(self.methods.x_new());
-        } else {
-            self.methods.dense(t_s, &mut self.xr);
-        }
-        match self.xr.iter().position(|v| !v.is_finite()) {
-            Some(i) => Err(self.error(SolverErrorKind::NonFinite { state: i })),
-            None => Ok(t_s),
+/// What failed since the last accepted step: the last failure (what the
+/// run reports when every remedy fails) and the first step size that
+/// failed (NaN: none yet), where the remedies start.
+#[derive(Debug, Clone, Copy)]
+struct Failures {
+    last: Failure,
+    h_first: f64,
+}
+
+impl Failures {
+    /// No failure yet.
+    fn none() -> Self {
+        Failures {
+            last: Failure::ErrorTest,
+            h_first: f64::NAN,
         }
     }
 
-    /// Ends the run at the current `(t, x)` for the terminal condition: a
-    /// last row there unless the grid's last row is there already.
-    fn finish_stop<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        grid: &[f64],
-        gi: usize,
-        output: &mut dyn FnMut(f64, &[f64], &RowBlend) -> bool,
-    ) -> Result<(), SolverError> {
-        self.stopped = true;
-        let on_grid = gi > 0 && grid[gi - 1] == self.t;
-        if !on_grid && !hand_row(sys, &mut self.ev, &mut self.blend, self.t, &self.x, output) {
-            return Err(self.error(SolverErrorKind::Stopped));
+    /// A failed attempt of step size `h`.
+    fn record(&mut self, fail: Failure, h: f64) {
+        self.last = fail;
+        if self.h_first.is_nan() {
+            self.h_first = h;
         }
-        Ok(())
     }
+}
 
-    /// Sets mode `k` to `s` at an event at time `t`, through the Zeno guard.
-    fn set_mode(&mut self, k: usize, s: i8, t: f64) {
-        self.left_mode[k] = self.ev.modes[k];
-        self.left_event[k] = self.ev.stats.events;
-        if self.zeno.record(k, t) {
-            self.ev.set_mode(k, 0);
-            self.ev.stats.zeno_holds += 1;
-        } else {
-            self.ev.set_mode(k, s);
-        }
+/// A step's outcome as the failure it is (`None`: accepted) and the step
+/// size to go on with: the method's proposal, or a quarter of `h` after a
+/// non-finite value.
+fn failure_of(outcome: StepOutcome, h: f64) -> (Option<Failure>, f64) {
+    match outcome {
+        StepOutcome::Accepted { h_next } => (None, h_next),
+        StepOutcome::Rejected { h_next } => (Some(Failure::ErrorTest), h_next),
+        StepOutcome::NonFinite { state } => (Some(Failure::NonFinite(state)), 0.25 * h),
+        StepOutcome::NewtonFailed { h_next } => (Some(Failure::Newton), h_next),
+        StepOutcome::Singular { h_next } => (Some(Failure::Singular), h_next),
     }
+}
+
+/// The step from `t` of at most `h` whose stage times all stay strictly
+/// before the time event `te`, so that a jump at it (`t >= te`) is not seen
+/// by the step that ends there: 0 or less when `te` is the next
+/// floating-point time after `t`.
+fn before_event(t: f64, mut h: f64, te: f64) -> f64 {
+    while h > 0.0 && t + h >= te {
+        h = h.next_down();
+    }
+    h
 }
 
 /// Integrates from `(t0, x0)` and calls `output(t, x)` at every time of
@@ -5875,7 +6157,7 @@ pub mod radau5 {
 //! predictive step-size control and the collocation-polynomial dense output.
 //!
 //! Dense, banded or sparse linear algebra (`linear.rs`). One call of
-//! [`Radau5::step`] attempts one step; the driver in `mod.rs` owns the time,
+//! [`Radau5::step`] attempts one step; the driver (`driver/`) owns the time,
 //! limits and events. No allocation after `new`. This file must not use any
 //! external crate, `crate::` path or `unsafe`: it is pasted verbatim into
 //! generated code.
@@ -6289,7 +6571,11 @@ impl Radau5 {
         mult.min(1.0) * err.powf(-0.25)
     }
 
-    /// Attempts one step of size `h` from `(t, x)`.
+    /// Attempts one step of size `h` from `(t, x)`: the stages solved by
+    /// the simplified Newton iteration ([`Radau5::converge`], checked
+    /// beside a switch by [`Radau5::recheck_at_end`]), the error estimated
+    /// ([`Radau5::error_estimate`]), and the step accepted
+    /// ([`Radau5::accept`]) or rejected with Gustafsson's proposal.
     pub fn step<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &mut S,
@@ -6301,10 +6587,50 @@ impl Radau5 {
         atol: &[f64],
     ) -> StepOutcome {
         let n = self.n;
+        if let Err(i) = self.prepare(sys, ev, t, x, rtol, atol) {
+            return StepOutcome::NonFinite { state: i };
+        }
+        let tol = (10.0 * f64::EPSILON / rtol).max(0.03f64.min(rtol.sqrt()));
+        let (iters, rate) = match self.converge(sys, ev, t, x, h, tol) {
+            Ok(first) => match self.recheck_at_end(sys, ev, t, x, h, tol, first) {
+                Ok(solved) => solved,
+                Err(outcome) => return outcome,
+            },
+            Err(outcome) => return outcome,
+        };
+        for i in 0..n {
+            self.ynew[i] = x[i] + self.z[2 * n + i];
+        }
+        let err = self.error_estimate(sys, ev, t, x, h, rtol, atol);
+        if !err.is_finite() {
+            self.rejected = true;
+            return StepOutcome::non_finite_in(&self.ynew);
+        }
+        let safety = 0.9 * (2 * NEWTON_MAXITER + 1) as f64 / (2 * NEWTON_MAXITER + iters) as f64;
+        if err > 1.0 {
+            let factor = self.predict(h, err);
+            self.rejected = true;
+            return StepOutcome::Rejected {
+                h_next: h * (safety * factor).max(FAC_MIN),
+            };
+        }
+        self.accept(t, x, h, err, rate, safety)
+    }
+
+    /// The step start `(t, x)`: `f0` and the Jacobian there unless kept,
+    /// and the error weights `scale`. `Err(i)`: `f0` is not finite in
+    /// component `i`.
+    fn prepare<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        rtol: f64,
+        atol: &[f64],
+    ) -> Result<(), usize> {
         if !self.f0_ok {
-            if let Err(i) = ev.rhs(sys, t, x, &mut self.f0) {
-                return StepOutcome::NonFinite { state: i };
-            }
+            ev.rhs(sys, t, x, &mut self.f0)?;
             self.f0_ok = true;
         }
         if !self.jac_ok {
@@ -6313,65 +6639,124 @@ impl Radau5 {
             self.jac_fresh = true;
             self.lu_h = f64::NAN;
         }
-        for i in 0..n {
+        for i in 0..self.n {
             self.scale[i] = atol[i] + x[i].abs() * rtol;
         }
-        let tol = (10.0 * f64::EPSILON / rtol).max(0.03f64.min(rtol.sqrt()));
-        let (mut iters, mut rate) = loop {
-            if self.lu_h != h && !self.factor(h, ev) {
-                self.rejected = true;
-                return StepOutcome::Singular { h_next: 0.5 * h };
+        Ok(())
+    }
+
+    /// The stages' starting values: the last step's collocation polynomial
+    /// extrapolated to this step's stage times (zero without one, or where
+    /// it is not finite).
+    fn start_stages(&mut self, t: f64, x: &[f64], h: f64) {
+        let n = self.n;
+        if self.has_sol {
+            for s in 0..3 {
+                let ts = t + C[s] * h;
+                let sx = (ts - self.t_old) / self.h_old;
+                for i in 0..n {
+                    let q = &self.q;
+                    self.z[s * n + i] =
+                        self.y_old[i] + sx * (q[i] + sx * (q[n + i] + sx * q[2 * n + i])) - x[i];
+                }
             }
-            if self.has_sol {
-                for s in 0..3 {
-                    let ts = t + C[s] * h;
-                    let sx = (ts - self.t_old) / self.h_old;
-                    for i in 0..n {
-                        let q = &self.q;
-                        self.z[s * n + i] = self.y_old[i]
-                            + sx * (q[i] + sx * (q[n + i] + sx * q[2 * n + i]))
-                            - x[i];
-                    }
-                }
-                if !self.z.iter().all(|v| v.is_finite()) {
-                    self.z.iter_mut().for_each(|v| *v = 0.0);
-                }
-            } else {
+            if !self.z.iter().all(|v| v.is_finite()) {
                 self.z.iter_mut().for_each(|v| *v = 0.0);
             }
+        } else {
+            self.z.iter_mut().for_each(|v| *v = 0.0);
+        }
+    }
+
+    /// Solves the stages `z` by the simplified Newton iteration, factoring
+    /// `MU/h I - J` when `h` changed; a divergence with an old Jacobian
+    /// takes it again at `(t, x)` and starts over. `Ok((iterations,
+    /// rate))`; `Err` the failed step (the matrix singular, a non-finite
+    /// value, or a divergence with a fresh Jacobian).
+    fn converge<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        tol: f64,
+    ) -> Result<(usize, f64), StepOutcome> {
+        loop {
+            if self.lu_h != h && !self.factor(h, ev) {
+                self.rejected = true;
+                return Err(StepOutcome::Singular { h_next: 0.5 * h });
+            }
+            self.start_stages(t, x, h);
             match self.newton(sys, ev, t, x, h, tol) {
-                Newton::Converged { iters, rate } => break (iters, rate),
+                Newton::Converged { iters, rate } => return Ok((iters, rate)),
                 Newton::NonFinite(i) => {
                     self.rejected = true;
-                    return StepOutcome::NonFinite { state: i };
+                    return Err(StepOutcome::NonFinite { state: i });
                 }
                 Newton::Diverged => {
                     if self.jac_fresh {
                         self.rejected = true;
-                        return StepOutcome::NewtonFailed { h_next: 0.5 * h };
+                        return Err(StepOutcome::NewtonFailed { h_next: 0.5 * h });
                     }
                     self.jac.evaluate(sys, ev, t, x, &self.f0);
                     self.jac_fresh = true;
                     self.lu_h = f64::NAN;
                 }
             }
-        };
-        if self.law_moved(sys, t, x, h, &ev.modes) {
-            self.z_first.copy_from_slice(&self.z);
-            match self.newton_at_end(sys, ev, t, x, h, tol) {
-                Some((more, last)) => (iters, rate) = (iters + more, last),
-                None if self.first_was_far(sys, t, x, h, &ev.modes) => {
-                    self.rejected = true;
-                    self.jac_ok = false;
-                    return StepOutcome::NewtonFailed { h_next: 0.5 * h };
-                }
-                None => self.z.copy_from_slice(&self.z_first),
+        }
+    }
+
+    /// After the stages converged (`first`: its iterations and rate): when
+    /// they moved a switching function too far ([`Radau5::law_moved`]), the
+    /// iteration continued with the Jacobian at the step end
+    /// ([`Radau5::newton_at_end`]); if that fails, the first stages are
+    /// kept unless they were far from a solution
+    /// ([`Radau5::first_was_far`]: the step fails). `Ok` the iterations
+    /// and rate of the stages kept.
+    fn recheck_at_end<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        tol: f64,
+        first: (usize, f64),
+    ) -> Result<(usize, f64), StepOutcome> {
+        if !self.law_moved(sys, t, x, h, &ev.modes) {
+            return Ok(first);
+        }
+        self.z_first.copy_from_slice(&self.z);
+        match self.newton_at_end(sys, ev, t, x, h, tol) {
+            Some((more, last)) => Ok((first.0 + more, last)),
+            None if self.first_was_far(sys, t, x, h, &ev.modes) => {
+                self.rejected = true;
+                self.jac_ok = false;
+                Err(StepOutcome::NewtonFailed { h_next: 0.5 * h })
+            }
+            None => {
+                self.z.copy_from_slice(&self.z_first);
+                Ok(first)
             }
         }
-        for i in 0..n {
-            self.ynew[i] = x[i] + self.z[2 * n + i];
-        }
-        // Error estimate: (MU_RE/h - J)^-1 (f0 + (E . Z)/h).
+    }
+
+    /// The error of the step just solved, in units of the tolerance:
+    /// `(MU_RE/h - J)^-1 (f0 + (E . Z)/h)`, and on a first or rejected step
+    /// that fails it, the stiff-safe second estimate with `f` at `x + err`
+    /// (the first kept when that is not finite).
+    fn error_estimate<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        rtol: f64,
+        atol: &[f64],
+    ) -> f64 {
+        let n = self.n;
         let z = &self.z;
         for i in 0..n {
             let ze = (E[0] * z[i] + E[1] * z[n + i] + E[2] * z[2 * n + i]) / h;
@@ -6384,8 +6769,6 @@ impl Radau5 {
             for i in 0..n {
                 self.ytmp[i] = x[i] + self.err[i];
             }
-            // The second estimate (stiff-safe) needs f at x + err; on a
-            // non-finite value keep the first estimate.
             if ev.rhs(sys, t, &self.ytmp, &mut self.f[..n]).is_ok() {
                 for i in 0..n {
                     self.err[i] = self.f[i] + self.dw[i];
@@ -6394,20 +6777,24 @@ impl Radau5 {
                 err = err_norm(&self.err, x, &self.ynew, atol, rtol);
             }
         }
-        if !err.is_finite() {
-            self.rejected = true;
-            let i = self.ynew.iter().position(|v| !v.is_finite()).unwrap_or(0);
-            return StepOutcome::NonFinite { state: i };
-        }
-        let safety = 0.9 * (2 * NEWTON_MAXITER + 1) as f64 / (2 * NEWTON_MAXITER + iters) as f64;
-        if err > 1.0 {
-            let factor = self.predict(h, err);
-            self.rejected = true;
-            return StepOutcome::Rejected {
-                h_next: h * (safety * factor).max(FAC_MIN),
-            };
-        }
-        // Accepted.
+        err
+    }
+
+    /// Accepts the step of size `h` from `(t, x)` with error `err` (at most
+    /// 1), its Newton `rate` and step `safety` factor: the dense output, the
+    /// Jacobian kept unless the iteration converged slowly, and the next
+    /// step size (kept when within 20 % so that the factorisations are
+    /// reused).
+    fn accept(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        err: f64,
+        rate: f64,
+        safety: f64,
+    ) -> StepOutcome {
+        let n = self.n;
         let recompute_jac = rate > 1e-3;
         let mut factor = (safety * self.predict(h, err)).min(FAC_MAX);
         if self.rejected {
@@ -6416,6 +6803,7 @@ impl Radau5 {
         if !recompute_jac && (1.0..1.2).contains(&factor) {
             factor = 1.0; // keep h so that the factorisations can be reused
         }
+        let z = &self.z;
         for k in 0..3 {
             for i in 0..n {
                 self.q[k * n + i] = z[i] * P[0][k] + z[n + i] * P[1][k] + z[2 * n + i] * P[2][k];
@@ -6952,16 +7340,54 @@ pub fn surface_restart<S: OdeSystem + ?Sized>(
     x_out: &mut [f64],
 ) -> Option<(f64, f64)> {
     let n = x.len();
-    let ns = g.len();
-    if ns == 0 || s_max.is_nan() || s_max <= 0.0 || ev.rhs(sys, t, x, &mut s.f0).is_err() {
+    if g.is_empty() || s_max.is_nan() || s_max <= 0.0 || ev.rhs(sys, t, x, &mut s.f0).is_err() {
         return None;
     }
+    let s_c = first_crossing(sys, ev, t, x, s_max, g, g_tmp, zeno, s)?;
+    for i in 0..n {
+        x_out[i] = x[i] + s_c * s.f0[i];
+    }
+    sys.switches(t + s_c, x_out, g_tmp);
+    if !modes_past(ev, g_tmp, zeno, s) {
+        return None;
+    }
+    let (saved, new_modes) = (&mut s.modes, &s.new_modes);
+    if !rhs_in_modes(sys, ev, t + s_c, x_out, &mut s.f1, saved, new_modes) {
+        return None;
+    }
+    for i in 0..n {
+        s.y[i] = 0.5 * s_c * (s.f1[i] - s.f0[i]);
+    }
+    if err_norm(&s.y, x, x_out, atol, rtol) > SURFACE_ERROR {
+        return None;
+    }
+    let off = step_off(sys, ev, t + s_c, x_out, rtol, atol, g_tmp, zeno, s);
+    Some((s_c, off))
+}
+
+/// The first crossing `s_c` on the Euler line `x + s f0` (`f0` in `s.f0`)
+/// for `s` in `[0, s_max]` of a switching function that is not on hold
+/// and is on the other side at `s_max` (located to
+/// [`events::root_tolerance`]; 0 for a function exactly 0 now). On
+/// return `s.new_modes[k]` is the side function `k` goes to (0: it does
+/// not cross). `None` when none crosses.
+fn first_crossing<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    ev: &Eval,
+    t: f64,
+    x: &[f64],
+    s_max: f64,
+    g: &[f64],
+    g_tmp: &mut [f64],
+    zeno: &Zeno,
+    s: &mut Scratch,
+) -> Option<f64> {
+    let n = x.len();
     for i in 0..n {
         s.y[i] = x[i] + s_max * s.f0[i];
     }
     sys.switches(t + s_max, &s.y, g_tmp);
-    // The side each crossing function goes to (`0`: it does not cross).
-    for k in 0..ns {
+    for k in 0..g.len() {
         let mode = ev.modes[k];
         s.new_modes[k] = if !zeno.is_held(k) && mode != 0 && events::crossed(mode, g_tmp[k]) {
             events::sign(g_tmp[k])
@@ -6971,7 +7397,7 @@ pub fn surface_restart<S: OdeSystem + ?Sized>(
     }
     let tol = events::root_tolerance(t, t + s_max);
     let mut s_c = f64::INFINITY;
-    for k in 0..ns {
+    for k in 0..g.len() {
         if s.new_modes[k] == 0 {
             continue;
         }
@@ -7012,20 +7438,22 @@ pub fn surface_restart<S: OdeSystem + ?Sized>(
     if s_c.is_nan() || s_c < 0.0 || s_c.is_infinite() {
         return None;
     }
-    for i in 0..n {
-        x_out[i] = x[i] + s_c * s.f0[i];
-    }
-    // The modes past the crossing: the side at `x_out`, or, for a function
-    // exactly 0 there, the side it goes to.
-    sys.switches(t + s_c, x_out, g_tmp);
+    Some(s_c)
+}
+
+/// The modes past the crossing, from the switching functions `g` at the
+/// crossing point: the side there, or, for a function exactly 0 there, the
+/// side it goes to (`s.new_modes`, which then holds the modes past it).
+/// `false` when no mode changes.
+fn modes_past(ev: &Eval, g: &[f64], zeno: &Zeno, s: &mut Scratch) -> bool {
     let mut changed = false;
-    for k in 0..ns {
+    for k in 0..g.len() {
         let mode = ev.modes[k];
         let new = if zeno.is_held(k) {
             mode
-        } else if mode != 0 && events::crossed(mode, g_tmp[k]) {
-            events::sign(g_tmp[k])
-        } else if g_tmp[k] == 0.0 && s.new_modes[k] != 0 {
+        } else if mode != 0 && events::crossed(mode, g[k]) {
+            events::sign(g[k])
+        } else if g[k] == 0.0 && s.new_modes[k] != 0 {
             s.new_modes[k]
         } else {
             mode
@@ -7033,26 +7461,28 @@ pub fn surface_restart<S: OdeSystem + ?Sized>(
         changed |= new != mode;
         s.new_modes[k] = new;
     }
-    if !changed {
-        return None;
-    }
-    s.modes.copy_from_slice(&ev.modes);
-    ev.modes.copy_from_slice(&s.new_modes);
+    changed
+}
+
+/// The field at `(t, y)` in the modes `modes` (into `out`), the modes of
+/// `ev` as they were on return (`saved` their scratch copy). `false` when
+/// it is not finite.
+fn rhs_in_modes<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    ev: &mut Eval,
+    t: f64,
+    y: &[f64],
+    out: &mut [f64],
+    saved: &mut [i8],
+    modes: &[i8],
+) -> bool {
+    saved.copy_from_slice(&ev.modes);
+    ev.modes.copy_from_slice(modes);
     ev.recount();
-    let finite = ev.rhs(sys, t + s_c, x_out, &mut s.f1).is_ok();
-    ev.modes.copy_from_slice(&s.modes);
+    let finite = ev.rhs(sys, t, y, out).is_ok();
+    ev.modes.copy_from_slice(saved);
     ev.recount();
-    if !finite {
-        return None;
-    }
-    for i in 0..n {
-        s.y[i] = 0.5 * s_c * (s.f1[i] - s.f0[i]);
-    }
-    if err_norm(&s.y, x, x_out, atol, rtol) > SURFACE_ERROR {
-        return None;
-    }
-    let off = step_off(sys, ev, t + s_c, x_out, rtol, atol, g_tmp, zeno, s);
-    Some((s_c, off))
+    finite
 }
 
 /// After [`surface_restart`] put the state `x_out` at `t_c` and found the
@@ -7109,13 +7539,8 @@ fn step_off<S: OdeSystem + ?Sized>(
     if !lands {
         return 0.0;
     }
-    s.modes.copy_from_slice(&ev.modes);
-    ev.modes.copy_from_slice(&s.new_modes);
-    ev.recount();
-    let finite = ev.rhs(sys, t_c + d, &s.y, &mut s.f_off).is_ok();
-    ev.modes.copy_from_slice(&s.modes);
-    ev.recount();
-    if !finite {
+    let (saved, new_modes) = (&mut s.modes, &s.new_modes);
+    if !rhs_in_modes(sys, ev, t_c + d, &s.y, &mut s.f_off, saved, new_modes) {
         return 0.0;
     }
     x_out.copy_from_slice(&s.y);
@@ -7129,7 +7554,7 @@ pub mod rodas4 {
 //! on a dense, banded or sparse Jacobian (`linear.rs`).
 //!
 //! The time derivative `df/dt` is taken by one forward difference per step.
-//! One call of [`Rodas4::step`] attempts one step; the driver in `mod.rs` owns
+//! One call of [`Rodas4::step`] attempts one step; the driver (`driver/`) owns
 //! the time, limits and events. No allocation after `new`. This file must not
 //! use any external crate, `crate::` path or `unsafe`: it is pasted verbatim
 //! into generated code.
@@ -7276,7 +7701,10 @@ impl Rodas4 {
         self.lu.factor(1.0 / (h * GAMMA), &self.jac).is_ok()
     }
 
-    /// Attempts one step of size `h` from `(t, x)`.
+    /// Attempts one step of size `h` from `(t, x)`: the Jacobian and
+    /// `df/dt` at the step start ([`Rodas4::prepare`]), the matrix factored,
+    /// the six stages ([`Rodas4::stages`]), then the error test and the
+    /// next step size ([`Rodas4::control`]).
     pub fn step<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &mut S,
@@ -7288,28 +7716,68 @@ impl Rodas4 {
         atol: &[f64],
     ) -> StepOutcome {
         let n = self.n;
-        if !self.jac_ok {
-            if let Err(i) = ev.rhs(sys, t, x, &mut self.f0) {
-                return StepOutcome::NonFinite { state: i };
-            }
-            self.jac.evaluate(sys, ev, t, x, &self.f0);
-            // df/dt by a forward difference (Hairer's increment).
-            let delt = (f64::EPSILON * t.abs().max(1e-5))
-                .sqrt()
-                .min(0.5 * h.abs().max(1e-300));
-            if ev.rhs(sys, t + delt, x, &mut self.dy).is_ok() {
-                for i in 0..n {
-                    self.dfdt[i] = (self.dy[i] - self.f0[i]) / delt;
-                }
-            } else {
-                self.dfdt.iter_mut().for_each(|v| *v = 0.0);
-            }
-            self.jac_ok = true;
+        if let Err(i) = self.prepare(sys, ev, t, x, h) {
+            return StepOutcome::NonFinite { state: i };
         }
         if !self.factor(h, ev) {
             self.rejected = true;
             return StepOutcome::Singular { h_next: 0.5 * h };
         }
+        if let Err(i) = self.stages(sys, ev, t, x, h) {
+            self.rejected = true;
+            return StepOutcome::NonFinite { state: i };
+        }
+        let err = err_norm(&self.k[5 * n..6 * n], x, &self.ynew, atol, rtol);
+        if !err.is_finite() {
+            self.rejected = true;
+            return StepOutcome::non_finite_in(&self.ynew);
+        }
+        self.control(t, x, h, err)
+    }
+
+    /// Unless kept from a rejected attempt (`jac_ok`): `f0`, the Jacobian
+    /// and `df/dt` (by a forward difference, Hairer's increment; zero
+    /// where that is not finite) at the step start `(t, x)`. `Err(i)`:
+    /// `f0` is not finite in component `i`.
+    fn prepare<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        h: f64,
+    ) -> Result<(), usize> {
+        if self.jac_ok {
+            return Ok(());
+        }
+        ev.rhs(sys, t, x, &mut self.f0)?;
+        self.jac.evaluate(sys, ev, t, x, &self.f0);
+        let delt = (f64::EPSILON * t.abs().max(1e-5))
+            .sqrt()
+            .min(0.5 * h.abs().max(1e-300));
+        if ev.rhs(sys, t + delt, x, &mut self.dy).is_ok() {
+            for i in 0..self.n {
+                self.dfdt[i] = (self.dy[i] - self.f0[i]) / delt;
+            }
+        } else {
+            self.dfdt.iter_mut().for_each(|v| *v = 0.0);
+        }
+        self.jac_ok = true;
+        Ok(())
+    }
+
+    /// The six stages `k` of the step of size `h` from `(t, x)` on the
+    /// factored matrix, and the new state `ynew` (`k_6` is the error
+    /// estimate). `Err(i)`: a stage's field is not finite in component `i`.
+    fn stages<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        h: f64,
+    ) -> Result<(), usize> {
+        let n = self.n;
         let hc = [
             C21 / h,
             C31 / h,
@@ -7353,10 +7821,7 @@ impl Rodas4 {
                     self.y[i] += self.k[4 * n + i];
                 }
             }
-            if let Err(i) = ev.rhs(sys, t + times[s - 1] * h, &self.y, &mut self.dy) {
-                self.rejected = true;
-                return StepOutcome::NonFinite { state: i };
-            }
+            ev.rhs(sys, t + times[s - 1] * h, &self.y, &mut self.dy)?;
             let c = c_rows[s - 1];
             for i in 0..n {
                 let mut v = self.dy[i] + hd[s - 1] * self.dfdt[i];
@@ -7370,43 +7835,44 @@ impl Rodas4 {
         for i in 0..n {
             self.ynew[i] = self.y[i] + self.k[5 * n + i];
         }
-        let err = err_norm(&self.k[5 * n..6 * n], x, &self.ynew, atol, rtol);
-        if !err.is_finite() {
-            self.rejected = true;
-            let i = self.ynew.iter().position(|v| !v.is_finite()).unwrap_or(0);
-            return StepOutcome::NonFinite { state: i };
-        }
+        Ok(())
+    }
+
+    /// The error test of the step of size `h` from `(t, x)` with error
+    /// `err` (finite): accepted, with the dense output and the next step
+    /// size (the larger of the standard and Gustafsson's proposal, not
+    /// above `h` right after a rejection), or rejected.
+    fn control(&mut self, t: f64, x: &[f64], h: f64, err: f64) -> StepOutcome {
+        let n = self.n;
         let mut fac = (err.powf(0.25) / SAFE).clamp(1.0 / FAC_UP, FAC_DOWN);
-        if err <= 1.0 {
-            if !self.first && self.h_acc > 0.0 {
-                let gus = (self.h_acc / h * (err * err / self.err_acc).powf(0.25) / SAFE)
-                    .clamp(1.0 / FAC_UP, FAC_DOWN);
-                fac = fac.max(gus);
-            }
-            self.h_acc = h;
-            self.err_acc = err.max(1e-2);
-            let mut h_next = h / fac;
-            if self.rejected {
-                h_next = h_next.min(h);
-            }
-            let k = &self.k;
-            for i in 0..n {
-                let (k1, k2, k3, k4, k5) =
-                    (k[i], k[n + i], k[2 * n + i], k[3 * n + i], k[4 * n + i]);
-                self.cont[i] = H21 * k1 + H22 * k2 + H23 * k3 + H24 * k4 + H25 * k5;
-                self.cont[n + i] = H31 * k1 + H32 * k2 + H33 * k3 + H34 * k4 + H35 * k5;
-            }
-            self.y_old.copy_from_slice(x);
-            self.t_old = t;
-            self.h_old = h;
-            self.jac_ok = false;
-            self.first = false;
-            self.rejected = false;
-            StepOutcome::Accepted { h_next }
-        } else {
+        if err > 1.0 {
             self.rejected = true;
-            StepOutcome::Rejected { h_next: h / fac }
+            return StepOutcome::Rejected { h_next: h / fac };
         }
+        if !self.first && self.h_acc > 0.0 {
+            let gus = (self.h_acc / h * (err * err / self.err_acc).powf(0.25) / SAFE)
+                .clamp(1.0 / FAC_UP, FAC_DOWN);
+            fac = fac.max(gus);
+        }
+        self.h_acc = h;
+        self.err_acc = err.max(1e-2);
+        let mut h_next = h / fac;
+        if self.rejected {
+            h_next = h_next.min(h);
+        }
+        let k = &self.k;
+        for i in 0..n {
+            let (k1, k2, k3, k4, k5) = (k[i], k[n + i], k[2 * n + i], k[3 * n + i], k[4 * n + i]);
+            self.cont[i] = H21 * k1 + H22 * k2 + H23 * k3 + H24 * k4 + H25 * k5;
+            self.cont[n + i] = H31 * k1 + H32 * k2 + H33 * k3 + H34 * k4 + H35 * k5;
+        }
+        self.y_old.copy_from_slice(x);
+        self.t_old = t;
+        self.h_old = h;
+        self.jac_ok = false;
+        self.first = false;
+        self.rejected = false;
+        StepOutcome::Accepted { h_next }
     }
 }
 }
@@ -8453,6 +8919,17 @@ pub enum StepOutcome {
     },
 }
 
+impl StepOutcome {
+    /// A step whose new state `y` (or its error estimate) is not finite:
+    /// `NonFinite` at `y`'s first non-finite component (0 if `y` is
+    /// finite and only the error norm overflowed).
+    pub fn non_finite_in(y: &[f64]) -> Self {
+        StepOutcome::NonFinite {
+            state: y.iter().position(|v| !v.is_finite()).unwrap_or(0),
+        }
+    }
+}
+
 /// The frozen modes plus the work counters: every evaluation of the model by
 /// a method goes through here. A switching function in mode 0 (on Zeno hold,
 /// or exactly 0 when its mode was set) is evaluated as Filippov's convex
@@ -8812,7 +9289,7 @@ pub const STIFF: f64 = 1000.0;
 /// chain is not stiff however large `k/m`, and DOPRI5 integrates it (its
 /// steps must resolve the oscillation anyway). A run that starts on
 /// DOPRI5 switches to the stiff method when Hairer's test finds it stiff
-/// later (`driver.rs`), so a stiffness that appears during the run, or that
+/// later (`driver/remedies.rs`), so a stiffness that appears during the run, or that
 /// this estimate misses, costs a few stability-limited steps. Costs one
 /// Jacobian evaluation (and a few `rhs` calls for a banded system without
 /// one).

@@ -24,8 +24,16 @@ const RUNTIME_FILES: &[(&str, &str)] = &[
         include_str!("../runtime/solver/dopri5.rs"),
     ),
     (
-        "solver/driver.rs",
-        include_str!("../runtime/solver/driver.rs"),
+        "solver/driver/mod.rs",
+        include_str!("../runtime/solver/driver/mod.rs"),
+    ),
+    (
+        "solver/driver/crossings.rs",
+        include_str!("../runtime/solver/driver/crossings.rs"),
+    ),
+    (
+        "solver/driver/remedies.rs",
+        include_str!("../runtime/solver/driver/remedies.rs"),
     ),
     (
         "solver/events.rs",

@@ -1,7 +1,7 @@
 //! Dormand-Prince 5(4) (DOPRI5): explicit Runge-Kutta with Hairer's error
 //! control (Lund-stabilised step-size controller) and 4th-order dense output.
 //!
-//! One call of [`Dopri5::step`] attempts one step; the driver in `mod.rs`
+//! One call of [`Dopri5::step`] attempts one step; the driver (`driver/`)
 //! owns the time, limits and events. No allocation after `new`. This file must
 //! not use any external crate, `crate::` path or `unsafe`: it is pasted
 //! verbatim into generated code.
@@ -142,7 +142,10 @@ impl Dopri5 {
         }
     }
 
-    /// Attempts one step of size `h` from `(t, x)`.
+    /// Attempts one step of size `h` from `(t, x)`: the seven stages
+    /// ([`Dopri5::stages`]), the error test, and on acceptance the next step
+    /// size by the PI controller and the dense output
+    /// ([`Dopri5::accept`]).
     pub fn step<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &mut S,
@@ -153,106 +156,136 @@ impl Dopri5 {
         rtol: f64,
         atol: &[f64],
     ) -> StepOutcome {
+        if let Err(i) = self.stages(sys, ev, t, x, h) {
+            return StepOutcome::NonFinite { state: i };
+        }
+        let err = err_norm(&self.err, x, &self.ynew, atol, rtol);
+        if !err.is_finite() {
+            return StepOutcome::non_finite_in(&self.ynew);
+        }
+        let fac11 = err.powf(EXPO1);
+        if err > 1.0 {
+            self.rejected = true;
+            return StepOutcome::Rejected {
+                h_next: h / (fac11 / SAFE).min(1.0 / FAC_MIN),
+            };
+        }
+        let fac = (fac11 / self.facold.powf(BETA) / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+        let mut h_next = h / fac;
+        if self.rejected {
+            h_next = h_next.min(h);
+        }
+        self.facold = err.max(1e-4);
+        self.rejected = false;
+        self.accept(t, x, h);
+        StepOutcome::Accepted { h_next }
+    }
+
+    /// The stages `k_1..k_7` of the step of size `h` from `(t, x)` (`k_1`
+    /// kept from the last step, first same as last), the new state `ynew`
+    /// (`ytmp` left at the sixth stage's state) and the error estimate
+    /// `err`. `Err(i)`: a stage's field is not finite in component `i`.
+    fn stages<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        h: f64,
+    ) -> Result<(), usize> {
         let n = self.n;
-        let (k1, rest) = self.k.split_at_mut(n);
-        let (k2, rest) = rest.split_at_mut(n);
-        let (k3, rest) = rest.split_at_mut(n);
-        let (k4, rest) = rest.split_at_mut(n);
-        let (k5, rest) = rest.split_at_mut(n);
-        let (k6, k7) = rest.split_at_mut(n);
+        let (k1, k2, k3, k4, k5, k6, k7) = stages_of(&mut self.k, n);
         let y = &mut self.ytmp;
         if !self.k1_ok {
-            if let Err(i) = ev.rhs(sys, t, x, k1) {
-                return StepOutcome::NonFinite { state: i };
-            }
+            ev.rhs(sys, t, x, k1)?;
             self.k1_ok = true;
         }
         for i in 0..n {
             y[i] = x[i] + h * A21 * k1[i];
         }
-        if let Err(i) = ev.rhs(sys, t + C2 * h, y, k2) {
-            return StepOutcome::NonFinite { state: i };
-        }
+        ev.rhs(sys, t + C2 * h, y, k2)?;
         for i in 0..n {
             y[i] = x[i] + h * (A31 * k1[i] + A32 * k2[i]);
         }
-        if let Err(i) = ev.rhs(sys, t + C3 * h, y, k3) {
-            return StepOutcome::NonFinite { state: i };
-        }
+        ev.rhs(sys, t + C3 * h, y, k3)?;
         for i in 0..n {
             y[i] = x[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
         }
-        if let Err(i) = ev.rhs(sys, t + C4 * h, y, k4) {
-            return StepOutcome::NonFinite { state: i };
-        }
+        ev.rhs(sys, t + C4 * h, y, k4)?;
         for i in 0..n {
             y[i] = x[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
         }
-        if let Err(i) = ev.rhs(sys, t + C5 * h, y, k5) {
-            return StepOutcome::NonFinite { state: i };
-        }
+        ev.rhs(sys, t + C5 * h, y, k5)?;
         for i in 0..n {
             y[i] = x[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
         }
-        if let Err(i) = ev.rhs(sys, t + h, y, k6) {
-            return StepOutcome::NonFinite { state: i };
-        }
+        ev.rhs(sys, t + h, y, k6)?;
         let ynew = &mut self.ynew;
         for i in 0..n {
             ynew[i] =
                 x[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
         }
-        if let Err(i) = ev.rhs(sys, t + h, ynew, k7) {
-            return StepOutcome::NonFinite { state: i };
-        }
+        ev.rhs(sys, t + h, ynew, k7)?;
         for i in 0..n {
             self.err[i] =
                 h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
         }
-        let err = err_norm(&self.err, x, ynew, atol, rtol);
-        if !err.is_finite() {
-            let i = ynew.iter().position(|v| !v.is_finite()).unwrap_or(0);
-            return StepOutcome::NonFinite { state: i };
-        }
-        let fac11 = err.powf(EXPO1);
-        if err <= 1.0 {
-            let fac = (fac11 / self.facold.powf(BETA) / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
-            let mut h_next = h / fac;
-            if self.rejected {
-                h_next = h_next.min(h);
-            }
-            self.facold = err.max(1e-4);
-            self.rejected = false;
-            let c = &mut self.cont;
-            for i in 0..n {
-                let ydiff = ynew[i] - x[i];
-                let bspl = h * k1[i] - ydiff;
-                c[i] = x[i];
-                c[n + i] = ydiff;
-                c[2 * n + i] = bspl;
-                c[3 * n + i] = ydiff - h * k7[i] - bspl;
-                c[4 * n + i] = h
-                    * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
-            }
-            let (mut num, mut den) = (0.0, 0.0);
-            for i in 0..n {
-                num += (k7[i] - k6[i]) * (k7[i] - k6[i]);
-                den += (ynew[i] - y[i]) * (ynew[i] - y[i]);
-            }
-            self.stiff = if den > 0.0 {
-                h * (num / den).sqrt()
-            } else {
-                0.0
-            };
-            k1.copy_from_slice(k7);
-            self.t_old = t;
-            self.h_old = h;
-            StepOutcome::Accepted { h_next }
-        } else {
-            self.rejected = true;
-            StepOutcome::Rejected {
-                h_next: h / (fac11 / SAFE).min(1.0 / FAC_MIN),
-            }
-        }
+        Ok(())
     }
+
+    /// Takes the step of size `h` from `(t, x)` whose stages passed the
+    /// error test: the dense output's coefficients, Hairer's stiffness
+    /// measure ([`Dopri5::stiffness`]) and `k_7` as the next step's `k_1`.
+    fn accept(&mut self, t: f64, x: &[f64], h: f64) {
+        let n = self.n;
+        let (k1, _, k3, k4, k5, k6, k7) = stages_of(&mut self.k, n);
+        let (y, ynew) = (&self.ytmp, &self.ynew);
+        let c = &mut self.cont;
+        for i in 0..n {
+            let ydiff = ynew[i] - x[i];
+            let bspl = h * k1[i] - ydiff;
+            c[i] = x[i];
+            c[n + i] = ydiff;
+            c[2 * n + i] = bspl;
+            c[3 * n + i] = ydiff - h * k7[i] - bspl;
+            c[4 * n + i] =
+                h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
+        }
+        let (mut num, mut den) = (0.0, 0.0);
+        for i in 0..n {
+            num += (k7[i] - k6[i]) * (k7[i] - k6[i]);
+            den += (ynew[i] - y[i]) * (ynew[i] - y[i]);
+        }
+        self.stiff = if den > 0.0 {
+            h * (num / den).sqrt()
+        } else {
+            0.0
+        };
+        k1.copy_from_slice(k7);
+        self.t_old = t;
+        self.h_old = h;
+    }
+}
+
+/// The seven stages `k_1..k_7` of length `n` each, apart, in `k`.
+type Stages<'a> = (
+    &'a mut [f64],
+    &'a mut [f64],
+    &'a mut [f64],
+    &'a mut [f64],
+    &'a mut [f64],
+    &'a mut [f64],
+    &'a mut [f64],
+);
+
+/// Splits `k` into its seven stages of length `n`.
+#[inline]
+fn stages_of(k: &mut [f64], n: usize) -> Stages<'_> {
+    let (k1, rest) = k.split_at_mut(n);
+    let (k2, rest) = rest.split_at_mut(n);
+    let (k3, rest) = rest.split_at_mut(n);
+    let (k4, rest) = rest.split_at_mut(n);
+    let (k5, rest) = rest.split_at_mut(n);
+    let (k6, k7) = rest.split_at_mut(n);
+    (k1, k2, k3, k4, k5, k6, k7)
 }

@@ -300,6 +300,17 @@ pub enum StepOutcome {
     },
 }
 
+impl StepOutcome {
+    /// A step whose new state `y` (or its error estimate) is not finite:
+    /// `NonFinite` at `y`'s first non-finite component (0 if `y` is
+    /// finite and only the error norm overflowed).
+    pub fn non_finite_in(y: &[f64]) -> Self {
+        StepOutcome::NonFinite {
+            state: y.iter().position(|v| !v.is_finite()).unwrap_or(0),
+        }
+    }
+}
+
 /// The frozen modes plus the work counters: every evaluation of the model by
 /// a method goes through here. A switching function in mode 0 (on Zeno hold,
 /// or exactly 0 when its mode was set) is evaluated as Filippov's convex
@@ -659,7 +670,7 @@ pub const STIFF: f64 = 1000.0;
 /// chain is not stiff however large `k/m`, and DOPRI5 integrates it (its
 /// steps must resolve the oscillation anyway). A run that starts on
 /// DOPRI5 switches to the stiff method when Hairer's test finds it stiff
-/// later (`driver.rs`), so a stiffness that appears during the run, or that
+/// later (`driver/remedies.rs`), so a stiffness that appears during the run, or that
 /// this estimate misses, costs a few stability-limited steps. Costs one
 /// Jacobian evaluation (and a few `rhs` calls for a banded system without
 /// one).

@@ -4,7 +4,7 @@
 //! predictive step-size control and the collocation-polynomial dense output.
 //!
 //! Dense, banded or sparse linear algebra (`linear.rs`). One call of
-//! [`Radau5::step`] attempts one step; the driver in `mod.rs` owns the time,
+//! [`Radau5::step`] attempts one step; the driver (`driver/`) owns the time,
 //! limits and events. No allocation after `new`. This file must not use any
 //! external crate, `crate::` path or `unsafe`: it is pasted verbatim into
 //! generated code.
@@ -418,7 +418,11 @@ impl Radau5 {
         mult.min(1.0) * err.powf(-0.25)
     }
 
-    /// Attempts one step of size `h` from `(t, x)`.
+    /// Attempts one step of size `h` from `(t, x)`: the stages solved by
+    /// the simplified Newton iteration ([`Radau5::converge`], checked
+    /// beside a switch by [`Radau5::recheck_at_end`]), the error estimated
+    /// ([`Radau5::error_estimate`]), and the step accepted
+    /// ([`Radau5::accept`]) or rejected with Gustafsson's proposal.
     pub fn step<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &mut S,
@@ -430,10 +434,50 @@ impl Radau5 {
         atol: &[f64],
     ) -> StepOutcome {
         let n = self.n;
+        if let Err(i) = self.prepare(sys, ev, t, x, rtol, atol) {
+            return StepOutcome::NonFinite { state: i };
+        }
+        let tol = (10.0 * f64::EPSILON / rtol).max(0.03f64.min(rtol.sqrt()));
+        let (iters, rate) = match self.converge(sys, ev, t, x, h, tol) {
+            Ok(first) => match self.recheck_at_end(sys, ev, t, x, h, tol, first) {
+                Ok(solved) => solved,
+                Err(outcome) => return outcome,
+            },
+            Err(outcome) => return outcome,
+        };
+        for i in 0..n {
+            self.ynew[i] = x[i] + self.z[2 * n + i];
+        }
+        let err = self.error_estimate(sys, ev, t, x, h, rtol, atol);
+        if !err.is_finite() {
+            self.rejected = true;
+            return StepOutcome::non_finite_in(&self.ynew);
+        }
+        let safety = 0.9 * (2 * NEWTON_MAXITER + 1) as f64 / (2 * NEWTON_MAXITER + iters) as f64;
+        if err > 1.0 {
+            let factor = self.predict(h, err);
+            self.rejected = true;
+            return StepOutcome::Rejected {
+                h_next: h * (safety * factor).max(FAC_MIN),
+            };
+        }
+        self.accept(t, x, h, err, rate, safety)
+    }
+
+    /// The step start `(t, x)`: `f0` and the Jacobian there unless kept,
+    /// and the error weights `scale`. `Err(i)`: `f0` is not finite in
+    /// component `i`.
+    fn prepare<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        rtol: f64,
+        atol: &[f64],
+    ) -> Result<(), usize> {
         if !self.f0_ok {
-            if let Err(i) = ev.rhs(sys, t, x, &mut self.f0) {
-                return StepOutcome::NonFinite { state: i };
-            }
+            ev.rhs(sys, t, x, &mut self.f0)?;
             self.f0_ok = true;
         }
         if !self.jac_ok {
@@ -442,65 +486,124 @@ impl Radau5 {
             self.jac_fresh = true;
             self.lu_h = f64::NAN;
         }
-        for i in 0..n {
+        for i in 0..self.n {
             self.scale[i] = atol[i] + x[i].abs() * rtol;
         }
-        let tol = (10.0 * f64::EPSILON / rtol).max(0.03f64.min(rtol.sqrt()));
-        let (mut iters, mut rate) = loop {
-            if self.lu_h != h && !self.factor(h, ev) {
-                self.rejected = true;
-                return StepOutcome::Singular { h_next: 0.5 * h };
+        Ok(())
+    }
+
+    /// The stages' starting values: the last step's collocation polynomial
+    /// extrapolated to this step's stage times (zero without one, or where
+    /// it is not finite).
+    fn start_stages(&mut self, t: f64, x: &[f64], h: f64) {
+        let n = self.n;
+        if self.has_sol {
+            for s in 0..3 {
+                let ts = t + C[s] * h;
+                let sx = (ts - self.t_old) / self.h_old;
+                for i in 0..n {
+                    let q = &self.q;
+                    self.z[s * n + i] =
+                        self.y_old[i] + sx * (q[i] + sx * (q[n + i] + sx * q[2 * n + i])) - x[i];
+                }
             }
-            if self.has_sol {
-                for s in 0..3 {
-                    let ts = t + C[s] * h;
-                    let sx = (ts - self.t_old) / self.h_old;
-                    for i in 0..n {
-                        let q = &self.q;
-                        self.z[s * n + i] = self.y_old[i]
-                            + sx * (q[i] + sx * (q[n + i] + sx * q[2 * n + i]))
-                            - x[i];
-                    }
-                }
-                if !self.z.iter().all(|v| v.is_finite()) {
-                    self.z.iter_mut().for_each(|v| *v = 0.0);
-                }
-            } else {
+            if !self.z.iter().all(|v| v.is_finite()) {
                 self.z.iter_mut().for_each(|v| *v = 0.0);
             }
+        } else {
+            self.z.iter_mut().for_each(|v| *v = 0.0);
+        }
+    }
+
+    /// Solves the stages `z` by the simplified Newton iteration, factoring
+    /// `MU/h I - J` when `h` changed; a divergence with an old Jacobian
+    /// takes it again at `(t, x)` and starts over. `Ok((iterations,
+    /// rate))`; `Err` the failed step (the matrix singular, a non-finite
+    /// value, or a divergence with a fresh Jacobian).
+    fn converge<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        tol: f64,
+    ) -> Result<(usize, f64), StepOutcome> {
+        loop {
+            if self.lu_h != h && !self.factor(h, ev) {
+                self.rejected = true;
+                return Err(StepOutcome::Singular { h_next: 0.5 * h });
+            }
+            self.start_stages(t, x, h);
             match self.newton(sys, ev, t, x, h, tol) {
-                Newton::Converged { iters, rate } => break (iters, rate),
+                Newton::Converged { iters, rate } => return Ok((iters, rate)),
                 Newton::NonFinite(i) => {
                     self.rejected = true;
-                    return StepOutcome::NonFinite { state: i };
+                    return Err(StepOutcome::NonFinite { state: i });
                 }
                 Newton::Diverged => {
                     if self.jac_fresh {
                         self.rejected = true;
-                        return StepOutcome::NewtonFailed { h_next: 0.5 * h };
+                        return Err(StepOutcome::NewtonFailed { h_next: 0.5 * h });
                     }
                     self.jac.evaluate(sys, ev, t, x, &self.f0);
                     self.jac_fresh = true;
                     self.lu_h = f64::NAN;
                 }
             }
-        };
-        if self.law_moved(sys, t, x, h, &ev.modes) {
-            self.z_first.copy_from_slice(&self.z);
-            match self.newton_at_end(sys, ev, t, x, h, tol) {
-                Some((more, last)) => (iters, rate) = (iters + more, last),
-                None if self.first_was_far(sys, t, x, h, &ev.modes) => {
-                    self.rejected = true;
-                    self.jac_ok = false;
-                    return StepOutcome::NewtonFailed { h_next: 0.5 * h };
-                }
-                None => self.z.copy_from_slice(&self.z_first),
+        }
+    }
+
+    /// After the stages converged (`first`: its iterations and rate): when
+    /// they moved a switching function too far ([`Radau5::law_moved`]), the
+    /// iteration continued with the Jacobian at the step end
+    /// ([`Radau5::newton_at_end`]); if that fails, the first stages are
+    /// kept unless they were far from a solution
+    /// ([`Radau5::first_was_far`]: the step fails). `Ok` the iterations
+    /// and rate of the stages kept.
+    fn recheck_at_end<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        tol: f64,
+        first: (usize, f64),
+    ) -> Result<(usize, f64), StepOutcome> {
+        if !self.law_moved(sys, t, x, h, &ev.modes) {
+            return Ok(first);
+        }
+        self.z_first.copy_from_slice(&self.z);
+        match self.newton_at_end(sys, ev, t, x, h, tol) {
+            Some((more, last)) => Ok((first.0 + more, last)),
+            None if self.first_was_far(sys, t, x, h, &ev.modes) => {
+                self.rejected = true;
+                self.jac_ok = false;
+                Err(StepOutcome::NewtonFailed { h_next: 0.5 * h })
+            }
+            None => {
+                self.z.copy_from_slice(&self.z_first);
+                Ok(first)
             }
         }
-        for i in 0..n {
-            self.ynew[i] = x[i] + self.z[2 * n + i];
-        }
-        // Error estimate: (MU_RE/h - J)^-1 (f0 + (E . Z)/h).
+    }
+
+    /// The error of the step just solved, in units of the tolerance:
+    /// `(MU_RE/h - J)^-1 (f0 + (E . Z)/h)`, and on a first or rejected step
+    /// that fails it, the stiff-safe second estimate with `f` at `x + err`
+    /// (the first kept when that is not finite).
+    fn error_estimate<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        rtol: f64,
+        atol: &[f64],
+    ) -> f64 {
+        let n = self.n;
         let z = &self.z;
         for i in 0..n {
             let ze = (E[0] * z[i] + E[1] * z[n + i] + E[2] * z[2 * n + i]) / h;
@@ -513,8 +616,6 @@ impl Radau5 {
             for i in 0..n {
                 self.ytmp[i] = x[i] + self.err[i];
             }
-            // The second estimate (stiff-safe) needs f at x + err; on a
-            // non-finite value keep the first estimate.
             if ev.rhs(sys, t, &self.ytmp, &mut self.f[..n]).is_ok() {
                 for i in 0..n {
                     self.err[i] = self.f[i] + self.dw[i];
@@ -523,20 +624,24 @@ impl Radau5 {
                 err = err_norm(&self.err, x, &self.ynew, atol, rtol);
             }
         }
-        if !err.is_finite() {
-            self.rejected = true;
-            let i = self.ynew.iter().position(|v| !v.is_finite()).unwrap_or(0);
-            return StepOutcome::NonFinite { state: i };
-        }
-        let safety = 0.9 * (2 * NEWTON_MAXITER + 1) as f64 / (2 * NEWTON_MAXITER + iters) as f64;
-        if err > 1.0 {
-            let factor = self.predict(h, err);
-            self.rejected = true;
-            return StepOutcome::Rejected {
-                h_next: h * (safety * factor).max(FAC_MIN),
-            };
-        }
-        // Accepted.
+        err
+    }
+
+    /// Accepts the step of size `h` from `(t, x)` with error `err` (at most
+    /// 1), its Newton `rate` and step `safety` factor: the dense output, the
+    /// Jacobian kept unless the iteration converged slowly, and the next
+    /// step size (kept when within 20 % so that the factorisations are
+    /// reused).
+    fn accept(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        err: f64,
+        rate: f64,
+        safety: f64,
+    ) -> StepOutcome {
+        let n = self.n;
         let recompute_jac = rate > 1e-3;
         let mut factor = (safety * self.predict(h, err)).min(FAC_MAX);
         if self.rejected {
@@ -545,6 +650,7 @@ impl Radau5 {
         if !recompute_jac && (1.0..1.2).contains(&factor) {
             factor = 1.0; // keep h so that the factorisations can be reused
         }
+        let z = &self.z;
         for k in 0..3 {
             for i in 0..n {
                 self.q[k * n + i] = z[i] * P[0][k] + z[n + i] * P[1][k] + z[2 * n + i] * P[2][k];

@@ -143,16 +143,54 @@ pub fn surface_restart<S: OdeSystem + ?Sized>(
     x_out: &mut [f64],
 ) -> Option<(f64, f64)> {
     let n = x.len();
-    let ns = g.len();
-    if ns == 0 || s_max.is_nan() || s_max <= 0.0 || ev.rhs(sys, t, x, &mut s.f0).is_err() {
+    if g.is_empty() || s_max.is_nan() || s_max <= 0.0 || ev.rhs(sys, t, x, &mut s.f0).is_err() {
         return None;
     }
+    let s_c = first_crossing(sys, ev, t, x, s_max, g, g_tmp, zeno, s)?;
+    for i in 0..n {
+        x_out[i] = x[i] + s_c * s.f0[i];
+    }
+    sys.switches(t + s_c, x_out, g_tmp);
+    if !modes_past(ev, g_tmp, zeno, s) {
+        return None;
+    }
+    let (saved, new_modes) = (&mut s.modes, &s.new_modes);
+    if !rhs_in_modes(sys, ev, t + s_c, x_out, &mut s.f1, saved, new_modes) {
+        return None;
+    }
+    for i in 0..n {
+        s.y[i] = 0.5 * s_c * (s.f1[i] - s.f0[i]);
+    }
+    if err_norm(&s.y, x, x_out, atol, rtol) > SURFACE_ERROR {
+        return None;
+    }
+    let off = step_off(sys, ev, t + s_c, x_out, rtol, atol, g_tmp, zeno, s);
+    Some((s_c, off))
+}
+
+/// The first crossing `s_c` on the Euler line `x + s f0` (`f0` in `s.f0`)
+/// for `s` in `[0, s_max]` of a switching function that is not on hold
+/// and is on the other side at `s_max` (located to
+/// [`events::root_tolerance`]; 0 for a function exactly 0 now). On
+/// return `s.new_modes[k]` is the side function `k` goes to (0: it does
+/// not cross). `None` when none crosses.
+fn first_crossing<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    ev: &Eval,
+    t: f64,
+    x: &[f64],
+    s_max: f64,
+    g: &[f64],
+    g_tmp: &mut [f64],
+    zeno: &Zeno,
+    s: &mut Scratch,
+) -> Option<f64> {
+    let n = x.len();
     for i in 0..n {
         s.y[i] = x[i] + s_max * s.f0[i];
     }
     sys.switches(t + s_max, &s.y, g_tmp);
-    // The side each crossing function goes to (`0`: it does not cross).
-    for k in 0..ns {
+    for k in 0..g.len() {
         let mode = ev.modes[k];
         s.new_modes[k] = if !zeno.is_held(k) && mode != 0 && events::crossed(mode, g_tmp[k]) {
             events::sign(g_tmp[k])
@@ -162,7 +200,7 @@ pub fn surface_restart<S: OdeSystem + ?Sized>(
     }
     let tol = events::root_tolerance(t, t + s_max);
     let mut s_c = f64::INFINITY;
-    for k in 0..ns {
+    for k in 0..g.len() {
         if s.new_modes[k] == 0 {
             continue;
         }
@@ -203,20 +241,22 @@ pub fn surface_restart<S: OdeSystem + ?Sized>(
     if s_c.is_nan() || s_c < 0.0 || s_c.is_infinite() {
         return None;
     }
-    for i in 0..n {
-        x_out[i] = x[i] + s_c * s.f0[i];
-    }
-    // The modes past the crossing: the side at `x_out`, or, for a function
-    // exactly 0 there, the side it goes to.
-    sys.switches(t + s_c, x_out, g_tmp);
+    Some(s_c)
+}
+
+/// The modes past the crossing, from the switching functions `g` at the
+/// crossing point: the side there, or, for a function exactly 0 there, the
+/// side it goes to (`s.new_modes`, which then holds the modes past it).
+/// `false` when no mode changes.
+fn modes_past(ev: &Eval, g: &[f64], zeno: &Zeno, s: &mut Scratch) -> bool {
     let mut changed = false;
-    for k in 0..ns {
+    for k in 0..g.len() {
         let mode = ev.modes[k];
         let new = if zeno.is_held(k) {
             mode
-        } else if mode != 0 && events::crossed(mode, g_tmp[k]) {
-            events::sign(g_tmp[k])
-        } else if g_tmp[k] == 0.0 && s.new_modes[k] != 0 {
+        } else if mode != 0 && events::crossed(mode, g[k]) {
+            events::sign(g[k])
+        } else if g[k] == 0.0 && s.new_modes[k] != 0 {
             s.new_modes[k]
         } else {
             mode
@@ -224,26 +264,28 @@ pub fn surface_restart<S: OdeSystem + ?Sized>(
         changed |= new != mode;
         s.new_modes[k] = new;
     }
-    if !changed {
-        return None;
-    }
-    s.modes.copy_from_slice(&ev.modes);
-    ev.modes.copy_from_slice(&s.new_modes);
+    changed
+}
+
+/// The field at `(t, y)` in the modes `modes` (into `out`), the modes of
+/// `ev` as they were on return (`saved` their scratch copy). `false` when
+/// it is not finite.
+fn rhs_in_modes<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    ev: &mut Eval,
+    t: f64,
+    y: &[f64],
+    out: &mut [f64],
+    saved: &mut [i8],
+    modes: &[i8],
+) -> bool {
+    saved.copy_from_slice(&ev.modes);
+    ev.modes.copy_from_slice(modes);
     ev.recount();
-    let finite = ev.rhs(sys, t + s_c, x_out, &mut s.f1).is_ok();
-    ev.modes.copy_from_slice(&s.modes);
+    let finite = ev.rhs(sys, t, y, out).is_ok();
+    ev.modes.copy_from_slice(saved);
     ev.recount();
-    if !finite {
-        return None;
-    }
-    for i in 0..n {
-        s.y[i] = 0.5 * s_c * (s.f1[i] - s.f0[i]);
-    }
-    if err_norm(&s.y, x, x_out, atol, rtol) > SURFACE_ERROR {
-        return None;
-    }
-    let off = step_off(sys, ev, t + s_c, x_out, rtol, atol, g_tmp, zeno, s);
-    Some((s_c, off))
+    finite
 }
 
 /// After [`surface_restart`] put the state `x_out` at `t_c` and found the
@@ -300,13 +342,8 @@ fn step_off<S: OdeSystem + ?Sized>(
     if !lands {
         return 0.0;
     }
-    s.modes.copy_from_slice(&ev.modes);
-    ev.modes.copy_from_slice(&s.new_modes);
-    ev.recount();
-    let finite = ev.rhs(sys, t_c + d, &s.y, &mut s.f_off).is_ok();
-    ev.modes.copy_from_slice(&s.modes);
-    ev.recount();
-    if !finite {
+    let (saved, new_modes) = (&mut s.modes, &s.new_modes);
+    if !rhs_in_modes(sys, ev, t_c + d, &s.y, &mut s.f_off, saved, new_modes) {
         return 0.0;
     }
     x_out.copy_from_slice(&s.y);

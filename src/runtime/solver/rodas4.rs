@@ -3,7 +3,7 @@
 //! on a dense, banded or sparse Jacobian (`linear.rs`).
 //!
 //! The time derivative `df/dt` is taken by one forward difference per step.
-//! One call of [`Rodas4::step`] attempts one step; the driver in `mod.rs` owns
+//! One call of [`Rodas4::step`] attempts one step; the driver (`driver/`) owns
 //! the time, limits and events. No allocation after `new`. This file must not
 //! use any external crate, `crate::` path or `unsafe`: it is pasted verbatim
 //! into generated code.
@@ -150,7 +150,10 @@ impl Rodas4 {
         self.lu.factor(1.0 / (h * GAMMA), &self.jac).is_ok()
     }
 
-    /// Attempts one step of size `h` from `(t, x)`.
+    /// Attempts one step of size `h` from `(t, x)`: the Jacobian and
+    /// `df/dt` at the step start ([`Rodas4::prepare`]), the matrix factored,
+    /// the six stages ([`Rodas4::stages`]), then the error test and the
+    /// next step size ([`Rodas4::control`]).
     pub fn step<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &mut S,
@@ -162,28 +165,68 @@ impl Rodas4 {
         atol: &[f64],
     ) -> StepOutcome {
         let n = self.n;
-        if !self.jac_ok {
-            if let Err(i) = ev.rhs(sys, t, x, &mut self.f0) {
-                return StepOutcome::NonFinite { state: i };
-            }
-            self.jac.evaluate(sys, ev, t, x, &self.f0);
-            // df/dt by a forward difference (Hairer's increment).
-            let delt = (f64::EPSILON * t.abs().max(1e-5))
-                .sqrt()
-                .min(0.5 * h.abs().max(1e-300));
-            if ev.rhs(sys, t + delt, x, &mut self.dy).is_ok() {
-                for i in 0..n {
-                    self.dfdt[i] = (self.dy[i] - self.f0[i]) / delt;
-                }
-            } else {
-                self.dfdt.iter_mut().for_each(|v| *v = 0.0);
-            }
-            self.jac_ok = true;
+        if let Err(i) = self.prepare(sys, ev, t, x, h) {
+            return StepOutcome::NonFinite { state: i };
         }
         if !self.factor(h, ev) {
             self.rejected = true;
             return StepOutcome::Singular { h_next: 0.5 * h };
         }
+        if let Err(i) = self.stages(sys, ev, t, x, h) {
+            self.rejected = true;
+            return StepOutcome::NonFinite { state: i };
+        }
+        let err = err_norm(&self.k[5 * n..6 * n], x, &self.ynew, atol, rtol);
+        if !err.is_finite() {
+            self.rejected = true;
+            return StepOutcome::non_finite_in(&self.ynew);
+        }
+        self.control(t, x, h, err)
+    }
+
+    /// Unless kept from a rejected attempt (`jac_ok`): `f0`, the Jacobian
+    /// and `df/dt` (by a forward difference, Hairer's increment; zero
+    /// where that is not finite) at the step start `(t, x)`. `Err(i)`:
+    /// `f0` is not finite in component `i`.
+    fn prepare<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        h: f64,
+    ) -> Result<(), usize> {
+        if self.jac_ok {
+            return Ok(());
+        }
+        ev.rhs(sys, t, x, &mut self.f0)?;
+        self.jac.evaluate(sys, ev, t, x, &self.f0);
+        let delt = (f64::EPSILON * t.abs().max(1e-5))
+            .sqrt()
+            .min(0.5 * h.abs().max(1e-300));
+        if ev.rhs(sys, t + delt, x, &mut self.dy).is_ok() {
+            for i in 0..self.n {
+                self.dfdt[i] = (self.dy[i] - self.f0[i]) / delt;
+            }
+        } else {
+            self.dfdt.iter_mut().for_each(|v| *v = 0.0);
+        }
+        self.jac_ok = true;
+        Ok(())
+    }
+
+    /// The six stages `k` of the step of size `h` from `(t, x)` on the
+    /// factored matrix, and the new state `ynew` (`k_6` is the error
+    /// estimate). `Err(i)`: a stage's field is not finite in component `i`.
+    fn stages<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        h: f64,
+    ) -> Result<(), usize> {
+        let n = self.n;
         let hc = [
             C21 / h,
             C31 / h,
@@ -227,10 +270,7 @@ impl Rodas4 {
                     self.y[i] += self.k[4 * n + i];
                 }
             }
-            if let Err(i) = ev.rhs(sys, t + times[s - 1] * h, &self.y, &mut self.dy) {
-                self.rejected = true;
-                return StepOutcome::NonFinite { state: i };
-            }
+            ev.rhs(sys, t + times[s - 1] * h, &self.y, &mut self.dy)?;
             let c = c_rows[s - 1];
             for i in 0..n {
                 let mut v = self.dy[i] + hd[s - 1] * self.dfdt[i];
@@ -244,42 +284,43 @@ impl Rodas4 {
         for i in 0..n {
             self.ynew[i] = self.y[i] + self.k[5 * n + i];
         }
-        let err = err_norm(&self.k[5 * n..6 * n], x, &self.ynew, atol, rtol);
-        if !err.is_finite() {
-            self.rejected = true;
-            let i = self.ynew.iter().position(|v| !v.is_finite()).unwrap_or(0);
-            return StepOutcome::NonFinite { state: i };
-        }
+        Ok(())
+    }
+
+    /// The error test of the step of size `h` from `(t, x)` with error
+    /// `err` (finite): accepted, with the dense output and the next step
+    /// size (the larger of the standard and Gustafsson's proposal, not
+    /// above `h` right after a rejection), or rejected.
+    fn control(&mut self, t: f64, x: &[f64], h: f64, err: f64) -> StepOutcome {
+        let n = self.n;
         let mut fac = (err.powf(0.25) / SAFE).clamp(1.0 / FAC_UP, FAC_DOWN);
-        if err <= 1.0 {
-            if !self.first && self.h_acc > 0.0 {
-                let gus = (self.h_acc / h * (err * err / self.err_acc).powf(0.25) / SAFE)
-                    .clamp(1.0 / FAC_UP, FAC_DOWN);
-                fac = fac.max(gus);
-            }
-            self.h_acc = h;
-            self.err_acc = err.max(1e-2);
-            let mut h_next = h / fac;
-            if self.rejected {
-                h_next = h_next.min(h);
-            }
-            let k = &self.k;
-            for i in 0..n {
-                let (k1, k2, k3, k4, k5) =
-                    (k[i], k[n + i], k[2 * n + i], k[3 * n + i], k[4 * n + i]);
-                self.cont[i] = H21 * k1 + H22 * k2 + H23 * k3 + H24 * k4 + H25 * k5;
-                self.cont[n + i] = H31 * k1 + H32 * k2 + H33 * k3 + H34 * k4 + H35 * k5;
-            }
-            self.y_old.copy_from_slice(x);
-            self.t_old = t;
-            self.h_old = h;
-            self.jac_ok = false;
-            self.first = false;
-            self.rejected = false;
-            StepOutcome::Accepted { h_next }
-        } else {
+        if err > 1.0 {
             self.rejected = true;
-            StepOutcome::Rejected { h_next: h / fac }
+            return StepOutcome::Rejected { h_next: h / fac };
         }
+        if !self.first && self.h_acc > 0.0 {
+            let gus = (self.h_acc / h * (err * err / self.err_acc).powf(0.25) / SAFE)
+                .clamp(1.0 / FAC_UP, FAC_DOWN);
+            fac = fac.max(gus);
+        }
+        self.h_acc = h;
+        self.err_acc = err.max(1e-2);
+        let mut h_next = h / fac;
+        if self.rejected {
+            h_next = h_next.min(h);
+        }
+        let k = &self.k;
+        for i in 0..n {
+            let (k1, k2, k3, k4, k5) = (k[i], k[n + i], k[2 * n + i], k[3 * n + i], k[4 * n + i]);
+            self.cont[i] = H21 * k1 + H22 * k2 + H23 * k3 + H24 * k4 + H25 * k5;
+            self.cont[n + i] = H31 * k1 + H32 * k2 + H33 * k3 + H34 * k4 + H35 * k5;
+        }
+        self.y_old.copy_from_slice(x);
+        self.t_old = t;
+        self.h_old = h;
+        self.jac_ok = false;
+        self.first = false;
+        self.rejected = false;
+        StepOutcome::Accepted { h_next }
     }
 }
