@@ -646,22 +646,7 @@ impl<'a> Expander<'a> {
         let name = &endpoint.node.name;
         let locals = &frame.plan.locals;
         if locals.ports.contains_key(name) {
-            if endpoint.index.is_some() || endpoint.port.is_some() {
-                self.sink.push(
-                    Diagnostic::error(
-                        codes::BAD_INSTANCE_PORT,
-                        format!("`{name}` is a port of this submodel"),
-                    )
-                    .with_primary(endpoint.span, "a port of the submodel itself")
-                    .with_help(format!("name it alone: `{name}`")),
-                );
-                return End::Bad;
-            }
-            let point = self.point(&frame.path, name);
-            self.out.points[point]
-                .inner
-                .push((record, side, endpoint.span));
-            return End::Port(point);
+            return self.own_port(frame, endpoint, record, side);
         }
         if let Some(entry) = locals.instances.get(name).cloned() {
             let Some(def) = entry.def else {
@@ -677,55 +662,7 @@ impl<'a> Expander<'a> {
                 return End::Bad;
             };
             let path = format!("{}{}", frame.prefix, indexed(name, index));
-            let definition = &self.library.definitions[def].decl;
-            let ports: Vec<String> = definition
-                .ports
-                .iter()
-                .map(|p| format!("`{path}.{}`", p.name))
-                .collect();
-            let Some(port) = &endpoint.port else {
-                self.out.tried.insert(path.clone());
-                self.sink.push(
-                    Diagnostic::error(
-                        codes::BAD_INSTANCE_PORT,
-                        format!("a bond to the instance `{path}` must name one of its ports"),
-                    )
-                    .with_primary(endpoint.span, "which port?")
-                    .with_help(if ports.is_empty() {
-                        format!("`{}` has no ports", definition.name.name)
-                    } else {
-                        format!("write one of {}", ports.join(", "))
-                    }),
-                );
-                return End::Bad;
-            };
-            if !definition.ports.iter().any(|p| p.name == port.name) {
-                self.out.tried.insert(path.clone());
-                let mut d = Diagnostic::error(
-                    codes::BAD_INSTANCE_PORT,
-                    format!("`{}` has no port `{}`", definition.name.name, port.name),
-                )
-                .with_primary(port.span, "no such port")
-                .with_secondary(
-                    definition.name.span,
-                    format!("`{}` defined here", definition.name.name),
-                );
-                let names: Vec<&String> = definition.ports.iter().map(|p| &p.name).collect();
-                d = match suggest_name(&port.name, names.iter().copied()) {
-                    Some(s) => d.with_help(format!("did you mean `{s}`?")),
-                    None if ports.is_empty() => {
-                        d.with_help(format!("`{}` has no ports", definition.name.name))
-                    }
-                    None => d.with_help(format!("its ports are {}", ports.join(", "))),
-                };
-                self.sink.push(d);
-                return End::Bad;
-            }
-            let point = self.point(&path, &port.name);
-            self.out.points[point]
-                .outer
-                .push((record, side, endpoint.span));
-            return End::Port(point);
+            return self.instance_port(&path, def, endpoint, record, side);
         }
         if let Some(i) = &endpoint.index {
             self.sink.push(
@@ -742,6 +679,97 @@ impl<'a> Expander<'a> {
             name: format!("{}{name}", frame.prefix),
             endpoint: endpoint.clone(),
         }
+    }
+
+    /// A bond end at a port of the submodel `frame` expands: named alone
+    /// (an index or a port on it is an error); the bond joins the port's
+    /// point from inside.
+    fn own_port(
+        &mut self,
+        frame: &Frame<'a>,
+        endpoint: &ast::Endpoint,
+        record: usize,
+        side: Side,
+    ) -> End {
+        let name = &endpoint.node.name;
+        if endpoint.index.is_some() || endpoint.port.is_some() {
+            self.sink.push(
+                Diagnostic::error(
+                    codes::BAD_INSTANCE_PORT,
+                    format!("`{name}` is a port of this submodel"),
+                )
+                .with_primary(endpoint.span, "a port of the submodel itself")
+                .with_help(format!("name it alone: `{name}`")),
+            );
+            return End::Bad;
+        }
+        let point = self.point(&frame.path, name);
+        self.out.points[point]
+            .inner
+            .push((record, side, endpoint.span));
+        End::Port(point)
+    }
+
+    /// A bond end at the instance `path` of submodel `def`: it must name
+    /// one of the submodel's ports (else an error, and the instance counts
+    /// as tried); the bond joins that port's point from outside.
+    fn instance_port(
+        &mut self,
+        path: &str,
+        def: usize,
+        endpoint: &ast::Endpoint,
+        record: usize,
+        side: Side,
+    ) -> End {
+        let definition = &self.library.definitions[def].decl;
+        let ports: Vec<String> = definition
+            .ports
+            .iter()
+            .map(|p| format!("`{path}.{}`", p.name))
+            .collect();
+        let Some(port) = &endpoint.port else {
+            self.out.tried.insert(path.to_string());
+            self.sink.push(
+                Diagnostic::error(
+                    codes::BAD_INSTANCE_PORT,
+                    format!("a bond to the instance `{path}` must name one of its ports"),
+                )
+                .with_primary(endpoint.span, "which port?")
+                .with_help(if ports.is_empty() {
+                    format!("`{}` has no ports", definition.name.name)
+                } else {
+                    format!("write one of {}", ports.join(", "))
+                }),
+            );
+            return End::Bad;
+        };
+        if !definition.ports.iter().any(|p| p.name == port.name) {
+            self.out.tried.insert(path.to_string());
+            let mut d = Diagnostic::error(
+                codes::BAD_INSTANCE_PORT,
+                format!("`{}` has no port `{}`", definition.name.name, port.name),
+            )
+            .with_primary(port.span, "no such port")
+            .with_secondary(
+                definition.name.span,
+                format!("`{}` defined here", definition.name.name),
+            );
+            let names: Vec<&String> = definition.ports.iter().map(|p| &p.name).collect();
+            d = match suggest_name(&port.name, names.iter().copied()) {
+                Some(s) => d.with_help(format!("did you mean `{s}`?")),
+                None if ports.is_empty() => {
+                    d.with_help(format!("`{}` has no ports", definition.name.name))
+                }
+                None => d.with_help(format!("its ports are {}", ports.join(", "))),
+            };
+            self.sink.push(d);
+            return End::Bad;
+        }
+        let point = self.point(path, &port.name);
+        self.out.points[point]
+            .outer
+            .push((record, side, endpoint.span));
+        End::Port(point)
     }
 }
 

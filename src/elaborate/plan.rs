@@ -250,6 +250,10 @@ fn declare(
     }
 }
 
+/// Declares an instance (or instances of an array) in `locals`: its name
+/// must be new among nodes and ports, its index or range must evaluate
+/// (the declaration is recorded as failed otherwise), and its submodel is
+/// looked up in scope `scope`.
 fn declare_instance(
     library: &Library,
     scope: usize,
@@ -267,43 +271,8 @@ fn declare_instance(
         duplicate(sink, "name", &name.name, name.span, first);
         return;
     }
-    let indices: Option<Vec<i64>> = match &decl.index {
-        None => None,
-        Some(InstanceIndex::One(i)) => match index::eval(i, loops) {
-            Ok(v) => Some(vec![v]),
-            Err(d) => {
-                sink.push(*d);
-                return failed(locals, decl);
-            }
-        },
-        Some(InstanceIndex::Range(a, b)) => match (index::eval(a, loops), index::eval(b, loops)) {
-            (Ok(a), Ok(b)) => {
-                if b < a || b - a >= super::MAX_INSTANCES as i64 {
-                    if b < a {
-                        sink.push(
-                            Diagnostic::error(
-                                codes::BAD_INDEX,
-                                format!("the range {a}..{b} is empty"),
-                            )
-                            .with_primary(decl.name.span, "no instance")
-                            .with_help("write the smaller index first: both ends are included"),
-                        );
-                    } else {
-                        too_large(
-                            sink,
-                            decl.span,
-                            usize::try_from(b - a + 1).unwrap_or(usize::MAX),
-                        );
-                    }
-                    return failed(locals, decl);
-                }
-                Some((a..=b).collect())
-            }
-            (Err(d), _) | (_, Err(d)) => {
-                sink.push(*d);
-                return failed(locals, decl);
-            }
-        },
+    let Some(indices) = instance_indices(decl, loops, sink) else {
+        return failed(locals, decl);
     };
     let def = library.scopes[scope]
         .visible
@@ -312,6 +281,66 @@ fn declare_instance(
     if def.is_none() && !locals.instances.contains_key(&name.name) {
         unknown_submodel(library, scope, &decl.submodel, sink);
     }
+    add_instance(locals, decl, def, indices, sink);
+}
+
+/// The indices an instance declaration gives: `Some(None)` for one
+/// instance, `Some(Some(..))` for an index or an inclusive range, `None`
+/// (reported) when one does not evaluate, or a range is empty or larger
+/// than [`super::MAX_INSTANCES`].
+fn instance_indices(
+    decl: &ast::InstanceDecl,
+    loops: &Bindings,
+    sink: &mut Sink,
+) -> Option<Option<Vec<i64>>> {
+    match &decl.index {
+        None => Some(None),
+        Some(InstanceIndex::One(i)) => match index::eval(i, loops) {
+            Ok(v) => Some(Some(vec![v])),
+            Err(d) => {
+                sink.push(*d);
+                None
+            }
+        },
+        Some(InstanceIndex::Range(a, b)) => match (index::eval(a, loops), index::eval(b, loops)) {
+            (Ok(a), Ok(b)) => {
+                if b < a {
+                    sink.push(
+                        Diagnostic::error(codes::BAD_INDEX, format!("the range {a}..{b} is empty"))
+                            .with_primary(decl.name.span, "no instance")
+                            .with_help("write the smaller index first: both ends are included"),
+                    );
+                    return None;
+                }
+                if b - a >= super::MAX_INSTANCES as i64 {
+                    too_large(
+                        sink,
+                        decl.span,
+                        usize::try_from(b - a + 1).unwrap_or(usize::MAX),
+                    );
+                    return None;
+                }
+                Some(Some((a..=b).collect()))
+            }
+            (Err(d), _) | (_, Err(d)) => {
+                sink.push(*d);
+                None
+            }
+        },
+    }
+}
+
+/// Records the instance `decl` of submodel `def` with `indices` in
+/// `locals`: a new name, or more indices of an array declared before (each
+/// new, of the same submodel); any other repeat is a duplicate.
+fn add_instance(
+    locals: &mut Locals,
+    decl: &ast::InstanceDecl,
+    def: Option<usize>,
+    indices: Option<Vec<i64>>,
+    sink: &mut Sink,
+) {
+    let name = &decl.name;
     match (locals.instances.get_mut(&name.name), indices) {
         (None, indices) => {
             locals.instances.insert(

@@ -525,77 +525,89 @@ impl<'a> Builder<'a> {
                 );
                 None
             }
-            (NodeKind::Element(element), port) => {
-                let names: Vec<String> = element.ports.iter().map(|p| p.name.clone()).collect();
-                match port {
-                    None if element.ports.len() == 1 => Some((node, Some(0))),
-                    None if element.kind.is_two_port() => Some((node, None)),
-                    None => {
-                        sink.push(
-                            Diagnostic::error(
-                                codes::UNKNOWN_PORT,
-                                format!(
-                                    "`{}` is a multiport: the bond must name a port",
-                                    endpoint.node.name
-                                ),
-                            )
-                            .with_primary(endpoint.span, "which port?")
-                            .with_help(format!(
-                                "write one of {}",
-                                names
-                                    .iter()
-                                    .map(|n| format!("`{}.{}`", endpoint.node.name, n))
-                                    .collect::<Vec<_>>()
-                                    .join(", ")
-                            )),
-                        );
-                        None
-                    }
-                    Some(port) if element.kind.is_two_port() => {
-                        sink.push(
-                            Diagnostic::error(
-                                codes::UNKNOWN_PORT,
-                                format!("the ports of the {} `{}` are not named on bonds", element.kind.keyword(), endpoint.node.name),
-                            )
-                            .with_primary(port.span, "port given here")
-                            .with_note("port 1 is the bond whose power flows in, port 2 the bond whose power flows out")
-                            .with_help(format!("write `{}` alone and orient the bonds", endpoint.node.name)),
-                        );
-                        None
-                    }
-                    Some(port) => match names.iter().position(|n| *n == port.name) {
-                        Some(index) if element.ports.len() > 1 => Some((node, Some(index))),
-                        _ => {
-                            let help = if element.ports.len() == 1 {
-                                format!(
-                                    "`{}` is a one-port element: write `{}` alone",
-                                    endpoint.node.name, endpoint.node.name
-                                )
-                            } else {
-                                format!(
-                                    "the ports of `{}` are {}",
-                                    endpoint.node.name,
-                                    names
-                                        .iter()
-                                        .map(|n| format!("`{n}`"))
-                                        .collect::<Vec<_>>()
-                                        .join(", ")
-                                )
-                            };
-                            sink.push(
-                                Diagnostic::error(
-                                    codes::UNKNOWN_PORT,
-                                    format!("`{}` has no port `{}`", endpoint.node.name, port.name),
-                                )
-                                .with_primary(port.span, "no such port")
-                                .with_help(help),
-                            );
-                            None
-                        }
-                    },
-                }
+            (NodeKind::Element(element), _) => {
+                element_port(element, endpoint, sink).map(|port| (node, port))
             }
         }
+    }
+}
+
+/// The port of `element` a bond end names: the only port of a one-port
+/// element, `None` (left to the power direction) for a TF or GY, the named
+/// port of a multiport; the error `E0008` for a
+/// multiport without a port, a port named on a TF or GY, or a port the
+/// element does not have (`None` returned).
+fn element_port(
+    element: &Element,
+    endpoint: &ast::Endpoint,
+    sink: &mut Sink,
+) -> Option<Option<usize>> {
+    let names: Vec<String> = element.ports.iter().map(|p| p.name.clone()).collect();
+    let node = &endpoint.node.name;
+    match &endpoint.port {
+        None if element.ports.len() == 1 => Some(Some(0)),
+        None if element.kind.is_two_port() => Some(None),
+        None => {
+            sink.push(
+                Diagnostic::error(
+                    codes::UNKNOWN_PORT,
+                    format!("`{node}` is a multiport: the bond must name a port"),
+                )
+                .with_primary(endpoint.span, "which port?")
+                .with_help(format!(
+                    "write one of {}",
+                    names
+                        .iter()
+                        .map(|n| format!("`{node}.{n}`"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )),
+            );
+            None
+        }
+        Some(port) if element.kind.is_two_port() => {
+            sink.push(
+                Diagnostic::error(
+                    codes::UNKNOWN_PORT,
+                    format!(
+                        "the ports of the {} `{node}` are not named on bonds",
+                        element.kind.keyword()
+                    ),
+                )
+                .with_primary(port.span, "port given here")
+                .with_note(
+                    "port 1 is the bond whose power flows in, port 2 the bond whose power flows out",
+                )
+                .with_help(format!("write `{node}` alone and orient the bonds")),
+            );
+            None
+        }
+        Some(port) => match names.iter().position(|n| *n == port.name) {
+            Some(index) if element.ports.len() > 1 => Some(Some(index)),
+            _ => {
+                let help = if element.ports.len() == 1 {
+                    format!("`{node}` is a one-port element: write `{node}` alone")
+                } else {
+                    format!(
+                        "the ports of `{node}` are {}",
+                        names
+                            .iter()
+                            .map(|n| format!("`{n}`"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                };
+                sink.push(
+                    Diagnostic::error(
+                        codes::UNKNOWN_PORT,
+                        format!("`{node}` has no port `{}`", port.name),
+                    )
+                    .with_primary(port.span, "no such port")
+                    .with_help(help),
+                );
+                None
+            }
+        },
     }
 }
 

@@ -488,119 +488,159 @@ impl<'a, 's> Resolver<'a, 's> {
         );
     }
 
+    /// A path in an expression: a name alone ([`Self::name`]) or dotted
+    /// ([`Self::dotted`]).
     fn path(&mut self, path: &ast::Path, context: Context) -> Expr {
-        let span = path.span;
-        let segments = &path.segments;
-        let first = &segments[0];
-        if segments.len() == 1 {
-            let bound = self
-                .bindings
-                .iter()
-                .rev()
-                .find_map(|binding| binding.get(&first.name))
-                .map(|(_, size)| *size);
-            if let Some(size) = bound {
-                if !self.charge(size) {
-                    return Self::nan(span);
-                }
-            }
-            for binding in self.bindings.iter().rev() {
-                if let Some((bound, _)) = binding.get(&first.name) {
-                    let mut bound = bound.clone();
-                    bound.span = span;
-                    return bound;
-                }
-            }
-            if !self.bindings.is_empty() {
-                // Inside a function, only arguments, parameters, signals and time are visible.
-            } else if let Context::Law(node) = context {
+        if path.segments.len() == 1 {
+            self.name(&path.segments[0], path.span, context)
+        } else {
+            self.dotted(path, context)
+        }
+    }
+
+    /// A name alone, looked up in order: a function's argument (inside a
+    /// function only arguments, parameters, signals and time are visible),
+    /// a port variable of the law's own element (`e`, `f`, `q`, `p`), time
+    /// `t`, `pi`, then a parameter or a signal; anything else is an error
+    /// (NaN in its place).
+    fn name(&mut self, first: &ast::Ident, span: Span, context: Context) -> Expr {
+        if let Some(bound) = self.bound(&first.name, span) {
+            return bound;
+        }
+        if self.bindings.is_empty() {
+            if let Context::Law(node) = context {
                 if let Some(var) = PortVariable::from_letter(&first.name) {
                     return self.own_port_var(node, None, var, span);
                 }
             }
-            match first.name.as_str() {
-                "t" => {
-                    if context.sees_time() {
-                        return Expr {
-                            kind: ExprKind::Time,
-                            span,
-                        };
-                    }
-                    self.invisible(span, "time `t`", context);
-                    return Self::nan(span);
-                }
-                "pi" => {
-                    return Expr {
-                        kind: ExprKind::Number(std::f64::consts::PI),
-                        span,
-                    }
-                }
-                _ => {}
-            }
-            match self.names.values.get(first.name.as_str()).copied() {
-                Some(def @ ValueDef::Param(id)) => {
-                    self.used.insert(def);
-                    self.param_deps.push(id);
-                    return Expr {
-                        kind: ExprKind::Param(id),
-                        span,
-                    };
-                }
-                Some(def @ ValueDef::Signal(id)) => {
-                    self.used.insert(def);
-                    if !context.sees_graph() {
-                        self.invisible(span, &format!("the signal `{}`", first.name), context);
-                        return Self::nan(span);
-                    }
-                    self.signal_deps.push(id);
-                    return Expr {
-                        kind: ExprKind::Signal(id),
-                        span,
-                    };
-                }
-                Some(def @ (ValueDef::Function(_) | ValueDef::Table(_))) => {
-                    self.used.insert(def);
-                    let what = if matches!(def, ValueDef::Table(_)) {
-                        "table"
-                    } else {
-                        "function"
-                    };
-                    self.sink.push(
-                        Diagnostic::error(
-                            codes::UNDEFINED_NAME,
-                            format!("`{}` is a {what}, not a value", first.name),
-                        )
-                        .with_primary(span, "used as a value")
-                        .with_help(format!("call it: `{}(...)`", first.name)),
-                    );
-                    return Self::nan(span);
-                }
-                None => {}
-            }
-            let mut d = Diagnostic::error(
-                codes::UNDEFINED_NAME,
-                format!("cannot find `{}` in this model", first.name),
-            )
-            .with_primary(span, "not defined");
-            if let Some(&node) = self.names.nodes.get(first.name.as_str()) {
-                let var = match &self.names.graph[node].kind {
-                    NodeKind::Junction(JunctionKind::Zero) => "e",
-                    NodeKind::Junction(JunctionKind::One) => "f",
-                    NodeKind::Element(_) => "e",
-                };
-                d = d.with_help(format!(
-                    "`{}` is a node; name one of its variables, such as `{}.{}`",
-                    first.name, first.name, var
-                ));
-            } else if let Some(s) = suggest(&first.name, self.names.values.keys()) {
-                d = d.with_help(format!("did you mean `{s}`?"));
-                // What was meant counts as used: no `W0005` follows the typo.
-                self.used.extend(self.names.values.get(s.as_str()).copied());
-            }
-            self.sink.push(d);
-            return Self::nan(span);
         }
-        // Dotted: a port of the law's own element, or a node's variable.
+        match first.name.as_str() {
+            "t" => {
+                if context.sees_time() {
+                    return Expr {
+                        kind: ExprKind::Time,
+                        span,
+                    };
+                }
+                self.invisible(span, "time `t`", context);
+                return Self::nan(span);
+            }
+            "pi" => {
+                return Expr {
+                    kind: ExprKind::Number(std::f64::consts::PI),
+                    span,
+                }
+            }
+            _ => {}
+        }
+        match self.value(first, span, context) {
+            Some(expr) => expr,
+            None => self.undefined(first, span),
+        }
+    }
+
+    /// The argument bound to `name` in the innermost function being
+    /// inlined that binds it, at `span`, its size charged to the inlining
+    /// budget ([`Self::charge`]: NaN past it); `None` if no argument is.
+    fn bound(&mut self, name: &str, span: Span) -> Option<Expr> {
+        let size = self
+            .bindings
+            .iter()
+            .rev()
+            .find_map(|binding| binding.get(name))
+            .map(|(_, size)| *size)?;
+        if !self.charge(size) {
+            return Some(Self::nan(span));
+        }
+        let (bound, _) = self
+            .bindings
+            .iter()
+            .rev()
+            .find_map(|binding| binding.get(name))?;
+        let mut bound = bound.clone();
+        bound.span = span;
+        Some(bound)
+    }
+
+    /// A model-level value named `first`: a parameter, or a signal where
+    /// the graph is visible. A function or table used as a value is an
+    /// error (NaN); `None` when nothing of that name is defined.
+    fn value(&mut self, first: &ast::Ident, span: Span, context: Context) -> Option<Expr> {
+        let def = self.names.values.get(first.name.as_str()).copied()?;
+        self.used.insert(def);
+        match def {
+            ValueDef::Param(id) => {
+                self.param_deps.push(id);
+                Some(Expr {
+                    kind: ExprKind::Param(id),
+                    span,
+                })
+            }
+            ValueDef::Signal(id) => {
+                if !context.sees_graph() {
+                    self.invisible(span, &format!("the signal `{}`", first.name), context);
+                    return Some(Self::nan(span));
+                }
+                self.signal_deps.push(id);
+                Some(Expr {
+                    kind: ExprKind::Signal(id),
+                    span,
+                })
+            }
+            ValueDef::Function(_) | ValueDef::Table(_) => {
+                let what = if matches!(def, ValueDef::Table(_)) {
+                    "table"
+                } else {
+                    "function"
+                };
+                self.sink.push(
+                    Diagnostic::error(
+                        codes::UNDEFINED_NAME,
+                        format!("`{}` is a {what}, not a value", first.name),
+                    )
+                    .with_primary(span, "used as a value")
+                    .with_help(format!("call it: `{}(...)`", first.name)),
+                );
+                Some(Self::nan(span))
+            }
+        }
+    }
+
+    /// The error (`E0003`) of a name that is nothing in this model (NaN in
+    /// its place): the help names a variable when it is a node, else the
+    /// nearest value name, which then counts as used (no `W0005` follows
+    /// the typo).
+    fn undefined(&mut self, first: &ast::Ident, span: Span) -> Expr {
+        let mut d = Diagnostic::error(
+            codes::UNDEFINED_NAME,
+            format!("cannot find `{}` in this model", first.name),
+        )
+        .with_primary(span, "not defined");
+        if let Some(&node) = self.names.nodes.get(first.name.as_str()) {
+            let var = match &self.names.graph[node].kind {
+                NodeKind::Junction(JunctionKind::Zero) => "e",
+                NodeKind::Junction(JunctionKind::One) => "f",
+                NodeKind::Element(_) => "e",
+            };
+            d = d.with_help(format!(
+                "`{}` is a node; name one of its variables, such as `{}.{}`",
+                first.name, first.name, var
+            ));
+        } else if let Some(s) = suggest(&first.name, self.names.values.keys()) {
+            d = d.with_help(format!("did you mean `{s}`?"));
+            self.used.extend(self.names.values.get(s.as_str()).copied());
+        }
+        self.sink.push(d);
+        Self::nan(span)
+    }
+
+    /// A dotted path: a port variable of the law's own element (`p.e`,
+    /// outside functions), or a variable of a node where the graph is
+    /// visible ([`Self::node_var`]).
+    fn dotted(&mut self, path: &ast::Path, context: Context) -> Expr {
+        let span = path.span;
+        let segments = &path.segments;
+        let first = &segments[0];
         if let Context::Law(node) = context {
             if self.bindings.is_empty() && segments.len() == 2 {
                 if let Some(element) = element_of(self.names.graph, node) {
