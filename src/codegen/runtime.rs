@@ -36,6 +36,10 @@ const RUNTIME_FILES: &[(&str, &str)] = &[
         include_str!("../runtime/solver/driver/remedies.rs"),
     ),
     (
+        "solver/driver/stepping.rs",
+        include_str!("../runtime/solver/driver/stepping.rs"),
+    ),
+    (
         "solver/events.rs",
         include_str!("../runtime/solver/events.rs"),
     ),

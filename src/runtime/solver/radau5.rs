@@ -329,14 +329,11 @@ impl Radau5 {
         if self.g0.is_empty() {
             return false;
         }
-        let n = self.n;
         if !self.g0_ok {
             sys.switches(t, x, &mut self.g0);
             self.g0_ok = true;
         }
-        for i in 0..n {
-            self.ytmp[i] = x[i] + self.z[2 * n + i];
-        }
+        self.end_of_stages(x);
         sys.switches(t + h, &self.ytmp, &mut self.g1);
         (0..self.g0.len()).any(|k| {
             let (a, b) = (self.g0[k], self.g1[k]);
@@ -364,10 +361,7 @@ impl Radau5 {
         h: f64,
         modes: &[i8],
     ) -> bool {
-        let n = self.n;
-        for i in 0..n {
-            self.ytmp[i] = x[i] + self.z[2 * n + i];
-        }
+        self.end_of_stages(x);
         sys.switches(t + h, &self.ytmp, &mut self.g_more);
         (0..self.g1.len()).any(|k| {
             let (first, more) = (self.g1[k], self.g_more[k]);
@@ -392,10 +386,7 @@ impl Radau5 {
         h: f64,
         tol: f64,
     ) -> Option<(usize, f64)> {
-        let n = self.n;
-        for i in 0..n {
-            self.ytmp[i] = x[i] + self.z[2 * n + i];
-        }
+        self.end_of_stages(x);
         ev.rhs(sys, t + h, &self.ytmp, &mut self.err).ok()?;
         self.jac.evaluate(sys, ev, t + h, &self.ytmp, &self.err);
         self.jac_fresh = false;
@@ -405,6 +396,14 @@ impl Radau5 {
         match self.newton(sys, ev, t, x, h, tol) {
             Newton::Converged { iters, rate } => Some((iters, rate)),
             _ => None,
+        }
+    }
+
+    /// `ytmp = x + z_3`: the state the stages reach at the step end.
+    fn end_of_stages(&mut self, x: &[f64]) {
+        let n = self.n;
+        for i in 0..n {
+            self.ytmp[i] = x[i] + self.z[2 * n + i];
         }
     }
 

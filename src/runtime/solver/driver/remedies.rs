@@ -15,7 +15,8 @@
 use super::super::events::RowBlend;
 use super::super::restart::surface_restart;
 use super::super::{Failure, Method, OdeSystem, SolverError, SolverErrorKind};
-use super::{emit, hand_row, Failures, Integrator};
+use super::stepping::Failures;
+use super::{emit, hand_row, Integrator};
 
 /// Failures on a non-finite value at one point before a switching function
 /// that sits on its surface is put on hold.
@@ -212,10 +213,7 @@ impl Integrator {
             }
             let back = new == self.left_mode[k] && self.left_event[k].wrapping_add(1) == event;
             if back && !self.zeno.is_held(k) {
-                self.zeno.hold(k, t_c);
-                self.ev.set_mode(k, 0);
-                self.ev.stats.zeno_holds += 1;
-                self.recovery.surface_holds += 1;
+                self.hold_on_surface(k, t_c);
                 self.left_event[k] = usize::MAX;
                 self.looped[k] = true;
             } else {
@@ -240,10 +238,7 @@ impl Integrator {
         for k in 0..self.ns {
             let on_surface = self.g[k].abs() <= (self.g_tmp[k] - self.g[k]).abs();
             if !self.zeno.is_held(k) && self.ev.modes[k] != 0 && on_surface {
-                self.zeno.hold(k, t);
-                self.ev.set_mode(k, 0);
-                self.ev.stats.zeno_holds += 1;
-                self.recovery.surface_holds += 1;
+                self.hold_on_surface(k, t);
                 held = true;
             }
         }
@@ -308,5 +303,14 @@ impl Integrator {
                 self.switch_method(m);
             }
         }
+    }
+
+    /// Puts switching function `k` on Zeno hold at `t` for the recovery
+    /// (mode 0: Filippov's motion on its surface), counted.
+    fn hold_on_surface(&mut self, k: usize, t: f64) {
+        self.zeno.hold(k, t);
+        self.ev.set_mode(k, 0);
+        self.ev.stats.zeno_holds += 1;
+        self.recovery.surface_holds += 1;
     }
 }
