@@ -24,8 +24,20 @@ const RUNTIME_FILES: &[(&str, &str)] = &[
         include_str!("../runtime/solver/dopri5.rs"),
     ),
     (
-        "solver/driver.rs",
-        include_str!("../runtime/solver/driver.rs"),
+        "solver/driver/mod.rs",
+        include_str!("../runtime/solver/driver/mod.rs"),
+    ),
+    (
+        "solver/driver/crossings.rs",
+        include_str!("../runtime/solver/driver/crossings.rs"),
+    ),
+    (
+        "solver/driver/remedies.rs",
+        include_str!("../runtime/solver/driver/remedies.rs"),
+    ),
+    (
+        "solver/driver/stepping.rs",
+        include_str!("../runtime/solver/driver/stepping.rs"),
     ),
     (
         "solver/events.rs",
