@@ -118,9 +118,12 @@ fn labels_in_files(
             .files()
             .iter()
             .rev()
-            .find(|f| f.base <= span.start)
+            .find(|f| f.base <= span.start())
             .expect("a file at or before every offset");
-        let (start, end) = (span.start - file.base, span.end.saturating_sub(file.base));
+        let (start, end) = (
+            span.start() - file.base,
+            span.end().saturating_sub(file.base),
+        );
         prop_assert!(
             start <= end && end <= file.text.len(),
             "{} label {}..{} outside {} ({} bytes): {:?}",

@@ -800,7 +800,7 @@ impl Mutant<'_> {
         let len = self.text.len();
         let last_line = line_of(&self.text, len.saturating_sub(1));
         for label in &d.labels {
-            let (start, end) = (label.span.start, label.span.end);
+            let (start, end) = (label.span.start(), label.span.end());
             if end > len || start > end {
                 return Some(format!("label {start}..{end} past the end ({len})"));
             }
@@ -829,13 +829,13 @@ impl Mutant<'_> {
         }
         let first = tokenize(&self.mutation.text);
         let begun = first.first().is_some_and(|t| {
-            starts_statement(&t.text) && primary.span.start >= self.range.0 + t.text.len()
+            starts_statement(&t.text) && primary.span.start() >= self.range.0 + t.text.len()
         });
         Judged {
             text: &self.text,
             statement: self.range,
             message: &d.message,
-            primary: (primary.span.start, primary.span.end),
+            primary: (primary.span.start(), primary.span.end()),
             begun,
             deleted: self.mutation.deleted.as_ref(),
             changed_at: self.range.0 + self.mutation.changed_at,

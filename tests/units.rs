@@ -390,7 +390,7 @@ fn dimensionally_wrong_edits_of_the_valve_are_caught_where_they_are() {
             d.code.as_str() == m.code
                 && want.is_none_or(|(start, end)| {
                     d.labels.iter().any(|l| {
-                        l.primary == m.primary && l.span.start == start && l.span.end == end
+                        l.primary == m.primary && l.span.start() == start && l.span.end() == end
                     })
                 })
         });
@@ -402,7 +402,7 @@ fn dimensionally_wrong_edits_of_the_valve_are_caught_where_they_are() {
                     let labels: Vec<String> = d
                         .labels
                         .iter()
-                        .map(|l| format!("`{}`", &source[l.span.start..l.span.end]))
+                        .map(|l| format!("`{}`", &source[l.span.range()]))
                         .collect();
                     format!("{} {} at {}", d.code.as_str(), d.message, labels.join(", "))
                 })
@@ -436,7 +436,7 @@ fn a_diameter_in_mm_without_its_unit_is_read_as_metres_and_said_so() {
         .find(|d| d.code.as_str() == "W0040")
         .expect("W0040");
     let primary = warning.labels.iter().find(|l| l.primary).expect("a label");
-    assert_eq!((primary.span.start, primary.span.end), (at, at + 2));
+    assert_eq!((primary.span.start(), primary.span.end()), (at, at + 2));
     assert!(
         warning.message.contains("makes it m"),
         "{}",

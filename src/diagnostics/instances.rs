@@ -43,7 +43,7 @@ pub fn fold(map: &SourceMap, diagnostics: Vec<Diagnostic>) -> Vec<Diagnostic> {
 /// diagnostic's primary label.
 fn primary_instance(map: &SourceMap, d: &Diagnostic) -> Option<(String, String)> {
     let label = d.labels.iter().find(|l| l.primary).or(d.labels.first())?;
-    map.expansion_at(label.span.start)
+    map.expansion_at(label.span.start())
         .map(|e| (e.instance.clone(), e.submodel.clone()))
 }
 

@@ -205,7 +205,7 @@ impl Diagnostic {
             .iter()
             .find(|label| label.primary)
             .or(self.labels.first())
-            .map_or(usize::MAX, |label| label.span.start)
+            .map_or(usize::MAX, |label| label.span.start())
     }
 }
 

@@ -215,7 +215,7 @@ fn render_one(
             let (excerpt, mapped) = Excerpt::new(names[id].as_ref(), source, &local);
             for (k, &i) in mine.iter().enumerate() {
                 let span = mapped.labels[k].span;
-                places[i] = Some((id, span.start..span.end));
+                places[i] = Some((id, span.range()));
             }
             *slot = Some(Shown::Excerpt(excerpt));
         }
@@ -389,7 +389,7 @@ pub fn render_color(
 fn lines_of(source: &str, diagnostic: &Diagnostic) -> Vec<(usize, usize)> {
     let mut lines = Vec::new();
     for label in &diagnostic.labels {
-        for at in [label.span.start, label.span.end] {
+        for at in [label.span.start(), label.span.end()] {
             lines.push(line_bounds(source, at));
         }
     }
@@ -431,13 +431,9 @@ impl<'a> Excerpt<'a> {
         let mut diagnostic = diagnostic.clone();
         // A label over many lines is shown on its first line only.
         for label in &mut diagnostic.labels {
-            let (_, first_end) = line_bounds(source, label.span.start);
-            if source[label.span.start..label.span.end]
-                .matches('\n')
-                .count()
-                >= MAX_LABEL_LINES
-            {
-                label.span.end = first_end;
+            let (_, first_end) = line_bounds(source, label.span.start());
+            if source[label.span.range()].matches('\n').count() >= MAX_LABEL_LINES {
+                label.span = super::Span::new(label.span.start(), first_end);
             }
         }
         let mut excerpt = Excerpt {
@@ -465,14 +461,15 @@ impl<'a> Excerpt<'a> {
             let points: Vec<usize> = diagnostic
                 .labels
                 .iter()
-                .flat_map(|l| [l.span.start, l.span.end])
+                .flat_map(|l| [l.span.start(), l.span.end()])
                 .filter(|&p| (start..=end).contains(&p))
                 .collect();
             excerpt.push_line(start, end, points.iter().copied().min().unwrap_or(start));
         }
         for label in &mut diagnostic.labels {
-            label.span.start = excerpt.map(label.span.start);
-            label.span.end = excerpt.map(label.span.end).max(label.span.start);
+            let start = excerpt.map(label.span.start());
+            let end = excerpt.map(label.span.end()).max(start);
+            label.span = super::Span::new(start, end);
         }
         (excerpt, diagnostic)
     }
@@ -627,7 +624,7 @@ pub fn to_json_map(map: &SourceMap, diagnostic: &Diagnostic) -> serde_json::Valu
         .iter()
         .filter_map(|label| {
             let (file, range) = map.locate(label.span)?;
-            let (_, line, column) = map.position(label.span.start)?;
+            let (_, line, column) = map.position(label.span.start())?;
             Some(serde_json::json!({
                 "file": map.file(file).name,
                 "start": range.start,

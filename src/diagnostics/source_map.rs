@@ -100,18 +100,18 @@ impl SourceMap {
         submodel: String,
         use_span: Span,
     ) -> usize {
-        let len = target.end.saturating_sub(target.start);
+        let len = target.end().saturating_sub(target.start());
         let start = self.next;
         self.next = start + len + 1;
         self.expansions.push(Expansion {
             start,
             len,
-            target: target.start,
+            target: target.start(),
             instance,
             submodel,
             use_span,
         });
-        start - target.start
+        start - target.start()
     }
 
     /// The files, in the order added.
@@ -133,10 +133,10 @@ impl SourceMap {
 
     /// A span with every expansion undone: where its text is.
     pub fn original(&self, span: Span) -> Span {
-        match self.expansion_at(span.start) {
+        match self.expansion_at(span.start()) {
             Some(e) => {
-                let len = span.end.saturating_sub(span.start);
-                let start = span.start - e.start + e.target;
+                let len = span.end().saturating_sub(span.start());
+                let start = span.start() - e.start + e.target;
                 Span::new(start, start + len)
             }
             None => span,
@@ -147,10 +147,10 @@ impl SourceMap {
     /// text and to char boundaries), or `None` for an offset outside every file.
     pub fn locate(&self, span: Span) -> Option<(FileId, std::ops::Range<usize>)> {
         let span = self.original(span);
-        let i = self.files.partition_point(|f| f.base <= span.start);
+        let i = self.files.partition_point(|f| f.base <= span.start());
         let id = i.checked_sub(1)?;
         let file = &self.files[id];
-        if span.start > file.base + file.text.len() {
+        if span.start() > file.base + file.text.len() {
             return None;
         }
         let clamp = |offset: usize| {
@@ -160,20 +160,20 @@ impl SourceMap {
             }
             o
         };
-        let start = clamp(span.start);
-        let end = clamp(span.end.max(span.start)).max(start);
+        let start = clamp(span.start());
+        let end = clamp(span.end().max(span.start())).max(start);
         Some((FileId(id), start..end))
     }
 
     /// The instances a span lies in, innermost first.
     pub fn instances_of(&self, span: Span) -> Vec<&Expansion> {
         let mut chain = Vec::new();
-        let mut at = span.start;
+        let mut at = span.start();
         // Each step moves to a use site, which lies before its expansion:
         // the walk ends.
         while let Some(e) = self.expansion_at(at) {
             chain.push(e);
-            at = e.use_span.start;
+            at = e.use_span.start();
         }
         chain
     }
@@ -210,7 +210,7 @@ mod tests {
         let j = Span::new(base + 19 + delta, base + 20 + delta);
         assert_eq!(map.locate(j), Some((b, 19..20)));
         assert_eq!(map.text(j), "j");
-        assert_eq!(map.position(j.start), Some((b, 2, 5)));
+        assert_eq!(map.position(j.start()), Some((b, 2, 5)));
         let chain = map.instances_of(j);
         assert_eq!(chain.len(), 1);
         assert_eq!(chain[0].instance, "s");

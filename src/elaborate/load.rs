@@ -326,7 +326,7 @@ pub(super) fn parse_at(text: &str, base: usize, sink: &mut Sink) -> Vec<Item> {
     let model = crate::syntax::parse(text, &mut local);
     for mut diagnostic in local.into_sorted() {
         for label in &mut diagnostic.labels {
-            label.span = Span::new(label.span.start + base, label.span.end + base);
+            label.span = label.span.shifted(base);
         }
         sink.push(diagnostic);
     }

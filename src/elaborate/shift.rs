@@ -6,8 +6,7 @@ use crate::syntax::ast::*;
 use crate::syntax::Span;
 
 fn span(s: &mut Span, delta: usize) {
-    s.start += delta;
-    s.end += delta;
+    *s = s.shifted(delta);
 }
 
 fn ident(i: &mut Ident, delta: usize) {

@@ -35,7 +35,7 @@ pub(super) fn read_unit(text: &UnitText, sink: &mut Sink) -> Option<WrittenUnit>
             span: text.span,
         }),
         Err(e) => {
-            report(e, text.span.start, sink);
+            report(e, text.span.start(), sink);
             None
         }
     }
@@ -67,7 +67,7 @@ pub(super) fn read_bond_units(text: &UnitText, sink: &mut Sink) -> Option<BondUn
     let mut offset = 0;
     let mut read = Vec::new();
     for part in parts {
-        let start = text.span.start + offset;
+        let start = text.span.start() + offset;
         offset += part.len() + 1;
         let lead = part.len() - part.trim_start().len();
         let span = Span::new(start + lead, start + lead + part.trim().len());

@@ -368,7 +368,7 @@ impl Converter<'_> {
             };
         };
         let raw = text.as_str();
-        let start = self.span(&text).start + (raw.len() - raw.trim_start().len());
+        let start = self.span(&text).start() + (raw.len() - raw.trim_start().len());
         let trimmed = raw.trim();
         UnitText {
             text: trimmed.to_string(),
@@ -900,10 +900,7 @@ impl Converter<'_> {
         let span = self.span(&pair);
         let text = pair.as_str();
         let negative = text.starts_with('-');
-        let digits = pair
-            .into_inner()
-            .next()
-            .map_or(Span::new(span.start, span.end), |p| self.span(&p));
+        let digits = pair.into_inner().next().map_or(span, |p| self.span(&p));
         let body = text.trim_start_matches('-').trim_start();
         let value = self.number(body, digits);
         (if negative { -value } else { value }, span)
@@ -1159,9 +1156,9 @@ impl Converter<'_> {
     /// repetition in the grammar; it nests in the AST from the end.
     fn if_chain(&mut self, pair: Pair<Rule>) -> Expr {
         let span = self.span(&pair);
-        let end = span.end;
+        let end = span.end();
         let mut branches = Vec::new();
-        let mut start = span.start;
+        let mut start = span.start();
         let mut pending: Option<Expr> = None;
         let mut otherwise = None;
         for part in pair.into_inner() {
@@ -1323,7 +1320,7 @@ fn apply(op: Pending, operands: &mut Vec<Expr>) {
         Pending::Prefix(op, start) => {
             let operand = operands.pop().unwrap_or_else(nan);
             Expr {
-                span: Span::new(start, operand.span.end.max(start)),
+                span: Span::new(start, operand.span.end().max(start)),
                 kind: ExprKind::Unary(op, Box::new(operand)),
             }
         }
