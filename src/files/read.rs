@@ -24,8 +24,12 @@ pub fn read_bounded(path: &Path) -> Result<String, String> {
     regular(std::fs::metadata(path).map_err(|e| reason(&e))?)?;
     let file = std::fs::File::open(path).map_err(|e| reason(&e))?;
     // After opening too: the path may have been replaced in between.
-    regular(file.metadata().map_err(|e| reason(&e))?)?;
-    let mut bytes = Vec::new();
+    let meta = file.metadata().map_err(|e| reason(&e))?;
+    let len = meta.len();
+    regular(meta)?;
+    // Sized once for the file as it is now (at most `MAX_INPUT_BYTES`): a
+    // vector grown by doubling may hold up to twice the text.
+    let mut bytes = Vec::with_capacity(len as usize);
     file.take(MAX_INPUT_BYTES + 1)
         .read_to_end(&mut bytes)
         .map_err(|e| reason(&e))?;
