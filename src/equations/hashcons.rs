@@ -23,6 +23,14 @@ pub(super) struct HashCons {
 }
 
 impl HashCons {
+    /// A table with room for `nodes` nodes before it grows.
+    pub(super) fn with_capacity(nodes: usize) -> HashCons {
+        HashCons {
+            slots: vec![EMPTY; (2 * nodes).next_power_of_two().max(16)],
+            ..HashCons::default()
+        }
+    }
+
     /// The node of `nodes` whose op is `op`, if there is one.
     pub(super) fn find(&self, op: &Op, nodes: &[Node]) -> Option<NodeId> {
         if self.slots.is_empty() {

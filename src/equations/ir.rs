@@ -438,6 +438,18 @@ impl Ir {
         Ir::default()
     }
 
+    /// An empty arena with room for `nodes` nodes and as many origins (a
+    /// derivation makes about two nodes and fewer origins a bond): sized
+    /// once, the arena is not copied as it grows, nor left behind in holes.
+    pub fn with_capacity(nodes: usize) -> Ir {
+        Ir {
+            nodes: Vec::with_capacity(nodes),
+            origins: Vec::with_capacity(nodes),
+            lookup: super::hashcons::HashCons::with_capacity(nodes),
+            ..Ir::default()
+        }
+    }
+
     /// The node.
     pub fn node(&self, id: NodeId) -> &Node {
         &self.nodes[id.index()]

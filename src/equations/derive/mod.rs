@@ -314,7 +314,7 @@ impl<'a> Deriver<'a> {
         let mut d = Deriver {
             graph,
             causality,
-            ir: Ir::new(),
+            ir: Ir::with_capacity(2 * graph.bond_count() + 64),
             memo: Memos::new(graph),
             state_index: HashMap::new(),
             state_ports: Vec::new(),
