@@ -262,7 +262,7 @@ impl<'g> Rules<'g> {
                         bond,
                         crossing: i,
                         effort,
-                        others,
+                        others: Box::new(others),
                     };
                     // The flows are not compared again once the efforts differ.
                     self.push(item, !effort, a, b, crossing.outer, kind);

@@ -45,12 +45,13 @@ pub enum RuleKind<'g> {
     BondUnit { bond: EdgeIndex, effort: bool },
     /// The two sides of a port a bond crosses: their efforts (then their
     /// flows, `effort` false) agree. `others` are the forms of the other
-    /// variable on the two sides, for the message.
+    /// variable on the two sides, for the message (boxed: they are the
+    /// largest part of any rule, and few rules are crossings).
     Crossing {
         bond: EdgeIndex,
         crossing: usize,
         effort: bool,
-        others: (Form, Form),
+        others: Box<(Form, Form)>,
     },
     /// Two operands of one dimension (`+`, `min`, the branches of `if`).
     Same {
