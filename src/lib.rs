@@ -48,6 +48,7 @@ mod model;
 pub mod raster;
 pub mod runtime;
 pub mod sim;
+pub mod slots;
 pub mod stack;
 pub mod syntax;
 pub mod teach;

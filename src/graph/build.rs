@@ -4,7 +4,7 @@
 //! with what it could resolve, so one run lists every error of the stage.
 
 use super::expr::{Expr, ExprKind, ParamId, SignalId, TableId};
-use super::resolve::{suggest, Context, Names, Resolver, ValueDef};
+use super::resolve::{node_names, suggest, ByName, Context, Names, Resolver, ValueDef};
 use super::*;
 use crate::diagnostics::{codes, Diagnostic, Sink};
 use crate::elaborate::FlatModel;
@@ -27,14 +27,15 @@ pub fn build_with(model: &FlatModel, files: &mut dyn DataFiles, sink: &mut Sink)
     Builder::default().run(model, files, sink)
 }
 
-/// The namespaces of the model, keyed by names borrowed from its
-/// statements (a String per name would be a heap block per node and bond).
+/// The namespaces of the model: the values keyed by names borrowed from
+/// its statements (a String per name would be a heap block each), the
+/// nodes and bonds by the names the graph holds.
 #[derive(Default)]
 struct Builder<'a> {
     values: HashMap<&'a str, ValueDef>,
     value_spans: HashMap<ValueDef, Span>,
-    nodes: HashMap<&'a str, NodeIndex>,
-    bonds: HashMap<&'a str, EdgeIndex>,
+    nodes: ByName,
+    bonds: ByName,
 }
 
 pub(super) fn duplicate(sink: &mut Sink, what: &str, name: &ast::Ident, first: Span) {
@@ -99,8 +100,8 @@ impl<'a> Builder<'a> {
             .filter(|i| matches!(i, Item::Bond(_)))
             .count();
         let nodes = nodes.count();
-        self.nodes.reserve(nodes);
-        self.bonds.reserve(bonds);
+        self.nodes = ByName::with_capacity(nodes);
+        self.bonds = ByName::with_capacity(bonds);
         DiGraph::<Node, Bond>::with_capacity(nodes, bonds)
     }
 
@@ -207,7 +208,7 @@ impl<'a> Builder<'a> {
         kind: impl FnOnce(&mut Sink) -> NodeKind,
         sink: &mut Sink,
     ) -> Option<NodeIndex> {
-        if let Some(&first) = self.nodes.get(name.name.as_str()) {
+        if let Some(first) = self.nodes.node(graph, &name.name) {
             duplicate(sink, "node", name, graph[first].name_span);
             return None;
         }
@@ -219,7 +220,7 @@ impl<'a> Builder<'a> {
             description: description.as_deref().map(Box::from),
             kind,
         });
-        self.nodes.insert(&name.name, index);
+        self.nodes.add_node(graph, index);
         Some(index)
     }
 
@@ -237,7 +238,7 @@ impl<'a> Builder<'a> {
             model
                 .incomplete_nodes
                 .iter()
-                .filter_map(|name| self.nodes.get(name.as_str()).copied()),
+                .filter_map(|name| self.nodes.node(graph, name)),
         );
         check_bond_counts(graph, &incomplete, sink);
         check_power_directions(graph, sink);
@@ -394,7 +395,7 @@ impl<'a> Builder<'a> {
         taken: &mut HashMap<(NodeIndex, usize), Span>,
         sink: &mut Sink,
     ) {
-        if let Some(&first) = self.bonds.get(decl.id.name.as_str()) {
+        if let Some(first) = self.bonds.bond(graph, &decl.id.name) {
             sink.push(
                 Diagnostic::error(
                     codes::BAD_BOND,
@@ -451,7 +452,7 @@ impl<'a> Builder<'a> {
                 element.ports[port].bond = Some(bond);
             }
         }
-        self.bonds.insert(&decl.id.name, bond);
+        self.bonds.add_bond(graph, bond);
     }
 
     /// The nodes at the ends of bonds that were reported and left out.
@@ -468,14 +469,14 @@ impl<'a> Builder<'a> {
         for decl in decls {
             let added = self
                 .bonds
-                .get(decl.id.name.as_str())
-                .is_some_and(|&bond| graph[bond].span == decl.span);
+                .bond(graph, &decl.id.name)
+                .is_some_and(|bond| graph[bond].span == decl.span);
             if !added {
                 for end in [&decl.tail, &decl.head] {
-                    let meant = match self.nodes.get(end.node.name.as_str()) {
-                        Some(&node) => Some(node),
-                        None => suggest(&end.node.name, self.nodes.keys())
-                            .and_then(|s| self.nodes.get(s.as_str()).copied()),
+                    let meant = match self.nodes.node(graph, &end.node.name) {
+                        Some(node) => Some(node),
+                        None => suggest(&end.node.name, node_names(graph))
+                            .and_then(|s| self.nodes.node(graph, &s)),
                     };
                     incomplete.extend(meant);
                 }
@@ -492,13 +493,13 @@ impl<'a> Builder<'a> {
         endpoint: &ast::Endpoint,
         sink: &mut Sink,
     ) -> Option<(NodeIndex, Option<usize>)> {
-        let Some(&node) = self.nodes.get(endpoint.node.name.as_str()) else {
+        let Some(node) = self.nodes.node(graph, &endpoint.node.name) else {
             let mut d = Diagnostic::error(
                 codes::MISSING_NODE,
                 format!("there is no junction or element `{}`", endpoint.node.name),
             )
             .with_primary(endpoint.node.span, "not declared");
-            if let Some(s) = suggest(&endpoint.node.name, self.nodes.keys()) {
+            if let Some(s) = suggest(&endpoint.node.name, node_names(graph)) {
                 d = d.with_help(format!("did you mean `{s}`?"));
             } else {
                 d = d.with_help(format!(

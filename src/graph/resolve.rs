@@ -7,9 +7,10 @@
 //! are inlined here, so later stages only meet built-ins.
 
 use super::expr::{Builtin, Expr, ExprKind, ParamId, SignalId, TableId};
-use super::{Node, NodeKind};
+use super::{Bond, Node, NodeKind};
 pub use crate::diagnostics::suggest;
 use crate::diagnostics::{codes, Diagnostic, Sink};
+use crate::slots::Slots;
 use crate::syntax::ast::{self, JunctionKind, PortVariable};
 use crate::syntax::Span;
 use foldhash::{HashMap, HashMapExt};
@@ -51,11 +52,64 @@ impl Context {
     }
 }
 
+/// The graph's nodes or its bonds by name: their indices in [`Slots`],
+/// the names read from the graph itself (4 bytes a slot, where a map would
+/// hold a `&str` and an index, 24 bytes).
+#[derive(Debug, Default)]
+pub(super) struct ByName(Slots);
+
+impl ByName {
+    /// Room for `n` names before the table grows.
+    pub fn with_capacity(n: usize) -> ByName {
+        ByName(Slots::with_capacity(n))
+    }
+
+    /// The node named `name`, of the nodes added.
+    pub fn node(&self, graph: &DiGraph<Node, Bond>, name: &str) -> Option<NodeIndex> {
+        let node = |i: u32| NodeIndex::new(i as usize);
+        self.0
+            .find(name, |i| *graph[node(i)].name == *name)
+            .map(node)
+    }
+
+    /// Adds a node of `graph` (its name is not taken).
+    pub fn add_node(&mut self, graph: &DiGraph<Node, Bond>, node: NodeIndex) {
+        let name = |i: u32| &*graph[NodeIndex::new(i as usize)].name;
+        self.0.insert(node.index() as u32, name);
+    }
+
+    /// The bond named `name`, of the bonds added.
+    pub fn bond(&self, graph: &DiGraph<Node, Bond>, name: &str) -> Option<EdgeIndex> {
+        let bond = |i: u32| EdgeIndex::new(i as usize);
+        self.0
+            .find(name, |i| *graph[bond(i)].name == *name)
+            .map(bond)
+    }
+
+    /// Adds a bond of `graph` (its name is not taken).
+    pub fn add_bond(&mut self, graph: &DiGraph<Node, Bond>, bond: EdgeIndex) {
+        let name = |i: u32| &*graph[EdgeIndex::new(i as usize)].name;
+        self.0.insert(bond.index() as u32, name);
+    }
+}
+
+/// The names of the nodes of `graph`, for suggestions.
+pub(super) fn node_names(graph: &DiGraph<Node, Bond>) -> impl Iterator<Item = &str> {
+    graph.node_weights().map(|n| &*n.name)
+}
+
+/// The names of the bonds of `graph`, for suggestions.
+pub(super) fn bond_names(graph: &DiGraph<Node, Bond>) -> impl Iterator<Item = &str> {
+    graph.edge_weights().map(|b| &*b.name)
+}
+
 /// The names an expression can be resolved against.
 pub(super) struct Names<'a> {
     pub values: &'a HashMap<&'a str, ValueDef>,
-    pub nodes: &'a HashMap<&'a str, NodeIndex>,
-    pub bonds: &'a HashMap<&'a str, EdgeIndex>,
+    /// Every node of `graph`, by name.
+    pub nodes: &'a ByName,
+    /// Every bond of `graph`, by name.
+    pub bonds: &'a ByName,
     pub graph: &'a DiGraph<Node, super::Bond>,
     pub functions: &'a [ast::FnDecl],
     /// The span of each table's name, by [`TableId`].
@@ -199,7 +253,7 @@ impl<'a, 's> Resolver<'a, 's> {
                 if !context.sees_graph() {
                     self.invisible(span, &format!("{}[{}]", var.letter(), name), context);
                     ExprKind::Number(f64::NAN)
-                } else if let Some(&edge) = self.names.bonds.get(name.as_str()) {
+                } else if let Some(edge) = self.names.bonds.bond(self.names.graph, &name) {
                     ExprKind::BondVar {
                         bond: edge,
                         var: *var,
@@ -210,7 +264,7 @@ impl<'a, 's> Resolver<'a, 's> {
                         format!("there is no bond `{name}`"),
                     )
                     .with_primary(bond.span, "no bond has this number or name");
-                    if let Some(s) = suggest(&name, self.names.bonds.keys()) {
+                    if let Some(s) = suggest(&name, bond_names(self.names.graph)) {
                         d = d.with_help(format!("did you mean bond `{s}`?"));
                     }
                     self.sink.push(d);
@@ -582,7 +636,7 @@ impl<'a, 's> Resolver<'a, 's> {
                 format!("cannot find `{}` in this model", first.name),
             )
             .with_primary(span, "not defined");
-            if let Some(&node) = self.names.nodes.get(first.name.as_str()) {
+            if let Some(node) = self.names.nodes.node(self.names.graph, &first.name) {
                 let var = match &self.names.graph[node].kind {
                     NodeKind::Junction(JunctionKind::Zero) => "e",
                     NodeKind::Junction(JunctionKind::One) => "f",
@@ -612,13 +666,13 @@ impl<'a, 's> Resolver<'a, 's> {
                 }
             }
         }
-        let Some(&node) = self.names.nodes.get(first.name.as_str()) else {
+        let Some(node) = self.names.nodes.node(self.names.graph, &first.name) else {
             let mut d = Diagnostic::error(
                 codes::UNDEFINED_NAME,
                 format!("there is no junction or element `{}`", first.name),
             )
             .with_primary(first.span, "not defined");
-            if let Some(s) = suggest(&first.name, self.names.nodes.keys()) {
+            if let Some(s) = suggest(&first.name, node_names(self.names.graph)) {
                 d = d.with_help(format!("did you mean `{s}`?"));
             }
             self.sink.push(d);

@@ -1,7 +1,7 @@
 //! The `init` and `sim` statements: initial values resolved to storage
 //! ports, simulation settings checked.
 
-use super::resolve::{suggest, Context, Resolver};
+use super::resolve::{suggest, ByName, Context, Resolver};
 use super::*;
 use crate::diagnostics::{codes, Diagnostic};
 use crate::syntax::ast;
@@ -14,7 +14,7 @@ pub(super) fn resolve_inits(
     resolver: &mut Resolver,
     graph: &DiGraph<Node, Bond>,
     laws: &HashMap<NodeIndex, ElementLaw>,
-    nodes: &HashMap<&str, NodeIndex>,
+    nodes: &ByName,
     decls: &[&ast::InitDecl],
     defaults: &foldhash::HashSet<Span>,
 ) -> Vec<Init> {
@@ -68,17 +68,17 @@ fn init_target(
     resolver: &mut Resolver,
     graph: &DiGraph<Node, Bond>,
     laws: &HashMap<NodeIndex, ElementLaw>,
-    nodes: &HashMap<&str, NodeIndex>,
+    nodes: &ByName,
     decl: &ast::InitDecl,
 ) -> Option<(NodeIndex, usize, PortVariable)> {
     let segments = &decl.target.segments;
-    let Some(&node) = nodes.get(segments[0].name.as_str()) else {
+    let Some(node) = nodes.node(graph, &segments[0].name) else {
         let mut d = Diagnostic::error(
             codes::BAD_INIT,
             format!("there is no storage element `{}`", segments[0].name),
         )
         .with_primary(segments[0].span, "not declared");
-        if let Some(s) = suggest(&segments[0].name, nodes.keys()) {
+        if let Some(s) = suggest(&segments[0].name, super::resolve::node_names(graph)) {
             d = d.with_help(format!("did you mean `{s}`?"));
         }
         resolver.sink.push(d);
