@@ -20,6 +20,10 @@
 //! child's whole peak resident memory over its bonds (the strict measure:
 //! it counts the program and the model's text); `+B/bond` is what the stages
 //! added to the peak before them, which is what grows with the model.
+//! With `STAGE_PEAK=1` in the environment, each stage's peak is its own
+//! (the high-water mark is reset before it, on Linux): it shows which stage
+//! sets the peak, and the memory a stage frees (the AST, once the graph is
+//! built) no longer hides behind the stages before it.
 
 mod common;
 
@@ -58,6 +62,7 @@ fn child(family: &str, bonds: usize) {
     let base = common::peak_mb();
     let mut out = Vec::new();
     let mut cpu = common::cpu_s();
+    let own_peaks = std::env::var_os("STAGE_PEAK").is_some();
     let mut lap = |start: Instant| {
         let now = common::cpu_s();
         out.push(Lap {
@@ -65,6 +70,10 @@ fn child(family: &str, bonds: usize) {
             cpu: now - cpu,
             peak: common::peak_mb(),
         });
+        if own_peaks {
+            // Linux: the high-water mark starts again from the current RSS.
+            let _ = std::fs::write("/proc/self/clear_refs", "5");
+        }
         cpu = now;
     };
     let mut sink = bgc::diagnostics::Sink::new();
@@ -173,7 +182,12 @@ fn measure(family: &str, bonds: usize) -> Result<Run, String> {
 }
 
 fn report(family: &str, sizes: &[usize]) {
-    println!("\n{family}: CPU time of each stage [ms] ^ growth exponent, peak RSS after it [MB]");
+    let peak = if std::env::var_os("STAGE_PEAK").is_some() {
+        "its own peak RSS"
+    } else {
+        "peak RSS after it"
+    };
+    println!("\n{family}: CPU time of each stage [ms] ^ growth exponent, {peak} [MB]");
     print!("{:>8} {:>8}", "bonds", "status");
     for s in STAGES {
         print!(" {s:>20}");
@@ -202,7 +216,7 @@ fn report(family: &str, sizes: &[usize]) {
         // `bgc check`: parse .. derive, and its peak memory.
         let cpu: f64 = run.stages[..6].iter().map(|s| s.cpu).sum();
         let wall: f64 = run.stages[..6].iter().map(|s| s.wall).sum();
-        let peak = run.stages[5].peak;
+        let peak = run.stages[..6].iter().map(|s| s.peak).fold(0.0, f64::max);
         let per_bond = |mb: f64| mb * 1048576.0 / run.bonds as f64;
         println!(
             " {:>10.1} {:>10.1} {:>9.1} {:>8.0} {:>8.0}",
