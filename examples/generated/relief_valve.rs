@@ -2922,7 +2922,8 @@ pub fn scatter_band<F: Fn(usize) -> f64>(
 }
 pub mod newton {
 //! Damped Newton's method for the algebraic loops of a model, with the loop
-//! body as a closure: the interpreter's tape (`equations::tape`) and emitted
+//! body as a closure (the design, against circuit simulators' `pnjlim` and
+//! `gmin`: docs/ARCHITECTURE.md, Decisions, "Loops through steep laws"): the interpreter's tape (`equations::tape`) and emitted
 //! code (which pastes this file) both call [`newton`], so the iteration and
 //! its constants are written once.
 
@@ -2979,19 +2980,21 @@ pub const fn work_len(k: usize) -> usize {
 }
 
 /// Newton's method on `k = u.len()` unknowns from their values in `u`
-/// (zeros if any is not finite), damped: each step is halved (at most
-/// [`LINE_SEARCH_HALVINGS`] times) until the residual's max norm falls to
-/// `1 - lambda/4` of its value (a sufficient decrease: a full step that only
-/// flips the unknowns around a root of infinite slope, as
+/// (zeros if any is not finite, or if the residual there is not: the
+/// previous solution may be where the laws overflow now), damped: each step
+/// is halved (at most [`LINE_SEARCH_HALVINGS`] times) until the simplified
+/// Newton correction at the trial point falls to `1 - lambda/4` of the step
+/// (the natural monotonicity test, see [`line_search`]: a full step that
+/// only flips the unknowns around a root of infinite slope, as
 /// `sign(e)*sqrt(abs(e))` does at 0, is halved). A step whose last trial is
 /// still not finite (a law overflowed there) is halved on, up to
-/// [`OVERFLOW_HALVINGS`] times, until the decrease holds; such a step never
+/// [`OVERFLOW_HALVINGS`] times, until the test holds; such a step never
 /// counts as converged. A `linear` loop takes one exact step. Stops when the
 /// step is below [`NEWTON_TOLERANCE`] relative to the unknowns, when the
-/// residual is zero, or when the steps stop shrinking at a residual 1e-8
-/// times the first (round-off level); fails after [`MAX_NEWTON_ITERATIONS`]
-/// (or up to [`MAX_FALLING_ITERATIONS`] while the residual keeps falling), on
-/// a singular matrix, a non-finite residual or a step that no halving makes
+/// residual is zero, or when every residual is below the round-off of its
+/// own terms ([`at_round_off`]); fails after [`MAX_NEWTON_ITERATIONS`] (or
+/// up to [`MAX_FALLING_ITERATIONS`] while the residual keeps falling), on a
+/// singular matrix, a non-finite residual or a step that no halving makes
 /// finite and decreasing, leaving NaN in the unknowns.
 ///
 /// `body(u, residuals, jacobian, pass)` evaluates the loop at `u`. On
@@ -3016,24 +3019,31 @@ where
     if u.iter().any(|v| !v.is_finite()) {
         u.fill(0.0);
     }
-    let mut first_residual = f64::NAN;
-    let mut previous_step = f64::INFINITY;
     let mut residual = f64::NAN;
     let mut singular = false;
     let mut stuck = false;
+    let mut restarted = false;
     let mut iterations = 0;
     while iterations < MAX_FALLING_ITERATIONS {
-        let iteration = iterations;
         iterations += 1;
         body(u, res, lu, Pass::Newton);
         residual = max_abs(res.iter().copied());
         if !residual.is_finite() {
+            // The previous solution is where the laws overflow now (a
+            // far trial state of the solver): start again from zero, once.
+            if iterations == 1 && !restarted && u.iter().any(|&v| v != 0.0) {
+                restarted = true;
+                u.fill(0.0);
+                iterations = 0;
+                continue;
+            }
             break;
         }
-        if iteration == 0 {
-            first_residual = residual;
-        }
         if residual == 0.0 {
+            return Ok(());
+        }
+        if !linear && at_round_off(u, res, lu) {
+            body(u, res, lu, Pass::Final);
             return Ok(());
         }
         if dense_factor(lu, k, piv).is_err() {
@@ -3050,23 +3060,20 @@ where
             body(u, res, lu, Pass::Final);
             return Ok(());
         }
-        let Some((lambda, trial)) = line_search(u, old, step, res, lu, residual, &mut body) else {
+        let Some((lambda, trial)) = line_search(u, old, step, res, lu, piv, &mut body) else {
             stuck = true;
             break;
         };
         let step_size = lambda * max_abs(step.iter().copied());
         let size = max_abs(u.iter().copied());
-        let stalled =
-            iteration >= 2 && step_size >= previous_step && residual <= 1e-8 * first_residual;
         let extended = lambda < LAST_HALVING;
-        if !extended && (step_size <= NEWTON_TOLERANCE * size || stalled) {
+        if !extended && step_size <= NEWTON_TOLERANCE * size {
             body(u, res, lu, Pass::Final);
             return Ok(());
         }
         if iterations >= MAX_NEWTON_ITERATIONS && trial >= residual {
             break;
         }
-        previous_step = step_size;
     }
     u.fill(f64::NAN);
     body(u, res, lu, Pass::Final);
@@ -3078,47 +3085,74 @@ where
     })
 }
 
+/// How many units of round-off a residual may be and still count as zero
+/// (see [`at_round_off`]).
+pub const ROUND_OFF_ULPS: f64 = 256.0;
+
+/// Whether every residual is below the round-off of its own terms: `|r_i|
+/// <= ROUND_OFF_ULPS * eps * sum_j |J_ij| |u_j|`, the change of `r_i` that
+/// rounding the unknowns to `f64` alone can cause. Such a point solves the
+/// loop as well as `f64` can tell, however ill-conditioned the loop is: two
+/// reverse-biased diodes in series share their voltage by currents that
+/// differ in the 28th decimal, and a Newton step there is noise.
+fn at_round_off(u: &[f64], res: &[f64], jac: &[f64]) -> bool {
+    let k = u.len();
+    res.iter().enumerate().all(|(i, r)| {
+        let terms: f64 = (0..k).map(|j| (jac[i * k + j] * u[j]).abs()).sum();
+        r.abs() <= ROUND_OFF_ULPS * f64::EPSILON * terms
+    })
+}
+
 /// The damping factor of the last ordinary halving, `2^-LINE_SEARCH_HALVINGS`.
 const LAST_HALVING: f64 = 1.0 / (1u64 << LINE_SEARCH_HALVINGS) as f64;
 
-/// The line search of one Newton step from `old` (residual max norm
-/// `residual`): sets `u = old - lambda*step` for the first `lambda` of
-/// `1, 1/2, ...` whose trial residual is finite and falls to
-/// `1 - lambda/4` of `residual`, or the last ordinary one when its trial is
-/// finite, and returns `lambda` with the trial's residual. Past
-/// [`LINE_SEARCH_HALVINGS`] it halves on only while the trial is not finite
-/// or not decreasing, and returns `None` when [`OVERFLOW_HALVINGS`] did not
-/// give such a point.
+/// The line search of one Newton step `step = J^-1 F(old)`: sets `u = old -
+/// lambda*step` for the first `lambda` of `1, 1/2, ...` whose trial is
+/// finite and passes the natural monotonicity test (Deuflhard): the
+/// simplified Newton correction there, `J^-1 F(u)` with the same factored
+/// `J` (in `lu`, `piv`), falls to `1 - lambda/4` of `step` in max norm. Or
+/// the last ordinary one when its trial is finite; returns `lambda` with the
+/// trial's residual (max norm). The test measures progress in the
+/// unknowns, so it does not depend on how the residuals are scaled: a
+/// loop that mixes a voltage balance (round-off 1e-16 V) with a current
+/// balance through a reverse-biased diode (1e-19 A) compares like with
+/// like. Past [`LINE_SEARCH_HALVINGS`] it halves on only while the trial is
+/// not finite or not decreasing, and returns `None` when
+/// [`OVERFLOW_HALVINGS`] did not give such a point.
+#[allow(clippy::too_many_arguments)]
 fn line_search<F>(
     u: &mut [f64],
     old: &[f64],
     step: &[f64],
     res: &mut [f64],
     lu: &mut [f64],
-    residual: f64,
+    piv: &[usize],
     body: &mut F,
 ) -> Option<(f64, f64)>
 where
     F: FnMut(&[f64], &mut [f64], &mut [f64], Pass),
 {
+    let k = u.len();
+    let full = max_abs(step.iter().copied());
     let mut lambda = 1.0;
     let mut overflowed = false;
     for halving in 0..=OVERFLOW_HALVINGS {
-        for j in 0..u.len() {
+        for j in 0..k {
             u[j] = old[j] - lambda * step[j];
         }
         body(u, res, lu, Pass::Trial);
         let trial = max_abs(res.iter().copied());
         overflowed |= !trial.is_finite();
-        let decreased = trial.is_finite() && trial <= (1.0 - 0.25 * lambda) * residual;
-        // The last ordinary trial is taken as today's iteration took it
-        // unless a trial overflowed, and then still when its step is
-        // below the tolerance (the iteration stops there).
+        let decreased = trial.is_finite() && {
+            dense_solve(lu, k, piv, res);
+            max_abs(res.iter().copied()) <= (1.0 - 0.25 * lambda) * full
+        };
+        // The last ordinary trial is taken unless a trial overflowed, and
+        // then still when its step is below the tolerance (the iteration
+        // stops there).
         let last = halving == LINE_SEARCH_HALVINGS
             && trial.is_finite()
-            && (!overflowed
-                || lambda * max_abs(step.iter().copied())
-                    <= NEWTON_TOLERANCE * max_abs(u.iter().copied()));
+            && (!overflowed || lambda * full <= NEWTON_TOLERANCE * max_abs(u.iter().copied()));
         if decreased || last {
             return Some((lambda, trial));
         }

@@ -106,6 +106,44 @@ pub enum InverseFn {
     LogBase(Expr),
 }
 
+impl InverseFn {
+    /// Whether the inverse is undefined (NaN) for some finite value of the
+    /// law's output: `ln` of a non-positive value, `tan` outside
+    /// `(-pi/2, pi/2)`, `atanh` outside `(-1, 1)`, the square of a negative
+    /// root, a root of a negative value.
+    pub fn partial(&self) -> bool {
+        matches!(
+            self,
+            InverseFn::Square
+                | InverseFn::Ln
+                | InverseFn::Tan
+                | InverseFn::Atanh
+                | InverseFn::Root(_)
+                | InverseFn::LogBase(_)
+        )
+    }
+
+    /// Whether the function this one undoes is undefined for some finite
+    /// value of the law's input (`sqrt`, `ln`, `log10`, a fractional power).
+    pub fn undoes_partial(&self) -> bool {
+        matches!(
+            self,
+            InverseFn::Square | InverseFn::Exp | InverseFn::Exp10 | InverseFn::Root(_)
+        )
+    }
+}
+
+/// Whether any inverse function in `steps` (branches included) satisfies `test`.
+pub fn any_fn(steps: &[SolveStep], test: &dyn Fn(&InverseFn) -> bool) -> bool {
+    steps.iter().any(|step| match step {
+        SolveStep::Apply(f) => test(f),
+        SolveStep::Branch {
+            then, otherwise, ..
+        } => any_fn(then, test) || any_fn(otherwise, test),
+        _ => false,
+    })
+}
+
 /// What the inverse is built of: IR nodes in the equations stage, expressions in teaching.
 pub trait Builder {
     /// What is built: an IR node, an expression.

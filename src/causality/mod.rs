@@ -66,6 +66,12 @@ pub struct Causality {
     /// causality solved for its energy variable (or, in rate form, for the
     /// variable its rate does not give).
     pub inverted: Vec<InvertedLaw>,
+    /// The resistor laws used as written on an algebraic loop that the
+    /// equations solve through their closed-form inverse, with the law's
+    /// output as the loop's unknown: the written form is undefined for some
+    /// inputs and the inverse is not (see `total_forms_on_loops`). Sorted by
+    /// node and port; `solve_for` is the variable the inverse gives.
+    pub through_inverse: Vec<InvertedLaw>,
     /// What the search did.
     pub search: SearchSummary,
     /// How the strokes written in the model compare with the assignment.
@@ -235,6 +241,8 @@ pub fn assign_with(graph: &BondGraph, work_limit: Option<u64>, sink: &mut Sink) 
         .collect();
     causality.loops = algebraic_loops(&p, &evaluation.loops);
     causality.inverted = inverted_laws(&p, &values);
+    causality.through_inverse =
+        total_forms_on_loops(&p, &values, &causality.loops, &mut causality.inverted);
     causality.fixed = p
         .ports
         .iter()
@@ -395,6 +403,85 @@ fn inverted_laws(p: &Problem, values: &[bool]) -> Vec<InvertedLaw> {
     out
 }
 
+/// On an algebraic loop, each resistor law is solved in its total form,
+/// the direction that is defined for every value the loop's iterates may
+/// take. A law whose closed-form inverse is undefined somewhere while the
+/// law is not (a Shockley diode `f = Is*(exp(e/Vt) - 1)` used to give `e`:
+/// `Vt*ln(1 + f/Is)` is NaN for `f <= -Is`) is solved as written, by Newton
+/// iteration with the loop (`inverted`'s entry becomes [`Inverse::Newton`]).
+/// A law used as written that is undefined somewhere while its closed-form
+/// inverse is not (`e = Vt*ln(1 + f/Is)` used to give `e`) is returned:
+/// the equations make its output the loop's unknown and its inverse the
+/// residual. Either way the unknown is the law's effort (or flow) on the
+/// side where it is finite, as circuit simulators take node voltages. Off a
+/// loop a law is evaluated once at values the model gives, and keeps its form.
+fn total_forms_on_loops(
+    p: &Problem,
+    values: &[bool],
+    loops: &[AlgebraicLoop],
+    inverted: &mut [InvertedLaw],
+) -> Vec<InvertedLaw> {
+    let graph = p.graph;
+    let mut on_loop = vec![false; graph.bond_count()];
+    for l in loops {
+        for b in &l.bonds {
+            on_loop[b.index()] = true;
+        }
+    }
+    let resistor_on_loop = |node: NodeIndex, port: usize| {
+        graph.element(node).is_some_and(|e| {
+            !e.kind.is_storage()
+                && e.ports
+                    .get(port)
+                    .and_then(|p| p.bond)
+                    .is_some_and(|b| on_loop[b.index()])
+        })
+    };
+    let partial = |steps: &[invert::SolveStep]| invert::any_fn(steps, &invert::InverseFn::partial);
+    let undoes =
+        |steps: &[invert::SolveStep]| invert::any_fn(steps, &invert::InverseFn::undoes_partial);
+    for law in inverted.iter_mut() {
+        if let Inverse::Symbolic(steps) = &law.inverse {
+            if resistor_on_loop(law.node, law.port) && partial(steps) && !undoes(steps) {
+                law.inverse = Inverse::Newton;
+            }
+        }
+    }
+    let mut out = Vec::new();
+    for port in &p.ports {
+        let Need::Written {
+            receives: written,
+            inverse: Inverse::Symbolic(steps),
+        } = &port.need
+        else {
+            continue;
+        };
+        let receives = p.receives(
+            port.node.index() as u32,
+            port.bond,
+            values[port.bond as usize],
+        );
+        if *written == receives
+            && resistor_on_loop(port.node, port.port)
+            && undoes(steps)
+            && !partial(steps)
+        {
+            out.push(InvertedLaw {
+                node: port.node,
+                port: port.port,
+                solve_for: if receives {
+                    PortVariable::Effort
+                } else {
+                    PortVariable::Flow
+                },
+                inverse: Inverse::Symbolic(steps.clone()),
+            });
+        }
+    }
+    out.sort_by_key(|l| (l.node, l.port));
+    out
+}
+
 /// A warning for each resistor law used in the causal form it is not written in.
 fn report_inverted(graph: &BondGraph, causality: &Causality, sink: &mut Sink) {
     for law in &causality.inverted {
@@ -489,6 +576,19 @@ impl Causality {
             .binary_search_by_key(&(node, port), |s| (s.node, s.port))
             .ok()
             .map(|i| &self.storage[i])
+    }
+
+    /// The closed-form inverse a law used as written is solved through on
+    /// a loop, if it is one of [`Causality::through_inverse`].
+    pub fn through_inverse(&self, node: NodeIndex, port: usize) -> Option<&[invert::SolveStep]> {
+        let i = self
+            .through_inverse
+            .binary_search_by_key(&(node, port), |l| (l.node, l.port))
+            .ok()?;
+        match &self.through_inverse[i].inverse {
+            Inverse::Symbolic(steps) => Some(steps),
+            Inverse::Newton => None,
+        }
     }
 
     /// The fixed law of a port, if its law cannot be used the other way.

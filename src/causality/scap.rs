@@ -237,6 +237,7 @@ pub(super) fn run(
         steps: scap.steps,
         loops: Vec::new(),
         inverted: Vec::new(),
+        through_inverse: Vec::new(),
         search: Default::default(),
         grade: Default::default(),
         setters: Vec::new(),

@@ -32,12 +32,32 @@ pub struct Periodic {
 
 /// The angular rate \[rad/s\] of every periodic function of time that the
 /// nodes `roots` (the derivatives and stop conditions) and the switching
-/// functions use: one constant node per
+/// functions use, through the loops they solve (a tear used brings in its
+/// residual, `residuals[t]`: a diode bridge's mains are read only inside its
+/// loop): one constant node per
 /// distinct argument, `d arg/dt`, doubled for `tan` (whose period is `pi`).
-pub(super) fn angular_rates(ir: &mut Ir, roots: &[NodeId]) -> Vec<Periodic> {
+pub(super) fn angular_rates(ir: &mut Ir, roots: &[NodeId], residuals: &[NodeId]) -> Vec<Periodic> {
     let mut all: Vec<NodeId> = roots.to_vec();
     all.extend(ir.switches.iter().map(|s| s.g));
-    let needed = ir.needed(all);
+    let mut needed = ir.needed(all);
+    let mut brought = vec![false; residuals.len()];
+    loop {
+        let more: Vec<NodeId> = (0..needed.len())
+            .filter_map(|i| match ir.op(NodeId(i as u32)) {
+                Op::Tear(t) if needed[i] && !brought[t as usize] => {
+                    brought[t as usize] = true;
+                    Some(residuals[t as usize])
+                }
+                _ => None,
+            })
+            .collect();
+        if more.is_empty() {
+            break;
+        }
+        for (mask, add) in needed.iter_mut().zip(ir.needed(more)) {
+            *mask |= add;
+        }
+    }
     let timed = time_only(ir, &needed);
     let mut calls = Vec::new();
     for (i, &used) in needed.iter().enumerate() {

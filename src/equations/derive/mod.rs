@@ -167,7 +167,8 @@ pub fn derive(
         .collect();
     let mut stepped: Vec<NodeId> = derivatives.clone();
     stepped.extend(stops.iter().map(|s| s.condition));
-    let periodic = super::periods::angular_rates(&mut d.ir, &stepped);
+    let tear_residuals: Vec<NodeId> = tears.iter().map(|t| t.residual).collect();
+    let periodic = super::periods::angular_rates(&mut d.ir, &stepped, &tear_residuals);
     let definitions = Definitions {
         description: graph.description.clone(),
         params,
@@ -545,6 +546,42 @@ impl<'a> Deriver<'a> {
         }
     }
 
+    /// A resistor law used as written on a loop, solved through its closed
+    /// form inverse (`Causality::through_inverse`): its output is a tear,
+    /// and the inverse at the tear less the law's input is the residual.
+    fn law_through_inverse(
+        &mut self,
+        node: NodeIndex,
+        bond: EdgeIndex,
+        law: &crate::graph::PortLaw,
+        steps: &[invert::SolveStep],
+        is_effort: bool,
+    ) -> NodeId {
+        let (output, input) = if is_effort {
+            (Var::Effort(bond), Var::Flow(bond))
+        } else {
+            (Var::Flow(bond), Var::Effort(bond))
+        };
+        let k = self.tears.len();
+        self.tears.push(PendingTear {
+            name: self.var_name(output),
+            kind: TearKind::Law,
+            residual: None,
+            element: self.graph[node].name.to_string(),
+            span: law.span,
+            rate_of: None,
+        });
+        // What the loop computes from the law's output reads the unknown.
+        let tear = self.ir.tear(k);
+        self.memo.insert(output, Memo::Done(tear));
+        let value = invert::apply(steps, tear, self);
+        let x = self.var(input);
+        let previous = self.ir.set_origin(None);
+        self.tears[k].residual = Some(self.ir.sub(value, x));
+        self.ir.restore_origin(previous);
+        tear
+    }
+
     /// A junction's variable: the common one copied, or the setter's signed sum.
     fn junction(
         &mut self,
@@ -692,7 +729,10 @@ impl<'a> Deriver<'a> {
                         self.lower(&law.value)
                     }
                 } else if defines_effort == is_effort {
-                    self.lower(&law.value)
+                    match self.causality.through_inverse(node, port) {
+                        Some(steps) => self.law_through_inverse(node, bond, law, steps, is_effort),
+                        None => self.lower(&law.value),
+                    }
                 } else {
                     self.inverted_law(node, port, bond, law, is_effort)
                 }
