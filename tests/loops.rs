@@ -241,3 +241,30 @@ fn a_diode_and_a_switch_in_a_loop_are_solved_at_every_row() {
         assert!((8.5..9.6).contains(&last), "{name}: vout = {last} V");
     }
 }
+
+/// Two supplies (12 V, and 11 V with a 2 V ripple at 50 Hz) OR-ed by
+/// diodes into a 10 ohm load: a loop of one unknown, the load's voltage,
+/// whose Newton iteration from 0 V walks down the diodes' exponentials one
+/// thermal voltage per iteration and gave up (E0040 at t = 0) before it got
+/// near 11 V. It is solved by bracketing and bisection when Newton fails.
+#[test]
+fn two_supplies_ored_by_diodes_feed_the_load_from_the_higher() {
+    let name = "oring_exp";
+    let run = Run::of(name, 0.04);
+    run.balances(name, |t, v| {
+        let vout = v("vout");
+        let v2 = 11.0 + 2.0 * (2.0 * PI * 50.0 * t).sin();
+        vec![vec![diode(12.0 - vout), diode(v2 - vout), -vout / 10.0]]
+    });
+    for (t, row) in run.times.iter().zip(&run.rows) {
+        let v2 = 11.0 + 2.0 * (2.0 * PI * 50.0 * t).sin();
+        let (vout, i1, i2) = (row[run.col("vout")], row[run.col("i1")], row[run.col("i2")]);
+        // The output is a diode drop (0.6 V to 0.8 V at about 1 A) below the
+        // higher supply, and the higher supply carries most of the current.
+        let drop = 12.0f64.max(v2) - vout;
+        assert!((0.6..0.8).contains(&drop), "t = {t}: vout = {vout} V");
+        if (v2 - 12.0).abs() > 0.1 {
+            assert_eq!(v2 > 12.0, i2 > i1, "t = {t}: {i1} A and {i2} A");
+        }
+    }
+}

@@ -72,7 +72,8 @@ pub const fn work_len(k: usize) -> usize {
 /// own terms ([`at_round_off`]); fails after [`MAX_NEWTON_ITERATIONS`] (or
 /// up to [`MAX_FALLING_ITERATIONS`] while the residual keeps falling), on a
 /// singular matrix, a non-finite residual or a step that no halving makes
-/// finite and decreasing, leaving NaN in the unknowns.
+/// finite and decreasing, leaving NaN in the unknowns; a loop of one unknown
+/// is then solved by bracketing and bisection ([`bracketed`]) if it can be.
 ///
 /// `body(u, residuals, jacobian, pass)` evaluates the loop at `u`. On
 /// return the last call of `body` was at the final `u` (with
@@ -96,6 +97,7 @@ where
     if u.iter().any(|v| !v.is_finite()) {
         u.fill(0.0);
     }
+    let start = u.first().copied().unwrap_or(0.0);
     let mut residual = f64::NAN;
     let mut singular = false;
     let mut stuck = false;
@@ -152,6 +154,10 @@ where
             break;
         }
     }
+    if k == 1 && !linear && bracketed(u, start, res, lu, &mut body) {
+        body(u, res, lu, Pass::Final);
+        return Ok(());
+    }
     u.fill(f64::NAN);
     body(u, res, lu, Pass::Final);
     Err(NewtonFailure {
@@ -160,6 +166,93 @@ where
         singular,
         stuck,
     })
+}
+
+/// The most doublings of the search for a change of sign in [`bracketed`]
+/// (steps from 1e-3 up to about 1e16 of the unknown's unit).
+pub const BRACKET_DOUBLINGS: usize = 64;
+/// The most bisections of a bracket in [`bracketed`] (from 1e16 wide to
+/// adjacent doubles near 1e-20 takes about 175).
+pub const BISECTIONS: usize = 200;
+
+/// The fallback for a loop of one unknown that Newton did not solve. Damped
+/// Newton moves about one thermal voltage per iteration down the steep side
+/// of an exponential: two supplies of 12 V and 11 V OR-ed by diodes into a
+/// load, from a guess of 0 V, need some 460 iterations. Here the residual's
+/// sign is sought at `start +- d`, `d` from 1e-3 (or 1e-3 of `|start|`)
+/// doubling, until it differs from the sign at `start` (an infinite residual
+/// has a sign: an exponential overflowed on the steep side; a NaN one is
+/// skipped), and the bracket is bisected to adjacent doubles. The end with
+/// the smaller residual is the root when that residual is below both of the
+/// first bracket's: a pole inside the loop also changes the sign, but its
+/// residual grows towards it. Leaves the root in `u[0]` and returns
+/// `true`, or `false` with `u` undefined.
+fn bracketed<F>(u: &mut [f64], start: f64, res: &mut [f64], lu: &mut [f64], body: &mut F) -> bool
+where
+    F: FnMut(&[f64], &mut [f64], &mut [f64], Pass),
+{
+    let mut eval = |x: f64, res: &mut [f64], lu: &mut [f64]| {
+        u[0] = x;
+        body(u, res, lu, Pass::Trial);
+        res[0]
+    };
+    let mut base = if start.is_finite() { start } else { 0.0 };
+    let mut r_base = eval(base, res, lu);
+    if r_base.is_nan() && base != 0.0 {
+        base = 0.0;
+        r_base = eval(base, res, lu);
+    }
+    if r_base.is_nan() {
+        return false;
+    }
+    if r_base == 0.0 {
+        u[0] = base;
+        return true;
+    }
+    let mut d = 1e-3f64.max(1e-3 * base.abs());
+    let mut other = None;
+    'search: for _ in 0..BRACKET_DOUBLINGS {
+        for x in [base + d, base - d] {
+            let r = eval(x, res, lu);
+            if !r.is_nan() && r.signum() != r_base.signum() {
+                other = Some((x, r));
+                break 'search;
+            }
+        }
+        d *= 2.0;
+    }
+    let Some((x, r)) = other else {
+        return false;
+    };
+    let ((mut a, mut ra), (mut b, mut rb)) = ((base, r_base), (x, r));
+    let ends = ra.abs().min(rb.abs());
+    for _ in 0..BISECTIONS {
+        let m = 0.5 * (a + b);
+        if m == a || m == b {
+            break;
+        }
+        let rm = eval(m, res, lu);
+        if rm.is_nan() {
+            return false;
+        }
+        if rm == 0.0 {
+            (a, ra, b, rb) = (m, rm, m, rm);
+            break;
+        }
+        if rm.signum() == ra.signum() {
+            (a, ra) = (m, rm);
+        } else {
+            (b, rb) = (m, rm);
+        }
+    }
+    let adjacent = a == b || 0.5 * (a + b) == a || 0.5 * (a + b) == b;
+    let (root, r) = if ra.abs() <= rb.abs() {
+        (a, ra)
+    } else {
+        (b, rb)
+    };
+    u[0] = root;
+    adjacent && r.abs() < ends
 }
 
 /// How many units of round-off a residual may be and still count as zero
