@@ -55,7 +55,59 @@ pub fn derive(
     }
     d.plan_derivative_causality();
     let derivatives: Vec<NodeId> = (0..d.states.len()).map(|s| d.state_derivative(s)).collect();
-    let outputs: Vec<NamedValue> = graph
+    let outputs = outputs(&mut d, dimensions);
+    let bonds = bond_vars(&mut d);
+    let signals = signals(&mut d, dimensions);
+    let stops = stop_conditions(&mut d);
+    d.derivative_residuals(&derivatives);
+    let (init, scales) = d.initial_values();
+    let mut notes = Vec::new();
+    let (tears, mut loops) = loops::group(&mut d.ir, d.tears, &mut notes, &mut d.errors);
+    let jacobian = if d.errors.is_empty() {
+        jacobian::state_jacobian(&mut d.ir, &derivatives, tears.len(), &mut loops)
+    } else {
+        // The equations are not used: no Jacobian of loops left unsolved.
+        super::Jacobian {
+            entries: Vec::new(),
+            lower: 0,
+            upper: 0,
+        }
+    };
+    for error in d.errors {
+        sink.push(error);
+    }
+    let mut stepped: Vec<NodeId> = derivatives.clone();
+    stepped.extend(stops.iter().map(|s| s.condition));
+    let tear_residuals: Vec<NodeId> = tears.iter().map(|t| t.residual).collect();
+    let periodic = super::periods::angular_rates(&mut d.ir, &stepped, &tear_residuals);
+    let definitions = definitions(graph, dimensions);
+    Equations {
+        name: graph.name.clone(),
+        definitions,
+        ir: d.ir,
+        states: d.states,
+        derivatives,
+        init,
+        scales,
+        tears,
+        loops,
+        jacobian,
+        bonds,
+        signals,
+        outputs,
+        tables: graph.tables.clone(),
+        time_tables: d.time_tables,
+        stops,
+        periodic,
+        notes,
+    }
+}
+
+/// The outputs, each in its unit (`output P = P.e [bar]` is the pressure
+/// over 1e5), with the origin that names it in a failure.
+fn outputs(d: &mut Deriver<'_>, dimensions: &Dimensions) -> Vec<NamedValue> {
+    let graph = d.graph;
+    graph
         .outputs
         .iter()
         .enumerate()
@@ -84,7 +136,12 @@ pub fn derive(
                 value_span: o.value.span,
             }
         })
-        .collect();
+        .collect()
+}
+
+/// The effort and flow of every bond, in bond order, with its ends' names.
+fn bond_vars(d: &mut Deriver<'_>) -> Vec<BondVars> {
+    let graph = d.graph;
     let mut bonds = Vec::with_capacity(graph.bond_count());
     for bond in graph.bonds() {
         let effort = d.var(Var::Effort(bond));
@@ -98,13 +155,18 @@ pub fn derive(
             head: graph[head].name.clone(),
         });
     }
-    let signals = graph
+    bonds
+}
+
+/// The signals (`let`, inputs), each SI whatever unit it is written with.
+fn signals(d: &mut Deriver<'_>, dimensions: &Dimensions) -> Vec<NamedValue> {
+    let graph = d.graph;
+    graph
         .signals
         .iter()
         .enumerate()
         .map(|(i, s)| NamedValue {
             name: s.name.clone(),
-            // A signal's value is SI whatever unit it is written with.
             unit: dimensions.signals.get(i).and_then(|f| si_unit(*f)),
             quantity: None,
             value: d.var(Var::Signal(crate::graph::SignalId(i))),
@@ -112,8 +174,13 @@ pub fn derive(
             span: s.span,
             value_span: s.value.span,
         })
-        .collect();
-    let stops: Vec<super::StopCondition> = graph
+        .collect()
+}
+
+/// The `stop when` conditions, as truth values.
+fn stop_conditions(d: &mut Deriver<'_>) -> Vec<super::StopCondition> {
+    let graph = d.graph;
+    graph
         .stops
         .iter()
         .map(|stop| {
@@ -130,24 +197,12 @@ pub fn derive(
                 span: stop.span,
             }
         })
-        .collect();
-    d.derivative_residuals(&derivatives);
-    let (init, scales) = d.initial_values();
-    let mut notes = Vec::new();
-    let (tears, mut loops) = loops::group(&mut d.ir, d.tears, &mut notes, &mut d.errors);
-    let jacobian = if d.errors.is_empty() {
-        jacobian::state_jacobian(&mut d.ir, &derivatives, tears.len(), &mut loops)
-    } else {
-        // The equations are not used: no Jacobian of loops left unsolved.
-        super::Jacobian {
-            entries: Vec::new(),
-            lower: 0,
-            upper: 0,
-        }
-    };
-    for error in d.errors {
-        sink.push(error);
-    }
+        .collect()
+}
+
+/// The declarations that are not equations: the parameters (with the SI
+/// unit of each where it is not the unit written) and the settings.
+fn definitions(graph: &BondGraph, dimensions: &Dimensions) -> Definitions {
     let params = graph
         .params
         .iter()
@@ -165,35 +220,11 @@ pub fn derive(
             span: p.span,
         })
         .collect();
-    let mut stepped: Vec<NodeId> = derivatives.clone();
-    stepped.extend(stops.iter().map(|s| s.condition));
-    let tear_residuals: Vec<NodeId> = tears.iter().map(|t| t.residual).collect();
-    let periodic = super::periods::angular_rates(&mut d.ir, &stepped, &tear_residuals);
-    let definitions = Definitions {
+    Definitions {
         description: graph.description.clone(),
         params,
         param_order: graph.param_order.clone(),
         settings: graph.settings.clone(),
-    };
-    Equations {
-        name: graph.name.clone(),
-        definitions,
-        ir: d.ir,
-        states: d.states,
-        derivatives,
-        init,
-        scales,
-        tears,
-        loops,
-        jacobian,
-        bonds,
-        signals,
-        outputs,
-        tables: graph.tables.clone(),
-        time_tables: d.time_tables,
-        stops,
-        periodic,
-        notes,
     }
 }
 
