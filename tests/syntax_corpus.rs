@@ -1191,7 +1191,7 @@ fn item_forms(item: &Item) -> Vec<String> {
             if !b.id.name.bytes().all(|c| c.is_ascii_digit()) {
                 forms.push("bond named".into());
             }
-            if b.description.is_some() {
+            if b.description().is_some() {
                 forms.push("bond with description".into());
             }
             match b.stroke {
@@ -1199,7 +1199,7 @@ fn item_forms(item: &Item) -> Vec<String> {
                 Some(bgc::syntax::ast::StrokeEnd::Head) => forms.push("bond stroke head".into()),
                 None => {}
             }
-            if b.tail.port.is_some() || b.head.port.is_some() {
+            if b.tail.port().is_some() || b.head.port().is_some() {
                 forms.push("bond to a port".into());
             }
         }

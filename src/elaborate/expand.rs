@@ -169,7 +169,7 @@ impl<'a> Expander<'a> {
         match item {
             Item::Import(_) | Item::Submodel(_) | Item::Use(_) | Item::For(_) => {}
             Item::Param(d) => self.param(frame, d, ctx),
-            Item::Input(d) => self.input(frame, d, ctx),
+            Item::Input(d) => self.input(frame, *d, ctx),
             Item::Let(mut d) => {
                 self.rename_expr(&mut d.value, ctx);
                 self.rename_value(frame, &mut d.name);
@@ -279,7 +279,7 @@ impl<'a> Expander<'a> {
     }
 
     /// A parameter: the value an instance gives, or its own default.
-    fn param(&mut self, frame: &Frame<'a>, mut d: ast::ParamDecl, ctx: Ctx) {
+    fn param(&mut self, frame: &Frame<'a>, mut d: Box<ast::ParamDecl>, ctx: Ctx) {
         let name = d.name.name.clone();
         if let Some(given) = frame.args.get(&name) {
             d.value = Some(given.value.clone());
@@ -328,14 +328,14 @@ impl<'a> Expander<'a> {
         };
         let mut name = d.name.clone();
         self.rename_value(frame, &mut name);
-        self.out.items.push(Item::Let(ast::LetDecl {
+        self.out.items.push(Item::Let(Box::new(ast::LetDecl {
             name,
             value,
             unit,
             declared,
             description: d.description,
             span: d.span,
-        }));
+        })));
     }
 
     /// An element: its value or laws renamed, its name given the prefix.
@@ -607,7 +607,7 @@ impl<'a> Expander<'a> {
     }
 
     fn bond(&mut self, frame: &Frame<'a>, decl: ast::BondDecl, loops: &Bindings) {
-        let index = match &decl.index {
+        let index = match decl.index() {
             Some(i) => match index::eval(i, loops) {
                 Ok(v) => Some(v),
                 Err(d) => {
@@ -655,7 +655,7 @@ impl<'a> Expander<'a> {
             let Some(index) = self.check_index(
                 name,
                 entry.indices.as_ref(),
-                endpoint.index.as_deref(),
+                endpoint.index(),
                 endpoint.node.span,
                 loops,
             ) else {
@@ -664,7 +664,7 @@ impl<'a> Expander<'a> {
             let path = format!("{}{}", frame.prefix, indexed(name, index));
             return self.instance_port(&path, def, endpoint, record, side);
         }
-        if let Some(i) = &endpoint.index {
+        if let Some(i) = endpoint.index() {
             self.sink.push(
                 Diagnostic::error(
                     codes::BAD_INDEX,
@@ -692,7 +692,7 @@ impl<'a> Expander<'a> {
         side: Side,
     ) -> End {
         let name = &endpoint.node.name;
-        if endpoint.index.is_some() || endpoint.port.is_some() {
+        if endpoint.index().is_some() || endpoint.port().is_some() {
             self.sink.push(
                 Diagnostic::error(
                     codes::BAD_INSTANCE_PORT,
@@ -727,7 +727,7 @@ impl<'a> Expander<'a> {
             .iter()
             .map(|p| format!("`{path}.{}`", p.name))
             .collect();
-        let Some(port) = &endpoint.port else {
+        let Some(port) = endpoint.port() else {
             self.out.tried.insert(path.to_string());
             self.sink.push(
                 Diagnostic::error(

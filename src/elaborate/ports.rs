@@ -370,10 +370,10 @@ fn same_direction(
 
 fn endpoint_text(e: &Endpoint) -> String {
     let mut s = e.node.name.clone();
-    if e.index.is_some() {
+    if e.index().is_some() {
         s.push_str("[..]");
     }
-    if let Some(p) = &e.port {
+    if let Some(p) = e.port() {
         s.push('.');
         s.push_str(&p.name);
     }
@@ -481,7 +481,7 @@ fn parts(
         crossings,
         units: members
             .iter()
-            .map(|&m| records[m].decl.unit.as_deref().cloned())
+            .map(|&m| records[m].decl.unit().cloned())
             .collect(),
         named,
     }
@@ -508,15 +508,15 @@ fn flat_bond(
         .unwrap_or(rep.seq);
     let endpoint = |record: &BondRecord, side: Side| match (side, &record.tail, &record.head) {
         (Side::Tail, End::Node { name, endpoint }, _)
-        | (Side::Head, _, End::Node { name, endpoint }) => Endpoint {
-            node: Ident {
+        | (Side::Head, _, End::Node { name, endpoint }) => Endpoint::new(
+            Ident {
                 name: name.clone(),
                 span: endpoint.node.span,
             },
-            index: None,
-            port: endpoint.port.clone(),
-            span: endpoint.span,
-        },
+            None,
+            endpoint.port().cloned(),
+            endpoint.span,
+        ),
         _ => unreachable!("the ends of a chain are nodes"),
     };
     let mut stroke = None;
@@ -552,30 +552,28 @@ fn flat_bond(
             _ => {}
         }
     }
-    let description = rep.decl.description.clone().or_else(|| {
+    let description = rep.decl.description().cloned().or_else(|| {
         members
             .iter()
-            .find_map(|&m| records[m].decl.description.clone())
+            .find_map(|&m| records[m].decl.description().cloned())
     });
     // The bonds joined are one bond: the first units written on any of
     // them are its units (the dimension check compares them with its ends).
-    let unit = rep
-        .decl
-        .unit
-        .clone()
-        .or_else(|| members.iter().find_map(|&m| records[m].decl.unit.clone()));
+    let unit = rep.decl.unit().cloned().or_else(|| {
+        members
+            .iter()
+            .find_map(|&m| records[m].decl.unit().cloned())
+    });
     let item = Item::Bond(ast::BondDecl {
         id: Ident {
             name: rep.name.clone(),
             span: rep.decl.id.span,
         },
-        index: None,
         tail: endpoint(&records[tail], Side::Tail),
         head: endpoint(&records[head], Side::Head),
         stroke,
         arrow_span: rep.decl.arrow_span,
-        unit,
-        description,
+        more: ast::BondMore::boxed(None, unit, description),
         span: rep.decl.span,
     });
     (seq, item, rep.name.clone())

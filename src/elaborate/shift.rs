@@ -82,11 +82,13 @@ fn expr_here(e: &mut Expr, delta: usize) {
 fn endpoint(e: &mut Endpoint, delta: usize) {
     span(&mut e.span, delta);
     ident(&mut e.node, delta);
-    if let Some(i) = &mut e.index {
-        index(i, delta);
-    }
-    if let Some(p) = &mut e.port {
-        ident(p, delta);
+    if let Some(more) = e.more.as_deref_mut() {
+        if let Some(i) = &mut more.index {
+            index(i, delta);
+        }
+        if let Some(p) = &mut more.port {
+            ident(p, delta);
+        }
     }
 }
 
@@ -209,15 +211,17 @@ fn element(d: &mut ElementDecl, delta: usize) {
 
 fn bond(d: &mut BondDecl, delta: usize) {
     ident(&mut d.id, delta);
-    if let Some(i) = &mut d.index {
-        index(i, delta);
+    if let Some(more) = d.more.as_deref_mut() {
+        if let Some(i) = &mut more.index {
+            index(i, delta);
+        }
+        if let Some(u) = &mut more.unit {
+            span(&mut u.span, delta);
+        }
     }
     endpoint(&mut d.tail, delta);
     endpoint(&mut d.head, delta);
     span(&mut d.arrow_span, delta);
-    if let Some(u) = d.unit.as_deref_mut() {
-        span(&mut u.span, delta);
-    }
     span(&mut d.span, delta);
 }
 

@@ -510,7 +510,7 @@ impl<'a> Builder<'a> {
             sink.push(d);
             return None;
         };
-        match (&graph[node].kind, &endpoint.port) {
+        match (&graph[node].kind, endpoint.port()) {
             (NodeKind::Junction(_), None) => Some((node, None)),
             (NodeKind::Junction(_), Some(port)) => {
                 sink.push(
@@ -545,7 +545,7 @@ fn element_port(
 ) -> Option<Option<usize>> {
     let names: Vec<String> = element.ports.iter().map(|p| p.name.clone()).collect();
     let node = &endpoint.node.name;
-    match &endpoint.port {
+    match endpoint.port() {
         None if element.ports.len() == 1 => Some(Some(0)),
         None if element.kind.is_two_port() => Some(None),
         None => {
@@ -738,13 +738,10 @@ fn new_bond(
         head_span: decl.head.span,
         units: match &parts {
             Some(p) => p.units.iter().flatten().next().cloned(),
-            None => decl
-                .unit
-                .as_ref()
-                .and_then(|u| units::read_bond_units(u, sink)),
+            None => decl.unit().and_then(|u| units::read_bond_units(u, sink)),
         }
         .map(Box::new),
-        description: decl.description.as_deref().map(Box::from),
+        description: decl.description().map(|d| Box::from(d.as_str())),
         parts,
     }
 }

@@ -38,12 +38,12 @@ pub struct Model {
 pub enum Item {
     /// `model name "description"`.
     Model(ModelDecl),
-    /// `param name = value`.
-    Param(ParamDecl),
+    /// `param name = value`; boxed, to keep [`Item`] small.
+    Param(Box<ParamDecl>),
     /// `fn name(args) = body`.
     Function(FnDecl),
-    /// `let name = value`.
-    Let(LetDecl),
+    /// `let name = value`; boxed, to keep [`Item`] small.
+    Let(Box<LetDecl>),
     /// `table name = ...`; boxed, to keep [`Item`] small.
     Table(Box<TableDecl>),
     /// `0 name` or `1 name`.
@@ -54,8 +54,8 @@ pub enum Item {
     Bond(BondDecl),
     /// `init path = value`; boxed, to keep [`Item`] small.
     Init(Box<InitDecl>),
-    /// `output name = value`.
-    Output(OutputDecl),
+    /// `output name = value`; boxed, to keep [`Item`] small.
+    Output(Box<OutputDecl>),
     /// `sim { ... }`.
     Sim(SimDecl),
     /// `stop when condition`.
@@ -66,10 +66,11 @@ pub enum Item {
     Use(UseDecl),
     /// `import "file.bg"` or `import std.module`.
     Import(ImportDecl),
-    /// `input name = default`, in a submodel.
-    Input(InputDecl),
-    /// `Submodel name(args)`: an instance of a submodel.
-    Instance(InstanceDecl),
+    /// `input name = default`, in a submodel; boxed, to keep [`Item`] small.
+    Input(Box<InputDecl>),
+    /// `Submodel name(args)`: an instance of a submodel; boxed, to keep
+    /// [`Item`] small.
+    Instance(Box<InstanceDecl>),
     /// `for var in from..to { items }`.
     For(ForDecl),
 }
@@ -451,13 +452,41 @@ pub enum StrokeEnd {
 pub struct Endpoint {
     /// The junction, element or instance named.
     pub node: Ident,
-    /// The index of an instance of an array: `cell[i]`.
-    pub index: Option<Box<IndexExpr>>,
-    /// Boxed: most ends name no port, and a bond statement is the most
-    /// common one (the size of every [`Item`]).
-    pub port: Option<Box<Ident>>,
+    /// The index and the port, if written (most ends write neither): boxed
+    /// together, because a bond statement is the most common one (the size
+    /// of every [`Item`]). `None` when both are absent; read them with
+    /// [`Endpoint::index`] and [`Endpoint::port`].
+    pub more: Option<Box<EndpointMore>>,
     /// The whole end, from the node to its port.
     pub span: Span,
+}
+
+/// The rarely written parts of an [`Endpoint`]; at least one is `Some`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EndpointMore {
+    /// The index of an instance of an array: `cell[i]`.
+    pub index: Option<IndexExpr>,
+    /// The port named: `piston.p_in`.
+    pub port: Option<Ident>,
+}
+
+impl Endpoint {
+    /// An end from its parts, boxing the index and the port only if one is given.
+    pub fn new(node: Ident, index: Option<IndexExpr>, port: Option<Ident>, span: Span) -> Self {
+        let more =
+            (index.is_some() || port.is_some()).then(|| Box::new(EndpointMore { index, port }));
+        Endpoint { node, more, span }
+    }
+
+    /// The index of an instance of an array: `cell[i]`.
+    pub fn index(&self) -> Option<&IndexExpr> {
+        self.more.as_ref()?.index.as_ref()
+    }
+
+    /// The port named, if any.
+    pub fn port(&self) -> Option<&Ident> {
+        self.more.as_ref()?.port.as_ref()
+    }
 }
 
 /// `bond id: tail -> head "description"`.
@@ -465,8 +494,6 @@ pub struct Endpoint {
 pub struct BondDecl {
     /// The bond's number or name.
     pub id: Ident,
-    /// The index of a bond written in a `for` loop: `bond c[i]: ...`.
-    pub index: Option<Box<IndexExpr>>,
     /// Where the power comes from.
     pub tail: Endpoint,
     /// Where the power goes.
@@ -475,12 +502,59 @@ pub struct BondDecl {
     pub stroke: Option<StrokeEnd>,
     /// The span of the arrow.
     pub arrow_span: Span,
-    /// `[Pa, m^3/s]`: the units of the bond's effort and flow, if given.
-    pub unit: Option<Box<UnitText>>,
-    /// The quoted text at the end, without its quotes.
-    pub description: Option<String>,
+    /// The index, the units and the description, if written (most bonds
+    /// write none): boxed together, to keep [`Item`] small. `None` when all
+    /// three are absent; read them with [`BondDecl::index`],
+    /// [`BondDecl::unit`] and [`BondDecl::description`].
+    pub more: Option<Box<BondMore>>,
     /// The whole statement.
     pub span: Span,
+}
+
+/// The rarely written parts of a [`BondDecl`]; at least one is `Some`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BondMore {
+    /// The index of a bond written in a `for` loop: `bond c[i]: ...`.
+    pub index: Option<IndexExpr>,
+    /// `[Pa, m^3/s]`: the units of the bond's effort and flow.
+    pub unit: Option<UnitText>,
+    /// The quoted text at the end, without its quotes.
+    pub description: Option<String>,
+}
+
+impl BondMore {
+    /// The box of the given parts, or `None` if all three are absent.
+    pub fn boxed(
+        index: Option<IndexExpr>,
+        unit: Option<UnitText>,
+        description: Option<String>,
+    ) -> Option<Box<BondMore>> {
+        let any = index.is_some() || unit.is_some() || description.is_some();
+        any.then(|| {
+            Box::new(BondMore {
+                index,
+                unit,
+                description,
+            })
+        })
+    }
+}
+
+impl BondDecl {
+    /// The index of a bond written in a `for` loop.
+    pub fn index(&self) -> Option<&IndexExpr> {
+        self.more.as_ref()?.index.as_ref()
+    }
+
+    /// The units of the bond's effort and flow, if given.
+    pub fn unit(&self) -> Option<&UnitText> {
+        self.more.as_ref()?.unit.as_ref()
+    }
+
+    /// The description, if given.
+    pub fn description(&self) -> Option<&String> {
+        self.more.as_ref()?.description.as_ref()
+    }
 }
 
 /// `init path = value`, optionally `nominal v` or `atol v` after it.
@@ -850,4 +924,20 @@ pub enum ExprKind {
         /// The value otherwise.
         otherwise: Box<Expr>,
     },
+}
+
+#[cfg(all(test, target_pointer_width = "64"))]
+mod tests {
+    use super::*;
+
+    /// A model holds one [`Item`] a statement, and most are bonds and
+    /// elements: the rare statements and a bond's rare parts are boxed so
+    /// that no variant is larger than an element (issue 15's bytes a bond).
+    #[test]
+    fn an_item_is_no_larger_than_an_element() {
+        use std::mem::size_of;
+        assert_eq!(size_of::<Item>(), size_of::<ElementDecl>());
+        assert!(size_of::<BondDecl>() <= size_of::<ElementDecl>());
+        assert!(size_of::<Item>() <= 168, "{}", size_of::<Item>());
+    }
 }

@@ -173,11 +173,11 @@ fn element_line(out: &mut String, d: &ElementDecl, pad: &str) -> std::fmt::Resul
 /// Writes the line of a bond.
 fn bond_line(out: &mut String, d: &BondDecl, pad: &str) -> std::fmt::Result {
     let end = |e: &Endpoint| {
-        let node = match &e.index {
+        let node = match e.index() {
             Some(i) => format!("{}[{}]", e.node.name, index(i)),
             None => e.node.name.clone(),
         };
-        match &e.port {
+        match e.port() {
             Some(p) => format!("{node}.{}", p.name),
             None => node,
         }
@@ -191,14 +191,13 @@ fn bond_line(out: &mut String, d: &BondDecl, pad: &str) -> std::fmt::Result {
         out,
         "{pad}bond {}{} {}: {} {arrow} {}",
         d.id.name,
-        d.index
-            .as_ref()
+        d.index()
             .map_or(String::new(), |i| format!("[{}]", index(i))),
         span(d.span),
         end(&d.tail),
         end(&d.head)
     );
-    trailing(out, d.unit.as_deref(), &d.description)
+    trailing(out, d.unit(), &d.description().cloned())
 }
 
 /// Writes the line of an `init`, with its scale.

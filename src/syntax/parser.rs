@@ -410,25 +410,25 @@ impl Converter<'_> {
             Rule::param_decl => {
                 let name = self.ident(inner.next()?);
                 let (value, unit, description) = self.optional_value(inner);
-                Item::Param(ParamDecl {
+                Item::Param(Box::new(ParamDecl {
                     name,
                     value,
                     unit,
                     declared: None,
                     description,
                     span,
-                })
+                }))
             }
             Rule::input_decl => {
                 let name = self.ident(inner.next()?);
                 let (default, unit, description) = self.optional_value(inner);
-                Item::Input(InputDecl {
+                Item::Input(Box::new(InputDecl {
                     name,
                     default,
                     unit,
                     description,
                     span,
-                })
+                }))
             }
             Rule::import_decl => self.import(inner, span)?,
             Rule::instance_decl => self.instance(inner, span)?,
@@ -448,13 +448,13 @@ impl Converter<'_> {
                 let name = self.ident(inner.next()?);
                 let value = self.expr(inner.next()?);
                 let (unit, description) = self.trailing(inner);
-                Item::Output(OutputDecl {
+                Item::Output(Box::new(OutputDecl {
                     name,
                     value,
                     unit,
                     description,
                     span,
-                })
+                }))
             }
             Rule::sim_decl => self.sim(inner, span)?,
             Rule::submodel_decl => self.submodel(inner, span)?,
@@ -536,14 +536,14 @@ impl Converter<'_> {
         let name = self.ident(inner.next()?);
         let value = self.expr(inner.next()?);
         let (unit, description) = self.trailing(inner);
-        Some(Item::Let(LetDecl {
+        Some(Item::Let(Box::new(LetDecl {
             name,
             value,
             unit,
             declared: None,
             description,
             span,
-        }))
+        })))
     }
 
     /// `import "file"` or `import std.module`.
@@ -701,14 +701,14 @@ impl Converter<'_> {
                 _ => {}
             }
         }
-        Some(Item::Instance(InstanceDecl {
+        Some(Item::Instance(Box::new(InstanceDecl {
             submodel,
             name,
             index,
             args,
             description,
             span,
-        }))
+        })))
     }
 
     /// An index expression (`index_expr`, or the `index` around one), with
@@ -964,7 +964,7 @@ impl Converter<'_> {
     ) -> Option<Item> {
         let mut name_parts = inner.next()?.into_inner();
         let id = self.bond_id(name_parts.next()?);
-        let index = name_parts.next().map(|p| Box::new(self.index_expr(p)));
+        let index = name_parts.next().map(|p| self.index_expr(p));
         let tail = self.endpoint(inner.next()?)?;
         let arrow = inner.next()?;
         let arrow_span = self.span(&arrow);
@@ -977,13 +977,11 @@ impl Converter<'_> {
         let (unit, description) = self.trailing(inner);
         Some(Item::Bond(BondDecl {
             id,
-            index,
             tail,
             head,
             stroke,
             arrow_span,
-            unit: unit.map(Box::new),
-            description,
+            more: BondMore::boxed(index, unit, description),
             span,
         }))
     }
@@ -995,17 +993,12 @@ impl Converter<'_> {
         let mut port = None;
         for part in pair.into_inner() {
             match part.as_rule() {
-                Rule::index => index = Some(Box::new(self.index_expr(part))),
-                Rule::port_name => port = Some(Box::new(self.ident(part))),
+                Rule::index => index = Some(self.index_expr(part)),
+                Rule::port_name => port = Some(self.ident(part)),
                 _ => node = Some(self.ident(part)),
             }
         }
-        Some(Endpoint {
-            node: node?,
-            index,
-            port,
-            span,
-        })
+        Some(Endpoint::new(node?, index, port, span))
     }
 
     /// `nominal v` or `atol v` of an `init`.
