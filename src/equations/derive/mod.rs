@@ -554,23 +554,11 @@ impl<'a> Deriver<'a> {
                 } else {
                     Var::Flow(bond)
                 };
-                let k = self.tears.len();
-                self.tears.push(PendingTear {
-                    name: self.var_name(input),
-                    kind: TearKind::Law,
-                    residual: None,
-                    element: self.graph[node].name.to_string(),
-                    span: law.span,
-                    rate_of: None,
-                });
                 // The law's own input reads the unknown from here on.
-                let tear = self.ir.tear(k);
-                self.memo.insert(input, Memo::Done(tear));
+                let (k, tear) = self.law_tear(input, node, law.span);
                 let value = self.lower(&law.value);
                 let y = self.var(output);
-                let previous = self.ir.set_origin(None);
-                self.tears[k].residual = Some(self.ir.sub(value, y));
-                self.ir.restore_origin(previous);
+                self.set_residual(k, value, y);
                 tear
             }
             None => self.nan(),
@@ -593,24 +581,38 @@ impl<'a> Deriver<'a> {
         } else {
             (Var::Flow(bond), Var::Effort(bond))
         };
+        // What the loop computes from the law's output reads the unknown.
+        let (k, tear) = self.law_tear(output, node, law.span);
+        let value = invert::apply(steps, tear, self);
+        let x = self.var(input);
+        self.set_residual(k, value, x);
+        tear
+    }
+
+    /// A new `Law` tear for the variable `v` of the law of `node` (written
+    /// at `span`): every later read of `v` is the unknown. Its residual is
+    /// set by [`Self::set_residual`] once the law is built.
+    fn law_tear(&mut self, v: Var, node: NodeIndex, span: Span) -> (usize, NodeId) {
         let k = self.tears.len();
         self.tears.push(PendingTear {
-            name: self.var_name(output),
+            name: self.var_name(v),
             kind: TearKind::Law,
             residual: None,
             element: self.graph[node].name.to_string(),
-            span: law.span,
+            span,
             rate_of: None,
         });
-        // What the loop computes from the law's output reads the unknown.
         let tear = self.ir.tear(k);
-        self.memo.insert(output, Memo::Done(tear));
-        let value = invert::apply(steps, tear, self);
-        let x = self.var(input);
+        self.memo.insert(v, Memo::Done(tear));
+        (k, tear)
+    }
+
+    /// Sets the residual of tear `k` to `value - target`, built with no
+    /// origin (the difference is the loop's, not a law's).
+    fn set_residual(&mut self, k: usize, value: NodeId, target: NodeId) {
         let previous = self.ir.set_origin(None);
-        self.tears[k].residual = Some(self.ir.sub(value, x));
+        self.tears[k].residual = Some(self.ir.sub(value, target));
         self.ir.restore_origin(previous);
-        tear
     }
 
     /// A junction's variable: the common one copied, or the setter's signed sum.
