@@ -339,9 +339,22 @@ impl<'r, 'g> Reporter<'r, 'g> {
                     Some(d) => format!("divide it by a reference value of the same dimension: `x/x_ref` with `param x_ref = 1 [{}]`", self.book.unit_text(&d)),
                     None => "divide it by a reference value of the same dimension".to_string(),
                 };
-                Diagnostic::error(codes::DIMENSIONLESS_ARGUMENT, format!("{what} needs a dimensionless value"))
-                    .with_primary(arg.span, format!("this is {sa}"))
-                    .with_help(help)
+                let mut d = Diagnostic::error(codes::DIMENSIONLESS_ARGUMENT, format!("{what} needs a dimensionless value"))
+                    .with_primary(arg.span, format!("this is {sa}"));
+                // Where the dimension came from, when a rule elsewhere fixed
+                // it: a source whose value of numbers alone is
+                // dimensionless makes the efforts of its junctions so.
+                if let Some((span, power)) = self.origin(&a) {
+                    if !within(span, arg.span) {
+                        let label = if power {
+                            "`e*f` of this bond is a power: its dimension comes from here".to_string()
+                        } else {
+                            "its dimension comes from here".to_string()
+                        };
+                        d = d.with_secondary(span, label);
+                    }
+                }
+                d.with_help(help)
             }
             RuleKind::PowerBase { base, exponent } => Diagnostic::error(codes::POWER_EXPONENT, "a quantity with a dimension is raised to a power that is not a number")
                 .with_primary(exponent.span, "this exponent is not a number")
