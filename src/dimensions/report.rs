@@ -193,6 +193,9 @@ pub(super) struct Reporter<'r, 'g> {
     /// How many more failures may be traced.
     traces: usize,
     reported: HashSet<(Code, Span, String)>,
+    /// Whether the model writes units on a bond (then no failure is read
+    /// as a pseudo bond graph written without them).
+    bond_units: bool,
 }
 
 impl<'r, 'g> Reporter<'r, 'g> {
@@ -208,6 +211,7 @@ impl<'r, 'g> Reporter<'r, 'g> {
             pass,
             traces,
             reported: HashSet::new(),
+            bond_units: rules.graph.bonds().any(|b| rules.graph[b].units.is_some()),
         }
     }
 
@@ -472,8 +476,7 @@ impl<'r, 'g> Reporter<'r, 'g> {
             ratio.0[base] != Q::ZERO
                 && (0..ratio.0.len()).all(|j| j == base || ratio.0[j] == Q::ZERO)
         };
-        let graph = self.rules.graph;
-        if graph.bonds().any(|b| graph[b].units.is_some()) {
+        if self.bond_units {
             return None;
         }
         if only(TEMPERATURE) {

@@ -102,6 +102,7 @@ pub fn uncontrolled_warnings(
 ) -> Vec<Diagnostic> {
     // (dominated, the name without array indices) -> the states, in order.
     let mut groups: Vec<((bool, String), Vec<usize>)> = Vec::new();
+    let mut group_of: std::collections::HashMap<(bool, String), usize> = Default::default();
     for (i, s) in eqs.states.iter().enumerate() {
         let (a, p) = (tol.atol[i], peak.get(i).copied().unwrap_or(0.0));
         let noise = p.is_nan() || p <= NOISE * a;
@@ -116,9 +117,12 @@ pub fn uncontrolled_warnings(
             continue;
         };
         let key = (kind, without_indices(&s.name));
-        match groups.iter_mut().find(|(k, _)| *k == key) {
-            Some((_, members)) => members.push(i),
-            None => groups.push((key, vec![i])),
+        match group_of.get(&key) {
+            Some(&g) => groups[g].1.push(i),
+            None => {
+                group_of.insert(key.clone(), groups.len());
+                groups.push((key, vec![i]));
+            }
         }
     }
     let peak_of = |i: usize| peak.get(i).copied().unwrap_or(0.0);
