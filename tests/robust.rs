@@ -287,6 +287,88 @@ fn a_difference_of_large_states_warns_and_its_help_resolves_it() {
     assert!(!warns_cancelling(&report), "{:?}", report.warnings);
 }
 
+/// Two mass-spring-dampers pushed by forces 0.1% apart, their positions
+/// held to a declared `atol` of 1e-5 m (a thousandth of their travel):
+/// `d`, the difference of the positions, is 2000 times smaller than its
+/// terms, and the bound comes from the absolute tolerances, not from
+/// `rtol`. The default run warns `W0018` with a help that gives an `atol`
+/// per state, and with those the run is silent and `d` is within 1e-3 of
+/// its range of the analytic step response (`d = -1e-3 x(t)`, `x` the
+/// response of one of them to its force).
+#[test]
+fn a_difference_held_by_absolute_tolerances_gets_an_atol_help_that_resolves_it() {
+    let source = TWINS.replace("ATOL1", "1e-5").replace("ATOL2", "1e-5");
+    let (report, _) = simulate(&load_source(&source), &Overrides::default());
+    let w = report
+        .warnings
+        .iter()
+        .find(|d| d.code.as_str() == "W0018")
+        .expect("W0018 at the declared tolerances");
+    let help = w.help.first().expect("a help");
+    let atol = |state: &str| -> String {
+        help.split(&format!("`init {state} = ... atol "))
+            .nth(1)
+            .and_then(|rest| rest.split('`').next())
+            .unwrap_or_else(|| panic!("no atol for {state} in {help}"))
+            .to_string()
+    };
+    let source = TWINS
+        .replace("ATOL1", &atol("s1.q"))
+        .replace("ATOL2", &atol("s2.q"));
+    let (report, rows) = simulate(&load_source(&source), &Overrides::default());
+    assert!(!warns_cancelling(&report), "{:?}", report.warnings);
+    let rows = rows.expect("the run at the help's atol");
+    let (m, k, c, f) = (1.0f64, 100.0f64, 2.0f64, 1.0f64);
+    let (wn, zeta) = ((k / m).sqrt(), c / (2.0 * (k * m).sqrt()));
+    let wd = wn * (1.0 - zeta * zeta).sqrt();
+    let x = |t: f64| {
+        let decay = (-zeta * wn * t).exp();
+        f / k * (1.0 - decay * ((wd * t).cos() + zeta * wn / wd * (wd * t).sin()))
+    };
+    let exact: Vec<f64> = rows.iter().map(|(t, _)| -1e-3 * x(*t)).collect();
+    let range = exact.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+        - exact.iter().cloned().fold(f64::INFINITY, f64::min);
+    let worst = rows
+        .iter()
+        .zip(&exact)
+        .map(|((_, v), e)| (v[0] - e).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        worst <= 1e-3 * range,
+        "d off by {:e} of its range",
+        worst / range
+    );
+}
+
+const TWINS: &str = "model twins
+param m = 1 [kg]
+param k = 100 [N/m]
+param c = 2 [N s/m]
+param F = 1 [N]
+Se f1 = F
+Se f2 = F*(1 + 1e-3)
+1 v1
+1 v2
+I m1 = m
+I m2 = m
+C s1 = 1/k
+C s2 = 1/k
+R c1 = c
+R c2 = c
+bond 1: f1 -> v1
+bond 2: v1 -> m1
+bond 3: v1 -> s1
+bond 4: v1 -> c1
+bond 5: f2 -> v2
+bond 6: v2 -> m2
+bond 7: v2 -> s2
+bond 8: v2 -> c2
+init s1.q = 0 atol ATOL1
+init s2.q = 0 atol ATOL2
+output d = s1.q - s2.q [m]
+sim { t_end = 5; dt = 1e-3 }
+";
+
 /// The two volumes with `vol`, `flow` and `law` filled in, run with
 /// `method` (`None`: auto) and `rtol` (`None`: the default).
 fn run_two_volumes(
