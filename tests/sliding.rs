@@ -72,6 +72,82 @@ fn a_body_at_rest_is_held_once_not_at_every_hold_end() {
     assert!(stats.events <= 40, "{} events", stats.events);
 }
 
+/// A body on a spring (k = 100 N/m) released from 10 cm against Coulomb
+/// friction `Fc`: it swings about `+-Fc/k`, losing `4 Fc/k` of amplitude
+/// per cycle, and sticks where the spring force is below `Fc`. For `Fc`
+/// near 2 N it comes to rest after two half cycles at 2 cm, where the
+/// spring pulls with 2 N: it sticks only just (2.001 N) or exactly at its
+/// breakaway force (2 N), or it slides one more half cycle and sticks with
+/// 0.2% to spare (1.99 N). Near breakaway the velocity chattered across
+/// zero at steps of 2e-10 s, one event per step, too slowly for the
+/// time window of the Zeno guard: `Fc = 2.001` stopped at the step limit
+/// (5 million) at t = 0.63 after 28 s, and `Fc = 2` took 3.7 million
+/// events. Each run now holds the stick once, and follows the exact
+/// piecewise solution within 1e-5 of its range.
+#[test]
+fn a_body_that_sticks_at_its_breakaway_force_is_held_not_chattered() {
+    let (m, k, x0) = (1.0f64, 100.0f64, 0.1f64);
+    let w = (k / m).sqrt();
+    for fc in [1.99, 1.999999, 2.0, 2.000001, 2.001, 2.1] {
+        let source = format!(
+            "model stick_slip
+import std.mechanics
+1 v
+Mass body(m = {m})
+Spring spring(k = {k}, x0 = {x0})
+CoulombFriction fr(Fc = {fc})
+bond 1: v -> body.p
+bond 2: v -> spring.p
+bond 3: v -> fr.p
+output x = spring.x [m]
+output vel = body.v [m/s]
+sim {{ t_end = 3; dt = 1e-3 }}
+"
+        );
+        let (report, rows) = simulate(&load_source(&source), &Overrides::default());
+        let rows = rows.unwrap_or_else(|e| panic!("Fc = {fc}: {e}"));
+        assert!(
+            report.stats.zeno_holds <= 2,
+            "Fc = {fc}: {:?}",
+            report.stats
+        );
+        assert!(report.stats.events <= 60, "Fc = {fc}: {:?}", report.stats);
+        for (t, v) in &rows {
+            let (x, vel) = coulomb_exact(*t, x0, fc / k, w);
+            assert!(
+                (v[0] - x).abs() <= 1e-5 * x0,
+                "Fc = {fc}, t = {t}: x = {}, not {x}",
+                v[0]
+            );
+            assert!(
+                (v[1] - vel).abs() <= 1e-5 * x0 * w,
+                "Fc = {fc}, t = {t}: v = {}, not {vel}",
+                v[1]
+            );
+        }
+    }
+}
+
+/// The exact motion of a unit mass on a spring of natural frequency `w`,
+/// released from `x0` at rest against dry friction of `d` = Fc/k: half
+/// cycles of period `pi/w` about `+-d` (the centre on the side the body
+/// starts from), until a half cycle ends within `d` of the origin.
+fn coulomb_exact(t: f64, x0: f64, d: f64, w: f64) -> (f64, f64) {
+    let half = std::f64::consts::PI / w;
+    let (mut x, mut t) = (x0, t);
+    loop {
+        if x.abs() <= d {
+            return (x, 0.0);
+        }
+        let c = d * x.signum();
+        if t <= half {
+            return (c + (x - c) * (w * t).cos(), -(x - c) * w * (w * t).sin());
+        }
+        t -= half;
+        x = 2.0 * c - x;
+    }
+}
+
 /// The relay of the robust family (`f = Imax sign(e)` between two
 /// capacitors fed by `F0 sin(w t)`) slides from the start: its flow is the
 /// equivalent flow `C2/(C1 + C2) F0 sin(w t)` (the rate of `q2` of

@@ -6,8 +6,12 @@
 //! verbatim into generated code.
 
 /// More mode changes than this of one switching function inside one Zeno
-/// window put that function on hold (see [`Zeno`]).
+/// window, or each within [`ZENO_STEPS`] accepted steps of the one before,
+/// put that function on hold (see [`Zeno`]).
 pub const ZENO_EVENTS: u32 = 20;
+/// Mode changes of one function at most this many accepted steps apart
+/// count as one run of chattering, however long the steps.
+pub const ZENO_STEPS: usize = 2;
 /// This many mode changes of one switching function at the very same time
 /// (no step in between got past it: each side pushes the state back across)
 /// put it on hold at once.
@@ -97,6 +101,9 @@ pub fn locate<F: FnMut(f64) -> f64>(
 ///
 /// Every mode change of function `k` at time `t` is recorded. When more than
 /// [`ZENO_EVENTS`] changes fall within `window` of the first of them, or
+/// follow each other with at most [`ZENO_STEPS`] accepted steps between
+/// them (a body sticking just below its breakaway force chatters at steps
+/// of 2e-10 s, an event per step, and never fills the time window), or
 /// [`ZENO_SAME_TIME`] at one and the same time, `k` is put *on hold*: its mode is set to 0,
 /// which [`super::Eval`] evaluates as the Filippov combination of the two
 /// sides (the sliding motion, or the side the state is on: see
@@ -113,6 +120,10 @@ pub struct Zeno {
     count: Vec<u32>,
     last: Vec<f64>,
     same: Vec<u32>,
+    /// The accepted step of the last change, and the length of the run of
+    /// changes each within [`ZENO_STEPS`] steps of the one before.
+    last_step: Vec<usize>,
+    run: Vec<u32>,
     held: Vec<bool>,
     hold_len: Vec<f64>,
     hold_until: Vec<f64>,
@@ -134,6 +145,8 @@ impl Zeno {
             count: vec![0; ns],
             last: vec![f64::NAN; ns],
             same: vec![0; ns],
+            last_step: vec![0; ns],
+            run: vec![0; ns],
             held: vec![false; ns],
             hold_len: vec![0.0; ns],
             hold_until: vec![0.0; ns],
@@ -179,6 +192,7 @@ impl Zeno {
         self.count[k] = 0;
         self.start[k] = f64::NEG_INFINITY;
         self.same[k] = 0;
+        self.run[k] = 0;
     }
 
     /// Puts function `k` on hold from time `t` (the caller sets its mode to
@@ -195,6 +209,7 @@ impl Zeno {
         self.chatter[k] = false;
         self.count[k] = 0;
         self.same[k] = 0;
+        self.run[k] = 0;
     }
 
     /// Whether the hold of function `k` was placed on chattering
@@ -217,9 +232,10 @@ impl Zeno {
         self.chatter[k] = true;
     }
 
-    /// Records a mode change of function `k` at time `t`. Returns `true` if
-    /// `k` is now put on hold (the caller must then set its mode to 0).
-    pub fn record(&mut self, k: usize, t: f64) -> bool {
+    /// Records a mode change of function `k` at time `t`, after `step`
+    /// accepted steps. Returns `true` if `k` is now put on hold (the caller
+    /// must then set its mode to 0).
+    pub fn record(&mut self, k: usize, t: f64, step: usize) -> bool {
         if t - self.start[k] <= self.window {
             self.count[k] += 1;
         } else {
@@ -232,7 +248,16 @@ impl Zeno {
             1
         };
         self.last[k] = t;
-        if self.count[k] > ZENO_EVENTS || self.same[k] >= ZENO_SAME_TIME {
+        self.run[k] = if self.run[k] > 0 && step <= self.last_step[k] + ZENO_STEPS {
+            self.run[k] + 1
+        } else {
+            1
+        };
+        self.last_step[k] = step;
+        if self.count[k] > ZENO_EVENTS
+            || self.run[k] > ZENO_EVENTS
+            || self.same[k] >= ZENO_SAME_TIME
+        {
             self.hold(k, t);
             self.chatter[k] = true;
             true

@@ -192,7 +192,7 @@ impl Integrator {
     pub(super) fn set_mode(&mut self, k: usize, s: i8, t: f64) {
         self.left_mode[k] = self.ev.modes[k];
         self.left_event[k] = self.ev.stats.events;
-        if self.zeno.record(k, t) {
+        if self.zeno.record(k, t, self.ev.stats.steps) {
             self.ev.set_mode(k, 0);
             self.ev.stats.zeno_holds += 1;
         } else {
