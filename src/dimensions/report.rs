@@ -12,7 +12,7 @@ use super::rules::{RuleKind, Rules};
 use super::solve::{trace, Pass};
 use crate::diagnostics::{codes, Code, Diagnostic, Sink};
 use crate::graph::{BondGraph, Builtin, EdgeIndex, Expr, ExprKind};
-use crate::syntax::ast::{BinaryOp, UnaryOp};
+use crate::syntax::ast::{BinaryOp, PortVariable, UnaryOp};
 use crate::syntax::Span;
 use crate::units::{quantity, si_name, Dim, Q};
 use std::collections::{HashMap, HashSet};
@@ -246,6 +246,11 @@ impl<'r, 'g> Reporter<'r, 'g> {
     /// Where the accepted rule that fixed `form` is stated (the call, for
     /// a rule inside a function body), while traces are left.
     fn origin(&mut self, form: &Form) -> Option<(Span, bool)> {
+        self.origin_rule(form).map(|(span, power, _)| (span, power))
+    }
+
+    /// [`Self::origin`], with the index of the rule.
+    fn origin_rule(&mut self, form: &Form) -> Option<(Span, bool, usize)> {
         if self.traces == 0 || form.terms.is_empty() {
             return None;
         }
@@ -253,7 +258,26 @@ impl<'r, 'g> Reporter<'r, 'g> {
         let i = trace(self.rules, &self.pass.accepted, form)?;
         let rule = &self.rules.rules[i];
         let span = self.call_of(i).unwrap_or(rule.span);
-        Some((span, matches!(rule.kind, RuleKind::Power)))
+        Some((span, matches!(rule.kind, RuleKind::Power), i))
+    }
+
+    /// The help for a failure whose dimension came from the rule `i` of a
+    /// source whose value is dimensionless without being a number alone
+    /// (`Se v = 11 + 2*sin(w*t)`): its numbers were written without their
+    /// unit, and a reference value or a unit elsewhere would not fix it.
+    fn bare_source_help(&self, i: usize) -> Option<String> {
+        let (_, name, var) = self.rules.bare_sources.iter().find(|(r, ..)| *r == i)?;
+        let (what, example) = if *var == PortVariable::Flow {
+            ("flow", "`param Q0 = 1 [m^3/s]` for a volume flow (`[A]` for a current, `[m/s]` for a velocity)")
+        } else {
+            (
+                "effort",
+                "`param V0 = 1 [V]` for a voltage (`[Pa]` for a pressure, `[N]` for a force)",
+            )
+        };
+        Some(format!(
+            "the value of `{name}` is numbers and functions of dimensionless arguments alone, so it is dimensionless, and so is the {what} of its bond: give its numbers their unit through named parameters, such as {example}, and write the value with them"
+        ))
     }
 
     /// The call a rule inside a function body was inlined from.
@@ -345,10 +369,14 @@ impl<'r, 'g> Reporter<'r, 'g> {
                 };
                 let mut d = Diagnostic::error(codes::DIMENSIONLESS_ARGUMENT, format!("{what} needs a dimensionless value"))
                     .with_primary(arg.span, format!("this is {sa}"));
+                let mut help = help;
                 // Where the dimension came from, when a rule elsewhere fixed
                 // it: a source whose value of numbers alone is
                 // dimensionless makes the efforts of its junctions so.
-                if let Some((span, power)) = self.origin(&a) {
+                if let Some((span, power, i)) = self.origin_rule(&a) {
+                    if let Some(bare) = self.bare_source_help(i) {
+                        help = bare;
+                    }
                     if !within(span, arg.span) {
                         let label = if power {
                             "`e*f` of this bond is a power: its dimension comes from here".to_string()
@@ -444,7 +472,9 @@ impl<'r, 'g> Reporter<'r, 'g> {
         if let Some(anchor) = anchor {
             d = d.with_secondary(anchor, format!("{sb} here"));
         }
-        if let Some((span, power)) = self.origin(b) {
+        let mut bare = None;
+        if let Some((span, power, i)) = self.origin_rule(b) {
+            bare = self.bare_source_help(i);
             if span != primary.span && Some(span) != anchor {
                 let label = if power {
                     format!("`e*f` of this bond is a power, which makes it {sb}")
@@ -453,6 +483,16 @@ impl<'r, 'g> Reporter<'r, 'g> {
                 };
                 d = d.with_secondary(span, label);
             }
+        }
+        if bare.is_none() {
+            // The value's own dimension may come from such a source too
+            // (an output that reads its junction's effort).
+            bare = self
+                .origin_rule(a)
+                .and_then(|(.., i)| self.bare_source_help(i));
+        }
+        if let Some(help) = bare {
+            return d.with_help(help);
         }
         match (self.known(a), self.known(b)) {
             (Some(actual), Some(expected)) => match self.pseudo_help(&actual, &expected) {

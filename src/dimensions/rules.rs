@@ -125,6 +125,12 @@ pub struct Rules<'g> {
     pub literals: Vec<(&'g Expr, Form)>,
     pub rules: Vec<Rule<'g>>,
     pub items: Vec<Item>,
+    /// The rules of sources whose value is dimensionless although it is not
+    /// a number alone (`11 + 2*sin(w*t)`: numbers and functions of
+    /// dimensionless arguments), with the source's name and variable: such a
+    /// value makes its bond's effort (or flow) dimensionless, the mark of
+    /// numbers written without their unit.
+    pub bare_sources: Vec<(usize, String, PortVariable)>,
     /// Diagnostics of the walk itself (exponents that overflow).
     pub errors: Vec<Diagnostic>,
     stack: Vec<Span>,
@@ -162,6 +168,7 @@ impl<'g> Rules<'g> {
             outputs: Vec::new(),
             numbers: Vec::new(),
             literals: Vec::new(),
+            bare_sources: Vec::new(),
             rules: Vec::new(),
             items: Vec::new(),
             errors: Vec::new(),
@@ -378,7 +385,14 @@ impl<'g> Rules<'g> {
                 let message = format!("the value of `{name}` is not the {w} of its bond");
                 let what = format!("the {w} of {} is", label(b));
                 let code = codes::ELEMENT_DIMENSION;
-                self.whole(item, code, message, value, expected, what, None);
+                if !value.is_numbers_only() {
+                    let actual = self.dim(item, value);
+                    if actual == Form::known(Dim::NONE) {
+                        self.bare_sources
+                            .push((self.rules.len(), name.to_string(), *var));
+                    }
+                    self.whole_of(item, code, message, value, actual, expected, what, None);
+                }
             }
             (ElementLaw::LinearR { r }, Some(b)) => {
                 let noun = ("resistance", "a resistance", "its effort over its flow");
