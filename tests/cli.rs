@@ -245,3 +245,102 @@ fn stats_name_the_stop_and_tables_are_read_beside_the_model() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// A `--set` or `--param` value may carry its unit: `--set yo=0.1 [in]`
+/// is converted to the parameter's unit (`yo` is written in mm), so the
+/// run is the one of `--set yo=2.54`, and a sweep's column is in the
+/// parameter's unit whatever unit its range was given in; a unit of
+/// another dimension is `E0085` at the parameter, and a unit bgc does not
+/// know is a usage error that names the unit.
+#[test]
+fn set_and_param_values_may_carry_their_unit() {
+    let run = |set: &str, name: &str| {
+        let csv = temp(name);
+        let out = bgc(&[
+            "sim",
+            "models/relief_valve.bg",
+            "--t-end",
+            "0.05",
+            "--set",
+            set,
+            "-o",
+            csv.to_str().unwrap(),
+        ]);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{set}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        std::fs::read_to_string(csv).expect("the CSV")
+    };
+    assert_eq!(run("yo=0.1 [in]", "in.csv"), run("yo=2.54", "mm.csv"));
+    assert_eq!(run("B = 1.2e9 [Pa]", "pa.csv"), run("B=1.2", "gpa.csv"));
+
+    let out = bgc(&[
+        "sim",
+        "models/relief_valve.bg",
+        "--set",
+        "yo=2 [bar]",
+        "-o",
+        "-",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("error[E0085]: `--set yo=2 [bar]`: `bar` is not of the dimension of `yo`"),
+        "{err}"
+    );
+    assert!(err.contains("`yo` is in `mm`"), "{err}");
+    assert!(out.stdout.is_empty(), "no rows for a refused value");
+
+    let out = bgc(&[
+        "sim",
+        "models/relief_valve.bg",
+        "--set",
+        "yo=2 [mmm]",
+        "-o",
+        "-",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("`mmm` is not a unit bgc knows"), "{err}");
+
+    let sweep = |param: &str, name: &str| {
+        let csv = temp(name);
+        let out = bgc(&[
+            "sweep",
+            "models/relief_valve.bg",
+            "--t-end",
+            "0.02",
+            "--param",
+            param,
+            "-o",
+            csv.to_str().unwrap(),
+        ]);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{param}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        std::fs::read_to_string(csv).expect("the CSV")
+    };
+    let (inches, mm) = (
+        sweep("yo=0.1,0.11 [in]", "sw-in.csv"),
+        sweep("yo=2.54,2.794", "sw-mm.csv"),
+    );
+    assert!(mm.starts_with("yo [mm],"), "{}", &mm[..40]);
+    let column = |csv: &str| -> Vec<f64> {
+        csv.lines()
+            .skip(1)
+            .filter(|l| !l.starts_with('#'))
+            .map(|l| l.split(',').next().unwrap().parse().unwrap())
+            .collect()
+    };
+    let (a, b) = (column(&inches), column(&mm));
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x - y).abs() <= 1e-9 * y, "{x} mm against {y} mm");
+    }
+}

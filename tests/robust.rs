@@ -11,7 +11,7 @@
 mod family;
 
 use bgc::runtime::solver::Method;
-use bgc::sim::run::{self, Given, Overrides};
+use bgc::sim::run::{self, Given, Overrides, SetValue};
 use family::*;
 
 #[test]
@@ -70,7 +70,7 @@ fn run_at(m: &Loaded, p_crack: Option<f64>, rtol: Option<f64>) -> (run::Report, 
             ..Given::default()
         },
         set: p_crack
-            .map(|p| ("p_crack".to_string(), p))
+            .map(|p| SetValue::new("p_crack", p))
             .into_iter()
             .collect(),
         ..Overrides::default()

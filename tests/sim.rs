@@ -10,7 +10,7 @@
 use bgc::equations::Model as Compiled;
 use bgc::graph::{BondGraph, NodeKind};
 use bgc::runtime::solver::{integrate, Method, OdeSystem};
-use bgc::sim::run::{self, Given, Overrides, Plan, RunError};
+use bgc::sim::run::{self, Given, Overrides, Plan, RunError, SetValue};
 use bgc::Model;
 
 const SOLVERS: [Method; 4] = [Method::Dopri5, Method::Radau5, Method::Rodas4, Method::Auto];
@@ -553,7 +553,7 @@ fn relief_valve_step_response_settles_at_a_steady_state() {
 fn set_changes_a_parameter_and_unknown_names_are_refused() {
     let m = load("rlc_series");
     let ov = Overrides {
-        set: vec![("V".into(), 2.0)],
+        set: vec![SetValue::new("V", 2.0)],
         ..tight(Method::Auto)
     };
     let run = simulate(&m, &ov).unwrap();
@@ -561,7 +561,7 @@ fn set_changes_a_parameter_and_unknown_names_are_refused() {
     // q -> C V = 2.
     assert!((run.rows.last().unwrap().1[q] - 2.0).abs() < 1e-3);
     let ov = Overrides {
-        set: vec![("v".into(), 2.0)],
+        set: vec![SetValue::new("v", 2.0)],
         ..Overrides::default()
     };
     let errors = run::plan(m.equations(), &ov).unwrap_err();
@@ -587,7 +587,7 @@ bond 3: u -> r
 sim { t_end = 5*tau; dt = tau/10 }",
     );
     let ov = Overrides {
-        set: vec![("tau".into(), -1.0)],
+        set: vec![SetValue::new("tau", -1.0)],
         ..Overrides::default()
     };
     let errors = run::plan(m.equations(), &ov).unwrap_err();

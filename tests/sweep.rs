@@ -2,7 +2,7 @@
 //! the poppet presetting (Figs. 13-14 of Gad 2013), independence from the
 //! number of threads, and the `bgc sweep` command.
 
-use bgc::sim::run::{self, Overrides};
+use bgc::sim::run::{self, Overrides, SetValue};
 use bgc::sim::sweep::{points, run_sweep, SweepAxis};
 use std::process::Command;
 
@@ -93,7 +93,7 @@ fn relief_valve_pressures_rise_with_the_presetting() {
         assert_eq!(a.trajectory, b.trajectory);
     }
     let single = Overrides {
-        set: vec![("yo".into(), 3.75)],
+        set: vec![SetValue::new("yo", 3.75)],
         ..Overrides::default()
     };
     let plan = run::plan(eqs, &single).unwrap();

@@ -119,7 +119,10 @@ fn params(source: &str, set: &[(&str, f64)]) -> Vec<(String, f64)> {
     assert!(warnings.is_empty(), "{warnings:#?}");
     let eqs = model.equations();
     let overrides = bgc::sim::run::Overrides {
-        set: set.iter().map(|(n, v)| (n.to_string(), *v)).collect(),
+        set: set
+            .iter()
+            .map(|(n, v)| bgc::sim::run::SetValue::new(n, *v))
+            .collect(),
         ..Default::default()
     };
     let plan = bgc::sim::run::plan(eqs, &overrides).expect("a plan");

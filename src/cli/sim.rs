@@ -8,7 +8,7 @@ use bgc::graph::BondGraph;
 use bgc::runtime::solver::Method;
 use bgc::sim::csv::CsvWriter;
 use bgc::sim::plot::{self, PlotError, PlotFormat, PlotOptions};
-use bgc::sim::run::{Overrides, Plan, Report, RunError};
+use bgc::sim::run::{Overrides, Plan, Report, RunError, SetValue};
 use bgc::syntax::SourceMap;
 use bgc::{LoadError, Model};
 use std::io::{self, IsTerminal};
@@ -76,9 +76,9 @@ pub struct RunArgs {
     /// The solver.
     #[arg(long, value_parser = solver_arg())]
     pub solver: Option<SolverArg>,
-    /// Give a parameter a value, e.g. `--set R=2.2` (repeatable).
+    /// Give a parameter a value, e.g. `--set R=2.2` (repeatable), in its own unit or in one given: `--set 'R=2.2 [kohm]'`.
     #[arg(long = "set", value_name = "NAME=VALUE", value_parser = assignment)]
-    pub set: Vec<(String, f64)>,
+    pub set: Vec<SetValue>,
 }
 
 impl RunArgs {
@@ -228,7 +228,8 @@ fn at_least_one(s: &str) -> Result<usize, String> {
     }
 }
 
-fn assignment(s: &str) -> Result<(String, f64), String> {
+/// `NAME=VALUE` or `NAME=VALUE [UNIT]`.
+fn assignment(s: &str) -> Result<SetValue, String> {
     let Some((name, value)) = s.split_once('=') else {
         return Err(format!("`{s}` is not NAME=VALUE"));
     };
@@ -236,8 +237,12 @@ fn assignment(s: &str) -> Result<(String, f64), String> {
     if name.is_empty() {
         return Err("the parameter name is empty".to_string());
     }
+    let (value, unit) = bgc::sim::sweep::split_unit(value)?;
     match value.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() => Ok((name.to_string(), v)),
+        Ok(v) if v.is_finite() => Ok(SetValue {
+            unit,
+            ..SetValue::new(name, v)
+        }),
         _ => Err(format!("`{}` is not a finite number", value.trim())),
     }
 }

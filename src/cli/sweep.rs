@@ -26,7 +26,8 @@ pub struct SweepArgs {
     pub file: PathBuf,
     /// A swept parameter: `NAME=START..STOP/COUNT` (COUNT values from START
     /// to STOP, both included: `R=1..2/5` is 1, 1.25, 1.5, 1.75, 2) or
-    /// `NAME=V1,V2,...`. Several `--param`s sweep every combination.
+    /// `NAME=V1,V2,...`, in the parameter's unit or in one written after
+    /// them (`p=80..120/5 [bar]`). Several `--param`s sweep every combination.
     #[arg(long = "param", value_name = "SPEC", required = true, value_parser = SweepAxis::parse)]
     pub params: Vec<SweepAxis>,
     /// Write the CSV here instead of to stdout.

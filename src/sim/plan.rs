@@ -7,13 +7,14 @@
 //! the same code emitted programs run.
 
 use crate::diagnostics::{codes, number, Diagnostic, Span};
-use crate::equations::{Definitions, Equations, Model};
+use crate::equations::{Definitions, Equations, Model, ParamInfo};
 use crate::graph::expr::{EvalError, ExprKind, ParamId};
 use crate::graph::settings::{self, Asker};
 use crate::runtime::run;
 use crate::runtime::settings::{Given, Settings};
 use crate::runtime::solver::tolerance::StateTolerances;
 use crate::runtime::solver::{Method, SolverOptions};
+use crate::units::{Dim, Unit};
 
 /// Values given on the command line; each replaces the model's.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -22,17 +23,59 @@ pub struct Overrides {
     pub given: Given,
     /// The integration method (`--solver`), instead of the model's.
     pub method: Option<Method>,
-    /// `--set NAME=VALUE`, in order (a later one wins); each value is in
-    /// the unit the parameter is written in (`--set yo=3` is 3 mm for
-    /// `param yo = 2.5 [mm]`).
-    pub set: Vec<(String, f64)>,
+    /// `--set NAME=VALUE`, in order (a later one wins).
+    pub set: Vec<SetValue>,
+}
+
+/// A value given to a parameter from outside the model (`--set
+/// NAME=VALUE`): in the unit `unit` when there is one (`--set p=80 [bar]`),
+/// else in the unit the parameter is written in (`--set yo=3` is 3 mm for
+/// `param yo = 2.5 [mm]`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SetValue {
+    /// The parameter's name (a path for a parameter of an instance).
+    pub name: String,
+    /// The value, in `unit` or in the parameter's own unit.
+    pub value: f64,
+    /// The unit the value is written in, if it is.
+    pub unit: Option<Unit>,
+}
+
+impl SetValue {
+    /// `name` given `value` in the parameter's own unit.
+    pub fn new(name: &str, value: f64) -> Self {
+        SetValue {
+            name: name.to_string(),
+            value,
+            unit: None,
+        }
+    }
+
+    /// The value as the command line writes it: `3`, `80 [bar]`.
+    pub fn shown(&self) -> String {
+        match &self.unit {
+            Some(u) => format!("{} [{}]", number(self.value), u.text),
+            None => number(self.value),
+        }
+    }
 }
 
 impl Overrides {
     /// Gives the parameter `name` the value `value`, in the unit the
     /// parameter is written in (`--set name=value`); a later one wins.
     pub fn with_param(mut self, name: &str, value: f64) -> Self {
-        self.set.push((name.to_string(), value));
+        self.set.push(SetValue::new(name, value));
+        self
+    }
+
+    /// Gives the parameter `name` the value `value` in `unit` (`--set
+    /// name=value [unit]`): converted to the parameter's unit, which must be
+    /// of the same dimension (`E0085` from [`plan`] otherwise).
+    pub fn with_param_in(mut self, name: &str, value: f64, unit: Unit) -> Self {
+        self.set.push(SetValue {
+            unit: Some(unit),
+            ..SetValue::new(name, value)
+        });
         self
     }
 
@@ -168,18 +211,30 @@ fn parameter_values(
     let mut errors = Vec::new();
     let mut set = Vec::new();
     let mut warnings = Vec::new();
-    for (name, value) in &overrides.set {
+    for given in &overrides.set {
+        let name = &given.name;
         match defs.param_by_name(name) {
             Some(id) => {
+                let flag = format!("--set {name}={}", given.shown());
+                let own = match in_own_unit(
+                    &defs.params[id.0],
+                    given.value,
+                    given.unit.as_ref(),
+                    &flag,
+                ) {
+                    Ok(own) => own,
+                    Err(d) => {
+                        errors.push(*d);
+                        continue;
+                    }
+                };
                 if !set.iter().any(|(p, _)| *p == id) {
-                    let flag = format!("--set {name}={}", number(*value));
                     warnings.extend(derived_override(defs, id, &flag));
                 }
-                // A value given for a parameter is in the parameter's unit.
                 let si = defs.params[id.0]
                     .unit
                     .as_ref()
-                    .map_or(*value, |u| u.to_si(*value));
+                    .map_or(own, |u| u.to_si(own));
                 set.retain(|(p, _)| *p != id);
                 set.push((id, si));
             }
@@ -210,6 +265,52 @@ fn parameter_values(
             Err(vec![d])
         }
     }
+}
+
+/// `value`, written in `unit` (`None`: in the parameter's own unit), in the
+/// unit `param` is written in (SI when it has none), for the option `flag`
+/// (`--set p=80 [bar]`); `E0085` when the unit is not of the parameter's
+/// dimension (its written unit's, or the one the model determines for it).
+pub fn in_own_unit(
+    param: &ParamInfo,
+    value: f64,
+    unit: Option<&Unit>,
+    flag: &str,
+) -> Result<f64, Box<Diagnostic>> {
+    let Some(unit) = unit else {
+        return Ok(value);
+    };
+    let own = param.unit.clone().or_else(|| {
+        param
+            .si_unit
+            .as_deref()
+            .and_then(|u| crate::units::parse(u).ok())
+    });
+    let si = unit.to_si(value);
+    let dim = own.as_ref().map_or(Dim::NONE, |u| u.dim);
+    if unit.dim == dim {
+        return Ok(own.map_or(si, |u| u.from_si(si)));
+    }
+    let (written, example) = match &own {
+        Some(u) => (
+            format!("`{}` is in `{}`", param.name, u.text),
+            format!("`[{}]`", u.text),
+        ),
+        None => (
+            format!("`{}` is dimensionless", param.name),
+            "`[1]`".to_string(),
+        ),
+    };
+    Err(Box::new(
+        Diagnostic::error(
+            codes::DECLARED_UNIT,
+            format!("`{flag}`: `{}` is not of the dimension of `{}`", unit.text, param.name),
+        )
+        .with_primary(param.span, written)
+        .with_help(format!(
+            "give the value in a unit of that dimension, such as {example}, or as a number alone, in the parameter's own unit"
+        )),
+    ))
 }
 
 /// The warning for an override (`--set tau=...`, `--param tau=...`, named

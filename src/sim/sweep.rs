@@ -9,11 +9,12 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
-use super::run::{self, Overrides, Report, RunError};
+use super::run::{self, Overrides, Report, RunError, SetValue};
 use super::trajectory::Trajectory;
 use crate::diagnostics::Diagnostic;
 use crate::equations::Equations;
 use crate::runtime::settings::MAX_ROWS;
+use crate::units::Unit;
 
 /// One swept parameter and its values.
 ///
@@ -22,8 +23,11 @@ use crate::runtime::settings::MAX_ROWS;
 pub struct SweepAxis {
     /// The swept parameter.
     pub name: String,
-    /// Its values, in the unit the parameter is written in.
+    /// Its values, in `unit`, or in the unit the parameter is written in.
     pub values: Vec<f64>,
+    /// The unit the values are written in (`--param p=80..120/5 [bar]`),
+    /// if they are: [`run_sweep`] converts them to the parameter's unit.
+    pub unit: Option<Unit>,
 }
 
 impl SweepAxis {
@@ -33,6 +37,7 @@ impl SweepAxis {
     /// like MATLAB's `start:step:stop`, so it is refused with the new form
     /// of both readings.
     pub fn parse(spec: &str) -> Result<SweepAxis, String> {
+        let (spec, unit) = split_unit(spec)?;
         let Some((name, values)) = spec.split_once('=') else {
             return Err(format!(
                 "`{spec}` is not NAME=START..STOP/COUNT or NAME=V1,V2,... (e.g. R=1..2/5 or R=1,1.5,2)"
@@ -70,7 +75,31 @@ impl SweepAxis {
         Ok(SweepAxis {
             name: name.to_string(),
             values,
+            unit,
         })
+    }
+}
+
+/// `text` without the unit in brackets it ends with (`80 [bar]`), and that
+/// unit read, or why it cannot be read: the values a command line gives
+/// parameters (`--set`, `--param`).
+pub fn split_unit(text: &str) -> Result<(&str, Option<Unit>), String> {
+    let trimmed = text.trim_end();
+    let Some(open) = trimmed.rfind('[') else {
+        return Ok((text, None));
+    };
+    let Some(inner) = trimmed[open + 1..].strip_suffix(']') else {
+        return Err(format!(
+            "`{}`: a unit is written in brackets at the end: `80 [bar]`",
+            text.trim()
+        ));
+    };
+    match crate::units::parse(inner) {
+        Ok(unit) => Ok((&trimmed[..open], Some(unit))),
+        Err(e) => Err(match e.help {
+            Some(help) => format!("{}: {help}", e.message),
+            None => e.message,
+        }),
     }
 }
 
@@ -153,7 +182,7 @@ pub fn check_axes(axes: &[SweepAxis], base: &Overrides) -> Result<usize, String>
                 axis.name, axis.name
             ));
         }
-        if base.set.iter().any(|(name, _)| *name == axis.name) {
+        if base.set.iter().any(|given| given.name == axis.name) {
             return Err(format!(
                 "`{}` is both swept (`--param {}=...`) and set (`--set {}=...`): drop one",
                 axis.name, axis.name, axis.name
@@ -210,6 +239,36 @@ pub struct PointResult {
     pub error: Option<Diagnostic>,
 }
 
+/// The axes with their values in the units their parameters are written
+/// in (an axis given in a unit of its own, `[bar]`, is converted).
+fn in_own_units(eqs: &Equations, axes: &[SweepAxis]) -> Result<Vec<SweepAxis>, Vec<Diagnostic>> {
+    let mut out = Vec::with_capacity(axes.len());
+    for axis in axes {
+        let Some(unit) = &axis.unit else {
+            out.push(axis.clone());
+            continue;
+        };
+        let id = eqs
+            .definitions
+            .param_by_name(&axis.name)
+            .expect("checked above");
+        let param = &eqs.definitions.params[id.0];
+        let flag = format!("--param {}=... [{}]", axis.name, unit.text);
+        let values = axis
+            .values
+            .iter()
+            .map(|&v| super::plan::in_own_unit(param, v, Some(unit), &flag))
+            .collect::<Result<Vec<f64>, _>>()
+            .map_err(|d| vec![*d])?;
+        out.push(SweepAxis {
+            name: axis.name.clone(),
+            values,
+            unit: None,
+        });
+    }
+    Ok(out)
+}
+
 /// Runs every point of the sweep over `axes` on `threads` threads (at least
 /// one), each with `base` plus the point's values as `--set`s (the point's
 /// values win). Settings errors (an unknown parameter, a setting made
@@ -236,11 +295,12 @@ pub fn run_sweep(
     if !unknown.is_empty() {
         return Err(unknown);
     }
+    let axes = &in_own_units(eqs, axes)?;
     let plan_of = |i: usize| {
         let mut ov = base.clone();
         let values = point(axes, i);
         for (axis, &v) in axes.iter().zip(&values) {
-            ov.set.push((axis.name.clone(), v));
+            ov.set.push(SetValue::new(&axis.name, v));
         }
         run::plan(eqs, &ov).map(|plan| (values, plan))
     };

@@ -7,7 +7,7 @@
 #![allow(dead_code)] // the test and the bench each use their part
 
 use bgc::runtime::solver::Method;
-use bgc::sim::run::{self, Given, Overrides, RunError};
+use bgc::sim::run::{self, Given, Overrides, RunError, SetValue};
 
 /// A checked model and its equations.
 pub type Loaded = bgc::Model;
@@ -95,7 +95,7 @@ pub struct Case {
     pub name: String,
     pub source: String,
     /// `--set` values.
-    pub set: Vec<(String, f64)>,
+    pub set: Vec<SetValue>,
     pub reference: Reference,
 }
 
@@ -323,14 +323,14 @@ pub fn cases() -> Vec<Case> {
         cases.push(Case {
             name: format!("cylinder if-law p_crack={p:e}"),
             source: cylinder.clone(),
-            set: vec![("p_crack".to_string(), p)],
+            set: vec![SetValue::new("p_crack", p)],
             reference: Reference::Tight(1e-9),
         });
     }
     cases.push(Case {
         name: "cylinder max-law p_crack=1e5".to_string(),
         source: cylinder_max(),
-        set: vec![("p_crack".to_string(), 1e5)],
+        set: vec![SetValue::new("p_crack", 1e5)],
         reference: Reference::Tight(1e-9),
     });
     cases.push(Case {

@@ -34,7 +34,8 @@ impl<'g> Rules<'g> {
                 if !value.is_numbers_only() {
                     let actual = self.dim(item, value);
                     if actual == Form::known(Dim::NONE) {
-                        self.bare_sources.push((self.rules.len(), name.to_string(), *var));
+                        self.bare_sources
+                            .push((self.rules.len(), name.to_string(), *var));
                     }
                     self.whole_of(item, code, message, value, actual, expected, what, None);
                 }
