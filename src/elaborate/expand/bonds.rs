@@ -7,7 +7,7 @@ use crate::diagnostics::Diagnostic;
 use crate::elaborate::index::{self, indexed, Bindings};
 use crate::elaborate::ports::{BondRecord, End, PortPoint, Side};
 use crate::elaborate::{codes, suggest_name};
-use crate::syntax::ast::{self};
+use crate::syntax::ast;
 use crate::syntax::Span;
 
 impl<'a> Expander<'a> {
