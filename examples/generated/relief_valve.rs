@@ -3925,8 +3925,7 @@ pub mod crossings {
 //! `1e-12 * |t|`; the step is cut there and the *interpolated* state at the
 //! right end of the final bracket (where the sign has already changed) is
 //! accepted; the modes are set to the signs there and the method restarts
-//! (a fresh starting step, at most the step size in use before the
-//! crossing; the Jacobian recomputed). A function whose mode is 0 and
+//! (fresh starting step, Jacobian recomputed). A function whose mode is 0 and
 //! whose value became non-zero is an event at the step start (the step is
 //! discarded). Crossings of an even number inside one step are not seen.
 //! After each step taken, the Zeno holds are reviewed: ended, renewed, or
@@ -3986,7 +3985,6 @@ impl Integrator {
         sys.switches(t_r, &self.x, &mut self.g);
         self.modes_past(t_r);
         self.methods.reset();
-        self.h_resume = self.h;
         self.h = 0.0;
         if stepped {
             self.after_accepted();
@@ -4788,12 +4786,8 @@ impl Integrator {
 
     /// The first step size of a fresh start towards `t_lim`: `h0` when it
     /// is pending (given and not used yet), else Hairer's starting step
-    /// ([`starting_step`]), after a crossing at most the step size in use
-    /// before it (`h_resume`: the state is continuous there, and the
-    /// heuristic, which sees only the field at one point, proposed 20
-    /// times the step before the valve's crossings, which two rejections
-    /// then cut back to it). `Err(i)`: the field at `(t, x)` is not finite
-    /// in component `i`.
+    /// ([`starting_step`]). `Err(i)`: the field at `(t, x)` is not finite in
+    /// component `i`.
     fn fresh_step<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, t_lim: f64) -> Result<f64, usize> {
         if let Some(h0) = self.h0_pending.take() {
             return Ok(h0.min(self.opts.h_max));
@@ -4801,9 +4795,7 @@ impl Integrator {
         let t = self.t;
         let limit = self.opts.h_max.min(t_lim - t);
         let floor = 100.0 * self.h_min(t);
-        let h_resume = self.h_resume;
-        self.h_resume = 0.0;
-        let h = starting_step(
+        starting_step(
             sys,
             &mut self.ev,
             t,
@@ -4814,8 +4806,7 @@ impl Integrator {
             limit,
             floor,
             &mut self.scratch,
-        )?;
-        Ok(if h_resume > 0.0 { h.min(h_resume) } else { h })
+        )
     }
 
     /// Steps over a time event `te` at the next floating-point time after
@@ -5017,8 +5008,7 @@ use super::{
 /// Invariants: `x` is the accepted state at `t` (always finite); `g` holds the
 /// switching functions at `(t, x)`; `ev.modes` the frozen modes, which equal
 /// `sign(g)` except for functions on Zeno hold (mode 0); `h == 0` means "fresh
-/// start" (the next step size comes from `h0` or the starting heuristic,
-/// at most `h_resume` after a crossing);
+/// start" (the next step size comes from `h0` or the starting heuristic);
 /// `opts.atol[i]` is state `i`'s current absolute tolerance (it only grows).
 #[derive(Debug, Clone)]
 pub struct Integrator {
@@ -5044,10 +5034,6 @@ pub struct Integrator {
     /// The largest magnitude of each state so far.
     peak: Vec<f64>,
     h: f64,
-    /// The step size in use when a crossing restarted the method (0:
-    /// none): the next fresh start's step is at most this
-    /// ([`Integrator::fresh_step`]).
-    h_resume: f64,
     h0_pending: Option<f64>,
     ev: Eval,
     g: Vec<f64>,
@@ -5258,7 +5244,6 @@ impl Integrator {
             x: x0.to_vec(),
             peak: x0.iter().map(|v| v.abs()).collect(),
             h: 0.0,
-            h_resume: 0.0,
             ev: Eval::new(modes, n, span),
             g,
             g_new: vec![0.0; ns],

@@ -7,8 +7,7 @@
 //! `1e-12 * |t|`; the step is cut there and the *interpolated* state at the
 //! right end of the final bracket (where the sign has already changed) is
 //! accepted; the modes are set to the signs there and the method restarts
-//! (a fresh starting step, at most the step size in use before the
-//! crossing; the Jacobian recomputed). A function whose mode is 0 and
+//! (fresh starting step, Jacobian recomputed). A function whose mode is 0 and
 //! whose value became non-zero is an event at the step start (the step is
 //! discarded). Crossings of an even number inside one step are not seen.
 //! After each step taken, the Zeno holds are reviewed: ended, renewed, or
@@ -68,7 +67,6 @@ impl Integrator {
         sys.switches(t_r, &self.x, &mut self.g);
         self.modes_past(t_r);
         self.methods.reset();
-        self.h_resume = self.h;
         self.h = 0.0;
         if stepped {
             self.after_accepted();

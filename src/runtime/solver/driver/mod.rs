@@ -34,8 +34,7 @@ use super::{
 /// Invariants: `x` is the accepted state at `t` (always finite); `g` holds the
 /// switching functions at `(t, x)`; `ev.modes` the frozen modes, which equal
 /// `sign(g)` except for functions on Zeno hold (mode 0); `h == 0` means "fresh
-/// start" (the next step size comes from `h0` or the starting heuristic,
-/// at most `h_resume` after a crossing);
+/// start" (the next step size comes from `h0` or the starting heuristic);
 /// `opts.atol[i]` is state `i`'s current absolute tolerance (it only grows).
 #[derive(Debug, Clone)]
 pub struct Integrator {
@@ -61,10 +60,6 @@ pub struct Integrator {
     /// The largest magnitude of each state so far.
     peak: Vec<f64>,
     h: f64,
-    /// The step size in use when a crossing restarted the method (0:
-    /// none): the next fresh start's step is at most this
-    /// ([`Integrator::fresh_step`]).
-    h_resume: f64,
     h0_pending: Option<f64>,
     ev: Eval,
     g: Vec<f64>,
@@ -275,7 +270,6 @@ impl Integrator {
             x: x0.to_vec(),
             peak: x0.iter().map(|v| v.abs()).collect(),
             h: 0.0,
-            h_resume: 0.0,
             ev: Eval::new(modes, n, span),
             g,
             g_new: vec![0.0; ns],

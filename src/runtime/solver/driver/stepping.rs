@@ -190,12 +190,8 @@ impl Integrator {
 
     /// The first step size of a fresh start towards `t_lim`: `h0` when it
     /// is pending (given and not used yet), else Hairer's starting step
-    /// ([`starting_step`]), after a crossing at most the step size in use
-    /// before it (`h_resume`: the state is continuous there, and the
-    /// heuristic, which sees only the field at one point, proposed 20
-    /// times the step before the valve's crossings, which two rejections
-    /// then cut back to it). `Err(i)`: the field at `(t, x)` is not finite
-    /// in component `i`.
+    /// ([`starting_step`]). `Err(i)`: the field at `(t, x)` is not finite in
+    /// component `i`.
     fn fresh_step<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, t_lim: f64) -> Result<f64, usize> {
         if let Some(h0) = self.h0_pending.take() {
             return Ok(h0.min(self.opts.h_max));
@@ -203,9 +199,7 @@ impl Integrator {
         let t = self.t;
         let limit = self.opts.h_max.min(t_lim - t);
         let floor = 100.0 * self.h_min(t);
-        let h_resume = self.h_resume;
-        self.h_resume = 0.0;
-        let h = starting_step(
+        starting_step(
             sys,
             &mut self.ev,
             t,
@@ -216,8 +210,7 @@ impl Integrator {
             limit,
             floor,
             &mut self.scratch,
-        )?;
-        Ok(if h_resume > 0.0 { h.min(h_resume) } else { h })
+        )
     }
 
     /// Steps over a time event `te` at the next floating-point time after
