@@ -5400,6 +5400,347 @@ pub fn integrate<S: OdeSystem + ?Sized>(
     Ok(integ.ev.stats.clone())
 }
 }
+pub mod eval {
+//! The one door through which the methods evaluate the model: [`Eval`],
+//! the frozen modes of the switching functions (Filippov's combination on a
+//! held surface, in the right-hand side and the Jacobian alike) and the
+//! work counters, and [`sanitize`] for the Jacobians it hands on.
+//!
+//! No allocation after [`Eval::new`]. This file must not use any external
+//! crate, `crate::` path or `unsafe`: it is pasted verbatim into generated
+//! code.
+
+use super::{events, OdeSystem, Stats};
+
+/// The frozen modes plus the work counters: every evaluation of the model by
+/// a method goes through here. A switching function in mode 0 (on Zeno hold,
+/// or exactly 0 when its mode was set) is evaluated as Filippov's convex
+/// combination of its two sides ([`events::Filippov`]), in the right-hand
+/// side and the Jacobian alike, so that a held surface gives the sliding
+/// motion, not the law's middle value.
+///
+/// Invariant: `held` is at least the number of modes that are 0 (exactly
+/// that number outside a Filippov evaluation, which sets a held mode to
+/// `-1` and `+1` for a while), so that an evaluation with no function on
+/// its surface, the common case, does not scan the modes. Change a mode
+/// with [`Eval::set_mode`], or call [`Eval::recount`] after writing
+/// `modes` directly.
+#[derive(Debug, Clone)]
+pub struct Eval {
+    /// The frozen mode of each switching function (see the invariant).
+    pub modes: Vec<i8>,
+    held: usize,
+    /// Work counters.
+    pub stats: Stats,
+    /// The workspace of the Filippov evaluation.
+    pub filippov: events::Filippov,
+}
+
+impl Eval {
+    /// Modes `modes` for `n` states, over an integration span `span`.
+    pub fn new(modes: Vec<i8>, n: usize, span: f64) -> Self {
+        let ns = modes.len();
+        let mut ev = Eval {
+            modes,
+            held: 0,
+            stats: Stats::default(),
+            filippov: events::Filippov::new(n, ns, span),
+        };
+        ev.recount();
+        ev
+    }
+
+    /// Sets the mode of switching function `k` to `m`, keeping the count of
+    /// held modes.
+    pub fn set_mode(&mut self, k: usize, m: i8) {
+        let old = self.modes[k];
+        if old == 0 && m != 0 {
+            self.held -= 1;
+        } else if old != 0 && m == 0 {
+            self.held += 1;
+        }
+        self.modes[k] = m;
+    }
+
+    /// Counts the held modes again (after `modes` was written directly).
+    pub fn recount(&mut self) {
+        self.held = self.modes.iter().filter(|&&m| m == 0).count();
+    }
+
+    /// Whether some switching function may be in mode 0.
+    fn any_held(&self) -> bool {
+        self.held > 0
+    }
+
+    /// `dx = f(t, x)` in the frozen modes; `Err(i)`: `dx[i]` is the first
+    /// non-finite component.
+    pub fn rhs<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        dx: &mut [f64],
+    ) -> Result<(), usize> {
+        if !self.any_held() || self.filippov.select(&self.modes) == 0 {
+            sys.rhs(t, x, &self.modes, dx);
+            self.stats.rhs_evals += 1;
+        } else {
+            sys.switches(t, x, &mut self.filippov.g0);
+            self.field(sys, t, x, dx, 0);
+        }
+        match dx.iter().position(|v| !v.is_finite()) {
+            Some(i) => Err(i),
+            None => Ok(()),
+        }
+    }
+
+    /// The field with the blended functions from `level` on blended (see
+    /// [`events::Filippov`]); `filippov.g0` holds the switching functions at
+    /// `(t, x)`.
+    fn field<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        out: &mut [f64],
+        level: usize,
+    ) {
+        if level == self.filippov.count {
+            sys.rhs(t, x, &self.modes, out);
+            self.stats.rhs_evals += 1;
+            return;
+        }
+        let (w, _, _) = self.corners(sys, t, x, level);
+        let (lo, hi) = (&self.filippov.lo[level], &self.filippov.hi[level]);
+        for i in 0..out.len() {
+            out[i] = if w == 0.0 {
+                lo[i]
+            } else if w == 1.0 {
+                hi[i]
+            } else {
+                lo[i] + w * (hi[i] - lo[i])
+            };
+        }
+    }
+
+    /// The fields of the two sides of the function blended at `level` (in
+    /// `filippov.lo[level]`, `filippov.hi[level]`), its Filippov weight, and
+    /// its rates along the two sides' fields (see [`Eval::side_rates`]).
+    fn corners<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        level: usize,
+    ) -> (f64, Option<f64>, Option<f64>) {
+        let k = self.filippov.which[level];
+        let mut lo = std::mem::take(&mut self.filippov.lo[level]);
+        let mut hi = std::mem::take(&mut self.filippov.hi[level]);
+        self.modes[k] = -1;
+        self.field(sys, t, x, &mut lo, level + 1);
+        self.modes[k] = 1;
+        self.field(sys, t, x, &mut hi, level + 1);
+        self.modes[k] = 0;
+        let a = self.rate(sys, t, x, &lo, k);
+        let b = self.rate(sys, t, x, &hi, k);
+        self.filippov.lo[level] = lo;
+        self.filippov.hi[level] = hi;
+        (events::filippov_weight(self.filippov.g0[k], a, b), a, b)
+    }
+
+    /// The rates `dg_k/dt` of switching function `k` (in mode 0) at `(t,
+    /// x)` along the field of its `-1` side and of its `+1` side (`None`:
+    /// that field is not finite there), where the switching functions are
+    /// `g` (the other functions in mode 0 as they stand). The function
+    /// slides when both push towards its surface ([`events::sliding`]).
+    pub fn side_rates<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        g: &[f64],
+        k: usize,
+    ) -> (Option<f64>, Option<f64>) {
+        self.filippov.g0.copy_from_slice(g);
+        self.filippov.which[0] = k;
+        self.filippov.count = 1;
+        let (_, a, b) = self.corners(sys, t, x, 0);
+        (a, b)
+    }
+
+    /// `dg_k/dt` along the field `f` at `(t, x)` (a forward difference of
+    /// the switching function), `None` if `f` is not finite.
+    fn rate<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        f: &[f64],
+        k: usize,
+    ) -> Option<f64> {
+        if f.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let fl = &mut self.filippov;
+        let d = fl.delta;
+        for i in 0..x.len() {
+            fl.y[i] = x[i] + d * f[i];
+        }
+        sys.switches(t + d, &fl.y, &mut fl.g1);
+        let rate = (fl.g1[k] - fl.g0[k]) / d;
+        rate.is_finite().then_some(rate)
+    }
+
+    /// The blend of a row at `(t, x)` (see [`events::RowBlend`]): the
+    /// functions in mode 0 and their Filippov weights, computed as the
+    /// field's are ([`Eval::corners`] at every level and side). Nothing
+    /// (`count == 0`) when no function is in mode 0, at the cost of one test.
+    /// The model evaluations are not counted in the work counters (they are
+    /// the rows', not the solver's).
+    pub fn row_blend<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        blend: &mut events::RowBlend,
+    ) {
+        blend.count = 0;
+        if !self.any_held() || self.filippov.select(&self.modes) == 0 {
+            return;
+        }
+        let counted = self.stats.rhs_evals;
+        sys.switches(t, x, &mut self.filippov.g0);
+        self.blend_weights(sys, t, x, 0, 0, &mut blend.weights);
+        self.stats.rhs_evals = counted;
+        blend.count = self.filippov.count;
+        blend.which = self.filippov.which;
+        blend.modes.copy_from_slice(&self.modes);
+    }
+
+    /// The weights of the blend from `level` on at tree node `node`.
+    fn blend_weights<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        level: usize,
+        node: usize,
+        weights: &mut [f64],
+    ) {
+        if level == self.filippov.count {
+            return;
+        }
+        let (w, _, _) = self.corners(sys, t, x, level);
+        weights[node] = w;
+        let k = self.filippov.which[level];
+        for (child, m) in [(1, -1), (2, 1)] {
+            self.modes[k] = m;
+            self.blend_weights(sys, t, x, level + 1, 2 * node + child, weights);
+        }
+        self.modes[k] = 0;
+    }
+
+    /// For a Jacobian at `(t, x)`: the first function in mode 0, its mode set
+    /// to the side of the larger Filippov weight, the weight `w` of the `+1`
+    /// side, and the fields of both sides in `filippov.lo[0]`, `hi[0]`.
+    /// `None`: no function is in mode 0.
+    pub(super) fn jacobian_blend<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+    ) -> Option<(usize, f64)> {
+        if !self.any_held() || self.filippov.select(&self.modes) == 0 {
+            return None;
+        }
+        sys.switches(t, x, &mut self.filippov.g0);
+        let (w, _, _) = self.corners(sys, t, x, 0);
+        Some((self.filippov.which[0], w))
+    }
+
+    /// The dense row-major Jacobian, non-finite entries replaced by 0.
+    pub fn jacobian<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        jac: &mut [f64],
+    ) {
+        sys.jacobian(t, x, &self.modes, jac);
+        self.stats.jac_evals += 1;
+        sanitize(jac);
+    }
+
+    /// The banded Jacobian (layout of [`OdeSystem::jacobian_band`]) from the
+    /// system or, if it has none, by grouped forward differences around
+    /// `f0 = f(t, x)` using the scratch vectors `y` and `fy`. Non-finite
+    /// entries are replaced by 0.
+    pub fn jacobian_band<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        ml: usize,
+        mu: usize,
+        f0: &[f64],
+        band: &mut [f64],
+        y: &mut [f64],
+        fy: &mut [f64],
+    ) {
+        self.stats.jac_evals += 1;
+        if !sys.jacobian_band(t, x, &self.modes, band) {
+            let n = x.len();
+            let w = ml + mu + 1;
+            band.iter_mut().for_each(|v| *v = 0.0);
+            for group in 0..w.min(n) {
+                y.copy_from_slice(x);
+                let mut j = group;
+                while j < n {
+                    y[j] += (f64::EPSILON * x[j].abs().max(1e-5)).sqrt();
+                    j += w;
+                }
+                sys.rhs(t, y, &self.modes, fy);
+                self.stats.rhs_evals += 1;
+                let mut j = group;
+                while j < n {
+                    let d = y[j] - x[j];
+                    for i in j.saturating_sub(mu)..=(j + ml).min(n - 1) {
+                        band[i * w + (j + ml - i)] = (fy[i] - f0[i]) / d;
+                    }
+                    j += w;
+                }
+            }
+        }
+        sanitize(band);
+    }
+
+    /// The Jacobian's entries at the system's sparsity pattern, non-finite
+    /// ones replaced by 0.
+    pub fn jacobian_sparse<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        values: &mut [f64],
+    ) {
+        sys.jacobian_sparse(t, x, &self.modes, values);
+        self.stats.jac_evals += 1;
+        sanitize(values);
+    }
+}
+
+/// Replaces every non-finite entry by 0; returns how many there were.
+pub fn sanitize(v: &mut [f64]) -> usize {
+    let mut count = 0;
+    for e in v.iter_mut() {
+        if !e.is_finite() {
+            *e = 0.0;
+            count += 1;
+        }
+    }
+    count
+}
+}
 pub mod events {
 //! Switching-function events: the sign convention, root location of a
 //! crossing on the dense output (Illinois), and the Zeno (chattering) guard.
@@ -6325,13 +6666,321 @@ pub mod radau5 {
 //!
 //! Dense, banded or sparse linear algebra (`linear.rs`). One call of
 //! [`Radau5::step`] attempts one step; the driver (`driver/`) owns the time,
-//! limits and events. No allocation after `new`. This file must not use any
-//! external crate, `crate::` path or `unsafe`: it is pasted verbatim into
-//! generated code.
+//! limits and events. This file has the method's state, the step's frame
+//! (its start, error estimate, acceptance and step-size control) and the
+//! dense output; [`stages`] solves the step's stages. No allocation after
+//! `new`. These files must not use any external crate, `crate::` path or
+//! `unsafe`: they are pasted verbatim into generated code.
 
 use super::linear::{Factor, Jacobian, Structure};
 use super::lu::Complex;
 use super::{err_norm, Eval, OdeSystem, StepOutcome};
+
+pub mod stages {
+//! The stages of one Radau5 step: their starting values from the last
+//! step's collocation polynomial, the simplified Newton iteration that
+//! solves them (with the factorisations of `super`), and its re-check
+//! beside a switch, where the Jacobian at the step start can make it look
+//! converged while it barely moved a law's argument.
+//!
+//! No allocation. This file must not use any external crate, `crate::` path
+//! or `unsafe`: it is pasted verbatim into generated code.
+
+use super::super::lu::Complex;
+use super::super::{Eval, OdeSystem, StepOutcome};
+use super::{Newton, Radau5, C, LAW_MOVE, MU_CI, MU_CR, MU_RE, NEWTON_MAXITER, T, TI};
+
+impl Radau5 {
+    /// The stages' starting values: the last step's collocation polynomial
+    /// extrapolated to this step's stage times (zero without one, or where
+    /// it is not finite).
+    fn start_stages(&mut self, t: f64, x: &[f64], h: f64) {
+        let n = self.n;
+        if self.has_sol {
+            for s in 0..3 {
+                let ts = t + C[s] * h;
+                let sx = (ts - self.t_old) / self.h_old;
+                for i in 0..n {
+                    let q = &self.q;
+                    self.z[s * n + i] =
+                        self.y_old[i] + sx * (q[i] + sx * (q[n + i] + sx * q[2 * n + i])) - x[i];
+                }
+            }
+            if !self.z.iter().all(|v| v.is_finite()) {
+                self.z.iter_mut().for_each(|v| *v = 0.0);
+            }
+        } else {
+            self.z.iter_mut().for_each(|v| *v = 0.0);
+        }
+    }
+
+    /// Solves the stages `z` by the simplified Newton iteration, factoring
+    /// `MU/h I - J` when `h` changed; a divergence with an old Jacobian
+    /// takes it again at `(t, x)` and starts over. `Ok((iterations,
+    /// rate))`; `Err` the failed step (the matrix singular, a non-finite
+    /// value, or a divergence with a fresh Jacobian).
+    pub(super) fn converge<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        tol: f64,
+    ) -> Result<(usize, f64), StepOutcome> {
+        loop {
+            if self.lu_h != h && !self.factor(h, ev) {
+                self.rejected = true;
+                return Err(StepOutcome::Singular { h_next: 0.5 * h });
+            }
+            self.start_stages(t, x, h);
+            match self.newton(sys, ev, t, x, h, tol) {
+                Newton::Converged { iters, rate } => return Ok((iters, rate)),
+                Newton::NonFinite(i) => {
+                    self.rejected = true;
+                    return Err(StepOutcome::NonFinite { state: i });
+                }
+                Newton::Diverged => {
+                    if self.jac_fresh {
+                        self.rejected = true;
+                        return Err(StepOutcome::NewtonFailed { h_next: 0.5 * h });
+                    }
+                    self.jac.evaluate(sys, ev, t, x, &self.f0);
+                    self.jac_fresh = true;
+                    self.lu_h = f64::NAN;
+                }
+            }
+        }
+    }
+
+    /// The simplified Newton iteration from the stages `z` with the
+    /// factorisations of `h`: at most [`NEWTON_MAXITER`] iterations, given
+    /// up (`Diverged`) as soon as the contraction rate predicts no
+    /// convergence to `tol` within them.
+    fn newton<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        tol: f64,
+    ) -> Newton {
+        let n = self.n;
+        // W = TI Z0
+        for k in 0..3 {
+            for i in 0..n {
+                self.w[k * n + i] =
+                    TI[k][0] * self.z[i] + TI[k][1] * self.z[n + i] + TI[k][2] * self.z[2 * n + i];
+            }
+        }
+        let mut dw_norm_old = f64::NAN;
+        let mut rate = f64::NAN;
+        for k in 0..NEWTON_MAXITER {
+            for s in 0..3 {
+                for i in 0..n {
+                    self.ytmp[i] = x[i] + self.z[s * n + i];
+                }
+                if let Err(i) = ev.rhs(
+                    sys,
+                    t + C[s] * h,
+                    &self.ytmp,
+                    &mut self.f[s * n..(s + 1) * n],
+                ) {
+                    return Newton::NonFinite(i);
+                }
+            }
+            let (dre, rest) = self.dw.split_at_mut(n);
+            let (dcr, dci) = rest.split_at_mut(n);
+            let f = &self.f;
+            let w = &self.w;
+            for i in 0..n {
+                let (f1, f2, f3) = (f[i], f[n + i], f[2 * n + i]);
+                let (w0, w1, w2) = (w[i], w[n + i], w[2 * n + i]);
+                dre[i] = TI[0][0] * f1 + TI[0][1] * f2 + TI[0][2] * f3 - MU_RE / h * w0;
+                let fr = TI[1][0] * f1 + TI[1][1] * f2 + TI[1][2] * f3;
+                let fi = TI[2][0] * f1 + TI[2][1] * f2 + TI[2][2] * f3;
+                dcr[i] = fr - (MU_CR * w1 - MU_CI * w2) / h;
+                dci[i] = fi - (MU_CR * w2 + MU_CI * w1) / h;
+            }
+            self.lu_re.solve(dre);
+            for i in 0..n {
+                self.zc[i] = Complex::new(dcr[i], dci[i]);
+            }
+            self.lu_c.solve(&mut self.zc);
+            for i in 0..n {
+                (dcr[i], dci[i]) = (self.zc[i].re, self.zc[i].im);
+            }
+            let mut sum = 0.0;
+            for s in 0..3 {
+                for i in 0..n {
+                    let v = self.dw[s * n + i] / self.scale[i];
+                    sum += v * v;
+                }
+            }
+            let dw_norm = (sum / (3 * n) as f64).sqrt();
+            if !dw_norm.is_finite() {
+                return Newton::Diverged;
+            }
+            if k > 0 {
+                rate = dw_norm / dw_norm_old;
+                let left = (NEWTON_MAXITER - k) as i32;
+                if rate >= 1.0 || rate.powi(left) / (1.0 - rate) * dw_norm > tol {
+                    return Newton::Diverged;
+                }
+            }
+            for idx in 0..3 * n {
+                self.w[idx] += self.dw[idx];
+            }
+            for s in 0..3 {
+                for i in 0..n {
+                    self.z[s * n + i] =
+                        T[s][0] * self.w[i] + T[s][1] * self.w[n + i] + T[s][2] * self.w[2 * n + i];
+                }
+            }
+            if dw_norm == 0.0 || (k > 0 && rate / (1.0 - rate) * dw_norm < tol) {
+                return Newton::Converged {
+                    iters: k + 1,
+                    rate: if k > 0 { rate } else { 0.0 },
+                };
+            }
+            dw_norm_old = dw_norm;
+        }
+        Newton::Diverged
+    }
+
+    /// After the stages converged (`first`: its iterations and rate): when
+    /// they moved a switching function too far ([`Radau5::law_moved`]), the
+    /// iteration continued with the Jacobian at the step end
+    /// ([`Radau5::newton_at_end`]); if that fails, the first stages are
+    /// kept unless they were far from a solution
+    /// ([`Radau5::first_was_far`]: the step fails). `Ok` the iterations
+    /// and rate of the stages kept.
+    pub(super) fn recheck_at_end<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        tol: f64,
+        first: (usize, f64),
+    ) -> Result<(usize, f64), StepOutcome> {
+        if !self.law_moved(sys, t, x, h, &ev.modes) {
+            return Ok(first);
+        }
+        self.z_first.copy_from_slice(&self.z);
+        match self.newton_at_end(sys, ev, t, x, h, tol) {
+            Some((more, last)) => Ok((first.0 + more, last)),
+            None if self.first_was_far(sys, t, x, h, &ev.modes) => {
+                self.rejected = true;
+                self.jac_ok = false;
+                Err(StepOutcome::NewtonFailed { h_next: 0.5 * h })
+            }
+            None => {
+                self.z.copy_from_slice(&self.z_first);
+                Ok(first)
+            }
+        }
+    }
+
+    /// Whether the converged stages move a switching function that is not on
+    /// hold (`modes[k] != 0`) by more than [`LAW_MOVE`] times its size at
+    /// the step start `(t, x)`: then the state started beside the point
+    /// where that function switches, where a law may have an infinite
+    /// slope (`sqrt|e|` at `e = 0`), and the Jacobian taken there can make
+    /// the simplified Newton iteration look converged while it barely moved
+    /// the law's argument (its increments are swamped by the other states').
+    fn law_moved<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        modes: &[i8],
+    ) -> bool {
+        if self.g0.is_empty() {
+            return false;
+        }
+        if !self.g0_ok {
+            sys.switches(t, x, &mut self.g0);
+            self.g0_ok = true;
+        }
+        self.end_of_stages(x);
+        sys.switches(t + h, &self.ytmp, &mut self.g1);
+        (0..self.g0.len()).any(|k| {
+            let (a, b) = (self.g0[k], self.g1[k]);
+            modes[k] != 0 && (b - a).abs() > LAW_MOVE * a.abs()
+        })
+    }
+
+    /// After [`Radau5::law_moved`]: the Jacobian taken again at the end of
+    /// the step (`x + z_3`, where the stages are), and the Newton iteration
+    /// continued from the stages with it. The collocation solution does not
+    /// depend on the Jacobian, only the iteration's convergence does.
+    /// `Some((iterations, rate))`; `None` if the continued iteration failed
+    /// (the caller then rejects the step or keeps the first one's stages:
+    /// [`Radau5::first_was_far`]).
+    fn newton_at_end<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        ev: &mut Eval,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        tol: f64,
+    ) -> Option<(usize, f64)> {
+        self.end_of_stages(x);
+        ev.rhs(sys, t + h, &self.ytmp, &mut self.err).ok()?;
+        self.jac.evaluate(sys, ev, t + h, &self.ytmp, &self.err);
+        self.jac_fresh = false;
+        if !self.factor(h, ev) {
+            return None;
+        }
+        match self.newton(sys, ev, t, x, h, tol) {
+            Newton::Converged { iters, rate } => Some((iters, rate)),
+            _ => None,
+        }
+    }
+
+    /// After [`Radau5::newton_at_end`] failed: whether its iterates (the
+    /// stages `z`) took a switching function that is not on hold deeper
+    /// into its mode's side, to more than [`LAW_MOVE`] times its value at
+    /// the end of the first iteration's stages (`g1`, from
+    /// [`Radau5::law_moved`]), with no change of sign. Then the
+    /// first iteration's convergence was false, its stages are no solution
+    /// and the error estimate, filtered by the Jacobian beside the switch,
+    /// would pass them: the reversing orifice went from dp = -0.01 to
+    /// -7.5 Pa in one step of 1.1e-3 s, where the continued iteration
+    /// reached -137 Pa and the solution -300 Pa. Otherwise the first
+    /// stages are kept (the continued iteration failed its rate test near
+    /// the solution: the relief valve at `rtol = 1e-11`).
+    fn first_was_far<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        modes: &[i8],
+    ) -> bool {
+        self.end_of_stages(x);
+        sys.switches(t + h, &self.ytmp, &mut self.g_more);
+        (0..self.g1.len()).any(|k| {
+            let (first, more) = (self.g1[k], self.g_more[k]);
+            let deeper = more * f64::from(modes[k]) > 0.0 && first * more > 0.0;
+            modes[k] != 0 && deeper && more.abs() > LAW_MOVE * first.abs()
+        })
+    }
+
+    /// `ytmp = x + z_3`: the state the stages reach at the step end.
+    fn end_of_stages(&mut self, x: &[f64]) {
+        let n = self.n;
+        for i in 0..n {
+            self.ytmp[i] = x[i] + self.z[2 * n + i];
+        }
+    }
+}
+}
 
 const S6: f64 = 2.449_489_742_783_178;
 const C: [f64; 3] = [(4.0 - S6) / 10.0, (4.0 + S6) / 10.0, 1.0];
@@ -6539,194 +7188,6 @@ impl Radau5 {
         ok
     }
 
-    fn newton<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        ev: &mut Eval,
-        t: f64,
-        x: &[f64],
-        h: f64,
-        tol: f64,
-    ) -> Newton {
-        let n = self.n;
-        // W = TI Z0
-        for k in 0..3 {
-            for i in 0..n {
-                self.w[k * n + i] =
-                    TI[k][0] * self.z[i] + TI[k][1] * self.z[n + i] + TI[k][2] * self.z[2 * n + i];
-            }
-        }
-        let mut dw_norm_old = f64::NAN;
-        let mut rate = f64::NAN;
-        for k in 0..NEWTON_MAXITER {
-            for s in 0..3 {
-                for i in 0..n {
-                    self.ytmp[i] = x[i] + self.z[s * n + i];
-                }
-                if let Err(i) = ev.rhs(
-                    sys,
-                    t + C[s] * h,
-                    &self.ytmp,
-                    &mut self.f[s * n..(s + 1) * n],
-                ) {
-                    return Newton::NonFinite(i);
-                }
-            }
-            let (dre, rest) = self.dw.split_at_mut(n);
-            let (dcr, dci) = rest.split_at_mut(n);
-            let f = &self.f;
-            let w = &self.w;
-            for i in 0..n {
-                let (f1, f2, f3) = (f[i], f[n + i], f[2 * n + i]);
-                let (w0, w1, w2) = (w[i], w[n + i], w[2 * n + i]);
-                dre[i] = TI[0][0] * f1 + TI[0][1] * f2 + TI[0][2] * f3 - MU_RE / h * w0;
-                let fr = TI[1][0] * f1 + TI[1][1] * f2 + TI[1][2] * f3;
-                let fi = TI[2][0] * f1 + TI[2][1] * f2 + TI[2][2] * f3;
-                dcr[i] = fr - (MU_CR * w1 - MU_CI * w2) / h;
-                dci[i] = fi - (MU_CR * w2 + MU_CI * w1) / h;
-            }
-            self.lu_re.solve(dre);
-            for i in 0..n {
-                self.zc[i] = Complex::new(dcr[i], dci[i]);
-            }
-            self.lu_c.solve(&mut self.zc);
-            for i in 0..n {
-                (dcr[i], dci[i]) = (self.zc[i].re, self.zc[i].im);
-            }
-            let mut sum = 0.0;
-            for s in 0..3 {
-                for i in 0..n {
-                    let v = self.dw[s * n + i] / self.scale[i];
-                    sum += v * v;
-                }
-            }
-            let dw_norm = (sum / (3 * n) as f64).sqrt();
-            if !dw_norm.is_finite() {
-                return Newton::Diverged;
-            }
-            if k > 0 {
-                rate = dw_norm / dw_norm_old;
-                let left = (NEWTON_MAXITER - k) as i32;
-                if rate >= 1.0 || rate.powi(left) / (1.0 - rate) * dw_norm > tol {
-                    return Newton::Diverged;
-                }
-            }
-            for idx in 0..3 * n {
-                self.w[idx] += self.dw[idx];
-            }
-            for s in 0..3 {
-                for i in 0..n {
-                    self.z[s * n + i] =
-                        T[s][0] * self.w[i] + T[s][1] * self.w[n + i] + T[s][2] * self.w[2 * n + i];
-                }
-            }
-            if dw_norm == 0.0 || (k > 0 && rate / (1.0 - rate) * dw_norm < tol) {
-                return Newton::Converged {
-                    iters: k + 1,
-                    rate: if k > 0 { rate } else { 0.0 },
-                };
-            }
-            dw_norm_old = dw_norm;
-        }
-        Newton::Diverged
-    }
-
-    /// Whether the converged stages move a switching function that is not on
-    /// hold (`modes[k] != 0`) by more than [`LAW_MOVE`] times its size at
-    /// the step start `(t, x)`: then the state started beside the point
-    /// where that function switches, where a law may have an infinite
-    /// slope (`sqrt|e|` at `e = 0`), and the Jacobian taken there can make
-    /// the simplified Newton iteration look converged while it barely moved
-    /// the law's argument (its increments are swamped by the other states').
-    fn law_moved<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        t: f64,
-        x: &[f64],
-        h: f64,
-        modes: &[i8],
-    ) -> bool {
-        if self.g0.is_empty() {
-            return false;
-        }
-        if !self.g0_ok {
-            sys.switches(t, x, &mut self.g0);
-            self.g0_ok = true;
-        }
-        self.end_of_stages(x);
-        sys.switches(t + h, &self.ytmp, &mut self.g1);
-        (0..self.g0.len()).any(|k| {
-            let (a, b) = (self.g0[k], self.g1[k]);
-            modes[k] != 0 && (b - a).abs() > LAW_MOVE * a.abs()
-        })
-    }
-
-    /// After [`Radau5::newton_at_end`] failed: whether its iterates (the
-    /// stages `z`) took a switching function that is not on hold deeper
-    /// into its mode's side, to more than [`LAW_MOVE`] times its value at
-    /// the end of the first iteration's stages (`g1`, from
-    /// [`Radau5::law_moved`]), with no change of sign. Then the
-    /// first iteration's convergence was false, its stages are no solution
-    /// and the error estimate, filtered by the Jacobian beside the switch,
-    /// would pass them: the reversing orifice went from dp = -0.01 to
-    /// -7.5 Pa in one step of 1.1e-3 s, where the continued iteration
-    /// reached -137 Pa and the solution -300 Pa. Otherwise the first
-    /// stages are kept (the continued iteration failed its rate test near
-    /// the solution: the relief valve at `rtol = 1e-11`).
-    fn first_was_far<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        t: f64,
-        x: &[f64],
-        h: f64,
-        modes: &[i8],
-    ) -> bool {
-        self.end_of_stages(x);
-        sys.switches(t + h, &self.ytmp, &mut self.g_more);
-        (0..self.g1.len()).any(|k| {
-            let (first, more) = (self.g1[k], self.g_more[k]);
-            let deeper = more * f64::from(modes[k]) > 0.0 && first * more > 0.0;
-            modes[k] != 0 && deeper && more.abs() > LAW_MOVE * first.abs()
-        })
-    }
-
-    /// After [`Radau5::law_moved`]: the Jacobian taken again at the end of
-    /// the step (`x + z_3`, where the stages are), and the Newton iteration
-    /// continued from the stages with it. The collocation solution does not
-    /// depend on the Jacobian, only the iteration's convergence does.
-    /// `Some((iterations, rate))`; `None` if the continued iteration failed
-    /// (the caller then rejects the step or keeps the first one's stages:
-    /// [`Radau5::first_was_far`]).
-    fn newton_at_end<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        ev: &mut Eval,
-        t: f64,
-        x: &[f64],
-        h: f64,
-        tol: f64,
-    ) -> Option<(usize, f64)> {
-        self.end_of_stages(x);
-        ev.rhs(sys, t + h, &self.ytmp, &mut self.err).ok()?;
-        self.jac.evaluate(sys, ev, t + h, &self.ytmp, &self.err);
-        self.jac_fresh = false;
-        if !self.factor(h, ev) {
-            return None;
-        }
-        match self.newton(sys, ev, t, x, h, tol) {
-            Newton::Converged { iters, rate } => Some((iters, rate)),
-            _ => None,
-        }
-    }
-
-    /// `ytmp = x + z_3`: the state the stages reach at the step end.
-    fn end_of_stages(&mut self, x: &[f64]) {
-        let n = self.n;
-        for i in 0..n {
-            self.ytmp[i] = x[i] + self.z[2 * n + i];
-        }
-    }
-
     /// Gustafsson's predictive factor `h_new / h` (before safety and limits).
     fn predict(&self, h: f64, err: f64) -> f64 {
         let mult = if self.first || self.h_acc_old == 0.0 || err == 0.0 {
@@ -6809,103 +7270,6 @@ impl Radau5 {
             self.scale[i] = atol[i] + x[i].abs() * rtol;
         }
         Ok(())
-    }
-
-    /// The stages' starting values: the last step's collocation polynomial
-    /// extrapolated to this step's stage times (zero without one, or where
-    /// it is not finite).
-    fn start_stages(&mut self, t: f64, x: &[f64], h: f64) {
-        let n = self.n;
-        if self.has_sol {
-            for s in 0..3 {
-                let ts = t + C[s] * h;
-                let sx = (ts - self.t_old) / self.h_old;
-                for i in 0..n {
-                    let q = &self.q;
-                    self.z[s * n + i] =
-                        self.y_old[i] + sx * (q[i] + sx * (q[n + i] + sx * q[2 * n + i])) - x[i];
-                }
-            }
-            if !self.z.iter().all(|v| v.is_finite()) {
-                self.z.iter_mut().for_each(|v| *v = 0.0);
-            }
-        } else {
-            self.z.iter_mut().for_each(|v| *v = 0.0);
-        }
-    }
-
-    /// Solves the stages `z` by the simplified Newton iteration, factoring
-    /// `MU/h I - J` when `h` changed; a divergence with an old Jacobian
-    /// takes it again at `(t, x)` and starts over. `Ok((iterations,
-    /// rate))`; `Err` the failed step (the matrix singular, a non-finite
-    /// value, or a divergence with a fresh Jacobian).
-    fn converge<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        ev: &mut Eval,
-        t: f64,
-        x: &[f64],
-        h: f64,
-        tol: f64,
-    ) -> Result<(usize, f64), StepOutcome> {
-        loop {
-            if self.lu_h != h && !self.factor(h, ev) {
-                self.rejected = true;
-                return Err(StepOutcome::Singular { h_next: 0.5 * h });
-            }
-            self.start_stages(t, x, h);
-            match self.newton(sys, ev, t, x, h, tol) {
-                Newton::Converged { iters, rate } => return Ok((iters, rate)),
-                Newton::NonFinite(i) => {
-                    self.rejected = true;
-                    return Err(StepOutcome::NonFinite { state: i });
-                }
-                Newton::Diverged => {
-                    if self.jac_fresh {
-                        self.rejected = true;
-                        return Err(StepOutcome::NewtonFailed { h_next: 0.5 * h });
-                    }
-                    self.jac.evaluate(sys, ev, t, x, &self.f0);
-                    self.jac_fresh = true;
-                    self.lu_h = f64::NAN;
-                }
-            }
-        }
-    }
-
-    /// After the stages converged (`first`: its iterations and rate): when
-    /// they moved a switching function too far ([`Radau5::law_moved`]), the
-    /// iteration continued with the Jacobian at the step end
-    /// ([`Radau5::newton_at_end`]); if that fails, the first stages are
-    /// kept unless they were far from a solution
-    /// ([`Radau5::first_was_far`]: the step fails). `Ok` the iterations
-    /// and rate of the stages kept.
-    fn recheck_at_end<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        ev: &mut Eval,
-        t: f64,
-        x: &[f64],
-        h: f64,
-        tol: f64,
-        first: (usize, f64),
-    ) -> Result<(usize, f64), StepOutcome> {
-        if !self.law_moved(sys, t, x, h, &ev.modes) {
-            return Ok(first);
-        }
-        self.z_first.copy_from_slice(&self.z);
-        match self.newton_at_end(sys, ev, t, x, h, tol) {
-            Some((more, last)) => Ok((first.0 + more, last)),
-            None if self.first_was_far(sys, t, x, h, &ev.modes) => {
-                self.rejected = true;
-                self.jac_ok = false;
-                Err(StepOutcome::NewtonFailed { h_next: 0.5 * h })
-            }
-            None => {
-                self.z.copy_from_slice(&self.z_first);
-                Ok(first)
-            }
-        }
     }
 
     /// The error of the step just solved, in units of the tolerance:
@@ -8811,6 +9175,7 @@ pub fn grow(atol: &mut [f64], growth: &[f64], peak: &mut [f64], x: &[f64]) {
 
 pub use self::dopri5::Dopri5;
 pub use self::driver::{integrate, Integrator};
+pub use self::eval::{sanitize, Eval};
 pub use self::radau5::Radau5;
 pub use self::rodas4::Rodas4;
 /// The dense and banded LU of the runtime ([`super::lu`]), which the
@@ -9094,335 +9459,6 @@ impl StepOutcome {
             state: y.iter().position(|v| !v.is_finite()).unwrap_or(0),
         }
     }
-}
-
-/// The frozen modes plus the work counters: every evaluation of the model by
-/// a method goes through here. A switching function in mode 0 (on Zeno hold,
-/// or exactly 0 when its mode was set) is evaluated as Filippov's convex
-/// combination of its two sides ([`events::Filippov`]), in the right-hand
-/// side and the Jacobian alike, so that a held surface gives the sliding
-/// motion, not the law's middle value.
-///
-/// Invariant: `held` is at least the number of modes that are 0 (exactly
-/// that number outside a Filippov evaluation, which sets a held mode to
-/// `-1` and `+1` for a while), so that an evaluation with no function on
-/// its surface, the common case, does not scan the modes. Change a mode
-/// with [`Eval::set_mode`], or call [`Eval::recount`] after writing
-/// `modes` directly.
-#[derive(Debug, Clone)]
-pub struct Eval {
-    /// The frozen mode of each switching function (see the invariant).
-    pub modes: Vec<i8>,
-    held: usize,
-    /// Work counters.
-    pub stats: Stats,
-    /// The workspace of the Filippov evaluation.
-    pub filippov: events::Filippov,
-}
-
-impl Eval {
-    /// Modes `modes` for `n` states, over an integration span `span`.
-    pub fn new(modes: Vec<i8>, n: usize, span: f64) -> Self {
-        let ns = modes.len();
-        let mut ev = Eval {
-            modes,
-            held: 0,
-            stats: Stats::default(),
-            filippov: events::Filippov::new(n, ns, span),
-        };
-        ev.recount();
-        ev
-    }
-
-    /// Sets the mode of switching function `k` to `m`, keeping the count of
-    /// held modes.
-    pub fn set_mode(&mut self, k: usize, m: i8) {
-        let old = self.modes[k];
-        if old == 0 && m != 0 {
-            self.held -= 1;
-        } else if old != 0 && m == 0 {
-            self.held += 1;
-        }
-        self.modes[k] = m;
-    }
-
-    /// Counts the held modes again (after `modes` was written directly).
-    pub fn recount(&mut self) {
-        self.held = self.modes.iter().filter(|&&m| m == 0).count();
-    }
-
-    /// Whether some switching function may be in mode 0.
-    fn any_held(&self) -> bool {
-        self.held > 0
-    }
-
-    /// `dx = f(t, x)` in the frozen modes; `Err(i)`: `dx[i]` is the first
-    /// non-finite component.
-    pub fn rhs<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        t: f64,
-        x: &[f64],
-        dx: &mut [f64],
-    ) -> Result<(), usize> {
-        if !self.any_held() || self.filippov.select(&self.modes) == 0 {
-            sys.rhs(t, x, &self.modes, dx);
-            self.stats.rhs_evals += 1;
-        } else {
-            sys.switches(t, x, &mut self.filippov.g0);
-            self.field(sys, t, x, dx, 0);
-        }
-        match dx.iter().position(|v| !v.is_finite()) {
-            Some(i) => Err(i),
-            None => Ok(()),
-        }
-    }
-
-    /// The field with the blended functions from `level` on blended (see
-    /// [`events::Filippov`]); `filippov.g0` holds the switching functions at
-    /// `(t, x)`.
-    fn field<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        t: f64,
-        x: &[f64],
-        out: &mut [f64],
-        level: usize,
-    ) {
-        if level == self.filippov.count {
-            sys.rhs(t, x, &self.modes, out);
-            self.stats.rhs_evals += 1;
-            return;
-        }
-        let (w, _, _) = self.corners(sys, t, x, level);
-        let (lo, hi) = (&self.filippov.lo[level], &self.filippov.hi[level]);
-        for i in 0..out.len() {
-            out[i] = if w == 0.0 {
-                lo[i]
-            } else if w == 1.0 {
-                hi[i]
-            } else {
-                lo[i] + w * (hi[i] - lo[i])
-            };
-        }
-    }
-
-    /// The fields of the two sides of the function blended at `level` (in
-    /// `filippov.lo[level]`, `filippov.hi[level]`), its Filippov weight, and
-    /// its rates along the two sides' fields (see [`Eval::side_rates`]).
-    fn corners<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        t: f64,
-        x: &[f64],
-        level: usize,
-    ) -> (f64, Option<f64>, Option<f64>) {
-        let k = self.filippov.which[level];
-        let mut lo = std::mem::take(&mut self.filippov.lo[level]);
-        let mut hi = std::mem::take(&mut self.filippov.hi[level]);
-        self.modes[k] = -1;
-        self.field(sys, t, x, &mut lo, level + 1);
-        self.modes[k] = 1;
-        self.field(sys, t, x, &mut hi, level + 1);
-        self.modes[k] = 0;
-        let a = self.rate(sys, t, x, &lo, k);
-        let b = self.rate(sys, t, x, &hi, k);
-        self.filippov.lo[level] = lo;
-        self.filippov.hi[level] = hi;
-        (events::filippov_weight(self.filippov.g0[k], a, b), a, b)
-    }
-
-    /// The rates `dg_k/dt` of switching function `k` (in mode 0) at `(t,
-    /// x)` along the field of its `-1` side and of its `+1` side (`None`:
-    /// that field is not finite there), where the switching functions are
-    /// `g` (the other functions in mode 0 as they stand). The function
-    /// slides when both push towards its surface ([`events::sliding`]).
-    pub fn side_rates<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        t: f64,
-        x: &[f64],
-        g: &[f64],
-        k: usize,
-    ) -> (Option<f64>, Option<f64>) {
-        self.filippov.g0.copy_from_slice(g);
-        self.filippov.which[0] = k;
-        self.filippov.count = 1;
-        let (_, a, b) = self.corners(sys, t, x, 0);
-        (a, b)
-    }
-
-    /// `dg_k/dt` along the field `f` at `(t, x)` (a forward difference of
-    /// the switching function), `None` if `f` is not finite.
-    fn rate<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        t: f64,
-        x: &[f64],
-        f: &[f64],
-        k: usize,
-    ) -> Option<f64> {
-        if f.iter().any(|v| !v.is_finite()) {
-            return None;
-        }
-        let fl = &mut self.filippov;
-        let d = fl.delta;
-        for i in 0..x.len() {
-            fl.y[i] = x[i] + d * f[i];
-        }
-        sys.switches(t + d, &fl.y, &mut fl.g1);
-        let rate = (fl.g1[k] - fl.g0[k]) / d;
-        rate.is_finite().then_some(rate)
-    }
-
-    /// The blend of a row at `(t, x)` (see [`events::RowBlend`]): the
-    /// functions in mode 0 and their Filippov weights, computed as the
-    /// field's are ([`Eval::corners`] at every level and side). Nothing
-    /// (`count == 0`) when no function is in mode 0, at the cost of one test.
-    /// The model evaluations are not counted in the work counters (they are
-    /// the rows', not the solver's).
-    pub fn row_blend<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        t: f64,
-        x: &[f64],
-        blend: &mut events::RowBlend,
-    ) {
-        blend.count = 0;
-        if !self.any_held() || self.filippov.select(&self.modes) == 0 {
-            return;
-        }
-        let counted = self.stats.rhs_evals;
-        sys.switches(t, x, &mut self.filippov.g0);
-        self.blend_weights(sys, t, x, 0, 0, &mut blend.weights);
-        self.stats.rhs_evals = counted;
-        blend.count = self.filippov.count;
-        blend.which = self.filippov.which;
-        blend.modes.copy_from_slice(&self.modes);
-    }
-
-    /// The weights of the blend from `level` on at tree node `node`.
-    fn blend_weights<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        t: f64,
-        x: &[f64],
-        level: usize,
-        node: usize,
-        weights: &mut [f64],
-    ) {
-        if level == self.filippov.count {
-            return;
-        }
-        let (w, _, _) = self.corners(sys, t, x, level);
-        weights[node] = w;
-        let k = self.filippov.which[level];
-        for (child, m) in [(1, -1), (2, 1)] {
-            self.modes[k] = m;
-            self.blend_weights(sys, t, x, level + 1, 2 * node + child, weights);
-        }
-        self.modes[k] = 0;
-    }
-
-    /// For a Jacobian at `(t, x)`: the first function in mode 0, its mode set
-    /// to the side of the larger Filippov weight, the weight `w` of the `+1`
-    /// side, and the fields of both sides in `filippov.lo[0]`, `hi[0]`.
-    /// `None`: no function is in mode 0.
-    fn jacobian_blend<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        t: f64,
-        x: &[f64],
-    ) -> Option<(usize, f64)> {
-        if !self.any_held() || self.filippov.select(&self.modes) == 0 {
-            return None;
-        }
-        sys.switches(t, x, &mut self.filippov.g0);
-        let (w, _, _) = self.corners(sys, t, x, 0);
-        Some((self.filippov.which[0], w))
-    }
-
-    /// The dense row-major Jacobian, non-finite entries replaced by 0.
-    pub fn jacobian<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        t: f64,
-        x: &[f64],
-        jac: &mut [f64],
-    ) {
-        sys.jacobian(t, x, &self.modes, jac);
-        self.stats.jac_evals += 1;
-        sanitize(jac);
-    }
-
-    /// The banded Jacobian (layout of [`OdeSystem::jacobian_band`]) from the
-    /// system or, if it has none, by grouped forward differences around
-    /// `f0 = f(t, x)` using the scratch vectors `y` and `fy`. Non-finite
-    /// entries are replaced by 0.
-    pub fn jacobian_band<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        t: f64,
-        x: &[f64],
-        ml: usize,
-        mu: usize,
-        f0: &[f64],
-        band: &mut [f64],
-        y: &mut [f64],
-        fy: &mut [f64],
-    ) {
-        self.stats.jac_evals += 1;
-        if !sys.jacobian_band(t, x, &self.modes, band) {
-            let n = x.len();
-            let w = ml + mu + 1;
-            band.iter_mut().for_each(|v| *v = 0.0);
-            for group in 0..w.min(n) {
-                y.copy_from_slice(x);
-                let mut j = group;
-                while j < n {
-                    y[j] += (f64::EPSILON * x[j].abs().max(1e-5)).sqrt();
-                    j += w;
-                }
-                sys.rhs(t, y, &self.modes, fy);
-                self.stats.rhs_evals += 1;
-                let mut j = group;
-                while j < n {
-                    let d = y[j] - x[j];
-                    for i in j.saturating_sub(mu)..=(j + ml).min(n - 1) {
-                        band[i * w + (j + ml - i)] = (fy[i] - f0[i]) / d;
-                    }
-                    j += w;
-                }
-            }
-        }
-        sanitize(band);
-    }
-
-    /// The Jacobian's entries at the system's sparsity pattern, non-finite
-    /// ones replaced by 0.
-    pub fn jacobian_sparse<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &mut S,
-        t: f64,
-        x: &[f64],
-        values: &mut [f64],
-    ) {
-        sys.jacobian_sparse(t, x, &self.modes, values);
-        self.stats.jac_evals += 1;
-        sanitize(values);
-    }
-}
-
-/// Replaces every non-finite entry by 0; returns how many there were.
-pub fn sanitize(v: &mut [f64]) -> usize {
-    let mut count = 0;
-    for e in v.iter_mut() {
-        if !e.is_finite() {
-            *e = 0.0;
-            count += 1;
-        }
-    }
-    count
 }
 
 /// Hairer's error norm: the RMS over `i` of

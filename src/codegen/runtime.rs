@@ -39,6 +39,7 @@ const RUNTIME_FILES: &[(&str, &str)] = &[
         "solver/driver/stepping.rs",
         include_str!("../runtime/solver/driver/stepping.rs"),
     ),
+    ("solver/eval.rs", include_str!("../runtime/solver/eval.rs")),
     (
         "solver/events.rs",
         include_str!("../runtime/solver/events.rs"),
@@ -52,8 +53,12 @@ const RUNTIME_FILES: &[(&str, &str)] = &[
         include_str!("../runtime/solver/methods.rs"),
     ),
     (
-        "solver/radau5.rs",
-        include_str!("../runtime/solver/radau5.rs"),
+        "solver/radau5/mod.rs",
+        include_str!("../runtime/solver/radau5/mod.rs"),
+    ),
+    (
+        "solver/radau5/stages.rs",
+        include_str!("../runtime/solver/radau5/stages.rs"),
     ),
     (
         "solver/recovery.rs",
