@@ -182,7 +182,7 @@ pub struct Step {
     /// The bond whose stroke triggered a propagation step.
     pub trigger: Option<EdgeIndex>,
     /// The bonds this step gave strokes to.
-    pub bonds: Vec<EdgeIndex>,
+    pub bonds: StepBonds,
     /// The step this one follows from (for propagation), so that chains can be traced.
     pub parent: Option<usize>,
     /// The first step of its chain (itself for a step with no parent).
@@ -194,6 +194,66 @@ pub struct Step {
     /// For a step that took the other stroke than its rule prefers: why
     /// the preferred one was undone.
     pub undone: Option<Undone>,
+}
+
+/// The bonds of a [`Step`], read as a slice: up to two are held in place
+/// (most steps place one or two strokes), more on the heap. It takes the
+/// 24 bytes of a `Vec` and, for two bonds or fewer, no allocation.
+#[derive(Clone)]
+pub enum StepBonds {
+    /// Up to two bonds: the count, then the bonds.
+    Inline(u8, [EdgeIndex; 2]),
+    /// Three bonds or more.
+    Heap(Vec<EdgeIndex>),
+}
+
+impl Default for StepBonds {
+    fn default() -> StepBonds {
+        StepBonds::Inline(0, [EdgeIndex::end(); 2])
+    }
+}
+
+impl StepBonds {
+    /// Appends a bond.
+    pub fn push(&mut self, bond: EdgeIndex) {
+        match self {
+            StepBonds::Inline(n, bonds) if usize::from(*n) < bonds.len() => {
+                bonds[usize::from(*n)] = bond;
+                *n += 1;
+            }
+            StepBonds::Inline(_, bonds) => {
+                let mut heap = bonds.to_vec();
+                heap.push(bond);
+                *self = StepBonds::Heap(heap);
+            }
+            StepBonds::Heap(heap) => heap.push(bond),
+        }
+    }
+}
+
+impl std::ops::Deref for StepBonds {
+    type Target = [EdgeIndex];
+    fn deref(&self) -> &[EdgeIndex] {
+        match self {
+            StepBonds::Inline(n, bonds) => &bonds[..usize::from(*n)],
+            StepBonds::Heap(heap) => heap,
+        }
+    }
+}
+
+impl<'a> IntoIterator for &'a StepBonds {
+    type Item = &'a EdgeIndex;
+    type IntoIter = std::slice::Iter<'a, EdgeIndex>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.iter()
+    }
+}
+
+/// As the list of bonds it holds.
+impl std::fmt::Debug for StepBonds {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_list().entries(self.iter()).finish()
+    }
 }
 
 /// Runs the complete procedure on a graph that was built without errors.

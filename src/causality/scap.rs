@@ -15,7 +15,7 @@
 
 use super::problem::{ChoiceKind, FixedWhy, Need, NodeRule, Problem};
 use super::search::{Solution, Why};
-use super::{Causality, Rule, Step, StoragePort, Undone};
+use super::{Causality, Rule, Step, StepBonds, StoragePort, Undone};
 use crate::diagnostics::Sink;
 use crate::diagnostics::{codes, Diagnostic};
 use crate::graph::{BondGraph, ElementLaw, NodeKind};
@@ -308,7 +308,7 @@ impl Scap<'_, '_, '_> {
             rule,
             node,
             trigger,
-            bonds: Vec::new(),
+            bonds: StepBonds::default(),
             parent,
             conflict: false,
             undone: None,

@@ -28,18 +28,21 @@ impl NodeId {
 }
 
 /// A number stored by its bits, so that nodes can be hashed and `0.0` and
-/// `-0.0` (or two NaNs) are never merged with each other incorrectly.
+/// `-0.0` (or two NaNs) are never merged with each other incorrectly. The
+/// bits are two `u32` halves, so that an [`Op`] is aligned to 4 bytes and a
+/// [`Node`] takes 32 bytes, not 40.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct Num(u64);
+pub struct Num([u32; 2]);
 
 impl Num {
     /// Wraps a number.
     pub fn new(value: f64) -> Num {
-        Num(value.to_bits())
+        let bits = value.to_bits();
+        Num([bits as u32, (bits >> 32) as u32])
     }
     /// The number.
     pub fn get(self) -> f64 {
-        f64::from_bits(self.0)
+        f64::from_bits(u64::from(self.0[0]) | (u64::from(self.0[1]) << 32))
     }
 }
 
@@ -368,7 +371,7 @@ pub struct Origin {
 #[derive(Debug, Clone, PartialEq)]
 pub enum What {
     /// Already in words: "the output `x`", "an initial value".
-    Text(String),
+    Text(Box<str>),
     /// The effort (`effort`) or the flow of the bond of this name.
     BondVar {
         /// `true` for the effort, `false` for the flow.
@@ -377,7 +380,7 @@ pub enum What {
         bond: std::sync::Arc<str>,
     },
     /// The derivative of the state of this name.
-    Derivative(String),
+    Derivative(Box<str>),
 }
 
 impl std::fmt::Display for What {

@@ -217,7 +217,7 @@ impl<'a> Builder<'a> {
             name: name.name.as_str().into(),
             name_span: name.span,
             span,
-            description: description.as_deref().map(Box::from),
+            description: description.clone().map(Box::new),
             kind,
         });
         self.nodes.add_node(graph, index);
@@ -730,8 +730,8 @@ fn new_bond(
         name: decl.id.name.as_str().into(),
         name_span: decl.id.span,
         span: decl.span,
-        tail_port: tail_port.unwrap_or(usize::MAX),
-        head_port: head_port.unwrap_or(usize::MAX),
+        tail_port: port_index(tail_port),
+        head_port: port_index(head_port),
         stroke: decl.stroke,
         arrow_span: decl.arrow_span,
         tail_span: decl.tail.span,
@@ -741,7 +741,13 @@ fn new_bond(
             None => decl.unit().and_then(|u| units::read_bond_units(u, sink)),
         }
         .map(Box::new),
-        description: decl.description().map(|d| Box::from(d.as_str())),
+        description: decl.description().map(|d| Box::new(d.clone())),
         parts,
     }
+}
+
+/// A port's index as a bond keeps it: `u32::MAX` for none (a model has
+/// fewer than 2^32 ports on an element: its text would not fit in memory).
+fn port_index(port: Option<usize>) -> u32 {
+    port.and_then(|p| u32::try_from(p).ok()).unwrap_or(u32::MAX)
 }

@@ -93,8 +93,9 @@ pub struct Node {
     pub name_span: Span,
     /// The span of the whole declaration.
     pub span: Span,
-    /// The declaration's quoted text, without its quotes.
-    pub description: Option<Box<str>>,
+    /// The declaration's quoted text, without its quotes (boxed twice, in
+    /// 8 bytes: most nodes have none).
+    pub description: Option<Box<String>>,
     /// A junction or an element.
     pub kind: NodeKind,
 }
@@ -203,11 +204,11 @@ pub struct Bond {
     /// The whole declaration.
     pub span: Span,
     /// The port index at the tail node (0 for junctions and one-ports;
-    /// `usize::MAX` in a graph with errors, when no port of a multiport
-    /// could take the bond).
-    pub tail_port: usize,
+    /// `u32::MAX` in a graph with errors, when no port of a multiport
+    /// could take the bond); read through [`BondGraph::port_of`].
+    pub(crate) tail_port: u32,
     /// The port index at the head node (as `tail_port`).
-    pub head_port: usize,
+    pub(crate) head_port: u32,
     /// The causal stroke the author wrote, if any.
     pub stroke: Option<StrokeEnd>,
     /// The span of the arrow.
@@ -219,11 +220,20 @@ pub struct Bond {
     /// The units of the effort and flow, when the model writes them (boxed:
     /// they are about 440 bytes and most bonds have none).
     pub units: Option<Box<BondUnits>>,
-    /// The declaration's quoted text, without its quotes.
-    pub description: Option<Box<str>>,
+    /// The declaration's quoted text, without its quotes (boxed twice, in
+    /// 8 bytes: most bonds have none); read through [`Bond::description`].
+    #[allow(clippy::box_collection)] // A thin pointer: 8 bytes, where a `Box<str>` takes 16.
+    description: Option<Box<String>>,
     /// For a bond joined from bonds written in several bodies, its parts
     /// and the ports between them.
     pub parts: Option<Box<Parts>>,
+}
+
+impl Bond {
+    /// The declaration's quoted text, without its quotes.
+    pub fn description(&self) -> Option<&str> {
+        self.description.as_deref().map(String::as_str)
+    }
 }
 
 /// The parts of a bond joined at ports, from its tail to its head: part
@@ -442,13 +452,18 @@ impl BondGraph {
         BondLabel(&self.graph[bond].name).to_string()
     }
 
-    /// The port of `node` that `bond` attaches to.
+    /// The port of `node` that `bond` attaches to (`usize::MAX` in a graph
+    /// with errors, when no port of a multiport could take the bond).
     pub fn port_of(&self, node: NodeIndex, bond: EdgeIndex) -> usize {
         let (tail, _) = self.ends(bond);
-        if tail == node {
+        let port = if tail == node {
             self.graph[bond].tail_port
         } else {
             self.graph[bond].head_port
+        };
+        match port {
+            u32::MAX => usize::MAX,
+            port => port as usize,
         }
     }
 

@@ -114,7 +114,7 @@ fn outputs(d: &mut Deriver<'_>, dimensions: &Dimensions) -> Vec<NamedValue> {
         .map(|(i, o)| {
             let previous = d.ir.set_origin(Some(Origin {
                 name: o.name.as_str().into(),
-                what: What::Text(format!("the output `{}`", o.name)),
+                what: What::Text(format!("the output `{}`", o.name).into()),
                 span: o.span,
             }));
             let mut value = d.lower(&o.value);
@@ -186,7 +186,7 @@ fn stop_conditions(d: &mut Deriver<'_>) -> Vec<super::StopCondition> {
         .map(|stop| {
             let previous = d.ir.set_origin(Some(Origin {
                 name: "stop when".into(),
-                what: What::Text("the stop condition".to_string()),
+                what: What::Text("the stop condition".into()),
                 span: stop.span,
             }));
             let condition = d.lower(&stop.condition);
@@ -248,12 +248,13 @@ fn display_unit(written: Option<&WrittenUnit>, found: Option<Found>) -> Option<S
     }
 }
 
-/// The memo of one variable.
+/// The memo of one variable: 8 bytes with its `Option` (the tear's index
+/// is a `u32`, as the IR's `Op::Tear`).
 #[derive(Debug, Clone, Copy)]
 enum Memo {
     InProgress,
     Done(NodeId),
-    Torn(usize),
+    Torn(u32),
 }
 
 /// The memos of the variables, in one slot each: a bond's effort at
@@ -406,7 +407,7 @@ impl<'a> Deriver<'a> {
     fn var_here(&mut self, v: Var) -> NodeId {
         match self.memo.get(&v).copied() {
             Some(Memo::Done(id)) => return id,
-            Some(Memo::Torn(k)) => return self.ir.tear(k),
+            Some(Memo::Torn(k)) => return self.ir.tear(k as usize),
             Some(Memo::InProgress) => {
                 let k = self.tears.len();
                 let (element, span) = self.var_owner(v);
@@ -418,7 +419,7 @@ impl<'a> Deriver<'a> {
                     span,
                     rate_of: None,
                 });
-                self.memo.insert(v, Memo::Torn(k));
+                self.memo.insert(v, Memo::Torn(k as u32));
                 return self.ir.tear(k);
             }
             None => {}
@@ -427,6 +428,7 @@ impl<'a> Deriver<'a> {
         let value = self.compute(v);
         let result = match self.memo.get(&v).copied() {
             Some(Memo::Torn(k)) => {
+                let k = k as usize;
                 let tear = self.ir.tear(k);
                 let previous = self.ir.set_origin(None);
                 self.tears[k].residual = Some(self.ir.sub(tear, value));
@@ -483,7 +485,7 @@ impl<'a> Deriver<'a> {
                 let signal = &self.graph.signals[id.0];
                 let previous = self.ir.set_origin(Some(Origin {
                     name: signal.name.as_str().into(),
-                    what: What::Text(format!("the signal `{}`", signal.name)),
+                    what: What::Text(format!("the signal `{}`", signal.name).into()),
                     span: signal.span,
                 }));
                 let value = self.lower(&signal.value);
@@ -500,11 +502,8 @@ impl<'a> Deriver<'a> {
                     effort: is_effort,
                     bond: graph[bond].name.clone(),
                 };
-                let span = match &graph[node].kind {
-                    NodeKind::Element(Element {
-                        law: ElementLaw::PortLaws(laws),
-                        ..
-                    }) => {
+                let span = match graph.element(node).map(|e| &e.law) {
+                    Some(ElementLaw::PortLaws(laws)) => {
                         let port = graph.port_of(node, bond);
                         laws.iter()
                             .find(|l| l.port == port)

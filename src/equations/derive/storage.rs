@@ -320,7 +320,7 @@ impl Deriver<'_> {
         };
         let previous = self.ir.set_origin(Some(Origin {
             name: graph[node].name.clone(),
-            what: What::Derivative(self.states[s].name.clone()),
+            what: What::Derivative(self.states[s].name.as_str().into()),
             span: rate_law.map_or(graph[node].name_span, |l| l.span),
         }));
         let value = match rate_law {
@@ -361,10 +361,9 @@ impl Deriver<'_> {
             let graph = self.graph;
             let previous = self.ir.set_origin(Some(Origin {
                 name: graph[port.node].name.clone(),
-                what: What::Text(format!(
-                    "the derivative causality of `{}`",
-                    graph[port.node].name
-                )),
+                what: What::Text(
+                    format!("the derivative causality of `{}`", graph[port.node].name).into(),
+                ),
                 span: graph[port.node].name_span,
             }));
             let tear = self.ir.tear(port.tear);
@@ -391,7 +390,7 @@ impl Deriver<'_> {
         for given in &graph.inits {
             let previous = self.ir.set_origin(Some(Origin {
                 name: graph[given.node].name.clone(),
-                what: What::Text("an initial value".to_string()),
+                what: What::Text("an initial value".into()),
                 span: given.span,
             }));
             let Some(s) = self.state_index.get(&(given.node, given.port)).copied() else {
