@@ -632,7 +632,7 @@ impl<'a> Declarations<'a> {
 /// An element's node kind with its ports and a placeholder law (replaced
 /// once the laws are resolved).
 fn new_element(decl: &ast::ElementDecl, sink: &mut Sink) -> NodeKind {
-    let ports = element_ports(decl, sink);
+    let ports = element_ports(decl, sink).into_boxed_slice();
     NodeKind::Element(Element {
         kind: decl.kind,
         ports,

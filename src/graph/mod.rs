@@ -115,8 +115,9 @@ pub struct Element {
     /// The keyword it is declared with (`C`, `MTF`, ...).
     pub kind: ElementKind,
     /// One port for one-port elements; ports `1` and `2` for TF/GY; the
-    /// declared ports of a multiport.
-    pub ports: Vec<Port>,
+    /// declared ports of a multiport (a boxed slice: 16 bytes, not a
+    /// `Vec`'s 24).
+    pub ports: Box<[Port]>,
     /// The constitutive law, resolved.
     pub law: ElementLaw,
 }

@@ -319,7 +319,9 @@ struct Deriver<'a> {
     causality: &'a Causality,
     ir: Ir,
     memo: Memos,
-    state_index: HashMap<(NodeIndex, usize), usize>,
+    /// The index of each state by its element and port (`u32`s: 12 bytes
+    /// an entry, not 24); read through [`Deriver::state_of`].
+    state_index: HashMap<(NodeIndex, u32), u32>,
     state_ports: Vec<(NodeIndex, usize, EdgeIndex)>,
     states: Vec<StateVar>,
     tears: Vec<PendingTear>,
@@ -377,7 +379,7 @@ impl<'a> Deriver<'a> {
                 continue;
             };
             let index = d.states.len();
-            d.state_index.insert((node, port), index);
+            d.state_index.insert((node, port as u32), index as u32);
             d.state_ports.push((node, port, bond));
             let element = &graph[node];
             d.states.push(StateVar {
@@ -393,6 +395,13 @@ impl<'a> Deriver<'a> {
             });
         }
         d
+    }
+
+    /// The index of the state of `node`'s port `port`, if it has one.
+    fn state_of(&self, node: NodeIndex, port: usize) -> Option<usize> {
+        let port = u32::try_from(port).ok()?;
+        let state = self.state_index.get(&(node, port))?;
+        Some(*state as usize)
     }
 
     fn nan(&mut self) -> NodeId {
@@ -702,7 +711,7 @@ impl<'a> Deriver<'a> {
             }
             ElementLaw::LinearC { c: k } | ElementLaw::LinearI { i: k } => {
                 let is_c = matches!(element.law, ElementLaw::LinearC { .. });
-                match self.state_index.get(&(node, port)).copied() {
+                match self.state_of(node, port) {
                     Some(s) if is_effort == is_c => {
                         let x = self.ir.state(s);
                         let k = self.lower(k);
@@ -743,7 +752,7 @@ impl<'a> Deriver<'a> {
                 };
                 let defines_effort = law.target == PortVariable::Effort;
                 if element.kind.is_storage() {
-                    let Some(s) = self.state_index.get(&(node, port)).copied() else {
+                    let Some(s) = self.state_of(node, port) else {
                         // Derivative causality: the port gives the other variable.
                         return if is_effort != defines_effort {
                             self.derivative_output(node, port, bond)

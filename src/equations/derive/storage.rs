@@ -393,7 +393,7 @@ impl Deriver<'_> {
                 what: What::Text("an initial value".into()),
                 span: given.span,
             }));
-            let Some(s) = self.state_index.get(&(given.node, given.port)).copied() else {
+            let Some(s) = self.state_of(given.node, given.port) else {
                 if given.default {
                     // A submodel's start value, for when it has a state.
                     self.ir.restore_origin(previous);
@@ -467,7 +467,7 @@ impl Deriver<'_> {
         port: usize,
         var: PortVariable,
     ) -> NodeId {
-        if let Some(s) = self.state_index.get(&(node, port)).copied() {
+        if let Some(s) = self.state_of(node, port) {
             if self.states[s].var == var {
                 return self.ir.state(s);
             }
@@ -478,7 +478,7 @@ impl Deriver<'_> {
         let Some(bond) = element.ports.get(port).and_then(|p| p.bond) else {
             return self.nan();
         };
-        if self.state_index.contains_key(&(node, port)) {
+        if self.state_of(node, port).is_some() {
             // Integral causality in rate form: no energy variable.
             return self.nan();
         }
