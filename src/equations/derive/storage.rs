@@ -320,7 +320,7 @@ impl Deriver<'_> {
         };
         let previous = self.ir.set_origin(Some(Origin {
             name: graph[node].name.clone(),
-            what: What::Derivative(self.states[s].name.clone()),
+            what: What::Derivative(self.states[s].name.as_str().into()),
             span: rate_law.map_or(graph[node].name_span, |l| l.span),
         }));
         let value = match rate_law {
@@ -361,10 +361,9 @@ impl Deriver<'_> {
             let graph = self.graph;
             let previous = self.ir.set_origin(Some(Origin {
                 name: graph[port.node].name.clone(),
-                what: What::Text(format!(
-                    "the derivative causality of `{}`",
-                    graph[port.node].name
-                )),
+                what: What::Text(
+                    format!("the derivative causality of `{}`", graph[port.node].name).into(),
+                ),
                 span: graph[port.node].name_span,
             }));
             let tear = self.ir.tear(port.tear);
@@ -391,10 +390,10 @@ impl Deriver<'_> {
         for given in &graph.inits {
             let previous = self.ir.set_origin(Some(Origin {
                 name: graph[given.node].name.clone(),
-                what: What::Text("an initial value".to_string()),
+                what: What::Text("an initial value".into()),
                 span: given.span,
             }));
-            let Some(s) = self.state_index.get(&(given.node, given.port)).copied() else {
+            let Some(s) = self.state_of(given.node, given.port) else {
                 if given.default {
                     // A submodel's start value, for when it has a state.
                     self.ir.restore_origin(previous);
@@ -468,7 +467,7 @@ impl Deriver<'_> {
         port: usize,
         var: PortVariable,
     ) -> NodeId {
-        if let Some(s) = self.state_index.get(&(node, port)).copied() {
+        if let Some(s) = self.state_of(node, port) {
             if self.states[s].var == var {
                 return self.ir.state(s);
             }
@@ -479,7 +478,7 @@ impl Deriver<'_> {
         let Some(bond) = element.ports.get(port).and_then(|p| p.bond) else {
             return self.nan();
         };
-        if self.state_index.contains_key(&(node, port)) {
+        if self.state_of(node, port).is_some() {
             // Integral causality in rate form: no energy variable.
             return self.nan();
         }
