@@ -93,7 +93,7 @@ pub(super) fn place_names(
 
 /// Puts the name of each instance port beside the end of its bond, near
 /// the box, where it hits no box, number or line (in a large drawing, in
-/// its first place: see [`LARGE`]).
+/// its first place: see [`LARGE`](super::LARGE)).
 pub(super) fn place_ports(
     scene: &Scene,
     nodes: &[NodeShape],
