@@ -2958,6 +2958,27 @@ pub enum Pass {
     /// The whole body at the final unknowns (its values are the loop's
     /// results); the residuals need not be written.
     Final,
+    /// The Jacobian (and residuals, which are not read) with each
+    /// exponential of the body evaluated by [`limited_exp`] in this pass: it
+    /// moves the exponential's linearization point towards its argument
+    /// and returns the slope there.
+    LimitedJacobian,
+    /// The residuals with each exponential evaluated by [`limited_exp`] in
+    /// this pass: its tangent at the point of the last
+    /// [`Pass::LimitedJacobian`]. The Jacobian must not be written.
+    LimitedResidual,
+}
+
+impl Pass {
+    /// Whether the body must write the Jacobian in this pass.
+    pub fn writes_jacobian(self) -> bool {
+        matches!(self, Pass::Newton | Pass::LimitedJacobian)
+    }
+
+    /// Whether the body's exponentials are evaluated by [`limited_exp`].
+    pub fn is_limited(self) -> bool {
+        matches!(self, Pass::LimitedJacobian | Pass::LimitedResidual)
+    }
 }
 
 /// Why [`newton`] failed.
@@ -2976,30 +2997,25 @@ pub struct NewtonFailure {
 
 /// The length of the `work` slice [`newton`] needs for `k` unknowns.
 pub const fn work_len(k: usize) -> usize {
-    k * k + 3 * k
+    k * k + 4 * k
 }
 
 /// Newton's method on `k = u.len()` unknowns from their values in `u`
 /// (zeros if any is not finite, or if the residual there is not: the
-/// previous solution may be where the laws overflow now), damped: each step
-/// is halved (at most [`LINE_SEARCH_HALVINGS`] times) until the simplified
-/// Newton correction at the trial point falls to `1 - lambda/4` of the step
-/// (the natural monotonicity test, see [`line_search`]: a full step that
-/// only flips the unknowns around a root of infinite slope, as
-/// `sign(e)*sqrt(abs(e))` does at 0, is halved). A step whose last trial is
-/// still not finite (a law overflowed there) is halved on, up to
-/// [`OVERFLOW_HALVINGS`] times, until the test holds; such a step never
-/// counts as converged. A `linear` loop takes one exact step. Stops when the
-/// step is below [`NEWTON_TOLERANCE`] relative to the unknowns, when the
-/// residual is zero, or when every residual is below the round-off of its
-/// own terms ([`at_round_off`]); fails after [`MAX_NEWTON_ITERATIONS`] (or
-/// up to [`MAX_FALLING_ITERATIONS`] while the residual keeps falling), on a
-/// singular matrix, a non-finite residual or a step that no halving makes
-/// finite and decreasing, leaving NaN in the unknowns; a loop of one unknown
-/// is then solved by bracketing and bisection ([`bracketed`]) if it can be.
+/// previous solution may be where the laws overflow now): the damped
+/// iteration ([`damped`]) first; if it fails and the loop's body has
+/// exponentials, the limited iteration ([`limited`]) from the same start,
+/// and the damped one again from where that stopped; if that fails too, a
+/// loop of one unknown is solved by bracketing and bisection
+/// ([`bracketed`]) if it can be. On failure the unknowns are NaN, and the
+/// failure is the last damped iteration's.
 ///
-/// `body(u, residuals, jacobian, pass)` evaluates the loop at `u`. On
-/// return the last call of `body` was at the final `u` (with
+/// `body(u, residuals, jacobian, pass, exps)` evaluates the loop at `u`,
+/// writing what [`Pass`] asks for; in the limited passes each exponential
+/// `j` of the body (in the body's order) is `limited_exp(pass, argument,
+/// &mut exps[2 * j..2 * j + 2])`. `exps` holds two values per exponential
+/// of the body (empty when it has none: the limited iteration is skipped).
+/// On return the last call of `body` was at the final `u` (with
 /// [`Pass::Final`], or [`Pass::Newton`] when the residual was zero).
 /// `work` holds [`work_len`]`(k)` values and `piv` `k`.
 pub fn newton<F>(
@@ -3007,20 +3023,94 @@ pub fn newton<F>(
     linear: bool,
     work: &mut [f64],
     piv: &mut [usize],
+    exps: &mut [f64],
     mut body: F,
 ) -> Result<(), NewtonFailure>
 where
-    F: FnMut(&[f64], &mut [f64], &mut [f64], Pass),
+    F: FnMut(&[f64], &mut [f64], &mut [f64], Pass, &mut [f64]),
 {
     let k = u.len();
     let (lu, rest) = work[..work_len(k)].split_at_mut(k * k);
     let (res, rest) = rest.split_at_mut(k);
-    let (step, old) = rest.split_at_mut(k);
-    let piv = &mut piv[..k];
+    let (start, rest) = rest.split_at_mut(k);
+    let mut w = Work {
+        lu,
+        res,
+        rest,
+        piv: &mut piv[..k],
+    };
     if u.iter().any(|v| !v.is_finite()) {
         u.fill(0.0);
     }
-    let start = u.first().copied().unwrap_or(0.0);
+    start.copy_from_slice(u);
+    let mut failure = match damped(u, linear, &mut w, exps, &mut body) {
+        Ok(()) => return Ok(()),
+        Err(f) => f,
+    };
+    if !linear && !exps.is_empty() {
+        u.copy_from_slice(start);
+        if limited(u, &mut w, exps, &mut body) {
+            return Ok(());
+        }
+        if u.iter().all(|v| v.is_finite()) {
+            match damped(u, linear, &mut w, exps, &mut body) {
+                Ok(()) => return Ok(()),
+                Err(f) => failure = f,
+            }
+        }
+    }
+    let mut body1 =
+        |u: &[f64], res: &mut [f64], lu: &mut [f64], pass: Pass| body(u, res, lu, pass, exps);
+    if k == 1 && !linear && bracketed(u, start[0], w.res, w.lu, &mut body1) {
+        body1(u, w.res, w.lu, Pass::Final);
+        return Ok(());
+    }
+    u.fill(f64::NAN);
+    body1(u, w.res, w.lu, Pass::Final);
+    Err(failure)
+}
+
+/// The scratch of one solve: the matrix (then its factors), the residuals,
+/// two vectors of `k` (the step and the iterate it starts from) and the
+/// pivots.
+struct Work<'a> {
+    lu: &'a mut [f64],
+    res: &'a mut [f64],
+    rest: &'a mut [f64],
+    piv: &'a mut [usize],
+}
+
+/// The damped iteration from `u`: each step is halved (at most
+/// [`LINE_SEARCH_HALVINGS`] times) until the simplified Newton correction
+/// at the trial point falls to `1 - lambda/4` of the step (the natural
+/// monotonicity test, see [`line_search`]: a full step that only flips the
+/// unknowns around a root of infinite slope, as `sign(e)*sqrt(abs(e))` does
+/// at 0, is halved). A step whose last trial is still not finite (a law
+/// overflowed there) is halved on, up to [`OVERFLOW_HALVINGS`] times, until
+/// the test holds; such a step never counts as converged. A `linear` loop
+/// takes one exact step. Stops when the step is below [`NEWTON_TOLERANCE`]
+/// relative to the unknowns, when the residual is zero, or when every
+/// residual is below the round-off of its own terms ([`at_round_off`]);
+/// fails after [`MAX_NEWTON_ITERATIONS`] (or up to
+/// [`MAX_FALLING_ITERATIONS`] while the residual keeps falling), on a
+/// singular matrix, a non-finite residual or a step that no halving makes
+/// finite and decreasing. A start whose residual is not finite is retried
+/// from zero, once.
+fn damped<F>(
+    u: &mut [f64],
+    linear: bool,
+    w: &mut Work,
+    exps: &mut [f64],
+    body: &mut F,
+) -> Result<(), NewtonFailure>
+where
+    F: FnMut(&[f64], &mut [f64], &mut [f64], Pass, &mut [f64]),
+{
+    let k = u.len();
+    let Work { lu, res, rest, piv } = w;
+    let (step, old) = rest.split_at_mut(k);
+    let mut body =
+        |u: &[f64], res: &mut [f64], lu: &mut [f64], pass: Pass| body(u, res, lu, pass, exps);
     let mut residual = f64::NAN;
     let mut singular = false;
     let mut stuck = false;
@@ -3077,18 +3167,105 @@ where
             break;
         }
     }
-    if k == 1 && !linear && bracketed(u, start, res, lu, &mut body) {
-        body(u, res, lu, Pass::Final);
-        return Ok(());
-    }
-    u.fill(f64::NAN);
-    body(u, res, lu, Pass::Final);
     Err(NewtonFailure {
         iterations,
         residual,
         singular,
         stuck,
     })
+}
+
+/// The most iterations of [`limited`].
+pub const MAX_LIMITED_ITERATIONS: usize = 100;
+/// The most an exponential's argument may rise above its last
+/// linearization point (or above 0) in one iteration of [`limited`] before
+/// the rise is limited (see [`limited_exp`]): two e-folds, SPICE's `2 vt`.
+pub const EXP_RISE: f64 = 2.0;
+
+/// The exponential of a loop body's argument `a` in a limited pass;
+/// `point` is the exponential's `[linearization point, argument]`, kept
+/// by [`limited`] between passes. In [`Pass::LimitedJacobian`] the point
+/// moves to `a`, unless `a` rises more than [`EXP_RISE`] above `base =
+/// max(point, 0)`: then only to `base + ln(1 + a - base)` (SPICE's
+/// `pnjlim` on the argument, in units of its e-fold); the slope
+/// `exp(point)` is returned. In [`Pass::LimitedResidual`] it returns the
+/// tangent at the point, `exp(point) * (1 + a - point)`: where the point
+/// is `a`, exactly `exp(a)`. Any other pass gives `exp(a)`.
+pub fn limited_exp(pass: Pass, a: f64, point: &mut [f64]) -> f64 {
+    match pass {
+        Pass::LimitedJacobian => {
+            let base = point[0].max(0.0);
+            let p = if a > base + EXP_RISE {
+                base + (1.0 + (a - base)).ln()
+            } else {
+                a
+            };
+            point[0] = p;
+            point[1] = a;
+            p.exp()
+        }
+        Pass::LimitedResidual => {
+            let p = point[0];
+            p.exp() * (1.0 + (a - p))
+        }
+        Pass::Newton | Pass::Trial | Pass::Final => a.exp(),
+    }
+}
+
+/// The limited iteration, for a loop whose damped iteration failed: each
+/// exponential of the body is replaced by its tangent at a point that
+/// follows its argument but rises at most `ln(1 + rise)` above the last
+/// point when the argument rises more than [`EXP_RISE`] (see
+/// [`limited_exp`]; the points start at 0), and the tangent system is
+/// solved by a full Newton step. This is what circuit simulators do with
+/// `pnjlim` on every junction, with the exponentials of the tape as the
+/// junctions. Newton's step is exact for the tangents, so no iterate
+/// overflows on the steep side of an exponential, and one from its flat
+/// side lands near where the exponential takes the value the step needs
+/// (`ln(1 + rise)` is Newton's step for the exponential's logarithm).
+/// Once no point is limited the iteration is Newton's, undamped; it stops
+/// (with [`Pass::Final`] at the solution, returning `true`) when no point
+/// is limited and the residual is at round-off ([`at_round_off`]) or the
+/// step below [`NEWTON_TOLERANCE`] relative to the unknowns. Returns
+/// `false`, `u` at the last iterate, after [`MAX_LIMITED_ITERATIONS`], on
+/// a value that is not finite or a singular matrix.
+fn limited<F>(u: &mut [f64], w: &mut Work, exps: &mut [f64], body: &mut F) -> bool
+where
+    F: FnMut(&[f64], &mut [f64], &mut [f64], Pass, &mut [f64]),
+{
+    let k = u.len();
+    let Work { lu, res, rest, piv } = w;
+    let step = &mut rest[..k];
+    for point in exps.chunks_mut(2) {
+        point[0] = 0.0;
+    }
+    for _ in 0..MAX_LIMITED_ITERATIONS {
+        body(u, res, lu, Pass::LimitedJacobian, exps);
+        body(u, res, lu, Pass::LimitedResidual, exps);
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        if !finite(res) || !finite(lu) {
+            return false;
+        }
+        let exact = exps.chunks(2).all(|point| point[0] == point[1]);
+        if exact && (max_abs(res.iter().copied()) == 0.0 || at_round_off(u, res, lu)) {
+            body(u, res, lu, Pass::Final, exps);
+            return true;
+        }
+        if dense_factor(lu, k, piv).is_err() {
+            return false;
+        }
+        step.copy_from_slice(res);
+        dense_solve(lu, k, piv, step);
+        for j in 0..k {
+            u[j] -= step[j];
+        }
+        let size = max_abs(u.iter().copied());
+        if exact && max_abs(step.iter().copied()) <= NEWTON_TOLERANCE * size {
+            body(u, res, lu, Pass::Final, exps);
+            return true;
+        }
+    }
+    false
 }
 
 /// The most doublings of the search for a change of sign in [`bracketed`]

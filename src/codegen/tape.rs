@@ -393,8 +393,15 @@ fn emit_loop(
     w.line(format!("let mut u = [{}];", guesses.join(", ")));
     w.line(format!("let mut work = [0.0; newton::work_len({k})];"));
     w.line(format!("let mut piv = [0usize; {k}];"));
+    w.line(format!("let mut exps = [0.0; {}];", 2 * lp.exps));
+    // The body reads `exps` only in its limited branch (see `emit_loop_body`).
+    let exps = if !lp.linear && lp.exps > 0 {
+        "exps"
+    } else {
+        "_exps"
+    };
     w.open(format!(
-        "let solved = newton::newton(&mut u, {}, &mut work, &mut piv, |u, res, jac, pass| {{",
+        "let solved = newton::newton(&mut u, {}, &mut work, &mut piv, &mut exps, |u, res, jac, pass, {exps}| {{",
         lp.linear
     ));
     for (j, t) in tears.iter().enumerate() {
@@ -406,7 +413,7 @@ fn emit_loop(
     for (i, r) in residuals.iter().enumerate() {
         w.line(format!("res[{i}] = {r};"));
     }
-    w.open("if pass == newton::Pass::Newton {");
+    w.open("if pass.writes_jacobian() {");
     for (i, a) in jac.iter().enumerate() {
         w.line(format!("jac[{i}] = {a};"));
     }
@@ -427,27 +434,38 @@ fn emit_loop(
 
 /// The statements of a loop's body inside its Newton closure: all of them,
 /// or for a trial point of a nonlinear loop's line search only those the
-/// residuals read (the rest is computed at the next Newton or final pass).
+/// residuals read (the rest is computed at the next Newton or final pass),
+/// or in a limited pass all of them with the exponentials by
+/// `newton::limited_exp` (as the tape's `exec_limited`).
 fn emit_loop_body(w: &mut Writer, consts: &Constants, tape: &Tape, lp: &TapeLoop, uses: &mut Uses) {
     let node = |r: Reg| tape.node_of_reg[r as usize];
     let operand = |r: Reg| consts.operand(node(r));
-    let body_lines = |w: &mut Writer, body: &[&Instr], uses: Option<&mut Uses>| {
+    let body_lines = |w: &mut Writer, body: &[&Instr], uses: Option<&mut Uses>, limited: bool| {
         let mut uses = uses;
+        let mut exps = 0;
         for instr in body {
             let dst = instr.dst().expect("a plain instruction");
             if let Some(uses) = uses.as_deref_mut() {
                 note_instr(instr, tape, consts, uses);
             }
-            w.line(format!(
-                "{} = {};",
-                var(node(dst)),
-                instr_expr(instr, &operand)
-            ));
+            let expr = match **instr {
+                Instr::Call1 { f: Fn1::Exp, a, .. } if limited => {
+                    exps += 1;
+                    format!(
+                        "newton::limited_exp(pass, {}, &mut exps[{}..{}])",
+                        operand(a),
+                        2 * exps - 2,
+                        2 * exps
+                    )
+                }
+                _ => instr_expr(instr, &operand),
+            };
+            w.line(format!("{} = {expr};", var(node(dst))));
         }
     };
     let all: Vec<&Instr> = lp.body.iter().collect();
     if lp.linear {
-        body_lines(w, &all, Some(uses));
+        body_lines(w, &all, Some(uses), false);
     } else {
         // A trial point of the line search needs only what the residuals
         // read; the rest is computed at the next Newton or final pass.
@@ -463,9 +481,13 @@ fn emit_loop_body(w: &mut Writer, consts: &Constants, tape: &Tape, lp: &TapeLoop
         }
         trial.reverse();
         w.open("if pass == newton::Pass::Trial {");
-        body_lines(w, &trial, None);
+        body_lines(w, &trial, None, false);
+        if lp.exps > 0 {
+            w.reopen("} else if pass.is_limited() {");
+            body_lines(w, &all, None, true);
+        }
         w.reopen("} else {");
-        body_lines(w, &all, Some(uses));
+        body_lines(w, &all, Some(uses), false);
         w.close("}");
     }
 }

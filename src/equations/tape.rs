@@ -22,7 +22,7 @@ use super::Equations;
 use crate::graph::Table;
 use crate::runtime::kernels::{abs_in, max_in, min_in, pow, sign, truth};
 use crate::runtime::lu::{dense_factor, dense_solve};
-use crate::runtime::newton::{newton, work_len, Pass};
+use crate::runtime::newton::{limited_exp, newton, work_len, Pass};
 use std::sync::Arc;
 
 /// A register index.
@@ -255,6 +255,9 @@ pub struct TapeLoop {
     pub linear: bool,
     /// The instructions that depend on the unknowns and feed the residuals or the matrix.
     pub body: Vec<Instr>,
+    /// The number of exponentials (`Call1` of `Fn1::Exp`) in `body`, which
+    /// Newton's limited passes evaluate by [`limited_exp`].
+    pub exps: usize,
     /// Per sensitivity state, `k` registers of partials `d r_i / d x_s`.
     pub sens_partials: Vec<Reg>,
     /// Per sensitivity state, `k` registers for `d tear_j / d x_s`.
@@ -287,6 +290,8 @@ struct Scratch {
     u: Vec<f64>,
     /// The workspace of [`newton`].
     work: Vec<f64>,
+    /// Two values per exponential of a loop body ([`limited_exp`]).
+    exps: Vec<f64>,
 }
 
 /// A compiled program computing `roots` from `(t, x, modes)`.
@@ -335,6 +340,7 @@ impl Tape {
         let bad_constant = plan.fold_constants(params, &mut regs, &tables);
         let (instrs, loops) = plan.emit();
         let k = eq.loops.iter().map(|l| l.tears.len()).max().unwrap_or(0);
+        let exps = loops.iter().map(|l| l.exps).max().unwrap_or(0);
         Tape {
             instrs,
             loops,
@@ -348,6 +354,7 @@ impl Tape {
                 v: vec![0.0; k],
                 u: vec![0.0; k],
                 work: vec![0.0; work_len(k)],
+                exps: vec![0.0; 2 * exps],
             },
             failure: None,
             bad_constant,
@@ -775,6 +782,36 @@ fn exec_all(
     }
 }
 
+/// Executes a loop body in one of Newton's limited passes: each
+/// exponential `j` (in the body's order) by [`limited_exp`] with
+/// `exps[2j..2j + 2]`, the rest as [`exec_one`] does.
+#[allow(clippy::too_many_arguments)]
+fn exec_limited(
+    body: &[Instr],
+    r: &mut [f64],
+    t: f64,
+    x: &[f64],
+    modes: &[i8],
+    tables: &[Arc<Table>],
+    pass: Pass,
+    exps: &mut [f64],
+) {
+    let mut points = exps.chunks_mut(2);
+    for instr in body {
+        match *instr {
+            Instr::Call1 {
+                dst,
+                f: Fn1::Exp,
+                a,
+            } => {
+                let point = points.next().expect("two values per exponential");
+                r[dst as usize] = limited_exp(pass, r[a as usize], point);
+            }
+            _ => exec_one(instr, r, t, x, modes, tables),
+        }
+    }
+}
+
 /// Solves the loop with [`newton`], from the unknowns' previous values (in
 /// their registers); on return the body's registers hold its values at the
 /// solution (NaN unknowns on failure).
@@ -797,17 +834,22 @@ fn solve_loop(
         lp.linear,
         &mut s.work,
         &mut s.piv,
-        |u, res, jac, pass| {
+        &mut s.exps[..2 * lp.exps],
+        |u, res, jac, pass, exps| {
             for (&tr, &uj) in lp.tears.iter().zip(u) {
                 r[tr as usize] = uj;
             }
-            exec_all(&lp.body, r, t, x, modes, tables);
+            if pass.is_limited() {
+                exec_limited(&lp.body, r, t, x, modes, tables, pass, exps);
+            } else {
+                exec_all(&lp.body, r, t, x, modes, tables);
+            }
             if pass != Pass::Final {
                 for (ri, &i) in res.iter_mut().zip(&lp.residuals) {
                     *ri = r[i as usize];
                 }
             }
-            if pass == Pass::Newton {
+            if pass.writes_jacobian() {
                 for (slot, &a) in jac.iter_mut().zip(&lp.jac) {
                     *slot = r[a as usize];
                 }
@@ -1071,6 +1113,10 @@ impl Plan<'_> {
             residuals: lp.residuals.iter().map(|&r| self.reg(r)).collect(),
             jac: lp.jac.iter().map(|&a| self.reg(a)).collect(),
             linear: lp.linear,
+            exps: body
+                .iter()
+                .filter(|i| matches!(i, Instr::Call1 { f: Fn1::Exp, .. }))
+                .count(),
             body,
             sens_partials,
             sens_out,
