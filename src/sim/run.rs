@@ -103,16 +103,22 @@ pub fn simulate(
         // The cancellation estimate sees every row once, with the true signs
         // (a side of a row's Filippov blend is not a row; FIXME: it sees a
         // blended row as the law at its true sign, as before the blend).
+        // It evaluates through a copy of the evaluator: a loop's solution
+        // is the next evaluation's starting guess, and its nudged states
+        // must not move the guess the rows start from (a diode bridge with
+        // every diode off pins its floating node only to round-off, and the
+        // rows then differed from emitted code's in the 8th digit).
+        let mut probe = outputs.clone();
         let mut true_row = vec![0.0; values.len()];
         let mut recorded = f64::NAN;
         let mut eval = |t: f64, x: &[f64], modes: Option<&[i8]>, v: &mut [f64]| {
             outputs.eval_in(t, x, modes, v);
             if modes.is_none() {
-                errors.record(t, x, v, &mut |t, x, m, w| outputs.eval_in(t, x, m, w));
+                errors.record(t, x, v, &mut |t, x, m, w| probe.eval_in(t, x, m, w));
             } else if t != recorded {
-                outputs.eval(t, x, &mut true_row);
+                probe.eval(t, x, &mut true_row);
                 errors.record(t, x, &true_row, &mut |t, x, m, w| {
-                    outputs.eval_in(t, x, m, w)
+                    probe.eval_in(t, x, m, w)
                 });
             }
             recorded = t;
