@@ -6175,7 +6175,10 @@ impl Zeno {
             1
         };
         self.last_step[k] = step;
-        if self.count[k] > ZENO_EVENTS || self.run[k] > ZENO_EVENTS || self.same[k] >= ZENO_SAME_TIME {
+        if self.count[k] > ZENO_EVENTS
+            || self.run[k] > ZENO_EVENTS
+            || self.same[k] >= ZENO_SAME_TIME
+        {
             self.hold(k, t);
             self.chatter[k] = true;
             true

@@ -117,9 +117,7 @@ pub fn simulate(
                 errors.record(t, x, v, &mut |t, x, m, w| probe.eval_in(t, x, m, w));
             } else if t != recorded {
                 probe.eval(t, x, &mut true_row);
-                errors.record(t, x, &true_row, &mut |t, x, m, w| {
-                    probe.eval_in(t, x, m, w)
-                });
+                errors.record(t, x, &true_row, &mut |t, x, m, w| probe.eval_in(t, x, m, w));
             }
             recorded = t;
         };
