@@ -281,6 +281,7 @@ impl<T: Scalar> Factor<T> {
     }
 
     /// Factors `shift I - J`; `Err(k)` when it is singular (step `k`).
+    #[inline]
     pub fn factor(&mut self, shift: T, jac: &Jacobian) -> Result<(), usize> {
         let n = self.n;
         match &mut self.lu {
@@ -314,6 +315,7 @@ impl<T: Scalar> Factor<T> {
     }
 
     /// Solves `(shift I - J) z = b` in place. Requires a successful `factor`.
+    #[inline]
     pub fn solve(&mut self, b: &mut [T]) {
         match &mut self.lu {
             Lu::Dense(lu) => lu.solve(b),
