@@ -633,7 +633,7 @@ impl<'a> Declarations<'a> {
 /// once the laws are resolved).
 fn new_element(decl: &ast::ElementDecl, sink: &mut Sink) -> NodeKind {
     let ports = element_ports(decl, sink).into_boxed_slice();
-    NodeKind::Element(Element {
+    NodeKind::Element(Box::new(Element {
         kind: decl.kind,
         ports,
         law: ElementLaw::LinearR {
@@ -642,7 +642,7 @@ fn new_element(decl: &ast::ElementDecl, sink: &mut Sink) -> NodeKind {
                 span: decl.span,
             },
         },
-    })
+    }))
 }
 
 /// Every element's law, resolved against its kind.

@@ -105,8 +105,9 @@ pub struct Node {
 pub enum NodeKind {
     /// A 0- or 1-junction: its bonds share an effort or a flow.
     Junction(JunctionKind),
-    /// An element, with its ports and law.
-    Element(Element),
+    /// An element, with its ports and law (boxed: a junction, a third of a
+    /// chain's nodes, would carry an element's size for nothing).
+    Element(Box<Element>),
 }
 
 /// An element: its kind, ports and constitutive law.

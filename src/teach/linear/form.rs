@@ -42,7 +42,7 @@ fn input_sources(
         let Some(bond) = element.ports.first().and_then(|p| p.bond) else {
             continue;
         };
-        sources.push((node, element, *var, value, bond));
+        sources.push((node, &**element, *var, value, bond));
     }
     sources
 }
