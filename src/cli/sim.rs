@@ -237,7 +237,7 @@ fn assignment(s: &str) -> Result<SetValue, String> {
     if name.is_empty() {
         return Err("the parameter name is empty".to_string());
     }
-    let (value, unit) = bgc::sim::sweep::split_unit(value)?;
+    let (value, unit) = bgc::sim::run::split_unit(value)?;
     match value.trim().parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(SetValue {
             unit,

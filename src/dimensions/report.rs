@@ -484,9 +484,11 @@ impl<'r, 'g> Reporter<'r, 'g> {
                 d = d.with_secondary(span, label);
             }
         }
-        if bare.is_none() {
+        if bare.is_none() && !self.rules.bare_sources.is_empty() {
             // The value's own dimension may come from such a source too
-            // (an output that reads its junction's effort).
+            // (an output that reads its junction's effort). Traced only
+            // when there is such a source: each trace spends one of the
+            // budget that gives later failures their "this makes it" labels.
             bare = self
                 .origin_rule(a)
                 .and_then(|(.., i)| self.bare_source_help(i));

@@ -60,6 +60,29 @@ impl SetValue {
     }
 }
 
+/// `text` without the unit in brackets it ends with (`80 [bar]`), and that
+/// unit read, or why it cannot be read: the values a command line gives
+/// parameters (`--set`, `--param`).
+pub fn split_unit(text: &str) -> Result<(&str, Option<Unit>), String> {
+    let trimmed = text.trim_end();
+    let Some(open) = trimmed.rfind('[') else {
+        return Ok((text, None));
+    };
+    let Some(inner) = trimmed[open + 1..].strip_suffix(']') else {
+        return Err(format!(
+            "`{}`: a unit is written in brackets at the end: `80 [bar]`",
+            text.trim()
+        ));
+    };
+    match crate::units::parse(inner) {
+        Ok(unit) => Ok((&trimmed[..open], Some(unit))),
+        Err(e) => Err(match e.help {
+            Some(help) => format!("{}: {help}", e.message),
+            None => e.message,
+        }),
+    }
+}
+
 impl Overrides {
     /// Gives the parameter `name` the value `value`, in the unit the
     /// parameter is written in (`--set name=value`); a later one wins.

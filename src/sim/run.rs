@@ -25,7 +25,7 @@ use crate::runtime::solver::{
     Integrator, Method, SolverError, SolverErrorKind, SolverOptions, Stats,
 };
 
-pub use super::plan::{plan, Overrides, Plan, SetValue};
+pub use super::plan::{plan, split_unit, Overrides, Plan, SetValue};
 pub use crate::runtime::settings::Given;
 
 /// What a run did, whether it reached the end or not.

@@ -37,7 +37,7 @@ impl SweepAxis {
     /// like MATLAB's `start:step:stop`, so it is refused with the new form
     /// of both readings.
     pub fn parse(spec: &str) -> Result<SweepAxis, String> {
-        let (spec, unit) = split_unit(spec)?;
+        let (spec, unit) = super::plan::split_unit(spec)?;
         let Some((name, values)) = spec.split_once('=') else {
             return Err(format!(
                 "`{spec}` is not NAME=START..STOP/COUNT or NAME=V1,V2,... (e.g. R=1..2/5 or R=1,1.5,2)"
@@ -77,29 +77,6 @@ impl SweepAxis {
             values,
             unit,
         })
-    }
-}
-
-/// `text` without the unit in brackets it ends with (`80 [bar]`), and that
-/// unit read, or why it cannot be read: the values a command line gives
-/// parameters (`--set`, `--param`).
-pub fn split_unit(text: &str) -> Result<(&str, Option<Unit>), String> {
-    let trimmed = text.trim_end();
-    let Some(open) = trimmed.rfind('[') else {
-        return Ok((text, None));
-    };
-    let Some(inner) = trimmed[open + 1..].strip_suffix(']') else {
-        return Err(format!(
-            "`{}`: a unit is written in brackets at the end: `80 [bar]`",
-            text.trim()
-        ));
-    };
-    match crate::units::parse(inner) {
-        Ok(unit) => Ok((&trimmed[..open], Some(unit))),
-        Err(e) => Err(match e.help {
-            Some(help) => format!("{}: {help}", e.message),
-            None => e.message,
-        }),
     }
 }
 

@@ -31,13 +31,12 @@ impl<'g> Rules<'g> {
                 let message = format!("the value of `{name}` is not the {w} of its bond");
                 let what = format!("the {w} of {} is", label(b));
                 let code = codes::ELEMENT_DIMENSION;
-                if !value.is_numbers_only() {
-                    let actual = self.dim(item, value);
-                    if actual == Form::known(Dim::NONE) {
-                        self.bare_sources
-                            .push((self.rules.len(), name.to_string(), *var));
-                    }
-                    self.whole_of(item, code, message, value, actual, expected, what, None);
+                let before = self.rules.len();
+                self.whole(item, code, message, value, expected, what, None);
+                // `whole` states the value's rule last, if it states one.
+                let rule = self.rules.len() - 1;
+                if self.rules.len() > before && self.rules[rule].a == Form::known(Dim::NONE) {
+                    self.bare_sources.push((rule, name.to_string(), *var));
                 }
             }
             (ElementLaw::LinearR { r }, Some(b)) => {
