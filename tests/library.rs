@@ -352,6 +352,33 @@ fn relief_valve_holds_its_pressure() {
     assert!(expected > p_crack && expected < 1.02 * p_crack);
 }
 
+#[test]
+fn relief_valve_starts_at_rest_on_its_seat() {
+    // No flow, no pressure: the seat holds the preload and the spring
+    // ((k + k_seat) y = -F0), so nothing moves. A poppet started off that
+    // balance would knock on its seat and push oil into the line.
+    let run = simulate(
+        "model idle
+import std.hydraulics
+0 P
+Chamber line(V0 = 1e-5, B = 1.5e9)
+ReliefValve relief(p_crack = 2e7)
+Tank tank
+bond 1: P -> line.p
+bond 2: P -> relief.a
+bond 3: relief.b -> tank.p
+init line.oil.e = 0 nominal 2e7
+output P = line.P [Pa]
+output y = relief.y [m]
+",
+        0.1,
+    );
+    let (d, p_crack, k, k_seat) = (6e-3, 2e7, 2e4, 1e7);
+    let f0 = p_crack * std::f64::consts::PI * d * d / 4.0;
+    follows(&run, "P", 0.0, 1e-6, |_| 0.0);
+    follows(&run, "y", 1e-12, 0.0, |_| -f0 / (k + k_seat));
+}
+
 // ---------------------------------------------------------------- mechanics
 
 #[test]
