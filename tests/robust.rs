@@ -571,3 +571,46 @@ fn the_hardest_cases_get_through_every_rtol() {
     }
     assert!(failed.is_empty(), "{failed:#?}");
 }
+
+/// The meter-in circuit of `models/meter_in.bg` (library parts: a relief
+/// valve, a metering spool, a cylinder) gets through every cracking
+/// pressure of a sweep with the defaults, its piston stroke within 1e-3 of
+/// its range of a tight run. (The values are in bar, the unit the instance
+/// gives `p_crack` in.) The pressures are not compared: at 30 bar the relief
+/// valve chatters, and two rtol 1e-12 references (Radau5, Rodas4) already
+/// part by 1.6e-3 of the line pressure's range over the chatter's hundreds
+/// of cycles. The same circuit written in SI ended with `E0042` at 70 bar
+/// (a row in a Zeno hold read a law on the wrong side of its surface: the
+/// solver test `a_row_in_a_sliding_mode_reads_the_other_functions_at_their_true_signs`);
+/// written in these units its round-off takes another path. The reference
+/// is at rtol 1e-8: at 1e-9 and 70 bar it takes the maximum number of
+/// steps before the pump starts (left open in issue 11: the line's
+/// pressure, at rest, has the scale 1 Pa, and the round-off of the
+/// poppet's force balance on its seat, 1e-11 Pa in the line, is not below
+/// its tolerance of 1e-10 Pa, so the error estimate is noise at any step).
+#[test]
+fn the_meter_in_circuit_gets_through_every_cracking_pressure() {
+    let m = load("meter_in");
+    for p in [30.0, 50.0, 70.0] {
+        let set = vec![SetValue::new("relief.p_crack", p)];
+        let at = |rtol| Overrides {
+            given: Given {
+                rtol,
+                ..Given::default()
+            },
+            set: set.clone(),
+            ..Overrides::default()
+        };
+        let (_, rows) = simulate(&m, &at(None));
+        let rows = rows.unwrap_or_else(|e| panic!("p_crack = {p} bar: {e}"));
+        let (_, reference) = simulate(&m, &at(Some(1e-8)));
+        let reference = reference.expect("the reference run");
+        assert_eq!(rows.len(), reference.len());
+        let (worst, range) = column_error(&rows, &reference, 2);
+        assert!(
+            worst <= 1e-3 * range,
+            "p_crack = {p} bar: stroke off by {:e} of its range",
+            worst / range
+        );
+    }
+}

@@ -885,3 +885,51 @@ fn banded_chain_matches_dense() {
         start.elapsed()
     );
 }
+
+#[test]
+fn a_row_in_a_sliding_mode_reads_the_other_functions_at_their_true_signs() {
+    // x0' = -sign(x0) + 0.5: slides on x0 = 0 from t = 2/3 (a Zeno hold, the
+    // row a blend). x1 = (t - 1)^2 - 2.5e-9 dips below 0 for 1e-4 s around
+    // t = 1, inside one step: the step's frozen mode of g1 = x1 stays +1 (an
+    // even number of crossings in a step is not seen), but the row at t = 1
+    // lies across its surface and must read the side it is on, -1, as a row
+    // with no blend does (its law there may exist only on that side:
+    // `sqrt(abs(e))` read as `sqrt(e)`).
+    let dip = 2.5e-9;
+    let mk = || {
+        FnSys::new(
+            2,
+            Box::new(|t, _, m, dx| {
+                dx[0] = 0.5 - m[0] as f64;
+                dx[1] = 2.0 * (t - 1.0);
+            }),
+            Box::new(|_, _, _, j| j.fill(0.0)),
+        )
+        .with_switches(
+            2,
+            Box::new(|_, x, g| {
+                g[0] = x[0];
+                g[1] = x[1];
+            }),
+        )
+    };
+    for m in METHODS {
+        let o = opts(2, m, 1e-8, 1e-10);
+        let mut sys = mk();
+        let x0 = [1.0 / 3.0, 1.0 - dip];
+        let mut integ = Integrator::new(&mut sys, 0.0, &x0, 2.0, &o).unwrap();
+        let mut seen = None;
+        integ
+            .advance_with_output(&mut sys, 2.0, &[0.5, 1.0, 1.5], &mut |t, x, blend| {
+                if t == 1.0 {
+                    seen = Some((x[1], blend.count, blend.modes[1]));
+                }
+                true
+            })
+            .unwrap();
+        let (x1, count, mode) = seen.expect("the row at t = 1");
+        assert!(x1 < 0.0, "{m:?}: x1 = {x1} at t = 1");
+        assert!(count >= 1, "{m:?}: x0 is not on hold at t = 1");
+        assert_eq!(mode, -1, "{m:?}: the row read g1 in its step's mode");
+    }
+}

@@ -5791,7 +5791,18 @@ impl Eval {
         self.stats.rhs_evals = counted;
         blend.count = self.filippov.count;
         blend.which = self.filippov.which;
-        blend.modes.copy_from_slice(&self.modes);
+        // The functions not blended read their true signs at the row, as a
+        // row with no blend does: the dense output may carry the state
+        // across a surface the step's frozen mode is on the other side of
+        // (a pressure noise of 1e-11 Pa about 0), and that mode's law read
+        // there can be undefined (`abs(e)` as `e < 0` under a square root).
+        for (m, (&step, &g)) in blend
+            .modes
+            .iter_mut()
+            .zip(self.modes.iter().zip(&self.filippov.g0))
+        {
+            *m = if step == 0 { 0 } else { events::sign(g) };
+        }
     }
 
     /// The weights of the blend from `level` on at tree node `node`.
@@ -6201,7 +6212,9 @@ pub const BLEND_NODES: usize = (1 << MAX_BLEND) - 1;
 /// ([`super::Eval::row_blend`]): functions `which[..count]` are blended, the
 /// weight of the `+1` side of level `l` at tree node `n` is `weights[n]`
 /// (the root is node 0; the `-1` child of node `n` is `2n + 1`, the `+1`
-/// child `2n + 2`), and `modes` are the frozen modes of the others.
+/// child `2n + 2`), and `modes` are the true signs of the others at the row
+/// (not the step's frozen modes: the row's state may lie across a surface
+/// from the step's).
 /// `count == 0`: nothing is on its surface, the row has the true signs.
 #[derive(Debug, Clone)]
 pub struct RowBlend {
@@ -6211,7 +6224,8 @@ pub struct RowBlend {
     pub which: [usize; MAX_BLEND],
     /// The tree of weights of the `+1` sides.
     pub weights: [f64; BLEND_NODES],
-    /// The modes of the step (the blended ones are 0).
+    /// The modes of the row: 0 for the blended functions (and any other
+    /// the step holds), the sign at the row for the rest.
     pub modes: Vec<i8>,
 }
 

@@ -211,7 +211,18 @@ impl Eval {
         self.stats.rhs_evals = counted;
         blend.count = self.filippov.count;
         blend.which = self.filippov.which;
-        blend.modes.copy_from_slice(&self.modes);
+        // The functions not blended read their true signs at the row, as a
+        // row with no blend does: the dense output may carry the state
+        // across a surface the step's frozen mode is on the other side of
+        // (a pressure noise of 1e-11 Pa about 0), and that mode's law read
+        // there can be undefined (`abs(e)` as `e < 0` under a square root).
+        for (m, (&step, &g)) in blend
+            .modes
+            .iter_mut()
+            .zip(self.modes.iter().zip(&self.filippov.g0))
+        {
+            *m = if step == 0 { 0 } else { events::sign(g) };
+        }
     }
 
     /// The weights of the blend from `level` on at tree node `node`.

@@ -280,7 +280,9 @@ pub const BLEND_NODES: usize = (1 << MAX_BLEND) - 1;
 /// ([`super::Eval::row_blend`]): functions `which[..count]` are blended, the
 /// weight of the `+1` side of level `l` at tree node `n` is `weights[n]`
 /// (the root is node 0; the `-1` child of node `n` is `2n + 1`, the `+1`
-/// child `2n + 2`), and `modes` are the frozen modes of the others.
+/// child `2n + 2`), and `modes` are the true signs of the others at the row
+/// (not the step's frozen modes: the row's state may lie across a surface
+/// from the step's).
 /// `count == 0`: nothing is on its surface, the row has the true signs.
 #[derive(Debug, Clone)]
 pub struct RowBlend {
@@ -290,7 +292,8 @@ pub struct RowBlend {
     pub which: [usize; MAX_BLEND],
     /// The tree of weights of the `+1` sides.
     pub weights: [f64; BLEND_NODES],
-    /// The modes of the step (the blended ones are 0).
+    /// The modes of the row: 0 for the blended functions (and any other
+    /// the step holds), the sign at the row for the rest.
     pub modes: Vec<i8>,
 }
 
