@@ -193,7 +193,7 @@ fn shared(
         names[names.len() - 1]
     ))
     .with_help(format!(
-        "declare the magnitude they reach once, beside the element's declaration (in its submodel, for every instance): `init {} = 0 nominal V`",
+        "declare the magnitude they reach once, beside the element's declaration (in its submodel, for every instance): `init {} = 0 nominal V`, with V their typical size",
         common_suffix(&names)
     ))
 }
@@ -253,7 +253,7 @@ fn uncontrolled(s: &StateVar, a: f64, p: f64) -> Diagnostic {
     .with_note("bgc found no scale for it before the run: not declared, zero at the start, and at rest there")
     .with_note("the values written for it, and for what is computed from it, may be wrong in every digit")
     .with_help(format!(
-        "declare the magnitude it reaches: `init {} = 0 nominal V` (its values here are not to be trusted for V)",
+        "declare the magnitude it reaches: `init {} = 0 nominal V`, with V its typical size (in its own unit, or with one: `nominal 2 [bar]`); this run's values cannot tell it",
         s.name
     ))
 }
