@@ -259,6 +259,7 @@ fn every_solver_matches_the_exact_solution_of_every_linear_model() {
                     "orifice_tank",
                     "check_valve_cylinder",
                     "rectifier",
+                    "meter_in",
                 ]
                 .contains(&name.as_str()),
                 "{name}: {why}"

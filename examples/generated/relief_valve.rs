@@ -403,6 +403,7 @@ pub struct Params {
 
 impl Default for Params {
     /// The model's values.
+    #[allow(clippy::approx_constant, clippy::excessive_precision)]
     fn default() -> Params {
         Params {
             rho: 870.0,

@@ -490,6 +490,7 @@ fn emit_defaults_and_values(w: &mut Writer, l: &Layout) {
     w.line("");
     w.open("impl Default for Params {");
     w.doc("The model's values.");
+    w.line("#[allow(clippy::approx_constant, clippy::excessive_precision)]");
     w.open("fn default() -> Params {");
     w.open("Params {");
     for (i, _) in defs.params.iter().enumerate() {
