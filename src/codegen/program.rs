@@ -5,11 +5,14 @@
 //! evaluation), the optional `main` that prints `bgc sim`'s CSV, and the
 //! runtime modules pasted verbatim (`runtime`, `solver`).
 
+use crate::equations::ir::NodeId;
+use crate::equations::tape::Tape;
 use crate::graph::expr::{Expr, ParamId};
 use crate::runtime::solver::Method;
 
 use super::expr;
 use super::model::Layout;
+use super::tape::{self as tape_code, Job};
 use super::writer::Writer;
 
 /// `ModelError` and, for models with algebraic loops, `LoopFailure`.
@@ -219,6 +222,7 @@ pub fn emit_ode_system(w: &mut Writer, l: &Layout) {
     w.line("&self.time_events");
     w.close("}");
     emit_input_step_limit(w, l);
+    emit_varying_step_limit(w, l);
     if !eq.stops.is_empty() {
         w.open("fn stop(&mut self, t: f64, x: &[f64]) -> bool {");
         w.line("Model::stop(self, t, x)");
@@ -249,15 +253,19 @@ pub fn emit_ode_system(w: &mut Writer, l: &Layout) {
     w.close("}");
 }
 
-/// `input_step_limit` when the model has periodic inputs (else the trait's
-/// default, no limit): the runtime's rule on the rates of
-/// `Equations::periodic`, for the parameter values.
+/// `input_step_limit` when the model has periodic inputs of constant rate
+/// (else the trait's default, no limit): the runtime's rule on their rates
+/// (of `Equations::periodic`), for the parameter values.
 fn emit_input_step_limit(w: &mut Writer, l: &Layout) {
     let periodic = &l.input.equations.periodic;
-    if periodic.is_empty() {
+    let rates: Vec<String> = periodic
+        .iter()
+        .filter(|p| !p.varies)
+        .map(|p| l.consts.operand(p.rate))
+        .collect();
+    if rates.is_empty() {
         return;
     }
-    let rates: Vec<String> = periodic.iter().map(|p| l.consts.operand(p.rate)).collect();
     w.open("fn input_step_limit(&self) -> f64 {");
     if rates.iter().any(|t| t.contains("p.")) {
         w.line("let p = &self.values;");
@@ -269,6 +277,52 @@ fn emit_input_step_limit(w: &mut Writer, l: &Layout) {
         "runtime::model::input_step_limit(&[{}])",
         rates.join(", ")
     ));
+    w.close("}");
+}
+
+/// `has_varying_inputs` and `varying_step_limit` when the model has
+/// periodic inputs whose rate changes in time (else the trait's defaults):
+/// their rates at `t` from the tape the interpreter runs (true signs, no
+/// state), under the runtime's rule.
+fn emit_varying_step_limit(w: &mut Writer, l: &Layout) {
+    let eq = l.input.equations;
+    let roots: Vec<NodeId> = eq
+        .periodic
+        .iter()
+        .filter(|p| p.varies)
+        .map(|p| p.rate)
+        .collect();
+    if roots.is_empty() {
+        return;
+    }
+    // The instructions do not depend on the parameter values (see `Layout`).
+    let tape = Tape::compile(eq, &vec![0.0; eq.definitions.params.len()], &roots, false);
+    let mut body = Writer::new();
+    let job = Job {
+        tape: &tape,
+        dest: &|i| format!("rates[{i}]"),
+        note: &|i| format!("the angular rate of varying input {i} [rad/s]"),
+        guess: "",
+        skip_constant_roots: false,
+    };
+    let uses = tape_code::emit(&mut body, eq, &l.consts, &job);
+    w.open("fn has_varying_inputs(&self) -> bool {");
+    w.line("true");
+    w.close("}");
+    w.line("#[allow(clippy::approx_constant, clippy::eq_op, clippy::excessive_precision)]");
+    w.open("fn varying_step_limit(&mut self, t: f64) -> f64 {");
+    if !uses.t {
+        w.line("let _ = t;");
+    }
+    if uses.p {
+        w.line("let p = &self.values;");
+    }
+    if uses.c {
+        w.line("let c = &*self.c;");
+    }
+    w.line(format!("let mut rates = [0.0; {}];", roots.len()));
+    w.append(body);
+    w.line("runtime::model::input_step_limit(&rates)");
     w.close("}");
 }
 

@@ -84,8 +84,9 @@ pub struct Equations {
     /// The `stop when` conditions: truth values, with the true signs.
     pub stops: Vec<StopCondition>,
     /// The periodic functions of time the solver evaluates (`sin`, `cos`,
-    /// `tan` of a linear function of time), with their angular rates, which
-    /// bound the step (see `periods`).
+    /// `tan` of a function of time and parameters), with their angular
+    /// rates, which bound the step (see `periods`): those of constant rate
+    /// first, then those whose rate changes in time (`Periodic::varies`).
     pub periodic: Vec<Periodic>,
     /// What this stage did beyond the textbook procedure (loops torn,
     /// derivative causality solved), for `bgc check`.

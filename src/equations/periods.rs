@@ -1,20 +1,25 @@
 //! The periodic inputs of a model: every `sin`, `cos` or `tan` whose
-//! argument is a linear function of time and parameters (`sin(w*t)`,
-//! `cos(2*pi*f*(t - t0))`), found in what the solver evaluates, and the
-//! angular rate of each, `d arg/dt`, as a constant node. Only what the
-//! steps evaluate counts (the derivatives, switching functions and `stop
-//! when` conditions): an output is evaluated exactly at its rows.
+//! argument is a function of time and parameters alone (`sin(w*t)`,
+//! `cos(2*pi*f*(t - t0))`, a chirp `sin(k*t^2)`, an FM source `sin(w*t +
+//! b*sin(wm*t))`), found in what the solver evaluates, and the angular
+//! rate of each, `d arg/dt`, as a node: a constant node when the argument
+//! is linear in time, else a node of time and parameters (the input
+//! *varies*). Only what the steps evaluate counts (the derivatives,
+//! switching functions and `stop when` conditions): an output is evaluated
+//! exactly at its rows.
 //!
 //! Why: a step longer than such an input's period can step over a whole
 //! feature of it with no stage inside, and no error estimate sees what no
 //! stage sampled: a diode conducting near the crests of a sine, a square
 //! wave `if sin(w*t) > 0 { V } else { -V }` whose two sign changes fall in
 //! one step. The rates bound the step
-//! (`crate::runtime::model::input_step_limit`).
+//! (`crate::runtime::model::input_step_limit`): the constant ones once for
+//! the run, the varying ones at both ends of every step (the driver's
+//! `OdeSystem::varying_step_limit`), since a chirp's step grows while its
+//! frequency is low.
 //!
 //! An argument that also depends on a state (`sin(theta)` of a pendulum)
-//! is the solver's to follow, as any state; one whose rate changes in time
-//! (`sin(k*t^2)`) is not bounded here (docs/language.md, Limitations).
+//! is the solver's to follow, as any state.
 
 use super::ir::{Fn1, Ir, NodeId, Op};
 use super::jacobian::Diff;
@@ -23,8 +28,12 @@ use super::jacobian::Diff;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Periodic {
     /// Its angular rate \[rad/s\], `d arg/dt` (doubled for `tan`): a
-    /// constant node.
+    /// constant node unless `varies`, else a node of time and parameters
+    /// (no state, no loop unknown).
     pub rate: NodeId,
+    /// Whether the rate changes in time (the argument is not linear in
+    /// time).
+    pub varies: bool,
     /// Where the `sin`, `cos` or `tan` comes from (an index into
     /// [`Ir::origins`]), for messages.
     pub origin: Option<u32>,
@@ -34,8 +43,9 @@ pub struct Periodic {
 /// nodes `roots` (the derivatives and stop conditions) and the switching
 /// functions use, through the loops they solve (a tear used brings in its
 /// residual, `residuals[t]`: a diode bridge's mains are read only inside its
-/// loop): one constant node per
-/// distinct argument, `d arg/dt`, doubled for `tan` (whose period is `pi`).
+/// loop): one node per distinct rate, `d arg/dt`, doubled for `tan` (whose
+/// period is `pi`). Those of constant rate come first, in the order found
+/// (the compiled model's constant rates are that prefix).
 pub(super) fn angular_rates(ir: &mut Ir, roots: &[NodeId], residuals: &[NodeId]) -> Vec<Periodic> {
     let mut all: Vec<NodeId> = roots.to_vec();
     all.extend(ir.switches.iter().map(|s| s.g));
@@ -79,9 +89,6 @@ pub(super) fn angular_rates(ir: &mut Ir, roots: &[NodeId], residuals: &[NodeId])
         let Some(&(_, slope)) = grad.first() else {
             continue;
         };
-        if !ir.node(slope).flags.constant {
-            continue;
-        }
         let rate = match f {
             Fn1::Tan => {
                 let two = ir.num(2.0);
@@ -90,9 +97,16 @@ pub(super) fn angular_rates(ir: &mut Ir, roots: &[NodeId], residuals: &[NodeId])
             _ => slope,
         };
         if rates.iter().all(|p| p.rate != rate) {
-            rates.push(Periodic { rate, origin });
+            let varies = !ir.node(rate).flags.constant;
+            rates.push(Periodic {
+                rate,
+                varies,
+                origin,
+            });
         }
     }
+    // Stable: the constant rates keep the order they were found in.
+    rates.sort_by_key(|p| p.varies);
     rates
 }
 

@@ -229,9 +229,9 @@ pub struct Model {
     /// The times known in advance at which a switching function changes
     /// sign (`g = t - c`) or a time table crosses a breakpoint \[s\].
     pub time_events: Vec<f64>,
-    /// The angular rate of each of [`super::Equations::periodic`] for these
-    /// parameter values \[rad/s\]; the step they allow is
-    /// [`OdeSystem::input_step_limit`].
+    /// The angular rate of each of [`super::Equations::periodic`] whose
+    /// rate is constant (their prefix) for these parameter values
+    /// \[rad/s\]; the step they allow is [`OdeSystem::input_step_limit`].
     pub periodic_rates: Vec<f64>,
     /// `(row, col)` of each Jacobian nonzero.
     pub jac_positions: Vec<(usize, usize)>,
@@ -247,6 +247,11 @@ pub struct Model {
     bond_tape: Tape,
     /// The `stop when` conditions, with the true signs.
     stop_tape: Tape,
+    /// The rates of the periodic inputs that vary (`Periodic::varies`),
+    /// with the true signs, and their values at the last time asked
+    /// ([`OdeSystem::varying_step_limit`]).
+    varying_tape: Tape,
+    varying_rates: Vec<f64>,
     origins: Origins,
     modes_scratch: Vec<i8>,
 }
@@ -308,6 +313,12 @@ impl Equations {
         let output_roots: Vec<_> = self.outputs.iter().map(|o| o.value).collect();
         let bond_roots: Vec<_> = self.bonds.iter().flat_map(|b| [b.effort, b.flow]).collect();
         let stop_roots: Vec<_> = self.stops.iter().map(|s| s.condition).collect();
+        let varying_roots: Vec<_> = self
+            .periodic
+            .iter()
+            .filter(|p| p.varies)
+            .map(|p| p.rate)
+            .collect();
         Ok(Model {
             n_states: self.states.len(),
             n_switches: self.ir.switches.len(),
@@ -340,6 +351,8 @@ impl Equations {
             ),
             bond_tape: Tape::compile(self, params, &bond_roots, false),
             stop_tape: Tape::compile(self, params, &stop_roots, false),
+            varying_tape: Tape::compile(self, params, &varying_roots, false),
+            varying_rates: vec![0.0; varying_roots.len()],
             origins: self.origins(),
             modes_scratch: vec![0; self.ir.switches.len()],
         })
@@ -456,12 +469,18 @@ impl Equations {
         time_events
     }
 
-    /// The angular rates of [`super::Equations::periodic`] for `params`.
+    /// The angular rates of [`super::Equations::periodic`] of constant
+    /// rate for `params`.
     fn periodic_rates(&self, params: &[f64]) -> Vec<f64> {
-        if self.periodic.is_empty() {
+        let roots: Vec<NodeId> = self
+            .periodic
+            .iter()
+            .filter(|p| !p.varies)
+            .map(|p| p.rate)
+            .collect();
+        if roots.is_empty() {
             return Vec::new();
         }
-        let roots: Vec<NodeId> = self.periodic.iter().map(|p| p.rate).collect();
         let mut tape = Tape::compile(self, params, &roots, false);
         tape.run(0.0, &vec![0.0; self.states.len()], &[]);
         (0..roots.len()).map(|k| tape.root(k)).collect()
@@ -657,6 +676,19 @@ impl OdeSystem for Model {
     }
     fn input_step_limit(&self) -> f64 {
         input_step_limit(&self.periodic_rates)
+    }
+
+    fn has_varying_inputs(&self) -> bool {
+        !self.varying_rates.is_empty()
+    }
+
+    /// The rates read no state (`periods`), so the tape runs without one.
+    fn varying_step_limit(&mut self, t: f64) -> f64 {
+        self.varying_tape.run(t, &[], &[]);
+        for (k, r) in self.varying_rates.iter_mut().enumerate() {
+            *r = self.varying_tape.root(k);
+        }
+        input_step_limit(&self.varying_rates)
     }
 
     fn stop(&mut self, t: f64, x: &[f64]) -> bool {

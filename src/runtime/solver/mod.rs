@@ -68,6 +68,20 @@ pub trait OdeSystem {
     fn input_step_limit(&self) -> f64 {
         f64::INFINITY
     }
+    /// Whether the model has periodic inputs whose rate changes in time
+    /// (a chirp `sin(k*t^2)`): then the driver asks
+    /// [`OdeSystem::varying_step_limit`] at both ends of every step.
+    /// Default: none.
+    fn has_varying_inputs(&self) -> bool {
+        false
+    }
+    /// The longest step the periodic inputs whose rate changes in time
+    /// allow at time `t` (`runtime::model::input_step_limit` of their
+    /// rates at `t`). The driver bounds a step from `t` of size `h` by
+    /// this at `t` and at `t + h`. Default: no limit.
+    fn varying_step_limit(&mut self, _t: f64) -> f64 {
+        f64::INFINITY
+    }
     /// Whether the run must end at `(t, x)`: a terminal condition holds
     /// (with the true signs, like [`OdeSystem::switches`]). The driver asks
     /// at the start, after every step and at every event, and locates the

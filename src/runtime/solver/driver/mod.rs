@@ -81,6 +81,9 @@ pub struct Integrator {
     span: f64,
     te_idx: usize,
     stopped: bool,
+    /// The system has periodic inputs whose rate changes in time: every
+    /// step is bounded by [`OdeSystem::varying_step_limit`] at both ends.
+    varying: bool,
 }
 
 fn invalid(what: &'static str, t: f64, x: &[f64]) -> SolverError {
@@ -285,6 +288,7 @@ impl Integrator {
             span,
             te_idx: 0,
             stopped: false,
+            varying: sys.has_varying_inputs(),
         })
     }
 

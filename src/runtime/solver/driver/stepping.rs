@@ -174,6 +174,9 @@ impl Integrator {
             }
         }
         self.h = self.h.min(self.opts.h_max);
+        if self.varying {
+            self.h = self.varying_bound(sys, self.h);
+        }
         if self.h.is_nan() || self.h < h_min {
             let first = if fails.h_first.is_nan() {
                 h_min
@@ -186,6 +189,19 @@ impl Integrator {
             return Ok(false);
         }
         Ok(true)
+    }
+
+    /// The step `h` from `t()` bounded by the periodic inputs whose rate
+    /// changes in time: at most their bound at `t()`, then at most their
+    /// bound at the end of the step so bounded. The two ends' bound is the
+    /// bound of the whole step wherever the rate is monotone over it (a
+    /// sweep: the step then ends where the rate is no higher than at the
+    /// end first tried, so its bound holds there too); it costs two
+    /// evaluations of the rates and no attempt, where cutting a step
+    /// after it was taken would throw an attempt away.
+    fn varying_bound<S: OdeSystem + ?Sized>(&self, sys: &mut S, h: f64) -> f64 {
+        let h = h.min(sys.varying_step_limit(self.t));
+        h.min(sys.varying_step_limit(self.t + h))
     }
 
     /// The first step size of a fresh start towards `t_lim`: `h0` when it
