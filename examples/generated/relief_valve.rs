@@ -4947,6 +4947,9 @@ impl Integrator {
             }
         }
         self.h = self.h.min(self.opts.h_max);
+        if self.varying {
+            self.h = self.varying_bound(sys, self.h);
+        }
         if self.h.is_nan() || self.h < h_min {
             let first = if fails.h_first.is_nan() {
                 h_min
@@ -4959,6 +4962,19 @@ impl Integrator {
             return Ok(false);
         }
         Ok(true)
+    }
+
+    /// The step `h` from `t()` bounded by the periodic inputs whose rate
+    /// changes in time: at most their bound at `t()`, then at most their
+    /// bound at the end of the step so bounded. The two ends' bound is the
+    /// bound of the whole step wherever the rate is monotone over it (a
+    /// sweep: the step then ends where the rate is no higher than at the
+    /// end first tried, so its bound holds there too); it costs two
+    /// evaluations of the rates and no attempt, where cutting a step
+    /// after it was taken would throw an attempt away.
+    fn varying_bound<S: OdeSystem + ?Sized>(&self, sys: &mut S, h: f64) -> f64 {
+        let h = h.min(sys.varying_step_limit(self.t));
+        h.min(sys.varying_step_limit(self.t + h))
     }
 
     /// The first step size of a fresh start towards `t_lim`: `h0` when it
@@ -5232,6 +5248,9 @@ pub struct Integrator {
     span: f64,
     te_idx: usize,
     stopped: bool,
+    /// The system has periodic inputs whose rate changes in time: every
+    /// step is bounded by [`OdeSystem::varying_step_limit`] at both ends.
+    varying: bool,
 }
 
 fn invalid(what: &'static str, t: f64, x: &[f64]) -> SolverError {
@@ -5436,6 +5455,7 @@ impl Integrator {
             span,
             te_idx: 0,
             stopped: false,
+            varying: sys.has_varying_inputs(),
         })
     }
 
@@ -9418,6 +9438,20 @@ pub trait OdeSystem {
     /// (`runtime::model::input_step_limit`); the run takes the smaller of
     /// it and `max_step`. Default: no limit.
     fn input_step_limit(&self) -> f64 {
+        f64::INFINITY
+    }
+    /// Whether the model has periodic inputs whose rate changes in time
+    /// (a chirp `sin(k*t^2)`): then the driver asks
+    /// [`OdeSystem::varying_step_limit`] at both ends of every step.
+    /// Default: none.
+    fn has_varying_inputs(&self) -> bool {
+        false
+    }
+    /// The longest step the periodic inputs whose rate changes in time
+    /// allow at time `t` (`runtime::model::input_step_limit` of their
+    /// rates at `t`). The driver bounds a step from `t` of size `h` by
+    /// this at `t` and at `t + h`. Default: no limit.
+    fn varying_step_limit(&mut self, _t: f64) -> f64 {
         f64::INFINITY
     }
     /// Whether the run must end at `(t, x)`: a terminal condition holds
