@@ -10,7 +10,8 @@
 //! diode bridge stopped with E0040, and every `_ln` model too. The `_mix`
 //! models mix both forms; with the clamped coil, the ladder and the Zener
 //! regulator (a law of two exponentials) they are loops of two to four
-//! unknowns through exponentials. The `oring` models of two unknowns and
+//! unknowns through exponentials; the `_pow` models write an exponential
+//! as a power of a constant (`10^(e/V10)`, `2^(e/V2f)`). The `oring` models of two unknowns and
 //! the clamped coil stopped (E0040 at t = 0, NaN at the second opening of
 //! the switch) until the limited iteration (`newton::limited`, each `exp`
 //! replaced by its tangent at a limited point) followed a failed damped
@@ -257,9 +258,19 @@ fn a_diode_and_a_switch_in_a_loop_are_solved_at_every_row() {
 /// and bisection. With one diode in `ln` form or both, it has two unknowns
 /// (a diode's voltage and the load's) and stopped with E0040 at t = 0 until
 /// the limited iteration (`newton::limited`) took over from the damped one.
+/// With a diode written as a power of 10 or 2 of its voltage (`Is*(10^(e/V10)
+/// - 1)`, and its `log10` form, which is solved through that power), the
+/// `_pow` models stopped the same way until the limited iteration limited
+/// such a power as the exponential it is (`newton::limited_pow`).
 #[test]
 fn two_supplies_ored_by_diodes_feed_the_load_from_the_higher() {
-    for name in ["oring_exp", "oring_ln", "oring_mix"] {
+    for name in [
+        "oring_exp",
+        "oring_ln",
+        "oring_mix",
+        "oring_pow",
+        "oring_pow2",
+    ] {
         let run = Run::of(name, 0.04);
         let v2 = |t: f64| 11.0 + 2.0 * (2.0 * PI * 50.0 * t).sin();
         // Kirchhoff's law at the load with the laws as written, and with

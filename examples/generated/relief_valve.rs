@@ -2927,7 +2927,7 @@ pub mod newton {
 //! code (which pastes this file) both call [`newton`], so the iteration and
 //! its constants are written once.
 
-use super::kernels::max_abs;
+use super::kernels::{max_abs, pow};
 use super::lu::{dense_factor, dense_solve};
 
 /// Most Newton iterations for a nonlinear algebraic loop.
@@ -2959,9 +2959,10 @@ pub enum Pass {
     /// results); the residuals need not be written.
     Final,
     /// The Jacobian (and residuals, which are not read) with each
-    /// exponential of the body evaluated by [`limited_exp`] in this pass: it
-    /// moves the exponential's linearization point towards its argument
-    /// and returns the slope there.
+    /// exponential of the body evaluated by [`limited_exp`] in this pass
+    /// (a power of a constant base by [`limited_pow`]): it moves the
+    /// exponential's linearization point towards its argument and returns
+    /// the slope there.
     LimitedJacobian,
     /// The residuals with each exponential evaluated by [`limited_exp`] in
     /// this pass: its tangent at the point of the last
@@ -3013,8 +3014,10 @@ pub const fn work_len(k: usize) -> usize {
 /// `body(u, residuals, jacobian, pass, exps)` evaluates the loop at `u`,
 /// writing what [`Pass`] asks for; in the limited passes each exponential
 /// `j` of the body (in the body's order) is `limited_exp(pass, argument,
-/// &mut exps[2 * j..2 * j + 2])`. `exps` holds two values per exponential
-/// of the body (empty when it has none: the limited iteration is skipped).
+/// &mut exps[2 * j..2 * j + 2])`, or for a power whose base the loop does
+/// not change `limited_pow(pass, base, exponent, ..)` on the same slice.
+/// `exps` holds two values per exponential of the body (empty when it has
+/// none: the limited iteration is skipped).
 /// On return the last call of `body` was at the final `u` (with
 /// [`Pass::Final`], or [`Pass::Newton`] when the residual was zero).
 /// `work` holds [`work_len`]`(k)` values and `piv` `k`.
@@ -3212,9 +3215,33 @@ pub fn limited_exp(pass: Pass, a: f64, point: &mut [f64]) -> f64 {
     }
 }
 
+/// A power `a^b` of a loop body whose base `a` the loop does not change
+/// (`10^(e/V10)`, `2^(f/f0)`: an exponential of the unknown exponent), in
+/// any pass: in a limited pass, `exp(b ln a)` by [`limited_exp`] on the
+/// argument `b ln a`, so its tangent and its limited point are those of
+/// the exponential it is; otherwise `pow(a, b)`, as the tape and emitted
+/// code compute it in every other pass. A base that is not positive has no
+/// such exponential: it gives `pow(a, b)` in every pass, its point held
+/// where it counts as not limited. The Jacobian's entry of such a power is
+/// `a^b ln a` times the exponent's derivative, the power's own value times
+/// a constant, so in [`Pass::LimitedJacobian`] it is the tangent's slope,
+/// as for an `exp`.
+pub fn limited_pow(pass: Pass, a: f64, b: f64, point: &mut [f64]) -> f64 {
+    if !pass.is_limited() {
+        return pow(a, b);
+    }
+    if a > 0.0 {
+        limited_exp(pass, b * a.ln(), point)
+    } else {
+        point.fill(0.0);
+        pow(a, b)
+    }
+}
+
 /// The limited iteration, for a loop whose damped iteration failed: each
-/// exponential of the body is replaced by its tangent at a point that
-/// follows its argument but rises at most `ln(1 + rise)` above the last
+/// exponential of the body (an `exp`, or a power of a constant base) is
+/// replaced by its tangent at a point that follows its argument but rises
+/// at most `ln(1 + rise)` above the last
 /// point when the argument rises more than [`EXP_RISE`] (see
 /// [`limited_exp`]; the points start at 0), and the tangent system is
 /// solved by a full Newton step. This is what circuit simulators do with

@@ -393,9 +393,9 @@ fn emit_loop(
     w.line(format!("let mut u = [{}];", guesses.join(", ")));
     w.line(format!("let mut work = [0.0; newton::work_len({k})];"));
     w.line(format!("let mut piv = [0usize; {k}];"));
-    w.line(format!("let mut exps = [0.0; {}];", 2 * lp.exps));
+    w.line(format!("let mut exps = [0.0; {}];", 2 * lp.exps.len()));
     // The body reads `exps` only in its limited branch (see `emit_loop_body`).
-    let exps = if !lp.linear && lp.exps > 0 {
+    let exps = if !lp.linear && !lp.exps.is_empty() {
         "exps"
     } else {
         "_exps"
@@ -435,29 +435,35 @@ fn emit_loop(
 /// The statements of a loop's body inside its Newton closure: all of them,
 /// or for a trial point of a nonlinear loop's line search only those the
 /// residuals read (the rest is computed at the next Newton or final pass),
-/// or in a limited pass all of them with the exponentials by
-/// `newton::limited_exp` (as the tape's `exec_limited`).
+/// or in a limited pass all of them with the exponentials
+/// ([`TapeLoop::exps`]) by `newton::limited_exp` or `newton::limited_pow`
+/// (as the tape's `exec_limited`).
 fn emit_loop_body(w: &mut Writer, consts: &Constants, tape: &Tape, lp: &TapeLoop, uses: &mut Uses) {
     let node = |r: Reg| tape.node_of_reg[r as usize];
     let operand = |r: Reg| consts.operand(node(r));
     let body_lines = |w: &mut Writer, body: &[&Instr], uses: Option<&mut Uses>, limited: bool| {
         let mut uses = uses;
-        let mut exps = 0;
-        for instr in body {
+        let mut exps = lp.exps.iter().enumerate().peekable();
+        for (i, instr) in body.iter().enumerate() {
             let dst = instr.dst().expect("a plain instruction");
             if let Some(uses) = uses.as_deref_mut() {
                 note_instr(instr, tape, consts, uses);
             }
-            let expr = match **instr {
-                Instr::Call1 { f: Fn1::Exp, a, .. } if limited => {
-                    exps += 1;
-                    format!(
-                        "newton::limited_exp(pass, {}, &mut exps[{}..{}])",
-                        operand(a),
-                        2 * exps - 2,
-                        2 * exps
-                    )
-                }
+            let exp = exps.next_if(|(_, &at)| limited && at as usize == i);
+            let expr = match (exp, **instr) {
+                (Some((j, _)), Instr::Call1 { a, .. }) => format!(
+                    "newton::limited_exp(pass, {}, &mut exps[{}..{}])",
+                    operand(a),
+                    2 * j,
+                    2 * j + 2
+                ),
+                (Some((j, _)), Instr::Pow { a, b, .. }) => format!(
+                    "newton::limited_pow(pass, {}, {}, &mut exps[{}..{}])",
+                    operand(a),
+                    operand(b),
+                    2 * j,
+                    2 * j + 2
+                ),
                 _ => instr_expr(instr, &operand),
             };
             w.line(format!("{} = {expr};", var(node(dst))));
@@ -482,7 +488,7 @@ fn emit_loop_body(w: &mut Writer, consts: &Constants, tape: &Tape, lp: &TapeLoop
         trial.reverse();
         w.open("if pass == newton::Pass::Trial {");
         body_lines(w, &trial, None, false);
-        if lp.exps > 0 {
+        if !lp.exps.is_empty() {
             w.reopen("} else if pass.is_limited() {");
             body_lines(w, &all, None, true);
         }

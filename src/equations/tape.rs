@@ -22,7 +22,7 @@ use super::Equations;
 use crate::graph::Table;
 use crate::runtime::kernels::{abs_in, max_in, min_in, pow, sign, truth};
 use crate::runtime::lu::{dense_factor, dense_solve};
-use crate::runtime::newton::{limited_exp, newton, work_len, Pass};
+use crate::runtime::newton::{limited_exp, limited_pow, newton, work_len, Pass};
 use std::sync::Arc;
 
 /// A register index.
@@ -255,9 +255,12 @@ pub struct TapeLoop {
     pub linear: bool,
     /// The instructions that depend on the unknowns and feed the residuals or the matrix.
     pub body: Vec<Instr>,
-    /// The number of exponentials (`Call1` of `Fn1::Exp`) in `body`, which
-    /// Newton's limited passes evaluate by [`limited_exp`].
-    pub exps: usize,
+    /// The exponentials of `body`, by index into it, in order: each `exp`
+    /// (`Call1` of `Fn1::Exp`), which Newton's limited passes evaluate by
+    /// [`limited_exp`], and each `Pow` whose base the body does not write
+    /// (`10^(e/V10)`: the exponential of an unknown exponent), evaluated
+    /// by [`limited_pow`].
+    pub exps: Vec<u32>,
     /// Per sensitivity state, `k` registers of partials `d r_i / d x_s`.
     pub sens_partials: Vec<Reg>,
     /// Per sensitivity state, `k` registers for `d tear_j / d x_s`.
@@ -340,7 +343,7 @@ impl Tape {
         let bad_constant = plan.fold_constants(params, &mut regs, &tables);
         let (instrs, loops) = plan.emit();
         let k = eq.loops.iter().map(|l| l.tears.len()).max().unwrap_or(0);
-        let exps = loops.iter().map(|l| l.exps).max().unwrap_or(0);
+        let exps = loops.iter().map(|l| l.exps.len()).max().unwrap_or(0);
         Tape {
             instrs,
             loops,
@@ -782,12 +785,12 @@ fn exec_all(
     }
 }
 
-/// Executes a loop body in one of Newton's limited passes: each
-/// exponential `j` (in the body's order) by [`limited_exp`] with
-/// `exps[2j..2j + 2]`, the rest as [`exec_one`] does.
+/// Executes a loop body in one of Newton's limited passes: its
+/// exponential `j` ([`TapeLoop::exps`]) by [`limited_exp`] or
+/// [`limited_pow`] with `exps[2j..2j + 2]`, the rest as [`exec_one`] does.
 #[allow(clippy::too_many_arguments)]
 fn exec_limited(
-    body: &[Instr],
+    lp: &TapeLoop,
     r: &mut [f64],
     t: f64,
     x: &[f64],
@@ -796,18 +799,20 @@ fn exec_limited(
     pass: Pass,
     exps: &mut [f64],
 ) {
-    let mut points = exps.chunks_mut(2);
-    for instr in body {
+    let mut points = lp.exps.iter().zip(exps.chunks_mut(2)).peekable();
+    for (i, instr) in lp.body.iter().enumerate() {
+        let Some((_, point)) = points.next_if(|(&j, _)| j as usize == i) else {
+            exec_one(instr, r, t, x, modes, tables);
+            continue;
+        };
         match *instr {
-            Instr::Call1 {
-                dst,
-                f: Fn1::Exp,
-                a,
-            } => {
-                let point = points.next().expect("two values per exponential");
+            Instr::Call1 { dst, a, .. } => {
                 r[dst as usize] = limited_exp(pass, r[a as usize], point);
             }
-            _ => exec_one(instr, r, t, x, modes, tables),
+            Instr::Pow { dst, a, b } => {
+                r[dst as usize] = limited_pow(pass, r[a as usize], r[b as usize], point);
+            }
+            _ => unreachable!("an exponential is an exp or a power"),
         }
     }
 }
@@ -834,13 +839,13 @@ fn solve_loop(
         lp.linear,
         &mut s.work,
         &mut s.piv,
-        &mut s.exps[..2 * lp.exps],
+        &mut s.exps[..2 * lp.exps.len()],
         |u, res, jac, pass, exps| {
             for (&tr, &uj) in lp.tears.iter().zip(u) {
                 r[tr as usize] = uj;
             }
             if pass.is_limited() {
-                exec_limited(&lp.body, r, t, x, modes, tables, pass, exps);
+                exec_limited(lp, r, t, x, modes, tables, pass, exps);
             } else {
                 exec_all(&lp.body, r, t, x, modes, tables);
             }
@@ -864,6 +869,37 @@ fn solve_loop(
         singular: f.singular,
         stuck: f.stuck,
     })
+}
+
+/// The exponentials of a loop body, by index into it ([`TapeLoop::exps`]):
+/// each `exp`, and each power whose base is neither an unknown (in
+/// `tears`) nor written by the body. The body is what depends on the
+/// unknowns, so such a power's exponent depends on them and its base is
+/// a constant of the solve: `10^(e/V10)` is `exp(e/V10 * ln 10)`.
+fn exponentials(body: &[Instr], tears: &[Reg]) -> Vec<u32> {
+    let written = body.iter().filter_map(Instr::dst);
+    let n = written
+        .chain(tears.iter().copied())
+        .max()
+        .map_or(0, |r| r as usize + 1);
+    let mut varies = vec![false; n];
+    for &t in tears {
+        varies[t as usize] = true;
+    }
+    let mut exps = Vec::new();
+    for (i, instr) in body.iter().enumerate() {
+        match *instr {
+            Instr::Call1 { f: Fn1::Exp, .. } => exps.push(i as u32),
+            Instr::Pow { a, .. } if !varies.get(a as usize).copied().unwrap_or(false) => {
+                exps.push(i as u32)
+            }
+            _ => {}
+        }
+        if let Some(d) = instr.dst() {
+            varies[d as usize] = true;
+        }
+    }
+    exps
 }
 
 /// `d tear / d x_s = -A^-1 (d r / d x_s)` at the solved point.
@@ -1103,20 +1139,18 @@ impl Plan<'_> {
             }
             instrs.push(Instr::Sensitivity { index });
         }
+        let tears: Vec<Reg> = lp
+            .tears
+            .iter()
+            .map(|&t| self.sink_reg(tear_node(ir, t)))
+            .collect();
         TapeLoop {
             loop_index: l,
-            tears: lp
-                .tears
-                .iter()
-                .map(|&t| self.sink_reg(tear_node(ir, t)))
-                .collect(),
+            exps: exponentials(&body, &tears),
+            tears,
             residuals: lp.residuals.iter().map(|&r| self.reg(r)).collect(),
             jac: lp.jac.iter().map(|&a| self.reg(a)).collect(),
             linear: lp.linear,
-            exps: body
-                .iter()
-                .filter(|i| matches!(i, Instr::Call1 { f: Fn1::Exp, .. }))
-                .count(),
             body,
             sens_partials,
             sens_out,
