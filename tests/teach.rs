@@ -695,3 +695,59 @@ fn poles_of_the_textbook_models() {
         "{text}"
     );
 }
+
+/// A diode law that a loop solves by iteration, in each written form:
+/// part (b) shows it with the residual the loop drives to zero and the
+/// unknown it iterates on, and that unknown is one of the loop's in part
+/// (c). At the loop's solution, as the compiled model finds it at t = 4
+/// ms and 14 ms, the residual is zero to round-off: part (b) says what
+/// `bgc sim` solves.
+#[test]
+fn a_law_solved_on_a_loop_shows_its_residual_and_unknown() {
+    for (path, expected) in [
+        ("tests/loops/series_exp.bg", 1),
+        ("tests/loops/series_ln.bg", 2),
+        ("tests/loops/oring_mix.bg", 1),
+        ("tests/loops/oring_pow.bg", 1),
+    ] {
+        let mut l = load(path);
+        let solved_for: Vec<String> = l
+            .derivation
+            .loops
+            .iter()
+            .flat_map(|b| &b.relations)
+            .filter_map(|r| r.note.as_deref()?.strip_prefix("solved for "))
+            .map(str::to_string)
+            .collect();
+        for t in [4e-3, 14e-3] {
+            let env = environment(&mut l, t, &[]);
+            let amps = env
+                .iter()
+                .filter(|(k, _)| k.starts_with('f'))
+                .map(|(_, v)| v.abs())
+                .fold(0.0, f64::max);
+            let mut found = 0;
+            for r in l.derivation.laws.iter().flat_map(|b| &b.relations) {
+                let Some(unknown) = r.note.as_deref().and_then(|n| {
+                    n.strip_prefix("iterated on ")?
+                        .strip_suffix(": driven to zero")
+                }) else {
+                    continue;
+                };
+                found += 1;
+                assert!(
+                    solved_for.iter().any(|s| s == unknown),
+                    "{path}: {unknown} is not an unknown of the loop ({solved_for:?})"
+                );
+                assert_eq!(r.sides[0].text(), "0", "{path}");
+                let residual = r.sides[1].eval(&lookup(&env), t);
+                assert!(
+                    residual.abs() <= 1e-9 * amps + 1e-15,
+                    "{path}, t = {t}: {} = {residual} (currents up to {amps} A)",
+                    r.sides[1].text()
+                );
+            }
+            assert_eq!(found, expected, "{path}: laws iterated on");
+        }
+    }
+}

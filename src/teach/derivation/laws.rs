@@ -16,47 +16,79 @@ use std::collections::HashMap;
 
 /// The law of a resistor port in its causal form: as written, solved for
 /// its input in closed form, or as written with the note that it is solved
-/// by Newton iteration.
+/// by Newton iteration. A law that the equations solve by iteration, on a
+/// loop or alone, gets a second relation: the residual driven to zero and
+/// the unknown iterated on, as `bgc sim` solves it (see [`residual`]).
 fn resistor_law(
     graph: &BondGraph,
     causality: &Causality,
     node: NodeIndex,
     b: EdgeIndex,
     law: &crate::graph::PortLaw,
-) -> Relation {
+    relations: &mut Vec<Relation>,
+) {
     let target = law.target == PortVariable::Effort;
     let var = |effort: bool| Term::Sym(names::bond(graph, b, effort));
     let expr = |x| lower::expr(graph, causality, x);
+    let solve = |steps| {
+        let y = own_var(node, law.port, law.target, law.span);
+        invert::apply(steps, y, &mut invert::ExprBuilder { span: law.span })
+    };
     match causality.inverted_law(node, law.port).map(|l| &l.inverse) {
-        None => Relation::new(
-            vec![var(target), expr(&law.value)],
-            Some(if target {
-                "flow in, effort out: as the law is written"
-            } else {
-                "effort in, flow out: as the law is written"
-            }),
-        ),
-        Some(Inverse::Symbolic(steps)) => {
-            let y = own_var(node, law.port, law.target, law.span);
-            let inverse = invert::apply(steps, y, &mut invert::ExprBuilder { span: law.span });
-            Relation::new(
-                vec![var(!target), expr(&inverse)],
+        None => match causality.through_inverse(node, law.port) {
+            None => relations.push(Relation::new(
+                vec![var(target), expr(&law.value)],
                 Some(if target {
-                    "effort in, flow out: the law solved for the flow"
+                    "flow in, effort out: as the law is written"
                 } else {
-                    "flow in, effort out: the law solved for the effort"
+                    "effort in, flow out: as the law is written"
                 }),
-            )
-        }
-        Some(Inverse::Newton) => Relation::new(
-            vec![var(target), expr(&law.value)],
+            )),
+            Some(steps) => {
+                relations.push(Relation::new(
+                    vec![var(target), expr(&law.value)],
+                    Some(if target {
+                        "flow in, effort out: as written, solved on the loop through its inverse"
+                    } else {
+                        "effort in, flow out: as written, solved on the loop through its inverse"
+                    }),
+                ));
+                let inverse = expr(&solve(steps));
+                relations.push(residual(inverse, var(!target), &var(target)));
+            }
+        },
+        Some(Inverse::Symbolic(steps)) => relations.push(Relation::new(
+            vec![var(!target), expr(&solve(steps))],
             Some(if target {
-                "effort in, flow out: solved for the flow by Newton iteration"
+                "effort in, flow out: the law solved for the flow"
             } else {
-                "flow in, effort out: solved for the effort by Newton iteration"
+                "flow in, effort out: the law solved for the effort"
             }),
-        ),
+        )),
+        Some(Inverse::Newton) => {
+            relations.push(Relation::new(
+                vec![var(target), expr(&law.value)],
+                Some(if target {
+                    "effort in, flow out: solved for the flow by Newton iteration"
+                } else {
+                    "flow in, effort out: solved for the effort by Newton iteration"
+                }),
+            ));
+            relations.push(residual(expr(&law.value), var(target), &var(!target)));
+        }
     }
+}
+
+/// `0 = value - known`, the residual of a law that Newton's method drives
+/// to zero by iterating on `unknown`: the law as written less its output
+/// when it is solved for its input (`Inverse::Newton`), or its closed
+/// inverse less its input when a loop solves it through the inverse
+/// (`Causality::through_inverse`). It is the residual of the law's
+/// unknown in part (c) (`equations::derive`'s `inverted_law` and
+/// `law_through_inverse` build the same difference).
+fn residual(value: Term, known: Term, unknown: &Term) -> Relation {
+    let note = format!("iterated on {}: driven to zero", unknown.text());
+    Relation::new(vec![Term::num(0.0), Term::sub(value, known)], Some(&note))
 }
 
 /// The expression of an element's own port variable.
@@ -360,7 +392,7 @@ impl Laws<'_> {
             (ElementKind::C | ElementKind::I, None) => {
                 derivative_law(graph, causality, node, b, law, relations)
             }
-            _ => relations.push(resistor_law(graph, causality, node, b, law)),
+            _ => resistor_law(graph, causality, node, b, law, relations),
         }
     }
 }

@@ -270,10 +270,10 @@ fn loop_block(
         (None, true) => "linear: solved exactly at each evaluation".to_string(),
         (None, false) => "solved by Newton iteration at each evaluation".to_string(),
     };
+    // A law solved through its inverse or for its input is a loop's first
+    // unknown as often as a junction's variable: a loop through more
+    // than the law's own element is named as the loop it is.
     let title = match first.kind {
-        TearKind::Algebraic => {
-            format!("algebraic loop through {} ({how})", l.elements.join(", "))
-        }
         TearKind::Derivative => format!(
             "derivative causality of {} ({how})",
             l.tears
@@ -282,10 +282,13 @@ fn loop_block(
                 .collect::<Vec<_>>()
                 .join(", ")
         ),
-        TearKind::Law => format!(
+        TearKind::Law if l.elements.len() == 1 => format!(
             "the law of {} used in the other causal form ({how})",
-            l.elements.join(", ")
+            l.elements[0]
         ),
+        TearKind::Algebraic | TearKind::Law => {
+            format!("algebraic loop through {} ({how})", l.elements.join(", "))
+        }
     };
     let mut relations: Vec<Relation> = l
         .tears
