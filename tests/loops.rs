@@ -539,3 +539,66 @@ fn the_limited_iteration_solves_the_ored_supplies_from_zero() {
         "{iterations} limited iterations"
     );
 }
+
+/// The runtime's Newton on the two-unknown OR-ing of
+/// `the_limited_iteration_solves_the_ored_supplies_from_zero`, with the 11
+/// V supply's diode written `Is*(10^((v2 - u1)/V10) - 1)` and evaluated
+/// in the limited passes by `newton::limited_pow`: the power is limited as
+/// the exponential it is, so the iteration takes as many limited steps as
+/// with `exp` and ends at the same load voltage (to round-off: `10^x` and
+/// `exp(x ln 10)` differ in the last bits).
+#[test]
+fn a_power_of_ten_is_limited_as_the_exponential_it_is() {
+    use bgc::runtime::newton::{limited_exp, limited_pow, newton, work_len};
+    let (v1, v2, rl) = (12.0, 11.0, 10.0);
+    let v10 = VT * 10f64.ln();
+    let solve = |power: bool| {
+        let mut u = [0.0, 0.0];
+        let mut work = [0.0; work_len(2)];
+        let mut piv = [0; 2];
+        let mut exps = [0.0; 4];
+        let mut limited = 0;
+        let solved = newton(
+            &mut u,
+            false,
+            &mut work,
+            &mut piv,
+            &mut exps,
+            |u, res, jac, pass, exps| {
+                let e1 = if pass.is_limited() {
+                    limited += 1;
+                    limited_exp(pass, u[0] / VT, &mut exps[0..2])
+                } else {
+                    (u[0] / VT).exp()
+                };
+                // The second diode's current and its slope in the load's
+                // voltage, either as a power of 10 or as an exp.
+                let (e2, slope2) = if power {
+                    let p = limited_pow(pass, 10.0, (v2 - u[1]) / v10, &mut exps[2..4]);
+                    (p, -p * 10f64.ln() / v10)
+                } else if pass.is_limited() {
+                    let p = limited_exp(pass, (v2 - u[1]) / VT, &mut exps[2..4]);
+                    (p, -p / VT)
+                } else {
+                    let p = ((v2 - u[1]) / VT).exp();
+                    (p, -p / VT)
+                };
+                res[0] = IS * (e1 - 1.0) + IS * (e2 - 1.0) - u[1] / rl;
+                res[1] = u[1] - (v1 - u[0]);
+                if pass.writes_jacobian() {
+                    jac.copy_from_slice(&[IS * e1 / VT, IS * slope2 - 1.0 / rl, 1.0, 1.0]);
+                }
+            },
+        );
+        assert_eq!(solved, Ok(()), "power: {power}");
+        (u[1], limited / 2)
+    };
+    let (v_exp, n_exp) = solve(false);
+    let (v_pow, n_pow) = solve(true);
+    assert!(n_pow > 0, "the limited iteration ran");
+    assert_eq!(n_pow, n_exp, "limited iterations as a power and as exp");
+    assert!(
+        (v_pow - v_exp).abs() < 1e-12 * v_exp,
+        "{v_pow} V against {v_exp} V"
+    );
+}
