@@ -602,3 +602,70 @@ fn a_power_of_ten_is_limited_as_the_exponential_it_is() {
         "{v_pow} V against {v_exp} V"
     );
 }
+
+/// Two supplies (12 V, and 11 V with a 2 V ripple at 50 Hz; the cells 1.2
+/// V and 1.1 V with 0.3 V) each through a steep law `g` and a series
+/// resistor `Rs` into a load `Rl`: loops of two or three unknowns through
+/// laws steep in other ways than a diode's, each in Kirchhoff's laws and
+/// its own laws (as written, with the run's currents and voltages) at
+/// every row, and the higher supply carrying the larger current. They ran
+/// before the powers were limited; they are here so that they keep
+/// running: Butler-Volmer electrodes (`exp` on both sides), contacts of
+/// `max(0, e)^10` (one in its root form), quadratic orifices, a `tan` law
+/// with an `atan` law.
+#[test]
+fn supplies_through_other_steep_laws_feed_the_load_from_the_higher() {
+    type Law = fn(f64, f64) -> f64;
+    let family: [(&str, [f64; 5], Law, Law); 4] = [
+        (
+            "cells_bv",
+            [1.2, 1.1, 0.3, 0.01, 1.0],
+            |e, f| f - 1e-3 * ((19.4 * e).exp() - (-19.4 * e).exp()),
+            |e, f| f - 1e-3 * ((19.4 * e).exp() - (-19.4 * e).exp()),
+        ),
+        (
+            "contacts_pow",
+            [12.0, 11.0, 2.0, 0.1, 10.0],
+            |e, f| e - f64::max(0.0, f / 1e-3).powf(0.1),
+            |e, f| f - 1e-3 * f64::max(0.0, e).powi(10),
+        ),
+        (
+            "orifices",
+            [12.0, 11.0, 2.0, 0.1, 10.0],
+            |e, f| e - 1e3 * f * f.abs(),
+            |e, f| e - 1e3 * f * f.abs(),
+        ),
+        (
+            "tan_atan",
+            [12.0, 11.0, 2.0, 0.1, 10.0],
+            |e, f| e - f.tan(),
+            |e, f| f - e.atan(),
+        ),
+    ];
+    for (name, [v1, v2, va, rs, rl], law1, law2) in family {
+        let run = Run::of(name, 0.04);
+        run.balances(name, |t, v| {
+            let vs2 = v2 + va * (2.0 * PI * 50.0 * t).sin();
+            let (vout, i1, i2, e1, e2) = (v("vout"), v("i1"), v("i2"), v("e1"), v("e2"));
+            vec![
+                vec![i1, i2, -vout / rl],
+                vec![v1, -e1, -rs * i1, -vout],
+                vec![vs2, -e2, -rs * i2, -vout],
+            ]
+        });
+        for (t, row) in run.times.iter().zip(&run.rows) {
+            let get = |c: &str| row[run.col(c)];
+            let (i1, i2) = (get("i1"), get("i2"));
+            for (k, r) in [law1(get("e1"), i1), law2(get("e2"), i2)]
+                .iter()
+                .enumerate()
+            {
+                assert!(r.abs() < 1e-9, "{name}, t = {t}: law {} off by {r}", k + 1);
+            }
+            let vs2 = v2 + va * (2.0 * PI * 50.0 * t).sin();
+            if (vs2 - v1).abs() > 0.05 {
+                assert_eq!(vs2 > v1, i2 > i1, "{name}, t = {t}: {i1} A and {i2} A");
+            }
+        }
+    }
+}
