@@ -10,7 +10,8 @@
 //! diode bridge stopped with E0040, and every `_ln` model too. The `_mix`
 //! models mix both forms; with the clamped coil, the ladder and the Zener
 //! regulator (a law of two exponentials) they are loops of two to four
-//! unknowns through exponentials. The `oring` models of two unknowns and
+//! unknowns through exponentials; the `_pow` models write an exponential
+//! as a power of a constant (`10^(e/V10)`, `2^(e/V2f)`). The `oring` models of two unknowns and
 //! the clamped coil stopped (E0040 at t = 0, NaN at the second opening of
 //! the switch) until the limited iteration (`newton::limited`, each `exp`
 //! replaced by its tangent at a limited point) followed a failed damped
@@ -257,9 +258,19 @@ fn a_diode_and_a_switch_in_a_loop_are_solved_at_every_row() {
 /// and bisection. With one diode in `ln` form or both, it has two unknowns
 /// (a diode's voltage and the load's) and stopped with E0040 at t = 0 until
 /// the limited iteration (`newton::limited`) took over from the damped one.
+/// With a diode written as a power of 10 or 2 of its voltage (`Is*(10^(e/V10)
+/// - 1)`, and its `log10` form, which is solved through that power), the
+/// `_pow` models stopped the same way until the limited iteration limited
+/// such a power as the exponential it is (`newton::limited_pow`).
 #[test]
 fn two_supplies_ored_by_diodes_feed_the_load_from_the_higher() {
-    for name in ["oring_exp", "oring_ln", "oring_mix"] {
+    for name in [
+        "oring_exp",
+        "oring_ln",
+        "oring_mix",
+        "oring_pow",
+        "oring_pow2",
+    ] {
         let run = Run::of(name, 0.04);
         let v2 = |t: f64| 11.0 + 2.0 * (2.0 * PI * 50.0 * t).sin();
         // Kirchhoff's law at the load with the laws as written, and with
@@ -527,4 +538,134 @@ fn the_limited_iteration_solves_the_ored_supplies_from_zero() {
         (1..=20).contains(&iterations),
         "{iterations} limited iterations"
     );
+}
+
+/// The runtime's Newton on the two-unknown OR-ing of
+/// `the_limited_iteration_solves_the_ored_supplies_from_zero`, with the 11
+/// V supply's diode written `Is*(10^((v2 - u1)/V10) - 1)` and evaluated
+/// in the limited passes by `newton::limited_pow`: the power is limited as
+/// the exponential it is, so the iteration takes as many limited steps as
+/// with `exp` and ends at the same load voltage (to round-off: `10^x` and
+/// `exp(x ln 10)` differ in the last bits).
+#[test]
+fn a_power_of_ten_is_limited_as_the_exponential_it_is() {
+    use bgc::runtime::newton::{limited_exp, limited_pow, newton, work_len};
+    let (v1, v2, rl) = (12.0, 11.0, 10.0);
+    let v10 = VT * 10f64.ln();
+    let solve = |power: bool| {
+        let mut u = [0.0, 0.0];
+        let mut work = [0.0; work_len(2)];
+        let mut piv = [0; 2];
+        let mut exps = [0.0; 4];
+        let mut limited = 0;
+        let solved = newton(
+            &mut u,
+            false,
+            &mut work,
+            &mut piv,
+            &mut exps,
+            |u, res, jac, pass, exps| {
+                let e1 = if pass.is_limited() {
+                    limited += 1;
+                    limited_exp(pass, u[0] / VT, &mut exps[0..2])
+                } else {
+                    (u[0] / VT).exp()
+                };
+                // The second diode's current and its slope in the load's
+                // voltage, either as a power of 10 or as an exp.
+                let (e2, slope2) = if power {
+                    let p = limited_pow(pass, 10.0, (v2 - u[1]) / v10, &mut exps[2..4]);
+                    (p, -p * 10f64.ln() / v10)
+                } else if pass.is_limited() {
+                    let p = limited_exp(pass, (v2 - u[1]) / VT, &mut exps[2..4]);
+                    (p, -p / VT)
+                } else {
+                    let p = ((v2 - u[1]) / VT).exp();
+                    (p, -p / VT)
+                };
+                res[0] = IS * (e1 - 1.0) + IS * (e2 - 1.0) - u[1] / rl;
+                res[1] = u[1] - (v1 - u[0]);
+                if pass.writes_jacobian() {
+                    jac.copy_from_slice(&[IS * e1 / VT, IS * slope2 - 1.0 / rl, 1.0, 1.0]);
+                }
+            },
+        );
+        assert_eq!(solved, Ok(()), "power: {power}");
+        (u[1], limited / 2)
+    };
+    let (v_exp, n_exp) = solve(false);
+    let (v_pow, n_pow) = solve(true);
+    assert!(n_pow > 0, "the limited iteration ran");
+    assert_eq!(n_pow, n_exp, "limited iterations as a power and as exp");
+    assert!(
+        (v_pow - v_exp).abs() < 1e-12 * v_exp,
+        "{v_pow} V against {v_exp} V"
+    );
+}
+
+/// Two supplies (12 V, and 11 V with a 2 V ripple at 50 Hz; the cells 1.2
+/// V and 1.1 V with 0.3 V) each through a steep law `g` and a series
+/// resistor `Rs` into a load `Rl`: loops of two or three unknowns through
+/// laws steep in other ways than a diode's, each in Kirchhoff's laws and
+/// its own laws (as written, with the run's currents and voltages) at
+/// every row, and the higher supply carrying the larger current. They ran
+/// before the powers were limited; they are here so that they keep
+/// running: Butler-Volmer electrodes (`exp` on both sides), contacts of
+/// `max(0, e)^10` (one in its root form), quadratic orifices, a `tan` law
+/// with an `atan` law.
+#[test]
+fn supplies_through_other_steep_laws_feed_the_load_from_the_higher() {
+    type Law = fn(f64, f64) -> f64;
+    let family: [(&str, [f64; 5], Law, Law); 4] = [
+        (
+            "cells_bv",
+            [1.2, 1.1, 0.3, 0.01, 1.0],
+            |e, f| f - 1e-3 * ((19.4 * e).exp() - (-19.4 * e).exp()),
+            |e, f| f - 1e-3 * ((19.4 * e).exp() - (-19.4 * e).exp()),
+        ),
+        (
+            "contacts_pow",
+            [12.0, 11.0, 2.0, 0.1, 10.0],
+            |e, f| e - f64::max(0.0, f / 1e-3).powf(0.1),
+            |e, f| f - 1e-3 * f64::max(0.0, e).powi(10),
+        ),
+        (
+            "orifices",
+            [12.0, 11.0, 2.0, 0.1, 10.0],
+            |e, f| e - 1e3 * f * f.abs(),
+            |e, f| e - 1e3 * f * f.abs(),
+        ),
+        (
+            "tan_atan",
+            [12.0, 11.0, 2.0, 0.1, 10.0],
+            |e, f| e - f.tan(),
+            |e, f| f - e.atan(),
+        ),
+    ];
+    for (name, [v1, v2, va, rs, rl], law1, law2) in family {
+        let run = Run::of(name, 0.04);
+        run.balances(name, |t, v| {
+            let vs2 = v2 + va * (2.0 * PI * 50.0 * t).sin();
+            let (vout, i1, i2, e1, e2) = (v("vout"), v("i1"), v("i2"), v("e1"), v("e2"));
+            vec![
+                vec![i1, i2, -vout / rl],
+                vec![v1, -e1, -rs * i1, -vout],
+                vec![vs2, -e2, -rs * i2, -vout],
+            ]
+        });
+        for (t, row) in run.times.iter().zip(&run.rows) {
+            let get = |c: &str| row[run.col(c)];
+            let (i1, i2) = (get("i1"), get("i2"));
+            for (k, r) in [law1(get("e1"), i1), law2(get("e2"), i2)]
+                .iter()
+                .enumerate()
+            {
+                assert!(r.abs() < 1e-9, "{name}, t = {t}: law {} off by {r}", k + 1);
+            }
+            let vs2 = v2 + va * (2.0 * PI * 50.0 * t).sin();
+            if (vs2 - v1).abs() > 0.05 {
+                assert_eq!(vs2 > v1, i2 > i1, "{name}, t = {t}: {i1} A and {i2} A");
+            }
+        }
+    }
 }
