@@ -7,7 +7,7 @@
 //! storage ports, the free resistors, and any bond left; each propagated
 //! through junctions, transformers and gyrators. Where a choice leads to a
 //! conflict, or to more storage in derivative causality or more algebraic
-//! loops than another would, the search undoes it (`search.rs`): a conflict
+//! loops than another would, the search undoes it (`search/`): a conflict
 //! is reported only when no valid assignment exists, and the assignment
 //! kept is the best one, the first in a canonical order among equals
 //! (choice points sorted by name, so the order of declaration does not
