@@ -19,7 +19,7 @@
 //!   flow, an I's `p` of its effort;
 //! - a value with a unit has that unit's dimension.
 //!
-//! Each rule that cannot hold is reported where it fails (`report.rs`),
+//! Each rule that cannot hold is reported where it fails (`report/`),
 //! with both dimensions, once the rules before it (in a fixed order: the
 //! written units, the bonds, the parameters, the signals, the elements,
 //! the outputs) are taken as true. What no rule determines is
