@@ -26,8 +26,18 @@ pub(super) type Grad = Vec<(u32, NodeId)>;
 pub(super) type LeafRule<'a> = Box<dyn FnMut(&mut Ir, Op) -> Grad + 'a>;
 
 /// One differentiation context: what the leaves' derivatives are, and the memo.
+///
+/// Invariant, once [`Diff::counting_uses`] has run: `uses[n]` is the number
+/// of reads of node `n`'s memo still to come (one per argument slot of each
+/// node whose derivative is still to be taken, one per root not yet
+/// [`released`](Diff::release)); a memo whose count falls to zero is
+/// dropped, so that only the derivatives still to be read stay in memory.
+/// The derivatives taken, and the nodes they make, are the same either way.
 pub(super) struct Diff<'a> {
     memo: Vec<Option<Rc<Grad>>>,
+    uses: Vec<u32>,
+    /// The derivative of the constants, shared (most nodes have it).
+    zero: Rc<Grad>,
     leaf: LeafRule<'a>,
 }
 
@@ -41,8 +51,54 @@ impl<'a> Diff<'a> {
     pub(super) fn new(leaf: LeafRule<'a>) -> Diff<'a> {
         Diff {
             memo: Vec::new(),
+            uses: Vec::new(),
+            zero: Rc::new(Vec::new()),
             leaf,
         }
+    }
+
+    /// This context, counting the reads of each memo that taking the
+    /// derivatives of `roots` (each then released) will make.
+    pub(super) fn counting_uses(mut self, ir: &Ir, roots: &[NodeId]) -> Diff<'a> {
+        let mut uses = vec![0u32; ir.nodes.len()];
+        let mut seen = vec![false; ir.nodes.len()];
+        let mut stack = Vec::new();
+        for &root in roots {
+            uses[root.index()] += 1;
+            if !std::mem::replace(&mut seen[root.index()], true) {
+                stack.push(root);
+            }
+            // As `grad` walks: a constant's arguments are never read.
+            while let Some(id) = stack.pop() {
+                if ir.node(id).flags.constant {
+                    continue;
+                }
+                for a in ir.op(id).args() {
+                    uses[a.index()] += 1;
+                    if !std::mem::replace(&mut seen[a.index()], true) {
+                        stack.push(a);
+                    }
+                }
+            }
+        }
+        self.uses = uses;
+        self
+    }
+
+    /// One read of `id`'s memo done: the memo is dropped after its last.
+    fn used(&mut self, id: NodeId) {
+        if let Some(n) = self.uses.get_mut(id.index()) {
+            *n -= 1;
+            if *n == 0 {
+                self.memo[id.index()] = None;
+            }
+        }
+    }
+
+    /// The caller is done with the derivative of `root` that
+    /// [`Diff::grad`] gave.
+    pub(super) fn release(&mut self, root: NodeId) {
+        self.used(root);
     }
 
     fn get(&self, id: NodeId) -> Option<Rc<Grad>> {
@@ -53,7 +109,11 @@ impl<'a> Diff<'a> {
         if self.memo.len() <= id.index() {
             self.memo.resize(id.index() + 1, None);
         }
-        self.memo[id.index()] = Some(Rc::new(grad));
+        self.memo[id.index()] = Some(if grad.is_empty() {
+            self.zero.clone()
+        } else {
+            Rc::new(grad)
+        });
     }
 
     /// The derivative of `root` (iterative post-order: no recursion).
@@ -70,6 +130,9 @@ impl<'a> Diff<'a> {
             if expanded {
                 let grad = self.rule(ir, id);
                 self.set(id, grad);
+                for a in ir.op(id).args() {
+                    self.used(a);
+                }
             } else {
                 stack.push((id, true));
                 for a in ir.op(id).args() {
@@ -424,7 +487,7 @@ pub(super) fn state_jacobian(
         }
     }
     let support = &support;
-    let mut diff = Diff::new(Box::new(move |ir: &mut Ir, op: Op| match op {
+    let diff = Diff::new(Box::new(move |ir: &mut Ir, op: Op| match op {
         Op::State(s) => vec![(s, ir.num(1.0))],
         Op::Tear(t) => support[t as usize]
             .iter()
@@ -432,6 +495,9 @@ pub(super) fn state_jacobian(
             .collect(),
         _ => Vec::new(),
     }));
+    // A chain's rows share few nodes: each memo is dropped after its last
+    // read, not held to the end (issue 15: memory per bond).
+    let mut diff = diff.counting_uses(ir, derivatives);
     let mut entries = Vec::new();
     let (mut lower, mut upper) = (0, 0);
     for (row, &d) in derivatives.iter().enumerate() {
@@ -446,6 +512,7 @@ pub(super) fn state_jacobian(
             upper = upper.max(col.saturating_sub(row));
             entries.push(JacEntry { row, col, value });
         }
+        diff.release(d);
     }
     Jacobian {
         entries,

@@ -371,6 +371,8 @@ impl<'a> Deriver<'a> {
             .filter_map(|s| s.state.map(|var| (s.node, s.port, var)))
             .collect();
         ports.sort_by_key(|&(node, port, _)| (rank[node.index()], port));
+        d.states.reserve_exact(ports.len());
+        d.state_ports.reserve_exact(ports.len());
         for (node, port, var) in ports {
             let Some((kind, bond)) = graph.element(node).and_then(|e| {
                 let bond = e.ports.get(port)?.bond?;
