@@ -1179,10 +1179,10 @@ fn item_forms(item: &Item) -> Vec<String> {
                     }
                 }
             }
-            if !e.ports.is_empty() {
+            if !e.ports().is_empty() {
                 forms.push("multiport".into());
             }
-            if e.description.is_some() {
+            if e.description().is_some() {
                 forms.push("element with description".into());
             }
         }

@@ -515,7 +515,7 @@ fn flat_bond(
             },
             None,
             endpoint.port().cloned(),
-            endpoint.span,
+            endpoint.span(),
         ),
         _ => unreachable!("the ends of a chain are nodes"),
     };

@@ -80,9 +80,9 @@ fn expr_here(e: &mut Expr, delta: usize) {
 }
 
 fn endpoint(e: &mut Endpoint, delta: usize) {
-    span(&mut e.span, delta);
     ident(&mut e.node, delta);
     if let Some(more) = e.more.as_deref_mut() {
+        span(&mut more.span, delta);
         if let Some(i) = &mut more.index {
             index(i, delta);
         }
@@ -192,7 +192,7 @@ pub(super) fn item(it: &mut Item, delta: usize) {
 
 fn element(d: &mut ElementDecl, delta: usize) {
     ident(&mut d.name, delta);
-    d.ports.iter_mut().for_each(|p| ident(p, delta));
+    d.ports_mut().iter_mut().for_each(|p| ident(p, delta));
     match &mut d.body {
         ElementBody::Value(e) => expr(e, delta),
         ElementBody::Laws(laws) => {

@@ -153,12 +153,19 @@ impl<'a> Builder<'a> {
                 Item::Function(decl) => self.declare_function(decl, &mut decls.functions, sink),
                 Item::Junction(decl) => {
                     let kind = |_: &mut Sink| NodeKind::Junction(decl.kind);
-                    self.add_node(graph, &decl.name, decl.span, &decl.description, kind, sink);
+                    self.add_node(
+                        graph,
+                        &decl.name,
+                        decl.span,
+                        decl.description.as_ref(),
+                        kind,
+                        sink,
+                    );
                 }
                 Item::Element(decl) => {
                     let kind = |sink: &mut Sink| new_element(decl, sink);
                     let node =
-                        self.add_node(graph, &decl.name, decl.span, &decl.description, kind, sink);
+                        self.add_node(graph, &decl.name, decl.span, decl.description(), kind, sink);
                     if let Some(index) = node {
                         decls.elements.push((index, decl));
                     }
@@ -204,7 +211,7 @@ impl<'a> Builder<'a> {
         graph: &mut DiGraph<Node, Bond>,
         name: &'a ast::Ident,
         span: Span,
-        description: &Option<String>,
+        description: Option<&String>,
         kind: impl FnOnce(&mut Sink) -> NodeKind,
         sink: &mut Sink,
     ) -> Option<NodeIndex> {
@@ -217,7 +224,7 @@ impl<'a> Builder<'a> {
             name: name.name.as_str().into(),
             name_span: name.span,
             span,
-            description: description.clone().map(Box::new),
+            description: description.cloned().map(Box::new),
             kind,
         });
         self.nodes.add_node(graph, index);
@@ -284,7 +291,7 @@ impl<'a> Builder<'a> {
         // Unused definitions.
         let used = std::mem::take(&mut resolver.used);
         let sink = resolver.sink;
-        for (node, law) in laws {
+        for (node, law) in laws.0 {
             if let NodeKind::Element(element) = &mut graph[node].kind {
                 element.law = law;
             }
@@ -421,7 +428,7 @@ impl<'a> Builder<'a> {
                         decl.id.name, graph[tail].name
                     ),
                 )
-                .with_primary(decl.head.span, "the same node as the tail")
+                .with_primary(decl.head.span(), "the same node as the tail")
                 .with_help("a bond joins two different junctions or elements"),
             );
             return;
@@ -554,7 +561,7 @@ fn element_port(
                     codes::UNKNOWN_PORT,
                     format!("`{node}` is a multiport: the bond must name a port"),
                 )
-                .with_primary(endpoint.span, "which port?")
+                .with_primary(endpoint.span(), "which port?")
                 .with_help(format!(
                     "write one of {}",
                     names
@@ -650,13 +657,13 @@ fn resolve_laws(
     resolver: &mut Resolver,
     graph: &DiGraph<Node, Bond>,
     elements: &[(NodeIndex, &ast::ElementDecl)],
-) -> HashMap<NodeIndex, ElementLaw> {
-    let mut laws: HashMap<NodeIndex, ElementLaw> = HashMap::with_capacity(elements.len());
+) -> super::laws::Laws {
+    let mut laws = Vec::with_capacity(elements.len());
     for (index, decl) in elements {
         let law = super::laws::resolve_law(resolver, graph, *index, decl);
-        laws.insert(*index, law);
+        laws.push((*index, law));
     }
-    laws
+    super::laws::Laws(laws)
 }
 
 /// The `stop when` conditions, resolved as signals.
@@ -701,7 +708,7 @@ fn take_ports(
                         codes::PORT_REUSED,
                         format!("{label} is connected by two bonds"),
                     )
-                    .with_primary(endpoint.span, "second bond on this port")
+                    .with_primary(endpoint.span(), "second bond on this port")
                     .with_secondary(first, "first bond on this port")
                     .with_help(if element.ports.len() > 1 {
                         "each port takes exactly one bond; connect the other bond to another port or put a junction in between"
@@ -711,7 +718,7 @@ fn take_ports(
                 );
             ok = false;
         } else {
-            taken.insert((node, port), endpoint.span);
+            taken.insert((node, port), endpoint.span());
         }
     }
     ok
@@ -734,14 +741,13 @@ fn new_bond(
         head_port: port_index(head_port),
         stroke: decl.stroke,
         arrow_span: decl.arrow_span,
-        tail_span: decl.tail.span,
-        head_span: decl.head.span,
+        tail_span: decl.tail.span(),
+        head_span: decl.head.span(),
         units: match &parts {
             Some(p) => p.units.iter().flatten().next().cloned(),
             None => decl.unit().and_then(|u| units::read_bond_units(u, sink)),
         }
         .map(Box::new),
-        description: decl.description().map(|d| Box::new(d.clone())),
         parts,
     }
 }

@@ -12,6 +12,21 @@ use crate::diagnostics::{codes, Diagnostic};
 use crate::syntax::ast::{self, ElementBody, ElementKind, PortVariable};
 use petgraph::graph::{DiGraph, NodeIndex};
 
+/// The resolved laws of the elements while the graph is built, in the
+/// order of their nodes (each node at most once, their indices rising:
+/// the elements' statements are read in the order their nodes were made).
+/// A sorted vector, not a hash map: it is alive beside the graph at the
+/// builder's peak, and a map of a large model's laws takes a third more.
+pub(super) struct Laws(pub(super) Vec<(NodeIndex, ElementLaw)>);
+
+impl Laws {
+    /// The law of `node`, if it is an element whose law was resolved.
+    pub(super) fn get(&self, node: NodeIndex) -> Option<&ElementLaw> {
+        let i = self.0.binary_search_by_key(&node, |(n, _)| *n).ok()?;
+        Some(&self.0[i].1)
+    }
+}
+
 /// Resolves the body of an element into its law.
 pub(super) fn resolve_law(
     resolver: &mut Resolver,
@@ -64,7 +79,7 @@ fn value_law(
             .with_help(format!(
                 "write a law block: `{keyword} {}({}) {{ ... }}`",
                 decl.name.name,
-                decl.ports
+                decl.ports()
                     .iter()
                     .map(|p| p.name.as_str())
                     .collect::<Vec<_>>()

@@ -222,20 +222,9 @@ pub struct Bond {
     /// The units of the effort and flow, when the model writes them (boxed:
     /// they are about 440 bytes and most bonds have none).
     pub units: Option<Box<BondUnits>>,
-    /// The declaration's quoted text, without its quotes (boxed twice, in
-    /// 8 bytes: most bonds have none); read through [`Bond::description`].
-    #[allow(clippy::box_collection)] // A thin pointer: 8 bytes, where a `Box<str>` takes 16.
-    description: Option<Box<String>>,
     /// For a bond joined from bonds written in several bodies, its parts
     /// and the ports between them.
     pub parts: Option<Box<Parts>>,
-}
-
-impl Bond {
-    /// The declaration's quoted text, without its quotes.
-    pub fn description(&self) -> Option<&str> {
-        self.description.as_deref().map(String::as_str)
-    }
 }
 
 /// The parts of a bond joined at ports, from its tail to its head: part

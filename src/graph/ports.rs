@@ -9,13 +9,13 @@ use crate::syntax::ast;
 /// The ports of an element as declared (or implied by its kind).
 pub(super) fn element_ports(decl: &ast::ElementDecl, sink: &mut Sink) -> Vec<Port> {
     if decl.kind.is_two_port() {
-        if !decl.ports.is_empty() {
+        if !decl.ports().is_empty() {
             sink.push(
                 Diagnostic::error(
                     codes::UNKNOWN_PORT,
                     format!("a {} has the fixed ports `1` and `2`", decl.kind.keyword()),
                 )
-                .with_primary(decl.ports[0].span.to(decl.ports[decl.ports.len() - 1].span), "port list not allowed here")
+                .with_primary(decl.ports()[0].span.to(decl.ports()[decl.ports().len() - 1].span), "port list not allowed here")
                 .with_help("remove the port list; port 1 is the bond whose power flows in, port 2 the bond whose power flows out"),
             );
         }
@@ -28,14 +28,14 @@ pub(super) fn element_ports(decl: &ast::ElementDecl, sink: &mut Sink) -> Vec<Por
             })
             .collect();
     }
-    if decl.ports.is_empty() || decl.kind.is_source() {
-        if !decl.ports.is_empty() {
+    if decl.ports().is_empty() || decl.kind.is_source() {
+        if !decl.ports().is_empty() {
             sink.push(
                 Diagnostic::error(
                     codes::UNKNOWN_PORT,
                     format!("a {} is a one-port element", decl.kind.keyword()),
                 )
-                .with_primary(decl.ports[0].span, "port list not allowed here")
+                .with_primary(decl.ports()[0].span, "port list not allowed here")
                 .with_help("only C, I and R may have several ports; remove the port list"),
             );
         }
@@ -46,7 +46,7 @@ pub(super) fn element_ports(decl: &ast::ElementDecl, sink: &mut Sink) -> Vec<Por
         }];
     }
     let mut ports: Vec<Port> = Vec::new();
-    for port in &decl.ports {
+    for port in decl.ports() {
         if let Some(first) = ports.iter().find(|p| p.name == port.name) {
             duplicate(sink, "port", port, first.span);
             continue;

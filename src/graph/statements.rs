@@ -1,6 +1,7 @@
 //! The `init` and `sim` statements: initial values resolved to storage
 //! ports, simulation settings checked.
 
+use super::laws::Laws;
 use super::resolve::{suggest, ByName, Context, Resolver};
 use super::*;
 use crate::diagnostics::{codes, Diagnostic};
@@ -13,7 +14,7 @@ use foldhash::{HashMap, HashMapExt};
 pub(super) fn resolve_inits(
     resolver: &mut Resolver,
     graph: &DiGraph<Node, Bond>,
-    laws: &HashMap<NodeIndex, ElementLaw>,
+    laws: &Laws,
     nodes: &ByName,
     decls: &[&ast::InitDecl],
     defaults: &foldhash::HashSet<Span>,
@@ -67,7 +68,7 @@ fn init_value(resolver: &mut Resolver, decl: &ast::InitDecl) -> (Expr, Option<In
 fn init_target(
     resolver: &mut Resolver,
     graph: &DiGraph<Node, Bond>,
-    laws: &HashMap<NodeIndex, ElementLaw>,
+    laws: &Laws,
     nodes: &ByName,
     decl: &ast::InitDecl,
 ) -> Option<(NodeIndex, usize, PortVariable)> {
@@ -113,7 +114,7 @@ fn init_target(
         _ => (None, &segments[segments.len() - 1]),
     };
     let var = PortVariable::from_letter(&letter.name);
-    let law = laws.get(&node).unwrap_or(&element.law);
+    let law = laws.get(node).unwrap_or(&element.law);
     let allowed = port.map_or(Vec::new(), |port| init_variables(element, law, port));
     match (port, var.filter(|v| allowed.contains(v))) {
         (Some(port), Some(var)) => Some((node, port, var)),

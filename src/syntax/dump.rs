@@ -137,7 +137,7 @@ fn instance_line(out: &mut String, d: &InstanceDecl, pad: &str) -> std::fmt::Res
 
 /// Writes the line of an element, its laws in braces.
 fn element_line(out: &mut String, d: &ElementDecl, pad: &str) -> std::fmt::Result {
-    let ports: Vec<&str> = d.ports.iter().map(|p| p.name.as_str()).collect();
+    let ports: Vec<&str> = d.ports().iter().map(|p| p.name.as_str()).collect();
     let _ = write!(out, "{pad}{} {}", d.kind.keyword(), d.name.name);
     if !ports.is_empty() {
         let _ = write!(out, "({})", ports.join(", "));
@@ -167,7 +167,7 @@ fn element_line(out: &mut String, d: &ElementDecl, pad: &str) -> std::fmt::Resul
             }
         }
     }
-    trailing(out, None, &d.description)
+    trailing(out, None, &d.description().cloned())
 }
 
 /// Writes the line of a bond.

@@ -122,7 +122,7 @@ impl<'a> Expander<'a> {
                     codes::BAD_INSTANCE_PORT,
                     format!("`{name}` is a port of this submodel"),
                 )
-                .with_primary(endpoint.span, "a port of the submodel itself")
+                .with_primary(endpoint.span(), "a port of the submodel itself")
                 .with_help(format!("name it alone: `{name}`")),
             );
             return End::Bad;
@@ -130,7 +130,7 @@ impl<'a> Expander<'a> {
         let point = self.point(&frame.path, name);
         self.out.points[point]
             .inner
-            .push((record, side, endpoint.span));
+            .push((record, side, endpoint.span()));
         End::Port(point)
     }
 
@@ -158,7 +158,7 @@ impl<'a> Expander<'a> {
                     codes::BAD_INSTANCE_PORT,
                     format!("a bond to the instance `{path}` must name one of its ports"),
                 )
-                .with_primary(endpoint.span, "which port?")
+                .with_primary(endpoint.span(), "which port?")
                 .with_help(if ports.is_empty() {
                     format!("`{}` has no ports", definition.name.name)
                 } else {
@@ -192,7 +192,7 @@ impl<'a> Expander<'a> {
         let point = self.point(path, &port.name);
         self.out.points[point]
             .outer
-            .push((record, side, endpoint.span));
+            .push((record, side, endpoint.span()));
         End::Port(point)
     }
 }

@@ -347,7 +347,7 @@ impl<'a> Expander<'a> {
 
     /// An element: its value or laws renamed, its name given the prefix.
     fn element(&mut self, frame: &Frame<'a>, mut d: ast::ElementDecl, ctx: Ctx) {
-        let ports = d.ports.clone();
+        let ports = d.ports().to_vec();
         match &mut d.body {
             ast::ElementBody::Value(value) => self.rename_expr(value, ctx),
             ast::ElementBody::Laws(laws) => {

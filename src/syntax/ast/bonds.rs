@@ -18,30 +18,38 @@ pub enum StrokeEnd {
 pub struct Endpoint {
     /// The junction, element or instance named.
     pub node: Ident,
-    /// The index and the port, if written (most ends write neither): boxed
-    /// together, because a bond statement is the most common one (the size
-    /// of every [`Item`](super::Item)). `None` when both are absent; read them with
-    /// [`Endpoint::index`] and [`Endpoint::port`].
+    /// The index, the port and the span of the whole end, if an index or a
+    /// port is written (most ends write neither) or the end's span is not
+    /// its node's: boxed together, because a bond statement is the most
+    /// common one (the size of every [`Item`](super::Item)). `None` when
+    /// the end is its node's name alone; read them with [`Endpoint::index`],
+    /// [`Endpoint::port`] and [`Endpoint::span`].
     pub more: Option<Box<EndpointMore>>,
-    /// The whole end, from the node to its port.
-    pub span: Span,
 }
 
-/// The rarely written parts of an [`Endpoint`]; at least one is `Some`.
+/// The rarely written parts of an [`Endpoint`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct EndpointMore {
     /// The index of an instance of an array: `cell[i]`.
     pub index: Option<IndexExpr>,
     /// The port named: `piston.p_in`.
     pub port: Option<Ident>,
+    /// The whole end, from the node to its port.
+    pub span: Span,
 }
 
 impl Endpoint {
-    /// An end from its parts, boxing the index and the port only if one is given.
+    /// An end from its parts, boxing the index, the port and the span only
+    /// if an index or a port is given or `span` is not the node's.
     pub fn new(node: Ident, index: Option<IndexExpr>, port: Option<Ident>, span: Span) -> Self {
-        let more =
-            (index.is_some() || port.is_some()).then(|| Box::new(EndpointMore { index, port }));
-        Endpoint { node, more, span }
+        let more = (index.is_some() || port.is_some() || span != node.span)
+            .then(|| Box::new(EndpointMore { index, port, span }));
+        Endpoint { node, more }
+    }
+
+    /// The whole end, from the node to its port.
+    pub fn span(&self) -> Span {
+        self.more.as_ref().map_or(self.node.span, |m| m.span)
     }
 
     /// The index of an instance of an array: `cell[i]`.

@@ -120,14 +120,51 @@ pub struct ElementDecl {
     pub kind: ElementKind,
     /// The element's name.
     pub name: Ident,
-    /// The declared port names of a multiport element; empty for a one-port.
-    pub ports: Vec<Ident>,
     /// Its value or its laws.
     pub body: ElementBody,
-    /// The quoted text at the end, without its quotes.
-    pub description: Option<String>,
+    /// The declared ports and the description, if written (most elements
+    /// write neither): boxed together, because an element is the largest
+    /// common statement (the size of every [`Item`](super::Item)). `None`
+    /// when both are absent; read them with [`ElementDecl::ports`] and
+    /// [`ElementDecl::description`].
+    pub more: Option<Box<ElementMore>>,
     /// The whole statement.
     pub span: Span,
+}
+
+/// The rarely written parts of an [`ElementDecl`]; at least one is not
+/// empty.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ElementMore {
+    /// The declared port names of a multiport element.
+    pub ports: Vec<Ident>,
+    /// The quoted text at the end, without its quotes.
+    pub description: Option<String>,
+}
+
+impl ElementMore {
+    /// The box of the given parts, or `None` if both are absent.
+    pub fn boxed(ports: Vec<Ident>, description: Option<String>) -> Option<Box<ElementMore>> {
+        let any = !ports.is_empty() || description.is_some();
+        any.then(|| Box::new(ElementMore { ports, description }))
+    }
+}
+
+impl ElementDecl {
+    /// The declared port names of a multiport element; empty for a one-port.
+    pub fn ports(&self) -> &[Ident] {
+        self.more.as_ref().map_or(&[], |m| &m.ports)
+    }
+
+    /// The declared port names, to be changed in place (renamed, shifted).
+    pub fn ports_mut(&mut self) -> &mut [Ident] {
+        self.more.as_mut().map_or(&mut [], |m| &mut m.ports)
+    }
+
+    /// The description, if given.
+    pub fn description(&self) -> Option<&String> {
+        self.more.as_ref()?.description.as_ref()
+    }
 }
 
 /// What follows an element's name.

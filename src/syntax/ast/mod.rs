@@ -61,8 +61,8 @@ pub enum Item {
     Model(ModelDecl),
     /// `param name = value`; boxed, to keep [`Item`] small.
     Param(Box<ParamDecl>),
-    /// `fn name(args) = body`.
-    Function(FnDecl),
+    /// `fn name(args) = body`; boxed, to keep [`Item`] small.
+    Function(Box<FnDecl>),
     /// `let name = value`; boxed, to keep [`Item`] small.
     Let(Box<LetDecl>),
     /// `table name = ...`; boxed, to keep [`Item`] small.
@@ -101,13 +101,15 @@ mod tests {
     use super::*;
 
     /// A model holds one [`Item`] a statement, and most are bonds and
-    /// elements: the rare statements and a bond's rare parts are boxed so
-    /// that no variant is larger than an element (issue 15's bytes a bond).
+    /// elements: the rare statements and the rare parts of bonds, their
+    /// ends and elements are boxed so that no variant is larger than a bond
+    /// (issue 15's bytes a bond).
     #[test]
-    fn an_item_is_no_larger_than_an_element() {
+    fn an_item_is_no_larger_than_a_bond() {
         use std::mem::size_of;
-        assert_eq!(size_of::<Item>(), size_of::<ElementDecl>());
-        assert!(size_of::<BondDecl>() <= size_of::<ElementDecl>());
-        assert!(size_of::<Item>() <= 168, "{}", size_of::<Item>());
+        // A bond and its tag: the variants leave no niche for it.
+        assert!(size_of::<Item>() <= size_of::<BondDecl>() + 8);
+        assert!(size_of::<ElementDecl>() <= size_of::<BondDecl>());
+        assert!(size_of::<Item>() <= 152, "{}", size_of::<Item>());
     }
 }

@@ -39,9 +39,8 @@ impl Converter<'_> {
         Some(Item::Element(ElementDecl {
             kind,
             name,
-            ports,
             body: body?,
-            description,
+            more: ElementMore::boxed(ports, description),
             span,
         }))
     }

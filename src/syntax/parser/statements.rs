@@ -220,13 +220,13 @@ impl Converter<'_> {
                 _ => {}
             }
         }
-        Some(Item::Function(FnDecl {
+        Some(Item::Function(Box::new(FnDecl {
             name,
             params,
             body: body?,
             description,
             span,
-        }))
+        })))
     }
 
     /// `sim { key = value; ... }`.
