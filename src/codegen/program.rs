@@ -5,7 +5,6 @@
 //! evaluation), the optional `main` that prints `bgc sim`'s CSV, and the
 //! runtime modules pasted verbatim (`runtime`, `solver`).
 
-use crate::equations::ir::NodeId;
 use crate::equations::tape::Tape;
 use crate::graph::expr::{Expr, ParamId};
 use crate::runtime::solver::Method;
@@ -257,11 +256,12 @@ pub fn emit_ode_system(w: &mut Writer, l: &Layout) {
 /// (else the trait's default, no limit): the runtime's rule on their rates
 /// (of `Equations::periodic`), for the parameter values.
 fn emit_input_step_limit(w: &mut Writer, l: &Layout) {
-    let periodic = &l.input.equations.periodic;
-    let rates: Vec<String> = periodic
-        .iter()
-        .filter(|p| !p.varies)
-        .map(|p| l.consts.operand(p.rate))
+    let rates: Vec<String> = l
+        .input
+        .equations
+        .periodic_rate_nodes(false)
+        .into_iter()
+        .map(|rate| l.consts.operand(rate))
         .collect();
     if rates.is_empty() {
         return;
@@ -286,12 +286,7 @@ fn emit_input_step_limit(w: &mut Writer, l: &Layout) {
 /// state), under the runtime's rule.
 fn emit_varying_step_limit(w: &mut Writer, l: &Layout) {
     let eq = l.input.equations;
-    let roots: Vec<NodeId> = eq
-        .periodic
-        .iter()
-        .filter(|p| p.varies)
-        .map(|p| p.rate)
-        .collect();
+    let roots = eq.periodic_rate_nodes(true);
     if roots.is_empty() {
         return;
     }

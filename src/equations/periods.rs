@@ -23,6 +23,7 @@
 
 use super::ir::{Fn1, Ir, NodeId, Op};
 use super::jacobian::Diff;
+use super::Equations;
 
 /// One periodic input of the model.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -37,6 +38,19 @@ pub struct Periodic {
     /// Where the `sin`, `cos` or `tan` comes from (an index into
     /// [`Ir::origins`]), for messages.
     pub origin: Option<u32>,
+}
+
+impl Equations {
+    /// The rate nodes of the periodic inputs whose rate changes in time
+    /// (`varies`) or is constant (`!varies`), in the order of
+    /// [`Equations::periodic`].
+    pub fn periodic_rate_nodes(&self, varies: bool) -> Vec<NodeId> {
+        self.periodic
+            .iter()
+            .filter(|p| p.varies == varies)
+            .map(|p| p.rate)
+            .collect()
+    }
 }
 
 /// The angular rate \[rad/s\] of every periodic function of time that the

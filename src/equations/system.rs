@@ -6,7 +6,7 @@
 //! [`crate::runtime::solver::OdeSystem`]. After a non-finite derivative it can
 //! name the law that produced it ([`Model::diagnose`]). It never prints.
 
-use super::ir::{NodeId, Origin};
+use super::ir::Origin;
 use super::tape::{mode_of, Cause, Culprit, LoopSolveFailure, Tape};
 use super::Equations;
 use crate::diagnostics::{codes, number, Diagnostic};
@@ -313,12 +313,7 @@ impl Equations {
         let output_roots: Vec<_> = self.outputs.iter().map(|o| o.value).collect();
         let bond_roots: Vec<_> = self.bonds.iter().flat_map(|b| [b.effort, b.flow]).collect();
         let stop_roots: Vec<_> = self.stops.iter().map(|s| s.condition).collect();
-        let varying_roots: Vec<_> = self
-            .periodic
-            .iter()
-            .filter(|p| p.varies)
-            .map(|p| p.rate)
-            .collect();
+        let varying_roots = self.periodic_rate_nodes(true);
         Ok(Model {
             n_states: self.states.len(),
             n_switches: self.ir.switches.len(),
@@ -472,12 +467,7 @@ impl Equations {
     /// The angular rates of [`super::Equations::periodic`] of constant
     /// rate for `params`.
     fn periodic_rates(&self, params: &[f64]) -> Vec<f64> {
-        let roots: Vec<NodeId> = self
-            .periodic
-            .iter()
-            .filter(|p| !p.varies)
-            .map(|p| p.rate)
-            .collect();
+        let roots = self.periodic_rate_nodes(false);
         if roots.is_empty() {
             return Vec::new();
         }
