@@ -125,9 +125,17 @@ pub fn bgc(args: &[&str], file: &Path) -> Run {
     Bgc::new(&all).run()
 }
 
-/// A scratch directory of this test process, named for its suite.
+/// A scratch directory of this test process, named for its suite, emptied
+/// at its first use in the process: an earlier process with the same id
+/// may have left files there (a FIFO, a link) that a test creates again.
 pub fn dir_of(suite: &str) -> PathBuf {
+    static FRESH: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
     let dir = std::env::temp_dir().join(format!("bgc-{suite}-{}", std::process::id()));
+    let mut fresh = FRESH.lock().unwrap_or_else(|e| e.into_inner());
+    if !fresh.iter().any(|s| s == suite) {
+        let _ = std::fs::remove_dir_all(&dir);
+        fresh.push(suite.to_string());
+    }
     std::fs::create_dir_all(&dir).expect("temp dir");
     dir
 }
